@@ -1,4 +1,4 @@
-"""The goals of issues 9 and 5, computed from one run's results: each is a ratio of a
+"""The goals of issues 9, 5 and 14, computed from one run's results: each is a ratio of a
 quatspec figure to an anchor figure measured in the same run, against a limit."""
 
 from __future__ import annotations
@@ -180,6 +180,23 @@ def python_goals(p: dict) -> list[Goal]:
     return out
 
 
+def tangent_goals(t: dict) -> list[Goal]:
+    """Issue 14: every tangent-space Jacobian in fewer operations than SymForce's."""
+    return [
+        Goal(
+            14,
+            "tangent Jacobians",
+            f"{r['op']}_with_tangent_jacobians: operations < SymForce",
+            r.get("quatspec"),
+            r.get("symforce"),
+            "SymForce",
+            "ops",
+            strict=True,
+        )
+        for r in t.get("rows", [])
+    ]
+
+
 def all_goals(res: dict) -> list[Goal]:
     out: list[Goal] = []
     if isinstance(res.get("c"), dict):
@@ -190,4 +207,6 @@ def all_goals(res: dict) -> list[Goal]:
         out += casadi_goals(res["casadi"])
     if isinstance(res.get("python"), dict):
         out += python_goals(res["python"])
+    if isinstance(res.get("tangent"), dict):
+        out += tangent_goals(res["tangent"])
     return out

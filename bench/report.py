@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import datetime
 
+from . import tangentbench
 from .goals import Goal, all_goals
 
 
@@ -398,6 +399,7 @@ SECTIONS = {
     "casadi": casadi_section,
     "python": py_section,
     "generator": gen_section,
+    "tangent": tangentbench.markdown,
 }
 
 

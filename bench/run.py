@@ -19,7 +19,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 PARTIAL = HERE.parent / "build" / "bench" / "partial"
-SECTIONS = ("c", "ocp", "casadi", "python", "generator")
+SECTIONS = ("c", "ocp", "casadi", "python", "generator", "tangent")
 
 
 def install_requirements(log=print):
@@ -59,7 +59,7 @@ def main(argv=None) -> int:
     for p in (root, os.path.join(root, "generated", "python")):  # this checkout's package first
         if p not in sys.path:
             sys.path.insert(0, p)
-    from . import casadibench, cbench, genbench, machine, ocpbench, pybench
+    from . import casadibench, cbench, genbench, machine, ocpbench, pybench, tangentbench
 
     runners = {
         "c": cbench.run,
@@ -67,6 +67,7 @@ def main(argv=None) -> int:
         "casadi": casadibench.run,
         "python": pybench.run,
         "generator": genbench.run,
+        "tangent": tangentbench.run,  # operation counts against SymForce (issue 14)
     }
     sections = [s for s in SECTIONS if s in (args.only or SECTIONS)]
     t0 = time.perf_counter()

@@ -11,6 +11,7 @@ is read from its spec entry, never from its name:
 
 from __future__ import annotations
 
+import math
 import random
 import zlib
 from dataclasses import dataclass
@@ -20,7 +21,7 @@ import mpmath
 from . import reference
 from .bad_input_cases import bad_cases
 from .errors import ConformanceError
-from .inputs import QUATERNION, pair_cases, role
+from .inputs import role
 
 N_RANDOM = 50
 POOL_SHAPES = ((4,), (3,), (3, 3), ())  # the shapes conformance.inputs has values for
@@ -45,6 +46,17 @@ def well_conditioned(op, inputs) -> bool:
     return c is None or not mpmath.isfinite(c) or c <= op.tolerance_eps / 2
 
 
+def _unit_quaternions(op, inputs) -> bool:
+    """Every quaternion input finite and unit to rounding (| |q|^2 - 1 | <= 1e-12): the
+    inputs a tangent function is defined for (its other arguments may be anything)."""
+    for a in op.inputs:
+        if tuple(a.shape) == (4,):
+            q = inputs[a.name]
+            if not all(math.isfinite(c) for c in q) or abs(math.fsum(c * c for c in q) - 1) > 1e-12:
+                return False
+    return True
+
+
 def cases_for(op) -> list[Case]:
     """Every case for spec entry ``op``: random ones, then edge ones, then bad inputs
     (deterministic: the random generator is seeded by the entry's name)."""
@@ -56,9 +68,10 @@ def cases_for(op) -> list[Case]:
                 " pool (conformance/inputs.py: quaternions (4,), vectors (3,), 3x3 matrices and scalars ())"
             )
     rng = random.Random(zlib.crc32(op.name.encode()))
+    roles = {a.name: role(a, op) for a in op.inputs}
     cases = []
     for i in range(N_RANDOM):
-        cases.append(Case(f"random-{i}", ["random"], {a.name: role(a).random(rng) for a in op.inputs}))
+        cases.append(Case(f"random-{i}", ["random"], {a.name: roles[a.name].random(rng) for a in op.inputs}))
     seen = set()
 
     def add(tags, cid, inputs):
@@ -70,28 +83,33 @@ def cases_for(op) -> list[Case]:
             tags = tags + ["near-singular"]
         cases.append(Case(cid, sorted(set(tags)), inputs))
 
-    quats = [a for a in op.inputs if role(a) is QUATERNION]
-    if len(quats) == 2:
-        a0, a1 = quats
-        rest = [a for a in op.inputs if role(a) is not QUATERNION]
-        for tags, cid, q0, q1 in pair_cases():
+    # two arguments of a role with joint values (two quaternions, two directions)
+    paired = [a for a in op.inputs if roles[a.name].pairs is not None]
+    if len(paired) == 2 and roles[paired[0].name] is roles[paired[1].name]:
+        a0, a1 = paired
+        rest = [a for a in op.inputs if a not in paired]
+        pairs = roles[a0.name].pairs
+        assert pairs is not None
+        for tags, cid, x0, x1 in pairs():
             if not rest:
-                add(tags, cid, {a0.name: q0, a1.name: q1})
+                add(tags, cid, {a0.name: x0, a1.name: x1})
             for a in rest:
-                for t2, c2, v in role(a).edges():
-                    base = {r.name: role(r).random(rng) for r in rest}
+                for t2, c2, v in roles[a.name].edges():
+                    base = {r.name: roles[r.name].random(rng) for r in rest}
                     base[a.name] = v
                     # (the argument is named where several share the role's edge ids)
                     edge = f"{a.name}={c2}" if len(rest) > 1 else c2
-                    add(tags + t2, f"{cid};{edge}", {a0.name: q0, a1.name: q1, **base})
+                    add(tags + t2, f"{cid};{edge}", {a0.name: x0, a1.name: x1, **base})
     # each argument's edge values with the other arguments random
     for a in op.inputs:
-        for tags, cid, v in role(a).edges():
-            inputs = {b.name: role(b).random(rng) for b in op.inputs}
+        for tags, cid, v in roles[a.name].edges():
+            inputs = {b.name: roles[b.name].random(rng) for b in op.inputs}
             inputs[a.name] = v
             add(tags, f"{a.name}={cid}", inputs)
     for tags, cid, inputs in bad_cases(op):
         add(tags, cid, inputs)
+    if getattr(op, "unit_quaternion_inputs", False):  # spec.tangent_program.TangentEntry
+        cases = [c for c in cases if _unit_quaternions(op, c.inputs)]
     ids = [c.id for c in cases]
     if len(set(ids)) != len(ids):
         dup = sorted({i for i in ids if ids.count(i) > 1})

@@ -19,9 +19,21 @@ _active: dict | None = None
 _generation = 0
 
 
+def documents() -> dict:
+    """quatspec's vector documents, {name: entry} in catalog order: each entry of spec.OPS,
+    followed by ``<op>_tangent`` (spec.TANGENT_OPS: its <op>_with_tangent_jacobians) where
+    it has one, the order of the generated dispatch tables and so of every runner's report."""
+    out: dict = {}
+    for name, op in spec.OPS.items():
+        out[name] = op
+        if f"{name}_tangent" in spec.TANGENT_OPS:
+            out[f"{name}_tangent"] = spec.TANGENT_OPS[f"{name}_tangent"]
+    return out
+
+
 def entries() -> dict:
-    """{name: spec entry} of the set in use (quatspec's catalog unless :func:`use` chose another)."""
-    return _active if _active is not None else spec.OPS
+    """{name: spec entry} of the set in use (quatspec's documents unless :func:`use` chose another)."""
+    return _active if _active is not None else documents()
 
 
 def entry(name: str):

@@ -305,12 +305,15 @@ class Role:
     """What an argument's values look like: ``edges()`` (tags, id, value) edge values,
     ``random(rng)`` one random ordinary value, ``ordinary`` the value it keeps while
     another argument is the bad one, ``bad()`` (tags, id, value) bad values (the "nan-inf"
-    ones first, then the role's own)."""
+    ones first, then the role's own), ``pairs()`` joint values of two such arguments."""
 
     edges: Callable
     random: Callable
     ordinary: object
     bad: Callable
+    # (tags, id, x0, x1) values chosen together for an entry with two arguments of this
+    # role (two quaternions, two directions), or None
+    pairs: Callable | None = None
 
 
 _VECTOR_EDGES = [
@@ -330,7 +333,7 @@ _AXIS_EDGES = [(t, i, unit(v)) for t, i, v in _VECTOR_EDGES if i in ("x", "gener
     (["unit"], "(1,1,1)/sqrt3", unit([1, 1, 1]))
 ]
 
-QUATERNION = Role(edge_quats, random_unit_quat, ORDINARY_Q, bad_quats)
+QUATERNION = Role(edge_quats, random_unit_quat, ORDINARY_Q, bad_quats, pair_cases)
 MATRIX = Role(edge_matrices, lambda rng: matrix_of(random_unit_quat(rng)), ORDINARY_R, bad_matrices)
 VECTOR = Role(lambda: list(_VECTOR_EDGES), random_vec, ORDINARY_V, bad_vectors)
 
@@ -403,15 +406,33 @@ ROLES = {
     ),
     "s": _scalar_role(2.0),  # a scale factor
     "axis": Role(lambda: list(_AXIS_EDGES), lambda rng: unit(random_vec(rng)), ORDINARY_V, bad_vectors),
-    "r": Role(lambda: _VECTOR_EDGES + _ROTVEC_EDGES, random_vec, ORDINARY_V, bad_vectors),  # rotation vector
+    # rotation vectors: from_rotvec's and the Lie Jacobians' r, retract's step d
+    "r": Role(lambda: _VECTOR_EDGES + _ROTVEC_EDGES + rotation_vector_edges(), random_vec, ORDINARY_V, bad_vectors),
+    "d": Role(lambda: _VECTOR_EDGES + rotation_vector_edges(), random_vec, ORDINARY_V, bad_vectors),
+    "angles": Role(lambda: _VECTOR_EDGES + euler_angle_edges(), random_vec, ORDINARY_V, bad_vectors),  # Euler angles
+    # from_two_vectors' directions (any nonzero length)
+    "a": Role(lambda: list(_VECTOR_EDGES), random_vec, ORDINARY_V, bad_vectors, lambda: direction_pairs()),
+    "b": Role(lambda: list(_VECTOR_EDGES), random_vec, ORDINARY_V, bad_vectors, lambda: direction_pairs()),
     "r1": _uniform_role("r1", 0.3),
     "r2": _uniform_role("r2", 0.6),
     "r3": _uniform_role("r3", 0.8),
 }
 
 
-def role(arg) -> Role:
-    """The role of spec argument ``arg`` (a spec.core.Arg)."""
+# Roles an entry names for an argument (spec.core.op ``input_roles``) whose values are not
+# those of its shape and name.
+NAMED_ROLES = {
+    # to_euler: the quaternions at and next to every sequence's gimbal lock as well
+    "gimbal_lock": Role(lambda: edge_quats() + euler_lock_quats(), random_unit_quat, ORDINARY_Q, bad_quats),
+}
+
+
+def role(arg, op=None) -> Role:
+    """The role of spec argument ``arg`` (a spec.core.Arg) of entry ``op`` (a spec.core.Op,
+    whose ``input_roles`` name a role of :data:`NAMED_ROLES` for some arguments)."""
+    named = (op.input_roles or {}).get(arg.name) if op is not None else None
+    if named is not None:
+        return NAMED_ROLES[named]
     if arg.shape == (4,):
         return QUATERNION
     if arg.shape == (3, 3):
@@ -419,3 +440,107 @@ def role(arg) -> Role:
     if arg.name in ROLES:
         return ROLES[arg.name]
     return VECTOR if arg.shape == (3,) else SCALAR
+
+
+# -------------------------------------- tangent space, Euler angles, two vectors (issue 14)
+def rotation_vector_edges():
+    """Rotation vectors on the tangent Jacobians' series threshold |r|^2 = 1 (both sides, at a
+    relative distance of 1e-12) and near 2 pi, where the inverse Jacobians are singular.  The
+    near-2-pi ones lie along x so that |r| is exact: about a generic axis the rounding of |r|
+    alone moves 2 pi - |r| by ~1e-15, a relative change of 1e-15/(2 pi - |r|) in the inverse."""
+    out = []
+    for side, f in (("below", 1 - 1e-12), ("above", 1 + 1e-12)):
+        out.append((["branch-threshold"], f"|r|^2 = 1 {side}@generic", scaled_axis(AXES["generic"], f)))
+    two_pi = 2 * angle_value("pi")
+    for delta in ("-1e-3", "-1e-6", ""):
+        length = float(two_pi + (mpmath.mpf(delta) if delta else 0))
+        out.append((["near-2pi"], f"|r|=2pi{delta}@x", [length, 0.0, 0.0]))
+    out.append((["generic"], "|r|=4@generic", scaled_axis(AXES["generic"], 4)))
+    return out
+
+
+def euler_angle_edges():
+    """Euler angle triples: the middle angle at every gimbal lock (0, pi, +-pi/2) and next to
+    it (+-1e-9, and 1e-300 next to 0), the outer angles generic, at +-pi, or zero."""
+    out = [(["euler"], "angles=0", [0.0, 0.0, 0.0]), (["euler"], "angles=big", [7.0, -8.5, 10.0])]
+    pi = float(angle_value("pi"))
+    for mid, label in ((0.0, "0"), (pi, "pi"), (pi / 2, "pi/2"), (-pi / 2, "-pi/2")):
+        for d in (0.0, 1e-9, -1e-9):
+            out.append((["euler", "gimbal-lock"], f"a1={label}{d:+g}", [0.3, mid + d, -0.7]))
+    out.append((["euler", "gimbal-lock"], "a1=1e-300", [0.3, 1e-300, -0.7]))
+    out.append((["euler"], "outer=+-pi", [pi, 0.4, -pi]))
+    return out
+
+
+def euler_lock_quats():
+    """Quaternions at and next to the gimbal locks of every sequence, with the lock exact in
+    doubles (non-unit on purpose: the angles are scale-free).  Proper sequences about axis A
+    lock where x_B = x_k = 0 (a rotation about A) or w = x_A = 0 (a half-turn about an axis
+    perpendicular to A); Tait-Bryan ones where w = +-x_B and x_A = +-x_C (middle angle
+    +-pi/2).  Next to the lock: one component moved by 1e-9 relative, by 1 ulp, or 1e-300."""
+    out = []
+    for a in "xyz":
+        rest = [c for c in "xyz" if c != a]
+        about = {"w": 0.6, a: 0.8, rest[0]: 0.0, rest[1]: 0.0}
+        half = {"w": 0.0, a: 0.0, rest[0]: 0.6, rest[1]: -0.8}
+        for name, q, key, tiny in (("about", about, rest[0], 1e-300), ("half-turn", half, "w", -1e-300)):
+            out.append(_lock(_AT_LOCK, f"lock {name} {a}", q))
+            out.append(_lock(_NEXT_TO_LOCK, f"lock {name} {a}, {key} {tiny:+g}", {**q, key: tiny}))
+            out.append(_lock(_NEXT_TO_LOCK, f"lock {name} {a}, {key} +1e-9", {**q, key: q[key] + 1e-9}))
+    for b in "xyz":
+        a, c = [x for x in "xyz" if x != b]
+        for sb in (1, -1):
+            for sc in (1, -1):
+                q = {"w": 0.6, b: sb * 0.6, a: 0.8, c: sc * 0.8}
+                label = f"lock w={'+' if sb > 0 else '-'}{b}, {c}={'+' if sc > 0 else '-'}{a}"
+                out.append(_lock(_AT_LOCK, label, q))
+                out.append(_lock(_NEXT_TO_LOCK, label + " +1ulp", {**q, b: math.nextafter(q[b], math.inf)}))
+                out.append(_lock(_NEXT_TO_LOCK, label + " +1e-9", {**q, c: q[c] * (1 + 1e-9)}))
+    return out
+
+
+_AT_LOCK, _NEXT_TO_LOCK = ["gimbal-lock"], ["near-gimbal-lock"]
+
+
+def _lock(tags, cid, comps):
+    return list(tags), cid, [float(comps[k]) for k in "wxyz"]
+
+
+def direction_pairs():
+    """(tags, id, a, b) for the two-vector rotation: parallel and exactly antiparallel pairs
+    (ratios exact in doubles), antiparallel +- tiny angles about a generic and an axis-aligned
+    direction, ties of the perpendicular-axis choice, and lengths 1e-300 .. 1e300."""
+    g = [0.3, -0.5, 0.8]
+    out = [
+        (["parallel"], "a=b", g, list(g)),
+        (["parallel"], "b=4a", g, scaled(g, 4)),
+        (["antiparallel"], "b=-a", g, neg(g)),
+        (["antiparallel"], "b=-2a", g, scaled(g, -2)),
+        (["antiparallel"], "(1,2,3),(-3,-6,-9)", [1.0, 2.0, 3.0], [-3.0, -6.0, -9.0]),
+        (["antiparallel"], "x,-x", [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        (["antiparallel", "tie"], "(1,1,1),-(1,1,1)", [1.0, 1.0, 1.0], [-1.0, -1.0, -1.0]),
+        (["antiparallel", "tie"], "(0,1,-1),-(0,1,-1)", [0.0, 1.0, -1.0], [0.0, -1.0, 1.0]),
+        (["antiparallel", "huge"], "2^996 g,-2^-996 g", scaled(g, 2.0**996), scaled(g, -(2.0**-996))),
+        (["orthogonal"], "x,y", [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        (["huge"], "1e-300 x,1e300 y", [1e-300, 0.0, 0.0], [0.0, 1e300, 0.0]),
+        (["subnormal"], "5e-324 x,g", [5e-324, 0.0, 0.0], g),
+    ]
+    for delta in (1e-6, 1e-12, 1e-15):
+        out.append((["near-antiparallel"], f"x,-x rotated {delta:g}", [1.0, 0.0, 0.0], [-1.0, delta, 0.0]))
+        b = rotated(neg(g), (0.8, 0.0, -0.3), delta)
+        out.append((["near-antiparallel"], f"g,-g rotated {delta:g}", g, scaled(b, 3)))
+    out.append((["near-parallel"], "g,g rotated 1e-12", g, rotated(g, (0.8, 0.0, -0.3), 1e-12)))
+    return out
+
+
+def rotated(v, axis, angle):
+    """Nearest doubles to v rotated by ``angle`` about ``axis`` (Rodrigues, 60 digits)."""
+    with mpmath.workdps(60):
+        k = [mpmath.mpf(c) for c in axis]
+        n = mpmath.sqrt(sum(c * c for c in k))
+        k = [c / n for c in k]
+        x = [mpmath.mpf(c) for c in v]
+        c, s = mpmath.cos(angle), mpmath.sin(angle)
+        kx = [k[1] * x[2] - k[2] * x[1], k[2] * x[0] - k[0] * x[2], k[0] * x[1] - k[1] * x[0]]
+        kv = sum(a * b for a, b in zip(k, x))
+        return [float(x[i] * c + kx[i] * s + k[i] * kv * (1 - c)) for i in range(3)]

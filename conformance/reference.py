@@ -177,10 +177,10 @@ def evaluate(name: str, inputs: dict, with_jacobians: bool = False):
         k += a.size
     jacs = {}
     if with_jacobians:
-        n = op.out_size
-        for a in op.inputs:
-            jacs[f"d_{a.name}"] = res[k : k + n * a.size]
-            k += n * a.size
+        for a, rows in zip(op.inputs, op.jacobian_program().jacobians):
+            n = len(rows) * len(rows[0])
+            jacs[f"d_{a.name}"] = res[k : k + n]
+            k += n
     return outs, jacs
 
 

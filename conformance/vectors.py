@@ -134,7 +134,12 @@ def _header(op, precision) -> dict:
         "digits": reference.DIGITS,
         "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
         "outputs": [{"name": a.name, "shape": list(a.shape)} for a in op.outputs],
-        "jacobians": [{"name": f"d_{a.name}", "shape": [op.out_size, a.size]} for a in op.inputs],
+        "jacobians": [
+            {"name": f"d_{a.name}", "shape": list(shape)}
+            for a, shape in zip(op.inputs, getattr(op, "jacobian_shapes", [(op.out_size, a.size) for a in op.inputs]))
+        ],
+        # the function that computes the case when it is not <op>_with_jacobians
+        **({"function": op.function} if hasattr(op, "function") else {}),
     }
 
 
@@ -214,7 +219,7 @@ def build_all(names=None, log=print, jobs=None) -> dict:
     """{path relative to conformance/vectors: text} of the JSON files of every precision
     (every op, or those in ``names``), built by ``jobs`` processes (default: one per CPU;
     the ops are independent and each is seeded by its name, so the result is the same);
-    the ops are those of conformance.catalog (quatspec's, or a user's spec module)."""
+    the ops are those of conformance.catalog (quatspec's documents, or a user's spec module)."""
     todo = [n for n in catalog.entries() if not names or n in names]
     jobs = max(1, min(len(todo), jobs or os.cpu_count() or 1))
     out = {}

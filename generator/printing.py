@@ -352,3 +352,31 @@ def flat_results(f, printer, dims=lambda shape: shape):
             items = [printer.doprint(e) for name, g, ents in f.jacobian_stores if name == r.name for e in ents]
         out.append((r.name, dims(r.shape), items))
     return out
+
+
+SCALAR_LAST = (1, 2, 3, 0)  # (w, x, y, z)[SCALAR_LAST] = (x, y, z, w)
+
+
+def scalar_last_layout(f) -> list | None:
+    """For ``scalar_first=False``: per result of ``f``, the permutations of its last two
+    axes (None: kept) that put its quaternions in (x, y, z, w) order: a quaternion output's
+    components, an ambient Jacobian's rows of a quaternion output and columns of a quaternion
+    input (tangent-space rows and columns are not quaternion components); None for an entry
+    whose arguments are in a fixed order (``layout_fixed``)."""
+    op = f.op
+    if op.layout_fixed:
+        return None
+    rows: list = []
+    for a in op.outputs:
+        idx = list(range(len(rows), len(rows) + a.size))
+        rows += [idx[i] for i in SCALAR_LAST] if a.shape == (4,) else idx
+    row_perm = tuple(rows) if rows != sorted(rows) else None
+    out: list = []
+    for r in f.results:
+        if r.group is None:
+            out.append((None, SCALAR_LAST if r.shape == (4,) else None))
+        elif f.kind == "tangent":
+            out.append((None, None))
+        else:
+            out.append((row_perm, SCALAR_LAST if op.inputs[r.group].shape == (4,) else None))
+    return out

@@ -285,6 +285,9 @@ class Op:
     finite_domain: dict | None = None
     derivative_overflow: dict | None = None
     formula: str | None = None  # LaTeX of what the entry computes (docs/reference/)
+    input_roles: dict | None = None  # {input name: role name} (conformance.inputs.NAMED_ROLES)
+    tangent_jacobians: bool = False  # also <op>_with_tangent_jacobians (spec.tangent_program)
+    layout_fixed: bool = False  # its quaternions are in the order its name says (no scalar_first)
     # a user's spec module (spec.user): the file and line of the entry; None for quatspec's own
     origin: str | None = None
     line: int | None = None
@@ -348,7 +351,9 @@ class Op:
                 # NaN may pass its other checks (a series branch with w = inf) where its IEEE
                 # results would differ from the full program's
                 builder.assumptions[:0] = _inputs_in_range(self.symbols(), build.fmt)
-            self._cache[key] = Program(self.flat_symbols(), builder.bindings, flat, builder.assumptions, builder.notes)
+            self._cache[key] = Program(
+                self.flat_symbols(), builder.bindings, flat, builder.assumptions, builder.notes, builder.products
+            )
         return self._cache[key]
 
     def outputs_flat(self):
@@ -369,6 +374,16 @@ class Op:
         key = ("jac", build)
         if key not in self._cache:
             self._cache[key] = _differentiate(self.program(build))
+        return self._cache[key]
+
+    def tangent_program(self, build: Build = DEFAULT_BUILD):
+        """Values and the tangent-space Jacobians for unit-quaternion inputs (right
+        perturbations, spec.tangent_program), derived from :meth:`jacobian_program`."""
+        key = ("tangent", build)
+        if key not in self._cache:
+            from .tangent_program import tangent_program
+
+            self._cache[key] = tangent_program(self, build)
         return self._cache[key]
 
     # ---- composition -----------------------------------------------------------
@@ -478,6 +493,7 @@ class Program:
     outputs: list
     assumptions: list = field(default_factory=list)
     notes: dict = field(default_factory=dict)  # branch condition -> why it exists
+    products: list = field(default_factory=list)  # (result, q, p): entries of each hamilton(q, p)
 
 
 @dataclass
@@ -509,6 +525,7 @@ class _Builder:
         self.bindings = []
         self.assumptions = []
         self.notes = {}  # condition -> why (see where)
+        self.products = []  # (result, q, p) of every hamilton(q, p): spec.tangent_program's chain rule
 
 
 _ACTIVE: list = []
@@ -633,6 +650,9 @@ def op(
     derivative_overflow=None,
     name=None,
     formula=None,
+    input_roles=None,
+    tangent_jacobians=False,
+    layout_fixed=False,
 ):
     """Register a spec entry.
 
@@ -679,6 +699,13 @@ def op(
     derivatives (Hessians); predicates on the float inputs as for ``near_singular``.
     ``formula``: LaTeX of what the entry computes, in the notation of docs/math.md, for the
     reference pages (the program itself is written for accuracy, not for reading).
+    ``input_roles``: ``{input name: role name}`` for an argument whose conformance values
+    are not the ones its shape and name give (conformance.inputs.NAMED_ROLES), e.g. the
+    quaternion of to_euler, which also needs the gimbal locks of its sequence.
+    ``tangent_jacobians``: the entry also has ``<op>_with_tangent_jacobians``, for unit
+    quaternion inputs, with Jacobians in the tangent space (:meth:`Op.tangent_program`).
+    ``layout_fixed``: the entry's (4,) arguments are stored in the order its name says
+    (to_xyzw, from_xyzw), so its Python functions take no ``scalar_first`` option.
     """
 
     def deco(fn):
@@ -702,6 +729,9 @@ def op(
             finite_domain=finite_domain,
             derivative_overflow=derivative_overflow,
             formula=formula,
+            input_roles=input_roles,
+            tangent_jacobians=tangent_jacobians,
+            layout_fixed=layout_fixed,
             origin=origin,
             line=fn.__code__.co_firstlineno if origin else None,
         )
@@ -721,6 +751,8 @@ def op(
                 raise SpecError(entry, f"finite_domain[{key!r}] = {args!r}: keys {FINITE_DOMAIN_KEYS}, input names")
         if not set(derivative_overflow or {}) <= set(DERIVATIVE_SCOPES):
             raise SpecError(entry, f"derivative_overflow scopes must be among {DERIVATIVE_SCOPES}")
+        if not set(input_roles or {}) <= names:
+            raise SpecError(entry, f"input_roles {input_roles!r}: keys must be input names")
         if entry.name in registry:
             raise SpecError(entry, "defined twice")
         registry[entry.name] = entry
@@ -763,7 +795,10 @@ def hamilton(q, p):
     pw, pv = p[0], sp.Matrix(p[1:])
     lin = let(qw * pv + pw * qv)
     rot = let(cross(qv, pv))
-    return quat(qw * pw - dot(qv, pv), lin + rot)
+    out = quat(qw * pw - dot(qv, pv), lin + rot)
+    if _ACTIVE:  # the tangent program differentiates a product by the group's chain rule
+        _ACTIVE[-1].products.append((tuple(out), tuple(q), tuple(p)))
+    return out
 
 
 def conj(q):

@@ -67,6 +67,7 @@ def slerp(q0, q1, t):
     singular="switches branch (Jacobian jumps) where q0 . q1 changes sign",
     conditioning=lambda q0, q1, t: _conditioning(q0, where(dot(q0, q1) < 0, -q1, q1), t),
     rounding_decided=lambda x, eps: near_sign_change(x["q0"], x["q1"], 64 * eps),
+    tangent_jacobians=True,
 )
 def slerp_shortest(q0, q1, t):
     q1s = let(where(dot(q0, q1) < 0, -q1, q1, why="q1 in the other hemisphere: the short way"))

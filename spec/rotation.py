@@ -1,8 +1,31 @@
 """Rotations of vectors and conversions to and from other rotation representations."""
 
+import math
+
+import mpmath
 import sympy as sp
 
-from .core import E1, M, Norm, Q, S, V, all_zero, cross, dot, guard, im, let, not_nan, op, pow2_rescale, quat, where
+from .core import (
+    E1,
+    M,
+    Norm,
+    Q,
+    S,
+    V,
+    all_zero,
+    cross,
+    dot,
+    guard,
+    im,
+    let,
+    magnitude,
+    not_nan,
+    op,
+    pow2_rescale,
+    quat,
+    vec3,
+    where,
+)
 from .functions import angle as atan2_nonneg
 from .functions import exp_pure, log_vector, scaled_vector
 
@@ -16,6 +39,7 @@ from .functions import exp_pure, log_vector, scaled_vector
     tol=4,
     singular="none: polynomial, defined and smooth everywhere",
     finite_domain={"values": (), "jacobians": ()},
+    tangent_jacobians=True,
 )
 def rotate(q, v):
     w, u = q[0], im(q)
@@ -149,6 +173,7 @@ def to_axis_angle(q):
     singular="none: smooth everywhere",
     # the angle |r| is a rounded hypot, known to |r| eps: the result to |r|/2 eps
     conditioning=lambda r: Norm(*r) / 2,
+    tangent_jacobians=True,
 )
 def from_rotvec(r):
     return exp_pure(r / 2)
@@ -162,8 +187,90 @@ def from_rotvec(r):
     outputs={"out": V},
     tol=8,
     singular="flips to -r across angle pi (w = 0); q = 0 gives r = 0",
+    tangent_jacobians=True,
 )
 def to_rotvec(q):
     sign = let(where(q[0] < 0, -1, 1, why="w < 0: -q, the same rotation"))
     u = let(sign * im(q))
     return 2 * log_vector(u, sign * q[0])
+
+
+def _unit(x):
+    """x/|x| for nonzero x of any magnitude (formed from 2^k x, exact power of two), or the
+    harmless E1 where x = 0 (callers take another branch there)."""
+    c = pow2_rescale(x)
+    xs = let(guard(c * x, sp.Not(all_zero(*x)), E1))
+    return let(xs / let(magnitude(*xs))), xs
+
+
+def _perpendicular(a):
+    """A unit vector perpendicular to the unit vector a: a x e_m for the coordinate axis e_m
+    of the smallest |a_m| (first of x, y, z on ties), normalized; the two components it is
+    made of hold at least 2/3 of |a|^2, so it never cancels."""
+    ax, ay, az = [sp.Abs(c) for c in a]
+    pick_x = sp.And(ax <= ay, ax <= az)
+    pick_y = sp.And(sp.Not(pick_x), ay <= az)
+    crosses = [vec3(0, a[2], -a[1]), vec3(-a[2], 0, a[0]), vec3(a[1], -a[0], 0)]
+    p = let(
+        where(
+            pick_x,
+            crosses[0],
+            where(pick_y, crosses[1], crosses[2], why="smallest |a_y|: a x e_y, else a x e_z"),
+            why="smallest |a_x|: a x e_x",
+        )
+    )
+    return p / let(magnitude(*p))
+
+
+# Errors are measured against 1/cos(angle/2) = 2|a||b| / ||b| a + |a| b| (error_scale): the
+# axis of nearly antiparallel vectors is ill-conditioned, a relative change eps of an input
+# turns it by eps/cos(angle/2), and the rounding of a^ and b^ (or of a x b formed from the
+# inputs) is such a change in any double implementation without extra precision.  At
+# exact antiparallel the scale is infinite and the default (largest output) applies.
+@op(
+    doc="Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.",
+    eq=None,
+    formula=r"\mathrm{out} = \left(\tfrac{\|\mathbf h\|}{2},\ \frac{\hat{\mathbf a} \times \hat{\mathbf b}}{\|\mathbf h\|}\right), \quad \mathbf h = \hat{\mathbf a} + \hat{\mathbf b},\ \hat{\mathbf a} = \mathbf a / \|\mathbf a\|",
+    inputs={"a": V, "b": V},
+    outputs={"out": Q},
+    tol=4,
+    singular="exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors",
+    error_scale=lambda a, b: 2 * Norm(*a) * Norm(*b) / Norm(*(Norm(*b) * a + Norm(*a) * b)),
+    near_singular=lambda x: near_antiparallel(x["a"], x["b"]),
+)
+def from_two_vectors(a, b):
+    au, a_scaled = _unit(a)
+    bu, _ = _unit(b)
+    h = let(au + bu)
+    # exactly antiparallel: the cross product of the (exactly scaled) inputs is exactly 0 in
+    # any arithmetic (a_i b_j and a_j b_i are the same real number); h = 0 also catches the
+    # inputs that are nearly antiparallel and normalize to exact negatives
+    bs = pow2_rescale(b) * b
+    antiparallel = sp.Or(sp.And(all_zero(*cross(a_scaled, bs)), dot(a_scaled, bs) < 0), all_zero(*h))
+    hs = let(guard(h, sp.Not(antiparallel), E1))
+    nh = let(magnitude(*hs))
+    general = quat(nh / 2, cross(au, bu) / nh)
+    half_turn = quat(0, _perpendicular(au))
+    # a zero input gives the identity, unless the other holds a NaN (then NaN, as everywhere)
+    zero = sp.And(sp.Or(all_zero(*a), all_zero(*b)), *[not_nan(c) for c in list(a) + list(b)])
+    return where(
+        zero,
+        sp.Matrix([1, 0, 0, 0]),
+        where(antiparallel, half_turn, general, why="exactly antiparallel: half turn about a x e_m"),
+        why="a = 0 or b = 0: the identity",
+    )
+
+
+def near_antiparallel(a, b):
+    """Within 1e-2 of antiparallel but not exactly (float inputs): there the rotation axis of
+    from_two_vectors, and so its Jacobian ~ 1/|a^ + b^|, is known to eps/|a^ + b^| only."""
+    if not all(math.isfinite(c) for c in list(a) + list(b)):
+        return False
+    with mpmath.workdps(60):
+        ma, mb = [mpmath.mpf(c) for c in a], [mpmath.mpf(c) for c in b]
+        na, nb = mpmath.sqrt(sum(c * c for c in ma)), mpmath.sqrt(sum(c * c for c in mb))
+        if na == 0 or nb == 0:
+            return False
+        h = mpmath.sqrt(sum((x / na + y / nb) ** 2 for x, y in zip(ma, mb)))
+        cross_ab = [ma[1] * mb[2] - ma[2] * mb[1], ma[2] * mb[0] - ma[0] * mb[2], ma[0] * mb[1] - ma[1] * mb[0]]
+        return h < mpmath.mpf("1e-2") and any(c != 0 for c in cross_ab)

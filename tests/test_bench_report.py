@@ -153,6 +153,14 @@ def _synthetic():
                 },
             },
         },
+        "tangent": {
+            "source": "synthetic",
+            "rows": [
+                {"op": "multiply", "quatspec": 60, "symforce": 224},
+                {"op": "inverse", "quatspec": 34, "symforce": 34},  # a tie: the goal is strict
+                {"op": "rotate", "quatspec": 50, "symforce": None},  # SymForce not installed
+            ],
+        },
     }
 
 
@@ -181,6 +189,10 @@ def test_goals_are_computed_from_the_figures():
     assert gs[("CasADi SX", "rotate: SX instructions <= liecasadi")].met is None
     assert gs[("NumPy 10^6", "log: compiled path within 1.2x numpy-quaternion")].met is True  # 36/31 = 1.16
     assert gs[("NumPy 10^6", "exp: compiled path within 1.2x numpy-quaternion")].met is False  # 40/26 = 1.54
+    tangent = "tangent Jacobians"
+    assert gs[(tangent, "multiply_with_tangent_jacobians: operations < SymForce")].met is True
+    assert gs[(tangent, "inverse_with_tangent_jacobians: operations < SymForce")].met is False
+    assert gs[(tangent, "rotate_with_tangent_jacobians: operations < SymForce")].met is None
 
 
 def _with_float_rows(res):
@@ -218,13 +230,14 @@ def test_markdown_lists_every_goal_with_its_status():
     res = _synthetic()
     md = report.markdown(res)
     gs = goals.all_goals(res)
-    lines = [line for line in md.splitlines() if line.startswith("| 9 |") or line.startswith("| 5 |")]
+    lines = [line for line in md.splitlines() if line.startswith(("| 9 |", "| 5 |", "| 14 |"))]
     assert len(lines) == len(gs)
     for g, line in zip(gs, lines):
         assert g.goal in line and report.status(g) in line
     met = sum(g.met is True for g in gs)
     assert f"{met} met, {sum(g.met is False for g in gs)} not met" in md
     assert "clang not found" in md and "Sophus not available" in md
+    assert "| multiply | 60 | 224 | 0.27 |" in md  # the tangent section's own table
     assert "partial run" in report.markdown(dict(res, sections=["c"]), partial=True)
 
 

@@ -20,7 +20,16 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 from ...ir import memo
-from ...printing import TargetPrinter, by_group, doc_lines, flat_lines, flat_results, runtime_files, template_env
+from ...printing import (
+    TargetPrinter,
+    by_group,
+    doc_lines,
+    flat_lines,
+    flat_results,
+    runtime_files,
+    scalar_last_layout,
+    template_env,
+)
 from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "casadi"
@@ -115,6 +124,16 @@ def _dims(shape):
     return tuple(shape)
 
 
+def _casadi_layout(layout, f):
+    """NumPy's (axis -2, axis -1) permutations as CasADi's (rows, columns): a vector result
+    is a column, so its permutation is of rows; None where the entry has no scalar_first."""
+    if layout is None:
+        return None
+    return [
+        (last, None) if r.group is None else (second_last, last) for r, (second_last, last) in zip(f.results, layout)
+    ]
+
+
 def signature(op, jac: bool) -> str:
     """Both call styles with CasADi shapes, for docs/reference/."""
     name = op.name + ("_with_jacobians" if jac else "")
@@ -154,11 +173,15 @@ def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT
                 funcs.append(
                     {
                         "op": op,
-                        "jac": f.kind == "jacobians",
+                        "fname": f.name,
+                        "kind": f.kind,
+                        "jac": f.kind != "value",
                         "doc": doc_lines(op),
                         "body": [line for line in body if not line.startswith("_in_range = ")],
                         "results": printed,
                         "dims": [_dims(a.shape) for a in op.inputs],
+                        "layout": _casadi_layout(scalar_last_layout(f), f),
+                        "quaternion": tuple(a.shape == (4,) for a in op.inputs),
                     }
                 )
         files[f"{out_dir}/{group}.py"] = env.get_template("group.py.j2").render(

@@ -10,6 +10,8 @@ from pathlib import Path
 
 from sympy.printing.numpy import NumPyPrinter
 
+from spec.tangent_program import tangent_shapes
+
 from ...ir import memo
 from ...printing import (
     TargetPrinter,
@@ -19,6 +21,7 @@ from ...printing import (
     flat_lines,
     flat_results,
     runtime_files,
+    scalar_last_layout,
     template_env,
 )
 from ...project import version
@@ -78,10 +81,13 @@ def _shape(shape) -> str:
     return "(" + ", ".join(["..."] + [str(d) for d in shape]) + ")"
 
 
-def _results(op, jac):
-    """(name, shape) of what the function returns: the outputs, then d_<arg> if ``jac``."""
+def _results(op, jac, tangent=False):
+    """(name, shape) of what the function returns: the outputs, then d_<arg> if ``jac`` (in
+    the tangent space if ``tangent``)."""
     results = [(a.name, a.shape) for a in op.outputs]
-    if jac:
+    if tangent:
+        results += [(f"d_{a.name}", s) for a, s in zip(op.inputs, tangent_shapes(op))]
+    elif jac:
         results += [(f"d_{a.name}", (op.out_size, a.size)) for a in op.inputs]
     return results
 
@@ -103,13 +109,15 @@ def stubs(ops, env, package: Package = QUATSPEC, out_dir: str = OUT_DIR) -> dict
     for group, members in by_group(ops).items():
         funcs = []
         for op in members:
-            for jac in (False, True):
-                results = _results(op, jac)
+            for jac, suffix in ((False, ""), (True, "_with_jacobians"), ("tangent", "_with_tangent_jacobians")):
+                if jac == "tangent" and not op.tangent_jacobians:
+                    continue
+                results = _results(op, bool(jac), jac == "tangent")
                 ins = ", ".join(f"{a.name} {_shape(a.shape)}" for a in op.inputs)
                 outs = ", ".join(f"{n} {_shape(s)}" for n, s in results)
                 funcs.append(
                     {
-                        "name": op.name + ("_with_jacobians" if jac else ""),
+                        "name": op.name + suffix,
                         "op": op,
                         "doc": doc_lines(op),
                         "shapes": f"Shapes: {ins} -> {outs}.",
@@ -146,7 +154,8 @@ def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT
                     {
                         "op": op,
                         "f": f,
-                        "jac": f.kind == "jacobians",
+                        "jac": f.kind != "value",
+                        "layout": scalar_last_layout(f),
                         "doc": doc_lines(op),
                         "body": body,
                         "checked": checked,
