@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def _generate(*runs):
     """For each (out, seed): everything the generator writes (code and reference pages)
     into ``out``, from scratch.  The runs are independent processes and go side by side
-    (each is a few minutes of SymPy on one core)."""
+    (each is a minute or more of SymPy on one core)."""
     procs = []
     for out, seed in runs:
         env = dict(os.environ, PYTHONHASHSEED=str(seed))
@@ -40,9 +40,10 @@ def test_generated_code_is_current(request):
 
 
 def test_generation_is_deterministic_and_a_cold_run_writes_the_checked_in_files(tmp_path):
-    a, b = _generate((tmp_path / "a", 1), (tmp_path / "b", 2024))
-    assert a.keys() == b.keys()
-    assert [k for k in a if a[k] != b[k]] == []
+    # one cold run at a fixed hash seed against the checked-in files, which another process
+    # wrote (at its own random seed, through the cache): two processes, two seeds, no cache
+    # on one side, so neither the seed nor the cache can change a byte unnoticed
+    (a,) = _generate((tmp_path / "a", 2024))
     checked_in = {Path("generated") / k: (ROOT / "generated" / k).read_bytes() for k in _relative(a, "generated")}
     checked_in.update({Path("docs") / k: (ROOT / "docs" / "reference" / k).read_bytes() for k in _relative(a, "docs")})
     assert [k for k in a if a[k] != checked_in[k]] == [], "a cold run differs from generated/ (run `make generate`)"
