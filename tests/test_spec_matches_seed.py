@@ -9,6 +9,7 @@ import random
 import mpmath
 import pytest
 import sympy as sp
+from _seed_math import qmul
 
 import spec
 from conformance import reference
@@ -24,17 +25,6 @@ AGREE_SERIES = mpmath.mpf(10) ** -22
 # ------------------------------------------------------------------ seed, literally
 def m(x):
     return [mpmath.mpf(c) for c in x]
-
-
-def qmul(q, p):  # eq. 14
-    qw, qx, qy, qz = q
-    pw, px, py, pz = p
-    return [
-        qw * pw - qx * px - qy * py - qz * pz,
-        qx * pw + qw * px - qz * py + qy * pz,
-        qy * pw + qz * px + qw * py - qx * pz,
-        qz * pw - qy * px + qx * py + qw * pz,
-    ]
 
 
 def conj(q):  # eq. 8

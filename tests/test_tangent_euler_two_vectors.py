@@ -12,6 +12,7 @@ import random
 import mpmath
 import numpy as np
 import pytest
+from _seed_math import qmul
 
 import quatspec as qs
 import spec
@@ -28,17 +29,6 @@ EPS = 2.0**-52
 
 def mp(x):
     return [mpmath.mpf(c) for c in x]
-
-
-def qmul(q, p):  # seed eq. 14
-    qw, qx, qy, qz = q
-    pw, px, py, pz = p
-    return [
-        qw * pw - qx * px - qy * py - qz * pz,
-        qx * pw + qw * px - qz * py + qy * pz,
-        qy * pw + qz * px + qw * py - qx * pz,
-        qz * pw - qy * px + qx * py + qw * pz,
-    ]
 
 
 def conj(q):

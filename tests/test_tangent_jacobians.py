@@ -13,6 +13,7 @@ import random
 
 import mpmath
 import pytest
+from _seed_math import qmul
 
 import spec
 from conformance import reference
@@ -22,17 +23,6 @@ H = mpmath.mpf("1e-25")
 AGREE = mpmath.mpf("1e-20")
 RNG = random.Random(1414)
 ENTRIES = sorted(spec.TANGENT_OPS)
-
-
-def qmul(q, p):  # seed eq. 14
-    qw, qx, qy, qz = q
-    pw, px, py, pz = p
-    return [
-        qw * pw - qx * px - qy * py - qz * pz,
-        qx * pw + qw * px - qz * py + qy * pz,
-        qy * pw + qz * px + qw * py - qx * pz,
-        qz * pw - qy * px + qx * py + qw * pz,
-    ]
 
 
 def exp_axis(j, h):  # Exp(h e_j), seed eq. 20
