@@ -287,6 +287,9 @@ class Op:
     formula: str | None = None  # LaTeX of what the entry computes (docs/reference/)
     input_roles: dict | None = None  # {input name: role name} (conformance.inputs.NAMED_ROLES)
     tangent_jacobians: bool = False  # also <op>_with_tangent_jacobians (spec.tangent_program)
+    # the values and tangent Jacobians stated in closed form (the ordinary build of
+    # <op>_with_tangent_jacobians; verified against the derived ones, generator.validate)
+    tangent_form: Callable | None = None
     layout_fixed: bool = False  # its quaternions are in the order its name says (no scalar_first)
     # a user's spec module (spec.user): the file and line of the entry; None for quatspec's own
     origin: str | None = None
@@ -376,14 +379,17 @@ class Op:
             self._cache[key] = _differentiate(self.program(build))
         return self._cache[key]
 
-    def tangent_program(self, build: Build = DEFAULT_BUILD):
+    def tangent_program(self, build: Build = DEFAULT_BUILD, derived: bool = False):
         """Values and the tangent-space Jacobians for unit-quaternion inputs (right
-        perturbations, spec.tangent_program), derived from :meth:`jacobian_program`."""
-        key = ("tangent", build)
+        perturbations, spec.tangent_program): for the ordinary build of an entry with a
+        ``tangent_form``, the stated form (:func:`spec.tangent_program.stated_program`);
+        otherwise, or with ``derived``, derived from :meth:`jacobian_program`."""
+        stated = self.tangent_form is not None and build.range == "ordinary" and not derived
+        key = ("tangent", build, stated)
         if key not in self._cache:
-            from .tangent_program import tangent_program
+            from .tangent_program import stated_program, tangent_program
 
-            self._cache[key] = tangent_program(self, build)
+            self._cache[key] = stated_program(self, build) if stated else tangent_program(self, build)
         return self._cache[key]
 
     # ---- composition -----------------------------------------------------------
@@ -652,6 +658,7 @@ def op(
     formula=None,
     input_roles=None,
     tangent_jacobians=False,
+    tangent_form=None,
     layout_fixed=False,
 ):
     """Register a spec entry.
@@ -704,6 +711,16 @@ def op(
     quaternion of to_euler, which also needs the gimbal locks of its sequence.
     ``tangent_jacobians``: the entry also has ``<op>_with_tangent_jacobians``, for unit
     quaternion inputs, with Jacobians in the tangent space (:meth:`Op.tangent_program`).
+    ``tangent_form``: the values and tangent Jacobians of ``<op>_with_tangent_jacobians``
+    stated in closed form (the Lie-group identities, e.g. d to_rotvec(q (x) Exp(d))/dd =
+    J_r^-1(r)): a function of the input symbols, written in this vocabulary (let, where,
+    guard, assume, ...), returning the entry's outputs followed by one Jacobian per input
+    (Matrices of the shapes :func:`spec.tangent_program.tangent_shapes` gives), valid for
+    every finite unit-quaternion input of the ordinary range, the identity and tiny angles
+    included.  It is the ordinary build of the tangent function (constants from
+    ``current_build().fmt``); the full-range fallback stays the derived one.  Never trusted:
+    generation compares it with the derived tangent program at 60 digits
+    (generator.validate) and fails naming the entry where they differ.
     ``layout_fixed``: the entry's (4,) arguments are stored in the order its name says
     (to_xyzw, from_xyzw), so its Python functions take no ``scalar_first`` option.
     """
@@ -731,6 +748,7 @@ def op(
             formula=formula,
             input_roles=input_roles,
             tangent_jacobians=tangent_jacobians,
+            tangent_form=tangent_form,
             layout_fixed=layout_fixed,
             origin=origin,
             line=fn.__code__.co_firstlineno if origin else None,
@@ -753,6 +771,8 @@ def op(
             raise SpecError(entry, f"derivative_overflow scopes must be among {DERIVATIVE_SCOPES}")
         if not set(input_roles or {}) <= names:
             raise SpecError(entry, f"input_roles {input_roles!r}: keys must be input names")
+        if tangent_form is not None and not tangent_jacobians:
+            raise SpecError(entry, "tangent_form= states <op>_with_tangent_jacobians: it needs tangent_jacobians=True")
         if entry.name in registry:
             raise SpecError(entry, "defined twice")
         registry[entry.name] = entry

@@ -6,6 +6,7 @@ import sympy as sp
 
 from .core import Norm, Q, S, all_zero, conj, dot, hamilton, let, op, where
 from .functions import near_sign_change, power_general
+from .lie import exp_half, log_unit
 
 
 def _slerp(q0, q1, t):
@@ -68,7 +69,24 @@ def slerp(q0, q1, t):
     conditioning=lambda q0, q1, t: _conditioning(q0, where(dot(q0, q1) < 0, -q1, q1), t),
     rounding_decided=lambda x, eps: near_sign_change(x["q0"], x["q1"], 64 * eps),
     tangent_jacobians=True,
+    tangent_form=lambda q0, q1, t: _slerp_shortest_tangent(q0, q1, t),
 )
 def slerp_shortest(q0, q1, t):
     q1s = let(where(dot(q0, q1) < 0, -q1, q1, why="q1 in the other hemisphere: the short way"))
     return _slerp(q0, q1s, t)
+
+
+def _slerp_shortest_tangent(q0, q1, t):
+    """slerp_shortest = q0 (x) Exp(t r), r = 2h = local(q0, q1) (the shortest sign), for unit
+    q0, q1 (Sola et al., "A micro Lie theory": the chain rules of Exp, Log and the adjoint):
+    d/d d_q1 = t J_r(t r) J_r^-1(r), d/d d_q0 = R(Exp(t r))^T - t J_r(t r) J_r^-1(r)^T and
+    d/dt = J_r(t r) r = r.  All are matrices about the axis of h (spec.lie.AxisMatrix): the
+    products are three scalars each, and only the two results are assembled."""
+    h, Jinv = log_unit(let(hamilton(conj(q0), q1)))
+    rho = sp.Matrix([let(t * x) for x in h])
+    e, Jr, R, _ = exp_half(rho, let(t * t * Jinv.h2))
+    y = hamilton(q0, e)
+    Jr = Jr.along(h, t, Jinv.h2)
+    d_q1 = (Jr @ Jinv).scaled(t)
+    d_q0 = R.along(h, t, Jinv.h2).T - (Jr @ Jinv.T).scaled(t)
+    return y, d_q0.matrix(), d_q1.matrix(), 2 * h

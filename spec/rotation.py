@@ -28,6 +28,7 @@ from .core import (
 )
 from .functions import angle as atan2_nonneg
 from .functions import exp_pure, log_vector, scaled_vector
+from .lie import exp_half, log_unit
 
 
 @op(
@@ -174,6 +175,7 @@ def to_axis_angle(q):
     # the angle |r| is a rounded hypot, known to |r| eps: the result to |r|/2 eps
     conditioning=lambda r: Norm(*r) / 2,
     tangent_jacobians=True,
+    tangent_form=lambda r: _from_rotvec_tangent(r),
 )
 def from_rotvec(r):
     return exp_pure(r / 2)
@@ -188,11 +190,27 @@ def from_rotvec(r):
     tol=8,
     singular="flips to -r across angle pi (w = 0); q = 0 gives r = 0",
     tangent_jacobians=True,
+    tangent_form=lambda q: _to_rotvec_tangent(q),
 )
 def to_rotvec(q):
     sign = let(where(q[0] < 0, -1, 1, why="w < 0: -q, the same rotation"))
     u = let(sign * im(q))
     return 2 * log_vector(u, sign * q[0])
+
+
+def _from_rotvec_tangent(r):
+    """Exp(r) and its tangent Jacobian J_r(r) (Sola et al., eq. 143), in half angles
+    (spec.lie.exp_half); |r|^2/4 shares |r|^2 with the range check."""
+    rho = let(r / 2)
+    e, J, _, _ = exp_half(rho, let(dot(r, r) / 4))
+    return e, J.matrix()
+
+
+def _to_rotvec_tangent(q):
+    """to_rotvec(q) = 2h and its tangent Jacobian J_r^-1(2h) (Sola et al., eq. 146), for unit
+    q (spec.lie.log_unit)."""
+    h, J = log_unit(q)
+    return 2 * h, J.matrix()
 
 
 def _unit(x):

@@ -20,6 +20,7 @@ import sympy as sp
 
 from .core import E1, M, Norm, Q, V, conj, dot, guard, hamilton, let, magnitude, op, pow2_rescale, where
 from .functions import exp_pure, horner, near_sign_change, series
+from .lie import log_unit
 from .rotation import to_rotvec
 
 # x = |r|^2 below this uses the series (|r| < 1 rad)
@@ -234,6 +235,7 @@ def retract(q, d):
     # attitude_error_rotvec, which is the same function of (q_ref, q)
     rounding_decided=lambda x, eps: near_sign_change(x["q"], x["p"], 64 * eps),
     tangent_jacobians=True,
+    tangent_form=lambda q, p: _local_tangent(q, p),
 )
 def local(q, p):
     # scale-free: each input brought near norm 1 by an exact power of two first, so that the
@@ -241,3 +243,12 @@ def local(q, p):
     q = let(pow2_rescale(list(q)) * q)
     p = let(pow2_rescale(list(p)) * p)
     return to_rotvec(let(hamilton(conj(q), p)))
+
+
+def _local_tangent(q, p):
+    """local(q, p) = 2h = to_rotvec(q* (x) p) for unit q, p, with d/d d_p = J_r^-1(2h) and
+    d/d d_q = -J_r^-1(2h)^T = -J_l^-1(2h) (Sola et al., eqs. 146 and the chain rule of
+    Log(Exp(-d) (x) X)), spec.lie.log_unit."""
+    h, J = log_unit(let(hamilton(conj(q), p)))
+    Jp = J.matrix()
+    return 2 * h, -Jp.T, Jp

@@ -22,6 +22,13 @@ polynomial modulo that relation (numerator and denominator separately).  So
 q* / |q|^2 becomes q*.  That is valid for unit quaternion inputs only, which is what the
 tangent functions document; they are a different function from the entry's own for
 non-unit inputs.
+
+Stated forms: an entry may give its tangent function in closed form instead (``tangent_form``
+of spec.core.op: the Lie-group identities, Sola et al., "A micro Lie theory", written with the
+value's own intermediates), which is far smaller than the chain rule through every arm of
+the value program.  :func:`stated_program` builds it, for the ordinary build only: the
+full-range fallback stays :func:`tangent_program`, and generation checks the two agree at 60
+digits (generator.validate).
 """
 
 from __future__ import annotations
@@ -31,7 +38,7 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
-from .core import DEFAULT_BUILD, Build, JacobianProgram, Program
+from .core import _ACTIVE, DEFAULT_BUILD, Build, JacobianProgram, Program, SpecError, _Builder, _inputs_in_range
 
 # an inlined binding larger than this (SymPy operations) stays a symbol of its own
 INLINE_LIMIT = 80
@@ -271,6 +278,57 @@ def tangent_program(op, build: Build = DEFAULT_BUILD) -> TangentProgram:
     assumptions = [c for c in assumptions if c is not sp.true]
     value = Program(vp.inputs, list(vp.bindings), outputs, assumptions, dict(vp.notes))
     return TangentProgram(syms, bindings, outputs, jacobians, assumptions, len(vp.bindings), value=value)
+
+
+def stated_program(op, build: Build) -> TangentProgram:
+    """The tangent program ``op.tangent_form`` states: its outputs, then one Jacobian per
+    input (shapes of :func:`tangent_shapes`), built as an entry's program is (lets, where()s,
+    range assumptions with the inputs-in-range check first); the bindings the values (and the
+    range checks) need come first, the Jacobians' after them."""
+    builder = _Builder(build)
+    syms = op.symbols()
+    _ACTIVE.append(builder)
+    try:
+        res = op.tangent_form(*syms)
+    finally:
+        _ACTIVE.pop()
+    res = tuple(res) if isinstance(res, (tuple, list)) else (res,)
+    shapes = tangent_shapes(op)
+    if len(res) != len(op.outputs) + len(op.inputs):
+        raise SpecError(
+            op, f"tangent_form returned {len(res)} results, want {len(op.outputs)} outputs and {len(shapes)} Jacobians"
+        )
+    outputs = []
+    for arg, r in zip(op.outputs, res):
+        items = list(r) if isinstance(r, sp.MatrixBase) else [sp.sympify(r)]
+        if len(items) != arg.size:
+            raise SpecError(
+                op, f"tangent_form: output {arg.name!r} has {len(items)} entries, declared shape {arg.shape}"
+            )
+        outputs.extend(items)
+    jacobians = []
+    for arg, (rows, cols), J in zip(op.inputs, shapes, res[len(op.outputs) :]):
+        J = sp.Matrix(J) if not isinstance(J, sp.MatrixBase) else J
+        if J.shape != (rows, cols):
+            raise SpecError(op, f"tangent_form: d_{arg.name} is {J.rows}x{J.cols}, want {rows}x{cols}")
+        jacobians.append([list(J.row(i)) for i in range(rows)])
+    # a stated form is for finite inputs (in the ordinary range, as every ordinary program):
+    # where an input is inf or NaN the derived full program, and its IEEE behaviour, applies
+    assumptions = [c for c in _inputs_in_range(syms, build.fmt) if c is not sp.true] + list(builder.assumptions)
+    # the value program: the bindings the outputs and the checks reach, in their order
+    bound = dict(builder.bindings)
+    need: set = set()
+    todo = [s for e in outputs + assumptions for s in sp.sympify(e).free_symbols]
+    while todo:
+        s = todo.pop()
+        if s in bound and s not in need:
+            need.add(s)
+            todo.extend(sp.sympify(bound[s]).free_symbols)
+    first = [(s, e) for s, e in builder.bindings if s in need]
+    rest = [(s, e) for s, e in builder.bindings if s not in need]
+    inputs = op.flat_symbols()
+    value = Program(inputs, first, outputs, assumptions, dict(builder.notes), builder.products)
+    return TangentProgram(inputs, first + rest, outputs, jacobians, assumptions, len(first), value=value)
 
 
 class TangentEntry:

@@ -31601,7 +31601,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     out[3] = t61 + t62;
 }
 
-/* spec entry: slerp_shortest (value and tangent-space Jacobians); 1809 operations */
+/* spec entry: slerp_shortest (value and tangent-space Jacobians); 218 operations */
 void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -31613,843 +31613,226 @@ void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q
     const double q1_2 = q1[2];
     const double q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_t == NULL) {
-        if (!((fabs(t) <= 3.402823669209385e+38))) {
+        if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 1.157920892373162e+77) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
             qs__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0);
-        const double t1 = ((t0) ? (-q1_0) : (q1_0));
-        const double t2 = ((t0) ? (-q1_1) : (q1_1));
-        const double t3 = ((t0) ? (-q1_2) : (q1_2));
-        const double t4 = ((t0) ? (-q1_3) : (q1_3));
-        const double t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-        const double t6 = t2*q0_0 - t1*q0_1;
-        const double t7 = t4*q0_2 - t3*q0_3;
-        const double t8 = t6 + t7;
-        const double t9 = t3*q0_0 - t1*q0_2;
-        const double t10 = t2*q0_3 - t4*q0_1;
-        const double t11 = t9 + t10;
-        const double t12 = t4*q0_0 - t1*q0_3;
-        const double t13 = t3*q0_1 - t2*q0_2;
-        const double t14 = t12 + t13;
-        const double t15 = (t8*t8) + (t11*t11) + (t14*t14);
-        const double t16 = (t5*t5) + t15;
-        const int t17 = ((t16 > 0.5) && (t16 < 2.0));
-        double t18;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t17) {
-            const double t19 = t15 + (t5 - 1.0)*(t5 + 1.0);
-            const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
-            t18 = (0.5)*t20;
-        } else {
-            t18 = (0.5)*log(t16);
-        }
-        const double t21 = t18*t;
-        const double t22 = (((fabs(t21) < 9.5367431640625e-07)) ? (t21*(t21*(t21*((0.041666666666666664)*t21 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t21)));
-        const int t23 = ((t5 > 0.0) && (t5 > 40.0*fabs(t8)) && (t5 > 40.0*fabs(t11)) && (t5 > 40.0*fabs(t14)));
-        double t24, t25, t26, t27;
-        if (t23) {
-            const double t28 = (t8/t5);
-            const double t29 = (t11/t5);
-            const double t30 = (t14/t5);
-            const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
-            const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
-            const double t33 = t31*(t32*t32)*(t*t);
-            const int t34 = (t33 < 0.1);
-            double t35;
-            /* small angle: series, exact at 0 */
-            if (t34) {
-                const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
-                t24 = sqrt(1.0 - t33*(t36*t36));
-                t35 = t36;
-            } else {
-                const double t37 = sqrt(t33);
-                t24 = cos(t37);
-                t35 = (sin(t37)/t37);
-            }
-            const double t38 = t32*t35*t;
-            t25 = t28*t38;
-            t26 = t29*t38;
-            t27 = t30*t38;
-        } else {
-            const int t39 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
-            const double t40 = ((t39) ? (1.0) : (t8));
-            const double t41 = ((t39) ? (0.0) : (t11));
-            const double t42 = ((t39) ? (0.0) : (t14));
-            const double t43 = (t40*t40) + (t41*t41) + (t42*t42);
-            if (!((t43 >= 8.636168555094445e-78) && (t43 <= 1.157920892373162e+77))) {
-                qs__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, NULL, NULL, NULL);
-                return;
-            }
-            const double t44 = sqrt(t43);
-            double t45;
-            /* v = 0: a real q */
-            if (t39) {
-                t45 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
-            } else {
-                const int t46 = (t44 <= fabs(t5));
-                if (t46) {
-                    const double t47 = (((t5 == 0.0)) ? (1.0) : (t5));
-                    const double t48 = atan((t44/t47));
-                    /* x < 0: the angle beyond pi/2 */
-                    if ((t5 >= 0.0)) {
-                        t45 = t48;
-                    } else {
-                        const double t49 = t48 + 1.2246467991473532e-16;
-                        t45 = t49 + 3.141592653589793;
-                    }
-                } else {
-                    const double t50 = 6.123233995736766e-17 - atan((t5/t44));
-                    t45 = t50 + 1.5707963267948966;
-                }
-            }
-            const double t51 = t45*t;
-            t24 = cos(t51);
-            const double t52 = (sin(t51)/t44);
-            t25 = t40*t52;
-            t26 = t41*t52;
-            t27 = t42*t52;
-        }
-        const double t53 = t22*t24;
-        const double t54 = t22*t25;
-        const double t55 = t22*t26;
-        const double t56 = t22*t27;
-        const double t57 = t53*q0_1 + t54*q0_0;
-        const double t58 = t55*q0_3 - t56*q0_2;
-        const double t59 = t53*q0_2 + t55*q0_0;
-        const double t60 = t56*q0_1 - t54*q0_3;
-        const double t61 = t53*q0_3 + t56*q0_0;
-        const double t62 = t54*q0_2 - t55*q0_1;
-        const double t63 = (t1*t1) + (t2*t2) + (t3*t3) + (t4*t4);
-        if (!((t63 <= 1.157920892373162e+77) && (t63 >= 8.636168555094445e-78))) {
-            qs__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, NULL, NULL, NULL);
-            return;
-        }
-        out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
-        out[1] = t57 + t58;
-        out[2] = t59 + t60;
-        out[3] = t61 + t62;
-        return;
-    }
-    if (!((fabs(t) <= 3.402823669209385e+38))) {
-        qs__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, d_q0, d_q1, d_t);
-        return;
-    }
-    const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0);
-    const double t1 = ((t0) ? (-q1_0) : (q1_0));
-    const double t2 = ((t0) ? (-q1_1) : (q1_1));
-    const double t3 = ((t0) ? (-q1_2) : (q1_2));
-    const double t4 = ((t0) ? (-q1_3) : (q1_3));
-    const double t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-    const double t6 = t2*q0_0 - t1*q0_1;
-    const double t7 = t4*q0_2 - t3*q0_3;
-    const double t8 = t6 + t7;
-    const double t9 = t3*q0_0 - t1*q0_2;
-    const double t10 = t2*q0_3 - t4*q0_1;
-    const double t11 = t9 + t10;
-    const double t12 = t4*q0_0 - t1*q0_3;
-    const double t13 = t3*q0_1 - t2*q0_2;
-    const double t14 = t12 + t13;
-    const double t15 = (t8*t8) + (t11*t11) + (t14*t14);
-    const double t16 = (t5*t5) + t15;
-    const int t17 = ((t16 > 0.5) && (t16 < 2.0));
-    double t18;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t17) {
-        const double t19 = t15 + (t5 - 1.0)*(t5 + 1.0);
-        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
-        t18 = (0.5)*t20;
-    } else {
-        t18 = (0.5)*log(t16);
-    }
-    const double t21 = t18*t;
-    const double t22 = (((fabs(t21) < 9.5367431640625e-07)) ? (t21*(t21*(t21*((0.041666666666666664)*t21 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t21)));
-    const int t23 = ((t5 > 0.0) && (t5 > 40.0*fabs(t8)) && (t5 > 40.0*fabs(t11)) && (t5 > 40.0*fabs(t14)));
-    double t24, t25, t26, t27;
-    if (t23) {
-        const double t28 = (t8/t5);
-        const double t29 = (t11/t5);
-        const double t30 = (t14/t5);
-        const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
-        const double t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1);
-        double t35;
+        const double t0 = q0_0*q1_1 - q0_1*q1_0;
+        const double t1 = q0_3*q1_2 - q0_2*q1_3;
+        const double t2 = t0 + t1;
+        const double t3 = q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3;
+        const double t4 = (((t3 < 0.0)) ? (-1.0) : (1.0));
+        const double t5 = q0_0*q1_2 - q0_2*q1_0;
+        const double t6 = q0_1*q1_3 - q0_3*q1_1;
+        const double t7 = t5 + t6;
+        const double t8 = q0_0*q1_3 - q0_3*q1_0;
+        const double t9 = q0_2*q1_1 - q0_1*q1_2;
+        const double t10 = t8 + t9;
+        const double t11 = (t2*t2) + (t7*t7) + (t10*t10);
+        const int t12 = (t11 < 9.313225746154785e-10);
+        const double t13 = t4*t3;
+        double t14;
         /* small angle: series, exact at 0 */
-        if (t34) {
-            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
-            t24 = sqrt(1.0 - t33*(t36*t36));
-            t35 = t36;
+        if (t12) {
+            const double t15 = 1.0 - 0.3333333333333333*t11;
+            const double t16 = (((t11 >= 9.313225746154785e-10)) ? (1.0) : (t13));
+            t14 = (t15/t16);
         } else {
-            const double t37 = sqrt(t33);
-            t24 = cos(t37);
-            t35 = (sin(t37)/t37);
+            const double t17 = sqrt(t11);
+            const double t18 = atan2(t17, t13);
+            t14 = (t18/t17);
         }
-        const double t38 = t32*t35*t;
-        t25 = t28*t38;
-        t26 = t29*t38;
-        t27 = t30*t38;
-    } else {
-        const int t39 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
-        const double t40 = ((t39) ? (1.0) : (t8));
-        const double t41 = ((t39) ? (0.0) : (t11));
-        const double t42 = ((t39) ? (0.0) : (t14));
-        const double t43 = (t40*t40) + (t41*t41) + (t42*t42);
-        if (!((t43 >= 8.636168555094445e-78) && (t43 <= 1.157920892373162e+77))) {
-            qs__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, d_q0, d_q1, d_t);
-            return;
-        }
-        const double t44 = sqrt(t43);
-        double t45;
-        /* v = 0: a real q */
-        if (t39) {
-            t45 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
+        const double t19 = t4*t14;
+        const double t20 = t2*t19;
+        const double t21 = t7*t19;
+        const double t22 = t10*t19;
+        const double t23 = (t20*t20) + (t21*t21) + (t22*t22);
+        const double t24 = t23*(t*t);
+        const int t25 = (t24 < 9.313225746154785e-10);
+        double t26, t27;
+        /* small angle: series, exact at 0 */
+        if (t25) {
+            t26 = 1.0 - 0.5*t24;
+            t27 = 1.0 - 0.16666666666666666*t24;
         } else {
-            const int t46 = (t44 <= fabs(t5));
-            if (t46) {
-                const double t47 = (((t5 == 0.0)) ? (1.0) : (t5));
-                const double t48 = atan((t44/t47));
-                /* x < 0: the angle beyond pi/2 */
-                if ((t5 >= 0.0)) {
-                    t45 = t48;
-                } else {
-                    const double t49 = t48 + 1.2246467991473532e-16;
-                    t45 = t49 + 3.141592653589793;
-                }
-            } else {
-                const double t50 = 6.123233995736766e-17 - atan((t5/t44));
-                t45 = t50 + 1.5707963267948966;
-            }
+            const double t28 = sqrt(t24);
+            t26 = cos(t28);
+            t27 = (sin(t28)/t28);
         }
-        const double t51 = t45*t;
-        t24 = cos(t51);
-        const double t52 = (sin(t51)/t44);
-        t25 = t40*t52;
-        t26 = t41*t52;
-        t27 = t42*t52;
+        const double t29 = t20*t;
+        const double t30 = t29*t27;
+        const double t31 = t21*t;
+        const double t32 = t31*t27;
+        const double t33 = t22*t;
+        const double t34 = t33*t27;
+        const double t35 = t26*q0_1 + t30*q0_0;
+        const double t36 = t34*q0_2 - t32*q0_3;
+        const double t37 = t26*q0_2 + t32*q0_0;
+        const double t38 = t30*q0_3 - t34*q0_1;
+        const double t39 = t26*q0_3 + t34*q0_0;
+        const double t40 = t32*q0_1 - t30*q0_2;
+        out[0] = t26*q0_0 - t30*q0_1 - t32*q0_2 - t34*q0_3;
+        out[1] = t35 + t36;
+        out[2] = t37 + t38;
+        out[3] = t39 + t40;
+        return;
     }
-    const double t53 = t22*t24;
-    const double t54 = t22*t25;
-    const double t55 = t22*t26;
-    const double t56 = t22*t27;
-    const double t57 = t53*q0_1 + t54*q0_0;
-    const double t58 = t55*q0_3 - t56*q0_2;
-    const double t59 = t53*q0_2 + t55*q0_0;
-    const double t60 = t56*q0_1 - t54*q0_3;
-    const double t61 = t53*q0_3 + t56*q0_0;
-    const double t62 = t54*q0_2 - t55*q0_1;
-    const double t63 = (t1*t1) + (t2*t2) + (t3*t3) + (t4*t4);
-    if (!((t63 <= 1.157920892373162e+77) && (t63 >= 8.636168555094445e-78))) {
+    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 1.157920892373162e+77) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
         qs__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t64 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
-    const int t65 = (!t23);
-    const int t66 = (!(t65 && (!t64)));
-    const double t67 = ((t66) ? (1.0) : (t8));
-    const double t68 = ((t66) ? (0.0) : (t11));
-    const double t69 = ((t66) ? (0.0) : (t14));
-    const double t70 = (t67*t67) + (t68*t68) + (t69*t69);
-    const double t71 = sqrt(t70);
-    const int t72 = (t71 <= fabs(t5));
-    const double t73 = ((t72) ? (1.0) : (t71));
-    const double t74 = (((!(t72 && (t5 != 0.0)))) ? (1.0) : (t5));
-    const double t75 = ((t65) ? (1.0) : (t5));
-    const double t76 = (t8/t75);
-    const double t77 = (t11/t75);
-    const double t78 = (t14/t75);
-    const double t79 = (t76*t76) + (t77*t77) + (t78*t78);
-    const double t80 = 1.0 - t79*(0.3333333333333333 - t79*(0.2 - t79*(0.14285714285714285 - t79*(0.1111111111111111 - t79*(0.09090909090909091 - t79*(0.07692307692307693 - 0.06666666666666667*t79))))));
-    const double t81 = t79*(t80*t80)*(t*t);
-    const int t82 = (t81 < 0.1);
-    const double t83 = 1.0 - t81*(0.16666666666666666 - t81*(0.008333333333333333 - t81*(0.0001984126984126984 - t81*(2.7557319223985893e-06 - t81*(2.505210838544172e-08 - t81*(1.6059043836821613e-10 - 7.647163731819816e-13*t81))))));
-    double t84, t85, t86, t87, t88;
-    if (t82) {
-        t84 = 1.0;
-        const double t89 = (t83*t83);
-        const double t90 = (1.0/sqrt(1.0 - t81*t89));
-        t85 = -0.5*t89*t90;
-        t86 = -t81*t83*t90;
-        t87 = 0.0;
-        t88 = 1.0;
+    const double t0 = q0_0*q1_1 - q0_1*q1_0;
+    const double t1 = q0_3*q1_2 - q0_2*q1_3;
+    const double t2 = t0 + t1;
+    const double t3 = q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3;
+    const double t4 = (((t3 < 0.0)) ? (-1.0) : (1.0));
+    const double t5 = q0_0*q1_2 - q0_2*q1_0;
+    const double t6 = q0_1*q1_3 - q0_3*q1_1;
+    const double t7 = t5 + t6;
+    const double t8 = q0_0*q1_3 - q0_3*q1_0;
+    const double t9 = q0_2*q1_1 - q0_1*q1_2;
+    const double t10 = t8 + t9;
+    const double t11 = (t2*t2) + (t7*t7) + (t10*t10);
+    const int t12 = (t11 < 9.313225746154785e-10);
+    const double t13 = t4*t3;
+    double t14;
+    /* small angle: series, exact at 0 */
+    if (t12) {
+        const double t15 = 1.0 - 0.3333333333333333*t11;
+        const double t16 = (((t11 >= 9.313225746154785e-10)) ? (1.0) : (t13));
+        t14 = (t15/t16);
     } else {
-        t84 = t81;
-        t85 = 0.0;
-        t86 = 0.0;
-        t87 = 1.0;
-        t88 = 0.0;
+        const double t17 = sqrt(t11);
+        const double t18 = atan2(t17, t13);
+        t14 = (t18/t17);
     }
-    const double t91 = sqrt(t84);
-    const double t92 = 2.0*q0_0;
-    const double t93 = t92*q0_2;
-    const double t94 = 2.0*q0_1*q0_3 - t93;
-    double t95, t96;
-    if (t82) {
-        t95 = 0.0;
-        t96 = 0.0;
+    const double t19 = t4*t14;
+    const double t20 = t2*t19;
+    const double t21 = t7*t19;
+    const double t22 = t10*t19;
+    const double t23 = (t20*t20) + (t21*t21) + (t22*t22);
+    const double t24 = t23*(t*t);
+    const int t25 = (t24 < 9.313225746154785e-10);
+    double t26, t27;
+    /* small angle: series, exact at 0 */
+    if (t25) {
+        t26 = 1.0 - 0.5*t24;
+        t27 = 1.0 - 0.16666666666666666*t24;
     } else {
-        const double t97 = sin(t91);
-        t95 = -t97;
-        t96 = (cos(t91)/t91) + ((-t97)/t91/t91);
+        const double t28 = sqrt(t24);
+        t26 = cos(t28);
+        t27 = (sin(t28)/t28);
     }
-    const double t98 = (t80*t80);
-    const double t99 = (t*t);
-    const double t100 = t98*t99;
-    const double t101 = 2.0*t79;
-    const double t102 = t80*t99*t101;
-    const double t103 = 2.0*t76;
-    const double t104 = 2.0*t77;
-    const double t105 = 2.0*t78;
-    const double t106 = (t8/t75/t75);
-    const double t118 = ((t65) ? (0.0) : (1.0));
-    const double t127 = (t11/t75/t75);
-    const double t136 = (t14/t75/t75);
-    const double t146 = t79*(0.07692307692307693 - 0.06666666666666667*t79);
-    const double t147 = t79*(0.09090909090909091 - t146);
-    const double t148 = t79*(0.1111111111111111 - t147);
-    const double t149 = t79*(0.14285714285714285 - t148);
-    const double t150 = t79*(0.2 - t149) - t79*(t149 - t79*(t148 - t79*(t147 - t79*(t146 - t79*((0.13333333333333333)*t79 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-    const double t153 = (0.5)/sqrt(t84);
-    const double t156 = t81*(1.6059043836821613e-10 - 7.647163731819816e-13*t81);
-    const double t157 = t81*(2.505210838544172e-08 - t156);
-    const double t158 = t81*(2.7557319223985893e-06 - t157);
-    const double t159 = t81*(0.0001984126984126984 - t158);
-    const double t160 = t81*(0.008333333333333333 - t159) - t81*(t159 - t81*(t158 - t81*(t157 - t81*(t156 - t81*((1.5294327463639633e-12)*t81 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-    const double t163 = ((t72) ? (0.0) : (1.0));
-    double t164, t165, t166, t167;
-    if (t64) {
-        t164 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
-        t165 = 0.0;
-        t166 = 0.0;
-        t167 = 0.0;
+    const double t29 = t20*t;
+    const double t30 = t29*t27;
+    const double t31 = t21*t;
+    const double t32 = t31*t27;
+    const double t33 = t22*t;
+    const double t34 = t33*t27;
+    const double t35 = t26*q0_1 + t30*q0_0;
+    const double t36 = t34*q0_2 - t32*q0_3;
+    const double t37 = t26*q0_2 + t32*q0_0;
+    const double t38 = t30*q0_3 - t34*q0_1;
+    const double t39 = t26*q0_3 + t34*q0_0;
+    const double t40 = t32*q0_1 - t30*q0_2;
+    const double t41 = (t27*t27);
+    double t43, t44;
+    /* small angle: series, exact at 0 */
+    if (t12) {
+        t43 = 1.0 - 0.3333333333333333*t11;
+        t44 = 0.3333333333333333;
     } else {
-        if (t72) {
-            const double t168 = atan((t71/t74));
-            /* x < 0: the angle beyond pi/2 */
-            if ((t5 >= 0.0)) {
-                t164 = t168;
-            } else {
-                const double t169 = t168 + 1.2246467991473532e-16;
-                t164 = t169 + 3.141592653589793;
-            }
-            const int t170 = (t5 >= 0.0);
-            t165 = ((t170) ? (0.0) : (1.0));
-            t166 = ((t170) ? (1.0) : (0.0));
-        } else {
-            const double t171 = 6.123233995736766e-17 - atan((t5/t73));
-            t164 = t171 + 1.5707963267948966;
-            t165 = 0.0;
-            t166 = 0.0;
-        }
-        t167 = t163;
+        const double t45 = sqrt(t11);
+        const double t46 = atan2(t45, t13);
+        const double t47 = (t46/t45);
+        const double t48 = t13*t47;
+        t43 = t48;
+        t44 = ((1.0 - t48)/t46/t46);
     }
-    const double t172 = t164*t;
-    const double t173 = sin(t172);
-    double t174, t175, t176, t177, t178, t179, t180, t181, t182, t183, t184, t185, t186, t187, t188, t189, t190;
-    if (t23) {
-        const double t191 = ((t82) ? (t83) : ((sin(t91)/t91)));
-        t176 = t80*t191*t;
-        t174 = 1.0;
-        t175 = 0.0;
-        t177 = 0.0;
-        const double t192 = t77*t;
-        t178 = t191*t192;
-        t179 = t80*t192;
-        t180 = 0.0;
-        const double t193 = t78*t;
-        t181 = t191*t193;
-        t182 = t80*t193;
-        t183 = 0.0;
-        const double t194 = t76*t;
-        t184 = t191*t194;
-        t185 = t80*t194;
-        t186 = 0.0;
-        t187 = 0.0;
-        const double t195 = t80*t191;
-        t188 = t77*t195;
-        t189 = t78*t195;
-        t190 = t76*t195;
+    const double t49 = t27*t26;
+    const double t50 = t43*t49;
+    const double t51 = -t41*t;
+    const double t52 = t23*t51;
+    const double t56 = (t*t);
+    double t59;
+    /* small angle: series, exact at 0 */
+    if (t25) {
+        t59 = 0.6666666666666666;
     } else {
-        t177 = (sin(t172)/t71);
-        t174 = 0.0;
-        t175 = -t173*t;
-        t176 = 0.0;
-        t178 = 0.0;
-        t179 = 0.0;
-        t180 = t68;
-        t181 = 0.0;
-        t182 = 0.0;
-        t183 = t69;
-        t184 = 0.0;
-        t185 = 0.0;
-        t186 = t67;
-        t187 = -t164*t173;
-        t188 = 0.0;
-        t189 = 0.0;
-        t190 = 0.0;
+        t59 = ((1.0 - t49)/t24);
     }
-    const double t196 = t22*t174;
-    const double t197 = t22*t175;
-    const double t198 = (t71*t71);
-    const double t199 = 1.0 + (t198/t74/t74);
-    const double t200 = (t71/t199/t74/t74);
-    const double t201 = (0.5)/sqrt(t70);
-    const double t202 = 2.0*t67;
-    const double t203 = 2.0*t68;
-    const double t204 = 2.0*t69;
-    const double t205 = ((t66) ? (0.0) : (1.0));
-    const double t211 = (((!(t72 && (t5 != 0.0)))) ? (0.0) : (1.0));
-    const double t214 = ((t5*t5)/t73/t73) + 1.0;
-    const double t215 = (1.0/t214/t73);
-    const double t216 = (t5/t214/t73/t73);
-    double t220;
-    /* tiny argument: series */
-    if ((fabs(t21) < 9.5367431640625e-07)) {
-        const double t221 = t21*((0.041666666666666664)*t21 + 0.16666666666666666) + 0.5;
-        t220 = t21*t221 + t21*(t21*((0.08333333333333333)*t21 + 0.16666666666666666) + t221) + 1.0;
-    } else {
-        t220 = exp(t21);
-    }
-    double t222, t223, t224;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t17) {
-        const double t225 = t15 + (t5 - 1.0)*(t5 + 1.0);
-        t222 = 0.0;
-        double t226;
-        if ((fabs(t225) < 9.5367431640625e-07)) {
-            const double t227 = t225*(0.25 - 0.2*t225);
-            const double t228 = t225*(0.3333333333333333 - t227);
-            t226 = t225*(t228 - t225*(t227 - t225*((0.4)*t225 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t225*(0.5 - t228);
-        } else {
-            t226 = (1.0/((t225 + 1.0)));
-        }
-        t223 = (0.5)*t226;
-        t224 = 0.0;
-    } else {
-        t222 = ((0.5)/t16);
-        t223 = 0.0;
-        t224 = 1.0;
-    }
-    const double t229 = 2.0*t5;
-    const double t230 = 2.0*t8;
-    const double t231 = 2.0*t11;
-    const double t232 = 2.0*t14;
-    const int t235 = (!t17);
-    const double t236 = ((t235) ? (0.0) : (t229));
-    const double t237 = ((t235) ? (0.0) : (t230));
-    const double t238 = ((t235) ? (0.0) : (t231));
-    const double t239 = ((t235) ? (0.0) : (t232));
-    const double t246 = t22*t176;
-    const double t247 = t22*t177;
-    const double t248 = t22*t178;
-    const double t249 = t22*t179;
-    const double t250 = t22*t180;
-    const double t252 = (t173/t198);
-    const double t253 = (cos(t172)/t71);
-    const double t254 = t253*t;
-    const double t258 = t22*t181;
-    const double t259 = t22*t182;
-    const double t260 = t22*t183;
-    const double t263 = t22*t184;
-    const double t264 = t22*t185;
-    const double t265 = t22*t186;
-    const double t269 = t92*q0_3;
-    const double t270 = 2.0*q0_1;
-    const double t271 = t269 + t270*q0_2;
-    const double t273 = (q0_1*q0_1);
-    const double t274 = (q0_2*q0_2);
-    const double t275 = (q0_0*q0_0);
-    const double t276 = (q0_3*q0_3);
-    const double t277 = t275 - t276;
-    const double t278 = t273 + t277 - t274;
-    const double t381 = 2.0*q0_1*q0_2 - t269;
-    const double t382 = t92*q0_1;
-    const double t383 = t382 + 2.0*q0_2*q0_3;
-    const double t384 = t274 + t277 - t273;
-    const double t385 = 2.0*q0_2*q0_3 - t382;
-    const double t386 = t93 + t270*q0_3;
-    const double t387 = t275 + t276 - t273 - t274;
+    const double t60 = t59*t56;
+    const double t61 = t43*t60 + t44*t23*t60 + t44*t49;
+    const double t69 = t43*t51;
     if (d_q0 != NULL) {
-        const double t107 = (0.5)*t1;
-        const double t108 = t107*q0_0;
-        const double t109 = (0.5)*t2;
-        const double t110 = t109*q0_1;
-        const double t111 = -t110 - t108;
-        const double t112 = (0.5)*t3;
-        const double t113 = t112*q0_2;
-        const double t114 = (0.5)*t4;
-        const double t115 = t114*q0_3;
-        const double t116 = t113 + t115;
-        const double t117 = t111 + t116;
-        const double t119 = t107*q0_1;
-        const double t120 = t112*q0_3;
-        const double t121 = t119 - t120;
-        const double t122 = t114*q0_2;
-        const double t123 = t109*q0_0;
-        const double t124 = t123 - t121 - t122;
-        const double t125 = t124*t118;
-        const double t126 = (t117/t75) - t125*t106;
-        const double t128 = t107*q0_3;
-        const double t129 = t112*q0_1;
-        const double t130 = -t128 - t129;
-        const double t131 = t109*q0_2;
-        const double t132 = t114*q0_0;
-        const double t133 = -t131 - t132;
-        const double t134 = t130 + t133;
-        const double t135 = (t134/t75) - t125*t127;
-        const double t137 = t107*q0_2;
-        const double t138 = t114*q0_1;
-        const double t139 = t137 - t138;
-        const double t140 = t109*q0_3;
-        const double t141 = t112*q0_0;
-        const double t142 = t141 - t140;
-        const double t143 = t139 + t142;
-        const double t144 = (t143/t75) - t125*t136;
-        const double t145 = t126*t103 + t135*t104 + t144*t105;
-        const double t151 = t145*t150;
-        const double t152 = t145*t100 + t151*t102;
-        const double t154 = t152*t87;
-        const double t155 = t154*t153;
-        const double t161 = t152*t160;
-        const double t162 = t152*t85 + t155*t95 + t161*t86;
-        const double t206 = t117*t205;
-        const double t207 = t134*t205;
-        const double t208 = t143*t205;
-        const double t209 = t206*t202 + t207*t203 + t208*t204;
-        const double t210 = t209*t201;
-        const double t212 = t124*t211;
-        const double t213 = (t210/t199/t74) - t212*t200;
-        const double t217 = t210*t163;
-        const double t218 = t217*t216 - t124*t215;
-        const double t219 = t213*t165 + t213*t166 + t218*t167;
-        const double t233 = t124*t229 + t117*t230 + t134*t231 + t143*t232;
-        const double t234 = t233*t224;
-        const double t240 = t124*t236 + t117*t237 + t134*t238 + t143*t239;
-        const double t241 = t234*t222 + t240*t223;
-        const double t242 = t241*t;
-        const double t243 = t242*t220;
-        const double t244 = t162*t196 + t219*t197 + t243*t24;
-        const double t245 = 2.0*t244;
-        const double t251 = t155*t96 + t161*t88;
-        const double t255 = t219*t254 - t210*t252;
-        const double t256 = t135*t246 + t151*t248 + t251*t249 + t207*t247 + t255*t250 + t243*t26;
-        const double t257 = 2.0*t256;
-        const double t261 = t144*t246 + t151*t258 + t251*t259 + t208*t247 + t255*t260 + t243*t27;
-        const double t262 = 2.0*t261;
-        const double t266 = t126*t246 + t151*t263 + t251*t264 + t206*t247 + t255*t265 + t243*t25;
-        const double t267 = 2.0*t266;
-        const double t268 = t53*t262 + t55*t267 - t54*t257 - t56*t245;
-        const double t272 = t53*t257 + t54*t262 - t55*t245 - t56*t267;
-        const double t279 = t53*t267 + t56*t257 - t54*t245 - t55*t262;
-        const double t280 = t128 - t131;
-        const double t281 = t129 - t132;
-        const double t282 = -t281;
-        const double t283 = t282 + t280;
-        const double t284 = t137 + t140;
-        const double t285 = t138 + t141 - t284;
-        const double t286 = t285*t118;
-        const double t287 = (t283/t75) - t286*t106;
-        const double t288 = -t113 - t108;
-        const double t289 = t110 + t115;
-        const double t290 = t288 + t289;
-        const double t291 = (t290/t75) - t286*t127;
-        const double t292 = -t119 - t122;
-        const double t293 = -t120 - t123;
-        const double t294 = t292 + t293;
-        const double t295 = (t294/t75) - t286*t136;
-        const double t296 = t287*t103 + t291*t104 + t295*t105;
-        const double t297 = t296*t150;
-        const double t298 = t296*t100 + t297*t102;
-        const double t299 = t298*t87;
-        const double t300 = t299*t153;
-        const double t301 = t298*t160;
-        const double t302 = t298*t85 + t300*t95 + t301*t86;
-        const double t303 = t283*t205;
-        const double t304 = t290*t205;
-        const double t305 = t294*t205;
-        const double t306 = t303*t202 + t304*t203 + t305*t204;
-        const double t307 = t306*t201;
-        const double t308 = t285*t211;
-        const double t309 = (t307/t199/t74) - t308*t200;
-        const double t310 = t307*t163;
-        const double t311 = t310*t216 - t285*t215;
-        const double t312 = t309*t165 + t309*t166 + t311*t167;
-        const double t313 = t285*t229 + t283*t230 + t290*t231 + t294*t232;
-        const double t314 = t313*t224;
-        const double t315 = t285*t236 + t283*t237 + t290*t238 + t294*t239;
-        const double t316 = t314*t222 + t315*t223;
-        const double t317 = t316*t;
-        const double t318 = t317*t220;
-        const double t319 = t302*t196 + t312*t197 + t318*t24;
-        const double t320 = 2.0*t319;
-        const double t321 = t300*t96 + t301*t88;
-        const double t322 = t312*t254 - t307*t252;
-        const double t323 = t291*t246 + t297*t248 + t321*t249 + t304*t247 + t322*t250 + t318*t26;
-        const double t324 = 2.0*t323;
-        const double t325 = t295*t246 + t297*t258 + t321*t259 + t305*t247 + t322*t260 + t318*t27;
-        const double t326 = 2.0*t325;
-        const double t327 = t287*t246 + t297*t263 + t321*t264 + t303*t247 + t322*t265 + t318*t25;
-        const double t328 = 2.0*t327;
-        const double t329 = t53*t326 + t55*t328 - t54*t324 - t56*t320;
-        const double t330 = t53*t324 + t54*t326 - t55*t320 - t56*t328;
-        const double t331 = t53*t328 + t56*t324 - t54*t320 - t55*t326;
-        const double t332 = -t284;
-        const double t333 = -t138 - t141;
-        const double t334 = t332 + t333;
-        const double t335 = -t280 - t281;
-        const double t336 = t335*t118;
-        const double t337 = (t334/t75) - t336*t106;
-        const double t338 = t123 - t122;
-        const double t339 = t338 + t121;
-        const double t340 = (t339/t75) - t336*t127;
-        const double t341 = -t115 - t108;
-        const double t342 = t110 + t113;
-        const double t343 = t341 + t342;
-        const double t344 = (t343/t75) - t336*t136;
-        const double t345 = t337*t103 + t340*t104 + t344*t105;
-        const double t346 = t345*t150;
-        const double t347 = t345*t100 + t346*t102;
-        const double t348 = t347*t87;
-        const double t349 = t348*t153;
-        const double t350 = t347*t160;
-        const double t351 = t347*t85 + t349*t95 + t350*t86;
-        const double t352 = t334*t205;
-        const double t353 = t339*t205;
-        const double t354 = t343*t205;
-        const double t355 = t352*t202 + t353*t203 + t354*t204;
-        const double t356 = t355*t201;
-        const double t357 = t335*t211;
-        const double t358 = (t356/t199/t74) - t357*t200;
-        const double t359 = t356*t163;
-        const double t360 = t359*t216 - t335*t215;
-        const double t361 = t358*t165 + t358*t166 + t360*t167;
-        const double t362 = t335*t229 + t334*t230 + t339*t231 + t343*t232;
-        const double t363 = t362*t224;
-        const double t364 = t335*t236 + t334*t237 + t339*t238 + t343*t239;
-        const double t365 = t363*t222 + t364*t223;
-        const double t366 = t365*t;
-        const double t367 = t366*t220;
-        const double t368 = t351*t196 + t361*t197 + t367*t24;
-        const double t369 = 2.0*t368;
-        const double t370 = t349*t96 + t350*t88;
-        const double t371 = t361*t254 - t356*t252;
-        const double t372 = t340*t246 + t346*t248 + t370*t249 + t353*t247 + t371*t250 + t367*t26;
-        const double t373 = 2.0*t372;
-        const double t374 = t344*t246 + t346*t258 + t370*t259 + t354*t247 + t371*t260 + t367*t27;
-        const double t375 = 2.0*t374;
-        const double t376 = t337*t246 + t346*t263 + t370*t264 + t352*t247 + t371*t265 + t367*t25;
-        const double t377 = 2.0*t376;
-        const double t378 = t53*t375 + t55*t377 - t54*t373 - t56*t369;
-        const double t379 = t53*t373 + t54*t375 - t55*t369 - t56*t377;
-        const double t380 = t53*t377 + t56*t373 - t54*t369 - t55*t375;
-        d_q0[0] = t94*t268 + t271*t272 + t278*t279 + 1.0;
-        d_q0[1] = t94*t329 + t271*t330 + t278*t331;
-        d_q0[2] = t94*t378 + t271*t379 + t278*t380;
-        d_q0[3] = t268*t383 + t272*t384 + t279*t381;
-        d_q0[4] = t329*t383 + t330*t384 + t331*t381 + 1.0;
-        d_q0[5] = t378*t383 + t379*t384 + t380*t381;
-        d_q0[6] = t268*t387 + t272*t385 + t279*t386;
-        d_q0[7] = t329*t387 + t330*t385 + t331*t386;
-        d_q0[8] = t378*t387 + t379*t385 + t380*t386 + 1.0;
+        const double t42 = (t26*t26) - t24*t41;
+        const double t53 = t50 + t52;
+        const double t54 = t53*t;
+        const double t55 = t42 - t54;
+        const double t57 = 2.0*t41;
+        const double t58 = t57*t56;
+        const double t62 = t61 - t51;
+        const double t63 = t62*t;
+        const double t64 = t58 - t63;
+        const double t65 = t20*t64;
+        const double t66 = t21*t65;
+        const double t67 = 2.0*t49;
+        const double t68 = t67*t;
+        const double t70 = t69 - t49;
+        const double t71 = t70*t;
+        const double t72 = -t68 - t71;
+        const double t73 = t22*t72;
+        const double t74 = t22*t65;
+        const double t75 = t21*t72;
+        const double t76 = t21*t64;
+        const double t77 = t22*t76;
+        const double t78 = t20*t72;
+        const double t79 = t22*t64;
+        d_q0[0] = t20*t65 + t55;
+        d_q0[1] = t66 - t73;
+        d_q0[2] = t75 + t74;
+        d_q0[3] = t73 + t66;
+        d_q0[4] = t21*t76 + t55;
+        d_q0[5] = t77 - t78;
+        d_q0[6] = t74 - t75;
+        d_q0[7] = t78 + t77;
+        d_q0[8] = t22*t79 + t55;
     }
     if (d_q1 != NULL) {
-        const double t388 = ((t0) ? (-1.0) : (1.0));
-        const double t389 = (0.5)*t388;
-        const double t390 = t389*q1_1;
-        const double t391 = -t390;
-        const double t392 = t389*q1_0;
-        const double t393 = t392*q0_0 - t391*q0_1;
-        const double t394 = t389*q1_3;
-        const double t395 = t389*q1_2;
-        const double t396 = -t395;
-        const double t397 = t396*q0_2 - t394*q0_3;
-        const double t398 = t393 + t397;
-        const double t399 = t391*q0_0 + t396*q0_3 + t394*q0_2 + t392*q0_1;
-        const double t400 = t399*t118;
-        const double t401 = (t398/t75) - t400*t106;
-        const double t402 = t394*q0_0 - t391*q0_2;
-        const double t403 = t392*q0_3 - t396*q0_1;
-        const double t404 = t402 + t403;
-        const double t405 = (t404/t75) - t400*t127;
-        const double t406 = t396*q0_0 - t391*q0_3;
-        const double t407 = t394*q0_1 - t392*q0_2;
-        const double t408 = t406 + t407;
-        const double t409 = (t408/t75) - t400*t136;
-        const double t410 = t401*t103 + t405*t104 + t409*t105;
-        const double t411 = t410*t150;
-        const double t412 = t410*t100 + t411*t102;
-        const double t413 = t412*t87;
-        const double t414 = t413*t153;
-        const double t415 = t412*t160;
-        const double t416 = t412*t85 + t414*t95 + t415*t86;
-        const double t417 = t398*t205;
-        const double t418 = t404*t205;
-        const double t419 = t408*t205;
-        const double t420 = t417*t202 + t418*t203 + t419*t204;
-        const double t421 = t420*t201;
-        const double t422 = t399*t211;
-        const double t423 = (t421/t199/t74) - t422*t200;
-        const double t424 = t421*t163;
-        const double t425 = t424*t216 - t399*t215;
-        const double t426 = t423*t165 + t423*t166 + t425*t167;
-        const double t427 = t399*t229 + t398*t230 + t404*t231 + t408*t232;
-        const double t428 = t427*t224;
-        const double t429 = t399*t236 + t398*t237 + t404*t238 + t408*t239;
-        const double t430 = t428*t222 + t429*t223;
-        const double t431 = t430*t;
-        const double t432 = t431*t220;
-        const double t433 = t416*t196 + t426*t197 + t432*t24;
-        const double t434 = 2.0*t433;
-        const double t435 = t414*t96 + t415*t88;
-        const double t436 = t426*t254 - t421*t252;
-        const double t437 = t405*t246 + t411*t248 + t435*t249 + t418*t247 + t436*t250 + t432*t26;
-        const double t438 = 2.0*t437;
-        const double t439 = t409*t246 + t411*t258 + t435*t259 + t419*t247 + t436*t260 + t432*t27;
-        const double t440 = 2.0*t439;
-        const double t441 = t401*t246 + t411*t263 + t435*t264 + t417*t247 + t436*t265 + t432*t25;
-        const double t442 = 2.0*t441;
-        const double t443 = t53*t440 + t55*t442 - t54*t438 - t56*t434;
-        const double t444 = t53*t438 + t54*t440 - t55*t434 - t56*t442;
-        const double t445 = t53*t442 + t56*t438 - t54*t434 - t55*t440;
-        const double t446 = -t394;
-        const double t447 = t446*q0_0 - t396*q0_1;
-        const double t448 = t390*q0_2 - t392*q0_3;
-        const double t449 = t447 + t448;
-        const double t450 = t446*q0_1 + t396*q0_0 + t390*q0_3 + t392*q0_2;
-        const double t451 = t450*t118;
-        const double t452 = (t449/t75) - t451*t106;
-        const double t453 = t392*q0_0 - t396*q0_2;
-        const double t454 = t446*q0_3 - t390*q0_1;
-        const double t455 = t453 + t454;
-        const double t456 = (t455/t75) - t451*t127;
-        const double t457 = t390*q0_0 - t396*q0_3;
-        const double t458 = t392*q0_1 - t446*q0_2;
-        const double t459 = t457 + t458;
-        const double t460 = (t459/t75) - t451*t136;
-        const double t461 = t452*t103 + t456*t104 + t460*t105;
-        const double t462 = t461*t150;
-        const double t463 = t461*t100 + t462*t102;
-        const double t464 = t463*t87;
-        const double t465 = t464*t153;
-        const double t466 = t463*t160;
-        const double t467 = t463*t85 + t465*t95 + t466*t86;
-        const double t468 = t449*t205;
-        const double t469 = t455*t205;
-        const double t470 = t459*t205;
-        const double t471 = t468*t202 + t469*t203 + t470*t204;
-        const double t472 = t471*t201;
-        const double t473 = t450*t211;
-        const double t474 = (t472/t199/t74) - t473*t200;
-        const double t475 = t472*t163;
-        const double t476 = t475*t216 - t450*t215;
-        const double t477 = t474*t165 + t474*t166 + t476*t167;
-        const double t478 = t450*t229 + t449*t230 + t455*t231 + t459*t232;
-        const double t479 = t478*t224;
-        const double t480 = t450*t236 + t449*t237 + t455*t238 + t459*t239;
-        const double t481 = t479*t222 + t480*t223;
-        const double t482 = t481*t;
-        const double t483 = t482*t220;
-        const double t484 = t467*t196 + t477*t197 + t483*t24;
-        const double t485 = 2.0*t484;
-        const double t486 = t465*t96 + t466*t88;
-        const double t487 = t477*t254 - t472*t252;
-        const double t488 = t456*t246 + t462*t248 + t486*t249 + t469*t247 + t487*t250 + t483*t26;
-        const double t489 = 2.0*t488;
-        const double t490 = t460*t246 + t462*t258 + t486*t259 + t470*t247 + t487*t260 + t483*t27;
-        const double t491 = 2.0*t490;
-        const double t492 = t452*t246 + t462*t263 + t486*t264 + t468*t247 + t487*t265 + t483*t25;
-        const double t493 = 2.0*t492;
-        const double t494 = t53*t491 + t55*t493 - t54*t489 - t56*t485;
-        const double t495 = t53*t489 + t54*t491 - t55*t485 - t56*t493;
-        const double t496 = t53*t493 + t56*t489 - t54*t485 - t55*t491;
-        const double t497 = t395*q0_0 - t446*q0_1;
-        const double t498 = t392*q0_2 - t391*q0_3;
-        const double t499 = t497 + t498;
-        const double t500 = t391*q0_2 + t446*q0_0 + t395*q0_1 + t392*q0_3;
-        const double t501 = t500*t118;
-        const double t502 = (t499/t75) - t501*t106;
-        const double t503 = t391*q0_0 - t446*q0_2;
-        const double t504 = t395*q0_3 - t392*q0_1;
-        const double t505 = t503 + t504;
-        const double t506 = (t505/t75) - t501*t127;
-        const double t507 = t392*q0_0 - t446*q0_3;
-        const double t508 = t391*q0_1 - t395*q0_2;
-        const double t509 = t507 + t508;
-        const double t510 = (t509/t75) - t501*t136;
-        const double t511 = t502*t103 + t506*t104 + t510*t105;
-        const double t512 = t511*t150;
-        const double t513 = t511*t100 + t512*t102;
-        const double t514 = t513*t87;
-        const double t515 = t514*t153;
-        const double t516 = t513*t160;
-        const double t517 = t513*t85 + t515*t95 + t516*t86;
-        const double t518 = t499*t205;
-        const double t519 = t505*t205;
-        const double t520 = t509*t205;
-        const double t521 = t518*t202 + t519*t203 + t520*t204;
-        const double t522 = t521*t201;
-        const double t523 = t500*t211;
-        const double t524 = (t522/t199/t74) - t523*t200;
-        const double t525 = t522*t163;
-        const double t526 = t525*t216 - t500*t215;
-        const double t527 = t524*t165 + t524*t166 + t526*t167;
-        const double t528 = t500*t229 + t499*t230 + t505*t231 + t509*t232;
-        const double t529 = t528*t224;
-        const double t530 = t500*t236 + t499*t237 + t505*t238 + t509*t239;
-        const double t531 = t529*t222 + t530*t223;
-        const double t532 = t531*t;
-        const double t533 = t532*t220;
-        const double t534 = t517*t196 + t527*t197 + t533*t24;
-        const double t535 = 2.0*t534;
-        const double t536 = t515*t96 + t516*t88;
-        const double t537 = t527*t254 - t522*t252;
-        const double t538 = t506*t246 + t512*t248 + t536*t249 + t519*t247 + t537*t250 + t533*t26;
-        const double t539 = 2.0*t538;
-        const double t540 = t510*t246 + t512*t258 + t536*t259 + t520*t247 + t537*t260 + t533*t27;
-        const double t541 = 2.0*t540;
-        const double t542 = t502*t246 + t512*t263 + t536*t264 + t518*t247 + t537*t265 + t533*t25;
-        const double t543 = 2.0*t542;
-        const double t544 = t53*t541 + t55*t543 - t54*t539 - t56*t535;
-        const double t545 = t53*t539 + t54*t541 - t55*t535 - t56*t543;
-        const double t546 = t53*t543 + t56*t539 - t54*t535 - t55*t541;
-        d_q1[0] = t94*t443 + t271*t444 + t278*t445;
-        d_q1[1] = t94*t494 + t271*t495 + t278*t496;
-        d_q1[2] = t94*t544 + t271*t545 + t278*t546;
-        d_q1[3] = t381*t445 + t383*t443 + t384*t444;
-        d_q1[4] = t381*t496 + t383*t494 + t384*t495;
-        d_q1[5] = t381*t546 + t383*t544 + t384*t545;
-        d_q1[6] = t385*t444 + t386*t445 + t387*t443;
-        d_q1[7] = t385*t495 + t386*t496 + t387*t494;
-        d_q1[8] = t385*t545 + t386*t546 + t387*t544;
+        const double t80 = t50 - t52;
+        const double t81 = t80*t;
+        const double t82 = t51 + t61;
+        const double t83 = t82*t;
+        const double t84 = t20*t83;
+        const double t85 = t21*t84;
+        const double t86 = t49 + t69;
+        const double t87 = t86*t;
+        const double t88 = t22*t87;
+        const double t89 = t22*t84;
+        const double t90 = t21*t87;
+        const double t91 = t21*t83;
+        const double t92 = t22*t91;
+        const double t93 = t20*t87;
+        const double t94 = t22*t83;
+        d_q1[0] = t20*t84 + t81;
+        d_q1[1] = t85 - t88;
+        d_q1[2] = t90 + t89;
+        d_q1[3] = t88 + t85;
+        d_q1[4] = t21*t91 + t81;
+        d_q1[5] = t92 - t93;
+        d_q1[6] = t89 - t90;
+        d_q1[7] = t93 + t92;
+        d_q1[8] = t22*t94 + t81;
     }
     if (d_t != NULL) {
-        const double t547 = t98*t101*t;
-        const double t548 = t547*t87;
-        const double t549 = t548*t153;
-        const double t550 = t547*t160;
-        const double t551 = t547*t85 + t549*t95 + t550*t86;
-        const double t552 = t18*t220;
-        const double t553 = t551*t196 + t22*t187 + t552*t24;
-        const double t554 = 2.0*t553;
-        const double t555 = t549*t96 + t550*t88;
-        const double t556 = t164*t253;
-        const double t557 = t555*t249 + t556*t250 + t22*t188 + t552*t26;
-        const double t558 = 2.0*t557;
-        const double t559 = t555*t259 + t556*t260 + t22*t189 + t552*t27;
-        const double t560 = 2.0*t559;
-        const double t561 = t555*t264 + t556*t265 + t22*t190 + t552*t25;
-        const double t562 = 2.0*t561;
-        const double t563 = t53*t560 + t55*t562 - t54*t558 - t56*t554;
-        const double t564 = t53*t558 + t54*t560 - t55*t554 - t56*t562;
-        const double t565 = t53*t562 + t56*t558 - t54*t554 - t55*t560;
-        d_t[0] = t94*t563 + t271*t564 + t278*t565;
-        d_t[1] = t381*t565 + t383*t563 + t384*t564;
-        d_t[2] = t385*t564 + t386*t565 + t387*t563;
+        d_t[0] = 2.0*t20;
+        d_t[1] = 2.0*t21;
+        d_t[2] = 2.0*t22;
     }
-    out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
-    out[1] = t57 + t58;
-    out[2] = t59 + t60;
-    out[3] = t61 + t62;
+    out[0] = t26*q0_0 - t30*q0_1 - t32*q0_2 - t34*q0_3;
+    out[1] = t35 + t36;
+    out[2] = t37 + t38;
+    out[3] = t39 + t40;
 }
 
 /* spec entry: qdot_body (value); 30 operations */
@@ -38983,138 +38366,96 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     out[3] = t11;
 }
 
-/* spec entry: from_rotvec (value and tangent-space Jacobians); 225 operations */
+/* spec entry: from_rotvec (value and tangent-space Jacobians); 59 operations */
 void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], double *d_r)
 {
     const double r_0 = r[0];
     const double r_1 = r[1];
     const double r_2 = r[2];
     if (d_r == NULL) {
-        if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 1.157920892373162e+77))) {
+        const double t0 = (r_0*r_0);
+        const double t1 = (r_1*r_1);
+        const double t2 = (r_2*r_2);
+        if (!((t0 + t1 + t2 <= 1.157920892373162e+77))) {
             qs__from_rotvec_with_tangent_jacobians_full(r, out, NULL);
             return;
         }
-        const double t0 = (0.5)*r_0;
-        const double t1 = (0.5)*r_1;
-        const double t2 = (0.5)*r_2;
-        const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-        if (!((t3 <= 1.157920892373162e+77))) {
-            qs__from_rotvec_with_tangent_jacobians_full(r, out, NULL);
-            return;
-        }
-        const int t4 = (t3 < 0.1);
+        const double t3 = (0.25)*t0 + (0.25)*t1 + (0.25)*t2;
+        const int t4 = (t3 < 9.313225746154785e-10);
         double t5, t6;
         /* small angle: series, exact at 0 */
         if (t4) {
-            const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-            t5 = sqrt(1.0 - t3*(t7*t7));
-            t6 = t7;
+            t5 = 1.0 - 0.5*t3;
+            t6 = 1.0 - 0.16666666666666666*t3;
         } else {
-            const double t8 = sqrt(t3);
-            t5 = cos(t8);
-            t6 = (sin(t8)/t8);
+            const double t7 = sqrt(t3);
+            t5 = cos(t7);
+            t6 = (sin(t7)/t7);
         }
-        const double t9 = t0*t6;
-        const double t10 = t1*t6;
-        const double t11 = t2*t6;
+        const double t8 = (0.5)*r_0;
+        const double t9 = t8*t6;
+        const double t10 = (0.5)*r_1;
+        const double t11 = t10*t6;
+        const double t12 = (0.5)*r_2;
+        const double t13 = t12*t6;
         out[0] = t5;
         out[1] = t9;
-        out[2] = t10;
-        out[3] = t11;
+        out[2] = t11;
+        out[3] = t13;
         return;
     }
-    if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 1.157920892373162e+77))) {
+    const double t0 = (r_0*r_0);
+    const double t1 = (r_1*r_1);
+    const double t2 = (r_2*r_2);
+    if (!((t0 + t1 + t2 <= 1.157920892373162e+77))) {
         qs__from_rotvec_with_tangent_jacobians_full(r, out, d_r);
         return;
     }
-    const double t0 = (0.5)*r_0;
-    const double t1 = (0.5)*r_1;
-    const double t2 = (0.5)*r_2;
-    const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if (!((t3 <= 1.157920892373162e+77))) {
-        qs__from_rotvec_with_tangent_jacobians_full(r, out, d_r);
-        return;
-    }
-    const int t4 = (t3 < 0.1);
-    double t12, t5, t6, t13, t14, t15, t16, t17, t18;
+    const double t3 = (0.25)*t0 + (0.25)*t1 + (0.25)*t2;
+    const int t4 = (t3 < 9.313225746154785e-10);
+    const double t14 = ((t4) ? (1.0) : (t3));
+    double t5, t6;
     /* small angle: series, exact at 0 */
     if (t4) {
-        t12 = 1.0;
-        const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        const double t19 = (t7*t7);
-        const double t20 = (1.0/sqrt(1.0 - t3*t19));
-        t13 = -0.5*t19*t20;
-        t14 = 0.0;
-        t15 = -t3*t7*t20;
-        t16 = 0.0;
-        t17 = 0.0;
-        t18 = 1.0;
+        t5 = 1.0 - 0.5*t3;
+        t6 = 1.0 - 0.16666666666666666*t3;
     } else {
-        t12 = t3;
-        const double t8 = sqrt(t12);
-        t5 = cos(t8);
-        t6 = (sin(t8)/t8);
-        t13 = 0.0;
-        const double t21 = sin(t8);
-        t14 = -t21;
-        t15 = 0.0;
-        t16 = 1.0;
-        t17 = (cos(t8)/t8) + ((-t21)/t8/t8);
-        t18 = 0.0;
+        const double t7 = sqrt(t14);
+        t5 = cos(t7);
+        t6 = (sin(t7)/t7);
     }
-    const double t9 = t0*t6;
-    const double t10 = t1*t6;
-    const double t11 = t2*t6;
-    const double t22 = 2.0*t11;
-    const double t23 = 2.0*t5;
-    const double t24 = 2.0*t10;
-    const double t25 = 2.0*t9;
-    const double t26 = (0.5)/sqrt(t12);
-    const double t27 = t0*t16;
-    const double t28 = t27*t26;
-    const double t29 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-    const double t30 = t3*(2.505210838544172e-08 - t29);
-    const double t31 = t3*(2.7557319223985893e-06 - t30);
-    const double t32 = t3*(0.0001984126984126984 - t31);
-    const double t33 = t3*(0.008333333333333333 - t32) - t3*(t32 - t3*(t31 - t3*(t30 - t3*(t29 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-    const double t34 = t0*t33;
-    const double t35 = t0*t13 + t28*t14 + t34*t15;
-    const double t36 = (0.5)*t6;
-    const double t37 = t28*t17 + t34*t18;
-    const double t38 = t0*t37 + t36;
-    const double t39 = t1*t37;
-    const double t40 = t2*t37;
-    const double t41 = t1*t16;
-    const double t42 = t41*t26;
-    const double t43 = t1*t33;
-    const double t44 = t1*t13 + t42*t14 + t43*t15;
-    const double t45 = t42*t17 + t43*t18;
-    const double t46 = t0*t45;
-    const double t47 = t1*t45 + t36;
-    const double t48 = t2*t45;
-    const double t49 = t2*t16;
-    const double t50 = t49*t26;
-    const double t51 = t2*t33;
-    const double t52 = t2*t13 + t50*t14 + t51*t15;
-    const double t53 = t50*t17 + t51*t18;
-    const double t54 = t0*t53;
-    const double t55 = t1*t53;
-    const double t56 = t2*t53 + t36;
-    d_r[0] = t39*t22 + t38*t23 - t40*t24 - t35*t25;
-    d_r[1] = t47*t22 + t46*t23 - t48*t24 - t44*t25;
-    d_r[2] = t55*t22 + t54*t23 - t56*t24 - t52*t25;
-    d_r[3] = t39*t23 + t40*t25 - t35*t24 - t38*t22;
-    d_r[4] = t47*t23 + t48*t25 - t44*t24 - t46*t22;
-    d_r[5] = t55*t23 + t56*t25 - t52*t24 - t54*t22;
-    d_r[6] = t40*t23 + t38*t24 - t39*t25 - t35*t22;
-    d_r[7] = t48*t23 + t46*t24 - t47*t25 - t44*t22;
-    d_r[8] = t56*t23 + t54*t24 - t55*t25 - t52*t22;
+    const double t8 = (0.5)*r_0;
+    const double t9 = t8*t6;
+    const double t10 = (0.5)*r_1;
+    const double t11 = t10*t6;
+    const double t12 = (0.5)*r_2;
+    const double t13 = t12*t6;
+    const double t15 = t6*t5;
+    const double t16 = t15;
+    const double t17 = ((t4) ? (0.6666666666666666) : (((1.0 - t16)/t14)));
+    const double t18 = t8*t17;
+    const double t19 = t10*t18;
+    const double t20 = (t6*t6);
+    const double t21 = -t20*t12;
+    const double t22 = t18*t12;
+    const double t23 = -t10*t20;
+    const double t24 = t10*t17;
+    const double t25 = t24*t12;
+    const double t26 = -t8*t20;
+    const double t27 = t12*t17;
+    d_r[0] = t8*t18 + t16;
+    d_r[1] = t19 - t21;
+    d_r[2] = t23 + t22;
+    d_r[3] = t21 + t19;
+    d_r[4] = t10*t24 + t16;
+    d_r[5] = t25 - t26;
+    d_r[6] = t22 - t23;
+    d_r[7] = t26 + t25;
+    d_r[8] = t27*t12 + t16;
     out[0] = t5;
     out[1] = t9;
-    out[2] = t10;
-    out[3] = t11;
+    out[2] = t11;
+    out[3] = t13;
 }
 
 /* spec entry: to_rotvec (value); 104 operations */
@@ -39484,7 +38825,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     out[2] = 2.0*t8;
 }
 
-/* spec entry: to_rotvec (value and tangent-space Jacobians); 411 operations */
+/* spec entry: to_rotvec (value and tangent-space Jacobians); 54 operations */
 void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -39493,295 +38834,78 @@ void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], doubl
     const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
-        const double t1 = t0*q_0;
-        const double t2 = t0*q_1;
-        const double t3 = t0*q_2;
-        const double t4 = t0*q_3;
-        const int t5 = ((t1 > 0.0) && (t1 > 40.0*fabs(t2)) && (t1 > 40.0*fabs(t3)) && (t1 > 40.0*fabs(t4)));
-        double t6, t7, t8;
-        if (t5) {
-            const double t9 = (t2/t1);
-            const double t10 = (t3/t1);
-            const double t11 = (t4/t1);
-            const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
-            const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
-            t6 = t9*t13;
-            t7 = t10*t13;
-            t8 = t11*t13;
-        } else {
-            const int t14 = (t2 == 0.0);
-            const int t15 = (t3 == 0.0);
-            const int t16 = (t4 == 0.0);
-            const int t17 = (t1 >= 0.0);
-            const int t18 = (t17 && t14 && t15 && t16);
-            /* v = 0: log of a real */
-            if (t18) {
-                t6 = 0.0;
-                t7 = 0.0;
-                t8 = 0.0;
-            } else {
-                const int t19 = (!(t14 && t15 && t16));
-                const int t20 = (t19 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
-                /* v = 0, w NaN */
-                if (t20) {
-                    const int t21 = (!t19);
-                    const double t22 = ((t21) ? (1.0) : (t2));
-                    const double t23 = ((t21) ? (0.0) : (t3));
-                    const double t24 = ((t21) ? (0.0) : (t4));
-                    const double t25 = (t23*t23) + (t24*t24) + (t22*t22);
-                    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
-                        qs__to_rotvec_with_tangent_jacobians_full(q, out, NULL);
-                        return;
-                    }
-                    const double t26 = sqrt(t25);
-                    const int t27 = (t26 <= fabs(t1));
-                    double t28;
-                    if (t27) {
-                        const double t29 = (((t1 == 0.0)) ? (1.0) : (t1));
-                        const double t30 = atan((t26/t29));
-                        /* x < 0: the angle beyond pi/2 */
-                        if (t17) {
-                            t28 = t30;
-                        } else {
-                            const double t31 = t30 + 1.2246467991473532e-16;
-                            t28 = t31 + 3.141592653589793;
-                        }
-                    } else {
-                        const double t32 = 6.123233995736766e-17 - atan((t1/t26));
-                        t28 = t32 + 1.5707963267948966;
-                    }
-                    const double t33 = (t28/t26);
-                    t6 = t33*t22;
-                    t7 = t23*t33;
-                    t8 = t24*t33;
-                } else {
-                    t6 = t1;
-                    t7 = t1;
-                    t8 = t1;
-                }
-            }
+        const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        if (!((t1 + (q_0*q_0) <= 1.157920892373162e+77))) {
+            qs__to_rotvec_with_tangent_jacobians_full(q, out, NULL);
+            return;
         }
-        out[0] = 2.0*t6;
-        out[1] = 2.0*t7;
-        out[2] = 2.0*t8;
+        const int t2 = (t1 < 9.313225746154785e-10);
+        const double t3 = t0*q_0;
+        double t4;
+        /* small angle: series, exact at 0 */
+        if (t2) {
+            const double t5 = 1.0 - 0.3333333333333333*t1;
+            const double t6 = (((t1 >= 9.313225746154785e-10)) ? (1.0) : (t3));
+            t4 = (t5/t6);
+        } else {
+            const double t7 = sqrt(t1);
+            const double t8 = atan2(t7, t3);
+            t4 = (t8/t7);
+        }
+        const double t9 = t0*t4;
+        const double t10 = t9*q_1;
+        const double t11 = t9*q_2;
+        const double t12 = t9*q_3;
+        out[0] = 2.0*t10;
+        out[1] = 2.0*t11;
+        out[2] = 2.0*t12;
         return;
     }
     const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
-    const double t1 = t0*q_0;
-    const double t2 = t0*q_1;
-    const double t3 = t0*q_2;
-    const double t4 = t0*q_3;
-    const int t5 = ((t1 > 0.0) && (t1 > 40.0*fabs(t2)) && (t1 > 40.0*fabs(t3)) && (t1 > 40.0*fabs(t4)));
-    const int t34 = (!t5);
-    const double t35 = ((t34) ? (1.0) : (t1));
-    const double t9 = (t2/t35);
-    const double t10 = (t3/t35);
-    const double t11 = (t4/t35);
-    const int t14 = (t2 == 0.0);
-    const int t15 = (t3 == 0.0);
-    const int t16 = (t4 == 0.0);
-    const int t17 = (t1 >= 0.0);
-    const int t19 = (!(t14 && t15 && t16));
-    const int t21 = (!(t34 && t19));
-    const double t22 = ((t21) ? (1.0) : (t2));
-    const double t23 = ((t21) ? (0.0) : (t3));
-    const double t24 = ((t21) ? (0.0) : (t4));
-    const double t25 = (t23*t23) + (t24*t24) + (t22*t22);
-    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
+    const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    if (!((t1 + (q_0*q_0) <= 1.157920892373162e+77))) {
         qs__to_rotvec_with_tangent_jacobians_full(q, out, d_q);
         return;
     }
-    const double t26 = sqrt(t25);
-    const int t27 = (t26 <= fabs(t1));
-    const double t29 = (((!(t27 && (t1 != 0.0)))) ? (1.0) : (t1));
-    double t36, t28, t37, t38, t39;
-    if (t27) {
-        t36 = 1.0;
-        const double t30 = atan((t26/t29));
-        /* x < 0: the angle beyond pi/2 */
-        if (t17) {
-            t28 = t30;
-            t37 = 0.0;
-            t38 = 1.0;
-        } else {
-            const double t31 = t30 + 1.2246467991473532e-16;
-            t28 = t31 + 3.141592653589793;
-            t37 = 1.0;
-            t38 = 0.0;
-        }
-        t39 = 0.0;
+    const int t2 = (t1 < 9.313225746154785e-10);
+    const double t3 = t0*q_0;
+    double t4, t13, t14;
+    /* small angle: series, exact at 0 */
+    if (t2) {
+        const double t5 = 1.0 - 0.3333333333333333*t1;
+        const double t6 = (((t1 >= 9.313225746154785e-10)) ? (1.0) : (t3));
+        t4 = (t5/t6);
+        t13 = t5;
+        t14 = 0.3333333333333333;
     } else {
-        t36 = t26;
-        const double t32 = 6.123233995736766e-17 - atan((t1/t36));
-        t28 = t32 + 1.5707963267948966;
-        t37 = 0.0;
-        t38 = 0.0;
-        t39 = 1.0;
+        const double t7 = sqrt(t1);
+        const double t8 = atan2(t7, t3);
+        const double t15 = (t8/t7);
+        t4 = t15;
+        const double t16 = t3*t15;
+        t13 = t16;
+        t14 = ((1.0 - t16)/t8/t8);
     }
-    double t6, t7, t8, t40, t41, t42, t43, t44, t45, t46, t47, t48;
-    if (t5) {
-        const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
-        const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
-        t6 = t9*t13;
-        t7 = t10*t13;
-        t8 = t11*t13;
-        t40 = 0.0;
-        t41 = t13;
-        const double t49 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
-        const double t50 = t12*(0.09090909090909091 - t49);
-        const double t51 = t12*(0.1111111111111111 - t50);
-        const double t52 = t12*(0.14285714285714285 - t51);
-        const double t53 = t12*(0.2 - t52) - t12*(t52 - t12*(t51 - t12*(t50 - t12*(t49 - t12*((0.13333333333333333)*t12 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t42 = t9*t53;
-        t43 = 0.0;
-        t44 = 0.0;
-        t45 = 0.0;
-        t46 = t10*t53;
-        t47 = 0.0;
-        t48 = t11*t53;
-    } else {
-        const int t18 = (t17 && t14 && t15 && t16);
-        /* v = 0: log of a real */
-        if (t18) {
-            t6 = 0.0;
-            t7 = 0.0;
-            t8 = 0.0;
-            t40 = 0.0;
-            t43 = 0.0;
-            t44 = 0.0;
-            t45 = 0.0;
-            t47 = 0.0;
-        } else {
-            const int t20 = (t19 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
-            /* v = 0, w NaN */
-            if (t20) {
-                const double t33 = (t28/t26);
-                t6 = t33*t22;
-                t7 = t23*t33;
-                t8 = t24*t33;
-                t40 = t22;
-                t43 = t33;
-                t44 = 0.0;
-                t45 = t23;
-                t47 = t24;
-            } else {
-                t6 = t1;
-                t7 = t1;
-                t8 = t1;
-                t40 = 0.0;
-                t43 = 0.0;
-                t44 = t0;
-                t45 = 0.0;
-                t47 = 0.0;
-            }
-        }
-        t41 = 0.0;
-        t42 = 0.0;
-        t46 = 0.0;
-        t48 = 0.0;
-    }
-    const double t54 = (0.5)*t44;
-    const double t55 = -t54*q_1;
-    const double t56 = (t2/t35/t35);
-    const double t57 = (0.5)*t0;
-    const double t58 = t57*q_0;
-    const double t59 = ((t34) ? (0.0) : (t0));
-    const double t60 = (0.5)*t59;
-    const double t61 = -t60*q_1;
-    const double t62 = (t58/t35) - t61*t56;
-    const double t63 = 2.0*t9;
-    const double t64 = 2.0*t10;
-    const double t65 = 2.0*t11;
-    const double t66 = (t3/t35/t35);
-    const double t67 = t57*q_3;
-    const double t68 = (t67/t35) - t61*t66;
-    const double t69 = (t4/t35/t35);
-    const double t70 = t57*q_2;
-    const double t71 = -t70;
-    const double t72 = (t71/t35) - t61*t69;
-    const double t73 = t62*t63 + t68*t64 + t72*t65;
-    const double t74 = ((t21) ? (0.0) : (1.0));
-    const double t75 = t58*t74;
-    const double t76 = (0.5)/sqrt(t25);
-    const double t77 = 2.0*t23;
-    const double t78 = 2.0*t24;
-    const double t79 = 2.0*t22;
-    const double t80 = t74*t67;
-    const double t81 = t71*t74;
-    const double t82 = t80*t77 + t81*t78 + t75*t79;
-    const double t83 = t82*t76;
-    const double t84 = (t26*t26);
-    const double t85 = 1.0 + (t84/t29/t29);
-    const double t86 = (t26/t85/t29/t29);
-    const double t87 = (((!(t27 && (t1 != 0.0)))) ? (0.0) : (t0));
-    const double t88 = (0.5)*t87;
-    const double t89 = -t88*q_1;
-    const double t90 = (t83/t85/t29) - t89*t86;
-    const double t91 = (t90/t26);
-    const double t92 = (t39/t26);
-    const double t93 = (t28/t84);
-    const double t94 = t57*q_1;
-    const double t95 = (((t0*t0)*(q_0*q_0))/t36/t36) + 1.0;
-    const double t96 = (1.0/t95/t36);
-    const double t97 = ((t0*q_0)/t95/t36/t36);
-    const double t98 = t83*t39;
-    const double t99 = t98*t97 + t96*t94;
-    const double t100 = t99*t92 + t37*t91 + t91*t38 - t83*t93;
-    const double t101 = t100*t40 + t62*t41 + t73*t42 + t75*t43 + t55;
-    const double t102 = -t54*q_2;
-    const double t103 = -t67;
-    const double t104 = -t60*q_2;
-    const double t105 = (t103/t35) - t104*t56;
-    const double t106 = (t58/t35) - t104*t66;
-    const double t107 = (t94/t35) - t104*t69;
-    const double t108 = t105*t63 + t106*t64 + t107*t65;
-    const double t109 = t103*t74;
-    const double t110 = t74*t94;
-    const double t111 = t110*t78 + t75*t77 + t109*t79;
-    const double t112 = t111*t76;
-    const double t113 = -t88*q_2;
-    const double t114 = (t112/t85/t29) - t113*t86;
-    const double t115 = (t114/t26);
-    const double t116 = t112*t39;
-    const double t117 = t116*t97 + t96*t70;
-    const double t118 = t117*t92 + t37*t115 + t38*t115 - t112*t93;
-    const double t119 = t118*t40 + t105*t41 + t108*t42 + t109*t43 + t102;
-    const double t120 = -t54*q_3;
-    const double t121 = -t60*q_3;
-    const double t122 = (t70/t35) - t121*t56;
-    const double t123 = -t94;
-    const double t124 = (t123/t35) - t121*t66;
-    const double t125 = (t58/t35) - t121*t69;
-    const double t126 = t122*t63 + t124*t64 + t125*t65;
-    const double t127 = t74*t70;
-    const double t128 = t123*t74;
-    const double t129 = t128*t77 + t75*t78 + t127*t79;
-    const double t130 = t129*t76;
-    const double t131 = -t88*q_3;
-    const double t132 = (t130/t85/t29) - t131*t86;
-    const double t133 = (t132/t26);
-    const double t134 = t130*t39;
-    const double t135 = t134*t97 + t67*t96;
-    const double t136 = t135*t92 + t37*t133 + t38*t133 - t130*t93;
-    const double t137 = t136*t40 + t122*t41 + t126*t42 + t127*t43 + t120;
-    const double t138 = t80*t43 + t100*t45 + t68*t41 + t73*t46 + t55;
-    const double t139 = t118*t45 + t106*t41 + t108*t46 + t75*t43 + t102;
-    const double t140 = t128*t43 + t136*t45 + t124*t41 + t126*t46 + t120;
-    const double t141 = t81*t43 + t100*t47 + t72*t41 + t73*t48 + t55;
-    const double t142 = t110*t43 + t118*t47 + t107*t41 + t108*t48 + t102;
-    const double t143 = t136*t47 + t125*t41 + t126*t48 + t75*t43 + t120;
-    d_q[0] = 2.0*t101;
-    d_q[1] = 2.0*t119;
-    d_q[2] = 2.0*t137;
-    d_q[3] = 2.0*t138;
-    d_q[4] = 2.0*t139;
-    d_q[5] = 2.0*t140;
-    d_q[6] = 2.0*t141;
-    d_q[7] = 2.0*t142;
-    d_q[8] = 2.0*t143;
-    out[0] = 2.0*t6;
-    out[1] = 2.0*t7;
-    out[2] = 2.0*t8;
+    const double t9 = t0*t4;
+    const double t10 = t9*q_1;
+    const double t11 = t9*q_2;
+    const double t12 = t9*q_3;
+    const double t17 = t14*t10;
+    const double t18 = t11*t17;
+    const double t19 = t14*t11;
+    const double t20 = t14*t12;
+    d_q[0] = t13 + t10*t17;
+    d_q[1] = t18 - t12;
+    d_q[2] = t11 + t12*t17;
+    d_q[3] = t12 + t18;
+    d_q[4] = t13 + t11*t19;
+    d_q[5] = t12*t19 - t10;
+    d_q[6] = t12*t17 - t11;
+    d_q[7] = t10 + t12*t19;
+    d_q[8] = t13 + t12*t20;
+    out[0] = 2.0*t10;
+    out[1] = 2.0*t11;
+    out[2] = 2.0*t12;
 }
 
 /* spec entry: from_two_vectors (value); 188 operations */
@@ -43887,7 +43011,7 @@ void qs_local_with_jacobians(const double q[4], const double p[4], double out[3]
     out[2] = 2.0*t18;
 }
 
-/* spec entry: local (value and tangent-space Jacobians); 834 operations */
+/* spec entry: local (value and tangent-space Jacobians); 108 operations */
 void qs_local_with_tangent_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -43899,521 +43023,130 @@ void qs_local_with_tangent_jacobians(const double q[4], const double p[4], doubl
     const double p_2 = p[2];
     const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        const double t0 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3;
-        const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
-        const double t2 = t1*t0;
-        const double t3 = p_1*q_0 - p_0*q_1;
-        const double t4 = p_2*q_3 - p_3*q_2;
-        const double t5 = t3 + t4;
-        const double t6 = t1*t5;
-        const double t7 = p_2*q_0 - p_0*q_2;
-        const double t8 = p_3*q_1 - p_1*q_3;
-        const double t9 = t7 + t8;
-        const double t10 = t1*t9;
-        const double t11 = p_3*q_0 - p_0*q_3;
-        const double t12 = p_1*q_2 - p_2*q_1;
-        const double t13 = t11 + t12;
-        const double t14 = t1*t13;
-        const int t15 = ((t2 > 0.0) && (t2 > 40.0*fabs(t6)) && (t2 > 40.0*fabs(t10)) && (t2 > 40.0*fabs(t14)));
-        double t16, t17, t18;
-        if (t15) {
-            const double t19 = (t6/t2);
-            const double t20 = (t10/t2);
-            const double t21 = (t14/t2);
-            const double t22 = (t19*t19) + (t20*t20) + (t21*t21);
-            const double t23 = 1.0 - t22*(0.3333333333333333 - t22*(0.2 - t22*(0.14285714285714285 - t22*(0.1111111111111111 - t22*(0.09090909090909091 - t22*(0.07692307692307693 - 0.06666666666666667*t22))))));
-            t16 = t19*t23;
-            t17 = t20*t23;
-            t18 = t21*t23;
-        } else {
-            const int t24 = (t6 == 0.0);
-            const int t25 = (t10 == 0.0);
-            const int t26 = (t14 == 0.0);
-            const int t27 = (t2 >= 0.0);
-            const int t28 = (t27 && t24 && t25 && t26);
-            /* v = 0: log of a real */
-            if (t28) {
-                t16 = 0.0;
-                t17 = 0.0;
-                t18 = 0.0;
-            } else {
-                const int t29 = (!(t24 && t25 && t26));
-                const int t30 = (t29 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
-                /* v = 0, w NaN */
-                if (t30) {
-                    const int t31 = (!t29);
-                    const double t32 = ((t31) ? (1.0) : (t6));
-                    const double t33 = ((t31) ? (0.0) : (t10));
-                    const double t34 = ((t31) ? (0.0) : (t14));
-                    const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
-                    if (!((t35 >= 8.636168555094445e-78) && (t35 <= 1.157920892373162e+77))) {
-                        qs__local_with_tangent_jacobians_full(q, p, out, NULL, NULL);
-                        return;
-                    }
-                    const double t36 = sqrt(t35);
-                    const int t37 = (t36 <= fabs(t2));
-                    double t38;
-                    if (t37) {
-                        const double t39 = (((t2 == 0.0)) ? (1.0) : (t2));
-                        const double t40 = atan((t36/t39));
-                        /* x < 0: the angle beyond pi/2 */
-                        if (t27) {
-                            t38 = t40;
-                        } else {
-                            const double t41 = t40 + 1.2246467991473532e-16;
-                            t38 = t41 + 3.141592653589793;
-                        }
-                    } else {
-                        const double t42 = 6.123233995736766e-17 - atan((t2/t36));
-                        t38 = t42 + 1.5707963267948966;
-                    }
-                    const double t43 = (t38/t36);
-                    t16 = t32*t43;
-                    t17 = t33*t43;
-                    t18 = t34*t43;
-                } else {
-                    t16 = t2;
-                    t17 = t2;
-                    t18 = t2;
-                }
-            }
-        }
-        const double t44 = fabs(q_0);
-        const double t45 = fabs(q_1);
-        const double t46 = fabs(q_2);
-        const double t47 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t44 <= 3.402823669209385e+38) && (t45 <= 3.402823669209385e+38) && (t46 <= 3.402823669209385e+38) && (t47 <= 3.402823669209385e+38) && ((t44 >= 2.938735877055719e-39) || (t45 >= 2.938735877055719e-39) || (t46 >= 2.938735877055719e-39) || (t47 >= 2.938735877055719e-39)))))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 1.157920892373162e+77))) {
             qs__local_with_tangent_jacobians_full(q, p, out, NULL, NULL);
             return;
         }
-        const double t48 = fabs(p_0);
-        const double t49 = fabs(p_1);
-        const double t50 = fabs(p_2);
-        const double t51 = fabs(p_3);
-        if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t48 <= 3.402823669209385e+38) && (t49 <= 3.402823669209385e+38) && (t50 <= 3.402823669209385e+38) && (t51 <= 3.402823669209385e+38) && ((t48 >= 2.938735877055719e-39) || (t49 >= 2.938735877055719e-39) || (t50 >= 2.938735877055719e-39) || (t51 >= 2.938735877055719e-39)))))) {
-            qs__local_with_tangent_jacobians_full(q, p, out, NULL, NULL);
-            return;
+        const double t0 = p_1*q_0 - p_0*q_1;
+        const double t1 = p_2*q_3 - p_3*q_2;
+        const double t2 = t0 + t1;
+        const double t3 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3;
+        const double t4 = (((t3 < 0.0)) ? (-1.0) : (1.0));
+        const double t5 = p_2*q_0 - p_0*q_2;
+        const double t6 = p_3*q_1 - p_1*q_3;
+        const double t7 = t5 + t6;
+        const double t8 = p_3*q_0 - p_0*q_3;
+        const double t9 = p_1*q_2 - p_2*q_1;
+        const double t10 = t8 + t9;
+        const double t11 = (t2*t2) + (t7*t7) + (t10*t10);
+        const int t12 = (t11 < 9.313225746154785e-10);
+        const double t13 = t4*t3;
+        double t14;
+        /* small angle: series, exact at 0 */
+        if (t12) {
+            const double t15 = 1.0 - 0.3333333333333333*t11;
+            const double t16 = (((t11 >= 9.313225746154785e-10)) ? (1.0) : (t13));
+            t14 = (t15/t16);
+        } else {
+            const double t17 = sqrt(t11);
+            const double t18 = atan2(t17, t13);
+            t14 = (t18/t17);
         }
-        out[0] = 2.0*t16;
-        out[1] = 2.0*t17;
-        out[2] = 2.0*t18;
+        const double t19 = t4*t14;
+        const double t20 = t2*t19;
+        const double t21 = t7*t19;
+        const double t22 = t10*t19;
+        out[0] = 2.0*t20;
+        out[1] = 2.0*t21;
+        out[2] = 2.0*t22;
         return;
     }
-    const double t0 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3;
-    const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
-    const double t2 = t1*t0;
-    const double t3 = p_1*q_0 - p_0*q_1;
-    const double t4 = p_2*q_3 - p_3*q_2;
-    const double t5 = t3 + t4;
-    const double t6 = t1*t5;
-    const double t7 = p_2*q_0 - p_0*q_2;
-    const double t8 = p_3*q_1 - p_1*q_3;
-    const double t9 = t7 + t8;
-    const double t10 = t1*t9;
-    const double t11 = p_3*q_0 - p_0*q_3;
-    const double t12 = p_1*q_2 - p_2*q_1;
-    const double t13 = t11 + t12;
-    const double t14 = t1*t13;
-    const int t15 = ((t2 > 0.0) && (t2 > 40.0*fabs(t6)) && (t2 > 40.0*fabs(t10)) && (t2 > 40.0*fabs(t14)));
-    double t16, t17, t18;
-    if (t15) {
-        const double t19 = (t6/t2);
-        const double t20 = (t10/t2);
-        const double t21 = (t14/t2);
-        const double t22 = (t19*t19) + (t20*t20) + (t21*t21);
-        const double t23 = 1.0 - t22*(0.3333333333333333 - t22*(0.2 - t22*(0.14285714285714285 - t22*(0.1111111111111111 - t22*(0.09090909090909091 - t22*(0.07692307692307693 - 0.06666666666666667*t22))))));
-        t16 = t19*t23;
-        t17 = t20*t23;
-        t18 = t21*t23;
-    } else {
-        const int t24 = (t6 == 0.0);
-        const int t25 = (t10 == 0.0);
-        const int t26 = (t14 == 0.0);
-        const int t27 = (t2 >= 0.0);
-        const int t28 = (t27 && t24 && t25 && t26);
-        /* v = 0: log of a real */
-        if (t28) {
-            t16 = 0.0;
-            t17 = 0.0;
-            t18 = 0.0;
-        } else {
-            const int t29 = (!(t24 && t25 && t26));
-            const int t30 = (t29 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
-            /* v = 0, w NaN */
-            if (t30) {
-                const int t31 = (!t29);
-                const double t32 = ((t31) ? (1.0) : (t6));
-                const double t33 = ((t31) ? (0.0) : (t10));
-                const double t34 = ((t31) ? (0.0) : (t14));
-                const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
-                if (!((t35 >= 8.636168555094445e-78) && (t35 <= 1.157920892373162e+77))) {
-                    qs__local_with_tangent_jacobians_full(q, p, out, d_q, d_p);
-                    return;
-                }
-                const double t36 = sqrt(t35);
-                const int t37 = (t36 <= fabs(t2));
-                double t38;
-                if (t37) {
-                    const double t39 = (((t2 == 0.0)) ? (1.0) : (t2));
-                    const double t40 = atan((t36/t39));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t27) {
-                        t38 = t40;
-                    } else {
-                        const double t41 = t40 + 1.2246467991473532e-16;
-                        t38 = t41 + 3.141592653589793;
-                    }
-                } else {
-                    const double t42 = 6.123233995736766e-17 - atan((t2/t36));
-                    t38 = t42 + 1.5707963267948966;
-                }
-                const double t43 = (t38/t36);
-                t16 = t32*t43;
-                t17 = t33*t43;
-                t18 = t34*t43;
-            } else {
-                t16 = t2;
-                t17 = t2;
-                t18 = t2;
-            }
-        }
-    }
-    const double t44 = fabs(q_0);
-    const double t45 = fabs(q_1);
-    const double t46 = fabs(q_2);
-    const double t47 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t44 <= 3.402823669209385e+38) && (t45 <= 3.402823669209385e+38) && (t46 <= 3.402823669209385e+38) && (t47 <= 3.402823669209385e+38) && ((t44 >= 2.938735877055719e-39) || (t45 >= 2.938735877055719e-39) || (t46 >= 2.938735877055719e-39) || (t47 >= 2.938735877055719e-39)))))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 1.157920892373162e+77))) {
         qs__local_with_tangent_jacobians_full(q, p, out, d_q, d_p);
         return;
     }
-    const double t48 = fabs(p_0);
-    const double t49 = fabs(p_1);
-    const double t50 = fabs(p_2);
-    const double t51 = fabs(p_3);
-    if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t48 <= 3.402823669209385e+38) && (t49 <= 3.402823669209385e+38) && (t50 <= 3.402823669209385e+38) && (t51 <= 3.402823669209385e+38) && ((t48 >= 2.938735877055719e-39) || (t49 >= 2.938735877055719e-39) || (t50 >= 2.938735877055719e-39) || (t51 >= 2.938735877055719e-39)))))) {
-        qs__local_with_tangent_jacobians_full(q, p, out, d_q, d_p);
-        return;
-    }
-    const int t52 = (!t15);
-    const double t53 = ((t52) ? (1.0) : (t2));
-    const double t54 = (t6/t53);
-    const double t55 = (t10/t53);
-    const double t56 = (t14/t53);
-    const int t57 = (t6 == 0.0);
-    const int t58 = (t10 == 0.0);
-    const int t59 = (t14 == 0.0);
-    const int t60 = (t2 >= 0.0);
-    const int t61 = (!(t57 && t58 && t59));
-    const int t62 = (!(t52 && t61));
-    const double t63 = ((t62) ? (1.0) : (t6));
-    const double t64 = ((t62) ? (0.0) : (t10));
-    const double t65 = ((t62) ? (0.0) : (t14));
-    const double t66 = (t63*t63) + (t64*t64) + (t65*t65);
-    const double t67 = sqrt(t66);
-    const int t68 = (t67 <= fabs(t2));
-    const double t69 = (((!(t68 && (t2 != 0.0)))) ? (1.0) : (t2));
-    double t70, t71, t72, t73, t74;
-    if (t68) {
-        t70 = 1.0;
-        const double t75 = atan((t67/t69));
-        if (t60) {
-            t71 = t75;
-            t72 = 0.0;
-            t73 = 1.0;
-        } else {
-            const double t76 = t75 + 1.2246467991473532e-16;
-            t71 = t76 + 3.141592653589793;
-            t72 = 1.0;
-            t73 = 0.0;
-        }
-        t74 = 0.0;
+    const double t0 = p_1*q_0 - p_0*q_1;
+    const double t1 = p_2*q_3 - p_3*q_2;
+    const double t2 = t0 + t1;
+    const double t3 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3;
+    const double t4 = (((t3 < 0.0)) ? (-1.0) : (1.0));
+    const double t5 = p_2*q_0 - p_0*q_2;
+    const double t6 = p_3*q_1 - p_1*q_3;
+    const double t7 = t5 + t6;
+    const double t8 = p_3*q_0 - p_0*q_3;
+    const double t9 = p_1*q_2 - p_2*q_1;
+    const double t10 = t8 + t9;
+    const double t11 = (t2*t2) + (t7*t7) + (t10*t10);
+    const int t12 = (t11 < 9.313225746154785e-10);
+    const double t13 = t4*t3;
+    double t14;
+    /* small angle: series, exact at 0 */
+    if (t12) {
+        const double t15 = 1.0 - 0.3333333333333333*t11;
+        const double t16 = (((t11 >= 9.313225746154785e-10)) ? (1.0) : (t13));
+        t14 = (t15/t16);
     } else {
-        t70 = t67;
-        const double t77 = 6.123233995736766e-17 - atan((t2/t70));
-        t71 = t77 + 1.5707963267948966;
-        t72 = 0.0;
-        t73 = 0.0;
-        t74 = 1.0;
+        const double t17 = sqrt(t11);
+        const double t18 = atan2(t17, t13);
+        t14 = (t18/t17);
     }
-    double t78, t79, t80, t81, t82, t83, t84, t85, t86;
-    if (t15) {
-        const double t87 = (t54*t54) + (t55*t55) + (t56*t56);
-        t78 = 1.0 - t87*(0.3333333333333333 - t87*(0.2 - t87*(0.14285714285714285 - t87*(0.1111111111111111 - t87*(0.09090909090909091 - t87*(0.07692307692307693 - 0.06666666666666667*t87))))));
-        const double t88 = t87*(0.07692307692307693 - 0.06666666666666667*t87);
-        const double t89 = t87*(0.09090909090909091 - t88);
-        const double t90 = t87*(0.1111111111111111 - t89);
-        const double t91 = t87*(0.14285714285714285 - t90);
-        const double t92 = t87*(0.2 - t91) - t87*(t91 - t87*(t90 - t87*(t89 - t87*(t88 - t87*((0.13333333333333333)*t87 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t79 = t54*t92;
-        t80 = 0.0;
-        t81 = 0.0;
-        t82 = 0.0;
-        t83 = t55*t92;
-        t84 = 0.0;
-        t85 = t56*t92;
-        t86 = 0.0;
+    const double t19 = t4*t14;
+    const double t20 = t2*t19;
+    const double t21 = t7*t19;
+    const double t22 = t10*t19;
+    double t23, t24;
+    /* small angle: series, exact at 0 */
+    if (t12) {
+        t23 = 1.0 - 0.3333333333333333*t11;
+        t24 = 0.3333333333333333;
     } else {
-        const int t93 = (t60 && t57 && t58 && t59);
-        t78 = 0.0;
-        t79 = 0.0;
-        if (t93) {
-            t80 = 0.0;
-            t81 = 0.0;
-            t82 = 0.0;
-            t84 = 0.0;
-            t86 = 0.0;
-        } else {
-            const int t94 = (t61 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
-            if (t94) {
-                t80 = (t71/t67);
-                t81 = t63;
-                t82 = 0.0;
-                t84 = t64;
-                t86 = t65;
-            } else {
-                t80 = 0.0;
-                t81 = 0.0;
-                t82 = t1;
-                t84 = 0.0;
-                t86 = 0.0;
-            }
-        }
-        t83 = 0.0;
-        t85 = 0.0;
+        const double t25 = sqrt(t11);
+        const double t26 = atan2(t25, t13);
+        const double t27 = (t26/t25);
+        const double t28 = t13*t27;
+        t23 = t28;
+        t24 = ((1.0 - t28)/t26/t26);
     }
-    const double t95 = (0.5)*p_0;
-    const double t96 = t95*q_1;
-    const double t97 = (0.5)*p_2;
-    const double t98 = t97*q_3;
-    const double t99 = t96 - t98;
-    const double t100 = (0.5)*p_1;
-    const double t101 = t100*q_0;
-    const double t102 = (0.5)*p_3;
-    const double t103 = t102*q_2;
-    const double t104 = t99 + t103 - t101;
-    const double t107 = (t6/t53/t53);
-    const double t108 = t95*q_0;
-    const double t109 = t100*q_1;
-    const double t110 = t108 + t109;
-    const double t112 = t97*q_2;
-    const double t113 = t102*q_3;
-    const double t114 = t112 + t113;
-    const double t118 = ((t52) ? (0.0) : (t1));
-    const double t121 = 2.0*t54;
-    const double t122 = 2.0*t55;
-    const double t123 = 2.0*t56;
-    const double t124 = (t10/t53/t53);
-    const double t125 = t95*q_3;
-    const double t126 = t97*q_1;
-    const double t127 = -t126 - t125;
-    const double t128 = t100*q_2;
-    const double t129 = t102*q_0;
-    const double t130 = t129 + t128;
-    const double t131 = t127 + t130;
-    const double t132 = t1*t131;
-    const double t134 = (t14/t53/t53);
-    const double t135 = t95*q_2;
-    const double t136 = t102*q_1;
-    const double t137 = t135 - t136;
-    const double t138 = t100*q_3;
-    const double t139 = t97*q_0;
-    const double t140 = t138 - t139;
-    const double t141 = t137 + t140;
-    const double t142 = t1*t141;
-    const double t145 = ((t62) ? (0.0) : (1.0));
-    const double t147 = (0.5)/sqrt(t66);
-    const double t148 = 2.0*t63;
-    const double t149 = 2.0*t64;
-    const double t150 = 2.0*t65;
-    const double t151 = t132*t145;
-    const double t152 = t142*t145;
-    const double t155 = (t67*t67);
-    const double t156 = 1.0 + (t155/t69/t69);
-    const double t157 = (t67/t156/t69/t69);
-    const double t158 = (((!(t68 && (t2 != 0.0)))) ? (0.0) : (t1));
-    const double t162 = (t74/t67);
-    const double t163 = (t71/t155);
-    const double t164 = (((t1*t1)*(t0*t0))/t70/t70) + 1.0;
-    const double t165 = (t1/t164/t70);
-    const double t170 = t135 + t138;
-    const double t171 = t170 - t139 - t136;
-    const double t174 = t125 - t128;
-    const double t175 = t126 - t129;
-    const double t176 = t175 + t174;
-    const double t177 = t1*t176;
-    const double t180 = t108 + t112;
-    const double t182 = t109 + t113;
-    const double t187 = -t96 - t103;
-    const double t188 = t98 + t101;
-    const double t189 = t187 + t188;
-    const double t190 = t1*t189;
-    const double t193 = t177*t145;
-    const double t195 = t190*t145;
-    const double t207 = -t170;
-    const double t208 = t139 + t136;
-    const double t209 = t207 + t208;
-    const double t210 = t1*t209;
-    const double t213 = t103 - t101;
-    const double t214 = t99 + t213;
-    const double t215 = t1*t214;
-    const double t217 = t108 + t113;
-    const double t219 = t112 + t109;
-    const double t225 = t210*t145;
-    const double t226 = t215*t145;
+    const double t29 = t24*t20;
+    const double t30 = t23 + t20*t29;
+    const double t31 = t21*t29;
+    const double t32 = t22 + t31;
+    const double t33 = t22*t29;
+    const double t34 = t21 - t33;
+    const double t35 = t31 - t22;
+    const double t36 = t24*t21;
+    const double t37 = t23 + t21*t36;
+    const double t38 = t22*t36;
+    const double t39 = t20 + t38;
+    const double t40 = t21 + t33;
+    const double t41 = t20 - t38;
+    const double t42 = t24*t22;
+    const double t43 = t23 + t22*t42;
     if (d_q != NULL) {
-        const double t105 = -t104;
-        const double t106 = t105*t82;
-        const double t111 = -t110;
-        const double t115 = -t114;
-        const double t116 = t111 + t115;
-        const double t117 = t1*t116;
-        const double t119 = t105*t118;
-        const double t120 = (t117/t53) - t119*t107;
-        const double t133 = (t132/t53) - t119*t124;
-        const double t143 = (t142/t53) - t119*t134;
-        const double t144 = t120*t121 + t133*t122 + t143*t123;
-        const double t146 = t117*t145;
-        const double t153 = t146*t148 + t151*t149 + t152*t150;
-        const double t154 = t153*t147;
-        const double t159 = t105*t158;
-        const double t160 = (t154/t156/t69) - t159*t157;
-        const double t161 = (t160/t67);
-        const double t166 = t154*t74;
-        const double t167 = ((t1*t166*t0)/t164/t70/t70) - t105*t165;
-        const double t168 = t167*t162 + t72*t161 + t161*t73 - t154*t163;
-        const double t169 = t120*t78 + t144*t79 + t146*t80 + t168*t81 + t106;
-        const double t172 = -t171;
-        const double t173 = t172*t82;
-        const double t178 = t172*t118;
-        const double t179 = (t177/t53) - t178*t107;
-        const double t181 = -t180;
-        const double t183 = -t182;
-        const double t184 = t181 + t183;
-        const double t185 = t1*t184;
-        const double t186 = (t185/t53) - t178*t124;
-        const double t191 = (t190/t53) - t178*t134;
-        const double t192 = t179*t121 + t186*t122 + t191*t123;
-        const double t194 = t185*t145;
-        const double t196 = t193*t148 + t194*t149 + t195*t150;
-        const double t197 = t196*t147;
-        const double t198 = t172*t158;
-        const double t199 = (t197/t156/t69) - t198*t157;
-        const double t200 = (t199/t67);
-        const double t201 = t197*t74;
-        const double t202 = ((t1*t201*t0)/t164/t70/t70) - t172*t165;
-        const double t203 = t202*t162 + t72*t200 + t73*t200 - t197*t163;
-        const double t204 = t179*t78 + t192*t79 + t193*t80 + t203*t81 + t173;
-        const double t205 = -t176;
-        const double t206 = t205*t82;
-        const double t211 = t205*t118;
-        const double t212 = (t210/t53) - t211*t107;
-        const double t216 = (t215/t53) - t211*t124;
-        const double t218 = -t217;
-        const double t220 = -t219;
-        const double t221 = t218 + t220;
-        const double t222 = t1*t221;
-        const double t223 = (t222/t53) - t211*t134;
-        const double t224 = t212*t121 + t216*t122 + t223*t123;
-        const double t227 = t222*t145;
-        const double t228 = t225*t148 + t226*t149 + t227*t150;
-        const double t229 = t228*t147;
-        const double t230 = t205*t158;
-        const double t231 = (t229/t156/t69) - t230*t157;
-        const double t232 = (t231/t67);
-        const double t233 = t229*t74;
-        const double t234 = ((t1*t233*t0)/t164/t70/t70) - t205*t165;
-        const double t235 = t234*t162 + t72*t232 + t73*t232 - t229*t163;
-        const double t236 = t212*t78 + t224*t79 + t225*t80 + t235*t81 + t206;
-        const double t237 = t133*t78 + t144*t83 + t151*t80 + t168*t84 + t106;
-        const double t238 = t186*t78 + t192*t83 + t194*t80 + t203*t84 + t173;
-        const double t239 = t216*t78 + t224*t83 + t226*t80 + t235*t84 + t206;
-        const double t240 = t143*t78 + t144*t85 + t152*t80 + t168*t86 + t106;
-        const double t241 = t191*t78 + t192*t85 + t195*t80 + t203*t86 + t173;
-        const double t242 = t223*t78 + t224*t85 + t227*t80 + t235*t86 + t206;
-        d_q[0] = 2.0*t169;
-        d_q[1] = 2.0*t204;
-        d_q[2] = 2.0*t236;
-        d_q[3] = 2.0*t237;
-        d_q[4] = 2.0*t238;
-        d_q[5] = 2.0*t239;
-        d_q[6] = 2.0*t240;
-        d_q[7] = 2.0*t241;
-        d_q[8] = 2.0*t242;
+        d_q[0] = -t30;
+        d_q[1] = -t32;
+        d_q[2] = t34;
+        d_q[3] = -t35;
+        d_q[4] = -t37;
+        d_q[5] = -t39;
+        d_q[6] = -t40;
+        d_q[7] = t41;
+        d_q[8] = -t43;
     }
     if (d_p != NULL) {
-        const double t243 = t104*t82;
-        const double t244 = t114 + t110;
-        const double t245 = t1*t244;
-        const double t246 = t104*t118;
-        const double t247 = (t245/t53) - t246*t107;
-        const double t248 = (t132/t53) - t246*t124;
-        const double t249 = (t142/t53) - t246*t134;
-        const double t250 = t247*t121 + t248*t122 + t249*t123;
-        const double t251 = t245*t145;
-        const double t252 = t251*t148 + t151*t149 + t152*t150;
-        const double t253 = t252*t147;
-        const double t254 = t104*t158;
-        const double t255 = (t253/t156/t69) - t254*t157;
-        const double t256 = (t255/t67);
-        const double t257 = t253*t74;
-        const double t258 = ((t1*t257*t0)/t164/t70/t70) - t104*t165;
-        const double t259 = t258*t162 + t72*t256 + t73*t256 - t253*t163;
-        const double t260 = t247*t78 + t250*t79 + t251*t80 + t259*t81 + t243;
-        const double t261 = t171*t82;
-        const double t262 = t171*t118;
-        const double t263 = (t177/t53) - t262*t107;
-        const double t264 = t180 + t182;
-        const double t265 = t1*t264;
-        const double t266 = (t265/t53) - t262*t124;
-        const double t267 = (t190/t53) - t262*t134;
-        const double t268 = t263*t121 + t266*t122 + t267*t123;
-        const double t269 = t265*t145;
-        const double t270 = t193*t148 + t269*t149 + t195*t150;
-        const double t271 = t270*t147;
-        const double t272 = t171*t158;
-        const double t273 = (t271/t156/t69) - t272*t157;
-        const double t274 = (t273/t67);
-        const double t275 = t271*t74;
-        const double t276 = ((t1*t275*t0)/t164/t70/t70) - t171*t165;
-        const double t277 = t276*t162 + t72*t274 + t73*t274 - t271*t163;
-        const double t278 = t263*t78 + t268*t79 + t193*t80 + t277*t81 + t261;
-        const double t279 = t176*t82;
-        const double t280 = t176*t118;
-        const double t281 = (t210/t53) - t280*t107;
-        const double t282 = (t215/t53) - t280*t124;
-        const double t283 = t217 + t219;
-        const double t284 = t1*t283;
-        const double t285 = (t284/t53) - t280*t134;
-        const double t286 = t281*t121 + t282*t122 + t285*t123;
-        const double t287 = t284*t145;
-        const double t288 = t225*t148 + t226*t149 + t287*t150;
-        const double t289 = t288*t147;
-        const double t290 = t176*t158;
-        const double t291 = (t289/t156/t69) - t290*t157;
-        const double t292 = (t291/t67);
-        const double t293 = t289*t74;
-        const double t294 = ((t1*t293*t0)/t164/t70/t70) - t176*t165;
-        const double t295 = t294*t162 + t72*t292 + t73*t292 - t289*t163;
-        const double t296 = t281*t78 + t286*t79 + t225*t80 + t295*t81 + t279;
-        const double t297 = t248*t78 + t250*t83 + t151*t80 + t259*t84 + t243;
-        const double t298 = t266*t78 + t268*t83 + t269*t80 + t277*t84 + t261;
-        const double t299 = t282*t78 + t286*t83 + t226*t80 + t295*t84 + t279;
-        const double t300 = t249*t78 + t250*t85 + t152*t80 + t259*t86 + t243;
-        const double t301 = t267*t78 + t268*t85 + t195*t80 + t277*t86 + t261;
-        const double t302 = t285*t78 + t286*t85 + t287*t80 + t295*t86 + t279;
-        d_p[0] = 2.0*t260;
-        d_p[1] = 2.0*t278;
-        d_p[2] = 2.0*t296;
-        d_p[3] = 2.0*t297;
-        d_p[4] = 2.0*t298;
-        d_p[5] = 2.0*t299;
-        d_p[6] = 2.0*t300;
-        d_p[7] = 2.0*t301;
-        d_p[8] = 2.0*t302;
+        d_p[0] = t30;
+        d_p[1] = t35;
+        d_p[2] = t40;
+        d_p[3] = t32;
+        d_p[4] = t37;
+        d_p[5] = -t41;
+        d_p[6] = -t34;
+        d_p[7] = t39;
+        d_p[8] = t43;
     }
-    out[0] = 2.0*t16;
-    out[1] = 2.0*t17;
-    out[2] = 2.0*t18;
+    out[0] = 2.0*t20;
+    out[1] = 2.0*t21;
+    out[2] = 2.0*t22;
 }
 
 /* spec entry: from_euler_intrinsic_xyz (value); 25 operations */

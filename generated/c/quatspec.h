@@ -367,7 +367,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 1809.
+ * Operation count: 218.
  */
 void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -719,7 +719,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 225.
+ * Operation count: 59.
  */
 void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], double *d_r);
 
@@ -747,7 +747,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 411.
+ * Operation count: 54.
  */
 void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], double *d_q);
 
@@ -947,7 +947,7 @@ void qs_local_with_jacobians(const double q[4], const double p[4], double out[3]
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 834.
+ * Operation count: 108.
  */
 void qs_local_with_tangent_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
 

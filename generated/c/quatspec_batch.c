@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "876df00fca10cca2";
+    return "d127a2ae363fe1bc";
 }
 
 /* spec entry: pure (value), batched */

@@ -31431,7 +31431,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     out[3] = t61 + t62;
 }
 
-/* spec entry: slerp_shortest (value and tangent-space Jacobians); 1714 operations */
+/* spec entry: slerp_shortest (value and tangent-space Jacobians); 218 operations */
 void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t)
 {
     const float q0_0 = q0[0];
@@ -31443,829 +31443,226 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
     const float q1_2 = q1[2];
     const float q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_t == NULL) {
-        if (!((fabsf(t) <= 65536.0f))) {
+        if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
             qsf__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0f);
-        const float t1 = ((t0) ? (-q1_0) : (q1_0));
-        const float t2 = ((t0) ? (-q1_1) : (q1_1));
-        const float t3 = ((t0) ? (-q1_2) : (q1_2));
-        const float t4 = ((t0) ? (-q1_3) : (q1_3));
-        const float t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-        const float t6 = t2*q0_0 - t1*q0_1;
-        const float t7 = t4*q0_2 - t3*q0_3;
-        const float t8 = t6 + t7;
-        const float t9 = t3*q0_0 - t1*q0_2;
-        const float t10 = t2*q0_3 - t4*q0_1;
-        const float t11 = t9 + t10;
-        const float t12 = t4*q0_0 - t1*q0_3;
-        const float t13 = t3*q0_1 - t2*q0_2;
-        const float t14 = t12 + t13;
-        const float t15 = (t8*t8) + (t11*t11) + (t14*t14);
-        const float t16 = (t5*t5) + t15;
-        const int t17 = ((t16 > 0.5f) && (t16 < 2.0f));
-        float t18;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t17) {
-            const float t19 = t15 + (t5 - 1.0f)*(t5 + 1.0f);
-            const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
-            t18 = (0.5f)*t20;
-        } else {
-            t18 = (0.5f)*logf(t16);
-        }
-        const float t21 = t18*t;
-        const float t22 = (((fabsf(t21) < 9.536743e-07f)) ? (t21*(t21*((0.16666667f)*t21 + 0.5f) + 1.0f) + 1.0f) : (expf(t21)));
-        const int t23 = ((t5 > 0.0f) && (t5 > 4e+01f*fabsf(t8)) && (t5 > 4e+01f*fabsf(t11)) && (t5 > 4e+01f*fabsf(t14)));
-        float t24, t25, t26, t27;
-        if (t23) {
-            const float t28 = (t8/t5);
-            const float t29 = (t11/t5);
-            const float t30 = (t14/t5);
-            const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
-            const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
-            const float t33 = t31*(t32*t32)*(t*t);
-            const int t34 = (t33 < 0.1f);
-            float t35;
-            /* small angle: series, exact at 0 */
-            if (t34) {
-                const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
-                t24 = sqrtf(1.0f - t33*(t36*t36));
-                t35 = t36;
-            } else {
-                const float t37 = sqrtf(t33);
-                t24 = cosf(t37);
-                t35 = (sinf(t37)/t37);
-            }
-            const float t38 = t32*t35*t;
-            t25 = t28*t38;
-            t26 = t29*t38;
-            t27 = t30*t38;
-        } else {
-            const int t39 = ((t8 == 0.0f) && (t11 == 0.0f) && (t14 == 0.0f));
-            const float t40 = ((t39) ? (1.0f) : (t8));
-            const float t41 = ((t39) ? (0.0f) : (t11));
-            const float t42 = ((t39) ? (0.0f) : (t14));
-            const float t43 = (t40*t40) + (t41*t41) + (t42*t42);
-            if (!((t43 >= 2.3283064e-10f) && (t43 <= 4.2949673e+09f))) {
-                qsf__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, NULL, NULL, NULL);
-                return;
-            }
-            const float t44 = sqrtf(t43);
-            float t45;
-            /* v = 0: a real q */
-            if (t39) {
-                t45 = (((t5 < 0.0f)) ? (3.1415927f) : (0.0f));
-            } else {
-                const int t46 = (t44 <= fabsf(t5));
-                if (t46) {
-                    const float t47 = (((t5 == 0.0f)) ? (1.0f) : (t5));
-                    const float t48 = atanf((t44/t47));
-                    /* x < 0: the angle beyond pi/2 */
-                    if ((t5 >= 0.0f)) {
-                        t45 = t48;
-                    } else {
-                        const float t49 = t48 - 8.742278e-08f;
-                        t45 = t49 + 3.1415927f;
-                    }
-                } else {
-                    const float t50 = -atanf((t5/t44)) - 4.371139e-08f;
-                    t45 = t50 + 1.5707964f;
-                }
-            }
-            const float t51 = t45*t;
-            t24 = cosf(t51);
-            const float t52 = (sinf(t51)/t44);
-            t25 = t40*t52;
-            t26 = t41*t52;
-            t27 = t42*t52;
-        }
-        const float t53 = t22*t24;
-        const float t54 = t22*t25;
-        const float t55 = t22*t26;
-        const float t56 = t22*t27;
-        const float t57 = t53*q0_1 + t54*q0_0;
-        const float t58 = t55*q0_3 - t56*q0_2;
-        const float t59 = t53*q0_2 + t55*q0_0;
-        const float t60 = t56*q0_1 - t54*q0_3;
-        const float t61 = t53*q0_3 + t56*q0_0;
-        const float t62 = t54*q0_2 - t55*q0_1;
-        const float t63 = (t1*t1) + (t2*t2) + (t3*t3) + (t4*t4);
-        if (!((t63 <= 4.2949673e+09f) && (t63 >= 2.3283064e-10f))) {
-            qsf__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, NULL, NULL, NULL);
-            return;
-        }
-        out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
-        out[1] = t57 + t58;
-        out[2] = t59 + t60;
-        out[3] = t61 + t62;
-        return;
-    }
-    if (!((fabsf(t) <= 65536.0f))) {
-        qsf__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, d_q0, d_q1, d_t);
-        return;
-    }
-    const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0f);
-    const float t1 = ((t0) ? (-q1_0) : (q1_0));
-    const float t2 = ((t0) ? (-q1_1) : (q1_1));
-    const float t3 = ((t0) ? (-q1_2) : (q1_2));
-    const float t4 = ((t0) ? (-q1_3) : (q1_3));
-    const float t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-    const float t6 = t2*q0_0 - t1*q0_1;
-    const float t7 = t4*q0_2 - t3*q0_3;
-    const float t8 = t6 + t7;
-    const float t9 = t3*q0_0 - t1*q0_2;
-    const float t10 = t2*q0_3 - t4*q0_1;
-    const float t11 = t9 + t10;
-    const float t12 = t4*q0_0 - t1*q0_3;
-    const float t13 = t3*q0_1 - t2*q0_2;
-    const float t14 = t12 + t13;
-    const float t15 = (t8*t8) + (t11*t11) + (t14*t14);
-    const float t16 = (t5*t5) + t15;
-    const int t17 = ((t16 > 0.5f) && (t16 < 2.0f));
-    float t18;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t17) {
-        const float t19 = t15 + (t5 - 1.0f)*(t5 + 1.0f);
-        const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
-        t18 = (0.5f)*t20;
-    } else {
-        t18 = (0.5f)*logf(t16);
-    }
-    const float t21 = t18*t;
-    const float t22 = (((fabsf(t21) < 9.536743e-07f)) ? (t21*(t21*((0.16666667f)*t21 + 0.5f) + 1.0f) + 1.0f) : (expf(t21)));
-    const int t23 = ((t5 > 0.0f) && (t5 > 4e+01f*fabsf(t8)) && (t5 > 4e+01f*fabsf(t11)) && (t5 > 4e+01f*fabsf(t14)));
-    float t24, t25, t26, t27;
-    if (t23) {
-        const float t28 = (t8/t5);
-        const float t29 = (t11/t5);
-        const float t30 = (t14/t5);
-        const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
-        const float t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1f);
-        float t35;
+        const float t0 = q0_0*q1_1 - q0_1*q1_0;
+        const float t1 = q0_3*q1_2 - q0_2*q1_3;
+        const float t2 = t0 + t1;
+        const float t3 = q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3;
+        const float t4 = (((t3 < 0.0f)) ? (-1.0f) : (1.0f));
+        const float t5 = q0_0*q1_2 - q0_2*q1_0;
+        const float t6 = q0_1*q1_3 - q0_3*q1_1;
+        const float t7 = t5 + t6;
+        const float t8 = q0_0*q1_3 - q0_3*q1_0;
+        const float t9 = q0_2*q1_1 - q0_1*q1_2;
+        const float t10 = t8 + t9;
+        const float t11 = (t2*t2) + (t7*t7) + (t10*t10);
+        const int t12 = (t11 < 1.5258789e-05f);
+        const float t13 = t4*t3;
+        float t14;
         /* small angle: series, exact at 0 */
-        if (t34) {
-            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
-            t24 = sqrtf(1.0f - t33*(t36*t36));
-            t35 = t36;
+        if (t12) {
+            const float t15 = 1.0f - 0.33333334f*t11;
+            const float t16 = (((t11 >= 1.5258789e-05f)) ? (1.0f) : (t13));
+            t14 = (t15/t16);
         } else {
-            const float t37 = sqrtf(t33);
-            t24 = cosf(t37);
-            t35 = (sinf(t37)/t37);
+            const float t17 = sqrtf(t11);
+            const float t18 = atan2f(t17, t13);
+            t14 = (t18/t17);
         }
-        const float t38 = t32*t35*t;
-        t25 = t28*t38;
-        t26 = t29*t38;
-        t27 = t30*t38;
-    } else {
-        const int t39 = ((t8 == 0.0f) && (t11 == 0.0f) && (t14 == 0.0f));
-        const float t40 = ((t39) ? (1.0f) : (t8));
-        const float t41 = ((t39) ? (0.0f) : (t11));
-        const float t42 = ((t39) ? (0.0f) : (t14));
-        const float t43 = (t40*t40) + (t41*t41) + (t42*t42);
-        if (!((t43 >= 2.3283064e-10f) && (t43 <= 4.2949673e+09f))) {
-            qsf__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, d_q0, d_q1, d_t);
-            return;
-        }
-        const float t44 = sqrtf(t43);
-        float t45;
-        /* v = 0: a real q */
-        if (t39) {
-            t45 = (((t5 < 0.0f)) ? (3.1415927f) : (0.0f));
+        const float t19 = t4*t14;
+        const float t20 = t2*t19;
+        const float t21 = t7*t19;
+        const float t22 = t10*t19;
+        const float t23 = (t20*t20) + (t21*t21) + (t22*t22);
+        const float t24 = t23*(t*t);
+        const int t25 = (t24 < 1.5258789e-05f);
+        float t26, t27;
+        /* small angle: series, exact at 0 */
+        if (t25) {
+            t26 = 1.0f - 0.5f*t24;
+            t27 = 1.0f - 0.16666667f*t24;
         } else {
-            const int t46 = (t44 <= fabsf(t5));
-            if (t46) {
-                const float t47 = (((t5 == 0.0f)) ? (1.0f) : (t5));
-                const float t48 = atanf((t44/t47));
-                /* x < 0: the angle beyond pi/2 */
-                if ((t5 >= 0.0f)) {
-                    t45 = t48;
-                } else {
-                    const float t49 = t48 - 8.742278e-08f;
-                    t45 = t49 + 3.1415927f;
-                }
-            } else {
-                const float t50 = -atanf((t5/t44)) - 4.371139e-08f;
-                t45 = t50 + 1.5707964f;
-            }
+            const float t28 = sqrtf(t24);
+            t26 = cosf(t28);
+            t27 = (sinf(t28)/t28);
         }
-        const float t51 = t45*t;
-        t24 = cosf(t51);
-        const float t52 = (sinf(t51)/t44);
-        t25 = t40*t52;
-        t26 = t41*t52;
-        t27 = t42*t52;
+        const float t29 = t20*t;
+        const float t30 = t29*t27;
+        const float t31 = t21*t;
+        const float t32 = t31*t27;
+        const float t33 = t22*t;
+        const float t34 = t33*t27;
+        const float t35 = t26*q0_1 + t30*q0_0;
+        const float t36 = t34*q0_2 - t32*q0_3;
+        const float t37 = t26*q0_2 + t32*q0_0;
+        const float t38 = t30*q0_3 - t34*q0_1;
+        const float t39 = t26*q0_3 + t34*q0_0;
+        const float t40 = t32*q0_1 - t30*q0_2;
+        out[0] = t26*q0_0 - t30*q0_1 - t32*q0_2 - t34*q0_3;
+        out[1] = t35 + t36;
+        out[2] = t37 + t38;
+        out[3] = t39 + t40;
+        return;
     }
-    const float t53 = t22*t24;
-    const float t54 = t22*t25;
-    const float t55 = t22*t26;
-    const float t56 = t22*t27;
-    const float t57 = t53*q0_1 + t54*q0_0;
-    const float t58 = t55*q0_3 - t56*q0_2;
-    const float t59 = t53*q0_2 + t55*q0_0;
-    const float t60 = t56*q0_1 - t54*q0_3;
-    const float t61 = t53*q0_3 + t56*q0_0;
-    const float t62 = t54*q0_2 - t55*q0_1;
-    const float t63 = (t1*t1) + (t2*t2) + (t3*t3) + (t4*t4);
-    if (!((t63 <= 4.2949673e+09f) && (t63 >= 2.3283064e-10f))) {
+    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
         qsf__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t64 = ((t8 == 0.0f) && (t11 == 0.0f) && (t14 == 0.0f));
-    const int t65 = (!t23);
-    const int t66 = (!(t65 && (!t64)));
-    const float t67 = ((t66) ? (1.0f) : (t8));
-    const float t68 = ((t66) ? (0.0f) : (t11));
-    const float t69 = ((t66) ? (0.0f) : (t14));
-    const float t70 = (t67*t67) + (t68*t68) + (t69*t69);
-    const float t71 = sqrtf(t70);
-    const int t72 = (t71 <= fabsf(t5));
-    const float t73 = ((t72) ? (1.0f) : (t71));
-    const float t74 = (((!(t72 && (t5 != 0.0f)))) ? (1.0f) : (t5));
-    const float t75 = ((t65) ? (1.0f) : (t5));
-    const float t76 = (t8/t75);
-    const float t77 = (t11/t75);
-    const float t78 = (t14/t75);
-    const float t79 = (t76*t76) + (t77*t77) + (t78*t78);
-    const float t80 = 1.0f - t79*(0.33333334f - t79*(0.2f - t79*(0.14285715f - 0.11111111f*t79)));
-    const float t81 = t79*(t80*t80)*(t*t);
-    const int t82 = (t81 < 0.1f);
-    const float t83 = 1.0f - t81*(0.16666667f - t81*(0.008333334f - t81*(0.0001984127f - 2.7557319e-06f*t81)));
-    float t84, t85, t86, t87, t88;
-    if (t82) {
-        t84 = 1.0f;
-        const float t89 = (t83*t83);
-        const float t90 = (1.0f/sqrtf(1.0f - t81*t89));
-        t85 = -0.5f*t89*t90;
-        t86 = -t81*t83*t90;
-        t87 = 0.0f;
-        t88 = 1.0f;
+    const float t0 = q0_0*q1_1 - q0_1*q1_0;
+    const float t1 = q0_3*q1_2 - q0_2*q1_3;
+    const float t2 = t0 + t1;
+    const float t3 = q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3;
+    const float t4 = (((t3 < 0.0f)) ? (-1.0f) : (1.0f));
+    const float t5 = q0_0*q1_2 - q0_2*q1_0;
+    const float t6 = q0_1*q1_3 - q0_3*q1_1;
+    const float t7 = t5 + t6;
+    const float t8 = q0_0*q1_3 - q0_3*q1_0;
+    const float t9 = q0_2*q1_1 - q0_1*q1_2;
+    const float t10 = t8 + t9;
+    const float t11 = (t2*t2) + (t7*t7) + (t10*t10);
+    const int t12 = (t11 < 1.5258789e-05f);
+    const float t13 = t4*t3;
+    float t14;
+    /* small angle: series, exact at 0 */
+    if (t12) {
+        const float t15 = 1.0f - 0.33333334f*t11;
+        const float t16 = (((t11 >= 1.5258789e-05f)) ? (1.0f) : (t13));
+        t14 = (t15/t16);
     } else {
-        t84 = t81;
-        t85 = 0.0f;
-        t86 = 0.0f;
-        t87 = 1.0f;
-        t88 = 0.0f;
+        const float t17 = sqrtf(t11);
+        const float t18 = atan2f(t17, t13);
+        t14 = (t18/t17);
     }
-    const float t91 = sqrtf(t84);
-    const float t92 = 2.0f*q0_0;
-    const float t93 = t92*q0_2;
-    const float t94 = 2.0f*q0_1*q0_3 - t93;
-    float t95, t96;
-    if (t82) {
-        t95 = 0.0f;
-        t96 = 0.0f;
+    const float t19 = t4*t14;
+    const float t20 = t2*t19;
+    const float t21 = t7*t19;
+    const float t22 = t10*t19;
+    const float t23 = (t20*t20) + (t21*t21) + (t22*t22);
+    const float t24 = t23*(t*t);
+    const int t25 = (t24 < 1.5258789e-05f);
+    float t26, t27;
+    /* small angle: series, exact at 0 */
+    if (t25) {
+        t26 = 1.0f - 0.5f*t24;
+        t27 = 1.0f - 0.16666667f*t24;
     } else {
-        const float t97 = sinf(t91);
-        t95 = -t97;
-        t96 = (cosf(t91)/t91) + ((-t97)/t91/t91);
+        const float t28 = sqrtf(t24);
+        t26 = cosf(t28);
+        t27 = (sinf(t28)/t28);
     }
-    const float t98 = (t80*t80);
-    const float t99 = (t*t);
-    const float t100 = t98*t99;
-    const float t101 = 2.0f*t79;
-    const float t102 = t80*t99*t101;
-    const float t103 = 2.0f*t76;
-    const float t104 = 2.0f*t77;
-    const float t105 = 2.0f*t78;
-    const float t106 = (t8/t75/t75);
-    const float t118 = ((t65) ? (0.0f) : (1.0f));
-    const float t127 = (t11/t75/t75);
-    const float t136 = (t14/t75/t75);
-    const float t146 = t79*(0.14285715f - 0.11111111f*t79);
-    const float t147 = t79*(0.2f - t146) - t79*(t146 - t79*((0.22222222f)*t79 - 0.14285715f) - 0.2f) - 0.33333334f;
-    const float t150 = (0.5f)/sqrtf(t84);
-    const float t153 = t81*(0.0001984127f - 2.7557319e-06f*t81);
-    const float t154 = t81*(0.008333334f - t153) - t81*(t153 - t81*((5.5114638e-06f)*t81 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-    const float t157 = ((t72) ? (0.0f) : (1.0f));
-    float t158, t159, t160, t161;
-    if (t64) {
-        t158 = (((t5 < 0.0f)) ? (3.1415927f) : (0.0f));
-        t159 = 0.0f;
-        t160 = 0.0f;
-        t161 = 0.0f;
+    const float t29 = t20*t;
+    const float t30 = t29*t27;
+    const float t31 = t21*t;
+    const float t32 = t31*t27;
+    const float t33 = t22*t;
+    const float t34 = t33*t27;
+    const float t35 = t26*q0_1 + t30*q0_0;
+    const float t36 = t34*q0_2 - t32*q0_3;
+    const float t37 = t26*q0_2 + t32*q0_0;
+    const float t38 = t30*q0_3 - t34*q0_1;
+    const float t39 = t26*q0_3 + t34*q0_0;
+    const float t40 = t32*q0_1 - t30*q0_2;
+    const float t41 = (t27*t27);
+    float t43, t44;
+    /* small angle: series, exact at 0 */
+    if (t12) {
+        t43 = 1.0f - 0.33333334f*t11;
+        t44 = 0.33333334f;
     } else {
-        if (t72) {
-            const float t162 = atanf((t71/t74));
-            /* x < 0: the angle beyond pi/2 */
-            if ((t5 >= 0.0f)) {
-                t158 = t162;
-            } else {
-                const float t163 = t162 - 8.742278e-08f;
-                t158 = t163 + 3.1415927f;
-            }
-            const int t164 = (t5 >= 0.0f);
-            t159 = ((t164) ? (0.0f) : (1.0f));
-            t160 = ((t164) ? (1.0f) : (0.0f));
-        } else {
-            const float t165 = -atanf((t5/t73)) - 4.371139e-08f;
-            t158 = t165 + 1.5707964f;
-            t159 = 0.0f;
-            t160 = 0.0f;
-        }
-        t161 = t157;
+        const float t45 = sqrtf(t11);
+        const float t46 = atan2f(t45, t13);
+        const float t47 = (t46/t45);
+        const float t48 = t13*t47;
+        t43 = t48;
+        t44 = ((1.0f - t48)/t46/t46);
     }
-    const float t166 = t158*t;
-    const float t167 = sinf(t166);
-    float t168, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t180, t181, t182, t183, t184;
-    if (t23) {
-        const float t185 = ((t82) ? (t83) : ((sinf(t91)/t91)));
-        t170 = t80*t185*t;
-        t168 = 1.0f;
-        t169 = 0.0f;
-        t171 = 0.0f;
-        const float t186 = t77*t;
-        t172 = t185*t186;
-        t173 = t80*t186;
-        t174 = 0.0f;
-        const float t187 = t78*t;
-        t175 = t185*t187;
-        t176 = t80*t187;
-        t177 = 0.0f;
-        const float t188 = t76*t;
-        t178 = t185*t188;
-        t179 = t80*t188;
-        t180 = 0.0f;
-        t181 = 0.0f;
-        const float t189 = t80*t185;
-        t182 = t77*t189;
-        t183 = t78*t189;
-        t184 = t76*t189;
+    const float t49 = t27*t26;
+    const float t50 = t43*t49;
+    const float t51 = -t41*t;
+    const float t52 = t23*t51;
+    const float t56 = (t*t);
+    float t59;
+    /* small angle: series, exact at 0 */
+    if (t25) {
+        t59 = 0.6666667f;
     } else {
-        t171 = (sinf(t166)/t71);
-        t168 = 0.0f;
-        t169 = -t167*t;
-        t170 = 0.0f;
-        t172 = 0.0f;
-        t173 = 0.0f;
-        t174 = t68;
-        t175 = 0.0f;
-        t176 = 0.0f;
-        t177 = t69;
-        t178 = 0.0f;
-        t179 = 0.0f;
-        t180 = t67;
-        t181 = -t158*t167;
-        t182 = 0.0f;
-        t183 = 0.0f;
-        t184 = 0.0f;
+        t59 = ((1.0f - t49)/t24);
     }
-    const float t190 = t22*t168;
-    const float t191 = t22*t169;
-    const float t192 = (t71*t71);
-    const float t193 = 1.0f + (t192/t74/t74);
-    const float t194 = (t71/t193/t74/t74);
-    const float t195 = (0.5f)/sqrtf(t70);
-    const float t196 = 2.0f*t67;
-    const float t197 = 2.0f*t68;
-    const float t198 = 2.0f*t69;
-    const float t199 = ((t66) ? (0.0f) : (1.0f));
-    const float t205 = (((!(t72 && (t5 != 0.0f)))) ? (0.0f) : (1.0f));
-    const float t208 = ((t5*t5)/t73/t73) + 1.0f;
-    const float t209 = (1.0f/t208/t73);
-    const float t210 = (t5/t208/t73/t73);
-    const float t214 = (((fabsf(t21) < 9.536743e-07f)) ? (t21*((0.16666667f)*t21 + 0.5f) + t21*((0.33333334f)*t21 + 0.5f) + 1.0f) : (expf(t21)));
-    float t215, t216, t217;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t17) {
-        const float t218 = t15 + (t5 - 1.0f)*(t5 + 1.0f);
-        t215 = 0.0f;
-        float t219;
-        if ((fabsf(t218) < 9.536743e-07f)) {
-            const float t220 = t218*(0.33333334f - 0.25f*t218);
-            t219 = t218*(t220 - t218*((0.5f)*t218 - 0.33333334f) - 0.5f) + 1.0f - t218*(0.5f - t220);
-        } else {
-            t219 = (1.0f/((t218 + 1.0f)));
-        }
-        t216 = (0.5f)*t219;
-        t217 = 0.0f;
-    } else {
-        t215 = ((0.5f)/t16);
-        t216 = 0.0f;
-        t217 = 1.0f;
-    }
-    const float t221 = 2.0f*t5;
-    const float t222 = 2.0f*t8;
-    const float t223 = 2.0f*t11;
-    const float t224 = 2.0f*t14;
-    const int t227 = (!t17);
-    const float t228 = ((t227) ? (0.0f) : (t221));
-    const float t229 = ((t227) ? (0.0f) : (t222));
-    const float t230 = ((t227) ? (0.0f) : (t223));
-    const float t231 = ((t227) ? (0.0f) : (t224));
-    const float t238 = t22*t170;
-    const float t239 = t22*t171;
-    const float t240 = t22*t172;
-    const float t241 = t22*t173;
-    const float t242 = t22*t174;
-    const float t244 = (t167/t192);
-    const float t245 = (cosf(t166)/t71);
-    const float t246 = t245*t;
-    const float t250 = t22*t175;
-    const float t251 = t22*t176;
-    const float t252 = t22*t177;
-    const float t255 = t22*t178;
-    const float t256 = t22*t179;
-    const float t257 = t22*t180;
-    const float t261 = t92*q0_3;
-    const float t262 = 2.0f*q0_1;
-    const float t263 = t261 + t262*q0_2;
-    const float t265 = (q0_1*q0_1);
-    const float t266 = (q0_2*q0_2);
-    const float t267 = (q0_0*q0_0);
-    const float t268 = (q0_3*q0_3);
-    const float t269 = t267 - t268;
-    const float t270 = t265 + t269 - t266;
-    const float t373 = 2.0f*q0_1*q0_2 - t261;
-    const float t374 = t92*q0_1;
-    const float t375 = t374 + 2.0f*q0_2*q0_3;
-    const float t376 = t266 + t269 - t265;
-    const float t377 = 2.0f*q0_2*q0_3 - t374;
-    const float t378 = t93 + t262*q0_3;
-    const float t379 = t267 + t268 - t265 - t266;
+    const float t60 = t59*t56;
+    const float t61 = t43*t60 + t44*t23*t60 + t44*t49;
+    const float t69 = t43*t51;
     if (d_q0 != NULL) {
-        const float t107 = (0.5f)*t1;
-        const float t108 = t107*q0_0;
-        const float t109 = (0.5f)*t2;
-        const float t110 = t109*q0_1;
-        const float t111 = -t110 - t108;
-        const float t112 = (0.5f)*t3;
-        const float t113 = t112*q0_2;
-        const float t114 = (0.5f)*t4;
-        const float t115 = t114*q0_3;
-        const float t116 = t113 + t115;
-        const float t117 = t111 + t116;
-        const float t119 = t107*q0_1;
-        const float t120 = t112*q0_3;
-        const float t121 = t119 - t120;
-        const float t122 = t114*q0_2;
-        const float t123 = t109*q0_0;
-        const float t124 = t123 - t121 - t122;
-        const float t125 = t124*t118;
-        const float t126 = (t117/t75) - t125*t106;
-        const float t128 = t107*q0_3;
-        const float t129 = t112*q0_1;
-        const float t130 = -t128 - t129;
-        const float t131 = t109*q0_2;
-        const float t132 = t114*q0_0;
-        const float t133 = -t131 - t132;
-        const float t134 = t130 + t133;
-        const float t135 = (t134/t75) - t125*t127;
-        const float t137 = t107*q0_2;
-        const float t138 = t114*q0_1;
-        const float t139 = t137 - t138;
-        const float t140 = t109*q0_3;
-        const float t141 = t112*q0_0;
-        const float t142 = t141 - t140;
-        const float t143 = t139 + t142;
-        const float t144 = (t143/t75) - t125*t136;
-        const float t145 = t126*t103 + t135*t104 + t144*t105;
-        const float t148 = t145*t147;
-        const float t149 = t145*t100 + t148*t102;
-        const float t151 = t149*t87;
-        const float t152 = t151*t150;
-        const float t155 = t149*t154;
-        const float t156 = t149*t85 + t152*t95 + t155*t86;
-        const float t200 = t117*t199;
-        const float t201 = t134*t199;
-        const float t202 = t143*t199;
-        const float t203 = t200*t196 + t201*t197 + t202*t198;
-        const float t204 = t203*t195;
-        const float t206 = t124*t205;
-        const float t207 = (t204/t193/t74) - t206*t194;
-        const float t211 = t204*t157;
-        const float t212 = t211*t210 - t124*t209;
-        const float t213 = t207*t159 + t207*t160 + t212*t161;
-        const float t225 = t124*t221 + t117*t222 + t134*t223 + t143*t224;
-        const float t226 = t225*t217;
-        const float t232 = t124*t228 + t117*t229 + t134*t230 + t143*t231;
-        const float t233 = t226*t215 + t232*t216;
-        const float t234 = t233*t;
-        const float t235 = t234*t214;
-        const float t236 = t156*t190 + t213*t191 + t235*t24;
-        const float t237 = 2.0f*t236;
-        const float t243 = t152*t96 + t155*t88;
-        const float t247 = t213*t246 - t204*t244;
-        const float t248 = t135*t238 + t148*t240 + t243*t241 + t201*t239 + t247*t242 + t235*t26;
-        const float t249 = 2.0f*t248;
-        const float t253 = t144*t238 + t148*t250 + t243*t251 + t202*t239 + t247*t252 + t235*t27;
-        const float t254 = 2.0f*t253;
-        const float t258 = t126*t238 + t148*t255 + t243*t256 + t200*t239 + t247*t257 + t235*t25;
-        const float t259 = 2.0f*t258;
-        const float t260 = t53*t254 + t55*t259 - t54*t249 - t56*t237;
-        const float t264 = t53*t249 + t54*t254 - t55*t237 - t56*t259;
-        const float t271 = t53*t259 + t56*t249 - t54*t237 - t55*t254;
-        const float t272 = t128 - t131;
-        const float t273 = t129 - t132;
-        const float t274 = -t273;
-        const float t275 = t274 + t272;
-        const float t276 = t137 + t140;
-        const float t277 = t138 + t141 - t276;
-        const float t278 = t277*t118;
-        const float t279 = (t275/t75) - t278*t106;
-        const float t280 = -t113 - t108;
-        const float t281 = t110 + t115;
-        const float t282 = t280 + t281;
-        const float t283 = (t282/t75) - t278*t127;
-        const float t284 = -t119 - t122;
-        const float t285 = -t120 - t123;
-        const float t286 = t284 + t285;
-        const float t287 = (t286/t75) - t278*t136;
-        const float t288 = t279*t103 + t283*t104 + t287*t105;
-        const float t289 = t288*t147;
-        const float t290 = t288*t100 + t289*t102;
-        const float t291 = t290*t87;
-        const float t292 = t291*t150;
-        const float t293 = t290*t154;
-        const float t294 = t290*t85 + t292*t95 + t293*t86;
-        const float t295 = t275*t199;
-        const float t296 = t282*t199;
-        const float t297 = t286*t199;
-        const float t298 = t295*t196 + t296*t197 + t297*t198;
-        const float t299 = t298*t195;
-        const float t300 = t277*t205;
-        const float t301 = (t299/t193/t74) - t300*t194;
-        const float t302 = t299*t157;
-        const float t303 = t302*t210 - t277*t209;
-        const float t304 = t301*t159 + t301*t160 + t303*t161;
-        const float t305 = t277*t221 + t275*t222 + t282*t223 + t286*t224;
-        const float t306 = t305*t217;
-        const float t307 = t277*t228 + t275*t229 + t282*t230 + t286*t231;
-        const float t308 = t306*t215 + t307*t216;
-        const float t309 = t308*t;
-        const float t310 = t309*t214;
-        const float t311 = t294*t190 + t304*t191 + t310*t24;
-        const float t312 = 2.0f*t311;
-        const float t313 = t292*t96 + t293*t88;
-        const float t314 = t304*t246 - t299*t244;
-        const float t315 = t283*t238 + t289*t240 + t313*t241 + t296*t239 + t314*t242 + t310*t26;
-        const float t316 = 2.0f*t315;
-        const float t317 = t287*t238 + t289*t250 + t313*t251 + t297*t239 + t314*t252 + t310*t27;
-        const float t318 = 2.0f*t317;
-        const float t319 = t279*t238 + t289*t255 + t313*t256 + t295*t239 + t314*t257 + t310*t25;
-        const float t320 = 2.0f*t319;
-        const float t321 = t53*t318 + t55*t320 - t54*t316 - t56*t312;
-        const float t322 = t53*t316 + t54*t318 - t55*t312 - t56*t320;
-        const float t323 = t53*t320 + t56*t316 - t54*t312 - t55*t318;
-        const float t324 = -t276;
-        const float t325 = -t138 - t141;
-        const float t326 = t324 + t325;
-        const float t327 = -t272 - t273;
-        const float t328 = t327*t118;
-        const float t329 = (t326/t75) - t328*t106;
-        const float t330 = t123 - t122;
-        const float t331 = t330 + t121;
-        const float t332 = (t331/t75) - t328*t127;
-        const float t333 = -t115 - t108;
-        const float t334 = t110 + t113;
-        const float t335 = t333 + t334;
-        const float t336 = (t335/t75) - t328*t136;
-        const float t337 = t329*t103 + t332*t104 + t336*t105;
-        const float t338 = t337*t147;
-        const float t339 = t337*t100 + t338*t102;
-        const float t340 = t339*t87;
-        const float t341 = t340*t150;
-        const float t342 = t339*t154;
-        const float t343 = t339*t85 + t341*t95 + t342*t86;
-        const float t344 = t326*t199;
-        const float t345 = t331*t199;
-        const float t346 = t335*t199;
-        const float t347 = t344*t196 + t345*t197 + t346*t198;
-        const float t348 = t347*t195;
-        const float t349 = t327*t205;
-        const float t350 = (t348/t193/t74) - t349*t194;
-        const float t351 = t348*t157;
-        const float t352 = t351*t210 - t327*t209;
-        const float t353 = t350*t159 + t350*t160 + t352*t161;
-        const float t354 = t327*t221 + t326*t222 + t331*t223 + t335*t224;
-        const float t355 = t354*t217;
-        const float t356 = t327*t228 + t326*t229 + t331*t230 + t335*t231;
-        const float t357 = t355*t215 + t356*t216;
-        const float t358 = t357*t;
-        const float t359 = t358*t214;
-        const float t360 = t343*t190 + t353*t191 + t359*t24;
-        const float t361 = 2.0f*t360;
-        const float t362 = t341*t96 + t342*t88;
-        const float t363 = t353*t246 - t348*t244;
-        const float t364 = t332*t238 + t338*t240 + t362*t241 + t345*t239 + t363*t242 + t359*t26;
-        const float t365 = 2.0f*t364;
-        const float t366 = t336*t238 + t338*t250 + t362*t251 + t346*t239 + t363*t252 + t359*t27;
-        const float t367 = 2.0f*t366;
-        const float t368 = t329*t238 + t338*t255 + t362*t256 + t344*t239 + t363*t257 + t359*t25;
-        const float t369 = 2.0f*t368;
-        const float t370 = t53*t367 + t55*t369 - t54*t365 - t56*t361;
-        const float t371 = t53*t365 + t54*t367 - t55*t361 - t56*t369;
-        const float t372 = t53*t369 + t56*t365 - t54*t361 - t55*t367;
-        d_q0[0] = t94*t260 + t263*t264 + t270*t271 + 1.0f;
-        d_q0[1] = t94*t321 + t263*t322 + t270*t323;
-        d_q0[2] = t94*t370 + t263*t371 + t270*t372;
-        d_q0[3] = t260*t375 + t264*t376 + t271*t373;
-        d_q0[4] = t321*t375 + t322*t376 + t323*t373 + 1.0f;
-        d_q0[5] = t370*t375 + t371*t376 + t372*t373;
-        d_q0[6] = t260*t379 + t264*t377 + t271*t378;
-        d_q0[7] = t321*t379 + t322*t377 + t323*t378;
-        d_q0[8] = t370*t379 + t371*t377 + t372*t378 + 1.0f;
+        const float t42 = (t26*t26) - t24*t41;
+        const float t53 = t50 + t52;
+        const float t54 = t53*t;
+        const float t55 = t42 - t54;
+        const float t57 = 2.0f*t41;
+        const float t58 = t57*t56;
+        const float t62 = t61 - t51;
+        const float t63 = t62*t;
+        const float t64 = t58 - t63;
+        const float t65 = t20*t64;
+        const float t66 = t21*t65;
+        const float t67 = 2.0f*t49;
+        const float t68 = t67*t;
+        const float t70 = t69 - t49;
+        const float t71 = t70*t;
+        const float t72 = -t68 - t71;
+        const float t73 = t22*t72;
+        const float t74 = t22*t65;
+        const float t75 = t21*t72;
+        const float t76 = t21*t64;
+        const float t77 = t22*t76;
+        const float t78 = t20*t72;
+        const float t79 = t22*t64;
+        d_q0[0] = t20*t65 + t55;
+        d_q0[1] = t66 - t73;
+        d_q0[2] = t75 + t74;
+        d_q0[3] = t73 + t66;
+        d_q0[4] = t21*t76 + t55;
+        d_q0[5] = t77 - t78;
+        d_q0[6] = t74 - t75;
+        d_q0[7] = t78 + t77;
+        d_q0[8] = t22*t79 + t55;
     }
     if (d_q1 != NULL) {
-        const float t380 = ((t0) ? (-1.0f) : (1.0f));
-        const float t381 = (0.5f)*t380;
-        const float t382 = t381*q1_1;
-        const float t383 = -t382;
-        const float t384 = t381*q1_0;
-        const float t385 = t384*q0_0 - t383*q0_1;
-        const float t386 = t381*q1_3;
-        const float t387 = t381*q1_2;
-        const float t388 = -t387;
-        const float t389 = t388*q0_2 - t386*q0_3;
-        const float t390 = t385 + t389;
-        const float t391 = t383*q0_0 + t388*q0_3 + t386*q0_2 + t384*q0_1;
-        const float t392 = t391*t118;
-        const float t393 = (t390/t75) - t392*t106;
-        const float t394 = t386*q0_0 - t383*q0_2;
-        const float t395 = t384*q0_3 - t388*q0_1;
-        const float t396 = t394 + t395;
-        const float t397 = (t396/t75) - t392*t127;
-        const float t398 = t388*q0_0 - t383*q0_3;
-        const float t399 = t386*q0_1 - t384*q0_2;
-        const float t400 = t398 + t399;
-        const float t401 = (t400/t75) - t392*t136;
-        const float t402 = t393*t103 + t397*t104 + t401*t105;
-        const float t403 = t402*t147;
-        const float t404 = t402*t100 + t403*t102;
-        const float t405 = t404*t87;
-        const float t406 = t405*t150;
-        const float t407 = t404*t154;
-        const float t408 = t404*t85 + t406*t95 + t407*t86;
-        const float t409 = t390*t199;
-        const float t410 = t396*t199;
-        const float t411 = t400*t199;
-        const float t412 = t409*t196 + t410*t197 + t411*t198;
-        const float t413 = t412*t195;
-        const float t414 = t391*t205;
-        const float t415 = (t413/t193/t74) - t414*t194;
-        const float t416 = t413*t157;
-        const float t417 = t416*t210 - t391*t209;
-        const float t418 = t415*t159 + t415*t160 + t417*t161;
-        const float t419 = t391*t221 + t390*t222 + t396*t223 + t400*t224;
-        const float t420 = t419*t217;
-        const float t421 = t391*t228 + t390*t229 + t396*t230 + t400*t231;
-        const float t422 = t420*t215 + t421*t216;
-        const float t423 = t422*t;
-        const float t424 = t423*t214;
-        const float t425 = t408*t190 + t418*t191 + t424*t24;
-        const float t426 = 2.0f*t425;
-        const float t427 = t406*t96 + t407*t88;
-        const float t428 = t418*t246 - t413*t244;
-        const float t429 = t397*t238 + t403*t240 + t427*t241 + t410*t239 + t428*t242 + t424*t26;
-        const float t430 = 2.0f*t429;
-        const float t431 = t401*t238 + t403*t250 + t427*t251 + t411*t239 + t428*t252 + t424*t27;
-        const float t432 = 2.0f*t431;
-        const float t433 = t393*t238 + t403*t255 + t427*t256 + t409*t239 + t428*t257 + t424*t25;
-        const float t434 = 2.0f*t433;
-        const float t435 = t53*t432 + t55*t434 - t54*t430 - t56*t426;
-        const float t436 = t53*t430 + t54*t432 - t55*t426 - t56*t434;
-        const float t437 = t53*t434 + t56*t430 - t54*t426 - t55*t432;
-        const float t438 = -t386;
-        const float t439 = t438*q0_0 - t388*q0_1;
-        const float t440 = t382*q0_2 - t384*q0_3;
-        const float t441 = t439 + t440;
-        const float t442 = t438*q0_1 + t388*q0_0 + t382*q0_3 + t384*q0_2;
-        const float t443 = t442*t118;
-        const float t444 = (t441/t75) - t443*t106;
-        const float t445 = t384*q0_0 - t388*q0_2;
-        const float t446 = t438*q0_3 - t382*q0_1;
-        const float t447 = t445 + t446;
-        const float t448 = (t447/t75) - t443*t127;
-        const float t449 = t382*q0_0 - t388*q0_3;
-        const float t450 = t384*q0_1 - t438*q0_2;
-        const float t451 = t449 + t450;
-        const float t452 = (t451/t75) - t443*t136;
-        const float t453 = t444*t103 + t448*t104 + t452*t105;
-        const float t454 = t453*t147;
-        const float t455 = t453*t100 + t454*t102;
-        const float t456 = t455*t87;
-        const float t457 = t456*t150;
-        const float t458 = t455*t154;
-        const float t459 = t455*t85 + t457*t95 + t458*t86;
-        const float t460 = t441*t199;
-        const float t461 = t447*t199;
-        const float t462 = t451*t199;
-        const float t463 = t460*t196 + t461*t197 + t462*t198;
-        const float t464 = t463*t195;
-        const float t465 = t442*t205;
-        const float t466 = (t464/t193/t74) - t465*t194;
-        const float t467 = t464*t157;
-        const float t468 = t467*t210 - t442*t209;
-        const float t469 = t466*t159 + t466*t160 + t468*t161;
-        const float t470 = t442*t221 + t441*t222 + t447*t223 + t451*t224;
-        const float t471 = t470*t217;
-        const float t472 = t442*t228 + t441*t229 + t447*t230 + t451*t231;
-        const float t473 = t471*t215 + t472*t216;
-        const float t474 = t473*t;
-        const float t475 = t474*t214;
-        const float t476 = t459*t190 + t469*t191 + t475*t24;
-        const float t477 = 2.0f*t476;
-        const float t478 = t457*t96 + t458*t88;
-        const float t479 = t469*t246 - t464*t244;
-        const float t480 = t448*t238 + t454*t240 + t478*t241 + t461*t239 + t479*t242 + t475*t26;
-        const float t481 = 2.0f*t480;
-        const float t482 = t452*t238 + t454*t250 + t478*t251 + t462*t239 + t479*t252 + t475*t27;
-        const float t483 = 2.0f*t482;
-        const float t484 = t444*t238 + t454*t255 + t478*t256 + t460*t239 + t479*t257 + t475*t25;
-        const float t485 = 2.0f*t484;
-        const float t486 = t53*t483 + t55*t485 - t54*t481 - t56*t477;
-        const float t487 = t53*t481 + t54*t483 - t55*t477 - t56*t485;
-        const float t488 = t53*t485 + t56*t481 - t54*t477 - t55*t483;
-        const float t489 = t387*q0_0 - t438*q0_1;
-        const float t490 = t384*q0_2 - t383*q0_3;
-        const float t491 = t489 + t490;
-        const float t492 = t383*q0_2 + t438*q0_0 + t387*q0_1 + t384*q0_3;
-        const float t493 = t492*t118;
-        const float t494 = (t491/t75) - t493*t106;
-        const float t495 = t383*q0_0 - t438*q0_2;
-        const float t496 = t387*q0_3 - t384*q0_1;
-        const float t497 = t495 + t496;
-        const float t498 = (t497/t75) - t493*t127;
-        const float t499 = t384*q0_0 - t438*q0_3;
-        const float t500 = t383*q0_1 - t387*q0_2;
-        const float t501 = t499 + t500;
-        const float t502 = (t501/t75) - t493*t136;
-        const float t503 = t494*t103 + t498*t104 + t502*t105;
-        const float t504 = t503*t147;
-        const float t505 = t503*t100 + t504*t102;
-        const float t506 = t505*t87;
-        const float t507 = t506*t150;
-        const float t508 = t505*t154;
-        const float t509 = t505*t85 + t507*t95 + t508*t86;
-        const float t510 = t491*t199;
-        const float t511 = t497*t199;
-        const float t512 = t501*t199;
-        const float t513 = t510*t196 + t511*t197 + t512*t198;
-        const float t514 = t513*t195;
-        const float t515 = t492*t205;
-        const float t516 = (t514/t193/t74) - t515*t194;
-        const float t517 = t514*t157;
-        const float t518 = t517*t210 - t492*t209;
-        const float t519 = t516*t159 + t516*t160 + t518*t161;
-        const float t520 = t492*t221 + t491*t222 + t497*t223 + t501*t224;
-        const float t521 = t520*t217;
-        const float t522 = t492*t228 + t491*t229 + t497*t230 + t501*t231;
-        const float t523 = t521*t215 + t522*t216;
-        const float t524 = t523*t;
-        const float t525 = t524*t214;
-        const float t526 = t509*t190 + t519*t191 + t525*t24;
-        const float t527 = 2.0f*t526;
-        const float t528 = t507*t96 + t508*t88;
-        const float t529 = t519*t246 - t514*t244;
-        const float t530 = t498*t238 + t504*t240 + t528*t241 + t511*t239 + t529*t242 + t525*t26;
-        const float t531 = 2.0f*t530;
-        const float t532 = t502*t238 + t504*t250 + t528*t251 + t512*t239 + t529*t252 + t525*t27;
-        const float t533 = 2.0f*t532;
-        const float t534 = t494*t238 + t504*t255 + t528*t256 + t510*t239 + t529*t257 + t525*t25;
-        const float t535 = 2.0f*t534;
-        const float t536 = t53*t533 + t55*t535 - t54*t531 - t56*t527;
-        const float t537 = t53*t531 + t54*t533 - t55*t527 - t56*t535;
-        const float t538 = t53*t535 + t56*t531 - t54*t527 - t55*t533;
-        d_q1[0] = t94*t435 + t263*t436 + t270*t437;
-        d_q1[1] = t94*t486 + t263*t487 + t270*t488;
-        d_q1[2] = t94*t536 + t263*t537 + t270*t538;
-        d_q1[3] = t373*t437 + t375*t435 + t376*t436;
-        d_q1[4] = t373*t488 + t375*t486 + t376*t487;
-        d_q1[5] = t373*t538 + t375*t536 + t376*t537;
-        d_q1[6] = t377*t436 + t378*t437 + t379*t435;
-        d_q1[7] = t377*t487 + t378*t488 + t379*t486;
-        d_q1[8] = t377*t537 + t378*t538 + t379*t536;
+        const float t80 = t50 - t52;
+        const float t81 = t80*t;
+        const float t82 = t51 + t61;
+        const float t83 = t82*t;
+        const float t84 = t20*t83;
+        const float t85 = t21*t84;
+        const float t86 = t49 + t69;
+        const float t87 = t86*t;
+        const float t88 = t22*t87;
+        const float t89 = t22*t84;
+        const float t90 = t21*t87;
+        const float t91 = t21*t83;
+        const float t92 = t22*t91;
+        const float t93 = t20*t87;
+        const float t94 = t22*t83;
+        d_q1[0] = t20*t84 + t81;
+        d_q1[1] = t85 - t88;
+        d_q1[2] = t90 + t89;
+        d_q1[3] = t88 + t85;
+        d_q1[4] = t21*t91 + t81;
+        d_q1[5] = t92 - t93;
+        d_q1[6] = t89 - t90;
+        d_q1[7] = t93 + t92;
+        d_q1[8] = t22*t94 + t81;
     }
     if (d_t != NULL) {
-        const float t539 = t98*t101*t;
-        const float t540 = t539*t87;
-        const float t541 = t540*t150;
-        const float t542 = t539*t154;
-        const float t543 = t539*t85 + t541*t95 + t542*t86;
-        const float t544 = t18*t214;
-        const float t545 = t543*t190 + t22*t181 + t544*t24;
-        const float t546 = 2.0f*t545;
-        const float t547 = t541*t96 + t542*t88;
-        const float t548 = t158*t245;
-        const float t549 = t547*t241 + t548*t242 + t22*t182 + t544*t26;
-        const float t550 = 2.0f*t549;
-        const float t551 = t547*t251 + t548*t252 + t22*t183 + t544*t27;
-        const float t552 = 2.0f*t551;
-        const float t553 = t547*t256 + t548*t257 + t22*t184 + t544*t25;
-        const float t554 = 2.0f*t553;
-        const float t555 = t53*t552 + t55*t554 - t54*t550 - t56*t546;
-        const float t556 = t53*t550 + t54*t552 - t55*t546 - t56*t554;
-        const float t557 = t53*t554 + t56*t550 - t54*t546 - t55*t552;
-        d_t[0] = t94*t555 + t263*t556 + t270*t557;
-        d_t[1] = t373*t557 + t375*t555 + t376*t556;
-        d_t[2] = t377*t556 + t378*t557 + t379*t555;
+        d_t[0] = 2.0f*t20;
+        d_t[1] = 2.0f*t21;
+        d_t[2] = 2.0f*t22;
     }
-    out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
-    out[1] = t57 + t58;
-    out[2] = t59 + t60;
-    out[3] = t61 + t62;
+    out[0] = t26*q0_0 - t30*q0_1 - t32*q0_2 - t34*q0_3;
+    out[1] = t35 + t36;
+    out[2] = t37 + t38;
+    out[3] = t39 + t40;
 }
 
 /* spec entry: qdot_body (value); 30 operations */
@@ -38784,135 +38181,96 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
     out[3] = t11;
 }
 
-/* spec entry: from_rotvec (value and tangent-space Jacobians); 195 operations */
+/* spec entry: from_rotvec (value and tangent-space Jacobians); 59 operations */
 void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], float *d_r)
 {
     const float r_0 = r[0];
     const float r_1 = r[1];
     const float r_2 = r[2];
     if (d_r == NULL) {
-        if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 4.2949673e+09f))) {
+        const float t0 = (r_0*r_0);
+        const float t1 = (r_1*r_1);
+        const float t2 = (r_2*r_2);
+        if (!((t0 + t1 + t2 <= 4.2949673e+09f))) {
             qsf__from_rotvec_with_tangent_jacobians_full(r, out, NULL);
             return;
         }
-        const float t0 = (0.5f)*r_0;
-        const float t1 = (0.5f)*r_1;
-        const float t2 = (0.5f)*r_2;
-        const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-        if (!((t3 <= 4.2949673e+09f))) {
-            qsf__from_rotvec_with_tangent_jacobians_full(r, out, NULL);
-            return;
-        }
-        const int t4 = (t3 < 0.1f);
+        const float t3 = (0.25f)*t0 + (0.25f)*t1 + (0.25f)*t2;
+        const int t4 = (t3 < 1.5258789e-05f);
         float t5, t6;
         /* small angle: series, exact at 0 */
         if (t4) {
-            const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-            t5 = sqrtf(1.0f - t3*(t7*t7));
-            t6 = t7;
+            t5 = 1.0f - 0.5f*t3;
+            t6 = 1.0f - 0.16666667f*t3;
         } else {
-            const float t8 = sqrtf(t3);
-            t5 = cosf(t8);
-            t6 = (sinf(t8)/t8);
+            const float t7 = sqrtf(t3);
+            t5 = cosf(t7);
+            t6 = (sinf(t7)/t7);
         }
-        const float t9 = t0*t6;
-        const float t10 = t1*t6;
-        const float t11 = t2*t6;
+        const float t8 = (0.5f)*r_0;
+        const float t9 = t8*t6;
+        const float t10 = (0.5f)*r_1;
+        const float t11 = t10*t6;
+        const float t12 = (0.5f)*r_2;
+        const float t13 = t12*t6;
         out[0] = t5;
         out[1] = t9;
-        out[2] = t10;
-        out[3] = t11;
+        out[2] = t11;
+        out[3] = t13;
         return;
     }
-    if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 4.2949673e+09f))) {
+    const float t0 = (r_0*r_0);
+    const float t1 = (r_1*r_1);
+    const float t2 = (r_2*r_2);
+    if (!((t0 + t1 + t2 <= 4.2949673e+09f))) {
         qsf__from_rotvec_with_tangent_jacobians_full(r, out, d_r);
         return;
     }
-    const float t0 = (0.5f)*r_0;
-    const float t1 = (0.5f)*r_1;
-    const float t2 = (0.5f)*r_2;
-    const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if (!((t3 <= 4.2949673e+09f))) {
-        qsf__from_rotvec_with_tangent_jacobians_full(r, out, d_r);
-        return;
-    }
-    const int t4 = (t3 < 0.1f);
-    float t12, t5, t6, t13, t14, t15, t16, t17, t18;
+    const float t3 = (0.25f)*t0 + (0.25f)*t1 + (0.25f)*t2;
+    const int t4 = (t3 < 1.5258789e-05f);
+    const float t14 = ((t4) ? (1.0f) : (t3));
+    float t5, t6;
     /* small angle: series, exact at 0 */
     if (t4) {
-        t12 = 1.0f;
-        const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-        t5 = sqrtf(1.0f - t3*(t7*t7));
-        t6 = t7;
-        const float t19 = (t7*t7);
-        const float t20 = (1.0f/sqrtf(1.0f - t3*t19));
-        t13 = -0.5f*t19*t20;
-        t14 = 0.0f;
-        t15 = -t3*t7*t20;
-        t16 = 0.0f;
-        t17 = 0.0f;
-        t18 = 1.0f;
+        t5 = 1.0f - 0.5f*t3;
+        t6 = 1.0f - 0.16666667f*t3;
     } else {
-        t12 = t3;
-        const float t8 = sqrtf(t12);
-        t5 = cosf(t8);
-        t6 = (sinf(t8)/t8);
-        t13 = 0.0f;
-        const float t21 = sinf(t8);
-        t14 = -t21;
-        t15 = 0.0f;
-        t16 = 1.0f;
-        t17 = (cosf(t8)/t8) + ((-t21)/t8/t8);
-        t18 = 0.0f;
+        const float t7 = sqrtf(t14);
+        t5 = cosf(t7);
+        t6 = (sinf(t7)/t7);
     }
-    const float t9 = t0*t6;
-    const float t10 = t1*t6;
-    const float t11 = t2*t6;
-    const float t22 = 2.0f*t11;
-    const float t23 = 2.0f*t5;
-    const float t24 = 2.0f*t10;
-    const float t25 = 2.0f*t9;
-    const float t26 = (0.5f)/sqrtf(t12);
-    const float t27 = t0*t16;
-    const float t28 = t27*t26;
-    const float t29 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t30 = t3*(0.008333334f - t29) - t3*(t29 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-    const float t31 = t0*t30;
-    const float t32 = t0*t13 + t28*t14 + t31*t15;
-    const float t33 = (0.5f)*t6;
-    const float t34 = t28*t17 + t31*t18;
-    const float t35 = t0*t34 + t33;
-    const float t36 = t1*t34;
-    const float t37 = t2*t34;
-    const float t38 = t1*t16;
-    const float t39 = t38*t26;
-    const float t40 = t1*t30;
-    const float t41 = t1*t13 + t39*t14 + t40*t15;
-    const float t42 = t39*t17 + t40*t18;
-    const float t43 = t0*t42;
-    const float t44 = t1*t42 + t33;
-    const float t45 = t2*t42;
-    const float t46 = t2*t16;
-    const float t47 = t46*t26;
-    const float t48 = t2*t30;
-    const float t49 = t2*t13 + t47*t14 + t48*t15;
-    const float t50 = t47*t17 + t48*t18;
-    const float t51 = t0*t50;
-    const float t52 = t1*t50;
-    const float t53 = t2*t50 + t33;
-    d_r[0] = t36*t22 + t35*t23 - t37*t24 - t32*t25;
-    d_r[1] = t44*t22 + t43*t23 - t45*t24 - t41*t25;
-    d_r[2] = t52*t22 + t51*t23 - t53*t24 - t49*t25;
-    d_r[3] = t36*t23 + t37*t25 - t32*t24 - t35*t22;
-    d_r[4] = t44*t23 + t45*t25 - t41*t24 - t43*t22;
-    d_r[5] = t52*t23 + t53*t25 - t49*t24 - t51*t22;
-    d_r[6] = t37*t23 + t35*t24 - t36*t25 - t32*t22;
-    d_r[7] = t45*t23 + t43*t24 - t44*t25 - t41*t22;
-    d_r[8] = t53*t23 + t51*t24 - t52*t25 - t49*t22;
+    const float t8 = (0.5f)*r_0;
+    const float t9 = t8*t6;
+    const float t10 = (0.5f)*r_1;
+    const float t11 = t10*t6;
+    const float t12 = (0.5f)*r_2;
+    const float t13 = t12*t6;
+    const float t15 = t6*t5;
+    const float t16 = t15;
+    const float t17 = ((t4) ? (0.6666667f) : (((1.0f - t16)/t14)));
+    const float t18 = t8*t17;
+    const float t19 = t10*t18;
+    const float t20 = (t6*t6);
+    const float t21 = -t20*t12;
+    const float t22 = t18*t12;
+    const float t23 = -t10*t20;
+    const float t24 = t10*t17;
+    const float t25 = t24*t12;
+    const float t26 = -t8*t20;
+    const float t27 = t12*t17;
+    d_r[0] = t8*t18 + t16;
+    d_r[1] = t19 - t21;
+    d_r[2] = t23 + t22;
+    d_r[3] = t21 + t19;
+    d_r[4] = t10*t24 + t16;
+    d_r[5] = t25 - t26;
+    d_r[6] = t22 - t23;
+    d_r[7] = t26 + t25;
+    d_r[8] = t27*t12 + t16;
     out[0] = t5;
     out[1] = t9;
-    out[2] = t10;
-    out[3] = t11;
+    out[2] = t11;
+    out[3] = t13;
 }
 
 /* spec entry: to_rotvec (value); 96 operations */
@@ -39279,7 +38637,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
     out[2] = 2.0f*t8;
 }
 
-/* spec entry: to_rotvec (value and tangent-space Jacobians); 382 operations */
+/* spec entry: to_rotvec (value and tangent-space Jacobians); 54 operations */
 void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -39288,292 +38646,78 @@ void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float 
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
-        const float t1 = t0*q_0;
-        const float t2 = t0*q_1;
-        const float t3 = t0*q_2;
-        const float t4 = t0*q_3;
-        const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
-        float t6, t7, t8;
-        if (t5) {
-            const float t9 = (t2/t1);
-            const float t10 = (t3/t1);
-            const float t11 = (t4/t1);
-            const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
-            const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
-            t6 = t9*t13;
-            t7 = t10*t13;
-            t8 = t11*t13;
-        } else {
-            const int t14 = (t2 == 0.0f);
-            const int t15 = (t3 == 0.0f);
-            const int t16 = (t4 == 0.0f);
-            const int t17 = (t1 >= 0.0f);
-            const int t18 = (t17 && t14 && t15 && t16);
-            /* v = 0: log of a real */
-            if (t18) {
-                t6 = 0.0f;
-                t7 = 0.0f;
-                t8 = 0.0f;
-            } else {
-                const int t19 = (!(t14 && t15 && t16));
-                const int t20 = (t19 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
-                /* v = 0, w NaN */
-                if (t20) {
-                    const int t21 = (!t19);
-                    const float t22 = ((t21) ? (1.0f) : (t2));
-                    const float t23 = ((t21) ? (0.0f) : (t3));
-                    const float t24 = ((t21) ? (0.0f) : (t4));
-                    const float t25 = (t23*t23) + (t24*t24) + (t22*t22);
-                    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
-                        qsf__to_rotvec_with_tangent_jacobians_full(q, out, NULL);
-                        return;
-                    }
-                    const float t26 = sqrtf(t25);
-                    const int t27 = (t26 <= fabsf(t1));
-                    float t28;
-                    if (t27) {
-                        const float t29 = (((t1 == 0.0f)) ? (1.0f) : (t1));
-                        const float t30 = atanf((t26/t29));
-                        /* x < 0: the angle beyond pi/2 */
-                        if (t17) {
-                            t28 = t30;
-                        } else {
-                            const float t31 = t30 - 8.742278e-08f;
-                            t28 = t31 + 3.1415927f;
-                        }
-                    } else {
-                        const float t32 = -atanf((t1/t26)) - 4.371139e-08f;
-                        t28 = t32 + 1.5707964f;
-                    }
-                    const float t33 = (t28/t26);
-                    t6 = t33*t22;
-                    t7 = t23*t33;
-                    t8 = t24*t33;
-                } else {
-                    t6 = t1;
-                    t7 = t1;
-                    t8 = t1;
-                }
-            }
+        const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        if (!((t1 + (q_0*q_0) <= 4.2949673e+09f))) {
+            qsf__to_rotvec_with_tangent_jacobians_full(q, out, NULL);
+            return;
         }
-        out[0] = 2.0f*t6;
-        out[1] = 2.0f*t7;
-        out[2] = 2.0f*t8;
+        const int t2 = (t1 < 1.5258789e-05f);
+        const float t3 = t0*q_0;
+        float t4;
+        /* small angle: series, exact at 0 */
+        if (t2) {
+            const float t5 = 1.0f - 0.33333334f*t1;
+            const float t6 = (((t1 >= 1.5258789e-05f)) ? (1.0f) : (t3));
+            t4 = (t5/t6);
+        } else {
+            const float t7 = sqrtf(t1);
+            const float t8 = atan2f(t7, t3);
+            t4 = (t8/t7);
+        }
+        const float t9 = t0*t4;
+        const float t10 = t9*q_1;
+        const float t11 = t9*q_2;
+        const float t12 = t9*q_3;
+        out[0] = 2.0f*t10;
+        out[1] = 2.0f*t11;
+        out[2] = 2.0f*t12;
         return;
     }
     const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
-    const float t1 = t0*q_0;
-    const float t2 = t0*q_1;
-    const float t3 = t0*q_2;
-    const float t4 = t0*q_3;
-    const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
-    const int t34 = (!t5);
-    const float t35 = ((t34) ? (1.0f) : (t1));
-    const float t9 = (t2/t35);
-    const float t10 = (t3/t35);
-    const float t11 = (t4/t35);
-    const int t14 = (t2 == 0.0f);
-    const int t15 = (t3 == 0.0f);
-    const int t16 = (t4 == 0.0f);
-    const int t17 = (t1 >= 0.0f);
-    const int t19 = (!(t14 && t15 && t16));
-    const int t21 = (!(t34 && t19));
-    const float t22 = ((t21) ? (1.0f) : (t2));
-    const float t23 = ((t21) ? (0.0f) : (t3));
-    const float t24 = ((t21) ? (0.0f) : (t4));
-    const float t25 = (t23*t23) + (t24*t24) + (t22*t22);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    if (!((t1 + (q_0*q_0) <= 4.2949673e+09f))) {
         qsf__to_rotvec_with_tangent_jacobians_full(q, out, d_q);
         return;
     }
-    const float t26 = sqrtf(t25);
-    const int t27 = (t26 <= fabsf(t1));
-    const float t29 = (((!(t27 && (t1 != 0.0f)))) ? (1.0f) : (t1));
-    float t36, t28, t37, t38, t39;
-    if (t27) {
-        t36 = 1.0f;
-        const float t30 = atanf((t26/t29));
-        /* x < 0: the angle beyond pi/2 */
-        if (t17) {
-            t28 = t30;
-            t37 = 0.0f;
-            t38 = 1.0f;
-        } else {
-            const float t31 = t30 - 8.742278e-08f;
-            t28 = t31 + 3.1415927f;
-            t37 = 1.0f;
-            t38 = 0.0f;
-        }
-        t39 = 0.0f;
+    const int t2 = (t1 < 1.5258789e-05f);
+    const float t3 = t0*q_0;
+    float t4, t13, t14;
+    /* small angle: series, exact at 0 */
+    if (t2) {
+        const float t5 = 1.0f - 0.33333334f*t1;
+        const float t6 = (((t1 >= 1.5258789e-05f)) ? (1.0f) : (t3));
+        t4 = (t5/t6);
+        t13 = t5;
+        t14 = 0.33333334f;
     } else {
-        t36 = t26;
-        const float t32 = -atanf((t1/t36)) - 4.371139e-08f;
-        t28 = t32 + 1.5707964f;
-        t37 = 0.0f;
-        t38 = 0.0f;
-        t39 = 1.0f;
+        const float t7 = sqrtf(t1);
+        const float t8 = atan2f(t7, t3);
+        const float t15 = (t8/t7);
+        t4 = t15;
+        const float t16 = t3*t15;
+        t13 = t16;
+        t14 = ((1.0f - t16)/t8/t8);
     }
-    float t6, t7, t8, t40, t41, t42, t43, t44, t45, t46, t47, t48;
-    if (t5) {
-        const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
-        const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
-        t6 = t9*t13;
-        t7 = t10*t13;
-        t8 = t11*t13;
-        t40 = 0.0f;
-        t41 = t13;
-        const float t49 = t12*(0.14285715f - 0.11111111f*t12);
-        const float t50 = t12*(0.2f - t49) - t12*(t49 - t12*((0.22222222f)*t12 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t42 = t9*t50;
-        t43 = 0.0f;
-        t44 = 0.0f;
-        t45 = 0.0f;
-        t46 = t10*t50;
-        t47 = 0.0f;
-        t48 = t11*t50;
-    } else {
-        const int t18 = (t17 && t14 && t15 && t16);
-        /* v = 0: log of a real */
-        if (t18) {
-            t6 = 0.0f;
-            t7 = 0.0f;
-            t8 = 0.0f;
-            t40 = 0.0f;
-            t43 = 0.0f;
-            t44 = 0.0f;
-            t45 = 0.0f;
-            t47 = 0.0f;
-        } else {
-            const int t20 = (t19 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
-            /* v = 0, w NaN */
-            if (t20) {
-                const float t33 = (t28/t26);
-                t6 = t33*t22;
-                t7 = t23*t33;
-                t8 = t24*t33;
-                t40 = t22;
-                t43 = t33;
-                t44 = 0.0f;
-                t45 = t23;
-                t47 = t24;
-            } else {
-                t6 = t1;
-                t7 = t1;
-                t8 = t1;
-                t40 = 0.0f;
-                t43 = 0.0f;
-                t44 = t0;
-                t45 = 0.0f;
-                t47 = 0.0f;
-            }
-        }
-        t41 = 0.0f;
-        t42 = 0.0f;
-        t46 = 0.0f;
-        t48 = 0.0f;
-    }
-    const float t51 = (0.5f)*t44;
-    const float t52 = -t51*q_1;
-    const float t53 = (t2/t35/t35);
-    const float t54 = (0.5f)*t0;
-    const float t55 = t54*q_0;
-    const float t56 = ((t34) ? (0.0f) : (t0));
-    const float t57 = (0.5f)*t56;
-    const float t58 = -t57*q_1;
-    const float t59 = (t55/t35) - t58*t53;
-    const float t60 = 2.0f*t9;
-    const float t61 = 2.0f*t10;
-    const float t62 = 2.0f*t11;
-    const float t63 = (t3/t35/t35);
-    const float t64 = t54*q_3;
-    const float t65 = (t64/t35) - t58*t63;
-    const float t66 = (t4/t35/t35);
-    const float t67 = t54*q_2;
-    const float t68 = -t67;
-    const float t69 = (t68/t35) - t58*t66;
-    const float t70 = t59*t60 + t65*t61 + t69*t62;
-    const float t71 = ((t21) ? (0.0f) : (1.0f));
-    const float t72 = t55*t71;
-    const float t73 = (0.5f)/sqrtf(t25);
-    const float t74 = 2.0f*t23;
-    const float t75 = 2.0f*t24;
-    const float t76 = 2.0f*t22;
-    const float t77 = t71*t64;
-    const float t78 = t68*t71;
-    const float t79 = t77*t74 + t78*t75 + t72*t76;
-    const float t80 = t79*t73;
-    const float t81 = (t26*t26);
-    const float t82 = 1.0f + (t81/t29/t29);
-    const float t83 = (t26/t82/t29/t29);
-    const float t84 = (((!(t27 && (t1 != 0.0f)))) ? (0.0f) : (t0));
-    const float t85 = (0.5f)*t84;
-    const float t86 = -t85*q_1;
-    const float t87 = (t80/t82/t29) - t86*t83;
-    const float t88 = (t87/t26);
-    const float t89 = (t39/t26);
-    const float t90 = (t28/t81);
-    const float t91 = t54*q_1;
-    const float t92 = (((t0*t0)*(q_0*q_0))/t36/t36) + 1.0f;
-    const float t93 = (1.0f/t92/t36);
-    const float t94 = ((t0*q_0)/t92/t36/t36);
-    const float t95 = t80*t39;
-    const float t96 = t95*t94 + t93*t91;
-    const float t97 = t96*t89 + t37*t88 + t88*t38 - t80*t90;
-    const float t98 = t97*t40 + t59*t41 + t70*t42 + t72*t43 + t52;
-    const float t99 = -t51*q_2;
-    const float t100 = -t64;
-    const float t101 = -t57*q_2;
-    const float t102 = (t100/t35) - t101*t53;
-    const float t103 = (t55/t35) - t101*t63;
-    const float t104 = (t91/t35) - t101*t66;
-    const float t105 = t102*t60 + t103*t61 + t104*t62;
-    const float t106 = t100*t71;
-    const float t107 = t71*t91;
-    const float t108 = t107*t75 + t72*t74 + t106*t76;
-    const float t109 = t108*t73;
-    const float t110 = -t85*q_2;
-    const float t111 = (t109/t82/t29) - t110*t83;
-    const float t112 = (t111/t26);
-    const float t113 = t109*t39;
-    const float t114 = t113*t94 + t93*t67;
-    const float t115 = t114*t89 + t37*t112 + t38*t112 - t109*t90;
-    const float t116 = t115*t40 + t102*t41 + t105*t42 + t106*t43 + t99;
-    const float t117 = -t51*q_3;
-    const float t118 = -t57*q_3;
-    const float t119 = (t67/t35) - t118*t53;
-    const float t120 = -t91;
-    const float t121 = (t120/t35) - t118*t63;
-    const float t122 = (t55/t35) - t118*t66;
-    const float t123 = t119*t60 + t121*t61 + t122*t62;
-    const float t124 = t71*t67;
-    const float t125 = t120*t71;
-    const float t126 = t125*t74 + t72*t75 + t124*t76;
-    const float t127 = t126*t73;
-    const float t128 = -t85*q_3;
-    const float t129 = (t127/t82/t29) - t128*t83;
-    const float t130 = (t129/t26);
-    const float t131 = t127*t39;
-    const float t132 = t131*t94 + t64*t93;
-    const float t133 = t132*t89 + t37*t130 + t38*t130 - t127*t90;
-    const float t134 = t133*t40 + t119*t41 + t123*t42 + t124*t43 + t117;
-    const float t135 = t77*t43 + t97*t45 + t65*t41 + t70*t46 + t52;
-    const float t136 = t115*t45 + t103*t41 + t105*t46 + t72*t43 + t99;
-    const float t137 = t125*t43 + t133*t45 + t121*t41 + t123*t46 + t117;
-    const float t138 = t78*t43 + t97*t47 + t69*t41 + t70*t48 + t52;
-    const float t139 = t107*t43 + t115*t47 + t104*t41 + t105*t48 + t99;
-    const float t140 = t133*t47 + t122*t41 + t123*t48 + t72*t43 + t117;
-    d_q[0] = 2.0f*t98;
-    d_q[1] = 2.0f*t116;
-    d_q[2] = 2.0f*t134;
-    d_q[3] = 2.0f*t135;
-    d_q[4] = 2.0f*t136;
-    d_q[5] = 2.0f*t137;
-    d_q[6] = 2.0f*t138;
-    d_q[7] = 2.0f*t139;
-    d_q[8] = 2.0f*t140;
-    out[0] = 2.0f*t6;
-    out[1] = 2.0f*t7;
-    out[2] = 2.0f*t8;
+    const float t9 = t0*t4;
+    const float t10 = t9*q_1;
+    const float t11 = t9*q_2;
+    const float t12 = t9*q_3;
+    const float t17 = t14*t10;
+    const float t18 = t11*t17;
+    const float t19 = t14*t11;
+    const float t20 = t14*t12;
+    d_q[0] = t13 + t10*t17;
+    d_q[1] = t18 - t12;
+    d_q[2] = t11 + t12*t17;
+    d_q[3] = t12 + t18;
+    d_q[4] = t13 + t11*t19;
+    d_q[5] = t12*t19 - t10;
+    d_q[6] = t12*t17 - t11;
+    d_q[7] = t10 + t12*t19;
+    d_q[8] = t13 + t12*t20;
+    out[0] = 2.0f*t10;
+    out[1] = 2.0f*t11;
+    out[2] = 2.0f*t12;
 }
 
 /* spec entry: from_two_vectors (value); 188 operations */
@@ -43643,7 +42787,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
     out[2] = 2.0f*t18;
 }
 
-/* spec entry: local (value and tangent-space Jacobians); 797 operations */
+/* spec entry: local (value and tangent-space Jacobians); 108 operations */
 void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -43655,518 +42799,130 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
     const float p_2 = p[2];
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        const float t0 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3;
-        const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
-        const float t2 = t1*t0;
-        const float t3 = p_1*q_0 - p_0*q_1;
-        const float t4 = p_2*q_3 - p_3*q_2;
-        const float t5 = t3 + t4;
-        const float t6 = t1*t5;
-        const float t7 = p_2*q_0 - p_0*q_2;
-        const float t8 = p_3*q_1 - p_1*q_3;
-        const float t9 = t7 + t8;
-        const float t10 = t1*t9;
-        const float t11 = p_3*q_0 - p_0*q_3;
-        const float t12 = p_1*q_2 - p_2*q_1;
-        const float t13 = t11 + t12;
-        const float t14 = t1*t13;
-        const int t15 = ((t2 > 0.0f) && (t2 > 4e+01f*fabsf(t6)) && (t2 > 4e+01f*fabsf(t10)) && (t2 > 4e+01f*fabsf(t14)));
-        float t16, t17, t18;
-        if (t15) {
-            const float t19 = (t6/t2);
-            const float t20 = (t10/t2);
-            const float t21 = (t14/t2);
-            const float t22 = (t19*t19) + (t20*t20) + (t21*t21);
-            const float t23 = 1.0f - t22*(0.33333334f - t22*(0.2f - t22*(0.14285715f - 0.11111111f*t22)));
-            t16 = t19*t23;
-            t17 = t20*t23;
-            t18 = t21*t23;
-        } else {
-            const int t24 = (t6 == 0.0f);
-            const int t25 = (t10 == 0.0f);
-            const int t26 = (t14 == 0.0f);
-            const int t27 = (t2 >= 0.0f);
-            const int t28 = (t27 && t24 && t25 && t26);
-            /* v = 0: log of a real */
-            if (t28) {
-                t16 = 0.0f;
-                t17 = 0.0f;
-                t18 = 0.0f;
-            } else {
-                const int t29 = (!(t24 && t25 && t26));
-                const int t30 = (t29 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
-                /* v = 0, w NaN */
-                if (t30) {
-                    const int t31 = (!t29);
-                    const float t32 = ((t31) ? (1.0f) : (t6));
-                    const float t33 = ((t31) ? (0.0f) : (t10));
-                    const float t34 = ((t31) ? (0.0f) : (t14));
-                    const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
-                    if (!((t35 >= 2.3283064e-10f) && (t35 <= 4.2949673e+09f))) {
-                        qsf__local_with_tangent_jacobians_full(q, p, out, NULL, NULL);
-                        return;
-                    }
-                    const float t36 = sqrtf(t35);
-                    const int t37 = (t36 <= fabsf(t2));
-                    float t38;
-                    if (t37) {
-                        const float t39 = (((t2 == 0.0f)) ? (1.0f) : (t2));
-                        const float t40 = atanf((t36/t39));
-                        /* x < 0: the angle beyond pi/2 */
-                        if (t27) {
-                            t38 = t40;
-                        } else {
-                            const float t41 = t40 - 8.742278e-08f;
-                            t38 = t41 + 3.1415927f;
-                        }
-                    } else {
-                        const float t42 = -atanf((t2/t36)) - 4.371139e-08f;
-                        t38 = t42 + 1.5707964f;
-                    }
-                    const float t43 = (t38/t36);
-                    t16 = t32*t43;
-                    t17 = t33*t43;
-                    t18 = t34*t43;
-                } else {
-                    t16 = t2;
-                    t17 = t2;
-                    t18 = t2;
-                }
-            }
-        }
-        const float t44 = fabsf(q_0);
-        const float t45 = fabsf(q_1);
-        const float t46 = fabsf(q_2);
-        const float t47 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t44 <= 65536.0f) && (t45 <= 65536.0f) && (t46 <= 65536.0f) && (t47 <= 65536.0f) && ((t44 >= 1.5258789e-05f) || (t45 >= 1.5258789e-05f) || (t46 >= 1.5258789e-05f) || (t47 >= 1.5258789e-05f)))))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
             qsf__local_with_tangent_jacobians_full(q, p, out, NULL, NULL);
             return;
         }
-        const float t48 = fabsf(p_0);
-        const float t49 = fabsf(p_1);
-        const float t50 = fabsf(p_2);
-        const float t51 = fabsf(p_3);
-        if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && (t50 <= 65536.0f) && (t51 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f) || (t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f)))))) {
-            qsf__local_with_tangent_jacobians_full(q, p, out, NULL, NULL);
-            return;
+        const float t0 = p_1*q_0 - p_0*q_1;
+        const float t1 = p_2*q_3 - p_3*q_2;
+        const float t2 = t0 + t1;
+        const float t3 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3;
+        const float t4 = (((t3 < 0.0f)) ? (-1.0f) : (1.0f));
+        const float t5 = p_2*q_0 - p_0*q_2;
+        const float t6 = p_3*q_1 - p_1*q_3;
+        const float t7 = t5 + t6;
+        const float t8 = p_3*q_0 - p_0*q_3;
+        const float t9 = p_1*q_2 - p_2*q_1;
+        const float t10 = t8 + t9;
+        const float t11 = (t2*t2) + (t7*t7) + (t10*t10);
+        const int t12 = (t11 < 1.5258789e-05f);
+        const float t13 = t4*t3;
+        float t14;
+        /* small angle: series, exact at 0 */
+        if (t12) {
+            const float t15 = 1.0f - 0.33333334f*t11;
+            const float t16 = (((t11 >= 1.5258789e-05f)) ? (1.0f) : (t13));
+            t14 = (t15/t16);
+        } else {
+            const float t17 = sqrtf(t11);
+            const float t18 = atan2f(t17, t13);
+            t14 = (t18/t17);
         }
-        out[0] = 2.0f*t16;
-        out[1] = 2.0f*t17;
-        out[2] = 2.0f*t18;
+        const float t19 = t4*t14;
+        const float t20 = t2*t19;
+        const float t21 = t7*t19;
+        const float t22 = t10*t19;
+        out[0] = 2.0f*t20;
+        out[1] = 2.0f*t21;
+        out[2] = 2.0f*t22;
         return;
     }
-    const float t0 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3;
-    const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
-    const float t2 = t1*t0;
-    const float t3 = p_1*q_0 - p_0*q_1;
-    const float t4 = p_2*q_3 - p_3*q_2;
-    const float t5 = t3 + t4;
-    const float t6 = t1*t5;
-    const float t7 = p_2*q_0 - p_0*q_2;
-    const float t8 = p_3*q_1 - p_1*q_3;
-    const float t9 = t7 + t8;
-    const float t10 = t1*t9;
-    const float t11 = p_3*q_0 - p_0*q_3;
-    const float t12 = p_1*q_2 - p_2*q_1;
-    const float t13 = t11 + t12;
-    const float t14 = t1*t13;
-    const int t15 = ((t2 > 0.0f) && (t2 > 4e+01f*fabsf(t6)) && (t2 > 4e+01f*fabsf(t10)) && (t2 > 4e+01f*fabsf(t14)));
-    float t16, t17, t18;
-    if (t15) {
-        const float t19 = (t6/t2);
-        const float t20 = (t10/t2);
-        const float t21 = (t14/t2);
-        const float t22 = (t19*t19) + (t20*t20) + (t21*t21);
-        const float t23 = 1.0f - t22*(0.33333334f - t22*(0.2f - t22*(0.14285715f - 0.11111111f*t22)));
-        t16 = t19*t23;
-        t17 = t20*t23;
-        t18 = t21*t23;
-    } else {
-        const int t24 = (t6 == 0.0f);
-        const int t25 = (t10 == 0.0f);
-        const int t26 = (t14 == 0.0f);
-        const int t27 = (t2 >= 0.0f);
-        const int t28 = (t27 && t24 && t25 && t26);
-        /* v = 0: log of a real */
-        if (t28) {
-            t16 = 0.0f;
-            t17 = 0.0f;
-            t18 = 0.0f;
-        } else {
-            const int t29 = (!(t24 && t25 && t26));
-            const int t30 = (t29 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
-            /* v = 0, w NaN */
-            if (t30) {
-                const int t31 = (!t29);
-                const float t32 = ((t31) ? (1.0f) : (t6));
-                const float t33 = ((t31) ? (0.0f) : (t10));
-                const float t34 = ((t31) ? (0.0f) : (t14));
-                const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
-                if (!((t35 >= 2.3283064e-10f) && (t35 <= 4.2949673e+09f))) {
-                    qsf__local_with_tangent_jacobians_full(q, p, out, d_q, d_p);
-                    return;
-                }
-                const float t36 = sqrtf(t35);
-                const int t37 = (t36 <= fabsf(t2));
-                float t38;
-                if (t37) {
-                    const float t39 = (((t2 == 0.0f)) ? (1.0f) : (t2));
-                    const float t40 = atanf((t36/t39));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t27) {
-                        t38 = t40;
-                    } else {
-                        const float t41 = t40 - 8.742278e-08f;
-                        t38 = t41 + 3.1415927f;
-                    }
-                } else {
-                    const float t42 = -atanf((t2/t36)) - 4.371139e-08f;
-                    t38 = t42 + 1.5707964f;
-                }
-                const float t43 = (t38/t36);
-                t16 = t32*t43;
-                t17 = t33*t43;
-                t18 = t34*t43;
-            } else {
-                t16 = t2;
-                t17 = t2;
-                t18 = t2;
-            }
-        }
-    }
-    const float t44 = fabsf(q_0);
-    const float t45 = fabsf(q_1);
-    const float t46 = fabsf(q_2);
-    const float t47 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t44 <= 65536.0f) && (t45 <= 65536.0f) && (t46 <= 65536.0f) && (t47 <= 65536.0f) && ((t44 >= 1.5258789e-05f) || (t45 >= 1.5258789e-05f) || (t46 >= 1.5258789e-05f) || (t47 >= 1.5258789e-05f)))))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
         qsf__local_with_tangent_jacobians_full(q, p, out, d_q, d_p);
         return;
     }
-    const float t48 = fabsf(p_0);
-    const float t49 = fabsf(p_1);
-    const float t50 = fabsf(p_2);
-    const float t51 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && (t50 <= 65536.0f) && (t51 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f) || (t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f)))))) {
-        qsf__local_with_tangent_jacobians_full(q, p, out, d_q, d_p);
-        return;
-    }
-    const int t52 = (!t15);
-    const float t53 = ((t52) ? (1.0f) : (t2));
-    const float t54 = (t6/t53);
-    const float t55 = (t10/t53);
-    const float t56 = (t14/t53);
-    const int t57 = (t6 == 0.0f);
-    const int t58 = (t10 == 0.0f);
-    const int t59 = (t14 == 0.0f);
-    const int t60 = (t2 >= 0.0f);
-    const int t61 = (!(t57 && t58 && t59));
-    const int t62 = (!(t52 && t61));
-    const float t63 = ((t62) ? (1.0f) : (t6));
-    const float t64 = ((t62) ? (0.0f) : (t10));
-    const float t65 = ((t62) ? (0.0f) : (t14));
-    const float t66 = (t63*t63) + (t64*t64) + (t65*t65);
-    const float t67 = sqrtf(t66);
-    const int t68 = (t67 <= fabsf(t2));
-    const float t69 = (((!(t68 && (t2 != 0.0f)))) ? (1.0f) : (t2));
-    float t70, t71, t72, t73, t74;
-    if (t68) {
-        t70 = 1.0f;
-        const float t75 = atanf((t67/t69));
-        if (t60) {
-            t71 = t75;
-            t72 = 0.0f;
-            t73 = 1.0f;
-        } else {
-            const float t76 = t75 - 8.742278e-08f;
-            t71 = t76 + 3.1415927f;
-            t72 = 1.0f;
-            t73 = 0.0f;
-        }
-        t74 = 0.0f;
+    const float t0 = p_1*q_0 - p_0*q_1;
+    const float t1 = p_2*q_3 - p_3*q_2;
+    const float t2 = t0 + t1;
+    const float t3 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3;
+    const float t4 = (((t3 < 0.0f)) ? (-1.0f) : (1.0f));
+    const float t5 = p_2*q_0 - p_0*q_2;
+    const float t6 = p_3*q_1 - p_1*q_3;
+    const float t7 = t5 + t6;
+    const float t8 = p_3*q_0 - p_0*q_3;
+    const float t9 = p_1*q_2 - p_2*q_1;
+    const float t10 = t8 + t9;
+    const float t11 = (t2*t2) + (t7*t7) + (t10*t10);
+    const int t12 = (t11 < 1.5258789e-05f);
+    const float t13 = t4*t3;
+    float t14;
+    /* small angle: series, exact at 0 */
+    if (t12) {
+        const float t15 = 1.0f - 0.33333334f*t11;
+        const float t16 = (((t11 >= 1.5258789e-05f)) ? (1.0f) : (t13));
+        t14 = (t15/t16);
     } else {
-        t70 = t67;
-        const float t77 = -atanf((t2/t70)) - 4.371139e-08f;
-        t71 = t77 + 1.5707964f;
-        t72 = 0.0f;
-        t73 = 0.0f;
-        t74 = 1.0f;
+        const float t17 = sqrtf(t11);
+        const float t18 = atan2f(t17, t13);
+        t14 = (t18/t17);
     }
-    float t78, t79, t80, t81, t82, t83, t84, t85, t86;
-    if (t15) {
-        const float t87 = (t54*t54) + (t55*t55) + (t56*t56);
-        t78 = 1.0f - t87*(0.33333334f - t87*(0.2f - t87*(0.14285715f - 0.11111111f*t87)));
-        const float t88 = t87*(0.14285715f - 0.11111111f*t87);
-        const float t89 = t87*(0.2f - t88) - t87*(t88 - t87*((0.22222222f)*t87 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t79 = t54*t89;
-        t80 = 0.0f;
-        t81 = 0.0f;
-        t82 = 0.0f;
-        t83 = t55*t89;
-        t84 = 0.0f;
-        t85 = t56*t89;
-        t86 = 0.0f;
+    const float t19 = t4*t14;
+    const float t20 = t2*t19;
+    const float t21 = t7*t19;
+    const float t22 = t10*t19;
+    float t23, t24;
+    /* small angle: series, exact at 0 */
+    if (t12) {
+        t23 = 1.0f - 0.33333334f*t11;
+        t24 = 0.33333334f;
     } else {
-        const int t90 = (t60 && t57 && t58 && t59);
-        t78 = 0.0f;
-        t79 = 0.0f;
-        if (t90) {
-            t80 = 0.0f;
-            t81 = 0.0f;
-            t82 = 0.0f;
-            t84 = 0.0f;
-            t86 = 0.0f;
-        } else {
-            const int t91 = (t61 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
-            if (t91) {
-                t80 = (t71/t67);
-                t81 = t63;
-                t82 = 0.0f;
-                t84 = t64;
-                t86 = t65;
-            } else {
-                t80 = 0.0f;
-                t81 = 0.0f;
-                t82 = t1;
-                t84 = 0.0f;
-                t86 = 0.0f;
-            }
-        }
-        t83 = 0.0f;
-        t85 = 0.0f;
+        const float t25 = sqrtf(t11);
+        const float t26 = atan2f(t25, t13);
+        const float t27 = (t26/t25);
+        const float t28 = t13*t27;
+        t23 = t28;
+        t24 = ((1.0f - t28)/t26/t26);
     }
-    const float t92 = (0.5f)*p_0;
-    const float t93 = t92*q_1;
-    const float t94 = (0.5f)*p_2;
-    const float t95 = t94*q_3;
-    const float t96 = t93 - t95;
-    const float t97 = (0.5f)*p_1;
-    const float t98 = t97*q_0;
-    const float t99 = (0.5f)*p_3;
-    const float t100 = t99*q_2;
-    const float t101 = t96 + t100 - t98;
-    const float t104 = (t6/t53/t53);
-    const float t105 = t92*q_0;
-    const float t106 = t97*q_1;
-    const float t107 = t105 + t106;
-    const float t109 = t94*q_2;
-    const float t110 = t99*q_3;
-    const float t111 = t109 + t110;
-    const float t115 = ((t52) ? (0.0f) : (t1));
-    const float t118 = 2.0f*t54;
-    const float t119 = 2.0f*t55;
-    const float t120 = 2.0f*t56;
-    const float t121 = (t10/t53/t53);
-    const float t122 = t92*q_3;
-    const float t123 = t94*q_1;
-    const float t124 = -t123 - t122;
-    const float t125 = t97*q_2;
-    const float t126 = t99*q_0;
-    const float t127 = t126 + t125;
-    const float t128 = t124 + t127;
-    const float t129 = t1*t128;
-    const float t131 = (t14/t53/t53);
-    const float t132 = t92*q_2;
-    const float t133 = t99*q_1;
-    const float t134 = t132 - t133;
-    const float t135 = t97*q_3;
-    const float t136 = t94*q_0;
-    const float t137 = t135 - t136;
-    const float t138 = t134 + t137;
-    const float t139 = t1*t138;
-    const float t142 = ((t62) ? (0.0f) : (1.0f));
-    const float t144 = (0.5f)/sqrtf(t66);
-    const float t145 = 2.0f*t63;
-    const float t146 = 2.0f*t64;
-    const float t147 = 2.0f*t65;
-    const float t148 = t129*t142;
-    const float t149 = t139*t142;
-    const float t152 = (t67*t67);
-    const float t153 = 1.0f + (t152/t69/t69);
-    const float t154 = (t67/t153/t69/t69);
-    const float t155 = (((!(t68 && (t2 != 0.0f)))) ? (0.0f) : (t1));
-    const float t159 = (t74/t67);
-    const float t160 = (t71/t152);
-    const float t161 = (((t1*t1)*(t0*t0))/t70/t70) + 1.0f;
-    const float t162 = (t1/t161/t70);
-    const float t167 = t132 + t135;
-    const float t168 = t167 - t136 - t133;
-    const float t171 = t122 - t125;
-    const float t172 = t123 - t126;
-    const float t173 = t172 + t171;
-    const float t174 = t1*t173;
-    const float t177 = t105 + t109;
-    const float t179 = t106 + t110;
-    const float t184 = -t93 - t100;
-    const float t185 = t95 + t98;
-    const float t186 = t184 + t185;
-    const float t187 = t1*t186;
-    const float t190 = t174*t142;
-    const float t192 = t187*t142;
-    const float t204 = -t167;
-    const float t205 = t136 + t133;
-    const float t206 = t204 + t205;
-    const float t207 = t1*t206;
-    const float t210 = t100 - t98;
-    const float t211 = t96 + t210;
-    const float t212 = t1*t211;
-    const float t214 = t105 + t110;
-    const float t216 = t109 + t106;
-    const float t222 = t207*t142;
-    const float t223 = t212*t142;
+    const float t29 = t24*t20;
+    const float t30 = t23 + t20*t29;
+    const float t31 = t21*t29;
+    const float t32 = t22 + t31;
+    const float t33 = t22*t29;
+    const float t34 = t21 - t33;
+    const float t35 = t31 - t22;
+    const float t36 = t24*t21;
+    const float t37 = t23 + t21*t36;
+    const float t38 = t22*t36;
+    const float t39 = t20 + t38;
+    const float t40 = t21 + t33;
+    const float t41 = t20 - t38;
+    const float t42 = t24*t22;
+    const float t43 = t23 + t22*t42;
     if (d_q != NULL) {
-        const float t102 = -t101;
-        const float t103 = t102*t82;
-        const float t108 = -t107;
-        const float t112 = -t111;
-        const float t113 = t108 + t112;
-        const float t114 = t1*t113;
-        const float t116 = t102*t115;
-        const float t117 = (t114/t53) - t116*t104;
-        const float t130 = (t129/t53) - t116*t121;
-        const float t140 = (t139/t53) - t116*t131;
-        const float t141 = t117*t118 + t130*t119 + t140*t120;
-        const float t143 = t114*t142;
-        const float t150 = t143*t145 + t148*t146 + t149*t147;
-        const float t151 = t150*t144;
-        const float t156 = t102*t155;
-        const float t157 = (t151/t153/t69) - t156*t154;
-        const float t158 = (t157/t67);
-        const float t163 = t151*t74;
-        const float t164 = ((t1*t163*t0)/t161/t70/t70) - t102*t162;
-        const float t165 = t164*t159 + t72*t158 + t158*t73 - t151*t160;
-        const float t166 = t117*t78 + t141*t79 + t143*t80 + t165*t81 + t103;
-        const float t169 = -t168;
-        const float t170 = t169*t82;
-        const float t175 = t169*t115;
-        const float t176 = (t174/t53) - t175*t104;
-        const float t178 = -t177;
-        const float t180 = -t179;
-        const float t181 = t178 + t180;
-        const float t182 = t1*t181;
-        const float t183 = (t182/t53) - t175*t121;
-        const float t188 = (t187/t53) - t175*t131;
-        const float t189 = t176*t118 + t183*t119 + t188*t120;
-        const float t191 = t182*t142;
-        const float t193 = t190*t145 + t191*t146 + t192*t147;
-        const float t194 = t193*t144;
-        const float t195 = t169*t155;
-        const float t196 = (t194/t153/t69) - t195*t154;
-        const float t197 = (t196/t67);
-        const float t198 = t194*t74;
-        const float t199 = ((t1*t198*t0)/t161/t70/t70) - t169*t162;
-        const float t200 = t199*t159 + t72*t197 + t73*t197 - t194*t160;
-        const float t201 = t176*t78 + t189*t79 + t190*t80 + t200*t81 + t170;
-        const float t202 = -t173;
-        const float t203 = t202*t82;
-        const float t208 = t202*t115;
-        const float t209 = (t207/t53) - t208*t104;
-        const float t213 = (t212/t53) - t208*t121;
-        const float t215 = -t214;
-        const float t217 = -t216;
-        const float t218 = t215 + t217;
-        const float t219 = t1*t218;
-        const float t220 = (t219/t53) - t208*t131;
-        const float t221 = t209*t118 + t213*t119 + t220*t120;
-        const float t224 = t219*t142;
-        const float t225 = t222*t145 + t223*t146 + t224*t147;
-        const float t226 = t225*t144;
-        const float t227 = t202*t155;
-        const float t228 = (t226/t153/t69) - t227*t154;
-        const float t229 = (t228/t67);
-        const float t230 = t226*t74;
-        const float t231 = ((t1*t230*t0)/t161/t70/t70) - t202*t162;
-        const float t232 = t231*t159 + t72*t229 + t73*t229 - t226*t160;
-        const float t233 = t209*t78 + t221*t79 + t222*t80 + t232*t81 + t203;
-        const float t234 = t130*t78 + t141*t83 + t148*t80 + t165*t84 + t103;
-        const float t235 = t183*t78 + t189*t83 + t191*t80 + t200*t84 + t170;
-        const float t236 = t213*t78 + t221*t83 + t223*t80 + t232*t84 + t203;
-        const float t237 = t140*t78 + t141*t85 + t149*t80 + t165*t86 + t103;
-        const float t238 = t188*t78 + t189*t85 + t192*t80 + t200*t86 + t170;
-        const float t239 = t220*t78 + t221*t85 + t224*t80 + t232*t86 + t203;
-        d_q[0] = 2.0f*t166;
-        d_q[1] = 2.0f*t201;
-        d_q[2] = 2.0f*t233;
-        d_q[3] = 2.0f*t234;
-        d_q[4] = 2.0f*t235;
-        d_q[5] = 2.0f*t236;
-        d_q[6] = 2.0f*t237;
-        d_q[7] = 2.0f*t238;
-        d_q[8] = 2.0f*t239;
+        d_q[0] = -t30;
+        d_q[1] = -t32;
+        d_q[2] = t34;
+        d_q[3] = -t35;
+        d_q[4] = -t37;
+        d_q[5] = -t39;
+        d_q[6] = -t40;
+        d_q[7] = t41;
+        d_q[8] = -t43;
     }
     if (d_p != NULL) {
-        const float t240 = t101*t82;
-        const float t241 = t111 + t107;
-        const float t242 = t1*t241;
-        const float t243 = t101*t115;
-        const float t244 = (t242/t53) - t243*t104;
-        const float t245 = (t129/t53) - t243*t121;
-        const float t246 = (t139/t53) - t243*t131;
-        const float t247 = t244*t118 + t245*t119 + t246*t120;
-        const float t248 = t242*t142;
-        const float t249 = t248*t145 + t148*t146 + t149*t147;
-        const float t250 = t249*t144;
-        const float t251 = t101*t155;
-        const float t252 = (t250/t153/t69) - t251*t154;
-        const float t253 = (t252/t67);
-        const float t254 = t250*t74;
-        const float t255 = ((t1*t254*t0)/t161/t70/t70) - t101*t162;
-        const float t256 = t255*t159 + t72*t253 + t73*t253 - t250*t160;
-        const float t257 = t244*t78 + t247*t79 + t248*t80 + t256*t81 + t240;
-        const float t258 = t168*t82;
-        const float t259 = t168*t115;
-        const float t260 = (t174/t53) - t259*t104;
-        const float t261 = t177 + t179;
-        const float t262 = t1*t261;
-        const float t263 = (t262/t53) - t259*t121;
-        const float t264 = (t187/t53) - t259*t131;
-        const float t265 = t260*t118 + t263*t119 + t264*t120;
-        const float t266 = t262*t142;
-        const float t267 = t190*t145 + t266*t146 + t192*t147;
-        const float t268 = t267*t144;
-        const float t269 = t168*t155;
-        const float t270 = (t268/t153/t69) - t269*t154;
-        const float t271 = (t270/t67);
-        const float t272 = t268*t74;
-        const float t273 = ((t1*t272*t0)/t161/t70/t70) - t168*t162;
-        const float t274 = t273*t159 + t72*t271 + t73*t271 - t268*t160;
-        const float t275 = t260*t78 + t265*t79 + t190*t80 + t274*t81 + t258;
-        const float t276 = t173*t82;
-        const float t277 = t173*t115;
-        const float t278 = (t207/t53) - t277*t104;
-        const float t279 = (t212/t53) - t277*t121;
-        const float t280 = t214 + t216;
-        const float t281 = t1*t280;
-        const float t282 = (t281/t53) - t277*t131;
-        const float t283 = t278*t118 + t279*t119 + t282*t120;
-        const float t284 = t281*t142;
-        const float t285 = t222*t145 + t223*t146 + t284*t147;
-        const float t286 = t285*t144;
-        const float t287 = t173*t155;
-        const float t288 = (t286/t153/t69) - t287*t154;
-        const float t289 = (t288/t67);
-        const float t290 = t286*t74;
-        const float t291 = ((t1*t290*t0)/t161/t70/t70) - t173*t162;
-        const float t292 = t291*t159 + t72*t289 + t73*t289 - t286*t160;
-        const float t293 = t278*t78 + t283*t79 + t222*t80 + t292*t81 + t276;
-        const float t294 = t245*t78 + t247*t83 + t148*t80 + t256*t84 + t240;
-        const float t295 = t263*t78 + t265*t83 + t266*t80 + t274*t84 + t258;
-        const float t296 = t279*t78 + t283*t83 + t223*t80 + t292*t84 + t276;
-        const float t297 = t246*t78 + t247*t85 + t149*t80 + t256*t86 + t240;
-        const float t298 = t264*t78 + t265*t85 + t192*t80 + t274*t86 + t258;
-        const float t299 = t282*t78 + t283*t85 + t284*t80 + t292*t86 + t276;
-        d_p[0] = 2.0f*t257;
-        d_p[1] = 2.0f*t275;
-        d_p[2] = 2.0f*t293;
-        d_p[3] = 2.0f*t294;
-        d_p[4] = 2.0f*t295;
-        d_p[5] = 2.0f*t296;
-        d_p[6] = 2.0f*t297;
-        d_p[7] = 2.0f*t298;
-        d_p[8] = 2.0f*t299;
+        d_p[0] = t30;
+        d_p[1] = t35;
+        d_p[2] = t40;
+        d_p[3] = t32;
+        d_p[4] = t37;
+        d_p[5] = -t41;
+        d_p[6] = -t34;
+        d_p[7] = t39;
+        d_p[8] = t43;
     }
-    out[0] = 2.0f*t16;
-    out[1] = 2.0f*t17;
-    out[2] = 2.0f*t18;
+    out[0] = 2.0f*t20;
+    out[1] = 2.0f*t21;
+    out[2] = 2.0f*t22;
 }
 
 /* spec entry: from_euler_intrinsic_xyz (value); 25 operations */

@@ -367,7 +367,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 1714.
+ * Operation count: 218.
  */
 void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -719,7 +719,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r);
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 195.
+ * Operation count: 59.
  */
 void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], float *d_r);
 
@@ -747,7 +747,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q);
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 382.
+ * Operation count: 54.
  */
 void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float *d_q);
 
@@ -947,7 +947,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 797.
+ * Operation count: 108.
  */
 void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "06312a68b39689d8";
+    return "b22d2b2f3fbb6720";
 }
 
 /* spec entry: pure (value), batched */
