@@ -17,6 +17,8 @@ from _seed_math import qmul
 
 import spec
 from conformance import reference
+from generator.validate import _mp_function, _tangent_results, check_tangent_form
+from spec.core import FLOAT32, FLOAT64, Build, SpecError
 from spec.tangent_program import is_quaternion, tangent_shapes
 
 H = mpmath.mpf("1e-25")
@@ -204,3 +206,80 @@ def rotation(q):  # seed eq. 5
         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
     ]
+
+
+# ------------------------------------------------- stated tangent forms (Op.tangent_form)
+STATED = sorted(name for name, e in spec.TANGENT_OPS.items() if e.base.tangent_form is not None)
+
+
+def stated_evaluate(op, inputs, fmt=FLOAT64):
+    """{d_<arg>: flat rows} and the flat values of the stated form (the ordinary build of
+    ``fmt``, what the generated targets run for ordinary inputs) at 60 digits."""
+    prog = op.tangent_program(Build(fmt, "ordinary"))
+    fn = _mp_function(prog.inputs, prog.bindings, _tangent_results(prog))
+    flat = [x for a in op.inputs for x in (inputs[a.name] if a.shape != () else [inputs[a.name]])]
+    res = fn(*flat)
+    n = op.out_size
+    jacs, k = {}, n
+    for a, (rows, cols) in zip(op.inputs, tangent_shapes(op)):
+        jacs[f"d_{a.name}"] = res[k : k + rows * cols]
+        k += rows * cols
+    return res[:n], jacs
+
+
+def test_the_four_entries_issue_14_counts_state_their_tangent_form():
+    # to_rotvec, local, from_rotvec and slerp_shortest: the derived forms were 2-6x larger than
+    # SymForce's (bench/tangentbench.py); the stated ones are the Lie identities
+    assert {spec.TANGENT_OPS[n].base.name for n in STATED} >= {"to_rotvec", "local", "from_rotvec", "slerp_shortest"}
+
+
+@pytest.mark.parametrize("name", STATED)
+def test_stated_tangent_form_matches_the_derivative_of_the_entry(name):
+    """The stated form against the same independent derivative, at random unit inputs and at
+    the singular points (identity, 1e-300, 1e-10, pi - 1e-6; q and -q): its values and
+    Jacobians, not only the derived program the conformance oracle evaluates."""
+    op = spec.TANGENT_OPS[name].base
+    points = [inputs_for(op) for _ in range(3)]
+    points += [singular_inputs(op, label, sign) for label in SINGULAR_ANGLES for sign in (1, -1)]
+    for inputs in points:
+        with mpmath.workdps(60):
+            got_value, jacs = stated_evaluate(op, inputs)
+            for g, w in zip(got_value, value(op, inputs)):
+                assert abs(g - w) <= AGREE, (name, "value", g, w)
+            for key, rows in numeric_tangent_jacobians(op, inputs).items():
+                flat = [x for row in rows for x in row]
+                scale = max([abs(x) for x in flat] + [mpmath.mpf(1)])
+                worst = max(abs(g - w) for g, w in zip(jacs[key], flat)) / scale
+                assert worst <= AGREE, (name, key, mpmath.nstr(worst, 5), inputs)
+
+
+@pytest.mark.parametrize("name", STATED)
+def test_stated_tangent_form_float32_build_agrees_to_its_series_truncation(name):
+    """The float32 build (its own series thresholds) against the float64 one at the singular
+    points: the same function to eps32/1024, far below float32 rounding."""
+    op = spec.TANGENT_OPS[name].base
+    for label in SINGULAR_ANGLES:
+        inputs = singular_inputs(op, label, 1)
+        with mpmath.workdps(60):
+            v64, j64 = stated_evaluate(op, inputs)
+            v32, j32 = stated_evaluate(op, inputs, FLOAT32)
+            for a, b in zip(v64 + [x for k in j64 for x in j64[k]], v32 + [x for k in j32 for x in j32[k]]):
+                assert abs(a - b) <= 2.0**-33 * max(1, abs(a)), (name, label, a, b)
+
+
+def test_a_wrong_tangent_form_fails_generation_naming_the_entry():
+    """The check is not a formality: J_l^-1 stated for to_rotvec's J_r^-1 (a transposed
+    skew part, equal at the identity) fails, and the message names the entry."""
+    from spec.core import Op
+    from spec.lie import log_unit
+
+    base = spec.OPS["to_rotvec"]
+
+    def wrong(q):
+        h, J = log_unit(q)
+        return 2 * h, J.T.matrix()
+
+    fields = {f: getattr(base, f) for f in Op.__dataclass_fields__ if f != "_cache"}
+    fields["tangent_form"] = wrong
+    with pytest.raises(SpecError, match="spec entry 'to_rotvec': tangent_form"):
+        check_tangent_form(Op(**fields))
