@@ -547,6 +547,55 @@ def let(x):
     return sym
 
 
+# a binding with more selects than this inside it is differentiated as a whole (arm by arm
+# would make 2^k copies of it); the spec names its selects (let), so few bindings have two
+ARM_SPLIT_LIMIT = 3
+
+
+def _selects(expr) -> list:
+    """The selects (Piecewise) of expr that are not inside another one, outermost first."""
+    found: list = []
+
+    def visit(e):
+        if isinstance(e, sp.Piecewise):
+            if e not in found:
+                found.append(e)
+            return
+        for a in e.args:
+            visit(a)
+
+    visit(expr)
+    return found
+
+
+def chain_rule(expr, tangent: dict, known) -> dict:
+    """{column j: d expr / d column j}, with tangent[s][j] the derivatives of the symbols
+    ``known`` that expr reads (missing: 0).  A select is differentiated arm by arm,
+    where(c, a, b)' = where(c, a', b') (the condition is piecewise constant), rather than by
+    SymPy's rule, which gives [c] a' + [not c] b' with 0/1 indicators: that form needs both
+    arms' derivatives wherever either is taken, and 0 * inf = NaN from the arm not taken; the
+    arm-wise one lets each branch compute only its own derivative work."""
+    expr = sp.sympify(expr)
+    selects = _selects(expr)
+    if selects and len(selects) <= ARM_SPLIT_LIMIT:
+        first = selects[0]
+        arms = [(chain_rule(expr.xreplace({first: a}), tangent, known), c) for a, c in first.args]
+        cols = sorted(set().union(*[d.keys() for d, _ in arms]))
+        out = {j: sp.Piecewise(*[(d.get(j, sp.Integer(0)), c) for d, c in arms]) for j in cols}
+        return {j: v for j, v in out.items() if v != 0}
+    d: dict = {}
+    for s in sorted(expr.free_symbols & known, key=lambda x: x.name):
+        ts = tangent.get(s)
+        if not ts:
+            continue
+        de = sp.diff(expr, s)
+        if de == 0:
+            continue
+        for j, dsj in ts.items():
+            d[j] = d.get(j, sp.Integer(0)) + de * dsj
+    return {j: d[j] for j in sorted(d) if d[j] != 0}
+
+
 def _differentiate(prog: Program) -> JacobianProgram:
     xs = [x for arg in prog.inputs for x in arg]
     bindings = list(prog.bindings)
@@ -555,17 +604,7 @@ def _differentiate(prog: Program) -> JacobianProgram:
     known = set(xs)
 
     def total(expr):
-        d = {}
-        for s in sorted(expr.free_symbols & known, key=lambda x: x.name):
-            ts = tangent.get(s)
-            if not ts:
-                continue
-            de = sp.diff(expr, s)
-            if de == 0:
-                continue
-            for j, dsj in ts.items():
-                d[j] = d.get(j, sp.Integer(0)) + de * dsj
-        return {j: d[j] for j in sorted(d) if d[j] != 0}
+        return chain_rule(expr, tangent, known)
 
     for sym, expr in prog.bindings:
         known.add(sym)

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "876df00fca10cca2";
+    return "5368a38f60b79c98";
 }
 
 /* spec entry: pure (value), batched */

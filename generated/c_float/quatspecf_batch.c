@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "06312a68b39689d8";
+    return "d023c19cd1248a6f";
 }
 
 /* spec entry: pure (value), batched */

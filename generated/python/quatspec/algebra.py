@@ -1354,54 +1354,53 @@ def _inverse__full(shape, q):
         t9 = np.where(t1, ((-q_1) / t7), ((-q_1) / t6 / t6))
         t10 = np.where(t1, ((-q_2) / t7), ((-q_2) / t6 / t6))
         t11 = np.where(t1, ((-q_3) / t7), ((-q_3) / t6 / t6))
-        t12 = 2.0 * q_0
-        t13 = np.where(t1, 0.0, ((-t12) / t6 / t6 / t6))
-        t14 = np.where(t1, ((-q_0) / t7 / t7), 0.0)
+        t12 = q_0 / t7 / t7
+        t13 = 2.0 * q_0
+        t14 = t13 / t6 / t6 / t6
         t15 = np.where(t1, 0.0, 1.0)
         t16 = (t2 * t15) / t6
-        t17 = np.where((~t1), 0.0, 1.0)
-        t18 = t12 * t17
-        t19 = np.where(t1, (1.0 / (t7)), (1.0 / (t6 * t6)))
+        t17 = ~t1
+        t18 = np.where(t17, 0.0, t13)
+        t19 = np.where(t1, (1.0 / (t7)) - t18 * t12, (1.0 / (t6 * t6)) - t16 * t14)
         t20 = (t3 * t15) / t6
         t21 = 2.0 * q_1
-        t22 = t21 * t17
-        t23 = (t4 * t15) / t6
-        t24 = 2.0 * q_2
-        t25 = t24 * t17
-        t26 = (t5 * t15) / t6
-        t27 = 2.0 * q_3
-        t28 = t27 * t17
-        t29 = np.where(t1, 0.0, (t21 / t6 / t6 / t6))
-        t30 = np.where(t1, (q_1 / t7 / t7), 0.0)
-        t31 = np.where(t1, ((-1.0) / t7), ((-1.0) / t6 / t6))
-        t32 = np.where(t1, 0.0, (t24 / t6 / t6 / t6))
-        t33 = np.where(t1, (q_2 / t7 / t7), 0.0)
-        t34 = np.where(t1, 0.0, (t27 / t6 / t6 / t6))
-        t35 = np.where(t1, (q_3 / t7 / t7), 0.0)
+        t22 = np.where(t17, 0.0, t21)
+        t23 = np.where(t1, -t22 * t12, -t20 * t14)
+        t24 = (t4 * t15) / t6
+        t25 = 2.0 * q_2
+        t26 = np.where(t17, 0.0, t25)
+        t27 = np.where(t1, -t26 * t12, -t24 * t14)
+        t28 = (t5 * t15) / t6
+        t29 = 2.0 * q_3
+        t30 = np.where(t17, 0.0, t29)
+        t31 = np.where(t1, -t30 * t12, -t28 * t14)
+        t32 = q_1 / t7 / t7
+        t33 = t21 / t6 / t6 / t6
+        t34 = np.where(t1, t18 * t32, t16 * t33)
+        t35 = np.where(
+            t1, ((t22 * q_1) / t7 / t7) + ((-1.0) / t7), ((2.0 * t20 * q_1) / t6 / t6 / t6) + ((-1.0) / t6 / t6)
+        )
+        t36 = np.where(t1, t26 * t32, t24 * t33)
+        t37 = np.where(t1, t30 * t32, t28 * t33)
+        t38 = q_2 / t7 / t7
+        t39 = t25 / t6 / t6 / t6
+        t40 = np.where(t1, t18 * t38, t16 * t39)
+        t41 = np.where(t1, t22 * t38, t20 * t39)
+        t42 = np.where(
+            t1, ((t26 * q_2) / t7 / t7) + ((-1.0) / t7), ((2.0 * t24 * q_2) / t6 / t6 / t6) + ((-1.0) / t6 / t6)
+        )
+        t43 = np.where(t1, t30 * t38, t28 * t39)
+        t44 = q_3 / t7 / t7
+        t45 = t29 / t6 / t6 / t6
+        t46 = np.where(t1, t18 * t44, t16 * t45)
+        t47 = np.where(t1, t22 * t44, t20 * t45)
+        t48 = np.where(t1, t26 * t44, t24 * t45)
+        t49 = np.where(
+            t1, ((t30 * q_3) / t7 / t7) + ((-1.0) / t7), ((2.0 * t28 * q_3) / t6 / t6 / t6) + ((-1.0) / t6 / t6)
+        )
         return (
             pack(shape, (4,), [t8, t9, t10, t11]),
-            pack(
-                shape,
-                (4, 4),
-                [
-                    t16 * t13 + t18 * t14 + t19,
-                    t20 * t13 + t22 * t14,
-                    t23 * t13 + t25 * t14,
-                    t26 * t13 + t28 * t14,
-                    t16 * t29 + t18 * t30,
-                    t20 * t29 + t22 * t30 + t31,
-                    t23 * t29 + t25 * t30,
-                    t26 * t29 + t28 * t30,
-                    t16 * t32 + t18 * t33,
-                    t20 * t32 + t22 * t33,
-                    t23 * t32 + t25 * t33 + t31,
-                    t26 * t32 + t28 * t33,
-                    t16 * t34 + t18 * t35,
-                    t20 * t34 + t22 * t35,
-                    t23 * t34 + t25 * t35,
-                    t26 * t34 + t28 * t35 + t31,
-                ],
-            ),
+            pack(shape, (4, 4), [t19, t23, t27, t31, t34, t35, t36, t37, t40, t41, t42, t43, t46, t47, t48, t49]),
         ), True
 
 

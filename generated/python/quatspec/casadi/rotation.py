@@ -573,172 +573,204 @@ def from_matrix_with_jacobians(R, scalar_first=True):
     t45 = ca.if_else(t2, t18 * t35, t44)
     t46 = ca.if_else(t32, t45, t24)
     t47 = ca.if_else(t25, -t45, t46)
-    t48 = ca.if_else(t25, -1.0, 1.0)
-    t49 = ca.if_else(t2, 0.5, 0.0)
-    t50 = ca.if_else(t6, ((-t7) / t11 / t11), 0.0)
-    t51 = ca.if_else(t2, 0.0, t50)
-    t52 = (0.5) / t16 / t16
-    t53 = ca.if_else(t12, -t13 * t52, 0.0)
-    t54 = ca.if_else(t6, 0.0, t53)
-    t55 = ca.if_else(t2, 0.0, t54)
-    t56 = (0.5) / t20 / t20
-    t57 = ca.if_else(t12, 0.0, -t18 * t56)
-    t58 = ca.if_else(t6, 0.0, t57)
-    t59 = ca.if_else(t2, 0.0, t58)
-    t60 = (0.5) / ca.sqrt(t4)
-    t61 = ca.if_else(t3, 0.0, 1.0)
-    t62 = t61 * t60
-    t63 = (0.5) / ca.sqrt(t10)
-    t64 = ca.if_else(t8, 0.0, 1.0)
-    t65 = t64 * t63
-    t66 = (0.5) / ca.sqrt(t15)
-    t67 = ca.if_else(t14, 0.0, -1.0)
-    t68 = t67 * t66
-    t69 = (0.5) / ca.sqrt(t19)
-    t70 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
-    t71 = ca.if_else(t70, 0.0, -1.0)
-    t72 = t71 * t69
-    t73 = t62 * t49 + t65 * t51 + t68 * t55 + t72 * t59
-    t74 = ca.if_else(t12, 0.0, ((-0.5) / t20))
-    t75 = ca.if_else(t6, 0.0, t74)
-    t76 = ca.if_else(t2, 0.0, t75)
+    t48 = (0.5) / ca.sqrt(t4)
+    t49 = ca.if_else(t3, 0.0, 1.0)
+    t50 = t49 * t48
+    t51 = (0.5) * t50
+    t52 = (0.5) / ca.sqrt(t10)
+    t53 = ca.if_else(t8, 0.0, 1.0)
+    t54 = t53 * t52
+    t55 = (0.5) * t54
+    t56 = R_7 - R_5
+    t57 = t56 / t11 / t11
+    t58 = (0.5) / ca.sqrt(t15)
+    t59 = ca.if_else(t14, 0.0, -1.0)
+    t60 = t59 * t58
+    t61 = (0.5) * t60
+    t62 = t13 / t16 / t16
+    t63 = (0.5) / ca.sqrt(t19)
+    t64 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
+    t65 = ca.if_else(t64, 0.0, -1.0)
+    t66 = t65 * t63
+    t67 = (0.5) * t66
+    t68 = t18 / t20 / t20
+    t69 = ca.if_else(t12, -t61 * t62, -t67 * t68)
+    t70 = ca.if_else(t6, -t55 * t57, t69)
+    t71 = ca.if_else(t2, t51, t70)
+    t72 = ca.if_else(t25, -t71, t71)
+    t73 = ca.if_else(t12, 0.0, ((-0.5) / t20))
+    t74 = ca.if_else(t6, 0.0, t73)
+    t75 = ca.if_else(t2, 0.0, t74)
+    t76 = ca.if_else(t25, -t75, t75)
     t77 = ca.if_else(t12, t17, 0.0)
     t78 = ca.if_else(t6, 0.0, t77)
     t79 = ca.if_else(t2, 0.0, t78)
-    t80 = t79
+    t80 = ca.if_else(t25, -t79, t79)
     t81 = ca.if_else(t12, 0.0, t21)
     t82 = ca.if_else(t6, 0.0, t81)
     t83 = ca.if_else(t2, 0.0, t82)
-    t84 = t83
+    t84 = ca.if_else(t25, -t83, t83)
     t85 = ca.if_else(t8, 0.0, -1.0)
-    t86 = t85 * t63
-    t87 = ca.if_else(t14, 0.0, 1.0)
-    t88 = t87 * t66
-    t89 = t62 * t49 + t86 * t51 + t88 * t55 + t72 * t59
-    t90 = ca.if_else(t6, ((-0.5) / t11), 0.0)
-    t91 = ca.if_else(t2, 0.0, t90)
-    t92 = ca.if_else(t12, ((-0.5) / t16), 0.0)
-    t93 = ca.if_else(t6, 0.0, t92)
-    t94 = ca.if_else(t2, 0.0, t93)
-    t95 = ca.if_else(t6, t36, 0.0)
+    t86 = t85 * t52
+    t87 = (0.5) * t86
+    t88 = ca.if_else(t14, 0.0, 1.0)
+    t89 = t88 * t58
+    t90 = (0.5) * t89
+    t91 = ca.if_else(t12, -t62 * t90, -t67 * t68)
+    t92 = ca.if_else(t6, -t57 * t87, t91)
+    t93 = ca.if_else(t2, t51, t92)
+    t94 = ca.if_else(t25, -t93, t93)
+    t95 = ca.if_else(t6, ((-0.5) / t11), 0.0)
     t96 = ca.if_else(t2, 0.0, t95)
-    t97 = t96
-    t98 = ca.if_else(t70, 0.0, 1.0)
-    t99 = t98 * t69
-    t100 = t62 * t49 + t86 * t51 + t68 * t55 + t99 * t59
-    t101 = ca.if_else(t32, 0.0, 1.0)
-    t102 = ca.if_else(t25, 0.0, t101)
-    t103 = t73 * t102
-    t104 = ca.if_else(t32, 1.0, 0.0)
-    t105 = ca.if_else(t25, -1.0, t104)
-    t106 = ca.if_else(t2, ((-t7) / t5 / t5), 0.0)
-    t107 = ca.if_else(t6, 0.5, 0.0)
-    t108 = ca.if_else(t2, 0.0, t107)
-    t109 = ca.if_else(t12, -t27 * t52, 0.0)
-    t110 = ca.if_else(t6, 0.0, t109)
-    t111 = ca.if_else(t2, 0.0, t110)
-    t112 = ca.if_else(t12, 0.0, -t28 * t56)
-    t113 = ca.if_else(t6, 0.0, t112)
-    t114 = ca.if_else(t2, 0.0, t113)
-    t115 = t62 * t106 + t65 * t108 + t68 * t111 + t72 * t114
-    t116 = t76 * t102
-    t117 = t79
-    t118 = t80 * t102
-    t119 = t83
-    t120 = t84 * t102
-    t121 = t79
-    t122 = t89 * t102
-    t123 = t62 * t106 + t86 * t108 + t88 * t111 + t72 * t114
-    t124 = t91 * t102
-    t125 = ca.if_else(t2, ((-0.5) / t5), 0.0)
-    t126 = t125
-    t127 = t94 * t102
-    t128 = t83
-    t129 = t97 * t102
-    t130 = ca.if_else(t2, t35, 0.0)
-    t131 = t130
-    t132 = t100 * t102
-    t133 = t62 * t106 + t86 * t108 + t68 * t111 + t99 * t114
-    t134 = (0.5) / t5 / t5
-    t135 = ca.if_else(t2, -t13 * t134, 0.0)
-    t136 = (0.5) / t11 / t11
-    t137 = ca.if_else(t6, -t27 * t136, 0.0)
-    t138 = ca.if_else(t2, 0.0, t137)
-    t139 = ca.if_else(t12, 0.5, 0.0)
-    t140 = ca.if_else(t6, 0.0, t139)
-    t141 = ca.if_else(t2, 0.0, t140)
-    t142 = ca.if_else(t12, 0.0, -t37 * t56)
-    t143 = ca.if_else(t6, 0.0, t142)
-    t144 = ca.if_else(t2, 0.0, t143)
-    t145 = t62 * t135 + t65 * t138 + t68 * t141 + t72 * t144
-    t146 = t96
-    t147 = t130
-    t148 = t96
-    t149 = t62 * t135 + t86 * t138 + t88 * t141 + t72 * t144
-    t150 = t83
-    t151 = t125
-    t152 = t83
-    t153 = t62 * t135 + t86 * t138 + t68 * t141 + t99 * t144
-    t154 = ca.if_else(t2, -t18 * t134, 0.0)
-    t155 = ca.if_else(t6, -t28 * t136, 0.0)
-    t156 = ca.if_else(t2, 0.0, t155)
-    t157 = ca.if_else(t12, -t37 * t52, 0.0)
-    t158 = ca.if_else(t6, 0.0, t157)
-    t159 = ca.if_else(t2, 0.0, t158)
-    t160 = ca.if_else(t12, 0.0, 0.5)
-    t161 = ca.if_else(t6, 0.0, t160)
-    t162 = ca.if_else(t2, 0.0, t161)
-    t163 = t62 * t154 + t65 * t156 + t68 * t159 + t72 * t162
-    t164 = t125
-    t165 = t96
-    t166 = t130
-    t167 = t62 * t154 + t86 * t156 + t88 * t159 + t72 * t162
-    t168 = t79
-    t169 = t96
-    t170 = t79
-    t171 = t62 * t154 + t86 * t156 + t68 * t159 + t99 * t162
+    t97 = ca.if_else(t25, -t96, t96)
+    t98 = ca.if_else(t12, ((-0.5) / t16), 0.0)
+    t99 = ca.if_else(t6, 0.0, t98)
+    t100 = ca.if_else(t2, 0.0, t99)
+    t101 = ca.if_else(t25, -t100, t100)
+    t102 = ca.if_else(t6, t36, 0.0)
+    t103 = ca.if_else(t2, 0.0, t102)
+    t104 = ca.if_else(t25, -t103, t103)
+    t105 = ca.if_else(t64, 0.0, 1.0)
+    t106 = t105 * t63
+    t107 = (0.5) * t106
+    t108 = ca.if_else(t12, -t61 * t62, -t68 * t107)
+    t109 = ca.if_else(t6, -t57 * t87, t108)
+    t110 = ca.if_else(t2, t51, t109)
+    t111 = ca.if_else(t25, -t110, t110)
+    t112 = t56 / t5 / t5
+    t113 = t27 / t16 / t16
+    t114 = t28 / t20 / t20
+    t115 = ca.if_else(t12, -t61 * t113, -t67 * t114)
+    t116 = ca.if_else(t6, t55, t115)
+    t117 = ca.if_else(t2, -t112 * t51, t116)
+    t118 = ca.if_else(t32, t117, t71)
+    t119 = ca.if_else(t25, -t117, t118)
+    t120 = ca.if_else(t32, t79, t75)
+    t121 = ca.if_else(t25, -t79, t120)
+    t122 = ca.if_else(t32, t83, t79)
+    t123 = ca.if_else(t25, -t83, t122)
+    t124 = ca.if_else(t32, t79, t83)
+    t125 = ca.if_else(t25, -t79, t124)
+    t126 = ca.if_else(t12, -t90 * t113, -t67 * t114)
+    t127 = ca.if_else(t6, t87, t126)
+    t128 = ca.if_else(t2, -t112 * t51, t127)
+    t129 = ca.if_else(t32, t128, t93)
+    t130 = ca.if_else(t25, -t128, t129)
+    t131 = ca.if_else(t2, ((-0.5) / t5), 0.0)
+    t132 = ca.if_else(t32, t131, t96)
+    t133 = ca.if_else(t25, -t131, t132)
+    t134 = ca.if_else(t32, t83, t100)
+    t135 = ca.if_else(t25, -t83, t134)
+    t136 = ca.if_else(t2, t35, 0.0)
+    t137 = ca.if_else(t32, t136, t103)
+    t138 = ca.if_else(t25, -t136, t137)
+    t139 = ca.if_else(t12, -t61 * t113, -t107 * t114)
+    t140 = ca.if_else(t6, t87, t139)
+    t141 = ca.if_else(t2, -t112 * t51, t140)
+    t142 = ca.if_else(t32, t141, t110)
+    t143 = ca.if_else(t25, -t141, t142)
+    t144 = t13 / t5 / t5
+    t145 = t27 / t11 / t11
+    t146 = t37 / t20 / t20
+    t147 = ca.if_else(t12, t61, -t67 * t146)
+    t148 = ca.if_else(t6, -t55 * t145, t147)
+    t149 = ca.if_else(t2, -t144 * t51, t148)
+    t150 = ca.if_else(t32, t149, t71)
+    t151 = ca.if_else(t25, -t149, t150)
+    t152 = ca.if_else(t32, t103, t75)
+    t153 = ca.if_else(t25, -t103, t152)
+    t154 = ca.if_else(t32, t136, t79)
+    t155 = ca.if_else(t25, -t136, t154)
+    t156 = ca.if_else(t32, t103, t83)
+    t157 = ca.if_else(t25, -t103, t156)
+    t158 = ca.if_else(t12, t90, -t67 * t146)
+    t159 = ca.if_else(t6, -t87 * t145, t158)
+    t160 = ca.if_else(t2, -t144 * t51, t159)
+    t161 = ca.if_else(t32, t160, t93)
+    t162 = ca.if_else(t25, -t160, t161)
+    t163 = ca.if_else(t32, t83, t96)
+    t164 = ca.if_else(t25, -t83, t163)
+    t165 = ca.if_else(t32, t131, t100)
+    t166 = ca.if_else(t25, -t131, t165)
+    t167 = ca.if_else(t32, t83, t103)
+    t168 = ca.if_else(t25, -t83, t167)
+    t169 = ca.if_else(t12, t61, -t107 * t146)
+    t170 = ca.if_else(t6, -t87 * t145, t169)
+    t171 = ca.if_else(t2, -t144 * t51, t170)
+    t172 = ca.if_else(t32, t171, t110)
+    t173 = ca.if_else(t25, -t171, t172)
+    t174 = t18 / t5 / t5
+    t175 = t28 / t11 / t11
+    t176 = t37 / t16 / t16
+    t177 = ca.if_else(t12, -t61 * t176, t67)
+    t178 = ca.if_else(t6, -t55 * t175, t177)
+    t179 = ca.if_else(t2, -t174 * t51, t178)
+    t180 = ca.if_else(t32, t179, t71)
+    t181 = ca.if_else(t25, -t179, t180)
+    t182 = ca.if_else(t32, t131, t75)
+    t183 = ca.if_else(t25, -t131, t182)
+    t184 = ca.if_else(t32, t103, t79)
+    t185 = ca.if_else(t25, -t103, t184)
+    t186 = ca.if_else(t32, t136, t83)
+    t187 = ca.if_else(t25, -t136, t186)
+    t188 = ca.if_else(t12, -t90 * t176, t67)
+    t189 = ca.if_else(t6, -t87 * t175, t188)
+    t190 = ca.if_else(t2, -t174 * t51, t189)
+    t191 = ca.if_else(t32, t190, t93)
+    t192 = ca.if_else(t25, -t190, t191)
+    t193 = ca.if_else(t32, t79, t96)
+    t194 = ca.if_else(t25, -t79, t193)
+    t195 = ca.if_else(t32, t103, t100)
+    t196 = ca.if_else(t25, -t103, t195)
+    t197 = ca.if_else(t32, t79, t103)
+    t198 = ca.if_else(t25, -t79, t197)
+    t199 = ca.if_else(t12, -t61 * t176, t107)
+    t200 = ca.if_else(t6, -t87 * t175, t199)
+    t201 = ca.if_else(t2, -t174 * t51, t200)
+    t202 = ca.if_else(t32, t201, t110)
+    t203 = ca.if_else(t25, -t201, t202)
     return (
         pack(kind, (4, 1), [t26, t34, t42, t47]),
         pack(
             kind,
             (4, 9),
             [
-                t73 * t48,
-                t76 * t48,
-                t80 * t48,
-                t84 * t48,
-                t89 * t48,
-                t91 * t48,
-                t94 * t48,
-                t97 * t48,
-                t100 * t48,
-                t115 * t105 + t103,
-                t117 * t105 + t116,
-                t119 * t105 + t118,
-                t121 * t105 + t120,
-                t123 * t105 + t122,
-                t126 * t105 + t124,
-                t128 * t105 + t127,
-                t131 * t105 + t129,
-                t133 * t105 + t132,
-                t145 * t105 + t103,
-                t146 * t105 + t116,
-                t147 * t105 + t118,
-                t148 * t105 + t120,
-                t149 * t105 + t122,
-                t150 * t105 + t124,
-                t151 * t105 + t127,
-                t152 * t105 + t129,
-                t153 * t105 + t132,
-                t163 * t105 + t103,
-                t164 * t105 + t116,
-                t165 * t105 + t118,
-                t166 * t105 + t120,
-                t167 * t105 + t122,
-                t168 * t105 + t124,
-                t169 * t105 + t127,
-                t170 * t105 + t129,
-                t171 * t105 + t132,
+                t72,
+                t76,
+                t80,
+                t84,
+                t94,
+                t97,
+                t101,
+                t104,
+                t111,
+                t119,
+                t121,
+                t123,
+                t125,
+                t130,
+                t133,
+                t135,
+                t138,
+                t143,
+                t151,
+                t153,
+                t155,
+                t157,
+                t162,
+                t164,
+                t166,
+                t168,
+                t173,
+                t181,
+                t183,
+                t185,
+                t187,
+                t192,
+                t194,
+                t196,
+                t198,
+                t203,
             ],
         ),
     )
@@ -951,86 +983,75 @@ def to_axis_angle_with_jacobians(q, scalar_first=True):
     t29 = ca.fabs(t3)
     t30 = ca.fabs(t5)
     t31 = ca.fabs(t7)
-    t32 = ca.if_else(t9, 0.0, (1.0 / (t14)))
-    t33 = t14 * t14
-    t34 = ca.if_else(t9, 0.0, ((-t10) / t33))
-    t35 = ca.if_else(t9, 0.0, 1.0)
-    t36 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)), 0.0, 1.0)
-    t37 = t36 * q_1
-    t38 = t37 * t35
-    t39 = (0.5) / ca.sqrt(t13)
-    t40 = 2.0 * t10
-    t41 = 2.0 * t11
-    t42 = 2.0 * t12
-    t43 = t36 * q_2
-    t44 = t43 * t35
-    t45 = t36 * q_3
-    t46 = t45 * t35
-    t47 = t38 * t40 + t44 * t41 + t46 * t42
-    t48 = t47 * t39
-    t49 = t2 * t35
-    t50 = t49 * t40
-    t51 = t50 * t39
-    t52 = t2 * t35
-    t53 = t52 * t41
-    t54 = t53 * t39
-    t55 = t2 * t35
-    t56 = t55 * t42
-    t57 = t56 * t39
-    t58 = ca.if_else(t9, 0.0, ((-t11) / t33))
-    t59 = ca.if_else(t9, 0.0, ((-t12) / t33))
-    t60 = ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0))
-    t61 = ca.if_else(t60, 0.0, 1.0)
-    t62 = ca.if_else(t19, t61, 0.0)
-    t63 = ca.if_else(t9, 0.0, 2.0 * t62)
-    t64 = ca.if_else(t60, 1.0, 0.0)
-    t65 = ca.if_else(t19, t64, 0.0)
-    t66 = ca.if_else(t9, 0.0, 2.0 * t65)
-    t67 = ca.if_else(t19, 0.0, 1.0)
-    t68 = ca.if_else(t9, 0.0, 2.0 * t67)
-    t69 = 1.0 + (t33 / t23 / t23)
-    t70 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, t1)
-    t71 = (t48 / t69 / t23) + ((-t14 * t70) / t69 / t23 / t23)
-    t72 = 1.0 + ((q_0 * q_0) / t21 / t21)
-    t73 = t1 / t72
-    t74 = t48 * t67
-    t75 = ((t74 * t1 * q_0) / t72 / t21 / t21) + ((-t73) / t21)
-    t76 = 1.0 / t69 / t23
-    t77 = t51 * t76
-    t78 = (t73 * q_0) / t21 / t21
-    t79 = t51 * t67
-    t80 = t79 * t78
-    t81 = t54 * t76
-    t82 = t54 * t67
-    t83 = t82 * t78
-    t84 = t57 * t76
-    t85 = t57 * t67
-    t86 = t85 * t78
+    t32 = t14 * t14
+    t33 = t10 / t32
+    t34 = ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308))
+    t35 = ca.if_else(t34, 0.0, q_1)
+    t36 = ca.if_else(t9, 0.0, t35)
+    t37 = (0.5) / ca.sqrt(t13)
+    t38 = 2.0 * t10
+    t39 = 2.0 * t11
+    t40 = 2.0 * t12
+    t41 = ca.if_else(t34, 0.0, q_2)
+    t42 = ca.if_else(t9, 0.0, t41)
+    t43 = ca.if_else(t34, 0.0, q_3)
+    t44 = ca.if_else(t9, 0.0, t43)
+    t45 = t36 * t38 + t42 * t39 + t44 * t40
+    t46 = t45 * t37
+    t47 = ca.if_else(t9, 0.0, (t36 / t14) - t46 * t33)
+    t48 = ca.if_else(t9, 0.0, t2)
+    t49 = t48 * t38
+    t50 = t49 * t37
+    t51 = ca.if_else(t9, 0.0, (t48 / t14) - t50 * t33)
+    t52 = t48 * t39
+    t53 = t52 * t37
+    t54 = ca.if_else(t9, 0.0, -t53 * t33)
+    t55 = t48 * t40
+    t56 = t55 * t37
+    t57 = ca.if_else(t9, 0.0, -t56 * t33)
+    t58 = t11 / t32
+    t59 = ca.if_else(t9, 0.0, (t42 / t14) - t46 * t58)
+    t60 = ca.if_else(t9, 0.0, -t50 * t58)
+    t61 = ca.if_else(t9, 0.0, (t48 / t14) - t53 * t58)
+    t62 = ca.if_else(t9, 0.0, -t56 * t58)
+    t63 = t12 / t32
+    t64 = ca.if_else(t9, 0.0, (t44 / t14) - t46 * t63)
+    t65 = ca.if_else(t9, 0.0, -t50 * t63)
+    t66 = ca.if_else(t9, 0.0, -t53 * t63)
+    t67 = ca.if_else(t9, 0.0, (t48 / t14) - t56 * t63)
+    t68 = 1.0 + (t32 / t23 / t23)
+    t69 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, t1)
+    t70 = (t46 / t68 / t23) + ((-t14 * t69) / t68 / t23 / t23)
+    t71 = 1.0 + ((q_0 * q_0) / t21 / t21)
+    t72 = q_0 / t71 / t21 / t21
+    t73 = ca.if_else(t19, 0.0, t46)
+    t74 = (1.0 / t71 / t21) - t73 * t72
+    t75 = ca.if_else(t0, t74, -t74)
+    t76 = ca.if_else(t19, 2.0 * t70, 2.0 * t75)
+    t77 = ca.if_else(t9, 0.0, t76)
+    t78 = 1.0 / t68 / t23
+    t79 = t50 * t78
+    t80 = ca.if_else(t19, 0.0, t50)
+    t81 = t80 * t72
+    t82 = ca.if_else(t0, -t81, t81)
+    t83 = ca.if_else(t19, 2.0 * t79, 2.0 * t82)
+    t84 = ca.if_else(t9, 0.0, t83)
+    t85 = t53 * t78
+    t86 = ca.if_else(t19, 0.0, t53)
+    t87 = t86 * t72
+    t88 = ca.if_else(t0, -t87, t87)
+    t89 = ca.if_else(t19, 2.0 * t85, 2.0 * t88)
+    t90 = ca.if_else(t9, 0.0, t89)
+    t91 = t56 * t78
+    t92 = ca.if_else(t19, 0.0, t56)
+    t93 = t92 * t72
+    t94 = ca.if_else(t0, -t93, t93)
+    t95 = ca.if_else(t19, 2.0 * t91, 2.0 * t94)
+    t96 = ca.if_else(t9, 0.0, t95)
     return (
         pack(kind, (3, 1), [t15, t16, t17]),
         pack(kind, (1, 1), [t28]),
-        pack(
-            kind,
-            (4, 4),
-            [
-                t38 * t32 + t48 * t34,
-                t49 * t32 + t51 * t34,
-                t54 * t34,
-                t57 * t34,
-                t44 * t32 + t48 * t58,
-                t51 * t58,
-                t52 * t32 + t54 * t58,
-                t57 * t58,
-                t46 * t32 + t48 * t59,
-                t51 * t59,
-                t54 * t59,
-                t55 * t32 + t57 * t59,
-                t71 * t63 + t71 * t66 + t75 * t68,
-                t77 * t63 + t77 * t66 + t80 * t68,
-                t81 * t63 + t81 * t66 + t83 * t68,
-                t84 * t63 + t84 * t66 + t86 * t68,
-            ],
-        ),
+        pack(kind, (4, 4), [t47, t51, t54, t57, t59, t60, t61, t62, t64, t65, t66, t67, t77, t84, t90, t96]),
     )
 
 
@@ -1130,30 +1151,28 @@ def from_rotvec_with_jacobians(r, scalar_first=True):
     t12 = t2 * t9
     t13 = t7 * t7
     t14 = 1.0 / ca.sqrt(1.0 - t3 * t13)
-    t15 = ca.if_else(t4, -0.5 * t13 * t14, 0.0)
-    t16 = ca.sin(t6)
-    t17 = ca.if_else(t4, 0.0, -t16)
-    t18 = ca.if_else(t4, -t3 * t7 * t14, 0.0)
-    t19 = (0.5) / ca.sqrt(t5)
-    t20 = ca.if_else(t4, 0.0, 1.0)
-    t21 = t0 * t20
-    t22 = t21 * t19
-    t23 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-    t24 = t3 * (2.505210838544172e-08 - t23)
-    t25 = t3 * (2.7557319223985893e-06 - t24)
-    t26 = t3 * (0.0001984126984126984 - t25)
-    t27 = (
-        t3 * (0.008333333333333333 - t26)
+    t15 = (0.5) * t13 * t14
+    t16 = t3 * t7 * t14
+    t17 = ca.sin(t6)
+    t18 = (0.5) / ca.sqrt(t5)
+    t19 = ca.if_else(t4, 0.0, t0)
+    t20 = t19 * t18
+    t21 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+    t22 = t3 * (2.505210838544172e-08 - t21)
+    t23 = t3 * (2.7557319223985893e-06 - t22)
+    t24 = t3 * (0.0001984126984126984 - t23)
+    t25 = (
+        t3 * (0.008333333333333333 - t24)
         - t3
         * (
-            t26
+            t24
             - t3
             * (
-                t25
+                t23
                 - t3
                 * (
-                    t24
-                    - t3 * (t23 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t22
+                    - t3 * (t21 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1162,34 +1181,33 @@ def from_rotvec_with_jacobians(r, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t28 = t0 * t27
-    t29 = t0 * t15 + t22 * t17 + t28 * t18
-    t30 = t1 * t20
-    t31 = t30 * t19
-    t32 = t1 * t27
-    t33 = t1 * t15 + t31 * t17 + t32 * t18
-    t34 = t2 * t20
-    t35 = t34 * t19
-    t36 = t2 * t27
-    t37 = t2 * t15 + t35 * t17 + t36 * t18
-    t38 = (0.5) * t9
-    t39 = ca.if_else(t4, 0.0, (ca.cos(t6) / t6) + ((-t16) / t6 / t6))
-    t40 = ca.if_else(t4, 1.0, 0.0)
-    t41 = t22 * t39 + t28 * t40
-    t42 = t0 * t41 + t38
-    t43 = t31 * t39 + t32 * t40
-    t44 = t0 * t43
-    t45 = t35 * t39 + t36 * t40
-    t46 = t0 * t45
-    t47 = t1 * t41
-    t48 = t1 * t43 + t38
-    t49 = t1 * t45
-    t50 = t2 * t41
-    t51 = t2 * t43
-    t52 = t2 * t45 + t38
+    t26 = t0 * t25
+    t27 = ca.if_else(t4, -t0 * t15 - t26 * t16, -t20 * t17)
+    t28 = ca.if_else(t4, 0.0, t1)
+    t29 = t28 * t18
+    t30 = t1 * t25
+    t31 = ca.if_else(t4, -t1 * t15 - t30 * t16, -t29 * t17)
+    t32 = ca.if_else(t4, 0.0, t2)
+    t33 = t32 * t18
+    t34 = t2 * t25
+    t35 = ca.if_else(t4, -t2 * t15 - t34 * t16, -t33 * t17)
+    t36 = (0.5) * t9
+    t37 = (ca.cos(t6) / t6) + ((-t17) / t6 / t6)
+    t38 = ca.if_else(t4, t26, t20 * t37)
+    t39 = t0 * t38 + t36
+    t40 = ca.if_else(t4, t30, t29 * t37)
+    t41 = t0 * t40
+    t42 = ca.if_else(t4, t34, t33 * t37)
+    t43 = t0 * t42
+    t44 = t1 * t38
+    t45 = t1 * t40 + t36
+    t46 = t1 * t42
+    t47 = t2 * t38
+    t48 = t2 * t40
+    t49 = t2 * t42 + t36
     return (
         pack(kind, (4, 1), [t8, t10, t11, t12]),
-        pack(kind, (4, 3), [t29, t33, t37, t42, t44, t46, t47, t48, t49, t50, t51, t52]),
+        pack(kind, (4, 3), [t27, t31, t35, t39, t41, t43, t44, t45, t46, t47, t48, t49]),
     )
 
 
@@ -1245,30 +1263,28 @@ def from_rotvec_with_tangent_jacobians(r, scalar_first=True):
     t16 = 2.0 * t10
     t17 = t7 * t7
     t18 = 1.0 / ca.sqrt(1.0 - t3 * t17)
-    t19 = ca.if_else(t4, -0.5 * t17 * t18, 0.0)
-    t20 = ca.sin(t6)
-    t21 = ca.if_else(t4, 0.0, -t20)
-    t22 = ca.if_else(t4, -t3 * t7 * t18, 0.0)
-    t23 = (0.5) / ca.sqrt(t5)
-    t24 = ca.if_else(t4, 0.0, 1.0)
-    t25 = t0 * t24
-    t26 = t25 * t23
-    t27 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-    t28 = t3 * (2.505210838544172e-08 - t27)
-    t29 = t3 * (2.7557319223985893e-06 - t28)
-    t30 = t3 * (0.0001984126984126984 - t29)
-    t31 = (
-        t3 * (0.008333333333333333 - t30)
+    t19 = (0.5) * t17 * t18
+    t20 = t3 * t7 * t18
+    t21 = ca.sin(t6)
+    t22 = (0.5) / ca.sqrt(t5)
+    t23 = ca.if_else(t4, 0.0, t0)
+    t24 = t23 * t22
+    t25 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+    t26 = t3 * (2.505210838544172e-08 - t25)
+    t27 = t3 * (2.7557319223985893e-06 - t26)
+    t28 = t3 * (0.0001984126984126984 - t27)
+    t29 = (
+        t3 * (0.008333333333333333 - t28)
         - t3
         * (
-            t30
+            t28
             - t3
             * (
-                t29
+                t27
                 - t3
                 * (
-                    t28
-                    - t3 * (t27 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t26
+                    - t3 * (t25 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1277,46 +1293,45 @@ def from_rotvec_with_tangent_jacobians(r, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t32 = t0 * t31
-    t33 = t0 * t19 + t26 * t21 + t32 * t22
-    t34 = (0.5) * t9
-    t35 = ca.if_else(t4, 0.0, (ca.cos(t6) / t6) + ((-t20) / t6 / t6))
-    t36 = ca.if_else(t4, 1.0, 0.0)
-    t37 = t26 * t35 + t32 * t36
-    t38 = t0 * t37 + t34
-    t39 = t1 * t37
-    t40 = t2 * t37
-    t41 = t1 * t24
-    t42 = t41 * t23
-    t43 = t1 * t31
-    t44 = t1 * t19 + t42 * t21 + t43 * t22
-    t45 = t42 * t35 + t43 * t36
-    t46 = t0 * t45
-    t47 = t1 * t45 + t34
-    t48 = t2 * t45
-    t49 = t2 * t24
-    t50 = t49 * t23
-    t51 = t2 * t31
-    t52 = t2 * t19 + t50 * t21 + t51 * t22
-    t53 = t50 * t35 + t51 * t36
-    t54 = t0 * t53
-    t55 = t1 * t53
-    t56 = t2 * t53 + t34
+    t30 = t0 * t29
+    t31 = ca.if_else(t4, -t0 * t19 - t30 * t20, -t24 * t21)
+    t32 = (0.5) * t9
+    t33 = (ca.cos(t6) / t6) + ((-t21) / t6 / t6)
+    t34 = ca.if_else(t4, t30, t24 * t33)
+    t35 = t0 * t34 + t32
+    t36 = t1 * t34
+    t37 = t2 * t34
+    t38 = ca.if_else(t4, 0.0, t1)
+    t39 = t38 * t22
+    t40 = t1 * t29
+    t41 = ca.if_else(t4, -t1 * t19 - t40 * t20, -t39 * t21)
+    t42 = ca.if_else(t4, t40, t39 * t33)
+    t43 = t0 * t42
+    t44 = t1 * t42 + t32
+    t45 = t2 * t42
+    t46 = ca.if_else(t4, 0.0, t2)
+    t47 = t46 * t22
+    t48 = t2 * t29
+    t49 = ca.if_else(t4, -t2 * t19 - t48 * t20, -t47 * t21)
+    t50 = ca.if_else(t4, t48, t47 * t33)
+    t51 = t0 * t50
+    t52 = t1 * t50
+    t53 = t2 * t50 + t32
     return (
         pack(kind, (4, 1), [t8, t10, t11, t12]),
         pack(
             kind,
             (3, 3),
             [
-                t39 * t13 + t38 * t14 - t40 * t15 - t33 * t16,
-                t47 * t13 + t46 * t14 - t48 * t15 - t44 * t16,
-                t55 * t13 + t54 * t14 - t56 * t15 - t52 * t16,
-                t39 * t14 + t40 * t16 - t33 * t15 - t38 * t13,
-                t47 * t14 + t48 * t16 - t44 * t15 - t46 * t13,
-                t55 * t14 + t56 * t16 - t52 * t15 - t54 * t13,
-                t40 * t14 + t38 * t15 - t39 * t16 - t33 * t13,
-                t48 * t14 + t46 * t15 - t47 * t16 - t44 * t13,
-                t56 * t14 + t54 * t15 - t55 * t16 - t52 * t13,
+                t36 * t13 + t35 * t14 - t37 * t15 - t31 * t16,
+                t44 * t13 + t43 * t14 - t45 * t15 - t41 * t16,
+                t52 * t13 + t51 * t14 - t53 * t15 - t49 * t16,
+                t36 * t14 + t37 * t16 - t31 * t15 - t35 * t13,
+                t44 * t14 + t45 * t16 - t41 * t15 - t43 * t13,
+                t52 * t14 + t53 * t16 - t49 * t15 - t51 * t13,
+                t37 * t14 + t35 * t15 - t36 * t16 - t31 * t13,
+                t45 * t14 + t43 * t15 - t44 * t16 - t41 * t13,
+                t53 * t14 + t51 * t15 - t52 * t16 - t49 * t13,
             ],
         ),
     )
@@ -1486,26 +1501,22 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
     t41 = ca.if_else(t19, t23 * t34, t1)
     t42 = ca.if_else(t17, 0.0, t41)
     t43 = ca.if_else(t5, t10 * t12, t42)
-    t44 = ca.if_else(t19, t21, 0.0)
-    t45 = ca.if_else(t17, 0.0, t44)
-    t46 = ca.if_else(t5, 0.0, t45)
-    t47 = ca.if_else(t5, t12, 0.0)
-    t48 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
-    t49 = t11 * (0.09090909090909091 - t48)
-    t50 = t11 * (0.1111111111111111 - t49)
-    t51 = t11 * (0.14285714285714285 - t50)
-    t52 = (
-        t11 * (0.2 - t51)
+    t44 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+    t45 = t11 * (0.09090909090909091 - t44)
+    t46 = t11 * (0.1111111111111111 - t45)
+    t47 = t11 * (0.14285714285714285 - t46)
+    t48 = (
+        t11 * (0.2 - t47)
         - t11
         * (
-            t51
+            t47
             - t11
             * (
-                t50
+                t46
                 - t11
                 * (
-                    t49
-                    - t11 * (t48 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                    t45
+                    - t11 * (t44 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -1514,105 +1525,116 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t53 = ca.if_else(t5, t8 * t52, 0.0)
-    t54 = ca.if_else(t19, 0.0, t0)
-    t55 = ca.if_else(t17, 0.0, t54)
-    t56 = ca.if_else(t5, 0.0, t55)
-    t57 = ca.if_else(t6, 0.0, t0)
-    t58 = t57 / t7 / t7
-    t59 = -t2 * t58
-    t60 = 2.0 * t8
-    t61 = 2.0 * t9
-    t62 = 2.0 * t10
-    t63 = -t3 * t58
-    t64 = -t4 * t58
-    t65 = t59 * t60 + t63 * t61 + t64 * t62
-    t66 = ca.if_else(t16, 0.0, 1.0)
-    t67 = ca.if_else(t26, t66, 0.0)
-    t68 = t25 * t25
-    t69 = 1.0 + (t68 / t29 / t29)
-    t70 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 0.0, t0)
-    t71 = (-t25 * t70) / t69 / t29 / t29
-    t72 = t71 / t25
-    t73 = ca.if_else(t16, 1.0, 0.0)
-    t74 = ca.if_else(t26, t73, 0.0)
-    t75 = ca.if_else(t26, 0.0, 1.0)
-    t76 = t75 / t25
-    t77 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t27 / t27) + 1.0)
-    t78 = (-t77) / t27
-    t79 = t78 * t76 + t67 * t72 + t72 * t74
-    t80 = t79 * t46 + t59 * t47 + t65 * t53 + t56
-    t81 = ca.if_else(t19, t34, 0.0)
-    t82 = ca.if_else(t17, 0.0, t81)
-    t83 = ca.if_else(t5, 0.0, t82)
-    t84 = t0 / t7
-    t85 = t84 * t60
-    t86 = ca.if_else(t20, 0.0, 1.0)
-    t87 = t0 * t86
-    t88 = (0.5) / ca.sqrt(t24)
-    t89 = 2.0 * t21 * t87
-    t90 = t89 * t88
-    t91 = 1.0 / t69 / t29
-    t92 = t90 * t91
-    t93 = t92 / t25
-    t94 = t33 / t68
-    t95 = (t77 * q_0) / t27 / t27
-    t96 = t90 * t75
-    t97 = t96 * t95
-    t98 = t97 * t76 + t67 * t93 + t74 * t93 - t90 * t94
-    t99 = t98 * t46 + t85 * t53 + t84 * t47 + t83 * t87
-    t100 = t84 * t61
-    t101 = 2.0 * t22 * t87
-    t102 = t101 * t88
-    t103 = t102 * t91
-    t104 = t103 / t25
-    t105 = t102 * t75
-    t106 = t105 * t95
-    t107 = t106 * t76 + t67 * t104 + t74 * t104 - t102 * t94
-    t108 = t107 * t46 + t100 * t53
-    t109 = t84 * t62
-    t110 = 2.0 * t23 * t87
-    t111 = t110 * t88
-    t112 = t111 * t91
-    t113 = t112 / t25
-    t114 = t111 * t75
-    t115 = t114 * t95
-    t116 = t115 * t76 + t67 * t113 + t74 * t113 - t111 * t94
-    t117 = t116 * t46 + t109 * t53
-    t118 = ca.if_else(t19, t22, 0.0)
-    t119 = ca.if_else(t17, 0.0, t118)
-    t120 = ca.if_else(t5, 0.0, t119)
-    t121 = ca.if_else(t5, t9 * t52, 0.0)
-    t122 = t79 * t120 + t63 * t47 + t65 * t121 + t56
-    t123 = t98 * t120 + t85 * t121
-    t124 = t107 * t120 + t100 * t121 + t84 * t47 + t83 * t87
-    t125 = t116 * t120 + t109 * t121
-    t126 = ca.if_else(t19, t23, 0.0)
-    t127 = ca.if_else(t17, 0.0, t126)
-    t128 = ca.if_else(t5, 0.0, t127)
-    t129 = ca.if_else(t5, t10 * t52, 0.0)
-    t130 = t79 * t128 + t64 * t47 + t65 * t129 + t56
-    t131 = t98 * t128 + t85 * t129
-    t132 = t107 * t128 + t100 * t129
-    t133 = t116 * t128 + t109 * t129 + t84 * t47 + t83 * t87
+    t49 = t8 * t48
+    t50 = ca.if_else(t6, 0.0, t0)
+    t51 = t50 / t7 / t7
+    t52 = -t2 * t51
+    t53 = 2.0 * t8
+    t54 = 2.0 * t9
+    t55 = 2.0 * t10
+    t56 = -t3 * t51
+    t57 = -t4 * t51
+    t58 = t52 * t53 + t56 * t54 + t57 * t55
+    t59 = t25 * t25
+    t60 = 1.0 + (t59 / t29 / t29)
+    t61 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 0.0, t0)
+    t62 = (-t25 * t61) / t60 / t29 / t29
+    t63 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t27 / t27) + 1.0)
+    t64 = (-t63) / t27
+    t65 = ca.if_else(t26, (t62 / t25), (t64 / t25))
+    t66 = ca.if_else(t19, t65 * t21, t0)
+    t67 = ca.if_else(t17, 0.0, t66)
+    t68 = ca.if_else(t5, t52 * t12 + t58 * t49, t67)
+    t69 = t0 / t7
+    t70 = t69 * t53
+    t71 = ca.if_else(t20, 0.0, t0)
+    t72 = (0.5) / ca.sqrt(t24)
+    t73 = 2.0 * t21 * t71
+    t74 = t73 * t72
+    t75 = t74 / t59
+    t76 = t28 + 1.5707963267948966
+    t77 = (t63 * q_0) / t27 / t27
+    t78 = ca.if_else(t26, 0.0, t74)
+    t79 = t78 * t77
+    t80 = 1.0 / t60 / t29
+    t81 = t74 * t80
+    t82 = t81 / t25
+    t83 = t31 + 3.141592653589793
+    t84 = ca.if_else(t16, t82 - t30 * t75, t82 - t75 * t83)
+    t85 = ca.if_else(t26, t84, (t79 / t25) - t75 * t76)
+    t86 = ca.if_else(t19, t34 * t71 + t85 * t21, 0.0)
+    t87 = ca.if_else(t17, 0.0, t86)
+    t88 = ca.if_else(t5, t70 * t49 + t12 * t69, t87)
+    t89 = t69 * t54
+    t90 = 2.0 * t22 * t71
+    t91 = t90 * t72
+    t92 = t91 / t59
+    t93 = ca.if_else(t26, 0.0, t91)
+    t94 = t93 * t77
+    t95 = t91 * t80
+    t96 = t95 / t25
+    t97 = ca.if_else(t16, t96 - t30 * t92, t96 - t83 * t92)
+    t98 = ca.if_else(t26, t97, (t94 / t25) - t76 * t92)
+    t99 = ca.if_else(t19, t98 * t21, 0.0)
+    t100 = ca.if_else(t17, 0.0, t99)
+    t101 = ca.if_else(t5, t89 * t49, t100)
+    t102 = t69 * t55
+    t103 = 2.0 * t23 * t71
+    t104 = t103 * t72
+    t105 = t104 / t59
+    t106 = ca.if_else(t26, 0.0, t104)
+    t107 = t106 * t77
+    t108 = t104 * t80
+    t109 = t108 / t25
+    t110 = ca.if_else(t16, t109 - t30 * t105, t109 - t83 * t105)
+    t111 = ca.if_else(t26, t110, (t107 / t25) - t76 * t105)
+    t112 = ca.if_else(t19, t111 * t21, 0.0)
+    t113 = ca.if_else(t17, 0.0, t112)
+    t114 = ca.if_else(t5, t102 * t49, t113)
+    t115 = t9 * t48
+    t116 = ca.if_else(t19, t22 * t65, t0)
+    t117 = ca.if_else(t17, 0.0, t116)
+    t118 = ca.if_else(t5, t56 * t12 + t58 * t115, t117)
+    t119 = ca.if_else(t19, t22 * t85, 0.0)
+    t120 = ca.if_else(t17, 0.0, t119)
+    t121 = ca.if_else(t5, t70 * t115, t120)
+    t122 = ca.if_else(t19, t22 * t98 + t34 * t71, 0.0)
+    t123 = ca.if_else(t17, 0.0, t122)
+    t124 = ca.if_else(t5, t89 * t115 + t12 * t69, t123)
+    t125 = ca.if_else(t19, t22 * t111, 0.0)
+    t126 = ca.if_else(t17, 0.0, t125)
+    t127 = ca.if_else(t5, t102 * t115, t126)
+    t128 = t10 * t48
+    t129 = ca.if_else(t19, t23 * t65, t0)
+    t130 = ca.if_else(t17, 0.0, t129)
+    t131 = ca.if_else(t5, t57 * t12 + t58 * t128, t130)
+    t132 = ca.if_else(t19, t23 * t85, 0.0)
+    t133 = ca.if_else(t17, 0.0, t132)
+    t134 = ca.if_else(t5, t70 * t128, t133)
+    t135 = ca.if_else(t19, t23 * t98, 0.0)
+    t136 = ca.if_else(t17, 0.0, t135)
+    t137 = ca.if_else(t5, t89 * t128, t136)
+    t138 = ca.if_else(t19, t23 * t111 + t34 * t71, 0.0)
+    t139 = ca.if_else(t17, 0.0, t138)
+    t140 = ca.if_else(t5, t102 * t128 + t12 * t69, t139)
     return (
         pack(kind, (3, 1), [2.0 * t37, 2.0 * t40, 2.0 * t43]),
         pack(
             kind,
             (3, 4),
             [
-                2.0 * t80,
-                2.0 * t99,
-                2.0 * t108,
-                2.0 * t117,
-                2.0 * t122,
-                2.0 * t123,
+                2.0 * t68,
+                2.0 * t88,
+                2.0 * t101,
+                2.0 * t114,
+                2.0 * t118,
+                2.0 * t121,
                 2.0 * t124,
-                2.0 * t125,
-                2.0 * t130,
+                2.0 * t127,
                 2.0 * t131,
-                2.0 * t132,
-                2.0 * t133,
+                2.0 * t134,
+                2.0 * t137,
+                2.0 * t140,
             ],
         ),
     )
@@ -1699,26 +1721,22 @@ def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
     t41 = ca.if_else(t19, t23 * t34, t1)
     t42 = ca.if_else(t17, 0.0, t41)
     t43 = ca.if_else(t5, t10 * t12, t42)
-    t44 = ca.if_else(t19, t21, 0.0)
-    t45 = ca.if_else(t17, 0.0, t44)
-    t46 = ca.if_else(t5, 0.0, t45)
-    t47 = ca.if_else(t5, t12, 0.0)
-    t48 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
-    t49 = t11 * (0.09090909090909091 - t48)
-    t50 = t11 * (0.1111111111111111 - t49)
-    t51 = t11 * (0.14285714285714285 - t50)
-    t52 = (
-        t11 * (0.2 - t51)
+    t44 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+    t45 = t11 * (0.09090909090909091 - t44)
+    t46 = t11 * (0.1111111111111111 - t45)
+    t47 = t11 * (0.14285714285714285 - t46)
+    t48 = (
+        t11 * (0.2 - t47)
         - t11
         * (
-            t51
+            t47
             - t11
             * (
-                t50
+                t46
                 - t11
                 * (
-                    t49
-                    - t11 * (t48 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                    t45
+                    - t11 * (t44 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -1727,132 +1745,121 @@ def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t53 = ca.if_else(t5, t8 * t52, 0.0)
-    t54 = ca.if_else(t19, t34, 0.0)
-    t55 = ca.if_else(t17, 0.0, t54)
-    t56 = ca.if_else(t5, 0.0, t55)
-    t57 = ca.if_else(t19, 0.0, t0)
-    t58 = ca.if_else(t17, 0.0, t57)
-    t59 = ca.if_else(t5, 0.0, t58)
-    t60 = (0.5) * t59
-    t61 = -t60 * q_1
-    t62 = t2 / t7 / t7
-    t63 = (0.5) * t0
-    t64 = t63 * q_0
-    t65 = ca.if_else(t6, 0.0, t0)
-    t66 = (0.5) * t65
-    t67 = -t66 * q_1
-    t68 = (t64 / t7) - t67 * t62
-    t69 = 2.0 * t8
-    t70 = 2.0 * t9
-    t71 = 2.0 * t10
-    t72 = t3 / t7 / t7
-    t73 = t63 * q_3
-    t74 = (t73 / t7) - t67 * t72
-    t75 = t4 / t7 / t7
-    t76 = t63 * q_2
-    t77 = -t76
-    t78 = (t77 / t7) - t67 * t75
-    t79 = t68 * t69 + t74 * t70 + t78 * t71
-    t80 = ca.if_else(t20, 0.0, 1.0)
-    t81 = t64 * t80
-    t82 = ca.if_else(t16, 0.0, 1.0)
-    t83 = ca.if_else(t26, t82, 0.0)
-    t84 = (0.5) / ca.sqrt(t24)
-    t85 = 2.0 * t22
-    t86 = 2.0 * t23
-    t87 = 2.0 * t21
-    t88 = t80 * t73
-    t89 = t77 * t80
-    t90 = t88 * t85 + t89 * t86 + t81 * t87
-    t91 = t90 * t84
-    t92 = t25 * t25
-    t93 = 1.0 + (t92 / t29 / t29)
-    t94 = t25 / t93 / t29 / t29
-    t95 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 0.0, t0)
-    t96 = (0.5) * t95
-    t97 = -t96 * q_1
-    t98 = (t91 / t93 / t29) - t97 * t94
-    t99 = t98 / t25
-    t100 = ca.if_else(t16, 1.0, 0.0)
-    t101 = ca.if_else(t26, t100, 0.0)
-    t102 = ca.if_else(t26, 0.0, 1.0)
-    t103 = t102 / t25
-    t104 = t33 / t92
-    t105 = t63 * q_1
-    t106 = (((t0 * t0) * (q_0 * q_0)) / t27 / t27) + 1.0
-    t107 = 1.0 / t106 / t27
-    t108 = (t0 * q_0) / t106 / t27 / t27
-    t109 = t91 * t102
-    t110 = t109 * t108 + t107 * t105
-    t111 = t110 * t103 + t83 * t99 + t99 * t101 - t91 * t104
-    t112 = t111 * t46 + t68 * t47 + t79 * t53 + t81 * t56 + t61
-    t113 = -t60 * q_2
-    t114 = -t73
-    t115 = -t66 * q_2
-    t116 = (t114 / t7) - t115 * t62
-    t117 = (t64 / t7) - t115 * t72
-    t118 = (t105 / t7) - t115 * t75
-    t119 = t116 * t69 + t117 * t70 + t118 * t71
-    t120 = t114 * t80
-    t121 = t80 * t105
-    t122 = t121 * t86 + t81 * t85 + t120 * t87
-    t123 = t122 * t84
-    t124 = -t96 * q_2
-    t125 = (t123 / t93 / t29) - t124 * t94
-    t126 = t125 / t25
-    t127 = t123 * t102
-    t128 = t127 * t108 + t107 * t76
-    t129 = t128 * t103 + t83 * t126 + t101 * t126 - t123 * t104
-    t130 = t129 * t46 + t116 * t47 + t119 * t53 + t120 * t56 + t113
-    t131 = -t60 * q_3
-    t132 = -t66 * q_3
-    t133 = (t76 / t7) - t132 * t62
-    t134 = -t105
-    t135 = (t134 / t7) - t132 * t72
-    t136 = (t64 / t7) - t132 * t75
-    t137 = t133 * t69 + t135 * t70 + t136 * t71
-    t138 = t80 * t76
-    t139 = t134 * t80
-    t140 = t139 * t85 + t81 * t86 + t138 * t87
-    t141 = t140 * t84
-    t142 = -t96 * q_3
-    t143 = (t141 / t93 / t29) - t142 * t94
-    t144 = t143 / t25
-    t145 = t141 * t102
-    t146 = t145 * t108 + t73 * t107
-    t147 = t146 * t103 + t83 * t144 + t101 * t144 - t141 * t104
-    t148 = t147 * t46 + t133 * t47 + t137 * t53 + t138 * t56 + t131
-    t149 = ca.if_else(t19, t22, 0.0)
+    t49 = t8 * t48
+    t50 = t2 / t7 / t7
+    t51 = (0.5) * t0
+    t52 = t51 * q_0
+    t53 = t51 * q_1
+    t54 = ca.if_else(t6, 0.0, -t53)
+    t55 = (t52 / t7) - t54 * t50
+    t56 = 2.0 * t8
+    t57 = 2.0 * t9
+    t58 = 2.0 * t10
+    t59 = t3 / t7 / t7
+    t60 = t51 * q_3
+    t61 = (t60 / t7) - t54 * t59
+    t62 = t4 / t7 / t7
+    t63 = t51 * q_2
+    t64 = -t63
+    t65 = (t64 / t7) - t54 * t62
+    t66 = t55 * t56 + t61 * t57 + t65 * t58
+    t67 = ca.if_else(t20, 0.0, t52)
+    t68 = t25 * t25
+    t69 = (0.5) / ca.sqrt(t24)
+    t70 = 2.0 * t22
+    t71 = 2.0 * t23
+    t72 = 2.0 * t21
+    t73 = ca.if_else(t20, 0.0, t60)
+    t74 = ca.if_else(t20, 0.0, t64)
+    t75 = t73 * t70 + t74 * t71 + t67 * t72
+    t76 = t75 * t69
+    t77 = t76 / t68
+    t78 = t28 + 1.5707963267948966
+    t79 = (((t0 * t0) * (q_0 * q_0)) / t27 / t27) + 1.0
+    t80 = 1.0 / t79 / t27
+    t81 = (t0 * q_0) / t79 / t27 / t27
+    t82 = ca.if_else(t26, 0.0, t76)
+    t83 = t82 * t81 + t80 * t53
+    t84 = 1.0 + (t68 / t29 / t29)
+    t85 = t25 / t84 / t29 / t29
+    t86 = ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0)))
+    t87 = ca.if_else(t86, 0.0, -t53)
+    t88 = (t76 / t84 / t29) - t87 * t85
+    t89 = t88 / t25
+    t90 = t31 + 3.141592653589793
+    t91 = ca.if_else(t16, t89 - t30 * t77, t89 - t77 * t90)
+    t92 = ca.if_else(t26, t91, (t83 / t25) - t77 * t78)
+    t93 = ca.if_else(t19, t34 * t67 + t92 * t21, -t53)
+    t94 = ca.if_else(t17, 0.0, t93)
+    t95 = ca.if_else(t5, t55 * t12 + t66 * t49, t94)
+    t96 = -t60
+    t97 = ca.if_else(t6, 0.0, -t63)
+    t98 = (t96 / t7) - t97 * t50
+    t99 = (t52 / t7) - t97 * t59
+    t100 = (t53 / t7) - t97 * t62
+    t101 = t98 * t56 + t99 * t57 + t100 * t58
+    t102 = ca.if_else(t20, 0.0, t96)
+    t103 = ca.if_else(t20, 0.0, t53)
+    t104 = t103 * t71 + t67 * t70 + t102 * t72
+    t105 = t104 * t69
+    t106 = t105 / t68
+    t107 = ca.if_else(t26, 0.0, t105)
+    t108 = t107 * t81 + t80 * t63
+    t109 = ca.if_else(t86, 0.0, -t63)
+    t110 = (t105 / t84 / t29) - t109 * t85
+    t111 = t110 / t25
+    t112 = ca.if_else(t16, t111 - t30 * t106, t111 - t90 * t106)
+    t113 = ca.if_else(t26, t112, (t108 / t25) - t78 * t106)
+    t114 = ca.if_else(t19, t34 * t102 + t113 * t21, -t63)
+    t115 = ca.if_else(t17, 0.0, t114)
+    t116 = ca.if_else(t5, t98 * t12 + t101 * t49, t115)
+    t117 = ca.if_else(t6, 0.0, -t60)
+    t118 = (t63 / t7) - t117 * t50
+    t119 = -t53
+    t120 = (t119 / t7) - t117 * t59
+    t121 = (t52 / t7) - t117 * t62
+    t122 = t118 * t56 + t120 * t57 + t121 * t58
+    t123 = ca.if_else(t20, 0.0, t63)
+    t124 = ca.if_else(t20, 0.0, t119)
+    t125 = t124 * t70 + t67 * t71 + t123 * t72
+    t126 = t125 * t69
+    t127 = t126 / t68
+    t128 = ca.if_else(t26, 0.0, t126)
+    t129 = t128 * t81 + t60 * t80
+    t130 = ca.if_else(t86, 0.0, -t60)
+    t131 = (t126 / t84 / t29) - t130 * t85
+    t132 = t131 / t25
+    t133 = ca.if_else(t16, t132 - t30 * t127, t132 - t90 * t127)
+    t134 = ca.if_else(t26, t133, (t129 / t25) - t78 * t127)
+    t135 = ca.if_else(t19, t34 * t123 + t134 * t21, -t60)
+    t136 = ca.if_else(t17, 0.0, t135)
+    t137 = ca.if_else(t5, t118 * t12 + t122 * t49, t136)
+    t138 = t9 * t48
+    t139 = ca.if_else(t19, t22 * t92 + t73 * t34, -t53)
+    t140 = ca.if_else(t17, 0.0, t139)
+    t141 = ca.if_else(t5, t61 * t12 + t66 * t138, t140)
+    t142 = ca.if_else(t19, t22 * t113 + t34 * t67, -t63)
+    t143 = ca.if_else(t17, 0.0, t142)
+    t144 = ca.if_else(t5, t99 * t12 + t101 * t138, t143)
+    t145 = ca.if_else(t19, t22 * t134 + t124 * t34, -t60)
+    t146 = ca.if_else(t17, 0.0, t145)
+    t147 = ca.if_else(t5, t120 * t12 + t122 * t138, t146)
+    t148 = t10 * t48
+    t149 = ca.if_else(t19, t23 * t92 + t74 * t34, -t53)
     t150 = ca.if_else(t17, 0.0, t149)
-    t151 = ca.if_else(t5, 0.0, t150)
-    t152 = ca.if_else(t5, t9 * t52, 0.0)
-    t153 = t88 * t56 + t111 * t151 + t74 * t47 + t79 * t152 + t61
-    t154 = t129 * t151 + t117 * t47 + t119 * t152 + t81 * t56 + t113
-    t155 = t139 * t56 + t147 * t151 + t135 * t47 + t137 * t152 + t131
-    t156 = ca.if_else(t19, t23, 0.0)
-    t157 = ca.if_else(t17, 0.0, t156)
-    t158 = ca.if_else(t5, 0.0, t157)
-    t159 = ca.if_else(t5, t10 * t52, 0.0)
-    t160 = t89 * t56 + t111 * t158 + t78 * t47 + t79 * t159 + t61
-    t161 = t121 * t56 + t129 * t158 + t118 * t47 + t119 * t159 + t113
-    t162 = t147 * t158 + t136 * t47 + t137 * t159 + t81 * t56 + t131
+    t151 = ca.if_else(t5, t65 * t12 + t66 * t148, t150)
+    t152 = ca.if_else(t19, t23 * t113 + t103 * t34, -t63)
+    t153 = ca.if_else(t17, 0.0, t152)
+    t154 = ca.if_else(t5, t100 * t12 + t101 * t148, t153)
+    t155 = ca.if_else(t19, t23 * t134 + t34 * t67, -t60)
+    t156 = ca.if_else(t17, 0.0, t155)
+    t157 = ca.if_else(t5, t121 * t12 + t122 * t148, t156)
     return (
         pack(kind, (3, 1), [2.0 * t37, 2.0 * t40, 2.0 * t43]),
         pack(
             kind,
             (3, 3),
-            [
-                2.0 * t112,
-                2.0 * t130,
-                2.0 * t148,
-                2.0 * t153,
-                2.0 * t154,
-                2.0 * t155,
-                2.0 * t160,
-                2.0 * t161,
-                2.0 * t162,
-            ],
+            [2.0 * t95, 2.0 * t116, 2.0 * t137, 2.0 * t141, 2.0 * t144, 2.0 * t147, 2.0 * t151, 2.0 * t154, 2.0 * t157],
         ),
     )
 
@@ -2141,105 +2148,105 @@ def from_two_vectors_with_jacobians(a, b, scalar_first=True):
             ),
         ),
     )
-    t56 = ca.if_else(t22, 0.0, 0.5)
-    t57 = ca.if_else(t2, 0.0, t56)
-    t58 = (0.5) / ca.sqrt(t26)
-    t59 = 2.0 * t23
-    t60 = 2.0 * t24
-    t61 = 2.0 * t25
-    t62 = ca.if_else(t22, 0.0, 1.0)
-    t63 = t3 / t7 / t7
-    t64 = ca.if_else(t0, 0.0, 1.0)
-    t65 = (0.5) / ca.sqrt(t6)
-    t66 = 2.0 * t3 * t64
-    t67 = t66 * t65
-    t68 = (t64 / t7) - t67 * t63
-    t69 = t68 * t62
-    t70 = t4 / t7 / t7
-    t71 = -t67 * t70
-    t72 = t71 * t62
-    t73 = t5 / t7 / t7
-    t74 = -t67 * t73
-    t75 = t74 * t62
-    t76 = t69 * t59 + t72 * t60 + t75 * t61
-    t77 = t76 * t58
-    t78 = 2.0 * t4 * t64
-    t79 = t78 * t65
-    t80 = -t79 * t63
-    t81 = t80 * t62
-    t82 = (t64 / t7) - t79 * t70
-    t83 = t82 * t62
-    t84 = -t79 * t73
-    t85 = t84 * t62
-    t86 = t81 * t59 + t83 * t60 + t85 * t61
-    t87 = t86 * t58
-    t88 = 2.0 * t5 * t64
-    t89 = t88 * t65
-    t90 = -t89 * t63
-    t91 = t90 * t62
-    t92 = -t89 * t70
-    t93 = t92 * t62
-    t94 = (t64 / t7) - t89 * t73
-    t95 = t94 * t62
-    t96 = t91 * t59 + t93 * t60 + t95 * t61
-    t97 = t96 * t58
-    t98 = ca.if_else(t22, 0.0, ((t17 * t19 - t20 * t16) / t27 / t27))
-    t99 = ca.if_else(t2, 0.0, t98)
-    t100 = ca.if_else(t22, (1.0 / (t42)), 0.0)
-    t101 = ca.if_else(t2, 0.0, t100)
-    t102 = ca.if_else(t22, ((-t36) / t42 / t42), 0.0)
-    t103 = ca.if_else(t2, 0.0, t102)
-    t104 = t20 / t27
-    t105 = ca.if_else(t22, 0.0, t104)
-    t106 = ca.if_else(t2, 0.0, t105)
-    t107 = t17 / t27
-    t108 = ca.if_else(t22, 0.0, -t107)
-    t109 = ca.if_else(t2, 0.0, t108)
-    t110 = ca.if_else(t34, 0.0, 1.0)
-    t111 = ca.if_else(t33, 0.0, t110)
-    t112 = ca.if_else(t34, -1.0, 0.0)
-    t113 = ca.if_else(t33, 0.0, t112)
-    t114 = t71 * t111 + t74 * t113
-    t115 = (0.5) / ca.sqrt(t41)
-    t116 = 2.0 * t36
-    t117 = 2.0 * t38
-    t118 = 2.0 * t40
-    t119 = ca.if_else(t34, 0.0, -1.0)
-    t120 = ca.if_else(t33, 0.0, t119)
-    t121 = ca.if_else(t33, 1.0, 0.0)
-    t122 = t68 * t120 + t74 * t121
-    t123 = ca.if_else(t34, 1.0, 0.0)
-    t124 = ca.if_else(t33, 0.0, t123)
-    t125 = ca.if_else(t33, -1.0, 0.0)
-    t126 = t68 * t124 + t71 * t125
-    t127 = t114 * t116 + t122 * t117 + t126 * t118
-    t128 = t127 * t115
-    t129 = t82 * t111 + t84 * t113
-    t130 = t80 * t120 + t84 * t121
-    t131 = t80 * t124 + t82 * t125
-    t132 = t129 * t116 + t130 * t117 + t131 * t118
-    t133 = t132 * t115
-    t134 = t92 * t111 + t94 * t113
-    t135 = t90 * t120 + t94 * t121
-    t136 = t90 * t124 + t92 * t125
-    t137 = t134 * t116 + t135 * t117 + t136 * t118
-    t138 = t137 * t115
-    t139 = ca.if_else(t22, 0.0, ((t20 * t8 - t14 * t19) / t27 / t27))
-    t140 = ca.if_else(t2, 0.0, t139)
-    t141 = ca.if_else(t22, ((-t38) / t42 / t42), 0.0)
+    t56 = (0.5) / ca.sqrt(t26)
+    t57 = 2.0 * t23
+    t58 = 2.0 * t24
+    t59 = 2.0 * t25
+    t60 = t3 / t7 / t7
+    t61 = ca.if_else(t0, 0.0, 1.0)
+    t62 = (0.5) / ca.sqrt(t6)
+    t63 = 2.0 * t3 * t61
+    t64 = t63 * t62
+    t65 = (t61 / t7) - t64 * t60
+    t66 = ca.if_else(t22, 0.0, t65)
+    t67 = t4 / t7 / t7
+    t68 = -t64 * t67
+    t69 = ca.if_else(t22, 0.0, t68)
+    t70 = t5 / t7 / t7
+    t71 = -t64 * t70
+    t72 = ca.if_else(t22, 0.0, t71)
+    t73 = t66 * t57 + t69 * t58 + t72 * t59
+    t74 = t73 * t56
+    t75 = ca.if_else(t22, 0.0, (0.5) * t74)
+    t76 = ca.if_else(t2, 0.0, t75)
+    t77 = 2.0 * t4 * t61
+    t78 = t77 * t62
+    t79 = -t78 * t60
+    t80 = ca.if_else(t22, 0.0, t79)
+    t81 = (t61 / t7) - t78 * t67
+    t82 = ca.if_else(t22, 0.0, t81)
+    t83 = -t78 * t70
+    t84 = ca.if_else(t22, 0.0, t83)
+    t85 = t80 * t57 + t82 * t58 + t84 * t59
+    t86 = t85 * t56
+    t87 = ca.if_else(t22, 0.0, (0.5) * t86)
+    t88 = ca.if_else(t2, 0.0, t87)
+    t89 = 2.0 * t5 * t61
+    t90 = t89 * t62
+    t91 = -t90 * t60
+    t92 = ca.if_else(t22, 0.0, t91)
+    t93 = -t90 * t67
+    t94 = ca.if_else(t22, 0.0, t93)
+    t95 = (t61 / t7) - t90 * t70
+    t96 = ca.if_else(t22, 0.0, t95)
+    t97 = t92 * t57 + t94 * t58 + t96 * t59
+    t98 = t97 * t56
+    t99 = ca.if_else(t22, 0.0, (0.5) * t98)
+    t100 = ca.if_else(t2, 0.0, t99)
+    t101 = t36 / t42 / t42
+    t102 = t17 / t27
+    t103 = (t20 * t16 - t17 * t19) / t27 / t27
+    t104 = ca.if_else(t34, -t71, t68)
+    t105 = ca.if_else(t33, 0.0, t104)
+    t106 = (0.5) / ca.sqrt(t41)
+    t107 = 2.0 * t36
+    t108 = 2.0 * t38
+    t109 = 2.0 * t40
+    t110 = ca.if_else(t34, 0.0, -t65)
+    t111 = ca.if_else(t33, t71, t110)
+    t112 = ca.if_else(t34, t65, 0.0)
+    t113 = ca.if_else(t33, -t68, t112)
+    t114 = t105 * t107 + t111 * t108 + t113 * t109
+    t115 = t114 * t106
+    t116 = ca.if_else(t22, (t105 / t42) - t115 * t101, ((t20 * t68) / t27) - t74 * t103 - t71 * t102)
+    t117 = ca.if_else(t2, 0.0, t116)
+    t118 = ca.if_else(t34, -t83, t81)
+    t119 = ca.if_else(t33, 0.0, t118)
+    t120 = ca.if_else(t34, 0.0, -t79)
+    t121 = ca.if_else(t33, t83, t120)
+    t122 = ca.if_else(t34, t79, 0.0)
+    t123 = ca.if_else(t33, -t81, t122)
+    t124 = t119 * t107 + t121 * t108 + t123 * t109
+    t125 = t124 * t106
+    t126 = ca.if_else(t22, (t119 / t42) - t125 * t101, ((t20 * t81) / t27) - t86 * t103 - t83 * t102)
+    t127 = ca.if_else(t2, 0.0, t126)
+    t128 = ca.if_else(t34, -t95, t93)
+    t129 = ca.if_else(t33, 0.0, t128)
+    t130 = ca.if_else(t34, 0.0, -t91)
+    t131 = ca.if_else(t33, t95, t130)
+    t132 = ca.if_else(t34, t91, 0.0)
+    t133 = ca.if_else(t33, -t93, t132)
+    t134 = t129 * t107 + t131 * t108 + t133 * t109
+    t135 = t134 * t106
+    t136 = ca.if_else(t22, (t129 / t42) - t135 * t101, ((t20 * t93) / t27) - t98 * t103 - t95 * t102)
+    t137 = ca.if_else(t2, 0.0, t136)
+    t138 = t38 / t42 / t42
+    t139 = t20 / t27
+    t140 = (t14 * t19 - t20 * t8) / t27 / t27
+    t141 = ca.if_else(t22, (t111 / t42) - t115 * t138, ((t14 * t71) / t27) - t74 * t140 - t65 * t139)
     t142 = ca.if_else(t2, 0.0, t141)
-    t143 = ca.if_else(t22, 0.0, -t104)
+    t143 = ca.if_else(t22, (t121 / t42) - t125 * t138, ((t14 * t83) / t27) - t86 * t140 - t79 * t139)
     t144 = ca.if_else(t2, 0.0, t143)
-    t145 = t14 / t27
-    t146 = ca.if_else(t22, 0.0, t145)
-    t147 = ca.if_else(t2, 0.0, t146)
-    t148 = ca.if_else(t22, 0.0, ((t14 * t16 - t17 * t8) / t27 / t27))
-    t149 = ca.if_else(t2, 0.0, t148)
-    t150 = ca.if_else(t22, ((-t40) / t42 / t42), 0.0)
+    t145 = ca.if_else(t22, (t131 / t42) - t135 * t138, ((t14 * t95) / t27) - t98 * t140 - t91 * t139)
+    t146 = ca.if_else(t2, 0.0, t145)
+    t147 = t40 / t42 / t42
+    t148 = t14 / t27
+    t149 = (t17 * t8 - t14 * t16) / t27 / t27
+    t150 = ca.if_else(t22, (t113 / t42) - t115 * t147, ((t17 * t65) / t27) - t74 * t149 - t68 * t148)
     t151 = ca.if_else(t2, 0.0, t150)
-    t152 = ca.if_else(t22, 0.0, t107)
+    t152 = ca.if_else(t22, (t123 / t42) - t125 * t147, ((t17 * t79) / t27) - t86 * t149 - t81 * t148)
     t153 = ca.if_else(t2, 0.0, t152)
-    t154 = ca.if_else(t22, 0.0, -t145)
+    t154 = ca.if_else(t22, (t133 / t42) - t135 * t147, ((t17 * t91) / t27) - t98 * t149 - t93 * t148)
     t155 = ca.if_else(t2, 0.0, t154)
     t156 = t9 / t13 / t13
     t157 = ca.if_else(t1, 0.0, 1.0)
@@ -2247,86 +2254,64 @@ def from_two_vectors_with_jacobians(a, b, scalar_first=True):
     t159 = 2.0 * t9 * t157
     t160 = t159 * t158
     t161 = (t157 / t13) - t160 * t156
-    t162 = t161 * t62
+    t162 = ca.if_else(t22, 0.0, t161)
     t163 = t10 / t13 / t13
     t164 = -t160 * t163
-    t165 = t164 * t62
+    t165 = ca.if_else(t22, 0.0, t164)
     t166 = t11 / t13 / t13
     t167 = -t160 * t166
-    t168 = t167 * t62
-    t169 = t162 * t59 + t165 * t60 + t168 * t61
-    t170 = t169 * t58
-    t171 = 2.0 * t10 * t157
-    t172 = t171 * t158
-    t173 = -t172 * t156
-    t174 = t173 * t62
-    t175 = (t157 / t13) - t172 * t163
-    t176 = t175 * t62
-    t177 = -t172 * t166
-    t178 = t177 * t62
-    t179 = t174 * t59 + t176 * t60 + t178 * t61
-    t180 = t179 * t58
-    t181 = 2.0 * t11 * t157
-    t182 = t181 * t158
-    t183 = -t182 * t156
-    t184 = t183 * t62
-    t185 = -t182 * t163
-    t186 = t185 * t62
-    t187 = (t157 / t13) - t182 * t166
-    t188 = t187 * t62
-    t189 = t184 * t59 + t186 * t60 + t188 * t61
-    t190 = t189 * t58
-    t191 = t19 / t27
-    t192 = ca.if_else(t22, 0.0, -t191)
-    t193 = ca.if_else(t2, 0.0, t192)
-    t194 = t16 / t27
-    t195 = ca.if_else(t22, 0.0, t194)
+    t168 = ca.if_else(t22, 0.0, t167)
+    t169 = t162 * t57 + t165 * t58 + t168 * t59
+    t170 = t169 * t56
+    t171 = ca.if_else(t22, 0.0, (0.5) * t170)
+    t172 = ca.if_else(t2, 0.0, t171)
+    t173 = 2.0 * t10 * t157
+    t174 = t173 * t158
+    t175 = -t174 * t156
+    t176 = ca.if_else(t22, 0.0, t175)
+    t177 = (t157 / t13) - t174 * t163
+    t178 = ca.if_else(t22, 0.0, t177)
+    t179 = -t174 * t166
+    t180 = ca.if_else(t22, 0.0, t179)
+    t181 = t176 * t57 + t178 * t58 + t180 * t59
+    t182 = t181 * t56
+    t183 = ca.if_else(t22, 0.0, (0.5) * t182)
+    t184 = ca.if_else(t2, 0.0, t183)
+    t185 = 2.0 * t11 * t157
+    t186 = t185 * t158
+    t187 = -t186 * t156
+    t188 = ca.if_else(t22, 0.0, t187)
+    t189 = -t186 * t163
+    t190 = ca.if_else(t22, 0.0, t189)
+    t191 = (t157 / t13) - t186 * t166
+    t192 = ca.if_else(t22, 0.0, t191)
+    t193 = t188 * t57 + t190 * t58 + t192 * t59
+    t194 = t193 * t56
+    t195 = ca.if_else(t22, 0.0, (0.5) * t194)
     t196 = ca.if_else(t2, 0.0, t195)
-    t197 = ca.if_else(t22, 0.0, t191)
-    t198 = ca.if_else(t2, 0.0, t197)
-    t199 = t8 / t27
-    t200 = ca.if_else(t22, 0.0, -t199)
+    t197 = t19 / t27
+    t198 = ca.if_else(t22, 0.0, ((t167 * t16) / t27) - t164 * t197 - t170 * t103)
+    t199 = ca.if_else(t2, 0.0, t198)
+    t200 = ca.if_else(t22, 0.0, ((t179 * t16) / t27) - t177 * t197 - t182 * t103)
     t201 = ca.if_else(t2, 0.0, t200)
-    t202 = ca.if_else(t22, 0.0, -t194)
+    t202 = ca.if_else(t22, 0.0, ((t191 * t16) / t27) - t189 * t197 - t194 * t103)
     t203 = ca.if_else(t2, 0.0, t202)
-    t204 = ca.if_else(t22, 0.0, t199)
-    t205 = ca.if_else(t2, 0.0, t204)
+    t204 = t8 / t27
+    t205 = ca.if_else(t22, 0.0, ((t161 * t19) / t27) - t167 * t204 - t170 * t140)
+    t206 = ca.if_else(t2, 0.0, t205)
+    t207 = ca.if_else(t22, 0.0, ((t175 * t19) / t27) - t179 * t204 - t182 * t140)
+    t208 = ca.if_else(t2, 0.0, t207)
+    t209 = ca.if_else(t22, 0.0, ((t187 * t19) / t27) - t191 * t204 - t194 * t140)
+    t210 = ca.if_else(t2, 0.0, t209)
+    t211 = t16 / t27
+    t212 = ca.if_else(t22, 0.0, ((t164 * t8) / t27) - t161 * t211 - t170 * t149)
+    t213 = ca.if_else(t2, 0.0, t212)
+    t214 = ca.if_else(t22, 0.0, ((t177 * t8) / t27) - t175 * t211 - t182 * t149)
+    t215 = ca.if_else(t2, 0.0, t214)
+    t216 = ca.if_else(t22, 0.0, ((t189 * t8) / t27) - t187 * t211 - t194 * t149)
+    t217 = ca.if_else(t2, 0.0, t216)
     return (
         pack(kind, (4, 1), [t29, t44, t46, t48]),
-        pack(
-            kind,
-            (4, 3),
-            [
-                t77 * t57,
-                t87 * t57,
-                t97 * t57,
-                t77 * t99 + t114 * t101 + t128 * t103 + t71 * t106 + t74 * t109,
-                t87 * t99 + t129 * t101 + t133 * t103 + t82 * t106 + t84 * t109,
-                t97 * t99 + t134 * t101 + t138 * t103 + t92 * t106 + t94 * t109,
-                t77 * t140 + t122 * t101 + t128 * t142 + t68 * t144 + t74 * t147,
-                t87 * t140 + t130 * t101 + t133 * t142 + t80 * t144 + t84 * t147,
-                t97 * t140 + t135 * t101 + t138 * t142 + t90 * t144 + t94 * t147,
-                t77 * t149 + t126 * t101 + t128 * t151 + t68 * t153 + t71 * t155,
-                t87 * t149 + t131 * t101 + t133 * t151 + t80 * t153 + t82 * t155,
-                t97 * t149 + t136 * t101 + t138 * t151 + t90 * t153 + t92 * t155,
-            ],
-        ),
-        pack(
-            kind,
-            (4, 3),
-            [
-                t170 * t57,
-                t180 * t57,
-                t190 * t57,
-                t164 * t193 + t167 * t196 + t170 * t99,
-                t175 * t193 + t177 * t196 + t180 * t99,
-                t185 * t193 + t187 * t196 + t190 * t99,
-                t161 * t198 + t167 * t201 + t170 * t140,
-                t173 * t198 + t177 * t201 + t180 * t140,
-                t183 * t198 + t187 * t201 + t190 * t140,
-                t161 * t203 + t164 * t205 + t170 * t149,
-                t173 * t203 + t175 * t205 + t180 * t149,
-                t183 * t203 + t185 * t205 + t190 * t149,
-            ],
-        ),
+        pack(kind, (4, 3), [t76, t88, t100, t117, t127, t137, t142, t144, t146, t151, t153, t155]),
+        pack(kind, (4, 3), [t172, t184, t196, t199, t201, t203, t206, t208, t210, t213, t215, t217]),
     )
