@@ -27,7 +27,7 @@ from sympy.logic.boolalg import Boolean
 
 from spec.core import Build
 
-from .ir import Function, Result, alias, walk
+from .ir import Function, Result, walk
 from .schedule import Branch, Check, Stmt, schedule, tidy
 
 
@@ -261,18 +261,17 @@ def _function(op, name, kind, prog: Program, fallback):
     stores, jac_stores = _stores(prog, jac)
     items = prog.values + (prog.jacobian_stmts if jac else []) + prog.checks
     every_arm = tidy(list(items), _live(_roots(stores, jac_stores)))  # flat: every select and guard as written
-    live = _live([e for _, _, e in stores])
-    value_body = tidy(schedule(prog.values + prog.checks, live), live)
+    live_values = _live([e for _, _, e in stores])
+    value_body = tidy(schedule(prog.values + prog.checks, live_values), live_values)
     body = value_body
-    if jac and len(op.inputs) == 1:
-        # one input: its Jacobian is wanted whenever the function computes more than values,
-        # so values and derivatives are one region (an arm holds both kinds of work)
+    if jac:
+        # values and derivatives are one region: an arm holds both kinds of work, so a value
+        # left inside an arm (a series, a closed form, its libm calls) is computed once and
+        # read by the derivatives there.  Top-level work that only one Jacobian reads is a
+        # group of its own, which a target may skip when that Jacobian is not requested.
         live = _live(_roots(stores, jac_stores))
         body = tidy(schedule(items, live), live)
-    elif jac:
-        jac_region, jac_stores = _jacobian_region(prog, value_body, jac_stores)
-        body = value_body + jac_region
-        value_body = tidy(schedule(prog.values + prog.checks, live), live)  # its own copy (tidy edits in place)
+        value_body = tidy(schedule(prog.values + prog.checks, live_values), live_values)  # its own copy
     for it in walk(body + every_arm + (value_body or [])):
         if isinstance(it, Branch) and not it.note:
             cond = sp.sympify(it.cond).xreplace(prog.expanded)
@@ -291,36 +290,6 @@ def _function(op, name, kind, prog: Program, fallback):
         every_arm_body=every_arm,
         fallback=fallback,
     )
-
-
-def _jacobian_region(prog: Program, value_tree, jac_stores):
-    """The Jacobians as a second region after the value program's tree, scheduled into
-    branches of their own.  A Jacobian statement reads value results; those the value tree
-    leaves inside a branch arm (its series, its closed form) are not available after it, so
-    the region computes its own copies of them, renamed, in its own arms on the same
-    conditions: each arm then holds its value and derivative work, and a condition is tested
-    again rather than both sides of it evaluated."""
-    available = set()
-    for it in value_tree:  # what the value tree leaves defined at its top level
-        if isinstance(it, Stmt):
-            available.add(it.sym)
-        elif isinstance(it, Branch):
-            available |= {s.sym for s in it.selects}
-    defs = {s.sym: s for s in prog.values}
-    wanted: set = set()
-    todo = [r for s in prog.jacobian_stmts for r in sp.sympify(s.expr).free_symbols]
-    todo += [r for _, _, ents in jac_stores for e in ents for r in sp.sympify(e).free_symbols]
-    while todo:
-        r = todo.pop()
-        if r in defs and r not in available and r not in wanted:
-            wanted.add(r)
-            todo += list(sp.sympify(defs[r].expr).free_symbols)
-    rename = {r: alias(r, "j") for r in wanted}
-    copies = [Stmt(rename[s.sym], sp.sympify(s.expr).xreplace(rename)) for s in prog.values if s.sym in wanted]
-    stmts = copies + [Stmt(s.sym, sp.sympify(s.expr).xreplace(rename), s.declare, s.group) for s in prog.jacobian_stmts]
-    jac_stores = [(n, g, [sp.sympify(e).xreplace(rename) for e in ents]) for n, g, ents in jac_stores]
-    live = _live([e for _, _, ents in jac_stores for e in ents])
-    return tidy(schedule(stmts, live), live), jac_stores
 
 
 def lower_entry(op, fmt) -> list[Function]:

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "5368a38f60b79c98";
+    return "b6e299d892393859";
 }
 
 /* spec entry: pure (value), batched */

@@ -307,7 +307,7 @@ void qsf_power(const float q[4], float t, float out[4]);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 712.
+ * Operation count: 627.
  */
 void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_q, float *d_t);
 
@@ -323,7 +323,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1061.
+ * Operation count: 978.
  */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
@@ -339,7 +339,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1627.
+ * Operation count: 1542.
  */
 void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -355,7 +355,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1645.
+ * Operation count: 1560.
  */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -367,7 +367,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 1630.
+ * Operation count: 1545.
  */
 void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -447,7 +447,7 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 323.
+ * Operation count: 310.
  */
 void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -459,7 +459,7 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 304.
+ * Operation count: 291.
  */
 void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -475,7 +475,7 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 323.
+ * Operation count: 310.
  */
 void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -487,7 +487,7 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 399.
+ * Operation count: 386.
  */
 void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -567,7 +567,7 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out);
  * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 736.
+ * Operation count: 703.
  */
 void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
@@ -583,7 +583,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 960.
+ * Operation count: 927.
  */
 void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
@@ -599,7 +599,7 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out);
  * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 656.
+ * Operation count: 637.
  */
 void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
@@ -763,7 +763,7 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4]);
  * Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
  * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 604.
+ * Operation count: 524.
  */
 void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], float out[4], float *d_a, float *d_b);
 
@@ -827,7 +827,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 780.
+ * Operation count: 722.
  */
 void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 
@@ -907,7 +907,7 @@ void qsf_retract(const float q[4], const float d[3], float out[4]);
  * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 258.
+ * Operation count: 245.
  */
 void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4], float *d_q, float *d_d);
 
@@ -919,7 +919,7 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 253.
+ * Operation count: 240.
  */
 void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], float out[4], float *d_q, float *d_d);
 
@@ -935,7 +935,7 @@ void qsf_local(const float q[4], const float p[4], float out[3]);
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 828.
+ * Operation count: 770.
  */
 void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 
@@ -947,7 +947,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 747.
+ * Operation count: 689.
  */
 void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 

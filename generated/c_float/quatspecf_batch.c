@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "d023c19cd1248a6f";
+    return "407b5d7478e77016";
 }
 
 /* spec entry: pure (value), batched */
