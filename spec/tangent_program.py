@@ -38,7 +38,17 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
-from .core import _ACTIVE, DEFAULT_BUILD, Build, JacobianProgram, Program, SpecError, _Builder, _inputs_in_range
+from .core import (
+    _ACTIVE,
+    DEFAULT_BUILD,
+    Build,
+    JacobianProgram,
+    Program,
+    SpecError,
+    _Builder,
+    _inputs_in_range,
+    chain_rule,
+)
 
 # an inlined binding larger than this (SymPy operations) stays a symbol of its own
 INLINE_LIMIT = 80
@@ -166,18 +176,7 @@ class _Forward:
                     self.tangent[sym][c] = t
 
     def total(self, expr) -> dict:
-        expr = sp.sympify(expr)
-        d: dict = {}
-        for s in sorted(expr.free_symbols & self.known, key=lambda x: x.name):
-            ts = self.tangent.get(s)
-            if not ts:
-                continue
-            de = sp.diff(expr, s)
-            if de == 0:
-                continue
-            for c, dsc in ts.items():
-                d[c] = d.get(c, sp.Integer(0)) + de * dsc
-        return {c: d[c] for c in sorted(d) if d[c] != 0}
+        return chain_rule(expr, self.tangent, self.known)
 
     def column_matrix(self, exprs, n) -> sp.Matrix:
         rows = [self.total(e) for e in exprs]

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "d127a2ae363fe1bc";
+    return "1e129040a954f631";
 }
 
 /* spec entry: pure (value), batched */

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "b22d2b2f3fbb6720";
+    return "22b7fcf4a26322e6";
 }
 
 /* spec entry: pure (value), batched */
