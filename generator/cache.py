@@ -22,10 +22,13 @@ __init__.py, catalog.py, user.py), the format lowered for, every declared field 
 entry (:func:`declared`: doc, tolerance, shapes, the per-op facts and the functions they
 are given by), and the source of the entry's function and of everything it reaches by name
 (:func:`closure`): helper functions and classes of its spec/ module and of the user's
-module's folder, quatspec entries called through spec.catalog (their functions, in turn),
-the values of module-level constants they read, and the functions and classes such
-constants hold.  Changing one entry therefore re-derives that entry and every entry that
-calls it; changing a shared spec file re-derives every entry.  What a function reaches only
+module's folder (methods, static methods and properties of its classes included),
+quatspec entries called through spec.catalog (their functions, in turn), the values of the
+constants they read (module-level ones, default arguments, variables of an enclosing
+function such as a factory's arguments), and what such constants hold (functions, classes,
+plain values in a table, an object's attributes).  Changing one entry therefore
+re-derives that entry and every entry that calls it; changing a shared spec file
+re-derives every entry.  What a function reaches only
 through computed names (getattr with a string built at run time) is not seen: spec/ has none.
 A run's key adds every generator source, the targets and scalar asked for, and the versions
 of SymPy, NumPy, Jinja2 and ruff (:func:`run_key`).
@@ -118,6 +121,10 @@ def _plain(value, depth=0):
         return repr(value)
     if isinstance(value, (sp.Basic, sp.MatrixBase)):
         return sp.srepr(value)
+    if isinstance(value, types.BuiltinFunctionType):  # math.isnan: by name (it has no source)
+        return f"<built-in {value.__module__}.{value.__qualname__}>"
+    if type(value).__module__ == "numpy" and hasattr(value, "tolist"):  # an array or a NumPy scalar
+        return f"numpy({value.dtype}, {value.tolist()!r})"
     if isinstance(value, (tuple, list, frozenset, set)):
         items = [_plain(v, depth + 1) for v in value]
         if None in items:
@@ -146,85 +153,121 @@ def _names(code) -> set:
 
 
 def _source(obj) -> str:
+    """The source of a class, or of a function's own code (not of what functools.wraps
+    says it wraps: a decorator's wrapper is code of its own)."""
     try:
-        return inspect.getsource(obj)
+        return inspect.getsource(obj.__code__ if inspect.isfunction(obj) else obj)
     except (OSError, TypeError):  # no source file: the compiled code stands for it
         code = getattr(obj, "__code__", None)
         return code.co_code.hex() if code is not None else repr(type(obj))
 
 
+def _members(cls) -> list:
+    """(name, function or class) of what a class defines: its methods, static and class
+    methods, property accessors and nested classes."""
+    out = []
+    for name, m in vars(cls).items():
+        if isinstance(m, (staticmethod, classmethod)):
+            m = m.__func__
+        if isinstance(m, property):
+            out += [(f"{name}.{a}", f) for a in ("fget", "fset", "fdel") if (f := getattr(m, a)) is not None]
+        elif inspect.isfunction(m) or isinstance(m, type):
+            out.append((name, m))
+    return out
+
+
+def _parts(value) -> list:
+    """(suffix, item) of what a constant that is not plain data holds, for :func:`closure`
+    to follow: a container's items (and a dict's keys that are not plain), an object's
+    class and attributes."""
+    if isinstance(value, (types.ModuleType, sp.Basic, sp.MatrixBase)):
+        return []
+    if isinstance(value, dict):
+        out = []
+        for i, (k, v) in enumerate(value.items()):
+            label = _plain(k)
+            out.append((f"[{label if label is not None else f'<key {i}>'}]", v))
+            if label is None:
+                out.append((f".<key {i}>", k))
+        return out
+    if isinstance(value, (tuple, list)):
+        return [(f"[{i}]", v) for i, v in enumerate(value)]
+    if isinstance(value, (set, frozenset)):
+        return [(f"{{{type(v).__qualname__}}}", v) for v in value]
+    return [(".<class>", type(value))] + [(f".{a}", v) for a, v in sorted(getattr(value, "__dict__", {}).items())]
+
+
 def closure(fn, roots) -> list:
     """(name, text) of ``fn`` and of everything it reaches by name within ``roots``
     (folders): functions and classes by their source, quatspec entries (spec.core.Op) by
-    their function and declared shapes, plain constants by their value."""
+    their function and declared shapes, and by value every constant they read (a global of
+    their module, a default argument, a variable of an enclosing function: a factory's
+    arguments), with what a constant that is not plain data holds (a table of functions, an
+    object's attributes); a partial or a bound method by its function and arguments."""
     from spec.core import Op
 
     seen: dict = {}
-    todo = [fn]
+    # (where it is read, value, whether its value counts (read by code in roots), the names
+    # the reader reads (what of a module it reaches), depth in a constant)
+    todo: list = [("", fn, True, (), 0)]
     while todo:
-        obj = todo.pop()
-        if isinstance(obj, Op):
-            key = f"entry {obj.group}.{obj.name}"
+        where, v, counts, names, depth = todo.pop()
+        if isinstance(v, types.ModuleType):
+            if _tracked_file(getattr(v, "__file__", None), roots):
+                todo.extend(
+                    (f"{v.__name__}.{n}", getattr(v, n), True, names, 0) for n in sorted(names) if hasattr(v, n)
+                )
+        elif isinstance(v, Op):
+            key = f"entry {v.group}.{v.name}"
             if key not in seen:
-                seen[key] = repr((obj.inputs, obj.outputs))
-                todo.append(obj.build)
-            continue
-        key = f"{getattr(obj, '__module__', '?')}.{getattr(obj, '__qualname__', repr(obj))}"
-        if "<lambda>" in key:  # lambdas share a name: each is one of its own (by text, not line)
-            key += f":{_sha(_source(obj), obj.__code__.co_code)[:16]}"
-        if key in seen:
-            continue
-        seen[key] = _source(obj)
-        if isinstance(obj, type):
-            members = [m for m in vars(obj).values() if inspect.isfunction(m)]
-            todo.extend(members)
-            continue
-        fn_globals = getattr(obj, "__globals__", {})
-        names = _names(obj.__code__)
-        module = getattr(obj, "__module__", "?")
-        values = [(f"{module}.{n}", fn_globals[n]) for n in sorted(names) if n in fn_globals]
-        for i, cell in enumerate(obj.__closure__ or ()):
-            try:
-                values.append((f"{key}.<cell {i}>", cell.cell_contents))
-            except ValueError:  # an empty cell
-                pass
-        while values:
-            where, v = values.pop()
-            if isinstance(v, types.ModuleType):
-                if _tracked_file(getattr(v, "__file__", None), roots):
-                    values.extend((f"{v.__name__}.{n}", getattr(v, n)) for n in sorted(names) if hasattr(v, n))
-            elif isinstance(v, Op):
-                todo.append(v)
-            elif inspect.isfunction(v) or isinstance(v, type):
-                if _tracked_file(_file_of(v), roots):
-                    todo.append(v)
-            elif _tracked_file(_file_of(sys.modules.get(where.rsplit(".", 1)[0])), roots):
-                text = _plain(v)  # a constant of a tracked module: its value counts
-                seen[f"value {where}"] = text if text is not None else f"<{type(v).__qualname__}>"
-                if text is None:  # what it holds that has a source: a table of functions, an object
-                    todo.extend(x for x in _held(v) if isinstance(x, Op) or _tracked_file(_file_of(x), roots))
+                seen[key] = repr((v.inputs, v.outputs))
+                todo.extend(_read(v.build, seen, _tracked_file(_file_of(v.build), roots)))
+        elif inspect.isfunction(v) or isinstance(v, type):
+            tracked = _tracked_file(_file_of(v), roots)
+            if tracked or not where:  # the function asked about is read wherever it lies
+                todo.extend(_read(v, seen, tracked))
+        elif isinstance(v, functools.partial):
+            todo += [(f"{where}.func", v.func, counts, (), depth), (f"{where}.args", v.args, counts, (), depth)]
+            todo.append((f"{where}.keywords", v.keywords, counts, (), depth))
+        elif isinstance(v, types.MethodType):
+            todo += [
+                (f"{where}.__func__", v.__func__, counts, (), depth),
+                (f"{where}.__self__", v.__self__, counts, (), depth),
+            ]
+        elif counts:
+            text = _plain(v)
+            seen[f"value {where}"] = text if text is not None else f"<{type(v).__qualname__}>"
+            if text is None and depth < 4:
+                todo.extend((f"{where}{s}", x, True, (), depth + 1) for s, x in _parts(v))
     return sorted(seen.items())
 
 
-def _held(value, depth=0) -> list:
-    """The functions, classes and entries a non-plain constant holds (in containers, in an
-    object's attributes), and the class of an object, for :func:`closure` to follow."""
-    from spec.core import Op
-
-    if depth > 4:
+def _read(obj, seen, tracked) -> list:
+    """Record function or class ``obj`` in ``seen`` (once) and return what it reads, as
+    :func:`closure`'s to-do items."""
+    code = getattr(obj, "__code__", None)
+    # a function by its code's name: a functools.wraps wrapper is not the function it wraps
+    name = code.co_qualname if code is not None else obj.__qualname__
+    key = f"{getattr(obj, '__module__', '?')}.{name}"
+    if code is not None and "<lambda>" in key:  # lambdas share a name: each is one of its own (by text, not line)
+        key += f":{_sha(_source(obj), code.co_code)[:16]}"
+    if key in seen:
         return []
-    if isinstance(value, Op) or inspect.isfunction(value) or isinstance(value, type):
-        return [value]
-    if isinstance(value, dict):
-        items = list(value.keys()) + list(value.values())
-    elif isinstance(value, (tuple, list, frozenset, set)):
-        items = list(value)
-    elif isinstance(value, (types.ModuleType, sp.Basic, sp.MatrixBase)):
-        return []
-    else:
-        items = [type(value), *getattr(value, "__dict__", {}).values()]
-        return [x for v in items for x in _held(v, depth + 1)]
-    return [x for v in items for x in _held(v, depth + 1)]
+    seen[key] = _source(obj)
+    if code is None:  # a class: its members
+        return [(f"{key}.{n}", m, tracked, (), 0) for n, m in _members(obj)]
+    names = _names(code)
+    fn_globals = obj.__globals__
+    module = getattr(obj, "__module__", "?")
+    out = [(f"{module}.{n}", fn_globals[n], tracked, names, 0) for n in sorted(names) if n in fn_globals]
+    for i, cell in enumerate(obj.__closure__ or ()):
+        try:
+            out.append((f"{key}.<cell {i}>", cell.cell_contents, tracked, names, 0))
+        except ValueError:  # an empty cell
+            pass
+    out += [(f"{key}.<default {i}>", d, tracked, names, 0) for i, d in enumerate(obj.__defaults__ or ())]
+    out += [(f"{key}.<default {k}>", d, tracked, names, 0) for k, d in sorted((obj.__kwdefaults__ or {}).items())]
+    return out
 
 
 def _file_of(obj):

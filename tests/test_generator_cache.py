@@ -230,3 +230,67 @@ def test_an_entry_has_a_key_per_format():
 
     op = spec.OPS["log"]
     assert cache_module.entry_key(op, FLOAT64) != cache_module.entry_key(op, FLOAT32)
+
+
+# What an entry reaches other than by a global name of its own function: each edit must
+# change the entry's key (it did not, before these were followed: a stale lowering).
+REACHED = {
+    "a factory's argument (a closure cell)": (
+        "def make(k):\n    def build(q):\n        return k * q[0]\n    return build\n\n\n"
+        'op(doc="k w.", inputs={"q": Q}, outputs={"w": S}, tol=4, name="kw")(make(3))\n',
+        ("make(3)", "make(4)"),
+    ),
+    "a constant as a default argument": (
+        "K = 3\n\n\ndef _scale(x, k=K):\n    return k * x\n\n\n"
+        + '@op(doc="k w.", inputs={"q": Q}, outputs={"w": S}, tol=4)\ndef kw(q):\n    return _scale(q[0])\n',
+        ("K = 3", "K = 4"),
+    ),
+    "a helper as a keyword-only default": (
+        "def _half(x):\n    return x / 2\n\n\ndef _apply(x, *, f=_half):\n    return f(x)\n\n\n"
+        '@op(doc="k w.", inputs={"q": Q}, outputs={"w": S}, tol=4)\ndef kw(q):\n    return _apply(q[0])\n',
+        ("x / 2", "x / 3"),
+    ),
+    "a static method and a property": (
+        "K = 3\n\n\nclass H:\n    @staticmethod\n    def f(x):\n        return K * x\n\n    @property\n    def one(self):\n        return 1\n\n\n"
+        '@op(doc="k w.", inputs={"q": Q}, outputs={"w": S}, tol=4)\ndef kw(q):\n    return H.f(q[0]) * H().one\n',
+        ("K = 3", "K = 4"),
+    ),
+    "a helper behind a functools.wraps decorator": (
+        "import functools\n\nK = 3\n\n\ndef deco(f):\n    @functools.wraps(f)\n    def w(*a):\n        return f(*a)\n\n    return w\n\n\n"
+        "@deco\ndef helper(x):\n    return K * x\n\n\n"
+        '@op(doc="k w.", inputs={"q": Q}, outputs={"w": S}, tol=4)\ndef kw(q):\n    return helper(q[0])\n',
+        ("K = 3", "K = 4"),
+    ),
+    "a decorator's wrapper": (
+        "import functools\n\n\ndef deco(f):\n    @functools.wraps(f)\n    def w(*a):\n        return f(*a)\n\n    return w\n\n\n"
+        "@deco\ndef helper(x):\n    return 3 * x\n\n\n"
+        '@op(doc="k w.", inputs={"q": Q}, outputs={"w": S}, tol=4)\ndef kw(q):\n    return helper(q[0])\n',
+        ("return f(*a)", "return 2 * f(*a)"),
+    ),
+    "a NumPy constant": (
+        "import numpy as np\n\nC = np.array([3.0, 1.0])\n\n\n"
+        '@op(doc="k w.", inputs={"q": Q}, outputs={"w": S}, tol=4)\ndef kw(q):\n    return float(C[0]) * q[0]\n',
+        ("[3.0,", "[4.0,"),
+    ),
+    "a plain value in a table that also holds functions": (
+        'def _far(x):\n    return True\n\n\nTABLE = {"far": _far, "k": 3}\n\n\n'
+        '@op(doc="k w.", inputs={"q": Q}, outputs={"w": S}, tol=4)\ndef kw(q):\n    return TABLE["k"] * q[0]\n',
+        ('"k": 3', '"k": 4'),
+    ),
+    "a functools.partial as a declared fact": (
+        "import functools\n\n\ndef _near(x, eps):\n    return abs(x['q'][0]) < eps\n\n\n"
+        '@op(doc="w.", inputs={"q": Q}, outputs={"w": S}, tol=4, near_singular=functools.partial(_near, eps=1e-8))\n'
+        "def kw(q):\n    return q[0]\n",
+        ("1e-8", "1e-9"),
+    ),
+}
+
+
+@pytest.mark.parametrize("what", list(REACHED))
+def test_an_entrys_key_covers_what_it_reaches_beyond_global_names(tmp_path, what):
+    text, (old, new) = REACHED[what]
+    text = "from spec import Q, S, op\n\n" + text
+    assert old in text
+    before = _key_of(tmp_path, text)
+    assert before == _key_of(tmp_path, text)  # stable while nothing changes
+    assert _key_of(tmp_path, text.replace(old, new)) != before
