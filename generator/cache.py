@@ -152,9 +152,13 @@ def _names(code) -> set:
     return out
 
 
+@functools.cache
 def _source(obj) -> str:
     """The source of a class, or of a function's own code (not of what functools.wraps
-    says it wraps: a decorator's wrapper is code of its own)."""
+    says it wraps: a decorator's wrapper is code of its own).  Once per object: every
+    entry's closure reaches the same helpers of spec/core.py, and a class's source costs
+    a parse of its module (~2 s for the catalog's keys otherwise); a module loaded again
+    (a user's file, edited) has new objects."""
     try:
         return inspect.getsource(obj.__code__ if inspect.isfunction(obj) else obj)
     except (OSError, TypeError):  # no source file: the compiled code stands for it
