@@ -347,6 +347,16 @@ def test_wrong_signature_is_a_compile_error_naming_the_function(tmp_path):
     one_line_error(p, 2, str(src), "does not compile", "qs_multiply")
 
 
+def test_wrong_tangent_signature_is_a_compile_error_naming_the_function(tmp_path):
+    """A tangent document (to_rotvec_tangent) is one function, qs_to_rotvec_with_tangent_jacobians,
+    whose prototype verify declares as generated/c/quatspec.h does (it once declared
+    qs_to_rotvec_tangent[_with_jacobians], which no one defines, and not this one)."""
+    src = tmp_path / "sigt.c"
+    src.write_text("void qs_to_rotvec_with_tangent_jacobians(const double *q, double *out) { out[0] = q[0]; }\n")
+    p = verify("--c-source", src, "--op", "to_rotvec_tangent")
+    one_line_error(p, 2, str(src), "does not compile", "qs_to_rotvec_with_tangent_jacobians")
+
+
 def test_float_signature_under_the_double_name_is_a_compile_error(tmp_path):
     src = tmp_path / "sigf.c"
     src.write_text("void qs_conjugate(const float q[4], float out[4]) { out[0] = q[0]; }\n")

@@ -29,7 +29,8 @@ HEADERS = {"double": "quatspec.h", "float": "quatspecf.h"}
 def prototypes(header: dict, scalar: str, prefix: str | None = None) -> list:
     """The value and _with_jacobians prototypes of one op, as generated/c/quatspec.h
     writes them (scalars by value, arrays as T name[n], scalar outputs by pointer), with
-    the functions' ``prefix`` (default qs_ for double, qsf_ for float)."""
+    the functions' ``prefix`` (default qs_ for double, qsf_ for float); for a document of
+    one function (``function``: <op>_with_tangent_jacobians), that function's alone."""
     prefix = prefix or PREFIXES[scalar]
     ins = [
         f"{scalar} {a['name']}" if not a["shape"] else f"const {scalar} {a['name']}[{size(a['shape'])}]"
@@ -40,6 +41,8 @@ def prototypes(header: dict, scalar: str, prefix: str | None = None) -> list:
         for o in header["outputs"]
     ]
     jacs = [f"{scalar} *d_{a['name']}" for a in header["inputs"]]
+    if "function" in header:
+        return [f"void {prefix}{header['function']}({', '.join(ins + outs + jacs)});"]
     op = header["op"]
     return [
         f"void {prefix}{op}({', '.join(ins + outs)});",
