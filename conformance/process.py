@@ -22,7 +22,9 @@ import time
 from .errors import VerifyError
 from .implementation import Answer
 
-HEADER_KEYS = ("inputs", "outputs", "jacobians", "tolerance_eps", "precision")
+# what the first request of an op carries of its vector document; "function": a document of
+# one function (<op>_with_tangent_jacobians), which verify's own workers look up by that name
+HEADER_KEYS = ("inputs", "outputs", "jacobians", "tolerance_eps", "precision", "function")
 
 
 def _signal_name(rc: int) -> str:

@@ -202,11 +202,17 @@ def test_wrong_toy_over_c_abi(tmp_path):
 
 
 def test_generated_c_passes_over_c_abi(tmp_path):
-    """The C ABI path itself is right: the generated library, compiled by verify, conforms."""
-    p, _, res = result(tmp_path, "--c-source", ROOT / "generated/c/quatspec.c", "--op", "slerp", "--op", "log")
+    """The C ABI path itself is right: the generated library, compiled by verify, conforms,
+    its tangent functions too (a tangent document names its function, which verify's worker
+    calls: the header it is sent carries the name)."""
+    ops = ("slerp", "log", "to_rotvec_tangent")
+    p, _, res = result(
+        tmp_path, "--c-source", ROOT / "generated/c/quatspec.c", *[x for op in ops for x in ("--op", op)]
+    )
     assert p.returncode == 0, p.stdout
-    assert res["slerp"]["status"] == "pass" and res["slerp"]["jacobians_provided"]
-    assert res["slerp"]["worst_jacobian_eps"] is not None
+    for op in ("slerp", "to_rotvec_tangent"):
+        assert res[op]["status"] == "pass" and res[op]["jacobians_provided"], res[op]
+        assert res[op]["worst_jacobian_eps"] is not None
 
 
 def test_show_lists_the_largest_errors_ordinary_first(tmp_path):
