@@ -377,7 +377,7 @@ def check_tangent_form(op):
                 for i, taken in enumerate(cond_f(*flat)):
                     seen[i].add(int(taken))
                 for i, (g, w) in enumerate(zip(got, want)):
-                    if abs(g - w) > _form_agree(fmt) * max(1, abs(w)):
+                    if not abs(g - w) <= _form_agree(fmt) * max(1, abs(w)):  # a NaN fails too
                         at = ", ".join(
                             f"{k}={[mpmath.nstr(c, 8) for c in np.ravel(np.array(v, dtype=object))]}"
                             for k, v in values.items()

@@ -283,3 +283,25 @@ def test_a_wrong_tangent_form_fails_generation_naming_the_entry():
     fields["tangent_form"] = wrong
     with pytest.raises(SpecError, match="spec entry 'to_rotvec': tangent_form"):
         check_tangent_form(Op(**fields))
+
+
+def test_a_tangent_form_that_is_nan_somewhere_fails_generation_naming_the_entry():
+    """A NaN compares false with everything: a stated form that is NaN at a check input
+    (log(0) - log(0) at the identity, exactly 0 elsewhere) must fail, not pass unseen."""
+    import sympy as sp
+
+    from spec.core import Op, dot, let
+    from spec.lie import log_unit
+
+    base = spec.OPS["to_rotvec"]
+
+    def nan_at_identity(q):
+        h, J = log_unit(q)
+        v = sp.Matrix(q[1:])
+        a, b = let(sp.log(dot(v, v))), let(sp.log(dot(v, v)))
+        return 2 * h, J.matrix() + (a - b) * sp.ones(3, 3)
+
+    fields = {f: getattr(base, f) for f in Op.__dataclass_fields__ if f != "_cache"}
+    fields["tangent_form"] = nan_at_identity
+    with pytest.raises(SpecError, match="spec entry 'to_rotvec': tangent_form .* is nan"):
+        check_tangent_form(Op(**fields))
