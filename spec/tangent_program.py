@@ -38,7 +38,17 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
-from .core import _ACTIVE, DEFAULT_BUILD, Build, JacobianProgram, Program, SpecError, _Builder, _inputs_in_range
+from .core import (
+    _ACTIVE,
+    DEFAULT_BUILD,
+    Build,
+    JacobianProgram,
+    Program,
+    SpecError,
+    _Builder,
+    _inputs_in_range,
+    _user_frame,
+)
 
 # an inlined binding larger than this (SymPy operations) stays a symbol of its own
 INLINE_LIMIT = 80
@@ -290,6 +300,12 @@ def stated_program(op, build: Build) -> TangentProgram:
     _ACTIVE.append(builder)
     try:
         res = op.tangent_form(*syms)
+    except SpecError:
+        raise
+    except Exception as exc:  # as Op.program: a user's entry fails naming its file and line
+        if op.origin is None:
+            raise
+        raise SpecError(op, f"tangent_form failed: {_user_frame(exc, op.origin)}") from exc
     finally:
         _ACTIVE.pop()
     res = tuple(res) if isinstance(res, (tuple, list)) else (res,)

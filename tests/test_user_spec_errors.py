@@ -110,6 +110,24 @@ def test_a_catalog_entry_given_the_wrong_shape_says_which_argument(tmp_path):
     _fails_naming(res, path, "swapped", _line_of(path, "@op("), "rotate(q, v): argument 'q' must be a 4-vector")
 
 
+def test_a_failing_tangent_form_names_the_entry_file_and_line(tmp_path):
+    path = _module(
+        tmp_path,
+        """
+        def _form(q):
+            return q[4], sp.zeros(1, 3)
+
+
+        @op(doc="Its w component.", inputs={"q": Q}, outputs={"w": S}, tol=1, tangent_jacobians=True, tangent_form=_form)
+        def w_of(q):
+            return q[0]
+        """,
+    )
+    res = _generate(path, tmp_path / "out")
+    msg = _fails_naming(res, path, "w_of", _line_of(path, "@op("), "tangent_form failed: IndexError")
+    assert f"(line {_line_of(path, 'q[4]')})" in msg and "Traceback" not in res.stderr
+
+
 def test_an_error_outside_any_entry_names_the_file_and_line(tmp_path):
     path = _module(tmp_path, "X = undefined_name + 1\n")
     res = _generate(path, tmp_path / "out")
