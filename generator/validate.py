@@ -373,19 +373,20 @@ def check_tangent_form(op):
             cond_f = _mp_function(stated.inputs, stated.bindings, [sp.Piecewise((1, c), (0, True)) for c in conds])
             seen = [set() for _ in conds]
             for values, flat, want in zip(inputs, flat_sets, wants):
-                got = got_f(*flat)
+                try:
+                    got = got_f(*flat)
+                except ArithmeticError as exc:  # mpmath: 1/0 raises (the float edges gave inf)
+                    raise SpecError(
+                        op, f"tangent_form ({fmt.name}): {type(exc).__name__} ({exc}) at {_at(values)}"
+                    ) from exc
                 for i, taken in enumerate(cond_f(*flat)):
                     seen[i].add(int(taken))
                 for i, (g, w) in enumerate(zip(got, want)):
                     if not abs(g - w) <= _form_agree(fmt) * max(1, abs(w)):  # a NaN fails too
-                        at = ", ".join(
-                            f"{k}={[mpmath.nstr(c, 8) for c in np.ravel(np.array(v, dtype=object))]}"
-                            for k, v in values.items()
-                        )
                         raise SpecError(
                             op,
                             f"tangent_form ({fmt.name}): result {_result_name(op, i)} is {mpmath.nstr(g, 20)}, the derived "
-                            f"tangent program gives {mpmath.nstr(w, 20)} at {at}",
+                            f"tangent program gives {mpmath.nstr(w, 20)} at {_at(values)}",
                         )
             for c, s in zip(conds, seen):
                 if len(s) < 2:
@@ -394,6 +395,15 @@ def check_tangent_form(op):
                         f"tangent_form ({fmt.name}): the check's inputs never take the "
                         f"{'false' if 1 in s else 'true'} side of where({sp.sstr(c)[:80]}); it is unverified there",
                     )
+
+
+def _at(values) -> str:
+    """The inputs of one check, for a message: q=['0.5', ...], t=['0.8']."""
+    import mpmath
+
+    return ", ".join(
+        f"{k}={[mpmath.nstr(c, 8) for c in np.ravel(np.array(v, dtype=object))]}" for k, v in values.items()
+    )
 
 
 def _result_name(op, i):

@@ -171,3 +171,27 @@ def test_a_user_module_is_not_named_like_a_package_it_would_shadow(tmp_path):
     path.write_text(HEAD)
     with pytest.raises(SpecError, match="would shadow a package"):
         spec.user.load(path)
+
+
+def test_a_tangent_form_dividing_by_zero_at_a_check_input_names_the_entry(tmp_path):
+    """1/t: finite at the float edge inputs (t = 0.25), a ZeroDivisionError in mpmath at the
+    check's t = 0: one line naming the entry and the inputs, no traceback."""
+    path = _module(
+        tmp_path,
+        """
+        from spec import let
+
+
+        def _form(q, t):
+            inv = let(1 / t)
+            return t * q[0], sp.Matrix([[-t * q[1] / 2, -t * q[2] / 2, -t * q[3] / 2]]), sp.Matrix([[q[0] * inv * t]])
+
+
+        @op(doc="t w.", inputs={"q": Q, "t": S}, outputs={"w": S}, tol=1, tangent_jacobians=True, tangent_form=_form)
+        def tw(q, t):
+            return t * q[0]
+        """,
+    )
+    res = _generate(path, tmp_path / "out")
+    msg = _fails_naming(res, path, "tw", _line_of(path, "@op("), "tangent_form (float64): ZeroDivisionError")
+    assert "t=['0.0']" in msg and "Traceback" not in res.stderr
