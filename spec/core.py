@@ -553,6 +553,24 @@ def let(x):
     return sym
 
 
+def total_derivative(expr, tangent: dict, known: set) -> dict:
+    """{direction: d expr / d direction} by the chain rule over the symbols of ``known``
+    whose derivatives ``tangent`` holds ({symbol: {direction: derivative}}), zeros left
+    out, in direction order (the forward mode of :func:`_differentiate` and of
+    spec.tangent_program)."""
+    d: dict = {}
+    for s in sorted(expr.free_symbols & known, key=lambda x: x.name):
+        ts = tangent.get(s)
+        if not ts:
+            continue
+        de = sp.diff(expr, s)
+        if de == 0:
+            continue
+        for j, dsj in ts.items():
+            d[j] = d.get(j, sp.Integer(0)) + de * dsj
+    return {j: d[j] for j in sorted(d) if d[j] != 0}
+
+
 def _differentiate(prog: Program) -> JacobianProgram:
     xs = [x for arg in prog.inputs for x in arg]
     bindings = list(prog.bindings)
@@ -561,17 +579,7 @@ def _differentiate(prog: Program) -> JacobianProgram:
     known = set(xs)
 
     def total(expr):
-        d = {}
-        for s in sorted(expr.free_symbols & known, key=lambda x: x.name):
-            ts = tangent.get(s)
-            if not ts:
-                continue
-            de = sp.diff(expr, s)
-            if de == 0:
-                continue
-            for j, dsj in ts.items():
-                d[j] = d.get(j, sp.Integer(0)) + de * dsj
-        return {j: d[j] for j in sorted(d) if d[j] != 0}
+        return total_derivative(expr, tangent, known)
 
     for sym, expr in prog.bindings:
         known.add(sym)

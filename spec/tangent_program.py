@@ -48,6 +48,7 @@ from .core import (
     _Builder,
     _inputs_in_range,
     _user_frame,
+    total_derivative,
 )
 
 # an inlined binding larger than this (SymPy operations) stays a symbol of its own
@@ -176,18 +177,7 @@ class _Forward:
                     self.tangent[sym][c] = t
 
     def total(self, expr) -> dict:
-        expr = sp.sympify(expr)
-        d: dict = {}
-        for s in sorted(expr.free_symbols & self.known, key=lambda x: x.name):
-            ts = self.tangent.get(s)
-            if not ts:
-                continue
-            de = sp.diff(expr, s)
-            if de == 0:
-                continue
-            for c, dsc in ts.items():
-                d[c] = d.get(c, sp.Integer(0)) + de * dsc
-        return {c: d[c] for c in sorted(d) if d[c] != 0}
+        return total_derivative(sp.sympify(expr), self.tangent, self.known)
 
     def column_matrix(self, exprs, n) -> sp.Matrix:
         rows = [self.total(e) for e in exprs]
