@@ -626,3 +626,15 @@ def test_verify_runs_without_the_spec_sympy_mpmath_or_the_generator(tmp_path):
     assert ops == {"multiply": "fail", "conjugate": "pass"}
     q = subprocess.run([PY, "-c", "import sympy"], cwd=tmp_path, env=env, capture_output=True, text=True)
     assert q.returncode != 0  # the blocker works
+
+
+def test_report_lists_a_failing_jacobian_with_unstated_entries():
+    """A failing Jacobian may hold None (unstated) and NONFINITE entries (the protocol allows
+    both); the report's line for it once raised TypeError formatting them with %.17g."""
+    from conformance import judge
+    from conformance.verify.report import _failure
+
+    f = judge.CaseVerdict("q=1", ["ordinary"], "ordinary", "fail", {"q": [1.0, 0.0, 0.0, 0.0]})
+    f.what, f.error, f.expected, f.got = "d_q", math.inf, [1.0, 0.5], [None, judge.NONFINITE]
+    line = _failure(f)
+    assert line.endswith("expected [1, 0.5]; got [None, NONFINITE].") and "(d_q, inf eps)" in line, line

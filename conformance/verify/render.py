@@ -68,23 +68,23 @@ def summary(r) -> str:
     )
 
 
-def _values(vals) -> str:
+def values(vals, number=lambda x: repr(float(x))) -> str:
+    """A failing check's numbers as a list (a refusal message as it is); a Jacobian entry
+    the implementation left unstated is None, one it only said is not finite NONFINITE."""
     if isinstance(vals, str):
         return vals
-    return (
-        "[" + ", ".join(repr(float(x)) if x is not None and x is not judge.NONFINITE else repr(x) for x in vals) + "]"
-    )
+    return "[" + ", ".join(number(x) if x is not None and x is not judge.NONFINITE else repr(x) for x in vals) + "]"
 
 
 def largest(r, n) -> str:
     lines = [f"{r.op}: the {min(n, len(r.failures))} largest errors of {len(r.failures)} failing cases"]
     for f in r.worst_failures(n):
-        ins = ", ".join(f"{k}={_values(v) if isinstance(v, list) else repr(v)}" for k, v in f.inputs.items())
+        ins = ", ".join(f"{k}={values(v) if isinstance(v, list) else repr(v)}" for k, v in f.inputs.items())
         lines += [
             f"  {fmt(f.error)} eps  {f.what}  case {f.case!r} [{', '.join(f.tags)}]",
             f"      inputs   {ins}",
-            f"      expected {_values(f.expected)}",
-            f"      got      {_values(f.got)}",
+            f"      expected {values(f.expected)}",
+            f"      got      {values(f.got)}",
         ]
     return "\n".join(lines)
 

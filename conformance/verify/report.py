@@ -39,6 +39,18 @@ def _tags(failures) -> str:
     return ", ".join(f"{t} {n}" for t, n in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
 
 
+def _failure(f) -> str:
+    """One failing case: inputs, expected and got (17 digits), its error."""
+    ins = "; ".join(f"{k} = {v!r}" for k, v in f.inputs.items())
+    err = "inf" if f.error == math.inf else f"{f.error:.3g}"
+    exp, got = render.values(f.expected, _digits), render.values(f.got, _digits)
+    return f"  - `{f.case}` ({f.what}, {err} eps): inputs {ins}; expected {exp}; got {got}."
+
+
+def _digits(x) -> str:
+    return f"{x:.17g}"
+
+
 def _run(key, names, directory, timeout):
     adapter = libraries.adapter(key)
     impl = adapter.implementation(key, timeout)
@@ -121,12 +133,7 @@ def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> s
         out.append("")
         for r in failing:
             out.append(f"- **`{r.op}`**: {render.summary(r).split(': ', 1)[1]}; by tag: {_tags(r.failures)}.")
-            for f in r.worst_failures(show):
-                got = f.got if isinstance(f.got, str) else "[" + ", ".join(f"{x:.17g}" for x in f.got) + "]"
-                exp = "[" + ", ".join(f"{x:.17g}" for x in f.expected) + "]"
-                ins = "; ".join(f"{k} = {v!r}" for k, v in f.inputs.items())
-                err = "inf" if f.error == math.inf else f"{f.error:.3g}"
-                out.append(f"  - `{f.case}` ({f.what}, {err} eps): inputs {ins}; expected {exp}; got {got}.")
+            out += [_failure(f) for f in r.worst_failures(show)]
     out += ["", "## Plain-text tables", ""]
     for _key, impl, results, _ in runs:
         out += [f"### {impl.name}", "", "```", render.table(results), "```", ""]
