@@ -17,7 +17,7 @@ from _seed_math import qmul
 
 import spec
 from conformance import reference
-from generator.validate import _mp_function, _tangent_results, check_tangent_form
+from generator.validate import _mp_function, _tangent_results, check_tangent_form, validate
 from spec.core import FLOAT32, FLOAT64, Build, SpecError
 from spec.tangent_program import is_quaternion, tangent_shapes
 
@@ -282,10 +282,10 @@ def test_a_wrong_tangent_form_fails_generation_naming_the_entry():
     fields = {f: getattr(base, f) for f in Op.__dataclass_fields__ if f != "_cache"}
     fields["tangent_form"] = wrong
     with pytest.raises(SpecError, match="spec entry 'to_rotvec': tangent_form"):
-        check_tangent_form(Op(**fields))
+        validate(Op(**fields))  # what generation runs on every entry before lowering it
 
 
-def test_a_tangent_form_that_is_nan_somewhere_fails_generation_naming_the_entry():
+def test_a_tangent_form_that_is_nan_somewhere_fails_the_check_naming_the_entry():
     """A NaN compares false with everything: a stated form that is NaN at a check input
     (log(0) - log(0) at the identity, exactly 0 elsewhere) must fail, not pass unseen."""
     import sympy as sp
