@@ -41,9 +41,10 @@ def test_a_subset_of_the_catalog_for_firmware_passes_the_shipped_vectors(tmp_pat
         "fw_rotate_with_tangent_jacobians",
     ]
     verify = [sys.executable, "-m", "conformance.verify", "--c-source", src, "--prefix", "fw_"]
-    res = subprocess.run([*verify, "--op", "rotate", "--op", "multiply"], cwd=ROOT, capture_output=True, text=True)
+    ops = [x for op in ("rotate", "multiply", "rotate_tangent", "multiply_tangent") for x in ("--op", op)]
+    res = subprocess.run([*verify, *ops], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr
-    assert "2 pass, 0 fail" in res.stdout
+    assert "4 pass, 0 fail (0 with a defect), 0 not provided" in res.stdout  # the tangent functions too
 
 
 def test_a_package_may_mix_user_entries_and_quatspecs(tmp_path):
