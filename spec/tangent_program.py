@@ -47,6 +47,7 @@ from .core import (
     SpecError,
     _Builder,
     _inputs_in_range,
+    _user_frame,
     chain_rule,
 )
 
@@ -289,6 +290,12 @@ def stated_program(op, build: Build) -> TangentProgram:
     _ACTIVE.append(builder)
     try:
         res = op.tangent_form(*syms)
+    except SpecError:
+        raise
+    except Exception as exc:  # as Op.program: a user's entry fails naming its file and line
+        if op.origin is None:
+            raise
+        raise SpecError(op, f"tangent_form failed: {_user_frame(exc, op.origin)}") from exc
     finally:
         _ACTIVE.pop()
     res = tuple(res) if isinstance(res, (tuple, list)) else (res,)

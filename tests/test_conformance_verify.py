@@ -202,11 +202,17 @@ def test_wrong_toy_over_c_abi(tmp_path):
 
 
 def test_generated_c_passes_over_c_abi(tmp_path):
-    """The C ABI path itself is right: the generated library, compiled by verify, conforms."""
-    p, _, res = result(tmp_path, "--c-source", ROOT / "generated/c/quatspec.c", "--op", "slerp", "--op", "log")
+    """The C ABI path itself is right: the generated library, compiled by verify, conforms,
+    its tangent functions too (a tangent document names its function, which verify's worker
+    calls: the header it is sent carries the name)."""
+    ops = ("slerp", "log", "to_rotvec_tangent")
+    p, _, res = result(
+        tmp_path, "--c-source", ROOT / "generated/c/quatspec.c", *[x for op in ops for x in ("--op", op)]
+    )
     assert p.returncode == 0, p.stdout
-    assert res["slerp"]["status"] == "pass" and res["slerp"]["jacobians_provided"]
-    assert res["slerp"]["worst_jacobian_eps"] is not None
+    for op in ("slerp", "to_rotvec_tangent"):
+        assert res[op]["status"] == "pass" and res[op]["jacobians_provided"], res[op]
+        assert res[op]["worst_jacobian_eps"] is not None
 
 
 def test_show_lists_the_largest_errors_ordinary_first(tmp_path):
@@ -345,6 +351,16 @@ def test_wrong_signature_is_a_compile_error_naming_the_function(tmp_path):
     src.write_text("void qs_multiply(const double *q, double *out) { out[0] = q[0]; }\n")
     p = verify("--c-source", src, "--op", "multiply")
     one_line_error(p, 2, str(src), "does not compile", "qs_multiply")
+
+
+def test_wrong_tangent_signature_is_a_compile_error_naming_the_function(tmp_path):
+    """A tangent document (to_rotvec_tangent) is one function, qs_to_rotvec_with_tangent_jacobians,
+    whose prototype verify declares as generated/c/quatspec.h does (it once declared
+    qs_to_rotvec_tangent[_with_jacobians], which no one defines, and not this one)."""
+    src = tmp_path / "sigt.c"
+    src.write_text("void qs_to_rotvec_with_tangent_jacobians(const double *q, double *out) { out[0] = q[0]; }\n")
+    p = verify("--c-source", src, "--op", "to_rotvec_tangent")
+    one_line_error(p, 2, str(src), "does not compile", "qs_to_rotvec_with_tangent_jacobians")
 
 
 def test_float_signature_under_the_double_name_is_a_compile_error(tmp_path):
@@ -610,3 +626,15 @@ def test_verify_runs_without_the_spec_sympy_mpmath_or_the_generator(tmp_path):
     assert ops == {"multiply": "fail", "conjugate": "pass"}
     q = subprocess.run([PY, "-c", "import sympy"], cwd=tmp_path, env=env, capture_output=True, text=True)
     assert q.returncode != 0  # the blocker works
+
+
+def test_report_lists_a_failing_jacobian_with_unstated_entries():
+    """A failing Jacobian may hold None (unstated) and NONFINITE entries (the protocol allows
+    both); the report's line for it once raised TypeError formatting them with %.17g."""
+    from conformance import judge
+    from conformance.verify.report import _failure
+
+    f = judge.CaseVerdict("q=1", ["ordinary"], "ordinary", "fail", {"q": [1.0, 0.0, 0.0, 0.0]})
+    f.what, f.error, f.expected, f.got = "d_q", math.inf, [1.0, 0.5], [None, judge.NONFINITE]
+    line = _failure(f)
+    assert line.endswith("expected [1, 0.5]; got [None, NONFINITE].") and "(d_q, inf eps)" in line, line
