@@ -18,7 +18,7 @@ RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
 SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: help lint all setup generate check-generated build c-runner c-runner-sanitize c-matrix eigen-adapter conformance-report check vectors test bench clean fuzz fuzz-short install wheel accuracy-plot
+.PHONY: help lint all setup generate check-generated build c-runner c-runner-sanitize c-matrix eigen-adapter conformance-report check vectors vectors-check test bench clean fuzz fuzz-short install wheel accuracy-plot
 .DEFAULT_GOAL := all
 
 # Stamps under build/stamps record when a step last succeeded; a step re-runs only when one
@@ -156,6 +156,11 @@ accuracy-plot: setup eigen-adapter ## docs/accuracy.{json,png}: error in eps aga
 
 vectors: setup ## recompute the conformance vectors from the spec at 60 digits (~2 min)
 	$(PY) -m conformance.vectors
+
+# what `make test` asks in seconds (the digests in index.json and a sample of every op's
+# cases, tests/test_vectors_current.py), asked in full: every case computed again
+vectors-check: setup ## fail if any conformance vector is stale, every case computed again (~2 min; CI runs it)
+	$(PY) -m conformance.vectors --check
 
 check: setup build ## check every target against the vectors (always) and print the table
 	$(PY) -m conformance.report

@@ -67,8 +67,14 @@ def vector_dir(directory: Path = VECTOR_DIR, precision=None) -> Path:
     return Path(directory) if name == "float64" else Path(directory) / name
 
 
-def index_text(names) -> str:
-    return json.dumps({"format": INDEX_FORMAT, "ops": list(names)}, indent=1) + "\n"
+def index_text(names, built_from=None) -> str:
+    """index.json: the operations in catalog order and, for quatspec's own set, what it was
+    built from (``built_from``: digests of its sources and of its files, written by
+    conformance.vectors and checked by ``python -m conformance.vectors --check --sample``)."""
+    doc: dict = {"format": INDEX_FORMAT, "ops": list(names)}
+    if built_from is not None:
+        doc["built_from"] = built_from
+    return json.dumps(doc, indent=1) + "\n"
 
 
 def op_names(directory: Path = VECTOR_DIR) -> list:

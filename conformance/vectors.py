@@ -4,6 +4,12 @@ Jacobians, computed from the spec at 60 digits and rounded once to the nearest d
   python -m conformance.vectors            rewrite conformance/vectors/ (JSON, mirrors, index)
                                            and conformance/vectors/float32/
   python -m conformance.vectors --check    fail (exit 1) if the checked-in set is stale
+                                           (every case computed again, ~2 min: `make vectors-check`)
+  python -m conformance.vectors --check --sample
+                                           the same question in seconds (what the test suite
+                                           asks): the digests in index.json against the
+                                           sources and the files, and a sample of every op's
+                                           cases computed again (see "What the set is built from")
   python -m conformance.vectors --mirror   only rewrite the .txt mirrors from the .json files
   python -m conformance.vectors --spec my_residuals.py --out DIR
                                            the vectors of a user's spec module (spec.user) in
@@ -18,11 +24,26 @@ once for float32 (conformance/vectors/float32/: the same cases with their inputs
 to float and the expected values of the spec at those inputs, see conformance/judge.py).  Each case carries the scale its errors are
 measured against ("scales"), so every judge (conformance/judge.py, runner.c) computes
 error = max|got - expected| / (eps scale) and compares it with the op's tolerance in eps.
+
+What the set is built from: quatspec's index.json records ``built_from``, the SHA-256 of
+the sources the vectors are computed from (:func:`sources`: every module of spec/ and
+conformance/ that this module reaches, function-local imports included) and of the files
+written (every vector file but that index).  ``--check --sample`` then answers "is the
+set stale?" without computing all of it: the sources digest says nothing they are made
+from changed since they were written, the files digest that no file changed since (any
+byte of any vector, mirror or float32 file), and a sample of every op's cases computed
+again (:func:`sample`: the first case of every kind, i.e. of every tag set, and every
+``SAMPLE_EVERY``-th case; header, case ids and order in full) says the files are what these
+sources give in this environment (mpmath and SymPy are not in the digest: the sample is
+what checks them).  The full ``--check`` computes every case, as the writer does.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
+import hashlib
+import json
 import math
 import multiprocessing
 import os
@@ -40,6 +61,8 @@ from .errors import ConformanceError
 from .mirror import with_mirrors
 from .ranges import beyond_ordinary
 from .vector_io import FORMAT, INDEX, VECTOR_DIR, decode, dumps, encode, index_text, vector_dir
+
+ROOT = Path(__file__).resolve().parent.parent
 
 TINY = 2.0**-1022  # the smallest scale a case gets (a subnormal result counts its spacing)
 RANGE_DEFECTS: list = []  # (op, case id, "value" | "jacobian", findings): lost to the double range
@@ -248,6 +271,180 @@ def _relative(precision_name, file_name) -> str:
     return str(vector_dir(Path("."), precision_name) / file_name)
 
 
+# ------------------------------------------------------------ what the set is built from
+def _module_file(dotted: str) -> Path | None:
+    """The file of module ``dotted`` in this source tree (spec, conformance), else None."""
+    base = ROOT.joinpath(*dotted.split("."))
+    for path in (base.with_suffix(".py"), base / "__init__.py"):
+        if path.is_file():
+            return path
+    return None
+
+
+def _imports(path: Path) -> set:
+    """The dotted names of every module ``path`` imports, anywhere in the file (function
+    bodies too), with their parent packages (importing a.b runs a/__init__.py)."""
+    package = list(path.relative_to(ROOT).with_suffix("").parts[:-1])
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = package[: len(package) - node.level + 1] if node.level else []
+            mod = ".".join(base + ([node.module] if node.module else []))
+            names.add(mod)
+            names |= {f"{mod}.{a.name}" for a in node.names}  # "from . import cases" imports a module
+    return {".".join(n.split(".")[:k]) for n in names for k in range(1, n.count(".") + 2)}
+
+
+def sources() -> list[Path]:
+    """The files the vector set is computed from: this module and every module of this
+    source tree it reaches (spec/, the rest of conformance/), in path order."""
+    todo, seen = [Path(__file__).resolve()], set()
+    while todo:
+        path = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        todo += [f for f in map(_module_file, _imports(path)) if f is not None]
+    return sorted(seen)
+
+
+def _digest(items) -> str:
+    """SHA-256 of (name, bytes) pairs, each framed by its name and length."""
+    h = hashlib.sha256()
+    for name, data in sorted(items):
+        h.update(f"{name}\n{len(data)}\n".encode())
+        h.update(data)
+    return h.hexdigest()
+
+
+def sources_digest() -> str:
+    return _digest((p.relative_to(ROOT).as_posix(), p.read_bytes()) for p in sources())
+
+
+def _set_names(everything) -> list:
+    """Every file of quatspec's vector set, relative to its directory, but the float64
+    index (which records the digests)."""
+    names = [_relative(p.name, f"{n}{ext}") for p in PRECISIONS for n in everything for ext in (".json", ".txt")]
+    return names + [_relative(p.name, INDEX) for p in PRECISIONS if p is not judge.FLOAT64]
+
+
+def files_digest(files: dict) -> str:
+    """SHA-256 of the set's files ({relative name: text}, the float64 index left out)."""
+    return _digest((n, t.encode()) for n, t in files.items() if n != _relative(judge.FLOAT64.name, INDEX))
+
+
+def _with_built_from(files: dict, out: Path, everything) -> dict:
+    """``files`` and the float64 index recording what the set is built from; the digest of
+    the files covers the whole set (files not in ``files``, when only some ops were built,
+    as they are in ``out``)."""
+    whole = {n: files[n] if n in files else _read(out / n) for n in _set_names(everything)}
+    built_from = {"sources": sources_digest(), "vectors": files_digest(whole)}
+    return {**files, _relative(judge.FLOAT64.name, INDEX): index_text(everything, built_from)}
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_text()
+    except FileNotFoundError:
+        return ""
+
+
+SAMPLE_EVERY = 16
+
+
+def sample(op, cases) -> list[int]:
+    """The indices of the cases ``--check --sample`` computes again: the first case of every
+    kind (its tags, and whether it lies beyond the ordinary range), so every random,
+    edge, paired, near-singular and bad-input class of every op is computed, and every
+    ``SAMPLE_EVERY``-th case besides."""
+    seen, chosen = set(), []
+    for i, c in enumerate(cases):
+        kind = (tuple(c.tags), beyond_ordinary(op.name, c.inputs))
+        if kind not in seen or i % SAMPLE_EVERY == 0:
+            seen.add(kind)
+            chosen.append(i)
+    return chosen
+
+
+def _case_id(line: str):
+    """The id of a case line as ``dumps`` writes it (the entry's first key), else None."""
+    if not line.startswith('{"id":'):
+        return None
+    try:
+        cid, _ = json.decoder.scanstring(line, 7)
+    except (ValueError, IndexError):
+        return None
+    return cid
+
+
+def _check_sample_one(task):
+    """(name, problems, cases computed, cases) of one op: its files of every precision
+    against a fresh header, the full list of case ids and the sampled cases (a pool task)."""
+    name, directory = task
+    op = catalog.entry(name)
+    cases = cases_for(op)
+    chosen = sample(op, cases)
+    entries64 = {
+        i: _entry(op, cases[i].id, cases[i].tags, cases[i].inputs, cases[i].jacobian_checked, TINY) for i in chosen
+    }
+    problems = []
+    for p in PRECISIONS:
+        rel = _relative(p.name, f"{name}.json")
+        lines = _read(vector_dir(directory, p.name) / f"{name}.json").split("\n")
+        if lines[0] != dumps({**_header(op, p), "cases": []}).split("\n")[0]:
+            problems.append(f"{rel}: the header")
+            continue
+        if len(lines) != len(cases) + 3 or lines[-2:] != ["]}", ""]:
+            problems.append(f"{rel}: {len(lines) - 3} cases, the spec gives {len(cases)}")
+            continue
+        ids = [_case_id(line) for line in lines[1:-2]]
+        if ids != [c.id for c in cases]:
+            problems.append(f"{rel}: the case ids or their order")
+            continue
+        for i in chosen:
+            e = entries64[i] if p is judge.FLOAT64 else _float32_entry(op, cases[i], entries64[i])
+            if lines[i + 1] != json.dumps(e, separators=(",", ":")) + ("," if i < len(cases) - 1 else ""):
+                problems.append(f"{rel}: case {cases[i].id}")
+    return name, problems, len(chosen), len(cases)
+
+
+def check_sample(directory: Path = VECTOR_DIR, names=None, jobs=None, log=print) -> list:
+    """What is stale in quatspec's vector set in ``directory`` (an empty list: nothing),
+    judged by the digests in its index.json and a sample of every op (or of ``names``)
+    computed again; see the module docstring."""
+    everything = list(catalog.entries())
+    problems = []
+    try:
+        index = json.loads((directory / INDEX).read_text())
+    except (OSError, ValueError):
+        index = {}
+    built_from = index.get("built_from") or {}
+    if index.get("ops") != everything:
+        problems.append(f"{INDEX}: not the catalog's operations in catalog order")
+    if built_from.get("sources") != sources_digest():
+        problems.append(
+            f"{INDEX}: the vectors were built from other sources (spec/ or conformance/ changed since they were written)"
+        )
+    whole = {n: _read(directory / n) for n in _set_names(everything)}
+    if built_from.get("vectors") != files_digest(whole):
+        changed = [n for n, t in whole.items() if not t]
+        problems.append(
+            f"{INDEX}: the vector files are not those written with it"
+            + (f" (missing: {', '.join(changed[:5])})" if changed else " (a file was changed or replaced since)")
+        )
+    todo = [(n, directory) for n in everything if not names or n in names]
+    jobs = max(1, min(len(todo), jobs or os.cpu_count() or 1))
+    computed = total = 0
+    with multiprocessing.get_context("fork").Pool(jobs) as pool:
+        for _, found, k, n in pool.imap(_check_sample_one, todo):
+            problems += found
+            computed, total = computed + k, total + n
+    log(f"  sampled {computed} of {total} cases of {len(todo)} ops (each in float64 and float32)")
+    return problems
+
+
 def _report_range_defects():
     if RANGE_DEFECTS:
         by_op = Counter((name, kind) for name, _, kind, _ in RANGE_DEFECTS)
@@ -265,6 +462,11 @@ def main(argv=None) -> int:
         prog="python -m conformance.vectors", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--check", action="store_true", help="fail if the checked-in vectors are stale")
+    ap.add_argument(
+        "--sample",
+        action="store_true",
+        help="with --check: the digests in index.json and a sample of every op's cases instead of every case",
+    )
     ap.add_argument("--op", action="append", help="only this operation (repeatable)")
     ap.add_argument("--mirror", action="store_true", help="only rewrite the .txt mirrors of the .json files")
     ap.add_argument("--jobs", type=int, help="processes building the ops (default: one per CPU)")
@@ -284,6 +486,15 @@ def main(argv=None) -> int:
         out = args.out or VECTOR_DIR
         everything = list(catalog.entries())
         names = [n for n in everything if not op_filter or n in op_filter]
+        if args.sample:
+            if not args.check or args.spec is not None or args.mirror:
+                raise ConformanceError("--sample goes with --check, on quatspec's own set")
+            stale = check_sample(out, op_filter, jobs=args.jobs)
+            if stale:
+                print(f"conformance vectors are stale: {'; '.join(stale[:20])}; run `make vectors`", file=sys.stderr)
+                return 1
+            print("conformance vectors are current (digests in index.json, and a sample computed again)")
+            return 0
         if args.mirror:
             jsons = {_relative(p.name, f"{n}.json"): "" for p in PRECISIONS for n in names}
             files = with_mirrors({k: (out / k).read_text() for k in jsons})
@@ -296,6 +507,8 @@ def main(argv=None) -> int:
         return 2
     for p in PRECISIONS:
         files[_relative(p.name, INDEX)] = index_text(everything)
+    if args.spec is None:  # quatspec's own set records what it is built from
+        files = _with_built_from(files, out, everything)
     if args.check:
         stale = [n for n, text in files.items() if not (out / n).exists() or (out / n).read_text() != text]
         if stale:

@@ -24,6 +24,11 @@ def pytest_addoption(parser):
         action="store_true",
         help="refresh generated/ and the conformance vectors instead of failing when stale",
     )
+    parser.addoption(
+        "--full-vectors",
+        action="store_true",
+        help="compute every conformance vector again (`make vectors-check`) instead of the digests and a sample",
+    )
 
 
 ROOT = Path(__file__).resolve().parent.parent
