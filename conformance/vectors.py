@@ -368,15 +368,18 @@ def sample(op, cases) -> list[int]:
     return chosen
 
 
+_DECODER = json.JSONDecoder()
+
+
 def _case_id(line: str):
     """The id of a case line as ``dumps`` writes it (the entry's first key), else None."""
     if not line.startswith('{"id":'):
         return None
     try:
-        cid, _ = json.decoder.scanstring(line, 7)
-    except (ValueError, IndexError):
+        cid, _ = _DECODER.raw_decode(line, 6)
+    except ValueError:
         return None
-    return cid
+    return cid if isinstance(cid, str) else None
 
 
 def _check_sample_one(task):
