@@ -17,12 +17,12 @@ import ctypes
 import functools
 import math
 import random
-import subprocess
 import sys
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
+import _cbuild
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -172,7 +172,7 @@ def build_rows_driver(out: Path, library: Path | None = None) -> Path:
     else:
         lib = Path(library)
         cmd += ["-O2", f"-L{lib.parent}", f"-l:{lib.name}", f"-Wl,-rpath,{lib.parent}"]
-    subprocess.run(cmd + ["-o", str(out), "-lm"], check=True)
+    _cbuild.run(cmd + ["-o", str(out), "-lm"], check=True)
     return out
 
 

@@ -1,6 +1,10 @@
 """The C target compiles warning-free under gcc and clang with the project's strict flags,
 runs clean under AddressSanitizer + UBSan over the whole vector set, and `make build`
-produces the static and shared libraries."""
+produces the static and shared libraries.
+
+The objects compiled here are the session's (tests/_cbuild.py): the -O2 one checked for
+warnings is the library the NumPy tests load, the sanitizer build the one
+tests/test_conformance_c_runner.py links into its sanitizer runner."""
 
 import json
 import os
@@ -9,20 +13,24 @@ import subprocess
 import sys
 from pathlib import Path
 
+import _cbuild
 import pytest
-from conftest import ROOT, STRICT, build_c_library
+from conftest import C_SOURCES, ROOT, STRICT, build_c_library
+
+CCS, OPTS = ["gcc", "clang"], ["-O0", "-O2", "-O3"]
+# the sanitizer build, as a library for ctypes (and linked into the sanitizer runner)
+SANITIZED = ("gcc", (*STRICT, *_cbuild.SANITIZE, "-fPIC", f"-I{_cbuild.GEN_C}"))
+PREFETCH: list = [(cc, tuple(_cbuild.library_flags(opt)), s) for opt in OPTS for cc in CCS for s in C_SOURCES]
+PREFETCH += [(*SANITIZED, s) for s in C_SOURCES]
 
 
 @pytest.mark.parametrize("src", ["quatspec.c", "quatspec_batch.c"])
-@pytest.mark.parametrize("cc", ["gcc", "clang"])
-@pytest.mark.parametrize("opt", ["-O0", "-O2", "-O3"])
-def test_compiles_without_warnings(cc, opt, src, tmp_path):
+@pytest.mark.parametrize("cc", CCS)
+@pytest.mark.parametrize("opt", OPTS)
+def test_compiles_without_warnings(cc, opt, src):
+    """(With -fPIC, as the libraries are compiled: these objects are the session's.)"""
     assert shutil.which(cc), f"{cc} is not installed (tools/setup.sh installs it with apt-get)"
-    res = subprocess.run(
-        [cc, *STRICT, opt, "-c", str(ROOT / "generated/c" / src), "-o", str(tmp_path / "q.o")],
-        capture_output=True,
-        text=True,
-    )
+    res = _cbuild.compile_object(cc, _cbuild.library_flags(opt), ROOT / "generated/c" / src)
     assert res.returncode == 0 and res.stderr == "", res.stderr
 
 
@@ -66,11 +74,10 @@ def test_make_build_makes_both_libraries():
     assert _native.load(ROOT / "build/c/libquatspec.so") is not None, "no batch kernels in libquatspec.so"
 
 
-def test_sanitizers_over_all_vectors(tmp_path):
-    """ASan + UBSan build, driven through ctypes by a child Python with the runtime preloaded."""
-    lib = build_c_library(
-        tmp_path / "libquatspec-asan.so", "gcc", ["-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all"]
-    )
+def _sanitized_run():
+    """The ASan + UBSan library driven over every vector through ctypes by a child Python
+    with the runtime preloaded: its CompletedProcess."""
+    lib = build_c_library(*SANITIZED)
     asan = subprocess.run(["gcc", "-print-file-name=libasan.so"], capture_output=True, text=True).stdout.strip()
     ubsan = subprocess.run(["gcc", "-print-file-name=libubsan.so"], capture_output=True, text=True).stdout.strip()
     code = (
@@ -89,7 +96,18 @@ def test_sanitizers_over_all_vectors(tmp_path):
         UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1",
         PYTHONPATH=str(ROOT),
     )
-    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
+    return _cbuild.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
+
+
+# the compile and the run (half a minute) start in the background when this module is collected
+SANITIZED_RUN = _cbuild.job("the sanitizer run over ctypes", _sanitized_run)
+PREFETCH.append(SANITIZED_RUN)
+
+
+def test_sanitizers_over_all_vectors():
+    """ASan + UBSan build (-O1, as `make c-runner-sanitize`), driven through ctypes by a
+    child Python with the runtime preloaded."""
+    res = SANITIZED_RUN.get()
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     assert "runtime error" not in res.stderr and "AddressSanitizer" not in res.stderr, res.stderr[-3000:]
     assert "failing: []" in res.stdout

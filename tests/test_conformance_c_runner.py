@@ -10,6 +10,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import _cbuild
 import pytest
 
 import spec
@@ -20,20 +21,10 @@ from spec.tangent_program import tangent_shapes
 DOCUMENTS = list(documents())
 ROOT = Path(__file__).resolve().parent.parent
 VECTORS = ROOT / "conformance" / "vectors"
-STRICT = [
-    "-std=c99",
-    "-Wall",
-    "-Wextra",
-    "-Wpedantic",
-    "-Wshadow",
-    "-Wdouble-promotion",
-    "-Wconversion",
-    "-Wcast-qual",
-    "-Wstrict-prototypes",
-    "-Werror",
-]
-SANITIZE = ["-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined", "-fno-sanitize-recover=all"]
+STRICT = _cbuild.STRICT
+SANITIZE = _cbuild.SANITIZE
 SOURCES = [ROOT / "conformance/c_runner/runner.c", ROOT / "generated/c/quatspec_dispatch.c"]
+LIBRARY = ROOT / "generated/c/quatspec.c"
 
 
 def _need(tool, package):
@@ -41,13 +32,27 @@ def _need(tool, package):
         pytest.fail(f"{tool} not found: install it (apt-get install {package}, or `make setup` as root)")
 
 
-def build(out, cc="cc", flags=("-O2",), library=ROOT / "generated/c/quatspec.c"):
+def _flags(flags):
+    return (*STRICT, *flags, "-fPIC", f"-I{_cbuild.GEN_C}")
+
+
+def build(cc="cc", flags=("-O2",), library=LIBRARY):
+    """The runner linked to ``library``: runner.c, the dispatch table and the library, each
+    compiled once per session per (compiler, flags) (tests/_cbuild.py; the -O2 quatspec.c
+    is the one tests/test_c_build.py checks, the sanitizer one its ctypes library)."""
     _need(cc, {"cc": "gcc", "gcc": "gcc", "clang": "clang"}.get(cc, cc))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    cmd = [cc, *STRICT, *flags, f"-I{ROOT / 'generated/c'}", *map(str, SOURCES), str(library), "-lm", "-o", str(out)]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
-    return out
+    return _cbuild.executable(cc, _flags(flags), [*SOURCES, library])
+
+
+PREFETCH = [("cc", _flags(("-O2",)), s) for s in [*SOURCES, LIBRARY]]
+PREFETCH += [(cc, _flags(SANITIZE), s) for cc in ("gcc", "clang") for s in [*SOURCES, LIBRARY]]
+# the wrong library: -O0 (what is checked is that the runner catches it, not its speed)
+PREFETCH += [("clang", _flags(("-O0",)), s) for s in SOURCES]
+
+
+def build_object():
+    """The session's -O2 quatspec.o."""
+    return _cbuild.compile_object("cc", _flags(("-O2",)), LIBRARY).ok()
 
 
 def run(exe, *args, prefix=(), timeout=120):
@@ -66,8 +71,8 @@ def _assert_all_pass(p):
 
 
 @pytest.fixture(scope="module")
-def runner(tmp_path_factory):
-    return build(tmp_path_factory.mktemp("runner") / "qs_conformance")
+def runner():
+    return build()
 
 
 def test_runner_passes_every_op(runner):
@@ -82,8 +87,8 @@ def test_runner_human_output(runner):
 
 
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
-def test_runner_clean_under_sanitizers(tmp_path, cc):
-    exe = build(tmp_path / f"qs_conformance-{cc}", cc=cc, flags=SANITIZE)
+def test_runner_clean_under_sanitizers(cc):
+    exe = build(cc=cc, flags=SANITIZE)
     _assert_all_pass(run(exe, "--machine", timeout=300))
 
 
@@ -114,7 +119,9 @@ def test_runner_catches_a_wrong_library(tmp_path):
     assert wrong != src
     lib = tmp_path / "wrong.c"
     lib.write_text(wrong)
-    exe = build(tmp_path / "qs_wrong", library=lib)
+    # -O0 and clang, the quickest compile of 2.7 MB of C: the runner's verdict is checked,
+    # not the optimizer, and "log fails, nothing else does" holds at every level
+    exe = build("clang", ("-O0",), library=lib)
     p = run(exe, "--machine")
     assert p.returncode == 1
     failing = re.findall(r"^result (\S+) (\d+) (\d+) \d+ \S+ \S+ \d+ (.+)$", p.stdout, re.M)
@@ -193,9 +200,12 @@ def _float_rounding_library(tmp_path):
                 f" {{ qsd_{name}_wt({', '.join(jargs)});{trounds} }}"
             )
     (tmp_path / "shim.c").write_text("\n".join(shim) + "\n")
+    # the session's -O2 quatspec.o with its functions renamed qs_* -> qsd_* (objcopy: what
+    # compiling it again with -Dqs_x=qsd_x gives, without a second compile of 2.7 MB)
     lib_obj = tmp_path / "double.o"
+    (tmp_path / "renamed.txt").write_text("".join(f"{r[2:].replace('=', ' ')}\n" for r in renamed))
     subprocess.run(
-        ["cc", "-std=c99", "-O2", *renamed, "-c", str(ROOT / "generated/c/quatspec.c"), "-o", str(lib_obj)], check=True
+        ["objcopy", f"--redefine-syms={tmp_path / 'renamed.txt'}", str(build_object()), str(lib_obj)], check=True
     )
     exe = tmp_path / "qs_conformance_f32"
     cmd = [

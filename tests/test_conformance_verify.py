@@ -202,8 +202,11 @@ def test_wrong_toy_over_c_abi(tmp_path):
 
 
 def test_generated_c_passes_over_c_abi(tmp_path):
-    """The C ABI path itself is right: the generated library, compiled by verify, conforms."""
-    p, _, res = result(tmp_path, "--c-source", ROOT / "generated/c/quatspec.c", "--op", "slerp", "--op", "log")
+    """The C ABI path itself is right: the generated library, compiled by verify, conforms.
+    (--cflags -O0: verify's own -O2 compile of all 2.7 MB takes 20 s for the two ops looked
+    at; what is checked is the path through verify, and the C conforms at every level.)"""
+    args = ("--c-source", ROOT / "generated/c/quatspec.c", "--cflags", "-O0", "--op", "slerp", "--op", "log")
+    p, _, res = result(tmp_path, *args)
     assert p.returncode == 0, p.stdout
     assert res["slerp"]["status"] == "pass" and res["slerp"]["jacobians_provided"]
     assert res["slerp"]["worst_jacobian_eps"] is not None

@@ -10,21 +10,19 @@ import subprocess
 import sys
 from pathlib import Path
 
+import _cbuild
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _generate(*runs):
-    """For each (out, seed): everything the generator writes (code and reference pages)
-    into ``out``, from scratch.  The runs are independent processes and go side by side
-    (each is a minute or more of SymPy on one core)."""
-    procs = []
-    for out, seed in runs:
-        env = dict(os.environ, PYTHONHASHSEED=str(seed))
-        args = ["--quiet", "--no-cache", "--out", str(out / "generated"), "--docs", str(out / "docs")]
-        procs.append(subprocess.Popen([sys.executable, "-m", "generator", *args], cwd=ROOT, env=env))
-    for p in procs:
-        assert p.wait() == 0, p.args
-    return [{p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()} for out, _ in runs]
+def _generate(out, seed):
+    """Everything the generator writes (code and reference pages) into ``out``, from
+    scratch (no cache), at hash seed ``seed``; returns ``out``."""
+    env = dict(os.environ, PYTHONHASHSEED=str(seed))
+    args = ["--quiet", "--no-cache", "--out", str(out / "generated"), "--docs", str(out / "docs")]
+    res = _cbuild.run([sys.executable, "-m", "generator", *args], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    return out
 
 
 def test_generated_code_is_current(request):
@@ -39,11 +37,20 @@ def test_generated_code_is_current(request):
     )
 
 
-def test_generation_is_deterministic_and_a_cold_run_writes_the_checked_in_files(tmp_path):
+# The cold run is a minute of SymPy on one core: it starts in the background when this
+# module is collected (tests/_cbuild.py, conftest.py) and the test below waits for it (and
+# reads what it wrote: the background allocates little, tests/test_native_path.py measures
+# this process's peak memory).
+COLD = _cbuild.job("cold generation", lambda: _generate(_cbuild.directory() / "cold-generation", 2024))
+PREFETCH = [COLD]
+
+
+def test_generation_is_deterministic_and_a_cold_run_writes_the_checked_in_files():
     # one cold run at a fixed hash seed against the checked-in files, which another process
     # wrote (at its own random seed, through the cache): two processes, two seeds, no cache
     # on one side, so neither the seed nor the cache can change a byte unnoticed
-    (a,) = _generate((tmp_path / "a", 2024))
+    out = COLD.get()
+    a = {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
     checked_in = {Path("generated") / k: (ROOT / "generated" / k).read_bytes() for k in _relative(a, "generated")}
     checked_in.update({Path("docs") / k: (ROOT / "docs" / "reference" / k).read_bytes() for k in _relative(a, "docs")})
     assert [k for k in a if a[k] != checked_in[k]] == [], "a cold run differs from generated/ (run `make generate`)"

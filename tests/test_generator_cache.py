@@ -93,11 +93,21 @@ def test_entry_keys_are_the_same_in_every_process():
         " print(' '.join(entry_key(op, FLOAT64) for op in spec.OPS.values()))"
     )
     keys = []
-    for seed in ("1", "2024"):
-        env = dict(os.environ, PYTHONHASHSEED=seed)
-        res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
-        assert res.returncode == 0, res.stderr
-        keys.append(res.stdout.split())
+    procs = [  # the two processes side by side (each some seconds of imports and hashing)
+        subprocess.Popen(
+            [sys.executable, "-c", code],
+            cwd=ROOT,
+            env=dict(os.environ, PYTHONHASHSEED=seed),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for seed in ("1", "2024")
+    ]
+    for proc in procs:
+        out, err = proc.communicate()
+        assert proc.returncode == 0, err
+        keys.append(out.split())
     assert keys[0] == keys[1]
     assert len(set(keys[0])) == len(keys[0]) > 40  # one per entry
 

@@ -9,10 +9,28 @@ import subprocess
 import sys
 from pathlib import Path
 
+import _cbuild
 import pytest
 from conftest import ROOT, STRICT
 
 C = ROOT / "generated/c"
+FAST_MATH = ("-std=c99", "-O1", "-fPIC", "-ffast-math", "-DQUATSPEC_ALLOW_FAST_MATH")
+PLAIN_O1 = ("-std=c99", "-O1", "-fPIC")
+CONTRACTED = (*STRICT, "-fPIC", "-O2", "-mfma", "-ffp-contract=fast", f"-I{C}")
+
+
+def _without_pragmas() -> Path:
+    """quatspec.c without its #pragma lines (FP_CONTRACT OFF among them), in the session's
+    object directory: written once, at collection, so that its compile can start early."""
+    path = _cbuild.directory() / "quatspec-without-pragmas.c"
+    if not path.exists():
+        text = (C / "quatspec.c").read_text()
+        path.write_text("".join(ln for ln in text.splitlines(True) if not ln.startswith("#pragma")))
+    return path
+
+
+PREFETCH = [("gcc", FAST_MATH, C / "quatspec.c"), ("gcc", PLAIN_O1, C / "quatspec_batch.c")]
+PREFETCH += [("clang", CONTRACTED, _without_pragmas()), ("clang", CONTRACTED, C / "quatspec_batch.c")]
 # prints the backend, then a subnormal times a run-time 1.0: 0.0 if the process flushes
 PROBE = (
     "import sys, numpy as np, quatspec; b = quatspec.backend();"
@@ -28,35 +46,11 @@ def _child(code=PROBE, **env):
     return res.stdout.strip().splitlines(), res.stderr
 
 
-def _compile(out, cc, flags, link=(), sources=(C / "quatspec.c", C / "quatspec_batch.c")):
-    assert shutil.which(cc), f"{cc} is not installed (tools/setup.sh installs it)"
-    subprocess.run(
-        [cc, *STRICT, "-fPIC", "-shared", *flags, *map(str, sources), "-o", str(out), *link, "-lm"], check=True
-    )
-    return out
-
-
 @pytest.fixture(scope="module")
-def fast_math_objects(tmp_path_factory):
+def fast_math_objects():
     """quatspec.c compiled with -ffast-math (opted in), quatspec_batch.c without."""
-    d = tmp_path_factory.mktemp("fastmath")
-    fast, batch = d / "quatspec.o", d / "batch.o"
-    subprocess.run(
-        [
-            "gcc",
-            "-std=c99",
-            "-O1",
-            "-fPIC",
-            "-ffast-math",
-            "-DQUATSPEC_ALLOW_FAST_MATH",
-            "-c",
-            str(C / "quatspec.c"),
-            "-o",
-            str(fast),
-        ],
-        check=True,
-    )
-    subprocess.run(["gcc", "-std=c99", "-O1", "-fPIC", "-c", str(C / "quatspec_batch.c"), "-o", str(batch)], check=True)
+    fast = _cbuild.compile_object("gcc", FAST_MATH, C / "quatspec.c").ok()
+    batch = _cbuild.compile_object("gcc", PLAIN_O1, C / "quatspec_batch.c").ok()
     return fast, batch
 
 
@@ -86,15 +80,8 @@ def test_library_compiled_with_fast_math_is_refused_by_the_sweep(fast_math_objec
 def test_contracted_library_is_refused(tmp_path):
     if "fma" not in Path("/proc/cpuinfo").read_text().split():
         pytest.skip("this CPU has no FMA instructions: no contracted library can run here")
-    src = tmp_path / "quatspec.c"
-    src.write_text(
-        "".join(ln for ln in (C / "quatspec.c").read_text().splitlines(True) if not ln.startswith("#pragma"))
-    )
-    lib = _compile(
-        tmp_path / "libfma.so",
-        "clang",
-        ["-O2", "-mfma", "-ffp-contract=fast", f"-I{C}"],
-        sources=(src, C / "quatspec_batch.c"),
+    lib = _cbuild.copy_to(
+        _cbuild.shared("clang", CONTRACTED, [_without_pragmas(), C / "quatspec_batch.c"]), tmp_path / "libfma.so"
     )
     (line, reason), err = _child(QUATSPEC_LIBRARY=str(lib))
     assert line == "pure-numpy|None|5e-324", line

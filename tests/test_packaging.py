@@ -9,9 +9,10 @@
   (find_package(quatspec)) and a pkg-config consumer build and run against, shared and
   static, with a versioned SONAME.
 
-The wheel and the prefixes are built once per session and shared by the tests.  The wheel
-build reuses build/wheel/ (scikit-build-core's build-dir), so a second session recompiles
-only what changed.  The fresh environments get NumPy by a link to the one running the tests,
+The wheel and the prefixes are built once per session and shared by the tests; the wheel
+and the CMake build (each a compile of both C targets at -O3) start in the background when
+this module is collected (tests/_cbuild.py).  The wheel build reuses build/wheel/
+(scikit-build-core's build-dir), so a second session recompiles only what changed.  The fresh environments get NumPy by a link to the one running the tests,
 so nothing is downloaded.
 """
 
@@ -25,6 +26,7 @@ import tomllib
 import zipfile
 from pathlib import Path
 
+import _cbuild
 import numpy as np
 import pytest
 
@@ -40,7 +42,7 @@ GROUPS = sorted(p.stem for p in (ROOT / "generated/python/quatspec").glob("*.pyi
 
 def run(cmd, cwd=ROOT, env=None, **kw):
     """Run ``cmd``; on failure the assertion shows its output."""
-    res = subprocess.run([str(c) for c in cmd], cwd=cwd, env=env, capture_output=True, text=True, **kw)
+    res = _cbuild.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, **kw)
     assert res.returncode == 0, (
         f"{' '.join(map(str, cmd))} failed ({res.returncode}):\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}"
     )
@@ -83,12 +85,29 @@ def in_fresh_python(python: Path, code: str, tmp: Path, **env):
 
 
 # --------------------------------------------------------------------------- the wheel
-@pytest.fixture(scope="session")
-def wheel(tmp_path_factory):
-    out = tmp_path_factory.mktemp("wheel")
+def _build_the_wheel():
+    out = _cbuild.directory() / "wheel"
     build_wheel(out)
     (found,) = out.glob("quatspec-*.whl")
     return found
+
+
+def _cmake_install():
+    base = _cbuild.directory() / "cmake-install"
+    run(["cmake", "-S", ROOT, "-B", base / "build", "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_INSTALL_LIBDIR=lib"])
+    run(["cmake", "--build", base / "build", "--parallel", "2"])
+    run(["cmake", "--install", base / "build", "--prefix", base / "prefix"])
+    return base / "prefix"
+
+
+WHEEL = _cbuild.job("wheel", _build_the_wheel)
+CMAKE_PREFIX = _cbuild.job("cmake install", _cmake_install)
+PREFETCH = [WHEEL, CMAKE_PREFIX]
+
+
+@pytest.fixture(scope="session")
+def wheel():
+    return WHEEL.get()
 
 
 @pytest.fixture(scope="session")
@@ -188,12 +207,8 @@ def make_prefix(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def cmake_prefix(tmp_path_factory):
-    base = tmp_path_factory.mktemp("cmake-install")
-    run(["cmake", "-S", ROOT, "-B", base / "build", "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_INSTALL_LIBDIR=lib"])
-    run(["cmake", "--build", base / "build", "--parallel", "2"])
-    run(["cmake", "--install", base / "build", "--prefix", base / "prefix"])
-    return base / "prefix"
+def cmake_prefix():
+    return CMAKE_PREFIX.get()
 
 
 @pytest.fixture(params=["make-install", "cmake-install"])

@@ -5,10 +5,10 @@ within the operation's tolerance (conformance/judge.py), at the target's own pre
 and declared range.  A new target needs no edit here."""
 
 import json
-import subprocess
 
+import _cbuild
 import pytest
-from conftest import ROOT, STRICT
+from conftest import ROOT
 
 from conformance import adapters, judge, targets
 from conformance.implementation import Answer
@@ -20,21 +20,32 @@ OPS = op_names()
 DESCRIPTIONS = {t["name"]: t for t in json.loads(targets.TARGETS_JSON.read_text())["targets"]}
 
 
-def _compile(target, out, extra_sources=(), shared=True):
+def _flags(target):
+    return _cbuild.library_flags("-O2", ROOT / "generated" / DESCRIPTIONS[target]["out_dir"])
+
+
+def _compile(target, extra_sources=(), shared=True):
+    """The target's library (or, not shared, an executable with ``extra_sources``) from its
+    c_build sources at -O2, each compiled once per session (tests/_cbuild.py: the C
+    target's objects are the ones tests/test_c_build.py checks)."""
     b = DESCRIPTIONS[target]["c_build"]
-    srcs = [*extra_sources, *b["sources"]]
-    flags = ["-O2", "-fPIC", "-shared"] if shared else ["-O2", f"-Igenerated/{DESCRIPTIONS[target]['out_dir']}"]
-    cmd = ["cc", *STRICT, *flags, *srcs, "-o", str(out), "-lm"]
-    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
-    return out
+    srcs = [ROOT / s for s in [*extra_sources, *b["sources"]]]
+    return (_cbuild.shared if shared else _cbuild.executable)("cc", _flags(target), srcs)
+
+
+C_TARGETS = [name for name, t in DESCRIPTIONS.items() if t["c_build"]]
+PREFETCH = [
+    ("cc", tuple(_flags(name)), ROOT / s)
+    for name in C_TARGETS
+    for s in [*DESCRIPTIONS[name]["c_build"]["sources"], *DESCRIPTIONS[name]["c_build"]["runner_sources"]]
+]
+PREFETCH += [("cc", tuple(_flags(name)), ROOT / "conformance/c_runner/runner.c") for name in C_TARGETS]
 
 
 @pytest.fixture(scope="session")
-def built(tmp_path_factory):
+def built():
     """Every target with a C build, compiled fresh from the checked-in sources: {target: library}."""
-    d = tmp_path_factory.mktemp("targets")
-    return {name: _compile(name, d / f"lib{name}.so") for name, t in DESCRIPTIONS.items() if t["c_build"]}
+    return {name: _compile(name) for name in C_TARGETS}
 
 
 def _overrides(check, built):
@@ -85,13 +96,11 @@ RUNNERS = [c for c in CHECKS if c.kind == "c-runner"]
 
 
 @pytest.mark.parametrize("check", RUNNERS, ids=[c.id for c in RUNNERS])
-def test_c_runner_conforms(check, tmp_path):
+def test_c_runner_conforms(check):
     """The target's standalone C runner, built fresh (runner.c, the target's dispatch table
     and library sources), judges every op itself and passes it."""
     b = DESCRIPTIONS[check.target]["c_build"]
-    exe = _compile(
-        check.target, tmp_path / "qs_conformance", ["conformance/c_runner/runner.c", *b["runner_sources"]], False
-    )
+    exe = _compile(check.target, ["conformance/c_runner/runner.c", *b["runner_sources"]], False)
     results = targets.run(check, OPS, exe=exe)
     for r in results:
         assert r.total > 50 and r.ok and r.passed > 0.5 * r.total, (r.op, r.passed, r.total, r.failures[:1])

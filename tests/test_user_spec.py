@@ -11,6 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import _cbuild
 import pytest
 from conftest import STRICT
 
@@ -30,16 +31,27 @@ def doc_commands() -> str:
     return "\n".join(blocks)
 
 
-@pytest.fixture(scope="module")
-def walkthrough(tmp_path_factory):
-    """The walkthrough's output folder, after running its commands as written."""
-    work = tmp_path_factory.mktemp("walkthrough")
+def _run_the_walkthrough():
+    work = _cbuild.directory() / "walkthrough"
+    work.mkdir()
     for name in LINKED:
         (work / name).symlink_to(ROOT / name)
     script = "set -euo pipefail\n" + doc_commands()
-    res = subprocess.run(["bash", "-c", script], cwd=work, capture_output=True, text=True)
+    res = _cbuild.run(["bash", "-c", script], cwd=work, capture_output=True, text=True)
     assert res.returncode == 0, f"the walkthrough failed:\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}"
     return work / "build" / "my_residuals", res.stdout
+
+
+# a quarter of a minute of generation and 60-digit vectors: it starts in the background
+# when this module is collected (tests/_cbuild.py)
+WALKTHROUGH = _cbuild.job("the walkthrough", _run_the_walkthrough)
+PREFETCH = [WALKTHROUGH]
+
+
+@pytest.fixture(scope="module")
+def walkthrough():
+    """The walkthrough's output folder, after running its commands as written."""
+    return WALKTHROUGH.get()
 
 
 def test_the_walkthrough_runs_as_written_and_every_package_passes(walkthrough):

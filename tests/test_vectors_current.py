@@ -17,6 +17,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import _cbuild
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -25,13 +26,25 @@ VECTORS = ROOT / "conformance" / "vectors"
 
 def _check(*args):
     cmd = [sys.executable, "-m", "conformance.vectors", "--check", *args]
-    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    return _cbuild.run(cmd, cwd=ROOT, capture_output=True, text=True)
+
+
+# the sampled check (a minute on one core) starts in the background when this module is
+# collected (tests/_cbuild.py), unless the whole set is to be checked or rewritten
+SAMPLED = _cbuild.job("the sampled vector check", lambda: _check("--sample", "--jobs", "1"))
+
+
+def PREFETCH(config):
+    return [] if config.getoption("--update") or config.getoption("--full-vectors") else [SAMPLED]
 
 
 def test_vectors_are_current(request):
     if request.config.getoption("--update"):
         subprocess.run([sys.executable, "-m", "conformance.vectors"], cwd=ROOT, check=True, capture_output=True)
-    res = _check() if request.config.getoption("--full-vectors") else _check("--sample")
+    if request.config.getoption("--update") or request.config.getoption("--full-vectors"):
+        res = _check() if request.config.getoption("--full-vectors") else _check("--sample")
+    else:
+        res = SAMPLED.get()
     assert res.returncode == 0, res.stderr + res.stdout[-2000:]
 
 

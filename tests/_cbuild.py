@@ -1,0 +1,237 @@
+"""Compiled C shared by the tests (not a test module): each source is compiled once per
+session per (compiler, flags), and every test that needs that object links the same one.
+
+generated/c/quatspec.c is 2.7 MB; one gcc -O2 compile of it takes half a minute on the
+2-core machine the suite is measured on, and the tests used to compile it with the same
+flags about ten times over (the shared library of the NumPy tests, the conformance runner,
+the target checks, the warning checks...).  Now:
+
+- :func:`compile_object` compiles one source with the given flags, once; its stderr is kept
+  for the tests that check there is none (tests/test_c_build.py);
+- :func:`shared` and :func:`executable` link such objects (linking takes a fraction of a
+  second), so the library built for the warning check at -O2 is the one the NumPy tests
+  load and the conformance runner links;
+- :func:`prefetch` compiles what the collected tests will need in one background thread
+  while the tests run (a compiler is its own process: the other core does it), in the
+  order the tests need it; a test that needs an object not yet started compiles it itself.
+
+Only the flags make two objects the same: every library object here is compiled with
+``-fPIC`` (position-independent code links into an executable too) and ``-I`` of the
+source's own directory.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+GEN_C = ROOT / "generated" / "c"
+STRICT = [
+    "-std=c99",
+    "-Wall",
+    "-Wextra",
+    "-Wpedantic",
+    "-Wshadow",
+    "-Wdouble-promotion",
+    "-Wconversion",
+    "-Wcast-qual",
+    "-Wstrict-prototypes",
+    "-Werror",
+]
+# AddressSanitizer + UBSan as the Makefile's c-runner-sanitize builds it
+SANITIZE = ["-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined", "-fno-sanitize-recover=all"]
+
+_DIR = Path(tempfile.mkdtemp(prefix="quatspec-test-objects-"))
+
+
+def directory() -> Path:
+    """Where this session's objects go (conftest removes it at the end)."""
+    return _DIR
+
+
+_live: set = set()
+
+
+def run(cmd, *, capture_output=False, check=False, **kw) -> subprocess.CompletedProcess:
+    """subprocess.run for the background's commands: each in its own process group, which
+    the end of the session kills if it is still running (a prefetch no test asked for)."""
+    if capture_output:
+        kw.update(stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    with subprocess.Popen([str(c) for c in cmd], start_new_session=True, **kw) as proc:
+        _live.add(proc)
+        try:
+            out, err = proc.communicate()
+        finally:
+            _live.discard(proc)
+    res = subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+    if check:
+        res.check_returncode()
+    return res
+
+
+@dataclass(frozen=True)
+class Compiled:
+    path: Path
+    returncode: int
+    stderr: str
+
+    def ok(self) -> Path:
+        assert self.returncode == 0, self.stderr
+        return self.path
+
+
+class _Once:
+    """A computation run once, by whichever thread asks first (the others wait for it)."""
+
+    def __init__(self, fn, long=False):
+        self.fn = fn
+        self.long = long  # a long job: it goes to the background before the compiles
+        self.lock = threading.Lock()
+        self.done = False
+        self.value = None
+        self.error: BaseException | None = None
+
+    def get(self):
+        with self.lock:
+            if not self.done:
+                try:
+                    self.value = self.fn()
+                except BaseException as exc:  # re-raised in every thread that asks
+                    self.error = exc
+                self.done = True
+        if self.error is not None:
+            raise self.error
+        return self.value
+
+
+_jobs: dict = {}
+_jobs_lock = threading.Lock()
+
+
+def _job(key, fn) -> _Once:
+    with _jobs_lock:
+        if key not in _jobs:
+            _jobs[key] = _Once(fn)
+        return _jobs[key]
+
+
+def _name(*parts) -> str:
+    return hashlib.sha256(repr(parts).encode()).hexdigest()[:16]
+
+
+def library_flags(opt="-O2", include=GEN_C) -> list:
+    """The strict flags, an optimization level, -fPIC and -I of the sources' directory."""
+    return [*STRICT, opt, "-fPIC", f"-I{include}"]
+
+
+def _compiler(cc) -> str:
+    """The compiler's real file (cc and gcc are often one program: one object, not two)."""
+    found = shutil.which(cc)
+    return os.path.realpath(found) if found else cc
+
+
+def _compile_job(cc, flags, source):
+    source = Path(source)
+    flags = tuple(flags)
+
+    def run():
+        out = _DIR / f"{source.stem}-{cc}-{_name(cc, flags, str(source))}.o"
+        res = run([cc, *flags, "-c", str(source), "-o", str(out)], capture_output=True, text=True)
+        return Compiled(out, res.returncode, res.stderr)
+
+    return _job(("compile", _compiler(cc), flags, str(source)), run)
+
+
+def compile_object(cc, flags, source) -> Compiled:
+    """``source`` compiled with ``cc flags -c``, once per session."""
+    return _compile_job(cc, flags, source).get()
+
+
+def _link(cc, flags, sources, link, kind):
+    objects = [compile_object(cc, flags, s).ok() for s in sources]
+    head = ["-shared"] if kind == "shared" else []
+    key = (kind, _compiler(cc), tuple(map(str, objects)), tuple(link))
+
+    def run():
+        out = _DIR / (f"lib{_name(*key)}.so" if kind == "shared" else f"exe-{_name(*key)}")
+        cmd = [cc, *head, *(f for f in flags if f.startswith("-fsanitize")), *map(str, objects), *link, "-lm"]
+        res = run([*cmd, "-o", str(out)], capture_output=True, text=True)
+        assert res.returncode == 0, res.stderr
+        return out
+
+    return _job(key, run).get()
+
+
+def shared(cc, flags, sources, link=()) -> Path:
+    """The sources' objects (:func:`compile_object`) linked into a shared library."""
+    return _link(cc, tuple(flags), sources, tuple(link), "shared")
+
+
+def executable(cc, flags, sources, link=()) -> Path:
+    """The sources' objects (:func:`compile_object`) linked into an executable."""
+    return _link(cc, tuple(flags), sources, tuple(link), "exe")
+
+
+def copy_to(path: Path, out: Path) -> Path:
+    """A private copy of a shared artifact, for a test that wants its own file."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_bytes(path.read_bytes())
+    out.chmod(path.stat().st_mode)
+    return out
+
+
+# ------------------------------------------------------------------------ the background
+_queue: list = []
+_thread: threading.Thread | None = None
+
+
+def job(key, fn, long=True) -> _Once:
+    """A session-wide computation (e.g. a subprocess a test waits for) that a module can
+    list in its ``PREFETCH`` to have it run in the background; ``.get()`` gives its value.
+    These go to the background before the compiles: they are the long ones, and a test
+    that needs an object not started yet compiles it itself (on the other core)."""
+    once = _job(("job", key), fn)
+    once.long = long
+    return once
+
+
+def prefetch(wanted) -> None:
+    """Run ``wanted`` (compiles as (cc, flags, source), or :func:`job` objects; in the order
+    the tests need them) in one background thread.  Errors are kept and raised in the test
+    that asks for the result."""
+    global _thread
+    jobs = [w if isinstance(w, _Once) else _compile_job(*w) for w in wanted]
+    _queue.extend(sorted(jobs, key=lambda j: not j.long))  # stable: else in the order given
+    if _thread is None and _queue:
+
+        def work():
+            while _queue:
+                job = _queue.pop(0)
+                try:
+                    job.get()
+                except BaseException:  # noqa: S110 - the test that needs it sees the error
+                    pass
+
+        _thread = threading.Thread(target=work, name="quatspec-prefetch", daemon=True)
+        _thread.start()
+
+
+def stop_prefetch() -> None:
+    """Drop what is not started yet, kill what is still running (session end: no test is
+    waiting for it) and wait for the background thread."""
+    _queue.clear()
+    for proc in list(_live):
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    if _thread is not None:
+        _thread.join()
