@@ -18,7 +18,7 @@ RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
 SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: help lint all setup generate check-generated build c-runner c-runner-sanitize c-matrix eigen-adapter conformance-report check vectors vectors-check test bench clean fuzz fuzz-short install wheel accuracy-plot
+.PHONY: help lint all setup generate check-generated build c-runner c-runner-sanitize c-matrix eigen-adapter conformance-report check vectors vectors-check test bench clean fuzz fuzz-short fuzz-short-logged install wheel accuracy-plot
 .DEFAULT_GOAL := all
 
 # Stamps under build/stamps record when a step last succeeded; a step re-runs only when one
@@ -181,19 +181,16 @@ lint: setup ## ruff check, ruff format --check and mypy over the hand-written Py
 	$(PY) -m ruff format --check $(LINTED)
 	$(PY) -m mypy spec generator conformance tools tests bench fuzz
 
-# make test: lint, the C build matrix, the short fuzz run (its output in a log, one summary
-# line here), then pytest, so that pytest's summary is the last thing it prints (exit 5 = no
-# test collected: a failure, not a pass); and the work tree as it was (git status before =
-# after).
+# make test: lint, the C build matrix and the short fuzz run side by side (-j2: the fuzz
+# output in a log, one summary line here), then pytest, so that pytest's summary is the
+# last thing it prints (exit 5 = no test collected: a failure, not a pass); and the work
+# tree as it was (git status before = after).
 GIT_STATUS := git status --porcelain --untracked-files=all
 FUZZ_LOG := build/fuzz/fuzz-short.log
 test: setup lint build ## lint, the C build matrix, the short fuzz run (log in build/fuzz/), then the test suite
 	@mkdir -p build/fuzz
 	@if git rev-parse --git-dir >/dev/null 2>&1; then $(GIT_STATUS) > build/git-status-before; fi
-	$(MAKE) --no-print-directory -j2 c-matrix
-	@if $(MAKE) --no-print-directory fuzz-short > $(FUZZ_LOG) 2>&1; then \
-	    echo "fuzz-short: passed: $$(grep -h '^Done ' $(FUZZ_LOG) | tail -1); $$(grep -h '^differential fuzz:' $(FUZZ_LOG) | tail -1) (log: $(FUZZ_LOG))"; \
-	else tail -n 30 $(FUZZ_LOG); echo "fuzz-short: FAILED (log: $(FUZZ_LOG))" >&2; exit 1; fi
+	$(MAKE) --no-print-directory -j2 c-matrix fuzz-short-logged
 	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; \
 	if [ $$rc -eq 0 ] && [ -f build/git-status-before ]; then $(GIT_STATUS) | diff -u build/git-status-before - \
 	    || { echo "make test: the work tree changed (git status above)" >&2; exit 1; }; fi; exit $$rc
@@ -232,3 +229,11 @@ fuzz-short: $(FUZZ_BIN) build ## the bounded fuzz run `make test` does
 	mkdir -p build/fuzz/corpus
 	$(FUZZ_BIN) -runs=20000 $(FUZZ_FLAGS) build/fuzz/corpus fuzz/corpus
 	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds 5
+
+# fuzz-short with its output in $(FUZZ_LOG) and one summary line (how `make test` runs it,
+# beside the C matrix)
+fuzz-short-logged:
+	@mkdir -p build/fuzz
+	@if $(MAKE) --no-print-directory fuzz-short > $(FUZZ_LOG) 2>&1; then \
+	    echo "fuzz-short: passed: $$(grep -h '^Done ' $(FUZZ_LOG) | tail -1); $$(grep -h '^differential fuzz:' $(FUZZ_LOG) | tail -1) (log: $(FUZZ_LOG))"; \
+	else tail -n 30 $(FUZZ_LOG); echo "fuzz-short: FAILED (log: $(FUZZ_LOG))" >&2; exit 1; fi
