@@ -55,7 +55,8 @@ def _run(key, names, directory, timeout):
 def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> str:
     names = names or op_names(directory)
     tolerances = {n: load(n, directory)["tolerance_eps"] for n in names}
-    runs, missing = [], []
+    runs: list[tuple] = []  # (key, implementation, results, claims checked)
+    missing: list[tuple[str, str]] = []
     for key in libraries.ADAPTERS:
         adapter = libraries.adapter(key)
         if not adapter.installed():
