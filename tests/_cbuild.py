@@ -142,12 +142,12 @@ def _compile_job(cc, flags, source):
     source = Path(source)
     flags = tuple(flags)
 
-    def run():
+    def compile_it():
         out = _DIR / f"{source.stem}-{cc}-{_name(cc, flags, str(source))}.o"
         res = run([cc, *flags, "-c", str(source), "-o", str(out)], capture_output=True, text=True)
         return Compiled(out, res.returncode, res.stderr)
 
-    return _job(("compile", _compiler(cc), flags, str(source)), run)
+    return _job(("compile", _compiler(cc), flags, str(source)), compile_it)
 
 
 def compile_object(cc, flags, source) -> Compiled:
@@ -160,14 +160,14 @@ def _link(cc, flags, sources, link, kind):
     head = ["-shared"] if kind == "shared" else []
     key = (kind, _compiler(cc), tuple(map(str, objects)), tuple(link))
 
-    def run():
+    def link_it():
         out = _DIR / (f"lib{_name(*key)}.so" if kind == "shared" else f"exe-{_name(*key)}")
         cmd = [cc, *head, *(f for f in flags if f.startswith("-fsanitize")), *map(str, objects), *link, "-lm"]
         res = run([*cmd, "-o", str(out)], capture_output=True, text=True)
         assert res.returncode == 0, res.stderr
         return out
 
-    return _job(key, run).get()
+    return _job(key, link_it).get()
 
 
 def shared(cc, flags, sources, link=()) -> Path:
