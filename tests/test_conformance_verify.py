@@ -204,11 +204,12 @@ def test_wrong_toy_over_c_abi(tmp_path):
 def test_generated_c_passes_over_c_abi(tmp_path):
     """The C ABI path itself is right: the generated library, compiled by verify, conforms,
     its tangent functions too (a tangent document names its function, which verify's worker
-    calls: the header it is sent carries the name)."""
+    calls: the header it is sent carries the name).  (--cflags -O0: verify's own -O2 compile
+    of all 2.7 MB takes 20 s for the ops looked at; what is checked is the path through
+    verify, and the C conforms at every level.)"""
     ops = ("slerp", "log", "to_rotvec_tangent")
-    p, _, res = result(
-        tmp_path, "--c-source", ROOT / "generated/c/quatspec.c", *[x for op in ops for x in ("--op", op)]
-    )
+    args = ("--c-source", ROOT / "generated/c/quatspec.c", "--cflags", "-O0", *[x for op in ops for x in ("--op", op)])
+    p, _, res = result(tmp_path, *args)
     assert p.returncode == 0, p.stdout
     for op in ("slerp", "to_rotvec_tangent"):
         assert res[op]["status"] == "pass" and res[op]["jacobians_provided"], res[op]
