@@ -145,20 +145,9 @@ def output_blocks(op, jacobians):
 
 
 # ---------------------------------------------------------------------------- C driver
-STRICT = [
-    "-std=c99",
-    "-Wall",
-    "-Wextra",
-    "-Wpedantic",
-    "-Wshadow",
-    "-Wdouble-promotion",
-    "-Wconversion",
-    "-Wcast-qual",
-    "-Wstrict-prototypes",
-    "-Werror",
-]
+STRICT = _cbuild.STRICT  # the project's warning flags, written once
 DRIVER = ROOT / "tests" / "c" / "rows_driver.c"
-GEN_C = ROOT / "generated" / "c"
+GEN_C = _cbuild.GEN_C
 
 
 def build_rows_driver(out: Path, library: Path | None = None) -> Path:
