@@ -174,7 +174,10 @@ class TargetPrinter:
         if ex.is_Integer and 1 <= ex <= 4:
             return "(" + "*".join([b] * int(ex)) + ")"
         if ex.is_Integer and -4 <= ex <= -1:
-            return f"({self._print(sp.Integer(1))}/(" + "*".join([b] * int(-ex)) + "))"
+            # 1/b/b, as quotient() prints a/b^2 (a/b/b): a factor known to be 1 inside a
+            # branch arm (an indicator of the flat form, decided there) then leaves the
+            # rounding as it was, so a target that branches and one that selects agree
+            return f"({self._print(sp.Integer(1))}" + "".join(f"/{b}" for _ in range(int(-ex))) + ")"
         return f"{self.POW}({self._print(base)}, {self._print(ex)})"
 
     def _as_ordered_terms(self, expr, order=None):

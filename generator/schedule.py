@@ -128,10 +128,12 @@ def _decided(item, known):
     return Stmt(item.sym, decide(item.expr, known), item.declare, item.group)
 
 
-def _propagate_copies(items):
-    """Statements a decision turned into ``a = b`` (b a symbol or number) are dropped and b
-    read in their place (only locals: a select variable is assigned, never substituted)."""
+def _propagate_copies(items, bool_defs):
+    """Statements a decision turned into ``a = b`` (b a number) are dropped and b read in
+    their place (only locals: a select variable is assigned, never substituted).  A copy of
+    a name stays a statement, as in :func:`tidy`."""
     alias: dict = {}
+    bools = set(bool_defs)  # truth values (of this list and the enclosing ones) are in no sum
     out = []
     for it in items:
         if alias:
@@ -140,7 +142,9 @@ def _propagate_copies(items):
                 if isinstance(it, Check)
                 else Stmt(it.sym, sp.sympify(it.expr).xreplace(alias), it.declare, it.group)
             )
-        if isinstance(it, Stmt) and it.declare and sp.sympify(it.expr).is_Atom:
+        if isinstance(it, Stmt) and it.is_bool:
+            bools.add(it.sym)
+        if isinstance(it, Stmt) and it.declare and (sp.sympify(it.expr).is_Number or it.expr in bools):
             alias[it.sym] = it.expr
             continue
         out.append(it)
@@ -158,7 +162,7 @@ def schedule(items, live_out, known=None, bool_defs=None, decide_known=True):  #
     known = _closure(known or {}, bool_defs) if decide_known else {}
     items = [_decided(s, known) for s in items]
     if known:
-        items = _propagate_copies(items)
+        items = _propagate_copies(items, bool_defs)
     items = [s for s in items if not (isinstance(s, Check) and s.cond is sp.true)]
     info = {s.sym: _arm_refs(s) for s in items}
     # a statement that only fed a select now decided the other way is not needed
@@ -442,15 +446,17 @@ def tidy(items, live_out):
     return items
 
 
-def _number(items, seen, alias, keep):
-    """Value numbering over the tree: ``seen`` maps an expression to the symbol holding it."""
+def _number(items, seen, alias, keep, bools=None):
+    """Value numbering over the tree: ``seen`` maps an expression to the symbol holding it;
+    ``bools`` collects the names of truth values."""
     seen = dict(seen)
+    bools = set() if bools is None else bools
     out = []
     for it in items:
         if isinstance(it, Branch):
             it.cond = sp.sympify(it.cond).xreplace(alias) if alias else it.cond
-            it.then = _number(it.then, seen, dict(alias), keep)
-            it.other = _number(it.other, seen, dict(alias), keep)
+            it.then = _number(it.then, seen, dict(alias), keep, bools)
+            it.other = _number(it.other, seen, dict(alias), keep, bools)
             out.append(it)
             continue
         if isinstance(it, Check):
@@ -459,11 +465,19 @@ def _number(items, seen, alias, keep):
             continue
         e = sp.sympify(it.expr).xreplace(alias) if alias else it.expr
         it.expr = e
+        if it.is_bool:
+            bools.add(it.sym)
         if it.declare and it.sym not in keep and (e in seen or e.is_Atom):  # (what outputs read keeps its name)
-            alias[it.sym] = seen.get(e, e)  # a repeat, or a copy of a name or number
-            continue
+            other = seen.get(e, e)  # a repeat, or a copy of a name or number
+            if other.is_Number or other in bools:  # (a truth value is in no sum)
+                alias[it.sym] = other
+                continue
+            # a copy of a name stays a statement (free in C): read in its place, the other
+            # name would sort elsewhere in SymPy's order of a sum, which would associate
+            # differently here than in the flat form NumPy evaluates, and round differently
+            it.expr = other
         if it.declare:
-            seen[e] = it.sym
+            seen.setdefault(e, it.sym)
         out.append(it)
     return out
 

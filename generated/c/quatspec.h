@@ -339,7 +339,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1621.
+ * Operation count: 1626.
  */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -355,7 +355,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1639.
+ * Operation count: 1658.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -535,7 +535,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1487.
+ * Operation count: 1503.
  */
 void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -551,7 +551,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1507.
+ * Operation count: 1523.
  */
 void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -659,7 +659,7 @@ void qs_from_matrix(const double R[9], double out[4]);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 268.
+ * Operation count: 273.
  */
 void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R);
 
@@ -827,7 +827,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 751.
+ * Operation count: 766.
  */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 
@@ -835,7 +835,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
  * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 141.
+ * Operation count: 146.
  */
 void qs_right_jacobian(const double r[3], double out[9]);
 
@@ -843,7 +843,7 @@ void qs_right_jacobian(const double r[3], double out[9]);
  * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 528.
+ * Operation count: 535.
  */
 void qs_right_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -851,7 +851,7 @@ void qs_right_jacobian_with_jacobians(const double r[3], double out[9], double *
  * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 123.
+ * Operation count: 128.
  */
 void qs_right_jacobian_inverse(const double r[3], double out[9]);
 
@@ -859,7 +859,7 @@ void qs_right_jacobian_inverse(const double r[3], double out[9]);
  * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 450.
+ * Operation count: 459.
  */
 void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -867,7 +867,7 @@ void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], 
  * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 139.
+ * Operation count: 144.
  */
 void qs_left_jacobian(const double r[3], double out[9]);
 
@@ -875,7 +875,7 @@ void qs_left_jacobian(const double r[3], double out[9]);
  * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 526.
+ * Operation count: 533.
  */
 void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -883,7 +883,7 @@ void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 124.
+ * Operation count: 129.
  */
 void qs_left_jacobian_inverse(const double r[3], double out[9]);
 
@@ -891,7 +891,7 @@ void qs_left_jacobian_inverse(const double r[3], double out[9]);
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 454.
+ * Operation count: 463.
  */
 void qs_left_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -935,7 +935,7 @@ void qs_local(const double q[4], const double p[4], double out[3]);
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 799.
+ * Operation count: 814.
  */
 void qs_local_with_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
 
@@ -979,7 +979,7 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 995.
+ * Operation count: 1013.
  */
 void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1011,7 +1011,7 @@ void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1018.
+ * Operation count: 1034.
  */
 void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1043,7 +1043,7 @@ void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1018.
+ * Operation count: 1034.
  */
 void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1075,7 +1075,7 @@ void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 995.
+ * Operation count: 1013.
  */
 void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1107,7 +1107,7 @@ void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 995.
+ * Operation count: 1013.
  */
 void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1139,7 +1139,7 @@ void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1018.
+ * Operation count: 1034.
  */
 void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1363,7 +1363,7 @@ void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1023.
+ * Operation count: 1039.
  */
 void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1395,7 +1395,7 @@ void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 996.
+ * Operation count: 1014.
  */
 void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1427,7 +1427,7 @@ void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 996.
+ * Operation count: 1014.
  */
 void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1459,7 +1459,7 @@ void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1023.
+ * Operation count: 1039.
  */
 void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1491,7 +1491,7 @@ void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1023.
+ * Operation count: 1039.
  */
 void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1523,7 +1523,7 @@ void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 996.
+ * Operation count: 1014.
  */
 void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "1e129040a954f631";
+    return "9e60e8b3f17e5f15";
 }
 
 /* spec entry: pure (value), batched */

@@ -339,7 +339,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1542.
+ * Operation count: 1547.
  */
 void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -355,7 +355,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1560.
+ * Operation count: 1579.
  */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -535,7 +535,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1487.
+ * Operation count: 1503.
  */
 void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -551,7 +551,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1507.
+ * Operation count: 1523.
  */
 void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -659,7 +659,7 @@ void qsf_from_matrix(const float R[9], float out[4]);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 268.
+ * Operation count: 273.
  */
 void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R);
 
@@ -827,7 +827,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 722.
+ * Operation count: 737.
  */
 void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 
@@ -835,7 +835,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
  * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 123.
+ * Operation count: 128.
  */
 void qsf_right_jacobian(const float r[3], float out[9]);
 
@@ -843,7 +843,7 @@ void qsf_right_jacobian(const float r[3], float out[9]);
  * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 480.
+ * Operation count: 487.
  */
 void qsf_right_jacobian_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -851,7 +851,7 @@ void qsf_right_jacobian_with_jacobians(const float r[3], float out[9], float *d_
  * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 105.
+ * Operation count: 110.
  */
 void qsf_right_jacobian_inverse(const float r[3], float out[9]);
 
@@ -859,7 +859,7 @@ void qsf_right_jacobian_inverse(const float r[3], float out[9]);
  * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 402.
+ * Operation count: 411.
  */
 void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -867,7 +867,7 @@ void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], f
  * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 121.
+ * Operation count: 126.
  */
 void qsf_left_jacobian(const float r[3], float out[9]);
 
@@ -875,7 +875,7 @@ void qsf_left_jacobian(const float r[3], float out[9]);
  * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 478.
+ * Operation count: 485.
  */
 void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -883,7 +883,7 @@ void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 106.
+ * Operation count: 111.
  */
 void qsf_left_jacobian_inverse(const float r[3], float out[9]);
 
@@ -891,7 +891,7 @@ void qsf_left_jacobian_inverse(const float r[3], float out[9]);
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 406.
+ * Operation count: 415.
  */
 void qsf_left_jacobian_inverse_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -935,7 +935,7 @@ void qsf_local(const float q[4], const float p[4], float out[3]);
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 770.
+ * Operation count: 785.
  */
 void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 
@@ -979,7 +979,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 995.
+ * Operation count: 1013.
  */
 void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1011,7 +1011,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1018.
+ * Operation count: 1034.
  */
 void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1043,7 +1043,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1018.
+ * Operation count: 1034.
  */
 void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1075,7 +1075,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 995.
+ * Operation count: 1013.
  */
 void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1107,7 +1107,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 995.
+ * Operation count: 1013.
  */
 void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1139,7 +1139,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1018.
+ * Operation count: 1034.
  */
 void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1363,7 +1363,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1023.
+ * Operation count: 1039.
  */
 void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1395,7 +1395,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 996.
+ * Operation count: 1014.
  */
 void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1427,7 +1427,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 996.
+ * Operation count: 1014.
  */
 void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1459,7 +1459,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1023.
+ * Operation count: 1039.
  */
 void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1491,7 +1491,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1023.
+ * Operation count: 1039.
  */
 void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1523,7 +1523,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 996.
+ * Operation count: 1014.
  */
 void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 

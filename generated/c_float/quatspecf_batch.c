@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "22b7fcf4a26322e6";
+    return "a654eb8c391865e4";
 }
 
 /* spec entry: pure (value), batched */

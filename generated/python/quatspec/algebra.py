@@ -1104,9 +1104,10 @@ def _normalize(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-        t1 = np.sqrt(t0)
-        ok = (t0 >= 8.636168555094445e-78) & (t0 <= 1.157920892373162e77)
-        return (pack(shape, (4,), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),), ok
+        t1 = t0
+        t2 = np.sqrt(t1)
+        ok = (t1 >= 8.636168555094445e-78) & (t1 <= 1.157920892373162e77) & (t0 <= 1.157920892373162e77)
+        return (pack(shape, (4,), [(q_0 / t2), (q_1 / t2), (q_2 / t2), (q_3 / t2)]),), ok
 
 
 def normalize_with_jacobians(q, scalar_first=True):
@@ -1144,43 +1145,44 @@ def _normalize_with_jacobians(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-        t1 = np.sqrt(t0)
-        t2 = q_0 / t1 / t1
-        t3 = (0.5) / np.sqrt(t0)
-        t4 = 2.0 * q_0
-        t5 = t4 * t3
-        t6 = 2.0 * q_1
-        t7 = t6 * t3
-        t8 = 2.0 * q_2
-        t9 = t8 * t3
-        t10 = 2.0 * q_3
-        t11 = t10 * t3
-        t12 = q_1 / t1 / t1
-        t13 = q_2 / t1 / t1
-        t14 = q_3 / t1 / t1
-        ok = (t0 >= 8.636168555094445e-78) & (t0 <= 1.157920892373162e77)
+        t1 = t0
+        t2 = np.sqrt(t1)
+        t3 = q_0 / t2 / t2
+        t4 = (0.5) / np.sqrt(t1)
+        t5 = 2.0 * q_0
+        t6 = t5 * t4
+        t7 = 2.0 * q_1
+        t8 = t7 * t4
+        t9 = 2.0 * q_2
+        t10 = t9 * t4
+        t11 = 2.0 * q_3
+        t12 = t11 * t4
+        t13 = q_1 / t2 / t2
+        t14 = q_2 / t2 / t2
+        t15 = q_3 / t2 / t2
+        ok = (t1 >= 8.636168555094445e-78) & (t1 <= 1.157920892373162e77) & (t0 <= 1.157920892373162e77)
         return (
-            pack(shape, (4,), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),
+            pack(shape, (4,), [(q_0 / t2), (q_1 / t2), (q_2 / t2), (q_3 / t2)]),
             pack(
                 shape,
                 (4, 4),
                 [
-                    (1.0 / (t1)) - t5 * t2,
-                    -t7 * t2,
-                    -t9 * t2,
-                    -t11 * t2,
-                    -t5 * t12,
-                    (1.0 / (t1)) - t7 * t12,
-                    -t9 * t12,
-                    -t11 * t12,
-                    -t5 * t13,
-                    -t7 * t13,
-                    (1.0 / (t1)) - t9 * t13,
-                    -t11 * t13,
-                    -t5 * t14,
-                    -t7 * t14,
-                    -t9 * t14,
-                    (1.0 / (t1)) - t11 * t14,
+                    (1.0 / t2) - t6 * t3,
+                    -t8 * t3,
+                    -t10 * t3,
+                    -t12 * t3,
+                    -t6 * t13,
+                    (1.0 / t2) - t8 * t13,
+                    -t10 * t13,
+                    -t12 * t13,
+                    -t6 * t14,
+                    -t8 * t14,
+                    (1.0 / t2) - t10 * t14,
+                    -t12 * t14,
+                    -t6 * t15,
+                    -t8 * t15,
+                    -t10 * t15,
+                    (1.0 / t2) - t12 * t15,
                 ],
             ),
         ), ok
@@ -1207,22 +1209,22 @@ def _normalize__full(shape, q):
                 shape,
                 (4, 4),
                 [
-                    (1.0 / (t0)) - t2 * t1,
+                    (1.0 / t0) - t2 * t1,
                     -t3 * t1,
                     -t4 * t1,
                     -t5 * t1,
                     -t2 * t6,
-                    (1.0 / (t0)) - t3 * t6,
+                    (1.0 / t0) - t3 * t6,
                     -t4 * t6,
                     -t5 * t6,
                     -t2 * t7,
                     -t3 * t7,
-                    (1.0 / (t0)) - t4 * t7,
+                    (1.0 / t0) - t4 * t7,
                     -t5 * t7,
                     -t2 * t8,
                     -t3 * t8,
                     -t4 * t8,
-                    (1.0 / (t0)) - t5 * t8,
+                    (1.0 / t0) - t5 * t8,
                 ],
             ),
         ), True
@@ -1315,7 +1317,7 @@ def _inverse_with_jacobians(shape, q):
                 shape,
                 (4, 4),
                 [
-                    (1.0 / (t1)) - t3 * t2,
+                    (1.0 / t1) - t3 * t2,
                     -t4 * t2,
                     -t5 * t2,
                     -t6 * t2,
@@ -1358,49 +1360,57 @@ def _inverse__full(shape, q):
         t13 = 2.0 * q_0
         t14 = t13 / t6 / t6 / t6
         t15 = np.where(t1, 0.0, 1.0)
-        t16 = (t2 * t15) / t6
-        t17 = ~t1
-        t18 = np.where(t17, 0.0, t13)
-        t19 = np.where(t1, (1.0 / (t7)) - t18 * t12, (1.0 / (t6 * t6)) - t16 * t14)
-        t20 = (t3 * t15) / t6
-        t21 = 2.0 * q_1
-        t22 = np.where(t17, 0.0, t21)
-        t23 = np.where(t1, -t22 * t12, -t20 * t14)
-        t24 = (t4 * t15) / t6
-        t25 = 2.0 * q_2
-        t26 = np.where(t17, 0.0, t25)
-        t27 = np.where(t1, -t26 * t12, -t24 * t14)
-        t28 = (t5 * t15) / t6
-        t29 = 2.0 * q_3
-        t30 = np.where(t17, 0.0, t29)
-        t31 = np.where(t1, -t30 * t12, -t28 * t14)
-        t32 = q_1 / t7 / t7
-        t33 = t21 / t6 / t6 / t6
-        t34 = np.where(t1, t18 * t32, t16 * t33)
-        t35 = np.where(
-            t1, ((t22 * q_1) / t7 / t7) + ((-1.0) / t7), ((2.0 * t20 * q_1) / t6 / t6 / t6) + ((-1.0) / t6 / t6)
+        t16 = t15
+        t17 = (t2 * t16) / t6
+        t18 = ~t1
+        t19 = t13
+        t20 = np.where(t18, 0.0, t19)
+        t21 = np.where(t1, (1.0 / t7) - t20 * t12, (1.0 / t6 / t6) - t17 * t14)
+        t22 = t16
+        t23 = (t3 * t22) / t6
+        t24 = 2.0 * q_1
+        t25 = t24
+        t26 = np.where(t18, 0.0, t25)
+        t27 = np.where(t1, -t26 * t12, -t23 * t14)
+        t28 = t16
+        t29 = (t4 * t28) / t6
+        t30 = 2.0 * q_2
+        t31 = t30
+        t32 = np.where(t18, 0.0, t31)
+        t33 = np.where(t1, -t32 * t12, -t29 * t14)
+        t34 = t16
+        t35 = (t5 * t34) / t6
+        t36 = 2.0 * q_3
+        t37 = t36
+        t38 = np.where(t18, 0.0, t37)
+        t39 = np.where(t1, -t38 * t12, -t35 * t14)
+        t40 = q_1 / t7 / t7
+        t41 = t24 / t6 / t6 / t6
+        t42 = np.where(t1, t20 * t40, t17 * t41)
+        t43 = np.where(
+            t1, ((t26 * q_1) / t7 / t7) + ((-1.0) / t7), ((2.0 * t23 * q_1) / t6 / t6 / t6) + ((-1.0) / t6 / t6)
         )
-        t36 = np.where(t1, t26 * t32, t24 * t33)
-        t37 = np.where(t1, t30 * t32, t28 * t33)
-        t38 = q_2 / t7 / t7
-        t39 = t25 / t6 / t6 / t6
-        t40 = np.where(t1, t18 * t38, t16 * t39)
-        t41 = np.where(t1, t22 * t38, t20 * t39)
-        t42 = np.where(
-            t1, ((t26 * q_2) / t7 / t7) + ((-1.0) / t7), ((2.0 * t24 * q_2) / t6 / t6 / t6) + ((-1.0) / t6 / t6)
+        t44 = np.where(t1, t32 * t40, t29 * t41)
+        t45 = np.where(t1, t38 * t40, t35 * t41)
+        t46 = q_2 / t7 / t7
+        t47 = t30 / t6 / t6 / t6
+        t48 = np.where(t1, t20 * t46, t17 * t47)
+        t49 = np.where(t1, t26 * t46, t23 * t47)
+        t50 = np.where(
+            t1, ((t32 * q_2) / t7 / t7) + ((-1.0) / t7), ((2.0 * t29 * q_2) / t6 / t6 / t6) + ((-1.0) / t6 / t6)
         )
-        t43 = np.where(t1, t30 * t38, t28 * t39)
-        t44 = q_3 / t7 / t7
-        t45 = t29 / t6 / t6 / t6
-        t46 = np.where(t1, t18 * t44, t16 * t45)
-        t47 = np.where(t1, t22 * t44, t20 * t45)
-        t48 = np.where(t1, t26 * t44, t24 * t45)
-        t49 = np.where(
-            t1, ((t30 * q_3) / t7 / t7) + ((-1.0) / t7), ((2.0 * t28 * q_3) / t6 / t6 / t6) + ((-1.0) / t6 / t6)
+        t51 = np.where(t1, t38 * t46, t35 * t47)
+        t52 = q_3 / t7 / t7
+        t53 = t36 / t6 / t6 / t6
+        t54 = np.where(t1, t20 * t52, t17 * t53)
+        t55 = np.where(t1, t26 * t52, t23 * t53)
+        t56 = np.where(t1, t32 * t52, t29 * t53)
+        t57 = np.where(
+            t1, ((t38 * q_3) / t7 / t7) + ((-1.0) / t7), ((2.0 * t35 * q_3) / t6 / t6 / t6) + ((-1.0) / t6 / t6)
         )
         return (
             pack(shape, (4,), [t8, t9, t10, t11]),
-            pack(shape, (4, 4), [t19, t23, t27, t31, t34, t35, t36, t37, t40, t41, t42, t43, t46, t47, t48, t49]),
+            pack(shape, (4, 4), [t21, t27, t33, t39, t42, t43, t44, t45, t48, t49, t50, t51, t54, t55, t56, t57]),
         ), True
 
 

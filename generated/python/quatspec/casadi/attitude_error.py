@@ -257,30 +257,35 @@ def attitude_error_vec_with_jacobians(q, q_ref, scalar_first=True):
     t15 = ca.if_else(t11, -q_ref_3, q_ref_3)
     t16 = -q_ref_2
     t17 = ca.if_else(t11, -t16, t16)
-    t18 = ca.if_else(t11, -t16, t16)
-    t19 = -q_ref_3
-    t20 = ca.if_else(t11, -t19, t19)
-    t21 = ca.if_else(t11, -q_ref_1, q_ref_1)
-    t22 = ca.if_else(t11, -t19, t19)
-    t23 = ca.if_else(t11, -q_ref_2, q_ref_2)
-    t24 = ca.if_else(t11, -t12, t12)
-    t25 = ca.if_else(t11, -q_1, q_1)
-    t26 = -q_0
+    t18 = t16
+    t19 = ca.if_else(t11, -t18, t18)
+    t20 = -q_ref_3
+    t21 = ca.if_else(t11, -t20, t20)
+    t22 = ca.if_else(t11, -q_ref_1, q_ref_1)
+    t23 = t20
+    t24 = ca.if_else(t11, -t23, t23)
+    t25 = ca.if_else(t11, -q_ref_2, q_ref_2)
+    t26 = t12
     t27 = ca.if_else(t11, -t26, t26)
-    t28 = -q_3
-    t29 = ca.if_else(t11, -t28, t28)
-    t30 = ca.if_else(t11, -q_2, q_2)
-    t31 = ca.if_else(t11, -q_3, q_3)
-    t32 = ca.if_else(t11, -t26, t26)
-    t33 = -q_1
-    t34 = ca.if_else(t11, -t33, t33)
-    t35 = -q_2
+    t28 = ca.if_else(t11, -q_1, q_1)
+    t29 = -q_0
+    t30 = ca.if_else(t11, -t29, t29)
+    t31 = -q_3
+    t32 = ca.if_else(t11, -t31, t31)
+    t33 = ca.if_else(t11, -q_2, q_2)
+    t34 = ca.if_else(t11, -q_3, q_3)
+    t35 = t29
     t36 = ca.if_else(t11, -t35, t35)
-    t37 = ca.if_else(t11, -t26, t26)
+    t37 = -q_1
+    t38 = ca.if_else(t11, -t37, t37)
+    t39 = -q_2
+    t40 = ca.if_else(t11, -t39, t39)
+    t41 = t29
+    t42 = ca.if_else(t11, -t41, t41)
     return (
         pack(kind, (3, 1), [t4 * t1, t7 * t1, t10 * t1]),
-        pack(kind, (3, 4), [t13, t14, t15, t17, t18, t20, t14, t21, t22, t23, t24, t14]),
-        pack(kind, (3, 4), [t25, t27, t29, t30, t30, t31, t32, t34, t31, t36, t25, t37]),
+        pack(kind, (3, 4), [t13, t14, t15, t17, t19, t21, t14, t22, t24, t25, t27, t14]),
+        pack(kind, (3, 4), [t28, t30, t32, t33, t33, t34, t36, t38, t34, t40, t28, t42]),
     )
 
 
@@ -597,208 +602,240 @@ def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
     t103 = ca.if_else(t29, t31 * t102 + t78 * t44, t63)
     t104 = ca.if_else(t27, 0.0, t103)
     t105 = ca.if_else(t15, t65 * t22 + t77 * t59, t104)
-    t106 = t1 * q_ref_1
-    t107 = ca.if_else(t16, 0.0, t106)
-    t108 = (t63 / t17) - t107 * t60
-    t109 = (t75 / t17) - t107 * t69
-    t110 = t1 * q_ref_2
-    t111 = (t110 / t17) - t107 * t73
-    t112 = t108 * t66 + t109 * t67 + t111 * t68
-    t113 = ca.if_else(t30, 0.0, t63)
-    t114 = ca.if_else(t30, 0.0, t110)
-    t115 = t113 * t81 + t85 * t82 + t114 * t83
-    t116 = t115 * t80
-    t117 = t116 / t79
-    t118 = ca.if_else(t36, 0.0, t116)
-    t119 = ((t1 * t118 * t0) / t90 / t37 / t37) - t91 * t106
-    t120 = ca.if_else(t96, 0.0, t106)
-    t121 = (t116 / t94 / t39) - t120 * t95
-    t122 = t121 / t35
-    t123 = ca.if_else(t26, t122 - t40 * t117, t122 - t100 * t117)
-    t124 = ca.if_else(t36, t123, (t119 / t35) - t89 * t117)
-    t125 = ca.if_else(t29, t31 * t124 + t113 * t44, t106)
-    t126 = ca.if_else(t27, 0.0, t125)
-    t127 = ca.if_else(t15, t108 * t22 + t112 * t59, t126)
-    t128 = t1 * q_ref_3
-    t129 = ca.if_else(t16, 0.0, t110)
-    t130 = (t128 / t17) - t129 * t60
-    t131 = (t63 / t17) - t129 * t69
-    t132 = (t62 / t17) - t129 * t73
-    t133 = t130 * t66 + t131 * t67 + t132 * t68
-    t134 = ca.if_else(t30, 0.0, t128)
-    t135 = t78 * t83 + t113 * t82 + t134 * t81
-    t136 = t135 * t80
-    t137 = t136 / t79
-    t138 = ca.if_else(t36, 0.0, t136)
-    t139 = ((t1 * t138 * t0) / t90 / t37 / t37) - t110 * t91
-    t140 = ca.if_else(t96, 0.0, t110)
-    t141 = (t136 / t94 / t39) - t140 * t95
-    t142 = t141 / t35
-    t143 = ca.if_else(t26, t142 - t40 * t137, t142 - t100 * t137)
-    t144 = ca.if_else(t36, t143, (t139 / t35) - t89 * t137)
-    t145 = ca.if_else(t29, t31 * t144 + t134 * t44, t110)
-    t146 = ca.if_else(t27, 0.0, t145)
-    t147 = ca.if_else(t15, t130 * t22 + t133 * t59, t146)
-    t148 = ca.if_else(t16, 0.0, t128)
-    t149 = (t71 / t17) - t148 * t60
-    t150 = (t106 / t17) - t148 * t69
-    t151 = (t63 / t17) - t148 * t73
-    t152 = t149 * t66 + t150 * t67 + t151 * t68
-    t153 = ca.if_else(t30, 0.0, t106)
-    t154 = t113 * t83 + t84 * t81 + t153 * t82
-    t155 = t154 * t80
-    t156 = t155 / t79
-    t157 = ca.if_else(t36, 0.0, t155)
-    t158 = ((t1 * t157 * t0) / t90 / t37 / t37) - t91 * t128
-    t159 = ca.if_else(t96, 0.0, t128)
-    t160 = (t155 / t94 / t39) - t159 * t95
-    t161 = t160 / t35
-    t162 = ca.if_else(t26, t161 - t40 * t156, t161 - t100 * t156)
-    t163 = ca.if_else(t36, t162, (t158 / t35) - t89 * t156)
-    t164 = ca.if_else(t29, t31 * t163 + t84 * t44, t128)
-    t165 = ca.if_else(t27, 0.0, t164)
-    t166 = ca.if_else(t15, t149 * t22 + t152 * t59, t165)
-    t167 = t19 * t58
-    t168 = ca.if_else(t29, t32 * t102 + t84 * t44, t63)
-    t169 = ca.if_else(t27, 0.0, t168)
-    t170 = ca.if_else(t15, t72 * t22 + t77 * t167, t169)
-    t171 = ca.if_else(t29, t32 * t124 + t85 * t44, t106)
-    t172 = ca.if_else(t27, 0.0, t171)
-    t173 = ca.if_else(t15, t109 * t22 + t112 * t167, t172)
-    t174 = ca.if_else(t29, t113 * t44 + t32 * t144, t110)
-    t175 = ca.if_else(t27, 0.0, t174)
-    t176 = ca.if_else(t15, t131 * t22 + t133 * t167, t175)
-    t177 = ca.if_else(t29, t32 * t163 + t153 * t44, t128)
-    t178 = ca.if_else(t27, 0.0, t177)
-    t179 = ca.if_else(t15, t150 * t22 + t152 * t167, t178)
-    t180 = t20 * t58
-    t181 = ca.if_else(t29, t33 * t102 + t85 * t44, t63)
+    t106 = t63
+    t107 = t1 * q_ref_1
+    t108 = ca.if_else(t16, 0.0, t107)
+    t109 = (t106 / t17) - t108 * t60
+    t110 = t74
+    t111 = t1 * t110
+    t112 = (t111 / t17) - t108 * t69
+    t113 = t1 * q_ref_2
+    t114 = t113
+    t115 = (t114 / t17) - t108 * t73
+    t116 = t109 * t66 + t112 * t67 + t115 * t68
+    t117 = ca.if_else(t30, 0.0, t106)
+    t118 = ca.if_else(t30, 0.0, t111)
+    t119 = ca.if_else(t30, 0.0, t114)
+    t120 = t117 * t81 + t118 * t82 + t119 * t83
+    t121 = t120 * t80
+    t122 = t121 / t79
+    t123 = ca.if_else(t36, 0.0, t121)
+    t124 = ((t1 * t123 * t0) / t90 / t37 / t37) - t91 * t107
+    t125 = ca.if_else(t96, 0.0, t107)
+    t126 = (t121 / t94 / t39) - t125 * t95
+    t127 = t126 / t35
+    t128 = ca.if_else(t26, t127 - t40 * t122, t127 - t100 * t122)
+    t129 = ca.if_else(t36, t128, (t124 / t35) - t89 * t122)
+    t130 = ca.if_else(t29, t31 * t129 + t117 * t44, t107)
+    t131 = ca.if_else(t27, 0.0, t130)
+    t132 = ca.if_else(t15, t109 * t22 + t116 * t59, t131)
+    t133 = t1 * q_ref_3
+    t134 = t133
+    t135 = ca.if_else(t16, 0.0, t113)
+    t136 = (t134 / t17) - t135 * t60
+    t137 = t106
+    t138 = (t137 / t17) - t135 * t69
+    t139 = t61
+    t140 = t1 * t139
+    t141 = (t140 / t17) - t135 * t73
+    t142 = t136 * t66 + t138 * t67 + t141 * t68
+    t143 = ca.if_else(t30, 0.0, t134)
+    t144 = ca.if_else(t30, 0.0, t137)
+    t145 = ca.if_else(t30, 0.0, t140)
+    t146 = t143 * t81 + t144 * t82 + t145 * t83
+    t147 = t146 * t80
+    t148 = t147 / t79
+    t149 = ca.if_else(t36, 0.0, t147)
+    t150 = ((t1 * t149 * t0) / t90 / t37 / t37) - t113 * t91
+    t151 = ca.if_else(t96, 0.0, t113)
+    t152 = (t147 / t94 / t39) - t151 * t95
+    t153 = t152 / t35
+    t154 = ca.if_else(t26, t153 - t40 * t148, t153 - t100 * t148)
+    t155 = ca.if_else(t36, t154, (t150 / t35) - t89 * t148)
+    t156 = ca.if_else(t29, t31 * t155 + t143 * t44, t113)
+    t157 = ca.if_else(t27, 0.0, t156)
+    t158 = ca.if_else(t15, t136 * t22 + t142 * t59, t157)
+    t159 = t70
+    t160 = t1 * t159
+    t161 = ca.if_else(t16, 0.0, t133)
+    t162 = (t160 / t17) - t161 * t60
+    t163 = t107
+    t164 = (t163 / t17) - t161 * t69
+    t165 = t106
+    t166 = (t165 / t17) - t161 * t73
+    t167 = t162 * t66 + t164 * t67 + t166 * t68
+    t168 = ca.if_else(t30, 0.0, t160)
+    t169 = ca.if_else(t30, 0.0, t163)
+    t170 = ca.if_else(t30, 0.0, t165)
+    t171 = t168 * t81 + t169 * t82 + t170 * t83
+    t172 = t171 * t80
+    t173 = t172 / t79
+    t174 = ca.if_else(t36, 0.0, t172)
+    t175 = ((t1 * t174 * t0) / t90 / t37 / t37) - t91 * t133
+    t176 = ca.if_else(t96, 0.0, t133)
+    t177 = (t172 / t94 / t39) - t176 * t95
+    t178 = t177 / t35
+    t179 = ca.if_else(t26, t178 - t40 * t173, t178 - t100 * t173)
+    t180 = ca.if_else(t36, t179, (t175 / t35) - t89 * t173)
+    t181 = ca.if_else(t29, t31 * t180 + t168 * t44, t133)
     t182 = ca.if_else(t27, 0.0, t181)
-    t183 = ca.if_else(t15, t76 * t22 + t77 * t180, t182)
-    t184 = ca.if_else(t29, t33 * t124 + t114 * t44, t106)
-    t185 = ca.if_else(t27, 0.0, t184)
-    t186 = ca.if_else(t15, t111 * t22 + t112 * t180, t185)
-    t187 = ca.if_else(t29, t78 * t44 + t33 * t144, t110)
-    t188 = ca.if_else(t27, 0.0, t187)
-    t189 = ca.if_else(t15, t132 * t22 + t133 * t180, t188)
-    t190 = ca.if_else(t29, t113 * t44 + t33 * t163, t128)
-    t191 = ca.if_else(t27, 0.0, t190)
-    t192 = ca.if_else(t15, t151 * t22 + t152 * t180, t191)
-    t193 = t1 * q_1
-    t194 = t1 * q_0
-    t195 = ca.if_else(t16, 0.0, t194)
-    t196 = (t193 / t17) - t195 * t60
-    t197 = t1 * q_2
-    t198 = (t197 / t17) - t195 * t69
-    t199 = t1 * q_3
-    t200 = (t199 / t17) - t195 * t73
-    t201 = t196 * t66 + t198 * t67 + t200 * t68
-    t202 = ca.if_else(t30, 0.0, t193)
-    t203 = ca.if_else(t30, 0.0, t197)
-    t204 = ca.if_else(t30, 0.0, t199)
-    t205 = t202 * t81 + t203 * t82 + t204 * t83
-    t206 = t205 * t80
-    t207 = t206 / t79
-    t208 = ca.if_else(t36, 0.0, t206)
-    t209 = ((t1 * t208 * t0) / t90 / t37 / t37) - t194 * t91
-    t210 = ca.if_else(t96, 0.0, t194)
-    t211 = (t206 / t94 / t39) - t210 * t95
-    t212 = t211 / t35
-    t213 = ca.if_else(t26, t212 - t40 * t207, t212 - t100 * t207)
-    t214 = ca.if_else(t36, t213, (t209 / t35) - t89 * t207)
-    t215 = ca.if_else(t29, t31 * t214 + t202 * t44, t194)
-    t216 = ca.if_else(t27, 0.0, t215)
-    t217 = ca.if_else(t15, t196 * t22 + t201 * t59, t216)
-    t218 = -q_0
-    t219 = t218 * t1
-    t220 = ca.if_else(t16, 0.0, t193)
-    t221 = (t219 / t17) - t220 * t60
-    t222 = (t199 / t17) - t220 * t69
-    t223 = -q_2
-    t224 = t1 * t223
-    t225 = (t224 / t17) - t220 * t73
-    t226 = t221 * t66 + t222 * t67 + t225 * t68
-    t227 = ca.if_else(t30, 0.0, t219)
-    t228 = ca.if_else(t30, 0.0, t224)
-    t229 = t227 * t81 + t204 * t82 + t228 * t83
-    t230 = t229 * t80
-    t231 = t230 / t79
-    t232 = ca.if_else(t36, 0.0, t230)
-    t233 = ((t1 * t232 * t0) / t90 / t37 / t37) - t91 * t193
-    t234 = ca.if_else(t96, 0.0, t193)
-    t235 = (t230 / t94 / t39) - t234 * t95
-    t236 = t235 / t35
-    t237 = ca.if_else(t26, t236 - t40 * t231, t236 - t100 * t231)
-    t238 = ca.if_else(t36, t237, (t233 / t35) - t89 * t231)
-    t239 = ca.if_else(t29, t31 * t238 + t227 * t44, t193)
-    t240 = ca.if_else(t27, 0.0, t239)
-    t241 = ca.if_else(t15, t221 * t22 + t226 * t59, t240)
-    t242 = -q_3
-    t243 = t1 * t242
-    t244 = ca.if_else(t16, 0.0, t197)
-    t245 = (t243 / t17) - t244 * t60
-    t246 = (t219 / t17) - t244 * t69
-    t247 = (t193 / t17) - t244 * t73
-    t248 = t245 * t66 + t246 * t67 + t247 * t68
-    t249 = ca.if_else(t30, 0.0, t243)
-    t250 = t202 * t83 + t227 * t82 + t249 * t81
-    t251 = t250 * t80
-    t252 = t251 / t79
-    t253 = ca.if_else(t36, 0.0, t251)
-    t254 = ((t1 * t253 * t0) / t90 / t37 / t37) - t91 * t197
-    t255 = ca.if_else(t96, 0.0, t197)
-    t256 = (t251 / t94 / t39) - t255 * t95
-    t257 = t256 / t35
-    t258 = ca.if_else(t26, t257 - t40 * t252, t257 - t100 * t252)
-    t259 = ca.if_else(t36, t258, (t254 / t35) - t89 * t252)
-    t260 = ca.if_else(t29, t31 * t259 + t249 * t44, t197)
-    t261 = ca.if_else(t27, 0.0, t260)
-    t262 = ca.if_else(t15, t245 * t22 + t248 * t59, t261)
-    t263 = ca.if_else(t16, 0.0, t199)
-    t264 = (t197 / t17) - t263 * t60
-    t265 = -q_1
-    t266 = t1 * t265
-    t267 = (t266 / t17) - t263 * t69
-    t268 = (t219 / t17) - t263 * t73
-    t269 = t264 * t66 + t267 * t67 + t268 * t68
-    t270 = ca.if_else(t30, 0.0, t266)
-    t271 = t227 * t83 + t203 * t81 + t270 * t82
-    t272 = t271 * t80
-    t273 = t272 / t79
-    t274 = ca.if_else(t36, 0.0, t272)
-    t275 = ((t1 * t274 * t0) / t90 / t37 / t37) - t91 * t199
-    t276 = ca.if_else(t96, 0.0, t199)
-    t277 = (t272 / t94 / t39) - t276 * t95
-    t278 = t277 / t35
-    t279 = ca.if_else(t26, t278 - t40 * t273, t278 - t100 * t273)
-    t280 = ca.if_else(t36, t279, (t275 / t35) - t89 * t273)
-    t281 = ca.if_else(t29, t31 * t280 + t203 * t44, t199)
-    t282 = ca.if_else(t27, 0.0, t281)
-    t283 = ca.if_else(t15, t264 * t22 + t269 * t59, t282)
-    t284 = ca.if_else(t29, t32 * t214 + t203 * t44, t194)
-    t285 = ca.if_else(t27, 0.0, t284)
-    t286 = ca.if_else(t15, t198 * t22 + t201 * t167, t285)
-    t287 = ca.if_else(t29, t32 * t238 + t204 * t44, t193)
+    t183 = ca.if_else(t15, t162 * t22 + t167 * t59, t182)
+    t184 = t19 * t58
+    t185 = ca.if_else(t29, t32 * t102 + t84 * t44, t63)
+    t186 = ca.if_else(t27, 0.0, t185)
+    t187 = ca.if_else(t15, t72 * t22 + t77 * t184, t186)
+    t188 = ca.if_else(t29, t32 * t129 + t118 * t44, t107)
+    t189 = ca.if_else(t27, 0.0, t188)
+    t190 = ca.if_else(t15, t112 * t22 + t116 * t184, t189)
+    t191 = ca.if_else(t29, t32 * t155 + t144 * t44, t113)
+    t192 = ca.if_else(t27, 0.0, t191)
+    t193 = ca.if_else(t15, t138 * t22 + t142 * t184, t192)
+    t194 = ca.if_else(t29, t32 * t180 + t169 * t44, t133)
+    t195 = ca.if_else(t27, 0.0, t194)
+    t196 = ca.if_else(t15, t164 * t22 + t167 * t184, t195)
+    t197 = t20 * t58
+    t198 = ca.if_else(t29, t33 * t102 + t85 * t44, t63)
+    t199 = ca.if_else(t27, 0.0, t198)
+    t200 = ca.if_else(t15, t76 * t22 + t77 * t197, t199)
+    t201 = ca.if_else(t29, t33 * t129 + t119 * t44, t107)
+    t202 = ca.if_else(t27, 0.0, t201)
+    t203 = ca.if_else(t15, t115 * t22 + t116 * t197, t202)
+    t204 = ca.if_else(t29, t33 * t155 + t145 * t44, t113)
+    t205 = ca.if_else(t27, 0.0, t204)
+    t206 = ca.if_else(t15, t141 * t22 + t142 * t197, t205)
+    t207 = ca.if_else(t29, t33 * t180 + t170 * t44, t133)
+    t208 = ca.if_else(t27, 0.0, t207)
+    t209 = ca.if_else(t15, t166 * t22 + t167 * t197, t208)
+    t210 = t1 * q_1
+    t211 = t210
+    t212 = t1 * q_0
+    t213 = ca.if_else(t16, 0.0, t212)
+    t214 = (t211 / t17) - t213 * t60
+    t215 = t1 * q_2
+    t216 = t215
+    t217 = (t216 / t17) - t213 * t69
+    t218 = t1 * q_3
+    t219 = t218
+    t220 = (t219 / t17) - t213 * t73
+    t221 = t214 * t66 + t217 * t67 + t220 * t68
+    t222 = ca.if_else(t30, 0.0, t211)
+    t223 = ca.if_else(t30, 0.0, t216)
+    t224 = ca.if_else(t30, 0.0, t219)
+    t225 = t222 * t81 + t223 * t82 + t224 * t83
+    t226 = t225 * t80
+    t227 = t226 / t79
+    t228 = ca.if_else(t36, 0.0, t226)
+    t229 = ((t1 * t228 * t0) / t90 / t37 / t37) - t212 * t91
+    t230 = ca.if_else(t96, 0.0, t212)
+    t231 = (t226 / t94 / t39) - t230 * t95
+    t232 = t231 / t35
+    t233 = ca.if_else(t26, t232 - t40 * t227, t232 - t100 * t227)
+    t234 = ca.if_else(t36, t233, (t229 / t35) - t89 * t227)
+    t235 = ca.if_else(t29, t31 * t234 + t222 * t44, t212)
+    t236 = ca.if_else(t27, 0.0, t235)
+    t237 = ca.if_else(t15, t214 * t22 + t221 * t59, t236)
+    t238 = -q_0
+    t239 = t238 * t1
+    t240 = ca.if_else(t16, 0.0, t210)
+    t241 = (t239 / t17) - t240 * t60
+    t242 = t219
+    t243 = (t242 / t17) - t240 * t69
+    t244 = -q_2
+    t245 = t1 * t244
+    t246 = (t245 / t17) - t240 * t73
+    t247 = t241 * t66 + t243 * t67 + t246 * t68
+    t248 = ca.if_else(t30, 0.0, t239)
+    t249 = ca.if_else(t30, 0.0, t242)
+    t250 = ca.if_else(t30, 0.0, t245)
+    t251 = t248 * t81 + t249 * t82 + t250 * t83
+    t252 = t251 * t80
+    t253 = t252 / t79
+    t254 = ca.if_else(t36, 0.0, t252)
+    t255 = ((t1 * t254 * t0) / t90 / t37 / t37) - t91 * t210
+    t256 = ca.if_else(t96, 0.0, t210)
+    t257 = (t252 / t94 / t39) - t256 * t95
+    t258 = t257 / t35
+    t259 = ca.if_else(t26, t258 - t40 * t253, t258 - t100 * t253)
+    t260 = ca.if_else(t36, t259, (t255 / t35) - t89 * t253)
+    t261 = ca.if_else(t29, t31 * t260 + t248 * t44, t210)
+    t262 = ca.if_else(t27, 0.0, t261)
+    t263 = ca.if_else(t15, t241 * t22 + t247 * t59, t262)
+    t264 = -q_3
+    t265 = t1 * t264
+    t266 = ca.if_else(t16, 0.0, t215)
+    t267 = (t265 / t17) - t266 * t60
+    t268 = t238
+    t269 = t1 * t268
+    t270 = (t269 / t17) - t266 * t69
+    t271 = t211
+    t272 = (t271 / t17) - t266 * t73
+    t273 = t267 * t66 + t270 * t67 + t272 * t68
+    t274 = ca.if_else(t30, 0.0, t265)
+    t275 = ca.if_else(t30, 0.0, t269)
+    t276 = ca.if_else(t30, 0.0, t271)
+    t277 = t274 * t81 + t275 * t82 + t276 * t83
+    t278 = t277 * t80
+    t279 = t278 / t79
+    t280 = ca.if_else(t36, 0.0, t278)
+    t281 = ((t1 * t280 * t0) / t90 / t37 / t37) - t91 * t215
+    t282 = ca.if_else(t96, 0.0, t215)
+    t283 = (t278 / t94 / t39) - t282 * t95
+    t284 = t283 / t35
+    t285 = ca.if_else(t26, t284 - t40 * t279, t284 - t100 * t279)
+    t286 = ca.if_else(t36, t285, (t281 / t35) - t89 * t279)
+    t287 = ca.if_else(t29, t31 * t286 + t274 * t44, t215)
     t288 = ca.if_else(t27, 0.0, t287)
-    t289 = ca.if_else(t15, t222 * t22 + t226 * t167, t288)
-    t290 = ca.if_else(t29, t227 * t44 + t32 * t259, t197)
-    t291 = ca.if_else(t27, 0.0, t290)
-    t292 = ca.if_else(t15, t246 * t22 + t248 * t167, t291)
-    t293 = ca.if_else(t29, t32 * t280 + t270 * t44, t199)
-    t294 = ca.if_else(t27, 0.0, t293)
-    t295 = ca.if_else(t15, t267 * t22 + t269 * t167, t294)
-    t296 = ca.if_else(t29, t33 * t214 + t204 * t44, t194)
-    t297 = ca.if_else(t27, 0.0, t296)
-    t298 = ca.if_else(t15, t200 * t22 + t201 * t180, t297)
-    t299 = ca.if_else(t29, t33 * t238 + t228 * t44, t193)
-    t300 = ca.if_else(t27, 0.0, t299)
-    t301 = ca.if_else(t15, t225 * t22 + t226 * t180, t300)
-    t302 = ca.if_else(t29, t202 * t44 + t33 * t259, t197)
-    t303 = ca.if_else(t27, 0.0, t302)
-    t304 = ca.if_else(t15, t247 * t22 + t248 * t180, t303)
-    t305 = ca.if_else(t29, t227 * t44 + t33 * t280, t199)
-    t306 = ca.if_else(t27, 0.0, t305)
-    t307 = ca.if_else(t15, t268 * t22 + t269 * t180, t306)
+    t289 = ca.if_else(t15, t267 * t22 + t273 * t59, t288)
+    t290 = t216
+    t291 = ca.if_else(t16, 0.0, t218)
+    t292 = (t290 / t17) - t291 * t60
+    t293 = -q_1
+    t294 = t1 * t293
+    t295 = (t294 / t17) - t291 * t69
+    t296 = t238
+    t297 = t1 * t296
+    t298 = (t297 / t17) - t291 * t73
+    t299 = t292 * t66 + t295 * t67 + t298 * t68
+    t300 = ca.if_else(t30, 0.0, t290)
+    t301 = ca.if_else(t30, 0.0, t294)
+    t302 = ca.if_else(t30, 0.0, t297)
+    t303 = t300 * t81 + t301 * t82 + t302 * t83
+    t304 = t303 * t80
+    t305 = t304 / t79
+    t306 = ca.if_else(t36, 0.0, t304)
+    t307 = ((t1 * t306 * t0) / t90 / t37 / t37) - t91 * t218
+    t308 = ca.if_else(t96, 0.0, t218)
+    t309 = (t304 / t94 / t39) - t308 * t95
+    t310 = t309 / t35
+    t311 = ca.if_else(t26, t310 - t40 * t305, t310 - t100 * t305)
+    t312 = ca.if_else(t36, t311, (t307 / t35) - t89 * t305)
+    t313 = ca.if_else(t29, t31 * t312 + t300 * t44, t218)
+    t314 = ca.if_else(t27, 0.0, t313)
+    t315 = ca.if_else(t15, t292 * t22 + t299 * t59, t314)
+    t316 = ca.if_else(t29, t32 * t234 + t223 * t44, t212)
+    t317 = ca.if_else(t27, 0.0, t316)
+    t318 = ca.if_else(t15, t217 * t22 + t221 * t184, t317)
+    t319 = ca.if_else(t29, t32 * t260 + t249 * t44, t210)
+    t320 = ca.if_else(t27, 0.0, t319)
+    t321 = ca.if_else(t15, t243 * t22 + t247 * t184, t320)
+    t322 = ca.if_else(t29, t32 * t286 + t275 * t44, t215)
+    t323 = ca.if_else(t27, 0.0, t322)
+    t324 = ca.if_else(t15, t270 * t22 + t273 * t184, t323)
+    t325 = ca.if_else(t29, t32 * t312 + t301 * t44, t218)
+    t326 = ca.if_else(t27, 0.0, t325)
+    t327 = ca.if_else(t15, t295 * t22 + t299 * t184, t326)
+    t328 = ca.if_else(t29, t33 * t234 + t224 * t44, t212)
+    t329 = ca.if_else(t27, 0.0, t328)
+    t330 = ca.if_else(t15, t220 * t22 + t221 * t197, t329)
+    t331 = ca.if_else(t29, t33 * t260 + t250 * t44, t210)
+    t332 = ca.if_else(t27, 0.0, t331)
+    t333 = ca.if_else(t15, t246 * t22 + t247 * t197, t332)
+    t334 = ca.if_else(t29, t33 * t286 + t276 * t44, t215)
+    t335 = ca.if_else(t27, 0.0, t334)
+    t336 = ca.if_else(t15, t272 * t22 + t273 * t197, t335)
+    t337 = ca.if_else(t29, t33 * t312 + t302 * t44, t218)
+    t338 = ca.if_else(t27, 0.0, t337)
+    t339 = ca.if_else(t15, t298 * t22 + t299 * t197, t338)
     return (
         pack(kind, (3, 1), [2.0 * t47, 2.0 * t50, 2.0 * t53]),
         pack(
@@ -806,35 +843,35 @@ def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
             (3, 4),
             [
                 2.0 * t105,
-                2.0 * t127,
-                2.0 * t147,
-                2.0 * t166,
-                2.0 * t170,
-                2.0 * t173,
-                2.0 * t176,
-                2.0 * t179,
+                2.0 * t132,
+                2.0 * t158,
                 2.0 * t183,
-                2.0 * t186,
-                2.0 * t189,
-                2.0 * t192,
+                2.0 * t187,
+                2.0 * t190,
+                2.0 * t193,
+                2.0 * t196,
+                2.0 * t200,
+                2.0 * t203,
+                2.0 * t206,
+                2.0 * t209,
             ],
         ),
         pack(
             kind,
             (3, 4),
             [
-                2.0 * t217,
-                2.0 * t241,
-                2.0 * t262,
-                2.0 * t283,
-                2.0 * t286,
+                2.0 * t237,
+                2.0 * t263,
                 2.0 * t289,
-                2.0 * t292,
-                2.0 * t295,
-                2.0 * t298,
-                2.0 * t301,
-                2.0 * t304,
-                2.0 * t307,
+                2.0 * t315,
+                2.0 * t318,
+                2.0 * t321,
+                2.0 * t324,
+                2.0 * t327,
+                2.0 * t330,
+                2.0 * t333,
+                2.0 * t336,
+                2.0 * t339,
             ],
         ),
     )

@@ -48,35 +48,36 @@ def exp(q, scalar_first=True):
         ca.exp(q_0),
     )
     t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t2 = ca.lt(t1, 0.1)
-    t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.sqrt(t3)
-    t5 = 1.0 - t1 * (
+    t2 = t1
+    t3 = ca.lt(t2, 0.1)
+    t4 = ca.if_else(t3, 1.0, t2)
+    t5 = ca.sqrt(t4)
+    t6 = 1.0 - t2 * (
         0.16666666666666666
-        - t1
+        - t2
         * (
             0.008333333333333333
-            - t1
+            - t2
             * (
                 0.0001984126984126984
-                - t1
+                - t2
                 * (
                     2.7557319223985893e-06
-                    - t1 * (2.505210838544172e-08 - t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1))
+                    - t2 * (2.505210838544172e-08 - t2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t2))
                 )
             )
         )
     )
-    t6 = ca.if_else(t2, ca.sqrt(1.0 - (t5 * t5) * t1), ca.cos(t4))
-    t7 = t6 * t0
-    t8 = ca.if_else(t2, t5, (ca.sin(t4) / t4))
-    t9 = t8 * q_1
-    t10 = t9 * t0
-    t11 = t8 * q_2
-    t12 = t11 * t0
-    t13 = t8 * q_3
-    t14 = t13 * t0
-    return (pack(kind, (4, 1), [t7, t10, t12, t14]),)[0]
+    t7 = ca.if_else(t3, ca.sqrt(1.0 - t2 * (t6 * t6)), ca.cos(t5))
+    t8 = t7 * t0
+    t9 = ca.if_else(t3, t6, (ca.sin(t5) / t5))
+    t10 = t9 * q_1
+    t11 = t10 * t0
+    t12 = t9 * q_2
+    t13 = t12 * t0
+    t14 = t9 * q_3
+    t15 = t14 * t0
+    return (pack(kind, (4, 1), [t8, t11, t13, t15]),)[0]
 
 
 def exp_with_jacobians(q, scalar_first=True):
@@ -104,66 +105,67 @@ def exp_with_jacobians(q, scalar_first=True):
         ca.exp(q_0),
     )
     t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t2 = ca.lt(t1, 0.1)
-    t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.sqrt(t3)
-    t5 = 1.0 - t1 * (
+    t2 = t1
+    t3 = ca.lt(t2, 0.1)
+    t4 = ca.if_else(t3, 1.0, t2)
+    t5 = ca.sqrt(t4)
+    t6 = 1.0 - t2 * (
         0.16666666666666666
-        - t1
+        - t2
         * (
             0.008333333333333333
-            - t1
+            - t2
             * (
                 0.0001984126984126984
-                - t1
+                - t2
                 * (
                     2.7557319223985893e-06
-                    - t1 * (2.505210838544172e-08 - t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1))
+                    - t2 * (2.505210838544172e-08 - t2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t2))
                 )
             )
         )
     )
-    t6 = ca.if_else(t2, ca.sqrt(1.0 - (t5 * t5) * t1), ca.cos(t4))
-    t7 = t6 * t0
-    t8 = ca.if_else(t2, t5, (ca.sin(t4) / t4))
-    t9 = t8 * q_1
-    t10 = t9 * t0
-    t11 = t8 * q_2
-    t12 = t11 * t0
-    t13 = t8 * q_3
-    t14 = t13 * t0
-    t15 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
-    t16 = t15 * q_0 + 1.0
-    t17 = t16 + q_0 * (t15 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666))
-    t18 = ca.lt(ca.fabs(q_0), 9.5367431640625e-07)
-    t19 = ca.exp(q_0)
-    t20 = ca.if_else(t18, t6 * t17, t6 * t19)
-    t21 = t16 * q_0 + 1.0
-    t22 = t5 * t5
-    t23 = 1.0 / ca.sqrt(1.0 - t1 * t22)
-    t24 = (0.5) * t22 * t23
-    t25 = t5 * t1 * t23
-    t26 = ca.sin(t4)
-    t27 = 2.0 * q_1
-    t28 = (0.5) / ca.sqrt(t3)
-    t29 = ca.if_else(t2, 0.0, t27)
-    t30 = t29 * t28
-    t31 = t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1)
-    t32 = t1 * (2.505210838544172e-08 - t31)
-    t33 = t1 * (2.7557319223985893e-06 - t32)
-    t34 = t1 * (0.0001984126984126984 - t33)
-    t35 = (
-        t1 * (0.008333333333333333 - t34)
-        - t1
+    t7 = ca.if_else(t3, ca.sqrt(1.0 - t2 * (t6 * t6)), ca.cos(t5))
+    t8 = t7 * t0
+    t9 = ca.if_else(t3, t6, (ca.sin(t5) / t5))
+    t10 = t9 * q_1
+    t11 = t10 * t0
+    t12 = t9 * q_2
+    t13 = t12 * t0
+    t14 = t9 * q_3
+    t15 = t14 * t0
+    t16 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
+    t17 = t16 * q_0 + 1.0
+    t18 = t17 + q_0 * (t16 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666))
+    t19 = ca.lt(ca.fabs(q_0), 9.5367431640625e-07)
+    t20 = ca.exp(q_0)
+    t21 = ca.if_else(t19, t7 * t18, t7 * t20)
+    t22 = t17 * q_0 + 1.0
+    t23 = t6 * t6
+    t24 = 1.0 / ca.sqrt(1.0 - t2 * t23)
+    t25 = (0.5) * t23 * t24
+    t26 = t2 * t6 * t24
+    t27 = ca.sin(t5)
+    t28 = 2.0 * q_1
+    t29 = (0.5) / ca.sqrt(t4)
+    t30 = ca.if_else(t3, 0.0, t28)
+    t31 = t30 * t29
+    t32 = t2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t2)
+    t33 = t2 * (2.505210838544172e-08 - t32)
+    t34 = t2 * (2.7557319223985893e-06 - t33)
+    t35 = t2 * (0.0001984126984126984 - t34)
+    t36 = (
+        t2 * (0.008333333333333333 - t35)
+        - t2
         * (
-            t34
-            - t1
+            t35
+            - t2
             * (
-                t33
-                - t1
+                t34
+                - t2
                 * (
-                    t32
-                    - t1 * (t31 - t1 * ((1.5294327463639633e-12) * t1 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t33
+                    - t2 * (t32 - t2 * ((1.5294327463639633e-12) * t2 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -172,49 +174,49 @@ def exp_with_jacobians(q, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t36 = t27 * t35
-    t37 = ca.if_else(t2, -t27 * t24 - t36 * t25, -t30 * t26)
-    t38 = ca.if_else(t18, t37 * t21, t37 * t19)
-    t39 = 2.0 * q_2
-    t40 = ca.if_else(t2, 0.0, t39)
-    t41 = t40 * t28
-    t42 = t39 * t35
-    t43 = ca.if_else(t2, -t39 * t24 - t42 * t25, -t41 * t26)
-    t44 = ca.if_else(t18, t43 * t21, t43 * t19)
-    t45 = 2.0 * q_3
-    t46 = ca.if_else(t2, 0.0, t45)
-    t47 = t46 * t28
-    t48 = t45 * t35
-    t49 = ca.if_else(t2, -t45 * t24 - t48 * t25, -t47 * t26)
-    t50 = ca.if_else(t18, t49 * t21, t49 * t19)
-    t51 = ca.if_else(t18, t9 * t17, t9 * t19)
-    t52 = (ca.cos(t4) / t4) + ((-t26) / t4 / t4)
-    t53 = ca.if_else(t2, t36, t30 * t52)
-    t54 = t8 + t53 * q_1
-    t55 = ca.if_else(t18, t54 * t21, t54 * t19)
-    t56 = ca.if_else(t2, t42, t41 * t52)
-    t57 = t56 * q_1
-    t58 = ca.if_else(t18, t57 * t21, t57 * t19)
-    t59 = ca.if_else(t2, t48, t47 * t52)
-    t60 = t59 * q_1
-    t61 = ca.if_else(t18, t60 * t21, t60 * t19)
-    t62 = ca.if_else(t18, t11 * t17, t11 * t19)
-    t63 = t53 * q_2
-    t64 = ca.if_else(t18, t63 * t21, t63 * t19)
-    t65 = t8 + t56 * q_2
-    t66 = ca.if_else(t18, t65 * t21, t65 * t19)
-    t67 = t59 * q_2
-    t68 = ca.if_else(t18, t67 * t21, t67 * t19)
-    t69 = ca.if_else(t18, t13 * t17, t13 * t19)
-    t70 = t53 * q_3
-    t71 = ca.if_else(t18, t70 * t21, t70 * t19)
-    t72 = t56 * q_3
-    t73 = ca.if_else(t18, t72 * t21, t72 * t19)
-    t74 = t8 + t59 * q_3
-    t75 = ca.if_else(t18, t74 * t21, t74 * t19)
+    t37 = t28 * t36
+    t38 = ca.if_else(t3, -t28 * t25 - t37 * t26, -t31 * t27)
+    t39 = ca.if_else(t19, t38 * t22, t38 * t20)
+    t40 = 2.0 * q_2
+    t41 = ca.if_else(t3, 0.0, t40)
+    t42 = t41 * t29
+    t43 = t40 * t36
+    t44 = ca.if_else(t3, -t40 * t25 - t43 * t26, -t42 * t27)
+    t45 = ca.if_else(t19, t44 * t22, t44 * t20)
+    t46 = 2.0 * q_3
+    t47 = ca.if_else(t3, 0.0, t46)
+    t48 = t47 * t29
+    t49 = t46 * t36
+    t50 = ca.if_else(t3, -t46 * t25 - t49 * t26, -t48 * t27)
+    t51 = ca.if_else(t19, t50 * t22, t50 * t20)
+    t52 = ca.if_else(t19, t10 * t18, t10 * t20)
+    t53 = (ca.cos(t5) / t5) + ((-t27) / t5 / t5)
+    t54 = ca.if_else(t3, t37, t31 * t53)
+    t55 = t9 + t54 * q_1
+    t56 = ca.if_else(t19, t55 * t22, t55 * t20)
+    t57 = ca.if_else(t3, t43, t42 * t53)
+    t58 = t57 * q_1
+    t59 = ca.if_else(t19, t58 * t22, t58 * t20)
+    t60 = ca.if_else(t3, t49, t48 * t53)
+    t61 = t60 * q_1
+    t62 = ca.if_else(t19, t61 * t22, t61 * t20)
+    t63 = ca.if_else(t19, t12 * t18, t12 * t20)
+    t64 = t54 * q_2
+    t65 = ca.if_else(t19, t64 * t22, t64 * t20)
+    t66 = t9 + t57 * q_2
+    t67 = ca.if_else(t19, t66 * t22, t66 * t20)
+    t68 = t60 * q_2
+    t69 = ca.if_else(t19, t68 * t22, t68 * t20)
+    t70 = ca.if_else(t19, t14 * t18, t14 * t20)
+    t71 = t54 * q_3
+    t72 = ca.if_else(t19, t71 * t22, t71 * t20)
+    t73 = t57 * q_3
+    t74 = ca.if_else(t19, t73 * t22, t73 * t20)
+    t75 = t9 + t60 * q_3
+    t76 = ca.if_else(t19, t75 * t22, t75 * t20)
     return (
-        pack(kind, (4, 1), [t7, t10, t12, t14]),
-        pack(kind, (4, 4), [t20, t38, t44, t50, t51, t55, t58, t61, t62, t64, t66, t68, t69, t71, t73, t75]),
+        pack(kind, (4, 1), [t8, t11, t13, t15]),
+        pack(kind, (4, 4), [t21, t39, t45, t51, t52, t56, t59, t62, t63, t65, t67, t69, t70, t72, t74, t76]),
     )
 
 
@@ -238,77 +240,78 @@ def log(q, scalar_first=True):
     q_3 = q[3]
     t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0 + (q_0 * q_0)
-    t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
-    t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
-    t5 = ca.if_else(
-        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
-        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
-        ca.log1p(t4),
+    t2 = t1
+    t3 = ca.logic_and(ca.gt(t2, 0.5), ca.lt(t2, 2.0))
+    t4 = ca.if_else(t3, 1.0, t2)
+    t5 = ca.if_else(ca.logic_not(t3), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t6 = ca.if_else(
+        ca.lt(ca.fabs(t5), 9.5367431640625e-07),
+        t5 * (1.0 - t5 * (0.5 - t5 * (0.3333333333333333 - t5 * (0.25 - 0.2 * t5)))),
+        ca.log1p(t5),
     )
-    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
-    t7 = ca.eq(q_1, 0.0)
-    t8 = ca.eq(q_2, 0.0)
-    t9 = ca.eq(q_3, 0.0)
-    t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
-    t11 = ca.logic_and(
+    t7 = ca.if_else(t3, (0.5) * t6, (0.5) * ca.log(t4))
+    t8 = ca.eq(q_1, 0.0)
+    t9 = ca.eq(q_2, 0.0)
+    t10 = ca.eq(q_3, 0.0)
+    t11 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), ca.lt(q_0, 0.0))
+    t12 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t12 = ca.logic_not(t11)
-    t13 = ca.if_else(t12, 1.0, q_0)
-    t14 = q_1 / t13
-    t15 = q_2 / t13
-    t16 = q_3 / t13
-    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
-    t18 = 1.0 - t17 * (
+    t13 = ca.logic_not(t12)
+    t14 = ca.if_else(t13, 1.0, q_0)
+    t15 = q_1 / t14
+    t16 = q_2 / t14
+    t17 = q_3 / t14
+    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
+    t19 = 1.0 - t18 * (
         0.3333333333333333
-        - t17
+        - t18
         * (
             0.2
-            - t17
+            - t18
             * (
                 0.14285714285714285
-                - t17
+                - t18
                 * (
                     0.1111111111111111
-                    - t17 * (0.09090909090909091 - t17 * (0.07692307692307693 - 0.06666666666666667 * t17))
+                    - t18 * (0.09090909090909091 - t18 * (0.07692307692307693 - 0.06666666666666667 * t18))
                 )
             )
         )
     )
-    t19 = ca.ge(q_0, 0.0)
-    t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
-    t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
-    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
-    t23 = ca.logic_not(ca.logic_and(t12, t21))
-    t24 = ca.if_else(t23, 1.0, q_1)
-    t25 = ca.if_else(t23, 0.0, q_2)
-    t26 = ca.if_else(t23, 0.0, q_3)
-    t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
-    t28 = ca.sqrt(t27)
-    t29 = ca.le(t28, ca.fabs(q_0))
-    t30 = ca.if_else(t29, 1.0, t28)
-    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
-    t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t33 = ca.atan((t28 / t32))
-    t34 = t33 + 1.2246467991473532e-16
-    t35 = ca.if_else(t19, t33, t34 + 3.141592653589793)
-    t36 = ca.if_else(t29, t35, t31 + 1.5707963267948966)
-    t37 = t36 / t28
-    t38 = ca.if_else(t22, t37 * t24, q_0)
-    t39 = ca.if_else(t20, 0.0, t38)
-    t40 = ca.if_else(t11, t14 * t18, t39)
-    t41 = ca.if_else(t10, 3.141592653589793, t40)
-    t42 = ca.if_else(t22, t37 * t25, q_0)
-    t43 = ca.if_else(t20, 0.0, t42)
-    t44 = ca.if_else(t11, t15 * t18, t43)
-    t45 = ca.if_else(t10, 0.0, t44)
-    t46 = ca.if_else(t22, t37 * t26, q_0)
-    t47 = ca.if_else(t20, 0.0, t46)
-    t48 = ca.if_else(t11, t16 * t18, t47)
-    t49 = ca.if_else(t10, 0.0, t48)
-    return (pack(kind, (4, 1), [t6, t41, t45, t49]),)[0]
+    t20 = ca.ge(q_0, 0.0)
+    t21 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), t20)
+    t22 = ca.logic_not(ca.logic_and(ca.logic_and(t8, t9), t10))
+    t23 = ca.logic_or(ca.logic_or(t22, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t24 = ca.logic_not(ca.logic_and(t13, t22))
+    t25 = ca.if_else(t24, 1.0, q_1)
+    t26 = ca.if_else(t24, 0.0, q_2)
+    t27 = ca.if_else(t24, 0.0, q_3)
+    t28 = (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = ca.le(t29, ca.fabs(q_0))
+    t31 = ca.if_else(t30, 1.0, t29)
+    t32 = 6.123233995736766e-17 - ca.atan((q_0 / t31))
+    t33 = ca.if_else(ca.logic_not(ca.logic_and(t30, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t34 = ca.atan((t29 / t33))
+    t35 = t34 + 1.2246467991473532e-16
+    t36 = ca.if_else(t20, t34, t35 + 3.141592653589793)
+    t37 = ca.if_else(t30, t36, t32 + 1.5707963267948966)
+    t38 = t37 / t29
+    t39 = ca.if_else(t23, t38 * t25, q_0)
+    t40 = ca.if_else(t21, 0.0, t39)
+    t41 = ca.if_else(t12, t15 * t19, t40)
+    t42 = ca.if_else(t11, 3.141592653589793, t41)
+    t43 = ca.if_else(t23, t38 * t26, q_0)
+    t44 = ca.if_else(t21, 0.0, t43)
+    t45 = ca.if_else(t12, t16 * t19, t44)
+    t46 = ca.if_else(t11, 0.0, t45)
+    t47 = ca.if_else(t23, t38 * t27, q_0)
+    t48 = ca.if_else(t21, 0.0, t47)
+    t49 = ca.if_else(t12, t17 * t19, t48)
+    t50 = ca.if_else(t11, 0.0, t49)
+    return (pack(kind, (4, 1), [t7, t42, t46, t50]),)[0]
 
 
 def log_with_jacobians(q, scalar_first=True):
@@ -332,120 +335,125 @@ def log_with_jacobians(q, scalar_first=True):
     q_3 = q[3]
     t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0 + (q_0 * q_0)
-    t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
-    t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
-    t5 = ca.if_else(
-        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
-        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
-        ca.log1p(t4),
+    t2 = t1
+    t3 = ca.logic_and(ca.gt(t2, 0.5), ca.lt(t2, 2.0))
+    t4 = ca.if_else(t3, 1.0, t2)
+    t5 = ca.if_else(ca.logic_not(t3), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t6 = ca.if_else(
+        ca.lt(ca.fabs(t5), 9.5367431640625e-07),
+        t5 * (1.0 - t5 * (0.5 - t5 * (0.3333333333333333 - t5 * (0.25 - 0.2 * t5)))),
+        ca.log1p(t5),
     )
-    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
-    t7 = ca.eq(q_1, 0.0)
-    t8 = ca.eq(q_2, 0.0)
-    t9 = ca.eq(q_3, 0.0)
-    t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
-    t11 = ca.logic_and(
+    t7 = ca.if_else(t3, (0.5) * t6, (0.5) * ca.log(t4))
+    t8 = ca.eq(q_1, 0.0)
+    t9 = ca.eq(q_2, 0.0)
+    t10 = ca.eq(q_3, 0.0)
+    t11 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), ca.lt(q_0, 0.0))
+    t12 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t12 = ca.logic_not(t11)
-    t13 = ca.if_else(t12, 1.0, q_0)
-    t14 = q_1 / t13
-    t15 = q_2 / t13
-    t16 = q_3 / t13
-    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
-    t18 = 1.0 - t17 * (
+    t13 = ca.logic_not(t12)
+    t14 = ca.if_else(t13, 1.0, q_0)
+    t15 = q_1 / t14
+    t16 = q_2 / t14
+    t17 = q_3 / t14
+    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
+    t19 = 1.0 - t18 * (
         0.3333333333333333
-        - t17
+        - t18
         * (
             0.2
-            - t17
+            - t18
             * (
                 0.14285714285714285
-                - t17
+                - t18
                 * (
                     0.1111111111111111
-                    - t17 * (0.09090909090909091 - t17 * (0.07692307692307693 - 0.06666666666666667 * t17))
+                    - t18 * (0.09090909090909091 - t18 * (0.07692307692307693 - 0.06666666666666667 * t18))
                 )
             )
         )
     )
-    t19 = ca.ge(q_0, 0.0)
-    t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
-    t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
-    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
-    t23 = ca.logic_not(ca.logic_and(t12, t21))
-    t24 = ca.if_else(t23, 1.0, q_1)
-    t25 = ca.if_else(t23, 0.0, q_2)
-    t26 = ca.if_else(t23, 0.0, q_3)
-    t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
-    t28 = ca.sqrt(t27)
-    t29 = ca.le(t28, ca.fabs(q_0))
-    t30 = ca.if_else(t29, 1.0, t28)
-    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
-    t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t33 = ca.atan((t28 / t32))
-    t34 = t33 + 1.2246467991473532e-16
-    t35 = ca.if_else(t19, t33, t34 + 3.141592653589793)
-    t36 = ca.if_else(t29, t35, t31 + 1.5707963267948966)
-    t37 = t36 / t28
-    t38 = ca.if_else(t22, t37 * t24, q_0)
-    t39 = ca.if_else(t20, 0.0, t38)
-    t40 = ca.if_else(t11, t14 * t18, t39)
-    t41 = ca.if_else(t10, 3.141592653589793, t40)
-    t42 = ca.if_else(t22, t37 * t25, q_0)
-    t43 = ca.if_else(t20, 0.0, t42)
-    t44 = ca.if_else(t11, t15 * t18, t43)
-    t45 = ca.if_else(t10, 0.0, t44)
-    t46 = ca.if_else(t22, t37 * t26, q_0)
-    t47 = ca.if_else(t20, 0.0, t46)
-    t48 = ca.if_else(t11, t16 * t18, t47)
-    t49 = ca.if_else(t10, 0.0, t48)
-    t50 = (0.5) / t3
-    t51 = 2.0 * q_0
-    t52 = ca.if_else(t2, 0.0, t51)
-    t53 = t4 * (0.25 - 0.2 * t4)
-    t54 = t4 * (0.3333333333333333 - t53)
-    t55 = (0.5) * t4
-    t56 = t55 * (t54 - t4 * (t53 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t55 * (0.5 - t54)
-    t57 = ca.lt(ca.fabs(t4), 9.5367431640625e-07)
-    t58 = (0.5) / (t4 + 1.0)
-    t59 = ca.logic_not(t2)
-    t60 = ca.if_else(t59, 0.0, t51)
-    t61 = ca.if_else(t57, t60 * t56, t60 * t58)
-    t62 = ca.if_else(t2, t61, t52 * t50)
-    t63 = 2.0 * q_1
-    t64 = ca.if_else(t2, 0.0, t63)
-    t65 = ca.if_else(t59, 0.0, t63)
-    t66 = ca.if_else(t57, t65 * t56, t65 * t58)
-    t67 = ca.if_else(t2, t66, t64 * t50)
-    t68 = 2.0 * q_2
-    t69 = ca.if_else(t2, 0.0, t68)
-    t70 = ca.if_else(t59, 0.0, t68)
-    t71 = ca.if_else(t57, t70 * t56, t70 * t58)
-    t72 = ca.if_else(t2, t71, t69 * t50)
-    t73 = 2.0 * q_3
-    t74 = ca.if_else(t2, 0.0, t73)
-    t75 = ca.if_else(t59, 0.0, t73)
-    t76 = ca.if_else(t57, t75 * t56, t75 * t58)
-    t77 = ca.if_else(t2, t76, t74 * t50)
-    t78 = t17 * (0.07692307692307693 - 0.06666666666666667 * t17)
-    t79 = t17 * (0.09090909090909091 - t78)
-    t80 = t17 * (0.1111111111111111 - t79)
-    t81 = t17 * (0.14285714285714285 - t80)
-    t82 = (
-        t17 * (0.2 - t81)
-        - t17
+    t20 = ca.ge(q_0, 0.0)
+    t21 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), t20)
+    t22 = ca.logic_not(ca.logic_and(ca.logic_and(t8, t9), t10))
+    t23 = ca.logic_or(ca.logic_or(t22, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t24 = ca.logic_not(ca.logic_and(t13, t22))
+    t25 = ca.if_else(t24, 1.0, q_1)
+    t26 = ca.if_else(t24, 0.0, q_2)
+    t27 = ca.if_else(t24, 0.0, q_3)
+    t28 = (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = ca.le(t29, ca.fabs(q_0))
+    t31 = ca.if_else(t30, 1.0, t29)
+    t32 = 6.123233995736766e-17 - ca.atan((q_0 / t31))
+    t33 = ca.if_else(ca.logic_not(ca.logic_and(t30, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t34 = ca.atan((t29 / t33))
+    t35 = t34 + 1.2246467991473532e-16
+    t36 = ca.if_else(t20, t34, t35 + 3.141592653589793)
+    t37 = ca.if_else(t30, t36, t32 + 1.5707963267948966)
+    t38 = t37 / t29
+    t39 = ca.if_else(t23, t38 * t25, q_0)
+    t40 = ca.if_else(t21, 0.0, t39)
+    t41 = ca.if_else(t12, t15 * t19, t40)
+    t42 = ca.if_else(t11, 3.141592653589793, t41)
+    t43 = ca.if_else(t23, t38 * t26, q_0)
+    t44 = ca.if_else(t21, 0.0, t43)
+    t45 = ca.if_else(t12, t16 * t19, t44)
+    t46 = ca.if_else(t11, 0.0, t45)
+    t47 = ca.if_else(t23, t38 * t27, q_0)
+    t48 = ca.if_else(t21, 0.0, t47)
+    t49 = ca.if_else(t12, t17 * t19, t48)
+    t50 = ca.if_else(t11, 0.0, t49)
+    t51 = (0.5) / t4
+    t52 = 2.0 * q_0
+    t53 = t52
+    t54 = ca.if_else(t3, 0.0, t53)
+    t55 = t5 * (0.25 - 0.2 * t5)
+    t56 = t5 * (0.3333333333333333 - t55)
+    t57 = (0.5) * t5
+    t58 = t57 * (t56 - t5 * (t55 - t5 * ((0.4) * t5 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t57 * (0.5 - t56)
+    t59 = ca.lt(ca.fabs(t5), 9.5367431640625e-07)
+    t60 = (0.5) / (t5 + 1.0)
+    t61 = ca.logic_not(t3)
+    t62 = ca.if_else(t61, 0.0, t52)
+    t63 = ca.if_else(t59, t62 * t58, t62 * t60)
+    t64 = ca.if_else(t3, t63, t54 * t51)
+    t65 = 2.0 * q_1
+    t66 = t65
+    t67 = ca.if_else(t3, 0.0, t66)
+    t68 = ca.if_else(t61, 0.0, t65)
+    t69 = ca.if_else(t59, t68 * t58, t68 * t60)
+    t70 = ca.if_else(t3, t69, t67 * t51)
+    t71 = 2.0 * q_2
+    t72 = t71
+    t73 = ca.if_else(t3, 0.0, t72)
+    t74 = ca.if_else(t61, 0.0, t71)
+    t75 = ca.if_else(t59, t74 * t58, t74 * t60)
+    t76 = ca.if_else(t3, t75, t73 * t51)
+    t77 = 2.0 * q_3
+    t78 = t77
+    t79 = ca.if_else(t3, 0.0, t78)
+    t80 = ca.if_else(t61, 0.0, t77)
+    t81 = ca.if_else(t59, t80 * t58, t80 * t60)
+    t82 = ca.if_else(t3, t81, t79 * t51)
+    t83 = t18 * (0.07692307692307693 - 0.06666666666666667 * t18)
+    t84 = t18 * (0.09090909090909091 - t83)
+    t85 = t18 * (0.1111111111111111 - t84)
+    t86 = t18 * (0.14285714285714285 - t85)
+    t87 = (
+        t18 * (0.2 - t86)
+        - t18
         * (
-            t81
-            - t17
+            t86
+            - t18
             * (
-                t80
-                - t17
+                t85
+                - t18
                 * (
-                    t79
-                    - t17 * (t78 - t17 * ((0.13333333333333333) * t17 - 0.07692307692307693) - 0.09090909090909091)
+                    t84
+                    - t18 * (t83 - t18 * ((0.13333333333333333) * t18 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -454,111 +462,116 @@ def log_with_jacobians(q, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t83 = t14 * t82
-    t84 = ca.if_else(t12, 0.0, 1.0)
-    t85 = t84 / t13 / t13
-    t86 = -t85 * q_1
-    t87 = 2.0 * t14
-    t88 = 2.0 * t15
-    t89 = 2.0 * t16
-    t90 = -t85 * q_2
-    t91 = -t85 * q_3
-    t92 = t86 * t87 + t90 * t88 + t91 * t89
-    t93 = t28 * t28
-    t94 = 1.0 + (t93 / t32 / t32)
-    t95 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t96 = (-t95 * t28) / t94 / t32 / t32
-    t97 = 1.0 + ((q_0 * q_0) / t30 / t30)
-    t98 = (-1.0) / t97 / t30
-    t99 = ca.if_else(t29, (t96 / t28), (t98 / t28))
-    t100 = ca.if_else(t22, t99 * t24, 1.0)
-    t101 = ca.if_else(t20, 0.0, t100)
-    t102 = ca.if_else(t11, t86 * t18 + t92 * t83, t101)
-    t103 = ca.if_else(t10, 0.0, t102)
-    t104 = 1.0 / (t13)
-    t105 = t104 * t87
-    t106 = ca.if_else(t23, 0.0, 1.0)
-    t107 = (0.5) / ca.sqrt(t27)
-    t108 = 2.0 * t24 * t106
-    t109 = t108 * t107
-    t110 = t109 / t93
-    t111 = t31 + 1.5707963267948966
-    t112 = q_0 / t97 / t30 / t30
-    t113 = ca.if_else(t29, 0.0, t109)
-    t114 = t113 * t112
-    t115 = t34 + 3.141592653589793
-    t116 = 1.0 / t94 / t32
-    t117 = t109 * t116
-    t118 = ca.if_else(t19, (t117 / t28) - t33 * t110, (t117 / t28) - t110 * t115)
-    t119 = ca.if_else(t29, t118, (t114 / t28) - t110 * t111)
-    t120 = ca.if_else(t22, t37 * t106 + t119 * t24, 0.0)
-    t121 = ca.if_else(t20, 0.0, t120)
-    t122 = ca.if_else(t11, t104 * t18 + t105 * t83, t121)
-    t123 = ca.if_else(t10, 0.0, t122)
-    t124 = t104 * t88
-    t125 = 2.0 * t25 * t106
-    t126 = t125 * t107
-    t127 = t126 / t93
-    t128 = ca.if_else(t29, 0.0, t126)
-    t129 = t128 * t112
-    t130 = t126 * t116
-    t131 = ca.if_else(t19, (t130 / t28) - t33 * t127, (t130 / t28) - t115 * t127)
-    t132 = ca.if_else(t29, t131, (t129 / t28) - t111 * t127)
-    t133 = ca.if_else(t22, t132 * t24, 0.0)
-    t134 = ca.if_else(t20, 0.0, t133)
-    t135 = ca.if_else(t11, t124 * t83, t134)
-    t136 = ca.if_else(t10, 0.0, t135)
-    t137 = t104 * t89
-    t138 = 2.0 * t26 * t106
-    t139 = t138 * t107
-    t140 = t139 / t93
-    t141 = ca.if_else(t29, 0.0, t139)
-    t142 = t141 * t112
-    t143 = t139 * t116
-    t144 = ca.if_else(t19, (t143 / t28) - t33 * t140, (t143 / t28) - t115 * t140)
-    t145 = ca.if_else(t29, t144, (t142 / t28) - t111 * t140)
-    t146 = ca.if_else(t22, t145 * t24, 0.0)
-    t147 = ca.if_else(t20, 0.0, t146)
-    t148 = ca.if_else(t11, t137 * t83, t147)
-    t149 = ca.if_else(t10, 0.0, t148)
-    t150 = t15 * t82
-    t151 = ca.if_else(t22, t99 * t25, 1.0)
-    t152 = ca.if_else(t20, 0.0, t151)
-    t153 = ca.if_else(t11, t90 * t18 + t92 * t150, t152)
-    t154 = ca.if_else(t10, 0.0, t153)
-    t155 = ca.if_else(t22, t119 * t25, 0.0)
-    t156 = ca.if_else(t20, 0.0, t155)
-    t157 = ca.if_else(t11, t105 * t150, t156)
-    t158 = ca.if_else(t10, 0.0, t157)
-    t159 = ca.if_else(t22, t37 * t106 + t132 * t25, 0.0)
-    t160 = ca.if_else(t20, 0.0, t159)
-    t161 = ca.if_else(t11, t104 * t18 + t124 * t150, t160)
-    t162 = ca.if_else(t10, 0.0, t161)
-    t163 = ca.if_else(t22, t145 * t25, 0.0)
-    t164 = ca.if_else(t20, 0.0, t163)
-    t165 = ca.if_else(t11, t137 * t150, t164)
-    t166 = ca.if_else(t10, 0.0, t165)
-    t167 = t16 * t82
-    t168 = ca.if_else(t22, t99 * t26, 1.0)
-    t169 = ca.if_else(t20, 0.0, t168)
-    t170 = ca.if_else(t11, t91 * t18 + t92 * t167, t169)
-    t171 = ca.if_else(t10, 0.0, t170)
-    t172 = ca.if_else(t22, t119 * t26, 0.0)
-    t173 = ca.if_else(t20, 0.0, t172)
-    t174 = ca.if_else(t11, t105 * t167, t173)
-    t175 = ca.if_else(t10, 0.0, t174)
-    t176 = ca.if_else(t22, t132 * t26, 0.0)
-    t177 = ca.if_else(t20, 0.0, t176)
-    t178 = ca.if_else(t11, t124 * t167, t177)
-    t179 = ca.if_else(t10, 0.0, t178)
-    t180 = ca.if_else(t22, t37 * t106 + t145 * t26, 0.0)
-    t181 = ca.if_else(t20, 0.0, t180)
-    t182 = ca.if_else(t11, t104 * t18 + t137 * t167, t181)
-    t183 = ca.if_else(t10, 0.0, t182)
+    t88 = t15 * t87
+    t89 = ca.if_else(t13, 0.0, 1.0)
+    t90 = t89 / t14 / t14
+    t91 = -t90 * q_1
+    t92 = 2.0 * t15
+    t93 = 2.0 * t16
+    t94 = 2.0 * t17
+    t95 = -t90 * q_2
+    t96 = -t90 * q_3
+    t97 = t91 * t92 + t95 * t93 + t96 * t94
+    t98 = t29 * t29
+    t99 = 1.0 + (t98 / t33 / t33)
+    t100 = ca.if_else(ca.logic_not(ca.logic_and(t30, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t101 = (-t100 * t29) / t99 / t33 / t33
+    t102 = 1.0 + ((q_0 * q_0) / t31 / t31)
+    t103 = (-1.0) / t102 / t31
+    t104 = ca.if_else(t30, (t101 / t29), (t103 / t29))
+    t105 = ca.if_else(t23, t104 * t25, 1.0)
+    t106 = ca.if_else(t21, 0.0, t105)
+    t107 = ca.if_else(t12, t91 * t19 + t97 * t88, t106)
+    t108 = ca.if_else(t11, 0.0, t107)
+    t109 = 1.0 / t14
+    t110 = t109 * t92
+    t111 = ca.if_else(t24, 0.0, 1.0)
+    t112 = t111
+    t113 = (0.5) / ca.sqrt(t28)
+    t114 = 2.0 * t25 * t112
+    t115 = t114 * t113
+    t116 = t115 / t98
+    t117 = t32 + 1.5707963267948966
+    t118 = q_0 / t102 / t31 / t31
+    t119 = ca.if_else(t30, 0.0, t115)
+    t120 = t119 * t118
+    t121 = t35 + 3.141592653589793
+    t122 = 1.0 / t99 / t33
+    t123 = t115 * t122
+    t124 = ca.if_else(t20, (t123 / t29) - t34 * t116, (t123 / t29) - t116 * t121)
+    t125 = ca.if_else(t30, t124, (t120 / t29) - t116 * t117)
+    t126 = ca.if_else(t23, t38 * t112 + t125 * t25, 0.0)
+    t127 = ca.if_else(t21, 0.0, t126)
+    t128 = ca.if_else(t12, t109 * t19 + t110 * t88, t127)
+    t129 = ca.if_else(t11, 0.0, t128)
+    t130 = t109
+    t131 = t130 * t93
+    t132 = t112
+    t133 = 2.0 * t26 * t132
+    t134 = t133 * t113
+    t135 = t134 / t98
+    t136 = ca.if_else(t30, 0.0, t134)
+    t137 = t136 * t118
+    t138 = t134 * t122
+    t139 = ca.if_else(t20, (t138 / t29) - t34 * t135, (t138 / t29) - t121 * t135)
+    t140 = ca.if_else(t30, t139, (t137 / t29) - t117 * t135)
+    t141 = ca.if_else(t23, t140 * t25, 0.0)
+    t142 = ca.if_else(t21, 0.0, t141)
+    t143 = ca.if_else(t12, t131 * t88, t142)
+    t144 = ca.if_else(t11, 0.0, t143)
+    t145 = t109
+    t146 = t145 * t94
+    t147 = t112
+    t148 = 2.0 * t27 * t147
+    t149 = t148 * t113
+    t150 = t149 / t98
+    t151 = ca.if_else(t30, 0.0, t149)
+    t152 = t151 * t118
+    t153 = t149 * t122
+    t154 = ca.if_else(t20, (t153 / t29) - t34 * t150, (t153 / t29) - t121 * t150)
+    t155 = ca.if_else(t30, t154, (t152 / t29) - t117 * t150)
+    t156 = ca.if_else(t23, t155 * t25, 0.0)
+    t157 = ca.if_else(t21, 0.0, t156)
+    t158 = ca.if_else(t12, t146 * t88, t157)
+    t159 = ca.if_else(t11, 0.0, t158)
+    t160 = t16 * t87
+    t161 = ca.if_else(t23, t104 * t26, 1.0)
+    t162 = ca.if_else(t21, 0.0, t161)
+    t163 = ca.if_else(t12, t95 * t19 + t97 * t160, t162)
+    t164 = ca.if_else(t11, 0.0, t163)
+    t165 = ca.if_else(t23, t125 * t26, 0.0)
+    t166 = ca.if_else(t21, 0.0, t165)
+    t167 = ca.if_else(t12, t110 * t160, t166)
+    t168 = ca.if_else(t11, 0.0, t167)
+    t169 = ca.if_else(t23, t38 * t132 + t140 * t26, 0.0)
+    t170 = ca.if_else(t21, 0.0, t169)
+    t171 = ca.if_else(t12, t130 * t19 + t131 * t160, t170)
+    t172 = ca.if_else(t11, 0.0, t171)
+    t173 = ca.if_else(t23, t155 * t26, 0.0)
+    t174 = ca.if_else(t21, 0.0, t173)
+    t175 = ca.if_else(t12, t146 * t160, t174)
+    t176 = ca.if_else(t11, 0.0, t175)
+    t177 = t17 * t87
+    t178 = ca.if_else(t23, t104 * t27, 1.0)
+    t179 = ca.if_else(t21, 0.0, t178)
+    t180 = ca.if_else(t12, t96 * t19 + t97 * t177, t179)
+    t181 = ca.if_else(t11, 0.0, t180)
+    t182 = ca.if_else(t23, t125 * t27, 0.0)
+    t183 = ca.if_else(t21, 0.0, t182)
+    t184 = ca.if_else(t12, t110 * t177, t183)
+    t185 = ca.if_else(t11, 0.0, t184)
+    t186 = ca.if_else(t23, t140 * t27, 0.0)
+    t187 = ca.if_else(t21, 0.0, t186)
+    t188 = ca.if_else(t12, t131 * t177, t187)
+    t189 = ca.if_else(t11, 0.0, t188)
+    t190 = ca.if_else(t23, t38 * t147 + t155 * t27, 0.0)
+    t191 = ca.if_else(t21, 0.0, t190)
+    t192 = ca.if_else(t12, t145 * t19 + t146 * t177, t191)
+    t193 = ca.if_else(t11, 0.0, t192)
     return (
-        pack(kind, (4, 1), [t6, t41, t45, t49]),
+        pack(kind, (4, 1), [t7, t42, t46, t50]),
         pack(
-            kind, (4, 4), [t62, t67, t72, t77, t103, t123, t136, t149, t154, t158, t162, t166, t171, t175, t179, t183]
+            kind, (4, 4), [t64, t70, t76, t82, t108, t129, t144, t159, t164, t168, t172, t176, t181, t185, t189, t193]
         ),
     )
 
@@ -607,98 +620,99 @@ def power(q, t, scalar_first=True):
     q_3 = q[3]
     t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0 + (q_0 * q_0)
-    t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
-    t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
-    t5 = ca.if_else(
-        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
-        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
-        ca.log1p(t4),
+    t2 = t1
+    t3 = ca.logic_and(ca.gt(t2, 0.5), ca.lt(t2, 2.0))
+    t4 = ca.if_else(t3, 1.0, t2)
+    t5 = ca.if_else(ca.logic_not(t3), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t6 = ca.if_else(
+        ca.lt(ca.fabs(t5), 9.5367431640625e-07),
+        t5 * (1.0 - t5 * (0.5 - t5 * (0.3333333333333333 - t5 * (0.25 - 0.2 * t5)))),
+        ca.log1p(t5),
     )
-    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
-    t7 = t6 * t
-    t8 = ca.if_else(
-        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
-        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t7),
+    t7 = ca.if_else(t3, (0.5) * t6, (0.5) * ca.log(t4))
+    t8 = t7 * t
+    t9 = ca.if_else(
+        ca.lt(ca.fabs(t8), 9.5367431640625e-07),
+        t8 * (t8 * (t8 * ((0.041666666666666664) * t8 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t8),
     )
-    t9 = ca.logic_and(
+    t10 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
-    t12 = ca.logic_not(t9)
-    t13 = ca.logic_not(ca.logic_and(t12, ca.logic_not(t10)))
-    t14 = ca.if_else(t13, 1.0, q_1)
-    t15 = ca.if_else(t13, 0.0, q_2)
-    t16 = ca.if_else(t13, 0.0, q_3)
-    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
-    t18 = ca.sqrt(t17)
-    t19 = ca.le(t18, ca.fabs(q_0))
-    t20 = ca.if_else(t19, 1.0, t18)
-    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
-    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t23 = ca.atan((t18 / t22))
-    t24 = t23 + 1.2246467991473532e-16
-    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
-    t26 = ca.if_else(t19, t25, t21 + 1.5707963267948966)
-    t27 = ca.if_else(t10, t11, t26)
-    t28 = t27 * t
-    t29 = ca.if_else(t12, 1.0, q_0)
-    t30 = q_1 / t29
-    t31 = q_2 / t29
-    t32 = q_3 / t29
-    t33 = (t30 * t30) + (t31 * t31) + (t32 * t32)
-    t34 = 1.0 - t33 * (
+    t11 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
+    t12 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
+    t13 = ca.logic_not(t10)
+    t14 = ca.logic_not(ca.logic_and(t13, ca.logic_not(t11)))
+    t15 = ca.if_else(t14, 1.0, q_1)
+    t16 = ca.if_else(t14, 0.0, q_2)
+    t17 = ca.if_else(t14, 0.0, q_3)
+    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
+    t19 = ca.sqrt(t18)
+    t20 = ca.le(t19, ca.fabs(q_0))
+    t21 = ca.if_else(t20, 1.0, t19)
+    t22 = 6.123233995736766e-17 - ca.atan((q_0 / t21))
+    t23 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t24 = ca.atan((t19 / t23))
+    t25 = t24 + 1.2246467991473532e-16
+    t26 = ca.if_else(ca.ge(q_0, 0.0), t24, t25 + 3.141592653589793)
+    t27 = ca.if_else(t20, t26, t22 + 1.5707963267948966)
+    t28 = ca.if_else(t11, t12, t27)
+    t29 = t28 * t
+    t30 = ca.if_else(t13, 1.0, q_0)
+    t31 = q_1 / t30
+    t32 = q_2 / t30
+    t33 = q_3 / t30
+    t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
+    t35 = 1.0 - t34 * (
         0.3333333333333333
-        - t33
+        - t34
         * (
             0.2
-            - t33
+            - t34
             * (
                 0.14285714285714285
-                - t33
+                - t34
                 * (
                     0.1111111111111111
-                    - t33 * (0.09090909090909091 - t33 * (0.07692307692307693 - 0.06666666666666667 * t33))
+                    - t34 * (0.09090909090909091 - t34 * (0.07692307692307693 - 0.06666666666666667 * t34))
                 )
             )
         )
     )
-    t35 = t33 * (t34 * t34) * (t * t)
-    t36 = ca.lt(t35, 0.1)
-    t37 = ca.if_else(t36, 1.0, t35)
-    t38 = ca.sqrt(t37)
-    t39 = 1.0 - t35 * (
+    t36 = t34 * (t35 * t35) * (t * t)
+    t37 = ca.lt(t36, 0.1)
+    t38 = ca.if_else(t37, 1.0, t36)
+    t39 = ca.sqrt(t38)
+    t40 = 1.0 - t36 * (
         0.16666666666666666
-        - t35
+        - t36
         * (
             0.008333333333333333
-            - t35
+            - t36
             * (
                 0.0001984126984126984
-                - t35
+                - t36
                 * (
                     2.7557319223985893e-06
-                    - t35 * (2.505210838544172e-08 - t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35))
+                    - t36 * (2.505210838544172e-08 - t36 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t36))
                 )
             )
         )
     )
-    t40 = ca.if_else(t36, ca.sqrt(1.0 - t35 * (t39 * t39)), ca.cos(t38))
-    t41 = ca.if_else(t9, t40, ca.cos(t28))
-    t42 = t8 * t41
-    t43 = ca.if_else(t36, t39, (ca.sin(t38) / t38))
-    t44 = t43 * t34 * t
-    t45 = ca.sin(t28) / t18
-    t46 = ca.if_else(t9, t30 * t44, t14 * t45)
-    t47 = t8 * t46
-    t48 = ca.if_else(t9, t31 * t44, t15 * t45)
-    t49 = t8 * t48
-    t50 = ca.if_else(t9, t32 * t44, t16 * t45)
-    t51 = t8 * t50
-    return (pack(kind, (4, 1), [t42, t47, t49, t51]),)[0]
+    t41 = ca.if_else(t37, ca.sqrt(1.0 - t36 * (t40 * t40)), ca.cos(t39))
+    t42 = ca.if_else(t10, t41, ca.cos(t29))
+    t43 = t9 * t42
+    t44 = ca.if_else(t37, t40, (ca.sin(t39) / t39))
+    t45 = t44 * t35 * t
+    t46 = ca.sin(t29) / t19
+    t47 = ca.if_else(t10, t31 * t45, t15 * t46)
+    t48 = t9 * t47
+    t49 = ca.if_else(t10, t32 * t45, t16 * t46)
+    t50 = t9 * t49
+    t51 = ca.if_else(t10, t33 * t45, t17 * t46)
+    t52 = t9 * t51
+    return (pack(kind, (4, 1), [t43, t48, t50, t52]),)[0]
 
 
 def power_with_jacobians(q, t, scalar_first=True):
@@ -748,136 +762,137 @@ def power_with_jacobians(q, t, scalar_first=True):
     q_3 = q[3]
     t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0 + (q_0 * q_0)
-    t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
-    t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
-    t5 = ca.if_else(
-        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
-        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
-        ca.log1p(t4),
+    t2 = t1
+    t3 = ca.logic_and(ca.gt(t2, 0.5), ca.lt(t2, 2.0))
+    t4 = ca.if_else(t3, 1.0, t2)
+    t5 = ca.if_else(ca.logic_not(t3), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t6 = ca.if_else(
+        ca.lt(ca.fabs(t5), 9.5367431640625e-07),
+        t5 * (1.0 - t5 * (0.5 - t5 * (0.3333333333333333 - t5 * (0.25 - 0.2 * t5)))),
+        ca.log1p(t5),
     )
-    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
-    t7 = t6 * t
-    t8 = ca.if_else(
-        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
-        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t7),
+    t7 = ca.if_else(t3, (0.5) * t6, (0.5) * ca.log(t4))
+    t8 = t7 * t
+    t9 = ca.if_else(
+        ca.lt(ca.fabs(t8), 9.5367431640625e-07),
+        t8 * (t8 * (t8 * ((0.041666666666666664) * t8 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t8),
     )
-    t9 = ca.logic_and(
+    t10 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
-    t12 = ca.logic_not(t9)
-    t13 = ca.logic_not(ca.logic_and(t12, ca.logic_not(t10)))
-    t14 = ca.if_else(t13, 1.0, q_1)
-    t15 = ca.if_else(t13, 0.0, q_2)
-    t16 = ca.if_else(t13, 0.0, q_3)
-    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
-    t18 = ca.sqrt(t17)
-    t19 = ca.le(t18, ca.fabs(q_0))
-    t20 = ca.if_else(t19, 1.0, t18)
-    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
-    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t23 = ca.atan((t18 / t22))
-    t24 = t23 + 1.2246467991473532e-16
-    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
-    t26 = ca.if_else(t19, t25, t21 + 1.5707963267948966)
-    t27 = ca.if_else(t10, t11, t26)
-    t28 = t27 * t
-    t29 = ca.if_else(t12, 1.0, q_0)
-    t30 = q_1 / t29
-    t31 = q_2 / t29
-    t32 = q_3 / t29
-    t33 = (t30 * t30) + (t31 * t31) + (t32 * t32)
-    t34 = 1.0 - t33 * (
+    t11 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
+    t12 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
+    t13 = ca.logic_not(t10)
+    t14 = ca.logic_not(ca.logic_and(t13, ca.logic_not(t11)))
+    t15 = ca.if_else(t14, 1.0, q_1)
+    t16 = ca.if_else(t14, 0.0, q_2)
+    t17 = ca.if_else(t14, 0.0, q_3)
+    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
+    t19 = ca.sqrt(t18)
+    t20 = ca.le(t19, ca.fabs(q_0))
+    t21 = ca.if_else(t20, 1.0, t19)
+    t22 = 6.123233995736766e-17 - ca.atan((q_0 / t21))
+    t23 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t24 = ca.atan((t19 / t23))
+    t25 = t24 + 1.2246467991473532e-16
+    t26 = ca.if_else(ca.ge(q_0, 0.0), t24, t25 + 3.141592653589793)
+    t27 = ca.if_else(t20, t26, t22 + 1.5707963267948966)
+    t28 = ca.if_else(t11, t12, t27)
+    t29 = t28 * t
+    t30 = ca.if_else(t13, 1.0, q_0)
+    t31 = q_1 / t30
+    t32 = q_2 / t30
+    t33 = q_3 / t30
+    t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
+    t35 = 1.0 - t34 * (
         0.3333333333333333
-        - t33
+        - t34
         * (
             0.2
-            - t33
+            - t34
             * (
                 0.14285714285714285
-                - t33
+                - t34
                 * (
                     0.1111111111111111
-                    - t33 * (0.09090909090909091 - t33 * (0.07692307692307693 - 0.06666666666666667 * t33))
+                    - t34 * (0.09090909090909091 - t34 * (0.07692307692307693 - 0.06666666666666667 * t34))
                 )
             )
         )
     )
-    t35 = t33 * (t34 * t34) * (t * t)
-    t36 = ca.lt(t35, 0.1)
-    t37 = ca.if_else(t36, 1.0, t35)
-    t38 = ca.sqrt(t37)
-    t39 = 1.0 - t35 * (
+    t36 = t34 * (t35 * t35) * (t * t)
+    t37 = ca.lt(t36, 0.1)
+    t38 = ca.if_else(t37, 1.0, t36)
+    t39 = ca.sqrt(t38)
+    t40 = 1.0 - t36 * (
         0.16666666666666666
-        - t35
+        - t36
         * (
             0.008333333333333333
-            - t35
+            - t36
             * (
                 0.0001984126984126984
-                - t35
+                - t36
                 * (
                     2.7557319223985893e-06
-                    - t35 * (2.505210838544172e-08 - t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35))
+                    - t36 * (2.505210838544172e-08 - t36 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t36))
                 )
             )
         )
     )
-    t40 = ca.if_else(t36, ca.sqrt(1.0 - t35 * (t39 * t39)), ca.cos(t38))
-    t41 = ca.if_else(t9, t40, ca.cos(t28))
-    t42 = t8 * t41
-    t43 = ca.if_else(t36, t39, (ca.sin(t38) / t38))
-    t44 = t43 * t34 * t
-    t45 = ca.sin(t28) / t18
-    t46 = ca.if_else(t9, t30 * t44, t14 * t45)
-    t47 = t8 * t46
-    t48 = ca.if_else(t9, t31 * t44, t15 * t45)
-    t49 = t8 * t48
-    t50 = ca.if_else(t9, t32 * t44, t16 * t45)
-    t51 = t8 * t50
-    t52 = ca.cos(t28)
-    t53 = ca.sin(t28)
-    t54 = t8 * t53
-    t55 = t54 * t
-    t56 = ca.sin(t38)
-    t57 = t39 * t39
-    t58 = 1.0 / ca.sqrt(1.0 - t35 * t57)
-    t59 = (0.5) * t57 * t58
-    t60 = t35 * t39 * t58
-    t61 = t34 * t34
-    t62 = t * t
-    t63 = t61 * t62
-    t64 = 2.0 * t33
-    t65 = t34 * t62 * t64
-    t66 = 2.0 * t30
+    t41 = ca.if_else(t37, ca.sqrt(1.0 - t36 * (t40 * t40)), ca.cos(t39))
+    t42 = ca.if_else(t10, t41, ca.cos(t29))
+    t43 = t9 * t42
+    t44 = ca.if_else(t37, t40, (ca.sin(t39) / t39))
+    t45 = t44 * t35 * t
+    t46 = ca.sin(t29) / t19
+    t47 = ca.if_else(t10, t31 * t45, t15 * t46)
+    t48 = t9 * t47
+    t49 = ca.if_else(t10, t32 * t45, t16 * t46)
+    t50 = t9 * t49
+    t51 = ca.if_else(t10, t33 * t45, t17 * t46)
+    t52 = t9 * t51
+    t53 = ca.cos(t29)
+    t54 = ca.sin(t29)
+    t55 = t9 * t54
+    t56 = t55 * t
+    t57 = ca.sin(t39)
+    t58 = t40 * t40
+    t59 = 1.0 / ca.sqrt(1.0 - t36 * t58)
+    t60 = (0.5) * t58 * t59
+    t61 = t36 * t40 * t59
+    t62 = t35 * t35
+    t63 = t * t
+    t64 = t62 * t63
+    t65 = 2.0 * t34
+    t66 = t35 * t63 * t65
     t67 = 2.0 * t31
     t68 = 2.0 * t32
-    t69 = ca.if_else(t12, 0.0, 1.0)
-    t70 = t69 / t29 / t29
-    t71 = -t70 * q_1
-    t72 = -t70 * q_2
-    t73 = -t70 * q_3
-    t74 = t71 * t66 + t72 * t67 + t73 * t68
-    t75 = t33 * (0.07692307692307693 - 0.06666666666666667 * t33)
-    t76 = t33 * (0.09090909090909091 - t75)
-    t77 = t33 * (0.1111111111111111 - t76)
-    t78 = t33 * (0.14285714285714285 - t77)
-    t79 = (
-        t33 * (0.2 - t78)
-        - t33
+    t69 = 2.0 * t33
+    t70 = ca.if_else(t13, 0.0, 1.0)
+    t71 = t70 / t30 / t30
+    t72 = -t71 * q_1
+    t73 = -t71 * q_2
+    t74 = -t71 * q_3
+    t75 = t72 * t67 + t73 * t68 + t74 * t69
+    t76 = t34 * (0.07692307692307693 - 0.06666666666666667 * t34)
+    t77 = t34 * (0.09090909090909091 - t76)
+    t78 = t34 * (0.1111111111111111 - t77)
+    t79 = t34 * (0.14285714285714285 - t78)
+    t80 = (
+        t34 * (0.2 - t79)
+        - t34
         * (
-            t78
-            - t33
+            t79
+            - t34
             * (
-                t77
-                - t33
+                t78
+                - t34
                 * (
-                    t76
-                    - t33 * (t75 - t33 * ((0.13333333333333333) * t33 - 0.07692307692307693) - 0.09090909090909091)
+                    t77
+                    - t34 * (t76 - t34 * ((0.13333333333333333) * t34 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -886,28 +901,28 @@ def power_with_jacobians(q, t, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t80 = t74 * t79
-    t81 = t74 * t63 + t80 * t65
-    t82 = (0.5) / ca.sqrt(t37)
-    t83 = ca.if_else(t36, 0.0, t81)
-    t84 = t83 * t82
-    t85 = t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35)
-    t86 = t35 * (2.505210838544172e-08 - t85)
-    t87 = t35 * (2.7557319223985893e-06 - t86)
-    t88 = t35 * (0.0001984126984126984 - t87)
-    t89 = (
-        t35 * (0.008333333333333333 - t88)
-        - t35
+    t81 = t75 * t80
+    t82 = t75 * t64 + t81 * t66
+    t83 = (0.5) / ca.sqrt(t38)
+    t84 = ca.if_else(t37, 0.0, t82)
+    t85 = t84 * t83
+    t86 = t36 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t36)
+    t87 = t36 * (2.505210838544172e-08 - t86)
+    t88 = t36 * (2.7557319223985893e-06 - t87)
+    t89 = t36 * (0.0001984126984126984 - t88)
+    t90 = (
+        t36 * (0.008333333333333333 - t89)
+        - t36
         * (
-            t88
-            - t35
+            t89
+            - t36
             * (
-                t87
-                - t35
+                t88
+                - t36
                 * (
-                    t86
-                    - t35
-                    * (t85 - t35 * ((1.5294327463639633e-12) * t35 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t87
+                    - t36
+                    * (t86 - t36 * ((1.5294327463639633e-12) * t36 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -916,182 +931,191 @@ def power_with_jacobians(q, t, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t90 = t81 * t89
-    t91 = ca.if_else(t36, -t81 * t59 - t90 * t60, -t84 * t56)
-    t92 = t18 * t18
-    t93 = 1.0 + (t92 / t22 / t22)
-    t94 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t95 = (-t18 * t94) / t93 / t22 / t22
-    t96 = 1.0 + ((q_0 * q_0) / t20 / t20)
-    t97 = (-1.0) / t96 / t20
-    t98 = ca.if_else(t19, t95, t97)
-    t99 = ca.if_else(t10, 0.0, t98)
-    t100 = t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5
-    t101 = t7 * t100 + t7 * (t7 * ((0.08333333333333333) * t7 + 0.16666666666666666) + t100) + 1.0
-    t102 = ca.lt(ca.fabs(t7), 9.5367431640625e-07)
-    t103 = ca.exp(t7)
-    t104 = (0.5) / t3
-    t105 = 2.0 * q_0
-    t106 = ca.if_else(t2, 0.0, t105)
-    t107 = t4 * (0.25 - 0.2 * t4)
-    t108 = t4 * (0.3333333333333333 - t107)
-    t109 = (0.5) * t4
-    t110 = t109 * (t108 - t4 * (t107 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t109 * (0.5 - t108)
-    t111 = ca.lt(ca.fabs(t4), 9.5367431640625e-07)
-    t112 = (0.5) / (t4 + 1.0)
-    t113 = ca.logic_not(t2)
-    t114 = ca.if_else(t113, 0.0, t105)
-    t115 = ca.if_else(t111, t114 * t110, t114 * t112)
-    t116 = ca.if_else(t2, t115, t106 * t104)
-    t117 = t116 * t
-    t118 = ca.if_else(t102, t117 * t101, t117 * t103)
-    t119 = ca.if_else(t9, t40 * t118 + t91 * t8, t118 * t52 - t99 * t55)
-    t120 = 1.0 / (t29)
-    t121 = t120 * t66
-    t122 = t121 * t79
-    t123 = t121 * t63 + t122 * t65
-    t124 = ca.if_else(t36, 0.0, t123)
-    t125 = t124 * t82
-    t126 = t123 * t89
-    t127 = ca.if_else(t36, -t123 * t59 - t126 * t60, -t125 * t56)
-    t128 = 1.0 / t93 / t22
-    t129 = (0.5) / ca.sqrt(t17)
-    t130 = ca.if_else(t13, 0.0, 1.0)
-    t131 = 2.0 * t14 * t130
-    t132 = t131 * t129
-    t133 = t132 * t128
-    t134 = q_0 / t96 / t20 / t20
-    t135 = ca.if_else(t19, 0.0, t132)
-    t136 = t135 * t134
-    t137 = ca.if_else(t19, t133, t136)
-    t138 = ca.if_else(t10, 0.0, t137)
-    t139 = 2.0 * q_1
-    t140 = ca.if_else(t2, 0.0, t139)
-    t141 = ca.if_else(t113, 0.0, t139)
-    t142 = ca.if_else(t111, t141 * t110, t141 * t112)
-    t143 = ca.if_else(t2, t142, t140 * t104)
-    t144 = t143 * t
-    t145 = ca.if_else(t102, t144 * t101, t144 * t103)
-    t146 = ca.if_else(t9, t40 * t145 + t127 * t8, t145 * t52 - t138 * t55)
-    t147 = t120 * t67
-    t148 = t147 * t79
-    t149 = t147 * t63 + t148 * t65
-    t150 = ca.if_else(t36, 0.0, t149)
-    t151 = t150 * t82
-    t152 = t149 * t89
-    t153 = ca.if_else(t36, -t149 * t59 - t152 * t60, -t151 * t56)
-    t154 = 2.0 * t15 * t130
-    t155 = t154 * t129
-    t156 = t155 * t128
-    t157 = ca.if_else(t19, 0.0, t155)
-    t158 = t157 * t134
-    t159 = ca.if_else(t19, t156, t158)
-    t160 = ca.if_else(t10, 0.0, t159)
-    t161 = 2.0 * q_2
-    t162 = ca.if_else(t2, 0.0, t161)
-    t163 = ca.if_else(t113, 0.0, t161)
-    t164 = ca.if_else(t111, t163 * t110, t163 * t112)
-    t165 = ca.if_else(t2, t164, t162 * t104)
-    t166 = t165 * t
-    t167 = ca.if_else(t102, t166 * t101, t166 * t103)
-    t168 = ca.if_else(t9, t40 * t167 + t153 * t8, t167 * t52 - t160 * t55)
-    t169 = t120 * t68
-    t170 = t169 * t79
-    t171 = t169 * t63 + t170 * t65
-    t172 = ca.if_else(t36, 0.0, t171)
-    t173 = t172 * t82
-    t174 = t171 * t89
-    t175 = ca.if_else(t36, -t171 * t59 - t174 * t60, -t173 * t56)
-    t176 = 2.0 * t16 * t130
-    t177 = t176 * t129
-    t178 = t177 * t128
-    t179 = ca.if_else(t19, 0.0, t177)
-    t180 = t179 * t134
-    t181 = ca.if_else(t19, t178, t180)
-    t182 = ca.if_else(t10, 0.0, t181)
-    t183 = 2.0 * q_3
-    t184 = ca.if_else(t2, 0.0, t183)
-    t185 = ca.if_else(t113, 0.0, t183)
-    t186 = ca.if_else(t111, t185 * t110, t185 * t112)
-    t187 = ca.if_else(t2, t186, t184 * t104)
-    t188 = t187 * t
-    t189 = ca.if_else(t102, t188 * t101, t188 * t103)
-    t190 = ca.if_else(t9, t40 * t189 + t175 * t8, t189 * t52 - t182 * t55)
-    t191 = t43 * t8
-    t192 = t30 * t
-    t193 = t191 * t192
-    t194 = t34 * t192
-    t195 = t43 * t194
-    t196 = t8 * t194
-    t197 = t34 * t191
+    t91 = t82 * t90
+    t92 = ca.if_else(t37, -t82 * t60 - t91 * t61, -t85 * t57)
+    t93 = t19 * t19
+    t94 = 1.0 + (t93 / t23 / t23)
+    t95 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t96 = (-t19 * t95) / t94 / t23 / t23
+    t97 = 1.0 + ((q_0 * q_0) / t21 / t21)
+    t98 = (-1.0) / t97 / t21
+    t99 = ca.if_else(t20, t96, t98)
+    t100 = ca.if_else(t11, 0.0, t99)
+    t101 = t8 * ((0.041666666666666664) * t8 + 0.16666666666666666) + 0.5
+    t102 = t8 * t101 + t8 * (t8 * ((0.08333333333333333) * t8 + 0.16666666666666666) + t101) + 1.0
+    t103 = ca.lt(ca.fabs(t8), 9.5367431640625e-07)
+    t104 = ca.exp(t8)
+    t105 = (0.5) / t4
+    t106 = 2.0 * q_0
+    t107 = t106
+    t108 = ca.if_else(t3, 0.0, t107)
+    t109 = t5 * (0.25 - 0.2 * t5)
+    t110 = t5 * (0.3333333333333333 - t109)
+    t111 = (0.5) * t5
+    t112 = t111 * (t110 - t5 * (t109 - t5 * ((0.4) * t5 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t111 * (0.5 - t110)
+    t113 = ca.lt(ca.fabs(t5), 9.5367431640625e-07)
+    t114 = (0.5) / (t5 + 1.0)
+    t115 = ca.logic_not(t3)
+    t116 = ca.if_else(t115, 0.0, t106)
+    t117 = ca.if_else(t113, t116 * t112, t116 * t114)
+    t118 = ca.if_else(t3, t117, t108 * t105)
+    t119 = t118 * t
+    t120 = ca.if_else(t103, t119 * t102, t119 * t104)
+    t121 = ca.if_else(t10, t41 * t120 + t92 * t9, t120 * t53 - t100 * t56)
+    t122 = 1.0 / t30
+    t123 = t122 * t67
+    t124 = t123 * t80
+    t125 = t123 * t64 + t124 * t66
+    t126 = ca.if_else(t37, 0.0, t125)
+    t127 = t126 * t83
+    t128 = t125 * t90
+    t129 = ca.if_else(t37, -t125 * t60 - t128 * t61, -t127 * t57)
+    t130 = 1.0 / t94 / t23
+    t131 = (0.5) / ca.sqrt(t18)
+    t132 = ca.if_else(t14, 0.0, 1.0)
+    t133 = t132
+    t134 = 2.0 * t15 * t133
+    t135 = t134 * t131
+    t136 = t135 * t130
+    t137 = q_0 / t97 / t21 / t21
+    t138 = ca.if_else(t20, 0.0, t135)
+    t139 = t138 * t137
+    t140 = ca.if_else(t20, t136, t139)
+    t141 = ca.if_else(t11, 0.0, t140)
+    t142 = 2.0 * q_1
+    t143 = t142
+    t144 = ca.if_else(t3, 0.0, t143)
+    t145 = ca.if_else(t115, 0.0, t142)
+    t146 = ca.if_else(t113, t145 * t112, t145 * t114)
+    t147 = ca.if_else(t3, t146, t144 * t105)
+    t148 = t147 * t
+    t149 = ca.if_else(t103, t148 * t102, t148 * t104)
+    t150 = ca.if_else(t10, t41 * t149 + t129 * t9, t149 * t53 - t141 * t56)
+    t151 = t122
+    t152 = t151 * t68
+    t153 = t152 * t80
+    t154 = t152 * t64 + t153 * t66
+    t155 = ca.if_else(t37, 0.0, t154)
+    t156 = t155 * t83
+    t157 = t154 * t90
+    t158 = ca.if_else(t37, -t154 * t60 - t157 * t61, -t156 * t57)
+    t159 = t133
+    t160 = 2.0 * t16 * t159
+    t161 = t160 * t131
+    t162 = t161 * t130
+    t163 = ca.if_else(t20, 0.0, t161)
+    t164 = t163 * t137
+    t165 = ca.if_else(t20, t162, t164)
+    t166 = ca.if_else(t11, 0.0, t165)
+    t167 = 2.0 * q_2
+    t168 = t167
+    t169 = ca.if_else(t3, 0.0, t168)
+    t170 = ca.if_else(t115, 0.0, t167)
+    t171 = ca.if_else(t113, t170 * t112, t170 * t114)
+    t172 = ca.if_else(t3, t171, t169 * t105)
+    t173 = t172 * t
+    t174 = ca.if_else(t103, t173 * t102, t173 * t104)
+    t175 = ca.if_else(t10, t41 * t174 + t158 * t9, t174 * t53 - t166 * t56)
+    t176 = t122
+    t177 = t176 * t69
+    t178 = t177 * t80
+    t179 = t177 * t64 + t178 * t66
+    t180 = ca.if_else(t37, 0.0, t179)
+    t181 = t180 * t83
+    t182 = t179 * t90
+    t183 = ca.if_else(t37, -t179 * t60 - t182 * t61, -t181 * t57)
+    t184 = t133
+    t185 = 2.0 * t17 * t184
+    t186 = t185 * t131
+    t187 = t186 * t130
+    t188 = ca.if_else(t20, 0.0, t186)
+    t189 = t188 * t137
+    t190 = ca.if_else(t20, t187, t189)
+    t191 = ca.if_else(t11, 0.0, t190)
+    t192 = 2.0 * q_3
+    t193 = t192
+    t194 = ca.if_else(t3, 0.0, t193)
+    t195 = ca.if_else(t115, 0.0, t192)
+    t196 = ca.if_else(t113, t195 * t112, t195 * t114)
+    t197 = ca.if_else(t3, t196, t194 * t105)
     t198 = t197 * t
-    t199 = t14 * t45
-    t200 = t14 * t8
-    t201 = (ca.cos(t38) / t38) + ((-t56) / t38 / t38)
-    t202 = ca.if_else(t36, t90, t84 * t201)
-    t203 = t52 / t18
-    t204 = t203 * t
-    t205 = t99 * t204
-    t206 = ca.if_else(t9, t202 * t196 + t71 * t198 + t118 * t195 + t80 * t193, t205 * t200 + t118 * t199)
-    t207 = t45 * t8
-    t208 = ca.if_else(t36, t126, t125 * t201)
-    t209 = t53 / t92
-    t210 = t138 * t204 - t132 * t209
-    t211 = ca.if_else(
-        t9, t208 * t196 + t120 * t198 + t145 * t195 + t122 * t193, t210 * t200 + t145 * t199 + t130 * t207
+    t199 = ca.if_else(t103, t198 * t102, t198 * t104)
+    t200 = ca.if_else(t10, t41 * t199 + t183 * t9, t199 * t53 - t191 * t56)
+    t201 = t44 * t9
+    t202 = t31 * t
+    t203 = t201 * t202
+    t204 = t35 * t202
+    t205 = t44 * t204
+    t206 = t9 * t204
+    t207 = t35 * t201
+    t208 = t207 * t
+    t209 = t15 * t46
+    t210 = t15 * t9
+    t211 = (ca.cos(t39) / t39) + ((-t57) / t39 / t39)
+    t212 = ca.if_else(t37, t91, t85 * t211)
+    t213 = t53 / t19
+    t214 = t213 * t
+    t215 = t100 * t214
+    t216 = ca.if_else(t10, t212 * t206 + t72 * t208 + t120 * t205 + t81 * t203, t215 * t210 + t120 * t209)
+    t217 = t46 * t9
+    t218 = ca.if_else(t37, t128, t127 * t211)
+    t219 = t54 / t93
+    t220 = t141 * t214 - t135 * t219
+    t221 = ca.if_else(
+        t10, t218 * t206 + t122 * t208 + t149 * t205 + t124 * t203, t133 * t217 + t220 * t210 + t149 * t209
     )
-    t212 = ca.if_else(t36, t152, t151 * t201)
-    t213 = t160 * t204 - t155 * t209
-    t214 = ca.if_else(t9, t212 * t196 + t167 * t195 + t148 * t193, t213 * t200 + t167 * t199)
-    t215 = ca.if_else(t36, t174, t173 * t201)
-    t216 = t182 * t204 - t177 * t209
-    t217 = ca.if_else(t9, t215 * t196 + t189 * t195 + t170 * t193, t216 * t200 + t189 * t199)
-    t218 = t31 * t
-    t219 = t191 * t218
-    t220 = t34 * t218
-    t221 = t43 * t220
-    t222 = t8 * t220
-    t223 = t15 * t45
-    t224 = t15 * t8
-    t225 = ca.if_else(t9, t202 * t222 + t118 * t221 + t72 * t198 + t80 * t219, t205 * t224 + t118 * t223)
-    t226 = ca.if_else(t9, t208 * t222 + t145 * t221 + t122 * t219, t210 * t224 + t145 * t223)
-    t227 = ca.if_else(
-        t9, t212 * t222 + t120 * t198 + t167 * t221 + t148 * t219, t213 * t224 + t167 * t223 + t130 * t207
+    t222 = ca.if_else(t37, t157, t156 * t211)
+    t223 = t166 * t214 - t161 * t219
+    t224 = ca.if_else(t10, t222 * t206 + t174 * t205 + t153 * t203, t223 * t210 + t174 * t209)
+    t225 = ca.if_else(t37, t182, t181 * t211)
+    t226 = t191 * t214 - t186 * t219
+    t227 = ca.if_else(t10, t225 * t206 + t199 * t205 + t178 * t203, t226 * t210 + t199 * t209)
+    t228 = t32 * t
+    t229 = t201 * t228
+    t230 = t35 * t228
+    t231 = t44 * t230
+    t232 = t9 * t230
+    t233 = t16 * t46
+    t234 = t16 * t9
+    t235 = ca.if_else(t10, t212 * t232 + t120 * t231 + t73 * t208 + t81 * t229, t215 * t234 + t120 * t233)
+    t236 = ca.if_else(t10, t218 * t232 + t149 * t231 + t124 * t229, t220 * t234 + t149 * t233)
+    t237 = ca.if_else(
+        t10, t222 * t232 + t174 * t231 + t151 * t208 + t153 * t229, t159 * t217 + t223 * t234 + t174 * t233
     )
-    t228 = ca.if_else(t9, t215 * t222 + t189 * t221 + t170 * t219, t216 * t224 + t189 * t223)
-    t229 = t32 * t
-    t230 = t191 * t229
-    t231 = t34 * t229
-    t232 = t43 * t231
-    t233 = t8 * t231
-    t234 = t16 * t45
-    t235 = t16 * t8
-    t236 = ca.if_else(t9, t202 * t233 + t118 * t232 + t73 * t198 + t80 * t230, t205 * t235 + t118 * t234)
-    t237 = ca.if_else(t9, t208 * t233 + t145 * t232 + t122 * t230, t210 * t235 + t145 * t234)
-    t238 = ca.if_else(t9, t212 * t233 + t167 * t232 + t148 * t230, t213 * t235 + t167 * t234)
-    t239 = ca.if_else(
-        t9, t215 * t233 + t120 * t198 + t189 * t232 + t170 * t230, t216 * t235 + t189 * t234 + t130 * t207
+    t238 = ca.if_else(t10, t225 * t232 + t199 * t231 + t178 * t229, t226 * t234 + t199 * t233)
+    t239 = t33 * t
+    t240 = t201 * t239
+    t241 = t35 * t239
+    t242 = t44 * t241
+    t243 = t9 * t241
+    t244 = t17 * t46
+    t245 = t17 * t9
+    t246 = ca.if_else(t10, t212 * t243 + t120 * t242 + t74 * t208 + t81 * t240, t215 * t245 + t120 * t244)
+    t247 = ca.if_else(t10, t218 * t243 + t149 * t242 + t124 * t240, t220 * t245 + t149 * t244)
+    t248 = ca.if_else(t10, t222 * t243 + t174 * t242 + t153 * t240, t223 * t245 + t174 * t244)
+    t249 = ca.if_else(
+        t10, t225 * t243 + t199 * t242 + t176 * t208 + t178 * t240, t184 * t217 + t226 * t245 + t199 * t244
     )
-    t240 = t61 * t64 * t
-    t241 = ca.if_else(t36, 0.0, t240)
-    t242 = t241 * t82
-    t243 = t240 * t89
-    t244 = ca.if_else(t36, -t240 * t59 - t243 * t60, -t242 * t56)
-    t245 = ca.if_else(t102, t6 * t101, t6 * t103)
-    t246 = ca.if_else(t9, t40 * t245 + t244 * t8, t245 * t52 - t27 * t54)
-    t247 = ca.if_else(t36, t243, t242 * t201)
-    t248 = t27 * t203
-    t249 = ca.if_else(t9, t30 * t197 + t247 * t196 + t245 * t195, t248 * t200 + t245 * t199)
-    t250 = ca.if_else(t9, t247 * t222 + t31 * t197 + t245 * t221, t248 * t224 + t245 * t223)
-    t251 = ca.if_else(t9, t247 * t233 + t245 * t232 + t32 * t197, t248 * t235 + t245 * t234)
+    t250 = t62 * t65 * t
+    t251 = ca.if_else(t37, 0.0, t250)
+    t252 = t251 * t83
+    t253 = t250 * t90
+    t254 = ca.if_else(t37, -t250 * t60 - t253 * t61, -t252 * t57)
+    t255 = ca.if_else(t103, t7 * t102, t7 * t104)
+    t256 = ca.if_else(t10, t41 * t255 + t254 * t9, t255 * t53 - t28 * t55)
+    t257 = ca.if_else(t37, t253, t252 * t211)
+    t258 = t28 * t213
+    t259 = ca.if_else(t10, t31 * t207 + t257 * t206 + t255 * t205, t258 * t210 + t255 * t209)
+    t260 = ca.if_else(t10, t257 * t232 + t32 * t207 + t255 * t231, t258 * t234 + t255 * t233)
+    t261 = ca.if_else(t10, t257 * t243 + t255 * t242 + t33 * t207, t258 * t245 + t255 * t244)
     return (
-        pack(kind, (4, 1), [t42, t47, t49, t51]),
+        pack(kind, (4, 1), [t43, t48, t50, t52]),
         pack(
             kind,
             (4, 4),
-            [t119, t146, t168, t190, t206, t211, t214, t217, t225, t226, t227, t228, t236, t237, t238, t239],
+            [t121, t150, t175, t200, t216, t221, t224, t227, t235, t236, t237, t238, t246, t247, t248, t249],
         ),
-        pack(kind, (4, 1), [t246, t249, t250, t251]),
+        pack(kind, (4, 1), [t256, t259, t260, t261]),
     )
 
 
@@ -1204,60 +1228,61 @@ def power_quat(q, p, scalar_first=True):
     t42 = ca.if_else(t3, 0.0, t41)
     t43 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t44 = t43 + (q_0 * q_0)
-    t45 = ca.logic_and(ca.gt(t44, 0.5), ca.lt(t44, 2.0))
-    t46 = ca.if_else(t45, 1.0, t44)
-    t47 = ca.if_else(ca.logic_not(t45), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
-    t48 = ca.if_else(
-        ca.lt(ca.fabs(t47), 9.5367431640625e-07),
-        t47 * (1.0 - t47 * (0.5 - t47 * (0.3333333333333333 - t47 * (0.25 - 0.2 * t47)))),
-        ca.log1p(t47),
+    t45 = t44
+    t46 = ca.logic_and(ca.gt(t45, 0.5), ca.lt(t45, 2.0))
+    t47 = ca.if_else(t46, 1.0, t45)
+    t48 = ca.if_else(ca.logic_not(t46), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
+    t49 = ca.if_else(
+        ca.lt(ca.fabs(t48), 9.5367431640625e-07),
+        t48 * (1.0 - t48 * (0.5 - t48 * (0.3333333333333333 - t48 * (0.25 - 0.2 * t48)))),
+        ca.log1p(t48),
     )
-    t49 = ca.if_else(t45, (0.5) * t48, (0.5) * ca.log(t46))
-    t50 = t49 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
-    t51 = ca.if_else(
-        ca.lt(ca.fabs(t50), 9.5367431640625e-07),
-        t50 * (t50 * (t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t50),
+    t50 = ca.if_else(t46, (0.5) * t49, (0.5) * ca.log(t47))
+    t51 = t50 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
+    t52 = ca.if_else(
+        ca.lt(ca.fabs(t51), 9.5367431640625e-07),
+        t51 * (t51 * (t51 * ((0.041666666666666664) * t51 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t51),
     )
-    t52 = t34 * p_0 + t49 * p_1
-    t53 = t38 * p_3 - t42 * p_2
-    t54 = t52 + t53
-    t55 = t38 * p_0 + t49 * p_2
-    t56 = t42 * p_1 - t34 * p_3
-    t57 = t55 + t56
-    t58 = t42 * p_0 + t49 * p_3
-    t59 = t34 * p_2 - t38 * p_1
-    t60 = t58 + t59
-    t61 = (t54 * t54) + (t57 * t57) + (t60 * t60)
-    t62 = ca.lt(t61, 0.1)
-    t63 = ca.if_else(t62, 1.0, t61)
-    t64 = ca.sqrt(t63)
-    t65 = 1.0 - t61 * (
+    t53 = t34 * p_0 + t50 * p_1
+    t54 = t38 * p_3 - t42 * p_2
+    t55 = t53 + t54
+    t56 = t38 * p_0 + t50 * p_2
+    t57 = t42 * p_1 - t34 * p_3
+    t58 = t56 + t57
+    t59 = t42 * p_0 + t50 * p_3
+    t60 = t34 * p_2 - t38 * p_1
+    t61 = t59 + t60
+    t62 = (t55 * t55) + (t58 * t58) + (t61 * t61)
+    t63 = ca.lt(t62, 0.1)
+    t64 = ca.if_else(t63, 1.0, t62)
+    t65 = ca.sqrt(t64)
+    t66 = 1.0 - t62 * (
         0.16666666666666666
-        - t61
+        - t62
         * (
             0.008333333333333333
-            - t61
+            - t62
             * (
                 0.0001984126984126984
-                - t61
+                - t62
                 * (
                     2.7557319223985893e-06
-                    - t61 * (2.505210838544172e-08 - t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61))
+                    - t62 * (2.505210838544172e-08 - t62 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t62))
                 )
             )
         )
     )
-    t66 = ca.if_else(t62, ca.sqrt(1.0 - t61 * (t65 * t65)), ca.cos(t64))
-    t67 = t66 * t51
-    t68 = ca.if_else(t62, t65, (ca.sin(t64) / t64))
-    t69 = t54 * t68
-    t70 = t69 * t51
-    t71 = t57 * t68
-    t72 = t71 * t51
-    t73 = t60 * t68
-    t74 = t73 * t51
-    return (pack(kind, (4, 1), [t67, t70, t72, t74]),)[0]
+    t67 = ca.if_else(t63, ca.sqrt(1.0 - t62 * (t66 * t66)), ca.cos(t65))
+    t68 = t67 * t52
+    t69 = ca.if_else(t63, t66, (ca.sin(t65) / t65))
+    t70 = t55 * t69
+    t71 = t70 * t52
+    t72 = t58 * t69
+    t73 = t72 * t52
+    t74 = t61 * t69
+    t75 = t74 * t52
+    return (pack(kind, (4, 1), [t68, t71, t73, t75]),)[0]
 
 
 def power_quat_with_jacobians(q, p, scalar_first=True):
@@ -1373,79 +1398,80 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t42 = ca.if_else(t3, 0.0, t41)
     t43 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t44 = t43 + (q_0 * q_0)
-    t45 = ca.logic_and(ca.gt(t44, 0.5), ca.lt(t44, 2.0))
-    t46 = ca.if_else(t45, 1.0, t44)
-    t47 = ca.if_else(ca.logic_not(t45), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
-    t48 = ca.if_else(
-        ca.lt(ca.fabs(t47), 9.5367431640625e-07),
-        t47 * (1.0 - t47 * (0.5 - t47 * (0.3333333333333333 - t47 * (0.25 - 0.2 * t47)))),
-        ca.log1p(t47),
+    t45 = t44
+    t46 = ca.logic_and(ca.gt(t45, 0.5), ca.lt(t45, 2.0))
+    t47 = ca.if_else(t46, 1.0, t45)
+    t48 = ca.if_else(ca.logic_not(t46), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
+    t49 = ca.if_else(
+        ca.lt(ca.fabs(t48), 9.5367431640625e-07),
+        t48 * (1.0 - t48 * (0.5 - t48 * (0.3333333333333333 - t48 * (0.25 - 0.2 * t48)))),
+        ca.log1p(t48),
     )
-    t49 = ca.if_else(t45, (0.5) * t48, (0.5) * ca.log(t46))
-    t50 = t49 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
-    t51 = ca.if_else(
-        ca.lt(ca.fabs(t50), 9.5367431640625e-07),
-        t50 * (t50 * (t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t50),
+    t50 = ca.if_else(t46, (0.5) * t49, (0.5) * ca.log(t47))
+    t51 = t50 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
+    t52 = ca.if_else(
+        ca.lt(ca.fabs(t51), 9.5367431640625e-07),
+        t51 * (t51 * (t51 * ((0.041666666666666664) * t51 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t51),
     )
-    t52 = t34 * p_0 + t49 * p_1
-    t53 = t38 * p_3 - t42 * p_2
-    t54 = t52 + t53
-    t55 = t38 * p_0 + t49 * p_2
-    t56 = t42 * p_1 - t34 * p_3
-    t57 = t55 + t56
-    t58 = t42 * p_0 + t49 * p_3
-    t59 = t34 * p_2 - t38 * p_1
-    t60 = t58 + t59
-    t61 = (t54 * t54) + (t57 * t57) + (t60 * t60)
-    t62 = ca.lt(t61, 0.1)
-    t63 = ca.if_else(t62, 1.0, t61)
-    t64 = ca.sqrt(t63)
-    t65 = 1.0 - t61 * (
+    t53 = t34 * p_0 + t50 * p_1
+    t54 = t38 * p_3 - t42 * p_2
+    t55 = t53 + t54
+    t56 = t38 * p_0 + t50 * p_2
+    t57 = t42 * p_1 - t34 * p_3
+    t58 = t56 + t57
+    t59 = t42 * p_0 + t50 * p_3
+    t60 = t34 * p_2 - t38 * p_1
+    t61 = t59 + t60
+    t62 = (t55 * t55) + (t58 * t58) + (t61 * t61)
+    t63 = ca.lt(t62, 0.1)
+    t64 = ca.if_else(t63, 1.0, t62)
+    t65 = ca.sqrt(t64)
+    t66 = 1.0 - t62 * (
         0.16666666666666666
-        - t61
+        - t62
         * (
             0.008333333333333333
-            - t61
+            - t62
             * (
                 0.0001984126984126984
-                - t61
+                - t62
                 * (
                     2.7557319223985893e-06
-                    - t61 * (2.505210838544172e-08 - t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61))
+                    - t62 * (2.505210838544172e-08 - t62 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t62))
                 )
             )
         )
     )
-    t66 = ca.if_else(t62, ca.sqrt(1.0 - t61 * (t65 * t65)), ca.cos(t64))
-    t67 = t66 * t51
-    t68 = ca.if_else(t62, t65, (ca.sin(t64) / t64))
-    t69 = t54 * t68
-    t70 = t69 * t51
-    t71 = t57 * t68
-    t72 = t71 * t51
-    t73 = t60 * t68
-    t74 = t73 * t51
-    t75 = t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5
-    t76 = t50 * t75 + 1.0
-    t77 = t50 * t76 + 1.0
-    t78 = t50 * (t50 * ((0.08333333333333333) * t50 + 0.16666666666666666) + t75) + t76
-    t79 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
-    t80 = t10 * (0.09090909090909091 - t79)
-    t81 = t10 * (0.1111111111111111 - t80)
-    t82 = t10 * (0.14285714285714285 - t81)
-    t83 = (
-        t10 * (0.2 - t82)
+    t67 = ca.if_else(t63, ca.sqrt(1.0 - t62 * (t66 * t66)), ca.cos(t65))
+    t68 = t67 * t52
+    t69 = ca.if_else(t63, t66, (ca.sin(t65) / t65))
+    t70 = t55 * t69
+    t71 = t70 * t52
+    t72 = t58 * t69
+    t73 = t72 * t52
+    t74 = t61 * t69
+    t75 = t74 * t52
+    t76 = t51 * ((0.041666666666666664) * t51 + 0.16666666666666666) + 0.5
+    t77 = t51 * t76 + 1.0
+    t78 = t51 * t77 + 1.0
+    t79 = t51 * (t51 * ((0.08333333333333333) * t51 + 0.16666666666666666) + t76) + t77
+    t80 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
+    t81 = t10 * (0.09090909090909091 - t80)
+    t82 = t10 * (0.1111111111111111 - t81)
+    t83 = t10 * (0.14285714285714285 - t82)
+    t84 = (
+        t10 * (0.2 - t83)
         - t10
         * (
-            t82
+            t83
             - t10
             * (
-                t81
+                t82
                 - t10
                 * (
-                    t80
-                    - t10 * (t79 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
+                    t81
+                    - t10 * (t80 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -1454,94 +1480,95 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t84 = t7 * t83
-    t85 = ca.if_else(t5, 0.0, 1.0)
-    t86 = t85 / t6 / t6
-    t87 = -t86 * q_1
-    t88 = 2.0 * t7
-    t89 = 2.0 * t8
-    t90 = 2.0 * t9
-    t91 = -t86 * q_2
-    t92 = -t86 * q_3
-    t93 = t87 * t88 + t91 * t89 + t92 * t90
-    t94 = t21 * t21
-    t95 = 1.0 + (t94 / t25 / t25)
-    t96 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t97 = (-t96 * t21) / t95 / t25 / t25
-    t98 = 1.0 + ((q_0 * q_0) / t23 / t23)
-    t99 = (-1.0) / t98 / t23
-    t100 = ca.if_else(t22, (t97 / t21), (t99 / t21))
-    t101 = ca.if_else(t15, t100 * t17, 1.0)
-    t102 = ca.if_else(t13, 0.0, t101)
-    t103 = ca.if_else(t4, t87 * t11 + t93 * t84, t102)
-    t104 = ca.if_else(t3, 0.0, t103)
-    t105 = t8 * t83
-    t106 = ca.if_else(t15, t100 * t18, 1.0)
-    t107 = ca.if_else(t13, 0.0, t106)
-    t108 = ca.if_else(t4, t91 * t11 + t93 * t105, t107)
-    t109 = ca.if_else(t3, 0.0, t108)
-    t110 = t9 * t83
-    t111 = ca.if_else(t15, t100 * t19, 1.0)
-    t112 = ca.if_else(t13, 0.0, t111)
-    t113 = ca.if_else(t4, t92 * t11 + t93 * t110, t112)
-    t114 = ca.if_else(t3, 0.0, t113)
-    t115 = (0.5) / t46
-    t116 = 2.0 * q_0
-    t117 = ca.if_else(t45, 0.0, t116)
-    t118 = t47 * (0.25 - 0.2 * t47)
-    t119 = t47 * (0.3333333333333333 - t118)
-    t120 = (0.5) * t47
-    t121 = (
-        t120 * (t119 - t47 * (t118 - t47 * ((0.4) * t47 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t120 * (0.5 - t119)
+    t85 = t7 * t84
+    t86 = ca.if_else(t5, 0.0, 1.0)
+    t87 = t86 / t6 / t6
+    t88 = -t87 * q_1
+    t89 = 2.0 * t7
+    t90 = 2.0 * t8
+    t91 = 2.0 * t9
+    t92 = -t87 * q_2
+    t93 = -t87 * q_3
+    t94 = t88 * t89 + t92 * t90 + t93 * t91
+    t95 = t21 * t21
+    t96 = 1.0 + (t95 / t25 / t25)
+    t97 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t98 = (-t97 * t21) / t96 / t25 / t25
+    t99 = 1.0 + ((q_0 * q_0) / t23 / t23)
+    t100 = (-1.0) / t99 / t23
+    t101 = ca.if_else(t22, (t98 / t21), (t100 / t21))
+    t102 = ca.if_else(t15, t101 * t17, 1.0)
+    t103 = ca.if_else(t13, 0.0, t102)
+    t104 = ca.if_else(t4, t88 * t11 + t94 * t85, t103)
+    t105 = ca.if_else(t3, 0.0, t104)
+    t106 = t8 * t84
+    t107 = ca.if_else(t15, t101 * t18, 1.0)
+    t108 = ca.if_else(t13, 0.0, t107)
+    t109 = ca.if_else(t4, t92 * t11 + t94 * t106, t108)
+    t110 = ca.if_else(t3, 0.0, t109)
+    t111 = t9 * t84
+    t112 = ca.if_else(t15, t101 * t19, 1.0)
+    t113 = ca.if_else(t13, 0.0, t112)
+    t114 = ca.if_else(t4, t93 * t11 + t94 * t111, t113)
+    t115 = ca.if_else(t3, 0.0, t114)
+    t116 = (0.5) / t47
+    t117 = 2.0 * q_0
+    t118 = t117
+    t119 = ca.if_else(t46, 0.0, t118)
+    t120 = t48 * (0.25 - 0.2 * t48)
+    t121 = t48 * (0.3333333333333333 - t120)
+    t122 = (0.5) * t48
+    t123 = (
+        t122 * (t121 - t48 * (t120 - t48 * ((0.4) * t48 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t122 * (0.5 - t121)
     )
-    t122 = ca.lt(ca.fabs(t47), 9.5367431640625e-07)
-    t123 = (0.5) / (t47 + 1.0)
-    t124 = ca.logic_not(t45)
-    t125 = ca.if_else(t124, 0.0, t116)
-    t126 = ca.if_else(t122, t125 * t121, t125 * t123)
-    t127 = ca.if_else(t45, t126, t117 * t115)
-    t128 = t127 * p_0 - t104 * p_1 - t109 * p_2 - t114 * p_3
-    t129 = t128 * t66
-    t130 = ca.lt(ca.fabs(t50), 9.5367431640625e-07)
-    t131 = ca.exp(t50)
-    t132 = t65 * t65
-    t133 = 1.0 / ca.sqrt(1.0 - t61 * t132)
-    t134 = (0.5) * t132 * t133
-    t135 = t61 * t65 * t133
-    t136 = ca.sin(t64)
-    t137 = 2.0 * t54
-    t138 = 2.0 * t57
-    t139 = 2.0 * t60
-    t140 = t104 * p_0 + t127 * p_1
-    t141 = t109 * p_3 - t114 * p_2
-    t142 = t140 + t141
-    t143 = t109 * p_0 + t127 * p_2
-    t144 = t114 * p_1 - t104 * p_3
-    t145 = t143 + t144
-    t146 = t114 * p_0 + t127 * p_3
-    t147 = t104 * p_2 - t109 * p_1
-    t148 = t146 + t147
-    t149 = t142 * t137 + t145 * t138 + t148 * t139
-    t150 = (0.5) / ca.sqrt(t63)
-    t151 = ca.if_else(t62, 0.0, t149)
-    t152 = t151 * t150
-    t153 = t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61)
-    t154 = t61 * (2.505210838544172e-08 - t153)
-    t155 = t61 * (2.7557319223985893e-06 - t154)
-    t156 = t61 * (0.0001984126984126984 - t155)
-    t157 = (
-        t61 * (0.008333333333333333 - t156)
-        - t61
+    t124 = ca.lt(ca.fabs(t48), 9.5367431640625e-07)
+    t125 = (0.5) / (t48 + 1.0)
+    t126 = ca.logic_not(t46)
+    t127 = ca.if_else(t126, 0.0, t117)
+    t128 = ca.if_else(t124, t127 * t123, t127 * t125)
+    t129 = ca.if_else(t46, t128, t119 * t116)
+    t130 = t129 * p_0 - t105 * p_1 - t110 * p_2 - t115 * p_3
+    t131 = t130 * t67
+    t132 = ca.lt(ca.fabs(t51), 9.5367431640625e-07)
+    t133 = ca.exp(t51)
+    t134 = t66 * t66
+    t135 = 1.0 / ca.sqrt(1.0 - t62 * t134)
+    t136 = (0.5) * t134 * t135
+    t137 = t62 * t66 * t135
+    t138 = ca.sin(t65)
+    t139 = 2.0 * t55
+    t140 = 2.0 * t58
+    t141 = 2.0 * t61
+    t142 = t105 * p_0 + t129 * p_1
+    t143 = t110 * p_3 - t115 * p_2
+    t144 = t142 + t143
+    t145 = t110 * p_0 + t129 * p_2
+    t146 = t115 * p_1 - t105 * p_3
+    t147 = t145 + t146
+    t148 = t115 * p_0 + t129 * p_3
+    t149 = t105 * p_2 - t110 * p_1
+    t150 = t148 + t149
+    t151 = t144 * t139 + t147 * t140 + t150 * t141
+    t152 = (0.5) / ca.sqrt(t64)
+    t153 = ca.if_else(t63, 0.0, t151)
+    t154 = t153 * t152
+    t155 = t62 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t62)
+    t156 = t62 * (2.505210838544172e-08 - t155)
+    t157 = t62 * (2.7557319223985893e-06 - t156)
+    t158 = t62 * (0.0001984126984126984 - t157)
+    t159 = (
+        t62 * (0.008333333333333333 - t158)
+        - t62
         * (
-            t156
-            - t61
+            t158
+            - t62
             * (
-                t155
-                - t61
+                t157
+                - t62
                 * (
-                    t154
-                    - t61
-                    * (t153 - t61 * ((1.5294327463639633e-12) * t61 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t156
+                    - t62
+                    * (t155 - t62 * ((1.5294327463639633e-12) * t62 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1550,271 +1577,282 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t158 = t149 * t157
-    t159 = ca.if_else(t62, -t149 * t134 - t158 * t135, -t152 * t136)
-    t160 = ca.if_else(t130, t159 * t77 + t78 * t129, t159 * t131 + t129 * t131)
-    t161 = 1.0 / (t6)
-    t162 = t161 * t88
-    t163 = ca.if_else(t16, 0.0, 1.0)
-    t164 = (0.5) / ca.sqrt(t20)
-    t165 = 2.0 * t17 * t163
-    t166 = t165 * t164
-    t167 = t166 / t94
-    t168 = t24 + 1.5707963267948966
-    t169 = q_0 / t98 / t23 / t23
-    t170 = ca.if_else(t22, 0.0, t166)
-    t171 = t170 * t169
-    t172 = t27 + 3.141592653589793
-    t173 = 1.0 / t95 / t25
-    t174 = t166 * t173
-    t175 = ca.if_else(t12, (t174 / t21) - t26 * t167, (t174 / t21) - t167 * t172)
-    t176 = ca.if_else(t22, t175, (t171 / t21) - t167 * t168)
-    t177 = ca.if_else(t15, t30 * t163 + t176 * t17, 0.0)
-    t178 = ca.if_else(t13, 0.0, t177)
-    t179 = ca.if_else(t4, t161 * t11 + t162 * t84, t178)
-    t180 = ca.if_else(t3, 0.0, t179)
-    t181 = ca.if_else(t15, t176 * t18, 0.0)
-    t182 = ca.if_else(t13, 0.0, t181)
-    t183 = ca.if_else(t4, t162 * t105, t182)
-    t184 = ca.if_else(t3, 0.0, t183)
-    t185 = ca.if_else(t15, t176 * t19, 0.0)
-    t186 = ca.if_else(t13, 0.0, t185)
-    t187 = ca.if_else(t4, t162 * t110, t186)
-    t188 = ca.if_else(t3, 0.0, t187)
-    t189 = 2.0 * q_1
-    t190 = ca.if_else(t45, 0.0, t189)
-    t191 = ca.if_else(t124, 0.0, t189)
-    t192 = ca.if_else(t122, t191 * t121, t191 * t123)
-    t193 = ca.if_else(t45, t192, t190 * t115)
-    t194 = t193 * p_0 - t180 * p_1 - t184 * p_2 - t188 * p_3
-    t195 = t194 * t66
-    t196 = t180 * p_0 + t193 * p_1
-    t197 = t184 * p_3 - t188 * p_2
-    t198 = t196 + t197
-    t199 = t184 * p_0 + t193 * p_2
-    t200 = t188 * p_1 - t180 * p_3
-    t201 = t199 + t200
-    t202 = t188 * p_0 + t193 * p_3
-    t203 = t180 * p_2 - t184 * p_1
-    t204 = t202 + t203
-    t205 = t198 * t137 + t201 * t138 + t204 * t139
-    t206 = ca.if_else(t62, 0.0, t205)
-    t207 = t206 * t150
-    t208 = t205 * t157
-    t209 = ca.if_else(t62, -t205 * t134 - t208 * t135, -t207 * t136)
-    t210 = ca.if_else(t130, t209 * t77 + t78 * t195, t209 * t131 + t131 * t195)
-    t211 = t161 * t89
-    t212 = 2.0 * t18 * t163
-    t213 = t212 * t164
-    t214 = t213 / t94
-    t215 = ca.if_else(t22, 0.0, t213)
-    t216 = t215 * t169
-    t217 = t213 * t173
-    t218 = ca.if_else(t12, (t217 / t21) - t26 * t214, (t217 / t21) - t172 * t214)
-    t219 = ca.if_else(t22, t218, (t216 / t21) - t168 * t214)
-    t220 = ca.if_else(t15, t219 * t17, 0.0)
-    t221 = ca.if_else(t13, 0.0, t220)
-    t222 = ca.if_else(t4, t211 * t84, t221)
-    t223 = ca.if_else(t3, 0.0, t222)
-    t224 = ca.if_else(t15, t30 * t163 + t219 * t18, 0.0)
-    t225 = ca.if_else(t13, 0.0, t224)
-    t226 = ca.if_else(t4, t161 * t11 + t211 * t105, t225)
-    t227 = ca.if_else(t3, 0.0, t226)
-    t228 = ca.if_else(t15, t219 * t19, 0.0)
-    t229 = ca.if_else(t13, 0.0, t228)
-    t230 = ca.if_else(t4, t211 * t110, t229)
-    t231 = ca.if_else(t3, 0.0, t230)
-    t232 = 2.0 * q_2
-    t233 = ca.if_else(t45, 0.0, t232)
-    t234 = ca.if_else(t124, 0.0, t232)
-    t235 = ca.if_else(t122, t234 * t121, t234 * t123)
-    t236 = ca.if_else(t45, t235, t233 * t115)
-    t237 = t236 * p_0 - t223 * p_1 - t227 * p_2 - t231 * p_3
-    t238 = t237 * t66
-    t239 = t223 * p_0 + t236 * p_1
-    t240 = t227 * p_3 - t231 * p_2
-    t241 = t239 + t240
-    t242 = t227 * p_0 + t236 * p_2
-    t243 = t231 * p_1 - t223 * p_3
-    t244 = t242 + t243
-    t245 = t231 * p_0 + t236 * p_3
-    t246 = t223 * p_2 - t227 * p_1
-    t247 = t245 + t246
-    t248 = t241 * t137 + t244 * t138 + t247 * t139
-    t249 = ca.if_else(t62, 0.0, t248)
-    t250 = t249 * t150
-    t251 = t248 * t157
-    t252 = ca.if_else(t62, -t248 * t134 - t251 * t135, -t250 * t136)
-    t253 = ca.if_else(t130, t252 * t77 + t78 * t238, t252 * t131 + t131 * t238)
-    t254 = t161 * t90
-    t255 = 2.0 * t19 * t163
-    t256 = t255 * t164
-    t257 = t256 / t94
-    t258 = ca.if_else(t22, 0.0, t256)
-    t259 = t258 * t169
-    t260 = t256 * t173
-    t261 = ca.if_else(t12, (t260 / t21) - t26 * t257, (t260 / t21) - t172 * t257)
-    t262 = ca.if_else(t22, t261, (t259 / t21) - t168 * t257)
-    t263 = ca.if_else(t15, t262 * t17, 0.0)
-    t264 = ca.if_else(t13, 0.0, t263)
-    t265 = ca.if_else(t4, t254 * t84, t264)
-    t266 = ca.if_else(t3, 0.0, t265)
-    t267 = ca.if_else(t15, t262 * t18, 0.0)
-    t268 = ca.if_else(t13, 0.0, t267)
-    t269 = ca.if_else(t4, t254 * t105, t268)
-    t270 = ca.if_else(t3, 0.0, t269)
-    t271 = ca.if_else(t15, t30 * t163 + t262 * t19, 0.0)
-    t272 = ca.if_else(t13, 0.0, t271)
-    t273 = ca.if_else(t4, t161 * t11 + t254 * t110, t272)
-    t274 = ca.if_else(t3, 0.0, t273)
-    t275 = 2.0 * q_3
-    t276 = ca.if_else(t45, 0.0, t275)
-    t277 = ca.if_else(t124, 0.0, t275)
-    t278 = ca.if_else(t122, t277 * t121, t277 * t123)
-    t279 = ca.if_else(t45, t278, t276 * t115)
-    t280 = t279 * p_0 - t266 * p_1 - t270 * p_2 - t274 * p_3
-    t281 = t280 * t66
-    t282 = t266 * p_0 + t279 * p_1
-    t283 = t270 * p_3 - t274 * p_2
-    t284 = t282 + t283
-    t285 = t270 * p_0 + t279 * p_2
-    t286 = t274 * p_1 - t266 * p_3
-    t287 = t285 + t286
-    t288 = t274 * p_0 + t279 * p_3
-    t289 = t266 * p_2 - t270 * p_1
-    t290 = t288 + t289
-    t291 = t284 * t137 + t287 * t138 + t290 * t139
-    t292 = ca.if_else(t62, 0.0, t291)
-    t293 = t292 * t150
-    t294 = t291 * t157
-    t295 = ca.if_else(t62, -t291 * t134 - t294 * t135, -t293 * t136)
-    t296 = ca.if_else(t130, t295 * t77 + t78 * t281, t295 * t131 + t131 * t281)
-    t297 = t128 * t69
-    t298 = (ca.cos(t64) / t64) + ((-t136) / t64 / t64)
-    t299 = ca.if_else(t62, t158, t152 * t298)
-    t300 = t54 * t299 + t142 * t68
-    t301 = ca.if_else(t130, t300 * t77 + t78 * t297, t300 * t131 + t131 * t297)
-    t302 = t194 * t69
-    t303 = ca.if_else(t62, t208, t207 * t298)
-    t304 = t54 * t303 + t198 * t68
-    t305 = ca.if_else(t130, t304 * t77 + t78 * t302, t304 * t131 + t131 * t302)
-    t306 = t237 * t69
-    t307 = ca.if_else(t62, t251, t250 * t298)
-    t308 = t54 * t307 + t241 * t68
-    t309 = ca.if_else(t130, t308 * t77 + t78 * t306, t308 * t131 + t131 * t306)
-    t310 = t280 * t69
-    t311 = ca.if_else(t62, t294, t293 * t298)
-    t312 = t54 * t311 + t284 * t68
-    t313 = ca.if_else(t130, t312 * t77 + t78 * t310, t312 * t131 + t131 * t310)
-    t314 = t128 * t71
-    t315 = t57 * t299 + t145 * t68
-    t316 = ca.if_else(t130, t315 * t77 + t78 * t314, t315 * t131 + t131 * t314)
-    t317 = t194 * t71
-    t318 = t57 * t303 + t201 * t68
-    t319 = ca.if_else(t130, t318 * t77 + t78 * t317, t318 * t131 + t131 * t317)
-    t320 = t237 * t71
-    t321 = t57 * t307 + t244 * t68
-    t322 = ca.if_else(t130, t321 * t77 + t78 * t320, t321 * t131 + t131 * t320)
-    t323 = t280 * t71
-    t324 = t57 * t311 + t287 * t68
-    t325 = ca.if_else(t130, t324 * t77 + t78 * t323, t324 * t131 + t131 * t323)
-    t326 = t128 * t73
-    t327 = t60 * t299 + t148 * t68
-    t328 = ca.if_else(t130, t327 * t77 + t78 * t326, t327 * t131 + t131 * t326)
-    t329 = t194 * t73
-    t330 = t60 * t303 + t204 * t68
-    t331 = ca.if_else(t130, t330 * t77 + t78 * t329, t330 * t131 + t131 * t329)
-    t332 = t237 * t73
-    t333 = t60 * t307 + t247 * t68
-    t334 = ca.if_else(t130, t333 * t77 + t78 * t332, t333 * t131 + t131 * t332)
-    t335 = t280 * t73
-    t336 = t60 * t311 + t290 * t68
-    t337 = ca.if_else(t130, t336 * t77 + t78 * t335, t336 * t131 + t131 * t335)
-    t338 = t49 * t66
-    t339 = t34 * t137 + t38 * t138 + t42 * t139
-    t340 = ca.if_else(t62, 0.0, t339)
-    t341 = t340 * t150
-    t342 = t339 * t157
-    t343 = ca.if_else(t62, -t339 * t134 - t342 * t135, -t341 * t136)
-    t344 = ca.if_else(t130, t343 * t77 + t78 * t338, t343 * t131 + t131 * t338)
-    t345 = -t34
-    t346 = t345 * t66
-    t347 = -t38
-    t348 = t42 * t138 + t49 * t137 + t347 * t139
-    t349 = ca.if_else(t62, 0.0, t348)
-    t350 = t349 * t150
-    t351 = t348 * t157
-    t352 = ca.if_else(t62, -t348 * t134 - t351 * t135, -t350 * t136)
-    t353 = ca.if_else(t130, t352 * t77 + t78 * t346, t352 * t131 + t131 * t346)
-    t354 = t347 * t66
-    t355 = -t42
-    t356 = t34 * t139 + t49 * t138 + t355 * t137
-    t357 = ca.if_else(t62, 0.0, t356)
-    t358 = t357 * t150
-    t359 = t356 * t157
-    t360 = ca.if_else(t62, -t356 * t134 - t359 * t135, -t358 * t136)
-    t361 = ca.if_else(t130, t360 * t77 + t78 * t354, t360 * t131 + t131 * t354)
-    t362 = t355 * t66
-    t363 = t38 * t137 + t49 * t139 + t345 * t138
-    t364 = ca.if_else(t62, 0.0, t363)
-    t365 = t364 * t150
-    t366 = t363 * t157
-    t367 = ca.if_else(t62, -t363 * t134 - t366 * t135, -t365 * t136)
-    t368 = ca.if_else(t130, t367 * t77 + t78 * t362, t367 * t131 + t131 * t362)
-    t369 = t49 * t69
-    t370 = t34 * t68
-    t371 = ca.if_else(t62, t342, t341 * t298)
-    t372 = t54 * t371 + t370
-    t373 = ca.if_else(t130, t372 * t77 + t78 * t369, t372 * t131 + t131 * t369)
-    t374 = t345 * t69
-    t375 = t49 * t68
-    t376 = ca.if_else(t62, t351, t350 * t298)
-    t377 = t54 * t376 + t375
-    t378 = ca.if_else(t130, t377 * t77 + t78 * t374, t377 * t131 + t131 * t374)
-    t379 = t347 * t69
-    t380 = ca.if_else(t62, t359, t358 * t298)
-    t381 = t355 * t68 + t54 * t380
-    t382 = ca.if_else(t130, t381 * t77 + t78 * t379, t381 * t131 + t131 * t379)
-    t383 = t355 * t69
-    t384 = t38 * t68
-    t385 = ca.if_else(t62, t366, t365 * t298)
-    t386 = t54 * t385 + t384
-    t387 = ca.if_else(t130, t386 * t77 + t78 * t383, t386 * t131 + t131 * t383)
-    t388 = t49 * t71
-    t389 = t57 * t371 + t384
-    t390 = ca.if_else(t130, t389 * t77 + t78 * t388, t389 * t131 + t131 * t388)
-    t391 = t345 * t71
-    t392 = t42 * t68
-    t393 = t57 * t376 + t392
-    t394 = ca.if_else(t130, t393 * t77 + t78 * t391, t393 * t131 + t131 * t391)
-    t395 = t347 * t71
-    t396 = t57 * t380 + t375
-    t397 = ca.if_else(t130, t396 * t77 + t78 * t395, t396 * t131 + t131 * t395)
-    t398 = t355 * t71
-    t399 = t345 * t68 + t57 * t385
-    t400 = ca.if_else(t130, t399 * t77 + t78 * t398, t399 * t131 + t131 * t398)
-    t401 = t49 * t73
-    t402 = t60 * t371 + t392
-    t403 = ca.if_else(t130, t402 * t77 + t78 * t401, t402 * t131 + t131 * t401)
-    t404 = t345 * t73
-    t405 = t347 * t68 + t60 * t376
-    t406 = ca.if_else(t130, t405 * t77 + t78 * t404, t405 * t131 + t131 * t404)
-    t407 = t347 * t73
-    t408 = t60 * t380 + t370
-    t409 = ca.if_else(t130, t408 * t77 + t78 * t407, t408 * t131 + t131 * t407)
-    t410 = t355 * t73
-    t411 = t60 * t385 + t375
-    t412 = ca.if_else(t130, t411 * t77 + t410 * t78, t411 * t131 + t410 * t131)
+    t160 = t151 * t159
+    t161 = ca.if_else(t63, -t151 * t136 - t160 * t137, -t154 * t138)
+    t162 = ca.if_else(t132, t161 * t78 + t79 * t131, t161 * t133 + t131 * t133)
+    t163 = 1.0 / t6
+    t164 = t163 * t89
+    t165 = ca.if_else(t16, 0.0, 1.0)
+    t166 = t165
+    t167 = (0.5) / ca.sqrt(t20)
+    t168 = 2.0 * t17 * t166
+    t169 = t168 * t167
+    t170 = t169 / t95
+    t171 = t24 + 1.5707963267948966
+    t172 = q_0 / t99 / t23 / t23
+    t173 = ca.if_else(t22, 0.0, t169)
+    t174 = t173 * t172
+    t175 = t27 + 3.141592653589793
+    t176 = 1.0 / t96 / t25
+    t177 = t169 * t176
+    t178 = ca.if_else(t12, (t177 / t21) - t26 * t170, (t177 / t21) - t170 * t175)
+    t179 = ca.if_else(t22, t178, (t174 / t21) - t170 * t171)
+    t180 = ca.if_else(t15, t30 * t166 + t179 * t17, 0.0)
+    t181 = ca.if_else(t13, 0.0, t180)
+    t182 = ca.if_else(t4, t163 * t11 + t164 * t85, t181)
+    t183 = ca.if_else(t3, 0.0, t182)
+    t184 = ca.if_else(t15, t179 * t18, 0.0)
+    t185 = ca.if_else(t13, 0.0, t184)
+    t186 = ca.if_else(t4, t164 * t106, t185)
+    t187 = ca.if_else(t3, 0.0, t186)
+    t188 = ca.if_else(t15, t179 * t19, 0.0)
+    t189 = ca.if_else(t13, 0.0, t188)
+    t190 = ca.if_else(t4, t164 * t111, t189)
+    t191 = ca.if_else(t3, 0.0, t190)
+    t192 = 2.0 * q_1
+    t193 = t192
+    t194 = ca.if_else(t46, 0.0, t193)
+    t195 = ca.if_else(t126, 0.0, t192)
+    t196 = ca.if_else(t124, t195 * t123, t195 * t125)
+    t197 = ca.if_else(t46, t196, t194 * t116)
+    t198 = t197 * p_0 - t183 * p_1 - t187 * p_2 - t191 * p_3
+    t199 = t198 * t67
+    t200 = t183 * p_0 + t197 * p_1
+    t201 = t187 * p_3 - t191 * p_2
+    t202 = t200 + t201
+    t203 = t187 * p_0 + t197 * p_2
+    t204 = t191 * p_1 - t183 * p_3
+    t205 = t203 + t204
+    t206 = t191 * p_0 + t197 * p_3
+    t207 = t183 * p_2 - t187 * p_1
+    t208 = t206 + t207
+    t209 = t202 * t139 + t205 * t140 + t208 * t141
+    t210 = ca.if_else(t63, 0.0, t209)
+    t211 = t210 * t152
+    t212 = t209 * t159
+    t213 = ca.if_else(t63, -t209 * t136 - t212 * t137, -t211 * t138)
+    t214 = ca.if_else(t132, t213 * t78 + t79 * t199, t213 * t133 + t133 * t199)
+    t215 = t163
+    t216 = t215 * t90
+    t217 = t166
+    t218 = 2.0 * t18 * t217
+    t219 = t218 * t167
+    t220 = t219 / t95
+    t221 = ca.if_else(t22, 0.0, t219)
+    t222 = t221 * t172
+    t223 = t219 * t176
+    t224 = ca.if_else(t12, (t223 / t21) - t26 * t220, (t223 / t21) - t175 * t220)
+    t225 = ca.if_else(t22, t224, (t222 / t21) - t171 * t220)
+    t226 = ca.if_else(t15, t225 * t17, 0.0)
+    t227 = ca.if_else(t13, 0.0, t226)
+    t228 = ca.if_else(t4, t216 * t85, t227)
+    t229 = ca.if_else(t3, 0.0, t228)
+    t230 = ca.if_else(t15, t30 * t217 + t225 * t18, 0.0)
+    t231 = ca.if_else(t13, 0.0, t230)
+    t232 = ca.if_else(t4, t215 * t11 + t216 * t106, t231)
+    t233 = ca.if_else(t3, 0.0, t232)
+    t234 = ca.if_else(t15, t225 * t19, 0.0)
+    t235 = ca.if_else(t13, 0.0, t234)
+    t236 = ca.if_else(t4, t216 * t111, t235)
+    t237 = ca.if_else(t3, 0.0, t236)
+    t238 = 2.0 * q_2
+    t239 = t238
+    t240 = ca.if_else(t46, 0.0, t239)
+    t241 = ca.if_else(t126, 0.0, t238)
+    t242 = ca.if_else(t124, t241 * t123, t241 * t125)
+    t243 = ca.if_else(t46, t242, t240 * t116)
+    t244 = t243 * p_0 - t229 * p_1 - t233 * p_2 - t237 * p_3
+    t245 = t244 * t67
+    t246 = t229 * p_0 + t243 * p_1
+    t247 = t233 * p_3 - t237 * p_2
+    t248 = t246 + t247
+    t249 = t233 * p_0 + t243 * p_2
+    t250 = t237 * p_1 - t229 * p_3
+    t251 = t249 + t250
+    t252 = t237 * p_0 + t243 * p_3
+    t253 = t229 * p_2 - t233 * p_1
+    t254 = t252 + t253
+    t255 = t248 * t139 + t251 * t140 + t254 * t141
+    t256 = ca.if_else(t63, 0.0, t255)
+    t257 = t256 * t152
+    t258 = t255 * t159
+    t259 = ca.if_else(t63, -t255 * t136 - t258 * t137, -t257 * t138)
+    t260 = ca.if_else(t132, t259 * t78 + t79 * t245, t259 * t133 + t133 * t245)
+    t261 = t163
+    t262 = t261 * t91
+    t263 = t166
+    t264 = 2.0 * t19 * t263
+    t265 = t264 * t167
+    t266 = t265 / t95
+    t267 = ca.if_else(t22, 0.0, t265)
+    t268 = t267 * t172
+    t269 = t265 * t176
+    t270 = ca.if_else(t12, (t269 / t21) - t26 * t266, (t269 / t21) - t175 * t266)
+    t271 = ca.if_else(t22, t270, (t268 / t21) - t171 * t266)
+    t272 = ca.if_else(t15, t271 * t17, 0.0)
+    t273 = ca.if_else(t13, 0.0, t272)
+    t274 = ca.if_else(t4, t262 * t85, t273)
+    t275 = ca.if_else(t3, 0.0, t274)
+    t276 = ca.if_else(t15, t271 * t18, 0.0)
+    t277 = ca.if_else(t13, 0.0, t276)
+    t278 = ca.if_else(t4, t262 * t106, t277)
+    t279 = ca.if_else(t3, 0.0, t278)
+    t280 = ca.if_else(t15, t30 * t263 + t271 * t19, 0.0)
+    t281 = ca.if_else(t13, 0.0, t280)
+    t282 = ca.if_else(t4, t261 * t11 + t262 * t111, t281)
+    t283 = ca.if_else(t3, 0.0, t282)
+    t284 = 2.0 * q_3
+    t285 = t284
+    t286 = ca.if_else(t46, 0.0, t285)
+    t287 = ca.if_else(t126, 0.0, t284)
+    t288 = ca.if_else(t124, t287 * t123, t287 * t125)
+    t289 = ca.if_else(t46, t288, t286 * t116)
+    t290 = t289 * p_0 - t275 * p_1 - t279 * p_2 - t283 * p_3
+    t291 = t290 * t67
+    t292 = t275 * p_0 + t289 * p_1
+    t293 = t279 * p_3 - t283 * p_2
+    t294 = t292 + t293
+    t295 = t279 * p_0 + t289 * p_2
+    t296 = t283 * p_1 - t275 * p_3
+    t297 = t295 + t296
+    t298 = t283 * p_0 + t289 * p_3
+    t299 = t275 * p_2 - t279 * p_1
+    t300 = t298 + t299
+    t301 = t294 * t139 + t297 * t140 + t300 * t141
+    t302 = ca.if_else(t63, 0.0, t301)
+    t303 = t302 * t152
+    t304 = t301 * t159
+    t305 = ca.if_else(t63, -t301 * t136 - t304 * t137, -t303 * t138)
+    t306 = ca.if_else(t132, t305 * t78 + t79 * t291, t305 * t133 + t133 * t291)
+    t307 = t130 * t70
+    t308 = (ca.cos(t65) / t65) + ((-t138) / t65 / t65)
+    t309 = ca.if_else(t63, t160, t154 * t308)
+    t310 = t55 * t309 + t144 * t69
+    t311 = ca.if_else(t132, t310 * t78 + t79 * t307, t310 * t133 + t133 * t307)
+    t312 = t198 * t70
+    t313 = ca.if_else(t63, t212, t211 * t308)
+    t314 = t55 * t313 + t202 * t69
+    t315 = ca.if_else(t132, t314 * t78 + t79 * t312, t314 * t133 + t133 * t312)
+    t316 = t244 * t70
+    t317 = ca.if_else(t63, t258, t257 * t308)
+    t318 = t55 * t317 + t248 * t69
+    t319 = ca.if_else(t132, t318 * t78 + t79 * t316, t318 * t133 + t133 * t316)
+    t320 = t290 * t70
+    t321 = ca.if_else(t63, t304, t303 * t308)
+    t322 = t55 * t321 + t294 * t69
+    t323 = ca.if_else(t132, t322 * t78 + t79 * t320, t322 * t133 + t133 * t320)
+    t324 = t130 * t72
+    t325 = t58 * t309 + t147 * t69
+    t326 = ca.if_else(t132, t325 * t78 + t79 * t324, t325 * t133 + t133 * t324)
+    t327 = t198 * t72
+    t328 = t58 * t313 + t205 * t69
+    t329 = ca.if_else(t132, t328 * t78 + t79 * t327, t328 * t133 + t133 * t327)
+    t330 = t244 * t72
+    t331 = t58 * t317 + t251 * t69
+    t332 = ca.if_else(t132, t331 * t78 + t79 * t330, t331 * t133 + t133 * t330)
+    t333 = t290 * t72
+    t334 = t58 * t321 + t297 * t69
+    t335 = ca.if_else(t132, t334 * t78 + t79 * t333, t334 * t133 + t133 * t333)
+    t336 = t130 * t74
+    t337 = t61 * t309 + t150 * t69
+    t338 = ca.if_else(t132, t337 * t78 + t79 * t336, t337 * t133 + t133 * t336)
+    t339 = t198 * t74
+    t340 = t61 * t313 + t208 * t69
+    t341 = ca.if_else(t132, t340 * t78 + t79 * t339, t340 * t133 + t133 * t339)
+    t342 = t244 * t74
+    t343 = t61 * t317 + t254 * t69
+    t344 = ca.if_else(t132, t343 * t78 + t79 * t342, t343 * t133 + t133 * t342)
+    t345 = t290 * t74
+    t346 = t61 * t321 + t300 * t69
+    t347 = ca.if_else(t132, t346 * t78 + t79 * t345, t346 * t133 + t133 * t345)
+    t348 = t50 * t67
+    t349 = t34 * t139 + t38 * t140 + t42 * t141
+    t350 = ca.if_else(t63, 0.0, t349)
+    t351 = t350 * t152
+    t352 = t349 * t159
+    t353 = ca.if_else(t63, -t349 * t136 - t352 * t137, -t351 * t138)
+    t354 = ca.if_else(t132, t353 * t78 + t79 * t348, t353 * t133 + t133 * t348)
+    t355 = -t34
+    t356 = t355 * t67
+    t357 = -t38
+    t358 = t42 * t140 + t50 * t139 + t357 * t141
+    t359 = ca.if_else(t63, 0.0, t358)
+    t360 = t359 * t152
+    t361 = t358 * t159
+    t362 = ca.if_else(t63, -t358 * t136 - t361 * t137, -t360 * t138)
+    t363 = ca.if_else(t132, t362 * t78 + t79 * t356, t362 * t133 + t133 * t356)
+    t364 = t357
+    t365 = t364 * t67
+    t366 = -t42
+    t367 = t34 * t141 + t50 * t140 + t366 * t139
+    t368 = ca.if_else(t63, 0.0, t367)
+    t369 = t368 * t152
+    t370 = t367 * t159
+    t371 = ca.if_else(t63, -t367 * t136 - t370 * t137, -t369 * t138)
+    t372 = ca.if_else(t132, t371 * t78 + t79 * t365, t371 * t133 + t133 * t365)
+    t373 = t366
+    t374 = t373 * t67
+    t375 = t355
+    t376 = t38 * t139 + t50 * t141 + t375 * t140
+    t377 = ca.if_else(t63, 0.0, t376)
+    t378 = t377 * t152
+    t379 = t376 * t159
+    t380 = ca.if_else(t63, -t376 * t136 - t379 * t137, -t378 * t138)
+    t381 = ca.if_else(t132, t380 * t78 + t79 * t374, t380 * t133 + t133 * t374)
+    t382 = t50 * t70
+    t383 = t34 * t69
+    t384 = ca.if_else(t63, t352, t351 * t308)
+    t385 = t55 * t384 + t383
+    t386 = ca.if_else(t132, t385 * t78 + t79 * t382, t385 * t133 + t133 * t382)
+    t387 = t355 * t70
+    t388 = t50 * t69
+    t389 = ca.if_else(t63, t361, t360 * t308)
+    t390 = t55 * t389 + t388
+    t391 = ca.if_else(t132, t390 * t78 + t79 * t387, t390 * t133 + t133 * t387)
+    t392 = t364 * t70
+    t393 = ca.if_else(t63, t370, t369 * t308)
+    t394 = t366 * t69 + t55 * t393
+    t395 = ca.if_else(t132, t394 * t78 + t79 * t392, t394 * t133 + t133 * t392)
+    t396 = t373 * t70
+    t397 = t38 * t69
+    t398 = ca.if_else(t63, t379, t378 * t308)
+    t399 = t55 * t398 + t397
+    t400 = ca.if_else(t132, t399 * t78 + t79 * t396, t399 * t133 + t133 * t396)
+    t401 = t50 * t72
+    t402 = t58 * t384 + t397
+    t403 = ca.if_else(t132, t402 * t78 + t79 * t401, t402 * t133 + t133 * t401)
+    t404 = t355 * t72
+    t405 = t42 * t69
+    t406 = t58 * t389 + t405
+    t407 = ca.if_else(t132, t406 * t78 + t79 * t404, t406 * t133 + t133 * t404)
+    t408 = t364 * t72
+    t409 = t58 * t393 + t388
+    t410 = ca.if_else(t132, t409 * t78 + t79 * t408, t409 * t133 + t133 * t408)
+    t411 = t373 * t72
+    t412 = t375 * t69 + t58 * t398
+    t413 = ca.if_else(t132, t412 * t78 + t79 * t411, t412 * t133 + t133 * t411)
+    t414 = t50 * t74
+    t415 = t61 * t384 + t405
+    t416 = ca.if_else(t132, t415 * t78 + t79 * t414, t415 * t133 + t133 * t414)
+    t417 = t355 * t74
+    t418 = t357 * t69 + t61 * t389
+    t419 = ca.if_else(t132, t418 * t78 + t79 * t417, t418 * t133 + t133 * t417)
+    t420 = t364 * t74
+    t421 = t61 * t393 + t383
+    t422 = ca.if_else(t132, t421 * t78 + t79 * t420, t421 * t133 + t133 * t420)
+    t423 = t373 * t74
+    t424 = t61 * t398 + t388
+    t425 = ca.if_else(t132, t424 * t78 + t423 * t79, t424 * t133 + t423 * t133)
     return (
-        pack(kind, (4, 1), [t67, t70, t72, t74]),
+        pack(kind, (4, 1), [t68, t71, t73, t75]),
         pack(
             kind,
             (4, 4),
-            [t160, t210, t253, t296, t301, t305, t309, t313, t316, t319, t322, t325, t328, t331, t334, t337],
+            [t162, t214, t260, t306, t311, t315, t319, t323, t326, t329, t332, t335, t338, t341, t344, t347],
         ),
         pack(
             kind,
             (4, 4),
-            [t344, t353, t361, t368, t373, t378, t382, t387, t390, t394, t397, t400, t403, t406, t409, t412],
+            [t354, t363, t372, t381, t386, t391, t395, t400, t403, t407, t410, t413, t416, t419, t422, t425],
         ),
     )

@@ -156,10 +156,11 @@ def rotate_with_jacobians(q, v, scalar_first=True):
     t11 = q_0 * q_0
     t12 = q_3 * q_3
     t13 = t11 - t12
-    t14 = t2 * q_3
-    t15 = t2 * q_2
-    t16 = 2.0 * q_1
-    t17 = t2 * q_1
+    t14 = t2
+    t15 = t14 * q_3
+    t16 = t14 * q_2
+    t17 = 2.0 * q_1
+    t18 = t14 * q_1
     return (
         pack(
             kind,
@@ -176,13 +177,13 @@ def rotate_with_jacobians(q, v, scalar_first=True):
             (3, 3),
             [
                 t13 + t9 - t10,
-                2.0 * q_1 * q_2 - t14,
-                t15 + t16 * q_3,
-                t14 + t16 * q_2,
+                2.0 * q_1 * q_2 - t15,
+                t16 + t17 * q_3,
+                t15 + t17 * q_2,
                 t13 + t10 - t9,
-                2.0 * q_2 * q_3 - t17,
-                2.0 * q_1 * q_3 - t15,
-                t17 + 2.0 * q_2 * q_3,
+                2.0 * q_2 * q_3 - t18,
+                2.0 * q_1 * q_3 - t16,
+                t18 + 2.0 * q_2 * q_3,
                 t12 + t11 - t9 - t10,
             ],
         ),
@@ -249,14 +250,15 @@ def rotate_with_tangent_jacobians(q, v, scalar_first=True):
     t11 = t6 + t7
     t12 = 2.0 * q_2
     t13 = t5 - t12 * q_1
-    t14 = t0 + t1
-    t15 = t10 - t12 * q_3
-    t16 = t1 + t8
-    t17 = t3 + t5
-    t18 = t0 + t8 - 1.0
-    t19 = t10 + t9
-    t20 = 2.0 * q_3
-    t21 = t6 - t20 * q_1
+    t14 = t1
+    t15 = t0 + t14
+    t16 = t10 - t12 * q_3
+    t17 = t8 + t14
+    t18 = t3 + t5
+    t19 = t0 + t8 - 1.0
+    t20 = t10 + t9
+    t21 = 2.0 * q_3
+    t22 = t6 - t21 * q_1
     return (
         pack(
             kind,
@@ -272,17 +274,17 @@ def rotate_with_tangent_jacobians(q, v, scalar_first=True):
             (3, 3),
             [
                 t11 * v_1 + t13 * v_2,
-                -t11 * v_0 - t14 * v_2,
-                t14 * v_1 - t13 * v_0,
-                t16 * v_2 - t15 * v_1,
-                t15 * v_0 + t17 * v_2,
-                -t16 * v_0 - t17 * v_1,
-                -t18 * v_1 - t19 * v_2,
-                t18 * v_0 - t21 * v_2,
-                t21 * v_1 + t19 * v_0,
+                -t11 * v_0 - t15 * v_2,
+                t15 * v_1 - t13 * v_0,
+                t17 * v_2 - t16 * v_1,
+                t16 * v_0 + t18 * v_2,
+                -t17 * v_0 - t18 * v_1,
+                -t19 * v_1 - t20 * v_2,
+                t19 * v_0 - t22 * v_2,
+                t22 * v_1 + t20 * v_0,
             ],
         ),
-        pack(kind, (3, 3), [-t14, t3 - t20 * q_0, t11, t17, -t16, t9 - 2.0 * q_0 * q_1, t7 - t12 * q_0, t19, -t18]),
+        pack(kind, (3, 3), [-t15, t3 - t21 * q_0, t11, t18, -t17, t9 - 2.0 * q_0 * q_1, t7 - t12 * q_0, t20, -t19]),
     )
 
 
@@ -575,202 +577,242 @@ def from_matrix_with_jacobians(R, scalar_first=True):
     t47 = ca.if_else(t25, -t45, t46)
     t48 = (0.5) / ca.sqrt(t4)
     t49 = ca.if_else(t3, 0.0, 1.0)
-    t50 = t49 * t48
-    t51 = (0.5) * t50
-    t52 = (0.5) / ca.sqrt(t10)
-    t53 = ca.if_else(t8, 0.0, 1.0)
-    t54 = t53 * t52
-    t55 = (0.5) * t54
-    t56 = R_7 - R_5
-    t57 = t56 / t11 / t11
-    t58 = (0.5) / ca.sqrt(t15)
-    t59 = ca.if_else(t14, 0.0, -1.0)
-    t60 = t59 * t58
-    t61 = (0.5) * t60
-    t62 = t13 / t16 / t16
-    t63 = (0.5) / ca.sqrt(t19)
-    t64 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
-    t65 = ca.if_else(t64, 0.0, -1.0)
-    t66 = t65 * t63
-    t67 = (0.5) * t66
-    t68 = t18 / t20 / t20
-    t69 = ca.if_else(t12, -t61 * t62, -t67 * t68)
-    t70 = ca.if_else(t6, -t55 * t57, t69)
-    t71 = ca.if_else(t2, t51, t70)
-    t72 = ca.if_else(t25, -t71, t71)
-    t73 = ca.if_else(t12, 0.0, ((-0.5) / t20))
-    t74 = ca.if_else(t6, 0.0, t73)
-    t75 = ca.if_else(t2, 0.0, t74)
-    t76 = ca.if_else(t25, -t75, t75)
-    t77 = ca.if_else(t12, t17, 0.0)
-    t78 = ca.if_else(t6, 0.0, t77)
-    t79 = ca.if_else(t2, 0.0, t78)
-    t80 = ca.if_else(t25, -t79, t79)
-    t81 = ca.if_else(t12, 0.0, t21)
-    t82 = ca.if_else(t6, 0.0, t81)
-    t83 = ca.if_else(t2, 0.0, t82)
+    t50 = t49
+    t51 = t50 * t48
+    t52 = (0.5) * t51
+    t53 = (0.5) / ca.sqrt(t10)
+    t54 = ca.if_else(t8, 0.0, 1.0)
+    t55 = t54 * t53
+    t56 = (0.5) * t55
+    t57 = R_7 - R_5
+    t58 = t57 / t11 / t11
+    t59 = (0.5) / ca.sqrt(t15)
+    t60 = ca.if_else(t14, 0.0, -1.0)
+    t61 = t60
+    t62 = t61 * t59
+    t63 = (0.5) * t62
+    t64 = t13 / t16 / t16
+    t65 = (0.5) / ca.sqrt(t19)
+    t66 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
+    t67 = ca.if_else(t66, 0.0, -1.0)
+    t68 = t67
+    t69 = t68 * t65
+    t70 = (0.5) * t69
+    t71 = t18 / t20 / t20
+    t72 = ca.if_else(t12, -t63 * t64, -t70 * t71)
+    t73 = ca.if_else(t6, -t56 * t58, t72)
+    t74 = ca.if_else(t2, t52, t73)
+    t75 = ca.if_else(t25, -t74, t74)
+    t76 = ca.if_else(t12, 0.0, ((-0.5) / t20))
+    t77 = ca.if_else(t6, 0.0, t76)
+    t78 = ca.if_else(t2, 0.0, t77)
+    t79 = ca.if_else(t25, -t78, t78)
+    t80 = ca.if_else(t12, t17, 0.0)
+    t81 = ca.if_else(t6, 0.0, t80)
+    t82 = ca.if_else(t2, 0.0, t81)
+    t83 = t82
     t84 = ca.if_else(t25, -t83, t83)
-    t85 = ca.if_else(t8, 0.0, -1.0)
-    t86 = t85 * t52
-    t87 = (0.5) * t86
-    t88 = ca.if_else(t14, 0.0, 1.0)
-    t89 = t88 * t58
-    t90 = (0.5) * t89
-    t91 = ca.if_else(t12, -t62 * t90, -t67 * t68)
-    t92 = ca.if_else(t6, -t57 * t87, t91)
-    t93 = ca.if_else(t2, t51, t92)
-    t94 = ca.if_else(t25, -t93, t93)
-    t95 = ca.if_else(t6, ((-0.5) / t11), 0.0)
-    t96 = ca.if_else(t2, 0.0, t95)
-    t97 = ca.if_else(t25, -t96, t96)
-    t98 = ca.if_else(t12, ((-0.5) / t16), 0.0)
-    t99 = ca.if_else(t6, 0.0, t98)
-    t100 = ca.if_else(t2, 0.0, t99)
-    t101 = ca.if_else(t25, -t100, t100)
-    t102 = ca.if_else(t6, t36, 0.0)
-    t103 = ca.if_else(t2, 0.0, t102)
-    t104 = ca.if_else(t25, -t103, t103)
-    t105 = ca.if_else(t64, 0.0, 1.0)
-    t106 = t105 * t63
-    t107 = (0.5) * t106
-    t108 = ca.if_else(t12, -t61 * t62, -t68 * t107)
-    t109 = ca.if_else(t6, -t57 * t87, t108)
-    t110 = ca.if_else(t2, t51, t109)
-    t111 = ca.if_else(t25, -t110, t110)
-    t112 = t56 / t5 / t5
-    t113 = t27 / t16 / t16
-    t114 = t28 / t20 / t20
-    t115 = ca.if_else(t12, -t61 * t113, -t67 * t114)
-    t116 = ca.if_else(t6, t55, t115)
-    t117 = ca.if_else(t2, -t112 * t51, t116)
-    t118 = ca.if_else(t32, t117, t71)
-    t119 = ca.if_else(t25, -t117, t118)
-    t120 = ca.if_else(t32, t79, t75)
-    t121 = ca.if_else(t25, -t79, t120)
-    t122 = ca.if_else(t32, t83, t79)
-    t123 = ca.if_else(t25, -t83, t122)
-    t124 = ca.if_else(t32, t79, t83)
-    t125 = ca.if_else(t25, -t79, t124)
-    t126 = ca.if_else(t12, -t90 * t113, -t67 * t114)
-    t127 = ca.if_else(t6, t87, t126)
-    t128 = ca.if_else(t2, -t112 * t51, t127)
-    t129 = ca.if_else(t32, t128, t93)
-    t130 = ca.if_else(t25, -t128, t129)
-    t131 = ca.if_else(t2, ((-0.5) / t5), 0.0)
-    t132 = ca.if_else(t32, t131, t96)
-    t133 = ca.if_else(t25, -t131, t132)
-    t134 = ca.if_else(t32, t83, t100)
-    t135 = ca.if_else(t25, -t83, t134)
-    t136 = ca.if_else(t2, t35, 0.0)
-    t137 = ca.if_else(t32, t136, t103)
-    t138 = ca.if_else(t25, -t136, t137)
-    t139 = ca.if_else(t12, -t61 * t113, -t107 * t114)
-    t140 = ca.if_else(t6, t87, t139)
-    t141 = ca.if_else(t2, -t112 * t51, t140)
-    t142 = ca.if_else(t32, t141, t110)
-    t143 = ca.if_else(t25, -t141, t142)
-    t144 = t13 / t5 / t5
-    t145 = t27 / t11 / t11
-    t146 = t37 / t20 / t20
-    t147 = ca.if_else(t12, t61, -t67 * t146)
-    t148 = ca.if_else(t6, -t55 * t145, t147)
-    t149 = ca.if_else(t2, -t144 * t51, t148)
-    t150 = ca.if_else(t32, t149, t71)
-    t151 = ca.if_else(t25, -t149, t150)
-    t152 = ca.if_else(t32, t103, t75)
-    t153 = ca.if_else(t25, -t103, t152)
-    t154 = ca.if_else(t32, t136, t79)
-    t155 = ca.if_else(t25, -t136, t154)
-    t156 = ca.if_else(t32, t103, t83)
-    t157 = ca.if_else(t25, -t103, t156)
-    t158 = ca.if_else(t12, t90, -t67 * t146)
-    t159 = ca.if_else(t6, -t87 * t145, t158)
-    t160 = ca.if_else(t2, -t144 * t51, t159)
-    t161 = ca.if_else(t32, t160, t93)
+    t85 = ca.if_else(t12, 0.0, t21)
+    t86 = ca.if_else(t6, 0.0, t85)
+    t87 = ca.if_else(t2, 0.0, t86)
+    t88 = t87
+    t89 = ca.if_else(t25, -t88, t88)
+    t90 = t50
+    t91 = t90 * t48
+    t92 = (0.5) * t91
+    t93 = ca.if_else(t8, 0.0, -1.0)
+    t94 = t93
+    t95 = t94 * t53
+    t96 = (0.5) * t95
+    t97 = ca.if_else(t14, 0.0, 1.0)
+    t98 = t97 * t59
+    t99 = (0.5) * t98
+    t100 = t68
+    t101 = t100 * t65
+    t102 = (0.5) * t101
+    t103 = ca.if_else(t12, -t64 * t99, -t71 * t102)
+    t104 = ca.if_else(t6, -t58 * t96, t103)
+    t105 = ca.if_else(t2, t92, t104)
+    t106 = ca.if_else(t25, -t105, t105)
+    t107 = ca.if_else(t6, ((-0.5) / t11), 0.0)
+    t108 = ca.if_else(t2, 0.0, t107)
+    t109 = ca.if_else(t25, -t108, t108)
+    t110 = ca.if_else(t12, ((-0.5) / t16), 0.0)
+    t111 = ca.if_else(t6, 0.0, t110)
+    t112 = ca.if_else(t2, 0.0, t111)
+    t113 = ca.if_else(t25, -t112, t112)
+    t114 = ca.if_else(t6, t36, 0.0)
+    t115 = ca.if_else(t2, 0.0, t114)
+    t116 = t115
+    t117 = ca.if_else(t25, -t116, t116)
+    t118 = t50
+    t119 = t118 * t48
+    t120 = (0.5) * t119
+    t121 = t94
+    t122 = t121 * t53
+    t123 = (0.5) * t122
+    t124 = t61
+    t125 = t124 * t59
+    t126 = (0.5) * t125
+    t127 = ca.if_else(t66, 0.0, 1.0)
+    t128 = t127 * t65
+    t129 = (0.5) * t128
+    t130 = ca.if_else(t12, -t64 * t126, -t71 * t129)
+    t131 = ca.if_else(t6, -t58 * t123, t130)
+    t132 = ca.if_else(t2, t120, t131)
+    t133 = ca.if_else(t25, -t132, t132)
+    t134 = t57 / t5 / t5
+    t135 = t27 / t16 / t16
+    t136 = t28 / t20 / t20
+    t137 = ca.if_else(t12, -t63 * t135, -t70 * t136)
+    t138 = ca.if_else(t6, t56, t137)
+    t139 = ca.if_else(t2, -t134 * t52, t138)
+    t140 = ca.if_else(t32, t139, t74)
+    t141 = ca.if_else(t25, -t139, t140)
+    t142 = t83
+    t143 = ca.if_else(t32, t142, t78)
+    t144 = ca.if_else(t25, -t142, t143)
+    t145 = t88
+    t146 = ca.if_else(t32, t145, t83)
+    t147 = ca.if_else(t25, -t145, t146)
+    t148 = t83
+    t149 = ca.if_else(t32, t148, t88)
+    t150 = ca.if_else(t25, -t148, t149)
+    t151 = ca.if_else(t12, -t99 * t135, -t102 * t136)
+    t152 = ca.if_else(t6, t96, t151)
+    t153 = ca.if_else(t2, -t92 * t134, t152)
+    t154 = ca.if_else(t32, t153, t105)
+    t155 = ca.if_else(t25, -t153, t154)
+    t156 = ca.if_else(t2, ((-0.5) / t5), 0.0)
+    t157 = t156
+    t158 = ca.if_else(t32, t157, t108)
+    t159 = ca.if_else(t25, -t157, t158)
+    t160 = t88
+    t161 = ca.if_else(t32, t160, t112)
     t162 = ca.if_else(t25, -t160, t161)
-    t163 = ca.if_else(t32, t83, t96)
-    t164 = ca.if_else(t25, -t83, t163)
-    t165 = ca.if_else(t32, t131, t100)
-    t166 = ca.if_else(t25, -t131, t165)
-    t167 = ca.if_else(t32, t83, t103)
-    t168 = ca.if_else(t25, -t83, t167)
-    t169 = ca.if_else(t12, t61, -t107 * t146)
-    t170 = ca.if_else(t6, -t87 * t145, t169)
-    t171 = ca.if_else(t2, -t144 * t51, t170)
-    t172 = ca.if_else(t32, t171, t110)
-    t173 = ca.if_else(t25, -t171, t172)
-    t174 = t18 / t5 / t5
-    t175 = t28 / t11 / t11
-    t176 = t37 / t16 / t16
-    t177 = ca.if_else(t12, -t61 * t176, t67)
-    t178 = ca.if_else(t6, -t55 * t175, t177)
-    t179 = ca.if_else(t2, -t174 * t51, t178)
-    t180 = ca.if_else(t32, t179, t71)
-    t181 = ca.if_else(t25, -t179, t180)
-    t182 = ca.if_else(t32, t131, t75)
-    t183 = ca.if_else(t25, -t131, t182)
-    t184 = ca.if_else(t32, t103, t79)
-    t185 = ca.if_else(t25, -t103, t184)
-    t186 = ca.if_else(t32, t136, t83)
-    t187 = ca.if_else(t25, -t136, t186)
-    t188 = ca.if_else(t12, -t90 * t176, t67)
-    t189 = ca.if_else(t6, -t87 * t175, t188)
-    t190 = ca.if_else(t2, -t174 * t51, t189)
-    t191 = ca.if_else(t32, t190, t93)
-    t192 = ca.if_else(t25, -t190, t191)
-    t193 = ca.if_else(t32, t79, t96)
-    t194 = ca.if_else(t25, -t79, t193)
-    t195 = ca.if_else(t32, t103, t100)
-    t196 = ca.if_else(t25, -t103, t195)
-    t197 = ca.if_else(t32, t79, t103)
-    t198 = ca.if_else(t25, -t79, t197)
-    t199 = ca.if_else(t12, -t61 * t176, t107)
-    t200 = ca.if_else(t6, -t87 * t175, t199)
-    t201 = ca.if_else(t2, -t174 * t51, t200)
-    t202 = ca.if_else(t32, t201, t110)
-    t203 = ca.if_else(t25, -t201, t202)
+    t163 = ca.if_else(t2, t35, 0.0)
+    t164 = t163
+    t165 = ca.if_else(t32, t164, t116)
+    t166 = ca.if_else(t25, -t164, t165)
+    t167 = ca.if_else(t12, -t126 * t135, -t129 * t136)
+    t168 = ca.if_else(t6, t123, t167)
+    t169 = ca.if_else(t2, -t120 * t134, t168)
+    t170 = ca.if_else(t32, t169, t132)
+    t171 = ca.if_else(t25, -t169, t170)
+    t172 = t13 / t5 / t5
+    t173 = t27 / t11 / t11
+    t174 = t37 / t20 / t20
+    t175 = ca.if_else(t12, t63, -t70 * t174)
+    t176 = ca.if_else(t6, -t56 * t173, t175)
+    t177 = ca.if_else(t2, -t172 * t52, t176)
+    t178 = ca.if_else(t32, t177, t74)
+    t179 = ca.if_else(t25, -t177, t178)
+    t180 = t116
+    t181 = ca.if_else(t32, t180, t78)
+    t182 = ca.if_else(t25, -t180, t181)
+    t183 = t164
+    t184 = ca.if_else(t32, t183, t83)
+    t185 = ca.if_else(t25, -t183, t184)
+    t186 = t116
+    t187 = ca.if_else(t32, t186, t88)
+    t188 = ca.if_else(t25, -t186, t187)
+    t189 = ca.if_else(t12, t99, -t102 * t174)
+    t190 = ca.if_else(t6, -t96 * t173, t189)
+    t191 = ca.if_else(t2, -t92 * t172, t190)
+    t192 = ca.if_else(t32, t191, t105)
+    t193 = ca.if_else(t25, -t191, t192)
+    t194 = t88
+    t195 = ca.if_else(t32, t194, t108)
+    t196 = ca.if_else(t25, -t194, t195)
+    t197 = t157
+    t198 = ca.if_else(t32, t197, t112)
+    t199 = ca.if_else(t25, -t197, t198)
+    t200 = t88
+    t201 = ca.if_else(t32, t200, t116)
+    t202 = ca.if_else(t25, -t200, t201)
+    t203 = ca.if_else(t12, t126, -t129 * t174)
+    t204 = ca.if_else(t6, -t123 * t173, t203)
+    t205 = ca.if_else(t2, -t120 * t172, t204)
+    t206 = ca.if_else(t32, t205, t132)
+    t207 = ca.if_else(t25, -t205, t206)
+    t208 = t18 / t5 / t5
+    t209 = t28 / t11 / t11
+    t210 = t37 / t16 / t16
+    t211 = ca.if_else(t12, -t63 * t210, t70)
+    t212 = ca.if_else(t6, -t56 * t209, t211)
+    t213 = ca.if_else(t2, -t208 * t52, t212)
+    t214 = ca.if_else(t32, t213, t74)
+    t215 = ca.if_else(t25, -t213, t214)
+    t216 = t157
+    t217 = ca.if_else(t32, t216, t78)
+    t218 = ca.if_else(t25, -t216, t217)
+    t219 = t116
+    t220 = ca.if_else(t32, t219, t83)
+    t221 = ca.if_else(t25, -t219, t220)
+    t222 = t164
+    t223 = ca.if_else(t32, t222, t88)
+    t224 = ca.if_else(t25, -t222, t223)
+    t225 = ca.if_else(t12, -t99 * t210, t102)
+    t226 = ca.if_else(t6, -t96 * t209, t225)
+    t227 = ca.if_else(t2, -t92 * t208, t226)
+    t228 = ca.if_else(t32, t227, t105)
+    t229 = ca.if_else(t25, -t227, t228)
+    t230 = t83
+    t231 = ca.if_else(t32, t230, t108)
+    t232 = ca.if_else(t25, -t230, t231)
+    t233 = t116
+    t234 = ca.if_else(t32, t233, t112)
+    t235 = ca.if_else(t25, -t233, t234)
+    t236 = t83
+    t237 = ca.if_else(t32, t236, t116)
+    t238 = ca.if_else(t25, -t236, t237)
+    t239 = ca.if_else(t12, -t126 * t210, t129)
+    t240 = ca.if_else(t6, -t123 * t209, t239)
+    t241 = ca.if_else(t2, -t120 * t208, t240)
+    t242 = ca.if_else(t32, t241, t132)
+    t243 = ca.if_else(t25, -t241, t242)
     return (
         pack(kind, (4, 1), [t26, t34, t42, t47]),
         pack(
             kind,
             (4, 9),
             [
-                t72,
-                t76,
-                t80,
+                t75,
+                t79,
                 t84,
-                t94,
-                t97,
-                t101,
-                t104,
-                t111,
-                t119,
-                t121,
-                t123,
-                t125,
-                t130,
+                t89,
+                t106,
+                t109,
+                t113,
+                t117,
                 t133,
-                t135,
-                t138,
-                t143,
-                t151,
-                t153,
+                t141,
+                t144,
+                t147,
+                t150,
                 t155,
-                t157,
+                t159,
                 t162,
-                t164,
                 t166,
-                t168,
-                t173,
-                t181,
-                t183,
+                t171,
+                t179,
+                t182,
                 t185,
-                t187,
-                t192,
-                t194,
+                t188,
+                t193,
                 t196,
-                t198,
-                t203,
+                t199,
+                t202,
+                t207,
+                t215,
+                t218,
+                t221,
+                t224,
+                t229,
+                t232,
+                t235,
+                t238,
+                t243,
             ],
         ),
     )
@@ -999,59 +1041,64 @@ def to_axis_angle_with_jacobians(q, scalar_first=True):
     t45 = t36 * t38 + t42 * t39 + t44 * t40
     t46 = t45 * t37
     t47 = ca.if_else(t9, 0.0, (t36 / t14) - t46 * t33)
-    t48 = ca.if_else(t9, 0.0, t2)
-    t49 = t48 * t38
-    t50 = t49 * t37
-    t51 = ca.if_else(t9, 0.0, (t48 / t14) - t50 * t33)
-    t52 = t48 * t39
-    t53 = t52 * t37
-    t54 = ca.if_else(t9, 0.0, -t53 * t33)
-    t55 = t48 * t40
+    t48 = t2
+    t49 = ca.if_else(t9, 0.0, t48)
+    t50 = t49 * t38
+    t51 = t50 * t37
+    t52 = ca.if_else(t9, 0.0, (t49 / t14) - t51 * t33)
+    t53 = t48
+    t54 = ca.if_else(t9, 0.0, t53)
+    t55 = t54 * t39
     t56 = t55 * t37
     t57 = ca.if_else(t9, 0.0, -t56 * t33)
-    t58 = t11 / t32
-    t59 = ca.if_else(t9, 0.0, (t42 / t14) - t46 * t58)
-    t60 = ca.if_else(t9, 0.0, -t50 * t58)
-    t61 = ca.if_else(t9, 0.0, (t48 / t14) - t53 * t58)
-    t62 = ca.if_else(t9, 0.0, -t56 * t58)
-    t63 = t12 / t32
-    t64 = ca.if_else(t9, 0.0, (t44 / t14) - t46 * t63)
-    t65 = ca.if_else(t9, 0.0, -t50 * t63)
-    t66 = ca.if_else(t9, 0.0, -t53 * t63)
-    t67 = ca.if_else(t9, 0.0, (t48 / t14) - t56 * t63)
-    t68 = 1.0 + (t32 / t23 / t23)
-    t69 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, t1)
-    t70 = (t46 / t68 / t23) + ((-t14 * t69) / t68 / t23 / t23)
-    t71 = 1.0 + ((q_0 * q_0) / t21 / t21)
-    t72 = q_0 / t71 / t21 / t21
-    t73 = ca.if_else(t19, 0.0, t46)
-    t74 = (1.0 / t71 / t21) - t73 * t72
-    t75 = ca.if_else(t0, t74, -t74)
-    t76 = ca.if_else(t19, 2.0 * t70, 2.0 * t75)
-    t77 = ca.if_else(t9, 0.0, t76)
-    t78 = 1.0 / t68 / t23
-    t79 = t50 * t78
-    t80 = ca.if_else(t19, 0.0, t50)
-    t81 = t80 * t72
-    t82 = ca.if_else(t0, -t81, t81)
-    t83 = ca.if_else(t19, 2.0 * t79, 2.0 * t82)
-    t84 = ca.if_else(t9, 0.0, t83)
-    t85 = t53 * t78
-    t86 = ca.if_else(t19, 0.0, t53)
-    t87 = t86 * t72
-    t88 = ca.if_else(t0, -t87, t87)
-    t89 = ca.if_else(t19, 2.0 * t85, 2.0 * t88)
-    t90 = ca.if_else(t9, 0.0, t89)
-    t91 = t56 * t78
-    t92 = ca.if_else(t19, 0.0, t56)
-    t93 = t92 * t72
-    t94 = ca.if_else(t0, -t93, t93)
-    t95 = ca.if_else(t19, 2.0 * t91, 2.0 * t94)
-    t96 = ca.if_else(t9, 0.0, t95)
+    t58 = t48
+    t59 = ca.if_else(t9, 0.0, t58)
+    t60 = t59 * t40
+    t61 = t60 * t37
+    t62 = ca.if_else(t9, 0.0, -t61 * t33)
+    t63 = t11 / t32
+    t64 = ca.if_else(t9, 0.0, (t42 / t14) - t46 * t63)
+    t65 = ca.if_else(t9, 0.0, -t51 * t63)
+    t66 = ca.if_else(t9, 0.0, (t54 / t14) - t56 * t63)
+    t67 = ca.if_else(t9, 0.0, -t61 * t63)
+    t68 = t12 / t32
+    t69 = ca.if_else(t9, 0.0, (t44 / t14) - t46 * t68)
+    t70 = ca.if_else(t9, 0.0, -t51 * t68)
+    t71 = ca.if_else(t9, 0.0, -t56 * t68)
+    t72 = ca.if_else(t9, 0.0, (t59 / t14) - t61 * t68)
+    t73 = 1.0 + (t32 / t23 / t23)
+    t74 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, t1)
+    t75 = (t46 / t73 / t23) + ((-t14 * t74) / t73 / t23 / t23)
+    t76 = 1.0 + ((q_0 * q_0) / t21 / t21)
+    t77 = q_0 / t76 / t21 / t21
+    t78 = ca.if_else(t19, 0.0, t46)
+    t79 = (1.0 / t76 / t21) - t78 * t77
+    t80 = ca.if_else(t0, t79, -t79)
+    t81 = ca.if_else(t19, 2.0 * t75, 2.0 * t80)
+    t82 = ca.if_else(t9, 0.0, t81)
+    t83 = 1.0 / t73 / t23
+    t84 = t51 * t83
+    t85 = ca.if_else(t19, 0.0, t51)
+    t86 = t85 * t77
+    t87 = ca.if_else(t0, -t86, t86)
+    t88 = ca.if_else(t19, 2.0 * t84, 2.0 * t87)
+    t89 = ca.if_else(t9, 0.0, t88)
+    t90 = t56 * t83
+    t91 = ca.if_else(t19, 0.0, t56)
+    t92 = t91 * t77
+    t93 = ca.if_else(t0, -t92, t92)
+    t94 = ca.if_else(t19, 2.0 * t90, 2.0 * t93)
+    t95 = ca.if_else(t9, 0.0, t94)
+    t96 = t61 * t83
+    t97 = ca.if_else(t19, 0.0, t61)
+    t98 = t97 * t77
+    t99 = ca.if_else(t0, -t98, t98)
+    t100 = ca.if_else(t19, 2.0 * t96, 2.0 * t99)
+    t101 = ca.if_else(t9, 0.0, t100)
     return (
         pack(kind, (3, 1), [t15, t16, t17]),
         pack(kind, (1, 1), [t28]),
-        pack(kind, (4, 4), [t47, t51, t54, t57, t59, t60, t61, t62, t64, t65, t66, t67, t77, t84, t90, t96]),
+        pack(kind, (4, 4), [t47, t52, t57, t62, t64, t65, t66, t67, t69, t70, t71, t72, t82, t89, t95, t101]),
     )
 
 
@@ -1486,77 +1533,83 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
     t67 = ca.if_else(t17, 0.0, t66)
     t68 = ca.if_else(t5, t52 * t12 + t58 * t49, t67)
     t69 = t0 / t7
-    t70 = t69 * t53
-    t71 = ca.if_else(t20, 0.0, t0)
-    t72 = (0.5) / ca.sqrt(t24)
-    t73 = 2.0 * t21 * t71
-    t74 = t73 * t72
-    t75 = t74 / t59
-    t76 = t28 + 1.5707963267948966
-    t77 = (t63 * q_0) / t27 / t27
-    t78 = ca.if_else(t26, 0.0, t74)
-    t79 = t78 * t77
-    t80 = 1.0 / t60 / t29
-    t81 = t74 * t80
-    t82 = t81 / t25
-    t83 = t31 + 3.141592653589793
-    t84 = ca.if_else(t16, t82 - t30 * t75, t82 - t75 * t83)
-    t85 = ca.if_else(t26, t84, (t79 / t25) - t75 * t76)
-    t86 = ca.if_else(t19, t34 * t71 + t85 * t21, 0.0)
-    t87 = ca.if_else(t17, 0.0, t86)
-    t88 = ca.if_else(t5, t70 * t49 + t12 * t69, t87)
-    t89 = t69 * t54
-    t90 = 2.0 * t22 * t71
-    t91 = t90 * t72
-    t92 = t91 / t59
-    t93 = ca.if_else(t26, 0.0, t91)
-    t94 = t93 * t77
-    t95 = t91 * t80
-    t96 = t95 / t25
-    t97 = ca.if_else(t16, t96 - t30 * t92, t96 - t83 * t92)
-    t98 = ca.if_else(t26, t97, (t94 / t25) - t76 * t92)
-    t99 = ca.if_else(t19, t98 * t21, 0.0)
-    t100 = ca.if_else(t17, 0.0, t99)
-    t101 = ca.if_else(t5, t89 * t49, t100)
-    t102 = t69 * t55
-    t103 = 2.0 * t23 * t71
-    t104 = t103 * t72
-    t105 = t104 / t59
-    t106 = ca.if_else(t26, 0.0, t104)
-    t107 = t106 * t77
-    t108 = t104 * t80
-    t109 = t108 / t25
-    t110 = ca.if_else(t16, t109 - t30 * t105, t109 - t83 * t105)
-    t111 = ca.if_else(t26, t110, (t107 / t25) - t76 * t105)
-    t112 = ca.if_else(t19, t111 * t21, 0.0)
-    t113 = ca.if_else(t17, 0.0, t112)
-    t114 = ca.if_else(t5, t102 * t49, t113)
-    t115 = t9 * t48
-    t116 = ca.if_else(t19, t22 * t65, t0)
-    t117 = ca.if_else(t17, 0.0, t116)
-    t118 = ca.if_else(t5, t56 * t12 + t58 * t115, t117)
-    t119 = ca.if_else(t19, t22 * t85, 0.0)
-    t120 = ca.if_else(t17, 0.0, t119)
-    t121 = ca.if_else(t5, t70 * t115, t120)
-    t122 = ca.if_else(t19, t22 * t98 + t34 * t71, 0.0)
+    t70 = t69
+    t71 = t70 * t53
+    t72 = ca.if_else(t20, 0.0, t0)
+    t73 = t72
+    t74 = (0.5) / ca.sqrt(t24)
+    t75 = 2.0 * t21 * t73
+    t76 = t75 * t74
+    t77 = t76 / t59
+    t78 = t28 + 1.5707963267948966
+    t79 = (t63 * q_0) / t27 / t27
+    t80 = ca.if_else(t26, 0.0, t76)
+    t81 = t80 * t79
+    t82 = 1.0 / t60 / t29
+    t83 = t76 * t82
+    t84 = t83 / t25
+    t85 = t31 + 3.141592653589793
+    t86 = ca.if_else(t16, t84 - t30 * t77, t84 - t77 * t85)
+    t87 = ca.if_else(t26, t86, (t81 / t25) - t77 * t78)
+    t88 = ca.if_else(t19, t34 * t73 + t87 * t21, 0.0)
+    t89 = ca.if_else(t17, 0.0, t88)
+    t90 = ca.if_else(t5, t70 * t12 + t71 * t49, t89)
+    t91 = t70
+    t92 = t91 * t54
+    t93 = t73
+    t94 = 2.0 * t22 * t93
+    t95 = t94 * t74
+    t96 = t95 / t59
+    t97 = ca.if_else(t26, 0.0, t95)
+    t98 = t97 * t79
+    t99 = t95 * t82
+    t100 = t99 / t25
+    t101 = ca.if_else(t16, t100 - t30 * t96, t100 - t85 * t96)
+    t102 = ca.if_else(t26, t101, (t98 / t25) - t78 * t96)
+    t103 = ca.if_else(t19, t102 * t21, 0.0)
+    t104 = ca.if_else(t17, 0.0, t103)
+    t105 = ca.if_else(t5, t92 * t49, t104)
+    t106 = t70
+    t107 = t106 * t55
+    t108 = t73
+    t109 = 2.0 * t23 * t108
+    t110 = t109 * t74
+    t111 = t110 / t59
+    t112 = ca.if_else(t26, 0.0, t110)
+    t113 = t112 * t79
+    t114 = t110 * t82
+    t115 = t114 / t25
+    t116 = ca.if_else(t16, t115 - t30 * t111, t115 - t85 * t111)
+    t117 = ca.if_else(t26, t116, (t113 / t25) - t78 * t111)
+    t118 = ca.if_else(t19, t117 * t21, 0.0)
+    t119 = ca.if_else(t17, 0.0, t118)
+    t120 = ca.if_else(t5, t107 * t49, t119)
+    t121 = t9 * t48
+    t122 = ca.if_else(t19, t22 * t65, t0)
     t123 = ca.if_else(t17, 0.0, t122)
-    t124 = ca.if_else(t5, t89 * t115 + t12 * t69, t123)
-    t125 = ca.if_else(t19, t22 * t111, 0.0)
+    t124 = ca.if_else(t5, t56 * t12 + t58 * t121, t123)
+    t125 = ca.if_else(t19, t22 * t87, 0.0)
     t126 = ca.if_else(t17, 0.0, t125)
-    t127 = ca.if_else(t5, t102 * t115, t126)
-    t128 = t10 * t48
-    t129 = ca.if_else(t19, t23 * t65, t0)
-    t130 = ca.if_else(t17, 0.0, t129)
-    t131 = ca.if_else(t5, t57 * t12 + t58 * t128, t130)
-    t132 = ca.if_else(t19, t23 * t85, 0.0)
-    t133 = ca.if_else(t17, 0.0, t132)
-    t134 = ca.if_else(t5, t70 * t128, t133)
-    t135 = ca.if_else(t19, t23 * t98, 0.0)
+    t127 = ca.if_else(t5, t71 * t121, t126)
+    t128 = ca.if_else(t19, t22 * t102 + t93 * t34, 0.0)
+    t129 = ca.if_else(t17, 0.0, t128)
+    t130 = ca.if_else(t5, t91 * t12 + t92 * t121, t129)
+    t131 = ca.if_else(t19, t22 * t117, 0.0)
+    t132 = ca.if_else(t17, 0.0, t131)
+    t133 = ca.if_else(t5, t107 * t121, t132)
+    t134 = t10 * t48
+    t135 = ca.if_else(t19, t23 * t65, t0)
     t136 = ca.if_else(t17, 0.0, t135)
-    t137 = ca.if_else(t5, t89 * t128, t136)
-    t138 = ca.if_else(t19, t23 * t111 + t34 * t71, 0.0)
+    t137 = ca.if_else(t5, t57 * t12 + t58 * t134, t136)
+    t138 = ca.if_else(t19, t23 * t87, 0.0)
     t139 = ca.if_else(t17, 0.0, t138)
-    t140 = ca.if_else(t5, t102 * t128 + t12 * t69, t139)
+    t140 = ca.if_else(t5, t71 * t134, t139)
+    t141 = ca.if_else(t19, t23 * t102, 0.0)
+    t142 = ca.if_else(t17, 0.0, t141)
+    t143 = ca.if_else(t5, t92 * t134, t142)
+    t144 = ca.if_else(t19, t23 * t117 + t108 * t34, 0.0)
+    t145 = ca.if_else(t17, 0.0, t144)
+    t146 = ca.if_else(t5, t106 * t12 + t107 * t134, t145)
     return (
         pack(kind, (3, 1), [2.0 * t37, 2.0 * t40, 2.0 * t43]),
         pack(
@@ -1564,17 +1617,17 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
             (3, 4),
             [
                 2.0 * t68,
-                2.0 * t88,
-                2.0 * t101,
-                2.0 * t114,
-                2.0 * t118,
-                2.0 * t121,
+                2.0 * t90,
+                2.0 * t105,
+                2.0 * t120,
                 2.0 * t124,
                 2.0 * t127,
-                2.0 * t131,
-                2.0 * t134,
+                2.0 * t130,
+                2.0 * t133,
                 2.0 * t137,
                 2.0 * t140,
+                2.0 * t143,
+                2.0 * t146,
             ],
         ),
     )
@@ -1601,41 +1654,42 @@ def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
     q_3 = q[3]
     t0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
     t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t2 = ca.lt(t1, 9.313225746154785e-10)
-    t3 = 1.0 - 0.3333333333333333 * t1
-    t4 = t0 * q_0
-    t5 = ca.if_else(ca.ge(t1, 9.313225746154785e-10), 1.0, t4)
-    t6 = ca.if_else(t2, 1.0, t1)
-    t7 = ca.sqrt(t6)
-    t8 = ca.atan2(t7, t4)
-    t9 = t8 / t7
-    t10 = ca.if_else(t2, (t3 / t5), t9)
-    t11 = t0 * t10
-    t12 = t11 * q_1
-    t13 = t11 * q_2
-    t14 = t11 * q_3
-    t15 = t4 * t9
-    t16 = ca.if_else(t2, t3, t15)
-    t17 = ca.if_else(t2, 0.3333333333333333, ((1.0 - t15) / t8 / t8))
-    t18 = t17 * t12
-    t19 = t13 * t18
-    t20 = t17 * t13
-    t21 = t17 * t14
+    t2 = t1
+    t3 = ca.lt(t2, 9.313225746154785e-10)
+    t4 = 1.0 - 0.3333333333333333 * t2
+    t5 = t0 * q_0
+    t6 = ca.if_else(ca.ge(t2, 9.313225746154785e-10), 1.0, t5)
+    t7 = ca.if_else(t3, 1.0, t2)
+    t8 = ca.sqrt(t7)
+    t9 = ca.atan2(t8, t5)
+    t10 = t9 / t8
+    t11 = ca.if_else(t3, (t4 / t6), t10)
+    t12 = t0 * t11
+    t13 = t12 * q_1
+    t14 = t12 * q_2
+    t15 = t12 * q_3
+    t16 = t5 * t10
+    t17 = ca.if_else(t3, t4, t16)
+    t18 = ca.if_else(t3, 0.3333333333333333, ((1.0 - t16) / t9 / t9))
+    t19 = t18 * t13
+    t20 = t14 * t19
+    t21 = t18 * t14
+    t22 = t18 * t15
     return (
-        pack(kind, (3, 1), [2.0 * t12, 2.0 * t13, 2.0 * t14]),
+        pack(kind, (3, 1), [2.0 * t13, 2.0 * t14, 2.0 * t15]),
         pack(
             kind,
             (3, 3),
             [
-                t16 + t12 * t18,
-                t19 - t14,
-                t13 + t14 * t18,
-                t14 + t19,
-                t16 + t13 * t20,
-                t14 * t20 - t12,
-                t14 * t18 - t13,
-                t12 + t14 * t20,
-                t16 + t14 * t21,
+                t17 + t13 * t19,
+                t20 - t15,
+                t14 + t15 * t19,
+                t15 + t20,
+                t17 + t14 * t21,
+                t15 * t21 - t13,
+                t15 * t19 - t14,
+                t13 + t15 * t21,
+                t17 + t15 * t22,
             ],
         ),
     )
@@ -1931,164 +1985,170 @@ def from_two_vectors_with_jacobians(a, b, scalar_first=True):
     t59 = 2.0 * t25
     t60 = t3 / t7 / t7
     t61 = ca.if_else(t0, 0.0, 1.0)
-    t62 = (0.5) / ca.sqrt(t6)
-    t63 = 2.0 * t3 * t61
-    t64 = t63 * t62
-    t65 = (t61 / t7) - t64 * t60
-    t66 = ca.if_else(t22, 0.0, t65)
-    t67 = t4 / t7 / t7
-    t68 = -t64 * t67
-    t69 = ca.if_else(t22, 0.0, t68)
-    t70 = t5 / t7 / t7
-    t71 = -t64 * t70
-    t72 = ca.if_else(t22, 0.0, t71)
-    t73 = t66 * t57 + t69 * t58 + t72 * t59
-    t74 = t73 * t56
-    t75 = ca.if_else(t22, 0.0, (0.5) * t74)
-    t76 = ca.if_else(t2, 0.0, t75)
-    t77 = 2.0 * t4 * t61
-    t78 = t77 * t62
-    t79 = -t78 * t60
-    t80 = ca.if_else(t22, 0.0, t79)
-    t81 = (t61 / t7) - t78 * t67
+    t62 = t61
+    t63 = (0.5) / ca.sqrt(t6)
+    t64 = 2.0 * t3 * t62
+    t65 = t64 * t63
+    t66 = (t62 / t7) - t65 * t60
+    t67 = ca.if_else(t22, 0.0, t66)
+    t68 = t4 / t7 / t7
+    t69 = -t65 * t68
+    t70 = ca.if_else(t22, 0.0, t69)
+    t71 = t5 / t7 / t7
+    t72 = -t65 * t71
+    t73 = ca.if_else(t22, 0.0, t72)
+    t74 = t67 * t57 + t70 * t58 + t73 * t59
+    t75 = t74 * t56
+    t76 = ca.if_else(t22, 0.0, (0.5) * t75)
+    t77 = ca.if_else(t2, 0.0, t76)
+    t78 = t62
+    t79 = 2.0 * t4 * t78
+    t80 = t79 * t63
+    t81 = -t80 * t60
     t82 = ca.if_else(t22, 0.0, t81)
-    t83 = -t78 * t70
+    t83 = (t78 / t7) - t80 * t68
     t84 = ca.if_else(t22, 0.0, t83)
-    t85 = t80 * t57 + t82 * t58 + t84 * t59
-    t86 = t85 * t56
-    t87 = ca.if_else(t22, 0.0, (0.5) * t86)
-    t88 = ca.if_else(t2, 0.0, t87)
-    t89 = 2.0 * t5 * t61
-    t90 = t89 * t62
-    t91 = -t90 * t60
-    t92 = ca.if_else(t22, 0.0, t91)
-    t93 = -t90 * t67
-    t94 = ca.if_else(t22, 0.0, t93)
-    t95 = (t61 / t7) - t90 * t70
-    t96 = ca.if_else(t22, 0.0, t95)
-    t97 = t92 * t57 + t94 * t58 + t96 * t59
-    t98 = t97 * t56
-    t99 = ca.if_else(t22, 0.0, (0.5) * t98)
-    t100 = ca.if_else(t2, 0.0, t99)
-    t101 = t36 / t42 / t42
-    t102 = t17 / t27
-    t103 = (t20 * t16 - t17 * t19) / t27 / t27
-    t104 = ca.if_else(t34, -t71, t68)
-    t105 = ca.if_else(t33, 0.0, t104)
-    t106 = (0.5) / ca.sqrt(t41)
-    t107 = 2.0 * t36
-    t108 = 2.0 * t38
-    t109 = 2.0 * t40
-    t110 = ca.if_else(t34, 0.0, -t65)
-    t111 = ca.if_else(t33, t71, t110)
-    t112 = ca.if_else(t34, t65, 0.0)
-    t113 = ca.if_else(t33, -t68, t112)
-    t114 = t105 * t107 + t111 * t108 + t113 * t109
-    t115 = t114 * t106
-    t116 = ca.if_else(t22, (t105 / t42) - t115 * t101, ((t20 * t68) / t27) - t74 * t103 - t71 * t102)
-    t117 = ca.if_else(t2, 0.0, t116)
-    t118 = ca.if_else(t34, -t83, t81)
-    t119 = ca.if_else(t33, 0.0, t118)
-    t120 = ca.if_else(t34, 0.0, -t79)
-    t121 = ca.if_else(t33, t83, t120)
-    t122 = ca.if_else(t34, t79, 0.0)
-    t123 = ca.if_else(t33, -t81, t122)
-    t124 = t119 * t107 + t121 * t108 + t123 * t109
-    t125 = t124 * t106
-    t126 = ca.if_else(t22, (t119 / t42) - t125 * t101, ((t20 * t81) / t27) - t86 * t103 - t83 * t102)
-    t127 = ca.if_else(t2, 0.0, t126)
-    t128 = ca.if_else(t34, -t95, t93)
-    t129 = ca.if_else(t33, 0.0, t128)
-    t130 = ca.if_else(t34, 0.0, -t91)
-    t131 = ca.if_else(t33, t95, t130)
-    t132 = ca.if_else(t34, t91, 0.0)
-    t133 = ca.if_else(t33, -t93, t132)
-    t134 = t129 * t107 + t131 * t108 + t133 * t109
-    t135 = t134 * t106
-    t136 = ca.if_else(t22, (t129 / t42) - t135 * t101, ((t20 * t93) / t27) - t98 * t103 - t95 * t102)
-    t137 = ca.if_else(t2, 0.0, t136)
-    t138 = t38 / t42 / t42
-    t139 = t20 / t27
-    t140 = (t14 * t19 - t20 * t8) / t27 / t27
-    t141 = ca.if_else(t22, (t111 / t42) - t115 * t138, ((t14 * t71) / t27) - t74 * t140 - t65 * t139)
-    t142 = ca.if_else(t2, 0.0, t141)
-    t143 = ca.if_else(t22, (t121 / t42) - t125 * t138, ((t14 * t83) / t27) - t86 * t140 - t79 * t139)
-    t144 = ca.if_else(t2, 0.0, t143)
-    t145 = ca.if_else(t22, (t131 / t42) - t135 * t138, ((t14 * t95) / t27) - t98 * t140 - t91 * t139)
-    t146 = ca.if_else(t2, 0.0, t145)
-    t147 = t40 / t42 / t42
-    t148 = t14 / t27
-    t149 = (t17 * t8 - t14 * t16) / t27 / t27
-    t150 = ca.if_else(t22, (t113 / t42) - t115 * t147, ((t17 * t65) / t27) - t74 * t149 - t68 * t148)
-    t151 = ca.if_else(t2, 0.0, t150)
-    t152 = ca.if_else(t22, (t123 / t42) - t125 * t147, ((t17 * t79) / t27) - t86 * t149 - t81 * t148)
-    t153 = ca.if_else(t2, 0.0, t152)
-    t154 = ca.if_else(t22, (t133 / t42) - t135 * t147, ((t17 * t91) / t27) - t98 * t149 - t93 * t148)
-    t155 = ca.if_else(t2, 0.0, t154)
-    t156 = t9 / t13 / t13
-    t157 = ca.if_else(t1, 0.0, 1.0)
-    t158 = (0.5) / ca.sqrt(t12)
-    t159 = 2.0 * t9 * t157
-    t160 = t159 * t158
-    t161 = (t157 / t13) - t160 * t156
-    t162 = ca.if_else(t22, 0.0, t161)
-    t163 = t10 / t13 / t13
-    t164 = -t160 * t163
-    t165 = ca.if_else(t22, 0.0, t164)
-    t166 = t11 / t13 / t13
-    t167 = -t160 * t166
-    t168 = ca.if_else(t22, 0.0, t167)
-    t169 = t162 * t57 + t165 * t58 + t168 * t59
-    t170 = t169 * t56
-    t171 = ca.if_else(t22, 0.0, (0.5) * t170)
-    t172 = ca.if_else(t2, 0.0, t171)
-    t173 = 2.0 * t10 * t157
-    t174 = t173 * t158
-    t175 = -t174 * t156
-    t176 = ca.if_else(t22, 0.0, t175)
-    t177 = (t157 / t13) - t174 * t163
-    t178 = ca.if_else(t22, 0.0, t177)
-    t179 = -t174 * t166
-    t180 = ca.if_else(t22, 0.0, t179)
-    t181 = t176 * t57 + t178 * t58 + t180 * t59
-    t182 = t181 * t56
-    t183 = ca.if_else(t22, 0.0, (0.5) * t182)
-    t184 = ca.if_else(t2, 0.0, t183)
-    t185 = 2.0 * t11 * t157
-    t186 = t185 * t158
-    t187 = -t186 * t156
-    t188 = ca.if_else(t22, 0.0, t187)
-    t189 = -t186 * t163
-    t190 = ca.if_else(t22, 0.0, t189)
-    t191 = (t157 / t13) - t186 * t166
-    t192 = ca.if_else(t22, 0.0, t191)
-    t193 = t188 * t57 + t190 * t58 + t192 * t59
-    t194 = t193 * t56
-    t195 = ca.if_else(t22, 0.0, (0.5) * t194)
-    t196 = ca.if_else(t2, 0.0, t195)
-    t197 = t19 / t27
-    t198 = ca.if_else(t22, 0.0, ((t167 * t16) / t27) - t164 * t197 - t170 * t103)
-    t199 = ca.if_else(t2, 0.0, t198)
-    t200 = ca.if_else(t22, 0.0, ((t179 * t16) / t27) - t177 * t197 - t182 * t103)
-    t201 = ca.if_else(t2, 0.0, t200)
-    t202 = ca.if_else(t22, 0.0, ((t191 * t16) / t27) - t189 * t197 - t194 * t103)
-    t203 = ca.if_else(t2, 0.0, t202)
-    t204 = t8 / t27
-    t205 = ca.if_else(t22, 0.0, ((t161 * t19) / t27) - t167 * t204 - t170 * t140)
-    t206 = ca.if_else(t2, 0.0, t205)
-    t207 = ca.if_else(t22, 0.0, ((t175 * t19) / t27) - t179 * t204 - t182 * t140)
-    t208 = ca.if_else(t2, 0.0, t207)
-    t209 = ca.if_else(t22, 0.0, ((t187 * t19) / t27) - t191 * t204 - t194 * t140)
-    t210 = ca.if_else(t2, 0.0, t209)
-    t211 = t16 / t27
-    t212 = ca.if_else(t22, 0.0, ((t164 * t8) / t27) - t161 * t211 - t170 * t149)
-    t213 = ca.if_else(t2, 0.0, t212)
-    t214 = ca.if_else(t22, 0.0, ((t177 * t8) / t27) - t175 * t211 - t182 * t149)
-    t215 = ca.if_else(t2, 0.0, t214)
-    t216 = ca.if_else(t22, 0.0, ((t189 * t8) / t27) - t187 * t211 - t194 * t149)
-    t217 = ca.if_else(t2, 0.0, t216)
+    t85 = -t80 * t71
+    t86 = ca.if_else(t22, 0.0, t85)
+    t87 = t82 * t57 + t84 * t58 + t86 * t59
+    t88 = t87 * t56
+    t89 = ca.if_else(t22, 0.0, (0.5) * t88)
+    t90 = ca.if_else(t2, 0.0, t89)
+    t91 = t62
+    t92 = 2.0 * t5 * t91
+    t93 = t92 * t63
+    t94 = -t93 * t60
+    t95 = ca.if_else(t22, 0.0, t94)
+    t96 = -t93 * t68
+    t97 = ca.if_else(t22, 0.0, t96)
+    t98 = (t91 / t7) - t93 * t71
+    t99 = ca.if_else(t22, 0.0, t98)
+    t100 = t95 * t57 + t97 * t58 + t99 * t59
+    t101 = t100 * t56
+    t102 = ca.if_else(t22, 0.0, (0.5) * t101)
+    t103 = ca.if_else(t2, 0.0, t102)
+    t104 = t36 / t42 / t42
+    t105 = t17 / t27
+    t106 = (t20 * t16 - t17 * t19) / t27 / t27
+    t107 = ca.if_else(t34, -t72, t69)
+    t108 = ca.if_else(t33, 0.0, t107)
+    t109 = (0.5) / ca.sqrt(t41)
+    t110 = 2.0 * t36
+    t111 = 2.0 * t38
+    t112 = 2.0 * t40
+    t113 = ca.if_else(t34, 0.0, -t66)
+    t114 = ca.if_else(t33, t72, t113)
+    t115 = ca.if_else(t34, t66, 0.0)
+    t116 = ca.if_else(t33, -t69, t115)
+    t117 = t108 * t110 + t114 * t111 + t116 * t112
+    t118 = t117 * t109
+    t119 = ca.if_else(t22, (t108 / t42) - t118 * t104, ((t20 * t69) / t27) - t75 * t106 - t72 * t105)
+    t120 = ca.if_else(t2, 0.0, t119)
+    t121 = ca.if_else(t34, -t85, t83)
+    t122 = ca.if_else(t33, 0.0, t121)
+    t123 = ca.if_else(t34, 0.0, -t81)
+    t124 = ca.if_else(t33, t85, t123)
+    t125 = ca.if_else(t34, t81, 0.0)
+    t126 = ca.if_else(t33, -t83, t125)
+    t127 = t122 * t110 + t124 * t111 + t126 * t112
+    t128 = t127 * t109
+    t129 = ca.if_else(t22, (t122 / t42) - t128 * t104, ((t20 * t83) / t27) - t88 * t106 - t85 * t105)
+    t130 = ca.if_else(t2, 0.0, t129)
+    t131 = ca.if_else(t34, -t98, t96)
+    t132 = ca.if_else(t33, 0.0, t131)
+    t133 = ca.if_else(t34, 0.0, -t94)
+    t134 = ca.if_else(t33, t98, t133)
+    t135 = ca.if_else(t34, t94, 0.0)
+    t136 = ca.if_else(t33, -t96, t135)
+    t137 = t132 * t110 + t134 * t111 + t136 * t112
+    t138 = t137 * t109
+    t139 = ca.if_else(t22, (t132 / t42) - t138 * t104, ((t20 * t96) / t27) - t101 * t106 - t98 * t105)
+    t140 = ca.if_else(t2, 0.0, t139)
+    t141 = t38 / t42 / t42
+    t142 = t20 / t27
+    t143 = (t14 * t19 - t20 * t8) / t27 / t27
+    t144 = ca.if_else(t22, (t114 / t42) - t118 * t141, ((t14 * t72) / t27) - t75 * t143 - t66 * t142)
+    t145 = ca.if_else(t2, 0.0, t144)
+    t146 = ca.if_else(t22, (t124 / t42) - t128 * t141, ((t14 * t85) / t27) - t88 * t143 - t81 * t142)
+    t147 = ca.if_else(t2, 0.0, t146)
+    t148 = ca.if_else(t22, (t134 / t42) - t138 * t141, ((t14 * t98) / t27) - t101 * t143 - t94 * t142)
+    t149 = ca.if_else(t2, 0.0, t148)
+    t150 = t40 / t42 / t42
+    t151 = t14 / t27
+    t152 = (t17 * t8 - t14 * t16) / t27 / t27
+    t153 = ca.if_else(t22, (t116 / t42) - t118 * t150, ((t17 * t66) / t27) - t75 * t152 - t69 * t151)
+    t154 = ca.if_else(t2, 0.0, t153)
+    t155 = ca.if_else(t22, (t126 / t42) - t128 * t150, ((t17 * t81) / t27) - t88 * t152 - t83 * t151)
+    t156 = ca.if_else(t2, 0.0, t155)
+    t157 = ca.if_else(t22, (t136 / t42) - t138 * t150, ((t17 * t94) / t27) - t101 * t152 - t96 * t151)
+    t158 = ca.if_else(t2, 0.0, t157)
+    t159 = t9 / t13 / t13
+    t160 = ca.if_else(t1, 0.0, 1.0)
+    t161 = t160
+    t162 = (0.5) / ca.sqrt(t12)
+    t163 = 2.0 * t9 * t161
+    t164 = t163 * t162
+    t165 = (t161 / t13) - t164 * t159
+    t166 = ca.if_else(t22, 0.0, t165)
+    t167 = t10 / t13 / t13
+    t168 = -t164 * t167
+    t169 = ca.if_else(t22, 0.0, t168)
+    t170 = t11 / t13 / t13
+    t171 = -t164 * t170
+    t172 = ca.if_else(t22, 0.0, t171)
+    t173 = t166 * t57 + t169 * t58 + t172 * t59
+    t174 = t173 * t56
+    t175 = ca.if_else(t22, 0.0, (0.5) * t174)
+    t176 = ca.if_else(t2, 0.0, t175)
+    t177 = t161
+    t178 = 2.0 * t10 * t177
+    t179 = t178 * t162
+    t180 = -t179 * t159
+    t181 = ca.if_else(t22, 0.0, t180)
+    t182 = (t177 / t13) - t179 * t167
+    t183 = ca.if_else(t22, 0.0, t182)
+    t184 = -t179 * t170
+    t185 = ca.if_else(t22, 0.0, t184)
+    t186 = t181 * t57 + t183 * t58 + t185 * t59
+    t187 = t186 * t56
+    t188 = ca.if_else(t22, 0.0, (0.5) * t187)
+    t189 = ca.if_else(t2, 0.0, t188)
+    t190 = t161
+    t191 = 2.0 * t11 * t190
+    t192 = t191 * t162
+    t193 = -t192 * t159
+    t194 = ca.if_else(t22, 0.0, t193)
+    t195 = -t192 * t167
+    t196 = ca.if_else(t22, 0.0, t195)
+    t197 = (t190 / t13) - t192 * t170
+    t198 = ca.if_else(t22, 0.0, t197)
+    t199 = t194 * t57 + t196 * t58 + t198 * t59
+    t200 = t199 * t56
+    t201 = ca.if_else(t22, 0.0, (0.5) * t200)
+    t202 = ca.if_else(t2, 0.0, t201)
+    t203 = t19 / t27
+    t204 = ca.if_else(t22, 0.0, ((t171 * t16) / t27) - t168 * t203 - t174 * t106)
+    t205 = ca.if_else(t2, 0.0, t204)
+    t206 = ca.if_else(t22, 0.0, ((t184 * t16) / t27) - t182 * t203 - t187 * t106)
+    t207 = ca.if_else(t2, 0.0, t206)
+    t208 = ca.if_else(t22, 0.0, ((t197 * t16) / t27) - t195 * t203 - t200 * t106)
+    t209 = ca.if_else(t2, 0.0, t208)
+    t210 = t8 / t27
+    t211 = ca.if_else(t22, 0.0, ((t165 * t19) / t27) - t171 * t210 - t174 * t143)
+    t212 = ca.if_else(t2, 0.0, t211)
+    t213 = ca.if_else(t22, 0.0, ((t180 * t19) / t27) - t184 * t210 - t187 * t143)
+    t214 = ca.if_else(t2, 0.0, t213)
+    t215 = ca.if_else(t22, 0.0, ((t193 * t19) / t27) - t197 * t210 - t200 * t143)
+    t216 = ca.if_else(t2, 0.0, t215)
+    t217 = t16 / t27
+    t218 = ca.if_else(t22, 0.0, ((t168 * t8) / t27) - t165 * t217 - t174 * t152)
+    t219 = ca.if_else(t2, 0.0, t218)
+    t220 = ca.if_else(t22, 0.0, ((t182 * t8) / t27) - t180 * t217 - t187 * t152)
+    t221 = ca.if_else(t2, 0.0, t220)
+    t222 = ca.if_else(t22, 0.0, ((t195 * t8) / t27) - t193 * t217 - t200 * t152)
+    t223 = ca.if_else(t2, 0.0, t222)
     return (
         pack(kind, (4, 1), [t29, t44, t46, t48]),
-        pack(kind, (4, 3), [t76, t88, t100, t117, t127, t137, t142, t144, t146, t151, t153, t155]),
-        pack(kind, (4, 3), [t172, t184, t196, t199, t201, t203, t206, t208, t210, t213, t215, t217]),
+        pack(kind, (4, 3), [t77, t90, t103, t120, t130, t140, t145, t147, t149, t154, t156, t158]),
+        pack(kind, (4, 3), [t176, t189, t202, t205, t207, t209, t212, t214, t216, t219, t221, t223]),
     )
