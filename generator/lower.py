@@ -271,7 +271,6 @@ def _function(op, name, kind, prog: Program, fallback):
         # group of its own, which a target may skip when that Jacobian is not requested.
         live = _live(_roots(stores, jac_stores))
         body = tidy(schedule(items, live), live)
-        value_body = tidy(schedule(prog.values + prog.checks, live_values), live_values)  # its own copy
     for it in walk(body + every_arm + (value_body or [])):
         if isinstance(it, Branch) and not it.note:
             cond = sp.sympify(it.cond).xreplace(prog.expanded)
