@@ -328,27 +328,12 @@ class Op:
         key = ("program", build)
         if key not in self._cache:
             builder = _Builder(build)
-            _ACTIVE.append(builder)
-            try:
-                res = self.build(*self.symbols())
-            except SpecError:
-                raise
-            except Exception as exc:
-                if self.origin is None:  # quatspec's own entries: the plain traceback
-                    raise
-                raise SpecError(self, f"building it failed: {_user_frame(exc, self.origin)}") from exc
-            finally:
-                _ACTIVE.pop()
+            res = self.run(self.build, builder, "building it failed")
             if not isinstance(res, tuple):
                 res = (res,)
             if len(res) != len(self.outputs):
                 raise SpecError(self, f"build returned {len(res)} outputs, declared {len(self.outputs)}")
-            flat = []
-            for arg, r in zip(self.outputs, res):
-                items = list(r) if isinstance(r, sp.MatrixBase) else [sp.sympify(r)]
-                if len(items) != arg.size:
-                    raise SpecError(self, f"output {arg.name!r} has {len(items)} entries, declared shape {arg.shape}")
-                flat.extend(items)
+            flat = self.flat_outputs(res)
             if builder.assumptions:
                 # an ordinary program is only ever trusted on finite inputs in range: an inf or
                 # NaN may pass its other checks (a series branch with w = inf) where its IEEE
@@ -358,6 +343,33 @@ class Op:
                 self.flat_symbols(), builder.bindings, flat, builder.assumptions, builder.notes, builder.products
             )
         return self._cache[key]
+
+    def run(self, fn, builder, failed: str):
+        """``fn`` of the entry's input symbols, built into ``builder``.  An error of a user's
+        entry names its file and line (``failed``: what it was doing); quatspec's own entries
+        keep the plain traceback."""
+        _ACTIVE.append(builder)
+        try:
+            return fn(*self.symbols())
+        except SpecError:
+            raise
+        except Exception as exc:
+            if self.origin is None:
+                raise
+            raise SpecError(self, f"{failed}: {_user_frame(exc, self.origin)}") from exc
+        finally:
+            _ACTIVE.pop()
+
+    def flat_outputs(self, res, what: str = "") -> list:
+        """The entry's outputs among ``res`` (one per declared output, in order) as one flat
+        list, each checked against its declared shape (``what`` starts the error)."""
+        flat = []
+        for arg, r in zip(self.outputs, res):
+            items = list(r) if isinstance(r, sp.MatrixBase) else [sp.sympify(r)]
+            if len(items) != arg.size:
+                raise SpecError(self, f"{what}output {arg.name!r} has {len(items)} entries, declared shape {arg.shape}")
+            flat.extend(items)
+        return flat
 
     def outputs_flat(self):
         """Flat list of output expressions (bindings left as symbols)."""

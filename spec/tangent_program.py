@@ -39,7 +39,6 @@ import sympy as sp
 from sympy.logic.boolalg import Boolean
 
 from .core import (
-    _ACTIVE,
     DEFAULT_BUILD,
     Build,
     JacobianProgram,
@@ -47,7 +46,6 @@ from .core import (
     SpecError,
     _Builder,
     _inputs_in_range,
-    _user_frame,
     chain_rule,
 )
 
@@ -287,31 +285,14 @@ def stated_program(op, build: Build) -> TangentProgram:
     range checks) need come first, the Jacobians' after them."""
     builder = _Builder(build)
     syms = op.symbols()
-    _ACTIVE.append(builder)
-    try:
-        res = op.tangent_form(*syms)
-    except SpecError:
-        raise
-    except Exception as exc:  # as Op.program: a user's entry fails naming its file and line
-        if op.origin is None:
-            raise
-        raise SpecError(op, f"tangent_form failed: {_user_frame(exc, op.origin)}") from exc
-    finally:
-        _ACTIVE.pop()
+    res = op.run(op.tangent_form, builder, "tangent_form failed")
     res = tuple(res) if isinstance(res, (tuple, list)) else (res,)
     shapes = tangent_shapes(op)
     if len(res) != len(op.outputs) + len(op.inputs):
         raise SpecError(
             op, f"tangent_form returned {len(res)} results, want {len(op.outputs)} outputs and {len(shapes)} Jacobians"
         )
-    outputs = []
-    for arg, r in zip(op.outputs, res):
-        items = list(r) if isinstance(r, sp.MatrixBase) else [sp.sympify(r)]
-        if len(items) != arg.size:
-            raise SpecError(
-                op, f"tangent_form: output {arg.name!r} has {len(items)} entries, declared shape {arg.shape}"
-            )
-        outputs.extend(items)
+    outputs = op.flat_outputs(res, "tangent_form: ")
     jacobians = []
     for arg, (rows, cols), J in zip(op.inputs, shapes, res[len(op.outputs) :]):
         J = sp.Matrix(J) if not isinstance(J, sp.MatrixBase) else J
