@@ -340,7 +340,13 @@ class Op:
                 # results would differ from the full program's
                 builder.assumptions[:0] = _inputs_in_range(self.symbols(), build.fmt)
             self._cache[key] = Program(
-                self.flat_symbols(), builder.bindings, flat, builder.assumptions, builder.notes, builder.products
+                self.flat_symbols(),
+                builder.bindings,
+                flat,
+                builder.assumptions,
+                builder.notes,
+                builder.products,
+                builder.waists,
             )
         return self._cache[key]
 
@@ -512,6 +518,7 @@ class Program:
     assumptions: list = field(default_factory=list)
     notes: dict = field(default_factory=dict)  # branch condition -> why it exists
     products: list = field(default_factory=list)  # (result, q, p): entries of each hamilton(q, p)
+    waists: set = field(default_factory=set)  # bound symbols differentiated through (see waist)
 
 
 @dataclass
@@ -544,6 +551,7 @@ class _Builder:
         self.assumptions = []
         self.notes = {}  # condition -> why (see where)
         self.products = []  # (result, q, p) of every hamilton(q, p): spec.tangent_program's chain rule
+        self.waists = set()  # see waist
 
 
 _ACTIVE: list = []
@@ -614,28 +622,56 @@ def chain_rule(expr, tangent: dict, known) -> dict:
     return {j: d[j] for j in sorted(d) if d[j] != 0}
 
 
+def waist(x):
+    """Name ``x`` as :func:`let` does, and differentiate through it: the forward mode
+    carries derivatives with respect to x's own components past this point, and the
+    Jacobians are composed with dx/d(inputs) at the outputs (the chain rule, applied in
+    another order).  Fewer directions where x has fewer components than the inputs it
+    depends on: slerp's r = q1 (x) q0* has 4 and depends on 8, so the power r^t after it is
+    differentiated in 5 directions (r and t) instead of 9."""
+    y = let(x)
+    if _ACTIVE:
+        _ACTIVE[-1].waists.update(e for e in (y if isinstance(y, sp.MatrixBase) else [y]) if not e.is_Number)
+    return y
+
+
 def _differentiate(prog: Program) -> JacobianProgram:
     xs = [x for arg in prog.inputs for x in arg]
     bindings = list(prog.bindings)
-    # tangent[s][j] = d s / d xs[j] for inputs and bound symbols (missing = 0)
+    # tangent[s][j] = d s / d column j for inputs and bound symbols (missing = 0); the
+    # columns are the inputs, then one per component of a waist (after the inputs')
     tangent = {x: {j: sp.Integer(1)} for j, x in enumerate(xs)}
     known = set(xs)
+    through: dict = {}  # waist column -> d waist / d (columns before it)
 
     def total(expr):
         return chain_rule(expr, tangent, known)
 
-    for sym, expr in prog.bindings:
-        known.add(sym)
-        d = total(expr)
-        tangent[sym] = {}
+    def bound(sym, d):
+        out = {}
         for j, v in d.items():
             if v.is_Atom:
-                tangent[sym][j] = v
+                out[j] = v
             else:
                 ds = sp.Symbol(f"{sym.name}_d{j}", real=True)
                 bindings.append((ds, v))
-                tangent[sym][j] = ds
+                out[j] = ds
+        return out
+
+    for sym, expr in prog.bindings:
+        known.add(sym)
+        tangent[sym] = bound(sym, total(expr))
+        if sym in prog.waists:
+            column = len(xs) + len(through)
+            through[column] = tangent[sym]
+            tangent[sym] = {column: sp.Integer(1)}
     rows = [total(e) for e in prog.outputs]
+    for column in sorted(through, reverse=True):  # a later waist may depend on an earlier one
+        for r in rows:
+            c = r.pop(column, None)
+            if c is not None:
+                for j, v in through[column].items():
+                    r[j] = r.get(j, sp.Integer(0)) + c * v
     jacobians = []
     start = 0
     for arg in prog.inputs:
@@ -858,15 +894,22 @@ def cross(a, b):
 def hamilton(q, p):
     """Hamilton product q (x) p, seed eq. 14, scalar first.
 
-    The vector part is grouped as (qw pv + pw qv) + qv x pv, each group named, so that
-    q (x) p* with p = +-q gives an exactly zero vector part in floating point too (slerp of
-    antipodal inputs then takes the documented branch, not a rounding-noise axis).
+    Grouped as out = a + s d, s = (-1, +1, -1, +1), each group named:
+    a = (q0 p0 - q3 p3, q0 p1 - q3 p2, q0 p2 + q3 p1, q0 p3 + q3 p0) and
+    d = (q1 p1 + q2 p2, q1 p0 + q2 p3, q1 p3 - q2 p0, q1 p2 - q2 p1).
+    Every term of a component is one q_i times one p_j, and within a pair of components
+    (0, 1) or (2, 3) the same q_i meets p's pair or its swap: a target may compute two
+    components in one two-lane operation with the same roundings as one at a time
+    (generator/targets/c/simd.py).  The grouping keeps what the older one gave: for
+    p = +-q* (or q* (x) p with p = +-q) each vector component is x - x or (x - x) + (y - y)
+    in floating point, so it is exactly zero (slerp of antipodal inputs then takes the
+    documented branch, not a rounding-noise axis).
     """
-    qw, qv = q[0], sp.Matrix(q[1:])
-    pw, pv = p[0], sp.Matrix(p[1:])
-    lin = let(qw * pv + pw * qv)
-    rot = let(cross(qv, pv))
-    out = quat(qw * pw - dot(qv, pv), lin + rot)
+    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
+    p0, p1, p2, p3 = p[0], p[1], p[2], p[3]
+    a = let(sp.Matrix([q0 * p0 - q3 * p3, q0 * p1 - q3 * p2, q0 * p2 + q3 * p1, q0 * p3 + q3 * p0]))
+    d = let(sp.Matrix([q1 * p1 + q2 * p2, q1 * p0 + q2 * p3, q1 * p3 - q2 * p0, q1 * p2 - q2 * p1]))
+    out = quat(a[0] - d[0], sp.Matrix([a[1] + d[1], a[2] - d[2], a[3] + d[3]]))
     if _ACTIVE:  # the tangent program differentiates a product by the group's chain rule
         _ACTIVE[-1].products.append((tuple(out), tuple(q), tuple(p)))
     return out

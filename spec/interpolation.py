@@ -4,13 +4,15 @@ import math
 
 import sympy as sp
 
-from .core import Norm, Q, S, all_zero, conj, dot, hamilton, let, op, where
+from .core import Norm, Q, S, all_zero, conj, dot, hamilton, let, op, waist, where
 from .functions import near_sign_change, power_general
 from .lie import exp_half, log_unit
 
 
 def _slerp(q0, q1, t):
-    r = let(hamilton(q1, conj(q0)))
+    # a waist: the derivatives of r^t are taken with respect to r's 4 components and t,
+    # and composed with dr/dq0, dr/dq1 at the end
+    r = waist(hamilton(q1, conj(q0)))
     return hamilton(power_general(r, t), q0)
 
 

@@ -44,8 +44,9 @@ from .lie import exp_half, log_unit
 )
 def rotate(q, v):
     w, u = q[0], im(q)
-    # expanded eq. 15, valid for any q (tests check it equals the literal product)
-    return (w * w - dot(u, u)) * v + 2 * dot(u, v) * u + 2 * w * cross(u, v)
+    # expanded eq. 15, valid for any q (tests check it equals the literal product); u.v is
+    # named so that it is doubled once, not each of its terms
+    return (w * w - dot(u, u)) * v + 2 * let(dot(u, v)) * u + 2 * w * cross(u, v)
 
 
 @op(

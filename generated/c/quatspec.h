@@ -39,6 +39,10 @@
  * QUATSPEC_ALLOW_FAST_MATH builds anyway, with none of the guarantees above.  clang's
  * separate -fno-signed-zeros, -freciprocal-math, ... define no macro and are not
  * detected: do not use them either.
+ * Where the compiler is GCC or Clang and the target has two-double vectors (x86-64 SSE2,
+ * AArch64), functions whose outputs pair up compute two of them per instruction (GCC/Clang
+ * vector extensions), each lane with the scalar code's own operations: the same bits.
+ * -DQUATSPEC_NO_VECTOR builds the scalar code instead.
  */
 #ifndef QUATSPEC_H
 #define QUATSPEC_H
@@ -203,7 +207,7 @@ void qs_multiply(const double q[4], const double p[4], double out[4]);
  * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 40.
+ * Operation count: 44.
  */
 void qs_multiply_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -323,7 +327,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1057.
+ * Operation count: 1059.
  */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -331,7 +335,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 252.
+ * Operation count: 255.
  */
 void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -339,7 +343,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1626.
+ * Operation count: 1187.
  */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -347,7 +351,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 268.
+ * Operation count: 271.
  */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -355,7 +359,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1658.
+ * Operation count: 1224.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -367,7 +371,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 214.
+ * Operation count: 216.
  */
 void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -375,7 +379,7 @@ void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q
  * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 30.
+ * Operation count: 29.
  */
 void qs_qdot_body(const double q[4], const double omega[3], double out[4]);
 
@@ -383,7 +387,7 @@ void qs_qdot_body(const double q[4], const double omega[3], double out[4]);
  * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 55.
+ * Operation count: 54.
  */
 void qs_qdot_body_with_jacobians(const double q[4], const double omega[3], double out[4], double *d_q, double *d_omega);
 
@@ -399,7 +403,7 @@ void qs_qdot_world(const double q[4], const double omega[3], double out[4]);
  * Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 55.
+ * Operation count: 61.
  */
 void qs_qdot_world_with_jacobians(const double q[4], const double omega[3], double out[4], double *d_q, double *d_omega);
 
@@ -407,7 +411,7 @@ void qs_qdot_world_with_jacobians(const double q[4], const double omega[3], doub
  * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 30.
+ * Operation count: 31.
  */
 void qs_omega_body(const double q0[4], const double q1[4], double dt, double out[3]);
 
@@ -415,7 +419,7 @@ void qs_omega_body(const double q0[4], const double q1[4], double dt, double out
  * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 80.
+ * Operation count: 85.
  */
 void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt);
 
@@ -423,7 +427,7 @@ void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double
  * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 30.
+ * Operation count: 32.
  */
 void qs_omega_world(const double q0[4], const double q1[4], double dt, double out[3]);
 
@@ -431,7 +435,7 @@ void qs_omega_world(const double q0[4], const double q1[4], double dt, double ou
  * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 80.
+ * Operation count: 93.
  */
 void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt);
 
@@ -447,7 +451,7 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 340.
+ * Operation count: 342.
  */
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -475,7 +479,7 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 340.
+ * Operation count: 342.
  */
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -495,7 +499,7 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
  * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 95.
+ * Operation count: 94.
  */
 void qs_integrate_euler_body(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -503,7 +507,7 @@ void qs_integrate_euler_body(const double q[4], const double omega[3], double dt
  * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 311.
+ * Operation count: 303.
  */
 void qs_integrate_euler_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -519,7 +523,7 @@ void qs_integrate_euler_world(const double q[4], const double omega[3], double d
  * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 311.
+ * Operation count: 309.
  */
 void qs_integrate_euler_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -527,7 +531,7 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 222.
+ * Operation count: 227.
  */
 void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -535,7 +539,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1503.
+ * Operation count: 1511.
  */
 void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -543,7 +547,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 222.
+ * Operation count: 231.
  */
 void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -551,7 +555,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1523.
+ * Operation count: 1557.
  */
 void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -607,7 +611,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
  * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 40.
+ * Operation count: 38.
  */
 void qs_rotate(const double q[4], const double v[3], double out[3]);
 
@@ -615,7 +619,7 @@ void qs_rotate(const double q[4], const double v[3], double out[3]);
  * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 94.
+ * Operation count: 92.
  */
 void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3], double *d_q, double *d_v);
 
@@ -627,7 +631,7 @@ void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 96.
+ * Operation count: 100.
  */
 void qs_rotate_with_tangent_jacobians(const double q[4], const double v[3], double out[3], double *d_q, double *d_v);
 
@@ -803,7 +807,7 @@ void qs_attitude_error_dot_with_jacobians(const double q[4], const double q_ref[
  * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 33.
+ * Operation count: 35.
  */
 void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[3]);
 
@@ -811,7 +815,7 @@ void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[
  * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 79.
+ * Operation count: 85.
  */
 void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 
@@ -819,7 +823,7 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 140.
+ * Operation count: 142.
  */
 void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3]);
 
@@ -827,7 +831,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 766.
+ * Operation count: 779.
  */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 
@@ -907,7 +911,7 @@ void qs_retract(const double q[4], const double d[3], double out[4]);
  * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 275.
+ * Operation count: 277.
  */
 void qs_retract_with_jacobians(const double q[4], const double d[3], double out[4], double *d_q, double *d_d);
 
@@ -927,7 +931,7 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 188.
+ * Operation count: 190.
  */
 void qs_local(const double q[4], const double p[4], double out[3]);
 
@@ -935,7 +939,7 @@ void qs_local(const double q[4], const double p[4], double out[3]);
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 814.
+ * Operation count: 827.
  */
 void qs_local_with_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
 
@@ -947,7 +951,7 @@ void qs_local_with_jacobians(const double q[4], const double p[4], double out[3]
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 102.
+ * Operation count: 104.
  */
 void qs_local_with_tangent_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
 

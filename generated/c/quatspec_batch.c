@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "9e60e8b3f17e5f15";
+    return "c548be56794599f4";
 }
 
 /* spec entry: pure (value), batched */

@@ -203,7 +203,7 @@ void qsf_multiply(const float q[4], const float p[4], float out[4]);
  * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 40.
+ * Operation count: 44.
  */
 void qsf_multiply_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
@@ -323,7 +323,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 978.
+ * Operation count: 980.
  */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
@@ -331,7 +331,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 229.
+ * Operation count: 232.
  */
 void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4]);
 
@@ -339,7 +339,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1547.
+ * Operation count: 1108.
  */
 void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -347,7 +347,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 245.
+ * Operation count: 248.
  */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4]);
 
@@ -355,7 +355,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1579.
+ * Operation count: 1145.
  */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -367,7 +367,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 214.
+ * Operation count: 216.
  */
 void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -375,7 +375,7 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
  * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 30.
+ * Operation count: 29.
  */
 void qsf_qdot_body(const float q[4], const float omega[3], float out[4]);
 
@@ -383,7 +383,7 @@ void qsf_qdot_body(const float q[4], const float omega[3], float out[4]);
  * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 55.
+ * Operation count: 54.
  */
 void qsf_qdot_body_with_jacobians(const float q[4], const float omega[3], float out[4], float *d_q, float *d_omega);
 
@@ -399,7 +399,7 @@ void qsf_qdot_world(const float q[4], const float omega[3], float out[4]);
  * Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 55.
+ * Operation count: 61.
  */
 void qsf_qdot_world_with_jacobians(const float q[4], const float omega[3], float out[4], float *d_q, float *d_omega);
 
@@ -407,7 +407,7 @@ void qsf_qdot_world_with_jacobians(const float q[4], const float omega[3], float
  * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 30.
+ * Operation count: 31.
  */
 void qsf_omega_body(const float q0[4], const float q1[4], float dt, float out[3]);
 
@@ -415,7 +415,7 @@ void qsf_omega_body(const float q0[4], const float q1[4], float dt, float out[3]
  * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 80.
+ * Operation count: 85.
  */
 void qsf_omega_body_with_jacobians(const float q0[4], const float q1[4], float dt, float out[3], float *d_q0, float *d_q1, float *d_dt);
 
@@ -423,7 +423,7 @@ void qsf_omega_body_with_jacobians(const float q0[4], const float q1[4], float d
  * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 30.
+ * Operation count: 32.
  */
 void qsf_omega_world(const float q0[4], const float q1[4], float dt, float out[3]);
 
@@ -431,7 +431,7 @@ void qsf_omega_world(const float q0[4], const float q1[4], float dt, float out[3
  * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 80.
+ * Operation count: 93.
  */
 void qsf_omega_world_with_jacobians(const float q0[4], const float q1[4], float dt, float out[3], float *d_q0, float *d_q1, float *d_dt);
 
@@ -447,7 +447,7 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 310.
+ * Operation count: 312.
  */
 void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -475,7 +475,7 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 310.
+ * Operation count: 312.
  */
 void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -495,7 +495,7 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
  * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 95.
+ * Operation count: 94.
  */
 void qsf_integrate_euler_body(const float q[4], const float omega[3], float dt, float out[4]);
 
@@ -503,7 +503,7 @@ void qsf_integrate_euler_body(const float q[4], const float omega[3], float dt, 
  * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 311.
+ * Operation count: 303.
  */
 void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -519,7 +519,7 @@ void qsf_integrate_euler_world(const float q[4], const float omega[3], float dt,
  * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 311.
+ * Operation count: 309.
  */
 void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -527,7 +527,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 222.
+ * Operation count: 227.
  */
 void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, float out[4]);
 
@@ -535,7 +535,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1503.
+ * Operation count: 1511.
  */
 void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -543,7 +543,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 222.
+ * Operation count: 231.
  */
 void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, float out[4]);
 
@@ -551,7 +551,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1523.
+ * Operation count: 1557.
  */
 void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -607,7 +607,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
  * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 40.
+ * Operation count: 38.
  */
 void qsf_rotate(const float q[4], const float v[3], float out[3]);
 
@@ -615,7 +615,7 @@ void qsf_rotate(const float q[4], const float v[3], float out[3]);
  * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 94.
+ * Operation count: 92.
  */
 void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3], float *d_q, float *d_v);
 
@@ -627,7 +627,7 @@ void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3],
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 96.
+ * Operation count: 100.
  */
 void qsf_rotate_with_tangent_jacobians(const float q[4], const float v[3], float out[3], float *d_q, float *d_v);
 
@@ -803,7 +803,7 @@ void qsf_attitude_error_dot_with_jacobians(const float q[4], const float q_ref[4
  * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 33.
+ * Operation count: 35.
  */
 void qsf_attitude_error_vec(const float q[4], const float q_ref[4], float out[3]);
 
@@ -811,7 +811,7 @@ void qsf_attitude_error_vec(const float q[4], const float q_ref[4], float out[3]
  * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 79.
+ * Operation count: 85.
  */
 void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 
@@ -819,7 +819,7 @@ void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 132.
+ * Operation count: 134.
  */
 void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out[3]);
 
@@ -827,7 +827,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 737.
+ * Operation count: 750.
  */
 void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 
@@ -907,7 +907,7 @@ void qsf_retract(const float q[4], const float d[3], float out[4]);
  * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 245.
+ * Operation count: 247.
  */
 void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4], float *d_q, float *d_d);
 
@@ -927,7 +927,7 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 180.
+ * Operation count: 182.
  */
 void qsf_local(const float q[4], const float p[4], float out[3]);
 
@@ -935,7 +935,7 @@ void qsf_local(const float q[4], const float p[4], float out[3]);
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 785.
+ * Operation count: 798.
  */
 void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 
@@ -947,7 +947,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 102.
+ * Operation count: 104.
  */
 void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 

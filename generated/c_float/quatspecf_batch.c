@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "a654eb8c391865e4";
+    return "7aab4dca0262b72f";
 }
 
 /* spec entry: pure (value), batched */

@@ -5,7 +5,7 @@ What the hand-written runtime modules need to know about this build of the packa
 """
 
 # digest of every lowered program; the C batch library carries the same (qs_batch_fingerprint)
-FINGERPRINT = "9e60e8b3f17e5f15"
+FINGERPRINT = "c548be56794599f4"
 
 # every op's inputs, (name, trailing shape), in call order (quatspec._selftest sweeps them)
 INPUTS = {

@@ -177,18 +177,20 @@ def _attitude_error_vec(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
-        t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = q_1 * q_ref_0 - q_0 * q_ref_1
-        t3 = q_2 * q_ref_3 - q_3 * q_ref_2
-        t4 = t2 + t3
-        t5 = q_2 * q_ref_0 - q_0 * q_ref_2
-        t6 = q_3 * q_ref_1 - q_1 * q_ref_3
-        t7 = t5 + t6
-        t8 = q_3 * q_ref_0 - q_0 * q_ref_3
-        t9 = q_1 * q_ref_2 - q_2 * q_ref_1
-        t10 = t8 + t9
-        return (pack(shape, (3,), [t4 * t1, t7 * t1, t10 * t1]),), True
+        t0 = q_0 * q_ref_0 + q_3 * q_ref_3
+        t1 = -q_1 * q_ref_1 - q_2 * q_ref_2
+        t2 = t0 - t1
+        t3 = np.where((t2 < 0.0), -1.0, 1.0)
+        t4 = q_1 * q_ref_0 + q_2 * q_ref_3
+        t5 = -q_0 * q_ref_1 - q_3 * q_ref_2
+        t6 = t4 + t5
+        t7 = q_2 * q_ref_0 - q_1 * q_ref_3
+        t8 = q_0 * q_ref_2 - q_3 * q_ref_1
+        t9 = t7 - t8
+        t10 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t11 = q_1 * q_ref_2 - q_2 * q_ref_1
+        t12 = t10 + t11
+        return (pack(shape, (3,), [t6 * t3, t9 * t3, t12 * t3]),), True
 
 
 def attitude_error_vec_with_jacobians(q, q_ref, scalar_first=True):
@@ -242,53 +244,60 @@ def _attitude_error_vec_with_jacobians(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
-        t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = q_1 * q_ref_0 - q_0 * q_ref_1
-        t3 = q_2 * q_ref_3 - q_3 * q_ref_2
-        t4 = t2 + t3
-        t5 = q_2 * q_ref_0 - q_0 * q_ref_2
-        t6 = q_3 * q_ref_1 - q_1 * q_ref_3
-        t7 = t5 + t6
-        t8 = q_3 * q_ref_0 - q_0 * q_ref_3
-        t9 = q_1 * q_ref_2 - q_2 * q_ref_1
-        t10 = t8 + t9
-        t11 = t0 < 0.0
-        t12 = -q_ref_1
-        t13 = np.where(t11, -t12, t12)
-        t14 = np.where(t11, -q_ref_0, q_ref_0)
-        t15 = np.where(t11, -q_ref_3, q_ref_3)
-        t16 = -q_ref_2
-        t17 = np.where(t11, -t16, t16)
-        t18 = t16
-        t19 = np.where(t11, -t18, t18)
-        t20 = -q_ref_3
-        t21 = np.where(t11, -t20, t20)
-        t22 = np.where(t11, -q_ref_1, q_ref_1)
-        t23 = t20
-        t24 = np.where(t11, -t23, t23)
-        t25 = np.where(t11, -q_ref_2, q_ref_2)
-        t26 = t12
-        t27 = np.where(t11, -t26, t26)
-        t28 = np.where(t11, -q_1, q_1)
-        t29 = -q_0
-        t30 = np.where(t11, -t29, t29)
-        t31 = -q_3
-        t32 = np.where(t11, -t31, t31)
-        t33 = np.where(t11, -q_2, q_2)
-        t34 = np.where(t11, -q_3, q_3)
-        t35 = t29
-        t36 = np.where(t11, -t35, t35)
-        t37 = -q_1
-        t38 = np.where(t11, -t37, t37)
-        t39 = -q_2
-        t40 = np.where(t11, -t39, t39)
-        t41 = t29
-        t42 = np.where(t11, -t41, t41)
+        t0 = q_0 * q_ref_0 + q_3 * q_ref_3
+        t1 = -q_1 * q_ref_1 - q_2 * q_ref_2
+        t2 = t0 - t1
+        t3 = np.where((t2 < 0.0), -1.0, 1.0)
+        t4 = q_1 * q_ref_0 + q_2 * q_ref_3
+        t5 = -q_0 * q_ref_1 - q_3 * q_ref_2
+        t6 = t4 + t5
+        t7 = q_2 * q_ref_0 - q_1 * q_ref_3
+        t8 = q_0 * q_ref_2 - q_3 * q_ref_1
+        t9 = t7 - t8
+        t10 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t11 = q_1 * q_ref_2 - q_2 * q_ref_1
+        t12 = t10 + t11
+        t13 = t2 < 0.0
+        t14 = -q_ref_1
+        t15 = np.where(t13, -t14, t14)
+        t16 = np.where(t13, -q_ref_0, q_ref_0)
+        t17 = np.where(t13, -q_ref_3, q_ref_3)
+        t18 = -q_ref_2
+        t19 = np.where(t13, -t18, t18)
+        t20 = t18
+        t21 = np.where(t13, -t20, t20)
+        t22 = -q_ref_3
+        t23 = np.where(t13, -t22, t22)
+        t24 = t14
+        t25 = -t24
+        t26 = np.where(t13, -t25, t25)
+        t27 = t22
+        t28 = np.where(t13, -t27, t27)
+        t29 = np.where(t13, -q_ref_2, q_ref_2)
+        t30 = t14
+        t31 = np.where(t13, -t30, t30)
+        t32 = np.where(t13, -q_1, q_1)
+        t33 = -q_0
+        t34 = np.where(t13, -t33, t33)
+        t35 = -q_3
+        t36 = np.where(t13, -t35, t35)
+        t37 = np.where(t13, -q_2, q_2)
+        t38 = t35
+        t39 = -t38
+        t40 = np.where(t13, -t39, t39)
+        t41 = t33
+        t42 = np.where(t13, -t41, t41)
+        t43 = -q_1
+        t44 = np.where(t13, -t43, t43)
+        t45 = np.where(t13, -q_3, q_3)
+        t46 = -q_2
+        t47 = np.where(t13, -t46, t46)
+        t48 = t33
+        t49 = np.where(t13, -t48, t48)
         return (
-            pack(shape, (3,), [t4 * t1, t7 * t1, t10 * t1]),
-            pack(shape, (3, 4), [t13, t14, t15, t17, t19, t21, t14, t22, t24, t25, t27, t14]),
-            pack(shape, (3, 4), [t28, t30, t32, t33, t33, t34, t36, t38, t34, t40, t28, t42]),
+            pack(shape, (3,), [t6 * t3, t9 * t3, t12 * t3]),
+            pack(shape, (3, 4), [t15, t16, t17, t19, t21, t23, t16, t26, t28, t29, t31, t16]),
+            pack(shape, (3, 4), [t32, t34, t36, t37, t37, t40, t42, t44, t45, t47, t32, t49]),
         ), True
 
 
@@ -338,85 +347,87 @@ def _attitude_error_rotvec(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
-        t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = t1 * t0
-        t3 = q_1 * q_ref_0 - q_0 * q_ref_1
-        t4 = q_2 * q_ref_3 - q_3 * q_ref_2
-        t5 = t3 + t4
-        t6 = t1 * t5
-        t7 = q_2 * q_ref_0 - q_0 * q_ref_2
-        t8 = q_3 * q_ref_1 - q_1 * q_ref_3
-        t9 = t7 + t8
-        t10 = t1 * t9
-        t11 = q_3 * q_ref_0 - q_0 * q_ref_3
-        t12 = q_1 * q_ref_2 - q_2 * q_ref_1
-        t13 = t11 + t12
-        t14 = t1 * t13
-        t15 = (t2 > 0.0) & (t2 > 40.0 * np.abs(t6)) & (t2 > 40.0 * np.abs(t10)) & (t2 > 40.0 * np.abs(t14))
-        t16 = ~t15
-        t17 = np.where(t16, 1.0, t2)
-        t18 = t6 / t17
-        t19 = t10 / t17
-        t20 = t14 / t17
-        t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
-        t22 = 1.0 - t21 * (
+        t0 = q_0 * q_ref_0 + q_3 * q_ref_3
+        t1 = -q_1 * q_ref_1 - q_2 * q_ref_2
+        t2 = t0 - t1
+        t3 = np.where((t2 < 0.0), -1.0, 1.0)
+        t4 = t3 * t2
+        t5 = q_1 * q_ref_0 + q_2 * q_ref_3
+        t6 = -q_0 * q_ref_1 - q_3 * q_ref_2
+        t7 = t5 + t6
+        t8 = t3 * t7
+        t9 = q_2 * q_ref_0 - q_1 * q_ref_3
+        t10 = q_0 * q_ref_2 - q_3 * q_ref_1
+        t11 = t9 - t10
+        t12 = t11 * t3
+        t13 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t14 = q_1 * q_ref_2 - q_2 * q_ref_1
+        t15 = t13 + t14
+        t16 = t15 * t3
+        t17 = (t4 > 0.0) & (t4 > 40.0 * np.abs(t8)) & (t4 > 40.0 * np.abs(t12)) & (t4 > 40.0 * np.abs(t16))
+        t18 = ~t17
+        t19 = np.where(t18, 1.0, t4)
+        t20 = t8 / t19
+        t21 = t12 / t19
+        t22 = t16 / t19
+        t23 = (t20 * t20) + (t21 * t21) + (t22 * t22)
+        t24 = 1.0 - t23 * (
             0.3333333333333333
-            - t21
+            - t23
             * (
                 0.2
-                - t21
+                - t23
                 * (
                     0.14285714285714285
-                    - t21
+                    - t23
                     * (
                         0.1111111111111111
-                        - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                        - t23 * (0.09090909090909091 - t23 * (0.07692307692307693 - 0.06666666666666667 * t23))
                     )
                 )
             )
         )
-        t23 = t6 == 0.0
-        t24 = t10 == 0.0
-        t25 = t14 == 0.0
-        t26 = t2 >= 0.0
-        t27 = t26 & t23 & t24 & t25
-        t28 = ~(t23 & t24 & t25)
-        t29 = t28 | (t2 >= -1.7976931348623157e308) | (t2 <= 1.7976931348623157e308)
-        t30 = ~(t16 & t28)
-        t31 = np.where(t30, 1.0, t6)
-        t32 = np.where(t30, 0.0, t10)
-        t33 = np.where(t30, 0.0, t14)
-        t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
-        t35 = np.sqrt(t34)
-        t36 = t35 <= np.abs(t2)
-        t37 = np.where(t36, 1.0, t35)
-        t38 = 6.123233995736766e-17 - np.arctan((t2 / t37))
-        t39 = np.where((~(t36 & (t2 != 0.0))), 1.0, t2)
-        t40 = np.arctan((t35 / t39))
-        t41 = t40 + 1.2246467991473532e-16
-        t42 = np.where(t26, t40, t41 + 3.141592653589793)
-        t43 = np.where(t36, t42, t38 + 1.5707963267948966)
-        t44 = t43 / t35
-        t45 = np.where(t29, t31 * t44, t2)
-        t46 = np.where(t27, 0.0, t45)
-        t47 = np.where(t15, t18 * t22, t46)
-        t48 = np.where(t29, t32 * t44, t2)
-        t49 = np.where(t27, 0.0, t48)
-        t50 = np.where(t15, t19 * t22, t49)
-        t51 = np.where(t29, t33 * t44, t2)
-        t52 = np.where(t27, 0.0, t51)
-        t53 = np.where(t15, t20 * t22, t52)
+        t25 = t8 == 0.0
+        t26 = t12 == 0.0
+        t27 = t16 == 0.0
+        t28 = t4 >= 0.0
+        t29 = t28 & t25 & t26 & t27
+        t30 = ~(t25 & t26 & t27)
+        t31 = t30 | (t4 >= -1.7976931348623157e308) | (t4 <= 1.7976931348623157e308)
+        t32 = ~(t18 & t30)
+        t33 = np.where(t32, 1.0, t8)
+        t34 = np.where(t32, 0.0, t12)
+        t35 = np.where(t32, 0.0, t16)
+        t36 = (t33 * t33) + (t34 * t34) + (t35 * t35)
+        t37 = np.sqrt(t36)
+        t38 = t37 <= np.abs(t4)
+        t39 = np.where(t38, 1.0, t37)
+        t40 = 6.123233995736766e-17 - np.arctan((t4 / t39))
+        t41 = np.where((~(t38 & (t4 != 0.0))), 1.0, t4)
+        t42 = np.arctan((t37 / t41))
+        t43 = t42 + 1.2246467991473532e-16
+        t44 = np.where(t28, t42, t43 + 3.141592653589793)
+        t45 = np.where(t38, t44, t40 + 1.5707963267948966)
+        t46 = t45 / t37
+        t47 = np.where(t31, t33 * t46, t4)
+        t48 = np.where(t29, 0.0, t47)
+        t49 = np.where(t17, t20 * t24, t48)
+        t50 = np.where(t31, t34 * t46, t4)
+        t51 = np.where(t29, 0.0, t50)
+        t52 = np.where(t17, t21 * t24, t51)
+        t53 = np.where(t31, t35 * t46, t4)
+        t54 = np.where(t29, 0.0, t53)
+        t55 = np.where(t17, t22 * t24, t54)
         ok = (
-            (t34 >= 8.636168555094445e-78)
-            & (t34 <= 1.157920892373162e77)
+            (t36 >= 8.636168555094445e-78)
+            & (t36 <= 1.157920892373162e77)
             & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
             & (
                 (q_ref_0 * q_ref_0) + (q_ref_1 * q_ref_1) + (q_ref_2 * q_ref_2) + (q_ref_3 * q_ref_3)
                 <= 1.157920892373162e77
             )
         )
-        return (pack(shape, (3,), [2.0 * t47, 2.0 * t50, 2.0 * t53]),), ok
+        return (pack(shape, (3,), [2.0 * t49, 2.0 * t52, 2.0 * t55]),), ok
 
 
 def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
@@ -470,91 +481,93 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
-        t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = t1 * t0
-        t3 = q_1 * q_ref_0 - q_0 * q_ref_1
-        t4 = q_2 * q_ref_3 - q_3 * q_ref_2
-        t5 = t3 + t4
-        t6 = t1 * t5
-        t7 = q_2 * q_ref_0 - q_0 * q_ref_2
-        t8 = q_3 * q_ref_1 - q_1 * q_ref_3
-        t9 = t7 + t8
-        t10 = t1 * t9
-        t11 = q_3 * q_ref_0 - q_0 * q_ref_3
-        t12 = q_1 * q_ref_2 - q_2 * q_ref_1
-        t13 = t11 + t12
-        t14 = t1 * t13
-        t15 = (t2 > 0.0) & (t2 > 40.0 * np.abs(t6)) & (t2 > 40.0 * np.abs(t10)) & (t2 > 40.0 * np.abs(t14))
-        t16 = ~t15
-        t17 = np.where(t16, 1.0, t2)
-        t18 = t6 / t17
-        t19 = t10 / t17
-        t20 = t14 / t17
-        t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
-        t22 = 1.0 - t21 * (
+        t0 = q_0 * q_ref_0 + q_3 * q_ref_3
+        t1 = -q_1 * q_ref_1 - q_2 * q_ref_2
+        t2 = t0 - t1
+        t3 = np.where((t2 < 0.0), -1.0, 1.0)
+        t4 = t3 * t2
+        t5 = q_1 * q_ref_0 + q_2 * q_ref_3
+        t6 = -q_0 * q_ref_1 - q_3 * q_ref_2
+        t7 = t5 + t6
+        t8 = t3 * t7
+        t9 = q_2 * q_ref_0 - q_1 * q_ref_3
+        t10 = q_0 * q_ref_2 - q_3 * q_ref_1
+        t11 = t9 - t10
+        t12 = t11 * t3
+        t13 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t14 = q_1 * q_ref_2 - q_2 * q_ref_1
+        t15 = t13 + t14
+        t16 = t15 * t3
+        t17 = (t4 > 0.0) & (t4 > 40.0 * np.abs(t8)) & (t4 > 40.0 * np.abs(t12)) & (t4 > 40.0 * np.abs(t16))
+        t18 = ~t17
+        t19 = np.where(t18, 1.0, t4)
+        t20 = t8 / t19
+        t21 = t12 / t19
+        t22 = t16 / t19
+        t23 = (t20 * t20) + (t21 * t21) + (t22 * t22)
+        t24 = 1.0 - t23 * (
             0.3333333333333333
-            - t21
+            - t23
             * (
                 0.2
-                - t21
+                - t23
                 * (
                     0.14285714285714285
-                    - t21
+                    - t23
                     * (
                         0.1111111111111111
-                        - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                        - t23 * (0.09090909090909091 - t23 * (0.07692307692307693 - 0.06666666666666667 * t23))
                     )
                 )
             )
         )
-        t23 = t6 == 0.0
-        t24 = t10 == 0.0
-        t25 = t14 == 0.0
-        t26 = t2 >= 0.0
-        t27 = t26 & t23 & t24 & t25
-        t28 = ~(t23 & t24 & t25)
-        t29 = t28 | (t2 >= -1.7976931348623157e308) | (t2 <= 1.7976931348623157e308)
-        t30 = ~(t16 & t28)
-        t31 = np.where(t30, 1.0, t6)
-        t32 = np.where(t30, 0.0, t10)
-        t33 = np.where(t30, 0.0, t14)
-        t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
-        t35 = np.sqrt(t34)
-        t36 = t35 <= np.abs(t2)
-        t37 = np.where(t36, 1.0, t35)
-        t38 = 6.123233995736766e-17 - np.arctan((t2 / t37))
-        t39 = np.where((~(t36 & (t2 != 0.0))), 1.0, t2)
-        t40 = np.arctan((t35 / t39))
-        t41 = t40 + 1.2246467991473532e-16
-        t42 = np.where(t26, t40, t41 + 3.141592653589793)
-        t43 = np.where(t36, t42, t38 + 1.5707963267948966)
-        t44 = t43 / t35
-        t45 = np.where(t29, t31 * t44, t2)
-        t46 = np.where(t27, 0.0, t45)
-        t47 = np.where(t15, t18 * t22, t46)
-        t48 = np.where(t29, t32 * t44, t2)
-        t49 = np.where(t27, 0.0, t48)
-        t50 = np.where(t15, t19 * t22, t49)
-        t51 = np.where(t29, t33 * t44, t2)
-        t52 = np.where(t27, 0.0, t51)
-        t53 = np.where(t15, t20 * t22, t52)
-        t54 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
-        t55 = t21 * (0.09090909090909091 - t54)
-        t56 = t21 * (0.1111111111111111 - t55)
-        t57 = t21 * (0.14285714285714285 - t56)
-        t58 = (
-            t21 * (0.2 - t57)
-            - t21
+        t25 = t8 == 0.0
+        t26 = t12 == 0.0
+        t27 = t16 == 0.0
+        t28 = t4 >= 0.0
+        t29 = t28 & t25 & t26 & t27
+        t30 = ~(t25 & t26 & t27)
+        t31 = t30 | (t4 >= -1.7976931348623157e308) | (t4 <= 1.7976931348623157e308)
+        t32 = ~(t18 & t30)
+        t33 = np.where(t32, 1.0, t8)
+        t34 = np.where(t32, 0.0, t12)
+        t35 = np.where(t32, 0.0, t16)
+        t36 = (t33 * t33) + (t34 * t34) + (t35 * t35)
+        t37 = np.sqrt(t36)
+        t38 = t37 <= np.abs(t4)
+        t39 = np.where(t38, 1.0, t37)
+        t40 = 6.123233995736766e-17 - np.arctan((t4 / t39))
+        t41 = np.where((~(t38 & (t4 != 0.0))), 1.0, t4)
+        t42 = np.arctan((t37 / t41))
+        t43 = t42 + 1.2246467991473532e-16
+        t44 = np.where(t28, t42, t43 + 3.141592653589793)
+        t45 = np.where(t38, t44, t40 + 1.5707963267948966)
+        t46 = t45 / t37
+        t47 = np.where(t31, t33 * t46, t4)
+        t48 = np.where(t29, 0.0, t47)
+        t49 = np.where(t17, t20 * t24, t48)
+        t50 = np.where(t31, t34 * t46, t4)
+        t51 = np.where(t29, 0.0, t50)
+        t52 = np.where(t17, t21 * t24, t51)
+        t53 = np.where(t31, t35 * t46, t4)
+        t54 = np.where(t29, 0.0, t53)
+        t55 = np.where(t17, t22 * t24, t54)
+        t56 = t23 * (0.07692307692307693 - 0.06666666666666667 * t23)
+        t57 = t23 * (0.09090909090909091 - t56)
+        t58 = t23 * (0.1111111111111111 - t57)
+        t59 = t23 * (0.14285714285714285 - t58)
+        t60 = (
+            t23 * (0.2 - t59)
+            - t23
             * (
-                t57
-                - t21
+                t59
+                - t23
                 * (
-                    t56
-                    - t21
+                    t58
+                    - t23
                     * (
-                        t55
-                        - t21 * (t54 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
+                        t57
+                        - t23 * (t56 - t23 * ((0.13333333333333333) * t23 - 0.07692307692307693) - 0.09090909090909091)
                         - 0.1111111111111111
                     )
                     - 0.14285714285714285
@@ -563,290 +576,304 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
             )
             - 0.3333333333333333
         )
-        t59 = t18 * t58
-        t60 = t6 / t17 / t17
-        t61 = -q_ref_1
-        t62 = t61 * t1
-        t63 = t1 * q_ref_0
-        t64 = np.where(t16, 0.0, t63)
-        t65 = (t62 / t17) - t64 * t60
-        t66 = 2.0 * t18
-        t67 = 2.0 * t19
+        t61 = t20 * t60
+        t62 = t8 / t19 / t19
+        t63 = -q_ref_1
+        t64 = t3 * t63
+        t65 = t3 * q_ref_0
+        t66 = np.where(t18, 0.0, t65)
+        t67 = (t64 / t19) - t66 * t62
         t68 = 2.0 * t20
-        t69 = t10 / t17 / t17
-        t70 = -q_ref_2
-        t71 = t1 * t70
-        t72 = (t71 / t17) - t64 * t69
-        t73 = t14 / t17 / t17
-        t74 = -q_ref_3
-        t75 = t1 * t74
-        t76 = (t75 / t17) - t64 * t73
-        t77 = t65 * t66 + t72 * t67 + t76 * t68
-        t78 = np.where(t30, 0.0, t62)
-        t79 = t35 * t35
-        t80 = (0.5) / np.sqrt(t34)
-        t81 = 2.0 * t31
-        t82 = 2.0 * t32
+        t69 = 2.0 * t21
+        t70 = 2.0 * t22
+        t71 = t12 / t19 / t19
+        t72 = -q_ref_2
+        t73 = t72 * t3
+        t74 = (t73 / t19) - t66 * t71
+        t75 = t16 / t19 / t19
+        t76 = -q_ref_3
+        t77 = t3 * t76
+        t78 = (t77 / t19) - t66 * t75
+        t79 = t67 * t68 + t74 * t69 + t78 * t70
+        t80 = np.where(t32, 0.0, t64)
+        t81 = t37 * t37
+        t82 = (0.5) / np.sqrt(t36)
         t83 = 2.0 * t33
-        t84 = np.where(t30, 0.0, t71)
-        t85 = np.where(t30, 0.0, t75)
-        t86 = t78 * t81 + t84 * t82 + t85 * t83
-        t87 = t86 * t80
-        t88 = t87 / t79
-        t89 = t38 + 1.5707963267948966
-        t90 = (((t1 * t1) * (t0 * t0)) / t37 / t37) + 1.0
-        t91 = 1.0 / t90 / t37
-        t92 = np.where(t36, 0.0, t87)
-        t93 = ((t1 * t92 * t0) / t90 / t37 / t37) - t91 * t63
-        t94 = 1.0 + (t79 / t39 / t39)
-        t95 = t35 / t94 / t39 / t39
-        t96 = ~(t36 & (t2 != 0.0))
-        t97 = np.where(t96, 0.0, t63)
-        t98 = (t87 / t94 / t39) - t97 * t95
-        t99 = t98 / t35
-        t100 = t41 + 3.141592653589793
-        t101 = np.where(t26, t99 - t40 * t88, t99 - t88 * t100)
-        t102 = np.where(t36, t101, (t93 / t35) - t88 * t89)
-        t103 = np.where(t29, t31 * t102 + t78 * t44, t63)
-        t104 = np.where(t27, 0.0, t103)
-        t105 = np.where(t15, t65 * t22 + t77 * t59, t104)
-        t106 = t63
-        t107 = t1 * q_ref_1
-        t108 = np.where(t16, 0.0, t107)
-        t109 = (t106 / t17) - t108 * t60
-        t110 = t74
-        t111 = t1 * t110
-        t112 = (t111 / t17) - t108 * t69
-        t113 = t1 * q_ref_2
-        t114 = t113
-        t115 = (t114 / t17) - t108 * t73
-        t116 = t109 * t66 + t112 * t67 + t115 * t68
-        t117 = np.where(t30, 0.0, t106)
-        t118 = np.where(t30, 0.0, t111)
-        t119 = np.where(t30, 0.0, t114)
-        t120 = t117 * t81 + t118 * t82 + t119 * t83
-        t121 = t120 * t80
-        t122 = t121 / t79
-        t123 = np.where(t36, 0.0, t121)
-        t124 = ((t1 * t123 * t0) / t90 / t37 / t37) - t91 * t107
-        t125 = np.where(t96, 0.0, t107)
-        t126 = (t121 / t94 / t39) - t125 * t95
-        t127 = t126 / t35
-        t128 = np.where(t26, t127 - t40 * t122, t127 - t100 * t122)
-        t129 = np.where(t36, t128, (t124 / t35) - t89 * t122)
-        t130 = np.where(t29, t31 * t129 + t117 * t44, t107)
-        t131 = np.where(t27, 0.0, t130)
-        t132 = np.where(t15, t109 * t22 + t116 * t59, t131)
-        t133 = t1 * q_ref_3
-        t134 = t133
-        t135 = np.where(t16, 0.0, t113)
-        t136 = (t134 / t17) - t135 * t60
-        t137 = t106
-        t138 = (t137 / t17) - t135 * t69
-        t139 = t61
-        t140 = t1 * t139
-        t141 = (t140 / t17) - t135 * t73
-        t142 = t136 * t66 + t138 * t67 + t141 * t68
-        t143 = np.where(t30, 0.0, t134)
-        t144 = np.where(t30, 0.0, t137)
-        t145 = np.where(t30, 0.0, t140)
-        t146 = t143 * t81 + t144 * t82 + t145 * t83
-        t147 = t146 * t80
-        t148 = t147 / t79
-        t149 = np.where(t36, 0.0, t147)
-        t150 = ((t1 * t149 * t0) / t90 / t37 / t37) - t113 * t91
-        t151 = np.where(t96, 0.0, t113)
-        t152 = (t147 / t94 / t39) - t151 * t95
-        t153 = t152 / t35
-        t154 = np.where(t26, t153 - t40 * t148, t153 - t100 * t148)
-        t155 = np.where(t36, t154, (t150 / t35) - t89 * t148)
-        t156 = np.where(t29, t31 * t155 + t143 * t44, t113)
-        t157 = np.where(t27, 0.0, t156)
-        t158 = np.where(t15, t136 * t22 + t142 * t59, t157)
-        t159 = t70
-        t160 = t1 * t159
-        t161 = np.where(t16, 0.0, t133)
-        t162 = (t160 / t17) - t161 * t60
-        t163 = t107
-        t164 = (t163 / t17) - t161 * t69
-        t165 = t106
-        t166 = (t165 / t17) - t161 * t73
-        t167 = t162 * t66 + t164 * t67 + t166 * t68
-        t168 = np.where(t30, 0.0, t160)
-        t169 = np.where(t30, 0.0, t163)
-        t170 = np.where(t30, 0.0, t165)
-        t171 = t168 * t81 + t169 * t82 + t170 * t83
-        t172 = t171 * t80
-        t173 = t172 / t79
-        t174 = np.where(t36, 0.0, t172)
-        t175 = ((t1 * t174 * t0) / t90 / t37 / t37) - t91 * t133
-        t176 = np.where(t96, 0.0, t133)
-        t177 = (t172 / t94 / t39) - t176 * t95
-        t178 = t177 / t35
-        t179 = np.where(t26, t178 - t40 * t173, t178 - t100 * t173)
-        t180 = np.where(t36, t179, (t175 / t35) - t89 * t173)
-        t181 = np.where(t29, t31 * t180 + t168 * t44, t133)
-        t182 = np.where(t27, 0.0, t181)
-        t183 = np.where(t15, t162 * t22 + t167 * t59, t182)
-        t184 = t19 * t58
-        t185 = np.where(t29, t32 * t102 + t84 * t44, t63)
-        t186 = np.where(t27, 0.0, t185)
-        t187 = np.where(t15, t72 * t22 + t77 * t184, t186)
-        t188 = np.where(t29, t32 * t129 + t118 * t44, t107)
-        t189 = np.where(t27, 0.0, t188)
-        t190 = np.where(t15, t112 * t22 + t116 * t184, t189)
-        t191 = np.where(t29, t32 * t155 + t144 * t44, t113)
-        t192 = np.where(t27, 0.0, t191)
-        t193 = np.where(t15, t138 * t22 + t142 * t184, t192)
-        t194 = np.where(t29, t32 * t180 + t169 * t44, t133)
-        t195 = np.where(t27, 0.0, t194)
-        t196 = np.where(t15, t164 * t22 + t167 * t184, t195)
-        t197 = t20 * t58
-        t198 = np.where(t29, t33 * t102 + t85 * t44, t63)
-        t199 = np.where(t27, 0.0, t198)
-        t200 = np.where(t15, t76 * t22 + t77 * t197, t199)
-        t201 = np.where(t29, t33 * t129 + t119 * t44, t107)
-        t202 = np.where(t27, 0.0, t201)
-        t203 = np.where(t15, t115 * t22 + t116 * t197, t202)
-        t204 = np.where(t29, t33 * t155 + t145 * t44, t113)
-        t205 = np.where(t27, 0.0, t204)
-        t206 = np.where(t15, t141 * t22 + t142 * t197, t205)
-        t207 = np.where(t29, t33 * t180 + t170 * t44, t133)
-        t208 = np.where(t27, 0.0, t207)
-        t209 = np.where(t15, t166 * t22 + t167 * t197, t208)
-        t210 = t1 * q_1
-        t211 = t210
-        t212 = t1 * q_0
-        t213 = np.where(t16, 0.0, t212)
-        t214 = (t211 / t17) - t213 * t60
-        t215 = t1 * q_2
-        t216 = t215
-        t217 = (t216 / t17) - t213 * t69
-        t218 = t1 * q_3
+        t84 = 2.0 * t34
+        t85 = 2.0 * t35
+        t86 = np.where(t32, 0.0, t73)
+        t87 = np.where(t32, 0.0, t77)
+        t88 = t80 * t83 + t86 * t84 + t87 * t85
+        t89 = t88 * t82
+        t90 = t89 / t81
+        t91 = t40 + 1.5707963267948966
+        t92 = (((t3 * t3) * (t2 * t2)) / t39 / t39) + 1.0
+        t93 = 1.0 / t92 / t39
+        t94 = np.where(t38, 0.0, t89)
+        t95 = ((t3 * t94 * t2) / t92 / t39 / t39) - t93 * t65
+        t96 = 1.0 + (t81 / t41 / t41)
+        t97 = t37 / t96 / t41 / t41
+        t98 = ~(t38 & (t4 != 0.0))
+        t99 = np.where(t98, 0.0, t65)
+        t100 = (t89 / t96 / t41) - t99 * t97
+        t101 = t100 / t37
+        t102 = t43 + 3.141592653589793
+        t103 = np.where(t28, t101 - t42 * t90, t101 - t90 * t102)
+        t104 = np.where(t38, t103, (t95 / t37) - t90 * t91)
+        t105 = np.where(t31, t33 * t104 + t80 * t46, t65)
+        t106 = np.where(t29, 0.0, t105)
+        t107 = np.where(t17, t67 * t24 + t79 * t61, t106)
+        t108 = t65
+        t109 = t63
+        t110 = -t109
+        t111 = t3 * t110
+        t112 = np.where(t18, 0.0, t111)
+        t113 = (t108 / t19) - t112 * t62
+        t114 = t76
+        t115 = t3 * t114
+        t116 = (t115 / t19) - t112 * t71
+        t117 = t3 * q_ref_2
+        t118 = (t117 / t19) - t112 * t75
+        t119 = t113 * t68 + t116 * t69 + t118 * t70
+        t120 = np.where(t32, 0.0, t108)
+        t121 = np.where(t32, 0.0, t115)
+        t122 = np.where(t32, 0.0, t117)
+        t123 = t120 * t83 + t121 * t84 + t122 * t85
+        t124 = t123 * t82
+        t125 = t124 / t81
+        t126 = np.where(t38, 0.0, t124)
+        t127 = ((t3 * t126 * t2) / t92 / t39 / t39) - t111 * t93
+        t128 = np.where(t98, 0.0, t111)
+        t129 = (t124 / t96 / t41) - t128 * t97
+        t130 = t129 / t37
+        t131 = np.where(t28, t130 - t42 * t125, t130 - t102 * t125)
+        t132 = np.where(t38, t131, (t127 / t37) - t91 * t125)
+        t133 = np.where(t31, t33 * t132 + t120 * t46, t111)
+        t134 = np.where(t29, 0.0, t133)
+        t135 = np.where(t17, t113 * t24 + t119 * t61, t134)
+        t136 = t3 * q_ref_3
+        t137 = t136
+        t138 = t72
+        t139 = -t138
+        t140 = t3 * t139
+        t141 = np.where(t18, 0.0, t140)
+        t142 = (t137 / t19) - t141 * t62
+        t143 = t108
+        t144 = (t143 / t19) - t141 * t71
+        t145 = t63
+        t146 = t3 * t145
+        t147 = (t146 / t19) - t141 * t75
+        t148 = t142 * t68 + t144 * t69 + t147 * t70
+        t149 = np.where(t32, 0.0, t137)
+        t150 = np.where(t32, 0.0, t143)
+        t151 = np.where(t32, 0.0, t146)
+        t152 = t149 * t83 + t150 * t84 + t151 * t85
+        t153 = t152 * t82
+        t154 = t153 / t81
+        t155 = np.where(t38, 0.0, t153)
+        t156 = ((t3 * t155 * t2) / t92 / t39 / t39) - t140 * t93
+        t157 = np.where(t98, 0.0, t140)
+        t158 = (t153 / t96 / t41) - t157 * t97
+        t159 = t158 / t37
+        t160 = np.where(t28, t159 - t42 * t154, t159 - t102 * t154)
+        t161 = np.where(t38, t160, (t156 / t37) - t91 * t154)
+        t162 = np.where(t31, t33 * t161 + t149 * t46, t140)
+        t163 = np.where(t29, 0.0, t162)
+        t164 = np.where(t17, t142 * t24 + t148 * t61, t163)
+        t165 = t72
+        t166 = t3 * t165
+        t167 = np.where(t18, 0.0, t136)
+        t168 = (t166 / t19) - t167 * t62
+        t169 = t63
+        t170 = -t169
+        t171 = t170 * t3
+        t172 = (t171 / t19) - t167 * t71
+        t173 = t108
+        t174 = (t173 / t19) - t167 * t75
+        t175 = t168 * t68 + t172 * t69 + t174 * t70
+        t176 = np.where(t32, 0.0, t166)
+        t177 = np.where(t32, 0.0, t171)
+        t178 = np.where(t32, 0.0, t173)
+        t179 = t176 * t83 + t177 * t84 + t178 * t85
+        t180 = t179 * t82
+        t181 = t180 / t81
+        t182 = np.where(t38, 0.0, t180)
+        t183 = ((t3 * t182 * t2) / t92 / t39 / t39) - t93 * t136
+        t184 = np.where(t98, 0.0, t136)
+        t185 = (t180 / t96 / t41) - t184 * t97
+        t186 = t185 / t37
+        t187 = np.where(t28, t186 - t42 * t181, t186 - t102 * t181)
+        t188 = np.where(t38, t187, (t183 / t37) - t91 * t181)
+        t189 = np.where(t31, t33 * t188 + t176 * t46, t136)
+        t190 = np.where(t29, 0.0, t189)
+        t191 = np.where(t17, t168 * t24 + t175 * t61, t190)
+        t192 = t21 * t60
+        t193 = np.where(t31, t34 * t104 + t86 * t46, t65)
+        t194 = np.where(t29, 0.0, t193)
+        t195 = np.where(t17, t74 * t24 + t79 * t192, t194)
+        t196 = np.where(t31, t34 * t132 + t121 * t46, t111)
+        t197 = np.where(t29, 0.0, t196)
+        t198 = np.where(t17, t116 * t24 + t119 * t192, t197)
+        t199 = np.where(t31, t34 * t161 + t150 * t46, t140)
+        t200 = np.where(t29, 0.0, t199)
+        t201 = np.where(t17, t144 * t24 + t148 * t192, t200)
+        t202 = np.where(t31, t34 * t188 + t177 * t46, t136)
+        t203 = np.where(t29, 0.0, t202)
+        t204 = np.where(t17, t172 * t24 + t175 * t192, t203)
+        t205 = t22 * t60
+        t206 = np.where(t31, t35 * t104 + t87 * t46, t65)
+        t207 = np.where(t29, 0.0, t206)
+        t208 = np.where(t17, t78 * t24 + t79 * t205, t207)
+        t209 = np.where(t31, t35 * t132 + t122 * t46, t111)
+        t210 = np.where(t29, 0.0, t209)
+        t211 = np.where(t17, t118 * t24 + t119 * t205, t210)
+        t212 = np.where(t31, t35 * t161 + t151 * t46, t140)
+        t213 = np.where(t29, 0.0, t212)
+        t214 = np.where(t17, t147 * t24 + t148 * t205, t213)
+        t215 = np.where(t31, t35 * t188 + t178 * t46, t136)
+        t216 = np.where(t29, 0.0, t215)
+        t217 = np.where(t17, t174 * t24 + t175 * t205, t216)
+        t218 = t3 * q_1
         t219 = t218
-        t220 = (t219 / t17) - t213 * t73
-        t221 = t214 * t66 + t217 * t67 + t220 * t68
-        t222 = np.where(t30, 0.0, t211)
-        t223 = np.where(t30, 0.0, t216)
-        t224 = np.where(t30, 0.0, t219)
-        t225 = t222 * t81 + t223 * t82 + t224 * t83
-        t226 = t225 * t80
-        t227 = t226 / t79
-        t228 = np.where(t36, 0.0, t226)
-        t229 = ((t1 * t228 * t0) / t90 / t37 / t37) - t212 * t91
-        t230 = np.where(t96, 0.0, t212)
-        t231 = (t226 / t94 / t39) - t230 * t95
-        t232 = t231 / t35
-        t233 = np.where(t26, t232 - t40 * t227, t232 - t100 * t227)
-        t234 = np.where(t36, t233, (t229 / t35) - t89 * t227)
-        t235 = np.where(t29, t31 * t234 + t222 * t44, t212)
-        t236 = np.where(t27, 0.0, t235)
-        t237 = np.where(t15, t214 * t22 + t221 * t59, t236)
-        t238 = -q_0
-        t239 = t238 * t1
-        t240 = np.where(t16, 0.0, t210)
-        t241 = (t239 / t17) - t240 * t60
-        t242 = t219
-        t243 = (t242 / t17) - t240 * t69
-        t244 = -q_2
-        t245 = t1 * t244
-        t246 = (t245 / t17) - t240 * t73
-        t247 = t241 * t66 + t243 * t67 + t246 * t68
-        t248 = np.where(t30, 0.0, t239)
-        t249 = np.where(t30, 0.0, t242)
-        t250 = np.where(t30, 0.0, t245)
-        t251 = t248 * t81 + t249 * t82 + t250 * t83
-        t252 = t251 * t80
-        t253 = t252 / t79
-        t254 = np.where(t36, 0.0, t252)
-        t255 = ((t1 * t254 * t0) / t90 / t37 / t37) - t91 * t210
-        t256 = np.where(t96, 0.0, t210)
-        t257 = (t252 / t94 / t39) - t256 * t95
-        t258 = t257 / t35
-        t259 = np.where(t26, t258 - t40 * t253, t258 - t100 * t253)
-        t260 = np.where(t36, t259, (t255 / t35) - t89 * t253)
-        t261 = np.where(t29, t31 * t260 + t248 * t44, t210)
-        t262 = np.where(t27, 0.0, t261)
-        t263 = np.where(t15, t241 * t22 + t247 * t59, t262)
-        t264 = -q_3
-        t265 = t1 * t264
-        t266 = np.where(t16, 0.0, t215)
-        t267 = (t265 / t17) - t266 * t60
-        t268 = t238
-        t269 = t1 * t268
-        t270 = (t269 / t17) - t266 * t69
-        t271 = t211
-        t272 = (t271 / t17) - t266 * t73
-        t273 = t267 * t66 + t270 * t67 + t272 * t68
-        t274 = np.where(t30, 0.0, t265)
-        t275 = np.where(t30, 0.0, t269)
-        t276 = np.where(t30, 0.0, t271)
-        t277 = t274 * t81 + t275 * t82 + t276 * t83
-        t278 = t277 * t80
-        t279 = t278 / t79
-        t280 = np.where(t36, 0.0, t278)
-        t281 = ((t1 * t280 * t0) / t90 / t37 / t37) - t91 * t215
-        t282 = np.where(t96, 0.0, t215)
-        t283 = (t278 / t94 / t39) - t282 * t95
-        t284 = t283 / t35
-        t285 = np.where(t26, t284 - t40 * t279, t284 - t100 * t279)
-        t286 = np.where(t36, t285, (t281 / t35) - t89 * t279)
-        t287 = np.where(t29, t31 * t286 + t274 * t44, t215)
-        t288 = np.where(t27, 0.0, t287)
-        t289 = np.where(t15, t267 * t22 + t273 * t59, t288)
-        t290 = t216
-        t291 = np.where(t16, 0.0, t218)
-        t292 = (t290 / t17) - t291 * t60
-        t293 = -q_1
-        t294 = t1 * t293
-        t295 = (t294 / t17) - t291 * t69
-        t296 = t238
-        t297 = t1 * t296
-        t298 = (t297 / t17) - t291 * t73
-        t299 = t292 * t66 + t295 * t67 + t298 * t68
-        t300 = np.where(t30, 0.0, t290)
-        t301 = np.where(t30, 0.0, t294)
-        t302 = np.where(t30, 0.0, t297)
-        t303 = t300 * t81 + t301 * t82 + t302 * t83
-        t304 = t303 * t80
-        t305 = t304 / t79
-        t306 = np.where(t36, 0.0, t304)
-        t307 = ((t1 * t306 * t0) / t90 / t37 / t37) - t91 * t218
-        t308 = np.where(t96, 0.0, t218)
-        t309 = (t304 / t94 / t39) - t308 * t95
-        t310 = t309 / t35
-        t311 = np.where(t26, t310 - t40 * t305, t310 - t100 * t305)
-        t312 = np.where(t36, t311, (t307 / t35) - t89 * t305)
-        t313 = np.where(t29, t31 * t312 + t300 * t44, t218)
-        t314 = np.where(t27, 0.0, t313)
-        t315 = np.where(t15, t292 * t22 + t299 * t59, t314)
-        t316 = np.where(t29, t32 * t234 + t223 * t44, t212)
-        t317 = np.where(t27, 0.0, t316)
-        t318 = np.where(t15, t217 * t22 + t221 * t184, t317)
-        t319 = np.where(t29, t32 * t260 + t249 * t44, t210)
-        t320 = np.where(t27, 0.0, t319)
-        t321 = np.where(t15, t243 * t22 + t247 * t184, t320)
-        t322 = np.where(t29, t32 * t286 + t275 * t44, t215)
-        t323 = np.where(t27, 0.0, t322)
-        t324 = np.where(t15, t270 * t22 + t273 * t184, t323)
-        t325 = np.where(t29, t32 * t312 + t301 * t44, t218)
-        t326 = np.where(t27, 0.0, t325)
-        t327 = np.where(t15, t295 * t22 + t299 * t184, t326)
-        t328 = np.where(t29, t33 * t234 + t224 * t44, t212)
-        t329 = np.where(t27, 0.0, t328)
-        t330 = np.where(t15, t220 * t22 + t221 * t197, t329)
-        t331 = np.where(t29, t33 * t260 + t250 * t44, t210)
-        t332 = np.where(t27, 0.0, t331)
-        t333 = np.where(t15, t246 * t22 + t247 * t197, t332)
-        t334 = np.where(t29, t33 * t286 + t276 * t44, t215)
-        t335 = np.where(t27, 0.0, t334)
-        t336 = np.where(t15, t272 * t22 + t273 * t197, t335)
-        t337 = np.where(t29, t33 * t312 + t302 * t44, t218)
-        t338 = np.where(t27, 0.0, t337)
-        t339 = np.where(t15, t298 * t22 + t299 * t197, t338)
+        t220 = t3 * q_0
+        t221 = np.where(t18, 0.0, t220)
+        t222 = (t219 / t19) - t221 * t62
+        t223 = t3 * q_2
+        t224 = t223
+        t225 = (t224 / t19) - t221 * t71
+        t226 = t3 * q_3
+        t227 = t226
+        t228 = (t227 / t19) - t221 * t75
+        t229 = t222 * t68 + t225 * t69 + t228 * t70
+        t230 = np.where(t32, 0.0, t219)
+        t231 = np.where(t32, 0.0, t224)
+        t232 = np.where(t32, 0.0, t227)
+        t233 = t230 * t83 + t231 * t84 + t232 * t85
+        t234 = t233 * t82
+        t235 = t234 / t81
+        t236 = np.where(t38, 0.0, t234)
+        t237 = ((t3 * t236 * t2) / t92 / t39 / t39) - t220 * t93
+        t238 = np.where(t98, 0.0, t220)
+        t239 = (t234 / t96 / t41) - t238 * t97
+        t240 = t239 / t37
+        t241 = np.where(t28, t240 - t42 * t235, t240 - t102 * t235)
+        t242 = np.where(t38, t241, (t237 / t37) - t91 * t235)
+        t243 = np.where(t31, t33 * t242 + t230 * t46, t220)
+        t244 = np.where(t29, 0.0, t243)
+        t245 = np.where(t17, t222 * t24 + t229 * t61, t244)
+        t246 = -q_0
+        t247 = t3 * t246
+        t248 = -q_1
+        t249 = -t248
+        t250 = t3 * t249
+        t251 = np.where(t18, 0.0, t250)
+        t252 = (t247 / t19) - t251 * t62
+        t253 = -q_3
+        t254 = -t253
+        t255 = t254 * t3
+        t256 = (t255 / t19) - t251 * t71
+        t257 = -q_2
+        t258 = t3 * t257
+        t259 = (t258 / t19) - t251 * t75
+        t260 = t252 * t68 + t256 * t69 + t259 * t70
+        t261 = np.where(t32, 0.0, t247)
+        t262 = np.where(t32, 0.0, t255)
+        t263 = np.where(t32, 0.0, t258)
+        t264 = t261 * t83 + t262 * t84 + t263 * t85
+        t265 = t264 * t82
+        t266 = t265 / t81
+        t267 = np.where(t38, 0.0, t265)
+        t268 = ((t3 * t267 * t2) / t92 / t39 / t39) - t250 * t93
+        t269 = np.where(t98, 0.0, t250)
+        t270 = (t265 / t96 / t41) - t269 * t97
+        t271 = t270 / t37
+        t272 = np.where(t28, t271 - t42 * t266, t271 - t102 * t266)
+        t273 = np.where(t38, t272, (t268 / t37) - t91 * t266)
+        t274 = np.where(t31, t33 * t273 + t261 * t46, t250)
+        t275 = np.where(t29, 0.0, t274)
+        t276 = np.where(t17, t252 * t24 + t260 * t61, t275)
+        t277 = t253
+        t278 = t3 * t277
+        t279 = t257
+        t280 = -t279
+        t281 = t3 * t280
+        t282 = np.where(t18, 0.0, t281)
+        t283 = (t278 / t19) - t282 * t62
+        t284 = t246
+        t285 = t284 * t3
+        t286 = (t285 / t19) - t282 * t71
+        t287 = t219
+        t288 = (t287 / t19) - t282 * t75
+        t289 = t283 * t68 + t286 * t69 + t288 * t70
+        t290 = np.where(t32, 0.0, t278)
+        t291 = np.where(t32, 0.0, t285)
+        t292 = np.where(t32, 0.0, t287)
+        t293 = t290 * t83 + t291 * t84 + t292 * t85
+        t294 = t293 * t82
+        t295 = t294 / t81
+        t296 = np.where(t38, 0.0, t294)
+        t297 = ((t3 * t296 * t2) / t92 / t39 / t39) - t281 * t93
+        t298 = np.where(t98, 0.0, t281)
+        t299 = (t294 / t96 / t41) - t298 * t97
+        t300 = t299 / t37
+        t301 = np.where(t28, t300 - t42 * t295, t300 - t102 * t295)
+        t302 = np.where(t38, t301, (t297 / t37) - t91 * t295)
+        t303 = np.where(t31, t33 * t302 + t290 * t46, t281)
+        t304 = np.where(t29, 0.0, t303)
+        t305 = np.where(t17, t283 * t24 + t289 * t61, t304)
+        t306 = t224
+        t307 = np.where(t18, 0.0, t226)
+        t308 = (t306 / t19) - t307 * t62
+        t309 = t248
+        t310 = t3 * t309
+        t311 = (t310 / t19) - t307 * t71
+        t312 = t246
+        t313 = t3 * t312
+        t314 = (t313 / t19) - t307 * t75
+        t315 = t308 * t68 + t311 * t69 + t314 * t70
+        t316 = np.where(t32, 0.0, t306)
+        t317 = np.where(t32, 0.0, t310)
+        t318 = np.where(t32, 0.0, t313)
+        t319 = t316 * t83 + t317 * t84 + t318 * t85
+        t320 = t319 * t82
+        t321 = t320 / t81
+        t322 = np.where(t38, 0.0, t320)
+        t323 = ((t3 * t322 * t2) / t92 / t39 / t39) - t226 * t93
+        t324 = np.where(t98, 0.0, t226)
+        t325 = (t320 / t96 / t41) - t324 * t97
+        t326 = t325 / t37
+        t327 = np.where(t28, t326 - t42 * t321, t326 - t102 * t321)
+        t328 = np.where(t38, t327, (t323 / t37) - t91 * t321)
+        t329 = np.where(t31, t33 * t328 + t316 * t46, t226)
+        t330 = np.where(t29, 0.0, t329)
+        t331 = np.where(t17, t308 * t24 + t315 * t61, t330)
+        t332 = np.where(t31, t34 * t242 + t231 * t46, t220)
+        t333 = np.where(t29, 0.0, t332)
+        t334 = np.where(t17, t225 * t24 + t229 * t192, t333)
+        t335 = np.where(t31, t34 * t273 + t262 * t46, t250)
+        t336 = np.where(t29, 0.0, t335)
+        t337 = np.where(t17, t256 * t24 + t260 * t192, t336)
+        t338 = np.where(t31, t34 * t302 + t291 * t46, t281)
+        t339 = np.where(t29, 0.0, t338)
+        t340 = np.where(t17, t286 * t24 + t289 * t192, t339)
+        t341 = np.where(t31, t34 * t328 + t317 * t46, t226)
+        t342 = np.where(t29, 0.0, t341)
+        t343 = np.where(t17, t311 * t24 + t315 * t192, t342)
+        t344 = np.where(t31, t35 * t242 + t232 * t46, t220)
+        t345 = np.where(t29, 0.0, t344)
+        t346 = np.where(t17, t228 * t24 + t229 * t205, t345)
+        t347 = np.where(t31, t35 * t273 + t263 * t46, t250)
+        t348 = np.where(t29, 0.0, t347)
+        t349 = np.where(t17, t259 * t24 + t260 * t205, t348)
+        t350 = np.where(t31, t35 * t302 + t292 * t46, t281)
+        t351 = np.where(t29, 0.0, t350)
+        t352 = np.where(t17, t288 * t24 + t289 * t205, t351)
+        t353 = np.where(t31, t35 * t328 + t318 * t46, t226)
+        t354 = np.where(t29, 0.0, t353)
+        t355 = np.where(t17, t314 * t24 + t315 * t205, t354)
         ok = (
-            (t34 >= 8.636168555094445e-78)
-            & (t34 <= 1.157920892373162e77)
+            (t36 >= 8.636168555094445e-78)
+            & (t36 <= 1.157920892373162e77)
             & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
             & (
                 (q_ref_0 * q_ref_0) + (q_ref_1 * q_ref_1) + (q_ref_2 * q_ref_2) + (q_ref_3 * q_ref_3)
@@ -854,41 +881,41 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
             )
         )
         return (
-            pack(shape, (3,), [2.0 * t47, 2.0 * t50, 2.0 * t53]),
+            pack(shape, (3,), [2.0 * t49, 2.0 * t52, 2.0 * t55]),
             pack(
                 shape,
                 (3, 4),
                 [
-                    2.0 * t105,
-                    2.0 * t132,
-                    2.0 * t158,
-                    2.0 * t183,
-                    2.0 * t187,
-                    2.0 * t190,
-                    2.0 * t193,
-                    2.0 * t196,
-                    2.0 * t200,
-                    2.0 * t203,
-                    2.0 * t206,
-                    2.0 * t209,
+                    2.0 * t107,
+                    2.0 * t135,
+                    2.0 * t164,
+                    2.0 * t191,
+                    2.0 * t195,
+                    2.0 * t198,
+                    2.0 * t201,
+                    2.0 * t204,
+                    2.0 * t208,
+                    2.0 * t211,
+                    2.0 * t214,
+                    2.0 * t217,
                 ],
             ),
             pack(
                 shape,
                 (3, 4),
                 [
-                    2.0 * t237,
-                    2.0 * t263,
-                    2.0 * t289,
-                    2.0 * t315,
-                    2.0 * t318,
-                    2.0 * t321,
-                    2.0 * t324,
-                    2.0 * t327,
-                    2.0 * t330,
-                    2.0 * t333,
-                    2.0 * t336,
-                    2.0 * t339,
+                    2.0 * t245,
+                    2.0 * t276,
+                    2.0 * t305,
+                    2.0 * t331,
+                    2.0 * t334,
+                    2.0 * t337,
+                    2.0 * t340,
+                    2.0 * t343,
+                    2.0 * t346,
+                    2.0 * t349,
+                    2.0 * t352,
+                    2.0 * t355,
                 ],
             ),
         ), ok
@@ -904,105 +931,107 @@ def _attitude_error_rotvec__full(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
-        t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = t1 * t0
-        t3 = q_1 * q_ref_0 - q_0 * q_ref_1
-        t4 = q_2 * q_ref_3 - q_3 * q_ref_2
-        t5 = t3 + t4
-        t6 = t1 * t5
-        t7 = q_2 * q_ref_0 - q_0 * q_ref_2
-        t8 = q_3 * q_ref_1 - q_1 * q_ref_3
-        t9 = t7 + t8
-        t10 = t1 * t9
-        t11 = q_3 * q_ref_0 - q_0 * q_ref_3
-        t12 = q_1 * q_ref_2 - q_2 * q_ref_1
-        t13 = t11 + t12
-        t14 = t1 * t13
-        t15 = (t2 > 0.0) & (t2 > 40.0 * np.abs(t6)) & (t2 > 40.0 * np.abs(t10)) & (t2 > 40.0 * np.abs(t14))
-        t16 = ~t15
-        t17 = np.where(t16, 1.0, t2)
-        t18 = t6 / t17
-        t19 = t10 / t17
-        t20 = t14 / t17
-        t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
-        t22 = 1.0 - t21 * (
+        t0 = q_0 * q_ref_0 + q_3 * q_ref_3
+        t1 = -q_1 * q_ref_1 - q_2 * q_ref_2
+        t2 = t0 - t1
+        t3 = np.where((t2 < 0.0), -1.0, 1.0)
+        t4 = t3 * t2
+        t5 = q_1 * q_ref_0 + q_2 * q_ref_3
+        t6 = -q_0 * q_ref_1 - q_3 * q_ref_2
+        t7 = t5 + t6
+        t8 = t3 * t7
+        t9 = q_2 * q_ref_0 - q_1 * q_ref_3
+        t10 = q_0 * q_ref_2 - q_3 * q_ref_1
+        t11 = t9 - t10
+        t12 = t11 * t3
+        t13 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t14 = q_1 * q_ref_2 - q_2 * q_ref_1
+        t15 = t13 + t14
+        t16 = t15 * t3
+        t17 = (t4 > 0.0) & (t4 > 40.0 * np.abs(t8)) & (t4 > 40.0 * np.abs(t12)) & (t4 > 40.0 * np.abs(t16))
+        t18 = ~t17
+        t19 = np.where(t18, 1.0, t4)
+        t20 = t8 / t19
+        t21 = t12 / t19
+        t22 = t16 / t19
+        t23 = (t20 * t20) + (t21 * t21) + (t22 * t22)
+        t24 = 1.0 - t23 * (
             0.3333333333333333
-            - t21
+            - t23
             * (
                 0.2
-                - t21
+                - t23
                 * (
                     0.14285714285714285
-                    - t21
+                    - t23
                     * (
                         0.1111111111111111
-                        - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                        - t23 * (0.09090909090909091 - t23 * (0.07692307692307693 - 0.06666666666666667 * t23))
                     )
                 )
             )
         )
-        t23 = t6 == 0.0
-        t24 = t10 == 0.0
-        t25 = t14 == 0.0
-        t26 = t23 & t24 & t25 & (t2 >= 0.0)
-        t27 = ~(t23 & t24 & t25)
-        t28 = ~(t16 & t27)
-        t29 = np.where(t28, 1.0, t6)
-        t30 = np.abs(t29)
-        t31 = np.where(t28, 0.0, t10)
+        t25 = t8 == 0.0
+        t26 = t12 == 0.0
+        t27 = t16 == 0.0
+        t28 = t25 & t26 & t27 & (t4 >= 0.0)
+        t29 = ~(t25 & t26 & t27)
+        t30 = ~(t18 & t29)
+        t31 = np.where(t30, 1.0, t8)
         t32 = np.abs(t31)
-        t33 = np.where(t28, 0.0, t14)
+        t33 = np.where(t30, 0.0, t12)
         t34 = np.abs(t33)
-        t35 = np.where(
-            ((t32 > 3.273390607896142e150) | (t34 > 3.273390607896142e150) | (t30 > 3.273390607896142e150)),
+        t35 = np.where(t30, 0.0, t16)
+        t36 = np.abs(t35)
+        t37 = np.where(
+            ((t34 > 3.273390607896142e150) | (t36 > 3.273390607896142e150) | (t32 > 3.273390607896142e150)),
             4.1223352125421653e-230,
             1.0,
         )
-        t36 = np.where(
+        t38 = np.where(
             (
-                (t32 < 3.054936363499605e-151)
-                & (t34 < 3.054936363499605e-151)
-                & (t30 < 3.054936363499605e-151)
-                & (~((t29 == 0.0) & (t31 == 0.0) & (t33 == 0.0)))
+                (t34 < 3.054936363499605e-151)
+                & (t36 < 3.054936363499605e-151)
+                & (t32 < 3.054936363499605e-151)
+                & (~((t31 == 0.0) & (t33 == 0.0) & (t35 == 0.0)))
             ),
             8.139666055761541e236,
-            t35,
+            t37,
         )
-        t37 = t29 * t36
-        t38 = t31 * t36
-        t39 = t33 * t36
-        t40 = np.hypot(np.hypot(t37, t38), t39)
-        t41 = np.arctan2((t40 / t36), t2)
-        t42 = t27 | (t2 >= -1.7976931348623157e308) | (t2 <= 1.7976931348623157e308)
-        t43 = t37 / t40
-        t44 = np.where(t42, t43 * t41, t2)
-        t45 = np.where(t26, 0.0, t44)
-        t46 = np.where(t15, t18 * t22, t45)
-        t47 = t38 / t40
-        t48 = np.where(t42, t47 * t41, t2)
-        t49 = np.where(t26, 0.0, t48)
-        t50 = np.where(t15, t19 * t22, t49)
-        t51 = t39 / t40
-        t52 = np.where(t42, t51 * t41, t2)
-        t53 = np.where(t26, 0.0, t52)
-        t54 = np.where(t15, t20 * t22, t53)
-        t55 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
-        t56 = t21 * (0.09090909090909091 - t55)
-        t57 = t21 * (0.1111111111111111 - t56)
-        t58 = t21 * (0.14285714285714285 - t57)
-        t59 = (
-            t21 * (0.2 - t58)
-            - t21
+        t39 = t31 * t38
+        t40 = t33 * t38
+        t41 = t35 * t38
+        t42 = np.hypot(np.hypot(t39, t40), t41)
+        t43 = np.arctan2((t42 / t38), t4)
+        t44 = t29 | (t4 >= -1.7976931348623157e308) | (t4 <= 1.7976931348623157e308)
+        t45 = t39 / t42
+        t46 = np.where(t44, t45 * t43, t4)
+        t47 = np.where(t28, 0.0, t46)
+        t48 = np.where(t17, t20 * t24, t47)
+        t49 = t40 / t42
+        t50 = np.where(t44, t49 * t43, t4)
+        t51 = np.where(t28, 0.0, t50)
+        t52 = np.where(t17, t21 * t24, t51)
+        t53 = t41 / t42
+        t54 = np.where(t44, t53 * t43, t4)
+        t55 = np.where(t28, 0.0, t54)
+        t56 = np.where(t17, t22 * t24, t55)
+        t57 = t23 * (0.07692307692307693 - 0.06666666666666667 * t23)
+        t58 = t23 * (0.09090909090909091 - t57)
+        t59 = t23 * (0.1111111111111111 - t58)
+        t60 = t23 * (0.14285714285714285 - t59)
+        t61 = (
+            t23 * (0.2 - t60)
+            - t23
             * (
-                t58
-                - t21
+                t60
+                - t23
                 * (
-                    t57
-                    - t21
+                    t59
+                    - t23
                     * (
-                        t56
-                        - t21 * (t55 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
+                        t58
+                        - t23 * (t57 - t23 * ((0.13333333333333333) * t23 - 0.07692307692307693) - 0.09090909090909091)
                         - 0.1111111111111111
                     )
                     - 0.14285714285714285
@@ -1011,302 +1040,316 @@ def _attitude_error_rotvec__full(shape, q, q_ref):
             )
             - 0.3333333333333333
         )
-        t60 = t18 * t59
-        t61 = t6 / t17 / t17
-        t62 = -q_ref_1
-        t63 = t62 * t1
-        t64 = t1 * q_ref_0
-        t65 = np.where(t16, 0.0, t64)
-        t66 = (t63 / t17) - t65 * t61
-        t67 = 2.0 * t18
-        t68 = 2.0 * t19
+        t62 = t20 * t61
+        t63 = t8 / t19 / t19
+        t64 = -q_ref_1
+        t65 = t3 * t64
+        t66 = t3 * q_ref_0
+        t67 = np.where(t18, 0.0, t66)
+        t68 = (t65 / t19) - t67 * t63
         t69 = 2.0 * t20
-        t70 = t10 / t17 / t17
-        t71 = -q_ref_2
-        t72 = t1 * t71
-        t73 = (t72 / t17) - t65 * t70
-        t74 = t14 / t17 / t17
-        t75 = -q_ref_3
-        t76 = t1 * t75
-        t77 = (t76 / t17) - t65 * t74
-        t78 = t66 * t67 + t73 * t68 + t77 * t69
-        t79 = t40 * t40
-        t80 = 1.0 / t36 / ((t1 * t1) * (t0 * t0) + (t79 / t36 / t36))
-        t81 = t43 * t80
-        t82 = t2
-        t83 = t81 * t82
-        t84 = t40 * t81
-        t85 = np.where(t28, 0.0, t63)
-        t86 = t85 * t36
-        t87 = np.where(t28, 0.0, t72)
-        t88 = t87 * t36
-        t89 = np.where(t28, 0.0, t76)
-        t90 = t89 * t36
-        t91 = ((t37 * t86) / t40) + ((t38 * t88) / t40) + ((t39 * t90) / t40)
-        t92 = t37 / t79
-        t93 = (t86 / t40) - t91 * t92
-        t94 = np.where(t42, t91 * t83 + t93 * t41 - t84 * t64, t64)
-        t95 = np.where(t26, 0.0, t94)
-        t96 = np.where(t15, t66 * t22 + t78 * t60, t95)
-        t97 = t64
-        t98 = t1 * q_ref_1
-        t99 = np.where(t16, 0.0, t98)
-        t100 = (t97 / t17) - t99 * t61
-        t101 = t75
-        t102 = t1 * t101
-        t103 = (t102 / t17) - t99 * t70
-        t104 = t1 * q_ref_2
-        t105 = t104
-        t106 = (t105 / t17) - t99 * t74
-        t107 = t100 * t67 + t103 * t68 + t106 * t69
-        t108 = np.where(t28, 0.0, t97)
-        t109 = t108 * t36
-        t110 = np.where(t28, 0.0, t102)
-        t111 = t110 * t36
-        t112 = np.where(t28, 0.0, t105)
-        t113 = t112 * t36
-        t114 = ((t37 * t109) / t40) + ((t38 * t111) / t40) + ((t39 * t113) / t40)
-        t115 = (t109 / t40) - t114 * t92
-        t116 = np.where(t42, t114 * t83 + t115 * t41 - t84 * t98, t98)
-        t117 = np.where(t26, 0.0, t116)
-        t118 = np.where(t15, t100 * t22 + t107 * t60, t117)
-        t119 = t1 * q_ref_3
-        t120 = t119
-        t121 = np.where(t16, 0.0, t104)
-        t122 = (t120 / t17) - t121 * t61
-        t123 = t97
-        t124 = (t123 / t17) - t121 * t70
-        t125 = t62
-        t126 = t1 * t125
-        t127 = (t126 / t17) - t121 * t74
-        t128 = t122 * t67 + t124 * t68 + t127 * t69
-        t129 = np.where(t28, 0.0, t120)
-        t130 = t129 * t36
-        t131 = np.where(t28, 0.0, t123)
-        t132 = t131 * t36
-        t133 = np.where(t28, 0.0, t126)
-        t134 = t133 * t36
-        t135 = ((t37 * t130) / t40) + ((t38 * t132) / t40) + ((t39 * t134) / t40)
-        t136 = (t130 / t40) - t135 * t92
-        t137 = np.where(t42, t135 * t83 + t136 * t41 - t104 * t84, t104)
-        t138 = np.where(t26, 0.0, t137)
-        t139 = np.where(t15, t122 * t22 + t128 * t60, t138)
-        t140 = t71
-        t141 = t1 * t140
-        t142 = np.where(t16, 0.0, t119)
-        t143 = (t141 / t17) - t142 * t61
-        t144 = t98
-        t145 = (t144 / t17) - t142 * t70
-        t146 = t97
-        t147 = (t146 / t17) - t142 * t74
-        t148 = t143 * t67 + t145 * t68 + t147 * t69
-        t149 = np.where(t28, 0.0, t141)
-        t150 = t149 * t36
-        t151 = np.where(t28, 0.0, t144)
-        t152 = t151 * t36
-        t153 = np.where(t28, 0.0, t146)
-        t154 = t153 * t36
-        t155 = ((t37 * t150) / t40) + ((t38 * t152) / t40) + ((t39 * t154) / t40)
-        t156 = (t150 / t40) - t155 * t92
-        t157 = np.where(t42, t155 * t83 + t156 * t41 - t84 * t119, t119)
-        t158 = np.where(t26, 0.0, t157)
-        t159 = np.where(t15, t143 * t22 + t148 * t60, t158)
-        t160 = t19 * t59
-        t161 = t47 * t80
-        t162 = t82 * t161
-        t163 = t40 * t161
-        t164 = t38 / t79
-        t165 = (t88 / t40) - t91 * t164
-        t166 = np.where(t42, t91 * t162 + t165 * t41 - t64 * t163, t64)
-        t167 = np.where(t26, 0.0, t166)
-        t168 = np.where(t15, t73 * t22 + t78 * t160, t167)
-        t169 = (t111 / t40) - t114 * t164
-        t170 = np.where(t42, t114 * t162 + t169 * t41 - t163 * t98, t98)
-        t171 = np.where(t26, 0.0, t170)
-        t172 = np.where(t15, t103 * t22 + t107 * t160, t171)
-        t173 = (t132 / t40) - t135 * t164
-        t174 = np.where(t42, t135 * t162 + t173 * t41 - t104 * t163, t104)
-        t175 = np.where(t26, 0.0, t174)
-        t176 = np.where(t15, t124 * t22 + t128 * t160, t175)
-        t177 = (t152 / t40) - t155 * t164
-        t178 = np.where(t42, t155 * t162 + t177 * t41 - t163 * t119, t119)
-        t179 = np.where(t26, 0.0, t178)
-        t180 = np.where(t15, t145 * t22 + t148 * t160, t179)
-        t181 = t20 * t59
-        t182 = t51 * t80
-        t183 = t82 * t182
-        t184 = t40 * t182
-        t185 = t39 / t79
-        t186 = (t90 / t40) - t91 * t185
-        t187 = np.where(t42, t91 * t183 + t186 * t41 - t64 * t184, t64)
-        t188 = np.where(t26, 0.0, t187)
-        t189 = np.where(t15, t77 * t22 + t78 * t181, t188)
-        t190 = (t113 / t40) - t114 * t185
-        t191 = np.where(t42, t114 * t183 + t190 * t41 - t184 * t98, t98)
-        t192 = np.where(t26, 0.0, t191)
-        t193 = np.where(t15, t106 * t22 + t107 * t181, t192)
-        t194 = (t134 / t40) - t135 * t185
-        t195 = np.where(t42, t135 * t183 + t194 * t41 - t104 * t184, t104)
-        t196 = np.where(t26, 0.0, t195)
-        t197 = np.where(t15, t127 * t22 + t128 * t181, t196)
-        t198 = (t154 / t40) - t155 * t185
-        t199 = np.where(t42, t155 * t183 + t198 * t41 - t184 * t119, t119)
-        t200 = np.where(t26, 0.0, t199)
-        t201 = np.where(t15, t147 * t22 + t148 * t181, t200)
-        t202 = t1 * q_1
-        t203 = t202
-        t204 = t1 * q_0
-        t205 = np.where(t16, 0.0, t204)
-        t206 = (t203 / t17) - t205 * t61
-        t207 = t1 * q_2
-        t208 = t207
-        t209 = (t208 / t17) - t205 * t70
-        t210 = t1 * q_3
+        t70 = 2.0 * t21
+        t71 = 2.0 * t22
+        t72 = t12 / t19 / t19
+        t73 = -q_ref_2
+        t74 = t73 * t3
+        t75 = (t74 / t19) - t67 * t72
+        t76 = t16 / t19 / t19
+        t77 = -q_ref_3
+        t78 = t3 * t77
+        t79 = (t78 / t19) - t67 * t76
+        t80 = t68 * t69 + t75 * t70 + t79 * t71
+        t81 = t42 * t42
+        t82 = 1.0 / t38 / ((t3 * t3) * (t2 * t2) + (t81 / t38 / t38))
+        t83 = t45 * t82
+        t84 = t4
+        t85 = t83 * t84
+        t86 = t42 * t83
+        t87 = np.where(t30, 0.0, t65)
+        t88 = t87 * t38
+        t89 = np.where(t30, 0.0, t74)
+        t90 = t89 * t38
+        t91 = np.where(t30, 0.0, t78)
+        t92 = t91 * t38
+        t93 = ((t39 * t88) / t42) + ((t40 * t90) / t42) + ((t41 * t92) / t42)
+        t94 = t39 / t81
+        t95 = (t88 / t42) - t93 * t94
+        t96 = np.where(t44, t93 * t85 + t95 * t43 - t86 * t66, t66)
+        t97 = np.where(t28, 0.0, t96)
+        t98 = np.where(t17, t68 * t24 + t80 * t62, t97)
+        t99 = t66
+        t100 = t64
+        t101 = -t100
+        t102 = t3 * t101
+        t103 = np.where(t18, 0.0, t102)
+        t104 = (t99 / t19) - t103 * t63
+        t105 = t77
+        t106 = t3 * t105
+        t107 = (t106 / t19) - t103 * t72
+        t108 = t3 * q_ref_2
+        t109 = (t108 / t19) - t103 * t76
+        t110 = t104 * t69 + t107 * t70 + t109 * t71
+        t111 = np.where(t30, 0.0, t99)
+        t112 = t111 * t38
+        t113 = np.where(t30, 0.0, t106)
+        t114 = t113 * t38
+        t115 = np.where(t30, 0.0, t108)
+        t116 = t115 * t38
+        t117 = ((t39 * t112) / t42) + ((t40 * t114) / t42) + ((t41 * t116) / t42)
+        t118 = (t112 / t42) - t117 * t94
+        t119 = np.where(t44, t117 * t85 + t118 * t43 - t102 * t86, t102)
+        t120 = np.where(t28, 0.0, t119)
+        t121 = np.where(t17, t104 * t24 + t110 * t62, t120)
+        t122 = t3 * q_ref_3
+        t123 = t122
+        t124 = t73
+        t125 = -t124
+        t126 = t3 * t125
+        t127 = np.where(t18, 0.0, t126)
+        t128 = (t123 / t19) - t127 * t63
+        t129 = t99
+        t130 = (t129 / t19) - t127 * t72
+        t131 = t64
+        t132 = t3 * t131
+        t133 = (t132 / t19) - t127 * t76
+        t134 = t128 * t69 + t130 * t70 + t133 * t71
+        t135 = np.where(t30, 0.0, t123)
+        t136 = t135 * t38
+        t137 = np.where(t30, 0.0, t129)
+        t138 = t137 * t38
+        t139 = np.where(t30, 0.0, t132)
+        t140 = t139 * t38
+        t141 = ((t39 * t136) / t42) + ((t40 * t138) / t42) + ((t41 * t140) / t42)
+        t142 = (t136 / t42) - t141 * t94
+        t143 = np.where(t44, t141 * t85 + t142 * t43 - t126 * t86, t126)
+        t144 = np.where(t28, 0.0, t143)
+        t145 = np.where(t17, t128 * t24 + t134 * t62, t144)
+        t146 = t73
+        t147 = t3 * t146
+        t148 = np.where(t18, 0.0, t122)
+        t149 = (t147 / t19) - t148 * t63
+        t150 = t64
+        t151 = -t150
+        t152 = t151 * t3
+        t153 = (t152 / t19) - t148 * t72
+        t154 = t99
+        t155 = (t154 / t19) - t148 * t76
+        t156 = t149 * t69 + t153 * t70 + t155 * t71
+        t157 = np.where(t30, 0.0, t147)
+        t158 = t157 * t38
+        t159 = np.where(t30, 0.0, t152)
+        t160 = t159 * t38
+        t161 = np.where(t30, 0.0, t154)
+        t162 = t161 * t38
+        t163 = ((t39 * t158) / t42) + ((t40 * t160) / t42) + ((t41 * t162) / t42)
+        t164 = (t158 / t42) - t163 * t94
+        t165 = np.where(t44, t163 * t85 + t164 * t43 - t86 * t122, t122)
+        t166 = np.where(t28, 0.0, t165)
+        t167 = np.where(t17, t149 * t24 + t156 * t62, t166)
+        t168 = t21 * t61
+        t169 = t49 * t82
+        t170 = t84 * t169
+        t171 = t42 * t169
+        t172 = t40 / t81
+        t173 = (t90 / t42) - t93 * t172
+        t174 = np.where(t44, t93 * t170 + t173 * t43 - t171 * t66, t66)
+        t175 = np.where(t28, 0.0, t174)
+        t176 = np.where(t17, t75 * t24 + t80 * t168, t175)
+        t177 = (t114 / t42) - t117 * t172
+        t178 = np.where(t44, t117 * t170 + t177 * t43 - t102 * t171, t102)
+        t179 = np.where(t28, 0.0, t178)
+        t180 = np.where(t17, t107 * t24 + t110 * t168, t179)
+        t181 = (t138 / t42) - t141 * t172
+        t182 = np.where(t44, t141 * t170 + t181 * t43 - t126 * t171, t126)
+        t183 = np.where(t28, 0.0, t182)
+        t184 = np.where(t17, t130 * t24 + t134 * t168, t183)
+        t185 = (t160 / t42) - t163 * t172
+        t186 = np.where(t44, t163 * t170 + t185 * t43 - t171 * t122, t122)
+        t187 = np.where(t28, 0.0, t186)
+        t188 = np.where(t17, t153 * t24 + t156 * t168, t187)
+        t189 = t22 * t61
+        t190 = t53 * t82
+        t191 = t84 * t190
+        t192 = t42 * t190
+        t193 = t41 / t81
+        t194 = (t92 / t42) - t93 * t193
+        t195 = np.where(t44, t93 * t191 + t194 * t43 - t192 * t66, t66)
+        t196 = np.where(t28, 0.0, t195)
+        t197 = np.where(t17, t79 * t24 + t80 * t189, t196)
+        t198 = (t116 / t42) - t117 * t193
+        t199 = np.where(t44, t117 * t191 + t198 * t43 - t102 * t192, t102)
+        t200 = np.where(t28, 0.0, t199)
+        t201 = np.where(t17, t109 * t24 + t110 * t189, t200)
+        t202 = (t140 / t42) - t141 * t193
+        t203 = np.where(t44, t141 * t191 + t202 * t43 - t126 * t192, t126)
+        t204 = np.where(t28, 0.0, t203)
+        t205 = np.where(t17, t133 * t24 + t134 * t189, t204)
+        t206 = (t162 / t42) - t163 * t193
+        t207 = np.where(t44, t163 * t191 + t206 * t43 - t192 * t122, t122)
+        t208 = np.where(t28, 0.0, t207)
+        t209 = np.where(t17, t155 * t24 + t156 * t189, t208)
+        t210 = t3 * q_1
         t211 = t210
-        t212 = (t211 / t17) - t205 * t74
-        t213 = t206 * t67 + t209 * t68 + t212 * t69
-        t214 = np.where(t28, 0.0, t203)
-        t215 = t214 * t36
-        t216 = np.where(t28, 0.0, t208)
-        t217 = t216 * t36
-        t218 = np.where(t28, 0.0, t211)
-        t219 = t218 * t36
-        t220 = ((t37 * t215) / t40) + ((t38 * t217) / t40) + ((t39 * t219) / t40)
-        t221 = (t215 / t40) - t220 * t92
-        t222 = np.where(t42, t220 * t83 + t221 * t41 - t204 * t84, t204)
-        t223 = np.where(t26, 0.0, t222)
-        t224 = np.where(t15, t206 * t22 + t213 * t60, t223)
-        t225 = -q_0
-        t226 = t225 * t1
-        t227 = np.where(t16, 0.0, t202)
-        t228 = (t226 / t17) - t227 * t61
-        t229 = t211
-        t230 = (t229 / t17) - t227 * t70
-        t231 = -q_2
-        t232 = t1 * t231
-        t233 = (t232 / t17) - t227 * t74
-        t234 = t228 * t67 + t230 * t68 + t233 * t69
-        t235 = np.where(t28, 0.0, t226)
-        t236 = t235 * t36
-        t237 = np.where(t28, 0.0, t229)
-        t238 = t237 * t36
-        t239 = np.where(t28, 0.0, t232)
-        t240 = t239 * t36
-        t241 = ((t37 * t236) / t40) + ((t38 * t238) / t40) + ((t39 * t240) / t40)
-        t242 = (t236 / t40) - t241 * t92
-        t243 = np.where(t42, t241 * t83 + t242 * t41 - t84 * t202, t202)
-        t244 = np.where(t26, 0.0, t243)
-        t245 = np.where(t15, t228 * t22 + t234 * t60, t244)
-        t246 = -q_3
-        t247 = t1 * t246
-        t248 = np.where(t16, 0.0, t207)
-        t249 = (t247 / t17) - t248 * t61
-        t250 = t225
-        t251 = t1 * t250
-        t252 = (t251 / t17) - t248 * t70
-        t253 = t203
-        t254 = (t253 / t17) - t248 * t74
-        t255 = t249 * t67 + t252 * t68 + t254 * t69
-        t256 = np.where(t28, 0.0, t247)
-        t257 = t256 * t36
-        t258 = np.where(t28, 0.0, t251)
-        t259 = t258 * t36
-        t260 = np.where(t28, 0.0, t253)
-        t261 = t260 * t36
-        t262 = ((t37 * t257) / t40) + ((t38 * t259) / t40) + ((t39 * t261) / t40)
-        t263 = (t257 / t40) - t262 * t92
-        t264 = np.where(t42, t262 * t83 + t263 * t41 - t84 * t207, t207)
-        t265 = np.where(t26, 0.0, t264)
-        t266 = np.where(t15, t249 * t22 + t255 * t60, t265)
-        t267 = t208
-        t268 = np.where(t16, 0.0, t210)
-        t269 = (t267 / t17) - t268 * t61
-        t270 = -q_1
-        t271 = t1 * t270
-        t272 = (t271 / t17) - t268 * t70
-        t273 = t225
-        t274 = t1 * t273
-        t275 = (t274 / t17) - t268 * t74
-        t276 = t269 * t67 + t272 * t68 + t275 * t69
-        t277 = np.where(t28, 0.0, t267)
-        t278 = t277 * t36
-        t279 = np.where(t28, 0.0, t271)
-        t280 = t279 * t36
-        t281 = np.where(t28, 0.0, t274)
-        t282 = t281 * t36
-        t283 = ((t37 * t278) / t40) + ((t38 * t280) / t40) + ((t39 * t282) / t40)
-        t284 = (t278 / t40) - t283 * t92
-        t285 = np.where(t42, t283 * t83 + t284 * t41 - t84 * t210, t210)
-        t286 = np.where(t26, 0.0, t285)
-        t287 = np.where(t15, t269 * t22 + t276 * t60, t286)
-        t288 = (t217 / t40) - t220 * t164
-        t289 = np.where(t42, t220 * t162 + t288 * t41 - t204 * t163, t204)
-        t290 = np.where(t26, 0.0, t289)
-        t291 = np.where(t15, t209 * t22 + t213 * t160, t290)
-        t292 = (t238 / t40) - t241 * t164
-        t293 = np.where(t42, t241 * t162 + t292 * t41 - t163 * t202, t202)
-        t294 = np.where(t26, 0.0, t293)
-        t295 = np.where(t15, t230 * t22 + t234 * t160, t294)
-        t296 = (t259 / t40) - t262 * t164
-        t297 = np.where(t42, t262 * t162 + t296 * t41 - t163 * t207, t207)
-        t298 = np.where(t26, 0.0, t297)
-        t299 = np.where(t15, t252 * t22 + t255 * t160, t298)
-        t300 = (t280 / t40) - t283 * t164
-        t301 = np.where(t42, t283 * t162 + t300 * t41 - t163 * t210, t210)
-        t302 = np.where(t26, 0.0, t301)
-        t303 = np.where(t15, t272 * t22 + t276 * t160, t302)
-        t304 = (t219 / t40) - t220 * t185
-        t305 = np.where(t42, t220 * t183 + t304 * t41 - t204 * t184, t204)
-        t306 = np.where(t26, 0.0, t305)
-        t307 = np.where(t15, t212 * t22 + t213 * t181, t306)
-        t308 = (t240 / t40) - t241 * t185
-        t309 = np.where(t42, t241 * t183 + t308 * t41 - t184 * t202, t202)
-        t310 = np.where(t26, 0.0, t309)
-        t311 = np.where(t15, t233 * t22 + t234 * t181, t310)
-        t312 = (t261 / t40) - t262 * t185
-        t313 = np.where(t42, t262 * t183 + t312 * t41 - t184 * t207, t207)
-        t314 = np.where(t26, 0.0, t313)
-        t315 = np.where(t15, t254 * t22 + t255 * t181, t314)
-        t316 = (t282 / t40) - t283 * t185
-        t317 = np.where(t42, t283 * t183 + t316 * t41 - t184 * t210, t210)
-        t318 = np.where(t26, 0.0, t317)
-        t319 = np.where(t15, t275 * t22 + t276 * t181, t318)
+        t212 = t3 * q_0
+        t213 = np.where(t18, 0.0, t212)
+        t214 = (t211 / t19) - t213 * t63
+        t215 = t3 * q_2
+        t216 = t215
+        t217 = (t216 / t19) - t213 * t72
+        t218 = t3 * q_3
+        t219 = t218
+        t220 = (t219 / t19) - t213 * t76
+        t221 = t214 * t69 + t217 * t70 + t220 * t71
+        t222 = np.where(t30, 0.0, t211)
+        t223 = t222 * t38
+        t224 = np.where(t30, 0.0, t216)
+        t225 = t224 * t38
+        t226 = np.where(t30, 0.0, t219)
+        t227 = t226 * t38
+        t228 = ((t39 * t223) / t42) + ((t40 * t225) / t42) + ((t41 * t227) / t42)
+        t229 = (t223 / t42) - t228 * t94
+        t230 = np.where(t44, t228 * t85 + t229 * t43 - t212 * t86, t212)
+        t231 = np.where(t28, 0.0, t230)
+        t232 = np.where(t17, t214 * t24 + t221 * t62, t231)
+        t233 = -q_0
+        t234 = t3 * t233
+        t235 = -q_1
+        t236 = -t235
+        t237 = t3 * t236
+        t238 = np.where(t18, 0.0, t237)
+        t239 = (t234 / t19) - t238 * t63
+        t240 = -q_3
+        t241 = -t240
+        t242 = t241 * t3
+        t243 = (t242 / t19) - t238 * t72
+        t244 = -q_2
+        t245 = t3 * t244
+        t246 = (t245 / t19) - t238 * t76
+        t247 = t239 * t69 + t243 * t70 + t246 * t71
+        t248 = np.where(t30, 0.0, t234)
+        t249 = t248 * t38
+        t250 = np.where(t30, 0.0, t242)
+        t251 = t250 * t38
+        t252 = np.where(t30, 0.0, t245)
+        t253 = t252 * t38
+        t254 = ((t39 * t249) / t42) + ((t40 * t251) / t42) + ((t41 * t253) / t42)
+        t255 = (t249 / t42) - t254 * t94
+        t256 = np.where(t44, t254 * t85 + t255 * t43 - t237 * t86, t237)
+        t257 = np.where(t28, 0.0, t256)
+        t258 = np.where(t17, t239 * t24 + t247 * t62, t257)
+        t259 = t240
+        t260 = t3 * t259
+        t261 = t244
+        t262 = -t261
+        t263 = t3 * t262
+        t264 = np.where(t18, 0.0, t263)
+        t265 = (t260 / t19) - t264 * t63
+        t266 = t233
+        t267 = t266 * t3
+        t268 = (t267 / t19) - t264 * t72
+        t269 = t211
+        t270 = (t269 / t19) - t264 * t76
+        t271 = t265 * t69 + t268 * t70 + t270 * t71
+        t272 = np.where(t30, 0.0, t260)
+        t273 = t272 * t38
+        t274 = np.where(t30, 0.0, t267)
+        t275 = t274 * t38
+        t276 = np.where(t30, 0.0, t269)
+        t277 = t276 * t38
+        t278 = ((t39 * t273) / t42) + ((t40 * t275) / t42) + ((t41 * t277) / t42)
+        t279 = (t273 / t42) - t278 * t94
+        t280 = np.where(t44, t278 * t85 + t279 * t43 - t263 * t86, t263)
+        t281 = np.where(t28, 0.0, t280)
+        t282 = np.where(t17, t265 * t24 + t271 * t62, t281)
+        t283 = t216
+        t284 = np.where(t18, 0.0, t218)
+        t285 = (t283 / t19) - t284 * t63
+        t286 = t235
+        t287 = t3 * t286
+        t288 = (t287 / t19) - t284 * t72
+        t289 = t233
+        t290 = t3 * t289
+        t291 = (t290 / t19) - t284 * t76
+        t292 = t285 * t69 + t288 * t70 + t291 * t71
+        t293 = np.where(t30, 0.0, t283)
+        t294 = t293 * t38
+        t295 = np.where(t30, 0.0, t287)
+        t296 = t295 * t38
+        t297 = np.where(t30, 0.0, t290)
+        t298 = t297 * t38
+        t299 = ((t39 * t294) / t42) + ((t40 * t296) / t42) + ((t41 * t298) / t42)
+        t300 = (t294 / t42) - t299 * t94
+        t301 = np.where(t44, t299 * t85 + t300 * t43 - t218 * t86, t218)
+        t302 = np.where(t28, 0.0, t301)
+        t303 = np.where(t17, t285 * t24 + t292 * t62, t302)
+        t304 = (t225 / t42) - t228 * t172
+        t305 = np.where(t44, t228 * t170 + t304 * t43 - t212 * t171, t212)
+        t306 = np.where(t28, 0.0, t305)
+        t307 = np.where(t17, t217 * t24 + t221 * t168, t306)
+        t308 = (t251 / t42) - t254 * t172
+        t309 = np.where(t44, t254 * t170 + t308 * t43 - t237 * t171, t237)
+        t310 = np.where(t28, 0.0, t309)
+        t311 = np.where(t17, t243 * t24 + t247 * t168, t310)
+        t312 = (t275 / t42) - t278 * t172
+        t313 = np.where(t44, t278 * t170 + t312 * t43 - t263 * t171, t263)
+        t314 = np.where(t28, 0.0, t313)
+        t315 = np.where(t17, t268 * t24 + t271 * t168, t314)
+        t316 = (t296 / t42) - t299 * t172
+        t317 = np.where(t44, t299 * t170 + t316 * t43 - t218 * t171, t218)
+        t318 = np.where(t28, 0.0, t317)
+        t319 = np.where(t17, t288 * t24 + t292 * t168, t318)
+        t320 = (t227 / t42) - t228 * t193
+        t321 = np.where(t44, t228 * t191 + t320 * t43 - t212 * t192, t212)
+        t322 = np.where(t28, 0.0, t321)
+        t323 = np.where(t17, t220 * t24 + t221 * t189, t322)
+        t324 = (t253 / t42) - t254 * t193
+        t325 = np.where(t44, t254 * t191 + t324 * t43 - t237 * t192, t237)
+        t326 = np.where(t28, 0.0, t325)
+        t327 = np.where(t17, t246 * t24 + t247 * t189, t326)
+        t328 = (t277 / t42) - t278 * t193
+        t329 = np.where(t44, t278 * t191 + t328 * t43 - t263 * t192, t263)
+        t330 = np.where(t28, 0.0, t329)
+        t331 = np.where(t17, t270 * t24 + t271 * t189, t330)
+        t332 = (t298 / t42) - t299 * t193
+        t333 = np.where(t44, t299 * t191 + t332 * t43 - t218 * t192, t218)
+        t334 = np.where(t28, 0.0, t333)
+        t335 = np.where(t17, t291 * t24 + t292 * t189, t334)
         return (
-            pack(shape, (3,), [2.0 * t46, 2.0 * t50, 2.0 * t54]),
+            pack(shape, (3,), [2.0 * t48, 2.0 * t52, 2.0 * t56]),
             pack(
                 shape,
                 (3, 4),
                 [
-                    2.0 * t96,
-                    2.0 * t118,
-                    2.0 * t139,
-                    2.0 * t159,
-                    2.0 * t168,
-                    2.0 * t172,
+                    2.0 * t98,
+                    2.0 * t121,
+                    2.0 * t145,
+                    2.0 * t167,
                     2.0 * t176,
                     2.0 * t180,
-                    2.0 * t189,
-                    2.0 * t193,
+                    2.0 * t184,
+                    2.0 * t188,
                     2.0 * t197,
                     2.0 * t201,
+                    2.0 * t205,
+                    2.0 * t209,
                 ],
             ),
             pack(
                 shape,
                 (3, 4),
                 [
-                    2.0 * t224,
-                    2.0 * t245,
-                    2.0 * t266,
-                    2.0 * t287,
-                    2.0 * t291,
-                    2.0 * t295,
-                    2.0 * t299,
+                    2.0 * t232,
+                    2.0 * t258,
+                    2.0 * t282,
                     2.0 * t303,
                     2.0 * t307,
                     2.0 * t311,
                     2.0 * t315,
                     2.0 * t319,
+                    2.0 * t323,
+                    2.0 * t327,
+                    2.0 * t331,
+                    2.0 * t335,
                 ],
             ),
         ), True

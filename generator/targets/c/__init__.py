@@ -13,11 +13,12 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from ...ir import Function, memo
+from ...ir import Function, memo, walk
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
 from ...schedule import Branch, Check, Stmt
 from ...target import QUATSPEC, CBuild, Package, Target
 from ...target import Check as TargetCheck
+from .simd import two_lane_body
 
 NAME = "c"
 OUT_DIR = "c"
@@ -42,7 +43,8 @@ def printer_for(flavour: CFlavour):
     class Printer(TargetPrinter, C99CodePrinter):
         """C99 printer: selects as ?:, C logic, libm names of the scalar type."""
 
-        SQRT, POW, HYPOT, LOG1P, FABS = (f"{n}{flavour.suffix}" for n in ("sqrt", "pow", "hypot", "log1p", "fabs"))
+        POW, HYPOT, LOG1P, FABS = (f"{n}{flavour.suffix}" for n in ("pow", "hypot", "log1p", "fabs"))
+        SQRT = f"{flavour.prefix}_sqrt"  # libm's, or the instruction where clang would call it (quatspec.c)
         SCALAR = flavour.scalar
 
         def _print_Piecewise(self, e):
@@ -223,7 +225,11 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     if f.kind == "value":
         body.items(f.body, "")
         body.stores("")
-        return body.lines
+        lanes = two_lane_body(body.lines, flavour.ctype)
+        if lanes is None:
+            return body.lines
+        # the same operations two at a time where the compiler has two-lane vectors (simd.py)
+        return ["#if QS__V2D", *lanes, "#else", *body.lines, "#endif"]
     # no Jacobian requested: the value program, the same statements as the value function
     no_jac = " && ".join(f"d_{a.name} == NULL" for a, _ in f.inputs)
     value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
@@ -241,14 +247,64 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
         ind = "" if single else "    "
         if not single:
             body.lines.append(f"if ({name} != NULL) {{")
-        body.items(tails.get(g, []), ind)
+        block, body.lines = body.lines, []
+        body.items(tails.get(g, []), "")
         for i, e in enumerate(entries):
-            body.lines.append(f"{ind}{name}[{i}] = {body.expr(e)};")
+            body.lines.append(f"{name}[{i}] = {body.expr(e)};")
+        scalar, body.lines = body.lines, block
+        # a Jacobian's entries two at a time, as the outputs (its statements and stores)
+        lanes = two_lane_body(scalar, flavour.ctype, opaque=True, prefix=f"{name}_")
+        for line in scalar if lanes is None else ["#if QS__V2D", *lanes, "#else", *scalar, "#endif"]:
+            body.lines.append(line if line.startswith("#") else ind + line)
         if not single:
             body.lines.append("}")
     # the outputs last, so that they may alias the inputs
     body.stores("")
-    return body.lines
+    return _value_tail_in_two_lanes(f, body, main)
+
+
+def _value_tail_in_two_lanes(f: Function, body: _Body, main: list) -> list:
+    """``body``'s lines with the end of the function (the outputs' stores and the top-level
+    statements only they read) in two lanes where simd.py finds that cheaper, as for a value
+    function; the Jacobian blocks before it are unchanged."""
+    tail = _value_only(f, main)
+    keep = body.lines
+    body.lines = []
+    body.items(tail, "")
+    tail_lines, body.lines = body.lines, keep
+    n = len(f.stores)
+    scalar_tail = tail_lines + body.lines[-n:]
+    lanes = two_lane_body(scalar_tail, body.flavour.ctype, opaque=True, prefix="out_")
+    if lanes is None:
+        return body.lines
+    moved = set(tail_lines)  # unindented, each defining its own name: unique
+    head = [line for line in body.lines[:-n] if line not in moved]
+    return [*head, "#if QS__V2D", *lanes, "#else", *scalar_tail, "#endif"]
+
+
+def _value_only(f: Function, main: list) -> list:
+    """The top-level statements of ``main`` that only the outputs' stores read, directly or
+    through each other (they may move to the end of the function)."""
+    readers: dict = {}
+
+    def read(e, who):
+        for s in sp.sympify(e).free_symbols:
+            readers.setdefault(s, set()).add(who)
+
+    for it in walk(f.body):
+        read(it.expr if isinstance(it, Stmt) else it.cond, it.sym if isinstance(it, Stmt) else id(it))
+    for _, _, entries in f.jacobian_stores:
+        for e in entries:
+            read(e, "jacobian")
+    for _, _, e in f.stores:
+        read(e, "store")
+    tail: list = []
+    allowed = {"store"}
+    for it in reversed(main):
+        if isinstance(it, Stmt) and it.declare and not it.is_bool and readers.get(it.sym, {None}) <= allowed:
+            tail.insert(0, it)
+            allowed.add(it.sym)
+    return tail
 
 
 def declarations(op, jac: bool, flavour: CFlavour) -> str:

@@ -735,13 +735,15 @@ def multiply(q, p, scalar_first=True):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_0 * q_1 + p_1 * q_0
-    t1 = p_3 * q_2 - p_2 * q_3
-    t2 = p_0 * q_2 + p_2 * q_0
-    t3 = p_1 * q_3 - p_3 * q_1
-    t4 = p_0 * q_3 + p_3 * q_0
-    t5 = p_2 * q_1 - p_1 * q_2
-    return (pack(kind, (4, 1), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),)[0]
+    t0 = p_0 * q_0 - p_3 * q_3
+    t1 = p_1 * q_1 + p_2 * q_2
+    t2 = p_1 * q_0 - p_2 * q_3
+    t3 = p_0 * q_1 + p_3 * q_2
+    t4 = p_1 * q_3 + p_2 * q_0
+    t5 = p_3 * q_1 - p_0 * q_2
+    t6 = p_0 * q_3 + p_3 * q_0
+    t7 = p_2 * q_1 - p_1 * q_2
+    return (pack(kind, (4, 1), [t0 - t1, t2 + t3, t4 - t5, t6 + t7]),)[0]
 
 
 def multiply_with_jacobians(q, p, scalar_first=True):
@@ -794,22 +796,26 @@ def multiply_with_jacobians(q, p, scalar_first=True):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_0 * q_1 + p_1 * q_0
-    t1 = p_3 * q_2 - p_2 * q_3
-    t2 = p_0 * q_2 + p_2 * q_0
-    t3 = p_1 * q_3 - p_3 * q_1
-    t4 = p_0 * q_3 + p_3 * q_0
-    t5 = p_2 * q_1 - p_1 * q_2
-    t6 = -p_2
-    t7 = -p_3
-    t8 = -p_1
-    t9 = -q_3
-    t10 = -q_1
-    t11 = -q_2
+    t0 = p_0 * q_0 - p_3 * q_3
+    t1 = p_1 * q_1 + p_2 * q_2
+    t2 = p_1 * q_0 - p_2 * q_3
+    t3 = p_0 * q_1 + p_3 * q_2
+    t4 = p_1 * q_3 + p_2 * q_0
+    t5 = p_3 * q_1 - p_0 * q_2
+    t6 = p_0 * q_3 + p_3 * q_0
+    t7 = p_2 * q_1 - p_1 * q_2
+    t8 = -p_3
+    t9 = -p_2
+    t10 = -p_0
+    t11 = -p_1
+    t12 = -q_3
+    t13 = -q_3
+    t14 = -q_2
+    t15 = -q_2
     return (
-        pack(kind, (4, 1), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),
-        pack(kind, (4, 4), [p_0, -p_1, -p_2, -p_3, p_1, p_0, p_3, t6, p_2, t7, p_0, p_1, p_3, p_2, t8, p_0]),
-        pack(kind, (4, 4), [q_0, -q_1, -q_2, -q_3, q_1, q_0, t9, q_2, q_2, q_3, q_0, t10, q_3, t11, q_1, q_0]),
+        pack(kind, (4, 1), [t0 - t1, t2 + t3, t4 - t5, t6 + t7]),
+        pack(kind, (4, 4), [p_0, -p_1, -p_2, t8, p_1, p_0, p_3, t9, p_2, -p_3, -t10, p_1, p_3, p_2, t11, p_0]),
+        pack(kind, (4, 4), [q_0, -q_1, -q_2, t12, q_1, q_0, t13, q_2, -t14, q_3, q_0, -q_1, q_3, t15, q_1, q_0]),
     )
 
 
@@ -862,35 +868,37 @@ def multiply_with_tangent_jacobians(q, p, scalar_first=True):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_0 * q_1 + p_1 * q_0
-    t1 = p_3 * q_2 - p_2 * q_3
-    t2 = p_0 * q_2 + p_2 * q_0
-    t3 = p_1 * q_3 - p_3 * q_1
-    t4 = p_0 * q_3 + p_3 * q_0
-    t5 = p_2 * q_1 - p_1 * q_2
-    t6 = 2.0 * (p_2 * p_2)
-    t7 = 2.0 * (p_3 * p_3) - 1.0
-    t8 = 2.0 * p_0
-    t9 = t8 * p_3
-    t10 = 2.0 * p_1
-    t11 = t8 * p_2
-    t12 = 2.0 * (p_1 * p_1)
-    t13 = t8 * p_1
+    t0 = p_0 * q_0 - p_3 * q_3
+    t1 = p_1 * q_1 + p_2 * q_2
+    t2 = p_1 * q_0 - p_2 * q_3
+    t3 = p_0 * q_1 + p_3 * q_2
+    t4 = p_1 * q_3 + p_2 * q_0
+    t5 = p_3 * q_1 - p_0 * q_2
+    t6 = p_0 * q_3 + p_3 * q_0
+    t7 = p_2 * q_1 - p_1 * q_2
+    t8 = 2.0 * (p_2 * p_2)
+    t9 = 2.0 * (p_3 * p_3) - 1.0
+    t10 = 2.0 * p_0
+    t11 = t10 * p_3
+    t12 = 2.0 * p_1
+    t13 = t10 * p_2
+    t14 = 2.0 * (p_1 * p_1)
+    t15 = t10 * p_1
     return (
-        pack(kind, (4, 1), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),
+        pack(kind, (4, 1), [t0 - t1, t2 + t3, t4 - t5, t6 + t7]),
         pack(
             kind,
             (3, 3),
             [
-                -t6 - t7,
-                t9 + t10 * p_2,
-                2.0 * p_1 * p_3 - t11,
-                2.0 * p_1 * p_2 - t9,
-                -t7 - t12,
-                t13 + 2.0 * p_2 * p_3,
-                t10 * p_3 + t11,
-                2.0 * p_2 * p_3 - t13,
-                1.0 - t6 - t12,
+                -t8 - t9,
+                t11 + t12 * p_2,
+                2.0 * p_1 * p_3 - t13,
+                2.0 * p_1 * p_2 - t11,
+                -t9 - t14,
+                t15 + 2.0 * p_2 * p_3,
+                t12 * p_3 + t13,
+                2.0 * p_2 * p_3 - t15,
+                1.0 - t8 - t14,
             ],
         ),
         pack(kind, (3, 3), [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),

@@ -176,18 +176,20 @@ def attitude_error_vec(q, q_ref, scalar_first=True):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
-    t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = q_1 * q_ref_0 - q_0 * q_ref_1
-    t3 = q_2 * q_ref_3 - q_3 * q_ref_2
-    t4 = t2 + t3
-    t5 = q_2 * q_ref_0 - q_0 * q_ref_2
-    t6 = q_3 * q_ref_1 - q_1 * q_ref_3
-    t7 = t5 + t6
-    t8 = q_3 * q_ref_0 - q_0 * q_ref_3
-    t9 = q_1 * q_ref_2 - q_2 * q_ref_1
-    t10 = t8 + t9
-    return (pack(kind, (3, 1), [t4 * t1, t7 * t1, t10 * t1]),)[0]
+    t0 = q_0 * q_ref_0 + q_3 * q_ref_3
+    t1 = -q_1 * q_ref_1 - q_2 * q_ref_2
+    t2 = t0 - t1
+    t3 = ca.if_else(ca.lt(t2, 0.0), -1.0, 1.0)
+    t4 = q_1 * q_ref_0 + q_2 * q_ref_3
+    t5 = -q_0 * q_ref_1 - q_3 * q_ref_2
+    t6 = t4 + t5
+    t7 = q_2 * q_ref_0 - q_1 * q_ref_3
+    t8 = q_0 * q_ref_2 - q_3 * q_ref_1
+    t9 = t7 - t8
+    t10 = q_3 * q_ref_0 - q_0 * q_ref_3
+    t11 = q_1 * q_ref_2 - q_2 * q_ref_1
+    t12 = t10 + t11
+    return (pack(kind, (3, 1), [t6 * t3, t9 * t3, t12 * t3]),)[0]
 
 
 def attitude_error_vec_with_jacobians(q, q_ref, scalar_first=True):
@@ -239,53 +241,60 @@ def attitude_error_vec_with_jacobians(q, q_ref, scalar_first=True):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
-    t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = q_1 * q_ref_0 - q_0 * q_ref_1
-    t3 = q_2 * q_ref_3 - q_3 * q_ref_2
-    t4 = t2 + t3
-    t5 = q_2 * q_ref_0 - q_0 * q_ref_2
-    t6 = q_3 * q_ref_1 - q_1 * q_ref_3
-    t7 = t5 + t6
-    t8 = q_3 * q_ref_0 - q_0 * q_ref_3
-    t9 = q_1 * q_ref_2 - q_2 * q_ref_1
-    t10 = t8 + t9
-    t11 = ca.lt(t0, 0.0)
-    t12 = -q_ref_1
-    t13 = ca.if_else(t11, -t12, t12)
-    t14 = ca.if_else(t11, -q_ref_0, q_ref_0)
-    t15 = ca.if_else(t11, -q_ref_3, q_ref_3)
-    t16 = -q_ref_2
-    t17 = ca.if_else(t11, -t16, t16)
-    t18 = t16
-    t19 = ca.if_else(t11, -t18, t18)
-    t20 = -q_ref_3
-    t21 = ca.if_else(t11, -t20, t20)
-    t22 = ca.if_else(t11, -q_ref_1, q_ref_1)
-    t23 = t20
-    t24 = ca.if_else(t11, -t23, t23)
-    t25 = ca.if_else(t11, -q_ref_2, q_ref_2)
-    t26 = t12
-    t27 = ca.if_else(t11, -t26, t26)
-    t28 = ca.if_else(t11, -q_1, q_1)
-    t29 = -q_0
-    t30 = ca.if_else(t11, -t29, t29)
-    t31 = -q_3
-    t32 = ca.if_else(t11, -t31, t31)
-    t33 = ca.if_else(t11, -q_2, q_2)
-    t34 = ca.if_else(t11, -q_3, q_3)
-    t35 = t29
-    t36 = ca.if_else(t11, -t35, t35)
-    t37 = -q_1
-    t38 = ca.if_else(t11, -t37, t37)
-    t39 = -q_2
-    t40 = ca.if_else(t11, -t39, t39)
-    t41 = t29
-    t42 = ca.if_else(t11, -t41, t41)
+    t0 = q_0 * q_ref_0 + q_3 * q_ref_3
+    t1 = -q_1 * q_ref_1 - q_2 * q_ref_2
+    t2 = t0 - t1
+    t3 = ca.if_else(ca.lt(t2, 0.0), -1.0, 1.0)
+    t4 = q_1 * q_ref_0 + q_2 * q_ref_3
+    t5 = -q_0 * q_ref_1 - q_3 * q_ref_2
+    t6 = t4 + t5
+    t7 = q_2 * q_ref_0 - q_1 * q_ref_3
+    t8 = q_0 * q_ref_2 - q_3 * q_ref_1
+    t9 = t7 - t8
+    t10 = q_3 * q_ref_0 - q_0 * q_ref_3
+    t11 = q_1 * q_ref_2 - q_2 * q_ref_1
+    t12 = t10 + t11
+    t13 = ca.lt(t2, 0.0)
+    t14 = -q_ref_1
+    t15 = ca.if_else(t13, -t14, t14)
+    t16 = ca.if_else(t13, -q_ref_0, q_ref_0)
+    t17 = ca.if_else(t13, -q_ref_3, q_ref_3)
+    t18 = -q_ref_2
+    t19 = ca.if_else(t13, -t18, t18)
+    t20 = t18
+    t21 = ca.if_else(t13, -t20, t20)
+    t22 = -q_ref_3
+    t23 = ca.if_else(t13, -t22, t22)
+    t24 = t14
+    t25 = -t24
+    t26 = ca.if_else(t13, -t25, t25)
+    t27 = t22
+    t28 = ca.if_else(t13, -t27, t27)
+    t29 = ca.if_else(t13, -q_ref_2, q_ref_2)
+    t30 = t14
+    t31 = ca.if_else(t13, -t30, t30)
+    t32 = ca.if_else(t13, -q_1, q_1)
+    t33 = -q_0
+    t34 = ca.if_else(t13, -t33, t33)
+    t35 = -q_3
+    t36 = ca.if_else(t13, -t35, t35)
+    t37 = ca.if_else(t13, -q_2, q_2)
+    t38 = t35
+    t39 = -t38
+    t40 = ca.if_else(t13, -t39, t39)
+    t41 = t33
+    t42 = ca.if_else(t13, -t41, t41)
+    t43 = -q_1
+    t44 = ca.if_else(t13, -t43, t43)
+    t45 = ca.if_else(t13, -q_3, q_3)
+    t46 = -q_2
+    t47 = ca.if_else(t13, -t46, t46)
+    t48 = t33
+    t49 = ca.if_else(t13, -t48, t48)
     return (
-        pack(kind, (3, 1), [t4 * t1, t7 * t1, t10 * t1]),
-        pack(kind, (3, 4), [t13, t14, t15, t17, t19, t21, t14, t22, t24, t25, t27, t14]),
-        pack(kind, (3, 4), [t28, t30, t32, t33, t33, t34, t36, t38, t34, t40, t28, t42]),
+        pack(kind, (3, 1), [t6 * t3, t9 * t3, t12 * t3]),
+        pack(kind, (3, 4), [t15, t16, t17, t19, t21, t23, t16, t26, t28, t29, t31, t16]),
+        pack(kind, (3, 4), [t32, t34, t36, t37, t37, t40, t42, t44, t45, t47, t32, t49]),
     )
 
 
@@ -335,79 +344,81 @@ def attitude_error_rotvec(q, q_ref, scalar_first=True):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
-    t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1 * t0
-    t3 = q_1 * q_ref_0 - q_0 * q_ref_1
-    t4 = q_2 * q_ref_3 - q_3 * q_ref_2
-    t5 = t3 + t4
-    t6 = t1 * t5
-    t7 = q_2 * q_ref_0 - q_0 * q_ref_2
-    t8 = q_3 * q_ref_1 - q_1 * q_ref_3
-    t9 = t7 + t8
-    t10 = t1 * t9
-    t11 = q_3 * q_ref_0 - q_0 * q_ref_3
-    t12 = q_1 * q_ref_2 - q_2 * q_ref_1
-    t13 = t11 + t12
-    t14 = t1 * t13
-    t15 = ca.logic_and(
-        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
-        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    t0 = q_0 * q_ref_0 + q_3 * q_ref_3
+    t1 = -q_1 * q_ref_1 - q_2 * q_ref_2
+    t2 = t0 - t1
+    t3 = ca.if_else(ca.lt(t2, 0.0), -1.0, 1.0)
+    t4 = t3 * t2
+    t5 = q_1 * q_ref_0 + q_2 * q_ref_3
+    t6 = -q_0 * q_ref_1 - q_3 * q_ref_2
+    t7 = t5 + t6
+    t8 = t3 * t7
+    t9 = q_2 * q_ref_0 - q_1 * q_ref_3
+    t10 = q_0 * q_ref_2 - q_3 * q_ref_1
+    t11 = t9 - t10
+    t12 = t11 * t3
+    t13 = q_3 * q_ref_0 - q_0 * q_ref_3
+    t14 = q_1 * q_ref_2 - q_2 * q_ref_1
+    t15 = t13 + t14
+    t16 = t15 * t3
+    t17 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t4, 0.0), ca.gt(t4, 40.0 * ca.fabs(t8))), ca.gt(t4, 40.0 * ca.fabs(t12))),
+        ca.gt(t4, 40.0 * ca.fabs(t16)),
     )
-    t16 = ca.logic_not(t15)
-    t17 = ca.if_else(t16, 1.0, t2)
-    t18 = t6 / t17
-    t19 = t10 / t17
-    t20 = t14 / t17
-    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
-    t22 = 1.0 - t21 * (
+    t18 = ca.logic_not(t17)
+    t19 = ca.if_else(t18, 1.0, t4)
+    t20 = t8 / t19
+    t21 = t12 / t19
+    t22 = t16 / t19
+    t23 = (t20 * t20) + (t21 * t21) + (t22 * t22)
+    t24 = 1.0 - t23 * (
         0.3333333333333333
-        - t21
+        - t23
         * (
             0.2
-            - t21
+            - t23
             * (
                 0.14285714285714285
-                - t21
+                - t23
                 * (
                     0.1111111111111111
-                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                    - t23 * (0.09090909090909091 - t23 * (0.07692307692307693 - 0.06666666666666667 * t23))
                 )
             )
         )
     )
-    t23 = ca.eq(t6, 0.0)
-    t24 = ca.eq(t10, 0.0)
-    t25 = ca.eq(t14, 0.0)
-    t26 = ca.ge(t2, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t26, t23), t24), t25)
-    t28 = ca.logic_not(ca.logic_and(ca.logic_and(t23, t24), t25))
-    t29 = ca.logic_or(ca.logic_or(t28, ca.ge(t2, -1.7976931348623157e308)), ca.le(t2, 1.7976931348623157e308))
-    t30 = ca.logic_not(ca.logic_and(t16, t28))
-    t31 = ca.if_else(t30, 1.0, t6)
-    t32 = ca.if_else(t30, 0.0, t10)
-    t33 = ca.if_else(t30, 0.0, t14)
-    t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
-    t35 = ca.sqrt(t34)
-    t36 = ca.le(t35, ca.fabs(t2))
-    t37 = ca.if_else(t36, 1.0, t35)
-    t38 = 6.123233995736766e-17 - ca.atan((t2 / t37))
-    t39 = ca.if_else(ca.logic_not(ca.logic_and(t36, ca.ne(t2, 0.0))), 1.0, t2)
-    t40 = ca.atan((t35 / t39))
-    t41 = t40 + 1.2246467991473532e-16
-    t42 = ca.if_else(t26, t40, t41 + 3.141592653589793)
-    t43 = ca.if_else(t36, t42, t38 + 1.5707963267948966)
-    t44 = t43 / t35
-    t45 = ca.if_else(t29, t31 * t44, t2)
-    t46 = ca.if_else(t27, 0.0, t45)
-    t47 = ca.if_else(t15, t18 * t22, t46)
-    t48 = ca.if_else(t29, t32 * t44, t2)
-    t49 = ca.if_else(t27, 0.0, t48)
-    t50 = ca.if_else(t15, t19 * t22, t49)
-    t51 = ca.if_else(t29, t33 * t44, t2)
-    t52 = ca.if_else(t27, 0.0, t51)
-    t53 = ca.if_else(t15, t20 * t22, t52)
-    return (pack(kind, (3, 1), [2.0 * t47, 2.0 * t50, 2.0 * t53]),)[0]
+    t25 = ca.eq(t8, 0.0)
+    t26 = ca.eq(t12, 0.0)
+    t27 = ca.eq(t16, 0.0)
+    t28 = ca.ge(t4, 0.0)
+    t29 = ca.logic_and(ca.logic_and(ca.logic_and(t28, t25), t26), t27)
+    t30 = ca.logic_not(ca.logic_and(ca.logic_and(t25, t26), t27))
+    t31 = ca.logic_or(ca.logic_or(t30, ca.ge(t4, -1.7976931348623157e308)), ca.le(t4, 1.7976931348623157e308))
+    t32 = ca.logic_not(ca.logic_and(t18, t30))
+    t33 = ca.if_else(t32, 1.0, t8)
+    t34 = ca.if_else(t32, 0.0, t12)
+    t35 = ca.if_else(t32, 0.0, t16)
+    t36 = (t33 * t33) + (t34 * t34) + (t35 * t35)
+    t37 = ca.sqrt(t36)
+    t38 = ca.le(t37, ca.fabs(t4))
+    t39 = ca.if_else(t38, 1.0, t37)
+    t40 = 6.123233995736766e-17 - ca.atan((t4 / t39))
+    t41 = ca.if_else(ca.logic_not(ca.logic_and(t38, ca.ne(t4, 0.0))), 1.0, t4)
+    t42 = ca.atan((t37 / t41))
+    t43 = t42 + 1.2246467991473532e-16
+    t44 = ca.if_else(t28, t42, t43 + 3.141592653589793)
+    t45 = ca.if_else(t38, t44, t40 + 1.5707963267948966)
+    t46 = t45 / t37
+    t47 = ca.if_else(t31, t33 * t46, t4)
+    t48 = ca.if_else(t29, 0.0, t47)
+    t49 = ca.if_else(t17, t20 * t24, t48)
+    t50 = ca.if_else(t31, t34 * t46, t4)
+    t51 = ca.if_else(t29, 0.0, t50)
+    t52 = ca.if_else(t17, t21 * t24, t51)
+    t53 = ca.if_else(t31, t35 * t46, t4)
+    t54 = ca.if_else(t29, 0.0, t53)
+    t55 = ca.if_else(t17, t22 * t24, t54)
+    return (pack(kind, (3, 1), [2.0 * t49, 2.0 * t52, 2.0 * t55]),)[0]
 
 
 def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
@@ -459,94 +470,96 @@ def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
-    t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1 * t0
-    t3 = q_1 * q_ref_0 - q_0 * q_ref_1
-    t4 = q_2 * q_ref_3 - q_3 * q_ref_2
-    t5 = t3 + t4
-    t6 = t1 * t5
-    t7 = q_2 * q_ref_0 - q_0 * q_ref_2
-    t8 = q_3 * q_ref_1 - q_1 * q_ref_3
-    t9 = t7 + t8
-    t10 = t1 * t9
-    t11 = q_3 * q_ref_0 - q_0 * q_ref_3
-    t12 = q_1 * q_ref_2 - q_2 * q_ref_1
-    t13 = t11 + t12
-    t14 = t1 * t13
-    t15 = ca.logic_and(
-        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
-        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    t0 = q_0 * q_ref_0 + q_3 * q_ref_3
+    t1 = -q_1 * q_ref_1 - q_2 * q_ref_2
+    t2 = t0 - t1
+    t3 = ca.if_else(ca.lt(t2, 0.0), -1.0, 1.0)
+    t4 = t3 * t2
+    t5 = q_1 * q_ref_0 + q_2 * q_ref_3
+    t6 = -q_0 * q_ref_1 - q_3 * q_ref_2
+    t7 = t5 + t6
+    t8 = t3 * t7
+    t9 = q_2 * q_ref_0 - q_1 * q_ref_3
+    t10 = q_0 * q_ref_2 - q_3 * q_ref_1
+    t11 = t9 - t10
+    t12 = t11 * t3
+    t13 = q_3 * q_ref_0 - q_0 * q_ref_3
+    t14 = q_1 * q_ref_2 - q_2 * q_ref_1
+    t15 = t13 + t14
+    t16 = t15 * t3
+    t17 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t4, 0.0), ca.gt(t4, 40.0 * ca.fabs(t8))), ca.gt(t4, 40.0 * ca.fabs(t12))),
+        ca.gt(t4, 40.0 * ca.fabs(t16)),
     )
-    t16 = ca.logic_not(t15)
-    t17 = ca.if_else(t16, 1.0, t2)
-    t18 = t6 / t17
-    t19 = t10 / t17
-    t20 = t14 / t17
-    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
-    t22 = 1.0 - t21 * (
+    t18 = ca.logic_not(t17)
+    t19 = ca.if_else(t18, 1.0, t4)
+    t20 = t8 / t19
+    t21 = t12 / t19
+    t22 = t16 / t19
+    t23 = (t20 * t20) + (t21 * t21) + (t22 * t22)
+    t24 = 1.0 - t23 * (
         0.3333333333333333
-        - t21
+        - t23
         * (
             0.2
-            - t21
+            - t23
             * (
                 0.14285714285714285
-                - t21
+                - t23
                 * (
                     0.1111111111111111
-                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                    - t23 * (0.09090909090909091 - t23 * (0.07692307692307693 - 0.06666666666666667 * t23))
                 )
             )
         )
     )
-    t23 = ca.eq(t6, 0.0)
-    t24 = ca.eq(t10, 0.0)
-    t25 = ca.eq(t14, 0.0)
-    t26 = ca.ge(t2, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t26, t23), t24), t25)
-    t28 = ca.logic_not(ca.logic_and(ca.logic_and(t23, t24), t25))
-    t29 = ca.logic_or(ca.logic_or(t28, ca.ge(t2, -1.7976931348623157e308)), ca.le(t2, 1.7976931348623157e308))
-    t30 = ca.logic_not(ca.logic_and(t16, t28))
-    t31 = ca.if_else(t30, 1.0, t6)
-    t32 = ca.if_else(t30, 0.0, t10)
-    t33 = ca.if_else(t30, 0.0, t14)
-    t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
-    t35 = ca.sqrt(t34)
-    t36 = ca.le(t35, ca.fabs(t2))
-    t37 = ca.if_else(t36, 1.0, t35)
-    t38 = 6.123233995736766e-17 - ca.atan((t2 / t37))
-    t39 = ca.if_else(ca.logic_not(ca.logic_and(t36, ca.ne(t2, 0.0))), 1.0, t2)
-    t40 = ca.atan((t35 / t39))
-    t41 = t40 + 1.2246467991473532e-16
-    t42 = ca.if_else(t26, t40, t41 + 3.141592653589793)
-    t43 = ca.if_else(t36, t42, t38 + 1.5707963267948966)
-    t44 = t43 / t35
-    t45 = ca.if_else(t29, t31 * t44, t2)
-    t46 = ca.if_else(t27, 0.0, t45)
-    t47 = ca.if_else(t15, t18 * t22, t46)
-    t48 = ca.if_else(t29, t32 * t44, t2)
-    t49 = ca.if_else(t27, 0.0, t48)
-    t50 = ca.if_else(t15, t19 * t22, t49)
-    t51 = ca.if_else(t29, t33 * t44, t2)
-    t52 = ca.if_else(t27, 0.0, t51)
-    t53 = ca.if_else(t15, t20 * t22, t52)
-    t54 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
-    t55 = t21 * (0.09090909090909091 - t54)
-    t56 = t21 * (0.1111111111111111 - t55)
-    t57 = t21 * (0.14285714285714285 - t56)
-    t58 = (
-        t21 * (0.2 - t57)
-        - t21
+    t25 = ca.eq(t8, 0.0)
+    t26 = ca.eq(t12, 0.0)
+    t27 = ca.eq(t16, 0.0)
+    t28 = ca.ge(t4, 0.0)
+    t29 = ca.logic_and(ca.logic_and(ca.logic_and(t28, t25), t26), t27)
+    t30 = ca.logic_not(ca.logic_and(ca.logic_and(t25, t26), t27))
+    t31 = ca.logic_or(ca.logic_or(t30, ca.ge(t4, -1.7976931348623157e308)), ca.le(t4, 1.7976931348623157e308))
+    t32 = ca.logic_not(ca.logic_and(t18, t30))
+    t33 = ca.if_else(t32, 1.0, t8)
+    t34 = ca.if_else(t32, 0.0, t12)
+    t35 = ca.if_else(t32, 0.0, t16)
+    t36 = (t33 * t33) + (t34 * t34) + (t35 * t35)
+    t37 = ca.sqrt(t36)
+    t38 = ca.le(t37, ca.fabs(t4))
+    t39 = ca.if_else(t38, 1.0, t37)
+    t40 = 6.123233995736766e-17 - ca.atan((t4 / t39))
+    t41 = ca.if_else(ca.logic_not(ca.logic_and(t38, ca.ne(t4, 0.0))), 1.0, t4)
+    t42 = ca.atan((t37 / t41))
+    t43 = t42 + 1.2246467991473532e-16
+    t44 = ca.if_else(t28, t42, t43 + 3.141592653589793)
+    t45 = ca.if_else(t38, t44, t40 + 1.5707963267948966)
+    t46 = t45 / t37
+    t47 = ca.if_else(t31, t33 * t46, t4)
+    t48 = ca.if_else(t29, 0.0, t47)
+    t49 = ca.if_else(t17, t20 * t24, t48)
+    t50 = ca.if_else(t31, t34 * t46, t4)
+    t51 = ca.if_else(t29, 0.0, t50)
+    t52 = ca.if_else(t17, t21 * t24, t51)
+    t53 = ca.if_else(t31, t35 * t46, t4)
+    t54 = ca.if_else(t29, 0.0, t53)
+    t55 = ca.if_else(t17, t22 * t24, t54)
+    t56 = t23 * (0.07692307692307693 - 0.06666666666666667 * t23)
+    t57 = t23 * (0.09090909090909091 - t56)
+    t58 = t23 * (0.1111111111111111 - t57)
+    t59 = t23 * (0.14285714285714285 - t58)
+    t60 = (
+        t23 * (0.2 - t59)
+        - t23
         * (
-            t57
-            - t21
+            t59
+            - t23
             * (
-                t56
-                - t21
+                t58
+                - t23
                 * (
-                    t55
-                    - t21 * (t54 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
+                    t57
+                    - t23 * (t56 - t23 * ((0.13333333333333333) * t23 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -555,323 +568,337 @@ def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t59 = t18 * t58
-    t60 = t6 / t17 / t17
-    t61 = -q_ref_1
-    t62 = t61 * t1
-    t63 = t1 * q_ref_0
-    t64 = ca.if_else(t16, 0.0, t63)
-    t65 = (t62 / t17) - t64 * t60
-    t66 = 2.0 * t18
-    t67 = 2.0 * t19
+    t61 = t20 * t60
+    t62 = t8 / t19 / t19
+    t63 = -q_ref_1
+    t64 = t3 * t63
+    t65 = t3 * q_ref_0
+    t66 = ca.if_else(t18, 0.0, t65)
+    t67 = (t64 / t19) - t66 * t62
     t68 = 2.0 * t20
-    t69 = t10 / t17 / t17
-    t70 = -q_ref_2
-    t71 = t1 * t70
-    t72 = (t71 / t17) - t64 * t69
-    t73 = t14 / t17 / t17
-    t74 = -q_ref_3
-    t75 = t1 * t74
-    t76 = (t75 / t17) - t64 * t73
-    t77 = t65 * t66 + t72 * t67 + t76 * t68
-    t78 = ca.if_else(t30, 0.0, t62)
-    t79 = t35 * t35
-    t80 = (0.5) / ca.sqrt(t34)
-    t81 = 2.0 * t31
-    t82 = 2.0 * t32
+    t69 = 2.0 * t21
+    t70 = 2.0 * t22
+    t71 = t12 / t19 / t19
+    t72 = -q_ref_2
+    t73 = t72 * t3
+    t74 = (t73 / t19) - t66 * t71
+    t75 = t16 / t19 / t19
+    t76 = -q_ref_3
+    t77 = t3 * t76
+    t78 = (t77 / t19) - t66 * t75
+    t79 = t67 * t68 + t74 * t69 + t78 * t70
+    t80 = ca.if_else(t32, 0.0, t64)
+    t81 = t37 * t37
+    t82 = (0.5) / ca.sqrt(t36)
     t83 = 2.0 * t33
-    t84 = ca.if_else(t30, 0.0, t71)
-    t85 = ca.if_else(t30, 0.0, t75)
-    t86 = t78 * t81 + t84 * t82 + t85 * t83
-    t87 = t86 * t80
-    t88 = t87 / t79
-    t89 = t38 + 1.5707963267948966
-    t90 = (((t1 * t1) * (t0 * t0)) / t37 / t37) + 1.0
-    t91 = 1.0 / t90 / t37
-    t92 = ca.if_else(t36, 0.0, t87)
-    t93 = ((t1 * t92 * t0) / t90 / t37 / t37) - t91 * t63
-    t94 = 1.0 + (t79 / t39 / t39)
-    t95 = t35 / t94 / t39 / t39
-    t96 = ca.logic_not(ca.logic_and(t36, ca.ne(t2, 0.0)))
-    t97 = ca.if_else(t96, 0.0, t63)
-    t98 = (t87 / t94 / t39) - t97 * t95
-    t99 = t98 / t35
-    t100 = t41 + 3.141592653589793
-    t101 = ca.if_else(t26, t99 - t40 * t88, t99 - t88 * t100)
-    t102 = ca.if_else(t36, t101, (t93 / t35) - t88 * t89)
-    t103 = ca.if_else(t29, t31 * t102 + t78 * t44, t63)
-    t104 = ca.if_else(t27, 0.0, t103)
-    t105 = ca.if_else(t15, t65 * t22 + t77 * t59, t104)
-    t106 = t63
-    t107 = t1 * q_ref_1
-    t108 = ca.if_else(t16, 0.0, t107)
-    t109 = (t106 / t17) - t108 * t60
-    t110 = t74
-    t111 = t1 * t110
-    t112 = (t111 / t17) - t108 * t69
-    t113 = t1 * q_ref_2
-    t114 = t113
-    t115 = (t114 / t17) - t108 * t73
-    t116 = t109 * t66 + t112 * t67 + t115 * t68
-    t117 = ca.if_else(t30, 0.0, t106)
-    t118 = ca.if_else(t30, 0.0, t111)
-    t119 = ca.if_else(t30, 0.0, t114)
-    t120 = t117 * t81 + t118 * t82 + t119 * t83
-    t121 = t120 * t80
-    t122 = t121 / t79
-    t123 = ca.if_else(t36, 0.0, t121)
-    t124 = ((t1 * t123 * t0) / t90 / t37 / t37) - t91 * t107
-    t125 = ca.if_else(t96, 0.0, t107)
-    t126 = (t121 / t94 / t39) - t125 * t95
-    t127 = t126 / t35
-    t128 = ca.if_else(t26, t127 - t40 * t122, t127 - t100 * t122)
-    t129 = ca.if_else(t36, t128, (t124 / t35) - t89 * t122)
-    t130 = ca.if_else(t29, t31 * t129 + t117 * t44, t107)
-    t131 = ca.if_else(t27, 0.0, t130)
-    t132 = ca.if_else(t15, t109 * t22 + t116 * t59, t131)
-    t133 = t1 * q_ref_3
-    t134 = t133
-    t135 = ca.if_else(t16, 0.0, t113)
-    t136 = (t134 / t17) - t135 * t60
-    t137 = t106
-    t138 = (t137 / t17) - t135 * t69
-    t139 = t61
-    t140 = t1 * t139
-    t141 = (t140 / t17) - t135 * t73
-    t142 = t136 * t66 + t138 * t67 + t141 * t68
-    t143 = ca.if_else(t30, 0.0, t134)
-    t144 = ca.if_else(t30, 0.0, t137)
-    t145 = ca.if_else(t30, 0.0, t140)
-    t146 = t143 * t81 + t144 * t82 + t145 * t83
-    t147 = t146 * t80
-    t148 = t147 / t79
-    t149 = ca.if_else(t36, 0.0, t147)
-    t150 = ((t1 * t149 * t0) / t90 / t37 / t37) - t113 * t91
-    t151 = ca.if_else(t96, 0.0, t113)
-    t152 = (t147 / t94 / t39) - t151 * t95
-    t153 = t152 / t35
-    t154 = ca.if_else(t26, t153 - t40 * t148, t153 - t100 * t148)
-    t155 = ca.if_else(t36, t154, (t150 / t35) - t89 * t148)
-    t156 = ca.if_else(t29, t31 * t155 + t143 * t44, t113)
-    t157 = ca.if_else(t27, 0.0, t156)
-    t158 = ca.if_else(t15, t136 * t22 + t142 * t59, t157)
-    t159 = t70
-    t160 = t1 * t159
-    t161 = ca.if_else(t16, 0.0, t133)
-    t162 = (t160 / t17) - t161 * t60
-    t163 = t107
-    t164 = (t163 / t17) - t161 * t69
-    t165 = t106
-    t166 = (t165 / t17) - t161 * t73
-    t167 = t162 * t66 + t164 * t67 + t166 * t68
-    t168 = ca.if_else(t30, 0.0, t160)
-    t169 = ca.if_else(t30, 0.0, t163)
-    t170 = ca.if_else(t30, 0.0, t165)
-    t171 = t168 * t81 + t169 * t82 + t170 * t83
-    t172 = t171 * t80
-    t173 = t172 / t79
-    t174 = ca.if_else(t36, 0.0, t172)
-    t175 = ((t1 * t174 * t0) / t90 / t37 / t37) - t91 * t133
-    t176 = ca.if_else(t96, 0.0, t133)
-    t177 = (t172 / t94 / t39) - t176 * t95
-    t178 = t177 / t35
-    t179 = ca.if_else(t26, t178 - t40 * t173, t178 - t100 * t173)
-    t180 = ca.if_else(t36, t179, (t175 / t35) - t89 * t173)
-    t181 = ca.if_else(t29, t31 * t180 + t168 * t44, t133)
-    t182 = ca.if_else(t27, 0.0, t181)
-    t183 = ca.if_else(t15, t162 * t22 + t167 * t59, t182)
-    t184 = t19 * t58
-    t185 = ca.if_else(t29, t32 * t102 + t84 * t44, t63)
-    t186 = ca.if_else(t27, 0.0, t185)
-    t187 = ca.if_else(t15, t72 * t22 + t77 * t184, t186)
-    t188 = ca.if_else(t29, t32 * t129 + t118 * t44, t107)
-    t189 = ca.if_else(t27, 0.0, t188)
-    t190 = ca.if_else(t15, t112 * t22 + t116 * t184, t189)
-    t191 = ca.if_else(t29, t32 * t155 + t144 * t44, t113)
-    t192 = ca.if_else(t27, 0.0, t191)
-    t193 = ca.if_else(t15, t138 * t22 + t142 * t184, t192)
-    t194 = ca.if_else(t29, t32 * t180 + t169 * t44, t133)
-    t195 = ca.if_else(t27, 0.0, t194)
-    t196 = ca.if_else(t15, t164 * t22 + t167 * t184, t195)
-    t197 = t20 * t58
-    t198 = ca.if_else(t29, t33 * t102 + t85 * t44, t63)
-    t199 = ca.if_else(t27, 0.0, t198)
-    t200 = ca.if_else(t15, t76 * t22 + t77 * t197, t199)
-    t201 = ca.if_else(t29, t33 * t129 + t119 * t44, t107)
-    t202 = ca.if_else(t27, 0.0, t201)
-    t203 = ca.if_else(t15, t115 * t22 + t116 * t197, t202)
-    t204 = ca.if_else(t29, t33 * t155 + t145 * t44, t113)
-    t205 = ca.if_else(t27, 0.0, t204)
-    t206 = ca.if_else(t15, t141 * t22 + t142 * t197, t205)
-    t207 = ca.if_else(t29, t33 * t180 + t170 * t44, t133)
-    t208 = ca.if_else(t27, 0.0, t207)
-    t209 = ca.if_else(t15, t166 * t22 + t167 * t197, t208)
-    t210 = t1 * q_1
-    t211 = t210
-    t212 = t1 * q_0
-    t213 = ca.if_else(t16, 0.0, t212)
-    t214 = (t211 / t17) - t213 * t60
-    t215 = t1 * q_2
-    t216 = t215
-    t217 = (t216 / t17) - t213 * t69
-    t218 = t1 * q_3
+    t84 = 2.0 * t34
+    t85 = 2.0 * t35
+    t86 = ca.if_else(t32, 0.0, t73)
+    t87 = ca.if_else(t32, 0.0, t77)
+    t88 = t80 * t83 + t86 * t84 + t87 * t85
+    t89 = t88 * t82
+    t90 = t89 / t81
+    t91 = t40 + 1.5707963267948966
+    t92 = (((t3 * t3) * (t2 * t2)) / t39 / t39) + 1.0
+    t93 = 1.0 / t92 / t39
+    t94 = ca.if_else(t38, 0.0, t89)
+    t95 = ((t3 * t94 * t2) / t92 / t39 / t39) - t93 * t65
+    t96 = 1.0 + (t81 / t41 / t41)
+    t97 = t37 / t96 / t41 / t41
+    t98 = ca.logic_not(ca.logic_and(t38, ca.ne(t4, 0.0)))
+    t99 = ca.if_else(t98, 0.0, t65)
+    t100 = (t89 / t96 / t41) - t99 * t97
+    t101 = t100 / t37
+    t102 = t43 + 3.141592653589793
+    t103 = ca.if_else(t28, t101 - t42 * t90, t101 - t90 * t102)
+    t104 = ca.if_else(t38, t103, (t95 / t37) - t90 * t91)
+    t105 = ca.if_else(t31, t33 * t104 + t80 * t46, t65)
+    t106 = ca.if_else(t29, 0.0, t105)
+    t107 = ca.if_else(t17, t67 * t24 + t79 * t61, t106)
+    t108 = t65
+    t109 = t63
+    t110 = -t109
+    t111 = t3 * t110
+    t112 = ca.if_else(t18, 0.0, t111)
+    t113 = (t108 / t19) - t112 * t62
+    t114 = t76
+    t115 = t3 * t114
+    t116 = (t115 / t19) - t112 * t71
+    t117 = t3 * q_ref_2
+    t118 = (t117 / t19) - t112 * t75
+    t119 = t113 * t68 + t116 * t69 + t118 * t70
+    t120 = ca.if_else(t32, 0.0, t108)
+    t121 = ca.if_else(t32, 0.0, t115)
+    t122 = ca.if_else(t32, 0.0, t117)
+    t123 = t120 * t83 + t121 * t84 + t122 * t85
+    t124 = t123 * t82
+    t125 = t124 / t81
+    t126 = ca.if_else(t38, 0.0, t124)
+    t127 = ((t3 * t126 * t2) / t92 / t39 / t39) - t111 * t93
+    t128 = ca.if_else(t98, 0.0, t111)
+    t129 = (t124 / t96 / t41) - t128 * t97
+    t130 = t129 / t37
+    t131 = ca.if_else(t28, t130 - t42 * t125, t130 - t102 * t125)
+    t132 = ca.if_else(t38, t131, (t127 / t37) - t91 * t125)
+    t133 = ca.if_else(t31, t33 * t132 + t120 * t46, t111)
+    t134 = ca.if_else(t29, 0.0, t133)
+    t135 = ca.if_else(t17, t113 * t24 + t119 * t61, t134)
+    t136 = t3 * q_ref_3
+    t137 = t136
+    t138 = t72
+    t139 = -t138
+    t140 = t3 * t139
+    t141 = ca.if_else(t18, 0.0, t140)
+    t142 = (t137 / t19) - t141 * t62
+    t143 = t108
+    t144 = (t143 / t19) - t141 * t71
+    t145 = t63
+    t146 = t3 * t145
+    t147 = (t146 / t19) - t141 * t75
+    t148 = t142 * t68 + t144 * t69 + t147 * t70
+    t149 = ca.if_else(t32, 0.0, t137)
+    t150 = ca.if_else(t32, 0.0, t143)
+    t151 = ca.if_else(t32, 0.0, t146)
+    t152 = t149 * t83 + t150 * t84 + t151 * t85
+    t153 = t152 * t82
+    t154 = t153 / t81
+    t155 = ca.if_else(t38, 0.0, t153)
+    t156 = ((t3 * t155 * t2) / t92 / t39 / t39) - t140 * t93
+    t157 = ca.if_else(t98, 0.0, t140)
+    t158 = (t153 / t96 / t41) - t157 * t97
+    t159 = t158 / t37
+    t160 = ca.if_else(t28, t159 - t42 * t154, t159 - t102 * t154)
+    t161 = ca.if_else(t38, t160, (t156 / t37) - t91 * t154)
+    t162 = ca.if_else(t31, t33 * t161 + t149 * t46, t140)
+    t163 = ca.if_else(t29, 0.0, t162)
+    t164 = ca.if_else(t17, t142 * t24 + t148 * t61, t163)
+    t165 = t72
+    t166 = t3 * t165
+    t167 = ca.if_else(t18, 0.0, t136)
+    t168 = (t166 / t19) - t167 * t62
+    t169 = t63
+    t170 = -t169
+    t171 = t170 * t3
+    t172 = (t171 / t19) - t167 * t71
+    t173 = t108
+    t174 = (t173 / t19) - t167 * t75
+    t175 = t168 * t68 + t172 * t69 + t174 * t70
+    t176 = ca.if_else(t32, 0.0, t166)
+    t177 = ca.if_else(t32, 0.0, t171)
+    t178 = ca.if_else(t32, 0.0, t173)
+    t179 = t176 * t83 + t177 * t84 + t178 * t85
+    t180 = t179 * t82
+    t181 = t180 / t81
+    t182 = ca.if_else(t38, 0.0, t180)
+    t183 = ((t3 * t182 * t2) / t92 / t39 / t39) - t93 * t136
+    t184 = ca.if_else(t98, 0.0, t136)
+    t185 = (t180 / t96 / t41) - t184 * t97
+    t186 = t185 / t37
+    t187 = ca.if_else(t28, t186 - t42 * t181, t186 - t102 * t181)
+    t188 = ca.if_else(t38, t187, (t183 / t37) - t91 * t181)
+    t189 = ca.if_else(t31, t33 * t188 + t176 * t46, t136)
+    t190 = ca.if_else(t29, 0.0, t189)
+    t191 = ca.if_else(t17, t168 * t24 + t175 * t61, t190)
+    t192 = t21 * t60
+    t193 = ca.if_else(t31, t34 * t104 + t86 * t46, t65)
+    t194 = ca.if_else(t29, 0.0, t193)
+    t195 = ca.if_else(t17, t74 * t24 + t79 * t192, t194)
+    t196 = ca.if_else(t31, t34 * t132 + t121 * t46, t111)
+    t197 = ca.if_else(t29, 0.0, t196)
+    t198 = ca.if_else(t17, t116 * t24 + t119 * t192, t197)
+    t199 = ca.if_else(t31, t34 * t161 + t150 * t46, t140)
+    t200 = ca.if_else(t29, 0.0, t199)
+    t201 = ca.if_else(t17, t144 * t24 + t148 * t192, t200)
+    t202 = ca.if_else(t31, t34 * t188 + t177 * t46, t136)
+    t203 = ca.if_else(t29, 0.0, t202)
+    t204 = ca.if_else(t17, t172 * t24 + t175 * t192, t203)
+    t205 = t22 * t60
+    t206 = ca.if_else(t31, t35 * t104 + t87 * t46, t65)
+    t207 = ca.if_else(t29, 0.0, t206)
+    t208 = ca.if_else(t17, t78 * t24 + t79 * t205, t207)
+    t209 = ca.if_else(t31, t35 * t132 + t122 * t46, t111)
+    t210 = ca.if_else(t29, 0.0, t209)
+    t211 = ca.if_else(t17, t118 * t24 + t119 * t205, t210)
+    t212 = ca.if_else(t31, t35 * t161 + t151 * t46, t140)
+    t213 = ca.if_else(t29, 0.0, t212)
+    t214 = ca.if_else(t17, t147 * t24 + t148 * t205, t213)
+    t215 = ca.if_else(t31, t35 * t188 + t178 * t46, t136)
+    t216 = ca.if_else(t29, 0.0, t215)
+    t217 = ca.if_else(t17, t174 * t24 + t175 * t205, t216)
+    t218 = t3 * q_1
     t219 = t218
-    t220 = (t219 / t17) - t213 * t73
-    t221 = t214 * t66 + t217 * t67 + t220 * t68
-    t222 = ca.if_else(t30, 0.0, t211)
-    t223 = ca.if_else(t30, 0.0, t216)
-    t224 = ca.if_else(t30, 0.0, t219)
-    t225 = t222 * t81 + t223 * t82 + t224 * t83
-    t226 = t225 * t80
-    t227 = t226 / t79
-    t228 = ca.if_else(t36, 0.0, t226)
-    t229 = ((t1 * t228 * t0) / t90 / t37 / t37) - t212 * t91
-    t230 = ca.if_else(t96, 0.0, t212)
-    t231 = (t226 / t94 / t39) - t230 * t95
-    t232 = t231 / t35
-    t233 = ca.if_else(t26, t232 - t40 * t227, t232 - t100 * t227)
-    t234 = ca.if_else(t36, t233, (t229 / t35) - t89 * t227)
-    t235 = ca.if_else(t29, t31 * t234 + t222 * t44, t212)
-    t236 = ca.if_else(t27, 0.0, t235)
-    t237 = ca.if_else(t15, t214 * t22 + t221 * t59, t236)
-    t238 = -q_0
-    t239 = t238 * t1
-    t240 = ca.if_else(t16, 0.0, t210)
-    t241 = (t239 / t17) - t240 * t60
-    t242 = t219
-    t243 = (t242 / t17) - t240 * t69
-    t244 = -q_2
-    t245 = t1 * t244
-    t246 = (t245 / t17) - t240 * t73
-    t247 = t241 * t66 + t243 * t67 + t246 * t68
-    t248 = ca.if_else(t30, 0.0, t239)
-    t249 = ca.if_else(t30, 0.0, t242)
-    t250 = ca.if_else(t30, 0.0, t245)
-    t251 = t248 * t81 + t249 * t82 + t250 * t83
-    t252 = t251 * t80
-    t253 = t252 / t79
-    t254 = ca.if_else(t36, 0.0, t252)
-    t255 = ((t1 * t254 * t0) / t90 / t37 / t37) - t91 * t210
-    t256 = ca.if_else(t96, 0.0, t210)
-    t257 = (t252 / t94 / t39) - t256 * t95
-    t258 = t257 / t35
-    t259 = ca.if_else(t26, t258 - t40 * t253, t258 - t100 * t253)
-    t260 = ca.if_else(t36, t259, (t255 / t35) - t89 * t253)
-    t261 = ca.if_else(t29, t31 * t260 + t248 * t44, t210)
-    t262 = ca.if_else(t27, 0.0, t261)
-    t263 = ca.if_else(t15, t241 * t22 + t247 * t59, t262)
-    t264 = -q_3
-    t265 = t1 * t264
-    t266 = ca.if_else(t16, 0.0, t215)
-    t267 = (t265 / t17) - t266 * t60
-    t268 = t238
-    t269 = t1 * t268
-    t270 = (t269 / t17) - t266 * t69
-    t271 = t211
-    t272 = (t271 / t17) - t266 * t73
-    t273 = t267 * t66 + t270 * t67 + t272 * t68
-    t274 = ca.if_else(t30, 0.0, t265)
-    t275 = ca.if_else(t30, 0.0, t269)
-    t276 = ca.if_else(t30, 0.0, t271)
-    t277 = t274 * t81 + t275 * t82 + t276 * t83
-    t278 = t277 * t80
-    t279 = t278 / t79
-    t280 = ca.if_else(t36, 0.0, t278)
-    t281 = ((t1 * t280 * t0) / t90 / t37 / t37) - t91 * t215
-    t282 = ca.if_else(t96, 0.0, t215)
-    t283 = (t278 / t94 / t39) - t282 * t95
-    t284 = t283 / t35
-    t285 = ca.if_else(t26, t284 - t40 * t279, t284 - t100 * t279)
-    t286 = ca.if_else(t36, t285, (t281 / t35) - t89 * t279)
-    t287 = ca.if_else(t29, t31 * t286 + t274 * t44, t215)
-    t288 = ca.if_else(t27, 0.0, t287)
-    t289 = ca.if_else(t15, t267 * t22 + t273 * t59, t288)
-    t290 = t216
-    t291 = ca.if_else(t16, 0.0, t218)
-    t292 = (t290 / t17) - t291 * t60
-    t293 = -q_1
-    t294 = t1 * t293
-    t295 = (t294 / t17) - t291 * t69
-    t296 = t238
-    t297 = t1 * t296
-    t298 = (t297 / t17) - t291 * t73
-    t299 = t292 * t66 + t295 * t67 + t298 * t68
-    t300 = ca.if_else(t30, 0.0, t290)
-    t301 = ca.if_else(t30, 0.0, t294)
-    t302 = ca.if_else(t30, 0.0, t297)
-    t303 = t300 * t81 + t301 * t82 + t302 * t83
-    t304 = t303 * t80
-    t305 = t304 / t79
-    t306 = ca.if_else(t36, 0.0, t304)
-    t307 = ((t1 * t306 * t0) / t90 / t37 / t37) - t91 * t218
-    t308 = ca.if_else(t96, 0.0, t218)
-    t309 = (t304 / t94 / t39) - t308 * t95
-    t310 = t309 / t35
-    t311 = ca.if_else(t26, t310 - t40 * t305, t310 - t100 * t305)
-    t312 = ca.if_else(t36, t311, (t307 / t35) - t89 * t305)
-    t313 = ca.if_else(t29, t31 * t312 + t300 * t44, t218)
-    t314 = ca.if_else(t27, 0.0, t313)
-    t315 = ca.if_else(t15, t292 * t22 + t299 * t59, t314)
-    t316 = ca.if_else(t29, t32 * t234 + t223 * t44, t212)
-    t317 = ca.if_else(t27, 0.0, t316)
-    t318 = ca.if_else(t15, t217 * t22 + t221 * t184, t317)
-    t319 = ca.if_else(t29, t32 * t260 + t249 * t44, t210)
-    t320 = ca.if_else(t27, 0.0, t319)
-    t321 = ca.if_else(t15, t243 * t22 + t247 * t184, t320)
-    t322 = ca.if_else(t29, t32 * t286 + t275 * t44, t215)
-    t323 = ca.if_else(t27, 0.0, t322)
-    t324 = ca.if_else(t15, t270 * t22 + t273 * t184, t323)
-    t325 = ca.if_else(t29, t32 * t312 + t301 * t44, t218)
-    t326 = ca.if_else(t27, 0.0, t325)
-    t327 = ca.if_else(t15, t295 * t22 + t299 * t184, t326)
-    t328 = ca.if_else(t29, t33 * t234 + t224 * t44, t212)
-    t329 = ca.if_else(t27, 0.0, t328)
-    t330 = ca.if_else(t15, t220 * t22 + t221 * t197, t329)
-    t331 = ca.if_else(t29, t33 * t260 + t250 * t44, t210)
-    t332 = ca.if_else(t27, 0.0, t331)
-    t333 = ca.if_else(t15, t246 * t22 + t247 * t197, t332)
-    t334 = ca.if_else(t29, t33 * t286 + t276 * t44, t215)
-    t335 = ca.if_else(t27, 0.0, t334)
-    t336 = ca.if_else(t15, t272 * t22 + t273 * t197, t335)
-    t337 = ca.if_else(t29, t33 * t312 + t302 * t44, t218)
-    t338 = ca.if_else(t27, 0.0, t337)
-    t339 = ca.if_else(t15, t298 * t22 + t299 * t197, t338)
+    t220 = t3 * q_0
+    t221 = ca.if_else(t18, 0.0, t220)
+    t222 = (t219 / t19) - t221 * t62
+    t223 = t3 * q_2
+    t224 = t223
+    t225 = (t224 / t19) - t221 * t71
+    t226 = t3 * q_3
+    t227 = t226
+    t228 = (t227 / t19) - t221 * t75
+    t229 = t222 * t68 + t225 * t69 + t228 * t70
+    t230 = ca.if_else(t32, 0.0, t219)
+    t231 = ca.if_else(t32, 0.0, t224)
+    t232 = ca.if_else(t32, 0.0, t227)
+    t233 = t230 * t83 + t231 * t84 + t232 * t85
+    t234 = t233 * t82
+    t235 = t234 / t81
+    t236 = ca.if_else(t38, 0.0, t234)
+    t237 = ((t3 * t236 * t2) / t92 / t39 / t39) - t220 * t93
+    t238 = ca.if_else(t98, 0.0, t220)
+    t239 = (t234 / t96 / t41) - t238 * t97
+    t240 = t239 / t37
+    t241 = ca.if_else(t28, t240 - t42 * t235, t240 - t102 * t235)
+    t242 = ca.if_else(t38, t241, (t237 / t37) - t91 * t235)
+    t243 = ca.if_else(t31, t33 * t242 + t230 * t46, t220)
+    t244 = ca.if_else(t29, 0.0, t243)
+    t245 = ca.if_else(t17, t222 * t24 + t229 * t61, t244)
+    t246 = -q_0
+    t247 = t3 * t246
+    t248 = -q_1
+    t249 = -t248
+    t250 = t3 * t249
+    t251 = ca.if_else(t18, 0.0, t250)
+    t252 = (t247 / t19) - t251 * t62
+    t253 = -q_3
+    t254 = -t253
+    t255 = t254 * t3
+    t256 = (t255 / t19) - t251 * t71
+    t257 = -q_2
+    t258 = t3 * t257
+    t259 = (t258 / t19) - t251 * t75
+    t260 = t252 * t68 + t256 * t69 + t259 * t70
+    t261 = ca.if_else(t32, 0.0, t247)
+    t262 = ca.if_else(t32, 0.0, t255)
+    t263 = ca.if_else(t32, 0.0, t258)
+    t264 = t261 * t83 + t262 * t84 + t263 * t85
+    t265 = t264 * t82
+    t266 = t265 / t81
+    t267 = ca.if_else(t38, 0.0, t265)
+    t268 = ((t3 * t267 * t2) / t92 / t39 / t39) - t250 * t93
+    t269 = ca.if_else(t98, 0.0, t250)
+    t270 = (t265 / t96 / t41) - t269 * t97
+    t271 = t270 / t37
+    t272 = ca.if_else(t28, t271 - t42 * t266, t271 - t102 * t266)
+    t273 = ca.if_else(t38, t272, (t268 / t37) - t91 * t266)
+    t274 = ca.if_else(t31, t33 * t273 + t261 * t46, t250)
+    t275 = ca.if_else(t29, 0.0, t274)
+    t276 = ca.if_else(t17, t252 * t24 + t260 * t61, t275)
+    t277 = t253
+    t278 = t3 * t277
+    t279 = t257
+    t280 = -t279
+    t281 = t3 * t280
+    t282 = ca.if_else(t18, 0.0, t281)
+    t283 = (t278 / t19) - t282 * t62
+    t284 = t246
+    t285 = t284 * t3
+    t286 = (t285 / t19) - t282 * t71
+    t287 = t219
+    t288 = (t287 / t19) - t282 * t75
+    t289 = t283 * t68 + t286 * t69 + t288 * t70
+    t290 = ca.if_else(t32, 0.0, t278)
+    t291 = ca.if_else(t32, 0.0, t285)
+    t292 = ca.if_else(t32, 0.0, t287)
+    t293 = t290 * t83 + t291 * t84 + t292 * t85
+    t294 = t293 * t82
+    t295 = t294 / t81
+    t296 = ca.if_else(t38, 0.0, t294)
+    t297 = ((t3 * t296 * t2) / t92 / t39 / t39) - t281 * t93
+    t298 = ca.if_else(t98, 0.0, t281)
+    t299 = (t294 / t96 / t41) - t298 * t97
+    t300 = t299 / t37
+    t301 = ca.if_else(t28, t300 - t42 * t295, t300 - t102 * t295)
+    t302 = ca.if_else(t38, t301, (t297 / t37) - t91 * t295)
+    t303 = ca.if_else(t31, t33 * t302 + t290 * t46, t281)
+    t304 = ca.if_else(t29, 0.0, t303)
+    t305 = ca.if_else(t17, t283 * t24 + t289 * t61, t304)
+    t306 = t224
+    t307 = ca.if_else(t18, 0.0, t226)
+    t308 = (t306 / t19) - t307 * t62
+    t309 = t248
+    t310 = t3 * t309
+    t311 = (t310 / t19) - t307 * t71
+    t312 = t246
+    t313 = t3 * t312
+    t314 = (t313 / t19) - t307 * t75
+    t315 = t308 * t68 + t311 * t69 + t314 * t70
+    t316 = ca.if_else(t32, 0.0, t306)
+    t317 = ca.if_else(t32, 0.0, t310)
+    t318 = ca.if_else(t32, 0.0, t313)
+    t319 = t316 * t83 + t317 * t84 + t318 * t85
+    t320 = t319 * t82
+    t321 = t320 / t81
+    t322 = ca.if_else(t38, 0.0, t320)
+    t323 = ((t3 * t322 * t2) / t92 / t39 / t39) - t226 * t93
+    t324 = ca.if_else(t98, 0.0, t226)
+    t325 = (t320 / t96 / t41) - t324 * t97
+    t326 = t325 / t37
+    t327 = ca.if_else(t28, t326 - t42 * t321, t326 - t102 * t321)
+    t328 = ca.if_else(t38, t327, (t323 / t37) - t91 * t321)
+    t329 = ca.if_else(t31, t33 * t328 + t316 * t46, t226)
+    t330 = ca.if_else(t29, 0.0, t329)
+    t331 = ca.if_else(t17, t308 * t24 + t315 * t61, t330)
+    t332 = ca.if_else(t31, t34 * t242 + t231 * t46, t220)
+    t333 = ca.if_else(t29, 0.0, t332)
+    t334 = ca.if_else(t17, t225 * t24 + t229 * t192, t333)
+    t335 = ca.if_else(t31, t34 * t273 + t262 * t46, t250)
+    t336 = ca.if_else(t29, 0.0, t335)
+    t337 = ca.if_else(t17, t256 * t24 + t260 * t192, t336)
+    t338 = ca.if_else(t31, t34 * t302 + t291 * t46, t281)
+    t339 = ca.if_else(t29, 0.0, t338)
+    t340 = ca.if_else(t17, t286 * t24 + t289 * t192, t339)
+    t341 = ca.if_else(t31, t34 * t328 + t317 * t46, t226)
+    t342 = ca.if_else(t29, 0.0, t341)
+    t343 = ca.if_else(t17, t311 * t24 + t315 * t192, t342)
+    t344 = ca.if_else(t31, t35 * t242 + t232 * t46, t220)
+    t345 = ca.if_else(t29, 0.0, t344)
+    t346 = ca.if_else(t17, t228 * t24 + t229 * t205, t345)
+    t347 = ca.if_else(t31, t35 * t273 + t263 * t46, t250)
+    t348 = ca.if_else(t29, 0.0, t347)
+    t349 = ca.if_else(t17, t259 * t24 + t260 * t205, t348)
+    t350 = ca.if_else(t31, t35 * t302 + t292 * t46, t281)
+    t351 = ca.if_else(t29, 0.0, t350)
+    t352 = ca.if_else(t17, t288 * t24 + t289 * t205, t351)
+    t353 = ca.if_else(t31, t35 * t328 + t318 * t46, t226)
+    t354 = ca.if_else(t29, 0.0, t353)
+    t355 = ca.if_else(t17, t314 * t24 + t315 * t205, t354)
     return (
-        pack(kind, (3, 1), [2.0 * t47, 2.0 * t50, 2.0 * t53]),
+        pack(kind, (3, 1), [2.0 * t49, 2.0 * t52, 2.0 * t55]),
         pack(
             kind,
             (3, 4),
             [
-                2.0 * t105,
-                2.0 * t132,
-                2.0 * t158,
-                2.0 * t183,
-                2.0 * t187,
-                2.0 * t190,
-                2.0 * t193,
-                2.0 * t196,
-                2.0 * t200,
-                2.0 * t203,
-                2.0 * t206,
-                2.0 * t209,
+                2.0 * t107,
+                2.0 * t135,
+                2.0 * t164,
+                2.0 * t191,
+                2.0 * t195,
+                2.0 * t198,
+                2.0 * t201,
+                2.0 * t204,
+                2.0 * t208,
+                2.0 * t211,
+                2.0 * t214,
+                2.0 * t217,
             ],
         ),
         pack(
             kind,
             (3, 4),
             [
-                2.0 * t237,
-                2.0 * t263,
-                2.0 * t289,
-                2.0 * t315,
-                2.0 * t318,
-                2.0 * t321,
-                2.0 * t324,
-                2.0 * t327,
-                2.0 * t330,
-                2.0 * t333,
-                2.0 * t336,
-                2.0 * t339,
+                2.0 * t245,
+                2.0 * t276,
+                2.0 * t305,
+                2.0 * t331,
+                2.0 * t334,
+                2.0 * t337,
+                2.0 * t340,
+                2.0 * t343,
+                2.0 * t346,
+                2.0 * t349,
+                2.0 * t352,
+                2.0 * t355,
             ],
         ),
     )

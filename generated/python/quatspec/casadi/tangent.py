@@ -1898,16 +1898,18 @@ def retract(q, d, scalar_first=True):
     )
     t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
     t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
-    t10 = t0 * t9
-    t11 = t1 * t9
-    t12 = t2 * t9
-    t13 = t8 * q_1 + t10 * q_0
-    t14 = t12 * q_2 - t11 * q_3
-    t15 = t11 * q_0 + t8 * q_2
-    t16 = t10 * q_3 - t12 * q_1
-    t17 = t12 * q_0 + t8 * q_3
-    t18 = t11 * q_1 - t10 * q_2
-    return (pack(kind, (4, 1), [t8 * q_0 - t11 * q_2 - t12 * q_3 - t10 * q_1, t13 + t14, t15 + t16, t17 + t18]),)[0]
+    t10 = t2 * t9
+    t11 = t8 * q_0 - t10 * q_3
+    t12 = t0 * t9
+    t13 = t1 * t9
+    t14 = t13 * q_2 + t12 * q_1
+    t15 = t12 * q_0 - t13 * q_3
+    t16 = t10 * q_2 + t8 * q_1
+    t17 = t13 * q_0 + t12 * q_3
+    t18 = t10 * q_1 - t8 * q_2
+    t19 = t10 * q_0 + t8 * q_3
+    t20 = t13 * q_1 - t12 * q_2
+    return (pack(kind, (4, 1), [t11 - t14, t15 + t16, t17 - t18, t19 + t20]),)[0]
 
 
 def retract_with_jacobians(q, d, scalar_first=True):
@@ -1983,42 +1985,45 @@ def retract_with_jacobians(q, d, scalar_first=True):
     )
     t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
     t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
-    t10 = t0 * t9
-    t11 = t1 * t9
-    t12 = t2 * t9
-    t13 = t8 * q_1 + t10 * q_0
-    t14 = t12 * q_2 - t11 * q_3
-    t15 = t11 * q_0 + t8 * q_2
-    t16 = t10 * q_3 - t12 * q_1
-    t17 = t12 * q_0 + t8 * q_3
-    t18 = t11 * q_1 - t10 * q_2
-    t19 = -t11
-    t20 = -t12
+    t10 = t2 * t9
+    t11 = t8 * q_0 - t10 * q_3
+    t12 = t0 * t9
+    t13 = t1 * t9
+    t14 = t13 * q_2 + t12 * q_1
+    t15 = t12 * q_0 - t13 * q_3
+    t16 = t10 * q_2 + t8 * q_1
+    t17 = t13 * q_0 + t12 * q_3
+    t18 = t10 * q_1 - t8 * q_2
+    t19 = t10 * q_0 + t8 * q_3
+    t20 = t13 * q_1 - t12 * q_2
     t21 = -t10
-    t22 = t7 * t7
-    t23 = 1.0 / ca.sqrt(1.0 - t3 * t22)
-    t24 = (0.5) * t22 * t23
-    t25 = t3 * t7 * t23
-    t26 = ca.sin(t6)
-    t27 = (0.5) / ca.sqrt(t5)
-    t28 = ca.if_else(t4, 0.0, t0)
-    t29 = t28 * t27
-    t30 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-    t31 = t3 * (2.505210838544172e-08 - t30)
-    t32 = t3 * (2.7557319223985893e-06 - t31)
-    t33 = t3 * (0.0001984126984126984 - t32)
-    t34 = (
-        t3 * (0.008333333333333333 - t33)
+    t22 = -t13
+    t23 = -t8
+    t24 = -t12
+    t25 = t7 * t7
+    t26 = 1.0 / ca.sqrt(1.0 - t3 * t25)
+    t27 = (0.5) * t25 * t26
+    t28 = t3 * t7 * t26
+    t29 = ca.sin(t6)
+    t30 = (0.5) / ca.sqrt(t5)
+    t31 = ca.if_else(t4, 0.0, t0)
+    t32 = t31 * t30
+    t33 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+    t34 = t3 * (2.505210838544172e-08 - t33)
+    t35 = t3 * (2.7557319223985893e-06 - t34)
+    t36 = t3 * (0.0001984126984126984 - t35)
+    t37 = (
+        t3 * (0.008333333333333333 - t36)
         - t3
         * (
-            t33
+            t36
             - t3
             * (
-                t32
+                t35
                 - t3
                 * (
-                    t31
-                    - t3 * (t30 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t34
+                    - t3 * (t33 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -2027,67 +2032,73 @@ def retract_with_jacobians(q, d, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t35 = t0 * t34
-    t36 = ca.if_else(t4, -t0 * t24 - t35 * t25, -t29 * t26)
-    t37 = (0.5) * t9
-    t38 = (ca.cos(t6) / t6) + ((-t26) / t6 / t6)
-    t39 = ca.if_else(t4, t35, t29 * t38)
-    t40 = t0 * t39 + t37
-    t41 = t1 * t39
-    t42 = t2 * t39
-    t43 = ca.if_else(t4, 0.0, t1)
-    t44 = t43 * t27
-    t45 = t1 * t34
-    t46 = ca.if_else(t4, -t1 * t24 - t45 * t25, -t44 * t26)
-    t47 = ca.if_else(t4, t45, t44 * t38)
-    t48 = t0 * t47
-    t49 = t1 * t47 + t37
-    t50 = t2 * t47
-    t51 = ca.if_else(t4, 0.0, t2)
-    t52 = t51 * t27
-    t53 = t2 * t34
-    t54 = ca.if_else(t4, -t2 * t24 - t53 * t25, -t52 * t26)
-    t55 = ca.if_else(t4, t53, t52 * t38)
-    t56 = t0 * t55
-    t57 = t1 * t55
-    t58 = t2 * t55 + t37
-    t59 = t36 * q_1 + t40 * q_0
-    t60 = t42 * q_2 - t41 * q_3
-    t61 = t46 * q_1 + t48 * q_0
-    t62 = t50 * q_2 - t49 * q_3
-    t63 = t54 * q_1 + t56 * q_0
-    t64 = t58 * q_2 - t57 * q_3
-    t65 = t41 * q_0 + t36 * q_2
-    t66 = t40 * q_3 - t42 * q_1
-    t67 = t49 * q_0 + t46 * q_2
-    t68 = t48 * q_3 - t50 * q_1
-    t69 = t57 * q_0 + t54 * q_2
-    t70 = t56 * q_3 - t58 * q_1
-    t71 = t42 * q_0 + t36 * q_3
-    t72 = t41 * q_1 - t40 * q_2
-    t73 = t50 * q_0 + t46 * q_3
-    t74 = t49 * q_1 - t48 * q_2
-    t75 = t58 * q_0 + t54 * q_3
-    t76 = t57 * q_1 - t56 * q_2
+    t38 = t0 * t37
+    t39 = ca.if_else(t4, -t0 * t27 - t38 * t28, -t32 * t29)
+    t40 = (ca.cos(t6) / t6) + ((-t29) / t6 / t6)
+    t41 = ca.if_else(t4, t38, t32 * t40)
+    t42 = t2 * t41
+    t43 = t39 * q_0 - t42 * q_3
+    t44 = (0.5) * t9
+    t45 = t0 * t41 + t44
+    t46 = t1 * t41
+    t47 = t46 * q_2 + t45 * q_1
+    t48 = ca.if_else(t4, 0.0, t1)
+    t49 = t48 * t30
+    t50 = t1 * t37
+    t51 = ca.if_else(t4, -t1 * t27 - t50 * t28, -t49 * t29)
+    t52 = ca.if_else(t4, t50, t49 * t40)
+    t53 = t2 * t52
+    t54 = t51 * q_0 - t53 * q_3
+    t55 = t0 * t52
+    t56 = t1 * t52 + t44
+    t57 = t56 * q_2 + t55 * q_1
+    t58 = ca.if_else(t4, 0.0, t2)
+    t59 = t58 * t30
+    t60 = t2 * t37
+    t61 = ca.if_else(t4, -t2 * t27 - t60 * t28, -t59 * t29)
+    t62 = ca.if_else(t4, t60, t59 * t40)
+    t63 = t2 * t62 + t44
+    t64 = t61 * q_0 - t63 * q_3
+    t65 = t0 * t62
+    t66 = t1 * t62
+    t67 = t66 * q_2 + t65 * q_1
+    t68 = t45 * q_0 - t46 * q_3
+    t69 = t42 * q_2 + t39 * q_1
+    t70 = t55 * q_0 - t56 * q_3
+    t71 = t53 * q_2 + t51 * q_1
+    t72 = t65 * q_0 - t66 * q_3
+    t73 = t63 * q_2 + t61 * q_1
+    t74 = t46 * q_0 + t45 * q_3
+    t75 = t42 * q_1 - t39 * q_2
+    t76 = t56 * q_0 + t55 * q_3
+    t77 = t53 * q_1 - t51 * q_2
+    t78 = t66 * q_0 + t65 * q_3
+    t79 = t63 * q_1 - t61 * q_2
+    t80 = t42 * q_0 + t39 * q_3
+    t81 = t46 * q_1 - t45 * q_2
+    t82 = t53 * q_0 + t51 * q_3
+    t83 = t56 * q_1 - t55 * q_2
+    t84 = t63 * q_0 + t61 * q_3
+    t85 = t66 * q_1 - t65 * q_2
     return (
-        pack(kind, (4, 1), [t8 * q_0 - t11 * q_2 - t12 * q_3 - t10 * q_1, t13 + t14, t15 + t16, t17 + t18]),
-        pack(kind, (4, 4), [t8, -t10, -t11, -t12, t10, t8, t12, t19, t11, t20, t8, t10, t12, t11, t21, t8]),
+        pack(kind, (4, 1), [t11 - t14, t15 + t16, t17 - t18, t19 + t20]),
+        pack(kind, (4, 4), [t8, -t12, -t13, t21, t12, t8, t10, t22, t13, -t10, -t23, t12, t10, t13, t24, t8]),
         pack(
             kind,
             (4, 3),
             [
-                t36 * q_0 - t41 * q_2 - t42 * q_3 - t40 * q_1,
-                t46 * q_0 - t49 * q_2 - t50 * q_3 - t48 * q_1,
-                t54 * q_0 - t57 * q_2 - t58 * q_3 - t56 * q_1,
-                t59 + t60,
-                t61 + t62,
-                t63 + t64,
-                t65 + t66,
-                t67 + t68,
-                t69 + t70,
-                t71 + t72,
-                t73 + t74,
-                t75 + t76,
+                t43 - t47,
+                t54 - t57,
+                t64 - t67,
+                t68 + t69,
+                t70 + t71,
+                t72 + t73,
+                t74 - t75,
+                t76 - t77,
+                t78 - t79,
+                t80 + t81,
+                t82 + t83,
+                t84 + t85,
             ],
         ),
     )
@@ -2164,53 +2175,55 @@ def retract_with_tangent_jacobians(q, d, scalar_first=True):
     )
     t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
     t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
-    t10 = t0 * t9
-    t11 = t1 * t9
-    t12 = t2 * t9
-    t13 = t8 * q_1 + t10 * q_0
-    t14 = t12 * q_2 - t11 * q_3
-    t15 = t11 * q_0 + t8 * q_2
-    t16 = t10 * q_3 - t12 * q_1
-    t17 = t12 * q_0 + t8 * q_3
-    t18 = t11 * q_1 - t10 * q_2
-    t19 = t12 * t12
-    t20 = t8 * t8
-    t21 = t11 * t11
-    t22 = t10 * t10
-    t23 = t21 - t22
-    t24 = 2.0 * t11
-    t25 = t10 * t24
-    t26 = 2.0 * t12
-    t27 = t8 * t26
-    t28 = t8 * t24
-    t29 = t12 * t24
-    t30 = 2.0 * t8
-    t31 = t10 * t30
-    t32 = 2.0 * t10
-    t33 = t7 * t7
-    t34 = 1.0 / ca.sqrt(1.0 - t3 * t33)
-    t35 = (0.5) * t33 * t34
-    t36 = t3 * t7 * t34
-    t37 = ca.sin(t6)
-    t38 = (0.5) / ca.sqrt(t5)
-    t39 = ca.if_else(t4, 0.0, t0)
-    t40 = t39 * t38
-    t41 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-    t42 = t3 * (2.505210838544172e-08 - t41)
-    t43 = t3 * (2.7557319223985893e-06 - t42)
-    t44 = t3 * (0.0001984126984126984 - t43)
-    t45 = (
-        t3 * (0.008333333333333333 - t44)
+    t10 = t2 * t9
+    t11 = t8 * q_0 - t10 * q_3
+    t12 = t0 * t9
+    t13 = t1 * t9
+    t14 = t13 * q_2 + t12 * q_1
+    t15 = t12 * q_0 - t13 * q_3
+    t16 = t10 * q_2 + t8 * q_1
+    t17 = t13 * q_0 + t12 * q_3
+    t18 = t10 * q_1 - t8 * q_2
+    t19 = t10 * q_0 + t8 * q_3
+    t20 = t13 * q_1 - t12 * q_2
+    t21 = t10 * t10
+    t22 = t8 * t8
+    t23 = t13 * t13
+    t24 = t12 * t12
+    t25 = t23 - t24
+    t26 = 2.0 * t13
+    t27 = t12 * t26
+    t28 = 2.0 * t10
+    t29 = t8 * t28
+    t30 = t8 * t26
+    t31 = t10 * t26
+    t32 = 2.0 * t8
+    t33 = t12 * t32
+    t34 = 2.0 * t12
+    t35 = t7 * t7
+    t36 = 1.0 / ca.sqrt(1.0 - t3 * t35)
+    t37 = (0.5) * t35 * t36
+    t38 = t3 * t7 * t36
+    t39 = ca.sin(t6)
+    t40 = (0.5) / ca.sqrt(t5)
+    t41 = ca.if_else(t4, 0.0, t0)
+    t42 = t41 * t40
+    t43 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+    t44 = t3 * (2.505210838544172e-08 - t43)
+    t45 = t3 * (2.7557319223985893e-06 - t44)
+    t46 = t3 * (0.0001984126984126984 - t45)
+    t47 = (
+        t3 * (0.008333333333333333 - t46)
         - t3
         * (
-            t44
+            t46
             - t3
             * (
-                t43
+                t45
                 - t3
                 * (
-                    t42
-                    - t3 * (t41 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t44
+                    - t3 * (t43 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -2219,60 +2232,60 @@ def retract_with_tangent_jacobians(q, d, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t46 = t0 * t45
-    t47 = ca.if_else(t4, -t0 * t35 - t46 * t36, -t40 * t37)
-    t48 = (0.5) * t9
-    t49 = (ca.cos(t6) / t6) + ((-t37) / t6 / t6)
-    t50 = ca.if_else(t4, t46, t40 * t49)
-    t51 = t0 * t50 + t48
-    t52 = t1 * t50
-    t53 = t2 * t50
-    t54 = ca.if_else(t4, 0.0, t1)
-    t55 = t54 * t38
-    t56 = t1 * t45
-    t57 = ca.if_else(t4, -t1 * t35 - t56 * t36, -t55 * t37)
-    t58 = ca.if_else(t4, t56, t55 * t49)
-    t59 = t0 * t58
-    t60 = t1 * t58 + t48
-    t61 = t2 * t58
-    t62 = ca.if_else(t4, 0.0, t2)
-    t63 = t62 * t38
-    t64 = t2 * t45
-    t65 = ca.if_else(t4, -t2 * t35 - t64 * t36, -t63 * t37)
-    t66 = ca.if_else(t4, t64, t63 * t49)
-    t67 = t0 * t66
-    t68 = t1 * t66
-    t69 = t2 * t66 + t48
+    t48 = t0 * t47
+    t49 = ca.if_else(t4, -t0 * t37 - t48 * t38, -t42 * t39)
+    t50 = (0.5) * t9
+    t51 = (ca.cos(t6) / t6) + ((-t39) / t6 / t6)
+    t52 = ca.if_else(t4, t48, t42 * t51)
+    t53 = t0 * t52 + t50
+    t54 = t1 * t52
+    t55 = t2 * t52
+    t56 = ca.if_else(t4, 0.0, t1)
+    t57 = t56 * t40
+    t58 = t1 * t47
+    t59 = ca.if_else(t4, -t1 * t37 - t58 * t38, -t57 * t39)
+    t60 = ca.if_else(t4, t58, t57 * t51)
+    t61 = t0 * t60
+    t62 = t1 * t60 + t50
+    t63 = t2 * t60
+    t64 = ca.if_else(t4, 0.0, t2)
+    t65 = t64 * t40
+    t66 = t2 * t47
+    t67 = ca.if_else(t4, -t2 * t37 - t66 * t38, -t65 * t39)
+    t68 = ca.if_else(t4, t66, t65 * t51)
+    t69 = t0 * t68
+    t70 = t1 * t68
+    t71 = t2 * t68 + t50
     return (
-        pack(kind, (4, 1), [t8 * q_0 - t11 * q_2 - t12 * q_3 - t10 * q_1, t13 + t14, t15 + t16, t17 + t18]),
+        pack(kind, (4, 1), [t11 - t14, t15 + t16, t17 - t18, t19 + t20]),
         pack(
             kind,
             (3, 3),
             [
-                t20 - t19 - t23,
-                t25 + t27,
-                2.0 * t12 * t10 - t28,
-                t25 - t27,
-                t20 + t23 - t19,
-                t29 + t31,
-                t10 * t26 + t28,
-                t29 - t31,
-                t19 + t20 - t21 - t22,
+                t22 - t21 - t25,
+                t27 + t29,
+                2.0 * t10 * t12 - t30,
+                t27 - t29,
+                t22 + t25 - t21,
+                t31 + t33,
+                t12 * t28 + t30,
+                t31 - t33,
+                t21 + t22 - t23 - t24,
             ],
         ),
         pack(
             kind,
             (3, 3),
             [
-                t52 * t26 + t51 * t30 - t53 * t24 - t47 * t32,
-                t60 * t26 + t59 * t30 - t61 * t24 - t57 * t32,
-                t68 * t26 + t67 * t30 - t69 * t24 - t65 * t32,
-                t52 * t30 + t53 * t32 - t47 * t24 - t51 * t26,
-                t60 * t30 + t61 * t32 - t57 * t24 - t59 * t26,
-                t68 * t30 + t69 * t32 - t65 * t24 - t67 * t26,
-                t53 * t30 + t51 * t24 - t52 * t32 - t47 * t26,
-                t61 * t30 + t59 * t24 - t60 * t32 - t57 * t26,
-                t69 * t30 + t67 * t24 - t68 * t32 - t65 * t26,
+                t54 * t28 + t53 * t32 - t55 * t26 - t49 * t34,
+                t62 * t28 + t61 * t32 - t63 * t26 - t59 * t34,
+                t70 * t28 + t69 * t32 - t71 * t26 - t67 * t34,
+                t54 * t32 + t55 * t34 - t49 * t26 - t53 * t28,
+                t62 * t32 + t63 * t34 - t59 * t26 - t61 * t28,
+                t70 * t32 + t71 * t34 - t67 * t26 - t69 * t28,
+                t55 * t32 + t53 * t26 - t54 * t34 - t49 * t28,
+                t63 * t32 + t61 * t26 - t62 * t34 - t59 * t28,
+                t71 * t32 + t69 * t26 - t70 * t34 - t67 * t28,
             ],
         ),
     )
@@ -2324,87 +2337,89 @@ def local(q, p, scalar_first=True):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3
-    t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1 * t0
-    t3 = p_1 * q_0 - p_0 * q_1
-    t4 = p_2 * q_3 - p_3 * q_2
-    t5 = t3 + t4
-    t6 = t1 * t5
-    t7 = p_2 * q_0 - p_0 * q_2
-    t8 = p_3 * q_1 - p_1 * q_3
-    t9 = t7 + t8
-    t10 = t1 * t9
-    t11 = p_3 * q_0 - p_0 * q_3
-    t12 = p_1 * q_2 - p_2 * q_1
-    t13 = t11 + t12
-    t14 = t1 * t13
-    t15 = ca.logic_and(
-        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
-        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    t0 = p_0 * q_0 + p_3 * q_3
+    t1 = -p_1 * q_1 - p_2 * q_2
+    t2 = t0 - t1
+    t3 = ca.if_else(ca.lt(t2, 0.0), -1.0, 1.0)
+    t4 = t3 * t2
+    t5 = p_1 * q_0 + p_2 * q_3
+    t6 = -p_0 * q_1 - p_3 * q_2
+    t7 = t5 + t6
+    t8 = t3 * t7
+    t9 = p_2 * q_0 - p_1 * q_3
+    t10 = p_0 * q_2 - p_3 * q_1
+    t11 = t9 - t10
+    t12 = t11 * t3
+    t13 = p_3 * q_0 - p_0 * q_3
+    t14 = p_1 * q_2 - p_2 * q_1
+    t15 = t13 + t14
+    t16 = t15 * t3
+    t17 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t4, 0.0), ca.gt(t4, 40.0 * ca.fabs(t8))), ca.gt(t4, 40.0 * ca.fabs(t12))),
+        ca.gt(t4, 40.0 * ca.fabs(t16)),
     )
-    t16 = ca.logic_not(t15)
-    t17 = ca.if_else(t16, 1.0, t2)
-    t18 = t6 / t17
-    t19 = t10 / t17
-    t20 = t14 / t17
-    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
-    t22 = 1.0 - t21 * (
+    t18 = ca.logic_not(t17)
+    t19 = ca.if_else(t18, 1.0, t4)
+    t20 = t8 / t19
+    t21 = t12 / t19
+    t22 = t16 / t19
+    t23 = (t20 * t20) + (t21 * t21) + (t22 * t22)
+    t24 = 1.0 - t23 * (
         0.3333333333333333
-        - t21
+        - t23
         * (
             0.2
-            - t21
+            - t23
             * (
                 0.14285714285714285
-                - t21
+                - t23
                 * (
                     0.1111111111111111
-                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                    - t23 * (0.09090909090909091 - t23 * (0.07692307692307693 - 0.06666666666666667 * t23))
                 )
             )
         )
     )
-    t23 = ca.eq(t6, 0.0)
-    t24 = ca.eq(t10, 0.0)
-    t25 = ca.eq(t14, 0.0)
-    t26 = ca.ge(t2, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t26, t23), t24), t25)
-    t28 = ca.logic_not(ca.logic_and(ca.logic_and(t23, t24), t25))
-    t29 = ca.logic_or(ca.logic_or(t28, ca.ge(t2, -1.7976931348623157e308)), ca.le(t2, 1.7976931348623157e308))
-    t30 = ca.logic_not(ca.logic_and(t16, t28))
-    t31 = ca.if_else(t30, 1.0, t6)
-    t32 = ca.if_else(t30, 0.0, t10)
-    t33 = ca.if_else(t30, 0.0, t14)
-    t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
-    t35 = ca.sqrt(t34)
-    t36 = ca.le(t35, ca.fabs(t2))
-    t37 = ca.if_else(t36, 1.0, t35)
-    t38 = 6.123233995736766e-17 - ca.atan((t2 / t37))
-    t39 = ca.if_else(ca.logic_not(ca.logic_and(t36, ca.ne(t2, 0.0))), 1.0, t2)
-    t40 = ca.atan((t35 / t39))
-    t41 = t40 + 1.2246467991473532e-16
-    t42 = ca.if_else(t26, t40, t41 + 3.141592653589793)
-    t43 = ca.if_else(t36, t42, t38 + 1.5707963267948966)
-    t44 = t43 / t35
-    t45 = ca.if_else(t29, t31 * t44, t2)
-    t46 = ca.if_else(t27, 0.0, t45)
-    t47 = ca.if_else(t15, t18 * t22, t46)
-    t48 = ca.if_else(t29, t32 * t44, t2)
-    t49 = ca.if_else(t27, 0.0, t48)
-    t50 = ca.if_else(t15, t19 * t22, t49)
-    t51 = ca.if_else(t29, t33 * t44, t2)
-    t52 = ca.if_else(t27, 0.0, t51)
-    t53 = ca.if_else(t15, t20 * t22, t52)
-    t54 = ca.fabs(q_0)
-    t55 = ca.fabs(q_1)
-    t56 = ca.fabs(q_2)
-    t57 = ca.fabs(q_3)
-    t58 = ca.fabs(p_0)
-    t59 = ca.fabs(p_1)
-    t60 = ca.fabs(p_2)
-    t61 = ca.fabs(p_3)
-    return (pack(kind, (3, 1), [2.0 * t47, 2.0 * t50, 2.0 * t53]),)[0]
+    t25 = ca.eq(t8, 0.0)
+    t26 = ca.eq(t12, 0.0)
+    t27 = ca.eq(t16, 0.0)
+    t28 = ca.ge(t4, 0.0)
+    t29 = ca.logic_and(ca.logic_and(ca.logic_and(t28, t25), t26), t27)
+    t30 = ca.logic_not(ca.logic_and(ca.logic_and(t25, t26), t27))
+    t31 = ca.logic_or(ca.logic_or(t30, ca.ge(t4, -1.7976931348623157e308)), ca.le(t4, 1.7976931348623157e308))
+    t32 = ca.logic_not(ca.logic_and(t18, t30))
+    t33 = ca.if_else(t32, 1.0, t8)
+    t34 = ca.if_else(t32, 0.0, t12)
+    t35 = ca.if_else(t32, 0.0, t16)
+    t36 = (t33 * t33) + (t34 * t34) + (t35 * t35)
+    t37 = ca.sqrt(t36)
+    t38 = ca.le(t37, ca.fabs(t4))
+    t39 = ca.if_else(t38, 1.0, t37)
+    t40 = 6.123233995736766e-17 - ca.atan((t4 / t39))
+    t41 = ca.if_else(ca.logic_not(ca.logic_and(t38, ca.ne(t4, 0.0))), 1.0, t4)
+    t42 = ca.atan((t37 / t41))
+    t43 = t42 + 1.2246467991473532e-16
+    t44 = ca.if_else(t28, t42, t43 + 3.141592653589793)
+    t45 = ca.if_else(t38, t44, t40 + 1.5707963267948966)
+    t46 = t45 / t37
+    t47 = ca.if_else(t31, t33 * t46, t4)
+    t48 = ca.if_else(t29, 0.0, t47)
+    t49 = ca.if_else(t17, t20 * t24, t48)
+    t50 = ca.if_else(t31, t34 * t46, t4)
+    t51 = ca.if_else(t29, 0.0, t50)
+    t52 = ca.if_else(t17, t21 * t24, t51)
+    t53 = ca.if_else(t31, t35 * t46, t4)
+    t54 = ca.if_else(t29, 0.0, t53)
+    t55 = ca.if_else(t17, t22 * t24, t54)
+    t56 = ca.fabs(q_0)
+    t57 = ca.fabs(q_1)
+    t58 = ca.fabs(q_2)
+    t59 = ca.fabs(q_3)
+    t60 = ca.fabs(p_0)
+    t61 = ca.fabs(p_1)
+    t62 = ca.fabs(p_2)
+    t63 = ca.fabs(p_3)
+    return (pack(kind, (3, 1), [2.0 * t49, 2.0 * t52, 2.0 * t55]),)[0]
 
 
 def local_with_jacobians(q, p, scalar_first=True):
@@ -2454,102 +2469,104 @@ def local_with_jacobians(q, p, scalar_first=True):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3
-    t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1 * t0
-    t3 = p_1 * q_0 - p_0 * q_1
-    t4 = p_2 * q_3 - p_3 * q_2
-    t5 = t3 + t4
-    t6 = t1 * t5
-    t7 = p_2 * q_0 - p_0 * q_2
-    t8 = p_3 * q_1 - p_1 * q_3
-    t9 = t7 + t8
-    t10 = t1 * t9
-    t11 = p_3 * q_0 - p_0 * q_3
-    t12 = p_1 * q_2 - p_2 * q_1
-    t13 = t11 + t12
-    t14 = t1 * t13
-    t15 = ca.logic_and(
-        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
-        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    t0 = p_0 * q_0 + p_3 * q_3
+    t1 = -p_1 * q_1 - p_2 * q_2
+    t2 = t0 - t1
+    t3 = ca.if_else(ca.lt(t2, 0.0), -1.0, 1.0)
+    t4 = t3 * t2
+    t5 = p_1 * q_0 + p_2 * q_3
+    t6 = -p_0 * q_1 - p_3 * q_2
+    t7 = t5 + t6
+    t8 = t3 * t7
+    t9 = p_2 * q_0 - p_1 * q_3
+    t10 = p_0 * q_2 - p_3 * q_1
+    t11 = t9 - t10
+    t12 = t11 * t3
+    t13 = p_3 * q_0 - p_0 * q_3
+    t14 = p_1 * q_2 - p_2 * q_1
+    t15 = t13 + t14
+    t16 = t15 * t3
+    t17 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t4, 0.0), ca.gt(t4, 40.0 * ca.fabs(t8))), ca.gt(t4, 40.0 * ca.fabs(t12))),
+        ca.gt(t4, 40.0 * ca.fabs(t16)),
     )
-    t16 = ca.logic_not(t15)
-    t17 = ca.if_else(t16, 1.0, t2)
-    t18 = t6 / t17
-    t19 = t10 / t17
-    t20 = t14 / t17
-    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
-    t22 = 1.0 - t21 * (
+    t18 = ca.logic_not(t17)
+    t19 = ca.if_else(t18, 1.0, t4)
+    t20 = t8 / t19
+    t21 = t12 / t19
+    t22 = t16 / t19
+    t23 = (t20 * t20) + (t21 * t21) + (t22 * t22)
+    t24 = 1.0 - t23 * (
         0.3333333333333333
-        - t21
+        - t23
         * (
             0.2
-            - t21
+            - t23
             * (
                 0.14285714285714285
-                - t21
+                - t23
                 * (
                     0.1111111111111111
-                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                    - t23 * (0.09090909090909091 - t23 * (0.07692307692307693 - 0.06666666666666667 * t23))
                 )
             )
         )
     )
-    t23 = ca.eq(t6, 0.0)
-    t24 = ca.eq(t10, 0.0)
-    t25 = ca.eq(t14, 0.0)
-    t26 = ca.ge(t2, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t26, t23), t24), t25)
-    t28 = ca.logic_not(ca.logic_and(ca.logic_and(t23, t24), t25))
-    t29 = ca.logic_or(ca.logic_or(t28, ca.ge(t2, -1.7976931348623157e308)), ca.le(t2, 1.7976931348623157e308))
-    t30 = ca.logic_not(ca.logic_and(t16, t28))
-    t31 = ca.if_else(t30, 1.0, t6)
-    t32 = ca.if_else(t30, 0.0, t10)
-    t33 = ca.if_else(t30, 0.0, t14)
-    t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
-    t35 = ca.sqrt(t34)
-    t36 = ca.le(t35, ca.fabs(t2))
-    t37 = ca.if_else(t36, 1.0, t35)
-    t38 = 6.123233995736766e-17 - ca.atan((t2 / t37))
-    t39 = ca.if_else(ca.logic_not(ca.logic_and(t36, ca.ne(t2, 0.0))), 1.0, t2)
-    t40 = ca.atan((t35 / t39))
-    t41 = t40 + 1.2246467991473532e-16
-    t42 = ca.if_else(t26, t40, t41 + 3.141592653589793)
-    t43 = ca.if_else(t36, t42, t38 + 1.5707963267948966)
-    t44 = t43 / t35
-    t45 = ca.if_else(t29, t31 * t44, t2)
-    t46 = ca.if_else(t27, 0.0, t45)
-    t47 = ca.if_else(t15, t18 * t22, t46)
-    t48 = ca.if_else(t29, t32 * t44, t2)
-    t49 = ca.if_else(t27, 0.0, t48)
-    t50 = ca.if_else(t15, t19 * t22, t49)
-    t51 = ca.if_else(t29, t33 * t44, t2)
-    t52 = ca.if_else(t27, 0.0, t51)
-    t53 = ca.if_else(t15, t20 * t22, t52)
-    t54 = ca.fabs(q_0)
-    t55 = ca.fabs(q_1)
-    t56 = ca.fabs(q_2)
-    t57 = ca.fabs(q_3)
-    t58 = ca.fabs(p_0)
-    t59 = ca.fabs(p_1)
-    t60 = ca.fabs(p_2)
-    t61 = ca.fabs(p_3)
-    t62 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
-    t63 = t21 * (0.09090909090909091 - t62)
-    t64 = t21 * (0.1111111111111111 - t63)
-    t65 = t21 * (0.14285714285714285 - t64)
-    t66 = (
-        t21 * (0.2 - t65)
-        - t21
+    t25 = ca.eq(t8, 0.0)
+    t26 = ca.eq(t12, 0.0)
+    t27 = ca.eq(t16, 0.0)
+    t28 = ca.ge(t4, 0.0)
+    t29 = ca.logic_and(ca.logic_and(ca.logic_and(t28, t25), t26), t27)
+    t30 = ca.logic_not(ca.logic_and(ca.logic_and(t25, t26), t27))
+    t31 = ca.logic_or(ca.logic_or(t30, ca.ge(t4, -1.7976931348623157e308)), ca.le(t4, 1.7976931348623157e308))
+    t32 = ca.logic_not(ca.logic_and(t18, t30))
+    t33 = ca.if_else(t32, 1.0, t8)
+    t34 = ca.if_else(t32, 0.0, t12)
+    t35 = ca.if_else(t32, 0.0, t16)
+    t36 = (t33 * t33) + (t34 * t34) + (t35 * t35)
+    t37 = ca.sqrt(t36)
+    t38 = ca.le(t37, ca.fabs(t4))
+    t39 = ca.if_else(t38, 1.0, t37)
+    t40 = 6.123233995736766e-17 - ca.atan((t4 / t39))
+    t41 = ca.if_else(ca.logic_not(ca.logic_and(t38, ca.ne(t4, 0.0))), 1.0, t4)
+    t42 = ca.atan((t37 / t41))
+    t43 = t42 + 1.2246467991473532e-16
+    t44 = ca.if_else(t28, t42, t43 + 3.141592653589793)
+    t45 = ca.if_else(t38, t44, t40 + 1.5707963267948966)
+    t46 = t45 / t37
+    t47 = ca.if_else(t31, t33 * t46, t4)
+    t48 = ca.if_else(t29, 0.0, t47)
+    t49 = ca.if_else(t17, t20 * t24, t48)
+    t50 = ca.if_else(t31, t34 * t46, t4)
+    t51 = ca.if_else(t29, 0.0, t50)
+    t52 = ca.if_else(t17, t21 * t24, t51)
+    t53 = ca.if_else(t31, t35 * t46, t4)
+    t54 = ca.if_else(t29, 0.0, t53)
+    t55 = ca.if_else(t17, t22 * t24, t54)
+    t56 = ca.fabs(q_0)
+    t57 = ca.fabs(q_1)
+    t58 = ca.fabs(q_2)
+    t59 = ca.fabs(q_3)
+    t60 = ca.fabs(p_0)
+    t61 = ca.fabs(p_1)
+    t62 = ca.fabs(p_2)
+    t63 = ca.fabs(p_3)
+    t64 = t23 * (0.07692307692307693 - 0.06666666666666667 * t23)
+    t65 = t23 * (0.09090909090909091 - t64)
+    t66 = t23 * (0.1111111111111111 - t65)
+    t67 = t23 * (0.14285714285714285 - t66)
+    t68 = (
+        t23 * (0.2 - t67)
+        - t23
         * (
-            t65
-            - t21
+            t67
+            - t23
             * (
-                t64
-                - t21
+                t66
+                - t23
                 * (
-                    t63
-                    - t21 * (t62 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
+                    t65
+                    - t23 * (t64 - t23 * ((0.13333333333333333) * t23 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -2558,323 +2575,337 @@ def local_with_jacobians(q, p, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t67 = t18 * t66
-    t68 = t6 / t17 / t17
-    t69 = t1 * p_1
-    t70 = t69
-    t71 = t1 * p_0
-    t72 = ca.if_else(t16, 0.0, t71)
-    t73 = (t70 / t17) - t72 * t68
-    t74 = 2.0 * t18
-    t75 = 2.0 * t19
+    t69 = t20 * t68
+    t70 = t8 / t19 / t19
+    t71 = t3 * p_1
+    t72 = t71
+    t73 = t3 * p_0
+    t74 = ca.if_else(t18, 0.0, t73)
+    t75 = (t72 / t19) - t74 * t70
     t76 = 2.0 * t20
-    t77 = t10 / t17 / t17
-    t78 = t1 * p_2
-    t79 = t78
-    t80 = (t79 / t17) - t72 * t77
-    t81 = t14 / t17 / t17
-    t82 = t1 * p_3
-    t83 = t82
-    t84 = (t83 / t17) - t72 * t81
-    t85 = t73 * t74 + t80 * t75 + t84 * t76
-    t86 = ca.if_else(t30, 0.0, t70)
-    t87 = t35 * t35
-    t88 = (0.5) / ca.sqrt(t34)
-    t89 = 2.0 * t31
-    t90 = 2.0 * t32
+    t77 = 2.0 * t21
+    t78 = 2.0 * t22
+    t79 = t12 / t19 / t19
+    t80 = t3 * p_2
+    t81 = t80
+    t82 = (t81 / t19) - t74 * t79
+    t83 = t16 / t19 / t19
+    t84 = t3 * p_3
+    t85 = t84
+    t86 = (t85 / t19) - t74 * t83
+    t87 = t75 * t76 + t82 * t77 + t86 * t78
+    t88 = ca.if_else(t32, 0.0, t72)
+    t89 = t37 * t37
+    t90 = (0.5) / ca.sqrt(t36)
     t91 = 2.0 * t33
-    t92 = ca.if_else(t30, 0.0, t79)
-    t93 = ca.if_else(t30, 0.0, t83)
-    t94 = t86 * t89 + t92 * t90 + t93 * t91
-    t95 = t94 * t88
-    t96 = t95 / t87
-    t97 = t38 + 1.5707963267948966
-    t98 = (((t1 * t1) * (t0 * t0)) / t37 / t37) + 1.0
-    t99 = 1.0 / t98 / t37
-    t100 = ca.if_else(t36, 0.0, t95)
-    t101 = ((t1 * t100 * t0) / t98 / t37 / t37) - t71 * t99
-    t102 = 1.0 + (t87 / t39 / t39)
-    t103 = t35 / t102 / t39 / t39
-    t104 = ca.logic_not(ca.logic_and(t36, ca.ne(t2, 0.0)))
-    t105 = ca.if_else(t104, 0.0, t71)
-    t106 = (t95 / t102 / t39) - t105 * t103
-    t107 = t106 / t35
-    t108 = t41 + 3.141592653589793
-    t109 = ca.if_else(t26, t107 - t40 * t96, t107 - t96 * t108)
-    t110 = ca.if_else(t36, t109, (t101 / t35) - t96 * t97)
-    t111 = ca.if_else(t29, t31 * t110 + t86 * t44, t71)
-    t112 = ca.if_else(t27, 0.0, t111)
-    t113 = ca.if_else(t15, t73 * t22 + t85 * t67, t112)
-    t114 = -p_0
-    t115 = t114 * t1
-    t116 = ca.if_else(t16, 0.0, t69)
-    t117 = (t115 / t17) - t116 * t68
-    t118 = t83
-    t119 = (t118 / t17) - t116 * t77
-    t120 = -p_2
-    t121 = t1 * t120
-    t122 = (t121 / t17) - t116 * t81
-    t123 = t117 * t74 + t119 * t75 + t122 * t76
-    t124 = ca.if_else(t30, 0.0, t115)
-    t125 = ca.if_else(t30, 0.0, t118)
-    t126 = ca.if_else(t30, 0.0, t121)
-    t127 = t124 * t89 + t125 * t90 + t126 * t91
-    t128 = t127 * t88
-    t129 = t128 / t87
-    t130 = ca.if_else(t36, 0.0, t128)
-    t131 = ((t1 * t130 * t0) / t98 / t37 / t37) - t99 * t69
-    t132 = ca.if_else(t104, 0.0, t69)
-    t133 = (t128 / t102 / t39) - t132 * t103
-    t134 = t133 / t35
-    t135 = ca.if_else(t26, t134 - t40 * t129, t134 - t108 * t129)
-    t136 = ca.if_else(t36, t135, (t131 / t35) - t97 * t129)
-    t137 = ca.if_else(t29, t31 * t136 + t124 * t44, t69)
-    t138 = ca.if_else(t27, 0.0, t137)
-    t139 = ca.if_else(t15, t117 * t22 + t123 * t67, t138)
-    t140 = -p_3
-    t141 = t1 * t140
-    t142 = ca.if_else(t16, 0.0, t78)
-    t143 = (t141 / t17) - t142 * t68
-    t144 = t114
-    t145 = t1 * t144
-    t146 = (t145 / t17) - t142 * t77
-    t147 = t70
-    t148 = (t147 / t17) - t142 * t81
-    t149 = t143 * t74 + t146 * t75 + t148 * t76
-    t150 = ca.if_else(t30, 0.0, t141)
-    t151 = ca.if_else(t30, 0.0, t145)
-    t152 = ca.if_else(t30, 0.0, t147)
-    t153 = t150 * t89 + t151 * t90 + t152 * t91
-    t154 = t153 * t88
-    t155 = t154 / t87
-    t156 = ca.if_else(t36, 0.0, t154)
-    t157 = ((t1 * t156 * t0) / t98 / t37 / t37) - t99 * t78
-    t158 = ca.if_else(t104, 0.0, t78)
-    t159 = (t154 / t102 / t39) - t158 * t103
-    t160 = t159 / t35
-    t161 = ca.if_else(t26, t160 - t40 * t155, t160 - t108 * t155)
-    t162 = ca.if_else(t36, t161, (t157 / t35) - t97 * t155)
-    t163 = ca.if_else(t29, t31 * t162 + t150 * t44, t78)
-    t164 = ca.if_else(t27, 0.0, t163)
-    t165 = ca.if_else(t15, t143 * t22 + t149 * t67, t164)
-    t166 = t79
-    t167 = ca.if_else(t16, 0.0, t82)
-    t168 = (t166 / t17) - t167 * t68
-    t169 = -p_1
-    t170 = t1 * t169
-    t171 = (t170 / t17) - t167 * t77
-    t172 = t114
-    t173 = t1 * t172
-    t174 = (t173 / t17) - t167 * t81
-    t175 = t168 * t74 + t171 * t75 + t174 * t76
-    t176 = ca.if_else(t30, 0.0, t166)
-    t177 = ca.if_else(t30, 0.0, t170)
-    t178 = ca.if_else(t30, 0.0, t173)
-    t179 = t176 * t89 + t177 * t90 + t178 * t91
-    t180 = t179 * t88
-    t181 = t180 / t87
-    t182 = ca.if_else(t36, 0.0, t180)
-    t183 = ((t1 * t182 * t0) / t98 / t37 / t37) - t99 * t82
-    t184 = ca.if_else(t104, 0.0, t82)
-    t185 = (t180 / t102 / t39) - t184 * t103
-    t186 = t185 / t35
-    t187 = ca.if_else(t26, t186 - t40 * t181, t186 - t108 * t181)
-    t188 = ca.if_else(t36, t187, (t183 / t35) - t97 * t181)
-    t189 = ca.if_else(t29, t31 * t188 + t176 * t44, t82)
-    t190 = ca.if_else(t27, 0.0, t189)
-    t191 = ca.if_else(t15, t168 * t22 + t175 * t67, t190)
-    t192 = t19 * t66
-    t193 = ca.if_else(t29, t32 * t110 + t92 * t44, t71)
-    t194 = ca.if_else(t27, 0.0, t193)
-    t195 = ca.if_else(t15, t80 * t22 + t85 * t192, t194)
-    t196 = ca.if_else(t29, t32 * t136 + t125 * t44, t69)
-    t197 = ca.if_else(t27, 0.0, t196)
-    t198 = ca.if_else(t15, t119 * t22 + t123 * t192, t197)
-    t199 = ca.if_else(t29, t32 * t162 + t151 * t44, t78)
-    t200 = ca.if_else(t27, 0.0, t199)
-    t201 = ca.if_else(t15, t146 * t22 + t149 * t192, t200)
-    t202 = ca.if_else(t29, t32 * t188 + t177 * t44, t82)
-    t203 = ca.if_else(t27, 0.0, t202)
-    t204 = ca.if_else(t15, t171 * t22 + t175 * t192, t203)
-    t205 = t20 * t66
-    t206 = ca.if_else(t29, t33 * t110 + t93 * t44, t71)
-    t207 = ca.if_else(t27, 0.0, t206)
-    t208 = ca.if_else(t15, t84 * t22 + t85 * t205, t207)
-    t209 = ca.if_else(t29, t33 * t136 + t126 * t44, t69)
-    t210 = ca.if_else(t27, 0.0, t209)
-    t211 = ca.if_else(t15, t122 * t22 + t123 * t205, t210)
-    t212 = ca.if_else(t29, t33 * t162 + t152 * t44, t78)
-    t213 = ca.if_else(t27, 0.0, t212)
-    t214 = ca.if_else(t15, t148 * t22 + t149 * t205, t213)
-    t215 = ca.if_else(t29, t33 * t188 + t178 * t44, t82)
-    t216 = ca.if_else(t27, 0.0, t215)
-    t217 = ca.if_else(t15, t174 * t22 + t175 * t205, t216)
-    t218 = -q_1
-    t219 = t218 * t1
-    t220 = t1 * q_0
-    t221 = ca.if_else(t16, 0.0, t220)
-    t222 = (t219 / t17) - t221 * t68
-    t223 = -q_2
-    t224 = t1 * t223
-    t225 = (t224 / t17) - t221 * t77
-    t226 = -q_3
-    t227 = t1 * t226
-    t228 = (t227 / t17) - t221 * t81
-    t229 = t222 * t74 + t225 * t75 + t228 * t76
-    t230 = ca.if_else(t30, 0.0, t219)
-    t231 = ca.if_else(t30, 0.0, t224)
-    t232 = ca.if_else(t30, 0.0, t227)
-    t233 = t230 * t89 + t231 * t90 + t232 * t91
-    t234 = t233 * t88
-    t235 = t234 / t87
-    t236 = ca.if_else(t36, 0.0, t234)
-    t237 = ((t1 * t236 * t0) / t98 / t37 / t37) - t99 * t220
-    t238 = ca.if_else(t104, 0.0, t220)
-    t239 = (t234 / t102 / t39) - t238 * t103
-    t240 = t239 / t35
-    t241 = ca.if_else(t26, t240 - t40 * t235, t240 - t108 * t235)
-    t242 = ca.if_else(t36, t241, (t237 / t35) - t97 * t235)
-    t243 = ca.if_else(t29, t31 * t242 + t230 * t44, t220)
-    t244 = ca.if_else(t27, 0.0, t243)
-    t245 = ca.if_else(t15, t222 * t22 + t229 * t67, t244)
-    t246 = t220
-    t247 = t1 * q_1
-    t248 = ca.if_else(t16, 0.0, t247)
-    t249 = (t246 / t17) - t248 * t68
-    t250 = t226
-    t251 = t1 * t250
-    t252 = (t251 / t17) - t248 * t77
-    t253 = t1 * q_2
-    t254 = t253
-    t255 = (t254 / t17) - t248 * t81
-    t256 = t249 * t74 + t252 * t75 + t255 * t76
-    t257 = ca.if_else(t30, 0.0, t246)
-    t258 = ca.if_else(t30, 0.0, t251)
-    t259 = ca.if_else(t30, 0.0, t254)
-    t260 = t257 * t89 + t258 * t90 + t259 * t91
-    t261 = t260 * t88
-    t262 = t261 / t87
-    t263 = ca.if_else(t36, 0.0, t261)
-    t264 = ((t1 * t263 * t0) / t98 / t37 / t37) - t99 * t247
-    t265 = ca.if_else(t104, 0.0, t247)
-    t266 = (t261 / t102 / t39) - t265 * t103
-    t267 = t266 / t35
-    t268 = ca.if_else(t26, t267 - t40 * t262, t267 - t108 * t262)
-    t269 = ca.if_else(t36, t268, (t264 / t35) - t97 * t262)
-    t270 = ca.if_else(t29, t31 * t269 + t257 * t44, t247)
-    t271 = ca.if_else(t27, 0.0, t270)
-    t272 = ca.if_else(t15, t249 * t22 + t256 * t67, t271)
-    t273 = t1 * q_3
-    t274 = t273
-    t275 = ca.if_else(t16, 0.0, t253)
-    t276 = (t274 / t17) - t275 * t68
-    t277 = t246
-    t278 = (t277 / t17) - t275 * t77
-    t279 = t218
-    t280 = t1 * t279
-    t281 = (t280 / t17) - t275 * t81
-    t282 = t276 * t74 + t278 * t75 + t281 * t76
-    t283 = ca.if_else(t30, 0.0, t274)
-    t284 = ca.if_else(t30, 0.0, t277)
-    t285 = ca.if_else(t30, 0.0, t280)
-    t286 = t283 * t89 + t284 * t90 + t285 * t91
-    t287 = t286 * t88
-    t288 = t287 / t87
-    t289 = ca.if_else(t36, 0.0, t287)
-    t290 = ((t1 * t289 * t0) / t98 / t37 / t37) - t253 * t99
-    t291 = ca.if_else(t104, 0.0, t253)
-    t292 = (t287 / t102 / t39) - t291 * t103
-    t293 = t292 / t35
-    t294 = ca.if_else(t26, t293 - t40 * t288, t293 - t108 * t288)
-    t295 = ca.if_else(t36, t294, (t290 / t35) - t97 * t288)
-    t296 = ca.if_else(t29, t31 * t295 + t283 * t44, t253)
-    t297 = ca.if_else(t27, 0.0, t296)
-    t298 = ca.if_else(t15, t276 * t22 + t282 * t67, t297)
-    t299 = t223
-    t300 = t1 * t299
-    t301 = ca.if_else(t16, 0.0, t273)
-    t302 = (t300 / t17) - t301 * t68
-    t303 = t247
-    t304 = (t303 / t17) - t301 * t77
-    t305 = t246
-    t306 = (t305 / t17) - t301 * t81
-    t307 = t302 * t74 + t304 * t75 + t306 * t76
-    t308 = ca.if_else(t30, 0.0, t300)
-    t309 = ca.if_else(t30, 0.0, t303)
-    t310 = ca.if_else(t30, 0.0, t305)
-    t311 = t308 * t89 + t309 * t90 + t310 * t91
-    t312 = t311 * t88
-    t313 = t312 / t87
-    t314 = ca.if_else(t36, 0.0, t312)
-    t315 = ((t1 * t314 * t0) / t98 / t37 / t37) - t99 * t273
-    t316 = ca.if_else(t104, 0.0, t273)
-    t317 = (t312 / t102 / t39) - t316 * t103
-    t318 = t317 / t35
-    t319 = ca.if_else(t26, t318 - t40 * t313, t318 - t108 * t313)
-    t320 = ca.if_else(t36, t319, (t315 / t35) - t97 * t313)
-    t321 = ca.if_else(t29, t31 * t320 + t308 * t44, t273)
-    t322 = ca.if_else(t27, 0.0, t321)
-    t323 = ca.if_else(t15, t302 * t22 + t307 * t67, t322)
-    t324 = ca.if_else(t29, t32 * t242 + t231 * t44, t220)
-    t325 = ca.if_else(t27, 0.0, t324)
-    t326 = ca.if_else(t15, t225 * t22 + t229 * t192, t325)
-    t327 = ca.if_else(t29, t32 * t269 + t258 * t44, t247)
-    t328 = ca.if_else(t27, 0.0, t327)
-    t329 = ca.if_else(t15, t252 * t22 + t256 * t192, t328)
-    t330 = ca.if_else(t29, t32 * t295 + t284 * t44, t253)
-    t331 = ca.if_else(t27, 0.0, t330)
-    t332 = ca.if_else(t15, t278 * t22 + t282 * t192, t331)
-    t333 = ca.if_else(t29, t32 * t320 + t309 * t44, t273)
-    t334 = ca.if_else(t27, 0.0, t333)
-    t335 = ca.if_else(t15, t304 * t22 + t307 * t192, t334)
-    t336 = ca.if_else(t29, t33 * t242 + t232 * t44, t220)
-    t337 = ca.if_else(t27, 0.0, t336)
-    t338 = ca.if_else(t15, t228 * t22 + t229 * t205, t337)
-    t339 = ca.if_else(t29, t33 * t269 + t259 * t44, t247)
-    t340 = ca.if_else(t27, 0.0, t339)
-    t341 = ca.if_else(t15, t255 * t22 + t256 * t205, t340)
-    t342 = ca.if_else(t29, t33 * t295 + t285 * t44, t253)
-    t343 = ca.if_else(t27, 0.0, t342)
-    t344 = ca.if_else(t15, t281 * t22 + t282 * t205, t343)
-    t345 = ca.if_else(t29, t33 * t320 + t310 * t44, t273)
-    t346 = ca.if_else(t27, 0.0, t345)
-    t347 = ca.if_else(t15, t306 * t22 + t307 * t205, t346)
+    t92 = 2.0 * t34
+    t93 = 2.0 * t35
+    t94 = ca.if_else(t32, 0.0, t81)
+    t95 = ca.if_else(t32, 0.0, t85)
+    t96 = t88 * t91 + t94 * t92 + t95 * t93
+    t97 = t96 * t90
+    t98 = t97 / t89
+    t99 = t40 + 1.5707963267948966
+    t100 = (((t3 * t3) * (t2 * t2)) / t39 / t39) + 1.0
+    t101 = 1.0 / t100 / t39
+    t102 = ca.if_else(t38, 0.0, t97)
+    t103 = ((t3 * t102 * t2) / t100 / t39 / t39) - t73 * t101
+    t104 = 1.0 + (t89 / t41 / t41)
+    t105 = t37 / t104 / t41 / t41
+    t106 = ca.logic_not(ca.logic_and(t38, ca.ne(t4, 0.0)))
+    t107 = ca.if_else(t106, 0.0, t73)
+    t108 = (t97 / t104 / t41) - t107 * t105
+    t109 = t108 / t37
+    t110 = t43 + 3.141592653589793
+    t111 = ca.if_else(t28, t109 - t42 * t98, t109 - t98 * t110)
+    t112 = ca.if_else(t38, t111, (t103 / t37) - t98 * t99)
+    t113 = ca.if_else(t31, t33 * t112 + t88 * t46, t73)
+    t114 = ca.if_else(t29, 0.0, t113)
+    t115 = ca.if_else(t17, t75 * t24 + t87 * t69, t114)
+    t116 = -p_0
+    t117 = t3 * t116
+    t118 = -p_1
+    t119 = -t118
+    t120 = t3 * t119
+    t121 = ca.if_else(t18, 0.0, t120)
+    t122 = (t117 / t19) - t121 * t70
+    t123 = -p_3
+    t124 = -t123
+    t125 = t124 * t3
+    t126 = (t125 / t19) - t121 * t79
+    t127 = -p_2
+    t128 = t3 * t127
+    t129 = (t128 / t19) - t121 * t83
+    t130 = t122 * t76 + t126 * t77 + t129 * t78
+    t131 = ca.if_else(t32, 0.0, t117)
+    t132 = ca.if_else(t32, 0.0, t125)
+    t133 = ca.if_else(t32, 0.0, t128)
+    t134 = t131 * t91 + t132 * t92 + t133 * t93
+    t135 = t134 * t90
+    t136 = t135 / t89
+    t137 = ca.if_else(t38, 0.0, t135)
+    t138 = ((t3 * t137 * t2) / t100 / t39 / t39) - t120 * t101
+    t139 = ca.if_else(t106, 0.0, t120)
+    t140 = (t135 / t104 / t41) - t139 * t105
+    t141 = t140 / t37
+    t142 = ca.if_else(t28, t141 - t42 * t136, t141 - t110 * t136)
+    t143 = ca.if_else(t38, t142, (t138 / t37) - t99 * t136)
+    t144 = ca.if_else(t31, t33 * t143 + t131 * t46, t120)
+    t145 = ca.if_else(t29, 0.0, t144)
+    t146 = ca.if_else(t17, t122 * t24 + t130 * t69, t145)
+    t147 = t123
+    t148 = t3 * t147
+    t149 = t127
+    t150 = -t149
+    t151 = t3 * t150
+    t152 = ca.if_else(t18, 0.0, t151)
+    t153 = (t148 / t19) - t152 * t70
+    t154 = t116
+    t155 = t154 * t3
+    t156 = (t155 / t19) - t152 * t79
+    t157 = t72
+    t158 = (t157 / t19) - t152 * t83
+    t159 = t153 * t76 + t156 * t77 + t158 * t78
+    t160 = ca.if_else(t32, 0.0, t148)
+    t161 = ca.if_else(t32, 0.0, t155)
+    t162 = ca.if_else(t32, 0.0, t157)
+    t163 = t160 * t91 + t161 * t92 + t162 * t93
+    t164 = t163 * t90
+    t165 = t164 / t89
+    t166 = ca.if_else(t38, 0.0, t164)
+    t167 = ((t3 * t166 * t2) / t100 / t39 / t39) - t151 * t101
+    t168 = ca.if_else(t106, 0.0, t151)
+    t169 = (t164 / t104 / t41) - t168 * t105
+    t170 = t169 / t37
+    t171 = ca.if_else(t28, t170 - t42 * t165, t170 - t110 * t165)
+    t172 = ca.if_else(t38, t171, (t167 / t37) - t99 * t165)
+    t173 = ca.if_else(t31, t33 * t172 + t160 * t46, t151)
+    t174 = ca.if_else(t29, 0.0, t173)
+    t175 = ca.if_else(t17, t153 * t24 + t159 * t69, t174)
+    t176 = t81
+    t177 = ca.if_else(t18, 0.0, t84)
+    t178 = (t176 / t19) - t177 * t70
+    t179 = t118
+    t180 = t3 * t179
+    t181 = (t180 / t19) - t177 * t79
+    t182 = t116
+    t183 = t3 * t182
+    t184 = (t183 / t19) - t177 * t83
+    t185 = t178 * t76 + t181 * t77 + t184 * t78
+    t186 = ca.if_else(t32, 0.0, t176)
+    t187 = ca.if_else(t32, 0.0, t180)
+    t188 = ca.if_else(t32, 0.0, t183)
+    t189 = t186 * t91 + t187 * t92 + t188 * t93
+    t190 = t189 * t90
+    t191 = t190 / t89
+    t192 = ca.if_else(t38, 0.0, t190)
+    t193 = ((t3 * t192 * t2) / t100 / t39 / t39) - t84 * t101
+    t194 = ca.if_else(t106, 0.0, t84)
+    t195 = (t190 / t104 / t41) - t194 * t105
+    t196 = t195 / t37
+    t197 = ca.if_else(t28, t196 - t42 * t191, t196 - t110 * t191)
+    t198 = ca.if_else(t38, t197, (t193 / t37) - t99 * t191)
+    t199 = ca.if_else(t31, t33 * t198 + t186 * t46, t84)
+    t200 = ca.if_else(t29, 0.0, t199)
+    t201 = ca.if_else(t17, t178 * t24 + t185 * t69, t200)
+    t202 = t21 * t68
+    t203 = ca.if_else(t31, t34 * t112 + t94 * t46, t73)
+    t204 = ca.if_else(t29, 0.0, t203)
+    t205 = ca.if_else(t17, t82 * t24 + t87 * t202, t204)
+    t206 = ca.if_else(t31, t34 * t143 + t132 * t46, t120)
+    t207 = ca.if_else(t29, 0.0, t206)
+    t208 = ca.if_else(t17, t126 * t24 + t130 * t202, t207)
+    t209 = ca.if_else(t31, t34 * t172 + t161 * t46, t151)
+    t210 = ca.if_else(t29, 0.0, t209)
+    t211 = ca.if_else(t17, t156 * t24 + t159 * t202, t210)
+    t212 = ca.if_else(t31, t34 * t198 + t187 * t46, t84)
+    t213 = ca.if_else(t29, 0.0, t212)
+    t214 = ca.if_else(t17, t181 * t24 + t185 * t202, t213)
+    t215 = t22 * t68
+    t216 = ca.if_else(t31, t35 * t112 + t95 * t46, t73)
+    t217 = ca.if_else(t29, 0.0, t216)
+    t218 = ca.if_else(t17, t86 * t24 + t87 * t215, t217)
+    t219 = ca.if_else(t31, t35 * t143 + t133 * t46, t120)
+    t220 = ca.if_else(t29, 0.0, t219)
+    t221 = ca.if_else(t17, t129 * t24 + t130 * t215, t220)
+    t222 = ca.if_else(t31, t35 * t172 + t162 * t46, t151)
+    t223 = ca.if_else(t29, 0.0, t222)
+    t224 = ca.if_else(t17, t158 * t24 + t159 * t215, t223)
+    t225 = ca.if_else(t31, t35 * t198 + t188 * t46, t84)
+    t226 = ca.if_else(t29, 0.0, t225)
+    t227 = ca.if_else(t17, t184 * t24 + t185 * t215, t226)
+    t228 = -q_1
+    t229 = t3 * t228
+    t230 = t3 * q_0
+    t231 = ca.if_else(t18, 0.0, t230)
+    t232 = (t229 / t19) - t231 * t70
+    t233 = -q_2
+    t234 = t233 * t3
+    t235 = (t234 / t19) - t231 * t79
+    t236 = -q_3
+    t237 = t3 * t236
+    t238 = (t237 / t19) - t231 * t83
+    t239 = t232 * t76 + t235 * t77 + t238 * t78
+    t240 = ca.if_else(t32, 0.0, t229)
+    t241 = ca.if_else(t32, 0.0, t234)
+    t242 = ca.if_else(t32, 0.0, t237)
+    t243 = t240 * t91 + t241 * t92 + t242 * t93
+    t244 = t243 * t90
+    t245 = t244 / t89
+    t246 = ca.if_else(t38, 0.0, t244)
+    t247 = ((t3 * t246 * t2) / t100 / t39 / t39) - t101 * t230
+    t248 = ca.if_else(t106, 0.0, t230)
+    t249 = (t244 / t104 / t41) - t248 * t105
+    t250 = t249 / t37
+    t251 = ca.if_else(t28, t250 - t42 * t245, t250 - t110 * t245)
+    t252 = ca.if_else(t38, t251, (t247 / t37) - t99 * t245)
+    t253 = ca.if_else(t31, t33 * t252 + t240 * t46, t230)
+    t254 = ca.if_else(t29, 0.0, t253)
+    t255 = ca.if_else(t17, t232 * t24 + t239 * t69, t254)
+    t256 = t230
+    t257 = t228
+    t258 = -t257
+    t259 = t3 * t258
+    t260 = ca.if_else(t18, 0.0, t259)
+    t261 = (t256 / t19) - t260 * t70
+    t262 = t236
+    t263 = t3 * t262
+    t264 = (t263 / t19) - t260 * t79
+    t265 = t3 * q_2
+    t266 = (t265 / t19) - t260 * t83
+    t267 = t261 * t76 + t264 * t77 + t266 * t78
+    t268 = ca.if_else(t32, 0.0, t256)
+    t269 = ca.if_else(t32, 0.0, t263)
+    t270 = ca.if_else(t32, 0.0, t265)
+    t271 = t268 * t91 + t269 * t92 + t270 * t93
+    t272 = t271 * t90
+    t273 = t272 / t89
+    t274 = ca.if_else(t38, 0.0, t272)
+    t275 = ((t3 * t274 * t2) / t100 / t39 / t39) - t259 * t101
+    t276 = ca.if_else(t106, 0.0, t259)
+    t277 = (t272 / t104 / t41) - t276 * t105
+    t278 = t277 / t37
+    t279 = ca.if_else(t28, t278 - t42 * t273, t278 - t110 * t273)
+    t280 = ca.if_else(t38, t279, (t275 / t37) - t99 * t273)
+    t281 = ca.if_else(t31, t33 * t280 + t268 * t46, t259)
+    t282 = ca.if_else(t29, 0.0, t281)
+    t283 = ca.if_else(t17, t261 * t24 + t267 * t69, t282)
+    t284 = t3 * q_3
+    t285 = t284
+    t286 = t233
+    t287 = -t286
+    t288 = t3 * t287
+    t289 = ca.if_else(t18, 0.0, t288)
+    t290 = (t285 / t19) - t289 * t70
+    t291 = t256
+    t292 = (t291 / t19) - t289 * t79
+    t293 = t228
+    t294 = t3 * t293
+    t295 = (t294 / t19) - t289 * t83
+    t296 = t290 * t76 + t292 * t77 + t295 * t78
+    t297 = ca.if_else(t32, 0.0, t285)
+    t298 = ca.if_else(t32, 0.0, t291)
+    t299 = ca.if_else(t32, 0.0, t294)
+    t300 = t297 * t91 + t298 * t92 + t299 * t93
+    t301 = t300 * t90
+    t302 = t301 / t89
+    t303 = ca.if_else(t38, 0.0, t301)
+    t304 = ((t3 * t303 * t2) / t100 / t39 / t39) - t288 * t101
+    t305 = ca.if_else(t106, 0.0, t288)
+    t306 = (t301 / t104 / t41) - t305 * t105
+    t307 = t306 / t37
+    t308 = ca.if_else(t28, t307 - t42 * t302, t307 - t110 * t302)
+    t309 = ca.if_else(t38, t308, (t304 / t37) - t99 * t302)
+    t310 = ca.if_else(t31, t33 * t309 + t297 * t46, t288)
+    t311 = ca.if_else(t29, 0.0, t310)
+    t312 = ca.if_else(t17, t290 * t24 + t296 * t69, t311)
+    t313 = t233
+    t314 = t3 * t313
+    t315 = ca.if_else(t18, 0.0, t284)
+    t316 = (t314 / t19) - t315 * t70
+    t317 = t228
+    t318 = -t317
+    t319 = t318 * t3
+    t320 = (t319 / t19) - t315 * t79
+    t321 = t256
+    t322 = (t321 / t19) - t315 * t83
+    t323 = t316 * t76 + t320 * t77 + t322 * t78
+    t324 = ca.if_else(t32, 0.0, t314)
+    t325 = ca.if_else(t32, 0.0, t319)
+    t326 = ca.if_else(t32, 0.0, t321)
+    t327 = t324 * t91 + t325 * t92 + t326 * t93
+    t328 = t327 * t90
+    t329 = t328 / t89
+    t330 = ca.if_else(t38, 0.0, t328)
+    t331 = ((t3 * t330 * t2) / t100 / t39 / t39) - t284 * t101
+    t332 = ca.if_else(t106, 0.0, t284)
+    t333 = (t328 / t104 / t41) - t332 * t105
+    t334 = t333 / t37
+    t335 = ca.if_else(t28, t334 - t42 * t329, t334 - t110 * t329)
+    t336 = ca.if_else(t38, t335, (t331 / t37) - t99 * t329)
+    t337 = ca.if_else(t31, t33 * t336 + t324 * t46, t284)
+    t338 = ca.if_else(t29, 0.0, t337)
+    t339 = ca.if_else(t17, t316 * t24 + t323 * t69, t338)
+    t340 = ca.if_else(t31, t34 * t252 + t241 * t46, t230)
+    t341 = ca.if_else(t29, 0.0, t340)
+    t342 = ca.if_else(t17, t235 * t24 + t239 * t202, t341)
+    t343 = ca.if_else(t31, t34 * t280 + t269 * t46, t259)
+    t344 = ca.if_else(t29, 0.0, t343)
+    t345 = ca.if_else(t17, t264 * t24 + t267 * t202, t344)
+    t346 = ca.if_else(t31, t34 * t309 + t298 * t46, t288)
+    t347 = ca.if_else(t29, 0.0, t346)
+    t348 = ca.if_else(t17, t292 * t24 + t296 * t202, t347)
+    t349 = ca.if_else(t31, t34 * t336 + t325 * t46, t284)
+    t350 = ca.if_else(t29, 0.0, t349)
+    t351 = ca.if_else(t17, t320 * t24 + t323 * t202, t350)
+    t352 = ca.if_else(t31, t35 * t252 + t242 * t46, t230)
+    t353 = ca.if_else(t29, 0.0, t352)
+    t354 = ca.if_else(t17, t238 * t24 + t239 * t215, t353)
+    t355 = ca.if_else(t31, t35 * t280 + t270 * t46, t259)
+    t356 = ca.if_else(t29, 0.0, t355)
+    t357 = ca.if_else(t17, t266 * t24 + t267 * t215, t356)
+    t358 = ca.if_else(t31, t35 * t309 + t299 * t46, t288)
+    t359 = ca.if_else(t29, 0.0, t358)
+    t360 = ca.if_else(t17, t295 * t24 + t296 * t215, t359)
+    t361 = ca.if_else(t31, t35 * t336 + t326 * t46, t284)
+    t362 = ca.if_else(t29, 0.0, t361)
+    t363 = ca.if_else(t17, t322 * t24 + t323 * t215, t362)
     return (
-        pack(kind, (3, 1), [2.0 * t47, 2.0 * t50, 2.0 * t53]),
+        pack(kind, (3, 1), [2.0 * t49, 2.0 * t52, 2.0 * t55]),
         pack(
             kind,
             (3, 4),
             [
-                2.0 * t113,
-                2.0 * t139,
-                2.0 * t165,
-                2.0 * t191,
-                2.0 * t195,
-                2.0 * t198,
+                2.0 * t115,
+                2.0 * t146,
+                2.0 * t175,
                 2.0 * t201,
-                2.0 * t204,
+                2.0 * t205,
                 2.0 * t208,
                 2.0 * t211,
                 2.0 * t214,
-                2.0 * t217,
+                2.0 * t218,
+                2.0 * t221,
+                2.0 * t224,
+                2.0 * t227,
             ],
         ),
         pack(
             kind,
             (3, 4),
             [
-                2.0 * t245,
-                2.0 * t272,
-                2.0 * t298,
-                2.0 * t323,
-                2.0 * t326,
-                2.0 * t329,
-                2.0 * t332,
-                2.0 * t335,
-                2.0 * t338,
-                2.0 * t341,
-                2.0 * t344,
-                2.0 * t347,
+                2.0 * t255,
+                2.0 * t283,
+                2.0 * t312,
+                2.0 * t339,
+                2.0 * t342,
+                2.0 * t345,
+                2.0 * t348,
+                2.0 * t351,
+                2.0 * t354,
+                2.0 * t357,
+                2.0 * t360,
+                2.0 * t363,
             ],
         ),
     )
@@ -2927,51 +2958,53 @@ def local_with_tangent_jacobians(q, p, scalar_first=True):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_1 * q_0 - p_0 * q_1
-    t1 = p_2 * q_3 - p_3 * q_2
+    t0 = p_1 * q_0 + p_2 * q_3
+    t1 = -p_0 * q_1 - p_3 * q_2
     t2 = t0 + t1
-    t3 = p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3
-    t4 = ca.if_else(ca.lt(t3, 0.0), -1.0, 1.0)
-    t5 = p_2 * q_0 - p_0 * q_2
-    t6 = p_3 * q_1 - p_1 * q_3
-    t7 = t5 + t6
-    t8 = p_3 * q_0 - p_0 * q_3
-    t9 = p_1 * q_2 - p_2 * q_1
-    t10 = t8 + t9
-    t11 = (t2 * t2) + (t7 * t7) + (t10 * t10)
-    t12 = ca.lt(t11, 9.313225746154785e-10)
-    t13 = 1.0 - 0.3333333333333333 * t11
-    t14 = t4 * t3
-    t15 = ca.if_else(ca.ge(t11, 9.313225746154785e-10), 1.0, t14)
-    t16 = ca.if_else(t12, 1.0, t11)
-    t17 = ca.sqrt(t16)
-    t18 = ca.atan2(t17, t14)
-    t19 = t18 / t17
-    t20 = ca.if_else(t12, (t13 / t15), t19)
-    t21 = t4 * t20
-    t22 = t2 * t21
-    t23 = t7 * t21
-    t24 = t10 * t21
-    t25 = t14 * t19
-    t26 = ca.if_else(t12, t13, t25)
-    t27 = ca.if_else(t12, 0.3333333333333333, ((1.0 - t25) / t18 / t18))
-    t28 = t27 * t22
-    t29 = t26 + t22 * t28
-    t30 = t23 * t28
-    t31 = t24 + t30
-    t32 = t24 * t28
-    t33 = t23 - t32
-    t34 = t30 - t24
-    t35 = t27 * t23
-    t36 = t26 + t23 * t35
-    t37 = t24 * t35
-    t38 = t22 + t37
-    t39 = t23 + t32
-    t40 = t22 - t37
-    t41 = t27 * t24
-    t42 = t26 + t24 * t41
+    t3 = p_0 * q_0 + p_3 * q_3
+    t4 = -p_1 * q_1 - p_2 * q_2
+    t5 = t3 - t4
+    t6 = ca.if_else(ca.lt(t5, 0.0), -1.0, 1.0)
+    t7 = p_2 * q_0 - p_1 * q_3
+    t8 = p_0 * q_2 - p_3 * q_1
+    t9 = t7 - t8
+    t10 = p_3 * q_0 - p_0 * q_3
+    t11 = p_1 * q_2 - p_2 * q_1
+    t12 = t10 + t11
+    t13 = (t9 * t9) + (t12 * t12) + (t2 * t2)
+    t14 = ca.lt(t13, 9.313225746154785e-10)
+    t15 = 1.0 - 0.3333333333333333 * t13
+    t16 = t6 * t5
+    t17 = ca.if_else(ca.ge(t13, 9.313225746154785e-10), 1.0, t16)
+    t18 = ca.if_else(t14, 1.0, t13)
+    t19 = ca.sqrt(t18)
+    t20 = ca.atan2(t19, t16)
+    t21 = t20 / t19
+    t22 = ca.if_else(t14, (t15 / t17), t21)
+    t23 = t6 * t22
+    t24 = t2 * t23
+    t25 = t9 * t23
+    t26 = t12 * t23
+    t27 = t16 * t21
+    t28 = ca.if_else(t14, t15, t27)
+    t29 = ca.if_else(t14, 0.3333333333333333, ((1.0 - t27) / t20 / t20))
+    t30 = t29 * t24
+    t31 = t28 + t24 * t30
+    t32 = t25 * t30
+    t33 = t26 + t32
+    t34 = t26 * t30
+    t35 = t25 - t34
+    t36 = t32 - t26
+    t37 = t29 * t25
+    t38 = t28 + t25 * t37
+    t39 = t26 * t37
+    t40 = t24 + t39
+    t41 = t25 + t34
+    t42 = t24 - t39
+    t43 = t29 * t26
+    t44 = t28 + t26 * t43
     return (
-        pack(kind, (3, 1), [2.0 * t22, 2.0 * t23, 2.0 * t24]),
-        pack(kind, (3, 3), [-t29, -t31, t33, -t34, -t36, -t38, -t39, t40, -t42]),
-        pack(kind, (3, 3), [t29, t34, t39, t31, t36, -t40, -t33, t38, t42]),
+        pack(kind, (3, 1), [2.0 * t24, 2.0 * t25, 2.0 * t26]),
+        pack(kind, (3, 3), [-t31, -t33, t35, -t36, -t38, -t40, -t41, t42, -t44]),
+        pack(kind, (3, 3), [t31, t36, t41, t33, t38, -t42, -t35, t40, t44]),
     )
