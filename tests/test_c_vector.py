@@ -12,22 +12,29 @@ import re
 import _cbuild
 import numpy as np
 import pytest
-from _equality import VALUE, RowsDriver, build_rows_driver, inputs_for, same_bits
+from _equality import VALUE, RowsDriver, all_jacobians, build_rows_driver, inputs_for, same_bits
 from conftest import C_SOURCES, ROOT
 
 import spec
 
 SOURCE = (ROOT / "generated/c/quatspec.c").read_text()
-# the public functions whose body has a two-lane version
+# the public functions whose body has a two-lane version: value functions, and the
+# _with_jacobians functions with a part in two lanes (their outputs, a Jacobian's block)
 TWO_LANE = re.findall(r"^void qs_(\w+)\(.*\)\n\{\n#if QS__V2D\n", SOURCE, re.M)
+FUNCTIONS = re.findall(r"^void qs_(\w+)\([^\n]*\)\n\{\n(.*?)\n\}\n", SOURCE, re.M | re.S)
+TWO_LANE_JACOBIANS = [
+    name[: -len("_with_jacobians")]
+    for name, body in FUNCTIONS
+    if name.endswith("_with_jacobians") and "QS__V2D" in body
+]
 SCALAR_ONLY = ("-DQUATSPEC_NO_VECTOR",)
 PREFETCH = [(cc, (*_cbuild.library_flags(), *SCALAR_ONLY), s) for cc in ("cc", "gcc", "clang") for s in C_SOURCES]
 
 
 def test_the_anchor_comparisons_have_two_lanes():
     """multiply is what bench/ compares with Eigen's SSE2 product: it must have them."""
-    assert "multiply" in TWO_LANE
-    assert all(name in spec.OPS for name in TWO_LANE), TWO_LANE
+    assert "multiply" in TWO_LANE and "multiply" in TWO_LANE_JACOBIANS
+    assert all(name in spec.OPS for name in TWO_LANE + TWO_LANE_JACOBIANS), (TWO_LANE, TWO_LANE_JACOBIANS)
 
 
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
@@ -49,15 +56,54 @@ def drivers(tmp_path_factory):
     )
 
 
-@pytest.mark.parametrize("name", TWO_LANE)
-def test_two_lanes_give_the_scalar_bits(drivers, name):
+@pytest.mark.parametrize("name, jacobians", [(n, False) for n in TWO_LANE] + [(n, True) for n in TWO_LANE_JACOBIANS])
+def test_two_lanes_give_the_scalar_bits(drivers, name, jacobians):
     op = spec.OPS[name]
     ins = inputs_for(name)
-    with_lanes, scalar = (d.run(op, VALUE, ins) for d in drivers)
-    for a, b, arg in zip(with_lanes.outputs, scalar.outputs, op.outputs):
+    mode = all_jacobians(op) if jacobians else VALUE
+    with_lanes, scalar = (d.run(op, mode, ins) for d in drivers)
+    names = [a.name for a in op.outputs] + [f"d_{a.name}" for a in op.inputs]
+    for a, b, what in zip(with_lanes.outputs + with_lanes.jacobians, scalar.outputs + scalar.jacobians, names):
         differ = np.flatnonzero(~same_bits(a, b))
         assert differ.size == 0, (
-            f"{name}.{arg.name}: {differ.size} of {len(a)} rows differ, first row {differ[0]}: "
+            f"{name}.{what}: {differ.size} of {len(a)} rows differ, first row {differ[0]}: "
             f"inputs {[x[differ[0]].tolist() for x in ins]}, two lanes {a[differ[0]].tolist()}, "
             f"scalar {b[differ[0]].tolist()}"
         )
+
+
+# -- the packer itself (generator/targets/c/simd.py), on printed lines -------------------
+def _lines(*stores, inputs=("q", "p")):
+    head = [f"const double {a}_{i} = {a}[{i}];" for a in inputs for i in range(4)]
+    return head + list(stores)
+
+
+def _two_lanes(lines, ctype="double"):
+    from generator.targets.c.simd import two_lane_body
+
+    return two_lane_body(lines, ctype, "qs__")
+
+
+def test_operations_of_different_kinds_stay_scalar():
+    assert _two_lanes(_lines("out[0] = q_0*p_0;", "out[1] = q_1 + p_1;")) is None
+
+
+def test_a_line_it_does_not_read_keeps_the_function_scalar():
+    assert _two_lanes(_lines("out[0] = ((q_0 > 0.0) ? (q_0) : (p_0));", "out[1] = q_1*p_1;")) is None
+    assert _two_lanes(_lines("out[0] = q_0*p_0;", "out[1] = q_1*p_1;"), "float") is None
+
+
+def test_a_product_pair_is_loaded_not_assembled():
+    """(q0 p0, q1 p1) is one product of two loads."""
+    text = "\n".join(_two_lanes(_lines("out[0] = q_0*p_0;", "out[1] = q_1*p_1;")) or [])
+    assert "qs__load2(q + 0)" in text and "qs__load2(p + 0)" in text and "qs__store2(out + 0" in text, text
+    assert "(qs__v2d){q_" not in text and "= q[" not in text, text  # nothing put together from scalars
+
+
+def test_a_difference_beside_a_sum_multiplies_one_lane_by_minus_one():
+    """(q0 p0 - q3 p3, q0 p1 + q3 p2): x - y = x + (-1) y exactly, and (p3, p2) is a shuffle of
+    one load: the Hamilton product's first pair."""
+    lines = _lines("out[0] = q_0*p_0 - q_3*p_3;", "out[1] = q_0*p_1 + q_3*p_2;", "out[2] = q_0;", "out[3] = q_1;")
+    text = "\n".join(_two_lanes(lines) or [])
+    assert "QS__SWAP(" in text and "qs__load2(p + 2)" in text, text
+    assert "(qs__v2d){-1.0, 1.0}" in text, text

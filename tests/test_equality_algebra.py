@@ -249,8 +249,11 @@ def test_every_libm_function_is_traced_and_swapped(traced_driver):
     and every NumPy function the generated NumPy calls is exact or swapped for glibc's in
     check 1: otherwise a libm call would pass for correctly rounded."""
     c_src = re.sub(r"/\*.*?\*/", "", (GEN_C / "quatspec.c").read_text(), flags=re.S)  # code, not comments
+    # qs__sqrt is sqrt: libm's, or SSE2's instruction where clang would call libm's (lanes.inc.j2)
+    c_src = c_src.replace("qs__sqrt(", "sqrt(")
     c_calls = set(re.findall(r"\b([a-z][a-z0-9_]*)\(", c_src)) - {"if", "defined", "sizeof", "return"}
-    c_calls = {f for f in c_calls if not f.startswith("qs_") and f not in {"optimize", "exceptions", "fp_contract"}}
+    pragmas_and_vectors = {"optimize", "exceptions", "fp_contract", "vector_size", "memcpy"}
+    c_calls = {f for f in c_calls if not f.startswith("qs_") and f not in pragmas_and_vectors}
     assert c_calls >= {"sqrt", "atan"}, c_calls  # the scan sees the calls
     assert c_calls <= C_EXACT | set(traced_driver.traced), c_calls - C_EXACT - set(traced_driver.traced)
     np_calls = set()

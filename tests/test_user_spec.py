@@ -101,7 +101,7 @@ def test_the_example_in_float_computes_in_float_only(walkthrough):
     header = (out / "float" / "c" / "my_residuals.h").read_text()
     assert "void myf_gravity_residual(const float q[4], const float f_body[3], float r[3]);" in header
     source = (out / "float" / "c" / "my_residuals.c").read_text()
-    assert "double" not in source and "sqrtf(" in source
+    assert "double" not in source and "#define myf__sqrt sqrtf" in source  # (or SSE's sqrtss under clang)
 
 
 def _passes(impl, out, covers="full"):

@@ -56,7 +56,7 @@
  * sqrtsd is the same correctly rounded IEEE square root.  Elsewhere: libm's. */
 #if defined(__clang__) && defined(__SSE2__)
 #include <emmintrin.h>
-static inline double qs__sqrt(double x)
+__attribute__((unused)) static inline double qs__sqrt(double x)
 {
     const __m128d v = _mm_set_sd(x);
     return _mm_cvtsd_f64(_mm_sqrt_sd(v, v));
@@ -75,21 +75,21 @@ static inline double qs__sqrt(double x)
 #define QS__V2D 1
 #include <string.h>
 typedef double qs__v2d __attribute__((vector_size(16)));
-static inline qs__v2d qs__load2(const double *p)
+__attribute__((unused)) static inline qs__v2d qs__load2(const double *p)
 {
-    qs__v2d v;
-    memcpy(&v, p, sizeof v);
-    return v;
+    qs__v2d x;
+    memcpy(&x, p, sizeof x);
+    return x;
 }
-static inline void qs__store2(double *p, qs__v2d v)
+__attribute__((unused)) static inline void qs__store2(double *p, qs__v2d x)
 {
-    memcpy(p, &v, sizeof v);
+    memcpy(p, &x, sizeof x);
 }
 #if defined(__clang__)
-#define QS__SWAP(v) __builtin_shufflevector((v), (v), 1, 0)
+#define QS__SWAP(x) __builtin_shufflevector((x), (x), 1, 0)
 #else
 typedef long long qs__v2i __attribute__((vector_size(16)));
-#define QS__SWAP(v) __builtin_shuffle((v), (qs__v2i){1, 0})
+#define QS__SWAP(x) __builtin_shuffle((x), (qs__v2i){1, 0})
 #endif
 #else
 #define QS__V2D 0

@@ -56,7 +56,7 @@
  * sqrtss is the same correctly rounded IEEE square root.  Elsewhere: libm's. */
 #if defined(__clang__) && defined(__SSE2__)
 #include <emmintrin.h>
-static inline float qsf__sqrt(float x)
+__attribute__((unused)) static inline float qsf__sqrt(float x)
 {
     return _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(x)));
 }

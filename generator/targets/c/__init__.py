@@ -225,11 +225,9 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     if f.kind == "value":
         body.items(f.body, "")
         body.stores("")
-        lanes = two_lane_body(body.lines, flavour.ctype)
-        if lanes is None:
-            return body.lines
+        lanes = two_lane_body(body.lines, flavour.ctype, _runtime(flavour))
         # the same operations two at a time where the compiler has two-lane vectors (simd.py)
-        return ["#if QS__V2D", *lanes, "#else", *body.lines, "#endif"]
+        return body.lines if lanes is None else _either(flavour, lanes, body.lines)
     # no Jacobian requested: the value program, the same statements as the value function
     no_jac = " && ".join(f"d_{a.name} == NULL" for a, _ in f.inputs)
     value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
@@ -253,8 +251,8 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
             body.lines.append(f"{name}[{i}] = {body.expr(e)};")
         scalar, body.lines = body.lines, block
         # a Jacobian's entries two at a time, as the outputs (its statements and stores)
-        lanes = two_lane_body(scalar, flavour.ctype, opaque=True, prefix=f"{name}_")
-        for line in scalar if lanes is None else ["#if QS__V2D", *lanes, "#else", *scalar, "#endif"]:
+        lanes = two_lane_body(scalar, flavour.ctype, _runtime(flavour), opaque=True, prefix=f"{name}_")
+        for line in scalar if lanes is None else _either(flavour, lanes, scalar):
             body.lines.append(line if line.startswith("#") else ind + line)
         if not single:
             body.lines.append("}")
@@ -274,12 +272,21 @@ def _value_tail_in_two_lanes(f: Function, body: _Body, main: list) -> list:
     tail_lines, body.lines = body.lines, keep
     n = len(f.stores)
     scalar_tail = tail_lines + body.lines[-n:]
-    lanes = two_lane_body(scalar_tail, body.flavour.ctype, opaque=True, prefix="out_")
+    lanes = two_lane_body(scalar_tail, body.flavour.ctype, _runtime(body.flavour), opaque=True, prefix="out_")
     if lanes is None:
         return body.lines
     moved = set(tail_lines)  # unindented, each defining its own name: unique
     head = [line for line in body.lines[:-n] if line not in moved]
-    return [*head, "#if QS__V2D", *lanes, "#else", *scalar_tail, "#endif"]
+    return [*head, *_either(body.flavour, lanes, scalar_tail)]
+
+
+def _runtime(flavour: CFlavour) -> str:
+    """The prefix of the two-lane type and helpers lanes.inc.j2 defines (qs__v2d, ...)."""
+    return f"{flavour.prefix}_"
+
+
+def _either(flavour: CFlavour, lanes: list, scalar: list) -> list:
+    return [f"#if {_runtime(flavour).upper()}V2D", *lanes, "#else", *scalar, "#endif"]
 
 
 def _value_only(f: Function, main: list) -> list:

@@ -3,7 +3,8 @@
 Eigen computes a quaternion product in SSE2 packets: two components per instruction.  The
 generated scalar code cannot match that instruction count (16 products and 12 sums, each
 one instruction plus register copies), so a straight-line double function is also printed
-in two lanes, behind the ``QS__V2D`` feature test of quatspec.c, with the scalar code as
+in two lanes, behind the ``QS__V2D`` feature test of quatspec.c (``<PREFIX>_V2D`` and
+``<prefix>_v2d``... in a package of another prefix), with the scalar code as
 the fallback.
 
 The lanes compute exactly the scalar code's operations: the two outputs of a pair
@@ -228,8 +229,9 @@ def _sum(left, ls, right, rs):
 
 
 class _Emitter:
-    def __init__(self, ctype, prefix):
+    def __init__(self, ctype, prefix, runtime):
         self.ctype, self.prefix = ctype, prefix
+        self.v2d, self.load2, self.swap = f"{runtime}v2d", f"{runtime}load2", f"{runtime.upper()}SWAP"
         self.lines: list = []
         self.names: dict = {}
         self.signs: set = set()  # the sign constants used so far
@@ -272,26 +274,26 @@ class _Emitter:
         if kind == "vsign":
             self.signs.add(v[2])
         if kind == "load":
-            text = f"qs__load2({v[1]} + {v[2]})"
+            text = f"{self.load2}({v[1]} + {v[2]})"
         elif kind == "swap":
             x = self.vector(v[1])
-            text = f"QS__SWAP({x})"
+            text = f"{self.swap}({x})"
         elif kind == "pair":
-            text = f"(qs__v2d){{{self.scalar(v[1])}, {self.scalar(v[2])}}}"
+            text = f"({self.v2d}){{{self.scalar(v[1])}, {self.scalar(v[2])}}}"
         elif kind == "bcast":
             s = self.scalar(v[1])
-            text = f"(qs__v2d){{{s}, {s}}}"
+            text = f"({self.v2d}){{{s}, {s}}}"
         elif kind == "const":
-            text = f"(qs__v2d){{{v[1]}, {v[2]}}}"
+            text = f"({self.v2d}){{{v[1]}, {v[2]}}}"
         elif kind == "vneg":
             text = f"-{self.vector(v[1])}"
         elif kind == "vsign":
             s0, s1 = v[2]
-            text = f"{self.vector(v[1])} * (qs__v2d){{{float(s0)!r}, {float(s1)!r}}}"
+            text = f"{self.vector(v[1])} * ({self.v2d}){{{float(s0)!r}, {float(s1)!r}}}"
         else:
             text = f"{self.vector(v[1])} {kind} {self.vector(v[2])}"
         name = self._new("v")
-        self.lines.append(f"const qs__v2d {name} = {text};")
+        self.lines.append(f"const {self.v2d} {name} = {text};")
         self.names[v] = name
         return name
 
@@ -300,12 +302,13 @@ def _chosen(combo) -> dict:
     return {place: o for place, o in combo if o is not None}
 
 
-def two_lane_body(lines: list, ctype: str, opaque: bool = False, prefix: str = "") -> list | None:
+def two_lane_body(lines: list, ctype: str, runtime: str, opaque: bool = False, prefix: str = "") -> list | None:
     """The two-lane version of a straight-line function's printed scalar ``lines`` (input
     loads, ``const`` statements, stores), or None where there is nothing to gain or a line
     is not of that form.  With ``opaque``, ``lines`` are a part of a function: a name they
     do not define is a scalar computed before them (an input loaded, a statement).  The
-    names it declares start with ``prefix`` (one per part of a function)."""
+    names it declares start with ``prefix`` (one per part of a function); ``runtime`` is
+    the prefix of the vector type and helpers (quatspec.c's ``qs__``)."""
     if ctype != "double":
         return None
     env: dict = {}
@@ -369,11 +372,11 @@ def two_lane_body(lines: list, ctype: str, opaque: bool = False, prefix: str = "
     _scalars.cache_clear()
     if not packed:
         return None
-    em = _Emitter(ctype, prefix)
+    em = _Emitter(ctype, prefix, runtime)
     results = []
     for kind, arr, i, x in plan:  # every value first: the outputs may alias the inputs
         results.append((kind, arr, i, em.vector(x) if kind == "pair" else em.scalar(x)))
     out = em.lines
     for kind, arr, i, name in results:
-        out.append(f"qs__store2({arr} + {i}, {name});" if kind == "pair" else f"{arr}[{i}] = {name};")
+        out.append(f"{runtime}store2({arr} + {i}, {name});" if kind == "pair" else f"{arr}[{i}] = {name};")
     return out
