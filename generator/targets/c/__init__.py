@@ -2,7 +2,10 @@
 
 The lowered form prints as it is: statements as ``const`` locals, branches as if/else,
 checks as an early call of the entry's full-range fallback, optional Jacobians behind
-``d_<arg> != NULL`` tests.  One renderer serves every C scalar type (see ``CTarget``).
+``d_<arg> != NULL`` tests.  Straight-line parts whose outputs pair up (a value function,
+a Jacobian's block, the outputs at the end) are printed in two lanes as well, behind a
+feature test with the scalar code as the fallback (simd.py).  One renderer serves every C
+scalar type (see ``CTarget``).
 """
 
 from __future__ import annotations

@@ -236,9 +236,6 @@ class _Emitter:
         self.names: dict = {}
         self.signs: set = set()  # the sign constants used so far
 
-    def _new(self, kind):
-        return f"{self.prefix}{kind}{len(self.names)}"
-
     def scalar(self, node) -> str:
         kind = node[0]
         if kind in ("num", "var"):
@@ -253,8 +250,12 @@ class _Emitter:
             text = f"{node[1]}({', '.join(self.scalar(x) for x in node[2:])})"
         else:
             text = f"{self.scalar(node[1])} {kind} {self.scalar(node[2])}"
-        name = self._new("s")
-        self.lines.append(f"const {self.ctype} {name} = {text};")
+        return self._declare(node, self.ctype, "s", text)
+
+    def _declare(self, node, ctype, kind, text) -> str:
+        """A new ``const`` local for ``node``, computed by ``text``."""
+        name = f"{self.prefix}{kind}{len(self.names)}"
+        self.lines.append(f"const {ctype} {name} = {text};")
         self.names[node] = name
         return name
 
@@ -292,10 +293,7 @@ class _Emitter:
             text = f"{self.vector(v[1])} * ({self.v2d}){{{float(s0)!r}, {float(s1)!r}}}"
         else:
             text = f"{self.vector(v[1])} {kind} {self.vector(v[2])}"
-        name = self._new("v")
-        self.lines.append(f"const {self.v2d} {name} = {text};")
-        self.names[v] = name
-        return name
+        return self._declare(v, self.v2d, "v", text)
 
 
 def _chosen(combo) -> dict:
@@ -311,6 +309,15 @@ def two_lane_body(lines: list, ctype: str, runtime: str, opaque: bool = False, p
     the prefix of the vector type and helpers (quatspec.c's ``qs__``)."""
     if ctype != "double":
         return None
+    try:
+        return _two_lanes(lines, runtime, opaque, _Emitter(ctype, prefix, runtime))
+    finally:  # the memos are per function: trees of another function never meet these
+        _pack.cache_clear()
+        _deep.cache_clear()
+        _scalars.cache_clear()
+
+
+def _two_lanes(lines, runtime, opaque, em) -> list | None:
     env: dict = {}
     stores: list = []
     try:
@@ -367,12 +374,8 @@ def two_lane_body(lines: list, ctype: str, runtime: str, opaque: bool = False, p
             plan.append(("pair", arr, i, packed[(arr, i)][0]))
         elif (arr, i - 1) not in packed:
             plan.append(("one", arr, i, tree))
-    _pack.cache_clear()
-    _deep.cache_clear()
-    _scalars.cache_clear()
     if not packed:
         return None
-    em = _Emitter(ctype, prefix, runtime)
     results = []
     for kind, arr, i, x in plan:  # every value first: the outputs may alias the inputs
         results.append((kind, arr, i, em.vector(x) if kind == "pair" else em.scalar(x)))
