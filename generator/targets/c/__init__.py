@@ -114,6 +114,13 @@ class _Body:
     def expr(self, e) -> str:
         return self.p.doprint(e)
 
+    def lines_of(self, items) -> list:
+        """The lines ``items`` print as, unindented, without adding them to the body."""
+        keep, self.lines = self.lines, []
+        self.items(items, "")
+        out, self.lines = self.lines, keep
+        return out
+
     def name(self, sym) -> str:
         return self.p.table[sym]
 
@@ -162,26 +169,37 @@ class _Body:
             self.lines.append(f"{ind}{lhs} = {self.expr(e)};")
 
 
-def _split_tails(f: Function):
+def _readers(f: Function) -> dict:
+    """symbol -> who reads it: a top-level statement or check (its symbol), a Jacobian's
+    entries (("store", group)), the outputs' stores ("out"), or anything inside a branch
+    and a branch's condition (None)."""
+    readers: dict = {}
+
+    def read(e, who):
+        for s in sp.sympify(e).free_symbols:
+            readers.setdefault(s, set()).add(who)
+
+    for it in f.body:
+        if isinstance(it, Branch):
+            read(it.cond, None)
+            for x in walk(it.then + it.other):
+                read(x.expr if isinstance(x, Stmt) else x.cond, None)
+        else:
+            read(it.expr if isinstance(it, Stmt) else it.cond, it.sym)
+    for _, g, entries in f.jacobian_stores:
+        for e in entries:
+            read(e, ("store", g))
+    for _, _, e in f.stores:
+        read(e, "out")
+    return readers
+
+
+def _split_tails(f: Function, readers: dict):
     """Top-level Jacobian statements that only their own d_<arg> reads: they move into
     that Jacobian's ``if (d_<arg> != NULL)`` block, so an unrequested Jacobian costs nothing."""
     n_groups = len(f.inputs)
     if f.kind == "value" or n_groups == 1:
         return f.body, {}
-    readers: dict = {}
-    for it in f.body:
-        e = it.expr if isinstance(it, Stmt) else it.cond
-        for r in sp.sympify(e).free_symbols:
-            readers.setdefault(r, set()).add(it.sym if isinstance(it, (Stmt, Check)) else None)
-        if isinstance(it, Branch):
-            for x in _all(it):
-                ex = x.expr if isinstance(x, Stmt) else x.cond
-                for r in sp.sympify(ex).free_symbols:
-                    readers.setdefault(r, set()).add(None)
-    for _, g, entries in f.jacobian_stores:
-        for e in entries:
-            for r in sp.sympify(e).free_symbols:
-                readers.setdefault(r, set()).add(("store", g))
     owner: dict = {}
     tails: dict = {}
     keep: list = []
@@ -195,14 +213,6 @@ def _split_tails(f: Function):
                 continue
         keep.insert(0, it)
     return keep, tails
-
-
-def _all(branch):
-    for arm in (branch.then, branch.other):
-        for x in arm:
-            yield x
-            if isinstance(x, Branch):
-                yield from _all(x)
 
 
 def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -> list:
@@ -241,18 +251,15 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     body.lines.append("    return;")
     body.lines.append("}")
     body.fallback_call = call
-    main, tails = _split_tails(f)
+    readers = _readers(f)
+    main, tails = _split_tails(f, readers)
     body.items(main, "")
     single = len(f.inputs) == 1
     for name, g, entries in f.jacobian_stores:
         ind = "" if single else "    "
         if not single:
             body.lines.append(f"if ({name} != NULL) {{")
-        block, body.lines = body.lines, []
-        body.items(tails.get(g, []), "")
-        for i, e in enumerate(entries):
-            body.lines.append(f"{name}[{i}] = {body.expr(e)};")
-        scalar, body.lines = body.lines, block
+        scalar = body.lines_of(tails.get(g, [])) + [f"{name}[{i}] = {body.expr(e)};" for i, e in enumerate(entries)]
         # a Jacobian's entries two at a time, as the outputs (its statements and stores)
         lanes = two_lane_body(scalar, flavour.ctype, _runtime(flavour), opaque=True, prefix=f"{name}_")
         for line in scalar if lanes is None else _either(flavour, lanes, scalar):
@@ -261,18 +268,14 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
             body.lines.append("}")
     # the outputs last, so that they may alias the inputs
     body.stores("")
-    return _value_tail_in_two_lanes(f, body, main)
+    return _value_tail_in_two_lanes(f, body, _value_only(main, readers))
 
 
-def _value_tail_in_two_lanes(f: Function, body: _Body, main: list) -> list:
+def _value_tail_in_two_lanes(f: Function, body: _Body, tail: list) -> list:
     """``body``'s lines with the end of the function (the outputs' stores and the top-level
     statements only they read) in two lanes where simd.py finds that cheaper, as for a value
     function; the Jacobian blocks before it are unchanged."""
-    tail = _value_only(f, main)
-    keep = body.lines
-    body.lines = []
-    body.items(tail, "")
-    tail_lines, body.lines = body.lines, keep
+    tail_lines = body.lines_of(tail)  # as main printed them (each one unindented line)
     n = len(f.stores)
     scalar_tail = tail_lines + body.lines[-n:]
     lanes = two_lane_body(scalar_tail, body.flavour.ctype, _runtime(body.flavour), opaque=True, prefix="out_")
@@ -292,24 +295,11 @@ def _either(flavour: CFlavour, lanes: list, scalar: list) -> list:
     return [f"#if {_runtime(flavour).upper()}V2D", *lanes, "#else", *scalar, "#endif"]
 
 
-def _value_only(f: Function, main: list) -> list:
+def _value_only(main: list, readers: dict) -> list:
     """The top-level statements of ``main`` that only the outputs' stores read, directly or
     through each other (they may move to the end of the function)."""
-    readers: dict = {}
-
-    def read(e, who):
-        for s in sp.sympify(e).free_symbols:
-            readers.setdefault(s, set()).add(who)
-
-    for it in walk(f.body):
-        read(it.expr if isinstance(it, Stmt) else it.cond, it.sym if isinstance(it, Stmt) else id(it))
-    for _, _, entries in f.jacobian_stores:
-        for e in entries:
-            read(e, "jacobian")
-    for _, _, e in f.stores:
-        read(e, "store")
     tail: list = []
-    allowed = {"store"}
+    allowed = {"out"}
     for it in reversed(main):
         if isinstance(it, Stmt) and it.declare and not it.is_bool and readers.get(it.sym, {None}) <= allowed:
             tail.insert(0, it)
