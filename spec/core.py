@@ -899,8 +899,8 @@ def hamilton(q, p):
     d = (q1 p1 + q2 p2, q1 p0 + q2 p3, q1 p3 - q2 p0, q1 p2 - q2 p1).
     Every term of a component is one q_i times one p_j, and within a pair of components
     (0, 1) or (2, 3) the same q_i meets p's pair or its swap: a target may compute two
-    components in one two-lane operation with the same roundings as one at a time
-    (generator/targets/c/simd.py).  The grouping keeps what the older one gave: for
+    components in one two-lane operation with the same roundings as one at a time.  The
+    grouping keeps what the older one gave: for
     p = +-q* (or q* (x) p with p = +-q) each vector component is x - x or (x - x) + (y - y)
     in floating point, so it is exactly zero (slerp of antipodal inputs then takes the
     documented branch, not a rounding-noise axis).
