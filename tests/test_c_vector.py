@@ -28,7 +28,9 @@ TWO_LANE_JACOBIANS = [
     if name.endswith("_with_jacobians") and "QS__V2D" in body
 ]
 SCALAR_ONLY = ("-DQUATSPEC_NO_VECTOR",)
-PREFETCH = [(cc, (*_cbuild.library_flags(), *SCALAR_ONLY), s) for cc in ("cc", "gcc", "clang") for s in C_SOURCES]
+# the scalar-only objects these tests use: the library's (cc), and quatspec.c per compiler
+PREFETCH = [("cc", (*_cbuild.library_flags(), *SCALAR_ONLY), s) for s in C_SOURCES]
+PREFETCH += [(cc, (*_cbuild.library_flags(), *SCALAR_ONLY), ROOT / "generated/c/quatspec.c") for cc in ("gcc", "clang")]
 
 
 def test_the_anchor_comparisons_have_two_lanes():
