@@ -28,6 +28,7 @@ from sympy.logic.boolalg import Boolean
 from spec.core import Build
 
 from .ir import Function, Result, walk
+from .products import share_products
 from .schedule import Branch, Check, Stmt, schedule, tidy
 
 
@@ -174,6 +175,7 @@ class Program:
         # values (with the range assumptions, so they share subexpressions)
         roots = list(prog.outputs) + list(prog.assumptions)
         assigns, reduced = _cse(prog.bindings, roots, "_x")
+        assigns, reduced = share_products(assigns, reduced, assigns, sp.numbered_symbols("_xp"))
         assigns = _order(assigns, reduced, set())
         assigns, reduced = _lift(assigns, reduced, namer, lifted)
         alias: dict = {}
@@ -198,6 +200,7 @@ class Program:
         tangent = [(s, e.xreplace(alias).xreplace(frozen)) for s, e in tangent]
         flat = [sp.sympify(e).xreplace(alias).xreplace(frozen) for e in flat]
         j_assigns, j_reduced = _cse(tangent, flat, "_y")
+        j_assigns, j_reduced = share_products(j_assigns, j_reduced, assigns + j_assigns, sp.numbered_symbols("_yp"))
         j_assigns = _order(j_assigns, j_reduced, {s for s, _ in assigns})
         j_assigns, j_reduced = _lift(j_assigns, j_reduced, namer, lifted)
         j_assigns, j_reduced = _substitute_copies(j_assigns, j_reduced, alias)

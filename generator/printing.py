@@ -86,6 +86,21 @@ def quotient(e: sp.Mul):
     return sp.Mul(*num), dens
 
 
+def term_order(e) -> list:
+    """The order every target prints a sum's terms in, left to right (which is how it is
+    evaluated): SymPy's canonical order, positive terms first (``a + b - c`` rather than
+    ``-c + a + b``, which costs a negation)."""
+    return sorted(e.as_ordered_terms(), key=lambda t: t.could_extract_minus_sign())
+
+
+def factor_order(e) -> list:
+    """The order every target prints a product's factors in, left to right, its sign
+    aside (``-2*x*y`` prints as ``-`` then ``2*x*y``; SymPy's code printers)."""
+    c, rest = e.as_coeff_Mul()
+    body = (-c) * rest if c < 0 else e
+    return body.as_ordered_factors() if body.is_Mul else [body]
+
+
 def doc_lines(op):
     """The text every target puts in front of an operation (same words everywhere)."""
     ins = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.inputs)
@@ -181,13 +196,11 @@ class TargetPrinter:
         return f"{self.POW}({self._print(base)}, {self._print(ex)})"
 
     def _as_ordered_terms(self, expr, order=None):
-        """SymPy's canonical order of a sum's terms, positive ones first: ``a + b - c``
-        rather than ``-c + a + b``, which costs a negation (every target prints the same
-        order, so they all associate the same way)."""
-        terms = super()._as_ordered_terms(expr, order=order)
-        if not expr.is_Add:
-            return terms
-        return sorted(terms, key=lambda t: t.could_extract_minus_sign())
+        """:func:`term_order` (every target prints the same order, so they all associate
+        the same way)."""
+        if not expr.is_Add or order not in (None, self.order):
+            return super()._as_ordered_terms(expr, order=order)
+        return term_order(expr)
 
     def _print_Mul(self, e):
         if not e.free_symbols:  # a constant such as pi/2: its correctly rounded value

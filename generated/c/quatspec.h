@@ -219,7 +219,7 @@ void qs_multiply_with_jacobians(const double q[4], const double p[4], double out
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 62.
+ * Operation count: 56.
  */
 void qs_multiply_with_tangent_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -463,7 +463,7 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 321.
+ * Operation count: 319.
  */
 void qs_integrate_body_with_tangent_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -491,7 +491,7 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 416.
+ * Operation count: 399.
  */
 void qs_integrate_world_with_tangent_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -555,7 +555,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1557.
+ * Operation count: 1556.
  */
 void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -619,7 +619,7 @@ void qs_rotate(const double q[4], const double v[3], double out[3]);
  * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 92.
+ * Operation count: 85.
  */
 void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3], double *d_q, double *d_v);
 
@@ -639,7 +639,7 @@ void qs_rotate_with_tangent_jacobians(const double q[4], const double v[3], doub
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 33.
+ * Operation count: 27.
  */
 void qs_to_matrix(const double q[4], double out[9]);
 
@@ -647,7 +647,7 @@ void qs_to_matrix(const double q[4], double out[9]);
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 45.
+ * Operation count: 34.
  */
 void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q);
 
@@ -751,7 +751,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 54.
+ * Operation count: 52.
  */
 void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], double *d_q);
 
@@ -839,7 +839,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
  * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 146.
+ * Operation count: 142.
  */
 void qs_right_jacobian(const double r[3], double out[9]);
 
@@ -847,7 +847,7 @@ void qs_right_jacobian(const double r[3], double out[9]);
  * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 535.
+ * Operation count: 530.
  */
 void qs_right_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -855,7 +855,7 @@ void qs_right_jacobian_with_jacobians(const double r[3], double out[9], double *
  * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 128.
+ * Operation count: 124.
  */
 void qs_right_jacobian_inverse(const double r[3], double out[9]);
 
@@ -863,7 +863,7 @@ void qs_right_jacobian_inverse(const double r[3], double out[9]);
  * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 459.
+ * Operation count: 454.
  */
 void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -871,7 +871,7 @@ void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], 
  * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 144.
+ * Operation count: 140.
  */
 void qs_left_jacobian(const double r[3], double out[9]);
 
@@ -879,7 +879,7 @@ void qs_left_jacobian(const double r[3], double out[9]);
  * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 533.
+ * Operation count: 528.
  */
 void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -887,7 +887,7 @@ void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 129.
+ * Operation count: 125.
  */
 void qs_left_jacobian_inverse(const double r[3], double out[9]);
 
@@ -895,7 +895,7 @@ void qs_left_jacobian_inverse(const double r[3], double out[9]);
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 463.
+ * Operation count: 458.
  */
 void qs_left_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -923,7 +923,7 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 270.
+ * Operation count: 268.
  */
 void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], double out[4], double *d_q, double *d_d);
 
@@ -983,7 +983,7 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1013.
+ * Operation count: 1012.
  */
 void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1007,7 +1007,7 @@ void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 259.
+ * Operation count: 258.
  */
 void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3]);
 
@@ -1015,7 +1015,7 @@ void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1034.
+ * Operation count: 1032.
  */
 void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1039,7 +1039,7 @@ void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 259.
+ * Operation count: 258.
  */
 void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3]);
 
@@ -1047,7 +1047,7 @@ void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1034.
+ * Operation count: 1032.
  */
 void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1079,7 +1079,7 @@ void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1013.
+ * Operation count: 1012.
  */
 void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1111,7 +1111,7 @@ void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1013.
+ * Operation count: 1012.
  */
 void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1135,7 +1135,7 @@ void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 259.
+ * Operation count: 258.
  */
 void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3]);
 
@@ -1143,7 +1143,7 @@ void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1034.
+ * Operation count: 1032.
  */
 void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1175,7 +1175,7 @@ void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Operation count: 691.
  */
 void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1207,7 +1207,7 @@ void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 703.
+ * Operation count: 702.
  */
 void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1239,7 +1239,7 @@ void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 703.
+ * Operation count: 702.
  */
 void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1271,7 +1271,7 @@ void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Operation count: 691.
  */
 void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1303,7 +1303,7 @@ void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Operation count: 691.
  */
 void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1335,7 +1335,7 @@ void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 703.
+ * Operation count: 702.
  */
 void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1359,7 +1359,7 @@ void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 261.
+ * Operation count: 260.
  */
 void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3]);
 
@@ -1367,7 +1367,7 @@ void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1039.
+ * Operation count: 1037.
  */
 void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1399,7 +1399,7 @@ void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1014.
+ * Operation count: 1013.
  */
 void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1431,7 +1431,7 @@ void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1014.
+ * Operation count: 1013.
  */
 void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1455,7 +1455,7 @@ void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 261.
+ * Operation count: 260.
  */
 void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3]);
 
@@ -1463,7 +1463,7 @@ void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1039.
+ * Operation count: 1037.
  */
 void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1487,7 +1487,7 @@ void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 261.
+ * Operation count: 260.
  */
 void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3]);
 
@@ -1495,7 +1495,7 @@ void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1039.
+ * Operation count: 1037.
  */
 void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1527,7 +1527,7 @@ void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1014.
+ * Operation count: 1013.
  */
 void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1559,7 +1559,7 @@ void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Operation count: 694.
  */
 void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1591,7 +1591,7 @@ void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 700.
+ * Operation count: 699.
  */
 void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1623,7 +1623,7 @@ void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 700.
+ * Operation count: 699.
  */
 void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1655,7 +1655,7 @@ void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Operation count: 694.
  */
 void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1687,7 +1687,7 @@ void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Operation count: 694.
  */
 void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1719,7 +1719,7 @@ void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 700.
+ * Operation count: 699.
  */
 void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 

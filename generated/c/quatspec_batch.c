@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "c548be56794599f4";
+    return "4cfb14bd9eb0dd21";
 }
 
 /* spec entry: pure (value), batched */

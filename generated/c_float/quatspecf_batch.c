@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "7aab4dca0262b72f";
+    return "8fba49027f2c7231";
 }
 
 /* spec entry: pure (value), batched */

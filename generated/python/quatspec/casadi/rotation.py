@@ -152,17 +152,21 @@ def rotate_with_jacobians(q, v, scalar_first=True):
     t6 = 2.0 * v_2
     t7 = t5 * q_0 + t6 * q_2 - t4 * q_3
     t8 = t4 * q_1 + t6 * q_0 - t5 * q_2
-    t9 = t4 * q_0 + t5 * q_3 - 2.0 * q_1 * v_2
-    t10 = q_1 * q_1
-    t11 = q_2 * q_2
-    t12 = q_0 * q_0
-    t13 = q_3 * q_3
-    t14 = t12 - t13
-    t15 = t3
-    t16 = t15 * q_3
-    t17 = t15 * q_2
-    t18 = 2.0 * q_1
-    t19 = t15 * q_1
+    t9 = 2.0 * q_1
+    t10 = t4 * q_0 + t5 * q_3 - t9 * v_2
+    t11 = q_1 * q_1
+    t12 = q_2 * q_2
+    t13 = q_0 * q_0
+    t14 = q_3 * q_3
+    t15 = t13 - t14
+    t16 = t9 * q_2
+    t17 = t3
+    t18 = t17 * q_3
+    t19 = t9 * q_3
+    t20 = t17 * q_2
+    t21 = 2.0 * q_2
+    t22 = t21 * q_3
+    t23 = t17 * q_1
     return (
         pack(
             kind,
@@ -173,20 +177,20 @@ def rotate_with_jacobians(q, v, scalar_first=True):
                 t0 * v_2 + t2 * q_3 + t3 * (q_1 * v_1 - q_2 * v_0),
             ],
         ),
-        pack(kind, (3, 4), [t7, t2, t8, -t9, t9, -t8, t2, t7, t8, t9, -t7, t2]),
+        pack(kind, (3, 4), [t7, t2, t8, -t10, t10, -t8, t2, t7, t8, t10, -t7, t2]),
         pack(
             kind,
             (3, 3),
             [
-                t14 + t10 - t11,
-                2.0 * q_1 * q_2 - t16,
-                t17 + t18 * q_3,
-                t16 + t18 * q_2,
-                t14 + t11 - t10,
-                2.0 * q_2 * q_3 - t19,
-                2.0 * q_1 * q_3 - t17,
-                t19 + 2.0 * q_2 * q_3,
-                t13 + t12 - t10 - t11,
+                t15 + t11 - t12,
+                t16 - t18,
+                t20 + t19,
+                t18 + t16,
+                t15 + t12 - t11,
+                t22 - t23,
+                t19 - t20,
+                t23 + t22,
+                t14 + t13 - t11 - t12,
             ],
         ),
     )
@@ -314,26 +318,20 @@ def to_matrix(q, scalar_first=True):
     t2 = q_0 * q_0
     t3 = q_3 * q_3
     t4 = t2 - t3
-    t5 = 2.0 * q_0
-    t6 = t5 * q_3
-    t7 = t5 * q_2
-    t8 = 2.0 * q_1
-    t9 = t5 * q_1
+    t5 = 2.0 * q_1
+    t6 = t5 * q_2
+    t7 = 2.0 * q_0
+    t8 = t7 * q_3
+    t9 = t5 * q_3
+    t10 = t7 * q_2
+    t11 = 2.0 * q_2
+    t12 = t11 * q_3
+    t13 = t7 * q_1
     return (
         pack(
             kind,
             (3, 3),
-            [
-                t0 + t4 - t1,
-                2.0 * q_1 * q_2 - t6,
-                t7 + t8 * q_3,
-                t6 + t8 * q_2,
-                t1 + t4 - t0,
-                2.0 * q_2 * q_3 - t9,
-                2.0 * q_1 * q_3 - t7,
-                t9 + 2.0 * q_2 * q_3,
-                t2 + t3 - t0 - t1,
-            ],
+            [t0 + t4 - t1, t6 - t8, t10 + t9, t8 + t6, t1 + t4 - t0, t12 - t13, t9 - t10, t13 + t12, t2 + t3 - t0 - t1],
         ),
     )[0]
 
@@ -362,71 +360,65 @@ def to_matrix_with_jacobians(q, scalar_first=True):
     t2 = q_0 * q_0
     t3 = q_3 * q_3
     t4 = t2 - t3
-    t5 = 2.0 * q_0
-    t6 = t5 * q_3
-    t7 = t5 * q_2
-    t8 = 2.0 * q_1
-    t9 = t5 * q_1
-    t10 = 2.0 * q_2
-    t11 = 2.0 * q_3
-    t12 = -2.0 * q_0
-    t13 = -2.0 * q_1
+    t5 = 2.0 * q_1
+    t6 = t5 * q_2
+    t7 = 2.0 * q_0
+    t8 = t7 * q_3
+    t9 = t5 * q_3
+    t10 = t7 * q_2
+    t11 = 2.0 * q_2
+    t12 = t11 * q_3
+    t13 = t7 * q_1
+    t14 = -t11
+    t15 = 2.0 * q_3
+    t16 = -t7
+    t17 = -t5
     return (
         pack(
             kind,
             (3, 3),
-            [
-                t0 + t4 - t1,
-                2.0 * q_1 * q_2 - t6,
-                t7 + t8 * q_3,
-                t6 + t8 * q_2,
-                t1 + t4 - t0,
-                2.0 * q_2 * q_3 - t9,
-                2.0 * q_1 * q_3 - t7,
-                t9 + 2.0 * q_2 * q_3,
-                t2 + t3 - t0 - t1,
-            ],
+            [t0 + t4 - t1, t6 - t8, t10 + t9, t8 + t6, t1 + t4 - t0, t12 - t13, t9 - t10, t13 + t12, t2 + t3 - t0 - t1],
         ),
         pack(
             kind,
             (9, 4),
             [
+                t7,
                 t5,
-                t8,
-                -t10,
-                -t11,
-                -t11,
-                t10,
-                t8,
-                t12,
-                t10,
+                t14,
+                -t15,
+                -t15,
                 t11,
                 t5,
-                t8,
+                t16,
                 t11,
-                t10,
-                t8,
+                t15,
+                t7,
+                t5,
+                t15,
+                t11,
+                t5,
+                t7,
+                t7,
+                t17,
+                t11,
+                -t15,
+                t17,
+                t16,
+                t15,
+                t11,
+                t14,
+                t15,
+                t16,
                 t5,
                 t5,
-                t13,
-                t10,
-                -t11,
-                t13,
-                t12,
+                t7,
+                t15,
                 t11,
-                t10,
-                -t10,
-                t11,
-                t12,
-                t8,
-                t8,
-                t5,
-                t11,
-                t10,
-                t5,
-                t13,
-                -t10,
-                t11,
+                t7,
+                t17,
+                t14,
+                t15,
             ],
         ),
     )
@@ -1676,8 +1668,10 @@ def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
     t18 = ca.if_else(t3, 0.3333333333333333, ((1.0 - t16) / t9 / t9))
     t19 = t18 * t13
     t20 = t14 * t19
-    t21 = t18 * t14
-    t22 = t18 * t15
+    t21 = t15 * t19
+    t22 = t18 * t14
+    t23 = t15 * t22
+    t24 = t18 * t15
     return (
         pack(kind, (3, 1), [2.0 * t13, 2.0 * t14, 2.0 * t15]),
         pack(
@@ -1686,13 +1680,13 @@ def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
             [
                 t17 + t13 * t19,
                 t20 - t15,
-                t14 + t15 * t19,
+                t14 + t21,
                 t15 + t20,
-                t17 + t14 * t21,
-                t15 * t21 - t13,
-                t15 * t19 - t14,
-                t13 + t15 * t21,
-                t17 + t15 * t22,
+                t17 + t14 * t22,
+                t23 - t13,
+                t21 - t14,
+                t13 + t23,
+                t17 + t15 * t24,
             ],
         ),
     )
