@@ -65,6 +65,15 @@ __attribute__((unused)) static inline double qs__sqrt(double x)
 #define qs__sqrt sqrt
 #endif
 
+/* gcc's own basic-block vectorizer (on at -O2 since gcc 12) packs this file's scalar code
+ * and its two lanes again, and here that costs more instructions than it saves (gcc 12 -O2,
+ * callgrind: to_matrix 62 against 54, rotate 67 against 63, from_rotvec_with_jacobians 241
+ * against 226; slerp_shortest 470 against 481 the other way), so the lanes are simd.py's
+ * choice alone.  It adds to the optimize pragma above: contraction stays off. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("no-tree-slp-vectorize")
+#endif
+
 /* Two lanes.  A straight-line function whose outputs pair up is also written with GCC/Clang
  * vector extensions (generator/targets/c/simd.py): out[2k] and out[2k + 1] computed by the
  * same instructions, each lane doing exactly the scalar code's operations in its order, so
