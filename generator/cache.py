@@ -66,7 +66,16 @@ FORMAT = 1  # bump when what is pickled changes shape
 
 # the generator modules whose code decides a lowered entry (a test checks that they import
 # no other generator module)
-LOWERING_MODULES = ("cache.py", "ir.py", "lower.py", "project.py", "schedule.py", "validate.py")
+LOWERING_MODULES = (
+    "cache.py",
+    "evaluation_order.py",
+    "ir.py",
+    "lower.py",
+    "products.py",
+    "project.py",
+    "schedule.py",
+    "validate.py",
+)
 
 
 def _sha(*parts) -> str:

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
+from .evaluation_order import term_order
 from .ir import Function, alias, memo, walk
 from .schedule import Branch, Check, Stmt
 
@@ -84,21 +85,6 @@ def quotient(e: sp.Mul):
     if not dens:
         return None
     return sp.Mul(*num), dens
-
-
-def term_order(e) -> list:
-    """The order every target prints a sum's terms in, left to right (which is how it is
-    evaluated): SymPy's canonical order, positive terms first (``a + b - c`` rather than
-    ``-c + a + b``, which costs a negation)."""
-    return sorted(e.as_ordered_terms(), key=lambda t: t.could_extract_minus_sign())
-
-
-def factor_order(e) -> list:
-    """The order every target prints a product's factors in, left to right, its sign
-    aside (``-2*x*y`` prints as ``-`` then ``2*x*y``; SymPy's code printers)."""
-    c, rest = e.as_coeff_Mul()
-    body = (-c) * rest if c < 0 else e
-    return body.as_ordered_factors() if body.is_Mul else [body]
 
 
 def doc_lines(op):

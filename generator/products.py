@@ -19,7 +19,7 @@ from collections import Counter
 
 import sympy as sp
 
-from .printing import factor_order, term_order
+from .evaluation_order import factor_order, term_order
 
 
 def _factors(e):
@@ -107,8 +107,9 @@ def share_products(assigns, roots, named_assigns, fresh):
     """``assigns`` and ``roots`` with every product the printers would evaluate twice
     reading one name (module docstring), to a fixed point: a product rewritten to read a
     name may then occur twice itself.  ``named_assigns`` are the statements whose products
-    may be read (these and earlier ones); new statements take names from ``fresh``.
-    Returns (assignments, roots)."""
+    may be read (these and earlier ones); new statements take names from ``fresh`` and
+    are appended, so a statement may now read one after it: the caller puts dependencies
+    first (lower._order does).  Returns (assignments, roots)."""
     own = {s for s, _ in assigns}
     for _ in range(4):
         before = (assigns, roots)
@@ -137,24 +138,4 @@ def _share_once(assigns, roots, named_assigns, fresh):
         own = split is not None and split[0] > 0 and sharer.named.get(_key(split[1])) == s
         out.append((s, e if own else sharer.rewrite(e)))
     roots = [sharer.rewrite(r) if isinstance(r, sp.Basic) else r for r in roots]
-    return _dependencies_first(out + sharer.new), roots
-
-
-def _dependencies_first(assigns):
-    """``assigns`` reordered so that each comes after the statements it reads (a statement
-    may now read a product made after it), otherwise in their order."""
-    table = dict(assigns)
-    done: set = set()
-    out = []
-
-    def visit(s):
-        if s in done:
-            return
-        done.add(s)
-        for dep in sorted(table[s].free_symbols & table.keys(), key=sp.default_sort_key):
-            visit(dep)
-        out.append((s, table[s]))
-
-    for s, _ in assigns:
-        visit(s)
-    return out
+    return out + sharer.new, roots

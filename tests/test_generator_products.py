@@ -6,8 +6,8 @@ import random
 import sympy as sp
 
 import spec
+from generator.evaluation_order import factor_order, term_order
 from generator.lower import Program
-from generator.printing import factor_order, term_order
 from generator.products import share_products
 from spec.core import FLOAT64, Build
 
@@ -22,9 +22,12 @@ def _evaluate(assigns, roots, values):
     """Evaluate as every printer does: sums and products left to right in their printed
     order, each operation rounded to a double."""
     env = dict(values)
+    table = dict(assigns)  # in any order: a statement is evaluated where it is first read
 
     def ev(e):
         if e.is_Symbol:
+            if e not in env:
+                env[e] = ev(table[e])
             return env[e]
         if e.is_Number:
             return float(e)
@@ -49,8 +52,6 @@ def _evaluate(assigns, roots, values):
             return sign * out
         raise AssertionError(f"unexpected node {e}")
 
-    for s, e in assigns:
-        env[s] = ev(e)
     return [ev(r) for r in roots]
 
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "4cfb14bd9eb0dd21";
+    return "aa2e836a02d09fba";
 }
 
 /* spec entry: pure (value), batched */

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "8fba49027f2c7231";
+    return "0307a00078f63b31";
 }
 
 /* spec entry: pure (value), batched */

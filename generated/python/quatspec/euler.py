@@ -1152,9 +1152,9 @@ def _to_euler_intrinsic_xyz__full(shape, q):
         t91 = t86 / t87
         t92 = t90 * t91
         t93 = t89 - t92
-        t94 = t90 * t88
-        t95 = t78 * t91
-        t96 = t95 + t94
+        t94 = t78 * t91
+        t95 = t90 * t88
+        t96 = t94 + t95
         t97 = np.where(((t96 == 0.0) & (t93 < 0.0)), 3.141592653589793 - np.arctan2(t96, -t93), np.arctan2(t96, t93))
         t98 = np.where(t59, t68, t97)
         t99 = np.where(t20, t37, t98)
@@ -1168,7 +1168,7 @@ def _to_euler_intrinsic_xyz__full(shape, q):
             ((t105 == 0.0) & (t104 < 0.0)), 3.141592653589793 - np.arctan2(t105, -t104), np.arctan2(t105, t104)
         )
         t107 = t89 + t92
-        t108 = t94 - t95
+        t108 = t95 - t94
         t109 = np.where(
             ((t108 == 0.0) & (t107 < 0.0)), 3.141592653589793 - np.arctan2(t108, -t107), np.arctan2(t108, t107)
         )
@@ -1777,9 +1777,9 @@ def _to_euler_intrinsic_xzy(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 - t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t73 + t72
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t72 + t73
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -1792,7 +1792,7 @@ def _to_euler_intrinsic_xzy(shape, q):
         t84 = -t83
         t85 = np.where(((t84 == 0.0) & (t82 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t82), np.arctan2(t84, t82))
         t86 = t67 + t70
-        t87 = t72 - t73
+        t87 = t73 - t72
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -1975,9 +1975,9 @@ def _to_euler_intrinsic_xzy_with_jacobians(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 - t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t73 + t72
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t72 + t73
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -1990,7 +1990,7 @@ def _to_euler_intrinsic_xzy_with_jacobians(shape, q):
         t84 = -t83
         t85 = np.where(((t84 == 0.0) & (t82 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t82), np.arctan2(t84, t82))
         t86 = t67 + t70
-        t87 = t72 - t73
+        t87 = t73 - t72
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -3212,9 +3212,9 @@ def _to_euler_intrinsic_yxz(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 - t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t73 + t72
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t72 + t73
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -3227,7 +3227,7 @@ def _to_euler_intrinsic_yxz(shape, q):
         t84 = -t83
         t85 = np.where(((t84 == 0.0) & (t82 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t82), np.arctan2(t84, t82))
         t86 = t67 + t70
-        t87 = t72 - t73
+        t87 = t73 - t72
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -3410,9 +3410,9 @@ def _to_euler_intrinsic_yxz_with_jacobians(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 - t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t73 + t72
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t72 + t73
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -3425,7 +3425,7 @@ def _to_euler_intrinsic_yxz_with_jacobians(shape, q):
         t84 = -t83
         t85 = np.where(((t84 == 0.0) & (t82 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t82), np.arctan2(t84, t82))
         t86 = t67 + t70
-        t87 = t72 - t73
+        t87 = t73 - t72
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -5447,9 +5447,9 @@ def _to_euler_intrinsic_yzx__full(shape, q):
         t91 = t86 / t87
         t92 = t90 * t91
         t93 = t89 - t92
-        t94 = t90 * t88
-        t95 = t78 * t91
-        t96 = t95 + t94
+        t94 = t78 * t91
+        t95 = t90 * t88
+        t96 = t94 + t95
         t97 = np.where(((t96 == 0.0) & (t93 < 0.0)), 3.141592653589793 - np.arctan2(t96, -t93), np.arctan2(t96, t93))
         t98 = np.where(t59, t68, t97)
         t99 = np.where(t20, t37, t98)
@@ -5463,7 +5463,7 @@ def _to_euler_intrinsic_yzx__full(shape, q):
             ((t105 == 0.0) & (t104 < 0.0)), 3.141592653589793 - np.arctan2(t105, -t104), np.arctan2(t105, t104)
         )
         t107 = t89 + t92
-        t108 = t94 - t95
+        t108 = t95 - t94
         t109 = np.where(
             ((t108 == 0.0) & (t107 < 0.0)), 3.141592653589793 - np.arctan2(t108, -t107), np.arctan2(t108, t107)
         )
@@ -6872,9 +6872,9 @@ def _to_euler_intrinsic_zxy__full(shape, q):
         t91 = t86 / t87
         t92 = t90 * t91
         t93 = t89 - t92
-        t94 = t90 * t88
-        t95 = t78 * t91
-        t96 = t95 + t94
+        t94 = t78 * t91
+        t95 = t90 * t88
+        t96 = t94 + t95
         t97 = np.where(((t96 == 0.0) & (t93 < 0.0)), 3.141592653589793 - np.arctan2(t96, -t93), np.arctan2(t96, t93))
         t98 = np.where(t59, t68, t97)
         t99 = np.where(t20, t37, t98)
@@ -6888,7 +6888,7 @@ def _to_euler_intrinsic_zxy__full(shape, q):
             ((t105 == 0.0) & (t104 < 0.0)), 3.141592653589793 - np.arctan2(t105, -t104), np.arctan2(t105, t104)
         )
         t107 = t89 + t92
-        t108 = t94 - t95
+        t108 = t95 - t94
         t109 = np.where(
             ((t108 == 0.0) & (t107 < 0.0)), 3.141592653589793 - np.arctan2(t108, -t107), np.arctan2(t108, t107)
         )
@@ -7497,9 +7497,9 @@ def _to_euler_intrinsic_zyx(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 - t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t73 + t72
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t72 + t73
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -7512,7 +7512,7 @@ def _to_euler_intrinsic_zyx(shape, q):
         t84 = -t83
         t85 = np.where(((t84 == 0.0) & (t82 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t82), np.arctan2(t84, t82))
         t86 = t67 + t70
-        t87 = t72 - t73
+        t87 = t73 - t72
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -7695,9 +7695,9 @@ def _to_euler_intrinsic_zyx_with_jacobians(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 - t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t73 + t72
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t72 + t73
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -7710,7 +7710,7 @@ def _to_euler_intrinsic_zyx_with_jacobians(shape, q):
         t84 = -t83
         t85 = np.where(((t84 == 0.0) & (t82 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t82), np.arctan2(t84, t82))
         t86 = t67 + t70
-        t87 = t72 - t73
+        t87 = t73 - t72
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -9566,9 +9566,9 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 - t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t60 + t59
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t59 + t60
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -9591,7 +9591,7 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 + t57
-        t84 = t59 - t60
+        t84 = t60 - t59
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -9642,9 +9642,9 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t128 = -t121 * t127
         t129 = t128 * t56
         t130 = t61 / t125
-        t131 = t128 * t53
-        t132 = t122 * t56
-        t133 = t132 + t131
+        t131 = t122 * t56
+        t132 = t128 * t53
+        t133 = t131 + t132
         t134 = np.where(
             t124, ((t128 * t56 * t61) / t113) - t133 * t114 - t115 * t123, t133 * t126 + t129 * t130 - t123 * t130
         )
@@ -9670,9 +9670,9 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t150 = t149 * t53
         t151 = t147 - t148 * t127
         t152 = t151 * t56
-        t153 = t151 * t53
-        t154 = t149 * t56
-        t155 = t154 + t153
+        t153 = t149 * t56
+        t154 = t151 * t53
+        t155 = t153 + t154
         t156 = np.where(
             t124, ((t151 * t56 * t61) / t113) - t155 * t114 - t115 * t150, t155 * t126 + t130 * t152 - t130 * t150
         )
@@ -9700,9 +9700,9 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t174 = t51 / t52 / t52
         t175 = -t171 * t174
         t176 = t55 * t175
-        t177 = t55 * t172
-        t178 = t43 * t175
-        t179 = t178 + t177
+        t177 = t43 * t175
+        t178 = t55 * t172
+        t179 = t177 + t178
         t180 = np.where(
             t124, ((t55 * t175 * t61) / t113) - t179 * t114 - t115 * t173, t179 * t126 + t130 * t176 - t130 * t173
         )
@@ -9727,9 +9727,9 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t195 = t43 * t194
         t196 = (t192 / t52) - t193 * t174
         t197 = t55 * t196
-        t198 = t55 * t194
-        t199 = t43 * t196
-        t200 = t199 + t198
+        t198 = t43 * t196
+        t199 = t55 * t194
+        t200 = t198 + t199
         t201 = np.where(
             t124, ((t55 * t196 * t61) / t113) - t200 * t114 - t115 * t195, t200 * t126 + t130 * t197 - t130 * t195
         )
@@ -9815,22 +9815,22 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t281 = (t84 == 0.0) & (t83 < 0.0)
         t282 = (t83 * t83) + t277
         t283 = t84 / t282
-        t284 = t131 - t132
+        t284 = t132 - t131
         t285 = np.where(
             t281, -t284 * t279 - t123 * t280 - t129 * t280, ((t284 * t83) / t282) - t123 * t283 - t129 * t283
         )
         t286 = np.where(t16, 0.0, t285)
-        t287 = t153 - t154
+        t287 = t154 - t153
         t288 = np.where(
             t281, -t287 * t279 - t150 * t280 - t152 * t280, ((t287 * t83) / t282) - t150 * t283 - t152 * t283
         )
         t289 = np.where(t16, 0.0, t288)
-        t290 = t177 - t178
+        t290 = t178 - t177
         t291 = np.where(
             t281, -t290 * t279 - t173 * t280 - t176 * t280, ((t290 * t83) / t282) - t173 * t283 - t176 * t283
         )
         t292 = np.where(t16, 0.0, t291)
-        t293 = t198 - t199
+        t293 = t199 - t198
         t294 = np.where(
             t281, -t293 * t279 - t195 * t280 - t197 * t280, ((t293 * t83) / t282) - t195 * t283 - t197 * t283
         )
@@ -10715,9 +10715,9 @@ def _to_euler_intrinsic_xzx__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 - t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t60 + t59
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t59 + t60
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -10740,7 +10740,7 @@ def _to_euler_intrinsic_xzx__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 + t57
-        t84 = t59 - t60
+        t84 = t60 - t59
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -10791,9 +10791,9 @@ def _to_euler_intrinsic_xzx__full(shape, q):
         t128 = -t121 * t127
         t129 = t128 * t56
         t130 = t61 / t125
-        t131 = t128 * t53
-        t132 = t122 * t56
-        t133 = t132 + t131
+        t131 = t122 * t56
+        t132 = t128 * t53
+        t133 = t131 + t132
         t134 = np.where(
             t124, ((t128 * t56 * t61) / t113) - t133 * t114 - t115 * t123, t133 * t126 + t129 * t130 - t123 * t130
         )
@@ -10819,9 +10819,9 @@ def _to_euler_intrinsic_xzx__full(shape, q):
         t150 = t149 * t53
         t151 = t147 - t148 * t127
         t152 = t151 * t56
-        t153 = t151 * t53
-        t154 = t149 * t56
-        t155 = t154 + t153
+        t153 = t149 * t56
+        t154 = t151 * t53
+        t155 = t153 + t154
         t156 = np.where(
             t124, ((t151 * t56 * t61) / t113) - t155 * t114 - t115 * t150, t155 * t126 + t130 * t152 - t130 * t150
         )
@@ -10848,9 +10848,9 @@ def _to_euler_intrinsic_xzx__full(shape, q):
         t173 = t51 / t52 / t52
         t174 = (t169 / t52) - t170 * t173
         t175 = t55 * t174
-        t176 = t55 * t171
-        t177 = t43 * t174
-        t178 = t177 + t176
+        t176 = t43 * t174
+        t177 = t55 * t171
+        t178 = t176 + t177
         t179 = np.where(
             t124, ((t55 * t174 * t61) / t113) - t178 * t114 - t115 * t172, t178 * t126 + t130 * t175 - t130 * t172
         )
@@ -10875,9 +10875,9 @@ def _to_euler_intrinsic_xzx__full(shape, q):
         t194 = t43 * t193
         t195 = -t192 * t173
         t196 = t55 * t195
-        t197 = t55 * t193
-        t198 = t43 * t195
-        t199 = t198 + t197
+        t197 = t43 * t195
+        t198 = t55 * t193
+        t199 = t197 + t198
         t200 = np.where(
             t124, ((t55 * t195 * t61) / t113) - t199 * t114 - t115 * t194, t199 * t126 + t130 * t196 - t130 * t194
         )
@@ -10963,22 +10963,22 @@ def _to_euler_intrinsic_xzx__full(shape, q):
         t280 = (t84 == 0.0) & (t83 < 0.0)
         t281 = (t83 * t83) + t276
         t282 = t84 / t281
-        t283 = t131 - t132
+        t283 = t132 - t131
         t284 = np.where(
             t280, -t283 * t278 - t123 * t279 - t129 * t279, ((t283 * t83) / t281) - t123 * t282 - t129 * t282
         )
         t285 = np.where(t16, 0.0, t284)
-        t286 = t153 - t154
+        t286 = t154 - t153
         t287 = np.where(
             t280, -t286 * t278 - t150 * t279 - t152 * t279, ((t286 * t83) / t281) - t150 * t282 - t152 * t282
         )
         t288 = np.where(t16, 0.0, t287)
-        t289 = t176 - t177
+        t289 = t177 - t176
         t290 = np.where(
             t280, -t289 * t278 - t172 * t279 - t175 * t279, ((t289 * t83) / t281) - t172 * t282 - t175 * t282
         )
         t291 = np.where(t16, 0.0, t290)
-        t292 = t197 - t198
+        t292 = t198 - t197
         t293 = np.where(
             t280, -t292 * t278 - t194 * t279 - t196 * t279, ((t292 * t83) / t281) - t194 * t282 - t196 * t282
         )
@@ -11863,9 +11863,9 @@ def _to_euler_intrinsic_yxy__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 - t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t60 + t59
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t59 + t60
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -11888,7 +11888,7 @@ def _to_euler_intrinsic_yxy__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 + t57
-        t84 = t59 - t60
+        t84 = t60 - t59
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -11939,9 +11939,9 @@ def _to_euler_intrinsic_yxy__full(shape, q):
         t128 = -t121 * t127
         t129 = t128 * t56
         t130 = t61 / t125
-        t131 = t128 * t53
-        t132 = t122 * t56
-        t133 = t132 + t131
+        t131 = t122 * t56
+        t132 = t128 * t53
+        t133 = t131 + t132
         t134 = np.where(
             t124, ((t128 * t56 * t61) / t113) - t133 * t114 - t115 * t123, t133 * t126 + t129 * t130 - t123 * t130
         )
@@ -11968,9 +11968,9 @@ def _to_euler_intrinsic_yxy__full(shape, q):
         t151 = t51 / t52 / t52
         t152 = -t148 * t151
         t153 = t55 * t152
-        t154 = t55 * t149
-        t155 = t43 * t152
-        t156 = t155 + t154
+        t154 = t43 * t152
+        t155 = t55 * t149
+        t156 = t154 + t155
         t157 = np.where(
             t124, ((t55 * t152 * t61) / t113) - t156 * t114 - t115 * t150, t156 * t126 + t130 * t153 - t130 * t150
         )
@@ -11996,9 +11996,9 @@ def _to_euler_intrinsic_yxy__full(shape, q):
         t173 = t172 * t53
         t174 = t170 - t171 * t127
         t175 = t174 * t56
-        t176 = t174 * t53
-        t177 = t172 * t56
-        t178 = t177 + t176
+        t176 = t172 * t56
+        t177 = t174 * t53
+        t178 = t176 + t177
         t179 = np.where(
             t124, ((t174 * t56 * t61) / t113) - t178 * t114 - t115 * t173, t178 * t126 + t130 * t175 - t130 * t173
         )
@@ -12023,9 +12023,9 @@ def _to_euler_intrinsic_yxy__full(shape, q):
         t194 = t43 * t193
         t195 = (t191 / t52) - t192 * t151
         t196 = t55 * t195
-        t197 = t55 * t193
-        t198 = t43 * t195
-        t199 = t198 + t197
+        t197 = t43 * t195
+        t198 = t55 * t193
+        t199 = t197 + t198
         t200 = np.where(
             t124, ((t55 * t195 * t61) / t113) - t199 * t114 - t115 * t194, t199 * t126 + t130 * t196 - t130 * t194
         )
@@ -12111,22 +12111,22 @@ def _to_euler_intrinsic_yxy__full(shape, q):
         t280 = (t84 == 0.0) & (t83 < 0.0)
         t281 = (t83 * t83) + t276
         t282 = t84 / t281
-        t283 = t131 - t132
+        t283 = t132 - t131
         t284 = np.where(
             t280, -t283 * t278 - t123 * t279 - t129 * t279, ((t283 * t83) / t281) - t123 * t282 - t129 * t282
         )
         t285 = np.where(t16, 0.0, t284)
-        t286 = t154 - t155
+        t286 = t155 - t154
         t287 = np.where(
             t280, -t286 * t278 - t150 * t279 - t153 * t279, ((t286 * t83) / t281) - t150 * t282 - t153 * t282
         )
         t288 = np.where(t16, 0.0, t287)
-        t289 = t176 - t177
+        t289 = t177 - t176
         t290 = np.where(
             t280, -t289 * t278 - t173 * t279 - t175 * t279, ((t289 * t83) / t281) - t173 * t282 - t175 * t282
         )
         t291 = np.where(t16, 0.0, t290)
-        t292 = t197 - t198
+        t292 = t198 - t197
         t293 = np.where(
             t280, -t292 * t278 - t194 * t279 - t196 * t279, ((t292 * t83) / t281) - t194 * t282 - t196 * t282
         )
@@ -13012,9 +13012,9 @@ def _to_euler_intrinsic_yzy__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 - t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t60 + t59
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t59 + t60
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -13037,7 +13037,7 @@ def _to_euler_intrinsic_yzy__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 + t57
-        t84 = t59 - t60
+        t84 = t60 - t59
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -13088,9 +13088,9 @@ def _to_euler_intrinsic_yzy__full(shape, q):
         t128 = -t121 * t127
         t129 = t128 * t56
         t130 = t61 / t125
-        t131 = t128 * t53
-        t132 = t122 * t56
-        t133 = t132 + t131
+        t131 = t122 * t56
+        t132 = t128 * t53
+        t133 = t131 + t132
         t134 = np.where(
             t124, ((t128 * t56 * t61) / t113) - t133 * t114 - t115 * t123, t133 * t126 + t129 * t130 - t123 * t130
         )
@@ -13118,9 +13118,9 @@ def _to_euler_intrinsic_yzy__full(shape, q):
         t152 = t51 / t52 / t52
         t153 = (t148 / t52) - t149 * t152
         t154 = t55 * t153
-        t155 = t55 * t150
-        t156 = t43 * t153
-        t157 = t156 + t155
+        t155 = t43 * t153
+        t156 = t55 * t150
+        t157 = t155 + t156
         t158 = np.where(
             t124, ((t55 * t153 * t61) / t113) - t157 * t114 - t115 * t151, t157 * t126 + t130 * t154 - t130 * t151
         )
@@ -13146,9 +13146,9 @@ def _to_euler_intrinsic_yzy__full(shape, q):
         t174 = t173 * t53
         t175 = t171 - t172 * t127
         t176 = t175 * t56
-        t177 = t175 * t53
-        t178 = t173 * t56
-        t179 = t178 + t177
+        t177 = t173 * t56
+        t178 = t175 * t53
+        t179 = t177 + t178
         t180 = np.where(
             t124, ((t175 * t56 * t61) / t113) - t179 * t114 - t115 * t174, t179 * t126 + t130 * t176 - t130 * t174
         )
@@ -13173,9 +13173,9 @@ def _to_euler_intrinsic_yzy__full(shape, q):
         t195 = t43 * t194
         t196 = -t193 * t152
         t197 = t55 * t196
-        t198 = t55 * t194
-        t199 = t43 * t196
-        t200 = t199 + t198
+        t198 = t43 * t196
+        t199 = t55 * t194
+        t200 = t198 + t199
         t201 = np.where(
             t124, ((t55 * t196 * t61) / t113) - t200 * t114 - t115 * t195, t200 * t126 + t130 * t197 - t130 * t195
         )
@@ -13261,22 +13261,22 @@ def _to_euler_intrinsic_yzy__full(shape, q):
         t281 = (t84 == 0.0) & (t83 < 0.0)
         t282 = (t83 * t83) + t277
         t283 = t84 / t282
-        t284 = t131 - t132
+        t284 = t132 - t131
         t285 = np.where(
             t281, -t284 * t279 - t123 * t280 - t129 * t280, ((t284 * t83) / t282) - t123 * t283 - t129 * t283
         )
         t286 = np.where(t16, 0.0, t285)
-        t287 = t155 - t156
+        t287 = t156 - t155
         t288 = np.where(
             t281, -t287 * t279 - t151 * t280 - t154 * t280, ((t287 * t83) / t282) - t151 * t283 - t154 * t283
         )
         t289 = np.where(t16, 0.0, t288)
-        t290 = t177 - t178
+        t290 = t178 - t177
         t291 = np.where(
             t281, -t290 * t279 - t174 * t280 - t176 * t280, ((t290 * t83) / t282) - t174 * t283 - t176 * t283
         )
         t292 = np.where(t16, 0.0, t291)
-        t293 = t198 - t199
+        t293 = t199 - t198
         t294 = np.where(
             t281, -t293 * t279 - t195 * t280 - t197 * t280, ((t293 * t83) / t282) - t195 * t283 - t197 * t283
         )
@@ -14162,9 +14162,9 @@ def _to_euler_intrinsic_zxz__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 - t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t60 + t59
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t59 + t60
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -14187,7 +14187,7 @@ def _to_euler_intrinsic_zxz__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 + t57
-        t84 = t59 - t60
+        t84 = t60 - t59
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -14238,9 +14238,9 @@ def _to_euler_intrinsic_zxz__full(shape, q):
         t128 = -t121 * t127
         t129 = t128 * t56
         t130 = t61 / t125
-        t131 = t128 * t53
-        t132 = t122 * t56
-        t133 = t132 + t131
+        t131 = t122 * t56
+        t132 = t128 * t53
+        t133 = t131 + t132
         t134 = np.where(
             t124, ((t128 * t56 * t61) / t113) - t133 * t114 - t115 * t123, t133 * t126 + t129 * t130 - t123 * t130
         )
@@ -14268,9 +14268,9 @@ def _to_euler_intrinsic_zxz__full(shape, q):
         t152 = t51 / t52 / t52
         t153 = -t149 * t152
         t154 = t55 * t153
-        t155 = t55 * t150
-        t156 = t43 * t153
-        t157 = t156 + t155
+        t155 = t43 * t153
+        t156 = t55 * t150
+        t157 = t155 + t156
         t158 = np.where(
             t124, ((t55 * t153 * t61) / t113) - t157 * t114 - t115 * t151, t157 * t126 + t130 * t154 - t130 * t151
         )
@@ -14295,9 +14295,9 @@ def _to_euler_intrinsic_zxz__full(shape, q):
         t173 = t43 * t172
         t174 = (t170 / t52) - t171 * t152
         t175 = t55 * t174
-        t176 = t55 * t172
-        t177 = t43 * t174
-        t178 = t177 + t176
+        t176 = t43 * t174
+        t177 = t55 * t172
+        t178 = t176 + t177
         t179 = np.where(
             t124, ((t55 * t174 * t61) / t113) - t178 * t114 - t115 * t173, t178 * t126 + t130 * t175 - t130 * t173
         )
@@ -14323,9 +14323,9 @@ def _to_euler_intrinsic_zxz__full(shape, q):
         t195 = t194 * t53
         t196 = t192 - t193 * t127
         t197 = t196 * t56
-        t198 = t196 * t53
-        t199 = t194 * t56
-        t200 = t199 + t198
+        t198 = t194 * t56
+        t199 = t196 * t53
+        t200 = t198 + t199
         t201 = np.where(
             t124, ((t196 * t56 * t61) / t113) - t200 * t114 - t115 * t195, t200 * t126 + t130 * t197 - t130 * t195
         )
@@ -14411,22 +14411,22 @@ def _to_euler_intrinsic_zxz__full(shape, q):
         t281 = (t84 == 0.0) & (t83 < 0.0)
         t282 = (t83 * t83) + t277
         t283 = t84 / t282
-        t284 = t131 - t132
+        t284 = t132 - t131
         t285 = np.where(
             t281, -t284 * t279 - t123 * t280 - t129 * t280, ((t284 * t83) / t282) - t123 * t283 - t129 * t283
         )
         t286 = np.where(t16, 0.0, t285)
-        t287 = t155 - t156
+        t287 = t156 - t155
         t288 = np.where(
             t281, -t287 * t279 - t151 * t280 - t154 * t280, ((t287 * t83) / t282) - t151 * t283 - t154 * t283
         )
         t289 = np.where(t16, 0.0, t288)
-        t290 = t176 - t177
+        t290 = t177 - t176
         t291 = np.where(
             t281, -t290 * t279 - t173 * t280 - t175 * t280, ((t290 * t83) / t282) - t173 * t283 - t175 * t283
         )
         t292 = np.where(t16, 0.0, t291)
-        t293 = t198 - t199
+        t293 = t199 - t198
         t294 = np.where(
             t281, -t293 * t279 - t195 * t280 - t197 * t280, ((t293 * t83) / t282) - t195 * t283 - t197 * t283
         )
@@ -15311,9 +15311,9 @@ def _to_euler_intrinsic_zyz__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 - t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t60 + t59
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t59 + t60
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -15336,7 +15336,7 @@ def _to_euler_intrinsic_zyz__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 + t57
-        t84 = t59 - t60
+        t84 = t60 - t59
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -15387,9 +15387,9 @@ def _to_euler_intrinsic_zyz__full(shape, q):
         t128 = -t121 * t127
         t129 = t128 * t56
         t130 = t61 / t125
-        t131 = t128 * t53
-        t132 = t122 * t56
-        t133 = t132 + t131
+        t131 = t122 * t56
+        t132 = t128 * t53
+        t133 = t131 + t132
         t134 = np.where(
             t124, ((t128 * t56 * t61) / t113) - t133 * t114 - t115 * t123, t133 * t126 + t129 * t130 - t123 * t130
         )
@@ -15416,9 +15416,9 @@ def _to_euler_intrinsic_zyz__full(shape, q):
         t151 = t51 / t52 / t52
         t152 = (t147 / t52) - t148 * t151
         t153 = t55 * t152
-        t154 = t55 * t149
-        t155 = t43 * t152
-        t156 = t155 + t154
+        t154 = t43 * t152
+        t155 = t55 * t149
+        t156 = t154 + t155
         t157 = np.where(
             t124, ((t55 * t152 * t61) / t113) - t156 * t114 - t115 * t150, t156 * t126 + t130 * t153 - t130 * t150
         )
@@ -15443,9 +15443,9 @@ def _to_euler_intrinsic_zyz__full(shape, q):
         t172 = t43 * t171
         t173 = -t170 * t151
         t174 = t55 * t173
-        t175 = t55 * t171
-        t176 = t43 * t173
-        t177 = t176 + t175
+        t175 = t43 * t173
+        t176 = t55 * t171
+        t177 = t175 + t176
         t178 = np.where(
             t124, ((t55 * t173 * t61) / t113) - t177 * t114 - t115 * t172, t177 * t126 + t130 * t174 - t130 * t172
         )
@@ -15471,9 +15471,9 @@ def _to_euler_intrinsic_zyz__full(shape, q):
         t194 = t193 * t53
         t195 = t191 - t192 * t127
         t196 = t195 * t56
-        t197 = t195 * t53
-        t198 = t193 * t56
-        t199 = t198 + t197
+        t197 = t193 * t56
+        t198 = t195 * t53
+        t199 = t197 + t198
         t200 = np.where(
             t124, ((t195 * t56 * t61) / t113) - t199 * t114 - t115 * t194, t199 * t126 + t130 * t196 - t130 * t194
         )
@@ -15559,22 +15559,22 @@ def _to_euler_intrinsic_zyz__full(shape, q):
         t280 = (t84 == 0.0) & (t83 < 0.0)
         t281 = (t83 * t83) + t276
         t282 = t84 / t281
-        t283 = t131 - t132
+        t283 = t132 - t131
         t284 = np.where(
             t280, -t283 * t278 - t123 * t279 - t129 * t279, ((t283 * t83) / t281) - t123 * t282 - t129 * t282
         )
         t285 = np.where(t16, 0.0, t284)
-        t286 = t154 - t155
+        t286 = t155 - t154
         t287 = np.where(
             t280, -t286 * t278 - t150 * t279 - t153 * t279, ((t286 * t83) / t281) - t150 * t282 - t153 * t282
         )
         t288 = np.where(t16, 0.0, t287)
-        t289 = t175 - t176
+        t289 = t176 - t175
         t290 = np.where(
             t280, -t289 * t278 - t172 * t279 - t174 * t279, ((t289 * t83) / t281) - t172 * t282 - t174 * t282
         )
         t291 = np.where(t16, 0.0, t290)
-        t292 = t197 - t198
+        t292 = t198 - t197
         t293 = np.where(
             t280, -t292 * t278 - t194 * t279 - t196 * t279, ((t292 * t83) / t281) - t194 * t282 - t196 * t282
         )
@@ -15826,9 +15826,9 @@ def _to_euler_extrinsic_xyz(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 + t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t72 - t73
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t73 - t72
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -15841,7 +15841,7 @@ def _to_euler_extrinsic_xyz(shape, q):
         t84 = np.where(t48, 0.0, t30 * t53 + t34 * t78)
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = t67 - t70
-        t87 = t73 + t72
+        t87 = t72 + t73
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -16024,9 +16024,9 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 + t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t72 - t73
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t73 - t72
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -16039,7 +16039,7 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t84 = np.where(t48, 0.0, t30 * t53 + t34 * t78)
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = t67 - t70
-        t87 = t73 + t72
+        t87 = t72 + t73
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -16138,10 +16138,10 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t179 = (t74 == 0.0) & (t71 < 0.0)
         t180 = (t71 * t71) + t152
         t181 = t74 / t180
-        t182 = t69 * t163
-        t183 = t177 * t61
-        t184 = t66 * t174 + t171 * t68
-        t185 = t182 + t183 - t184
+        t182 = t66 * t174 + t171 * t68
+        t183 = t69 * t163
+        t184 = t177 * t61
+        t185 = t183 + t184 - t182
         t186 = np.where(
             t179,
             -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
@@ -16192,10 +16192,10 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t225 = t69 * t224
         t226 = (t219 / t65) - t221 * t176
         t227 = t226 * t68
-        t228 = t69 * t216
-        t229 = t226 * t61
-        t230 = t66 * t224 + t222 * t68
-        t231 = t228 + t229 - t230
+        t228 = t66 * t224 + t222 * t68
+        t229 = t69 * t216
+        t230 = t226 * t61
+        t231 = t229 + t230 - t228
         t232 = np.where(
             t179,
             -t231 * t154 - t155 * t217 - t155 * t223 - t155 * t225 - t155 * t227,
@@ -16244,10 +16244,10 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t269 = t69 * t268
         t270 = -t265 * t176
         t271 = t270 * t68
-        t272 = t69 * t261
-        t273 = t270 * t61
-        t274 = t66 * t268 + t266 * t68
-        t275 = t272 + t273 - t274
+        t272 = t66 * t268 + t266 * t68
+        t273 = t69 * t261
+        t274 = t270 * t61
+        t275 = t273 + t274 - t272
         t276 = np.where(
             t179,
             -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
@@ -16295,10 +16295,10 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t312 = t69 * t311
         t313 = (t306 / t65) - t308 * t176
         t314 = t313 * t68
-        t315 = t69 * t304
-        t316 = t313 * t61
-        t317 = t66 * t311 + t309 * t68
-        t318 = t315 + t316 - t317
+        t315 = t66 * t311 + t309 * t68
+        t316 = t69 * t304
+        t317 = t313 * t61
+        t318 = t316 + t317 - t315
         t319 = np.where(
             t179,
             -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
@@ -16396,7 +16396,7 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t409 = (t86 * t86) + t403
         t410 = t86 / t409
         t411 = t87 / t409
-        t412 = t69 * t163 + t177 * t61 + t184
+        t412 = t69 * t163 + t177 * t61 + t182
         t413 = np.where(
             t408,
             ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
@@ -16406,7 +16406,7 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t415 = np.where(t10, 0.0, t414)
         t416 = np.where(t48, 0.0, t204 + t207 - t202)
         t417 = np.where(t48, 0.0, t205 * t127 + t203 * t141 + t206 * t136 + t201 * t140)
-        t418 = t69 * t216 + t226 * t61 + t230
+        t418 = t69 * t216 + t226 * t61 + t228
         t419 = np.where(
             t408,
             ((t69 * t87 * t224) / t405) + ((t226 * t87 * t68) / t405) - t418 * t406 - t407 * t217 - t407 * t223,
@@ -16416,7 +16416,7 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t421 = np.where(t10, 0.0, t420)
         t422 = np.where(t48, 0.0, t251 + t254 - t249)
         t423 = np.where(t48, 0.0, t252 * t127 + t250 * t141 + t253 * t136 + t248 * t140)
-        t424 = t69 * t261 + t270 * t61 + t274
+        t424 = t69 * t261 + t270 * t61 + t272
         t425 = np.where(
             t408,
             ((t69 * t87 * t268) / t405) + ((t270 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
@@ -16426,7 +16426,7 @@ def _to_euler_extrinsic_xyz_with_jacobians(shape, q):
         t427 = np.where(t10, 0.0, t426)
         t428 = np.where(t48, 0.0, t294 + t297 - t292)
         t429 = np.where(t48, 0.0, t295 * t127 + t293 * t141 + t296 * t136 + t291 * t140)
-        t430 = t69 * t304 + t313 * t61 + t317
+        t430 = t69 * t304 + t313 * t61 + t315
         t431 = np.where(
             t408,
             ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
@@ -18060,9 +18060,9 @@ def _to_euler_extrinsic_xzy__full(shape, q):
         t90 = t85 / t86
         t91 = t89 * t90
         t92 = t88 + t91
-        t93 = t89 * t87
-        t94 = t77 * t90
-        t95 = t93 - t94
+        t93 = t77 * t90
+        t94 = t89 * t87
+        t95 = t94 - t93
         t96 = np.where(((t95 == 0.0) & (t92 < 0.0)), 3.141592653589793 - np.arctan2(t95, -t92), np.arctan2(t95, t92))
         t97 = np.where(t59, t67, t96)
         t98 = np.where(t20, t37, t97)
@@ -18077,7 +18077,7 @@ def _to_euler_extrinsic_xzy__full(shape, q):
             ((t105 == 0.0) & (t104 < 0.0)), 3.141592653589793 - np.arctan2(t105, -t104), np.arctan2(t105, t104)
         )
         t107 = t88 - t91
-        t108 = t94 + t93
+        t108 = t93 + t94
         t109 = np.where(
             ((t108 == 0.0) & (t107 < 0.0)), 3.141592653589793 - np.arctan2(t108, -t107), np.arctan2(t108, t107)
         )
@@ -18159,10 +18159,10 @@ def _to_euler_extrinsic_xzy__full(shape, q):
         t181 = (t95 == 0.0) & (t92 < 0.0)
         t182 = (t92 * t92) + t158
         t183 = t95 / t182
-        t184 = t89 * t167
-        t185 = t179 * t87
-        t186 = t77 * t176 + t173 * t90
-        t187 = t184 + t185 - t186
+        t184 = t77 * t176 + t173 * t90
+        t185 = t89 * t167
+        t186 = t179 * t87
+        t187 = t185 + t186 - t184
         t188 = np.where(
             t181,
             -t187 * t160 - t161 * t168 - t161 * t174 - t161 * t177 - t161 * t180,
@@ -18209,10 +18209,10 @@ def _to_euler_extrinsic_xzy__full(shape, q):
         t223 = t89 * t222
         t224 = (t218 / t76) - t219 * t178
         t225 = t224 * t90
-        t226 = t89 * t215
-        t227 = t224 * t87
-        t228 = t77 * t222 + t220 * t90
-        t229 = t226 + t227 - t228
+        t226 = t77 * t222 + t220 * t90
+        t227 = t89 * t215
+        t228 = t224 * t87
+        t229 = t227 + t228 - t226
         t230 = np.where(
             t181,
             -t229 * t160 - t161 * t216 - t161 * t221 - t161 * t223 - t161 * t225,
@@ -18258,10 +18258,10 @@ def _to_euler_extrinsic_xzy__full(shape, q):
         t264 = t89 * t263
         t265 = (t259 / t76) - t260 * t178
         t266 = t265 * t90
-        t267 = t89 * t256
-        t268 = t265 * t87
-        t269 = t77 * t263 + t261 * t90
-        t270 = t267 + t268 - t269
+        t267 = t77 * t263 + t261 * t90
+        t268 = t89 * t256
+        t269 = t265 * t87
+        t270 = t268 + t269 - t267
         t271 = np.where(
             t181,
             -t270 * t160 - t161 * t257 - t161 * t262 - t161 * t264 - t161 * t266,
@@ -18308,10 +18308,10 @@ def _to_euler_extrinsic_xzy__full(shape, q):
         t306 = t89 * t305
         t307 = -t302 * t178
         t308 = t307 * t90
-        t309 = t89 * t298
-        t310 = t307 * t87
-        t311 = t77 * t305 + t303 * t90
-        t312 = t309 + t310 - t311
+        t309 = t77 * t305 + t303 * t90
+        t310 = t89 * t298
+        t311 = t307 * t87
+        t312 = t310 + t311 - t309
         t313 = np.where(
             t181,
             -t312 * t160 - t161 * t299 - t161 * t304 - t161 * t306 - t161 * t308,
@@ -18401,7 +18401,7 @@ def _to_euler_extrinsic_xzy__full(shape, q):
         t395 = (t107 * t107) + t389
         t396 = t107 / t395
         t397 = t108 / t395
-        t398 = t89 * t167 + t179 * t87 + t186
+        t398 = t89 * t167 + t179 * t87 + t184
         t399 = np.where(
             t394,
             ((t89 * t176 * t108) / t391) + ((t179 * t90 * t108) / t391) - t398 * t392 - t168 * t393 - t174 * t393,
@@ -18411,7 +18411,7 @@ def _to_euler_extrinsic_xzy__full(shape, q):
         t401 = np.where(t20, 0.0, t400)
         t402 = np.where(t60, 0.0, t206 + t209 - t204)
         t403 = np.where(t60, 0.0, t207 * t136 + t203 * t147 - t205 * t148 - t208 * t143)
-        t404 = t89 * t215 + t224 * t87 + t228
+        t404 = t89 * t215 + t224 * t87 + t226
         t405 = np.where(
             t394,
             ((t89 * t222 * t108) / t391) + ((t224 * t90 * t108) / t391) - t404 * t392 - t216 * t393 - t221 * t393,
@@ -18421,7 +18421,7 @@ def _to_euler_extrinsic_xzy__full(shape, q):
         t407 = np.where(t20, 0.0, t406)
         t408 = np.where(t60, 0.0, t247 + t250 - t245)
         t409 = np.where(t60, 0.0, t248 * t136 + t244 * t147 - t246 * t148 - t249 * t143)
-        t410 = t89 * t256 + t265 * t87 + t269
+        t410 = t89 * t256 + t265 * t87 + t267
         t411 = np.where(
             t394,
             ((t89 * t263 * t108) / t391) + ((t265 * t90 * t108) / t391) - t410 * t392 - t257 * t393 - t262 * t393,
@@ -18431,7 +18431,7 @@ def _to_euler_extrinsic_xzy__full(shape, q):
         t413 = np.where(t20, 0.0, t412)
         t414 = np.where(t60, 0.0, t289 + t292 - t287)
         t415 = np.where(t60, 0.0, t290 * t136 + t286 * t147 - t288 * t148 - t291 * t143)
-        t416 = t89 * t298 + t307 * t87 + t311
+        t416 = t89 * t298 + t307 * t87 + t309
         t417 = np.where(
             t394,
             ((t89 * t305 * t108) / t391) + ((t307 * t90 * t108) / t391) - t416 * t392 - t299 * t393 - t304 * t393,
@@ -19485,9 +19485,9 @@ def _to_euler_extrinsic_yxz__full(shape, q):
         t90 = t85 / t86
         t91 = t89 * t90
         t92 = t88 + t91
-        t93 = t89 * t87
-        t94 = t77 * t90
-        t95 = t93 - t94
+        t93 = t77 * t90
+        t94 = t89 * t87
+        t95 = t94 - t93
         t96 = np.where(((t95 == 0.0) & (t92 < 0.0)), 3.141592653589793 - np.arctan2(t95, -t92), np.arctan2(t95, t92))
         t97 = np.where(t59, t67, t96)
         t98 = np.where(t20, t37, t97)
@@ -19502,7 +19502,7 @@ def _to_euler_extrinsic_yxz__full(shape, q):
             ((t105 == 0.0) & (t104 < 0.0)), 3.141592653589793 - np.arctan2(t105, -t104), np.arctan2(t105, t104)
         )
         t107 = t88 - t91
-        t108 = t94 + t93
+        t108 = t93 + t94
         t109 = np.where(
             ((t108 == 0.0) & (t107 < 0.0)), 3.141592653589793 - np.arctan2(t108, -t107), np.arctan2(t108, t107)
         )
@@ -19584,10 +19584,10 @@ def _to_euler_extrinsic_yxz__full(shape, q):
         t181 = (t95 == 0.0) & (t92 < 0.0)
         t182 = (t92 * t92) + t158
         t183 = t95 / t182
-        t184 = t89 * t167
-        t185 = t179 * t87
-        t186 = t77 * t176 + t173 * t90
-        t187 = t184 + t185 - t186
+        t184 = t77 * t176 + t173 * t90
+        t185 = t89 * t167
+        t186 = t179 * t87
+        t187 = t185 + t186 - t184
         t188 = np.where(
             t181,
             -t187 * t160 - t161 * t168 - t161 * t174 - t161 * t177 - t161 * t180,
@@ -19634,10 +19634,10 @@ def _to_euler_extrinsic_yxz__full(shape, q):
         t223 = t89 * t222
         t224 = -t219 * t178
         t225 = t224 * t90
-        t226 = t89 * t215
-        t227 = t224 * t87
-        t228 = t77 * t222 + t220 * t90
-        t229 = t226 + t227 - t228
+        t226 = t77 * t222 + t220 * t90
+        t227 = t89 * t215
+        t228 = t224 * t87
+        t229 = t227 + t228 - t226
         t230 = np.where(
             t181,
             -t229 * t160 - t161 * t216 - t161 * t221 - t161 * t223 - t161 * t225,
@@ -19684,10 +19684,10 @@ def _to_euler_extrinsic_yxz__full(shape, q):
         t265 = t89 * t264
         t266 = (t260 / t76) - t261 * t178
         t267 = t266 * t90
-        t268 = t89 * t257
-        t269 = t266 * t87
-        t270 = t77 * t264 + t262 * t90
-        t271 = t268 + t269 - t270
+        t268 = t77 * t264 + t262 * t90
+        t269 = t89 * t257
+        t270 = t266 * t87
+        t271 = t269 + t270 - t268
         t272 = np.where(
             t181,
             -t271 * t160 - t161 * t258 - t161 * t263 - t161 * t265 - t161 * t267,
@@ -19733,10 +19733,10 @@ def _to_euler_extrinsic_yxz__full(shape, q):
         t306 = t89 * t305
         t307 = (t301 / t76) - t302 * t178
         t308 = t307 * t90
-        t309 = t89 * t298
-        t310 = t307 * t87
-        t311 = t77 * t305 + t303 * t90
-        t312 = t309 + t310 - t311
+        t309 = t77 * t305 + t303 * t90
+        t310 = t89 * t298
+        t311 = t307 * t87
+        t312 = t310 + t311 - t309
         t313 = np.where(
             t181,
             -t312 * t160 - t161 * t299 - t161 * t304 - t161 * t306 - t161 * t308,
@@ -19826,7 +19826,7 @@ def _to_euler_extrinsic_yxz__full(shape, q):
         t395 = (t107 * t107) + t389
         t396 = t107 / t395
         t397 = t108 / t395
-        t398 = t89 * t167 + t179 * t87 + t186
+        t398 = t89 * t167 + t179 * t87 + t184
         t399 = np.where(
             t394,
             ((t89 * t176 * t108) / t391) + ((t179 * t90 * t108) / t391) - t398 * t392 - t168 * t393 - t174 * t393,
@@ -19836,7 +19836,7 @@ def _to_euler_extrinsic_yxz__full(shape, q):
         t401 = np.where(t20, 0.0, t400)
         t402 = np.where(t60, 0.0, t206 + t209 - t204)
         t403 = np.where(t60, 0.0, t207 * t136 + t203 * t147 - t208 * t143 - t205 * t148)
-        t404 = t89 * t215 + t224 * t87 + t228
+        t404 = t89 * t215 + t224 * t87 + t226
         t405 = np.where(
             t394,
             ((t89 * t222 * t108) / t391) + ((t224 * t90 * t108) / t391) - t404 * t392 - t216 * t393 - t221 * t393,
@@ -19846,7 +19846,7 @@ def _to_euler_extrinsic_yxz__full(shape, q):
         t407 = np.where(t20, 0.0, t406)
         t408 = np.where(t60, 0.0, t248 + t251 - t246)
         t409 = np.where(t60, 0.0, t249 * t136 + t245 * t147 - t250 * t143 - t247 * t148)
-        t410 = t89 * t257 + t266 * t87 + t270
+        t410 = t89 * t257 + t266 * t87 + t268
         t411 = np.where(
             t394,
             ((t89 * t264 * t108) / t391) + ((t266 * t90 * t108) / t391) - t410 * t392 - t258 * t393 - t263 * t393,
@@ -19856,7 +19856,7 @@ def _to_euler_extrinsic_yxz__full(shape, q):
         t413 = np.where(t20, 0.0, t412)
         t414 = np.where(t60, 0.0, t289 + t292 - t287)
         t415 = np.where(t60, 0.0, t290 * t136 + t286 * t147 - t291 * t143 - t288 * t148)
-        t416 = t89 * t298 + t307 * t87 + t311
+        t416 = t89 * t298 + t307 * t87 + t309
         t417 = np.where(
             t394,
             ((t89 * t305 * t108) / t391) + ((t307 * t90 * t108) / t391) - t416 * t392 - t299 * t393 - t304 * t393,
@@ -20111,9 +20111,9 @@ def _to_euler_extrinsic_yzx(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 + t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t72 - t73
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t73 - t72
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -20126,7 +20126,7 @@ def _to_euler_extrinsic_yzx(shape, q):
         t84 = np.where(t48, 0.0, t30 * t53 + t35 * t78)
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = t67 - t70
-        t87 = t73 + t72
+        t87 = t72 + t73
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -20309,9 +20309,9 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 + t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t72 - t73
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t73 - t72
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -20324,7 +20324,7 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t84 = np.where(t48, 0.0, t30 * t53 + t35 * t78)
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = t67 - t70
-        t87 = t73 + t72
+        t87 = t72 + t73
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -20423,10 +20423,10 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t179 = (t74 == 0.0) & (t71 < 0.0)
         t180 = (t71 * t71) + t152
         t181 = t74 / t180
-        t182 = t69 * t163
-        t183 = t177 * t61
-        t184 = t66 * t174 + t171 * t68
-        t185 = t182 + t183 - t184
+        t182 = t66 * t174 + t171 * t68
+        t183 = t69 * t163
+        t184 = t177 * t61
+        t185 = t183 + t184 - t182
         t186 = np.where(
             t179,
             -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
@@ -20478,10 +20478,10 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t226 = t69 * t225
         t227 = (t220 / t65) - t222 * t176
         t228 = t227 * t68
-        t229 = t69 * t217
-        t230 = t227 * t61
-        t231 = t66 * t225 + t223 * t68
-        t232 = t229 + t230 - t231
+        t229 = t66 * t225 + t223 * t68
+        t230 = t69 * t217
+        t231 = t227 * t61
+        t232 = t230 + t231 - t229
         t233 = np.where(
             t179,
             -t232 * t154 - t155 * t218 - t155 * t224 - t155 * t226 - t155 * t228,
@@ -20529,10 +20529,10 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t269 = t69 * t268
         t270 = (t263 / t65) - t265 * t176
         t271 = t270 * t68
-        t272 = t69 * t261
-        t273 = t270 * t61
-        t274 = t66 * t268 + t266 * t68
-        t275 = t272 + t273 - t274
+        t272 = t66 * t268 + t266 * t68
+        t273 = t69 * t261
+        t274 = t270 * t61
+        t275 = t273 + t274 - t272
         t276 = np.where(
             t179,
             -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
@@ -20580,10 +20580,10 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t312 = t69 * t311
         t313 = -t308 * t176
         t314 = t313 * t68
-        t315 = t69 * t304
-        t316 = t313 * t61
-        t317 = t66 * t311 + t309 * t68
-        t318 = t315 + t316 - t317
+        t315 = t66 * t311 + t309 * t68
+        t316 = t69 * t304
+        t317 = t313 * t61
+        t318 = t316 + t317 - t315
         t319 = np.where(
             t179,
             -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
@@ -20681,7 +20681,7 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t409 = (t86 * t86) + t403
         t410 = t86 / t409
         t411 = t87 / t409
-        t412 = t69 * t163 + t177 * t61 + t184
+        t412 = t69 * t163 + t177 * t61 + t182
         t413 = np.where(
             t408,
             ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
@@ -20691,7 +20691,7 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t415 = np.where(t10, 0.0, t414)
         t416 = np.where(t48, 0.0, t206 + t209 - t204)
         t417 = np.where(t48, 0.0, t207 * t127 + t203 * t140 + t205 * t141 + t208 * t136)
-        t418 = t69 * t217 + t227 * t61 + t231
+        t418 = t69 * t217 + t227 * t61 + t229
         t419 = np.where(
             t408,
             ((t69 * t87 * t225) / t405) + ((t227 * t87 * t68) / t405) - t418 * t406 - t407 * t218 - t407 * t224,
@@ -20701,7 +20701,7 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t421 = np.where(t10, 0.0, t420)
         t422 = np.where(t48, 0.0, t250 + t253 - t248)
         t423 = np.where(t48, 0.0, t251 * t127 + t247 * t140 + t249 * t141 + t252 * t136)
-        t424 = t69 * t261 + t270 * t61 + t274
+        t424 = t69 * t261 + t270 * t61 + t272
         t425 = np.where(
             t408,
             ((t69 * t87 * t268) / t405) + ((t270 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
@@ -20711,7 +20711,7 @@ def _to_euler_extrinsic_yzx_with_jacobians(shape, q):
         t427 = np.where(t10, 0.0, t426)
         t428 = np.where(t48, 0.0, t294 + t297 - t292)
         t429 = np.where(t48, 0.0, t295 * t127 + t291 * t140 + t293 * t141 + t296 * t136)
-        t430 = t69 * t304 + t313 * t61 + t317
+        t430 = t69 * t304 + t313 * t61 + t315
         t431 = np.where(
             t408,
             ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
@@ -21546,9 +21546,9 @@ def _to_euler_extrinsic_zxy(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 + t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t72 - t73
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t73 - t72
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -21561,7 +21561,7 @@ def _to_euler_extrinsic_zxy(shape, q):
         t84 = np.where(t48, 0.0, t30 * t53 + t35 * t78)
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = t67 - t70
-        t87 = t73 + t72
+        t87 = t72 + t73
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -21744,9 +21744,9 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t69 = t63 / t65
         t70 = t69 * t68
         t71 = t67 + t70
-        t72 = t69 * t61
-        t73 = t66 * t68
-        t74 = t72 - t73
+        t72 = t66 * t68
+        t73 = t69 * t61
+        t74 = t73 - t72
         t75 = np.where(((t74 == 0.0) & (t71 < 0.0)), 3.141592653589793 - np.arctan2(t74, -t71), np.arctan2(t74, t71))
         t76 = np.where(t47, t56, t75)
         t77 = np.where(t10, t22, t76)
@@ -21759,7 +21759,7 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t84 = np.where(t48, 0.0, t30 * t53 + t35 * t78)
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = t67 - t70
-        t87 = t73 + t72
+        t87 = t72 + t73
         t88 = np.where(((t87 == 0.0) & (t86 < 0.0)), 3.141592653589793 - np.arctan2(t87, -t86), np.arctan2(t87, t86))
         t89 = np.where(t47, t85, t88)
         t90 = np.where(t10, 0.0, t89)
@@ -21858,10 +21858,10 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t179 = (t74 == 0.0) & (t71 < 0.0)
         t180 = (t71 * t71) + t152
         t181 = t74 / t180
-        t182 = t69 * t163
-        t183 = t177 * t61
-        t184 = t66 * t174 + t171 * t68
-        t185 = t182 + t183 - t184
+        t182 = t66 * t174 + t171 * t68
+        t183 = t69 * t163
+        t184 = t177 * t61
+        t185 = t183 + t184 - t182
         t186 = np.where(
             t179,
             -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
@@ -21911,10 +21911,10 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t224 = t69 * t223
         t225 = -t220 * t176
         t226 = t225 * t68
-        t227 = t69 * t215
-        t228 = t225 * t61
-        t229 = t66 * t223 + t221 * t68
-        t230 = t227 + t228 - t229
+        t227 = t66 * t223 + t221 * t68
+        t228 = t69 * t215
+        t229 = t225 * t61
+        t230 = t228 + t229 - t227
         t231 = np.where(
             t179,
             -t230 * t154 - t155 * t216 - t155 * t222 - t155 * t224 - t155 * t226,
@@ -21965,10 +21965,10 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t270 = t69 * t269
         t271 = (t264 / t65) - t266 * t176
         t272 = t271 * t68
-        t273 = t69 * t261
-        t274 = t271 * t61
-        t275 = t66 * t269 + t267 * t68
-        t276 = t273 + t274 - t275
+        t273 = t66 * t269 + t267 * t68
+        t274 = t69 * t261
+        t275 = t271 * t61
+        t276 = t274 + t275 - t273
         t277 = np.where(
             t179,
             -t276 * t154 - t155 * t262 - t155 * t268 - t155 * t270 - t155 * t272,
@@ -22015,10 +22015,10 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t312 = t69 * t311
         t313 = (t306 / t65) - t308 * t176
         t314 = t313 * t68
-        t315 = t69 * t304
-        t316 = t313 * t61
-        t317 = t66 * t311 + t309 * t68
-        t318 = t315 + t316 - t317
+        t315 = t66 * t311 + t309 * t68
+        t316 = t69 * t304
+        t317 = t313 * t61
+        t318 = t316 + t317 - t315
         t319 = np.where(
             t179,
             -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
@@ -22116,7 +22116,7 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t409 = (t86 * t86) + t403
         t410 = t86 / t409
         t411 = t87 / t409
-        t412 = t69 * t163 + t177 * t61 + t184
+        t412 = t69 * t163 + t177 * t61 + t182
         t413 = np.where(
             t408,
             ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
@@ -22126,7 +22126,7 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t415 = np.where(t10, 0.0, t414)
         t416 = np.where(t48, 0.0, t205 + t208 - t203)
         t417 = np.where(t48, 0.0, t206 * t127 + t207 * t136 + t202 * t140 + t204 * t141)
-        t418 = t69 * t215 + t225 * t61 + t229
+        t418 = t69 * t215 + t225 * t61 + t227
         t419 = np.where(
             t408,
             ((t69 * t87 * t223) / t405) + ((t225 * t87 * t68) / t405) - t418 * t406 - t407 * t216 - t407 * t222,
@@ -22136,7 +22136,7 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t421 = np.where(t10, 0.0, t420)
         t422 = np.where(t48, 0.0, t250 + t253 - t248)
         t423 = np.where(t48, 0.0, t251 * t127 + t252 * t136 + t247 * t140 + t249 * t141)
-        t424 = t69 * t261 + t271 * t61 + t275
+        t424 = t69 * t261 + t271 * t61 + t273
         t425 = np.where(
             t408,
             ((t69 * t87 * t269) / t405) + ((t271 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t268,
@@ -22146,7 +22146,7 @@ def _to_euler_extrinsic_zxy_with_jacobians(shape, q):
         t427 = np.where(t10, 0.0, t426)
         t428 = np.where(t48, 0.0, t294 + t297 - t292)
         t429 = np.where(t48, 0.0, t295 * t127 + t296 * t136 + t291 * t140 + t293 * t141)
-        t430 = t69 * t304 + t313 * t61 + t317
+        t430 = t69 * t304 + t313 * t61 + t315
         t431 = np.where(
             t408,
             ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
@@ -23780,9 +23780,9 @@ def _to_euler_extrinsic_zyx__full(shape, q):
         t90 = t85 / t86
         t91 = t89 * t90
         t92 = t88 + t91
-        t93 = t89 * t87
-        t94 = t77 * t90
-        t95 = t93 - t94
+        t93 = t77 * t90
+        t94 = t89 * t87
+        t95 = t94 - t93
         t96 = np.where(((t95 == 0.0) & (t92 < 0.0)), 3.141592653589793 - np.arctan2(t95, -t92), np.arctan2(t95, t92))
         t97 = np.where(t59, t67, t96)
         t98 = np.where(t20, t37, t97)
@@ -23797,7 +23797,7 @@ def _to_euler_extrinsic_zyx__full(shape, q):
             ((t105 == 0.0) & (t104 < 0.0)), 3.141592653589793 - np.arctan2(t105, -t104), np.arctan2(t105, t104)
         )
         t107 = t88 - t91
-        t108 = t94 + t93
+        t108 = t93 + t94
         t109 = np.where(
             ((t108 == 0.0) & (t107 < 0.0)), 3.141592653589793 - np.arctan2(t108, -t107), np.arctan2(t108, t107)
         )
@@ -23879,10 +23879,10 @@ def _to_euler_extrinsic_zyx__full(shape, q):
         t181 = (t95 == 0.0) & (t92 < 0.0)
         t182 = (t92 * t92) + t158
         t183 = t95 / t182
-        t184 = t89 * t167
-        t185 = t179 * t87
-        t186 = t77 * t176 + t173 * t90
-        t187 = t184 + t185 - t186
+        t184 = t77 * t176 + t173 * t90
+        t185 = t89 * t167
+        t186 = t179 * t87
+        t187 = t185 + t186 - t184
         t188 = np.where(
             t181,
             -t187 * t160 - t161 * t168 - t161 * t174 - t161 * t177 - t161 * t180,
@@ -23928,10 +23928,10 @@ def _to_euler_extrinsic_zyx__full(shape, q):
         t222 = t89 * t221
         t223 = (t217 / t76) - t218 * t178
         t224 = t223 * t90
-        t225 = t89 * t214
-        t226 = t223 * t87
-        t227 = t77 * t221 + t219 * t90
-        t228 = t225 + t226 - t227
+        t225 = t77 * t221 + t219 * t90
+        t226 = t89 * t214
+        t227 = t223 * t87
+        t228 = t226 + t227 - t225
         t229 = np.where(
             t181,
             -t228 * t160 - t161 * t215 - t161 * t220 - t161 * t222 - t161 * t224,
@@ -23978,10 +23978,10 @@ def _to_euler_extrinsic_zyx__full(shape, q):
         t264 = t89 * t263
         t265 = -t260 * t178
         t266 = t265 * t90
-        t267 = t89 * t256
-        t268 = t265 * t87
-        t269 = t77 * t263 + t261 * t90
-        t270 = t267 + t268 - t269
+        t267 = t77 * t263 + t261 * t90
+        t268 = t89 * t256
+        t269 = t265 * t87
+        t270 = t268 + t269 - t267
         t271 = np.where(
             t181,
             -t270 * t160 - t161 * t257 - t161 * t262 - t161 * t264 - t161 * t266,
@@ -24028,10 +24028,10 @@ def _to_euler_extrinsic_zyx__full(shape, q):
         t306 = t89 * t305
         t307 = (t301 / t76) - t302 * t178
         t308 = t307 * t90
-        t309 = t89 * t298
-        t310 = t307 * t87
-        t311 = t77 * t305 + t303 * t90
-        t312 = t309 + t310 - t311
+        t309 = t77 * t305 + t303 * t90
+        t310 = t89 * t298
+        t311 = t307 * t87
+        t312 = t310 + t311 - t309
         t313 = np.where(
             t181,
             -t312 * t160 - t161 * t299 - t161 * t304 - t161 * t306 - t161 * t308,
@@ -24121,7 +24121,7 @@ def _to_euler_extrinsic_zyx__full(shape, q):
         t395 = (t107 * t107) + t389
         t396 = t107 / t395
         t397 = t108 / t395
-        t398 = t89 * t167 + t179 * t87 + t186
+        t398 = t89 * t167 + t179 * t87 + t184
         t399 = np.where(
             t394,
             ((t89 * t176 * t108) / t391) + ((t179 * t90 * t108) / t391) - t398 * t392 - t168 * t393 - t174 * t393,
@@ -24131,7 +24131,7 @@ def _to_euler_extrinsic_zyx__full(shape, q):
         t401 = np.where(t20, 0.0, t400)
         t402 = np.where(t60, 0.0, t205 + t208 - t203)
         t403 = np.where(t60, 0.0, t206 * t136 + t202 * t147 - t207 * t143 - t204 * t148)
-        t404 = t89 * t214 + t223 * t87 + t227
+        t404 = t89 * t214 + t223 * t87 + t225
         t405 = np.where(
             t394,
             ((t89 * t221 * t108) / t391) + ((t223 * t90 * t108) / t391) - t404 * t392 - t215 * t393 - t220 * t393,
@@ -24141,7 +24141,7 @@ def _to_euler_extrinsic_zyx__full(shape, q):
         t407 = np.where(t20, 0.0, t406)
         t408 = np.where(t60, 0.0, t247 + t250 - t245)
         t409 = np.where(t60, 0.0, t248 * t136 + t244 * t147 - t249 * t143 - t246 * t148)
-        t410 = t89 * t256 + t265 * t87 + t269
+        t410 = t89 * t256 + t265 * t87 + t267
         t411 = np.where(
             t394,
             ((t89 * t263 * t108) / t391) + ((t265 * t90 * t108) / t391) - t410 * t392 - t257 * t393 - t262 * t393,
@@ -24151,7 +24151,7 @@ def _to_euler_extrinsic_zyx__full(shape, q):
         t413 = np.where(t20, 0.0, t412)
         t414 = np.where(t60, 0.0, t289 + t292 - t287)
         t415 = np.where(t60, 0.0, t290 * t136 + t286 * t147 - t291 * t143 - t288 * t148)
-        t416 = t89 * t298 + t307 * t87 + t311
+        t416 = t89 * t298 + t307 * t87 + t309
         t417 = np.where(
             t394,
             ((t89 * t305 * t108) / t391) + ((t307 * t90 * t108) / t391) - t416 * t392 - t299 * t393 - t304 * t393,
@@ -25039,9 +25039,9 @@ def _to_euler_extrinsic_xyx__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 + t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t59 - t60
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t60 - t59
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -25064,7 +25064,7 @@ def _to_euler_extrinsic_xyx__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 - t57
-        t84 = t60 + t59
+        t84 = t59 + t60
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -25114,9 +25114,9 @@ def _to_euler_extrinsic_xyx__full(shape, q):
         t127 = (t61 == 0.0) & (t58 < 0.0)
         t128 = (t58 * t58) + t112
         t129 = t61 / t128
-        t130 = t125 * t53
-        t131 = t122 * t56
-        t132 = t130 - t131
+        t130 = t122 * t56
+        t131 = t125 * t53
+        t132 = t131 - t130
         t133 = np.where(
             t127, -t132 * t114 - t115 * t123 - t115 * t126, ((t132 * t58) / t128) - t123 * t129 - t126 * t129
         )
@@ -25142,9 +25142,9 @@ def _to_euler_extrinsic_xyx__full(shape, q):
         t149 = t148 * t53
         t150 = t146 - t147 * t124
         t151 = t150 * t56
-        t152 = t150 * t53
-        t153 = t148 * t56
-        t154 = t152 - t153
+        t152 = t148 * t56
+        t153 = t150 * t53
+        t154 = t153 - t152
         t155 = np.where(
             t127, -t154 * t114 - t115 * t149 - t115 * t151, ((t154 * t58) / t128) - t129 * t149 - t129 * t151
         )
@@ -25171,9 +25171,9 @@ def _to_euler_extrinsic_xyx__full(shape, q):
         t172 = t51 / t52 / t52
         t173 = -t169 * t172
         t174 = t55 * t173
-        t175 = t55 * t170
-        t176 = t43 * t173
-        t177 = t175 - t176
+        t175 = t43 * t173
+        t176 = t55 * t170
+        t177 = t176 - t175
         t178 = np.where(
             t127, -t177 * t114 - t115 * t171 - t115 * t174, ((t177 * t58) / t128) - t129 * t171 - t129 * t174
         )
@@ -25198,9 +25198,9 @@ def _to_euler_extrinsic_xyx__full(shape, q):
         t193 = t43 * t192
         t194 = (t190 / t52) - t191 * t172
         t195 = t55 * t194
-        t196 = t55 * t192
-        t197 = t43 * t194
-        t198 = t196 - t197
+        t196 = t43 * t194
+        t197 = t55 * t192
+        t198 = t197 - t196
         t199 = np.where(
             t127, -t198 * t114 - t115 * t193 - t115 * t195, ((t198 * t58) / t128) - t129 * t193 - t129 * t195
         )
@@ -25287,22 +25287,22 @@ def _to_euler_extrinsic_xyx__full(shape, q):
         t280 = (t83 * t83) + t274
         t281 = t83 / t280
         t282 = t84 / t280
-        t283 = t131 + t130
+        t283 = t130 + t131
         t284 = np.where(
             t279, ((t125 * t56 * t84) / t276) - t283 * t277 - t123 * t278, t283 * t281 + t126 * t282 - t123 * t282
         )
         t285 = np.where(t16, 0.0, t284)
-        t286 = t153 + t152
+        t286 = t152 + t153
         t287 = np.where(
             t279, ((t150 * t56 * t84) / t276) - t286 * t277 - t149 * t278, t286 * t281 + t151 * t282 - t149 * t282
         )
         t288 = np.where(t16, 0.0, t287)
-        t289 = t176 + t175
+        t289 = t175 + t176
         t290 = np.where(
             t279, ((t55 * t173 * t84) / t276) - t289 * t277 - t171 * t278, t289 * t281 + t174 * t282 - t171 * t282
         )
         t291 = np.where(t16, 0.0, t290)
-        t292 = t197 + t196
+        t292 = t196 + t197
         t293 = np.where(
             t279, ((t55 * t194 * t84) / t276) - t292 * t277 - t193 * t278, t292 * t281 + t195 * t282 - t193 * t282
         )
@@ -26188,9 +26188,9 @@ def _to_euler_extrinsic_xzx__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 + t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t59 - t60
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t60 - t59
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -26213,7 +26213,7 @@ def _to_euler_extrinsic_xzx__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 - t57
-        t84 = t60 + t59
+        t84 = t59 + t60
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -26263,9 +26263,9 @@ def _to_euler_extrinsic_xzx__full(shape, q):
         t127 = (t61 == 0.0) & (t58 < 0.0)
         t128 = (t58 * t58) + t112
         t129 = t61 / t128
-        t130 = t125 * t53
-        t131 = t122 * t56
-        t132 = t130 - t131
+        t130 = t122 * t56
+        t131 = t125 * t53
+        t132 = t131 - t130
         t133 = np.where(
             t127, -t132 * t114 - t115 * t123 - t115 * t126, ((t132 * t58) / t128) - t123 * t129 - t126 * t129
         )
@@ -26291,9 +26291,9 @@ def _to_euler_extrinsic_xzx__full(shape, q):
         t149 = t148 * t53
         t150 = t146 - t147 * t124
         t151 = t150 * t56
-        t152 = t150 * t53
-        t153 = t148 * t56
-        t154 = t152 - t153
+        t152 = t148 * t56
+        t153 = t150 * t53
+        t154 = t153 - t152
         t155 = np.where(
             t127, -t154 * t114 - t115 * t149 - t115 * t151, ((t154 * t58) / t128) - t129 * t149 - t129 * t151
         )
@@ -26321,9 +26321,9 @@ def _to_euler_extrinsic_xzx__full(shape, q):
         t173 = t51 / t52 / t52
         t174 = (t169 / t52) - t170 * t173
         t175 = t55 * t174
-        t176 = t55 * t171
-        t177 = t43 * t174
-        t178 = t176 - t177
+        t176 = t43 * t174
+        t177 = t55 * t171
+        t178 = t177 - t176
         t179 = np.where(
             t127, -t178 * t114 - t115 * t172 - t115 * t175, ((t178 * t58) / t128) - t129 * t172 - t129 * t175
         )
@@ -26348,9 +26348,9 @@ def _to_euler_extrinsic_xzx__full(shape, q):
         t194 = t43 * t193
         t195 = -t192 * t173
         t196 = t55 * t195
-        t197 = t55 * t193
-        t198 = t43 * t195
-        t199 = t197 - t198
+        t197 = t43 * t195
+        t198 = t55 * t193
+        t199 = t198 - t197
         t200 = np.where(
             t127, -t199 * t114 - t115 * t194 - t115 * t196, ((t199 * t58) / t128) - t129 * t194 - t129 * t196
         )
@@ -26437,22 +26437,22 @@ def _to_euler_extrinsic_xzx__full(shape, q):
         t281 = (t83 * t83) + t275
         t282 = t83 / t281
         t283 = t84 / t281
-        t284 = t131 + t130
+        t284 = t130 + t131
         t285 = np.where(
             t280, ((t125 * t56 * t84) / t277) - t284 * t278 - t123 * t279, t284 * t282 + t126 * t283 - t123 * t283
         )
         t286 = np.where(t16, 0.0, t285)
-        t287 = t153 + t152
+        t287 = t152 + t153
         t288 = np.where(
             t280, ((t150 * t56 * t84) / t277) - t287 * t278 - t149 * t279, t287 * t282 + t151 * t283 - t149 * t283
         )
         t289 = np.where(t16, 0.0, t288)
-        t290 = t177 + t176
+        t290 = t176 + t177
         t291 = np.where(
             t280, ((t55 * t174 * t84) / t277) - t290 * t278 - t172 * t279, t290 * t282 + t175 * t283 - t172 * t283
         )
         t292 = np.where(t16, 0.0, t291)
-        t293 = t198 + t197
+        t293 = t197 + t198
         t294 = np.where(
             t280, ((t55 * t195 * t84) / t277) - t293 * t278 - t194 * t279, t293 * t282 + t196 * t283 - t194 * t283
         )
@@ -27338,9 +27338,9 @@ def _to_euler_extrinsic_yxy__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 + t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t59 - t60
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t60 - t59
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -27363,7 +27363,7 @@ def _to_euler_extrinsic_yxy__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 - t57
-        t84 = t60 + t59
+        t84 = t59 + t60
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -27413,9 +27413,9 @@ def _to_euler_extrinsic_yxy__full(shape, q):
         t127 = (t61 == 0.0) & (t58 < 0.0)
         t128 = (t58 * t58) + t112
         t129 = t61 / t128
-        t130 = t125 * t53
-        t131 = t122 * t56
-        t132 = t130 - t131
+        t130 = t122 * t56
+        t131 = t125 * t53
+        t132 = t131 - t130
         t133 = np.where(
             t127, -t132 * t114 - t115 * t123 - t115 * t126, ((t132 * t58) / t128) - t123 * t129 - t126 * t129
         )
@@ -27443,9 +27443,9 @@ def _to_euler_extrinsic_yxy__full(shape, q):
         t151 = t51 / t52 / t52
         t152 = -t148 * t151
         t153 = t55 * t152
-        t154 = t55 * t149
-        t155 = t43 * t152
-        t156 = t154 - t155
+        t154 = t43 * t152
+        t155 = t55 * t149
+        t156 = t155 - t154
         t157 = np.where(
             t127, -t156 * t114 - t115 * t150 - t115 * t153, ((t156 * t58) / t128) - t129 * t150 - t129 * t153
         )
@@ -27471,9 +27471,9 @@ def _to_euler_extrinsic_yxy__full(shape, q):
         t173 = t172 * t53
         t174 = t170 - t171 * t124
         t175 = t174 * t56
-        t176 = t174 * t53
-        t177 = t172 * t56
-        t178 = t176 - t177
+        t176 = t172 * t56
+        t177 = t174 * t53
+        t178 = t177 - t176
         t179 = np.where(
             t127, -t178 * t114 - t115 * t173 - t115 * t175, ((t178 * t58) / t128) - t129 * t173 - t129 * t175
         )
@@ -27498,9 +27498,9 @@ def _to_euler_extrinsic_yxy__full(shape, q):
         t194 = t43 * t193
         t195 = (t191 / t52) - t192 * t151
         t196 = t55 * t195
-        t197 = t55 * t193
-        t198 = t43 * t195
-        t199 = t197 - t198
+        t197 = t43 * t195
+        t198 = t55 * t193
+        t199 = t198 - t197
         t200 = np.where(
             t127, -t199 * t114 - t115 * t194 - t115 * t196, ((t199 * t58) / t128) - t129 * t194 - t129 * t196
         )
@@ -27587,22 +27587,22 @@ def _to_euler_extrinsic_yxy__full(shape, q):
         t281 = (t83 * t83) + t275
         t282 = t83 / t281
         t283 = t84 / t281
-        t284 = t131 + t130
+        t284 = t130 + t131
         t285 = np.where(
             t280, ((t125 * t56 * t84) / t277) - t284 * t278 - t123 * t279, t284 * t282 + t126 * t283 - t123 * t283
         )
         t286 = np.where(t16, 0.0, t285)
-        t287 = t155 + t154
+        t287 = t154 + t155
         t288 = np.where(
             t280, ((t55 * t152 * t84) / t277) - t287 * t278 - t150 * t279, t287 * t282 + t153 * t283 - t150 * t283
         )
         t289 = np.where(t16, 0.0, t288)
-        t290 = t177 + t176
+        t290 = t176 + t177
         t291 = np.where(
             t280, ((t174 * t56 * t84) / t277) - t290 * t278 - t173 * t279, t290 * t282 + t175 * t283 - t173 * t283
         )
         t292 = np.where(t16, 0.0, t291)
-        t293 = t198 + t197
+        t293 = t197 + t198
         t294 = np.where(
             t280, ((t55 * t195 * t84) / t277) - t293 * t278 - t194 * t279, t293 * t282 + t196 * t283 - t194 * t283
         )
@@ -28487,9 +28487,9 @@ def _to_euler_extrinsic_yzy__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 + t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t59 - t60
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t60 - t59
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -28512,7 +28512,7 @@ def _to_euler_extrinsic_yzy__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 - t57
-        t84 = t60 + t59
+        t84 = t59 + t60
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -28562,9 +28562,9 @@ def _to_euler_extrinsic_yzy__full(shape, q):
         t127 = (t61 == 0.0) & (t58 < 0.0)
         t128 = (t58 * t58) + t112
         t129 = t61 / t128
-        t130 = t125 * t53
-        t131 = t122 * t56
-        t132 = t130 - t131
+        t130 = t122 * t56
+        t131 = t125 * t53
+        t132 = t131 - t130
         t133 = np.where(
             t127, -t132 * t114 - t115 * t123 - t115 * t126, ((t132 * t58) / t128) - t123 * t129 - t126 * t129
         )
@@ -28591,9 +28591,9 @@ def _to_euler_extrinsic_yzy__full(shape, q):
         t150 = t51 / t52 / t52
         t151 = (t146 / t52) - t147 * t150
         t152 = t55 * t151
-        t153 = t55 * t148
-        t154 = t43 * t151
-        t155 = t153 - t154
+        t153 = t43 * t151
+        t154 = t55 * t148
+        t155 = t154 - t153
         t156 = np.where(
             t127, -t155 * t114 - t115 * t149 - t115 * t152, ((t155 * t58) / t128) - t129 * t149 - t129 * t152
         )
@@ -28619,9 +28619,9 @@ def _to_euler_extrinsic_yzy__full(shape, q):
         t172 = t171 * t53
         t173 = t169 - t170 * t124
         t174 = t173 * t56
-        t175 = t173 * t53
-        t176 = t171 * t56
-        t177 = t175 - t176
+        t175 = t171 * t56
+        t176 = t173 * t53
+        t177 = t176 - t175
         t178 = np.where(
             t127, -t177 * t114 - t115 * t172 - t115 * t174, ((t177 * t58) / t128) - t129 * t172 - t129 * t174
         )
@@ -28646,9 +28646,9 @@ def _to_euler_extrinsic_yzy__full(shape, q):
         t193 = t43 * t192
         t194 = -t191 * t150
         t195 = t55 * t194
-        t196 = t55 * t192
-        t197 = t43 * t194
-        t198 = t196 - t197
+        t196 = t43 * t194
+        t197 = t55 * t192
+        t198 = t197 - t196
         t199 = np.where(
             t127, -t198 * t114 - t115 * t193 - t115 * t195, ((t198 * t58) / t128) - t129 * t193 - t129 * t195
         )
@@ -28735,22 +28735,22 @@ def _to_euler_extrinsic_yzy__full(shape, q):
         t280 = (t83 * t83) + t274
         t281 = t83 / t280
         t282 = t84 / t280
-        t283 = t131 + t130
+        t283 = t130 + t131
         t284 = np.where(
             t279, ((t125 * t56 * t84) / t276) - t283 * t277 - t123 * t278, t283 * t281 + t126 * t282 - t123 * t282
         )
         t285 = np.where(t16, 0.0, t284)
-        t286 = t154 + t153
+        t286 = t153 + t154
         t287 = np.where(
             t279, ((t55 * t151 * t84) / t276) - t286 * t277 - t149 * t278, t286 * t281 + t152 * t282 - t149 * t282
         )
         t288 = np.where(t16, 0.0, t287)
-        t289 = t176 + t175
+        t289 = t175 + t176
         t290 = np.where(
             t279, ((t173 * t56 * t84) / t276) - t289 * t277 - t172 * t278, t289 * t281 + t174 * t282 - t172 * t282
         )
         t291 = np.where(t16, 0.0, t290)
-        t292 = t197 + t196
+        t292 = t196 + t197
         t293 = np.where(
             t279, ((t55 * t194 * t84) / t276) - t292 * t277 - t193 * t278, t292 * t281 + t195 * t282 - t193 * t282
         )
@@ -29635,9 +29635,9 @@ def _to_euler_extrinsic_zxz__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 + t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t59 - t60
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t60 - t59
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -29660,7 +29660,7 @@ def _to_euler_extrinsic_zxz__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 - t57
-        t84 = t60 + t59
+        t84 = t59 + t60
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -29710,9 +29710,9 @@ def _to_euler_extrinsic_zxz__full(shape, q):
         t127 = (t61 == 0.0) & (t58 < 0.0)
         t128 = (t58 * t58) + t112
         t129 = t61 / t128
-        t130 = t125 * t53
-        t131 = t122 * t56
-        t132 = t130 - t131
+        t130 = t122 * t56
+        t131 = t125 * t53
+        t132 = t131 - t130
         t133 = np.where(
             t127, -t132 * t114 - t115 * t123 - t115 * t126, ((t132 * t58) / t128) - t123 * t129 - t126 * t129
         )
@@ -29739,9 +29739,9 @@ def _to_euler_extrinsic_zxz__full(shape, q):
         t150 = t51 / t52 / t52
         t151 = -t147 * t150
         t152 = t55 * t151
-        t153 = t55 * t148
-        t154 = t43 * t151
-        t155 = t153 - t154
+        t153 = t43 * t151
+        t154 = t55 * t148
+        t155 = t154 - t153
         t156 = np.where(
             t127, -t155 * t114 - t115 * t149 - t115 * t152, ((t155 * t58) / t128) - t129 * t149 - t129 * t152
         )
@@ -29766,9 +29766,9 @@ def _to_euler_extrinsic_zxz__full(shape, q):
         t171 = t43 * t170
         t172 = (t168 / t52) - t169 * t150
         t173 = t55 * t172
-        t174 = t55 * t170
-        t175 = t43 * t172
-        t176 = t174 - t175
+        t174 = t43 * t172
+        t175 = t55 * t170
+        t176 = t175 - t174
         t177 = np.where(
             t127, -t176 * t114 - t115 * t171 - t115 * t173, ((t176 * t58) / t128) - t129 * t171 - t129 * t173
         )
@@ -29794,9 +29794,9 @@ def _to_euler_extrinsic_zxz__full(shape, q):
         t193 = t192 * t53
         t194 = t190 - t191 * t124
         t195 = t194 * t56
-        t196 = t194 * t53
-        t197 = t192 * t56
-        t198 = t196 - t197
+        t196 = t192 * t56
+        t197 = t194 * t53
+        t198 = t197 - t196
         t199 = np.where(
             t127, -t198 * t114 - t115 * t193 - t115 * t195, ((t198 * t58) / t128) - t129 * t193 - t129 * t195
         )
@@ -29883,22 +29883,22 @@ def _to_euler_extrinsic_zxz__full(shape, q):
         t280 = (t83 * t83) + t274
         t281 = t83 / t280
         t282 = t84 / t280
-        t283 = t131 + t130
+        t283 = t130 + t131
         t284 = np.where(
             t279, ((t125 * t56 * t84) / t276) - t283 * t277 - t123 * t278, t283 * t281 + t126 * t282 - t123 * t282
         )
         t285 = np.where(t16, 0.0, t284)
-        t286 = t154 + t153
+        t286 = t153 + t154
         t287 = np.where(
             t279, ((t55 * t151 * t84) / t276) - t286 * t277 - t149 * t278, t286 * t281 + t152 * t282 - t149 * t282
         )
         t288 = np.where(t16, 0.0, t287)
-        t289 = t175 + t174
+        t289 = t174 + t175
         t290 = np.where(
             t279, ((t55 * t172 * t84) / t276) - t289 * t277 - t171 * t278, t289 * t281 + t173 * t282 - t171 * t282
         )
         t291 = np.where(t16, 0.0, t290)
-        t292 = t197 + t196
+        t292 = t196 + t197
         t293 = np.where(
             t279, ((t194 * t56 * t84) / t276) - t292 * t277 - t193 * t278, t292 * t281 + t195 * t282 - t193 * t282
         )
@@ -30784,9 +30784,9 @@ def _to_euler_extrinsic_zyz__full(shape, q):
         t56 = t51 / t52
         t57 = t55 * t56
         t58 = t54 + t57
-        t59 = t55 * t53
-        t60 = t43 * t56
-        t61 = t59 - t60
+        t59 = t43 * t56
+        t60 = t55 * t53
+        t61 = t60 - t59
         t62 = np.where(((t61 == 0.0) & (t58 < 0.0)), 3.141592653589793 - np.arctan2(t61, -t58), np.arctan2(t61, t58))
         t63 = np.where(t16, t33, t62)
         t64 = t8 & t9 & t13 & t14
@@ -30809,7 +30809,7 @@ def _to_euler_extrinsic_zyz__full(shape, q):
         t81 = np.where(t64, 1.0, t80)
         t82 = np.where(t64, 0.0, 2.0 * np.arctan2(t75, t81))
         t83 = t54 - t57
-        t84 = t60 + t59
+        t84 = t59 + t60
         t85 = np.where(((t84 == 0.0) & (t83 < 0.0)), 3.141592653589793 - np.arctan2(t84, -t83), np.arctan2(t84, t83))
         t86 = np.where(t16, 0.0, t85)
         t87 = 2.0 * t30
@@ -30859,9 +30859,9 @@ def _to_euler_extrinsic_zyz__full(shape, q):
         t127 = (t61 == 0.0) & (t58 < 0.0)
         t128 = (t58 * t58) + t112
         t129 = t61 / t128
-        t130 = t125 * t53
-        t131 = t122 * t56
-        t132 = t130 - t131
+        t130 = t122 * t56
+        t131 = t125 * t53
+        t132 = t131 - t130
         t133 = np.where(
             t127, -t132 * t114 - t115 * t123 - t115 * t126, ((t132 * t58) / t128) - t123 * t129 - t126 * t129
         )
@@ -30889,9 +30889,9 @@ def _to_euler_extrinsic_zyz__full(shape, q):
         t151 = t51 / t52 / t52
         t152 = (t147 / t52) - t148 * t151
         t153 = t55 * t152
-        t154 = t55 * t149
-        t155 = t43 * t152
-        t156 = t154 - t155
+        t154 = t43 * t152
+        t155 = t55 * t149
+        t156 = t155 - t154
         t157 = np.where(
             t127, -t156 * t114 - t115 * t150 - t115 * t153, ((t156 * t58) / t128) - t129 * t150 - t129 * t153
         )
@@ -30916,9 +30916,9 @@ def _to_euler_extrinsic_zyz__full(shape, q):
         t172 = t43 * t171
         t173 = -t170 * t151
         t174 = t55 * t173
-        t175 = t55 * t171
-        t176 = t43 * t173
-        t177 = t175 - t176
+        t175 = t43 * t173
+        t176 = t55 * t171
+        t177 = t176 - t175
         t178 = np.where(
             t127, -t177 * t114 - t115 * t172 - t115 * t174, ((t177 * t58) / t128) - t129 * t172 - t129 * t174
         )
@@ -30944,9 +30944,9 @@ def _to_euler_extrinsic_zyz__full(shape, q):
         t194 = t193 * t53
         t195 = t191 - t192 * t124
         t196 = t195 * t56
-        t197 = t195 * t53
-        t198 = t193 * t56
-        t199 = t197 - t198
+        t197 = t193 * t56
+        t198 = t195 * t53
+        t199 = t198 - t197
         t200 = np.where(
             t127, -t199 * t114 - t115 * t194 - t115 * t196, ((t199 * t58) / t128) - t129 * t194 - t129 * t196
         )
@@ -31033,22 +31033,22 @@ def _to_euler_extrinsic_zyz__full(shape, q):
         t281 = (t83 * t83) + t275
         t282 = t83 / t281
         t283 = t84 / t281
-        t284 = t131 + t130
+        t284 = t130 + t131
         t285 = np.where(
             t280, ((t125 * t56 * t84) / t277) - t284 * t278 - t123 * t279, t284 * t282 + t126 * t283 - t123 * t283
         )
         t286 = np.where(t16, 0.0, t285)
-        t287 = t155 + t154
+        t287 = t154 + t155
         t288 = np.where(
             t280, ((t55 * t152 * t84) / t277) - t287 * t278 - t150 * t279, t287 * t282 + t153 * t283 - t150 * t283
         )
         t289 = np.where(t16, 0.0, t288)
-        t290 = t176 + t175
+        t290 = t175 + t176
         t291 = np.where(
             t280, ((t55 * t173 * t84) / t277) - t290 * t278 - t172 * t279, t290 * t282 + t174 * t283 - t172 * t283
         )
         t292 = np.where(t16, 0.0, t291)
-        t293 = t198 + t197
+        t293 = t197 + t198
         t294 = np.where(
             t280, ((t195 * t56 * t84) / t277) - t293 * t278 - t194 * t279, t293 * t282 + t196 * t283 - t194 * t283
         )

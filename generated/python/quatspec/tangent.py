@@ -155,15 +155,15 @@ def _right_jacobian(shape, r):
         t32 = np.where(t2, t28 + t29, t30 + t31)
         t33 = np.where(t2, t17 + t20, t26 + t23)
         t34 = np.where(t2, t12 * ((t19 * t19) - t5) + 1.0, t13 * ((t25 * t25) - 1.0) + 1.0)
-        t35 = t12 * t19
-        t36 = t15 * t35
-        t37 = t25 * t21
-        t38 = t13 * t37
-        t39 = t4 * t16
-        t40 = t11 * t22
-        t41 = np.where(t2, t36 - t39, t38 - t40)
+        t35 = t4 * t16
+        t36 = t11 * t22
+        t37 = t12 * t19
+        t38 = t15 * t37
+        t39 = t25 * t21
+        t40 = t13 * t39
+        t41 = np.where(t2, t38 - t35, t40 - t36)
         t42 = np.where(t2, t29 - t28, t31 - t30)
-        t43 = np.where(t2, t39 + t36, t40 + t38)
+        t43 = np.where(t2, t35 + t38, t36 + t40)
         t44 = np.where(t2, t12 * ((t15 * t15) - t5) + 1.0, t13 * ((t21 * t21) - 1.0) + 1.0)
         ok = (t9 >= 8.636168555094445e-78) & (t9 <= 1.157920892373162e77) & (t0 <= 1.157920892373162e77)
         return (pack(shape, (3, 3), [t14, t27, t32, t33, t34, t41, t42, t43, t44]),), ok
@@ -299,15 +299,15 @@ def _right_jacobian_with_jacobians(shape, r):
         t32 = np.where(t2, t28 + t29, t30 + t31)
         t33 = np.where(t2, t17 + t20, t26 + t23)
         t34 = np.where(t2, t12 * ((t19 * t19) - t5) + 1.0, t13 * ((t25 * t25) - 1.0) + 1.0)
-        t35 = t12 * t19
-        t36 = t15 * t35
-        t37 = t25 * t21
-        t38 = t13 * t37
-        t39 = t4 * t16
-        t40 = t11 * t22
-        t41 = np.where(t2, t36 - t39, t38 - t40)
+        t35 = t4 * t16
+        t36 = t11 * t22
+        t37 = t12 * t19
+        t38 = t15 * t37
+        t39 = t25 * t21
+        t40 = t13 * t39
+        t41 = np.where(t2, t38 - t35, t40 - t36)
         t42 = np.where(t2, t29 - t28, t31 - t30)
-        t43 = np.where(t2, t39 + t36, t40 + t38)
+        t43 = np.where(t2, t35 + t38, t36 + t40)
         t44 = np.where(t2, t12 * ((t15 * t15) - t5) + 1.0, t13 * ((t21 * t21) - 1.0) + 1.0)
         t45 = (t4 * t4) - t5
         t46 = 2.0 * r_0
@@ -469,7 +469,7 @@ def _right_jacobian_with_jacobians(shape, r):
         t170 = t4 * t100 + t16 * t50
         t171 = t11 * t107
         t172 = t61 * t22
-        t173 = t37
+        t173 = t39
         t174 = t115 * t146 + t110 * t113 + t71 * t173
         t175 = np.where(t2, t69 * t19 * t15 - t170, t174 - t171 - t172)
         t176 = t4 * t118
@@ -636,14 +636,14 @@ def _right_jacobian__full(shape, r):
         t29 = np.where(t1, t26 + t27, t19 * t22 + t28)
         t30 = np.where(t1, t15 + t18, t21 + t24)
         t31 = np.where(t1, t10 * ((t17 * t17) - t4) + 1.0, t11 * ((t23 * t23) - 1.0) + 1.0)
-        t32 = t10 * t17
-        t33 = t13 * t32
-        t34 = t3 * t14
-        t35 = t20 * t9
-        t36 = t23 * t19 * t11
-        t37 = np.where(t1, t33 - t34, t36 - t35)
+        t32 = t3 * t14
+        t33 = t20 * t9
+        t34 = t23 * t19 * t11
+        t35 = t10 * t17
+        t36 = t13 * t35
+        t37 = np.where(t1, t36 - t32, t34 - t33)
         t38 = np.where(t1, t27 - t26, t19 * t11 * t9 - t28)
-        t39 = np.where(t1, t34 + t33, t35 + t36)
+        t39 = np.where(t1, t32 + t36, t33 + t34)
         t40 = np.where(t1, t10 * ((t13 * t13) - t4) + 1.0, t11 * ((t19 * t19) - 1.0) + 1.0)
         t41 = (t3 * t3) - t4
         t42 = 2.0 * r_0
@@ -979,15 +979,15 @@ def _right_jacobian_inverse(shape, r):
         t32 = np.where(t2, t28 + t29, t30 + t31)
         t33 = np.where(t2, t17 + t20, t26 + t23)
         t34 = np.where(t2, t12 * ((t19 * t19) - t5) + 1.0, t14 * ((t25 * t25) - 1.0) + 1.0)
-        t35 = t12 * t19
-        t36 = t16 * t35
-        t37 = t25 * t21
-        t38 = t14 * t37
-        t39 = (0.5) * t4
-        t40 = t11 * t22
-        t41 = np.where(t2, t36 - t39, t38 - t40)
+        t35 = (0.5) * t4
+        t36 = t11 * t22
+        t37 = t12 * t19
+        t38 = t16 * t37
+        t39 = t25 * t21
+        t40 = t14 * t39
+        t41 = np.where(t2, t38 - t35, t40 - t36)
         t42 = np.where(t2, t29 - t28, t31 - t30)
-        t43 = np.where(t2, t39 + t36, t40 + t38)
+        t43 = np.where(t2, t35 + t38, t36 + t40)
         t44 = np.where(t2, t12 * ((t16 * t16) - t5) + 1.0, t14 * ((t21 * t21) - 1.0) + 1.0)
         ok = (t9 >= 8.636168555094445e-78) & (t9 <= 1.157920892373162e77) & (t0 <= 1.157920892373162e77)
         return (pack(shape, (3, 3), [t15, t27, t32, t33, t34, t41, t42, t43, t44]),), ok
@@ -1108,15 +1108,15 @@ def _right_jacobian_inverse_with_jacobians(shape, r):
         t32 = np.where(t2, t28 + t29, t30 + t31)
         t33 = np.where(t2, t17 + t20, t26 + t23)
         t34 = np.where(t2, t12 * ((t19 * t19) - t5) + 1.0, t14 * ((t25 * t25) - 1.0) + 1.0)
-        t35 = t12 * t19
-        t36 = t16 * t35
-        t37 = t25 * t21
-        t38 = t14 * t37
-        t39 = (0.5) * t4
-        t40 = t11 * t22
-        t41 = np.where(t2, t36 - t39, t38 - t40)
+        t35 = (0.5) * t4
+        t36 = t11 * t22
+        t37 = t12 * t19
+        t38 = t16 * t37
+        t39 = t25 * t21
+        t40 = t14 * t39
+        t41 = np.where(t2, t38 - t35, t40 - t36)
         t42 = np.where(t2, t29 - t28, t31 - t30)
-        t43 = np.where(t2, t39 + t36, t40 + t38)
+        t43 = np.where(t2, t35 + t38, t36 + t40)
         t44 = np.where(t2, t12 * ((t16 * t16) - t5) + 1.0, t14 * ((t21 * t21) - 1.0) + 1.0)
         t45 = (t4 * t4) - t5
         t46 = 2.0 * r_0
@@ -1281,7 +1281,7 @@ def _right_jacobian_inverse_with_jacobians(shape, r):
         t164 = t73 * t163
         t165 = t11 * t102
         t166 = t61 * t22
-        t167 = t37
+        t167 = t39
         t168 = t110 * t138 + t105 * t108 + t78 * t167
         t169 = np.where(t2, t164 - t162, t168 - t165 - t166)
         t170 = t87 * t163 + t16 * t159
@@ -1430,14 +1430,14 @@ def _right_jacobian_inverse__full(shape, r):
         t29 = np.where(t1, t26 + t27, t19 * t22 + t28)
         t30 = np.where(t1, t15 + t18, t24 + t21)
         t31 = np.where(t1, t10 * ((t17 * t17) - t4) + 1.0, t12 * ((t23 * t23) - 1.0) + 1.0)
-        t32 = t10 * t17
-        t33 = t14 * t32
-        t34 = (0.5) * t3
-        t35 = t20 * t9
-        t36 = t23 * t19 * t12
-        t37 = np.where(t1, t33 - t34, t36 - t35)
+        t32 = (0.5) * t3
+        t33 = t20 * t9
+        t34 = t23 * t19 * t12
+        t35 = t10 * t17
+        t36 = t14 * t35
+        t37 = np.where(t1, t36 - t32, t34 - t33)
         t38 = np.where(t1, t27 - t26, t19 * t12 * t9 - t28)
-        t39 = np.where(t1, t34 + t33, t35 + t36)
+        t39 = np.where(t1, t32 + t36, t33 + t34)
         t40 = np.where(t1, t10 * ((t14 * t14) - t4) + 1.0, t12 * ((t19 * t19) - 1.0) + 1.0)
         t41 = (t3 * t3) - t4
         t42 = 2.0 * r_0
@@ -1788,15 +1788,15 @@ def _left_jacobian(shape, r):
         t32 = np.where(t2, t28 + t29, t30 + t31)
         t33 = np.where(t2, t17 + t20, t26 + t23)
         t34 = np.where(t2, t12 * ((t19 * t19) - t5) + 1.0, t13 * ((t25 * t25) - 1.0) + 1.0)
-        t35 = t12 * t19
-        t36 = t15 * t35
-        t37 = t25 * t21
-        t38 = t13 * t37
-        t39 = t4 * t16
-        t40 = t11 * t22
-        t41 = np.where(t2, t36 - t39, t38 - t40)
+        t35 = t4 * t16
+        t36 = t11 * t22
+        t37 = t12 * t19
+        t38 = t15 * t37
+        t39 = t25 * t21
+        t40 = t13 * t39
+        t41 = np.where(t2, t38 - t35, t40 - t36)
         t42 = np.where(t2, t29 - t28, t31 - t30)
-        t43 = np.where(t2, t39 + t36, t40 + t38)
+        t43 = np.where(t2, t35 + t38, t36 + t40)
         t44 = np.where(t2, t12 * ((t15 * t15) - t5) + 1.0, t13 * ((t21 * t21) - 1.0) + 1.0)
         ok = (t9 >= 8.636168555094445e-78) & (t9 <= 1.157920892373162e77) & (t0 <= 1.157920892373162e77)
         return (pack(shape, (3, 3), [t14, t27, t32, t33, t34, t41, t42, t43, t44]),), ok
@@ -1932,15 +1932,15 @@ def _left_jacobian_with_jacobians(shape, r):
         t32 = np.where(t2, t28 + t29, t30 + t31)
         t33 = np.where(t2, t17 + t20, t26 + t23)
         t34 = np.where(t2, t12 * ((t19 * t19) - t5) + 1.0, t13 * ((t25 * t25) - 1.0) + 1.0)
-        t35 = t12 * t19
-        t36 = t15 * t35
-        t37 = t25 * t21
-        t38 = t13 * t37
-        t39 = t4 * t16
-        t40 = t11 * t22
-        t41 = np.where(t2, t36 - t39, t38 - t40)
+        t35 = t4 * t16
+        t36 = t11 * t22
+        t37 = t12 * t19
+        t38 = t15 * t37
+        t39 = t25 * t21
+        t40 = t13 * t39
+        t41 = np.where(t2, t38 - t35, t40 - t36)
         t42 = np.where(t2, t29 - t28, t31 - t30)
-        t43 = np.where(t2, t39 + t36, t40 + t38)
+        t43 = np.where(t2, t35 + t38, t36 + t40)
         t44 = np.where(t2, t12 * ((t15 * t15) - t5) + 1.0, t13 * ((t21 * t21) - 1.0) + 1.0)
         t45 = (t4 * t4) - t5
         t46 = 2.0 * r_0
@@ -2102,7 +2102,7 @@ def _left_jacobian_with_jacobians(shape, r):
         t170 = t4 * t100 + t16 * t50
         t171 = t11 * t107
         t172 = t61 * t22
-        t173 = t37
+        t173 = t39
         t174 = t115 * t146 + t110 * t113 + t71 * t173
         t175 = np.where(t2, t69 * t19 * t15 - t170, t174 - t171 - t172)
         t176 = t4 * t118
@@ -2269,14 +2269,14 @@ def _left_jacobian__full(shape, r):
         t29 = np.where(t1, t26 + t27, t19 * t22 + t28)
         t30 = np.where(t1, t15 + t18, t21 + t24)
         t31 = np.where(t1, t10 * ((t17 * t17) - t4) + 1.0, t11 * ((t23 * t23) - 1.0) + 1.0)
-        t32 = t10 * t17
-        t33 = t13 * t32
-        t34 = t3 * t14
-        t35 = t20 * t9
-        t36 = t23 * t19 * t11
-        t37 = np.where(t1, t33 - t34, t36 - t35)
+        t32 = t3 * t14
+        t33 = t20 * t9
+        t34 = t23 * t19 * t11
+        t35 = t10 * t17
+        t36 = t13 * t35
+        t37 = np.where(t1, t36 - t32, t34 - t33)
         t38 = np.where(t1, t27 - t26, t19 * t11 * t9 - t28)
-        t39 = np.where(t1, t34 + t33, t35 + t36)
+        t39 = np.where(t1, t32 + t36, t33 + t34)
         t40 = np.where(t1, t10 * ((t13 * t13) - t4) + 1.0, t11 * ((t19 * t19) - 1.0) + 1.0)
         t41 = (t3 * t3) - t4
         t42 = 2.0 * r_0
@@ -2612,15 +2612,15 @@ def _left_jacobian_inverse(shape, r):
         t32 = np.where(t2, t29 - t28, t30 + t31)
         t33 = np.where(t2, t20 - t17, t26 + t23)
         t34 = np.where(t2, t12 * ((t19 * t19) - t5) + 1.0, t14 * ((t25 * t25) - 1.0) + 1.0)
-        t35 = t12 * t19
-        t36 = t16 * t35
-        t37 = t25 * t21
-        t38 = t14 * t37
-        t39 = (0.5) * t4
-        t40 = t11 * t22
-        t41 = np.where(t2, t39 + t36, t38 - t40)
+        t35 = (0.5) * t4
+        t36 = t11 * t22
+        t37 = t12 * t19
+        t38 = t16 * t37
+        t39 = t25 * t21
+        t40 = t14 * t39
+        t41 = np.where(t2, t35 + t38, t40 - t36)
         t42 = np.where(t2, t28 + t29, t31 - t30)
-        t43 = np.where(t2, t36 - t39, t40 + t38)
+        t43 = np.where(t2, t38 - t35, t36 + t40)
         t44 = np.where(t2, t12 * ((t16 * t16) - t5) + 1.0, t14 * ((t21 * t21) - 1.0) + 1.0)
         ok = (t9 >= 8.636168555094445e-78) & (t9 <= 1.157920892373162e77) & (t0 <= 1.157920892373162e77)
         return (pack(shape, (3, 3), [t15, t27, t32, t33, t34, t41, t42, t43, t44]),), ok
@@ -2741,15 +2741,15 @@ def _left_jacobian_inverse_with_jacobians(shape, r):
         t32 = np.where(t2, t29 - t28, t30 + t31)
         t33 = np.where(t2, t20 - t17, t26 + t23)
         t34 = np.where(t2, t12 * ((t19 * t19) - t5) + 1.0, t14 * ((t25 * t25) - 1.0) + 1.0)
-        t35 = t12 * t19
-        t36 = t16 * t35
-        t37 = t25 * t21
-        t38 = t14 * t37
-        t39 = (0.5) * t4
-        t40 = t11 * t22
-        t41 = np.where(t2, t39 + t36, t38 - t40)
+        t35 = (0.5) * t4
+        t36 = t11 * t22
+        t37 = t12 * t19
+        t38 = t16 * t37
+        t39 = t25 * t21
+        t40 = t14 * t39
+        t41 = np.where(t2, t35 + t38, t40 - t36)
         t42 = np.where(t2, t28 + t29, t31 - t30)
-        t43 = np.where(t2, t36 - t39, t40 + t38)
+        t43 = np.where(t2, t38 - t35, t36 + t40)
         t44 = np.where(t2, t12 * ((t16 * t16) - t5) + 1.0, t14 * ((t21 * t21) - 1.0) + 1.0)
         t45 = (t4 * t4) - t5
         t46 = 2.0 * r_0
@@ -2914,7 +2914,7 @@ def _left_jacobian_inverse_with_jacobians(shape, r):
         t164 = t73 * t163
         t165 = t11 * t102
         t166 = t61 * t22
-        t167 = t37
+        t167 = t39
         t168 = t110 * t138 + t105 * t108 + t78 * t167
         t169 = np.where(t2, t162 + t164, t168 - t165 - t166)
         t170 = t87 * t163 + t16 * t159
@@ -3063,14 +3063,14 @@ def _left_jacobian_inverse__full(shape, r):
         t29 = np.where(t1, t27 - t26, t19 * t22 + t28)
         t30 = np.where(t1, t18 - t15, t24 + t21)
         t31 = np.where(t1, t10 * ((t17 * t17) - t4) + 1.0, t12 * ((t23 * t23) - 1.0) + 1.0)
-        t32 = t10 * t17
-        t33 = t14 * t32
-        t34 = (0.5) * t3
-        t35 = t20 * t9
-        t36 = t23 * t19 * t12
-        t37 = np.where(t1, t34 + t33, t36 - t35)
+        t32 = (0.5) * t3
+        t33 = t20 * t9
+        t34 = t23 * t19 * t12
+        t35 = t10 * t17
+        t36 = t14 * t35
+        t37 = np.where(t1, t32 + t36, t34 - t33)
         t38 = np.where(t1, t26 + t27, t19 * t12 * t9 - t28)
-        t39 = np.where(t1, t33 - t34, t35 + t36)
+        t39 = np.where(t1, t36 - t32, t33 + t34)
         t40 = np.where(t1, t10 * ((t14 * t14) - t4) + 1.0, t12 * ((t19 * t19) - 1.0) + 1.0)
         t41 = (t3 * t3) - t4
         t42 = 2.0 * r_0
@@ -3802,9 +3802,9 @@ def _retract_with_tangent_jacobians__full(shape, q, d):
         t31 = t10 * t30
         t32 = t10 * t28
         t33 = t14 * t30
-        t34 = t12 * t28
-        t35 = 2.0 * t10
-        t36 = t14 * t35
+        t34 = 2.0 * t10
+        t35 = t14 * t34
+        t36 = t12 * t28
         t37 = 2.0 * t14
         t38 = t9 * t9
         t39 = 1.0 / np.sqrt(1.0 - t3 * t38)
@@ -3874,9 +3874,9 @@ def _retract_with_tangent_jacobians__full(shape, q, d):
                     t33 - t32,
                     t29 - t31,
                     t23 - t24 - t27,
-                    t36 + t34,
+                    t35 + t36,
                     t32 + t33,
-                    t34 - t36,
+                    t36 - t35,
                     t23 + t24 - t25 - t26,
                 ],
             ),
@@ -3884,15 +3884,15 @@ def _retract_with_tangent_jacobians__full(shape, q, d):
                 shape,
                 (3, 3),
                 [
-                    t56 * t35 + t57 * t30 - t58 * t28 - t52 * t37,
-                    t64 * t35 + t65 * t30 - t66 * t28 - t62 * t37,
-                    t72 * t35 + t73 * t30 - t74 * t28 - t70 * t37,
-                    t57 * t35 + t58 * t37 - t56 * t30 - t52 * t28,
-                    t65 * t35 + t66 * t37 - t64 * t30 - t62 * t28,
-                    t73 * t35 + t74 * t37 - t72 * t30 - t70 * t28,
-                    t56 * t28 + t58 * t35 - t57 * t37 - t52 * t30,
-                    t64 * t28 + t66 * t35 - t65 * t37 - t62 * t30,
-                    t72 * t28 + t74 * t35 - t73 * t37 - t70 * t30,
+                    t56 * t34 + t57 * t30 - t58 * t28 - t52 * t37,
+                    t64 * t34 + t65 * t30 - t66 * t28 - t62 * t37,
+                    t72 * t34 + t73 * t30 - t74 * t28 - t70 * t37,
+                    t57 * t34 + t58 * t37 - t56 * t30 - t52 * t28,
+                    t65 * t34 + t66 * t37 - t64 * t30 - t62 * t28,
+                    t73 * t34 + t74 * t37 - t72 * t30 - t70 * t28,
+                    t56 * t28 + t58 * t34 - t57 * t37 - t52 * t30,
+                    t64 * t28 + t66 * t34 - t65 * t37 - t62 * t30,
+                    t72 * t28 + t74 * t34 - t73 * t37 - t70 * t30,
                 ],
             ),
         ), True
@@ -3993,8 +3993,8 @@ def _retract_with_tangent_jacobians(shape, q, d):
         t27 = t12 * t26
         t28 = 2.0 * t10
         t29 = t8 * t28
-        t30 = t12 * t28
-        t31 = t8 * t26
+        t30 = t8 * t26
+        t31 = t12 * t28
         t32 = t10 * t26
         t33 = 2.0 * t8
         t34 = t12 * t33
@@ -4065,11 +4065,11 @@ def _retract_with_tangent_jacobians(shape, q, d):
                 [
                     t22 - t21 - t25,
                     t27 + t29,
-                    t30 - t31,
+                    t31 - t30,
                     t27 - t29,
                     t22 + t25 - t21,
                     t32 + t34,
-                    t31 + t30,
+                    t30 + t31,
                     t32 - t34,
                     t21 + t22 - t23 - t24,
                 ],

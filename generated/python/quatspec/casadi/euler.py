@@ -1102,9 +1102,9 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 - t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t73 + t72
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t72 + t73
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -1121,7 +1121,7 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
     )
     t86 = t67 + t70
-    t87 = t72 - t73
+    t87 = t73 - t72
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -1247,9 +1247,9 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 - t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t73 + t72
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t72 + t73
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -1266,7 +1266,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
     )
     t86 = t67 + t70
-    t87 = t72 - t73
+    t87 = t73 - t72
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -1883,9 +1883,9 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 - t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t73 + t72
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t72 + t73
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -1902,7 +1902,7 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
     )
     t86 = t67 + t70
-    t87 = t72 - t73
+    t87 = t73 - t72
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -2028,9 +2028,9 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 - t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t73 + t72
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t72 + t73
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -2047,7 +2047,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
     )
     t86 = t67 + t70
-    t87 = t72 - t73
+    t87 = t73 - t72
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -4216,9 +4216,9 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 - t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t73 + t72
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t72 + t73
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -4235,7 +4235,7 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
     )
     t86 = t67 + t70
-    t87 = t72 - t73
+    t87 = t73 - t72
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -4361,9 +4361,9 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 - t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t73 + t72
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t72 + t73
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -4380,7 +4380,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
     )
     t86 = t67 + t70
-    t87 = t72 - t73
+    t87 = t73 - t72
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -8720,9 +8720,9 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 + t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t72 - t73
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 - t72
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -8739,7 +8739,7 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
     t86 = t67 - t70
-    t87 = t73 + t72
+    t87 = t72 + t73
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -8865,9 +8865,9 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 + t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t72 - t73
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 - t72
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -8884,7 +8884,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
     t86 = t67 - t70
-    t87 = t73 + t72
+    t87 = t72 + t73
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -8985,10 +8985,10 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t179 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
     t180 = (t71 * t71) + t152
     t181 = t74 / t180
-    t182 = t69 * t163
-    t183 = t177 * t61
-    t184 = t66 * t174 + t171 * t68
-    t185 = t182 + t183 - t184
+    t182 = t66 * t174 + t171 * t68
+    t183 = t69 * t163
+    t184 = t177 * t61
+    t185 = t183 + t184 - t182
     t186 = ca.if_else(
         t179,
         -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
@@ -9039,10 +9039,10 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t225 = t69 * t224
     t226 = (t219 / t65) - t221 * t176
     t227 = t226 * t68
-    t228 = t69 * t216
-    t229 = t226 * t61
-    t230 = t66 * t224 + t222 * t68
-    t231 = t228 + t229 - t230
+    t228 = t66 * t224 + t222 * t68
+    t229 = t69 * t216
+    t230 = t226 * t61
+    t231 = t229 + t230 - t228
     t232 = ca.if_else(
         t179,
         -t231 * t154 - t155 * t217 - t155 * t223 - t155 * t225 - t155 * t227,
@@ -9091,10 +9091,10 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t269 = t69 * t268
     t270 = -t265 * t176
     t271 = t270 * t68
-    t272 = t69 * t261
-    t273 = t270 * t61
-    t274 = t66 * t268 + t266 * t68
-    t275 = t272 + t273 - t274
+    t272 = t66 * t268 + t266 * t68
+    t273 = t69 * t261
+    t274 = t270 * t61
+    t275 = t273 + t274 - t272
     t276 = ca.if_else(
         t179,
         -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
@@ -9142,10 +9142,10 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t312 = t69 * t311
     t313 = (t306 / t65) - t308 * t176
     t314 = t313 * t68
-    t315 = t69 * t304
-    t316 = t313 * t61
-    t317 = t66 * t311 + t309 * t68
-    t318 = t315 + t316 - t317
+    t315 = t66 * t311 + t309 * t68
+    t316 = t69 * t304
+    t317 = t313 * t61
+    t318 = t316 + t317 - t315
     t319 = ca.if_else(
         t179,
         -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
@@ -9243,7 +9243,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t409 = (t86 * t86) + t403
     t410 = t86 / t409
     t411 = t87 / t409
-    t412 = t69 * t163 + t177 * t61 + t184
+    t412 = t69 * t163 + t177 * t61 + t182
     t413 = ca.if_else(
         t408,
         ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
@@ -9253,7 +9253,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t415 = ca.if_else(t10, 0.0, t414)
     t416 = ca.if_else(t48, 0.0, t204 + t207 - t202)
     t417 = ca.if_else(t48, 0.0, t205 * t127 + t203 * t141 + t206 * t136 + t201 * t140)
-    t418 = t69 * t216 + t226 * t61 + t230
+    t418 = t69 * t216 + t226 * t61 + t228
     t419 = ca.if_else(
         t408,
         ((t69 * t87 * t224) / t405) + ((t226 * t87 * t68) / t405) - t418 * t406 - t407 * t217 - t407 * t223,
@@ -9263,7 +9263,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t421 = ca.if_else(t10, 0.0, t420)
     t422 = ca.if_else(t48, 0.0, t251 + t254 - t249)
     t423 = ca.if_else(t48, 0.0, t252 * t127 + t250 * t141 + t253 * t136 + t248 * t140)
-    t424 = t69 * t261 + t270 * t61 + t274
+    t424 = t69 * t261 + t270 * t61 + t272
     t425 = ca.if_else(
         t408,
         ((t69 * t87 * t268) / t405) + ((t270 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
@@ -9273,7 +9273,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t427 = ca.if_else(t10, 0.0, t426)
     t428 = ca.if_else(t48, 0.0, t294 + t297 - t292)
     t429 = ca.if_else(t48, 0.0, t295 * t127 + t293 * t141 + t296 * t136 + t291 * t140)
-    t430 = t69 * t304 + t313 * t61 + t317
+    t430 = t69 * t304 + t313 * t61 + t315
     t431 = ca.if_else(
         t408,
         ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
@@ -11053,9 +11053,9 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 + t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t72 - t73
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 - t72
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -11072,7 +11072,7 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
     t86 = t67 - t70
-    t87 = t73 + t72
+    t87 = t72 + t73
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -11198,9 +11198,9 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 + t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t72 - t73
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 - t72
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -11217,7 +11217,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
     t86 = t67 - t70
-    t87 = t73 + t72
+    t87 = t72 + t73
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -11318,10 +11318,10 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t179 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
     t180 = (t71 * t71) + t152
     t181 = t74 / t180
-    t182 = t69 * t163
-    t183 = t177 * t61
-    t184 = t66 * t174 + t171 * t68
-    t185 = t182 + t183 - t184
+    t182 = t66 * t174 + t171 * t68
+    t183 = t69 * t163
+    t184 = t177 * t61
+    t185 = t183 + t184 - t182
     t186 = ca.if_else(
         t179,
         -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
@@ -11373,10 +11373,10 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t226 = t69 * t225
     t227 = (t220 / t65) - t222 * t176
     t228 = t227 * t68
-    t229 = t69 * t217
-    t230 = t227 * t61
-    t231 = t66 * t225 + t223 * t68
-    t232 = t229 + t230 - t231
+    t229 = t66 * t225 + t223 * t68
+    t230 = t69 * t217
+    t231 = t227 * t61
+    t232 = t230 + t231 - t229
     t233 = ca.if_else(
         t179,
         -t232 * t154 - t155 * t218 - t155 * t224 - t155 * t226 - t155 * t228,
@@ -11424,10 +11424,10 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t269 = t69 * t268
     t270 = (t263 / t65) - t265 * t176
     t271 = t270 * t68
-    t272 = t69 * t261
-    t273 = t270 * t61
-    t274 = t66 * t268 + t266 * t68
-    t275 = t272 + t273 - t274
+    t272 = t66 * t268 + t266 * t68
+    t273 = t69 * t261
+    t274 = t270 * t61
+    t275 = t273 + t274 - t272
     t276 = ca.if_else(
         t179,
         -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
@@ -11475,10 +11475,10 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t312 = t69 * t311
     t313 = -t308 * t176
     t314 = t313 * t68
-    t315 = t69 * t304
-    t316 = t313 * t61
-    t317 = t66 * t311 + t309 * t68
-    t318 = t315 + t316 - t317
+    t315 = t66 * t311 + t309 * t68
+    t316 = t69 * t304
+    t317 = t313 * t61
+    t318 = t316 + t317 - t315
     t319 = ca.if_else(
         t179,
         -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
@@ -11576,7 +11576,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t409 = (t86 * t86) + t403
     t410 = t86 / t409
     t411 = t87 / t409
-    t412 = t69 * t163 + t177 * t61 + t184
+    t412 = t69 * t163 + t177 * t61 + t182
     t413 = ca.if_else(
         t408,
         ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
@@ -11586,7 +11586,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t415 = ca.if_else(t10, 0.0, t414)
     t416 = ca.if_else(t48, 0.0, t206 + t209 - t204)
     t417 = ca.if_else(t48, 0.0, t207 * t127 + t203 * t140 + t205 * t141 + t208 * t136)
-    t418 = t69 * t217 + t227 * t61 + t231
+    t418 = t69 * t217 + t227 * t61 + t229
     t419 = ca.if_else(
         t408,
         ((t69 * t87 * t225) / t405) + ((t227 * t87 * t68) / t405) - t418 * t406 - t407 * t218 - t407 * t224,
@@ -11596,7 +11596,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t421 = ca.if_else(t10, 0.0, t420)
     t422 = ca.if_else(t48, 0.0, t250 + t253 - t248)
     t423 = ca.if_else(t48, 0.0, t251 * t127 + t247 * t140 + t249 * t141 + t252 * t136)
-    t424 = t69 * t261 + t270 * t61 + t274
+    t424 = t69 * t261 + t270 * t61 + t272
     t425 = ca.if_else(
         t408,
         ((t69 * t87 * t268) / t405) + ((t270 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
@@ -11606,7 +11606,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t427 = ca.if_else(t10, 0.0, t426)
     t428 = ca.if_else(t48, 0.0, t294 + t297 - t292)
     t429 = ca.if_else(t48, 0.0, t295 * t127 + t291 * t140 + t293 * t141 + t296 * t136)
-    t430 = t69 * t304 + t313 * t61 + t317
+    t430 = t69 * t304 + t313 * t61 + t315
     t431 = ca.if_else(
         t408,
         ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
@@ -11834,9 +11834,9 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 + t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t72 - t73
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 - t72
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -11853,7 +11853,7 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
     t86 = t67 - t70
-    t87 = t73 + t72
+    t87 = t72 + t73
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -11979,9 +11979,9 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t69 = t63 / t65
     t70 = t69 * t68
     t71 = t67 + t70
-    t72 = t69 * t61
-    t73 = t66 * t68
-    t74 = t72 - t73
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 - t72
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
@@ -11998,7 +11998,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
     t86 = t67 - t70
-    t87 = t73 + t72
+    t87 = t72 + t73
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
@@ -12099,10 +12099,10 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t179 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
     t180 = (t71 * t71) + t152
     t181 = t74 / t180
-    t182 = t69 * t163
-    t183 = t177 * t61
-    t184 = t66 * t174 + t171 * t68
-    t185 = t182 + t183 - t184
+    t182 = t66 * t174 + t171 * t68
+    t183 = t69 * t163
+    t184 = t177 * t61
+    t185 = t183 + t184 - t182
     t186 = ca.if_else(
         t179,
         -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
@@ -12152,10 +12152,10 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t224 = t69 * t223
     t225 = -t220 * t176
     t226 = t225 * t68
-    t227 = t69 * t215
-    t228 = t225 * t61
-    t229 = t66 * t223 + t221 * t68
-    t230 = t227 + t228 - t229
+    t227 = t66 * t223 + t221 * t68
+    t228 = t69 * t215
+    t229 = t225 * t61
+    t230 = t228 + t229 - t227
     t231 = ca.if_else(
         t179,
         -t230 * t154 - t155 * t216 - t155 * t222 - t155 * t224 - t155 * t226,
@@ -12206,10 +12206,10 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t270 = t69 * t269
     t271 = (t264 / t65) - t266 * t176
     t272 = t271 * t68
-    t273 = t69 * t261
-    t274 = t271 * t61
-    t275 = t66 * t269 + t267 * t68
-    t276 = t273 + t274 - t275
+    t273 = t66 * t269 + t267 * t68
+    t274 = t69 * t261
+    t275 = t271 * t61
+    t276 = t274 + t275 - t273
     t277 = ca.if_else(
         t179,
         -t276 * t154 - t155 * t262 - t155 * t268 - t155 * t270 - t155 * t272,
@@ -12256,10 +12256,10 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t312 = t69 * t311
     t313 = (t306 / t65) - t308 * t176
     t314 = t313 * t68
-    t315 = t69 * t304
-    t316 = t313 * t61
-    t317 = t66 * t311 + t309 * t68
-    t318 = t315 + t316 - t317
+    t315 = t66 * t311 + t309 * t68
+    t316 = t69 * t304
+    t317 = t313 * t61
+    t318 = t316 + t317 - t315
     t319 = ca.if_else(
         t179,
         -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
@@ -12357,7 +12357,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t409 = (t86 * t86) + t403
     t410 = t86 / t409
     t411 = t87 / t409
-    t412 = t69 * t163 + t177 * t61 + t184
+    t412 = t69 * t163 + t177 * t61 + t182
     t413 = ca.if_else(
         t408,
         ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
@@ -12367,7 +12367,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t415 = ca.if_else(t10, 0.0, t414)
     t416 = ca.if_else(t48, 0.0, t205 + t208 - t203)
     t417 = ca.if_else(t48, 0.0, t206 * t127 + t207 * t136 + t202 * t140 + t204 * t141)
-    t418 = t69 * t215 + t225 * t61 + t229
+    t418 = t69 * t215 + t225 * t61 + t227
     t419 = ca.if_else(
         t408,
         ((t69 * t87 * t223) / t405) + ((t225 * t87 * t68) / t405) - t418 * t406 - t407 * t216 - t407 * t222,
@@ -12377,7 +12377,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t421 = ca.if_else(t10, 0.0, t420)
     t422 = ca.if_else(t48, 0.0, t250 + t253 - t248)
     t423 = ca.if_else(t48, 0.0, t251 * t127 + t252 * t136 + t247 * t140 + t249 * t141)
-    t424 = t69 * t261 + t271 * t61 + t275
+    t424 = t69 * t261 + t271 * t61 + t273
     t425 = ca.if_else(
         t408,
         ((t69 * t87 * t269) / t405) + ((t271 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t268,
@@ -12387,7 +12387,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t427 = ca.if_else(t10, 0.0, t426)
     t428 = ca.if_else(t48, 0.0, t294 + t297 - t292)
     t429 = ca.if_else(t48, 0.0, t295 * t127 + t296 * t136 + t291 * t140 + t293 * t141)
-    t430 = t69 * t304 + t313 * t61 + t317
+    t430 = t69 * t304 + t313 * t61 + t315
     t431 = ca.if_else(
         t408,
         ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,

@@ -1111,8 +1111,8 @@ def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t28 = t13 * t27
     t29 = 2.0 * t11
     t30 = t9 * t29
-    t31 = t13 * t29
-    t32 = t9 * t27
+    t31 = t9 * t27
+    t32 = t13 * t29
     t33 = t11 * t27
     t34 = 2.0 * t9
     t35 = t13 * t34
@@ -1194,11 +1194,11 @@ def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
             [
                 t23 - t22 - t26,
                 t28 + t30,
-                t31 - t32,
+                t32 - t31,
                 t28 - t30,
                 t23 + t26 - t22,
                 t33 + t35,
-                t32 + t31,
+                t31 + t32,
                 t33 - t35,
                 t22 + t23 - t24 - t25,
             ],
@@ -1636,11 +1636,11 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t19 = t13 * q_3 - t14 * q_0
     t20 = t11 * q_0 + t9 * q_3
     t21 = t13 * q_2 - t14 * q_1
-    t22 = 2.0 * q_1
-    t23 = t22 * q_3
-    t24 = 2.0 * q_0
-    t25 = t24 * q_2
-    t26 = t23 - t25
+    t22 = 2.0 * q_0
+    t23 = t22 * q_2
+    t24 = 2.0 * q_1
+    t25 = t24 * q_3
+    t26 = t25 - t23
     t27 = t8 * t8
     t28 = 1.0 / ca.sqrt(1.0 - t4 * t27)
     t29 = (0.5) * t27 * t28
@@ -1687,9 +1687,9 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t51 = 2.0 * t50
     t52 = t2 * t47
     t53 = t14 * t49 + t9 * t51 - 2.0 * t52 * t13 - t11 * t43
-    t54 = t22 * q_2
-    t55 = t24 * q_3
-    t56 = t55 + t54
+    t54 = t22 * q_3
+    t55 = t24 * q_2
+    t56 = t54 + t55
     t57 = 2.0 * t52
     t58 = t9 * t57 + t13 * t51 - t14 * t43 - t11 * t49
     t59 = q_1 * q_1
@@ -1732,14 +1732,14 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t96 = 2.0 * t94
     t97 = t9 * t96 + t13 * t93 - t14 * t88 - t11 * t91
     t98 = t11 * t96 + t90 * t65 - t14 * t93 - t13 * t88
-    t99 = t54 - t55
-    t100 = 2.0 * q_2
-    t101 = t100 * q_3
-    t102 = t24 * q_1
-    t103 = t102 + t101
+    t99 = t55 - t54
+    t100 = t22 * q_1
+    t101 = 2.0 * q_2
+    t102 = t101 * q_3
+    t103 = t100 + t102
     t104 = t60 + t63 - t59
-    t105 = t101 - t102
-    t106 = t25 + t23
+    t105 = t102 - t100
+    t106 = t23 + t25
     t107 = t61 + t62 - t59 - t60
     t108 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
     t109 = ca.if_else(t5, 0.0, t108)

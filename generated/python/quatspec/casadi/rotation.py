@@ -159,14 +159,14 @@ def rotate_with_jacobians(q, v, scalar_first=True):
     t13 = q_0 * q_0
     t14 = q_3 * q_3
     t15 = t13 - t14
-    t16 = t9 * q_2
-    t17 = t3
-    t18 = t17 * q_3
-    t19 = t9 * q_3
-    t20 = t17 * q_2
-    t21 = 2.0 * q_2
-    t22 = t21 * q_3
-    t23 = t17 * q_1
+    t16 = t3
+    t17 = t16 * q_3
+    t18 = t9 * q_2
+    t19 = t16 * q_2
+    t20 = t9 * q_3
+    t21 = t16 * q_1
+    t22 = 2.0 * q_2
+    t23 = t22 * q_3
     return (
         pack(
             kind,
@@ -183,13 +183,13 @@ def rotate_with_jacobians(q, v, scalar_first=True):
             (3, 3),
             [
                 t15 + t11 - t12,
-                t16 - t18,
-                t20 + t19,
-                t18 + t16,
+                t18 - t17,
+                t19 + t20,
+                t17 + t18,
                 t15 + t12 - t11,
-                t22 - t23,
-                t19 - t20,
-                t23 + t22,
+                t23 - t21,
+                t20 - t19,
+                t21 + t23,
                 t14 + t13 - t11 - t12,
             ],
         ),
@@ -318,20 +318,20 @@ def to_matrix(q, scalar_first=True):
     t2 = q_0 * q_0
     t3 = q_3 * q_3
     t4 = t2 - t3
-    t5 = 2.0 * q_1
-    t6 = t5 * q_2
-    t7 = 2.0 * q_0
-    t8 = t7 * q_3
-    t9 = t5 * q_3
-    t10 = t7 * q_2
-    t11 = 2.0 * q_2
-    t12 = t11 * q_3
-    t13 = t7 * q_1
+    t5 = 2.0 * q_0
+    t6 = t5 * q_3
+    t7 = 2.0 * q_1
+    t8 = t7 * q_2
+    t9 = t5 * q_2
+    t10 = t7 * q_3
+    t11 = t5 * q_1
+    t12 = 2.0 * q_2
+    t13 = t12 * q_3
     return (
         pack(
             kind,
             (3, 3),
-            [t0 + t4 - t1, t6 - t8, t10 + t9, t8 + t6, t1 + t4 - t0, t12 - t13, t9 - t10, t13 + t12, t2 + t3 - t0 - t1],
+            [t0 + t4 - t1, t8 - t6, t9 + t10, t6 + t8, t1 + t4 - t0, t13 - t11, t10 - t9, t11 + t13, t2 + t3 - t0 - t1],
         ),
     )[0]
 
@@ -360,62 +360,62 @@ def to_matrix_with_jacobians(q, scalar_first=True):
     t2 = q_0 * q_0
     t3 = q_3 * q_3
     t4 = t2 - t3
-    t5 = 2.0 * q_1
-    t6 = t5 * q_2
-    t7 = 2.0 * q_0
-    t8 = t7 * q_3
-    t9 = t5 * q_3
-    t10 = t7 * q_2
-    t11 = 2.0 * q_2
-    t12 = t11 * q_3
-    t13 = t7 * q_1
-    t14 = -t11
+    t5 = 2.0 * q_0
+    t6 = t5 * q_3
+    t7 = 2.0 * q_1
+    t8 = t7 * q_2
+    t9 = t5 * q_2
+    t10 = t7 * q_3
+    t11 = t5 * q_1
+    t12 = 2.0 * q_2
+    t13 = t12 * q_3
+    t14 = -t12
     t15 = 2.0 * q_3
-    t16 = -t7
-    t17 = -t5
+    t16 = -t5
+    t17 = -t7
     return (
         pack(
             kind,
             (3, 3),
-            [t0 + t4 - t1, t6 - t8, t10 + t9, t8 + t6, t1 + t4 - t0, t12 - t13, t9 - t10, t13 + t12, t2 + t3 - t0 - t1],
+            [t0 + t4 - t1, t8 - t6, t9 + t10, t6 + t8, t1 + t4 - t0, t13 - t11, t10 - t9, t11 + t13, t2 + t3 - t0 - t1],
         ),
         pack(
             kind,
             (9, 4),
             [
-                t7,
                 t5,
+                t7,
                 t14,
                 -t15,
                 -t15,
-                t11,
-                t5,
+                t12,
+                t7,
                 t16,
-                t11,
+                t12,
                 t15,
-                t7,
-                t5,
-                t15,
-                t11,
                 t5,
                 t7,
+                t15,
+                t12,
                 t7,
+                t5,
+                t5,
                 t17,
-                t11,
+                t12,
                 -t15,
                 t17,
                 t16,
                 t15,
-                t11,
+                t12,
                 t14,
                 t15,
                 t16,
-                t5,
-                t5,
                 t7,
+                t7,
+                t5,
                 t15,
-                t11,
-                t7,
+                t12,
+                t5,
                 t17,
                 t14,
                 t15,
