@@ -628,7 +628,8 @@ def waist(x):
     Jacobians are composed with dx/d(inputs) at the outputs (the chain rule, applied in
     another order).  Fewer directions where x has fewer components than the inputs it
     depends on: slerp's r = q1 (x) q0* has 4 and depends on 8, so the power r^t after it is
-    differentiated in 5 directions (r and t) instead of 9."""
+    differentiated in 5 directions (r and t) instead of 9.  A waist that depends on an
+    earlier one is composed with it at once (slerp_shortest's scalars a and b of r)."""
     y = let(x)
     if _ACTIVE:
         _ACTIVE[-1].waists.update(e for e in (y if isinstance(y, sp.MatrixBase) else [y]) if not e.is_Number)
@@ -647,26 +648,39 @@ def _differentiate(prog: Program) -> JacobianProgram:
     def total(expr):
         return chain_rule(expr, tangent, known)
 
-    def bound(sym, d):
+    def bound(sym, d, tag="d"):
         out = {}
         for j, v in d.items():
             if v.is_Atom:
                 out[j] = v
             else:
-                ds = sp.Symbol(f"{sym.name}_d{j}", real=True)
+                ds = sp.Symbol(f"{sym.name}_{tag}{j}", real=True)
                 bindings.append((ds, v))
                 out[j] = ds
+        return out
+
+    def composed(d):
+        """d in the input columns alone: an earlier waist's column through its own row."""
+        out: dict = {}
+        for j, v in d.items():
+            for i, u in through[j].items() if j in through else ((j, sp.Integer(1)),):
+                out[i] = out.get(i, sp.Integer(0)) + v * u
         return out
 
     for sym, expr in prog.bindings:
         known.add(sym)
         tangent[sym] = bound(sym, total(expr))
         if sym in prog.waists:
+            # a waist after another (slerp's a and b, scalars of r) is composed here, once,
+            # rather than once per output row that reads it
+            row = tangent[sym]
+            if any(j in through for j in row):
+                row = bound(sym, composed(row), "D")
             column = len(xs) + len(through)
-            through[column] = tangent[sym]
+            through[column] = row
             tangent[sym] = {column: sp.Integer(1)}
     rows = [total(e) for e in prog.outputs]
-    for column in sorted(through, reverse=True):  # a later waist may depend on an earlier one
+    for column in sorted(through, reverse=True):
         for r in rows:
             c = r.pop(column, None)
             if c is not None:

@@ -194,7 +194,7 @@ def log_vector(v, w):
     NaN w it is (w, w, w): the NaN reaches every component by itself, not as NaN * 0 (the
     closed form on its safe argument E1), which CasADi folds to 0 when it builds the graph.
     """
-    small, ratios, t2 = _log_series_domain(v, w)
+    small, ratios, t2, _ = _log_series_domain(v, w)
     series_side = horner(-t2, series(_atan_coeff, LOG_SERIES_T2)) * sp.Matrix(ratios)  # v atan(|v|/w)/|v|
     v_zero = all_zero(*v)
     zero = sp.And(v_zero, w >= 0)
@@ -227,12 +227,13 @@ def along(length, v_safe, s):
 
 def _log_series_domain(v, w):
     """Where the atan series applies (w > 0 and every |v_i| < w/40, tested as 40|v_i| < w so
-    that it does not underflow for subnormal w), and its variables v/w and |v/w|^2."""
+    that it does not underflow for subnormal w), its variables v/w and |v/w|^2, and w
+    there (1 elsewhere)."""
     small = sp.And(w > 0, *[sp.Abs(vi) / LOG_SERIES_RATIO < w for vi in v])
     w_safe = let(guard(w, small, 1))
     ratios = [let(vi / w_safe) for vi in v]  # named, so SymPy cannot fold them into v^2/w^2
     t2 = let(sum((r**2 for r in ratios), sp.Integer(0)))  # scaled: no underflow for tiny w
-    return small, ratios, t2
+    return small, ratios, t2, w_safe
 
 
 def log_norm(q):
@@ -280,6 +281,24 @@ def finite_nonzero(q):
     return sp.And(*[finite(x) for x in q], sp.Not(all_zero(*q)))
 
 
+def _polar_power(q, t):
+    """The parts of q^t = |q|^t (cos t theta, u sin t theta) (seed eq. 12) that
+    :func:`power_general` and :func:`power_coefficients` share, in this order of naming."""
+    w, v = q[0], sp.Matrix(q[1:])
+    # series side: theta = |v/w| g with g = atan(|v/w|)/|v/w|, as functions of |v/w|^2 only
+    small, ratios, t2, w_small = _log_series_domain(v, w)
+    g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
+    y = let(t**2 * g**2 * t2)  # (t theta)^2
+    sinc, cos_small = _sinc_cos_of_square(y)
+    # closed form: theta = atan2(|v|, w), u = v/|v| (as log_vector)
+    zero = all_zero(*v)
+    v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(zero)))
+    # v = 0 off the series side: the negative real axis (pi, about x, as log) or w = 0, tiny w
+    theta = let(where(zero, where(w < 0, sp.pi, 0), angle(s / c, w), why="v = 0: a real q"))
+    cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
+    return small, ratios, w_small, g, sinc, v_safe, s, c, theta, cos_part
+
+
 def power_general(q, t):
     """q^t = exp(t log q) (seed eq. 12) in polar form |q|^t (cos t theta, u sin t theta).
 
@@ -290,18 +309,7 @@ def power_general(q, t):
     ln|q| exists, and q = 0, infinite or NaN components get it explicitly.
     """
     q = let(q)
-    w, v = q[0], sp.Matrix(q[1:])
-    # series side: theta = |v/w| g with g = atan(|v/w|)/|v/w|, as functions of |v/w|^2 only
-    small, ratios, t2 = _log_series_domain(v, w)
-    g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
-    y = let(t**2 * g**2 * t2)  # (t theta)^2
-    sinc, cos_small = _sinc_cos_of_square(y)
-    # closed form: theta = atan2(|v|, w), u = v/|v| (as log_vector)
-    zero = all_zero(*v)
-    v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(zero)))
-    # v = 0 off the series side: the negative real axis (pi, about x, as log) or w = 0, tiny w
-    theta = let(where(zero, where(w < 0, sp.pi, 0), angle(s / c, w), why="v = 0: a real q"))
-    cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
+    small, ratios, _, g, sinc, v_safe, s, _, theta, cos_part = _polar_power(q, t)
     vec = where(small, (t * g * sinc) * sp.Matrix(ratios), along(sp.sin(t * theta), v_safe, s))
     mag = let(exp_of(t * log_norm(q)))
     general = let(mag * quat(cos_part, vec))
@@ -309,6 +317,17 @@ def power_general(q, t):
         return general  # q finite and nonzero there (log_norm's range assumption)
     q0 = sp.And(sp.Eq(t, 0), sp.Not(finite_nonzero(q)))
     return let(where(q0, quat(1, sp.zeros(3, 1)), general, why="q^0 = 1 where ln|q| does not exist"))
+
+
+def power_coefficients(q, t):
+    """(|q|^t, cos t theta, sin(t theta)/|v|) for q = (w, v) off the negative real axis,
+    where q^t = |q|^t (cos t theta, v sin(t theta)/|v|) (seed eq. 12).  The last is
+    t g sinc(t theta) / w on the series side (w > 0 dominates v), exact as v -> 0 where it
+    tends to t / w; elsewhere sin(t theta) / |v|, |v| = s / c as :func:`scaled_vector`."""
+    q = let(q)
+    small, _, w_small, g, sinc, _, s, c, theta, cos_part = _polar_power(q, t)
+    k = where(small, (t * g * sinc) / w_small, sp.sin(t * theta) * c / s)
+    return let(exp_of(t * log_norm(q))), let(cos_part), let(k)
 
 
 def exp_general(q):

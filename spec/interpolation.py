@@ -4,8 +4,8 @@ import math
 
 import sympy as sp
 
-from .core import Norm, Q, S, all_zero, conj, dot, hamilton, let, op, waist, where
-from .functions import near_sign_change, power_general
+from .core import Norm, Q, S, all_zero, conj, current_build, dot, hamilton, let, op, waist, where
+from .functions import near_sign_change, power_coefficients, power_general
 from .lie import exp_half, log_unit
 
 
@@ -75,7 +75,26 @@ def slerp(q0, q1, t):
 )
 def slerp_shortest(q0, q1, t):
     q1s = let(where(dot(q0, q1) < 0, -q1, q1, why="q1 in the other hemisphere: the short way"))
-    return _slerp(q0, q1s, t)
+    if current_build().range == "full":
+        return _slerp(q0, q1s, t)
+    return _slerp_two_terms(q0, q1s, t)
+
+
+def _slerp_two_terms(q0, q1, t):
+    """Seed eq. 21 as a q0 + b q1 (the form Eigen and Shoemake write), exact for any q0, q1
+    whose r = q1 (x) q0* is off the negative real axis, which the short way never meets.
+
+    r^t = |r|^t (cos t theta, k v) with k = sin(t theta)/|v| (spec.functions.power_coefficients),
+    and (0, v) (x) q0 = (r - w) (x) q0 = |q0|^2 q1 - w q0, since r (x) q0 = q1 |q0|^2.  So
+    r^t (x) q0 = a q0 + b q1 with a = |r|^t (cos t theta - k w) and b = |r|^t k |q0|^2:
+    two scalars instead of a second Hamilton product, and the Jacobians are rank-two updates
+    (a, b are waists: each is differentiated once, not once per output).  The ordinary build
+    only: |q0|^2 is in range there (the full build keeps r^t (x) q0)."""
+    r = waist(hamilton(q1, conj(q0)))
+    mag, cos_part, k = power_coefficients(r, t)
+    a = waist(mag * (cos_part - k * r[0]))
+    b = waist(mag * k * dot(q0, q0))
+    return a * q0 + b * q1
 
 
 def _slerp_shortest_tangent(q0, q1, t):

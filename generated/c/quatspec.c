@@ -33007,7 +33007,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
 #endif
 }
 
-/* spec entry: slerp_shortest (value); 271 operations */
+/* spec entry: slerp_shortest (value); 251 operations */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -33018,7 +33018,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     const double q1_1 = q1[1];
     const double q1_2 = q1[2];
     const double q1_3 = q1[3];
-    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 1.157920892373162e+77) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
+    if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
         qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
@@ -33059,91 +33059,80 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     const double t24 = t20*t;
     const double t25 = (((fabs(t24) < 9.5367431640625e-07)) ? (t24*(t24*(t24*((0.041666666666666664)*t24 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t24)));
     const int t26 = ((t7 > 0.0) && (t7 > 40.0*fabs(t10)) && (t7 > 40.0*fabs(t13)) && (t7 > 40.0*fabs(t16)));
-    double t27, t28, t29, t30;
+    double t27, t28;
     if (t26) {
-        const double t31 = t7;
-        const double t32 = (t10/t31);
-        const double t33 = (t13/t31);
-        const double t34 = (t16/t31);
-        const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
-        const double t36 = 1.0 - t35*(0.3333333333333333 - t35*(0.2 - t35*(0.14285714285714285 - t35*(0.1111111111111111 - t35*(0.09090909090909091 - t35*(0.07692307692307693 - 0.06666666666666667*t35))))));
-        const double t37 = t35*(t36*t36)*(t*t);
-        const int t38 = (t37 < 0.1);
-        double t39;
+        const double t29 = t7;
+        const double t30 = (t10/t29);
+        const double t31 = (t13/t29);
+        const double t32 = (t16/t29);
+        const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
+        const double t34 = 1.0 - t33*(0.3333333333333333 - t33*(0.2 - t33*(0.14285714285714285 - t33*(0.1111111111111111 - t33*(0.09090909090909091 - t33*(0.07692307692307693 - 0.06666666666666667*t33))))));
+        const double t35 = t33*(t34*t34)*(t*t);
+        const int t36 = (t35 < 0.1);
+        double t37;
         /* small angle: series, exact at 0 */
-        if (t38) {
-            const double t40 = 1.0 - t37*(0.16666666666666666 - t37*(0.008333333333333333 - t37*(0.0001984126984126984 - t37*(2.7557319223985893e-06 - t37*(2.505210838544172e-08 - t37*(1.6059043836821613e-10 - 7.647163731819816e-13*t37))))));
-            t27 = qs__sqrt(1.0 - t37*(t40*t40));
-            t39 = t40;
+        if (t36) {
+            const double t38 = 1.0 - t35*(0.16666666666666666 - t35*(0.008333333333333333 - t35*(0.0001984126984126984 - t35*(2.7557319223985893e-06 - t35*(2.505210838544172e-08 - t35*(1.6059043836821613e-10 - 7.647163731819816e-13*t35))))));
+            t27 = qs__sqrt(1.0 - t35*(t38*t38));
+            t37 = t38;
         } else {
-            const double t41 = t37;
-            const double t42 = qs__sqrt(t41);
-            t27 = cos(t42);
-            t39 = (sin(t42)/t42);
+            const double t39 = t35;
+            const double t40 = qs__sqrt(t39);
+            t27 = cos(t40);
+            t37 = (sin(t40)/t40);
         }
-        const double t43 = t36*t39*t;
-        t28 = t34*t43;
-        t29 = t32*t43;
-        t30 = t33*t43;
+        t28 = ((t34*t37*t)/t29);
     } else {
-        const int t44 = ((t10 == 0.0) && (t13 == 0.0) && (t16 == 0.0));
-        const double t45 = ((t44) ? (1.0) : (t10));
-        const double t46 = ((t44) ? (0.0) : (t13));
-        const double t47 = ((t44) ? (0.0) : (t16));
-        const double t48 = (t45*t45) + (t46*t46) + (t47*t47);
-        if (!((t48 >= 8.636168555094445e-78) && (t48 <= 1.157920892373162e+77))) {
+        const int t41 = ((t10 == 0.0) && (t13 == 0.0) && (t16 == 0.0));
+        const double t42 = ((t41) ? (1.0) : (t10));
+        const double t43 = ((t41) ? (0.0) : (t13));
+        const double t44 = ((t41) ? (0.0) : (t16));
+        const double t45 = (t42*t42) + (t43*t43) + (t44*t44);
+        if (!((t45 >= 8.636168555094445e-78) && (t45 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const double t49 = qs__sqrt(t48);
-        double t50;
+        const double t46 = qs__sqrt(t45);
+        double t47;
         /* v = 0: a real q */
-        if (t44) {
-            t50 = (((t7 < 0.0)) ? (3.141592653589793) : (0.0));
+        if (t41) {
+            t47 = (((t7 < 0.0)) ? (3.141592653589793) : (0.0));
         } else {
-            const int t51 = (t49 <= fabs(t7));
-            if (t51) {
-                const double t52 = (((t7 == 0.0)) ? (1.0) : (t7));
-                const double t53 = atan((t49/t52));
+            const int t48 = (t46 <= fabs(t7));
+            if (t48) {
+                const double t49 = (((t7 == 0.0)) ? (1.0) : (t7));
+                const double t50 = atan((t46/t49));
                 /* x < 0: the angle beyond pi/2 */
                 if ((t7 >= 0.0)) {
-                    t50 = t53;
+                    t47 = t50;
                 } else {
-                    const double t54 = t53 + 1.2246467991473532e-16;
-                    t50 = t54 + 3.141592653589793;
+                    const double t51 = t50 + 1.2246467991473532e-16;
+                    t47 = t51 + 3.141592653589793;
                 }
             } else {
-                const double t55 = t49;
-                const double t56 = 6.123233995736766e-17 - atan((t7/t55));
-                t50 = t56 + 1.5707963267948966;
+                const double t52 = t46;
+                const double t53 = 6.123233995736766e-17 - atan((t7/t52));
+                t47 = t53 + 1.5707963267948966;
             }
         }
-        const double t57 = t50*t;
-        t27 = cos(t57);
-        const double t58 = (sin(t57)/t49);
-        t28 = t47*t58;
-        t29 = t45*t58;
-        t30 = t46*t58;
+        const double t54 = t47*t;
+        t27 = cos(t54);
+        t28 = (sin(t54)/t46);
     }
-    const double t59 = t25*t27;
-    const double t60 = t25*t28;
-    const double t61 = t59*q0_0 - t60*q0_3;
-    const double t62 = t25*t29;
-    const double t63 = t25*t30;
-    const double t64 = t62*q0_1 + t63*q0_2;
-    const double t65 = t59*q0_1 - t60*q0_2;
-    const double t66 = t62*q0_0 + t63*q0_3;
-    const double t67 = t59*q0_2 + t60*q0_1;
-    const double t68 = t62*q0_3 - t63*q0_0;
-    const double t69 = t59*q0_3 + t60*q0_0;
-    const double t70 = t62*q0_2 - t63*q0_1;
-    out[0] = t61 - t64;
-    out[1] = t65 + t66;
-    out[2] = t67 - t68;
-    out[3] = t69 + t70;
+    const double t55 = t25*(t27 - t7*t28);
+    const double t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+    if (!((t56 <= 1.157920892373162e+77))) {
+        qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+        return;
+    }
+    const double t57 = t25*t28*t56;
+    out[0] = t1*t57 + t55*q0_0;
+    out[1] = t4*t57 + t55*q0_1;
+    out[2] = t5*t57 + t55*q0_2;
+    out[3] = t2*t57 + t55*q0_3;
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 1224 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 942 operations */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -33155,7 +33144,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double q1_2 = q1[2];
     const double q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_t == NULL) {
-        if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 1.157920892373162e+77) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
+        if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
@@ -33196,91 +33185,80 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t24 = t20*t;
         const double t25 = (((fabs(t24) < 9.5367431640625e-07)) ? (t24*(t24*(t24*((0.041666666666666664)*t24 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t24)));
         const int t26 = ((t7 > 0.0) && (t7 > 40.0*fabs(t10)) && (t7 > 40.0*fabs(t13)) && (t7 > 40.0*fabs(t16)));
-        double t27, t28, t29, t30;
+        double t27, t28;
         if (t26) {
-            const double t31 = t7;
-            const double t32 = (t10/t31);
-            const double t33 = (t13/t31);
-            const double t34 = (t16/t31);
-            const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
-            const double t36 = 1.0 - t35*(0.3333333333333333 - t35*(0.2 - t35*(0.14285714285714285 - t35*(0.1111111111111111 - t35*(0.09090909090909091 - t35*(0.07692307692307693 - 0.06666666666666667*t35))))));
-            const double t37 = t35*(t36*t36)*(t*t);
-            const int t38 = (t37 < 0.1);
-            double t39;
+            const double t29 = t7;
+            const double t30 = (t10/t29);
+            const double t31 = (t13/t29);
+            const double t32 = (t16/t29);
+            const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
+            const double t34 = 1.0 - t33*(0.3333333333333333 - t33*(0.2 - t33*(0.14285714285714285 - t33*(0.1111111111111111 - t33*(0.09090909090909091 - t33*(0.07692307692307693 - 0.06666666666666667*t33))))));
+            const double t35 = t33*(t34*t34)*(t*t);
+            const int t36 = (t35 < 0.1);
+            double t37;
             /* small angle: series, exact at 0 */
-            if (t38) {
-                const double t40 = 1.0 - t37*(0.16666666666666666 - t37*(0.008333333333333333 - t37*(0.0001984126984126984 - t37*(2.7557319223985893e-06 - t37*(2.505210838544172e-08 - t37*(1.6059043836821613e-10 - 7.647163731819816e-13*t37))))));
-                t27 = qs__sqrt(1.0 - t37*(t40*t40));
-                t39 = t40;
+            if (t36) {
+                const double t38 = 1.0 - t35*(0.16666666666666666 - t35*(0.008333333333333333 - t35*(0.0001984126984126984 - t35*(2.7557319223985893e-06 - t35*(2.505210838544172e-08 - t35*(1.6059043836821613e-10 - 7.647163731819816e-13*t35))))));
+                t27 = qs__sqrt(1.0 - t35*(t38*t38));
+                t37 = t38;
             } else {
-                const double t41 = t37;
-                const double t42 = qs__sqrt(t41);
-                t27 = cos(t42);
-                t39 = (sin(t42)/t42);
+                const double t39 = t35;
+                const double t40 = qs__sqrt(t39);
+                t27 = cos(t40);
+                t37 = (sin(t40)/t40);
             }
-            const double t43 = t36*t39*t;
-            t28 = t34*t43;
-            t29 = t32*t43;
-            t30 = t33*t43;
+            t28 = ((t34*t37*t)/t29);
         } else {
-            const int t44 = ((t10 == 0.0) && (t13 == 0.0) && (t16 == 0.0));
-            const double t45 = ((t44) ? (1.0) : (t10));
-            const double t46 = ((t44) ? (0.0) : (t13));
-            const double t47 = ((t44) ? (0.0) : (t16));
-            const double t48 = (t45*t45) + (t46*t46) + (t47*t47);
-            if (!((t48 >= 8.636168555094445e-78) && (t48 <= 1.157920892373162e+77))) {
+            const int t41 = ((t10 == 0.0) && (t13 == 0.0) && (t16 == 0.0));
+            const double t42 = ((t41) ? (1.0) : (t10));
+            const double t43 = ((t41) ? (0.0) : (t13));
+            const double t44 = ((t41) ? (0.0) : (t16));
+            const double t45 = (t42*t42) + (t43*t43) + (t44*t44);
+            if (!((t45 >= 8.636168555094445e-78) && (t45 <= 1.157920892373162e+77))) {
                 qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
                 return;
             }
-            const double t49 = qs__sqrt(t48);
-            double t50;
+            const double t46 = qs__sqrt(t45);
+            double t47;
             /* v = 0: a real q */
-            if (t44) {
-                t50 = (((t7 < 0.0)) ? (3.141592653589793) : (0.0));
+            if (t41) {
+                t47 = (((t7 < 0.0)) ? (3.141592653589793) : (0.0));
             } else {
-                const int t51 = (t49 <= fabs(t7));
-                if (t51) {
-                    const double t52 = (((t7 == 0.0)) ? (1.0) : (t7));
-                    const double t53 = atan((t49/t52));
+                const int t48 = (t46 <= fabs(t7));
+                if (t48) {
+                    const double t49 = (((t7 == 0.0)) ? (1.0) : (t7));
+                    const double t50 = atan((t46/t49));
                     /* x < 0: the angle beyond pi/2 */
                     if ((t7 >= 0.0)) {
-                        t50 = t53;
+                        t47 = t50;
                     } else {
-                        const double t54 = t53 + 1.2246467991473532e-16;
-                        t50 = t54 + 3.141592653589793;
+                        const double t51 = t50 + 1.2246467991473532e-16;
+                        t47 = t51 + 3.141592653589793;
                     }
                 } else {
-                    const double t55 = t49;
-                    const double t56 = 6.123233995736766e-17 - atan((t7/t55));
-                    t50 = t56 + 1.5707963267948966;
+                    const double t52 = t46;
+                    const double t53 = 6.123233995736766e-17 - atan((t7/t52));
+                    t47 = t53 + 1.5707963267948966;
                 }
             }
-            const double t57 = t50*t;
-            t27 = cos(t57);
-            const double t58 = (sin(t57)/t49);
-            t28 = t47*t58;
-            t29 = t45*t58;
-            t30 = t46*t58;
+            const double t54 = t47*t;
+            t27 = cos(t54);
+            t28 = (sin(t54)/t46);
         }
-        const double t59 = t25*t27;
-        const double t60 = t25*t28;
-        const double t61 = t59*q0_0 - t60*q0_3;
-        const double t62 = t25*t29;
-        const double t63 = t25*t30;
-        const double t64 = t62*q0_1 + t63*q0_2;
-        const double t65 = t59*q0_1 - t60*q0_2;
-        const double t66 = t62*q0_0 + t63*q0_3;
-        const double t67 = t59*q0_2 + t60*q0_1;
-        const double t68 = t62*q0_3 - t63*q0_0;
-        const double t69 = t59*q0_3 + t60*q0_0;
-        const double t70 = t62*q0_2 - t63*q0_1;
-        out[0] = t61 - t64;
-        out[1] = t65 + t66;
-        out[2] = t67 - t68;
-        out[3] = t69 + t70;
+        const double t55 = t25*(t27 - t7*t28);
+        const double t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+        if (!((t56 <= 1.157920892373162e+77))) {
+            qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+            return;
+        }
+        const double t57 = t25*t28*t56;
+        out[0] = t1*t57 + t55*q0_0;
+        out[1] = t4*t57 + t55*q0_1;
+        out[2] = t5*t57 + t55*q0_2;
+        out[3] = t2*t57 + t55*q0_3;
         return;
     }
-    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 1.157920892373162e+77) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
+    if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
         qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
@@ -33309,548 +33287,443 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     }
     const int t19 = ((t18 > 0.5) && (t18 < 2.0));
     const int t26 = ((t7 > 0.0) && (t7 > 40.0*fabs(t10)) && (t7 > 40.0*fabs(t13)) && (t7 > 40.0*fabs(t16)));
-    const double t71 = 2.0*t7;
-    const double t72 = 2.0*t10;
-    const double t73 = 2.0*t13;
-    const double t74 = 2.0*t16;
-    double t20, t75, t76, t77, t78;
+    double t27, t28, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67;
+    if (t26) {
+        const double t29 = t7;
+        const double t30 = (t10/t29);
+        const double t31 = (t13/t29);
+        const double t32 = (t16/t29);
+        const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
+        const double t34 = 1.0 - t33*(0.3333333333333333 - t33*(0.2 - t33*(0.14285714285714285 - t33*(0.1111111111111111 - t33*(0.09090909090909091 - t33*(0.07692307692307693 - 0.06666666666666667*t33))))));
+        const double t35 = t33*(t34*t34)*(t*t);
+        const int t36 = (t35 < 0.1);
+        const double t68 = (t34*t34);
+        const double t69 = (t*t);
+        const double t70 = t68*t69;
+        const double t71 = 2.0*t33;
+        const double t72 = t34*t71*t69;
+        const double t73 = 2.0*t30;
+        const double t74 = 2.0*t31;
+        const double t75 = 2.0*t32;
+        const double t76 = (1.0/t29/t29);
+        const double t77 = -t10*t76;
+        const double t78 = -t13*t76;
+        const double t79 = -t16*t76;
+        const double t80 = t77*t73 + t78*t74 + t79*t75;
+        const double t81 = t33*(0.07692307692307693 - 0.06666666666666667*t33);
+        const double t82 = t33*(0.09090909090909091 - t81);
+        const double t83 = t33*(0.1111111111111111 - t82);
+        const double t84 = t33*(0.14285714285714285 - t83);
+        const double t85 = t33*(0.2 - t84) - t33*(t84 - t33*(t83 - t33*(t82 - t33*(t81 - t33*((0.13333333333333333)*t33 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        const double t86 = t80*t85;
+        const double t87 = t80*t70 + t86*t72;
+        const double t88 = (t34/t29);
+        const double t89 = t88*t;
+        const double t90 = (1.0/t29);
+        const double t91 = t90*t73;
+        const double t92 = t91*t85;
+        const double t93 = t91*t70 + t92*t72;
+        const double t94 = t90;
+        const double t95 = t94*t74;
+        const double t96 = t95*t85;
+        const double t97 = t95*t70 + t96*t72;
+        const double t98 = t94;
+        const double t99 = t98*t75;
+        const double t100 = t99*t85;
+        const double t101 = t99*t70 + t100*t72;
+        const double t102 = t68*t71*t;
+        double t37, t103, t104, t105, t106, t107;
+        /* small angle: series, exact at 0 */
+        if (t36) {
+            const double t38 = 1.0 - t35*(0.16666666666666666 - t35*(0.008333333333333333 - t35*(0.0001984126984126984 - t35*(2.7557319223985893e-06 - t35*(2.505210838544172e-08 - t35*(1.6059043836821613e-10 - 7.647163731819816e-13*t35))))));
+            t27 = qs__sqrt(1.0 - t35*(t38*t38));
+            t37 = t38;
+            const double t108 = (t38*t38);
+            const double t109 = (1.0/qs__sqrt(1.0 - t35*t108));
+            const double t110 = (0.5)*t108*t109;
+            const double t111 = t35*t38*t109;
+            const double t112 = t35*(1.6059043836821613e-10 - 7.647163731819816e-13*t35);
+            const double t113 = t35*(2.505210838544172e-08 - t112);
+            const double t114 = t35*(2.7557319223985893e-06 - t113);
+            const double t115 = t35*(0.0001984126984126984 - t114);
+            const double t116 = t35*(0.008333333333333333 - t115) - t35*(t115 - t35*(t114 - t35*(t113 - t35*(t112 - t35*((1.5294327463639633e-12)*t35 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+            const double t117 = t87*t116;
+            t58 = -t87*t110 - t117*t111;
+            t103 = t117;
+            const double t118 = t93*t116;
+            t60 = -t93*t110 - t118*t111;
+            t104 = t118;
+            const double t119 = t97*t116;
+            t62 = -t97*t110 - t119*t111;
+            t105 = t119;
+            const double t120 = t101*t116;
+            t64 = -t101*t110 - t120*t111;
+            t106 = t120;
+            const double t121 = t102*t116;
+            t66 = -t102*t110 - t121*t111;
+            t107 = t121;
+        } else {
+            const double t39 = t35;
+            const double t40 = qs__sqrt(t39);
+            t27 = cos(t40);
+            t37 = (sin(t40)/t40);
+            const double t122 = sin(t40);
+            const double t123 = (0.5)/qs__sqrt(t39);
+            const double t124 = t87;
+            const double t125 = t124*t123;
+            t58 = -t125*t122;
+            const double t126 = (cos(t40)/t40) + ((-t122)/t40/t40);
+            t103 = t125*t126;
+            const double t127 = t93;
+            const double t128 = t127*t123;
+            t60 = -t128*t122;
+            t104 = t128*t126;
+            const double t129 = t97;
+            const double t130 = t129*t123;
+            t62 = -t130*t122;
+            t105 = t130*t126;
+            const double t131 = t101;
+            const double t132 = t131*t123;
+            t64 = -t132*t122;
+            t106 = t132*t126;
+            const double t133 = t102;
+            const double t134 = t133*t123;
+            t66 = -t134*t122;
+            t107 = t134*t126;
+        }
+        t28 = ((t34*t37*t)/t29);
+        const double t135 = t37*t;
+        const double t136 = (t135/t29);
+        t59 = t86*t136 + t103*t89 - t34*t76*t135;
+        t61 = t92*t136 + t104*t89;
+        t63 = t96*t136 + t105*t89;
+        t65 = t100*t136 + t106*t89;
+        t67 = t37*t88 + t107*t89;
+    } else {
+        const int t41 = ((t10 == 0.0) && (t13 == 0.0) && (t16 == 0.0));
+        const double t42 = ((t41) ? (1.0) : (t10));
+        const double t43 = ((t41) ? (0.0) : (t13));
+        const double t44 = ((t41) ? (0.0) : (t16));
+        const double t45 = (t42*t42) + (t43*t43) + (t44*t44);
+        if (!((t45 >= 8.636168555094445e-78) && (t45 <= 1.157920892373162e+77))) {
+            qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
+            return;
+        }
+        const double t46 = qs__sqrt(t45);
+        const double t137 = (t46*t46);
+        const double t138 = (0.5)/qs__sqrt(t45);
+        const double t139 = ((t41) ? (0.0) : (1.0));
+        const double t140 = t139;
+        const double t141 = 2.0*t42*t140;
+        const double t142 = t141*t138;
+        const double t143 = t140;
+        const double t144 = 2.0*t43*t143;
+        const double t145 = t144*t138;
+        const double t146 = t143;
+        const double t147 = 2.0*t44*t146;
+        const double t148 = t147*t138;
+        double t47, t149, t150, t151, t152;
+        /* v = 0: a real q */
+        if (t41) {
+            t47 = (((t7 < 0.0)) ? (3.141592653589793) : (0.0));
+            t149 = 0.0;
+            t150 = 0.0;
+            t151 = 0.0;
+            t152 = 0.0;
+        } else {
+            const int t48 = (t46 <= fabs(t7));
+            if (t48) {
+                const double t49 = (((t7 == 0.0)) ? (1.0) : (t7));
+                const double t50 = atan((t46/t49));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t7 >= 0.0)) {
+                    t47 = t50;
+                } else {
+                    const double t51 = t50 + 1.2246467991473532e-16;
+                    t47 = t51 + 3.141592653589793;
+                }
+                const double t153 = 1.0 + (t137/t49/t49);
+                const double t154 = (((t7 == 0.0)) ? (0.0) : (1.0));
+                t149 = ((-t46*t154)/t153/t49/t49);
+                const double t155 = (1.0/t153/t49);
+                t150 = t142*t155;
+                t151 = t145*t155;
+                t152 = t148*t155;
+            } else {
+                const double t52 = t46;
+                const double t53 = 6.123233995736766e-17 - atan((t7/t52));
+                t47 = t53 + 1.5707963267948966;
+                const double t156 = ((t7*t7)/t52/t52) + 1.0;
+                t149 = ((-1.0)/t156/t52);
+                const double t157 = (t7/t156/t52/t52);
+                const double t158 = t142;
+                t150 = t158*t157;
+                const double t159 = t145;
+                t151 = t159*t157;
+                const double t160 = t148;
+                t152 = t160*t157;
+            }
+        }
+        const double t54 = t47*t;
+        t27 = cos(t54);
+        t28 = (sin(t54)/t46);
+        const double t161 = sin(t54);
+        const double t162 = t161*t;
+        t58 = -t149*t162;
+        const double t163 = (cos(t54)/t46);
+        const double t164 = t163*t;
+        t59 = t149*t164;
+        t60 = -t150*t162;
+        const double t165 = (t161/t137);
+        t61 = t150*t164 - t142*t165;
+        t62 = -t151*t162;
+        t63 = t151*t164 - t145*t165;
+        t64 = -t152*t162;
+        t65 = t152*t164 - t148*t165;
+        t66 = -t47*t161;
+        t67 = t47*t163;
+    }
+    const double t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+    if (!((t56 <= 1.157920892373162e+77))) {
+        qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
+        return;
+    }
+    const double t168 = t27 - t7*t28;
+    const double t169 = 2.0*t7;
+    const double t170 = 2.0*t10;
+    const double t171 = 2.0*t13;
+    const double t172 = 2.0*t16;
+    double t20, t173, t174, t175, t176;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t19) {
         const double t21 = t17 + (t7 - 1.0)*(t7 + 1.0);
         const double t22 = (((fabs(t21) < 9.5367431640625e-07)) ? (t21*(1.0 - t21*(0.5 - t21*(0.3333333333333333 - t21*(0.25 - 0.2*t21))))) : (log1p(t21)));
         t20 = (0.5)*t22;
-        const int t79 = (fabs(t21) < 9.5367431640625e-07);
-        const double t80 = t71;
-        const double t81 = t72;
-        const double t82 = t73;
-        const double t83 = t74;
-        if (t79) {
-            const double t84 = t21*(0.25 - 0.2*t21);
-            const double t85 = t21*(0.3333333333333333 - t84);
-            const double t86 = (0.5)*t21;
-            const double t87 = t86*(t85 - t21*(t84 - t21*((0.4)*t21 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t86*(0.5 - t85);
-            t75 = t80*t87;
-            t76 = t81*t87;
-            t77 = t82*t87;
-            t78 = t83*t87;
+        const int t177 = (fabs(t21) < 9.5367431640625e-07);
+        const double t178 = t169;
+        const double t179 = t170;
+        const double t180 = t171;
+        const double t181 = t172;
+        if (t177) {
+            const double t182 = t21*(0.25 - 0.2*t21);
+            const double t183 = t21*(0.3333333333333333 - t182);
+            const double t184 = (0.5)*t21;
+            const double t185 = t184*(t183 - t21*(t182 - t21*((0.4)*t21 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t184*(0.5 - t183);
+            t173 = t178*t185;
+            t174 = t179*t185;
+            t175 = t180*t185;
+            t176 = t181*t185;
         } else {
-            const double t88 = ((0.5)/(t21 + 1.0));
-            t75 = t80*t88;
-            t76 = t81*t88;
-            t77 = t82*t88;
-            t78 = t83*t88;
+            const double t186 = ((0.5)/(t21 + 1.0));
+            t173 = t178*t186;
+            t174 = t179*t186;
+            t175 = t180*t186;
+            t176 = t181*t186;
         }
     } else {
         const double t23 = t18;
         t20 = (0.5)*log(t23);
-        const double t89 = ((0.5)/t23);
-        const double t90 = t71;
-        const double t91 = t90;
-        t75 = t91*t89;
-        const double t92 = t72;
-        const double t93 = t92;
-        t76 = t93*t89;
-        const double t94 = t73;
-        const double t95 = t94;
-        t77 = t95*t89;
-        const double t96 = t74;
-        const double t97 = t96;
-        t78 = t97*t89;
+        const double t187 = ((0.5)/t23);
+        const double t188 = t169;
+        const double t189 = t188;
+        t173 = t189*t187;
+        const double t190 = t170;
+        const double t191 = t190;
+        t174 = t191*t187;
+        const double t192 = t171;
+        const double t193 = t192;
+        t175 = t193*t187;
+        const double t194 = t172;
+        const double t195 = t194;
+        t176 = t195*t187;
     }
     const double t24 = t20*t;
     const double t25 = (((fabs(t24) < 9.5367431640625e-07)) ? (t24*(t24*(t24*((0.041666666666666664)*t24 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t24)));
-    const int t98 = (fabs(t24) < 9.5367431640625e-07);
-    const double t99 = t75*t;
-    const double t100 = t76*t;
-    const double t101 = t77*t;
-    const double t102 = t78*t;
-    double t103, t104, t105, t106, t107;
-    if (t98) {
-        const double t108 = t24*((0.041666666666666664)*t24 + 0.16666666666666666) + 0.5;
-        const double t109 = t24*t108 + t24*(t24*((0.08333333333333333)*t24 + 0.16666666666666666) + t108) + 1.0;
-        t103 = t99*t109;
-        t104 = t100*t109;
-        t105 = t101*t109;
-        t106 = t102*t109;
-        t107 = t20*t109;
+    const double t55 = t25*(t27 - t7*t28);
+    const double t57 = t25*t28*t56;
+    const double t196 = t7*t25;
+    const double t197 = t25*t28;
+    const int t198 = (fabs(t24) < 9.5367431640625e-07);
+    const double t199 = t173*t;
+    const double t200 = t174*t;
+    const double t201 = t175*t;
+    const double t202 = t176*t;
+    double t203, t204, t205, t206, t207;
+    if (t198) {
+        const double t208 = t24*((0.041666666666666664)*t24 + 0.16666666666666666) + 0.5;
+        const double t209 = t24*t208 + t24*(t24*((0.08333333333333333)*t24 + 0.16666666666666666) + t208) + 1.0;
+        t203 = t199*t209;
+        t204 = t200*t209;
+        t205 = t201*t209;
+        t206 = t202*t209;
+        t207 = t20*t209;
     } else {
-        const double t110 = exp(t24);
-        t103 = t99*t110;
-        t104 = t100*t110;
-        t105 = t101*t110;
-        t106 = t102*t110;
-        t107 = t20*t110;
+        const double t210 = exp(t24);
+        t203 = t199*t210;
+        t204 = t200*t210;
+        t205 = t201*t210;
+        t206 = t202*t210;
+        t207 = t20*t210;
     }
-    double t27, t28, t29, t30, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126, t127, t128, t129, t130;
-    if (t26) {
-        const double t31 = t7;
-        const double t32 = (t10/t31);
-        const double t33 = (t13/t31);
-        const double t34 = (t16/t31);
-        const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
-        const double t36 = 1.0 - t35*(0.3333333333333333 - t35*(0.2 - t35*(0.14285714285714285 - t35*(0.1111111111111111 - t35*(0.09090909090909091 - t35*(0.07692307692307693 - 0.06666666666666667*t35))))));
-        const double t37 = t35*(t36*t36)*(t*t);
-        const int t38 = (t37 < 0.1);
-        const double t131 = (t36*t36);
-        const double t132 = (t*t);
-        const double t133 = t131*t132;
-        const double t134 = 2.0*t35;
-        const double t135 = t36*t134*t132;
-        const double t136 = 2.0*t32;
-        const double t137 = 2.0*t33;
-        const double t138 = 2.0*t34;
-        const double t139 = (1.0/t31/t31);
-        const double t140 = -t10*t139;
-        const double t141 = -t13*t139;
-        const double t142 = -t16*t139;
-        const double t143 = t140*t136 + t141*t137 + t142*t138;
-        const double t144 = t35*(0.07692307692307693 - 0.06666666666666667*t35);
-        const double t145 = t35*(0.09090909090909091 - t144);
-        const double t146 = t35*(0.1111111111111111 - t145);
-        const double t147 = t35*(0.14285714285714285 - t146);
-        const double t148 = t35*(0.2 - t147) - t35*(t147 - t35*(t146 - t35*(t145 - t35*(t144 - t35*((0.13333333333333333)*t35 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        const double t149 = t143*t148;
-        const double t150 = t143*t133 + t149*t135;
-        const double t151 = t34*t;
-        const double t152 = t25*t151;
-        const double t153 = t36*t152;
-        const double t154 = t32*t;
-        const double t155 = t25*t154;
-        const double t156 = t36*t155;
-        const double t157 = t33*t;
-        const double t158 = t25*t157;
-        const double t159 = t36*t158;
-        const double t160 = (1.0/t31);
-        const double t161 = t160*t136;
-        const double t162 = t161*t148;
-        const double t163 = t161*t133 + t162*t135;
-        const double t164 = t160;
-        const double t165 = t164*t137;
-        const double t166 = t165*t148;
-        const double t167 = t165*t133 + t166*t135;
-        const double t168 = t164;
-        const double t169 = t168*t138;
-        const double t170 = t169*t148;
-        const double t171 = t169*t133 + t170*t135;
-        const double t172 = t131*t134*t;
-        double t173, t39, t174, t175, t176, t177, t178, t179, t180, t181, t182, t183;
-        /* small angle: series, exact at 0 */
-        if (t38) {
-            const double t40 = 1.0 - t37*(0.16666666666666666 - t37*(0.008333333333333333 - t37*(0.0001984126984126984 - t37*(2.7557319223985893e-06 - t37*(2.505210838544172e-08 - t37*(1.6059043836821613e-10 - 7.647163731819816e-13*t37))))));
-            t173 = qs__sqrt(1.0 - t37*(t40*t40));
-            t39 = t40;
-            const double t184 = (t40*t40);
-            const double t185 = (1.0/qs__sqrt(1.0 - t37*t184));
-            const double t186 = (0.5)*t184*t185;
-            const double t187 = t37*t40*t185;
-            const double t188 = t37*(1.6059043836821613e-10 - 7.647163731819816e-13*t37);
-            const double t189 = t37*(2.505210838544172e-08 - t188);
-            const double t190 = t37*(2.7557319223985893e-06 - t189);
-            const double t191 = t37*(0.0001984126984126984 - t190);
-            const double t192 = t37*(0.008333333333333333 - t191) - t37*(t191 - t37*(t190 - t37*(t189 - t37*(t188 - t37*((1.5294327463639633e-12)*t37 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-            const double t193 = t150*t192;
-            t174 = -t150*t186 - t193*t187;
-            t175 = t193;
-            const double t194 = t163*t192;
-            t176 = -t163*t186 - t194*t187;
-            t177 = t194;
-            const double t195 = t167*t192;
-            t178 = -t167*t186 - t195*t187;
-            t179 = t195;
-            const double t196 = t171*t192;
-            t180 = -t171*t186 - t196*t187;
-            t181 = t196;
-            const double t197 = t172*t192;
-            t182 = -t172*t186 - t197*t187;
-            t183 = t197;
-        } else {
-            const double t41 = t37;
-            const double t42 = qs__sqrt(t41);
-            t173 = cos(t42);
-            t39 = (sin(t42)/t42);
-            const double t198 = sin(t42);
-            const double t199 = (0.5)/qs__sqrt(t41);
-            const double t200 = t150;
-            const double t201 = t200*t199;
-            t174 = -t201*t198;
-            const double t202 = (cos(t42)/t42) + ((-t198)/t42/t42);
-            t175 = t201*t202;
-            const double t203 = t163;
-            const double t204 = t203*t199;
-            t176 = -t204*t198;
-            t177 = t204*t202;
-            const double t205 = t167;
-            const double t206 = t205*t199;
-            t178 = -t206*t198;
-            t179 = t206*t202;
-            const double t207 = t171;
-            const double t208 = t207*t199;
-            t180 = -t208*t198;
-            t181 = t208*t202;
-            const double t209 = t172;
-            const double t210 = t209*t199;
-            t182 = -t210*t198;
-            t183 = t210*t202;
-        }
-        t27 = t173;
-        const double t43 = t36*t39*t;
-        t28 = t34*t43;
-        t29 = t32*t43;
-        t30 = t33*t43;
-        t111 = t173*t103 + t174*t25;
-        const double t211 = t36*t39;
-        const double t212 = t25*t211;
-        const double t213 = t212*t;
-        const double t214 = t211*t151;
-        const double t215 = t39*t152;
-        t112 = t142*t213 + t149*t215 + t175*t153 + t103*t214;
-        const double t216 = t211*t154;
-        const double t217 = t39*t155;
-        t113 = t140*t213 + t149*t217 + t175*t156 + t103*t216;
-        const double t218 = t211*t157;
-        const double t219 = t39*t158;
-        t114 = t141*t213 + t149*t219 + t175*t159 + t103*t218;
-        t115 = t173*t104 + t176*t25;
-        t116 = t162*t215 + t177*t153 + t104*t214;
-        t117 = t160*t213 + t162*t217 + t177*t156 + t104*t216;
-        t118 = t162*t219 + t177*t159 + t104*t218;
-        t119 = t173*t105 + t178*t25;
-        t120 = t166*t215 + t179*t153 + t105*t214;
-        t121 = t166*t217 + t179*t156 + t105*t216;
-        t122 = t164*t213 + t166*t219 + t179*t159 + t105*t218;
-        t123 = t173*t106 + t180*t25;
-        t124 = t168*t213 + t170*t215 + t181*t153 + t106*t214;
-        t125 = t170*t217 + t181*t156 + t106*t216;
-        t126 = t170*t219 + t181*t159 + t106*t218;
-        t127 = t173*t107 + t182*t25;
-        t128 = t34*t212 + t183*t153 + t107*t214;
-        t129 = t32*t212 + t183*t156 + t107*t216;
-        t130 = t33*t212 + t183*t159 + t107*t218;
-    } else {
-        const int t44 = ((t10 == 0.0) && (t13 == 0.0) && (t16 == 0.0));
-        const double t45 = ((t44) ? (1.0) : (t10));
-        const double t46 = ((t44) ? (0.0) : (t13));
-        const double t47 = ((t44) ? (0.0) : (t16));
-        const double t48 = (t45*t45) + (t46*t46) + (t47*t47);
-        if (!((t48 >= 8.636168555094445e-78) && (t48 <= 1.157920892373162e+77))) {
-            qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
-            return;
-        }
-        const double t49 = qs__sqrt(t48);
-        const double t220 = (t49*t49);
-        const double t221 = t47*t25;
-        const double t222 = t45*t25;
-        const double t223 = t46*t25;
-        const double t224 = (0.5)/qs__sqrt(t48);
-        const double t225 = ((t44) ? (0.0) : (1.0));
-        const double t226 = t225;
-        const double t227 = 2.0*t45*t226;
-        const double t228 = t227*t224;
-        const double t229 = t226;
-        const double t230 = 2.0*t46*t229;
-        const double t231 = t230*t224;
-        const double t232 = t229;
-        const double t233 = 2.0*t47*t232;
-        const double t234 = t233*t224;
-        double t50, t235, t236, t237, t238;
-        /* v = 0: a real q */
-        if (t44) {
-            t50 = (((t7 < 0.0)) ? (3.141592653589793) : (0.0));
-            t235 = 0.0;
-            t236 = 0.0;
-            t237 = 0.0;
-            t238 = 0.0;
-        } else {
-            const int t51 = (t49 <= fabs(t7));
-            if (t51) {
-                const double t52 = (((t7 == 0.0)) ? (1.0) : (t7));
-                const double t53 = atan((t49/t52));
-                /* x < 0: the angle beyond pi/2 */
-                if ((t7 >= 0.0)) {
-                    t50 = t53;
-                } else {
-                    const double t54 = t53 + 1.2246467991473532e-16;
-                    t50 = t54 + 3.141592653589793;
-                }
-                const double t239 = 1.0 + (t220/t52/t52);
-                const double t240 = (((t7 == 0.0)) ? (0.0) : (1.0));
-                t235 = ((-t49*t240)/t239/t52/t52);
-                const double t241 = (1.0/t239/t52);
-                t236 = t228*t241;
-                t237 = t231*t241;
-                t238 = t234*t241;
-            } else {
-                const double t55 = t49;
-                const double t56 = 6.123233995736766e-17 - atan((t7/t55));
-                t50 = t56 + 1.5707963267948966;
-                const double t242 = ((t7*t7)/t55/t55) + 1.0;
-                t235 = ((-1.0)/t242/t55);
-                const double t243 = (t7/t242/t55/t55);
-                const double t244 = t228;
-                t236 = t244*t243;
-                const double t245 = t231;
-                t237 = t245*t243;
-                const double t246 = t234;
-                t238 = t246*t243;
-            }
-        }
-        const double t57 = t50*t;
-        t27 = cos(t57);
-        const double t58 = (sin(t57)/t49);
-        t28 = t47*t58;
-        t29 = t45*t58;
-        t30 = t46*t58;
-        const double t247 = cos(t57);
-        const double t248 = sin(t57);
-        const double t249 = t25*t248;
-        const double t250 = t249*t;
-        t111 = t103*t247 - t235*t250;
-        const double t251 = t47*t58;
-        const double t252 = (t247/t49);
-        const double t253 = t252*t;
-        const double t254 = t235*t253;
-        t112 = t254*t221 + t103*t251;
-        const double t255 = t45*t58;
-        t113 = t254*t222 + t103*t255;
-        const double t256 = t46*t58;
-        t114 = t254*t223 + t103*t256;
-        t115 = t104*t247 - t236*t250;
-        const double t257 = (t248/t220);
-        const double t258 = t236*t253 - t228*t257;
-        t116 = t258*t221 + t104*t251;
-        const double t259 = t58*t25;
-        t117 = t226*t259 + t258*t222 + t104*t255;
-        t118 = t258*t223 + t104*t256;
-        t119 = t105*t247 - t237*t250;
-        const double t260 = t237*t253 - t231*t257;
-        t120 = t260*t221 + t105*t251;
-        t121 = t260*t222 + t105*t255;
-        t122 = t229*t259 + t260*t223 + t105*t256;
-        t123 = t106*t247 - t238*t250;
-        const double t261 = t238*t253 - t234*t257;
-        t124 = t232*t259 + t261*t221 + t106*t251;
-        t125 = t261*t222 + t106*t255;
-        t126 = t261*t223 + t106*t256;
-        t127 = t107*t247 - t50*t249;
-        const double t262 = t50*t252;
-        t128 = t262*t221 + t107*t251;
-        t129 = t262*t222 + t107*t255;
-        t130 = t262*t223 + t107*t256;
-    }
-    const double t59 = t25*t27;
-    const double t60 = t25*t28;
-    const double t62 = t25*t29;
-    const double t63 = t25*t30;
-    const double t263 = t111*q0_0 - t112*q0_3;
-    const double t264 = t113*q0_1 + t114*q0_2;
-    const double t265 = t263 - t264;
-    const double t266 = t115*q0_0 - t116*q0_3;
-    const double t267 = t117*q0_1 + t118*q0_2;
-    const double t268 = t266 - t267;
-    const double t269 = t119*q0_0 - t120*q0_3;
-    const double t270 = t121*q0_1 + t122*q0_2;
-    const double t271 = t269 - t270;
-    const double t272 = t123*q0_0 - t124*q0_3;
-    const double t273 = t125*q0_1 + t126*q0_2;
-    const double t274 = t272 - t273;
-    const double t290 = t111*q0_1 - t112*q0_2;
-    const double t291 = t113*q0_0 + t114*q0_3;
-    const double t292 = t290 + t291;
-    const double t293 = t115*q0_1 - t116*q0_2;
-    const double t294 = t117*q0_0 + t118*q0_3;
-    const double t295 = t293 + t294;
-    const double t296 = t119*q0_1 - t120*q0_2;
-    const double t297 = t121*q0_0 + t122*q0_3;
-    const double t298 = t296 + t297;
-    const double t299 = t123*q0_1 - t124*q0_2;
-    const double t300 = t125*q0_0 + t126*q0_3;
-    const double t301 = t299 + t300;
-    const double t303 = t111*q0_2 + t112*q0_1;
-    const double t304 = t113*q0_3 - t114*q0_0;
-    const double t305 = t303 - t304;
-    const double t306 = t115*q0_2 + t116*q0_1;
-    const double t307 = t117*q0_3 - t118*q0_0;
-    const double t308 = t306 - t307;
-    const double t309 = t119*q0_2 + t120*q0_1;
-    const double t310 = t121*q0_3 - t122*q0_0;
-    const double t311 = t309 - t310;
-    const double t312 = t123*q0_2 + t124*q0_1;
-    const double t313 = t125*q0_3 - t126*q0_0;
-    const double t314 = t312 - t313;
-    const double t316 = t111*q0_3 + t112*q0_0;
-    const double t317 = t113*q0_2 - t114*q0_1;
-    const double t318 = t316 + t317;
-    const double t319 = t115*q0_3 + t116*q0_0;
-    const double t320 = t117*q0_2 - t118*q0_1;
-    const double t321 = t319 + t320;
-    const double t322 = t119*q0_3 + t120*q0_0;
-    const double t323 = t121*q0_2 - t122*q0_1;
-    const double t324 = t322 + t323;
-    const double t325 = t123*q0_3 + t124*q0_0;
-    const double t326 = t125*q0_2 - t126*q0_1;
-    const double t327 = t325 + t326;
+    const double t211 = t25*t58 + t203*t168 - t59*t196 - t197;
+    const double t212 = t25*t60 + t204*t168 - t61*t196;
+    const double t213 = t25*t62 + t205*t168 - t63*t196;
+    const double t214 = t25*t64 + t206*t168 - t65*t196;
+    const double t218 = t25*t56;
+    const double t219 = t28*t56;
+    const double t220 = t203*t219 + t59*t218;
+    const double t221 = t204*t219 + t61*t218;
+    const double t222 = t205*t219 + t63*t218;
+    const double t223 = t206*t219 + t65*t218;
     if (d_q0 != NULL) {
-        const double t275 = -t5;
-        const double t276 = -t275;
-        const double t277 = -t1;
-        const double t278 = -t2;
-        const double t279 = -t4;
-        const double t280 = -t279;
-        const double t281 = -t1;
-        const double t282 = -t4;
-        const double t283 = t275;
-        const double t284 = -t283;
-        const double t285 = -t1;
-        const double t286 = -t5;
-        const double t287 = t279;
-        const double t288 = -t287;
-        const double t289 = -t60;
-        const double t302 = -t60;
-        const double t315 = -t63;
-        const double t328 = -t63;
-        d_q0[0] = t1*t265 + t4*t268 + t276*t271 + t2*t274 + t59;
-        d_q0[1] = t280*t265 + t5*t274 + t277*t268 + t278*t271 - t62;
-        d_q0[2] = t282*t274 + t284*t265 + t2*t268 + t281*t271 - t63;
-        d_q0[3] = t288*t271 + t2*t265 + t289 + t285*t274 + t286*t268;
-        d_q0[4] = t1*t292 + t4*t295 + t276*t298 + t2*t301 + t62;
-        d_q0[5] = t280*t292 + t5*t301 + t59 + t277*t295 + t278*t298;
-        d_q0[6] = t282*t301 + t284*t292 + t2*t295 + t302 + t281*t298;
-        d_q0[7] = t288*t298 + t2*t292 + t63 + t285*t301 + t286*t295;
-        d_q0[8] = t1*t305 + t4*t308 + t276*t311 + t2*t314 - t315;
-        d_q0[9] = t280*t305 + t5*t314 + t60 + t277*t308 + t278*t311;
-        d_q0[10] = t282*t314 + t284*t305 + t2*t308 + t59 + t281*t311;
-        d_q0[11] = t288*t311 + t2*t305 + t285*t314 + t286*t308 - t62;
-        d_q0[12] = t1*t318 + t4*t321 + t276*t324 + t2*t327 + t60;
-        d_q0[13] = t280*t318 + t5*t327 + t328 + t277*t321 + t278*t324;
-        d_q0[14] = t282*t327 + t284*t318 + t2*t321 + t62 + t281*t324;
-        d_q0[15] = t288*t324 + t2*t318 + t59 + t285*t327 + t286*t321;
+        const double t166 = -t5;
+        const double t167 = -t166;
+        const double t215 = t1*t211 + t4*t212 + t167*t213 + t2*t214;
+        const double t216 = 2.0*t197;
+        const double t217 = t216*q0_0;
+        const double t224 = t1*t220 + t4*t221 + t167*t222 + t2*t223 + t217;
+        const double t225 = -t1;
+        const double t226 = -t2;
+        const double t227 = -t4;
+        const double t228 = -t227;
+        const double t229 = t228*t211 + t5*t214 + t212*t225 + t213*t226;
+        const double t230 = t216*q0_1;
+        const double t231 = t228*t220 + t5*t223 + t230 + t221*t225 + t222*t226;
+        const double t232 = t225;
+        const double t233 = t227;
+        const double t234 = t166;
+        const double t235 = -t234;
+        const double t236 = t233*t214 + t235*t211 + t2*t212 + t213*t232;
+        const double t237 = t216*q0_2;
+        const double t238 = t233*t223 + t235*t220 + t2*t221 + t222*t232 + t237;
+        const double t239 = t232;
+        const double t240 = t234;
+        const double t241 = t233;
+        const double t242 = -t241;
+        const double t243 = t242*t213 + t2*t211 + t212*t240 + t214*t239;
+        const double t244 = t216*q0_3;
+        const double t245 = t242*t222 + t2*t220 + t221*t240 + t223*t239 + t244;
+        d_q0[0] = t1*t224 + t55 + t215*q0_0;
+        d_q0[1] = t1*t231 + t229*q0_0;
+        d_q0[2] = t1*t238 + t236*q0_0;
+        d_q0[3] = t1*t245 + t243*q0_0;
+        d_q0[4] = t4*t224 + t215*q0_1;
+        d_q0[5] = t4*t231 + t55 + t229*q0_1;
+        d_q0[6] = t4*t238 + t236*q0_1;
+        d_q0[7] = t4*t245 + t243*q0_1;
+        d_q0[8] = t5*t224 + t215*q0_2;
+        d_q0[9] = t5*t231 + t229*q0_2;
+        d_q0[10] = t5*t238 + t55 + t236*q0_2;
+        d_q0[11] = t5*t245 + t243*q0_2;
+        d_q0[12] = t2*t224 + t215*q0_3;
+        d_q0[13] = t2*t231 + t229*q0_3;
+        d_q0[14] = t2*t238 + t236*q0_3;
+        d_q0[15] = t2*t245 + t55 + t243*q0_3;
     }
     if (d_q1 != NULL) {
-        const double t329 = ((t0) ? (-1.0) : (1.0));
-        const double t330 = t329;
-        const double t331 = t330*q0_0;
-        const double t332 = -t330*q0_1;
-        const double t333 = -t330*q0_2;
-        const double t334 = -t330*q0_3;
-        const double t335 = t330;
-        const double t336 = t335*q0_0;
-        const double t337 = -t335*q0_2;
-        const double t338 = -t335*q0_1;
-        const double t339 = -t338;
-        const double t340 = -t335*q0_3;
-        const double t341 = -t340;
-        const double t342 = t335;
-        const double t343 = -t342*q0_3;
-        const double t344 = t342*q0_1;
-        const double t345 = -t342*q0_2;
-        const double t346 = -t345;
-        const double t347 = -t342*q0_0;
-        const double t348 = -t347;
-        const double t349 = t335;
-        const double t350 = t349*q0_3;
-        const double t351 = t349*q0_2;
-        const double t352 = -t349*q0_1;
-        const double t353 = t349*q0_0;
-        d_q1[0] = t331*t265 + t332*t268 + t333*t271 + t334*t274;
-        d_q1[1] = t337*t274 + t339*t265 + t341*t271 + t336*t268;
-        d_q1[2] = t344*t274 + t346*t265 + t348*t271 + t343*t268;
-        d_q1[3] = t350*t265 + t351*t268 + t352*t271 + t353*t274;
-        d_q1[4] = t331*t292 + t332*t295 + t333*t298 + t334*t301;
-        d_q1[5] = t337*t301 + t339*t292 + t341*t298 + t336*t295;
-        d_q1[6] = t344*t301 + t346*t292 + t348*t298 + t343*t295;
-        d_q1[7] = t350*t292 + t351*t295 + t352*t298 + t353*t301;
-        d_q1[8] = t331*t305 + t332*t308 + t333*t311 + t334*t314;
-        d_q1[9] = t337*t314 + t339*t305 + t341*t311 + t336*t308;
-        d_q1[10] = t344*t314 + t346*t305 + t348*t311 + t343*t308;
-        d_q1[11] = t350*t305 + t351*t308 + t352*t311 + t353*t314;
-        d_q1[12] = t331*t318 + t332*t321 + t333*t324 + t334*t327;
-        d_q1[13] = t337*t327 + t339*t318 + t341*t324 + t336*t321;
-        d_q1[14] = t344*t327 + t346*t318 + t348*t324 + t343*t321;
-        d_q1[15] = t350*t318 + t351*t321 + t352*t324 + t353*t327;
+        const double t246 = ((t0) ? (-1.0) : (1.0));
+        const double t247 = t246;
+        const double t248 = t247*q0_0;
+        const double t249 = -t247*q0_1;
+        const double t250 = -t247*q0_2;
+        const double t251 = -t247*q0_3;
+        const double t252 = t212*t249 + t213*t250 + t214*t251 + t211*t248;
+        const double t253 = t221*t249 + t222*t250 + t223*t251 + t220*t248;
+        const double t254 = t246;
+        const double t255 = t254*q0_0;
+        const double t256 = -t254*q0_2;
+        const double t257 = -t254*q0_1;
+        const double t258 = -t257;
+        const double t259 = -t254*q0_3;
+        const double t260 = -t259;
+        const double t261 = t256*t214 + t258*t211 + t260*t213 + t212*t255;
+        const double t262 = t256*t223 + t258*t220 + t260*t222 + t221*t255;
+        const double t263 = t246;
+        const double t264 = -t263*q0_3;
+        const double t265 = t263*q0_1;
+        const double t266 = -t263*q0_2;
+        const double t267 = -t266;
+        const double t268 = -t263*q0_0;
+        const double t269 = -t268;
+        const double t270 = t265*t214 + t267*t211 + t269*t213 + t212*t264;
+        const double t271 = t265*t223 + t267*t220 + t269*t222 + t221*t264;
+        const double t272 = t246;
+        const double t273 = t272*q0_3;
+        const double t274 = t272*q0_2;
+        const double t275 = -t272*q0_1;
+        const double t276 = t272*q0_0;
+        const double t277 = t212*t274 + t213*t275 + t214*t276 + t211*t273;
+        const double t278 = t221*t274 + t222*t275 + t223*t276 + t220*t273;
+        d_q1[0] = t1*t253 + t247*t57 + t252*q0_0;
+        d_q1[1] = t1*t262 + t261*q0_0;
+        d_q1[2] = t1*t271 + t270*q0_0;
+        d_q1[3] = t1*t278 + t277*q0_0;
+        d_q1[4] = t4*t253 + t252*q0_1;
+        d_q1[5] = t4*t262 + t254*t57 + t261*q0_1;
+        d_q1[6] = t4*t271 + t270*q0_1;
+        d_q1[7] = t4*t278 + t277*q0_1;
+        d_q1[8] = t5*t253 + t252*q0_2;
+        d_q1[9] = t5*t262 + t261*q0_2;
+        d_q1[10] = t5*t271 + t263*t57 + t270*q0_2;
+        d_q1[11] = t5*t278 + t277*q0_2;
+        d_q1[12] = t2*t253 + t252*q0_3;
+        d_q1[13] = t2*t262 + t261*q0_3;
+        d_q1[14] = t2*t271 + t270*q0_3;
+        d_q1[15] = t2*t278 + t272*t57 + t277*q0_3;
     }
     if (d_t != NULL) {
 #if QS__V2D
-        const qs__v2d d_t_v0 = (qs__v2d){t127, t127};
-        const qs__v2d d_t_v1 = (qs__v2d){q0_0, q0_1};
-        const qs__v2d d_t_v2 = d_t_v0 * d_t_v1;
-        const qs__v2d d_t_v3 = (qs__v2d){t128, t128};
-        const qs__v2d d_t_v4 = (qs__v2d){q0_3, q0_2};
-        const qs__v2d d_t_v5 = d_t_v3 * d_t_v4;
-        const qs__v2d d_t_v6 = d_t_v2 - d_t_v5;
-        const qs__v2d d_t_v7 = (qs__v2d){t129, t129};
-        const qs__v2d d_t_v8 = (qs__v2d){q0_1, q0_0};
-        const qs__v2d d_t_v9 = d_t_v7 * d_t_v8;
-        const qs__v2d d_t_v10 = (qs__v2d){t130, t130};
-        const qs__v2d d_t_v11 = (qs__v2d){q0_2, q0_3};
-        const qs__v2d d_t_v12 = d_t_v10 * d_t_v11;
-        const qs__v2d d_t_v13 = d_t_v9 + d_t_v12;
-        const qs__v2d d_t_v14 = d_t_v13 * (qs__v2d){-1.0, 1.0};
-        const qs__v2d d_t_v15 = d_t_v6 + d_t_v14;
-        const qs__v2d d_t_v16 = d_t_v0 * d_t_v11;
-        const qs__v2d d_t_v17 = d_t_v3 * d_t_v8;
-        const qs__v2d d_t_v18 = d_t_v16 + d_t_v17;
-        const qs__v2d d_t_v19 = d_t_v7 * d_t_v4;
-        const qs__v2d d_t_v20 = d_t_v10 * d_t_v1;
-        const qs__v2d d_t_v21 = d_t_v19 - d_t_v20;
-        const qs__v2d d_t_v22 = d_t_v21 * (qs__v2d){1.0, -1.0};
-        const qs__v2d d_t_v23 = d_t_v18 - d_t_v22;
-        qs__store2(d_t + 0, d_t_v15);
-        qs__store2(d_t + 2, d_t_v23);
+        const qs__v2d d_t_v0 = (qs__v2d){t1, t4};
+        const double d_t_s1 = t207 * t219;
+        const double d_t_s2 = t67 * t218;
+        const double d_t_s3 = d_t_s1 + d_t_s2;
+        const qs__v2d d_t_v4 = (qs__v2d){d_t_s3, d_t_s3};
+        const qs__v2d d_t_v5 = d_t_v0 * d_t_v4;
+        const double d_t_s6 = t25 * t66;
+        const double d_t_s7 = t207 * t168;
+        const double d_t_s8 = d_t_s6 + d_t_s7;
+        const double d_t_s9 = t67 * t196;
+        const double d_t_s10 = d_t_s8 - d_t_s9;
+        const qs__v2d d_t_v11 = (qs__v2d){d_t_s10, d_t_s10};
+        const qs__v2d d_t_v12 = (qs__v2d){q0_0, q0_1};
+        const qs__v2d d_t_v13 = d_t_v11 * d_t_v12;
+        const qs__v2d d_t_v14 = d_t_v5 + d_t_v13;
+        const qs__v2d d_t_v15 = (qs__v2d){t5, t2};
+        const qs__v2d d_t_v16 = d_t_v15 * d_t_v4;
+        const qs__v2d d_t_v17 = (qs__v2d){q0_2, q0_3};
+        const qs__v2d d_t_v18 = d_t_v11 * d_t_v17;
+        const qs__v2d d_t_v19 = d_t_v16 + d_t_v18;
+        qs__store2(d_t + 0, d_t_v14);
+        qs__store2(d_t + 2, d_t_v19);
 #else
-        const double t354 = t127*q0_0 - t128*q0_3;
-        const double t355 = t129*q0_1 + t130*q0_2;
-        const double t356 = t127*q0_1 - t128*q0_2;
-        const double t357 = t129*q0_0 + t130*q0_3;
-        const double t358 = t127*q0_2 + t128*q0_1;
-        const double t359 = t129*q0_3 - t130*q0_0;
-        const double t360 = t127*q0_3 + t128*q0_0;
-        const double t361 = t129*q0_2 - t130*q0_1;
-        d_t[0] = t354 - t355;
-        d_t[1] = t356 + t357;
-        d_t[2] = t358 - t359;
-        d_t[3] = t360 + t361;
+        const double t279 = t25*t66 + t207*t168 - t67*t196;
+        const double t280 = t207*t219 + t67*t218;
+        d_t[0] = t1*t280 + t279*q0_0;
+        d_t[1] = t4*t280 + t279*q0_1;
+        d_t[2] = t5*t280 + t279*q0_2;
+        d_t[3] = t2*t280 + t279*q0_3;
 #endif
     }
 #if QS__V2D
-    const qs__v2d out_v0 = (qs__v2d){t59, t59};
-    const qs__v2d out_v1 = (qs__v2d){q0_0, q0_1};
+    const qs__v2d out_v0 = (qs__v2d){t1, t4};
+    const qs__v2d out_v1 = (qs__v2d){t57, t57};
     const qs__v2d out_v2 = out_v0 * out_v1;
-    const qs__v2d out_v3 = (qs__v2d){t60, t60};
-    const qs__v2d out_v4 = (qs__v2d){q0_3, q0_2};
+    const qs__v2d out_v3 = (qs__v2d){t55, t55};
+    const qs__v2d out_v4 = (qs__v2d){q0_0, q0_1};
     const qs__v2d out_v5 = out_v3 * out_v4;
-    const qs__v2d out_v6 = out_v2 - out_v5;
-    const qs__v2d out_v7 = (qs__v2d){t62, t62};
-    const qs__v2d out_v8 = (qs__v2d){q0_1, q0_0};
-    const qs__v2d out_v9 = out_v7 * out_v8;
-    const qs__v2d out_v10 = (qs__v2d){t63, t63};
-    const qs__v2d out_v11 = (qs__v2d){q0_2, q0_3};
-    const qs__v2d out_v12 = out_v10 * out_v11;
-    const qs__v2d out_v13 = out_v9 + out_v12;
-    const qs__v2d out_v14 = out_v13 * (qs__v2d){-1.0, 1.0};
-    const qs__v2d out_v15 = out_v6 + out_v14;
-    const qs__v2d out_v16 = out_v0 * out_v11;
-    const qs__v2d out_v17 = out_v3 * out_v8;
-    const qs__v2d out_v18 = out_v16 + out_v17;
-    const qs__v2d out_v19 = out_v7 * out_v4;
-    const qs__v2d out_v20 = out_v10 * out_v1;
-    const qs__v2d out_v21 = out_v19 - out_v20;
-    const qs__v2d out_v22 = out_v21 * (qs__v2d){1.0, -1.0};
-    const qs__v2d out_v23 = out_v18 - out_v22;
-    qs__store2(out + 0, out_v15);
-    qs__store2(out + 2, out_v23);
+    const qs__v2d out_v6 = out_v2 + out_v5;
+    const qs__v2d out_v7 = (qs__v2d){t5, t2};
+    const qs__v2d out_v8 = out_v7 * out_v1;
+    const qs__v2d out_v9 = (qs__v2d){q0_2, q0_3};
+    const qs__v2d out_v10 = out_v3 * out_v9;
+    const qs__v2d out_v11 = out_v8 + out_v10;
+    qs__store2(out + 0, out_v6);
+    qs__store2(out + 2, out_v11);
 #else
-    const double t61 = t59*q0_0 - t60*q0_3;
-    const double t64 = t62*q0_1 + t63*q0_2;
-    const double t65 = t59*q0_1 - t60*q0_2;
-    const double t66 = t62*q0_0 + t63*q0_3;
-    const double t67 = t59*q0_2 + t60*q0_1;
-    const double t68 = t62*q0_3 - t63*q0_0;
-    const double t69 = t59*q0_3 + t60*q0_0;
-    const double t70 = t62*q0_2 - t63*q0_1;
-    out[0] = t61 - t64;
-    out[1] = t65 + t66;
-    out[2] = t67 - t68;
-    out[3] = t69 + t70;
+    out[0] = t1*t57 + t55*q0_0;
+    out[1] = t4*t57 + t55*q0_1;
+    out[2] = t5*t57 + t55*q0_2;
+    out[3] = t2*t57 + t55*q0_3;
 #endif
 }
 

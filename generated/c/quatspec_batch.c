@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "aa2e836a02d09fba";
+    return "3a8c95dcb212c35d";
 }
 
 /* spec entry: pure (value), batched */

@@ -31624,7 +31624,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     out[3] = t64 + t65;
 }
 
-/* spec entry: slerp_shortest (value); 248 operations */
+/* spec entry: slerp_shortest (value); 228 operations */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4])
 {
     const float q0_0 = q0[0];
@@ -31635,7 +31635,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     const float q1_1 = q1[1];
     const float q1_2 = q1[2];
     const float q1_3 = q1[3];
-    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+    if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
@@ -31676,91 +31676,80 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     const float t24 = t20*t;
     const float t25 = (((fabsf(t24) < 9.536743e-07f)) ? (t24*(t24*((0.16666667f)*t24 + 0.5f) + 1.0f) + 1.0f) : (expf(t24)));
     const int t26 = ((t7 > 0.0f) && (t7 > 4e+01f*fabsf(t10)) && (t7 > 4e+01f*fabsf(t13)) && (t7 > 4e+01f*fabsf(t16)));
-    float t27, t28, t29, t30;
+    float t27, t28;
     if (t26) {
-        const float t31 = t7;
-        const float t32 = (t10/t31);
-        const float t33 = (t13/t31);
-        const float t34 = (t16/t31);
-        const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
-        const float t36 = 1.0f - t35*(0.33333334f - t35*(0.2f - t35*(0.14285715f - 0.11111111f*t35)));
-        const float t37 = t35*(t36*t36)*(t*t);
-        const int t38 = (t37 < 0.1f);
-        float t39;
+        const float t29 = t7;
+        const float t30 = (t10/t29);
+        const float t31 = (t13/t29);
+        const float t32 = (t16/t29);
+        const float t33 = (t30*t30) + (t31*t31) + (t32*t32);
+        const float t34 = 1.0f - t33*(0.33333334f - t33*(0.2f - t33*(0.14285715f - 0.11111111f*t33)));
+        const float t35 = t33*(t34*t34)*(t*t);
+        const int t36 = (t35 < 0.1f);
+        float t37;
         /* small angle: series, exact at 0 */
-        if (t38) {
-            const float t40 = 1.0f - t37*(0.16666667f - t37*(0.008333334f - t37*(0.0001984127f - 2.7557319e-06f*t37)));
-            t27 = qsf__sqrt(1.0f - t37*(t40*t40));
-            t39 = t40;
+        if (t36) {
+            const float t38 = 1.0f - t35*(0.16666667f - t35*(0.008333334f - t35*(0.0001984127f - 2.7557319e-06f*t35)));
+            t27 = qsf__sqrt(1.0f - t35*(t38*t38));
+            t37 = t38;
         } else {
-            const float t41 = t37;
-            const float t42 = qsf__sqrt(t41);
-            t27 = cosf(t42);
-            t39 = (sinf(t42)/t42);
+            const float t39 = t35;
+            const float t40 = qsf__sqrt(t39);
+            t27 = cosf(t40);
+            t37 = (sinf(t40)/t40);
         }
-        const float t43 = t36*t39*t;
-        t28 = t34*t43;
-        t29 = t32*t43;
-        t30 = t33*t43;
+        t28 = ((t34*t37*t)/t29);
     } else {
-        const int t44 = ((t10 == 0.0f) && (t13 == 0.0f) && (t16 == 0.0f));
-        const float t45 = ((t44) ? (1.0f) : (t10));
-        const float t46 = ((t44) ? (0.0f) : (t13));
-        const float t47 = ((t44) ? (0.0f) : (t16));
-        const float t48 = (t45*t45) + (t46*t46) + (t47*t47);
-        if (!((t48 >= 2.3283064e-10f) && (t48 <= 4.2949673e+09f))) {
+        const int t41 = ((t10 == 0.0f) && (t13 == 0.0f) && (t16 == 0.0f));
+        const float t42 = ((t41) ? (1.0f) : (t10));
+        const float t43 = ((t41) ? (0.0f) : (t13));
+        const float t44 = ((t41) ? (0.0f) : (t16));
+        const float t45 = (t42*t42) + (t43*t43) + (t44*t44);
+        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const float t49 = qsf__sqrt(t48);
-        float t50;
+        const float t46 = qsf__sqrt(t45);
+        float t47;
         /* v = 0: a real q */
-        if (t44) {
-            t50 = (((t7 < 0.0f)) ? (3.1415927f) : (0.0f));
+        if (t41) {
+            t47 = (((t7 < 0.0f)) ? (3.1415927f) : (0.0f));
         } else {
-            const int t51 = (t49 <= fabsf(t7));
-            if (t51) {
-                const float t52 = (((t7 == 0.0f)) ? (1.0f) : (t7));
-                const float t53 = atanf((t49/t52));
+            const int t48 = (t46 <= fabsf(t7));
+            if (t48) {
+                const float t49 = (((t7 == 0.0f)) ? (1.0f) : (t7));
+                const float t50 = atanf((t46/t49));
                 /* x < 0: the angle beyond pi/2 */
                 if ((t7 >= 0.0f)) {
-                    t50 = t53;
+                    t47 = t50;
                 } else {
-                    const float t54 = t53 - 8.742278e-08f;
-                    t50 = t54 + 3.1415927f;
+                    const float t51 = t50 - 8.742278e-08f;
+                    t47 = t51 + 3.1415927f;
                 }
             } else {
-                const float t55 = t49;
-                const float t56 = -atanf((t7/t55)) - 4.371139e-08f;
-                t50 = t56 + 1.5707964f;
+                const float t52 = t46;
+                const float t53 = -atanf((t7/t52)) - 4.371139e-08f;
+                t47 = t53 + 1.5707964f;
             }
         }
-        const float t57 = t50*t;
-        t27 = cosf(t57);
-        const float t58 = (sinf(t57)/t49);
-        t28 = t47*t58;
-        t29 = t45*t58;
-        t30 = t46*t58;
+        const float t54 = t47*t;
+        t27 = cosf(t54);
+        t28 = (sinf(t54)/t46);
     }
-    const float t59 = t25*t27;
-    const float t60 = t25*t28;
-    const float t61 = t59*q0_0 - t60*q0_3;
-    const float t62 = t25*t29;
-    const float t63 = t25*t30;
-    const float t64 = t62*q0_1 + t63*q0_2;
-    const float t65 = t59*q0_1 - t60*q0_2;
-    const float t66 = t62*q0_0 + t63*q0_3;
-    const float t67 = t59*q0_2 + t60*q0_1;
-    const float t68 = t62*q0_3 - t63*q0_0;
-    const float t69 = t59*q0_3 + t60*q0_0;
-    const float t70 = t62*q0_2 - t63*q0_1;
-    out[0] = t61 - t64;
-    out[1] = t65 + t66;
-    out[2] = t67 - t68;
-    out[3] = t69 + t70;
+    const float t55 = t25*(t27 - t7*t28);
+    const float t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+    if (!((t56 <= 4.2949673e+09f))) {
+        qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+        return;
+    }
+    const float t57 = t25*t28*t56;
+    out[0] = t1*t57 + t55*q0_0;
+    out[1] = t4*t57 + t55*q0_1;
+    out[2] = t5*t57 + t55*q0_2;
+    out[3] = t2*t57 + t55*q0_3;
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 1145 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 863 operations */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t)
 {
     const float q0_0 = q0[0];
@@ -31772,7 +31761,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     const float q1_2 = q1[2];
     const float q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_t == NULL) {
-        if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+        if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
@@ -31813,91 +31802,80 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t24 = t20*t;
         const float t25 = (((fabsf(t24) < 9.536743e-07f)) ? (t24*(t24*((0.16666667f)*t24 + 0.5f) + 1.0f) + 1.0f) : (expf(t24)));
         const int t26 = ((t7 > 0.0f) && (t7 > 4e+01f*fabsf(t10)) && (t7 > 4e+01f*fabsf(t13)) && (t7 > 4e+01f*fabsf(t16)));
-        float t27, t28, t29, t30;
+        float t27, t28;
         if (t26) {
-            const float t31 = t7;
-            const float t32 = (t10/t31);
-            const float t33 = (t13/t31);
-            const float t34 = (t16/t31);
-            const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
-            const float t36 = 1.0f - t35*(0.33333334f - t35*(0.2f - t35*(0.14285715f - 0.11111111f*t35)));
-            const float t37 = t35*(t36*t36)*(t*t);
-            const int t38 = (t37 < 0.1f);
-            float t39;
+            const float t29 = t7;
+            const float t30 = (t10/t29);
+            const float t31 = (t13/t29);
+            const float t32 = (t16/t29);
+            const float t33 = (t30*t30) + (t31*t31) + (t32*t32);
+            const float t34 = 1.0f - t33*(0.33333334f - t33*(0.2f - t33*(0.14285715f - 0.11111111f*t33)));
+            const float t35 = t33*(t34*t34)*(t*t);
+            const int t36 = (t35 < 0.1f);
+            float t37;
             /* small angle: series, exact at 0 */
-            if (t38) {
-                const float t40 = 1.0f - t37*(0.16666667f - t37*(0.008333334f - t37*(0.0001984127f - 2.7557319e-06f*t37)));
-                t27 = qsf__sqrt(1.0f - t37*(t40*t40));
-                t39 = t40;
+            if (t36) {
+                const float t38 = 1.0f - t35*(0.16666667f - t35*(0.008333334f - t35*(0.0001984127f - 2.7557319e-06f*t35)));
+                t27 = qsf__sqrt(1.0f - t35*(t38*t38));
+                t37 = t38;
             } else {
-                const float t41 = t37;
-                const float t42 = qsf__sqrt(t41);
-                t27 = cosf(t42);
-                t39 = (sinf(t42)/t42);
+                const float t39 = t35;
+                const float t40 = qsf__sqrt(t39);
+                t27 = cosf(t40);
+                t37 = (sinf(t40)/t40);
             }
-            const float t43 = t36*t39*t;
-            t28 = t34*t43;
-            t29 = t32*t43;
-            t30 = t33*t43;
+            t28 = ((t34*t37*t)/t29);
         } else {
-            const int t44 = ((t10 == 0.0f) && (t13 == 0.0f) && (t16 == 0.0f));
-            const float t45 = ((t44) ? (1.0f) : (t10));
-            const float t46 = ((t44) ? (0.0f) : (t13));
-            const float t47 = ((t44) ? (0.0f) : (t16));
-            const float t48 = (t45*t45) + (t46*t46) + (t47*t47);
-            if (!((t48 >= 2.3283064e-10f) && (t48 <= 4.2949673e+09f))) {
+            const int t41 = ((t10 == 0.0f) && (t13 == 0.0f) && (t16 == 0.0f));
+            const float t42 = ((t41) ? (1.0f) : (t10));
+            const float t43 = ((t41) ? (0.0f) : (t13));
+            const float t44 = ((t41) ? (0.0f) : (t16));
+            const float t45 = (t42*t42) + (t43*t43) + (t44*t44);
+            if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
                 qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
                 return;
             }
-            const float t49 = qsf__sqrt(t48);
-            float t50;
+            const float t46 = qsf__sqrt(t45);
+            float t47;
             /* v = 0: a real q */
-            if (t44) {
-                t50 = (((t7 < 0.0f)) ? (3.1415927f) : (0.0f));
+            if (t41) {
+                t47 = (((t7 < 0.0f)) ? (3.1415927f) : (0.0f));
             } else {
-                const int t51 = (t49 <= fabsf(t7));
-                if (t51) {
-                    const float t52 = (((t7 == 0.0f)) ? (1.0f) : (t7));
-                    const float t53 = atanf((t49/t52));
+                const int t48 = (t46 <= fabsf(t7));
+                if (t48) {
+                    const float t49 = (((t7 == 0.0f)) ? (1.0f) : (t7));
+                    const float t50 = atanf((t46/t49));
                     /* x < 0: the angle beyond pi/2 */
                     if ((t7 >= 0.0f)) {
-                        t50 = t53;
+                        t47 = t50;
                     } else {
-                        const float t54 = t53 - 8.742278e-08f;
-                        t50 = t54 + 3.1415927f;
+                        const float t51 = t50 - 8.742278e-08f;
+                        t47 = t51 + 3.1415927f;
                     }
                 } else {
-                    const float t55 = t49;
-                    const float t56 = -atanf((t7/t55)) - 4.371139e-08f;
-                    t50 = t56 + 1.5707964f;
+                    const float t52 = t46;
+                    const float t53 = -atanf((t7/t52)) - 4.371139e-08f;
+                    t47 = t53 + 1.5707964f;
                 }
             }
-            const float t57 = t50*t;
-            t27 = cosf(t57);
-            const float t58 = (sinf(t57)/t49);
-            t28 = t47*t58;
-            t29 = t45*t58;
-            t30 = t46*t58;
+            const float t54 = t47*t;
+            t27 = cosf(t54);
+            t28 = (sinf(t54)/t46);
         }
-        const float t59 = t25*t27;
-        const float t60 = t25*t28;
-        const float t61 = t59*q0_0 - t60*q0_3;
-        const float t62 = t25*t29;
-        const float t63 = t25*t30;
-        const float t64 = t62*q0_1 + t63*q0_2;
-        const float t65 = t59*q0_1 - t60*q0_2;
-        const float t66 = t62*q0_0 + t63*q0_3;
-        const float t67 = t59*q0_2 + t60*q0_1;
-        const float t68 = t62*q0_3 - t63*q0_0;
-        const float t69 = t59*q0_3 + t60*q0_0;
-        const float t70 = t62*q0_2 - t63*q0_1;
-        out[0] = t61 - t64;
-        out[1] = t65 + t66;
-        out[2] = t67 - t68;
-        out[3] = t69 + t70;
+        const float t55 = t25*(t27 - t7*t28);
+        const float t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+        if (!((t56 <= 4.2949673e+09f))) {
+            qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+            return;
+        }
+        const float t57 = t25*t28*t56;
+        out[0] = t1*t57 + t55*q0_0;
+        out[1] = t4*t57 + t55*q0_1;
+        out[2] = t5*t57 + t55*q0_2;
+        out[3] = t2*t57 + t55*q0_3;
         return;
     }
-    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+    if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
@@ -31926,483 +31904,394 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     }
     const int t19 = ((t18 > 0.5f) && (t18 < 2.0f));
     const int t26 = ((t7 > 0.0f) && (t7 > 4e+01f*fabsf(t10)) && (t7 > 4e+01f*fabsf(t13)) && (t7 > 4e+01f*fabsf(t16)));
-    const float t71 = 2.0f*t7;
-    const float t72 = 2.0f*t10;
-    const float t73 = 2.0f*t13;
-    const float t74 = 2.0f*t16;
-    float t20, t75, t76, t77, t78;
+    float t27, t28, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67;
+    if (t26) {
+        const float t29 = t7;
+        const float t30 = (t10/t29);
+        const float t31 = (t13/t29);
+        const float t32 = (t16/t29);
+        const float t33 = (t30*t30) + (t31*t31) + (t32*t32);
+        const float t34 = 1.0f - t33*(0.33333334f - t33*(0.2f - t33*(0.14285715f - 0.11111111f*t33)));
+        const float t35 = t33*(t34*t34)*(t*t);
+        const int t36 = (t35 < 0.1f);
+        const float t68 = (t34*t34);
+        const float t69 = (t*t);
+        const float t70 = t68*t69;
+        const float t71 = 2.0f*t33;
+        const float t72 = t34*t71*t69;
+        const float t73 = 2.0f*t30;
+        const float t74 = 2.0f*t31;
+        const float t75 = 2.0f*t32;
+        const float t76 = (1.0f/t29/t29);
+        const float t77 = -t10*t76;
+        const float t78 = -t13*t76;
+        const float t79 = -t16*t76;
+        const float t80 = t77*t73 + t78*t74 + t79*t75;
+        const float t81 = t33*(0.14285715f - 0.11111111f*t33);
+        const float t82 = t33*(0.2f - t81) - t33*(t81 - t33*((0.22222222f)*t33 - 0.14285715f) - 0.2f) - 0.33333334f;
+        const float t83 = t80*t82;
+        const float t84 = t80*t70 + t83*t72;
+        const float t85 = (t34/t29);
+        const float t86 = t85*t;
+        const float t87 = (1.0f/t29);
+        const float t88 = t87*t73;
+        const float t89 = t88*t82;
+        const float t90 = t88*t70 + t89*t72;
+        const float t91 = t87;
+        const float t92 = t91*t74;
+        const float t93 = t92*t82;
+        const float t94 = t92*t70 + t93*t72;
+        const float t95 = t91;
+        const float t96 = t95*t75;
+        const float t97 = t96*t82;
+        const float t98 = t96*t70 + t97*t72;
+        const float t99 = t68*t71*t;
+        float t37, t100, t101, t102, t103, t104;
+        /* small angle: series, exact at 0 */
+        if (t36) {
+            const float t38 = 1.0f - t35*(0.16666667f - t35*(0.008333334f - t35*(0.0001984127f - 2.7557319e-06f*t35)));
+            t27 = qsf__sqrt(1.0f - t35*(t38*t38));
+            t37 = t38;
+            const float t105 = (t38*t38);
+            const float t106 = (1.0f/qsf__sqrt(1.0f - t35*t105));
+            const float t107 = (0.5f)*t105*t106;
+            const float t108 = t35*t38*t106;
+            const float t109 = t35*(0.0001984127f - 2.7557319e-06f*t35);
+            const float t110 = t35*(0.008333334f - t109) - t35*(t109 - t35*((5.5114638e-06f)*t35 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+            const float t111 = t84*t110;
+            t58 = -t84*t107 - t111*t108;
+            t100 = t111;
+            const float t112 = t90*t110;
+            t60 = -t90*t107 - t112*t108;
+            t101 = t112;
+            const float t113 = t94*t110;
+            t62 = -t94*t107 - t113*t108;
+            t102 = t113;
+            const float t114 = t98*t110;
+            t64 = -t98*t107 - t114*t108;
+            t103 = t114;
+            const float t115 = t99*t110;
+            t66 = -t99*t107 - t115*t108;
+            t104 = t115;
+        } else {
+            const float t39 = t35;
+            const float t40 = qsf__sqrt(t39);
+            t27 = cosf(t40);
+            t37 = (sinf(t40)/t40);
+            const float t116 = sinf(t40);
+            const float t117 = (0.5f)/qsf__sqrt(t39);
+            const float t118 = t84;
+            const float t119 = t118*t117;
+            t58 = -t119*t116;
+            const float t120 = (cosf(t40)/t40) + ((-t116)/t40/t40);
+            t100 = t119*t120;
+            const float t121 = t90;
+            const float t122 = t121*t117;
+            t60 = -t122*t116;
+            t101 = t122*t120;
+            const float t123 = t94;
+            const float t124 = t123*t117;
+            t62 = -t124*t116;
+            t102 = t124*t120;
+            const float t125 = t98;
+            const float t126 = t125*t117;
+            t64 = -t126*t116;
+            t103 = t126*t120;
+            const float t127 = t99;
+            const float t128 = t127*t117;
+            t66 = -t128*t116;
+            t104 = t128*t120;
+        }
+        t28 = ((t34*t37*t)/t29);
+        const float t129 = t37*t;
+        const float t130 = (t129/t29);
+        t59 = t83*t130 + t100*t86 - t34*t76*t129;
+        t61 = t89*t130 + t101*t86;
+        t63 = t93*t130 + t102*t86;
+        t65 = t97*t130 + t103*t86;
+        t67 = t37*t85 + t104*t86;
+    } else {
+        const int t41 = ((t10 == 0.0f) && (t13 == 0.0f) && (t16 == 0.0f));
+        const float t42 = ((t41) ? (1.0f) : (t10));
+        const float t43 = ((t41) ? (0.0f) : (t13));
+        const float t44 = ((t41) ? (0.0f) : (t16));
+        const float t45 = (t42*t42) + (t43*t43) + (t44*t44);
+        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+            qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
+            return;
+        }
+        const float t46 = qsf__sqrt(t45);
+        const float t131 = (t46*t46);
+        const float t132 = (0.5f)/qsf__sqrt(t45);
+        const float t133 = ((t41) ? (0.0f) : (1.0f));
+        const float t134 = t133;
+        const float t135 = 2.0f*t42*t134;
+        const float t136 = t135*t132;
+        const float t137 = t134;
+        const float t138 = 2.0f*t43*t137;
+        const float t139 = t138*t132;
+        const float t140 = t137;
+        const float t141 = 2.0f*t44*t140;
+        const float t142 = t141*t132;
+        float t47, t143, t144, t145, t146;
+        /* v = 0: a real q */
+        if (t41) {
+            t47 = (((t7 < 0.0f)) ? (3.1415927f) : (0.0f));
+            t143 = 0.0f;
+            t144 = 0.0f;
+            t145 = 0.0f;
+            t146 = 0.0f;
+        } else {
+            const int t48 = (t46 <= fabsf(t7));
+            if (t48) {
+                const float t49 = (((t7 == 0.0f)) ? (1.0f) : (t7));
+                const float t50 = atanf((t46/t49));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t7 >= 0.0f)) {
+                    t47 = t50;
+                } else {
+                    const float t51 = t50 - 8.742278e-08f;
+                    t47 = t51 + 3.1415927f;
+                }
+                const float t147 = 1.0f + (t131/t49/t49);
+                const float t148 = (((t7 == 0.0f)) ? (0.0f) : (1.0f));
+                t143 = ((-t46*t148)/t147/t49/t49);
+                const float t149 = (1.0f/t147/t49);
+                t144 = t136*t149;
+                t145 = t139*t149;
+                t146 = t142*t149;
+            } else {
+                const float t52 = t46;
+                const float t53 = -atanf((t7/t52)) - 4.371139e-08f;
+                t47 = t53 + 1.5707964f;
+                const float t150 = ((t7*t7)/t52/t52) + 1.0f;
+                t143 = ((-1.0f)/t150/t52);
+                const float t151 = (t7/t150/t52/t52);
+                const float t152 = t136;
+                t144 = t152*t151;
+                const float t153 = t139;
+                t145 = t153*t151;
+                const float t154 = t142;
+                t146 = t154*t151;
+            }
+        }
+        const float t54 = t47*t;
+        t27 = cosf(t54);
+        t28 = (sinf(t54)/t46);
+        const float t155 = sinf(t54);
+        const float t156 = t155*t;
+        t58 = -t143*t156;
+        const float t157 = (cosf(t54)/t46);
+        const float t158 = t157*t;
+        t59 = t143*t158;
+        t60 = -t144*t156;
+        const float t159 = (t155/t131);
+        t61 = t144*t158 - t136*t159;
+        t62 = -t145*t156;
+        t63 = t145*t158 - t139*t159;
+        t64 = -t146*t156;
+        t65 = t146*t158 - t142*t159;
+        t66 = -t47*t155;
+        t67 = t47*t157;
+    }
+    const float t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+    if (!((t56 <= 4.2949673e+09f))) {
+        qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
+        return;
+    }
+    const float t162 = t27 - t7*t28;
+    const float t163 = 2.0f*t7;
+    const float t164 = 2.0f*t10;
+    const float t165 = 2.0f*t13;
+    const float t166 = 2.0f*t16;
+    float t20, t167, t168, t169, t170;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t19) {
         const float t21 = t17 + (t7 - 1.0f)*(t7 + 1.0f);
         const float t22 = (((fabsf(t21) < 9.536743e-07f)) ? (t21*(1.0f - t21*(0.5f - t21*(0.33333334f - 0.25f*t21)))) : (log1pf(t21)));
         t20 = (0.5f)*t22;
-        const int t79 = (fabsf(t21) < 9.536743e-07f);
-        const float t80 = t71;
-        const float t81 = t72;
-        const float t82 = t73;
-        const float t83 = t74;
-        if (t79) {
-            const float t84 = (0.5f)*t21;
-            const float t85 = t21*(0.33333334f - 0.25f*t21);
-            const float t86 = t84*(t85 - t21*(t84 - 0.33333334f) - 0.5f) + 0.5f - t84*(0.5f - t85);
-            t75 = t80*t86;
-            t76 = t81*t86;
-            t77 = t82*t86;
-            t78 = t83*t86;
+        const int t171 = (fabsf(t21) < 9.536743e-07f);
+        const float t172 = t163;
+        const float t173 = t164;
+        const float t174 = t165;
+        const float t175 = t166;
+        if (t171) {
+            const float t176 = (0.5f)*t21;
+            const float t177 = t21*(0.33333334f - 0.25f*t21);
+            const float t178 = t176*(t177 - t21*(t176 - 0.33333334f) - 0.5f) + 0.5f - t176*(0.5f - t177);
+            t167 = t172*t178;
+            t168 = t173*t178;
+            t169 = t174*t178;
+            t170 = t175*t178;
         } else {
-            const float t87 = ((0.5f)/(t21 + 1.0f));
-            t75 = t80*t87;
-            t76 = t81*t87;
-            t77 = t82*t87;
-            t78 = t83*t87;
+            const float t179 = ((0.5f)/(t21 + 1.0f));
+            t167 = t172*t179;
+            t168 = t173*t179;
+            t169 = t174*t179;
+            t170 = t175*t179;
         }
     } else {
         const float t23 = t18;
         t20 = (0.5f)*logf(t23);
-        const float t88 = ((0.5f)/t23);
-        const float t89 = t71;
-        const float t90 = t89;
-        t75 = t90*t88;
-        const float t91 = t72;
-        const float t92 = t91;
-        t76 = t92*t88;
-        const float t93 = t73;
-        const float t94 = t93;
-        t77 = t94*t88;
-        const float t95 = t74;
-        const float t96 = t95;
-        t78 = t96*t88;
+        const float t180 = ((0.5f)/t23);
+        const float t181 = t163;
+        const float t182 = t181;
+        t167 = t182*t180;
+        const float t183 = t164;
+        const float t184 = t183;
+        t168 = t184*t180;
+        const float t185 = t165;
+        const float t186 = t185;
+        t169 = t186*t180;
+        const float t187 = t166;
+        const float t188 = t187;
+        t170 = t188*t180;
     }
     const float t24 = t20*t;
     const float t25 = (((fabsf(t24) < 9.536743e-07f)) ? (t24*(t24*((0.16666667f)*t24 + 0.5f) + 1.0f) + 1.0f) : (expf(t24)));
-    const int t97 = (fabsf(t24) < 9.536743e-07f);
-    const float t98 = t75*t;
-    const float t99 = t76*t;
-    const float t100 = t77*t;
-    const float t101 = t78*t;
-    float t102, t103, t104, t105, t106;
-    if (t97) {
-        const float t107 = t24*((0.16666667f)*t24 + 0.5f) + t24*((0.33333334f)*t24 + 0.5f) + 1.0f;
-        t102 = t98*t107;
-        t103 = t99*t107;
-        t104 = t100*t107;
-        t105 = t101*t107;
-        t106 = t20*t107;
+    const float t55 = t25*(t27 - t7*t28);
+    const float t57 = t25*t28*t56;
+    const float t189 = t7*t25;
+    const float t190 = t25*t28;
+    const int t191 = (fabsf(t24) < 9.536743e-07f);
+    const float t192 = t167*t;
+    const float t193 = t168*t;
+    const float t194 = t169*t;
+    const float t195 = t170*t;
+    float t196, t197, t198, t199, t200;
+    if (t191) {
+        const float t201 = t24*((0.16666667f)*t24 + 0.5f) + t24*((0.33333334f)*t24 + 0.5f) + 1.0f;
+        t196 = t192*t201;
+        t197 = t193*t201;
+        t198 = t194*t201;
+        t199 = t195*t201;
+        t200 = t20*t201;
     } else {
-        const float t108 = expf(t24);
-        t102 = t98*t108;
-        t103 = t99*t108;
-        t104 = t100*t108;
-        t105 = t101*t108;
-        t106 = t20*t108;
+        const float t202 = expf(t24);
+        t196 = t192*t202;
+        t197 = t193*t202;
+        t198 = t194*t202;
+        t199 = t195*t202;
+        t200 = t20*t202;
     }
-    float t27, t28, t29, t30, t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126, t127, t128;
-    if (t26) {
-        const float t31 = t7;
-        const float t32 = (t10/t31);
-        const float t33 = (t13/t31);
-        const float t34 = (t16/t31);
-        const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
-        const float t36 = 1.0f - t35*(0.33333334f - t35*(0.2f - t35*(0.14285715f - 0.11111111f*t35)));
-        const float t37 = t35*(t36*t36)*(t*t);
-        const int t38 = (t37 < 0.1f);
-        const float t129 = (t36*t36);
-        const float t130 = (t*t);
-        const float t131 = t129*t130;
-        const float t132 = 2.0f*t35;
-        const float t133 = t36*t132*t130;
-        const float t134 = 2.0f*t32;
-        const float t135 = 2.0f*t33;
-        const float t136 = 2.0f*t34;
-        const float t137 = (1.0f/t31/t31);
-        const float t138 = -t10*t137;
-        const float t139 = -t13*t137;
-        const float t140 = -t16*t137;
-        const float t141 = t138*t134 + t139*t135 + t140*t136;
-        const float t142 = t35*(0.14285715f - 0.11111111f*t35);
-        const float t143 = t35*(0.2f - t142) - t35*(t142 - t35*((0.22222222f)*t35 - 0.14285715f) - 0.2f) - 0.33333334f;
-        const float t144 = t141*t143;
-        const float t145 = t141*t131 + t144*t133;
-        const float t146 = t34*t;
-        const float t147 = t25*t146;
-        const float t148 = t36*t147;
-        const float t149 = t32*t;
-        const float t150 = t25*t149;
-        const float t151 = t36*t150;
-        const float t152 = t33*t;
-        const float t153 = t25*t152;
-        const float t154 = t36*t153;
-        const float t155 = (1.0f/t31);
-        const float t156 = t155*t134;
-        const float t157 = t156*t143;
-        const float t158 = t156*t131 + t157*t133;
-        const float t159 = t155;
-        const float t160 = t159*t135;
-        const float t161 = t160*t143;
-        const float t162 = t160*t131 + t161*t133;
-        const float t163 = t159;
-        const float t164 = t163*t136;
-        const float t165 = t164*t143;
-        const float t166 = t164*t131 + t165*t133;
-        const float t167 = t129*t132*t;
-        float t168, t39, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178;
-        /* small angle: series, exact at 0 */
-        if (t38) {
-            const float t40 = 1.0f - t37*(0.16666667f - t37*(0.008333334f - t37*(0.0001984127f - 2.7557319e-06f*t37)));
-            t168 = qsf__sqrt(1.0f - t37*(t40*t40));
-            t39 = t40;
-            const float t179 = (t40*t40);
-            const float t180 = (1.0f/qsf__sqrt(1.0f - t37*t179));
-            const float t181 = (0.5f)*t179*t180;
-            const float t182 = t37*t40*t180;
-            const float t183 = t37*(0.0001984127f - 2.7557319e-06f*t37);
-            const float t184 = t37*(0.008333334f - t183) - t37*(t183 - t37*((5.5114638e-06f)*t37 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-            const float t185 = t145*t184;
-            t169 = -t145*t181 - t185*t182;
-            t170 = t185;
-            const float t186 = t158*t184;
-            t171 = -t158*t181 - t186*t182;
-            t172 = t186;
-            const float t187 = t162*t184;
-            t173 = -t162*t181 - t187*t182;
-            t174 = t187;
-            const float t188 = t166*t184;
-            t175 = -t166*t181 - t188*t182;
-            t176 = t188;
-            const float t189 = t167*t184;
-            t177 = -t167*t181 - t189*t182;
-            t178 = t189;
-        } else {
-            const float t41 = t37;
-            const float t42 = qsf__sqrt(t41);
-            t168 = cosf(t42);
-            t39 = (sinf(t42)/t42);
-            const float t190 = sinf(t42);
-            const float t191 = (0.5f)/qsf__sqrt(t41);
-            const float t192 = t145;
-            const float t193 = t192*t191;
-            t169 = -t193*t190;
-            const float t194 = (cosf(t42)/t42) + ((-t190)/t42/t42);
-            t170 = t193*t194;
-            const float t195 = t158;
-            const float t196 = t195*t191;
-            t171 = -t196*t190;
-            t172 = t196*t194;
-            const float t197 = t162;
-            const float t198 = t197*t191;
-            t173 = -t198*t190;
-            t174 = t198*t194;
-            const float t199 = t166;
-            const float t200 = t199*t191;
-            t175 = -t200*t190;
-            t176 = t200*t194;
-            const float t201 = t167;
-            const float t202 = t201*t191;
-            t177 = -t202*t190;
-            t178 = t202*t194;
-        }
-        t27 = t168;
-        const float t43 = t36*t39*t;
-        t28 = t34*t43;
-        t29 = t32*t43;
-        t30 = t33*t43;
-        t109 = t168*t102 + t169*t25;
-        const float t203 = t36*t39;
-        const float t204 = t25*t203;
-        const float t205 = t204*t;
-        const float t206 = t203*t146;
-        const float t207 = t39*t147;
-        t110 = t140*t205 + t144*t207 + t170*t148 + t102*t206;
-        const float t208 = t203*t149;
-        const float t209 = t39*t150;
-        t111 = t138*t205 + t144*t209 + t170*t151 + t102*t208;
-        const float t210 = t203*t152;
-        const float t211 = t39*t153;
-        t112 = t139*t205 + t144*t211 + t170*t154 + t102*t210;
-        t113 = t168*t103 + t171*t25;
-        t114 = t157*t207 + t172*t148 + t103*t206;
-        t115 = t155*t205 + t157*t209 + t172*t151 + t103*t208;
-        t116 = t157*t211 + t172*t154 + t103*t210;
-        t117 = t168*t104 + t173*t25;
-        t118 = t161*t207 + t174*t148 + t104*t206;
-        t119 = t161*t209 + t174*t151 + t104*t208;
-        t120 = t159*t205 + t161*t211 + t174*t154 + t104*t210;
-        t121 = t168*t105 + t175*t25;
-        t122 = t163*t205 + t165*t207 + t176*t148 + t105*t206;
-        t123 = t165*t209 + t176*t151 + t105*t208;
-        t124 = t165*t211 + t176*t154 + t105*t210;
-        t125 = t168*t106 + t177*t25;
-        t126 = t34*t204 + t178*t148 + t106*t206;
-        t127 = t32*t204 + t178*t151 + t106*t208;
-        t128 = t33*t204 + t178*t154 + t106*t210;
-    } else {
-        const int t44 = ((t10 == 0.0f) && (t13 == 0.0f) && (t16 == 0.0f));
-        const float t45 = ((t44) ? (1.0f) : (t10));
-        const float t46 = ((t44) ? (0.0f) : (t13));
-        const float t47 = ((t44) ? (0.0f) : (t16));
-        const float t48 = (t45*t45) + (t46*t46) + (t47*t47);
-        if (!((t48 >= 2.3283064e-10f) && (t48 <= 4.2949673e+09f))) {
-            qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
-            return;
-        }
-        const float t49 = qsf__sqrt(t48);
-        const float t212 = (t49*t49);
-        const float t213 = t47*t25;
-        const float t214 = t45*t25;
-        const float t215 = t46*t25;
-        const float t216 = (0.5f)/qsf__sqrt(t48);
-        const float t217 = ((t44) ? (0.0f) : (1.0f));
-        const float t218 = t217;
-        const float t219 = 2.0f*t45*t218;
-        const float t220 = t219*t216;
-        const float t221 = t218;
-        const float t222 = 2.0f*t46*t221;
-        const float t223 = t222*t216;
-        const float t224 = t221;
-        const float t225 = 2.0f*t47*t224;
-        const float t226 = t225*t216;
-        float t50, t227, t228, t229, t230;
-        /* v = 0: a real q */
-        if (t44) {
-            t50 = (((t7 < 0.0f)) ? (3.1415927f) : (0.0f));
-            t227 = 0.0f;
-            t228 = 0.0f;
-            t229 = 0.0f;
-            t230 = 0.0f;
-        } else {
-            const int t51 = (t49 <= fabsf(t7));
-            if (t51) {
-                const float t52 = (((t7 == 0.0f)) ? (1.0f) : (t7));
-                const float t53 = atanf((t49/t52));
-                /* x < 0: the angle beyond pi/2 */
-                if ((t7 >= 0.0f)) {
-                    t50 = t53;
-                } else {
-                    const float t54 = t53 - 8.742278e-08f;
-                    t50 = t54 + 3.1415927f;
-                }
-                const float t231 = 1.0f + (t212/t52/t52);
-                const float t232 = (((t7 == 0.0f)) ? (0.0f) : (1.0f));
-                t227 = ((-t49*t232)/t231/t52/t52);
-                const float t233 = (1.0f/t231/t52);
-                t228 = t220*t233;
-                t229 = t223*t233;
-                t230 = t226*t233;
-            } else {
-                const float t55 = t49;
-                const float t56 = -atanf((t7/t55)) - 4.371139e-08f;
-                t50 = t56 + 1.5707964f;
-                const float t234 = ((t7*t7)/t55/t55) + 1.0f;
-                t227 = ((-1.0f)/t234/t55);
-                const float t235 = (t7/t234/t55/t55);
-                const float t236 = t220;
-                t228 = t236*t235;
-                const float t237 = t223;
-                t229 = t237*t235;
-                const float t238 = t226;
-                t230 = t238*t235;
-            }
-        }
-        const float t57 = t50*t;
-        t27 = cosf(t57);
-        const float t58 = (sinf(t57)/t49);
-        t28 = t47*t58;
-        t29 = t45*t58;
-        t30 = t46*t58;
-        const float t239 = cosf(t57);
-        const float t240 = sinf(t57);
-        const float t241 = t25*t240;
-        const float t242 = t241*t;
-        t109 = t102*t239 - t227*t242;
-        const float t243 = t47*t58;
-        const float t244 = (t239/t49);
-        const float t245 = t244*t;
-        const float t246 = t227*t245;
-        t110 = t246*t213 + t102*t243;
-        const float t247 = t45*t58;
-        t111 = t246*t214 + t102*t247;
-        const float t248 = t46*t58;
-        t112 = t246*t215 + t102*t248;
-        t113 = t103*t239 - t228*t242;
-        const float t249 = (t240/t212);
-        const float t250 = t228*t245 - t220*t249;
-        t114 = t250*t213 + t103*t243;
-        const float t251 = t58*t25;
-        t115 = t218*t251 + t250*t214 + t103*t247;
-        t116 = t250*t215 + t103*t248;
-        t117 = t104*t239 - t229*t242;
-        const float t252 = t229*t245 - t223*t249;
-        t118 = t252*t213 + t104*t243;
-        t119 = t252*t214 + t104*t247;
-        t120 = t221*t251 + t252*t215 + t104*t248;
-        t121 = t105*t239 - t230*t242;
-        const float t253 = t230*t245 - t226*t249;
-        t122 = t224*t251 + t253*t213 + t105*t243;
-        t123 = t253*t214 + t105*t247;
-        t124 = t253*t215 + t105*t248;
-        t125 = t106*t239 - t50*t241;
-        const float t254 = t50*t244;
-        t126 = t254*t213 + t106*t243;
-        t127 = t254*t214 + t106*t247;
-        t128 = t254*t215 + t106*t248;
-    }
-    const float t59 = t25*t27;
-    const float t60 = t25*t28;
-    const float t61 = t59*q0_0 - t60*q0_3;
-    const float t62 = t25*t29;
-    const float t63 = t25*t30;
-    const float t64 = t62*q0_1 + t63*q0_2;
-    const float t65 = t59*q0_1 - t60*q0_2;
-    const float t66 = t62*q0_0 + t63*q0_3;
-    const float t67 = t59*q0_2 + t60*q0_1;
-    const float t68 = t62*q0_3 - t63*q0_0;
-    const float t69 = t59*q0_3 + t60*q0_0;
-    const float t70 = t62*q0_2 - t63*q0_1;
-    const float t255 = t109*q0_0 - t110*q0_3;
-    const float t256 = t111*q0_1 + t112*q0_2;
-    const float t257 = t255 - t256;
-    const float t258 = t113*q0_0 - t114*q0_3;
-    const float t259 = t115*q0_1 + t116*q0_2;
-    const float t260 = t258 - t259;
-    const float t261 = t117*q0_0 - t118*q0_3;
-    const float t262 = t119*q0_1 + t120*q0_2;
-    const float t263 = t261 - t262;
-    const float t264 = t121*q0_0 - t122*q0_3;
-    const float t265 = t123*q0_1 + t124*q0_2;
-    const float t266 = t264 - t265;
-    const float t282 = t109*q0_1 - t110*q0_2;
-    const float t283 = t111*q0_0 + t112*q0_3;
-    const float t284 = t282 + t283;
-    const float t285 = t113*q0_1 - t114*q0_2;
-    const float t286 = t115*q0_0 + t116*q0_3;
-    const float t287 = t285 + t286;
-    const float t288 = t117*q0_1 - t118*q0_2;
-    const float t289 = t119*q0_0 + t120*q0_3;
-    const float t290 = t288 + t289;
-    const float t291 = t121*q0_1 - t122*q0_2;
-    const float t292 = t123*q0_0 + t124*q0_3;
-    const float t293 = t291 + t292;
-    const float t295 = t109*q0_2 + t110*q0_1;
-    const float t296 = t111*q0_3 - t112*q0_0;
-    const float t297 = t295 - t296;
-    const float t298 = t113*q0_2 + t114*q0_1;
-    const float t299 = t115*q0_3 - t116*q0_0;
-    const float t300 = t298 - t299;
-    const float t301 = t117*q0_2 + t118*q0_1;
-    const float t302 = t119*q0_3 - t120*q0_0;
-    const float t303 = t301 - t302;
-    const float t304 = t121*q0_2 + t122*q0_1;
-    const float t305 = t123*q0_3 - t124*q0_0;
-    const float t306 = t304 - t305;
-    const float t308 = t109*q0_3 + t110*q0_0;
-    const float t309 = t111*q0_2 - t112*q0_1;
-    const float t310 = t308 + t309;
-    const float t311 = t113*q0_3 + t114*q0_0;
-    const float t312 = t115*q0_2 - t116*q0_1;
-    const float t313 = t311 + t312;
-    const float t314 = t117*q0_3 + t118*q0_0;
-    const float t315 = t119*q0_2 - t120*q0_1;
-    const float t316 = t314 + t315;
-    const float t317 = t121*q0_3 + t122*q0_0;
-    const float t318 = t123*q0_2 - t124*q0_1;
-    const float t319 = t317 + t318;
+    const float t203 = t25*t58 + t196*t162 - t59*t189 - t190;
+    const float t204 = t25*t60 + t197*t162 - t61*t189;
+    const float t205 = t25*t62 + t198*t162 - t63*t189;
+    const float t206 = t25*t64 + t199*t162 - t65*t189;
+    const float t210 = t25*t56;
+    const float t211 = t28*t56;
+    const float t212 = t196*t211 + t59*t210;
+    const float t213 = t197*t211 + t61*t210;
+    const float t214 = t198*t211 + t63*t210;
+    const float t215 = t199*t211 + t65*t210;
     if (d_q0 != NULL) {
-        const float t267 = -t5;
-        const float t268 = -t267;
-        const float t269 = -t1;
-        const float t270 = -t2;
-        const float t271 = -t4;
-        const float t272 = -t271;
-        const float t273 = -t1;
-        const float t274 = -t4;
-        const float t275 = t267;
-        const float t276 = -t275;
-        const float t277 = -t1;
-        const float t278 = -t5;
-        const float t279 = t271;
-        const float t280 = -t279;
-        const float t281 = -t60;
-        const float t294 = -t60;
-        const float t307 = -t63;
-        const float t320 = -t63;
-        d_q0[0] = t1*t257 + t4*t260 + t268*t263 + t2*t266 + t59;
-        d_q0[1] = t272*t257 + t5*t266 + t269*t260 + t270*t263 - t62;
-        d_q0[2] = t274*t266 + t276*t257 + t2*t260 + t273*t263 - t63;
-        d_q0[3] = t280*t263 + t2*t257 + t281 + t277*t266 + t278*t260;
-        d_q0[4] = t1*t284 + t4*t287 + t268*t290 + t2*t293 + t62;
-        d_q0[5] = t272*t284 + t5*t293 + t59 + t269*t287 + t270*t290;
-        d_q0[6] = t274*t293 + t276*t284 + t2*t287 + t294 + t273*t290;
-        d_q0[7] = t280*t290 + t2*t284 + t63 + t277*t293 + t278*t287;
-        d_q0[8] = t1*t297 + t4*t300 + t268*t303 + t2*t306 - t307;
-        d_q0[9] = t272*t297 + t5*t306 + t60 + t269*t300 + t270*t303;
-        d_q0[10] = t274*t306 + t276*t297 + t2*t300 + t59 + t273*t303;
-        d_q0[11] = t280*t303 + t2*t297 + t277*t306 + t278*t300 - t62;
-        d_q0[12] = t1*t310 + t4*t313 + t268*t316 + t2*t319 + t60;
-        d_q0[13] = t272*t310 + t5*t319 + t320 + t269*t313 + t270*t316;
-        d_q0[14] = t274*t319 + t276*t310 + t2*t313 + t62 + t273*t316;
-        d_q0[15] = t280*t316 + t2*t310 + t59 + t277*t319 + t278*t313;
+        const float t160 = -t5;
+        const float t161 = -t160;
+        const float t207 = t1*t203 + t4*t204 + t161*t205 + t2*t206;
+        const float t208 = 2.0f*t190;
+        const float t209 = t208*q0_0;
+        const float t216 = t1*t212 + t4*t213 + t161*t214 + t2*t215 + t209;
+        const float t217 = -t1;
+        const float t218 = -t2;
+        const float t219 = -t4;
+        const float t220 = -t219;
+        const float t221 = t220*t203 + t5*t206 + t204*t217 + t205*t218;
+        const float t222 = t208*q0_1;
+        const float t223 = t220*t212 + t5*t215 + t222 + t213*t217 + t214*t218;
+        const float t224 = t217;
+        const float t225 = t219;
+        const float t226 = t160;
+        const float t227 = -t226;
+        const float t228 = t225*t206 + t227*t203 + t2*t204 + t205*t224;
+        const float t229 = t208*q0_2;
+        const float t230 = t225*t215 + t227*t212 + t2*t213 + t214*t224 + t229;
+        const float t231 = t224;
+        const float t232 = t226;
+        const float t233 = t225;
+        const float t234 = -t233;
+        const float t235 = t234*t205 + t2*t203 + t204*t232 + t206*t231;
+        const float t236 = t208*q0_3;
+        const float t237 = t234*t214 + t2*t212 + t213*t232 + t215*t231 + t236;
+        d_q0[0] = t1*t216 + t55 + t207*q0_0;
+        d_q0[1] = t1*t223 + t221*q0_0;
+        d_q0[2] = t1*t230 + t228*q0_0;
+        d_q0[3] = t1*t237 + t235*q0_0;
+        d_q0[4] = t4*t216 + t207*q0_1;
+        d_q0[5] = t4*t223 + t55 + t221*q0_1;
+        d_q0[6] = t4*t230 + t228*q0_1;
+        d_q0[7] = t4*t237 + t235*q0_1;
+        d_q0[8] = t5*t216 + t207*q0_2;
+        d_q0[9] = t5*t223 + t221*q0_2;
+        d_q0[10] = t5*t230 + t55 + t228*q0_2;
+        d_q0[11] = t5*t237 + t235*q0_2;
+        d_q0[12] = t2*t216 + t207*q0_3;
+        d_q0[13] = t2*t223 + t221*q0_3;
+        d_q0[14] = t2*t230 + t228*q0_3;
+        d_q0[15] = t2*t237 + t55 + t235*q0_3;
     }
     if (d_q1 != NULL) {
-        const float t321 = ((t0) ? (-1.0f) : (1.0f));
-        const float t322 = t321;
-        const float t323 = t322*q0_0;
-        const float t324 = -t322*q0_1;
-        const float t325 = -t322*q0_2;
-        const float t326 = -t322*q0_3;
-        const float t327 = t322;
-        const float t328 = t327*q0_0;
-        const float t329 = -t327*q0_2;
-        const float t330 = -t327*q0_1;
-        const float t331 = -t330;
-        const float t332 = -t327*q0_3;
-        const float t333 = -t332;
-        const float t334 = t327;
-        const float t335 = -t334*q0_3;
-        const float t336 = t334*q0_1;
-        const float t337 = -t334*q0_2;
-        const float t338 = -t337;
-        const float t339 = -t334*q0_0;
-        const float t340 = -t339;
-        const float t341 = t327;
-        const float t342 = t341*q0_3;
-        const float t343 = t341*q0_2;
-        const float t344 = -t341*q0_1;
-        const float t345 = t341*q0_0;
-        d_q1[0] = t323*t257 + t324*t260 + t325*t263 + t326*t266;
-        d_q1[1] = t329*t266 + t331*t257 + t333*t263 + t328*t260;
-        d_q1[2] = t336*t266 + t338*t257 + t340*t263 + t335*t260;
-        d_q1[3] = t342*t257 + t343*t260 + t344*t263 + t345*t266;
-        d_q1[4] = t323*t284 + t324*t287 + t325*t290 + t326*t293;
-        d_q1[5] = t329*t293 + t331*t284 + t333*t290 + t328*t287;
-        d_q1[6] = t336*t293 + t338*t284 + t340*t290 + t335*t287;
-        d_q1[7] = t342*t284 + t343*t287 + t344*t290 + t345*t293;
-        d_q1[8] = t323*t297 + t324*t300 + t325*t303 + t326*t306;
-        d_q1[9] = t329*t306 + t331*t297 + t333*t303 + t328*t300;
-        d_q1[10] = t336*t306 + t338*t297 + t340*t303 + t335*t300;
-        d_q1[11] = t342*t297 + t343*t300 + t344*t303 + t345*t306;
-        d_q1[12] = t323*t310 + t324*t313 + t325*t316 + t326*t319;
-        d_q1[13] = t329*t319 + t331*t310 + t333*t316 + t328*t313;
-        d_q1[14] = t336*t319 + t338*t310 + t340*t316 + t335*t313;
-        d_q1[15] = t342*t310 + t343*t313 + t344*t316 + t345*t319;
+        const float t238 = ((t0) ? (-1.0f) : (1.0f));
+        const float t239 = t238;
+        const float t240 = t239*q0_0;
+        const float t241 = -t239*q0_1;
+        const float t242 = -t239*q0_2;
+        const float t243 = -t239*q0_3;
+        const float t244 = t204*t241 + t205*t242 + t206*t243 + t203*t240;
+        const float t245 = t213*t241 + t214*t242 + t215*t243 + t212*t240;
+        const float t246 = t238;
+        const float t247 = t246*q0_0;
+        const float t248 = -t246*q0_2;
+        const float t249 = -t246*q0_1;
+        const float t250 = -t249;
+        const float t251 = -t246*q0_3;
+        const float t252 = -t251;
+        const float t253 = t248*t206 + t250*t203 + t252*t205 + t204*t247;
+        const float t254 = t248*t215 + t250*t212 + t252*t214 + t213*t247;
+        const float t255 = t238;
+        const float t256 = -t255*q0_3;
+        const float t257 = t255*q0_1;
+        const float t258 = -t255*q0_2;
+        const float t259 = -t258;
+        const float t260 = -t255*q0_0;
+        const float t261 = -t260;
+        const float t262 = t257*t206 + t259*t203 + t261*t205 + t204*t256;
+        const float t263 = t257*t215 + t259*t212 + t261*t214 + t213*t256;
+        const float t264 = t238;
+        const float t265 = t264*q0_3;
+        const float t266 = t264*q0_2;
+        const float t267 = -t264*q0_1;
+        const float t268 = t264*q0_0;
+        const float t269 = t204*t266 + t205*t267 + t206*t268 + t203*t265;
+        const float t270 = t213*t266 + t214*t267 + t215*t268 + t212*t265;
+        d_q1[0] = t1*t245 + t239*t57 + t244*q0_0;
+        d_q1[1] = t1*t254 + t253*q0_0;
+        d_q1[2] = t1*t263 + t262*q0_0;
+        d_q1[3] = t1*t270 + t269*q0_0;
+        d_q1[4] = t4*t245 + t244*q0_1;
+        d_q1[5] = t4*t254 + t246*t57 + t253*q0_1;
+        d_q1[6] = t4*t263 + t262*q0_1;
+        d_q1[7] = t4*t270 + t269*q0_1;
+        d_q1[8] = t5*t245 + t244*q0_2;
+        d_q1[9] = t5*t254 + t253*q0_2;
+        d_q1[10] = t5*t263 + t255*t57 + t262*q0_2;
+        d_q1[11] = t5*t270 + t269*q0_2;
+        d_q1[12] = t2*t245 + t244*q0_3;
+        d_q1[13] = t2*t254 + t253*q0_3;
+        d_q1[14] = t2*t263 + t262*q0_3;
+        d_q1[15] = t2*t270 + t264*t57 + t269*q0_3;
     }
     if (d_t != NULL) {
-        const float t346 = t125*q0_0 - t126*q0_3;
-        const float t347 = t127*q0_1 + t128*q0_2;
-        const float t348 = t125*q0_1 - t126*q0_2;
-        const float t349 = t127*q0_0 + t128*q0_3;
-        const float t350 = t125*q0_2 + t126*q0_1;
-        const float t351 = t127*q0_3 - t128*q0_0;
-        const float t352 = t125*q0_3 + t126*q0_0;
-        const float t353 = t127*q0_2 - t128*q0_1;
-        d_t[0] = t346 - t347;
-        d_t[1] = t348 + t349;
-        d_t[2] = t350 - t351;
-        d_t[3] = t352 + t353;
+        const float t271 = t25*t66 + t200*t162 - t67*t189;
+        const float t272 = t200*t211 + t67*t210;
+        d_t[0] = t1*t272 + t271*q0_0;
+        d_t[1] = t4*t272 + t271*q0_1;
+        d_t[2] = t5*t272 + t271*q0_2;
+        d_t[3] = t2*t272 + t271*q0_3;
     }
-    out[0] = t61 - t64;
-    out[1] = t65 + t66;
-    out[2] = t67 - t68;
-    out[3] = t69 + t70;
+    out[0] = t1*t57 + t55*q0_0;
+    out[1] = t4*t57 + t55*q0_1;
+    out[2] = t5*t57 + t55*q0_2;
+    out[3] = t2*t57 + t55*q0_3;
 }
 
 /* spec entry: slerp_shortest (value and tangent-space Jacobians); 216 operations */

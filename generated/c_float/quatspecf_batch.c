@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "0307a00078f63b31";
+    return "738205ee26d9a9cf";
 }
 
 /* spec entry: pure (value), batched */
