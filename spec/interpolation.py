@@ -82,14 +82,17 @@ def slerp_shortest(q0, q1, t):
 
 def _slerp_two_terms(q0, q1, t):
     """Seed eq. 21 as a q0 + b q1 (the form Eigen and Shoemake write), exact for any q0, q1
-    whose r = q1 (x) q0* is off the negative real axis, which the short way never meets.
+    whose r = q1 (x) q0* is off the negative real axis, which the short way never meets:
+    there w = q0 . q1 >= 0, and v = 0 holds exactly only for q1 parallel to q0, where
+    |w| = |q0||q1| is far from 0 and has the sign the hemisphere test chose.
 
     r^t = |r|^t (cos t theta, k v) with k = sin(t theta)/|v| (spec.functions.power_coefficients),
     and (0, v) (x) q0 = (r - w) (x) q0 = |q0|^2 q1 - w q0, since r (x) q0 = q1 |q0|^2.  So
     r^t (x) q0 = a q0 + b q1 with a = |r|^t (cos t theta - k w) and b = |r|^t k |q0|^2:
     two scalars instead of a second Hamilton product, and the Jacobians are rank-two updates
     (a, b are waists: each is differentiated once, not once per output).  The ordinary build
-    only: |q0|^2 is in range there (the full build keeps r^t (x) q0)."""
+    only, whose inputs have |q|^2 in range: in the full build |q0|^2 may overflow where
+    r^t (x) q0 does not, and it keeps that form."""
     r = waist(hamilton(q1, conj(q0)))
     mag, cos_part, k = power_coefficients(r, t)
     a = waist(mag * (cos_part - k * r[0]))
