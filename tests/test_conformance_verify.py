@@ -407,6 +407,8 @@ def test_usage_errors_exit_2_without_traceback(tmp_path):
     one_line_error(verify("--op", "log"), 2, "give exactly one of")
     one_line_error(verify("--adapter", "rowan", "--op", "no_such_op"), 2, "unknown operation(s): no_such_op")
     one_line_error(verify("--adapter", "rowan", "--precision", "float16"), 2, "invalid choice")
+    for seconds in ("0", "-1", "nan", "inf", "soon"):
+        one_line_error(verify("--adapter", "rowan", "--timeout", seconds), 2, "--timeout", "positive number of seconds")
     one_line_error(verify("--c-source", tmp_path / "missing.c"), 2, "no such C source file")
     one_line_error(verify("--cmd", "/no/such/program", "--op", "log"), 2, "cannot run '/no/such/program'")
     src = tmp_path / "none.c"

@@ -71,6 +71,18 @@ class _Parser(argparse.ArgumentParser):
         raise VerifyError(f"{message} (see --help)")
 
 
+def _seconds(text):
+    """A --timeout: a positive finite number of seconds (0 or less would count every case as
+    a hang before it could answer)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return value
+
+
 def parser():
     ap = _Parser(
         prog="python -m conformance.verify", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -91,7 +103,7 @@ def parser():
     ap.add_argument("--json", type=Path, help="also write the result as JSON to this file (before the table)")
     ap.add_argument("--no-jacobians", action="store_true", help="do not ask for or check Jacobians")
     ap.add_argument("--show", type=int, default=5, help="largest errors printed per failing op (default 5)")
-    ap.add_argument("--timeout", type=float, default=10.0, help="seconds per case before it counts as a hang")
+    ap.add_argument("--timeout", type=_seconds, default=10.0, help="seconds per case before it counts as a hang (> 0)")
     ap.add_argument("--report", type=Path, help="write the Markdown report of every shipped adapter to this file")
     return ap
 
