@@ -127,3 +127,16 @@ def traced_driver():
     from _equality import RowsDriver
 
     return RowsDriver(TRACED_DRIVER.get())
+
+
+@pytest.fixture
+def registry(monkeypatch):
+    """A throwaway registry of spec entries: spec.core.REGISTRY and spec.OPS are swapped
+    for the test's duration, so a toy entry it registers is left nowhere."""
+    import spec
+    from spec import core
+
+    fresh: dict = {}
+    monkeypatch.setattr(core, "REGISTRY", fresh)
+    monkeypatch.setattr(spec, "OPS", fresh)
+    return fresh

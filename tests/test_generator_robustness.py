@@ -9,16 +9,7 @@ import sympy as sp
 import spec
 from generator import __main__ as gen
 from generator.validate import validate
-from spec import core
 from spec.core import Norm, Q, S, SpecError, guard, op, where
-
-
-@pytest.fixture
-def registry(monkeypatch):
-    fresh = {}
-    monkeypatch.setattr(core, "REGISTRY", fresh)
-    monkeypatch.setattr(spec, "OPS", fresh)
-    return fresh
 
 
 def _entry(registry, build, **kw):

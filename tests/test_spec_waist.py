@@ -1,22 +1,11 @@
 """spec.core.waist: differentiating through waists, one after another (slerp_shortest's r,
 then its scalars a and b of r), gives the Jacobians of the plain forward mode.
 
-The toy entries live in a throwaway registry (as tests/test_generator_robustness.py)."""
+The toy entries live in a throwaway registry (the registry fixture, tests/conftest.py)."""
 
-import pytest
 import sympy as sp
 
-import spec
-from spec import core
 from spec.core import Q, S, let, op, waist
-
-
-@pytest.fixture
-def registry(monkeypatch):
-    fresh = {}
-    monkeypatch.setattr(core, "REGISTRY", fresh)
-    monkeypatch.setattr(spec, "OPS", fresh)
-    return fresh
 
 
 def _entry(registry, build):
