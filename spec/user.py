@@ -76,6 +76,7 @@ def load(path) -> SpecModule:
         raise SpecModuleError(path, "cannot be loaded as a Python module")
     module = importlib.util.module_from_spec(spec_obj)
     before = set(REGISTRY)
+    modules_before = set(sys.modules)
     _LOADING.append((name, str(path), registry))
     sys.modules[loaded_as] = module
     sys.path.insert(0, str(path.parent))  # the module may import its own helpers
@@ -93,8 +94,28 @@ def load(path) -> SpecModule:
         # inspect.getsource (the generator's cache keys) must read the file as it is now,
         # not as linecache kept it from an earlier load in this process
         linecache.cache.pop(str(path), None)
+        _forget_helpers(set(sys.modules) - modules_before, path.parent)
     if set(REGISTRY) != before:  # never: the decorator routes user entries elsewhere
         raise SpecModuleError(path, "added entries to quatspec's own catalog")
     if not registry:
         raise SpecModuleError(path, "defines no entry (decorate functions with spec.op)")
     return SpecModule(name, path, registry)
+
+
+def _forget_helpers(names, folder: Path) -> None:
+    """Drop the user's own helper modules (files below ``folder`` that this load imported)
+    from sys.modules, so that the next load in this process runs them again as they are
+    then, and registers the entries they define in its own registry.  quatspec's packages
+    and third-party modules stay (a spec file may lie at the top of a checkout)."""
+    for mod in names:
+        module = sys.modules.get(mod)
+        file = getattr(module, "__file__", None)
+        if mod.split(".")[0] in RESERVED or file is None:
+            continue
+        try:
+            Path(file).resolve().relative_to(folder)
+        except ValueError:
+            continue
+        for cached in (file, str(Path(file).resolve())):
+            linecache.cache.pop(cached, None)
+        del sys.modules[mod]

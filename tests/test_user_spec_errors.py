@@ -7,6 +7,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
+import sympy as sp
 
 import spec
 import spec.catalog as qs
@@ -164,6 +165,28 @@ def test_eq_and_singular_are_optional_for_user_entries_only(tmp_path):
     with pytest.raises(SpecError, match="eq= is required of quatspec's own entries"):
         exec(code, {"__name__": "spec._not_an_entry", "op": spec.op})
     assert spec.OPS == REGISTRY and "<lambda>" not in spec.OPS
+
+
+def test_a_second_load_reads_the_helpers_as_they_are_then(tmp_path):
+    # a spec module's own helper module, edited between two loads in one process (a
+    # notebook): the second load runs the edited helper
+    helper = tmp_path / "my_helpers.py"
+    helper.write_text("def scaled(x):\n    return 2 * x\n")
+    body = """
+        import my_helpers
+
+        @op(doc="Twice w.", inputs={"q": Q}, outputs={"w": S}, tol=1)
+        def scaled_w(q):
+            return my_helpers.scaled(q[0])
+        """
+    path = _module(tmp_path, body, name="uses_helpers")
+    a = sp.Symbol("a")
+    q = sp.Matrix([a, 0, 0, 0])
+    assert spec.user.load(path).ops["scaled_w"].build(q) == 2 * a
+    helper.write_text("def scaled(x):\n    return 3 * x\n")
+    assert spec.user.load(path).ops["scaled_w"].build(q) == 3 * a
+    # the helper is forgotten after each load; quatspec's own modules are not
+    assert "my_helpers" not in sys.modules and "spec.catalog" in sys.modules
 
 
 def test_a_user_module_is_not_named_like_a_package_it_would_shadow(tmp_path):
