@@ -76,6 +76,7 @@ def load(path) -> SpecModule:
         raise SpecModuleError(path, "cannot be loaded as a Python module")
     module = importlib.util.module_from_spec(spec_obj)
     before = set(REGISTRY)
+    _forget(_HELPERS.pop(path, ()))
     modules_before = set(sys.modules)
     _LOADING.append((name, str(path), registry))
     sys.modules[loaded_as] = module
@@ -94,7 +95,7 @@ def load(path) -> SpecModule:
         # inspect.getsource (the generator's cache keys) must read the file as it is now,
         # not as linecache kept it from an earlier load in this process
         linecache.cache.pop(str(path), None)
-        _forget_helpers(set(sys.modules) - modules_before, path.parent)
+        _HELPERS[path] = _helpers(set(sys.modules) - modules_before - {loaded_as}, path.parent)
     if set(REGISTRY) != before:  # never: the decorator routes user entries elsewhere
         raise SpecModuleError(path, "added entries to quatspec's own catalog")
     if not registry:
@@ -102,20 +103,34 @@ def load(path) -> SpecModule:
     return SpecModule(name, path, registry)
 
 
-def _forget_helpers(names, folder: Path) -> None:
-    """Drop the user's own helper modules (files below ``folder`` that this load imported)
-    from sys.modules, so that the next load in this process runs them again as they are
-    then, and registers the entries they define in its own registry.  quatspec's packages
-    and third-party modules stay (a spec file may lie at the top of a checkout)."""
+# the user's own helper modules each spec file's last load imported (files in its folder)
+_HELPERS: dict[Path, set[str]] = {}
+
+
+def _helpers(names, folder: Path) -> set[str]:
+    """The modules among ``names`` that are files below ``folder``: the spec module's own
+    helpers.  quatspec's packages and third-party modules are not (a spec file may lie at
+    the top of a checkout)."""
+    out = set()
     for mod in names:
-        module = sys.modules.get(mod)
-        file = getattr(module, "__file__", None)
+        file = getattr(sys.modules.get(mod), "__file__", None)
         if mod.split(".")[0] in RESERVED or file is None:
             continue
         try:
             Path(file).resolve().relative_to(folder)
         except ValueError:
             continue
-        for cached in (file, str(Path(file).resolve())):
-            linecache.cache.pop(cached, None)
-        del sys.modules[mod]
+        out.add(mod)
+    return out
+
+
+def _forget(helpers) -> None:
+    """Drop an earlier load's helpers, so that this load runs them again as they are now (a
+    second load in one process: a notebook).  They stay loaded until then: the generator
+    reads their source through them (inspect, for its cache keys)."""
+    for mod in helpers:
+        module = sys.modules.pop(mod, None)
+        file = getattr(module, "__file__", None)
+        if file:
+            for cached in (file, str(Path(file).resolve())):
+                linecache.cache.pop(cached, None)

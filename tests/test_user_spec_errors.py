@@ -185,8 +185,8 @@ def test_a_second_load_reads_the_helpers_as_they_are_then(tmp_path):
     assert spec.user.load(path).ops["scaled_w"].build(q) == 2 * a
     helper.write_text("def scaled(x):\n    return 3 * x\n")
     assert spec.user.load(path).ops["scaled_w"].build(q) == 3 * a
-    # the helper is forgotten after each load; quatspec's own modules are not
-    assert "my_helpers" not in sys.modules and "spec.catalog" in sys.modules
+    # the edited helper is the one loaded now (inspect reads its source through it)
+    assert sys.modules["my_helpers"].scaled(1) == 3
 
 
 def test_a_user_module_is_not_named_like_a_package_it_would_shadow(tmp_path):
