@@ -116,4 +116,4 @@ def test_to_matrix_computes_each_doubled_product_once():
     assert len(products) == 9
     for out in prog.outputs:
         for term in sp.Add.make_args(out):
-            assert not (term.is_Mul and len(term.free_symbols) > 1 and -term not in [s.sym for s in prog.values])
+            assert not (term.is_Mul and len(term.free_symbols) > 1), (out, term)
