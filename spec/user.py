@@ -28,6 +28,9 @@ from .core import _LOADING, REGISTRY, Op, SpecError, line_in
 # module names a user's package cannot take: they would shadow quatspec's own packages
 RESERVED = ("spec", "quatspec", "generator", "conformance", "casadi", "numpy")
 
+# the user's own helper modules each spec file's last load imported (files in its folder)
+_HELPERS: dict[Path, set[str]] = {}
+
 
 class SpecModuleError(SpecError):
     """A user's spec module that cannot be loaded (the message names the file)."""
@@ -103,10 +106,6 @@ def load(path) -> SpecModule:
     return SpecModule(name, path, registry)
 
 
-# the user's own helper modules each spec file's last load imported (files in its folder)
-_HELPERS: dict[Path, set[str]] = {}
-
-
 def _helpers(names, folder: Path) -> set[str]:
     """The modules among ``names`` that are files below ``folder``: the spec module's own
     helpers.  quatspec's packages and third-party modules are not (a spec file may lie at
@@ -114,13 +113,8 @@ def _helpers(names, folder: Path) -> set[str]:
     out = set()
     for mod in names:
         file = getattr(sys.modules.get(mod), "__file__", None)
-        if mod.split(".")[0] in RESERVED or file is None:
-            continue
-        try:
-            Path(file).resolve().relative_to(folder)
-        except ValueError:
-            continue
-        out.add(mod)
+        if mod.split(".")[0] not in RESERVED and file is not None and Path(file).resolve().is_relative_to(folder):
+            out.add(mod)
     return out
 
 
