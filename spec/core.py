@@ -141,7 +141,12 @@ def magnitude(*xs):
     is within the ordinary range, which is assumed (see :func:`assume`)."""
     if current_build().range == "full":
         return Norm(*xs)
-    n2 = let(sum((x * x for x in xs), sp.Integer(0)))
+    return magnitude_of_square(let(sum((x * x for x in xs), sp.Integer(0))))
+
+
+def magnitude_of_square(n2):
+    """sqrt(n2) for a sum of squares n2 the caller has already formed (ordinary build only):
+    as :func:`magnitude`, with n2 assumed within the ordinary range."""
     lim = sp.Integer(2) ** (2 * ordinary_exponent(current_build().fmt))
     assume(sp.And(n2 >= 1 / lim, n2 <= lim))
     return sp.sqrt(n2)

@@ -26,6 +26,7 @@ from .core import (
     let,
     log1p,
     magnitude,
+    magnitude_of_square,
     not_nan,
     ordinary_exponent,
     pow2_rescale,
@@ -117,11 +118,13 @@ def log1p_of(x):
     )
 
 
-def angle(y, x):
+def angle(y, x, x_nonnegative=False):
     """atan2(y, x) for y >= 0 (an angle in [0, pi]).  In the ordinary build through atan of
     a ratio in [-1, 1] on the side of |x| >= y, pi/2 - atan(x/y) on the other: the same
     angle, where a libm's atan2 costs twice its atan and the ratio and its derivatives stay
-    bounded (the ordinary range has finite inputs)."""
+    bounded (the ordinary range has finite inputs).  ``x_nonnegative``: the caller knows
+    x >= 0 (or x = -0.0 with y > 0, which takes the steep side), so the side beyond pi/2
+    is never taken and is not written."""
     if current_build().range == "full":
         return sp.atan2(y, x)
     by_x = sp.Abs(x) >= y
@@ -133,8 +136,11 @@ def angle(y, x):
     # rounded pi alone is off by 0.55 eps, which near 180 deg is the whole error budget of log
     pi_hi, pi_lo = fmt.split(sp.pi)
     half_hi, half_lo = fmt.split(sp.pi / 2)
-    beyond = pi_hi + let(pi_lo + near_x)
-    side = where(x >= 0, near_x, beyond, why="x < 0: the angle beyond pi/2")
+    if x_nonnegative:
+        side = near_x
+    else:
+        beyond = pi_hi + let(pi_lo + near_x)
+        side = where(x >= 0, near_x, beyond, why="x < 0: the angle beyond pi/2")
     steep = half_hi + let(half_lo - sp.atan(x / y_safe))
     return where(by_x, side, steep, why="|x| >= y: atan of y/x")
 
@@ -281,9 +287,10 @@ def finite_nonzero(q):
     return sp.And(*[finite(x) for x in q], sp.Not(all_zero(*q)))
 
 
-def _polar_power(q, t):
+def _polar_power(q, t, w_nonnegative=False):
     """The parts of q^t = |q|^t (cos t theta, u sin t theta) (seed eq. 12) that
-    :func:`power_general` and :func:`power_coefficients` share, in this order of naming."""
+    :func:`power_general` and :func:`power_coefficients` share, in this order of naming.
+    ``w_nonnegative`` as :func:`power_coefficients`."""
     w, v = q[0], sp.Matrix(q[1:])
     # series side: theta = |v/w| g with g = atan(|v/w|)/|v/w|, as functions of |v/w|^2 only
     small, ratios, t2, w_small = _log_series_domain(v, w)
@@ -291,10 +298,18 @@ def _polar_power(q, t):
     y = let(t**2 * g**2 * t2)  # (t theta)^2
     sinc, cos_small = _sinc_cos_of_square(y)
     # closed form: theta = atan2(|v|, w), u = v/|v| (as log_vector)
-    zero = all_zero(*v)
-    v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(zero)))
-    # v = 0 off the series side: the negative real axis (pi, about x, as log) or w = 0, tiny w
-    theta = let(where(zero, where(w < 0, sp.pi, 0), angle(s / c, w), why="v = 0: a real q"))
+    if w_nonnegative:
+        # v = 0 off the series side would mean w = 0 as well: q = 0, outside the ordinary
+        # range (log_norm's assumption, and the one on |v|^2 here, both fail there).  |v|^2
+        # is the sum that |q|^2 has already formed; only |v| is needed, not the direction.
+        v_safe, c = None, sp.Integer(1)
+        s = let(magnitude_of_square(let(guard(dot(v, v), sp.Not(small), 1))))
+        theta = let(angle(s, w, x_nonnegative=True))
+    else:
+        zero = all_zero(*v)
+        v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(zero)))
+        # v = 0 off the series side: the negative real axis (pi, about x, as log) or w = 0, tiny w
+        theta = let(where(zero, where(w < 0, sp.pi, 0), angle(s / c, w), why="v = 0: a real q"))
     cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
     return small, ratios, w_small, g, sinc, v_safe, s, c, theta, cos_part
 
@@ -319,13 +334,19 @@ def power_general(q, t):
     return let(where(q0, quat(1, sp.zeros(3, 1)), general, why="q^0 = 1 where ln|q| does not exist"))
 
 
-def power_coefficients(q, t):
+def power_coefficients(q, t, w_nonnegative=False):
     """(|q|^t, cos t theta, sin(t theta)/|v|) for q = (w, v) off the negative real axis,
     where q^t = |q|^t (cos t theta, v sin(t theta)/|v|) (seed eq. 12).  The last is
     t g sinc(t theta) / w on the series side (w > 0 dominates v), exact as v -> 0 where it
-    tends to t / w; elsewhere sin(t theta) / |v|, |v| = s / c as :func:`scaled_vector`."""
+    tends to t / w; elsewhere sin(t theta) / |v|, |v| = s / c as :func:`scaled_vector`.
+    All three depend on v only through |v|, so q may be given with either sign of v.
+    ``w_nonnegative`` (ordinary build only): the caller knows w >= 0, so off the series
+    side v != 0 (else q = 0, outside the range) and theta is in [0, pi/2]: the tests for a
+    real q and for the angle beyond pi/2 are not written."""
+    if w_nonnegative and current_build().range == "full":
+        raise ValueError("power_coefficients: w_nonnegative relies on the ordinary build's range assumptions")
     q = let(q)
-    small, _, w_small, g, sinc, _, s, c, theta, cos_part = _polar_power(q, t)
+    small, _, w_small, g, sinc, _, s, c, theta, cos_part = _polar_power(q, t, w_nonnegative)
     k = where(small, (t * g * sinc) / w_small, sp.sin(t * theta) * c / s)
     return let(exp_of(t * log_norm(q))), let(cos_part), let(k)
 

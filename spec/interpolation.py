@@ -74,30 +74,37 @@ def slerp(q0, q1, t):
     tangent_form=lambda q0, q1, t: _slerp_shortest_tangent(q0, q1, t),
 )
 def slerp_shortest(q0, q1, t):
-    q1s = let(where(dot(q0, q1) < 0, -q1, q1, why="q1 in the other hemisphere: the short way"))
     if current_build().range == "full":
+        q1s = let(where(dot(q0, q1) < 0, -q1, q1, why="q1 in the other hemisphere: the short way"))
         return _slerp(q0, q1s, t)
-    return _slerp_two_terms(q0, q1s, t)
+    return _slerp_two_terms(q0, q1, t)
 
 
 def _slerp_two_terms(q0, q1, t):
-    """Seed eq. 21 as a q0 + b q1 (the form Eigen and Shoemake write), exact for any q0, q1
-    whose r = q1 (x) q0* is off the negative real axis, which the short way never meets:
-    there w = q0 . q1 >= 0, and v = 0 holds exactly only for q1 parallel to q0, where
-    |w| = |q0||q1| is far from 0 and has the sign the hemisphere test chose.
+    """Shortest-path seed eq. 21 as a q0 + b q1' (the form Eigen and Shoemake write).
 
     r^t = |r|^t (cos t theta, k v) with k = sin(t theta)/|v| (spec.functions.power_coefficients),
-    and (0, v) (x) q0 = (r - w) (x) q0 = |q0|^2 q1 - w q0, since r (x) q0 = q1 |q0|^2.  So
-    r^t (x) q0 = a q0 + b q1 with a = |r|^t (cos t theta - k w) and b = |r|^t k |q0|^2:
+    and (0, v) (x) q0 = (r - w) (x) q0 = |q0|^2 q1' - w q0, since r (x) q0 = q1' |q0|^2.  So
+    r^t (x) q0 = a q0 + b q1' with a = |r|^t (cos t theta - k w) and b = |r|^t k |q0|^2:
     two scalars instead of a second Hamilton product, and the Jacobians are rank-two updates
-    (a, b are waists: each is differentiated once, not once per output).  The ordinary build
-    only, whose inputs have |q|^2 in range: in the full build |q0|^2 may overflow where
-    r^t (x) q0 does not, and it keeps that form."""
+    (a, b are waists: each is differentiated once, not once per output).
+
+    The short way needs no second sign test and no flipped copy of q1: the w of
+    r = q1 (x) q0* is q0 . q1 itself, and flipping q1 flips r, while a and b see r only
+    through |w|, |v| and |r|.  So the hemisphere is the sign of w, r' = (|w|, v) gives a
+    and b, and q1' = -q1 is b -> -b.  With w >= 0 the angle is in [0, pi/2] and v = 0
+    off the series side would make r = 0 (power_coefficients(w_nonnegative=True)): the form
+    holds for every q0, q1 of the ordinary range, which never meets the negative real axis.
+
+    The ordinary build only, whose inputs have |q|^2 in range: in the full build |q0|^2
+    may overflow where r^t (x) q0 does not, and it keeps that form."""
     r = waist(hamilton(q1, conj(q0)))
-    mag, cos_part, k = power_coefficients(r, t)
-    a = waist(mag * (cos_part - k * r[0]))
+    other_side = r[0] < 0  # q0 . q1 < 0
+    w = let(where(other_side, -r[0], r[0], why="q1 in the other hemisphere: the short way"))
+    mag, cos_part, k = power_coefficients(sp.Matrix([w, r[1], r[2], r[3]]), t, w_nonnegative=True)
+    a = waist(mag * (cos_part - k * w))
     b = waist(mag * k * dot(q0, q0))
-    return a * q0 + b * q1
+    return a * q0 + where(other_side, -b, b) * q1
 
 
 def _slerp_shortest_tangent(q0, q1, t):

@@ -33007,7 +33007,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
 #endif
 }
 
-/* spec entry: slerp_shortest (value); 251 operations */
+/* spec entry: slerp_shortest (value); 222 operations */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -33022,117 +33022,99 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
         qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0);
-    const double t1 = ((t0) ? (-q1_0) : (q1_0));
-    const double t2 = ((t0) ? (-q1_3) : (q1_3));
-    const double t3 = t1*q0_0 + t2*q0_3;
-    const double t4 = ((t0) ? (-q1_1) : (q1_1));
-    const double t5 = ((t0) ? (-q1_2) : (q1_2));
-    const double t6 = -t4*q0_1 - t5*q0_2;
-    const double t7 = t3 - t6;
-    const double t8 = t2*q0_2 - t1*q0_1;
-    const double t9 = t4*q0_0 - t5*q0_3;
-    const double t10 = t8 + t9;
-    const double t11 = -t1*q0_2 - t2*q0_1;
-    const double t12 = -t4*q0_3 - t5*q0_0;
-    const double t13 = t11 - t12;
-    const double t14 = t2*q0_0 - t1*q0_3;
-    const double t15 = t5*q0_1 - t4*q0_2;
-    const double t16 = t15 + t14;
-    const double t17 = (t10*t10) + (t13*t13) + (t16*t16);
-    const double t18 = (t7*t7) + t17;
-    if (!((t18 <= 1.157920892373162e+77) && (t18 >= 8.636168555094445e-78))) {
+    const double t0 = q0_0*q1_0 + q0_3*q1_3;
+    const double t1 = -q0_1*q1_1 - q0_2*q1_2;
+    const double t2 = t0 - t1;
+    const int t3 = (t2 < 0.0);
+    const double t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+    if (!((t4 <= 1.157920892373162e+77))) {
         qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const int t19 = ((t18 > 0.5) && (t18 < 2.0));
-    double t20;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t19) {
-        const double t21 = t17 + (t7 - 1.0)*(t7 + 1.0);
-        const double t22 = (((fabs(t21) < 9.5367431640625e-07)) ? (t21*(1.0 - t21*(0.5 - t21*(0.3333333333333333 - t21*(0.25 - 0.2*t21))))) : (log1p(t21)));
-        t20 = (0.5)*t22;
-    } else {
-        const double t23 = t18;
-        t20 = (0.5)*log(t23);
+    const double t5 = q0_2*q1_3 - q0_1*q1_0;
+    const double t6 = q0_0*q1_1 - q0_3*q1_2;
+    const double t7 = t5 + t6;
+    const double t8 = -q0_1*q1_3 - q0_2*q1_0;
+    const double t9 = -q0_0*q1_2 - q0_3*q1_1;
+    const double t10 = t8 - t9;
+    const double t11 = q0_0*q1_3 - q0_3*q1_0;
+    const double t12 = q0_1*q1_2 - q0_2*q1_1;
+    const double t13 = t11 + t12;
+    const double t14 = (t10*t10) + (t13*t13) + (t7*t7);
+    const double t15 = ((t3) ? (-t2) : (t2));
+    const double t16 = (t15*t15) + t14;
+    if (!((t16 <= 1.157920892373162e+77) && (t16 >= 8.636168555094445e-78))) {
+        qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+        return;
     }
-    const double t24 = t20*t;
-    const double t25 = (((fabs(t24) < 9.5367431640625e-07)) ? (t24*(t24*(t24*((0.041666666666666664)*t24 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t24)));
-    const int t26 = ((t7 > 0.0) && (t7 > 40.0*fabs(t10)) && (t7 > 40.0*fabs(t13)) && (t7 > 40.0*fabs(t16)));
-    double t27, t28;
-    if (t26) {
-        const double t29 = t7;
-        const double t30 = (t10/t29);
-        const double t31 = (t13/t29);
-        const double t32 = (t16/t29);
-        const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
-        const double t34 = 1.0 - t33*(0.3333333333333333 - t33*(0.2 - t33*(0.14285714285714285 - t33*(0.1111111111111111 - t33*(0.09090909090909091 - t33*(0.07692307692307693 - 0.06666666666666667*t33))))));
-        const double t35 = t33*(t34*t34)*(t*t);
-        const int t36 = (t35 < 0.1);
-        double t37;
-        /* small angle: series, exact at 0 */
-        if (t36) {
-            const double t38 = 1.0 - t35*(0.16666666666666666 - t35*(0.008333333333333333 - t35*(0.0001984126984126984 - t35*(2.7557319223985893e-06 - t35*(2.505210838544172e-08 - t35*(1.6059043836821613e-10 - 7.647163731819816e-13*t35))))));
-            t27 = qs__sqrt(1.0 - t35*(t38*t38));
-            t37 = t38;
-        } else {
-            const double t39 = t35;
-            const double t40 = qs__sqrt(t39);
-            t27 = cos(t40);
-            t37 = (sin(t40)/t40);
-        }
-        t28 = ((t34*t37*t)/t29);
+    const int t17 = ((t16 > 0.5) && (t16 < 2.0));
+    double t18;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t17) {
+        const double t19 = t14 + (t15 - 1.0)*(t15 + 1.0);
+        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
+        t18 = (0.5)*t20;
     } else {
-        const int t41 = ((t10 == 0.0) && (t13 == 0.0) && (t16 == 0.0));
-        const double t42 = ((t41) ? (1.0) : (t10));
-        const double t43 = ((t41) ? (0.0) : (t13));
-        const double t44 = ((t41) ? (0.0) : (t16));
-        const double t45 = (t42*t42) + (t43*t43) + (t44*t44);
-        if (!((t45 >= 8.636168555094445e-78) && (t45 <= 1.157920892373162e+77))) {
+        const double t21 = t16;
+        t18 = (0.5)*log(t21);
+    }
+    const double t22 = t18*t;
+    const double t23 = (((fabs(t22) < 9.5367431640625e-07)) ? (t22*(t22*(t22*((0.041666666666666664)*t22 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t22)));
+    const int t24 = ((t15 > 0.0) && (t15 > 40.0*fabs(t10)) && (t15 > 40.0*fabs(t13)) && (t15 > 40.0*fabs(t7)));
+    double t25, t26;
+    if (t24) {
+        const double t27 = t15;
+        const double t28 = (t7/t27);
+        const double t29 = (t10/t27);
+        const double t30 = (t13/t27);
+        const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
+        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
+        const double t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1);
+        double t35;
+        /* small angle: series, exact at 0 */
+        if (t34) {
+            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
+            t35 = t36;
+            t26 = qs__sqrt(1.0 - t33*(t36*t36));
+        } else {
+            const double t37 = t33;
+            const double t38 = qs__sqrt(t37);
+            t35 = (sin(t38)/t38);
+            t26 = cos(t38);
+        }
+        t25 = ((t32*t35*t)/t27);
+    } else {
+        const double t39 = t14;
+        if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const double t46 = qs__sqrt(t45);
-        double t47;
-        /* v = 0: a real q */
+        const double t40 = qs__sqrt(t39);
+        const int t41 = (t40 <= fabs(t15));
+        double t42;
         if (t41) {
-            t47 = (((t7 < 0.0)) ? (3.141592653589793) : (0.0));
+            const double t43 = (((t15 == 0.0)) ? (1.0) : (t15));
+            t42 = atan((t40/t43));
         } else {
-            const int t48 = (t46 <= fabs(t7));
-            if (t48) {
-                const double t49 = (((t7 == 0.0)) ? (1.0) : (t7));
-                const double t50 = atan((t46/t49));
-                /* x < 0: the angle beyond pi/2 */
-                if ((t7 >= 0.0)) {
-                    t47 = t50;
-                } else {
-                    const double t51 = t50 + 1.2246467991473532e-16;
-                    t47 = t51 + 3.141592653589793;
-                }
-            } else {
-                const double t52 = t46;
-                const double t53 = 6.123233995736766e-17 - atan((t7/t52));
-                t47 = t53 + 1.5707963267948966;
-            }
+            const double t44 = t40;
+            const double t45 = 6.123233995736766e-17 - atan((t15/t44));
+            t42 = t45 + 1.5707963267948966;
         }
-        const double t54 = t47*t;
-        t27 = cos(t54);
-        t28 = (sin(t54)/t46);
+        const double t46 = t42*t;
+        t25 = (sin(t46)/t40);
+        t26 = cos(t46);
     }
-    const double t55 = t25*(t27 - t7*t28);
-    const double t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
-    if (!((t56 <= 1.157920892373162e+77))) {
-        qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
-        return;
-    }
-    const double t57 = t25*t28*t56;
-    out[0] = t1*t57 + t55*q0_0;
-    out[1] = t4*t57 + t55*q0_1;
-    out[2] = t5*t57 + t55*q0_2;
-    out[3] = t2*t57 + t55*q0_3;
+    const double t47 = t23*t25*t4;
+    const double t48 = ((t3) ? (-t47) : (t47));
+    const double t49 = t23*(t26 - t15*t25);
+    out[0] = t49*q0_0 + t48*q1_0;
+    out[1] = t49*q0_1 + t48*q1_1;
+    out[2] = t49*q0_2 + t48*q1_2;
+    out[3] = t49*q0_3 + t48*q1_3;
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 942 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 890 operations */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -33148,582 +33130,533 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0);
-        const double t1 = ((t0) ? (-q1_0) : (q1_0));
-        const double t2 = ((t0) ? (-q1_3) : (q1_3));
-        const double t3 = t1*q0_0 + t2*q0_3;
-        const double t4 = ((t0) ? (-q1_1) : (q1_1));
-        const double t5 = ((t0) ? (-q1_2) : (q1_2));
-        const double t6 = -t4*q0_1 - t5*q0_2;
-        const double t7 = t3 - t6;
-        const double t8 = t2*q0_2 - t1*q0_1;
-        const double t9 = t4*q0_0 - t5*q0_3;
-        const double t10 = t8 + t9;
-        const double t11 = -t1*q0_2 - t2*q0_1;
-        const double t12 = -t4*q0_3 - t5*q0_0;
-        const double t13 = t11 - t12;
-        const double t14 = t2*q0_0 - t1*q0_3;
-        const double t15 = t5*q0_1 - t4*q0_2;
-        const double t16 = t15 + t14;
-        const double t17 = (t10*t10) + (t13*t13) + (t16*t16);
-        const double t18 = (t7*t7) + t17;
-        if (!((t18 <= 1.157920892373162e+77) && (t18 >= 8.636168555094445e-78))) {
+        const double t0 = q0_0*q1_0 + q0_3*q1_3;
+        const double t1 = -q0_1*q1_1 - q0_2*q1_2;
+        const double t2 = t0 - t1;
+        const int t3 = (t2 < 0.0);
+        const double t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+        if (!((t4 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t19 = ((t18 > 0.5) && (t18 < 2.0));
-        double t20;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t19) {
-            const double t21 = t17 + (t7 - 1.0)*(t7 + 1.0);
-            const double t22 = (((fabs(t21) < 9.5367431640625e-07)) ? (t21*(1.0 - t21*(0.5 - t21*(0.3333333333333333 - t21*(0.25 - 0.2*t21))))) : (log1p(t21)));
-            t20 = (0.5)*t22;
-        } else {
-            const double t23 = t18;
-            t20 = (0.5)*log(t23);
+        const double t5 = q0_2*q1_3 - q0_1*q1_0;
+        const double t6 = q0_0*q1_1 - q0_3*q1_2;
+        const double t7 = t5 + t6;
+        const double t8 = -q0_1*q1_3 - q0_2*q1_0;
+        const double t9 = -q0_0*q1_2 - q0_3*q1_1;
+        const double t10 = t8 - t9;
+        const double t11 = q0_0*q1_3 - q0_3*q1_0;
+        const double t12 = q0_1*q1_2 - q0_2*q1_1;
+        const double t13 = t11 + t12;
+        const double t14 = (t10*t10) + (t13*t13) + (t7*t7);
+        const double t15 = ((t3) ? (-t2) : (t2));
+        const double t16 = (t15*t15) + t14;
+        if (!((t16 <= 1.157920892373162e+77) && (t16 >= 8.636168555094445e-78))) {
+            qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+            return;
         }
-        const double t24 = t20*t;
-        const double t25 = (((fabs(t24) < 9.5367431640625e-07)) ? (t24*(t24*(t24*((0.041666666666666664)*t24 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t24)));
-        const int t26 = ((t7 > 0.0) && (t7 > 40.0*fabs(t10)) && (t7 > 40.0*fabs(t13)) && (t7 > 40.0*fabs(t16)));
-        double t27, t28;
-        if (t26) {
-            const double t29 = t7;
-            const double t30 = (t10/t29);
-            const double t31 = (t13/t29);
-            const double t32 = (t16/t29);
-            const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
-            const double t34 = 1.0 - t33*(0.3333333333333333 - t33*(0.2 - t33*(0.14285714285714285 - t33*(0.1111111111111111 - t33*(0.09090909090909091 - t33*(0.07692307692307693 - 0.06666666666666667*t33))))));
-            const double t35 = t33*(t34*t34)*(t*t);
-            const int t36 = (t35 < 0.1);
-            double t37;
-            /* small angle: series, exact at 0 */
-            if (t36) {
-                const double t38 = 1.0 - t35*(0.16666666666666666 - t35*(0.008333333333333333 - t35*(0.0001984126984126984 - t35*(2.7557319223985893e-06 - t35*(2.505210838544172e-08 - t35*(1.6059043836821613e-10 - 7.647163731819816e-13*t35))))));
-                t27 = qs__sqrt(1.0 - t35*(t38*t38));
-                t37 = t38;
-            } else {
-                const double t39 = t35;
-                const double t40 = qs__sqrt(t39);
-                t27 = cos(t40);
-                t37 = (sin(t40)/t40);
-            }
-            t28 = ((t34*t37*t)/t29);
+        const int t17 = ((t16 > 0.5) && (t16 < 2.0));
+        double t18;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t17) {
+            const double t19 = t14 + (t15 - 1.0)*(t15 + 1.0);
+            const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
+            t18 = (0.5)*t20;
         } else {
-            const int t41 = ((t10 == 0.0) && (t13 == 0.0) && (t16 == 0.0));
-            const double t42 = ((t41) ? (1.0) : (t10));
-            const double t43 = ((t41) ? (0.0) : (t13));
-            const double t44 = ((t41) ? (0.0) : (t16));
-            const double t45 = (t42*t42) + (t43*t43) + (t44*t44);
-            if (!((t45 >= 8.636168555094445e-78) && (t45 <= 1.157920892373162e+77))) {
+            const double t21 = t16;
+            t18 = (0.5)*log(t21);
+        }
+        const double t22 = t18*t;
+        const double t23 = (((fabs(t22) < 9.5367431640625e-07)) ? (t22*(t22*(t22*((0.041666666666666664)*t22 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t22)));
+        const int t24 = ((t15 > 0.0) && (t15 > 40.0*fabs(t10)) && (t15 > 40.0*fabs(t13)) && (t15 > 40.0*fabs(t7)));
+        double t25, t26;
+        if (t24) {
+            const double t27 = t15;
+            const double t28 = (t7/t27);
+            const double t29 = (t10/t27);
+            const double t30 = (t13/t27);
+            const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
+            const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
+            const double t33 = t31*(t32*t32)*(t*t);
+            const int t34 = (t33 < 0.1);
+            double t35;
+            /* small angle: series, exact at 0 */
+            if (t34) {
+                const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
+                t35 = t36;
+                t26 = qs__sqrt(1.0 - t33*(t36*t36));
+            } else {
+                const double t37 = t33;
+                const double t38 = qs__sqrt(t37);
+                t35 = (sin(t38)/t38);
+                t26 = cos(t38);
+            }
+            t25 = ((t32*t35*t)/t27);
+        } else {
+            const double t39 = t14;
+            if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
                 qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
                 return;
             }
-            const double t46 = qs__sqrt(t45);
-            double t47;
-            /* v = 0: a real q */
+            const double t40 = qs__sqrt(t39);
+            const int t41 = (t40 <= fabs(t15));
+            double t42;
             if (t41) {
-                t47 = (((t7 < 0.0)) ? (3.141592653589793) : (0.0));
+                const double t43 = (((t15 == 0.0)) ? (1.0) : (t15));
+                t42 = atan((t40/t43));
             } else {
-                const int t48 = (t46 <= fabs(t7));
-                if (t48) {
-                    const double t49 = (((t7 == 0.0)) ? (1.0) : (t7));
-                    const double t50 = atan((t46/t49));
-                    /* x < 0: the angle beyond pi/2 */
-                    if ((t7 >= 0.0)) {
-                        t47 = t50;
-                    } else {
-                        const double t51 = t50 + 1.2246467991473532e-16;
-                        t47 = t51 + 3.141592653589793;
-                    }
-                } else {
-                    const double t52 = t46;
-                    const double t53 = 6.123233995736766e-17 - atan((t7/t52));
-                    t47 = t53 + 1.5707963267948966;
-                }
+                const double t44 = t40;
+                const double t45 = 6.123233995736766e-17 - atan((t15/t44));
+                t42 = t45 + 1.5707963267948966;
             }
-            const double t54 = t47*t;
-            t27 = cos(t54);
-            t28 = (sin(t54)/t46);
+            const double t46 = t42*t;
+            t25 = (sin(t46)/t40);
+            t26 = cos(t46);
         }
-        const double t55 = t25*(t27 - t7*t28);
-        const double t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
-        if (!((t56 <= 1.157920892373162e+77))) {
-            qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
-            return;
-        }
-        const double t57 = t25*t28*t56;
-        out[0] = t1*t57 + t55*q0_0;
-        out[1] = t4*t57 + t55*q0_1;
-        out[2] = t5*t57 + t55*q0_2;
-        out[3] = t2*t57 + t55*q0_3;
+        const double t47 = t23*t25*t4;
+        const double t48 = ((t3) ? (-t47) : (t47));
+        const double t49 = t23*(t26 - t15*t25);
+        out[0] = t49*q0_0 + t48*q1_0;
+        out[1] = t49*q0_1 + t48*q1_1;
+        out[2] = t49*q0_2 + t48*q1_2;
+        out[3] = t49*q0_3 + t48*q1_3;
         return;
     }
     if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
         qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0);
-    const double t1 = ((t0) ? (-q1_0) : (q1_0));
-    const double t2 = ((t0) ? (-q1_3) : (q1_3));
-    const double t3 = t1*q0_0 + t2*q0_3;
-    const double t4 = ((t0) ? (-q1_1) : (q1_1));
-    const double t5 = ((t0) ? (-q1_2) : (q1_2));
-    const double t6 = -t4*q0_1 - t5*q0_2;
-    const double t7 = t3 - t6;
-    const double t8 = t2*q0_2 - t1*q0_1;
-    const double t9 = t4*q0_0 - t5*q0_3;
-    const double t10 = t8 + t9;
-    const double t11 = -t1*q0_2 - t2*q0_1;
-    const double t12 = -t4*q0_3 - t5*q0_0;
-    const double t13 = t11 - t12;
-    const double t14 = t2*q0_0 - t1*q0_3;
-    const double t15 = t5*q0_1 - t4*q0_2;
-    const double t16 = t15 + t14;
-    const double t17 = (t10*t10) + (t13*t13) + (t16*t16);
-    const double t18 = (t7*t7) + t17;
-    if (!((t18 <= 1.157920892373162e+77) && (t18 >= 8.636168555094445e-78))) {
+    const double t0 = q0_0*q1_0 + q0_3*q1_3;
+    const double t1 = -q0_1*q1_1 - q0_2*q1_2;
+    const double t2 = t0 - t1;
+    const int t3 = (t2 < 0.0);
+    const double t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+    if (!((t4 <= 1.157920892373162e+77))) {
         qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t19 = ((t18 > 0.5) && (t18 < 2.0));
-    const int t26 = ((t7 > 0.0) && (t7 > 40.0*fabs(t10)) && (t7 > 40.0*fabs(t13)) && (t7 > 40.0*fabs(t16)));
-    double t27, t28, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67;
-    if (t26) {
-        const double t29 = t7;
-        const double t30 = (t10/t29);
-        const double t31 = (t13/t29);
-        const double t32 = (t16/t29);
-        const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
-        const double t34 = 1.0 - t33*(0.3333333333333333 - t33*(0.2 - t33*(0.14285714285714285 - t33*(0.1111111111111111 - t33*(0.09090909090909091 - t33*(0.07692307692307693 - 0.06666666666666667*t33))))));
-        const double t35 = t33*(t34*t34)*(t*t);
-        const int t36 = (t35 < 0.1);
-        const double t68 = (t34*t34);
-        const double t69 = (t*t);
-        const double t70 = t68*t69;
-        const double t71 = 2.0*t33;
-        const double t72 = t34*t71*t69;
-        const double t73 = 2.0*t30;
-        const double t74 = 2.0*t31;
-        const double t75 = 2.0*t32;
-        const double t76 = (1.0/t29/t29);
-        const double t77 = -t10*t76;
-        const double t78 = -t13*t76;
-        const double t79 = -t16*t76;
-        const double t80 = t77*t73 + t78*t74 + t79*t75;
-        const double t81 = t33*(0.07692307692307693 - 0.06666666666666667*t33);
-        const double t82 = t33*(0.09090909090909091 - t81);
-        const double t83 = t33*(0.1111111111111111 - t82);
-        const double t84 = t33*(0.14285714285714285 - t83);
-        const double t85 = t33*(0.2 - t84) - t33*(t84 - t33*(t83 - t33*(t82 - t33*(t81 - t33*((0.13333333333333333)*t33 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        const double t86 = t80*t85;
-        const double t87 = t80*t70 + t86*t72;
-        const double t88 = (t34/t29);
-        const double t89 = t88*t;
-        const double t90 = (1.0/t29);
-        const double t91 = t90*t73;
-        const double t92 = t91*t85;
-        const double t93 = t91*t70 + t92*t72;
-        const double t94 = t90;
-        const double t95 = t94*t74;
-        const double t96 = t95*t85;
-        const double t97 = t95*t70 + t96*t72;
-        const double t98 = t94;
-        const double t99 = t98*t75;
-        const double t100 = t99*t85;
-        const double t101 = t99*t70 + t100*t72;
-        const double t102 = t68*t71*t;
-        double t37, t103, t104, t105, t106, t107;
-        /* small angle: series, exact at 0 */
-        if (t36) {
-            const double t38 = 1.0 - t35*(0.16666666666666666 - t35*(0.008333333333333333 - t35*(0.0001984126984126984 - t35*(2.7557319223985893e-06 - t35*(2.505210838544172e-08 - t35*(1.6059043836821613e-10 - 7.647163731819816e-13*t35))))));
-            t27 = qs__sqrt(1.0 - t35*(t38*t38));
-            t37 = t38;
-            const double t108 = (t38*t38);
-            const double t109 = (1.0/qs__sqrt(1.0 - t35*t108));
-            const double t110 = (0.5)*t108*t109;
-            const double t111 = t35*t38*t109;
-            const double t112 = t35*(1.6059043836821613e-10 - 7.647163731819816e-13*t35);
-            const double t113 = t35*(2.505210838544172e-08 - t112);
-            const double t114 = t35*(2.7557319223985893e-06 - t113);
-            const double t115 = t35*(0.0001984126984126984 - t114);
-            const double t116 = t35*(0.008333333333333333 - t115) - t35*(t115 - t35*(t114 - t35*(t113 - t35*(t112 - t35*((1.5294327463639633e-12)*t35 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-            const double t117 = t87*t116;
-            t58 = -t87*t110 - t117*t111;
-            t103 = t117;
-            const double t118 = t93*t116;
-            t60 = -t93*t110 - t118*t111;
-            t104 = t118;
-            const double t119 = t97*t116;
-            t62 = -t97*t110 - t119*t111;
-            t105 = t119;
-            const double t120 = t101*t116;
-            t64 = -t101*t110 - t120*t111;
-            t106 = t120;
-            const double t121 = t102*t116;
-            t66 = -t102*t110 - t121*t111;
-            t107 = t121;
+    const double t5 = q0_2*q1_3 - q0_1*q1_0;
+    const double t6 = q0_0*q1_1 - q0_3*q1_2;
+    const double t7 = t5 + t6;
+    const double t8 = -q0_1*q1_3 - q0_2*q1_0;
+    const double t9 = -q0_0*q1_2 - q0_3*q1_1;
+    const double t10 = t8 - t9;
+    const double t11 = q0_0*q1_3 - q0_3*q1_0;
+    const double t12 = q0_1*q1_2 - q0_2*q1_1;
+    const double t13 = t11 + t12;
+    const double t14 = (t10*t10) + (t13*t13) + (t7*t7);
+    const double t15 = ((t3) ? (-t2) : (t2));
+    const double t16 = (t15*t15) + t14;
+    if (!((t16 <= 1.157920892373162e+77) && (t16 >= 8.636168555094445e-78))) {
+        qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
+        return;
+    }
+    const int t17 = ((t16 > 0.5) && (t16 < 2.0));
+    const int t24 = ((t15 > 0.0) && (t15 > 40.0*fabs(t10)) && (t15 > 40.0*fabs(t13)) && (t15 > 40.0*fabs(t7)));
+    const double t50 = ((t3) ? (-q1_0) : (q1_0));
+    const double t53 = ((t3) ? (-1.0) : (1.0));
+    const double t54 = 2.0*t15*t53;
+    const double t55 = 2.0*t7;
+    const double t56 = 2.0*t10;
+    const double t57 = 2.0*t13;
+    double t18, t58, t59, t60, t61;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t17) {
+        const double t19 = t14 + (t15 - 1.0)*(t15 + 1.0);
+        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
+        t18 = (0.5)*t20;
+        const int t62 = (fabs(t19) < 9.5367431640625e-07);
+        const double t63 = t54;
+        const double t64 = t55;
+        const double t65 = t56;
+        const double t66 = t57;
+        if (t62) {
+            const double t67 = t19*(0.25 - 0.2*t19);
+            const double t68 = t19*(0.3333333333333333 - t67);
+            const double t69 = (0.5)*t19;
+            const double t70 = t69*(t68 - t19*(t67 - t19*((0.4)*t19 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t69*(0.5 - t68);
+            t58 = t63*t70;
+            t59 = t64*t70;
+            t60 = t65*t70;
+            t61 = t66*t70;
         } else {
-            const double t39 = t35;
-            const double t40 = qs__sqrt(t39);
-            t27 = cos(t40);
-            t37 = (sin(t40)/t40);
-            const double t122 = sin(t40);
-            const double t123 = (0.5)/qs__sqrt(t39);
-            const double t124 = t87;
-            const double t125 = t124*t123;
-            t58 = -t125*t122;
-            const double t126 = (cos(t40)/t40) + ((-t122)/t40/t40);
-            t103 = t125*t126;
-            const double t127 = t93;
-            const double t128 = t127*t123;
-            t60 = -t128*t122;
-            t104 = t128*t126;
-            const double t129 = t97;
-            const double t130 = t129*t123;
-            t62 = -t130*t122;
-            t105 = t130*t126;
-            const double t131 = t101;
-            const double t132 = t131*t123;
-            t64 = -t132*t122;
-            t106 = t132*t126;
-            const double t133 = t102;
-            const double t134 = t133*t123;
-            t66 = -t134*t122;
-            t107 = t134*t126;
+            const double t71 = ((0.5)/(t19 + 1.0));
+            t58 = t63*t71;
+            t59 = t64*t71;
+            t60 = t65*t71;
+            t61 = t66*t71;
         }
-        t28 = ((t34*t37*t)/t29);
-        const double t135 = t37*t;
-        const double t136 = (t135/t29);
-        t59 = t86*t136 + t103*t89 - t34*t76*t135;
-        t61 = t92*t136 + t104*t89;
-        t63 = t96*t136 + t105*t89;
-        t65 = t100*t136 + t106*t89;
-        t67 = t37*t88 + t107*t89;
     } else {
-        const int t41 = ((t10 == 0.0) && (t13 == 0.0) && (t16 == 0.0));
-        const double t42 = ((t41) ? (1.0) : (t10));
-        const double t43 = ((t41) ? (0.0) : (t13));
-        const double t44 = ((t41) ? (0.0) : (t16));
-        const double t45 = (t42*t42) + (t43*t43) + (t44*t44);
-        if (!((t45 >= 8.636168555094445e-78) && (t45 <= 1.157920892373162e+77))) {
+        const double t21 = t16;
+        t18 = (0.5)*log(t21);
+        const double t72 = ((0.5)/t21);
+        const double t73 = t54;
+        const double t74 = t73;
+        t58 = t74*t72;
+        const double t75 = t55;
+        const double t76 = t75;
+        t59 = t76*t72;
+        const double t77 = t56;
+        const double t78 = t77;
+        t60 = t78*t72;
+        const double t79 = t57;
+        const double t80 = t79;
+        t61 = t80*t72;
+    }
+    const double t22 = t18*t;
+    const double t23 = (((fabs(t22) < 9.5367431640625e-07)) ? (t22*(t22*(t22*((0.041666666666666664)*t22 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t22)));
+    double t25, t26, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90;
+    if (t24) {
+        const double t27 = t15;
+        const double t28 = (t7/t27);
+        const double t29 = (t10/t27);
+        const double t30 = (t13/t27);
+        const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
+        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
+        const double t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1);
+        const double t91 = (t32*t32);
+        const double t92 = (t*t);
+        const double t93 = t91*t92;
+        const double t94 = 2.0*t31;
+        const double t95 = t32*t94*t92;
+        const double t96 = 2.0*t28;
+        const double t97 = 2.0*t29;
+        const double t98 = 2.0*t30;
+        const double t99 = t53;
+        const double t100 = (t99/t27/t27);
+        const double t101 = -t7*t100;
+        const double t102 = -t10*t100;
+        const double t103 = -t13*t100;
+        const double t104 = t101*t96 + t102*t97 + t103*t98;
+        const double t105 = t31*(0.07692307692307693 - 0.06666666666666667*t31);
+        const double t106 = t31*(0.09090909090909091 - t105);
+        const double t107 = t31*(0.1111111111111111 - t106);
+        const double t108 = t31*(0.14285714285714285 - t107);
+        const double t109 = t31*(0.2 - t108) - t31*(t108 - t31*(t107 - t31*(t106 - t31*(t105 - t31*((0.13333333333333333)*t31 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        const double t110 = t104*t109;
+        const double t111 = t104*t93 + t110*t95;
+        const double t112 = (t32/t27);
+        const double t113 = t112*t;
+        const double t114 = (1.0/t27);
+        const double t115 = t114*t96;
+        const double t116 = t115*t109;
+        const double t117 = t115*t93 + t116*t95;
+        const double t118 = t114;
+        const double t119 = t118*t97;
+        const double t120 = t119*t109;
+        const double t121 = t119*t93 + t120*t95;
+        const double t122 = t118;
+        const double t123 = t122*t98;
+        const double t124 = t123*t109;
+        const double t125 = t123*t93 + t124*t95;
+        const double t126 = t91*t94*t;
+        double t35, t127, t128, t129, t130, t131;
+        /* small angle: series, exact at 0 */
+        if (t34) {
+            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
+            t35 = t36;
+            t26 = qs__sqrt(1.0 - t33*(t36*t36));
+            const double t132 = (t36*t36);
+            const double t133 = (1.0/qs__sqrt(1.0 - t33*t132));
+            const double t134 = (0.5)*t132*t133;
+            const double t135 = t33*t36*t133;
+            const double t136 = t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33);
+            const double t137 = t33*(2.505210838544172e-08 - t136);
+            const double t138 = t33*(2.7557319223985893e-06 - t137);
+            const double t139 = t33*(0.0001984126984126984 - t138);
+            const double t140 = t33*(0.008333333333333333 - t139) - t33*(t139 - t33*(t138 - t33*(t137 - t33*(t136 - t33*((1.5294327463639633e-12)*t33 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+            const double t141 = t111*t140;
+            t81 = -t111*t134 - t141*t135;
+            t127 = t141;
+            const double t142 = t117*t140;
+            t83 = -t117*t134 - t142*t135;
+            t128 = t142;
+            const double t143 = t121*t140;
+            t85 = -t121*t134 - t143*t135;
+            t129 = t143;
+            const double t144 = t125*t140;
+            t87 = -t125*t134 - t144*t135;
+            t130 = t144;
+            const double t145 = t126*t140;
+            t89 = -t126*t134 - t145*t135;
+            t131 = t145;
+        } else {
+            const double t37 = t33;
+            const double t38 = qs__sqrt(t37);
+            t35 = (sin(t38)/t38);
+            t26 = cos(t38);
+            const double t146 = sin(t38);
+            const double t147 = (0.5)/qs__sqrt(t37);
+            const double t148 = t111;
+            const double t149 = t148*t147;
+            t81 = -t149*t146;
+            const double t150 = (cos(t38)/t38) + ((-t146)/t38/t38);
+            t127 = t149*t150;
+            const double t151 = t117;
+            const double t152 = t151*t147;
+            t83 = -t152*t146;
+            t128 = t152*t150;
+            const double t153 = t121;
+            const double t154 = t153*t147;
+            t85 = -t154*t146;
+            t129 = t154*t150;
+            const double t155 = t125;
+            const double t156 = t155*t147;
+            t87 = -t156*t146;
+            t130 = t156*t150;
+            const double t157 = t126;
+            const double t158 = t157*t147;
+            t89 = -t158*t146;
+            t131 = t158*t150;
+        }
+        t25 = ((t32*t35*t)/t27);
+        const double t159 = t35*t;
+        const double t160 = (t159/t27);
+        t82 = t110*t160 + t127*t113 - t32*t159*t100;
+        t84 = t116*t160 + t128*t113;
+        t86 = t120*t160 + t129*t113;
+        t88 = t124*t160 + t130*t113;
+        t90 = t35*t112 + t131*t113;
+    } else {
+        const double t39 = t14;
+        if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
             return;
         }
-        const double t46 = qs__sqrt(t45);
-        const double t137 = (t46*t46);
-        const double t138 = (0.5)/qs__sqrt(t45);
-        const double t139 = ((t41) ? (0.0) : (1.0));
-        const double t140 = t139;
-        const double t141 = 2.0*t42*t140;
-        const double t142 = t141*t138;
-        const double t143 = t140;
-        const double t144 = 2.0*t43*t143;
-        const double t145 = t144*t138;
-        const double t146 = t143;
-        const double t147 = 2.0*t44*t146;
-        const double t148 = t147*t138;
-        double t47, t149, t150, t151, t152;
-        /* v = 0: a real q */
+        const double t40 = qs__sqrt(t39);
+        const int t41 = (t40 <= fabs(t15));
+        const double t161 = (t40*t40);
+        const double t162 = (0.5)/qs__sqrt(t39);
+        const double t163 = t55;
+        const double t164 = t163*t162;
+        const double t165 = t56;
+        const double t166 = t165*t162;
+        const double t167 = t57;
+        const double t168 = t167*t162;
+        double t42, t169, t170, t171, t172;
         if (t41) {
-            t47 = (((t7 < 0.0)) ? (3.141592653589793) : (0.0));
-            t149 = 0.0;
-            t150 = 0.0;
-            t151 = 0.0;
-            t152 = 0.0;
+            const double t43 = (((t15 == 0.0)) ? (1.0) : (t15));
+            t42 = atan((t40/t43));
+            const double t173 = 1.0 + (t161/t43/t43);
+            const double t174 = (((t15 == 0.0)) ? (0.0) : (t53));
+            t169 = ((-t40*t174)/t173/t43/t43);
+            const double t175 = (1.0/t173/t43);
+            t170 = t164*t175;
+            t171 = t166*t175;
+            t172 = t168*t175;
         } else {
-            const int t48 = (t46 <= fabs(t7));
-            if (t48) {
-                const double t49 = (((t7 == 0.0)) ? (1.0) : (t7));
-                const double t50 = atan((t46/t49));
-                /* x < 0: the angle beyond pi/2 */
-                if ((t7 >= 0.0)) {
-                    t47 = t50;
-                } else {
-                    const double t51 = t50 + 1.2246467991473532e-16;
-                    t47 = t51 + 3.141592653589793;
-                }
-                const double t153 = 1.0 + (t137/t49/t49);
-                const double t154 = (((t7 == 0.0)) ? (0.0) : (1.0));
-                t149 = ((-t46*t154)/t153/t49/t49);
-                const double t155 = (1.0/t153/t49);
-                t150 = t142*t155;
-                t151 = t145*t155;
-                t152 = t148*t155;
-            } else {
-                const double t52 = t46;
-                const double t53 = 6.123233995736766e-17 - atan((t7/t52));
-                t47 = t53 + 1.5707963267948966;
-                const double t156 = ((t7*t7)/t52/t52) + 1.0;
-                t149 = ((-1.0)/t156/t52);
-                const double t157 = (t7/t156/t52/t52);
-                const double t158 = t142;
-                t150 = t158*t157;
-                const double t159 = t145;
-                t151 = t159*t157;
-                const double t160 = t148;
-                t152 = t160*t157;
-            }
+            const double t44 = t40;
+            const double t45 = 6.123233995736766e-17 - atan((t15/t44));
+            t42 = t45 + 1.5707963267948966;
+            const double t176 = ((t15*t15)/t44/t44) + 1.0;
+            t169 = ((-t53)/t176/t44);
+            const double t177 = (t15/t176/t44/t44);
+            const double t178 = t164;
+            t170 = t178*t177;
+            const double t179 = t166;
+            t171 = t179*t177;
+            const double t180 = t168;
+            t172 = t180*t177;
         }
-        const double t54 = t47*t;
-        t27 = cos(t54);
-        t28 = (sin(t54)/t46);
-        const double t161 = sin(t54);
-        const double t162 = t161*t;
-        t58 = -t149*t162;
-        const double t163 = (cos(t54)/t46);
-        const double t164 = t163*t;
-        t59 = t149*t164;
-        t60 = -t150*t162;
-        const double t165 = (t161/t137);
-        t61 = t150*t164 - t142*t165;
-        t62 = -t151*t162;
-        t63 = t151*t164 - t145*t165;
-        t64 = -t152*t162;
-        t65 = t152*t164 - t148*t165;
-        t66 = -t47*t161;
-        t67 = t47*t163;
+        const double t46 = t42*t;
+        t25 = (sin(t46)/t40);
+        t26 = cos(t46);
+        const double t181 = sin(t46);
+        const double t182 = t181*t;
+        t81 = -t169*t182;
+        const double t183 = (cos(t46)/t40);
+        const double t184 = t183*t;
+        t82 = t169*t184;
+        t83 = -t170*t182;
+        const double t185 = (t181/t161);
+        t84 = t170*t184 - t164*t185;
+        t85 = -t171*t182;
+        t86 = t171*t184 - t166*t185;
+        t87 = -t172*t182;
+        t88 = t172*t184 - t168*t185;
+        t89 = -t42*t181;
+        t90 = t42*t183;
     }
-    const double t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
-    if (!((t56 <= 1.157920892373162e+77))) {
-        qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
-        return;
-    }
-    const double t168 = t27 - t7*t28;
-    const double t169 = 2.0*t7;
-    const double t170 = 2.0*t10;
-    const double t171 = 2.0*t13;
-    const double t172 = 2.0*t16;
-    double t20, t173, t174, t175, t176;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t19) {
-        const double t21 = t17 + (t7 - 1.0)*(t7 + 1.0);
-        const double t22 = (((fabs(t21) < 9.5367431640625e-07)) ? (t21*(1.0 - t21*(0.5 - t21*(0.3333333333333333 - t21*(0.25 - 0.2*t21))))) : (log1p(t21)));
-        t20 = (0.5)*t22;
-        const int t177 = (fabs(t21) < 9.5367431640625e-07);
-        const double t178 = t169;
-        const double t179 = t170;
-        const double t180 = t171;
-        const double t181 = t172;
-        if (t177) {
-            const double t182 = t21*(0.25 - 0.2*t21);
-            const double t183 = t21*(0.3333333333333333 - t182);
-            const double t184 = (0.5)*t21;
-            const double t185 = t184*(t183 - t21*(t182 - t21*((0.4)*t21 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t184*(0.5 - t183);
-            t173 = t178*t185;
-            t174 = t179*t185;
-            t175 = t180*t185;
-            t176 = t181*t185;
-        } else {
-            const double t186 = ((0.5)/(t21 + 1.0));
-            t173 = t178*t186;
-            t174 = t179*t186;
-            t175 = t180*t186;
-            t176 = t181*t186;
-        }
+    const double t47 = t23*t25*t4;
+    const double t48 = ((t3) ? (-t47) : (t47));
+    const double t49 = t23*(t26 - t15*t25);
+    const double t186 = t26 - t15*t25;
+    const double t187 = t15*t23;
+    const double t188 = t23*t25;
+    const int t189 = (fabs(t22) < 9.5367431640625e-07);
+    const double t190 = t58*t;
+    const double t191 = t59*t;
+    const double t192 = t60*t;
+    const double t193 = t61*t;
+    double t194, t195, t196, t197, t198;
+    if (t189) {
+        const double t199 = t22*((0.041666666666666664)*t22 + 0.16666666666666666) + 0.5;
+        const double t200 = t22*t199 + t22*(t22*((0.08333333333333333)*t22 + 0.16666666666666666) + t199) + 1.0;
+        t194 = t190*t200;
+        t195 = t191*t200;
+        t196 = t192*t200;
+        t197 = t193*t200;
+        t198 = t18*t200;
     } else {
-        const double t23 = t18;
-        t20 = (0.5)*log(t23);
-        const double t187 = ((0.5)/t23);
-        const double t188 = t169;
-        const double t189 = t188;
-        t173 = t189*t187;
-        const double t190 = t170;
-        const double t191 = t190;
-        t174 = t191*t187;
-        const double t192 = t171;
-        const double t193 = t192;
-        t175 = t193*t187;
-        const double t194 = t172;
-        const double t195 = t194;
-        t176 = t195*t187;
+        const double t201 = exp(t22);
+        t194 = t190*t201;
+        t195 = t191*t201;
+        t196 = t192*t201;
+        t197 = t193*t201;
+        t198 = t18*t201;
     }
-    const double t24 = t20*t;
-    const double t25 = (((fabs(t24) < 9.5367431640625e-07)) ? (t24*(t24*(t24*((0.041666666666666664)*t24 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t24)));
-    const double t55 = t25*(t27 - t7*t28);
-    const double t57 = t25*t28*t56;
-    const double t196 = t7*t25;
-    const double t197 = t25*t28;
-    const int t198 = (fabs(t24) < 9.5367431640625e-07);
-    const double t199 = t173*t;
-    const double t200 = t174*t;
-    const double t201 = t175*t;
-    const double t202 = t176*t;
-    double t203, t204, t205, t206, t207;
-    if (t198) {
-        const double t208 = t24*((0.041666666666666664)*t24 + 0.16666666666666666) + 0.5;
-        const double t209 = t24*t208 + t24*(t24*((0.08333333333333333)*t24 + 0.16666666666666666) + t208) + 1.0;
-        t203 = t199*t209;
-        t204 = t200*t209;
-        t205 = t201*t209;
-        t206 = t202*t209;
-        t207 = t20*t209;
-    } else {
-        const double t210 = exp(t24);
-        t203 = t199*t210;
-        t204 = t200*t210;
-        t205 = t201*t210;
-        t206 = t202*t210;
-        t207 = t20*t210;
-    }
-    const double t211 = t25*t58 + t203*t168 - t59*t196 - t197;
-    const double t212 = t25*t60 + t204*t168 - t61*t196;
-    const double t213 = t25*t62 + t205*t168 - t63*t196;
-    const double t214 = t25*t64 + t206*t168 - t65*t196;
-    const double t218 = t25*t56;
-    const double t219 = t28*t56;
-    const double t220 = t203*t219 + t59*t218;
-    const double t221 = t204*t219 + t61*t218;
-    const double t222 = t205*t219 + t63*t218;
-    const double t223 = t206*t219 + t65*t218;
+    const double t202 = t23*t81 + t194*t186 - t53*t188 - t82*t187;
+    const double t203 = t23*t83 + t195*t186 - t84*t187;
+    const double t204 = t23*t85 + t196*t186 - t86*t187;
+    const double t205 = t23*t87 + t197*t186 - t88*t187;
+    const double t209 = t23*t4;
+    const double t210 = t25*t4;
+    const double t211 = t194*t210 + t82*t209;
+    const double t212 = t195*t210 + t84*t209;
+    const double t213 = t196*t210 + t86*t209;
+    const double t214 = t197*t210 + t88*t209;
+    const double t237 = ((t3) ? (-q1_1) : (q1_1));
+    const double t238 = ((t3) ? (-q1_2) : (q1_2));
+    const double t239 = ((t3) ? (-q1_3) : (q1_3));
     if (d_q0 != NULL) {
-        const double t166 = -t5;
-        const double t167 = -t166;
-        const double t215 = t1*t211 + t4*t212 + t167*t213 + t2*t214;
-        const double t216 = 2.0*t197;
-        const double t217 = t216*q0_0;
-        const double t224 = t1*t220 + t4*t221 + t167*t222 + t2*t223 + t217;
-        const double t225 = -t1;
-        const double t226 = -t2;
-        const double t227 = -t4;
-        const double t228 = -t227;
-        const double t229 = t228*t211 + t5*t214 + t212*t225 + t213*t226;
-        const double t230 = t216*q0_1;
-        const double t231 = t228*t220 + t5*t223 + t230 + t221*t225 + t222*t226;
-        const double t232 = t225;
-        const double t233 = t227;
-        const double t234 = t166;
-        const double t235 = -t234;
-        const double t236 = t233*t214 + t235*t211 + t2*t212 + t213*t232;
-        const double t237 = t216*q0_2;
-        const double t238 = t233*t223 + t235*t220 + t2*t221 + t222*t232 + t237;
-        const double t239 = t232;
-        const double t240 = t234;
-        const double t241 = t233;
-        const double t242 = -t241;
-        const double t243 = t242*t213 + t2*t211 + t212*t240 + t214*t239;
-        const double t244 = t216*q0_3;
-        const double t245 = t242*t222 + t2*t220 + t221*t240 + t223*t239 + t244;
-        d_q0[0] = t1*t224 + t55 + t215*q0_0;
-        d_q0[1] = t1*t231 + t229*q0_0;
-        d_q0[2] = t1*t238 + t236*q0_0;
-        d_q0[3] = t1*t245 + t243*q0_0;
-        d_q0[4] = t4*t224 + t215*q0_1;
-        d_q0[5] = t4*t231 + t55 + t229*q0_1;
-        d_q0[6] = t4*t238 + t236*q0_1;
-        d_q0[7] = t4*t245 + t243*q0_1;
-        d_q0[8] = t5*t224 + t215*q0_2;
-        d_q0[9] = t5*t231 + t229*q0_2;
-        d_q0[10] = t5*t238 + t55 + t236*q0_2;
-        d_q0[11] = t5*t245 + t243*q0_2;
-        d_q0[12] = t2*t224 + t215*q0_3;
-        d_q0[13] = t2*t231 + t229*q0_3;
-        d_q0[14] = t2*t238 + t236*q0_3;
-        d_q0[15] = t2*t245 + t55 + t243*q0_3;
+        const double t51 = -q1_2;
+        const double t52 = -t51;
+        const double t206 = t52*t204 + t203*q1_1 + t205*q1_3 + t202*q1_0;
+        const double t207 = 2.0*t188;
+        const double t208 = t207*q0_0;
+        const double t215 = t52*t213 + t208 + t212*q1_1 + t214*q1_3 + t211*q1_0;
+        const double t216 = -q1_0;
+        const double t217 = -q1_3;
+        const double t218 = -q1_1;
+        const double t219 = -t218;
+        const double t220 = t216*t203 + t217*t204 + t205*q1_2 + t202*t219;
+        const double t221 = t207*q0_1;
+        const double t222 = t216*t212 + t217*t213 + t221 + t214*q1_2 + t211*t219;
+        const double t223 = t216;
+        const double t224 = t218;
+        const double t225 = t51;
+        const double t226 = -t225;
+        const double t227 = t223*t204 + t203*q1_3 + t205*t224 + t202*t226;
+        const double t228 = t207*q0_2;
+        const double t229 = t223*t213 + t212*q1_3 + t214*t224 + t228 + t211*t226;
+        const double t230 = t223;
+        const double t231 = t225;
+        const double t232 = t224;
+        const double t233 = -t232;
+        const double t234 = t233*t204 + t230*t205 + t203*t231 + t202*q1_3;
+        const double t235 = t207*q0_3;
+        const double t236 = t233*t213 + t230*t214 + t212*t231 + t235 + t211*q1_3;
+        d_q0[0] = t49 + t206*q0_0 + t215*t50;
+        d_q0[1] = t220*q0_0 + t222*t50;
+        d_q0[2] = t227*q0_0 + t229*t50;
+        d_q0[3] = t234*q0_0 + t236*t50;
+        d_q0[4] = t206*q0_1 + t215*t237;
+        d_q0[5] = t49 + t220*q0_1 + t222*t237;
+        d_q0[6] = t227*q0_1 + t229*t237;
+        d_q0[7] = t234*q0_1 + t236*t237;
+        d_q0[8] = t206*q0_2 + t215*t238;
+        d_q0[9] = t220*q0_2 + t222*t238;
+        d_q0[10] = t49 + t227*q0_2 + t229*t238;
+        d_q0[11] = t234*q0_2 + t236*t238;
+        d_q0[12] = t206*q0_3 + t215*t239;
+        d_q0[13] = t220*q0_3 + t222*t239;
+        d_q0[14] = t227*q0_3 + t229*t239;
+        d_q0[15] = t49 + t234*q0_3 + t236*t239;
     }
     if (d_q1 != NULL) {
-        const double t246 = ((t0) ? (-1.0) : (1.0));
-        const double t247 = t246;
-        const double t248 = t247*q0_0;
-        const double t249 = -t247*q0_1;
-        const double t250 = -t247*q0_2;
-        const double t251 = -t247*q0_3;
-        const double t252 = t212*t249 + t213*t250 + t214*t251 + t211*t248;
-        const double t253 = t221*t249 + t222*t250 + t223*t251 + t220*t248;
-        const double t254 = t246;
-        const double t255 = t254*q0_0;
-        const double t256 = -t254*q0_2;
-        const double t257 = -t254*q0_1;
-        const double t258 = -t257;
-        const double t259 = -t254*q0_3;
-        const double t260 = -t259;
-        const double t261 = t256*t214 + t258*t211 + t260*t213 + t212*t255;
-        const double t262 = t256*t223 + t258*t220 + t260*t222 + t221*t255;
-        const double t263 = t246;
-        const double t264 = -t263*q0_3;
-        const double t265 = t263*q0_1;
-        const double t266 = -t263*q0_2;
-        const double t267 = -t266;
-        const double t268 = -t263*q0_0;
-        const double t269 = -t268;
-        const double t270 = t265*t214 + t267*t211 + t269*t213 + t212*t264;
-        const double t271 = t265*t223 + t267*t220 + t269*t222 + t221*t264;
-        const double t272 = t246;
-        const double t273 = t272*q0_3;
-        const double t274 = t272*q0_2;
-        const double t275 = -t272*q0_1;
-        const double t276 = t272*q0_0;
-        const double t277 = t212*t274 + t213*t275 + t214*t276 + t211*t273;
-        const double t278 = t221*t274 + t222*t275 + t223*t276 + t220*t273;
-        d_q1[0] = t1*t253 + t247*t57 + t252*q0_0;
-        d_q1[1] = t1*t262 + t261*q0_0;
-        d_q1[2] = t1*t271 + t270*q0_0;
-        d_q1[3] = t1*t278 + t277*q0_0;
-        d_q1[4] = t4*t253 + t252*q0_1;
-        d_q1[5] = t4*t262 + t254*t57 + t261*q0_1;
-        d_q1[6] = t4*t271 + t270*q0_1;
-        d_q1[7] = t4*t278 + t277*q0_1;
-        d_q1[8] = t5*t253 + t252*q0_2;
-        d_q1[9] = t5*t262 + t261*q0_2;
-        d_q1[10] = t5*t271 + t263*t57 + t270*q0_2;
-        d_q1[11] = t5*t278 + t277*q0_2;
-        d_q1[12] = t2*t253 + t252*q0_3;
-        d_q1[13] = t2*t262 + t261*q0_3;
-        d_q1[14] = t2*t271 + t270*q0_3;
-        d_q1[15] = t2*t278 + t272*t57 + t277*q0_3;
+        const double t240 = -q0_1;
+        const double t241 = -q0_2;
+        const double t242 = -q0_3;
+        const double t243 = t240*t203 + t241*t204 + t242*t205 + t202*q0_0;
+        const double t244 = t240*t212 + t241*t213 + t242*t214 + t211*q0_0;
+        const double t245 = t241;
+        const double t246 = t240;
+        const double t247 = -t246;
+        const double t248 = t242;
+        const double t249 = -t248;
+        const double t250 = t249*t204 + t203*q0_0 + t205*t245 + t202*t247;
+        const double t251 = t249*t213 + t212*q0_0 + t214*t245 + t211*t247;
+        const double t252 = t248;
+        const double t253 = t245;
+        const double t254 = -t253;
+        const double t255 = -q0_0;
+        const double t256 = -t255;
+        const double t257 = t256*t204 + t203*t252 + t205*q0_1 + t202*t254;
+        const double t258 = t256*t213 + t212*t252 + t214*q0_1 + t211*t254;
+        const double t259 = t246;
+        const double t260 = t259*t204 + t203*q0_2 + t205*q0_0 + t202*q0_3;
+        const double t261 = t259*t213 + t212*q0_2 + t214*q0_0 + t211*q0_3;
+        d_q1[0] = t243*q0_0 + t244*t50 + t48;
+        d_q1[1] = t250*q0_0 + t251*t50;
+        d_q1[2] = t257*q0_0 + t258*t50;
+        d_q1[3] = t260*q0_0 + t261*t50;
+        d_q1[4] = t243*q0_1 + t244*t237;
+        d_q1[5] = t250*q0_1 + t251*t237 + t48;
+        d_q1[6] = t257*q0_1 + t258*t237;
+        d_q1[7] = t260*q0_1 + t261*t237;
+        d_q1[8] = t243*q0_2 + t244*t238;
+        d_q1[9] = t250*q0_2 + t251*t238;
+        d_q1[10] = t257*q0_2 + t258*t238 + t48;
+        d_q1[11] = t260*q0_2 + t261*t238;
+        d_q1[12] = t243*q0_3 + t244*t239;
+        d_q1[13] = t250*q0_3 + t251*t239;
+        d_q1[14] = t257*q0_3 + t258*t239;
+        d_q1[15] = t260*q0_3 + t261*t239 + t48;
     }
     if (d_t != NULL) {
 #if QS__V2D
-        const qs__v2d d_t_v0 = (qs__v2d){t1, t4};
-        const double d_t_s1 = t207 * t219;
-        const double d_t_s2 = t67 * t218;
-        const double d_t_s3 = d_t_s1 + d_t_s2;
-        const qs__v2d d_t_v4 = (qs__v2d){d_t_s3, d_t_s3};
-        const qs__v2d d_t_v5 = d_t_v0 * d_t_v4;
-        const double d_t_s6 = t25 * t66;
-        const double d_t_s7 = t207 * t168;
-        const double d_t_s8 = d_t_s6 + d_t_s7;
-        const double d_t_s9 = t67 * t196;
-        const double d_t_s10 = d_t_s8 - d_t_s9;
+        const double d_t_s0 = t23 * t89;
+        const double d_t_s1 = t198 * t186;
+        const double d_t_s2 = d_t_s0 + d_t_s1;
+        const double d_t_s3 = t90 * t187;
+        const double d_t_s4 = d_t_s2 - d_t_s3;
+        const qs__v2d d_t_v5 = (qs__v2d){d_t_s4, d_t_s4};
+        const qs__v2d d_t_v6 = (qs__v2d){q0_0, q0_1};
+        const qs__v2d d_t_v7 = d_t_v5 * d_t_v6;
+        const double d_t_s8 = t198 * t210;
+        const double d_t_s9 = t90 * t209;
+        const double d_t_s10 = d_t_s8 + d_t_s9;
         const qs__v2d d_t_v11 = (qs__v2d){d_t_s10, d_t_s10};
-        const qs__v2d d_t_v12 = (qs__v2d){q0_0, q0_1};
+        const qs__v2d d_t_v12 = (qs__v2d){t50, t237};
         const qs__v2d d_t_v13 = d_t_v11 * d_t_v12;
-        const qs__v2d d_t_v14 = d_t_v5 + d_t_v13;
-        const qs__v2d d_t_v15 = (qs__v2d){t5, t2};
-        const qs__v2d d_t_v16 = d_t_v15 * d_t_v4;
-        const qs__v2d d_t_v17 = (qs__v2d){q0_2, q0_3};
+        const qs__v2d d_t_v14 = d_t_v7 + d_t_v13;
+        const qs__v2d d_t_v15 = (qs__v2d){q0_2, q0_3};
+        const qs__v2d d_t_v16 = d_t_v5 * d_t_v15;
+        const qs__v2d d_t_v17 = (qs__v2d){t238, t239};
         const qs__v2d d_t_v18 = d_t_v11 * d_t_v17;
         const qs__v2d d_t_v19 = d_t_v16 + d_t_v18;
         qs__store2(d_t + 0, d_t_v14);
         qs__store2(d_t + 2, d_t_v19);
 #else
-        const double t279 = t25*t66 + t207*t168 - t67*t196;
-        const double t280 = t207*t219 + t67*t218;
-        d_t[0] = t1*t280 + t279*q0_0;
-        d_t[1] = t4*t280 + t279*q0_1;
-        d_t[2] = t5*t280 + t279*q0_2;
-        d_t[3] = t2*t280 + t279*q0_3;
+        const double t262 = t23*t89 + t198*t186 - t90*t187;
+        const double t263 = t198*t210 + t90*t209;
+        d_t[0] = t262*q0_0 + t263*t50;
+        d_t[1] = t262*q0_1 + t263*t237;
+        d_t[2] = t262*q0_2 + t263*t238;
+        d_t[3] = t262*q0_3 + t263*t239;
 #endif
     }
 #if QS__V2D
-    const qs__v2d out_v0 = (qs__v2d){t1, t4};
-    const qs__v2d out_v1 = (qs__v2d){t57, t57};
+    const qs__v2d out_v0 = (qs__v2d){t49, t49};
+    const qs__v2d out_v1 = (qs__v2d){q0_0, q0_1};
     const qs__v2d out_v2 = out_v0 * out_v1;
-    const qs__v2d out_v3 = (qs__v2d){t55, t55};
-    const qs__v2d out_v4 = (qs__v2d){q0_0, q0_1};
+    const qs__v2d out_v3 = (qs__v2d){t48, t48};
+    const qs__v2d out_v4 = (qs__v2d){q1_0, q1_1};
     const qs__v2d out_v5 = out_v3 * out_v4;
     const qs__v2d out_v6 = out_v2 + out_v5;
-    const qs__v2d out_v7 = (qs__v2d){t5, t2};
-    const qs__v2d out_v8 = out_v7 * out_v1;
-    const qs__v2d out_v9 = (qs__v2d){q0_2, q0_3};
+    const qs__v2d out_v7 = (qs__v2d){q0_2, q0_3};
+    const qs__v2d out_v8 = out_v0 * out_v7;
+    const qs__v2d out_v9 = (qs__v2d){q1_2, q1_3};
     const qs__v2d out_v10 = out_v3 * out_v9;
     const qs__v2d out_v11 = out_v8 + out_v10;
     qs__store2(out + 0, out_v6);
     qs__store2(out + 2, out_v11);
 #else
-    out[0] = t1*t57 + t55*q0_0;
-    out[1] = t4*t57 + t55*q0_1;
-    out[2] = t5*t57 + t55*q0_2;
-    out[3] = t2*t57 + t55*q0_3;
+    out[0] = t49*q0_0 + t48*q1_0;
+    out[1] = t49*q0_1 + t48*q1_1;
+    out[2] = t49*q0_2 + t48*q1_2;
+    out[3] = t49*q0_3 + t48*q1_3;
 #endif
 }
 

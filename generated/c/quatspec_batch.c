@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "3a8c95dcb212c35d";
+    return "063d3a4b1b837e59";
 }
 
 /* spec entry: pure (value), batched */

@@ -31624,7 +31624,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     out[3] = t64 + t65;
 }
 
-/* spec entry: slerp_shortest (value); 228 operations */
+/* spec entry: slerp_shortest (value); 199 operations */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4])
 {
     const float q0_0 = q0[0];
@@ -31639,117 +31639,99 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0f);
-    const float t1 = ((t0) ? (-q1_0) : (q1_0));
-    const float t2 = ((t0) ? (-q1_3) : (q1_3));
-    const float t3 = t1*q0_0 + t2*q0_3;
-    const float t4 = ((t0) ? (-q1_1) : (q1_1));
-    const float t5 = ((t0) ? (-q1_2) : (q1_2));
-    const float t6 = -t4*q0_1 - t5*q0_2;
-    const float t7 = t3 - t6;
-    const float t8 = t2*q0_2 - t1*q0_1;
-    const float t9 = t4*q0_0 - t5*q0_3;
-    const float t10 = t8 + t9;
-    const float t11 = -t1*q0_2 - t2*q0_1;
-    const float t12 = -t4*q0_3 - t5*q0_0;
-    const float t13 = t11 - t12;
-    const float t14 = t2*q0_0 - t1*q0_3;
-    const float t15 = t5*q0_1 - t4*q0_2;
-    const float t16 = t15 + t14;
-    const float t17 = (t10*t10) + (t13*t13) + (t16*t16);
-    const float t18 = (t7*t7) + t17;
-    if (!((t18 <= 4.2949673e+09f) && (t18 >= 2.3283064e-10f))) {
+    const float t0 = q0_0*q1_0 + q0_3*q1_3;
+    const float t1 = -q0_1*q1_1 - q0_2*q1_2;
+    const float t2 = t0 - t1;
+    const int t3 = (t2 < 0.0f);
+    const float t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+    if (!((t4 <= 4.2949673e+09f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const int t19 = ((t18 > 0.5f) && (t18 < 2.0f));
-    float t20;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t19) {
-        const float t21 = t17 + (t7 - 1.0f)*(t7 + 1.0f);
-        const float t22 = (((fabsf(t21) < 9.536743e-07f)) ? (t21*(1.0f - t21*(0.5f - t21*(0.33333334f - 0.25f*t21)))) : (log1pf(t21)));
-        t20 = (0.5f)*t22;
-    } else {
-        const float t23 = t18;
-        t20 = (0.5f)*logf(t23);
+    const float t5 = q0_2*q1_3 - q0_1*q1_0;
+    const float t6 = q0_0*q1_1 - q0_3*q1_2;
+    const float t7 = t5 + t6;
+    const float t8 = -q0_1*q1_3 - q0_2*q1_0;
+    const float t9 = -q0_0*q1_2 - q0_3*q1_1;
+    const float t10 = t8 - t9;
+    const float t11 = q0_0*q1_3 - q0_3*q1_0;
+    const float t12 = q0_1*q1_2 - q0_2*q1_1;
+    const float t13 = t11 + t12;
+    const float t14 = (t10*t10) + (t13*t13) + (t7*t7);
+    const float t15 = ((t3) ? (-t2) : (t2));
+    const float t16 = (t15*t15) + t14;
+    if (!((t16 <= 4.2949673e+09f) && (t16 >= 2.3283064e-10f))) {
+        qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+        return;
     }
-    const float t24 = t20*t;
-    const float t25 = (((fabsf(t24) < 9.536743e-07f)) ? (t24*(t24*((0.16666667f)*t24 + 0.5f) + 1.0f) + 1.0f) : (expf(t24)));
-    const int t26 = ((t7 > 0.0f) && (t7 > 4e+01f*fabsf(t10)) && (t7 > 4e+01f*fabsf(t13)) && (t7 > 4e+01f*fabsf(t16)));
-    float t27, t28;
-    if (t26) {
-        const float t29 = t7;
-        const float t30 = (t10/t29);
-        const float t31 = (t13/t29);
-        const float t32 = (t16/t29);
-        const float t33 = (t30*t30) + (t31*t31) + (t32*t32);
-        const float t34 = 1.0f - t33*(0.33333334f - t33*(0.2f - t33*(0.14285715f - 0.11111111f*t33)));
-        const float t35 = t33*(t34*t34)*(t*t);
-        const int t36 = (t35 < 0.1f);
-        float t37;
-        /* small angle: series, exact at 0 */
-        if (t36) {
-            const float t38 = 1.0f - t35*(0.16666667f - t35*(0.008333334f - t35*(0.0001984127f - 2.7557319e-06f*t35)));
-            t27 = qsf__sqrt(1.0f - t35*(t38*t38));
-            t37 = t38;
-        } else {
-            const float t39 = t35;
-            const float t40 = qsf__sqrt(t39);
-            t27 = cosf(t40);
-            t37 = (sinf(t40)/t40);
-        }
-        t28 = ((t34*t37*t)/t29);
+    const int t17 = ((t16 > 0.5f) && (t16 < 2.0f));
+    float t18;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t17) {
+        const float t19 = t14 + (t15 - 1.0f)*(t15 + 1.0f);
+        const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
+        t18 = (0.5f)*t20;
     } else {
-        const int t41 = ((t10 == 0.0f) && (t13 == 0.0f) && (t16 == 0.0f));
-        const float t42 = ((t41) ? (1.0f) : (t10));
-        const float t43 = ((t41) ? (0.0f) : (t13));
-        const float t44 = ((t41) ? (0.0f) : (t16));
-        const float t45 = (t42*t42) + (t43*t43) + (t44*t44);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        const float t21 = t16;
+        t18 = (0.5f)*logf(t21);
+    }
+    const float t22 = t18*t;
+    const float t23 = (((fabsf(t22) < 9.536743e-07f)) ? (t22*(t22*((0.16666667f)*t22 + 0.5f) + 1.0f) + 1.0f) : (expf(t22)));
+    const int t24 = ((t15 > 0.0f) && (t15 > 4e+01f*fabsf(t10)) && (t15 > 4e+01f*fabsf(t13)) && (t15 > 4e+01f*fabsf(t7)));
+    float t25, t26;
+    if (t24) {
+        const float t27 = t15;
+        const float t28 = (t7/t27);
+        const float t29 = (t10/t27);
+        const float t30 = (t13/t27);
+        const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
+        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
+        const float t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1f);
+        float t35;
+        /* small angle: series, exact at 0 */
+        if (t34) {
+            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
+            t35 = t36;
+            t26 = qsf__sqrt(1.0f - t33*(t36*t36));
+        } else {
+            const float t37 = t33;
+            const float t38 = qsf__sqrt(t37);
+            t35 = (sinf(t38)/t38);
+            t26 = cosf(t38);
+        }
+        t25 = ((t32*t35*t)/t27);
+    } else {
+        const float t39 = t14;
+        if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const float t46 = qsf__sqrt(t45);
-        float t47;
-        /* v = 0: a real q */
+        const float t40 = qsf__sqrt(t39);
+        const int t41 = (t40 <= fabsf(t15));
+        float t42;
         if (t41) {
-            t47 = (((t7 < 0.0f)) ? (3.1415927f) : (0.0f));
+            const float t43 = (((t15 == 0.0f)) ? (1.0f) : (t15));
+            t42 = atanf((t40/t43));
         } else {
-            const int t48 = (t46 <= fabsf(t7));
-            if (t48) {
-                const float t49 = (((t7 == 0.0f)) ? (1.0f) : (t7));
-                const float t50 = atanf((t46/t49));
-                /* x < 0: the angle beyond pi/2 */
-                if ((t7 >= 0.0f)) {
-                    t47 = t50;
-                } else {
-                    const float t51 = t50 - 8.742278e-08f;
-                    t47 = t51 + 3.1415927f;
-                }
-            } else {
-                const float t52 = t46;
-                const float t53 = -atanf((t7/t52)) - 4.371139e-08f;
-                t47 = t53 + 1.5707964f;
-            }
+            const float t44 = t40;
+            const float t45 = -atanf((t15/t44)) - 4.371139e-08f;
+            t42 = t45 + 1.5707964f;
         }
-        const float t54 = t47*t;
-        t27 = cosf(t54);
-        t28 = (sinf(t54)/t46);
+        const float t46 = t42*t;
+        t25 = (sinf(t46)/t40);
+        t26 = cosf(t46);
     }
-    const float t55 = t25*(t27 - t7*t28);
-    const float t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
-    if (!((t56 <= 4.2949673e+09f))) {
-        qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
-        return;
-    }
-    const float t57 = t25*t28*t56;
-    out[0] = t1*t57 + t55*q0_0;
-    out[1] = t4*t57 + t55*q0_1;
-    out[2] = t5*t57 + t55*q0_2;
-    out[3] = t2*t57 + t55*q0_3;
+    const float t47 = t23*t25*t4;
+    const float t48 = ((t3) ? (-t47) : (t47));
+    const float t49 = t23*(t26 - t15*t25);
+    out[0] = t49*q0_0 + t48*q1_0;
+    out[1] = t49*q0_1 + t48*q1_1;
+    out[2] = t49*q0_2 + t48*q1_2;
+    out[3] = t49*q0_3 + t48*q1_3;
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 863 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 811 operations */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t)
 {
     const float q0_0 = q0[0];
@@ -31765,533 +31747,484 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0f);
-        const float t1 = ((t0) ? (-q1_0) : (q1_0));
-        const float t2 = ((t0) ? (-q1_3) : (q1_3));
-        const float t3 = t1*q0_0 + t2*q0_3;
-        const float t4 = ((t0) ? (-q1_1) : (q1_1));
-        const float t5 = ((t0) ? (-q1_2) : (q1_2));
-        const float t6 = -t4*q0_1 - t5*q0_2;
-        const float t7 = t3 - t6;
-        const float t8 = t2*q0_2 - t1*q0_1;
-        const float t9 = t4*q0_0 - t5*q0_3;
-        const float t10 = t8 + t9;
-        const float t11 = -t1*q0_2 - t2*q0_1;
-        const float t12 = -t4*q0_3 - t5*q0_0;
-        const float t13 = t11 - t12;
-        const float t14 = t2*q0_0 - t1*q0_3;
-        const float t15 = t5*q0_1 - t4*q0_2;
-        const float t16 = t15 + t14;
-        const float t17 = (t10*t10) + (t13*t13) + (t16*t16);
-        const float t18 = (t7*t7) + t17;
-        if (!((t18 <= 4.2949673e+09f) && (t18 >= 2.3283064e-10f))) {
+        const float t0 = q0_0*q1_0 + q0_3*q1_3;
+        const float t1 = -q0_1*q1_1 - q0_2*q1_2;
+        const float t2 = t0 - t1;
+        const int t3 = (t2 < 0.0f);
+        const float t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+        if (!((t4 <= 4.2949673e+09f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t19 = ((t18 > 0.5f) && (t18 < 2.0f));
-        float t20;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t19) {
-            const float t21 = t17 + (t7 - 1.0f)*(t7 + 1.0f);
-            const float t22 = (((fabsf(t21) < 9.536743e-07f)) ? (t21*(1.0f - t21*(0.5f - t21*(0.33333334f - 0.25f*t21)))) : (log1pf(t21)));
-            t20 = (0.5f)*t22;
-        } else {
-            const float t23 = t18;
-            t20 = (0.5f)*logf(t23);
+        const float t5 = q0_2*q1_3 - q0_1*q1_0;
+        const float t6 = q0_0*q1_1 - q0_3*q1_2;
+        const float t7 = t5 + t6;
+        const float t8 = -q0_1*q1_3 - q0_2*q1_0;
+        const float t9 = -q0_0*q1_2 - q0_3*q1_1;
+        const float t10 = t8 - t9;
+        const float t11 = q0_0*q1_3 - q0_3*q1_0;
+        const float t12 = q0_1*q1_2 - q0_2*q1_1;
+        const float t13 = t11 + t12;
+        const float t14 = (t10*t10) + (t13*t13) + (t7*t7);
+        const float t15 = ((t3) ? (-t2) : (t2));
+        const float t16 = (t15*t15) + t14;
+        if (!((t16 <= 4.2949673e+09f) && (t16 >= 2.3283064e-10f))) {
+            qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+            return;
         }
-        const float t24 = t20*t;
-        const float t25 = (((fabsf(t24) < 9.536743e-07f)) ? (t24*(t24*((0.16666667f)*t24 + 0.5f) + 1.0f) + 1.0f) : (expf(t24)));
-        const int t26 = ((t7 > 0.0f) && (t7 > 4e+01f*fabsf(t10)) && (t7 > 4e+01f*fabsf(t13)) && (t7 > 4e+01f*fabsf(t16)));
-        float t27, t28;
-        if (t26) {
-            const float t29 = t7;
-            const float t30 = (t10/t29);
-            const float t31 = (t13/t29);
-            const float t32 = (t16/t29);
-            const float t33 = (t30*t30) + (t31*t31) + (t32*t32);
-            const float t34 = 1.0f - t33*(0.33333334f - t33*(0.2f - t33*(0.14285715f - 0.11111111f*t33)));
-            const float t35 = t33*(t34*t34)*(t*t);
-            const int t36 = (t35 < 0.1f);
-            float t37;
-            /* small angle: series, exact at 0 */
-            if (t36) {
-                const float t38 = 1.0f - t35*(0.16666667f - t35*(0.008333334f - t35*(0.0001984127f - 2.7557319e-06f*t35)));
-                t27 = qsf__sqrt(1.0f - t35*(t38*t38));
-                t37 = t38;
-            } else {
-                const float t39 = t35;
-                const float t40 = qsf__sqrt(t39);
-                t27 = cosf(t40);
-                t37 = (sinf(t40)/t40);
-            }
-            t28 = ((t34*t37*t)/t29);
+        const int t17 = ((t16 > 0.5f) && (t16 < 2.0f));
+        float t18;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t17) {
+            const float t19 = t14 + (t15 - 1.0f)*(t15 + 1.0f);
+            const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
+            t18 = (0.5f)*t20;
         } else {
-            const int t41 = ((t10 == 0.0f) && (t13 == 0.0f) && (t16 == 0.0f));
-            const float t42 = ((t41) ? (1.0f) : (t10));
-            const float t43 = ((t41) ? (0.0f) : (t13));
-            const float t44 = ((t41) ? (0.0f) : (t16));
-            const float t45 = (t42*t42) + (t43*t43) + (t44*t44);
-            if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+            const float t21 = t16;
+            t18 = (0.5f)*logf(t21);
+        }
+        const float t22 = t18*t;
+        const float t23 = (((fabsf(t22) < 9.536743e-07f)) ? (t22*(t22*((0.16666667f)*t22 + 0.5f) + 1.0f) + 1.0f) : (expf(t22)));
+        const int t24 = ((t15 > 0.0f) && (t15 > 4e+01f*fabsf(t10)) && (t15 > 4e+01f*fabsf(t13)) && (t15 > 4e+01f*fabsf(t7)));
+        float t25, t26;
+        if (t24) {
+            const float t27 = t15;
+            const float t28 = (t7/t27);
+            const float t29 = (t10/t27);
+            const float t30 = (t13/t27);
+            const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
+            const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
+            const float t33 = t31*(t32*t32)*(t*t);
+            const int t34 = (t33 < 0.1f);
+            float t35;
+            /* small angle: series, exact at 0 */
+            if (t34) {
+                const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
+                t35 = t36;
+                t26 = qsf__sqrt(1.0f - t33*(t36*t36));
+            } else {
+                const float t37 = t33;
+                const float t38 = qsf__sqrt(t37);
+                t35 = (sinf(t38)/t38);
+                t26 = cosf(t38);
+            }
+            t25 = ((t32*t35*t)/t27);
+        } else {
+            const float t39 = t14;
+            if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
                 qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
                 return;
             }
-            const float t46 = qsf__sqrt(t45);
-            float t47;
-            /* v = 0: a real q */
+            const float t40 = qsf__sqrt(t39);
+            const int t41 = (t40 <= fabsf(t15));
+            float t42;
             if (t41) {
-                t47 = (((t7 < 0.0f)) ? (3.1415927f) : (0.0f));
+                const float t43 = (((t15 == 0.0f)) ? (1.0f) : (t15));
+                t42 = atanf((t40/t43));
             } else {
-                const int t48 = (t46 <= fabsf(t7));
-                if (t48) {
-                    const float t49 = (((t7 == 0.0f)) ? (1.0f) : (t7));
-                    const float t50 = atanf((t46/t49));
-                    /* x < 0: the angle beyond pi/2 */
-                    if ((t7 >= 0.0f)) {
-                        t47 = t50;
-                    } else {
-                        const float t51 = t50 - 8.742278e-08f;
-                        t47 = t51 + 3.1415927f;
-                    }
-                } else {
-                    const float t52 = t46;
-                    const float t53 = -atanf((t7/t52)) - 4.371139e-08f;
-                    t47 = t53 + 1.5707964f;
-                }
+                const float t44 = t40;
+                const float t45 = -atanf((t15/t44)) - 4.371139e-08f;
+                t42 = t45 + 1.5707964f;
             }
-            const float t54 = t47*t;
-            t27 = cosf(t54);
-            t28 = (sinf(t54)/t46);
+            const float t46 = t42*t;
+            t25 = (sinf(t46)/t40);
+            t26 = cosf(t46);
         }
-        const float t55 = t25*(t27 - t7*t28);
-        const float t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
-        if (!((t56 <= 4.2949673e+09f))) {
-            qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
-            return;
-        }
-        const float t57 = t25*t28*t56;
-        out[0] = t1*t57 + t55*q0_0;
-        out[1] = t4*t57 + t55*q0_1;
-        out[2] = t5*t57 + t55*q0_2;
-        out[3] = t2*t57 + t55*q0_3;
+        const float t47 = t23*t25*t4;
+        const float t48 = ((t3) ? (-t47) : (t47));
+        const float t49 = t23*(t26 - t15*t25);
+        out[0] = t49*q0_0 + t48*q1_0;
+        out[1] = t49*q0_1 + t48*q1_1;
+        out[2] = t49*q0_2 + t48*q1_2;
+        out[3] = t49*q0_3 + t48*q1_3;
         return;
     }
     if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0f);
-    const float t1 = ((t0) ? (-q1_0) : (q1_0));
-    const float t2 = ((t0) ? (-q1_3) : (q1_3));
-    const float t3 = t1*q0_0 + t2*q0_3;
-    const float t4 = ((t0) ? (-q1_1) : (q1_1));
-    const float t5 = ((t0) ? (-q1_2) : (q1_2));
-    const float t6 = -t4*q0_1 - t5*q0_2;
-    const float t7 = t3 - t6;
-    const float t8 = t2*q0_2 - t1*q0_1;
-    const float t9 = t4*q0_0 - t5*q0_3;
-    const float t10 = t8 + t9;
-    const float t11 = -t1*q0_2 - t2*q0_1;
-    const float t12 = -t4*q0_3 - t5*q0_0;
-    const float t13 = t11 - t12;
-    const float t14 = t2*q0_0 - t1*q0_3;
-    const float t15 = t5*q0_1 - t4*q0_2;
-    const float t16 = t15 + t14;
-    const float t17 = (t10*t10) + (t13*t13) + (t16*t16);
-    const float t18 = (t7*t7) + t17;
-    if (!((t18 <= 4.2949673e+09f) && (t18 >= 2.3283064e-10f))) {
+    const float t0 = q0_0*q1_0 + q0_3*q1_3;
+    const float t1 = -q0_1*q1_1 - q0_2*q1_2;
+    const float t2 = t0 - t1;
+    const int t3 = (t2 < 0.0f);
+    const float t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
+    if (!((t4 <= 4.2949673e+09f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t19 = ((t18 > 0.5f) && (t18 < 2.0f));
-    const int t26 = ((t7 > 0.0f) && (t7 > 4e+01f*fabsf(t10)) && (t7 > 4e+01f*fabsf(t13)) && (t7 > 4e+01f*fabsf(t16)));
-    float t27, t28, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67;
-    if (t26) {
-        const float t29 = t7;
-        const float t30 = (t10/t29);
-        const float t31 = (t13/t29);
-        const float t32 = (t16/t29);
-        const float t33 = (t30*t30) + (t31*t31) + (t32*t32);
-        const float t34 = 1.0f - t33*(0.33333334f - t33*(0.2f - t33*(0.14285715f - 0.11111111f*t33)));
-        const float t35 = t33*(t34*t34)*(t*t);
-        const int t36 = (t35 < 0.1f);
-        const float t68 = (t34*t34);
-        const float t69 = (t*t);
-        const float t70 = t68*t69;
-        const float t71 = 2.0f*t33;
-        const float t72 = t34*t71*t69;
-        const float t73 = 2.0f*t30;
-        const float t74 = 2.0f*t31;
-        const float t75 = 2.0f*t32;
-        const float t76 = (1.0f/t29/t29);
-        const float t77 = -t10*t76;
-        const float t78 = -t13*t76;
-        const float t79 = -t16*t76;
-        const float t80 = t77*t73 + t78*t74 + t79*t75;
-        const float t81 = t33*(0.14285715f - 0.11111111f*t33);
-        const float t82 = t33*(0.2f - t81) - t33*(t81 - t33*((0.22222222f)*t33 - 0.14285715f) - 0.2f) - 0.33333334f;
-        const float t83 = t80*t82;
-        const float t84 = t80*t70 + t83*t72;
-        const float t85 = (t34/t29);
-        const float t86 = t85*t;
-        const float t87 = (1.0f/t29);
-        const float t88 = t87*t73;
-        const float t89 = t88*t82;
-        const float t90 = t88*t70 + t89*t72;
-        const float t91 = t87;
-        const float t92 = t91*t74;
-        const float t93 = t92*t82;
-        const float t94 = t92*t70 + t93*t72;
-        const float t95 = t91;
-        const float t96 = t95*t75;
-        const float t97 = t96*t82;
-        const float t98 = t96*t70 + t97*t72;
-        const float t99 = t68*t71*t;
-        float t37, t100, t101, t102, t103, t104;
-        /* small angle: series, exact at 0 */
-        if (t36) {
-            const float t38 = 1.0f - t35*(0.16666667f - t35*(0.008333334f - t35*(0.0001984127f - 2.7557319e-06f*t35)));
-            t27 = qsf__sqrt(1.0f - t35*(t38*t38));
-            t37 = t38;
-            const float t105 = (t38*t38);
-            const float t106 = (1.0f/qsf__sqrt(1.0f - t35*t105));
-            const float t107 = (0.5f)*t105*t106;
-            const float t108 = t35*t38*t106;
-            const float t109 = t35*(0.0001984127f - 2.7557319e-06f*t35);
-            const float t110 = t35*(0.008333334f - t109) - t35*(t109 - t35*((5.5114638e-06f)*t35 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-            const float t111 = t84*t110;
-            t58 = -t84*t107 - t111*t108;
-            t100 = t111;
-            const float t112 = t90*t110;
-            t60 = -t90*t107 - t112*t108;
-            t101 = t112;
-            const float t113 = t94*t110;
-            t62 = -t94*t107 - t113*t108;
-            t102 = t113;
-            const float t114 = t98*t110;
-            t64 = -t98*t107 - t114*t108;
-            t103 = t114;
-            const float t115 = t99*t110;
-            t66 = -t99*t107 - t115*t108;
-            t104 = t115;
+    const float t5 = q0_2*q1_3 - q0_1*q1_0;
+    const float t6 = q0_0*q1_1 - q0_3*q1_2;
+    const float t7 = t5 + t6;
+    const float t8 = -q0_1*q1_3 - q0_2*q1_0;
+    const float t9 = -q0_0*q1_2 - q0_3*q1_1;
+    const float t10 = t8 - t9;
+    const float t11 = q0_0*q1_3 - q0_3*q1_0;
+    const float t12 = q0_1*q1_2 - q0_2*q1_1;
+    const float t13 = t11 + t12;
+    const float t14 = (t10*t10) + (t13*t13) + (t7*t7);
+    const float t15 = ((t3) ? (-t2) : (t2));
+    const float t16 = (t15*t15) + t14;
+    if (!((t16 <= 4.2949673e+09f) && (t16 >= 2.3283064e-10f))) {
+        qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
+        return;
+    }
+    const int t17 = ((t16 > 0.5f) && (t16 < 2.0f));
+    const int t24 = ((t15 > 0.0f) && (t15 > 4e+01f*fabsf(t10)) && (t15 > 4e+01f*fabsf(t13)) && (t15 > 4e+01f*fabsf(t7)));
+    const float t50 = ((t3) ? (-q1_0) : (q1_0));
+    const float t53 = ((t3) ? (-1.0f) : (1.0f));
+    const float t54 = 2.0f*t15*t53;
+    const float t55 = 2.0f*t7;
+    const float t56 = 2.0f*t10;
+    const float t57 = 2.0f*t13;
+    float t18, t58, t59, t60, t61;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t17) {
+        const float t19 = t14 + (t15 - 1.0f)*(t15 + 1.0f);
+        const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
+        t18 = (0.5f)*t20;
+        const int t62 = (fabsf(t19) < 9.536743e-07f);
+        const float t63 = t54;
+        const float t64 = t55;
+        const float t65 = t56;
+        const float t66 = t57;
+        if (t62) {
+            const float t67 = (0.5f)*t19;
+            const float t68 = t19*(0.33333334f - 0.25f*t19);
+            const float t69 = t67*(t68 - t19*(t67 - 0.33333334f) - 0.5f) + 0.5f - t67*(0.5f - t68);
+            t58 = t63*t69;
+            t59 = t64*t69;
+            t60 = t65*t69;
+            t61 = t66*t69;
         } else {
-            const float t39 = t35;
-            const float t40 = qsf__sqrt(t39);
-            t27 = cosf(t40);
-            t37 = (sinf(t40)/t40);
-            const float t116 = sinf(t40);
-            const float t117 = (0.5f)/qsf__sqrt(t39);
-            const float t118 = t84;
-            const float t119 = t118*t117;
-            t58 = -t119*t116;
-            const float t120 = (cosf(t40)/t40) + ((-t116)/t40/t40);
-            t100 = t119*t120;
-            const float t121 = t90;
-            const float t122 = t121*t117;
-            t60 = -t122*t116;
-            t101 = t122*t120;
-            const float t123 = t94;
-            const float t124 = t123*t117;
-            t62 = -t124*t116;
-            t102 = t124*t120;
-            const float t125 = t98;
-            const float t126 = t125*t117;
-            t64 = -t126*t116;
-            t103 = t126*t120;
-            const float t127 = t99;
-            const float t128 = t127*t117;
-            t66 = -t128*t116;
-            t104 = t128*t120;
+            const float t70 = ((0.5f)/(t19 + 1.0f));
+            t58 = t63*t70;
+            t59 = t64*t70;
+            t60 = t65*t70;
+            t61 = t66*t70;
         }
-        t28 = ((t34*t37*t)/t29);
-        const float t129 = t37*t;
-        const float t130 = (t129/t29);
-        t59 = t83*t130 + t100*t86 - t34*t76*t129;
-        t61 = t89*t130 + t101*t86;
-        t63 = t93*t130 + t102*t86;
-        t65 = t97*t130 + t103*t86;
-        t67 = t37*t85 + t104*t86;
     } else {
-        const int t41 = ((t10 == 0.0f) && (t13 == 0.0f) && (t16 == 0.0f));
-        const float t42 = ((t41) ? (1.0f) : (t10));
-        const float t43 = ((t41) ? (0.0f) : (t13));
-        const float t44 = ((t41) ? (0.0f) : (t16));
-        const float t45 = (t42*t42) + (t43*t43) + (t44*t44);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        const float t21 = t16;
+        t18 = (0.5f)*logf(t21);
+        const float t71 = ((0.5f)/t21);
+        const float t72 = t54;
+        const float t73 = t72;
+        t58 = t73*t71;
+        const float t74 = t55;
+        const float t75 = t74;
+        t59 = t75*t71;
+        const float t76 = t56;
+        const float t77 = t76;
+        t60 = t77*t71;
+        const float t78 = t57;
+        const float t79 = t78;
+        t61 = t79*t71;
+    }
+    const float t22 = t18*t;
+    const float t23 = (((fabsf(t22) < 9.536743e-07f)) ? (t22*(t22*((0.16666667f)*t22 + 0.5f) + 1.0f) + 1.0f) : (expf(t22)));
+    float t25, t26, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89;
+    if (t24) {
+        const float t27 = t15;
+        const float t28 = (t7/t27);
+        const float t29 = (t10/t27);
+        const float t30 = (t13/t27);
+        const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
+        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
+        const float t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1f);
+        const float t90 = (t32*t32);
+        const float t91 = (t*t);
+        const float t92 = t90*t91;
+        const float t93 = 2.0f*t31;
+        const float t94 = t32*t93*t91;
+        const float t95 = 2.0f*t28;
+        const float t96 = 2.0f*t29;
+        const float t97 = 2.0f*t30;
+        const float t98 = t53;
+        const float t99 = (t98/t27/t27);
+        const float t100 = -t7*t99;
+        const float t101 = -t10*t99;
+        const float t102 = -t13*t99;
+        const float t103 = t100*t95 + t101*t96 + t102*t97;
+        const float t104 = t31*(0.14285715f - 0.11111111f*t31);
+        const float t105 = t31*(0.2f - t104) - t31*(t104 - t31*((0.22222222f)*t31 - 0.14285715f) - 0.2f) - 0.33333334f;
+        const float t106 = t103*t105;
+        const float t107 = t103*t92 + t106*t94;
+        const float t108 = (t32/t27);
+        const float t109 = t108*t;
+        const float t110 = (1.0f/t27);
+        const float t111 = t110*t95;
+        const float t112 = t111*t105;
+        const float t113 = t111*t92 + t112*t94;
+        const float t114 = t110;
+        const float t115 = t114*t96;
+        const float t116 = t115*t105;
+        const float t117 = t115*t92 + t116*t94;
+        const float t118 = t114;
+        const float t119 = t118*t97;
+        const float t120 = t119*t105;
+        const float t121 = t119*t92 + t120*t94;
+        const float t122 = t90*t93*t;
+        float t35, t123, t124, t125, t126, t127;
+        /* small angle: series, exact at 0 */
+        if (t34) {
+            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
+            t35 = t36;
+            t26 = qsf__sqrt(1.0f - t33*(t36*t36));
+            const float t128 = (t36*t36);
+            const float t129 = (1.0f/qsf__sqrt(1.0f - t33*t128));
+            const float t130 = (0.5f)*t128*t129;
+            const float t131 = t33*t36*t129;
+            const float t132 = t33*(0.0001984127f - 2.7557319e-06f*t33);
+            const float t133 = t33*(0.008333334f - t132) - t33*(t132 - t33*((5.5114638e-06f)*t33 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+            const float t134 = t107*t133;
+            t80 = -t107*t130 - t134*t131;
+            t123 = t134;
+            const float t135 = t113*t133;
+            t82 = -t113*t130 - t135*t131;
+            t124 = t135;
+            const float t136 = t117*t133;
+            t84 = -t117*t130 - t136*t131;
+            t125 = t136;
+            const float t137 = t121*t133;
+            t86 = -t121*t130 - t137*t131;
+            t126 = t137;
+            const float t138 = t122*t133;
+            t88 = -t122*t130 - t138*t131;
+            t127 = t138;
+        } else {
+            const float t37 = t33;
+            const float t38 = qsf__sqrt(t37);
+            t35 = (sinf(t38)/t38);
+            t26 = cosf(t38);
+            const float t139 = sinf(t38);
+            const float t140 = (0.5f)/qsf__sqrt(t37);
+            const float t141 = t107;
+            const float t142 = t141*t140;
+            t80 = -t142*t139;
+            const float t143 = (cosf(t38)/t38) + ((-t139)/t38/t38);
+            t123 = t142*t143;
+            const float t144 = t113;
+            const float t145 = t144*t140;
+            t82 = -t145*t139;
+            t124 = t145*t143;
+            const float t146 = t117;
+            const float t147 = t146*t140;
+            t84 = -t147*t139;
+            t125 = t147*t143;
+            const float t148 = t121;
+            const float t149 = t148*t140;
+            t86 = -t149*t139;
+            t126 = t149*t143;
+            const float t150 = t122;
+            const float t151 = t150*t140;
+            t88 = -t151*t139;
+            t127 = t151*t143;
+        }
+        t25 = ((t32*t35*t)/t27);
+        const float t152 = t35*t;
+        const float t153 = (t152/t27);
+        t81 = t106*t153 + t123*t109 - t32*t152*t99;
+        t83 = t112*t153 + t124*t109;
+        t85 = t116*t153 + t125*t109;
+        t87 = t120*t153 + t126*t109;
+        t89 = t35*t108 + t127*t109;
+    } else {
+        const float t39 = t14;
+        if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
             return;
         }
-        const float t46 = qsf__sqrt(t45);
-        const float t131 = (t46*t46);
-        const float t132 = (0.5f)/qsf__sqrt(t45);
-        const float t133 = ((t41) ? (0.0f) : (1.0f));
-        const float t134 = t133;
-        const float t135 = 2.0f*t42*t134;
-        const float t136 = t135*t132;
-        const float t137 = t134;
-        const float t138 = 2.0f*t43*t137;
-        const float t139 = t138*t132;
-        const float t140 = t137;
-        const float t141 = 2.0f*t44*t140;
-        const float t142 = t141*t132;
-        float t47, t143, t144, t145, t146;
-        /* v = 0: a real q */
+        const float t40 = qsf__sqrt(t39);
+        const int t41 = (t40 <= fabsf(t15));
+        const float t154 = (t40*t40);
+        const float t155 = (0.5f)/qsf__sqrt(t39);
+        const float t156 = t55;
+        const float t157 = t156*t155;
+        const float t158 = t56;
+        const float t159 = t158*t155;
+        const float t160 = t57;
+        const float t161 = t160*t155;
+        float t42, t162, t163, t164, t165;
         if (t41) {
-            t47 = (((t7 < 0.0f)) ? (3.1415927f) : (0.0f));
-            t143 = 0.0f;
-            t144 = 0.0f;
-            t145 = 0.0f;
-            t146 = 0.0f;
+            const float t43 = (((t15 == 0.0f)) ? (1.0f) : (t15));
+            t42 = atanf((t40/t43));
+            const float t166 = 1.0f + (t154/t43/t43);
+            const float t167 = (((t15 == 0.0f)) ? (0.0f) : (t53));
+            t162 = ((-t40*t167)/t166/t43/t43);
+            const float t168 = (1.0f/t166/t43);
+            t163 = t157*t168;
+            t164 = t159*t168;
+            t165 = t161*t168;
         } else {
-            const int t48 = (t46 <= fabsf(t7));
-            if (t48) {
-                const float t49 = (((t7 == 0.0f)) ? (1.0f) : (t7));
-                const float t50 = atanf((t46/t49));
-                /* x < 0: the angle beyond pi/2 */
-                if ((t7 >= 0.0f)) {
-                    t47 = t50;
-                } else {
-                    const float t51 = t50 - 8.742278e-08f;
-                    t47 = t51 + 3.1415927f;
-                }
-                const float t147 = 1.0f + (t131/t49/t49);
-                const float t148 = (((t7 == 0.0f)) ? (0.0f) : (1.0f));
-                t143 = ((-t46*t148)/t147/t49/t49);
-                const float t149 = (1.0f/t147/t49);
-                t144 = t136*t149;
-                t145 = t139*t149;
-                t146 = t142*t149;
-            } else {
-                const float t52 = t46;
-                const float t53 = -atanf((t7/t52)) - 4.371139e-08f;
-                t47 = t53 + 1.5707964f;
-                const float t150 = ((t7*t7)/t52/t52) + 1.0f;
-                t143 = ((-1.0f)/t150/t52);
-                const float t151 = (t7/t150/t52/t52);
-                const float t152 = t136;
-                t144 = t152*t151;
-                const float t153 = t139;
-                t145 = t153*t151;
-                const float t154 = t142;
-                t146 = t154*t151;
-            }
+            const float t44 = t40;
+            const float t45 = -atanf((t15/t44)) - 4.371139e-08f;
+            t42 = t45 + 1.5707964f;
+            const float t169 = ((t15*t15)/t44/t44) + 1.0f;
+            t162 = ((-t53)/t169/t44);
+            const float t170 = (t15/t169/t44/t44);
+            const float t171 = t157;
+            t163 = t171*t170;
+            const float t172 = t159;
+            t164 = t172*t170;
+            const float t173 = t161;
+            t165 = t173*t170;
         }
-        const float t54 = t47*t;
-        t27 = cosf(t54);
-        t28 = (sinf(t54)/t46);
-        const float t155 = sinf(t54);
-        const float t156 = t155*t;
-        t58 = -t143*t156;
-        const float t157 = (cosf(t54)/t46);
-        const float t158 = t157*t;
-        t59 = t143*t158;
-        t60 = -t144*t156;
-        const float t159 = (t155/t131);
-        t61 = t144*t158 - t136*t159;
-        t62 = -t145*t156;
-        t63 = t145*t158 - t139*t159;
-        t64 = -t146*t156;
-        t65 = t146*t158 - t142*t159;
-        t66 = -t47*t155;
-        t67 = t47*t157;
+        const float t46 = t42*t;
+        t25 = (sinf(t46)/t40);
+        t26 = cosf(t46);
+        const float t174 = sinf(t46);
+        const float t175 = t174*t;
+        t80 = -t162*t175;
+        const float t176 = (cosf(t46)/t40);
+        const float t177 = t176*t;
+        t81 = t162*t177;
+        t82 = -t163*t175;
+        const float t178 = (t174/t154);
+        t83 = t163*t177 - t157*t178;
+        t84 = -t164*t175;
+        t85 = t164*t177 - t159*t178;
+        t86 = -t165*t175;
+        t87 = t165*t177 - t161*t178;
+        t88 = -t42*t174;
+        t89 = t42*t176;
     }
-    const float t56 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
-    if (!((t56 <= 4.2949673e+09f))) {
-        qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
-        return;
-    }
-    const float t162 = t27 - t7*t28;
-    const float t163 = 2.0f*t7;
-    const float t164 = 2.0f*t10;
-    const float t165 = 2.0f*t13;
-    const float t166 = 2.0f*t16;
-    float t20, t167, t168, t169, t170;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t19) {
-        const float t21 = t17 + (t7 - 1.0f)*(t7 + 1.0f);
-        const float t22 = (((fabsf(t21) < 9.536743e-07f)) ? (t21*(1.0f - t21*(0.5f - t21*(0.33333334f - 0.25f*t21)))) : (log1pf(t21)));
-        t20 = (0.5f)*t22;
-        const int t171 = (fabsf(t21) < 9.536743e-07f);
-        const float t172 = t163;
-        const float t173 = t164;
-        const float t174 = t165;
-        const float t175 = t166;
-        if (t171) {
-            const float t176 = (0.5f)*t21;
-            const float t177 = t21*(0.33333334f - 0.25f*t21);
-            const float t178 = t176*(t177 - t21*(t176 - 0.33333334f) - 0.5f) + 0.5f - t176*(0.5f - t177);
-            t167 = t172*t178;
-            t168 = t173*t178;
-            t169 = t174*t178;
-            t170 = t175*t178;
-        } else {
-            const float t179 = ((0.5f)/(t21 + 1.0f));
-            t167 = t172*t179;
-            t168 = t173*t179;
-            t169 = t174*t179;
-            t170 = t175*t179;
-        }
+    const float t47 = t23*t25*t4;
+    const float t48 = ((t3) ? (-t47) : (t47));
+    const float t49 = t23*(t26 - t15*t25);
+    const float t179 = t26 - t15*t25;
+    const float t180 = t15*t23;
+    const float t181 = t23*t25;
+    const int t182 = (fabsf(t22) < 9.536743e-07f);
+    const float t183 = t58*t;
+    const float t184 = t59*t;
+    const float t185 = t60*t;
+    const float t186 = t61*t;
+    float t187, t188, t189, t190, t191;
+    if (t182) {
+        const float t192 = t22*((0.16666667f)*t22 + 0.5f) + t22*((0.33333334f)*t22 + 0.5f) + 1.0f;
+        t187 = t183*t192;
+        t188 = t184*t192;
+        t189 = t185*t192;
+        t190 = t186*t192;
+        t191 = t18*t192;
     } else {
-        const float t23 = t18;
-        t20 = (0.5f)*logf(t23);
-        const float t180 = ((0.5f)/t23);
-        const float t181 = t163;
-        const float t182 = t181;
-        t167 = t182*t180;
-        const float t183 = t164;
-        const float t184 = t183;
-        t168 = t184*t180;
-        const float t185 = t165;
-        const float t186 = t185;
-        t169 = t186*t180;
-        const float t187 = t166;
-        const float t188 = t187;
-        t170 = t188*t180;
+        const float t193 = expf(t22);
+        t187 = t183*t193;
+        t188 = t184*t193;
+        t189 = t185*t193;
+        t190 = t186*t193;
+        t191 = t18*t193;
     }
-    const float t24 = t20*t;
-    const float t25 = (((fabsf(t24) < 9.536743e-07f)) ? (t24*(t24*((0.16666667f)*t24 + 0.5f) + 1.0f) + 1.0f) : (expf(t24)));
-    const float t55 = t25*(t27 - t7*t28);
-    const float t57 = t25*t28*t56;
-    const float t189 = t7*t25;
-    const float t190 = t25*t28;
-    const int t191 = (fabsf(t24) < 9.536743e-07f);
-    const float t192 = t167*t;
-    const float t193 = t168*t;
-    const float t194 = t169*t;
-    const float t195 = t170*t;
-    float t196, t197, t198, t199, t200;
-    if (t191) {
-        const float t201 = t24*((0.16666667f)*t24 + 0.5f) + t24*((0.33333334f)*t24 + 0.5f) + 1.0f;
-        t196 = t192*t201;
-        t197 = t193*t201;
-        t198 = t194*t201;
-        t199 = t195*t201;
-        t200 = t20*t201;
-    } else {
-        const float t202 = expf(t24);
-        t196 = t192*t202;
-        t197 = t193*t202;
-        t198 = t194*t202;
-        t199 = t195*t202;
-        t200 = t20*t202;
-    }
-    const float t203 = t25*t58 + t196*t162 - t59*t189 - t190;
-    const float t204 = t25*t60 + t197*t162 - t61*t189;
-    const float t205 = t25*t62 + t198*t162 - t63*t189;
-    const float t206 = t25*t64 + t199*t162 - t65*t189;
-    const float t210 = t25*t56;
-    const float t211 = t28*t56;
-    const float t212 = t196*t211 + t59*t210;
-    const float t213 = t197*t211 + t61*t210;
-    const float t214 = t198*t211 + t63*t210;
-    const float t215 = t199*t211 + t65*t210;
+    const float t194 = t23*t80 + t187*t179 - t53*t181 - t81*t180;
+    const float t195 = t23*t82 + t188*t179 - t83*t180;
+    const float t196 = t23*t84 + t189*t179 - t85*t180;
+    const float t197 = t23*t86 + t190*t179 - t87*t180;
+    const float t201 = t23*t4;
+    const float t202 = t25*t4;
+    const float t203 = t187*t202 + t81*t201;
+    const float t204 = t188*t202 + t83*t201;
+    const float t205 = t189*t202 + t85*t201;
+    const float t206 = t190*t202 + t87*t201;
+    const float t229 = ((t3) ? (-q1_1) : (q1_1));
+    const float t230 = ((t3) ? (-q1_2) : (q1_2));
+    const float t231 = ((t3) ? (-q1_3) : (q1_3));
     if (d_q0 != NULL) {
-        const float t160 = -t5;
-        const float t161 = -t160;
-        const float t207 = t1*t203 + t4*t204 + t161*t205 + t2*t206;
-        const float t208 = 2.0f*t190;
-        const float t209 = t208*q0_0;
-        const float t216 = t1*t212 + t4*t213 + t161*t214 + t2*t215 + t209;
-        const float t217 = -t1;
-        const float t218 = -t2;
-        const float t219 = -t4;
-        const float t220 = -t219;
-        const float t221 = t220*t203 + t5*t206 + t204*t217 + t205*t218;
-        const float t222 = t208*q0_1;
-        const float t223 = t220*t212 + t5*t215 + t222 + t213*t217 + t214*t218;
-        const float t224 = t217;
-        const float t225 = t219;
-        const float t226 = t160;
-        const float t227 = -t226;
-        const float t228 = t225*t206 + t227*t203 + t2*t204 + t205*t224;
-        const float t229 = t208*q0_2;
-        const float t230 = t225*t215 + t227*t212 + t2*t213 + t214*t224 + t229;
-        const float t231 = t224;
-        const float t232 = t226;
-        const float t233 = t225;
-        const float t234 = -t233;
-        const float t235 = t234*t205 + t2*t203 + t204*t232 + t206*t231;
-        const float t236 = t208*q0_3;
-        const float t237 = t234*t214 + t2*t212 + t213*t232 + t215*t231 + t236;
-        d_q0[0] = t1*t216 + t55 + t207*q0_0;
-        d_q0[1] = t1*t223 + t221*q0_0;
-        d_q0[2] = t1*t230 + t228*q0_0;
-        d_q0[3] = t1*t237 + t235*q0_0;
-        d_q0[4] = t4*t216 + t207*q0_1;
-        d_q0[5] = t4*t223 + t55 + t221*q0_1;
-        d_q0[6] = t4*t230 + t228*q0_1;
-        d_q0[7] = t4*t237 + t235*q0_1;
-        d_q0[8] = t5*t216 + t207*q0_2;
-        d_q0[9] = t5*t223 + t221*q0_2;
-        d_q0[10] = t5*t230 + t55 + t228*q0_2;
-        d_q0[11] = t5*t237 + t235*q0_2;
-        d_q0[12] = t2*t216 + t207*q0_3;
-        d_q0[13] = t2*t223 + t221*q0_3;
-        d_q0[14] = t2*t230 + t228*q0_3;
-        d_q0[15] = t2*t237 + t55 + t235*q0_3;
+        const float t51 = -q1_2;
+        const float t52 = -t51;
+        const float t198 = t52*t196 + t195*q1_1 + t197*q1_3 + t194*q1_0;
+        const float t199 = 2.0f*t181;
+        const float t200 = t199*q0_0;
+        const float t207 = t52*t205 + t200 + t204*q1_1 + t206*q1_3 + t203*q1_0;
+        const float t208 = -q1_0;
+        const float t209 = -q1_3;
+        const float t210 = -q1_1;
+        const float t211 = -t210;
+        const float t212 = t208*t195 + t209*t196 + t197*q1_2 + t194*t211;
+        const float t213 = t199*q0_1;
+        const float t214 = t208*t204 + t209*t205 + t213 + t206*q1_2 + t203*t211;
+        const float t215 = t208;
+        const float t216 = t210;
+        const float t217 = t51;
+        const float t218 = -t217;
+        const float t219 = t215*t196 + t195*q1_3 + t197*t216 + t194*t218;
+        const float t220 = t199*q0_2;
+        const float t221 = t215*t205 + t204*q1_3 + t206*t216 + t220 + t203*t218;
+        const float t222 = t215;
+        const float t223 = t217;
+        const float t224 = t216;
+        const float t225 = -t224;
+        const float t226 = t225*t196 + t222*t197 + t195*t223 + t194*q1_3;
+        const float t227 = t199*q0_3;
+        const float t228 = t225*t205 + t222*t206 + t204*t223 + t227 + t203*q1_3;
+        d_q0[0] = t49 + t198*q0_0 + t207*t50;
+        d_q0[1] = t212*q0_0 + t214*t50;
+        d_q0[2] = t219*q0_0 + t221*t50;
+        d_q0[3] = t226*q0_0 + t228*t50;
+        d_q0[4] = t198*q0_1 + t207*t229;
+        d_q0[5] = t49 + t212*q0_1 + t214*t229;
+        d_q0[6] = t219*q0_1 + t221*t229;
+        d_q0[7] = t226*q0_1 + t228*t229;
+        d_q0[8] = t198*q0_2 + t207*t230;
+        d_q0[9] = t212*q0_2 + t214*t230;
+        d_q0[10] = t49 + t219*q0_2 + t221*t230;
+        d_q0[11] = t226*q0_2 + t228*t230;
+        d_q0[12] = t198*q0_3 + t207*t231;
+        d_q0[13] = t212*q0_3 + t214*t231;
+        d_q0[14] = t219*q0_3 + t221*t231;
+        d_q0[15] = t49 + t226*q0_3 + t228*t231;
     }
     if (d_q1 != NULL) {
-        const float t238 = ((t0) ? (-1.0f) : (1.0f));
-        const float t239 = t238;
-        const float t240 = t239*q0_0;
-        const float t241 = -t239*q0_1;
-        const float t242 = -t239*q0_2;
-        const float t243 = -t239*q0_3;
-        const float t244 = t204*t241 + t205*t242 + t206*t243 + t203*t240;
-        const float t245 = t213*t241 + t214*t242 + t215*t243 + t212*t240;
-        const float t246 = t238;
-        const float t247 = t246*q0_0;
-        const float t248 = -t246*q0_2;
-        const float t249 = -t246*q0_1;
-        const float t250 = -t249;
-        const float t251 = -t246*q0_3;
-        const float t252 = -t251;
-        const float t253 = t248*t206 + t250*t203 + t252*t205 + t204*t247;
-        const float t254 = t248*t215 + t250*t212 + t252*t214 + t213*t247;
-        const float t255 = t238;
-        const float t256 = -t255*q0_3;
-        const float t257 = t255*q0_1;
-        const float t258 = -t255*q0_2;
-        const float t259 = -t258;
-        const float t260 = -t255*q0_0;
-        const float t261 = -t260;
-        const float t262 = t257*t206 + t259*t203 + t261*t205 + t204*t256;
-        const float t263 = t257*t215 + t259*t212 + t261*t214 + t213*t256;
-        const float t264 = t238;
-        const float t265 = t264*q0_3;
-        const float t266 = t264*q0_2;
-        const float t267 = -t264*q0_1;
-        const float t268 = t264*q0_0;
-        const float t269 = t204*t266 + t205*t267 + t206*t268 + t203*t265;
-        const float t270 = t213*t266 + t214*t267 + t215*t268 + t212*t265;
-        d_q1[0] = t1*t245 + t239*t57 + t244*q0_0;
-        d_q1[1] = t1*t254 + t253*q0_0;
-        d_q1[2] = t1*t263 + t262*q0_0;
-        d_q1[3] = t1*t270 + t269*q0_0;
-        d_q1[4] = t4*t245 + t244*q0_1;
-        d_q1[5] = t4*t254 + t246*t57 + t253*q0_1;
-        d_q1[6] = t4*t263 + t262*q0_1;
-        d_q1[7] = t4*t270 + t269*q0_1;
-        d_q1[8] = t5*t245 + t244*q0_2;
-        d_q1[9] = t5*t254 + t253*q0_2;
-        d_q1[10] = t5*t263 + t255*t57 + t262*q0_2;
-        d_q1[11] = t5*t270 + t269*q0_2;
-        d_q1[12] = t2*t245 + t244*q0_3;
-        d_q1[13] = t2*t254 + t253*q0_3;
-        d_q1[14] = t2*t263 + t262*q0_3;
-        d_q1[15] = t2*t270 + t264*t57 + t269*q0_3;
+        const float t232 = -q0_1;
+        const float t233 = -q0_2;
+        const float t234 = -q0_3;
+        const float t235 = t232*t195 + t233*t196 + t234*t197 + t194*q0_0;
+        const float t236 = t232*t204 + t233*t205 + t234*t206 + t203*q0_0;
+        const float t237 = t233;
+        const float t238 = t232;
+        const float t239 = -t238;
+        const float t240 = t234;
+        const float t241 = -t240;
+        const float t242 = t241*t196 + t195*q0_0 + t197*t237 + t194*t239;
+        const float t243 = t241*t205 + t204*q0_0 + t206*t237 + t203*t239;
+        const float t244 = t240;
+        const float t245 = t237;
+        const float t246 = -t245;
+        const float t247 = -q0_0;
+        const float t248 = -t247;
+        const float t249 = t248*t196 + t195*t244 + t197*q0_1 + t194*t246;
+        const float t250 = t248*t205 + t204*t244 + t206*q0_1 + t203*t246;
+        const float t251 = t238;
+        const float t252 = t251*t196 + t195*q0_2 + t197*q0_0 + t194*q0_3;
+        const float t253 = t251*t205 + t204*q0_2 + t206*q0_0 + t203*q0_3;
+        d_q1[0] = t235*q0_0 + t236*t50 + t48;
+        d_q1[1] = t242*q0_0 + t243*t50;
+        d_q1[2] = t249*q0_0 + t250*t50;
+        d_q1[3] = t252*q0_0 + t253*t50;
+        d_q1[4] = t235*q0_1 + t236*t229;
+        d_q1[5] = t242*q0_1 + t243*t229 + t48;
+        d_q1[6] = t249*q0_1 + t250*t229;
+        d_q1[7] = t252*q0_1 + t253*t229;
+        d_q1[8] = t235*q0_2 + t236*t230;
+        d_q1[9] = t242*q0_2 + t243*t230;
+        d_q1[10] = t249*q0_2 + t250*t230 + t48;
+        d_q1[11] = t252*q0_2 + t253*t230;
+        d_q1[12] = t235*q0_3 + t236*t231;
+        d_q1[13] = t242*q0_3 + t243*t231;
+        d_q1[14] = t249*q0_3 + t250*t231;
+        d_q1[15] = t252*q0_3 + t253*t231 + t48;
     }
     if (d_t != NULL) {
-        const float t271 = t25*t66 + t200*t162 - t67*t189;
-        const float t272 = t200*t211 + t67*t210;
-        d_t[0] = t1*t272 + t271*q0_0;
-        d_t[1] = t4*t272 + t271*q0_1;
-        d_t[2] = t5*t272 + t271*q0_2;
-        d_t[3] = t2*t272 + t271*q0_3;
+        const float t254 = t23*t88 + t191*t179 - t89*t180;
+        const float t255 = t191*t202 + t89*t201;
+        d_t[0] = t254*q0_0 + t255*t50;
+        d_t[1] = t254*q0_1 + t255*t229;
+        d_t[2] = t254*q0_2 + t255*t230;
+        d_t[3] = t254*q0_3 + t255*t231;
     }
-    out[0] = t1*t57 + t55*q0_0;
-    out[1] = t4*t57 + t55*q0_1;
-    out[2] = t5*t57 + t55*q0_2;
-    out[3] = t2*t57 + t55*q0_3;
+    out[0] = t49*q0_0 + t48*q1_0;
+    out[1] = t49*q0_1 + t48*q1_1;
+    out[2] = t49*q0_2 + t48*q1_2;
+    out[3] = t49*q0_3 + t48*q1_3;
 }
 
 /* spec entry: slerp_shortest (value and tangent-space Jacobians); 216 operations */

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "738205ee26d9a9cf";
+    return "454c8ba6f76efae6";
 }
 
 /* spec entry: pure (value), batched */
