@@ -58,6 +58,7 @@ class Printer(TargetPrinter, PythonCodePrinter):
     def __init__(self):
         super().__init__({"fully_qualified_modules": True, "allow_unknown_functions": False})
         self.module_imports.clear()
+        self.negated: set[str] = set()  # named conditions some select read negated
 
     def _print_BooleanTrue(self, e):
         raise NotImplementedError("casadi printer: a literal True survived lowering")
@@ -81,8 +82,23 @@ class Printer(TargetPrinter, PythonCodePrinter):
             raise NotImplementedError("casadi printer: Piecewise without an otherwise branch")
         out = self._print(last)
         for a, c in reversed(pieces):
-            out = f"ca.if_else({self._print(c)}, {self._print(a)}, {out})"
+            out = self._select(c, self._print(a), out)
         return out
+
+    def _select(self, c, a: str, b: str) -> str:
+        # CasADi builds if_else(c, a, b) as (c ? a : 0) + (!c ? b : 0), with a new !c node
+        # each time unless c is itself a negation (!!x folds to x).  So a named condition is
+        # negated once, as <name>_not (see negations()), and every select on it reads that.
+        if isinstance(c, sp.Not) and isinstance(c.args[0], sp.Symbol):
+            return f"ca.if_else({self._negation(c.args[0])}, {a}, {b})"
+        if isinstance(c, sp.Symbol):
+            return f"ca.if_else({self._negation(c)}, {b}, {a})"
+        return f"ca.if_else({self._print(c)}, {a}, {b})"
+
+    def _negation(self, c: sp.Symbol) -> str:
+        name = self._print(c)
+        self.negated.add(name)
+        return f"{name}_not"
 
     def _print_Relational(self, e):
         return f"ca.{_RELS[e.rel_op]}({self._print(e.lhs)}, {self._print(e.rhs)})"
@@ -152,8 +168,25 @@ def signature(op, jac: bool) -> str:
 
 def _kernel(f, printer):
     """(kernel lines, results) of ``f`` (flat_lines names its values)."""
+    printer.negated = set()
     body, _ = flat_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
-    return body, flat_results(f, printer, _dims)
+    results = flat_results(f, printer, _dims)
+    return negations(body, printer.negated), results
+
+
+def negations(body: list, names: set) -> list:
+    """``body`` with ``<name>_not = ca.logic_not(<name>)`` after the definition of each
+    condition in ``names`` (the selects that read it were printed by Printer._select)."""
+    out, defined = [], set()
+    for line in body:
+        out.append(line)
+        name = line.split(" = ", 1)[0]
+        if name in names:
+            out.append(f"{name}_not = ca.logic_not({name})")
+            defined.add(name)
+    if defined != names:
+        raise AssertionError(f"casadi printer: negated conditions without a definition: {sorted(names - defined)}")
+    return out
 
 
 def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):

@@ -243,11 +243,13 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t2 = q_1 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -261,11 +263,13 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -276,48 +280,51 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 - t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t34
-    t55 = ca.if_else(t48, 0.0, t30 * t54 - t35 * t53)
+    t55 = ca.if_else(t48_not, t30 * t54 - t35 * t53, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -332,14 +339,14 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t35 * t54
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t35 - t34 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, 2.0 * t30 * t35 - t34 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -348,8 +355,8 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -387,11 +394,13 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t2 = q_1 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -405,11 +414,13 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -420,48 +431,51 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 - t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t34
-    t55 = ca.if_else(t48, 0.0, t30 * t54 - t35 * t53)
+    t55 = ca.if_else(t48_not, t30 * t54 - t35 * t53, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -476,14 +490,14 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t35 * t54
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t35 - t34 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, 2.0 * t30 * t35 - t34 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -492,8 +506,8 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -512,7 +526,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t105 = t21 / t103
     t106 = 2.0 * t18
     t107 = t14 / t17 / t17
-    t108 = ca.if_else(t13, 0.0, 1.0)
+    t108 = ca.if_else(t13_not, 1.0, 0.0)
     t109 = t108
     t110 = (0.5) / ca.sqrt(t16)
     t111 = 2.0 * t14
@@ -521,6 +535,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
@@ -528,9 +543,9 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
     t123 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
+        t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
+        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
     )
     t124 = (t52 * t52) + (t55 * t55)
     t125 = t52 / t124
@@ -538,7 +553,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t127 = t54
     t128 = t25 / t29 / t29
     t129 = (0.5) / ca.sqrt(t28)
-    t130 = ca.if_else(t23, 0.0, 1.0)
+    t130 = ca.if_else(t23_not, 1.0, 0.0)
     t131 = t130
     t132 = 2.0 * t24 * t131
     t133 = t132 * t129
@@ -555,8 +570,8 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t144 = t26 / t29 / t29
     t145 = -t133 * t144
     t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t48, 0.0, t139 + t146 - t135)
-    t148 = ca.if_else(t48, 0.0, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141)
+    t147 = ca.if_else(t48_not, t139 + t146 - t135, 0.0)
+    t148 = ca.if_else(t48_not, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141, 0.0)
     t149 = t74 * t74
     t150 = t67
     t151 = t70 - t150
@@ -564,7 +579,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t153 = t151 / t152
     t154 = t74 / t152
     t155 = t57 / t60 / t60
-    t156 = ca.if_else(t10, 0.0, 1.0)
+    t156 = ca.if_else(t10_not, 1.0, 0.0)
     t157 = t156
     t158 = (0.5) / ca.sqrt(t59)
     t159 = 2.0 * t57
@@ -581,6 +596,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t170 = (t165 / t65) - t169 * t164
     t171 = t170 * t61
     t172 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t172_not = ca.logic_not(t172)
     t173 = (t71 * t71) + t149
     t174 = t71 / t173
     t175 = t58 / t60 / t60
@@ -595,12 +611,12 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t184 = t66 * t176 + t170 * t68
     t185 = t182 + t183 + t184
     t186 = ca.if_else(
-        t172,
-        ((t69 * t74 * t176) / t152) + ((t180 * t74 * t68) / t152) - t185 * t153 - t154 * t163 - t154 * t171,
+        t172_not,
         t185 * t174 + t177 * t178 + t178 * t181 - t163 * t178 - t171 * t178,
+        ((t69 * t74 * t176) / t152) + ((t180 * t74 * t68) / t152) - t185 * t153 - t154 * t163 - t154 * t171,
     )
-    t187 = ca.if_else(t47, t148 * t125 - t147 * t126, t186)
-    t188 = ca.if_else(t10, t123, t187)
+    t187 = ca.if_else(t47_not, t186, t148 * t125 - t147 * t126)
+    t188 = ca.if_else(t10_not, t187, t123)
     t189 = 2.0 * t15
     t190 = t109
     t191 = t190 * t189
@@ -610,9 +626,9 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t195 = (t190 / t17) - t192 * t120
     t196 = t193 * t100 + t195 * t106
     t197 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t195 * t21) / t103) - t196 * t104 - t105 * t194,
+        t116_not,
         t195 * t100 * t119 + t196 * t118 - t119 * t194,
+        ((2.0 * t19 * t195 * t21) / t103) - t196 * t104 - t105 * t194,
     )
     t198 = t131
     t199 = 2.0 * t25 * t198
@@ -624,8 +640,8 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t205 = -t200 * t142
     t206 = -t200 * t144
     t207 = t205 * t140 - t206 * t141
-    t208 = ca.if_else(t48, 0.0, t204 + t207 - t202)
-    t209 = ca.if_else(t48, 0.0, t205 * t127 + t201 * t140 - t206 * t136 - t203 * t141)
+    t208 = ca.if_else(t48_not, t204 + t207 - t202, 0.0)
+    t209 = ca.if_else(t48_not, t205 * t127 + t201 * t140 - t206 * t136 - t203 * t141, 0.0)
     t210 = 2.0 * t58
     t211 = t157
     t212 = t211 * t210
@@ -647,15 +663,15 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t228 = t66 * t222 + t220 * t68
     t229 = t226 + t227 + t228
     t230 = ca.if_else(
-        t172,
-        ((t69 * t74 * t222) / t152) + ((t224 * t74 * t68) / t152) - t229 * t153 - t154 * t215 - t154 * t221,
+        t172_not,
         t229 * t174 + t225 * t178 + t178 * t223 - t178 * t215 - t178 * t221,
+        ((t69 * t74 * t222) / t152) + ((t224 * t74 * t68) / t152) - t229 * t153 - t154 * t215 - t154 * t221,
     )
-    t231 = ca.if_else(t47, t209 * t125 - t208 * t126, t230)
-    t232 = ca.if_else(t10, t197, t231)
-    t233 = ca.if_else(t9, 1.0, -1.0)
+    t231 = ca.if_else(t47_not, t230, t209 * t125 - t208 * t126)
+    t232 = ca.if_else(t10_not, t231, t197)
+    t233 = ca.if_else(t9_not, -1.0, 1.0)
     t234 = t233
-    t235 = ca.if_else(t13, 0.0, t234)
+    t235 = ca.if_else(t13_not, t234, 0.0)
     t236 = t235 * t111
     t237 = t236 * t110
     t238 = (t235 / t17) - t237 * t107
@@ -663,9 +679,9 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t240 = -t237 * t120
     t241 = t238 * t100 + t240 * t106
     t242 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t240 * t21) / t103) - t241 * t104 - t239 * t105,
+        t116_not,
         t240 * t100 * t119 + t241 * t118 - t239 * t119,
+        ((2.0 * t19 * t240 * t21) / t103) - t241 * t104 - t239 * t105,
     )
     t243 = t131
     t244 = 2.0 * t26 * t243
@@ -677,14 +693,14 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t250 = -t245 * t142
     t251 = (t243 / t29) - t245 * t144
     t252 = t250 * t140 - t251 * t141
-    t253 = ca.if_else(t48, 0.0, t249 + t252 - t247)
-    t254 = ca.if_else(t48, 0.0, t250 * t127 + t246 * t140 - t251 * t136 - t248 * t141)
+    t253 = ca.if_else(t48_not, t249 + t252 - t247, 0.0)
+    t254 = ca.if_else(t48_not, t250 * t127 + t246 * t140 - t251 * t136 - t248 * t141, 0.0)
     t255 = t157
     t256 = t255 * t159
     t257 = t256 * t158
     t258 = (t255 / t60) - t257 * t155
     t259 = t66 * t258
-    t260 = ca.if_else(t10, 0.0, -1.0)
+    t260 = ca.if_else(t10_not, -1.0, 0.0)
     t261 = t260
     t262 = t261 * t167
     t263 = t262 * t166
@@ -699,14 +715,14 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t272 = t66 * t266 + t264 * t68
     t273 = t270 + t271 + t272
     t274 = ca.if_else(
-        t172,
-        ((t69 * t74 * t266) / t152) + ((t268 * t74 * t68) / t152) - t273 * t153 - t259 * t154 - t265 * t154,
+        t172_not,
         t273 * t174 + t267 * t178 + t269 * t178 - t259 * t178 - t265 * t178,
+        ((t69 * t74 * t266) / t152) + ((t268 * t74 * t68) / t152) - t273 * t153 - t259 * t154 - t265 * t154,
     )
-    t275 = ca.if_else(t47, t254 * t125 - t253 * t126, t274)
-    t276 = ca.if_else(t10, t242, t275)
+    t275 = ca.if_else(t47_not, t274, t254 * t125 - t253 * t126)
+    t276 = ca.if_else(t10_not, t275, t242)
     t277 = t234
-    t278 = ca.if_else(t13, 0.0, t277)
+    t278 = ca.if_else(t13_not, t277, 0.0)
     t279 = t278 * t189
     t280 = t279 * t110
     t281 = -t280 * t107
@@ -714,9 +730,9 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t283 = (t278 / t17) - t280 * t120
     t284 = t281 * t100 + t283 * t106
     t285 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t283 * t21) / t103) - t284 * t104 - t282 * t105,
+        t116_not,
         t283 * t100 * t119 + t284 * t118 - t282 * t119,
+        ((2.0 * t19 * t283 * t21) / t103) - t284 * t104 - t282 * t105,
     )
     t286 = t131
     t287 = 2.0 * t27 * t286
@@ -728,8 +744,8 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t293 = -t288 * t142
     t294 = -t288 * t144
     t295 = t293 * t140 - t294 * t141
-    t296 = ca.if_else(t48, 0.0, t292 + t295 - t290)
-    t297 = ca.if_else(t48, 0.0, t293 * t127 + t289 * t140 - t294 * t136 - t291 * t141)
+    t296 = ca.if_else(t48_not, t292 + t295 - t290, 0.0)
+    t297 = ca.if_else(t48_not, t293 * t127 + t289 * t140 - t294 * t136 - t291 * t141, 0.0)
     t298 = t157
     t299 = t298 * t210
     t300 = t299 * t158
@@ -749,139 +765,140 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t314 = t66 * t308 + t306 * t68
     t315 = t312 + t313 + t314
     t316 = ca.if_else(
-        t172,
-        ((t69 * t74 * t308) / t152) + ((t310 * t74 * t68) / t152) - t315 * t153 - t302 * t154 - t307 * t154,
+        t172_not,
         t315 * t174 + t309 * t178 + t311 * t178 - t302 * t178 - t307 * t178,
+        ((t69 * t74 * t308) / t152) + ((t310 * t74 * t68) / t152) - t315 * t153 - t302 * t154 - t307 * t154,
     )
-    t317 = ca.if_else(t47, t297 * t125 - t296 * t126, t316)
-    t318 = ca.if_else(t10, t285, t317)
+    t317 = ca.if_else(t47_not, t316, t297 * t125 - t296 * t126)
+    t318 = ca.if_else(t10_not, t317, t285)
     t319 = (t79 * t79) + (t80 * t80)
     t320 = t79 / t319
     t321 = t143 * t141 + t134 * t136 + t145 * t140 + t138 * t127
-    t322 = ca.if_else(t23, 0.0, t321)
+    t322 = ca.if_else(t23_not, t321, 0.0)
     t323 = (0.5) / ca.sqrt(t38)
     t324 = 2.0 * t33
     t325 = 2.0 * t37
     t326 = t143 + t145
-    t327 = ca.if_else(t4, 0.0, t326)
+    t327 = ca.if_else(t4_not, t326, 0.0)
     t328 = t134 + t138
-    t329 = ca.if_else(t4, 0.0, t328)
+    t329 = ca.if_else(t4_not, t328, 0.0)
     t330 = t327 * t324 + t329 * t325
-    t331 = ca.if_else(t4, 0.0, t330 * t323)
+    t331 = ca.if_else(t4_not, t330 * t323, 0.0)
     t332 = (0.5) / ca.sqrt(t44)
     t333 = 2.0 * t41
     t334 = 2.0 * t43
     t335 = t143 - t145
-    t336 = ca.if_else(t9, 0.0, t335)
+    t336 = ca.if_else(t9_not, t335, 0.0)
     t337 = t134 - t138
-    t338 = ca.if_else(t9, 0.0, t337)
+    t338 = ca.if_else(t9_not, t337, 0.0)
     t339 = t336 * t333 + t338 * t334
-    t340 = ca.if_else(t9, 0.0, t339 * t332)
+    t340 = ca.if_else(t9_not, t339 * t332, 0.0)
     t341 = t39 * t340 + t331 * t45
-    t342 = ca.if_else(t23, 0.0, t341)
-    t343 = ca.if_else(t23, 0.0, ((t322 * t80) / t319) - t342 * t320)
+    t342 = ca.if_else(t23_not, t341, 0.0)
+    t343 = ca.if_else(t23_not, ((t322 * t80) / t319) - t342 * t320, 0.0)
     t344 = t205 * t141 + t201 * t136 + t206 * t140 + t203 * t127
-    t345 = ca.if_else(t23, 0.0, t344)
+    t345 = ca.if_else(t23_not, t344, 0.0)
     t346 = t205 + t206
-    t347 = ca.if_else(t4, 0.0, t346)
+    t347 = ca.if_else(t4_not, t346, 0.0)
     t348 = t201 + t203
-    t349 = ca.if_else(t4, 0.0, t348)
+    t349 = ca.if_else(t4_not, t348, 0.0)
     t350 = t347 * t324 + t349 * t325
-    t351 = ca.if_else(t4, 0.0, t350 * t323)
+    t351 = ca.if_else(t4_not, t350 * t323, 0.0)
     t352 = t205 - t206
-    t353 = ca.if_else(t9, 0.0, t352)
+    t353 = ca.if_else(t9_not, t352, 0.0)
     t354 = t201 - t203
-    t355 = ca.if_else(t9, 0.0, t354)
+    t355 = ca.if_else(t9_not, t354, 0.0)
     t356 = t353 * t333 + t355 * t334
-    t357 = ca.if_else(t9, 0.0, t356 * t332)
+    t357 = ca.if_else(t9_not, t356 * t332, 0.0)
     t358 = t39 * t357 + t351 * t45
-    t359 = ca.if_else(t23, 0.0, t358)
-    t360 = ca.if_else(t23, 0.0, ((t345 * t80) / t319) - t359 * t320)
+    t359 = ca.if_else(t23_not, t358, 0.0)
+    t360 = ca.if_else(t23_not, ((t345 * t80) / t319) - t359 * t320, 0.0)
     t361 = t250 * t141 + t246 * t136 + t251 * t140 + t248 * t127
-    t362 = ca.if_else(t23, 0.0, t361)
+    t362 = ca.if_else(t23_not, t361, 0.0)
     t363 = t250 + t251
-    t364 = ca.if_else(t4, 0.0, t363)
+    t364 = ca.if_else(t4_not, t363, 0.0)
     t365 = t246 + t248
-    t366 = ca.if_else(t4, 0.0, t365)
+    t366 = ca.if_else(t4_not, t365, 0.0)
     t367 = t364 * t324 + t366 * t325
-    t368 = ca.if_else(t4, 0.0, t367 * t323)
+    t368 = ca.if_else(t4_not, t367 * t323, 0.0)
     t369 = t250 - t251
-    t370 = ca.if_else(t9, 0.0, t369)
+    t370 = ca.if_else(t9_not, t369, 0.0)
     t371 = t246 - t248
-    t372 = ca.if_else(t9, 0.0, t371)
+    t372 = ca.if_else(t9_not, t371, 0.0)
     t373 = t370 * t333 + t372 * t334
-    t374 = ca.if_else(t9, 0.0, t373 * t332)
+    t374 = ca.if_else(t9_not, t373 * t332, 0.0)
     t375 = t39 * t374 + t368 * t45
-    t376 = ca.if_else(t23, 0.0, t375)
-    t377 = ca.if_else(t23, 0.0, ((t362 * t80) / t319) - t376 * t320)
+    t376 = ca.if_else(t23_not, t375, 0.0)
+    t377 = ca.if_else(t23_not, ((t362 * t80) / t319) - t376 * t320, 0.0)
     t378 = t293 * t141 + t289 * t136 + t294 * t140 + t291 * t127
-    t379 = ca.if_else(t23, 0.0, t378)
+    t379 = ca.if_else(t23_not, t378, 0.0)
     t380 = t293 + t294
-    t381 = ca.if_else(t4, 0.0, t380)
+    t381 = ca.if_else(t4_not, t380, 0.0)
     t382 = t289 + t291
-    t383 = ca.if_else(t4, 0.0, t382)
+    t383 = ca.if_else(t4_not, t382, 0.0)
     t384 = t381 * t324 + t383 * t325
-    t385 = ca.if_else(t4, 0.0, t384 * t323)
+    t385 = ca.if_else(t4_not, t384 * t323, 0.0)
     t386 = t293 - t294
-    t387 = ca.if_else(t9, 0.0, t386)
+    t387 = ca.if_else(t9_not, t386, 0.0)
     t388 = t289 - t291
-    t389 = ca.if_else(t9, 0.0, t388)
+    t389 = ca.if_else(t9_not, t388, 0.0)
     t390 = t387 * t333 + t389 * t334
-    t391 = ca.if_else(t9, 0.0, t390 * t332)
+    t391 = ca.if_else(t9_not, t390 * t332, 0.0)
     t392 = t39 * t391 + t385 * t45
-    t393 = ca.if_else(t23, 0.0, t392)
-    t394 = ca.if_else(t23, 0.0, ((t379 * t80) / t319) - t393 * t320)
+    t393 = ca.if_else(t23_not, t392, 0.0)
+    t394 = ca.if_else(t23_not, ((t379 * t80) / t319) - t393 * t320, 0.0)
     t395 = (t82 * t82) + (t83 * t83)
     t396 = t82 / t395
     t397 = t83 / t395
-    t398 = ca.if_else(t48, 0.0, t135 + t146 - t139)
-    t399 = ca.if_else(t48, 0.0, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127)
+    t398 = ca.if_else(t48_not, t135 + t146 - t139, 0.0)
+    t399 = ca.if_else(t48_not, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127, 0.0)
     t400 = -t70 - t150
     t401 = t86 * t86
     t402 = t401 + (t400 * t400)
     t403 = t400 / t402
     t404 = t86 / t402
     t405 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t405_not = ca.logic_not(t405)
     t406 = (t85 * t85) + t401
     t407 = t86 / t406
     t408 = t184 - t182 - t183
     t409 = ca.if_else(
-        t405,
-        -t408 * t403 - t404 * t163 - t404 * t171 - t404 * t177 - t404 * t181,
+        t405_not,
         ((t408 * t85) / t406) - t407 * t163 - t407 * t171 - t407 * t177 - t407 * t181,
+        -t408 * t403 - t404 * t163 - t404 * t171 - t404 * t177 - t404 * t181,
     )
-    t410 = ca.if_else(t47, t399 * t396 - t398 * t397, t409)
-    t411 = ca.if_else(t10, 0.0, t410)
-    t412 = ca.if_else(t48, 0.0, t202 + t207 - t204)
-    t413 = ca.if_else(t48, 0.0, t205 * t136 + t203 * t140 - t201 * t141 - t206 * t127)
+    t410 = ca.if_else(t47_not, t409, t399 * t396 - t398 * t397)
+    t411 = ca.if_else(t10_not, t410, 0.0)
+    t412 = ca.if_else(t48_not, t202 + t207 - t204, 0.0)
+    t413 = ca.if_else(t48_not, t205 * t136 + t203 * t140 - t201 * t141 - t206 * t127, 0.0)
     t414 = t228 - t226 - t227
     t415 = ca.if_else(
-        t405,
-        -t414 * t403 - t225 * t404 - t404 * t215 - t404 * t221 - t404 * t223,
+        t405_not,
         ((t414 * t85) / t406) - t225 * t407 - t407 * t215 - t407 * t221 - t407 * t223,
+        -t414 * t403 - t225 * t404 - t404 * t215 - t404 * t221 - t404 * t223,
     )
-    t416 = ca.if_else(t47, t413 * t396 - t412 * t397, t415)
-    t417 = ca.if_else(t10, 0.0, t416)
-    t418 = ca.if_else(t48, 0.0, t247 + t252 - t249)
-    t419 = ca.if_else(t48, 0.0, t250 * t136 + t248 * t140 - t246 * t141 - t251 * t127)
+    t416 = ca.if_else(t47_not, t415, t413 * t396 - t412 * t397)
+    t417 = ca.if_else(t10_not, t416, 0.0)
+    t418 = ca.if_else(t48_not, t247 + t252 - t249, 0.0)
+    t419 = ca.if_else(t48_not, t250 * t136 + t248 * t140 - t246 * t141 - t251 * t127, 0.0)
     t420 = t272 - t270 - t271
     t421 = ca.if_else(
-        t405,
-        -t420 * t403 - t259 * t404 - t265 * t404 - t267 * t404 - t269 * t404,
+        t405_not,
         ((t420 * t85) / t406) - t259 * t407 - t265 * t407 - t267 * t407 - t269 * t407,
+        -t420 * t403 - t259 * t404 - t265 * t404 - t267 * t404 - t269 * t404,
     )
-    t422 = ca.if_else(t47, t419 * t396 - t418 * t397, t421)
-    t423 = ca.if_else(t10, 0.0, t422)
-    t424 = ca.if_else(t48, 0.0, t290 + t295 - t292)
-    t425 = ca.if_else(t48, 0.0, t293 * t136 + t291 * t140 - t289 * t141 - t294 * t127)
+    t422 = ca.if_else(t47_not, t421, t419 * t396 - t418 * t397)
+    t423 = ca.if_else(t10_not, t422, 0.0)
+    t424 = ca.if_else(t48_not, t290 + t295 - t292, 0.0)
+    t425 = ca.if_else(t48_not, t293 * t136 + t291 * t140 - t289 * t141 - t294 * t127, 0.0)
     t426 = t314 - t312 - t313
     t427 = ca.if_else(
-        t405,
-        -t426 * t403 - t302 * t404 - t307 * t404 - t309 * t404 - t311 * t404,
+        t405_not,
         ((t426 * t85) / t406) - t302 * t407 - t307 * t407 - t309 * t407 - t311 * t407,
+        -t426 * t403 - t302 * t404 - t307 * t404 - t309 * t404 - t311 * t404,
     )
-    t428 = ca.if_else(t47, t425 * t396 - t424 * t397, t427)
-    t429 = ca.if_else(t10, 0.0, t428)
+    t428 = ca.if_else(t47_not, t427, t425 * t396 - t424 * t397)
+    t429 = ca.if_else(t10_not, t428, 0.0)
     return (
         pack(kind, (3, 1), [t77, t81, t89]),
         pack(kind, (3, 4), [t188, t232, t276, t318, t343, t360, t377, t394, t411, t417, t423, t429]),
@@ -1019,11 +1036,13 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t2 = q_1 - q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -1037,11 +1056,13 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -1052,48 +1073,51 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
     t36 = t34 - t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t34
     t54 = 2.0 * t31
-    t55 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t54)
+    t55 = ca.if_else(t48_not, t30 * t53 + t35 * t54, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -1108,14 +1132,14 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t35 * t53
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
     t84 = -t83
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
@@ -1125,8 +1149,8 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -1164,11 +1188,13 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t2 = q_1 - q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -1182,11 +1208,13 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -1197,48 +1225,51 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
     t36 = t34 - t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t34
     t54 = 2.0 * t31
-    t55 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t54)
+    t55 = ca.if_else(t48_not, t30 * t53 + t35 * t54, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -1253,14 +1284,14 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t35 * t53
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
     t84 = -t83
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
@@ -1270,8 +1301,8 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -1290,7 +1321,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t106 = t21 / t104
     t107 = 2.0 * t18
     t108 = t14 / t17 / t17
-    t109 = ca.if_else(t13, 0.0, 1.0)
+    t109 = ca.if_else(t13_not, 1.0, 0.0)
     t110 = t109
     t111 = (0.5) / ca.sqrt(t16)
     t112 = 2.0 * t14
@@ -1299,6 +1330,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t115 = (t110 / t17) - t114 * t108
     t116 = t115 * t107
     t117 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t117_not = ca.logic_not(t117)
     t118 = (t20 * t20) + t102
     t119 = t20 / t118
     t120 = t21 / t118
@@ -1306,9 +1338,9 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t122 = -t114 * t121
     t123 = t115 * t101 + t122 * t107
     t124 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t122 * t21) / t104) - t123 * t105 - t106 * t116,
+        t117_not,
         t122 * t101 * t120 + t123 * t119 - t116 * t120,
+        ((2.0 * t19 * t122 * t21) / t104) - t123 * t105 - t106 * t116,
     )
     t125 = (t52 * t52) + (t55 * t55)
     t126 = t52 / t125
@@ -1316,7 +1348,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t128 = t53
     t129 = t25 / t29 / t29
     t130 = (0.5) / ca.sqrt(t28)
-    t131 = ca.if_else(t23, 0.0, 1.0)
+    t131 = ca.if_else(t23_not, 1.0, 0.0)
     t132 = t131
     t133 = 2.0 * t24 * t132
     t134 = t133 * t130
@@ -1333,8 +1365,8 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t145 = t27 / t29 / t29
     t146 = -t134 * t145
     t147 = t144 * t141 - t146 * t142
-    t148 = ca.if_else(t48, 0.0, t140 + t147 - t136)
-    t149 = ca.if_else(t48, 0.0, t144 * t128 + t135 * t141 + t139 * t142 + t146 * t137)
+    t148 = ca.if_else(t48_not, t140 + t147 - t136, 0.0)
+    t149 = ca.if_else(t48_not, t144 * t128 + t135 * t141 + t139 * t142 + t146 * t137, 0.0)
     t150 = t74 * t74
     t151 = t67
     t152 = t70 - t151
@@ -1342,7 +1374,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t154 = t152 / t153
     t155 = t74 / t153
     t156 = t57 / t60 / t60
-    t157 = ca.if_else(t10, 0.0, 1.0)
+    t157 = ca.if_else(t10_not, 1.0, 0.0)
     t158 = t157
     t159 = (0.5) / ca.sqrt(t59)
     t160 = 2.0 * t57
@@ -1359,6 +1391,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t171 = (t166 / t65) - t170 * t165
     t172 = t171 * t61
     t173 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t173_not = ca.logic_not(t173)
     t174 = (t71 * t71) + t150
     t175 = t71 / t174
     t176 = t58 / t60 / t60
@@ -1371,12 +1404,12 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t183 = t66 * t177 + t171 * t68
     t184 = t69 * t163 + t181 * t61 + t183
     t185 = ca.if_else(
-        t173,
-        ((t69 * t74 * t177) / t153) + ((t181 * t74 * t68) / t153) - t184 * t154 - t155 * t164 - t155 * t172,
+        t173_not,
         t184 * t175 + t178 * t179 + t179 * t182 - t164 * t179 - t172 * t179,
+        ((t69 * t74 * t177) / t153) + ((t181 * t74 * t68) / t153) - t184 * t154 - t155 * t164 - t155 * t172,
     )
-    t186 = ca.if_else(t47, t149 * t126 - t148 * t127, t185)
-    t187 = ca.if_else(t10, t124, t186)
+    t186 = ca.if_else(t47_not, t185, t149 * t126 - t148 * t127)
+    t187 = ca.if_else(t10_not, t186, t124)
     t188 = 2.0 * t15
     t189 = t110
     t190 = t189 * t188
@@ -1386,9 +1419,9 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t194 = (t189 / t17) - t191 * t121
     t195 = t192 * t101 + t194 * t107
     t196 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t194 * t21) / t104) - t195 * t105 - t106 * t193,
+        t117_not,
         t194 * t101 * t120 + t195 * t119 - t120 * t193,
+        ((2.0 * t19 * t194 * t21) / t104) - t195 * t105 - t106 * t193,
     )
     t197 = t132
     t198 = 2.0 * t25 * t197
@@ -1400,8 +1433,8 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t204 = -t199 * t143
     t205 = -t199 * t145
     t206 = t204 * t141 - t205 * t142
-    t207 = ca.if_else(t48, 0.0, t203 + t206 - t201)
-    t208 = ca.if_else(t48, 0.0, t204 * t128 + t200 * t141 + t202 * t142 + t205 * t137)
+    t207 = ca.if_else(t48_not, t203 + t206 - t201, 0.0)
+    t208 = ca.if_else(t48_not, t204 * t128 + t200 * t141 + t202 * t142 + t205 * t137, 0.0)
     t209 = 2.0 * t58
     t210 = t158
     t211 = t210 * t209
@@ -1421,14 +1454,14 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t225 = t66 * t221 + t219 * t68
     t226 = t69 * t213 + t223 * t61 + t225
     t227 = ca.if_else(
-        t173,
-        ((t69 * t74 * t221) / t153) + ((t223 * t74 * t68) / t153) - t226 * t154 - t155 * t214 - t155 * t220,
+        t173_not,
         t226 * t175 + t179 * t222 + t179 * t224 - t179 * t214 - t179 * t220,
+        ((t69 * t74 * t221) / t153) + ((t223 * t74 * t68) / t153) - t226 * t154 - t155 * t214 - t155 * t220,
     )
-    t228 = ca.if_else(t47, t208 * t126 - t207 * t127, t227)
-    t229 = ca.if_else(t10, t196, t228)
-    t230 = ca.if_else(t9, -1.0, 1.0)
-    t231 = ca.if_else(t13, 0.0, t230)
+    t228 = ca.if_else(t47_not, t227, t208 * t126 - t207 * t127)
+    t229 = ca.if_else(t10_not, t228, t196)
+    t230 = ca.if_else(t9_not, 1.0, -1.0)
+    t231 = ca.if_else(t13_not, t230, 0.0)
     t232 = t231 * t188
     t233 = t232 * t111
     t234 = -t233 * t108
@@ -1436,9 +1469,9 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t236 = (t231 / t17) - t233 * t121
     t237 = t234 * t101 + t236 * t107
     t238 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t236 * t21) / t104) - t237 * t105 - t106 * t235,
+        t117_not,
         t236 * t101 * t120 + t237 * t119 - t120 * t235,
+        ((2.0 * t19 * t236 * t21) / t104) - t237 * t105 - t106 * t235,
     )
     t239 = t132
     t240 = 2.0 * t26 * t239
@@ -1450,9 +1483,9 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t246 = -t241 * t143
     t247 = -t241 * t145
     t248 = t246 * t141 - t247 * t142
-    t249 = ca.if_else(t48, 0.0, t245 + t248 - t243)
-    t250 = ca.if_else(t48, 0.0, t246 * t128 + t242 * t141 + t244 * t142 + t247 * t137)
-    t251 = ca.if_else(t10, 0.0, -1.0)
+    t249 = ca.if_else(t48_not, t245 + t248 - t243, 0.0)
+    t250 = ca.if_else(t48_not, t246 * t128 + t242 * t141 + t244 * t142 + t247 * t137, 0.0)
+    t251 = ca.if_else(t10_not, -1.0, 0.0)
     t252 = t251
     t253 = t252 * t209
     t254 = t253 * t159
@@ -1470,14 +1503,14 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t266 = t66 * t262 + t260 * t68
     t267 = t69 * t255 + t264 * t61 + t266
     t268 = ca.if_else(
-        t173,
-        ((t69 * t74 * t262) / t153) + ((t264 * t74 * t68) / t153) - t267 * t154 - t155 * t256 - t155 * t261,
+        t173_not,
         t267 * t175 + t179 * t263 + t179 * t265 - t179 * t256 - t179 * t261,
+        ((t69 * t74 * t262) / t153) + ((t264 * t74 * t68) / t153) - t267 * t154 - t155 * t256 - t155 * t261,
     )
-    t269 = ca.if_else(t47, t250 * t126 - t249 * t127, t268)
-    t270 = ca.if_else(t10, t238, t269)
-    t271 = ca.if_else(t9, 1.0, -1.0)
-    t272 = ca.if_else(t13, 0.0, t271)
+    t269 = ca.if_else(t47_not, t268, t250 * t126 - t249 * t127)
+    t270 = ca.if_else(t10_not, t269, t238)
+    t271 = ca.if_else(t9_not, -1.0, 1.0)
+    t272 = ca.if_else(t13_not, t271, 0.0)
     t273 = t272 * t112
     t274 = t273 * t111
     t275 = (t272 / t17) - t274 * t108
@@ -1485,9 +1518,9 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t277 = -t274 * t121
     t278 = t275 * t101 + t277 * t107
     t279 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t277 * t21) / t104) - t278 * t105 - t106 * t276,
+        t117_not,
         t277 * t101 * t120 + t278 * t119 - t120 * t276,
+        ((2.0 * t19 * t277 * t21) / t104) - t278 * t105 - t106 * t276,
     )
     t280 = t132
     t281 = 2.0 * t27 * t280
@@ -1499,8 +1532,8 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t287 = -t282 * t143
     t288 = (t280 / t29) - t282 * t145
     t289 = t287 * t141 - t288 * t142
-    t290 = ca.if_else(t48, 0.0, t286 + t289 - t284)
-    t291 = ca.if_else(t48, 0.0, t287 * t128 + t283 * t141 + t285 * t142 + t288 * t137)
+    t290 = ca.if_else(t48_not, t286 + t289 - t284, 0.0)
+    t291 = ca.if_else(t48_not, t287 * t128 + t283 * t141 + t285 * t142 + t288 * t137, 0.0)
     t292 = t158
     t293 = t292 * t160
     t294 = t293 * t159
@@ -1518,93 +1551,93 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t306 = t66 * t302 + t300 * t68
     t307 = t69 * t295 + t304 * t61 + t306
     t308 = ca.if_else(
-        t173,
-        ((t69 * t74 * t302) / t153) + ((t304 * t74 * t68) / t153) - t307 * t154 - t155 * t296 - t155 * t301,
+        t173_not,
         t307 * t175 + t303 * t179 + t305 * t179 - t179 * t296 - t179 * t301,
+        ((t69 * t74 * t302) / t153) + ((t304 * t74 * t68) / t153) - t307 * t154 - t155 * t296 - t155 * t301,
     )
-    t309 = ca.if_else(t47, t291 * t126 - t290 * t127, t308)
-    t310 = ca.if_else(t10, t279, t309)
+    t309 = ca.if_else(t47_not, t308, t291 * t126 - t290 * t127)
+    t310 = ca.if_else(t10_not, t309, t279)
     t311 = (t79 * t79) + (t80 * t80)
     t312 = t79 / t311
     t313 = t144 * t142 + t146 * t141 - t135 * t137 - t139 * t128
-    t314 = ca.if_else(t23, 0.0, t313)
+    t314 = ca.if_else(t23_not, t313, 0.0)
     t315 = (0.5) / ca.sqrt(t38)
     t316 = 2.0 * t33
     t317 = 2.0 * t37
     t318 = t144 + t146
-    t319 = ca.if_else(t4, 0.0, t318)
+    t319 = ca.if_else(t4_not, t318, 0.0)
     t320 = t135 - t139
-    t321 = ca.if_else(t4, 0.0, t320)
+    t321 = ca.if_else(t4_not, t320, 0.0)
     t322 = t319 * t316 + t321 * t317
-    t323 = ca.if_else(t4, 0.0, t322 * t315)
+    t323 = ca.if_else(t4_not, t322 * t315, 0.0)
     t324 = (0.5) / ca.sqrt(t44)
     t325 = 2.0 * t41
     t326 = 2.0 * t43
     t327 = t144 - t146
-    t328 = ca.if_else(t9, 0.0, t327)
+    t328 = ca.if_else(t9_not, t327, 0.0)
     t329 = t135 + t139
-    t330 = ca.if_else(t9, 0.0, t329)
+    t330 = ca.if_else(t9_not, t329, 0.0)
     t331 = t328 * t325 + t330 * t326
-    t332 = ca.if_else(t9, 0.0, t331 * t324)
+    t332 = ca.if_else(t9_not, t331 * t324, 0.0)
     t333 = t39 * t332 + t323 * t45
-    t334 = ca.if_else(t23, 0.0, t333)
-    t335 = ca.if_else(t23, 0.0, ((t314 * t80) / t311) - t334 * t312)
+    t334 = ca.if_else(t23_not, t333, 0.0)
+    t335 = ca.if_else(t23_not, ((t314 * t80) / t311) - t334 * t312, 0.0)
     t336 = t204 * t142 + t205 * t141 - t200 * t137 - t202 * t128
-    t337 = ca.if_else(t23, 0.0, t336)
+    t337 = ca.if_else(t23_not, t336, 0.0)
     t338 = t204 + t205
-    t339 = ca.if_else(t4, 0.0, t338)
+    t339 = ca.if_else(t4_not, t338, 0.0)
     t340 = t200 - t202
-    t341 = ca.if_else(t4, 0.0, t340)
+    t341 = ca.if_else(t4_not, t340, 0.0)
     t342 = t339 * t316 + t341 * t317
-    t343 = ca.if_else(t4, 0.0, t342 * t315)
+    t343 = ca.if_else(t4_not, t342 * t315, 0.0)
     t344 = t204 - t205
-    t345 = ca.if_else(t9, 0.0, t344)
+    t345 = ca.if_else(t9_not, t344, 0.0)
     t346 = t200 + t202
-    t347 = ca.if_else(t9, 0.0, t346)
+    t347 = ca.if_else(t9_not, t346, 0.0)
     t348 = t345 * t325 + t347 * t326
-    t349 = ca.if_else(t9, 0.0, t348 * t324)
+    t349 = ca.if_else(t9_not, t348 * t324, 0.0)
     t350 = t39 * t349 + t343 * t45
-    t351 = ca.if_else(t23, 0.0, t350)
-    t352 = ca.if_else(t23, 0.0, ((t337 * t80) / t311) - t351 * t312)
+    t351 = ca.if_else(t23_not, t350, 0.0)
+    t352 = ca.if_else(t23_not, ((t337 * t80) / t311) - t351 * t312, 0.0)
     t353 = t246 * t142 + t247 * t141 - t242 * t137 - t244 * t128
-    t354 = ca.if_else(t23, 0.0, t353)
+    t354 = ca.if_else(t23_not, t353, 0.0)
     t355 = t246 + t247
-    t356 = ca.if_else(t4, 0.0, t355)
+    t356 = ca.if_else(t4_not, t355, 0.0)
     t357 = t242 - t244
-    t358 = ca.if_else(t4, 0.0, t357)
+    t358 = ca.if_else(t4_not, t357, 0.0)
     t359 = t356 * t316 + t358 * t317
-    t360 = ca.if_else(t4, 0.0, t359 * t315)
+    t360 = ca.if_else(t4_not, t359 * t315, 0.0)
     t361 = t246 - t247
-    t362 = ca.if_else(t9, 0.0, t361)
+    t362 = ca.if_else(t9_not, t361, 0.0)
     t363 = t242 + t244
-    t364 = ca.if_else(t9, 0.0, t363)
+    t364 = ca.if_else(t9_not, t363, 0.0)
     t365 = t362 * t325 + t364 * t326
-    t366 = ca.if_else(t9, 0.0, t365 * t324)
+    t366 = ca.if_else(t9_not, t365 * t324, 0.0)
     t367 = t39 * t366 + t360 * t45
-    t368 = ca.if_else(t23, 0.0, t367)
-    t369 = ca.if_else(t23, 0.0, ((t354 * t80) / t311) - t368 * t312)
+    t368 = ca.if_else(t23_not, t367, 0.0)
+    t369 = ca.if_else(t23_not, ((t354 * t80) / t311) - t368 * t312, 0.0)
     t370 = t287 * t142 + t288 * t141 - t283 * t137 - t285 * t128
-    t371 = ca.if_else(t23, 0.0, t370)
+    t371 = ca.if_else(t23_not, t370, 0.0)
     t372 = t287 + t288
-    t373 = ca.if_else(t4, 0.0, t372)
+    t373 = ca.if_else(t4_not, t372, 0.0)
     t374 = t283 - t285
-    t375 = ca.if_else(t4, 0.0, t374)
+    t375 = ca.if_else(t4_not, t374, 0.0)
     t376 = t373 * t316 + t375 * t317
-    t377 = ca.if_else(t4, 0.0, t376 * t315)
+    t377 = ca.if_else(t4_not, t376 * t315, 0.0)
     t378 = t287 - t288
-    t379 = ca.if_else(t9, 0.0, t378)
+    t379 = ca.if_else(t9_not, t378, 0.0)
     t380 = t283 + t285
-    t381 = ca.if_else(t9, 0.0, t380)
+    t381 = ca.if_else(t9_not, t380, 0.0)
     t382 = t379 * t325 + t381 * t326
-    t383 = ca.if_else(t9, 0.0, t382 * t324)
+    t383 = ca.if_else(t9_not, t382 * t324, 0.0)
     t384 = t39 * t383 + t377 * t45
-    t385 = ca.if_else(t23, 0.0, t384)
-    t386 = ca.if_else(t23, 0.0, ((t371 * t80) / t311) - t385 * t312)
+    t385 = ca.if_else(t23_not, t384, 0.0)
+    t386 = ca.if_else(t23_not, ((t371 * t80) / t311) - t385 * t312, 0.0)
     t387 = (t82 * t82) + (t84 * t84)
     t388 = t82 / t387
     t389 = t84 / t387
-    t390 = ca.if_else(t48, 0.0, t136 + t147 - t140)
-    t391 = ca.if_else(t48, 0.0, -t144 * t137 - t135 * t142 - t139 * t141 - t146 * t128)
+    t390 = ca.if_else(t48_not, t136 + t147 - t140, 0.0)
+    t391 = ca.if_else(t48_not, -t144 * t137 - t135 * t142 - t139 * t141 - t146 * t128, 0.0)
     t392 = -t391
     t393 = -t70 - t151
     t394 = t87 * t87
@@ -1612,57 +1645,58 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t396 = t393 / t395
     t397 = t87 / t395
     t398 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
+    t398_not = ca.logic_not(t398)
     t399 = (t86 * t86) + t394
     t400 = t87 / t399
     t401 = t69 * t163
     t402 = t181 * t61
     t403 = t401 + t402 - t183
     t404 = ca.if_else(
-        t398,
-        -t403 * t396 - t397 * t164 - t397 * t172 - t397 * t178 - t397 * t182,
+        t398_not,
         ((t403 * t86) / t399) - t400 * t164 - t400 * t172 - t400 * t178 - t400 * t182,
+        -t403 * t396 - t397 * t164 - t397 * t172 - t397 * t178 - t397 * t182,
     )
-    t405 = ca.if_else(t47, t392 * t388 - t390 * t389, t404)
-    t406 = ca.if_else(t10, 0.0, t405)
-    t407 = ca.if_else(t48, 0.0, t201 + t206 - t203)
-    t408 = ca.if_else(t48, 0.0, -t204 * t137 - t200 * t142 - t202 * t141 - t205 * t128)
+    t405 = ca.if_else(t47_not, t404, t392 * t388 - t390 * t389)
+    t406 = ca.if_else(t10_not, t405, 0.0)
+    t407 = ca.if_else(t48_not, t201 + t206 - t203, 0.0)
+    t408 = ca.if_else(t48_not, -t204 * t137 - t200 * t142 - t202 * t141 - t205 * t128, 0.0)
     t409 = -t408
     t410 = t69 * t213
     t411 = t223 * t61
     t412 = t410 + t411 - t225
     t413 = ca.if_else(
-        t398,
-        -t412 * t396 - t397 * t214 - t397 * t220 - t397 * t222 - t397 * t224,
+        t398_not,
         ((t412 * t86) / t399) - t400 * t214 - t400 * t220 - t400 * t222 - t400 * t224,
+        -t412 * t396 - t397 * t214 - t397 * t220 - t397 * t222 - t397 * t224,
     )
-    t414 = ca.if_else(t47, t409 * t388 - t407 * t389, t413)
-    t415 = ca.if_else(t10, 0.0, t414)
-    t416 = ca.if_else(t48, 0.0, t243 + t248 - t245)
-    t417 = ca.if_else(t48, 0.0, -t246 * t137 - t242 * t142 - t244 * t141 - t247 * t128)
+    t414 = ca.if_else(t47_not, t413, t409 * t388 - t407 * t389)
+    t415 = ca.if_else(t10_not, t414, 0.0)
+    t416 = ca.if_else(t48_not, t243 + t248 - t245, 0.0)
+    t417 = ca.if_else(t48_not, -t246 * t137 - t242 * t142 - t244 * t141 - t247 * t128, 0.0)
     t418 = -t417
     t419 = t69 * t255
     t420 = t264 * t61
     t421 = t419 + t420 - t266
     t422 = ca.if_else(
-        t398,
-        -t421 * t396 - t397 * t256 - t397 * t261 - t397 * t263 - t397 * t265,
+        t398_not,
         ((t421 * t86) / t399) - t400 * t256 - t400 * t261 - t400 * t263 - t400 * t265,
+        -t421 * t396 - t397 * t256 - t397 * t261 - t397 * t263 - t397 * t265,
     )
-    t423 = ca.if_else(t47, t418 * t388 - t416 * t389, t422)
-    t424 = ca.if_else(t10, 0.0, t423)
-    t425 = ca.if_else(t48, 0.0, t284 + t289 - t286)
-    t426 = ca.if_else(t48, 0.0, -t287 * t137 - t283 * t142 - t285 * t141 - t288 * t128)
+    t423 = ca.if_else(t47_not, t422, t418 * t388 - t416 * t389)
+    t424 = ca.if_else(t10_not, t423, 0.0)
+    t425 = ca.if_else(t48_not, t284 + t289 - t286, 0.0)
+    t426 = ca.if_else(t48_not, -t287 * t137 - t283 * t142 - t285 * t141 - t288 * t128, 0.0)
     t427 = -t426
     t428 = t69 * t295
     t429 = t304 * t61
     t430 = t428 + t429 - t306
     t431 = ca.if_else(
-        t398,
-        -t430 * t396 - t303 * t397 - t305 * t397 - t397 * t296 - t397 * t301,
+        t398_not,
         ((t430 * t86) / t399) - t303 * t400 - t305 * t400 - t400 * t296 - t400 * t301,
+        -t430 * t396 - t303 * t397 - t305 * t397 - t397 * t296 - t397 * t301,
     )
-    t432 = ca.if_else(t47, t427 * t388 - t425 * t389, t431)
-    t433 = ca.if_else(t10, 0.0, t432)
+    t432 = ca.if_else(t47_not, t431, t427 * t388 - t425 * t389)
+    t433 = ca.if_else(t10_not, t432, 0.0)
     return (
         pack(kind, (3, 1), [t77, t81, t90]),
         pack(kind, (3, 4), [t187, t229, t270, t310, t335, t352, t369, t386, t406, t415, t424, t433]),
@@ -1800,11 +1834,13 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t2 = q_2 - q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -1818,11 +1854,13 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -1833,48 +1871,51 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
     t36 = t34 - t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t34
     t54 = 2.0 * t31
-    t55 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t54)
+    t55 = ca.if_else(t48_not, t30 * t53 + t35 * t54, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -1889,14 +1930,14 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t35 * t53
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
     t84 = -t83
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
@@ -1906,8 +1947,8 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -1945,11 +1986,13 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t2 = q_2 - q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -1963,11 +2006,13 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -1978,48 +2023,51 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
     t36 = t34 - t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t34
     t54 = 2.0 * t31
-    t55 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t54)
+    t55 = ca.if_else(t48_not, t30 * t53 + t35 * t54, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -2034,14 +2082,14 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t35 * t53
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
     t84 = -t83
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
@@ -2051,8 +2099,8 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -2071,7 +2119,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t106 = t21 / t104
     t107 = 2.0 * t18
     t108 = t14 / t17 / t17
-    t109 = ca.if_else(t13, 0.0, 1.0)
+    t109 = ca.if_else(t13_not, 1.0, 0.0)
     t110 = t109
     t111 = (0.5) / ca.sqrt(t16)
     t112 = 2.0 * t14
@@ -2080,6 +2128,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t115 = (t110 / t17) - t114 * t108
     t116 = t115 * t107
     t117 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t117_not = ca.logic_not(t117)
     t118 = (t20 * t20) + t102
     t119 = t20 / t118
     t120 = t21 / t118
@@ -2087,9 +2136,9 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t122 = -t114 * t121
     t123 = t115 * t101 + t122 * t107
     t124 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t122 * t21) / t104) - t123 * t105 - t106 * t116,
+        t117_not,
         t122 * t101 * t120 + t123 * t119 - t116 * t120,
+        ((2.0 * t19 * t122 * t21) / t104) - t123 * t105 - t106 * t116,
     )
     t125 = (t52 * t52) + (t55 * t55)
     t126 = t52 / t125
@@ -2097,7 +2146,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t128 = t53
     t129 = t26 / t29 / t29
     t130 = (0.5) / ca.sqrt(t28)
-    t131 = ca.if_else(t23, 0.0, 1.0)
+    t131 = ca.if_else(t23_not, 1.0, 0.0)
     t132 = t131
     t133 = 2.0 * t24 * t132
     t134 = t133 * t130
@@ -2114,8 +2163,8 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t145 = t25 / t29 / t29
     t146 = -t134 * t145
     t147 = t144 * t141 - t146 * t142
-    t148 = ca.if_else(t48, 0.0, t140 + t147 - t136)
-    t149 = ca.if_else(t48, 0.0, t144 * t128 + t146 * t137 + t135 * t141 + t139 * t142)
+    t148 = ca.if_else(t48_not, t140 + t147 - t136, 0.0)
+    t149 = ca.if_else(t48_not, t144 * t128 + t146 * t137 + t135 * t141 + t139 * t142, 0.0)
     t150 = t74 * t74
     t151 = t67
     t152 = t70 - t151
@@ -2123,7 +2172,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t154 = t152 / t153
     t155 = t74 / t153
     t156 = t57 / t60 / t60
-    t157 = ca.if_else(t10, 0.0, 1.0)
+    t157 = ca.if_else(t10_not, 1.0, 0.0)
     t158 = t157
     t159 = (0.5) / ca.sqrt(t59)
     t160 = 2.0 * t57
@@ -2140,6 +2189,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t171 = (t166 / t65) - t170 * t165
     t172 = t171 * t61
     t173 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t173_not = ca.logic_not(t173)
     t174 = (t71 * t71) + t150
     t175 = t71 / t174
     t176 = t58 / t60 / t60
@@ -2152,14 +2202,14 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t183 = t66 * t177 + t171 * t68
     t184 = t69 * t163 + t181 * t61 + t183
     t185 = ca.if_else(
-        t173,
-        ((t69 * t74 * t177) / t153) + ((t181 * t74 * t68) / t153) - t184 * t154 - t155 * t164 - t155 * t172,
+        t173_not,
         t184 * t175 + t178 * t179 + t179 * t182 - t164 * t179 - t172 * t179,
+        ((t69 * t74 * t177) / t153) + ((t181 * t74 * t68) / t153) - t184 * t154 - t155 * t164 - t155 * t172,
     )
-    t186 = ca.if_else(t47, t149 * t126 - t148 * t127, t185)
-    t187 = ca.if_else(t10, t124, t186)
-    t188 = ca.if_else(t9, 1.0, -1.0)
-    t189 = ca.if_else(t13, 0.0, t188)
+    t186 = ca.if_else(t47_not, t185, t149 * t126 - t148 * t127)
+    t187 = ca.if_else(t10_not, t186, t124)
+    t188 = ca.if_else(t9_not, -1.0, 1.0)
+    t189 = ca.if_else(t13_not, t188, 0.0)
     t190 = t189 * t112
     t191 = t190 * t111
     t192 = (t189 / t17) - t191 * t108
@@ -2167,9 +2217,9 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t194 = -t191 * t121
     t195 = t192 * t101 + t194 * t107
     t196 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t194 * t21) / t104) - t195 * t105 - t106 * t193,
+        t117_not,
         t194 * t101 * t120 + t195 * t119 - t120 * t193,
+        ((2.0 * t19 * t194 * t21) / t104) - t195 * t105 - t106 * t193,
     )
     t197 = t132
     t198 = 2.0 * t25 * t197
@@ -2181,14 +2231,14 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t204 = -t199 * t143
     t205 = (t197 / t29) - t199 * t145
     t206 = t204 * t141 - t205 * t142
-    t207 = ca.if_else(t48, 0.0, t203 + t206 - t201)
-    t208 = ca.if_else(t48, 0.0, t204 * t128 + t205 * t137 + t200 * t141 + t202 * t142)
+    t207 = ca.if_else(t48_not, t203 + t206 - t201, 0.0)
+    t208 = ca.if_else(t48_not, t204 * t128 + t205 * t137 + t200 * t141 + t202 * t142, 0.0)
     t209 = t158
     t210 = t209 * t160
     t211 = t210 * t159
     t212 = (t209 / t60) - t211 * t156
     t213 = t66 * t212
-    t214 = ca.if_else(t10, 0.0, -1.0)
+    t214 = ca.if_else(t10_not, -1.0, 0.0)
     t215 = t214
     t216 = t215 * t168
     t217 = t216 * t167
@@ -2201,12 +2251,12 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t224 = t66 * t220 + t218 * t68
     t225 = t69 * t212 + t222 * t61 + t224
     t226 = ca.if_else(
-        t173,
-        ((t69 * t74 * t220) / t153) + ((t222 * t74 * t68) / t153) - t225 * t154 - t155 * t213 - t155 * t219,
+        t173_not,
         t225 * t175 + t179 * t221 + t179 * t223 - t179 * t213 - t179 * t219,
+        ((t69 * t74 * t220) / t153) + ((t222 * t74 * t68) / t153) - t225 * t154 - t155 * t213 - t155 * t219,
     )
-    t227 = ca.if_else(t47, t208 * t126 - t207 * t127, t226)
-    t228 = ca.if_else(t10, t196, t227)
+    t227 = ca.if_else(t47_not, t226, t208 * t126 - t207 * t127)
+    t228 = ca.if_else(t10_not, t227, t196)
     t229 = 2.0 * t15
     t230 = t110
     t231 = t230 * t229
@@ -2216,9 +2266,9 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t235 = (t230 / t17) - t232 * t121
     t236 = t233 * t101 + t235 * t107
     t237 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t235 * t21) / t104) - t236 * t105 - t106 * t234,
+        t117_not,
         t235 * t101 * t120 + t236 * t119 - t120 * t234,
+        ((2.0 * t19 * t235 * t21) / t104) - t236 * t105 - t106 * t234,
     )
     t238 = t132
     t239 = 2.0 * t26 * t238
@@ -2230,8 +2280,8 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t245 = -t240 * t143
     t246 = -t240 * t145
     t247 = t245 * t141 - t246 * t142
-    t248 = ca.if_else(t48, 0.0, t244 + t247 - t242)
-    t249 = ca.if_else(t48, 0.0, t245 * t128 + t246 * t137 + t241 * t141 + t243 * t142)
+    t248 = ca.if_else(t48_not, t244 + t247 - t242, 0.0)
+    t249 = ca.if_else(t48_not, t245 * t128 + t246 * t137 + t241 * t141 + t243 * t142, 0.0)
     t250 = 2.0 * t58
     t251 = t158
     t252 = t251 * t250
@@ -2251,14 +2301,14 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t266 = t66 * t262 + t260 * t68
     t267 = t69 * t254 + t264 * t61 + t266
     t268 = ca.if_else(
-        t173,
-        ((t69 * t74 * t262) / t153) + ((t264 * t74 * t68) / t153) - t267 * t154 - t155 * t255 - t155 * t261,
+        t173_not,
         t267 * t175 + t179 * t263 + t179 * t265 - t179 * t255 - t179 * t261,
+        ((t69 * t74 * t262) / t153) + ((t264 * t74 * t68) / t153) - t267 * t154 - t155 * t255 - t155 * t261,
     )
-    t269 = ca.if_else(t47, t249 * t126 - t248 * t127, t268)
-    t270 = ca.if_else(t10, t237, t269)
-    t271 = ca.if_else(t9, -1.0, 1.0)
-    t272 = ca.if_else(t13, 0.0, t271)
+    t269 = ca.if_else(t47_not, t268, t249 * t126 - t248 * t127)
+    t270 = ca.if_else(t10_not, t269, t237)
+    t271 = ca.if_else(t9_not, 1.0, -1.0)
+    t272 = ca.if_else(t13_not, t271, 0.0)
     t273 = t272 * t229
     t274 = t273 * t111
     t275 = -t274 * t108
@@ -2266,9 +2316,9 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t277 = (t272 / t17) - t274 * t121
     t278 = t275 * t101 + t277 * t107
     t279 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t277 * t21) / t104) - t278 * t105 - t106 * t276,
+        t117_not,
         t277 * t101 * t120 + t278 * t119 - t120 * t276,
+        ((2.0 * t19 * t277 * t21) / t104) - t278 * t105 - t106 * t276,
     )
     t280 = t132
     t281 = 2.0 * t27 * t280
@@ -2280,8 +2330,8 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t287 = -t282 * t143
     t288 = -t282 * t145
     t289 = t287 * t141 - t288 * t142
-    t290 = ca.if_else(t48, 0.0, t286 + t289 - t284)
-    t291 = ca.if_else(t48, 0.0, t287 * t128 + t288 * t137 + t283 * t141 + t285 * t142)
+    t290 = ca.if_else(t48_not, t286 + t289 - t284, 0.0)
+    t291 = ca.if_else(t48_not, t287 * t128 + t288 * t137 + t283 * t141 + t285 * t142, 0.0)
     t292 = t215
     t293 = t292 * t250
     t294 = t293 * t159
@@ -2299,93 +2349,93 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t306 = t66 * t302 + t300 * t68
     t307 = t69 * t295 + t304 * t61 + t306
     t308 = ca.if_else(
-        t173,
-        ((t69 * t74 * t302) / t153) + ((t304 * t74 * t68) / t153) - t307 * t154 - t155 * t296 - t155 * t301,
+        t173_not,
         t307 * t175 + t303 * t179 + t305 * t179 - t179 * t296 - t179 * t301,
+        ((t69 * t74 * t302) / t153) + ((t304 * t74 * t68) / t153) - t307 * t154 - t155 * t296 - t155 * t301,
     )
-    t309 = ca.if_else(t47, t291 * t126 - t290 * t127, t308)
-    t310 = ca.if_else(t10, t279, t309)
+    t309 = ca.if_else(t47_not, t308, t291 * t126 - t290 * t127)
+    t310 = ca.if_else(t10_not, t309, t279)
     t311 = (t79 * t79) + (t80 * t80)
     t312 = t79 / t311
     t313 = t144 * t142 + t146 * t141 - t135 * t137 - t139 * t128
-    t314 = ca.if_else(t23, 0.0, t313)
+    t314 = ca.if_else(t23_not, t313, 0.0)
     t315 = (0.5) / ca.sqrt(t38)
     t316 = 2.0 * t33
     t317 = 2.0 * t37
     t318 = t144 + t146
-    t319 = ca.if_else(t4, 0.0, t318)
+    t319 = ca.if_else(t4_not, t318, 0.0)
     t320 = t135 - t139
-    t321 = ca.if_else(t4, 0.0, t320)
+    t321 = ca.if_else(t4_not, t320, 0.0)
     t322 = t319 * t316 + t321 * t317
-    t323 = ca.if_else(t4, 0.0, t322 * t315)
+    t323 = ca.if_else(t4_not, t322 * t315, 0.0)
     t324 = (0.5) / ca.sqrt(t44)
     t325 = 2.0 * t41
     t326 = 2.0 * t43
     t327 = t144 - t146
-    t328 = ca.if_else(t9, 0.0, t327)
+    t328 = ca.if_else(t9_not, t327, 0.0)
     t329 = t135 + t139
-    t330 = ca.if_else(t9, 0.0, t329)
+    t330 = ca.if_else(t9_not, t329, 0.0)
     t331 = t328 * t325 + t330 * t326
-    t332 = ca.if_else(t9, 0.0, t331 * t324)
+    t332 = ca.if_else(t9_not, t331 * t324, 0.0)
     t333 = t39 * t332 + t323 * t45
-    t334 = ca.if_else(t23, 0.0, t333)
-    t335 = ca.if_else(t23, 0.0, ((t314 * t80) / t311) - t334 * t312)
+    t334 = ca.if_else(t23_not, t333, 0.0)
+    t335 = ca.if_else(t23_not, ((t314 * t80) / t311) - t334 * t312, 0.0)
     t336 = t204 * t142 + t205 * t141 - t200 * t137 - t202 * t128
-    t337 = ca.if_else(t23, 0.0, t336)
+    t337 = ca.if_else(t23_not, t336, 0.0)
     t338 = t204 + t205
-    t339 = ca.if_else(t4, 0.0, t338)
+    t339 = ca.if_else(t4_not, t338, 0.0)
     t340 = t200 - t202
-    t341 = ca.if_else(t4, 0.0, t340)
+    t341 = ca.if_else(t4_not, t340, 0.0)
     t342 = t339 * t316 + t341 * t317
-    t343 = ca.if_else(t4, 0.0, t342 * t315)
+    t343 = ca.if_else(t4_not, t342 * t315, 0.0)
     t344 = t204 - t205
-    t345 = ca.if_else(t9, 0.0, t344)
+    t345 = ca.if_else(t9_not, t344, 0.0)
     t346 = t200 + t202
-    t347 = ca.if_else(t9, 0.0, t346)
+    t347 = ca.if_else(t9_not, t346, 0.0)
     t348 = t345 * t325 + t347 * t326
-    t349 = ca.if_else(t9, 0.0, t348 * t324)
+    t349 = ca.if_else(t9_not, t348 * t324, 0.0)
     t350 = t39 * t349 + t343 * t45
-    t351 = ca.if_else(t23, 0.0, t350)
-    t352 = ca.if_else(t23, 0.0, ((t337 * t80) / t311) - t351 * t312)
+    t351 = ca.if_else(t23_not, t350, 0.0)
+    t352 = ca.if_else(t23_not, ((t337 * t80) / t311) - t351 * t312, 0.0)
     t353 = t245 * t142 + t246 * t141 - t241 * t137 - t243 * t128
-    t354 = ca.if_else(t23, 0.0, t353)
+    t354 = ca.if_else(t23_not, t353, 0.0)
     t355 = t245 + t246
-    t356 = ca.if_else(t4, 0.0, t355)
+    t356 = ca.if_else(t4_not, t355, 0.0)
     t357 = t241 - t243
-    t358 = ca.if_else(t4, 0.0, t357)
+    t358 = ca.if_else(t4_not, t357, 0.0)
     t359 = t356 * t316 + t358 * t317
-    t360 = ca.if_else(t4, 0.0, t359 * t315)
+    t360 = ca.if_else(t4_not, t359 * t315, 0.0)
     t361 = t245 - t246
-    t362 = ca.if_else(t9, 0.0, t361)
+    t362 = ca.if_else(t9_not, t361, 0.0)
     t363 = t241 + t243
-    t364 = ca.if_else(t9, 0.0, t363)
+    t364 = ca.if_else(t9_not, t363, 0.0)
     t365 = t362 * t325 + t364 * t326
-    t366 = ca.if_else(t9, 0.0, t365 * t324)
+    t366 = ca.if_else(t9_not, t365 * t324, 0.0)
     t367 = t39 * t366 + t360 * t45
-    t368 = ca.if_else(t23, 0.0, t367)
-    t369 = ca.if_else(t23, 0.0, ((t354 * t80) / t311) - t368 * t312)
+    t368 = ca.if_else(t23_not, t367, 0.0)
+    t369 = ca.if_else(t23_not, ((t354 * t80) / t311) - t368 * t312, 0.0)
     t370 = t287 * t142 + t288 * t141 - t283 * t137 - t285 * t128
-    t371 = ca.if_else(t23, 0.0, t370)
+    t371 = ca.if_else(t23_not, t370, 0.0)
     t372 = t287 + t288
-    t373 = ca.if_else(t4, 0.0, t372)
+    t373 = ca.if_else(t4_not, t372, 0.0)
     t374 = t283 - t285
-    t375 = ca.if_else(t4, 0.0, t374)
+    t375 = ca.if_else(t4_not, t374, 0.0)
     t376 = t373 * t316 + t375 * t317
-    t377 = ca.if_else(t4, 0.0, t376 * t315)
+    t377 = ca.if_else(t4_not, t376 * t315, 0.0)
     t378 = t287 - t288
-    t379 = ca.if_else(t9, 0.0, t378)
+    t379 = ca.if_else(t9_not, t378, 0.0)
     t380 = t283 + t285
-    t381 = ca.if_else(t9, 0.0, t380)
+    t381 = ca.if_else(t9_not, t380, 0.0)
     t382 = t379 * t325 + t381 * t326
-    t383 = ca.if_else(t9, 0.0, t382 * t324)
+    t383 = ca.if_else(t9_not, t382 * t324, 0.0)
     t384 = t39 * t383 + t377 * t45
-    t385 = ca.if_else(t23, 0.0, t384)
-    t386 = ca.if_else(t23, 0.0, ((t371 * t80) / t311) - t385 * t312)
+    t385 = ca.if_else(t23_not, t384, 0.0)
+    t386 = ca.if_else(t23_not, ((t371 * t80) / t311) - t385 * t312, 0.0)
     t387 = (t82 * t82) + (t84 * t84)
     t388 = t82 / t387
     t389 = t84 / t387
-    t390 = ca.if_else(t48, 0.0, t136 + t147 - t140)
-    t391 = ca.if_else(t48, 0.0, -t144 * t137 - t146 * t128 - t135 * t142 - t139 * t141)
+    t390 = ca.if_else(t48_not, t136 + t147 - t140, 0.0)
+    t391 = ca.if_else(t48_not, -t144 * t137 - t146 * t128 - t135 * t142 - t139 * t141, 0.0)
     t392 = -t391
     t393 = -t70 - t151
     t394 = t87 * t87
@@ -2393,57 +2443,58 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t396 = t393 / t395
     t397 = t87 / t395
     t398 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
+    t398_not = ca.logic_not(t398)
     t399 = (t86 * t86) + t394
     t400 = t87 / t399
     t401 = t69 * t163
     t402 = t181 * t61
     t403 = t401 + t402 - t183
     t404 = ca.if_else(
-        t398,
-        -t403 * t396 - t397 * t164 - t397 * t172 - t397 * t178 - t397 * t182,
+        t398_not,
         ((t403 * t86) / t399) - t400 * t164 - t400 * t172 - t400 * t178 - t400 * t182,
+        -t403 * t396 - t397 * t164 - t397 * t172 - t397 * t178 - t397 * t182,
     )
-    t405 = ca.if_else(t47, t392 * t388 - t390 * t389, t404)
-    t406 = ca.if_else(t10, 0.0, t405)
-    t407 = ca.if_else(t48, 0.0, t201 + t206 - t203)
-    t408 = ca.if_else(t48, 0.0, -t204 * t137 - t205 * t128 - t200 * t142 - t202 * t141)
+    t405 = ca.if_else(t47_not, t404, t392 * t388 - t390 * t389)
+    t406 = ca.if_else(t10_not, t405, 0.0)
+    t407 = ca.if_else(t48_not, t201 + t206 - t203, 0.0)
+    t408 = ca.if_else(t48_not, -t204 * t137 - t205 * t128 - t200 * t142 - t202 * t141, 0.0)
     t409 = -t408
     t410 = t69 * t212
     t411 = t222 * t61
     t412 = t410 + t411 - t224
     t413 = ca.if_else(
-        t398,
-        -t412 * t396 - t397 * t213 - t397 * t219 - t397 * t221 - t397 * t223,
+        t398_not,
         ((t412 * t86) / t399) - t400 * t213 - t400 * t219 - t400 * t221 - t400 * t223,
+        -t412 * t396 - t397 * t213 - t397 * t219 - t397 * t221 - t397 * t223,
     )
-    t414 = ca.if_else(t47, t409 * t388 - t407 * t389, t413)
-    t415 = ca.if_else(t10, 0.0, t414)
-    t416 = ca.if_else(t48, 0.0, t242 + t247 - t244)
-    t417 = ca.if_else(t48, 0.0, -t245 * t137 - t246 * t128 - t241 * t142 - t243 * t141)
+    t414 = ca.if_else(t47_not, t413, t409 * t388 - t407 * t389)
+    t415 = ca.if_else(t10_not, t414, 0.0)
+    t416 = ca.if_else(t48_not, t242 + t247 - t244, 0.0)
+    t417 = ca.if_else(t48_not, -t245 * t137 - t246 * t128 - t241 * t142 - t243 * t141, 0.0)
     t418 = -t417
     t419 = t69 * t254
     t420 = t264 * t61
     t421 = t419 + t420 - t266
     t422 = ca.if_else(
-        t398,
-        -t421 * t396 - t397 * t255 - t397 * t261 - t397 * t263 - t397 * t265,
+        t398_not,
         ((t421 * t86) / t399) - t400 * t255 - t400 * t261 - t400 * t263 - t400 * t265,
+        -t421 * t396 - t397 * t255 - t397 * t261 - t397 * t263 - t397 * t265,
     )
-    t423 = ca.if_else(t47, t418 * t388 - t416 * t389, t422)
-    t424 = ca.if_else(t10, 0.0, t423)
-    t425 = ca.if_else(t48, 0.0, t284 + t289 - t286)
-    t426 = ca.if_else(t48, 0.0, -t287 * t137 - t288 * t128 - t283 * t142 - t285 * t141)
+    t423 = ca.if_else(t47_not, t422, t418 * t388 - t416 * t389)
+    t424 = ca.if_else(t10_not, t423, 0.0)
+    t425 = ca.if_else(t48_not, t284 + t289 - t286, 0.0)
+    t426 = ca.if_else(t48_not, -t287 * t137 - t288 * t128 - t283 * t142 - t285 * t141, 0.0)
     t427 = -t426
     t428 = t69 * t295
     t429 = t304 * t61
     t430 = t428 + t429 - t306
     t431 = ca.if_else(
-        t398,
-        -t430 * t396 - t303 * t397 - t305 * t397 - t397 * t296 - t397 * t301,
+        t398_not,
         ((t430 * t86) / t399) - t303 * t400 - t305 * t400 - t400 * t296 - t400 * t301,
+        -t430 * t396 - t303 * t397 - t305 * t397 - t397 * t296 - t397 * t301,
     )
-    t432 = ca.if_else(t47, t427 * t388 - t425 * t389, t431)
-    t433 = ca.if_else(t10, 0.0, t432)
+    t432 = ca.if_else(t47_not, t431, t427 * t388 - t425 * t389)
+    t433 = ca.if_else(t10_not, t432, 0.0)
     return (
         pack(kind, (3, 1), [t77, t81, t90]),
         pack(kind, (3, 4), [t187, t228, t270, t310, t335, t352, t369, t386, t406, t415, t424, t433]),
@@ -2581,11 +2632,13 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t2 = q_1 + q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -2599,11 +2652,13 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -2614,48 +2669,51 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t35 - t34
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t35
-    t55 = ca.if_else(t48, 0.0, t30 * t54 - t34 * t53)
+    t55 = ca.if_else(t48_not, t30 * t54 - t34 * t53, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -2670,14 +2728,14 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t34 * t54
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -2686,8 +2744,8 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -2725,11 +2783,13 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t2 = q_1 + q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -2743,11 +2803,13 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -2758,48 +2820,51 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t35 - t34
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t35
-    t55 = ca.if_else(t48, 0.0, t30 * t54 - t34 * t53)
+    t55 = ca.if_else(t48_not, t30 * t54 - t34 * t53, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -2814,14 +2879,14 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t34 * t54
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -2830,8 +2895,8 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -2850,7 +2915,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t105 = t21 / t103
     t106 = 2.0 * t18
     t107 = t14 / t17 / t17
-    t108 = ca.if_else(t13, 0.0, 1.0)
+    t108 = ca.if_else(t13_not, 1.0, 0.0)
     t109 = t108
     t110 = (0.5) / ca.sqrt(t16)
     t111 = 2.0 * t14
@@ -2859,6 +2924,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
@@ -2866,9 +2932,9 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
     t123 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
+        t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
+        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
     )
     t124 = (t52 * t52) + (t55 * t55)
     t125 = t52 / t124
@@ -2876,7 +2942,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t127 = t54
     t128 = t26 / t29 / t29
     t129 = (0.5) / ca.sqrt(t28)
-    t130 = ca.if_else(t23, 0.0, 1.0)
+    t130 = ca.if_else(t23_not, 1.0, 0.0)
     t131 = t130
     t132 = 2.0 * t24 * t131
     t133 = t132 * t129
@@ -2893,8 +2959,8 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t144 = t27 / t29 / t29
     t145 = -t133 * t144
     t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t48, 0.0, t139 + t146 - t135)
-    t148 = ca.if_else(t48, 0.0, t143 * t127 + t134 * t140 - t138 * t141 - t145 * t136)
+    t147 = ca.if_else(t48_not, t139 + t146 - t135, 0.0)
+    t148 = ca.if_else(t48_not, t143 * t127 + t134 * t140 - t138 * t141 - t145 * t136, 0.0)
     t149 = t74 * t74
     t150 = t67
     t151 = t70 - t150
@@ -2902,7 +2968,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t153 = t151 / t152
     t154 = t74 / t152
     t155 = t57 / t60 / t60
-    t156 = ca.if_else(t10, 0.0, 1.0)
+    t156 = ca.if_else(t10_not, 1.0, 0.0)
     t157 = t156
     t158 = (0.5) / ca.sqrt(t59)
     t159 = 2.0 * t57
@@ -2919,6 +2985,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t170 = (t165 / t65) - t169 * t164
     t171 = t170 * t61
     t172 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t172_not = ca.logic_not(t172)
     t173 = (t71 * t71) + t149
     t174 = t71 / t173
     t175 = t58 / t60 / t60
@@ -2933,16 +3000,16 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t184 = t66 * t176 + t170 * t68
     t185 = t182 + t183 + t184
     t186 = ca.if_else(
-        t172,
-        ((t69 * t74 * t176) / t152) + ((t180 * t74 * t68) / t152) - t185 * t153 - t154 * t163 - t154 * t171,
+        t172_not,
         t185 * t174 + t177 * t178 + t178 * t181 - t163 * t178 - t171 * t178,
+        ((t69 * t74 * t176) / t152) + ((t180 * t74 * t68) / t152) - t185 * t153 - t154 * t163 - t154 * t171,
     )
-    t187 = ca.if_else(t47, t148 * t125 - t147 * t126, t186)
-    t188 = ca.if_else(t10, t123, t187)
+    t187 = ca.if_else(t47_not, t186, t148 * t125 - t147 * t126)
+    t188 = ca.if_else(t10_not, t187, t123)
     t189 = 2.0 * t15
-    t190 = ca.if_else(t9, 1.0, -1.0)
+    t190 = ca.if_else(t9_not, -1.0, 1.0)
     t191 = t190
-    t192 = ca.if_else(t13, 0.0, t191)
+    t192 = ca.if_else(t13_not, t191, 0.0)
     t193 = t192 * t189
     t194 = t193 * t110
     t195 = -t194 * t107
@@ -2950,9 +3017,9 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t197 = (t192 / t17) - t194 * t120
     t198 = t195 * t100 + t197 * t106
     t199 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t197 * t21) / t103) - t198 * t104 - t105 * t196,
+        t116_not,
         t197 * t100 * t119 + t198 * t118 - t119 * t196,
+        ((2.0 * t19 * t197 * t21) / t103) - t198 * t104 - t105 * t196,
     )
     t200 = t131
     t201 = 2.0 * t25 * t200
@@ -2964,8 +3031,8 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t207 = -t202 * t142
     t208 = -t202 * t144
     t209 = t207 * t140 - t208 * t141
-    t210 = ca.if_else(t48, 0.0, t206 + t209 - t204)
-    t211 = ca.if_else(t48, 0.0, t207 * t127 + t203 * t140 - t205 * t141 - t208 * t136)
+    t210 = ca.if_else(t48_not, t206 + t209 - t204, 0.0)
+    t211 = ca.if_else(t48_not, t207 * t127 + t203 * t140 - t205 * t141 - t208 * t136, 0.0)
     t212 = 2.0 * t58
     t213 = t157
     t214 = t213 * t212
@@ -2973,7 +3040,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t216 = -t215 * t155
     t217 = t66 * t216
     t218 = 2.0 * t63
-    t219 = ca.if_else(t10, 0.0, -1.0)
+    t219 = ca.if_else(t10_not, -1.0, 0.0)
     t220 = t219
     t221 = t220 * t218
     t222 = t221 * t166
@@ -2988,12 +3055,12 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t231 = t66 * t225 + t223 * t68
     t232 = t229 + t230 + t231
     t233 = ca.if_else(
-        t172,
-        ((t69 * t74 * t225) / t152) + ((t227 * t74 * t68) / t152) - t232 * t153 - t154 * t217 - t154 * t224,
+        t172_not,
         t232 * t174 + t228 * t178 + t178 * t226 - t178 * t217 - t178 * t224,
+        ((t69 * t74 * t225) / t152) + ((t227 * t74 * t68) / t152) - t232 * t153 - t154 * t217 - t154 * t224,
     )
-    t234 = ca.if_else(t47, t211 * t125 - t210 * t126, t233)
-    t235 = ca.if_else(t10, t199, t234)
+    t234 = ca.if_else(t47_not, t233, t211 * t125 - t210 * t126)
+    t235 = ca.if_else(t10_not, t234, t199)
     t236 = t109
     t237 = t236 * t189
     t238 = t237 * t110
@@ -3002,9 +3069,9 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t241 = (t236 / t17) - t238 * t120
     t242 = t239 * t100 + t241 * t106
     t243 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t241 * t21) / t103) - t242 * t104 - t240 * t105,
+        t116_not,
         t241 * t100 * t119 + t242 * t118 - t240 * t119,
+        ((2.0 * t19 * t241 * t21) / t103) - t242 * t104 - t240 * t105,
     )
     t244 = t131
     t245 = 2.0 * t26 * t244
@@ -3016,8 +3083,8 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t251 = -t246 * t142
     t252 = -t246 * t144
     t253 = t251 * t140 - t252 * t141
-    t254 = ca.if_else(t48, 0.0, t250 + t253 - t248)
-    t255 = ca.if_else(t48, 0.0, t251 * t127 + t247 * t140 - t249 * t141 - t252 * t136)
+    t254 = ca.if_else(t48_not, t250 + t253 - t248, 0.0)
+    t255 = ca.if_else(t48_not, t251 * t127 + t247 * t140 - t249 * t141 - t252 * t136, 0.0)
     t256 = t157
     t257 = t256 * t212
     t258 = t257 * t158
@@ -3037,14 +3104,14 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t272 = t66 * t266 + t264 * t68
     t273 = t270 + t271 + t272
     t274 = ca.if_else(
-        t172,
-        ((t69 * t74 * t266) / t152) + ((t268 * t74 * t68) / t152) - t273 * t153 - t260 * t154 - t265 * t154,
+        t172_not,
         t273 * t174 + t267 * t178 + t269 * t178 - t260 * t178 - t265 * t178,
+        ((t69 * t74 * t266) / t152) + ((t268 * t74 * t68) / t152) - t273 * t153 - t260 * t154 - t265 * t154,
     )
-    t275 = ca.if_else(t47, t255 * t125 - t254 * t126, t274)
-    t276 = ca.if_else(t10, t243, t275)
+    t275 = ca.if_else(t47_not, t274, t255 * t125 - t254 * t126)
+    t276 = ca.if_else(t10_not, t275, t243)
     t277 = t191
-    t278 = ca.if_else(t13, 0.0, t277)
+    t278 = ca.if_else(t13_not, t277, 0.0)
     t279 = t278 * t111
     t280 = t279 * t110
     t281 = (t278 / t17) - t280 * t107
@@ -3052,9 +3119,9 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t283 = -t280 * t120
     t284 = t281 * t100 + t283 * t106
     t285 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t283 * t21) / t103) - t284 * t104 - t282 * t105,
+        t116_not,
         t283 * t100 * t119 + t284 * t118 - t282 * t119,
+        ((2.0 * t19 * t283 * t21) / t103) - t284 * t104 - t282 * t105,
     )
     t286 = t131
     t287 = 2.0 * t27 * t286
@@ -3066,8 +3133,8 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t293 = -t288 * t142
     t294 = (t286 / t29) - t288 * t144
     t295 = t293 * t140 - t294 * t141
-    t296 = ca.if_else(t48, 0.0, t292 + t295 - t290)
-    t297 = ca.if_else(t48, 0.0, t293 * t127 + t289 * t140 - t291 * t141 - t294 * t136)
+    t296 = ca.if_else(t48_not, t292 + t295 - t290, 0.0)
+    t297 = ca.if_else(t48_not, t293 * t127 + t289 * t140 - t291 * t141 - t294 * t136, 0.0)
     t298 = t157
     t299 = t298 * t159
     t300 = t299 * t158
@@ -3087,139 +3154,140 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t314 = t66 * t308 + t306 * t68
     t315 = t312 + t313 + t314
     t316 = ca.if_else(
-        t172,
-        ((t69 * t74 * t308) / t152) + ((t310 * t74 * t68) / t152) - t315 * t153 - t302 * t154 - t307 * t154,
+        t172_not,
         t315 * t174 + t309 * t178 + t311 * t178 - t302 * t178 - t307 * t178,
+        ((t69 * t74 * t308) / t152) + ((t310 * t74 * t68) / t152) - t315 * t153 - t302 * t154 - t307 * t154,
     )
-    t317 = ca.if_else(t47, t297 * t125 - t296 * t126, t316)
-    t318 = ca.if_else(t10, t285, t317)
+    t317 = ca.if_else(t47_not, t316, t297 * t125 - t296 * t126)
+    t318 = ca.if_else(t10_not, t317, t285)
     t319 = (t79 * t79) + (t80 * t80)
     t320 = t79 / t319
     t321 = t143 * t141 + t138 * t127 + t134 * t136 + t145 * t140
-    t322 = ca.if_else(t23, 0.0, t321)
+    t322 = ca.if_else(t23_not, t321, 0.0)
     t323 = (0.5) / ca.sqrt(t38)
     t324 = 2.0 * t33
     t325 = 2.0 * t37
     t326 = t143 + t145
-    t327 = ca.if_else(t4, 0.0, t326)
+    t327 = ca.if_else(t4_not, t326, 0.0)
     t328 = t138 + t134
-    t329 = ca.if_else(t4, 0.0, t328)
+    t329 = ca.if_else(t4_not, t328, 0.0)
     t330 = t327 * t324 + t329 * t325
-    t331 = ca.if_else(t4, 0.0, t330 * t323)
+    t331 = ca.if_else(t4_not, t330 * t323, 0.0)
     t332 = (0.5) / ca.sqrt(t44)
     t333 = 2.0 * t41
     t334 = 2.0 * t43
     t335 = t143 - t145
-    t336 = ca.if_else(t9, 0.0, t335)
+    t336 = ca.if_else(t9_not, t335, 0.0)
     t337 = t134 - t138
-    t338 = ca.if_else(t9, 0.0, t337)
+    t338 = ca.if_else(t9_not, t337, 0.0)
     t339 = t336 * t333 + t338 * t334
-    t340 = ca.if_else(t9, 0.0, t339 * t332)
+    t340 = ca.if_else(t9_not, t339 * t332, 0.0)
     t341 = t39 * t340 + t331 * t45
-    t342 = ca.if_else(t23, 0.0, t341)
-    t343 = ca.if_else(t23, 0.0, ((t322 * t80) / t319) - t342 * t320)
+    t342 = ca.if_else(t23_not, t341, 0.0)
+    t343 = ca.if_else(t23_not, ((t322 * t80) / t319) - t342 * t320, 0.0)
     t344 = t207 * t141 + t205 * t127 + t203 * t136 + t208 * t140
-    t345 = ca.if_else(t23, 0.0, t344)
+    t345 = ca.if_else(t23_not, t344, 0.0)
     t346 = t207 + t208
-    t347 = ca.if_else(t4, 0.0, t346)
+    t347 = ca.if_else(t4_not, t346, 0.0)
     t348 = t205 + t203
-    t349 = ca.if_else(t4, 0.0, t348)
+    t349 = ca.if_else(t4_not, t348, 0.0)
     t350 = t347 * t324 + t349 * t325
-    t351 = ca.if_else(t4, 0.0, t350 * t323)
+    t351 = ca.if_else(t4_not, t350 * t323, 0.0)
     t352 = t207 - t208
-    t353 = ca.if_else(t9, 0.0, t352)
+    t353 = ca.if_else(t9_not, t352, 0.0)
     t354 = t203 - t205
-    t355 = ca.if_else(t9, 0.0, t354)
+    t355 = ca.if_else(t9_not, t354, 0.0)
     t356 = t353 * t333 + t355 * t334
-    t357 = ca.if_else(t9, 0.0, t356 * t332)
+    t357 = ca.if_else(t9_not, t356 * t332, 0.0)
     t358 = t39 * t357 + t351 * t45
-    t359 = ca.if_else(t23, 0.0, t358)
-    t360 = ca.if_else(t23, 0.0, ((t345 * t80) / t319) - t359 * t320)
+    t359 = ca.if_else(t23_not, t358, 0.0)
+    t360 = ca.if_else(t23_not, ((t345 * t80) / t319) - t359 * t320, 0.0)
     t361 = t251 * t141 + t249 * t127 + t247 * t136 + t252 * t140
-    t362 = ca.if_else(t23, 0.0, t361)
+    t362 = ca.if_else(t23_not, t361, 0.0)
     t363 = t251 + t252
-    t364 = ca.if_else(t4, 0.0, t363)
+    t364 = ca.if_else(t4_not, t363, 0.0)
     t365 = t249 + t247
-    t366 = ca.if_else(t4, 0.0, t365)
+    t366 = ca.if_else(t4_not, t365, 0.0)
     t367 = t364 * t324 + t366 * t325
-    t368 = ca.if_else(t4, 0.0, t367 * t323)
+    t368 = ca.if_else(t4_not, t367 * t323, 0.0)
     t369 = t251 - t252
-    t370 = ca.if_else(t9, 0.0, t369)
+    t370 = ca.if_else(t9_not, t369, 0.0)
     t371 = t247 - t249
-    t372 = ca.if_else(t9, 0.0, t371)
+    t372 = ca.if_else(t9_not, t371, 0.0)
     t373 = t370 * t333 + t372 * t334
-    t374 = ca.if_else(t9, 0.0, t373 * t332)
+    t374 = ca.if_else(t9_not, t373 * t332, 0.0)
     t375 = t39 * t374 + t368 * t45
-    t376 = ca.if_else(t23, 0.0, t375)
-    t377 = ca.if_else(t23, 0.0, ((t362 * t80) / t319) - t376 * t320)
+    t376 = ca.if_else(t23_not, t375, 0.0)
+    t377 = ca.if_else(t23_not, ((t362 * t80) / t319) - t376 * t320, 0.0)
     t378 = t293 * t141 + t291 * t127 + t289 * t136 + t294 * t140
-    t379 = ca.if_else(t23, 0.0, t378)
+    t379 = ca.if_else(t23_not, t378, 0.0)
     t380 = t293 + t294
-    t381 = ca.if_else(t4, 0.0, t380)
+    t381 = ca.if_else(t4_not, t380, 0.0)
     t382 = t291 + t289
-    t383 = ca.if_else(t4, 0.0, t382)
+    t383 = ca.if_else(t4_not, t382, 0.0)
     t384 = t381 * t324 + t383 * t325
-    t385 = ca.if_else(t4, 0.0, t384 * t323)
+    t385 = ca.if_else(t4_not, t384 * t323, 0.0)
     t386 = t293 - t294
-    t387 = ca.if_else(t9, 0.0, t386)
+    t387 = ca.if_else(t9_not, t386, 0.0)
     t388 = t289 - t291
-    t389 = ca.if_else(t9, 0.0, t388)
+    t389 = ca.if_else(t9_not, t388, 0.0)
     t390 = t387 * t333 + t389 * t334
-    t391 = ca.if_else(t9, 0.0, t390 * t332)
+    t391 = ca.if_else(t9_not, t390 * t332, 0.0)
     t392 = t39 * t391 + t385 * t45
-    t393 = ca.if_else(t23, 0.0, t392)
-    t394 = ca.if_else(t23, 0.0, ((t379 * t80) / t319) - t393 * t320)
+    t393 = ca.if_else(t23_not, t392, 0.0)
+    t394 = ca.if_else(t23_not, ((t379 * t80) / t319) - t393 * t320, 0.0)
     t395 = (t82 * t82) + (t83 * t83)
     t396 = t82 / t395
     t397 = t83 / t395
-    t398 = ca.if_else(t48, 0.0, t135 + t146 - t139)
-    t399 = ca.if_else(t48, 0.0, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127)
+    t398 = ca.if_else(t48_not, t135 + t146 - t139, 0.0)
+    t399 = ca.if_else(t48_not, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127, 0.0)
     t400 = -t70 - t150
     t401 = t86 * t86
     t402 = t401 + (t400 * t400)
     t403 = t400 / t402
     t404 = t86 / t402
     t405 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t405_not = ca.logic_not(t405)
     t406 = (t85 * t85) + t401
     t407 = t86 / t406
     t408 = t184 - t182 - t183
     t409 = ca.if_else(
-        t405,
-        -t408 * t403 - t404 * t163 - t404 * t171 - t404 * t177 - t404 * t181,
+        t405_not,
         ((t408 * t85) / t406) - t407 * t163 - t407 * t171 - t407 * t177 - t407 * t181,
+        -t408 * t403 - t404 * t163 - t404 * t171 - t404 * t177 - t404 * t181,
     )
-    t410 = ca.if_else(t47, t399 * t396 - t398 * t397, t409)
-    t411 = ca.if_else(t10, 0.0, t410)
-    t412 = ca.if_else(t48, 0.0, t204 + t209 - t206)
-    t413 = ca.if_else(t48, 0.0, t207 * t136 + t205 * t140 - t203 * t141 - t208 * t127)
+    t410 = ca.if_else(t47_not, t409, t399 * t396 - t398 * t397)
+    t411 = ca.if_else(t10_not, t410, 0.0)
+    t412 = ca.if_else(t48_not, t204 + t209 - t206, 0.0)
+    t413 = ca.if_else(t48_not, t207 * t136 + t205 * t140 - t203 * t141 - t208 * t127, 0.0)
     t414 = t231 - t229 - t230
     t415 = ca.if_else(
-        t405,
-        -t414 * t403 - t228 * t404 - t404 * t217 - t404 * t224 - t404 * t226,
+        t405_not,
         ((t414 * t85) / t406) - t228 * t407 - t407 * t217 - t407 * t224 - t407 * t226,
+        -t414 * t403 - t228 * t404 - t404 * t217 - t404 * t224 - t404 * t226,
     )
-    t416 = ca.if_else(t47, t413 * t396 - t412 * t397, t415)
-    t417 = ca.if_else(t10, 0.0, t416)
-    t418 = ca.if_else(t48, 0.0, t248 + t253 - t250)
-    t419 = ca.if_else(t48, 0.0, t251 * t136 + t249 * t140 - t247 * t141 - t252 * t127)
+    t416 = ca.if_else(t47_not, t415, t413 * t396 - t412 * t397)
+    t417 = ca.if_else(t10_not, t416, 0.0)
+    t418 = ca.if_else(t48_not, t248 + t253 - t250, 0.0)
+    t419 = ca.if_else(t48_not, t251 * t136 + t249 * t140 - t247 * t141 - t252 * t127, 0.0)
     t420 = t272 - t270 - t271
     t421 = ca.if_else(
-        t405,
-        -t420 * t403 - t260 * t404 - t265 * t404 - t267 * t404 - t269 * t404,
+        t405_not,
         ((t420 * t85) / t406) - t260 * t407 - t265 * t407 - t267 * t407 - t269 * t407,
+        -t420 * t403 - t260 * t404 - t265 * t404 - t267 * t404 - t269 * t404,
     )
-    t422 = ca.if_else(t47, t419 * t396 - t418 * t397, t421)
-    t423 = ca.if_else(t10, 0.0, t422)
-    t424 = ca.if_else(t48, 0.0, t290 + t295 - t292)
-    t425 = ca.if_else(t48, 0.0, t293 * t136 + t291 * t140 - t289 * t141 - t294 * t127)
+    t422 = ca.if_else(t47_not, t421, t419 * t396 - t418 * t397)
+    t423 = ca.if_else(t10_not, t422, 0.0)
+    t424 = ca.if_else(t48_not, t290 + t295 - t292, 0.0)
+    t425 = ca.if_else(t48_not, t293 * t136 + t291 * t140 - t289 * t141 - t294 * t127, 0.0)
     t426 = t314 - t312 - t313
     t427 = ca.if_else(
-        t405,
-        -t426 * t403 - t302 * t404 - t307 * t404 - t309 * t404 - t311 * t404,
+        t405_not,
         ((t426 * t85) / t406) - t302 * t407 - t307 * t407 - t309 * t407 - t311 * t407,
+        -t426 * t403 - t302 * t404 - t307 * t404 - t309 * t404 - t311 * t404,
     )
-    t428 = ca.if_else(t47, t425 * t396 - t424 * t397, t427)
-    t429 = ca.if_else(t10, 0.0, t428)
+    t428 = ca.if_else(t47_not, t427, t425 * t396 - t424 * t397)
+    t429 = ca.if_else(t10_not, t428, 0.0)
     return (
         pack(kind, (3, 1), [t77, t81, t89]),
         pack(kind, (3, 4), [t188, t235, t276, t318, t343, t360, t377, t394, t411, t417, t423, t429]),
@@ -3357,11 +3425,13 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t2 = q_2 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -3375,11 +3445,13 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -3390,48 +3462,51 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t35 - t34
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t35
-    t55 = ca.if_else(t48, 0.0, t30 * t54 - t34 * t53)
+    t55 = ca.if_else(t48_not, t30 * t54 - t34 * t53, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -3446,14 +3521,14 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t34 * t54
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -3462,8 +3537,8 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -3501,11 +3576,13 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t2 = q_2 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -3519,11 +3596,13 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -3534,48 +3613,51 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t35 - t34
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t35
-    t55 = ca.if_else(t48, 0.0, t30 * t54 - t34 * t53)
+    t55 = ca.if_else(t48_not, t30 * t54 - t34 * t53, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -3590,14 +3672,14 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t34 * t54
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -3606,8 +3688,8 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -3626,7 +3708,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t105 = t21 / t103
     t106 = 2.0 * t18
     t107 = t14 / t17 / t17
-    t108 = ca.if_else(t13, 0.0, 1.0)
+    t108 = ca.if_else(t13_not, 1.0, 0.0)
     t109 = t108
     t110 = (0.5) / ca.sqrt(t16)
     t111 = 2.0 * t14
@@ -3635,6 +3717,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
@@ -3642,9 +3725,9 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
     t123 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
+        t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
+        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
     )
     t124 = (t52 * t52) + (t55 * t55)
     t125 = t52 / t124
@@ -3652,7 +3735,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t127 = t54
     t128 = t27 / t29 / t29
     t129 = (0.5) / ca.sqrt(t28)
-    t130 = ca.if_else(t23, 0.0, 1.0)
+    t130 = ca.if_else(t23_not, 1.0, 0.0)
     t131 = t130
     t132 = 2.0 * t24 * t131
     t133 = t132 * t129
@@ -3669,8 +3752,8 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t144 = t25 / t29 / t29
     t145 = -t133 * t144
     t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t48, 0.0, t139 + t146 - t135)
-    t148 = ca.if_else(t48, 0.0, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141)
+    t147 = ca.if_else(t48_not, t139 + t146 - t135, 0.0)
+    t148 = ca.if_else(t48_not, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141, 0.0)
     t149 = t74 * t74
     t150 = t67
     t151 = t70 - t150
@@ -3678,7 +3761,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t153 = t151 / t152
     t154 = t74 / t152
     t155 = t57 / t60 / t60
-    t156 = ca.if_else(t10, 0.0, 1.0)
+    t156 = ca.if_else(t10_not, 1.0, 0.0)
     t157 = t156
     t158 = (0.5) / ca.sqrt(t59)
     t159 = 2.0 * t57
@@ -3695,6 +3778,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t170 = (t165 / t65) - t169 * t164
     t171 = t170 * t61
     t172 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t172_not = ca.logic_not(t172)
     t173 = (t71 * t71) + t149
     t174 = t71 / t173
     t175 = t58 / t60 / t60
@@ -3709,15 +3793,15 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t184 = t66 * t176 + t170 * t68
     t185 = t182 + t183 + t184
     t186 = ca.if_else(
-        t172,
-        ((t69 * t74 * t176) / t152) + ((t180 * t74 * t68) / t152) - t185 * t153 - t154 * t163 - t154 * t171,
+        t172_not,
         t185 * t174 + t177 * t178 + t178 * t181 - t163 * t178 - t171 * t178,
+        ((t69 * t74 * t176) / t152) + ((t180 * t74 * t68) / t152) - t185 * t153 - t154 * t163 - t154 * t171,
     )
-    t187 = ca.if_else(t47, t148 * t125 - t147 * t126, t186)
-    t188 = ca.if_else(t10, t123, t187)
-    t189 = ca.if_else(t9, 1.0, -1.0)
+    t187 = ca.if_else(t47_not, t186, t148 * t125 - t147 * t126)
+    t188 = ca.if_else(t10_not, t187, t123)
+    t189 = ca.if_else(t9_not, -1.0, 1.0)
     t190 = t189
-    t191 = ca.if_else(t13, 0.0, t190)
+    t191 = ca.if_else(t13_not, t190, 0.0)
     t192 = t191 * t111
     t193 = t192 * t110
     t194 = (t191 / t17) - t193 * t107
@@ -3725,9 +3809,9 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t196 = -t193 * t120
     t197 = t194 * t100 + t196 * t106
     t198 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t196 * t21) / t103) - t197 * t104 - t105 * t195,
+        t116_not,
         t196 * t100 * t119 + t197 * t118 - t119 * t195,
+        ((2.0 * t19 * t196 * t21) / t103) - t197 * t104 - t105 * t195,
     )
     t199 = t131
     t200 = 2.0 * t25 * t199
@@ -3739,14 +3823,14 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t206 = -t201 * t142
     t207 = (t199 / t29) - t201 * t144
     t208 = t206 * t140 - t207 * t141
-    t209 = ca.if_else(t48, 0.0, t205 + t208 - t203)
-    t210 = ca.if_else(t48, 0.0, t206 * t127 + t202 * t140 - t207 * t136 - t204 * t141)
+    t209 = ca.if_else(t48_not, t205 + t208 - t203, 0.0)
+    t210 = ca.if_else(t48_not, t206 * t127 + t202 * t140 - t207 * t136 - t204 * t141, 0.0)
     t211 = t157
     t212 = t211 * t159
     t213 = t212 * t158
     t214 = (t211 / t60) - t213 * t155
     t215 = t66 * t214
-    t216 = ca.if_else(t10, 0.0, -1.0)
+    t216 = ca.if_else(t10_not, -1.0, 0.0)
     t217 = t216
     t218 = t217 * t167
     t219 = t218 * t166
@@ -3761,15 +3845,15 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t228 = t66 * t222 + t220 * t68
     t229 = t226 + t227 + t228
     t230 = ca.if_else(
-        t172,
-        ((t69 * t74 * t222) / t152) + ((t224 * t74 * t68) / t152) - t229 * t153 - t154 * t215 - t154 * t221,
+        t172_not,
         t229 * t174 + t225 * t178 + t178 * t223 - t178 * t215 - t178 * t221,
+        ((t69 * t74 * t222) / t152) + ((t224 * t74 * t68) / t152) - t229 * t153 - t154 * t215 - t154 * t221,
     )
-    t231 = ca.if_else(t47, t210 * t125 - t209 * t126, t230)
-    t232 = ca.if_else(t10, t198, t231)
+    t231 = ca.if_else(t47_not, t230, t210 * t125 - t209 * t126)
+    t232 = ca.if_else(t10_not, t231, t198)
     t233 = 2.0 * t15
     t234 = t190
-    t235 = ca.if_else(t13, 0.0, t234)
+    t235 = ca.if_else(t13_not, t234, 0.0)
     t236 = t235 * t233
     t237 = t236 * t110
     t238 = -t237 * t107
@@ -3777,9 +3861,9 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t240 = (t235 / t17) - t237 * t120
     t241 = t238 * t100 + t240 * t106
     t242 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t240 * t21) / t103) - t241 * t104 - t239 * t105,
+        t116_not,
         t240 * t100 * t119 + t241 * t118 - t239 * t119,
+        ((2.0 * t19 * t240 * t21) / t103) - t241 * t104 - t239 * t105,
     )
     t243 = t131
     t244 = 2.0 * t26 * t243
@@ -3791,8 +3875,8 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t250 = -t245 * t142
     t251 = -t245 * t144
     t252 = t250 * t140 - t251 * t141
-    t253 = ca.if_else(t48, 0.0, t249 + t252 - t247)
-    t254 = ca.if_else(t48, 0.0, t250 * t127 + t246 * t140 - t251 * t136 - t248 * t141)
+    t253 = ca.if_else(t48_not, t249 + t252 - t247, 0.0)
+    t254 = ca.if_else(t48_not, t250 * t127 + t246 * t140 - t251 * t136 - t248 * t141, 0.0)
     t255 = 2.0 * t58
     t256 = t157
     t257 = t256 * t255
@@ -3814,12 +3898,12 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t273 = t66 * t267 + t265 * t68
     t274 = t271 + t272 + t273
     t275 = ca.if_else(
-        t172,
-        ((t69 * t74 * t267) / t152) + ((t269 * t74 * t68) / t152) - t274 * t153 - t260 * t154 - t266 * t154,
+        t172_not,
         t274 * t174 + t268 * t178 + t270 * t178 - t260 * t178 - t266 * t178,
+        ((t69 * t74 * t267) / t152) + ((t269 * t74 * t68) / t152) - t274 * t153 - t260 * t154 - t266 * t154,
     )
-    t276 = ca.if_else(t47, t254 * t125 - t253 * t126, t275)
-    t277 = ca.if_else(t10, t242, t276)
+    t276 = ca.if_else(t47_not, t275, t254 * t125 - t253 * t126)
+    t277 = ca.if_else(t10_not, t276, t242)
     t278 = t109
     t279 = t278 * t233
     t280 = t279 * t110
@@ -3828,9 +3912,9 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t283 = (t278 / t17) - t280 * t120
     t284 = t281 * t100 + t283 * t106
     t285 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t283 * t21) / t103) - t284 * t104 - t282 * t105,
+        t116_not,
         t283 * t100 * t119 + t284 * t118 - t282 * t119,
+        ((2.0 * t19 * t283 * t21) / t103) - t284 * t104 - t282 * t105,
     )
     t286 = t131
     t287 = 2.0 * t27 * t286
@@ -3842,8 +3926,8 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t293 = -t288 * t142
     t294 = -t288 * t144
     t295 = t293 * t140 - t294 * t141
-    t296 = ca.if_else(t48, 0.0, t292 + t295 - t290)
-    t297 = ca.if_else(t48, 0.0, t293 * t127 + t289 * t140 - t294 * t136 - t291 * t141)
+    t296 = ca.if_else(t48_not, t292 + t295 - t290, 0.0)
+    t297 = ca.if_else(t48_not, t293 * t127 + t289 * t140 - t294 * t136 - t291 * t141, 0.0)
     t298 = t157
     t299 = t298 * t255
     t300 = t299 * t158
@@ -3863,139 +3947,140 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t314 = t66 * t308 + t306 * t68
     t315 = t312 + t313 + t314
     t316 = ca.if_else(
-        t172,
-        ((t69 * t74 * t308) / t152) + ((t310 * t74 * t68) / t152) - t315 * t153 - t302 * t154 - t307 * t154,
+        t172_not,
         t315 * t174 + t309 * t178 + t311 * t178 - t302 * t178 - t307 * t178,
+        ((t69 * t74 * t308) / t152) + ((t310 * t74 * t68) / t152) - t315 * t153 - t302 * t154 - t307 * t154,
     )
-    t317 = ca.if_else(t47, t297 * t125 - t296 * t126, t316)
-    t318 = ca.if_else(t10, t285, t317)
+    t317 = ca.if_else(t47_not, t316, t297 * t125 - t296 * t126)
+    t318 = ca.if_else(t10_not, t317, t285)
     t319 = (t79 * t79) + (t80 * t80)
     t320 = t79 / t319
     t321 = t143 * t141 + t145 * t140 + t138 * t127 + t134 * t136
-    t322 = ca.if_else(t23, 0.0, t321)
+    t322 = ca.if_else(t23_not, t321, 0.0)
     t323 = (0.5) / ca.sqrt(t38)
     t324 = 2.0 * t33
     t325 = 2.0 * t37
     t326 = t143 + t145
-    t327 = ca.if_else(t4, 0.0, t326)
+    t327 = ca.if_else(t4_not, t326, 0.0)
     t328 = t138 + t134
-    t329 = ca.if_else(t4, 0.0, t328)
+    t329 = ca.if_else(t4_not, t328, 0.0)
     t330 = t327 * t324 + t329 * t325
-    t331 = ca.if_else(t4, 0.0, t330 * t323)
+    t331 = ca.if_else(t4_not, t330 * t323, 0.0)
     t332 = (0.5) / ca.sqrt(t44)
     t333 = 2.0 * t41
     t334 = 2.0 * t43
     t335 = t143 - t145
-    t336 = ca.if_else(t9, 0.0, t335)
+    t336 = ca.if_else(t9_not, t335, 0.0)
     t337 = t134 - t138
-    t338 = ca.if_else(t9, 0.0, t337)
+    t338 = ca.if_else(t9_not, t337, 0.0)
     t339 = t336 * t333 + t338 * t334
-    t340 = ca.if_else(t9, 0.0, t339 * t332)
+    t340 = ca.if_else(t9_not, t339 * t332, 0.0)
     t341 = t39 * t340 + t331 * t45
-    t342 = ca.if_else(t23, 0.0, t341)
-    t343 = ca.if_else(t23, 0.0, ((t322 * t80) / t319) - t342 * t320)
+    t342 = ca.if_else(t23_not, t341, 0.0)
+    t343 = ca.if_else(t23_not, ((t322 * t80) / t319) - t342 * t320, 0.0)
     t344 = t206 * t141 + t207 * t140 + t204 * t127 + t202 * t136
-    t345 = ca.if_else(t23, 0.0, t344)
+    t345 = ca.if_else(t23_not, t344, 0.0)
     t346 = t206 + t207
-    t347 = ca.if_else(t4, 0.0, t346)
+    t347 = ca.if_else(t4_not, t346, 0.0)
     t348 = t204 + t202
-    t349 = ca.if_else(t4, 0.0, t348)
+    t349 = ca.if_else(t4_not, t348, 0.0)
     t350 = t347 * t324 + t349 * t325
-    t351 = ca.if_else(t4, 0.0, t350 * t323)
+    t351 = ca.if_else(t4_not, t350 * t323, 0.0)
     t352 = t206 - t207
-    t353 = ca.if_else(t9, 0.0, t352)
+    t353 = ca.if_else(t9_not, t352, 0.0)
     t354 = t202 - t204
-    t355 = ca.if_else(t9, 0.0, t354)
+    t355 = ca.if_else(t9_not, t354, 0.0)
     t356 = t353 * t333 + t355 * t334
-    t357 = ca.if_else(t9, 0.0, t356 * t332)
+    t357 = ca.if_else(t9_not, t356 * t332, 0.0)
     t358 = t39 * t357 + t351 * t45
-    t359 = ca.if_else(t23, 0.0, t358)
-    t360 = ca.if_else(t23, 0.0, ((t345 * t80) / t319) - t359 * t320)
+    t359 = ca.if_else(t23_not, t358, 0.0)
+    t360 = ca.if_else(t23_not, ((t345 * t80) / t319) - t359 * t320, 0.0)
     t361 = t250 * t141 + t251 * t140 + t248 * t127 + t246 * t136
-    t362 = ca.if_else(t23, 0.0, t361)
+    t362 = ca.if_else(t23_not, t361, 0.0)
     t363 = t250 + t251
-    t364 = ca.if_else(t4, 0.0, t363)
+    t364 = ca.if_else(t4_not, t363, 0.0)
     t365 = t248 + t246
-    t366 = ca.if_else(t4, 0.0, t365)
+    t366 = ca.if_else(t4_not, t365, 0.0)
     t367 = t364 * t324 + t366 * t325
-    t368 = ca.if_else(t4, 0.0, t367 * t323)
+    t368 = ca.if_else(t4_not, t367 * t323, 0.0)
     t369 = t250 - t251
-    t370 = ca.if_else(t9, 0.0, t369)
+    t370 = ca.if_else(t9_not, t369, 0.0)
     t371 = t246 - t248
-    t372 = ca.if_else(t9, 0.0, t371)
+    t372 = ca.if_else(t9_not, t371, 0.0)
     t373 = t370 * t333 + t372 * t334
-    t374 = ca.if_else(t9, 0.0, t373 * t332)
+    t374 = ca.if_else(t9_not, t373 * t332, 0.0)
     t375 = t39 * t374 + t368 * t45
-    t376 = ca.if_else(t23, 0.0, t375)
-    t377 = ca.if_else(t23, 0.0, ((t362 * t80) / t319) - t376 * t320)
+    t376 = ca.if_else(t23_not, t375, 0.0)
+    t377 = ca.if_else(t23_not, ((t362 * t80) / t319) - t376 * t320, 0.0)
     t378 = t293 * t141 + t294 * t140 + t291 * t127 + t289 * t136
-    t379 = ca.if_else(t23, 0.0, t378)
+    t379 = ca.if_else(t23_not, t378, 0.0)
     t380 = t293 + t294
-    t381 = ca.if_else(t4, 0.0, t380)
+    t381 = ca.if_else(t4_not, t380, 0.0)
     t382 = t291 + t289
-    t383 = ca.if_else(t4, 0.0, t382)
+    t383 = ca.if_else(t4_not, t382, 0.0)
     t384 = t381 * t324 + t383 * t325
-    t385 = ca.if_else(t4, 0.0, t384 * t323)
+    t385 = ca.if_else(t4_not, t384 * t323, 0.0)
     t386 = t293 - t294
-    t387 = ca.if_else(t9, 0.0, t386)
+    t387 = ca.if_else(t9_not, t386, 0.0)
     t388 = t289 - t291
-    t389 = ca.if_else(t9, 0.0, t388)
+    t389 = ca.if_else(t9_not, t388, 0.0)
     t390 = t387 * t333 + t389 * t334
-    t391 = ca.if_else(t9, 0.0, t390 * t332)
+    t391 = ca.if_else(t9_not, t390 * t332, 0.0)
     t392 = t39 * t391 + t385 * t45
-    t393 = ca.if_else(t23, 0.0, t392)
-    t394 = ca.if_else(t23, 0.0, ((t379 * t80) / t319) - t393 * t320)
+    t393 = ca.if_else(t23_not, t392, 0.0)
+    t394 = ca.if_else(t23_not, ((t379 * t80) / t319) - t393 * t320, 0.0)
     t395 = (t82 * t82) + (t83 * t83)
     t396 = t82 / t395
     t397 = t83 / t395
-    t398 = ca.if_else(t48, 0.0, t135 + t146 - t139)
-    t399 = ca.if_else(t48, 0.0, t143 * t136 + t138 * t140 - t145 * t127 - t134 * t141)
+    t398 = ca.if_else(t48_not, t135 + t146 - t139, 0.0)
+    t399 = ca.if_else(t48_not, t143 * t136 + t138 * t140 - t145 * t127 - t134 * t141, 0.0)
     t400 = -t70 - t150
     t401 = t86 * t86
     t402 = t401 + (t400 * t400)
     t403 = t400 / t402
     t404 = t86 / t402
     t405 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t405_not = ca.logic_not(t405)
     t406 = (t85 * t85) + t401
     t407 = t86 / t406
     t408 = t184 - t182 - t183
     t409 = ca.if_else(
-        t405,
-        -t408 * t403 - t404 * t163 - t404 * t171 - t404 * t177 - t404 * t181,
+        t405_not,
         ((t408 * t85) / t406) - t407 * t163 - t407 * t171 - t407 * t177 - t407 * t181,
+        -t408 * t403 - t404 * t163 - t404 * t171 - t404 * t177 - t404 * t181,
     )
-    t410 = ca.if_else(t47, t399 * t396 - t398 * t397, t409)
-    t411 = ca.if_else(t10, 0.0, t410)
-    t412 = ca.if_else(t48, 0.0, t203 + t208 - t205)
-    t413 = ca.if_else(t48, 0.0, t206 * t136 + t204 * t140 - t207 * t127 - t202 * t141)
+    t410 = ca.if_else(t47_not, t409, t399 * t396 - t398 * t397)
+    t411 = ca.if_else(t10_not, t410, 0.0)
+    t412 = ca.if_else(t48_not, t203 + t208 - t205, 0.0)
+    t413 = ca.if_else(t48_not, t206 * t136 + t204 * t140 - t207 * t127 - t202 * t141, 0.0)
     t414 = t228 - t226 - t227
     t415 = ca.if_else(
-        t405,
-        -t414 * t403 - t225 * t404 - t404 * t215 - t404 * t221 - t404 * t223,
+        t405_not,
         ((t414 * t85) / t406) - t225 * t407 - t407 * t215 - t407 * t221 - t407 * t223,
+        -t414 * t403 - t225 * t404 - t404 * t215 - t404 * t221 - t404 * t223,
     )
-    t416 = ca.if_else(t47, t413 * t396 - t412 * t397, t415)
-    t417 = ca.if_else(t10, 0.0, t416)
-    t418 = ca.if_else(t48, 0.0, t247 + t252 - t249)
-    t419 = ca.if_else(t48, 0.0, t250 * t136 + t248 * t140 - t251 * t127 - t246 * t141)
+    t416 = ca.if_else(t47_not, t415, t413 * t396 - t412 * t397)
+    t417 = ca.if_else(t10_not, t416, 0.0)
+    t418 = ca.if_else(t48_not, t247 + t252 - t249, 0.0)
+    t419 = ca.if_else(t48_not, t250 * t136 + t248 * t140 - t251 * t127 - t246 * t141, 0.0)
     t420 = t273 - t271 - t272
     t421 = ca.if_else(
-        t405,
-        -t420 * t403 - t260 * t404 - t266 * t404 - t268 * t404 - t270 * t404,
+        t405_not,
         ((t420 * t85) / t406) - t260 * t407 - t266 * t407 - t268 * t407 - t270 * t407,
+        -t420 * t403 - t260 * t404 - t266 * t404 - t268 * t404 - t270 * t404,
     )
-    t422 = ca.if_else(t47, t419 * t396 - t418 * t397, t421)
-    t423 = ca.if_else(t10, 0.0, t422)
-    t424 = ca.if_else(t48, 0.0, t290 + t295 - t292)
-    t425 = ca.if_else(t48, 0.0, t293 * t136 + t291 * t140 - t294 * t127 - t289 * t141)
+    t422 = ca.if_else(t47_not, t421, t419 * t396 - t418 * t397)
+    t423 = ca.if_else(t10_not, t422, 0.0)
+    t424 = ca.if_else(t48_not, t290 + t295 - t292, 0.0)
+    t425 = ca.if_else(t48_not, t293 * t136 + t291 * t140 - t294 * t127 - t289 * t141, 0.0)
     t426 = t314 - t312 - t313
     t427 = ca.if_else(
-        t405,
-        -t426 * t403 - t302 * t404 - t307 * t404 - t309 * t404 - t311 * t404,
+        t405_not,
         ((t426 * t85) / t406) - t302 * t407 - t307 * t407 - t309 * t407 - t311 * t407,
+        -t426 * t403 - t302 * t404 - t307 * t404 - t309 * t404 - t311 * t404,
     )
-    t428 = ca.if_else(t47, t425 * t396 - t424 * t397, t427)
-    t429 = ca.if_else(t10, 0.0, t428)
+    t428 = ca.if_else(t47_not, t427, t425 * t396 - t424 * t397)
+    t429 = ca.if_else(t10_not, t428, 0.0)
     return (
         pack(kind, (3, 1), [t77, t81, t89]),
         pack(kind, (3, 4), [t188, t232, t277, t318, t343, t360, t377, t394, t411, t417, t423, t429]),
@@ -4133,11 +4218,13 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -4151,11 +4238,13 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -4166,48 +4255,51 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
     t36 = t35 - t34
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t35
     t54 = 2.0 * t31
-    t55 = ca.if_else(t48, 0.0, t30 * t53 + t34 * t54)
+    t55 = ca.if_else(t48_not, t30 * t53 + t34 * t54, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -4222,14 +4314,14 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t34 * t53
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, -2.0 * t30 * t34 - t31 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, -2.0 * t30 * t34 - t31 * t53, 0.0)
     t84 = -t83
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
@@ -4239,8 +4331,8 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -4278,11 +4370,13 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -4296,11 +4390,13 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -4311,48 +4407,51 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
     t36 = t35 - t34
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t35
     t54 = 2.0 * t31
-    t55 = ca.if_else(t48, 0.0, t30 * t53 + t34 * t54)
+    t55 = ca.if_else(t48_not, t30 * t53 + t34 * t54, 0.0)
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -4367,14 +4466,14 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t34 * t53
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
-    t83 = ca.if_else(t48, 0.0, -2.0 * t30 * t34 - t31 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
+    t83 = ca.if_else(t48_not, -2.0 * t30 * t34 - t31 * t53, 0.0)
     t84 = -t83
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
@@ -4384,8 +4483,8 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -4404,7 +4503,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t106 = t21 / t104
     t107 = 2.0 * t18
     t108 = t14 / t17 / t17
-    t109 = ca.if_else(t13, 0.0, 1.0)
+    t109 = ca.if_else(t13_not, 1.0, 0.0)
     t110 = t109
     t111 = (0.5) / ca.sqrt(t16)
     t112 = 2.0 * t14
@@ -4413,6 +4512,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t115 = (t110 / t17) - t114 * t108
     t116 = t115 * t107
     t117 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t117_not = ca.logic_not(t117)
     t118 = (t20 * t20) + t102
     t119 = t20 / t118
     t120 = t21 / t118
@@ -4420,9 +4520,9 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t122 = -t114 * t121
     t123 = t115 * t101 + t122 * t107
     t124 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t122 * t21) / t104) - t123 * t105 - t106 * t116,
+        t117_not,
         t122 * t101 * t120 + t123 * t119 - t116 * t120,
+        ((2.0 * t19 * t122 * t21) / t104) - t123 * t105 - t106 * t116,
     )
     t125 = (t52 * t52) + (t55 * t55)
     t126 = t52 / t125
@@ -4430,7 +4530,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t128 = t53
     t129 = t27 / t29 / t29
     t130 = (0.5) / ca.sqrt(t28)
-    t131 = ca.if_else(t23, 0.0, 1.0)
+    t131 = ca.if_else(t23_not, 1.0, 0.0)
     t132 = t131
     t133 = 2.0 * t24 * t132
     t134 = t133 * t130
@@ -4447,8 +4547,8 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t145 = t26 / t29 / t29
     t146 = -t134 * t145
     t147 = t144 * t141 - t146 * t142
-    t148 = ca.if_else(t48, 0.0, t140 + t147 - t136)
-    t149 = ca.if_else(t48, 0.0, t144 * t128 + t139 * t142 + t146 * t137 + t135 * t141)
+    t148 = ca.if_else(t48_not, t140 + t147 - t136, 0.0)
+    t149 = ca.if_else(t48_not, t144 * t128 + t139 * t142 + t146 * t137 + t135 * t141, 0.0)
     t150 = t74 * t74
     t151 = t67
     t152 = t70 - t151
@@ -4456,7 +4556,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t154 = t152 / t153
     t155 = t74 / t153
     t156 = t57 / t60 / t60
-    t157 = ca.if_else(t10, 0.0, 1.0)
+    t157 = ca.if_else(t10_not, 1.0, 0.0)
     t158 = t157
     t159 = (0.5) / ca.sqrt(t59)
     t160 = 2.0 * t57
@@ -4473,6 +4573,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t171 = (t166 / t65) - t170 * t165
     t172 = t171 * t61
     t173 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t173_not = ca.logic_not(t173)
     t174 = (t71 * t71) + t150
     t175 = t71 / t174
     t176 = t58 / t60 / t60
@@ -4485,15 +4586,15 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t183 = t66 * t177 + t171 * t68
     t184 = t69 * t163 + t181 * t61 + t183
     t185 = ca.if_else(
-        t173,
-        ((t69 * t74 * t177) / t153) + ((t181 * t74 * t68) / t153) - t184 * t154 - t155 * t164 - t155 * t172,
+        t173_not,
         t184 * t175 + t178 * t179 + t179 * t182 - t164 * t179 - t172 * t179,
+        ((t69 * t74 * t177) / t153) + ((t181 * t74 * t68) / t153) - t184 * t154 - t155 * t164 - t155 * t172,
     )
-    t186 = ca.if_else(t47, t149 * t126 - t148 * t127, t185)
-    t187 = ca.if_else(t10, t124, t186)
+    t186 = ca.if_else(t47_not, t185, t149 * t126 - t148 * t127)
+    t187 = ca.if_else(t10_not, t186, t124)
     t188 = 2.0 * t15
-    t189 = ca.if_else(t9, -1.0, 1.0)
-    t190 = ca.if_else(t13, 0.0, t189)
+    t189 = ca.if_else(t9_not, 1.0, -1.0)
+    t190 = ca.if_else(t13_not, t189, 0.0)
     t191 = t190 * t188
     t192 = t191 * t111
     t193 = -t192 * t108
@@ -4501,9 +4602,9 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t195 = (t190 / t17) - t192 * t121
     t196 = t193 * t101 + t195 * t107
     t197 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t195 * t21) / t104) - t196 * t105 - t106 * t194,
+        t117_not,
         t195 * t101 * t120 + t196 * t119 - t120 * t194,
+        ((2.0 * t19 * t195 * t21) / t104) - t196 * t105 - t106 * t194,
     )
     t198 = t132
     t199 = 2.0 * t25 * t198
@@ -4515,10 +4616,10 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t205 = -t200 * t143
     t206 = -t200 * t145
     t207 = t205 * t141 - t206 * t142
-    t208 = ca.if_else(t48, 0.0, t204 + t207 - t202)
-    t209 = ca.if_else(t48, 0.0, t205 * t128 + t203 * t142 + t206 * t137 + t201 * t141)
+    t208 = ca.if_else(t48_not, t204 + t207 - t202, 0.0)
+    t209 = ca.if_else(t48_not, t205 * t128 + t203 * t142 + t206 * t137 + t201 * t141, 0.0)
     t210 = 2.0 * t58
-    t211 = ca.if_else(t10, 0.0, -1.0)
+    t211 = ca.if_else(t10_not, -1.0, 0.0)
     t212 = t211
     t213 = t212 * t210
     t214 = t213 * t159
@@ -4537,14 +4638,14 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t227 = t66 * t223 + t221 * t68
     t228 = t69 * t215 + t225 * t61 + t227
     t229 = ca.if_else(
-        t173,
-        ((t69 * t74 * t223) / t153) + ((t225 * t74 * t68) / t153) - t228 * t154 - t155 * t216 - t155 * t222,
+        t173_not,
         t228 * t175 + t179 * t224 + t179 * t226 - t179 * t216 - t179 * t222,
+        ((t69 * t74 * t223) / t153) + ((t225 * t74 * t68) / t153) - t228 * t154 - t155 * t216 - t155 * t222,
     )
-    t230 = ca.if_else(t47, t209 * t126 - t208 * t127, t229)
-    t231 = ca.if_else(t10, t197, t230)
-    t232 = ca.if_else(t9, 1.0, -1.0)
-    t233 = ca.if_else(t13, 0.0, t232)
+    t230 = ca.if_else(t47_not, t229, t209 * t126 - t208 * t127)
+    t231 = ca.if_else(t10_not, t230, t197)
+    t232 = ca.if_else(t9_not, -1.0, 1.0)
+    t233 = ca.if_else(t13_not, t232, 0.0)
     t234 = t233 * t112
     t235 = t234 * t111
     t236 = (t233 / t17) - t235 * t108
@@ -4552,9 +4653,9 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t238 = -t235 * t121
     t239 = t236 * t101 + t238 * t107
     t240 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t238 * t21) / t104) - t239 * t105 - t106 * t237,
+        t117_not,
         t238 * t101 * t120 + t239 * t119 - t120 * t237,
+        ((2.0 * t19 * t238 * t21) / t104) - t239 * t105 - t106 * t237,
     )
     t241 = t132
     t242 = 2.0 * t26 * t241
@@ -4566,8 +4667,8 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t248 = -t243 * t143
     t249 = (t241 / t29) - t243 * t145
     t250 = t248 * t141 - t249 * t142
-    t251 = ca.if_else(t48, 0.0, t247 + t250 - t245)
-    t252 = ca.if_else(t48, 0.0, t248 * t128 + t246 * t142 + t249 * t137 + t244 * t141)
+    t251 = ca.if_else(t48_not, t247 + t250 - t245, 0.0)
+    t252 = ca.if_else(t48_not, t248 * t128 + t246 * t142 + t249 * t137 + t244 * t141, 0.0)
     t253 = t158
     t254 = t253 * t160
     t255 = t254 * t159
@@ -4585,12 +4686,12 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t267 = t66 * t263 + t261 * t68
     t268 = t69 * t256 + t265 * t61 + t267
     t269 = ca.if_else(
-        t173,
-        ((t69 * t74 * t263) / t153) + ((t265 * t74 * t68) / t153) - t268 * t154 - t155 * t257 - t155 * t262,
+        t173_not,
         t268 * t175 + t179 * t264 + t179 * t266 - t179 * t257 - t179 * t262,
+        ((t69 * t74 * t263) / t153) + ((t265 * t74 * t68) / t153) - t268 * t154 - t155 * t257 - t155 * t262,
     )
-    t270 = ca.if_else(t47, t252 * t126 - t251 * t127, t269)
-    t271 = ca.if_else(t10, t240, t270)
+    t270 = ca.if_else(t47_not, t269, t252 * t126 - t251 * t127)
+    t271 = ca.if_else(t10_not, t270, t240)
     t272 = t110
     t273 = t272 * t188
     t274 = t273 * t111
@@ -4599,9 +4700,9 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t277 = (t272 / t17) - t274 * t121
     t278 = t275 * t101 + t277 * t107
     t279 = ca.if_else(
-        t117,
-        ((2.0 * t19 * t277 * t21) / t104) - t278 * t105 - t106 * t276,
+        t117_not,
         t277 * t101 * t120 + t278 * t119 - t120 * t276,
+        ((2.0 * t19 * t277 * t21) / t104) - t278 * t105 - t106 * t276,
     )
     t280 = t132
     t281 = 2.0 * t27 * t280
@@ -4613,8 +4714,8 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t287 = -t282 * t143
     t288 = -t282 * t145
     t289 = t287 * t141 - t288 * t142
-    t290 = ca.if_else(t48, 0.0, t286 + t289 - t284)
-    t291 = ca.if_else(t48, 0.0, t287 * t128 + t285 * t142 + t288 * t137 + t283 * t141)
+    t290 = ca.if_else(t48_not, t286 + t289 - t284, 0.0)
+    t291 = ca.if_else(t48_not, t287 * t128 + t285 * t142 + t288 * t137 + t283 * t141, 0.0)
     t292 = t158
     t293 = t292 * t210
     t294 = t293 * t159
@@ -4632,93 +4733,93 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t306 = t66 * t302 + t300 * t68
     t307 = t69 * t295 + t304 * t61 + t306
     t308 = ca.if_else(
-        t173,
-        ((t69 * t74 * t302) / t153) + ((t304 * t74 * t68) / t153) - t307 * t154 - t155 * t296 - t155 * t301,
+        t173_not,
         t307 * t175 + t303 * t179 + t305 * t179 - t179 * t296 - t179 * t301,
+        ((t69 * t74 * t302) / t153) + ((t304 * t74 * t68) / t153) - t307 * t154 - t155 * t296 - t155 * t301,
     )
-    t309 = ca.if_else(t47, t291 * t126 - t290 * t127, t308)
-    t310 = ca.if_else(t10, t279, t309)
+    t309 = ca.if_else(t47_not, t308, t291 * t126 - t290 * t127)
+    t310 = ca.if_else(t10_not, t309, t279)
     t311 = (t79 * t79) + (t80 * t80)
     t312 = t79 / t311
     t313 = t144 * t142 + t146 * t141 - t139 * t128 - t135 * t137
-    t314 = ca.if_else(t23, 0.0, t313)
+    t314 = ca.if_else(t23_not, t313, 0.0)
     t315 = (0.5) / ca.sqrt(t38)
     t316 = 2.0 * t33
     t317 = 2.0 * t37
     t318 = t144 + t146
-    t319 = ca.if_else(t4, 0.0, t318)
+    t319 = ca.if_else(t4_not, t318, 0.0)
     t320 = t135 - t139
-    t321 = ca.if_else(t4, 0.0, t320)
+    t321 = ca.if_else(t4_not, t320, 0.0)
     t322 = t319 * t316 + t321 * t317
-    t323 = ca.if_else(t4, 0.0, t322 * t315)
+    t323 = ca.if_else(t4_not, t322 * t315, 0.0)
     t324 = (0.5) / ca.sqrt(t44)
     t325 = 2.0 * t41
     t326 = 2.0 * t43
     t327 = t144 - t146
-    t328 = ca.if_else(t9, 0.0, t327)
+    t328 = ca.if_else(t9_not, t327, 0.0)
     t329 = t139 + t135
-    t330 = ca.if_else(t9, 0.0, t329)
+    t330 = ca.if_else(t9_not, t329, 0.0)
     t331 = t328 * t325 + t330 * t326
-    t332 = ca.if_else(t9, 0.0, t331 * t324)
+    t332 = ca.if_else(t9_not, t331 * t324, 0.0)
     t333 = t39 * t332 + t323 * t45
-    t334 = ca.if_else(t23, 0.0, t333)
-    t335 = ca.if_else(t23, 0.0, ((t314 * t80) / t311) - t334 * t312)
+    t334 = ca.if_else(t23_not, t333, 0.0)
+    t335 = ca.if_else(t23_not, ((t314 * t80) / t311) - t334 * t312, 0.0)
     t336 = t205 * t142 + t206 * t141 - t203 * t128 - t201 * t137
-    t337 = ca.if_else(t23, 0.0, t336)
+    t337 = ca.if_else(t23_not, t336, 0.0)
     t338 = t205 + t206
-    t339 = ca.if_else(t4, 0.0, t338)
+    t339 = ca.if_else(t4_not, t338, 0.0)
     t340 = t201 - t203
-    t341 = ca.if_else(t4, 0.0, t340)
+    t341 = ca.if_else(t4_not, t340, 0.0)
     t342 = t339 * t316 + t341 * t317
-    t343 = ca.if_else(t4, 0.0, t342 * t315)
+    t343 = ca.if_else(t4_not, t342 * t315, 0.0)
     t344 = t205 - t206
-    t345 = ca.if_else(t9, 0.0, t344)
+    t345 = ca.if_else(t9_not, t344, 0.0)
     t346 = t203 + t201
-    t347 = ca.if_else(t9, 0.0, t346)
+    t347 = ca.if_else(t9_not, t346, 0.0)
     t348 = t345 * t325 + t347 * t326
-    t349 = ca.if_else(t9, 0.0, t348 * t324)
+    t349 = ca.if_else(t9_not, t348 * t324, 0.0)
     t350 = t39 * t349 + t343 * t45
-    t351 = ca.if_else(t23, 0.0, t350)
-    t352 = ca.if_else(t23, 0.0, ((t337 * t80) / t311) - t351 * t312)
+    t351 = ca.if_else(t23_not, t350, 0.0)
+    t352 = ca.if_else(t23_not, ((t337 * t80) / t311) - t351 * t312, 0.0)
     t353 = t248 * t142 + t249 * t141 - t246 * t128 - t244 * t137
-    t354 = ca.if_else(t23, 0.0, t353)
+    t354 = ca.if_else(t23_not, t353, 0.0)
     t355 = t248 + t249
-    t356 = ca.if_else(t4, 0.0, t355)
+    t356 = ca.if_else(t4_not, t355, 0.0)
     t357 = t244 - t246
-    t358 = ca.if_else(t4, 0.0, t357)
+    t358 = ca.if_else(t4_not, t357, 0.0)
     t359 = t356 * t316 + t358 * t317
-    t360 = ca.if_else(t4, 0.0, t359 * t315)
+    t360 = ca.if_else(t4_not, t359 * t315, 0.0)
     t361 = t248 - t249
-    t362 = ca.if_else(t9, 0.0, t361)
+    t362 = ca.if_else(t9_not, t361, 0.0)
     t363 = t246 + t244
-    t364 = ca.if_else(t9, 0.0, t363)
+    t364 = ca.if_else(t9_not, t363, 0.0)
     t365 = t362 * t325 + t364 * t326
-    t366 = ca.if_else(t9, 0.0, t365 * t324)
+    t366 = ca.if_else(t9_not, t365 * t324, 0.0)
     t367 = t39 * t366 + t360 * t45
-    t368 = ca.if_else(t23, 0.0, t367)
-    t369 = ca.if_else(t23, 0.0, ((t354 * t80) / t311) - t368 * t312)
+    t368 = ca.if_else(t23_not, t367, 0.0)
+    t369 = ca.if_else(t23_not, ((t354 * t80) / t311) - t368 * t312, 0.0)
     t370 = t287 * t142 + t288 * t141 - t285 * t128 - t283 * t137
-    t371 = ca.if_else(t23, 0.0, t370)
+    t371 = ca.if_else(t23_not, t370, 0.0)
     t372 = t287 + t288
-    t373 = ca.if_else(t4, 0.0, t372)
+    t373 = ca.if_else(t4_not, t372, 0.0)
     t374 = t283 - t285
-    t375 = ca.if_else(t4, 0.0, t374)
+    t375 = ca.if_else(t4_not, t374, 0.0)
     t376 = t373 * t316 + t375 * t317
-    t377 = ca.if_else(t4, 0.0, t376 * t315)
+    t377 = ca.if_else(t4_not, t376 * t315, 0.0)
     t378 = t287 - t288
-    t379 = ca.if_else(t9, 0.0, t378)
+    t379 = ca.if_else(t9_not, t378, 0.0)
     t380 = t285 + t283
-    t381 = ca.if_else(t9, 0.0, t380)
+    t381 = ca.if_else(t9_not, t380, 0.0)
     t382 = t379 * t325 + t381 * t326
-    t383 = ca.if_else(t9, 0.0, t382 * t324)
+    t383 = ca.if_else(t9_not, t382 * t324, 0.0)
     t384 = t39 * t383 + t377 * t45
-    t385 = ca.if_else(t23, 0.0, t384)
-    t386 = ca.if_else(t23, 0.0, ((t371 * t80) / t311) - t385 * t312)
+    t385 = ca.if_else(t23_not, t384, 0.0)
+    t386 = ca.if_else(t23_not, ((t371 * t80) / t311) - t385 * t312, 0.0)
     t387 = (t82 * t82) + (t84 * t84)
     t388 = t82 / t387
     t389 = t84 / t387
-    t390 = ca.if_else(t48, 0.0, t136 + t147 - t140)
-    t391 = ca.if_else(t48, 0.0, -t144 * t137 - t139 * t141 - t146 * t128 - t135 * t142)
+    t390 = ca.if_else(t48_not, t136 + t147 - t140, 0.0)
+    t391 = ca.if_else(t48_not, -t144 * t137 - t139 * t141 - t146 * t128 - t135 * t142, 0.0)
     t392 = -t391
     t393 = -t70 - t151
     t394 = t87 * t87
@@ -4726,57 +4827,58 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t396 = t393 / t395
     t397 = t87 / t395
     t398 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
+    t398_not = ca.logic_not(t398)
     t399 = (t86 * t86) + t394
     t400 = t87 / t399
     t401 = t69 * t163
     t402 = t181 * t61
     t403 = t401 + t402 - t183
     t404 = ca.if_else(
-        t398,
-        -t403 * t396 - t397 * t164 - t397 * t172 - t397 * t178 - t397 * t182,
+        t398_not,
         ((t403 * t86) / t399) - t400 * t164 - t400 * t172 - t400 * t178 - t400 * t182,
+        -t403 * t396 - t397 * t164 - t397 * t172 - t397 * t178 - t397 * t182,
     )
-    t405 = ca.if_else(t47, t392 * t388 - t390 * t389, t404)
-    t406 = ca.if_else(t10, 0.0, t405)
-    t407 = ca.if_else(t48, 0.0, t202 + t207 - t204)
-    t408 = ca.if_else(t48, 0.0, -t205 * t137 - t203 * t141 - t206 * t128 - t201 * t142)
+    t405 = ca.if_else(t47_not, t404, t392 * t388 - t390 * t389)
+    t406 = ca.if_else(t10_not, t405, 0.0)
+    t407 = ca.if_else(t48_not, t202 + t207 - t204, 0.0)
+    t408 = ca.if_else(t48_not, -t205 * t137 - t203 * t141 - t206 * t128 - t201 * t142, 0.0)
     t409 = -t408
     t410 = t69 * t215
     t411 = t225 * t61
     t412 = t410 + t411 - t227
     t413 = ca.if_else(
-        t398,
-        -t412 * t396 - t397 * t216 - t397 * t222 - t397 * t224 - t397 * t226,
+        t398_not,
         ((t412 * t86) / t399) - t400 * t216 - t400 * t222 - t400 * t224 - t400 * t226,
+        -t412 * t396 - t397 * t216 - t397 * t222 - t397 * t224 - t397 * t226,
     )
-    t414 = ca.if_else(t47, t409 * t388 - t407 * t389, t413)
-    t415 = ca.if_else(t10, 0.0, t414)
-    t416 = ca.if_else(t48, 0.0, t245 + t250 - t247)
-    t417 = ca.if_else(t48, 0.0, -t248 * t137 - t246 * t141 - t249 * t128 - t244 * t142)
+    t414 = ca.if_else(t47_not, t413, t409 * t388 - t407 * t389)
+    t415 = ca.if_else(t10_not, t414, 0.0)
+    t416 = ca.if_else(t48_not, t245 + t250 - t247, 0.0)
+    t417 = ca.if_else(t48_not, -t248 * t137 - t246 * t141 - t249 * t128 - t244 * t142, 0.0)
     t418 = -t417
     t419 = t69 * t256
     t420 = t265 * t61
     t421 = t419 + t420 - t267
     t422 = ca.if_else(
-        t398,
-        -t421 * t396 - t397 * t257 - t397 * t262 - t397 * t264 - t397 * t266,
+        t398_not,
         ((t421 * t86) / t399) - t400 * t257 - t400 * t262 - t400 * t264 - t400 * t266,
+        -t421 * t396 - t397 * t257 - t397 * t262 - t397 * t264 - t397 * t266,
     )
-    t423 = ca.if_else(t47, t418 * t388 - t416 * t389, t422)
-    t424 = ca.if_else(t10, 0.0, t423)
-    t425 = ca.if_else(t48, 0.0, t284 + t289 - t286)
-    t426 = ca.if_else(t48, 0.0, -t287 * t137 - t285 * t141 - t288 * t128 - t283 * t142)
+    t423 = ca.if_else(t47_not, t422, t418 * t388 - t416 * t389)
+    t424 = ca.if_else(t10_not, t423, 0.0)
+    t425 = ca.if_else(t48_not, t284 + t289 - t286, 0.0)
+    t426 = ca.if_else(t48_not, -t287 * t137 - t285 * t141 - t288 * t128 - t283 * t142, 0.0)
     t427 = -t426
     t428 = t69 * t295
     t429 = t304 * t61
     t430 = t428 + t429 - t306
     t431 = ca.if_else(
-        t398,
-        -t430 * t396 - t303 * t397 - t305 * t397 - t397 * t296 - t397 * t301,
+        t398_not,
         ((t430 * t86) / t399) - t303 * t400 - t305 * t400 - t400 * t296 - t400 * t301,
+        -t430 * t396 - t303 * t397 - t305 * t397 - t397 * t296 - t397 * t301,
     )
-    t432 = ca.if_else(t47, t427 * t388 - t425 * t389, t431)
-    t433 = ca.if_else(t10, 0.0, t432)
+    t432 = ca.if_else(t47_not, t431, t427 * t388 - t425 * t389)
+    t433 = ca.if_else(t10_not, t432, 0.0)
     return (
         pack(kind, (3, 1), [t77, t81, t90]),
         pack(kind, (3, 4), [t187, t231, t271, t310, t335, t352, t369, t386, t406, t415, t424, t433]),
@@ -4912,9 +5014,11 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -4928,11 +5032,13 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_2)
-    t8 = ca.if_else(t5, q_1, q_3)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_2, q_0)
+    t8 = ca.if_else(t5_not, q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -4942,13 +5048,13 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_1)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_2)
-    t25 = ca.if_else(t6, 0.0, q_3)
+    t24 = ca.if_else(t6_not, q_2, 1.0)
+    t25 = ca.if_else(t6_not, q_3, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -4963,43 +5069,45 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_2)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_2, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -5035,9 +5143,11 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -5051,11 +5161,13 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_2)
-    t8 = ca.if_else(t5, q_1, q_3)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_2, q_0)
+    t8 = ca.if_else(t5_not, q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -5065,13 +5177,13 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_1)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_2)
-    t25 = ca.if_else(t6, 0.0, q_3)
+    t24 = ca.if_else(t6_not, q_2, 1.0)
+    t25 = ca.if_else(t6_not, q_3, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -5086,43 +5198,45 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_2)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_2, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -5141,9 +5255,9 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -5151,6 +5265,7 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -5158,7 +5273,9 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t36 * t36
     t109 = t29
@@ -5167,7 +5284,7 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t112 = t110 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -5175,6 +5292,7 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -5185,12 +5303,12 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t130 = t31 * t120
     t131 = t129 + t130
     t132 = ca.if_else(
-        t122, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121, t131 * t124 + t127 * t128 - t121 * t128
+        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
-    t133 = ca.if_else(t6, t107, t132)
+    t133 = ca.if_else(t6_not, t132, t107)
     t134 = 2.0 * t11
     t135 = t92
-    t136 = ca.if_else(t9, 0.0, t135)
+    t136 = ca.if_else(t9_not, t135, 0.0)
     t137 = t136 * t134
     t138 = t137 * t94
     t139 = -t138 * t90
@@ -5198,7 +5316,9 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t141 = (t136 / t13) - t138 * t104
     t142 = t139 * t83 + t141 * t89
     t143 = ca.if_else(
-        t100, ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140, t141 * t83 * t103 + t142 * t102 - t103 * t140
+        t100_not,
+        t141 * t83 * t103 + t142 * t102 - t103 * t140,
+        ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140,
     )
     t144 = t116
     t145 = 2.0 * t20 * t144
@@ -5211,12 +5331,12 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t152 = t31 * t147
     t153 = t151 + t152
     t154 = ca.if_else(
-        t122, ((t31 * t36 * t149) / t111) - t153 * t112 - t113 * t148, t153 * t124 + t128 * t150 - t128 * t148
+        t122_not, t153 * t124 + t128 * t150 - t128 * t148, ((t31 * t36 * t149) / t111) - t153 * t112 - t113 * t148
     )
-    t155 = ca.if_else(t6, t143, t154)
-    t156 = ca.if_else(t5, 0.0, 1.0)
+    t155 = ca.if_else(t6_not, t154, t143)
+    t156 = ca.if_else(t5_not, 1.0, 0.0)
     t157 = t156
-    t158 = ca.if_else(t9, 0.0, t157)
+    t158 = ca.if_else(t9_not, t157, 0.0)
     t159 = t158 * t95
     t160 = t159 * t94
     t161 = (t158 / t13) - t160 * t90
@@ -5224,7 +5344,9 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t163 = -t160 * t104
     t164 = t161 * t83 + t163 * t89
     t165 = ca.if_else(
-        t100, ((2.0 * t15 * t163 * t17) / t86) - t164 * t87 - t88 * t162, t163 * t83 * t103 + t164 * t102 - t103 * t162
+        t100_not,
+        t163 * t83 * t103 + t164 * t102 - t103 * t162,
+        ((2.0 * t15 * t163 * t17) / t86) - t164 * t87 - t88 * t162,
     )
     t166 = t24 / t27 / t27
     t167 = t116
@@ -5240,11 +5362,11 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t177 = t174 * t23
     t178 = t176 + t177
     t179 = ca.if_else(
-        t122, ((t174 * t36 * t30) / t111) - t178 * t112 - t113 * t172, t178 * t124 + t128 * t175 - t128 * t172
+        t122_not, t178 * t124 + t128 * t175 - t128 * t172, ((t174 * t36 * t30) / t111) - t178 * t112 - t113 * t172
     )
-    t180 = ca.if_else(t6, t165, t179)
+    t180 = ca.if_else(t6_not, t179, t165)
     t181 = t157
-    t182 = ca.if_else(t9, 0.0, t181)
+    t182 = ca.if_else(t9_not, t181, 0.0)
     t183 = t182 * t134
     t184 = t183 * t94
     t185 = -t184 * t90
@@ -5252,7 +5374,9 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t187 = (t182 / t13) - t184 * t104
     t188 = t185 * t83 + t187 * t89
     t189 = ca.if_else(
-        t100, ((2.0 * t15 * t187 * t17) / t86) - t188 * t87 - t88 * t186, t187 * t83 * t103 + t188 * t102 - t103 * t186
+        t100_not,
+        t187 * t83 * t103 + t188 * t102 - t103 * t186,
+        ((2.0 * t15 * t187 * t17) / t86) - t188 * t87 - t88 * t186,
     )
     t190 = t116
     t191 = 2.0 * t25 * t190
@@ -5265,9 +5389,9 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t198 = t195 * t23
     t199 = t197 + t198
     t200 = ca.if_else(
-        t122, ((t195 * t36 * t30) / t111) - t199 * t112 - t113 * t194, t199 * t124 + t128 * t196 - t128 * t194
+        t122_not, t199 * t124 + t128 * t196 - t128 * t194, ((t195 * t36 * t30) / t111) - t199 * t112 - t113 * t194
     )
-    t201 = ca.if_else(t6, t189, t200)
+    t201 = ca.if_else(t6_not, t200, t189)
     t202 = ((t52 * t52) / t63 / t63) + 1.0
     t203 = t52 / t202 / t63 / t63
     t204 = (0.5) / ca.sqrt(t50)
@@ -5275,129 +5399,139 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t206 = 2.0 * t49
     t207 = t40 / t45 / t45
     t208 = (0.5) / ca.sqrt(t44)
-    t209 = ca.if_else(t39, 0.0, 1.0)
+    t209 = ca.if_else(t39_not, 1.0, 0.0)
     t210 = t209
     t211 = 2.0 * t41 * t210
     t212 = t211 * t208
     t213 = -t212 * t207
-    t214 = ca.if_else(t5, 0.0, t213)
+    t214 = ca.if_else(t5_not, t213, 0.0)
     t215 = t43 / t45 / t45
     t216 = -t212 * t215
-    t217 = ca.if_else(t5, 0.0, t216)
+    t217 = ca.if_else(t5_not, t216, 0.0)
     t218 = t214 * t205 + t217 * t206
-    t219 = ca.if_else(t5, 0.0, t218 * t204)
-    t220 = ca.if_else(t39, 0.0, t219)
+    t219 = ca.if_else(t5_not, t218 * t204, 0.0)
+    t220 = ca.if_else(t39_not, t219, 0.0)
     t221 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t221_not = ca.logic_not(t221)
     t222 = (0.5) / ca.sqrt(t57)
     t223 = 2.0 * t54
     t224 = 2.0 * t56
     t225 = t41 / t45 / t45
     t226 = (t210 / t45) - t212 * t225
-    t227 = ca.if_else(t2, 0.0, t226)
+    t227 = ca.if_else(t2_not, t226, 0.0)
     t228 = t42 / t45 / t45
     t229 = -t212 * t228
-    t230 = ca.if_else(t2, 0.0, t229)
+    t230 = ca.if_else(t2_not, t229, 0.0)
     t231 = t227 * t223 + t230 * t224
-    t232 = ca.if_else(t2, 0.0, t231 * t222)
-    t233 = ca.if_else(t39, 0.0, t232)
-    t234 = ca.if_else(t221, 0.0, t233)
+    t232 = ca.if_else(t2_not, t231 * t222, 0.0)
+    t233 = ca.if_else(t39_not, t232, 0.0)
+    t234 = ca.if_else(t221_not, t233, 0.0)
     t235 = (t220 / t202 / t63) - t234 * t203
     t236 = ((t59 * t59) / t61 / t61) + 1.0
     t237 = 1.0 / t236 / t61
     t238 = t59 / t236 / t61 / t61
-    t239 = ca.if_else(t60, 0.0, t220)
+    t239 = ca.if_else(t60_not, t220, 0.0)
     t240 = t239 * t238 - t233 * t237
-    t241 = ca.if_else(t60, 2.0 * t235, 2.0 * t240)
-    t242 = ca.if_else(t39, 0.0, t241)
+    t241 = ca.if_else(t60_not, 2.0 * t240, 2.0 * t235)
+    t242 = ca.if_else(t39_not, t241, 0.0)
     t243 = t210
     t244 = 2.0 * t42 * t243
     t245 = t244 * t208
     t246 = -t245 * t207
-    t247 = ca.if_else(t5, 0.0, t246)
+    t247 = ca.if_else(t5_not, t246, 0.0)
     t248 = -t245 * t215
-    t249 = ca.if_else(t5, 0.0, t248)
+    t249 = ca.if_else(t5_not, t248, 0.0)
     t250 = t247 * t205 + t249 * t206
-    t251 = ca.if_else(t5, 0.0, t250 * t204)
-    t252 = ca.if_else(t39, 0.0, t251)
+    t251 = ca.if_else(t5_not, t250 * t204, 0.0)
+    t252 = ca.if_else(t39_not, t251, 0.0)
     t253 = -t245 * t225
-    t254 = ca.if_else(t2, 0.0, t253)
+    t254 = ca.if_else(t2_not, t253, 0.0)
     t255 = (t243 / t45) - t245 * t228
-    t256 = ca.if_else(t2, 0.0, t255)
+    t256 = ca.if_else(t2_not, t255, 0.0)
     t257 = t254 * t223 + t256 * t224
-    t258 = ca.if_else(t2, 0.0, t257 * t222)
-    t259 = ca.if_else(t39, 0.0, t258)
-    t260 = ca.if_else(t221, 0.0, t259)
+    t258 = ca.if_else(t2_not, t257 * t222, 0.0)
+    t259 = ca.if_else(t39_not, t258, 0.0)
+    t260 = ca.if_else(t221_not, t259, 0.0)
     t261 = (t252 / t202 / t63) - t260 * t203
-    t262 = ca.if_else(t60, 0.0, t252)
+    t262 = ca.if_else(t60_not, t252, 0.0)
     t263 = t262 * t238 - t259 * t237
-    t264 = ca.if_else(t60, 2.0 * t261, 2.0 * t263)
-    t265 = ca.if_else(t39, 0.0, t264)
+    t264 = ca.if_else(t60_not, 2.0 * t263, 2.0 * t261)
+    t265 = ca.if_else(t39_not, t264, 0.0)
     t266 = t210
     t267 = 2.0 * t40 * t266
     t268 = t267 * t208
     t269 = (t266 / t45) - t268 * t207
-    t270 = ca.if_else(t5, 0.0, t269)
+    t270 = ca.if_else(t5_not, t269, 0.0)
     t271 = -t268 * t215
-    t272 = ca.if_else(t5, 0.0, t271)
+    t272 = ca.if_else(t5_not, t271, 0.0)
     t273 = t270 * t205 + t272 * t206
-    t274 = ca.if_else(t5, 0.0, t273 * t204)
-    t275 = ca.if_else(t39, 0.0, t274)
+    t274 = ca.if_else(t5_not, t273 * t204, 0.0)
+    t275 = ca.if_else(t39_not, t274, 0.0)
     t276 = -t268 * t225
-    t277 = ca.if_else(t2, 0.0, t276)
+    t277 = ca.if_else(t2_not, t276, 0.0)
     t278 = -t268 * t228
-    t279 = ca.if_else(t2, 0.0, t278)
+    t279 = ca.if_else(t2_not, t278, 0.0)
     t280 = t277 * t223 + t279 * t224
-    t281 = ca.if_else(t2, 0.0, t280 * t222)
-    t282 = ca.if_else(t39, 0.0, t281)
-    t283 = ca.if_else(t221, 0.0, t282)
+    t281 = ca.if_else(t2_not, t280 * t222, 0.0)
+    t282 = ca.if_else(t39_not, t281, 0.0)
+    t283 = ca.if_else(t221_not, t282, 0.0)
     t284 = (t275 / t202 / t63) - t283 * t203
-    t285 = ca.if_else(t60, 0.0, t275)
+    t285 = ca.if_else(t60_not, t275, 0.0)
     t286 = t285 * t238 - t282 * t237
-    t287 = ca.if_else(t60, 2.0 * t284, 2.0 * t286)
-    t288 = ca.if_else(t39, 0.0, t287)
+    t287 = ca.if_else(t60_not, 2.0 * t286, 2.0 * t284)
+    t288 = ca.if_else(t39_not, t287, 0.0)
     t289 = t210
     t290 = 2.0 * t43 * t289
     t291 = t290 * t208
     t292 = -t291 * t207
-    t293 = ca.if_else(t5, 0.0, t292)
+    t293 = ca.if_else(t5_not, t292, 0.0)
     t294 = (t289 / t45) - t291 * t215
-    t295 = ca.if_else(t5, 0.0, t294)
+    t295 = ca.if_else(t5_not, t294, 0.0)
     t296 = t293 * t205 + t295 * t206
-    t297 = ca.if_else(t5, 0.0, t296 * t204)
-    t298 = ca.if_else(t39, 0.0, t297)
+    t297 = ca.if_else(t5_not, t296 * t204, 0.0)
+    t298 = ca.if_else(t39_not, t297, 0.0)
     t299 = -t291 * t225
-    t300 = ca.if_else(t2, 0.0, t299)
+    t300 = ca.if_else(t2_not, t299, 0.0)
     t301 = -t291 * t228
-    t302 = ca.if_else(t2, 0.0, t301)
+    t302 = ca.if_else(t2_not, t301, 0.0)
     t303 = t300 * t223 + t302 * t224
-    t304 = ca.if_else(t2, 0.0, t303 * t222)
-    t305 = ca.if_else(t39, 0.0, t304)
-    t306 = ca.if_else(t221, 0.0, t305)
+    t304 = ca.if_else(t2_not, t303 * t222, 0.0)
+    t305 = ca.if_else(t39_not, t304, 0.0)
+    t306 = ca.if_else(t221_not, t305, 0.0)
     t307 = (t298 / t202 / t63) - t306 * t203
-    t308 = ca.if_else(t60, 0.0, t298)
+    t308 = ca.if_else(t60_not, t298, 0.0)
     t309 = t308 * t238 - t305 * t237
-    t310 = ca.if_else(t60, 2.0 * t307, 2.0 * t309)
-    t311 = ca.if_else(t39, 0.0, t310)
+    t310 = ca.if_else(t60_not, 2.0 * t309, 2.0 * t307)
+    t311 = ca.if_else(t39_not, t310, 0.0)
     t312 = -t32 - t109
     t313 = t70 * t70
     t314 = t313 + (t312 * t312)
     t315 = t312 / t314
     t316 = t70 / t314
     t317 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t317_not = ca.logic_not(t317)
     t318 = (t69 * t69) + t313
     t319 = t70 / t318
     t320 = t129 - t130
-    t321 = ca.if_else(t317, -t320 * t315 - t121 * t316 - t127 * t316, ((t320 * t69) / t318) - t121 * t319 - t127 * t319)
-    t322 = ca.if_else(t6, 0.0, t321)
+    t321 = ca.if_else(
+        t317_not, ((t320 * t69) / t318) - t121 * t319 - t127 * t319, -t320 * t315 - t121 * t316 - t127 * t316
+    )
+    t322 = ca.if_else(t6_not, t321, 0.0)
     t323 = t151 - t152
-    t324 = ca.if_else(t317, -t323 * t315 - t148 * t316 - t150 * t316, ((t323 * t69) / t318) - t148 * t319 - t150 * t319)
-    t325 = ca.if_else(t6, 0.0, t324)
+    t324 = ca.if_else(
+        t317_not, ((t323 * t69) / t318) - t148 * t319 - t150 * t319, -t323 * t315 - t148 * t316 - t150 * t316
+    )
+    t325 = ca.if_else(t6_not, t324, 0.0)
     t326 = t176 - t177
-    t327 = ca.if_else(t317, -t326 * t315 - t172 * t316 - t175 * t316, ((t326 * t69) / t318) - t172 * t319 - t175 * t319)
-    t328 = ca.if_else(t6, 0.0, t327)
+    t327 = ca.if_else(
+        t317_not, ((t326 * t69) / t318) - t172 * t319 - t175 * t319, -t326 * t315 - t172 * t316 - t175 * t316
+    )
+    t328 = ca.if_else(t6_not, t327, 0.0)
     t329 = t197 - t198
-    t330 = ca.if_else(t317, -t329 * t315 - t194 * t316 - t196 * t316, ((t329 * t69) / t318) - t194 * t319 - t196 * t319)
-    t331 = ca.if_else(t6, 0.0, t330)
+    t330 = ca.if_else(
+        t317_not, ((t329 * t69) / t318) - t194 * t319 - t196 * t319, -t329 * t315 - t194 * t316 - t196 * t316
+    )
+    t331 = ca.if_else(t6_not, t330, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t133, t155, t180, t201, t242, t265, t288, t311, t322, t325, t328, t331]),
@@ -5533,9 +5667,11 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -5549,11 +5685,13 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_3)
-    t8 = ca.if_else(t5, q_1, -q_2)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_3, q_0)
+    t8 = ca.if_else(t5_not, -q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -5563,13 +5701,13 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_1)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_3)
-    t25 = ca.if_else(t6, 0.0, -q_2)
+    t24 = ca.if_else(t6_not, q_3, 1.0)
+    t25 = ca.if_else(t6_not, -q_2, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -5584,43 +5722,45 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_3)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_2)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_3, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_2, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -5656,9 +5796,11 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -5672,11 +5814,13 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_3)
-    t8 = ca.if_else(t5, q_1, -q_2)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_3, q_0)
+    t8 = ca.if_else(t5_not, -q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -5686,13 +5830,13 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_1)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_3)
-    t25 = ca.if_else(t6, 0.0, -q_2)
+    t24 = ca.if_else(t6_not, q_3, 1.0)
+    t25 = ca.if_else(t6_not, -q_2, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -5707,43 +5851,45 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_3)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_2)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_3, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_2, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -5762,9 +5908,9 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -5772,6 +5918,7 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -5779,7 +5926,9 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t36 * t36
     t109 = t29
@@ -5788,7 +5937,7 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t112 = t110 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -5796,6 +5945,7 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -5806,12 +5956,12 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t130 = t31 * t120
     t131 = t129 + t130
     t132 = ca.if_else(
-        t122, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121, t131 * t124 + t127 * t128 - t121 * t128
+        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
-    t133 = ca.if_else(t6, t107, t132)
+    t133 = ca.if_else(t6_not, t132, t107)
     t134 = 2.0 * t11
     t135 = t92
-    t136 = ca.if_else(t9, 0.0, t135)
+    t136 = ca.if_else(t9_not, t135, 0.0)
     t137 = t136 * t134
     t138 = t137 * t94
     t139 = -t138 * t90
@@ -5819,7 +5969,9 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t141 = (t136 / t13) - t138 * t104
     t142 = t139 * t83 + t141 * t89
     t143 = ca.if_else(
-        t100, ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140, t141 * t83 * t103 + t142 * t102 - t103 * t140
+        t100_not,
+        t141 * t83 * t103 + t142 * t102 - t103 * t140,
+        ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140,
     )
     t144 = t116
     t145 = 2.0 * t20 * t144
@@ -5832,11 +5984,11 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t152 = t31 * t147
     t153 = t151 + t152
     t154 = ca.if_else(
-        t122, ((t31 * t36 * t149) / t111) - t153 * t112 - t113 * t148, t153 * t124 + t128 * t150 - t128 * t148
+        t122_not, t153 * t124 + t128 * t150 - t128 * t148, ((t31 * t36 * t149) / t111) - t153 * t112 - t113 * t148
     )
-    t155 = ca.if_else(t6, t143, t154)
-    t156 = ca.if_else(t5, 0.0, -1.0)
-    t157 = ca.if_else(t9, 0.0, t156)
+    t155 = ca.if_else(t6_not, t154, t143)
+    t156 = ca.if_else(t5_not, -1.0, 0.0)
+    t157 = ca.if_else(t9_not, t156, 0.0)
     t158 = t157 * t134
     t159 = t158 * t94
     t160 = -t159 * t90
@@ -5844,11 +5996,13 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t162 = (t157 / t13) - t159 * t104
     t163 = t160 * t83 + t162 * t89
     t164 = ca.if_else(
-        t100, ((2.0 * t15 * t162 * t17) / t86) - t163 * t87 - t88 * t161, t162 * t83 * t103 + t163 * t102 - t103 * t161
+        t100_not,
+        t162 * t83 * t103 + t163 * t102 - t103 * t161,
+        ((2.0 * t15 * t162 * t17) / t86) - t163 * t87 - t88 * t161,
     )
     t165 = t24 / t27 / t27
     t166 = (0.5) / ca.sqrt(t26)
-    t167 = ca.if_else(t6, 0.0, -1.0)
+    t167 = ca.if_else(t6_not, -1.0, 0.0)
     t168 = 2.0 * t25 * t167
     t169 = t168 * t166
     t170 = -t169 * t165
@@ -5860,11 +6014,11 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t176 = t173 * t23
     t177 = t175 + t176
     t178 = ca.if_else(
-        t122, ((t173 * t36 * t30) / t111) - t177 * t112 - t113 * t171, t177 * t124 + t128 * t174 - t128 * t171
+        t122_not, t177 * t124 + t128 * t174 - t128 * t171, ((t173 * t36 * t30) / t111) - t177 * t112 - t113 * t171
     )
-    t179 = ca.if_else(t6, t164, t178)
-    t180 = ca.if_else(t5, 0.0, 1.0)
-    t181 = ca.if_else(t9, 0.0, t180)
+    t179 = ca.if_else(t6_not, t178, t164)
+    t180 = ca.if_else(t5_not, 1.0, 0.0)
+    t181 = ca.if_else(t9_not, t180, 0.0)
     t182 = t181 * t95
     t183 = t182 * t94
     t184 = (t181 / t13) - t183 * t90
@@ -5872,7 +6026,9 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t186 = -t183 * t104
     t187 = t184 * t83 + t186 * t89
     t188 = ca.if_else(
-        t100, ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185, t186 * t83 * t103 + t187 * t102 - t103 * t185
+        t100_not,
+        t186 * t83 * t103 + t187 * t102 - t103 * t185,
+        ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185,
     )
     t189 = t116
     t190 = 2.0 * t24 * t189
@@ -5885,9 +6041,9 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t197 = t194 * t23
     t198 = t196 + t197
     t199 = ca.if_else(
-        t122, ((t194 * t36 * t30) / t111) - t198 * t112 - t113 * t193, t198 * t124 + t128 * t195 - t128 * t193
+        t122_not, t198 * t124 + t128 * t195 - t128 * t193, ((t194 * t36 * t30) / t111) - t198 * t112 - t113 * t193
     )
-    t200 = ca.if_else(t6, t188, t199)
+    t200 = ca.if_else(t6_not, t199, t188)
     t201 = ((t52 * t52) / t63 / t63) + 1.0
     t202 = t52 / t201 / t63 / t63
     t203 = (0.5) / ca.sqrt(t50)
@@ -5895,129 +6051,139 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t205 = 2.0 * t49
     t206 = t40 / t45 / t45
     t207 = (0.5) / ca.sqrt(t44)
-    t208 = ca.if_else(t39, 0.0, 1.0)
+    t208 = ca.if_else(t39_not, 1.0, 0.0)
     t209 = t208
     t210 = 2.0 * t41 * t209
     t211 = t210 * t207
     t212 = -t211 * t206
-    t213 = ca.if_else(t5, 0.0, t212)
+    t213 = ca.if_else(t5_not, t212, 0.0)
     t214 = t43 / t45 / t45
     t215 = -t211 * t214
-    t216 = ca.if_else(t5, 0.0, -t215)
+    t216 = ca.if_else(t5_not, -t215, 0.0)
     t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5, 0.0, t217 * t203)
-    t219 = ca.if_else(t39, 0.0, t218)
+    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
+    t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
     t224 = t41 / t45 / t45
     t225 = (t209 / t45) - t211 * t224
-    t226 = ca.if_else(t2, 0.0, t225)
+    t226 = ca.if_else(t2_not, t225, 0.0)
     t227 = t42 / t45 / t45
     t228 = -t211 * t227
-    t229 = ca.if_else(t2, 0.0, t228)
+    t229 = ca.if_else(t2_not, t228, 0.0)
     t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2, 0.0, t230 * t221)
-    t232 = ca.if_else(t39, 0.0, t231)
-    t233 = ca.if_else(t220, 0.0, t232)
+    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
+    t232 = ca.if_else(t39_not, t231, 0.0)
+    t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
     t236 = 1.0 / t235 / t61
     t237 = t59 / t235 / t61 / t61
-    t238 = ca.if_else(t60, 0.0, t219)
+    t238 = ca.if_else(t60_not, t219, 0.0)
     t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t60, 2.0 * t234, 2.0 * t239)
-    t241 = ca.if_else(t39, 0.0, t240)
+    t240 = ca.if_else(t60_not, 2.0 * t239, 2.0 * t234)
+    t241 = ca.if_else(t39_not, t240, 0.0)
     t242 = t209
     t243 = 2.0 * t42 * t242
     t244 = t243 * t207
     t245 = -t244 * t206
-    t246 = ca.if_else(t5, 0.0, t245)
+    t246 = ca.if_else(t5_not, t245, 0.0)
     t247 = -t244 * t214
-    t248 = ca.if_else(t5, 0.0, -t247)
+    t248 = ca.if_else(t5_not, -t247, 0.0)
     t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5, 0.0, t249 * t203)
-    t251 = ca.if_else(t39, 0.0, t250)
+    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
+    t251 = ca.if_else(t39_not, t250, 0.0)
     t252 = -t244 * t224
-    t253 = ca.if_else(t2, 0.0, t252)
+    t253 = ca.if_else(t2_not, t252, 0.0)
     t254 = (t242 / t45) - t244 * t227
-    t255 = ca.if_else(t2, 0.0, t254)
+    t255 = ca.if_else(t2_not, t254, 0.0)
     t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2, 0.0, t256 * t221)
-    t258 = ca.if_else(t39, 0.0, t257)
-    t259 = ca.if_else(t220, 0.0, t258)
+    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
+    t258 = ca.if_else(t39_not, t257, 0.0)
+    t259 = ca.if_else(t220_not, t258, 0.0)
     t260 = (t251 / t201 / t63) - t259 * t202
-    t261 = ca.if_else(t60, 0.0, t251)
+    t261 = ca.if_else(t60_not, t251, 0.0)
     t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t60, 2.0 * t260, 2.0 * t262)
-    t264 = ca.if_else(t39, 0.0, t263)
+    t263 = ca.if_else(t60_not, 2.0 * t262, 2.0 * t260)
+    t264 = ca.if_else(t39_not, t263, 0.0)
     t265 = t209
     t266 = 2.0 * t43 * t265
     t267 = t266 * t207
     t268 = -t267 * t206
-    t269 = ca.if_else(t5, 0.0, t268)
+    t269 = ca.if_else(t5_not, t268, 0.0)
     t270 = (t265 / t45) - t267 * t214
-    t271 = ca.if_else(t5, 0.0, -t270)
+    t271 = ca.if_else(t5_not, -t270, 0.0)
     t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5, 0.0, t272 * t203)
-    t274 = ca.if_else(t39, 0.0, t273)
+    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
+    t274 = ca.if_else(t39_not, t273, 0.0)
     t275 = -t267 * t224
-    t276 = ca.if_else(t2, 0.0, t275)
+    t276 = ca.if_else(t2_not, t275, 0.0)
     t277 = -t267 * t227
-    t278 = ca.if_else(t2, 0.0, t277)
+    t278 = ca.if_else(t2_not, t277, 0.0)
     t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2, 0.0, t279 * t221)
-    t281 = ca.if_else(t39, 0.0, t280)
-    t282 = ca.if_else(t220, 0.0, t281)
+    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
+    t281 = ca.if_else(t39_not, t280, 0.0)
+    t282 = ca.if_else(t220_not, t281, 0.0)
     t283 = (t274 / t201 / t63) - t282 * t202
-    t284 = ca.if_else(t60, 0.0, t274)
+    t284 = ca.if_else(t60_not, t274, 0.0)
     t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t60, 2.0 * t283, 2.0 * t285)
-    t287 = ca.if_else(t39, 0.0, t286)
+    t286 = ca.if_else(t60_not, 2.0 * t285, 2.0 * t283)
+    t287 = ca.if_else(t39_not, t286, 0.0)
     t288 = t209
     t289 = 2.0 * t40 * t288
     t290 = t289 * t207
     t291 = (t288 / t45) - t290 * t206
-    t292 = ca.if_else(t5, 0.0, t291)
+    t292 = ca.if_else(t5_not, t291, 0.0)
     t293 = -t290 * t214
-    t294 = ca.if_else(t5, 0.0, -t293)
+    t294 = ca.if_else(t5_not, -t293, 0.0)
     t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5, 0.0, t295 * t203)
-    t297 = ca.if_else(t39, 0.0, t296)
+    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
+    t297 = ca.if_else(t39_not, t296, 0.0)
     t298 = -t290 * t224
-    t299 = ca.if_else(t2, 0.0, t298)
+    t299 = ca.if_else(t2_not, t298, 0.0)
     t300 = -t290 * t227
-    t301 = ca.if_else(t2, 0.0, t300)
+    t301 = ca.if_else(t2_not, t300, 0.0)
     t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2, 0.0, t302 * t221)
-    t304 = ca.if_else(t39, 0.0, t303)
-    t305 = ca.if_else(t220, 0.0, t304)
+    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
+    t304 = ca.if_else(t39_not, t303, 0.0)
+    t305 = ca.if_else(t220_not, t304, 0.0)
     t306 = (t297 / t201 / t63) - t305 * t202
-    t307 = ca.if_else(t60, 0.0, t297)
+    t307 = ca.if_else(t60_not, t297, 0.0)
     t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t60, 2.0 * t306, 2.0 * t308)
-    t310 = ca.if_else(t39, 0.0, t309)
+    t309 = ca.if_else(t60_not, 2.0 * t308, 2.0 * t306)
+    t310 = ca.if_else(t39_not, t309, 0.0)
     t311 = -t32 - t109
     t312 = t70 * t70
     t313 = t312 + (t311 * t311)
     t314 = t311 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t312
     t318 = t70 / t317
     t319 = t129 - t130
-    t320 = ca.if_else(t316, -t319 * t314 - t121 * t315 - t127 * t315, ((t319 * t69) / t317) - t121 * t318 - t127 * t318)
-    t321 = ca.if_else(t6, 0.0, t320)
+    t320 = ca.if_else(
+        t316_not, ((t319 * t69) / t317) - t121 * t318 - t127 * t318, -t319 * t314 - t121 * t315 - t127 * t315
+    )
+    t321 = ca.if_else(t6_not, t320, 0.0)
     t322 = t151 - t152
-    t323 = ca.if_else(t316, -t322 * t314 - t148 * t315 - t150 * t315, ((t322 * t69) / t317) - t148 * t318 - t150 * t318)
-    t324 = ca.if_else(t6, 0.0, t323)
+    t323 = ca.if_else(
+        t316_not, ((t322 * t69) / t317) - t148 * t318 - t150 * t318, -t322 * t314 - t148 * t315 - t150 * t315
+    )
+    t324 = ca.if_else(t6_not, t323, 0.0)
     t325 = t175 - t176
-    t326 = ca.if_else(t316, -t325 * t314 - t171 * t315 - t174 * t315, ((t325 * t69) / t317) - t171 * t318 - t174 * t318)
-    t327 = ca.if_else(t6, 0.0, t326)
+    t326 = ca.if_else(
+        t316_not, ((t325 * t69) / t317) - t171 * t318 - t174 * t318, -t325 * t314 - t171 * t315 - t174 * t315
+    )
+    t327 = ca.if_else(t6_not, t326, 0.0)
     t328 = t196 - t197
-    t329 = ca.if_else(t316, -t328 * t314 - t193 * t315 - t195 * t315, ((t328 * t69) / t317) - t193 * t318 - t195 * t318)
-    t330 = ca.if_else(t6, 0.0, t329)
+    t329 = ca.if_else(
+        t316_not, ((t328 * t69) / t317) - t193 * t318 - t195 * t318, -t328 * t314 - t193 * t315 - t195 * t315
+    )
+    t330 = ca.if_else(t6_not, t329, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t133, t155, t179, t200, t241, t264, t287, t310, t321, t324, t327, t330]),
@@ -6153,9 +6319,11 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -6169,11 +6337,13 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_1)
-    t8 = ca.if_else(t5, q_2, -q_3)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_1, q_0)
+    t8 = ca.if_else(t5_not, -q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -6183,13 +6353,13 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_2)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_1)
-    t25 = ca.if_else(t6, 0.0, -q_3)
+    t24 = ca.if_else(t6_not, q_1, 1.0)
+    t25 = ca.if_else(t6_not, -q_3, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -6204,43 +6374,45 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_1)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_2)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_1, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_2, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -6276,9 +6448,11 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -6292,11 +6466,13 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_1)
-    t8 = ca.if_else(t5, q_2, -q_3)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_1, q_0)
+    t8 = ca.if_else(t5_not, -q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -6306,13 +6482,13 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_2)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_1)
-    t25 = ca.if_else(t6, 0.0, -q_3)
+    t24 = ca.if_else(t6_not, q_1, 1.0)
+    t25 = ca.if_else(t6_not, -q_3, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -6327,43 +6503,45 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_1)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_2)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_1, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_2, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -6382,9 +6560,9 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -6392,6 +6570,7 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -6399,7 +6578,9 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t36 * t36
     t109 = t29
@@ -6408,7 +6589,7 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t112 = t110 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -6416,6 +6597,7 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -6426,11 +6608,11 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t130 = t31 * t120
     t131 = t129 + t130
     t132 = ca.if_else(
-        t122, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121, t131 * t124 + t127 * t128 - t121 * t128
+        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
-    t133 = ca.if_else(t6, t107, t132)
-    t134 = ca.if_else(t5, 0.0, 1.0)
-    t135 = ca.if_else(t9, 0.0, t134)
+    t133 = ca.if_else(t6_not, t132, t107)
+    t134 = ca.if_else(t5_not, 1.0, 0.0)
+    t135 = ca.if_else(t9_not, t134, 0.0)
     t136 = t135 * t95
     t137 = t136 * t94
     t138 = (t135 / t13) - t137 * t90
@@ -6438,7 +6620,9 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t140 = -t137 * t104
     t141 = t138 * t83 + t140 * t89
     t142 = ca.if_else(
-        t100, ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139, t140 * t83 * t103 + t141 * t102 - t103 * t139
+        t100_not,
+        t140 * t83 * t103 + t141 * t102 - t103 * t139,
+        ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139,
     )
     t143 = t24 / t27 / t27
     t144 = t116
@@ -6454,12 +6638,12 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t154 = t151 * t23
     t155 = t153 + t154
     t156 = ca.if_else(
-        t122, ((t151 * t36 * t30) / t111) - t155 * t112 - t113 * t149, t155 * t124 + t128 * t152 - t128 * t149
+        t122_not, t155 * t124 + t128 * t152 - t128 * t149, ((t151 * t36 * t30) / t111) - t155 * t112 - t113 * t149
     )
-    t157 = ca.if_else(t6, t142, t156)
+    t157 = ca.if_else(t6_not, t156, t142)
     t158 = 2.0 * t11
     t159 = t92
-    t160 = ca.if_else(t9, 0.0, t159)
+    t160 = ca.if_else(t9_not, t159, 0.0)
     t161 = t160 * t158
     t162 = t161 * t94
     t163 = -t162 * t90
@@ -6467,7 +6651,9 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t165 = (t160 / t13) - t162 * t104
     t166 = t163 * t83 + t165 * t89
     t167 = ca.if_else(
-        t100, ((2.0 * t15 * t165 * t17) / t86) - t166 * t87 - t88 * t164, t165 * t83 * t103 + t166 * t102 - t103 * t164
+        t100_not,
+        t165 * t83 * t103 + t166 * t102 - t103 * t164,
+        ((2.0 * t15 * t165 * t17) / t86) - t166 * t87 - t88 * t164,
     )
     t168 = t116
     t169 = 2.0 * t20 * t168
@@ -6480,11 +6666,11 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t176 = t31 * t171
     t177 = t175 + t176
     t178 = ca.if_else(
-        t122, ((t31 * t36 * t173) / t111) - t177 * t112 - t113 * t172, t177 * t124 + t128 * t174 - t128 * t172
+        t122_not, t177 * t124 + t128 * t174 - t128 * t172, ((t31 * t36 * t173) / t111) - t177 * t112 - t113 * t172
     )
-    t179 = ca.if_else(t6, t167, t178)
-    t180 = ca.if_else(t5, 0.0, -1.0)
-    t181 = ca.if_else(t9, 0.0, t180)
+    t179 = ca.if_else(t6_not, t178, t167)
+    t180 = ca.if_else(t5_not, -1.0, 0.0)
+    t181 = ca.if_else(t9_not, t180, 0.0)
     t182 = t181 * t158
     t183 = t182 * t94
     t184 = -t183 * t90
@@ -6492,9 +6678,11 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t186 = (t181 / t13) - t183 * t104
     t187 = t184 * t83 + t186 * t89
     t188 = ca.if_else(
-        t100, ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185, t186 * t83 * t103 + t187 * t102 - t103 * t185
+        t100_not,
+        t186 * t83 * t103 + t187 * t102 - t103 * t185,
+        ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185,
     )
-    t189 = ca.if_else(t6, 0.0, -1.0)
+    t189 = ca.if_else(t6_not, -1.0, 0.0)
     t190 = 2.0 * t25 * t189
     t191 = t190 * t145
     t192 = -t191 * t143
@@ -6505,9 +6693,9 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t197 = t194 * t23
     t198 = t196 + t197
     t199 = ca.if_else(
-        t122, ((t194 * t36 * t30) / t111) - t198 * t112 - t113 * t193, t198 * t124 + t128 * t195 - t128 * t193
+        t122_not, t198 * t124 + t128 * t195 - t128 * t193, ((t194 * t36 * t30) / t111) - t198 * t112 - t113 * t193
     )
-    t200 = ca.if_else(t6, t188, t199)
+    t200 = ca.if_else(t6_not, t199, t188)
     t201 = ((t52 * t52) / t63 / t63) + 1.0
     t202 = t52 / t201 / t63 / t63
     t203 = (0.5) / ca.sqrt(t50)
@@ -6515,129 +6703,139 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t205 = 2.0 * t49
     t206 = t40 / t45 / t45
     t207 = (0.5) / ca.sqrt(t44)
-    t208 = ca.if_else(t39, 0.0, 1.0)
+    t208 = ca.if_else(t39_not, 1.0, 0.0)
     t209 = t208
     t210 = 2.0 * t41 * t209
     t211 = t210 * t207
     t212 = -t211 * t206
-    t213 = ca.if_else(t5, 0.0, t212)
+    t213 = ca.if_else(t5_not, t212, 0.0)
     t214 = t43 / t45 / t45
     t215 = -t211 * t214
-    t216 = ca.if_else(t5, 0.0, -t215)
+    t216 = ca.if_else(t5_not, -t215, 0.0)
     t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5, 0.0, t217 * t203)
-    t219 = ca.if_else(t39, 0.0, t218)
+    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
+    t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
     t224 = t41 / t45 / t45
     t225 = (t209 / t45) - t211 * t224
-    t226 = ca.if_else(t2, 0.0, t225)
+    t226 = ca.if_else(t2_not, t225, 0.0)
     t227 = t42 / t45 / t45
     t228 = -t211 * t227
-    t229 = ca.if_else(t2, 0.0, t228)
+    t229 = ca.if_else(t2_not, t228, 0.0)
     t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2, 0.0, t230 * t221)
-    t232 = ca.if_else(t39, 0.0, t231)
-    t233 = ca.if_else(t220, 0.0, t232)
+    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
+    t232 = ca.if_else(t39_not, t231, 0.0)
+    t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
     t236 = 1.0 / t235 / t61
     t237 = t59 / t235 / t61 / t61
-    t238 = ca.if_else(t60, 0.0, t219)
+    t238 = ca.if_else(t60_not, t219, 0.0)
     t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t60, 2.0 * t234, 2.0 * t239)
-    t241 = ca.if_else(t39, 0.0, t240)
+    t240 = ca.if_else(t60_not, 2.0 * t239, 2.0 * t234)
+    t241 = ca.if_else(t39_not, t240, 0.0)
     t242 = t209
     t243 = 2.0 * t40 * t242
     t244 = t243 * t207
     t245 = (t242 / t45) - t244 * t206
-    t246 = ca.if_else(t5, 0.0, t245)
+    t246 = ca.if_else(t5_not, t245, 0.0)
     t247 = -t244 * t214
-    t248 = ca.if_else(t5, 0.0, -t247)
+    t248 = ca.if_else(t5_not, -t247, 0.0)
     t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5, 0.0, t249 * t203)
-    t251 = ca.if_else(t39, 0.0, t250)
+    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
+    t251 = ca.if_else(t39_not, t250, 0.0)
     t252 = -t244 * t224
-    t253 = ca.if_else(t2, 0.0, t252)
+    t253 = ca.if_else(t2_not, t252, 0.0)
     t254 = -t244 * t227
-    t255 = ca.if_else(t2, 0.0, t254)
+    t255 = ca.if_else(t2_not, t254, 0.0)
     t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2, 0.0, t256 * t221)
-    t258 = ca.if_else(t39, 0.0, t257)
-    t259 = ca.if_else(t220, 0.0, t258)
+    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
+    t258 = ca.if_else(t39_not, t257, 0.0)
+    t259 = ca.if_else(t220_not, t258, 0.0)
     t260 = (t251 / t201 / t63) - t259 * t202
-    t261 = ca.if_else(t60, 0.0, t251)
+    t261 = ca.if_else(t60_not, t251, 0.0)
     t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t60, 2.0 * t260, 2.0 * t262)
-    t264 = ca.if_else(t39, 0.0, t263)
+    t263 = ca.if_else(t60_not, 2.0 * t262, 2.0 * t260)
+    t264 = ca.if_else(t39_not, t263, 0.0)
     t265 = t209
     t266 = 2.0 * t42 * t265
     t267 = t266 * t207
     t268 = -t267 * t206
-    t269 = ca.if_else(t5, 0.0, t268)
+    t269 = ca.if_else(t5_not, t268, 0.0)
     t270 = -t267 * t214
-    t271 = ca.if_else(t5, 0.0, -t270)
+    t271 = ca.if_else(t5_not, -t270, 0.0)
     t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5, 0.0, t272 * t203)
-    t274 = ca.if_else(t39, 0.0, t273)
+    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
+    t274 = ca.if_else(t39_not, t273, 0.0)
     t275 = -t267 * t224
-    t276 = ca.if_else(t2, 0.0, t275)
+    t276 = ca.if_else(t2_not, t275, 0.0)
     t277 = (t265 / t45) - t267 * t227
-    t278 = ca.if_else(t2, 0.0, t277)
+    t278 = ca.if_else(t2_not, t277, 0.0)
     t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2, 0.0, t279 * t221)
-    t281 = ca.if_else(t39, 0.0, t280)
-    t282 = ca.if_else(t220, 0.0, t281)
+    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
+    t281 = ca.if_else(t39_not, t280, 0.0)
+    t282 = ca.if_else(t220_not, t281, 0.0)
     t283 = (t274 / t201 / t63) - t282 * t202
-    t284 = ca.if_else(t60, 0.0, t274)
+    t284 = ca.if_else(t60_not, t274, 0.0)
     t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t60, 2.0 * t283, 2.0 * t285)
-    t287 = ca.if_else(t39, 0.0, t286)
+    t286 = ca.if_else(t60_not, 2.0 * t285, 2.0 * t283)
+    t287 = ca.if_else(t39_not, t286, 0.0)
     t288 = t209
     t289 = 2.0 * t43 * t288
     t290 = t289 * t207
     t291 = -t290 * t206
-    t292 = ca.if_else(t5, 0.0, t291)
+    t292 = ca.if_else(t5_not, t291, 0.0)
     t293 = (t288 / t45) - t290 * t214
-    t294 = ca.if_else(t5, 0.0, -t293)
+    t294 = ca.if_else(t5_not, -t293, 0.0)
     t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5, 0.0, t295 * t203)
-    t297 = ca.if_else(t39, 0.0, t296)
+    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
+    t297 = ca.if_else(t39_not, t296, 0.0)
     t298 = -t290 * t224
-    t299 = ca.if_else(t2, 0.0, t298)
+    t299 = ca.if_else(t2_not, t298, 0.0)
     t300 = -t290 * t227
-    t301 = ca.if_else(t2, 0.0, t300)
+    t301 = ca.if_else(t2_not, t300, 0.0)
     t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2, 0.0, t302 * t221)
-    t304 = ca.if_else(t39, 0.0, t303)
-    t305 = ca.if_else(t220, 0.0, t304)
+    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
+    t304 = ca.if_else(t39_not, t303, 0.0)
+    t305 = ca.if_else(t220_not, t304, 0.0)
     t306 = (t297 / t201 / t63) - t305 * t202
-    t307 = ca.if_else(t60, 0.0, t297)
+    t307 = ca.if_else(t60_not, t297, 0.0)
     t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t60, 2.0 * t306, 2.0 * t308)
-    t310 = ca.if_else(t39, 0.0, t309)
+    t309 = ca.if_else(t60_not, 2.0 * t308, 2.0 * t306)
+    t310 = ca.if_else(t39_not, t309, 0.0)
     t311 = -t32 - t109
     t312 = t70 * t70
     t313 = t312 + (t311 * t311)
     t314 = t311 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t312
     t318 = t70 / t317
     t319 = t129 - t130
-    t320 = ca.if_else(t316, -t319 * t314 - t121 * t315 - t127 * t315, ((t319 * t69) / t317) - t121 * t318 - t127 * t318)
-    t321 = ca.if_else(t6, 0.0, t320)
+    t320 = ca.if_else(
+        t316_not, ((t319 * t69) / t317) - t121 * t318 - t127 * t318, -t319 * t314 - t121 * t315 - t127 * t315
+    )
+    t321 = ca.if_else(t6_not, t320, 0.0)
     t322 = t153 - t154
-    t323 = ca.if_else(t316, -t322 * t314 - t149 * t315 - t152 * t315, ((t322 * t69) / t317) - t149 * t318 - t152 * t318)
-    t324 = ca.if_else(t6, 0.0, t323)
+    t323 = ca.if_else(
+        t316_not, ((t322 * t69) / t317) - t149 * t318 - t152 * t318, -t322 * t314 - t149 * t315 - t152 * t315
+    )
+    t324 = ca.if_else(t6_not, t323, 0.0)
     t325 = t175 - t176
-    t326 = ca.if_else(t316, -t325 * t314 - t172 * t315 - t174 * t315, ((t325 * t69) / t317) - t172 * t318 - t174 * t318)
-    t327 = ca.if_else(t6, 0.0, t326)
+    t326 = ca.if_else(
+        t316_not, ((t325 * t69) / t317) - t172 * t318 - t174 * t318, -t325 * t314 - t172 * t315 - t174 * t315
+    )
+    t327 = ca.if_else(t6_not, t326, 0.0)
     t328 = t196 - t197
-    t329 = ca.if_else(t316, -t328 * t314 - t193 * t315 - t195 * t315, ((t328 * t69) / t317) - t193 * t318 - t195 * t318)
-    t330 = ca.if_else(t6, 0.0, t329)
+    t329 = ca.if_else(
+        t316_not, ((t328 * t69) / t317) - t193 * t318 - t195 * t318, -t328 * t314 - t193 * t315 - t195 * t315
+    )
+    t330 = ca.if_else(t6_not, t329, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t133, t157, t179, t200, t241, t264, t287, t310, t321, t324, t327, t330]),
@@ -6773,9 +6971,11 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -6789,11 +6989,13 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_3)
-    t8 = ca.if_else(t5, q_2, q_1)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_3, q_0)
+    t8 = ca.if_else(t5_not, q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -6803,13 +7005,13 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_2)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_3)
-    t25 = ca.if_else(t6, 0.0, q_1)
+    t24 = ca.if_else(t6_not, q_3, 1.0)
+    t25 = ca.if_else(t6_not, q_1, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -6824,43 +7026,45 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_3)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_2)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_3, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_2, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -6896,9 +7100,11 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -6912,11 +7118,13 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_3)
-    t8 = ca.if_else(t5, q_2, q_1)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_3, q_0)
+    t8 = ca.if_else(t5_not, q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -6926,13 +7134,13 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_2)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_3)
-    t25 = ca.if_else(t6, 0.0, q_1)
+    t24 = ca.if_else(t6_not, q_3, 1.0)
+    t25 = ca.if_else(t6_not, q_1, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -6947,43 +7155,45 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_3)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_2)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_3, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_2, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -7002,9 +7212,9 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -7012,6 +7222,7 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -7019,7 +7230,9 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t36 * t36
     t109 = t29
@@ -7028,7 +7241,7 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t112 = t110 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -7036,6 +7249,7 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -7046,13 +7260,13 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t130 = t31 * t120
     t131 = t129 + t130
     t132 = ca.if_else(
-        t122, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121, t131 * t124 + t127 * t128 - t121 * t128
+        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
-    t133 = ca.if_else(t6, t107, t132)
+    t133 = ca.if_else(t6_not, t132, t107)
     t134 = 2.0 * t11
-    t135 = ca.if_else(t5, 0.0, 1.0)
+    t135 = ca.if_else(t5_not, 1.0, 0.0)
     t136 = t135
-    t137 = ca.if_else(t9, 0.0, t136)
+    t137 = ca.if_else(t9_not, t136, 0.0)
     t138 = t137 * t134
     t139 = t138 * t94
     t140 = -t139 * t90
@@ -7060,7 +7274,9 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t142 = (t137 / t13) - t139 * t104
     t143 = t140 * t83 + t142 * t89
     t144 = ca.if_else(
-        t100, ((2.0 * t15 * t142 * t17) / t86) - t143 * t87 - t88 * t141, t142 * t83 * t103 + t143 * t102 - t103 * t141
+        t100_not,
+        t142 * t83 * t103 + t143 * t102 - t103 * t141,
+        ((2.0 * t15 * t142 * t17) / t86) - t143 * t87 - t88 * t141,
     )
     t145 = t24 / t27 / t27
     t146 = (0.5) / ca.sqrt(t26)
@@ -7076,11 +7292,11 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t156 = t153 * t23
     t157 = t155 + t156
     t158 = ca.if_else(
-        t122, ((t153 * t36 * t30) / t111) - t157 * t112 - t113 * t151, t157 * t124 + t128 * t154 - t128 * t151
+        t122_not, t157 * t124 + t128 * t154 - t128 * t151, ((t153 * t36 * t30) / t111) - t157 * t112 - t113 * t151
     )
-    t159 = ca.if_else(t6, t144, t158)
+    t159 = ca.if_else(t6_not, t158, t144)
     t160 = t92
-    t161 = ca.if_else(t9, 0.0, t160)
+    t161 = ca.if_else(t9_not, t160, 0.0)
     t162 = t161 * t134
     t163 = t162 * t94
     t164 = -t163 * t90
@@ -7088,7 +7304,9 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t166 = (t161 / t13) - t163 * t104
     t167 = t164 * t83 + t166 * t89
     t168 = ca.if_else(
-        t100, ((2.0 * t15 * t166 * t17) / t86) - t167 * t87 - t88 * t165, t166 * t83 * t103 + t167 * t102 - t103 * t165
+        t100_not,
+        t166 * t83 * t103 + t167 * t102 - t103 * t165,
+        ((2.0 * t15 * t166 * t17) / t86) - t167 * t87 - t88 * t165,
     )
     t169 = t116
     t170 = 2.0 * t20 * t169
@@ -7101,11 +7319,11 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t177 = t31 * t172
     t178 = t176 + t177
     t179 = ca.if_else(
-        t122, ((t31 * t36 * t174) / t111) - t178 * t112 - t113 * t173, t178 * t124 + t128 * t175 - t128 * t173
+        t122_not, t178 * t124 + t128 * t175 - t128 * t173, ((t31 * t36 * t174) / t111) - t178 * t112 - t113 * t173
     )
-    t180 = ca.if_else(t6, t168, t179)
+    t180 = ca.if_else(t6_not, t179, t168)
     t181 = t136
-    t182 = ca.if_else(t9, 0.0, t181)
+    t182 = ca.if_else(t9_not, t181, 0.0)
     t183 = t182 * t95
     t184 = t183 * t94
     t185 = (t182 / t13) - t184 * t90
@@ -7113,7 +7331,9 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t187 = -t184 * t104
     t188 = t185 * t83 + t187 * t89
     t189 = ca.if_else(
-        t100, ((2.0 * t15 * t187 * t17) / t86) - t188 * t87 - t88 * t186, t187 * t83 * t103 + t188 * t102 - t103 * t186
+        t100_not,
+        t187 * t83 * t103 + t188 * t102 - t103 * t186,
+        ((2.0 * t15 * t187 * t17) / t86) - t188 * t87 - t88 * t186,
     )
     t190 = t116
     t191 = 2.0 * t24 * t190
@@ -7126,9 +7346,9 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t198 = t195 * t23
     t199 = t197 + t198
     t200 = ca.if_else(
-        t122, ((t195 * t36 * t30) / t111) - t199 * t112 - t113 * t194, t199 * t124 + t128 * t196 - t128 * t194
+        t122_not, t199 * t124 + t128 * t196 - t128 * t194, ((t195 * t36 * t30) / t111) - t199 * t112 - t113 * t194
     )
-    t201 = ca.if_else(t6, t189, t200)
+    t201 = ca.if_else(t6_not, t200, t189)
     t202 = ((t52 * t52) / t63 / t63) + 1.0
     t203 = t52 / t202 / t63 / t63
     t204 = (0.5) / ca.sqrt(t50)
@@ -7136,129 +7356,139 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t206 = 2.0 * t49
     t207 = t40 / t45 / t45
     t208 = (0.5) / ca.sqrt(t44)
-    t209 = ca.if_else(t39, 0.0, 1.0)
+    t209 = ca.if_else(t39_not, 1.0, 0.0)
     t210 = t209
     t211 = 2.0 * t41 * t210
     t212 = t211 * t208
     t213 = -t212 * t207
-    t214 = ca.if_else(t5, 0.0, t213)
+    t214 = ca.if_else(t5_not, t213, 0.0)
     t215 = t42 / t45 / t45
     t216 = -t212 * t215
-    t217 = ca.if_else(t5, 0.0, t216)
+    t217 = ca.if_else(t5_not, t216, 0.0)
     t218 = t214 * t205 + t217 * t206
-    t219 = ca.if_else(t5, 0.0, t218 * t204)
-    t220 = ca.if_else(t39, 0.0, t219)
+    t219 = ca.if_else(t5_not, t218 * t204, 0.0)
+    t220 = ca.if_else(t39_not, t219, 0.0)
     t221 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t221_not = ca.logic_not(t221)
     t222 = (0.5) / ca.sqrt(t57)
     t223 = 2.0 * t54
     t224 = 2.0 * t56
     t225 = t41 / t45 / t45
     t226 = (t210 / t45) - t212 * t225
-    t227 = ca.if_else(t2, 0.0, t226)
+    t227 = ca.if_else(t2_not, t226, 0.0)
     t228 = t43 / t45 / t45
     t229 = -t212 * t228
-    t230 = ca.if_else(t2, 0.0, t229)
+    t230 = ca.if_else(t2_not, t229, 0.0)
     t231 = t227 * t223 + t230 * t224
-    t232 = ca.if_else(t2, 0.0, t231 * t222)
-    t233 = ca.if_else(t39, 0.0, t232)
-    t234 = ca.if_else(t221, 0.0, t233)
+    t232 = ca.if_else(t2_not, t231 * t222, 0.0)
+    t233 = ca.if_else(t39_not, t232, 0.0)
+    t234 = ca.if_else(t221_not, t233, 0.0)
     t235 = (t220 / t202 / t63) - t234 * t203
     t236 = ((t59 * t59) / t61 / t61) + 1.0
     t237 = 1.0 / t236 / t61
     t238 = t59 / t236 / t61 / t61
-    t239 = ca.if_else(t60, 0.0, t220)
+    t239 = ca.if_else(t60_not, t220, 0.0)
     t240 = t239 * t238 - t233 * t237
-    t241 = ca.if_else(t60, 2.0 * t235, 2.0 * t240)
-    t242 = ca.if_else(t39, 0.0, t241)
+    t241 = ca.if_else(t60_not, 2.0 * t240, 2.0 * t235)
+    t242 = ca.if_else(t39_not, t241, 0.0)
     t243 = t210
     t244 = 2.0 * t42 * t243
     t245 = t244 * t208
     t246 = -t245 * t207
-    t247 = ca.if_else(t5, 0.0, t246)
+    t247 = ca.if_else(t5_not, t246, 0.0)
     t248 = (t243 / t45) - t245 * t215
-    t249 = ca.if_else(t5, 0.0, t248)
+    t249 = ca.if_else(t5_not, t248, 0.0)
     t250 = t247 * t205 + t249 * t206
-    t251 = ca.if_else(t5, 0.0, t250 * t204)
-    t252 = ca.if_else(t39, 0.0, t251)
+    t251 = ca.if_else(t5_not, t250 * t204, 0.0)
+    t252 = ca.if_else(t39_not, t251, 0.0)
     t253 = -t245 * t225
-    t254 = ca.if_else(t2, 0.0, t253)
+    t254 = ca.if_else(t2_not, t253, 0.0)
     t255 = -t245 * t228
-    t256 = ca.if_else(t2, 0.0, t255)
+    t256 = ca.if_else(t2_not, t255, 0.0)
     t257 = t254 * t223 + t256 * t224
-    t258 = ca.if_else(t2, 0.0, t257 * t222)
-    t259 = ca.if_else(t39, 0.0, t258)
-    t260 = ca.if_else(t221, 0.0, t259)
+    t258 = ca.if_else(t2_not, t257 * t222, 0.0)
+    t259 = ca.if_else(t39_not, t258, 0.0)
+    t260 = ca.if_else(t221_not, t259, 0.0)
     t261 = (t252 / t202 / t63) - t260 * t203
-    t262 = ca.if_else(t60, 0.0, t252)
+    t262 = ca.if_else(t60_not, t252, 0.0)
     t263 = t262 * t238 - t259 * t237
-    t264 = ca.if_else(t60, 2.0 * t261, 2.0 * t263)
-    t265 = ca.if_else(t39, 0.0, t264)
+    t264 = ca.if_else(t60_not, 2.0 * t263, 2.0 * t261)
+    t265 = ca.if_else(t39_not, t264, 0.0)
     t266 = t210
     t267 = 2.0 * t43 * t266
     t268 = t267 * t208
     t269 = -t268 * t207
-    t270 = ca.if_else(t5, 0.0, t269)
+    t270 = ca.if_else(t5_not, t269, 0.0)
     t271 = -t268 * t215
-    t272 = ca.if_else(t5, 0.0, t271)
+    t272 = ca.if_else(t5_not, t271, 0.0)
     t273 = t270 * t205 + t272 * t206
-    t274 = ca.if_else(t5, 0.0, t273 * t204)
-    t275 = ca.if_else(t39, 0.0, t274)
+    t274 = ca.if_else(t5_not, t273 * t204, 0.0)
+    t275 = ca.if_else(t39_not, t274, 0.0)
     t276 = -t268 * t225
-    t277 = ca.if_else(t2, 0.0, t276)
+    t277 = ca.if_else(t2_not, t276, 0.0)
     t278 = (t266 / t45) - t268 * t228
-    t279 = ca.if_else(t2, 0.0, t278)
+    t279 = ca.if_else(t2_not, t278, 0.0)
     t280 = t277 * t223 + t279 * t224
-    t281 = ca.if_else(t2, 0.0, t280 * t222)
-    t282 = ca.if_else(t39, 0.0, t281)
-    t283 = ca.if_else(t221, 0.0, t282)
+    t281 = ca.if_else(t2_not, t280 * t222, 0.0)
+    t282 = ca.if_else(t39_not, t281, 0.0)
+    t283 = ca.if_else(t221_not, t282, 0.0)
     t284 = (t275 / t202 / t63) - t283 * t203
-    t285 = ca.if_else(t60, 0.0, t275)
+    t285 = ca.if_else(t60_not, t275, 0.0)
     t286 = t285 * t238 - t282 * t237
-    t287 = ca.if_else(t60, 2.0 * t284, 2.0 * t286)
-    t288 = ca.if_else(t39, 0.0, t287)
+    t287 = ca.if_else(t60_not, 2.0 * t286, 2.0 * t284)
+    t288 = ca.if_else(t39_not, t287, 0.0)
     t289 = t210
     t290 = 2.0 * t40 * t289
     t291 = t290 * t208
     t292 = (t289 / t45) - t291 * t207
-    t293 = ca.if_else(t5, 0.0, t292)
+    t293 = ca.if_else(t5_not, t292, 0.0)
     t294 = -t291 * t215
-    t295 = ca.if_else(t5, 0.0, t294)
+    t295 = ca.if_else(t5_not, t294, 0.0)
     t296 = t293 * t205 + t295 * t206
-    t297 = ca.if_else(t5, 0.0, t296 * t204)
-    t298 = ca.if_else(t39, 0.0, t297)
+    t297 = ca.if_else(t5_not, t296 * t204, 0.0)
+    t298 = ca.if_else(t39_not, t297, 0.0)
     t299 = -t291 * t225
-    t300 = ca.if_else(t2, 0.0, t299)
+    t300 = ca.if_else(t2_not, t299, 0.0)
     t301 = -t291 * t228
-    t302 = ca.if_else(t2, 0.0, t301)
+    t302 = ca.if_else(t2_not, t301, 0.0)
     t303 = t300 * t223 + t302 * t224
-    t304 = ca.if_else(t2, 0.0, t303 * t222)
-    t305 = ca.if_else(t39, 0.0, t304)
-    t306 = ca.if_else(t221, 0.0, t305)
+    t304 = ca.if_else(t2_not, t303 * t222, 0.0)
+    t305 = ca.if_else(t39_not, t304, 0.0)
+    t306 = ca.if_else(t221_not, t305, 0.0)
     t307 = (t298 / t202 / t63) - t306 * t203
-    t308 = ca.if_else(t60, 0.0, t298)
+    t308 = ca.if_else(t60_not, t298, 0.0)
     t309 = t308 * t238 - t305 * t237
-    t310 = ca.if_else(t60, 2.0 * t307, 2.0 * t309)
-    t311 = ca.if_else(t39, 0.0, t310)
+    t310 = ca.if_else(t60_not, 2.0 * t309, 2.0 * t307)
+    t311 = ca.if_else(t39_not, t310, 0.0)
     t312 = -t32 - t109
     t313 = t70 * t70
     t314 = t313 + (t312 * t312)
     t315 = t312 / t314
     t316 = t70 / t314
     t317 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t317_not = ca.logic_not(t317)
     t318 = (t69 * t69) + t313
     t319 = t70 / t318
     t320 = t129 - t130
-    t321 = ca.if_else(t317, -t320 * t315 - t121 * t316 - t127 * t316, ((t320 * t69) / t318) - t121 * t319 - t127 * t319)
-    t322 = ca.if_else(t6, 0.0, t321)
+    t321 = ca.if_else(
+        t317_not, ((t320 * t69) / t318) - t121 * t319 - t127 * t319, -t320 * t315 - t121 * t316 - t127 * t316
+    )
+    t322 = ca.if_else(t6_not, t321, 0.0)
     t323 = t155 - t156
-    t324 = ca.if_else(t317, -t323 * t315 - t151 * t316 - t154 * t316, ((t323 * t69) / t318) - t151 * t319 - t154 * t319)
-    t325 = ca.if_else(t6, 0.0, t324)
+    t324 = ca.if_else(
+        t317_not, ((t323 * t69) / t318) - t151 * t319 - t154 * t319, -t323 * t315 - t151 * t316 - t154 * t316
+    )
+    t325 = ca.if_else(t6_not, t324, 0.0)
     t326 = t176 - t177
-    t327 = ca.if_else(t317, -t326 * t315 - t173 * t316 - t175 * t316, ((t326 * t69) / t318) - t173 * t319 - t175 * t319)
-    t328 = ca.if_else(t6, 0.0, t327)
+    t327 = ca.if_else(
+        t317_not, ((t326 * t69) / t318) - t173 * t319 - t175 * t319, -t326 * t315 - t173 * t316 - t175 * t316
+    )
+    t328 = ca.if_else(t6_not, t327, 0.0)
     t329 = t197 - t198
-    t330 = ca.if_else(t317, -t329 * t315 - t194 * t316 - t196 * t316, ((t329 * t69) / t318) - t194 * t319 - t196 * t319)
-    t331 = ca.if_else(t6, 0.0, t330)
+    t330 = ca.if_else(
+        t317_not, ((t329 * t69) / t318) - t194 * t319 - t196 * t319, -t329 * t315 - t194 * t316 - t196 * t316
+    )
+    t331 = ca.if_else(t6_not, t330, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t133, t159, t180, t201, t242, t265, t288, t311, t322, t325, t328, t331]),
@@ -7394,9 +7624,11 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -7410,11 +7642,13 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_1)
-    t8 = ca.if_else(t5, q_3, q_2)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_1, q_0)
+    t8 = ca.if_else(t5_not, q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -7424,13 +7658,13 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_3)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_1)
-    t25 = ca.if_else(t6, 0.0, q_2)
+    t24 = ca.if_else(t6_not, q_1, 1.0)
+    t25 = ca.if_else(t6_not, q_2, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -7445,43 +7679,45 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_1)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_2)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_1, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_2, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -7517,9 +7753,11 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -7533,11 +7771,13 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_1)
-    t8 = ca.if_else(t5, q_3, q_2)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_1, q_0)
+    t8 = ca.if_else(t5_not, q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -7547,13 +7787,13 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_3)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_1)
-    t25 = ca.if_else(t6, 0.0, q_2)
+    t24 = ca.if_else(t6_not, q_1, 1.0)
+    t25 = ca.if_else(t6_not, q_2, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -7568,43 +7808,45 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_1)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_2)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_1, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_2, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -7623,9 +7865,9 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -7633,6 +7875,7 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -7640,7 +7883,9 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t36 * t36
     t109 = t29
@@ -7649,7 +7894,7 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t112 = t110 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -7657,6 +7902,7 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -7667,12 +7913,12 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t130 = t31 * t120
     t131 = t129 + t130
     t132 = ca.if_else(
-        t122, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121, t131 * t124 + t127 * t128 - t121 * t128
+        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
-    t133 = ca.if_else(t6, t107, t132)
-    t134 = ca.if_else(t5, 0.0, 1.0)
+    t133 = ca.if_else(t6_not, t132, t107)
+    t134 = ca.if_else(t5_not, 1.0, 0.0)
     t135 = t134
-    t136 = ca.if_else(t9, 0.0, t135)
+    t136 = ca.if_else(t9_not, t135, 0.0)
     t137 = t136 * t95
     t138 = t137 * t94
     t139 = (t136 / t13) - t138 * t90
@@ -7680,7 +7926,9 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t141 = -t138 * t104
     t142 = t139 * t83 + t141 * t89
     t143 = ca.if_else(
-        t100, ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140, t141 * t83 * t103 + t142 * t102 - t103 * t140
+        t100_not,
+        t141 * t83 * t103 + t142 * t102 - t103 * t140,
+        ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140,
     )
     t144 = t24 / t27 / t27
     t145 = t116
@@ -7696,12 +7944,12 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t155 = t152 * t23
     t156 = t154 + t155
     t157 = ca.if_else(
-        t122, ((t152 * t36 * t30) / t111) - t156 * t112 - t113 * t150, t156 * t124 + t128 * t153 - t128 * t150
+        t122_not, t156 * t124 + t128 * t153 - t128 * t150, ((t152 * t36 * t30) / t111) - t156 * t112 - t113 * t150
     )
-    t158 = ca.if_else(t6, t143, t157)
+    t158 = ca.if_else(t6_not, t157, t143)
     t159 = 2.0 * t11
     t160 = t135
-    t161 = ca.if_else(t9, 0.0, t160)
+    t161 = ca.if_else(t9_not, t160, 0.0)
     t162 = t161 * t159
     t163 = t162 * t94
     t164 = -t163 * t90
@@ -7709,7 +7957,9 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t166 = (t161 / t13) - t163 * t104
     t167 = t164 * t83 + t166 * t89
     t168 = ca.if_else(
-        t100, ((2.0 * t15 * t166 * t17) / t86) - t167 * t87 - t88 * t165, t166 * t83 * t103 + t167 * t102 - t103 * t165
+        t100_not,
+        t166 * t83 * t103 + t167 * t102 - t103 * t165,
+        ((2.0 * t15 * t166 * t17) / t86) - t167 * t87 - t88 * t165,
     )
     t169 = t116
     t170 = 2.0 * t25 * t169
@@ -7722,11 +7972,11 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t177 = t174 * t23
     t178 = t176 + t177
     t179 = ca.if_else(
-        t122, ((t174 * t36 * t30) / t111) - t178 * t112 - t113 * t173, t178 * t124 + t128 * t175 - t128 * t173
+        t122_not, t178 * t124 + t128 * t175 - t128 * t173, ((t174 * t36 * t30) / t111) - t178 * t112 - t113 * t173
     )
-    t180 = ca.if_else(t6, t168, t179)
+    t180 = ca.if_else(t6_not, t179, t168)
     t181 = t92
-    t182 = ca.if_else(t9, 0.0, t181)
+    t182 = ca.if_else(t9_not, t181, 0.0)
     t183 = t182 * t159
     t184 = t183 * t94
     t185 = -t184 * t90
@@ -7734,7 +7984,9 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t187 = (t182 / t13) - t184 * t104
     t188 = t185 * t83 + t187 * t89
     t189 = ca.if_else(
-        t100, ((2.0 * t15 * t187 * t17) / t86) - t188 * t87 - t88 * t186, t187 * t83 * t103 + t188 * t102 - t103 * t186
+        t100_not,
+        t187 * t83 * t103 + t188 * t102 - t103 * t186,
+        ((2.0 * t15 * t187 * t17) / t86) - t188 * t87 - t88 * t186,
     )
     t190 = t116
     t191 = 2.0 * t20 * t190
@@ -7747,9 +7999,9 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t198 = t31 * t193
     t199 = t197 + t198
     t200 = ca.if_else(
-        t122, ((t31 * t36 * t195) / t111) - t199 * t112 - t113 * t194, t199 * t124 + t128 * t196 - t128 * t194
+        t122_not, t199 * t124 + t128 * t196 - t128 * t194, ((t31 * t36 * t195) / t111) - t199 * t112 - t113 * t194
     )
-    t201 = ca.if_else(t6, t189, t200)
+    t201 = ca.if_else(t6_not, t200, t189)
     t202 = ((t52 * t52) / t63 / t63) + 1.0
     t203 = t52 / t202 / t63 / t63
     t204 = (0.5) / ca.sqrt(t50)
@@ -7757,129 +8009,139 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t206 = 2.0 * t49
     t207 = t40 / t45 / t45
     t208 = (0.5) / ca.sqrt(t44)
-    t209 = ca.if_else(t39, 0.0, 1.0)
+    t209 = ca.if_else(t39_not, 1.0, 0.0)
     t210 = t209
     t211 = 2.0 * t41 * t210
     t212 = t211 * t208
     t213 = -t212 * t207
-    t214 = ca.if_else(t5, 0.0, t213)
+    t214 = ca.if_else(t5_not, t213, 0.0)
     t215 = t42 / t45 / t45
     t216 = -t212 * t215
-    t217 = ca.if_else(t5, 0.0, t216)
+    t217 = ca.if_else(t5_not, t216, 0.0)
     t218 = t214 * t205 + t217 * t206
-    t219 = ca.if_else(t5, 0.0, t218 * t204)
-    t220 = ca.if_else(t39, 0.0, t219)
+    t219 = ca.if_else(t5_not, t218 * t204, 0.0)
+    t220 = ca.if_else(t39_not, t219, 0.0)
     t221 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t221_not = ca.logic_not(t221)
     t222 = (0.5) / ca.sqrt(t57)
     t223 = 2.0 * t54
     t224 = 2.0 * t56
     t225 = t41 / t45 / t45
     t226 = (t210 / t45) - t212 * t225
-    t227 = ca.if_else(t2, 0.0, t226)
+    t227 = ca.if_else(t2_not, t226, 0.0)
     t228 = t43 / t45 / t45
     t229 = -t212 * t228
-    t230 = ca.if_else(t2, 0.0, t229)
+    t230 = ca.if_else(t2_not, t229, 0.0)
     t231 = t227 * t223 + t230 * t224
-    t232 = ca.if_else(t2, 0.0, t231 * t222)
-    t233 = ca.if_else(t39, 0.0, t232)
-    t234 = ca.if_else(t221, 0.0, t233)
+    t232 = ca.if_else(t2_not, t231 * t222, 0.0)
+    t233 = ca.if_else(t39_not, t232, 0.0)
+    t234 = ca.if_else(t221_not, t233, 0.0)
     t235 = (t220 / t202 / t63) - t234 * t203
     t236 = ((t59 * t59) / t61 / t61) + 1.0
     t237 = 1.0 / t236 / t61
     t238 = t59 / t236 / t61 / t61
-    t239 = ca.if_else(t60, 0.0, t220)
+    t239 = ca.if_else(t60_not, t220, 0.0)
     t240 = t239 * t238 - t233 * t237
-    t241 = ca.if_else(t60, 2.0 * t235, 2.0 * t240)
-    t242 = ca.if_else(t39, 0.0, t241)
+    t241 = ca.if_else(t60_not, 2.0 * t240, 2.0 * t235)
+    t242 = ca.if_else(t39_not, t241, 0.0)
     t243 = t210
     t244 = 2.0 * t40 * t243
     t245 = t244 * t208
     t246 = (t243 / t45) - t245 * t207
-    t247 = ca.if_else(t5, 0.0, t246)
+    t247 = ca.if_else(t5_not, t246, 0.0)
     t248 = -t245 * t215
-    t249 = ca.if_else(t5, 0.0, t248)
+    t249 = ca.if_else(t5_not, t248, 0.0)
     t250 = t247 * t205 + t249 * t206
-    t251 = ca.if_else(t5, 0.0, t250 * t204)
-    t252 = ca.if_else(t39, 0.0, t251)
+    t251 = ca.if_else(t5_not, t250 * t204, 0.0)
+    t252 = ca.if_else(t39_not, t251, 0.0)
     t253 = -t245 * t225
-    t254 = ca.if_else(t2, 0.0, t253)
+    t254 = ca.if_else(t2_not, t253, 0.0)
     t255 = -t245 * t228
-    t256 = ca.if_else(t2, 0.0, t255)
+    t256 = ca.if_else(t2_not, t255, 0.0)
     t257 = t254 * t223 + t256 * t224
-    t258 = ca.if_else(t2, 0.0, t257 * t222)
-    t259 = ca.if_else(t39, 0.0, t258)
-    t260 = ca.if_else(t221, 0.0, t259)
+    t258 = ca.if_else(t2_not, t257 * t222, 0.0)
+    t259 = ca.if_else(t39_not, t258, 0.0)
+    t260 = ca.if_else(t221_not, t259, 0.0)
     t261 = (t252 / t202 / t63) - t260 * t203
-    t262 = ca.if_else(t60, 0.0, t252)
+    t262 = ca.if_else(t60_not, t252, 0.0)
     t263 = t262 * t238 - t259 * t237
-    t264 = ca.if_else(t60, 2.0 * t261, 2.0 * t263)
-    t265 = ca.if_else(t39, 0.0, t264)
+    t264 = ca.if_else(t60_not, 2.0 * t263, 2.0 * t261)
+    t265 = ca.if_else(t39_not, t264, 0.0)
     t266 = t210
     t267 = 2.0 * t42 * t266
     t268 = t267 * t208
     t269 = -t268 * t207
-    t270 = ca.if_else(t5, 0.0, t269)
+    t270 = ca.if_else(t5_not, t269, 0.0)
     t271 = (t266 / t45) - t268 * t215
-    t272 = ca.if_else(t5, 0.0, t271)
+    t272 = ca.if_else(t5_not, t271, 0.0)
     t273 = t270 * t205 + t272 * t206
-    t274 = ca.if_else(t5, 0.0, t273 * t204)
-    t275 = ca.if_else(t39, 0.0, t274)
+    t274 = ca.if_else(t5_not, t273 * t204, 0.0)
+    t275 = ca.if_else(t39_not, t274, 0.0)
     t276 = -t268 * t225
-    t277 = ca.if_else(t2, 0.0, t276)
+    t277 = ca.if_else(t2_not, t276, 0.0)
     t278 = -t268 * t228
-    t279 = ca.if_else(t2, 0.0, t278)
+    t279 = ca.if_else(t2_not, t278, 0.0)
     t280 = t277 * t223 + t279 * t224
-    t281 = ca.if_else(t2, 0.0, t280 * t222)
-    t282 = ca.if_else(t39, 0.0, t281)
-    t283 = ca.if_else(t221, 0.0, t282)
+    t281 = ca.if_else(t2_not, t280 * t222, 0.0)
+    t282 = ca.if_else(t39_not, t281, 0.0)
+    t283 = ca.if_else(t221_not, t282, 0.0)
     t284 = (t275 / t202 / t63) - t283 * t203
-    t285 = ca.if_else(t60, 0.0, t275)
+    t285 = ca.if_else(t60_not, t275, 0.0)
     t286 = t285 * t238 - t282 * t237
-    t287 = ca.if_else(t60, 2.0 * t284, 2.0 * t286)
-    t288 = ca.if_else(t39, 0.0, t287)
+    t287 = ca.if_else(t60_not, 2.0 * t286, 2.0 * t284)
+    t288 = ca.if_else(t39_not, t287, 0.0)
     t289 = t210
     t290 = 2.0 * t43 * t289
     t291 = t290 * t208
     t292 = -t291 * t207
-    t293 = ca.if_else(t5, 0.0, t292)
+    t293 = ca.if_else(t5_not, t292, 0.0)
     t294 = -t291 * t215
-    t295 = ca.if_else(t5, 0.0, t294)
+    t295 = ca.if_else(t5_not, t294, 0.0)
     t296 = t293 * t205 + t295 * t206
-    t297 = ca.if_else(t5, 0.0, t296 * t204)
-    t298 = ca.if_else(t39, 0.0, t297)
+    t297 = ca.if_else(t5_not, t296 * t204, 0.0)
+    t298 = ca.if_else(t39_not, t297, 0.0)
     t299 = -t291 * t225
-    t300 = ca.if_else(t2, 0.0, t299)
+    t300 = ca.if_else(t2_not, t299, 0.0)
     t301 = (t289 / t45) - t291 * t228
-    t302 = ca.if_else(t2, 0.0, t301)
+    t302 = ca.if_else(t2_not, t301, 0.0)
     t303 = t300 * t223 + t302 * t224
-    t304 = ca.if_else(t2, 0.0, t303 * t222)
-    t305 = ca.if_else(t39, 0.0, t304)
-    t306 = ca.if_else(t221, 0.0, t305)
+    t304 = ca.if_else(t2_not, t303 * t222, 0.0)
+    t305 = ca.if_else(t39_not, t304, 0.0)
+    t306 = ca.if_else(t221_not, t305, 0.0)
     t307 = (t298 / t202 / t63) - t306 * t203
-    t308 = ca.if_else(t60, 0.0, t298)
+    t308 = ca.if_else(t60_not, t298, 0.0)
     t309 = t308 * t238 - t305 * t237
-    t310 = ca.if_else(t60, 2.0 * t307, 2.0 * t309)
-    t311 = ca.if_else(t39, 0.0, t310)
+    t310 = ca.if_else(t60_not, 2.0 * t309, 2.0 * t307)
+    t311 = ca.if_else(t39_not, t310, 0.0)
     t312 = -t32 - t109
     t313 = t70 * t70
     t314 = t313 + (t312 * t312)
     t315 = t312 / t314
     t316 = t70 / t314
     t317 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t317_not = ca.logic_not(t317)
     t318 = (t69 * t69) + t313
     t319 = t70 / t318
     t320 = t129 - t130
-    t321 = ca.if_else(t317, -t320 * t315 - t121 * t316 - t127 * t316, ((t320 * t69) / t318) - t121 * t319 - t127 * t319)
-    t322 = ca.if_else(t6, 0.0, t321)
+    t321 = ca.if_else(
+        t317_not, ((t320 * t69) / t318) - t121 * t319 - t127 * t319, -t320 * t315 - t121 * t316 - t127 * t316
+    )
+    t322 = ca.if_else(t6_not, t321, 0.0)
     t323 = t154 - t155
-    t324 = ca.if_else(t317, -t323 * t315 - t150 * t316 - t153 * t316, ((t323 * t69) / t318) - t150 * t319 - t153 * t319)
-    t325 = ca.if_else(t6, 0.0, t324)
+    t324 = ca.if_else(
+        t317_not, ((t323 * t69) / t318) - t150 * t319 - t153 * t319, -t323 * t315 - t150 * t316 - t153 * t316
+    )
+    t325 = ca.if_else(t6_not, t324, 0.0)
     t326 = t176 - t177
-    t327 = ca.if_else(t317, -t326 * t315 - t173 * t316 - t175 * t316, ((t326 * t69) / t318) - t173 * t319 - t175 * t319)
-    t328 = ca.if_else(t6, 0.0, t327)
+    t327 = ca.if_else(
+        t317_not, ((t326 * t69) / t318) - t173 * t319 - t175 * t319, -t326 * t315 - t173 * t316 - t175 * t316
+    )
+    t328 = ca.if_else(t6_not, t327, 0.0)
     t329 = t197 - t198
-    t330 = ca.if_else(t317, -t329 * t315 - t194 * t316 - t196 * t316, ((t329 * t69) / t318) - t194 * t319 - t196 * t319)
-    t331 = ca.if_else(t6, 0.0, t330)
+    t330 = ca.if_else(
+        t317_not, ((t329 * t69) / t318) - t194 * t319 - t196 * t319, -t329 * t315 - t194 * t316 - t196 * t316
+    )
+    t331 = ca.if_else(t6_not, t330, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t133, t158, t180, t201, t242, t265, t288, t311, t322, t325, t328, t331]),
@@ -8015,9 +8277,11 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -8031,11 +8295,13 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_2)
-    t8 = ca.if_else(t5, q_3, -q_1)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_2, q_0)
+    t8 = ca.if_else(t5_not, -q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -8045,13 +8311,13 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_3)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_2)
-    t25 = ca.if_else(t6, 0.0, -q_1)
+    t24 = ca.if_else(t6_not, q_2, 1.0)
+    t25 = ca.if_else(t6_not, -q_1, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -8066,43 +8332,45 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_2)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_2, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -8138,9 +8406,11 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -8154,11 +8424,13 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_2)
-    t8 = ca.if_else(t5, q_3, -q_1)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_2, q_0)
+    t8 = ca.if_else(t5_not, -q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -8168,13 +8440,13 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_3)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_2)
-    t25 = ca.if_else(t6, 0.0, -q_1)
+    t24 = ca.if_else(t6_not, q_2, 1.0)
+    t25 = ca.if_else(t6_not, -q_1, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -8189,43 +8461,45 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_2)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_2, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 + t32
     t70 = t34 - t35
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -8244,9 +8518,9 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -8254,6 +8528,7 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -8261,7 +8536,9 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t36 * t36
     t109 = t29
@@ -8270,7 +8547,7 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t112 = t110 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -8278,6 +8555,7 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -8288,12 +8566,12 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t130 = t31 * t120
     t131 = t129 + t130
     t132 = ca.if_else(
-        t122, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121, t131 * t124 + t127 * t128 - t121 * t128
+        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
-    t133 = ca.if_else(t6, t107, t132)
+    t133 = ca.if_else(t6_not, t132, t107)
     t134 = 2.0 * t11
-    t135 = ca.if_else(t5, 0.0, -1.0)
-    t136 = ca.if_else(t9, 0.0, t135)
+    t135 = ca.if_else(t5_not, -1.0, 0.0)
+    t136 = ca.if_else(t9_not, t135, 0.0)
     t137 = t136 * t134
     t138 = t137 * t94
     t139 = -t138 * t90
@@ -8301,11 +8579,13 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t141 = (t136 / t13) - t138 * t104
     t142 = t139 * t83 + t141 * t89
     t143 = ca.if_else(
-        t100, ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140, t141 * t83 * t103 + t142 * t102 - t103 * t140
+        t100_not,
+        t141 * t83 * t103 + t142 * t102 - t103 * t140,
+        ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140,
     )
     t144 = t24 / t27 / t27
     t145 = (0.5) / ca.sqrt(t26)
-    t146 = ca.if_else(t6, 0.0, -1.0)
+    t146 = ca.if_else(t6_not, -1.0, 0.0)
     t147 = 2.0 * t25 * t146
     t148 = t147 * t145
     t149 = -t148 * t144
@@ -8317,11 +8597,11 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t155 = t152 * t23
     t156 = t154 + t155
     t157 = ca.if_else(
-        t122, ((t152 * t36 * t30) / t111) - t156 * t112 - t113 * t150, t156 * t124 + t128 * t153 - t128 * t150
+        t122_not, t156 * t124 + t128 * t153 - t128 * t150, ((t152 * t36 * t30) / t111) - t156 * t112 - t113 * t150
     )
-    t158 = ca.if_else(t6, t143, t157)
-    t159 = ca.if_else(t5, 0.0, 1.0)
-    t160 = ca.if_else(t9, 0.0, t159)
+    t158 = ca.if_else(t6_not, t157, t143)
+    t159 = ca.if_else(t5_not, 1.0, 0.0)
+    t160 = ca.if_else(t9_not, t159, 0.0)
     t161 = t160 * t95
     t162 = t161 * t94
     t163 = (t160 / t13) - t162 * t90
@@ -8329,7 +8609,9 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t165 = -t162 * t104
     t166 = t163 * t83 + t165 * t89
     t167 = ca.if_else(
-        t100, ((2.0 * t15 * t165 * t17) / t86) - t166 * t87 - t88 * t164, t165 * t83 * t103 + t166 * t102 - t103 * t164
+        t100_not,
+        t165 * t83 * t103 + t166 * t102 - t103 * t164,
+        ((2.0 * t15 * t165 * t17) / t86) - t166 * t87 - t88 * t164,
     )
     t168 = t116
     t169 = 2.0 * t24 * t168
@@ -8342,11 +8624,11 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t176 = t173 * t23
     t177 = t175 + t176
     t178 = ca.if_else(
-        t122, ((t173 * t36 * t30) / t111) - t177 * t112 - t113 * t172, t177 * t124 + t128 * t174 - t128 * t172
+        t122_not, t177 * t124 + t128 * t174 - t128 * t172, ((t173 * t36 * t30) / t111) - t177 * t112 - t113 * t172
     )
-    t179 = ca.if_else(t6, t167, t178)
+    t179 = ca.if_else(t6_not, t178, t167)
     t180 = t92
-    t181 = ca.if_else(t9, 0.0, t180)
+    t181 = ca.if_else(t9_not, t180, 0.0)
     t182 = t181 * t134
     t183 = t182 * t94
     t184 = -t183 * t90
@@ -8354,7 +8636,9 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t186 = (t181 / t13) - t183 * t104
     t187 = t184 * t83 + t186 * t89
     t188 = ca.if_else(
-        t100, ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185, t186 * t83 * t103 + t187 * t102 - t103 * t185
+        t100_not,
+        t186 * t83 * t103 + t187 * t102 - t103 * t185,
+        ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185,
     )
     t189 = t116
     t190 = 2.0 * t20 * t189
@@ -8367,9 +8651,9 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t197 = t31 * t192
     t198 = t196 + t197
     t199 = ca.if_else(
-        t122, ((t31 * t36 * t194) / t111) - t198 * t112 - t113 * t193, t198 * t124 + t128 * t195 - t128 * t193
+        t122_not, t198 * t124 + t128 * t195 - t128 * t193, ((t31 * t36 * t194) / t111) - t198 * t112 - t113 * t193
     )
-    t200 = ca.if_else(t6, t188, t199)
+    t200 = ca.if_else(t6_not, t199, t188)
     t201 = ((t52 * t52) / t63 / t63) + 1.0
     t202 = t52 / t201 / t63 / t63
     t203 = (0.5) / ca.sqrt(t50)
@@ -8377,129 +8661,139 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t205 = 2.0 * t49
     t206 = t40 / t45 / t45
     t207 = (0.5) / ca.sqrt(t44)
-    t208 = ca.if_else(t39, 0.0, 1.0)
+    t208 = ca.if_else(t39_not, 1.0, 0.0)
     t209 = t208
     t210 = 2.0 * t41 * t209
     t211 = t210 * t207
     t212 = -t211 * t206
-    t213 = ca.if_else(t5, 0.0, t212)
+    t213 = ca.if_else(t5_not, t212, 0.0)
     t214 = t42 / t45 / t45
     t215 = -t211 * t214
-    t216 = ca.if_else(t5, 0.0, -t215)
+    t216 = ca.if_else(t5_not, -t215, 0.0)
     t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5, 0.0, t217 * t203)
-    t219 = ca.if_else(t39, 0.0, t218)
+    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
+    t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
     t224 = t41 / t45 / t45
     t225 = (t209 / t45) - t211 * t224
-    t226 = ca.if_else(t2, 0.0, t225)
+    t226 = ca.if_else(t2_not, t225, 0.0)
     t227 = t43 / t45 / t45
     t228 = -t211 * t227
-    t229 = ca.if_else(t2, 0.0, t228)
+    t229 = ca.if_else(t2_not, t228, 0.0)
     t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2, 0.0, t230 * t221)
-    t232 = ca.if_else(t39, 0.0, t231)
-    t233 = ca.if_else(t220, 0.0, t232)
+    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
+    t232 = ca.if_else(t39_not, t231, 0.0)
+    t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
     t236 = 1.0 / t235 / t61
     t237 = t59 / t235 / t61 / t61
-    t238 = ca.if_else(t60, 0.0, t219)
+    t238 = ca.if_else(t60_not, t219, 0.0)
     t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t60, 2.0 * t234, 2.0 * t239)
-    t241 = ca.if_else(t39, 0.0, t240)
+    t240 = ca.if_else(t60_not, 2.0 * t239, 2.0 * t234)
+    t241 = ca.if_else(t39_not, t240, 0.0)
     t242 = t209
     t243 = 2.0 * t42 * t242
     t244 = t243 * t207
     t245 = -t244 * t206
-    t246 = ca.if_else(t5, 0.0, t245)
+    t246 = ca.if_else(t5_not, t245, 0.0)
     t247 = (t242 / t45) - t244 * t214
-    t248 = ca.if_else(t5, 0.0, -t247)
+    t248 = ca.if_else(t5_not, -t247, 0.0)
     t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5, 0.0, t249 * t203)
-    t251 = ca.if_else(t39, 0.0, t250)
+    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
+    t251 = ca.if_else(t39_not, t250, 0.0)
     t252 = -t244 * t224
-    t253 = ca.if_else(t2, 0.0, t252)
+    t253 = ca.if_else(t2_not, t252, 0.0)
     t254 = -t244 * t227
-    t255 = ca.if_else(t2, 0.0, t254)
+    t255 = ca.if_else(t2_not, t254, 0.0)
     t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2, 0.0, t256 * t221)
-    t258 = ca.if_else(t39, 0.0, t257)
-    t259 = ca.if_else(t220, 0.0, t258)
+    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
+    t258 = ca.if_else(t39_not, t257, 0.0)
+    t259 = ca.if_else(t220_not, t258, 0.0)
     t260 = (t251 / t201 / t63) - t259 * t202
-    t261 = ca.if_else(t60, 0.0, t251)
+    t261 = ca.if_else(t60_not, t251, 0.0)
     t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t60, 2.0 * t260, 2.0 * t262)
-    t264 = ca.if_else(t39, 0.0, t263)
+    t263 = ca.if_else(t60_not, 2.0 * t262, 2.0 * t260)
+    t264 = ca.if_else(t39_not, t263, 0.0)
     t265 = t209
     t266 = 2.0 * t40 * t265
     t267 = t266 * t207
     t268 = (t265 / t45) - t267 * t206
-    t269 = ca.if_else(t5, 0.0, t268)
+    t269 = ca.if_else(t5_not, t268, 0.0)
     t270 = -t267 * t214
-    t271 = ca.if_else(t5, 0.0, -t270)
+    t271 = ca.if_else(t5_not, -t270, 0.0)
     t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5, 0.0, t272 * t203)
-    t274 = ca.if_else(t39, 0.0, t273)
+    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
+    t274 = ca.if_else(t39_not, t273, 0.0)
     t275 = -t267 * t224
-    t276 = ca.if_else(t2, 0.0, t275)
+    t276 = ca.if_else(t2_not, t275, 0.0)
     t277 = -t267 * t227
-    t278 = ca.if_else(t2, 0.0, t277)
+    t278 = ca.if_else(t2_not, t277, 0.0)
     t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2, 0.0, t279 * t221)
-    t281 = ca.if_else(t39, 0.0, t280)
-    t282 = ca.if_else(t220, 0.0, t281)
+    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
+    t281 = ca.if_else(t39_not, t280, 0.0)
+    t282 = ca.if_else(t220_not, t281, 0.0)
     t283 = (t274 / t201 / t63) - t282 * t202
-    t284 = ca.if_else(t60, 0.0, t274)
+    t284 = ca.if_else(t60_not, t274, 0.0)
     t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t60, 2.0 * t283, 2.0 * t285)
-    t287 = ca.if_else(t39, 0.0, t286)
+    t286 = ca.if_else(t60_not, 2.0 * t285, 2.0 * t283)
+    t287 = ca.if_else(t39_not, t286, 0.0)
     t288 = t209
     t289 = 2.0 * t43 * t288
     t290 = t289 * t207
     t291 = -t290 * t206
-    t292 = ca.if_else(t5, 0.0, t291)
+    t292 = ca.if_else(t5_not, t291, 0.0)
     t293 = -t290 * t214
-    t294 = ca.if_else(t5, 0.0, -t293)
+    t294 = ca.if_else(t5_not, -t293, 0.0)
     t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5, 0.0, t295 * t203)
-    t297 = ca.if_else(t39, 0.0, t296)
+    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
+    t297 = ca.if_else(t39_not, t296, 0.0)
     t298 = -t290 * t224
-    t299 = ca.if_else(t2, 0.0, t298)
+    t299 = ca.if_else(t2_not, t298, 0.0)
     t300 = (t288 / t45) - t290 * t227
-    t301 = ca.if_else(t2, 0.0, t300)
+    t301 = ca.if_else(t2_not, t300, 0.0)
     t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2, 0.0, t302 * t221)
-    t304 = ca.if_else(t39, 0.0, t303)
-    t305 = ca.if_else(t220, 0.0, t304)
+    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
+    t304 = ca.if_else(t39_not, t303, 0.0)
+    t305 = ca.if_else(t220_not, t304, 0.0)
     t306 = (t297 / t201 / t63) - t305 * t202
-    t307 = ca.if_else(t60, 0.0, t297)
+    t307 = ca.if_else(t60_not, t297, 0.0)
     t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t60, 2.0 * t306, 2.0 * t308)
-    t310 = ca.if_else(t39, 0.0, t309)
+    t309 = ca.if_else(t60_not, 2.0 * t308, 2.0 * t306)
+    t310 = ca.if_else(t39_not, t309, 0.0)
     t311 = -t32 - t109
     t312 = t70 * t70
     t313 = t312 + (t311 * t311)
     t314 = t311 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t312
     t318 = t70 / t317
     t319 = t129 - t130
-    t320 = ca.if_else(t316, -t319 * t314 - t121 * t315 - t127 * t315, ((t319 * t69) / t317) - t121 * t318 - t127 * t318)
-    t321 = ca.if_else(t6, 0.0, t320)
+    t320 = ca.if_else(
+        t316_not, ((t319 * t69) / t317) - t121 * t318 - t127 * t318, -t319 * t314 - t121 * t315 - t127 * t315
+    )
+    t321 = ca.if_else(t6_not, t320, 0.0)
     t322 = t154 - t155
-    t323 = ca.if_else(t316, -t322 * t314 - t150 * t315 - t153 * t315, ((t322 * t69) / t317) - t150 * t318 - t153 * t318)
-    t324 = ca.if_else(t6, 0.0, t323)
+    t323 = ca.if_else(
+        t316_not, ((t322 * t69) / t317) - t150 * t318 - t153 * t318, -t322 * t314 - t150 * t315 - t153 * t315
+    )
+    t324 = ca.if_else(t6_not, t323, 0.0)
     t325 = t175 - t176
-    t326 = ca.if_else(t316, -t325 * t314 - t172 * t315 - t174 * t315, ((t325 * t69) / t317) - t172 * t318 - t174 * t318)
-    t327 = ca.if_else(t6, 0.0, t326)
+    t326 = ca.if_else(
+        t316_not, ((t325 * t69) / t317) - t172 * t318 - t174 * t318, -t325 * t314 - t172 * t315 - t174 * t315
+    )
+    t327 = ca.if_else(t6_not, t326, 0.0)
     t328 = t196 - t197
-    t329 = ca.if_else(t316, -t328 * t314 - t193 * t315 - t195 * t315, ((t328 * t69) / t317) - t193 * t318 - t195 * t318)
-    t330 = ca.if_else(t6, 0.0, t329)
+    t329 = ca.if_else(
+        t316_not, ((t328 * t69) / t317) - t193 * t318 - t195 * t318, -t328 * t314 - t193 * t315 - t195 * t315
+    )
+    t330 = ca.if_else(t6_not, t329, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t133, t158, t179, t200, t241, t264, t287, t310, t321, t324, t327, t330]),
@@ -8637,11 +8931,13 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -8655,11 +8951,13 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -8670,48 +8968,51 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
     t36 = t35 - t34
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t35
-    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t34 - t31 * t53)
+    t54 = ca.if_else(t48_not, -2.0 * t30 * t34 - t31 * t53, 0.0)
     t55 = -t54
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -8726,15 +9027,15 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
     t79 = t30 * t78 - t34 * t53
-    t80 = ca.if_else(t23, 0.0, t79)
-    t81 = ca.if_else(t23, 1.0, t46)
-    t82 = ca.if_else(t23, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t84 = ca.if_else(t48, 0.0, t30 * t53 + t34 * t78)
+    t80 = ca.if_else(t23_not, t79, 0.0)
+    t81 = ca.if_else(t23_not, t46, 1.0)
+    t82 = ca.if_else(t23_not, ca.atan2(t80, t81), 0.0)
+    t83 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t84 = ca.if_else(t48_not, t30 * t53 + t34 * t78, 0.0)
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
@@ -8743,8 +9044,8 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -8782,11 +9083,13 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -8800,11 +9103,13 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -8815,48 +9120,51 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
     t36 = t35 - t34
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t35
-    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t34 - t31 * t53)
+    t54 = ca.if_else(t48_not, -2.0 * t30 * t34 - t31 * t53, 0.0)
     t55 = -t54
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -8871,15 +9179,15 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
     t79 = t30 * t78 - t34 * t53
-    t80 = ca.if_else(t23, 0.0, t79)
-    t81 = ca.if_else(t23, 1.0, t46)
-    t82 = ca.if_else(t23, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t84 = ca.if_else(t48, 0.0, t30 * t53 + t34 * t78)
+    t80 = ca.if_else(t23_not, t79, 0.0)
+    t81 = ca.if_else(t23_not, t46, 1.0)
+    t82 = ca.if_else(t23_not, ca.atan2(t80, t81), 0.0)
+    t83 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t84 = ca.if_else(t48_not, t30 * t53 + t34 * t78, 0.0)
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
@@ -8888,8 +9196,8 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -8908,7 +9216,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t106 = t21 / t104
     t107 = 2.0 * t18
     t108 = t14 / t17 / t17
-    t109 = ca.if_else(t13, 0.0, 1.0)
+    t109 = ca.if_else(t13_not, 1.0, 0.0)
     t110 = (0.5) / ca.sqrt(t16)
     t111 = 2.0 * t14
     t112 = t109 * t111
@@ -8916,6 +9224,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t108
     t115 = t114 * t107
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t102
     t118 = t20 / t117
     t119 = t21 / t117
@@ -8923,9 +9232,9 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t121 = -t113 * t120
     t122 = -t114 * t101 - t121 * t107
     t123 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t121 * t21) / t104) - t122 * t105 - t106 * t115,
+        t116_not,
         t121 * t101 * t119 + t122 * t118 - t115 * t119,
+        ((2.0 * t19 * t121 * t21) / t104) - t122 * t105 - t106 * t115,
     )
     t124 = (t52 * t52) + (t55 * t55)
     t125 = t52 / t124
@@ -8933,7 +9242,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t127 = t53
     t128 = t27 / t29 / t29
     t129 = (0.5) / ca.sqrt(t28)
-    t130 = ca.if_else(t23, 0.0, 1.0)
+    t130 = ca.if_else(t23_not, 1.0, 0.0)
     t131 = t130
     t132 = 2.0 * t24 * t131
     t133 = t132 * t129
@@ -8950,8 +9259,8 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t144 = t26 / t29 / t29
     t145 = -t133 * t144
     t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t48, 0.0, t135 + t146 - t139)
-    t148 = ca.if_else(t48, 0.0, -t143 * t136 - t138 * t140 - t145 * t127 - t134 * t141)
+    t147 = ca.if_else(t48_not, t135 + t146 - t139, 0.0)
+    t148 = ca.if_else(t48_not, -t143 * t136 - t138 * t140 - t145 * t127 - t134 * t141, 0.0)
     t149 = -t148
     t150 = t67
     t151 = -t70 - t150
@@ -8960,7 +9269,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t154 = t151 / t153
     t155 = t74 / t153
     t156 = t57 / t60 / t60
-    t157 = ca.if_else(t10, 0.0, 1.0)
+    t157 = ca.if_else(t10_not, 1.0, 0.0)
     t158 = t157
     t159 = (0.5) / ca.sqrt(t59)
     t160 = 2.0 * t57
@@ -8983,6 +9292,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t177 = -t170 * t176
     t178 = t177 * t68
     t179 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t179_not = ca.logic_not(t179)
     t180 = (t71 * t71) + t152
     t181 = t74 / t180
     t182 = t66 * t174 + t171 * t68
@@ -8990,14 +9300,14 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t184 = t177 * t61
     t185 = t183 + t184 - t182
     t186 = ca.if_else(
-        t179,
-        -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
+        t179_not,
         ((t185 * t71) / t180) - t164 * t181 - t172 * t181 - t175 * t181 - t178 * t181,
+        -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
     )
-    t187 = ca.if_else(t47, t149 * t125 - t147 * t126, t186)
-    t188 = ca.if_else(t10, t123, t187)
+    t187 = ca.if_else(t47_not, t186, t149 * t125 - t147 * t126)
+    t188 = ca.if_else(t10_not, t187, t123)
     t189 = 2.0 * t15
-    t190 = ca.if_else(t13, 0.0, -1.0)
+    t190 = ca.if_else(t13_not, -1.0, 0.0)
     t191 = t190 * t189
     t192 = t191 * t110
     t193 = -t192 * t108
@@ -9005,9 +9315,9 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t195 = (t190 / t17) - t192 * t120
     t196 = -t193 * t101 - t195 * t107
     t197 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t195 * t21) / t104) - t196 * t105 - t106 * t194,
+        t116_not,
         t195 * t101 * t119 + t196 * t118 - t119 * t194,
+        ((2.0 * t19 * t195 * t21) / t104) - t196 * t105 - t106 * t194,
     )
     t198 = t131
     t199 = 2.0 * t25 * t198
@@ -9019,11 +9329,11 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t205 = -t200 * t142
     t206 = -t200 * t144
     t207 = t205 * t140 - t206 * t141
-    t208 = ca.if_else(t48, 0.0, t202 + t207 - t204)
-    t209 = ca.if_else(t48, 0.0, -t205 * t136 - t203 * t140 - t206 * t127 - t201 * t141)
+    t208 = ca.if_else(t48_not, t202 + t207 - t204, 0.0)
+    t209 = ca.if_else(t48_not, -t205 * t136 - t203 * t140 - t206 * t127 - t201 * t141, 0.0)
     t210 = -t209
     t211 = 2.0 * t58
-    t212 = ca.if_else(t10, 0.0, -1.0)
+    t212 = ca.if_else(t10_not, -1.0, 0.0)
     t213 = t212
     t214 = t213 * t211
     t215 = t214 * t159
@@ -9044,15 +9354,15 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t230 = t226 * t61
     t231 = t229 + t230 - t228
     t232 = ca.if_else(
-        t179,
-        -t231 * t154 - t155 * t217 - t155 * t223 - t155 * t225 - t155 * t227,
+        t179_not,
         ((t231 * t71) / t180) - t181 * t217 - t181 * t223 - t181 * t225 - t181 * t227,
+        -t231 * t154 - t155 * t217 - t155 * t223 - t155 * t225 - t155 * t227,
     )
-    t233 = ca.if_else(t47, t210 * t125 - t208 * t126, t232)
-    t234 = ca.if_else(t10, t197, t233)
-    t235 = ca.if_else(t9, 1.0, -1.0)
+    t233 = ca.if_else(t47_not, t232, t210 * t125 - t208 * t126)
+    t234 = ca.if_else(t10_not, t233, t197)
+    t235 = ca.if_else(t9_not, -1.0, 1.0)
     t236 = t235
-    t237 = ca.if_else(t13, 0.0, t236)
+    t237 = ca.if_else(t13_not, t236, 0.0)
     t238 = t237 * t111
     t239 = t238 * t110
     t240 = (t237 / t17) - t239 * t108
@@ -9060,9 +9370,9 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t242 = -t239 * t120
     t243 = -t240 * t101 - t242 * t107
     t244 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t242 * t21) / t104) - t243 * t105 - t106 * t241,
+        t116_not,
         t242 * t101 * t119 + t243 * t118 - t119 * t241,
+        ((2.0 * t19 * t242 * t21) / t104) - t243 * t105 - t106 * t241,
     )
     t245 = t131
     t246 = 2.0 * t26 * t245
@@ -9074,8 +9384,8 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t252 = -t247 * t142
     t253 = (t245 / t29) - t247 * t144
     t254 = t252 * t140 - t253 * t141
-    t255 = ca.if_else(t48, 0.0, t249 + t254 - t251)
-    t256 = ca.if_else(t48, 0.0, -t252 * t136 - t250 * t140 - t253 * t127 - t248 * t141)
+    t255 = ca.if_else(t48_not, t249 + t254 - t251, 0.0)
+    t256 = ca.if_else(t48_not, -t252 * t136 - t250 * t140 - t253 * t127 - t248 * t141, 0.0)
     t257 = -t256
     t258 = t158
     t259 = t258 * t160
@@ -9096,14 +9406,14 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t274 = t270 * t61
     t275 = t273 + t274 - t272
     t276 = ca.if_else(
-        t179,
-        -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
+        t179_not,
         ((t275 * t71) / t180) - t181 * t262 - t181 * t267 - t181 * t269 - t181 * t271,
+        -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
     )
-    t277 = ca.if_else(t47, t257 * t125 - t255 * t126, t276)
-    t278 = ca.if_else(t10, t244, t277)
+    t277 = ca.if_else(t47_not, t276, t257 * t125 - t255 * t126)
+    t278 = ca.if_else(t10_not, t277, t244)
     t279 = t236
-    t280 = ca.if_else(t13, 0.0, t279)
+    t280 = ca.if_else(t13_not, t279, 0.0)
     t281 = t280 * t189
     t282 = t281 * t110
     t283 = -t282 * t108
@@ -9111,9 +9421,9 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t285 = (t280 / t17) - t282 * t120
     t286 = -t283 * t101 - t285 * t107
     t287 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t285 * t21) / t104) - t286 * t105 - t106 * t284,
+        t116_not,
         t285 * t101 * t119 + t286 * t118 - t119 * t284,
+        ((2.0 * t19 * t285 * t21) / t104) - t286 * t105 - t106 * t284,
     )
     t288 = t131
     t289 = 2.0 * t27 * t288
@@ -9125,8 +9435,8 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t295 = -t290 * t142
     t296 = -t290 * t144
     t297 = t295 * t140 - t296 * t141
-    t298 = ca.if_else(t48, 0.0, t292 + t297 - t294)
-    t299 = ca.if_else(t48, 0.0, -t295 * t136 - t293 * t140 - t296 * t127 - t291 * t141)
+    t298 = ca.if_else(t48_not, t292 + t297 - t294, 0.0)
+    t299 = ca.if_else(t48_not, -t295 * t136 - t293 * t140 - t296 * t127 - t291 * t141, 0.0)
     t300 = -t299
     t301 = t158
     t302 = t301 * t211
@@ -9147,140 +9457,141 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t317 = t313 * t61
     t318 = t316 + t317 - t315
     t319 = ca.if_else(
-        t179,
-        -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
+        t179_not,
         ((t318 * t71) / t180) - t314 * t181 - t181 * t305 - t181 * t310 - t181 * t312,
+        -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
     )
-    t320 = ca.if_else(t47, t300 * t125 - t298 * t126, t319)
-    t321 = ca.if_else(t10, t287, t320)
+    t320 = ca.if_else(t47_not, t319, t300 * t125 - t298 * t126)
+    t321 = ca.if_else(t10_not, t320, t287)
     t322 = (t80 * t80) + (t81 * t81)
     t323 = t80 / t322
     t324 = t143 * t141 + t145 * t140 - t138 * t127 - t134 * t136
-    t325 = ca.if_else(t23, 0.0, t324)
+    t325 = ca.if_else(t23_not, t324, 0.0)
     t326 = (0.5) / ca.sqrt(t38)
     t327 = 2.0 * t33
     t328 = 2.0 * t37
     t329 = t143 + t145
-    t330 = ca.if_else(t4, 0.0, t329)
+    t330 = ca.if_else(t4_not, t329, 0.0)
     t331 = t134 - t138
-    t332 = ca.if_else(t4, 0.0, t331)
+    t332 = ca.if_else(t4_not, t331, 0.0)
     t333 = t330 * t327 + t332 * t328
-    t334 = ca.if_else(t4, 0.0, t333 * t326)
+    t334 = ca.if_else(t4_not, t333 * t326, 0.0)
     t335 = (0.5) / ca.sqrt(t44)
     t336 = 2.0 * t41
     t337 = 2.0 * t43
     t338 = t143 - t145
-    t339 = ca.if_else(t9, 0.0, t338)
+    t339 = ca.if_else(t9_not, t338, 0.0)
     t340 = t138 + t134
-    t341 = ca.if_else(t9, 0.0, t340)
+    t341 = ca.if_else(t9_not, t340, 0.0)
     t342 = t339 * t336 + t341 * t337
-    t343 = ca.if_else(t9, 0.0, t342 * t335)
+    t343 = ca.if_else(t9_not, t342 * t335, 0.0)
     t344 = t39 * t343 + t334 * t45
-    t345 = ca.if_else(t23, 0.0, t344)
-    t346 = ca.if_else(t23, 0.0, ((t325 * t81) / t322) - t345 * t323)
+    t345 = ca.if_else(t23_not, t344, 0.0)
+    t346 = ca.if_else(t23_not, ((t325 * t81) / t322) - t345 * t323, 0.0)
     t347 = t205 * t141 + t206 * t140 - t203 * t127 - t201 * t136
-    t348 = ca.if_else(t23, 0.0, t347)
+    t348 = ca.if_else(t23_not, t347, 0.0)
     t349 = t205 + t206
-    t350 = ca.if_else(t4, 0.0, t349)
+    t350 = ca.if_else(t4_not, t349, 0.0)
     t351 = t201 - t203
-    t352 = ca.if_else(t4, 0.0, t351)
+    t352 = ca.if_else(t4_not, t351, 0.0)
     t353 = t350 * t327 + t352 * t328
-    t354 = ca.if_else(t4, 0.0, t353 * t326)
+    t354 = ca.if_else(t4_not, t353 * t326, 0.0)
     t355 = t205 - t206
-    t356 = ca.if_else(t9, 0.0, t355)
+    t356 = ca.if_else(t9_not, t355, 0.0)
     t357 = t203 + t201
-    t358 = ca.if_else(t9, 0.0, t357)
+    t358 = ca.if_else(t9_not, t357, 0.0)
     t359 = t356 * t336 + t358 * t337
-    t360 = ca.if_else(t9, 0.0, t359 * t335)
+    t360 = ca.if_else(t9_not, t359 * t335, 0.0)
     t361 = t39 * t360 + t354 * t45
-    t362 = ca.if_else(t23, 0.0, t361)
-    t363 = ca.if_else(t23, 0.0, ((t348 * t81) / t322) - t362 * t323)
+    t362 = ca.if_else(t23_not, t361, 0.0)
+    t363 = ca.if_else(t23_not, ((t348 * t81) / t322) - t362 * t323, 0.0)
     t364 = t252 * t141 + t253 * t140 - t250 * t127 - t248 * t136
-    t365 = ca.if_else(t23, 0.0, t364)
+    t365 = ca.if_else(t23_not, t364, 0.0)
     t366 = t252 + t253
-    t367 = ca.if_else(t4, 0.0, t366)
+    t367 = ca.if_else(t4_not, t366, 0.0)
     t368 = t248 - t250
-    t369 = ca.if_else(t4, 0.0, t368)
+    t369 = ca.if_else(t4_not, t368, 0.0)
     t370 = t367 * t327 + t369 * t328
-    t371 = ca.if_else(t4, 0.0, t370 * t326)
+    t371 = ca.if_else(t4_not, t370 * t326, 0.0)
     t372 = t252 - t253
-    t373 = ca.if_else(t9, 0.0, t372)
+    t373 = ca.if_else(t9_not, t372, 0.0)
     t374 = t250 + t248
-    t375 = ca.if_else(t9, 0.0, t374)
+    t375 = ca.if_else(t9_not, t374, 0.0)
     t376 = t373 * t336 + t375 * t337
-    t377 = ca.if_else(t9, 0.0, t376 * t335)
+    t377 = ca.if_else(t9_not, t376 * t335, 0.0)
     t378 = t39 * t377 + t371 * t45
-    t379 = ca.if_else(t23, 0.0, t378)
-    t380 = ca.if_else(t23, 0.0, ((t365 * t81) / t322) - t379 * t323)
+    t379 = ca.if_else(t23_not, t378, 0.0)
+    t380 = ca.if_else(t23_not, ((t365 * t81) / t322) - t379 * t323, 0.0)
     t381 = t295 * t141 + t296 * t140 - t293 * t127 - t291 * t136
-    t382 = ca.if_else(t23, 0.0, t381)
+    t382 = ca.if_else(t23_not, t381, 0.0)
     t383 = t295 + t296
-    t384 = ca.if_else(t4, 0.0, t383)
+    t384 = ca.if_else(t4_not, t383, 0.0)
     t385 = t291 - t293
-    t386 = ca.if_else(t4, 0.0, t385)
+    t386 = ca.if_else(t4_not, t385, 0.0)
     t387 = t384 * t327 + t386 * t328
-    t388 = ca.if_else(t4, 0.0, t387 * t326)
+    t388 = ca.if_else(t4_not, t387 * t326, 0.0)
     t389 = t295 - t296
-    t390 = ca.if_else(t9, 0.0, t389)
+    t390 = ca.if_else(t9_not, t389, 0.0)
     t391 = t293 + t291
-    t392 = ca.if_else(t9, 0.0, t391)
+    t392 = ca.if_else(t9_not, t391, 0.0)
     t393 = t390 * t336 + t392 * t337
-    t394 = ca.if_else(t9, 0.0, t393 * t335)
+    t394 = ca.if_else(t9_not, t393 * t335, 0.0)
     t395 = t39 * t394 + t388 * t45
-    t396 = ca.if_else(t23, 0.0, t395)
-    t397 = ca.if_else(t23, 0.0, ((t382 * t81) / t322) - t396 * t323)
+    t396 = ca.if_else(t23_not, t395, 0.0)
+    t397 = ca.if_else(t23_not, ((t382 * t81) / t322) - t396 * t323, 0.0)
     t398 = (t83 * t83) + (t84 * t84)
     t399 = t83 / t398
     t400 = t84 / t398
-    t401 = ca.if_else(t48, 0.0, t139 + t146 - t135)
-    t402 = ca.if_else(t48, 0.0, t143 * t127 + t138 * t141 + t145 * t136 + t134 * t140)
+    t401 = ca.if_else(t48_not, t139 + t146 - t135, 0.0)
+    t402 = ca.if_else(t48_not, t143 * t127 + t138 * t141 + t145 * t136 + t134 * t140, 0.0)
     t403 = t87 * t87
     t404 = t70 - t150
     t405 = t403 + (t404 * t404)
     t406 = t404 / t405
     t407 = t87 / t405
     t408 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
+    t408_not = ca.logic_not(t408)
     t409 = (t86 * t86) + t403
     t410 = t86 / t409
     t411 = t87 / t409
     t412 = t69 * t163 + t177 * t61 + t182
     t413 = ca.if_else(
-        t408,
-        ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
+        t408_not,
         t412 * t410 + t411 * t175 + t411 * t178 - t411 * t164 - t411 * t172,
+        ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
     )
-    t414 = ca.if_else(t47, t402 * t399 - t401 * t400, t413)
-    t415 = ca.if_else(t10, 0.0, t414)
-    t416 = ca.if_else(t48, 0.0, t204 + t207 - t202)
-    t417 = ca.if_else(t48, 0.0, t205 * t127 + t203 * t141 + t206 * t136 + t201 * t140)
+    t414 = ca.if_else(t47_not, t413, t402 * t399 - t401 * t400)
+    t415 = ca.if_else(t10_not, t414, 0.0)
+    t416 = ca.if_else(t48_not, t204 + t207 - t202, 0.0)
+    t417 = ca.if_else(t48_not, t205 * t127 + t203 * t141 + t206 * t136 + t201 * t140, 0.0)
     t418 = t69 * t216 + t226 * t61 + t228
     t419 = ca.if_else(
-        t408,
-        ((t69 * t87 * t224) / t405) + ((t226 * t87 * t68) / t405) - t418 * t406 - t407 * t217 - t407 * t223,
+        t408_not,
         t418 * t410 + t411 * t225 + t411 * t227 - t411 * t217 - t411 * t223,
+        ((t69 * t87 * t224) / t405) + ((t226 * t87 * t68) / t405) - t418 * t406 - t407 * t217 - t407 * t223,
     )
-    t420 = ca.if_else(t47, t417 * t399 - t416 * t400, t419)
-    t421 = ca.if_else(t10, 0.0, t420)
-    t422 = ca.if_else(t48, 0.0, t251 + t254 - t249)
-    t423 = ca.if_else(t48, 0.0, t252 * t127 + t250 * t141 + t253 * t136 + t248 * t140)
+    t420 = ca.if_else(t47_not, t419, t417 * t399 - t416 * t400)
+    t421 = ca.if_else(t10_not, t420, 0.0)
+    t422 = ca.if_else(t48_not, t251 + t254 - t249, 0.0)
+    t423 = ca.if_else(t48_not, t252 * t127 + t250 * t141 + t253 * t136 + t248 * t140, 0.0)
     t424 = t69 * t261 + t270 * t61 + t272
     t425 = ca.if_else(
-        t408,
-        ((t69 * t87 * t268) / t405) + ((t270 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
+        t408_not,
         t424 * t410 + t411 * t269 + t411 * t271 - t411 * t262 - t411 * t267,
+        ((t69 * t87 * t268) / t405) + ((t270 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
     )
-    t426 = ca.if_else(t47, t423 * t399 - t422 * t400, t425)
-    t427 = ca.if_else(t10, 0.0, t426)
-    t428 = ca.if_else(t48, 0.0, t294 + t297 - t292)
-    t429 = ca.if_else(t48, 0.0, t295 * t127 + t293 * t141 + t296 * t136 + t291 * t140)
+    t426 = ca.if_else(t47_not, t425, t423 * t399 - t422 * t400)
+    t427 = ca.if_else(t10_not, t426, 0.0)
+    t428 = ca.if_else(t48_not, t294 + t297 - t292, 0.0)
+    t429 = ca.if_else(t48_not, t295 * t127 + t293 * t141 + t296 * t136 + t291 * t140, 0.0)
     t430 = t69 * t304 + t313 * t61 + t315
     t431 = ca.if_else(
-        t408,
-        ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
+        t408_not,
         t430 * t410 + t314 * t411 + t411 * t312 - t411 * t305 - t411 * t310,
+        ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
     )
-    t432 = ca.if_else(t47, t429 * t399 - t428 * t400, t431)
-    t433 = ca.if_else(t10, 0.0, t432)
+    t432 = ca.if_else(t47_not, t431, t429 * t399 - t428 * t400)
+    t433 = ca.if_else(t10_not, t432, 0.0)
     return (
         pack(kind, (3, 1), [t77, t82, t90]),
         pack(kind, (3, 4), [t188, t234, t278, t321, t346, t363, t380, t397, t415, t421, t427, t433]),
@@ -9418,11 +9729,13 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     t2 = q_1 + q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -9436,11 +9749,13 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -9451,47 +9766,50 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t35 - t34
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
-    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t54 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
-    t56 = ca.if_else(t10, 1.0, t0)
-    t57 = ca.if_else(t10, 0.0, t2)
+    t56 = ca.if_else(t10_not, t0, 1.0)
+    t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
     t59 = ca.sqrt(t58)
     t60 = t56 / t59
-    t61 = ca.if_else(t10, 1.0, t5)
-    t62 = ca.if_else(t10, 0.0, t7)
+    t61 = ca.if_else(t10_not, t5, 1.0)
+    t62 = ca.if_else(t10_not, t7, 0.0)
     t63 = (t61 * t61) + (t62 * t62)
     t64 = ca.sqrt(t63)
     t65 = t61 / t64
@@ -9506,15 +9824,15 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
-    t75 = ca.if_else(t47, t55, t74)
-    t76 = ca.if_else(t10, t22, t75)
+    t75 = ca.if_else(t47_not, t74, t55)
+    t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t35
     t78 = t30 * t53 + t34 * t77
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t83 = ca.if_else(t48, 0.0, t30 * t77 - t34 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t83 = ca.if_else(t48_not, t30 * t77 - t34 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -9523,8 +9841,8 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -9562,11 +9880,13 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t2 = q_1 + q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -9580,11 +9900,13 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -9595,47 +9917,50 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t35 - t34
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
-    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t54 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
-    t56 = ca.if_else(t10, 1.0, t0)
-    t57 = ca.if_else(t10, 0.0, t2)
+    t56 = ca.if_else(t10_not, t0, 1.0)
+    t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
     t59 = ca.sqrt(t58)
     t60 = t56 / t59
-    t61 = ca.if_else(t10, 1.0, t5)
-    t62 = ca.if_else(t10, 0.0, t7)
+    t61 = ca.if_else(t10_not, t5, 1.0)
+    t62 = ca.if_else(t10_not, t7, 0.0)
     t63 = (t61 * t61) + (t62 * t62)
     t64 = ca.sqrt(t63)
     t65 = t61 / t64
@@ -9650,15 +9975,15 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
-    t75 = ca.if_else(t47, t55, t74)
-    t76 = ca.if_else(t10, t22, t75)
+    t75 = ca.if_else(t47_not, t74, t55)
+    t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t35
     t78 = t30 * t53 + t34 * t77
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t83 = ca.if_else(t48, 0.0, t30 * t77 - t34 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t83 = ca.if_else(t48_not, t30 * t77 - t34 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -9667,8 +9992,8 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -9687,7 +10012,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t105 = t21 / t103
     t106 = 2.0 * t18
     t107 = t14 / t17 / t17
-    t108 = ca.if_else(t13, 0.0, 1.0)
+    t108 = ca.if_else(t13_not, 1.0, 0.0)
     t109 = t108
     t110 = (0.5) / ca.sqrt(t16)
     t111 = 2.0 * t14
@@ -9696,6 +10021,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
@@ -9703,9 +10029,9 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
     t123 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
+        t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
+        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
     )
     t124 = (t52 * t52) + (t54 * t54)
     t125 = t52 / t124
@@ -9713,7 +10039,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t127 = t77
     t128 = t26 / t29 / t29
     t129 = (0.5) / ca.sqrt(t28)
-    t130 = ca.if_else(t23, 0.0, 1.0)
+    t130 = ca.if_else(t23_not, 1.0, 0.0)
     t131 = t130
     t132 = 2.0 * t24 * t131
     t133 = t132 * t129
@@ -9730,8 +10056,8 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t144 = t27 / t29 / t29
     t145 = -t133 * t144
     t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t48, 0.0, t135 + t146 - t139)
-    t148 = ca.if_else(t48, 0.0, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127)
+    t147 = ca.if_else(t48_not, t135 + t146 - t139, 0.0)
+    t148 = ca.if_else(t48_not, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127, 0.0)
     t149 = t66
     t150 = -t69 - t149
     t151 = t73 * t73
@@ -9739,7 +10065,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t153 = t150 / t152
     t154 = t73 / t152
     t155 = t56 / t59 / t59
-    t156 = ca.if_else(t10, 0.0, 1.0)
+    t156 = ca.if_else(t10_not, 1.0, 0.0)
     t157 = t156
     t158 = (0.5) / ca.sqrt(t58)
     t159 = 2.0 * t56
@@ -9762,6 +10088,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t176 = -t169 * t175
     t177 = t176 * t67
     t178 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0))
+    t178_not = ca.logic_not(t178)
     t179 = (t70 * t70) + t151
     t180 = t73 / t179
     t181 = t68 * t162
@@ -9769,12 +10096,12 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t183 = t65 * t173 + t170 * t67
     t184 = t183 - t181 - t182
     t185 = ca.if_else(
-        t178,
-        -t184 * t153 - t154 * t163 - t154 * t171 - t154 * t174 - t154 * t177,
+        t178_not,
         ((t184 * t70) / t179) - t163 * t180 - t171 * t180 - t174 * t180 - t177 * t180,
+        -t184 * t153 - t154 * t163 - t154 * t171 - t154 * t174 - t154 * t177,
     )
-    t186 = ca.if_else(t47, t148 * t125 - t147 * t126, t185)
-    t187 = ca.if_else(t10, t123, t186)
+    t186 = ca.if_else(t47_not, t185, t148 * t125 - t147 * t126)
+    t187 = ca.if_else(t10_not, t186, t123)
     t188 = 2.0 * t15
     t189 = t109
     t190 = t189 * t188
@@ -9784,9 +10111,9 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t194 = (t189 / t17) - t191 * t120
     t195 = t192 * t100 + t194 * t106
     t196 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t194 * t21) / t103) - t195 * t104 - t105 * t193,
+        t116_not,
         t194 * t100 * t119 + t195 * t118 - t119 * t193,
+        ((2.0 * t19 * t194 * t21) / t103) - t195 * t104 - t105 * t193,
     )
     t197 = t131
     t198 = 2.0 * t25 * t197
@@ -9798,8 +10125,8 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t204 = -t199 * t142
     t205 = -t199 * t144
     t206 = t204 * t140 - t205 * t141
-    t207 = ca.if_else(t48, 0.0, t201 + t206 - t203)
-    t208 = ca.if_else(t48, 0.0, t204 * t136 + t202 * t140 - t200 * t141 - t205 * t127)
+    t207 = ca.if_else(t48_not, t201 + t206 - t203, 0.0)
+    t208 = ca.if_else(t48_not, t204 * t136 + t202 * t140 - t200 * t141 - t205 * t127, 0.0)
     t209 = 2.0 * t57
     t210 = t157
     t211 = t210 * t209
@@ -9807,7 +10134,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t213 = -t212 * t155
     t214 = t65 * t213
     t215 = 2.0 * t62
-    t216 = ca.if_else(t10, 0.0, -1.0)
+    t216 = ca.if_else(t10_not, -1.0, 0.0)
     t217 = t216
     t218 = t217 * t215
     t219 = t218 * t166
@@ -9822,15 +10149,15 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t228 = t65 * t222 + t220 * t67
     t229 = t228 - t226 - t227
     t230 = ca.if_else(
-        t178,
-        -t229 * t153 - t154 * t214 - t154 * t221 - t154 * t223 - t154 * t225,
+        t178_not,
         ((t229 * t70) / t179) - t180 * t214 - t180 * t221 - t180 * t223 - t180 * t225,
+        -t229 * t153 - t154 * t214 - t154 * t221 - t154 * t223 - t154 * t225,
     )
-    t231 = ca.if_else(t47, t208 * t125 - t207 * t126, t230)
-    t232 = ca.if_else(t10, t196, t231)
-    t233 = ca.if_else(t9, 1.0, -1.0)
+    t231 = ca.if_else(t47_not, t230, t208 * t125 - t207 * t126)
+    t232 = ca.if_else(t10_not, t231, t196)
+    t233 = ca.if_else(t9_not, -1.0, 1.0)
     t234 = t233
-    t235 = ca.if_else(t13, 0.0, t234)
+    t235 = ca.if_else(t13_not, t234, 0.0)
     t236 = t235 * t188
     t237 = t236 * t110
     t238 = -t237 * t107
@@ -9838,9 +10165,9 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t240 = (t235 / t17) - t237 * t120
     t241 = t238 * t100 + t240 * t106
     t242 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t240 * t21) / t103) - t241 * t104 - t239 * t105,
+        t116_not,
         t240 * t100 * t119 + t241 * t118 - t239 * t119,
+        ((2.0 * t19 * t240 * t21) / t103) - t241 * t104 - t239 * t105,
     )
     t243 = t131
     t244 = 2.0 * t26 * t243
@@ -9852,8 +10179,8 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t250 = -t245 * t142
     t251 = -t245 * t144
     t252 = t250 * t140 - t251 * t141
-    t253 = ca.if_else(t48, 0.0, t247 + t252 - t249)
-    t254 = ca.if_else(t48, 0.0, t250 * t136 + t248 * t140 - t246 * t141 - t251 * t127)
+    t253 = ca.if_else(t48_not, t247 + t252 - t249, 0.0)
+    t254 = ca.if_else(t48_not, t250 * t136 + t248 * t140 - t246 * t141 - t251 * t127, 0.0)
     t255 = t157
     t256 = t255 * t209
     t257 = t256 * t158
@@ -9873,14 +10200,14 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t271 = t65 * t265 + t263 * t67
     t272 = t271 - t269 - t270
     t273 = ca.if_else(
-        t178,
-        -t272 * t153 - t259 * t154 - t264 * t154 - t266 * t154 - t268 * t154,
+        t178_not,
         ((t272 * t70) / t179) - t259 * t180 - t264 * t180 - t266 * t180 - t268 * t180,
+        -t272 * t153 - t259 * t154 - t264 * t154 - t266 * t154 - t268 * t154,
     )
-    t274 = ca.if_else(t47, t254 * t125 - t253 * t126, t273)
-    t275 = ca.if_else(t10, t242, t274)
+    t274 = ca.if_else(t47_not, t273, t254 * t125 - t253 * t126)
+    t275 = ca.if_else(t10_not, t274, t242)
     t276 = t234
-    t277 = ca.if_else(t13, 0.0, t276)
+    t277 = ca.if_else(t13_not, t276, 0.0)
     t278 = t277 * t111
     t279 = t278 * t110
     t280 = (t277 / t17) - t279 * t107
@@ -9888,9 +10215,9 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t282 = -t279 * t120
     t283 = t280 * t100 + t282 * t106
     t284 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t282 * t21) / t103) - t283 * t104 - t281 * t105,
+        t116_not,
         t282 * t100 * t119 + t283 * t118 - t281 * t119,
+        ((2.0 * t19 * t282 * t21) / t103) - t283 * t104 - t281 * t105,
     )
     t285 = t131
     t286 = 2.0 * t27 * t285
@@ -9902,8 +10229,8 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t292 = -t287 * t142
     t293 = (t285 / t29) - t287 * t144
     t294 = t292 * t140 - t293 * t141
-    t295 = ca.if_else(t48, 0.0, t289 + t294 - t291)
-    t296 = ca.if_else(t48, 0.0, t292 * t136 + t290 * t140 - t288 * t141 - t293 * t127)
+    t295 = ca.if_else(t48_not, t289 + t294 - t291, 0.0)
+    t296 = ca.if_else(t48_not, t292 * t136 + t290 * t140 - t288 * t141 - t293 * t127, 0.0)
     t297 = t157
     t298 = t297 * t159
     t299 = t298 * t158
@@ -9923,140 +10250,141 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t313 = t65 * t307 + t305 * t67
     t314 = t313 - t311 - t312
     t315 = ca.if_else(
-        t178,
-        -t314 * t153 - t301 * t154 - t306 * t154 - t308 * t154 - t310 * t154,
+        t178_not,
         ((t314 * t70) / t179) - t301 * t180 - t306 * t180 - t308 * t180 - t310 * t180,
+        -t314 * t153 - t301 * t154 - t306 * t154 - t308 * t154 - t310 * t154,
     )
-    t316 = ca.if_else(t47, t296 * t125 - t295 * t126, t315)
-    t317 = ca.if_else(t10, t284, t316)
+    t316 = ca.if_else(t47_not, t315, t296 * t125 - t295 * t126)
+    t317 = ca.if_else(t10_not, t316, t284)
     t318 = (t79 * t79) + (t80 * t80)
     t319 = t79 / t318
     t320 = t143 * t141 + t138 * t127 + t134 * t136 + t145 * t140
-    t321 = ca.if_else(t23, 0.0, t320)
+    t321 = ca.if_else(t23_not, t320, 0.0)
     t322 = (0.5) / ca.sqrt(t38)
     t323 = 2.0 * t33
     t324 = 2.0 * t37
     t325 = t143 + t145
-    t326 = ca.if_else(t4, 0.0, t325)
+    t326 = ca.if_else(t4_not, t325, 0.0)
     t327 = t138 + t134
-    t328 = ca.if_else(t4, 0.0, t327)
+    t328 = ca.if_else(t4_not, t327, 0.0)
     t329 = t326 * t323 + t328 * t324
-    t330 = ca.if_else(t4, 0.0, t329 * t322)
+    t330 = ca.if_else(t4_not, t329 * t322, 0.0)
     t331 = (0.5) / ca.sqrt(t44)
     t332 = 2.0 * t41
     t333 = 2.0 * t43
     t334 = t143 - t145
-    t335 = ca.if_else(t9, 0.0, t334)
+    t335 = ca.if_else(t9_not, t334, 0.0)
     t336 = t134 - t138
-    t337 = ca.if_else(t9, 0.0, t336)
+    t337 = ca.if_else(t9_not, t336, 0.0)
     t338 = t335 * t332 + t337 * t333
-    t339 = ca.if_else(t9, 0.0, t338 * t331)
+    t339 = ca.if_else(t9_not, t338 * t331, 0.0)
     t340 = t39 * t339 + t330 * t45
-    t341 = ca.if_else(t23, 0.0, t340)
-    t342 = ca.if_else(t23, 0.0, ((t321 * t80) / t318) - t341 * t319)
+    t341 = ca.if_else(t23_not, t340, 0.0)
+    t342 = ca.if_else(t23_not, ((t321 * t80) / t318) - t341 * t319, 0.0)
     t343 = t204 * t141 + t202 * t127 + t200 * t136 + t205 * t140
-    t344 = ca.if_else(t23, 0.0, t343)
+    t344 = ca.if_else(t23_not, t343, 0.0)
     t345 = t204 + t205
-    t346 = ca.if_else(t4, 0.0, t345)
+    t346 = ca.if_else(t4_not, t345, 0.0)
     t347 = t202 + t200
-    t348 = ca.if_else(t4, 0.0, t347)
+    t348 = ca.if_else(t4_not, t347, 0.0)
     t349 = t346 * t323 + t348 * t324
-    t350 = ca.if_else(t4, 0.0, t349 * t322)
+    t350 = ca.if_else(t4_not, t349 * t322, 0.0)
     t351 = t204 - t205
-    t352 = ca.if_else(t9, 0.0, t351)
+    t352 = ca.if_else(t9_not, t351, 0.0)
     t353 = t200 - t202
-    t354 = ca.if_else(t9, 0.0, t353)
+    t354 = ca.if_else(t9_not, t353, 0.0)
     t355 = t352 * t332 + t354 * t333
-    t356 = ca.if_else(t9, 0.0, t355 * t331)
+    t356 = ca.if_else(t9_not, t355 * t331, 0.0)
     t357 = t39 * t356 + t350 * t45
-    t358 = ca.if_else(t23, 0.0, t357)
-    t359 = ca.if_else(t23, 0.0, ((t344 * t80) / t318) - t358 * t319)
+    t358 = ca.if_else(t23_not, t357, 0.0)
+    t359 = ca.if_else(t23_not, ((t344 * t80) / t318) - t358 * t319, 0.0)
     t360 = t250 * t141 + t248 * t127 + t246 * t136 + t251 * t140
-    t361 = ca.if_else(t23, 0.0, t360)
+    t361 = ca.if_else(t23_not, t360, 0.0)
     t362 = t250 + t251
-    t363 = ca.if_else(t4, 0.0, t362)
+    t363 = ca.if_else(t4_not, t362, 0.0)
     t364 = t248 + t246
-    t365 = ca.if_else(t4, 0.0, t364)
+    t365 = ca.if_else(t4_not, t364, 0.0)
     t366 = t363 * t323 + t365 * t324
-    t367 = ca.if_else(t4, 0.0, t366 * t322)
+    t367 = ca.if_else(t4_not, t366 * t322, 0.0)
     t368 = t250 - t251
-    t369 = ca.if_else(t9, 0.0, t368)
+    t369 = ca.if_else(t9_not, t368, 0.0)
     t370 = t246 - t248
-    t371 = ca.if_else(t9, 0.0, t370)
+    t371 = ca.if_else(t9_not, t370, 0.0)
     t372 = t369 * t332 + t371 * t333
-    t373 = ca.if_else(t9, 0.0, t372 * t331)
+    t373 = ca.if_else(t9_not, t372 * t331, 0.0)
     t374 = t39 * t373 + t367 * t45
-    t375 = ca.if_else(t23, 0.0, t374)
-    t376 = ca.if_else(t23, 0.0, ((t361 * t80) / t318) - t375 * t319)
+    t375 = ca.if_else(t23_not, t374, 0.0)
+    t376 = ca.if_else(t23_not, ((t361 * t80) / t318) - t375 * t319, 0.0)
     t377 = t292 * t141 + t290 * t127 + t288 * t136 + t293 * t140
-    t378 = ca.if_else(t23, 0.0, t377)
+    t378 = ca.if_else(t23_not, t377, 0.0)
     t379 = t292 + t293
-    t380 = ca.if_else(t4, 0.0, t379)
+    t380 = ca.if_else(t4_not, t379, 0.0)
     t381 = t290 + t288
-    t382 = ca.if_else(t4, 0.0, t381)
+    t382 = ca.if_else(t4_not, t381, 0.0)
     t383 = t380 * t323 + t382 * t324
-    t384 = ca.if_else(t4, 0.0, t383 * t322)
+    t384 = ca.if_else(t4_not, t383 * t322, 0.0)
     t385 = t292 - t293
-    t386 = ca.if_else(t9, 0.0, t385)
+    t386 = ca.if_else(t9_not, t385, 0.0)
     t387 = t288 - t290
-    t388 = ca.if_else(t9, 0.0, t387)
+    t388 = ca.if_else(t9_not, t387, 0.0)
     t389 = t386 * t332 + t388 * t333
-    t390 = ca.if_else(t9, 0.0, t389 * t331)
+    t390 = ca.if_else(t9_not, t389 * t331, 0.0)
     t391 = t39 * t390 + t384 * t45
-    t392 = ca.if_else(t23, 0.0, t391)
-    t393 = ca.if_else(t23, 0.0, ((t378 * t80) / t318) - t392 * t319)
+    t392 = ca.if_else(t23_not, t391, 0.0)
+    t393 = ca.if_else(t23_not, ((t378 * t80) / t318) - t392 * t319, 0.0)
     t394 = (t82 * t82) + (t83 * t83)
     t395 = t82 / t394
     t396 = t83 / t394
-    t397 = ca.if_else(t48, 0.0, t139 + t146 - t135)
-    t398 = ca.if_else(t48, 0.0, t143 * t127 + t134 * t140 - t138 * t141 - t145 * t136)
+    t397 = ca.if_else(t48_not, t139 + t146 - t135, 0.0)
+    t398 = ca.if_else(t48_not, t143 * t127 + t134 * t140 - t138 * t141 - t145 * t136, 0.0)
     t399 = t86 * t86
     t400 = t69 - t149
     t401 = t399 + (t400 * t400)
     t402 = t400 / t401
     t403 = t86 / t401
     t404 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t404_not = ca.logic_not(t404)
     t405 = (t85 * t85) + t399
     t406 = t85 / t405
     t407 = t86 / t405
     t408 = t181 + t182 + t183
     t409 = ca.if_else(
-        t404,
-        ((t68 * t86 * t173) / t401) + ((t176 * t86 * t67) / t401) - t408 * t402 - t403 * t163 - t403 * t171,
+        t404_not,
         t408 * t406 + t407 * t174 + t407 * t177 - t407 * t163 - t407 * t171,
+        ((t68 * t86 * t173) / t401) + ((t176 * t86 * t67) / t401) - t408 * t402 - t403 * t163 - t403 * t171,
     )
-    t410 = ca.if_else(t47, t398 * t395 - t397 * t396, t409)
-    t411 = ca.if_else(t10, 0.0, t410)
-    t412 = ca.if_else(t48, 0.0, t203 + t206 - t201)
-    t413 = ca.if_else(t48, 0.0, t204 * t127 + t200 * t140 - t202 * t141 - t205 * t136)
+    t410 = ca.if_else(t47_not, t409, t398 * t395 - t397 * t396)
+    t411 = ca.if_else(t10_not, t410, 0.0)
+    t412 = ca.if_else(t48_not, t203 + t206 - t201, 0.0)
+    t413 = ca.if_else(t48_not, t204 * t127 + t200 * t140 - t202 * t141 - t205 * t136, 0.0)
     t414 = t226 + t227 + t228
     t415 = ca.if_else(
-        t404,
-        ((t68 * t86 * t222) / t401) + ((t224 * t86 * t67) / t401) - t414 * t402 - t403 * t214 - t403 * t221,
+        t404_not,
         t414 * t406 + t407 * t223 + t407 * t225 - t407 * t214 - t407 * t221,
+        ((t68 * t86 * t222) / t401) + ((t224 * t86 * t67) / t401) - t414 * t402 - t403 * t214 - t403 * t221,
     )
-    t416 = ca.if_else(t47, t413 * t395 - t412 * t396, t415)
-    t417 = ca.if_else(t10, 0.0, t416)
-    t418 = ca.if_else(t48, 0.0, t249 + t252 - t247)
-    t419 = ca.if_else(t48, 0.0, t250 * t127 + t246 * t140 - t248 * t141 - t251 * t136)
+    t416 = ca.if_else(t47_not, t415, t413 * t395 - t412 * t396)
+    t417 = ca.if_else(t10_not, t416, 0.0)
+    t418 = ca.if_else(t48_not, t249 + t252 - t247, 0.0)
+    t419 = ca.if_else(t48_not, t250 * t127 + t246 * t140 - t248 * t141 - t251 * t136, 0.0)
     t420 = t269 + t270 + t271
     t421 = ca.if_else(
-        t404,
-        ((t68 * t86 * t265) / t401) + ((t267 * t86 * t67) / t401) - t420 * t402 - t259 * t403 - t264 * t403,
+        t404_not,
         t420 * t406 + t266 * t407 + t268 * t407 - t259 * t407 - t264 * t407,
+        ((t68 * t86 * t265) / t401) + ((t267 * t86 * t67) / t401) - t420 * t402 - t259 * t403 - t264 * t403,
     )
-    t422 = ca.if_else(t47, t419 * t395 - t418 * t396, t421)
-    t423 = ca.if_else(t10, 0.0, t422)
-    t424 = ca.if_else(t48, 0.0, t291 + t294 - t289)
-    t425 = ca.if_else(t48, 0.0, t292 * t127 + t288 * t140 - t290 * t141 - t293 * t136)
+    t422 = ca.if_else(t47_not, t421, t419 * t395 - t418 * t396)
+    t423 = ca.if_else(t10_not, t422, 0.0)
+    t424 = ca.if_else(t48_not, t291 + t294 - t289, 0.0)
+    t425 = ca.if_else(t48_not, t292 * t127 + t288 * t140 - t290 * t141 - t293 * t136, 0.0)
     t426 = t311 + t312 + t313
     t427 = ca.if_else(
-        t404,
-        ((t68 * t86 * t307) / t401) + ((t309 * t86 * t67) / t401) - t426 * t402 - t301 * t403 - t306 * t403,
+        t404_not,
         t426 * t406 + t308 * t407 + t310 * t407 - t301 * t407 - t306 * t407,
+        ((t68 * t86 * t307) / t401) + ((t309 * t86 * t67) / t401) - t426 * t402 - t301 * t403 - t306 * t403,
     )
-    t428 = ca.if_else(t47, t425 * t395 - t424 * t396, t427)
-    t429 = ca.if_else(t10, 0.0, t428)
+    t428 = ca.if_else(t47_not, t427, t425 * t395 - t424 * t396)
+    t429 = ca.if_else(t10_not, t428, 0.0)
     return (
         pack(kind, (3, 1), [t76, t81, t89]),
         pack(kind, (3, 4), [t187, t232, t275, t317, t342, t359, t376, t393, t411, t417, t423, t429]),
@@ -10194,11 +10522,13 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     t2 = q_2 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -10212,11 +10542,13 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -10227,47 +10559,50 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t35 - t34
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
-    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t54 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
-    t56 = ca.if_else(t10, 1.0, t0)
-    t57 = ca.if_else(t10, 0.0, t2)
+    t56 = ca.if_else(t10_not, t0, 1.0)
+    t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
     t59 = ca.sqrt(t58)
     t60 = t56 / t59
-    t61 = ca.if_else(t10, 1.0, t5)
-    t62 = ca.if_else(t10, 0.0, t7)
+    t61 = ca.if_else(t10_not, t5, 1.0)
+    t62 = ca.if_else(t10_not, t7, 0.0)
     t63 = (t61 * t61) + (t62 * t62)
     t64 = ca.sqrt(t63)
     t65 = t61 / t64
@@ -10282,15 +10617,15 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
-    t75 = ca.if_else(t47, t55, t74)
-    t76 = ca.if_else(t10, t22, t75)
+    t75 = ca.if_else(t47_not, t74, t55)
+    t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t35
     t78 = t30 * t53 + t34 * t77
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t83 = ca.if_else(t48, 0.0, t30 * t77 - t34 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t83 = ca.if_else(t48_not, t30 * t77 - t34 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -10299,8 +10634,8 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -10338,11 +10673,13 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t2 = q_2 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -10356,11 +10693,13 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -10371,47 +10710,50 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t35 - t34
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
-    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t54 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
-    t56 = ca.if_else(t10, 1.0, t0)
-    t57 = ca.if_else(t10, 0.0, t2)
+    t56 = ca.if_else(t10_not, t0, 1.0)
+    t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
     t59 = ca.sqrt(t58)
     t60 = t56 / t59
-    t61 = ca.if_else(t10, 1.0, t5)
-    t62 = ca.if_else(t10, 0.0, t7)
+    t61 = ca.if_else(t10_not, t5, 1.0)
+    t62 = ca.if_else(t10_not, t7, 0.0)
     t63 = (t61 * t61) + (t62 * t62)
     t64 = ca.sqrt(t63)
     t65 = t61 / t64
@@ -10426,15 +10768,15 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
-    t75 = ca.if_else(t47, t55, t74)
-    t76 = ca.if_else(t10, t22, t75)
+    t75 = ca.if_else(t47_not, t74, t55)
+    t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t35
     t78 = t30 * t53 + t34 * t77
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t83 = ca.if_else(t48, 0.0, t30 * t77 - t34 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t83 = ca.if_else(t48_not, t30 * t77 - t34 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -10443,8 +10785,8 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -10463,7 +10805,7 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t105 = t21 / t103
     t106 = 2.0 * t18
     t107 = t14 / t17 / t17
-    t108 = ca.if_else(t13, 0.0, 1.0)
+    t108 = ca.if_else(t13_not, 1.0, 0.0)
     t109 = t108
     t110 = (0.5) / ca.sqrt(t16)
     t111 = 2.0 * t14
@@ -10472,6 +10814,7 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
@@ -10479,9 +10822,9 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
     t123 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
+        t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
+        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
     )
     t124 = (t52 * t52) + (t54 * t54)
     t125 = t52 / t124
@@ -10489,7 +10832,7 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t127 = t77
     t128 = t27 / t29 / t29
     t129 = (0.5) / ca.sqrt(t28)
-    t130 = ca.if_else(t23, 0.0, 1.0)
+    t130 = ca.if_else(t23_not, 1.0, 0.0)
     t131 = t130
     t132 = 2.0 * t24 * t131
     t133 = t132 * t129
@@ -10506,8 +10849,8 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t144 = t25 / t29 / t29
     t145 = -t133 * t144
     t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t48, 0.0, t135 + t146 - t139)
-    t148 = ca.if_else(t48, 0.0, t143 * t136 + t138 * t140 - t145 * t127 - t134 * t141)
+    t147 = ca.if_else(t48_not, t135 + t146 - t139, 0.0)
+    t148 = ca.if_else(t48_not, t143 * t136 + t138 * t140 - t145 * t127 - t134 * t141, 0.0)
     t149 = t66
     t150 = -t69 - t149
     t151 = t73 * t73
@@ -10515,7 +10858,7 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t153 = t150 / t152
     t154 = t73 / t152
     t155 = t56 / t59 / t59
-    t156 = ca.if_else(t10, 0.0, 1.0)
+    t156 = ca.if_else(t10_not, 1.0, 0.0)
     t157 = t156
     t158 = (0.5) / ca.sqrt(t58)
     t159 = 2.0 * t56
@@ -10538,6 +10881,7 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t176 = -t169 * t175
     t177 = t176 * t67
     t178 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0))
+    t178_not = ca.logic_not(t178)
     t179 = (t70 * t70) + t151
     t180 = t73 / t179
     t181 = t68 * t162
@@ -10545,15 +10889,15 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t183 = t65 * t173 + t170 * t67
     t184 = t183 - t181 - t182
     t185 = ca.if_else(
-        t178,
-        -t184 * t153 - t154 * t163 - t154 * t171 - t154 * t174 - t154 * t177,
+        t178_not,
         ((t184 * t70) / t179) - t163 * t180 - t171 * t180 - t174 * t180 - t177 * t180,
+        -t184 * t153 - t154 * t163 - t154 * t171 - t154 * t174 - t154 * t177,
     )
-    t186 = ca.if_else(t47, t148 * t125 - t147 * t126, t185)
-    t187 = ca.if_else(t10, t123, t186)
-    t188 = ca.if_else(t9, 1.0, -1.0)
+    t186 = ca.if_else(t47_not, t185, t148 * t125 - t147 * t126)
+    t187 = ca.if_else(t10_not, t186, t123)
+    t188 = ca.if_else(t9_not, -1.0, 1.0)
     t189 = t188
-    t190 = ca.if_else(t13, 0.0, t189)
+    t190 = ca.if_else(t13_not, t189, 0.0)
     t191 = t190 * t111
     t192 = t191 * t110
     t193 = (t190 / t17) - t192 * t107
@@ -10561,9 +10905,9 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t195 = -t192 * t120
     t196 = t193 * t100 + t195 * t106
     t197 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t195 * t21) / t103) - t196 * t104 - t105 * t194,
+        t116_not,
         t195 * t100 * t119 + t196 * t118 - t119 * t194,
+        ((2.0 * t19 * t195 * t21) / t103) - t196 * t104 - t105 * t194,
     )
     t198 = t131
     t199 = 2.0 * t25 * t198
@@ -10575,14 +10919,14 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t205 = -t200 * t142
     t206 = (t198 / t29) - t200 * t144
     t207 = t205 * t140 - t206 * t141
-    t208 = ca.if_else(t48, 0.0, t202 + t207 - t204)
-    t209 = ca.if_else(t48, 0.0, t205 * t136 + t203 * t140 - t206 * t127 - t201 * t141)
+    t208 = ca.if_else(t48_not, t202 + t207 - t204, 0.0)
+    t209 = ca.if_else(t48_not, t205 * t136 + t203 * t140 - t206 * t127 - t201 * t141, 0.0)
     t210 = t157
     t211 = t210 * t159
     t212 = t211 * t158
     t213 = (t210 / t59) - t212 * t155
     t214 = t65 * t213
-    t215 = ca.if_else(t10, 0.0, -1.0)
+    t215 = ca.if_else(t10_not, -1.0, 0.0)
     t216 = t215
     t217 = t216 * t167
     t218 = t217 * t166
@@ -10597,12 +10941,12 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t227 = t65 * t221 + t219 * t67
     t228 = t227 - t225 - t226
     t229 = ca.if_else(
-        t178,
-        -t228 * t153 - t154 * t214 - t154 * t220 - t154 * t222 - t154 * t224,
+        t178_not,
         ((t228 * t70) / t179) - t180 * t214 - t180 * t220 - t180 * t222 - t180 * t224,
+        -t228 * t153 - t154 * t214 - t154 * t220 - t154 * t222 - t154 * t224,
     )
-    t230 = ca.if_else(t47, t209 * t125 - t208 * t126, t229)
-    t231 = ca.if_else(t10, t197, t230)
+    t230 = ca.if_else(t47_not, t229, t209 * t125 - t208 * t126)
+    t231 = ca.if_else(t10_not, t230, t197)
     t232 = 2.0 * t15
     t233 = t109
     t234 = t233 * t232
@@ -10612,9 +10956,9 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t238 = (t233 / t17) - t235 * t120
     t239 = t236 * t100 + t238 * t106
     t240 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t238 * t21) / t103) - t239 * t104 - t237 * t105,
+        t116_not,
         t238 * t100 * t119 + t239 * t118 - t237 * t119,
+        ((2.0 * t19 * t238 * t21) / t103) - t239 * t104 - t237 * t105,
     )
     t241 = t131
     t242 = 2.0 * t26 * t241
@@ -10626,8 +10970,8 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t248 = -t243 * t142
     t249 = -t243 * t144
     t250 = t248 * t140 - t249 * t141
-    t251 = ca.if_else(t48, 0.0, t245 + t250 - t247)
-    t252 = ca.if_else(t48, 0.0, t248 * t136 + t246 * t140 - t249 * t127 - t244 * t141)
+    t251 = ca.if_else(t48_not, t245 + t250 - t247, 0.0)
+    t252 = ca.if_else(t48_not, t248 * t136 + t246 * t140 - t249 * t127 - t244 * t141, 0.0)
     t253 = 2.0 * t57
     t254 = t157
     t255 = t254 * t253
@@ -10649,14 +10993,14 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t271 = t65 * t265 + t263 * t67
     t272 = t271 - t269 - t270
     t273 = ca.if_else(
-        t178,
-        -t272 * t153 - t258 * t154 - t264 * t154 - t266 * t154 - t268 * t154,
+        t178_not,
         ((t272 * t70) / t179) - t258 * t180 - t264 * t180 - t266 * t180 - t268 * t180,
+        -t272 * t153 - t258 * t154 - t264 * t154 - t266 * t154 - t268 * t154,
     )
-    t274 = ca.if_else(t47, t252 * t125 - t251 * t126, t273)
-    t275 = ca.if_else(t10, t240, t274)
+    t274 = ca.if_else(t47_not, t273, t252 * t125 - t251 * t126)
+    t275 = ca.if_else(t10_not, t274, t240)
     t276 = t189
-    t277 = ca.if_else(t13, 0.0, t276)
+    t277 = ca.if_else(t13_not, t276, 0.0)
     t278 = t277 * t232
     t279 = t278 * t110
     t280 = -t279 * t107
@@ -10664,9 +11008,9 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t282 = (t277 / t17) - t279 * t120
     t283 = t280 * t100 + t282 * t106
     t284 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t282 * t21) / t103) - t283 * t104 - t281 * t105,
+        t116_not,
         t282 * t100 * t119 + t283 * t118 - t281 * t119,
+        ((2.0 * t19 * t282 * t21) / t103) - t283 * t104 - t281 * t105,
     )
     t285 = t131
     t286 = 2.0 * t27 * t285
@@ -10678,8 +11022,8 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t292 = -t287 * t142
     t293 = -t287 * t144
     t294 = t292 * t140 - t293 * t141
-    t295 = ca.if_else(t48, 0.0, t289 + t294 - t291)
-    t296 = ca.if_else(t48, 0.0, t292 * t136 + t290 * t140 - t293 * t127 - t288 * t141)
+    t295 = ca.if_else(t48_not, t289 + t294 - t291, 0.0)
+    t296 = ca.if_else(t48_not, t292 * t136 + t290 * t140 - t293 * t127 - t288 * t141, 0.0)
     t297 = t157
     t298 = t297 * t253
     t299 = t298 * t158
@@ -10699,140 +11043,141 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t313 = t65 * t307 + t305 * t67
     t314 = t313 - t311 - t312
     t315 = ca.if_else(
-        t178,
-        -t314 * t153 - t301 * t154 - t306 * t154 - t308 * t154 - t310 * t154,
+        t178_not,
         ((t314 * t70) / t179) - t301 * t180 - t306 * t180 - t308 * t180 - t310 * t180,
+        -t314 * t153 - t301 * t154 - t306 * t154 - t308 * t154 - t310 * t154,
     )
-    t316 = ca.if_else(t47, t296 * t125 - t295 * t126, t315)
-    t317 = ca.if_else(t10, t284, t316)
+    t316 = ca.if_else(t47_not, t315, t296 * t125 - t295 * t126)
+    t317 = ca.if_else(t10_not, t316, t284)
     t318 = (t79 * t79) + (t80 * t80)
     t319 = t79 / t318
     t320 = t143 * t141 + t145 * t140 + t138 * t127 + t134 * t136
-    t321 = ca.if_else(t23, 0.0, t320)
+    t321 = ca.if_else(t23_not, t320, 0.0)
     t322 = (0.5) / ca.sqrt(t38)
     t323 = 2.0 * t33
     t324 = 2.0 * t37
     t325 = t143 + t145
-    t326 = ca.if_else(t4, 0.0, t325)
+    t326 = ca.if_else(t4_not, t325, 0.0)
     t327 = t138 + t134
-    t328 = ca.if_else(t4, 0.0, t327)
+    t328 = ca.if_else(t4_not, t327, 0.0)
     t329 = t326 * t323 + t328 * t324
-    t330 = ca.if_else(t4, 0.0, t329 * t322)
+    t330 = ca.if_else(t4_not, t329 * t322, 0.0)
     t331 = (0.5) / ca.sqrt(t44)
     t332 = 2.0 * t41
     t333 = 2.0 * t43
     t334 = t143 - t145
-    t335 = ca.if_else(t9, 0.0, t334)
+    t335 = ca.if_else(t9_not, t334, 0.0)
     t336 = t134 - t138
-    t337 = ca.if_else(t9, 0.0, t336)
+    t337 = ca.if_else(t9_not, t336, 0.0)
     t338 = t335 * t332 + t337 * t333
-    t339 = ca.if_else(t9, 0.0, t338 * t331)
+    t339 = ca.if_else(t9_not, t338 * t331, 0.0)
     t340 = t39 * t339 + t330 * t45
-    t341 = ca.if_else(t23, 0.0, t340)
-    t342 = ca.if_else(t23, 0.0, ((t321 * t80) / t318) - t341 * t319)
+    t341 = ca.if_else(t23_not, t340, 0.0)
+    t342 = ca.if_else(t23_not, ((t321 * t80) / t318) - t341 * t319, 0.0)
     t343 = t205 * t141 + t206 * t140 + t203 * t127 + t201 * t136
-    t344 = ca.if_else(t23, 0.0, t343)
+    t344 = ca.if_else(t23_not, t343, 0.0)
     t345 = t205 + t206
-    t346 = ca.if_else(t4, 0.0, t345)
+    t346 = ca.if_else(t4_not, t345, 0.0)
     t347 = t203 + t201
-    t348 = ca.if_else(t4, 0.0, t347)
+    t348 = ca.if_else(t4_not, t347, 0.0)
     t349 = t346 * t323 + t348 * t324
-    t350 = ca.if_else(t4, 0.0, t349 * t322)
+    t350 = ca.if_else(t4_not, t349 * t322, 0.0)
     t351 = t205 - t206
-    t352 = ca.if_else(t9, 0.0, t351)
+    t352 = ca.if_else(t9_not, t351, 0.0)
     t353 = t201 - t203
-    t354 = ca.if_else(t9, 0.0, t353)
+    t354 = ca.if_else(t9_not, t353, 0.0)
     t355 = t352 * t332 + t354 * t333
-    t356 = ca.if_else(t9, 0.0, t355 * t331)
+    t356 = ca.if_else(t9_not, t355 * t331, 0.0)
     t357 = t39 * t356 + t350 * t45
-    t358 = ca.if_else(t23, 0.0, t357)
-    t359 = ca.if_else(t23, 0.0, ((t344 * t80) / t318) - t358 * t319)
+    t358 = ca.if_else(t23_not, t357, 0.0)
+    t359 = ca.if_else(t23_not, ((t344 * t80) / t318) - t358 * t319, 0.0)
     t360 = t248 * t141 + t249 * t140 + t246 * t127 + t244 * t136
-    t361 = ca.if_else(t23, 0.0, t360)
+    t361 = ca.if_else(t23_not, t360, 0.0)
     t362 = t248 + t249
-    t363 = ca.if_else(t4, 0.0, t362)
+    t363 = ca.if_else(t4_not, t362, 0.0)
     t364 = t246 + t244
-    t365 = ca.if_else(t4, 0.0, t364)
+    t365 = ca.if_else(t4_not, t364, 0.0)
     t366 = t363 * t323 + t365 * t324
-    t367 = ca.if_else(t4, 0.0, t366 * t322)
+    t367 = ca.if_else(t4_not, t366 * t322, 0.0)
     t368 = t248 - t249
-    t369 = ca.if_else(t9, 0.0, t368)
+    t369 = ca.if_else(t9_not, t368, 0.0)
     t370 = t244 - t246
-    t371 = ca.if_else(t9, 0.0, t370)
+    t371 = ca.if_else(t9_not, t370, 0.0)
     t372 = t369 * t332 + t371 * t333
-    t373 = ca.if_else(t9, 0.0, t372 * t331)
+    t373 = ca.if_else(t9_not, t372 * t331, 0.0)
     t374 = t39 * t373 + t367 * t45
-    t375 = ca.if_else(t23, 0.0, t374)
-    t376 = ca.if_else(t23, 0.0, ((t361 * t80) / t318) - t375 * t319)
+    t375 = ca.if_else(t23_not, t374, 0.0)
+    t376 = ca.if_else(t23_not, ((t361 * t80) / t318) - t375 * t319, 0.0)
     t377 = t292 * t141 + t293 * t140 + t290 * t127 + t288 * t136
-    t378 = ca.if_else(t23, 0.0, t377)
+    t378 = ca.if_else(t23_not, t377, 0.0)
     t379 = t292 + t293
-    t380 = ca.if_else(t4, 0.0, t379)
+    t380 = ca.if_else(t4_not, t379, 0.0)
     t381 = t290 + t288
-    t382 = ca.if_else(t4, 0.0, t381)
+    t382 = ca.if_else(t4_not, t381, 0.0)
     t383 = t380 * t323 + t382 * t324
-    t384 = ca.if_else(t4, 0.0, t383 * t322)
+    t384 = ca.if_else(t4_not, t383 * t322, 0.0)
     t385 = t292 - t293
-    t386 = ca.if_else(t9, 0.0, t385)
+    t386 = ca.if_else(t9_not, t385, 0.0)
     t387 = t288 - t290
-    t388 = ca.if_else(t9, 0.0, t387)
+    t388 = ca.if_else(t9_not, t387, 0.0)
     t389 = t386 * t332 + t388 * t333
-    t390 = ca.if_else(t9, 0.0, t389 * t331)
+    t390 = ca.if_else(t9_not, t389 * t331, 0.0)
     t391 = t39 * t390 + t384 * t45
-    t392 = ca.if_else(t23, 0.0, t391)
-    t393 = ca.if_else(t23, 0.0, ((t378 * t80) / t318) - t392 * t319)
+    t392 = ca.if_else(t23_not, t391, 0.0)
+    t393 = ca.if_else(t23_not, ((t378 * t80) / t318) - t392 * t319, 0.0)
     t394 = (t82 * t82) + (t83 * t83)
     t395 = t82 / t394
     t396 = t83 / t394
-    t397 = ca.if_else(t48, 0.0, t139 + t146 - t135)
-    t398 = ca.if_else(t48, 0.0, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141)
+    t397 = ca.if_else(t48_not, t139 + t146 - t135, 0.0)
+    t398 = ca.if_else(t48_not, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141, 0.0)
     t399 = t86 * t86
     t400 = t69 - t149
     t401 = t399 + (t400 * t400)
     t402 = t400 / t401
     t403 = t86 / t401
     t404 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t404_not = ca.logic_not(t404)
     t405 = (t85 * t85) + t399
     t406 = t85 / t405
     t407 = t86 / t405
     t408 = t181 + t182 + t183
     t409 = ca.if_else(
-        t404,
-        ((t68 * t86 * t173) / t401) + ((t176 * t86 * t67) / t401) - t408 * t402 - t403 * t163 - t403 * t171,
+        t404_not,
         t408 * t406 + t407 * t174 + t407 * t177 - t407 * t163 - t407 * t171,
+        ((t68 * t86 * t173) / t401) + ((t176 * t86 * t67) / t401) - t408 * t402 - t403 * t163 - t403 * t171,
     )
-    t410 = ca.if_else(t47, t398 * t395 - t397 * t396, t409)
-    t411 = ca.if_else(t10, 0.0, t410)
-    t412 = ca.if_else(t48, 0.0, t204 + t207 - t202)
-    t413 = ca.if_else(t48, 0.0, t205 * t127 + t201 * t140 - t206 * t136 - t203 * t141)
+    t410 = ca.if_else(t47_not, t409, t398 * t395 - t397 * t396)
+    t411 = ca.if_else(t10_not, t410, 0.0)
+    t412 = ca.if_else(t48_not, t204 + t207 - t202, 0.0)
+    t413 = ca.if_else(t48_not, t205 * t127 + t201 * t140 - t206 * t136 - t203 * t141, 0.0)
     t414 = t225 + t226 + t227
     t415 = ca.if_else(
-        t404,
-        ((t68 * t86 * t221) / t401) + ((t223 * t86 * t67) / t401) - t414 * t402 - t403 * t214 - t403 * t220,
+        t404_not,
         t414 * t406 + t407 * t222 + t407 * t224 - t407 * t214 - t407 * t220,
+        ((t68 * t86 * t221) / t401) + ((t223 * t86 * t67) / t401) - t414 * t402 - t403 * t214 - t403 * t220,
     )
-    t416 = ca.if_else(t47, t413 * t395 - t412 * t396, t415)
-    t417 = ca.if_else(t10, 0.0, t416)
-    t418 = ca.if_else(t48, 0.0, t247 + t250 - t245)
-    t419 = ca.if_else(t48, 0.0, t248 * t127 + t244 * t140 - t249 * t136 - t246 * t141)
+    t416 = ca.if_else(t47_not, t415, t413 * t395 - t412 * t396)
+    t417 = ca.if_else(t10_not, t416, 0.0)
+    t418 = ca.if_else(t48_not, t247 + t250 - t245, 0.0)
+    t419 = ca.if_else(t48_not, t248 * t127 + t244 * t140 - t249 * t136 - t246 * t141, 0.0)
     t420 = t269 + t270 + t271
     t421 = ca.if_else(
-        t404,
-        ((t68 * t86 * t265) / t401) + ((t267 * t86 * t67) / t401) - t420 * t402 - t258 * t403 - t264 * t403,
+        t404_not,
         t420 * t406 + t266 * t407 + t268 * t407 - t258 * t407 - t264 * t407,
+        ((t68 * t86 * t265) / t401) + ((t267 * t86 * t67) / t401) - t420 * t402 - t258 * t403 - t264 * t403,
     )
-    t422 = ca.if_else(t47, t419 * t395 - t418 * t396, t421)
-    t423 = ca.if_else(t10, 0.0, t422)
-    t424 = ca.if_else(t48, 0.0, t291 + t294 - t289)
-    t425 = ca.if_else(t48, 0.0, t292 * t127 + t288 * t140 - t293 * t136 - t290 * t141)
+    t422 = ca.if_else(t47_not, t421, t419 * t395 - t418 * t396)
+    t423 = ca.if_else(t10_not, t422, 0.0)
+    t424 = ca.if_else(t48_not, t291 + t294 - t289, 0.0)
+    t425 = ca.if_else(t48_not, t292 * t127 + t288 * t140 - t293 * t136 - t290 * t141, 0.0)
     t426 = t311 + t312 + t313
     t427 = ca.if_else(
-        t404,
-        ((t68 * t86 * t307) / t401) + ((t309 * t86 * t67) / t401) - t426 * t402 - t301 * t403 - t306 * t403,
+        t404_not,
         t426 * t406 + t308 * t407 + t310 * t407 - t301 * t407 - t306 * t407,
+        ((t68 * t86 * t307) / t401) + ((t309 * t86 * t67) / t401) - t426 * t402 - t301 * t403 - t306 * t403,
     )
-    t428 = ca.if_else(t47, t425 * t395 - t424 * t396, t427)
-    t429 = ca.if_else(t10, 0.0, t428)
+    t428 = ca.if_else(t47_not, t427, t425 * t395 - t424 * t396)
+    t429 = ca.if_else(t10_not, t428, 0.0)
     return (
         pack(kind, (3, 1), [t76, t81, t89]),
         pack(kind, (3, 4), [t187, t231, t275, t317, t342, t359, t376, t393, t411, t417, t423, t429]),
@@ -10970,11 +11315,13 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t2 = q_1 - q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -10988,11 +11335,13 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -11003,48 +11352,51 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
     t36 = t34 - t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t34
-    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t54 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
     t55 = -t54
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -11059,15 +11411,15 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
     t79 = t30 * t78 - t35 * t53
-    t80 = ca.if_else(t23, 0.0, t79)
-    t81 = ca.if_else(t23, 1.0, t46)
-    t82 = ca.if_else(t23, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t84 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t78)
+    t80 = ca.if_else(t23_not, t79, 0.0)
+    t81 = ca.if_else(t23_not, t46, 1.0)
+    t82 = ca.if_else(t23_not, ca.atan2(t80, t81), 0.0)
+    t83 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t84 = ca.if_else(t48_not, t30 * t53 + t35 * t78, 0.0)
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
@@ -11076,8 +11428,8 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -11115,11 +11467,13 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t2 = q_1 - q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -11133,11 +11487,13 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -11148,48 +11504,51 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
     t36 = t34 - t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t34
-    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t54 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
     t55 = -t54
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -11204,15 +11563,15 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
     t79 = t30 * t78 - t35 * t53
-    t80 = ca.if_else(t23, 0.0, t79)
-    t81 = ca.if_else(t23, 1.0, t46)
-    t82 = ca.if_else(t23, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t84 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t78)
+    t80 = ca.if_else(t23_not, t79, 0.0)
+    t81 = ca.if_else(t23_not, t46, 1.0)
+    t82 = ca.if_else(t23_not, ca.atan2(t80, t81), 0.0)
+    t83 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t84 = ca.if_else(t48_not, t30 * t53 + t35 * t78, 0.0)
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
@@ -11221,8 +11580,8 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -11241,7 +11600,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t106 = t21 / t104
     t107 = 2.0 * t18
     t108 = t14 / t17 / t17
-    t109 = ca.if_else(t13, 0.0, 1.0)
+    t109 = ca.if_else(t13_not, 1.0, 0.0)
     t110 = (0.5) / ca.sqrt(t16)
     t111 = 2.0 * t14
     t112 = t109 * t111
@@ -11249,6 +11608,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t108
     t115 = t114 * t107
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t102
     t118 = t20 / t117
     t119 = t21 / t117
@@ -11256,9 +11616,9 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t121 = -t113 * t120
     t122 = -t114 * t101 - t121 * t107
     t123 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t121 * t21) / t104) - t122 * t105 - t106 * t115,
+        t116_not,
         t121 * t101 * t119 + t122 * t118 - t115 * t119,
+        ((2.0 * t19 * t121 * t21) / t104) - t122 * t105 - t106 * t115,
     )
     t124 = (t52 * t52) + (t55 * t55)
     t125 = t52 / t124
@@ -11266,7 +11626,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t127 = t53
     t128 = t25 / t29 / t29
     t129 = (0.5) / ca.sqrt(t28)
-    t130 = ca.if_else(t23, 0.0, 1.0)
+    t130 = ca.if_else(t23_not, 1.0, 0.0)
     t131 = t130
     t132 = 2.0 * t24 * t131
     t133 = t132 * t129
@@ -11283,8 +11643,8 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t144 = t27 / t29 / t29
     t145 = -t133 * t144
     t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t48, 0.0, t135 + t146 - t139)
-    t148 = ca.if_else(t48, 0.0, -t143 * t136 - t134 * t141 - t138 * t140 - t145 * t127)
+    t147 = ca.if_else(t48_not, t135 + t146 - t139, 0.0)
+    t148 = ca.if_else(t48_not, -t143 * t136 - t134 * t141 - t138 * t140 - t145 * t127, 0.0)
     t149 = -t148
     t150 = t67
     t151 = -t70 - t150
@@ -11293,7 +11653,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t154 = t151 / t153
     t155 = t74 / t153
     t156 = t57 / t60 / t60
-    t157 = ca.if_else(t10, 0.0, 1.0)
+    t157 = ca.if_else(t10_not, 1.0, 0.0)
     t158 = t157
     t159 = (0.5) / ca.sqrt(t59)
     t160 = 2.0 * t57
@@ -11316,6 +11676,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t177 = -t170 * t176
     t178 = t177 * t68
     t179 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t179_not = ca.logic_not(t179)
     t180 = (t71 * t71) + t152
     t181 = t74 / t180
     t182 = t66 * t174 + t171 * t68
@@ -11323,16 +11684,16 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t184 = t177 * t61
     t185 = t183 + t184 - t182
     t186 = ca.if_else(
-        t179,
-        -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
+        t179_not,
         ((t185 * t71) / t180) - t164 * t181 - t172 * t181 - t175 * t181 - t178 * t181,
+        -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
     )
-    t187 = ca.if_else(t47, t149 * t125 - t147 * t126, t186)
-    t188 = ca.if_else(t10, t123, t187)
+    t187 = ca.if_else(t47_not, t186, t149 * t125 - t147 * t126)
+    t188 = ca.if_else(t10_not, t187, t123)
     t189 = 2.0 * t15
-    t190 = ca.if_else(t9, 1.0, -1.0)
+    t190 = ca.if_else(t9_not, -1.0, 1.0)
     t191 = t190
-    t192 = ca.if_else(t13, 0.0, t191)
+    t192 = ca.if_else(t13_not, t191, 0.0)
     t193 = t192 * t189
     t194 = t193 * t110
     t195 = -t194 * t108
@@ -11340,9 +11701,9 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t197 = (t192 / t17) - t194 * t120
     t198 = -t195 * t101 - t197 * t107
     t199 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t197 * t21) / t104) - t198 * t105 - t106 * t196,
+        t116_not,
         t197 * t101 * t119 + t198 * t118 - t119 * t196,
+        ((2.0 * t19 * t197 * t21) / t104) - t198 * t105 - t106 * t196,
     )
     t200 = t131
     t201 = 2.0 * t25 * t200
@@ -11354,8 +11715,8 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t207 = -t202 * t142
     t208 = -t202 * t144
     t209 = t207 * t140 - t208 * t141
-    t210 = ca.if_else(t48, 0.0, t204 + t209 - t206)
-    t211 = ca.if_else(t48, 0.0, -t207 * t136 - t203 * t141 - t205 * t140 - t208 * t127)
+    t210 = ca.if_else(t48_not, t204 + t209 - t206, 0.0)
+    t211 = ca.if_else(t48_not, -t207 * t136 - t203 * t141 - t205 * t140 - t208 * t127, 0.0)
     t212 = -t211
     t213 = 2.0 * t58
     t214 = t158
@@ -11378,13 +11739,13 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t231 = t227 * t61
     t232 = t230 + t231 - t229
     t233 = ca.if_else(
-        t179,
-        -t232 * t154 - t155 * t218 - t155 * t224 - t155 * t226 - t155 * t228,
+        t179_not,
         ((t232 * t71) / t180) - t181 * t218 - t181 * t224 - t181 * t226 - t181 * t228,
+        -t232 * t154 - t155 * t218 - t155 * t224 - t155 * t226 - t155 * t228,
     )
-    t234 = ca.if_else(t47, t212 * t125 - t210 * t126, t233)
-    t235 = ca.if_else(t10, t199, t234)
-    t236 = ca.if_else(t13, 0.0, -1.0)
+    t234 = ca.if_else(t47_not, t233, t212 * t125 - t210 * t126)
+    t235 = ca.if_else(t10_not, t234, t199)
+    t236 = ca.if_else(t13_not, -1.0, 0.0)
     t237 = t236 * t189
     t238 = t237 * t110
     t239 = -t238 * t108
@@ -11392,9 +11753,9 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t241 = (t236 / t17) - t238 * t120
     t242 = -t239 * t101 - t241 * t107
     t243 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t241 * t21) / t104) - t242 * t105 - t106 * t240,
+        t116_not,
         t241 * t101 * t119 + t242 * t118 - t119 * t240,
+        ((2.0 * t19 * t241 * t21) / t104) - t242 * t105 - t106 * t240,
     )
     t244 = t131
     t245 = 2.0 * t26 * t244
@@ -11406,10 +11767,10 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t251 = -t246 * t142
     t252 = -t246 * t144
     t253 = t251 * t140 - t252 * t141
-    t254 = ca.if_else(t48, 0.0, t248 + t253 - t250)
-    t255 = ca.if_else(t48, 0.0, -t251 * t136 - t247 * t141 - t249 * t140 - t252 * t127)
+    t254 = ca.if_else(t48_not, t248 + t253 - t250, 0.0)
+    t255 = ca.if_else(t48_not, -t251 * t136 - t247 * t141 - t249 * t140 - t252 * t127, 0.0)
     t256 = -t255
-    t257 = ca.if_else(t10, 0.0, -1.0)
+    t257 = ca.if_else(t10_not, -1.0, 0.0)
     t258 = t257
     t259 = t258 * t213
     t260 = t259 * t159
@@ -11429,14 +11790,14 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t274 = t270 * t61
     t275 = t273 + t274 - t272
     t276 = ca.if_else(
-        t179,
-        -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
+        t179_not,
         ((t275 * t71) / t180) - t181 * t262 - t181 * t267 - t181 * t269 - t181 * t271,
+        -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
     )
-    t277 = ca.if_else(t47, t256 * t125 - t254 * t126, t276)
-    t278 = ca.if_else(t10, t243, t277)
+    t277 = ca.if_else(t47_not, t276, t256 * t125 - t254 * t126)
+    t278 = ca.if_else(t10_not, t277, t243)
     t279 = t191
-    t280 = ca.if_else(t13, 0.0, t279)
+    t280 = ca.if_else(t13_not, t279, 0.0)
     t281 = t280 * t111
     t282 = t281 * t110
     t283 = (t280 / t17) - t282 * t108
@@ -11444,9 +11805,9 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t285 = -t282 * t120
     t286 = -t283 * t101 - t285 * t107
     t287 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t285 * t21) / t104) - t286 * t105 - t106 * t284,
+        t116_not,
         t285 * t101 * t119 + t286 * t118 - t119 * t284,
+        ((2.0 * t19 * t285 * t21) / t104) - t286 * t105 - t106 * t284,
     )
     t288 = t131
     t289 = 2.0 * t27 * t288
@@ -11458,8 +11819,8 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t295 = -t290 * t142
     t296 = (t288 / t29) - t290 * t144
     t297 = t295 * t140 - t296 * t141
-    t298 = ca.if_else(t48, 0.0, t292 + t297 - t294)
-    t299 = ca.if_else(t48, 0.0, -t295 * t136 - t291 * t141 - t293 * t140 - t296 * t127)
+    t298 = ca.if_else(t48_not, t292 + t297 - t294, 0.0)
+    t299 = ca.if_else(t48_not, -t295 * t136 - t291 * t141 - t293 * t140 - t296 * t127, 0.0)
     t300 = -t299
     t301 = t158
     t302 = t301 * t160
@@ -11480,140 +11841,141 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t317 = t313 * t61
     t318 = t316 + t317 - t315
     t319 = ca.if_else(
-        t179,
-        -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
+        t179_not,
         ((t318 * t71) / t180) - t314 * t181 - t181 * t305 - t181 * t310 - t181 * t312,
+        -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
     )
-    t320 = ca.if_else(t47, t300 * t125 - t298 * t126, t319)
-    t321 = ca.if_else(t10, t287, t320)
+    t320 = ca.if_else(t47_not, t319, t300 * t125 - t298 * t126)
+    t321 = ca.if_else(t10_not, t320, t287)
     t322 = (t80 * t80) + (t81 * t81)
     t323 = t80 / t322
     t324 = t143 * t141 + t145 * t140 - t134 * t136 - t138 * t127
-    t325 = ca.if_else(t23, 0.0, t324)
+    t325 = ca.if_else(t23_not, t324, 0.0)
     t326 = (0.5) / ca.sqrt(t38)
     t327 = 2.0 * t33
     t328 = 2.0 * t37
     t329 = t143 + t145
-    t330 = ca.if_else(t4, 0.0, t329)
+    t330 = ca.if_else(t4_not, t329, 0.0)
     t331 = t134 - t138
-    t332 = ca.if_else(t4, 0.0, t331)
+    t332 = ca.if_else(t4_not, t331, 0.0)
     t333 = t330 * t327 + t332 * t328
-    t334 = ca.if_else(t4, 0.0, t333 * t326)
+    t334 = ca.if_else(t4_not, t333 * t326, 0.0)
     t335 = (0.5) / ca.sqrt(t44)
     t336 = 2.0 * t41
     t337 = 2.0 * t43
     t338 = t143 - t145
-    t339 = ca.if_else(t9, 0.0, t338)
+    t339 = ca.if_else(t9_not, t338, 0.0)
     t340 = t134 + t138
-    t341 = ca.if_else(t9, 0.0, t340)
+    t341 = ca.if_else(t9_not, t340, 0.0)
     t342 = t339 * t336 + t341 * t337
-    t343 = ca.if_else(t9, 0.0, t342 * t335)
+    t343 = ca.if_else(t9_not, t342 * t335, 0.0)
     t344 = t39 * t343 + t334 * t45
-    t345 = ca.if_else(t23, 0.0, t344)
-    t346 = ca.if_else(t23, 0.0, ((t325 * t81) / t322) - t345 * t323)
+    t345 = ca.if_else(t23_not, t344, 0.0)
+    t346 = ca.if_else(t23_not, ((t325 * t81) / t322) - t345 * t323, 0.0)
     t347 = t207 * t141 + t208 * t140 - t203 * t136 - t205 * t127
-    t348 = ca.if_else(t23, 0.0, t347)
+    t348 = ca.if_else(t23_not, t347, 0.0)
     t349 = t207 + t208
-    t350 = ca.if_else(t4, 0.0, t349)
+    t350 = ca.if_else(t4_not, t349, 0.0)
     t351 = t203 - t205
-    t352 = ca.if_else(t4, 0.0, t351)
+    t352 = ca.if_else(t4_not, t351, 0.0)
     t353 = t350 * t327 + t352 * t328
-    t354 = ca.if_else(t4, 0.0, t353 * t326)
+    t354 = ca.if_else(t4_not, t353 * t326, 0.0)
     t355 = t207 - t208
-    t356 = ca.if_else(t9, 0.0, t355)
+    t356 = ca.if_else(t9_not, t355, 0.0)
     t357 = t203 + t205
-    t358 = ca.if_else(t9, 0.0, t357)
+    t358 = ca.if_else(t9_not, t357, 0.0)
     t359 = t356 * t336 + t358 * t337
-    t360 = ca.if_else(t9, 0.0, t359 * t335)
+    t360 = ca.if_else(t9_not, t359 * t335, 0.0)
     t361 = t39 * t360 + t354 * t45
-    t362 = ca.if_else(t23, 0.0, t361)
-    t363 = ca.if_else(t23, 0.0, ((t348 * t81) / t322) - t362 * t323)
+    t362 = ca.if_else(t23_not, t361, 0.0)
+    t363 = ca.if_else(t23_not, ((t348 * t81) / t322) - t362 * t323, 0.0)
     t364 = t251 * t141 + t252 * t140 - t247 * t136 - t249 * t127
-    t365 = ca.if_else(t23, 0.0, t364)
+    t365 = ca.if_else(t23_not, t364, 0.0)
     t366 = t251 + t252
-    t367 = ca.if_else(t4, 0.0, t366)
+    t367 = ca.if_else(t4_not, t366, 0.0)
     t368 = t247 - t249
-    t369 = ca.if_else(t4, 0.0, t368)
+    t369 = ca.if_else(t4_not, t368, 0.0)
     t370 = t367 * t327 + t369 * t328
-    t371 = ca.if_else(t4, 0.0, t370 * t326)
+    t371 = ca.if_else(t4_not, t370 * t326, 0.0)
     t372 = t251 - t252
-    t373 = ca.if_else(t9, 0.0, t372)
+    t373 = ca.if_else(t9_not, t372, 0.0)
     t374 = t247 + t249
-    t375 = ca.if_else(t9, 0.0, t374)
+    t375 = ca.if_else(t9_not, t374, 0.0)
     t376 = t373 * t336 + t375 * t337
-    t377 = ca.if_else(t9, 0.0, t376 * t335)
+    t377 = ca.if_else(t9_not, t376 * t335, 0.0)
     t378 = t39 * t377 + t371 * t45
-    t379 = ca.if_else(t23, 0.0, t378)
-    t380 = ca.if_else(t23, 0.0, ((t365 * t81) / t322) - t379 * t323)
+    t379 = ca.if_else(t23_not, t378, 0.0)
+    t380 = ca.if_else(t23_not, ((t365 * t81) / t322) - t379 * t323, 0.0)
     t381 = t295 * t141 + t296 * t140 - t291 * t136 - t293 * t127
-    t382 = ca.if_else(t23, 0.0, t381)
+    t382 = ca.if_else(t23_not, t381, 0.0)
     t383 = t295 + t296
-    t384 = ca.if_else(t4, 0.0, t383)
+    t384 = ca.if_else(t4_not, t383, 0.0)
     t385 = t291 - t293
-    t386 = ca.if_else(t4, 0.0, t385)
+    t386 = ca.if_else(t4_not, t385, 0.0)
     t387 = t384 * t327 + t386 * t328
-    t388 = ca.if_else(t4, 0.0, t387 * t326)
+    t388 = ca.if_else(t4_not, t387 * t326, 0.0)
     t389 = t295 - t296
-    t390 = ca.if_else(t9, 0.0, t389)
+    t390 = ca.if_else(t9_not, t389, 0.0)
     t391 = t291 + t293
-    t392 = ca.if_else(t9, 0.0, t391)
+    t392 = ca.if_else(t9_not, t391, 0.0)
     t393 = t390 * t336 + t392 * t337
-    t394 = ca.if_else(t9, 0.0, t393 * t335)
+    t394 = ca.if_else(t9_not, t393 * t335, 0.0)
     t395 = t39 * t394 + t388 * t45
-    t396 = ca.if_else(t23, 0.0, t395)
-    t397 = ca.if_else(t23, 0.0, ((t382 * t81) / t322) - t396 * t323)
+    t396 = ca.if_else(t23_not, t395, 0.0)
+    t397 = ca.if_else(t23_not, ((t382 * t81) / t322) - t396 * t323, 0.0)
     t398 = (t83 * t83) + (t84 * t84)
     t399 = t83 / t398
     t400 = t84 / t398
-    t401 = ca.if_else(t48, 0.0, t139 + t146 - t135)
-    t402 = ca.if_else(t48, 0.0, t143 * t127 + t134 * t140 + t138 * t141 + t145 * t136)
+    t401 = ca.if_else(t48_not, t139 + t146 - t135, 0.0)
+    t402 = ca.if_else(t48_not, t143 * t127 + t134 * t140 + t138 * t141 + t145 * t136, 0.0)
     t403 = t87 * t87
     t404 = t70 - t150
     t405 = t403 + (t404 * t404)
     t406 = t404 / t405
     t407 = t87 / t405
     t408 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
+    t408_not = ca.logic_not(t408)
     t409 = (t86 * t86) + t403
     t410 = t86 / t409
     t411 = t87 / t409
     t412 = t69 * t163 + t177 * t61 + t182
     t413 = ca.if_else(
-        t408,
-        ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
+        t408_not,
         t412 * t410 + t411 * t175 + t411 * t178 - t411 * t164 - t411 * t172,
+        ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
     )
-    t414 = ca.if_else(t47, t402 * t399 - t401 * t400, t413)
-    t415 = ca.if_else(t10, 0.0, t414)
-    t416 = ca.if_else(t48, 0.0, t206 + t209 - t204)
-    t417 = ca.if_else(t48, 0.0, t207 * t127 + t203 * t140 + t205 * t141 + t208 * t136)
+    t414 = ca.if_else(t47_not, t413, t402 * t399 - t401 * t400)
+    t415 = ca.if_else(t10_not, t414, 0.0)
+    t416 = ca.if_else(t48_not, t206 + t209 - t204, 0.0)
+    t417 = ca.if_else(t48_not, t207 * t127 + t203 * t140 + t205 * t141 + t208 * t136, 0.0)
     t418 = t69 * t217 + t227 * t61 + t229
     t419 = ca.if_else(
-        t408,
-        ((t69 * t87 * t225) / t405) + ((t227 * t87 * t68) / t405) - t418 * t406 - t407 * t218 - t407 * t224,
+        t408_not,
         t418 * t410 + t411 * t226 + t411 * t228 - t411 * t218 - t411 * t224,
+        ((t69 * t87 * t225) / t405) + ((t227 * t87 * t68) / t405) - t418 * t406 - t407 * t218 - t407 * t224,
     )
-    t420 = ca.if_else(t47, t417 * t399 - t416 * t400, t419)
-    t421 = ca.if_else(t10, 0.0, t420)
-    t422 = ca.if_else(t48, 0.0, t250 + t253 - t248)
-    t423 = ca.if_else(t48, 0.0, t251 * t127 + t247 * t140 + t249 * t141 + t252 * t136)
+    t420 = ca.if_else(t47_not, t419, t417 * t399 - t416 * t400)
+    t421 = ca.if_else(t10_not, t420, 0.0)
+    t422 = ca.if_else(t48_not, t250 + t253 - t248, 0.0)
+    t423 = ca.if_else(t48_not, t251 * t127 + t247 * t140 + t249 * t141 + t252 * t136, 0.0)
     t424 = t69 * t261 + t270 * t61 + t272
     t425 = ca.if_else(
-        t408,
-        ((t69 * t87 * t268) / t405) + ((t270 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
+        t408_not,
         t424 * t410 + t411 * t269 + t411 * t271 - t411 * t262 - t411 * t267,
+        ((t69 * t87 * t268) / t405) + ((t270 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
     )
-    t426 = ca.if_else(t47, t423 * t399 - t422 * t400, t425)
-    t427 = ca.if_else(t10, 0.0, t426)
-    t428 = ca.if_else(t48, 0.0, t294 + t297 - t292)
-    t429 = ca.if_else(t48, 0.0, t295 * t127 + t291 * t140 + t293 * t141 + t296 * t136)
+    t426 = ca.if_else(t47_not, t425, t423 * t399 - t422 * t400)
+    t427 = ca.if_else(t10_not, t426, 0.0)
+    t428 = ca.if_else(t48_not, t294 + t297 - t292, 0.0)
+    t429 = ca.if_else(t48_not, t295 * t127 + t291 * t140 + t293 * t141 + t296 * t136, 0.0)
     t430 = t69 * t304 + t313 * t61 + t315
     t431 = ca.if_else(
-        t408,
-        ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
+        t408_not,
         t430 * t410 + t314 * t411 + t411 * t312 - t411 * t305 - t411 * t310,
+        ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
     )
-    t432 = ca.if_else(t47, t429 * t399 - t428 * t400, t431)
-    t433 = ca.if_else(t10, 0.0, t432)
+    t432 = ca.if_else(t47_not, t431, t429 * t399 - t428 * t400)
+    t433 = ca.if_else(t10_not, t432, 0.0)
     return (
         pack(kind, (3, 1), [t77, t82, t90]),
         pack(kind, (3, 4), [t188, t235, t278, t321, t346, t363, t380, t397, t415, t421, t427, t433]),
@@ -11751,11 +12113,13 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t2 = q_2 - q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -11769,11 +12133,13 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -11784,48 +12150,51 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
     t36 = t34 - t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t34
-    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t54 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
     t55 = -t54
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -11840,15 +12209,15 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
     t79 = t30 * t78 - t35 * t53
-    t80 = ca.if_else(t23, 0.0, t79)
-    t81 = ca.if_else(t23, 1.0, t46)
-    t82 = ca.if_else(t23, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t84 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t78)
+    t80 = ca.if_else(t23_not, t79, 0.0)
+    t81 = ca.if_else(t23_not, t46, 1.0)
+    t82 = ca.if_else(t23_not, ca.atan2(t80, t81), 0.0)
+    t83 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t84 = ca.if_else(t48_not, t30 * t53 + t35 * t78, 0.0)
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
@@ -11857,8 +12226,8 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -11896,11 +12265,13 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t2 = q_2 - q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -11914,11 +12285,13 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -11929,48 +12302,51 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
     t36 = t34 - t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 + t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t34
-    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t54 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
     t55 = -t54
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
+    t57 = ca.if_else(t10_not, t0, 1.0)
+    t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
     t60 = ca.sqrt(t59)
     t61 = t57 / t60
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
+    t62 = ca.if_else(t10_not, t5, 1.0)
+    t63 = ca.if_else(t10_not, t7, 0.0)
     t64 = (t62 * t62) + (t63 * t63)
     t65 = ca.sqrt(t64)
     t66 = t62 / t65
@@ -11985,15 +12361,15 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
-    t76 = ca.if_else(t47, t56, t75)
-    t77 = ca.if_else(t10, t22, t76)
+    t76 = ca.if_else(t47_not, t75, t56)
+    t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
     t79 = t30 * t78 - t35 * t53
-    t80 = ca.if_else(t23, 0.0, t79)
-    t81 = ca.if_else(t23, 1.0, t46)
-    t82 = ca.if_else(t23, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t84 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t78)
+    t80 = ca.if_else(t23_not, t79, 0.0)
+    t81 = ca.if_else(t23_not, t46, 1.0)
+    t82 = ca.if_else(t23_not, ca.atan2(t80, t81), 0.0)
+    t83 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t84 = ca.if_else(t48_not, t30 * t53 + t35 * t78, 0.0)
     t85 = ca.if_else(
         ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
     )
@@ -12002,8 +12378,8 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t88 = ca.if_else(
         ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
     )
-    t89 = ca.if_else(t47, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
+    t89 = ca.if_else(t47_not, t88, t85)
+    t90 = ca.if_else(t10_not, t89, 0.0)
     t91 = ca.fabs(q_0)
     t92 = ca.fabs(q_1)
     t93 = ca.fabs(q_2)
@@ -12022,7 +12398,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t106 = t21 / t104
     t107 = 2.0 * t18
     t108 = t14 / t17 / t17
-    t109 = ca.if_else(t13, 0.0, 1.0)
+    t109 = ca.if_else(t13_not, 1.0, 0.0)
     t110 = (0.5) / ca.sqrt(t16)
     t111 = 2.0 * t14
     t112 = t109 * t111
@@ -12030,6 +12406,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t108
     t115 = t114 * t107
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t102
     t118 = t20 / t117
     t119 = t21 / t117
@@ -12037,9 +12414,9 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t121 = -t113 * t120
     t122 = -t114 * t101 - t121 * t107
     t123 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t121 * t21) / t104) - t122 * t105 - t106 * t115,
+        t116_not,
         t121 * t101 * t119 + t122 * t118 - t115 * t119,
+        ((2.0 * t19 * t121 * t21) / t104) - t122 * t105 - t106 * t115,
     )
     t124 = (t52 * t52) + (t55 * t55)
     t125 = t52 / t124
@@ -12047,7 +12424,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t127 = t53
     t128 = t26 / t29 / t29
     t129 = (0.5) / ca.sqrt(t28)
-    t130 = ca.if_else(t23, 0.0, 1.0)
+    t130 = ca.if_else(t23_not, 1.0, 0.0)
     t131 = t130
     t132 = 2.0 * t24 * t131
     t133 = t132 * t129
@@ -12064,8 +12441,8 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t144 = t25 / t29 / t29
     t145 = -t133 * t144
     t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t48, 0.0, t135 + t146 - t139)
-    t148 = ca.if_else(t48, 0.0, -t143 * t136 - t145 * t127 - t134 * t141 - t138 * t140)
+    t147 = ca.if_else(t48_not, t135 + t146 - t139, 0.0)
+    t148 = ca.if_else(t48_not, -t143 * t136 - t145 * t127 - t134 * t141 - t138 * t140, 0.0)
     t149 = -t148
     t150 = t67
     t151 = -t70 - t150
@@ -12074,7 +12451,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t154 = t151 / t153
     t155 = t74 / t153
     t156 = t57 / t60 / t60
-    t157 = ca.if_else(t10, 0.0, 1.0)
+    t157 = ca.if_else(t10_not, 1.0, 0.0)
     t158 = t157
     t159 = (0.5) / ca.sqrt(t59)
     t160 = 2.0 * t57
@@ -12097,6 +12474,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t177 = -t170 * t176
     t178 = t177 * t68
     t179 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t179_not = ca.logic_not(t179)
     t180 = (t71 * t71) + t152
     t181 = t74 / t180
     t182 = t66 * t174 + t171 * t68
@@ -12104,15 +12482,15 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t184 = t177 * t61
     t185 = t183 + t184 - t182
     t186 = ca.if_else(
-        t179,
-        -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
+        t179_not,
         ((t185 * t71) / t180) - t164 * t181 - t172 * t181 - t175 * t181 - t178 * t181,
+        -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
     )
-    t187 = ca.if_else(t47, t149 * t125 - t147 * t126, t186)
-    t188 = ca.if_else(t10, t123, t187)
-    t189 = ca.if_else(t9, 1.0, -1.0)
+    t187 = ca.if_else(t47_not, t186, t149 * t125 - t147 * t126)
+    t188 = ca.if_else(t10_not, t187, t123)
+    t189 = ca.if_else(t9_not, -1.0, 1.0)
     t190 = t189
-    t191 = ca.if_else(t13, 0.0, t190)
+    t191 = ca.if_else(t13_not, t190, 0.0)
     t192 = t191 * t111
     t193 = t192 * t110
     t194 = (t191 / t17) - t193 * t108
@@ -12120,9 +12498,9 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t196 = -t193 * t120
     t197 = -t194 * t101 - t196 * t107
     t198 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t196 * t21) / t104) - t197 * t105 - t106 * t195,
+        t116_not,
         t196 * t101 * t119 + t197 * t118 - t119 * t195,
+        ((2.0 * t19 * t196 * t21) / t104) - t197 * t105 - t106 * t195,
     )
     t199 = t131
     t200 = 2.0 * t25 * t199
@@ -12134,15 +12512,15 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t206 = -t201 * t142
     t207 = (t199 / t29) - t201 * t144
     t208 = t206 * t140 - t207 * t141
-    t209 = ca.if_else(t48, 0.0, t203 + t208 - t205)
-    t210 = ca.if_else(t48, 0.0, -t206 * t136 - t207 * t127 - t202 * t141 - t204 * t140)
+    t209 = ca.if_else(t48_not, t203 + t208 - t205, 0.0)
+    t210 = ca.if_else(t48_not, -t206 * t136 - t207 * t127 - t202 * t141 - t204 * t140, 0.0)
     t211 = -t210
     t212 = t158
     t213 = t212 * t160
     t214 = t213 * t159
     t215 = (t212 / t60) - t214 * t156
     t216 = t66 * t215
-    t217 = ca.if_else(t10, 0.0, -1.0)
+    t217 = ca.if_else(t10_not, -1.0, 0.0)
     t218 = t217
     t219 = t218 * t168
     t220 = t219 * t167
@@ -12157,15 +12535,15 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t229 = t225 * t61
     t230 = t228 + t229 - t227
     t231 = ca.if_else(
-        t179,
-        -t230 * t154 - t155 * t216 - t155 * t222 - t155 * t224 - t155 * t226,
+        t179_not,
         ((t230 * t71) / t180) - t181 * t216 - t181 * t222 - t181 * t224 - t181 * t226,
+        -t230 * t154 - t155 * t216 - t155 * t222 - t155 * t224 - t155 * t226,
     )
-    t232 = ca.if_else(t47, t211 * t125 - t209 * t126, t231)
-    t233 = ca.if_else(t10, t198, t232)
+    t232 = ca.if_else(t47_not, t231, t211 * t125 - t209 * t126)
+    t233 = ca.if_else(t10_not, t232, t198)
     t234 = 2.0 * t15
     t235 = t190
-    t236 = ca.if_else(t13, 0.0, t235)
+    t236 = ca.if_else(t13_not, t235, 0.0)
     t237 = t236 * t234
     t238 = t237 * t110
     t239 = -t238 * t108
@@ -12173,9 +12551,9 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t241 = (t236 / t17) - t238 * t120
     t242 = -t239 * t101 - t241 * t107
     t243 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t241 * t21) / t104) - t242 * t105 - t106 * t240,
+        t116_not,
         t241 * t101 * t119 + t242 * t118 - t119 * t240,
+        ((2.0 * t19 * t241 * t21) / t104) - t242 * t105 - t106 * t240,
     )
     t244 = t131
     t245 = 2.0 * t26 * t244
@@ -12187,8 +12565,8 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t251 = -t246 * t142
     t252 = -t246 * t144
     t253 = t251 * t140 - t252 * t141
-    t254 = ca.if_else(t48, 0.0, t248 + t253 - t250)
-    t255 = ca.if_else(t48, 0.0, -t251 * t136 - t252 * t127 - t247 * t141 - t249 * t140)
+    t254 = ca.if_else(t48_not, t248 + t253 - t250, 0.0)
+    t255 = ca.if_else(t48_not, -t251 * t136 - t252 * t127 - t247 * t141 - t249 * t140, 0.0)
     t256 = -t255
     t257 = 2.0 * t58
     t258 = t158
@@ -12211,13 +12589,13 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t275 = t271 * t61
     t276 = t274 + t275 - t273
     t277 = ca.if_else(
-        t179,
-        -t276 * t154 - t155 * t262 - t155 * t268 - t155 * t270 - t155 * t272,
+        t179_not,
         ((t276 * t71) / t180) - t181 * t262 - t181 * t268 - t181 * t270 - t181 * t272,
+        -t276 * t154 - t155 * t262 - t155 * t268 - t155 * t270 - t155 * t272,
     )
-    t278 = ca.if_else(t47, t256 * t125 - t254 * t126, t277)
-    t279 = ca.if_else(t10, t243, t278)
-    t280 = ca.if_else(t13, 0.0, -1.0)
+    t278 = ca.if_else(t47_not, t277, t256 * t125 - t254 * t126)
+    t279 = ca.if_else(t10_not, t278, t243)
+    t280 = ca.if_else(t13_not, -1.0, 0.0)
     t281 = t280 * t234
     t282 = t281 * t110
     t283 = -t282 * t108
@@ -12225,9 +12603,9 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t285 = (t280 / t17) - t282 * t120
     t286 = -t283 * t101 - t285 * t107
     t287 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t285 * t21) / t104) - t286 * t105 - t106 * t284,
+        t116_not,
         t285 * t101 * t119 + t286 * t118 - t119 * t284,
+        ((2.0 * t19 * t285 * t21) / t104) - t286 * t105 - t106 * t284,
     )
     t288 = t131
     t289 = 2.0 * t27 * t288
@@ -12239,8 +12617,8 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t295 = -t290 * t142
     t296 = -t290 * t144
     t297 = t295 * t140 - t296 * t141
-    t298 = ca.if_else(t48, 0.0, t292 + t297 - t294)
-    t299 = ca.if_else(t48, 0.0, -t295 * t136 - t296 * t127 - t291 * t141 - t293 * t140)
+    t298 = ca.if_else(t48_not, t292 + t297 - t294, 0.0)
+    t299 = ca.if_else(t48_not, -t295 * t136 - t296 * t127 - t291 * t141 - t293 * t140, 0.0)
     t300 = -t299
     t301 = t218
     t302 = t301 * t257
@@ -12261,140 +12639,141 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t317 = t313 * t61
     t318 = t316 + t317 - t315
     t319 = ca.if_else(
-        t179,
-        -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
+        t179_not,
         ((t318 * t71) / t180) - t314 * t181 - t181 * t305 - t181 * t310 - t181 * t312,
+        -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
     )
-    t320 = ca.if_else(t47, t300 * t125 - t298 * t126, t319)
-    t321 = ca.if_else(t10, t287, t320)
+    t320 = ca.if_else(t47_not, t319, t300 * t125 - t298 * t126)
+    t321 = ca.if_else(t10_not, t320, t287)
     t322 = (t80 * t80) + (t81 * t81)
     t323 = t80 / t322
     t324 = t143 * t141 + t145 * t140 - t134 * t136 - t138 * t127
-    t325 = ca.if_else(t23, 0.0, t324)
+    t325 = ca.if_else(t23_not, t324, 0.0)
     t326 = (0.5) / ca.sqrt(t38)
     t327 = 2.0 * t33
     t328 = 2.0 * t37
     t329 = t143 + t145
-    t330 = ca.if_else(t4, 0.0, t329)
+    t330 = ca.if_else(t4_not, t329, 0.0)
     t331 = t134 - t138
-    t332 = ca.if_else(t4, 0.0, t331)
+    t332 = ca.if_else(t4_not, t331, 0.0)
     t333 = t330 * t327 + t332 * t328
-    t334 = ca.if_else(t4, 0.0, t333 * t326)
+    t334 = ca.if_else(t4_not, t333 * t326, 0.0)
     t335 = (0.5) / ca.sqrt(t44)
     t336 = 2.0 * t41
     t337 = 2.0 * t43
     t338 = t143 - t145
-    t339 = ca.if_else(t9, 0.0, t338)
+    t339 = ca.if_else(t9_not, t338, 0.0)
     t340 = t134 + t138
-    t341 = ca.if_else(t9, 0.0, t340)
+    t341 = ca.if_else(t9_not, t340, 0.0)
     t342 = t339 * t336 + t341 * t337
-    t343 = ca.if_else(t9, 0.0, t342 * t335)
+    t343 = ca.if_else(t9_not, t342 * t335, 0.0)
     t344 = t39 * t343 + t334 * t45
-    t345 = ca.if_else(t23, 0.0, t344)
-    t346 = ca.if_else(t23, 0.0, ((t325 * t81) / t322) - t345 * t323)
+    t345 = ca.if_else(t23_not, t344, 0.0)
+    t346 = ca.if_else(t23_not, ((t325 * t81) / t322) - t345 * t323, 0.0)
     t347 = t206 * t141 + t207 * t140 - t202 * t136 - t204 * t127
-    t348 = ca.if_else(t23, 0.0, t347)
+    t348 = ca.if_else(t23_not, t347, 0.0)
     t349 = t206 + t207
-    t350 = ca.if_else(t4, 0.0, t349)
+    t350 = ca.if_else(t4_not, t349, 0.0)
     t351 = t202 - t204
-    t352 = ca.if_else(t4, 0.0, t351)
+    t352 = ca.if_else(t4_not, t351, 0.0)
     t353 = t350 * t327 + t352 * t328
-    t354 = ca.if_else(t4, 0.0, t353 * t326)
+    t354 = ca.if_else(t4_not, t353 * t326, 0.0)
     t355 = t206 - t207
-    t356 = ca.if_else(t9, 0.0, t355)
+    t356 = ca.if_else(t9_not, t355, 0.0)
     t357 = t202 + t204
-    t358 = ca.if_else(t9, 0.0, t357)
+    t358 = ca.if_else(t9_not, t357, 0.0)
     t359 = t356 * t336 + t358 * t337
-    t360 = ca.if_else(t9, 0.0, t359 * t335)
+    t360 = ca.if_else(t9_not, t359 * t335, 0.0)
     t361 = t39 * t360 + t354 * t45
-    t362 = ca.if_else(t23, 0.0, t361)
-    t363 = ca.if_else(t23, 0.0, ((t348 * t81) / t322) - t362 * t323)
+    t362 = ca.if_else(t23_not, t361, 0.0)
+    t363 = ca.if_else(t23_not, ((t348 * t81) / t322) - t362 * t323, 0.0)
     t364 = t251 * t141 + t252 * t140 - t247 * t136 - t249 * t127
-    t365 = ca.if_else(t23, 0.0, t364)
+    t365 = ca.if_else(t23_not, t364, 0.0)
     t366 = t251 + t252
-    t367 = ca.if_else(t4, 0.0, t366)
+    t367 = ca.if_else(t4_not, t366, 0.0)
     t368 = t247 - t249
-    t369 = ca.if_else(t4, 0.0, t368)
+    t369 = ca.if_else(t4_not, t368, 0.0)
     t370 = t367 * t327 + t369 * t328
-    t371 = ca.if_else(t4, 0.0, t370 * t326)
+    t371 = ca.if_else(t4_not, t370 * t326, 0.0)
     t372 = t251 - t252
-    t373 = ca.if_else(t9, 0.0, t372)
+    t373 = ca.if_else(t9_not, t372, 0.0)
     t374 = t247 + t249
-    t375 = ca.if_else(t9, 0.0, t374)
+    t375 = ca.if_else(t9_not, t374, 0.0)
     t376 = t373 * t336 + t375 * t337
-    t377 = ca.if_else(t9, 0.0, t376 * t335)
+    t377 = ca.if_else(t9_not, t376 * t335, 0.0)
     t378 = t39 * t377 + t371 * t45
-    t379 = ca.if_else(t23, 0.0, t378)
-    t380 = ca.if_else(t23, 0.0, ((t365 * t81) / t322) - t379 * t323)
+    t379 = ca.if_else(t23_not, t378, 0.0)
+    t380 = ca.if_else(t23_not, ((t365 * t81) / t322) - t379 * t323, 0.0)
     t381 = t295 * t141 + t296 * t140 - t291 * t136 - t293 * t127
-    t382 = ca.if_else(t23, 0.0, t381)
+    t382 = ca.if_else(t23_not, t381, 0.0)
     t383 = t295 + t296
-    t384 = ca.if_else(t4, 0.0, t383)
+    t384 = ca.if_else(t4_not, t383, 0.0)
     t385 = t291 - t293
-    t386 = ca.if_else(t4, 0.0, t385)
+    t386 = ca.if_else(t4_not, t385, 0.0)
     t387 = t384 * t327 + t386 * t328
-    t388 = ca.if_else(t4, 0.0, t387 * t326)
+    t388 = ca.if_else(t4_not, t387 * t326, 0.0)
     t389 = t295 - t296
-    t390 = ca.if_else(t9, 0.0, t389)
+    t390 = ca.if_else(t9_not, t389, 0.0)
     t391 = t291 + t293
-    t392 = ca.if_else(t9, 0.0, t391)
+    t392 = ca.if_else(t9_not, t391, 0.0)
     t393 = t390 * t336 + t392 * t337
-    t394 = ca.if_else(t9, 0.0, t393 * t335)
+    t394 = ca.if_else(t9_not, t393 * t335, 0.0)
     t395 = t39 * t394 + t388 * t45
-    t396 = ca.if_else(t23, 0.0, t395)
-    t397 = ca.if_else(t23, 0.0, ((t382 * t81) / t322) - t396 * t323)
+    t396 = ca.if_else(t23_not, t395, 0.0)
+    t397 = ca.if_else(t23_not, ((t382 * t81) / t322) - t396 * t323, 0.0)
     t398 = (t83 * t83) + (t84 * t84)
     t399 = t83 / t398
     t400 = t84 / t398
-    t401 = ca.if_else(t48, 0.0, t139 + t146 - t135)
-    t402 = ca.if_else(t48, 0.0, t143 * t127 + t145 * t136 + t134 * t140 + t138 * t141)
+    t401 = ca.if_else(t48_not, t139 + t146 - t135, 0.0)
+    t402 = ca.if_else(t48_not, t143 * t127 + t145 * t136 + t134 * t140 + t138 * t141, 0.0)
     t403 = t87 * t87
     t404 = t70 - t150
     t405 = t403 + (t404 * t404)
     t406 = t404 / t405
     t407 = t87 / t405
     t408 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
+    t408_not = ca.logic_not(t408)
     t409 = (t86 * t86) + t403
     t410 = t86 / t409
     t411 = t87 / t409
     t412 = t69 * t163 + t177 * t61 + t182
     t413 = ca.if_else(
-        t408,
-        ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
+        t408_not,
         t412 * t410 + t411 * t175 + t411 * t178 - t411 * t164 - t411 * t172,
+        ((t69 * t87 * t174) / t405) + ((t177 * t87 * t68) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
     )
-    t414 = ca.if_else(t47, t402 * t399 - t401 * t400, t413)
-    t415 = ca.if_else(t10, 0.0, t414)
-    t416 = ca.if_else(t48, 0.0, t205 + t208 - t203)
-    t417 = ca.if_else(t48, 0.0, t206 * t127 + t207 * t136 + t202 * t140 + t204 * t141)
+    t414 = ca.if_else(t47_not, t413, t402 * t399 - t401 * t400)
+    t415 = ca.if_else(t10_not, t414, 0.0)
+    t416 = ca.if_else(t48_not, t205 + t208 - t203, 0.0)
+    t417 = ca.if_else(t48_not, t206 * t127 + t207 * t136 + t202 * t140 + t204 * t141, 0.0)
     t418 = t69 * t215 + t225 * t61 + t227
     t419 = ca.if_else(
-        t408,
-        ((t69 * t87 * t223) / t405) + ((t225 * t87 * t68) / t405) - t418 * t406 - t407 * t216 - t407 * t222,
+        t408_not,
         t418 * t410 + t411 * t224 + t411 * t226 - t411 * t216 - t411 * t222,
+        ((t69 * t87 * t223) / t405) + ((t225 * t87 * t68) / t405) - t418 * t406 - t407 * t216 - t407 * t222,
     )
-    t420 = ca.if_else(t47, t417 * t399 - t416 * t400, t419)
-    t421 = ca.if_else(t10, 0.0, t420)
-    t422 = ca.if_else(t48, 0.0, t250 + t253 - t248)
-    t423 = ca.if_else(t48, 0.0, t251 * t127 + t252 * t136 + t247 * t140 + t249 * t141)
+    t420 = ca.if_else(t47_not, t419, t417 * t399 - t416 * t400)
+    t421 = ca.if_else(t10_not, t420, 0.0)
+    t422 = ca.if_else(t48_not, t250 + t253 - t248, 0.0)
+    t423 = ca.if_else(t48_not, t251 * t127 + t252 * t136 + t247 * t140 + t249 * t141, 0.0)
     t424 = t69 * t261 + t271 * t61 + t273
     t425 = ca.if_else(
-        t408,
-        ((t69 * t87 * t269) / t405) + ((t271 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t268,
+        t408_not,
         t424 * t410 + t411 * t270 + t411 * t272 - t411 * t262 - t411 * t268,
+        ((t69 * t87 * t269) / t405) + ((t271 * t87 * t68) / t405) - t424 * t406 - t407 * t262 - t407 * t268,
     )
-    t426 = ca.if_else(t47, t423 * t399 - t422 * t400, t425)
-    t427 = ca.if_else(t10, 0.0, t426)
-    t428 = ca.if_else(t48, 0.0, t294 + t297 - t292)
-    t429 = ca.if_else(t48, 0.0, t295 * t127 + t296 * t136 + t291 * t140 + t293 * t141)
+    t426 = ca.if_else(t47_not, t425, t423 * t399 - t422 * t400)
+    t427 = ca.if_else(t10_not, t426, 0.0)
+    t428 = ca.if_else(t48_not, t294 + t297 - t292, 0.0)
+    t429 = ca.if_else(t48_not, t295 * t127 + t296 * t136 + t291 * t140 + t293 * t141, 0.0)
     t430 = t69 * t304 + t313 * t61 + t315
     t431 = ca.if_else(
-        t408,
-        ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
+        t408_not,
         t430 * t410 + t314 * t411 + t411 * t312 - t411 * t305 - t411 * t310,
+        ((t69 * t87 * t311) / t405) + ((t313 * t87 * t68) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
     )
-    t432 = ca.if_else(t47, t429 * t399 - t428 * t400, t431)
-    t433 = ca.if_else(t10, 0.0, t432)
+    t432 = ca.if_else(t47_not, t431, t429 * t399 - t428 * t400)
+    t433 = ca.if_else(t10_not, t432, 0.0)
     return (
         pack(kind, (3, 1), [t77, t82, t90]),
         pack(kind, (3, 4), [t188, t233, t279, t321, t346, t363, t380, t397, t415, t421, t427, t433]),
@@ -12532,11 +12911,13 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     t2 = q_1 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -12550,11 +12931,13 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -12565,47 +12948,50 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 - t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
-    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t35 - t34 * t53)
+    t54 = ca.if_else(t48_not, 2.0 * t30 * t35 - t34 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
-    t56 = ca.if_else(t10, 1.0, t0)
-    t57 = ca.if_else(t10, 0.0, t2)
+    t56 = ca.if_else(t10_not, t0, 1.0)
+    t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
     t59 = ca.sqrt(t58)
     t60 = t56 / t59
-    t61 = ca.if_else(t10, 1.0, t5)
-    t62 = ca.if_else(t10, 0.0, t7)
+    t61 = ca.if_else(t10_not, t5, 1.0)
+    t62 = ca.if_else(t10_not, t7, 0.0)
     t63 = (t61 * t61) + (t62 * t62)
     t64 = ca.sqrt(t63)
     t65 = t61 / t64
@@ -12620,15 +13006,15 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
-    t75 = ca.if_else(t47, t55, t74)
-    t76 = ca.if_else(t10, t22, t75)
+    t75 = ca.if_else(t47_not, t74, t55)
+    t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t34
     t78 = t30 * t53 + t35 * t77
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t83 = ca.if_else(t48, 0.0, t30 * t77 - t35 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t83 = ca.if_else(t48_not, t30 * t77 - t35 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -12637,8 +13023,8 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -12676,11 +13062,13 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t2 = q_1 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
+    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
+    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -12694,11 +13082,13 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t11 = ca.if_else(t9, t0, t5)
-    t12 = ca.if_else(t9, t2, -t7)
+    t10_not = ca.logic_not(t10)
+    t11 = ca.if_else(t9_not, t5, t0)
+    t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
-    t14 = ca.if_else(t13, 1.0, t11)
-    t15 = ca.if_else(t13, 0.0, t12)
+    t13_not = ca.logic_not(t13)
+    t14 = ca.if_else(t13_not, t11, 1.0)
+    t15 = ca.if_else(t13_not, t12, 0.0)
     t16 = (t14 * t14) + (t15 * t15)
     t17 = ca.sqrt(t16)
     t18 = t14 / t17
@@ -12709,47 +13099,50 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
         ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
     )
     t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t24 = ca.if_else(t23, 1.0, q_0)
-    t25 = ca.if_else(t23, 0.0, q_1)
-    t26 = ca.if_else(t23, 0.0, q_2)
-    t27 = ca.if_else(t23, 0.0, q_3)
+    t23_not = ca.logic_not(t23)
+    t24 = ca.if_else(t23_not, q_0, 1.0)
+    t25 = ca.if_else(t23_not, q_1, 0.0)
+    t26 = ca.if_else(t23_not, q_2, 0.0)
+    t27 = ca.if_else(t23_not, q_3, 0.0)
     t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
     t29 = ca.sqrt(t28)
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
-    t33 = ca.if_else(t4, 1.0, t32)
+    t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
     t36 = t34 + t35
-    t37 = ca.if_else(t4, 0.0, t36)
+    t37 = ca.if_else(t4_not, t36, 0.0)
     t38 = (t33 * t33) + (t37 * t37)
-    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t39 = ca.if_else(t4_not, ca.sqrt(t38), 0.0)
     t40 = t30 - t31
-    t41 = ca.if_else(t9, 1.0, t40)
+    t41 = ca.if_else(t9_not, t40, 1.0)
     t42 = t34 - t35
-    t43 = ca.if_else(t9, 0.0, t42)
+    t43 = ca.if_else(t9_not, t42, 0.0)
     t44 = (t41 * t41) + (t43 * t43)
-    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
+    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
+    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
-    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
-    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t35 - t34 * t53)
+    t54 = ca.if_else(t48_not, 2.0 * t30 * t35 - t34 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
-    t56 = ca.if_else(t10, 1.0, t0)
-    t57 = ca.if_else(t10, 0.0, t2)
+    t56 = ca.if_else(t10_not, t0, 1.0)
+    t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
     t59 = ca.sqrt(t58)
     t60 = t56 / t59
-    t61 = ca.if_else(t10, 1.0, t5)
-    t62 = ca.if_else(t10, 0.0, t7)
+    t61 = ca.if_else(t10_not, t5, 1.0)
+    t62 = ca.if_else(t10_not, t7, 0.0)
     t63 = (t61 * t61) + (t62 * t62)
     t64 = ca.sqrt(t63)
     t65 = t61 / t64
@@ -12764,15 +13157,15 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
-    t75 = ca.if_else(t47, t55, t74)
-    t76 = ca.if_else(t10, t22, t75)
+    t75 = ca.if_else(t47_not, t74, t55)
+    t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t34
     t78 = t30 * t53 + t35 * t77
-    t79 = ca.if_else(t23, 0.0, t78)
-    t80 = ca.if_else(t23, 1.0, t46)
-    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
-    t83 = ca.if_else(t48, 0.0, t30 * t77 - t35 * t53)
+    t79 = ca.if_else(t23_not, t78, 0.0)
+    t80 = ca.if_else(t23_not, t46, 1.0)
+    t81 = ca.if_else(t23_not, ca.atan2(t79, t80), 0.0)
+    t82 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
+    t83 = ca.if_else(t48_not, t30 * t77 - t35 * t53, 0.0)
     t84 = ca.if_else(
         ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
     )
@@ -12781,8 +13174,8 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t87 = ca.if_else(
         ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
     )
-    t88 = ca.if_else(t47, t84, t87)
-    t89 = ca.if_else(t10, 0.0, t88)
+    t88 = ca.if_else(t47_not, t87, t84)
+    t89 = ca.if_else(t10_not, t88, 0.0)
     t90 = ca.fabs(q_0)
     t91 = ca.fabs(q_1)
     t92 = ca.fabs(q_2)
@@ -12801,7 +13194,7 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t105 = t21 / t103
     t106 = 2.0 * t18
     t107 = t14 / t17 / t17
-    t108 = ca.if_else(t13, 0.0, 1.0)
+    t108 = ca.if_else(t13_not, 1.0, 0.0)
     t109 = t108
     t110 = (0.5) / ca.sqrt(t16)
     t111 = 2.0 * t14
@@ -12810,6 +13203,7 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
@@ -12817,9 +13211,9 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
     t123 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
+        t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
+        ((2.0 * t19 * t121 * t21) / t103) - t122 * t104 - t105 * t115,
     )
     t124 = (t52 * t52) + (t54 * t54)
     t125 = t52 / t124
@@ -12827,7 +13221,7 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t127 = t77
     t128 = t25 / t29 / t29
     t129 = (0.5) / ca.sqrt(t28)
-    t130 = ca.if_else(t23, 0.0, 1.0)
+    t130 = ca.if_else(t23_not, 1.0, 0.0)
     t131 = t130
     t132 = 2.0 * t24 * t131
     t133 = t132 * t129
@@ -12844,8 +13238,8 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t144 = t26 / t29 / t29
     t145 = -t133 * t144
     t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t48, 0.0, t135 + t146 - t139)
-    t148 = ca.if_else(t48, 0.0, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127)
+    t147 = ca.if_else(t48_not, t135 + t146 - t139, 0.0)
+    t148 = ca.if_else(t48_not, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127, 0.0)
     t149 = t66
     t150 = -t69 - t149
     t151 = t73 * t73
@@ -12853,7 +13247,7 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t153 = t150 / t152
     t154 = t73 / t152
     t155 = t56 / t59 / t59
-    t156 = ca.if_else(t10, 0.0, 1.0)
+    t156 = ca.if_else(t10_not, 1.0, 0.0)
     t157 = t156
     t158 = (0.5) / ca.sqrt(t58)
     t159 = 2.0 * t56
@@ -12876,6 +13270,7 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t176 = -t169 * t175
     t177 = t176 * t67
     t178 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0))
+    t178_not = ca.logic_not(t178)
     t179 = (t70 * t70) + t151
     t180 = t73 / t179
     t181 = t68 * t162
@@ -12883,16 +13278,16 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t183 = t65 * t173 + t170 * t67
     t184 = t183 - t181 - t182
     t185 = ca.if_else(
-        t178,
-        -t184 * t153 - t154 * t163 - t154 * t171 - t154 * t174 - t154 * t177,
+        t178_not,
         ((t184 * t70) / t179) - t163 * t180 - t171 * t180 - t174 * t180 - t177 * t180,
+        -t184 * t153 - t154 * t163 - t154 * t171 - t154 * t174 - t154 * t177,
     )
-    t186 = ca.if_else(t47, t148 * t125 - t147 * t126, t185)
-    t187 = ca.if_else(t10, t123, t186)
+    t186 = ca.if_else(t47_not, t185, t148 * t125 - t147 * t126)
+    t187 = ca.if_else(t10_not, t186, t123)
     t188 = 2.0 * t15
-    t189 = ca.if_else(t9, 1.0, -1.0)
+    t189 = ca.if_else(t9_not, -1.0, 1.0)
     t190 = t189
-    t191 = ca.if_else(t13, 0.0, t190)
+    t191 = ca.if_else(t13_not, t190, 0.0)
     t192 = t191 * t188
     t193 = t192 * t110
     t194 = -t193 * t107
@@ -12900,9 +13295,9 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t196 = (t191 / t17) - t193 * t120
     t197 = t194 * t100 + t196 * t106
     t198 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t196 * t21) / t103) - t197 * t104 - t105 * t195,
+        t116_not,
         t196 * t100 * t119 + t197 * t118 - t119 * t195,
+        ((2.0 * t19 * t196 * t21) / t103) - t197 * t104 - t105 * t195,
     )
     t199 = t131
     t200 = 2.0 * t25 * t199
@@ -12914,8 +13309,8 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t206 = -t201 * t142
     t207 = -t201 * t144
     t208 = t206 * t140 - t207 * t141
-    t209 = ca.if_else(t48, 0.0, t203 + t208 - t205)
-    t210 = ca.if_else(t48, 0.0, t206 * t136 + t204 * t140 - t202 * t141 - t207 * t127)
+    t209 = ca.if_else(t48_not, t203 + t208 - t205, 0.0)
+    t210 = ca.if_else(t48_not, t206 * t136 + t204 * t140 - t202 * t141 - t207 * t127, 0.0)
     t211 = 2.0 * t57
     t212 = t157
     t213 = t212 * t211
@@ -12937,14 +13332,14 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t229 = t65 * t223 + t221 * t67
     t230 = t229 - t227 - t228
     t231 = ca.if_else(
-        t178,
-        -t230 * t153 - t154 * t216 - t154 * t222 - t154 * t224 - t154 * t226,
+        t178_not,
         ((t230 * t70) / t179) - t180 * t216 - t180 * t222 - t180 * t224 - t180 * t226,
+        -t230 * t153 - t154 * t216 - t154 * t222 - t154 * t224 - t154 * t226,
     )
-    t232 = ca.if_else(t47, t210 * t125 - t209 * t126, t231)
-    t233 = ca.if_else(t10, t198, t232)
+    t232 = ca.if_else(t47_not, t231, t210 * t125 - t209 * t126)
+    t233 = ca.if_else(t10_not, t232, t198)
     t234 = t190
-    t235 = ca.if_else(t13, 0.0, t234)
+    t235 = ca.if_else(t13_not, t234, 0.0)
     t236 = t235 * t111
     t237 = t236 * t110
     t238 = (t235 / t17) - t237 * t107
@@ -12952,9 +13347,9 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t240 = -t237 * t120
     t241 = t238 * t100 + t240 * t106
     t242 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t240 * t21) / t103) - t241 * t104 - t239 * t105,
+        t116_not,
         t240 * t100 * t119 + t241 * t118 - t239 * t119,
+        ((2.0 * t19 * t240 * t21) / t103) - t241 * t104 - t239 * t105,
     )
     t243 = t131
     t244 = 2.0 * t26 * t243
@@ -12966,14 +13361,14 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t250 = -t245 * t142
     t251 = (t243 / t29) - t245 * t144
     t252 = t250 * t140 - t251 * t141
-    t253 = ca.if_else(t48, 0.0, t247 + t252 - t249)
-    t254 = ca.if_else(t48, 0.0, t250 * t136 + t248 * t140 - t246 * t141 - t251 * t127)
+    t253 = ca.if_else(t48_not, t247 + t252 - t249, 0.0)
+    t254 = ca.if_else(t48_not, t250 * t136 + t248 * t140 - t246 * t141 - t251 * t127, 0.0)
     t255 = t157
     t256 = t255 * t159
     t257 = t256 * t158
     t258 = (t255 / t59) - t257 * t155
     t259 = t65 * t258
-    t260 = ca.if_else(t10, 0.0, -1.0)
+    t260 = ca.if_else(t10_not, -1.0, 0.0)
     t261 = t260
     t262 = t261 * t167
     t263 = t262 * t166
@@ -12988,12 +13383,12 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t272 = t65 * t266 + t264 * t67
     t273 = t272 - t270 - t271
     t274 = ca.if_else(
-        t178,
-        -t273 * t153 - t259 * t154 - t265 * t154 - t267 * t154 - t269 * t154,
+        t178_not,
         ((t273 * t70) / t179) - t259 * t180 - t265 * t180 - t267 * t180 - t269 * t180,
+        -t273 * t153 - t259 * t154 - t265 * t154 - t267 * t154 - t269 * t154,
     )
-    t275 = ca.if_else(t47, t254 * t125 - t253 * t126, t274)
-    t276 = ca.if_else(t10, t242, t275)
+    t275 = ca.if_else(t47_not, t274, t254 * t125 - t253 * t126)
+    t276 = ca.if_else(t10_not, t275, t242)
     t277 = t109
     t278 = t277 * t188
     t279 = t278 * t110
@@ -13002,9 +13397,9 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t282 = (t277 / t17) - t279 * t120
     t283 = t280 * t100 + t282 * t106
     t284 = ca.if_else(
-        t116,
-        ((2.0 * t19 * t282 * t21) / t103) - t283 * t104 - t281 * t105,
+        t116_not,
         t282 * t100 * t119 + t283 * t118 - t281 * t119,
+        ((2.0 * t19 * t282 * t21) / t103) - t283 * t104 - t281 * t105,
     )
     t285 = t131
     t286 = 2.0 * t27 * t285
@@ -13016,8 +13411,8 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t292 = -t287 * t142
     t293 = -t287 * t144
     t294 = t292 * t140 - t293 * t141
-    t295 = ca.if_else(t48, 0.0, t289 + t294 - t291)
-    t296 = ca.if_else(t48, 0.0, t292 * t136 + t290 * t140 - t288 * t141 - t293 * t127)
+    t295 = ca.if_else(t48_not, t289 + t294 - t291, 0.0)
+    t296 = ca.if_else(t48_not, t292 * t136 + t290 * t140 - t288 * t141 - t293 * t127, 0.0)
     t297 = t157
     t298 = t297 * t211
     t299 = t298 * t158
@@ -13037,140 +13432,141 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t313 = t65 * t307 + t305 * t67
     t314 = t313 - t311 - t312
     t315 = ca.if_else(
-        t178,
-        -t314 * t153 - t301 * t154 - t306 * t154 - t308 * t154 - t310 * t154,
+        t178_not,
         ((t314 * t70) / t179) - t301 * t180 - t306 * t180 - t308 * t180 - t310 * t180,
+        -t314 * t153 - t301 * t154 - t306 * t154 - t308 * t154 - t310 * t154,
     )
-    t316 = ca.if_else(t47, t296 * t125 - t295 * t126, t315)
-    t317 = ca.if_else(t10, t284, t316)
+    t316 = ca.if_else(t47_not, t315, t296 * t125 - t295 * t126)
+    t317 = ca.if_else(t10_not, t316, t284)
     t318 = (t79 * t79) + (t80 * t80)
     t319 = t79 / t318
     t320 = t143 * t141 + t134 * t136 + t145 * t140 + t138 * t127
-    t321 = ca.if_else(t23, 0.0, t320)
+    t321 = ca.if_else(t23_not, t320, 0.0)
     t322 = (0.5) / ca.sqrt(t38)
     t323 = 2.0 * t33
     t324 = 2.0 * t37
     t325 = t143 + t145
-    t326 = ca.if_else(t4, 0.0, t325)
+    t326 = ca.if_else(t4_not, t325, 0.0)
     t327 = t134 + t138
-    t328 = ca.if_else(t4, 0.0, t327)
+    t328 = ca.if_else(t4_not, t327, 0.0)
     t329 = t326 * t323 + t328 * t324
-    t330 = ca.if_else(t4, 0.0, t329 * t322)
+    t330 = ca.if_else(t4_not, t329 * t322, 0.0)
     t331 = (0.5) / ca.sqrt(t44)
     t332 = 2.0 * t41
     t333 = 2.0 * t43
     t334 = t143 - t145
-    t335 = ca.if_else(t9, 0.0, t334)
+    t335 = ca.if_else(t9_not, t334, 0.0)
     t336 = t134 - t138
-    t337 = ca.if_else(t9, 0.0, t336)
+    t337 = ca.if_else(t9_not, t336, 0.0)
     t338 = t335 * t332 + t337 * t333
-    t339 = ca.if_else(t9, 0.0, t338 * t331)
+    t339 = ca.if_else(t9_not, t338 * t331, 0.0)
     t340 = t39 * t339 + t330 * t45
-    t341 = ca.if_else(t23, 0.0, t340)
-    t342 = ca.if_else(t23, 0.0, ((t321 * t80) / t318) - t341 * t319)
+    t341 = ca.if_else(t23_not, t340, 0.0)
+    t342 = ca.if_else(t23_not, ((t321 * t80) / t318) - t341 * t319, 0.0)
     t343 = t206 * t141 + t202 * t136 + t207 * t140 + t204 * t127
-    t344 = ca.if_else(t23, 0.0, t343)
+    t344 = ca.if_else(t23_not, t343, 0.0)
     t345 = t206 + t207
-    t346 = ca.if_else(t4, 0.0, t345)
+    t346 = ca.if_else(t4_not, t345, 0.0)
     t347 = t202 + t204
-    t348 = ca.if_else(t4, 0.0, t347)
+    t348 = ca.if_else(t4_not, t347, 0.0)
     t349 = t346 * t323 + t348 * t324
-    t350 = ca.if_else(t4, 0.0, t349 * t322)
+    t350 = ca.if_else(t4_not, t349 * t322, 0.0)
     t351 = t206 - t207
-    t352 = ca.if_else(t9, 0.0, t351)
+    t352 = ca.if_else(t9_not, t351, 0.0)
     t353 = t202 - t204
-    t354 = ca.if_else(t9, 0.0, t353)
+    t354 = ca.if_else(t9_not, t353, 0.0)
     t355 = t352 * t332 + t354 * t333
-    t356 = ca.if_else(t9, 0.0, t355 * t331)
+    t356 = ca.if_else(t9_not, t355 * t331, 0.0)
     t357 = t39 * t356 + t350 * t45
-    t358 = ca.if_else(t23, 0.0, t357)
-    t359 = ca.if_else(t23, 0.0, ((t344 * t80) / t318) - t358 * t319)
+    t358 = ca.if_else(t23_not, t357, 0.0)
+    t359 = ca.if_else(t23_not, ((t344 * t80) / t318) - t358 * t319, 0.0)
     t360 = t250 * t141 + t246 * t136 + t251 * t140 + t248 * t127
-    t361 = ca.if_else(t23, 0.0, t360)
+    t361 = ca.if_else(t23_not, t360, 0.0)
     t362 = t250 + t251
-    t363 = ca.if_else(t4, 0.0, t362)
+    t363 = ca.if_else(t4_not, t362, 0.0)
     t364 = t246 + t248
-    t365 = ca.if_else(t4, 0.0, t364)
+    t365 = ca.if_else(t4_not, t364, 0.0)
     t366 = t363 * t323 + t365 * t324
-    t367 = ca.if_else(t4, 0.0, t366 * t322)
+    t367 = ca.if_else(t4_not, t366 * t322, 0.0)
     t368 = t250 - t251
-    t369 = ca.if_else(t9, 0.0, t368)
+    t369 = ca.if_else(t9_not, t368, 0.0)
     t370 = t246 - t248
-    t371 = ca.if_else(t9, 0.0, t370)
+    t371 = ca.if_else(t9_not, t370, 0.0)
     t372 = t369 * t332 + t371 * t333
-    t373 = ca.if_else(t9, 0.0, t372 * t331)
+    t373 = ca.if_else(t9_not, t372 * t331, 0.0)
     t374 = t39 * t373 + t367 * t45
-    t375 = ca.if_else(t23, 0.0, t374)
-    t376 = ca.if_else(t23, 0.0, ((t361 * t80) / t318) - t375 * t319)
+    t375 = ca.if_else(t23_not, t374, 0.0)
+    t376 = ca.if_else(t23_not, ((t361 * t80) / t318) - t375 * t319, 0.0)
     t377 = t292 * t141 + t288 * t136 + t293 * t140 + t290 * t127
-    t378 = ca.if_else(t23, 0.0, t377)
+    t378 = ca.if_else(t23_not, t377, 0.0)
     t379 = t292 + t293
-    t380 = ca.if_else(t4, 0.0, t379)
+    t380 = ca.if_else(t4_not, t379, 0.0)
     t381 = t288 + t290
-    t382 = ca.if_else(t4, 0.0, t381)
+    t382 = ca.if_else(t4_not, t381, 0.0)
     t383 = t380 * t323 + t382 * t324
-    t384 = ca.if_else(t4, 0.0, t383 * t322)
+    t384 = ca.if_else(t4_not, t383 * t322, 0.0)
     t385 = t292 - t293
-    t386 = ca.if_else(t9, 0.0, t385)
+    t386 = ca.if_else(t9_not, t385, 0.0)
     t387 = t288 - t290
-    t388 = ca.if_else(t9, 0.0, t387)
+    t388 = ca.if_else(t9_not, t387, 0.0)
     t389 = t386 * t332 + t388 * t333
-    t390 = ca.if_else(t9, 0.0, t389 * t331)
+    t390 = ca.if_else(t9_not, t389 * t331, 0.0)
     t391 = t39 * t390 + t384 * t45
-    t392 = ca.if_else(t23, 0.0, t391)
-    t393 = ca.if_else(t23, 0.0, ((t378 * t80) / t318) - t392 * t319)
+    t392 = ca.if_else(t23_not, t391, 0.0)
+    t393 = ca.if_else(t23_not, ((t378 * t80) / t318) - t392 * t319, 0.0)
     t394 = (t82 * t82) + (t83 * t83)
     t395 = t82 / t394
     t396 = t83 / t394
-    t397 = ca.if_else(t48, 0.0, t139 + t146 - t135)
-    t398 = ca.if_else(t48, 0.0, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141)
+    t397 = ca.if_else(t48_not, t139 + t146 - t135, 0.0)
+    t398 = ca.if_else(t48_not, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141, 0.0)
     t399 = t86 * t86
     t400 = t69 - t149
     t401 = t399 + (t400 * t400)
     t402 = t400 / t401
     t403 = t86 / t401
     t404 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t404_not = ca.logic_not(t404)
     t405 = (t85 * t85) + t399
     t406 = t85 / t405
     t407 = t86 / t405
     t408 = t181 + t182 + t183
     t409 = ca.if_else(
-        t404,
-        ((t68 * t86 * t173) / t401) + ((t176 * t86 * t67) / t401) - t408 * t402 - t403 * t163 - t403 * t171,
+        t404_not,
         t408 * t406 + t407 * t174 + t407 * t177 - t407 * t163 - t407 * t171,
+        ((t68 * t86 * t173) / t401) + ((t176 * t86 * t67) / t401) - t408 * t402 - t403 * t163 - t403 * t171,
     )
-    t410 = ca.if_else(t47, t398 * t395 - t397 * t396, t409)
-    t411 = ca.if_else(t10, 0.0, t410)
-    t412 = ca.if_else(t48, 0.0, t205 + t208 - t203)
-    t413 = ca.if_else(t48, 0.0, t206 * t127 + t202 * t140 - t207 * t136 - t204 * t141)
+    t410 = ca.if_else(t47_not, t409, t398 * t395 - t397 * t396)
+    t411 = ca.if_else(t10_not, t410, 0.0)
+    t412 = ca.if_else(t48_not, t205 + t208 - t203, 0.0)
+    t413 = ca.if_else(t48_not, t206 * t127 + t202 * t140 - t207 * t136 - t204 * t141, 0.0)
     t414 = t227 + t228 + t229
     t415 = ca.if_else(
-        t404,
-        ((t68 * t86 * t223) / t401) + ((t225 * t86 * t67) / t401) - t414 * t402 - t403 * t216 - t403 * t222,
+        t404_not,
         t414 * t406 + t407 * t224 + t407 * t226 - t407 * t216 - t407 * t222,
+        ((t68 * t86 * t223) / t401) + ((t225 * t86 * t67) / t401) - t414 * t402 - t403 * t216 - t403 * t222,
     )
-    t416 = ca.if_else(t47, t413 * t395 - t412 * t396, t415)
-    t417 = ca.if_else(t10, 0.0, t416)
-    t418 = ca.if_else(t48, 0.0, t249 + t252 - t247)
-    t419 = ca.if_else(t48, 0.0, t250 * t127 + t246 * t140 - t251 * t136 - t248 * t141)
+    t416 = ca.if_else(t47_not, t415, t413 * t395 - t412 * t396)
+    t417 = ca.if_else(t10_not, t416, 0.0)
+    t418 = ca.if_else(t48_not, t249 + t252 - t247, 0.0)
+    t419 = ca.if_else(t48_not, t250 * t127 + t246 * t140 - t251 * t136 - t248 * t141, 0.0)
     t420 = t270 + t271 + t272
     t421 = ca.if_else(
-        t404,
-        ((t68 * t86 * t266) / t401) + ((t268 * t86 * t67) / t401) - t420 * t402 - t259 * t403 - t265 * t403,
+        t404_not,
         t420 * t406 + t267 * t407 + t269 * t407 - t259 * t407 - t265 * t407,
+        ((t68 * t86 * t266) / t401) + ((t268 * t86 * t67) / t401) - t420 * t402 - t259 * t403 - t265 * t403,
     )
-    t422 = ca.if_else(t47, t419 * t395 - t418 * t396, t421)
-    t423 = ca.if_else(t10, 0.0, t422)
-    t424 = ca.if_else(t48, 0.0, t291 + t294 - t289)
-    t425 = ca.if_else(t48, 0.0, t292 * t127 + t288 * t140 - t293 * t136 - t290 * t141)
+    t422 = ca.if_else(t47_not, t421, t419 * t395 - t418 * t396)
+    t423 = ca.if_else(t10_not, t422, 0.0)
+    t424 = ca.if_else(t48_not, t291 + t294 - t289, 0.0)
+    t425 = ca.if_else(t48_not, t292 * t127 + t288 * t140 - t293 * t136 - t290 * t141, 0.0)
     t426 = t311 + t312 + t313
     t427 = ca.if_else(
-        t404,
-        ((t68 * t86 * t307) / t401) + ((t309 * t86 * t67) / t401) - t426 * t402 - t301 * t403 - t306 * t403,
+        t404_not,
         t426 * t406 + t308 * t407 + t310 * t407 - t301 * t407 - t306 * t407,
+        ((t68 * t86 * t307) / t401) + ((t309 * t86 * t67) / t401) - t426 * t402 - t301 * t403 - t306 * t403,
     )
-    t428 = ca.if_else(t47, t425 * t395 - t424 * t396, t427)
-    t429 = ca.if_else(t10, 0.0, t428)
+    t428 = ca.if_else(t47_not, t427, t425 * t395 - t424 * t396)
+    t429 = ca.if_else(t10_not, t428, 0.0)
     return (
         pack(kind, (3, 1), [t76, t81, t89]),
         pack(kind, (3, 4), [t187, t233, t276, t317, t342, t359, t376, t393, t411, t417, t423, t429]),
@@ -13306,9 +13702,11 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -13322,11 +13720,13 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_2)
-    t8 = ca.if_else(t5, q_1, -q_3)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_2, q_0)
+    t8 = ca.if_else(t5_not, -q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -13336,13 +13736,13 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_1)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_2)
-    t25 = ca.if_else(t6, 0.0, q_3)
+    t24 = ca.if_else(t6_not, q_2, 1.0)
+    t25 = ca.if_else(t6_not, q_3, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -13357,43 +13757,45 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_2)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_2, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -13429,9 +13831,11 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -13445,11 +13849,13 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_2)
-    t8 = ca.if_else(t5, q_1, -q_3)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_2, q_0)
+    t8 = ca.if_else(t5_not, -q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -13459,13 +13865,13 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_1)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_2)
-    t25 = ca.if_else(t6, 0.0, q_3)
+    t24 = ca.if_else(t6_not, q_2, 1.0)
+    t25 = ca.if_else(t6_not, q_3, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -13480,43 +13886,45 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_2)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_2, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -13535,9 +13943,9 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -13545,6 +13953,7 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -13552,7 +13961,9 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t29
     t109 = -t32 - t108
@@ -13561,7 +13972,7 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t112 = t109 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -13572,16 +13983,19 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
-    t131 = ca.if_else(t125, -t130 * t112 - t113 * t121 - t113 * t124, ((t130 * t33) / t126) - t121 * t127 - t124 * t127)
-    t132 = ca.if_else(t6, t107, t131)
+    t131 = ca.if_else(
+        t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
+    )
+    t132 = ca.if_else(t6_not, t131, t107)
     t133 = 2.0 * t11
     t134 = t92
-    t135 = ca.if_else(t9, 0.0, t134)
+    t135 = ca.if_else(t9_not, t134, 0.0)
     t136 = t135 * t133
     t137 = t136 * t94
     t138 = -t137 * t90
@@ -13589,7 +14003,9 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t140 = (t135 / t13) - t137 * t104
     t141 = t138 * t83 + t140 * t89
     t142 = ca.if_else(
-        t100, ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139, t140 * t83 * t103 + t141 * t102 - t103 * t139
+        t100_not,
+        t140 * t83 * t103 + t141 * t102 - t103 * t139,
+        ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139,
     )
     t143 = t116
     t144 = 2.0 * t20 * t143
@@ -13601,10 +14017,12 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t150 = t28 * t148
     t151 = t31 * t146
     t152 = t150 - t151
-    t153 = ca.if_else(t125, -t152 * t112 - t113 * t147 - t113 * t149, ((t152 * t33) / t126) - t127 * t147 - t127 * t149)
-    t154 = ca.if_else(t6, t142, t153)
-    t155 = ca.if_else(t5, 0.0, 1.0)
-    t156 = ca.if_else(t9, 0.0, t155)
+    t153 = ca.if_else(
+        t125_not, ((t152 * t33) / t126) - t127 * t147 - t127 * t149, -t152 * t112 - t113 * t147 - t113 * t149
+    )
+    t154 = ca.if_else(t6_not, t153, t142)
+    t155 = ca.if_else(t5_not, 1.0, 0.0)
+    t156 = ca.if_else(t9_not, t155, 0.0)
     t157 = t156 * t95
     t158 = t157 * t94
     t159 = (t156 / t13) - t158 * t90
@@ -13612,7 +14030,9 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t161 = -t158 * t104
     t162 = t159 * t83 + t161 * t89
     t163 = ca.if_else(
-        t100, ((2.0 * t15 * t161 * t17) / t86) - t162 * t87 - t88 * t160, t161 * t83 * t103 + t162 * t102 - t103 * t160
+        t100_not,
+        t161 * t83 * t103 + t162 * t102 - t103 * t160,
+        ((2.0 * t15 * t161 * t17) / t86) - t162 * t87 - t88 * t160,
     )
     t164 = t24 / t27 / t27
     t165 = t116
@@ -13627,10 +14047,12 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t174 = t169 * t30
     t175 = t172 * t23
     t176 = t174 - t175
-    t177 = ca.if_else(t125, -t176 * t112 - t113 * t170 - t113 * t173, ((t176 * t33) / t126) - t127 * t170 - t127 * t173)
-    t178 = ca.if_else(t6, t163, t177)
-    t179 = ca.if_else(t5, 0.0, -1.0)
-    t180 = ca.if_else(t9, 0.0, t179)
+    t177 = ca.if_else(
+        t125_not, ((t176 * t33) / t126) - t127 * t170 - t127 * t173, -t176 * t112 - t113 * t170 - t113 * t173
+    )
+    t178 = ca.if_else(t6_not, t177, t163)
+    t179 = ca.if_else(t5_not, -1.0, 0.0)
+    t180 = ca.if_else(t9_not, t179, 0.0)
     t181 = t180 * t133
     t182 = t181 * t94
     t183 = -t182 * t90
@@ -13638,7 +14060,9 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t185 = (t180 / t13) - t182 * t104
     t186 = t183 * t83 + t185 * t89
     t187 = ca.if_else(
-        t100, ((2.0 * t15 * t185 * t17) / t86) - t186 * t87 - t88 * t184, t185 * t83 * t103 + t186 * t102 - t103 * t184
+        t100_not,
+        t185 * t83 * t103 + t186 * t102 - t103 * t184,
+        ((2.0 * t15 * t185 * t17) / t86) - t186 * t87 - t88 * t184,
     )
     t188 = t116
     t189 = 2.0 * t25 * t188
@@ -13650,8 +14074,10 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t195 = t191 * t30
     t196 = t193 * t23
     t197 = t195 - t196
-    t198 = ca.if_else(t125, -t197 * t112 - t113 * t192 - t113 * t194, ((t197 * t33) / t126) - t127 * t192 - t127 * t194)
-    t199 = ca.if_else(t6, t187, t198)
+    t198 = ca.if_else(
+        t125_not, ((t197 * t33) / t126) - t127 * t192 - t127 * t194, -t197 * t112 - t113 * t192 - t113 * t194
+    )
+    t199 = ca.if_else(t6_not, t198, t187)
     t200 = ((t52 * t52) / t63 / t63) + 1.0
     t201 = t52 / t200 / t63 / t63
     t202 = (0.5) / ca.sqrt(t50)
@@ -13659,138 +14085,140 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t204 = 2.0 * t49
     t205 = t40 / t45 / t45
     t206 = (0.5) / ca.sqrt(t44)
-    t207 = ca.if_else(t39, 0.0, 1.0)
+    t207 = ca.if_else(t39_not, 1.0, 0.0)
     t208 = t207
     t209 = 2.0 * t41 * t208
     t210 = t209 * t206
     t211 = -t210 * t205
-    t212 = ca.if_else(t5, 0.0, t211)
+    t212 = ca.if_else(t5_not, t211, 0.0)
     t213 = t43 / t45 / t45
     t214 = -t210 * t213
-    t215 = ca.if_else(t5, 0.0, t214)
+    t215 = ca.if_else(t5_not, t214, 0.0)
     t216 = t212 * t203 + t215 * t204
-    t217 = ca.if_else(t5, 0.0, t216 * t202)
-    t218 = ca.if_else(t39, 0.0, t217)
+    t217 = ca.if_else(t5_not, t216 * t202, 0.0)
+    t218 = ca.if_else(t39_not, t217, 0.0)
     t219 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t219_not = ca.logic_not(t219)
     t220 = (0.5) / ca.sqrt(t57)
     t221 = 2.0 * t54
     t222 = 2.0 * t56
     t223 = t41 / t45 / t45
     t224 = (t208 / t45) - t210 * t223
-    t225 = ca.if_else(t2, 0.0, t224)
+    t225 = ca.if_else(t2_not, t224, 0.0)
     t226 = t42 / t45 / t45
     t227 = -t210 * t226
-    t228 = ca.if_else(t2, 0.0, t227)
+    t228 = ca.if_else(t2_not, t227, 0.0)
     t229 = t225 * t221 + t228 * t222
-    t230 = ca.if_else(t2, 0.0, t229 * t220)
-    t231 = ca.if_else(t39, 0.0, t230)
-    t232 = ca.if_else(t219, 0.0, t231)
+    t230 = ca.if_else(t2_not, t229 * t220, 0.0)
+    t231 = ca.if_else(t39_not, t230, 0.0)
+    t232 = ca.if_else(t219_not, t231, 0.0)
     t233 = (t218 / t200 / t63) - t232 * t201
     t234 = ((t59 * t59) / t61 / t61) + 1.0
     t235 = 1.0 / t234 / t61
     t236 = t59 / t234 / t61 / t61
-    t237 = ca.if_else(t60, 0.0, t218)
+    t237 = ca.if_else(t60_not, t218, 0.0)
     t238 = t237 * t236 - t231 * t235
-    t239 = ca.if_else(t60, 2.0 * t233, 2.0 * t238)
-    t240 = ca.if_else(t39, 0.0, t239)
+    t239 = ca.if_else(t60_not, 2.0 * t238, 2.0 * t233)
+    t240 = ca.if_else(t39_not, t239, 0.0)
     t241 = t208
     t242 = 2.0 * t42 * t241
     t243 = t242 * t206
     t244 = -t243 * t205
-    t245 = ca.if_else(t5, 0.0, t244)
+    t245 = ca.if_else(t5_not, t244, 0.0)
     t246 = -t243 * t213
-    t247 = ca.if_else(t5, 0.0, t246)
+    t247 = ca.if_else(t5_not, t246, 0.0)
     t248 = t245 * t203 + t247 * t204
-    t249 = ca.if_else(t5, 0.0, t248 * t202)
-    t250 = ca.if_else(t39, 0.0, t249)
+    t249 = ca.if_else(t5_not, t248 * t202, 0.0)
+    t250 = ca.if_else(t39_not, t249, 0.0)
     t251 = -t243 * t223
-    t252 = ca.if_else(t2, 0.0, t251)
+    t252 = ca.if_else(t2_not, t251, 0.0)
     t253 = (t241 / t45) - t243 * t226
-    t254 = ca.if_else(t2, 0.0, t253)
+    t254 = ca.if_else(t2_not, t253, 0.0)
     t255 = t252 * t221 + t254 * t222
-    t256 = ca.if_else(t2, 0.0, t255 * t220)
-    t257 = ca.if_else(t39, 0.0, t256)
-    t258 = ca.if_else(t219, 0.0, t257)
+    t256 = ca.if_else(t2_not, t255 * t220, 0.0)
+    t257 = ca.if_else(t39_not, t256, 0.0)
+    t258 = ca.if_else(t219_not, t257, 0.0)
     t259 = (t250 / t200 / t63) - t258 * t201
-    t260 = ca.if_else(t60, 0.0, t250)
+    t260 = ca.if_else(t60_not, t250, 0.0)
     t261 = t260 * t236 - t257 * t235
-    t262 = ca.if_else(t60, 2.0 * t259, 2.0 * t261)
-    t263 = ca.if_else(t39, 0.0, t262)
+    t262 = ca.if_else(t60_not, 2.0 * t261, 2.0 * t259)
+    t263 = ca.if_else(t39_not, t262, 0.0)
     t264 = t208
     t265 = 2.0 * t40 * t264
     t266 = t265 * t206
     t267 = (t264 / t45) - t266 * t205
-    t268 = ca.if_else(t5, 0.0, t267)
+    t268 = ca.if_else(t5_not, t267, 0.0)
     t269 = -t266 * t213
-    t270 = ca.if_else(t5, 0.0, t269)
+    t270 = ca.if_else(t5_not, t269, 0.0)
     t271 = t268 * t203 + t270 * t204
-    t272 = ca.if_else(t5, 0.0, t271 * t202)
-    t273 = ca.if_else(t39, 0.0, t272)
+    t272 = ca.if_else(t5_not, t271 * t202, 0.0)
+    t273 = ca.if_else(t39_not, t272, 0.0)
     t274 = -t266 * t223
-    t275 = ca.if_else(t2, 0.0, t274)
+    t275 = ca.if_else(t2_not, t274, 0.0)
     t276 = -t266 * t226
-    t277 = ca.if_else(t2, 0.0, t276)
+    t277 = ca.if_else(t2_not, t276, 0.0)
     t278 = t275 * t221 + t277 * t222
-    t279 = ca.if_else(t2, 0.0, t278 * t220)
-    t280 = ca.if_else(t39, 0.0, t279)
-    t281 = ca.if_else(t219, 0.0, t280)
+    t279 = ca.if_else(t2_not, t278 * t220, 0.0)
+    t280 = ca.if_else(t39_not, t279, 0.0)
+    t281 = ca.if_else(t219_not, t280, 0.0)
     t282 = (t273 / t200 / t63) - t281 * t201
-    t283 = ca.if_else(t60, 0.0, t273)
+    t283 = ca.if_else(t60_not, t273, 0.0)
     t284 = t283 * t236 - t280 * t235
-    t285 = ca.if_else(t60, 2.0 * t282, 2.0 * t284)
-    t286 = ca.if_else(t39, 0.0, t285)
+    t285 = ca.if_else(t60_not, 2.0 * t284, 2.0 * t282)
+    t286 = ca.if_else(t39_not, t285, 0.0)
     t287 = t208
     t288 = 2.0 * t43 * t287
     t289 = t288 * t206
     t290 = -t289 * t205
-    t291 = ca.if_else(t5, 0.0, t290)
+    t291 = ca.if_else(t5_not, t290, 0.0)
     t292 = (t287 / t45) - t289 * t213
-    t293 = ca.if_else(t5, 0.0, t292)
+    t293 = ca.if_else(t5_not, t292, 0.0)
     t294 = t291 * t203 + t293 * t204
-    t295 = ca.if_else(t5, 0.0, t294 * t202)
-    t296 = ca.if_else(t39, 0.0, t295)
+    t295 = ca.if_else(t5_not, t294 * t202, 0.0)
+    t296 = ca.if_else(t39_not, t295, 0.0)
     t297 = -t289 * t223
-    t298 = ca.if_else(t2, 0.0, t297)
+    t298 = ca.if_else(t2_not, t297, 0.0)
     t299 = -t289 * t226
-    t300 = ca.if_else(t2, 0.0, t299)
+    t300 = ca.if_else(t2_not, t299, 0.0)
     t301 = t298 * t221 + t300 * t222
-    t302 = ca.if_else(t2, 0.0, t301 * t220)
-    t303 = ca.if_else(t39, 0.0, t302)
-    t304 = ca.if_else(t219, 0.0, t303)
+    t302 = ca.if_else(t2_not, t301 * t220, 0.0)
+    t303 = ca.if_else(t39_not, t302, 0.0)
+    t304 = ca.if_else(t219_not, t303, 0.0)
     t305 = (t296 / t200 / t63) - t304 * t201
-    t306 = ca.if_else(t60, 0.0, t296)
+    t306 = ca.if_else(t60_not, t296, 0.0)
     t307 = t306 * t236 - t303 * t235
-    t308 = ca.if_else(t60, 2.0 * t305, 2.0 * t307)
-    t309 = ca.if_else(t39, 0.0, t308)
+    t308 = ca.if_else(t60_not, 2.0 * t307, 2.0 * t305)
+    t309 = ca.if_else(t39_not, t308, 0.0)
     t310 = t70 * t70
     t311 = t32 - t108
     t312 = t310 + (t311 * t311)
     t313 = t311 / t312
     t314 = t70 / t312
     t315 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t315_not = ca.logic_not(t315)
     t316 = (t69 * t69) + t310
     t317 = t69 / t316
     t318 = t70 / t316
     t319 = t128 + t129
     t320 = ca.if_else(
-        t315, ((t31 * t70 * t123) / t312) - t319 * t313 - t121 * t314, t319 * t317 + t124 * t318 - t121 * t318
+        t315_not, t319 * t317 + t124 * t318 - t121 * t318, ((t31 * t70 * t123) / t312) - t319 * t313 - t121 * t314
     )
-    t321 = ca.if_else(t6, 0.0, t320)
+    t321 = ca.if_else(t6_not, t320, 0.0)
     t322 = t150 + t151
     t323 = ca.if_else(
-        t315, ((t31 * t70 * t148) / t312) - t322 * t313 - t147 * t314, t322 * t317 + t149 * t318 - t147 * t318
+        t315_not, t322 * t317 + t149 * t318 - t147 * t318, ((t31 * t70 * t148) / t312) - t322 * t313 - t147 * t314
     )
-    t324 = ca.if_else(t6, 0.0, t323)
+    t324 = ca.if_else(t6_not, t323, 0.0)
     t325 = t174 + t175
     t326 = ca.if_else(
-        t315, ((t172 * t70 * t30) / t312) - t325 * t313 - t170 * t314, t325 * t317 + t173 * t318 - t170 * t318
+        t315_not, t325 * t317 + t173 * t318 - t170 * t318, ((t172 * t70 * t30) / t312) - t325 * t313 - t170 * t314
     )
-    t327 = ca.if_else(t6, 0.0, t326)
+    t327 = ca.if_else(t6_not, t326, 0.0)
     t328 = t195 + t196
     t329 = ca.if_else(
-        t315, ((t193 * t70 * t30) / t312) - t328 * t313 - t192 * t314, t328 * t317 + t194 * t318 - t192 * t318
+        t315_not, t328 * t317 + t194 * t318 - t192 * t318, ((t193 * t70 * t30) / t312) - t328 * t313 - t192 * t314
     )
-    t330 = ca.if_else(t6, 0.0, t329)
+    t330 = ca.if_else(t6_not, t329, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t132, t154, t178, t199, t240, t263, t286, t309, t321, t324, t327, t330]),
@@ -13926,9 +14354,11 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -13942,11 +14372,13 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_3)
-    t8 = ca.if_else(t5, q_1, q_2)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_3, q_0)
+    t8 = ca.if_else(t5_not, q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -13956,13 +14388,13 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_1)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_3)
-    t25 = ca.if_else(t6, 0.0, -q_2)
+    t24 = ca.if_else(t6_not, q_3, 1.0)
+    t25 = ca.if_else(t6_not, -q_2, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -13977,43 +14409,45 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_3)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_2)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_3, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_2, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -14049,9 +14483,11 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -14065,11 +14501,13 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_3)
-    t8 = ca.if_else(t5, q_1, q_2)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_3, q_0)
+    t8 = ca.if_else(t5_not, q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -14079,13 +14517,13 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_1)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_3)
-    t25 = ca.if_else(t6, 0.0, -q_2)
+    t24 = ca.if_else(t6_not, q_3, 1.0)
+    t25 = ca.if_else(t6_not, -q_2, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -14100,43 +14538,45 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_3)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_2)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_3, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_2, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -14155,9 +14595,9 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -14165,6 +14605,7 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -14172,7 +14613,9 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t29
     t109 = -t32 - t108
@@ -14181,7 +14624,7 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t112 = t109 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -14192,16 +14635,19 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
-    t131 = ca.if_else(t125, -t130 * t112 - t113 * t121 - t113 * t124, ((t130 * t33) / t126) - t121 * t127 - t124 * t127)
-    t132 = ca.if_else(t6, t107, t131)
+    t131 = ca.if_else(
+        t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
+    )
+    t132 = ca.if_else(t6_not, t131, t107)
     t133 = 2.0 * t11
     t134 = t92
-    t135 = ca.if_else(t9, 0.0, t134)
+    t135 = ca.if_else(t9_not, t134, 0.0)
     t136 = t135 * t133
     t137 = t136 * t94
     t138 = -t137 * t90
@@ -14209,7 +14655,9 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t140 = (t135 / t13) - t137 * t104
     t141 = t138 * t83 + t140 * t89
     t142 = ca.if_else(
-        t100, ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139, t140 * t83 * t103 + t141 * t102 - t103 * t139
+        t100_not,
+        t140 * t83 * t103 + t141 * t102 - t103 * t139,
+        ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139,
     )
     t143 = t116
     t144 = 2.0 * t20 * t143
@@ -14221,11 +14669,13 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t150 = t28 * t148
     t151 = t31 * t146
     t152 = t150 - t151
-    t153 = ca.if_else(t125, -t152 * t112 - t113 * t147 - t113 * t149, ((t152 * t33) / t126) - t127 * t147 - t127 * t149)
-    t154 = ca.if_else(t6, t142, t153)
-    t155 = ca.if_else(t5, 0.0, 1.0)
+    t153 = ca.if_else(
+        t125_not, ((t152 * t33) / t126) - t127 * t147 - t127 * t149, -t152 * t112 - t113 * t147 - t113 * t149
+    )
+    t154 = ca.if_else(t6_not, t153, t142)
+    t155 = ca.if_else(t5_not, 1.0, 0.0)
     t156 = t155
-    t157 = ca.if_else(t9, 0.0, t156)
+    t157 = ca.if_else(t9_not, t156, 0.0)
     t158 = t157 * t133
     t159 = t158 * t94
     t160 = -t159 * t90
@@ -14233,11 +14683,13 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t162 = (t157 / t13) - t159 * t104
     t163 = t160 * t83 + t162 * t89
     t164 = ca.if_else(
-        t100, ((2.0 * t15 * t162 * t17) / t86) - t163 * t87 - t88 * t161, t162 * t83 * t103 + t163 * t102 - t103 * t161
+        t100_not,
+        t162 * t83 * t103 + t163 * t102 - t103 * t161,
+        ((2.0 * t15 * t162 * t17) / t86) - t163 * t87 - t88 * t161,
     )
     t165 = t24 / t27 / t27
     t166 = (0.5) / ca.sqrt(t26)
-    t167 = ca.if_else(t6, 0.0, -1.0)
+    t167 = ca.if_else(t6_not, -1.0, 0.0)
     t168 = 2.0 * t25 * t167
     t169 = t168 * t166
     t170 = -t169 * t165
@@ -14248,10 +14700,12 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t175 = t170 * t30
     t176 = t173 * t23
     t177 = t175 - t176
-    t178 = ca.if_else(t125, -t177 * t112 - t113 * t171 - t113 * t174, ((t177 * t33) / t126) - t127 * t171 - t127 * t174)
-    t179 = ca.if_else(t6, t164, t178)
+    t178 = ca.if_else(
+        t125_not, ((t177 * t33) / t126) - t127 * t171 - t127 * t174, -t177 * t112 - t113 * t171 - t113 * t174
+    )
+    t179 = ca.if_else(t6_not, t178, t164)
     t180 = t156
-    t181 = ca.if_else(t9, 0.0, t180)
+    t181 = ca.if_else(t9_not, t180, 0.0)
     t182 = t181 * t95
     t183 = t182 * t94
     t184 = (t181 / t13) - t183 * t90
@@ -14259,7 +14713,9 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t186 = -t183 * t104
     t187 = t184 * t83 + t186 * t89
     t188 = ca.if_else(
-        t100, ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185, t186 * t83 * t103 + t187 * t102 - t103 * t185
+        t100_not,
+        t186 * t83 * t103 + t187 * t102 - t103 * t185,
+        ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185,
     )
     t189 = t116
     t190 = 2.0 * t24 * t189
@@ -14271,8 +14727,10 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t196 = t192 * t30
     t197 = t194 * t23
     t198 = t196 - t197
-    t199 = ca.if_else(t125, -t198 * t112 - t113 * t193 - t113 * t195, ((t198 * t33) / t126) - t127 * t193 - t127 * t195)
-    t200 = ca.if_else(t6, t188, t199)
+    t199 = ca.if_else(
+        t125_not, ((t198 * t33) / t126) - t127 * t193 - t127 * t195, -t198 * t112 - t113 * t193 - t113 * t195
+    )
+    t200 = ca.if_else(t6_not, t199, t188)
     t201 = ((t52 * t52) / t63 / t63) + 1.0
     t202 = t52 / t201 / t63 / t63
     t203 = (0.5) / ca.sqrt(t50)
@@ -14280,138 +14738,140 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t205 = 2.0 * t49
     t206 = t40 / t45 / t45
     t207 = (0.5) / ca.sqrt(t44)
-    t208 = ca.if_else(t39, 0.0, 1.0)
+    t208 = ca.if_else(t39_not, 1.0, 0.0)
     t209 = t208
     t210 = 2.0 * t41 * t209
     t211 = t210 * t207
     t212 = -t211 * t206
-    t213 = ca.if_else(t5, 0.0, t212)
+    t213 = ca.if_else(t5_not, t212, 0.0)
     t214 = t43 / t45 / t45
     t215 = -t211 * t214
-    t216 = ca.if_else(t5, 0.0, -t215)
+    t216 = ca.if_else(t5_not, -t215, 0.0)
     t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5, 0.0, t217 * t203)
-    t219 = ca.if_else(t39, 0.0, t218)
+    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
+    t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
     t224 = t41 / t45 / t45
     t225 = (t209 / t45) - t211 * t224
-    t226 = ca.if_else(t2, 0.0, t225)
+    t226 = ca.if_else(t2_not, t225, 0.0)
     t227 = t42 / t45 / t45
     t228 = -t211 * t227
-    t229 = ca.if_else(t2, 0.0, t228)
+    t229 = ca.if_else(t2_not, t228, 0.0)
     t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2, 0.0, t230 * t221)
-    t232 = ca.if_else(t39, 0.0, t231)
-    t233 = ca.if_else(t220, 0.0, t232)
+    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
+    t232 = ca.if_else(t39_not, t231, 0.0)
+    t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
     t236 = 1.0 / t235 / t61
     t237 = t59 / t235 / t61 / t61
-    t238 = ca.if_else(t60, 0.0, t219)
+    t238 = ca.if_else(t60_not, t219, 0.0)
     t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t60, 2.0 * t234, 2.0 * t239)
-    t241 = ca.if_else(t39, 0.0, t240)
+    t240 = ca.if_else(t60_not, 2.0 * t239, 2.0 * t234)
+    t241 = ca.if_else(t39_not, t240, 0.0)
     t242 = t209
     t243 = 2.0 * t42 * t242
     t244 = t243 * t207
     t245 = -t244 * t206
-    t246 = ca.if_else(t5, 0.0, t245)
+    t246 = ca.if_else(t5_not, t245, 0.0)
     t247 = -t244 * t214
-    t248 = ca.if_else(t5, 0.0, -t247)
+    t248 = ca.if_else(t5_not, -t247, 0.0)
     t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5, 0.0, t249 * t203)
-    t251 = ca.if_else(t39, 0.0, t250)
+    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
+    t251 = ca.if_else(t39_not, t250, 0.0)
     t252 = -t244 * t224
-    t253 = ca.if_else(t2, 0.0, t252)
+    t253 = ca.if_else(t2_not, t252, 0.0)
     t254 = (t242 / t45) - t244 * t227
-    t255 = ca.if_else(t2, 0.0, t254)
+    t255 = ca.if_else(t2_not, t254, 0.0)
     t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2, 0.0, t256 * t221)
-    t258 = ca.if_else(t39, 0.0, t257)
-    t259 = ca.if_else(t220, 0.0, t258)
+    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
+    t258 = ca.if_else(t39_not, t257, 0.0)
+    t259 = ca.if_else(t220_not, t258, 0.0)
     t260 = (t251 / t201 / t63) - t259 * t202
-    t261 = ca.if_else(t60, 0.0, t251)
+    t261 = ca.if_else(t60_not, t251, 0.0)
     t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t60, 2.0 * t260, 2.0 * t262)
-    t264 = ca.if_else(t39, 0.0, t263)
+    t263 = ca.if_else(t60_not, 2.0 * t262, 2.0 * t260)
+    t264 = ca.if_else(t39_not, t263, 0.0)
     t265 = t209
     t266 = 2.0 * t43 * t265
     t267 = t266 * t207
     t268 = -t267 * t206
-    t269 = ca.if_else(t5, 0.0, t268)
+    t269 = ca.if_else(t5_not, t268, 0.0)
     t270 = (t265 / t45) - t267 * t214
-    t271 = ca.if_else(t5, 0.0, -t270)
+    t271 = ca.if_else(t5_not, -t270, 0.0)
     t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5, 0.0, t272 * t203)
-    t274 = ca.if_else(t39, 0.0, t273)
+    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
+    t274 = ca.if_else(t39_not, t273, 0.0)
     t275 = -t267 * t224
-    t276 = ca.if_else(t2, 0.0, t275)
+    t276 = ca.if_else(t2_not, t275, 0.0)
     t277 = -t267 * t227
-    t278 = ca.if_else(t2, 0.0, t277)
+    t278 = ca.if_else(t2_not, t277, 0.0)
     t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2, 0.0, t279 * t221)
-    t281 = ca.if_else(t39, 0.0, t280)
-    t282 = ca.if_else(t220, 0.0, t281)
+    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
+    t281 = ca.if_else(t39_not, t280, 0.0)
+    t282 = ca.if_else(t220_not, t281, 0.0)
     t283 = (t274 / t201 / t63) - t282 * t202
-    t284 = ca.if_else(t60, 0.0, t274)
+    t284 = ca.if_else(t60_not, t274, 0.0)
     t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t60, 2.0 * t283, 2.0 * t285)
-    t287 = ca.if_else(t39, 0.0, t286)
+    t286 = ca.if_else(t60_not, 2.0 * t285, 2.0 * t283)
+    t287 = ca.if_else(t39_not, t286, 0.0)
     t288 = t209
     t289 = 2.0 * t40 * t288
     t290 = t289 * t207
     t291 = (t288 / t45) - t290 * t206
-    t292 = ca.if_else(t5, 0.0, t291)
+    t292 = ca.if_else(t5_not, t291, 0.0)
     t293 = -t290 * t214
-    t294 = ca.if_else(t5, 0.0, -t293)
+    t294 = ca.if_else(t5_not, -t293, 0.0)
     t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5, 0.0, t295 * t203)
-    t297 = ca.if_else(t39, 0.0, t296)
+    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
+    t297 = ca.if_else(t39_not, t296, 0.0)
     t298 = -t290 * t224
-    t299 = ca.if_else(t2, 0.0, t298)
+    t299 = ca.if_else(t2_not, t298, 0.0)
     t300 = -t290 * t227
-    t301 = ca.if_else(t2, 0.0, t300)
+    t301 = ca.if_else(t2_not, t300, 0.0)
     t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2, 0.0, t302 * t221)
-    t304 = ca.if_else(t39, 0.0, t303)
-    t305 = ca.if_else(t220, 0.0, t304)
+    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
+    t304 = ca.if_else(t39_not, t303, 0.0)
+    t305 = ca.if_else(t220_not, t304, 0.0)
     t306 = (t297 / t201 / t63) - t305 * t202
-    t307 = ca.if_else(t60, 0.0, t297)
+    t307 = ca.if_else(t60_not, t297, 0.0)
     t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t60, 2.0 * t306, 2.0 * t308)
-    t310 = ca.if_else(t39, 0.0, t309)
+    t309 = ca.if_else(t60_not, 2.0 * t308, 2.0 * t306)
+    t310 = ca.if_else(t39_not, t309, 0.0)
     t311 = t70 * t70
     t312 = t32 - t108
     t313 = t311 + (t312 * t312)
     t314 = t312 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t311
     t318 = t69 / t317
     t319 = t70 / t317
     t320 = t128 + t129
     t321 = ca.if_else(
-        t316, ((t31 * t70 * t123) / t313) - t320 * t314 - t121 * t315, t320 * t318 + t124 * t319 - t121 * t319
+        t316_not, t320 * t318 + t124 * t319 - t121 * t319, ((t31 * t70 * t123) / t313) - t320 * t314 - t121 * t315
     )
-    t322 = ca.if_else(t6, 0.0, t321)
+    t322 = ca.if_else(t6_not, t321, 0.0)
     t323 = t150 + t151
     t324 = ca.if_else(
-        t316, ((t31 * t70 * t148) / t313) - t323 * t314 - t147 * t315, t323 * t318 + t149 * t319 - t147 * t319
+        t316_not, t323 * t318 + t149 * t319 - t147 * t319, ((t31 * t70 * t148) / t313) - t323 * t314 - t147 * t315
     )
-    t325 = ca.if_else(t6, 0.0, t324)
+    t325 = ca.if_else(t6_not, t324, 0.0)
     t326 = t175 + t176
     t327 = ca.if_else(
-        t316, ((t173 * t70 * t30) / t313) - t326 * t314 - t171 * t315, t326 * t318 + t174 * t319 - t171 * t319
+        t316_not, t326 * t318 + t174 * t319 - t171 * t319, ((t173 * t70 * t30) / t313) - t326 * t314 - t171 * t315
     )
-    t328 = ca.if_else(t6, 0.0, t327)
+    t328 = ca.if_else(t6_not, t327, 0.0)
     t329 = t196 + t197
     t330 = ca.if_else(
-        t316, ((t194 * t70 * t30) / t313) - t329 * t314 - t193 * t315, t329 * t318 + t195 * t319 - t193 * t319
+        t316_not, t329 * t318 + t195 * t319 - t193 * t319, ((t194 * t70 * t30) / t313) - t329 * t314 - t193 * t315
     )
-    t331 = ca.if_else(t6, 0.0, t330)
+    t331 = ca.if_else(t6_not, t330, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t132, t154, t179, t200, t241, t264, t287, t310, t322, t325, t328, t331]),
@@ -14547,9 +15007,11 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -14563,11 +15025,13 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_1)
-    t8 = ca.if_else(t5, q_2, q_3)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_1, q_0)
+    t8 = ca.if_else(t5_not, q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -14577,13 +15041,13 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_2)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_1)
-    t25 = ca.if_else(t6, 0.0, -q_3)
+    t24 = ca.if_else(t6_not, q_1, 1.0)
+    t25 = ca.if_else(t6_not, -q_3, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -14598,43 +15062,45 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_1)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_2)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_1, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_2, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -14670,9 +15136,11 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -14686,11 +15154,13 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_1)
-    t8 = ca.if_else(t5, q_2, q_3)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_1, q_0)
+    t8 = ca.if_else(t5_not, q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -14700,13 +15170,13 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_2)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_1)
-    t25 = ca.if_else(t6, 0.0, -q_3)
+    t24 = ca.if_else(t6_not, q_1, 1.0)
+    t25 = ca.if_else(t6_not, -q_3, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -14721,43 +15191,45 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_1)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_2)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_1, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_2, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t43 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -14776,9 +15248,9 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -14786,6 +15258,7 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -14793,7 +15266,9 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t29
     t109 = -t32 - t108
@@ -14802,7 +15277,7 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t112 = t109 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -14813,16 +15288,19 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
-    t131 = ca.if_else(t125, -t130 * t112 - t113 * t121 - t113 * t124, ((t130 * t33) / t126) - t121 * t127 - t124 * t127)
-    t132 = ca.if_else(t6, t107, t131)
-    t133 = ca.if_else(t5, 0.0, 1.0)
+    t131 = ca.if_else(
+        t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
+    )
+    t132 = ca.if_else(t6_not, t131, t107)
+    t133 = ca.if_else(t5_not, 1.0, 0.0)
     t134 = t133
-    t135 = ca.if_else(t9, 0.0, t134)
+    t135 = ca.if_else(t9_not, t134, 0.0)
     t136 = t135 * t95
     t137 = t136 * t94
     t138 = (t135 / t13) - t137 * t90
@@ -14830,7 +15308,9 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t140 = -t137 * t104
     t141 = t138 * t83 + t140 * t89
     t142 = ca.if_else(
-        t100, ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139, t140 * t83 * t103 + t141 * t102 - t103 * t139
+        t100_not,
+        t140 * t83 * t103 + t141 * t102 - t103 * t139,
+        ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139,
     )
     t143 = t24 / t27 / t27
     t144 = t116
@@ -14845,11 +15325,13 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t153 = t148 * t30
     t154 = t151 * t23
     t155 = t153 - t154
-    t156 = ca.if_else(t125, -t155 * t112 - t113 * t149 - t113 * t152, ((t155 * t33) / t126) - t127 * t149 - t127 * t152)
-    t157 = ca.if_else(t6, t142, t156)
+    t156 = ca.if_else(
+        t125_not, ((t155 * t33) / t126) - t127 * t149 - t127 * t152, -t155 * t112 - t113 * t149 - t113 * t152
+    )
+    t157 = ca.if_else(t6_not, t156, t142)
     t158 = 2.0 * t11
     t159 = t92
-    t160 = ca.if_else(t9, 0.0, t159)
+    t160 = ca.if_else(t9_not, t159, 0.0)
     t161 = t160 * t158
     t162 = t161 * t94
     t163 = -t162 * t90
@@ -14857,7 +15339,9 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t165 = (t160 / t13) - t162 * t104
     t166 = t163 * t83 + t165 * t89
     t167 = ca.if_else(
-        t100, ((2.0 * t15 * t165 * t17) / t86) - t166 * t87 - t88 * t164, t165 * t83 * t103 + t166 * t102 - t103 * t164
+        t100_not,
+        t165 * t83 * t103 + t166 * t102 - t103 * t164,
+        ((2.0 * t15 * t165 * t17) / t86) - t166 * t87 - t88 * t164,
     )
     t168 = t116
     t169 = 2.0 * t20 * t168
@@ -14869,10 +15353,12 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t175 = t28 * t173
     t176 = t31 * t171
     t177 = t175 - t176
-    t178 = ca.if_else(t125, -t177 * t112 - t113 * t172 - t113 * t174, ((t177 * t33) / t126) - t127 * t172 - t127 * t174)
-    t179 = ca.if_else(t6, t167, t178)
+    t178 = ca.if_else(
+        t125_not, ((t177 * t33) / t126) - t127 * t172 - t127 * t174, -t177 * t112 - t113 * t172 - t113 * t174
+    )
+    t179 = ca.if_else(t6_not, t178, t167)
     t180 = t134
-    t181 = ca.if_else(t9, 0.0, t180)
+    t181 = ca.if_else(t9_not, t180, 0.0)
     t182 = t181 * t158
     t183 = t182 * t94
     t184 = -t183 * t90
@@ -14880,9 +15366,11 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t186 = (t181 / t13) - t183 * t104
     t187 = t184 * t83 + t186 * t89
     t188 = ca.if_else(
-        t100, ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185, t186 * t83 * t103 + t187 * t102 - t103 * t185
+        t100_not,
+        t186 * t83 * t103 + t187 * t102 - t103 * t185,
+        ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185,
     )
-    t189 = ca.if_else(t6, 0.0, -1.0)
+    t189 = ca.if_else(t6_not, -1.0, 0.0)
     t190 = 2.0 * t25 * t189
     t191 = t190 * t145
     t192 = -t191 * t143
@@ -14892,8 +15380,10 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t196 = t192 * t30
     t197 = t194 * t23
     t198 = t196 - t197
-    t199 = ca.if_else(t125, -t198 * t112 - t113 * t193 - t113 * t195, ((t198 * t33) / t126) - t127 * t193 - t127 * t195)
-    t200 = ca.if_else(t6, t188, t199)
+    t199 = ca.if_else(
+        t125_not, ((t198 * t33) / t126) - t127 * t193 - t127 * t195, -t198 * t112 - t113 * t193 - t113 * t195
+    )
+    t200 = ca.if_else(t6_not, t199, t188)
     t201 = ((t52 * t52) / t63 / t63) + 1.0
     t202 = t52 / t201 / t63 / t63
     t203 = (0.5) / ca.sqrt(t50)
@@ -14901,138 +15391,140 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t205 = 2.0 * t49
     t206 = t40 / t45 / t45
     t207 = (0.5) / ca.sqrt(t44)
-    t208 = ca.if_else(t39, 0.0, 1.0)
+    t208 = ca.if_else(t39_not, 1.0, 0.0)
     t209 = t208
     t210 = 2.0 * t41 * t209
     t211 = t210 * t207
     t212 = -t211 * t206
-    t213 = ca.if_else(t5, 0.0, t212)
+    t213 = ca.if_else(t5_not, t212, 0.0)
     t214 = t43 / t45 / t45
     t215 = -t211 * t214
-    t216 = ca.if_else(t5, 0.0, -t215)
+    t216 = ca.if_else(t5_not, -t215, 0.0)
     t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5, 0.0, t217 * t203)
-    t219 = ca.if_else(t39, 0.0, t218)
+    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
+    t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
     t224 = t41 / t45 / t45
     t225 = (t209 / t45) - t211 * t224
-    t226 = ca.if_else(t2, 0.0, t225)
+    t226 = ca.if_else(t2_not, t225, 0.0)
     t227 = t42 / t45 / t45
     t228 = -t211 * t227
-    t229 = ca.if_else(t2, 0.0, t228)
+    t229 = ca.if_else(t2_not, t228, 0.0)
     t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2, 0.0, t230 * t221)
-    t232 = ca.if_else(t39, 0.0, t231)
-    t233 = ca.if_else(t220, 0.0, t232)
+    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
+    t232 = ca.if_else(t39_not, t231, 0.0)
+    t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
     t236 = 1.0 / t235 / t61
     t237 = t59 / t235 / t61 / t61
-    t238 = ca.if_else(t60, 0.0, t219)
+    t238 = ca.if_else(t60_not, t219, 0.0)
     t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t60, 2.0 * t234, 2.0 * t239)
-    t241 = ca.if_else(t39, 0.0, t240)
+    t240 = ca.if_else(t60_not, 2.0 * t239, 2.0 * t234)
+    t241 = ca.if_else(t39_not, t240, 0.0)
     t242 = t209
     t243 = 2.0 * t40 * t242
     t244 = t243 * t207
     t245 = (t242 / t45) - t244 * t206
-    t246 = ca.if_else(t5, 0.0, t245)
+    t246 = ca.if_else(t5_not, t245, 0.0)
     t247 = -t244 * t214
-    t248 = ca.if_else(t5, 0.0, -t247)
+    t248 = ca.if_else(t5_not, -t247, 0.0)
     t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5, 0.0, t249 * t203)
-    t251 = ca.if_else(t39, 0.0, t250)
+    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
+    t251 = ca.if_else(t39_not, t250, 0.0)
     t252 = -t244 * t224
-    t253 = ca.if_else(t2, 0.0, t252)
+    t253 = ca.if_else(t2_not, t252, 0.0)
     t254 = -t244 * t227
-    t255 = ca.if_else(t2, 0.0, t254)
+    t255 = ca.if_else(t2_not, t254, 0.0)
     t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2, 0.0, t256 * t221)
-    t258 = ca.if_else(t39, 0.0, t257)
-    t259 = ca.if_else(t220, 0.0, t258)
+    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
+    t258 = ca.if_else(t39_not, t257, 0.0)
+    t259 = ca.if_else(t220_not, t258, 0.0)
     t260 = (t251 / t201 / t63) - t259 * t202
-    t261 = ca.if_else(t60, 0.0, t251)
+    t261 = ca.if_else(t60_not, t251, 0.0)
     t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t60, 2.0 * t260, 2.0 * t262)
-    t264 = ca.if_else(t39, 0.0, t263)
+    t263 = ca.if_else(t60_not, 2.0 * t262, 2.0 * t260)
+    t264 = ca.if_else(t39_not, t263, 0.0)
     t265 = t209
     t266 = 2.0 * t42 * t265
     t267 = t266 * t207
     t268 = -t267 * t206
-    t269 = ca.if_else(t5, 0.0, t268)
+    t269 = ca.if_else(t5_not, t268, 0.0)
     t270 = -t267 * t214
-    t271 = ca.if_else(t5, 0.0, -t270)
+    t271 = ca.if_else(t5_not, -t270, 0.0)
     t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5, 0.0, t272 * t203)
-    t274 = ca.if_else(t39, 0.0, t273)
+    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
+    t274 = ca.if_else(t39_not, t273, 0.0)
     t275 = -t267 * t224
-    t276 = ca.if_else(t2, 0.0, t275)
+    t276 = ca.if_else(t2_not, t275, 0.0)
     t277 = (t265 / t45) - t267 * t227
-    t278 = ca.if_else(t2, 0.0, t277)
+    t278 = ca.if_else(t2_not, t277, 0.0)
     t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2, 0.0, t279 * t221)
-    t281 = ca.if_else(t39, 0.0, t280)
-    t282 = ca.if_else(t220, 0.0, t281)
+    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
+    t281 = ca.if_else(t39_not, t280, 0.0)
+    t282 = ca.if_else(t220_not, t281, 0.0)
     t283 = (t274 / t201 / t63) - t282 * t202
-    t284 = ca.if_else(t60, 0.0, t274)
+    t284 = ca.if_else(t60_not, t274, 0.0)
     t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t60, 2.0 * t283, 2.0 * t285)
-    t287 = ca.if_else(t39, 0.0, t286)
+    t286 = ca.if_else(t60_not, 2.0 * t285, 2.0 * t283)
+    t287 = ca.if_else(t39_not, t286, 0.0)
     t288 = t209
     t289 = 2.0 * t43 * t288
     t290 = t289 * t207
     t291 = -t290 * t206
-    t292 = ca.if_else(t5, 0.0, t291)
+    t292 = ca.if_else(t5_not, t291, 0.0)
     t293 = (t288 / t45) - t290 * t214
-    t294 = ca.if_else(t5, 0.0, -t293)
+    t294 = ca.if_else(t5_not, -t293, 0.0)
     t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5, 0.0, t295 * t203)
-    t297 = ca.if_else(t39, 0.0, t296)
+    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
+    t297 = ca.if_else(t39_not, t296, 0.0)
     t298 = -t290 * t224
-    t299 = ca.if_else(t2, 0.0, t298)
+    t299 = ca.if_else(t2_not, t298, 0.0)
     t300 = -t290 * t227
-    t301 = ca.if_else(t2, 0.0, t300)
+    t301 = ca.if_else(t2_not, t300, 0.0)
     t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2, 0.0, t302 * t221)
-    t304 = ca.if_else(t39, 0.0, t303)
-    t305 = ca.if_else(t220, 0.0, t304)
+    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
+    t304 = ca.if_else(t39_not, t303, 0.0)
+    t305 = ca.if_else(t220_not, t304, 0.0)
     t306 = (t297 / t201 / t63) - t305 * t202
-    t307 = ca.if_else(t60, 0.0, t297)
+    t307 = ca.if_else(t60_not, t297, 0.0)
     t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t60, 2.0 * t306, 2.0 * t308)
-    t310 = ca.if_else(t39, 0.0, t309)
+    t309 = ca.if_else(t60_not, 2.0 * t308, 2.0 * t306)
+    t310 = ca.if_else(t39_not, t309, 0.0)
     t311 = t70 * t70
     t312 = t32 - t108
     t313 = t311 + (t312 * t312)
     t314 = t312 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t311
     t318 = t69 / t317
     t319 = t70 / t317
     t320 = t128 + t129
     t321 = ca.if_else(
-        t316, ((t31 * t70 * t123) / t313) - t320 * t314 - t121 * t315, t320 * t318 + t124 * t319 - t121 * t319
+        t316_not, t320 * t318 + t124 * t319 - t121 * t319, ((t31 * t70 * t123) / t313) - t320 * t314 - t121 * t315
     )
-    t322 = ca.if_else(t6, 0.0, t321)
+    t322 = ca.if_else(t6_not, t321, 0.0)
     t323 = t153 + t154
     t324 = ca.if_else(
-        t316, ((t151 * t70 * t30) / t313) - t323 * t314 - t149 * t315, t323 * t318 + t152 * t319 - t149 * t319
+        t316_not, t323 * t318 + t152 * t319 - t149 * t319, ((t151 * t70 * t30) / t313) - t323 * t314 - t149 * t315
     )
-    t325 = ca.if_else(t6, 0.0, t324)
+    t325 = ca.if_else(t6_not, t324, 0.0)
     t326 = t175 + t176
     t327 = ca.if_else(
-        t316, ((t31 * t70 * t173) / t313) - t326 * t314 - t172 * t315, t326 * t318 + t174 * t319 - t172 * t319
+        t316_not, t326 * t318 + t174 * t319 - t172 * t319, ((t31 * t70 * t173) / t313) - t326 * t314 - t172 * t315
     )
-    t328 = ca.if_else(t6, 0.0, t327)
+    t328 = ca.if_else(t6_not, t327, 0.0)
     t329 = t196 + t197
     t330 = ca.if_else(
-        t316, ((t194 * t70 * t30) / t313) - t329 * t314 - t193 * t315, t329 * t318 + t195 * t319 - t193 * t319
+        t316_not, t329 * t318 + t195 * t319 - t193 * t319, ((t194 * t70 * t30) / t313) - t329 * t314 - t193 * t315
     )
-    t331 = ca.if_else(t6, 0.0, t330)
+    t331 = ca.if_else(t6_not, t330, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t132, t157, t179, t200, t241, t264, t287, t310, t322, t325, t328, t331]),
@@ -15168,9 +15660,11 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -15184,11 +15678,13 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_3)
-    t8 = ca.if_else(t5, q_2, -q_1)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_3, q_0)
+    t8 = ca.if_else(t5_not, -q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -15198,13 +15694,13 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_2)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_3)
-    t25 = ca.if_else(t6, 0.0, q_1)
+    t24 = ca.if_else(t6_not, q_3, 1.0)
+    t25 = ca.if_else(t6_not, q_1, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -15219,43 +15715,45 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_3)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_2)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_3, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_2, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -15291,9 +15789,11 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -15307,11 +15807,13 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_3)
-    t8 = ca.if_else(t5, q_2, -q_1)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_3, q_0)
+    t8 = ca.if_else(t5_not, -q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -15321,13 +15823,13 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_2)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_3)
-    t25 = ca.if_else(t6, 0.0, q_1)
+    t24 = ca.if_else(t6_not, q_3, 1.0)
+    t25 = ca.if_else(t6_not, q_1, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -15342,43 +15844,45 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_3)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_2)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_3, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_2, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -15397,9 +15901,9 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -15407,6 +15911,7 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -15414,7 +15919,9 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t29
     t109 = -t32 - t108
@@ -15423,7 +15930,7 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t112 = t109 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -15434,16 +15941,19 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
-    t131 = ca.if_else(t125, -t130 * t112 - t113 * t121 - t113 * t124, ((t130 * t33) / t126) - t121 * t127 - t124 * t127)
-    t132 = ca.if_else(t6, t107, t131)
+    t131 = ca.if_else(
+        t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
+    )
+    t132 = ca.if_else(t6_not, t131, t107)
     t133 = 2.0 * t11
-    t134 = ca.if_else(t5, 0.0, -1.0)
-    t135 = ca.if_else(t9, 0.0, t134)
+    t134 = ca.if_else(t5_not, -1.0, 0.0)
+    t135 = ca.if_else(t9_not, t134, 0.0)
     t136 = t135 * t133
     t137 = t136 * t94
     t138 = -t137 * t90
@@ -15451,7 +15961,9 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t140 = (t135 / t13) - t137 * t104
     t141 = t138 * t83 + t140 * t89
     t142 = ca.if_else(
-        t100, ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139, t140 * t83 * t103 + t141 * t102 - t103 * t139
+        t100_not,
+        t140 * t83 * t103 + t141 * t102 - t103 * t139,
+        ((2.0 * t15 * t140 * t17) / t86) - t141 * t87 - t88 * t139,
     )
     t143 = t24 / t27 / t27
     t144 = (0.5) / ca.sqrt(t26)
@@ -15466,10 +15978,12 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t153 = t148 * t30
     t154 = t151 * t23
     t155 = t153 - t154
-    t156 = ca.if_else(t125, -t155 * t112 - t113 * t149 - t113 * t152, ((t155 * t33) / t126) - t127 * t149 - t127 * t152)
-    t157 = ca.if_else(t6, t142, t156)
+    t156 = ca.if_else(
+        t125_not, ((t155 * t33) / t126) - t127 * t149 - t127 * t152, -t155 * t112 - t113 * t149 - t113 * t152
+    )
+    t157 = ca.if_else(t6_not, t156, t142)
     t158 = t92
-    t159 = ca.if_else(t9, 0.0, t158)
+    t159 = ca.if_else(t9_not, t158, 0.0)
     t160 = t159 * t133
     t161 = t160 * t94
     t162 = -t161 * t90
@@ -15477,7 +15991,9 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t164 = (t159 / t13) - t161 * t104
     t165 = t162 * t83 + t164 * t89
     t166 = ca.if_else(
-        t100, ((2.0 * t15 * t164 * t17) / t86) - t165 * t87 - t88 * t163, t164 * t83 * t103 + t165 * t102 - t103 * t163
+        t100_not,
+        t164 * t83 * t103 + t165 * t102 - t103 * t163,
+        ((2.0 * t15 * t164 * t17) / t86) - t165 * t87 - t88 * t163,
     )
     t167 = t116
     t168 = 2.0 * t20 * t167
@@ -15489,10 +16005,12 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t174 = t28 * t172
     t175 = t31 * t170
     t176 = t174 - t175
-    t177 = ca.if_else(t125, -t176 * t112 - t113 * t171 - t113 * t173, ((t176 * t33) / t126) - t127 * t171 - t127 * t173)
-    t178 = ca.if_else(t6, t166, t177)
-    t179 = ca.if_else(t5, 0.0, 1.0)
-    t180 = ca.if_else(t9, 0.0, t179)
+    t177 = ca.if_else(
+        t125_not, ((t176 * t33) / t126) - t127 * t171 - t127 * t173, -t176 * t112 - t113 * t171 - t113 * t173
+    )
+    t178 = ca.if_else(t6_not, t177, t166)
+    t179 = ca.if_else(t5_not, 1.0, 0.0)
+    t180 = ca.if_else(t9_not, t179, 0.0)
     t181 = t180 * t95
     t182 = t181 * t94
     t183 = (t180 / t13) - t182 * t90
@@ -15500,7 +16018,9 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t185 = -t182 * t104
     t186 = t183 * t83 + t185 * t89
     t187 = ca.if_else(
-        t100, ((2.0 * t15 * t185 * t17) / t86) - t186 * t87 - t88 * t184, t185 * t83 * t103 + t186 * t102 - t103 * t184
+        t100_not,
+        t185 * t83 * t103 + t186 * t102 - t103 * t184,
+        ((2.0 * t15 * t185 * t17) / t86) - t186 * t87 - t88 * t184,
     )
     t188 = t116
     t189 = 2.0 * t24 * t188
@@ -15512,8 +16032,10 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t195 = t191 * t30
     t196 = t193 * t23
     t197 = t195 - t196
-    t198 = ca.if_else(t125, -t197 * t112 - t113 * t192 - t113 * t194, ((t197 * t33) / t126) - t127 * t192 - t127 * t194)
-    t199 = ca.if_else(t6, t187, t198)
+    t198 = ca.if_else(
+        t125_not, ((t197 * t33) / t126) - t127 * t192 - t127 * t194, -t197 * t112 - t113 * t192 - t113 * t194
+    )
+    t199 = ca.if_else(t6_not, t198, t187)
     t200 = ((t52 * t52) / t63 / t63) + 1.0
     t201 = t52 / t200 / t63 / t63
     t202 = (0.5) / ca.sqrt(t50)
@@ -15521,138 +16043,140 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t204 = 2.0 * t49
     t205 = t40 / t45 / t45
     t206 = (0.5) / ca.sqrt(t44)
-    t207 = ca.if_else(t39, 0.0, 1.0)
+    t207 = ca.if_else(t39_not, 1.0, 0.0)
     t208 = t207
     t209 = 2.0 * t41 * t208
     t210 = t209 * t206
     t211 = -t210 * t205
-    t212 = ca.if_else(t5, 0.0, t211)
+    t212 = ca.if_else(t5_not, t211, 0.0)
     t213 = t42 / t45 / t45
     t214 = -t210 * t213
-    t215 = ca.if_else(t5, 0.0, t214)
+    t215 = ca.if_else(t5_not, t214, 0.0)
     t216 = t212 * t203 + t215 * t204
-    t217 = ca.if_else(t5, 0.0, t216 * t202)
-    t218 = ca.if_else(t39, 0.0, t217)
+    t217 = ca.if_else(t5_not, t216 * t202, 0.0)
+    t218 = ca.if_else(t39_not, t217, 0.0)
     t219 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t219_not = ca.logic_not(t219)
     t220 = (0.5) / ca.sqrt(t57)
     t221 = 2.0 * t54
     t222 = 2.0 * t56
     t223 = t41 / t45 / t45
     t224 = (t208 / t45) - t210 * t223
-    t225 = ca.if_else(t2, 0.0, t224)
+    t225 = ca.if_else(t2_not, t224, 0.0)
     t226 = t43 / t45 / t45
     t227 = -t210 * t226
-    t228 = ca.if_else(t2, 0.0, t227)
+    t228 = ca.if_else(t2_not, t227, 0.0)
     t229 = t225 * t221 + t228 * t222
-    t230 = ca.if_else(t2, 0.0, t229 * t220)
-    t231 = ca.if_else(t39, 0.0, t230)
-    t232 = ca.if_else(t219, 0.0, t231)
+    t230 = ca.if_else(t2_not, t229 * t220, 0.0)
+    t231 = ca.if_else(t39_not, t230, 0.0)
+    t232 = ca.if_else(t219_not, t231, 0.0)
     t233 = (t218 / t200 / t63) - t232 * t201
     t234 = ((t59 * t59) / t61 / t61) + 1.0
     t235 = 1.0 / t234 / t61
     t236 = t59 / t234 / t61 / t61
-    t237 = ca.if_else(t60, 0.0, t218)
+    t237 = ca.if_else(t60_not, t218, 0.0)
     t238 = t237 * t236 - t231 * t235
-    t239 = ca.if_else(t60, 2.0 * t233, 2.0 * t238)
-    t240 = ca.if_else(t39, 0.0, t239)
+    t239 = ca.if_else(t60_not, 2.0 * t238, 2.0 * t233)
+    t240 = ca.if_else(t39_not, t239, 0.0)
     t241 = t208
     t242 = 2.0 * t42 * t241
     t243 = t242 * t206
     t244 = -t243 * t205
-    t245 = ca.if_else(t5, 0.0, t244)
+    t245 = ca.if_else(t5_not, t244, 0.0)
     t246 = (t241 / t45) - t243 * t213
-    t247 = ca.if_else(t5, 0.0, t246)
+    t247 = ca.if_else(t5_not, t246, 0.0)
     t248 = t245 * t203 + t247 * t204
-    t249 = ca.if_else(t5, 0.0, t248 * t202)
-    t250 = ca.if_else(t39, 0.0, t249)
+    t249 = ca.if_else(t5_not, t248 * t202, 0.0)
+    t250 = ca.if_else(t39_not, t249, 0.0)
     t251 = -t243 * t223
-    t252 = ca.if_else(t2, 0.0, t251)
+    t252 = ca.if_else(t2_not, t251, 0.0)
     t253 = -t243 * t226
-    t254 = ca.if_else(t2, 0.0, t253)
+    t254 = ca.if_else(t2_not, t253, 0.0)
     t255 = t252 * t221 + t254 * t222
-    t256 = ca.if_else(t2, 0.0, t255 * t220)
-    t257 = ca.if_else(t39, 0.0, t256)
-    t258 = ca.if_else(t219, 0.0, t257)
+    t256 = ca.if_else(t2_not, t255 * t220, 0.0)
+    t257 = ca.if_else(t39_not, t256, 0.0)
+    t258 = ca.if_else(t219_not, t257, 0.0)
     t259 = (t250 / t200 / t63) - t258 * t201
-    t260 = ca.if_else(t60, 0.0, t250)
+    t260 = ca.if_else(t60_not, t250, 0.0)
     t261 = t260 * t236 - t257 * t235
-    t262 = ca.if_else(t60, 2.0 * t259, 2.0 * t261)
-    t263 = ca.if_else(t39, 0.0, t262)
+    t262 = ca.if_else(t60_not, 2.0 * t261, 2.0 * t259)
+    t263 = ca.if_else(t39_not, t262, 0.0)
     t264 = t208
     t265 = 2.0 * t43 * t264
     t266 = t265 * t206
     t267 = -t266 * t205
-    t268 = ca.if_else(t5, 0.0, t267)
+    t268 = ca.if_else(t5_not, t267, 0.0)
     t269 = -t266 * t213
-    t270 = ca.if_else(t5, 0.0, t269)
+    t270 = ca.if_else(t5_not, t269, 0.0)
     t271 = t268 * t203 + t270 * t204
-    t272 = ca.if_else(t5, 0.0, t271 * t202)
-    t273 = ca.if_else(t39, 0.0, t272)
+    t272 = ca.if_else(t5_not, t271 * t202, 0.0)
+    t273 = ca.if_else(t39_not, t272, 0.0)
     t274 = -t266 * t223
-    t275 = ca.if_else(t2, 0.0, t274)
+    t275 = ca.if_else(t2_not, t274, 0.0)
     t276 = (t264 / t45) - t266 * t226
-    t277 = ca.if_else(t2, 0.0, t276)
+    t277 = ca.if_else(t2_not, t276, 0.0)
     t278 = t275 * t221 + t277 * t222
-    t279 = ca.if_else(t2, 0.0, t278 * t220)
-    t280 = ca.if_else(t39, 0.0, t279)
-    t281 = ca.if_else(t219, 0.0, t280)
+    t279 = ca.if_else(t2_not, t278 * t220, 0.0)
+    t280 = ca.if_else(t39_not, t279, 0.0)
+    t281 = ca.if_else(t219_not, t280, 0.0)
     t282 = (t273 / t200 / t63) - t281 * t201
-    t283 = ca.if_else(t60, 0.0, t273)
+    t283 = ca.if_else(t60_not, t273, 0.0)
     t284 = t283 * t236 - t280 * t235
-    t285 = ca.if_else(t60, 2.0 * t282, 2.0 * t284)
-    t286 = ca.if_else(t39, 0.0, t285)
+    t285 = ca.if_else(t60_not, 2.0 * t284, 2.0 * t282)
+    t286 = ca.if_else(t39_not, t285, 0.0)
     t287 = t208
     t288 = 2.0 * t40 * t287
     t289 = t288 * t206
     t290 = (t287 / t45) - t289 * t205
-    t291 = ca.if_else(t5, 0.0, t290)
+    t291 = ca.if_else(t5_not, t290, 0.0)
     t292 = -t289 * t213
-    t293 = ca.if_else(t5, 0.0, t292)
+    t293 = ca.if_else(t5_not, t292, 0.0)
     t294 = t291 * t203 + t293 * t204
-    t295 = ca.if_else(t5, 0.0, t294 * t202)
-    t296 = ca.if_else(t39, 0.0, t295)
+    t295 = ca.if_else(t5_not, t294 * t202, 0.0)
+    t296 = ca.if_else(t39_not, t295, 0.0)
     t297 = -t289 * t223
-    t298 = ca.if_else(t2, 0.0, t297)
+    t298 = ca.if_else(t2_not, t297, 0.0)
     t299 = -t289 * t226
-    t300 = ca.if_else(t2, 0.0, t299)
+    t300 = ca.if_else(t2_not, t299, 0.0)
     t301 = t298 * t221 + t300 * t222
-    t302 = ca.if_else(t2, 0.0, t301 * t220)
-    t303 = ca.if_else(t39, 0.0, t302)
-    t304 = ca.if_else(t219, 0.0, t303)
+    t302 = ca.if_else(t2_not, t301 * t220, 0.0)
+    t303 = ca.if_else(t39_not, t302, 0.0)
+    t304 = ca.if_else(t219_not, t303, 0.0)
     t305 = (t296 / t200 / t63) - t304 * t201
-    t306 = ca.if_else(t60, 0.0, t296)
+    t306 = ca.if_else(t60_not, t296, 0.0)
     t307 = t306 * t236 - t303 * t235
-    t308 = ca.if_else(t60, 2.0 * t305, 2.0 * t307)
-    t309 = ca.if_else(t39, 0.0, t308)
+    t308 = ca.if_else(t60_not, 2.0 * t307, 2.0 * t305)
+    t309 = ca.if_else(t39_not, t308, 0.0)
     t310 = t70 * t70
     t311 = t32 - t108
     t312 = t310 + (t311 * t311)
     t313 = t311 / t312
     t314 = t70 / t312
     t315 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t315_not = ca.logic_not(t315)
     t316 = (t69 * t69) + t310
     t317 = t69 / t316
     t318 = t70 / t316
     t319 = t128 + t129
     t320 = ca.if_else(
-        t315, ((t31 * t70 * t123) / t312) - t319 * t313 - t121 * t314, t319 * t317 + t124 * t318 - t121 * t318
+        t315_not, t319 * t317 + t124 * t318 - t121 * t318, ((t31 * t70 * t123) / t312) - t319 * t313 - t121 * t314
     )
-    t321 = ca.if_else(t6, 0.0, t320)
+    t321 = ca.if_else(t6_not, t320, 0.0)
     t322 = t153 + t154
     t323 = ca.if_else(
-        t315, ((t151 * t70 * t30) / t312) - t322 * t313 - t149 * t314, t322 * t317 + t152 * t318 - t149 * t318
+        t315_not, t322 * t317 + t152 * t318 - t149 * t318, ((t151 * t70 * t30) / t312) - t322 * t313 - t149 * t314
     )
-    t324 = ca.if_else(t6, 0.0, t323)
+    t324 = ca.if_else(t6_not, t323, 0.0)
     t325 = t174 + t175
     t326 = ca.if_else(
-        t315, ((t31 * t70 * t172) / t312) - t325 * t313 - t171 * t314, t325 * t317 + t173 * t318 - t171 * t318
+        t315_not, t325 * t317 + t173 * t318 - t171 * t318, ((t31 * t70 * t172) / t312) - t325 * t313 - t171 * t314
     )
-    t327 = ca.if_else(t6, 0.0, t326)
+    t327 = ca.if_else(t6_not, t326, 0.0)
     t328 = t195 + t196
     t329 = ca.if_else(
-        t315, ((t193 * t70 * t30) / t312) - t328 * t313 - t192 * t314, t328 * t317 + t194 * t318 - t192 * t318
+        t315_not, t328 * t317 + t194 * t318 - t192 * t318, ((t193 * t70 * t30) / t312) - t328 * t313 - t192 * t314
     )
-    t330 = ca.if_else(t6, 0.0, t329)
+    t330 = ca.if_else(t6_not, t329, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t132, t157, t178, t199, t240, t263, t286, t309, t321, t324, t327, t330]),
@@ -15788,9 +16312,11 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -15804,11 +16330,13 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_1)
-    t8 = ca.if_else(t5, q_3, -q_2)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_1, q_0)
+    t8 = ca.if_else(t5_not, -q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -15818,13 +16346,13 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_3)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_1)
-    t25 = ca.if_else(t6, 0.0, q_2)
+    t24 = ca.if_else(t6_not, q_1, 1.0)
+    t25 = ca.if_else(t6_not, q_2, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -15839,43 +16367,45 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_1)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_2)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_1, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_2, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -15911,9 +16441,11 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -15927,11 +16459,13 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_1)
-    t8 = ca.if_else(t5, q_3, -q_2)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_1, q_0)
+    t8 = ca.if_else(t5_not, -q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -15941,13 +16475,13 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_3)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_1)
-    t25 = ca.if_else(t6, 0.0, q_2)
+    t24 = ca.if_else(t6_not, q_1, 1.0)
+    t25 = ca.if_else(t6_not, q_2, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -15962,43 +16496,45 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_1)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_2)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_1, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_2, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, t48)
+    t49 = ca.if_else(t5_not, t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -16017,9 +16553,9 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -16027,6 +16563,7 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -16034,7 +16571,9 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t29
     t109 = -t32 - t108
@@ -16043,7 +16582,7 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t112 = t109 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -16054,15 +16593,18 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
-    t131 = ca.if_else(t125, -t130 * t112 - t113 * t121 - t113 * t124, ((t130 * t33) / t126) - t121 * t127 - t124 * t127)
-    t132 = ca.if_else(t6, t107, t131)
-    t133 = ca.if_else(t5, 0.0, 1.0)
-    t134 = ca.if_else(t9, 0.0, t133)
+    t131 = ca.if_else(
+        t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
+    )
+    t132 = ca.if_else(t6_not, t131, t107)
+    t133 = ca.if_else(t5_not, 1.0, 0.0)
+    t134 = ca.if_else(t9_not, t133, 0.0)
     t135 = t134 * t95
     t136 = t135 * t94
     t137 = (t134 / t13) - t136 * t90
@@ -16070,7 +16612,9 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t139 = -t136 * t104
     t140 = t137 * t83 + t139 * t89
     t141 = ca.if_else(
-        t100, ((2.0 * t15 * t139 * t17) / t86) - t140 * t87 - t88 * t138, t139 * t83 * t103 + t140 * t102 - t103 * t138
+        t100_not,
+        t139 * t83 * t103 + t140 * t102 - t103 * t138,
+        ((2.0 * t15 * t139 * t17) / t86) - t140 * t87 - t88 * t138,
     )
     t142 = t24 / t27 / t27
     t143 = t116
@@ -16085,11 +16629,13 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t152 = t147 * t30
     t153 = t150 * t23
     t154 = t152 - t153
-    t155 = ca.if_else(t125, -t154 * t112 - t113 * t148 - t113 * t151, ((t154 * t33) / t126) - t127 * t148 - t127 * t151)
-    t156 = ca.if_else(t6, t141, t155)
+    t155 = ca.if_else(
+        t125_not, ((t154 * t33) / t126) - t127 * t148 - t127 * t151, -t154 * t112 - t113 * t148 - t113 * t151
+    )
+    t156 = ca.if_else(t6_not, t155, t141)
     t157 = 2.0 * t11
-    t158 = ca.if_else(t5, 0.0, -1.0)
-    t159 = ca.if_else(t9, 0.0, t158)
+    t158 = ca.if_else(t5_not, -1.0, 0.0)
+    t159 = ca.if_else(t9_not, t158, 0.0)
     t160 = t159 * t157
     t161 = t160 * t94
     t162 = -t161 * t90
@@ -16097,7 +16643,9 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t164 = (t159 / t13) - t161 * t104
     t165 = t162 * t83 + t164 * t89
     t166 = ca.if_else(
-        t100, ((2.0 * t15 * t164 * t17) / t86) - t165 * t87 - t88 * t163, t164 * t83 * t103 + t165 * t102 - t103 * t163
+        t100_not,
+        t164 * t83 * t103 + t165 * t102 - t103 * t163,
+        ((2.0 * t15 * t164 * t17) / t86) - t165 * t87 - t88 * t163,
     )
     t167 = t116
     t168 = 2.0 * t25 * t167
@@ -16109,10 +16657,12 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t174 = t170 * t30
     t175 = t172 * t23
     t176 = t174 - t175
-    t177 = ca.if_else(t125, -t176 * t112 - t113 * t171 - t113 * t173, ((t176 * t33) / t126) - t127 * t171 - t127 * t173)
-    t178 = ca.if_else(t6, t166, t177)
+    t177 = ca.if_else(
+        t125_not, ((t176 * t33) / t126) - t127 * t171 - t127 * t173, -t176 * t112 - t113 * t171 - t113 * t173
+    )
+    t178 = ca.if_else(t6_not, t177, t166)
     t179 = t92
-    t180 = ca.if_else(t9, 0.0, t179)
+    t180 = ca.if_else(t9_not, t179, 0.0)
     t181 = t180 * t157
     t182 = t181 * t94
     t183 = -t182 * t90
@@ -16120,7 +16670,9 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t185 = (t180 / t13) - t182 * t104
     t186 = t183 * t83 + t185 * t89
     t187 = ca.if_else(
-        t100, ((2.0 * t15 * t185 * t17) / t86) - t186 * t87 - t88 * t184, t185 * t83 * t103 + t186 * t102 - t103 * t184
+        t100_not,
+        t185 * t83 * t103 + t186 * t102 - t103 * t184,
+        ((2.0 * t15 * t185 * t17) / t86) - t186 * t87 - t88 * t184,
     )
     t188 = t116
     t189 = 2.0 * t20 * t188
@@ -16132,8 +16684,10 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t195 = t28 * t193
     t196 = t31 * t191
     t197 = t195 - t196
-    t198 = ca.if_else(t125, -t197 * t112 - t113 * t192 - t113 * t194, ((t197 * t33) / t126) - t127 * t192 - t127 * t194)
-    t199 = ca.if_else(t6, t187, t198)
+    t198 = ca.if_else(
+        t125_not, ((t197 * t33) / t126) - t127 * t192 - t127 * t194, -t197 * t112 - t113 * t192 - t113 * t194
+    )
+    t199 = ca.if_else(t6_not, t198, t187)
     t200 = ((t52 * t52) / t63 / t63) + 1.0
     t201 = t52 / t200 / t63 / t63
     t202 = (0.5) / ca.sqrt(t50)
@@ -16141,138 +16695,140 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t204 = 2.0 * t49
     t205 = t40 / t45 / t45
     t206 = (0.5) / ca.sqrt(t44)
-    t207 = ca.if_else(t39, 0.0, 1.0)
+    t207 = ca.if_else(t39_not, 1.0, 0.0)
     t208 = t207
     t209 = 2.0 * t41 * t208
     t210 = t209 * t206
     t211 = -t210 * t205
-    t212 = ca.if_else(t5, 0.0, t211)
+    t212 = ca.if_else(t5_not, t211, 0.0)
     t213 = t42 / t45 / t45
     t214 = -t210 * t213
-    t215 = ca.if_else(t5, 0.0, t214)
+    t215 = ca.if_else(t5_not, t214, 0.0)
     t216 = t212 * t203 + t215 * t204
-    t217 = ca.if_else(t5, 0.0, t216 * t202)
-    t218 = ca.if_else(t39, 0.0, t217)
+    t217 = ca.if_else(t5_not, t216 * t202, 0.0)
+    t218 = ca.if_else(t39_not, t217, 0.0)
     t219 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t219_not = ca.logic_not(t219)
     t220 = (0.5) / ca.sqrt(t57)
     t221 = 2.0 * t54
     t222 = 2.0 * t56
     t223 = t41 / t45 / t45
     t224 = (t208 / t45) - t210 * t223
-    t225 = ca.if_else(t2, 0.0, t224)
+    t225 = ca.if_else(t2_not, t224, 0.0)
     t226 = t43 / t45 / t45
     t227 = -t210 * t226
-    t228 = ca.if_else(t2, 0.0, t227)
+    t228 = ca.if_else(t2_not, t227, 0.0)
     t229 = t225 * t221 + t228 * t222
-    t230 = ca.if_else(t2, 0.0, t229 * t220)
-    t231 = ca.if_else(t39, 0.0, t230)
-    t232 = ca.if_else(t219, 0.0, t231)
+    t230 = ca.if_else(t2_not, t229 * t220, 0.0)
+    t231 = ca.if_else(t39_not, t230, 0.0)
+    t232 = ca.if_else(t219_not, t231, 0.0)
     t233 = (t218 / t200 / t63) - t232 * t201
     t234 = ((t59 * t59) / t61 / t61) + 1.0
     t235 = 1.0 / t234 / t61
     t236 = t59 / t234 / t61 / t61
-    t237 = ca.if_else(t60, 0.0, t218)
+    t237 = ca.if_else(t60_not, t218, 0.0)
     t238 = t237 * t236 - t231 * t235
-    t239 = ca.if_else(t60, 2.0 * t233, 2.0 * t238)
-    t240 = ca.if_else(t39, 0.0, t239)
+    t239 = ca.if_else(t60_not, 2.0 * t238, 2.0 * t233)
+    t240 = ca.if_else(t39_not, t239, 0.0)
     t241 = t208
     t242 = 2.0 * t40 * t241
     t243 = t242 * t206
     t244 = (t241 / t45) - t243 * t205
-    t245 = ca.if_else(t5, 0.0, t244)
+    t245 = ca.if_else(t5_not, t244, 0.0)
     t246 = -t243 * t213
-    t247 = ca.if_else(t5, 0.0, t246)
+    t247 = ca.if_else(t5_not, t246, 0.0)
     t248 = t245 * t203 + t247 * t204
-    t249 = ca.if_else(t5, 0.0, t248 * t202)
-    t250 = ca.if_else(t39, 0.0, t249)
+    t249 = ca.if_else(t5_not, t248 * t202, 0.0)
+    t250 = ca.if_else(t39_not, t249, 0.0)
     t251 = -t243 * t223
-    t252 = ca.if_else(t2, 0.0, t251)
+    t252 = ca.if_else(t2_not, t251, 0.0)
     t253 = -t243 * t226
-    t254 = ca.if_else(t2, 0.0, t253)
+    t254 = ca.if_else(t2_not, t253, 0.0)
     t255 = t252 * t221 + t254 * t222
-    t256 = ca.if_else(t2, 0.0, t255 * t220)
-    t257 = ca.if_else(t39, 0.0, t256)
-    t258 = ca.if_else(t219, 0.0, t257)
+    t256 = ca.if_else(t2_not, t255 * t220, 0.0)
+    t257 = ca.if_else(t39_not, t256, 0.0)
+    t258 = ca.if_else(t219_not, t257, 0.0)
     t259 = (t250 / t200 / t63) - t258 * t201
-    t260 = ca.if_else(t60, 0.0, t250)
+    t260 = ca.if_else(t60_not, t250, 0.0)
     t261 = t260 * t236 - t257 * t235
-    t262 = ca.if_else(t60, 2.0 * t259, 2.0 * t261)
-    t263 = ca.if_else(t39, 0.0, t262)
+    t262 = ca.if_else(t60_not, 2.0 * t261, 2.0 * t259)
+    t263 = ca.if_else(t39_not, t262, 0.0)
     t264 = t208
     t265 = 2.0 * t42 * t264
     t266 = t265 * t206
     t267 = -t266 * t205
-    t268 = ca.if_else(t5, 0.0, t267)
+    t268 = ca.if_else(t5_not, t267, 0.0)
     t269 = (t264 / t45) - t266 * t213
-    t270 = ca.if_else(t5, 0.0, t269)
+    t270 = ca.if_else(t5_not, t269, 0.0)
     t271 = t268 * t203 + t270 * t204
-    t272 = ca.if_else(t5, 0.0, t271 * t202)
-    t273 = ca.if_else(t39, 0.0, t272)
+    t272 = ca.if_else(t5_not, t271 * t202, 0.0)
+    t273 = ca.if_else(t39_not, t272, 0.0)
     t274 = -t266 * t223
-    t275 = ca.if_else(t2, 0.0, t274)
+    t275 = ca.if_else(t2_not, t274, 0.0)
     t276 = -t266 * t226
-    t277 = ca.if_else(t2, 0.0, t276)
+    t277 = ca.if_else(t2_not, t276, 0.0)
     t278 = t275 * t221 + t277 * t222
-    t279 = ca.if_else(t2, 0.0, t278 * t220)
-    t280 = ca.if_else(t39, 0.0, t279)
-    t281 = ca.if_else(t219, 0.0, t280)
+    t279 = ca.if_else(t2_not, t278 * t220, 0.0)
+    t280 = ca.if_else(t39_not, t279, 0.0)
+    t281 = ca.if_else(t219_not, t280, 0.0)
     t282 = (t273 / t200 / t63) - t281 * t201
-    t283 = ca.if_else(t60, 0.0, t273)
+    t283 = ca.if_else(t60_not, t273, 0.0)
     t284 = t283 * t236 - t280 * t235
-    t285 = ca.if_else(t60, 2.0 * t282, 2.0 * t284)
-    t286 = ca.if_else(t39, 0.0, t285)
+    t285 = ca.if_else(t60_not, 2.0 * t284, 2.0 * t282)
+    t286 = ca.if_else(t39_not, t285, 0.0)
     t287 = t208
     t288 = 2.0 * t43 * t287
     t289 = t288 * t206
     t290 = -t289 * t205
-    t291 = ca.if_else(t5, 0.0, t290)
+    t291 = ca.if_else(t5_not, t290, 0.0)
     t292 = -t289 * t213
-    t293 = ca.if_else(t5, 0.0, t292)
+    t293 = ca.if_else(t5_not, t292, 0.0)
     t294 = t291 * t203 + t293 * t204
-    t295 = ca.if_else(t5, 0.0, t294 * t202)
-    t296 = ca.if_else(t39, 0.0, t295)
+    t295 = ca.if_else(t5_not, t294 * t202, 0.0)
+    t296 = ca.if_else(t39_not, t295, 0.0)
     t297 = -t289 * t223
-    t298 = ca.if_else(t2, 0.0, t297)
+    t298 = ca.if_else(t2_not, t297, 0.0)
     t299 = (t287 / t45) - t289 * t226
-    t300 = ca.if_else(t2, 0.0, t299)
+    t300 = ca.if_else(t2_not, t299, 0.0)
     t301 = t298 * t221 + t300 * t222
-    t302 = ca.if_else(t2, 0.0, t301 * t220)
-    t303 = ca.if_else(t39, 0.0, t302)
-    t304 = ca.if_else(t219, 0.0, t303)
+    t302 = ca.if_else(t2_not, t301 * t220, 0.0)
+    t303 = ca.if_else(t39_not, t302, 0.0)
+    t304 = ca.if_else(t219_not, t303, 0.0)
     t305 = (t296 / t200 / t63) - t304 * t201
-    t306 = ca.if_else(t60, 0.0, t296)
+    t306 = ca.if_else(t60_not, t296, 0.0)
     t307 = t306 * t236 - t303 * t235
-    t308 = ca.if_else(t60, 2.0 * t305, 2.0 * t307)
-    t309 = ca.if_else(t39, 0.0, t308)
+    t308 = ca.if_else(t60_not, 2.0 * t307, 2.0 * t305)
+    t309 = ca.if_else(t39_not, t308, 0.0)
     t310 = t70 * t70
     t311 = t32 - t108
     t312 = t310 + (t311 * t311)
     t313 = t311 / t312
     t314 = t70 / t312
     t315 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t315_not = ca.logic_not(t315)
     t316 = (t69 * t69) + t310
     t317 = t69 / t316
     t318 = t70 / t316
     t319 = t128 + t129
     t320 = ca.if_else(
-        t315, ((t31 * t70 * t123) / t312) - t319 * t313 - t121 * t314, t319 * t317 + t124 * t318 - t121 * t318
+        t315_not, t319 * t317 + t124 * t318 - t121 * t318, ((t31 * t70 * t123) / t312) - t319 * t313 - t121 * t314
     )
-    t321 = ca.if_else(t6, 0.0, t320)
+    t321 = ca.if_else(t6_not, t320, 0.0)
     t322 = t152 + t153
     t323 = ca.if_else(
-        t315, ((t150 * t70 * t30) / t312) - t322 * t313 - t148 * t314, t322 * t317 + t151 * t318 - t148 * t318
+        t315_not, t322 * t317 + t151 * t318 - t148 * t318, ((t150 * t70 * t30) / t312) - t322 * t313 - t148 * t314
     )
-    t324 = ca.if_else(t6, 0.0, t323)
+    t324 = ca.if_else(t6_not, t323, 0.0)
     t325 = t174 + t175
     t326 = ca.if_else(
-        t315, ((t172 * t70 * t30) / t312) - t325 * t313 - t171 * t314, t325 * t317 + t173 * t318 - t171 * t318
+        t315_not, t325 * t317 + t173 * t318 - t171 * t318, ((t172 * t70 * t30) / t312) - t325 * t313 - t171 * t314
     )
-    t327 = ca.if_else(t6, 0.0, t326)
+    t327 = ca.if_else(t6_not, t326, 0.0)
     t328 = t195 + t196
     t329 = ca.if_else(
-        t315, ((t31 * t70 * t193) / t312) - t328 * t313 - t192 * t314, t328 * t317 + t194 * t318 - t192 * t318
+        t315_not, t328 * t317 + t194 * t318 - t192 * t318, ((t31 * t70 * t193) / t312) - t328 * t313 - t192 * t314
     )
-    t330 = ca.if_else(t6, 0.0, t329)
+    t330 = ca.if_else(t6_not, t329, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t132, t156, t178, t199, t240, t263, t286, t309, t321, t324, t327, t330]),
@@ -16408,9 +16964,11 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -16424,11 +16982,13 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_2)
-    t8 = ca.if_else(t5, q_3, q_1)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_2, q_0)
+    t8 = ca.if_else(t5_not, q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -16438,13 +16998,13 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_3)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_2)
-    t25 = ca.if_else(t6, 0.0, -q_1)
+    t24 = ca.if_else(t6_not, q_2, 1.0)
+    t25 = ca.if_else(t6_not, -q_1, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -16459,43 +17019,45 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_2)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_2, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -16531,9 +17093,11 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
+    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
+    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -16547,11 +17111,13 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t7 = ca.if_else(t5, q_0, q_2)
-    t8 = ca.if_else(t5, q_3, q_1)
+    t6_not = ca.logic_not(t6)
+    t7 = ca.if_else(t5_not, q_2, q_0)
+    t8 = ca.if_else(t5_not, q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
-    t10 = ca.if_else(t9, 1.0, t7)
-    t11 = ca.if_else(t9, 0.0, t8)
+    t9_not = ca.logic_not(t9)
+    t10 = ca.if_else(t9_not, t7, 1.0)
+    t11 = ca.if_else(t9_not, t8, 0.0)
     t12 = (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
     t14 = t10 / t13
@@ -16561,13 +17127,13 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
-    t19 = ca.if_else(t6, 1.0, q_0)
-    t20 = ca.if_else(t6, 0.0, q_3)
+    t19 = ca.if_else(t6_not, q_0, 1.0)
+    t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
     t22 = ca.sqrt(t21)
     t23 = t19 / t22
-    t24 = ca.if_else(t6, 1.0, q_2)
-    t25 = ca.if_else(t6, 0.0, -q_1)
+    t24 = ca.if_else(t6_not, q_2, 1.0)
+    t25 = ca.if_else(t6_not, -q_1, 0.0)
     t26 = (t24 * t24) + (t25 * t25)
     t27 = ca.sqrt(t26)
     t28 = t24 / t27
@@ -16582,43 +17148,45 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t37 = ca.if_else(
         ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
     )
-    t38 = ca.if_else(t6, t18, t37)
+    t38 = ca.if_else(t6_not, t37, t18)
     t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t40 = ca.if_else(t39, 0.0, q_2)
-    t41 = ca.if_else(t39, 1.0, q_0)
-    t42 = ca.if_else(t39, 0.0, q_1)
-    t43 = ca.if_else(t39, 0.0, q_3)
+    t39_not = ca.logic_not(t39)
+    t40 = ca.if_else(t39_not, q_2, 0.0)
+    t41 = ca.if_else(t39_not, q_0, 1.0)
+    t42 = ca.if_else(t39_not, q_1, 0.0)
+    t43 = ca.if_else(t39_not, q_3, 0.0)
     t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
     t45 = ca.sqrt(t44)
     t46 = t40 / t45
-    t47 = ca.if_else(t5, 1.0, t46)
+    t47 = ca.if_else(t5_not, t46, 1.0)
     t48 = t42 / t45
-    t49 = ca.if_else(t5, 0.0, -t48)
+    t49 = ca.if_else(t5_not, -t48, 0.0)
     t50 = (t47 * t47) + (t49 * t49)
-    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
-    t52 = ca.if_else(t39, 0.0, t51)
+    t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
+    t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
-    t54 = ca.if_else(t2, 1.0, t53)
+    t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
-    t56 = ca.if_else(t2, 0.0, t55)
+    t56 = ca.if_else(t2_not, t55, 0.0)
     t57 = (t54 * t54) + (t56 * t56)
-    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
-    t59 = ca.if_else(t39, 1.0, t58)
+    t58 = ca.if_else(t2_not, ca.sqrt(t57), 0.0)
+    t59 = ca.if_else(t39_not, t58, 1.0)
     t60 = ca.le(t52, ca.fabs(t59))
-    t61 = ca.if_else(t60, 1.0, t52)
+    t60_not = ca.logic_not(t60)
+    t61 = ca.if_else(t60_not, t52, 1.0)
     t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
     t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
     t64 = ca.atan((t52 / t63))
     t65 = t64 + 1.2246467991473532e-16
     t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
-    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
-    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t67 = ca.if_else(t60_not, t62 + 1.5707963267948966, t66)
+    t68 = ca.if_else(t39_not, 2.0 * t67, 0.0)
     t69 = t29 - t32
     t70 = t35 + t34
     t71 = ca.if_else(
         ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
     )
-    t72 = ca.if_else(t6, 0.0, t71)
+    t72 = ca.if_else(t6_not, t71, 0.0)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
@@ -16637,9 +17205,9 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t88 = t17 / t86
     t89 = 2.0 * t14
     t90 = t10 / t13 / t13
-    t91 = ca.if_else(t5, 1.0, 0.0)
+    t91 = ca.if_else(t5_not, 0.0, 1.0)
     t92 = t91
-    t93 = ca.if_else(t9, 0.0, t92)
+    t93 = ca.if_else(t9_not, t92, 0.0)
     t94 = (0.5) / ca.sqrt(t12)
     t95 = 2.0 * t10
     t96 = t93 * t95
@@ -16647,6 +17215,7 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
@@ -16654,7 +17223,9 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
     t107 = ca.if_else(
-        t100, ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99, t105 * t83 * t103 + t106 * t102 - t99 * t103
+        t100_not,
+        t105 * t83 * t103 + t106 * t102 - t99 * t103,
+        ((2.0 * t15 * t105 * t17) / t86) - t106 * t87 - t88 * t99,
     )
     t108 = t29
     t109 = -t32 - t108
@@ -16663,7 +17234,7 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t112 = t109 / t111
     t113 = t36 / t111
     t114 = t19 / t22 / t22
-    t115 = ca.if_else(t6, 0.0, 1.0)
+    t115 = ca.if_else(t6_not, 1.0, 0.0)
     t116 = t115
     t117 = (0.5) / ca.sqrt(t21)
     t118 = 2.0 * t19 * t116
@@ -16674,17 +17245,20 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
-    t131 = ca.if_else(t125, -t130 * t112 - t113 * t121 - t113 * t124, ((t130 * t33) / t126) - t121 * t127 - t124 * t127)
-    t132 = ca.if_else(t6, t107, t131)
+    t131 = ca.if_else(
+        t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
+    )
+    t132 = ca.if_else(t6_not, t131, t107)
     t133 = 2.0 * t11
-    t134 = ca.if_else(t5, 0.0, 1.0)
+    t134 = ca.if_else(t5_not, 1.0, 0.0)
     t135 = t134
-    t136 = ca.if_else(t9, 0.0, t135)
+    t136 = ca.if_else(t9_not, t135, 0.0)
     t137 = t136 * t133
     t138 = t137 * t94
     t139 = -t138 * t90
@@ -16692,11 +17266,13 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t141 = (t136 / t13) - t138 * t104
     t142 = t139 * t83 + t141 * t89
     t143 = ca.if_else(
-        t100, ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140, t141 * t83 * t103 + t142 * t102 - t103 * t140
+        t100_not,
+        t141 * t83 * t103 + t142 * t102 - t103 * t140,
+        ((2.0 * t15 * t141 * t17) / t86) - t142 * t87 - t88 * t140,
     )
     t144 = t24 / t27 / t27
     t145 = (0.5) / ca.sqrt(t26)
-    t146 = ca.if_else(t6, 0.0, -1.0)
+    t146 = ca.if_else(t6_not, -1.0, 0.0)
     t147 = 2.0 * t25 * t146
     t148 = t147 * t145
     t149 = -t148 * t144
@@ -16707,10 +17283,12 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t154 = t149 * t30
     t155 = t152 * t23
     t156 = t154 - t155
-    t157 = ca.if_else(t125, -t156 * t112 - t113 * t150 - t113 * t153, ((t156 * t33) / t126) - t127 * t150 - t127 * t153)
-    t158 = ca.if_else(t6, t143, t157)
+    t157 = ca.if_else(
+        t125_not, ((t156 * t33) / t126) - t127 * t150 - t127 * t153, -t156 * t112 - t113 * t150 - t113 * t153
+    )
+    t158 = ca.if_else(t6_not, t157, t143)
     t159 = t135
-    t160 = ca.if_else(t9, 0.0, t159)
+    t160 = ca.if_else(t9_not, t159, 0.0)
     t161 = t160 * t95
     t162 = t161 * t94
     t163 = (t160 / t13) - t162 * t90
@@ -16718,7 +17296,9 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t165 = -t162 * t104
     t166 = t163 * t83 + t165 * t89
     t167 = ca.if_else(
-        t100, ((2.0 * t15 * t165 * t17) / t86) - t166 * t87 - t88 * t164, t165 * t83 * t103 + t166 * t102 - t103 * t164
+        t100_not,
+        t165 * t83 * t103 + t166 * t102 - t103 * t164,
+        ((2.0 * t15 * t165 * t17) / t86) - t166 * t87 - t88 * t164,
     )
     t168 = t116
     t169 = 2.0 * t24 * t168
@@ -16730,10 +17310,12 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t175 = t171 * t30
     t176 = t173 * t23
     t177 = t175 - t176
-    t178 = ca.if_else(t125, -t177 * t112 - t113 * t172 - t113 * t174, ((t177 * t33) / t126) - t127 * t172 - t127 * t174)
-    t179 = ca.if_else(t6, t167, t178)
+    t178 = ca.if_else(
+        t125_not, ((t177 * t33) / t126) - t127 * t172 - t127 * t174, -t177 * t112 - t113 * t172 - t113 * t174
+    )
+    t179 = ca.if_else(t6_not, t178, t167)
     t180 = t92
-    t181 = ca.if_else(t9, 0.0, t180)
+    t181 = ca.if_else(t9_not, t180, 0.0)
     t182 = t181 * t133
     t183 = t182 * t94
     t184 = -t183 * t90
@@ -16741,7 +17323,9 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t186 = (t181 / t13) - t183 * t104
     t187 = t184 * t83 + t186 * t89
     t188 = ca.if_else(
-        t100, ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185, t186 * t83 * t103 + t187 * t102 - t103 * t185
+        t100_not,
+        t186 * t83 * t103 + t187 * t102 - t103 * t185,
+        ((2.0 * t15 * t186 * t17) / t86) - t187 * t87 - t88 * t185,
     )
     t189 = t116
     t190 = 2.0 * t20 * t189
@@ -16753,8 +17337,10 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t196 = t28 * t194
     t197 = t31 * t192
     t198 = t196 - t197
-    t199 = ca.if_else(t125, -t198 * t112 - t113 * t193 - t113 * t195, ((t198 * t33) / t126) - t127 * t193 - t127 * t195)
-    t200 = ca.if_else(t6, t188, t199)
+    t199 = ca.if_else(
+        t125_not, ((t198 * t33) / t126) - t127 * t193 - t127 * t195, -t198 * t112 - t113 * t193 - t113 * t195
+    )
+    t200 = ca.if_else(t6_not, t199, t188)
     t201 = ((t52 * t52) / t63 / t63) + 1.0
     t202 = t52 / t201 / t63 / t63
     t203 = (0.5) / ca.sqrt(t50)
@@ -16762,138 +17348,140 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t205 = 2.0 * t49
     t206 = t40 / t45 / t45
     t207 = (0.5) / ca.sqrt(t44)
-    t208 = ca.if_else(t39, 0.0, 1.0)
+    t208 = ca.if_else(t39_not, 1.0, 0.0)
     t209 = t208
     t210 = 2.0 * t41 * t209
     t211 = t210 * t207
     t212 = -t211 * t206
-    t213 = ca.if_else(t5, 0.0, t212)
+    t213 = ca.if_else(t5_not, t212, 0.0)
     t214 = t42 / t45 / t45
     t215 = -t211 * t214
-    t216 = ca.if_else(t5, 0.0, -t215)
+    t216 = ca.if_else(t5_not, -t215, 0.0)
     t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5, 0.0, t217 * t203)
-    t219 = ca.if_else(t39, 0.0, t218)
+    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
+    t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
+    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
     t224 = t41 / t45 / t45
     t225 = (t209 / t45) - t211 * t224
-    t226 = ca.if_else(t2, 0.0, t225)
+    t226 = ca.if_else(t2_not, t225, 0.0)
     t227 = t43 / t45 / t45
     t228 = -t211 * t227
-    t229 = ca.if_else(t2, 0.0, t228)
+    t229 = ca.if_else(t2_not, t228, 0.0)
     t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2, 0.0, t230 * t221)
-    t232 = ca.if_else(t39, 0.0, t231)
-    t233 = ca.if_else(t220, 0.0, t232)
+    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
+    t232 = ca.if_else(t39_not, t231, 0.0)
+    t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
     t236 = 1.0 / t235 / t61
     t237 = t59 / t235 / t61 / t61
-    t238 = ca.if_else(t60, 0.0, t219)
+    t238 = ca.if_else(t60_not, t219, 0.0)
     t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t60, 2.0 * t234, 2.0 * t239)
-    t241 = ca.if_else(t39, 0.0, t240)
+    t240 = ca.if_else(t60_not, 2.0 * t239, 2.0 * t234)
+    t241 = ca.if_else(t39_not, t240, 0.0)
     t242 = t209
     t243 = 2.0 * t42 * t242
     t244 = t243 * t207
     t245 = -t244 * t206
-    t246 = ca.if_else(t5, 0.0, t245)
+    t246 = ca.if_else(t5_not, t245, 0.0)
     t247 = (t242 / t45) - t244 * t214
-    t248 = ca.if_else(t5, 0.0, -t247)
+    t248 = ca.if_else(t5_not, -t247, 0.0)
     t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5, 0.0, t249 * t203)
-    t251 = ca.if_else(t39, 0.0, t250)
+    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
+    t251 = ca.if_else(t39_not, t250, 0.0)
     t252 = -t244 * t224
-    t253 = ca.if_else(t2, 0.0, t252)
+    t253 = ca.if_else(t2_not, t252, 0.0)
     t254 = -t244 * t227
-    t255 = ca.if_else(t2, 0.0, t254)
+    t255 = ca.if_else(t2_not, t254, 0.0)
     t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2, 0.0, t256 * t221)
-    t258 = ca.if_else(t39, 0.0, t257)
-    t259 = ca.if_else(t220, 0.0, t258)
+    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
+    t258 = ca.if_else(t39_not, t257, 0.0)
+    t259 = ca.if_else(t220_not, t258, 0.0)
     t260 = (t251 / t201 / t63) - t259 * t202
-    t261 = ca.if_else(t60, 0.0, t251)
+    t261 = ca.if_else(t60_not, t251, 0.0)
     t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t60, 2.0 * t260, 2.0 * t262)
-    t264 = ca.if_else(t39, 0.0, t263)
+    t263 = ca.if_else(t60_not, 2.0 * t262, 2.0 * t260)
+    t264 = ca.if_else(t39_not, t263, 0.0)
     t265 = t209
     t266 = 2.0 * t40 * t265
     t267 = t266 * t207
     t268 = (t265 / t45) - t267 * t206
-    t269 = ca.if_else(t5, 0.0, t268)
+    t269 = ca.if_else(t5_not, t268, 0.0)
     t270 = -t267 * t214
-    t271 = ca.if_else(t5, 0.0, -t270)
+    t271 = ca.if_else(t5_not, -t270, 0.0)
     t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5, 0.0, t272 * t203)
-    t274 = ca.if_else(t39, 0.0, t273)
+    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
+    t274 = ca.if_else(t39_not, t273, 0.0)
     t275 = -t267 * t224
-    t276 = ca.if_else(t2, 0.0, t275)
+    t276 = ca.if_else(t2_not, t275, 0.0)
     t277 = -t267 * t227
-    t278 = ca.if_else(t2, 0.0, t277)
+    t278 = ca.if_else(t2_not, t277, 0.0)
     t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2, 0.0, t279 * t221)
-    t281 = ca.if_else(t39, 0.0, t280)
-    t282 = ca.if_else(t220, 0.0, t281)
+    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
+    t281 = ca.if_else(t39_not, t280, 0.0)
+    t282 = ca.if_else(t220_not, t281, 0.0)
     t283 = (t274 / t201 / t63) - t282 * t202
-    t284 = ca.if_else(t60, 0.0, t274)
+    t284 = ca.if_else(t60_not, t274, 0.0)
     t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t60, 2.0 * t283, 2.0 * t285)
-    t287 = ca.if_else(t39, 0.0, t286)
+    t286 = ca.if_else(t60_not, 2.0 * t285, 2.0 * t283)
+    t287 = ca.if_else(t39_not, t286, 0.0)
     t288 = t209
     t289 = 2.0 * t43 * t288
     t290 = t289 * t207
     t291 = -t290 * t206
-    t292 = ca.if_else(t5, 0.0, t291)
+    t292 = ca.if_else(t5_not, t291, 0.0)
     t293 = -t290 * t214
-    t294 = ca.if_else(t5, 0.0, -t293)
+    t294 = ca.if_else(t5_not, -t293, 0.0)
     t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5, 0.0, t295 * t203)
-    t297 = ca.if_else(t39, 0.0, t296)
+    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
+    t297 = ca.if_else(t39_not, t296, 0.0)
     t298 = -t290 * t224
-    t299 = ca.if_else(t2, 0.0, t298)
+    t299 = ca.if_else(t2_not, t298, 0.0)
     t300 = (t288 / t45) - t290 * t227
-    t301 = ca.if_else(t2, 0.0, t300)
+    t301 = ca.if_else(t2_not, t300, 0.0)
     t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2, 0.0, t302 * t221)
-    t304 = ca.if_else(t39, 0.0, t303)
-    t305 = ca.if_else(t220, 0.0, t304)
+    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
+    t304 = ca.if_else(t39_not, t303, 0.0)
+    t305 = ca.if_else(t220_not, t304, 0.0)
     t306 = (t297 / t201 / t63) - t305 * t202
-    t307 = ca.if_else(t60, 0.0, t297)
+    t307 = ca.if_else(t60_not, t297, 0.0)
     t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t60, 2.0 * t306, 2.0 * t308)
-    t310 = ca.if_else(t39, 0.0, t309)
+    t309 = ca.if_else(t60_not, 2.0 * t308, 2.0 * t306)
+    t310 = ca.if_else(t39_not, t309, 0.0)
     t311 = t70 * t70
     t312 = t32 - t108
     t313 = t311 + (t312 * t312)
     t314 = t312 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t311
     t318 = t69 / t317
     t319 = t70 / t317
     t320 = t128 + t129
     t321 = ca.if_else(
-        t316, ((t31 * t70 * t123) / t313) - t320 * t314 - t121 * t315, t320 * t318 + t124 * t319 - t121 * t319
+        t316_not, t320 * t318 + t124 * t319 - t121 * t319, ((t31 * t70 * t123) / t313) - t320 * t314 - t121 * t315
     )
-    t322 = ca.if_else(t6, 0.0, t321)
+    t322 = ca.if_else(t6_not, t321, 0.0)
     t323 = t154 + t155
     t324 = ca.if_else(
-        t316, ((t152 * t70 * t30) / t313) - t323 * t314 - t150 * t315, t323 * t318 + t153 * t319 - t150 * t319
+        t316_not, t323 * t318 + t153 * t319 - t150 * t319, ((t152 * t70 * t30) / t313) - t323 * t314 - t150 * t315
     )
-    t325 = ca.if_else(t6, 0.0, t324)
+    t325 = ca.if_else(t6_not, t324, 0.0)
     t326 = t175 + t176
     t327 = ca.if_else(
-        t316, ((t173 * t70 * t30) / t313) - t326 * t314 - t172 * t315, t326 * t318 + t174 * t319 - t172 * t319
+        t316_not, t326 * t318 + t174 * t319 - t172 * t319, ((t173 * t70 * t30) / t313) - t326 * t314 - t172 * t315
     )
-    t328 = ca.if_else(t6, 0.0, t327)
+    t328 = ca.if_else(t6_not, t327, 0.0)
     t329 = t196 + t197
     t330 = ca.if_else(
-        t316, ((t31 * t70 * t194) / t313) - t329 * t314 - t193 * t315, t329 * t318 + t195 * t319 - t193 * t319
+        t316_not, t329 * t318 + t195 * t319 - t193 * t319, ((t31 * t70 * t194) / t313) - t329 * t314 - t193 * t315
     )
-    t331 = ca.if_else(t6, 0.0, t330)
+    t331 = ca.if_else(t6_not, t330, 0.0)
     return (
         pack(kind, (3, 1), [t38, t68, t72]),
         pack(kind, (3, 4), [t132, t158, t179, t200, t241, t264, t287, t310, t322, t325, t328, t331]),
