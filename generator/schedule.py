@@ -26,7 +26,7 @@ every value is computed by the same operations in the same order, bit for bit.
 from __future__ import annotations
 
 import heapq
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import sympy as sp
 from sympy.logic.boolalg import Boolean
@@ -440,23 +440,60 @@ def tidy(items, live_out):
     """After scheduling: a statement that repeats one computed before it (in its own or an
     enclosing arm) reads that one instead, and what nothing reads is dropped.  Decisions
     inside arms make such repeats (a guard decided to its argument turns |guard(v)|^2 into
-    |v|^2, computed above already)."""
-    items = _number(items, {}, {}, set(live_out))
+    |v|^2, computed above already).  So does a library call that two statements make
+    (a value's sin(x)/y, its Jacobian's sin(x)): the first becomes a statement of its own,
+    in the same arm, and the second reads it (C compilers do not merge the two calls: sin
+    may set errno)."""
+    calls = _repeated_calls(items)
+    items = _number(items, {}, {}, set(live_out), calls=(calls, sp.numbered_symbols("_call")))
     _prune(items, set(live_out))
     return items
 
 
-def _number(items, seen, alias, keep, bools=None):
+# the functions that are library calls in the C targets (Norm: hypot); fabs is an instruction
+_LIBM_CALLS = frozenset({"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log", "log1p", "Norm"})
+
+
+def _unconditional_calls(e) -> list:
+    """The library calls in ``e`` that are evaluated whenever ``e`` is: not in a select's
+    arms (those a ``?:`` evaluates only when taken), innermost first."""
+    out: list = []
+
+    def visit(x):
+        if not isinstance(x, sp.Basic) or x.is_Atom or isinstance(x, sp.Piecewise):
+            return
+        for a in x.args:
+            visit(a)
+        if type(x).__name__ in _LIBM_CALLS and x not in out:
+            out.append(x)
+
+    visit(sp.sympify(e))
+    return out
+
+
+def _repeated_calls(items) -> set:
+    """Library calls that more than one statement of the tree makes."""
+    count: dict = {}
+    for it in walk_items(items):
+        if isinstance(it, Stmt) and not it.is_bool:
+            for c in _unconditional_calls(it.expr):
+                count[c] = count.get(c, 0) + 1
+    return {c for c, n in count.items() if n > 1}
+
+
+def _number(items, seen, alias, keep, bools=None, calls=(frozenset(), None)):
     """Value numbering over the tree: ``seen`` maps an expression to the symbol holding it;
-    ``bools`` collects the names of truth values."""
+    ``bools`` collects the names of truth values; ``calls`` is (the repeated library calls,
+    fresh names for them)."""
     seen = dict(seen)
     bools = set() if bools is None else bools
+    repeated, fresh = calls
     out = []
     for it in items:
         if isinstance(it, Branch):
             it.cond = sp.sympify(it.cond).xreplace(alias) if alias else it.cond
-            it.then = _number(it.then, seen, dict(alias), keep, bools)
-            it.other = _number(it.other, seen, dict(alias), keep, bools)
+            it.then = _number(it.then, seen, dict(alias), keep, bools, calls)
+            it.other = _number(it.other, seen, dict(alias), keep, bools, calls)
             out.append(it)
             continue
         if isinstance(it, Check):
@@ -464,6 +501,15 @@ def _number(items, seen, alias, keep, bools=None):
             out.append(it)
             continue
         e = sp.sympify(it.expr).xreplace(alias) if alias else it.expr
+        if not it.is_bool:
+            for c in _unconditional_calls(e):
+                if c not in repeated or (c == e and it.declare):  # (a declared one is numbered below)
+                    continue
+                if c not in seen:  # its first call on this path: a statement of its own, here
+                    seen[c] = next(fresh)
+                    out.append(Stmt(seen[c], c))
+                e = e.xreplace({c: seen[c]})
+        it = replace(it)  # not in place: other trees tidied from the same statements share it
         it.expr = e
         if it.is_bool:
             bools.add(it.sym)

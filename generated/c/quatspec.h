@@ -279,7 +279,7 @@ void qs_exp(const double q[4], double out[4]);
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 216.
+ * Operation count: 214.
  */
 void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -311,7 +311,7 @@ void qs_power(const double q[4], double t, double out[4]);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 706.
+ * Operation count: 702.
  */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t);
 
@@ -327,7 +327,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1059.
+ * Operation count: 1057.
  */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -343,7 +343,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1187.
+ * Operation count: 1183.
  */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -359,7 +359,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 890.
+ * Operation count: 886.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -451,7 +451,7 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 342.
+ * Operation count: 340.
  */
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -463,7 +463,7 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 319.
+ * Operation count: 317.
  */
 void qs_integrate_body_with_tangent_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -479,7 +479,7 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 342.
+ * Operation count: 340.
  */
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -491,7 +491,7 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 399.
+ * Operation count: 397.
  */
 void qs_integrate_world_with_tangent_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -711,7 +711,7 @@ void qs_from_rotvec(const double r[3], double out[4]);
  * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 149.
+ * Operation count: 147.
  */
 void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r);
 
@@ -847,7 +847,7 @@ void qs_right_jacobian(const double r[3], double out[9]);
  * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 530.
+ * Operation count: 529.
  */
 void qs_right_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -863,7 +863,7 @@ void qs_right_jacobian_inverse(const double r[3], double out[9]);
  * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 454.
+ * Operation count: 452.
  */
 void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -879,7 +879,7 @@ void qs_left_jacobian(const double r[3], double out[9]);
  * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 528.
+ * Operation count: 527.
  */
 void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -895,7 +895,7 @@ void qs_left_jacobian_inverse(const double r[3], double out[9]);
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 458.
+ * Operation count: 456.
  */
 void qs_left_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -911,7 +911,7 @@ void qs_retract(const double q[4], const double d[3], double out[4]);
  * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 277.
+ * Operation count: 275.
  */
 void qs_retract_with_jacobians(const double q[4], const double d[3], double out[4], double *d_q, double *d_d);
 
@@ -923,7 +923,7 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 268.
+ * Operation count: 266.
  */
 void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], double out[4], double *d_q, double *d_d);
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "063d3a4b1b837e59";
+    return "66afbd8258b3672c";
 }
 
 /* spec entry: pure (value), batched */

@@ -275,7 +275,7 @@ void qsf_exp(const float q[4], float out[4]);
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 178.
+ * Operation count: 176.
  */
 void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q);
 
@@ -307,7 +307,7 @@ void qsf_power(const float q[4], float t, float out[4]);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 627.
+ * Operation count: 623.
  */
 void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_q, float *d_t);
 
@@ -323,7 +323,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 980.
+ * Operation count: 978.
  */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
@@ -339,7 +339,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1108.
+ * Operation count: 1104.
  */
 void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -355,7 +355,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 811.
+ * Operation count: 807.
  */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -447,7 +447,7 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 312.
+ * Operation count: 310.
  */
 void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -459,7 +459,7 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 289.
+ * Operation count: 287.
  */
 void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -475,7 +475,7 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 312.
+ * Operation count: 310.
  */
 void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -487,7 +487,7 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 369.
+ * Operation count: 367.
  */
 void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -707,7 +707,7 @@ void qsf_from_rotvec(const float r[3], float out[4]);
  * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 119.
+ * Operation count: 117.
  */
 void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r);
 
@@ -843,7 +843,7 @@ void qsf_right_jacobian(const float r[3], float out[9]);
  * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 482.
+ * Operation count: 481.
  */
 void qsf_right_jacobian_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -859,7 +859,7 @@ void qsf_right_jacobian_inverse(const float r[3], float out[9]);
  * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 406.
+ * Operation count: 404.
  */
 void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -875,7 +875,7 @@ void qsf_left_jacobian(const float r[3], float out[9]);
  * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 480.
+ * Operation count: 479.
  */
 void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -891,7 +891,7 @@ void qsf_left_jacobian_inverse(const float r[3], float out[9]);
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 410.
+ * Operation count: 408.
  */
 void qsf_left_jacobian_inverse_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -907,7 +907,7 @@ void qsf_retract(const float q[4], const float d[3], float out[4]);
  * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 247.
+ * Operation count: 245.
  */
 void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4], float *d_q, float *d_d);
 
@@ -919,7 +919,7 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 238.
+ * Operation count: 236.
  */
 void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], float out[4], float *d_q, float *d_d);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "454c8ba6f76efae6";
+    return "3febea483378093a";
 }
 
 /* spec entry: pure (value), batched */
