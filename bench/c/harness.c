@@ -3,7 +3,7 @@
  * and of the generated float32 C (qsf_*) on the same inputs rounded to float.
  *
  *   harness list                 print the kernel names
- *   harness time  NAME...        best-of-7 ns per element of each kernel (one line each)
+ *   harness time  NAME...        ns per element of each kernel, best of 7 rounds over them all (one line each)
  *   harness count NAME           run the kernel once over N elements (for callgrind with
  *                                --collect-atstart=no --toggle-collect=bench_run)
  *
@@ -218,23 +218,33 @@ int main(int argc, char **argv)
         return 0;
     }
     if (strcmp(argv[1], "time") == 0) {
-        for (int j = 2; j < argc; ++j) {
-            const struct kernel *k = find(argv[j]);
-            bench_run(k);  /* warm caches, branch predictors and lazy binding */
-            double t0 = now();
-            int reps = 1;
-            bench_run(k);
-            double once = now() - t0;
-            if (once < 2e-3) reps = (int)(2e-3 / (once > 1e-7 ? once : 1e-7)) + 1;
-            double best = 1e30;
-            for (int r = 0; r < 7; ++r) {
-                t0 = now();
-                for (int i = 0; i < reps; ++i) bench_run(k);
-                const double dt = (now() - t0) / reps;
-                if (dt < best) best = dt;
-            }
-            printf("%s %.4f\n", k->name, 1e9 * best / N);
+        /* Rounds over all the kernels, best of ROUNDS each: a kernel and the empty one it is
+         * compared with are timed seconds apart at most, so a burst of load on this shared
+         * machine reaches both (timing each kernel's 7 runs back to back let it hit one). */
+        enum { ROUNDS = 7, MAX_KERNELS = 64 };
+        const int n = argc - 2;
+        if (n > MAX_KERNELS) { fprintf(stderr, "harness: at most %d kernels per run\n", MAX_KERNELS); return 2; }
+        const struct kernel *ks[MAX_KERNELS];
+        int reps[MAX_KERNELS];
+        double best[MAX_KERNELS];
+        for (int j = 0; j < n; ++j) {
+            ks[j] = find(argv[j + 2]);
+            bench_run(ks[j]);  /* warm caches, branch predictors and lazy binding */
+            const double t0 = now();
+            bench_run(ks[j]);
+            const double once = now() - t0;
+            reps[j] = once < 2e-3 ? (int)(2e-3 / (once > 1e-7 ? once : 1e-7)) + 1 : 1;
+            best[j] = 1e30;
         }
+        for (int r = 0; r < ROUNDS; ++r) {
+            for (int j = 0; j < n; ++j) {
+                const double t0 = now();
+                for (int i = 0; i < reps[j]; ++i) bench_run(ks[j]);
+                const double dt = (now() - t0) / reps[j];
+                if (dt < best[j]) best[j] = dt;
+            }
+        }
+        for (int j = 0; j < n; ++j) printf("%s %.4f\n", ks[j]->name, 1e9 * best[j] / N);
         return 0;
     }
     fprintf(stderr, "harness: bad arguments\n");
