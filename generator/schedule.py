@@ -472,13 +472,19 @@ def _unconditional_calls(e) -> list:
 
 
 def _repeated_calls(items) -> set:
-    """Library calls that more than one statement of the tree makes."""
+    """Library calls that more than one statement of the tree makes, and both of sin(x) and
+    cos(x) where the tree makes both (the C target makes the pair one sincos call)."""
     count: dict = {}
     for it in walk_items(items):
         if isinstance(it, Stmt) and not it.is_bool:
             for c in _unconditional_calls(it.expr):
                 count[c] = count.get(c, 0) + 1
-    return {c for c, n in count.items() if n > 1}
+    partnered = {c for c in count if isinstance(c, (sp.sin, sp.cos)) and _partner(c) in count}
+    return {c for c, n in count.items() if n > 1} | partnered
+
+
+def _partner(c):
+    return (sp.cos if isinstance(c, sp.sin) else sp.sin)(*c.args)
 
 
 def _number(items, seen, alias, keep, bools=None, calls=(frozenset(), None)):

@@ -4,7 +4,8 @@ A value's sin(x)/y and its Jacobian's sin(x) used to call sin twice in C (compil
 merge them: sin may set errno); clang's exp_with_jacobians called sin and cos twice each.
 The first call becomes a statement in its own arm, later ones read it; a call in a
 select's arm (evaluated only when taken, by ?:) is left where it is, and a sibling arm
-gets its own."""
+gets its own.  sin(x) and cos(x) are both named where a tree makes both, and the C printer
+makes such a pair one sincos call."""
 
 import sympy as sp
 
@@ -34,8 +35,8 @@ def test_a_repeated_call_is_made_once_and_read_by_both():
 
 
 def test_a_call_made_once_is_left_alone():
-    out = tidy([Stmt(a, sp.sin(x) / y), Stmt(b, sp.cos(x))], [a, b])
-    assert [(it.sym, it.expr) for it in out] == [(a, sp.sin(x) / y), (b, sp.cos(x))]
+    out = tidy([Stmt(a, sp.sin(x) / y), Stmt(b, sp.exp(x))], [a, b])
+    assert [(it.sym, it.expr) for it in out] == [(a, sp.sin(x) / y), (b, sp.exp(x))]
 
 
 def test_a_call_in_a_select_arm_is_not_hoisted():
@@ -67,3 +68,20 @@ def test_tidy_does_not_change_the_statements_it_was_given():
     items = [Stmt(a, sp.sin(x) / y), Stmt(b, 2 * sp.sin(x))]
     tidy(items, [a, b])
     assert [it.expr for it in items] == [sp.sin(x) / y, 2 * sp.sin(x)]
+
+
+def test_sin_and_cos_of_one_argument_are_both_named():
+    out = tidy([Stmt(a, sp.sin(x) / y), Stmt(b, 2 * sp.cos(x)), Stmt(d, sp.cos(y) + 1)], [a, b, d])
+    exprs = [it.expr for it in out]
+    assert sp.sin(x) in exprs and sp.cos(x) in exprs
+    assert sp.cos(y) not in exprs  # no sin(y) beside it
+
+
+def test_the_c_printer_pairs_sin_and_cos_of_one_argument():
+    from generator.targets.c import _sincos_partners
+
+    s1, c1, s2 = Stmt(a, sp.sin(x)), Stmt(b, sp.cos(x)), Stmt(d, sp.sin(y))
+    other = Stmt(e, x + y)
+    pairs = _sincos_partners([s1, other, c1, s2])
+    assert pairs == {id(s1): c1, id(c1): None}
+    assert _sincos_partners([Stmt(a, sp.cos(x)), Stmt(b, sp.sin(x))]) != {}

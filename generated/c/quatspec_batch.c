@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "66afbd8258b3672c";
+    return "df61dec052f79c59";
 }
 
 /* spec entry: pure (value), batched */

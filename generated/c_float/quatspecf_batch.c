@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "3febea483378093a";
+    return "242d5e2b58b68b4d";
 }
 
 /* spec entry: pure (value), batched */

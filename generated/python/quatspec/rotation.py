@@ -992,11 +992,12 @@ def _from_axis_angle_with_jacobians(shape, axis, angle):
         axis_2 = axis[..., 2]
         t0 = (0.5) * angle
         t1 = np.sin(t0)
-        t2 = (0.5) * np.cos(t0)
+        t2 = np.cos(t0)
+        t3 = (0.5) * t2
         return (
             pack(shape, (4,), [np.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),
             pack(shape, (4, 3), [0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1]),
-            pack(shape, (4, 1), [-0.5 * t1, t2 * axis_0, t2 * axis_1, t2 * axis_2]),
+            pack(shape, (4, 1), [-0.5 * t1, t3 * axis_0, t3 * axis_1, t3 * axis_2]),
         ), True
 
 
@@ -1558,23 +1559,24 @@ def _from_rotvec_with_jacobians(shape, r):
         t34 = t2 * t25
         t35 = np.where(t4, -t2 * t15 - t34 * t16, -t33 * t17)
         t36 = (0.5) * t9
-        t37 = (np.cos(t6) / t6) + ((-t17) / t6 / t6)
-        t38 = np.where(t4, t26, t20 * t37)
-        t39 = t0 * t38 + t36
-        t40 = np.where(t4, t30, t29 * t37)
-        t41 = t0 * t40
-        t42 = np.where(t4, t34, t33 * t37)
-        t43 = t0 * t42
-        t44 = t1 * t38
-        t45 = t1 * t40 + t36
-        t46 = t1 * t42
-        t47 = t2 * t38
-        t48 = t2 * t40
-        t49 = t2 * t42 + t36
+        t37 = np.cos(t6)
+        t38 = (t37 / t6) + ((-t17) / t6 / t6)
+        t39 = np.where(t4, t26, t20 * t38)
+        t40 = t0 * t39 + t36
+        t41 = np.where(t4, t30, t29 * t38)
+        t42 = t0 * t41
+        t43 = np.where(t4, t34, t33 * t38)
+        t44 = t0 * t43
+        t45 = t1 * t39
+        t46 = t1 * t41 + t36
+        t47 = t1 * t43
+        t48 = t2 * t39
+        t49 = t2 * t41
+        t50 = t2 * t43 + t36
         ok = (t3 <= 1.157920892373162e77) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 1.157920892373162e77)
         return (
             pack(shape, (4,), [t8, t10, t11, t12]),
-            pack(shape, (4, 3), [t27, t31, t35, t39, t41, t43, t44, t45, t46, t47, t48, t49]),
+            pack(shape, (4, 3), [t27, t31, t35, t40, t42, t44, t45, t46, t47, t48, t49, t50]),
         ), ok
 
 
@@ -1657,22 +1659,23 @@ def _from_rotvec__full(shape, r):
         t36 = t2 * t27
         t37 = np.where(t4, -t2 * t17 - t36 * t18, -t35 * t19)
         t38 = (0.5) * t11
-        t39 = (np.cos(t8) / t8) + ((-t19) / t8 / t8)
-        t40 = np.where(t4, t28, t22 * t39)
-        t41 = t0 * t40 + t38
-        t42 = np.where(t4, t32, t31 * t39)
-        t43 = t0 * t42
-        t44 = np.where(t4, t36, t35 * t39)
-        t45 = t0 * t44
-        t46 = t1 * t40
-        t47 = t1 * t42 + t38
-        t48 = t1 * t44
-        t49 = t40 * t2
-        t50 = t42 * t2
-        t51 = t44 * t2 + t38
+        t39 = np.cos(t8)
+        t40 = (t39 / t8) + ((-t19) / t8 / t8)
+        t41 = np.where(t4, t28, t22 * t40)
+        t42 = t0 * t41 + t38
+        t43 = np.where(t4, t32, t31 * t40)
+        t44 = t0 * t43
+        t45 = np.where(t4, t36, t35 * t40)
+        t46 = t0 * t45
+        t47 = t1 * t41
+        t48 = t1 * t43 + t38
+        t49 = t1 * t45
+        t50 = t41 * t2
+        t51 = t43 * t2
+        t52 = t45 * t2 + t38
         return (
             pack(shape, (4,), [t10, t12, t13, t14]),
-            pack(shape, (4, 3), [t29, t33, t37, t41, t43, t45, t46, t47, t48, t49, t50, t51]),
+            pack(shape, (4, 3), [t29, t33, t37, t42, t44, t46, t47, t48, t49, t50, t51, t52]),
         ), True
 
 
@@ -1751,42 +1754,43 @@ def _from_rotvec_with_tangent_jacobians__full(shape, r):
         t32 = t0 * t31
         t33 = np.where(t4, -t0 * t21 - t32 * t22, -t26 * t23)
         t34 = (0.5) * t11
-        t35 = (np.cos(t8) / t8) + ((-t23) / t8 / t8)
-        t36 = np.where(t4, t32, t26 * t35)
-        t37 = t0 * t36 + t34
-        t38 = t1 * t36
-        t39 = t36 * t2
-        t40 = t25
-        t41 = (t6 * t40) / t8
-        t42 = t1 * t31
-        t43 = np.where(t4, -t1 * t21 - t42 * t22, -t41 * t23)
-        t44 = np.where(t4, t42, t41 * t35)
-        t45 = t0 * t44
-        t46 = t1 * t44 + t34
-        t47 = t44 * t2
-        t48 = t25
-        t49 = (t7 * t48) / t8
-        t50 = t2 * t31
-        t51 = np.where(t4, -t2 * t21 - t50 * t22, -t49 * t23)
-        t52 = np.where(t4, t50, t49 * t35)
-        t53 = t0 * t52
-        t54 = t1 * t52
-        t55 = t52 * t2 + t34
+        t35 = np.cos(t8)
+        t36 = (t35 / t8) + ((-t23) / t8 / t8)
+        t37 = np.where(t4, t32, t26 * t36)
+        t38 = t0 * t37 + t34
+        t39 = t1 * t37
+        t40 = t37 * t2
+        t41 = t25
+        t42 = (t6 * t41) / t8
+        t43 = t1 * t31
+        t44 = np.where(t4, -t1 * t21 - t43 * t22, -t42 * t23)
+        t45 = np.where(t4, t43, t42 * t36)
+        t46 = t0 * t45
+        t47 = t1 * t45 + t34
+        t48 = t45 * t2
+        t49 = t25
+        t50 = (t7 * t49) / t8
+        t51 = t2 * t31
+        t52 = np.where(t4, -t2 * t21 - t51 * t22, -t50 * t23)
+        t53 = np.where(t4, t51, t50 * t36)
+        t54 = t0 * t53
+        t55 = t1 * t53
+        t56 = t53 * t2 + t34
         return (
             pack(shape, (4,), [t10, t12, t13, t14]),
             pack(
                 shape,
                 (3, 3),
                 [
-                    t37 * t15 + t38 * t16 - t39 * t18 - t33 * t17,
-                    t45 * t15 + t46 * t16 - t47 * t18 - t43 * t17,
-                    t53 * t15 + t54 * t16 - t55 * t18 - t51 * t17,
-                    t38 * t15 + t39 * t17 - t37 * t16 - t33 * t18,
-                    t46 * t15 + t47 * t17 - t45 * t16 - t43 * t18,
-                    t54 * t15 + t55 * t17 - t53 * t16 - t51 * t18,
-                    t37 * t18 + t39 * t15 - t38 * t17 - t33 * t16,
-                    t45 * t18 + t47 * t15 - t46 * t17 - t43 * t16,
-                    t53 * t18 + t55 * t15 - t54 * t17 - t51 * t16,
+                    t38 * t15 + t39 * t16 - t40 * t18 - t33 * t17,
+                    t46 * t15 + t47 * t16 - t48 * t18 - t44 * t17,
+                    t54 * t15 + t55 * t16 - t56 * t18 - t52 * t17,
+                    t39 * t15 + t40 * t17 - t38 * t16 - t33 * t18,
+                    t47 * t15 + t48 * t17 - t46 * t16 - t44 * t18,
+                    t55 * t15 + t56 * t17 - t54 * t16 - t52 * t18,
+                    t38 * t18 + t40 * t15 - t39 * t17 - t33 * t16,
+                    t46 * t18 + t48 * t15 - t47 * t17 - t44 * t16,
+                    t54 * t18 + t56 * t15 - t55 * t17 - t52 * t16,
                 ],
             ),
         ), True

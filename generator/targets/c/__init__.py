@@ -129,7 +129,19 @@ class _Body:
 
     def items(self, items, ind):
         checks: list = []
+        partners = _sincos_partners(items)
         for k, it in enumerate(items):
+            if id(it) in partners:
+                other = partners[id(it)]
+                if other is None:  # printed with its partner
+                    continue
+                s, c = (it, other) if isinstance(it.expr, sp.sin) else (other, it)
+                self.lines.append(f"{ind}{self.flavour.ctype} {self.name(s.sym)}, {self.name(c.sym)};")
+                arg = self.expr(s.expr.args[0])
+                self.lines.append(
+                    f"{ind}{self.flavour.prefix}_sincos({arg}, &{self.name(s.sym)}, &{self.name(c.sym)});"
+                )
+                continue
             if isinstance(it, Check):
                 checks.append(it.cond)
                 if k + 1 == len(items) or not isinstance(items[k + 1], Check):
@@ -167,6 +179,23 @@ class _Body:
             r = next(r for r in self.f.results if r.name == out)
             lhs = f"*{out}" if r.shape == () else f"{out}[{i}]"
             self.lines.append(f"{ind}{lhs} = {self.expr(e)};")
+
+
+def _sincos_partners(items) -> dict:
+    """sin(x) and cos(x) as two declared statements of one list (tidy names both where a
+    block makes both): id of the first -> the second, id of the second -> None, so that the
+    pair is printed as one sincos call where the first stood."""
+    first: dict = {}
+    out: dict = {}
+    for it in items:
+        if isinstance(it, Stmt) and it.declare and isinstance(it.expr, (sp.sin, sp.cos)):
+            key = (type(it.expr) is sp.sin, it.expr.args[0])
+            partner = first.get((not key[0], key[1]))
+            if partner is not None and id(partner) not in out:
+                out[id(partner)], out[id(it)] = it, None
+            else:
+                first.setdefault(key, it)
+    return out
 
 
 def _readers(f: Function) -> dict:

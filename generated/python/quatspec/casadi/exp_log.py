@@ -193,33 +193,34 @@ def exp_with_jacobians(q, scalar_first=True):
     t50 = ca.if_else(t3_not, -t48 * t27, -t46 * t25 - t49 * t26)
     t51 = ca.if_else(t19_not, t50 * t20, t50 * t22)
     t52 = ca.if_else(t19_not, t10 * t20, t10 * t18)
-    t53 = (ca.cos(t5) / t5) + ((-t27) / t5 / t5)
-    t54 = ca.if_else(t3_not, t31 * t53, t37)
-    t55 = t9 + t54 * q_1
-    t56 = ca.if_else(t19_not, t55 * t20, t55 * t22)
-    t57 = ca.if_else(t3_not, t42 * t53, t43)
-    t58 = t57 * q_1
-    t59 = ca.if_else(t19_not, t58 * t20, t58 * t22)
-    t60 = ca.if_else(t3_not, t48 * t53, t49)
-    t61 = t60 * q_1
-    t62 = ca.if_else(t19_not, t61 * t20, t61 * t22)
-    t63 = ca.if_else(t19_not, t12 * t20, t12 * t18)
-    t64 = t54 * q_2
-    t65 = ca.if_else(t19_not, t64 * t20, t64 * t22)
-    t66 = t9 + t57 * q_2
-    t67 = ca.if_else(t19_not, t66 * t20, t66 * t22)
-    t68 = t60 * q_2
-    t69 = ca.if_else(t19_not, t68 * t20, t68 * t22)
-    t70 = ca.if_else(t19_not, t14 * t20, t14 * t18)
-    t71 = t54 * q_3
-    t72 = ca.if_else(t19_not, t71 * t20, t71 * t22)
-    t73 = t57 * q_3
-    t74 = ca.if_else(t19_not, t73 * t20, t73 * t22)
-    t75 = t9 + t60 * q_3
-    t76 = ca.if_else(t19_not, t75 * t20, t75 * t22)
+    t53 = ca.cos(t5)
+    t54 = (t53 / t5) + ((-t27) / t5 / t5)
+    t55 = ca.if_else(t3_not, t31 * t54, t37)
+    t56 = t9 + t55 * q_1
+    t57 = ca.if_else(t19_not, t56 * t20, t56 * t22)
+    t58 = ca.if_else(t3_not, t42 * t54, t43)
+    t59 = t58 * q_1
+    t60 = ca.if_else(t19_not, t59 * t20, t59 * t22)
+    t61 = ca.if_else(t3_not, t48 * t54, t49)
+    t62 = t61 * q_1
+    t63 = ca.if_else(t19_not, t62 * t20, t62 * t22)
+    t64 = ca.if_else(t19_not, t12 * t20, t12 * t18)
+    t65 = t55 * q_2
+    t66 = ca.if_else(t19_not, t65 * t20, t65 * t22)
+    t67 = t9 + t58 * q_2
+    t68 = ca.if_else(t19_not, t67 * t20, t67 * t22)
+    t69 = t61 * q_2
+    t70 = ca.if_else(t19_not, t69 * t20, t69 * t22)
+    t71 = ca.if_else(t19_not, t14 * t20, t14 * t18)
+    t72 = t55 * q_3
+    t73 = ca.if_else(t19_not, t72 * t20, t72 * t22)
+    t74 = t58 * q_3
+    t75 = ca.if_else(t19_not, t74 * t20, t74 * t22)
+    t76 = t9 + t61 * q_3
+    t77 = ca.if_else(t19_not, t76 * t20, t76 * t22)
     return (
         pack(kind, (4, 1), [t8, t11, t13, t15]),
-        pack(kind, (4, 4), [t21, t39, t45, t51, t52, t56, t59, t62, t63, t65, t67, t69, t70, t72, t74, t76]),
+        pack(kind, (4, 4), [t21, t39, t45, t51, t52, t57, t60, t63, t64, t66, t68, t70, t71, t73, t75, t77]),
     )
 
 
@@ -1092,71 +1093,72 @@ def power_with_jacobians(q, t, scalar_first=True):
     t209 = t208 * t
     t210 = t15 * t47
     t211 = t15 * t9
-    t212 = (ca.cos(t39) / t39) + ((-t58) / t39 / t39)
-    t213 = ca.if_else(t37_not, t86 * t212, t92)
-    t214 = t54 / t19
-    t215 = t214 * t
-    t216 = t101 * t215
-    t217 = ca.if_else(t10_not, t216 * t211 + t121 * t210, t213 * t207 + t73 * t209 + t121 * t206 + t82 * t204)
-    t218 = t47 * t9
-    t219 = ca.if_else(t37_not, t128 * t212, t129)
-    t220 = t55 / t94
-    t221 = t142 * t215 - t136 * t220
-    t222 = ca.if_else(
-        t10_not, t134 * t218 + t221 * t211 + t150 * t210, t219 * t207 + t123 * t209 + t150 * t206 + t125 * t204
+    t212 = ca.cos(t39)
+    t213 = (t212 / t39) + ((-t58) / t39 / t39)
+    t214 = ca.if_else(t37_not, t86 * t213, t92)
+    t215 = t54 / t19
+    t216 = t215 * t
+    t217 = t101 * t216
+    t218 = ca.if_else(t10_not, t217 * t211 + t121 * t210, t214 * t207 + t73 * t209 + t121 * t206 + t82 * t204)
+    t219 = t47 * t9
+    t220 = ca.if_else(t37_not, t128 * t213, t129)
+    t221 = t55 / t94
+    t222 = t142 * t216 - t136 * t221
+    t223 = ca.if_else(
+        t10_not, t134 * t219 + t222 * t211 + t150 * t210, t220 * t207 + t123 * t209 + t150 * t206 + t125 * t204
     )
-    t223 = ca.if_else(t37_not, t157 * t212, t158)
-    t224 = t167 * t215 - t162 * t220
-    t225 = ca.if_else(t10_not, t224 * t211 + t175 * t210, t223 * t207 + t175 * t206 + t154 * t204)
-    t226 = ca.if_else(t37_not, t182 * t212, t183)
-    t227 = t192 * t215 - t187 * t220
-    t228 = ca.if_else(t10_not, t227 * t211 + t200 * t210, t226 * t207 + t200 * t206 + t179 * t204)
-    t229 = t32 * t
-    t230 = t202 * t229
-    t231 = t35 * t229
-    t232 = t44 * t231
-    t233 = t9 * t231
-    t234 = t16 * t47
-    t235 = t16 * t9
-    t236 = ca.if_else(t10_not, t216 * t235 + t121 * t234, t213 * t233 + t121 * t232 + t74 * t209 + t82 * t230)
-    t237 = ca.if_else(t10_not, t221 * t235 + t150 * t234, t219 * t233 + t150 * t232 + t125 * t230)
-    t238 = ca.if_else(
-        t10_not, t160 * t218 + t224 * t235 + t175 * t234, t223 * t233 + t175 * t232 + t152 * t209 + t154 * t230
+    t224 = ca.if_else(t37_not, t157 * t213, t158)
+    t225 = t167 * t216 - t162 * t221
+    t226 = ca.if_else(t10_not, t225 * t211 + t175 * t210, t224 * t207 + t175 * t206 + t154 * t204)
+    t227 = ca.if_else(t37_not, t182 * t213, t183)
+    t228 = t192 * t216 - t187 * t221
+    t229 = ca.if_else(t10_not, t228 * t211 + t200 * t210, t227 * t207 + t200 * t206 + t179 * t204)
+    t230 = t32 * t
+    t231 = t202 * t230
+    t232 = t35 * t230
+    t233 = t44 * t232
+    t234 = t9 * t232
+    t235 = t16 * t47
+    t236 = t16 * t9
+    t237 = ca.if_else(t10_not, t217 * t236 + t121 * t235, t214 * t234 + t121 * t233 + t74 * t209 + t82 * t231)
+    t238 = ca.if_else(t10_not, t222 * t236 + t150 * t235, t220 * t234 + t150 * t233 + t125 * t231)
+    t239 = ca.if_else(
+        t10_not, t160 * t219 + t225 * t236 + t175 * t235, t224 * t234 + t175 * t233 + t152 * t209 + t154 * t231
     )
-    t239 = ca.if_else(t10_not, t227 * t235 + t200 * t234, t226 * t233 + t200 * t232 + t179 * t230)
-    t240 = t33 * t
-    t241 = t202 * t240
-    t242 = t35 * t240
-    t243 = t44 * t242
-    t244 = t9 * t242
-    t245 = t17 * t47
-    t246 = t17 * t9
-    t247 = ca.if_else(t10_not, t216 * t246 + t121 * t245, t213 * t244 + t121 * t243 + t75 * t209 + t82 * t241)
-    t248 = ca.if_else(t10_not, t221 * t246 + t150 * t245, t219 * t244 + t150 * t243 + t125 * t241)
-    t249 = ca.if_else(t10_not, t224 * t246 + t175 * t245, t223 * t244 + t175 * t243 + t154 * t241)
-    t250 = ca.if_else(
-        t10_not, t185 * t218 + t227 * t246 + t200 * t245, t226 * t244 + t200 * t243 + t177 * t209 + t179 * t241
+    t240 = ca.if_else(t10_not, t228 * t236 + t200 * t235, t227 * t234 + t200 * t233 + t179 * t231)
+    t241 = t33 * t
+    t242 = t202 * t241
+    t243 = t35 * t241
+    t244 = t44 * t243
+    t245 = t9 * t243
+    t246 = t17 * t47
+    t247 = t17 * t9
+    t248 = ca.if_else(t10_not, t217 * t247 + t121 * t246, t214 * t245 + t121 * t244 + t75 * t209 + t82 * t242)
+    t249 = ca.if_else(t10_not, t222 * t247 + t150 * t246, t220 * t245 + t150 * t244 + t125 * t242)
+    t250 = ca.if_else(t10_not, t225 * t247 + t175 * t246, t224 * t245 + t175 * t244 + t154 * t242)
+    t251 = ca.if_else(
+        t10_not, t185 * t219 + t228 * t247 + t200 * t246, t227 * t245 + t200 * t244 + t177 * t209 + t179 * t242
     )
-    t251 = t63 * t66 * t
-    t252 = ca.if_else(t37_not, t251, 0.0)
-    t253 = t252 * t84
-    t254 = t251 * t91
-    t255 = ca.if_else(t37_not, -t253 * t58, -t251 * t61 - t254 * t62)
-    t256 = ca.if_else(t104_not, t7 * t105, t7 * t103)
-    t257 = ca.if_else(t10_not, t256 * t54 - t28 * t56, t41 * t256 + t255 * t9)
-    t258 = ca.if_else(t37_not, t253 * t212, t254)
-    t259 = t28 * t214
-    t260 = ca.if_else(t10_not, t259 * t211 + t256 * t210, t31 * t208 + t258 * t207 + t256 * t206)
-    t261 = ca.if_else(t10_not, t259 * t235 + t256 * t234, t258 * t233 + t32 * t208 + t256 * t232)
-    t262 = ca.if_else(t10_not, t259 * t246 + t256 * t245, t258 * t244 + t256 * t243 + t33 * t208)
+    t252 = t63 * t66 * t
+    t253 = ca.if_else(t37_not, t252, 0.0)
+    t254 = t253 * t84
+    t255 = t252 * t91
+    t256 = ca.if_else(t37_not, -t254 * t58, -t252 * t61 - t255 * t62)
+    t257 = ca.if_else(t104_not, t7 * t105, t7 * t103)
+    t258 = ca.if_else(t10_not, t257 * t54 - t28 * t56, t41 * t257 + t256 * t9)
+    t259 = ca.if_else(t37_not, t254 * t213, t255)
+    t260 = t28 * t215
+    t261 = ca.if_else(t10_not, t260 * t211 + t257 * t210, t31 * t208 + t259 * t207 + t257 * t206)
+    t262 = ca.if_else(t10_not, t260 * t236 + t257 * t235, t259 * t234 + t32 * t208 + t257 * t233)
+    t263 = ca.if_else(t10_not, t260 * t247 + t257 * t246, t259 * t245 + t257 * t244 + t33 * t208)
     return (
         pack(kind, (4, 1), [t43, t49, t51, t53]),
         pack(
             kind,
             (4, 4),
-            [t122, t151, t176, t201, t217, t222, t225, t228, t236, t237, t238, t239, t247, t248, t249, t250],
+            [t122, t151, t176, t201, t218, t223, t226, t229, t237, t238, t239, t240, t248, t249, t250, t251],
         ),
-        pack(kind, (4, 1), [t257, t260, t261, t262]),
+        pack(kind, (4, 1), [t258, t261, t262, t263]),
     )
 
 
@@ -1801,135 +1803,136 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t315 = ca.if_else(t65_not, -t313 * t142, -t311 * t140 - t314 * t141)
     t316 = ca.if_else(t136_not, t315 * t137 + t137 * t301, t315 * t80 + t81 * t301)
     t317 = t134 * t72
-    t318 = (ca.cos(t67) / t67) + ((-t142) / t67 / t67)
-    t319 = ca.if_else(t65_not, t158 * t318, t164)
-    t320 = t57 * t319 + t148 * t71
-    t321 = ca.if_else(t136_not, t320 * t137 + t137 * t317, t320 * t80 + t81 * t317)
-    t322 = t204 * t72
-    t323 = ca.if_else(t65_not, t217 * t318, t218)
-    t324 = t57 * t323 + t208 * t71
-    t325 = ca.if_else(t136_not, t324 * t137 + t137 * t322, t324 * t80 + t81 * t322)
-    t326 = t252 * t72
-    t327 = ca.if_else(t65_not, t265 * t318, t266)
-    t328 = t57 * t327 + t256 * t71
-    t329 = ca.if_else(t136_not, t328 * t137 + t137 * t326, t328 * t80 + t81 * t326)
-    t330 = t300 * t72
-    t331 = ca.if_else(t65_not, t313 * t318, t314)
-    t332 = t57 * t331 + t304 * t71
-    t333 = ca.if_else(t136_not, t332 * t137 + t137 * t330, t332 * t80 + t81 * t330)
-    t334 = t134 * t74
-    t335 = t60 * t319 + t151 * t71
-    t336 = ca.if_else(t136_not, t335 * t137 + t137 * t334, t335 * t80 + t81 * t334)
-    t337 = t204 * t74
-    t338 = t60 * t323 + t211 * t71
-    t339 = ca.if_else(t136_not, t338 * t137 + t137 * t337, t338 * t80 + t81 * t337)
-    t340 = t252 * t74
-    t341 = t60 * t327 + t259 * t71
-    t342 = ca.if_else(t136_not, t341 * t137 + t137 * t340, t341 * t80 + t81 * t340)
-    t343 = t300 * t74
-    t344 = t60 * t331 + t307 * t71
-    t345 = ca.if_else(t136_not, t344 * t137 + t137 * t343, t344 * t80 + t81 * t343)
-    t346 = t134 * t76
-    t347 = t63 * t319 + t154 * t71
-    t348 = ca.if_else(t136_not, t347 * t137 + t137 * t346, t347 * t80 + t81 * t346)
-    t349 = t204 * t76
-    t350 = t63 * t323 + t214 * t71
-    t351 = ca.if_else(t136_not, t350 * t137 + t137 * t349, t350 * t80 + t81 * t349)
-    t352 = t252 * t76
-    t353 = t63 * t327 + t262 * t71
-    t354 = ca.if_else(t136_not, t353 * t137 + t137 * t352, t353 * t80 + t81 * t352)
-    t355 = t300 * t76
-    t356 = t63 * t331 + t310 * t71
-    t357 = ca.if_else(t136_not, t356 * t137 + t137 * t355, t356 * t80 + t81 * t355)
-    t358 = t42 * t69
-    t359 = -t51
-    t360 = -t359
-    t361 = t47 * t143 + t34 * t145 + t360 * t144
-    t362 = ca.if_else(t65_not, t361, 0.0)
-    t363 = t362 * t156
-    t364 = t361 * t163
-    t365 = ca.if_else(t65_not, -t363 * t142, -t361 * t140 - t364 * t141)
-    t366 = ca.if_else(t136_not, t365 * t137 + t137 * t358, t365 * t80 + t81 * t358)
-    t367 = -t47
-    t368 = t367 * t69
-    t369 = t359
-    t370 = t34 * t144 + t42 * t143 + t369 * t145
-    t371 = ca.if_else(t65_not, t370, 0.0)
-    t372 = t371 * t156
-    t373 = t370 * t163
-    t374 = ca.if_else(t65_not, -t372 * t142, -t370 * t140 - t373 * t141)
-    t375 = ca.if_else(t136_not, t374 * t137 + t137 * t368, t374 * t80 + t81 * t368)
-    t376 = t359
-    t377 = t376 * t69
-    t378 = -t34
-    t379 = t47 * t145 + t42 * t144 + t378 * t143
-    t380 = ca.if_else(t65_not, t379, 0.0)
-    t381 = t380 * t156
-    t382 = t379 * t163
-    t383 = ca.if_else(t65_not, -t381 * t142, -t379 * t140 - t382 * t141)
-    t384 = ca.if_else(t136_not, t383 * t137 + t137 * t377, t383 * t80 + t81 * t377)
-    t385 = t378
-    t386 = t385 * t69
-    t387 = t367
-    t388 = t51 * t143 + t42 * t145 + t387 * t144
-    t389 = ca.if_else(t65_not, t388, 0.0)
-    t390 = t389 * t156
-    t391 = t388 * t163
-    t392 = ca.if_else(t65_not, -t390 * t142, -t388 * t140 - t391 * t141)
-    t393 = ca.if_else(t136_not, t392 * t137 + t137 * t386, t392 * t80 + t81 * t386)
-    t394 = t42 * t72
-    t395 = t47 * t71
-    t396 = ca.if_else(t65_not, t363 * t318, t364)
-    t397 = t57 * t396 + t395
-    t398 = ca.if_else(t136_not, t397 * t137 + t137 * t394, t397 * t80 + t81 * t394)
-    t399 = t367 * t72
-    t400 = t42 * t71
-    t401 = ca.if_else(t65_not, t372 * t318, t373)
-    t402 = t57 * t401 + t400
-    t403 = ca.if_else(t136_not, t402 * t137 + t137 * t399, t402 * t80 + t81 * t399)
-    t404 = t376 * t72
-    t405 = ca.if_else(t65_not, t381 * t318, t382)
-    t406 = t378 * t71 + t57 * t405
-    t407 = ca.if_else(t136_not, t406 * t137 + t137 * t404, t406 * t80 + t81 * t404)
-    t408 = t385 * t72
-    t409 = ca.if_else(t65_not, t390 * t318, t391)
-    t410 = t51 * t71 + t57 * t409
-    t411 = ca.if_else(t136_not, t410 * t137 + t137 * t408, t410 * t80 + t81 * t408)
-    t412 = t42 * t74
-    t413 = t60 * t396 + t360 * t71
-    t414 = ca.if_else(t136_not, t413 * t137 + t137 * t412, t413 * t80 + t81 * t412)
-    t415 = t367 * t74
-    t416 = t34 * t71
-    t417 = t60 * t401 + t416
-    t418 = ca.if_else(t136_not, t417 * t137 + t137 * t415, t417 * t80 + t81 * t415)
-    t419 = t376 * t74
-    t420 = t60 * t405 + t400
-    t421 = ca.if_else(t136_not, t420 * t137 + t137 * t419, t420 * t80 + t81 * t419)
-    t422 = t385 * t74
-    t423 = t60 * t409 + t387 * t71
-    t424 = ca.if_else(t136_not, t423 * t137 + t137 * t422, t423 * t80 + t81 * t422)
-    t425 = t42 * t76
-    t426 = t63 * t396 + t416
-    t427 = ca.if_else(t136_not, t426 * t137 + t137 * t425, t426 * t80 + t81 * t425)
-    t428 = t367 * t76
-    t429 = t369 * t71 + t63 * t401
-    t430 = ca.if_else(t136_not, t429 * t137 + t137 * t428, t429 * t80 + t81 * t428)
-    t431 = t376 * t76
-    t432 = t63 * t405 + t395
-    t433 = ca.if_else(t136_not, t432 * t137 + t137 * t431, t432 * t80 + t81 * t431)
-    t434 = t385 * t76
-    t435 = t63 * t409 + t400
-    t436 = ca.if_else(t136_not, t435 * t137 + t137 * t434, t435 * t80 + t81 * t434)
+    t318 = ca.cos(t67)
+    t319 = (t318 / t67) + ((-t142) / t67 / t67)
+    t320 = ca.if_else(t65_not, t158 * t319, t164)
+    t321 = t57 * t320 + t148 * t71
+    t322 = ca.if_else(t136_not, t321 * t137 + t137 * t317, t321 * t80 + t81 * t317)
+    t323 = t204 * t72
+    t324 = ca.if_else(t65_not, t217 * t319, t218)
+    t325 = t57 * t324 + t208 * t71
+    t326 = ca.if_else(t136_not, t325 * t137 + t137 * t323, t325 * t80 + t81 * t323)
+    t327 = t252 * t72
+    t328 = ca.if_else(t65_not, t265 * t319, t266)
+    t329 = t57 * t328 + t256 * t71
+    t330 = ca.if_else(t136_not, t329 * t137 + t137 * t327, t329 * t80 + t81 * t327)
+    t331 = t300 * t72
+    t332 = ca.if_else(t65_not, t313 * t319, t314)
+    t333 = t57 * t332 + t304 * t71
+    t334 = ca.if_else(t136_not, t333 * t137 + t137 * t331, t333 * t80 + t81 * t331)
+    t335 = t134 * t74
+    t336 = t60 * t320 + t151 * t71
+    t337 = ca.if_else(t136_not, t336 * t137 + t137 * t335, t336 * t80 + t81 * t335)
+    t338 = t204 * t74
+    t339 = t60 * t324 + t211 * t71
+    t340 = ca.if_else(t136_not, t339 * t137 + t137 * t338, t339 * t80 + t81 * t338)
+    t341 = t252 * t74
+    t342 = t60 * t328 + t259 * t71
+    t343 = ca.if_else(t136_not, t342 * t137 + t137 * t341, t342 * t80 + t81 * t341)
+    t344 = t300 * t74
+    t345 = t60 * t332 + t307 * t71
+    t346 = ca.if_else(t136_not, t345 * t137 + t137 * t344, t345 * t80 + t81 * t344)
+    t347 = t134 * t76
+    t348 = t63 * t320 + t154 * t71
+    t349 = ca.if_else(t136_not, t348 * t137 + t137 * t347, t348 * t80 + t81 * t347)
+    t350 = t204 * t76
+    t351 = t63 * t324 + t214 * t71
+    t352 = ca.if_else(t136_not, t351 * t137 + t137 * t350, t351 * t80 + t81 * t350)
+    t353 = t252 * t76
+    t354 = t63 * t328 + t262 * t71
+    t355 = ca.if_else(t136_not, t354 * t137 + t137 * t353, t354 * t80 + t81 * t353)
+    t356 = t300 * t76
+    t357 = t63 * t332 + t310 * t71
+    t358 = ca.if_else(t136_not, t357 * t137 + t137 * t356, t357 * t80 + t81 * t356)
+    t359 = t42 * t69
+    t360 = -t51
+    t361 = -t360
+    t362 = t47 * t143 + t34 * t145 + t361 * t144
+    t363 = ca.if_else(t65_not, t362, 0.0)
+    t364 = t363 * t156
+    t365 = t362 * t163
+    t366 = ca.if_else(t65_not, -t364 * t142, -t362 * t140 - t365 * t141)
+    t367 = ca.if_else(t136_not, t366 * t137 + t137 * t359, t366 * t80 + t81 * t359)
+    t368 = -t47
+    t369 = t368 * t69
+    t370 = t360
+    t371 = t34 * t144 + t42 * t143 + t370 * t145
+    t372 = ca.if_else(t65_not, t371, 0.0)
+    t373 = t372 * t156
+    t374 = t371 * t163
+    t375 = ca.if_else(t65_not, -t373 * t142, -t371 * t140 - t374 * t141)
+    t376 = ca.if_else(t136_not, t375 * t137 + t137 * t369, t375 * t80 + t81 * t369)
+    t377 = t360
+    t378 = t377 * t69
+    t379 = -t34
+    t380 = t47 * t145 + t42 * t144 + t379 * t143
+    t381 = ca.if_else(t65_not, t380, 0.0)
+    t382 = t381 * t156
+    t383 = t380 * t163
+    t384 = ca.if_else(t65_not, -t382 * t142, -t380 * t140 - t383 * t141)
+    t385 = ca.if_else(t136_not, t384 * t137 + t137 * t378, t384 * t80 + t81 * t378)
+    t386 = t379
+    t387 = t386 * t69
+    t388 = t368
+    t389 = t51 * t143 + t42 * t145 + t388 * t144
+    t390 = ca.if_else(t65_not, t389, 0.0)
+    t391 = t390 * t156
+    t392 = t389 * t163
+    t393 = ca.if_else(t65_not, -t391 * t142, -t389 * t140 - t392 * t141)
+    t394 = ca.if_else(t136_not, t393 * t137 + t137 * t387, t393 * t80 + t81 * t387)
+    t395 = t42 * t72
+    t396 = t47 * t71
+    t397 = ca.if_else(t65_not, t364 * t319, t365)
+    t398 = t57 * t397 + t396
+    t399 = ca.if_else(t136_not, t398 * t137 + t137 * t395, t398 * t80 + t81 * t395)
+    t400 = t368 * t72
+    t401 = t42 * t71
+    t402 = ca.if_else(t65_not, t373 * t319, t374)
+    t403 = t57 * t402 + t401
+    t404 = ca.if_else(t136_not, t403 * t137 + t137 * t400, t403 * t80 + t81 * t400)
+    t405 = t377 * t72
+    t406 = ca.if_else(t65_not, t382 * t319, t383)
+    t407 = t379 * t71 + t57 * t406
+    t408 = ca.if_else(t136_not, t407 * t137 + t137 * t405, t407 * t80 + t81 * t405)
+    t409 = t386 * t72
+    t410 = ca.if_else(t65_not, t391 * t319, t392)
+    t411 = t51 * t71 + t57 * t410
+    t412 = ca.if_else(t136_not, t411 * t137 + t137 * t409, t411 * t80 + t81 * t409)
+    t413 = t42 * t74
+    t414 = t60 * t397 + t361 * t71
+    t415 = ca.if_else(t136_not, t414 * t137 + t137 * t413, t414 * t80 + t81 * t413)
+    t416 = t368 * t74
+    t417 = t34 * t71
+    t418 = t60 * t402 + t417
+    t419 = ca.if_else(t136_not, t418 * t137 + t137 * t416, t418 * t80 + t81 * t416)
+    t420 = t377 * t74
+    t421 = t60 * t406 + t401
+    t422 = ca.if_else(t136_not, t421 * t137 + t137 * t420, t421 * t80 + t81 * t420)
+    t423 = t386 * t74
+    t424 = t60 * t410 + t388 * t71
+    t425 = ca.if_else(t136_not, t424 * t137 + t137 * t423, t424 * t80 + t81 * t423)
+    t426 = t42 * t76
+    t427 = t63 * t397 + t417
+    t428 = ca.if_else(t136_not, t427 * t137 + t137 * t426, t427 * t80 + t81 * t426)
+    t429 = t368 * t76
+    t430 = t370 * t71 + t63 * t402
+    t431 = ca.if_else(t136_not, t430 * t137 + t137 * t429, t430 * t80 + t81 * t429)
+    t432 = t377 * t76
+    t433 = t63 * t406 + t396
+    t434 = ca.if_else(t136_not, t433 * t137 + t137 * t432, t433 * t80 + t81 * t432)
+    t435 = t386 * t76
+    t436 = t63 * t410 + t401
+    t437 = ca.if_else(t136_not, t436 * t137 + t137 * t435, t436 * t80 + t81 * t435)
     return (
         pack(kind, (4, 1), [t70, t73, t75, t77]),
         pack(
             kind,
             (4, 4),
-            [t166, t220, t268, t316, t321, t325, t329, t333, t336, t339, t342, t345, t348, t351, t354, t357],
+            [t166, t220, t268, t316, t322, t326, t330, t334, t337, t340, t343, t346, t349, t352, t355, t358],
         ),
         pack(
             kind,
             (4, 4),
-            [t366, t375, t384, t393, t398, t403, t407, t411, t414, t418, t421, t424, t427, t430, t433, t436],
+            [t367, t376, t385, t394, t399, t404, t408, t412, t415, t419, t422, t425, t428, t431, t434, t437],
         ),
     )

@@ -918,77 +918,78 @@ def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     )
     t42 = t33 * t41
     t43 = ca.if_else(t5_not, -t36 * t30, -t33 * t28 - t42 * t29)
-    t44 = (ca.cos(t7) / t7) + ((-t30) / t7 / t7)
-    t45 = ca.if_else(t5_not, t36 * t44, t42)
-    t46 = t3 * t45
-    t47 = t43 * q_0 - t46 * q_3
-    t48 = t1 * t45 + t32 * t10
-    t49 = t2 * t45
-    t50 = t49 * q_2 + t48 * q_1
-    t51 = 2.0 * t2
-    t52 = t32
-    t53 = t52 * t51
-    t54 = ca.if_else(t5_not, t53, 0.0)
-    t55 = t54 * t34
-    t56 = t53 * t41
-    t57 = ca.if_else(t5_not, -t55 * t30, -t53 * t28 - t56 * t29)
-    t58 = ca.if_else(t5_not, t55 * t44, t56)
-    t59 = t3 * t58
-    t60 = t57 * q_0 - t59 * q_3
-    t61 = t1 * t58
-    t62 = t2 * t58 + t52 * t10
-    t63 = t62 * q_2 + t61 * q_1
-    t64 = 2.0 * t3
-    t65 = t32
-    t66 = t65 * t64
-    t67 = ca.if_else(t5_not, t66, 0.0)
-    t68 = t67 * t34
-    t69 = t66 * t41
-    t70 = ca.if_else(t5_not, -t68 * t30, -t66 * t28 - t69 * t29)
-    t71 = ca.if_else(t5_not, t68 * t44, t69)
-    t72 = t3 * t71 + t65 * t10
-    t73 = t70 * q_0 - t72 * q_3
-    t74 = t1 * t71
-    t75 = t2 * t71
-    t76 = t75 * q_2 + t74 * q_1
-    t77 = t48 * q_0 - t49 * q_3
-    t78 = t46 * q_2 + t43 * q_1
-    t79 = t61 * q_0 - t62 * q_3
-    t80 = t59 * q_2 + t57 * q_1
-    t81 = t74 * q_0 - t75 * q_3
-    t82 = t72 * q_2 + t70 * q_1
-    t83 = t49 * q_0 + t48 * q_3
-    t84 = t46 * q_1 - t43 * q_2
-    t85 = t62 * q_0 + t61 * q_3
-    t86 = t59 * q_1 - t57 * q_2
-    t87 = t75 * q_0 + t74 * q_3
-    t88 = t72 * q_1 - t70 * q_2
-    t89 = t46 * q_0 + t43 * q_3
-    t90 = t49 * q_1 - t48 * q_2
-    t91 = t59 * q_0 + t57 * q_3
-    t92 = t62 * q_1 - t61 * q_2
-    t93 = t72 * q_0 + t70 * q_3
-    t94 = t75 * q_1 - t74 * q_2
-    t95 = (0.5) * omega_0
-    t96 = (0.5) * omega_1
-    t97 = (0.5) * omega_2
-    t98 = t95 * t31 + t96 * t51 + t97 * t64
-    t99 = ca.if_else(t5_not, t98, 0.0)
-    t100 = t99 * t34
-    t101 = t98 * t41
-    t102 = ca.if_else(t5_not, -t100 * t30, -t98 * t28 - t101 * t29)
-    t103 = ca.if_else(t5_not, t100 * t44, t101)
-    t104 = t3 * t103 + t97 * t10
-    t105 = t102 * q_0 - t104 * q_3
-    t106 = t1 * t103 + t95 * t10
-    t107 = t2 * t103 + t96 * t10
-    t108 = t107 * q_2 + t106 * q_1
-    t109 = t106 * q_0 - t107 * q_3
-    t110 = t104 * q_2 + t102 * q_1
-    t111 = t107 * q_0 + t106 * q_3
-    t112 = t104 * q_1 - t102 * q_2
-    t113 = t104 * q_0 + t102 * q_3
-    t114 = t107 * q_1 - t106 * q_2
+    t44 = ca.cos(t7)
+    t45 = (t44 / t7) + ((-t30) / t7 / t7)
+    t46 = ca.if_else(t5_not, t36 * t45, t42)
+    t47 = t3 * t46
+    t48 = t43 * q_0 - t47 * q_3
+    t49 = t1 * t46 + t32 * t10
+    t50 = t2 * t46
+    t51 = t50 * q_2 + t49 * q_1
+    t52 = 2.0 * t2
+    t53 = t32
+    t54 = t53 * t52
+    t55 = ca.if_else(t5_not, t54, 0.0)
+    t56 = t55 * t34
+    t57 = t54 * t41
+    t58 = ca.if_else(t5_not, -t56 * t30, -t54 * t28 - t57 * t29)
+    t59 = ca.if_else(t5_not, t56 * t45, t57)
+    t60 = t3 * t59
+    t61 = t58 * q_0 - t60 * q_3
+    t62 = t1 * t59
+    t63 = t2 * t59 + t53 * t10
+    t64 = t63 * q_2 + t62 * q_1
+    t65 = 2.0 * t3
+    t66 = t32
+    t67 = t66 * t65
+    t68 = ca.if_else(t5_not, t67, 0.0)
+    t69 = t68 * t34
+    t70 = t67 * t41
+    t71 = ca.if_else(t5_not, -t69 * t30, -t67 * t28 - t70 * t29)
+    t72 = ca.if_else(t5_not, t69 * t45, t70)
+    t73 = t3 * t72 + t66 * t10
+    t74 = t71 * q_0 - t73 * q_3
+    t75 = t1 * t72
+    t76 = t2 * t72
+    t77 = t76 * q_2 + t75 * q_1
+    t78 = t49 * q_0 - t50 * q_3
+    t79 = t47 * q_2 + t43 * q_1
+    t80 = t62 * q_0 - t63 * q_3
+    t81 = t60 * q_2 + t58 * q_1
+    t82 = t75 * q_0 - t76 * q_3
+    t83 = t73 * q_2 + t71 * q_1
+    t84 = t50 * q_0 + t49 * q_3
+    t85 = t47 * q_1 - t43 * q_2
+    t86 = t63 * q_0 + t62 * q_3
+    t87 = t60 * q_1 - t58 * q_2
+    t88 = t76 * q_0 + t75 * q_3
+    t89 = t73 * q_1 - t71 * q_2
+    t90 = t47 * q_0 + t43 * q_3
+    t91 = t50 * q_1 - t49 * q_2
+    t92 = t60 * q_0 + t58 * q_3
+    t93 = t63 * q_1 - t62 * q_2
+    t94 = t73 * q_0 + t71 * q_3
+    t95 = t76 * q_1 - t75 * q_2
+    t96 = (0.5) * omega_0
+    t97 = (0.5) * omega_1
+    t98 = (0.5) * omega_2
+    t99 = t96 * t31 + t97 * t52 + t98 * t65
+    t100 = ca.if_else(t5_not, t99, 0.0)
+    t101 = t100 * t34
+    t102 = t99 * t41
+    t103 = ca.if_else(t5_not, -t101 * t30, -t99 * t28 - t102 * t29)
+    t104 = ca.if_else(t5_not, t101 * t45, t102)
+    t105 = t3 * t104 + t98 * t10
+    t106 = t103 * q_0 - t105 * q_3
+    t107 = t1 * t104 + t96 * t10
+    t108 = t2 * t104 + t97 * t10
+    t109 = t108 * q_2 + t107 * q_1
+    t110 = t107 * q_0 - t108 * q_3
+    t111 = t105 * q_2 + t103 * q_1
+    t112 = t108 * q_0 + t107 * q_3
+    t113 = t105 * q_1 - t103 * q_2
+    t114 = t105 * q_0 + t103 * q_3
+    t115 = t108 * q_1 - t107 * q_2
     return (
         pack(kind, (4, 1), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),
         pack(kind, (4, 4), [t9, -t13, -t14, t22, t13, t9, t11, t23, t14, -t11, -t24, t13, t11, t14, t25, t9]),
@@ -996,21 +997,21 @@ def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
             kind,
             (4, 3),
             [
-                t47 - t50,
-                t60 - t63,
-                t73 - t76,
-                t77 + t78,
-                t79 + t80,
-                t81 + t82,
-                t83 - t84,
-                t85 - t86,
-                t87 - t88,
-                t89 + t90,
-                t91 + t92,
-                t93 + t94,
+                t48 - t51,
+                t61 - t64,
+                t74 - t77,
+                t78 + t79,
+                t80 + t81,
+                t82 + t83,
+                t84 - t85,
+                t86 - t87,
+                t88 - t89,
+                t90 + t91,
+                t92 + t93,
+                t94 + t95,
             ],
         ),
-        pack(kind, (4, 1), [t105 - t108, t109 + t110, t111 - t112, t113 + t114]),
+        pack(kind, (4, 1), [t106 - t109, t110 + t111, t112 - t113, t114 + t115]),
     )
 
 
@@ -1157,38 +1158,39 @@ def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t52 = ca.if_else(t5_not, -t45 * t41, -t42 * t39 - t51 * t40)
     t53 = (0.5) * t10
     t54 = t53 * dt
-    t55 = (ca.cos(t7) / t7) + ((-t41) / t7 / t7)
-    t56 = ca.if_else(t5_not, t45 * t55, t51)
-    t57 = t1 * t56 + t54
-    t58 = t2 * t56
-    t59 = t3 * t56
-    t60 = t2 * dt
-    t61 = ca.if_else(t5_not, t60, 0.0)
-    t62 = t61 * t43
-    t63 = t60 * t50
-    t64 = ca.if_else(t5_not, -t62 * t41, -t60 * t39 - t63 * t40)
-    t65 = ca.if_else(t5_not, t62 * t55, t63)
-    t66 = t1 * t65
-    t67 = t2 * t65 + t54
-    t68 = t3 * t65
-    t69 = t3 * dt
-    t70 = ca.if_else(t5_not, t69, 0.0)
-    t71 = t70 * t43
-    t72 = t69 * t50
-    t73 = ca.if_else(t5_not, -t71 * t41, -t69 * t39 - t72 * t40)
-    t74 = ca.if_else(t5_not, t71 * t55, t72)
-    t75 = t1 * t74
-    t76 = t2 * t74
-    t77 = t3 * t74 + t54
-    t78 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
-    t79 = ca.if_else(t5_not, t78, 0.0)
-    t80 = t79 * t43
-    t81 = t78 * t50
-    t82 = ca.if_else(t5_not, -t80 * t41, -t78 * t39 - t81 * t40)
-    t83 = ca.if_else(t5_not, t80 * t55, t81)
-    t84 = t1 * t83 + t53 * omega_0
-    t85 = t2 * t83 + t53 * omega_1
-    t86 = t3 * t83 + t53 * omega_2
+    t55 = ca.cos(t7)
+    t56 = (t55 / t7) + ((-t41) / t7 / t7)
+    t57 = ca.if_else(t5_not, t45 * t56, t51)
+    t58 = t1 * t57 + t54
+    t59 = t2 * t57
+    t60 = t3 * t57
+    t61 = t2 * dt
+    t62 = ca.if_else(t5_not, t61, 0.0)
+    t63 = t62 * t43
+    t64 = t61 * t50
+    t65 = ca.if_else(t5_not, -t63 * t41, -t61 * t39 - t64 * t40)
+    t66 = ca.if_else(t5_not, t63 * t56, t64)
+    t67 = t1 * t66
+    t68 = t2 * t66 + t54
+    t69 = t3 * t66
+    t70 = t3 * dt
+    t71 = ca.if_else(t5_not, t70, 0.0)
+    t72 = t71 * t43
+    t73 = t70 * t50
+    t74 = ca.if_else(t5_not, -t72 * t41, -t70 * t39 - t73 * t40)
+    t75 = ca.if_else(t5_not, t72 * t56, t73)
+    t76 = t1 * t75
+    t77 = t2 * t75
+    t78 = t3 * t75 + t54
+    t79 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
+    t80 = ca.if_else(t5_not, t79, 0.0)
+    t81 = t80 * t43
+    t82 = t79 * t50
+    t83 = ca.if_else(t5_not, -t81 * t41, -t79 * t39 - t82 * t40)
+    t84 = ca.if_else(t5_not, t81 * t56, t82)
+    t85 = t1 * t84 + t53 * omega_0
+    t86 = t2 * t84 + t53 * omega_1
+    t87 = t3 * t84 + t53 * omega_2
     return (
         pack(kind, (4, 1), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),
         pack(
@@ -1210,24 +1212,24 @@ def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
             kind,
             (3, 3),
             [
-                t58 * t29 + t57 * t34 - t59 * t27 - t52 * t36,
-                t67 * t29 + t66 * t34 - t68 * t27 - t64 * t36,
-                t76 * t29 + t75 * t34 - t77 * t27 - t73 * t36,
-                t58 * t34 + t59 * t36 - t52 * t27 - t57 * t29,
-                t67 * t34 + t68 * t36 - t64 * t27 - t66 * t29,
-                t76 * t34 + t77 * t36 - t73 * t27 - t75 * t29,
-                t59 * t34 + t57 * t27 - t58 * t36 - t52 * t29,
-                t68 * t34 + t66 * t27 - t67 * t36 - t64 * t29,
-                t77 * t34 + t75 * t27 - t76 * t36 - t73 * t29,
+                t59 * t29 + t58 * t34 - t60 * t27 - t52 * t36,
+                t68 * t29 + t67 * t34 - t69 * t27 - t65 * t36,
+                t77 * t29 + t76 * t34 - t78 * t27 - t74 * t36,
+                t59 * t34 + t60 * t36 - t52 * t27 - t58 * t29,
+                t68 * t34 + t69 * t36 - t65 * t27 - t67 * t29,
+                t77 * t34 + t78 * t36 - t74 * t27 - t76 * t29,
+                t60 * t34 + t58 * t27 - t59 * t36 - t52 * t29,
+                t69 * t34 + t67 * t27 - t68 * t36 - t65 * t29,
+                t78 * t34 + t76 * t27 - t77 * t36 - t74 * t29,
             ],
         ),
         pack(
             kind,
             (3, 1),
             [
-                t85 * t29 + t84 * t34 - t86 * t27 - t82 * t36,
-                t85 * t34 + t86 * t36 - t82 * t27 - t84 * t29,
-                t86 * t34 + t84 * t27 - t85 * t36 - t82 * t29,
+                t86 * t29 + t85 * t34 - t87 * t27 - t83 * t36,
+                t86 * t34 + t87 * t36 - t83 * t27 - t85 * t29,
+                t87 * t34 + t85 * t27 - t86 * t36 - t83 * t29,
             ],
         ),
     )
@@ -1455,77 +1457,78 @@ def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     )
     t42 = t33 * t41
     t43 = ca.if_else(t5_not, -t36 * t30, -t33 * t28 - t42 * t29)
-    t44 = (ca.cos(t7) / t7) + ((-t30) / t7 / t7)
-    t45 = ca.if_else(t5_not, t36 * t44, t42)
-    t46 = t3 * t45
-    t47 = t43 * q_0 - t46 * q_3
-    t48 = t1 * t45 + t32 * t10
-    t49 = t2 * t45
-    t50 = t49 * q_2 + t48 * q_1
-    t51 = 2.0 * t2
-    t52 = t32
-    t53 = t52 * t51
-    t54 = ca.if_else(t5_not, t53, 0.0)
-    t55 = t54 * t34
-    t56 = t53 * t41
-    t57 = ca.if_else(t5_not, -t55 * t30, -t53 * t28 - t56 * t29)
-    t58 = ca.if_else(t5_not, t55 * t44, t56)
-    t59 = t3 * t58
-    t60 = t57 * q_0 - t59 * q_3
-    t61 = t1 * t58
-    t62 = t2 * t58 + t52 * t10
-    t63 = t62 * q_2 + t61 * q_1
-    t64 = 2.0 * t3
-    t65 = t32
-    t66 = t65 * t64
-    t67 = ca.if_else(t5_not, t66, 0.0)
-    t68 = t67 * t34
-    t69 = t66 * t41
-    t70 = ca.if_else(t5_not, -t68 * t30, -t66 * t28 - t69 * t29)
-    t71 = ca.if_else(t5_not, t68 * t44, t69)
-    t72 = t3 * t71 + t65 * t10
-    t73 = t70 * q_0 - t72 * q_3
-    t74 = t1 * t71
-    t75 = t2 * t71
-    t76 = t75 * q_2 + t74 * q_1
-    t77 = t43 * q_1 - t46 * q_2
-    t78 = t49 * q_3 + t48 * q_0
-    t79 = t57 * q_1 - t59 * q_2
-    t80 = t62 * q_3 + t61 * q_0
-    t81 = t70 * q_1 - t72 * q_2
-    t82 = t75 * q_3 + t74 * q_0
-    t83 = t46 * q_1 + t43 * q_2
-    t84 = t48 * q_3 - t49 * q_0
-    t85 = t59 * q_1 + t57 * q_2
-    t86 = t61 * q_3 - t62 * q_0
-    t87 = t72 * q_1 + t70 * q_2
-    t88 = t74 * q_3 - t75 * q_0
-    t89 = t46 * q_0 + t43 * q_3
-    t90 = t48 * q_2 - t49 * q_1
-    t91 = t59 * q_0 + t57 * q_3
-    t92 = t61 * q_2 - t62 * q_1
-    t93 = t72 * q_0 + t70 * q_3
-    t94 = t74 * q_2 - t75 * q_1
-    t95 = (0.5) * omega_0
-    t96 = (0.5) * omega_1
-    t97 = (0.5) * omega_2
-    t98 = t95 * t31 + t96 * t51 + t97 * t64
-    t99 = ca.if_else(t5_not, t98, 0.0)
-    t100 = t99 * t34
-    t101 = t98 * t41
-    t102 = ca.if_else(t5_not, -t100 * t30, -t98 * t28 - t101 * t29)
-    t103 = ca.if_else(t5_not, t100 * t44, t101)
-    t104 = t3 * t103 + t97 * t10
-    t105 = t102 * q_0 - t104 * q_3
-    t106 = t1 * t103 + t95 * t10
-    t107 = t2 * t103 + t96 * t10
-    t108 = t107 * q_2 + t106 * q_1
-    t109 = t102 * q_1 - t104 * q_2
-    t110 = t107 * q_3 + t106 * q_0
-    t111 = t104 * q_1 + t102 * q_2
-    t112 = t106 * q_3 - t107 * q_0
-    t113 = t104 * q_0 + t102 * q_3
-    t114 = t106 * q_2 - t107 * q_1
+    t44 = ca.cos(t7)
+    t45 = (t44 / t7) + ((-t30) / t7 / t7)
+    t46 = ca.if_else(t5_not, t36 * t45, t42)
+    t47 = t3 * t46
+    t48 = t43 * q_0 - t47 * q_3
+    t49 = t1 * t46 + t32 * t10
+    t50 = t2 * t46
+    t51 = t50 * q_2 + t49 * q_1
+    t52 = 2.0 * t2
+    t53 = t32
+    t54 = t53 * t52
+    t55 = ca.if_else(t5_not, t54, 0.0)
+    t56 = t55 * t34
+    t57 = t54 * t41
+    t58 = ca.if_else(t5_not, -t56 * t30, -t54 * t28 - t57 * t29)
+    t59 = ca.if_else(t5_not, t56 * t45, t57)
+    t60 = t3 * t59
+    t61 = t58 * q_0 - t60 * q_3
+    t62 = t1 * t59
+    t63 = t2 * t59 + t53 * t10
+    t64 = t63 * q_2 + t62 * q_1
+    t65 = 2.0 * t3
+    t66 = t32
+    t67 = t66 * t65
+    t68 = ca.if_else(t5_not, t67, 0.0)
+    t69 = t68 * t34
+    t70 = t67 * t41
+    t71 = ca.if_else(t5_not, -t69 * t30, -t67 * t28 - t70 * t29)
+    t72 = ca.if_else(t5_not, t69 * t45, t70)
+    t73 = t3 * t72 + t66 * t10
+    t74 = t71 * q_0 - t73 * q_3
+    t75 = t1 * t72
+    t76 = t2 * t72
+    t77 = t76 * q_2 + t75 * q_1
+    t78 = t43 * q_1 - t47 * q_2
+    t79 = t50 * q_3 + t49 * q_0
+    t80 = t58 * q_1 - t60 * q_2
+    t81 = t63 * q_3 + t62 * q_0
+    t82 = t71 * q_1 - t73 * q_2
+    t83 = t76 * q_3 + t75 * q_0
+    t84 = t47 * q_1 + t43 * q_2
+    t85 = t49 * q_3 - t50 * q_0
+    t86 = t60 * q_1 + t58 * q_2
+    t87 = t62 * q_3 - t63 * q_0
+    t88 = t73 * q_1 + t71 * q_2
+    t89 = t75 * q_3 - t76 * q_0
+    t90 = t47 * q_0 + t43 * q_3
+    t91 = t49 * q_2 - t50 * q_1
+    t92 = t60 * q_0 + t58 * q_3
+    t93 = t62 * q_2 - t63 * q_1
+    t94 = t73 * q_0 + t71 * q_3
+    t95 = t75 * q_2 - t76 * q_1
+    t96 = (0.5) * omega_0
+    t97 = (0.5) * omega_1
+    t98 = (0.5) * omega_2
+    t99 = t96 * t31 + t97 * t52 + t98 * t65
+    t100 = ca.if_else(t5_not, t99, 0.0)
+    t101 = t100 * t34
+    t102 = t99 * t41
+    t103 = ca.if_else(t5_not, -t101 * t30, -t99 * t28 - t102 * t29)
+    t104 = ca.if_else(t5_not, t101 * t45, t102)
+    t105 = t3 * t104 + t98 * t10
+    t106 = t103 * q_0 - t105 * q_3
+    t107 = t1 * t104 + t96 * t10
+    t108 = t2 * t104 + t97 * t10
+    t109 = t108 * q_2 + t107 * q_1
+    t110 = t103 * q_1 - t105 * q_2
+    t111 = t108 * q_3 + t107 * q_0
+    t112 = t105 * q_1 + t103 * q_2
+    t113 = t107 * q_3 - t108 * q_0
+    t114 = t105 * q_0 + t103 * q_3
+    t115 = t107 * q_2 - t108 * q_1
     return (
         pack(kind, (4, 1), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),
         pack(kind, (4, 4), [t9, -t13, -t14, t22, t13, t9, t23, t14, -t24, t11, t9, -t13, t11, t25, t13, t9]),
@@ -1533,21 +1536,21 @@ def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
             kind,
             (4, 3),
             [
-                t47 - t50,
-                t60 - t63,
-                t73 - t76,
-                t77 + t78,
-                t79 + t80,
-                t81 + t82,
-                t83 - t84,
-                t85 - t86,
-                t87 - t88,
-                t89 + t90,
-                t91 + t92,
-                t93 + t94,
+                t48 - t51,
+                t61 - t64,
+                t74 - t77,
+                t78 + t79,
+                t80 + t81,
+                t82 + t83,
+                t84 - t85,
+                t86 - t87,
+                t88 - t89,
+                t90 + t91,
+                t92 + t93,
+                t94 + t95,
             ],
         ),
-        pack(kind, (4, 1), [t105 - t108, t109 + t110, t111 - t112, t113 + t114]),
+        pack(kind, (4, 1), [t106 - t109, t110 + t111, t112 - t113, t114 + t115]),
     )
 
 
@@ -1685,84 +1688,85 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t43 = 2.0 * t42
     t44 = (0.5) * t10
     t45 = t44 * dt
-    t46 = (ca.cos(t7) / t7) + ((-t31) / t7 / t7)
-    t47 = ca.if_else(t5_not, t35 * t46, t41)
-    t48 = t1 * t47 + t45
-    t49 = 2.0 * t48
-    t50 = t3 * t47
-    t51 = 2.0 * t50
-    t52 = t2 * t47
-    t53 = t14 * t49 + t9 * t51 - 2.0 * t52 * t13 - t11 * t43
-    t54 = t22 * q_3
-    t55 = t24 * q_2
-    t56 = t54 + t55
-    t57 = 2.0 * t52
-    t58 = t9 * t57 + t13 * t51 - t14 * t43 - t11 * t49
-    t59 = q_1 * q_1
-    t60 = q_2 * q_2
-    t61 = q_0 * q_0
-    t62 = q_3 * q_3
-    t63 = t61 - t62
-    t64 = t59 + t63 - t60
-    t65 = 2.0 * t9
-    t66 = t11 * t57 + t48 * t65 - t14 * t51 - t13 * t43
-    t67 = t2 * dt
-    t68 = ca.if_else(t5_not, t67, 0.0)
-    t69 = t68 * t33
-    t70 = t67 * t40
-    t71 = ca.if_else(t5_not, -t69 * t31, -t67 * t29 - t70 * t30)
-    t72 = 2.0 * t71
-    t73 = ca.if_else(t5_not, t69 * t46, t70)
-    t74 = t1 * t73
-    t75 = 2.0 * t74
-    t76 = t3 * t73
-    t77 = 2.0 * t76
-    t78 = t2 * t73 + t45
-    t79 = t14 * t75 + t9 * t77 - 2.0 * t78 * t13 - t11 * t72
-    t80 = 2.0 * t78
-    t81 = t9 * t80 + t13 * t77 - t14 * t72 - t11 * t75
-    t82 = t11 * t80 + t74 * t65 - t14 * t77 - t13 * t72
-    t83 = t3 * dt
-    t84 = ca.if_else(t5_not, t83, 0.0)
-    t85 = t84 * t33
-    t86 = t83 * t40
-    t87 = ca.if_else(t5_not, -t85 * t31, -t83 * t29 - t86 * t30)
-    t88 = 2.0 * t87
-    t89 = ca.if_else(t5_not, t85 * t46, t86)
-    t90 = t1 * t89
-    t91 = 2.0 * t90
-    t92 = t3 * t89 + t45
-    t93 = 2.0 * t92
-    t94 = t2 * t89
-    t95 = t14 * t91 + t9 * t93 - 2.0 * t94 * t13 - t11 * t88
-    t96 = 2.0 * t94
-    t97 = t9 * t96 + t13 * t93 - t14 * t88 - t11 * t91
-    t98 = t11 * t96 + t90 * t65 - t14 * t93 - t13 * t88
-    t99 = t55 - t54
-    t100 = t22 * q_1
-    t101 = 2.0 * q_2
-    t102 = t101 * q_3
-    t103 = t100 + t102
-    t104 = t60 + t63 - t59
-    t105 = t102 - t100
-    t106 = t23 + t25
-    t107 = t61 + t62 - t59 - t60
-    t108 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
-    t109 = ca.if_else(t5_not, t108, 0.0)
-    t110 = t109 * t33
-    t111 = t108 * t40
-    t112 = ca.if_else(t5_not, -t110 * t31, -t108 * t29 - t111 * t30)
-    t113 = 2.0 * t112
-    t114 = ca.if_else(t5_not, t110 * t46, t111)
-    t115 = t1 * t114 + t44 * omega_0
-    t116 = 2.0 * t115
-    t117 = t3 * t114 + t44 * omega_2
-    t118 = 2.0 * t117
-    t119 = t2 * t114 + t44 * omega_1
-    t120 = t14 * t116 + t9 * t118 - 2.0 * t119 * t13 - t11 * t113
-    t121 = 2.0 * t119
-    t122 = t9 * t121 + t13 * t118 - t14 * t113 - t11 * t116
-    t123 = t11 * t121 + t115 * t65 - t14 * t118 - t13 * t113
+    t46 = ca.cos(t7)
+    t47 = (t46 / t7) + ((-t31) / t7 / t7)
+    t48 = ca.if_else(t5_not, t35 * t47, t41)
+    t49 = t1 * t48 + t45
+    t50 = 2.0 * t49
+    t51 = t3 * t48
+    t52 = 2.0 * t51
+    t53 = t2 * t48
+    t54 = t14 * t50 + t9 * t52 - 2.0 * t53 * t13 - t11 * t43
+    t55 = t22 * q_3
+    t56 = t24 * q_2
+    t57 = t55 + t56
+    t58 = 2.0 * t53
+    t59 = t9 * t58 + t13 * t52 - t14 * t43 - t11 * t50
+    t60 = q_1 * q_1
+    t61 = q_2 * q_2
+    t62 = q_0 * q_0
+    t63 = q_3 * q_3
+    t64 = t62 - t63
+    t65 = t60 + t64 - t61
+    t66 = 2.0 * t9
+    t67 = t11 * t58 + t49 * t66 - t14 * t52 - t13 * t43
+    t68 = t2 * dt
+    t69 = ca.if_else(t5_not, t68, 0.0)
+    t70 = t69 * t33
+    t71 = t68 * t40
+    t72 = ca.if_else(t5_not, -t70 * t31, -t68 * t29 - t71 * t30)
+    t73 = 2.0 * t72
+    t74 = ca.if_else(t5_not, t70 * t47, t71)
+    t75 = t1 * t74
+    t76 = 2.0 * t75
+    t77 = t3 * t74
+    t78 = 2.0 * t77
+    t79 = t2 * t74 + t45
+    t80 = t14 * t76 + t9 * t78 - 2.0 * t79 * t13 - t11 * t73
+    t81 = 2.0 * t79
+    t82 = t9 * t81 + t13 * t78 - t14 * t73 - t11 * t76
+    t83 = t11 * t81 + t75 * t66 - t14 * t78 - t13 * t73
+    t84 = t3 * dt
+    t85 = ca.if_else(t5_not, t84, 0.0)
+    t86 = t85 * t33
+    t87 = t84 * t40
+    t88 = ca.if_else(t5_not, -t86 * t31, -t84 * t29 - t87 * t30)
+    t89 = 2.0 * t88
+    t90 = ca.if_else(t5_not, t86 * t47, t87)
+    t91 = t1 * t90
+    t92 = 2.0 * t91
+    t93 = t3 * t90 + t45
+    t94 = 2.0 * t93
+    t95 = t2 * t90
+    t96 = t14 * t92 + t9 * t94 - 2.0 * t95 * t13 - t11 * t89
+    t97 = 2.0 * t95
+    t98 = t9 * t97 + t13 * t94 - t14 * t89 - t11 * t92
+    t99 = t11 * t97 + t91 * t66 - t14 * t94 - t13 * t89
+    t100 = t56 - t55
+    t101 = t22 * q_1
+    t102 = 2.0 * q_2
+    t103 = t102 * q_3
+    t104 = t101 + t103
+    t105 = t61 + t64 - t60
+    t106 = t103 - t101
+    t107 = t23 + t25
+    t108 = t62 + t63 - t60 - t61
+    t109 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
+    t110 = ca.if_else(t5_not, t109, 0.0)
+    t111 = t110 * t33
+    t112 = t109 * t40
+    t113 = ca.if_else(t5_not, -t111 * t31, -t109 * t29 - t112 * t30)
+    t114 = 2.0 * t113
+    t115 = ca.if_else(t5_not, t111 * t47, t112)
+    t116 = t1 * t115 + t44 * omega_0
+    t117 = 2.0 * t116
+    t118 = t3 * t115 + t44 * omega_2
+    t119 = 2.0 * t118
+    t120 = t2 * t115 + t44 * omega_1
+    t121 = t14 * t117 + t9 * t119 - 2.0 * t120 * t13 - t11 * t114
+    t122 = 2.0 * t120
+    t123 = t9 * t122 + t13 * t119 - t14 * t114 - t11 * t117
+    t124 = t11 * t122 + t116 * t66 - t14 * t119 - t13 * t114
     return (
         pack(kind, (4, 1), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),
         pack(kind, (3, 3), [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
@@ -1770,24 +1774,24 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
             kind,
             (3, 3),
             [
-                t26 * t53 + t56 * t58 + t64 * t66,
-                t26 * t79 + t56 * t81 + t64 * t82,
-                t26 * t95 + t56 * t97 + t64 * t98,
-                t53 * t103 + t58 * t104 + t66 * t99,
-                t79 * t103 + t81 * t104 + t82 * t99,
-                t95 * t103 + t97 * t104 + t98 * t99,
-                t53 * t107 + t58 * t105 + t66 * t106,
-                t79 * t107 + t81 * t105 + t82 * t106,
-                t95 * t107 + t97 * t105 + t98 * t106,
+                t26 * t54 + t57 * t59 + t65 * t67,
+                t26 * t80 + t57 * t82 + t65 * t83,
+                t26 * t96 + t57 * t98 + t65 * t99,
+                t54 * t104 + t59 * t105 + t67 * t100,
+                t80 * t104 + t82 * t105 + t83 * t100,
+                t96 * t104 + t98 * t105 + t99 * t100,
+                t54 * t108 + t59 * t106 + t67 * t107,
+                t80 * t108 + t82 * t106 + t83 * t107,
+                t96 * t108 + t98 * t106 + t99 * t107,
             ],
         ),
         pack(
             kind,
             (3, 1),
             [
-                t26 * t120 + t56 * t122 + t64 * t123,
-                t99 * t123 + t103 * t120 + t104 * t122,
-                t105 * t122 + t106 * t123 + t107 * t120,
+                t26 * t121 + t57 * t123 + t65 * t124,
+                t100 * t124 + t104 * t121 + t105 * t123,
+                t106 * t123 + t107 * t124 + t108 * t121,
             ],
         ),
     )

@@ -922,11 +922,12 @@ def from_axis_angle_with_jacobians(axis, angle, scalar_first=True):
     axis_2 = axis[2]
     t0 = (0.5) * angle
     t1 = ca.sin(t0)
-    t2 = (0.5) * ca.cos(t0)
+    t2 = ca.cos(t0)
+    t3 = (0.5) * t2
     return (
         pack(kind, (4, 1), [ca.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),
         pack(kind, (4, 3), [0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1]),
-        pack(kind, (4, 1), [-0.5 * t1, t2 * axis_0, t2 * axis_1, t2 * axis_2]),
+        pack(kind, (4, 1), [-0.5 * t1, t3 * axis_0, t3 * axis_1, t3 * axis_2]),
     )
 
 
@@ -1260,22 +1261,23 @@ def from_rotvec_with_jacobians(r, scalar_first=True):
     t34 = t2 * t25
     t35 = ca.if_else(t4_not, -t33 * t17, -t2 * t15 - t34 * t16)
     t36 = (0.5) * t9
-    t37 = (ca.cos(t6) / t6) + ((-t17) / t6 / t6)
-    t38 = ca.if_else(t4_not, t20 * t37, t26)
-    t39 = t0 * t38 + t36
-    t40 = ca.if_else(t4_not, t29 * t37, t30)
-    t41 = t0 * t40
-    t42 = ca.if_else(t4_not, t33 * t37, t34)
-    t43 = t0 * t42
-    t44 = t1 * t38
-    t45 = t1 * t40 + t36
-    t46 = t1 * t42
-    t47 = t2 * t38
-    t48 = t2 * t40
-    t49 = t2 * t42 + t36
+    t37 = ca.cos(t6)
+    t38 = (t37 / t6) + ((-t17) / t6 / t6)
+    t39 = ca.if_else(t4_not, t20 * t38, t26)
+    t40 = t0 * t39 + t36
+    t41 = ca.if_else(t4_not, t29 * t38, t30)
+    t42 = t0 * t41
+    t43 = ca.if_else(t4_not, t33 * t38, t34)
+    t44 = t0 * t43
+    t45 = t1 * t39
+    t46 = t1 * t41 + t36
+    t47 = t1 * t43
+    t48 = t2 * t39
+    t49 = t2 * t41
+    t50 = t2 * t43 + t36
     return (
         pack(kind, (4, 1), [t8, t10, t11, t12]),
-        pack(kind, (4, 3), [t27, t31, t35, t39, t41, t43, t44, t45, t46, t47, t48, t49]),
+        pack(kind, (4, 3), [t27, t31, t35, t40, t42, t44, t45, t46, t47, t48, t49, t50]),
     )
 
 
