@@ -251,6 +251,9 @@ def test_every_libm_function_is_traced_and_swapped(traced_driver):
     c_src = re.sub(r"/\*.*?\*/", "", (GEN_C / "quatspec.c").read_text(), flags=re.S)  # code, not comments
     # qs__sqrt is sqrt: libm's, or SSE2's instruction where clang would call libm's (lanes.inc.j2)
     c_src = c_src.replace("qs__sqrt(", "sqrt(")
+    # qs__sincos is glibc's sincos, or sin and cos: the traced driver builds the latter
+    # (QUATSPEC_NO_SINCOS) and counts them; test_c_sincos checks that both give the same bits
+    c_src = re.sub(r"^extern void sincos\(.*$|^#define qs__sincos sincos$", "", c_src, flags=re.M)
     c_calls = set(re.findall(r"\b([a-z][a-z0-9_]*)\(", c_src)) - {"if", "defined", "sizeof", "return"}
     pragmas_and_vectors = {"optimize", "exceptions", "fp_contract", "vector_size", "memcpy"}
     c_calls = {f for f in c_calls if not f.startswith("qs_") and f not in pragmas_and_vectors}

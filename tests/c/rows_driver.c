@@ -10,7 +10,8 @@
  *   traced  cc -DQS_ROWS_TRACE_LIBM rows_driver.c quatspec_dispatch.c: quatspec.c is
  *           included here with every libm function that is not correctly rounded by IEEE
  *           754 (all but sqrt and fabs) wrapped in a counter, so each row reports which of
- *           them its call evaluated: the path the C actually took, on that input.
+ *           them its call evaluated: the path the C actually took, on that input (with
+ *           QUATSPEC_NO_SINCOS: a sincos is its sin and its cos, counted).
  */
 #include <math.h>
 #include <stddef.h>
@@ -42,6 +43,9 @@ static double qs_rows_counted(int k, double value)
 #define acos(x) QS_ROWS_COUNT(9, acos(x))
 #define hypot(x, y) QS_ROWS_COUNT(10, hypot(x, y))
 #define pow(x, y) QS_ROWS_COUNT(11, pow(x, y))
+/* sin and cos as two counted calls where the library makes one sincos (the same bits:
+ * tests/test_c_sincos.py) */
+#define QUATSPEC_NO_SINCOS 1
 #include "quatspec.c"
 
 const char *qs_rows_traced(void)
