@@ -43,6 +43,8 @@
  * AArch64), functions whose outputs pair up compute two of them per instruction (GCC/Clang
  * vector extensions), each lane with the scalar code's own operations: the same bits.
  * -DQUATSPEC_NO_VECTOR builds the scalar code instead.
+ * With glibc, where a function needs sin(x) and cos(x) it calls sincos once: the bits of
+ * the two calls, which -DQUATSPEC_NO_SINCOS makes instead.
  */
 #ifndef QUATSPEC_H
 #define QUATSPEC_H

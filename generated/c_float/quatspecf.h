@@ -39,6 +39,8 @@
  * QUATSPEC_ALLOW_FAST_MATH builds anyway, with none of the guarantees above.  clang's
  * separate -fno-signed-zeros, -freciprocal-math, ... define no macro and are not
  * detected: do not use them either.
+ * With glibc, where a function needs sin(x) and cos(x) it calls sincosf once: the bits of
+ * the two calls, which -DQUATSPEC_NO_SINCOS makes instead.
  */
 #ifndef QUATSPECF_H
 #define QUATSPECF_H
