@@ -15,6 +15,9 @@ from conftest import C_SOURCES, ROOT
 import spec
 
 NO_SINCOS = ("-DQUATSPEC_NO_SINCOS",)
+# the objects these tests use, compiled in the background from the session's start
+PREFETCH = [("cc", (*_cbuild.library_flags(), *NO_SINCOS), s) for s in C_SOURCES]
+PREFETCH += [(cc, (*_cbuild.library_flags(), *NO_SINCOS), ROOT / "generated/c/quatspec.c") for cc in ("gcc", "clang")]
 FUNCTIONS = re.findall(
     r"^void qs_(\w+)\([^\n]*\)\n\{\n(.*?)\n\}\n", (ROOT / "generated/c/quatspec.c").read_text(), re.M | re.S
 )
