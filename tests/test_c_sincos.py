@@ -9,7 +9,7 @@ import re
 
 import _cbuild
 import pytest
-from _equality import VALUE, RowsDriver, all_jacobians, assert_same_bits, build_rows_driver, inputs_for, rows
+from _equality import VALUE, all_jacobians, assert_same_bits, inputs_for, library_drivers, rows
 from conftest import C_SOURCES, ROOT
 
 import spec
@@ -42,13 +42,8 @@ def test_the_build_without_it_compiles_without_warnings(cc):
 
 @pytest.fixture(scope="module")
 def drivers(tmp_path_factory):
-    out = tmp_path_factory.mktemp("sincos")
-    default = _cbuild.shared("cc", _cbuild.library_flags(), C_SOURCES)
-    separate = _cbuild.shared("cc", (*_cbuild.library_flags(), *NO_SINCOS), C_SOURCES)
-    return (
-        RowsDriver(build_rows_driver(out / "sincos" / "librows.so", default)),
-        RowsDriver(build_rows_driver(out / "separate" / "librows.so", separate)),
-    )
+    """(the build with sincos, the build without it)."""
+    return library_drivers(tmp_path_factory.mktemp("sincos"), C_SOURCES, NO_SINCOS)
 
 
 @pytest.mark.parametrize("name, jacobians", CALLERS)

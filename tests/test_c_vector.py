@@ -12,7 +12,7 @@ import re
 import _cbuild
 import numpy as np
 import pytest
-from _equality import VALUE, RowsDriver, all_jacobians, build_rows_driver, inputs_for, same_bits
+from _equality import VALUE, all_jacobians, inputs_for, library_drivers, same_bits
 from conftest import C_SOURCES, ROOT
 
 import spec
@@ -49,13 +49,7 @@ def test_scalar_only_build_compiles_without_warnings(cc):
 @pytest.fixture(scope="module")
 def drivers(tmp_path_factory):
     """(two-lane build, scalar-only build), the same compiler and flags otherwise."""
-    out = tmp_path_factory.mktemp("lanes")
-    lanes = _cbuild.shared("cc", _cbuild.library_flags(), C_SOURCES)
-    scalar = _cbuild.shared("cc", (*_cbuild.library_flags(), *SCALAR_ONLY), C_SOURCES)
-    return (
-        RowsDriver(build_rows_driver(out / "lanes" / "librows.so", lanes)),
-        RowsDriver(build_rows_driver(out / "scalar" / "librows.so", scalar)),
-    )
+    return library_drivers(tmp_path_factory.mktemp("lanes"), C_SOURCES, SCALAR_ONLY)
 
 
 @pytest.mark.parametrize("name, jacobians", [(n, False) for n in TWO_LANE] + [(n, True) for n in TWO_LANE_JACOBIANS])
