@@ -91,48 +91,13 @@ $(BUILD)/sanitize-%/qs_conformance: $(RSRC) $(RHDR) $(CSRC)
 	@mkdir -p $(dir $@)
 	$* $(CSTD) $(SANITIZE) -Igenerated/c $(RSRC) $(CSRC) -lm -o $@
 
-# The C build matrix: gcc and clang, -O2 and -O3 -march=native, -ffp-contract=fast and off,
-# each the standalone C runner over every vector with every case passing (quatspec.h,
-# "Compiler flags").  Only quatspec.c is compiled per cell; the runner and its dispatch
-# table once per compiler.  A cell's stamp (build/matrix/<cell>/passed) is rebuilt only
-# when the C or the vectors change; `make test` runs it with -j2.
-MATRIX_CCS := gcc clang
-MATRIX_OPTS := O2 O3native
-MATRIX_CONTRACTS := fast off
-MATRIX := build/matrix
-VECTOR_MIRRORS := $(wildcard conformance/vectors/*.txt)
-matrix_opt = $(if $(filter O3native,$(1)),-O3 -march=native,-O2)
-MATRIX_CELLS := $(foreach c,$(MATRIX_CCS),$(foreach o,$(MATRIX_OPTS),$(foreach f,$(MATRIX_CONTRACTS),$(c)-$(o)-$(f))))
-
-define matrix_compiler
-$(MATRIX)/$(1)-runner/runner.o: conformance/c_runner/runner.c $(RHDR)
-	@mkdir -p $$(dir $$@)
-	$(1) $(CSTD) -O2 -Igenerated/c -c $$< -o $$@
-
-$(MATRIX)/$(1)-runner/quatspec_dispatch.o: generated/c/quatspec_dispatch.c $(RHDR)
-	@mkdir -p $$(dir $$@)
-	$(1) $(CSTD) -O2 -Igenerated/c -c $$< -o $$@
-endef
-
-# $(1) compiler, $(2) optimization (O2, O3native), $(3) contraction (fast, off)
-define matrix_cell
-$(MATRIX)/$(1)-$(2)-$(3)/quatspec.o: $(CSRC) $(CHDR)
-	@mkdir -p $$(dir $$@)
-	$(1) $(CSTD) $(call matrix_opt,$(2)) -ffp-contract=$(3) -c $$< -o $$@
-
-$(MATRIX)/$(1)-$(2)-$(3)/qs_conformance: $(MATRIX)/$(1)-$(2)-$(3)/quatspec.o $(MATRIX)/$(1)-runner/runner.o $(MATRIX)/$(1)-runner/quatspec_dispatch.o
-	$(1) $$^ -lm -o $$@
-
-$(MATRIX)/$(1)-$(2)-$(3)/passed: $(MATRIX)/$(1)-$(2)-$(3)/qs_conformance $(VECTOR_MIRRORS)
-	@if $$< --dir conformance/vectors > $$(@D)/report.txt; then \
-	    echo "c-matrix $(1) $(call matrix_opt,$(2)) -ffp-contract=$(3): $$$$(tail -n 1 $$(@D)/report.txt)"; touch $$@; \
-	else cat $$(@D)/report.txt; echo "c-matrix $(1) $(call matrix_opt,$(2)) -ffp-contract=$(3): FAILED" >&2; exit 1; fi
-endef
-
-$(foreach c,$(MATRIX_CCS),$(eval $(call matrix_compiler,$(c))))
-$(foreach c,$(MATRIX_CCS),$(foreach o,$(MATRIX_OPTS),$(foreach f,$(MATRIX_CONTRACTS),$(eval $(call matrix_cell,$(c),$(o),$(f))))))
-
-c-matrix: $(foreach cell,$(MATRIX_CELLS),$(MATRIX)/$(cell)/passed) ## every C cell (gcc, clang x -O2, -O3 -march=native x contraction) over all vectors
+# the C build matrix: gcc and clang x {-O2, -O3 -march=native} x FMA contraction {the
+# compiler's default, -ffp-contract=fast}, each cell warning-free under the strict flags and
+# over every vector; the cells are the test suite's (tests/_cbuild.py CELLS), which
+# `make test` runs with the rest
+c-matrix: setup ## every C build cell (gcc, clang x -O2, -O3 -march=native x contraction): warning-free, every vector
+	$(PY) -m pytest -q -p no:cacheprovider tests/test_c_build.py::test_compiles_without_warnings \
+	    tests/test_conformance_c_runner.py::test_every_build_cell_passes_every_op
 
 # Eigen 3.4 behind the verify protocol (Debian libeigen3-dev); verify also builds it on demand
 CXX ?= g++
@@ -181,16 +146,16 @@ lint: setup ## ruff check, ruff format --check and mypy over the hand-written Py
 	$(PY) -m ruff format --check $(LINTED)
 	$(PY) -m mypy spec generator conformance tools tests bench fuzz
 
-# make test: lint, the C build matrix and the short fuzz run side by side (-j2: the fuzz
-# output in a log, one summary line here), then pytest, so that pytest's summary is the
+# make test: lint, the short fuzz run (its output in a log, one summary line here), then
+# pytest (which builds and checks the C build matrix too), so that pytest's summary is the
 # last thing it prints (exit 5 = no test collected: a failure, not a pass); and the work
 # tree as it was (git status before = after).
 GIT_STATUS := git status --porcelain --untracked-files=all
 FUZZ_LOG := build/fuzz/fuzz-short.log
-test: setup lint build ## lint, the C build matrix, the short fuzz run (log in build/fuzz/), then the test suite
+test: setup lint build ## lint, the short fuzz run (log in build/fuzz/), then the test suite (the C build matrix with it)
 	@mkdir -p build/fuzz
 	@if git rev-parse --git-dir >/dev/null 2>&1; then $(GIT_STATUS) > build/git-status-before; fi
-	$(MAKE) --no-print-directory -j2 c-matrix fuzz-short-logged
+	$(MAKE) --no-print-directory fuzz-short-logged
 	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; \
 	if [ $$rc -eq 0 ] && [ -f build/git-status-before ]; then $(GIT_STATUS) | diff -u build/git-status-before - \
 	    || { echo "make test: the work tree changed (git status above)" >&2; exit 1; }; fi; exit $$rc

@@ -132,6 +132,30 @@ def library_flags(opt="-O2", include=GEN_C) -> list:
     return [*STRICT, opt, "-fPIC", f"-I{include}"]
 
 
+# The portable build: the C a compiler without GCC's vector extensions, or a C library
+# without sincos, gets (quatspec.h, "Build options": the scalar code and two calls).  The
+# two options change disjoint code (tests/test_c_sincos.py checks that no sincos call is in
+# a two-lane block), so this one build checks each against the default build: the same
+# bits (tests/test_c_vector.py, tests/test_c_sincos.py), warning-free (tests/test_c_build.py).
+PORTABLE = ("-DQUATSPEC_NO_VECTOR", "-DQUATSPEC_NO_SINCOS")
+
+
+# The build cells the C is checked in, each compiled once: warning-free in
+# tests/test_c_build.py, over every vector in tests/test_conformance_c_runner.py.  Each
+# compiler at -O2 and at -O3 -march=native (the flags users build with), with FMA
+# contraction as the compiler defaults to it (off: gcc's default in ISO C modes, and
+# clang's "on" is turned off by the source's STDC FP_CONTRACT pragma) and with
+# -ffp-contract=fast (gcc's default in its GNU modes; clang contracts then despite the
+# pragma).  A cell's flags are library_flags's plus the cell's, so the gcc -O2 cell is the
+# session's library.
+CELLS = {
+    " ".join((cc, *opt, *contract)): (cc, (*STRICT, *opt, *contract, "-fPIC", f"-I{GEN_C}"))
+    for cc in ("gcc", "clang")
+    for opt in (("-O2",), ("-O3", "-march=native"))
+    for contract in ((), ("-ffp-contract=fast",))
+}
+
+
 def _compiler(cc) -> str:
     """The compiler's real file (cc and gcc are often one program: one object, not two)."""
     found = shutil.which(cc)
@@ -156,13 +180,15 @@ def compile_object(cc, flags, source) -> Compiled:
 
 
 def _link(cc, flags, sources, link, kind):
-    objects = [compile_object(cc, flags, s).ok() for s in sources]
+    parts = [s if isinstance(s, tuple) else (flags, s) for s in sources]
+    objects = [compile_object(cc, f, s).ok() for f, s in parts]
+    sanitizers = dict.fromkeys(f for fs, _ in parts for f in fs if f.startswith("-fsanitize"))
     head = ["-shared"] if kind == "shared" else []
     key = (kind, _compiler(cc), tuple(map(str, objects)), tuple(link))
 
     def link_it():
         out = _DIR / (f"lib{_name(*key)}.so" if kind == "shared" else f"exe-{_name(*key)}")
-        cmd = [cc, *head, *(f for f in flags if f.startswith("-fsanitize")), *map(str, objects), *link, "-lm"]
+        cmd = [cc, *head, *sanitizers, *map(str, objects), *link, "-lm"]
         res = run([*cmd, "-o", str(out)], capture_output=True, text=True)
         assert res.returncode == 0, res.stderr
         return out
@@ -176,7 +202,8 @@ def shared(cc, flags, sources, link=()) -> Path:
 
 
 def executable(cc, flags, sources, link=()) -> Path:
-    """The sources' objects (:func:`compile_object`) linked into an executable."""
+    """The sources' objects (:func:`compile_object`) linked into an executable; a source
+    given as ``(its flags, source)`` is compiled with those instead."""
     return _link(cc, tuple(flags), sources, tuple(link), "exe")
 
 

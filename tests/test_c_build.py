@@ -17,20 +17,27 @@ import _cbuild
 import pytest
 from conftest import C_SOURCES, ROOT, STRICT, build_c_library
 
-CCS, OPTS = ["gcc", "clang"], ["-O0", "-O2", "-O3"]
+# every build cell (tests/_cbuild.py: -O2 and -O3 -march=native, with and without FMA
+# contraction; tests/test_conformance_c_runner.py runs each over the vectors), -O0, and the
+# portable build (_cbuild.PORTABLE)
+BUILDS = {
+    **{f"{cc} -O0": (cc, tuple(_cbuild.library_flags("-O0"))) for cc in ("gcc", "clang")},
+    **_cbuild.CELLS,
+    **{f"{cc} -O2 portable": (cc, (*_cbuild.library_flags(), *_cbuild.PORTABLE)) for cc in ("gcc", "clang")},
+}
 # the sanitizer build, as a library for ctypes (and linked into the sanitizer runner)
 SANITIZED = ("gcc", (*STRICT, *_cbuild.SANITIZE, "-fPIC", f"-I{_cbuild.GEN_C}"))
-PREFETCH: list = [(cc, tuple(_cbuild.library_flags(opt)), s) for opt in OPTS for cc in CCS for s in C_SOURCES]
+PREFETCH: list = [(*BUILDS[b], s) for b in BUILDS for s in C_SOURCES]
 PREFETCH += [(*SANITIZED, s) for s in C_SOURCES]
 
 
 @pytest.mark.parametrize("src", ["quatspec.c", "quatspec_batch.c"])
-@pytest.mark.parametrize("cc", CCS)
-@pytest.mark.parametrize("opt", OPTS)
-def test_compiles_without_warnings(cc, opt, src):
+@pytest.mark.parametrize("build", list(BUILDS))
+def test_compiles_without_warnings(build, src):
     """(With -fPIC, as the libraries are compiled: these objects are the session's.)"""
+    cc, flags = BUILDS[build]
     assert shutil.which(cc), f"{cc} is not installed (tools/setup.sh installs it with apt-get)"
-    res = _cbuild.compile_object(cc, _cbuild.library_flags(opt), ROOT / "generated/c" / src)
+    res = _cbuild.compile_object(cc, flags, ROOT / "generated/c" / src)
     assert res.returncode == 0 and res.stderr == "", res.stderr
 
 

@@ -1,7 +1,9 @@
 """Where a block needs sin(x) and cos(x), the C calls qs__sincos (generator/targets/c:
 _sincos_partners; glibc's sincos, else the two calls): the default build and the one with
 -DQUATSPEC_NO_SINCOS give the same bits on every equality input of every function that
-makes the call, and that build compiles warning-free under the strict flags."""
+makes the call.  That build is the portable one (tests/_cbuild.py PORTABLE, without the
+two-lane code too; tests/test_c_build.py checks it compiles warning-free): no call is in
+two-lane code, so each option is checked on its own code."""
 
 from __future__ import annotations
 
@@ -14,13 +16,10 @@ from conftest import C_SOURCES, ROOT
 
 import spec
 
-NO_SINCOS = ("-DQUATSPEC_NO_SINCOS",)
 # the objects these tests use, compiled in the background from the session's start
-PREFETCH = [("cc", (*_cbuild.library_flags(), *NO_SINCOS), s) for s in C_SOURCES]
-PREFETCH += [(cc, (*_cbuild.library_flags(), *NO_SINCOS), ROOT / "generated/c/quatspec.c") for cc in ("gcc", "clang")]
-FUNCTIONS = re.findall(
-    r"^void qs_(\w+)\([^\n]*\)\n\{\n(.*?)\n\}\n", (ROOT / "generated/c/quatspec.c").read_text(), re.M | re.S
-)
+PREFETCH = [("cc", (*_cbuild.library_flags(), *_cbuild.PORTABLE), s) for s in C_SOURCES]
+SOURCE = (ROOT / "generated/c/quatspec.c").read_text()
+FUNCTIONS = re.findall(r"^void qs_(\w+)\([^\n]*\)\n\{\n(.*?)\n\}\n", SOURCE, re.M | re.S)
 # (op, with Jacobians) of the public functions that call it (the rows driver runs the
 # ambient ones; <op>_with_tangent_jacobians has its own tests)
 CALLERS = [
@@ -34,16 +33,22 @@ def test_the_slerp_and_exp_maps_use_it():
     assert {("slerp_shortest", False), ("exp", False), ("from_rotvec", True)} <= set(CALLERS), CALLERS
 
 
-@pytest.mark.parametrize("cc", ["gcc", "clang"])
-def test_the_build_without_it_compiles_without_warnings(cc):
-    res = _cbuild.compile_object(cc, (*_cbuild.library_flags(), *NO_SINCOS), ROOT / "generated/c/quatspec.c")
-    assert res.returncode == 0 and res.stderr == "", res.stderr
+def test_no_call_is_in_two_lane_code():
+    """What lets one portable build check both options: -DQUATSPEC_NO_VECTOR changes only
+    the `#if QS__V2D` blocks, and -DQUATSPEC_NO_SINCOS only the calls outside them."""
+    inside = 0
+    for block in re.split(r"^#if QS__V2D\n", SOURCE, flags=re.M)[1:]:
+        two_lane = block[: re.search(r"^#(else|endif)\b", block, re.M).start()]
+        assert "#if" not in two_lane, "a nested conditional: the block's end above would be wrong"
+        inside += two_lane.count("qs__sincos(")
+    outside = SOURCE.count("qs__sincos(") - inside
+    assert inside == 0 and outside > 100, (inside, outside)
 
 
 @pytest.fixture(scope="module")
 def drivers(tmp_path_factory):
-    """(the build with sincos, the build without it)."""
-    return library_drivers(tmp_path_factory.mktemp("sincos"), C_SOURCES, NO_SINCOS)
+    """(the build with sincos, the portable build without it)."""
+    return library_drivers(tmp_path_factory.mktemp("sincos"), C_SOURCES, _cbuild.PORTABLE)
 
 
 @pytest.mark.parametrize("name, jacobians", CALLERS)

@@ -1,7 +1,8 @@
 """The two-lane C (GCC/Clang vector extensions, generator/targets/c/simd.py) is the scalar
-C computed two outputs at a time: the build with it and the build without it
-(-DQUATSPEC_NO_VECTOR) give the same bits on every equality input of every function that
-has it; and both compile warning-free under the strict flags.  Any NaN matches any NaN:
+C computed two outputs at a time: the build with it and the portable build without it
+(-DQUATSPEC_NO_VECTOR, tests/_cbuild.py PORTABLE; tests/test_c_build.py checks it
+compiles warning-free) give the same bits on every equality input of every function that
+has it.  Any NaN matches any NaN:
 where both operands of an x86 operation are NaN the result is the first one, and which is
 first is the compiler's choice for a commutative operation, in scalar code too."""
 
@@ -27,10 +28,8 @@ TWO_LANE_JACOBIANS = [
     for name, body in FUNCTIONS
     if name.endswith("_with_jacobians") and "QS__V2D" in body
 ]
-SCALAR_ONLY = ("-DQUATSPEC_NO_VECTOR",)
-# the scalar-only objects these tests use: the library's (cc), and quatspec.c per compiler
-PREFETCH = [("cc", (*_cbuild.library_flags(), *SCALAR_ONLY), s) for s in C_SOURCES]
-PREFETCH += [(cc, (*_cbuild.library_flags(), *SCALAR_ONLY), ROOT / "generated/c/quatspec.c") for cc in ("gcc", "clang")]
+# the portable library's objects these tests use
+PREFETCH = [("cc", (*_cbuild.library_flags(), *_cbuild.PORTABLE), s) for s in C_SOURCES]
 
 
 def test_the_anchor_comparisons_have_two_lanes():
@@ -39,17 +38,10 @@ def test_the_anchor_comparisons_have_two_lanes():
     assert all(name in spec.OPS for name in TWO_LANE + TWO_LANE_JACOBIANS), (TWO_LANE, TWO_LANE_JACOBIANS)
 
 
-@pytest.mark.parametrize("cc", ["gcc", "clang"])
-def test_scalar_only_build_compiles_without_warnings(cc):
-    flags = (*_cbuild.library_flags(), *SCALAR_ONLY)
-    res = _cbuild.compile_object(cc, flags, ROOT / "generated/c/quatspec.c")
-    assert res.returncode == 0 and res.stderr == "", res.stderr
-
-
 @pytest.fixture(scope="module")
 def drivers(tmp_path_factory):
-    """(two-lane build, scalar-only build), the same compiler and flags otherwise."""
-    return library_drivers(tmp_path_factory.mktemp("lanes"), C_SOURCES, SCALAR_ONLY)
+    """(two-lane build, portable build), the same compiler and flags otherwise."""
+    return library_drivers(tmp_path_factory.mktemp("lanes"), C_SOURCES, _cbuild.PORTABLE)
 
 
 @pytest.mark.parametrize("name, jacobians", [(n, False) for n in TWO_LANE] + [(n, True) for n in TWO_LANE_JACOBIANS])

@@ -45,6 +45,8 @@ def build(cc="cc", flags=("-O2",), library=LIBRARY):
 
 
 PREFETCH = [("cc", _flags(("-O2",)), s) for s in [*SOURCES, LIBRARY]]
+PREFETCH += [(cc, _flags(("-O2",)), s) for cc, _ in _cbuild.CELLS.values() for s in SOURCES]
+PREFETCH += [(cc, flags, LIBRARY) for cc, flags in _cbuild.CELLS.values()]
 PREFETCH += [(cc, _flags(SANITIZE), s) for cc in ("gcc", "clang") for s in [*SOURCES, LIBRARY]]
 # the wrong library: -O0 (what is checked is that the runner catches it, not its speed)
 PREFETCH += [("clang", _flags(("-O0",)), s) for s in SOURCES]
@@ -90,6 +92,16 @@ def test_runner_human_output(runner):
 def test_runner_clean_under_sanitizers(cc):
     exe = build(cc=cc, flags=SANITIZE)
     _assert_all_pass(run(exe, "--machine", timeout=300))
+
+
+@pytest.mark.parametrize("cell", list(_cbuild.CELLS))
+def test_every_build_cell_passes_every_op(cell):
+    """The library as each build cell compiles it (tests/_cbuild.py: gcc and clang, -O2 and
+    -O3 -march=native, FMA contraction by default and fast), the runner at -O2."""
+    cc, flags = _cbuild.CELLS[cell]
+    _need(cc, cc)
+    exe = _cbuild.executable(cc, _flags(("-O2",)), [*SOURCES, (flags, LIBRARY)])
+    _assert_all_pass(run(exe, "--machine"))
 
 
 def test_runner_clean_under_valgrind(runner):

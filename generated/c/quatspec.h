@@ -28,8 +28,9 @@
  * FMA) off for themselves, whatever -ffp-contract says: the spec's results rely on every
  * product being rounded (exact zeros such as the vector part of q (x) q*, slerp of q and
  * -q, the inf/NaN pattern at 1e300).  `make test` builds gcc and clang at -O2 and at
- * -O3 -march=native, each with -ffp-contract=fast and off, and every conformance case
- * passes in every build.  One combination cannot be fixed from the source: clang with
+ * -O3 -march=native, each with its default contraction and with -ffp-contract=fast, and
+ * every conformance case passes in every build.  One combination cannot be fixed from the
+ * source: clang with
  * -ffp-contract=fast on AArch64 (clang 14 fuses there despite every pragma); do not pass
  * -ffp-contract=fast to clang on that target.
  * -ffast-math, -Ofast, -ffinite-math-only, and (gcc) -funsafe-math-optimizations,
