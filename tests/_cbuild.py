@@ -147,12 +147,23 @@ PORTABLE = ("-DQUATSPEC_NO_VECTOR", "-DQUATSPEC_NO_SINCOS")
 # clang's "on" is turned off by the source's STDC FP_CONTRACT pragma) and with
 # -ffp-contract=fast (gcc's default in its GNU modes; clang contracts then despite the
 # pragma).  A cell's flags are library_flags's plus the cell's, so the gcc -O2 cell is the
-# session's library.
+# session's library.  Where the compiler at those flags has no FMA instruction to contract
+# into (x86-64 at -O2: FMA is not in its baseline), the fast cell is the default cell's
+# machine code and is not compiled again.
+def _has_fma(cc, opt) -> bool:
+    """Whether ``cc`` with ``opt`` targets an FMA instruction (its predefined macros)."""
+    if shutil.which(cc) is None:
+        return True  # the cell stays, and its test says the compiler is missing
+    res = subprocess.run([cc, *opt, "-dM", "-E", "-"], input="", capture_output=True, text=True)
+    return any(m in res.stdout for m in ("__FP_FAST_FMA ", "__FMA__", "__ARM_FEATURE_FMA"))
+
+
 CELLS = {
     " ".join((cc, *opt, *contract)): (cc, (*STRICT, *opt, *contract, "-fPIC", f"-I{GEN_C}"))
     for cc in ("gcc", "clang")
     for opt in (("-O2",), ("-O3", "-march=native"))
     for contract in ((), ("-ffp-contract=fast",))
+    if not contract or _has_fma(cc, opt)
 }
 
 

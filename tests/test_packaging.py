@@ -10,7 +10,7 @@
   static, with a versioned SONAME.
 
 The wheel and the prefixes are built once per session and shared by the tests; the wheel
-and the CMake build (each a compile of both C targets at -O3) start in the background when
+and the CMake build (each a compile of both C targets, at -O3 and at -O0) start in the background when
 this module is collected (tests/_cbuild.py).  The wheel build reuses build/wheel/
 (scikit-build-core's build-dir), so a second session recompiles only what changed.  The fresh environments get NumPy by a link to the one running the tests,
 so nothing is downloaded.
@@ -94,7 +94,9 @@ def _build_the_wheel():
 
 def _cmake_install():
     base = _cbuild.directory() / "cmake-install"
-    run(["cmake", "-S", ROOT, "-B", base / "build", "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_INSTALL_LIBDIR=lib"])
+    # no build type (no -O): what this prefix is checked for is its layout and its consumers;
+    # the wheel is the Release build, and passes every vector
+    run(["cmake", "-S", ROOT, "-B", base / "build", "-DCMAKE_BUILD_TYPE=", "-DCMAKE_INSTALL_LIBDIR=lib"])
     run(["cmake", "--build", base / "build", "--parallel", "2"])
     run(["cmake", "--install", base / "build", "--prefix", base / "prefix"])
     return base / "prefix"
