@@ -31,6 +31,8 @@ from dataclasses import dataclass, field, replace
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
+from spec.core import functions
+
 
 @dataclass
 class Stmt:
@@ -450,8 +452,8 @@ def tidy(items, live_out):
     return items
 
 
-# the functions that are library calls in the C targets (Norm: hypot); fabs is an instruction
-_LIBM_CALLS = frozenset({"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log", "log1p", "Norm"})
+# the spec's functions that are library calls (Norm: hypot); fabs is an instruction
+_LIBRARY_CALLS = functions() - {sp.Abs}
 
 
 def _unconditional_calls(e) -> list:
@@ -464,7 +466,7 @@ def _unconditional_calls(e) -> list:
             return
         for a in x.args:
             visit(a)
-        if type(x).__name__ in _LIBM_CALLS and x not in out:
+        if type(x) in _LIBRARY_CALLS and x not in out:
             out.append(x)
 
     visit(sp.sympify(e))
@@ -495,16 +497,16 @@ def _number(items, seen, alias, keep, bools=None, calls=(frozenset(), None)):
     bools = set() if bools is None else bools
     repeated, fresh = calls
     out = []
+    # every item is copied, never edited: other trees tidied from the same statements share them
     for it in items:
+        cond = sp.sympify(it.cond).xreplace(alias) if alias and isinstance(it, (Branch, Check)) else None
         if isinstance(it, Branch):
-            it.cond = sp.sympify(it.cond).xreplace(alias) if alias else it.cond
-            it.then = _number(it.then, seen, dict(alias), keep, bools, calls)
-            it.other = _number(it.other, seen, dict(alias), keep, bools, calls)
-            out.append(it)
+            then = _number(it.then, seen, dict(alias), keep, bools, calls)
+            other = _number(it.other, seen, dict(alias), keep, bools, calls)
+            out.append(replace(it, cond=it.cond if cond is None else cond, then=then, other=other))
             continue
         if isinstance(it, Check):
-            it.cond = sp.sympify(it.cond).xreplace(alias) if alias else it.cond
-            out.append(it)
+            out.append(it if cond is None else replace(it, cond=cond))
             continue
         e = sp.sympify(it.expr).xreplace(alias) if alias else it.expr
         if not it.is_bool:
@@ -515,8 +517,7 @@ def _number(items, seen, alias, keep, bools=None, calls=(frozenset(), None)):
                     seen[c] = next(fresh)
                     out.append(Stmt(seen[c], c))
                 e = e.xreplace({c: seen[c]})
-        it = replace(it)  # not in place: other trees tidied from the same statements share it
-        it.expr = e
+        it = replace(it, expr=e)
         if it.is_bool:
             bools.add(it.sym)
         if it.declare and it.sym not in keep and (e in seen or e.is_Atom):  # (what outputs read keeps its name)

@@ -21,22 +21,9 @@ import sympy as sp
 from sympy.codegen.cfunctions import log1p
 from sympy.logic.boolalg import BooleanFalse, BooleanTrue
 
-from spec.core import FLOAT32, FLOAT64, Build, Norm, SpecError
+from spec.core import FLOAT32, FLOAT64, Build, Norm, SpecError, functions
 
-KNOWN_FUNCTIONS = {
-    sp.sin,
-    sp.cos,
-    sp.exp,
-    sp.log,
-    sp.atan2,
-    sp.asin,
-    sp.acos,
-    sp.atan,
-    sp.Abs,
-    Norm,
-    log1p,
-    sp.Piecewise,
-}
+KNOWN_FUNCTIONS = {*functions(), sp.Piecewise}
 
 _UNARY = {
     sp.sin: np.sin,

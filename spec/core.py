@@ -159,6 +159,15 @@ def log1p(x):
     return _log1p(x)
 
 
+def functions() -> frozenset:
+    """The elementary functions an entry's expressions may call, as SymPy classes: the
+    generator's validation accepts these (and :func:`where`'s Piecewise) and no other, its
+    scheduling treats them as calls, and every target renders each one."""
+    from sympy.codegen.cfunctions import log1p as _log1p
+
+    return frozenset({sp.sin, sp.cos, sp.exp, sp.log, sp.atan2, sp.asin, sp.acos, sp.atan, sp.Abs, Norm, _log1p})
+
+
 def where(cond, if_true, if_false, why=None):
     """The one branching construct: ``if_true`` where ``cond`` holds, else ``if_false``.
 

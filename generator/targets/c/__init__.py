@@ -16,6 +16,8 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
+from spec.core import functions
+
 from ...ir import Function, memo, walk
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
 from ...schedule import Branch, Check, Stmt
@@ -70,8 +72,8 @@ def printer_for(flavour: CFlavour):
             return "0"
 
         def _print_Function(self, e):
-            known = {"sin", "cos", "exp", "log", "atan2", "asin", "acos", "atan"}
-            if e.func.__name__ not in known:
+            # (Norm, log1p and Abs have their own printers: TargetPrinter)
+            if e.func not in functions():
                 raise NotImplementedError(f"C printer: no rendering for {e.func.__name__}")
             return f"{e.func.__name__}{flavour.suffix}(" + ", ".join(self._print(a) for a in e.args) + ")"
 
