@@ -215,6 +215,12 @@ class TargetPrinter:
     def _print_Abs(self, e):
         return f"{self.FABS}({self._print(e.args[0])})"
 
+    def definitions(self) -> list:
+        """Statements that what was printed since the last call reads and that no statement
+        of the function defines (none here; the CasADi printer's shared negations):
+        :func:`flat_lines` places them before the line that asked for them."""
+        return []
+
 
 LICENSE_ID = "MIT"  # the project's license (LICENSE, pyproject.toml); every generated file says so
 _COMMENT = {"c": ("/* ", " */"), "#": ("# ", ""), "html": ("<!-- ", " -->")}
@@ -334,13 +340,17 @@ def flat_lines(f, printer, element, check_name="ok"):
     conds = []
     for kind, x, e in flat:
         if kind == "let":
-            lines.append(f"{printer.table[x]} = {printer.doprint(e)}")
+            text = printer.doprint(e)
+            lines += printer.definitions()
+            lines.append(f"{printer.table[x]} = {text}")
         elif kind == "note":
             lines.append(f"# {e}")
         else:  # where the path to it holds, the check must
             conds.append(sp.Or(sp.Not(x), e) if x is not sp.true else e)
     if conds:
-        lines.append(f"{check_name} = {printer.doprint(sp.And(*conds))}")
+        text = printer.doprint(sp.And(*conds))
+        lines += printer.definitions()
+        lines.append(f"{check_name} = {text}")
     return lines, conds != []
 
 

@@ -1,13 +1,12 @@
 """The CasADi printer negates each named condition once (generator/targets/casadi:
-Printer._select, negations): CasADi's if_else(c, a, b) adds a new !c node per call unless c
-is itself a negation, so selects read <name>_not instead of making their own."""
+Printer._select, definitions): CasADi's if_else(c, a, b) adds a new !c node per call unless
+c is itself a negation, so selects read <name>_not instead of making their own."""
 
-import pytest
+import casadi as ca
+import sympy as sp
 
-ca = pytest.importorskip("casadi")
-qc = pytest.importorskip("quatspec.casadi")
-
-from generator.targets.casadi import negations  # noqa: E402
+import quatspec.casadi as qc
+from generator.targets.casadi import Printer
 
 
 def _ops(f):
@@ -25,8 +24,9 @@ def test_one_negation_per_named_condition():
     assert ops.count("OP_NOT") == 1
 
 
-def test_negated_conditions_follow_their_definition():
-    body = ["t0 = ca.lt(q_0, 1.0)", "t1 = ca.if_else(t0_not, q_1, 0.0)"]
-    assert negations(body, {"t0"}) == [body[0], "t0_not = ca.logic_not(t0)", body[1]]
-    with pytest.raises(AssertionError, match="t7"):
-        negations(body, {"t0", "t7"})
+def test_a_negation_is_defined_once_before_its_first_reader():
+    printer = Printer()
+    c = sp.Symbol("c")
+    a, b = printer.doprint(sp.Piecewise((1, c), (2, True))), printer.doprint(sp.Piecewise((3, sp.Not(c)), (4, True)))
+    assert (a, b) == ("ca.if_else(c_not, 2.0, 1.0)", "ca.if_else(c_not, 3.0, 4.0)")
+    assert printer.definitions() == ["c_not = ca.logic_not(c)"] and printer.definitions() == []

@@ -59,6 +59,7 @@ class Printer(TargetPrinter, PythonCodePrinter):
         super().__init__({"fully_qualified_modules": True, "allow_unknown_functions": False})
         self.module_imports.clear()
         self.negated: set[str] = set()  # named conditions some select read negated
+        self.pending: list[str] = []  # their <name>_not definitions, not yet placed
 
     def _print_BooleanTrue(self, e):
         raise NotImplementedError("casadi printer: a literal True survived lowering")
@@ -88,7 +89,7 @@ class Printer(TargetPrinter, PythonCodePrinter):
     def _select(self, c, a: str, b: str) -> str:
         # CasADi builds if_else(c, a, b) as (c ? a : 0) + (!c ? b : 0), with a new !c node
         # each time unless c is itself a negation (!!x folds to x).  So a named condition is
-        # negated once, as <name>_not (see negations()), and every select on it reads that.
+        # negated once, as <name>_not (see definitions()), and every select on it reads that.
         if isinstance(c, sp.Not) and isinstance(c.args[0], sp.Symbol):
             return f"ca.if_else({self._negation(c.args[0])}, {a}, {b})"
         if isinstance(c, sp.Symbol):
@@ -97,8 +98,16 @@ class Printer(TargetPrinter, PythonCodePrinter):
 
     def _negation(self, c: sp.Symbol) -> str:
         name = self._print(c)
-        self.negated.add(name)
+        if name not in self.negated:
+            self.negated.add(name)
+            self.pending.append(f"{name}_not = ca.logic_not({name})")
         return f"{name}_not"
+
+    def definitions(self) -> list:
+        """The first negation of each named condition: flat_lines places it before the line
+        that asked for it (after the condition's own definition, which that line reads)."""
+        out, self.pending = self.pending, []
+        return out
 
     def _print_Relational(self, e):
         return f"ca.{_RELS[e.rel_op]}({self._print(e.lhs)}, {self._print(e.rhs)})"
@@ -168,25 +177,10 @@ def signature(op, jac: bool) -> str:
 
 def _kernel(f, printer):
     """(kernel lines, results) of ``f`` (flat_lines names its values)."""
-    printer.negated = set()
+    printer.negated, printer.pending = set(), []
     body, _ = flat_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
     results = flat_results(f, printer, _dims)
-    return negations(body, printer.negated), results
-
-
-def negations(body: list, names: set) -> list:
-    """``body`` with ``<name>_not = ca.logic_not(<name>)`` after the definition of each
-    condition in ``names`` (the selects that read it were printed by Printer._select)."""
-    out, defined = [], set()
-    for line in body:
-        out.append(line)
-        name = line.split(" = ", 1)[0]
-        if name in names:
-            out.append(f"{name}_not = ca.logic_not({name})")
-            defined.add(name)
-    if defined != names:
-        raise AssertionError(f"casadi printer: negated conditions without a definition: {sorted(names - defined)}")
-    return out
+    return body + printer.definitions(), results  # (what the results asked for: before them)
 
 
 def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):

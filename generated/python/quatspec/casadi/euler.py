@@ -243,13 +243,11 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t2 = q_1 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -263,7 +261,7 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -290,6 +288,7 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
@@ -305,12 +304,11 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t34
@@ -318,6 +316,7 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -339,6 +338,7 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t35 * t54
@@ -394,13 +394,11 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t2 = q_1 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -414,7 +412,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -441,6 +439,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
@@ -456,12 +455,11 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t34
@@ -469,6 +467,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -490,6 +489,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t35 * t54
@@ -535,13 +535,13 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
     t120 = t15 / t17 / t17
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
+    t116_not = ca.logic_not(t116)
     t123 = ca.if_else(
         t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
@@ -596,7 +596,6 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t170 = (t165 / t65) - t169 * t164
     t171 = t170 * t61
     t172 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t172_not = ca.logic_not(t172)
     t173 = (t71 * t71) + t149
     t174 = t71 / t173
     t175 = t58 / t60 / t60
@@ -610,6 +609,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t183 = t180 * t61
     t184 = t66 * t176 + t170 * t68
     t185 = t182 + t183 + t184
+    t172_not = ca.logic_not(t172)
     t186 = ca.if_else(
         t172_not,
         t185 * t174 + t177 * t178 + t178 * t181 - t163 * t178 - t171 * t178,
@@ -858,10 +858,10 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t403 = t400 / t402
     t404 = t86 / t402
     t405 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t405_not = ca.logic_not(t405)
     t406 = (t85 * t85) + t401
     t407 = t86 / t406
     t408 = t184 - t182 - t183
+    t405_not = ca.logic_not(t405)
     t409 = ca.if_else(
         t405_not,
         ((t408 * t85) / t406) - t407 * t163 - t407 * t171 - t407 * t177 - t407 * t181,
@@ -1036,13 +1036,11 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t2 = q_1 - q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -1056,7 +1054,7 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -1083,6 +1081,7 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
@@ -1098,12 +1097,11 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t34
     t54 = 2.0 * t31
@@ -1111,6 +1109,7 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -1132,6 +1131,7 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t35 * t53
@@ -1188,13 +1188,11 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t2 = q_1 - q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -1208,7 +1206,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -1235,6 +1233,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
@@ -1250,12 +1249,11 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t34
     t54 = 2.0 * t31
@@ -1263,6 +1261,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -1284,6 +1283,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t35 * t53
@@ -1330,13 +1330,13 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t115 = (t110 / t17) - t114 * t108
     t116 = t115 * t107
     t117 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t117_not = ca.logic_not(t117)
     t118 = (t20 * t20) + t102
     t119 = t20 / t118
     t120 = t21 / t118
     t121 = t15 / t17 / t17
     t122 = -t114 * t121
     t123 = t115 * t101 + t122 * t107
+    t117_not = ca.logic_not(t117)
     t124 = ca.if_else(
         t117_not,
         t122 * t101 * t120 + t123 * t119 - t116 * t120,
@@ -1391,7 +1391,6 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t171 = (t166 / t65) - t170 * t165
     t172 = t171 * t61
     t173 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t173_not = ca.logic_not(t173)
     t174 = (t71 * t71) + t150
     t175 = t71 / t174
     t176 = t58 / t60 / t60
@@ -1403,6 +1402,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t182 = t181 * t68
     t183 = t66 * t177 + t171 * t68
     t184 = t69 * t163 + t181 * t61 + t183
+    t173_not = ca.logic_not(t173)
     t185 = ca.if_else(
         t173_not,
         t184 * t175 + t178 * t179 + t179 * t182 - t164 * t179 - t172 * t179,
@@ -1645,12 +1645,12 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t396 = t393 / t395
     t397 = t87 / t395
     t398 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t398_not = ca.logic_not(t398)
     t399 = (t86 * t86) + t394
     t400 = t87 / t399
     t401 = t69 * t163
     t402 = t181 * t61
     t403 = t401 + t402 - t183
+    t398_not = ca.logic_not(t398)
     t404 = ca.if_else(
         t398_not,
         ((t403 * t86) / t399) - t400 * t164 - t400 * t172 - t400 * t178 - t400 * t182,
@@ -1834,13 +1834,11 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t2 = q_2 - q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -1854,7 +1852,7 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -1881,6 +1879,7 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
@@ -1896,12 +1895,11 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t34
     t54 = 2.0 * t31
@@ -1909,6 +1907,7 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -1930,6 +1929,7 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t35 * t53
@@ -1986,13 +1986,11 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t2 = q_2 - q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -2006,7 +2004,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -2033,6 +2031,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
@@ -2048,12 +2047,11 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t34
     t54 = 2.0 * t31
@@ -2061,6 +2059,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -2082,6 +2081,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t35 * t53
@@ -2128,13 +2128,13 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t115 = (t110 / t17) - t114 * t108
     t116 = t115 * t107
     t117 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t117_not = ca.logic_not(t117)
     t118 = (t20 * t20) + t102
     t119 = t20 / t118
     t120 = t21 / t118
     t121 = t15 / t17 / t17
     t122 = -t114 * t121
     t123 = t115 * t101 + t122 * t107
+    t117_not = ca.logic_not(t117)
     t124 = ca.if_else(
         t117_not,
         t122 * t101 * t120 + t123 * t119 - t116 * t120,
@@ -2189,7 +2189,6 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t171 = (t166 / t65) - t170 * t165
     t172 = t171 * t61
     t173 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t173_not = ca.logic_not(t173)
     t174 = (t71 * t71) + t150
     t175 = t71 / t174
     t176 = t58 / t60 / t60
@@ -2201,6 +2200,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t182 = t181 * t68
     t183 = t66 * t177 + t171 * t68
     t184 = t69 * t163 + t181 * t61 + t183
+    t173_not = ca.logic_not(t173)
     t185 = ca.if_else(
         t173_not,
         t184 * t175 + t178 * t179 + t179 * t182 - t164 * t179 - t172 * t179,
@@ -2443,12 +2443,12 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t396 = t393 / t395
     t397 = t87 / t395
     t398 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t398_not = ca.logic_not(t398)
     t399 = (t86 * t86) + t394
     t400 = t87 / t399
     t401 = t69 * t163
     t402 = t181 * t61
     t403 = t401 + t402 - t183
+    t398_not = ca.logic_not(t398)
     t404 = ca.if_else(
         t398_not,
         ((t403 * t86) / t399) - t400 * t164 - t400 * t172 - t400 * t178 - t400 * t182,
@@ -2632,13 +2632,11 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t2 = q_1 + q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -2652,7 +2650,7 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -2679,6 +2677,7 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
@@ -2694,12 +2693,11 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t35
@@ -2707,6 +2705,7 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -2728,6 +2727,7 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t34 * t54
@@ -2783,13 +2783,11 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t2 = q_1 + q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -2803,7 +2801,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -2830,6 +2828,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
@@ -2845,12 +2844,11 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t35
@@ -2858,6 +2856,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -2879,6 +2878,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t34 * t54
@@ -2924,13 +2924,13 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
     t120 = t15 / t17 / t17
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
+    t116_not = ca.logic_not(t116)
     t123 = ca.if_else(
         t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
@@ -2985,7 +2985,6 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t170 = (t165 / t65) - t169 * t164
     t171 = t170 * t61
     t172 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t172_not = ca.logic_not(t172)
     t173 = (t71 * t71) + t149
     t174 = t71 / t173
     t175 = t58 / t60 / t60
@@ -2999,6 +2998,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t183 = t180 * t61
     t184 = t66 * t176 + t170 * t68
     t185 = t182 + t183 + t184
+    t172_not = ca.logic_not(t172)
     t186 = ca.if_else(
         t172_not,
         t185 * t174 + t177 * t178 + t178 * t181 - t163 * t178 - t171 * t178,
@@ -3247,10 +3247,10 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t403 = t400 / t402
     t404 = t86 / t402
     t405 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t405_not = ca.logic_not(t405)
     t406 = (t85 * t85) + t401
     t407 = t86 / t406
     t408 = t184 - t182 - t183
+    t405_not = ca.logic_not(t405)
     t409 = ca.if_else(
         t405_not,
         ((t408 * t85) / t406) - t407 * t163 - t407 * t171 - t407 * t177 - t407 * t181,
@@ -3425,13 +3425,11 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t2 = q_2 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -3445,7 +3443,7 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -3472,6 +3470,7 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
@@ -3487,12 +3486,11 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t35
@@ -3500,6 +3498,7 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -3521,6 +3520,7 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t34 * t54
@@ -3576,13 +3576,11 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t2 = q_2 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -3596,7 +3594,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -3623,6 +3621,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
@@ -3638,12 +3637,11 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t31
     t54 = 2.0 * t35
@@ -3651,6 +3649,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -3672,6 +3671,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t53 + t34 * t54
@@ -3717,13 +3717,13 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
     t120 = t15 / t17 / t17
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
+    t116_not = ca.logic_not(t116)
     t123 = ca.if_else(
         t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
@@ -3778,7 +3778,6 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t170 = (t165 / t65) - t169 * t164
     t171 = t170 * t61
     t172 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t172_not = ca.logic_not(t172)
     t173 = (t71 * t71) + t149
     t174 = t71 / t173
     t175 = t58 / t60 / t60
@@ -3792,6 +3791,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t183 = t180 * t61
     t184 = t66 * t176 + t170 * t68
     t185 = t182 + t183 + t184
+    t172_not = ca.logic_not(t172)
     t186 = ca.if_else(
         t172_not,
         t185 * t174 + t177 * t178 + t178 * t181 - t163 * t178 - t171 * t178,
@@ -4040,10 +4040,10 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t403 = t400 / t402
     t404 = t86 / t402
     t405 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t405_not = ca.logic_not(t405)
     t406 = (t85 * t85) + t401
     t407 = t86 / t406
     t408 = t184 - t182 - t183
+    t405_not = ca.logic_not(t405)
     t409 = ca.if_else(
         t405_not,
         ((t408 * t85) / t406) - t407 * t163 - t407 * t171 - t407 * t177 - t407 * t181,
@@ -4218,13 +4218,11 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -4238,7 +4236,7 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -4265,6 +4263,7 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
@@ -4280,12 +4279,11 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t35
     t54 = 2.0 * t31
@@ -4293,6 +4291,7 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -4314,6 +4313,7 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t34 * t53
@@ -4370,13 +4370,11 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -4390,7 +4388,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -4417,6 +4415,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
@@ -4432,12 +4431,11 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t49 + t51 - t50, 1.0)
     t53 = 2.0 * t35
     t54 = 2.0 * t31
@@ -4445,6 +4443,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -4466,6 +4465,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = t30 * t54 - t34 * t53
@@ -4512,13 +4512,13 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t115 = (t110 / t17) - t114 * t108
     t116 = t115 * t107
     t117 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t117_not = ca.logic_not(t117)
     t118 = (t20 * t20) + t102
     t119 = t20 / t118
     t120 = t21 / t118
     t121 = t15 / t17 / t17
     t122 = -t114 * t121
     t123 = t115 * t101 + t122 * t107
+    t117_not = ca.logic_not(t117)
     t124 = ca.if_else(
         t117_not,
         t122 * t101 * t120 + t123 * t119 - t116 * t120,
@@ -4573,7 +4573,6 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t171 = (t166 / t65) - t170 * t165
     t172 = t171 * t61
     t173 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t173_not = ca.logic_not(t173)
     t174 = (t71 * t71) + t150
     t175 = t71 / t174
     t176 = t58 / t60 / t60
@@ -4585,6 +4584,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t182 = t181 * t68
     t183 = t66 * t177 + t171 * t68
     t184 = t69 * t163 + t181 * t61 + t183
+    t173_not = ca.logic_not(t173)
     t185 = ca.if_else(
         t173_not,
         t184 * t175 + t178 * t179 + t179 * t182 - t164 * t179 - t172 * t179,
@@ -4827,12 +4827,12 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t396 = t393 / t395
     t397 = t87 / t395
     t398 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t398_not = ca.logic_not(t398)
     t399 = (t86 * t86) + t394
     t400 = t87 / t399
     t401 = t69 * t163
     t402 = t181 * t61
     t403 = t401 + t402 - t183
+    t398_not = ca.logic_not(t398)
     t404 = ca.if_else(
         t398_not,
         ((t403 * t86) / t399) - t400 * t164 - t400 * t172 - t400 * t178 - t400 * t182,
@@ -5014,11 +5014,9 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -5032,7 +5030,7 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_2, q_0)
     t8 = ca.if_else(t5_not, q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -5048,6 +5046,7 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -5086,6 +5085,7 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -5143,11 +5143,9 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -5161,7 +5159,7 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_2, q_0)
     t8 = ca.if_else(t5_not, q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -5177,6 +5175,7 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -5215,6 +5214,7 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -5265,13 +5265,13 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -5292,7 +5292,6 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -5302,6 +5301,7 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t129 = t28 * t126
     t130 = t31 * t120
     t131 = t129 + t130
+    t122_not = ca.logic_not(t122)
     t132 = ca.if_else(
         t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
@@ -5412,7 +5412,6 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t219 = ca.if_else(t5_not, t218 * t204, 0.0)
     t220 = ca.if_else(t39_not, t219, 0.0)
     t221 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t221_not = ca.logic_not(t221)
     t222 = (0.5) / ca.sqrt(t57)
     t223 = 2.0 * t54
     t224 = 2.0 * t56
@@ -5425,6 +5424,7 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t231 = t227 * t223 + t230 * t224
     t232 = ca.if_else(t2_not, t231 * t222, 0.0)
     t233 = ca.if_else(t39_not, t232, 0.0)
+    t221_not = ca.logic_not(t221)
     t234 = ca.if_else(t221_not, t233, 0.0)
     t235 = (t220 / t202 / t63) - t234 * t203
     t236 = ((t59 * t59) / t61 / t61) + 1.0
@@ -5509,10 +5509,10 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t315 = t312 / t314
     t316 = t70 / t314
     t317 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t317_not = ca.logic_not(t317)
     t318 = (t69 * t69) + t313
     t319 = t70 / t318
     t320 = t129 - t130
+    t317_not = ca.logic_not(t317)
     t321 = ca.if_else(
         t317_not, ((t320 * t69) / t318) - t121 * t319 - t127 * t319, -t320 * t315 - t121 * t316 - t127 * t316
     )
@@ -5667,11 +5667,9 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -5685,7 +5683,7 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_3, q_0)
     t8 = ca.if_else(t5_not, -q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -5701,6 +5699,7 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -5739,6 +5738,7 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -5796,11 +5796,9 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -5814,7 +5812,7 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_3, q_0)
     t8 = ca.if_else(t5_not, -q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -5830,6 +5828,7 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -5868,6 +5867,7 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -5918,13 +5918,13 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -5945,7 +5945,6 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -5955,6 +5954,7 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t129 = t28 * t126
     t130 = t31 * t120
     t131 = t129 + t130
+    t122_not = ca.logic_not(t122)
     t132 = ca.if_else(
         t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
@@ -6064,7 +6064,6 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t218 = ca.if_else(t5_not, t217 * t203, 0.0)
     t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
@@ -6077,6 +6076,7 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t230 = t226 * t222 + t229 * t223
     t231 = ca.if_else(t2_not, t230 * t221, 0.0)
     t232 = ca.if_else(t39_not, t231, 0.0)
+    t220_not = ca.logic_not(t220)
     t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
@@ -6161,10 +6161,10 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t314 = t311 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t312
     t318 = t70 / t317
     t319 = t129 - t130
+    t316_not = ca.logic_not(t316)
     t320 = ca.if_else(
         t316_not, ((t319 * t69) / t317) - t121 * t318 - t127 * t318, -t319 * t314 - t121 * t315 - t127 * t315
     )
@@ -6319,11 +6319,9 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -6337,7 +6335,7 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_1, q_0)
     t8 = ca.if_else(t5_not, -q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -6353,6 +6351,7 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -6391,6 +6390,7 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -6448,11 +6448,9 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -6466,7 +6464,7 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_1, q_0)
     t8 = ca.if_else(t5_not, -q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -6482,6 +6480,7 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -6520,6 +6519,7 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -6570,13 +6570,13 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -6597,7 +6597,6 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -6607,6 +6606,7 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t129 = t28 * t126
     t130 = t31 * t120
     t131 = t129 + t130
+    t122_not = ca.logic_not(t122)
     t132 = ca.if_else(
         t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
@@ -6716,7 +6716,6 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t218 = ca.if_else(t5_not, t217 * t203, 0.0)
     t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
@@ -6729,6 +6728,7 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t230 = t226 * t222 + t229 * t223
     t231 = ca.if_else(t2_not, t230 * t221, 0.0)
     t232 = ca.if_else(t39_not, t231, 0.0)
+    t220_not = ca.logic_not(t220)
     t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
@@ -6813,10 +6813,10 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t314 = t311 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t312
     t318 = t70 / t317
     t319 = t129 - t130
+    t316_not = ca.logic_not(t316)
     t320 = ca.if_else(
         t316_not, ((t319 * t69) / t317) - t121 * t318 - t127 * t318, -t319 * t314 - t121 * t315 - t127 * t315
     )
@@ -6971,11 +6971,9 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -6989,7 +6987,7 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_3, q_0)
     t8 = ca.if_else(t5_not, q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -7005,6 +7003,7 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -7043,6 +7042,7 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -7100,11 +7100,9 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -7118,7 +7116,7 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_3, q_0)
     t8 = ca.if_else(t5_not, q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -7134,6 +7132,7 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -7172,6 +7171,7 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -7222,13 +7222,13 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -7249,7 +7249,6 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -7259,6 +7258,7 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t129 = t28 * t126
     t130 = t31 * t120
     t131 = t129 + t130
+    t122_not = ca.logic_not(t122)
     t132 = ca.if_else(
         t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
@@ -7369,7 +7369,6 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t219 = ca.if_else(t5_not, t218 * t204, 0.0)
     t220 = ca.if_else(t39_not, t219, 0.0)
     t221 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t221_not = ca.logic_not(t221)
     t222 = (0.5) / ca.sqrt(t57)
     t223 = 2.0 * t54
     t224 = 2.0 * t56
@@ -7382,6 +7381,7 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t231 = t227 * t223 + t230 * t224
     t232 = ca.if_else(t2_not, t231 * t222, 0.0)
     t233 = ca.if_else(t39_not, t232, 0.0)
+    t221_not = ca.logic_not(t221)
     t234 = ca.if_else(t221_not, t233, 0.0)
     t235 = (t220 / t202 / t63) - t234 * t203
     t236 = ((t59 * t59) / t61 / t61) + 1.0
@@ -7466,10 +7466,10 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t315 = t312 / t314
     t316 = t70 / t314
     t317 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t317_not = ca.logic_not(t317)
     t318 = (t69 * t69) + t313
     t319 = t70 / t318
     t320 = t129 - t130
+    t317_not = ca.logic_not(t317)
     t321 = ca.if_else(
         t317_not, ((t320 * t69) / t318) - t121 * t319 - t127 * t319, -t320 * t315 - t121 * t316 - t127 * t316
     )
@@ -7624,11 +7624,9 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -7642,7 +7640,7 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_1, q_0)
     t8 = ca.if_else(t5_not, q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -7658,6 +7656,7 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -7696,6 +7695,7 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -7753,11 +7753,9 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -7771,7 +7769,7 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_1, q_0)
     t8 = ca.if_else(t5_not, q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -7787,6 +7785,7 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -7825,6 +7824,7 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -7875,13 +7875,13 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -7902,7 +7902,6 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -7912,6 +7911,7 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t129 = t28 * t126
     t130 = t31 * t120
     t131 = t129 + t130
+    t122_not = ca.logic_not(t122)
     t132 = ca.if_else(
         t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
@@ -8022,7 +8022,6 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t219 = ca.if_else(t5_not, t218 * t204, 0.0)
     t220 = ca.if_else(t39_not, t219, 0.0)
     t221 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t221_not = ca.logic_not(t221)
     t222 = (0.5) / ca.sqrt(t57)
     t223 = 2.0 * t54
     t224 = 2.0 * t56
@@ -8035,6 +8034,7 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t231 = t227 * t223 + t230 * t224
     t232 = ca.if_else(t2_not, t231 * t222, 0.0)
     t233 = ca.if_else(t39_not, t232, 0.0)
+    t221_not = ca.logic_not(t221)
     t234 = ca.if_else(t221_not, t233, 0.0)
     t235 = (t220 / t202 / t63) - t234 * t203
     t236 = ((t59 * t59) / t61 / t61) + 1.0
@@ -8119,10 +8119,10 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t315 = t312 / t314
     t316 = t70 / t314
     t317 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t317_not = ca.logic_not(t317)
     t318 = (t69 * t69) + t313
     t319 = t70 / t318
     t320 = t129 - t130
+    t317_not = ca.logic_not(t317)
     t321 = ca.if_else(
         t317_not, ((t320 * t69) / t318) - t121 * t319 - t127 * t319, -t320 * t315 - t121 * t316 - t127 * t316
     )
@@ -8277,11 +8277,9 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -8295,7 +8293,7 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_2, q_0)
     t8 = ca.if_else(t5_not, -q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -8311,6 +8309,7 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -8349,6 +8348,7 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -8406,11 +8406,9 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -8424,7 +8422,7 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_2, q_0)
     t8 = ca.if_else(t5_not, -q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -8440,6 +8438,7 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -8478,6 +8477,7 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -8528,13 +8528,13 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -8555,7 +8555,6 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t120 = (t116 / t22) - t119 * t114
     t121 = t28 * t120
     t122 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t122_not = ca.logic_not(t122)
     t123 = (t33 * t33) + t108
     t124 = t33 / t123
     t125 = t20 / t22 / t22
@@ -8565,6 +8564,7 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t129 = t28 * t126
     t130 = t31 * t120
     t131 = t129 + t130
+    t122_not = ca.logic_not(t122)
     t132 = ca.if_else(
         t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t31 * t36 * t126) / t111) - t131 * t112 - t113 * t121
     )
@@ -8674,7 +8674,6 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t218 = ca.if_else(t5_not, t217 * t203, 0.0)
     t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
@@ -8687,6 +8686,7 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t230 = t226 * t222 + t229 * t223
     t231 = ca.if_else(t2_not, t230 * t221, 0.0)
     t232 = ca.if_else(t39_not, t231, 0.0)
+    t220_not = ca.logic_not(t220)
     t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
@@ -8771,10 +8771,10 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t314 = t311 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t312
     t318 = t70 / t317
     t319 = t129 - t130
+    t316_not = ca.logic_not(t316)
     t320 = ca.if_else(
         t316_not, ((t319 * t69) / t317) - t121 * t318 - t127 * t318, -t319 * t314 - t121 * t315 - t127 * t315
     )
@@ -8931,13 +8931,11 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -8951,7 +8949,7 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -8978,6 +8976,7 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
@@ -8993,12 +8992,11 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t35
     t54 = ca.if_else(t48_not, -2.0 * t30 * t34 - t31 * t53, 0.0)
@@ -9006,6 +9004,7 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -9027,6 +9026,7 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
@@ -9083,13 +9083,11 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -9103,7 +9101,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -9130,6 +9128,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
@@ -9145,12 +9144,11 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t35
     t54 = ca.if_else(t48_not, -2.0 * t30 * t34 - t31 * t53, 0.0)
@@ -9158,6 +9156,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -9179,6 +9178,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
@@ -9224,13 +9224,13 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t108
     t115 = t114 * t107
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t102
     t118 = t20 / t117
     t119 = t21 / t117
     t120 = t15 / t17 / t17
     t121 = -t113 * t120
     t122 = -t114 * t101 - t121 * t107
+    t116_not = ca.logic_not(t116)
     t123 = ca.if_else(
         t116_not,
         t121 * t101 * t119 + t122 * t118 - t115 * t119,
@@ -9292,13 +9292,13 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t177 = -t170 * t176
     t178 = t177 * t68
     t179 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t179_not = ca.logic_not(t179)
     t180 = (t71 * t71) + t152
     t181 = t74 / t180
     t182 = t66 * t174 + t171 * t68
     t183 = t69 * t163
     t184 = t177 * t61
     t185 = t183 + t184 - t182
+    t179_not = ca.logic_not(t179)
     t186 = ca.if_else(
         t179_not,
         ((t185 * t71) / t180) - t164 * t181 - t172 * t181 - t175 * t181 - t178 * t181,
@@ -9550,11 +9550,11 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t406 = t404 / t405
     t407 = t87 / t405
     t408 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t408_not = ca.logic_not(t408)
     t409 = (t86 * t86) + t403
     t410 = t86 / t409
     t411 = t87 / t409
     t412 = t69 * t163 + t177 * t61 + t182
+    t408_not = ca.logic_not(t408)
     t413 = ca.if_else(
         t408_not,
         t412 * t410 + t411 * t175 + t411 * t178 - t411 * t164 - t411 * t172,
@@ -9729,13 +9729,11 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     t2 = q_1 + q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -9749,7 +9747,7 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -9776,6 +9774,7 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
@@ -9791,18 +9790,18 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
     t54 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
+    t10_not = ca.logic_not(t10)
     t56 = ca.if_else(t10_not, t0, 1.0)
     t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
@@ -9824,6 +9823,7 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
+    t47_not = ca.logic_not(t47)
     t75 = ca.if_else(t47_not, t74, t55)
     t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t35
@@ -9880,13 +9880,11 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t2 = q_1 + q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -9900,7 +9898,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -9927,6 +9925,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
@@ -9942,18 +9941,18 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
     t54 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
+    t10_not = ca.logic_not(t10)
     t56 = ca.if_else(t10_not, t0, 1.0)
     t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
@@ -9975,6 +9974,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
+    t47_not = ca.logic_not(t47)
     t75 = ca.if_else(t47_not, t74, t55)
     t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t35
@@ -10021,13 +10021,13 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
     t120 = t15 / t17 / t17
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
+    t116_not = ca.logic_not(t116)
     t123 = ca.if_else(
         t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
@@ -10088,13 +10088,13 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t176 = -t169 * t175
     t177 = t176 * t67
     t178 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0))
-    t178_not = ca.logic_not(t178)
     t179 = (t70 * t70) + t151
     t180 = t73 / t179
     t181 = t68 * t162
     t182 = t176 * t60
     t183 = t65 * t173 + t170 * t67
     t184 = t183 - t181 - t182
+    t178_not = ca.logic_not(t178)
     t185 = ca.if_else(
         t178_not,
         ((t184 * t70) / t179) - t163 * t180 - t171 * t180 - t174 * t180 - t177 * t180,
@@ -10343,11 +10343,11 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t402 = t400 / t401
     t403 = t86 / t401
     t404 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t404_not = ca.logic_not(t404)
     t405 = (t85 * t85) + t399
     t406 = t85 / t405
     t407 = t86 / t405
     t408 = t181 + t182 + t183
+    t404_not = ca.logic_not(t404)
     t409 = ca.if_else(
         t404_not,
         t408 * t406 + t407 * t174 + t407 * t177 - t407 * t163 - t407 * t171,
@@ -10522,13 +10522,11 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     t2 = q_2 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -10542,7 +10540,7 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -10569,6 +10567,7 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
@@ -10584,18 +10583,18 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
     t54 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
+    t10_not = ca.logic_not(t10)
     t56 = ca.if_else(t10_not, t0, 1.0)
     t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
@@ -10617,6 +10616,7 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
+    t47_not = ca.logic_not(t47)
     t75 = ca.if_else(t47_not, t74, t55)
     t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t35
@@ -10673,13 +10673,11 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t2 = q_2 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -10693,7 +10691,7 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -10720,6 +10718,7 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
@@ -10735,18 +10734,18 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t34 * t34
     t50 = t35 * t35
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
     t54 = ca.if_else(t48_not, 2.0 * t30 * t34 - t35 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
+    t10_not = ca.logic_not(t10)
     t56 = ca.if_else(t10_not, t0, 1.0)
     t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
@@ -10768,6 +10767,7 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
+    t47_not = ca.logic_not(t47)
     t75 = ca.if_else(t47_not, t74, t55)
     t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t35
@@ -10814,13 +10814,13 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
     t120 = t15 / t17 / t17
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
+    t116_not = ca.logic_not(t116)
     t123 = ca.if_else(
         t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
@@ -10881,13 +10881,13 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t176 = -t169 * t175
     t177 = t176 * t67
     t178 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0))
-    t178_not = ca.logic_not(t178)
     t179 = (t70 * t70) + t151
     t180 = t73 / t179
     t181 = t68 * t162
     t182 = t176 * t60
     t183 = t65 * t173 + t170 * t67
     t184 = t183 - t181 - t182
+    t178_not = ca.logic_not(t178)
     t185 = ca.if_else(
         t178_not,
         ((t184 * t70) / t179) - t163 * t180 - t171 * t180 - t174 * t180 - t177 * t180,
@@ -11136,11 +11136,11 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t402 = t400 / t401
     t403 = t86 / t401
     t404 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t404_not = ca.logic_not(t404)
     t405 = (t85 * t85) + t399
     t406 = t85 / t405
     t407 = t86 / t405
     t408 = t181 + t182 + t183
+    t404_not = ca.logic_not(t404)
     t409 = ca.if_else(
         t404_not,
         t408 * t406 + t407 * t174 + t407 * t177 - t407 * t163 - t407 * t171,
@@ -11315,13 +11315,11 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t2 = q_1 - q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -11335,7 +11333,7 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -11362,6 +11360,7 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
@@ -11377,12 +11376,11 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t34
     t54 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
@@ -11390,6 +11388,7 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -11411,6 +11410,7 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
@@ -11467,13 +11467,11 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t2 = q_1 - q_2
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -11487,7 +11485,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -11514,6 +11512,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t27 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t26 / t29
@@ -11529,12 +11528,11 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t34
     t54 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
@@ -11542,6 +11540,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -11563,6 +11562,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
@@ -11608,13 +11608,13 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t108
     t115 = t114 * t107
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t102
     t118 = t20 / t117
     t119 = t21 / t117
     t120 = t15 / t17 / t17
     t121 = -t113 * t120
     t122 = -t114 * t101 - t121 * t107
+    t116_not = ca.logic_not(t116)
     t123 = ca.if_else(
         t116_not,
         t121 * t101 * t119 + t122 * t118 - t115 * t119,
@@ -11676,13 +11676,13 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t177 = -t170 * t176
     t178 = t177 * t68
     t179 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t179_not = ca.logic_not(t179)
     t180 = (t71 * t71) + t152
     t181 = t74 / t180
     t182 = t66 * t174 + t171 * t68
     t183 = t69 * t163
     t184 = t177 * t61
     t185 = t183 + t184 - t182
+    t179_not = ca.logic_not(t179)
     t186 = ca.if_else(
         t179_not,
         ((t185 * t71) / t180) - t164 * t181 - t172 * t181 - t175 * t181 - t178 * t181,
@@ -11934,11 +11934,11 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t406 = t404 / t405
     t407 = t87 / t405
     t408 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t408_not = ca.logic_not(t408)
     t409 = (t86 * t86) + t403
     t410 = t86 / t409
     t411 = t87 / t409
     t412 = t69 * t163 + t177 * t61 + t182
+    t408_not = ca.logic_not(t408)
     t413 = ca.if_else(
         t408_not,
         t412 * t410 + t411 * t175 + t411 * t178 - t411 * t164 - t411 * t172,
@@ -12113,13 +12113,11 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t2 = q_2 - q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -12133,7 +12131,7 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -12160,6 +12158,7 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
@@ -12175,12 +12174,11 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t34
     t54 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
@@ -12188,6 +12186,7 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -12209,6 +12208,7 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
@@ -12265,13 +12265,11 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t2 = q_2 - q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -12285,7 +12283,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -12312,6 +12310,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t25 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t26 / t29
     t35 = t27 / t29
@@ -12327,12 +12326,11 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t34
     t54 = ca.if_else(t48_not, -2.0 * t30 * t35 - t31 * t53, 0.0)
@@ -12340,6 +12338,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t56 = ca.if_else(
         ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
     )
+    t10_not = ca.logic_not(t10)
     t57 = ca.if_else(t10_not, t0, 1.0)
     t58 = ca.if_else(t10_not, t2, 0.0)
     t59 = (t57 * t57) + (t58 * t58)
@@ -12361,6 +12360,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t75 = ca.if_else(
         ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
     )
+    t47_not = ca.logic_not(t47)
     t76 = ca.if_else(t47_not, t75, t56)
     t77 = ca.if_else(t10_not, t76, t22)
     t78 = 2.0 * t31
@@ -12406,13 +12406,13 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t108
     t115 = t114 * t107
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t102
     t118 = t20 / t117
     t119 = t21 / t117
     t120 = t15 / t17 / t17
     t121 = -t113 * t120
     t122 = -t114 * t101 - t121 * t107
+    t116_not = ca.logic_not(t116)
     t123 = ca.if_else(
         t116_not,
         t121 * t101 * t119 + t122 * t118 - t115 * t119,
@@ -12474,13 +12474,13 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t177 = -t170 * t176
     t178 = t177 * t68
     t179 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t179_not = ca.logic_not(t179)
     t180 = (t71 * t71) + t152
     t181 = t74 / t180
     t182 = t66 * t174 + t171 * t68
     t183 = t69 * t163
     t184 = t177 * t61
     t185 = t183 + t184 - t182
+    t179_not = ca.logic_not(t179)
     t186 = ca.if_else(
         t179_not,
         ((t185 * t71) / t180) - t164 * t181 - t172 * t181 - t175 * t181 - t178 * t181,
@@ -12732,11 +12732,11 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t406 = t404 / t405
     t407 = t87 / t405
     t408 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t408_not = ca.logic_not(t408)
     t409 = (t86 * t86) + t403
     t410 = t86 / t409
     t411 = t87 / t409
     t412 = t69 * t163 + t177 * t61 + t182
+    t408_not = ca.logic_not(t408)
     t413 = ca.if_else(
         t408_not,
         t412 * t410 + t411 * t175 + t411 * t178 - t411 * t164 - t411 * t172,
@@ -12911,13 +12911,11 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     t2 = q_1 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -12931,7 +12929,7 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -12958,6 +12956,7 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
@@ -12973,18 +12972,18 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
     t54 = ca.if_else(t48_not, 2.0 * t30 * t35 - t34 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
+    t10_not = ca.logic_not(t10)
     t56 = ca.if_else(t10_not, t0, 1.0)
     t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
@@ -13006,6 +13005,7 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
+    t47_not = ca.logic_not(t47)
     t75 = ca.if_else(t47_not, t74, t55)
     t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t34
@@ -13062,13 +13062,11 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t2 = q_1 + q_3
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
-    t4_not = ca.logic_not(t4)
     t5 = q_0 - q_2
     t6 = ca.eq(t5, 0.0)
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t9_not = ca.logic_not(t9)
     t10 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -13082,7 +13080,7 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t10_not = ca.logic_not(t10)
+    t9_not = ca.logic_not(t9)
     t11 = ca.if_else(t9_not, t5, t0)
     t12 = ca.if_else(t9_not, -t7, t2)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -13109,6 +13107,7 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t30 = t24 / t29
     t31 = t26 / t29
     t32 = t30 + t31
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, 1.0)
     t34 = t25 / t29
     t35 = t27 / t29
@@ -13124,18 +13123,18 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t45 = ca.if_else(t9_not, ca.sqrt(t44), 0.0)
     t46 = t39 * t45
     t47 = ca.ge(t46, 0.5)
-    t47_not = ca.logic_not(t47)
     t48 = ca.lt(t46, 0.5)
-    t48_not = ca.logic_not(t48)
     t49 = t35 * t35
     t50 = t34 * t34
     t51 = (t30 * t30) - (t31 * t31)
+    t48_not = ca.logic_not(t48)
     t52 = ca.if_else(t48_not, t50 + t51 - t49, 1.0)
     t53 = 2.0 * t31
     t54 = ca.if_else(t48_not, 2.0 * t30 * t35 - t34 * t53, 0.0)
     t55 = ca.if_else(
         ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
     )
+    t10_not = ca.logic_not(t10)
     t56 = ca.if_else(t10_not, t0, 1.0)
     t57 = ca.if_else(t10_not, t2, 0.0)
     t58 = (t56 * t56) + (t57 * t57)
@@ -13157,6 +13156,7 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t74 = ca.if_else(
         ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
     )
+    t47_not = ca.logic_not(t47)
     t75 = ca.if_else(t47_not, t74, t55)
     t76 = ca.if_else(t10_not, t75, t22)
     t77 = 2.0 * t34
@@ -13203,13 +13203,13 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t114 = (t109 / t17) - t113 * t107
     t115 = t114 * t106
     t116 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
-    t116_not = ca.logic_not(t116)
     t117 = (t20 * t20) + t101
     t118 = t20 / t117
     t119 = t21 / t117
     t120 = t15 / t17 / t17
     t121 = -t113 * t120
     t122 = t114 * t100 + t121 * t106
+    t116_not = ca.logic_not(t116)
     t123 = ca.if_else(
         t116_not,
         t121 * t100 * t119 + t122 * t118 - t115 * t119,
@@ -13270,13 +13270,13 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t176 = -t169 * t175
     t177 = t176 * t67
     t178 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0))
-    t178_not = ca.logic_not(t178)
     t179 = (t70 * t70) + t151
     t180 = t73 / t179
     t181 = t68 * t162
     t182 = t176 * t60
     t183 = t65 * t173 + t170 * t67
     t184 = t183 - t181 - t182
+    t178_not = ca.logic_not(t178)
     t185 = ca.if_else(
         t178_not,
         ((t184 * t70) / t179) - t163 * t180 - t171 * t180 - t174 * t180 - t177 * t180,
@@ -13525,11 +13525,11 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t402 = t400 / t401
     t403 = t86 / t401
     t404 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t404_not = ca.logic_not(t404)
     t405 = (t85 * t85) + t399
     t406 = t85 / t405
     t407 = t86 / t405
     t408 = t181 + t182 + t183
+    t404_not = ca.logic_not(t404)
     t409 = ca.if_else(
         t404_not,
         t408 * t406 + t407 * t174 + t407 * t177 - t407 * t163 - t407 * t171,
@@ -13702,11 +13702,9 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -13720,7 +13718,7 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_2, q_0)
     t8 = ca.if_else(t5_not, -q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -13736,6 +13734,7 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -13774,6 +13773,7 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -13831,11 +13831,9 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -13849,7 +13847,7 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_2, q_0)
     t8 = ca.if_else(t5_not, -q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -13865,6 +13863,7 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -13903,6 +13902,7 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -13953,13 +13953,13 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -13983,12 +13983,12 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
+    t125_not = ca.logic_not(t125)
     t131 = ca.if_else(
         t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
     )
@@ -14098,7 +14098,6 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t217 = ca.if_else(t5_not, t216 * t202, 0.0)
     t218 = ca.if_else(t39_not, t217, 0.0)
     t219 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t219_not = ca.logic_not(t219)
     t220 = (0.5) / ca.sqrt(t57)
     t221 = 2.0 * t54
     t222 = 2.0 * t56
@@ -14111,6 +14110,7 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t229 = t225 * t221 + t228 * t222
     t230 = ca.if_else(t2_not, t229 * t220, 0.0)
     t231 = ca.if_else(t39_not, t230, 0.0)
+    t219_not = ca.logic_not(t219)
     t232 = ca.if_else(t219_not, t231, 0.0)
     t233 = (t218 / t200 / t63) - t232 * t201
     t234 = ((t59 * t59) / t61 / t61) + 1.0
@@ -14195,11 +14195,11 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t313 = t311 / t312
     t314 = t70 / t312
     t315 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t315_not = ca.logic_not(t315)
     t316 = (t69 * t69) + t310
     t317 = t69 / t316
     t318 = t70 / t316
     t319 = t128 + t129
+    t315_not = ca.logic_not(t315)
     t320 = ca.if_else(
         t315_not, t319 * t317 + t124 * t318 - t121 * t318, ((t31 * t70 * t123) / t312) - t319 * t313 - t121 * t314
     )
@@ -14354,11 +14354,9 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -14372,7 +14370,7 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_3, q_0)
     t8 = ca.if_else(t5_not, q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -14388,6 +14386,7 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -14426,6 +14425,7 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -14483,11 +14483,9 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_1, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -14501,7 +14499,7 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_3, q_0)
     t8 = ca.if_else(t5_not, q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -14517,6 +14515,7 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_1, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -14555,6 +14554,7 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -14605,13 +14605,13 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -14635,12 +14635,12 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
+    t125_not = ca.logic_not(t125)
     t131 = ca.if_else(
         t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
     )
@@ -14751,7 +14751,6 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t218 = ca.if_else(t5_not, t217 * t203, 0.0)
     t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
@@ -14764,6 +14763,7 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t230 = t226 * t222 + t229 * t223
     t231 = ca.if_else(t2_not, t230 * t221, 0.0)
     t232 = ca.if_else(t39_not, t231, 0.0)
+    t220_not = ca.logic_not(t220)
     t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
@@ -14848,11 +14848,11 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t314 = t312 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t311
     t318 = t69 / t317
     t319 = t70 / t317
     t320 = t128 + t129
+    t316_not = ca.logic_not(t316)
     t321 = ca.if_else(
         t316_not, t320 * t318 + t124 * t319 - t121 * t319, ((t31 * t70 * t123) / t313) - t320 * t314 - t121 * t315
     )
@@ -15007,11 +15007,9 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -15025,7 +15023,7 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_1, q_0)
     t8 = ca.if_else(t5_not, q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -15041,6 +15039,7 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -15079,6 +15078,7 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -15136,11 +15136,9 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -15154,7 +15152,7 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_1, q_0)
     t8 = ca.if_else(t5_not, q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -15170,6 +15168,7 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -15208,6 +15207,7 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t42 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -15258,13 +15258,13 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -15288,12 +15288,12 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
+    t125_not = ca.logic_not(t125)
     t131 = ca.if_else(
         t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
     )
@@ -15404,7 +15404,6 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t218 = ca.if_else(t5_not, t217 * t203, 0.0)
     t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
@@ -15417,6 +15416,7 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t230 = t226 * t222 + t229 * t223
     t231 = ca.if_else(t2_not, t230 * t221, 0.0)
     t232 = ca.if_else(t39_not, t231, 0.0)
+    t220_not = ca.logic_not(t220)
     t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
@@ -15501,11 +15501,11 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t314 = t312 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t311
     t318 = t69 / t317
     t319 = t70 / t317
     t320 = t128 + t129
+    t316_not = ca.logic_not(t316)
     t321 = ca.if_else(
         t316_not, t320 * t318 + t124 * t319 - t121 * t319, ((t31 * t70 * t123) / t313) - t320 * t314 - t121 * t315
     )
@@ -15660,11 +15660,9 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -15678,7 +15676,7 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_3, q_0)
     t8 = ca.if_else(t5_not, -q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -15694,6 +15692,7 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -15732,6 +15731,7 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -15789,11 +15789,9 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -15807,7 +15805,7 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_3, q_0)
     t8 = ca.if_else(t5_not, -q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -15823,6 +15821,7 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_2, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -15861,6 +15860,7 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -15911,13 +15911,13 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -15941,12 +15941,12 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
+    t125_not = ca.logic_not(t125)
     t131 = ca.if_else(
         t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
     )
@@ -16056,7 +16056,6 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t217 = ca.if_else(t5_not, t216 * t202, 0.0)
     t218 = ca.if_else(t39_not, t217, 0.0)
     t219 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t219_not = ca.logic_not(t219)
     t220 = (0.5) / ca.sqrt(t57)
     t221 = 2.0 * t54
     t222 = 2.0 * t56
@@ -16069,6 +16068,7 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t229 = t225 * t221 + t228 * t222
     t230 = ca.if_else(t2_not, t229 * t220, 0.0)
     t231 = ca.if_else(t39_not, t230, 0.0)
+    t219_not = ca.logic_not(t219)
     t232 = ca.if_else(t219_not, t231, 0.0)
     t233 = (t218 / t200 / t63) - t232 * t201
     t234 = ((t59 * t59) / t61 / t61) + 1.0
@@ -16153,11 +16153,11 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t313 = t311 / t312
     t314 = t70 / t312
     t315 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t315_not = ca.logic_not(t315)
     t316 = (t69 * t69) + t310
     t317 = t69 / t316
     t318 = t70 / t316
     t319 = t128 + t129
+    t315_not = ca.logic_not(t315)
     t320 = ca.if_else(
         t315_not, t319 * t317 + t124 * t318 - t121 * t318, ((t31 * t70 * t123) / t312) - t319 * t313 - t121 * t314
     )
@@ -16312,11 +16312,9 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -16330,7 +16328,7 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_1, q_0)
     t8 = ca.if_else(t5_not, -q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -16346,6 +16344,7 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -16384,6 +16383,7 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -16441,11 +16441,9 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -16459,7 +16457,7 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_1, q_0)
     t8 = ca.if_else(t5_not, -q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -16475,6 +16473,7 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -16513,6 +16512,7 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -16563,13 +16563,13 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -16593,12 +16593,12 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
+    t125_not = ca.logic_not(t125)
     t131 = ca.if_else(
         t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
     )
@@ -16708,7 +16708,6 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t217 = ca.if_else(t5_not, t216 * t202, 0.0)
     t218 = ca.if_else(t39_not, t217, 0.0)
     t219 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t219_not = ca.logic_not(t219)
     t220 = (0.5) / ca.sqrt(t57)
     t221 = 2.0 * t54
     t222 = 2.0 * t56
@@ -16721,6 +16720,7 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t229 = t225 * t221 + t228 * t222
     t230 = ca.if_else(t2_not, t229 * t220, 0.0)
     t231 = ca.if_else(t39_not, t230, 0.0)
+    t219_not = ca.logic_not(t219)
     t232 = ca.if_else(t219_not, t231, 0.0)
     t233 = (t218 / t200 / t63) - t232 * t201
     t234 = ((t59 * t59) / t61 / t61) + 1.0
@@ -16805,11 +16805,11 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t313 = t311 / t312
     t314 = t70 / t312
     t315 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t315_not = ca.logic_not(t315)
     t316 = (t69 * t69) + t310
     t317 = t69 / t316
     t318 = t70 / t316
     t319 = t128 + t129
+    t315_not = ca.logic_not(t315)
     t320 = ca.if_else(
         t315_not, t319 * t317 + t124 * t318 - t121 * t318, ((t31 * t70 * t123) / t312) - t319 * t313 - t121 * t314
     )
@@ -16964,11 +16964,9 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -16982,7 +16980,7 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_2, q_0)
     t8 = ca.if_else(t5_not, q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -16998,6 +16996,7 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -17036,6 +17035,7 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -17093,11 +17093,9 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t0 = ca.eq(q_0, 0.0)
     t1 = ca.eq(q_3, 0.0)
     t2 = ca.logic_and(t0, t1)
-    t2_not = ca.logic_not(t2)
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t5_not = ca.logic_not(t5)
     t6 = ca.logic_and(
         ca.logic_and(
             ca.logic_and(
@@ -17111,7 +17109,7 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
         ),
         ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
     )
-    t6_not = ca.logic_not(t6)
+    t5_not = ca.logic_not(t5)
     t7 = ca.if_else(t5_not, q_2, q_0)
     t8 = ca.if_else(t5_not, q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -17127,6 +17125,7 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t18 = ca.if_else(
         ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
     )
+    t6_not = ca.logic_not(t6)
     t19 = ca.if_else(t6_not, q_0, 1.0)
     t20 = ca.if_else(t6_not, q_3, 0.0)
     t21 = (t19 * t19) + (t20 * t20)
@@ -17165,6 +17164,7 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t51 = ca.if_else(t5_not, ca.sqrt(t50), 0.0)
     t52 = ca.if_else(t39_not, t51, 0.0)
     t53 = t41 / t45
+    t2_not = ca.logic_not(t2)
     t54 = ca.if_else(t2_not, t53, 1.0)
     t55 = t43 / t45
     t56 = ca.if_else(t2_not, t55, 0.0)
@@ -17215,13 +17215,13 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t98 = (t93 / t13) - t97 * t90
     t99 = t98 * t89
     t100 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
-    t100_not = ca.logic_not(t100)
     t101 = (t16 * t16) + t84
     t102 = t16 / t101
     t103 = t17 / t101
     t104 = t11 / t13 / t13
     t105 = -t97 * t104
     t106 = t98 * t83 + t105 * t89
+    t100_not = ca.logic_not(t100)
     t107 = ca.if_else(
         t100_not,
         t105 * t83 * t103 + t106 * t102 - t99 * t103,
@@ -17245,12 +17245,12 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t123 = -t119 * t122
     t124 = t31 * t123
     t125 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
-    t125_not = ca.logic_not(t125)
     t126 = (t33 * t33) + t110
     t127 = t36 / t126
     t128 = t28 * t123
     t129 = t31 * t120
     t130 = t128 - t129
+    t125_not = ca.logic_not(t125)
     t131 = ca.if_else(
         t125_not, ((t130 * t33) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
     )
@@ -17361,7 +17361,6 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t218 = ca.if_else(t5_not, t217 * t203, 0.0)
     t219 = ca.if_else(t39_not, t218, 0.0)
     t220 = ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0)))
-    t220_not = ca.logic_not(t220)
     t221 = (0.5) / ca.sqrt(t57)
     t222 = 2.0 * t54
     t223 = 2.0 * t56
@@ -17374,6 +17373,7 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t230 = t226 * t222 + t229 * t223
     t231 = ca.if_else(t2_not, t230 * t221, 0.0)
     t232 = ca.if_else(t39_not, t231, 0.0)
+    t220_not = ca.logic_not(t220)
     t233 = ca.if_else(t220_not, t232, 0.0)
     t234 = (t219 / t201 / t63) - t233 * t202
     t235 = ((t59 * t59) / t61 / t61) + 1.0
@@ -17458,11 +17458,11 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t314 = t312 / t313
     t315 = t70 / t313
     t316 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t316_not = ca.logic_not(t316)
     t317 = (t69 * t69) + t311
     t318 = t69 / t317
     t319 = t70 / t317
     t320 = t128 + t129
+    t316_not = ca.logic_not(t316)
     t321 = ca.if_else(
         t316_not, t320 * t318 + t124 * t319 - t121 * t319, ((t31 * t70 * t123) / t313) - t320 * t314 - t121 * t315
     )

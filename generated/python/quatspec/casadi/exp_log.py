@@ -140,8 +140,8 @@ def exp_with_jacobians(q, scalar_first=True):
     t17 = t16 * q_0 + 1.0
     t18 = t17 + q_0 * (t16 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666))
     t19 = ca.lt(ca.fabs(q_0), 9.5367431640625e-07)
-    t19_not = ca.logic_not(t19)
     t20 = ca.exp(q_0)
+    t19_not = ca.logic_not(t19)
     t21 = ca.if_else(t19_not, t7 * t20, t7 * t18)
     t22 = t17 * q_0 + 1.0
     t23 = t6 * t6
@@ -259,12 +259,10 @@ def log(q, scalar_first=True):
     t9 = ca.eq(q_2, 0.0)
     t10 = ca.eq(q_3, 0.0)
     t11 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), ca.lt(q_0, 0.0))
-    t11_not = ca.logic_not(t11)
     t12 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t12_not = ca.logic_not(t12)
     t13 = ca.logic_not(t12)
     t13_not = ca.logic_not(t13)
     t14 = ca.if_else(t13_not, q_0, 1.0)
@@ -289,12 +287,9 @@ def log(q, scalar_first=True):
         )
     )
     t20 = ca.ge(q_0, 0.0)
-    t20_not = ca.logic_not(t20)
     t21 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), t20)
-    t21_not = ca.logic_not(t21)
     t22 = ca.logic_not(ca.logic_and(ca.logic_and(t8, t9), t10))
     t23 = ca.logic_or(ca.logic_or(t22, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
-    t23_not = ca.logic_not(t23)
     t24 = ca.logic_not(ca.logic_and(t13, t22))
     t24_not = ca.logic_not(t24)
     t25 = ca.if_else(t24_not, q_1, 1.0)
@@ -309,12 +304,17 @@ def log(q, scalar_first=True):
     t33 = ca.if_else(ca.logic_not(ca.logic_and(t30, ca.ne(q_0, 0.0))), 1.0, q_0)
     t34 = ca.atan((t29 / t33))
     t35 = t34 + 1.2246467991473532e-16
+    t20_not = ca.logic_not(t20)
     t36 = ca.if_else(t20_not, t35 + 3.141592653589793, t34)
     t37 = ca.if_else(t30_not, t32 + 1.5707963267948966, t36)
     t38 = t37 / t29
+    t23_not = ca.logic_not(t23)
     t39 = ca.if_else(t23_not, q_0, t38 * t25)
+    t21_not = ca.logic_not(t21)
     t40 = ca.if_else(t21_not, t39, 0.0)
+    t12_not = ca.logic_not(t12)
     t41 = ca.if_else(t12_not, t40, t15 * t19)
+    t11_not = ca.logic_not(t11)
     t42 = ca.if_else(t11_not, t41, 3.141592653589793)
     t43 = ca.if_else(t23_not, q_0, t38 * t26)
     t44 = ca.if_else(t21_not, t43, 0.0)
@@ -363,12 +363,10 @@ def log_with_jacobians(q, scalar_first=True):
     t9 = ca.eq(q_2, 0.0)
     t10 = ca.eq(q_3, 0.0)
     t11 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), ca.lt(q_0, 0.0))
-    t11_not = ca.logic_not(t11)
     t12 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t12_not = ca.logic_not(t12)
     t13 = ca.logic_not(t12)
     t13_not = ca.logic_not(t13)
     t14 = ca.if_else(t13_not, q_0, 1.0)
@@ -393,12 +391,9 @@ def log_with_jacobians(q, scalar_first=True):
         )
     )
     t20 = ca.ge(q_0, 0.0)
-    t20_not = ca.logic_not(t20)
     t21 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), t20)
-    t21_not = ca.logic_not(t21)
     t22 = ca.logic_not(ca.logic_and(ca.logic_and(t8, t9), t10))
     t23 = ca.logic_or(ca.logic_or(t22, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
-    t23_not = ca.logic_not(t23)
     t24 = ca.logic_not(ca.logic_and(t13, t22))
     t24_not = ca.logic_not(t24)
     t25 = ca.if_else(t24_not, q_1, 1.0)
@@ -413,12 +408,17 @@ def log_with_jacobians(q, scalar_first=True):
     t33 = ca.if_else(ca.logic_not(ca.logic_and(t30, ca.ne(q_0, 0.0))), 1.0, q_0)
     t34 = ca.atan((t29 / t33))
     t35 = t34 + 1.2246467991473532e-16
+    t20_not = ca.logic_not(t20)
     t36 = ca.if_else(t20_not, t35 + 3.141592653589793, t34)
     t37 = ca.if_else(t30_not, t32 + 1.5707963267948966, t36)
     t38 = t37 / t29
+    t23_not = ca.logic_not(t23)
     t39 = ca.if_else(t23_not, q_0, t38 * t25)
+    t21_not = ca.logic_not(t21)
     t40 = ca.if_else(t21_not, t39, 0.0)
+    t12_not = ca.logic_not(t12)
     t41 = ca.if_else(t12_not, t40, t15 * t19)
+    t11_not = ca.logic_not(t11)
     t42 = ca.if_else(t11_not, t41, 3.141592653589793)
     t43 = ca.if_else(t23_not, q_0, t38 * t26)
     t44 = ca.if_else(t21_not, t43, 0.0)
@@ -437,11 +437,11 @@ def log_with_jacobians(q, scalar_first=True):
     t57 = (0.5) * t5
     t58 = t57 * (t56 - t5 * (t55 - t5 * ((0.4) * t5 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t57 * (0.5 - t56)
     t59 = ca.lt(ca.fabs(t5), 9.5367431640625e-07)
-    t59_not = ca.logic_not(t59)
     t60 = (0.5) / (t5 + 1.0)
     t61 = ca.logic_not(t3)
     t61_not = ca.logic_not(t61)
     t62 = ca.if_else(t61_not, t52, 0.0)
+    t59_not = ca.logic_not(t59)
     t63 = ca.if_else(t59_not, t62 * t60, t62 * t58)
     t64 = ca.if_else(t3_not, t54 * t51, t63)
     t65 = 2.0 * q_1
@@ -665,12 +665,9 @@ def power(q, t, scalar_first=True):
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t10_not = ca.logic_not(t10)
     t11 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t11_not = ca.logic_not(t11)
     t12 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
     t13 = ca.logic_not(t10)
-    t13_not = ca.logic_not(t13)
     t14 = ca.logic_not(ca.logic_and(t13, ca.logic_not(t11)))
     t14_not = ca.logic_not(t14)
     t15 = ca.if_else(t14_not, q_1, 1.0)
@@ -687,8 +684,10 @@ def power(q, t, scalar_first=True):
     t25 = t24 + 1.2246467991473532e-16
     t26 = ca.if_else(ca.ge(q_0, 0.0), t24, t25 + 3.141592653589793)
     t27 = ca.if_else(t20_not, t22 + 1.5707963267948966, t26)
+    t11_not = ca.logic_not(t11)
     t28 = ca.if_else(t11_not, t27, t12)
     t29 = t28 * t
+    t13_not = ca.logic_not(t13)
     t30 = ca.if_else(t13_not, q_0, 1.0)
     t31 = q_1 / t30
     t32 = q_2 / t30
@@ -732,6 +731,7 @@ def power(q, t, scalar_first=True):
         )
     )
     t41 = ca.if_else(t37_not, ca.cos(t39), ca.sqrt(1.0 - t36 * (t40 * t40)))
+    t10_not = ca.logic_not(t10)
     t42 = ca.if_else(t10_not, ca.cos(t29), t41)
     t43 = t9 * t42
     t44 = ca.if_else(t37_not, (ca.sin(t39) / t39), t40)
@@ -814,12 +814,9 @@ def power_with_jacobians(q, t, scalar_first=True):
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t10_not = ca.logic_not(t10)
     t11 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t11_not = ca.logic_not(t11)
     t12 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
     t13 = ca.logic_not(t10)
-    t13_not = ca.logic_not(t13)
     t14 = ca.logic_not(ca.logic_and(t13, ca.logic_not(t11)))
     t14_not = ca.logic_not(t14)
     t15 = ca.if_else(t14_not, q_1, 1.0)
@@ -836,8 +833,10 @@ def power_with_jacobians(q, t, scalar_first=True):
     t25 = t24 + 1.2246467991473532e-16
     t26 = ca.if_else(ca.ge(q_0, 0.0), t24, t25 + 3.141592653589793)
     t27 = ca.if_else(t20_not, t22 + 1.5707963267948966, t26)
+    t11_not = ca.logic_not(t11)
     t28 = ca.if_else(t11_not, t27, t12)
     t29 = t28 * t
+    t13_not = ca.logic_not(t13)
     t30 = ca.if_else(t13_not, q_0, 1.0)
     t31 = q_1 / t30
     t32 = q_2 / t30
@@ -881,6 +880,7 @@ def power_with_jacobians(q, t, scalar_first=True):
         )
     )
     t41 = ca.if_else(t37_not, ca.cos(t39), ca.sqrt(1.0 - t36 * (t40 * t40)))
+    t10_not = ca.logic_not(t10)
     t42 = ca.if_else(t10_not, ca.cos(t29), t41)
     t43 = t9 * t42
     t44 = ca.if_else(t37_not, (ca.sin(t39) / t39), t40)
@@ -983,7 +983,6 @@ def power_with_jacobians(q, t, scalar_first=True):
     t102 = t8 * ((0.041666666666666664) * t8 + 0.16666666666666666) + 0.5
     t103 = t8 * t102 + t8 * (t8 * ((0.08333333333333333) * t8 + 0.16666666666666666) + t102) + 1.0
     t104 = ca.lt(ca.fabs(t8), 9.5367431640625e-07)
-    t104_not = ca.logic_not(t104)
     t105 = ca.exp(t8)
     t106 = (0.5) / t4
     t107 = 2.0 * q_0
@@ -994,14 +993,15 @@ def power_with_jacobians(q, t, scalar_first=True):
     t112 = (0.5) * t5
     t113 = t112 * (t111 - t5 * (t110 - t5 * ((0.4) * t5 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t112 * (0.5 - t111)
     t114 = ca.lt(ca.fabs(t5), 9.5367431640625e-07)
-    t114_not = ca.logic_not(t114)
     t115 = (0.5) / (t5 + 1.0)
     t116 = ca.logic_not(t3)
     t116_not = ca.logic_not(t116)
     t117 = ca.if_else(t116_not, t107, 0.0)
+    t114_not = ca.logic_not(t114)
     t118 = ca.if_else(t114_not, t117 * t115, t117 * t113)
     t119 = ca.if_else(t3_not, t109 * t106, t118)
     t120 = t119 * t
+    t104_not = ca.logic_not(t104)
     t121 = ca.if_else(t104_not, t120 * t105, t120 * t103)
     t122 = ca.if_else(t10_not, t121 * t54 - t101 * t57, t41 * t121 + t93 * t9)
     t123 = 1.0 / t30
@@ -1212,12 +1212,10 @@ def power_quat(q, p, scalar_first=True):
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.eq(q_3, 0.0)
     t3 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), ca.lt(q_0, 0.0))
-    t3_not = ca.logic_not(t3)
     t4 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t4_not = ca.logic_not(t4)
     t5 = ca.logic_not(t4)
     t5_not = ca.logic_not(t5)
     t6 = ca.if_else(t5_not, q_0, 1.0)
@@ -1242,12 +1240,9 @@ def power_quat(q, p, scalar_first=True):
         )
     )
     t12 = ca.ge(q_0, 0.0)
-    t12_not = ca.logic_not(t12)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
-    t13_not = ca.logic_not(t13)
     t14 = ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))
     t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
-    t15_not = ca.logic_not(t15)
     t16 = ca.logic_not(ca.logic_and(t5, t14))
     t16_not = ca.logic_not(t16)
     t17 = ca.if_else(t16_not, q_3, 0.0)
@@ -1262,12 +1257,17 @@ def power_quat(q, p, scalar_first=True):
     t25 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
     t26 = ca.atan((t21 / t25))
     t27 = t26 + 1.2246467991473532e-16
+    t12_not = ca.logic_not(t12)
     t28 = ca.if_else(t12_not, t27 + 3.141592653589793, t26)
     t29 = ca.if_else(t22_not, t24 + 1.5707963267948966, t28)
     t30 = t29 / t21
+    t15_not = ca.logic_not(t15)
     t31 = ca.if_else(t15_not, q_0, t30 * t17)
+    t13_not = ca.logic_not(t13)
     t32 = ca.if_else(t13_not, t31, 0.0)
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, t7 * t11)
+    t3_not = ca.logic_not(t3)
     t34 = ca.if_else(t3_not, t33, 0.0)
     t35 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t36 = t35 + (q_0 * q_0)
@@ -1394,12 +1394,10 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.eq(q_3, 0.0)
     t3 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), ca.lt(q_0, 0.0))
-    t3_not = ca.logic_not(t3)
     t4 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t4_not = ca.logic_not(t4)
     t5 = ca.logic_not(t4)
     t5_not = ca.logic_not(t5)
     t6 = ca.if_else(t5_not, q_0, 1.0)
@@ -1424,12 +1422,9 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
         )
     )
     t12 = ca.ge(q_0, 0.0)
-    t12_not = ca.logic_not(t12)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
-    t13_not = ca.logic_not(t13)
     t14 = ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))
     t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
-    t15_not = ca.logic_not(t15)
     t16 = ca.logic_not(ca.logic_and(t5, t14))
     t16_not = ca.logic_not(t16)
     t17 = ca.if_else(t16_not, q_3, 0.0)
@@ -1444,12 +1439,17 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t25 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
     t26 = ca.atan((t21 / t25))
     t27 = t26 + 1.2246467991473532e-16
+    t12_not = ca.logic_not(t12)
     t28 = ca.if_else(t12_not, t27 + 3.141592653589793, t26)
     t29 = ca.if_else(t22_not, t24 + 1.5707963267948966, t28)
     t30 = t29 / t21
+    t15_not = ca.logic_not(t15)
     t31 = ca.if_else(t15_not, q_0, t30 * t17)
+    t13_not = ca.logic_not(t13)
     t32 = ca.if_else(t13_not, t31, 0.0)
+    t4_not = ca.logic_not(t4)
     t33 = ca.if_else(t4_not, t32, t7 * t11)
+    t3_not = ca.logic_not(t3)
     t34 = ca.if_else(t3_not, t33, 0.0)
     t35 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t36 = t35 + (q_0 * q_0)
@@ -1579,11 +1579,11 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
         t114 * (t113 - t40 * (t112 - t40 * ((0.4) * t40 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t114 * (0.5 - t113)
     )
     t116 = ca.lt(ca.fabs(t40), 9.5367431640625e-07)
-    t116_not = ca.logic_not(t116)
     t117 = (0.5) / (t40 + 1.0)
     t118 = ca.logic_not(t38)
     t118_not = ca.logic_not(t118)
     t119 = ca.if_else(t118_not, t109, 0.0)
+    t116_not = ca.logic_not(t116)
     t120 = ca.if_else(t116_not, t119 * t117, t119 * t115)
     t121 = ca.if_else(t38_not, t111 * t108, t120)
     t122 = t121 * p_0 - t107 * p_3
@@ -1601,7 +1601,6 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t134 = t122 - t133
     t135 = t134 * t69
     t136 = ca.lt(ca.fabs(t53), 9.5367431640625e-07)
-    t136_not = ca.logic_not(t136)
     t137 = ca.exp(t53)
     t138 = t68 * t68
     t139 = 1.0 / ca.sqrt(1.0 - t64 * t138)
@@ -1651,6 +1650,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     )
     t164 = t155 * t163
     t165 = ca.if_else(t65_not, -t158 * t142, -t155 * t140 - t164 * t141)
+    t136_not = ca.logic_not(t136)
     t166 = ca.if_else(t136_not, t165 * t137 + t135 * t137, t165 * t80 + t81 * t135)
     t167 = 1.0 / t6
     t168 = t167 * t91
