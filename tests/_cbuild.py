@@ -11,9 +11,10 @@ the target checks, the warning checks...).  Now:
 - :func:`shared` and :func:`executable` link such objects (linking takes a fraction of a
   second), so the library built for the warning check at -O2 is the one the NumPy tests
   load and the conformance runner links;
-- :func:`prefetch` compiles what the collected tests will need in one background thread
-  while the tests run (a compiler is its own process: the other core does it), in the
-  order the tests need it; a test that needs an object not yet started compiles it itself.
+- :func:`prefetch` compiles what the collected tests will need in a background thread
+  while the tests run (a compiler is its own process), in the order the tests need it,
+  and runs the long jobs (a cold generation, a wheel) in another; a test that needs an
+  object not yet started compiles it itself.
 
 Only the flags make two objects the same: every library object here is compiled with
 ``-fPIC`` (position-independent code links into an executable too) and ``-I`` of the
@@ -227,15 +228,28 @@ def copy_to(path: Path, out: Path) -> Path:
 
 
 # ------------------------------------------------------------------------ the background
-_queue: list = []
-_thread: threading.Thread | None = None
+# Two queues, each worked by its own thread: the long jobs (a cold generation, a wheel) and
+# the compiles, in the order the tests need them.  With the tests that makes three
+# processes on the two cores the suite is measured on: each core has work to the end of
+# the session, where one queue for both left a core idle for minutes (the long jobs ran
+# first, so the tests compiled for themselves, and the queue ran dry before the tests did).
+_queues: dict = {True: [], False: []}  # long -> its queue
+_threads: dict = {}  # long -> the thread working its queue
+
+
+def _work(queue) -> None:
+    while queue:
+        job = queue.pop(0)
+        try:
+            job.get()
+        except BaseException:  # noqa: S110 - the test that needs it sees the error
+            pass
 
 
 def job(key, fn, long=True) -> _Once:
     """A session-wide computation (e.g. a subprocess a test waits for) that a module can
     list in its ``PREFETCH`` to have it run in the background; ``.get()`` gives its value.
-    These go to the background before the compiles: they are the long ones, and a test
-    that needs an object not started yet compiles it itself (on the other core)."""
+    A long one goes to the queue of long jobs, else it joins the compiles."""
     once = _job(("job", key), fn)
     once.long = long
     return once
@@ -243,33 +257,27 @@ def job(key, fn, long=True) -> _Once:
 
 def prefetch(wanted) -> None:
     """Run ``wanted`` (compiles as (cc, flags, source), or :func:`job` objects; in the order
-    the tests need them) in one background thread.  Errors are kept and raised in the test
-    that asks for the result."""
-    global _thread
-    jobs = [w if isinstance(w, _Once) else _compile_job(*w) for w in wanted]
-    _queue.extend(sorted(jobs, key=lambda j: not j.long))  # stable: else in the order given
-    if _thread is None and _queue:
-
-        def work():
-            while _queue:
-                job = _queue.pop(0)
-                try:
-                    job.get()
-                except BaseException:  # noqa: S110 - the test that needs it sees the error
-                    pass
-
-        _thread = threading.Thread(target=work, name="quatspec-prefetch", daemon=True)
-        _thread.start()
+    the tests need them) in the background.  Errors are kept and raised in the test that
+    asks for the result; a test that needs one not started yet runs it itself."""
+    for w in wanted:
+        once = w if isinstance(w, _Once) else _compile_job(*w)
+        _queues[once.long].append(once)
+    for long, queue in _queues.items():
+        if queue and long not in _threads:
+            name = "quatspec-prefetch-" + ("long-jobs" if long else "compiles")
+            _threads[long] = threading.Thread(target=_work, args=(queue,), name=name, daemon=True)
+            _threads[long].start()
 
 
 def stop_prefetch() -> None:
     """Drop what is not started yet, kill what is still running (session end: no test is
-    waiting for it) and wait for the background thread."""
-    _queue.clear()
+    waiting for it) and wait for the background threads."""
+    for queue in _queues.values():
+        queue.clear()
     for proc in list(_live):
         try:
             os.killpg(proc.pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
-    if _thread is not None:
-        _thread.join()
+    for thread in _threads.values():
+        thread.join()
