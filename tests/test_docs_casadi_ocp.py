@@ -7,8 +7,6 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
-ca = pytest.importorskip("casadi")
-
 
 def test_the_ocp_with_local_as_terminal_residual_reaches_the_target():
     import quatspec as qs

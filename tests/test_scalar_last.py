@@ -11,6 +11,7 @@ import pytest
 from conftest import NUMPY_PATHS, numpy_path
 
 import quatspec as qs
+import quatspec.casadi as qc
 import spec
 from spec.tangent_program import tangent_shapes
 
@@ -99,7 +100,6 @@ def test_tangent_jacobians_keep_their_shape_and_layout():
     "name", ["multiply", "rotate", "to_matrix", "slerp_shortest", "to_euler_intrinsic_zyx", "from_rotvec", "local"]
 )
 def test_casadi_scalar_last(name):
-    qc = pytest.importorskip("quatspec.casadi")
     op = spec.OPS[name]
     args = [a[0] for a in sample(op)]
     kinds = [("", "value"), ("_with_jacobians", "jacobians")]
@@ -120,7 +120,6 @@ def test_casadi_scalar_last(name):
 def test_scalar_first_must_be_a_bool():
     with pytest.raises(TypeError, match="^multiply: scalar_first must be True or False"):
         qs.multiply([1, 0, 0, 0], [1, 0, 0, 0], scalar_first="xyzw")
-    qc = pytest.importorskip("quatspec.casadi")
     with pytest.raises(TypeError, match="^multiply: scalar_first must be True or False"):
         qc.multiply([1, 0, 0, 0], [1, 0, 0, 0], scalar_first=None)
 
