@@ -134,7 +134,7 @@ def library_flags(opt="-O2", include=GEN_C) -> list:
 
 
 # The portable build: the C a compiler without GCC's vector extensions, or a C library
-# without sincos, gets (quatspec.h, "Build options": the scalar code and two calls).  The
+# without sincos, gets (quatspec.h's "Compiler flags": the scalar code and two calls).  The
 # two options change disjoint code (tests/test_c_sincos.py checks that no sincos call is in
 # a two-lane block), so this one build checks each against the default build: the same
 # bits (tests/test_c_vector.py, tests/test_c_sincos.py), warning-free (tests/test_c_build.py).
@@ -146,8 +146,8 @@ PORTABLE = ("-DQUATSPEC_NO_VECTOR", "-DQUATSPEC_NO_SINCOS")
 # compiler at -O2 and at -O3 -march=native (the flags users build with), with FMA
 # contraction as the compiler defaults to it (off: gcc's default in ISO C modes, and
 # clang's "on" is turned off by the source's STDC FP_CONTRACT pragma) and with
-# -ffp-contract=fast (gcc's default in its GNU modes; clang contracts then despite the
-# pragma).  A cell's flags are library_flags's plus the cell's, so the gcc -O2 cell is the
+# -ffp-contract=fast (gcc's default in its GNU modes; clang then ignores the STDC pragma,
+# and the source's "fp exceptions(maytrap)" is what keeps it from fusing).  A cell's flags are library_flags's plus the cell's, so the gcc -O2 cell is the
 # session's library.  Where the compiler at those flags has no FMA instruction to contract
 # into (x86-64 at -O2: FMA is not in its baseline), the fast cell is the default cell's
 # machine code and is not compiled again.
