@@ -21,8 +21,10 @@ A standalone package (docs/your-own-functions.md): your own entries, or a subset
 
 Every entry is validated and lowered once per version of its source: the results are cached
 under build/cache/generator/ (--cache DIR, $QUATSPEC_GENERATOR_CACHE; --no-cache or "off"
-disables it).  Exit status: 0 done (or current), 1 stale (--check), 2 a malformed entry or
-a usage error (one line on stderr naming the entry and its file).
+disables it); the entries it does not hold are lowered in one worker process per core
+($QUATSPEC_GENERATOR_JOBS=N for N, 1 for none).  Exit status: 0 done (or current), 1 stale
+(--check), 2 a malformed entry or a usage error (one line on stderr naming the entry and
+its file).
 """
 
 from __future__ import annotations

@@ -399,13 +399,21 @@ class Cache:
             print(f"generator: cache not written ({exc}); continuing without it", file=sys.stderr)
             self.directory = None
 
+    def _path(self, op, fmt) -> Path:
+        assert self.directory is not None
+        return self.directory / "lowered" / f"{op.group}.{op.name}.{fmt.name}-{self.key(op, fmt)}.pickle"
+
+    def has(self, op, fmt) -> bool:
+        """Whether :meth:`lowered` would find the entry stored (a cold run has none)."""
+        return self.directory is not None and self._path(op, fmt).is_file()
+
     def lowered(self, op, fmt, compute):
         """``compute()`` (the entry's validated, lowered functions), or its cached result."""
         if self.directory is None:
             self.misses.append(op.name)
             return compute()
         stem = f"{op.group}.{op.name}.{fmt.name}"
-        path = self.directory / "lowered" / f"{stem}-{self.key(op, fmt)}.pickle"
+        path = self._path(op, fmt)
         try:
             # the stored expressions are canonical already: rebuilding them without SymPy's
             # evaluation gives the same trees at a fraction of the cost
