@@ -368,6 +368,23 @@ def directory_from(option=None, disabled=False) -> Path | None:
     return Path(value) if value else DEFAULT_DIR
 
 
+def detached(functions) -> bytes:
+    """An entry's lowered functions pickled without the spec entry (what the cache stores,
+    and what a worker process of generator.catalog returns)."""
+    return pickle.dumps([dataclasses.replace(f, op=None) for f in functions], protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def attached(data: bytes, op) -> list:
+    """:func:`detached`'s functions again, with ``op`` attached."""
+    # the stored expressions are canonical already: rebuilding them without SymPy's
+    # evaluation gives the same trees at a fraction of the cost
+    with sp.evaluate(False):
+        functions = pickle.loads(data)
+    for f in functions:
+        f.op = op
+    return functions
+
+
 class Cache:
     """Cached lowered entries and run outputs under ``directory`` (None: nothing cached).
     ``hits`` and ``misses`` count the entries found and computed in this process."""
@@ -415,10 +432,7 @@ class Cache:
         stem = f"{op.group}.{op.name}.{fmt.name}"
         path = self._path(op, fmt)
         try:
-            # the stored expressions are canonical already: rebuilding them without SymPy's
-            # evaluation gives the same trees at a fraction of the cost
-            with sp.evaluate(False):
-                functions = pickle.loads(path.read_bytes())
+            functions = attached(path.read_bytes(), op)
         except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
             functions = None
         digest = printers_digest()
@@ -426,7 +440,6 @@ class Cache:
             self.hits.append(op.name)
             _touch(path)
             for f in functions:
-                f.op = op
                 if f.printed.get(PRINTED_BY) != digest:  # printed by other printers: print anew
                     f.printed = {PRINTED_BY: digest}
         else:
@@ -440,8 +453,7 @@ class Cache:
         return functions
 
     def _store(self, path: Path, functions):
-        detached = [dataclasses.replace(f, op=None) for f in functions]
-        self._write(path, pickle.dumps(detached, protocol=pickle.HIGHEST_PROTOCOL))
+        self._write(path, detached(functions))
 
     def keep_printed(self):
         """Store again every entry the targets printed more of since it was loaded (its

@@ -9,16 +9,12 @@ workers."""
 
 from __future__ import annotations
 
-import dataclasses
 import os
-import pickle
 import time
-
-import sympy as sp
 
 from spec.core import SpecError
 
-from .cache import Cache
+from .cache import Cache, attached, detached
 from .lower import lower_entry
 from .validate import validate
 
@@ -68,16 +64,7 @@ def _lowered_ahead(ops, fmt) -> dict:
             results = pool.map(_lower_one, range(len(ops)), chunksize=1)
     finally:
         _AHEAD = ()
-    out = {}
-    for op, result in zip(ops, results):
-        if result is not None:
-            data, seconds = result
-            with sp.evaluate(False):  # canonical already, as the cache loads them
-                functions = pickle.loads(data)
-            for f in functions:
-                f.op = op
-            out[op.name] = (functions, seconds)
-    return out
+    return {op.name: (attached(r[0], op), r[1]) for op, r in zip(ops, results) if r is not None}
 
 
 def _lower_one(i):
@@ -89,8 +76,7 @@ def _lower_one(i):
         functions = _validated_and_lowered(ops[i], fmt)
     except Exception:
         return None
-    detached = [dataclasses.replace(f, op=None) for f in functions]
-    return pickle.dumps(detached, protocol=pickle.HIGHEST_PROTOCOL), time.perf_counter() - t
+    return detached(functions), time.perf_counter() - t
 
 
 _VALIDATED: dict = {}  # id -> entry: validated in this process (once, whatever the formats)
