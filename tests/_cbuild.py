@@ -139,6 +139,7 @@ def library_flags(opt="-O2", include=GEN_C) -> list:
 # a two-lane block), so this one build checks each against the default build: the same
 # bits (tests/test_c_vector.py, tests/test_c_sincos.py), warning-free (tests/test_c_build.py).
 PORTABLE = ("-DQUATSPEC_NO_VECTOR", "-DQUATSPEC_NO_SINCOS")
+PORTABLE_FLAGS = (*library_flags(), *PORTABLE)
 
 
 # The build cells the C is checked in, each compiled once: warning-free in
@@ -147,8 +148,8 @@ PORTABLE = ("-DQUATSPEC_NO_VECTOR", "-DQUATSPEC_NO_SINCOS")
 # contraction as the compiler defaults to it (off: gcc's default in ISO C modes, and
 # clang's "on" is turned off by the source's STDC FP_CONTRACT pragma) and with
 # -ffp-contract=fast (gcc's default in its GNU modes; clang then ignores the STDC pragma,
-# and the source's "fp exceptions(maytrap)" is what keeps it from fusing).  A cell's flags are library_flags's plus the cell's, so the gcc -O2 cell is the
-# session's library.  Where the compiler at those flags has no FMA instruction to contract
+# and the source's "fp exceptions(maytrap)" is what keeps it from fusing).  A cell's flags
+# are library_flags's plus the cell's, so the gcc -O2 cell is the session's library.  Where the compiler at those flags has no FMA instruction to contract
 # into (x86-64 at -O2: FMA is not in its baseline), the fast cell is the default cell's
 # machine code and is not compiled again.
 def _has_fma(cc, opt) -> bool:

@@ -165,11 +165,11 @@ def build_rows_driver(out: Path, library: Path | None = None) -> Path:
     return out
 
 
-def library_drivers(out: Path, sources, defines) -> tuple:
+def library_drivers(out: Path, sources, variant_flags) -> tuple:
     """(rows driver of the C library built from ``sources`` as it is, rows driver of it
-    built with ``defines``), the same compiler and flags otherwise: two builds that must
-    give the same bits."""
-    flags = [tuple(_cbuild.library_flags()), (*_cbuild.library_flags(), *defines)]
+    built with ``variant_flags``, the library's flags plus some defines): two builds that
+    must give the same bits."""
+    flags = [tuple(_cbuild.library_flags()), tuple(variant_flags)]
     libs = [_cbuild.shared("cc", f, sources) for f in flags]
     return tuple(
         RowsDriver(build_rows_driver(out / n / "librows.so", lib)) for n, lib in zip(("as-built", "variant"), libs)

@@ -23,7 +23,7 @@ from conftest import C_SOURCES, ROOT, STRICT, build_c_library
 BUILDS = {
     **{f"{cc} -O0": (cc, tuple(_cbuild.library_flags("-O0"))) for cc in ("gcc", "clang")},
     **_cbuild.CELLS,
-    **{f"{cc} -O2 portable": (cc, (*_cbuild.library_flags(), *_cbuild.PORTABLE)) for cc in ("gcc", "clang")},
+    **{f"{cc} -O2 portable": (cc, _cbuild.PORTABLE_FLAGS) for cc in ("gcc", "clang")},
 }
 # the sanitizer build, as a library for ctypes (and linked into the sanitizer runner)
 SANITIZED = ("gcc", (*STRICT, *_cbuild.SANITIZE, "-fPIC", f"-I{_cbuild.GEN_C}"))

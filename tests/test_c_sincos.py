@@ -17,7 +17,7 @@ from conftest import C_SOURCES, ROOT
 import spec
 
 # the objects these tests use, compiled in the background from the session's start
-PREFETCH = [("cc", (*_cbuild.library_flags(), *_cbuild.PORTABLE), s) for s in C_SOURCES]
+PREFETCH = [("cc", _cbuild.PORTABLE_FLAGS, s) for s in C_SOURCES]
 SOURCE = (ROOT / "generated/c/quatspec.c").read_text()
 FUNCTIONS = re.findall(r"^void qs_(\w+)\([^\n]*\)\n\{\n(.*?)\n\}\n", SOURCE, re.M | re.S)
 # (op, with Jacobians) of the public functions that call it (the rows driver runs the
@@ -48,7 +48,7 @@ def test_no_call_is_in_two_lane_code():
 @pytest.fixture(scope="module")
 def drivers(tmp_path_factory):
     """(the build with sincos, the portable build without it)."""
-    return library_drivers(tmp_path_factory.mktemp("sincos"), C_SOURCES, _cbuild.PORTABLE)
+    return library_drivers(tmp_path_factory.mktemp("sincos"), C_SOURCES, _cbuild.PORTABLE_FLAGS)
 
 
 @pytest.mark.parametrize("name, jacobians", CALLERS)

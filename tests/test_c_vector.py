@@ -29,7 +29,7 @@ TWO_LANE_JACOBIANS = [
     if name.endswith("_with_jacobians") and "QS__V2D" in body
 ]
 # the portable library's objects these tests use
-PREFETCH = [("cc", (*_cbuild.library_flags(), *_cbuild.PORTABLE), s) for s in C_SOURCES]
+PREFETCH = [("cc", _cbuild.PORTABLE_FLAGS, s) for s in C_SOURCES]
 
 
 def test_the_anchor_comparisons_have_two_lanes():
@@ -41,7 +41,7 @@ def test_the_anchor_comparisons_have_two_lanes():
 @pytest.fixture(scope="module")
 def drivers(tmp_path_factory):
     """(two-lane build, portable build), the same compiler and flags otherwise."""
-    return library_drivers(tmp_path_factory.mktemp("lanes"), C_SOURCES, _cbuild.PORTABLE)
+    return library_drivers(tmp_path_factory.mktemp("lanes"), C_SOURCES, _cbuild.PORTABLE_FLAGS)
 
 
 @pytest.mark.parametrize("name, jacobians", [(n, False) for n in TWO_LANE] + [(n, True) for n in TWO_LANE_JACOBIANS])
