@@ -115,21 +115,43 @@ def _substitute_copies(assigns, roots, alias):
     return out, roots
 
 
-def _order(assigns, roots, done):
-    """Assignments needed by ``roots`` and not in ``done``, dependencies first."""
+def _order(assigns, roots, done, ranked=0):
+    """Assignments needed by ``roots`` and not in ``done``, dependencies first.
+
+    The first ``ranked`` roots (the outputs; the rest, range assumptions, follow them in their
+    own order) are visited smallest dependency cone first, ties in their own order: what a
+    small root needs is computed and read while few other values are live, and the values a
+    large root needs are computed last, next to their reads.  A compiler keeps the order it is
+    given more or less, and on two-operand x86 every value live across another's computation
+    can cost a register copy (gcc 12 -O2, to_matrix: 54 instructions with the diagonal's
+    squares first, 50 with the off-diagonal products first)."""
     table = dict(assigns)
     index = {s: i for i, (s, _) in enumerate(assigns)}
     out = []
+
+    def deps(sym):
+        return sorted(table[sym].free_symbols & table.keys(), key=index.__getitem__)
+
+    def cone(r) -> int:
+        seen: set = set()
+        todo = [s for s in sp.sympify(r).free_symbols if s in table and s not in done]
+        while todo:
+            s = todo.pop()
+            if s not in seen:
+                seen.add(s)
+                todo.extend(d for d in deps(s) if d not in done)
+        return len(seen)
 
     def visit(sym):
         if sym in done or sym not in table:
             return
         done.add(sym)
-        for dep in sorted(table[sym].free_symbols & table.keys(), key=index.__getitem__):
+        for dep in deps(sym):
             visit(dep)
         out.append((sym, table[sym]))
 
-    for r in roots:
+    rank = {k: (cone(r), k) if k < ranked else (len(table) + 1, k) for k, r in enumerate(roots)}
+    for r in (roots[k] for k in sorted(rank, key=rank.__getitem__)):
         for sym in sorted(sp.sympify(r).free_symbols & table.keys(), key=index.__getitem__):
             visit(sym)
     return out
@@ -176,16 +198,16 @@ class Program:
         roots = list(prog.outputs) + list(prog.assumptions)
         assigns, reduced = _cse(prog.bindings, roots, "_x")
         assigns, reduced = share_products(assigns, reduced, assigns, sp.numbered_symbols("_xp"))
-        assigns = _order(assigns, reduced, set())
+        n_out = len(prog.outputs)
+        assigns = _order(assigns, reduced, set(), ranked=n_out)
         assigns, reduced = _lift(assigns, reduced, namer, lifted)
         alias: dict = {}
         assigns, reduced = _substitute_copies(assigns, reduced, alias)
-        n_out = len(prog.outputs)
         self.inputs = prog.inputs
         self.notes = dict(prog.notes)
         self.expanded = {s: e for s, e in _frozen_map(assigns).items()}
         self.outputs = reduced[:n_out]
-        self.values = [Stmt(s, e) for s, e in _order(assigns, reduced, set())]
+        self.values = [Stmt(s, e) for s, e in _order(assigns, reduced, set(), ranked=n_out)]
         self.checks = [Check(sp.Symbol(f"_ok{i}"), c) for i, c in enumerate(reduced[n_out:])]
         self.jacobians = None
         self.jacobian_stmts: list = []

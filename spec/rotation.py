@@ -61,11 +61,14 @@ def rotate(q, v):
 )
 def to_matrix(q):
     w, x, y, z = q
+    # the diagonal in seven sums instead of nine: the first two share w^2 - z^2 and x^2 - y^2
+    # (one sum and one difference of the same two), the last is (w^2 + z^2) - (x^2 + y^2)
+    a, b = let(w * w - z * z), let(x * x - y * y)
     return sp.Matrix(
         [
-            [w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (w * y + x * z)],
-            [2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (w * x + y * z), w * w - x * x - y * y + z * z],
+            [a + b, 2 * (x * y - w * z), 2 * (w * y + x * z)],
+            [2 * (x * y + w * z), a - b, 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (w * x + y * z), let(w * w + z * z) - let(x * x + y * y)],
         ]
     )
 

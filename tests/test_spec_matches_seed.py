@@ -133,7 +133,7 @@ def test_to_matrix_is_eq5_and_rotates_like_eq15():
             [2 * (x * z - w * y), 2 * (w * x + y * z), w**2 - x**2 - y**2 + z**2],
         ]
     )
-    got = sp.Matrix(3, 3, op.outputs_flat())
+    got = sp.Matrix(3, 3, list(_inline(op)[0]))  # the entry names the diagonal's two differences
     assert sp.expand(got - eq5) == sp.zeros(3, 3)
     # R(q) v is the seed's rotation Im(q (x) v (x) q*) for every q, unit or not
     rot = spec.OPS["rotate"]

@@ -642,7 +642,7 @@ void qs_rotate_with_tangent_jacobians(const double q[4], const double v[3], doub
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 27.
+ * Operation count: 26.
  */
 void qs_to_matrix(const double q[4], double out[9]);
 
@@ -650,7 +650,7 @@ void qs_to_matrix(const double q[4], double out[9]);
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 34.
+ * Operation count: 36.
  */
 void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q);
 

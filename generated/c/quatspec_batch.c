@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "df61dec052f79c59";
+    return "95d8d3527e9bc1f8";
 }
 
 /* spec entry: pure (value), batched */

@@ -638,7 +638,7 @@ void qsf_rotate_with_tangent_jacobians(const float q[4], const float v[3], float
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 27.
+ * Operation count: 26.
  */
 void qsf_to_matrix(const float q[4], float out[9]);
 
@@ -646,7 +646,7 @@ void qsf_to_matrix(const float q[4], float out[9]);
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 34.
+ * Operation count: 36.
  */
 void qsf_to_matrix_with_jacobians(const float q[4], float out[9], float *d_q);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "242d5e2b58b68b4d";
+    return "c503f73267cb1b8e";
 }
 
 /* spec entry: pure (value), batched */
