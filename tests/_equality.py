@@ -202,16 +202,19 @@ class RowsDriver:
         names = self.lib.qs_rows_traced().decode()
         self.traced = names.split(",") if names else []
 
-    def run(self, op, mode, ins) -> Run:
+    def run(self, op, mode, ins, alias=None) -> Run:
         """``op`` over the rows of ``ins``: mode VALUE, or with_jacobians requesting d_<arg
-        i> where bit i of mode is set."""
+        i> where bit i of mode is set.  ``alias`` (input i, output j of its size): output j
+        is written over input i's own array."""
         n = len(ins[0])
         outs = [np.full((n, a.size), np.nan) for a in op.outputs]
         jacs = [np.full((n, op.out_size * a.size), np.nan) for a in op.inputs]
         flat = [np.ascontiguousarray(x, dtype=np.float64).reshape(n, -1) for x in ins]
         calls = np.zeros((n, len(self.traced)), dtype=np.uint64) if self.traced else None
         cp = calls.ctypes.data_as(ctypes.POINTER(ctypes.c_ulong)) if calls is not None else None
-        rc = self.lib.qs_rows_run(op.name.encode(), mode, n, _pointers(flat), _pointers(outs), _pointers(jacs), cp)
+        i, j = alias if alias is not None else (-1, -1)
+        args = (op.name.encode(), mode, n, _pointers(flat), _pointers(outs), _pointers(jacs), cp, i, j)
+        rc = self.lib.qs_rows_run(*args)
         assert rc == 0, f"the dispatch table has no entry {op.name!r}"
         return Run(outs, jacs, calls)
 

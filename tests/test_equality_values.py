@@ -59,6 +59,33 @@ def test_c_with_jacobians_computes_the_value_program(name, rows_driver):
         assert_same_bits(op, ins, want, got, f"qs_{name} vs qs_{name}_with_jacobians requesting {_requested(op, mode)}")
 
 
+def _aliases(name):
+    """(input, output) index pairs of one size: the output may be written over the input."""
+    op = spec.OPS[name]
+    return [
+        (i, j)
+        for i, a in enumerate(op.inputs)
+        for j, o in enumerate(op.outputs)
+        if a.shape != () and a.shape == o.shape
+    ]
+
+
+@pytest.mark.parametrize("name", [n for n in OPS if _aliases(n)])
+def test_c_output_may_be_an_input_array(name, rows_driver):
+    """quatspec.h: outputs may alias inputs.  Every output of an input's shape, passed as that
+    input's own array (op(q, p, q)), gives the bits of separate arrays, from the value
+    function and from with_jacobians with every Jacobian requested (whose stores come first)."""
+    op = spec.OPS[name]
+    ins = inputs_for(name)
+    n = len(ins[0])
+    for mode in (VALUE, all_jacobians(op)):
+        want = rows_driver.run(op, mode, ins).values(n, jacobians=mode != VALUE)
+        for i, j in _aliases(name):
+            got = rows_driver.run(op, mode, ins, alias=(i, j)).values(n, jacobians=mode != VALUE)
+            call = f"qs_{name}" + ("" if mode == VALUE else "_with_jacobians")
+            assert_same_bits(op, ins, want, got, f"{call} with {op.outputs[j].name} = {op.inputs[i].name}")
+
+
 @pytest.mark.parametrize("path", NUMPY_PATHS)
 @pytest.mark.parametrize("name", OPS)
 def test_numpy_with_jacobians_computes_the_value_program(name, path, c_library):

@@ -157,10 +157,10 @@ static void qs__normalize_full(const double q[4], double out[4], double *d_q)
     const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
-        out[0] = (q_0/t0);
-        out[1] = (q_1/t0);
-        out[2] = (q_2/t0);
-        out[3] = (q_3/t0);
+        out[0] = (q[0]/t0);
+        out[1] = (q[1]/t0);
+        out[2] = (q[2]/t0);
+        out[3] = (q[3]/t0);
         return;
     }
     const double t0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
@@ -33255,10 +33255,10 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     const double t51 = t23*t25*t4;
     const double t52 = ((t3) ? (-t51) : (t51));
     const double t53 = t23*(t26 - t15*t25);
-    out[0] = t53*q0_0 + t52*q1_0;
-    out[1] = t53*q0_1 + t52*q1_1;
-    out[2] = t53*q0_2 + t52*q1_2;
-    out[3] = t53*q0_3 + t52*q1_3;
+    out[0] = t53*q0[0] + t52*q1[0];
+    out[1] = t53*q0[1] + t52*q1[1];
+    out[2] = t53*q0[2] + t52*q1[2];
+    out[3] = t53*q0[3] + t52*q1[3];
 }
 
 /* spec entry: slerp_shortest (value and Jacobians); 886 operations */
@@ -33367,10 +33367,10 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t51 = t23*t25*t4;
         const double t52 = ((t3) ? (-t51) : (t51));
         const double t53 = t23*(t26 - t15*t25);
-        out[0] = t53*q0_0 + t52*q1_0;
-        out[1] = t53*q0_1 + t52*q1_1;
-        out[2] = t53*q0_2 + t52*q1_2;
-        out[3] = t53*q0_3 + t52*q1_3;
+        out[0] = t53*q0[0] + t52*q1[0];
+        out[1] = t53*q0[1] + t52*q1[1];
+        out[2] = t53*q0[2] + t52*q1[2];
+        out[3] = t53*q0[3] + t52*q1[3];
         return;
     }
     if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {

@@ -107,10 +107,10 @@ static void qsf__normalize_full(const float q[4], float out[4], float *d_q)
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
-        out[0] = (q_0/t0);
-        out[1] = (q_1/t0);
-        out[2] = (q_2/t0);
-        out[3] = (q_3/t0);
+        out[0] = (q[0]/t0);
+        out[1] = (q[1]/t0);
+        out[2] = (q[2]/t0);
+        out[3] = (q[3]/t0);
         return;
     }
     const float t0 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
@@ -31872,10 +31872,10 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     const float t51 = t23*t25*t4;
     const float t52 = ((t3) ? (-t51) : (t51));
     const float t53 = t23*(t26 - t15*t25);
-    out[0] = t53*q0_0 + t52*q1_0;
-    out[1] = t53*q0_1 + t52*q1_1;
-    out[2] = t53*q0_2 + t52*q1_2;
-    out[3] = t53*q0_3 + t52*q1_3;
+    out[0] = t53*q0[0] + t52*q1[0];
+    out[1] = t53*q0[1] + t52*q1[1];
+    out[2] = t53*q0[2] + t52*q1[2];
+    out[3] = t53*q0[3] + t52*q1[3];
 }
 
 /* spec entry: slerp_shortest (value and Jacobians); 807 operations */
@@ -31984,10 +31984,10 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t51 = t23*t25*t4;
         const float t52 = ((t3) ? (-t51) : (t51));
         const float t53 = t23*(t26 - t15*t25);
-        out[0] = t53*q0_0 + t52*q1_0;
-        out[1] = t53*q0_1 + t52*q1_1;
-        out[2] = t53*q0_2 + t52*q1_2;
-        out[3] = t53*q0_3 + t52*q1_3;
+        out[0] = t53*q0[0] + t52*q1[0];
+        out[1] = t53*q0[1] + t52*q1[1];
+        out[2] = t53*q0[2] + t52*q1[2];
+        out[3] = t53*q0[3] + t52*q1[3];
         return;
     }
     if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {

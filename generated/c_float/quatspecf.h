@@ -17,7 +17,8 @@
  *   tangent: right perturbations (Sola et al., 'A micro Lie theory'): Exp(d) = from_rotvec(d), retract(q, d) = q (x) Exp(d), local(q, p) = to_rotvec(q* (x) p) with |local| <= pi; Exp(r + dr) = Exp(r) (x) Exp(J_r(r) dr) to first order (right_jacobian). The left variants perturb in the world frame: Exp(d) (x) q, Exp(r + dr) = Exp(J_l(r) dr) (x) Exp(r), J_l(r) = J_r(-r) = J_r(r)^T = R(r) J_r(r); a left perturbation d_l equals the right one R(q)^T d_l
  *   euler_angles: from_euler_<frame>_<seq>(angles): angles[i] (radians) about axis seq[i]; intrinsic (moving axes): q = q_seq0(a0) (x) q_seq1(a1) (x) q_seq2(a2); extrinsic (fixed axes): q = q_seq2(a2) (x) q_seq1(a1) (x) q_seq0(a0); to_euler: a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper); at exact gimbal lock a2 = 0 (as scipy)
  *
- * Arrays are row-major floats; outputs come last and may alias inputs.  In every
+ * Arrays are row-major floats; outputs come last, and an output may be the very
+ * array of an input (multiply(q, p, q); not a partial overlap).  In every
  * *_with_jacobians function any d_<arg> pointer may be NULL and is then not computed;
  * d_<arg> has (output size) x (size of arg) entries, row-major (in the tangent space of
  * a quaternion, 3 instead of 4, for *_with_tangent_jacobians).

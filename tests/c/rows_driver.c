@@ -66,9 +66,11 @@ const char *qs_rows_traced(void)
  * (out_size * input_sizes[i] doubles per row).  mode < 0 calls the value function; mode >= 0
  * calls with_jacobians, requesting d_<input i> iff bit i of mode is set (NULL otherwise).
  * In the traced build, calls (if not NULL) receives per row the number of calls of each
- * function qs_rows_traced() names.  Returns 0, or -1 if there is no such entry. */
+ * function qs_rows_traced() names.  alias_in >= 0: output alias_out (of input alias_in's
+ * size) is the input's array, as quatspec.h allows: each row's input is copied into the
+ * output row, which is then passed as both.  Returns 0, or -1 if there is no such entry. */
 int qs_rows_run(const char *name, int mode, size_t n, const double *const *in, double *const *out,
-                double *const *jac, unsigned long *calls)
+                double *const *jac, unsigned long *calls, int alias_in, int alias_out)
 {
     const qs_dispatch_entry *e = qs_dispatch_find(name);
     const double *row_in[QS_DISPATCH_MAX_ARGS];
@@ -88,6 +90,10 @@ int qs_rows_run(const char *name, int mode, size_t n, const double *const *in, d
         for (i = 0; i < e->n_outputs; ++i) {
             size_t k = e->output_sizes[i] ? (size_t)e->output_sizes[i] : 1u;
             row_out[i] = out[i] + k * r;
+        }
+        if (alias_in >= 0) {
+            memcpy(row_out[alias_out], row_in[alias_in], (size_t)e->output_sizes[alias_out] * sizeof(double));
+            row_in[alias_in] = row_out[alias_out];
         }
 #ifdef QS_ROWS_TRACE_LIBM
         for (i = 0; i < QS_ROWS_N_TRACED; ++i) {

@@ -176,11 +176,41 @@ class _Body:
             else:
                 self.lines.append(f"{ind}{self.name(it.sym)} = {self.expr(it.expr)};")
 
-    def stores(self, ind):
+    def stores(self, ind, reread=None):
+        """The outputs' stores; ``reread`` (input symbol -> (index, its array element)): those
+        inputs are read from their arrays again, where no earlier store can have overwritten
+        them (see :func:`_rereads`)."""
+        written: set = set()
         for out, i, e in self.f.stores:
             r = next(r for r in self.f.results if r.name == out)
             lhs = f"*{out}" if r.shape == () else f"{out}[{i}]"
+            again = {s: text for s, (k, text) in (reread or {}).items() if k not in written}
+            keep = {s: self.p.table[s] for s in again}
+            self.p.table.update(again)
             self.lines.append(f"{ind}{lhs} = {self.expr(e)};")
+            self.p.table.update(keep)
+            written.add(i)
+
+
+_LIBRARY_CALLS = tuple(functions() - {sp.Abs})  # fabs is an instruction, sqrt (a power) too
+
+
+def _rereads(f: Function, items) -> dict:
+    """Inputs the outputs' stores read from their arrays again after ``items`` make a
+    library call: every xmm register is caller-saved, so an input element kept in a local
+    across the call is stored to the stack and loaded back (gcc 12 -O2 did so for all eight
+    of slerp_shortest's q0, q1 around its atan and again around its sincos), where reading
+    the array once more costs one load, or none as an operand.  A store's expression reads
+    element k of an input only while no earlier store has written element k of an output:
+    an output may be the very array of an input (quatspec.h), and each store then overwrites
+    only its own element.  Only inputs the statements read too (their locals stay used)."""
+    stmts = [it for it in walk(items) if isinstance(it, Stmt)]
+    if not any(e.has(*_LIBRARY_CALLS) for e in (sp.sympify(it.expr) for it in stmts)):
+        return {}
+    read: set = set()
+    for it in walk(items):
+        read |= sp.sympify(it.expr if isinstance(it, Stmt) else it.cond).free_symbols
+    return {s: (i, f"{a.name}[{i}]") for a, syms in f.inputs if a.shape != () for i, s in enumerate(syms) if s in read}
 
 
 def _sincos_partners(items) -> dict:
@@ -268,7 +298,7 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
             printer.table[syms[0]] = a.name
     if f.kind == "value":
         body.items(f.body, "")
-        body.stores("")
+        body.stores("", _rereads(f, f.body))
         lanes = two_lane_body(body.lines, flavour.ctype, _runtime(flavour))
         # the same operations two at a time where the compiler has two-lane vectors (simd.py)
         return body.lines if lanes is None else _either(flavour, lanes, body.lines)
@@ -278,7 +308,7 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     body.fallback_call = value_call
     body.lines.append(f"if ({no_jac}) {{")
     body.items(f.value_body, "    ")
-    body.stores("    ")
+    body.stores("    ", _rereads(f, f.value_body))
     body.lines.append("    return;")
     body.lines.append("}")
     body.fallback_call = call
