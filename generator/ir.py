@@ -7,6 +7,8 @@ A :class:`Function` is one generated function.  Its ``body`` is a list of items 
   call, a comparison/logic, or one *select* ``Piecewise((a, c), (b, True))`` left unbranched;
   ``declare=False`` assigns a variable declared in front of the enclosing branch;
   ``group`` is the optional result (a Jacobian's index, "shared", or None) it serves;
+  ``partner``: for sin(x) (cos(x)), the cos(x) (sin(x)) of the same list, which a target
+  may compute in the same call;
 - ``Branch(cond, selects, then, other)``: ``if cond: then else: other``; the ``selects``'
   variables are assigned in both arms;
 - ``Check(sym, cond)``: a range assumption of the ordinary program; where it fails, the

@@ -42,6 +42,7 @@ class Stmt:
     expr: object
     declare: bool = True  # False: assigns a variable declared in front of its branch
     group: object = None
+    partner: object = None  # sin(x) and cos(x) in one list of statements: the other's symbol (tidy)
 
     @property
     def is_bool(self) -> bool:
@@ -449,7 +450,31 @@ def tidy(items, live_out):
     calls = _repeated_calls(items)
     items = _number(items, {}, {}, set(live_out), calls=(calls, sp.numbered_symbols("_call")))
     _prune(items, set(live_out))
-    return items
+    return _pair_sines(items)
+
+
+def _pair_sines(items) -> list:
+    """``items`` with each sin(x) and cos(x) that one list declares marked as partners (in
+    each arm, recursively): a target may compute the two in one call (C: sincos).  Copies;
+    the first sin or cos of an argument pairs with the first of the other."""
+    first: dict = {}
+    pairs: dict = {}
+    for it in items:
+        if isinstance(it, Stmt) and it.declare and isinstance(it.expr, (sp.sin, sp.cos)):
+            key = (type(it.expr) is sp.sin, it.expr.args[0])
+            other = first.get((not key[0], key[1]))
+            if other is not None and other.sym not in pairs:
+                pairs[other.sym], pairs[it.sym] = it.sym, other.sym
+            else:
+                first.setdefault(key, it)
+    out = []
+    for it in items:
+        if isinstance(it, Branch):
+            it = replace(it, then=_pair_sines(it.then), other=_pair_sines(it.other))
+        elif isinstance(it, Stmt) and it.sym in pairs:
+            it = replace(it, partner=pairs[it.sym])
+        out.append(it)
+    return out
 
 
 # the spec's functions that are library calls (Norm: hypot); fabs is an instruction

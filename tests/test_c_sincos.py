@@ -1,5 +1,5 @@
-"""Where a block needs sin(x) and cos(x), the C calls qs__sincos (generator/targets/c:
-_sincos_partners; glibc's sincos, else the two calls): the default build and the one with
+"""Where a block needs sin(x) and cos(x), the C calls qs__sincos (the partners tidy marks,
+generator/schedule.py; glibc's sincos, else the two calls): the default build and the one with
 -DQUATSPEC_NO_SINCOS give the same bits on every equality input of every function that
 makes the call.  That build is the portable one (tests/_cbuild.py PORTABLE, without the
 two-lane code too; tests/test_c_build.py checks it compiles warning-free): no call is in

@@ -77,11 +77,30 @@ def test_sin_and_cos_of_one_argument_are_both_named():
     assert sp.cos(y) not in exprs  # no sin(y) beside it
 
 
-def test_the_c_printer_pairs_sin_and_cos_of_one_argument():
-    from generator.targets.c import _sincos_partners
+def test_tidy_marks_sin_and_cos_of_one_argument_as_partners():
+    out = tidy([Stmt(a, sp.sin(x) / y), Stmt(e, x + y), Stmt(b, 2 * sp.cos(x)), Stmt(d, sp.sin(y) * b)], [a, d])
+    by_expr = {it.expr: it for it in out}
+    sin_x, cos_x = by_expr[sp.sin(x)], by_expr[sp.cos(x)]
+    assert (sin_x.partner, cos_x.partner) == (cos_x.sym, sin_x.sym)
+    assert all(it.partner is None for it in out if it not in (sin_x, cos_x))  # sin(y): no cos(y)
 
-    s1, c1, s2 = Stmt(a, sp.sin(x)), Stmt(b, sp.cos(x)), Stmt(d, sp.sin(y))
-    other = Stmt(e, x + y)
-    pairs = _sincos_partners([s1, other, c1, s2])
-    assert pairs == {id(s1): c1, id(c1): None}
-    assert _sincos_partners([Stmt(a, sp.cos(x)), Stmt(b, sp.sin(x))]) != {}
+
+def test_partners_are_marked_in_each_arm_of_their_own():
+    br = Branch(c, [], then=[Stmt(a, sp.sin(x)), Stmt(b, sp.cos(x))], other=[Stmt(d, sp.sin(x))])
+    (out,) = tidy([br], [a, b, d])
+    assert [it.partner for it in out.then] == [b, a]
+    assert [it.partner for it in out.other] == [None]
+
+
+def test_the_c_printer_makes_one_sincos_call_of_partners_it_prints_together():
+    from generator.targets.c import DOUBLE, _Body, printer_for
+
+    p = printer_for(DOUBLE)
+    p.table = {s: s.name for s in (a, b, d, e, x, y)}
+    body = _Body(None, DOUBLE, p, None)
+    s1, c1 = Stmt(a, sp.sin(x), partner=b), Stmt(b, sp.cos(x), partner=a)
+    body.items([s1, Stmt(e, x + y), c1], "")
+    assert body.lines == ["double a, b;", "qs__sincos(x, &a, &b);", "const double e = x + y;"]
+    alone = _Body(None, DOUBLE, p, None)  # its partner printed elsewhere (a Jacobian's block)
+    alone.items([c1], "")
+    assert alone.lines == ["const double b = cos(x);"]

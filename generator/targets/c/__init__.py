@@ -131,12 +131,16 @@ class _Body:
 
     def items(self, items, ind):
         checks: list = []
-        partners = _sincos_partners(items)
+        # the partners tidy paired, where both are in this list (a Jacobian's block may have
+        # taken one): one sincos call where the first stood
+        listed = {it.sym: it for it in items if isinstance(it, Stmt)}
+        done: set = set()
         for k, it in enumerate(items):
-            if id(it) in partners:
-                other = partners[id(it)]
-                if other is None:  # printed with its partner
+            if isinstance(it, Stmt) and it.partner in listed:
+                if it.sym in done:  # printed with its partner
                     continue
+                other = listed[it.partner]
+                done.add(other.sym)
                 s, c = (it, other) if isinstance(it.expr, sp.sin) else (other, it)
                 self.lines.append(f"{ind}{self.flavour.ctype} {self.name(s.sym)}, {self.name(c.sym)};")
                 arg = self.expr(s.expr.args[0])
@@ -211,23 +215,6 @@ def _rereads(f: Function, items) -> dict:
     for it in walk(items):
         read |= sp.sympify(it.expr if isinstance(it, Stmt) else it.cond).free_symbols
     return {s: (i, f"{a.name}[{i}]") for a, syms in f.inputs if a.shape != () for i, s in enumerate(syms) if s in read}
-
-
-def _sincos_partners(items) -> dict:
-    """sin(x) and cos(x) as two declared statements of one list (tidy names both where a
-    block makes both): id of the first -> the second, id of the second -> None, so that the
-    pair is printed as one sincos call where the first stood."""
-    first: dict = {}
-    out: dict = {}
-    for it in items:
-        if isinstance(it, Stmt) and it.declare and isinstance(it.expr, (sp.sin, sp.cos)):
-            key = (type(it.expr) is sp.sin, it.expr.args[0])
-            partner = first.get((not key[0], key[1]))
-            if partner is not None and id(partner) not in out:
-                out[id(partner)], out[id(it)] = it, None
-            else:
-                first.setdefault(key, it)
-    return out
 
 
 def _readers(f: Function) -> dict:
