@@ -118,8 +118,12 @@ class _Body:
 
     def lines_of(self, items) -> list:
         """The lines ``items`` print as, unindented, without adding them to the body."""
+        return self.captured(lambda: self.items(items, ""))
+
+    def captured(self, print_) -> list:
+        """The lines ``print_()`` prints, without adding them to the body."""
         keep, self.lines = self.lines, []
-        self.items(items, "")
+        print_()
         out, self.lines = self.lines, keep
         return out
 
@@ -301,7 +305,14 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     body.fallback_call = call
     readers = _readers(f)
     main, tails = _split_tails(f, readers)
-    body.items(main, "")
+    # the end of the function (the outputs' stores and the top-level statements only they
+    # read) in two lanes where simd.py finds that cheaper, as for a value function; those
+    # statements then move from main to the end, beside the stores
+    tail = _value_only(main, readers)
+    scalar_tail = body.lines_of(tail) + body.captured(lambda: body.stores(""))
+    tail_lanes = two_lane_body(scalar_tail, flavour.ctype, _runtime(flavour), opaque=True, prefix="out_")
+    moved = {id(it) for it in tail} if tail_lanes is not None else set()
+    body.items([it for it in main if id(it) not in moved], "")
     single = len(f.inputs) == 1
     for name, g, entries in f.jacobian_stores:
         ind = "" if single else "    "
@@ -315,23 +326,10 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
         if not single:
             body.lines.append("}")
     # the outputs last, so that they may alias the inputs
-    body.stores("")
-    return _value_tail_in_two_lanes(f, body, _value_only(main, readers))
-
-
-def _value_tail_in_two_lanes(f: Function, body: _Body, tail: list) -> list:
-    """``body``'s lines with the end of the function (the outputs' stores and the top-level
-    statements only they read) in two lanes where simd.py finds that cheaper, as for a value
-    function; the Jacobian blocks before it are unchanged."""
-    tail_lines = body.lines_of(tail)  # as main printed them (each one unindented line)
-    n = len(f.stores)
-    scalar_tail = tail_lines + body.lines[-n:]
-    lanes = two_lane_body(scalar_tail, body.flavour.ctype, _runtime(body.flavour), opaque=True, prefix="out_")
-    if lanes is None:
+    if tail_lanes is None:
+        body.stores("")
         return body.lines
-    moved = set(tail_lines)  # unindented, each defining its own name: unique
-    head = [line for line in body.lines[:-n] if line not in moved]
-    return [*head, *_either(body.flavour, lanes, scalar_tail)]
+    return [*body.lines, *_either(flavour, tail_lanes, scalar_tail)]
 
 
 def _runtime(flavour: CFlavour) -> str:
