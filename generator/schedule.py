@@ -477,8 +477,9 @@ def _pair_sines(items) -> list:
     return out
 
 
-# the spec's functions that are library calls (Norm: hypot); fabs is an instruction
-_LIBRARY_CALLS = functions() - {sp.Abs}
+# the spec's functions that are library calls (Norm: hypot); fabs is an instruction, and
+# sqrt (a power) one too where it is not a call
+LIBRARY_CALLS = functions() - {sp.Abs}
 
 
 def _unconditional_calls(e) -> list:
@@ -491,7 +492,7 @@ def _unconditional_calls(e) -> list:
             return
         for a in x.args:
             visit(a)
-        if type(x) in _LIBRARY_CALLS and x not in out:
+        if type(x) in LIBRARY_CALLS and x not in out:
             out.append(x)
 
     visit(sp.sympify(e))

@@ -20,7 +20,7 @@ from spec.core import functions
 
 from ...ir import Function, memo, walk
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
-from ...schedule import Branch, Check, Stmt
+from ...schedule import LIBRARY_CALLS, Branch, Check, Stmt
 from ...target import QUATSPEC, CBuild, Package, Target
 from ...target import Check as TargetCheck
 from .simd import two_lane_body
@@ -200,9 +200,6 @@ class _Body:
             written.add(i)
 
 
-_LIBRARY_CALLS = tuple(functions() - {sp.Abs})  # fabs is an instruction, sqrt (a power) too
-
-
 def _rereads(f: Function, items) -> dict:
     """Inputs the outputs' stores read from their arrays again after ``items`` make a
     library call: every xmm register is caller-saved, so an input element kept in a local
@@ -212,12 +209,14 @@ def _rereads(f: Function, items) -> dict:
     element k of an input only while no earlier store has written element k of an output:
     an output may be the very array of an input (quatspec.h), and each store then overwrites
     only its own element.  Only inputs the statements read too (their locals stay used)."""
-    stmts = [it for it in walk(items) if isinstance(it, Stmt)]
-    if not any(e.has(*_LIBRARY_CALLS) for e in (sp.sympify(it.expr) for it in stmts)):
-        return {}
     read: set = set()
+    calls = False
     for it in walk(items):
-        read |= sp.sympify(it.expr if isinstance(it, Stmt) else it.cond).free_symbols
+        e = sp.sympify(it.expr if isinstance(it, Stmt) else it.cond)
+        read |= e.free_symbols
+        calls = calls or (isinstance(it, Stmt) and e.has(*LIBRARY_CALLS))
+    if not calls:
+        return {}
     return {s: (i, f"{a.name}[{i}]") for a, syms in f.inputs if a.shape != () for i, s in enumerate(syms) if s in read}
 
 
@@ -309,7 +308,8 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     # read) in two lanes where simd.py finds that cheaper, as for a value function; those
     # statements then move from main to the end, beside the stores
     tail = _value_only(main, readers)
-    scalar_tail = body.lines_of(tail) + body.captured(lambda: body.stores(""))
+    stores = body.captured(lambda: body.stores(""))
+    scalar_tail = body.lines_of(tail) + stores
     tail_lanes = two_lane_body(scalar_tail, flavour.ctype, _runtime(flavour), opaque=True, prefix="out_")
     moved = {id(it) for it in tail} if tail_lanes is not None else set()
     body.items([it for it in main if id(it) not in moved], "")
@@ -327,8 +327,7 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
             body.lines.append("}")
     # the outputs last, so that they may alias the inputs
     if tail_lanes is None:
-        body.stores("")
-        return body.lines
+        return body.lines + stores
     return [*body.lines, *_either(flavour, tail_lanes, scalar_tail)]
 
 
