@@ -129,30 +129,31 @@ def _order(assigns, roots, done, ranked=0):
     index = {s: i for i, (s, _) in enumerate(assigns)}
     out = []
 
-    def deps(sym):
-        return sorted(table[sym].free_symbols & table.keys(), key=index.__getitem__)
+    def needs(e) -> list:
+        """The assignments ``e`` reads directly, in their order."""
+        return sorted(sp.sympify(e).free_symbols & table.keys(), key=index.__getitem__)
 
     def cone(r) -> int:
         seen: set = set()
-        todo = [s for s in sp.sympify(r).free_symbols if s in table and s not in done]
+        todo = [s for s in needs(r) if s not in done]
         while todo:
             s = todo.pop()
             if s not in seen:
                 seen.add(s)
-                todo.extend(d for d in deps(s) if d not in done)
+                todo.extend(d for d in needs(table[s]) if d not in done)
         return len(seen)
 
     def visit(sym):
-        if sym in done or sym not in table:
+        if sym in done:
             return
         done.add(sym)
-        for dep in deps(sym):
+        for dep in needs(table[sym]):
             visit(dep)
         out.append((sym, table[sym]))
 
-    rank = {k: (cone(r), k) if k < ranked else (len(table) + 1, k) for k, r in enumerate(roots)}
-    for r in (roots[k] for k in sorted(rank, key=rank.__getitem__)):
-        for sym in sorted(sp.sympify(r).free_symbols & table.keys(), key=index.__getitem__):
+    first = sorted(range(min(ranked, len(roots))), key=lambda k: (cone(roots[k]), k))
+    for k in [*first, *range(len(first), len(roots))]:
+        for sym in needs(roots[k]):
             visit(sym)
     return out
 
