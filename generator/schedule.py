@@ -457,16 +457,15 @@ def _pair_sines(items) -> list:
     """``items`` with each sin(x) and cos(x) that one list declares marked as partners (in
     each arm, recursively): a target may compute the two in one call (C: sincos).  Copies;
     the first sin or cos of an argument pairs with the first of the other."""
-    first: dict = {}
+    first: dict = {}  # sin(x) or cos(x) -> the statement that computes it first
     pairs: dict = {}
     for it in items:
         if isinstance(it, Stmt) and it.declare and isinstance(it.expr, (sp.sin, sp.cos)):
-            key = (type(it.expr) is sp.sin, it.expr.args[0])
-            other = first.get((not key[0], key[1]))
+            other = first.get(_partner(it.expr))
             if other is not None and other.sym not in pairs:
                 pairs[other.sym], pairs[it.sym] = it.sym, other.sym
             else:
-                first.setdefault(key, it)
+                first.setdefault(it.expr, it)
     out = []
     for it in items:
         if isinstance(it, Branch):
