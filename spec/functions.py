@@ -246,9 +246,15 @@ def log_norm(q):
     """ln|q|, with log1p near |q| = 1 so that it stays accurate when it is tiny."""
     w = q[0]
     n2 = let(dot(q, q))
-    near = sp.And(n2 > sp.Rational(1, 2), n2 < 2)
     # (w-1)(w+1) is exact to rounding for w near 1, unlike w*w - 1
-    arg = (w - 1) * (w + 1) + dot(q[1:], q[1:])
+    return half_log_of_square(n2, (w - 1) * (w + 1) + dot(q[1:], q[1:]), q)
+
+
+def half_log_of_square(n2, arg, q=None):
+    """ln sqrt(n2) for a squared magnitude n2 the caller has formed, through log1p(arg) near
+    n2 = 1, where arg is n2 - 1 formed without cancelling (:func:`log_norm`).  The full
+    build takes the magnitude of q itself (rescaled: n2 may over- or underflow there)."""
+    near = sp.And(n2 > sp.Rational(1, 2), n2 < 2)
     if current_build().range == "ordinary":
         far = sp.log(guard(n2, sp.Not(near), 1)) / 2  # n2 in range (assumed below)
         assume_in_range(n2)
@@ -287,31 +293,22 @@ def finite_nonzero(q):
     return sp.And(*[finite(x) for x in q], sp.Not(all_zero(*q)))
 
 
-def _polar_power(q, t, w_nonnegative=False):
+def _polar_power(q, t):
     """The parts of q^t = |q|^t (cos t theta, u sin t theta) (seed eq. 12) that
-    :func:`power_general` and :func:`power_coefficients` share, in this order of naming.
-    ``w_nonnegative`` as :func:`power_coefficients`."""
+    :func:`power_general` composes, in this order of naming."""
     w, v = q[0], sp.Matrix(q[1:])
     # series side: theta = |v/w| g with g = atan(|v/w|)/|v/w|, as functions of |v/w|^2 only
-    small, ratios, t2, w_small = _log_series_domain(v, w)
+    small, ratios, t2, _ = _log_series_domain(v, w)
     g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
     y = let(t**2 * g**2 * t2)  # (t theta)^2
     sinc, cos_small = _sinc_cos_of_square(y)
     # closed form: theta = atan2(|v|, w), u = v/|v| (as log_vector)
-    if w_nonnegative:
-        # v = 0 off the series side would mean w = 0 as well: q = 0, outside the ordinary
-        # range (log_norm's assumption, and the one on |v|^2 here, both fail there).  |v|^2
-        # is the sum that |q|^2 has already formed; only |v| is needed, not the direction.
-        v_safe, c = None, sp.Integer(1)
-        s = let(magnitude_of_square(let(guard(dot(v, v), sp.Not(small), 1))))
-        theta = let(angle(s, w, x_nonnegative=True))
-    else:
-        zero = all_zero(*v)
-        v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(zero)))
-        # v = 0 off the series side: the negative real axis (pi, about x, as log) or w = 0, tiny w
-        theta = let(where(zero, where(w < 0, sp.pi, 0), angle(s / c, w), why="v = 0: a real q"))
+    zero = all_zero(*v)
+    v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(zero)))
+    # v = 0 off the series side: the negative real axis (pi, about x, as log) or w = 0, tiny w
+    theta = let(where(zero, where(w < 0, sp.pi, 0), angle(s / c, w), why="v = 0: a real q"))
     cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
-    return small, ratios, w_small, g, sinc, v_safe, s, c, theta, cos_part
+    return small, ratios, g, sinc, v_safe, s, theta, cos_part
 
 
 def power_general(q, t):
@@ -324,7 +321,7 @@ def power_general(q, t):
     ln|q| exists, and q = 0, infinite or NaN components get it explicitly.
     """
     q = let(q)
-    small, ratios, _, g, sinc, v_safe, s, _, theta, cos_part = _polar_power(q, t)
+    small, ratios, g, sinc, v_safe, s, theta, cos_part = _polar_power(q, t)
     vec = where(small, (t * g * sinc) * sp.Matrix(ratios), along(sp.sin(t * theta), v_safe, s))
     mag = let(exp_of(t * log_norm(q)))
     general = let(mag * quat(cos_part, vec))
@@ -334,21 +331,29 @@ def power_general(q, t):
     return let(where(q0, quat(1, sp.zeros(3, 1)), general, why="q^0 = 1 where ln|q| does not exist"))
 
 
-def power_coefficients(q, t, w_nonnegative=False):
-    """(|q|^t, cos t theta, sin(t theta)/|v|) for q = (w, v) off the negative real axis,
-    where q^t = |q|^t (cos t theta, v sin(t theta)/|v|) (seed eq. 12).  The last is
-    t g sinc(t theta) / w on the series side (w > 0 dominates v), exact as v -> 0 where it
-    tends to t / w; elsewhere sin(t theta) / |v|, |v| = s / c as :func:`scaled_vector`.
-    All three depend on v only through |v|, so q may be given with either sign of v.
-    ``w_nonnegative`` (ordinary build only): the caller knows w >= 0, so off the series
-    side v != 0 (else q = 0, outside the range) and theta is in [0, pi/2]: the tests for a
-    real q and for the angle beyond pi/2 are not written."""
-    if w_nonnegative and current_build().range == "full":
-        raise ValueError("power_coefficients: w_nonnegative relies on the ordinary build's range assumptions")
-    q = let(q)
-    small, _, w_small, g, sinc, _, s, c, theta, cos_part = _polar_power(q, t, w_nonnegative)
-    k = where(small, (t * g * sinc) / w_small, sp.sin(t * theta) * c / s)
-    return let(exp_of(t * log_norm(q))), let(cos_part), let(k)
+def power_coefficients_of_squares(w, v2, n2, t):
+    """(|q|^t, cos t theta, sin(t theta)/|v|) for q = (w, v) known through w >= 0, v2 = |v|^2
+    and n2 = |q|^2, each formed by the caller, where q^t = |q|^t (cos t theta, v sin(t
+    theta)/|v|) (seed eq. 12): the coefficients of a power whose axis the caller does not
+    need (slerp_shortest's two-term form).  Ordinary build only: n2 and, off the series
+    side, v2 are assumed in range, and with w >= 0 and q != 0 the angle is in [0, pi/2] and
+    v != 0 off the series side, so no test for a real q and no side beyond pi/2 is written.
+    The series side is v2 < LOG_SERIES_T2 w^2, the bound the atan series' length is chosen
+    for (power_general's 40 |v_i| < w implies it), where the last coefficient is
+    t g sinc(t theta) / w, exact as v -> 0 where it tends to t / w; ln|q| is log1p(n2 - 1) / 2 near 1, n2 - 1 being exact to the rounding of n2."""
+    if current_build().range == "full":
+        raise ValueError("power_coefficients_of_squares: relies on the ordinary build's range assumptions")
+    small = sp.And(w > 0, v2 < LOG_SERIES_T2 * w * w)
+    w_small = let(guard(w, small, 1))
+    t2 = let(v2 / w_small / w_small)
+    g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
+    sinc, cos_small = _sinc_cos_of_square(let(t**2 * g**2 * t2))  # (t theta)^2
+    s = let(magnitude_of_square(let(guard(v2, sp.Not(small), 1))))
+    theta = let(angle(s, w, x_nonnegative=True))
+    cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
+    k = where(small, (t * g * sinc) / w_small, sp.sin(t * theta) / s)
+    mag = exp_of(t * half_log_of_square(n2, n2 - 1))
+    return let(mag), let(cos_part), let(k)
 
 
 def exp_general(q):

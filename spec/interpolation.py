@@ -5,7 +5,7 @@ import math
 import sympy as sp
 
 from .core import Norm, Q, S, all_zero, conj, current_build, dot, hamilton, let, op, waist, where
-from .functions import near_sign_change, power_coefficients, power_general
+from .functions import near_sign_change, power_coefficients_of_squares, power_general
 from .lie import exp_half, log_unit
 
 
@@ -83,27 +83,39 @@ def slerp_shortest(q0, q1, t):
 def _slerp_two_terms(q0, q1, t):
     """Shortest-path seed eq. 21 as a q0 + b q1' (the form Eigen and Shoemake write).
 
-    r^t = |r|^t (cos t theta, k v) with k = sin(t theta)/|v| (spec.functions.power_coefficients),
-    and (0, v) (x) q0 = (r - w) (x) q0 = |q0|^2 q1' - w q0, since r (x) q0 = q1' |q0|^2.  So
+    r^t = |r|^t (cos t theta, k v) with k = sin(t theta)/|v|
+    (spec.functions.power_coefficients_of_squares), and (0, v) (x) q0 = (r - w) (x) q0 = |q0|^2 q1' - w q0, since r (x) q0 = q1' |q0|^2.  So
     r^t (x) q0 = a q0 + b q1' with a = |r|^t (cos t theta - k w) and b = |r|^t k |q0|^2:
     two scalars instead of a second Hamilton product, and the Jacobians are rank-two updates
     (a, b are waists: each is differentiated once, not once per output).
 
-    The short way needs no second sign test and no flipped copy of q1: the w of
-    r = q1 (x) q0* is q0 . q1 itself, and flipping q1 flips r, while a and b see r only
-    through |w|, |v| and |r|.  So the hemisphere is the sign of w, r' = (|w|, v) gives a
-    and b, and q1' = -q1 is b -> -b.  With w >= 0 the angle is in [0, pi/2] and v = 0
-    off the series side would make r = 0 (power_coefficients(w_nonnegative=True)): the form
-    holds for every q0, q1 of the ordinary range, which never meets the negative real axis.
+    a and b see r = q1 (x) q0* only through w, |v|^2 and |r|^2, and each has a cheaper form
+    than r itself: w = q0 . q1, |r|^2 = |q0|^2 |q1|^2, and |v|^2 = |q0|^2 |q1|^2 - w^2
+    (Lagrange's identity) where that difference does not cancel, |v|^2 > |r|^2 / 4 (an angle
+    theta above 30 deg: its rounding moves theta by under 2 eps there, and the result by
+    under (1 + |t|) 2 eps, within the conditioning's |t| theta).  Nearer, the difference
+    would lose eps / sin^2 theta of |v|^2, and an extrapolating t (whose result turns with
+    t theta) would carry it, so |v|^2 is formed from the vector part of r, as before.
+
+    The short way needs no second sign test and no flipped copy of q1: flipping q1 flips
+    r, while a and b see r only through |w|, |v| and |r|.  So the hemisphere is the sign
+    of w, |w| gives a and b, and q1' = -q1 is b -> -b.  With w >= 0 the angle is in
+    [0, pi/2] and v = 0 off the series side would make r = 0: the form holds for every
+    q0, q1 of the ordinary range, which never meets the negative real axis.
 
     The ordinary build only, whose inputs have |q|^2 in range: in the full build |q0|^2
     may overflow where r^t (x) q0 does not, and it keeps that form."""
-    r = waist(hamilton(q1, conj(q0)))
-    other_side = r[0] < 0  # q0 . q1 < 0
-    w = let(where(other_side, -r[0], r[0], why="q1 in the other hemisphere: the short way"))
-    mag, cos_part, k = power_coefficients(sp.Matrix([w, r[1], r[2], r[3]]), t, w_nonnegative=True)
+    signed = waist(dot(q0, q1))  # the w of r = q1 (x) q0*
+    other_side = signed < 0
+    w = let(where(other_side, -signed, signed, why="q1 in the other hemisphere: the short way"))
+    n0, n1 = waist(dot(q0, q0)), waist(dot(q1, q1))
+    n2 = let(n0 * n1)
+    lagrange = let(n2 - signed * signed)
+    v = hamilton(q1, conj(q0))[1:, 0]
+    v2 = waist(where(lagrange > n2 / 4, lagrange, dot(v, v), why="theta > 30 deg: Lagrange's identity"))
+    mag, cos_part, k = power_coefficients_of_squares(w, v2, n2, t)
     a = waist(mag * (cos_part - k * w))
-    b = waist(mag * k * dot(q0, q0))
+    b = waist(mag * k * n0)
     return a * q0 + where(other_side, -b, b) * q1
 
 

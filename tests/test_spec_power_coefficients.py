@@ -1,28 +1,31 @@
-"""spec.functions.power_coefficients with ``w_nonnegative`` (what slerp_shortest's two-term
-form uses): the same (|q|^t, cos t theta, sin(t theta)/|v|) as the general form wherever
-w >= 0, on the series side and off it, and refused in the full build, whose range it
-relies on.  Both are evaluated from their ordinary programs at 40 digits.
+"""spec.functions.power_coefficients_of_squares (what slerp_shortest's two-term form
+uses): (|q|^t, cos t theta, sin(t theta)/|v|) from w >= 0, |v|^2 and |q|^2 alone, on the
+series side and off it, against the same three evaluated directly in mpmath at 40 digits
+(theta = atan2(|v|, w)); refused in the full build, whose range it does not cover.  The
+entry's ordinary program is evaluated exactly (SymPy rationals, then 40 digits).
 
-The toy entries live in a throwaway registry (the registry fixture, tests/conftest.py)."""
+The toy entry lives in a throwaway registry (the registry fixture, tests/conftest.py)."""
 
 import mpmath
 import pytest
 import sympy as sp
 
-from spec.core import Build, Q, S, op
-from spec.functions import power_coefficients
+from spec.core import Build, Q, S, dot, op
+from spec.functions import power_coefficients_of_squares
 
 ORDINARY = Build(range="ordinary")
 
 
-def _entry(registry, w_nonnegative):
-    def build(q, t):
-        return sp.Matrix([*power_coefficients(q, t, w_nonnegative=w_nonnegative), 0])
+def _entry(registry):
+    def coefficients_of_squares(q, t):
+        v = q[1:, 0]
+        return sp.Matrix([*power_coefficients_of_squares(q[0], dot(v, v), dot(q, q), t), 0])
 
-    build.__name__ = f"coefficients_{'nonnegative' if w_nonnegative else 'general'}"
-    build.__module__ = "spec.toy"
-    op(doc="A toy entry.", eq=None, inputs={"q": Q, "t": S}, outputs={"out": Q}, tol=4, singular="none")(build)
-    return registry[build.__name__]
+    coefficients_of_squares.__module__ = "spec.toy"
+    op(doc="A toy entry.", eq=None, inputs={"q": Q, "t": S}, outputs={"out": Q}, tol=4, singular="none")(
+        coefficients_of_squares
+    )
+    return registry["coefficients_of_squares"]
 
 
 def _evaluate(program, values):
@@ -30,7 +33,14 @@ def _evaluate(program, values):
     for s, e in program.bindings:
         env[s] = e.xreplace(env)
     assert all(bool(c.xreplace(env)) for c in program.assumptions), "point outside the ordinary range"
-    return [sp.N(e.xreplace(env), 40) for e in program.outputs[:3]]
+    return [mpmath.mpf(str(sp.N(e.xreplace(env), 40))) for e in program.outputs[:3]]
+
+
+def _direct(point):
+    w, x, y, z, t = (mpmath.mpf(sp.Rational(c).p) / sp.Rational(c).q for c in point)
+    s = mpmath.sqrt(x * x + y * y + z * z)
+    theta = mpmath.atan2(s, w)
+    return [mpmath.sqrt(w * w + s * s) ** t, mpmath.cos(t * theta), mpmath.sin(t * theta) / s]
 
 
 # (w, x, y, z, t) with w >= 0: the series side (w dominates v, t theta small and not),
@@ -43,34 +53,20 @@ POINTS = [
     (0, sp.Rational(2, 3), sp.Rational(1, 3), sp.Rational(-2, 3), sp.Rational(1, 2)),
     (sp.Rational(5, 2), sp.Rational(-1, 4), sp.Rational(3, 2), 1, sp.Rational(7, 3)),
     (sp.Rational(9, 10), sp.Rational(1, 5), sp.Rational(-3, 10), sp.Rational(1, 10), sp.Rational(1, 10**9)),
+    (1, sp.Rational(1, 25), sp.Rational(1, 25), 0, 3),  # just off the series side (v2 = 0.0032 w^2)
 ]
 
 
 @pytest.mark.parametrize("point", POINTS, ids=range(len(POINTS)))
-def test_w_nonnegative_form_gives_the_general_coefficients(registry, point):
-    general = _entry(registry, False).program(ORDINARY)
-    nonnegative = _entry(registry, True).program(ORDINARY)
-    got, want = _evaluate(nonnegative, point), _evaluate(general, point)
-    for g, w in zip(got, want):
-        assert mpmath.almosteq(mpmath.mpf(str(g)), mpmath.mpf(str(w)), rel_eps=mpmath.mpf(10) ** -30)
+def test_coefficients_of_squares_are_the_power_coefficients(registry, point):
+    program = _entry(registry).program(ORDINARY)
+    with mpmath.workdps(40):
+        got, want = _evaluate(program, point), _direct(point)
+        for g, w in zip(got, want):
+            # the series are truncated where their first omitted term is below eps/1024
+            assert mpmath.almosteq(g, w, rel_eps=mpmath.mpf(2) ** -60, abs_eps=mpmath.mpf(2) ** -60), (g, w)
 
 
-def test_w_nonnegative_form_leaves_out_the_real_q_test(registry):
-    # the point of the flag: no all-zero test of v and no side beyond pi/2 in the program
-    general = _entry(registry, False).program(ORDINARY)
-    nonnegative = _entry(registry, True).program(ORDINARY)
-
-    def conditions(program):
-        found = set()
-        for _, e in program.bindings:
-            found |= {str(c) for c in e.atoms(sp.Eq, sp.GreaterThan, sp.StrictLessThan)}
-        return found
-
-    x1 = str(sp.Eq(general.inputs[0][1], 0))
-    assert x1 in conditions(general)
-    assert x1 not in conditions(nonnegative)
-
-
-def test_w_nonnegative_is_refused_in_the_full_build(registry):
-    with pytest.raises(Exception, match="power_coefficients: w_nonnegative"):
-        _entry(registry, True).program(Build(range="full"))
+def test_coefficients_of_squares_are_refused_in_the_full_build(registry):
+    with pytest.raises(Exception, match="power_coefficients_of_squares"):
+        _entry(registry).program(Build(range="full"))

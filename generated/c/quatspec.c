@@ -33150,7 +33150,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
 #endif
 }
 
-/* spec entry: slerp_shortest (value); 222 operations */
+/* spec entry: slerp_shortest (value); 210 operations */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -33161,107 +33161,116 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     const double q1_1 = q1[1];
     const double q1_2 = q1[2];
     const double q1_3 = q1[3];
-    if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
+    if (!((fabs(t) <= 3.402823669209385e+38))) {
         qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
     const double t0 = q0_0*q1_0 + q0_3*q1_3;
-    const double t1 = -q0_1*q1_1 - q0_2*q1_2;
-    const double t2 = t0 - t1;
+    const double t1 = q0_1*q1_1 + q0_2*q1_2;
+    const double t2 = t0 + t1;
     const int t3 = (t2 < 0.0);
     const double t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
     if (!((t4 <= 1.157920892373162e+77))) {
         qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const double t5 = q0_2*q1_3 - q0_1*q1_0;
-    const double t6 = q0_0*q1_1 - q0_3*q1_2;
-    const double t7 = t5 + t6;
-    const double t8 = -q0_1*q1_3 - q0_2*q1_0;
-    const double t9 = -q0_0*q1_2 - q0_3*q1_1;
-    const double t10 = t8 - t9;
-    const double t11 = q0_0*q1_3 - q0_3*q1_0;
-    const double t12 = q0_1*q1_2 - q0_2*q1_1;
-    const double t13 = t11 + t12;
-    const double t14 = (t10*t10) + (t13*t13) + (t7*t7);
-    const double t15 = ((t3) ? (-t2) : (t2));
-    const double t16 = (t15*t15) + t14;
-    if (!((t16 <= 1.157920892373162e+77) && (t16 >= 8.636168555094445e-78))) {
+    const double t5 = t4;
+    const double t6 = (q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3);
+    if (!((t6 <= 1.157920892373162e+77))) {
         qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const int t17 = ((t16 > 0.5) && (t16 < 2.0));
-    double t18;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t17) {
-        const double t19 = t14 + (t15 - 1.0)*(t15 + 1.0);
-        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
-        t18 = (0.5)*t20;
-    } else {
-        const double t21 = t16;
-        t18 = (0.5)*log(t21);
+    const double t7 = t6;
+    const double t8 = t5*t7;
+    if (!((t8 <= 1.157920892373162e+77) && (t8 >= 8.636168555094445e-78))) {
+        qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+        return;
     }
-    const double t22 = t18*t;
-    const double t23 = (((fabs(t22) < 9.5367431640625e-07)) ? (t22*(t22*(t22*((0.041666666666666664)*t22 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t22)));
-    const int t24 = ((t15 > 0.0) && (t15 > 40.0*fabs(t10)) && (t15 > 40.0*fabs(t13)) && (t15 > 40.0*fabs(t7)));
-    double t25, t26;
-    if (t24) {
-        const double t27 = t15;
-        const double t28 = (t7/t27);
-        const double t29 = (t10/t27);
-        const double t30 = (t13/t27);
-        const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
-        const double t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1);
-        double t35;
-        /* small angle: series, exact at 0 */
-        if (t34) {
-            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
-            t35 = t36;
-            t26 = qs__sqrt(1.0 - t33*(t36*t36));
-        } else {
-            const double t37 = t33;
-            const double t38 = qs__sqrt(t37);
-            double t39, t40;
-            qs__sincos(t38, &t39, &t40);
-            t35 = (t39/t38);
-            t26 = t40;
-        }
-        t25 = ((t32*t35*t)/t27);
+    const int t9 = ((t8 > 0.5) && (t8 < 2.0));
+    double t10;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t9) {
+        const double t11 = t8 - 1.0;
+        const double t12 = (((fabs(t11) < 9.5367431640625e-07)) ? (t11*(1.0 - t11*(0.5 - t11*(0.3333333333333333 - t11*(0.25 - 0.2*t11))))) : (log1p(t11)));
+        t10 = (0.5)*t12;
     } else {
-        const double t41 = t14;
-        if (!((t41 >= 8.636168555094445e-78) && (t41 <= 1.157920892373162e+77))) {
+        const double t13 = t8;
+        t10 = (0.5)*log(t13);
+    }
+    const double t14 = t10*t;
+    const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(t14*(t14*((0.041666666666666664)*t14 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t14)));
+    const double t16 = ((t3) ? (-t2) : (t2));
+    const double t17 = t8 - (t2*t2);
+    double t18;
+    /* theta > 30 deg: Lagrange's identity */
+    if ((t17 > (0.25)*t8)) {
+        t18 = t17;
+    } else {
+        const double t19 = q0_2*q1_3 - q0_1*q1_0;
+        const double t20 = -q0_1*q1_3 - q0_2*q1_0;
+        const double t21 = q0_0*q1_3 - q0_3*q1_0;
+        const double t22 = q0_0*q1_1 - q0_3*q1_2;
+        const double t23 = -q0_0*q1_2 - q0_3*q1_1;
+        const double t24 = q0_1*q1_2 - q0_2*q1_1;
+        t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
+    }
+    const int t25 = ((t16 > 0.0) && (t18 < (0.001875)*(t16*t16)));
+    double t26, t27;
+    /* w dominates v: atan series */
+    if (t25) {
+        const double t28 = t16;
+        const double t29 = (t18/t28/t28);
+        const double t30 = 1.0 - t29*(0.3333333333333333 - t29*(0.2 - t29*(0.14285714285714285 - t29*(0.1111111111111111 - t29*(0.09090909090909091 - t29*(0.07692307692307693 - 0.06666666666666667*t29))))));
+        const double t31 = t29*(t30*t30)*(t*t);
+        const int t32 = (t31 < 0.1);
+        double t33;
+        /* small angle: series, exact at 0 */
+        if (t32) {
+            const double t34 = 1.0 - t31*(0.16666666666666666 - t31*(0.008333333333333333 - t31*(0.0001984126984126984 - t31*(2.7557319223985893e-06 - t31*(2.505210838544172e-08 - t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31))))));
+            t33 = t34;
+            t27 = qs__sqrt(1.0 - t31*(t34*t34));
+        } else {
+            const double t35 = t31;
+            const double t36 = qs__sqrt(t35);
+            double t37, t38;
+            qs__sincos(t36, &t37, &t38);
+            t33 = (t37/t36);
+            t27 = t38;
+        }
+        t26 = ((t30*t33*t)/t28);
+    } else {
+        const double t39 = t18;
+        if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const double t42 = qs__sqrt(t41);
-        const int t43 = (t42 <= fabs(t15));
-        double t44;
-        if (t43) {
-            const double t45 = (((t15 == 0.0)) ? (1.0) : (t15));
-            t44 = atan((t42/t45));
+        const double t40 = qs__sqrt(t39);
+        const int t41 = (t40 <= fabs(t16));
+        double t42;
+        if (t41) {
+            const double t43 = (((t16 == 0.0)) ? (1.0) : (t16));
+            t42 = atan((t40/t43));
         } else {
-            const double t46 = t42;
-            const double t47 = 6.123233995736766e-17 - atan((t15/t46));
-            t44 = t47 + 1.5707963267948966;
+            const double t44 = t40;
+            const double t45 = 6.123233995736766e-17 - atan((t16/t44));
+            t42 = t45 + 1.5707963267948966;
         }
-        const double t48 = t44*t;
-        double t49, t50;
-        qs__sincos(t48, &t49, &t50);
-        t25 = (t49/t42);
-        t26 = t50;
+        const double t46 = t42*t;
+        double t47, t48;
+        qs__sincos(t46, &t47, &t48);
+        t26 = (t47/t40);
+        t27 = t48;
     }
-    const double t51 = t23*t25*t4;
-    const double t52 = ((t3) ? (-t51) : (t51));
-    const double t53 = t23*(t26 - t15*t25);
-    out[0] = t53*q0[0] + t52*q1[0];
-    out[1] = t53*q0[1] + t52*q1[1];
-    out[2] = t53*q0[2] + t52*q1[2];
-    out[3] = t53*q0[3] + t52*q1[3];
+    const double t49 = t5*t15*t26;
+    const double t50 = ((t3) ? (-t49) : (t49));
+    const double t51 = t15*(t27 - t16*t26);
+    out[0] = t51*q0[0] + t50*q1[0];
+    out[1] = t51*q0[1] + t50*q1[1];
+    out[2] = t51*q0[2] + t50*q1[2];
+    out[3] = t51*q0[3] + t50*q1[3];
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 886 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 821 operations */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -33273,530 +33282,496 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double q1_2 = q1[2];
     const double q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_t == NULL) {
-        if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
+        if (!((fabs(t) <= 3.402823669209385e+38))) {
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
         const double t0 = q0_0*q1_0 + q0_3*q1_3;
-        const double t1 = -q0_1*q1_1 - q0_2*q1_2;
-        const double t2 = t0 - t1;
+        const double t1 = q0_1*q1_1 + q0_2*q1_2;
+        const double t2 = t0 + t1;
         const int t3 = (t2 < 0.0);
         const double t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
         if (!((t4 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const double t5 = q0_2*q1_3 - q0_1*q1_0;
-        const double t6 = q0_0*q1_1 - q0_3*q1_2;
-        const double t7 = t5 + t6;
-        const double t8 = -q0_1*q1_3 - q0_2*q1_0;
-        const double t9 = -q0_0*q1_2 - q0_3*q1_1;
-        const double t10 = t8 - t9;
-        const double t11 = q0_0*q1_3 - q0_3*q1_0;
-        const double t12 = q0_1*q1_2 - q0_2*q1_1;
-        const double t13 = t11 + t12;
-        const double t14 = (t10*t10) + (t13*t13) + (t7*t7);
-        const double t15 = ((t3) ? (-t2) : (t2));
-        const double t16 = (t15*t15) + t14;
-        if (!((t16 <= 1.157920892373162e+77) && (t16 >= 8.636168555094445e-78))) {
+        const double t5 = t4;
+        const double t6 = (q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3);
+        if (!((t6 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t17 = ((t16 > 0.5) && (t16 < 2.0));
-        double t18;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t17) {
-            const double t19 = t14 + (t15 - 1.0)*(t15 + 1.0);
-            const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
-            t18 = (0.5)*t20;
-        } else {
-            const double t21 = t16;
-            t18 = (0.5)*log(t21);
+        const double t7 = t6;
+        const double t8 = t5*t7;
+        if (!((t8 <= 1.157920892373162e+77) && (t8 >= 8.636168555094445e-78))) {
+            qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+            return;
         }
-        const double t22 = t18*t;
-        const double t23 = (((fabs(t22) < 9.5367431640625e-07)) ? (t22*(t22*(t22*((0.041666666666666664)*t22 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t22)));
-        const int t24 = ((t15 > 0.0) && (t15 > 40.0*fabs(t10)) && (t15 > 40.0*fabs(t13)) && (t15 > 40.0*fabs(t7)));
-        double t25, t26;
-        if (t24) {
-            const double t27 = t15;
-            const double t28 = (t7/t27);
-            const double t29 = (t10/t27);
-            const double t30 = (t13/t27);
-            const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
-            const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
-            const double t33 = t31*(t32*t32)*(t*t);
-            const int t34 = (t33 < 0.1);
-            double t35;
-            /* small angle: series, exact at 0 */
-            if (t34) {
-                const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
-                t35 = t36;
-                t26 = qs__sqrt(1.0 - t33*(t36*t36));
-            } else {
-                const double t37 = t33;
-                const double t38 = qs__sqrt(t37);
-                double t39, t40;
-                qs__sincos(t38, &t39, &t40);
-                t35 = (t39/t38);
-                t26 = t40;
-            }
-            t25 = ((t32*t35*t)/t27);
+        const int t9 = ((t8 > 0.5) && (t8 < 2.0));
+        double t10;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t9) {
+            const double t11 = t8 - 1.0;
+            const double t12 = (((fabs(t11) < 9.5367431640625e-07)) ? (t11*(1.0 - t11*(0.5 - t11*(0.3333333333333333 - t11*(0.25 - 0.2*t11))))) : (log1p(t11)));
+            t10 = (0.5)*t12;
         } else {
-            const double t41 = t14;
-            if (!((t41 >= 8.636168555094445e-78) && (t41 <= 1.157920892373162e+77))) {
+            const double t13 = t8;
+            t10 = (0.5)*log(t13);
+        }
+        const double t14 = t10*t;
+        const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(t14*(t14*((0.041666666666666664)*t14 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t14)));
+        const double t16 = ((t3) ? (-t2) : (t2));
+        const double t17 = t8 - (t2*t2);
+        double t18;
+        /* theta > 30 deg: Lagrange's identity */
+        if ((t17 > (0.25)*t8)) {
+            t18 = t17;
+        } else {
+            const double t19 = q0_2*q1_3 - q0_1*q1_0;
+            const double t20 = -q0_1*q1_3 - q0_2*q1_0;
+            const double t21 = q0_0*q1_3 - q0_3*q1_0;
+            const double t22 = q0_0*q1_1 - q0_3*q1_2;
+            const double t23 = -q0_0*q1_2 - q0_3*q1_1;
+            const double t24 = q0_1*q1_2 - q0_2*q1_1;
+            t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
+        }
+        const int t25 = ((t16 > 0.0) && (t18 < (0.001875)*(t16*t16)));
+        double t26, t27;
+        /* w dominates v: atan series */
+        if (t25) {
+            const double t28 = t16;
+            const double t29 = (t18/t28/t28);
+            const double t30 = 1.0 - t29*(0.3333333333333333 - t29*(0.2 - t29*(0.14285714285714285 - t29*(0.1111111111111111 - t29*(0.09090909090909091 - t29*(0.07692307692307693 - 0.06666666666666667*t29))))));
+            const double t31 = t29*(t30*t30)*(t*t);
+            const int t32 = (t31 < 0.1);
+            double t33;
+            /* small angle: series, exact at 0 */
+            if (t32) {
+                const double t34 = 1.0 - t31*(0.16666666666666666 - t31*(0.008333333333333333 - t31*(0.0001984126984126984 - t31*(2.7557319223985893e-06 - t31*(2.505210838544172e-08 - t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31))))));
+                t33 = t34;
+                t27 = qs__sqrt(1.0 - t31*(t34*t34));
+            } else {
+                const double t35 = t31;
+                const double t36 = qs__sqrt(t35);
+                double t37, t38;
+                qs__sincos(t36, &t37, &t38);
+                t33 = (t37/t36);
+                t27 = t38;
+            }
+            t26 = ((t30*t33*t)/t28);
+        } else {
+            const double t39 = t18;
+            if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
                 qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
                 return;
             }
-            const double t42 = qs__sqrt(t41);
-            const int t43 = (t42 <= fabs(t15));
-            double t44;
-            if (t43) {
-                const double t45 = (((t15 == 0.0)) ? (1.0) : (t15));
-                t44 = atan((t42/t45));
+            const double t40 = qs__sqrt(t39);
+            const int t41 = (t40 <= fabs(t16));
+            double t42;
+            if (t41) {
+                const double t43 = (((t16 == 0.0)) ? (1.0) : (t16));
+                t42 = atan((t40/t43));
             } else {
-                const double t46 = t42;
-                const double t47 = 6.123233995736766e-17 - atan((t15/t46));
-                t44 = t47 + 1.5707963267948966;
+                const double t44 = t40;
+                const double t45 = 6.123233995736766e-17 - atan((t16/t44));
+                t42 = t45 + 1.5707963267948966;
             }
-            const double t48 = t44*t;
-            double t49, t50;
-            qs__sincos(t48, &t49, &t50);
-            t25 = (t49/t42);
-            t26 = t50;
+            const double t46 = t42*t;
+            double t47, t48;
+            qs__sincos(t46, &t47, &t48);
+            t26 = (t47/t40);
+            t27 = t48;
         }
-        const double t51 = t23*t25*t4;
-        const double t52 = ((t3) ? (-t51) : (t51));
-        const double t53 = t23*(t26 - t15*t25);
-        out[0] = t53*q0[0] + t52*q1[0];
-        out[1] = t53*q0[1] + t52*q1[1];
-        out[2] = t53*q0[2] + t52*q1[2];
-        out[3] = t53*q0[3] + t52*q1[3];
+        const double t49 = t5*t15*t26;
+        const double t50 = ((t3) ? (-t49) : (t49));
+        const double t51 = t15*(t27 - t16*t26);
+        out[0] = t51*q0[0] + t50*q1[0];
+        out[1] = t51*q0[1] + t50*q1[1];
+        out[2] = t51*q0[2] + t50*q1[2];
+        out[3] = t51*q0[3] + t50*q1[3];
         return;
     }
-    if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
+    if (!((fabs(t) <= 3.402823669209385e+38))) {
         qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
     const double t0 = q0_0*q1_0 + q0_3*q1_3;
-    const double t1 = -q0_1*q1_1 - q0_2*q1_2;
-    const double t2 = t0 - t1;
+    const double t1 = q0_1*q1_1 + q0_2*q1_2;
+    const double t2 = t0 + t1;
     const int t3 = (t2 < 0.0);
     const double t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
     if (!((t4 <= 1.157920892373162e+77))) {
         qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const double t5 = q0_2*q1_3 - q0_1*q1_0;
-    const double t6 = q0_0*q1_1 - q0_3*q1_2;
-    const double t7 = t5 + t6;
-    const double t8 = -q0_1*q1_3 - q0_2*q1_0;
-    const double t9 = -q0_0*q1_2 - q0_3*q1_1;
-    const double t10 = t8 - t9;
-    const double t11 = q0_0*q1_3 - q0_3*q1_0;
-    const double t12 = q0_1*q1_2 - q0_2*q1_1;
-    const double t13 = t11 + t12;
-    const double t14 = (t10*t10) + (t13*t13) + (t7*t7);
-    const double t15 = ((t3) ? (-t2) : (t2));
-    const double t16 = (t15*t15) + t14;
-    if (!((t16 <= 1.157920892373162e+77) && (t16 >= 8.636168555094445e-78))) {
+    const double t5 = t4;
+    const double t6 = (q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3);
+    if (!((t6 <= 1.157920892373162e+77))) {
         qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t17 = ((t16 > 0.5) && (t16 < 2.0));
-    const int t24 = ((t15 > 0.0) && (t15 > 40.0*fabs(t10)) && (t15 > 40.0*fabs(t13)) && (t15 > 40.0*fabs(t7)));
-    const double t54 = ((t3) ? (-q1_0) : (q1_0));
-    const double t57 = ((t3) ? (-1.0) : (1.0));
-    const double t58 = 2.0*t15*t57;
-    const double t59 = 2.0*t7;
-    const double t60 = 2.0*t10;
-    const double t61 = 2.0*t13;
-    double t18, t62, t63, t64, t65;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t17) {
-        const double t19 = t14 + (t15 - 1.0)*(t15 + 1.0);
-        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
-        t18 = (0.5)*t20;
-        const int t66 = (fabs(t19) < 9.5367431640625e-07);
-        const double t67 = t58;
-        const double t68 = t59;
-        const double t69 = t60;
-        const double t70 = t61;
-        if (t66) {
-            const double t71 = t19*(0.25 - 0.2*t19);
-            const double t72 = t19*(0.3333333333333333 - t71);
-            const double t73 = (0.5)*t19;
-            const double t74 = t73*(t72 - t19*(t71 - t19*((0.4)*t19 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t73*(0.5 - t72);
-            t62 = t67*t74;
-            t63 = t68*t74;
-            t64 = t69*t74;
-            t65 = t70*t74;
-        } else {
-            const double t75 = ((0.5)/(t19 + 1.0));
-            t62 = t67*t75;
-            t63 = t68*t75;
-            t64 = t69*t75;
-            t65 = t70*t75;
-        }
-    } else {
-        const double t21 = t16;
-        t18 = (0.5)*log(t21);
-        const double t76 = ((0.5)/t21);
-        const double t77 = t58;
-        const double t78 = t77;
-        t62 = t78*t76;
-        const double t79 = t59;
-        const double t80 = t79;
-        t63 = t80*t76;
-        const double t81 = t60;
-        const double t82 = t81;
-        t64 = t82*t76;
-        const double t83 = t61;
-        const double t84 = t83;
-        t65 = t84*t76;
+    const double t7 = t6;
+    const double t8 = t5*t7;
+    if (!((t8 <= 1.157920892373162e+77) && (t8 >= 8.636168555094445e-78))) {
+        qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
+        return;
     }
-    const double t22 = t18*t;
-    const double t23 = (((fabs(t22) < 9.5367431640625e-07)) ? (t22*(t22*(t22*((0.041666666666666664)*t22 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t22)));
-    double t25, t26, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94;
-    if (t24) {
-        const double t27 = t15;
-        const double t28 = (t7/t27);
-        const double t29 = (t10/t27);
-        const double t30 = (t13/t27);
-        const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
-        const double t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1);
-        const double t95 = (t32*t32);
-        const double t96 = (t*t);
-        const double t97 = t95*t96;
-        const double t98 = 2.0*t31;
-        const double t99 = t32*t98*t96;
-        const double t100 = 2.0*t28;
-        const double t101 = 2.0*t29;
-        const double t102 = 2.0*t30;
-        const double t103 = t57;
-        const double t104 = (t103/t27/t27);
-        const double t105 = -t7*t104;
-        const double t106 = -t10*t104;
-        const double t107 = -t13*t104;
-        const double t108 = t105*t100 + t106*t101 + t107*t102;
-        const double t109 = t31*(0.07692307692307693 - 0.06666666666666667*t31);
-        const double t110 = t31*(0.09090909090909091 - t109);
-        const double t111 = t31*(0.1111111111111111 - t110);
-        const double t112 = t31*(0.14285714285714285 - t111);
-        const double t113 = t31*(0.2 - t112) - t31*(t112 - t31*(t111 - t31*(t110 - t31*(t109 - t31*((0.13333333333333333)*t31 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        const double t114 = t108*t113;
-        const double t115 = t108*t97 + t114*t99;
-        const double t116 = (t32/t27);
-        const double t117 = t116*t;
-        const double t118 = (1.0/t27);
-        const double t119 = t118*t100;
-        const double t120 = t119*t113;
-        const double t121 = t119*t97 + t120*t99;
-        const double t122 = t118;
-        const double t123 = t122*t101;
-        const double t124 = t123*t113;
-        const double t125 = t123*t97 + t124*t99;
-        const double t126 = t118;
-        const double t127 = t126*t102;
-        const double t128 = t127*t113;
-        const double t129 = t127*t97 + t128*t99;
-        const double t130 = t95*t98*t;
-        double t35, t131, t132, t133, t134, t135;
-        /* small angle: series, exact at 0 */
-        if (t34) {
-            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
-            t35 = t36;
-            t26 = qs__sqrt(1.0 - t33*(t36*t36));
-            const double t136 = (t36*t36);
-            const double t137 = (1.0/qs__sqrt(1.0 - t33*t136));
-            const double t138 = (0.5)*t136*t137;
-            const double t139 = t33*t36*t137;
-            const double t140 = t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33);
-            const double t141 = t33*(2.505210838544172e-08 - t140);
-            const double t142 = t33*(2.7557319223985893e-06 - t141);
-            const double t143 = t33*(0.0001984126984126984 - t142);
-            const double t144 = t33*(0.008333333333333333 - t143) - t33*(t143 - t33*(t142 - t33*(t141 - t33*(t140 - t33*((1.5294327463639633e-12)*t33 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-            const double t145 = t115*t144;
-            t85 = -t115*t138 - t145*t139;
-            t131 = t145;
-            const double t146 = t121*t144;
-            t87 = -t121*t138 - t146*t139;
-            t132 = t146;
-            const double t147 = t125*t144;
-            t89 = -t125*t138 - t147*t139;
-            t133 = t147;
-            const double t148 = t129*t144;
-            t91 = -t129*t138 - t148*t139;
-            t134 = t148;
-            const double t149 = t130*t144;
-            t93 = -t130*t138 - t149*t139;
-            t135 = t149;
+    const int t9 = ((t8 > 0.5) && (t8 < 2.0));
+    double t10, t52, t53;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t9) {
+        const double t11 = t8 - 1.0;
+        const double t12 = (((fabs(t11) < 9.5367431640625e-07)) ? (t11*(1.0 - t11*(0.5 - t11*(0.3333333333333333 - t11*(0.25 - 0.2*t11))))) : (log1p(t11)));
+        t10 = (0.5)*t12;
+        const int t54 = (fabs(t11) < 9.5367431640625e-07);
+        const double t55 = t7;
+        const double t56 = t5;
+        if (t54) {
+            const double t57 = t11*(0.25 - 0.2*t11);
+            const double t58 = t11*(0.3333333333333333 - t57);
+            const double t59 = (0.5)*t11;
+            const double t60 = t59*(t58 - t11*(t57 - t11*((0.4)*t11 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t59*(0.5 - t58);
+            t52 = t55*t60;
+            t53 = t56*t60;
         } else {
-            const double t37 = t33;
-            const double t38 = qs__sqrt(t37);
-            double t39, t40;
-            qs__sincos(t38, &t39, &t40);
-            t35 = (t39/t38);
-            t26 = t40;
-            const double t150 = t39;
-            const double t151 = (0.5)/qs__sqrt(t37);
-            const double t152 = t115;
-            const double t153 = t152*t151;
-            t85 = -t153*t150;
-            const double t154 = (t40/t38) + ((-t150)/t38/t38);
-            t131 = t153*t154;
-            const double t155 = t121;
-            const double t156 = t155*t151;
-            t87 = -t156*t150;
-            t132 = t156*t154;
-            const double t157 = t125;
-            const double t158 = t157*t151;
-            t89 = -t158*t150;
-            t133 = t158*t154;
-            const double t159 = t129;
-            const double t160 = t159*t151;
-            t91 = -t160*t150;
-            t134 = t160*t154;
-            const double t161 = t130;
-            const double t162 = t161*t151;
-            t93 = -t162*t150;
-            t135 = t162*t154;
+            const double t61 = ((0.5)/(t11 + 1.0));
+            t52 = t55*t61;
+            t53 = t56*t61;
         }
-        t25 = ((t32*t35*t)/t27);
-        const double t163 = t35*t;
-        const double t164 = (t163/t27);
-        t86 = t114*t164 + t131*t117 - t32*t163*t104;
-        t88 = t120*t164 + t132*t117;
-        t90 = t124*t164 + t133*t117;
-        t92 = t128*t164 + t134*t117;
-        t94 = t35*t116 + t135*t117;
     } else {
-        const double t41 = t14;
-        if (!((t41 >= 8.636168555094445e-78) && (t41 <= 1.157920892373162e+77))) {
+        const double t13 = t8;
+        t10 = (0.5)*log(t13);
+        const double t62 = ((0.5)/t13);
+        const double t63 = t7;
+        t52 = t63*t62;
+        const double t64 = t5;
+        t53 = t64*t62;
+    }
+    const double t14 = t10*t;
+    const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(t14*(t14*((0.041666666666666664)*t14 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t14)));
+    const double t16 = ((t3) ? (-t2) : (t2));
+    const double t17 = t8 - (t2*t2);
+    const double t19 = q0_2*q1_3 - q0_1*q1_0;
+    const double t20 = -q0_1*q1_3 - q0_2*q1_0;
+    const double t21 = q0_0*q1_3 - q0_3*q1_0;
+    const double t22 = q0_0*q1_1 - q0_3*q1_2;
+    const double t23 = -q0_0*q1_2 - q0_3*q1_1;
+    const double t24 = q0_1*q1_2 - q0_2*q1_1;
+    const double t18 = (((t17 > (0.25)*t8)) ? (t17) : (((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21))));
+    const int t25 = ((t16 > 0.0) && (t18 < (0.001875)*(t16*t16)));
+    const double t65 = ((t3) ? (-q1_0) : (q1_0));
+    const int t67 = (t17 > (0.25)*t8);
+    double t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78;
+    if (t67) {
+        t68 = 0.0;
+        t69 = -2.0*t2;
+        t70 = t7;
+        t71 = 0.0;
+        t72 = 0.0;
+        t73 = 0.0;
+        t74 = 0.0;
+        t75 = t5;
+        t76 = 0.0;
+        t77 = 0.0;
+        t78 = 0.0;
+    } else {
+        const double t79 = 2.0*t23 - 2.0*t20;
+        const double t80 = 2.0*t22 + 2.0*t19;
+        const double t81 = 2.0*t24 + 2.0*t21;
+        const double t82 = -q1_2;
+        t68 = t82*t79 + t81*q1_3 + t80*q1_1;
+        t69 = 0.0;
+        t70 = 0.0;
+        const double t83 = -q1_0;
+        const double t84 = -q1_3;
+        t71 = t83*t80 + t81*q1_2 - t84*t79;
+        const double t85 = t83;
+        const double t86 = -q1_1;
+        t72 = t86*t81 + t80*q1_3 - t85*t79;
+        const double t87 = t83;
+        const double t88 = t82;
+        const double t89 = t86;
+        t73 = t88*t80 + t89*t79 + t87*t81;
+        const double t90 = -q0_1;
+        const double t91 = -q0_2;
+        const double t92 = -q0_3;
+        t74 = t90*t80 + t92*t81 - t91*t79;
+        t75 = 0.0;
+        const double t93 = t92;
+        const double t94 = t91;
+        t76 = t93*t79 + t94*t81 + t80*q0_0;
+        const double t95 = t92;
+        const double t96 = -q0_0;
+        t77 = t95*t80 + t96*t79 + t81*q0_1;
+        const double t97 = t90;
+        t78 = t81*q0_0 + t80*q0_2 - t97*t79;
+    }
+    const double t99 = t16*t15;
+    const double t100 = ((t3) ? (-1.0) : (1.0));
+    double t26, t27, t101, t102, t103, t104, t105, t106;
+    /* w dominates v: atan series */
+    if (t25) {
+        const double t28 = t16;
+        const double t29 = (t18/t28/t28);
+        const double t30 = 1.0 - t29*(0.3333333333333333 - t29*(0.2 - t29*(0.14285714285714285 - t29*(0.1111111111111111 - t29*(0.09090909090909091 - t29*(0.07692307692307693 - 0.06666666666666667*t29))))));
+        const double t31 = t29*(t30*t30)*(t*t);
+        const int t32 = (t31 < 0.1);
+        const double t107 = (t30*t30);
+        const double t108 = (t*t);
+        const double t109 = t107*t108;
+        const double t110 = 2.0*t29;
+        const double t111 = t30*t110*t108;
+        const double t112 = t100;
+        const double t113 = ((-2.0*t18*t112)/t28/t28/t28);
+        const double t114 = t29*(0.07692307692307693 - 0.06666666666666667*t29);
+        const double t115 = t29*(0.09090909090909091 - t114);
+        const double t116 = t29*(0.1111111111111111 - t115);
+        const double t117 = t29*(0.14285714285714285 - t116);
+        const double t118 = t29*(0.2 - t117) - t29*(t117 - t29*(t116 - t29*(t115 - t29*(t114 - t29*((0.13333333333333333)*t29 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        const double t119 = t113*t118;
+        const double t120 = t113*t109 + t119*t111;
+        const double t121 = (t30/t28);
+        const double t122 = t121*t;
+        const double t123 = (1.0/t28/t28);
+        const double t124 = t123*t118;
+        const double t125 = t123*t109 + t124*t111;
+        const double t126 = t107*t110*t;
+        double t33, t127, t128, t129;
+        /* small angle: series, exact at 0 */
+        if (t32) {
+            const double t34 = 1.0 - t31*(0.16666666666666666 - t31*(0.008333333333333333 - t31*(0.0001984126984126984 - t31*(2.7557319223985893e-06 - t31*(2.505210838544172e-08 - t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31))))));
+            t33 = t34;
+            t27 = qs__sqrt(1.0 - t31*(t34*t34));
+            const double t130 = (t34*t34);
+            const double t131 = (1.0/qs__sqrt(1.0 - t31*t130));
+            const double t132 = (0.5)*t130*t131;
+            const double t133 = t31*t34*t131;
+            const double t134 = t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31);
+            const double t135 = t31*(2.505210838544172e-08 - t134);
+            const double t136 = t31*(2.7557319223985893e-06 - t135);
+            const double t137 = t31*(0.0001984126984126984 - t136);
+            const double t138 = t31*(0.008333333333333333 - t137) - t31*(t137 - t31*(t136 - t31*(t135 - t31*(t134 - t31*((1.5294327463639633e-12)*t31 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+            const double t139 = t120*t138;
+            t101 = -t120*t132 - t139*t133;
+            t127 = t139;
+            const double t140 = t125*t138;
+            t103 = -t125*t132 - t140*t133;
+            t128 = t140;
+            const double t141 = t126*t138;
+            t105 = -t126*t132 - t141*t133;
+            t129 = t141;
+        } else {
+            const double t35 = t31;
+            const double t36 = qs__sqrt(t35);
+            double t37, t38;
+            qs__sincos(t36, &t37, &t38);
+            t33 = (t37/t36);
+            t27 = t38;
+            const double t142 = t37;
+            const double t143 = (0.5)/qs__sqrt(t35);
+            const double t144 = t120;
+            const double t145 = t144*t143;
+            t101 = -t145*t142;
+            const double t146 = (t38/t36) + ((-t142)/t36/t36);
+            t127 = t145*t146;
+            const double t147 = t125;
+            const double t148 = t147*t143;
+            t103 = -t148*t142;
+            t128 = t148*t146;
+            const double t149 = t126;
+            const double t150 = t149*t143;
+            t105 = -t150*t142;
+            t129 = t150*t146;
+        }
+        t26 = ((t30*t33*t)/t28);
+        const double t151 = t33*t;
+        const double t152 = (t151/t28);
+        t102 = t119*t152 + t127*t122 + ((-t112*t30*t151)/t28/t28);
+        t104 = t124*t152 + t128*t122;
+        t106 = t33*t121 + t129*t122;
+    } else {
+        const double t39 = t18;
+        if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
             return;
         }
-        const double t42 = qs__sqrt(t41);
-        const int t43 = (t42 <= fabs(t15));
-        const double t165 = (t42*t42);
-        const double t166 = (0.5)/qs__sqrt(t41);
-        const double t167 = t59;
-        const double t168 = t167*t166;
-        const double t169 = t60;
-        const double t170 = t169*t166;
-        const double t171 = t61;
-        const double t172 = t171*t166;
-        double t44, t173, t174, t175, t176;
-        if (t43) {
-            const double t45 = (((t15 == 0.0)) ? (1.0) : (t15));
-            t44 = atan((t42/t45));
-            const double t177 = 1.0 + (t165/t45/t45);
-            const double t178 = (((t15 == 0.0)) ? (0.0) : (t57));
-            t173 = ((-t42*t178)/t177/t45/t45);
-            const double t179 = (1.0/t177/t45);
-            t174 = t168*t179;
-            t175 = t170*t179;
-            t176 = t172*t179;
+        const double t40 = qs__sqrt(t39);
+        const int t41 = (t40 <= fabs(t16));
+        const double t153 = (t40*t40);
+        const double t154 = (0.5)/qs__sqrt(t39);
+        double t42, t155, t156;
+        if (t41) {
+            const double t43 = (((t16 == 0.0)) ? (1.0) : (t16));
+            t42 = atan((t40/t43));
+            const double t157 = 1.0 + (t153/t43/t43);
+            const double t158 = (((t16 == 0.0)) ? (0.0) : (t100));
+            t155 = ((-t40*t158)/t157/t43/t43);
+            t156 = (t154/t157/t43);
         } else {
-            const double t46 = t42;
-            const double t47 = 6.123233995736766e-17 - atan((t15/t46));
-            t44 = t47 + 1.5707963267948966;
-            const double t180 = ((t15*t15)/t46/t46) + 1.0;
-            t173 = ((-t57)/t180/t46);
-            const double t181 = (t15/t180/t46/t46);
-            const double t182 = t168;
-            t174 = t182*t181;
-            const double t183 = t170;
-            t175 = t183*t181;
-            const double t184 = t172;
-            t176 = t184*t181;
+            const double t44 = t40;
+            const double t45 = 6.123233995736766e-17 - atan((t16/t44));
+            t42 = t45 + 1.5707963267948966;
+            const double t159 = ((t16*t16)/t44/t44) + 1.0;
+            t155 = ((-t100)/t159/t44);
+            const double t160 = t154;
+            t156 = ((t16*t160)/t159/t44/t44);
         }
-        const double t48 = t44*t;
-        double t49, t50;
-        qs__sincos(t48, &t49, &t50);
-        t25 = (t49/t42);
-        t26 = t50;
-        const double t185 = t49;
-        const double t186 = t185*t;
-        t85 = -t173*t186;
-        const double t187 = (t50/t42);
-        const double t188 = t187*t;
-        t86 = t173*t188;
-        t87 = -t174*t186;
-        const double t189 = (t185/t165);
-        t88 = t174*t188 - t168*t189;
-        t89 = -t175*t186;
-        t90 = t175*t188 - t170*t189;
-        t91 = -t176*t186;
-        t92 = t176*t188 - t172*t189;
-        t93 = -t44*t185;
-        t94 = t44*t187;
+        const double t46 = t42*t;
+        double t47, t48;
+        qs__sincos(t46, &t47, &t48);
+        t26 = (t47/t40);
+        t27 = t48;
+        const double t161 = t47;
+        const double t162 = t161*t;
+        t101 = -t155*t162;
+        const double t163 = (t48/t40);
+        const double t164 = t163*t;
+        t102 = t155*t164;
+        t103 = -t156*t162;
+        t104 = t156*t164 + ((-t154*t161)/t153);
+        t105 = -t42*t161;
+        t106 = t42*t163;
     }
-    const double t51 = t23*t25*t4;
-    const double t52 = ((t3) ? (-t51) : (t51));
-    const double t53 = t23*(t26 - t15*t25);
-    const double t190 = t26 - t15*t25;
-    const double t191 = t15*t23;
-    const double t192 = t23*t25;
-    const int t193 = (fabs(t22) < 9.5367431640625e-07);
-    const double t194 = t62*t;
-    const double t195 = t63*t;
-    const double t196 = t64*t;
-    const double t197 = t65*t;
-    double t198, t199, t200, t201, t202;
-    if (t193) {
-        const double t203 = t22*((0.041666666666666664)*t22 + 0.16666666666666666) + 0.5;
-        const double t204 = t22*t203 + t22*(t22*((0.08333333333333333)*t22 + 0.16666666666666666) + t203) + 1.0;
-        t198 = t194*t204;
-        t199 = t195*t204;
-        t200 = t196*t204;
-        t201 = t197*t204;
-        t202 = t18*t204;
+    const double t49 = t5*t15*t26;
+    const double t50 = ((t3) ? (-t49) : (t49));
+    const double t51 = t15*(t27 - t16*t26);
+    const double t165 = t15*t26;
+    const double t166 = t15*t101 - t100*t165 - t102*t99;
+    const double t167 = t27 - t16*t26;
+    const int t168 = (fabs(t14) < 9.5367431640625e-07);
+    const double t169 = t52*t;
+    const double t170 = t15*t103 - t104*t99;
+    const double t171 = t5*t15;
+    const double t172 = t102*t171;
+    const double t173 = t5*t26;
+    const double t174 = t104*t171;
+    const double t181 = ((t3) ? (-q1_1) : (q1_1));
+    const double t182 = ((t3) ? (-q1_2) : (q1_2));
+    const double t183 = ((t3) ? (-q1_3) : (q1_3));
+    const double t186 = t53*t;
+    double t187, t188, t189;
+    if (t168) {
+        const double t190 = t14*((0.041666666666666664)*t14 + 0.16666666666666666) + 0.5;
+        const double t191 = t14*t190 + t14*(t14*((0.08333333333333333)*t14 + 0.16666666666666666) + t190) + 1.0;
+        t187 = t169*t191;
+        t188 = t186*t191;
+        t189 = t10*t191;
     } else {
-        const double t205 = exp(t22);
-        t198 = t194*t205;
-        t199 = t195*t205;
-        t200 = t196*t205;
-        t201 = t197*t205;
-        t202 = t18*t205;
+        const double t192 = exp(t14);
+        t187 = t169*t192;
+        t188 = t186*t192;
+        t189 = t10*t192;
     }
-    const double t206 = t23*t85 + t198*t190 - t57*t192 - t86*t191;
-    const double t207 = t23*t87 + t199*t190 - t88*t191;
-    const double t208 = t23*t89 + t200*t190 - t90*t191;
-    const double t209 = t23*t91 + t201*t190 - t92*t191;
-    const double t213 = t23*t4;
-    const double t214 = t25*t4;
-    const double t215 = t198*t214 + t86*t213;
-    const double t216 = t199*t214 + t88*t213;
-    const double t217 = t200*t214 + t90*t213;
-    const double t218 = t201*t214 + t92*t213;
-    const double t241 = ((t3) ? (-q1_1) : (q1_1));
-    const double t242 = ((t3) ? (-q1_2) : (q1_2));
-    const double t243 = ((t3) ? (-q1_3) : (q1_3));
     if (d_q0 != NULL) {
-        const double t55 = -q1_2;
-        const double t56 = -t55;
-        const double t210 = t56*t208 + t207*q1_1 + t209*q1_3 + t206*q1_0;
-        const double t211 = 2.0*t192;
-        const double t212 = t211*q0_0;
-        const double t219 = t56*t217 + t212 + t216*q1_1 + t218*q1_3 + t215*q1_0;
-        const double t220 = -q1_0;
-        const double t221 = -q1_3;
-        const double t222 = -q1_1;
-        const double t223 = -t222;
-        const double t224 = t220*t207 + t221*t208 + t209*q1_2 + t206*t223;
-        const double t225 = t211*q0_1;
-        const double t226 = t220*t216 + t221*t217 + t225 + t218*q1_2 + t215*t223;
-        const double t227 = t220;
-        const double t228 = t222;
-        const double t229 = t55;
-        const double t230 = -t229;
-        const double t231 = t227*t208 + t207*q1_3 + t209*t228 + t206*t230;
-        const double t232 = t211*q0_2;
-        const double t233 = t227*t217 + t216*q1_3 + t218*t228 + t232 + t215*t230;
-        const double t234 = t220;
-        const double t235 = t55;
-        const double t236 = t222;
-        const double t237 = -t236;
-        const double t238 = t237*t208 + t234*t209 + t207*t235 + t206*q1_3;
-        const double t239 = t211*q0_3;
-        const double t240 = t237*t217 + t234*t218 + t216*t235 + t239 + t215*q1_3;
-        d_q0[0] = t53 + t210*q0_0 + t219*t54;
-        d_q0[1] = t224*q0_0 + t226*t54;
-        d_q0[2] = t231*q0_0 + t233*t54;
-        d_q0[3] = t238*q0_0 + t240*t54;
-        d_q0[4] = t210*q0_1 + t219*t241;
-        d_q0[5] = t53 + t224*q0_1 + t226*t241;
-        d_q0[6] = t231*q0_1 + t233*t241;
-        d_q0[7] = t238*q0_1 + t240*t241;
-        d_q0[8] = t210*q0_2 + t219*t242;
-        d_q0[9] = t224*q0_2 + t226*t242;
-        d_q0[10] = t53 + t231*q0_2 + t233*t242;
-        d_q0[11] = t238*q0_2 + t240*t242;
-        d_q0[12] = t210*q0_3 + t219*t243;
-        d_q0[13] = t224*q0_3 + t226*t243;
-        d_q0[14] = t231*q0_3 + t233*t243;
-        d_q0[15] = t53 + t238*q0_3 + t240*t243;
+        const double t66 = 2.0*q0_0;
+        const double t98 = t68 + t70*t66 + t69*q1_0;
+        const double t175 = 2.0*q0_1;
+        const double t176 = t71 + t70*t175 + t69*q1_1;
+        const double t177 = 2.0*q0_2;
+        const double t178 = t70*t177 + t72 + t69*q1_2;
+        const double t179 = 2.0*q0_3;
+        const double t180 = t70*t179 + t73 + t69*q1_3;
+        const double t193 = t187*t167;
+        const double t194 = t98*t170 + t66*t193 + t166*q1_0;
+        const double t195 = t187*t173 + t165;
+        const double t196 = t98*t174 + t66*t195 + t172*q1_0;
+        const double t197 = t176*t170 + t175*t193 + t166*q1_1;
+        const double t198 = t176*t174 + t175*t195 + t172*q1_1;
+        const double t199 = t178*t170 + t177*t193 + t166*q1_2;
+        const double t200 = t178*t174 + t177*t195 + t172*q1_2;
+        const double t201 = t180*t170 + t179*t193 + t166*q1_3;
+        const double t202 = t180*t174 + t179*t195 + t172*q1_3;
+        d_q0[0] = t51 + t194*q0_0 + t196*t65;
+        d_q0[1] = t197*q0_0 + t198*t65;
+        d_q0[2] = t199*q0_0 + t200*t65;
+        d_q0[3] = t201*q0_0 + t202*t65;
+        d_q0[4] = t194*q0_1 + t196*t181;
+        d_q0[5] = t51 + t197*q0_1 + t198*t181;
+        d_q0[6] = t199*q0_1 + t200*t181;
+        d_q0[7] = t201*q0_1 + t202*t181;
+        d_q0[8] = t194*q0_2 + t196*t182;
+        d_q0[9] = t197*q0_2 + t198*t182;
+        d_q0[10] = t51 + t199*q0_2 + t200*t182;
+        d_q0[11] = t201*q0_2 + t202*t182;
+        d_q0[12] = t194*q0_3 + t196*t183;
+        d_q0[13] = t197*q0_3 + t198*t183;
+        d_q0[14] = t199*q0_3 + t200*t183;
+        d_q0[15] = t51 + t201*q0_3 + t202*t183;
     }
     if (d_q1 != NULL) {
-        const double t244 = -q0_1;
-        const double t245 = -q0_2;
-        const double t246 = -q0_3;
-        const double t247 = t244*t207 + t245*t208 + t246*t209 + t206*q0_0;
-        const double t248 = t244*t216 + t245*t217 + t246*t218 + t215*q0_0;
-        const double t249 = t245;
-        const double t250 = t244;
-        const double t251 = -t250;
-        const double t252 = t246;
-        const double t253 = -t252;
-        const double t254 = t253*t208 + t207*q0_0 + t209*t249 + t206*t251;
-        const double t255 = t253*t217 + t216*q0_0 + t218*t249 + t215*t251;
-        const double t256 = t246;
-        const double t257 = t245;
-        const double t258 = -t257;
-        const double t259 = -q0_0;
-        const double t260 = -t259;
-        const double t261 = t260*t208 + t207*t256 + t209*q0_1 + t206*t258;
-        const double t262 = t260*t217 + t216*t256 + t218*q0_1 + t215*t258;
-        const double t263 = t244;
-        const double t264 = t263*t208 + t207*q0_2 + t209*q0_0 + t206*q0_3;
-        const double t265 = t263*t217 + t216*q0_2 + t218*q0_0 + t215*q0_3;
-        d_q1[0] = t247*q0_0 + t248*t54 + t52;
-        d_q1[1] = t254*q0_0 + t255*t54;
-        d_q1[2] = t261*q0_0 + t262*t54;
-        d_q1[3] = t264*q0_0 + t265*t54;
-        d_q1[4] = t247*q0_1 + t248*t241;
-        d_q1[5] = t254*q0_1 + t255*t241 + t52;
-        d_q1[6] = t261*q0_1 + t262*t241;
-        d_q1[7] = t264*q0_1 + t265*t241;
-        d_q1[8] = t247*q0_2 + t248*t242;
-        d_q1[9] = t254*q0_2 + t255*t242;
-        d_q1[10] = t261*q0_2 + t262*t242 + t52;
-        d_q1[11] = t264*q0_2 + t265*t242;
-        d_q1[12] = t247*q0_3 + t248*t243;
-        d_q1[13] = t254*q0_3 + t255*t243;
-        d_q1[14] = t261*q0_3 + t262*t243;
-        d_q1[15] = t264*q0_3 + t265*t243 + t52;
+        const double t184 = 2.0*q1_0;
+        const double t185 = t75*t184 + t74 + t69*q0_0;
+        const double t203 = t188*t167;
+        const double t204 = t185*t170 + t203*t184 + t166*q0_0;
+        const double t205 = t188*t173;
+        const double t206 = t185*t174 + t205*t184 + t172*q0_0;
+        const double t207 = 2.0*q1_1;
+        const double t208 = t75*t207 + t76 + t69*q0_1;
+        const double t209 = t208*t170 + t203*t207 + t166*q0_1;
+        const double t210 = t208*t174 + t205*t207 + t172*q0_1;
+        const double t211 = 2.0*q1_2;
+        const double t212 = t75*t211 + t77 + t69*q0_2;
+        const double t213 = t212*t170 + t203*t211 + t166*q0_2;
+        const double t214 = t212*t174 + t205*t211 + t172*q0_2;
+        const double t215 = 2.0*q1_3;
+        const double t216 = t75*t215 + t78 + t69*q0_3;
+        const double t217 = t216*t170 + t203*t215 + t166*q0_3;
+        const double t218 = t216*t174 + t205*t215 + t172*q0_3;
+        d_q1[0] = t204*q0_0 + t206*t65 + t50;
+        d_q1[1] = t209*q0_0 + t210*t65;
+        d_q1[2] = t213*q0_0 + t214*t65;
+        d_q1[3] = t217*q0_0 + t218*t65;
+        d_q1[4] = t204*q0_1 + t206*t181;
+        d_q1[5] = t209*q0_1 + t210*t181 + t50;
+        d_q1[6] = t213*q0_1 + t214*t181;
+        d_q1[7] = t217*q0_1 + t218*t181;
+        d_q1[8] = t204*q0_2 + t206*t182;
+        d_q1[9] = t209*q0_2 + t210*t182;
+        d_q1[10] = t213*q0_2 + t214*t182 + t50;
+        d_q1[11] = t217*q0_2 + t218*t182;
+        d_q1[12] = t204*q0_3 + t206*t183;
+        d_q1[13] = t209*q0_3 + t210*t183;
+        d_q1[14] = t213*q0_3 + t214*t183;
+        d_q1[15] = t217*q0_3 + t218*t183 + t50;
     }
     if (d_t != NULL) {
 #if QS__V2D
-        const double d_t_s0 = t23 * t93;
-        const double d_t_s1 = t202 * t190;
+        const double d_t_s0 = t15 * t105;
+        const double d_t_s1 = t189 * t167;
         const double d_t_s2 = d_t_s0 + d_t_s1;
-        const double d_t_s3 = t94 * t191;
+        const double d_t_s3 = t106 * t99;
         const double d_t_s4 = d_t_s2 - d_t_s3;
         const qs__v2d d_t_v5 = (qs__v2d){d_t_s4, d_t_s4};
         const qs__v2d d_t_v6 = (qs__v2d){q0_0, q0_1};
         const qs__v2d d_t_v7 = d_t_v5 * d_t_v6;
-        const double d_t_s8 = t202 * t214;
-        const double d_t_s9 = t94 * t213;
+        const double d_t_s8 = t189 * t173;
+        const double d_t_s9 = t106 * t171;
         const double d_t_s10 = d_t_s8 + d_t_s9;
         const qs__v2d d_t_v11 = (qs__v2d){d_t_s10, d_t_s10};
-        const qs__v2d d_t_v12 = (qs__v2d){t54, t241};
+        const qs__v2d d_t_v12 = (qs__v2d){t65, t181};
         const qs__v2d d_t_v13 = d_t_v11 * d_t_v12;
         const qs__v2d d_t_v14 = d_t_v7 + d_t_v13;
         const qs__v2d d_t_v15 = (qs__v2d){q0_2, q0_3};
         const qs__v2d d_t_v16 = d_t_v5 * d_t_v15;
-        const qs__v2d d_t_v17 = (qs__v2d){t242, t243};
+        const qs__v2d d_t_v17 = (qs__v2d){t182, t183};
         const qs__v2d d_t_v18 = d_t_v11 * d_t_v17;
         const qs__v2d d_t_v19 = d_t_v16 + d_t_v18;
         qs__store2(d_t + 0, d_t_v14);
         qs__store2(d_t + 2, d_t_v19);
 #else
-        const double t266 = t23*t93 + t202*t190 - t94*t191;
-        const double t267 = t202*t214 + t94*t213;
-        d_t[0] = t266*q0_0 + t267*t54;
-        d_t[1] = t266*q0_1 + t267*t241;
-        d_t[2] = t266*q0_2 + t267*t242;
-        d_t[3] = t266*q0_3 + t267*t243;
+        const double t219 = t15*t105 + t189*t167 - t106*t99;
+        const double t220 = t189*t173 + t106*t171;
+        d_t[0] = t219*q0_0 + t220*t65;
+        d_t[1] = t219*q0_1 + t220*t181;
+        d_t[2] = t219*q0_2 + t220*t182;
+        d_t[3] = t219*q0_3 + t220*t183;
 #endif
     }
 #if QS__V2D
-    const qs__v2d out_v0 = (qs__v2d){t53, t53};
+    const qs__v2d out_v0 = (qs__v2d){t51, t51};
     const qs__v2d out_v1 = (qs__v2d){q0_0, q0_1};
     const qs__v2d out_v2 = out_v0 * out_v1;
-    const qs__v2d out_v3 = (qs__v2d){t52, t52};
+    const qs__v2d out_v3 = (qs__v2d){t50, t50};
     const qs__v2d out_v4 = (qs__v2d){q1_0, q1_1};
     const qs__v2d out_v5 = out_v3 * out_v4;
     const qs__v2d out_v6 = out_v2 + out_v5;
@@ -33808,10 +33783,10 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     qs__store2(out + 0, out_v6);
     qs__store2(out + 2, out_v11);
 #else
-    out[0] = t53*q0_0 + t52*q1_0;
-    out[1] = t53*q0_1 + t52*q1_1;
-    out[2] = t53*q0_2 + t52*q1_2;
-    out[3] = t53*q0_3 + t52*q1_3;
+    out[0] = t51*q0_0 + t50*q1_0;
+    out[1] = t51*q0_1 + t50*q1_1;
+    out[2] = t51*q0_2 + t50*q1_2;
+    out[3] = t51*q0_3 + t50*q1_3;
 #endif
 }
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "95d8d3527e9bc1f8";
+    return "2060c694c3a71ab7";
 }
 
 /* spec entry: pure (value), batched */

@@ -31767,7 +31767,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     out[3] = t68 + t69;
 }
 
-/* spec entry: slerp_shortest (value); 199 operations */
+/* spec entry: slerp_shortest (value); 187 operations */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4])
 {
     const float q0_0 = q0[0];
@@ -31778,107 +31778,116 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     const float q1_1 = q1[1];
     const float q1_2 = q1[2];
     const float q1_3 = q1[3];
-    if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+    if (!((fabsf(t) <= 65536.0f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
     const float t0 = q0_0*q1_0 + q0_3*q1_3;
-    const float t1 = -q0_1*q1_1 - q0_2*q1_2;
-    const float t2 = t0 - t1;
+    const float t1 = q0_1*q1_1 + q0_2*q1_2;
+    const float t2 = t0 + t1;
     const int t3 = (t2 < 0.0f);
     const float t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
     if (!((t4 <= 4.2949673e+09f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const float t5 = q0_2*q1_3 - q0_1*q1_0;
-    const float t6 = q0_0*q1_1 - q0_3*q1_2;
-    const float t7 = t5 + t6;
-    const float t8 = -q0_1*q1_3 - q0_2*q1_0;
-    const float t9 = -q0_0*q1_2 - q0_3*q1_1;
-    const float t10 = t8 - t9;
-    const float t11 = q0_0*q1_3 - q0_3*q1_0;
-    const float t12 = q0_1*q1_2 - q0_2*q1_1;
-    const float t13 = t11 + t12;
-    const float t14 = (t10*t10) + (t13*t13) + (t7*t7);
-    const float t15 = ((t3) ? (-t2) : (t2));
-    const float t16 = (t15*t15) + t14;
-    if (!((t16 <= 4.2949673e+09f) && (t16 >= 2.3283064e-10f))) {
+    const float t5 = t4;
+    const float t6 = (q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3);
+    if (!((t6 <= 4.2949673e+09f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const int t17 = ((t16 > 0.5f) && (t16 < 2.0f));
-    float t18;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t17) {
-        const float t19 = t14 + (t15 - 1.0f)*(t15 + 1.0f);
-        const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
-        t18 = (0.5f)*t20;
-    } else {
-        const float t21 = t16;
-        t18 = (0.5f)*logf(t21);
+    const float t7 = t6;
+    const float t8 = t5*t7;
+    if (!((t8 <= 4.2949673e+09f) && (t8 >= 2.3283064e-10f))) {
+        qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+        return;
     }
-    const float t22 = t18*t;
-    const float t23 = (((fabsf(t22) < 9.536743e-07f)) ? (t22*(t22*((0.16666667f)*t22 + 0.5f) + 1.0f) + 1.0f) : (expf(t22)));
-    const int t24 = ((t15 > 0.0f) && (t15 > 4e+01f*fabsf(t10)) && (t15 > 4e+01f*fabsf(t13)) && (t15 > 4e+01f*fabsf(t7)));
-    float t25, t26;
-    if (t24) {
-        const float t27 = t15;
-        const float t28 = (t7/t27);
-        const float t29 = (t10/t27);
-        const float t30 = (t13/t27);
-        const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
-        const float t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1f);
-        float t35;
-        /* small angle: series, exact at 0 */
-        if (t34) {
-            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
-            t35 = t36;
-            t26 = qsf__sqrt(1.0f - t33*(t36*t36));
-        } else {
-            const float t37 = t33;
-            const float t38 = qsf__sqrt(t37);
-            float t39, t40;
-            qsf__sincos(t38, &t39, &t40);
-            t35 = (t39/t38);
-            t26 = t40;
-        }
-        t25 = ((t32*t35*t)/t27);
+    const int t9 = ((t8 > 0.5f) && (t8 < 2.0f));
+    float t10;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t9) {
+        const float t11 = t8 - 1.0f;
+        const float t12 = (((fabsf(t11) < 9.536743e-07f)) ? (t11*(1.0f - t11*(0.5f - t11*(0.33333334f - 0.25f*t11)))) : (log1pf(t11)));
+        t10 = (0.5f)*t12;
     } else {
-        const float t41 = t14;
-        if (!((t41 >= 2.3283064e-10f) && (t41 <= 4.2949673e+09f))) {
+        const float t13 = t8;
+        t10 = (0.5f)*logf(t13);
+    }
+    const float t14 = t10*t;
+    const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(t14*((0.16666667f)*t14 + 0.5f) + 1.0f) + 1.0f) : (expf(t14)));
+    const float t16 = ((t3) ? (-t2) : (t2));
+    const float t17 = t8 - (t2*t2);
+    float t18;
+    /* theta > 30 deg: Lagrange's identity */
+    if ((t17 > (0.25f)*t8)) {
+        t18 = t17;
+    } else {
+        const float t19 = q0_2*q1_3 - q0_1*q1_0;
+        const float t20 = -q0_1*q1_3 - q0_2*q1_0;
+        const float t21 = q0_0*q1_3 - q0_3*q1_0;
+        const float t22 = q0_0*q1_1 - q0_3*q1_2;
+        const float t23 = -q0_0*q1_2 - q0_3*q1_1;
+        const float t24 = q0_1*q1_2 - q0_2*q1_1;
+        t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
+    }
+    const int t25 = ((t16 > 0.0f) && (t18 < (0.001875f)*(t16*t16)));
+    float t26, t27;
+    /* w dominates v: atan series */
+    if (t25) {
+        const float t28 = t16;
+        const float t29 = (t18/t28/t28);
+        const float t30 = 1.0f - t29*(0.33333334f - t29*(0.2f - t29*(0.14285715f - 0.11111111f*t29)));
+        const float t31 = t29*(t30*t30)*(t*t);
+        const int t32 = (t31 < 0.1f);
+        float t33;
+        /* small angle: series, exact at 0 */
+        if (t32) {
+            const float t34 = 1.0f - t31*(0.16666667f - t31*(0.008333334f - t31*(0.0001984127f - 2.7557319e-06f*t31)));
+            t33 = t34;
+            t27 = qsf__sqrt(1.0f - t31*(t34*t34));
+        } else {
+            const float t35 = t31;
+            const float t36 = qsf__sqrt(t35);
+            float t37, t38;
+            qsf__sincos(t36, &t37, &t38);
+            t33 = (t37/t36);
+            t27 = t38;
+        }
+        t26 = ((t30*t33*t)/t28);
+    } else {
+        const float t39 = t18;
+        if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const float t42 = qsf__sqrt(t41);
-        const int t43 = (t42 <= fabsf(t15));
-        float t44;
-        if (t43) {
-            const float t45 = (((t15 == 0.0f)) ? (1.0f) : (t15));
-            t44 = atanf((t42/t45));
+        const float t40 = qsf__sqrt(t39);
+        const int t41 = (t40 <= fabsf(t16));
+        float t42;
+        if (t41) {
+            const float t43 = (((t16 == 0.0f)) ? (1.0f) : (t16));
+            t42 = atanf((t40/t43));
         } else {
-            const float t46 = t42;
-            const float t47 = -atanf((t15/t46)) - 4.371139e-08f;
-            t44 = t47 + 1.5707964f;
+            const float t44 = t40;
+            const float t45 = -atanf((t16/t44)) - 4.371139e-08f;
+            t42 = t45 + 1.5707964f;
         }
-        const float t48 = t44*t;
-        float t49, t50;
-        qsf__sincos(t48, &t49, &t50);
-        t25 = (t49/t42);
-        t26 = t50;
+        const float t46 = t42*t;
+        float t47, t48;
+        qsf__sincos(t46, &t47, &t48);
+        t26 = (t47/t40);
+        t27 = t48;
     }
-    const float t51 = t23*t25*t4;
-    const float t52 = ((t3) ? (-t51) : (t51));
-    const float t53 = t23*(t26 - t15*t25);
-    out[0] = t53*q0[0] + t52*q1[0];
-    out[1] = t53*q0[1] + t52*q1[1];
-    out[2] = t53*q0[2] + t52*q1[2];
-    out[3] = t53*q0[3] + t52*q1[3];
+    const float t49 = t5*t15*t26;
+    const float t50 = ((t3) ? (-t49) : (t49));
+    const float t51 = t15*(t27 - t16*t26);
+    out[0] = t51*q0[0] + t50*q1[0];
+    out[1] = t51*q0[1] + t50*q1[1];
+    out[2] = t51*q0[2] + t50*q1[2];
+    out[3] = t51*q0[3] + t50*q1[3];
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 807 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 742 operations */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t)
 {
     const float q0_0 = q0[0];
@@ -31890,496 +31899,462 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     const float q1_2 = q1[2];
     const float q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_t == NULL) {
-        if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+        if (!((fabsf(t) <= 65536.0f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
         const float t0 = q0_0*q1_0 + q0_3*q1_3;
-        const float t1 = -q0_1*q1_1 - q0_2*q1_2;
-        const float t2 = t0 - t1;
+        const float t1 = q0_1*q1_1 + q0_2*q1_2;
+        const float t2 = t0 + t1;
         const int t3 = (t2 < 0.0f);
         const float t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
         if (!((t4 <= 4.2949673e+09f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const float t5 = q0_2*q1_3 - q0_1*q1_0;
-        const float t6 = q0_0*q1_1 - q0_3*q1_2;
-        const float t7 = t5 + t6;
-        const float t8 = -q0_1*q1_3 - q0_2*q1_0;
-        const float t9 = -q0_0*q1_2 - q0_3*q1_1;
-        const float t10 = t8 - t9;
-        const float t11 = q0_0*q1_3 - q0_3*q1_0;
-        const float t12 = q0_1*q1_2 - q0_2*q1_1;
-        const float t13 = t11 + t12;
-        const float t14 = (t10*t10) + (t13*t13) + (t7*t7);
-        const float t15 = ((t3) ? (-t2) : (t2));
-        const float t16 = (t15*t15) + t14;
-        if (!((t16 <= 4.2949673e+09f) && (t16 >= 2.3283064e-10f))) {
+        const float t5 = t4;
+        const float t6 = (q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3);
+        if (!((t6 <= 4.2949673e+09f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t17 = ((t16 > 0.5f) && (t16 < 2.0f));
-        float t18;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t17) {
-            const float t19 = t14 + (t15 - 1.0f)*(t15 + 1.0f);
-            const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
-            t18 = (0.5f)*t20;
-        } else {
-            const float t21 = t16;
-            t18 = (0.5f)*logf(t21);
+        const float t7 = t6;
+        const float t8 = t5*t7;
+        if (!((t8 <= 4.2949673e+09f) && (t8 >= 2.3283064e-10f))) {
+            qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
+            return;
         }
-        const float t22 = t18*t;
-        const float t23 = (((fabsf(t22) < 9.536743e-07f)) ? (t22*(t22*((0.16666667f)*t22 + 0.5f) + 1.0f) + 1.0f) : (expf(t22)));
-        const int t24 = ((t15 > 0.0f) && (t15 > 4e+01f*fabsf(t10)) && (t15 > 4e+01f*fabsf(t13)) && (t15 > 4e+01f*fabsf(t7)));
-        float t25, t26;
-        if (t24) {
-            const float t27 = t15;
-            const float t28 = (t7/t27);
-            const float t29 = (t10/t27);
-            const float t30 = (t13/t27);
-            const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
-            const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
-            const float t33 = t31*(t32*t32)*(t*t);
-            const int t34 = (t33 < 0.1f);
-            float t35;
-            /* small angle: series, exact at 0 */
-            if (t34) {
-                const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
-                t35 = t36;
-                t26 = qsf__sqrt(1.0f - t33*(t36*t36));
-            } else {
-                const float t37 = t33;
-                const float t38 = qsf__sqrt(t37);
-                float t39, t40;
-                qsf__sincos(t38, &t39, &t40);
-                t35 = (t39/t38);
-                t26 = t40;
-            }
-            t25 = ((t32*t35*t)/t27);
+        const int t9 = ((t8 > 0.5f) && (t8 < 2.0f));
+        float t10;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t9) {
+            const float t11 = t8 - 1.0f;
+            const float t12 = (((fabsf(t11) < 9.536743e-07f)) ? (t11*(1.0f - t11*(0.5f - t11*(0.33333334f - 0.25f*t11)))) : (log1pf(t11)));
+            t10 = (0.5f)*t12;
         } else {
-            const float t41 = t14;
-            if (!((t41 >= 2.3283064e-10f) && (t41 <= 4.2949673e+09f))) {
+            const float t13 = t8;
+            t10 = (0.5f)*logf(t13);
+        }
+        const float t14 = t10*t;
+        const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(t14*((0.16666667f)*t14 + 0.5f) + 1.0f) + 1.0f) : (expf(t14)));
+        const float t16 = ((t3) ? (-t2) : (t2));
+        const float t17 = t8 - (t2*t2);
+        float t18;
+        /* theta > 30 deg: Lagrange's identity */
+        if ((t17 > (0.25f)*t8)) {
+            t18 = t17;
+        } else {
+            const float t19 = q0_2*q1_3 - q0_1*q1_0;
+            const float t20 = -q0_1*q1_3 - q0_2*q1_0;
+            const float t21 = q0_0*q1_3 - q0_3*q1_0;
+            const float t22 = q0_0*q1_1 - q0_3*q1_2;
+            const float t23 = -q0_0*q1_2 - q0_3*q1_1;
+            const float t24 = q0_1*q1_2 - q0_2*q1_1;
+            t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
+        }
+        const int t25 = ((t16 > 0.0f) && (t18 < (0.001875f)*(t16*t16)));
+        float t26, t27;
+        /* w dominates v: atan series */
+        if (t25) {
+            const float t28 = t16;
+            const float t29 = (t18/t28/t28);
+            const float t30 = 1.0f - t29*(0.33333334f - t29*(0.2f - t29*(0.14285715f - 0.11111111f*t29)));
+            const float t31 = t29*(t30*t30)*(t*t);
+            const int t32 = (t31 < 0.1f);
+            float t33;
+            /* small angle: series, exact at 0 */
+            if (t32) {
+                const float t34 = 1.0f - t31*(0.16666667f - t31*(0.008333334f - t31*(0.0001984127f - 2.7557319e-06f*t31)));
+                t33 = t34;
+                t27 = qsf__sqrt(1.0f - t31*(t34*t34));
+            } else {
+                const float t35 = t31;
+                const float t36 = qsf__sqrt(t35);
+                float t37, t38;
+                qsf__sincos(t36, &t37, &t38);
+                t33 = (t37/t36);
+                t27 = t38;
+            }
+            t26 = ((t30*t33*t)/t28);
+        } else {
+            const float t39 = t18;
+            if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
                 qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
                 return;
             }
-            const float t42 = qsf__sqrt(t41);
-            const int t43 = (t42 <= fabsf(t15));
-            float t44;
-            if (t43) {
-                const float t45 = (((t15 == 0.0f)) ? (1.0f) : (t15));
-                t44 = atanf((t42/t45));
+            const float t40 = qsf__sqrt(t39);
+            const int t41 = (t40 <= fabsf(t16));
+            float t42;
+            if (t41) {
+                const float t43 = (((t16 == 0.0f)) ? (1.0f) : (t16));
+                t42 = atanf((t40/t43));
             } else {
-                const float t46 = t42;
-                const float t47 = -atanf((t15/t46)) - 4.371139e-08f;
-                t44 = t47 + 1.5707964f;
+                const float t44 = t40;
+                const float t45 = -atanf((t16/t44)) - 4.371139e-08f;
+                t42 = t45 + 1.5707964f;
             }
-            const float t48 = t44*t;
-            float t49, t50;
-            qsf__sincos(t48, &t49, &t50);
-            t25 = (t49/t42);
-            t26 = t50;
+            const float t46 = t42*t;
+            float t47, t48;
+            qsf__sincos(t46, &t47, &t48);
+            t26 = (t47/t40);
+            t27 = t48;
         }
-        const float t51 = t23*t25*t4;
-        const float t52 = ((t3) ? (-t51) : (t51));
-        const float t53 = t23*(t26 - t15*t25);
-        out[0] = t53*q0[0] + t52*q1[0];
-        out[1] = t53*q0[1] + t52*q1[1];
-        out[2] = t53*q0[2] + t52*q1[2];
-        out[3] = t53*q0[3] + t52*q1[3];
+        const float t49 = t5*t15*t26;
+        const float t50 = ((t3) ? (-t49) : (t49));
+        const float t51 = t15*(t27 - t16*t26);
+        out[0] = t51*q0[0] + t50*q1[0];
+        out[1] = t51*q0[1] + t50*q1[1];
+        out[2] = t51*q0[2] + t50*q1[2];
+        out[3] = t51*q0[3] + t50*q1[3];
         return;
     }
-    if (!(((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+    if (!((fabsf(t) <= 65536.0f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
     const float t0 = q0_0*q1_0 + q0_3*q1_3;
-    const float t1 = -q0_1*q1_1 - q0_2*q1_2;
-    const float t2 = t0 - t1;
+    const float t1 = q0_1*q1_1 + q0_2*q1_2;
+    const float t2 = t0 + t1;
     const int t3 = (t2 < 0.0f);
     const float t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
     if (!((t4 <= 4.2949673e+09f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const float t5 = q0_2*q1_3 - q0_1*q1_0;
-    const float t6 = q0_0*q1_1 - q0_3*q1_2;
-    const float t7 = t5 + t6;
-    const float t8 = -q0_1*q1_3 - q0_2*q1_0;
-    const float t9 = -q0_0*q1_2 - q0_3*q1_1;
-    const float t10 = t8 - t9;
-    const float t11 = q0_0*q1_3 - q0_3*q1_0;
-    const float t12 = q0_1*q1_2 - q0_2*q1_1;
-    const float t13 = t11 + t12;
-    const float t14 = (t10*t10) + (t13*t13) + (t7*t7);
-    const float t15 = ((t3) ? (-t2) : (t2));
-    const float t16 = (t15*t15) + t14;
-    if (!((t16 <= 4.2949673e+09f) && (t16 >= 2.3283064e-10f))) {
+    const float t5 = t4;
+    const float t6 = (q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3);
+    if (!((t6 <= 4.2949673e+09f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t17 = ((t16 > 0.5f) && (t16 < 2.0f));
-    const int t24 = ((t15 > 0.0f) && (t15 > 4e+01f*fabsf(t10)) && (t15 > 4e+01f*fabsf(t13)) && (t15 > 4e+01f*fabsf(t7)));
-    const float t54 = ((t3) ? (-q1_0) : (q1_0));
-    const float t57 = ((t3) ? (-1.0f) : (1.0f));
-    const float t58 = 2.0f*t15*t57;
-    const float t59 = 2.0f*t7;
-    const float t60 = 2.0f*t10;
-    const float t61 = 2.0f*t13;
-    float t18, t62, t63, t64, t65;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t17) {
-        const float t19 = t14 + (t15 - 1.0f)*(t15 + 1.0f);
-        const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
-        t18 = (0.5f)*t20;
-        const int t66 = (fabsf(t19) < 9.536743e-07f);
-        const float t67 = t58;
-        const float t68 = t59;
-        const float t69 = t60;
-        const float t70 = t61;
-        if (t66) {
-            const float t71 = (0.5f)*t19;
-            const float t72 = t19*(0.33333334f - 0.25f*t19);
-            const float t73 = t71*(t72 - t19*(t71 - 0.33333334f) - 0.5f) + 0.5f - t71*(0.5f - t72);
-            t62 = t67*t73;
-            t63 = t68*t73;
-            t64 = t69*t73;
-            t65 = t70*t73;
-        } else {
-            const float t74 = ((0.5f)/(t19 + 1.0f));
-            t62 = t67*t74;
-            t63 = t68*t74;
-            t64 = t69*t74;
-            t65 = t70*t74;
-        }
-    } else {
-        const float t21 = t16;
-        t18 = (0.5f)*logf(t21);
-        const float t75 = ((0.5f)/t21);
-        const float t76 = t58;
-        const float t77 = t76;
-        t62 = t77*t75;
-        const float t78 = t59;
-        const float t79 = t78;
-        t63 = t79*t75;
-        const float t80 = t60;
-        const float t81 = t80;
-        t64 = t81*t75;
-        const float t82 = t61;
-        const float t83 = t82;
-        t65 = t83*t75;
+    const float t7 = t6;
+    const float t8 = t5*t7;
+    if (!((t8 <= 4.2949673e+09f) && (t8 >= 2.3283064e-10f))) {
+        qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
+        return;
     }
-    const float t22 = t18*t;
-    const float t23 = (((fabsf(t22) < 9.536743e-07f)) ? (t22*(t22*((0.16666667f)*t22 + 0.5f) + 1.0f) + 1.0f) : (expf(t22)));
-    float t25, t26, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93;
-    if (t24) {
-        const float t27 = t15;
-        const float t28 = (t7/t27);
-        const float t29 = (t10/t27);
-        const float t30 = (t13/t27);
-        const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
-        const float t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1f);
-        const float t94 = (t32*t32);
-        const float t95 = (t*t);
-        const float t96 = t94*t95;
-        const float t97 = 2.0f*t31;
-        const float t98 = t32*t97*t95;
-        const float t99 = 2.0f*t28;
-        const float t100 = 2.0f*t29;
-        const float t101 = 2.0f*t30;
-        const float t102 = t57;
-        const float t103 = (t102/t27/t27);
-        const float t104 = -t7*t103;
-        const float t105 = -t10*t103;
-        const float t106 = -t13*t103;
-        const float t107 = t104*t99 + t105*t100 + t106*t101;
-        const float t108 = t31*(0.14285715f - 0.11111111f*t31);
-        const float t109 = t31*(0.2f - t108) - t31*(t108 - t31*((0.22222222f)*t31 - 0.14285715f) - 0.2f) - 0.33333334f;
-        const float t110 = t107*t109;
-        const float t111 = t107*t96 + t110*t98;
-        const float t112 = (t32/t27);
-        const float t113 = t112*t;
-        const float t114 = (1.0f/t27);
-        const float t115 = t114*t99;
-        const float t116 = t115*t109;
-        const float t117 = t115*t96 + t116*t98;
-        const float t118 = t114;
-        const float t119 = t118*t100;
-        const float t120 = t119*t109;
-        const float t121 = t119*t96 + t120*t98;
-        const float t122 = t114;
-        const float t123 = t122*t101;
-        const float t124 = t123*t109;
-        const float t125 = t123*t96 + t124*t98;
-        const float t126 = t94*t97*t;
-        float t35, t127, t128, t129, t130, t131;
-        /* small angle: series, exact at 0 */
-        if (t34) {
-            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
-            t35 = t36;
-            t26 = qsf__sqrt(1.0f - t33*(t36*t36));
-            const float t132 = (t36*t36);
-            const float t133 = (1.0f/qsf__sqrt(1.0f - t33*t132));
-            const float t134 = (0.5f)*t132*t133;
-            const float t135 = t33*t36*t133;
-            const float t136 = t33*(0.0001984127f - 2.7557319e-06f*t33);
-            const float t137 = t33*(0.008333334f - t136) - t33*(t136 - t33*((5.5114638e-06f)*t33 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-            const float t138 = t111*t137;
-            t84 = -t111*t134 - t138*t135;
-            t127 = t138;
-            const float t139 = t117*t137;
-            t86 = -t117*t134 - t139*t135;
-            t128 = t139;
-            const float t140 = t121*t137;
-            t88 = -t121*t134 - t140*t135;
-            t129 = t140;
-            const float t141 = t125*t137;
-            t90 = -t125*t134 - t141*t135;
-            t130 = t141;
-            const float t142 = t126*t137;
-            t92 = -t126*t134 - t142*t135;
-            t131 = t142;
+    const int t9 = ((t8 > 0.5f) && (t8 < 2.0f));
+    float t10, t52, t53;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t9) {
+        const float t11 = t8 - 1.0f;
+        const float t12 = (((fabsf(t11) < 9.536743e-07f)) ? (t11*(1.0f - t11*(0.5f - t11*(0.33333334f - 0.25f*t11)))) : (log1pf(t11)));
+        t10 = (0.5f)*t12;
+        const int t54 = (fabsf(t11) < 9.536743e-07f);
+        const float t55 = t7;
+        const float t56 = t5;
+        if (t54) {
+            const float t57 = (0.5f)*t11;
+            const float t58 = t11*(0.33333334f - 0.25f*t11);
+            const float t59 = t57*(t58 - t11*(t57 - 0.33333334f) - 0.5f) + 0.5f - t57*(0.5f - t58);
+            t52 = t55*t59;
+            t53 = t56*t59;
         } else {
-            const float t37 = t33;
-            const float t38 = qsf__sqrt(t37);
-            float t39, t40;
-            qsf__sincos(t38, &t39, &t40);
-            t35 = (t39/t38);
-            t26 = t40;
-            const float t143 = t39;
-            const float t144 = (0.5f)/qsf__sqrt(t37);
-            const float t145 = t111;
-            const float t146 = t145*t144;
-            t84 = -t146*t143;
-            const float t147 = (t40/t38) + ((-t143)/t38/t38);
-            t127 = t146*t147;
-            const float t148 = t117;
-            const float t149 = t148*t144;
-            t86 = -t149*t143;
-            t128 = t149*t147;
-            const float t150 = t121;
-            const float t151 = t150*t144;
-            t88 = -t151*t143;
-            t129 = t151*t147;
-            const float t152 = t125;
-            const float t153 = t152*t144;
-            t90 = -t153*t143;
-            t130 = t153*t147;
-            const float t154 = t126;
-            const float t155 = t154*t144;
-            t92 = -t155*t143;
-            t131 = t155*t147;
+            const float t60 = ((0.5f)/(t11 + 1.0f));
+            t52 = t55*t60;
+            t53 = t56*t60;
         }
-        t25 = ((t32*t35*t)/t27);
-        const float t156 = t35*t;
-        const float t157 = (t156/t27);
-        t85 = t110*t157 + t127*t113 - t32*t156*t103;
-        t87 = t116*t157 + t128*t113;
-        t89 = t120*t157 + t129*t113;
-        t91 = t124*t157 + t130*t113;
-        t93 = t35*t112 + t131*t113;
     } else {
-        const float t41 = t14;
-        if (!((t41 >= 2.3283064e-10f) && (t41 <= 4.2949673e+09f))) {
+        const float t13 = t8;
+        t10 = (0.5f)*logf(t13);
+        const float t61 = ((0.5f)/t13);
+        const float t62 = t7;
+        t52 = t62*t61;
+        const float t63 = t5;
+        t53 = t63*t61;
+    }
+    const float t14 = t10*t;
+    const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(t14*((0.16666667f)*t14 + 0.5f) + 1.0f) + 1.0f) : (expf(t14)));
+    const float t16 = ((t3) ? (-t2) : (t2));
+    const float t17 = t8 - (t2*t2);
+    const float t19 = q0_2*q1_3 - q0_1*q1_0;
+    const float t20 = -q0_1*q1_3 - q0_2*q1_0;
+    const float t21 = q0_0*q1_3 - q0_3*q1_0;
+    const float t22 = q0_0*q1_1 - q0_3*q1_2;
+    const float t23 = -q0_0*q1_2 - q0_3*q1_1;
+    const float t24 = q0_1*q1_2 - q0_2*q1_1;
+    const float t18 = (((t17 > (0.25f)*t8)) ? (t17) : (((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21))));
+    const int t25 = ((t16 > 0.0f) && (t18 < (0.001875f)*(t16*t16)));
+    const float t64 = ((t3) ? (-q1_0) : (q1_0));
+    const int t66 = (t17 > (0.25f)*t8);
+    float t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77;
+    if (t66) {
+        t67 = 0.0f;
+        t68 = -2.0f*t2;
+        t69 = t7;
+        t70 = 0.0f;
+        t71 = 0.0f;
+        t72 = 0.0f;
+        t73 = 0.0f;
+        t74 = t5;
+        t75 = 0.0f;
+        t76 = 0.0f;
+        t77 = 0.0f;
+    } else {
+        const float t78 = 2.0f*t23 - 2.0f*t20;
+        const float t79 = 2.0f*t22 + 2.0f*t19;
+        const float t80 = 2.0f*t24 + 2.0f*t21;
+        const float t81 = -q1_2;
+        t67 = t81*t78 + t80*q1_3 + t79*q1_1;
+        t68 = 0.0f;
+        t69 = 0.0f;
+        const float t82 = -q1_0;
+        const float t83 = -q1_3;
+        t70 = t82*t79 + t80*q1_2 - t83*t78;
+        const float t84 = t82;
+        const float t85 = -q1_1;
+        t71 = t85*t80 + t79*q1_3 - t84*t78;
+        const float t86 = t82;
+        const float t87 = t81;
+        const float t88 = t85;
+        t72 = t87*t79 + t88*t78 + t86*t80;
+        const float t89 = -q0_1;
+        const float t90 = -q0_2;
+        const float t91 = -q0_3;
+        t73 = t89*t79 + t91*t80 - t90*t78;
+        t74 = 0.0f;
+        const float t92 = t91;
+        const float t93 = t90;
+        t75 = t92*t78 + t93*t80 + t79*q0_0;
+        const float t94 = t91;
+        const float t95 = -q0_0;
+        t76 = t94*t79 + t95*t78 + t80*q0_1;
+        const float t96 = t89;
+        t77 = t80*q0_0 + t79*q0_2 - t96*t78;
+    }
+    const float t98 = t16*t15;
+    const float t99 = ((t3) ? (-1.0f) : (1.0f));
+    float t26, t27, t100, t101, t102, t103, t104, t105;
+    /* w dominates v: atan series */
+    if (t25) {
+        const float t28 = t16;
+        const float t29 = (t18/t28/t28);
+        const float t30 = 1.0f - t29*(0.33333334f - t29*(0.2f - t29*(0.14285715f - 0.11111111f*t29)));
+        const float t31 = t29*(t30*t30)*(t*t);
+        const int t32 = (t31 < 0.1f);
+        const float t106 = (t30*t30);
+        const float t107 = (t*t);
+        const float t108 = t106*t107;
+        const float t109 = 2.0f*t29;
+        const float t110 = t30*t109*t107;
+        const float t111 = t99;
+        const float t112 = ((-2.0f*t18*t111)/t28/t28/t28);
+        const float t113 = t29*(0.14285715f - 0.11111111f*t29);
+        const float t114 = t29*(0.2f - t113) - t29*(t113 - t29*((0.22222222f)*t29 - 0.14285715f) - 0.2f) - 0.33333334f;
+        const float t115 = t112*t114;
+        const float t116 = t112*t108 + t115*t110;
+        const float t117 = (t30/t28);
+        const float t118 = t117*t;
+        const float t119 = (1.0f/t28/t28);
+        const float t120 = t119*t114;
+        const float t121 = t119*t108 + t120*t110;
+        const float t122 = t106*t109*t;
+        float t33, t123, t124, t125;
+        /* small angle: series, exact at 0 */
+        if (t32) {
+            const float t34 = 1.0f - t31*(0.16666667f - t31*(0.008333334f - t31*(0.0001984127f - 2.7557319e-06f*t31)));
+            t33 = t34;
+            t27 = qsf__sqrt(1.0f - t31*(t34*t34));
+            const float t126 = (t34*t34);
+            const float t127 = (1.0f/qsf__sqrt(1.0f - t31*t126));
+            const float t128 = (0.5f)*t126*t127;
+            const float t129 = t31*t34*t127;
+            const float t130 = t31*(0.0001984127f - 2.7557319e-06f*t31);
+            const float t131 = t31*(0.008333334f - t130) - t31*(t130 - t31*((5.5114638e-06f)*t31 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+            const float t132 = t116*t131;
+            t100 = -t116*t128 - t132*t129;
+            t123 = t132;
+            const float t133 = t121*t131;
+            t102 = -t121*t128 - t133*t129;
+            t124 = t133;
+            const float t134 = t122*t131;
+            t104 = -t122*t128 - t134*t129;
+            t125 = t134;
+        } else {
+            const float t35 = t31;
+            const float t36 = qsf__sqrt(t35);
+            float t37, t38;
+            qsf__sincos(t36, &t37, &t38);
+            t33 = (t37/t36);
+            t27 = t38;
+            const float t135 = t37;
+            const float t136 = (0.5f)/qsf__sqrt(t35);
+            const float t137 = t116;
+            const float t138 = t137*t136;
+            t100 = -t138*t135;
+            const float t139 = (t38/t36) + ((-t135)/t36/t36);
+            t123 = t138*t139;
+            const float t140 = t121;
+            const float t141 = t140*t136;
+            t102 = -t141*t135;
+            t124 = t141*t139;
+            const float t142 = t122;
+            const float t143 = t142*t136;
+            t104 = -t143*t135;
+            t125 = t143*t139;
+        }
+        t26 = ((t30*t33*t)/t28);
+        const float t144 = t33*t;
+        const float t145 = (t144/t28);
+        t101 = t115*t145 + t123*t118 + ((-t111*t30*t144)/t28/t28);
+        t103 = t120*t145 + t124*t118;
+        t105 = t33*t117 + t125*t118;
+    } else {
+        const float t39 = t18;
+        if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
             return;
         }
-        const float t42 = qsf__sqrt(t41);
-        const int t43 = (t42 <= fabsf(t15));
-        const float t158 = (t42*t42);
-        const float t159 = (0.5f)/qsf__sqrt(t41);
-        const float t160 = t59;
-        const float t161 = t160*t159;
-        const float t162 = t60;
-        const float t163 = t162*t159;
-        const float t164 = t61;
-        const float t165 = t164*t159;
-        float t44, t166, t167, t168, t169;
-        if (t43) {
-            const float t45 = (((t15 == 0.0f)) ? (1.0f) : (t15));
-            t44 = atanf((t42/t45));
-            const float t170 = 1.0f + (t158/t45/t45);
-            const float t171 = (((t15 == 0.0f)) ? (0.0f) : (t57));
-            t166 = ((-t42*t171)/t170/t45/t45);
-            const float t172 = (1.0f/t170/t45);
-            t167 = t161*t172;
-            t168 = t163*t172;
-            t169 = t165*t172;
+        const float t40 = qsf__sqrt(t39);
+        const int t41 = (t40 <= fabsf(t16));
+        const float t146 = (t40*t40);
+        const float t147 = (0.5f)/qsf__sqrt(t39);
+        float t42, t148, t149;
+        if (t41) {
+            const float t43 = (((t16 == 0.0f)) ? (1.0f) : (t16));
+            t42 = atanf((t40/t43));
+            const float t150 = 1.0f + (t146/t43/t43);
+            const float t151 = (((t16 == 0.0f)) ? (0.0f) : (t99));
+            t148 = ((-t40*t151)/t150/t43/t43);
+            t149 = (t147/t150/t43);
         } else {
-            const float t46 = t42;
-            const float t47 = -atanf((t15/t46)) - 4.371139e-08f;
-            t44 = t47 + 1.5707964f;
-            const float t173 = ((t15*t15)/t46/t46) + 1.0f;
-            t166 = ((-t57)/t173/t46);
-            const float t174 = (t15/t173/t46/t46);
-            const float t175 = t161;
-            t167 = t175*t174;
-            const float t176 = t163;
-            t168 = t176*t174;
-            const float t177 = t165;
-            t169 = t177*t174;
+            const float t44 = t40;
+            const float t45 = -atanf((t16/t44)) - 4.371139e-08f;
+            t42 = t45 + 1.5707964f;
+            const float t152 = ((t16*t16)/t44/t44) + 1.0f;
+            t148 = ((-t99)/t152/t44);
+            const float t153 = t147;
+            t149 = ((t16*t153)/t152/t44/t44);
         }
-        const float t48 = t44*t;
-        float t49, t50;
-        qsf__sincos(t48, &t49, &t50);
-        t25 = (t49/t42);
-        t26 = t50;
-        const float t178 = t49;
-        const float t179 = t178*t;
-        t84 = -t166*t179;
-        const float t180 = (t50/t42);
-        const float t181 = t180*t;
-        t85 = t166*t181;
-        t86 = -t167*t179;
-        const float t182 = (t178/t158);
-        t87 = t167*t181 - t161*t182;
-        t88 = -t168*t179;
-        t89 = t168*t181 - t163*t182;
-        t90 = -t169*t179;
-        t91 = t169*t181 - t165*t182;
-        t92 = -t44*t178;
-        t93 = t44*t180;
+        const float t46 = t42*t;
+        float t47, t48;
+        qsf__sincos(t46, &t47, &t48);
+        t26 = (t47/t40);
+        t27 = t48;
+        const float t154 = t47;
+        const float t155 = t154*t;
+        t100 = -t148*t155;
+        const float t156 = (t48/t40);
+        const float t157 = t156*t;
+        t101 = t148*t157;
+        t102 = -t149*t155;
+        t103 = t149*t157 + ((-t147*t154)/t146);
+        t104 = -t42*t154;
+        t105 = t42*t156;
     }
-    const float t51 = t23*t25*t4;
-    const float t52 = ((t3) ? (-t51) : (t51));
-    const float t53 = t23*(t26 - t15*t25);
-    const float t183 = t26 - t15*t25;
-    const float t184 = t15*t23;
-    const float t185 = t23*t25;
-    const int t186 = (fabsf(t22) < 9.536743e-07f);
-    const float t187 = t62*t;
-    const float t188 = t63*t;
-    const float t189 = t64*t;
-    const float t190 = t65*t;
-    float t191, t192, t193, t194, t195;
-    if (t186) {
-        const float t196 = t22*((0.16666667f)*t22 + 0.5f) + t22*((0.33333334f)*t22 + 0.5f) + 1.0f;
-        t191 = t187*t196;
-        t192 = t188*t196;
-        t193 = t189*t196;
-        t194 = t190*t196;
-        t195 = t18*t196;
+    const float t49 = t5*t15*t26;
+    const float t50 = ((t3) ? (-t49) : (t49));
+    const float t51 = t15*(t27 - t16*t26);
+    const float t158 = t15*t26;
+    const float t159 = t15*t100 - t99*t158 - t101*t98;
+    const float t160 = t27 - t16*t26;
+    const int t161 = (fabsf(t14) < 9.536743e-07f);
+    const float t162 = t52*t;
+    const float t163 = t15*t102 - t103*t98;
+    const float t164 = t5*t15;
+    const float t165 = t101*t164;
+    const float t166 = t5*t26;
+    const float t167 = t103*t164;
+    const float t174 = ((t3) ? (-q1_1) : (q1_1));
+    const float t175 = ((t3) ? (-q1_2) : (q1_2));
+    const float t176 = ((t3) ? (-q1_3) : (q1_3));
+    const float t179 = t53*t;
+    float t180, t181, t182;
+    if (t161) {
+        const float t183 = t14*((0.16666667f)*t14 + 0.5f) + t14*((0.33333334f)*t14 + 0.5f) + 1.0f;
+        t180 = t162*t183;
+        t181 = t179*t183;
+        t182 = t10*t183;
     } else {
-        const float t197 = expf(t22);
-        t191 = t187*t197;
-        t192 = t188*t197;
-        t193 = t189*t197;
-        t194 = t190*t197;
-        t195 = t18*t197;
+        const float t184 = expf(t14);
+        t180 = t162*t184;
+        t181 = t179*t184;
+        t182 = t10*t184;
     }
-    const float t198 = t23*t84 + t191*t183 - t57*t185 - t85*t184;
-    const float t199 = t23*t86 + t192*t183 - t87*t184;
-    const float t200 = t23*t88 + t193*t183 - t89*t184;
-    const float t201 = t23*t90 + t194*t183 - t91*t184;
-    const float t205 = t23*t4;
-    const float t206 = t25*t4;
-    const float t207 = t191*t206 + t85*t205;
-    const float t208 = t192*t206 + t87*t205;
-    const float t209 = t193*t206 + t89*t205;
-    const float t210 = t194*t206 + t91*t205;
-    const float t233 = ((t3) ? (-q1_1) : (q1_1));
-    const float t234 = ((t3) ? (-q1_2) : (q1_2));
-    const float t235 = ((t3) ? (-q1_3) : (q1_3));
     if (d_q0 != NULL) {
-        const float t55 = -q1_2;
-        const float t56 = -t55;
-        const float t202 = t56*t200 + t199*q1_1 + t201*q1_3 + t198*q1_0;
-        const float t203 = 2.0f*t185;
-        const float t204 = t203*q0_0;
-        const float t211 = t56*t209 + t204 + t208*q1_1 + t210*q1_3 + t207*q1_0;
-        const float t212 = -q1_0;
-        const float t213 = -q1_3;
-        const float t214 = -q1_1;
-        const float t215 = -t214;
-        const float t216 = t212*t199 + t213*t200 + t201*q1_2 + t198*t215;
-        const float t217 = t203*q0_1;
-        const float t218 = t212*t208 + t213*t209 + t217 + t210*q1_2 + t207*t215;
-        const float t219 = t212;
-        const float t220 = t214;
-        const float t221 = t55;
-        const float t222 = -t221;
-        const float t223 = t219*t200 + t199*q1_3 + t201*t220 + t198*t222;
-        const float t224 = t203*q0_2;
-        const float t225 = t219*t209 + t208*q1_3 + t210*t220 + t224 + t207*t222;
-        const float t226 = t212;
-        const float t227 = t55;
-        const float t228 = t214;
-        const float t229 = -t228;
-        const float t230 = t229*t200 + t226*t201 + t199*t227 + t198*q1_3;
-        const float t231 = t203*q0_3;
-        const float t232 = t229*t209 + t226*t210 + t208*t227 + t231 + t207*q1_3;
-        d_q0[0] = t53 + t202*q0_0 + t211*t54;
-        d_q0[1] = t216*q0_0 + t218*t54;
-        d_q0[2] = t223*q0_0 + t225*t54;
-        d_q0[3] = t230*q0_0 + t232*t54;
-        d_q0[4] = t202*q0_1 + t211*t233;
-        d_q0[5] = t53 + t216*q0_1 + t218*t233;
-        d_q0[6] = t223*q0_1 + t225*t233;
-        d_q0[7] = t230*q0_1 + t232*t233;
-        d_q0[8] = t202*q0_2 + t211*t234;
-        d_q0[9] = t216*q0_2 + t218*t234;
-        d_q0[10] = t53 + t223*q0_2 + t225*t234;
-        d_q0[11] = t230*q0_2 + t232*t234;
-        d_q0[12] = t202*q0_3 + t211*t235;
-        d_q0[13] = t216*q0_3 + t218*t235;
-        d_q0[14] = t223*q0_3 + t225*t235;
-        d_q0[15] = t53 + t230*q0_3 + t232*t235;
+        const float t65 = 2.0f*q0_0;
+        const float t97 = t67 + t69*t65 + t68*q1_0;
+        const float t168 = 2.0f*q0_1;
+        const float t169 = t70 + t69*t168 + t68*q1_1;
+        const float t170 = 2.0f*q0_2;
+        const float t171 = t69*t170 + t71 + t68*q1_2;
+        const float t172 = 2.0f*q0_3;
+        const float t173 = t69*t172 + t72 + t68*q1_3;
+        const float t185 = t180*t160;
+        const float t186 = t97*t163 + t65*t185 + t159*q1_0;
+        const float t187 = t180*t166 + t158;
+        const float t188 = t97*t167 + t65*t187 + t165*q1_0;
+        const float t189 = t169*t163 + t168*t185 + t159*q1_1;
+        const float t190 = t169*t167 + t168*t187 + t165*q1_1;
+        const float t191 = t171*t163 + t170*t185 + t159*q1_2;
+        const float t192 = t171*t167 + t170*t187 + t165*q1_2;
+        const float t193 = t173*t163 + t172*t185 + t159*q1_3;
+        const float t194 = t173*t167 + t172*t187 + t165*q1_3;
+        d_q0[0] = t51 + t186*q0_0 + t188*t64;
+        d_q0[1] = t189*q0_0 + t190*t64;
+        d_q0[2] = t191*q0_0 + t192*t64;
+        d_q0[3] = t193*q0_0 + t194*t64;
+        d_q0[4] = t186*q0_1 + t188*t174;
+        d_q0[5] = t51 + t189*q0_1 + t190*t174;
+        d_q0[6] = t191*q0_1 + t192*t174;
+        d_q0[7] = t193*q0_1 + t194*t174;
+        d_q0[8] = t186*q0_2 + t188*t175;
+        d_q0[9] = t189*q0_2 + t190*t175;
+        d_q0[10] = t51 + t191*q0_2 + t192*t175;
+        d_q0[11] = t193*q0_2 + t194*t175;
+        d_q0[12] = t186*q0_3 + t188*t176;
+        d_q0[13] = t189*q0_3 + t190*t176;
+        d_q0[14] = t191*q0_3 + t192*t176;
+        d_q0[15] = t51 + t193*q0_3 + t194*t176;
     }
     if (d_q1 != NULL) {
-        const float t236 = -q0_1;
-        const float t237 = -q0_2;
-        const float t238 = -q0_3;
-        const float t239 = t236*t199 + t237*t200 + t238*t201 + t198*q0_0;
-        const float t240 = t236*t208 + t237*t209 + t238*t210 + t207*q0_0;
-        const float t241 = t237;
-        const float t242 = t236;
-        const float t243 = -t242;
-        const float t244 = t238;
-        const float t245 = -t244;
-        const float t246 = t245*t200 + t199*q0_0 + t201*t241 + t198*t243;
-        const float t247 = t245*t209 + t208*q0_0 + t210*t241 + t207*t243;
-        const float t248 = t238;
-        const float t249 = t237;
-        const float t250 = -t249;
-        const float t251 = -q0_0;
-        const float t252 = -t251;
-        const float t253 = t252*t200 + t199*t248 + t201*q0_1 + t198*t250;
-        const float t254 = t252*t209 + t208*t248 + t210*q0_1 + t207*t250;
-        const float t255 = t236;
-        const float t256 = t255*t200 + t199*q0_2 + t201*q0_0 + t198*q0_3;
-        const float t257 = t255*t209 + t208*q0_2 + t210*q0_0 + t207*q0_3;
-        d_q1[0] = t239*q0_0 + t240*t54 + t52;
-        d_q1[1] = t246*q0_0 + t247*t54;
-        d_q1[2] = t253*q0_0 + t254*t54;
-        d_q1[3] = t256*q0_0 + t257*t54;
-        d_q1[4] = t239*q0_1 + t240*t233;
-        d_q1[5] = t246*q0_1 + t247*t233 + t52;
-        d_q1[6] = t253*q0_1 + t254*t233;
-        d_q1[7] = t256*q0_1 + t257*t233;
-        d_q1[8] = t239*q0_2 + t240*t234;
-        d_q1[9] = t246*q0_2 + t247*t234;
-        d_q1[10] = t253*q0_2 + t254*t234 + t52;
-        d_q1[11] = t256*q0_2 + t257*t234;
-        d_q1[12] = t239*q0_3 + t240*t235;
-        d_q1[13] = t246*q0_3 + t247*t235;
-        d_q1[14] = t253*q0_3 + t254*t235;
-        d_q1[15] = t256*q0_3 + t257*t235 + t52;
+        const float t177 = 2.0f*q1_0;
+        const float t178 = t74*t177 + t73 + t68*q0_0;
+        const float t195 = t181*t160;
+        const float t196 = t178*t163 + t195*t177 + t159*q0_0;
+        const float t197 = t181*t166;
+        const float t198 = t178*t167 + t197*t177 + t165*q0_0;
+        const float t199 = 2.0f*q1_1;
+        const float t200 = t74*t199 + t75 + t68*q0_1;
+        const float t201 = t200*t163 + t195*t199 + t159*q0_1;
+        const float t202 = t200*t167 + t197*t199 + t165*q0_1;
+        const float t203 = 2.0f*q1_2;
+        const float t204 = t74*t203 + t76 + t68*q0_2;
+        const float t205 = t204*t163 + t195*t203 + t159*q0_2;
+        const float t206 = t204*t167 + t197*t203 + t165*q0_2;
+        const float t207 = 2.0f*q1_3;
+        const float t208 = t74*t207 + t77 + t68*q0_3;
+        const float t209 = t208*t163 + t195*t207 + t159*q0_3;
+        const float t210 = t208*t167 + t197*t207 + t165*q0_3;
+        d_q1[0] = t196*q0_0 + t198*t64 + t50;
+        d_q1[1] = t201*q0_0 + t202*t64;
+        d_q1[2] = t205*q0_0 + t206*t64;
+        d_q1[3] = t209*q0_0 + t210*t64;
+        d_q1[4] = t196*q0_1 + t198*t174;
+        d_q1[5] = t201*q0_1 + t202*t174 + t50;
+        d_q1[6] = t205*q0_1 + t206*t174;
+        d_q1[7] = t209*q0_1 + t210*t174;
+        d_q1[8] = t196*q0_2 + t198*t175;
+        d_q1[9] = t201*q0_2 + t202*t175;
+        d_q1[10] = t205*q0_2 + t206*t175 + t50;
+        d_q1[11] = t209*q0_2 + t210*t175;
+        d_q1[12] = t196*q0_3 + t198*t176;
+        d_q1[13] = t201*q0_3 + t202*t176;
+        d_q1[14] = t205*q0_3 + t206*t176;
+        d_q1[15] = t209*q0_3 + t210*t176 + t50;
     }
     if (d_t != NULL) {
-        const float t258 = t23*t92 + t195*t183 - t93*t184;
-        const float t259 = t195*t206 + t93*t205;
-        d_t[0] = t258*q0_0 + t259*t54;
-        d_t[1] = t258*q0_1 + t259*t233;
-        d_t[2] = t258*q0_2 + t259*t234;
-        d_t[3] = t258*q0_3 + t259*t235;
+        const float t211 = t15*t104 + t182*t160 - t105*t98;
+        const float t212 = t182*t166 + t105*t164;
+        d_t[0] = t211*q0_0 + t212*t64;
+        d_t[1] = t211*q0_1 + t212*t174;
+        d_t[2] = t211*q0_2 + t212*t175;
+        d_t[3] = t211*q0_3 + t212*t176;
     }
-    out[0] = t53*q0_0 + t52*q1_0;
-    out[1] = t53*q0_1 + t52*q1_1;
-    out[2] = t53*q0_2 + t52*q1_2;
-    out[3] = t53*q0_3 + t52*q1_3;
+    out[0] = t51*q0_0 + t50*q1_0;
+    out[1] = t51*q0_1 + t50*q1_1;
+    out[2] = t51*q0_2 + t50*q1_2;
+    out[3] = t51*q0_3 + t50*q1_3;
 }
 
 /* spec entry: slerp_shortest (value and tangent-space Jacobians); 216 operations */

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "c503f73267cb1b8e";
+    return "60d747c4b8dbad9c";
 }
 
 /* spec entry: pure (value), batched */
