@@ -132,18 +132,18 @@ static void qs__norm_full(const double q[4], double *out, double *d_q)
     }
     const double t0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
 #if QS__V2D
-    const qs__v2d d_q_v0 = (qs__v2d){q_0, q_1};
+    const qs__v2d d_q_v0 = (qs__v2d){q[0], q[1]};
     const qs__v2d d_q_v1 = (qs__v2d){t0, t0};
     const qs__v2d d_q_v2 = d_q_v0 / d_q_v1;
-    const qs__v2d d_q_v3 = (qs__v2d){q_2, q_3};
+    const qs__v2d d_q_v3 = (qs__v2d){q[2], q[3]};
     const qs__v2d d_q_v4 = d_q_v3 / d_q_v1;
     qs__store2(d_q + 0, d_q_v2);
     qs__store2(d_q + 2, d_q_v4);
 #else
-    d_q[0] = (q_0/t0);
-    d_q[1] = (q_1/t0);
-    d_q[2] = (q_2/t0);
-    d_q[3] = (q_3/t0);
+    d_q[0] = (q[0]/t0);
+    d_q[1] = (q[1]/t0);
+    d_q[2] = (q[2]/t0);
+    d_q[3] = (q[3]/t0);
 #endif
     *out = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
 }
@@ -164,14 +164,14 @@ static void qs__normalize_full(const double q[4], double out[4], double *d_q)
         return;
     }
     const double t0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
-    const double t1 = (q_0/t0/t0);
-    const double t2 = (q_0/t0);
-    const double t3 = (q_1/t0);
-    const double t4 = (q_2/t0);
-    const double t5 = (q_3/t0);
-    const double t6 = (q_1/t0/t0);
-    const double t7 = (q_2/t0/t0);
-    const double t8 = (q_3/t0/t0);
+    const double t1 = (q[0]/t0/t0);
+    const double t2 = (q[0]/t0);
+    const double t3 = (q[1]/t0);
+    const double t4 = (q[2]/t0);
+    const double t5 = (q[3]/t0);
+    const double t6 = (q[1]/t0/t0);
+    const double t7 = (q[2]/t0/t0);
+    const double t8 = (q[3]/t0/t0);
     d_q[0] = (1.0/t0) - t2*t1;
     d_q[1] = -t3*t1;
     d_q[2] = -t4*t1;
@@ -228,10 +228,10 @@ static void qs__inverse_full(const double q[4], double out[4], double *d_q)
             const double t9 = q_2;
             const double t10 = q_3;
             const double t11 = hypot(hypot(t7, t8), hypot(t9, t10));
-            t2 = (q_0/t11/t11);
-            t3 = ((-q_1)/t11/t11);
-            t4 = ((-q_2)/t11/t11);
-            t5 = ((-q_3)/t11/t11);
+            t2 = (q[0]/t11/t11);
+            t3 = ((-q[1])/t11/t11);
+            t4 = ((-q[2])/t11/t11);
+            t5 = ((-q[3])/t11/t11);
         }
         out[0] = t2;
         out[1] = t3;
@@ -287,10 +287,10 @@ static void qs__inverse_full(const double q[4], double out[4], double *d_q)
         const double t9 = q_2;
         const double t10 = q_3;
         const double t11 = hypot(hypot(t7, t8), hypot(t9, t10));
-        t2 = (q_0/t11/t11);
-        t3 = ((-q_1)/t11/t11);
-        t4 = ((-q_2)/t11/t11);
-        t5 = ((-q_3)/t11/t11);
+        t2 = (q[0]/t11/t11);
+        t3 = ((-q[1])/t11/t11);
+        t4 = ((-q[2])/t11/t11);
+        t5 = ((-q[3])/t11/t11);
         const double t44 = (t12/t11/t11/t11);
         const double t45 = (t7/t11);
         t16 = (1.0/t11/t11) - t45*t44;
@@ -302,19 +302,19 @@ static void qs__inverse_full(const double q[4], double out[4], double *d_q)
         t19 = -t48*t44;
         const double t49 = (t13/t11/t11/t11);
         t20 = t45*t49;
-        t21 = ((2.0*t46*q_1)/t11/t11/t11) + ((-1.0)/t11/t11);
+        t21 = ((2.0*t46*q[1])/t11/t11/t11) + ((-1.0)/t11/t11);
         t22 = t47*t49;
         t23 = t48*t49;
         const double t50 = (t14/t11/t11/t11);
         t24 = t45*t50;
         t25 = t46*t50;
-        t26 = ((2.0*t47*q_2)/t11/t11/t11) + ((-1.0)/t11/t11);
+        t26 = ((2.0*t47*q[2])/t11/t11/t11) + ((-1.0)/t11/t11);
         t27 = t48*t50;
         const double t51 = (t15/t11/t11/t11);
         t28 = t45*t51;
         t29 = t46*t51;
         t30 = t47*t51;
-        t31 = ((2.0*t48*q_3)/t11/t11/t11) + ((-1.0)/t11/t11);
+        t31 = ((2.0*t48*q[3])/t11/t11/t11) + ((-1.0)/t11/t11);
     }
     d_q[0] = t16;
     d_q[1] = t17;
@@ -342,12 +342,9 @@ static void qs__inverse_full(const double q[4], double out[4], double *d_q)
 static void qs__exp_full(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
-    const double q_1 = q[1];
-    const double q_2 = q[2];
-    const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = exp(q_0);
-        const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const double t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
         const int t2 = (t1 < 0.1);
         double t3, t4;
         /* small angle: series, exact at 0 */
@@ -356,9 +353,9 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
             t3 = qs__sqrt(1.0 - t1*(t5*t5));
             t4 = t5;
         } else {
-            const double t6 = q_1;
-            const double t7 = q_2;
-            const double t8 = q_3;
+            const double t6 = q[1];
+            const double t7 = q[2];
+            const double t8 = q[3];
             const double t9 = hypot(hypot(t6, t7), t8);
             double t11, t10;
             qs__sincos(t9, &t11, &t10);
@@ -366,11 +363,11 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
             t4 = (t11/t9);
         }
         const double t12 = t3*t0;
-        const double t13 = t4*q_1;
+        const double t13 = t4*q[1];
         const double t14 = t13*t0;
-        const double t15 = t4*q_2;
+        const double t15 = t4*q[2];
         const double t16 = t15*t0;
-        const double t17 = t4*q_3;
+        const double t17 = t4*q[3];
         const double t18 = t17*t0;
         out[0] = t12;
         out[1] = t14;
@@ -379,7 +376,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
         return;
     }
     const double t0 = exp(q_0);
-    const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const double t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
     const int t2 = (t1 < 0.1);
     double t3, t4, t19, t20, t21, t22, t23, t24;
     /* small angle: series, exact at 0 */
@@ -391,7 +388,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
         const double t26 = (1.0/qs__sqrt(1.0 - t1*t25));
         const double t27 = (0.5)*t25*t26;
         const double t28 = t1*t5*t26;
-        const double t29 = 2.0*q_1;
+        const double t29 = 2.0*q[1];
         const double t30 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1);
         const double t31 = t1*(2.505210838544172e-08 - t30);
         const double t32 = t1*(2.7557319223985893e-06 - t31);
@@ -399,19 +396,19 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
         const double t34 = t1*(0.008333333333333333 - t33) - t1*(t33 - t1*(t32 - t1*(t31 - t1*(t30 - t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         const double t35 = t29*t34;
         t19 = -t29*t27 - t35*t28;
-        const double t36 = 2.0*q_2;
+        const double t36 = 2.0*q[2];
         const double t37 = t36*t34;
         t20 = -t36*t27 - t37*t28;
-        const double t38 = 2.0*q_3;
+        const double t38 = 2.0*q[3];
         const double t39 = t38*t34;
         t21 = -t38*t27 - t39*t28;
         t22 = t35;
         t23 = t37;
         t24 = t39;
     } else {
-        const double t6 = q_1;
-        const double t7 = q_2;
-        const double t8 = q_3;
+        const double t6 = q[1];
+        const double t7 = q[2];
+        const double t8 = q[3];
         const double t9 = hypot(hypot(t6, t7), t8);
         double t11, t10;
         qs__sincos(t9, &t11, &t10);
@@ -430,36 +427,36 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
         t24 = t43*t44;
     }
     const double t12 = t3*t0;
-    const double t13 = t4*q_1;
+    const double t13 = t4*q[1];
     const double t14 = t13*t0;
-    const double t15 = t4*q_2;
+    const double t15 = t4*q[2];
     const double t16 = t15*t0;
-    const double t17 = t4*q_3;
+    const double t17 = t4*q[3];
     const double t18 = t17*t0;
     const double t45 = t12;
     const double t46 = t19*t0;
     const double t47 = t20*t0;
     const double t48 = t21*t0;
     const double t49 = t14;
-    const double t50 = t4 + t22*q_1;
+    const double t50 = t4 + t22*q[1];
     const double t51 = t50*t0;
-    const double t52 = t23*q_1;
+    const double t52 = t23*q[1];
     const double t53 = t52*t0;
-    const double t54 = t24*q_1;
+    const double t54 = t24*q[1];
     const double t55 = t54*t0;
     const double t56 = t16;
-    const double t57 = t22*q_2;
+    const double t57 = t22*q[2];
     const double t58 = t57*t0;
-    const double t59 = t4 + t23*q_2;
+    const double t59 = t4 + t23*q[2];
     const double t60 = t59*t0;
-    const double t61 = t24*q_2;
+    const double t61 = t24*q[2];
     const double t62 = t61*t0;
     const double t63 = t18;
-    const double t64 = t22*q_3;
+    const double t64 = t22*q[3];
     const double t65 = t64*t0;
-    const double t66 = t23*q_3;
+    const double t66 = t23*q[3];
     const double t67 = t66*t0;
-    const double t68 = t4 + t24*q_3;
+    const double t68 = t4 + t24*q[3];
     const double t69 = t68*t0;
     d_q[0] = t45;
     d_q[1] = t46;
@@ -502,10 +499,10 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
         } else {
             t3 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
         }
-        const int t5 = (q_1 == 0.0);
-        const int t6 = (q_2 == 0.0);
-        const int t7 = (q_3 == 0.0);
-        const int t8 = (t5 && t6 && t7 && (q_0 < 0.0));
+        const int t5 = (q[1] == 0.0);
+        const int t6 = (q[2] == 0.0);
+        const int t7 = (q[3] == 0.0);
+        const int t8 = (t5 && t6 && t7 && (q[0] < 0.0));
         double t9, t10, t11;
         /* negative real axis: angle pi about x */
         if (t8) {
@@ -513,19 +510,19 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
             t10 = 0.0;
             t11 = 0.0;
         } else {
-            const int t12 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+            const int t12 = ((q[0] > 0.0) && (q[0] > 40.0*fabs(q[1])) && (q[0] > 40.0*fabs(q[2])) && (q[0] > 40.0*fabs(q[3])));
             if (t12) {
-                const double t13 = q_0;
-                const double t14 = (q_1/t13);
-                const double t15 = (q_2/t13);
-                const double t16 = (q_3/t13);
+                const double t13 = q[0];
+                const double t14 = (q[1]/t13);
+                const double t15 = (q[2]/t13);
+                const double t16 = (q[3]/t13);
                 const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
                 const double t18 = 1.0 - t17*(0.3333333333333333 - t17*(0.2 - t17*(0.14285714285714285 - t17*(0.1111111111111111 - t17*(0.09090909090909091 - t17*(0.07692307692307693 - 0.06666666666666667*t17))))));
                 t9 = t14*t18;
                 t10 = t15*t18;
                 t11 = t16*t18;
             } else {
-                const int t19 = (t5 && t6 && t7 && (q_0 >= 0.0));
+                const int t19 = (t5 && t6 && t7 && (q[0] >= 0.0));
                 /* v = 0: log of a real */
                 if (t19) {
                     t9 = 0.0;
@@ -533,15 +530,15 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                     t11 = 0.0;
                 } else {
                     const int t20 = (!(t5 && t6 && t7));
-                    const int t21 = (t20 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                    const int t21 = (t20 || (q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308));
                     /* v = 0, w NaN */
                     if (t21) {
                         const int t22 = (!t20);
-                        const double t23 = ((t22) ? (1.0) : (q_1));
+                        const double t23 = ((t22) ? (1.0) : (q[1]));
                         const double t24 = fabs(t23);
-                        const double t25 = ((t22) ? (0.0) : (q_2));
+                        const double t25 = ((t22) ? (0.0) : (q[2]));
                         const double t26 = fabs(t25);
-                        const double t27 = ((t22) ? (0.0) : (q_3));
+                        const double t27 = ((t22) ? (0.0) : (q[3]));
                         const double t28 = fabs(t27);
                         double t29;
                         if (((t28 < 3.054936363499605e-151) && (t24 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (!((t23 == 0.0) && (t25 == 0.0) && (t27 == 0.0))))) {
@@ -553,7 +550,7 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                         const double t31 = t25*t29;
                         const double t32 = t27*t29;
                         const double t33 = hypot(hypot(t30, t31), t32);
-                        const double t34 = atan2((t33/t29), q_0);
+                        const double t34 = atan2((t33/t29), q[0]);
                         const double t35 = (t30/t33);
                         t9 = t35*t34;
                         const double t36 = (t31/t33);
@@ -561,9 +558,9 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                         const double t37 = (t32/t33);
                         t11 = t37*t34;
                     } else {
-                        t9 = q_0;
-                        t10 = q_0;
-                        t11 = q_0;
+                        t9 = q[0];
+                        t10 = q[0];
+                        t11 = q[0];
                     }
                 }
             }
@@ -583,31 +580,31 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
         t3 = (0.5)*log1p(t4);
         const double t42 = ((0.5)/(t4 + 1.0));
-        const double t43 = 2.0*q_0;
+        const double t43 = 2.0*q[0];
         const double t44 = t43;
         t38 = t44*t42;
-        const double t45 = 2.0*q_1;
+        const double t45 = 2.0*q[1];
         const double t46 = t45;
         t39 = t46*t42;
-        const double t47 = 2.0*q_2;
+        const double t47 = 2.0*q[2];
         const double t48 = t47;
         t40 = t48*t42;
-        const double t49 = 2.0*q_3;
+        const double t49 = 2.0*q[3];
         const double t50 = t49;
         t41 = t50*t42;
     } else {
         const double t51 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
         t3 = log(t51);
         const double t52 = t51;
-        t38 = (q_0/t52/t52);
-        t39 = (q_1/t52/t52);
-        t40 = (q_2/t52/t52);
-        t41 = (q_3/t52/t52);
+        t38 = (q[0]/t52/t52);
+        t39 = (q[1]/t52/t52);
+        t40 = (q[2]/t52/t52);
+        t41 = (q[3]/t52/t52);
     }
-    const int t5 = (q_1 == 0.0);
-    const int t6 = (q_2 == 0.0);
-    const int t7 = (q_3 == 0.0);
-    const int t8 = (t5 && t6 && t7 && (q_0 < 0.0));
+    const int t5 = (q[1] == 0.0);
+    const int t6 = (q[2] == 0.0);
+    const int t7 = (q[3] == 0.0);
+    const int t8 = (t5 && t6 && t7 && (q[0] < 0.0));
     double t9, t10, t11, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64;
     /* negative real axis: angle pi about x */
     if (t8) {
@@ -627,12 +624,12 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
         t63 = 0.0;
         t64 = 0.0;
     } else {
-        const int t12 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+        const int t12 = ((q[0] > 0.0) && (q[0] > 40.0*fabs(q[1])) && (q[0] > 40.0*fabs(q[2])) && (q[0] > 40.0*fabs(q[3])));
         if (t12) {
-            const double t13 = q_0;
-            const double t14 = (q_1/t13);
-            const double t15 = (q_2/t13);
-            const double t16 = (q_3/t13);
+            const double t13 = q[0];
+            const double t14 = (q[1]/t13);
+            const double t15 = (q[2]/t13);
+            const double t16 = (q[3]/t13);
             const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
             const double t18 = 1.0 - t17*(0.3333333333333333 - t17*(0.2 - t17*(0.14285714285714285 - t17*(0.1111111111111111 - t17*(0.09090909090909091 - t17*(0.07692307692307693 - 0.06666666666666667*t17))))));
             t9 = t14*t18;
@@ -645,12 +642,12 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
             const double t69 = t17*(0.2 - t68) - t17*(t68 - t17*(t67 - t17*(t66 - t17*(t65 - t17*((0.13333333333333333)*t17 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
             const double t70 = t14*t69;
             const double t71 = (1.0/t13/t13);
-            const double t72 = -t71*q_1;
+            const double t72 = -t71*q[1];
             const double t73 = 2.0*t14;
             const double t74 = 2.0*t15;
             const double t75 = 2.0*t16;
-            const double t76 = -t71*q_2;
-            const double t77 = -t71*q_3;
+            const double t76 = -t71*q[2];
+            const double t77 = -t71*q[3];
             const double t78 = t72*t73 + t76*t74 + t77*t75;
             t53 = t72*t18 + t78*t70;
             const double t79 = (1.0/t13);
@@ -673,7 +670,7 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
             t63 = t82*t86;
             t64 = t83*t18 + t84*t86;
         } else {
-            const int t19 = (t5 && t6 && t7 && (q_0 >= 0.0));
+            const int t19 = (t5 && t6 && t7 && (q[0] >= 0.0));
             /* v = 0: log of a real */
             if (t19) {
                 t9 = 0.0;
@@ -693,15 +690,15 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                 t64 = 0.0;
             } else {
                 const int t20 = (!(t5 && t6 && t7));
-                const int t21 = (t20 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                const int t21 = (t20 || (q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308));
                 /* v = 0, w NaN */
                 if (t21) {
                     const int t22 = (!t20);
-                    const double t23 = ((t22) ? (1.0) : (q_1));
+                    const double t23 = ((t22) ? (1.0) : (q[1]));
                     const double t24 = fabs(t23);
-                    const double t25 = ((t22) ? (0.0) : (q_2));
+                    const double t25 = ((t22) ? (0.0) : (q[2]));
                     const double t26 = fabs(t25);
-                    const double t27 = ((t22) ? (0.0) : (q_3));
+                    const double t27 = ((t22) ? (0.0) : (q[3]));
                     const double t28 = fabs(t27);
                     double t29;
                     if (((t28 < 3.054936363499605e-151) && (t24 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (!((t23 == 0.0) && (t25 == 0.0) && (t27 == 0.0))))) {
@@ -713,7 +710,7 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                     const double t31 = t25*t29;
                     const double t32 = t27*t29;
                     const double t33 = hypot(hypot(t30, t31), t32);
-                    const double t34 = atan2((t33/t29), q_0);
+                    const double t34 = atan2((t33/t29), q[0]);
                     const double t35 = (t30/t33);
                     t9 = t35*t34;
                     const double t36 = (t31/t33);
@@ -721,10 +718,10 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                     const double t37 = (t32/t33);
                     t11 = t37*t34;
                     const double t87 = (t33*t33);
-                    const double t88 = (1.0/t29/((q_0*q_0) + (t87/t29/t29)));
+                    const double t88 = (1.0/t29/((q[0]*q[0]) + (t87/t29/t29)));
                     const double t89 = t33*t88;
                     t53 = -t35*t89;
-                    const double t90 = t88*q_0;
+                    const double t90 = t88*q[0];
                     const double t91 = t35*t90;
                     const double t92 = ((t22) ? (0.0) : (1.0));
                     const double t93 = t92;
@@ -763,9 +760,9 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                     const double t116 = (t104/t33) - t105*t113;
                     t64 = t105*t112 + t116*t34;
                 } else {
-                    t9 = q_0;
-                    t10 = q_0;
-                    t11 = q_0;
+                    t9 = q[0];
+                    t10 = q[0];
+                    t11 = q[0];
                     t53 = 1.0;
                     t54 = 0.0;
                     t55 = 0.0;
@@ -839,13 +836,13 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
                 t14 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
             }
             const double t16 = exp(t14*t);
-            const int t17 = ((q_0 > 0.0) && (q_0 > 40.0*t0) && (q_0 > 40.0*t1) && (q_0 > 40.0*t2));
+            const int t17 = ((q[0] > 0.0) && (q[0] > 40.0*t0) && (q[0] > 40.0*t1) && (q[0] > 40.0*t2));
             double t18, t19, t20, t21;
             if (t17) {
-                const double t22 = q_0;
-                const double t23 = (q_1/t22);
-                const double t24 = (q_2/t22);
-                const double t25 = (q_3/t22);
+                const double t22 = q[0];
+                const double t23 = (q[1]/t22);
+                const double t24 = (q[2]/t22);
+                const double t25 = (q[3]/t22);
                 const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
                 const double t27 = 1.0 - t26*(0.3333333333333333 - t26*(0.2 - t26*(0.14285714285714285 - t26*(0.1111111111111111 - t26*(0.09090909090909091 - t26*(0.07692307692307693 - 0.06666666666666667*t26))))));
                 const double t28 = t26*(t27*t27)*(t*t);
@@ -870,11 +867,11 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
                 t21 = t25*t36;
             } else {
                 const int t37 = (t3 && t4 && t5);
-                const double t38 = ((t37) ? (1.0) : (q_1));
+                const double t38 = ((t37) ? (1.0) : (q[1]));
                 const double t39 = fabs(t38);
-                const double t40 = ((t37) ? (0.0) : (q_2));
+                const double t40 = ((t37) ? (0.0) : (q[2]));
                 const double t41 = fabs(t40);
-                const double t42 = ((t37) ? (0.0) : (q_3));
+                const double t42 = ((t37) ? (0.0) : (q[3]));
                 const double t43 = fabs(t42);
                 double t44;
                 if (((t39 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (t43 < 3.054936363499605e-151) && (!((t38 == 0.0) && (t40 == 0.0) && (t42 == 0.0))))) {
@@ -889,9 +886,9 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
                 double t49;
                 /* v = 0: a real q */
                 if (t37) {
-                    t49 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+                    t49 = (((q[0] < 0.0)) ? (3.141592653589793) : (0.0));
                 } else {
-                    t49 = atan2((t48/t44), q_0);
+                    t49 = atan2((t48/t44), q[0]);
                 }
                 const double t50 = t49*t;
                 double t52, t51;
@@ -959,29 +956,29 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
             const double t15 = t11 + (q_0 - 1.0)*(q_0 + 1.0);
             t14 = (0.5)*log1p(t15);
             const double t80 = ((0.5)/(t15 + 1.0));
-            const double t81 = 2.0*q_0;
+            const double t81 = 2.0*q[0];
             const double t82 = t81;
             t76 = t82*t80;
-            const double t83 = 2.0*q_1;
+            const double t83 = 2.0*q[1];
             const double t84 = t83;
             t77 = t84*t80;
-            const double t85 = 2.0*q_2;
+            const double t85 = 2.0*q[2];
             const double t86 = t85;
             t78 = t86*t80;
-            const double t87 = 2.0*q_3;
+            const double t87 = 2.0*q[3];
             const double t88 = t87;
             t79 = t88*t80;
         } else {
             const double t34 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
             t14 = log(t34);
             const double t89 = t34;
-            t76 = (q_0/t89/t89);
-            t77 = (q_1/t89/t89);
-            t78 = (q_2/t89/t89);
-            t79 = (q_3/t89/t89);
+            t76 = (q[0]/t89/t89);
+            t77 = (q[1]/t89/t89);
+            t78 = (q[2]/t89/t89);
+            t79 = (q[3]/t89/t89);
         }
         const double t16 = exp(t14*t);
-        const int t17 = ((q_0 > 0.0) && (q_0 > 40.0*t0) && (q_0 > 40.0*t1) && (q_0 > 40.0*t2));
+        const int t17 = ((q[0] > 0.0) && (q[0] > 40.0*t0) && (q[0] > 40.0*t1) && (q[0] > 40.0*t2));
         const double t90 = t16*t;
         const double t91 = t76*t90;
         const double t92 = t77*t90;
@@ -990,10 +987,10 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
         const double t95 = t14*t16;
         double t18, t19, t20, t21;
         if (t17) {
-            const double t22 = q_0;
-            const double t23 = (q_1/t22);
-            const double t24 = (q_2/t22);
-            const double t25 = (q_3/t22);
+            const double t22 = q[0];
+            const double t23 = (q[1]/t22);
+            const double t24 = (q[2]/t22);
+            const double t25 = (q[3]/t22);
             const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
             const double t27 = 1.0 - t26*(0.3333333333333333 - t26*(0.2 - t26*(0.14285714285714285 - t26*(0.1111111111111111 - t26*(0.09090909090909091 - t26*(0.07692307692307693 - 0.06666666666666667*t26))))));
             const double t28 = t26*(t27*t27)*(t*t);
@@ -1007,9 +1004,9 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
             const double t102 = 2.0*t24;
             const double t103 = 2.0*t25;
             const double t104 = (1.0/t22/t22);
-            const double t105 = -t104*q_1;
-            const double t106 = -t104*q_2;
-            const double t107 = -t104*q_3;
+            const double t105 = -t104*q[1];
+            const double t106 = -t104*q[2];
+            const double t107 = -t104*q[3];
             const double t108 = t105*t101 + t106*t102 + t107*t103;
             const double t109 = t26*(0.07692307692307693 - 0.06666666666666667*t26);
             const double t110 = t26*(0.09090909090909091 - t109);
@@ -1136,11 +1133,11 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
             t75 = t144*t132 + t95*t181 + t25*t183;
         } else {
             const int t37 = (t3 && t4 && t5);
-            const double t38 = ((t37) ? (1.0) : (q_1));
+            const double t38 = ((t37) ? (1.0) : (q[1]));
             const double t39 = fabs(t38);
-            const double t40 = ((t37) ? (0.0) : (q_2));
+            const double t40 = ((t37) ? (0.0) : (q[2]));
             const double t41 = fabs(t40);
-            const double t42 = ((t37) ? (0.0) : (q_3));
+            const double t42 = ((t37) ? (0.0) : (q[3]));
             const double t43 = fabs(t42);
             double t44;
             if (((t39 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (t43 < 3.054936363499605e-151) && (!((t38 == 0.0) && (t40 == 0.0) && (t42 == 0.0))))) {
@@ -1169,16 +1166,16 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
             double t49, t195, t196, t197, t198;
             /* v = 0: a real q */
             if (t37) {
-                t49 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+                t49 = (((q[0] < 0.0)) ? (3.141592653589793) : (0.0));
                 t195 = 0.0;
                 t196 = 0.0;
                 t197 = 0.0;
                 t198 = 0.0;
             } else {
-                t49 = atan2((t48/t44), q_0);
-                const double t199 = (1.0/t44/((q_0*q_0) + (t184/t44/t44)));
+                t49 = atan2((t48/t44), q[0]);
+                const double t199 = (1.0/t44/((q[0]*q[0]) + (t184/t44/t44)));
                 t195 = -t48*t199;
-                const double t200 = t199*q_0;
+                const double t200 = t199*q[0];
                 t196 = t188*t200;
                 t197 = t191*t200;
                 t198 = t194*t200;
@@ -1346,7 +1343,7 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
                             const double t34 = t28*t32;
                             const double t35 = t30*t32;
                             const double t36 = hypot(hypot(t33, t34), t35);
-                            const double t37 = atan2((t36/t32), q_0);
+                            const double t37 = atan2((t36/t32), q[0]);
                             const double t38 = (t35/t36);
                             t12 = t38*t37;
                             const double t39 = (t33/t36);
@@ -1361,29 +1358,29 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
                     }
                 }
             }
-            const double t41 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-            const double t42 = t41 + (q_0*q_0);
+            const double t41 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+            const double t42 = t41 + (q[0]*q[0]);
             const int t43 = ((t42 > 0.5) && (t42 < 2.0));
             double t44;
             /* |q| near 1: log1p keeps ln|q| exact */
             if (t43) {
-                const double t45 = t41 + (q_0 - 1.0)*(q_0 + 1.0);
+                const double t45 = t41 + (q[0] - 1.0)*(q[0] + 1.0);
                 t44 = (0.5)*log1p(t45);
             } else {
-                t44 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+                t44 = log(hypot(hypot(q[0], q[1]), hypot(q[2], q[3])));
             }
-            const double t46 = t44*p_0 - t12*p_3;
-            const double t47 = t13*p_1 + t14*p_2;
+            const double t46 = t44*p[0] - t12*p[3];
+            const double t47 = t13*p[1] + t14*p[2];
             const double t48 = t46 - t47;
             const double t49 = exp(t48);
-            const double t50 = t44*p_1 - t12*p_2;
-            const double t51 = t13*p_0 + t14*p_3;
+            const double t50 = t44*p[1] - t12*p[2];
+            const double t51 = t13*p[0] + t14*p[3];
             const double t52 = t50 + t51;
-            const double t53 = t12*p_1 + t44*p_2;
-            const double t54 = t13*p_3 - t14*p_0;
+            const double t53 = t12*p[1] + t44*p[2];
+            const double t54 = t13*p[3] - t14*p[0];
             const double t55 = t53 - t54;
-            const double t56 = t12*p_0 + t44*p_3;
-            const double t57 = t13*p_2 - t14*p_1;
+            const double t56 = t12*p[0] + t44*p[3];
+            const double t57 = t13*p[2] - t14*p[1];
             const double t58 = t56 + t57;
             const double t59 = (t52*t52) + (t55*t55) + (t58*t58);
             const int t60 = (t59 < 0.1);
@@ -1570,7 +1567,7 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
                         const double t34 = t28*t32;
                         const double t35 = t30*t32;
                         const double t36 = hypot(hypot(t33, t34), t35);
-                        const double t37 = atan2((t36/t32), q_0);
+                        const double t37 = atan2((t36/t32), q[0]);
                         const double t38 = (t35/t36);
                         t12 = t38*t37;
                         const double t39 = (t33/t36);
@@ -1578,12 +1575,12 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
                         const double t40 = (t34/t36);
                         t14 = t40*t37;
                         const double t139 = (t36*t36);
-                        const double t140 = (1.0/t32/((q_0*q_0) + (t139/t32/t32)));
+                        const double t140 = (1.0/t32/((q[0]*q[0]) + (t139/t32/t32)));
                         const double t141 = t36*t140;
                         t105 = -t38*t141;
                         t106 = -t39*t141;
                         t107 = -t40*t141;
-                        const double t142 = t140*q_0;
+                        const double t142 = t140*q[0];
                         const double t143 = t38*t142;
                         const double t144 = ((t25) ? (0.0) : (1.0));
                         const double t145 = t144;
@@ -1639,98 +1636,98 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
                 }
             }
         }
-        const double t41 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const double t42 = t41 + (q_0*q_0);
+        const double t41 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+        const double t42 = t41 + (q[0]*q[0]);
         const int t43 = ((t42 > 0.5) && (t42 < 2.0));
         double t44, t169, t170, t171, t172;
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t43) {
-            const double t45 = t41 + (q_0 - 1.0)*(q_0 + 1.0);
+            const double t45 = t41 + (q[0] - 1.0)*(q[0] + 1.0);
             t44 = (0.5)*log1p(t45);
             const double t173 = ((0.5)/(t45 + 1.0));
-            const double t174 = 2.0*q_0;
+            const double t174 = 2.0*q[0];
             const double t175 = t174;
             t169 = t175*t173;
-            const double t176 = 2.0*q_1;
+            const double t176 = 2.0*q[1];
             const double t177 = t176;
             t170 = t177*t173;
-            const double t178 = 2.0*q_2;
+            const double t178 = 2.0*q[2];
             const double t179 = t178;
             t171 = t179*t173;
-            const double t180 = 2.0*q_3;
+            const double t180 = 2.0*q[3];
             const double t181 = t180;
             t172 = t181*t173;
         } else {
-            const double t68 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
+            const double t68 = hypot(hypot(q[0], q[1]), hypot(q[2], q[3]));
             t44 = log(t68);
             const double t182 = t68;
-            t169 = (q_0/t182/t182);
-            t170 = (q_1/t182/t182);
-            t171 = (q_2/t182/t182);
-            t172 = (q_3/t182/t182);
+            t169 = (q[0]/t182/t182);
+            t170 = (q[1]/t182/t182);
+            t171 = (q[2]/t182/t182);
+            t172 = (q[3]/t182/t182);
         }
-        const double t46 = t44*p_0 - t12*p_3;
-        const double t47 = t13*p_1 + t14*p_2;
+        const double t46 = t44*p[0] - t12*p[3];
+        const double t47 = t13*p[1] + t14*p[2];
         const double t48 = t46 - t47;
         const double t49 = exp(t48);
-        const double t50 = t44*p_1 - t12*p_2;
-        const double t51 = t13*p_0 + t14*p_3;
+        const double t50 = t44*p[1] - t12*p[2];
+        const double t51 = t13*p[0] + t14*p[3];
         const double t52 = t50 + t51;
-        const double t53 = t12*p_1 + t44*p_2;
-        const double t54 = t13*p_3 - t14*p_0;
+        const double t53 = t12*p[1] + t44*p[2];
+        const double t54 = t13*p[3] - t14*p[0];
         const double t55 = t53 - t54;
-        const double t56 = t12*p_0 + t44*p_3;
-        const double t57 = t13*p_2 - t14*p_1;
+        const double t56 = t12*p[0] + t44*p[3];
+        const double t57 = t13*p[2] - t14*p[1];
         const double t58 = t56 + t57;
         const double t59 = (t52*t52) + (t55*t55) + (t58*t58);
         const int t60 = (t59 < 0.1);
-        const double t183 = t169*p_0 - t105*p_3;
-        const double t184 = t106*p_1 + t107*p_2;
+        const double t183 = t169*p[0] - t105*p[3];
+        const double t184 = t106*p[1] + t107*p[2];
         const double t185 = t183 - t184;
-        const double t186 = t169*p_1 - t105*p_2;
-        const double t187 = t106*p_0 + t107*p_3;
+        const double t186 = t169*p[1] - t105*p[2];
+        const double t187 = t106*p[0] + t107*p[3];
         const double t188 = t186 + t187;
-        const double t189 = t105*p_1 + t169*p_2;
-        const double t190 = t106*p_3 - t107*p_0;
+        const double t189 = t105*p[1] + t169*p[2];
+        const double t190 = t106*p[3] - t107*p[0];
         const double t191 = t189 - t190;
-        const double t192 = t105*p_0 + t169*p_3;
-        const double t193 = t106*p_2 - t107*p_1;
+        const double t192 = t105*p[0] + t169*p[3];
+        const double t193 = t106*p[2] - t107*p[1];
         const double t194 = t192 + t193;
-        const double t195 = t170*p_0 - t108*p_3;
-        const double t196 = t109*p_1 + t110*p_2;
+        const double t195 = t170*p[0] - t108*p[3];
+        const double t196 = t109*p[1] + t110*p[2];
         const double t197 = t195 - t196;
-        const double t198 = t170*p_1 - t108*p_2;
-        const double t199 = t109*p_0 + t110*p_3;
+        const double t198 = t170*p[1] - t108*p[2];
+        const double t199 = t109*p[0] + t110*p[3];
         const double t200 = t198 + t199;
-        const double t201 = t108*p_1 + t170*p_2;
-        const double t202 = t109*p_3 - t110*p_0;
+        const double t201 = t108*p[1] + t170*p[2];
+        const double t202 = t109*p[3] - t110*p[0];
         const double t203 = t201 - t202;
-        const double t204 = t108*p_0 + t170*p_3;
-        const double t205 = t109*p_2 - t110*p_1;
+        const double t204 = t108*p[0] + t170*p[3];
+        const double t205 = t109*p[2] - t110*p[1];
         const double t206 = t204 + t205;
-        const double t207 = t171*p_0 - t111*p_3;
-        const double t208 = t112*p_1 + t113*p_2;
+        const double t207 = t171*p[0] - t111*p[3];
+        const double t208 = t112*p[1] + t113*p[2];
         const double t209 = t207 - t208;
-        const double t210 = t171*p_1 - t111*p_2;
-        const double t211 = t112*p_0 + t113*p_3;
+        const double t210 = t171*p[1] - t111*p[2];
+        const double t211 = t112*p[0] + t113*p[3];
         const double t212 = t210 + t211;
-        const double t213 = t111*p_1 + t171*p_2;
-        const double t214 = t112*p_3 - t113*p_0;
+        const double t213 = t111*p[1] + t171*p[2];
+        const double t214 = t112*p[3] - t113*p[0];
         const double t215 = t213 - t214;
-        const double t216 = t111*p_0 + t171*p_3;
-        const double t217 = t112*p_2 - t113*p_1;
+        const double t216 = t111*p[0] + t171*p[3];
+        const double t217 = t112*p[2] - t113*p[1];
         const double t218 = t216 + t217;
-        const double t219 = t172*p_0 - t114*p_3;
-        const double t220 = t115*p_1 + t116*p_2;
+        const double t219 = t172*p[0] - t114*p[3];
+        const double t220 = t115*p[1] + t116*p[2];
         const double t221 = t219 - t220;
-        const double t222 = t172*p_1 - t114*p_2;
-        const double t223 = t115*p_0 + t116*p_3;
+        const double t222 = t172*p[1] - t114*p[2];
+        const double t223 = t115*p[0] + t116*p[3];
         const double t224 = t222 + t223;
-        const double t225 = t114*p_1 + t172*p_2;
-        const double t226 = t115*p_3 - t116*p_0;
+        const double t225 = t114*p[1] + t172*p[2];
+        const double t226 = t115*p[3] - t116*p[0];
         const double t227 = t225 - t226;
-        const double t228 = t114*p_0 + t172*p_3;
-        const double t229 = t115*p_2 - t116*p_1;
+        const double t228 = t114*p[0] + t172*p[3];
+        const double t229 = t115*p[2] - t116*p[1];
         const double t230 = t228 + t229;
         const double t231 = -t14;
         const double t232 = -t231;
@@ -2094,14 +2091,14 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
             t21 = t28*t32;
             t22 = t28*t33;
         }
-        const double t68 = t19*q0_0 - t20*q0_3;
-        const double t69 = t21*q0_1 + t22*q0_2;
-        const double t70 = t19*q0_1 - t20*q0_2;
-        const double t71 = t21*q0_0 + t22*q0_3;
-        const double t72 = t19*q0_2 + t20*q0_1;
-        const double t73 = t21*q0_3 - t22*q0_0;
-        const double t74 = t19*q0_3 + t20*q0_0;
-        const double t75 = t21*q0_2 - t22*q0_1;
+        const double t68 = t19*q0[0] - t20*q0[3];
+        const double t69 = t21*q0[1] + t22*q0[2];
+        const double t70 = t19*q0[1] - t20*q0[2];
+        const double t71 = t21*q0[0] + t22*q0[3];
+        const double t72 = t19*q0[2] + t20*q0[1];
+        const double t73 = t21*q0[3] - t22*q0[0];
+        const double t74 = t19*q0[3] + t20*q0[0];
+        const double t75 = t21*q0[2] - t22*q0[1];
         out[0] = t68 - t69;
         out[1] = t70 + t71;
         out[2] = t72 - t73;
@@ -2446,136 +2443,136 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         t21 = t28*t32;
         t22 = t28*t33;
     }
-    const double t247 = t76*q0_0 - t77*q0_3;
-    const double t248 = t78*q0_1 + t79*q0_2;
+    const double t247 = t76*q0[0] - t77*q0[3];
+    const double t248 = t78*q0[1] + t79*q0[2];
     const double t249 = t247 - t248;
-    const double t250 = t80*q0_0 - t81*q0_3;
-    const double t251 = t82*q0_1 + t83*q0_2;
+    const double t250 = t80*q0[0] - t81*q0[3];
+    const double t251 = t82*q0[1] + t83*q0[2];
     const double t252 = t250 - t251;
-    const double t253 = t84*q0_0 - t85*q0_3;
-    const double t254 = t86*q0_1 + t87*q0_2;
+    const double t253 = t84*q0[0] - t85*q0[3];
+    const double t254 = t86*q0[1] + t87*q0[2];
     const double t255 = t253 - t254;
-    const double t256 = t88*q0_0 - t89*q0_3;
-    const double t257 = t90*q0_1 + t91*q0_2;
+    const double t256 = t88*q0[0] - t89*q0[3];
+    const double t257 = t90*q0[1] + t91*q0[2];
     const double t258 = t256 - t257;
-    const double t274 = t76*q0_1 - t77*q0_2;
-    const double t275 = t78*q0_0 + t79*q0_3;
+    const double t274 = t76*q0[1] - t77*q0[2];
+    const double t275 = t78*q0[0] + t79*q0[3];
     const double t276 = t274 + t275;
-    const double t277 = t80*q0_1 - t81*q0_2;
-    const double t278 = t82*q0_0 + t83*q0_3;
+    const double t277 = t80*q0[1] - t81*q0[2];
+    const double t278 = t82*q0[0] + t83*q0[3];
     const double t279 = t277 + t278;
-    const double t280 = t84*q0_1 - t85*q0_2;
-    const double t281 = t86*q0_0 + t87*q0_3;
+    const double t280 = t84*q0[1] - t85*q0[2];
+    const double t281 = t86*q0[0] + t87*q0[3];
     const double t282 = t280 + t281;
-    const double t283 = t88*q0_1 - t89*q0_2;
-    const double t284 = t90*q0_0 + t91*q0_3;
+    const double t283 = t88*q0[1] - t89*q0[2];
+    const double t284 = t90*q0[0] + t91*q0[3];
     const double t285 = t283 + t284;
-    const double t287 = t76*q0_2 + t77*q0_1;
-    const double t288 = t78*q0_3 - t79*q0_0;
+    const double t287 = t76*q0[2] + t77*q0[1];
+    const double t288 = t78*q0[3] - t79*q0[0];
     const double t289 = t287 - t288;
-    const double t290 = t80*q0_2 + t81*q0_1;
-    const double t291 = t82*q0_3 - t83*q0_0;
+    const double t290 = t80*q0[2] + t81*q0[1];
+    const double t291 = t82*q0[3] - t83*q0[0];
     const double t292 = t290 - t291;
-    const double t293 = t84*q0_2 + t85*q0_1;
-    const double t294 = t86*q0_3 - t87*q0_0;
+    const double t293 = t84*q0[2] + t85*q0[1];
+    const double t294 = t86*q0[3] - t87*q0[0];
     const double t295 = t293 - t294;
-    const double t296 = t88*q0_2 + t89*q0_1;
-    const double t297 = t90*q0_3 - t91*q0_0;
+    const double t296 = t88*q0[2] + t89*q0[1];
+    const double t297 = t90*q0[3] - t91*q0[0];
     const double t298 = t296 - t297;
-    const double t300 = t76*q0_3 + t77*q0_0;
-    const double t301 = t78*q0_2 - t79*q0_1;
+    const double t300 = t76*q0[3] + t77*q0[0];
+    const double t301 = t78*q0[2] - t79*q0[1];
     const double t302 = t300 + t301;
-    const double t303 = t80*q0_3 + t81*q0_0;
-    const double t304 = t82*q0_2 - t83*q0_1;
+    const double t303 = t80*q0[3] + t81*q0[0];
+    const double t304 = t82*q0[2] - t83*q0[1];
     const double t305 = t303 + t304;
-    const double t306 = t84*q0_3 + t85*q0_0;
-    const double t307 = t86*q0_2 - t87*q0_1;
+    const double t306 = t84*q0[3] + t85*q0[0];
+    const double t307 = t86*q0[2] - t87*q0[1];
     const double t308 = t306 + t307;
-    const double t309 = t88*q0_3 + t89*q0_0;
-    const double t310 = t90*q0_2 - t91*q0_1;
+    const double t309 = t88*q0[3] + t89*q0[0];
+    const double t310 = t90*q0[2] - t91*q0[1];
     const double t311 = t309 + t310;
     if (d_q0 != NULL) {
-        const double t259 = -q1_2;
+        const double t259 = -q1[2];
         const double t260 = -t259;
-        const double t261 = -q1_0;
-        const double t262 = -q1_3;
-        const double t263 = -q1_1;
+        const double t261 = -q1[0];
+        const double t262 = -q1[3];
+        const double t263 = -q1[1];
         const double t264 = -t263;
-        const double t265 = -q1_0;
-        const double t266 = -q1_1;
+        const double t265 = -q1[0];
+        const double t266 = -q1[1];
         const double t267 = t259;
         const double t268 = -t267;
-        const double t269 = -q1_0;
-        const double t270 = -q1_2;
+        const double t269 = -q1[0];
+        const double t270 = -q1[2];
         const double t271 = t263;
         const double t272 = -t271;
         const double t273 = -t20;
         const double t286 = -t20;
         const double t299 = -t22;
         const double t312 = -t22;
-        d_q0[0] = t260*t249 + t19 + t252*q1_0 + t255*q1_1 + t258*q1_3;
-        d_q0[1] = t261*t255 + t262*t249 + t264*t252 + t258*q1_2 - t21;
-        d_q0[2] = t265*t249 + t266*t258 + t268*t252 + t255*q1_3 - t22;
-        d_q0[3] = t272*t249 + t269*t258 + t273 + t270*t255 + t252*q1_3;
-        d_q0[4] = t260*t276 + t21 + t279*q1_0 + t282*q1_1 + t285*q1_3;
-        d_q0[5] = t261*t282 + t262*t276 + t19 + t264*t279 + t285*q1_2;
-        d_q0[6] = t265*t276 + t286 + t266*t285 + t268*t279 + t282*q1_3;
-        d_q0[7] = t272*t276 + t269*t285 + t22 + t270*t282 + t279*q1_3;
-        d_q0[8] = t260*t289 + t292*q1_0 + t295*q1_1 + t298*q1_3 - t299;
-        d_q0[9] = t261*t295 + t262*t289 + t20 + t264*t292 + t298*q1_2;
-        d_q0[10] = t265*t289 + t19 + t266*t298 + t268*t292 + t295*q1_3;
-        d_q0[11] = t272*t289 + t269*t298 + t270*t295 + t292*q1_3 - t21;
-        d_q0[12] = t260*t302 + t20 + t305*q1_0 + t308*q1_1 + t311*q1_3;
-        d_q0[13] = t261*t308 + t262*t302 + t312 + t264*t305 + t311*q1_2;
-        d_q0[14] = t265*t302 + t21 + t266*t311 + t268*t305 + t308*q1_3;
-        d_q0[15] = t272*t302 + t269*t311 + t19 + t270*t308 + t305*q1_3;
+        d_q0[0] = t260*t249 + t19 + t252*q1[0] + t255*q1[1] + t258*q1[3];
+        d_q0[1] = t261*t255 + t262*t249 + t264*t252 + t258*q1[2] - t21;
+        d_q0[2] = t265*t249 + t266*t258 + t268*t252 + t255*q1[3] - t22;
+        d_q0[3] = t272*t249 + t269*t258 + t273 + t270*t255 + t252*q1[3];
+        d_q0[4] = t260*t276 + t21 + t279*q1[0] + t282*q1[1] + t285*q1[3];
+        d_q0[5] = t261*t282 + t262*t276 + t19 + t264*t279 + t285*q1[2];
+        d_q0[6] = t265*t276 + t286 + t266*t285 + t268*t279 + t282*q1[3];
+        d_q0[7] = t272*t276 + t269*t285 + t22 + t270*t282 + t279*q1[3];
+        d_q0[8] = t260*t289 + t292*q1[0] + t295*q1[1] + t298*q1[3] - t299;
+        d_q0[9] = t261*t295 + t262*t289 + t20 + t264*t292 + t298*q1[2];
+        d_q0[10] = t265*t289 + t19 + t266*t298 + t268*t292 + t295*q1[3];
+        d_q0[11] = t272*t289 + t269*t298 + t270*t295 + t292*q1[3] - t21;
+        d_q0[12] = t260*t302 + t20 + t305*q1[0] + t308*q1[1] + t311*q1[3];
+        d_q0[13] = t261*t308 + t262*t302 + t312 + t264*t305 + t311*q1[2];
+        d_q0[14] = t265*t302 + t21 + t266*t311 + t268*t305 + t308*q1[3];
+        d_q0[15] = t272*t302 + t269*t311 + t19 + t270*t308 + t305*q1[3];
     }
     if (d_q1 != NULL) {
-        const double t313 = -q0_1;
-        const double t314 = -q0_2;
-        const double t315 = -q0_3;
-        const double t316 = -q0_2;
+        const double t313 = -q0[1];
+        const double t314 = -q0[2];
+        const double t315 = -q0[3];
+        const double t316 = -q0[2];
         const double t317 = t313;
         const double t318 = -t317;
         const double t319 = t315;
         const double t320 = -t319;
-        const double t321 = -q0_3;
+        const double t321 = -q0[3];
         const double t322 = t314;
         const double t323 = -t322;
-        const double t324 = -q0_0;
+        const double t324 = -q0[0];
         const double t325 = -t324;
-        const double t326 = -q0_1;
-        d_q1[0] = t313*t255 + t314*t249 + t315*t258 + t252*q0_0;
-        d_q1[1] = t320*t249 + t316*t258 + t318*t252 + t255*q0_0;
-        d_q1[2] = t325*t249 + t321*t255 + t323*t252 + t258*q0_1;
-        d_q1[3] = t326*t249 + t252*q0_3 + t255*q0_2 + t258*q0_0;
-        d_q1[4] = t313*t282 + t314*t276 + t315*t285 + t279*q0_0;
-        d_q1[5] = t320*t276 + t316*t285 + t318*t279 + t282*q0_0;
-        d_q1[6] = t325*t276 + t321*t282 + t323*t279 + t285*q0_1;
-        d_q1[7] = t326*t276 + t279*q0_3 + t282*q0_2 + t285*q0_0;
-        d_q1[8] = t313*t295 + t314*t289 + t315*t298 + t292*q0_0;
-        d_q1[9] = t320*t289 + t316*t298 + t318*t292 + t295*q0_0;
-        d_q1[10] = t325*t289 + t321*t295 + t323*t292 + t298*q0_1;
-        d_q1[11] = t326*t289 + t292*q0_3 + t295*q0_2 + t298*q0_0;
-        d_q1[12] = t313*t308 + t314*t302 + t315*t311 + t305*q0_0;
-        d_q1[13] = t320*t302 + t316*t311 + t318*t305 + t308*q0_0;
-        d_q1[14] = t325*t302 + t321*t308 + t323*t305 + t311*q0_1;
-        d_q1[15] = t326*t302 + t305*q0_3 + t308*q0_2 + t311*q0_0;
+        const double t326 = -q0[1];
+        d_q1[0] = t313*t255 + t314*t249 + t315*t258 + t252*q0[0];
+        d_q1[1] = t320*t249 + t316*t258 + t318*t252 + t255*q0[0];
+        d_q1[2] = t325*t249 + t321*t255 + t323*t252 + t258*q0[1];
+        d_q1[3] = t326*t249 + t252*q0[3] + t255*q0[2] + t258*q0[0];
+        d_q1[4] = t313*t282 + t314*t276 + t315*t285 + t279*q0[0];
+        d_q1[5] = t320*t276 + t316*t285 + t318*t279 + t282*q0[0];
+        d_q1[6] = t325*t276 + t321*t282 + t323*t279 + t285*q0[1];
+        d_q1[7] = t326*t276 + t279*q0[3] + t282*q0[2] + t285*q0[0];
+        d_q1[8] = t313*t295 + t314*t289 + t315*t298 + t292*q0[0];
+        d_q1[9] = t320*t289 + t316*t298 + t318*t292 + t295*q0[0];
+        d_q1[10] = t325*t289 + t321*t295 + t323*t292 + t298*q0[1];
+        d_q1[11] = t326*t289 + t292*q0[3] + t295*q0[2] + t298*q0[0];
+        d_q1[12] = t313*t308 + t314*t302 + t315*t311 + t305*q0[0];
+        d_q1[13] = t320*t302 + t316*t311 + t318*t305 + t308*q0[0];
+        d_q1[14] = t325*t302 + t321*t308 + t323*t305 + t311*q0[1];
+        d_q1[15] = t326*t302 + t305*q0[3] + t308*q0[2] + t311*q0[0];
     }
     if (d_t != NULL) {
 #if QS__V2D
         const qs__v2d d_t_v0 = (qs__v2d){t92, t92};
-        const qs__v2d d_t_v1 = (qs__v2d){q0_0, q0_1};
+        const qs__v2d d_t_v1 = (qs__v2d){q0[0], q0[1]};
         const qs__v2d d_t_v2 = d_t_v0 * d_t_v1;
         const qs__v2d d_t_v3 = (qs__v2d){t93, t93};
-        const qs__v2d d_t_v4 = (qs__v2d){q0_3, q0_2};
+        const qs__v2d d_t_v4 = (qs__v2d){q0[3], q0[2]};
         const qs__v2d d_t_v5 = d_t_v3 * d_t_v4;
         const qs__v2d d_t_v6 = d_t_v2 - d_t_v5;
         const qs__v2d d_t_v7 = (qs__v2d){t94, t94};
-        const qs__v2d d_t_v8 = (qs__v2d){q0_1, q0_0};
+        const qs__v2d d_t_v8 = (qs__v2d){q0[1], q0[0]};
         const qs__v2d d_t_v9 = d_t_v7 * d_t_v8;
         const qs__v2d d_t_v10 = (qs__v2d){t95, t95};
-        const qs__v2d d_t_v11 = (qs__v2d){q0_2, q0_3};
+        const qs__v2d d_t_v11 = (qs__v2d){q0[2], q0[3]};
         const qs__v2d d_t_v12 = d_t_v10 * d_t_v11;
         const qs__v2d d_t_v13 = d_t_v9 + d_t_v12;
         const qs__v2d d_t_v14 = d_t_v13 * (qs__v2d){-1.0, 1.0};
@@ -2591,14 +2588,14 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         qs__store2(d_t + 0, d_t_v15);
         qs__store2(d_t + 2, d_t_v23);
 #else
-        const double t327 = t92*q0_0 - t93*q0_3;
-        const double t328 = t94*q0_1 + t95*q0_2;
-        const double t329 = t92*q0_1 - t93*q0_2;
-        const double t330 = t94*q0_0 + t95*q0_3;
-        const double t331 = t92*q0_2 + t93*q0_1;
-        const double t332 = t94*q0_3 - t95*q0_0;
-        const double t333 = t92*q0_3 + t93*q0_0;
-        const double t334 = t94*q0_2 - t95*q0_1;
+        const double t327 = t92*q0[0] - t93*q0[3];
+        const double t328 = t94*q0[1] + t95*q0[2];
+        const double t329 = t92*q0[1] - t93*q0[2];
+        const double t330 = t94*q0[0] + t95*q0[3];
+        const double t331 = t92*q0[2] + t93*q0[1];
+        const double t332 = t94*q0[3] - t95*q0[0];
+        const double t333 = t92*q0[3] + t93*q0[0];
+        const double t334 = t94*q0[2] - t95*q0[1];
         d_t[0] = t327 - t328;
         d_t[1] = t329 + t330;
         d_t[2] = t331 - t332;
@@ -2774,14 +2771,14 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
             t26 = t33*t37;
             t27 = t33*t38;
         }
-        const double t73 = t24*q0_0 - t25*q0_3;
-        const double t74 = t26*q0_1 + t27*q0_2;
-        const double t75 = t24*q0_1 - t25*q0_2;
-        const double t76 = t26*q0_0 + t27*q0_3;
-        const double t77 = t24*q0_2 + t25*q0_1;
-        const double t78 = t26*q0_3 - t27*q0_0;
-        const double t79 = t24*q0_3 + t25*q0_0;
-        const double t80 = t26*q0_2 - t27*q0_1;
+        const double t73 = t24*q0[0] - t25*q0[3];
+        const double t74 = t26*q0[1] + t27*q0[2];
+        const double t75 = t24*q0[1] - t25*q0[2];
+        const double t76 = t26*q0[0] + t27*q0[3];
+        const double t77 = t24*q0[2] + t25*q0[1];
+        const double t78 = t26*q0[3] - t27*q0[0];
+        const double t79 = t24*q0[3] + t25*q0[0];
+        const double t80 = t26*q0[2] - t27*q0[1];
         out[0] = t73 - t74;
         out[1] = t75 + t76;
         out[2] = t77 - t78;
@@ -3131,53 +3128,53 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         t26 = t33*t37;
         t27 = t33*t38;
     }
-    const double t252 = t81*q0_0 - t82*q0_3;
-    const double t253 = t83*q0_1 + t84*q0_2;
+    const double t252 = t81*q0[0] - t82*q0[3];
+    const double t253 = t83*q0[1] + t84*q0[2];
     const double t254 = t252 - t253;
-    const double t255 = t85*q0_0 - t86*q0_3;
-    const double t256 = t87*q0_1 + t88*q0_2;
+    const double t255 = t85*q0[0] - t86*q0[3];
+    const double t256 = t87*q0[1] + t88*q0[2];
     const double t257 = t255 - t256;
-    const double t258 = t89*q0_0 - t90*q0_3;
-    const double t259 = t91*q0_1 + t92*q0_2;
+    const double t258 = t89*q0[0] - t90*q0[3];
+    const double t259 = t91*q0[1] + t92*q0[2];
     const double t260 = t258 - t259;
-    const double t261 = t93*q0_0 - t94*q0_3;
-    const double t262 = t95*q0_1 + t96*q0_2;
+    const double t261 = t93*q0[0] - t94*q0[3];
+    const double t262 = t95*q0[1] + t96*q0[2];
     const double t263 = t261 - t262;
-    const double t279 = t81*q0_1 - t82*q0_2;
-    const double t280 = t83*q0_0 + t84*q0_3;
+    const double t279 = t81*q0[1] - t82*q0[2];
+    const double t280 = t83*q0[0] + t84*q0[3];
     const double t281 = t279 + t280;
-    const double t282 = t85*q0_1 - t86*q0_2;
-    const double t283 = t87*q0_0 + t88*q0_3;
+    const double t282 = t85*q0[1] - t86*q0[2];
+    const double t283 = t87*q0[0] + t88*q0[3];
     const double t284 = t282 + t283;
-    const double t285 = t89*q0_1 - t90*q0_2;
-    const double t286 = t91*q0_0 + t92*q0_3;
+    const double t285 = t89*q0[1] - t90*q0[2];
+    const double t286 = t91*q0[0] + t92*q0[3];
     const double t287 = t285 + t286;
-    const double t288 = t93*q0_1 - t94*q0_2;
-    const double t289 = t95*q0_0 + t96*q0_3;
+    const double t288 = t93*q0[1] - t94*q0[2];
+    const double t289 = t95*q0[0] + t96*q0[3];
     const double t290 = t288 + t289;
-    const double t292 = t81*q0_2 + t82*q0_1;
-    const double t293 = t83*q0_3 - t84*q0_0;
+    const double t292 = t81*q0[2] + t82*q0[1];
+    const double t293 = t83*q0[3] - t84*q0[0];
     const double t294 = t292 - t293;
-    const double t295 = t85*q0_2 + t86*q0_1;
-    const double t296 = t87*q0_3 - t88*q0_0;
+    const double t295 = t85*q0[2] + t86*q0[1];
+    const double t296 = t87*q0[3] - t88*q0[0];
     const double t297 = t295 - t296;
-    const double t298 = t89*q0_2 + t90*q0_1;
-    const double t299 = t91*q0_3 - t92*q0_0;
+    const double t298 = t89*q0[2] + t90*q0[1];
+    const double t299 = t91*q0[3] - t92*q0[0];
     const double t300 = t298 - t299;
-    const double t301 = t93*q0_2 + t94*q0_1;
-    const double t302 = t95*q0_3 - t96*q0_0;
+    const double t301 = t93*q0[2] + t94*q0[1];
+    const double t302 = t95*q0[3] - t96*q0[0];
     const double t303 = t301 - t302;
-    const double t305 = t81*q0_3 + t82*q0_0;
-    const double t306 = t83*q0_2 - t84*q0_1;
+    const double t305 = t81*q0[3] + t82*q0[0];
+    const double t306 = t83*q0[2] - t84*q0[1];
     const double t307 = t305 + t306;
-    const double t308 = t85*q0_3 + t86*q0_0;
-    const double t309 = t87*q0_2 - t88*q0_1;
+    const double t308 = t85*q0[3] + t86*q0[0];
+    const double t309 = t87*q0[2] - t88*q0[1];
     const double t310 = t308 + t309;
-    const double t311 = t89*q0_3 + t90*q0_0;
-    const double t312 = t91*q0_2 - t92*q0_1;
+    const double t311 = t89*q0[3] + t90*q0[0];
+    const double t312 = t91*q0[2] - t92*q0[1];
     const double t313 = t311 + t312;
-    const double t314 = t93*q0_3 + t94*q0_0;
-    const double t315 = t95*q0_2 - t96*q0_1;
+    const double t314 = t93*q0[3] + t94*q0[0];
+    const double t315 = t95*q0[2] - t96*q0[1];
     const double t316 = t314 + t315;
     if (d_q0 != NULL) {
         const double t264 = -t5;
@@ -3218,29 +3215,29 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
     if (d_q1 != NULL) {
         const double t318 = ((t0) ? (-1.0) : (1.0));
         const double t319 = t318;
-        const double t320 = t319*q0_0;
-        const double t321 = -t319*q0_1;
-        const double t322 = -t319*q0_2;
-        const double t323 = -t319*q0_3;
+        const double t320 = t319*q0[0];
+        const double t321 = -t319*q0[1];
+        const double t322 = -t319*q0[2];
+        const double t323 = -t319*q0[3];
         const double t324 = t319;
-        const double t325 = t324*q0_0;
-        const double t326 = -t324*q0_2;
-        const double t327 = -t324*q0_1;
+        const double t325 = t324*q0[0];
+        const double t326 = -t324*q0[2];
+        const double t327 = -t324*q0[1];
         const double t328 = -t327;
-        const double t329 = -t324*q0_3;
+        const double t329 = -t324*q0[3];
         const double t330 = -t329;
         const double t331 = t319;
-        const double t332 = -t331*q0_3;
-        const double t333 = t331*q0_1;
-        const double t334 = -t331*q0_2;
+        const double t332 = -t331*q0[3];
+        const double t333 = t331*q0[1];
+        const double t334 = -t331*q0[2];
         const double t335 = -t334;
-        const double t336 = -t331*q0_0;
+        const double t336 = -t331*q0[0];
         const double t337 = -t336;
         const double t338 = t319;
-        const double t339 = t338*q0_3;
-        const double t340 = t338*q0_2;
-        const double t341 = -t338*q0_1;
-        const double t342 = t338*q0_0;
+        const double t339 = t338*q0[3];
+        const double t340 = t338*q0[2];
+        const double t341 = -t338*q0[1];
+        const double t342 = t338*q0[0];
         d_q1[0] = t320*t254 + t321*t257 + t322*t260 + t323*t263;
         d_q1[1] = t326*t263 + t328*t254 + t330*t260 + t325*t257;
         d_q1[2] = t333*t263 + t335*t254 + t337*t260 + t332*t257;
@@ -3261,17 +3258,17 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
     if (d_t != NULL) {
 #if QS__V2D
         const qs__v2d d_t_v0 = (qs__v2d){t97, t97};
-        const qs__v2d d_t_v1 = (qs__v2d){q0_0, q0_1};
+        const qs__v2d d_t_v1 = (qs__v2d){q0[0], q0[1]};
         const qs__v2d d_t_v2 = d_t_v0 * d_t_v1;
         const qs__v2d d_t_v3 = (qs__v2d){t98, t98};
-        const qs__v2d d_t_v4 = (qs__v2d){q0_3, q0_2};
+        const qs__v2d d_t_v4 = (qs__v2d){q0[3], q0[2]};
         const qs__v2d d_t_v5 = d_t_v3 * d_t_v4;
         const qs__v2d d_t_v6 = d_t_v2 - d_t_v5;
         const qs__v2d d_t_v7 = (qs__v2d){t99, t99};
-        const qs__v2d d_t_v8 = (qs__v2d){q0_1, q0_0};
+        const qs__v2d d_t_v8 = (qs__v2d){q0[1], q0[0]};
         const qs__v2d d_t_v9 = d_t_v7 * d_t_v8;
         const qs__v2d d_t_v10 = (qs__v2d){t100, t100};
-        const qs__v2d d_t_v11 = (qs__v2d){q0_2, q0_3};
+        const qs__v2d d_t_v11 = (qs__v2d){q0[2], q0[3]};
         const qs__v2d d_t_v12 = d_t_v10 * d_t_v11;
         const qs__v2d d_t_v13 = d_t_v9 + d_t_v12;
         const qs__v2d d_t_v14 = d_t_v13 * (qs__v2d){-1.0, 1.0};
@@ -3287,14 +3284,14 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         qs__store2(d_t + 0, d_t_v15);
         qs__store2(d_t + 2, d_t_v23);
 #else
-        const double t343 = t97*q0_0 - t98*q0_3;
-        const double t344 = t99*q0_1 + t100*q0_2;
-        const double t345 = t97*q0_1 - t98*q0_2;
-        const double t346 = t99*q0_0 + t100*q0_3;
-        const double t347 = t97*q0_2 + t98*q0_1;
-        const double t348 = t99*q0_3 - t100*q0_0;
-        const double t349 = t97*q0_3 + t98*q0_0;
-        const double t350 = t99*q0_2 - t100*q0_1;
+        const double t343 = t97*q0[0] - t98*q0[3];
+        const double t344 = t99*q0[1] + t100*q0[2];
+        const double t345 = t97*q0[1] - t98*q0[2];
+        const double t346 = t99*q0[0] + t100*q0[3];
+        const double t347 = t97*q0[2] + t98*q0[1];
+        const double t348 = t99*q0[3] - t100*q0[0];
+        const double t349 = t97*q0[3] + t98*q0[0];
+        const double t350 = t99*q0[2] - t100*q0[1];
         d_t[0] = t343 - t344;
         d_t[1] = t345 + t346;
         d_t[2] = t347 - t348;
@@ -3470,14 +3467,14 @@ static void qs__slerp_shortest_with_tangent_jacobians_full(const double q0[4], c
             t26 = t33*t37;
             t27 = t33*t38;
         }
-        const double t73 = t24*q0_0 - t25*q0_3;
-        const double t74 = t26*q0_1 + t27*q0_2;
-        const double t75 = t24*q0_1 - t25*q0_2;
-        const double t76 = t26*q0_0 + t27*q0_3;
-        const double t77 = t24*q0_2 + t25*q0_1;
-        const double t78 = t26*q0_3 - t27*q0_0;
-        const double t79 = t24*q0_3 + t25*q0_0;
-        const double t80 = t26*q0_2 - t27*q0_1;
+        const double t73 = t24*q0[0] - t25*q0[3];
+        const double t74 = t26*q0[1] + t27*q0[2];
+        const double t75 = t24*q0[1] - t25*q0[2];
+        const double t76 = t26*q0[0] + t27*q0[3];
+        const double t77 = t24*q0[2] + t25*q0[1];
+        const double t78 = t26*q0[3] - t27*q0[0];
+        const double t79 = t24*q0[3] + t25*q0[0];
+        const double t80 = t26*q0[2] - t27*q0[1];
         out[0] = t73 - t74;
         out[1] = t75 + t76;
         out[2] = t77 - t78;
@@ -4076,24 +4073,24 @@ static void qs__slerp_shortest_with_tangent_jacobians_full(const double q0[4], c
         t26 = t33*t37;
         t27 = t33*t38;
     }
-    const double t477 = 2.0*q0_0;
-    const double t478 = t477*q0_2;
-    const double t479 = 2.0*q0_1;
-    const double t480 = t479*q0_3;
+    const double t477 = 2.0*q0[0];
+    const double t478 = t477*q0[2];
+    const double t479 = 2.0*q0[1];
+    const double t480 = t479*q0[3];
     const double t481 = t480 - t478;
-    const double t487 = t477*q0_3;
-    const double t488 = t479*q0_2;
+    const double t487 = t477*q0[3];
+    const double t488 = t479*q0[2];
     const double t489 = t487 + t488;
-    const double t491 = (q0_1*q0_1);
-    const double t492 = (q0_2*q0_2);
-    const double t493 = (q0_0*q0_0);
-    const double t494 = (q0_3*q0_3);
+    const double t491 = (q0[1]*q0[1]);
+    const double t492 = (q0[2]*q0[2]);
+    const double t493 = (q0[0]*q0[0]);
+    const double t494 = (q0[3]*q0[3]);
     const double t495 = t493 - t494;
     const double t496 = t491 + t495 - t492;
     const double t512 = t488 - t487;
-    const double t513 = t477*q0_1;
-    const double t514 = 2.0*q0_2;
-    const double t515 = t514*q0_3;
+    const double t513 = t477*q0[1];
+    const double t514 = 2.0*q0[2];
+    const double t515 = t514*q0[3];
     const double t516 = t513 + t515;
     const double t517 = t492 + t495 - t491;
     const double t518 = t515 - t513;
@@ -4252,16 +4249,16 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
             t7 = (t14/t12);
         }
         const double t15 = t7*t3;
-        const double t16 = t6*q_0 - t15*q_3;
+        const double t16 = t6*q[0] - t15*q[3];
         const double t17 = t1*t7;
         const double t18 = t2*t7;
-        const double t19 = t17*q_1 + t18*q_2;
-        const double t20 = t17*q_0 - t18*q_3;
-        const double t21 = t15*q_2 + t6*q_1;
-        const double t22 = t17*q_3 + t18*q_0;
-        const double t23 = t15*q_1 - t6*q_2;
-        const double t24 = t15*q_0 + t6*q_3;
-        const double t25 = t18*q_1 - t17*q_2;
+        const double t19 = t17*q[1] + t18*q[2];
+        const double t20 = t17*q[0] - t18*q[3];
+        const double t21 = t15*q[2] + t6*q[1];
+        const double t22 = t17*q[3] + t18*q[0];
+        const double t23 = t15*q[1] - t6*q[2];
+        const double t24 = t15*q[0] + t6*q[3];
+        const double t25 = t18*q[1] - t17*q[2];
         out[0] = t16 - t19;
         out[1] = t20 + t21;
         out[2] = t22 - t23;
@@ -4374,38 +4371,38 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
     }
     if (d_omega != NULL) {
         const double t79 = t33*t3;
-        const double t80 = t32*q_0 - t79*q_3;
+        const double t80 = t32*q[0] - t79*q[3];
         const double t81 = t1*t33 + t26*t7;
         const double t82 = t2*t33;
-        const double t83 = t81*q_1 + t82*q_2;
+        const double t83 = t81*q[1] + t82*q[2];
         const double t84 = t35*t3;
-        const double t85 = t34*q_0 - t84*q_3;
+        const double t85 = t34*q[0] - t84*q[3];
         const double t86 = t1*t35;
         const double t87 = t2*t35 + t7*t27;
-        const double t88 = t86*q_1 + t87*q_2;
+        const double t88 = t86*q[1] + t87*q[2];
         const double t89 = t7*t28 + t37*t3;
-        const double t90 = t36*q_0 - t89*q_3;
+        const double t90 = t36*q[0] - t89*q[3];
         const double t91 = t1*t37;
         const double t92 = t2*t37;
-        const double t93 = t91*q_1 + t92*q_2;
-        const double t94 = t81*q_0 - t82*q_3;
-        const double t95 = t79*q_2 + t32*q_1;
-        const double t96 = t86*q_0 - t87*q_3;
-        const double t97 = t84*q_2 + t34*q_1;
-        const double t98 = t91*q_0 - t92*q_3;
-        const double t99 = t89*q_2 + t36*q_1;
-        const double t100 = t81*q_3 + t82*q_0;
-        const double t101 = t79*q_1 - t32*q_2;
-        const double t102 = t86*q_3 + t87*q_0;
-        const double t103 = t84*q_1 - t34*q_2;
-        const double t104 = t91*q_3 + t92*q_0;
-        const double t105 = t89*q_1 - t36*q_2;
-        const double t106 = t79*q_0 + t32*q_3;
-        const double t107 = t82*q_1 - t81*q_2;
-        const double t108 = t84*q_0 + t34*q_3;
-        const double t109 = t87*q_1 - t86*q_2;
-        const double t110 = t89*q_0 + t36*q_3;
-        const double t111 = t92*q_1 - t91*q_2;
+        const double t93 = t91*q[1] + t92*q[2];
+        const double t94 = t81*q[0] - t82*q[3];
+        const double t95 = t79*q[2] + t32*q[1];
+        const double t96 = t86*q[0] - t87*q[3];
+        const double t97 = t84*q[2] + t34*q[1];
+        const double t98 = t91*q[0] - t92*q[3];
+        const double t99 = t89*q[2] + t36*q[1];
+        const double t100 = t81*q[3] + t82*q[0];
+        const double t101 = t79*q[1] - t32*q[2];
+        const double t102 = t86*q[3] + t87*q[0];
+        const double t103 = t84*q[1] - t34*q[2];
+        const double t104 = t91*q[3] + t92*q[0];
+        const double t105 = t89*q[1] - t36*q[2];
+        const double t106 = t79*q[0] + t32*q[3];
+        const double t107 = t82*q[1] - t81*q[2];
+        const double t108 = t84*q[0] + t34*q[3];
+        const double t109 = t87*q[1] - t86*q[2];
+        const double t110 = t89*q[0] + t36*q[3];
+        const double t111 = t92*q[1] - t91*q[2];
         d_omega[0] = t80 - t83;
         d_omega[1] = t85 - t88;
         d_omega[2] = t90 - t93;
@@ -4421,16 +4418,16 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
     }
     if (d_dt != NULL) {
         const double t112 = t7*t31 + t39*t3;
-        const double t113 = t38*q_0 - t112*q_3;
+        const double t113 = t38*q[0] - t112*q[3];
         const double t114 = t1*t39 + t29*t7;
         const double t115 = t2*t39 + t7*t30;
-        const double t116 = t114*q_1 + t115*q_2;
-        const double t117 = t114*q_0 - t115*q_3;
-        const double t118 = t112*q_2 + t38*q_1;
-        const double t119 = t114*q_3 + t115*q_0;
-        const double t120 = t112*q_1 - t38*q_2;
-        const double t121 = t112*q_0 + t38*q_3;
-        const double t122 = t115*q_1 - t114*q_2;
+        const double t116 = t114*q[1] + t115*q[2];
+        const double t117 = t114*q[0] - t115*q[3];
+        const double t118 = t112*q[2] + t38*q[1];
+        const double t119 = t114*q[3] + t115*q[0];
+        const double t120 = t112*q[1] - t38*q[2];
+        const double t121 = t112*q[0] + t38*q[3];
+        const double t122 = t115*q[1] - t114*q[2];
         d_dt[0] = t113 - t116;
         d_dt[1] = t117 + t118;
         d_dt[2] = t119 - t120;
@@ -4517,16 +4514,16 @@ static void qs__integrate_body_with_tangent_jacobians_full(const double q[4], co
             t7 = (t14/t12);
         }
         const double t15 = t7*t3;
-        const double t16 = t6*q_0 - t15*q_3;
+        const double t16 = t6*q[0] - t15*q[3];
         const double t17 = t1*t7;
         const double t18 = t2*t7;
-        const double t19 = t17*q_1 + t18*q_2;
-        const double t20 = t17*q_0 - t18*q_3;
-        const double t21 = t15*q_2 + t6*q_1;
-        const double t22 = t17*q_3 + t18*q_0;
-        const double t23 = t15*q_1 - t6*q_2;
-        const double t24 = t15*q_0 + t6*q_3;
-        const double t25 = t18*q_1 - t17*q_2;
+        const double t19 = t17*q[1] + t18*q[2];
+        const double t20 = t17*q[0] - t18*q[3];
+        const double t21 = t15*q[2] + t6*q[1];
+        const double t22 = t17*q[3] + t18*q[0];
+        const double t23 = t15*q[1] - t6*q[2];
+        const double t24 = t15*q[0] + t6*q[3];
+        const double t25 = t18*q[1] - t17*q[2];
         out[0] = t16 - t19;
         out[1] = t20 + t21;
         out[2] = t22 - t23;
@@ -4746,16 +4743,16 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
             t7 = (t14/t12);
         }
         const double t15 = t7*t3;
-        const double t16 = t6*q_0 - t15*q_3;
+        const double t16 = t6*q[0] - t15*q[3];
         const double t17 = t1*t7;
         const double t18 = t2*t7;
-        const double t19 = t17*q_1 + t18*q_2;
-        const double t20 = t6*q_1 - t15*q_2;
-        const double t21 = t17*q_0 + t18*q_3;
-        const double t22 = t15*q_1 + t6*q_2;
-        const double t23 = t17*q_3 - t18*q_0;
-        const double t24 = t15*q_0 + t6*q_3;
-        const double t25 = t17*q_2 - t18*q_1;
+        const double t19 = t17*q[1] + t18*q[2];
+        const double t20 = t6*q[1] - t15*q[2];
+        const double t21 = t17*q[0] + t18*q[3];
+        const double t22 = t15*q[1] + t6*q[2];
+        const double t23 = t17*q[3] - t18*q[0];
+        const double t24 = t15*q[0] + t6*q[3];
+        const double t25 = t17*q[2] - t18*q[1];
         out[0] = t16 - t19;
         out[1] = t20 + t21;
         out[2] = t22 - t23;
@@ -4868,38 +4865,38 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
     }
     if (d_omega != NULL) {
         const double t79 = t33*t3;
-        const double t80 = t32*q_0 - t79*q_3;
+        const double t80 = t32*q[0] - t79*q[3];
         const double t81 = t1*t33 + t26*t7;
         const double t82 = t2*t33;
-        const double t83 = t81*q_1 + t82*q_2;
+        const double t83 = t81*q[1] + t82*q[2];
         const double t84 = t35*t3;
-        const double t85 = t34*q_0 - t84*q_3;
+        const double t85 = t34*q[0] - t84*q[3];
         const double t86 = t1*t35;
         const double t87 = t2*t35 + t7*t27;
-        const double t88 = t86*q_1 + t87*q_2;
+        const double t88 = t86*q[1] + t87*q[2];
         const double t89 = t7*t28 + t37*t3;
-        const double t90 = t36*q_0 - t89*q_3;
+        const double t90 = t36*q[0] - t89*q[3];
         const double t91 = t1*t37;
         const double t92 = t2*t37;
-        const double t93 = t91*q_1 + t92*q_2;
-        const double t94 = t32*q_1 - t79*q_2;
-        const double t95 = t81*q_0 + t82*q_3;
-        const double t96 = t34*q_1 - t84*q_2;
-        const double t97 = t86*q_0 + t87*q_3;
-        const double t98 = t36*q_1 - t89*q_2;
-        const double t99 = t91*q_0 + t92*q_3;
-        const double t100 = t79*q_1 + t32*q_2;
-        const double t101 = t81*q_3 - t82*q_0;
-        const double t102 = t84*q_1 + t34*q_2;
-        const double t103 = t86*q_3 - t87*q_0;
-        const double t104 = t89*q_1 + t36*q_2;
-        const double t105 = t91*q_3 - t92*q_0;
-        const double t106 = t79*q_0 + t32*q_3;
-        const double t107 = t81*q_2 - t82*q_1;
-        const double t108 = t84*q_0 + t34*q_3;
-        const double t109 = t86*q_2 - t87*q_1;
-        const double t110 = t89*q_0 + t36*q_3;
-        const double t111 = t91*q_2 - t92*q_1;
+        const double t93 = t91*q[1] + t92*q[2];
+        const double t94 = t32*q[1] - t79*q[2];
+        const double t95 = t81*q[0] + t82*q[3];
+        const double t96 = t34*q[1] - t84*q[2];
+        const double t97 = t86*q[0] + t87*q[3];
+        const double t98 = t36*q[1] - t89*q[2];
+        const double t99 = t91*q[0] + t92*q[3];
+        const double t100 = t79*q[1] + t32*q[2];
+        const double t101 = t81*q[3] - t82*q[0];
+        const double t102 = t84*q[1] + t34*q[2];
+        const double t103 = t86*q[3] - t87*q[0];
+        const double t104 = t89*q[1] + t36*q[2];
+        const double t105 = t91*q[3] - t92*q[0];
+        const double t106 = t79*q[0] + t32*q[3];
+        const double t107 = t81*q[2] - t82*q[1];
+        const double t108 = t84*q[0] + t34*q[3];
+        const double t109 = t86*q[2] - t87*q[1];
+        const double t110 = t89*q[0] + t36*q[3];
+        const double t111 = t91*q[2] - t92*q[1];
         d_omega[0] = t80 - t83;
         d_omega[1] = t85 - t88;
         d_omega[2] = t90 - t93;
@@ -4916,26 +4913,26 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
     if (d_dt != NULL) {
 #if QS__V2D
         const qs__v2d d_dt_v0 = (qs__v2d){t38, t38};
-        const qs__v2d d_dt_v1 = (qs__v2d){q_0, q_1};
+        const qs__v2d d_dt_v1 = (qs__v2d){q[0], q[1]};
         const qs__v2d d_dt_v2 = d_dt_v0 * d_dt_v1;
         const double d_dt_s3 = t7 * t31;
         const double d_dt_s4 = t39 * t3;
         const double d_dt_s5 = d_dt_s3 + d_dt_s4;
         const qs__v2d d_dt_v6 = (qs__v2d){d_dt_s5, d_dt_s5};
-        const qs__v2d d_dt_v7 = (qs__v2d){q_3, q_2};
+        const qs__v2d d_dt_v7 = (qs__v2d){q[3], q[2]};
         const qs__v2d d_dt_v8 = d_dt_v6 * d_dt_v7;
         const qs__v2d d_dt_v9 = d_dt_v2 - d_dt_v8;
         const double d_dt_s10 = t1 * t39;
         const double d_dt_s11 = t29 * t7;
         const double d_dt_s12 = d_dt_s10 + d_dt_s11;
         const qs__v2d d_dt_v13 = (qs__v2d){d_dt_s12, d_dt_s12};
-        const qs__v2d d_dt_v14 = (qs__v2d){q_1, q_0};
+        const qs__v2d d_dt_v14 = (qs__v2d){q[1], q[0]};
         const qs__v2d d_dt_v15 = d_dt_v13 * d_dt_v14;
         const double d_dt_s16 = t2 * t39;
         const double d_dt_s17 = t7 * t30;
         const double d_dt_s18 = d_dt_s16 + d_dt_s17;
         const qs__v2d d_dt_v19 = (qs__v2d){d_dt_s18, d_dt_s18};
-        const qs__v2d d_dt_v20 = (qs__v2d){q_2, q_3};
+        const qs__v2d d_dt_v20 = (qs__v2d){q[2], q[3]};
         const qs__v2d d_dt_v21 = d_dt_v19 * d_dt_v20;
         const qs__v2d d_dt_v22 = d_dt_v15 + d_dt_v21;
         const qs__v2d d_dt_v23 = d_dt_v22 * (qs__v2d){-1.0, 1.0};
@@ -4952,16 +4949,16 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
         qs__store2(d_dt + 2, d_dt_v32);
 #else
         const double t112 = t7*t31 + t39*t3;
-        const double t113 = t38*q_0 - t112*q_3;
+        const double t113 = t38*q[0] - t112*q[3];
         const double t114 = t1*t39 + t29*t7;
         const double t115 = t2*t39 + t7*t30;
-        const double t116 = t114*q_1 + t115*q_2;
-        const double t117 = t38*q_1 - t112*q_2;
-        const double t118 = t114*q_0 + t115*q_3;
-        const double t119 = t112*q_1 + t38*q_2;
-        const double t120 = t114*q_3 - t115*q_0;
-        const double t121 = t112*q_0 + t38*q_3;
-        const double t122 = t114*q_2 - t115*q_1;
+        const double t116 = t114*q[1] + t115*q[2];
+        const double t117 = t38*q[1] - t112*q[2];
+        const double t118 = t114*q[0] + t115*q[3];
+        const double t119 = t112*q[1] + t38*q[2];
+        const double t120 = t114*q[3] - t115*q[0];
+        const double t121 = t112*q[0] + t38*q[3];
+        const double t122 = t114*q[2] - t115*q[1];
         d_dt[0] = t113 - t116;
         d_dt[1] = t117 + t118;
         d_dt[2] = t119 - t120;
@@ -5045,16 +5042,16 @@ static void qs__integrate_world_with_tangent_jacobians_full(const double q[4], c
             t7 = (t14/t12);
         }
         const double t15 = t7*t3;
-        const double t16 = t6*q_0 - t15*q_3;
+        const double t16 = t6*q[0] - t15*q[3];
         const double t17 = t1*t7;
         const double t18 = t2*t7;
-        const double t19 = t17*q_1 + t18*q_2;
-        const double t20 = t6*q_1 - t15*q_2;
-        const double t21 = t17*q_0 + t18*q_3;
-        const double t22 = t15*q_1 + t6*q_2;
-        const double t23 = t17*q_3 - t18*q_0;
-        const double t24 = t15*q_0 + t6*q_3;
-        const double t25 = t17*q_2 - t18*q_1;
+        const double t19 = t17*q[1] + t18*q[2];
+        const double t20 = t6*q[1] - t15*q[2];
+        const double t21 = t17*q[0] + t18*q[3];
+        const double t22 = t15*q[1] + t6*q[2];
+        const double t23 = t17*q[3] - t18*q[0];
+        const double t24 = t15*q[0] + t6*q[3];
+        const double t25 = t17*q[2] - t18*q[1];
         out[0] = t16 - t19;
         out[1] = t20 + t21;
         out[2] = t22 - t23;
@@ -5352,13 +5349,13 @@ static void qs__integrate_euler_body_full(const double q[4], const double omega[
     const double t58 = (t20/t21/t21);
     if (d_q != NULL) {
         const double t22 = (t4/t21);
-        const double t25 = t4*omega_0;
+        const double t25 = t4*omega[0];
         const double t26 = t25;
         const double t27 = t26*t24;
-        const double t28 = t4*omega_1;
+        const double t28 = t4*omega[1];
         const double t29 = t28;
         const double t30 = t29*t24;
-        const double t31 = t4*omega_2;
+        const double t31 = t4*omega[2];
         const double t32 = t31;
         const double t33 = t32*t24;
         const double t34 = t11*t22 + ((t14*t27)/t21) + ((t17*t30)/t21) + ((t20*t33)/t21);
@@ -5540,13 +5537,13 @@ static void qs__integrate_euler_world_full(const double q[4], const double omega
     const double t58 = (t20/t21/t21);
     if (d_q != NULL) {
         const double t22 = (t4/t21);
-        const double t25 = t4*omega_0;
+        const double t25 = t4*omega[0];
         const double t26 = t25;
         const double t27 = t26*t24;
-        const double t28 = t4*omega_1;
+        const double t28 = t4*omega[1];
         const double t29 = -t28;
         const double t30 = -t29*t24;
-        const double t31 = t4*omega_2;
+        const double t31 = t4*omega[2];
         const double t32 = t31;
         const double t33 = t32*t24;
         const double t34 = t11*t22 + ((t14*t27)/t21) + ((t17*t30)/t21) + ((t20*t33)/t21);
@@ -5835,26 +5832,26 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
     const double t77 = (0.3333333333333333)*dt;
     const double t78 = t0;
     const double t79 = t13;
-    const double t80 = t79*omega_2;
-    const double t85 = t79*omega_1;
-    const double t86 = t79*omega_0;
-    const double t107 = dt*omega_2;
-    const double t112 = dt*omega_0;
-    const double t113 = dt*omega_1;
+    const double t80 = t79*omega[2];
+    const double t85 = t79*omega[1];
+    const double t86 = t79*omega[0];
+    const double t107 = dt*omega[2];
+    const double t112 = dt*omega[0];
+    const double t113 = dt*omega[1];
     const double t277 = (t66/t75/t75);
     const double t278 = (t70/t75/t75);
     const double t279 = (t74/t75/t75);
     const double t297 = (0.5)*t12;
     const double t302 = (0.5)*t16;
     if (d_q != NULL) {
-        const double t81 = t5*omega_2;
+        const double t81 = t5*omega[2];
         const double t82 = t81;
         const double t83 = (0.5)*t82;
         const double t84 = -t83*t80;
-        const double t87 = t5*omega_0;
+        const double t87 = t5*omega[0];
         const double t88 = t87;
         const double t89 = (0.5)*t88;
-        const double t90 = t5*omega_1;
+        const double t90 = t5*omega[1];
         const double t91 = t90;
         const double t92 = (0.5)*t91;
         const double t93 = t89*t86 + t92*t85;
@@ -5954,7 +5951,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t190 = t189*t86 + t90;
         const double t191 = (0.5)*t187 - 0.5*t190;
         const double t192 = t184*t80;
-        const double t193 = (0.5)*t189*dt*omega_1 - t87;
+        const double t193 = (0.5)*t189*dt*omega[1] - t87;
         const double t194 = (0.5)*t192 + (0.5)*t193;
         const double t195 = -t194*t80;
         const double t196 = t184*t86 - t186*t85;
@@ -5966,7 +5963,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t202 = t198*t86 + t201*t85 + t90;
         const double t203 = (0.5)*t195 - 0.5*t202;
         const double t204 = t191*t80;
-        const double t205 = (0.5)*t198*dt*omega_1 - t201*t86 - t87;
+        const double t205 = (0.5)*t198*dt*omega[1] - t201*t86 - t87;
         const double t206 = (0.5)*t204 + (0.5)*t205;
         const double t207 = -t206*t107;
         const double t208 = t191*t86 - t194*t85;
@@ -5987,7 +5984,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t223 = (0.5)*t221 - 0.5*t222;
         const double t224 = t5 + t201*t77 + t213*t77 + t223*t78;
         const double t225 = t203*t107;
-        const double t226 = t210*dt*omega_1 - t213*t112 - t87;
+        const double t226 = t210*dt*omega[1] - t213*t112 - t87;
         const double t227 = (0.5)*t225 + (0.5)*t226;
         const double t228 = t186*t78 + t194*t77 + t206*t77 + t227*t78;
         const double t229 = ((t61*t216)/t75) + ((t66*t220)/t75) + ((t70*t224)/t75) + ((t74*t228)/t75);
@@ -6004,7 +6001,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t240 = t234*t85 - t236*t86;
         const double t241 = (0.5)*t239 + (0.5)*t240;
         const double t242 = -t241*t80 - t81;
-        const double t243 = (0.5)*t231*dt*omega_0 - t90;
+        const double t243 = (0.5)*t231*dt*omega[0] - t90;
         const double t244 = t236*t80;
         const double t245 = (0.5)*t243 + (0.5)*t244;
         const double t246 = t231*t85 + t87;
@@ -6016,7 +6013,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t252 = t245*t85 - t248*t86;
         const double t253 = (0.5)*t251 + (0.5)*t252;
         const double t254 = -t253*t107 - t81;
-        const double t255 = (0.5)*t238*dt*omega_0 - t241*t85 - t90;
+        const double t255 = (0.5)*t238*dt*omega[0] - t241*t85 - t90;
         const double t256 = t248*t80;
         const double t257 = (0.5)*t255 + (0.5)*t256;
         const double t258 = t238*t85 + t241*t86 + t87;
@@ -6025,7 +6022,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t261 = t257*t112 + t260*t113;
         const double t262 = (0.5)*t254 - 0.5*t261;
         const double t263 = t231*t78 + t238*t77 + t250*t77 + t262*t78;
-        const double t264 = t250*dt*omega_0 - t253*t113 - t90;
+        const double t264 = t250*dt*omega[0] - t253*t113 - t90;
         const double t265 = t260*t107;
         const double t266 = (0.5)*t264 + (0.5)*t265;
         const double t267 = t234*t78 + t245*t77 + t257*t77 + t266*t78;
@@ -6069,7 +6066,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t290 = (0.5)*t284 - 0.5*t289;
         const double t291 = t281*t80;
         const double t292 = t25*t79 + t10;
-        const double t293 = (0.5)*t287*dt*omega_1 - t288*t86 - t292;
+        const double t293 = (0.5)*t287*dt*omega[1] - t288*t86 - t292;
         const double t294 = (0.5)*t291 + (0.5)*t293;
         const double t295 = -t294*t80;
         const double t296 = t9 + t37*t79;
@@ -6085,7 +6082,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t308 = (0.5)*t295 - 0.5*t307;
         const double t309 = t290*t80;
         const double t310 = t41*t79 + t10;
-        const double t311 = (0.5)*t301*dt*omega_1 - t306*t86 - t310;
+        const double t311 = (0.5)*t301*dt*omega[1] - t306*t86 - t310;
         const double t312 = (0.5)*t309 + (0.5)*t311;
         const double t313 = -t312*t107;
         const double t314 = t54;
@@ -6112,7 +6109,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t335 = t288*t78 + t306*t77 + t322*t77 + t334*t78;
         const double t336 = t308*t107;
         const double t337 = t58;
-        const double t338 = t318*dt*omega_1 - t322*t112 - t337;
+        const double t338 = t318*dt*omega[1] - t322*t112 - t337;
         const double t339 = (0.5)*t336 + (0.5)*t338;
         const double t340 = t283*t78 + t294*t77 + t312*t77 + t339*t78;
         const double t341 = ((t61*t325)/t75) + ((t66*t330)/t75) + ((t70*t335)/t75) + ((t74*t340)/t75);
@@ -6129,7 +6126,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t352 = t347*t85 + t285 - t348*t86;
         const double t353 = (0.5)*t351 + (0.5)*t352;
         const double t354 = -t353*t80;
-        const double t355 = (0.5)*t343*dt*omega_0 - t344*t85 - t303;
+        const double t355 = (0.5)*t343*dt*omega[0] - t344*t85 - t303;
         const double t356 = t348*t80;
         const double t357 = (0.5)*t355 + (0.5)*t356;
         const double t358 = t343*t85 + t344*t86 + t298;
@@ -6141,7 +6138,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t364 = t357*t85 + t296 - t360*t86;
         const double t365 = (0.5)*t363 + (0.5)*t364;
         const double t366 = -t365*t107;
-        const double t367 = (0.5)*t350*dt*omega_0 - t353*t85 - t319;
+        const double t367 = (0.5)*t350*dt*omega[0] - t353*t85 - t319;
         const double t368 = t360*t80;
         const double t369 = (0.5)*t367 + (0.5)*t368;
         const double t370 = t350*t85 + t353*t86 + t315;
@@ -6150,7 +6147,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t373 = t369*t112 + t372*t113 + t337;
         const double t374 = (0.5)*t366 - 0.5*t373;
         const double t375 = t343*t78 + t350*t77 + t362*t77 + t374*t78;
-        const double t376 = t362*dt*omega_0 - t365*t113 - t331;
+        const double t376 = t362*dt*omega[0] - t365*t113 - t331;
         const double t377 = t372*t107;
         const double t378 = (0.5)*t376 + (0.5)*t377;
         const double t379 = t347*t78 + t357*t77 + t369*t77 + t378*t78;
@@ -6223,50 +6220,50 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         d_omega[11] = (t433/t75) - t434*t279;
     }
     if (d_dt != NULL) {
-        const double t435 = -t302*omega_2;
+        const double t435 = -t302*omega[2];
         const double t436 = (0.5)*t21;
         const double t437 = (0.5)*t25;
-        const double t438 = t436*omega_0 + t437*omega_1;
+        const double t438 = t436*omega[0] + t437*omega[1];
         const double t439 = (0.5)*t435 - 0.5*t438;
         const double t440 = (0.5)*t32;
-        const double t441 = t297*omega_2;
-        const double t442 = t436*omega_1 - t437*omega_0;
+        const double t441 = t297*omega[2];
+        const double t442 = t436*omega[1] - t437*omega[0];
         const double t443 = (0.5)*t441 + (0.5)*t442;
-        const double t444 = -t443*t80 - t440*omega_2;
+        const double t444 = -t443*t80 - t440*omega[2];
         const double t445 = (0.5)*t37;
         const double t446 = (0.5)*t41;
-        const double t447 = t297*omega_0 - t302*omega_1;
-        const double t448 = t437*omega_2;
+        const double t447 = t297*omega[0] - t302*omega[1];
+        const double t448 = t437*omega[2];
         const double t449 = (0.5)*t447 + (0.5)*t448;
-        const double t450 = t302*omega_0 + t297*omega_1;
-        const double t451 = t436*omega_2;
+        const double t450 = t302*omega[0] + t297*omega[1];
+        const double t451 = t436*omega[2];
         const double t452 = (0.5)*t450 - 0.5*t451;
-        const double t453 = t449*t86 + t452*t85 + t445*omega_0 + t446*omega_1;
+        const double t453 = t449*t86 + t452*t85 + t445*omega[0] + t446*omega[1];
         const double t454 = (0.5)*t444 - 0.5*t453;
         const double t455 = (0.5)*t28;
-        const double t456 = t439*t80 + t455*omega_2;
-        const double t457 = t449*t85 + t445*omega_1 - t452*t86 - t446*omega_0;
+        const double t456 = t439*t80 + t455*omega[2];
+        const double t457 = t449*t85 + t445*omega[1] - t452*t86 - t446*omega[0];
         const double t458 = (0.5)*t456 + (0.5)*t457;
-        const double t459 = -t48*omega_2 - t458*t107;
-        const double t460 = t439*t86 + t455*omega_0 - t443*t85 - t440*omega_1;
-        const double t461 = t452*t80 + t446*omega_2;
+        const double t459 = -t48*omega[2] - t458*t107;
+        const double t460 = t439*t86 + t455*omega[0] - t443*t85 - t440*omega[1];
+        const double t461 = t452*t80 + t446*omega[2];
         const double t462 = (0.5)*t460 + (0.5)*t461;
-        const double t463 = t439*t85 + t443*t86 + t440*omega_0 + t455*omega_1;
-        const double t464 = t449*t80 + t445*omega_2;
+        const double t463 = t439*t85 + t443*t86 + t440*omega[0] + t455*omega[1];
+        const double t464 = t449*t80 + t445*omega[2];
         const double t465 = (0.5)*t463 - 0.5*t464;
-        const double t466 = t53*omega_0 + t462*t112 + t57*omega_1 + t465*t113;
+        const double t466 = t53*omega[0] + t462*t112 + t57*omega[1] + t465*t113;
         const double t467 = (0.5)*t459 - 0.5*t466;
         const double t468 = (0.16666666666666666)*t12 + (0.3333333333333333)*t28 + t439*t77 + (0.3333333333333333)*t44 + t454*t77 + (0.16666666666666666)*t60 + t467*t78;
-        const double t469 = t44*omega_0 + t454*t112 - t48*omega_1 - t458*t113;
-        const double t470 = t57*omega_2 + t465*t107;
+        const double t469 = t44*omega[0] + t454*t112 - t48*omega[1] - t458*t113;
+        const double t470 = t57*omega[2] + t465*t107;
         const double t471 = (0.5)*t469 + (0.5)*t470;
         const double t472 = (0.16666666666666666)*t21 + (0.3333333333333333)*t37 + t449*t77 + (0.3333333333333333)*t53 + t462*t77 + (0.16666666666666666)*t65 + t471*t78;
-        const double t473 = t44*omega_1 + t454*t113 + t48*omega_0 + t458*t112;
-        const double t474 = t53*omega_2 + t462*t107;
+        const double t473 = t44*omega[1] + t454*t113 + t48*omega[0] + t458*t112;
+        const double t474 = t53*omega[2] + t462*t107;
         const double t475 = (0.5)*t473 - 0.5*t474;
         const double t476 = (0.16666666666666666)*t25 + (0.3333333333333333)*t41 + t452*t77 + (0.3333333333333333)*t57 + t465*t77 + (0.16666666666666666)*t69 + t475*t78;
-        const double t477 = t44*omega_2 + t454*t107;
-        const double t478 = t53*omega_1 + t462*t113 - t57*omega_0 - t465*t112;
+        const double t477 = t44*omega[2] + t454*t107;
+        const double t478 = t53*omega[1] + t462*t113 - t57*omega[0] - t465*t112;
         const double t479 = (0.5)*t477 + (0.5)*t478;
         const double t480 = (0.16666666666666666)*t16 + (0.3333333333333333)*t32 + t443*t77 + (0.3333333333333333)*t48 + t458*t77 + (0.16666666666666666)*t73 + t479*t78;
         const double t481 = ((t61*t468)/t75) + ((t66*t472)/t75) + ((t70*t476)/t75) + ((t74*t480)/t75);
@@ -6473,11 +6470,11 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
     const double t76 = (t61/t75/t75);
     const double t77 = (0.3333333333333333)*dt;
     const double t78 = t0;
-    const double t79 = dt*omega_2;
+    const double t79 = dt*omega[2];
     const double t80 = (0.5)*t79;
-    const double t85 = dt*omega_0;
+    const double t85 = dt*omega[0];
     const double t86 = (0.5)*t85;
-    const double t87 = dt*omega_1;
+    const double t87 = dt*omega[1];
     const double t88 = (0.5)*t87;
     const double t276 = (t66/t75/t75);
     const double t277 = (t70/t75/t75);
@@ -6491,39 +6488,39 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
     const double t320 = (0.5)*t28;
     const double t325 = (0.5)*t32;
     if (d_q != NULL) {
-        const double t81 = t5*omega_2;
+        const double t81 = t5*omega[2];
         const double t82 = t81;
         const double t83 = (0.5)*t82;
         const double t84 = -t83*t80;
-        const double t89 = t5*omega_0;
+        const double t89 = t5*omega[0];
         const double t90 = t89;
         const double t91 = (0.5)*t90;
-        const double t92 = t5*omega_1;
+        const double t92 = t5*omega[1];
         const double t93 = -t92;
         const double t94 = -0.5*t93;
         const double t95 = t91*t86 + t94*t88;
         const double t96 = (0.5)*t84 - 0.5*t95;
         const double t97 = t82;
-        const double t98 = (0.5)*t94*dt*omega_0 - t91*t88;
+        const double t98 = (0.5)*t94*dt*omega[0] - t91*t88;
         const double t99 = (0.5)*t97 + (0.5)*t98;
         const double t100 = -t99*t80;
         const double t101 = -t94*t80;
         const double t102 = t83*t88 + t89;
         const double t103 = (0.5)*t101 + (0.5)*t102;
         const double t104 = t91*t80;
-        const double t105 = (0.5)*t83*dt*omega_0 - t92;
+        const double t105 = (0.5)*t83*dt*omega[0] - t92;
         const double t106 = (0.5)*t104 - 0.5*t105;
         const double t107 = t103*t86 + t106*t88;
         const double t108 = (0.5)*t100 - 0.5*t107;
         const double t109 = t96*t80 + t81;
-        const double t110 = (0.5)*t106*dt*omega_0 - t103*t88;
+        const double t110 = (0.5)*t106*dt*omega[0] - t103*t88;
         const double t111 = (0.5)*t109 + (0.5)*t110;
         const double t112 = -t111*t79;
         const double t113 = -t106*t80;
         const double t114 = t96*t86 + t99*t88 + t89;
         const double t115 = (0.5)*t113 + (0.5)*t114;
         const double t116 = t103*t80;
-        const double t117 = (0.5)*t99*dt*omega_0 - t96*t88 - t92;
+        const double t117 = (0.5)*t99*dt*omega[0] - t96*t88 - t92;
         const double t118 = (0.5)*t116 - 0.5*t117;
         const double t119 = t115*t85 + t118*t87;
         const double t120 = (0.5)*t112 - 0.5*t119;
@@ -6533,11 +6530,11 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t124 = (0.5)*t122 + (0.5)*t123;
         const double t125 = t91*t78 + t103*t77 + t115*t77 + t124*t78;
         const double t126 = t115*t79;
-        const double t127 = t111*dt*omega_0 - t108*t87 - t92;
+        const double t127 = t111*dt*omega[0] - t108*t87 - t92;
         const double t128 = (0.5)*t126 - 0.5*t127;
         const double t129 = t94*t78 + t106*t77 + t118*t77 + t128*t78;
         const double t130 = t108*t79 + t81;
-        const double t131 = t118*dt*omega_0 - t115*t87;
+        const double t131 = t118*dt*omega[0] - t115*t87;
         const double t132 = (0.5)*t130 + (0.5)*t131;
         const double t133 = t83*t78 + t99*t77 + t111*t77 + t132*t78;
         const double t134 = ((t61*t121)/t75) + ((t66*t125)/t75) + ((t70*t129)/t75) + ((t74*t133)/t75);
@@ -6551,26 +6548,26 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t142 = t141*t88 + t89;
         const double t143 = (0.5)*t139 - 0.5*t142;
         const double t144 = t136*t80;
-        const double t145 = (0.5)*t141*dt*omega_0 - t92;
+        const double t145 = (0.5)*t141*dt*omega[0] - t92;
         const double t146 = (0.5)*t144 + (0.5)*t145;
         const double t147 = -t146*t80;
         const double t148 = -t141*t80;
         const double t149 = t136*t86 + t138*t88;
         const double t150 = (0.5)*t148 + (0.5)*t149;
         const double t151 = t82;
-        const double t152 = (0.5)*t138*dt*omega_0 - t136*t88;
+        const double t152 = (0.5)*t138*dt*omega[0] - t136*t88;
         const double t153 = (0.5)*t151 - 0.5*t152;
         const double t154 = t150*t86 + t153*t88 + t89;
         const double t155 = (0.5)*t147 - 0.5*t154;
         const double t156 = t143*t80;
-        const double t157 = (0.5)*t153*dt*omega_0 - t150*t88 - t92;
+        const double t157 = (0.5)*t153*dt*omega[0] - t150*t88 - t92;
         const double t158 = (0.5)*t156 + (0.5)*t157;
         const double t159 = -t158*t79;
         const double t160 = -t153*t80;
         const double t161 = t143*t86 + t146*t88;
         const double t162 = (0.5)*t160 + (0.5)*t161;
         const double t163 = t150*t80 + t81;
-        const double t164 = (0.5)*t146*dt*omega_0 - t143*t88;
+        const double t164 = (0.5)*t146*dt*omega[0] - t143*t88;
         const double t165 = (0.5)*t163 - 0.5*t164;
         const double t166 = t162*t85 + t165*t87 + t89;
         const double t167 = (0.5)*t159 - 0.5*t166;
@@ -6580,11 +6577,11 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t171 = (0.5)*t169 + (0.5)*t170;
         const double t172 = t5 + t150*t77 + t162*t77 + t171*t78;
         const double t173 = t162*t79 + t81;
-        const double t174 = t158*dt*omega_0 - t155*t87;
+        const double t174 = t158*dt*omega[0] - t155*t87;
         const double t175 = (0.5)*t173 - 0.5*t174;
         const double t176 = t141*t78 + t153*t77 + t165*t77 + t175*t78;
         const double t177 = t155*t79;
-        const double t178 = t165*dt*omega_0 - t162*t87 - t92;
+        const double t178 = t165*dt*omega[0] - t162*t87 - t92;
         const double t179 = (0.5)*t177 + (0.5)*t178;
         const double t180 = t138*t78 + t146*t77 + t158*t77 + t179*t78;
         const double t181 = ((t61*t168)/t75) + ((t66*t172)/t75) + ((t70*t176)/t75) + ((t74*t180)/t75);
@@ -6605,7 +6602,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t196 = t183*t86 + t185*t88;
         const double t197 = (0.5)*t195 + (0.5)*t196;
         const double t198 = t188*t80;
-        const double t199 = (0.5)*t185*dt*omega_0 - t183*t88;
+        const double t199 = (0.5)*t185*dt*omega[0] - t183*t88;
         const double t200 = (0.5)*t198 - 0.5*t199;
         const double t201 = t197*t86 + t200*t88 + t92;
         const double t202 = (0.5)*t194 - 0.5*t201;
@@ -6617,7 +6614,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t208 = t190*t86 + t193*t88;
         const double t209 = (0.5)*t207 + (0.5)*t208;
         const double t210 = t197*t80;
-        const double t211 = (0.5)*t193*dt*omega_0 - t190*t88;
+        const double t211 = (0.5)*t193*dt*omega[0] - t190*t88;
         const double t212 = (0.5)*t210 - 0.5*t211;
         const double t213 = t209*t85 + t212*t87 + t92;
         const double t214 = (0.5)*t206 - 0.5*t213;
@@ -6627,7 +6624,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t218 = (0.5)*t216 + (0.5)*t217;
         const double t219 = t188*t78 + t197*t77 + t209*t77 + t218*t78;
         const double t220 = t209*t79;
-        const double t221 = t205*dt*omega_0 - t202*t87;
+        const double t221 = t205*dt*omega[0] - t202*t87;
         const double t222 = (0.5)*t220 - 0.5*t221;
         const double t223 = t5 + t200*t77 + t212*t77 + t222*t78;
         const double t224 = t202*t79;
@@ -6645,7 +6642,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t236 = t233*t86 + t235*t88;
         const double t237 = (0.5)*t231 - 0.5*t236;
         const double t238 = t230*t80;
-        const double t239 = (0.5)*t235*dt*omega_0 - t233*t88;
+        const double t239 = (0.5)*t235*dt*omega[0] - t233*t88;
         const double t240 = (0.5)*t238 + (0.5)*t239;
         const double t241 = -t240*t80 - t81;
         const double t242 = -t235*t80;
@@ -6657,7 +6654,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t248 = t244*t86 + t247*t88;
         const double t249 = (0.5)*t241 - 0.5*t248;
         const double t250 = t237*t80;
-        const double t251 = (0.5)*t247*dt*omega_0 - t244*t88;
+        const double t251 = (0.5)*t247*dt*omega[0] - t244*t88;
         const double t252 = (0.5)*t250 + (0.5)*t251;
         const double t253 = -t252*t79 - t81;
         const double t254 = -t247*t80;
@@ -6678,7 +6675,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t269 = (0.5)*t267 - 0.5*t268;
         const double t270 = t235*t78 + t247*t77 + t259*t77 + t269*t78;
         const double t271 = t249*t79;
-        const double t272 = t259*dt*omega_0 - t256*t87;
+        const double t272 = t259*dt*omega[0] - t256*t87;
         const double t273 = (0.5)*t271 + (0.5)*t272;
         const double t274 = t5 + t240*t77 + t252*t77 + t273*t78;
         const double t275 = ((t61*t262)/t75) + ((t66*t266)/t75) + ((t70*t270)/t75) + ((t74*t274)/t75);
@@ -6771,26 +6768,26 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t355 = t352*t86 + t354*t88 + t294;
         const double t356 = (0.5)*t351 - 0.5*t355;
         const double t357 = t348*t80;
-        const double t358 = (0.5)*t354*dt*omega_0 - t352*t88 - t285;
+        const double t358 = (0.5)*t354*dt*omega[0] - t352*t88 - t285;
         const double t359 = (0.5)*t357 + (0.5)*t358;
         const double t360 = -t359*t80;
         const double t361 = -t354*t80;
         const double t362 = t348*t86 + t350*t88 + t307;
         const double t363 = (0.5)*t361 + (0.5)*t362;
         const double t364 = t352*t80;
-        const double t365 = (0.5)*t350*dt*omega_0 - t348*t88 - t302;
+        const double t365 = (0.5)*t350*dt*omega[0] - t348*t88 - t302;
         const double t366 = (0.5)*t364 - 0.5*t365;
         const double t367 = t363*t86 + t366*t88 + t314;
         const double t368 = (0.5)*t360 - 0.5*t367;
         const double t369 = t356*t80;
-        const double t370 = (0.5)*t366*dt*omega_0 - t363*t88 - t299;
+        const double t370 = (0.5)*t366*dt*omega[0] - t363*t88 - t299;
         const double t371 = (0.5)*t369 + (0.5)*t370;
         const double t372 = -t371*t79;
         const double t373 = -t366*t80;
         const double t374 = t356*t86 + t359*t88 + t326;
         const double t375 = (0.5)*t373 + (0.5)*t374;
         const double t376 = t363*t80;
-        const double t377 = (0.5)*t359*dt*omega_0 - t356*t88 - t321;
+        const double t377 = (0.5)*t359*dt*omega[0] - t356*t88 - t321;
         const double t378 = (0.5)*t376 - 0.5*t377;
         const double t379 = t375*t85 + t378*t87 + t343;
         const double t380 = (0.5)*t372 - 0.5*t379;
@@ -6800,11 +6797,11 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t384 = (0.5)*t382 + (0.5)*t383;
         const double t385 = t352*t78 + t363*t77 + t375*t77 + t384*t78;
         const double t386 = t375*t79;
-        const double t387 = t371*dt*omega_0 - t368*t87 - t333;
+        const double t387 = t371*dt*omega[0] - t368*t87 - t333;
         const double t388 = (0.5)*t386 - 0.5*t387;
         const double t389 = t354*t78 + t366*t77 + t378*t77 + t388*t78;
         const double t390 = t368*t79;
-        const double t391 = t378*dt*omega_0 - t375*t87 - t318;
+        const double t391 = t378*dt*omega[0] - t375*t87 - t318;
         const double t392 = (0.5)*t390 + (0.5)*t391;
         const double t393 = t350*t78 + t359*t77 + t371*t77 + t392*t78;
         const double t394 = ((t61*t381)/t75) + ((t66*t385)/t75) + ((t70*t389)/t75) + ((t74*t393)/t75);
@@ -6818,26 +6815,26 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t402 = t400*t86 + t401*t88;
         const double t403 = (0.5)*t398 - 0.5*t402;
         const double t404 = t396*t80 + t302;
-        const double t405 = (0.5)*t401*dt*omega_0 - t400*t88;
+        const double t405 = (0.5)*t401*dt*omega[0] - t400*t88;
         const double t406 = (0.5)*t404 + (0.5)*t405;
         const double t407 = -t406*t80 - t326;
         const double t408 = -t401*t80 - t294;
         const double t409 = t396*t86 + t397*t88;
         const double t410 = (0.5)*t408 + (0.5)*t409;
         const double t411 = t400*t80 + t285;
-        const double t412 = (0.5)*t397*dt*omega_0 - t396*t88;
+        const double t412 = (0.5)*t397*dt*omega[0] - t396*t88;
         const double t413 = (0.5)*t411 - 0.5*t412;
         const double t414 = t410*t86 + t413*t88;
         const double t415 = (0.5)*t407 - 0.5*t414;
         const double t416 = t403*t80 + t321;
-        const double t417 = (0.5)*t413*dt*omega_0 - t410*t88;
+        const double t417 = (0.5)*t413*dt*omega[0] - t410*t88;
         const double t418 = (0.5)*t416 + (0.5)*t417;
         const double t419 = -t418*t79 - t338;
         const double t420 = -t413*t80 - t314;
         const double t421 = t403*t86 + t406*t88;
         const double t422 = (0.5)*t420 + (0.5)*t421;
         const double t423 = t410*t80 + t299;
-        const double t424 = (0.5)*t406*dt*omega_0 - t403*t88;
+        const double t424 = (0.5)*t406*dt*omega[0] - t403*t88;
         const double t425 = (0.5)*t423 - 0.5*t424;
         const double t426 = t422*t85 + t425*t87;
         const double t427 = (0.5)*t419 - 0.5*t426;
@@ -6847,11 +6844,11 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t431 = (0.5)*t429 + (0.5)*t430;
         const double t432 = t400*t78 + t410*t77 + t422*t77 + t431*t78;
         const double t433 = t422*t79 + t318;
-        const double t434 = t418*dt*omega_0 - t415*t87;
+        const double t434 = t418*dt*omega[0] - t415*t87;
         const double t435 = (0.5)*t433 - 0.5*t434;
         const double t436 = t401*t78 + t413*t77 + t425*t77 + t435*t78;
         const double t437 = t415*t79 + t333;
-        const double t438 = t425*dt*omega_0 - t422*t87;
+        const double t438 = t425*dt*omega[0] - t422*t87;
         const double t439 = (0.5)*t437 + (0.5)*t438;
         const double t440 = t397*t78 + t406*t77 + t418*t77 + t439*t78;
         const double t441 = ((t61*t428)/t75) + ((t66*t432)/t75) + ((t70*t436)/t75) + ((t74*t440)/t75);
@@ -6869,44 +6866,44 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         d_omega[11] = (t440/t75) - t441*t278;
     }
     if (d_dt != NULL) {
-        const double t442 = -t306*omega_2;
-        const double t443 = t293*omega_1 + t284*omega_0;
+        const double t442 = -t306*omega[2];
+        const double t443 = t293*omega[1] + t284*omega[0];
         const double t444 = (0.5)*t442 - 0.5*t443;
-        const double t445 = t301*omega_2;
-        const double t446 = t293*omega_0 - t284*omega_1;
+        const double t445 = t301*omega[2];
+        const double t446 = t293*omega[0] - t284*omega[1];
         const double t447 = (0.5)*t445 + (0.5)*t446;
-        const double t448 = -t447*t80 - t325*omega_2;
-        const double t449 = -t293*omega_2;
-        const double t450 = t306*omega_1 + t301*omega_0;
+        const double t448 = -t447*t80 - t325*omega[2];
+        const double t449 = -t293*omega[2];
+        const double t450 = t306*omega[1] + t301*omega[0];
         const double t451 = (0.5)*t449 + (0.5)*t450;
-        const double t452 = t284*omega_2;
-        const double t453 = t306*omega_0 - t301*omega_1;
+        const double t452 = t284*omega[2];
+        const double t453 = t306*omega[0] - t301*omega[1];
         const double t454 = (0.5)*t452 - 0.5*t453;
-        const double t455 = t451*t86 + t454*t88 + t313*omega_1 + t298*omega_0;
+        const double t455 = t451*t86 + t454*t88 + t313*omega[1] + t298*omega[0];
         const double t456 = (0.5)*t448 - 0.5*t455;
-        const double t457 = t444*t80 + t320*omega_2;
-        const double t458 = (0.5)*t37*omega_0 + (0.5)*t454*dt*omega_0 - t451*t88 - t298*omega_1;
+        const double t457 = t444*t80 + t320*omega[2];
+        const double t458 = (0.5)*t37*omega[0] + (0.5)*t454*dt*omega[0] - t451*t88 - t298*omega[1];
         const double t459 = (0.5)*t457 + (0.5)*t458;
-        const double t460 = -t48*omega_2 - t459*t79;
-        const double t461 = -t454*t80 - t313*omega_2;
-        const double t462 = t444*t86 + t447*t88 + t325*omega_1 + t320*omega_0;
+        const double t460 = -t48*omega[2] - t459*t79;
+        const double t461 = -t454*t80 - t313*omega[2];
+        const double t462 = t444*t86 + t447*t88 + t325*omega[1] + t320*omega[0];
         const double t463 = (0.5)*t461 + (0.5)*t462;
-        const double t464 = t451*t80 + t298*omega_2;
-        const double t465 = (0.5)*t32*omega_0 + (0.5)*t447*dt*omega_0 - t444*t88 - t320*omega_1;
+        const double t464 = t451*t80 + t298*omega[2];
+        const double t465 = (0.5)*t32*omega[0] + (0.5)*t447*dt*omega[0] - t444*t88 - t320*omega[1];
         const double t466 = (0.5)*t464 - 0.5*t465;
-        const double t467 = t57*omega_0 + t463*t85 + t53*omega_1 + t466*t87;
+        const double t467 = t57*omega[0] + t463*t85 + t53*omega[1] + t466*t87;
         const double t468 = (0.5)*t460 - 0.5*t467;
         const double t469 = (0.16666666666666666)*t12 + (0.3333333333333333)*t28 + t444*t77 + (0.3333333333333333)*t44 + t456*t77 + (0.16666666666666666)*t60 + t468*t78;
-        const double t470 = -t53*omega_2 - t466*t79;
-        const double t471 = t44*omega_0 + t456*t85 + t48*omega_1 + t459*t87;
+        const double t470 = -t53*omega[2] - t466*t79;
+        const double t471 = t44*omega[0] + t456*t85 + t48*omega[1] + t459*t87;
         const double t472 = (0.5)*t470 + (0.5)*t471;
         const double t473 = (0.16666666666666666)*t25 + (0.3333333333333333)*t41 + t451*t77 + (0.3333333333333333)*t57 + t463*t77 + (0.16666666666666666)*t65 + t472*t78;
-        const double t474 = t57*omega_2 + t463*t79;
-        const double t475 = t48*omega_0 + t459*dt*omega_0 - t44*omega_1 - t456*t87;
+        const double t474 = t57*omega[2] + t463*t79;
+        const double t475 = t48*omega[0] + t459*dt*omega[0] - t44*omega[1] - t456*t87;
         const double t476 = (0.5)*t474 - 0.5*t475;
         const double t477 = (0.16666666666666666)*t21 + (0.3333333333333333)*t37 + t454*t77 + (0.3333333333333333)*t53 + t466*t77 + (0.16666666666666666)*t69 + t476*t78;
-        const double t478 = t44*omega_2 + t456*t79;
-        const double t479 = t53*omega_0 + t466*dt*omega_0 - t57*omega_1 - t463*t87;
+        const double t478 = t44*omega[2] + t456*t79;
+        const double t479 = t53*omega[0] + t466*dt*omega[0] - t57*omega[1] - t463*t87;
         const double t480 = (0.5)*t478 + (0.5)*t479;
         const double t481 = (0.16666666666666666)*t16 + (0.3333333333333333)*t32 + t447*t77 + (0.3333333333333333)*t48 + t459*t77 + (0.16666666666666666)*t73 + t480*t78;
         const double t482 = ((t61*t469)/t75) + ((t66*t473)/t75) + ((t70*t477)/t75) + ((t74*t481)/t75);
@@ -6938,10 +6935,6 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
-    const double p_0 = p[0];
-    const double p_1 = p[1];
-    const double p_2 = p[2];
-    const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const double t0 = fabs(q_0);
         const double t1 = fabs(q_1);
@@ -6958,20 +6951,20 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t7 = t4*q_2;
         const double t8 = t4*q_3;
         const double t9 = hypot(hypot(t5, t6), hypot(t7, t8));
-        const double t10 = fabs(p_0);
-        const double t11 = fabs(p_1);
-        const double t12 = fabs(p_2);
-        const double t13 = fabs(p_3);
+        const double t10 = fabs(p[0]);
+        const double t11 = fabs(p[1]);
+        const double t12 = fabs(p[2]);
+        const double t13 = fabs(p[3]);
         double t14;
-        if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0))))) {
             t14 = 8.139666055761541e+236;
         } else {
             t14 = ((((t10 > 3.273390607896142e+150) || (t11 > 3.273390607896142e+150) || (t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
-        const double t15 = t14*p_0;
-        const double t16 = t14*p_1;
-        const double t17 = t14*p_2;
-        const double t18 = t14*p_3;
+        const double t15 = t14*p[0];
+        const double t16 = t14*p[1];
+        const double t17 = t14*p[2];
+        const double t18 = t14*p[3];
         const double t19 = hypot(hypot(t15, t16), hypot(t17, t18));
         const int t20 = ((t9 < 2.0*t19) && (t19 < 2.0*t9));
         double t21, t22, t23, t24, t25, t26, t27, t28;
@@ -7061,21 +7054,21 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
     const double t7 = t4*q_2;
     const double t8 = t4*q_3;
     const double t9 = hypot(hypot(t5, t6), hypot(t7, t8));
-    const double t10 = fabs(p_0);
-    const double t11 = fabs(p_1);
-    const double t12 = fabs(p_2);
-    const double t13 = fabs(p_3);
+    const double t10 = fabs(p[0]);
+    const double t11 = fabs(p[1]);
+    const double t12 = fabs(p[2]);
+    const double t13 = fabs(p[3]);
     double t14;
-    if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+    if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0))))) {
         t14 = 8.139666055761541e+236;
     } else {
         t14 = ((((t10 > 3.273390607896142e+150) || (t11 > 3.273390607896142e+150) || (t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t15 = t14*p_0;
+    const double t15 = t14*p[0];
     const double t29 = t5 - t15;
-    const double t16 = t14*p_1;
-    const double t17 = t14*p_2;
-    const double t18 = t14*p_3;
+    const double t16 = t14*p[1];
+    const double t17 = t14*p[2];
+    const double t18 = t14*p[3];
     const double t19 = hypot(hypot(t15, t16), hypot(t17, t18));
     const double t30 = t6 - t16;
     const double t31 = t7 - t17;
@@ -7530,10 +7523,6 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
-    const double p_0 = p[0];
-    const double p_1 = p[1];
-    const double p_2 = p[2];
-    const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const double t0 = fabs(q_0);
         const double t1 = fabs(q_1);
@@ -7550,20 +7539,20 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t7 = t4*q_2;
         const double t8 = t4*q_3;
         const double t9 = hypot(hypot(t5, t6), hypot(t7, t8));
-        const double t10 = fabs(p_0);
-        const double t11 = fabs(p_1);
-        const double t12 = fabs(p_2);
-        const double t13 = fabs(p_3);
+        const double t10 = fabs(p[0]);
+        const double t11 = fabs(p[1]);
+        const double t12 = fabs(p[2]);
+        const double t13 = fabs(p[3]);
         double t14;
-        if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0))))) {
             t14 = 8.139666055761541e+236;
         } else {
             t14 = ((((t10 > 3.273390607896142e+150) || (t11 > 3.273390607896142e+150) || (t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
-        const double t15 = t14*p_0;
-        const double t16 = t14*p_1;
-        const double t17 = t14*p_2;
-        const double t18 = t14*p_3;
+        const double t15 = t14*p[0];
+        const double t16 = t14*p[1];
+        const double t17 = t14*p[2];
+        const double t18 = t14*p[3];
         const double t19 = hypot(hypot(t15, t16), hypot(t17, t18));
         const int t20 = ((t9 < 2.0*t19) && (t19 < 2.0*t9));
         double t21, t22, t23, t24, t25, t26, t27, t28;
@@ -7651,21 +7640,21 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
     const double t7 = t4*q_2;
     const double t8 = t4*q_3;
     const double t9 = hypot(hypot(t5, t6), hypot(t7, t8));
-    const double t10 = fabs(p_0);
-    const double t11 = fabs(p_1);
-    const double t12 = fabs(p_2);
-    const double t13 = fabs(p_3);
+    const double t10 = fabs(p[0]);
+    const double t11 = fabs(p[1]);
+    const double t12 = fabs(p[2]);
+    const double t13 = fabs(p[3]);
     double t14;
-    if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+    if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0))))) {
         t14 = 8.139666055761541e+236;
     } else {
         t14 = ((((t10 > 3.273390607896142e+150) || (t11 > 3.273390607896142e+150) || (t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t15 = t14*p_0;
+    const double t15 = t14*p[0];
     const double t29 = t5 - t15;
-    const double t16 = t14*p_1;
-    const double t17 = t14*p_2;
-    const double t18 = t14*p_3;
+    const double t16 = t14*p[1];
+    const double t17 = t14*p[2];
+    const double t18 = t14*p[3];
     const double t19 = hypot(hypot(t15, t16), hypot(t17, t18));
     const double t30 = t6 - t16;
     const double t31 = t7 - t17;
@@ -8136,10 +8125,6 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
-    const double p_0 = p[0];
-    const double p_1 = p[1];
-    const double p_2 = p[2];
-    const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const double t0 = fabs(q_0);
         const double t1 = fabs(q_1);
@@ -8156,20 +8141,20 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t7 = t4*q_2;
         const double t8 = t4*q_3;
         const double t9 = hypot(hypot(t5, t6), hypot(t7, t8));
-        const double t10 = fabs(p_0);
-        const double t11 = fabs(p_1);
-        const double t12 = fabs(p_2);
-        const double t13 = fabs(p_3);
+        const double t10 = fabs(p[0]);
+        const double t11 = fabs(p[1]);
+        const double t12 = fabs(p[2]);
+        const double t13 = fabs(p[3]);
         double t14;
-        if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0))))) {
             t14 = 8.139666055761541e+236;
         } else {
             t14 = ((((t10 > 3.273390607896142e+150) || (t11 > 3.273390607896142e+150) || (t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
-        const double t15 = t14*p_0;
-        const double t16 = t14*p_1;
-        const double t17 = t14*p_2;
-        const double t18 = t14*p_3;
+        const double t15 = t14*p[0];
+        const double t16 = t14*p[1];
+        const double t17 = t14*p[2];
+        const double t18 = t14*p[3];
         const double t19 = hypot(hypot(t15, t16), hypot(t17, t18));
         const int t20 = ((t9 < 2.0*t19) && (t19 < 2.0*t9));
         double t21, t22, t23, t24, t25, t26, t27, t28;
@@ -8235,21 +8220,21 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
     const double t7 = t4*q_2;
     const double t8 = t4*q_3;
     const double t9 = hypot(hypot(t5, t6), hypot(t7, t8));
-    const double t10 = fabs(p_0);
-    const double t11 = fabs(p_1);
-    const double t12 = fabs(p_2);
-    const double t13 = fabs(p_3);
+    const double t10 = fabs(p[0]);
+    const double t11 = fabs(p[1]);
+    const double t12 = fabs(p[2]);
+    const double t13 = fabs(p[3]);
     double t14;
-    if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+    if (((t10 < 3.054936363499605e-151) && (t11 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (!((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0))))) {
         t14 = 8.139666055761541e+236;
     } else {
         t14 = ((((t10 > 3.273390607896142e+150) || (t11 > 3.273390607896142e+150) || (t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t15 = t14*p_0;
+    const double t15 = t14*p[0];
     const double t29 = t5 - t15;
-    const double t16 = t14*p_1;
-    const double t17 = t14*p_2;
-    const double t18 = t14*p_3;
+    const double t16 = t14*p[1];
+    const double t17 = t14*p[2];
+    const double t18 = t14*p[3];
     const double t19 = hypot(hypot(t15, t16), hypot(t17, t18));
     const double t30 = t6 - t16;
     const double t31 = t7 - t17;
@@ -8656,15 +8641,15 @@ static void qs__to_axis_angle_full(const double q[4], double axis[3], double *an
             const double t24 = fabs(t2);
             const double t25 = fabs(t4);
             const double t26 = fabs(t6);
-            const double t27 = fabs(q_0);
+            const double t27 = fabs(q[0]);
             double t28;
-            if (((t25 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (t27 < 3.054936363499605e-151) && (t24 < 3.054936363499605e-151) && (!(t3 && t5 && t7 && (q_0 == 0.0))))) {
+            if (((t25 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (t27 < 3.054936363499605e-151) && (t24 < 3.054936363499605e-151) && (!(t3 && t5 && t7 && (q[0] == 0.0))))) {
                 t28 = 8.139666055761541e+236;
             } else {
                 t28 = ((((t25 > 3.273390607896142e+150) || (t26 > 3.273390607896142e+150) || (t27 > 3.273390607896142e+150) || (t24 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t29 = (t28/t19);
-            t12 = 2.0*atan2(t23*t29, t28*t0*q_0);
+            t12 = 2.0*atan2(t23*t29, t28*t0*q[0]);
         }
         axis[0] = t9;
         axis[1] = t10;
@@ -8727,27 +8712,27 @@ static void qs__to_axis_angle_full(const double q[4], double axis[3], double *an
         const double t24 = fabs(t2);
         const double t25 = fabs(t4);
         const double t26 = fabs(t6);
-        const double t27 = fabs(q_0);
+        const double t27 = fabs(q[0]);
         double t28;
-        if (((t25 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (t27 < 3.054936363499605e-151) && (t24 < 3.054936363499605e-151) && (!(t3 && t5 && t7 && (q_0 == 0.0))))) {
+        if (((t25 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (t27 < 3.054936363499605e-151) && (t24 < 3.054936363499605e-151) && (!(t3 && t5 && t7 && (q[0] == 0.0))))) {
             t28 = 8.139666055761541e+236;
         } else {
             t28 = ((((t25 > 3.273390607896142e+150) || (t26 > 3.273390607896142e+150) || (t27 > 3.273390607896142e+150) || (t24 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t29 = (t28/t19);
-        t12 = 2.0*atan2(t23*t29, t28*t0*q_0);
-        const int t46 = ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
-        const double t47 = ((t46) ? (0.0) : (q_1));
+        t12 = 2.0*atan2(t23*t29, t28*t0*q[0]);
+        const int t46 = ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308));
+        const double t47 = ((t46) ? (0.0) : (q[1]));
         const double t48 = t47;
         const double t49 = t48*t19;
         const double t50 = (t49/t23);
         const double t51 = (t23*t23);
         const double t52 = (t20/t51);
-        const double t53 = ((t46) ? (0.0) : (q_2));
+        const double t53 = ((t46) ? (0.0) : (q[2]));
         const double t54 = t53;
         const double t55 = t54*t19;
         const double t56 = (t55/t23);
-        const double t57 = ((t46) ? (0.0) : (q_3));
+        const double t57 = ((t46) ? (0.0) : (q[3]));
         const double t58 = t57;
         const double t59 = t58*t19;
         const double t60 = (t59/t23);
@@ -8781,10 +8766,10 @@ static void qs__to_axis_angle_full(const double q[4], double axis[3], double *an
         t39 = -t66*t78;
         t40 = -t71*t78;
         t41 = t75 - t76*t78;
-        const double t79 = ((2.0*t28*t29)/((t28*t28)*(q_0*q_0) + (t29*t29)*t51));
-        const double t80 = t79*q_0;
+        const double t79 = ((2.0*t28*t29)/((t28*t28)*(q[0]*q[0]) + (t29*t29)*t51));
+        const double t80 = t79*q[0];
         const double t81 = t23*t79 - t61*t80;
-        const int t82 = (q_0 < 0.0);
+        const int t82 = (q[0] < 0.0);
         t42 = ((t82) ? (t81) : (-t81));
         const double t83 = t66*t80;
         t43 = ((t82) ? (-t83) : (t83));
@@ -9295,10 +9280,10 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
                 const double t36 = (t31/t32);
                 t8 = t36*t33;
                 const double t73 = (t32*t32);
-                const double t74 = (t0/t28/((t0*t0)*(q_0*q_0) + (t73/t28/t28)));
+                const double t74 = (t0/t28/((t0*t0)*(q[0]*q[0]) + (t73/t28/t28)));
                 const double t75 = t32*t74;
                 t37 = -t34*t75;
-                const double t76 = t74*q_0;
+                const double t76 = t74*q[0];
                 const double t77 = t34*t76;
                 const double t78 = ((t21) ? (0.0) : (t0));
                 const double t79 = t78;
@@ -9596,7 +9581,7 @@ static void qs__to_rotvec_with_tangent_jacobians_full(const double q[4], double 
                 const double t36 = (t31/t32);
                 t8 = t36*t33;
                 const double t89 = (t32*t32);
-                const double t90 = (1.0/t28/((t0*t0)*(q_0*q_0) + (t89/t28/t28)));
+                const double t90 = (1.0/t28/((t0*t0)*(q[0]*q[0]) + (t89/t28/t28)));
                 const double t91 = t34*t90;
                 const double t92 = t1;
                 const double t93 = t91*t92;
@@ -9769,9 +9754,9 @@ static void qs__from_two_vectors_full(const double a[3], const double b[3], doub
                 t27 = 0.0;
             } else {
                 const double t28 = t18;
-                t25 = t28*b_0;
-                t26 = t28*b_1;
-                t27 = t28*b_2;
+                t25 = t28*b[0];
+                t26 = t28*b[1];
+                t27 = t28*b[2];
             }
             const double t29 = hypot(hypot(t25, t26), t27);
             const double t30 = (t25/t29);
@@ -9782,7 +9767,7 @@ static void qs__from_two_vectors_full(const double a[3], const double b[3], doub
             const double t35 = (t9/t23);
             const double t36 = (t27/t29);
             const double t37 = t36 + t35;
-            const int t38 = (((t31 == 0.0) && (t34 == 0.0) && (t37 == 0.0)) || ((t19*b_1 - t8*t20 == 0.0) && (t19*b_2 - t9*t20 == 0.0) && (t21*b_2 - t22*b_1 == 0.0) && (t19*b_0 + t21*b_1 + t22*b_2 < 0.0)));
+            const int t38 = (((t31 == 0.0) && (t34 == 0.0) && (t37 == 0.0)) || ((t19*b[1] - t8*t20 == 0.0) && (t19*b[2] - t9*t20 == 0.0) && (t21*b[2] - t22*b[1] == 0.0) && (t19*b[0] + t21*b[1] + t22*b[2] < 0.0)));
             if (t38) {
                 t3 = 0.0;
                 const double t39 = fabs(t24);
@@ -9895,9 +9880,9 @@ static void qs__from_two_vectors_full(const double a[3], const double b[3], doub
         const double t23 = hypot(hypot(t7, t8), t9);
         const double t24 = (t7/t23);
         const double t28 = t18;
-        const double t25 = ((t1) ? (1.0) : (t28*b_0));
-        const double t26 = ((t1) ? (0.0) : (t28*b_1));
-        const double t27 = ((t1) ? (0.0) : (t28*b_2));
+        const double t25 = ((t1) ? (1.0) : (t28*b[0]));
+        const double t26 = ((t1) ? (0.0) : (t28*b[1]));
+        const double t27 = ((t1) ? (0.0) : (t28*b[2]));
         const double t29 = hypot(hypot(t25, t26), t27);
         const double t30 = (t25/t29);
         const double t31 = t30 + t24;
@@ -9907,7 +9892,7 @@ static void qs__from_two_vectors_full(const double a[3], const double b[3], doub
         const double t35 = (t9/t23);
         const double t36 = (t27/t29);
         const double t37 = t36 + t35;
-        const int t38 = (((t31 == 0.0) && (t34 == 0.0) && (t37 == 0.0)) || ((t19*b_1 - t8*t20 == 0.0) && (t19*b_2 - t9*t20 == 0.0) && (t21*b_2 - t22*b_1 == 0.0) && (t19*b_0 + t21*b_1 + t22*b_2 < 0.0)));
+        const int t38 = (((t31 == 0.0) && (t34 == 0.0) && (t37 == 0.0)) || ((t19*b[1] - t8*t20 == 0.0) && (t19*b[2] - t9*t20 == 0.0) && (t21*b[2] - t22*b[1] == 0.0) && (t19*b[0] + t21*b[1] + t22*b[2] < 0.0)));
         const double t77 = (t7/t23/t23);
         const double t78 = t76;
         const double t79 = ((t7*t78)/t23);
@@ -12114,16 +12099,16 @@ static void qs__retract_full(const double q[4], const double d[3], double out[4]
             t6 = (t13/t11);
         }
         const double t14 = t6*t2;
-        const double t15 = t5*q_0 - t14*q_3;
+        const double t15 = t5*q[0] - t14*q[3];
         const double t16 = t0*t6;
         const double t17 = t1*t6;
-        const double t18 = t16*q_1 + t17*q_2;
-        const double t19 = t16*q_0 - t17*q_3;
-        const double t20 = t14*q_2 + t5*q_1;
-        const double t21 = t16*q_3 + t17*q_0;
-        const double t22 = t14*q_1 - t5*q_2;
-        const double t23 = t14*q_0 + t5*q_3;
-        const double t24 = t17*q_1 - t16*q_2;
+        const double t18 = t16*q[1] + t17*q[2];
+        const double t19 = t16*q[0] - t17*q[3];
+        const double t20 = t14*q[2] + t5*q[1];
+        const double t21 = t16*q[3] + t17*q[0];
+        const double t22 = t14*q[1] - t5*q[2];
+        const double t23 = t14*q[0] + t5*q[3];
+        const double t24 = t17*q[1] - t16*q[2];
         out[0] = t15 - t18;
         out[1] = t19 + t20;
         out[2] = t21 - t22;
@@ -12207,39 +12192,39 @@ static void qs__retract_full(const double q[4], const double d[3], double out[4]
     }
     if (d_d != NULL) {
         const double t52 = t26*t2;
-        const double t53 = t25*q_0 - t52*q_3;
+        const double t53 = t25*q[0] - t52*q[3];
         const double t54 = (0.5)*t6;
         const double t55 = t0*t26 + t54;
         const double t56 = t1*t26;
-        const double t57 = t55*q_1 + t56*q_2;
+        const double t57 = t55*q[1] + t56*q[2];
         const double t58 = t28*t2;
-        const double t59 = t27*q_0 - t58*q_3;
+        const double t59 = t27*q[0] - t58*q[3];
         const double t60 = t0*t28;
         const double t61 = t1*t28 + t54;
-        const double t62 = t60*q_1 + t61*q_2;
+        const double t62 = t60*q[1] + t61*q[2];
         const double t63 = t30*t2 + t54;
-        const double t64 = t29*q_0 - t63*q_3;
+        const double t64 = t29*q[0] - t63*q[3];
         const double t65 = t0*t30;
         const double t66 = t1*t30;
-        const double t67 = t65*q_1 + t66*q_2;
-        const double t68 = t55*q_0 - t56*q_3;
-        const double t69 = t52*q_2 + t25*q_1;
-        const double t70 = t60*q_0 - t61*q_3;
-        const double t71 = t58*q_2 + t27*q_1;
-        const double t72 = t65*q_0 - t66*q_3;
-        const double t73 = t63*q_2 + t29*q_1;
-        const double t74 = t55*q_3 + t56*q_0;
-        const double t75 = t52*q_1 - t25*q_2;
-        const double t76 = t60*q_3 + t61*q_0;
-        const double t77 = t58*q_1 - t27*q_2;
-        const double t78 = t65*q_3 + t66*q_0;
-        const double t79 = t63*q_1 - t29*q_2;
-        const double t80 = t52*q_0 + t25*q_3;
-        const double t81 = t56*q_1 - t55*q_2;
-        const double t82 = t58*q_0 + t27*q_3;
-        const double t83 = t61*q_1 - t60*q_2;
-        const double t84 = t63*q_0 + t29*q_3;
-        const double t85 = t66*q_1 - t65*q_2;
+        const double t67 = t65*q[1] + t66*q[2];
+        const double t68 = t55*q[0] - t56*q[3];
+        const double t69 = t52*q[2] + t25*q[1];
+        const double t70 = t60*q[0] - t61*q[3];
+        const double t71 = t58*q[2] + t27*q[1];
+        const double t72 = t65*q[0] - t66*q[3];
+        const double t73 = t63*q[2] + t29*q[1];
+        const double t74 = t55*q[3] + t56*q[0];
+        const double t75 = t52*q[1] - t25*q[2];
+        const double t76 = t60*q[3] + t61*q[0];
+        const double t77 = t58*q[1] - t27*q[2];
+        const double t78 = t65*q[3] + t66*q[0];
+        const double t79 = t63*q[1] - t29*q[2];
+        const double t80 = t52*q[0] + t25*q[3];
+        const double t81 = t56*q[1] - t55*q[2];
+        const double t82 = t58*q[0] + t27*q[3];
+        const double t83 = t61*q[1] - t60*q[2];
+        const double t84 = t63*q[0] + t29*q[3];
+        const double t85 = t66*q[1] - t65*q[2];
         d_d[0] = t53 - t57;
         d_d[1] = t59 - t62;
         d_d[2] = t64 - t67;
@@ -12333,16 +12318,16 @@ static void qs__retract_with_tangent_jacobians_full(const double q[4], const dou
             t6 = (t13/t11);
         }
         const double t14 = t6*t2;
-        const double t15 = t5*q_0 - t14*q_3;
+        const double t15 = t5*q[0] - t14*q[3];
         const double t16 = t0*t6;
         const double t17 = t1*t6;
-        const double t18 = t16*q_1 + t17*q_2;
-        const double t19 = t16*q_0 - t17*q_3;
-        const double t20 = t14*q_2 + t5*q_1;
-        const double t21 = t16*q_3 + t17*q_0;
-        const double t22 = t14*q_1 - t5*q_2;
-        const double t23 = t14*q_0 + t5*q_3;
-        const double t24 = t17*q_1 - t16*q_2;
+        const double t18 = t16*q[1] + t17*q[2];
+        const double t19 = t16*q[0] - t17*q[3];
+        const double t20 = t14*q[2] + t5*q[1];
+        const double t21 = t16*q[3] + t17*q[0];
+        const double t22 = t14*q[1] - t5*q[2];
+        const double t23 = t14*q[0] + t5*q[3];
+        const double t24 = t17*q[1] - t16*q[2];
         out[0] = t15 - t18;
         out[1] = t19 + t20;
         out[2] = t21 - t22;
@@ -30030,12 +30015,9 @@ void qs_inverse_with_tangent_jacobians(const double q[4], double out[4], double 
 void qs_exp(const double q[4], double out[4])
 {
     const double q_0 = q[0];
-    const double q_1 = q[1];
-    const double q_2 = q[2];
-    const double q_3 = q[3];
     const double t0 = (((fabs(q_0) < 9.5367431640625e-07)) ? (q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(q_0)));
-    const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t1 + (q_0*q_0) <= 1.157920892373162e+77))) {
+    const double t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+    if (!((t1 + (q[0]*q[0]) <= 1.157920892373162e+77))) {
         qs__exp_full(q, out, NULL);
         return;
     }
@@ -30060,11 +30042,11 @@ void qs_exp(const double q[4], double out[4])
         t5 = (t10/t8);
     }
     const double t11 = t4*t0;
-    const double t12 = t5*q_1;
+    const double t12 = t5*q[1];
     const double t13 = t12*t0;
-    const double t14 = t5*q_2;
+    const double t14 = t5*q[2];
     const double t15 = t14*t0;
-    const double t16 = t5*q_3;
+    const double t16 = t5*q[3];
     const double t17 = t16*t0;
     out[0] = t11;
     out[1] = t13;
@@ -30076,13 +30058,10 @@ void qs_exp(const double q[4], double out[4])
 void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
-    const double q_1 = q[1];
-    const double q_2 = q[2];
-    const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = (((fabs(q_0) < 9.5367431640625e-07)) ? (q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(q_0)));
-        const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t1 + (q_0*q_0) <= 1.157920892373162e+77))) {
+        const double t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+        if (!((t1 + (q[0]*q[0]) <= 1.157920892373162e+77))) {
             qs__exp_full(q, out, NULL);
             return;
         }
@@ -30107,11 +30086,11 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
             t5 = (t10/t8);
         }
         const double t11 = t4*t0;
-        const double t12 = t5*q_1;
+        const double t12 = t5*q[1];
         const double t13 = t12*t0;
-        const double t14 = t5*q_2;
+        const double t14 = t5*q[2];
         const double t15 = t14*t0;
-        const double t16 = t5*q_3;
+        const double t16 = t5*q[3];
         const double t17 = t16*t0;
         out[0] = t11;
         out[1] = t13;
@@ -30120,8 +30099,8 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const double t0 = (((fabs(q_0) < 9.5367431640625e-07)) ? (q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(q_0)));
-    const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t1 + (q_0*q_0) <= 1.157920892373162e+77))) {
+    const double t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+    if (!((t1 + (q[0]*q[0]) <= 1.157920892373162e+77))) {
         qs__exp_full(q, out, d_q);
         return;
     }
@@ -30131,10 +30110,10 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const int t3 = (t2 < 0.1);
-    const int t18 = (fabs(q_0) < 9.5367431640625e-07);
-    const double t19 = 2.0*q_1;
-    const double t20 = 2.0*q_2;
-    const double t21 = 2.0*q_3;
+    const int t18 = (fabs(q[0]) < 9.5367431640625e-07);
+    const double t19 = 2.0*q[1];
+    const double t20 = 2.0*q[2];
+    const double t21 = 2.0*q[3];
     double t4, t5, t22, t23, t24, t25, t26, t27;
     /* small angle: series, exact at 0 */
     if (t3) {
@@ -30183,28 +30162,28 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
         t27 = t47*t48;
     }
     const double t11 = t4*t0;
-    const double t12 = t5*q_1;
+    const double t12 = t5*q[1];
     const double t13 = t12*t0;
-    const double t14 = t5*q_2;
+    const double t14 = t5*q[2];
     const double t15 = t14*t0;
-    const double t16 = t5*q_3;
+    const double t16 = t5*q[3];
     const double t17 = t16*t0;
-    const double t49 = t5 + t25*q_1;
-    const double t50 = t26*q_1;
-    const double t51 = t27*q_1;
-    const double t52 = t25*q_2;
-    const double t53 = t5 + t26*q_2;
-    const double t54 = t27*q_2;
-    const double t55 = t25*q_3;
-    const double t56 = t26*q_3;
-    const double t57 = t5 + t27*q_3;
+    const double t49 = t5 + t25*q[1];
+    const double t50 = t26*q[1];
+    const double t51 = t27*q[1];
+    const double t52 = t25*q[2];
+    const double t53 = t5 + t26*q[2];
+    const double t54 = t27*q[2];
+    const double t55 = t25*q[3];
+    const double t56 = t26*q[3];
+    const double t57 = t5 + t27*q[3];
     double t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73;
     if (t18) {
-        const double t74 = q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5;
-        const double t75 = t74*q_0 + 1.0;
-        const double t76 = t75 + q_0*(t74 + q_0*((0.08333333333333333)*q_0 + 0.16666666666666666));
+        const double t74 = q[0]*((0.041666666666666664)*q[0] + 0.16666666666666666) + 0.5;
+        const double t75 = t74*q[0] + 1.0;
+        const double t76 = t75 + q[0]*(t74 + q[0]*((0.08333333333333333)*q[0] + 0.16666666666666666));
         t58 = t4*t76;
-        const double t77 = t75*q_0 + 1.0;
+        const double t77 = t75*q[0] + 1.0;
         t59 = t22*t77;
         t60 = t23*t77;
         t61 = t24*t77;
@@ -30221,7 +30200,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
         t72 = t56*t77;
         t73 = t57*t77;
     } else {
-        const double t78 = exp(q_0);
+        const double t78 = exp(q[0]);
         t58 = t4*t78;
         t59 = t22*t78;
         t60 = t23*t78;
@@ -30290,10 +30269,10 @@ void qs_log(const double q[4], double out[4])
         const double t7 = t2;
         t4 = (0.5)*log(t7);
     }
-    const int t8 = (q_1 == 0.0);
-    const int t9 = (q_2 == 0.0);
-    const int t10 = (q_3 == 0.0);
-    const int t11 = (t8 && t9 && t10 && (q_0 < 0.0));
+    const int t8 = (q[1] == 0.0);
+    const int t9 = (q[2] == 0.0);
+    const int t10 = (q[3] == 0.0);
+    const int t11 = (t8 && t9 && t10 && (q[0] < 0.0));
     double t12, t13, t14;
     /* negative real axis: angle pi about x */
     if (t11) {
@@ -30301,19 +30280,19 @@ void qs_log(const double q[4], double out[4])
         t13 = 0.0;
         t14 = 0.0;
     } else {
-        const int t15 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+        const int t15 = ((q[0] > 0.0) && (q[0] > 40.0*fabs(q[1])) && (q[0] > 40.0*fabs(q[2])) && (q[0] > 40.0*fabs(q[3])));
         if (t15) {
-            const double t16 = q_0;
-            const double t17 = (q_1/t16);
-            const double t18 = (q_2/t16);
-            const double t19 = (q_3/t16);
+            const double t16 = q[0];
+            const double t17 = (q[1]/t16);
+            const double t18 = (q[2]/t16);
+            const double t19 = (q[3]/t16);
             const double t20 = (t17*t17) + (t18*t18) + (t19*t19);
             const double t21 = 1.0 - t20*(0.3333333333333333 - t20*(0.2 - t20*(0.14285714285714285 - t20*(0.1111111111111111 - t20*(0.09090909090909091 - t20*(0.07692307692307693 - 0.06666666666666667*t20))))));
             t12 = t17*t21;
             t13 = t18*t21;
             t14 = t19*t21;
         } else {
-            const int t22 = (q_0 >= 0.0);
+            const int t22 = (q[0] >= 0.0);
             const int t23 = (t8 && t9 && t10 && t22);
             /* v = 0: log of a real */
             if (t23) {
@@ -30322,23 +30301,23 @@ void qs_log(const double q[4], double out[4])
                 t14 = 0.0;
             } else {
                 const int t24 = (!(t8 && t9 && t10));
-                const int t25 = (t24 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                const int t25 = (t24 || (q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308));
                 /* v = 0, w NaN */
                 if (t25) {
                     const int t26 = (!t24);
-                    const double t27 = ((t26) ? (1.0) : (q_1));
-                    const double t28 = ((t26) ? (0.0) : (q_2));
-                    const double t29 = ((t26) ? (0.0) : (q_3));
+                    const double t27 = ((t26) ? (1.0) : (q[1]));
+                    const double t28 = ((t26) ? (0.0) : (q[2]));
+                    const double t29 = ((t26) ? (0.0) : (q[3]));
                     const double t30 = (t27*t27) + (t28*t28) + (t29*t29);
                     if (!((t30 >= 8.636168555094445e-78) && (t30 <= 1.157920892373162e+77))) {
                         qs__log_full(q, out, NULL);
                         return;
                     }
                     const double t31 = qs__sqrt(t30);
-                    const int t32 = (t31 <= fabs(q_0));
+                    const int t32 = (t31 <= fabs(q[0]));
                     double t33;
                     if (t32) {
-                        const double t34 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                        const double t34 = (((q[0] == 0.0)) ? (1.0) : (q[0]));
                         const double t35 = atan((t31/t34));
                         /* x < 0: the angle beyond pi/2 */
                         if (t22) {
@@ -30349,7 +30328,7 @@ void qs_log(const double q[4], double out[4])
                         }
                     } else {
                         const double t37 = t31;
-                        const double t38 = 6.123233995736766e-17 - atan((q_0/t37));
+                        const double t38 = 6.123233995736766e-17 - atan((q[0]/t37));
                         t33 = t38 + 1.5707963267948966;
                     }
                     const double t39 = (t33/t31);
@@ -30357,9 +30336,9 @@ void qs_log(const double q[4], double out[4])
                     t13 = t39*t28;
                     t14 = t39*t29;
                 } else {
-                    t12 = q_0;
-                    t13 = q_0;
-                    t14 = q_0;
+                    t12 = q[0];
+                    t13 = q[0];
+                    t14 = q[0];
                 }
             }
         }
@@ -30400,10 +30379,10 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
             const double t7 = t2;
             t4 = (0.5)*log(t7);
         }
-        const int t8 = (q_1 == 0.0);
-        const int t9 = (q_2 == 0.0);
-        const int t10 = (q_3 == 0.0);
-        const int t11 = (t8 && t9 && t10 && (q_0 < 0.0));
+        const int t8 = (q[1] == 0.0);
+        const int t9 = (q[2] == 0.0);
+        const int t10 = (q[3] == 0.0);
+        const int t11 = (t8 && t9 && t10 && (q[0] < 0.0));
         double t12, t13, t14;
         /* negative real axis: angle pi about x */
         if (t11) {
@@ -30411,19 +30390,19 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
             t13 = 0.0;
             t14 = 0.0;
         } else {
-            const int t15 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+            const int t15 = ((q[0] > 0.0) && (q[0] > 40.0*fabs(q[1])) && (q[0] > 40.0*fabs(q[2])) && (q[0] > 40.0*fabs(q[3])));
             if (t15) {
-                const double t16 = q_0;
-                const double t17 = (q_1/t16);
-                const double t18 = (q_2/t16);
-                const double t19 = (q_3/t16);
+                const double t16 = q[0];
+                const double t17 = (q[1]/t16);
+                const double t18 = (q[2]/t16);
+                const double t19 = (q[3]/t16);
                 const double t20 = (t17*t17) + (t18*t18) + (t19*t19);
                 const double t21 = 1.0 - t20*(0.3333333333333333 - t20*(0.2 - t20*(0.14285714285714285 - t20*(0.1111111111111111 - t20*(0.09090909090909091 - t20*(0.07692307692307693 - 0.06666666666666667*t20))))));
                 t12 = t17*t21;
                 t13 = t18*t21;
                 t14 = t19*t21;
             } else {
-                const int t22 = (q_0 >= 0.0);
+                const int t22 = (q[0] >= 0.0);
                 const int t23 = (t8 && t9 && t10 && t22);
                 /* v = 0: log of a real */
                 if (t23) {
@@ -30432,23 +30411,23 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                     t14 = 0.0;
                 } else {
                     const int t24 = (!(t8 && t9 && t10));
-                    const int t25 = (t24 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                    const int t25 = (t24 || (q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308));
                     /* v = 0, w NaN */
                     if (t25) {
                         const int t26 = (!t24);
-                        const double t27 = ((t26) ? (1.0) : (q_1));
-                        const double t28 = ((t26) ? (0.0) : (q_2));
-                        const double t29 = ((t26) ? (0.0) : (q_3));
+                        const double t27 = ((t26) ? (1.0) : (q[1]));
+                        const double t28 = ((t26) ? (0.0) : (q[2]));
+                        const double t29 = ((t26) ? (0.0) : (q[3]));
                         const double t30 = (t27*t27) + (t28*t28) + (t29*t29);
                         if (!((t30 >= 8.636168555094445e-78) && (t30 <= 1.157920892373162e+77))) {
                             qs__log_full(q, out, NULL);
                             return;
                         }
                         const double t31 = qs__sqrt(t30);
-                        const int t32 = (t31 <= fabs(q_0));
+                        const int t32 = (t31 <= fabs(q[0]));
                         double t33;
                         if (t32) {
-                            const double t34 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                            const double t34 = (((q[0] == 0.0)) ? (1.0) : (q[0]));
                             const double t35 = atan((t31/t34));
                             /* x < 0: the angle beyond pi/2 */
                             if (t22) {
@@ -30459,7 +30438,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                             }
                         } else {
                             const double t37 = t31;
-                            const double t38 = 6.123233995736766e-17 - atan((q_0/t37));
+                            const double t38 = 6.123233995736766e-17 - atan((q[0]/t37));
                             t33 = t38 + 1.5707963267948966;
                         }
                         const double t39 = (t33/t31);
@@ -30467,9 +30446,9 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                         t13 = t39*t28;
                         t14 = t39*t29;
                     } else {
-                        t12 = q_0;
-                        t13 = q_0;
-                        t14 = q_0;
+                        t12 = q[0];
+                        t13 = q[0];
+                        t14 = q[0];
                     }
                 }
             }
@@ -30616,7 +30595,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                         const double t34 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                         const double t35 = atan((t31/t34));
                         const double t93 = 1.0 + (t74/t34/t34);
-                        const double t94 = (((q_0 == 0.0)) ? (0.0) : (1.0));
+                        const double t94 = (((q[0] == 0.0)) ? (0.0) : (1.0));
                         const double t95 = ((-t94*t31)/t93/t34/t34);
                         t89 = (t95/t31);
                         const double t96 = (1.0/t93/t34);
@@ -30641,11 +30620,11 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                         const double t37 = t31;
                         const double t38 = 6.123233995736766e-17 - atan((q_0/t37));
                         t33 = t38 + 1.5707963267948966;
-                        const double t101 = 1.0 + ((q_0*q_0)/t37/t37);
+                        const double t101 = 1.0 + ((q[0]*q[0])/t37/t37);
                         const double t102 = ((-1.0)/t101/t37);
                         t89 = (t102/t31);
                         const double t103 = t38 + 1.5707963267948966;
-                        const double t104 = (q_0/t101/t37/t37);
+                        const double t104 = (q[0]/t101/t37/t37);
                         const double t105 = t79;
                         const double t106 = t105*t104;
                         t90 = (t106/t31) - t80*t103;
@@ -30692,14 +30671,14 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
             }
         }
     }
-    const double t111 = 2.0*q_0;
-    const double t112 = 2.0*q_1;
-    const double t113 = 2.0*q_2;
-    const double t114 = 2.0*q_3;
+    const double t111 = 2.0*q[0];
+    const double t112 = 2.0*q[1];
+    const double t113 = 2.0*q[2];
+    const double t114 = 2.0*q[3];
     double t4, t115, t116, t117, t118;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t3) {
-        const double t5 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
+        const double t5 = t0 + (q[0] - 1.0)*(q[0] + 1.0);
         const double t6 = (((fabs(t5) < 9.5367431640625e-07)) ? (t5*(1.0 - t5*(0.5 - t5*(0.3333333333333333 - t5*(0.25 - 0.2*t5))))) : (log1p(t5)));
         t4 = (0.5)*t6;
         const int t119 = (fabs(t5) < 9.5367431640625e-07);
@@ -30797,13 +30776,13 @@ void qs_power(const double q[4], double t, double out[4])
     }
     const double t8 = t4*t;
     const double t9 = (((fabs(t8) < 9.5367431640625e-07)) ? (t8*(t8*(t8*((0.041666666666666664)*t8 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t8)));
-    const int t10 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+    const int t10 = ((q[0] > 0.0) && (q[0] > 40.0*fabs(q[1])) && (q[0] > 40.0*fabs(q[2])) && (q[0] > 40.0*fabs(q[3])));
     double t11, t12, t13, t14;
     if (t10) {
-        const double t15 = q_0;
-        const double t16 = (q_1/t15);
-        const double t17 = (q_2/t15);
-        const double t18 = (q_3/t15);
+        const double t15 = q[0];
+        const double t16 = (q[1]/t15);
+        const double t17 = (q[2]/t15);
+        const double t18 = (q[3]/t15);
         const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
         const double t20 = 1.0 - t19*(0.3333333333333333 - t19*(0.2 - t19*(0.14285714285714285 - t19*(0.1111111111111111 - t19*(0.09090909090909091 - t19*(0.07692307692307693 - 0.06666666666666667*t19))))));
         const double t21 = t19*(t20*t20)*(t*t);
@@ -30827,10 +30806,10 @@ void qs_power(const double q[4], double t, double out[4])
         t13 = t17*t29;
         t14 = t18*t29;
     } else {
-        const int t30 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-        const double t31 = ((t30) ? (1.0) : (q_1));
-        const double t32 = ((t30) ? (0.0) : (q_2));
-        const double t33 = ((t30) ? (0.0) : (q_3));
+        const int t30 = ((q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0));
+        const double t31 = ((t30) ? (1.0) : (q[1]));
+        const double t32 = ((t30) ? (0.0) : (q[2]));
+        const double t33 = ((t30) ? (0.0) : (q[3]));
         const double t34 = (t31*t31) + (t32*t32) + (t33*t33);
         if (!((t34 >= 8.636168555094445e-78) && (t34 <= 1.157920892373162e+77))) {
             qs__power_full(q, t, out, NULL, NULL);
@@ -30840,14 +30819,14 @@ void qs_power(const double q[4], double t, double out[4])
         double t36;
         /* v = 0: a real q */
         if (t30) {
-            t36 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+            t36 = (((q[0] < 0.0)) ? (3.141592653589793) : (0.0));
         } else {
-            const int t37 = (t35 <= fabs(q_0));
+            const int t37 = (t35 <= fabs(q[0]));
             if (t37) {
-                const double t38 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                const double t38 = (((q[0] == 0.0)) ? (1.0) : (q[0]));
                 const double t39 = atan((t35/t38));
                 /* x < 0: the angle beyond pi/2 */
-                if ((q_0 >= 0.0)) {
+                if ((q[0] >= 0.0)) {
                     t36 = t39;
                 } else {
                     const double t40 = t39 + 1.2246467991473532e-16;
@@ -30855,7 +30834,7 @@ void qs_power(const double q[4], double t, double out[4])
                 }
             } else {
                 const double t41 = t35;
-                const double t42 = 6.123233995736766e-17 - atan((q_0/t41));
+                const double t42 = 6.123233995736766e-17 - atan((q[0]/t41));
                 t36 = t42 + 1.5707963267948966;
             }
         }
@@ -30914,13 +30893,13 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         }
         const double t8 = t4*t;
         const double t9 = (((fabs(t8) < 9.5367431640625e-07)) ? (t8*(t8*(t8*((0.041666666666666664)*t8 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t8)));
-        const int t10 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+        const int t10 = ((q[0] > 0.0) && (q[0] > 40.0*fabs(q[1])) && (q[0] > 40.0*fabs(q[2])) && (q[0] > 40.0*fabs(q[3])));
         double t11, t12, t13, t14;
         if (t10) {
-            const double t15 = q_0;
-            const double t16 = (q_1/t15);
-            const double t17 = (q_2/t15);
-            const double t18 = (q_3/t15);
+            const double t15 = q[0];
+            const double t16 = (q[1]/t15);
+            const double t17 = (q[2]/t15);
+            const double t18 = (q[3]/t15);
             const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
             const double t20 = 1.0 - t19*(0.3333333333333333 - t19*(0.2 - t19*(0.14285714285714285 - t19*(0.1111111111111111 - t19*(0.09090909090909091 - t19*(0.07692307692307693 - 0.06666666666666667*t19))))));
             const double t21 = t19*(t20*t20)*(t*t);
@@ -30944,10 +30923,10 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             t13 = t17*t29;
             t14 = t18*t29;
         } else {
-            const int t30 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-            const double t31 = ((t30) ? (1.0) : (q_1));
-            const double t32 = ((t30) ? (0.0) : (q_2));
-            const double t33 = ((t30) ? (0.0) : (q_3));
+            const int t30 = ((q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0));
+            const double t31 = ((t30) ? (1.0) : (q[1]));
+            const double t32 = ((t30) ? (0.0) : (q[2]));
+            const double t33 = ((t30) ? (0.0) : (q[3]));
             const double t34 = (t31*t31) + (t32*t32) + (t33*t33);
             if (!((t34 >= 8.636168555094445e-78) && (t34 <= 1.157920892373162e+77))) {
                 qs__power_full(q, t, out, NULL, NULL);
@@ -30957,14 +30936,14 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             double t36;
             /* v = 0: a real q */
             if (t30) {
-                t36 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+                t36 = (((q[0] < 0.0)) ? (3.141592653589793) : (0.0));
             } else {
-                const int t37 = (t35 <= fabs(q_0));
+                const int t37 = (t35 <= fabs(q[0]));
                 if (t37) {
-                    const double t38 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                    const double t38 = (((q[0] == 0.0)) ? (1.0) : (q[0]));
                     const double t39 = atan((t35/t38));
                     /* x < 0: the angle beyond pi/2 */
-                    if ((q_0 >= 0.0)) {
+                    if ((q[0] >= 0.0)) {
                         t36 = t39;
                     } else {
                         const double t40 = t39 + 1.2246467991473532e-16;
@@ -30972,7 +30951,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
                     }
                 } else {
                     const double t41 = t35;
-                    const double t42 = 6.123233995736766e-17 - atan((q_0/t41));
+                    const double t42 = 6.123233995736766e-17 - atan((q[0]/t41));
                     t36 = t42 + 1.5707963267948966;
                 }
             }
@@ -31086,10 +31065,10 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     }
     double t11, t12, t13, t14, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110;
     if (t10) {
-        const double t15 = q_0;
-        const double t16 = (q_1/t15);
-        const double t17 = (q_2/t15);
-        const double t18 = (q_3/t15);
+        const double t15 = q[0];
+        const double t16 = (q[1]/t15);
+        const double t17 = (q[2]/t15);
+        const double t18 = (q[3]/t15);
         const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
         const double t20 = 1.0 - t19*(0.3333333333333333 - t19*(0.2 - t19*(0.14285714285714285 - t19*(0.1111111111111111 - t19*(0.09090909090909091 - t19*(0.07692307692307693 - 0.06666666666666667*t19))))));
         const double t21 = t19*(t20*t20)*(t*t);
@@ -31103,9 +31082,9 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         const double t117 = 2.0*t17;
         const double t118 = 2.0*t18;
         const double t119 = (1.0/t15/t15);
-        const double t120 = -t119*q_1;
-        const double t121 = -t119*q_2;
-        const double t122 = -t119*q_3;
+        const double t120 = -t119*q[1];
+        const double t121 = -t119*q[2];
+        const double t122 = -t119*q[3];
         const double t123 = t120*t116 + t121*t117 + t122*t118;
         const double t124 = t19*(0.07692307692307693 - 0.06666666666666667*t19);
         const double t125 = t19*(0.09090909090909091 - t124);
@@ -31232,10 +31211,10 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         t109 = t163*t148 + t17*t194 + t87*t197;
         t110 = t163*t151 + t87*t199 + t18*t194;
     } else {
-        const int t30 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-        const double t31 = ((t30) ? (1.0) : (q_1));
-        const double t32 = ((t30) ? (0.0) : (q_2));
-        const double t33 = ((t30) ? (0.0) : (q_3));
+        const int t30 = ((q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0));
+        const double t31 = ((t30) ? (1.0) : (q[1]));
+        const double t32 = ((t30) ? (0.0) : (q[2]));
+        const double t33 = ((t30) ? (0.0) : (q[3]));
         const double t34 = (t31*t31) + (t32*t32) + (t33*t33);
         if (!((t34 >= 8.636168555094445e-78) && (t34 <= 1.157920892373162e+77))) {
             qs__power_full(q, t, out, d_q, d_t);
@@ -31257,25 +31236,25 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         double t36, t212, t213, t214, t215;
         /* v = 0: a real q */
         if (t30) {
-            t36 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+            t36 = (((q[0] < 0.0)) ? (3.141592653589793) : (0.0));
             t212 = 0.0;
             t213 = 0.0;
             t214 = 0.0;
             t215 = 0.0;
         } else {
-            const int t37 = (t35 <= fabs(q_0));
+            const int t37 = (t35 <= fabs(q[0]));
             if (t37) {
-                const double t38 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                const double t38 = (((q[0] == 0.0)) ? (1.0) : (q[0]));
                 const double t39 = atan((t35/t38));
                 /* x < 0: the angle beyond pi/2 */
-                if ((q_0 >= 0.0)) {
+                if ((q[0] >= 0.0)) {
                     t36 = t39;
                 } else {
                     const double t40 = t39 + 1.2246467991473532e-16;
                     t36 = t40 + 3.141592653589793;
                 }
                 const double t216 = 1.0 + (t200/t38/t38);
-                const double t217 = (((q_0 == 0.0)) ? (0.0) : (1.0));
+                const double t217 = (((q[0] == 0.0)) ? (0.0) : (1.0));
                 t212 = ((-t35*t217)/t216/t38/t38);
                 const double t218 = (1.0/t216/t38);
                 t213 = t205*t218;
@@ -31283,11 +31262,11 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
                 t215 = t211*t218;
             } else {
                 const double t41 = t35;
-                const double t42 = 6.123233995736766e-17 - atan((q_0/t41));
+                const double t42 = 6.123233995736766e-17 - atan((q[0]/t41));
                 t36 = t42 + 1.5707963267948966;
-                const double t219 = 1.0 + ((q_0*q_0)/t41/t41);
+                const double t219 = 1.0 + ((q[0]*q[0])/t41/t41);
                 t212 = ((-1.0)/t219/t41);
-                const double t220 = (q_0/t219/t41/t41);
+                const double t220 = (q[0]/t219/t41/t41);
                 const double t221 = t205;
                 t213 = t221*t220;
                 const double t222 = t208;
@@ -31477,8 +31456,8 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
             }
         }
     }
-    const double t32 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t33 = t32 + (q_0*q_0);
+    const double t32 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+    const double t33 = t32 + (q[0]*q[0]);
     if (!((t33 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, NULL, NULL);
         return;
@@ -31492,25 +31471,25 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     double t36;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t35) {
-        const double t37 = t32 + (q_0 - 1.0)*(q_0 + 1.0);
+        const double t37 = t32 + (q[0] - 1.0)*(q[0] + 1.0);
         const double t38 = (((fabs(t37) < 9.5367431640625e-07)) ? (t37*(1.0 - t37*(0.5 - t37*(0.3333333333333333 - t37*(0.25 - 0.2*t37))))) : (log1p(t37)));
         t36 = (0.5)*t38;
     } else {
         const double t39 = t34;
         t36 = (0.5)*log(t39);
     }
-    const double t40 = t36*p_0 - t4*p_3;
-    const double t41 = t5*p_1 + t6*p_2;
+    const double t40 = t36*p[0] - t4*p[3];
+    const double t41 = t5*p[1] + t6*p[2];
     const double t42 = t40 - t41;
     const double t43 = (((fabs(t42) < 9.5367431640625e-07)) ? (t42*(t42*(t42*((0.041666666666666664)*t42 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t42)));
-    const double t44 = t36*p_1 - t4*p_2;
-    const double t45 = t5*p_0 + t6*p_3;
+    const double t44 = t36*p[1] - t4*p[2];
+    const double t45 = t5*p[0] + t6*p[3];
     const double t46 = t44 + t45;
-    const double t47 = t4*p_1 + t36*p_2;
-    const double t48 = t5*p_3 - t6*p_0;
+    const double t47 = t4*p[1] + t36*p[2];
+    const double t48 = t5*p[3] - t6*p[0];
     const double t49 = t47 - t48;
-    const double t50 = t4*p_0 + t36*p_3;
-    const double t51 = t5*p_2 - t6*p_1;
+    const double t50 = t4*p[0] + t36*p[3];
+    const double t51 = t5*p[2] - t6*p[1];
     const double t52 = t50 + t51;
     const double t53 = (t46*t46) + (t49*t49) + (t52*t52);
     if (!((t53 <= 1.157920892373162e+77))) {
@@ -31635,8 +31614,8 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                 }
             }
         }
-        const double t32 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const double t33 = t32 + (q_0*q_0);
+        const double t32 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+        const double t33 = t32 + (q[0]*q[0]);
         if (!((t33 <= 1.157920892373162e+77))) {
             qs__power_quat_full(q, p, out, NULL, NULL);
             return;
@@ -31650,25 +31629,25 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         double t36;
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t35) {
-            const double t37 = t32 + (q_0 - 1.0)*(q_0 + 1.0);
+            const double t37 = t32 + (q[0] - 1.0)*(q[0] + 1.0);
             const double t38 = (((fabs(t37) < 9.5367431640625e-07)) ? (t37*(1.0 - t37*(0.5 - t37*(0.3333333333333333 - t37*(0.25 - 0.2*t37))))) : (log1p(t37)));
             t36 = (0.5)*t38;
         } else {
             const double t39 = t34;
             t36 = (0.5)*log(t39);
         }
-        const double t40 = t36*p_0 - t4*p_3;
-        const double t41 = t5*p_1 + t6*p_2;
+        const double t40 = t36*p[0] - t4*p[3];
+        const double t41 = t5*p[1] + t6*p[2];
         const double t42 = t40 - t41;
         const double t43 = (((fabs(t42) < 9.5367431640625e-07)) ? (t42*(t42*(t42*((0.041666666666666664)*t42 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t42)));
-        const double t44 = t36*p_1 - t4*p_2;
-        const double t45 = t5*p_0 + t6*p_3;
+        const double t44 = t36*p[1] - t4*p[2];
+        const double t45 = t5*p[0] + t6*p[3];
         const double t46 = t44 + t45;
-        const double t47 = t4*p_1 + t36*p_2;
-        const double t48 = t5*p_3 - t6*p_0;
+        const double t47 = t4*p[1] + t36*p[2];
+        const double t48 = t5*p[3] - t6*p[0];
         const double t49 = t47 - t48;
-        const double t50 = t4*p_0 + t36*p_3;
-        const double t51 = t5*p_2 - t6*p_1;
+        const double t50 = t4*p[0] + t36*p[3];
+        const double t51 = t5*p[2] - t6*p[1];
         const double t52 = t50 + t51;
         const double t53 = (t46*t46) + (t49*t49) + (t52*t52);
         if (!((t53 <= 1.157920892373162e+77))) {
@@ -31831,7 +31810,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                         const double t26 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                         const double t27 = atan((t23/t26));
                         const double t122 = 1.0 + (t103/t26/t26);
-                        const double t123 = (((q_0 == 0.0)) ? (0.0) : (1.0));
+                        const double t123 = (((q[0] == 0.0)) ? (0.0) : (1.0));
                         const double t124 = ((-t123*t23)/t122/t26/t26);
                         t118 = (t124/t23);
                         const double t125 = (1.0/t122/t26);
@@ -31856,11 +31835,11 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                         const double t29 = t23;
                         const double t30 = 6.123233995736766e-17 - atan((q_0/t29));
                         t25 = t30 + 1.5707963267948966;
-                        const double t130 = 1.0 + ((q_0*q_0)/t29/t29);
+                        const double t130 = 1.0 + ((q[0]*q[0])/t29/t29);
                         const double t131 = ((-1.0)/t130/t29);
                         t118 = (t131/t23);
                         const double t132 = t30 + 1.5707963267948966;
-                        const double t133 = (q_0/t130/t29/t29);
+                        const double t133 = (q[0]/t130/t29/t29);
                         const double t134 = t108;
                         const double t135 = t134*t133;
                         t119 = (t135/t23) - t109*t132;
@@ -31907,8 +31886,8 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             }
         }
     }
-    const double t32 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t33 = t32 + (q_0*q_0);
+    const double t32 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+    const double t33 = t32 + (q[0]*q[0]);
     if (!((t33 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
@@ -31919,30 +31898,30 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         return;
     }
     const int t35 = ((t34 > 0.5) && (t34 < 2.0));
-    const double t41 = t5*p_1 + t6*p_2;
-    const double t45 = t5*p_0 + t6*p_3;
-    const double t48 = t5*p_3 - t6*p_0;
-    const double t51 = t5*p_2 - t6*p_1;
-    const double t140 = 2.0*q_0;
-    const double t141 = t70*p_1 + t71*p_2;
-    const double t142 = t70*p_0 + t71*p_3;
-    const double t143 = t70*p_3 - t71*p_0;
-    const double t144 = t70*p_2 - t71*p_1;
-    const double t145 = 2.0*q_1;
-    const double t146 = t73*p_1 + t74*p_2;
-    const double t147 = t73*p_0 + t74*p_3;
-    const double t148 = t73*p_3 - t74*p_0;
-    const double t149 = t73*p_2 - t74*p_1;
-    const double t150 = 2.0*q_2;
-    const double t151 = t76*p_1 + t77*p_2;
-    const double t152 = t76*p_0 + t77*p_3;
-    const double t153 = t76*p_3 - t77*p_0;
-    const double t154 = t76*p_2 - t77*p_1;
-    const double t155 = 2.0*q_3;
+    const double t41 = t5*p[1] + t6*p[2];
+    const double t45 = t5*p[0] + t6*p[3];
+    const double t48 = t5*p[3] - t6*p[0];
+    const double t51 = t5*p[2] - t6*p[1];
+    const double t140 = 2.0*q[0];
+    const double t141 = t70*p[1] + t71*p[2];
+    const double t142 = t70*p[0] + t71*p[3];
+    const double t143 = t70*p[3] - t71*p[0];
+    const double t144 = t70*p[2] - t71*p[1];
+    const double t145 = 2.0*q[1];
+    const double t146 = t73*p[1] + t74*p[2];
+    const double t147 = t73*p[0] + t74*p[3];
+    const double t148 = t73*p[3] - t74*p[0];
+    const double t149 = t73*p[2] - t74*p[1];
+    const double t150 = 2.0*q[2];
+    const double t151 = t76*p[1] + t77*p[2];
+    const double t152 = t76*p[0] + t77*p[3];
+    const double t153 = t76*p[3] - t77*p[0];
+    const double t154 = t76*p[2] - t77*p[1];
+    const double t155 = 2.0*q[3];
     double t36, t156, t157, t158, t159;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t35) {
-        const double t37 = t32 + (q_0 - 1.0)*(q_0 + 1.0);
+        const double t37 = t32 + (q[0] - 1.0)*(q[0] + 1.0);
         const double t38 = (((fabs(t37) < 9.5367431640625e-07)) ? (t37*(1.0 - t37*(0.5 - t37*(0.3333333333333333 - t37*(0.25 - 0.2*t37))))) : (log1p(t37)));
         t36 = (0.5)*t38;
         const int t160 = (fabs(t37) < 9.5367431640625e-07);
@@ -31983,14 +31962,14 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double t178 = t177;
         t159 = t178*t170;
     }
-    const double t40 = t36*p_0 - t4*p_3;
+    const double t40 = t36*p[0] - t4*p[3];
     const double t42 = t40 - t41;
     const double t43 = (((fabs(t42) < 9.5367431640625e-07)) ? (t42*(t42*(t42*((0.041666666666666664)*t42 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t42)));
-    const double t44 = t36*p_1 - t4*p_2;
+    const double t44 = t36*p[1] - t4*p[2];
     const double t46 = t44 + t45;
-    const double t47 = t4*p_1 + t36*p_2;
+    const double t47 = t4*p[1] + t36*p[2];
     const double t49 = t47 - t48;
-    const double t50 = t4*p_0 + t36*p_3;
+    const double t50 = t4*p[0] + t36*p[3];
     const double t52 = t50 + t51;
     const double t53 = (t46*t46) + (t49*t49) + (t52*t52);
     if (!((t53 <= 1.157920892373162e+77))) {
@@ -31998,48 +31977,48 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         return;
     }
     const int t54 = (t53 < 0.1);
-    const double t179 = t156*p_0 - t69*p_3;
+    const double t179 = t156*p[0] - t69*p[3];
     const double t180 = t179 - t141;
     const int t181 = (fabs(t42) < 9.5367431640625e-07);
     const double t182 = 2.0*t46;
     const double t183 = 2.0*t49;
     const double t184 = 2.0*t52;
-    const double t185 = t156*p_1 - t69*p_2;
+    const double t185 = t156*p[1] - t69*p[2];
     const double t186 = t185 + t142;
-    const double t187 = t69*p_1 + t156*p_2;
+    const double t187 = t69*p[1] + t156*p[2];
     const double t188 = t187 - t143;
-    const double t189 = t69*p_0 + t156*p_3;
+    const double t189 = t69*p[0] + t156*p[3];
     const double t190 = t189 + t144;
     const double t191 = t186*t182 + t188*t183 + t190*t184;
-    const double t192 = t157*p_0 - t72*p_3;
+    const double t192 = t157*p[0] - t72*p[3];
     const double t193 = t192 - t146;
-    const double t194 = t157*p_1 - t72*p_2;
+    const double t194 = t157*p[1] - t72*p[2];
     const double t195 = t194 + t147;
-    const double t196 = t72*p_1 + t157*p_2;
+    const double t196 = t72*p[1] + t157*p[2];
     const double t197 = t196 - t148;
-    const double t198 = t72*p_0 + t157*p_3;
+    const double t198 = t72*p[0] + t157*p[3];
     const double t199 = t198 + t149;
     const double t200 = t195*t182 + t197*t183 + t199*t184;
-    const double t201 = t158*p_0 - t75*p_3;
+    const double t201 = t158*p[0] - t75*p[3];
     const double t202 = t201 - t151;
-    const double t203 = t158*p_1 - t75*p_2;
+    const double t203 = t158*p[1] - t75*p[2];
     const double t204 = t203 + t152;
-    const double t205 = t75*p_1 + t158*p_2;
+    const double t205 = t75*p[1] + t158*p[2];
     const double t206 = t205 - t153;
-    const double t207 = t75*p_0 + t158*p_3;
+    const double t207 = t75*p[0] + t158*p[3];
     const double t208 = t207 + t154;
     const double t209 = t204*t182 + t206*t183 + t208*t184;
-    const double t210 = t159*p_0 - t78*p_3;
-    const double t211 = t79*p_1 + t80*p_2;
+    const double t210 = t159*p[0] - t78*p[3];
+    const double t211 = t79*p[1] + t80*p[2];
     const double t212 = t210 - t211;
-    const double t213 = t159*p_1 - t78*p_2;
-    const double t214 = t79*p_0 + t80*p_3;
+    const double t213 = t159*p[1] - t78*p[2];
+    const double t214 = t79*p[0] + t80*p[3];
     const double t215 = t213 + t214;
-    const double t216 = t78*p_1 + t159*p_2;
-    const double t217 = t79*p_3 - t80*p_0;
+    const double t216 = t78*p[1] + t159*p[2];
+    const double t217 = t79*p[3] - t80*p[0];
     const double t218 = t216 - t217;
-    const double t219 = t78*p_0 + t159*p_3;
-    const double t220 = t79*p_2 - t80*p_1;
+    const double t219 = t78*p[0] + t159*p[3];
+    const double t220 = t79*p[2] - t80*p[1];
     const double t221 = t219 + t220;
     const double t222 = t215*t182 + t218*t183 + t221*t184;
     const double t223 = -t6;
@@ -32436,16 +32415,16 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     }
     const double t58 = t20*t22;
     const double t59 = t20*t23;
-    const double t60 = t58*q0_0 - t59*q0_3;
+    const double t60 = t58*q0[0] - t59*q0[3];
     const double t61 = t20*t24;
     const double t62 = t20*t25;
-    const double t63 = t61*q0_1 + t62*q0_2;
-    const double t64 = t58*q0_1 - t59*q0_2;
-    const double t65 = t61*q0_0 + t62*q0_3;
-    const double t66 = t58*q0_2 + t59*q0_1;
-    const double t67 = t61*q0_3 - t62*q0_0;
-    const double t68 = t58*q0_3 + t59*q0_0;
-    const double t69 = t61*q0_2 - t62*q0_1;
+    const double t63 = t61*q0[1] + t62*q0[2];
+    const double t64 = t58*q0[1] - t59*q0[2];
+    const double t65 = t61*q0[0] + t62*q0[3];
+    const double t66 = t58*q0[2] + t59*q0[1];
+    const double t67 = t61*q0[3] - t62*q0[0];
+    const double t68 = t58*q0[3] + t59*q0[0];
+    const double t69 = t61*q0[2] - t62*q0[1];
     out[0] = t60 - t63;
     out[1] = t64 + t65;
     out[2] = t66 - t67;
@@ -32572,16 +32551,16 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         }
         const double t58 = t20*t22;
         const double t59 = t20*t23;
-        const double t60 = t58*q0_0 - t59*q0_3;
+        const double t60 = t58*q0[0] - t59*q0[3];
         const double t61 = t20*t24;
         const double t62 = t20*t25;
-        const double t63 = t61*q0_1 + t62*q0_2;
-        const double t64 = t58*q0_1 - t59*q0_2;
-        const double t65 = t61*q0_0 + t62*q0_3;
-        const double t66 = t58*q0_2 + t59*q0_1;
-        const double t67 = t61*q0_3 - t62*q0_0;
-        const double t68 = t58*q0_3 + t59*q0_0;
-        const double t69 = t61*q0_2 - t62*q0_1;
+        const double t63 = t61*q0[1] + t62*q0[2];
+        const double t64 = t58*q0[1] - t59*q0[2];
+        const double t65 = t61*q0[0] + t62*q0[3];
+        const double t66 = t58*q0[2] + t59*q0[1];
+        const double t67 = t61*q0[3] - t62*q0[0];
+        const double t68 = t58*q0[3] + t59*q0[0];
+        const double t69 = t61*q0[2] - t62*q0[1];
         out[0] = t60 - t63;
         out[1] = t64 + t65;
         out[2] = t66 - t67;
@@ -32948,136 +32927,136 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double t59 = t20*t23;
     const double t61 = t20*t24;
     const double t62 = t20*t25;
-    const double t262 = t110*q0_0 - t111*q0_3;
-    const double t263 = t112*q0_1 + t113*q0_2;
+    const double t262 = t110*q0[0] - t111*q0[3];
+    const double t263 = t112*q0[1] + t113*q0[2];
     const double t264 = t262 - t263;
-    const double t265 = t114*q0_0 - t115*q0_3;
-    const double t266 = t116*q0_1 + t117*q0_2;
+    const double t265 = t114*q0[0] - t115*q0[3];
+    const double t266 = t116*q0[1] + t117*q0[2];
     const double t267 = t265 - t266;
-    const double t268 = t118*q0_0 - t119*q0_3;
-    const double t269 = t120*q0_1 + t121*q0_2;
+    const double t268 = t118*q0[0] - t119*q0[3];
+    const double t269 = t120*q0[1] + t121*q0[2];
     const double t270 = t268 - t269;
-    const double t271 = t122*q0_0 - t123*q0_3;
-    const double t272 = t124*q0_1 + t125*q0_2;
+    const double t271 = t122*q0[0] - t123*q0[3];
+    const double t272 = t124*q0[1] + t125*q0[2];
     const double t273 = t271 - t272;
-    const double t289 = t110*q0_1 - t111*q0_2;
-    const double t290 = t112*q0_0 + t113*q0_3;
+    const double t289 = t110*q0[1] - t111*q0[2];
+    const double t290 = t112*q0[0] + t113*q0[3];
     const double t291 = t289 + t290;
-    const double t292 = t114*q0_1 - t115*q0_2;
-    const double t293 = t116*q0_0 + t117*q0_3;
+    const double t292 = t114*q0[1] - t115*q0[2];
+    const double t293 = t116*q0[0] + t117*q0[3];
     const double t294 = t292 + t293;
-    const double t295 = t118*q0_1 - t119*q0_2;
-    const double t296 = t120*q0_0 + t121*q0_3;
+    const double t295 = t118*q0[1] - t119*q0[2];
+    const double t296 = t120*q0[0] + t121*q0[3];
     const double t297 = t295 + t296;
-    const double t298 = t122*q0_1 - t123*q0_2;
-    const double t299 = t124*q0_0 + t125*q0_3;
+    const double t298 = t122*q0[1] - t123*q0[2];
+    const double t299 = t124*q0[0] + t125*q0[3];
     const double t300 = t298 + t299;
-    const double t302 = t110*q0_2 + t111*q0_1;
-    const double t303 = t112*q0_3 - t113*q0_0;
+    const double t302 = t110*q0[2] + t111*q0[1];
+    const double t303 = t112*q0[3] - t113*q0[0];
     const double t304 = t302 - t303;
-    const double t305 = t114*q0_2 + t115*q0_1;
-    const double t306 = t116*q0_3 - t117*q0_0;
+    const double t305 = t114*q0[2] + t115*q0[1];
+    const double t306 = t116*q0[3] - t117*q0[0];
     const double t307 = t305 - t306;
-    const double t308 = t118*q0_2 + t119*q0_1;
-    const double t309 = t120*q0_3 - t121*q0_0;
+    const double t308 = t118*q0[2] + t119*q0[1];
+    const double t309 = t120*q0[3] - t121*q0[0];
     const double t310 = t308 - t309;
-    const double t311 = t122*q0_2 + t123*q0_1;
-    const double t312 = t124*q0_3 - t125*q0_0;
+    const double t311 = t122*q0[2] + t123*q0[1];
+    const double t312 = t124*q0[3] - t125*q0[0];
     const double t313 = t311 - t312;
-    const double t315 = t110*q0_3 + t111*q0_0;
-    const double t316 = t112*q0_2 - t113*q0_1;
+    const double t315 = t110*q0[3] + t111*q0[0];
+    const double t316 = t112*q0[2] - t113*q0[1];
     const double t317 = t315 + t316;
-    const double t318 = t114*q0_3 + t115*q0_0;
-    const double t319 = t116*q0_2 - t117*q0_1;
+    const double t318 = t114*q0[3] + t115*q0[0];
+    const double t319 = t116*q0[2] - t117*q0[1];
     const double t320 = t318 + t319;
-    const double t321 = t118*q0_3 + t119*q0_0;
-    const double t322 = t120*q0_2 - t121*q0_1;
+    const double t321 = t118*q0[3] + t119*q0[0];
+    const double t322 = t120*q0[2] - t121*q0[1];
     const double t323 = t321 + t322;
-    const double t324 = t122*q0_3 + t123*q0_0;
-    const double t325 = t124*q0_2 - t125*q0_1;
+    const double t324 = t122*q0[3] + t123*q0[0];
+    const double t325 = t124*q0[2] - t125*q0[1];
     const double t326 = t324 + t325;
     if (d_q0 != NULL) {
-        const double t274 = -q1_2;
+        const double t274 = -q1[2];
         const double t275 = -t274;
-        const double t276 = -q1_0;
-        const double t277 = -q1_3;
-        const double t278 = -q1_1;
+        const double t276 = -q1[0];
+        const double t277 = -q1[3];
+        const double t278 = -q1[1];
         const double t279 = -t278;
-        const double t280 = -q1_0;
-        const double t281 = -q1_1;
+        const double t280 = -q1[0];
+        const double t281 = -q1[1];
         const double t282 = t274;
         const double t283 = -t282;
-        const double t284 = -q1_0;
-        const double t285 = -q1_2;
+        const double t284 = -q1[0];
+        const double t285 = -q1[2];
         const double t286 = t278;
         const double t287 = -t286;
         const double t288 = -t59;
         const double t301 = -t59;
         const double t314 = -t62;
         const double t327 = -t62;
-        d_q0[0] = t275*t264 + t58 + t267*q1_0 + t270*q1_1 + t273*q1_3;
-        d_q0[1] = t276*t270 + t277*t264 + t279*t267 + t273*q1_2 - t61;
-        d_q0[2] = t280*t264 + t281*t273 + t283*t267 + t270*q1_3 - t62;
-        d_q0[3] = t287*t264 + t284*t273 + t288 + t285*t270 + t267*q1_3;
-        d_q0[4] = t275*t291 + t61 + t300*q1_3 + t294*q1_0 + t297*q1_1;
-        d_q0[5] = t276*t297 + t277*t291 + t58 + t279*t294 + t300*q1_2;
-        d_q0[6] = t280*t291 + t301 + t281*t300 + t283*t294 + t297*q1_3;
-        d_q0[7] = t287*t291 + t284*t300 + t62 + t285*t297 + t294*q1_3;
-        d_q0[8] = t275*t304 + t307*q1_0 + t310*q1_1 + t313*q1_3 - t314;
-        d_q0[9] = t276*t310 + t277*t304 + t59 + t279*t307 + t313*q1_2;
-        d_q0[10] = t280*t304 + t58 + t281*t313 + t283*t307 + t310*q1_3;
-        d_q0[11] = t287*t304 + t284*t313 + t285*t310 + t307*q1_3 - t61;
-        d_q0[12] = t275*t317 + t59 + t320*q1_0 + t323*q1_1 + t326*q1_3;
-        d_q0[13] = t276*t323 + t277*t317 + t327 + t279*t320 + t326*q1_2;
-        d_q0[14] = t280*t317 + t61 + t281*t326 + t283*t320 + t323*q1_3;
-        d_q0[15] = t287*t317 + t284*t326 + t58 + t285*t323 + t320*q1_3;
+        d_q0[0] = t275*t264 + t58 + t267*q1[0] + t270*q1[1] + t273*q1[3];
+        d_q0[1] = t276*t270 + t277*t264 + t279*t267 + t273*q1[2] - t61;
+        d_q0[2] = t280*t264 + t281*t273 + t283*t267 + t270*q1[3] - t62;
+        d_q0[3] = t287*t264 + t284*t273 + t288 + t285*t270 + t267*q1[3];
+        d_q0[4] = t275*t291 + t61 + t300*q1[3] + t294*q1[0] + t297*q1[1];
+        d_q0[5] = t276*t297 + t277*t291 + t58 + t279*t294 + t300*q1[2];
+        d_q0[6] = t280*t291 + t301 + t281*t300 + t283*t294 + t297*q1[3];
+        d_q0[7] = t287*t291 + t284*t300 + t62 + t285*t297 + t294*q1[3];
+        d_q0[8] = t275*t304 + t307*q1[0] + t310*q1[1] + t313*q1[3] - t314;
+        d_q0[9] = t276*t310 + t277*t304 + t59 + t279*t307 + t313*q1[2];
+        d_q0[10] = t280*t304 + t58 + t281*t313 + t283*t307 + t310*q1[3];
+        d_q0[11] = t287*t304 + t284*t313 + t285*t310 + t307*q1[3] - t61;
+        d_q0[12] = t275*t317 + t59 + t320*q1[0] + t323*q1[1] + t326*q1[3];
+        d_q0[13] = t276*t323 + t277*t317 + t327 + t279*t320 + t326*q1[2];
+        d_q0[14] = t280*t317 + t61 + t281*t326 + t283*t320 + t323*q1[3];
+        d_q0[15] = t287*t317 + t284*t326 + t58 + t285*t323 + t320*q1[3];
     }
     if (d_q1 != NULL) {
-        const double t328 = -q0_1;
-        const double t329 = -q0_2;
-        const double t330 = -q0_3;
-        const double t331 = -q0_2;
+        const double t328 = -q0[1];
+        const double t329 = -q0[2];
+        const double t330 = -q0[3];
+        const double t331 = -q0[2];
         const double t332 = t328;
         const double t333 = -t332;
         const double t334 = t330;
         const double t335 = -t334;
-        const double t336 = -q0_3;
+        const double t336 = -q0[3];
         const double t337 = t329;
         const double t338 = -t337;
-        const double t339 = -q0_0;
+        const double t339 = -q0[0];
         const double t340 = -t339;
-        const double t341 = -q0_1;
-        d_q1[0] = t328*t270 + t329*t264 + t330*t273 + t267*q0_0;
-        d_q1[1] = t335*t264 + t331*t273 + t333*t267 + t270*q0_0;
-        d_q1[2] = t340*t264 + t336*t270 + t338*t267 + t273*q0_1;
-        d_q1[3] = t341*t264 + t267*q0_3 + t270*q0_2 + t273*q0_0;
-        d_q1[4] = t328*t297 + t329*t291 + t330*t300 + t294*q0_0;
-        d_q1[5] = t335*t291 + t331*t300 + t333*t294 + t297*q0_0;
-        d_q1[6] = t340*t291 + t336*t297 + t338*t294 + t300*q0_1;
-        d_q1[7] = t341*t291 + t300*q0_0 + t294*q0_3 + t297*q0_2;
-        d_q1[8] = t328*t310 + t329*t304 + t330*t313 + t307*q0_0;
-        d_q1[9] = t335*t304 + t331*t313 + t333*t307 + t310*q0_0;
-        d_q1[10] = t340*t304 + t336*t310 + t338*t307 + t313*q0_1;
-        d_q1[11] = t341*t304 + t307*q0_3 + t310*q0_2 + t313*q0_0;
-        d_q1[12] = t328*t323 + t329*t317 + t330*t326 + t320*q0_0;
-        d_q1[13] = t335*t317 + t331*t326 + t333*t320 + t323*q0_0;
-        d_q1[14] = t340*t317 + t336*t323 + t338*t320 + t326*q0_1;
-        d_q1[15] = t341*t317 + t320*q0_3 + t323*q0_2 + t326*q0_0;
+        const double t341 = -q0[1];
+        d_q1[0] = t328*t270 + t329*t264 + t330*t273 + t267*q0[0];
+        d_q1[1] = t335*t264 + t331*t273 + t333*t267 + t270*q0[0];
+        d_q1[2] = t340*t264 + t336*t270 + t338*t267 + t273*q0[1];
+        d_q1[3] = t341*t264 + t267*q0[3] + t270*q0[2] + t273*q0[0];
+        d_q1[4] = t328*t297 + t329*t291 + t330*t300 + t294*q0[0];
+        d_q1[5] = t335*t291 + t331*t300 + t333*t294 + t297*q0[0];
+        d_q1[6] = t340*t291 + t336*t297 + t338*t294 + t300*q0[1];
+        d_q1[7] = t341*t291 + t300*q0[0] + t294*q0[3] + t297*q0[2];
+        d_q1[8] = t328*t310 + t329*t304 + t330*t313 + t307*q0[0];
+        d_q1[9] = t335*t304 + t331*t313 + t333*t307 + t310*q0[0];
+        d_q1[10] = t340*t304 + t336*t310 + t338*t307 + t313*q0[1];
+        d_q1[11] = t341*t304 + t307*q0[3] + t310*q0[2] + t313*q0[0];
+        d_q1[12] = t328*t323 + t329*t317 + t330*t326 + t320*q0[0];
+        d_q1[13] = t335*t317 + t331*t326 + t333*t320 + t323*q0[0];
+        d_q1[14] = t340*t317 + t336*t323 + t338*t320 + t326*q0[1];
+        d_q1[15] = t341*t317 + t320*q0[3] + t323*q0[2] + t326*q0[0];
     }
     if (d_t != NULL) {
 #if QS__V2D
         const qs__v2d d_t_v0 = (qs__v2d){t126, t126};
-        const qs__v2d d_t_v1 = (qs__v2d){q0_0, q0_1};
+        const qs__v2d d_t_v1 = (qs__v2d){q0[0], q0[1]};
         const qs__v2d d_t_v2 = d_t_v0 * d_t_v1;
         const qs__v2d d_t_v3 = (qs__v2d){t127, t127};
-        const qs__v2d d_t_v4 = (qs__v2d){q0_3, q0_2};
+        const qs__v2d d_t_v4 = (qs__v2d){q0[3], q0[2]};
         const qs__v2d d_t_v5 = d_t_v3 * d_t_v4;
         const qs__v2d d_t_v6 = d_t_v2 - d_t_v5;
         const qs__v2d d_t_v7 = (qs__v2d){t128, t128};
-        const qs__v2d d_t_v8 = (qs__v2d){q0_1, q0_0};
+        const qs__v2d d_t_v8 = (qs__v2d){q0[1], q0[0]};
         const qs__v2d d_t_v9 = d_t_v7 * d_t_v8;
         const qs__v2d d_t_v10 = (qs__v2d){t129, t129};
-        const qs__v2d d_t_v11 = (qs__v2d){q0_2, q0_3};
+        const qs__v2d d_t_v11 = (qs__v2d){q0[2], q0[3]};
         const qs__v2d d_t_v12 = d_t_v10 * d_t_v11;
         const qs__v2d d_t_v13 = d_t_v9 + d_t_v12;
         const qs__v2d d_t_v14 = d_t_v13 * (qs__v2d){-1.0, 1.0};
@@ -33093,14 +33072,14 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         qs__store2(d_t + 0, d_t_v15);
         qs__store2(d_t + 2, d_t_v23);
 #else
-        const double t342 = t126*q0_0 - t127*q0_3;
-        const double t343 = t128*q0_1 + t129*q0_2;
-        const double t344 = t126*q0_1 - t127*q0_2;
-        const double t345 = t128*q0_0 + t129*q0_3;
-        const double t346 = t126*q0_2 + t127*q0_1;
-        const double t347 = t128*q0_3 - t129*q0_0;
-        const double t348 = t126*q0_3 + t127*q0_0;
-        const double t349 = t128*q0_2 - t129*q0_1;
+        const double t342 = t126*q0[0] - t127*q0[3];
+        const double t343 = t128*q0[1] + t129*q0[2];
+        const double t344 = t126*q0[1] - t127*q0[2];
+        const double t345 = t128*q0[0] + t129*q0[3];
+        const double t346 = t126*q0[2] + t127*q0[1];
+        const double t347 = t128*q0[3] - t129*q0[0];
+        const double t348 = t126*q0[3] + t127*q0[0];
+        const double t349 = t128*q0[2] - t129*q0[1];
         d_t[0] = t342 - t343;
         d_t[1] = t344 + t345;
         d_t[2] = t346 - t347;
@@ -33206,12 +33185,12 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     if ((t17 > (0.25)*t8)) {
         t18 = t17;
     } else {
-        const double t19 = q0_2*q1_3 - q0_1*q1_0;
-        const double t20 = -q0_1*q1_3 - q0_2*q1_0;
-        const double t21 = q0_0*q1_3 - q0_3*q1_0;
-        const double t22 = q0_0*q1_1 - q0_3*q1_2;
-        const double t23 = -q0_0*q1_2 - q0_3*q1_1;
-        const double t24 = q0_1*q1_2 - q0_2*q1_1;
+        const double t19 = q0[2]*q1[3] - q0[1]*q1[0];
+        const double t20 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const double t21 = q0[0]*q1[3] - q0[3]*q1[0];
+        const double t22 = q0[0]*q1[1] - q0[3]*q1[2];
+        const double t23 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const double t24 = q0[1]*q1[2] - q0[2]*q1[1];
         t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
     }
     const int t25 = ((t16 > 0.0) && (t18 < (0.001875)*(t16*t16)));
@@ -33327,12 +33306,12 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         if ((t17 > (0.25)*t8)) {
             t18 = t17;
         } else {
-            const double t19 = q0_2*q1_3 - q0_1*q1_0;
-            const double t20 = -q0_1*q1_3 - q0_2*q1_0;
-            const double t21 = q0_0*q1_3 - q0_3*q1_0;
-            const double t22 = q0_0*q1_1 - q0_3*q1_2;
-            const double t23 = -q0_0*q1_2 - q0_3*q1_1;
-            const double t24 = q0_1*q1_2 - q0_2*q1_1;
+            const double t19 = q0[2]*q1[3] - q0[1]*q1[0];
+            const double t20 = -q0[1]*q1[3] - q0[2]*q1[0];
+            const double t21 = q0[0]*q1[3] - q0[3]*q1[0];
+            const double t22 = q0[0]*q1[1] - q0[3]*q1[2];
+            const double t23 = -q0[0]*q1[2] - q0[3]*q1[1];
+            const double t24 = q0[1]*q1[2] - q0[2]*q1[1];
             t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
         }
         const int t25 = ((t16 > 0.0) && (t18 < (0.001875)*(t16*t16)));
@@ -33451,15 +33430,15 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(t14*(t14*((0.041666666666666664)*t14 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t14)));
     const double t16 = ((t3) ? (-t2) : (t2));
     const double t17 = t8 - (t2*t2);
-    const double t19 = q0_2*q1_3 - q0_1*q1_0;
-    const double t20 = -q0_1*q1_3 - q0_2*q1_0;
-    const double t21 = q0_0*q1_3 - q0_3*q1_0;
-    const double t22 = q0_0*q1_1 - q0_3*q1_2;
-    const double t23 = -q0_0*q1_2 - q0_3*q1_1;
-    const double t24 = q0_1*q1_2 - q0_2*q1_1;
+    const double t19 = q0[2]*q1[3] - q0[1]*q1[0];
+    const double t20 = -q0[1]*q1[3] - q0[2]*q1[0];
+    const double t21 = q0[0]*q1[3] - q0[3]*q1[0];
+    const double t22 = q0[0]*q1[1] - q0[3]*q1[2];
+    const double t23 = -q0[0]*q1[2] - q0[3]*q1[1];
+    const double t24 = q0[1]*q1[2] - q0[2]*q1[1];
     const double t18 = (((t17 > (0.25)*t8)) ? (t17) : (((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21))));
     const int t25 = ((t16 > 0.0) && (t18 < (0.001875)*(t16*t16)));
-    const double t65 = ((t3) ? (-q1_0) : (q1_0));
+    const double t65 = ((t3) ? (-q1[0]) : (q1[0]));
     const int t67 = (t17 > (0.25)*t8);
     double t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78;
     if (t67) {
@@ -33478,33 +33457,33 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t79 = 2.0*t23 - 2.0*t20;
         const double t80 = 2.0*t22 + 2.0*t19;
         const double t81 = 2.0*t24 + 2.0*t21;
-        const double t82 = -q1_2;
-        t68 = t82*t79 + t81*q1_3 + t80*q1_1;
+        const double t82 = -q1[2];
+        t68 = t82*t79 + t81*q1[3] + t80*q1[1];
         t69 = 0.0;
         t70 = 0.0;
-        const double t83 = -q1_0;
-        const double t84 = -q1_3;
-        t71 = t83*t80 + t81*q1_2 - t84*t79;
+        const double t83 = -q1[0];
+        const double t84 = -q1[3];
+        t71 = t83*t80 + t81*q1[2] - t84*t79;
         const double t85 = t83;
-        const double t86 = -q1_1;
-        t72 = t86*t81 + t80*q1_3 - t85*t79;
+        const double t86 = -q1[1];
+        t72 = t86*t81 + t80*q1[3] - t85*t79;
         const double t87 = t83;
         const double t88 = t82;
         const double t89 = t86;
         t73 = t88*t80 + t89*t79 + t87*t81;
-        const double t90 = -q0_1;
-        const double t91 = -q0_2;
-        const double t92 = -q0_3;
+        const double t90 = -q0[1];
+        const double t91 = -q0[2];
+        const double t92 = -q0[3];
         t74 = t90*t80 + t92*t81 - t91*t79;
         t75 = 0.0;
         const double t93 = t92;
         const double t94 = t91;
-        t76 = t93*t79 + t94*t81 + t80*q0_0;
+        t76 = t93*t79 + t94*t81 + t80*q0[0];
         const double t95 = t92;
-        const double t96 = -q0_0;
-        t77 = t95*t80 + t96*t79 + t81*q0_1;
+        const double t96 = -q0[0];
+        t77 = t95*t80 + t96*t79 + t81*q0[1];
         const double t97 = t90;
-        t78 = t81*q0_0 + t80*q0_2 - t97*t79;
+        t78 = t81*q0[0] + t80*q0[2] - t97*t79;
     }
     const double t99 = t16*t15;
     const double t100 = ((t3) ? (-1.0) : (1.0));
@@ -33645,9 +33624,9 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double t172 = t102*t171;
     const double t173 = t5*t26;
     const double t174 = t104*t171;
-    const double t181 = ((t3) ? (-q1_1) : (q1_1));
-    const double t182 = ((t3) ? (-q1_2) : (q1_2));
-    const double t183 = ((t3) ? (-q1_3) : (q1_3));
+    const double t181 = ((t3) ? (-q1[1]) : (q1[1]));
+    const double t182 = ((t3) ? (-q1[2]) : (q1[2]));
+    const double t183 = ((t3) ? (-q1[3]) : (q1[3]));
     const double t186 = t53*t;
     double t187, t188, t189;
     if (t168) {
@@ -33663,76 +33642,76 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         t189 = t10*t192;
     }
     if (d_q0 != NULL) {
-        const double t66 = 2.0*q0_0;
-        const double t98 = t68 + t70*t66 + t69*q1_0;
-        const double t175 = 2.0*q0_1;
-        const double t176 = t71 + t70*t175 + t69*q1_1;
-        const double t177 = 2.0*q0_2;
-        const double t178 = t70*t177 + t72 + t69*q1_2;
-        const double t179 = 2.0*q0_3;
-        const double t180 = t70*t179 + t73 + t69*q1_3;
+        const double t66 = 2.0*q0[0];
+        const double t98 = t68 + t70*t66 + t69*q1[0];
+        const double t175 = 2.0*q0[1];
+        const double t176 = t71 + t70*t175 + t69*q1[1];
+        const double t177 = 2.0*q0[2];
+        const double t178 = t70*t177 + t72 + t69*q1[2];
+        const double t179 = 2.0*q0[3];
+        const double t180 = t70*t179 + t73 + t69*q1[3];
         const double t193 = t187*t167;
-        const double t194 = t98*t170 + t66*t193 + t166*q1_0;
+        const double t194 = t98*t170 + t66*t193 + t166*q1[0];
         const double t195 = t187*t173 + t165;
-        const double t196 = t98*t174 + t66*t195 + t172*q1_0;
-        const double t197 = t176*t170 + t175*t193 + t166*q1_1;
-        const double t198 = t176*t174 + t175*t195 + t172*q1_1;
-        const double t199 = t178*t170 + t177*t193 + t166*q1_2;
-        const double t200 = t178*t174 + t177*t195 + t172*q1_2;
-        const double t201 = t180*t170 + t179*t193 + t166*q1_3;
-        const double t202 = t180*t174 + t179*t195 + t172*q1_3;
-        d_q0[0] = t51 + t194*q0_0 + t196*t65;
-        d_q0[1] = t197*q0_0 + t198*t65;
-        d_q0[2] = t199*q0_0 + t200*t65;
-        d_q0[3] = t201*q0_0 + t202*t65;
-        d_q0[4] = t194*q0_1 + t196*t181;
-        d_q0[5] = t51 + t197*q0_1 + t198*t181;
-        d_q0[6] = t199*q0_1 + t200*t181;
-        d_q0[7] = t201*q0_1 + t202*t181;
-        d_q0[8] = t194*q0_2 + t196*t182;
-        d_q0[9] = t197*q0_2 + t198*t182;
-        d_q0[10] = t51 + t199*q0_2 + t200*t182;
-        d_q0[11] = t201*q0_2 + t202*t182;
-        d_q0[12] = t194*q0_3 + t196*t183;
-        d_q0[13] = t197*q0_3 + t198*t183;
-        d_q0[14] = t199*q0_3 + t200*t183;
-        d_q0[15] = t51 + t201*q0_3 + t202*t183;
+        const double t196 = t98*t174 + t66*t195 + t172*q1[0];
+        const double t197 = t176*t170 + t175*t193 + t166*q1[1];
+        const double t198 = t176*t174 + t175*t195 + t172*q1[1];
+        const double t199 = t178*t170 + t177*t193 + t166*q1[2];
+        const double t200 = t178*t174 + t177*t195 + t172*q1[2];
+        const double t201 = t180*t170 + t179*t193 + t166*q1[3];
+        const double t202 = t180*t174 + t179*t195 + t172*q1[3];
+        d_q0[0] = t51 + t194*q0[0] + t196*t65;
+        d_q0[1] = t197*q0[0] + t198*t65;
+        d_q0[2] = t199*q0[0] + t200*t65;
+        d_q0[3] = t201*q0[0] + t202*t65;
+        d_q0[4] = t194*q0[1] + t196*t181;
+        d_q0[5] = t51 + t197*q0[1] + t198*t181;
+        d_q0[6] = t199*q0[1] + t200*t181;
+        d_q0[7] = t201*q0[1] + t202*t181;
+        d_q0[8] = t194*q0[2] + t196*t182;
+        d_q0[9] = t197*q0[2] + t198*t182;
+        d_q0[10] = t51 + t199*q0[2] + t200*t182;
+        d_q0[11] = t201*q0[2] + t202*t182;
+        d_q0[12] = t194*q0[3] + t196*t183;
+        d_q0[13] = t197*q0[3] + t198*t183;
+        d_q0[14] = t199*q0[3] + t200*t183;
+        d_q0[15] = t51 + t201*q0[3] + t202*t183;
     }
     if (d_q1 != NULL) {
-        const double t184 = 2.0*q1_0;
-        const double t185 = t75*t184 + t74 + t69*q0_0;
+        const double t184 = 2.0*q1[0];
+        const double t185 = t75*t184 + t74 + t69*q0[0];
         const double t203 = t188*t167;
-        const double t204 = t185*t170 + t203*t184 + t166*q0_0;
+        const double t204 = t185*t170 + t203*t184 + t166*q0[0];
         const double t205 = t188*t173;
-        const double t206 = t185*t174 + t205*t184 + t172*q0_0;
-        const double t207 = 2.0*q1_1;
-        const double t208 = t75*t207 + t76 + t69*q0_1;
-        const double t209 = t208*t170 + t203*t207 + t166*q0_1;
-        const double t210 = t208*t174 + t205*t207 + t172*q0_1;
-        const double t211 = 2.0*q1_2;
-        const double t212 = t75*t211 + t77 + t69*q0_2;
-        const double t213 = t212*t170 + t203*t211 + t166*q0_2;
-        const double t214 = t212*t174 + t205*t211 + t172*q0_2;
-        const double t215 = 2.0*q1_3;
-        const double t216 = t75*t215 + t78 + t69*q0_3;
-        const double t217 = t216*t170 + t203*t215 + t166*q0_3;
-        const double t218 = t216*t174 + t205*t215 + t172*q0_3;
-        d_q1[0] = t204*q0_0 + t206*t65 + t50;
-        d_q1[1] = t209*q0_0 + t210*t65;
-        d_q1[2] = t213*q0_0 + t214*t65;
-        d_q1[3] = t217*q0_0 + t218*t65;
-        d_q1[4] = t204*q0_1 + t206*t181;
-        d_q1[5] = t209*q0_1 + t210*t181 + t50;
-        d_q1[6] = t213*q0_1 + t214*t181;
-        d_q1[7] = t217*q0_1 + t218*t181;
-        d_q1[8] = t204*q0_2 + t206*t182;
-        d_q1[9] = t209*q0_2 + t210*t182;
-        d_q1[10] = t213*q0_2 + t214*t182 + t50;
-        d_q1[11] = t217*q0_2 + t218*t182;
-        d_q1[12] = t204*q0_3 + t206*t183;
-        d_q1[13] = t209*q0_3 + t210*t183;
-        d_q1[14] = t213*q0_3 + t214*t183;
-        d_q1[15] = t217*q0_3 + t218*t183 + t50;
+        const double t206 = t185*t174 + t205*t184 + t172*q0[0];
+        const double t207 = 2.0*q1[1];
+        const double t208 = t75*t207 + t76 + t69*q0[1];
+        const double t209 = t208*t170 + t203*t207 + t166*q0[1];
+        const double t210 = t208*t174 + t205*t207 + t172*q0[1];
+        const double t211 = 2.0*q1[2];
+        const double t212 = t75*t211 + t77 + t69*q0[2];
+        const double t213 = t212*t170 + t203*t211 + t166*q0[2];
+        const double t214 = t212*t174 + t205*t211 + t172*q0[2];
+        const double t215 = 2.0*q1[3];
+        const double t216 = t75*t215 + t78 + t69*q0[3];
+        const double t217 = t216*t170 + t203*t215 + t166*q0[3];
+        const double t218 = t216*t174 + t205*t215 + t172*q0[3];
+        d_q1[0] = t204*q0[0] + t206*t65 + t50;
+        d_q1[1] = t209*q0[0] + t210*t65;
+        d_q1[2] = t213*q0[0] + t214*t65;
+        d_q1[3] = t217*q0[0] + t218*t65;
+        d_q1[4] = t204*q0[1] + t206*t181;
+        d_q1[5] = t209*q0[1] + t210*t181 + t50;
+        d_q1[6] = t213*q0[1] + t214*t181;
+        d_q1[7] = t217*q0[1] + t218*t181;
+        d_q1[8] = t204*q0[2] + t206*t182;
+        d_q1[9] = t209*q0[2] + t210*t182;
+        d_q1[10] = t213*q0[2] + t214*t182 + t50;
+        d_q1[11] = t217*q0[2] + t218*t182;
+        d_q1[12] = t204*q0[3] + t206*t183;
+        d_q1[13] = t209*q0[3] + t210*t183;
+        d_q1[14] = t213*q0[3] + t214*t183;
+        d_q1[15] = t217*q0[3] + t218*t183 + t50;
     }
     if (d_t != NULL) {
 #if QS__V2D
@@ -33742,7 +33721,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double d_t_s3 = t106 * t99;
         const double d_t_s4 = d_t_s2 - d_t_s3;
         const qs__v2d d_t_v5 = (qs__v2d){d_t_s4, d_t_s4};
-        const qs__v2d d_t_v6 = (qs__v2d){q0_0, q0_1};
+        const qs__v2d d_t_v6 = (qs__v2d){q0[0], q0[1]};
         const qs__v2d d_t_v7 = d_t_v5 * d_t_v6;
         const double d_t_s8 = t189 * t173;
         const double d_t_s9 = t106 * t171;
@@ -33751,7 +33730,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const qs__v2d d_t_v12 = (qs__v2d){t65, t181};
         const qs__v2d d_t_v13 = d_t_v11 * d_t_v12;
         const qs__v2d d_t_v14 = d_t_v7 + d_t_v13;
-        const qs__v2d d_t_v15 = (qs__v2d){q0_2, q0_3};
+        const qs__v2d d_t_v15 = (qs__v2d){q0[2], q0[3]};
         const qs__v2d d_t_v16 = d_t_v5 * d_t_v15;
         const qs__v2d d_t_v17 = (qs__v2d){t182, t183};
         const qs__v2d d_t_v18 = d_t_v11 * d_t_v17;
@@ -33761,10 +33740,10 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
 #else
         const double t219 = t15*t105 + t189*t167 - t106*t99;
         const double t220 = t189*t173 + t106*t171;
-        d_t[0] = t219*q0_0 + t220*t65;
-        d_t[1] = t219*q0_1 + t220*t181;
-        d_t[2] = t219*q0_2 + t220*t182;
-        d_t[3] = t219*q0_3 + t220*t183;
+        d_t[0] = t219*q0[0] + t220*t65;
+        d_t[1] = t219*q0[1] + t220*t181;
+        d_t[2] = t219*q0[2] + t220*t182;
+        d_t[3] = t219*q0[3] + t220*t183;
 #endif
     }
 #if QS__V2D
@@ -33856,18 +33835,18 @@ void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q
         }
         const double t35 = t25*t;
         const double t36 = t35*t30;
-        const double t37 = t29*q0_0 - t36*q0_3;
+        const double t37 = t29*q0[0] - t36*q0[3];
         const double t38 = t23*t;
         const double t39 = t38*t30;
         const double t40 = t24*t;
         const double t41 = t40*t30;
-        const double t42 = t39*q0_1 + t41*q0_2;
-        const double t43 = t39*q0_0 - t41*q0_3;
-        const double t44 = t29*q0_1 + t36*q0_2;
-        const double t45 = t39*q0_3 + t41*q0_0;
-        const double t46 = t36*q0_1 - t29*q0_2;
-        const double t47 = t29*q0_3 + t36*q0_0;
-        const double t48 = t41*q0_1 - t39*q0_2;
+        const double t42 = t39*q0[1] + t41*q0[2];
+        const double t43 = t39*q0[0] - t41*q0[3];
+        const double t44 = t29*q0[1] + t36*q0[2];
+        const double t45 = t39*q0[3] + t41*q0[0];
+        const double t46 = t36*q0[1] - t29*q0[2];
+        const double t47 = t29*q0[3] + t36*q0[0];
+        const double t48 = t41*q0[1] - t39*q0[2];
         out[0] = t37 - t42;
         out[1] = t43 + t44;
         out[2] = t45 - t46;
@@ -34815,16 +34794,16 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
         t7 = (t12/t10);
     }
     const double t13 = t3*t7;
-    const double t14 = t6*q_0 - t13*q_3;
+    const double t14 = t6*q[0] - t13*q[3];
     const double t15 = t1*t7;
     const double t16 = t2*t7;
-    const double t17 = t16*q_2 + t15*q_1;
-    const double t18 = t15*q_0 - t16*q_3;
-    const double t19 = t13*q_2 + t6*q_1;
-    const double t20 = t16*q_0 + t15*q_3;
-    const double t21 = t13*q_1 - t6*q_2;
-    const double t22 = t13*q_0 + t6*q_3;
-    const double t23 = t16*q_1 - t15*q_2;
+    const double t17 = t16*q[2] + t15*q[1];
+    const double t18 = t15*q[0] - t16*q[3];
+    const double t19 = t13*q[2] + t6*q[1];
+    const double t20 = t16*q[0] + t15*q[3];
+    const double t21 = t13*q[1] - t6*q[2];
+    const double t22 = t13*q[0] + t6*q[3];
+    const double t23 = t16*q[1] - t15*q[2];
     out[0] = t14 - t17;
     out[1] = t18 + t19;
     out[2] = t20 - t21;
@@ -34871,16 +34850,16 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
             t7 = (t12/t10);
         }
         const double t13 = t3*t7;
-        const double t14 = t6*q_0 - t13*q_3;
+        const double t14 = t6*q[0] - t13*q[3];
         const double t15 = t1*t7;
         const double t16 = t2*t7;
-        const double t17 = t16*q_2 + t15*q_1;
-        const double t18 = t15*q_0 - t16*q_3;
-        const double t19 = t13*q_2 + t6*q_1;
-        const double t20 = t16*q_0 + t15*q_3;
-        const double t21 = t13*q_1 - t6*q_2;
-        const double t22 = t13*q_0 + t6*q_3;
-        const double t23 = t16*q_1 - t15*q_2;
+        const double t17 = t16*q[2] + t15*q[1];
+        const double t18 = t15*q[0] - t16*q[3];
+        const double t19 = t13*q[2] + t6*q[1];
+        const double t20 = t16*q[0] + t15*q[3];
+        const double t21 = t13*q[1] - t6*q[2];
+        const double t22 = t13*q[0] + t6*q[3];
+        const double t23 = t16*q[1] - t15*q[2];
         out[0] = t14 - t17;
         out[1] = t18 + t19;
         out[2] = t20 - t21;
@@ -34995,38 +34974,38 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     }
     if (d_omega != NULL) {
         const double t73 = t3*t38;
-        const double t74 = t37*q_0 - t73*q_3;
+        const double t74 = t37*q[0] - t73*q[3];
         const double t75 = t1*t38 + t25*t7;
         const double t76 = t2*t38;
-        const double t77 = t76*q_2 + t75*q_1;
+        const double t77 = t76*q[2] + t75*q[1];
         const double t78 = t3*t40;
-        const double t79 = t39*q_0 - t78*q_3;
+        const double t79 = t39*q[0] - t78*q[3];
         const double t80 = t1*t40;
         const double t81 = t2*t40 + t28*t7;
-        const double t82 = t81*q_2 + t80*q_1;
+        const double t82 = t81*q[2] + t80*q[1];
         const double t83 = t3*t42 + t31*t7;
-        const double t84 = t41*q_0 - t83*q_3;
+        const double t84 = t41*q[0] - t83*q[3];
         const double t85 = t1*t42;
         const double t86 = t2*t42;
-        const double t87 = t86*q_2 + t85*q_1;
-        const double t88 = t75*q_0 - t76*q_3;
-        const double t89 = t73*q_2 + t37*q_1;
-        const double t90 = t80*q_0 - t81*q_3;
-        const double t91 = t78*q_2 + t39*q_1;
-        const double t92 = t85*q_0 - t86*q_3;
-        const double t93 = t83*q_2 + t41*q_1;
-        const double t94 = t76*q_0 + t75*q_3;
-        const double t95 = t73*q_1 - t37*q_2;
-        const double t96 = t81*q_0 + t80*q_3;
-        const double t97 = t78*q_1 - t39*q_2;
-        const double t98 = t86*q_0 + t85*q_3;
-        const double t99 = t83*q_1 - t41*q_2;
-        const double t100 = t73*q_0 + t37*q_3;
-        const double t101 = t76*q_1 - t75*q_2;
-        const double t102 = t78*q_0 + t39*q_3;
-        const double t103 = t81*q_1 - t80*q_2;
-        const double t104 = t83*q_0 + t41*q_3;
-        const double t105 = t86*q_1 - t85*q_2;
+        const double t87 = t86*q[2] + t85*q[1];
+        const double t88 = t75*q[0] - t76*q[3];
+        const double t89 = t73*q[2] + t37*q[1];
+        const double t90 = t80*q[0] - t81*q[3];
+        const double t91 = t78*q[2] + t39*q[1];
+        const double t92 = t85*q[0] - t86*q[3];
+        const double t93 = t83*q[2] + t41*q[1];
+        const double t94 = t76*q[0] + t75*q[3];
+        const double t95 = t73*q[1] - t37*q[2];
+        const double t96 = t81*q[0] + t80*q[3];
+        const double t97 = t78*q[1] - t39*q[2];
+        const double t98 = t86*q[0] + t85*q[3];
+        const double t99 = t83*q[1] - t41*q[2];
+        const double t100 = t73*q[0] + t37*q[3];
+        const double t101 = t76*q[1] - t75*q[2];
+        const double t102 = t78*q[0] + t39*q[3];
+        const double t103 = t81*q[1] - t80*q[2];
+        const double t104 = t83*q[0] + t41*q[3];
+        const double t105 = t86*q[1] - t85*q[2];
         d_omega[0] = t74 - t77;
         d_omega[1] = t79 - t82;
         d_omega[2] = t84 - t87;
@@ -35042,16 +35021,16 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     }
     if (d_dt != NULL) {
         const double t106 = t3*t44 + t35*t7;
-        const double t107 = t43*q_0 - t106*q_3;
+        const double t107 = t43*q[0] - t106*q[3];
         const double t108 = t1*t44 + t33*t7;
         const double t109 = t2*t44 + t34*t7;
-        const double t110 = t109*q_2 + t108*q_1;
-        const double t111 = t108*q_0 - t109*q_3;
-        const double t112 = t106*q_2 + t43*q_1;
-        const double t113 = t109*q_0 + t108*q_3;
-        const double t114 = t106*q_1 - t43*q_2;
-        const double t115 = t106*q_0 + t43*q_3;
-        const double t116 = t109*q_1 - t108*q_2;
+        const double t110 = t109*q[2] + t108*q[1];
+        const double t111 = t108*q[0] - t109*q[3];
+        const double t112 = t106*q[2] + t43*q[1];
+        const double t113 = t109*q[0] + t108*q[3];
+        const double t114 = t106*q[1] - t43*q[2];
+        const double t115 = t106*q[0] + t43*q[3];
+        const double t116 = t109*q[1] - t108*q[2];
         d_dt[0] = t107 - t110;
         d_dt[1] = t111 + t112;
         d_dt[2] = t113 - t114;
@@ -35140,16 +35119,16 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
             t7 = (t12/t10);
         }
         const double t13 = t3*t7;
-        const double t14 = t6*q_0 - t13*q_3;
+        const double t14 = t6*q[0] - t13*q[3];
         const double t15 = t1*t7;
         const double t16 = t2*t7;
-        const double t17 = t16*q_2 + t15*q_1;
-        const double t18 = t15*q_0 - t16*q_3;
-        const double t19 = t13*q_2 + t6*q_1;
-        const double t20 = t16*q_0 + t15*q_3;
-        const double t21 = t13*q_1 - t6*q_2;
-        const double t22 = t13*q_0 + t6*q_3;
-        const double t23 = t16*q_1 - t15*q_2;
+        const double t17 = t16*q[2] + t15*q[1];
+        const double t18 = t15*q[0] - t16*q[3];
+        const double t19 = t13*q[2] + t6*q[1];
+        const double t20 = t16*q[0] + t15*q[3];
+        const double t21 = t13*q[1] - t6*q[2];
+        const double t22 = t13*q[0] + t6*q[3];
+        const double t23 = t16*q[1] - t15*q[2];
         out[0] = t14 - t17;
         out[1] = t18 + t19;
         out[2] = t20 - t21;
@@ -35280,9 +35259,9 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
         d_omega[8] = t85*t72 + t83*t65 - t84*t74 - t32*t67;
     }
     if (d_dt != NULL) {
-        const double t86 = t1*t35 + t75*omega_0;
-        const double t87 = t2*t35 + t75*omega_1;
-        const double t88 = t3*t35 + t75*omega_2;
+        const double t86 = t1*t35 + t75*omega[0];
+        const double t87 = t2*t35 + t75*omega[1];
+        const double t88 = t3*t35 + t75*omega[2];
         d_dt[0] = t87*t67 + t86*t72 - t88*t65 - t34*t74;
         d_dt[1] = t87*t72 + t88*t74 - t34*t65 - t86*t67;
         d_dt[2] = t88*t72 + t86*t65 - t87*t74 - t34*t67;
@@ -35369,16 +35348,16 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
         t7 = (t12/t10);
     }
     const double t13 = t3*t7;
-    const double t14 = t6*q_0 - t13*q_3;
+    const double t14 = t6*q[0] - t13*q[3];
     const double t15 = t1*t7;
     const double t16 = t2*t7;
-    const double t17 = t16*q_2 + t15*q_1;
-    const double t18 = t6*q_1 - t13*q_2;
-    const double t19 = t16*q_3 + t15*q_0;
-    const double t20 = t13*q_1 + t6*q_2;
-    const double t21 = t15*q_3 - t16*q_0;
-    const double t22 = t13*q_0 + t6*q_3;
-    const double t23 = t15*q_2 - t16*q_1;
+    const double t17 = t16*q[2] + t15*q[1];
+    const double t18 = t6*q[1] - t13*q[2];
+    const double t19 = t16*q[3] + t15*q[0];
+    const double t20 = t13*q[1] + t6*q[2];
+    const double t21 = t15*q[3] - t16*q[0];
+    const double t22 = t13*q[0] + t6*q[3];
+    const double t23 = t15*q[2] - t16*q[1];
     out[0] = t14 - t17;
     out[1] = t18 + t19;
     out[2] = t20 - t21;
@@ -35425,16 +35404,16 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
             t7 = (t12/t10);
         }
         const double t13 = t3*t7;
-        const double t14 = t6*q_0 - t13*q_3;
+        const double t14 = t6*q[0] - t13*q[3];
         const double t15 = t1*t7;
         const double t16 = t2*t7;
-        const double t17 = t16*q_2 + t15*q_1;
-        const double t18 = t6*q_1 - t13*q_2;
-        const double t19 = t16*q_3 + t15*q_0;
-        const double t20 = t13*q_1 + t6*q_2;
-        const double t21 = t15*q_3 - t16*q_0;
-        const double t22 = t13*q_0 + t6*q_3;
-        const double t23 = t15*q_2 - t16*q_1;
+        const double t17 = t16*q[2] + t15*q[1];
+        const double t18 = t6*q[1] - t13*q[2];
+        const double t19 = t16*q[3] + t15*q[0];
+        const double t20 = t13*q[1] + t6*q[2];
+        const double t21 = t15*q[3] - t16*q[0];
+        const double t22 = t13*q[0] + t6*q[3];
+        const double t23 = t15*q[2] - t16*q[1];
         out[0] = t14 - t17;
         out[1] = t18 + t19;
         out[2] = t20 - t21;
@@ -35549,38 +35528,38 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     }
     if (d_omega != NULL) {
         const double t73 = t3*t38;
-        const double t74 = t37*q_0 - t73*q_3;
+        const double t74 = t37*q[0] - t73*q[3];
         const double t75 = t1*t38 + t25*t7;
         const double t76 = t2*t38;
-        const double t77 = t76*q_2 + t75*q_1;
+        const double t77 = t76*q[2] + t75*q[1];
         const double t78 = t3*t40;
-        const double t79 = t39*q_0 - t78*q_3;
+        const double t79 = t39*q[0] - t78*q[3];
         const double t80 = t1*t40;
         const double t81 = t2*t40 + t28*t7;
-        const double t82 = t81*q_2 + t80*q_1;
+        const double t82 = t81*q[2] + t80*q[1];
         const double t83 = t3*t42 + t31*t7;
-        const double t84 = t41*q_0 - t83*q_3;
+        const double t84 = t41*q[0] - t83*q[3];
         const double t85 = t1*t42;
         const double t86 = t2*t42;
-        const double t87 = t86*q_2 + t85*q_1;
-        const double t88 = t37*q_1 - t73*q_2;
-        const double t89 = t76*q_3 + t75*q_0;
-        const double t90 = t39*q_1 - t78*q_2;
-        const double t91 = t81*q_3 + t80*q_0;
-        const double t92 = t41*q_1 - t83*q_2;
-        const double t93 = t86*q_3 + t85*q_0;
-        const double t94 = t73*q_1 + t37*q_2;
-        const double t95 = t75*q_3 - t76*q_0;
-        const double t96 = t78*q_1 + t39*q_2;
-        const double t97 = t80*q_3 - t81*q_0;
-        const double t98 = t83*q_1 + t41*q_2;
-        const double t99 = t85*q_3 - t86*q_0;
-        const double t100 = t73*q_0 + t37*q_3;
-        const double t101 = t75*q_2 - t76*q_1;
-        const double t102 = t78*q_0 + t39*q_3;
-        const double t103 = t80*q_2 - t81*q_1;
-        const double t104 = t83*q_0 + t41*q_3;
-        const double t105 = t85*q_2 - t86*q_1;
+        const double t87 = t86*q[2] + t85*q[1];
+        const double t88 = t37*q[1] - t73*q[2];
+        const double t89 = t76*q[3] + t75*q[0];
+        const double t90 = t39*q[1] - t78*q[2];
+        const double t91 = t81*q[3] + t80*q[0];
+        const double t92 = t41*q[1] - t83*q[2];
+        const double t93 = t86*q[3] + t85*q[0];
+        const double t94 = t73*q[1] + t37*q[2];
+        const double t95 = t75*q[3] - t76*q[0];
+        const double t96 = t78*q[1] + t39*q[2];
+        const double t97 = t80*q[3] - t81*q[0];
+        const double t98 = t83*q[1] + t41*q[2];
+        const double t99 = t85*q[3] - t86*q[0];
+        const double t100 = t73*q[0] + t37*q[3];
+        const double t101 = t75*q[2] - t76*q[1];
+        const double t102 = t78*q[0] + t39*q[3];
+        const double t103 = t80*q[2] - t81*q[1];
+        const double t104 = t83*q[0] + t41*q[3];
+        const double t105 = t85*q[2] - t86*q[1];
         d_omega[0] = t74 - t77;
         d_omega[1] = t79 - t82;
         d_omega[2] = t84 - t87;
@@ -35597,26 +35576,26 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     if (d_dt != NULL) {
 #if QS__V2D
         const qs__v2d d_dt_v0 = (qs__v2d){t43, t43};
-        const qs__v2d d_dt_v1 = (qs__v2d){q_0, q_1};
+        const qs__v2d d_dt_v1 = (qs__v2d){q[0], q[1]};
         const qs__v2d d_dt_v2 = d_dt_v0 * d_dt_v1;
         const double d_dt_s3 = t3 * t44;
         const double d_dt_s4 = t35 * t7;
         const double d_dt_s5 = d_dt_s3 + d_dt_s4;
         const qs__v2d d_dt_v6 = (qs__v2d){d_dt_s5, d_dt_s5};
-        const qs__v2d d_dt_v7 = (qs__v2d){q_3, q_2};
+        const qs__v2d d_dt_v7 = (qs__v2d){q[3], q[2]};
         const qs__v2d d_dt_v8 = d_dt_v6 * d_dt_v7;
         const qs__v2d d_dt_v9 = d_dt_v2 - d_dt_v8;
         const double d_dt_s10 = t2 * t44;
         const double d_dt_s11 = t34 * t7;
         const double d_dt_s12 = d_dt_s10 + d_dt_s11;
         const qs__v2d d_dt_v13 = (qs__v2d){d_dt_s12, d_dt_s12};
-        const qs__v2d d_dt_v14 = (qs__v2d){q_2, q_3};
+        const qs__v2d d_dt_v14 = (qs__v2d){q[2], q[3]};
         const qs__v2d d_dt_v15 = d_dt_v13 * d_dt_v14;
         const double d_dt_s16 = t1 * t44;
         const double d_dt_s17 = t33 * t7;
         const double d_dt_s18 = d_dt_s16 + d_dt_s17;
         const qs__v2d d_dt_v19 = (qs__v2d){d_dt_s18, d_dt_s18};
-        const qs__v2d d_dt_v20 = (qs__v2d){q_1, q_0};
+        const qs__v2d d_dt_v20 = (qs__v2d){q[1], q[0]};
         const qs__v2d d_dt_v21 = d_dt_v19 * d_dt_v20;
         const qs__v2d d_dt_v22 = d_dt_v15 + d_dt_v21;
         const qs__v2d d_dt_v23 = d_dt_v22 * (qs__v2d){-1.0, 1.0};
@@ -35633,16 +35612,16 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
         qs__store2(d_dt + 2, d_dt_v32);
 #else
         const double t106 = t3*t44 + t35*t7;
-        const double t107 = t43*q_0 - t106*q_3;
+        const double t107 = t43*q[0] - t106*q[3];
         const double t108 = t1*t44 + t33*t7;
         const double t109 = t2*t44 + t34*t7;
-        const double t110 = t109*q_2 + t108*q_1;
-        const double t111 = t43*q_1 - t106*q_2;
-        const double t112 = t109*q_3 + t108*q_0;
-        const double t113 = t106*q_1 + t43*q_2;
-        const double t114 = t108*q_3 - t109*q_0;
-        const double t115 = t106*q_0 + t43*q_3;
-        const double t116 = t108*q_2 - t109*q_1;
+        const double t110 = t109*q[2] + t108*q[1];
+        const double t111 = t43*q[1] - t106*q[2];
+        const double t112 = t109*q[3] + t108*q[0];
+        const double t113 = t106*q[1] + t43*q[2];
+        const double t114 = t108*q[3] - t109*q[0];
+        const double t115 = t106*q[0] + t43*q[3];
+        const double t116 = t108*q[2] - t109*q[1];
         d_dt[0] = t107 - t110;
         d_dt[1] = t111 + t112;
         d_dt[2] = t113 - t114;
@@ -35732,16 +35711,16 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
             t7 = (t12/t10);
         }
         const double t13 = t3*t7;
-        const double t14 = t6*q_0 - t13*q_3;
+        const double t14 = t6*q[0] - t13*q[3];
         const double t15 = t1*t7;
         const double t16 = t2*t7;
-        const double t17 = t16*q_2 + t15*q_1;
-        const double t18 = t6*q_1 - t13*q_2;
-        const double t19 = t16*q_3 + t15*q_0;
-        const double t20 = t13*q_1 + t6*q_2;
-        const double t21 = t15*q_3 - t16*q_0;
-        const double t22 = t13*q_0 + t6*q_3;
-        const double t23 = t15*q_2 - t16*q_1;
+        const double t17 = t16*q[2] + t15*q[1];
+        const double t18 = t6*q[1] - t13*q[2];
+        const double t19 = t16*q[3] + t15*q[0];
+        const double t20 = t13*q[1] + t6*q[2];
+        const double t21 = t15*q[3] - t16*q[0];
+        const double t22 = t13*q[0] + t6*q[3];
+        const double t23 = t15*q[2] - t16*q[1];
         out[0] = t14 - t17;
         out[1] = t18 + t19;
         out[2] = t20 - t21;
@@ -35913,11 +35892,11 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
     }
     if (d_dt != NULL) {
         const double t116 = 2.0*t57;
-        const double t117 = t1*t58 + t84*omega_0;
+        const double t117 = t1*t58 + t84*omega[0];
         const double t118 = 2.0*t117;
-        const double t119 = t3*t58 + t84*omega_2;
+        const double t119 = t3*t58 + t84*omega[2];
         const double t120 = 2.0*t119;
-        const double t121 = t2*t58 + t84*omega_1;
+        const double t121 = t2*t58 + t84*omega[1];
         const double t122 = t16*t118 + t6*t120 - 2.0*t121*t15 - t13*t116;
         const double t123 = 2.0*t121;
         const double t124 = t6*t123 + t15*t120 - t16*t116 - t13*t118;
@@ -38873,19 +38852,19 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
         }
         t50 = 2.0*t59;
     }
-    const double t65 = fabs(q_0);
-    const double t66 = fabs(q_1);
-    const double t67 = fabs(q_2);
-    const double t68 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t65 <= 3.402823669209385e+38) && (t66 <= 3.402823669209385e+38) && (t67 <= 3.402823669209385e+38) && (t68 <= 3.402823669209385e+38) && ((t65 >= 2.938735877055719e-39) || (t66 >= 2.938735877055719e-39) || (t67 >= 2.938735877055719e-39) || (t68 >= 2.938735877055719e-39)))))) {
+    const double t65 = fabs(q[0]);
+    const double t66 = fabs(q[1]);
+    const double t67 = fabs(q[2]);
+    const double t68 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t65 <= 3.402823669209385e+38) && (t66 <= 3.402823669209385e+38) && (t67 <= 3.402823669209385e+38) && (t68 <= 3.402823669209385e+38) && ((t65 >= 2.938735877055719e-39) || (t66 >= 2.938735877055719e-39) || (t67 >= 2.938735877055719e-39) || (t68 >= 2.938735877055719e-39)))))) {
         qs__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
-    const double t69 = fabs(p_0);
-    const double t70 = fabs(p_1);
-    const double t71 = fabs(p_2);
-    const double t72 = fabs(p_3);
-    if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t69 <= 3.402823669209385e+38) && (t70 <= 3.402823669209385e+38) && (t71 <= 3.402823669209385e+38) && (t72 <= 3.402823669209385e+38) && ((t69 >= 2.938735877055719e-39) || (t70 >= 2.938735877055719e-39) || (t71 >= 2.938735877055719e-39) || (t72 >= 2.938735877055719e-39)))))) {
+    const double t69 = fabs(p[0]);
+    const double t70 = fabs(p[1]);
+    const double t71 = fabs(p[2]);
+    const double t72 = fabs(p[3]);
+    if (!((((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0)) || ((t69 <= 3.402823669209385e+38) && (t70 <= 3.402823669209385e+38) && (t71 <= 3.402823669209385e+38) && (t72 <= 3.402823669209385e+38) && ((t69 >= 2.938735877055719e-39) || (t70 >= 2.938735877055719e-39) || (t71 >= 2.938735877055719e-39) || (t72 >= 2.938735877055719e-39)))))) {
         qs__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
@@ -39044,19 +39023,19 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
             }
             t50 = 2.0*t59;
         }
-        const double t65 = fabs(q_0);
-        const double t66 = fabs(q_1);
-        const double t67 = fabs(q_2);
-        const double t68 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t65 <= 3.402823669209385e+38) && (t66 <= 3.402823669209385e+38) && (t67 <= 3.402823669209385e+38) && (t68 <= 3.402823669209385e+38) && ((t65 >= 2.938735877055719e-39) || (t66 >= 2.938735877055719e-39) || (t67 >= 2.938735877055719e-39) || (t68 >= 2.938735877055719e-39)))))) {
+        const double t65 = fabs(q[0]);
+        const double t66 = fabs(q[1]);
+        const double t67 = fabs(q[2]);
+        const double t68 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t65 <= 3.402823669209385e+38) && (t66 <= 3.402823669209385e+38) && (t67 <= 3.402823669209385e+38) && (t68 <= 3.402823669209385e+38) && ((t65 >= 2.938735877055719e-39) || (t66 >= 2.938735877055719e-39) || (t67 >= 2.938735877055719e-39) || (t68 >= 2.938735877055719e-39)))))) {
             qs__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
-        const double t69 = fabs(p_0);
-        const double t70 = fabs(p_1);
-        const double t71 = fabs(p_2);
-        const double t72 = fabs(p_3);
-        if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t69 <= 3.402823669209385e+38) && (t70 <= 3.402823669209385e+38) && (t71 <= 3.402823669209385e+38) && (t72 <= 3.402823669209385e+38) && ((t69 >= 2.938735877055719e-39) || (t70 >= 2.938735877055719e-39) || (t71 >= 2.938735877055719e-39) || (t72 >= 2.938735877055719e-39)))))) {
+        const double t69 = fabs(p[0]);
+        const double t70 = fabs(p[1]);
+        const double t71 = fabs(p[2]);
+        const double t72 = fabs(p[3]);
+        if (!((((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0)) || ((t69 <= 3.402823669209385e+38) && (t70 <= 3.402823669209385e+38) && (t71 <= 3.402823669209385e+38) && (t72 <= 3.402823669209385e+38) && ((t69 >= 2.938735877055719e-39) || (t70 >= 2.938735877055719e-39) || (t71 >= 2.938735877055719e-39) || (t72 >= 2.938735877055719e-39)))))) {
             qs__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
@@ -41251,9 +41230,9 @@ void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, doubl
     if (d_angle != NULL) {
         const double t3 = (0.5)*t2;
         d_angle[0] = -0.5*t1;
-        d_angle[1] = t3*axis_0;
-        d_angle[2] = t3*axis_1;
-        d_angle[3] = t3*axis_2;
+        d_angle[1] = t3*axis[0];
+        d_angle[2] = t3*axis[1];
+        d_angle[3] = t3*axis[2];
     }
     out[0] = cos(t0);
     out[1] = t1*axis_0;
@@ -41309,7 +41288,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
         if (t20) {
             const double t23 = (((q_0 == 0.0)) ? (1.0) : (t21));
             const double t24 = atan((t19/t23));
-            if (((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) {
+            if (((t0) ? ((q[0] <= 0.0)) : ((q[0] >= 0.0)))) {
                 t22 = t24;
             } else {
                 const double t25 = t24 + 1.2246467991473532e-16;
@@ -41325,7 +41304,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
     const double t28 = fabs(t3);
     const double t29 = fabs(t5);
     const double t30 = fabs(t7);
-    if (!(((t4 && t6 && t8 && (q_0 == 0.0)) || ((t28 <= 3.402823669209385e+38) && (t29 <= 3.402823669209385e+38) && (t30 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t28 >= 2.938735877055719e-39) || (t29 >= 2.938735877055719e-39) || (t30 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
+    if (!(((t4 && t6 && t8 && (q[0] == 0.0)) || ((t28 <= 3.402823669209385e+38) && (t29 <= 3.402823669209385e+38) && (t30 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t28 >= 2.938735877055719e-39) || (t29 >= 2.938735877055719e-39) || (t30 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
         qs__to_axis_angle_full(q, axis, angle, NULL);
         return;
     }
@@ -41384,7 +41363,7 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
             if (t20) {
                 const double t23 = (((q_0 == 0.0)) ? (1.0) : (t21));
                 const double t24 = atan((t19/t23));
-                if (((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) {
+                if (((t0) ? ((q[0] <= 0.0)) : ((q[0] >= 0.0)))) {
                     t22 = t24;
                 } else {
                     const double t25 = t24 + 1.2246467991473532e-16;
@@ -41400,7 +41379,7 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
         const double t28 = fabs(t3);
         const double t29 = fabs(t5);
         const double t30 = fabs(t7);
-        if (!(((t4 && t6 && t8 && (q_0 == 0.0)) || ((t28 <= 3.402823669209385e+38) && (t29 <= 3.402823669209385e+38) && (t30 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t28 >= 2.938735877055719e-39) || (t29 >= 2.938735877055719e-39) || (t30 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
+        if (!(((t4 && t6 && t8 && (q[0] == 0.0)) || ((t28 <= 3.402823669209385e+38) && (t29 <= 3.402823669209385e+38) && (t30 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t28 >= 2.938735877055719e-39) || (t29 >= 2.938735877055719e-39) || (t30 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
             qs__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
@@ -41497,14 +41476,14 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
         if (t20) {
             const double t23 = (((q_0 == 0.0)) ? (1.0) : (t21));
             const double t24 = atan((t19/t23));
-            if (((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) {
+            if (((t0) ? ((q[0] <= 0.0)) : ((q[0] >= 0.0)))) {
                 t22 = t24;
             } else {
                 const double t25 = t24 + 1.2246467991473532e-16;
                 t22 = t25 + 3.141592653589793;
             }
             const double t74 = 1.0 + (t47/t23/t23);
-            const double t75 = (((q_0 == 0.0)) ? (0.0) : (t1));
+            const double t75 = (((q[0] == 0.0)) ? (0.0) : (t1));
             const double t76 = (t61/t74/t23) + ((-t19*t75)/t74/t23/t23);
             t43 = 2.0*t76;
             const double t77 = (1.0/t74/t23);
@@ -41518,8 +41497,8 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
             const double t26 = t19;
             const double t27 = 6.123233995736766e-17 - atan((t21/t26));
             t22 = t27 + 1.5707963267948966;
-            const double t81 = 1.0 + ((q_0*q_0)/t26/t26);
-            const double t82 = (q_0/t81/t26/t26);
+            const double t81 = 1.0 + ((q[0]*q[0])/t26/t26);
+            const double t82 = (q[0]/t81/t26/t26);
             const double t83 = t61;
             const double t84 = (1.0/t81/t26) - t83*t82;
             const double t85 = ((t0) ? (t84) : (-t84));
@@ -41553,7 +41532,7 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     const double t28 = fabs(t3);
     const double t29 = fabs(t5);
     const double t30 = fabs(t7);
-    if (!(((t4 && t6 && t8 && (q_0 == 0.0)) || ((t28 <= 3.402823669209385e+38) && (t29 <= 3.402823669209385e+38) && (t30 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t28 >= 2.938735877055719e-39) || (t29 >= 2.938735877055719e-39) || (t30 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
+    if (!(((t4 && t6 && t8 && (q[0] == 0.0)) || ((t28 <= 3.402823669209385e+38) && (t29 <= 3.402823669209385e+38) && (t30 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t28 >= 2.938735877055719e-39) || (t29 >= 2.938735877055719e-39) || (t30 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
         qs__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
@@ -41784,11 +41763,11 @@ void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], dou
             t5 = t9;
             t6 = (t10/t8);
         }
-        const double t11 = (0.5)*r_0;
+        const double t11 = (0.5)*r[0];
         const double t12 = t11*t6;
-        const double t13 = (0.5)*r_1;
+        const double t13 = (0.5)*r[1];
         const double t14 = t13*t6;
-        const double t15 = (0.5)*r_2;
+        const double t15 = (0.5)*r[2];
         const double t16 = t15*t6;
         out[0] = t5;
         out[1] = t12;
@@ -41818,11 +41797,11 @@ void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], dou
         t5 = t9;
         t6 = (t10/t8);
     }
-    const double t11 = (0.5)*r_0;
+    const double t11 = (0.5)*r[0];
     const double t12 = t11*t6;
-    const double t13 = (0.5)*r_1;
+    const double t13 = (0.5)*r[1];
     const double t14 = t13*t6;
-    const double t15 = (0.5)*r_2;
+    const double t15 = (0.5)*r[2];
     const double t16 = t15*t6;
     const double t17 = t6*t5;
     const double t18 = t17;
@@ -42171,11 +42150,11 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
                     const double t33 = t27;
                     const double t34 = 6.123233995736766e-17 - atan((t1/t33));
                     t29 = t34 + 1.5707963267948966;
-                    const double t102 = (t0/((((t0*t0)*(q_0*q_0))/t33/t33) + 1.0));
+                    const double t102 = (t0/((((t0*t0)*(q[0]*q[0]))/t33/t33) + 1.0));
                     const double t103 = ((-t102)/t33);
                     t87 = (t103/t27);
                     const double t104 = t34 + 1.5707963267948966;
-                    const double t105 = ((t102*q_0)/t33/t33);
+                    const double t105 = ((t102*q[0])/t33/t33);
                     const double t106 = t77;
                     const double t107 = t106*t105;
                     t88 = (t107/t27) - t78*t104;
@@ -42299,9 +42278,9 @@ void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], doubl
             t5 = (t10/t9);
         }
         const double t11 = t0*t5;
-        const double t12 = t11*q_1;
-        const double t13 = t11*q_2;
-        const double t14 = t11*q_3;
+        const double t12 = t11*q[1];
+        const double t13 = t11*q[2];
+        const double t14 = t11*q[3];
         out[0] = 2.0*t12;
         out[1] = 2.0*t13;
         out[2] = 2.0*t14;
@@ -42335,9 +42314,9 @@ void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], doubl
         t16 = ((1.0 - t18)/t10/t10);
     }
     const double t11 = t0*t5;
-    const double t12 = t11*q_1;
-    const double t13 = t11*q_2;
-    const double t14 = t11*q_3;
+    const double t12 = t11*q[1];
+    const double t13 = t11*q[2];
+    const double t14 = t11*q[3];
     const double t19 = t16*t12;
     const double t20 = t13*t19;
     const double t21 = t14*t19;
@@ -45851,16 +45830,16 @@ void qs_retract(const double q[4], const double d[3], double out[4])
         t6 = (t11/t9);
     }
     const double t12 = t2*t6;
-    const double t13 = t5*q_0 - t12*q_3;
+    const double t13 = t5*q[0] - t12*q[3];
     const double t14 = t0*t6;
     const double t15 = t1*t6;
-    const double t16 = t15*q_2 + t14*q_1;
-    const double t17 = t14*q_0 - t15*q_3;
-    const double t18 = t12*q_2 + t5*q_1;
-    const double t19 = t15*q_0 + t14*q_3;
-    const double t20 = t12*q_1 - t5*q_2;
-    const double t21 = t12*q_0 + t5*q_3;
-    const double t22 = t15*q_1 - t14*q_2;
+    const double t16 = t15*q[2] + t14*q[1];
+    const double t17 = t14*q[0] - t15*q[3];
+    const double t18 = t12*q[2] + t5*q[1];
+    const double t19 = t15*q[0] + t14*q[3];
+    const double t20 = t12*q[1] - t5*q[2];
+    const double t21 = t12*q[0] + t5*q[3];
+    const double t22 = t15*q[1] - t14*q[2];
     out[0] = t13 - t16;
     out[1] = t17 + t18;
     out[2] = t19 - t20;
@@ -45906,16 +45885,16 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
             t6 = (t11/t9);
         }
         const double t12 = t2*t6;
-        const double t13 = t5*q_0 - t12*q_3;
+        const double t13 = t5*q[0] - t12*q[3];
         const double t14 = t0*t6;
         const double t15 = t1*t6;
-        const double t16 = t15*q_2 + t14*q_1;
-        const double t17 = t14*q_0 - t15*q_3;
-        const double t18 = t12*q_2 + t5*q_1;
-        const double t19 = t15*q_0 + t14*q_3;
-        const double t20 = t12*q_1 - t5*q_2;
-        const double t21 = t12*q_0 + t5*q_3;
-        const double t22 = t15*q_1 - t14*q_2;
+        const double t16 = t15*q[2] + t14*q[1];
+        const double t17 = t14*q[0] - t15*q[3];
+        const double t18 = t12*q[2] + t5*q[1];
+        const double t19 = t15*q[0] + t14*q[3];
+        const double t20 = t12*q[1] - t5*q[2];
+        const double t21 = t12*q[0] + t5*q[3];
+        const double t22 = t15*q[1] - t14*q[2];
         out[0] = t13 - t16;
         out[1] = t17 + t18;
         out[2] = t19 - t20;
@@ -46009,39 +45988,39 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
     }
     if (d_d != NULL) {
         const double t54 = t2*t24;
-        const double t55 = t23*q_0 - t54*q_3;
+        const double t55 = t23*q[0] - t54*q[3];
         const double t56 = (0.5)*t6;
         const double t57 = t0*t24 + t56;
         const double t58 = t1*t24;
-        const double t59 = t58*q_2 + t57*q_1;
+        const double t59 = t58*q[2] + t57*q[1];
         const double t60 = t2*t26;
-        const double t61 = t25*q_0 - t60*q_3;
+        const double t61 = t25*q[0] - t60*q[3];
         const double t62 = t0*t26;
         const double t63 = t1*t26 + t56;
-        const double t64 = t63*q_2 + t62*q_1;
+        const double t64 = t63*q[2] + t62*q[1];
         const double t65 = t2*t28 + t56;
-        const double t66 = t27*q_0 - t65*q_3;
+        const double t66 = t27*q[0] - t65*q[3];
         const double t67 = t0*t28;
         const double t68 = t1*t28;
-        const double t69 = t68*q_2 + t67*q_1;
-        const double t70 = t57*q_0 - t58*q_3;
-        const double t71 = t54*q_2 + t23*q_1;
-        const double t72 = t62*q_0 - t63*q_3;
-        const double t73 = t60*q_2 + t25*q_1;
-        const double t74 = t67*q_0 - t68*q_3;
-        const double t75 = t65*q_2 + t27*q_1;
-        const double t76 = t58*q_0 + t57*q_3;
-        const double t77 = t54*q_1 - t23*q_2;
-        const double t78 = t63*q_0 + t62*q_3;
-        const double t79 = t60*q_1 - t25*q_2;
-        const double t80 = t68*q_0 + t67*q_3;
-        const double t81 = t65*q_1 - t27*q_2;
-        const double t82 = t54*q_0 + t23*q_3;
-        const double t83 = t58*q_1 - t57*q_2;
-        const double t84 = t60*q_0 + t25*q_3;
-        const double t85 = t63*q_1 - t62*q_2;
-        const double t86 = t65*q_0 + t27*q_3;
-        const double t87 = t68*q_1 - t67*q_2;
+        const double t69 = t68*q[2] + t67*q[1];
+        const double t70 = t57*q[0] - t58*q[3];
+        const double t71 = t54*q[2] + t23*q[1];
+        const double t72 = t62*q[0] - t63*q[3];
+        const double t73 = t60*q[2] + t25*q[1];
+        const double t74 = t67*q[0] - t68*q[3];
+        const double t75 = t65*q[2] + t27*q[1];
+        const double t76 = t58*q[0] + t57*q[3];
+        const double t77 = t54*q[1] - t23*q[2];
+        const double t78 = t63*q[0] + t62*q[3];
+        const double t79 = t60*q[1] - t25*q[2];
+        const double t80 = t68*q[0] + t67*q[3];
+        const double t81 = t65*q[1] - t27*q[2];
+        const double t82 = t54*q[0] + t23*q[3];
+        const double t83 = t58*q[1] - t57*q[2];
+        const double t84 = t60*q[0] + t25*q[3];
+        const double t85 = t63*q[1] - t62*q[2];
+        const double t86 = t65*q[0] + t27*q[3];
+        const double t87 = t68*q[1] - t67*q[2];
         d_d[0] = t55 - t59;
         d_d[1] = t61 - t64;
         d_d[2] = t66 - t69;
@@ -46137,16 +46116,16 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
             t6 = (t11/t9);
         }
         const double t12 = t2*t6;
-        const double t13 = t5*q_0 - t12*q_3;
+        const double t13 = t5*q[0] - t12*q[3];
         const double t14 = t0*t6;
         const double t15 = t1*t6;
-        const double t16 = t15*q_2 + t14*q_1;
-        const double t17 = t14*q_0 - t15*q_3;
-        const double t18 = t12*q_2 + t5*q_1;
-        const double t19 = t15*q_0 + t14*q_3;
-        const double t20 = t12*q_1 - t5*q_2;
-        const double t21 = t12*q_0 + t5*q_3;
-        const double t22 = t15*q_1 - t14*q_2;
+        const double t16 = t15*q[2] + t14*q[1];
+        const double t17 = t14*q[0] - t15*q[3];
+        const double t18 = t12*q[2] + t5*q[1];
+        const double t19 = t15*q[0] + t14*q[3];
+        const double t20 = t12*q[1] - t5*q[2];
+        const double t21 = t12*q[0] + t5*q[3];
+        const double t22 = t15*q[1] - t14*q[2];
         out[0] = t13 - t16;
         out[1] = t17 + t18;
         out[2] = t19 - t20;
@@ -46404,19 +46383,19 @@ void qs_local(const double q[4], const double p[4], double out[3])
             }
         }
     }
-    const double t48 = fabs(q_0);
-    const double t49 = fabs(q_1);
-    const double t50 = fabs(q_2);
-    const double t51 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t48 <= 3.402823669209385e+38) && (t49 <= 3.402823669209385e+38) && (t50 <= 3.402823669209385e+38) && (t51 <= 3.402823669209385e+38) && ((t48 >= 2.938735877055719e-39) || (t49 >= 2.938735877055719e-39) || (t50 >= 2.938735877055719e-39) || (t51 >= 2.938735877055719e-39)))))) {
+    const double t48 = fabs(q[0]);
+    const double t49 = fabs(q[1]);
+    const double t50 = fabs(q[2]);
+    const double t51 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t48 <= 3.402823669209385e+38) && (t49 <= 3.402823669209385e+38) && (t50 <= 3.402823669209385e+38) && (t51 <= 3.402823669209385e+38) && ((t48 >= 2.938735877055719e-39) || (t49 >= 2.938735877055719e-39) || (t50 >= 2.938735877055719e-39) || (t51 >= 2.938735877055719e-39)))))) {
         qs__local_full(q, p, out, NULL, NULL);
         return;
     }
-    const double t52 = fabs(p_0);
-    const double t53 = fabs(p_1);
-    const double t54 = fabs(p_2);
-    const double t55 = fabs(p_3);
-    if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t52 <= 3.402823669209385e+38) && (t53 <= 3.402823669209385e+38) && (t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && ((t52 >= 2.938735877055719e-39) || (t53 >= 2.938735877055719e-39) || (t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39)))))) {
+    const double t52 = fabs(p[0]);
+    const double t53 = fabs(p[1]);
+    const double t54 = fabs(p[2]);
+    const double t55 = fabs(p[3]);
+    if (!((((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0)) || ((t52 <= 3.402823669209385e+38) && (t53 <= 3.402823669209385e+38) && (t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && ((t52 >= 2.938735877055719e-39) || (t53 >= 2.938735877055719e-39) || (t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39)))))) {
         qs__local_full(q, p, out, NULL, NULL);
         return;
     }
@@ -46524,19 +46503,19 @@ void qs_local_with_jacobians(const double q[4], const double p[4], double out[3]
                 }
             }
         }
-        const double t48 = fabs(q_0);
-        const double t49 = fabs(q_1);
-        const double t50 = fabs(q_2);
-        const double t51 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t48 <= 3.402823669209385e+38) && (t49 <= 3.402823669209385e+38) && (t50 <= 3.402823669209385e+38) && (t51 <= 3.402823669209385e+38) && ((t48 >= 2.938735877055719e-39) || (t49 >= 2.938735877055719e-39) || (t50 >= 2.938735877055719e-39) || (t51 >= 2.938735877055719e-39)))))) {
+        const double t48 = fabs(q[0]);
+        const double t49 = fabs(q[1]);
+        const double t50 = fabs(q[2]);
+        const double t51 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t48 <= 3.402823669209385e+38) && (t49 <= 3.402823669209385e+38) && (t50 <= 3.402823669209385e+38) && (t51 <= 3.402823669209385e+38) && ((t48 >= 2.938735877055719e-39) || (t49 >= 2.938735877055719e-39) || (t50 >= 2.938735877055719e-39) || (t51 >= 2.938735877055719e-39)))))) {
             qs__local_full(q, p, out, NULL, NULL);
             return;
         }
-        const double t52 = fabs(p_0);
-        const double t53 = fabs(p_1);
-        const double t54 = fabs(p_2);
-        const double t55 = fabs(p_3);
-        if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t52 <= 3.402823669209385e+38) && (t53 <= 3.402823669209385e+38) && (t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && ((t52 >= 2.938735877055719e-39) || (t53 >= 2.938735877055719e-39) || (t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39)))))) {
+        const double t52 = fabs(p[0]);
+        const double t53 = fabs(p[1]);
+        const double t54 = fabs(p[2]);
+        const double t55 = fabs(p[3]);
+        if (!((((p[0] == 0.0) && (p[1] == 0.0) && (p[2] == 0.0) && (p[3] == 0.0)) || ((t52 <= 3.402823669209385e+38) && (t53 <= 3.402823669209385e+38) && (t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && ((t52 >= 2.938735877055719e-39) || (t53 >= 2.938735877055719e-39) || (t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39)))))) {
             qs__local_full(q, p, out, NULL, NULL);
             return;
         }
@@ -47232,16 +47211,14 @@ void qs_local_with_tangent_jacobians(const double q[4], const double p[4], doubl
 /* spec entry: from_euler_intrinsic_xyz (value); 25 operations */
 void qs_from_euler_intrinsic_xyz(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -47261,17 +47238,15 @@ void qs_from_euler_intrinsic_xyz(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_xyz (value and Jacobians); 75 operations */
 void qs_from_euler_intrinsic_xyz_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t9, t6;
         qs__sincos(t5, &t9, &t6);
         const double t7 = t4*t6;
@@ -47291,10 +47266,10 @@ void qs_from_euler_intrinsic_xyz_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -47432,7 +47407,7 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -47527,11 +47502,11 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3])
             }
         }
     }
-    const double t89 = fabs(q_0);
-    const double t90 = fabs(q_1);
-    const double t91 = fabs(q_2);
-    const double t92 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+    const double t89 = fabs(q[0]);
+    const double t90 = fabs(q[1]);
+    const double t91 = fabs(q[2]);
+    const double t92 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -47622,7 +47597,7 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -47717,11 +47692,11 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t89 = fabs(q_0);
-        const double t90 = fabs(q_1);
-        const double t91 = fabs(q_2);
-        const double t92 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+        const double t89 = fabs(q[0]);
+        const double t90 = fabs(q[1]);
+        const double t91 = fabs(q[2]);
+        const double t92 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -48307,16 +48282,14 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_xzy (value); 26 operations */
 void qs_from_euler_intrinsic_xzy(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -48336,17 +48309,15 @@ void qs_from_euler_intrinsic_xzy(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_xzy (value and Jacobians); 75 operations */
 void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t9, t6;
         qs__sincos(t5, &t9, &t6);
         const double t7 = t4*t6;
@@ -48366,10 +48337,10 @@ void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -48522,7 +48493,7 @@ void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -48618,11 +48589,11 @@ void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3])
             }
         }
     }
-    const double t90 = fabs(q_0);
-    const double t91 = fabs(q_1);
-    const double t92 = fabs(q_2);
-    const double t93 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+    const double t90 = fabs(q[0]);
+    const double t91 = fabs(q[1]);
+    const double t92 = fabs(q[2]);
+    const double t93 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -48713,7 +48684,7 @@ void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -48809,11 +48780,11 @@ void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t90 = fabs(q_0);
-        const double t91 = fabs(q_1);
-        const double t92 = fabs(q_2);
-        const double t93 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+        const double t90 = fabs(q[0]);
+        const double t91 = fabs(q[1]);
+        const double t92 = fabs(q[2]);
+        const double t93 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -49403,16 +49374,14 @@ void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_yxz (value); 26 operations */
 void qs_from_euler_intrinsic_yxz(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t9, t4;
     qs__sincos(t3, &t9, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -49432,17 +49401,15 @@ void qs_from_euler_intrinsic_yxz(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_yxz (value and Jacobians); 76 operations */
 void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t9, t4;
         qs__sincos(t3, &t9, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -49462,10 +49429,10 @@ void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t9, t4;
     qs__sincos(t3, &t9, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -49603,7 +49570,7 @@ void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -49699,11 +49666,11 @@ void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3])
             }
         }
     }
-    const double t90 = fabs(q_0);
-    const double t91 = fabs(q_1);
-    const double t92 = fabs(q_2);
-    const double t93 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+    const double t90 = fabs(q[0]);
+    const double t91 = fabs(q[1]);
+    const double t92 = fabs(q[2]);
+    const double t93 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -49794,7 +49761,7 @@ void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -49890,11 +49857,11 @@ void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t90 = fabs(q_0);
-        const double t91 = fabs(q_1);
-        const double t92 = fabs(q_2);
-        const double t93 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+        const double t90 = fabs(q[0]);
+        const double t91 = fabs(q[1]);
+        const double t92 = fabs(q[2]);
+        const double t93 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -50484,16 +50451,14 @@ void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_yzx (value); 25 operations */
 void qs_from_euler_intrinsic_yzx(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -50513,17 +50478,15 @@ void qs_from_euler_intrinsic_yzx(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_yzx (value and Jacobians); 75 operations */
 void qs_from_euler_intrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t9, t6;
         qs__sincos(t5, &t9, &t6);
         const double t7 = t4*t6;
@@ -50543,10 +50506,10 @@ void qs_from_euler_intrinsic_yzx_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -50684,7 +50647,7 @@ void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -50779,11 +50742,11 @@ void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3])
             }
         }
     }
-    const double t89 = fabs(q_0);
-    const double t90 = fabs(q_1);
-    const double t91 = fabs(q_2);
-    const double t92 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+    const double t89 = fabs(q[0]);
+    const double t90 = fabs(q[1]);
+    const double t91 = fabs(q[2]);
+    const double t92 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -50874,7 +50837,7 @@ void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -50969,11 +50932,11 @@ void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t89 = fabs(q_0);
-        const double t90 = fabs(q_1);
-        const double t91 = fabs(q_2);
-        const double t92 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+        const double t89 = fabs(q[0]);
+        const double t90 = fabs(q[1]);
+        const double t91 = fabs(q[2]);
+        const double t92 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -51559,16 +51522,14 @@ void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_zxy (value); 25 operations */
 void qs_from_euler_intrinsic_zxy(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t9, t4;
     qs__sincos(t3, &t9, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -51588,17 +51549,15 @@ void qs_from_euler_intrinsic_zxy(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_zxy (value and Jacobians); 74 operations */
 void qs_from_euler_intrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t9, t4;
         qs__sincos(t3, &t9, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -51618,10 +51577,10 @@ void qs_from_euler_intrinsic_zxy_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t9, t4;
     qs__sincos(t3, &t9, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -51774,7 +51733,7 @@ void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -51869,11 +51828,11 @@ void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3])
             }
         }
     }
-    const double t89 = fabs(q_0);
-    const double t90 = fabs(q_1);
-    const double t91 = fabs(q_2);
-    const double t92 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+    const double t89 = fabs(q[0]);
+    const double t90 = fabs(q[1]);
+    const double t91 = fabs(q[2]);
+    const double t92 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -51964,7 +51923,7 @@ void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -52059,11 +52018,11 @@ void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t89 = fabs(q_0);
-        const double t90 = fabs(q_1);
-        const double t91 = fabs(q_2);
-        const double t92 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+        const double t89 = fabs(q[0]);
+        const double t90 = fabs(q[1]);
+        const double t91 = fabs(q[2]);
+        const double t92 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -52649,16 +52608,14 @@ void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_zyx (value); 26 operations */
 void qs_from_euler_intrinsic_zyx(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -52678,17 +52635,15 @@ void qs_from_euler_intrinsic_zyx(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_zyx (value and Jacobians); 76 operations */
 void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t9, t6;
         qs__sincos(t5, &t9, &t6);
         const double t7 = t4*t6;
@@ -52708,10 +52663,10 @@ void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -52849,7 +52804,7 @@ void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -52945,11 +52900,11 @@ void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3])
             }
         }
     }
-    const double t90 = fabs(q_0);
-    const double t91 = fabs(q_1);
-    const double t92 = fabs(q_2);
-    const double t93 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+    const double t90 = fabs(q[0]);
+    const double t91 = fabs(q[1]);
+    const double t92 = fabs(q[2]);
+    const double t93 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -53040,7 +52995,7 @@ void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -53136,11 +53091,11 @@ void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t90 = fabs(q_0);
-        const double t91 = fabs(q_1);
-        const double t92 = fabs(q_2);
-        const double t93 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+        const double t90 = fabs(q[0]);
+        const double t91 = fabs(q[1]);
+        const double t92 = fabs(q[2]);
+        const double t93 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -53730,16 +53685,14 @@ void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_xyx (value); 25 operations */
 void qs_from_euler_intrinsic_xyx(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t12, t6;
     qs__sincos(t5, &t12, &t6);
     const double t7 = t4*t6;
@@ -53759,17 +53712,15 @@ void qs_from_euler_intrinsic_xyx(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_xyx (value and Jacobians); 75 operations */
 void qs_from_euler_intrinsic_xyx_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t12, t6;
         qs__sincos(t5, &t12, &t6);
         const double t7 = t4*t6;
@@ -53789,10 +53740,10 @@ void qs_from_euler_intrinsic_xyx_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t12, t6;
     qs__sincos(t5, &t12, &t6);
     const double t7 = t4*t6;
@@ -53943,10 +53894,10 @@ void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_2;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_3;
+        const double t48 = q[2];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_xyx_full(q, angles, NULL);
@@ -54006,10 +53957,10 @@ void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_xyx_full(q, angles, NULL);
         return;
@@ -54114,10 +54065,10 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_2;
-            const double t49 = q_0;
-            const double t50 = q_1;
-            const double t51 = q_3;
+            const double t48 = q[2];
+            const double t49 = q[0];
+            const double t50 = q[1];
+            const double t51 = q[3];
             const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_intrinsic_xyx_full(q, angles, NULL);
@@ -54177,10 +54128,10 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
@@ -54438,10 +54389,10 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
         t199 = 0.0;
         t200 = 0.0;
     } else {
-        const double t48 = q_2;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_3;
+        const double t48 = q[2];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_xyx_full(q, angles, d_q);
@@ -54614,10 +54565,10 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_xyx_full(q, angles, d_q);
         return;
@@ -54642,16 +54593,14 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_xzx (value); 26 operations */
 void qs_from_euler_intrinsic_xzx(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t12, t6;
     qs__sincos(t5, &t12, &t6);
     const double t7 = t4*t6;
@@ -54671,17 +54620,15 @@ void qs_from_euler_intrinsic_xzx(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_xzx (value and Jacobians); 76 operations */
 void qs_from_euler_intrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t12, t6;
         qs__sincos(t5, &t12, &t6);
         const double t7 = t4*t6;
@@ -54701,10 +54648,10 @@ void qs_from_euler_intrinsic_xzx_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t12, t6;
     qs__sincos(t5, &t12, &t6);
     const double t7 = t4*t6;
@@ -54853,10 +54800,10 @@ void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_3;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_2;
+        const double t48 = q[3];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[2];
         const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_xzx_full(q, angles, NULL);
@@ -54915,10 +54862,10 @@ void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_xzx_full(q, angles, NULL);
         return;
@@ -55021,10 +54968,10 @@ void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_3;
-            const double t49 = q_0;
-            const double t50 = q_1;
-            const double t51 = q_2;
+            const double t48 = q[3];
+            const double t49 = q[0];
+            const double t50 = q[1];
+            const double t51 = q[2];
             const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_intrinsic_xzx_full(q, angles, NULL);
@@ -55083,10 +55030,10 @@ void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
@@ -55341,10 +55288,10 @@ void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3
         t198 = 0.0;
         t199 = 0.0;
     } else {
-        const double t48 = q_3;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_2;
+        const double t48 = q[3];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[2];
         const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_xzx_full(q, angles, d_q);
@@ -55516,10 +55463,10 @@ void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_xzx_full(q, angles, d_q);
         return;
@@ -55544,16 +55491,14 @@ void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_yxy (value); 26 operations */
 void qs_from_euler_intrinsic_yxy(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t11, t6;
     qs__sincos(t5, &t11, &t6);
     const double t7 = t4*t6;
@@ -55573,17 +55518,15 @@ void qs_from_euler_intrinsic_yxy(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_yxy (value and Jacobians); 75 operations */
 void qs_from_euler_intrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t11, t6;
         qs__sincos(t5, &t11, &t6);
         const double t7 = t4*t6;
@@ -55603,10 +55546,10 @@ void qs_from_euler_intrinsic_yxy_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t11, t6;
     qs__sincos(t5, &t11, &t6);
     const double t7 = t4*t6;
@@ -55770,10 +55713,10 @@ void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_1;
-        const double t49 = q_0;
-        const double t50 = q_2;
-        const double t51 = q_3;
+        const double t48 = q[1];
+        const double t49 = q[0];
+        const double t50 = q[2];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_yxy_full(q, angles, NULL);
@@ -55832,10 +55775,10 @@ void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_yxy_full(q, angles, NULL);
         return;
@@ -55938,10 +55881,10 @@ void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_1;
-            const double t49 = q_0;
-            const double t50 = q_2;
-            const double t51 = q_3;
+            const double t48 = q[1];
+            const double t49 = q[0];
+            const double t50 = q[2];
+            const double t51 = q[3];
             const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_intrinsic_yxy_full(q, angles, NULL);
@@ -56000,10 +55943,10 @@ void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
@@ -56258,10 +56201,10 @@ void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3
         t198 = 0.0;
         t199 = 0.0;
     } else {
-        const double t48 = q_1;
-        const double t49 = q_0;
-        const double t50 = q_2;
-        const double t51 = q_3;
+        const double t48 = q[1];
+        const double t49 = q[0];
+        const double t50 = q[2];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_yxy_full(q, angles, d_q);
@@ -56433,10 +56376,10 @@ void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_yxy_full(q, angles, d_q);
         return;
@@ -56461,16 +56404,14 @@ void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_yzy (value); 25 operations */
 void qs_from_euler_intrinsic_yzy(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t11, t6;
     qs__sincos(t5, &t11, &t6);
     const double t7 = t4*t6;
@@ -56490,17 +56431,15 @@ void qs_from_euler_intrinsic_yzy(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_yzy (value and Jacobians); 74 operations */
 void qs_from_euler_intrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t11, t6;
         qs__sincos(t5, &t11, &t6);
         const double t7 = t4*t6;
@@ -56520,10 +56459,10 @@ void qs_from_euler_intrinsic_yzy_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t11, t6;
     qs__sincos(t5, &t11, &t6);
     const double t7 = t4*t6;
@@ -56689,10 +56628,10 @@ void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_3;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_2;
+        const double t48 = q[3];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[2];
         const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_yzy_full(q, angles, NULL);
@@ -56752,10 +56691,10 @@ void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_yzy_full(q, angles, NULL);
         return;
@@ -56860,10 +56799,10 @@ void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_3;
-            const double t49 = q_0;
-            const double t50 = q_1;
-            const double t51 = q_2;
+            const double t48 = q[3];
+            const double t49 = q[0];
+            const double t50 = q[1];
+            const double t51 = q[2];
             const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_intrinsic_yzy_full(q, angles, NULL);
@@ -56923,10 +56862,10 @@ void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
@@ -57184,10 +57123,10 @@ void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3
         t199 = 0.0;
         t200 = 0.0;
     } else {
-        const double t48 = q_3;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_2;
+        const double t48 = q[3];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[2];
         const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_yzy_full(q, angles, d_q);
@@ -57360,10 +57299,10 @@ void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_yzy_full(q, angles, d_q);
         return;
@@ -57388,16 +57327,14 @@ void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_zxz (value); 25 operations */
 void qs_from_euler_intrinsic_zxz(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t11, t6;
     qs__sincos(t5, &t11, &t6);
     const double t7 = t4*t6;
@@ -57417,17 +57354,15 @@ void qs_from_euler_intrinsic_zxz(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_zxz (value and Jacobians); 75 operations */
 void qs_from_euler_intrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t11, t6;
         qs__sincos(t5, &t11, &t6);
         const double t7 = t4*t6;
@@ -57447,10 +57382,10 @@ void qs_from_euler_intrinsic_zxz_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t11, t6;
     qs__sincos(t5, &t11, &t6);
     const double t7 = t4*t6;
@@ -57601,10 +57536,10 @@ void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_1;
-        const double t49 = q_0;
-        const double t50 = q_2;
-        const double t51 = q_3;
+        const double t48 = q[1];
+        const double t49 = q[0];
+        const double t50 = q[2];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_zxz_full(q, angles, NULL);
@@ -57664,10 +57599,10 @@ void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_zxz_full(q, angles, NULL);
         return;
@@ -57772,10 +57707,10 @@ void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_1;
-            const double t49 = q_0;
-            const double t50 = q_2;
-            const double t51 = q_3;
+            const double t48 = q[1];
+            const double t49 = q[0];
+            const double t50 = q[2];
+            const double t51 = q[3];
             const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_intrinsic_zxz_full(q, angles, NULL);
@@ -57835,10 +57770,10 @@ void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
@@ -58096,10 +58031,10 @@ void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3
         t199 = 0.0;
         t200 = 0.0;
     } else {
-        const double t48 = q_1;
-        const double t49 = q_0;
-        const double t50 = q_2;
-        const double t51 = q_3;
+        const double t48 = q[1];
+        const double t49 = q[0];
+        const double t50 = q[2];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_zxz_full(q, angles, d_q);
@@ -58272,10 +58207,10 @@ void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_zxz_full(q, angles, d_q);
         return;
@@ -58300,16 +58235,14 @@ void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3
 /* spec entry: from_euler_intrinsic_zyz (value); 26 operations */
 void qs_from_euler_intrinsic_zyz(const double angles[3], double out[4])
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t11, t6;
     qs__sincos(t5, &t11, &t6);
     const double t7 = t4*t6;
@@ -58329,17 +58262,15 @@ void qs_from_euler_intrinsic_zyz(const double angles[3], double out[4])
 /* spec entry: from_euler_intrinsic_zyz (value and Jacobians); 76 operations */
 void qs_from_euler_intrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
-    const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
     const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_2;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_0;
+        const double t3 = (0.5)*angles[0];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_1;
+        const double t5 = (0.5)*angles[1];
         double t11, t6;
         qs__sincos(t5, &t11, &t6);
         const double t7 = t4*t6;
@@ -58359,10 +58290,10 @@ void qs_from_euler_intrinsic_zyz_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_2;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_0;
+    const double t3 = (0.5)*angles[0];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_1;
+    const double t5 = (0.5)*angles[1];
     double t11, t6;
     qs__sincos(t5, &t11, &t6);
     const double t7 = t4*t6;
@@ -58511,10 +58442,10 @@ void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_2;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_3;
+        const double t48 = q[2];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_zyz_full(q, angles, NULL);
@@ -58573,10 +58504,10 @@ void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_zyz_full(q, angles, NULL);
         return;
@@ -58679,10 +58610,10 @@ void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_2;
-            const double t49 = q_0;
-            const double t50 = q_1;
-            const double t51 = q_3;
+            const double t48 = q[2];
+            const double t49 = q[0];
+            const double t50 = q[1];
+            const double t51 = q[3];
             const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_intrinsic_zyz_full(q, angles, NULL);
@@ -58741,10 +58672,10 @@ void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
@@ -58999,10 +58930,10 @@ void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3
         t198 = 0.0;
         t199 = 0.0;
     } else {
-        const double t48 = q_2;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_3;
+        const double t48 = q[2];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_intrinsic_zyz_full(q, angles, d_q);
@@ -59174,10 +59105,10 @@ void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_intrinsic_zyz_full(q, angles, d_q);
         return;
@@ -59203,15 +59134,13 @@ void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_xyz(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -59232,16 +59161,14 @@ void qs_from_euler_extrinsic_xyz(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t9, t6;
         qs__sincos(t5, &t9, &t6);
         const double t7 = t4*t6;
@@ -59261,10 +59188,10 @@ void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -59402,7 +59329,7 @@ void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -59498,11 +59425,11 @@ void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3])
             }
         }
     }
-    const double t90 = fabs(q_0);
-    const double t91 = fabs(q_1);
-    const double t92 = fabs(q_2);
-    const double t93 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+    const double t90 = fabs(q[0]);
+    const double t91 = fabs(q[1]);
+    const double t92 = fabs(q[2]);
+    const double t93 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -59593,7 +59520,7 @@ void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -59689,11 +59616,11 @@ void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t90 = fabs(q_0);
-        const double t91 = fabs(q_1);
-        const double t92 = fabs(q_2);
-        const double t93 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+        const double t90 = fabs(q[0]);
+        const double t91 = fabs(q[1]);
+        const double t92 = fabs(q[2]);
+        const double t93 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -60285,15 +60212,13 @@ void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_xzy(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -60314,16 +60239,14 @@ void qs_from_euler_extrinsic_xzy(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t9, t6;
         qs__sincos(t5, &t9, &t6);
         const double t7 = t4*t6;
@@ -60343,10 +60266,10 @@ void qs_from_euler_extrinsic_xzy_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -60484,7 +60407,7 @@ void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -60579,11 +60502,11 @@ void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3])
             }
         }
     }
-    const double t89 = fabs(q_0);
-    const double t90 = fabs(q_1);
-    const double t91 = fabs(q_2);
-    const double t92 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+    const double t89 = fabs(q[0]);
+    const double t90 = fabs(q[1]);
+    const double t91 = fabs(q[2]);
+    const double t92 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -60674,7 +60597,7 @@ void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -60769,11 +60692,11 @@ void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t89 = fabs(q_0);
-        const double t90 = fabs(q_1);
-        const double t91 = fabs(q_2);
-        const double t92 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+        const double t89 = fabs(q[0]);
+        const double t90 = fabs(q[1]);
+        const double t91 = fabs(q[2]);
+        const double t92 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -61360,15 +61283,13 @@ void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_yxz(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -61389,16 +61310,14 @@ void qs_from_euler_extrinsic_yxz(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t9, t6;
         qs__sincos(t5, &t9, &t6);
         const double t7 = t4*t6;
@@ -61418,10 +61337,10 @@ void qs_from_euler_extrinsic_yxz_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -61574,7 +61493,7 @@ void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -61669,11 +61588,11 @@ void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3])
             }
         }
     }
-    const double t89 = fabs(q_0);
-    const double t90 = fabs(q_1);
-    const double t91 = fabs(q_2);
-    const double t92 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+    const double t89 = fabs(q[0]);
+    const double t90 = fabs(q[1]);
+    const double t91 = fabs(q[2]);
+    const double t92 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -61764,7 +61683,7 @@ void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -61859,11 +61778,11 @@ void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t89 = fabs(q_0);
-        const double t90 = fabs(q_1);
-        const double t91 = fabs(q_2);
-        const double t92 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+        const double t89 = fabs(q[0]);
+        const double t90 = fabs(q[1]);
+        const double t91 = fabs(q[2]);
+        const double t92 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -62450,15 +62369,13 @@ void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_yzx(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t9, t4;
     qs__sincos(t3, &t9, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -62479,16 +62396,14 @@ void qs_from_euler_extrinsic_yzx(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t9, t4;
         qs__sincos(t3, &t9, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -62508,10 +62423,10 @@ void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t9, t4;
     qs__sincos(t3, &t9, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -62664,7 +62579,7 @@ void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -62760,11 +62675,11 @@ void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3])
             }
         }
     }
-    const double t90 = fabs(q_0);
-    const double t91 = fabs(q_1);
-    const double t92 = fabs(q_2);
-    const double t93 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+    const double t90 = fabs(q[0]);
+    const double t91 = fabs(q[1]);
+    const double t92 = fabs(q[2]);
+    const double t93 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -62855,7 +62770,7 @@ void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -62951,11 +62866,11 @@ void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t90 = fabs(q_0);
-        const double t91 = fabs(q_1);
-        const double t92 = fabs(q_2);
-        const double t93 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+        const double t90 = fabs(q[0]);
+        const double t91 = fabs(q[1]);
+        const double t92 = fabs(q[2]);
+        const double t93 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -63547,15 +63462,13 @@ void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_zxy(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -63576,16 +63489,14 @@ void qs_from_euler_extrinsic_zxy(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t8, t4;
         qs__sincos(t3, &t8, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t9, t6;
         qs__sincos(t5, &t9, &t6);
         const double t7 = t4*t6;
@@ -63605,10 +63516,10 @@ void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t8, t4;
     qs__sincos(t3, &t8, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t9, t6;
     qs__sincos(t5, &t9, &t6);
     const double t7 = t4*t6;
@@ -63746,7 +63657,7 @@ void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -63842,11 +63753,11 @@ void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3])
             }
         }
     }
-    const double t90 = fabs(q_0);
-    const double t91 = fabs(q_1);
-    const double t92 = fabs(q_2);
-    const double t93 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+    const double t90 = fabs(q[0]);
+    const double t91 = fabs(q[1]);
+    const double t92 = fabs(q[2]);
+    const double t93 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -63937,7 +63848,7 @@ void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -64033,11 +63944,11 @@ void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t90 = fabs(q_0);
-        const double t91 = fabs(q_1);
-        const double t92 = fabs(q_2);
-        const double t93 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
+        const double t90 = fabs(q[0]);
+        const double t91 = fabs(q[1]);
+        const double t92 = fabs(q[2]);
+        const double t93 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && (t93 <= 3.402823669209385e+38) && ((t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39) || (t93 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -64629,15 +64540,13 @@ void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_zyx(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t9, t4;
     qs__sincos(t3, &t9, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -64658,16 +64567,14 @@ void qs_from_euler_extrinsic_zyx(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t9, t4;
         qs__sincos(t3, &t9, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -64687,10 +64594,10 @@ void qs_from_euler_extrinsic_zyx_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t9, t4;
     qs__sincos(t3, &t9, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -64828,7 +64735,7 @@ void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3])
         const double t39 = t35;
         t36 = atan2(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
     double t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -64923,11 +64830,11 @@ void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3])
             }
         }
     }
-    const double t89 = fabs(q_0);
-    const double t90 = fabs(q_1);
-    const double t91 = fabs(q_2);
-    const double t92 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+    const double t89 = fabs(q[0]);
+    const double t90 = fabs(q[1]);
+    const double t91 = fabs(q[2]);
+    const double t92 = fabs(q[3]);
+    if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -65018,7 +64925,7 @@ void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3
             const double t39 = t35;
             t36 = atan2(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -1.7976931348623157e+308) || (q[0] <= 1.7976931348623157e+308)) && ((q[1] >= -1.7976931348623157e+308) || (q[1] <= 1.7976931348623157e+308)) && ((q[2] >= -1.7976931348623157e+308) || (q[2] <= 1.7976931348623157e+308)) && ((q[3] >= -1.7976931348623157e+308) || (q[3] <= 1.7976931348623157e+308)));
         double t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -65113,11 +65020,11 @@ void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3
                 }
             }
         }
-        const double t89 = fabs(q_0);
-        const double t90 = fabs(q_1);
-        const double t91 = fabs(q_2);
-        const double t92 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
+        const double t89 = fabs(q[0]);
+        const double t90 = fabs(q[1]);
+        const double t91 = fabs(q[2]);
+        const double t92 = fabs(q[3]);
+        if (!((((q[0] == 0.0) && (q[1] == 0.0) && (q[2] == 0.0) && (q[3] == 0.0)) || ((t89 <= 3.402823669209385e+38) && (t90 <= 3.402823669209385e+38) && (t91 <= 3.402823669209385e+38) && (t92 <= 3.402823669209385e+38) && ((t89 >= 2.938735877055719e-39) || (t90 >= 2.938735877055719e-39) || (t91 >= 2.938735877055719e-39) || (t92 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -65704,15 +65611,13 @@ void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_xyx(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t12, t4;
     qs__sincos(t3, &t12, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -65733,16 +65638,14 @@ void qs_from_euler_extrinsic_xyx(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_xyx_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t12, t4;
         qs__sincos(t3, &t12, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -65762,10 +65665,10 @@ void qs_from_euler_extrinsic_xyx_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t12, t4;
     qs__sincos(t3, &t12, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -65916,10 +65819,10 @@ void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_2;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_3;
+        const double t48 = q[2];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_xyx_full(q, angles, NULL);
@@ -65979,10 +65882,10 @@ void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_xyx_full(q, angles, NULL);
         return;
@@ -66087,10 +65990,10 @@ void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_2;
-            const double t49 = q_0;
-            const double t50 = q_1;
-            const double t51 = q_3;
+            const double t48 = q[2];
+            const double t49 = q[0];
+            const double t50 = q[1];
+            const double t51 = q[3];
             const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_extrinsic_xyx_full(q, angles, NULL);
@@ -66150,10 +66053,10 @@ void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
@@ -66410,10 +66313,10 @@ void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3
         t198 = 0.0;
         t199 = 0.0;
     } else {
-        const double t48 = q_2;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_3;
+        const double t48 = q[2];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_xyx_full(q, angles, d_q);
@@ -66586,10 +66489,10 @@ void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_xyx_full(q, angles, d_q);
         return;
@@ -66615,15 +66518,13 @@ void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_xzx(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t12, t4;
     qs__sincos(t3, &t12, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -66644,16 +66545,14 @@ void qs_from_euler_extrinsic_xzx(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t12, t4;
         qs__sincos(t3, &t12, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -66673,10 +66572,10 @@ void qs_from_euler_extrinsic_xzx_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t12, t4;
     qs__sincos(t3, &t12, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -66825,10 +66724,10 @@ void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_3;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_2;
+        const double t48 = q[3];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[2];
         const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_xzx_full(q, angles, NULL);
@@ -66887,10 +66786,10 @@ void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_xzx_full(q, angles, NULL);
         return;
@@ -66993,10 +66892,10 @@ void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_3;
-            const double t49 = q_0;
-            const double t50 = q_1;
-            const double t51 = q_2;
+            const double t48 = q[3];
+            const double t49 = q[0];
+            const double t50 = q[1];
+            const double t51 = q[2];
             const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_extrinsic_xzx_full(q, angles, NULL);
@@ -67055,10 +66954,10 @@ void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
@@ -67314,10 +67213,10 @@ void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3
         t199 = 0.0;
         t200 = 0.0;
     } else {
-        const double t48 = q_3;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_2;
+        const double t48 = q[3];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[2];
         const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_xzx_full(q, angles, d_q);
@@ -67489,10 +67388,10 @@ void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_xzx_full(q, angles, d_q);
         return;
@@ -67518,15 +67417,13 @@ void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_yxy(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t11, t4;
     qs__sincos(t3, &t11, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -67547,16 +67444,14 @@ void qs_from_euler_extrinsic_yxy(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t11, t4;
         qs__sincos(t3, &t11, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -67576,10 +67471,10 @@ void qs_from_euler_extrinsic_yxy_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t11, t4;
     qs__sincos(t3, &t11, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -67743,10 +67638,10 @@ void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_1;
-        const double t49 = q_0;
-        const double t50 = q_2;
-        const double t51 = q_3;
+        const double t48 = q[1];
+        const double t49 = q[0];
+        const double t50 = q[2];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_yxy_full(q, angles, NULL);
@@ -67805,10 +67700,10 @@ void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_yxy_full(q, angles, NULL);
         return;
@@ -67911,10 +67806,10 @@ void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_1;
-            const double t49 = q_0;
-            const double t50 = q_2;
-            const double t51 = q_3;
+            const double t48 = q[1];
+            const double t49 = q[0];
+            const double t50 = q[2];
+            const double t51 = q[3];
             const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_extrinsic_yxy_full(q, angles, NULL);
@@ -67973,10 +67868,10 @@ void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
@@ -68232,10 +68127,10 @@ void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3
         t199 = 0.0;
         t200 = 0.0;
     } else {
-        const double t48 = q_1;
-        const double t49 = q_0;
-        const double t50 = q_2;
-        const double t51 = q_3;
+        const double t48 = q[1];
+        const double t49 = q[0];
+        const double t50 = q[2];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_yxy_full(q, angles, d_q);
@@ -68407,10 +68302,10 @@ void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_yxy_full(q, angles, d_q);
         return;
@@ -68436,15 +68331,13 @@ void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_yzy(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t11, t4;
     qs__sincos(t3, &t11, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -68465,16 +68358,14 @@ void qs_from_euler_extrinsic_yzy(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t11, t4;
         qs__sincos(t3, &t11, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -68494,10 +68385,10 @@ void qs_from_euler_extrinsic_yzy_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t11, t4;
     qs__sincos(t3, &t11, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -68663,10 +68554,10 @@ void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_3;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_2;
+        const double t48 = q[3];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[2];
         const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_yzy_full(q, angles, NULL);
@@ -68726,10 +68617,10 @@ void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_yzy_full(q, angles, NULL);
         return;
@@ -68834,10 +68725,10 @@ void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_3;
-            const double t49 = q_0;
-            const double t50 = q_1;
-            const double t51 = q_2;
+            const double t48 = q[3];
+            const double t49 = q[0];
+            const double t50 = q[1];
+            const double t51 = q[2];
             const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_extrinsic_yzy_full(q, angles, NULL);
@@ -68897,10 +68788,10 @@ void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
@@ -69157,10 +69048,10 @@ void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3
         t198 = 0.0;
         t199 = 0.0;
     } else {
-        const double t48 = q_3;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_2;
+        const double t48 = q[3];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[2];
         const double t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_yzy_full(q, angles, d_q);
@@ -69333,10 +69224,10 @@ void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_yzy_full(q, angles, d_q);
         return;
@@ -69362,15 +69253,13 @@ void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_zxz(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t11, t4;
     qs__sincos(t3, &t11, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -69391,16 +69280,14 @@ void qs_from_euler_extrinsic_zxz(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t11, t4;
         qs__sincos(t3, &t11, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -69420,10 +69307,10 @@ void qs_from_euler_extrinsic_zxz_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t11, t4;
     qs__sincos(t3, &t11, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -69574,10 +69461,10 @@ void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_1;
-        const double t49 = q_0;
-        const double t50 = q_2;
-        const double t51 = q_3;
+        const double t48 = q[1];
+        const double t49 = q[0];
+        const double t50 = q[2];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_zxz_full(q, angles, NULL);
@@ -69637,10 +69524,10 @@ void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_zxz_full(q, angles, NULL);
         return;
@@ -69745,10 +69632,10 @@ void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_1;
-            const double t49 = q_0;
-            const double t50 = q_2;
-            const double t51 = q_3;
+            const double t48 = q[1];
+            const double t49 = q[0];
+            const double t50 = q[2];
+            const double t51 = q[3];
             const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_extrinsic_zxz_full(q, angles, NULL);
@@ -69808,10 +69695,10 @@ void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
@@ -70068,10 +69955,10 @@ void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3
         t198 = 0.0;
         t199 = 0.0;
     } else {
-        const double t48 = q_1;
-        const double t49 = q_0;
-        const double t50 = q_2;
-        const double t51 = q_3;
+        const double t48 = q[1];
+        const double t49 = q[0];
+        const double t50 = q[2];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_zxz_full(q, angles, d_q);
@@ -70244,10 +70131,10 @@ void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_zxz_full(q, angles, d_q);
         return;
@@ -70273,15 +70160,13 @@ void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_zyz(const double angles[3], double out[4])
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t11, t4;
     qs__sincos(t3, &t11, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -70302,16 +70187,14 @@ void qs_from_euler_extrinsic_zyz(const double angles[3], double out[4])
 void qs_from_euler_extrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles)
 {
     const double angles_0 = angles[0];
-    const double angles_1 = angles[1];
-    const double angles_2 = angles[2];
     if (d_angles == NULL) {
         const double t0 = (0.5)*angles_0;
         double t2, t1;
         qs__sincos(t0, &t2, &t1);
-        const double t3 = (0.5)*angles_1;
+        const double t3 = (0.5)*angles[1];
         double t11, t4;
         qs__sincos(t3, &t11, &t4);
-        const double t5 = (0.5)*angles_2;
+        const double t5 = (0.5)*angles[2];
         double t8, t6;
         qs__sincos(t5, &t8, &t6);
         const double t7 = t4*t6;
@@ -70331,10 +70214,10 @@ void qs_from_euler_extrinsic_zyz_with_jacobians(const double angles[3], double o
     const double t0 = (0.5)*angles_0;
     double t2, t1;
     qs__sincos(t0, &t2, &t1);
-    const double t3 = (0.5)*angles_1;
+    const double t3 = (0.5)*angles[1];
     double t11, t4;
     qs__sincos(t3, &t11, &t4);
-    const double t5 = (0.5)*angles_2;
+    const double t5 = (0.5)*angles[2];
     double t8, t6;
     qs__sincos(t5, &t8, &t6);
     const double t7 = t4*t6;
@@ -70483,10 +70366,10 @@ void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3])
     if (t46) {
         t47 = 0.0;
     } else {
-        const double t48 = q_2;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_3;
+        const double t48 = q[2];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_zyz_full(q, angles, NULL);
@@ -70545,10 +70428,10 @@ void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3])
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_zyz_full(q, angles, NULL);
         return;
@@ -70651,10 +70534,10 @@ void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3
         if (t46) {
             t47 = 0.0;
         } else {
-            const double t48 = q_2;
-            const double t49 = q_0;
-            const double t50 = q_1;
-            const double t51 = q_3;
+            const double t48 = q[2];
+            const double t49 = q[0];
+            const double t50 = q[1];
+            const double t51 = q[3];
             const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
             if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
                 qs__to_euler_extrinsic_zyz_full(q, angles, NULL);
@@ -70713,10 +70596,10 @@ void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3
             }
             t47 = 2.0*t69;
         }
-        const double t75 = fabs(q_0);
-        const double t76 = fabs(q_1);
-        const double t77 = fabs(q_2);
-        const double t78 = fabs(q_3);
+        const double t75 = fabs(q[0]);
+        const double t76 = fabs(q[1]);
+        const double t77 = fabs(q[2]);
+        const double t78 = fabs(q[3]);
         if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
             qs__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
@@ -70972,10 +70855,10 @@ void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3
         t199 = 0.0;
         t200 = 0.0;
     } else {
-        const double t48 = q_2;
-        const double t49 = q_0;
-        const double t50 = q_1;
-        const double t51 = q_3;
+        const double t48 = q[2];
+        const double t49 = q[0];
+        const double t50 = q[1];
+        const double t51 = q[3];
         const double t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 8.636168555094445e-78) && (t52 <= 1.157920892373162e+77))) {
             qs__to_euler_extrinsic_zyz_full(q, angles, d_q);
@@ -71147,10 +71030,10 @@ void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3
         }
         t47 = 2.0*t69;
     }
-    const double t75 = fabs(q_0);
-    const double t76 = fabs(q_1);
-    const double t77 = fabs(q_2);
-    const double t78 = fabs(q_3);
+    const double t75 = fabs(q[0]);
+    const double t76 = fabs(q[1]);
+    const double t77 = fabs(q[2]);
+    const double t78 = fabs(q[3]);
     if (!((t46 || ((t75 <= 3.402823669209385e+38) && (t76 <= 3.402823669209385e+38) && (t77 <= 3.402823669209385e+38) && (t78 <= 3.402823669209385e+38) && ((t75 >= 2.938735877055719e-39) || (t76 >= 2.938735877055719e-39) || (t77 >= 2.938735877055719e-39) || (t78 >= 2.938735877055719e-39)))))) {
         qs__to_euler_extrinsic_zyz_full(q, angles, d_q);
         return;

@@ -91,10 +91,10 @@ static void qsf__norm_full(const float q[4], float *out, float *d_q)
         return;
     }
     const float t0 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
-    d_q[0] = (q_0/t0);
-    d_q[1] = (q_1/t0);
-    d_q[2] = (q_2/t0);
-    d_q[3] = (q_3/t0);
+    d_q[0] = (q[0]/t0);
+    d_q[1] = (q[1]/t0);
+    d_q[2] = (q[2]/t0);
+    d_q[3] = (q[3]/t0);
     *out = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
 }
 
@@ -114,14 +114,14 @@ static void qsf__normalize_full(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t0 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
-    const float t1 = (q_0/t0/t0);
-    const float t2 = (q_0/t0);
-    const float t3 = (q_1/t0);
-    const float t4 = (q_2/t0);
-    const float t5 = (q_3/t0);
-    const float t6 = (q_1/t0/t0);
-    const float t7 = (q_2/t0/t0);
-    const float t8 = (q_3/t0/t0);
+    const float t1 = (q[0]/t0/t0);
+    const float t2 = (q[0]/t0);
+    const float t3 = (q[1]/t0);
+    const float t4 = (q[2]/t0);
+    const float t5 = (q[3]/t0);
+    const float t6 = (q[1]/t0/t0);
+    const float t7 = (q[2]/t0/t0);
+    const float t8 = (q[3]/t0/t0);
     d_q[0] = (1.0f/t0) - t2*t1;
     d_q[1] = -t3*t1;
     d_q[2] = -t4*t1;
@@ -168,10 +168,10 @@ static void qsf__inverse_full(const float q[4], float out[4], float *d_q)
             const float t9 = q_2;
             const float t10 = q_3;
             const float t11 = hypotf(hypotf(t7, t8), hypotf(t9, t10));
-            t2 = (q_0/t11/t11);
-            t3 = ((-q_1)/t11/t11);
-            t4 = ((-q_2)/t11/t11);
-            t5 = ((-q_3)/t11/t11);
+            t2 = (q[0]/t11/t11);
+            t3 = ((-q[1])/t11/t11);
+            t4 = ((-q[2])/t11/t11);
+            t5 = ((-q[3])/t11/t11);
         }
         out[0] = t2;
         out[1] = t3;
@@ -227,10 +227,10 @@ static void qsf__inverse_full(const float q[4], float out[4], float *d_q)
         const float t9 = q_2;
         const float t10 = q_3;
         const float t11 = hypotf(hypotf(t7, t8), hypotf(t9, t10));
-        t2 = (q_0/t11/t11);
-        t3 = ((-q_1)/t11/t11);
-        t4 = ((-q_2)/t11/t11);
-        t5 = ((-q_3)/t11/t11);
+        t2 = (q[0]/t11/t11);
+        t3 = ((-q[1])/t11/t11);
+        t4 = ((-q[2])/t11/t11);
+        t5 = ((-q[3])/t11/t11);
         const float t44 = (t12/t11/t11/t11);
         const float t45 = (t7/t11);
         t16 = (1.0f/t11/t11) - t45*t44;
@@ -242,19 +242,19 @@ static void qsf__inverse_full(const float q[4], float out[4], float *d_q)
         t19 = -t48*t44;
         const float t49 = (t13/t11/t11/t11);
         t20 = t45*t49;
-        t21 = ((2.0f*t46*q_1)/t11/t11/t11) + ((-1.0f)/t11/t11);
+        t21 = ((2.0f*t46*q[1])/t11/t11/t11) + ((-1.0f)/t11/t11);
         t22 = t47*t49;
         t23 = t48*t49;
         const float t50 = (t14/t11/t11/t11);
         t24 = t45*t50;
         t25 = t46*t50;
-        t26 = ((2.0f*t47*q_2)/t11/t11/t11) + ((-1.0f)/t11/t11);
+        t26 = ((2.0f*t47*q[2])/t11/t11/t11) + ((-1.0f)/t11/t11);
         t27 = t48*t50;
         const float t51 = (t15/t11/t11/t11);
         t28 = t45*t51;
         t29 = t46*t51;
         t30 = t47*t51;
-        t31 = ((2.0f*t48*q_3)/t11/t11/t11) + ((-1.0f)/t11/t11);
+        t31 = ((2.0f*t48*q[3])/t11/t11/t11) + ((-1.0f)/t11/t11);
     }
     d_q[0] = t16;
     d_q[1] = t17;
@@ -282,12 +282,9 @@ static void qsf__inverse_full(const float q[4], float out[4], float *d_q)
 static void qsf__exp_full(const float q[4], float out[4], float *d_q)
 {
     const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = expf(q_0);
-        const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
         const int t2 = (t1 < 0.1f);
         float t3, t4;
         /* small angle: series, exact at 0 */
@@ -296,9 +293,9 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
             t3 = qsf__sqrt(1.0f - t1*(t5*t5));
             t4 = t5;
         } else {
-            const float t6 = q_1;
-            const float t7 = q_2;
-            const float t8 = q_3;
+            const float t6 = q[1];
+            const float t7 = q[2];
+            const float t8 = q[3];
             const float t9 = hypotf(hypotf(t6, t7), t8);
             float t11, t10;
             qsf__sincos(t9, &t11, &t10);
@@ -306,11 +303,11 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
             t4 = (t11/t9);
         }
         const float t12 = t3*t0;
-        const float t13 = t4*q_1;
+        const float t13 = t4*q[1];
         const float t14 = t13*t0;
-        const float t15 = t4*q_2;
+        const float t15 = t4*q[2];
         const float t16 = t15*t0;
-        const float t17 = t4*q_3;
+        const float t17 = t4*q[3];
         const float t18 = t17*t0;
         out[0] = t12;
         out[1] = t14;
@@ -319,7 +316,7 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t0 = expf(q_0);
-    const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
     const int t2 = (t1 < 0.1f);
     float t3, t4, t19, t20, t21, t22, t23, t24;
     /* small angle: series, exact at 0 */
@@ -331,24 +328,24 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
         const float t26 = (1.0f/qsf__sqrt(1.0f - t1*t25));
         const float t27 = (0.5f)*t25*t26;
         const float t28 = t1*t5*t26;
-        const float t29 = 2.0f*q_1;
+        const float t29 = 2.0f*q[1];
         const float t30 = t1*(0.0001984127f - 2.7557319e-06f*t1);
         const float t31 = t1*(0.008333334f - t30) - t1*(t30 - t1*((5.5114638e-06f)*t1 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
         const float t32 = t29*t31;
         t19 = -t29*t27 - t32*t28;
-        const float t33 = 2.0f*q_2;
+        const float t33 = 2.0f*q[2];
         const float t34 = t33*t31;
         t20 = -t33*t27 - t34*t28;
-        const float t35 = 2.0f*q_3;
+        const float t35 = 2.0f*q[3];
         const float t36 = t35*t31;
         t21 = -t35*t27 - t36*t28;
         t22 = t32;
         t23 = t34;
         t24 = t36;
     } else {
-        const float t6 = q_1;
-        const float t7 = q_2;
-        const float t8 = q_3;
+        const float t6 = q[1];
+        const float t7 = q[2];
+        const float t8 = q[3];
         const float t9 = hypotf(hypotf(t6, t7), t8);
         float t11, t10;
         qsf__sincos(t9, &t11, &t10);
@@ -367,36 +364,36 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
         t24 = t40*t41;
     }
     const float t12 = t3*t0;
-    const float t13 = t4*q_1;
+    const float t13 = t4*q[1];
     const float t14 = t13*t0;
-    const float t15 = t4*q_2;
+    const float t15 = t4*q[2];
     const float t16 = t15*t0;
-    const float t17 = t4*q_3;
+    const float t17 = t4*q[3];
     const float t18 = t17*t0;
     const float t42 = t12;
     const float t43 = t19*t0;
     const float t44 = t20*t0;
     const float t45 = t21*t0;
     const float t46 = t14;
-    const float t47 = t4 + t22*q_1;
+    const float t47 = t4 + t22*q[1];
     const float t48 = t47*t0;
-    const float t49 = t23*q_1;
+    const float t49 = t23*q[1];
     const float t50 = t49*t0;
-    const float t51 = t24*q_1;
+    const float t51 = t24*q[1];
     const float t52 = t51*t0;
     const float t53 = t16;
-    const float t54 = t22*q_2;
+    const float t54 = t22*q[2];
     const float t55 = t54*t0;
-    const float t56 = t4 + t23*q_2;
+    const float t56 = t4 + t23*q[2];
     const float t57 = t56*t0;
-    const float t58 = t24*q_2;
+    const float t58 = t24*q[2];
     const float t59 = t58*t0;
     const float t60 = t18;
-    const float t61 = t22*q_3;
+    const float t61 = t22*q[3];
     const float t62 = t61*t0;
-    const float t63 = t23*q_3;
+    const float t63 = t23*q[3];
     const float t64 = t63*t0;
-    const float t65 = t4 + t24*q_3;
+    const float t65 = t4 + t24*q[3];
     const float t66 = t65*t0;
     d_q[0] = t42;
     d_q[1] = t43;
@@ -439,10 +436,10 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
         } else {
             t3 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
         }
-        const int t5 = (q_1 == 0.0f);
-        const int t6 = (q_2 == 0.0f);
-        const int t7 = (q_3 == 0.0f);
-        const int t8 = (t5 && t6 && t7 && (q_0 < 0.0f));
+        const int t5 = (q[1] == 0.0f);
+        const int t6 = (q[2] == 0.0f);
+        const int t7 = (q[3] == 0.0f);
+        const int t8 = (t5 && t6 && t7 && (q[0] < 0.0f));
         float t9, t10, t11;
         /* negative real axis: angle pi about x */
         if (t8) {
@@ -450,19 +447,19 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
             t10 = 0.0f;
             t11 = 0.0f;
         } else {
-            const int t12 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+            const int t12 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
             if (t12) {
-                const float t13 = q_0;
-                const float t14 = (q_1/t13);
-                const float t15 = (q_2/t13);
-                const float t16 = (q_3/t13);
+                const float t13 = q[0];
+                const float t14 = (q[1]/t13);
+                const float t15 = (q[2]/t13);
+                const float t16 = (q[3]/t13);
                 const float t17 = (t14*t14) + (t15*t15) + (t16*t16);
                 const float t18 = 1.0f - t17*(0.33333334f - t17*(0.2f - t17*(0.14285715f - 0.11111111f*t17)));
                 t9 = t14*t18;
                 t10 = t15*t18;
                 t11 = t16*t18;
             } else {
-                const int t19 = (t5 && t6 && t7 && (q_0 >= 0.0f));
+                const int t19 = (t5 && t6 && t7 && (q[0] >= 0.0f));
                 /* v = 0: log of a real */
                 if (t19) {
                     t9 = 0.0f;
@@ -470,15 +467,15 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                     t11 = 0.0f;
                 } else {
                     const int t20 = (!(t5 && t6 && t7));
-                    const int t21 = (t20 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                    const int t21 = (t20 || (q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f));
                     /* v = 0, w NaN */
                     if (t21) {
                         const int t22 = (!t20);
-                        const float t23 = ((t22) ? (1.0f) : (q_1));
+                        const float t23 = ((t22) ? (1.0f) : (q[1]));
                         const float t24 = fabsf(t23);
-                        const float t25 = ((t22) ? (0.0f) : (q_2));
+                        const float t25 = ((t22) ? (0.0f) : (q[2]));
                         const float t26 = fabsf(t25);
-                        const float t27 = ((t22) ? (0.0f) : (q_3));
+                        const float t27 = ((t22) ? (0.0f) : (q[3]));
                         const float t28 = fabsf(t27);
                         float t29;
                         if (((t28 < 2.220446e-16f) && (t24 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (!((t23 == 0.0f) && (t25 == 0.0f) && (t27 == 0.0f))))) {
@@ -490,7 +487,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                         const float t31 = t25*t29;
                         const float t32 = t27*t29;
                         const float t33 = hypotf(hypotf(t30, t31), t32);
-                        const float t34 = atan2f((t33/t29), q_0);
+                        const float t34 = atan2f((t33/t29), q[0]);
                         const float t35 = (t30/t33);
                         t9 = t35*t34;
                         const float t36 = (t31/t33);
@@ -498,9 +495,9 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                         const float t37 = (t32/t33);
                         t11 = t37*t34;
                     } else {
-                        t9 = q_0;
-                        t10 = q_0;
-                        t11 = q_0;
+                        t9 = q[0];
+                        t10 = q[0];
+                        t11 = q[0];
                     }
                 }
             }
@@ -520,31 +517,31 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
         t3 = (0.5f)*log1pf(t4);
         const float t42 = ((0.5f)/(t4 + 1.0f));
-        const float t43 = 2.0f*q_0;
+        const float t43 = 2.0f*q[0];
         const float t44 = t43;
         t38 = t44*t42;
-        const float t45 = 2.0f*q_1;
+        const float t45 = 2.0f*q[1];
         const float t46 = t45;
         t39 = t46*t42;
-        const float t47 = 2.0f*q_2;
+        const float t47 = 2.0f*q[2];
         const float t48 = t47;
         t40 = t48*t42;
-        const float t49 = 2.0f*q_3;
+        const float t49 = 2.0f*q[3];
         const float t50 = t49;
         t41 = t50*t42;
     } else {
         const float t51 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
         t3 = logf(t51);
         const float t52 = t51;
-        t38 = (q_0/t52/t52);
-        t39 = (q_1/t52/t52);
-        t40 = (q_2/t52/t52);
-        t41 = (q_3/t52/t52);
+        t38 = (q[0]/t52/t52);
+        t39 = (q[1]/t52/t52);
+        t40 = (q[2]/t52/t52);
+        t41 = (q[3]/t52/t52);
     }
-    const int t5 = (q_1 == 0.0f);
-    const int t6 = (q_2 == 0.0f);
-    const int t7 = (q_3 == 0.0f);
-    const int t8 = (t5 && t6 && t7 && (q_0 < 0.0f));
+    const int t5 = (q[1] == 0.0f);
+    const int t6 = (q[2] == 0.0f);
+    const int t7 = (q[3] == 0.0f);
+    const int t8 = (t5 && t6 && t7 && (q[0] < 0.0f));
     float t9, t10, t11, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64;
     /* negative real axis: angle pi about x */
     if (t8) {
@@ -564,12 +561,12 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
         t63 = 0.0f;
         t64 = 0.0f;
     } else {
-        const int t12 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+        const int t12 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
         if (t12) {
-            const float t13 = q_0;
-            const float t14 = (q_1/t13);
-            const float t15 = (q_2/t13);
-            const float t16 = (q_3/t13);
+            const float t13 = q[0];
+            const float t14 = (q[1]/t13);
+            const float t15 = (q[2]/t13);
+            const float t16 = (q[3]/t13);
             const float t17 = (t14*t14) + (t15*t15) + (t16*t16);
             const float t18 = 1.0f - t17*(0.33333334f - t17*(0.2f - t17*(0.14285715f - 0.11111111f*t17)));
             t9 = t14*t18;
@@ -579,12 +576,12 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
             const float t66 = t17*(0.2f - t65) - t17*(t65 - t17*((0.22222222f)*t17 - 0.14285715f) - 0.2f) - 0.33333334f;
             const float t67 = t14*t66;
             const float t68 = (1.0f/t13/t13);
-            const float t69 = -t68*q_1;
+            const float t69 = -t68*q[1];
             const float t70 = 2.0f*t14;
             const float t71 = 2.0f*t15;
             const float t72 = 2.0f*t16;
-            const float t73 = -t68*q_2;
-            const float t74 = -t68*q_3;
+            const float t73 = -t68*q[2];
+            const float t74 = -t68*q[3];
             const float t75 = t69*t70 + t73*t71 + t74*t72;
             t53 = t69*t18 + t75*t67;
             const float t76 = (1.0f/t13);
@@ -607,7 +604,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
             t63 = t79*t83;
             t64 = t80*t18 + t81*t83;
         } else {
-            const int t19 = (t5 && t6 && t7 && (q_0 >= 0.0f));
+            const int t19 = (t5 && t6 && t7 && (q[0] >= 0.0f));
             /* v = 0: log of a real */
             if (t19) {
                 t9 = 0.0f;
@@ -627,15 +624,15 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                 t64 = 0.0f;
             } else {
                 const int t20 = (!(t5 && t6 && t7));
-                const int t21 = (t20 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                const int t21 = (t20 || (q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f));
                 /* v = 0, w NaN */
                 if (t21) {
                     const int t22 = (!t20);
-                    const float t23 = ((t22) ? (1.0f) : (q_1));
+                    const float t23 = ((t22) ? (1.0f) : (q[1]));
                     const float t24 = fabsf(t23);
-                    const float t25 = ((t22) ? (0.0f) : (q_2));
+                    const float t25 = ((t22) ? (0.0f) : (q[2]));
                     const float t26 = fabsf(t25);
-                    const float t27 = ((t22) ? (0.0f) : (q_3));
+                    const float t27 = ((t22) ? (0.0f) : (q[3]));
                     const float t28 = fabsf(t27);
                     float t29;
                     if (((t28 < 2.220446e-16f) && (t24 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (!((t23 == 0.0f) && (t25 == 0.0f) && (t27 == 0.0f))))) {
@@ -647,7 +644,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                     const float t31 = t25*t29;
                     const float t32 = t27*t29;
                     const float t33 = hypotf(hypotf(t30, t31), t32);
-                    const float t34 = atan2f((t33/t29), q_0);
+                    const float t34 = atan2f((t33/t29), q[0]);
                     const float t35 = (t30/t33);
                     t9 = t35*t34;
                     const float t36 = (t31/t33);
@@ -655,10 +652,10 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                     const float t37 = (t32/t33);
                     t11 = t37*t34;
                     const float t84 = (t33*t33);
-                    const float t85 = (1.0f/t29/((q_0*q_0) + (t84/t29/t29)));
+                    const float t85 = (1.0f/t29/((q[0]*q[0]) + (t84/t29/t29)));
                     const float t86 = t33*t85;
                     t53 = -t35*t86;
-                    const float t87 = t85*q_0;
+                    const float t87 = t85*q[0];
                     const float t88 = t35*t87;
                     const float t89 = ((t22) ? (0.0f) : (1.0f));
                     const float t90 = t89;
@@ -697,9 +694,9 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                     const float t113 = (t101/t33) - t102*t110;
                     t64 = t102*t109 + t113*t34;
                 } else {
-                    t9 = q_0;
-                    t10 = q_0;
-                    t11 = q_0;
+                    t9 = q[0];
+                    t10 = q[0];
+                    t11 = q[0];
                     t53 = 1.0f;
                     t54 = 0.0f;
                     t55 = 0.0f;
@@ -773,13 +770,13 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
                 t14 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
             }
             const float t16 = expf(t14*t);
-            const int t17 = ((q_0 > 0.0f) && (q_0 > 4e+01f*t0) && (q_0 > 4e+01f*t1) && (q_0 > 4e+01f*t2));
+            const int t17 = ((q[0] > 0.0f) && (q[0] > 4e+01f*t0) && (q[0] > 4e+01f*t1) && (q[0] > 4e+01f*t2));
             float t18, t19, t20, t21;
             if (t17) {
-                const float t22 = q_0;
-                const float t23 = (q_1/t22);
-                const float t24 = (q_2/t22);
-                const float t25 = (q_3/t22);
+                const float t22 = q[0];
+                const float t23 = (q[1]/t22);
+                const float t24 = (q[2]/t22);
+                const float t25 = (q[3]/t22);
                 const float t26 = (t23*t23) + (t24*t24) + (t25*t25);
                 const float t27 = 1.0f - t26*(0.33333334f - t26*(0.2f - t26*(0.14285715f - 0.11111111f*t26)));
                 const float t28 = t26*(t27*t27)*(t*t);
@@ -804,11 +801,11 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
                 t21 = t25*t36;
             } else {
                 const int t37 = (t3 && t4 && t5);
-                const float t38 = ((t37) ? (1.0f) : (q_1));
+                const float t38 = ((t37) ? (1.0f) : (q[1]));
                 const float t39 = fabsf(t38);
-                const float t40 = ((t37) ? (0.0f) : (q_2));
+                const float t40 = ((t37) ? (0.0f) : (q[2]));
                 const float t41 = fabsf(t40);
-                const float t42 = ((t37) ? (0.0f) : (q_3));
+                const float t42 = ((t37) ? (0.0f) : (q[3]));
                 const float t43 = fabsf(t42);
                 float t44;
                 if (((t39 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t38 == 0.0f) && (t40 == 0.0f) && (t42 == 0.0f))))) {
@@ -823,9 +820,9 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
                 float t49;
                 /* v = 0: a real q */
                 if (t37) {
-                    t49 = (((q_0 < 0.0f)) ? (3.1415927f) : (0.0f));
+                    t49 = (((q[0] < 0.0f)) ? (3.1415927f) : (0.0f));
                 } else {
-                    t49 = atan2f((t48/t44), q_0);
+                    t49 = atan2f((t48/t44), q[0]);
                 }
                 const float t50 = t49*t;
                 float t52, t51;
@@ -893,29 +890,29 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
             const float t15 = t11 + (q_0 - 1.0f)*(q_0 + 1.0f);
             t14 = (0.5f)*log1pf(t15);
             const float t80 = ((0.5f)/(t15 + 1.0f));
-            const float t81 = 2.0f*q_0;
+            const float t81 = 2.0f*q[0];
             const float t82 = t81;
             t76 = t82*t80;
-            const float t83 = 2.0f*q_1;
+            const float t83 = 2.0f*q[1];
             const float t84 = t83;
             t77 = t84*t80;
-            const float t85 = 2.0f*q_2;
+            const float t85 = 2.0f*q[2];
             const float t86 = t85;
             t78 = t86*t80;
-            const float t87 = 2.0f*q_3;
+            const float t87 = 2.0f*q[3];
             const float t88 = t87;
             t79 = t88*t80;
         } else {
             const float t34 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
             t14 = logf(t34);
             const float t89 = t34;
-            t76 = (q_0/t89/t89);
-            t77 = (q_1/t89/t89);
-            t78 = (q_2/t89/t89);
-            t79 = (q_3/t89/t89);
+            t76 = (q[0]/t89/t89);
+            t77 = (q[1]/t89/t89);
+            t78 = (q[2]/t89/t89);
+            t79 = (q[3]/t89/t89);
         }
         const float t16 = expf(t14*t);
-        const int t17 = ((q_0 > 0.0f) && (q_0 > 4e+01f*t0) && (q_0 > 4e+01f*t1) && (q_0 > 4e+01f*t2));
+        const int t17 = ((q[0] > 0.0f) && (q[0] > 4e+01f*t0) && (q[0] > 4e+01f*t1) && (q[0] > 4e+01f*t2));
         const float t90 = t16*t;
         const float t91 = t76*t90;
         const float t92 = t77*t90;
@@ -924,10 +921,10 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
         const float t95 = t14*t16;
         float t18, t19, t20, t21;
         if (t17) {
-            const float t22 = q_0;
-            const float t23 = (q_1/t22);
-            const float t24 = (q_2/t22);
-            const float t25 = (q_3/t22);
+            const float t22 = q[0];
+            const float t23 = (q[1]/t22);
+            const float t24 = (q[2]/t22);
+            const float t25 = (q[3]/t22);
             const float t26 = (t23*t23) + (t24*t24) + (t25*t25);
             const float t27 = 1.0f - t26*(0.33333334f - t26*(0.2f - t26*(0.14285715f - 0.11111111f*t26)));
             const float t28 = t26*(t27*t27)*(t*t);
@@ -941,9 +938,9 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
             const float t102 = 2.0f*t24;
             const float t103 = 2.0f*t25;
             const float t104 = (1.0f/t22/t22);
-            const float t105 = -t104*q_1;
-            const float t106 = -t104*q_2;
-            const float t107 = -t104*q_3;
+            const float t105 = -t104*q[1];
+            const float t106 = -t104*q[2];
+            const float t107 = -t104*q[3];
             const float t108 = t105*t101 + t106*t102 + t107*t103;
             const float t109 = t26*(0.14285715f - 0.11111111f*t26);
             const float t110 = t26*(0.2f - t109) - t26*(t109 - t26*((0.22222222f)*t26 - 0.14285715f) - 0.2f) - 0.33333334f;
@@ -1064,11 +1061,11 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
             t75 = t141*t129 + t95*t175 + t25*t177;
         } else {
             const int t37 = (t3 && t4 && t5);
-            const float t38 = ((t37) ? (1.0f) : (q_1));
+            const float t38 = ((t37) ? (1.0f) : (q[1]));
             const float t39 = fabsf(t38);
-            const float t40 = ((t37) ? (0.0f) : (q_2));
+            const float t40 = ((t37) ? (0.0f) : (q[2]));
             const float t41 = fabsf(t40);
-            const float t42 = ((t37) ? (0.0f) : (q_3));
+            const float t42 = ((t37) ? (0.0f) : (q[3]));
             const float t43 = fabsf(t42);
             float t44;
             if (((t39 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t38 == 0.0f) && (t40 == 0.0f) && (t42 == 0.0f))))) {
@@ -1097,16 +1094,16 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
             float t49, t189, t190, t191, t192;
             /* v = 0: a real q */
             if (t37) {
-                t49 = (((q_0 < 0.0f)) ? (3.1415927f) : (0.0f));
+                t49 = (((q[0] < 0.0f)) ? (3.1415927f) : (0.0f));
                 t189 = 0.0f;
                 t190 = 0.0f;
                 t191 = 0.0f;
                 t192 = 0.0f;
             } else {
-                t49 = atan2f((t48/t44), q_0);
-                const float t193 = (1.0f/t44/((q_0*q_0) + (t178/t44/t44)));
+                t49 = atan2f((t48/t44), q[0]);
+                const float t193 = (1.0f/t44/((q[0]*q[0]) + (t178/t44/t44)));
                 t189 = -t48*t193;
-                const float t194 = t193*q_0;
+                const float t194 = t193*q[0];
                 t190 = t182*t194;
                 t191 = t185*t194;
                 t192 = t188*t194;
@@ -1274,7 +1271,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                             const float t34 = t28*t32;
                             const float t35 = t30*t32;
                             const float t36 = hypotf(hypotf(t33, t34), t35);
-                            const float t37 = atan2f((t36/t32), q_0);
+                            const float t37 = atan2f((t36/t32), q[0]);
                             const float t38 = (t35/t36);
                             t12 = t38*t37;
                             const float t39 = (t33/t36);
@@ -1289,29 +1286,29 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                     }
                 }
             }
-            const float t41 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-            const float t42 = t41 + (q_0*q_0);
+            const float t41 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+            const float t42 = t41 + (q[0]*q[0]);
             const int t43 = ((t42 > 0.5f) && (t42 < 2.0f));
             float t44;
             /* |q| near 1: log1p keeps ln|q| exact */
             if (t43) {
-                const float t45 = t41 + (q_0 - 1.0f)*(q_0 + 1.0f);
+                const float t45 = t41 + (q[0] - 1.0f)*(q[0] + 1.0f);
                 t44 = (0.5f)*log1pf(t45);
             } else {
-                t44 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
+                t44 = logf(hypotf(hypotf(q[0], q[1]), hypotf(q[2], q[3])));
             }
-            const float t46 = t44*p_0 - t12*p_3;
-            const float t47 = t13*p_1 + t14*p_2;
+            const float t46 = t44*p[0] - t12*p[3];
+            const float t47 = t13*p[1] + t14*p[2];
             const float t48 = t46 - t47;
             const float t49 = expf(t48);
-            const float t50 = t44*p_1 - t12*p_2;
-            const float t51 = t13*p_0 + t14*p_3;
+            const float t50 = t44*p[1] - t12*p[2];
+            const float t51 = t13*p[0] + t14*p[3];
             const float t52 = t50 + t51;
-            const float t53 = t12*p_1 + t44*p_2;
-            const float t54 = t13*p_3 - t14*p_0;
+            const float t53 = t12*p[1] + t44*p[2];
+            const float t54 = t13*p[3] - t14*p[0];
             const float t55 = t53 - t54;
-            const float t56 = t12*p_0 + t44*p_3;
-            const float t57 = t13*p_2 - t14*p_1;
+            const float t56 = t12*p[0] + t44*p[3];
+            const float t57 = t13*p[2] - t14*p[1];
             const float t58 = t56 + t57;
             const float t59 = (t52*t52) + (t55*t55) + (t58*t58);
             const int t60 = (t59 < 0.1f);
@@ -1495,7 +1492,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                         const float t34 = t28*t32;
                         const float t35 = t30*t32;
                         const float t36 = hypotf(hypotf(t33, t34), t35);
-                        const float t37 = atan2f((t36/t32), q_0);
+                        const float t37 = atan2f((t36/t32), q[0]);
                         const float t38 = (t35/t36);
                         t12 = t38*t37;
                         const float t39 = (t33/t36);
@@ -1503,12 +1500,12 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                         const float t40 = (t34/t36);
                         t14 = t40*t37;
                         const float t136 = (t36*t36);
-                        const float t137 = (1.0f/t32/((q_0*q_0) + (t136/t32/t32)));
+                        const float t137 = (1.0f/t32/((q[0]*q[0]) + (t136/t32/t32)));
                         const float t138 = t36*t137;
                         t105 = -t38*t138;
                         t106 = -t39*t138;
                         t107 = -t40*t138;
-                        const float t139 = t137*q_0;
+                        const float t139 = t137*q[0];
                         const float t140 = t38*t139;
                         const float t141 = ((t25) ? (0.0f) : (1.0f));
                         const float t142 = t141;
@@ -1564,98 +1561,98 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                 }
             }
         }
-        const float t41 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const float t42 = t41 + (q_0*q_0);
+        const float t41 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+        const float t42 = t41 + (q[0]*q[0]);
         const int t43 = ((t42 > 0.5f) && (t42 < 2.0f));
         float t44, t166, t167, t168, t169;
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t43) {
-            const float t45 = t41 + (q_0 - 1.0f)*(q_0 + 1.0f);
+            const float t45 = t41 + (q[0] - 1.0f)*(q[0] + 1.0f);
             t44 = (0.5f)*log1pf(t45);
             const float t170 = ((0.5f)/(t45 + 1.0f));
-            const float t171 = 2.0f*q_0;
+            const float t171 = 2.0f*q[0];
             const float t172 = t171;
             t166 = t172*t170;
-            const float t173 = 2.0f*q_1;
+            const float t173 = 2.0f*q[1];
             const float t174 = t173;
             t167 = t174*t170;
-            const float t175 = 2.0f*q_2;
+            const float t175 = 2.0f*q[2];
             const float t176 = t175;
             t168 = t176*t170;
-            const float t177 = 2.0f*q_3;
+            const float t177 = 2.0f*q[3];
             const float t178 = t177;
             t169 = t178*t170;
         } else {
-            const float t68 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
+            const float t68 = hypotf(hypotf(q[0], q[1]), hypotf(q[2], q[3]));
             t44 = logf(t68);
             const float t179 = t68;
-            t166 = (q_0/t179/t179);
-            t167 = (q_1/t179/t179);
-            t168 = (q_2/t179/t179);
-            t169 = (q_3/t179/t179);
+            t166 = (q[0]/t179/t179);
+            t167 = (q[1]/t179/t179);
+            t168 = (q[2]/t179/t179);
+            t169 = (q[3]/t179/t179);
         }
-        const float t46 = t44*p_0 - t12*p_3;
-        const float t47 = t13*p_1 + t14*p_2;
+        const float t46 = t44*p[0] - t12*p[3];
+        const float t47 = t13*p[1] + t14*p[2];
         const float t48 = t46 - t47;
         const float t49 = expf(t48);
-        const float t50 = t44*p_1 - t12*p_2;
-        const float t51 = t13*p_0 + t14*p_3;
+        const float t50 = t44*p[1] - t12*p[2];
+        const float t51 = t13*p[0] + t14*p[3];
         const float t52 = t50 + t51;
-        const float t53 = t12*p_1 + t44*p_2;
-        const float t54 = t13*p_3 - t14*p_0;
+        const float t53 = t12*p[1] + t44*p[2];
+        const float t54 = t13*p[3] - t14*p[0];
         const float t55 = t53 - t54;
-        const float t56 = t12*p_0 + t44*p_3;
-        const float t57 = t13*p_2 - t14*p_1;
+        const float t56 = t12*p[0] + t44*p[3];
+        const float t57 = t13*p[2] - t14*p[1];
         const float t58 = t56 + t57;
         const float t59 = (t52*t52) + (t55*t55) + (t58*t58);
         const int t60 = (t59 < 0.1f);
-        const float t180 = t166*p_0 - t105*p_3;
-        const float t181 = t106*p_1 + t107*p_2;
+        const float t180 = t166*p[0] - t105*p[3];
+        const float t181 = t106*p[1] + t107*p[2];
         const float t182 = t180 - t181;
-        const float t183 = t166*p_1 - t105*p_2;
-        const float t184 = t106*p_0 + t107*p_3;
+        const float t183 = t166*p[1] - t105*p[2];
+        const float t184 = t106*p[0] + t107*p[3];
         const float t185 = t183 + t184;
-        const float t186 = t105*p_1 + t166*p_2;
-        const float t187 = t106*p_3 - t107*p_0;
+        const float t186 = t105*p[1] + t166*p[2];
+        const float t187 = t106*p[3] - t107*p[0];
         const float t188 = t186 - t187;
-        const float t189 = t105*p_0 + t166*p_3;
-        const float t190 = t106*p_2 - t107*p_1;
+        const float t189 = t105*p[0] + t166*p[3];
+        const float t190 = t106*p[2] - t107*p[1];
         const float t191 = t189 + t190;
-        const float t192 = t167*p_0 - t108*p_3;
-        const float t193 = t109*p_1 + t110*p_2;
+        const float t192 = t167*p[0] - t108*p[3];
+        const float t193 = t109*p[1] + t110*p[2];
         const float t194 = t192 - t193;
-        const float t195 = t167*p_1 - t108*p_2;
-        const float t196 = t109*p_0 + t110*p_3;
+        const float t195 = t167*p[1] - t108*p[2];
+        const float t196 = t109*p[0] + t110*p[3];
         const float t197 = t195 + t196;
-        const float t198 = t108*p_1 + t167*p_2;
-        const float t199 = t109*p_3 - t110*p_0;
+        const float t198 = t108*p[1] + t167*p[2];
+        const float t199 = t109*p[3] - t110*p[0];
         const float t200 = t198 - t199;
-        const float t201 = t108*p_0 + t167*p_3;
-        const float t202 = t109*p_2 - t110*p_1;
+        const float t201 = t108*p[0] + t167*p[3];
+        const float t202 = t109*p[2] - t110*p[1];
         const float t203 = t201 + t202;
-        const float t204 = t168*p_0 - t111*p_3;
-        const float t205 = t112*p_1 + t113*p_2;
+        const float t204 = t168*p[0] - t111*p[3];
+        const float t205 = t112*p[1] + t113*p[2];
         const float t206 = t204 - t205;
-        const float t207 = t168*p_1 - t111*p_2;
-        const float t208 = t112*p_0 + t113*p_3;
+        const float t207 = t168*p[1] - t111*p[2];
+        const float t208 = t112*p[0] + t113*p[3];
         const float t209 = t207 + t208;
-        const float t210 = t111*p_1 + t168*p_2;
-        const float t211 = t112*p_3 - t113*p_0;
+        const float t210 = t111*p[1] + t168*p[2];
+        const float t211 = t112*p[3] - t113*p[0];
         const float t212 = t210 - t211;
-        const float t213 = t111*p_0 + t168*p_3;
-        const float t214 = t112*p_2 - t113*p_1;
+        const float t213 = t111*p[0] + t168*p[3];
+        const float t214 = t112*p[2] - t113*p[1];
         const float t215 = t213 + t214;
-        const float t216 = t169*p_0 - t114*p_3;
-        const float t217 = t115*p_1 + t116*p_2;
+        const float t216 = t169*p[0] - t114*p[3];
+        const float t217 = t115*p[1] + t116*p[2];
         const float t218 = t216 - t217;
-        const float t219 = t169*p_1 - t114*p_2;
-        const float t220 = t115*p_0 + t116*p_3;
+        const float t219 = t169*p[1] - t114*p[2];
+        const float t220 = t115*p[0] + t116*p[3];
         const float t221 = t219 + t220;
-        const float t222 = t114*p_1 + t169*p_2;
-        const float t223 = t115*p_3 - t116*p_0;
+        const float t222 = t114*p[1] + t169*p[2];
+        const float t223 = t115*p[3] - t116*p[0];
         const float t224 = t222 - t223;
-        const float t225 = t114*p_0 + t169*p_3;
-        const float t226 = t115*p_2 - t116*p_1;
+        const float t225 = t114*p[0] + t169*p[3];
+        const float t226 = t115*p[2] - t116*p[1];
         const float t227 = t225 + t226;
         const float t228 = -t14;
         const float t229 = -t228;
@@ -2016,14 +2013,14 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
             t21 = t28*t32;
             t22 = t28*t33;
         }
-        const float t68 = t19*q0_0 - t20*q0_3;
-        const float t69 = t21*q0_1 + t22*q0_2;
-        const float t70 = t19*q0_1 - t20*q0_2;
-        const float t71 = t21*q0_0 + t22*q0_3;
-        const float t72 = t19*q0_2 + t20*q0_1;
-        const float t73 = t21*q0_3 - t22*q0_0;
-        const float t74 = t19*q0_3 + t20*q0_0;
-        const float t75 = t21*q0_2 - t22*q0_1;
+        const float t68 = t19*q0[0] - t20*q0[3];
+        const float t69 = t21*q0[1] + t22*q0[2];
+        const float t70 = t19*q0[1] - t20*q0[2];
+        const float t71 = t21*q0[0] + t22*q0[3];
+        const float t72 = t19*q0[2] + t20*q0[1];
+        const float t73 = t21*q0[3] - t22*q0[0];
+        const float t74 = t19*q0[3] + t20*q0[0];
+        const float t75 = t21*q0[2] - t22*q0[1];
         out[0] = t68 - t69;
         out[1] = t70 + t71;
         out[2] = t72 - t73;
@@ -2362,139 +2359,139 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         t21 = t28*t32;
         t22 = t28*t33;
     }
-    const float t68 = t19*q0_0 - t20*q0_3;
-    const float t69 = t21*q0_1 + t22*q0_2;
-    const float t70 = t19*q0_1 - t20*q0_2;
-    const float t71 = t21*q0_0 + t22*q0_3;
-    const float t72 = t19*q0_2 + t20*q0_1;
-    const float t73 = t21*q0_3 - t22*q0_0;
-    const float t74 = t19*q0_3 + t20*q0_0;
-    const float t75 = t21*q0_2 - t22*q0_1;
-    const float t241 = t76*q0_0 - t77*q0_3;
-    const float t242 = t78*q0_1 + t79*q0_2;
+    const float t68 = t19*q0[0] - t20*q0[3];
+    const float t69 = t21*q0[1] + t22*q0[2];
+    const float t70 = t19*q0[1] - t20*q0[2];
+    const float t71 = t21*q0[0] + t22*q0[3];
+    const float t72 = t19*q0[2] + t20*q0[1];
+    const float t73 = t21*q0[3] - t22*q0[0];
+    const float t74 = t19*q0[3] + t20*q0[0];
+    const float t75 = t21*q0[2] - t22*q0[1];
+    const float t241 = t76*q0[0] - t77*q0[3];
+    const float t242 = t78*q0[1] + t79*q0[2];
     const float t243 = t241 - t242;
-    const float t244 = t80*q0_0 - t81*q0_3;
-    const float t245 = t82*q0_1 + t83*q0_2;
+    const float t244 = t80*q0[0] - t81*q0[3];
+    const float t245 = t82*q0[1] + t83*q0[2];
     const float t246 = t244 - t245;
-    const float t247 = t84*q0_0 - t85*q0_3;
-    const float t248 = t86*q0_1 + t87*q0_2;
+    const float t247 = t84*q0[0] - t85*q0[3];
+    const float t248 = t86*q0[1] + t87*q0[2];
     const float t249 = t247 - t248;
-    const float t250 = t88*q0_0 - t89*q0_3;
-    const float t251 = t90*q0_1 + t91*q0_2;
+    const float t250 = t88*q0[0] - t89*q0[3];
+    const float t251 = t90*q0[1] + t91*q0[2];
     const float t252 = t250 - t251;
-    const float t268 = t76*q0_1 - t77*q0_2;
-    const float t269 = t78*q0_0 + t79*q0_3;
+    const float t268 = t76*q0[1] - t77*q0[2];
+    const float t269 = t78*q0[0] + t79*q0[3];
     const float t270 = t268 + t269;
-    const float t271 = t80*q0_1 - t81*q0_2;
-    const float t272 = t82*q0_0 + t83*q0_3;
+    const float t271 = t80*q0[1] - t81*q0[2];
+    const float t272 = t82*q0[0] + t83*q0[3];
     const float t273 = t271 + t272;
-    const float t274 = t84*q0_1 - t85*q0_2;
-    const float t275 = t86*q0_0 + t87*q0_3;
+    const float t274 = t84*q0[1] - t85*q0[2];
+    const float t275 = t86*q0[0] + t87*q0[3];
     const float t276 = t274 + t275;
-    const float t277 = t88*q0_1 - t89*q0_2;
-    const float t278 = t90*q0_0 + t91*q0_3;
+    const float t277 = t88*q0[1] - t89*q0[2];
+    const float t278 = t90*q0[0] + t91*q0[3];
     const float t279 = t277 + t278;
-    const float t281 = t76*q0_2 + t77*q0_1;
-    const float t282 = t78*q0_3 - t79*q0_0;
+    const float t281 = t76*q0[2] + t77*q0[1];
+    const float t282 = t78*q0[3] - t79*q0[0];
     const float t283 = t281 - t282;
-    const float t284 = t80*q0_2 + t81*q0_1;
-    const float t285 = t82*q0_3 - t83*q0_0;
+    const float t284 = t80*q0[2] + t81*q0[1];
+    const float t285 = t82*q0[3] - t83*q0[0];
     const float t286 = t284 - t285;
-    const float t287 = t84*q0_2 + t85*q0_1;
-    const float t288 = t86*q0_3 - t87*q0_0;
+    const float t287 = t84*q0[2] + t85*q0[1];
+    const float t288 = t86*q0[3] - t87*q0[0];
     const float t289 = t287 - t288;
-    const float t290 = t88*q0_2 + t89*q0_1;
-    const float t291 = t90*q0_3 - t91*q0_0;
+    const float t290 = t88*q0[2] + t89*q0[1];
+    const float t291 = t90*q0[3] - t91*q0[0];
     const float t292 = t290 - t291;
-    const float t294 = t76*q0_3 + t77*q0_0;
-    const float t295 = t78*q0_2 - t79*q0_1;
+    const float t294 = t76*q0[3] + t77*q0[0];
+    const float t295 = t78*q0[2] - t79*q0[1];
     const float t296 = t294 + t295;
-    const float t297 = t80*q0_3 + t81*q0_0;
-    const float t298 = t82*q0_2 - t83*q0_1;
+    const float t297 = t80*q0[3] + t81*q0[0];
+    const float t298 = t82*q0[2] - t83*q0[1];
     const float t299 = t297 + t298;
-    const float t300 = t84*q0_3 + t85*q0_0;
-    const float t301 = t86*q0_2 - t87*q0_1;
+    const float t300 = t84*q0[3] + t85*q0[0];
+    const float t301 = t86*q0[2] - t87*q0[1];
     const float t302 = t300 + t301;
-    const float t303 = t88*q0_3 + t89*q0_0;
-    const float t304 = t90*q0_2 - t91*q0_1;
+    const float t303 = t88*q0[3] + t89*q0[0];
+    const float t304 = t90*q0[2] - t91*q0[1];
     const float t305 = t303 + t304;
     if (d_q0 != NULL) {
-        const float t253 = -q1_2;
+        const float t253 = -q1[2];
         const float t254 = -t253;
-        const float t255 = -q1_0;
-        const float t256 = -q1_3;
-        const float t257 = -q1_1;
+        const float t255 = -q1[0];
+        const float t256 = -q1[3];
+        const float t257 = -q1[1];
         const float t258 = -t257;
-        const float t259 = -q1_0;
-        const float t260 = -q1_1;
+        const float t259 = -q1[0];
+        const float t260 = -q1[1];
         const float t261 = t253;
         const float t262 = -t261;
-        const float t263 = -q1_0;
-        const float t264 = -q1_2;
+        const float t263 = -q1[0];
+        const float t264 = -q1[2];
         const float t265 = t257;
         const float t266 = -t265;
         const float t267 = -t20;
         const float t280 = -t20;
         const float t293 = -t22;
         const float t306 = -t22;
-        d_q0[0] = t254*t243 + t19 + t246*q1_0 + t249*q1_1 + t252*q1_3;
-        d_q0[1] = t255*t249 + t256*t243 + t258*t246 + t252*q1_2 - t21;
-        d_q0[2] = t259*t243 + t260*t252 + t262*t246 + t249*q1_3 - t22;
-        d_q0[3] = t266*t243 + t263*t252 + t267 + t264*t249 + t246*q1_3;
-        d_q0[4] = t254*t270 + t21 + t273*q1_0 + t276*q1_1 + t279*q1_3;
-        d_q0[5] = t255*t276 + t256*t270 + t19 + t258*t273 + t279*q1_2;
-        d_q0[6] = t259*t270 + t280 + t260*t279 + t262*t273 + t276*q1_3;
-        d_q0[7] = t266*t270 + t263*t279 + t22 + t264*t276 + t273*q1_3;
-        d_q0[8] = t254*t283 + t286*q1_0 + t289*q1_1 + t292*q1_3 - t293;
-        d_q0[9] = t255*t289 + t256*t283 + t20 + t258*t286 + t292*q1_2;
-        d_q0[10] = t259*t283 + t19 + t260*t292 + t262*t286 + t289*q1_3;
-        d_q0[11] = t266*t283 + t263*t292 + t264*t289 + t286*q1_3 - t21;
-        d_q0[12] = t254*t296 + t20 + t299*q1_0 + t302*q1_1 + t305*q1_3;
-        d_q0[13] = t255*t302 + t256*t296 + t306 + t258*t299 + t305*q1_2;
-        d_q0[14] = t259*t296 + t21 + t260*t305 + t262*t299 + t302*q1_3;
-        d_q0[15] = t266*t296 + t263*t305 + t19 + t264*t302 + t299*q1_3;
+        d_q0[0] = t254*t243 + t19 + t246*q1[0] + t249*q1[1] + t252*q1[3];
+        d_q0[1] = t255*t249 + t256*t243 + t258*t246 + t252*q1[2] - t21;
+        d_q0[2] = t259*t243 + t260*t252 + t262*t246 + t249*q1[3] - t22;
+        d_q0[3] = t266*t243 + t263*t252 + t267 + t264*t249 + t246*q1[3];
+        d_q0[4] = t254*t270 + t21 + t273*q1[0] + t276*q1[1] + t279*q1[3];
+        d_q0[5] = t255*t276 + t256*t270 + t19 + t258*t273 + t279*q1[2];
+        d_q0[6] = t259*t270 + t280 + t260*t279 + t262*t273 + t276*q1[3];
+        d_q0[7] = t266*t270 + t263*t279 + t22 + t264*t276 + t273*q1[3];
+        d_q0[8] = t254*t283 + t286*q1[0] + t289*q1[1] + t292*q1[3] - t293;
+        d_q0[9] = t255*t289 + t256*t283 + t20 + t258*t286 + t292*q1[2];
+        d_q0[10] = t259*t283 + t19 + t260*t292 + t262*t286 + t289*q1[3];
+        d_q0[11] = t266*t283 + t263*t292 + t264*t289 + t286*q1[3] - t21;
+        d_q0[12] = t254*t296 + t20 + t299*q1[0] + t302*q1[1] + t305*q1[3];
+        d_q0[13] = t255*t302 + t256*t296 + t306 + t258*t299 + t305*q1[2];
+        d_q0[14] = t259*t296 + t21 + t260*t305 + t262*t299 + t302*q1[3];
+        d_q0[15] = t266*t296 + t263*t305 + t19 + t264*t302 + t299*q1[3];
     }
     if (d_q1 != NULL) {
-        const float t307 = -q0_1;
-        const float t308 = -q0_2;
-        const float t309 = -q0_3;
-        const float t310 = -q0_2;
+        const float t307 = -q0[1];
+        const float t308 = -q0[2];
+        const float t309 = -q0[3];
+        const float t310 = -q0[2];
         const float t311 = t307;
         const float t312 = -t311;
         const float t313 = t309;
         const float t314 = -t313;
-        const float t315 = -q0_3;
+        const float t315 = -q0[3];
         const float t316 = t308;
         const float t317 = -t316;
-        const float t318 = -q0_0;
+        const float t318 = -q0[0];
         const float t319 = -t318;
-        const float t320 = -q0_1;
-        d_q1[0] = t307*t249 + t308*t243 + t309*t252 + t246*q0_0;
-        d_q1[1] = t314*t243 + t310*t252 + t312*t246 + t249*q0_0;
-        d_q1[2] = t319*t243 + t315*t249 + t317*t246 + t252*q0_1;
-        d_q1[3] = t320*t243 + t246*q0_3 + t249*q0_2 + t252*q0_0;
-        d_q1[4] = t307*t276 + t308*t270 + t309*t279 + t273*q0_0;
-        d_q1[5] = t314*t270 + t310*t279 + t312*t273 + t276*q0_0;
-        d_q1[6] = t319*t270 + t315*t276 + t317*t273 + t279*q0_1;
-        d_q1[7] = t320*t270 + t273*q0_3 + t276*q0_2 + t279*q0_0;
-        d_q1[8] = t307*t289 + t308*t283 + t309*t292 + t286*q0_0;
-        d_q1[9] = t314*t283 + t310*t292 + t312*t286 + t289*q0_0;
-        d_q1[10] = t319*t283 + t315*t289 + t317*t286 + t292*q0_1;
-        d_q1[11] = t320*t283 + t286*q0_3 + t289*q0_2 + t292*q0_0;
-        d_q1[12] = t307*t302 + t308*t296 + t309*t305 + t299*q0_0;
-        d_q1[13] = t314*t296 + t310*t305 + t312*t299 + t302*q0_0;
-        d_q1[14] = t319*t296 + t315*t302 + t317*t299 + t305*q0_1;
-        d_q1[15] = t320*t296 + t299*q0_3 + t302*q0_2 + t305*q0_0;
+        const float t320 = -q0[1];
+        d_q1[0] = t307*t249 + t308*t243 + t309*t252 + t246*q0[0];
+        d_q1[1] = t314*t243 + t310*t252 + t312*t246 + t249*q0[0];
+        d_q1[2] = t319*t243 + t315*t249 + t317*t246 + t252*q0[1];
+        d_q1[3] = t320*t243 + t246*q0[3] + t249*q0[2] + t252*q0[0];
+        d_q1[4] = t307*t276 + t308*t270 + t309*t279 + t273*q0[0];
+        d_q1[5] = t314*t270 + t310*t279 + t312*t273 + t276*q0[0];
+        d_q1[6] = t319*t270 + t315*t276 + t317*t273 + t279*q0[1];
+        d_q1[7] = t320*t270 + t273*q0[3] + t276*q0[2] + t279*q0[0];
+        d_q1[8] = t307*t289 + t308*t283 + t309*t292 + t286*q0[0];
+        d_q1[9] = t314*t283 + t310*t292 + t312*t286 + t289*q0[0];
+        d_q1[10] = t319*t283 + t315*t289 + t317*t286 + t292*q0[1];
+        d_q1[11] = t320*t283 + t286*q0[3] + t289*q0[2] + t292*q0[0];
+        d_q1[12] = t307*t302 + t308*t296 + t309*t305 + t299*q0[0];
+        d_q1[13] = t314*t296 + t310*t305 + t312*t299 + t302*q0[0];
+        d_q1[14] = t319*t296 + t315*t302 + t317*t299 + t305*q0[1];
+        d_q1[15] = t320*t296 + t299*q0[3] + t302*q0[2] + t305*q0[0];
     }
     if (d_t != NULL) {
-        const float t321 = t92*q0_0 - t93*q0_3;
-        const float t322 = t94*q0_1 + t95*q0_2;
-        const float t323 = t92*q0_1 - t93*q0_2;
-        const float t324 = t94*q0_0 + t95*q0_3;
-        const float t325 = t92*q0_2 + t93*q0_1;
-        const float t326 = t94*q0_3 - t95*q0_0;
-        const float t327 = t92*q0_3 + t93*q0_0;
-        const float t328 = t94*q0_2 - t95*q0_1;
+        const float t321 = t92*q0[0] - t93*q0[3];
+        const float t322 = t94*q0[1] + t95*q0[2];
+        const float t323 = t92*q0[1] - t93*q0[2];
+        const float t324 = t94*q0[0] + t95*q0[3];
+        const float t325 = t92*q0[2] + t93*q0[1];
+        const float t326 = t94*q0[3] - t95*q0[0];
+        const float t327 = t92*q0[3] + t93*q0[0];
+        const float t328 = t94*q0[2] - t95*q0[1];
         d_t[0] = t321 - t322;
         d_t[1] = t323 + t324;
         d_t[2] = t325 - t326;
@@ -2632,14 +2629,14 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
             t26 = t33*t37;
             t27 = t33*t38;
         }
-        const float t73 = t24*q0_0 - t25*q0_3;
-        const float t74 = t26*q0_1 + t27*q0_2;
-        const float t75 = t24*q0_1 - t25*q0_2;
-        const float t76 = t26*q0_0 + t27*q0_3;
-        const float t77 = t24*q0_2 + t25*q0_1;
-        const float t78 = t26*q0_3 - t27*q0_0;
-        const float t79 = t24*q0_3 + t25*q0_0;
-        const float t80 = t26*q0_2 - t27*q0_1;
+        const float t73 = t24*q0[0] - t25*q0[3];
+        const float t74 = t26*q0[1] + t27*q0[2];
+        const float t75 = t24*q0[1] - t25*q0[2];
+        const float t76 = t26*q0[0] + t27*q0[3];
+        const float t77 = t24*q0[2] + t25*q0[1];
+        const float t78 = t26*q0[3] - t27*q0[0];
+        const float t79 = t24*q0[3] + t25*q0[0];
+        const float t80 = t26*q0[2] - t27*q0[1];
         out[0] = t73 - t74;
         out[1] = t75 + t76;
         out[2] = t77 - t78;
@@ -2983,61 +2980,61 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         t26 = t33*t37;
         t27 = t33*t38;
     }
-    const float t73 = t24*q0_0 - t25*q0_3;
-    const float t74 = t26*q0_1 + t27*q0_2;
-    const float t75 = t24*q0_1 - t25*q0_2;
-    const float t76 = t26*q0_0 + t27*q0_3;
-    const float t77 = t24*q0_2 + t25*q0_1;
-    const float t78 = t26*q0_3 - t27*q0_0;
-    const float t79 = t24*q0_3 + t25*q0_0;
-    const float t80 = t26*q0_2 - t27*q0_1;
-    const float t246 = t81*q0_0 - t82*q0_3;
-    const float t247 = t83*q0_1 + t84*q0_2;
+    const float t73 = t24*q0[0] - t25*q0[3];
+    const float t74 = t26*q0[1] + t27*q0[2];
+    const float t75 = t24*q0[1] - t25*q0[2];
+    const float t76 = t26*q0[0] + t27*q0[3];
+    const float t77 = t24*q0[2] + t25*q0[1];
+    const float t78 = t26*q0[3] - t27*q0[0];
+    const float t79 = t24*q0[3] + t25*q0[0];
+    const float t80 = t26*q0[2] - t27*q0[1];
+    const float t246 = t81*q0[0] - t82*q0[3];
+    const float t247 = t83*q0[1] + t84*q0[2];
     const float t248 = t246 - t247;
-    const float t249 = t85*q0_0 - t86*q0_3;
-    const float t250 = t87*q0_1 + t88*q0_2;
+    const float t249 = t85*q0[0] - t86*q0[3];
+    const float t250 = t87*q0[1] + t88*q0[2];
     const float t251 = t249 - t250;
-    const float t252 = t89*q0_0 - t90*q0_3;
-    const float t253 = t91*q0_1 + t92*q0_2;
+    const float t252 = t89*q0[0] - t90*q0[3];
+    const float t253 = t91*q0[1] + t92*q0[2];
     const float t254 = t252 - t253;
-    const float t255 = t93*q0_0 - t94*q0_3;
-    const float t256 = t95*q0_1 + t96*q0_2;
+    const float t255 = t93*q0[0] - t94*q0[3];
+    const float t256 = t95*q0[1] + t96*q0[2];
     const float t257 = t255 - t256;
-    const float t273 = t81*q0_1 - t82*q0_2;
-    const float t274 = t83*q0_0 + t84*q0_3;
+    const float t273 = t81*q0[1] - t82*q0[2];
+    const float t274 = t83*q0[0] + t84*q0[3];
     const float t275 = t273 + t274;
-    const float t276 = t85*q0_1 - t86*q0_2;
-    const float t277 = t87*q0_0 + t88*q0_3;
+    const float t276 = t85*q0[1] - t86*q0[2];
+    const float t277 = t87*q0[0] + t88*q0[3];
     const float t278 = t276 + t277;
-    const float t279 = t89*q0_1 - t90*q0_2;
-    const float t280 = t91*q0_0 + t92*q0_3;
+    const float t279 = t89*q0[1] - t90*q0[2];
+    const float t280 = t91*q0[0] + t92*q0[3];
     const float t281 = t279 + t280;
-    const float t282 = t93*q0_1 - t94*q0_2;
-    const float t283 = t95*q0_0 + t96*q0_3;
+    const float t282 = t93*q0[1] - t94*q0[2];
+    const float t283 = t95*q0[0] + t96*q0[3];
     const float t284 = t282 + t283;
-    const float t286 = t81*q0_2 + t82*q0_1;
-    const float t287 = t83*q0_3 - t84*q0_0;
+    const float t286 = t81*q0[2] + t82*q0[1];
+    const float t287 = t83*q0[3] - t84*q0[0];
     const float t288 = t286 - t287;
-    const float t289 = t85*q0_2 + t86*q0_1;
-    const float t290 = t87*q0_3 - t88*q0_0;
+    const float t289 = t85*q0[2] + t86*q0[1];
+    const float t290 = t87*q0[3] - t88*q0[0];
     const float t291 = t289 - t290;
-    const float t292 = t89*q0_2 + t90*q0_1;
-    const float t293 = t91*q0_3 - t92*q0_0;
+    const float t292 = t89*q0[2] + t90*q0[1];
+    const float t293 = t91*q0[3] - t92*q0[0];
     const float t294 = t292 - t293;
-    const float t295 = t93*q0_2 + t94*q0_1;
-    const float t296 = t95*q0_3 - t96*q0_0;
+    const float t295 = t93*q0[2] + t94*q0[1];
+    const float t296 = t95*q0[3] - t96*q0[0];
     const float t297 = t295 - t296;
-    const float t299 = t81*q0_3 + t82*q0_0;
-    const float t300 = t83*q0_2 - t84*q0_1;
+    const float t299 = t81*q0[3] + t82*q0[0];
+    const float t300 = t83*q0[2] - t84*q0[1];
     const float t301 = t299 + t300;
-    const float t302 = t85*q0_3 + t86*q0_0;
-    const float t303 = t87*q0_2 - t88*q0_1;
+    const float t302 = t85*q0[3] + t86*q0[0];
+    const float t303 = t87*q0[2] - t88*q0[1];
     const float t304 = t302 + t303;
-    const float t305 = t89*q0_3 + t90*q0_0;
-    const float t306 = t91*q0_2 - t92*q0_1;
+    const float t305 = t89*q0[3] + t90*q0[0];
+    const float t306 = t91*q0[2] - t92*q0[1];
     const float t307 = t305 + t306;
-    const float t308 = t93*q0_3 + t94*q0_0;
-    const float t309 = t95*q0_2 - t96*q0_1;
+    const float t308 = t93*q0[3] + t94*q0[0];
+    const float t309 = t95*q0[2] - t96*q0[1];
     const float t310 = t308 + t309;
     if (d_q0 != NULL) {
         const float t258 = -t5;
@@ -3078,29 +3075,29 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
     if (d_q1 != NULL) {
         const float t312 = ((t0) ? (-1.0f) : (1.0f));
         const float t313 = t312;
-        const float t314 = t313*q0_0;
-        const float t315 = -t313*q0_1;
-        const float t316 = -t313*q0_2;
-        const float t317 = -t313*q0_3;
+        const float t314 = t313*q0[0];
+        const float t315 = -t313*q0[1];
+        const float t316 = -t313*q0[2];
+        const float t317 = -t313*q0[3];
         const float t318 = t313;
-        const float t319 = t318*q0_0;
-        const float t320 = -t318*q0_2;
-        const float t321 = -t318*q0_1;
+        const float t319 = t318*q0[0];
+        const float t320 = -t318*q0[2];
+        const float t321 = -t318*q0[1];
         const float t322 = -t321;
-        const float t323 = -t318*q0_3;
+        const float t323 = -t318*q0[3];
         const float t324 = -t323;
         const float t325 = t313;
-        const float t326 = -t325*q0_3;
-        const float t327 = t325*q0_1;
-        const float t328 = -t325*q0_2;
+        const float t326 = -t325*q0[3];
+        const float t327 = t325*q0[1];
+        const float t328 = -t325*q0[2];
         const float t329 = -t328;
-        const float t330 = -t325*q0_0;
+        const float t330 = -t325*q0[0];
         const float t331 = -t330;
         const float t332 = t313;
-        const float t333 = t332*q0_3;
-        const float t334 = t332*q0_2;
-        const float t335 = -t332*q0_1;
-        const float t336 = t332*q0_0;
+        const float t333 = t332*q0[3];
+        const float t334 = t332*q0[2];
+        const float t335 = -t332*q0[1];
+        const float t336 = t332*q0[0];
         d_q1[0] = t314*t248 + t315*t251 + t316*t254 + t317*t257;
         d_q1[1] = t320*t257 + t322*t248 + t324*t254 + t319*t251;
         d_q1[2] = t327*t257 + t329*t248 + t331*t254 + t326*t251;
@@ -3119,14 +3116,14 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         d_q1[15] = t333*t301 + t334*t304 + t335*t307 + t336*t310;
     }
     if (d_t != NULL) {
-        const float t337 = t97*q0_0 - t98*q0_3;
-        const float t338 = t99*q0_1 + t100*q0_2;
-        const float t339 = t97*q0_1 - t98*q0_2;
-        const float t340 = t99*q0_0 + t100*q0_3;
-        const float t341 = t97*q0_2 + t98*q0_1;
-        const float t342 = t99*q0_3 - t100*q0_0;
-        const float t343 = t97*q0_3 + t98*q0_0;
-        const float t344 = t99*q0_2 - t100*q0_1;
+        const float t337 = t97*q0[0] - t98*q0[3];
+        const float t338 = t99*q0[1] + t100*q0[2];
+        const float t339 = t97*q0[1] - t98*q0[2];
+        const float t340 = t99*q0[0] + t100*q0[3];
+        const float t341 = t97*q0[2] + t98*q0[1];
+        const float t342 = t99*q0[3] - t100*q0[0];
+        const float t343 = t97*q0[3] + t98*q0[0];
+        const float t344 = t99*q0[2] - t100*q0[1];
         d_t[0] = t337 - t338;
         d_t[1] = t339 + t340;
         d_t[2] = t341 - t342;
@@ -3264,14 +3261,14 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
             t26 = t33*t37;
             t27 = t33*t38;
         }
-        const float t73 = t24*q0_0 - t25*q0_3;
-        const float t74 = t26*q0_1 + t27*q0_2;
-        const float t75 = t24*q0_1 - t25*q0_2;
-        const float t76 = t26*q0_0 + t27*q0_3;
-        const float t77 = t24*q0_2 + t25*q0_1;
-        const float t78 = t26*q0_3 - t27*q0_0;
-        const float t79 = t24*q0_3 + t25*q0_0;
-        const float t80 = t26*q0_2 - t27*q0_1;
+        const float t73 = t24*q0[0] - t25*q0[3];
+        const float t74 = t26*q0[1] + t27*q0[2];
+        const float t75 = t24*q0[1] - t25*q0[2];
+        const float t76 = t26*q0[0] + t27*q0[3];
+        const float t77 = t24*q0[2] + t25*q0[1];
+        const float t78 = t26*q0[3] - t27*q0[0];
+        const float t79 = t24*q0[3] + t25*q0[0];
+        const float t80 = t26*q0[2] - t27*q0[1];
         out[0] = t73 - t74;
         out[1] = t75 + t76;
         out[2] = t77 - t78;
@@ -3864,32 +3861,32 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
         t26 = t33*t37;
         t27 = t33*t38;
     }
-    const float t73 = t24*q0_0 - t25*q0_3;
-    const float t74 = t26*q0_1 + t27*q0_2;
-    const float t75 = t24*q0_1 - t25*q0_2;
-    const float t76 = t26*q0_0 + t27*q0_3;
-    const float t77 = t24*q0_2 + t25*q0_1;
-    const float t78 = t26*q0_3 - t27*q0_0;
-    const float t79 = t24*q0_3 + t25*q0_0;
-    const float t80 = t26*q0_2 - t27*q0_1;
-    const float t471 = 2.0f*q0_0;
-    const float t472 = t471*q0_2;
-    const float t473 = 2.0f*q0_1;
-    const float t474 = t473*q0_3;
+    const float t73 = t24*q0[0] - t25*q0[3];
+    const float t74 = t26*q0[1] + t27*q0[2];
+    const float t75 = t24*q0[1] - t25*q0[2];
+    const float t76 = t26*q0[0] + t27*q0[3];
+    const float t77 = t24*q0[2] + t25*q0[1];
+    const float t78 = t26*q0[3] - t27*q0[0];
+    const float t79 = t24*q0[3] + t25*q0[0];
+    const float t80 = t26*q0[2] - t27*q0[1];
+    const float t471 = 2.0f*q0[0];
+    const float t472 = t471*q0[2];
+    const float t473 = 2.0f*q0[1];
+    const float t474 = t473*q0[3];
     const float t475 = t474 - t472;
-    const float t481 = t471*q0_3;
-    const float t482 = t473*q0_2;
+    const float t481 = t471*q0[3];
+    const float t482 = t473*q0[2];
     const float t483 = t481 + t482;
-    const float t485 = (q0_1*q0_1);
-    const float t486 = (q0_2*q0_2);
-    const float t487 = (q0_0*q0_0);
-    const float t488 = (q0_3*q0_3);
+    const float t485 = (q0[1]*q0[1]);
+    const float t486 = (q0[2]*q0[2]);
+    const float t487 = (q0[0]*q0[0]);
+    const float t488 = (q0[3]*q0[3]);
     const float t489 = t487 - t488;
     const float t490 = t485 + t489 - t486;
     const float t506 = t482 - t481;
-    const float t507 = t471*q0_1;
-    const float t508 = 2.0f*q0_2;
-    const float t509 = t508*q0_3;
+    const float t507 = t471*q0[1];
+    const float t508 = 2.0f*q0[2];
+    const float t509 = t508*q0[3];
     const float t510 = t507 + t509;
     const float t511 = t486 + t489 - t485;
     const float t512 = t509 - t507;
@@ -3980,10 +3977,6 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
 /* spec entry: integrate_body, full range (values and optional Jacobians); 295 operations */
 static void qsf__integrate_body_full(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
-    const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
@@ -4011,16 +4004,16 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
             t7 = (t14/t12);
         }
         const float t15 = t7*t3;
-        const float t16 = t6*q_0 - t15*q_3;
+        const float t16 = t6*q[0] - t15*q[3];
         const float t17 = t1*t7;
         const float t18 = t2*t7;
-        const float t19 = t17*q_1 + t18*q_2;
-        const float t20 = t17*q_0 - t18*q_3;
-        const float t21 = t15*q_2 + t6*q_1;
-        const float t22 = t17*q_3 + t18*q_0;
-        const float t23 = t15*q_1 - t6*q_2;
-        const float t24 = t15*q_0 + t6*q_3;
-        const float t25 = t18*q_1 - t17*q_2;
+        const float t19 = t17*q[1] + t18*q[2];
+        const float t20 = t17*q[0] - t18*q[3];
+        const float t21 = t15*q[2] + t6*q[1];
+        const float t22 = t17*q[3] + t18*q[0];
+        const float t23 = t15*q[1] - t6*q[2];
+        const float t24 = t15*q[0] + t6*q[3];
+        const float t25 = t18*q[1] - t17*q[2];
         out[0] = t16 - t19;
         out[1] = t20 + t21;
         out[2] = t22 - t23;
@@ -4104,16 +4097,16 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
         t39 = t71*t61;
     }
     const float t15 = t7*t3;
-    const float t16 = t6*q_0 - t15*q_3;
+    const float t16 = t6*q[0] - t15*q[3];
     const float t17 = t1*t7;
     const float t18 = t2*t7;
-    const float t19 = t17*q_1 + t18*q_2;
-    const float t20 = t17*q_0 - t18*q_3;
-    const float t21 = t15*q_2 + t6*q_1;
-    const float t22 = t17*q_3 + t18*q_0;
-    const float t23 = t15*q_1 - t6*q_2;
-    const float t24 = t15*q_0 + t6*q_3;
-    const float t25 = t18*q_1 - t17*q_2;
+    const float t19 = t17*q[1] + t18*q[2];
+    const float t20 = t17*q[0] - t18*q[3];
+    const float t21 = t15*q[2] + t6*q[1];
+    const float t22 = t17*q[3] + t18*q[0];
+    const float t23 = t15*q[1] - t6*q[2];
+    const float t24 = t15*q[0] + t6*q[3];
+    const float t25 = t18*q[1] - t17*q[2];
     if (d_q != NULL) {
         const float t72 = -t15;
         const float t73 = -t18;
@@ -4138,38 +4131,38 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
     }
     if (d_omega != NULL) {
         const float t76 = t33*t3;
-        const float t77 = t32*q_0 - t76*q_3;
+        const float t77 = t32*q[0] - t76*q[3];
         const float t78 = t1*t33 + t26*t7;
         const float t79 = t2*t33;
-        const float t80 = t78*q_1 + t79*q_2;
+        const float t80 = t78*q[1] + t79*q[2];
         const float t81 = t35*t3;
-        const float t82 = t34*q_0 - t81*q_3;
+        const float t82 = t34*q[0] - t81*q[3];
         const float t83 = t1*t35;
         const float t84 = t2*t35 + t7*t27;
-        const float t85 = t83*q_1 + t84*q_2;
+        const float t85 = t83*q[1] + t84*q[2];
         const float t86 = t7*t28 + t37*t3;
-        const float t87 = t36*q_0 - t86*q_3;
+        const float t87 = t36*q[0] - t86*q[3];
         const float t88 = t1*t37;
         const float t89 = t2*t37;
-        const float t90 = t88*q_1 + t89*q_2;
-        const float t91 = t78*q_0 - t79*q_3;
-        const float t92 = t76*q_2 + t32*q_1;
-        const float t93 = t83*q_0 - t84*q_3;
-        const float t94 = t81*q_2 + t34*q_1;
-        const float t95 = t88*q_0 - t89*q_3;
-        const float t96 = t86*q_2 + t36*q_1;
-        const float t97 = t78*q_3 + t79*q_0;
-        const float t98 = t76*q_1 - t32*q_2;
-        const float t99 = t83*q_3 + t84*q_0;
-        const float t100 = t81*q_1 - t34*q_2;
-        const float t101 = t88*q_3 + t89*q_0;
-        const float t102 = t86*q_1 - t36*q_2;
-        const float t103 = t76*q_0 + t32*q_3;
-        const float t104 = t79*q_1 - t78*q_2;
-        const float t105 = t81*q_0 + t34*q_3;
-        const float t106 = t84*q_1 - t83*q_2;
-        const float t107 = t86*q_0 + t36*q_3;
-        const float t108 = t89*q_1 - t88*q_2;
+        const float t90 = t88*q[1] + t89*q[2];
+        const float t91 = t78*q[0] - t79*q[3];
+        const float t92 = t76*q[2] + t32*q[1];
+        const float t93 = t83*q[0] - t84*q[3];
+        const float t94 = t81*q[2] + t34*q[1];
+        const float t95 = t88*q[0] - t89*q[3];
+        const float t96 = t86*q[2] + t36*q[1];
+        const float t97 = t78*q[3] + t79*q[0];
+        const float t98 = t76*q[1] - t32*q[2];
+        const float t99 = t83*q[3] + t84*q[0];
+        const float t100 = t81*q[1] - t34*q[2];
+        const float t101 = t88*q[3] + t89*q[0];
+        const float t102 = t86*q[1] - t36*q[2];
+        const float t103 = t76*q[0] + t32*q[3];
+        const float t104 = t79*q[1] - t78*q[2];
+        const float t105 = t81*q[0] + t34*q[3];
+        const float t106 = t84*q[1] - t83*q[2];
+        const float t107 = t86*q[0] + t36*q[3];
+        const float t108 = t89*q[1] - t88*q[2];
         d_omega[0] = t77 - t80;
         d_omega[1] = t82 - t85;
         d_omega[2] = t87 - t90;
@@ -4185,16 +4178,16 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
     }
     if (d_dt != NULL) {
         const float t109 = t7*t31 + t39*t3;
-        const float t110 = t38*q_0 - t109*q_3;
+        const float t110 = t38*q[0] - t109*q[3];
         const float t111 = t1*t39 + t29*t7;
         const float t112 = t2*t39 + t7*t30;
-        const float t113 = t111*q_1 + t112*q_2;
-        const float t114 = t111*q_0 - t112*q_3;
-        const float t115 = t109*q_2 + t38*q_1;
-        const float t116 = t111*q_3 + t112*q_0;
-        const float t117 = t109*q_1 - t38*q_2;
-        const float t118 = t109*q_0 + t38*q_3;
-        const float t119 = t112*q_1 - t111*q_2;
+        const float t113 = t111*q[1] + t112*q[2];
+        const float t114 = t111*q[0] - t112*q[3];
+        const float t115 = t109*q[2] + t38*q[1];
+        const float t116 = t111*q[3] + t112*q[0];
+        const float t117 = t109*q[1] - t38*q[2];
+        const float t118 = t109*q[0] + t38*q[3];
+        const float t119 = t112*q[1] - t111*q[2];
         d_dt[0] = t110 - t113;
         d_dt[1] = t114 + t115;
         d_dt[2] = t116 - t117;
@@ -4209,10 +4202,6 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
 /* spec entry: integrate_body, full range (values and optional Jacobians); 283 operations */
 static void qsf__integrate_body_with_tangent_jacobians_full(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
-    const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
@@ -4240,16 +4229,16 @@ static void qsf__integrate_body_with_tangent_jacobians_full(const float q[4], co
             t7 = (t14/t12);
         }
         const float t15 = t7*t3;
-        const float t16 = t6*q_0 - t15*q_3;
+        const float t16 = t6*q[0] - t15*q[3];
         const float t17 = t1*t7;
         const float t18 = t2*t7;
-        const float t19 = t17*q_1 + t18*q_2;
-        const float t20 = t17*q_0 - t18*q_3;
-        const float t21 = t15*q_2 + t6*q_1;
-        const float t22 = t17*q_3 + t18*q_0;
-        const float t23 = t15*q_1 - t6*q_2;
-        const float t24 = t15*q_0 + t6*q_3;
-        const float t25 = t18*q_1 - t17*q_2;
+        const float t19 = t17*q[1] + t18*q[2];
+        const float t20 = t17*q[0] - t18*q[3];
+        const float t21 = t15*q[2] + t6*q[1];
+        const float t22 = t17*q[3] + t18*q[0];
+        const float t23 = t15*q[1] - t6*q[2];
+        const float t24 = t15*q[0] + t6*q[3];
+        const float t25 = t18*q[1] - t17*q[2];
         out[0] = t16 - t19;
         out[1] = t20 + t21;
         out[2] = t22 - t23;
@@ -4328,16 +4317,16 @@ static void qsf__integrate_body_with_tangent_jacobians_full(const float q[4], co
         t36 = t66*t56;
     }
     const float t15 = t7*t3;
-    const float t16 = t6*q_0 - t15*q_3;
+    const float t16 = t6*q[0] - t15*q[3];
     const float t17 = t1*t7;
     const float t18 = t2*t7;
-    const float t19 = t17*q_1 + t18*q_2;
-    const float t20 = t17*q_0 - t18*q_3;
-    const float t21 = t15*q_2 + t6*q_1;
-    const float t22 = t17*q_3 + t18*q_0;
-    const float t23 = t15*q_1 - t6*q_2;
-    const float t24 = t15*q_0 + t6*q_3;
-    const float t25 = t18*q_1 - t17*q_2;
+    const float t19 = t17*q[1] + t18*q[2];
+    const float t20 = t17*q[0] - t18*q[3];
+    const float t21 = t15*q[2] + t6*q[1];
+    const float t22 = t17*q[3] + t18*q[0];
+    const float t23 = t15*q[1] - t6*q[2];
+    const float t24 = t15*q[0] + t6*q[3];
+    const float t25 = t18*q[1] - t17*q[2];
     const float t72 = 2.0f*t18;
     const float t74 = 2.0f*t15;
     const float t78 = 2.0f*t6;
@@ -4402,10 +4391,6 @@ static void qsf__integrate_body_with_tangent_jacobians_full(const float q[4], co
 /* spec entry: integrate_world, full range (values and optional Jacobians); 295 operations */
 static void qsf__integrate_world_full(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
-    const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
@@ -4433,16 +4418,16 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
             t7 = (t14/t12);
         }
         const float t15 = t7*t3;
-        const float t16 = t6*q_0 - t15*q_3;
+        const float t16 = t6*q[0] - t15*q[3];
         const float t17 = t1*t7;
         const float t18 = t2*t7;
-        const float t19 = t17*q_1 + t18*q_2;
-        const float t20 = t6*q_1 - t15*q_2;
-        const float t21 = t17*q_0 + t18*q_3;
-        const float t22 = t15*q_1 + t6*q_2;
-        const float t23 = t17*q_3 - t18*q_0;
-        const float t24 = t15*q_0 + t6*q_3;
-        const float t25 = t17*q_2 - t18*q_1;
+        const float t19 = t17*q[1] + t18*q[2];
+        const float t20 = t6*q[1] - t15*q[2];
+        const float t21 = t17*q[0] + t18*q[3];
+        const float t22 = t15*q[1] + t6*q[2];
+        const float t23 = t17*q[3] - t18*q[0];
+        const float t24 = t15*q[0] + t6*q[3];
+        const float t25 = t17*q[2] - t18*q[1];
         out[0] = t16 - t19;
         out[1] = t20 + t21;
         out[2] = t22 - t23;
@@ -4526,16 +4511,16 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
         t39 = t71*t61;
     }
     const float t15 = t7*t3;
-    const float t16 = t6*q_0 - t15*q_3;
+    const float t16 = t6*q[0] - t15*q[3];
     const float t17 = t1*t7;
     const float t18 = t2*t7;
-    const float t19 = t17*q_1 + t18*q_2;
-    const float t20 = t6*q_1 - t15*q_2;
-    const float t21 = t17*q_0 + t18*q_3;
-    const float t22 = t15*q_1 + t6*q_2;
-    const float t23 = t17*q_3 - t18*q_0;
-    const float t24 = t15*q_0 + t6*q_3;
-    const float t25 = t17*q_2 - t18*q_1;
+    const float t19 = t17*q[1] + t18*q[2];
+    const float t20 = t6*q[1] - t15*q[2];
+    const float t21 = t17*q[0] + t18*q[3];
+    const float t22 = t15*q[1] + t6*q[2];
+    const float t23 = t17*q[3] - t18*q[0];
+    const float t24 = t15*q[0] + t6*q[3];
+    const float t25 = t17*q[2] - t18*q[1];
     if (d_q != NULL) {
         const float t72 = -t15;
         const float t73 = -t15;
@@ -4560,38 +4545,38 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
     }
     if (d_omega != NULL) {
         const float t76 = t33*t3;
-        const float t77 = t32*q_0 - t76*q_3;
+        const float t77 = t32*q[0] - t76*q[3];
         const float t78 = t1*t33 + t26*t7;
         const float t79 = t2*t33;
-        const float t80 = t78*q_1 + t79*q_2;
+        const float t80 = t78*q[1] + t79*q[2];
         const float t81 = t35*t3;
-        const float t82 = t34*q_0 - t81*q_3;
+        const float t82 = t34*q[0] - t81*q[3];
         const float t83 = t1*t35;
         const float t84 = t2*t35 + t7*t27;
-        const float t85 = t83*q_1 + t84*q_2;
+        const float t85 = t83*q[1] + t84*q[2];
         const float t86 = t7*t28 + t37*t3;
-        const float t87 = t36*q_0 - t86*q_3;
+        const float t87 = t36*q[0] - t86*q[3];
         const float t88 = t1*t37;
         const float t89 = t2*t37;
-        const float t90 = t88*q_1 + t89*q_2;
-        const float t91 = t32*q_1 - t76*q_2;
-        const float t92 = t78*q_0 + t79*q_3;
-        const float t93 = t34*q_1 - t81*q_2;
-        const float t94 = t83*q_0 + t84*q_3;
-        const float t95 = t36*q_1 - t86*q_2;
-        const float t96 = t88*q_0 + t89*q_3;
-        const float t97 = t76*q_1 + t32*q_2;
-        const float t98 = t78*q_3 - t79*q_0;
-        const float t99 = t81*q_1 + t34*q_2;
-        const float t100 = t83*q_3 - t84*q_0;
-        const float t101 = t86*q_1 + t36*q_2;
-        const float t102 = t88*q_3 - t89*q_0;
-        const float t103 = t76*q_0 + t32*q_3;
-        const float t104 = t78*q_2 - t79*q_1;
-        const float t105 = t81*q_0 + t34*q_3;
-        const float t106 = t83*q_2 - t84*q_1;
-        const float t107 = t86*q_0 + t36*q_3;
-        const float t108 = t88*q_2 - t89*q_1;
+        const float t90 = t88*q[1] + t89*q[2];
+        const float t91 = t32*q[1] - t76*q[2];
+        const float t92 = t78*q[0] + t79*q[3];
+        const float t93 = t34*q[1] - t81*q[2];
+        const float t94 = t83*q[0] + t84*q[3];
+        const float t95 = t36*q[1] - t86*q[2];
+        const float t96 = t88*q[0] + t89*q[3];
+        const float t97 = t76*q[1] + t32*q[2];
+        const float t98 = t78*q[3] - t79*q[0];
+        const float t99 = t81*q[1] + t34*q[2];
+        const float t100 = t83*q[3] - t84*q[0];
+        const float t101 = t86*q[1] + t36*q[2];
+        const float t102 = t88*q[3] - t89*q[0];
+        const float t103 = t76*q[0] + t32*q[3];
+        const float t104 = t78*q[2] - t79*q[1];
+        const float t105 = t81*q[0] + t34*q[3];
+        const float t106 = t83*q[2] - t84*q[1];
+        const float t107 = t86*q[0] + t36*q[3];
+        const float t108 = t88*q[2] - t89*q[1];
         d_omega[0] = t77 - t80;
         d_omega[1] = t82 - t85;
         d_omega[2] = t87 - t90;
@@ -4607,16 +4592,16 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
     }
     if (d_dt != NULL) {
         const float t109 = t7*t31 + t39*t3;
-        const float t110 = t38*q_0 - t109*q_3;
+        const float t110 = t38*q[0] - t109*q[3];
         const float t111 = t1*t39 + t29*t7;
         const float t112 = t2*t39 + t7*t30;
-        const float t113 = t111*q_1 + t112*q_2;
-        const float t114 = t38*q_1 - t109*q_2;
-        const float t115 = t111*q_0 + t112*q_3;
-        const float t116 = t109*q_1 + t38*q_2;
-        const float t117 = t111*q_3 - t112*q_0;
-        const float t118 = t109*q_0 + t38*q_3;
-        const float t119 = t111*q_2 - t112*q_1;
+        const float t113 = t111*q[1] + t112*q[2];
+        const float t114 = t38*q[1] - t109*q[2];
+        const float t115 = t111*q[0] + t112*q[3];
+        const float t116 = t109*q[1] + t38*q[2];
+        const float t117 = t111*q[3] - t112*q[0];
+        const float t118 = t109*q[0] + t38*q[3];
+        const float t119 = t111*q[2] - t112*q[1];
         d_dt[0] = t110 - t113;
         d_dt[1] = t114 + t115;
         d_dt[2] = t116 - t117;
@@ -4662,16 +4647,16 @@ static void qsf__integrate_world_with_tangent_jacobians_full(const float q[4], c
             t7 = (t14/t12);
         }
         const float t15 = t7*t3;
-        const float t16 = t6*q_0 - t15*q_3;
+        const float t16 = t6*q[0] - t15*q[3];
         const float t17 = t1*t7;
         const float t18 = t2*t7;
-        const float t19 = t17*q_1 + t18*q_2;
-        const float t20 = t6*q_1 - t15*q_2;
-        const float t21 = t17*q_0 + t18*q_3;
-        const float t22 = t15*q_1 + t6*q_2;
-        const float t23 = t17*q_3 - t18*q_0;
-        const float t24 = t15*q_0 + t6*q_3;
-        const float t25 = t17*q_2 - t18*q_1;
+        const float t19 = t17*q[1] + t18*q[2];
+        const float t20 = t6*q[1] - t15*q[2];
+        const float t21 = t17*q[0] + t18*q[3];
+        const float t22 = t15*q[1] + t6*q[2];
+        const float t23 = t17*q[3] - t18*q[0];
+        const float t24 = t15*q[0] + t6*q[3];
+        const float t25 = t17*q[2] - t18*q[1];
         out[0] = t16 - t19;
         out[1] = t20 + t21;
         out[2] = t22 - t23;
@@ -4773,16 +4758,16 @@ static void qsf__integrate_world_with_tangent_jacobians_full(const float q[4], c
         t59 = t89*t79;
     }
     const float t15 = t7*t3;
-    const float t16 = t6*q_0 - t15*q_3;
+    const float t16 = t6*q[0] - t15*q[3];
     const float t17 = t1*t7;
     const float t18 = t2*t7;
-    const float t19 = t17*q_1 + t18*q_2;
-    const float t20 = t6*q_1 - t15*q_2;
-    const float t21 = t17*q_0 + t18*q_3;
-    const float t22 = t15*q_1 + t6*q_2;
-    const float t23 = t17*q_3 - t18*q_0;
-    const float t24 = t15*q_0 + t6*q_3;
-    const float t25 = t17*q_2 - t18*q_1;
+    const float t19 = t17*q[1] + t18*q[2];
+    const float t20 = t6*q[1] - t15*q[2];
+    const float t21 = t17*q[0] + t18*q[3];
+    const float t22 = t15*q[1] + t6*q[2];
+    const float t23 = t17*q[3] - t18*q[0];
+    const float t24 = t15*q[0] + t6*q[3];
+    const float t25 = t17*q[2] - t18*q[1];
     const float t90 = 2.0f*t17;
     const float t91 = 2.0f*t15;
     const float t98 = 2.0f*t18;
@@ -4927,13 +4912,13 @@ static void qsf__integrate_euler_body_full(const float q[4], const float omega[3
     const float t58 = (t20/t21/t21);
     if (d_q != NULL) {
         const float t22 = (t4/t21);
-        const float t25 = t4*omega_0;
+        const float t25 = t4*omega[0];
         const float t26 = t25;
         const float t27 = t26*t24;
-        const float t28 = t4*omega_1;
+        const float t28 = t4*omega[1];
         const float t29 = t28;
         const float t30 = t29*t24;
-        const float t31 = t4*omega_2;
+        const float t31 = t4*omega[2];
         const float t32 = t31;
         const float t33 = t32*t24;
         const float t34 = t11*t22 + ((t14*t27)/t21) + ((t17*t30)/t21) + ((t20*t33)/t21);
@@ -5105,13 +5090,13 @@ static void qsf__integrate_euler_world_full(const float q[4], const float omega[
     const float t58 = (t20/t21/t21);
     if (d_q != NULL) {
         const float t22 = (t4/t21);
-        const float t25 = t4*omega_0;
+        const float t25 = t4*omega[0];
         const float t26 = t25;
         const float t27 = t26*t24;
-        const float t28 = t4*omega_1;
+        const float t28 = t4*omega[1];
         const float t29 = -t28;
         const float t30 = -t29*t24;
-        const float t31 = t4*omega_2;
+        const float t31 = t4*omega[2];
         const float t32 = t31;
         const float t33 = t32*t24;
         const float t34 = t11*t22 + ((t14*t27)/t21) + ((t17*t30)/t21) + ((t20*t33)/t21);
@@ -5390,26 +5375,26 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
     const float t77 = (0.33333334f)*dt;
     const float t78 = t0;
     const float t79 = t13;
-    const float t80 = t79*omega_2;
-    const float t85 = t79*omega_1;
-    const float t86 = t79*omega_0;
-    const float t107 = dt*omega_2;
-    const float t112 = dt*omega_0;
-    const float t113 = dt*omega_1;
+    const float t80 = t79*omega[2];
+    const float t85 = t79*omega[1];
+    const float t86 = t79*omega[0];
+    const float t107 = dt*omega[2];
+    const float t112 = dt*omega[0];
+    const float t113 = dt*omega[1];
     const float t277 = (t66/t75/t75);
     const float t278 = (t70/t75/t75);
     const float t279 = (t74/t75/t75);
     const float t297 = (0.5f)*t12;
     const float t302 = (0.5f)*t16;
     if (d_q != NULL) {
-        const float t81 = t5*omega_2;
+        const float t81 = t5*omega[2];
         const float t82 = t81;
         const float t83 = (0.5f)*t82;
         const float t84 = -t83*t80;
-        const float t87 = t5*omega_0;
+        const float t87 = t5*omega[0];
         const float t88 = t87;
         const float t89 = (0.5f)*t88;
-        const float t90 = t5*omega_1;
+        const float t90 = t5*omega[1];
         const float t91 = t90;
         const float t92 = (0.5f)*t91;
         const float t93 = t89*t86 + t92*t85;
@@ -5509,7 +5494,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t190 = t189*t86 + t90;
         const float t191 = (0.5f)*t187 - 0.5f*t190;
         const float t192 = t184*t80;
-        const float t193 = (0.5f)*t189*dt*omega_1 - t87;
+        const float t193 = (0.5f)*t189*dt*omega[1] - t87;
         const float t194 = (0.5f)*t192 + (0.5f)*t193;
         const float t195 = -t194*t80;
         const float t196 = t184*t86 - t186*t85;
@@ -5521,7 +5506,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t202 = t198*t86 + t201*t85 + t90;
         const float t203 = (0.5f)*t195 - 0.5f*t202;
         const float t204 = t191*t80;
-        const float t205 = (0.5f)*t198*dt*omega_1 - t201*t86 - t87;
+        const float t205 = (0.5f)*t198*dt*omega[1] - t201*t86 - t87;
         const float t206 = (0.5f)*t204 + (0.5f)*t205;
         const float t207 = -t206*t107;
         const float t208 = t191*t86 - t194*t85;
@@ -5542,7 +5527,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t223 = (0.5f)*t221 - 0.5f*t222;
         const float t224 = t5 + t201*t77 + t213*t77 + t223*t78;
         const float t225 = t203*t107;
-        const float t226 = t210*dt*omega_1 - t213*t112 - t87;
+        const float t226 = t210*dt*omega[1] - t213*t112 - t87;
         const float t227 = (0.5f)*t225 + (0.5f)*t226;
         const float t228 = t186*t78 + t194*t77 + t206*t77 + t227*t78;
         const float t229 = ((t61*t216)/t75) + ((t66*t220)/t75) + ((t70*t224)/t75) + ((t74*t228)/t75);
@@ -5559,7 +5544,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t240 = t234*t85 - t236*t86;
         const float t241 = (0.5f)*t239 + (0.5f)*t240;
         const float t242 = -t241*t80 - t81;
-        const float t243 = (0.5f)*t231*dt*omega_0 - t90;
+        const float t243 = (0.5f)*t231*dt*omega[0] - t90;
         const float t244 = t236*t80;
         const float t245 = (0.5f)*t243 + (0.5f)*t244;
         const float t246 = t231*t85 + t87;
@@ -5571,7 +5556,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t252 = t245*t85 - t248*t86;
         const float t253 = (0.5f)*t251 + (0.5f)*t252;
         const float t254 = -t253*t107 - t81;
-        const float t255 = (0.5f)*t238*dt*omega_0 - t241*t85 - t90;
+        const float t255 = (0.5f)*t238*dt*omega[0] - t241*t85 - t90;
         const float t256 = t248*t80;
         const float t257 = (0.5f)*t255 + (0.5f)*t256;
         const float t258 = t238*t85 + t241*t86 + t87;
@@ -5580,7 +5565,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t261 = t257*t112 + t260*t113;
         const float t262 = (0.5f)*t254 - 0.5f*t261;
         const float t263 = t231*t78 + t238*t77 + t250*t77 + t262*t78;
-        const float t264 = t250*dt*omega_0 - t253*t113 - t90;
+        const float t264 = t250*dt*omega[0] - t253*t113 - t90;
         const float t265 = t260*t107;
         const float t266 = (0.5f)*t264 + (0.5f)*t265;
         const float t267 = t234*t78 + t245*t77 + t257*t77 + t266*t78;
@@ -5624,7 +5609,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t290 = (0.5f)*t284 - 0.5f*t289;
         const float t291 = t281*t80;
         const float t292 = t25*t79 + t10;
-        const float t293 = (0.5f)*t287*dt*omega_1 - t288*t86 - t292;
+        const float t293 = (0.5f)*t287*dt*omega[1] - t288*t86 - t292;
         const float t294 = (0.5f)*t291 + (0.5f)*t293;
         const float t295 = -t294*t80;
         const float t296 = t9 + t37*t79;
@@ -5640,7 +5625,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t308 = (0.5f)*t295 - 0.5f*t307;
         const float t309 = t290*t80;
         const float t310 = t41*t79 + t10;
-        const float t311 = (0.5f)*t301*dt*omega_1 - t306*t86 - t310;
+        const float t311 = (0.5f)*t301*dt*omega[1] - t306*t86 - t310;
         const float t312 = (0.5f)*t309 + (0.5f)*t311;
         const float t313 = -t312*t107;
         const float t314 = t54;
@@ -5667,7 +5652,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t335 = t288*t78 + t306*t77 + t322*t77 + t334*t78;
         const float t336 = t308*t107;
         const float t337 = t58;
-        const float t338 = t318*dt*omega_1 - t322*t112 - t337;
+        const float t338 = t318*dt*omega[1] - t322*t112 - t337;
         const float t339 = (0.5f)*t336 + (0.5f)*t338;
         const float t340 = t283*t78 + t294*t77 + t312*t77 + t339*t78;
         const float t341 = ((t61*t325)/t75) + ((t66*t330)/t75) + ((t70*t335)/t75) + ((t74*t340)/t75);
@@ -5684,7 +5669,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t352 = t347*t85 + t285 - t348*t86;
         const float t353 = (0.5f)*t351 + (0.5f)*t352;
         const float t354 = -t353*t80;
-        const float t355 = (0.5f)*t343*dt*omega_0 - t344*t85 - t303;
+        const float t355 = (0.5f)*t343*dt*omega[0] - t344*t85 - t303;
         const float t356 = t348*t80;
         const float t357 = (0.5f)*t355 + (0.5f)*t356;
         const float t358 = t343*t85 + t344*t86 + t298;
@@ -5696,7 +5681,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t364 = t357*t85 + t296 - t360*t86;
         const float t365 = (0.5f)*t363 + (0.5f)*t364;
         const float t366 = -t365*t107;
-        const float t367 = (0.5f)*t350*dt*omega_0 - t353*t85 - t319;
+        const float t367 = (0.5f)*t350*dt*omega[0] - t353*t85 - t319;
         const float t368 = t360*t80;
         const float t369 = (0.5f)*t367 + (0.5f)*t368;
         const float t370 = t350*t85 + t353*t86 + t315;
@@ -5705,7 +5690,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t373 = t369*t112 + t372*t113 + t337;
         const float t374 = (0.5f)*t366 - 0.5f*t373;
         const float t375 = t343*t78 + t350*t77 + t362*t77 + t374*t78;
-        const float t376 = t362*dt*omega_0 - t365*t113 - t331;
+        const float t376 = t362*dt*omega[0] - t365*t113 - t331;
         const float t377 = t372*t107;
         const float t378 = (0.5f)*t376 + (0.5f)*t377;
         const float t379 = t347*t78 + t357*t77 + t369*t77 + t378*t78;
@@ -5778,50 +5763,50 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         d_omega[11] = (t433/t75) - t434*t279;
     }
     if (d_dt != NULL) {
-        const float t435 = -t302*omega_2;
+        const float t435 = -t302*omega[2];
         const float t436 = (0.5f)*t21;
         const float t437 = (0.5f)*t25;
-        const float t438 = t436*omega_0 + t437*omega_1;
+        const float t438 = t436*omega[0] + t437*omega[1];
         const float t439 = (0.5f)*t435 - 0.5f*t438;
         const float t440 = (0.5f)*t32;
-        const float t441 = t297*omega_2;
-        const float t442 = t436*omega_1 - t437*omega_0;
+        const float t441 = t297*omega[2];
+        const float t442 = t436*omega[1] - t437*omega[0];
         const float t443 = (0.5f)*t441 + (0.5f)*t442;
-        const float t444 = -t443*t80 - t440*omega_2;
+        const float t444 = -t443*t80 - t440*omega[2];
         const float t445 = (0.5f)*t37;
         const float t446 = (0.5f)*t41;
-        const float t447 = t297*omega_0 - t302*omega_1;
-        const float t448 = t437*omega_2;
+        const float t447 = t297*omega[0] - t302*omega[1];
+        const float t448 = t437*omega[2];
         const float t449 = (0.5f)*t447 + (0.5f)*t448;
-        const float t450 = t302*omega_0 + t297*omega_1;
-        const float t451 = t436*omega_2;
+        const float t450 = t302*omega[0] + t297*omega[1];
+        const float t451 = t436*omega[2];
         const float t452 = (0.5f)*t450 - 0.5f*t451;
-        const float t453 = t449*t86 + t452*t85 + t445*omega_0 + t446*omega_1;
+        const float t453 = t449*t86 + t452*t85 + t445*omega[0] + t446*omega[1];
         const float t454 = (0.5f)*t444 - 0.5f*t453;
         const float t455 = (0.5f)*t28;
-        const float t456 = t439*t80 + t455*omega_2;
-        const float t457 = t449*t85 + t445*omega_1 - t452*t86 - t446*omega_0;
+        const float t456 = t439*t80 + t455*omega[2];
+        const float t457 = t449*t85 + t445*omega[1] - t452*t86 - t446*omega[0];
         const float t458 = (0.5f)*t456 + (0.5f)*t457;
-        const float t459 = -t48*omega_2 - t458*t107;
-        const float t460 = t439*t86 + t455*omega_0 - t443*t85 - t440*omega_1;
-        const float t461 = t452*t80 + t446*omega_2;
+        const float t459 = -t48*omega[2] - t458*t107;
+        const float t460 = t439*t86 + t455*omega[0] - t443*t85 - t440*omega[1];
+        const float t461 = t452*t80 + t446*omega[2];
         const float t462 = (0.5f)*t460 + (0.5f)*t461;
-        const float t463 = t439*t85 + t443*t86 + t440*omega_0 + t455*omega_1;
-        const float t464 = t449*t80 + t445*omega_2;
+        const float t463 = t439*t85 + t443*t86 + t440*omega[0] + t455*omega[1];
+        const float t464 = t449*t80 + t445*omega[2];
         const float t465 = (0.5f)*t463 - 0.5f*t464;
-        const float t466 = t53*omega_0 + t462*t112 + t57*omega_1 + t465*t113;
+        const float t466 = t53*omega[0] + t462*t112 + t57*omega[1] + t465*t113;
         const float t467 = (0.5f)*t459 - 0.5f*t466;
         const float t468 = (0.16666667f)*t12 + (0.33333334f)*t28 + t439*t77 + (0.33333334f)*t44 + t454*t77 + (0.16666667f)*t60 + t467*t78;
-        const float t469 = t44*omega_0 + t454*t112 - t48*omega_1 - t458*t113;
-        const float t470 = t57*omega_2 + t465*t107;
+        const float t469 = t44*omega[0] + t454*t112 - t48*omega[1] - t458*t113;
+        const float t470 = t57*omega[2] + t465*t107;
         const float t471 = (0.5f)*t469 + (0.5f)*t470;
         const float t472 = (0.16666667f)*t21 + (0.33333334f)*t37 + t449*t77 + (0.33333334f)*t53 + t462*t77 + (0.16666667f)*t65 + t471*t78;
-        const float t473 = t44*omega_1 + t454*t113 + t48*omega_0 + t458*t112;
-        const float t474 = t53*omega_2 + t462*t107;
+        const float t473 = t44*omega[1] + t454*t113 + t48*omega[0] + t458*t112;
+        const float t474 = t53*omega[2] + t462*t107;
         const float t475 = (0.5f)*t473 - 0.5f*t474;
         const float t476 = (0.16666667f)*t25 + (0.33333334f)*t41 + t452*t77 + (0.33333334f)*t57 + t465*t77 + (0.16666667f)*t69 + t475*t78;
-        const float t477 = t44*omega_2 + t454*t107;
-        const float t478 = t53*omega_1 + t462*t113 - t57*omega_0 - t465*t112;
+        const float t477 = t44*omega[2] + t454*t107;
+        const float t478 = t53*omega[1] + t462*t113 - t57*omega[0] - t465*t112;
         const float t479 = (0.5f)*t477 + (0.5f)*t478;
         const float t480 = (0.16666667f)*t16 + (0.33333334f)*t32 + t443*t77 + (0.33333334f)*t48 + t458*t77 + (0.16666667f)*t73 + t479*t78;
         const float t481 = ((t61*t468)/t75) + ((t66*t472)/t75) + ((t70*t476)/t75) + ((t74*t480)/t75);
@@ -6018,11 +6003,11 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
     const float t76 = (t61/t75/t75);
     const float t77 = (0.33333334f)*dt;
     const float t78 = t0;
-    const float t79 = dt*omega_2;
+    const float t79 = dt*omega[2];
     const float t80 = (0.5f)*t79;
-    const float t85 = dt*omega_0;
+    const float t85 = dt*omega[0];
     const float t86 = (0.5f)*t85;
-    const float t87 = dt*omega_1;
+    const float t87 = dt*omega[1];
     const float t88 = (0.5f)*t87;
     const float t276 = (t66/t75/t75);
     const float t277 = (t70/t75/t75);
@@ -6036,39 +6021,39 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
     const float t320 = (0.5f)*t28;
     const float t325 = (0.5f)*t32;
     if (d_q != NULL) {
-        const float t81 = t5*omega_2;
+        const float t81 = t5*omega[2];
         const float t82 = t81;
         const float t83 = (0.5f)*t82;
         const float t84 = -t83*t80;
-        const float t89 = t5*omega_0;
+        const float t89 = t5*omega[0];
         const float t90 = t89;
         const float t91 = (0.5f)*t90;
-        const float t92 = t5*omega_1;
+        const float t92 = t5*omega[1];
         const float t93 = -t92;
         const float t94 = -0.5f*t93;
         const float t95 = t91*t86 + t94*t88;
         const float t96 = (0.5f)*t84 - 0.5f*t95;
         const float t97 = t82;
-        const float t98 = (0.5f)*t94*dt*omega_0 - t91*t88;
+        const float t98 = (0.5f)*t94*dt*omega[0] - t91*t88;
         const float t99 = (0.5f)*t97 + (0.5f)*t98;
         const float t100 = -t99*t80;
         const float t101 = -t94*t80;
         const float t102 = t83*t88 + t89;
         const float t103 = (0.5f)*t101 + (0.5f)*t102;
         const float t104 = t91*t80;
-        const float t105 = (0.5f)*t83*dt*omega_0 - t92;
+        const float t105 = (0.5f)*t83*dt*omega[0] - t92;
         const float t106 = (0.5f)*t104 - 0.5f*t105;
         const float t107 = t103*t86 + t106*t88;
         const float t108 = (0.5f)*t100 - 0.5f*t107;
         const float t109 = t96*t80 + t81;
-        const float t110 = (0.5f)*t106*dt*omega_0 - t103*t88;
+        const float t110 = (0.5f)*t106*dt*omega[0] - t103*t88;
         const float t111 = (0.5f)*t109 + (0.5f)*t110;
         const float t112 = -t111*t79;
         const float t113 = -t106*t80;
         const float t114 = t96*t86 + t99*t88 + t89;
         const float t115 = (0.5f)*t113 + (0.5f)*t114;
         const float t116 = t103*t80;
-        const float t117 = (0.5f)*t99*dt*omega_0 - t96*t88 - t92;
+        const float t117 = (0.5f)*t99*dt*omega[0] - t96*t88 - t92;
         const float t118 = (0.5f)*t116 - 0.5f*t117;
         const float t119 = t115*t85 + t118*t87;
         const float t120 = (0.5f)*t112 - 0.5f*t119;
@@ -6078,11 +6063,11 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t124 = (0.5f)*t122 + (0.5f)*t123;
         const float t125 = t91*t78 + t103*t77 + t115*t77 + t124*t78;
         const float t126 = t115*t79;
-        const float t127 = t111*dt*omega_0 - t108*t87 - t92;
+        const float t127 = t111*dt*omega[0] - t108*t87 - t92;
         const float t128 = (0.5f)*t126 - 0.5f*t127;
         const float t129 = t94*t78 + t106*t77 + t118*t77 + t128*t78;
         const float t130 = t108*t79 + t81;
-        const float t131 = t118*dt*omega_0 - t115*t87;
+        const float t131 = t118*dt*omega[0] - t115*t87;
         const float t132 = (0.5f)*t130 + (0.5f)*t131;
         const float t133 = t83*t78 + t99*t77 + t111*t77 + t132*t78;
         const float t134 = ((t61*t121)/t75) + ((t66*t125)/t75) + ((t70*t129)/t75) + ((t74*t133)/t75);
@@ -6096,26 +6081,26 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t142 = t141*t88 + t89;
         const float t143 = (0.5f)*t139 - 0.5f*t142;
         const float t144 = t136*t80;
-        const float t145 = (0.5f)*t141*dt*omega_0 - t92;
+        const float t145 = (0.5f)*t141*dt*omega[0] - t92;
         const float t146 = (0.5f)*t144 + (0.5f)*t145;
         const float t147 = -t146*t80;
         const float t148 = -t141*t80;
         const float t149 = t136*t86 + t138*t88;
         const float t150 = (0.5f)*t148 + (0.5f)*t149;
         const float t151 = t82;
-        const float t152 = (0.5f)*t138*dt*omega_0 - t136*t88;
+        const float t152 = (0.5f)*t138*dt*omega[0] - t136*t88;
         const float t153 = (0.5f)*t151 - 0.5f*t152;
         const float t154 = t150*t86 + t153*t88 + t89;
         const float t155 = (0.5f)*t147 - 0.5f*t154;
         const float t156 = t143*t80;
-        const float t157 = (0.5f)*t153*dt*omega_0 - t150*t88 - t92;
+        const float t157 = (0.5f)*t153*dt*omega[0] - t150*t88 - t92;
         const float t158 = (0.5f)*t156 + (0.5f)*t157;
         const float t159 = -t158*t79;
         const float t160 = -t153*t80;
         const float t161 = t143*t86 + t146*t88;
         const float t162 = (0.5f)*t160 + (0.5f)*t161;
         const float t163 = t150*t80 + t81;
-        const float t164 = (0.5f)*t146*dt*omega_0 - t143*t88;
+        const float t164 = (0.5f)*t146*dt*omega[0] - t143*t88;
         const float t165 = (0.5f)*t163 - 0.5f*t164;
         const float t166 = t162*t85 + t165*t87 + t89;
         const float t167 = (0.5f)*t159 - 0.5f*t166;
@@ -6125,11 +6110,11 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t171 = (0.5f)*t169 + (0.5f)*t170;
         const float t172 = t5 + t150*t77 + t162*t77 + t171*t78;
         const float t173 = t162*t79 + t81;
-        const float t174 = t158*dt*omega_0 - t155*t87;
+        const float t174 = t158*dt*omega[0] - t155*t87;
         const float t175 = (0.5f)*t173 - 0.5f*t174;
         const float t176 = t141*t78 + t153*t77 + t165*t77 + t175*t78;
         const float t177 = t155*t79;
-        const float t178 = t165*dt*omega_0 - t162*t87 - t92;
+        const float t178 = t165*dt*omega[0] - t162*t87 - t92;
         const float t179 = (0.5f)*t177 + (0.5f)*t178;
         const float t180 = t138*t78 + t146*t77 + t158*t77 + t179*t78;
         const float t181 = ((t61*t168)/t75) + ((t66*t172)/t75) + ((t70*t176)/t75) + ((t74*t180)/t75);
@@ -6150,7 +6135,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t196 = t183*t86 + t185*t88;
         const float t197 = (0.5f)*t195 + (0.5f)*t196;
         const float t198 = t188*t80;
-        const float t199 = (0.5f)*t185*dt*omega_0 - t183*t88;
+        const float t199 = (0.5f)*t185*dt*omega[0] - t183*t88;
         const float t200 = (0.5f)*t198 - 0.5f*t199;
         const float t201 = t197*t86 + t200*t88 + t92;
         const float t202 = (0.5f)*t194 - 0.5f*t201;
@@ -6162,7 +6147,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t208 = t190*t86 + t193*t88;
         const float t209 = (0.5f)*t207 + (0.5f)*t208;
         const float t210 = t197*t80;
-        const float t211 = (0.5f)*t193*dt*omega_0 - t190*t88;
+        const float t211 = (0.5f)*t193*dt*omega[0] - t190*t88;
         const float t212 = (0.5f)*t210 - 0.5f*t211;
         const float t213 = t209*t85 + t212*t87 + t92;
         const float t214 = (0.5f)*t206 - 0.5f*t213;
@@ -6172,7 +6157,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t218 = (0.5f)*t216 + (0.5f)*t217;
         const float t219 = t188*t78 + t197*t77 + t209*t77 + t218*t78;
         const float t220 = t209*t79;
-        const float t221 = t205*dt*omega_0 - t202*t87;
+        const float t221 = t205*dt*omega[0] - t202*t87;
         const float t222 = (0.5f)*t220 - 0.5f*t221;
         const float t223 = t5 + t200*t77 + t212*t77 + t222*t78;
         const float t224 = t202*t79;
@@ -6190,7 +6175,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t236 = t233*t86 + t235*t88;
         const float t237 = (0.5f)*t231 - 0.5f*t236;
         const float t238 = t230*t80;
-        const float t239 = (0.5f)*t235*dt*omega_0 - t233*t88;
+        const float t239 = (0.5f)*t235*dt*omega[0] - t233*t88;
         const float t240 = (0.5f)*t238 + (0.5f)*t239;
         const float t241 = -t240*t80 - t81;
         const float t242 = -t235*t80;
@@ -6202,7 +6187,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t248 = t244*t86 + t247*t88;
         const float t249 = (0.5f)*t241 - 0.5f*t248;
         const float t250 = t237*t80;
-        const float t251 = (0.5f)*t247*dt*omega_0 - t244*t88;
+        const float t251 = (0.5f)*t247*dt*omega[0] - t244*t88;
         const float t252 = (0.5f)*t250 + (0.5f)*t251;
         const float t253 = -t252*t79 - t81;
         const float t254 = -t247*t80;
@@ -6223,7 +6208,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t269 = (0.5f)*t267 - 0.5f*t268;
         const float t270 = t235*t78 + t247*t77 + t259*t77 + t269*t78;
         const float t271 = t249*t79;
-        const float t272 = t259*dt*omega_0 - t256*t87;
+        const float t272 = t259*dt*omega[0] - t256*t87;
         const float t273 = (0.5f)*t271 + (0.5f)*t272;
         const float t274 = t5 + t240*t77 + t252*t77 + t273*t78;
         const float t275 = ((t61*t262)/t75) + ((t66*t266)/t75) + ((t70*t270)/t75) + ((t74*t274)/t75);
@@ -6316,26 +6301,26 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t355 = t352*t86 + t354*t88 + t294;
         const float t356 = (0.5f)*t351 - 0.5f*t355;
         const float t357 = t348*t80;
-        const float t358 = (0.5f)*t354*dt*omega_0 - t352*t88 - t285;
+        const float t358 = (0.5f)*t354*dt*omega[0] - t352*t88 - t285;
         const float t359 = (0.5f)*t357 + (0.5f)*t358;
         const float t360 = -t359*t80;
         const float t361 = -t354*t80;
         const float t362 = t348*t86 + t350*t88 + t307;
         const float t363 = (0.5f)*t361 + (0.5f)*t362;
         const float t364 = t352*t80;
-        const float t365 = (0.5f)*t350*dt*omega_0 - t348*t88 - t302;
+        const float t365 = (0.5f)*t350*dt*omega[0] - t348*t88 - t302;
         const float t366 = (0.5f)*t364 - 0.5f*t365;
         const float t367 = t363*t86 + t366*t88 + t314;
         const float t368 = (0.5f)*t360 - 0.5f*t367;
         const float t369 = t356*t80;
-        const float t370 = (0.5f)*t366*dt*omega_0 - t363*t88 - t299;
+        const float t370 = (0.5f)*t366*dt*omega[0] - t363*t88 - t299;
         const float t371 = (0.5f)*t369 + (0.5f)*t370;
         const float t372 = -t371*t79;
         const float t373 = -t366*t80;
         const float t374 = t356*t86 + t359*t88 + t326;
         const float t375 = (0.5f)*t373 + (0.5f)*t374;
         const float t376 = t363*t80;
-        const float t377 = (0.5f)*t359*dt*omega_0 - t356*t88 - t321;
+        const float t377 = (0.5f)*t359*dt*omega[0] - t356*t88 - t321;
         const float t378 = (0.5f)*t376 - 0.5f*t377;
         const float t379 = t375*t85 + t378*t87 + t343;
         const float t380 = (0.5f)*t372 - 0.5f*t379;
@@ -6345,11 +6330,11 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t384 = (0.5f)*t382 + (0.5f)*t383;
         const float t385 = t352*t78 + t363*t77 + t375*t77 + t384*t78;
         const float t386 = t375*t79;
-        const float t387 = t371*dt*omega_0 - t368*t87 - t333;
+        const float t387 = t371*dt*omega[0] - t368*t87 - t333;
         const float t388 = (0.5f)*t386 - 0.5f*t387;
         const float t389 = t354*t78 + t366*t77 + t378*t77 + t388*t78;
         const float t390 = t368*t79;
-        const float t391 = t378*dt*omega_0 - t375*t87 - t318;
+        const float t391 = t378*dt*omega[0] - t375*t87 - t318;
         const float t392 = (0.5f)*t390 + (0.5f)*t391;
         const float t393 = t350*t78 + t359*t77 + t371*t77 + t392*t78;
         const float t394 = ((t61*t381)/t75) + ((t66*t385)/t75) + ((t70*t389)/t75) + ((t74*t393)/t75);
@@ -6363,26 +6348,26 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t402 = t400*t86 + t401*t88;
         const float t403 = (0.5f)*t398 - 0.5f*t402;
         const float t404 = t396*t80 + t302;
-        const float t405 = (0.5f)*t401*dt*omega_0 - t400*t88;
+        const float t405 = (0.5f)*t401*dt*omega[0] - t400*t88;
         const float t406 = (0.5f)*t404 + (0.5f)*t405;
         const float t407 = -t406*t80 - t326;
         const float t408 = -t401*t80 - t294;
         const float t409 = t396*t86 + t397*t88;
         const float t410 = (0.5f)*t408 + (0.5f)*t409;
         const float t411 = t400*t80 + t285;
-        const float t412 = (0.5f)*t397*dt*omega_0 - t396*t88;
+        const float t412 = (0.5f)*t397*dt*omega[0] - t396*t88;
         const float t413 = (0.5f)*t411 - 0.5f*t412;
         const float t414 = t410*t86 + t413*t88;
         const float t415 = (0.5f)*t407 - 0.5f*t414;
         const float t416 = t403*t80 + t321;
-        const float t417 = (0.5f)*t413*dt*omega_0 - t410*t88;
+        const float t417 = (0.5f)*t413*dt*omega[0] - t410*t88;
         const float t418 = (0.5f)*t416 + (0.5f)*t417;
         const float t419 = -t418*t79 - t338;
         const float t420 = -t413*t80 - t314;
         const float t421 = t403*t86 + t406*t88;
         const float t422 = (0.5f)*t420 + (0.5f)*t421;
         const float t423 = t410*t80 + t299;
-        const float t424 = (0.5f)*t406*dt*omega_0 - t403*t88;
+        const float t424 = (0.5f)*t406*dt*omega[0] - t403*t88;
         const float t425 = (0.5f)*t423 - 0.5f*t424;
         const float t426 = t422*t85 + t425*t87;
         const float t427 = (0.5f)*t419 - 0.5f*t426;
@@ -6392,11 +6377,11 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t431 = (0.5f)*t429 + (0.5f)*t430;
         const float t432 = t400*t78 + t410*t77 + t422*t77 + t431*t78;
         const float t433 = t422*t79 + t318;
-        const float t434 = t418*dt*omega_0 - t415*t87;
+        const float t434 = t418*dt*omega[0] - t415*t87;
         const float t435 = (0.5f)*t433 - 0.5f*t434;
         const float t436 = t401*t78 + t413*t77 + t425*t77 + t435*t78;
         const float t437 = t415*t79 + t333;
-        const float t438 = t425*dt*omega_0 - t422*t87;
+        const float t438 = t425*dt*omega[0] - t422*t87;
         const float t439 = (0.5f)*t437 + (0.5f)*t438;
         const float t440 = t397*t78 + t406*t77 + t418*t77 + t439*t78;
         const float t441 = ((t61*t428)/t75) + ((t66*t432)/t75) + ((t70*t436)/t75) + ((t74*t440)/t75);
@@ -6414,44 +6399,44 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         d_omega[11] = (t440/t75) - t441*t278;
     }
     if (d_dt != NULL) {
-        const float t442 = -t306*omega_2;
-        const float t443 = t293*omega_1 + t284*omega_0;
+        const float t442 = -t306*omega[2];
+        const float t443 = t293*omega[1] + t284*omega[0];
         const float t444 = (0.5f)*t442 - 0.5f*t443;
-        const float t445 = t301*omega_2;
-        const float t446 = t293*omega_0 - t284*omega_1;
+        const float t445 = t301*omega[2];
+        const float t446 = t293*omega[0] - t284*omega[1];
         const float t447 = (0.5f)*t445 + (0.5f)*t446;
-        const float t448 = -t447*t80 - t325*omega_2;
-        const float t449 = -t293*omega_2;
-        const float t450 = t306*omega_1 + t301*omega_0;
+        const float t448 = -t447*t80 - t325*omega[2];
+        const float t449 = -t293*omega[2];
+        const float t450 = t306*omega[1] + t301*omega[0];
         const float t451 = (0.5f)*t449 + (0.5f)*t450;
-        const float t452 = t284*omega_2;
-        const float t453 = t306*omega_0 - t301*omega_1;
+        const float t452 = t284*omega[2];
+        const float t453 = t306*omega[0] - t301*omega[1];
         const float t454 = (0.5f)*t452 - 0.5f*t453;
-        const float t455 = t451*t86 + t454*t88 + t313*omega_1 + t298*omega_0;
+        const float t455 = t451*t86 + t454*t88 + t313*omega[1] + t298*omega[0];
         const float t456 = (0.5f)*t448 - 0.5f*t455;
-        const float t457 = t444*t80 + t320*omega_2;
-        const float t458 = (0.5f)*t37*omega_0 + (0.5f)*t454*dt*omega_0 - t451*t88 - t298*omega_1;
+        const float t457 = t444*t80 + t320*omega[2];
+        const float t458 = (0.5f)*t37*omega[0] + (0.5f)*t454*dt*omega[0] - t451*t88 - t298*omega[1];
         const float t459 = (0.5f)*t457 + (0.5f)*t458;
-        const float t460 = -t48*omega_2 - t459*t79;
-        const float t461 = -t454*t80 - t313*omega_2;
-        const float t462 = t444*t86 + t447*t88 + t325*omega_1 + t320*omega_0;
+        const float t460 = -t48*omega[2] - t459*t79;
+        const float t461 = -t454*t80 - t313*omega[2];
+        const float t462 = t444*t86 + t447*t88 + t325*omega[1] + t320*omega[0];
         const float t463 = (0.5f)*t461 + (0.5f)*t462;
-        const float t464 = t451*t80 + t298*omega_2;
-        const float t465 = (0.5f)*t32*omega_0 + (0.5f)*t447*dt*omega_0 - t444*t88 - t320*omega_1;
+        const float t464 = t451*t80 + t298*omega[2];
+        const float t465 = (0.5f)*t32*omega[0] + (0.5f)*t447*dt*omega[0] - t444*t88 - t320*omega[1];
         const float t466 = (0.5f)*t464 - 0.5f*t465;
-        const float t467 = t57*omega_0 + t463*t85 + t53*omega_1 + t466*t87;
+        const float t467 = t57*omega[0] + t463*t85 + t53*omega[1] + t466*t87;
         const float t468 = (0.5f)*t460 - 0.5f*t467;
         const float t469 = (0.16666667f)*t12 + (0.33333334f)*t28 + t444*t77 + (0.33333334f)*t44 + t456*t77 + (0.16666667f)*t60 + t468*t78;
-        const float t470 = -t53*omega_2 - t466*t79;
-        const float t471 = t44*omega_0 + t456*t85 + t48*omega_1 + t459*t87;
+        const float t470 = -t53*omega[2] - t466*t79;
+        const float t471 = t44*omega[0] + t456*t85 + t48*omega[1] + t459*t87;
         const float t472 = (0.5f)*t470 + (0.5f)*t471;
         const float t473 = (0.16666667f)*t25 + (0.33333334f)*t41 + t451*t77 + (0.33333334f)*t57 + t463*t77 + (0.16666667f)*t65 + t472*t78;
-        const float t474 = t57*omega_2 + t463*t79;
-        const float t475 = t48*omega_0 + t459*dt*omega_0 - t44*omega_1 - t456*t87;
+        const float t474 = t57*omega[2] + t463*t79;
+        const float t475 = t48*omega[0] + t459*dt*omega[0] - t44*omega[1] - t456*t87;
         const float t476 = (0.5f)*t474 - 0.5f*t475;
         const float t477 = (0.16666667f)*t21 + (0.33333334f)*t37 + t454*t77 + (0.33333334f)*t53 + t466*t77 + (0.16666667f)*t69 + t476*t78;
-        const float t478 = t44*omega_2 + t456*t79;
-        const float t479 = t53*omega_0 + t466*dt*omega_0 - t57*omega_1 - t463*t87;
+        const float t478 = t44*omega[2] + t456*t79;
+        const float t479 = t53*omega[0] + t466*dt*omega[0] - t57*omega[1] - t463*t87;
         const float t480 = (0.5f)*t478 + (0.5f)*t479;
         const float t481 = (0.16666667f)*t16 + (0.33333334f)*t32 + t447*t77 + (0.33333334f)*t48 + t459*t77 + (0.16666667f)*t73 + t480*t78;
         const float t482 = ((t61*t469)/t75) + ((t66*t473)/t75) + ((t70*t477)/t75) + ((t74*t481)/t75);
@@ -6473,10 +6458,6 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    const float p_0 = p[0];
-    const float p_1 = p[1];
-    const float p_2 = p[2];
-    const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = fabsf(q_0);
         const float t1 = fabsf(q_1);
@@ -6493,20 +6474,20 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t7 = t4*q_2;
         const float t8 = t4*q_3;
         const float t9 = hypotf(hypotf(t5, t6), hypotf(t7, t8));
-        const float t10 = fabsf(p_0);
-        const float t11 = fabsf(p_1);
-        const float t12 = fabsf(p_2);
-        const float t13 = fabsf(p_3);
+        const float t10 = fabsf(p[0]);
+        const float t11 = fabsf(p[1]);
+        const float t12 = fabsf(p[2]);
+        const float t13 = fabsf(p[3]);
         float t14;
-        if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+        if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
             t14 = 1.2676506e+30f;
         } else {
             t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
-        const float t15 = t14*p_0;
-        const float t16 = t14*p_1;
-        const float t17 = t14*p_2;
-        const float t18 = t14*p_3;
+        const float t15 = t14*p[0];
+        const float t16 = t14*p[1];
+        const float t17 = t14*p[2];
+        const float t18 = t14*p[3];
         const float t19 = hypotf(hypotf(t15, t16), hypotf(t17, t18));
         const int t20 = ((t9 < 2.0f*t19) && (t19 < 2.0f*t9));
         float t21, t22, t23, t24, t25, t26, t27, t28;
@@ -6596,21 +6577,21 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
     const float t7 = t4*q_2;
     const float t8 = t4*q_3;
     const float t9 = hypotf(hypotf(t5, t6), hypotf(t7, t8));
-    const float t10 = fabsf(p_0);
-    const float t11 = fabsf(p_1);
-    const float t12 = fabsf(p_2);
-    const float t13 = fabsf(p_3);
+    const float t10 = fabsf(p[0]);
+    const float t11 = fabsf(p[1]);
+    const float t12 = fabsf(p[2]);
+    const float t13 = fabsf(p[3]);
     float t14;
-    if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+    if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
         t14 = 1.2676506e+30f;
     } else {
         t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
-    const float t15 = t14*p_0;
+    const float t15 = t14*p[0];
     const float t29 = t5 - t15;
-    const float t16 = t14*p_1;
-    const float t17 = t14*p_2;
-    const float t18 = t14*p_3;
+    const float t16 = t14*p[1];
+    const float t17 = t14*p[2];
+    const float t18 = t14*p[3];
     const float t19 = hypotf(hypotf(t15, t16), hypotf(t17, t18));
     const float t30 = t6 - t16;
     const float t31 = t7 - t17;
@@ -7065,10 +7046,6 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    const float p_0 = p[0];
-    const float p_1 = p[1];
-    const float p_2 = p[2];
-    const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = fabsf(q_0);
         const float t1 = fabsf(q_1);
@@ -7085,20 +7062,20 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t7 = t4*q_2;
         const float t8 = t4*q_3;
         const float t9 = hypotf(hypotf(t5, t6), hypotf(t7, t8));
-        const float t10 = fabsf(p_0);
-        const float t11 = fabsf(p_1);
-        const float t12 = fabsf(p_2);
-        const float t13 = fabsf(p_3);
+        const float t10 = fabsf(p[0]);
+        const float t11 = fabsf(p[1]);
+        const float t12 = fabsf(p[2]);
+        const float t13 = fabsf(p[3]);
         float t14;
-        if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+        if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
             t14 = 1.2676506e+30f;
         } else {
             t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
-        const float t15 = t14*p_0;
-        const float t16 = t14*p_1;
-        const float t17 = t14*p_2;
-        const float t18 = t14*p_3;
+        const float t15 = t14*p[0];
+        const float t16 = t14*p[1];
+        const float t17 = t14*p[2];
+        const float t18 = t14*p[3];
         const float t19 = hypotf(hypotf(t15, t16), hypotf(t17, t18));
         const int t20 = ((t9 < 2.0f*t19) && (t19 < 2.0f*t9));
         float t21, t22, t23, t24, t25, t26, t27, t28;
@@ -7186,21 +7163,21 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
     const float t7 = t4*q_2;
     const float t8 = t4*q_3;
     const float t9 = hypotf(hypotf(t5, t6), hypotf(t7, t8));
-    const float t10 = fabsf(p_0);
-    const float t11 = fabsf(p_1);
-    const float t12 = fabsf(p_2);
-    const float t13 = fabsf(p_3);
+    const float t10 = fabsf(p[0]);
+    const float t11 = fabsf(p[1]);
+    const float t12 = fabsf(p[2]);
+    const float t13 = fabsf(p[3]);
     float t14;
-    if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+    if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
         t14 = 1.2676506e+30f;
     } else {
         t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
-    const float t15 = t14*p_0;
+    const float t15 = t14*p[0];
     const float t29 = t5 - t15;
-    const float t16 = t14*p_1;
-    const float t17 = t14*p_2;
-    const float t18 = t14*p_3;
+    const float t16 = t14*p[1];
+    const float t17 = t14*p[2];
+    const float t18 = t14*p[3];
     const float t19 = hypotf(hypotf(t15, t16), hypotf(t17, t18));
     const float t30 = t6 - t16;
     const float t31 = t7 - t17;
@@ -7671,10 +7648,6 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    const float p_0 = p[0];
-    const float p_1 = p[1];
-    const float p_2 = p[2];
-    const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = fabsf(q_0);
         const float t1 = fabsf(q_1);
@@ -7691,20 +7664,20 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t7 = t4*q_2;
         const float t8 = t4*q_3;
         const float t9 = hypotf(hypotf(t5, t6), hypotf(t7, t8));
-        const float t10 = fabsf(p_0);
-        const float t11 = fabsf(p_1);
-        const float t12 = fabsf(p_2);
-        const float t13 = fabsf(p_3);
+        const float t10 = fabsf(p[0]);
+        const float t11 = fabsf(p[1]);
+        const float t12 = fabsf(p[2]);
+        const float t13 = fabsf(p[3]);
         float t14;
-        if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+        if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
             t14 = 1.2676506e+30f;
         } else {
             t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
-        const float t15 = t14*p_0;
-        const float t16 = t14*p_1;
-        const float t17 = t14*p_2;
-        const float t18 = t14*p_3;
+        const float t15 = t14*p[0];
+        const float t16 = t14*p[1];
+        const float t17 = t14*p[2];
+        const float t18 = t14*p[3];
         const float t19 = hypotf(hypotf(t15, t16), hypotf(t17, t18));
         const int t20 = ((t9 < 2.0f*t19) && (t19 < 2.0f*t9));
         float t21, t22, t23, t24, t25, t26, t27, t28;
@@ -7770,21 +7743,21 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
     const float t7 = t4*q_2;
     const float t8 = t4*q_3;
     const float t9 = hypotf(hypotf(t5, t6), hypotf(t7, t8));
-    const float t10 = fabsf(p_0);
-    const float t11 = fabsf(p_1);
-    const float t12 = fabsf(p_2);
-    const float t13 = fabsf(p_3);
+    const float t10 = fabsf(p[0]);
+    const float t11 = fabsf(p[1]);
+    const float t12 = fabsf(p[2]);
+    const float t13 = fabsf(p[3]);
     float t14;
-    if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+    if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
         t14 = 1.2676506e+30f;
     } else {
         t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
-    const float t15 = t14*p_0;
+    const float t15 = t14*p[0];
     const float t29 = t5 - t15;
-    const float t16 = t14*p_1;
-    const float t17 = t14*p_2;
-    const float t18 = t14*p_3;
+    const float t16 = t14*p[1];
+    const float t17 = t14*p[2];
+    const float t18 = t14*p[3];
     const float t19 = hypotf(hypotf(t15, t16), hypotf(t17, t18));
     const float t30 = t6 - t16;
     const float t31 = t7 - t17;
@@ -8191,15 +8164,15 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
             const float t24 = fabsf(t2);
             const float t25 = fabsf(t4);
             const float t26 = fabsf(t6);
-            const float t27 = fabsf(q_0);
+            const float t27 = fabsf(q[0]);
             float t28;
-            if (((t25 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t27 < 2.220446e-16f) && (t24 < 2.220446e-16f) && (!(t3 && t5 && t7 && (q_0 == 0.0f))))) {
+            if (((t25 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t27 < 2.220446e-16f) && (t24 < 2.220446e-16f) && (!(t3 && t5 && t7 && (q[0] == 0.0f))))) {
                 t28 = 1.2676506e+30f;
             } else {
                 t28 = ((((t25 > 4.5035996e+15f) || (t26 > 4.5035996e+15f) || (t27 > 4.5035996e+15f) || (t24 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t29 = (t28/t19);
-            t12 = 2.0f*atan2f(t23*t29, t28*t0*q_0);
+            t12 = 2.0f*atan2f(t23*t29, t28*t0*q[0]);
         }
         axis[0] = t9;
         axis[1] = t10;
@@ -8262,27 +8235,27 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
         const float t24 = fabsf(t2);
         const float t25 = fabsf(t4);
         const float t26 = fabsf(t6);
-        const float t27 = fabsf(q_0);
+        const float t27 = fabsf(q[0]);
         float t28;
-        if (((t25 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t27 < 2.220446e-16f) && (t24 < 2.220446e-16f) && (!(t3 && t5 && t7 && (q_0 == 0.0f))))) {
+        if (((t25 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t27 < 2.220446e-16f) && (t24 < 2.220446e-16f) && (!(t3 && t5 && t7 && (q[0] == 0.0f))))) {
             t28 = 1.2676506e+30f;
         } else {
             t28 = ((((t25 > 4.5035996e+15f) || (t26 > 4.5035996e+15f) || (t27 > 4.5035996e+15f) || (t24 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t29 = (t28/t19);
-        t12 = 2.0f*atan2f(t23*t29, t28*t0*q_0);
-        const int t46 = ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
-        const float t47 = ((t46) ? (0.0f) : (q_1));
+        t12 = 2.0f*atan2f(t23*t29, t28*t0*q[0]);
+        const int t46 = ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f));
+        const float t47 = ((t46) ? (0.0f) : (q[1]));
         const float t48 = t47;
         const float t49 = t48*t19;
         const float t50 = (t49/t23);
         const float t51 = (t23*t23);
         const float t52 = (t20/t51);
-        const float t53 = ((t46) ? (0.0f) : (q_2));
+        const float t53 = ((t46) ? (0.0f) : (q[2]));
         const float t54 = t53;
         const float t55 = t54*t19;
         const float t56 = (t55/t23);
-        const float t57 = ((t46) ? (0.0f) : (q_3));
+        const float t57 = ((t46) ? (0.0f) : (q[3]));
         const float t58 = t57;
         const float t59 = t58*t19;
         const float t60 = (t59/t23);
@@ -8316,10 +8289,10 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
         t39 = -t66*t78;
         t40 = -t71*t78;
         t41 = t75 - t76*t78;
-        const float t79 = ((2.0f*t28*t29)/((t28*t28)*(q_0*q_0) + (t29*t29)*t51));
-        const float t80 = t79*q_0;
+        const float t79 = ((2.0f*t28*t29)/((t28*t28)*(q[0]*q[0]) + (t29*t29)*t51));
+        const float t80 = t79*q[0];
         const float t81 = t23*t79 - t61*t80;
-        const int t82 = (q_0 < 0.0f);
+        const int t82 = (q[0] < 0.0f);
         t42 = ((t82) ? (t81) : (-t81));
         const float t83 = t66*t80;
         t43 = ((t82) ? (-t83) : (t83));
@@ -8759,10 +8732,10 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
                 const float t36 = (t31/t32);
                 t8 = t36*t33;
                 const float t70 = (t32*t32);
-                const float t71 = (t0/t28/((t0*t0)*(q_0*q_0) + (t70/t28/t28)));
+                const float t71 = (t0/t28/((t0*t0)*(q[0]*q[0]) + (t70/t28/t28)));
                 const float t72 = t32*t71;
                 t37 = -t34*t72;
-                const float t73 = t71*q_0;
+                const float t73 = t71*q[0];
                 const float t74 = t34*t73;
                 const float t75 = ((t21) ? (0.0f) : (t0));
                 const float t76 = t75;
@@ -9026,7 +8999,7 @@ static void qsf__to_rotvec_with_tangent_jacobians_full(const float q[4], float o
                 const float t36 = (t31/t32);
                 t8 = t36*t33;
                 const float t86 = (t32*t32);
-                const float t87 = (1.0f/t28/((t0*t0)*(q_0*q_0) + (t86/t28/t28)));
+                const float t87 = (1.0f/t28/((t0*t0)*(q[0]*q[0]) + (t86/t28/t28)));
                 const float t88 = t34*t87;
                 const float t89 = t1;
                 const float t90 = t88*t89;
@@ -9172,9 +9145,9 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
                 t27 = 0.0f;
             } else {
                 const float t28 = t18;
-                t25 = t28*b_0;
-                t26 = t28*b_1;
-                t27 = t28*b_2;
+                t25 = t28*b[0];
+                t26 = t28*b[1];
+                t27 = t28*b[2];
             }
             const float t29 = hypotf(hypotf(t25, t26), t27);
             const float t30 = (t25/t29);
@@ -9185,7 +9158,7 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
             const float t35 = (t9/t23);
             const float t36 = (t27/t29);
             const float t37 = t36 + t35;
-            const int t38 = (((t31 == 0.0f) && (t34 == 0.0f) && (t37 == 0.0f)) || ((t19*b_1 - t8*t20 == 0.0f) && (t19*b_2 - t9*t20 == 0.0f) && (t21*b_2 - t22*b_1 == 0.0f) && (t19*b_0 + t21*b_1 + t22*b_2 < 0.0f)));
+            const int t38 = (((t31 == 0.0f) && (t34 == 0.0f) && (t37 == 0.0f)) || ((t19*b[1] - t8*t20 == 0.0f) && (t19*b[2] - t9*t20 == 0.0f) && (t21*b[2] - t22*b[1] == 0.0f) && (t19*b[0] + t21*b[1] + t22*b[2] < 0.0f)));
             if (t38) {
                 t3 = 0.0f;
                 const float t39 = fabsf(t24);
@@ -9298,9 +9271,9 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
         const float t23 = hypotf(hypotf(t7, t8), t9);
         const float t24 = (t7/t23);
         const float t28 = t18;
-        const float t25 = ((t1) ? (1.0f) : (t28*b_0));
-        const float t26 = ((t1) ? (0.0f) : (t28*b_1));
-        const float t27 = ((t1) ? (0.0f) : (t28*b_2));
+        const float t25 = ((t1) ? (1.0f) : (t28*b[0]));
+        const float t26 = ((t1) ? (0.0f) : (t28*b[1]));
+        const float t27 = ((t1) ? (0.0f) : (t28*b[2]));
         const float t29 = hypotf(hypotf(t25, t26), t27);
         const float t30 = (t25/t29);
         const float t31 = t30 + t24;
@@ -9310,7 +9283,7 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
         const float t35 = (t9/t23);
         const float t36 = (t27/t29);
         const float t37 = t36 + t35;
-        const int t38 = (((t31 == 0.0f) && (t34 == 0.0f) && (t37 == 0.0f)) || ((t19*b_1 - t8*t20 == 0.0f) && (t19*b_2 - t9*t20 == 0.0f) && (t21*b_2 - t22*b_1 == 0.0f) && (t19*b_0 + t21*b_1 + t22*b_2 < 0.0f)));
+        const int t38 = (((t31 == 0.0f) && (t34 == 0.0f) && (t37 == 0.0f)) || ((t19*b[1] - t8*t20 == 0.0f) && (t19*b[2] - t9*t20 == 0.0f) && (t21*b[2] - t22*b[1] == 0.0f) && (t19*b[0] + t21*b[1] + t22*b[2] < 0.0f)));
         const float t77 = (t7/t23/t23);
         const float t78 = t76;
         const float t79 = ((t7*t78)/t23);
@@ -11407,10 +11380,6 @@ static void qsf__left_jacobian_inverse_full(const float r[3], float out[9], floa
 /* spec entry: retract, full range (values and optional Jacobians); 228 operations */
 static void qsf__retract_full(const float q[4], const float d[3], float out[4], float *d_q, float *d_d)
 {
-    const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     const float d_0 = d[0];
     const float d_1 = d[1];
     const float d_2 = d[2];
@@ -11437,16 +11406,16 @@ static void qsf__retract_full(const float q[4], const float d[3], float out[4], 
             t6 = (t13/t11);
         }
         const float t14 = t6*t2;
-        const float t15 = t5*q_0 - t14*q_3;
+        const float t15 = t5*q[0] - t14*q[3];
         const float t16 = t0*t6;
         const float t17 = t1*t6;
-        const float t18 = t16*q_1 + t17*q_2;
-        const float t19 = t16*q_0 - t17*q_3;
-        const float t20 = t14*q_2 + t5*q_1;
-        const float t21 = t16*q_3 + t17*q_0;
-        const float t22 = t14*q_1 - t5*q_2;
-        const float t23 = t14*q_0 + t5*q_3;
-        const float t24 = t17*q_1 - t16*q_2;
+        const float t18 = t16*q[1] + t17*q[2];
+        const float t19 = t16*q[0] - t17*q[3];
+        const float t20 = t14*q[2] + t5*q[1];
+        const float t21 = t16*q[3] + t17*q[0];
+        const float t22 = t14*q[1] - t5*q[2];
+        const float t23 = t14*q[0] + t5*q[3];
+        const float t24 = t17*q[1] - t16*q[2];
         out[0] = t15 - t18;
         out[1] = t19 + t20;
         out[2] = t21 - t22;
@@ -11501,16 +11470,16 @@ static void qsf__retract_full(const float q[4], const float d[3], float out[4], 
         t30 = t44*t42;
     }
     const float t14 = t6*t2;
-    const float t15 = t5*q_0 - t14*q_3;
+    const float t15 = t5*q[0] - t14*q[3];
     const float t16 = t0*t6;
     const float t17 = t1*t6;
-    const float t18 = t16*q_1 + t17*q_2;
-    const float t19 = t16*q_0 - t17*q_3;
-    const float t20 = t14*q_2 + t5*q_1;
-    const float t21 = t16*q_3 + t17*q_0;
-    const float t22 = t14*q_1 - t5*q_2;
-    const float t23 = t14*q_0 + t5*q_3;
-    const float t24 = t17*q_1 - t16*q_2;
+    const float t18 = t16*q[1] + t17*q[2];
+    const float t19 = t16*q[0] - t17*q[3];
+    const float t20 = t14*q[2] + t5*q[1];
+    const float t21 = t16*q[3] + t17*q[0];
+    const float t22 = t14*q[1] - t5*q[2];
+    const float t23 = t14*q[0] + t5*q[3];
+    const float t24 = t17*q[1] - t16*q[2];
     if (d_q != NULL) {
         const float t45 = -t14;
         const float t46 = -t17;
@@ -11535,39 +11504,39 @@ static void qsf__retract_full(const float q[4], const float d[3], float out[4], 
     }
     if (d_d != NULL) {
         const float t49 = t26*t2;
-        const float t50 = t25*q_0 - t49*q_3;
+        const float t50 = t25*q[0] - t49*q[3];
         const float t51 = (0.5f)*t6;
         const float t52 = t0*t26 + t51;
         const float t53 = t1*t26;
-        const float t54 = t52*q_1 + t53*q_2;
+        const float t54 = t52*q[1] + t53*q[2];
         const float t55 = t28*t2;
-        const float t56 = t27*q_0 - t55*q_3;
+        const float t56 = t27*q[0] - t55*q[3];
         const float t57 = t0*t28;
         const float t58 = t1*t28 + t51;
-        const float t59 = t57*q_1 + t58*q_2;
+        const float t59 = t57*q[1] + t58*q[2];
         const float t60 = t30*t2 + t51;
-        const float t61 = t29*q_0 - t60*q_3;
+        const float t61 = t29*q[0] - t60*q[3];
         const float t62 = t0*t30;
         const float t63 = t1*t30;
-        const float t64 = t62*q_1 + t63*q_2;
-        const float t65 = t52*q_0 - t53*q_3;
-        const float t66 = t49*q_2 + t25*q_1;
-        const float t67 = t57*q_0 - t58*q_3;
-        const float t68 = t55*q_2 + t27*q_1;
-        const float t69 = t62*q_0 - t63*q_3;
-        const float t70 = t60*q_2 + t29*q_1;
-        const float t71 = t52*q_3 + t53*q_0;
-        const float t72 = t49*q_1 - t25*q_2;
-        const float t73 = t57*q_3 + t58*q_0;
-        const float t74 = t55*q_1 - t27*q_2;
-        const float t75 = t62*q_3 + t63*q_0;
-        const float t76 = t60*q_1 - t29*q_2;
-        const float t77 = t49*q_0 + t25*q_3;
-        const float t78 = t53*q_1 - t52*q_2;
-        const float t79 = t55*q_0 + t27*q_3;
-        const float t80 = t58*q_1 - t57*q_2;
-        const float t81 = t60*q_0 + t29*q_3;
-        const float t82 = t63*q_1 - t62*q_2;
+        const float t64 = t62*q[1] + t63*q[2];
+        const float t65 = t52*q[0] - t53*q[3];
+        const float t66 = t49*q[2] + t25*q[1];
+        const float t67 = t57*q[0] - t58*q[3];
+        const float t68 = t55*q[2] + t27*q[1];
+        const float t69 = t62*q[0] - t63*q[3];
+        const float t70 = t60*q[2] + t29*q[1];
+        const float t71 = t52*q[3] + t53*q[0];
+        const float t72 = t49*q[1] - t25*q[2];
+        const float t73 = t57*q[3] + t58*q[0];
+        const float t74 = t55*q[1] - t27*q[2];
+        const float t75 = t62*q[3] + t63*q[0];
+        const float t76 = t60*q[1] - t29*q[2];
+        const float t77 = t49*q[0] + t25*q[3];
+        const float t78 = t53*q[1] - t52*q[2];
+        const float t79 = t55*q[0] + t27*q[3];
+        const float t80 = t58*q[1] - t57*q[2];
+        const float t81 = t60*q[0] + t29*q[3];
+        const float t82 = t63*q[1] - t62*q[2];
         d_d[0] = t50 - t54;
         d_d[1] = t56 - t59;
         d_d[2] = t61 - t64;
@@ -11590,10 +11559,6 @@ static void qsf__retract_full(const float q[4], const float d[3], float out[4], 
 /* spec entry: retract, full range (values and optional Jacobians); 227 operations */
 static void qsf__retract_with_tangent_jacobians_full(const float q[4], const float d[3], float out[4], float *d_q, float *d_d)
 {
-    const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     const float d_0 = d[0];
     const float d_1 = d[1];
     const float d_2 = d[2];
@@ -11620,16 +11585,16 @@ static void qsf__retract_with_tangent_jacobians_full(const float q[4], const flo
             t6 = (t13/t11);
         }
         const float t14 = t6*t2;
-        const float t15 = t5*q_0 - t14*q_3;
+        const float t15 = t5*q[0] - t14*q[3];
         const float t16 = t0*t6;
         const float t17 = t1*t6;
-        const float t18 = t16*q_1 + t17*q_2;
-        const float t19 = t16*q_0 - t17*q_3;
-        const float t20 = t14*q_2 + t5*q_1;
-        const float t21 = t16*q_3 + t17*q_0;
-        const float t22 = t14*q_1 - t5*q_2;
-        const float t23 = t14*q_0 + t5*q_3;
-        const float t24 = t17*q_1 - t16*q_2;
+        const float t18 = t16*q[1] + t17*q[2];
+        const float t19 = t16*q[0] - t17*q[3];
+        const float t20 = t14*q[2] + t5*q[1];
+        const float t21 = t16*q[3] + t17*q[0];
+        const float t22 = t14*q[1] - t5*q[2];
+        const float t23 = t14*q[0] + t5*q[3];
+        const float t24 = t17*q[1] - t16*q[2];
         out[0] = t15 - t18;
         out[1] = t19 + t20;
         out[2] = t21 - t22;
@@ -11684,16 +11649,16 @@ static void qsf__retract_with_tangent_jacobians_full(const float q[4], const flo
         t30 = t44*t42;
     }
     const float t14 = t6*t2;
-    const float t15 = t5*q_0 - t14*q_3;
+    const float t15 = t5*q[0] - t14*q[3];
     const float t16 = t0*t6;
     const float t17 = t1*t6;
-    const float t18 = t16*q_1 + t17*q_2;
-    const float t19 = t16*q_0 - t17*q_3;
-    const float t20 = t14*q_2 + t5*q_1;
-    const float t21 = t16*q_3 + t17*q_0;
-    const float t22 = t14*q_1 - t5*q_2;
-    const float t23 = t14*q_0 + t5*q_3;
-    const float t24 = t17*q_1 - t16*q_2;
+    const float t18 = t16*q[1] + t17*q[2];
+    const float t19 = t16*q[0] - t17*q[3];
+    const float t20 = t14*q[2] + t5*q[1];
+    const float t21 = t16*q[3] + t17*q[0];
+    const float t22 = t14*q[1] - t5*q[2];
+    const float t23 = t14*q[0] + t5*q[3];
+    const float t24 = t17*q[1] - t16*q[2];
     const float t50 = 2.0f*t17;
     const float t52 = 2.0f*t14;
     const float t56 = 2.0f*t5;
@@ -28747,12 +28712,9 @@ void qsf_inverse_with_tangent_jacobians(const float q[4], float out[4], float *d
 void qsf_exp(const float q[4], float out[4])
 {
     const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     const float t0 = (((fabsf(q_0) < 9.536743e-07f)) ? (q_0*(q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f) + 1.0f) : (expf(q_0)));
-    const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t1 + (q_0*q_0) <= 4.2949673e+09f))) {
+    const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+    if (!((t1 + (q[0]*q[0]) <= 4.2949673e+09f))) {
         qsf__exp_full(q, out, NULL);
         return;
     }
@@ -28777,11 +28739,11 @@ void qsf_exp(const float q[4], float out[4])
         t5 = (t10/t8);
     }
     const float t11 = t4*t0;
-    const float t12 = t5*q_1;
+    const float t12 = t5*q[1];
     const float t13 = t12*t0;
-    const float t14 = t5*q_2;
+    const float t14 = t5*q[2];
     const float t15 = t14*t0;
-    const float t16 = t5*q_3;
+    const float t16 = t5*q[3];
     const float t17 = t16*t0;
     out[0] = t11;
     out[1] = t13;
@@ -28793,13 +28755,10 @@ void qsf_exp(const float q[4], float out[4])
 void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
 {
     const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (((fabsf(q_0) < 9.536743e-07f)) ? (q_0*(q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f) + 1.0f) : (expf(q_0)));
-        const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t1 + (q_0*q_0) <= 4.2949673e+09f))) {
+        const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+        if (!((t1 + (q[0]*q[0]) <= 4.2949673e+09f))) {
             qsf__exp_full(q, out, NULL);
             return;
         }
@@ -28824,11 +28783,11 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
             t5 = (t10/t8);
         }
         const float t11 = t4*t0;
-        const float t12 = t5*q_1;
+        const float t12 = t5*q[1];
         const float t13 = t12*t0;
-        const float t14 = t5*q_2;
+        const float t14 = t5*q[2];
         const float t15 = t14*t0;
-        const float t16 = t5*q_3;
+        const float t16 = t5*q[3];
         const float t17 = t16*t0;
         out[0] = t11;
         out[1] = t13;
@@ -28837,8 +28796,8 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t0 = (((fabsf(q_0) < 9.536743e-07f)) ? (q_0*(q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f) + 1.0f) : (expf(q_0)));
-    const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t1 + (q_0*q_0) <= 4.2949673e+09f))) {
+    const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+    if (!((t1 + (q[0]*q[0]) <= 4.2949673e+09f))) {
         qsf__exp_full(q, out, d_q);
         return;
     }
@@ -28848,10 +28807,10 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const int t3 = (t2 < 0.1f);
-    const int t18 = (fabsf(q_0) < 9.536743e-07f);
-    const float t19 = 2.0f*q_1;
-    const float t20 = 2.0f*q_2;
-    const float t21 = 2.0f*q_3;
+    const int t18 = (fabsf(q[0]) < 9.536743e-07f);
+    const float t19 = 2.0f*q[1];
+    const float t20 = 2.0f*q[2];
+    const float t21 = 2.0f*q[3];
     float t4, t5, t22, t23, t24, t25, t26, t27;
     /* small angle: series, exact at 0 */
     if (t3) {
@@ -28897,27 +28856,27 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
         t27 = t44*t45;
     }
     const float t11 = t4*t0;
-    const float t12 = t5*q_1;
+    const float t12 = t5*q[1];
     const float t13 = t12*t0;
-    const float t14 = t5*q_2;
+    const float t14 = t5*q[2];
     const float t15 = t14*t0;
-    const float t16 = t5*q_3;
+    const float t16 = t5*q[3];
     const float t17 = t16*t0;
-    const float t46 = t5 + t25*q_1;
-    const float t47 = t26*q_1;
-    const float t48 = t27*q_1;
-    const float t49 = t25*q_2;
-    const float t50 = t5 + t26*q_2;
-    const float t51 = t27*q_2;
-    const float t52 = t25*q_3;
-    const float t53 = t26*q_3;
-    const float t54 = t5 + t27*q_3;
+    const float t46 = t5 + t25*q[1];
+    const float t47 = t26*q[1];
+    const float t48 = t27*q[1];
+    const float t49 = t25*q[2];
+    const float t50 = t5 + t26*q[2];
+    const float t51 = t27*q[2];
+    const float t52 = t25*q[3];
+    const float t53 = t26*q[3];
+    const float t54 = t5 + t27*q[3];
     float t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70;
     if (t18) {
-        const float t71 = q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f;
-        const float t72 = t71 + q_0*((0.33333334f)*q_0 + 0.5f);
+        const float t71 = q[0]*((0.16666667f)*q[0] + 0.5f) + 1.0f;
+        const float t72 = t71 + q[0]*((0.33333334f)*q[0] + 0.5f);
         t55 = t4*t72;
-        const float t73 = t71*q_0 + 1.0f;
+        const float t73 = t71*q[0] + 1.0f;
         t56 = t22*t73;
         t57 = t23*t73;
         t58 = t24*t73;
@@ -28934,7 +28893,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
         t69 = t53*t73;
         t70 = t54*t73;
     } else {
-        const float t74 = expf(q_0);
+        const float t74 = expf(q[0]);
         t55 = t4*t74;
         t56 = t22*t74;
         t57 = t23*t74;
@@ -29003,10 +28962,10 @@ void qsf_log(const float q[4], float out[4])
         const float t7 = t2;
         t4 = (0.5f)*logf(t7);
     }
-    const int t8 = (q_1 == 0.0f);
-    const int t9 = (q_2 == 0.0f);
-    const int t10 = (q_3 == 0.0f);
-    const int t11 = (t8 && t9 && t10 && (q_0 < 0.0f));
+    const int t8 = (q[1] == 0.0f);
+    const int t9 = (q[2] == 0.0f);
+    const int t10 = (q[3] == 0.0f);
+    const int t11 = (t8 && t9 && t10 && (q[0] < 0.0f));
     float t12, t13, t14;
     /* negative real axis: angle pi about x */
     if (t11) {
@@ -29014,19 +28973,19 @@ void qsf_log(const float q[4], float out[4])
         t13 = 0.0f;
         t14 = 0.0f;
     } else {
-        const int t15 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+        const int t15 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
         if (t15) {
-            const float t16 = q_0;
-            const float t17 = (q_1/t16);
-            const float t18 = (q_2/t16);
-            const float t19 = (q_3/t16);
+            const float t16 = q[0];
+            const float t17 = (q[1]/t16);
+            const float t18 = (q[2]/t16);
+            const float t19 = (q[3]/t16);
             const float t20 = (t17*t17) + (t18*t18) + (t19*t19);
             const float t21 = 1.0f - t20*(0.33333334f - t20*(0.2f - t20*(0.14285715f - 0.11111111f*t20)));
             t12 = t17*t21;
             t13 = t18*t21;
             t14 = t19*t21;
         } else {
-            const int t22 = (q_0 >= 0.0f);
+            const int t22 = (q[0] >= 0.0f);
             const int t23 = (t8 && t9 && t10 && t22);
             /* v = 0: log of a real */
             if (t23) {
@@ -29035,23 +28994,23 @@ void qsf_log(const float q[4], float out[4])
                 t14 = 0.0f;
             } else {
                 const int t24 = (!(t8 && t9 && t10));
-                const int t25 = (t24 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                const int t25 = (t24 || (q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f));
                 /* v = 0, w NaN */
                 if (t25) {
                     const int t26 = (!t24);
-                    const float t27 = ((t26) ? (1.0f) : (q_1));
-                    const float t28 = ((t26) ? (0.0f) : (q_2));
-                    const float t29 = ((t26) ? (0.0f) : (q_3));
+                    const float t27 = ((t26) ? (1.0f) : (q[1]));
+                    const float t28 = ((t26) ? (0.0f) : (q[2]));
+                    const float t29 = ((t26) ? (0.0f) : (q[3]));
                     const float t30 = (t27*t27) + (t28*t28) + (t29*t29);
                     if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
                         qsf__log_full(q, out, NULL);
                         return;
                     }
                     const float t31 = qsf__sqrt(t30);
-                    const int t32 = (t31 <= fabsf(q_0));
+                    const int t32 = (t31 <= fabsf(q[0]));
                     float t33;
                     if (t32) {
-                        const float t34 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                        const float t34 = (((q[0] == 0.0f)) ? (1.0f) : (q[0]));
                         const float t35 = atanf((t31/t34));
                         /* x < 0: the angle beyond pi/2 */
                         if (t22) {
@@ -29062,7 +29021,7 @@ void qsf_log(const float q[4], float out[4])
                         }
                     } else {
                         const float t37 = t31;
-                        const float t38 = -atanf((q_0/t37)) - 4.371139e-08f;
+                        const float t38 = -atanf((q[0]/t37)) - 4.371139e-08f;
                         t33 = t38 + 1.5707964f;
                     }
                     const float t39 = (t33/t31);
@@ -29070,9 +29029,9 @@ void qsf_log(const float q[4], float out[4])
                     t13 = t39*t28;
                     t14 = t39*t29;
                 } else {
-                    t12 = q_0;
-                    t13 = q_0;
-                    t14 = q_0;
+                    t12 = q[0];
+                    t13 = q[0];
+                    t14 = q[0];
                 }
             }
         }
@@ -29113,10 +29072,10 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
             const float t7 = t2;
             t4 = (0.5f)*logf(t7);
         }
-        const int t8 = (q_1 == 0.0f);
-        const int t9 = (q_2 == 0.0f);
-        const int t10 = (q_3 == 0.0f);
-        const int t11 = (t8 && t9 && t10 && (q_0 < 0.0f));
+        const int t8 = (q[1] == 0.0f);
+        const int t9 = (q[2] == 0.0f);
+        const int t10 = (q[3] == 0.0f);
+        const int t11 = (t8 && t9 && t10 && (q[0] < 0.0f));
         float t12, t13, t14;
         /* negative real axis: angle pi about x */
         if (t11) {
@@ -29124,19 +29083,19 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
             t13 = 0.0f;
             t14 = 0.0f;
         } else {
-            const int t15 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+            const int t15 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
             if (t15) {
-                const float t16 = q_0;
-                const float t17 = (q_1/t16);
-                const float t18 = (q_2/t16);
-                const float t19 = (q_3/t16);
+                const float t16 = q[0];
+                const float t17 = (q[1]/t16);
+                const float t18 = (q[2]/t16);
+                const float t19 = (q[3]/t16);
                 const float t20 = (t17*t17) + (t18*t18) + (t19*t19);
                 const float t21 = 1.0f - t20*(0.33333334f - t20*(0.2f - t20*(0.14285715f - 0.11111111f*t20)));
                 t12 = t17*t21;
                 t13 = t18*t21;
                 t14 = t19*t21;
             } else {
-                const int t22 = (q_0 >= 0.0f);
+                const int t22 = (q[0] >= 0.0f);
                 const int t23 = (t8 && t9 && t10 && t22);
                 /* v = 0: log of a real */
                 if (t23) {
@@ -29145,23 +29104,23 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                     t14 = 0.0f;
                 } else {
                     const int t24 = (!(t8 && t9 && t10));
-                    const int t25 = (t24 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                    const int t25 = (t24 || (q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f));
                     /* v = 0, w NaN */
                     if (t25) {
                         const int t26 = (!t24);
-                        const float t27 = ((t26) ? (1.0f) : (q_1));
-                        const float t28 = ((t26) ? (0.0f) : (q_2));
-                        const float t29 = ((t26) ? (0.0f) : (q_3));
+                        const float t27 = ((t26) ? (1.0f) : (q[1]));
+                        const float t28 = ((t26) ? (0.0f) : (q[2]));
+                        const float t29 = ((t26) ? (0.0f) : (q[3]));
                         const float t30 = (t27*t27) + (t28*t28) + (t29*t29);
                         if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
                             qsf__log_full(q, out, NULL);
                             return;
                         }
                         const float t31 = qsf__sqrt(t30);
-                        const int t32 = (t31 <= fabsf(q_0));
+                        const int t32 = (t31 <= fabsf(q[0]));
                         float t33;
                         if (t32) {
-                            const float t34 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                            const float t34 = (((q[0] == 0.0f)) ? (1.0f) : (q[0]));
                             const float t35 = atanf((t31/t34));
                             /* x < 0: the angle beyond pi/2 */
                             if (t22) {
@@ -29172,7 +29131,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                             }
                         } else {
                             const float t37 = t31;
-                            const float t38 = -atanf((q_0/t37)) - 4.371139e-08f;
+                            const float t38 = -atanf((q[0]/t37)) - 4.371139e-08f;
                             t33 = t38 + 1.5707964f;
                         }
                         const float t39 = (t33/t31);
@@ -29180,9 +29139,9 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                         t13 = t39*t28;
                         t14 = t39*t29;
                     } else {
-                        t12 = q_0;
-                        t13 = q_0;
-                        t14 = q_0;
+                        t12 = q[0];
+                        t13 = q[0];
+                        t14 = q[0];
                     }
                 }
             }
@@ -29326,7 +29285,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                         const float t34 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                         const float t35 = atanf((t31/t34));
                         const float t90 = 1.0f + (t71/t34/t34);
-                        const float t91 = (((q_0 == 0.0f)) ? (0.0f) : (1.0f));
+                        const float t91 = (((q[0] == 0.0f)) ? (0.0f) : (1.0f));
                         const float t92 = ((-t91*t31)/t90/t34/t34);
                         t86 = (t92/t31);
                         const float t93 = (1.0f/t90/t34);
@@ -29351,11 +29310,11 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                         const float t37 = t31;
                         const float t38 = -atanf((q_0/t37)) - 4.371139e-08f;
                         t33 = t38 + 1.5707964f;
-                        const float t98 = 1.0f + ((q_0*q_0)/t37/t37);
+                        const float t98 = 1.0f + ((q[0]*q[0])/t37/t37);
                         const float t99 = ((-1.0f)/t98/t37);
                         t86 = (t99/t31);
                         const float t100 = t38 + 1.5707964f;
-                        const float t101 = (q_0/t98/t37/t37);
+                        const float t101 = (q[0]/t98/t37/t37);
                         const float t102 = t76;
                         const float t103 = t102*t101;
                         t87 = (t103/t31) - t77*t100;
@@ -29402,14 +29361,14 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
             }
         }
     }
-    const float t108 = 2.0f*q_0;
-    const float t109 = 2.0f*q_1;
-    const float t110 = 2.0f*q_2;
-    const float t111 = 2.0f*q_3;
+    const float t108 = 2.0f*q[0];
+    const float t109 = 2.0f*q[1];
+    const float t110 = 2.0f*q[2];
+    const float t111 = 2.0f*q[3];
     float t4, t112, t113, t114, t115;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t3) {
-        const float t5 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        const float t5 = t0 + (q[0] - 1.0f)*(q[0] + 1.0f);
         const float t6 = (((fabsf(t5) < 9.536743e-07f)) ? (t5*(1.0f - t5*(0.5f - t5*(0.33333334f - 0.25f*t5)))) : (log1pf(t5)));
         t4 = (0.5f)*t6;
         const int t116 = (fabsf(t5) < 9.536743e-07f);
@@ -29506,13 +29465,13 @@ void qsf_power(const float q[4], float t, float out[4])
     }
     const float t8 = t4*t;
     const float t9 = (((fabsf(t8) < 9.536743e-07f)) ? (t8*(t8*((0.16666667f)*t8 + 0.5f) + 1.0f) + 1.0f) : (expf(t8)));
-    const int t10 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+    const int t10 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
     float t11, t12, t13, t14;
     if (t10) {
-        const float t15 = q_0;
-        const float t16 = (q_1/t15);
-        const float t17 = (q_2/t15);
-        const float t18 = (q_3/t15);
+        const float t15 = q[0];
+        const float t16 = (q[1]/t15);
+        const float t17 = (q[2]/t15);
+        const float t18 = (q[3]/t15);
         const float t19 = (t16*t16) + (t17*t17) + (t18*t18);
         const float t20 = 1.0f - t19*(0.33333334f - t19*(0.2f - t19*(0.14285715f - 0.11111111f*t19)));
         const float t21 = t19*(t20*t20)*(t*t);
@@ -29536,10 +29495,10 @@ void qsf_power(const float q[4], float t, float out[4])
         t13 = t17*t29;
         t14 = t18*t29;
     } else {
-        const int t30 = ((q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f));
-        const float t31 = ((t30) ? (1.0f) : (q_1));
-        const float t32 = ((t30) ? (0.0f) : (q_2));
-        const float t33 = ((t30) ? (0.0f) : (q_3));
+        const int t30 = ((q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f));
+        const float t31 = ((t30) ? (1.0f) : (q[1]));
+        const float t32 = ((t30) ? (0.0f) : (q[2]));
+        const float t33 = ((t30) ? (0.0f) : (q[3]));
         const float t34 = (t31*t31) + (t32*t32) + (t33*t33);
         if (!((t34 >= 2.3283064e-10f) && (t34 <= 4.2949673e+09f))) {
             qsf__power_full(q, t, out, NULL, NULL);
@@ -29549,14 +29508,14 @@ void qsf_power(const float q[4], float t, float out[4])
         float t36;
         /* v = 0: a real q */
         if (t30) {
-            t36 = (((q_0 < 0.0f)) ? (3.1415927f) : (0.0f));
+            t36 = (((q[0] < 0.0f)) ? (3.1415927f) : (0.0f));
         } else {
-            const int t37 = (t35 <= fabsf(q_0));
+            const int t37 = (t35 <= fabsf(q[0]));
             if (t37) {
-                const float t38 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                const float t38 = (((q[0] == 0.0f)) ? (1.0f) : (q[0]));
                 const float t39 = atanf((t35/t38));
                 /* x < 0: the angle beyond pi/2 */
-                if ((q_0 >= 0.0f)) {
+                if ((q[0] >= 0.0f)) {
                     t36 = t39;
                 } else {
                     const float t40 = t39 - 8.742278e-08f;
@@ -29564,7 +29523,7 @@ void qsf_power(const float q[4], float t, float out[4])
                 }
             } else {
                 const float t41 = t35;
-                const float t42 = -atanf((q_0/t41)) - 4.371139e-08f;
+                const float t42 = -atanf((q[0]/t41)) - 4.371139e-08f;
                 t36 = t42 + 1.5707964f;
             }
         }
@@ -29623,13 +29582,13 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         }
         const float t8 = t4*t;
         const float t9 = (((fabsf(t8) < 9.536743e-07f)) ? (t8*(t8*((0.16666667f)*t8 + 0.5f) + 1.0f) + 1.0f) : (expf(t8)));
-        const int t10 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+        const int t10 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
         float t11, t12, t13, t14;
         if (t10) {
-            const float t15 = q_0;
-            const float t16 = (q_1/t15);
-            const float t17 = (q_2/t15);
-            const float t18 = (q_3/t15);
+            const float t15 = q[0];
+            const float t16 = (q[1]/t15);
+            const float t17 = (q[2]/t15);
+            const float t18 = (q[3]/t15);
             const float t19 = (t16*t16) + (t17*t17) + (t18*t18);
             const float t20 = 1.0f - t19*(0.33333334f - t19*(0.2f - t19*(0.14285715f - 0.11111111f*t19)));
             const float t21 = t19*(t20*t20)*(t*t);
@@ -29653,10 +29612,10 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
             t13 = t17*t29;
             t14 = t18*t29;
         } else {
-            const int t30 = ((q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f));
-            const float t31 = ((t30) ? (1.0f) : (q_1));
-            const float t32 = ((t30) ? (0.0f) : (q_2));
-            const float t33 = ((t30) ? (0.0f) : (q_3));
+            const int t30 = ((q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f));
+            const float t31 = ((t30) ? (1.0f) : (q[1]));
+            const float t32 = ((t30) ? (0.0f) : (q[2]));
+            const float t33 = ((t30) ? (0.0f) : (q[3]));
             const float t34 = (t31*t31) + (t32*t32) + (t33*t33);
             if (!((t34 >= 2.3283064e-10f) && (t34 <= 4.2949673e+09f))) {
                 qsf__power_full(q, t, out, NULL, NULL);
@@ -29666,14 +29625,14 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
             float t36;
             /* v = 0: a real q */
             if (t30) {
-                t36 = (((q_0 < 0.0f)) ? (3.1415927f) : (0.0f));
+                t36 = (((q[0] < 0.0f)) ? (3.1415927f) : (0.0f));
             } else {
-                const int t37 = (t35 <= fabsf(q_0));
+                const int t37 = (t35 <= fabsf(q[0]));
                 if (t37) {
-                    const float t38 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                    const float t38 = (((q[0] == 0.0f)) ? (1.0f) : (q[0]));
                     const float t39 = atanf((t35/t38));
                     /* x < 0: the angle beyond pi/2 */
-                    if ((q_0 >= 0.0f)) {
+                    if ((q[0] >= 0.0f)) {
                         t36 = t39;
                     } else {
                         const float t40 = t39 - 8.742278e-08f;
@@ -29681,7 +29640,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
                     }
                 } else {
                     const float t41 = t35;
-                    const float t42 = -atanf((q_0/t41)) - 4.371139e-08f;
+                    const float t42 = -atanf((q[0]/t41)) - 4.371139e-08f;
                     t36 = t42 + 1.5707964f;
                 }
             }
@@ -29793,10 +29752,10 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     }
     float t11, t12, t13, t14, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108;
     if (t10) {
-        const float t15 = q_0;
-        const float t16 = (q_1/t15);
-        const float t17 = (q_2/t15);
-        const float t18 = (q_3/t15);
+        const float t15 = q[0];
+        const float t16 = (q[1]/t15);
+        const float t17 = (q[2]/t15);
+        const float t18 = (q[3]/t15);
         const float t19 = (t16*t16) + (t17*t17) + (t18*t18);
         const float t20 = 1.0f - t19*(0.33333334f - t19*(0.2f - t19*(0.14285715f - 0.11111111f*t19)));
         const float t21 = t19*(t20*t20)*(t*t);
@@ -29810,9 +29769,9 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         const float t115 = 2.0f*t17;
         const float t116 = 2.0f*t18;
         const float t117 = (1.0f/t15/t15);
-        const float t118 = -t117*q_1;
-        const float t119 = -t117*q_2;
-        const float t120 = -t117*q_3;
+        const float t118 = -t117*q[1];
+        const float t119 = -t117*q[2];
+        const float t120 = -t117*q[3];
         const float t121 = t118*t114 + t119*t115 + t120*t116;
         const float t122 = t19*(0.14285715f - 0.11111111f*t19);
         const float t123 = t19*(0.2f - t122) - t19*(t122 - t19*((0.22222222f)*t19 - 0.14285715f) - 0.2f) - 0.33333334f;
@@ -29933,10 +29892,10 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         t107 = t158*t143 + t17*t186 + t86*t189;
         t108 = t158*t146 + t86*t191 + t18*t186;
     } else {
-        const int t30 = ((q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f));
-        const float t31 = ((t30) ? (1.0f) : (q_1));
-        const float t32 = ((t30) ? (0.0f) : (q_2));
-        const float t33 = ((t30) ? (0.0f) : (q_3));
+        const int t30 = ((q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f));
+        const float t31 = ((t30) ? (1.0f) : (q[1]));
+        const float t32 = ((t30) ? (0.0f) : (q[2]));
+        const float t33 = ((t30) ? (0.0f) : (q[3]));
         const float t34 = (t31*t31) + (t32*t32) + (t33*t33);
         if (!((t34 >= 2.3283064e-10f) && (t34 <= 4.2949673e+09f))) {
             qsf__power_full(q, t, out, d_q, d_t);
@@ -29958,25 +29917,25 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         float t36, t204, t205, t206, t207;
         /* v = 0: a real q */
         if (t30) {
-            t36 = (((q_0 < 0.0f)) ? (3.1415927f) : (0.0f));
+            t36 = (((q[0] < 0.0f)) ? (3.1415927f) : (0.0f));
             t204 = 0.0f;
             t205 = 0.0f;
             t206 = 0.0f;
             t207 = 0.0f;
         } else {
-            const int t37 = (t35 <= fabsf(q_0));
+            const int t37 = (t35 <= fabsf(q[0]));
             if (t37) {
-                const float t38 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                const float t38 = (((q[0] == 0.0f)) ? (1.0f) : (q[0]));
                 const float t39 = atanf((t35/t38));
                 /* x < 0: the angle beyond pi/2 */
-                if ((q_0 >= 0.0f)) {
+                if ((q[0] >= 0.0f)) {
                     t36 = t39;
                 } else {
                     const float t40 = t39 - 8.742278e-08f;
                     t36 = t40 + 3.1415927f;
                 }
                 const float t208 = 1.0f + (t192/t38/t38);
-                const float t209 = (((q_0 == 0.0f)) ? (0.0f) : (1.0f));
+                const float t209 = (((q[0] == 0.0f)) ? (0.0f) : (1.0f));
                 t204 = ((-t35*t209)/t208/t38/t38);
                 const float t210 = (1.0f/t208/t38);
                 t205 = t197*t210;
@@ -29984,11 +29943,11 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
                 t207 = t203*t210;
             } else {
                 const float t41 = t35;
-                const float t42 = -atanf((q_0/t41)) - 4.371139e-08f;
+                const float t42 = -atanf((q[0]/t41)) - 4.371139e-08f;
                 t36 = t42 + 1.5707964f;
-                const float t211 = 1.0f + ((q_0*q_0)/t41/t41);
+                const float t211 = 1.0f + ((q[0]*q[0])/t41/t41);
                 t204 = ((-1.0f)/t211/t41);
-                const float t212 = (q_0/t211/t41/t41);
+                const float t212 = (q[0]/t211/t41/t41);
                 const float t213 = t197;
                 t205 = t213*t212;
                 const float t214 = t200;
@@ -30168,8 +30127,8 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
             }
         }
     }
-    const float t32 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const float t33 = t32 + (q_0*q_0);
+    const float t32 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+    const float t33 = t32 + (q[0]*q[0]);
     if (!((t33 <= 4.2949673e+09f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
@@ -30183,25 +30142,25 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     float t36;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t35) {
-        const float t37 = t32 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        const float t37 = t32 + (q[0] - 1.0f)*(q[0] + 1.0f);
         const float t38 = (((fabsf(t37) < 9.536743e-07f)) ? (t37*(1.0f - t37*(0.5f - t37*(0.33333334f - 0.25f*t37)))) : (log1pf(t37)));
         t36 = (0.5f)*t38;
     } else {
         const float t39 = t34;
         t36 = (0.5f)*logf(t39);
     }
-    const float t40 = t36*p_0 - t4*p_3;
-    const float t41 = t5*p_1 + t6*p_2;
+    const float t40 = t36*p[0] - t4*p[3];
+    const float t41 = t5*p[1] + t6*p[2];
     const float t42 = t40 - t41;
     const float t43 = (((fabsf(t42) < 9.536743e-07f)) ? (t42*(t42*((0.16666667f)*t42 + 0.5f) + 1.0f) + 1.0f) : (expf(t42)));
-    const float t44 = t36*p_1 - t4*p_2;
-    const float t45 = t5*p_0 + t6*p_3;
+    const float t44 = t36*p[1] - t4*p[2];
+    const float t45 = t5*p[0] + t6*p[3];
     const float t46 = t44 + t45;
-    const float t47 = t4*p_1 + t36*p_2;
-    const float t48 = t5*p_3 - t6*p_0;
+    const float t47 = t4*p[1] + t36*p[2];
+    const float t48 = t5*p[3] - t6*p[0];
     const float t49 = t47 - t48;
-    const float t50 = t4*p_0 + t36*p_3;
-    const float t51 = t5*p_2 - t6*p_1;
+    const float t50 = t4*p[0] + t36*p[3];
+    const float t51 = t5*p[2] - t6*p[1];
     const float t52 = t50 + t51;
     const float t53 = (t46*t46) + (t49*t49) + (t52*t52);
     if (!((t53 <= 4.2949673e+09f))) {
@@ -30326,8 +30285,8 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                 }
             }
         }
-        const float t32 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const float t33 = t32 + (q_0*q_0);
+        const float t32 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+        const float t33 = t32 + (q[0]*q[0]);
         if (!((t33 <= 4.2949673e+09f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
@@ -30341,25 +30300,25 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         float t36;
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t35) {
-            const float t37 = t32 + (q_0 - 1.0f)*(q_0 + 1.0f);
+            const float t37 = t32 + (q[0] - 1.0f)*(q[0] + 1.0f);
             const float t38 = (((fabsf(t37) < 9.536743e-07f)) ? (t37*(1.0f - t37*(0.5f - t37*(0.33333334f - 0.25f*t37)))) : (log1pf(t37)));
             t36 = (0.5f)*t38;
         } else {
             const float t39 = t34;
             t36 = (0.5f)*logf(t39);
         }
-        const float t40 = t36*p_0 - t4*p_3;
-        const float t41 = t5*p_1 + t6*p_2;
+        const float t40 = t36*p[0] - t4*p[3];
+        const float t41 = t5*p[1] + t6*p[2];
         const float t42 = t40 - t41;
         const float t43 = (((fabsf(t42) < 9.536743e-07f)) ? (t42*(t42*((0.16666667f)*t42 + 0.5f) + 1.0f) + 1.0f) : (expf(t42)));
-        const float t44 = t36*p_1 - t4*p_2;
-        const float t45 = t5*p_0 + t6*p_3;
+        const float t44 = t36*p[1] - t4*p[2];
+        const float t45 = t5*p[0] + t6*p[3];
         const float t46 = t44 + t45;
-        const float t47 = t4*p_1 + t36*p_2;
-        const float t48 = t5*p_3 - t6*p_0;
+        const float t47 = t4*p[1] + t36*p[2];
+        const float t48 = t5*p[3] - t6*p[0];
         const float t49 = t47 - t48;
-        const float t50 = t4*p_0 + t36*p_3;
-        const float t51 = t5*p_2 - t6*p_1;
+        const float t50 = t4*p[0] + t36*p[3];
+        const float t51 = t5*p[2] - t6*p[1];
         const float t52 = t50 + t51;
         const float t53 = (t46*t46) + (t49*t49) + (t52*t52);
         if (!((t53 <= 4.2949673e+09f))) {
@@ -30519,7 +30478,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                         const float t26 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                         const float t27 = atanf((t23/t26));
                         const float t119 = 1.0f + (t100/t26/t26);
-                        const float t120 = (((q_0 == 0.0f)) ? (0.0f) : (1.0f));
+                        const float t120 = (((q[0] == 0.0f)) ? (0.0f) : (1.0f));
                         const float t121 = ((-t120*t23)/t119/t26/t26);
                         t115 = (t121/t23);
                         const float t122 = (1.0f/t119/t26);
@@ -30544,11 +30503,11 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                         const float t29 = t23;
                         const float t30 = -atanf((q_0/t29)) - 4.371139e-08f;
                         t25 = t30 + 1.5707964f;
-                        const float t127 = 1.0f + ((q_0*q_0)/t29/t29);
+                        const float t127 = 1.0f + ((q[0]*q[0])/t29/t29);
                         const float t128 = ((-1.0f)/t127/t29);
                         t115 = (t128/t23);
                         const float t129 = t30 + 1.5707964f;
-                        const float t130 = (q_0/t127/t29/t29);
+                        const float t130 = (q[0]/t127/t29/t29);
                         const float t131 = t105;
                         const float t132 = t131*t130;
                         t116 = (t132/t23) - t106*t129;
@@ -30595,8 +30554,8 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
             }
         }
     }
-    const float t32 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const float t33 = t32 + (q_0*q_0);
+    const float t32 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+    const float t33 = t32 + (q[0]*q[0]);
     if (!((t33 <= 4.2949673e+09f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
@@ -30607,30 +30566,30 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         return;
     }
     const int t35 = ((t34 > 0.5f) && (t34 < 2.0f));
-    const float t41 = t5*p_1 + t6*p_2;
-    const float t45 = t5*p_0 + t6*p_3;
-    const float t48 = t5*p_3 - t6*p_0;
-    const float t51 = t5*p_2 - t6*p_1;
-    const float t137 = 2.0f*q_0;
-    const float t138 = t70*p_1 + t71*p_2;
-    const float t139 = t70*p_0 + t71*p_3;
-    const float t140 = t70*p_3 - t71*p_0;
-    const float t141 = t70*p_2 - t71*p_1;
-    const float t142 = 2.0f*q_1;
-    const float t143 = t73*p_1 + t74*p_2;
-    const float t144 = t73*p_0 + t74*p_3;
-    const float t145 = t73*p_3 - t74*p_0;
-    const float t146 = t73*p_2 - t74*p_1;
-    const float t147 = 2.0f*q_2;
-    const float t148 = t76*p_1 + t77*p_2;
-    const float t149 = t76*p_0 + t77*p_3;
-    const float t150 = t76*p_3 - t77*p_0;
-    const float t151 = t76*p_2 - t77*p_1;
-    const float t152 = 2.0f*q_3;
+    const float t41 = t5*p[1] + t6*p[2];
+    const float t45 = t5*p[0] + t6*p[3];
+    const float t48 = t5*p[3] - t6*p[0];
+    const float t51 = t5*p[2] - t6*p[1];
+    const float t137 = 2.0f*q[0];
+    const float t138 = t70*p[1] + t71*p[2];
+    const float t139 = t70*p[0] + t71*p[3];
+    const float t140 = t70*p[3] - t71*p[0];
+    const float t141 = t70*p[2] - t71*p[1];
+    const float t142 = 2.0f*q[1];
+    const float t143 = t73*p[1] + t74*p[2];
+    const float t144 = t73*p[0] + t74*p[3];
+    const float t145 = t73*p[3] - t74*p[0];
+    const float t146 = t73*p[2] - t74*p[1];
+    const float t147 = 2.0f*q[2];
+    const float t148 = t76*p[1] + t77*p[2];
+    const float t149 = t76*p[0] + t77*p[3];
+    const float t150 = t76*p[3] - t77*p[0];
+    const float t151 = t76*p[2] - t77*p[1];
+    const float t152 = 2.0f*q[3];
     float t36, t153, t154, t155, t156;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t35) {
-        const float t37 = t32 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        const float t37 = t32 + (q[0] - 1.0f)*(q[0] + 1.0f);
         const float t38 = (((fabsf(t37) < 9.536743e-07f)) ? (t37*(1.0f - t37*(0.5f - t37*(0.33333334f - 0.25f*t37)))) : (log1pf(t37)));
         t36 = (0.5f)*t38;
         const int t157 = (fabsf(t37) < 9.536743e-07f);
@@ -30670,14 +30629,14 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const float t174 = t173;
         t156 = t174*t166;
     }
-    const float t40 = t36*p_0 - t4*p_3;
+    const float t40 = t36*p[0] - t4*p[3];
     const float t42 = t40 - t41;
     const float t43 = (((fabsf(t42) < 9.536743e-07f)) ? (t42*(t42*((0.16666667f)*t42 + 0.5f) + 1.0f) + 1.0f) : (expf(t42)));
-    const float t44 = t36*p_1 - t4*p_2;
+    const float t44 = t36*p[1] - t4*p[2];
     const float t46 = t44 + t45;
-    const float t47 = t4*p_1 + t36*p_2;
+    const float t47 = t4*p[1] + t36*p[2];
     const float t49 = t47 - t48;
-    const float t50 = t4*p_0 + t36*p_3;
+    const float t50 = t4*p[0] + t36*p[3];
     const float t52 = t50 + t51;
     const float t53 = (t46*t46) + (t49*t49) + (t52*t52);
     if (!((t53 <= 4.2949673e+09f))) {
@@ -30685,48 +30644,48 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         return;
     }
     const int t54 = (t53 < 0.1f);
-    const float t175 = t153*p_0 - t69*p_3;
+    const float t175 = t153*p[0] - t69*p[3];
     const float t176 = t175 - t138;
     const int t177 = (fabsf(t42) < 9.536743e-07f);
     const float t178 = 2.0f*t46;
     const float t179 = 2.0f*t49;
     const float t180 = 2.0f*t52;
-    const float t181 = t153*p_1 - t69*p_2;
+    const float t181 = t153*p[1] - t69*p[2];
     const float t182 = t181 + t139;
-    const float t183 = t69*p_1 + t153*p_2;
+    const float t183 = t69*p[1] + t153*p[2];
     const float t184 = t183 - t140;
-    const float t185 = t69*p_0 + t153*p_3;
+    const float t185 = t69*p[0] + t153*p[3];
     const float t186 = t185 + t141;
     const float t187 = t182*t178 + t184*t179 + t186*t180;
-    const float t188 = t154*p_0 - t72*p_3;
+    const float t188 = t154*p[0] - t72*p[3];
     const float t189 = t188 - t143;
-    const float t190 = t154*p_1 - t72*p_2;
+    const float t190 = t154*p[1] - t72*p[2];
     const float t191 = t190 + t144;
-    const float t192 = t72*p_1 + t154*p_2;
+    const float t192 = t72*p[1] + t154*p[2];
     const float t193 = t192 - t145;
-    const float t194 = t72*p_0 + t154*p_3;
+    const float t194 = t72*p[0] + t154*p[3];
     const float t195 = t194 + t146;
     const float t196 = t191*t178 + t193*t179 + t195*t180;
-    const float t197 = t155*p_0 - t75*p_3;
+    const float t197 = t155*p[0] - t75*p[3];
     const float t198 = t197 - t148;
-    const float t199 = t155*p_1 - t75*p_2;
+    const float t199 = t155*p[1] - t75*p[2];
     const float t200 = t199 + t149;
-    const float t201 = t75*p_1 + t155*p_2;
+    const float t201 = t75*p[1] + t155*p[2];
     const float t202 = t201 - t150;
-    const float t203 = t75*p_0 + t155*p_3;
+    const float t203 = t75*p[0] + t155*p[3];
     const float t204 = t203 + t151;
     const float t205 = t200*t178 + t202*t179 + t204*t180;
-    const float t206 = t156*p_0 - t78*p_3;
-    const float t207 = t79*p_1 + t80*p_2;
+    const float t206 = t156*p[0] - t78*p[3];
+    const float t207 = t79*p[1] + t80*p[2];
     const float t208 = t206 - t207;
-    const float t209 = t156*p_1 - t78*p_2;
-    const float t210 = t79*p_0 + t80*p_3;
+    const float t209 = t156*p[1] - t78*p[2];
+    const float t210 = t79*p[0] + t80*p[3];
     const float t211 = t209 + t210;
-    const float t212 = t78*p_1 + t156*p_2;
-    const float t213 = t79*p_3 - t80*p_0;
+    const float t212 = t78*p[1] + t156*p[2];
+    const float t213 = t79*p[3] - t80*p[0];
     const float t214 = t212 - t213;
-    const float t215 = t78*p_0 + t156*p_3;
-    const float t216 = t79*p_2 - t80*p_1;
+    const float t215 = t78*p[0] + t156*p[3];
+    const float t216 = t79*p[2] - t80*p[1];
     const float t217 = t215 + t216;
     const float t218 = t211*t178 + t214*t179 + t217*t180;
     const float t219 = -t6;
@@ -31119,16 +31078,16 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
     }
     const float t58 = t20*t22;
     const float t59 = t20*t23;
-    const float t60 = t58*q0_0 - t59*q0_3;
+    const float t60 = t58*q0[0] - t59*q0[3];
     const float t61 = t20*t24;
     const float t62 = t20*t25;
-    const float t63 = t61*q0_1 + t62*q0_2;
-    const float t64 = t58*q0_1 - t59*q0_2;
-    const float t65 = t61*q0_0 + t62*q0_3;
-    const float t66 = t58*q0_2 + t59*q0_1;
-    const float t67 = t61*q0_3 - t62*q0_0;
-    const float t68 = t58*q0_3 + t59*q0_0;
-    const float t69 = t61*q0_2 - t62*q0_1;
+    const float t63 = t61*q0[1] + t62*q0[2];
+    const float t64 = t58*q0[1] - t59*q0[2];
+    const float t65 = t61*q0[0] + t62*q0[3];
+    const float t66 = t58*q0[2] + t59*q0[1];
+    const float t67 = t61*q0[3] - t62*q0[0];
+    const float t68 = t58*q0[3] + t59*q0[0];
+    const float t69 = t61*q0[2] - t62*q0[1];
     out[0] = t60 - t63;
     out[1] = t64 + t65;
     out[2] = t66 - t67;
@@ -31255,16 +31214,16 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         }
         const float t58 = t20*t22;
         const float t59 = t20*t23;
-        const float t60 = t58*q0_0 - t59*q0_3;
+        const float t60 = t58*q0[0] - t59*q0[3];
         const float t61 = t20*t24;
         const float t62 = t20*t25;
-        const float t63 = t61*q0_1 + t62*q0_2;
-        const float t64 = t58*q0_1 - t59*q0_2;
-        const float t65 = t61*q0_0 + t62*q0_3;
-        const float t66 = t58*q0_2 + t59*q0_1;
-        const float t67 = t61*q0_3 - t62*q0_0;
-        const float t68 = t58*q0_3 + t59*q0_0;
-        const float t69 = t61*q0_2 - t62*q0_1;
+        const float t63 = t61*q0[1] + t62*q0[2];
+        const float t64 = t58*q0[1] - t59*q0[2];
+        const float t65 = t61*q0[0] + t62*q0[3];
+        const float t66 = t58*q0[2] + t59*q0[1];
+        const float t67 = t61*q0[3] - t62*q0[0];
+        const float t68 = t58*q0[3] + t59*q0[0];
+        const float t69 = t61*q0[2] - t62*q0[1];
         out[0] = t60 - t63;
         out[1] = t64 + t65;
         out[2] = t66 - t67;
@@ -31621,141 +31580,141 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     }
     const float t58 = t20*t22;
     const float t59 = t20*t23;
-    const float t60 = t58*q0_0 - t59*q0_3;
+    const float t60 = t58*q0[0] - t59*q0[3];
     const float t61 = t20*t24;
     const float t62 = t20*t25;
-    const float t63 = t61*q0_1 + t62*q0_2;
-    const float t64 = t58*q0_1 - t59*q0_2;
-    const float t65 = t61*q0_0 + t62*q0_3;
-    const float t66 = t58*q0_2 + t59*q0_1;
-    const float t67 = t61*q0_3 - t62*q0_0;
-    const float t68 = t58*q0_3 + t59*q0_0;
-    const float t69 = t61*q0_2 - t62*q0_1;
-    const float t254 = t108*q0_0 - t109*q0_3;
-    const float t255 = t110*q0_1 + t111*q0_2;
+    const float t63 = t61*q0[1] + t62*q0[2];
+    const float t64 = t58*q0[1] - t59*q0[2];
+    const float t65 = t61*q0[0] + t62*q0[3];
+    const float t66 = t58*q0[2] + t59*q0[1];
+    const float t67 = t61*q0[3] - t62*q0[0];
+    const float t68 = t58*q0[3] + t59*q0[0];
+    const float t69 = t61*q0[2] - t62*q0[1];
+    const float t254 = t108*q0[0] - t109*q0[3];
+    const float t255 = t110*q0[1] + t111*q0[2];
     const float t256 = t254 - t255;
-    const float t257 = t112*q0_0 - t113*q0_3;
-    const float t258 = t114*q0_1 + t115*q0_2;
+    const float t257 = t112*q0[0] - t113*q0[3];
+    const float t258 = t114*q0[1] + t115*q0[2];
     const float t259 = t257 - t258;
-    const float t260 = t116*q0_0 - t117*q0_3;
-    const float t261 = t118*q0_1 + t119*q0_2;
+    const float t260 = t116*q0[0] - t117*q0[3];
+    const float t261 = t118*q0[1] + t119*q0[2];
     const float t262 = t260 - t261;
-    const float t263 = t120*q0_0 - t121*q0_3;
-    const float t264 = t122*q0_1 + t123*q0_2;
+    const float t263 = t120*q0[0] - t121*q0[3];
+    const float t264 = t122*q0[1] + t123*q0[2];
     const float t265 = t263 - t264;
-    const float t281 = t108*q0_1 - t109*q0_2;
-    const float t282 = t110*q0_0 + t111*q0_3;
+    const float t281 = t108*q0[1] - t109*q0[2];
+    const float t282 = t110*q0[0] + t111*q0[3];
     const float t283 = t281 + t282;
-    const float t284 = t112*q0_1 - t113*q0_2;
-    const float t285 = t114*q0_0 + t115*q0_3;
+    const float t284 = t112*q0[1] - t113*q0[2];
+    const float t285 = t114*q0[0] + t115*q0[3];
     const float t286 = t284 + t285;
-    const float t287 = t116*q0_1 - t117*q0_2;
-    const float t288 = t118*q0_0 + t119*q0_3;
+    const float t287 = t116*q0[1] - t117*q0[2];
+    const float t288 = t118*q0[0] + t119*q0[3];
     const float t289 = t287 + t288;
-    const float t290 = t120*q0_1 - t121*q0_2;
-    const float t291 = t122*q0_0 + t123*q0_3;
+    const float t290 = t120*q0[1] - t121*q0[2];
+    const float t291 = t122*q0[0] + t123*q0[3];
     const float t292 = t290 + t291;
-    const float t294 = t108*q0_2 + t109*q0_1;
-    const float t295 = t110*q0_3 - t111*q0_0;
+    const float t294 = t108*q0[2] + t109*q0[1];
+    const float t295 = t110*q0[3] - t111*q0[0];
     const float t296 = t294 - t295;
-    const float t297 = t112*q0_2 + t113*q0_1;
-    const float t298 = t114*q0_3 - t115*q0_0;
+    const float t297 = t112*q0[2] + t113*q0[1];
+    const float t298 = t114*q0[3] - t115*q0[0];
     const float t299 = t297 - t298;
-    const float t300 = t116*q0_2 + t117*q0_1;
-    const float t301 = t118*q0_3 - t119*q0_0;
+    const float t300 = t116*q0[2] + t117*q0[1];
+    const float t301 = t118*q0[3] - t119*q0[0];
     const float t302 = t300 - t301;
-    const float t303 = t120*q0_2 + t121*q0_1;
-    const float t304 = t122*q0_3 - t123*q0_0;
+    const float t303 = t120*q0[2] + t121*q0[1];
+    const float t304 = t122*q0[3] - t123*q0[0];
     const float t305 = t303 - t304;
-    const float t307 = t108*q0_3 + t109*q0_0;
-    const float t308 = t110*q0_2 - t111*q0_1;
+    const float t307 = t108*q0[3] + t109*q0[0];
+    const float t308 = t110*q0[2] - t111*q0[1];
     const float t309 = t307 + t308;
-    const float t310 = t112*q0_3 + t113*q0_0;
-    const float t311 = t114*q0_2 - t115*q0_1;
+    const float t310 = t112*q0[3] + t113*q0[0];
+    const float t311 = t114*q0[2] - t115*q0[1];
     const float t312 = t310 + t311;
-    const float t313 = t116*q0_3 + t117*q0_0;
-    const float t314 = t118*q0_2 - t119*q0_1;
+    const float t313 = t116*q0[3] + t117*q0[0];
+    const float t314 = t118*q0[2] - t119*q0[1];
     const float t315 = t313 + t314;
-    const float t316 = t120*q0_3 + t121*q0_0;
-    const float t317 = t122*q0_2 - t123*q0_1;
+    const float t316 = t120*q0[3] + t121*q0[0];
+    const float t317 = t122*q0[2] - t123*q0[1];
     const float t318 = t316 + t317;
     if (d_q0 != NULL) {
-        const float t266 = -q1_2;
+        const float t266 = -q1[2];
         const float t267 = -t266;
-        const float t268 = -q1_0;
-        const float t269 = -q1_3;
-        const float t270 = -q1_1;
+        const float t268 = -q1[0];
+        const float t269 = -q1[3];
+        const float t270 = -q1[1];
         const float t271 = -t270;
-        const float t272 = -q1_0;
-        const float t273 = -q1_1;
+        const float t272 = -q1[0];
+        const float t273 = -q1[1];
         const float t274 = t266;
         const float t275 = -t274;
-        const float t276 = -q1_0;
-        const float t277 = -q1_2;
+        const float t276 = -q1[0];
+        const float t277 = -q1[2];
         const float t278 = t270;
         const float t279 = -t278;
         const float t280 = -t59;
         const float t293 = -t59;
         const float t306 = -t62;
         const float t319 = -t62;
-        d_q0[0] = t267*t256 + t58 + t259*q1_0 + t262*q1_1 + t265*q1_3;
-        d_q0[1] = t268*t262 + t269*t256 + t271*t259 + t265*q1_2 - t61;
-        d_q0[2] = t272*t256 + t273*t265 + t275*t259 + t262*q1_3 - t62;
-        d_q0[3] = t279*t256 + t276*t265 + t280 + t277*t262 + t259*q1_3;
-        d_q0[4] = t267*t283 + t61 + t286*q1_0 + t289*q1_1 + t292*q1_3;
-        d_q0[5] = t268*t289 + t269*t283 + t58 + t271*t286 + t292*q1_2;
-        d_q0[6] = t272*t283 + t293 + t273*t292 + t275*t286 + t289*q1_3;
-        d_q0[7] = t279*t283 + t276*t292 + t62 + t277*t289 + t286*q1_3;
-        d_q0[8] = t267*t296 + t299*q1_0 + t302*q1_1 + t305*q1_3 - t306;
-        d_q0[9] = t268*t302 + t269*t296 + t59 + t271*t299 + t305*q1_2;
-        d_q0[10] = t272*t296 + t58 + t273*t305 + t275*t299 + t302*q1_3;
-        d_q0[11] = t279*t296 + t276*t305 + t277*t302 + t299*q1_3 - t61;
-        d_q0[12] = t267*t309 + t59 + t318*q1_3 + t312*q1_0 + t315*q1_1;
-        d_q0[13] = t268*t315 + t269*t309 + t319 + t271*t312 + t318*q1_2;
-        d_q0[14] = t272*t309 + t61 + t273*t318 + t275*t312 + t315*q1_3;
-        d_q0[15] = t279*t309 + t276*t318 + t58 + t277*t315 + t312*q1_3;
+        d_q0[0] = t267*t256 + t58 + t259*q1[0] + t262*q1[1] + t265*q1[3];
+        d_q0[1] = t268*t262 + t269*t256 + t271*t259 + t265*q1[2] - t61;
+        d_q0[2] = t272*t256 + t273*t265 + t275*t259 + t262*q1[3] - t62;
+        d_q0[3] = t279*t256 + t276*t265 + t280 + t277*t262 + t259*q1[3];
+        d_q0[4] = t267*t283 + t61 + t286*q1[0] + t289*q1[1] + t292*q1[3];
+        d_q0[5] = t268*t289 + t269*t283 + t58 + t271*t286 + t292*q1[2];
+        d_q0[6] = t272*t283 + t293 + t273*t292 + t275*t286 + t289*q1[3];
+        d_q0[7] = t279*t283 + t276*t292 + t62 + t277*t289 + t286*q1[3];
+        d_q0[8] = t267*t296 + t299*q1[0] + t302*q1[1] + t305*q1[3] - t306;
+        d_q0[9] = t268*t302 + t269*t296 + t59 + t271*t299 + t305*q1[2];
+        d_q0[10] = t272*t296 + t58 + t273*t305 + t275*t299 + t302*q1[3];
+        d_q0[11] = t279*t296 + t276*t305 + t277*t302 + t299*q1[3] - t61;
+        d_q0[12] = t267*t309 + t59 + t318*q1[3] + t312*q1[0] + t315*q1[1];
+        d_q0[13] = t268*t315 + t269*t309 + t319 + t271*t312 + t318*q1[2];
+        d_q0[14] = t272*t309 + t61 + t273*t318 + t275*t312 + t315*q1[3];
+        d_q0[15] = t279*t309 + t276*t318 + t58 + t277*t315 + t312*q1[3];
     }
     if (d_q1 != NULL) {
-        const float t320 = -q0_1;
-        const float t321 = -q0_2;
-        const float t322 = -q0_3;
-        const float t323 = -q0_2;
+        const float t320 = -q0[1];
+        const float t321 = -q0[2];
+        const float t322 = -q0[3];
+        const float t323 = -q0[2];
         const float t324 = t320;
         const float t325 = -t324;
         const float t326 = t322;
         const float t327 = -t326;
-        const float t328 = -q0_3;
+        const float t328 = -q0[3];
         const float t329 = t321;
         const float t330 = -t329;
-        const float t331 = -q0_0;
+        const float t331 = -q0[0];
         const float t332 = -t331;
-        const float t333 = -q0_1;
-        d_q1[0] = t320*t262 + t321*t256 + t322*t265 + t259*q0_0;
-        d_q1[1] = t327*t256 + t323*t265 + t325*t259 + t262*q0_0;
-        d_q1[2] = t332*t256 + t328*t262 + t330*t259 + t265*q0_1;
-        d_q1[3] = t333*t256 + t259*q0_3 + t262*q0_2 + t265*q0_0;
-        d_q1[4] = t320*t289 + t321*t283 + t322*t292 + t286*q0_0;
-        d_q1[5] = t327*t283 + t323*t292 + t325*t286 + t289*q0_0;
-        d_q1[6] = t332*t283 + t328*t289 + t330*t286 + t292*q0_1;
-        d_q1[7] = t333*t283 + t286*q0_3 + t289*q0_2 + t292*q0_0;
-        d_q1[8] = t320*t302 + t321*t296 + t322*t305 + t299*q0_0;
-        d_q1[9] = t327*t296 + t323*t305 + t325*t299 + t302*q0_0;
-        d_q1[10] = t332*t296 + t328*t302 + t330*t299 + t305*q0_1;
-        d_q1[11] = t333*t296 + t299*q0_3 + t302*q0_2 + t305*q0_0;
-        d_q1[12] = t320*t315 + t321*t309 + t322*t318 + t312*q0_0;
-        d_q1[13] = t327*t309 + t323*t318 + t325*t312 + t315*q0_0;
-        d_q1[14] = t332*t309 + t328*t315 + t330*t312 + t318*q0_1;
-        d_q1[15] = t333*t309 + t318*q0_0 + t312*q0_3 + t315*q0_2;
+        const float t333 = -q0[1];
+        d_q1[0] = t320*t262 + t321*t256 + t322*t265 + t259*q0[0];
+        d_q1[1] = t327*t256 + t323*t265 + t325*t259 + t262*q0[0];
+        d_q1[2] = t332*t256 + t328*t262 + t330*t259 + t265*q0[1];
+        d_q1[3] = t333*t256 + t259*q0[3] + t262*q0[2] + t265*q0[0];
+        d_q1[4] = t320*t289 + t321*t283 + t322*t292 + t286*q0[0];
+        d_q1[5] = t327*t283 + t323*t292 + t325*t286 + t289*q0[0];
+        d_q1[6] = t332*t283 + t328*t289 + t330*t286 + t292*q0[1];
+        d_q1[7] = t333*t283 + t286*q0[3] + t289*q0[2] + t292*q0[0];
+        d_q1[8] = t320*t302 + t321*t296 + t322*t305 + t299*q0[0];
+        d_q1[9] = t327*t296 + t323*t305 + t325*t299 + t302*q0[0];
+        d_q1[10] = t332*t296 + t328*t302 + t330*t299 + t305*q0[1];
+        d_q1[11] = t333*t296 + t299*q0[3] + t302*q0[2] + t305*q0[0];
+        d_q1[12] = t320*t315 + t321*t309 + t322*t318 + t312*q0[0];
+        d_q1[13] = t327*t309 + t323*t318 + t325*t312 + t315*q0[0];
+        d_q1[14] = t332*t309 + t328*t315 + t330*t312 + t318*q0[1];
+        d_q1[15] = t333*t309 + t318*q0[0] + t312*q0[3] + t315*q0[2];
     }
     if (d_t != NULL) {
-        const float t334 = t124*q0_0 - t125*q0_3;
-        const float t335 = t126*q0_1 + t127*q0_2;
-        const float t336 = t124*q0_1 - t125*q0_2;
-        const float t337 = t126*q0_0 + t127*q0_3;
-        const float t338 = t124*q0_2 + t125*q0_1;
-        const float t339 = t126*q0_3 - t127*q0_0;
-        const float t340 = t124*q0_3 + t125*q0_0;
-        const float t341 = t126*q0_2 - t127*q0_1;
+        const float t334 = t124*q0[0] - t125*q0[3];
+        const float t335 = t126*q0[1] + t127*q0[2];
+        const float t336 = t124*q0[1] - t125*q0[2];
+        const float t337 = t126*q0[0] + t127*q0[3];
+        const float t338 = t124*q0[2] + t125*q0[1];
+        const float t339 = t126*q0[3] - t127*q0[0];
+        const float t340 = t124*q0[3] + t125*q0[0];
+        const float t341 = t126*q0[2] - t127*q0[1];
         d_t[0] = t334 - t335;
         d_t[1] = t336 + t337;
         d_t[2] = t338 - t339;
@@ -31823,12 +31782,12 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     if ((t17 > (0.25f)*t8)) {
         t18 = t17;
     } else {
-        const float t19 = q0_2*q1_3 - q0_1*q1_0;
-        const float t20 = -q0_1*q1_3 - q0_2*q1_0;
-        const float t21 = q0_0*q1_3 - q0_3*q1_0;
-        const float t22 = q0_0*q1_1 - q0_3*q1_2;
-        const float t23 = -q0_0*q1_2 - q0_3*q1_1;
-        const float t24 = q0_1*q1_2 - q0_2*q1_1;
+        const float t19 = q0[2]*q1[3] - q0[1]*q1[0];
+        const float t20 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const float t21 = q0[0]*q1[3] - q0[3]*q1[0];
+        const float t22 = q0[0]*q1[1] - q0[3]*q1[2];
+        const float t23 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const float t24 = q0[1]*q1[2] - q0[2]*q1[1];
         t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
     }
     const int t25 = ((t16 > 0.0f) && (t18 < (0.001875f)*(t16*t16)));
@@ -31944,12 +31903,12 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         if ((t17 > (0.25f)*t8)) {
             t18 = t17;
         } else {
-            const float t19 = q0_2*q1_3 - q0_1*q1_0;
-            const float t20 = -q0_1*q1_3 - q0_2*q1_0;
-            const float t21 = q0_0*q1_3 - q0_3*q1_0;
-            const float t22 = q0_0*q1_1 - q0_3*q1_2;
-            const float t23 = -q0_0*q1_2 - q0_3*q1_1;
-            const float t24 = q0_1*q1_2 - q0_2*q1_1;
+            const float t19 = q0[2]*q1[3] - q0[1]*q1[0];
+            const float t20 = -q0[1]*q1[3] - q0[2]*q1[0];
+            const float t21 = q0[0]*q1[3] - q0[3]*q1[0];
+            const float t22 = q0[0]*q1[1] - q0[3]*q1[2];
+            const float t23 = -q0[0]*q1[2] - q0[3]*q1[1];
+            const float t24 = q0[1]*q1[2] - q0[2]*q1[1];
             t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
         }
         const int t25 = ((t16 > 0.0f) && (t18 < (0.001875f)*(t16*t16)));
@@ -32067,15 +32026,15 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(t14*((0.16666667f)*t14 + 0.5f) + 1.0f) + 1.0f) : (expf(t14)));
     const float t16 = ((t3) ? (-t2) : (t2));
     const float t17 = t8 - (t2*t2);
-    const float t19 = q0_2*q1_3 - q0_1*q1_0;
-    const float t20 = -q0_1*q1_3 - q0_2*q1_0;
-    const float t21 = q0_0*q1_3 - q0_3*q1_0;
-    const float t22 = q0_0*q1_1 - q0_3*q1_2;
-    const float t23 = -q0_0*q1_2 - q0_3*q1_1;
-    const float t24 = q0_1*q1_2 - q0_2*q1_1;
+    const float t19 = q0[2]*q1[3] - q0[1]*q1[0];
+    const float t20 = -q0[1]*q1[3] - q0[2]*q1[0];
+    const float t21 = q0[0]*q1[3] - q0[3]*q1[0];
+    const float t22 = q0[0]*q1[1] - q0[3]*q1[2];
+    const float t23 = -q0[0]*q1[2] - q0[3]*q1[1];
+    const float t24 = q0[1]*q1[2] - q0[2]*q1[1];
     const float t18 = (((t17 > (0.25f)*t8)) ? (t17) : (((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21))));
     const int t25 = ((t16 > 0.0f) && (t18 < (0.001875f)*(t16*t16)));
-    const float t64 = ((t3) ? (-q1_0) : (q1_0));
+    const float t64 = ((t3) ? (-q1[0]) : (q1[0]));
     const int t66 = (t17 > (0.25f)*t8);
     float t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77;
     if (t66) {
@@ -32094,33 +32053,33 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t78 = 2.0f*t23 - 2.0f*t20;
         const float t79 = 2.0f*t22 + 2.0f*t19;
         const float t80 = 2.0f*t24 + 2.0f*t21;
-        const float t81 = -q1_2;
-        t67 = t81*t78 + t80*q1_3 + t79*q1_1;
+        const float t81 = -q1[2];
+        t67 = t81*t78 + t80*q1[3] + t79*q1[1];
         t68 = 0.0f;
         t69 = 0.0f;
-        const float t82 = -q1_0;
-        const float t83 = -q1_3;
-        t70 = t82*t79 + t80*q1_2 - t83*t78;
+        const float t82 = -q1[0];
+        const float t83 = -q1[3];
+        t70 = t82*t79 + t80*q1[2] - t83*t78;
         const float t84 = t82;
-        const float t85 = -q1_1;
-        t71 = t85*t80 + t79*q1_3 - t84*t78;
+        const float t85 = -q1[1];
+        t71 = t85*t80 + t79*q1[3] - t84*t78;
         const float t86 = t82;
         const float t87 = t81;
         const float t88 = t85;
         t72 = t87*t79 + t88*t78 + t86*t80;
-        const float t89 = -q0_1;
-        const float t90 = -q0_2;
-        const float t91 = -q0_3;
+        const float t89 = -q0[1];
+        const float t90 = -q0[2];
+        const float t91 = -q0[3];
         t73 = t89*t79 + t91*t80 - t90*t78;
         t74 = 0.0f;
         const float t92 = t91;
         const float t93 = t90;
-        t75 = t92*t78 + t93*t80 + t79*q0_0;
+        t75 = t92*t78 + t93*t80 + t79*q0[0];
         const float t94 = t91;
-        const float t95 = -q0_0;
-        t76 = t94*t79 + t95*t78 + t80*q0_1;
+        const float t95 = -q0[0];
+        t76 = t94*t79 + t95*t78 + t80*q0[1];
         const float t96 = t89;
-        t77 = t80*q0_0 + t79*q0_2 - t96*t78;
+        t77 = t80*q0[0] + t79*q0[2] - t96*t78;
     }
     const float t98 = t16*t15;
     const float t99 = ((t3) ? (-1.0f) : (1.0f));
@@ -32255,9 +32214,9 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     const float t165 = t101*t164;
     const float t166 = t5*t26;
     const float t167 = t103*t164;
-    const float t174 = ((t3) ? (-q1_1) : (q1_1));
-    const float t175 = ((t3) ? (-q1_2) : (q1_2));
-    const float t176 = ((t3) ? (-q1_3) : (q1_3));
+    const float t174 = ((t3) ? (-q1[1]) : (q1[1]));
+    const float t175 = ((t3) ? (-q1[2]) : (q1[2]));
+    const float t176 = ((t3) ? (-q1[3]) : (q1[3]));
     const float t179 = t53*t;
     float t180, t181, t182;
     if (t161) {
@@ -32272,84 +32231,84 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         t182 = t10*t184;
     }
     if (d_q0 != NULL) {
-        const float t65 = 2.0f*q0_0;
-        const float t97 = t67 + t69*t65 + t68*q1_0;
-        const float t168 = 2.0f*q0_1;
-        const float t169 = t70 + t69*t168 + t68*q1_1;
-        const float t170 = 2.0f*q0_2;
-        const float t171 = t69*t170 + t71 + t68*q1_2;
-        const float t172 = 2.0f*q0_3;
-        const float t173 = t69*t172 + t72 + t68*q1_3;
+        const float t65 = 2.0f*q0[0];
+        const float t97 = t67 + t69*t65 + t68*q1[0];
+        const float t168 = 2.0f*q0[1];
+        const float t169 = t70 + t69*t168 + t68*q1[1];
+        const float t170 = 2.0f*q0[2];
+        const float t171 = t69*t170 + t71 + t68*q1[2];
+        const float t172 = 2.0f*q0[3];
+        const float t173 = t69*t172 + t72 + t68*q1[3];
         const float t185 = t180*t160;
-        const float t186 = t97*t163 + t65*t185 + t159*q1_0;
+        const float t186 = t97*t163 + t65*t185 + t159*q1[0];
         const float t187 = t180*t166 + t158;
-        const float t188 = t97*t167 + t65*t187 + t165*q1_0;
-        const float t189 = t169*t163 + t168*t185 + t159*q1_1;
-        const float t190 = t169*t167 + t168*t187 + t165*q1_1;
-        const float t191 = t171*t163 + t170*t185 + t159*q1_2;
-        const float t192 = t171*t167 + t170*t187 + t165*q1_2;
-        const float t193 = t173*t163 + t172*t185 + t159*q1_3;
-        const float t194 = t173*t167 + t172*t187 + t165*q1_3;
-        d_q0[0] = t51 + t186*q0_0 + t188*t64;
-        d_q0[1] = t189*q0_0 + t190*t64;
-        d_q0[2] = t191*q0_0 + t192*t64;
-        d_q0[3] = t193*q0_0 + t194*t64;
-        d_q0[4] = t186*q0_1 + t188*t174;
-        d_q0[5] = t51 + t189*q0_1 + t190*t174;
-        d_q0[6] = t191*q0_1 + t192*t174;
-        d_q0[7] = t193*q0_1 + t194*t174;
-        d_q0[8] = t186*q0_2 + t188*t175;
-        d_q0[9] = t189*q0_2 + t190*t175;
-        d_q0[10] = t51 + t191*q0_2 + t192*t175;
-        d_q0[11] = t193*q0_2 + t194*t175;
-        d_q0[12] = t186*q0_3 + t188*t176;
-        d_q0[13] = t189*q0_3 + t190*t176;
-        d_q0[14] = t191*q0_3 + t192*t176;
-        d_q0[15] = t51 + t193*q0_3 + t194*t176;
+        const float t188 = t97*t167 + t65*t187 + t165*q1[0];
+        const float t189 = t169*t163 + t168*t185 + t159*q1[1];
+        const float t190 = t169*t167 + t168*t187 + t165*q1[1];
+        const float t191 = t171*t163 + t170*t185 + t159*q1[2];
+        const float t192 = t171*t167 + t170*t187 + t165*q1[2];
+        const float t193 = t173*t163 + t172*t185 + t159*q1[3];
+        const float t194 = t173*t167 + t172*t187 + t165*q1[3];
+        d_q0[0] = t51 + t186*q0[0] + t188*t64;
+        d_q0[1] = t189*q0[0] + t190*t64;
+        d_q0[2] = t191*q0[0] + t192*t64;
+        d_q0[3] = t193*q0[0] + t194*t64;
+        d_q0[4] = t186*q0[1] + t188*t174;
+        d_q0[5] = t51 + t189*q0[1] + t190*t174;
+        d_q0[6] = t191*q0[1] + t192*t174;
+        d_q0[7] = t193*q0[1] + t194*t174;
+        d_q0[8] = t186*q0[2] + t188*t175;
+        d_q0[9] = t189*q0[2] + t190*t175;
+        d_q0[10] = t51 + t191*q0[2] + t192*t175;
+        d_q0[11] = t193*q0[2] + t194*t175;
+        d_q0[12] = t186*q0[3] + t188*t176;
+        d_q0[13] = t189*q0[3] + t190*t176;
+        d_q0[14] = t191*q0[3] + t192*t176;
+        d_q0[15] = t51 + t193*q0[3] + t194*t176;
     }
     if (d_q1 != NULL) {
-        const float t177 = 2.0f*q1_0;
-        const float t178 = t74*t177 + t73 + t68*q0_0;
+        const float t177 = 2.0f*q1[0];
+        const float t178 = t74*t177 + t73 + t68*q0[0];
         const float t195 = t181*t160;
-        const float t196 = t178*t163 + t195*t177 + t159*q0_0;
+        const float t196 = t178*t163 + t195*t177 + t159*q0[0];
         const float t197 = t181*t166;
-        const float t198 = t178*t167 + t197*t177 + t165*q0_0;
-        const float t199 = 2.0f*q1_1;
-        const float t200 = t74*t199 + t75 + t68*q0_1;
-        const float t201 = t200*t163 + t195*t199 + t159*q0_1;
-        const float t202 = t200*t167 + t197*t199 + t165*q0_1;
-        const float t203 = 2.0f*q1_2;
-        const float t204 = t74*t203 + t76 + t68*q0_2;
-        const float t205 = t204*t163 + t195*t203 + t159*q0_2;
-        const float t206 = t204*t167 + t197*t203 + t165*q0_2;
-        const float t207 = 2.0f*q1_3;
-        const float t208 = t74*t207 + t77 + t68*q0_3;
-        const float t209 = t208*t163 + t195*t207 + t159*q0_3;
-        const float t210 = t208*t167 + t197*t207 + t165*q0_3;
-        d_q1[0] = t196*q0_0 + t198*t64 + t50;
-        d_q1[1] = t201*q0_0 + t202*t64;
-        d_q1[2] = t205*q0_0 + t206*t64;
-        d_q1[3] = t209*q0_0 + t210*t64;
-        d_q1[4] = t196*q0_1 + t198*t174;
-        d_q1[5] = t201*q0_1 + t202*t174 + t50;
-        d_q1[6] = t205*q0_1 + t206*t174;
-        d_q1[7] = t209*q0_1 + t210*t174;
-        d_q1[8] = t196*q0_2 + t198*t175;
-        d_q1[9] = t201*q0_2 + t202*t175;
-        d_q1[10] = t205*q0_2 + t206*t175 + t50;
-        d_q1[11] = t209*q0_2 + t210*t175;
-        d_q1[12] = t196*q0_3 + t198*t176;
-        d_q1[13] = t201*q0_3 + t202*t176;
-        d_q1[14] = t205*q0_3 + t206*t176;
-        d_q1[15] = t209*q0_3 + t210*t176 + t50;
+        const float t198 = t178*t167 + t197*t177 + t165*q0[0];
+        const float t199 = 2.0f*q1[1];
+        const float t200 = t74*t199 + t75 + t68*q0[1];
+        const float t201 = t200*t163 + t195*t199 + t159*q0[1];
+        const float t202 = t200*t167 + t197*t199 + t165*q0[1];
+        const float t203 = 2.0f*q1[2];
+        const float t204 = t74*t203 + t76 + t68*q0[2];
+        const float t205 = t204*t163 + t195*t203 + t159*q0[2];
+        const float t206 = t204*t167 + t197*t203 + t165*q0[2];
+        const float t207 = 2.0f*q1[3];
+        const float t208 = t74*t207 + t77 + t68*q0[3];
+        const float t209 = t208*t163 + t195*t207 + t159*q0[3];
+        const float t210 = t208*t167 + t197*t207 + t165*q0[3];
+        d_q1[0] = t196*q0[0] + t198*t64 + t50;
+        d_q1[1] = t201*q0[0] + t202*t64;
+        d_q1[2] = t205*q0[0] + t206*t64;
+        d_q1[3] = t209*q0[0] + t210*t64;
+        d_q1[4] = t196*q0[1] + t198*t174;
+        d_q1[5] = t201*q0[1] + t202*t174 + t50;
+        d_q1[6] = t205*q0[1] + t206*t174;
+        d_q1[7] = t209*q0[1] + t210*t174;
+        d_q1[8] = t196*q0[2] + t198*t175;
+        d_q1[9] = t201*q0[2] + t202*t175;
+        d_q1[10] = t205*q0[2] + t206*t175 + t50;
+        d_q1[11] = t209*q0[2] + t210*t175;
+        d_q1[12] = t196*q0[3] + t198*t176;
+        d_q1[13] = t201*q0[3] + t202*t176;
+        d_q1[14] = t205*q0[3] + t206*t176;
+        d_q1[15] = t209*q0[3] + t210*t176 + t50;
     }
     if (d_t != NULL) {
         const float t211 = t15*t104 + t182*t160 - t105*t98;
         const float t212 = t182*t166 + t105*t164;
-        d_t[0] = t211*q0_0 + t212*t64;
-        d_t[1] = t211*q0_1 + t212*t174;
-        d_t[2] = t211*q0_2 + t212*t175;
-        d_t[3] = t211*q0_3 + t212*t176;
+        d_t[0] = t211*q0[0] + t212*t64;
+        d_t[1] = t211*q0[1] + t212*t174;
+        d_t[2] = t211*q0[2] + t212*t175;
+        d_t[3] = t211*q0[3] + t212*t176;
     }
     out[0] = t51*q0_0 + t50*q1_0;
     out[1] = t51*q0_1 + t50*q1_1;
@@ -32423,18 +32382,18 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
         }
         const float t35 = t25*t;
         const float t36 = t35*t30;
-        const float t37 = t29*q0_0 - t36*q0_3;
+        const float t37 = t29*q0[0] - t36*q0[3];
         const float t38 = t23*t;
         const float t39 = t38*t30;
         const float t40 = t24*t;
         const float t41 = t40*t30;
-        const float t42 = t39*q0_1 + t41*q0_2;
-        const float t43 = t39*q0_0 - t41*q0_3;
-        const float t44 = t29*q0_1 + t36*q0_2;
-        const float t45 = t39*q0_3 + t41*q0_0;
-        const float t46 = t36*q0_1 - t29*q0_2;
-        const float t47 = t29*q0_3 + t36*q0_0;
-        const float t48 = t41*q0_1 - t39*q0_2;
+        const float t42 = t39*q0[1] + t41*q0[2];
+        const float t43 = t39*q0[0] - t41*q0[3];
+        const float t44 = t29*q0[1] + t36*q0[2];
+        const float t45 = t39*q0[3] + t41*q0[0];
+        const float t46 = t36*q0[1] - t29*q0[2];
+        const float t47 = t29*q0[3] + t36*q0[0];
+        const float t48 = t41*q0[1] - t39*q0[2];
         out[0] = t37 - t42;
         out[1] = t43 + t44;
         out[2] = t45 - t46;
@@ -32501,18 +32460,18 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
     }
     const float t35 = t25*t;
     const float t36 = t35*t30;
-    const float t37 = t29*q0_0 - t36*q0_3;
+    const float t37 = t29*q0[0] - t36*q0[3];
     const float t38 = t23*t;
     const float t39 = t38*t30;
     const float t40 = t24*t;
     const float t41 = t40*t30;
-    const float t42 = t39*q0_1 + t41*q0_2;
-    const float t43 = t39*q0_0 - t41*q0_3;
-    const float t44 = t29*q0_1 + t36*q0_2;
-    const float t45 = t39*q0_3 + t41*q0_0;
-    const float t46 = t36*q0_1 - t29*q0_2;
-    const float t47 = t29*q0_3 + t36*q0_0;
-    const float t48 = t41*q0_1 - t39*q0_2;
+    const float t42 = t39*q0[1] + t41*q0[2];
+    const float t43 = t39*q0[0] - t41*q0[3];
+    const float t44 = t29*q0[1] + t36*q0[2];
+    const float t45 = t39*q0[3] + t41*q0[0];
+    const float t46 = t36*q0[1] - t29*q0[2];
+    const float t47 = t29*q0[3] + t36*q0[0];
+    const float t48 = t41*q0[1] - t39*q0[2];
     const float t53 = (t30*t30);
     const float t55 = t30*t29;
     const float t56 = t55;
@@ -33065,16 +33024,16 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
         t7 = (t12/t10);
     }
     const float t13 = t3*t7;
-    const float t14 = t6*q_0 - t13*q_3;
+    const float t14 = t6*q[0] - t13*q[3];
     const float t15 = t1*t7;
     const float t16 = t2*t7;
-    const float t17 = t16*q_2 + t15*q_1;
-    const float t18 = t15*q_0 - t16*q_3;
-    const float t19 = t13*q_2 + t6*q_1;
-    const float t20 = t16*q_0 + t15*q_3;
-    const float t21 = t13*q_1 - t6*q_2;
-    const float t22 = t13*q_0 + t6*q_3;
-    const float t23 = t16*q_1 - t15*q_2;
+    const float t17 = t16*q[2] + t15*q[1];
+    const float t18 = t15*q[0] - t16*q[3];
+    const float t19 = t13*q[2] + t6*q[1];
+    const float t20 = t16*q[0] + t15*q[3];
+    const float t21 = t13*q[1] - t6*q[2];
+    const float t22 = t13*q[0] + t6*q[3];
+    const float t23 = t16*q[1] - t15*q[2];
     out[0] = t14 - t17;
     out[1] = t18 + t19;
     out[2] = t20 - t21;
@@ -33121,16 +33080,16 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
             t7 = (t12/t10);
         }
         const float t13 = t3*t7;
-        const float t14 = t6*q_0 - t13*q_3;
+        const float t14 = t6*q[0] - t13*q[3];
         const float t15 = t1*t7;
         const float t16 = t2*t7;
-        const float t17 = t16*q_2 + t15*q_1;
-        const float t18 = t15*q_0 - t16*q_3;
-        const float t19 = t13*q_2 + t6*q_1;
-        const float t20 = t16*q_0 + t15*q_3;
-        const float t21 = t13*q_1 - t6*q_2;
-        const float t22 = t13*q_0 + t6*q_3;
-        const float t23 = t16*q_1 - t15*q_2;
+        const float t17 = t16*q[2] + t15*q[1];
+        const float t18 = t15*q[0] - t16*q[3];
+        const float t19 = t13*q[2] + t6*q[1];
+        const float t20 = t16*q[0] + t15*q[3];
+        const float t21 = t13*q[1] - t6*q[2];
+        const float t22 = t13*q[0] + t6*q[3];
+        const float t23 = t16*q[1] - t15*q[2];
         out[0] = t14 - t17;
         out[1] = t18 + t19;
         out[2] = t20 - t21;
@@ -33216,16 +33175,16 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
         t44 = t65*t59;
     }
     const float t13 = t3*t7;
-    const float t14 = t6*q_0 - t13*q_3;
+    const float t14 = t6*q[0] - t13*q[3];
     const float t15 = t1*t7;
     const float t16 = t2*t7;
-    const float t17 = t16*q_2 + t15*q_1;
-    const float t18 = t15*q_0 - t16*q_3;
-    const float t19 = t13*q_2 + t6*q_1;
-    const float t20 = t16*q_0 + t15*q_3;
-    const float t21 = t13*q_1 - t6*q_2;
-    const float t22 = t13*q_0 + t6*q_3;
-    const float t23 = t16*q_1 - t15*q_2;
+    const float t17 = t16*q[2] + t15*q[1];
+    const float t18 = t15*q[0] - t16*q[3];
+    const float t19 = t13*q[2] + t6*q[1];
+    const float t20 = t16*q[0] + t15*q[3];
+    const float t21 = t13*q[1] - t6*q[2];
+    const float t22 = t13*q[0] + t6*q[3];
+    const float t23 = t16*q[1] - t15*q[2];
     if (d_q != NULL) {
         const float t66 = -t13;
         const float t67 = -t16;
@@ -33250,38 +33209,38 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     }
     if (d_omega != NULL) {
         const float t70 = t3*t38;
-        const float t71 = t37*q_0 - t70*q_3;
+        const float t71 = t37*q[0] - t70*q[3];
         const float t72 = t1*t38 + t25*t7;
         const float t73 = t2*t38;
-        const float t74 = t73*q_2 + t72*q_1;
+        const float t74 = t73*q[2] + t72*q[1];
         const float t75 = t3*t40;
-        const float t76 = t39*q_0 - t75*q_3;
+        const float t76 = t39*q[0] - t75*q[3];
         const float t77 = t1*t40;
         const float t78 = t2*t40 + t28*t7;
-        const float t79 = t78*q_2 + t77*q_1;
+        const float t79 = t78*q[2] + t77*q[1];
         const float t80 = t3*t42 + t31*t7;
-        const float t81 = t41*q_0 - t80*q_3;
+        const float t81 = t41*q[0] - t80*q[3];
         const float t82 = t1*t42;
         const float t83 = t2*t42;
-        const float t84 = t83*q_2 + t82*q_1;
-        const float t85 = t72*q_0 - t73*q_3;
-        const float t86 = t70*q_2 + t37*q_1;
-        const float t87 = t77*q_0 - t78*q_3;
-        const float t88 = t75*q_2 + t39*q_1;
-        const float t89 = t82*q_0 - t83*q_3;
-        const float t90 = t80*q_2 + t41*q_1;
-        const float t91 = t73*q_0 + t72*q_3;
-        const float t92 = t70*q_1 - t37*q_2;
-        const float t93 = t78*q_0 + t77*q_3;
-        const float t94 = t75*q_1 - t39*q_2;
-        const float t95 = t83*q_0 + t82*q_3;
-        const float t96 = t80*q_1 - t41*q_2;
-        const float t97 = t70*q_0 + t37*q_3;
-        const float t98 = t73*q_1 - t72*q_2;
-        const float t99 = t75*q_0 + t39*q_3;
-        const float t100 = t78*q_1 - t77*q_2;
-        const float t101 = t80*q_0 + t41*q_3;
-        const float t102 = t83*q_1 - t82*q_2;
+        const float t84 = t83*q[2] + t82*q[1];
+        const float t85 = t72*q[0] - t73*q[3];
+        const float t86 = t70*q[2] + t37*q[1];
+        const float t87 = t77*q[0] - t78*q[3];
+        const float t88 = t75*q[2] + t39*q[1];
+        const float t89 = t82*q[0] - t83*q[3];
+        const float t90 = t80*q[2] + t41*q[1];
+        const float t91 = t73*q[0] + t72*q[3];
+        const float t92 = t70*q[1] - t37*q[2];
+        const float t93 = t78*q[0] + t77*q[3];
+        const float t94 = t75*q[1] - t39*q[2];
+        const float t95 = t83*q[0] + t82*q[3];
+        const float t96 = t80*q[1] - t41*q[2];
+        const float t97 = t70*q[0] + t37*q[3];
+        const float t98 = t73*q[1] - t72*q[2];
+        const float t99 = t75*q[0] + t39*q[3];
+        const float t100 = t78*q[1] - t77*q[2];
+        const float t101 = t80*q[0] + t41*q[3];
+        const float t102 = t83*q[1] - t82*q[2];
         d_omega[0] = t71 - t74;
         d_omega[1] = t76 - t79;
         d_omega[2] = t81 - t84;
@@ -33297,16 +33256,16 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     }
     if (d_dt != NULL) {
         const float t103 = t3*t44 + t35*t7;
-        const float t104 = t43*q_0 - t103*q_3;
+        const float t104 = t43*q[0] - t103*q[3];
         const float t105 = t1*t44 + t33*t7;
         const float t106 = t2*t44 + t34*t7;
-        const float t107 = t106*q_2 + t105*q_1;
-        const float t108 = t105*q_0 - t106*q_3;
-        const float t109 = t103*q_2 + t43*q_1;
-        const float t110 = t106*q_0 + t105*q_3;
-        const float t111 = t103*q_1 - t43*q_2;
-        const float t112 = t103*q_0 + t43*q_3;
-        const float t113 = t106*q_1 - t105*q_2;
+        const float t107 = t106*q[2] + t105*q[1];
+        const float t108 = t105*q[0] - t106*q[3];
+        const float t109 = t103*q[2] + t43*q[1];
+        const float t110 = t106*q[0] + t105*q[3];
+        const float t111 = t103*q[1] - t43*q[2];
+        const float t112 = t103*q[0] + t43*q[3];
+        const float t113 = t106*q[1] - t105*q[2];
         d_dt[0] = t104 - t107;
         d_dt[1] = t108 + t109;
         d_dt[2] = t110 - t111;
@@ -33321,10 +33280,6 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
 /* spec entry: integrate_body (value and tangent-space Jacobians); 287 operations */
 void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
-    const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
@@ -33358,16 +33313,16 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
             t7 = (t12/t10);
         }
         const float t13 = t3*t7;
-        const float t14 = t6*q_0 - t13*q_3;
+        const float t14 = t6*q[0] - t13*q[3];
         const float t15 = t1*t7;
         const float t16 = t2*t7;
-        const float t17 = t16*q_2 + t15*q_1;
-        const float t18 = t15*q_0 - t16*q_3;
-        const float t19 = t13*q_2 + t6*q_1;
-        const float t20 = t16*q_0 + t15*q_3;
-        const float t21 = t13*q_1 - t6*q_2;
-        const float t22 = t13*q_0 + t6*q_3;
-        const float t23 = t16*q_1 - t15*q_2;
+        const float t17 = t16*q[2] + t15*q[1];
+        const float t18 = t15*q[0] - t16*q[3];
+        const float t19 = t13*q[2] + t6*q[1];
+        const float t20 = t16*q[0] + t15*q[3];
+        const float t21 = t13*q[1] - t6*q[2];
+        const float t22 = t13*q[0] + t6*q[3];
+        const float t23 = t16*q[1] - t15*q[2];
         out[0] = t14 - t17;
         out[1] = t18 + t19;
         out[2] = t20 - t21;
@@ -33444,16 +33399,16 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
         t35 = t56*t50;
     }
     const float t13 = t3*t7;
-    const float t14 = t6*q_0 - t13*q_3;
+    const float t14 = t6*q[0] - t13*q[3];
     const float t15 = t1*t7;
     const float t16 = t2*t7;
-    const float t17 = t16*q_2 + t15*q_1;
-    const float t18 = t15*q_0 - t16*q_3;
-    const float t19 = t13*q_2 + t6*q_1;
-    const float t20 = t16*q_0 + t15*q_3;
-    const float t21 = t13*q_1 - t6*q_2;
-    const float t22 = t13*q_0 + t6*q_3;
-    const float t23 = t16*q_1 - t15*q_2;
+    const float t17 = t16*q[2] + t15*q[1];
+    const float t18 = t15*q[0] - t16*q[3];
+    const float t19 = t13*q[2] + t6*q[1];
+    const float t20 = t16*q[0] + t15*q[3];
+    const float t21 = t13*q[1] - t6*q[2];
+    const float t22 = t13*q[0] + t6*q[3];
+    const float t23 = t16*q[1] - t15*q[2];
     const float t62 = 2.0f*t16;
     const float t64 = 2.0f*t13;
     const float t69 = 2.0f*t6;
@@ -33503,9 +33458,9 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
         d_omega[8] = t82*t69 + t80*t62 - t81*t71 - t32*t64;
     }
     if (d_dt != NULL) {
-        const float t83 = t1*t35 + t72*omega_0;
-        const float t84 = t2*t35 + t72*omega_1;
-        const float t85 = t3*t35 + t72*omega_2;
+        const float t83 = t1*t35 + t72*omega[0];
+        const float t84 = t2*t35 + t72*omega[1];
+        const float t85 = t3*t35 + t72*omega[2];
         d_dt[0] = t84*t64 + t83*t69 - t85*t62 - t34*t71;
         d_dt[1] = t84*t69 + t85*t71 - t34*t62 - t83*t64;
         d_dt[2] = t85*t69 + t83*t62 - t84*t71 - t34*t64;
@@ -33555,16 +33510,16 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
         t7 = (t12/t10);
     }
     const float t13 = t3*t7;
-    const float t14 = t6*q_0 - t13*q_3;
+    const float t14 = t6*q[0] - t13*q[3];
     const float t15 = t1*t7;
     const float t16 = t2*t7;
-    const float t17 = t16*q_2 + t15*q_1;
-    const float t18 = t6*q_1 - t13*q_2;
-    const float t19 = t16*q_3 + t15*q_0;
-    const float t20 = t13*q_1 + t6*q_2;
-    const float t21 = t15*q_3 - t16*q_0;
-    const float t22 = t13*q_0 + t6*q_3;
-    const float t23 = t15*q_2 - t16*q_1;
+    const float t17 = t16*q[2] + t15*q[1];
+    const float t18 = t6*q[1] - t13*q[2];
+    const float t19 = t16*q[3] + t15*q[0];
+    const float t20 = t13*q[1] + t6*q[2];
+    const float t21 = t15*q[3] - t16*q[0];
+    const float t22 = t13*q[0] + t6*q[3];
+    const float t23 = t15*q[2] - t16*q[1];
     out[0] = t14 - t17;
     out[1] = t18 + t19;
     out[2] = t20 - t21;
@@ -33611,16 +33566,16 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
             t7 = (t12/t10);
         }
         const float t13 = t3*t7;
-        const float t14 = t6*q_0 - t13*q_3;
+        const float t14 = t6*q[0] - t13*q[3];
         const float t15 = t1*t7;
         const float t16 = t2*t7;
-        const float t17 = t16*q_2 + t15*q_1;
-        const float t18 = t6*q_1 - t13*q_2;
-        const float t19 = t16*q_3 + t15*q_0;
-        const float t20 = t13*q_1 + t6*q_2;
-        const float t21 = t15*q_3 - t16*q_0;
-        const float t22 = t13*q_0 + t6*q_3;
-        const float t23 = t15*q_2 - t16*q_1;
+        const float t17 = t16*q[2] + t15*q[1];
+        const float t18 = t6*q[1] - t13*q[2];
+        const float t19 = t16*q[3] + t15*q[0];
+        const float t20 = t13*q[1] + t6*q[2];
+        const float t21 = t15*q[3] - t16*q[0];
+        const float t22 = t13*q[0] + t6*q[3];
+        const float t23 = t15*q[2] - t16*q[1];
         out[0] = t14 - t17;
         out[1] = t18 + t19;
         out[2] = t20 - t21;
@@ -33706,16 +33661,16 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
         t44 = t65*t59;
     }
     const float t13 = t3*t7;
-    const float t14 = t6*q_0 - t13*q_3;
+    const float t14 = t6*q[0] - t13*q[3];
     const float t15 = t1*t7;
     const float t16 = t2*t7;
-    const float t17 = t16*q_2 + t15*q_1;
-    const float t18 = t6*q_1 - t13*q_2;
-    const float t19 = t16*q_3 + t15*q_0;
-    const float t20 = t13*q_1 + t6*q_2;
-    const float t21 = t15*q_3 - t16*q_0;
-    const float t22 = t13*q_0 + t6*q_3;
-    const float t23 = t15*q_2 - t16*q_1;
+    const float t17 = t16*q[2] + t15*q[1];
+    const float t18 = t6*q[1] - t13*q[2];
+    const float t19 = t16*q[3] + t15*q[0];
+    const float t20 = t13*q[1] + t6*q[2];
+    const float t21 = t15*q[3] - t16*q[0];
+    const float t22 = t13*q[0] + t6*q[3];
+    const float t23 = t15*q[2] - t16*q[1];
     if (d_q != NULL) {
         const float t66 = -t13;
         const float t67 = -t13;
@@ -33740,38 +33695,38 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
     }
     if (d_omega != NULL) {
         const float t70 = t3*t38;
-        const float t71 = t37*q_0 - t70*q_3;
+        const float t71 = t37*q[0] - t70*q[3];
         const float t72 = t1*t38 + t25*t7;
         const float t73 = t2*t38;
-        const float t74 = t73*q_2 + t72*q_1;
+        const float t74 = t73*q[2] + t72*q[1];
         const float t75 = t3*t40;
-        const float t76 = t39*q_0 - t75*q_3;
+        const float t76 = t39*q[0] - t75*q[3];
         const float t77 = t1*t40;
         const float t78 = t2*t40 + t28*t7;
-        const float t79 = t78*q_2 + t77*q_1;
+        const float t79 = t78*q[2] + t77*q[1];
         const float t80 = t3*t42 + t31*t7;
-        const float t81 = t41*q_0 - t80*q_3;
+        const float t81 = t41*q[0] - t80*q[3];
         const float t82 = t1*t42;
         const float t83 = t2*t42;
-        const float t84 = t83*q_2 + t82*q_1;
-        const float t85 = t37*q_1 - t70*q_2;
-        const float t86 = t73*q_3 + t72*q_0;
-        const float t87 = t39*q_1 - t75*q_2;
-        const float t88 = t78*q_3 + t77*q_0;
-        const float t89 = t41*q_1 - t80*q_2;
-        const float t90 = t83*q_3 + t82*q_0;
-        const float t91 = t70*q_1 + t37*q_2;
-        const float t92 = t72*q_3 - t73*q_0;
-        const float t93 = t75*q_1 + t39*q_2;
-        const float t94 = t77*q_3 - t78*q_0;
-        const float t95 = t80*q_1 + t41*q_2;
-        const float t96 = t82*q_3 - t83*q_0;
-        const float t97 = t70*q_0 + t37*q_3;
-        const float t98 = t72*q_2 - t73*q_1;
-        const float t99 = t75*q_0 + t39*q_3;
-        const float t100 = t77*q_2 - t78*q_1;
-        const float t101 = t80*q_0 + t41*q_3;
-        const float t102 = t82*q_2 - t83*q_1;
+        const float t84 = t83*q[2] + t82*q[1];
+        const float t85 = t37*q[1] - t70*q[2];
+        const float t86 = t73*q[3] + t72*q[0];
+        const float t87 = t39*q[1] - t75*q[2];
+        const float t88 = t78*q[3] + t77*q[0];
+        const float t89 = t41*q[1] - t80*q[2];
+        const float t90 = t83*q[3] + t82*q[0];
+        const float t91 = t70*q[1] + t37*q[2];
+        const float t92 = t72*q[3] - t73*q[0];
+        const float t93 = t75*q[1] + t39*q[2];
+        const float t94 = t77*q[3] - t78*q[0];
+        const float t95 = t80*q[1] + t41*q[2];
+        const float t96 = t82*q[3] - t83*q[0];
+        const float t97 = t70*q[0] + t37*q[3];
+        const float t98 = t72*q[2] - t73*q[1];
+        const float t99 = t75*q[0] + t39*q[3];
+        const float t100 = t77*q[2] - t78*q[1];
+        const float t101 = t80*q[0] + t41*q[3];
+        const float t102 = t82*q[2] - t83*q[1];
         d_omega[0] = t71 - t74;
         d_omega[1] = t76 - t79;
         d_omega[2] = t81 - t84;
@@ -33787,16 +33742,16 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
     }
     if (d_dt != NULL) {
         const float t103 = t3*t44 + t35*t7;
-        const float t104 = t43*q_0 - t103*q_3;
+        const float t104 = t43*q[0] - t103*q[3];
         const float t105 = t1*t44 + t33*t7;
         const float t106 = t2*t44 + t34*t7;
-        const float t107 = t106*q_2 + t105*q_1;
-        const float t108 = t43*q_1 - t103*q_2;
-        const float t109 = t106*q_3 + t105*q_0;
-        const float t110 = t103*q_1 + t43*q_2;
-        const float t111 = t105*q_3 - t106*q_0;
-        const float t112 = t103*q_0 + t43*q_3;
-        const float t113 = t105*q_2 - t106*q_1;
+        const float t107 = t106*q[2] + t105*q[1];
+        const float t108 = t43*q[1] - t103*q[2];
+        const float t109 = t106*q[3] + t105*q[0];
+        const float t110 = t103*q[1] + t43*q[2];
+        const float t111 = t105*q[3] - t106*q[0];
+        const float t112 = t103*q[0] + t43*q[3];
+        const float t113 = t105*q[2] - t106*q[1];
         d_dt[0] = t104 - t107;
         d_dt[1] = t108 + t109;
         d_dt[2] = t110 - t111;
@@ -33848,16 +33803,16 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
             t7 = (t12/t10);
         }
         const float t13 = t3*t7;
-        const float t14 = t6*q_0 - t13*q_3;
+        const float t14 = t6*q[0] - t13*q[3];
         const float t15 = t1*t7;
         const float t16 = t2*t7;
-        const float t17 = t16*q_2 + t15*q_1;
-        const float t18 = t6*q_1 - t13*q_2;
-        const float t19 = t16*q_3 + t15*q_0;
-        const float t20 = t13*q_1 + t6*q_2;
-        const float t21 = t15*q_3 - t16*q_0;
-        const float t22 = t13*q_0 + t6*q_3;
-        const float t23 = t15*q_2 - t16*q_1;
+        const float t17 = t16*q[2] + t15*q[1];
+        const float t18 = t6*q[1] - t13*q[2];
+        const float t19 = t16*q[3] + t15*q[0];
+        const float t20 = t13*q[1] + t6*q[2];
+        const float t21 = t15*q[3] - t16*q[0];
+        const float t22 = t13*q[0] + t6*q[3];
+        const float t23 = t15*q[2] - t16*q[1];
         out[0] = t14 - t17;
         out[1] = t18 + t19;
         out[2] = t20 - t21;
@@ -33957,16 +33912,16 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
         t58 = t79*t73;
     }
     const float t13 = t3*t7;
-    const float t14 = t6*q_0 - t13*q_3;
+    const float t14 = t6*q[0] - t13*q[3];
     const float t15 = t1*t7;
     const float t16 = t2*t7;
-    const float t17 = t16*q_2 + t15*q_1;
-    const float t18 = t6*q_1 - t13*q_2;
-    const float t19 = t16*q_3 + t15*q_0;
-    const float t20 = t13*q_1 + t6*q_2;
-    const float t21 = t15*q_3 - t16*q_0;
-    const float t22 = t13*q_0 + t6*q_3;
-    const float t23 = t15*q_2 - t16*q_1;
+    const float t17 = t16*q[2] + t15*q[1];
+    const float t18 = t6*q[1] - t13*q[2];
+    const float t19 = t16*q[3] + t15*q[0];
+    const float t20 = t13*q[1] + t6*q[2];
+    const float t21 = t15*q[3] - t16*q[0];
+    const float t22 = t13*q[0] + t6*q[3];
+    const float t23 = t15*q[2] - t16*q[1];
     const float t81 = (0.5f)*t7;
     const float t91 = 2.0f*t6;
     if (d_q != NULL) {
@@ -34024,11 +33979,11 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     }
     if (d_dt != NULL) {
         const float t113 = 2.0f*t57;
-        const float t114 = t1*t58 + t81*omega_0;
+        const float t114 = t1*t58 + t81*omega[0];
         const float t115 = 2.0f*t114;
-        const float t116 = t3*t58 + t81*omega_2;
+        const float t116 = t3*t58 + t81*omega[2];
         const float t117 = 2.0f*t116;
-        const float t118 = t2*t58 + t81*omega_1;
+        const float t118 = t2*t58 + t81*omega[1];
         const float t119 = t16*t115 + t6*t117 - 2.0f*t118*t15 - t13*t113;
         const float t120 = 2.0f*t118;
         const float t121 = t6*t120 + t15*t117 - t16*t113 - t13*t115;
@@ -36907,19 +36862,19 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
         }
         t50 = 2.0f*t59;
     }
-    const float t65 = fabsf(q_0);
-    const float t66 = fabsf(q_1);
-    const float t67 = fabsf(q_2);
-    const float t68 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t65 <= 65536.0f) && (t66 <= 65536.0f) && (t67 <= 65536.0f) && (t68 <= 65536.0f) && ((t65 >= 1.5258789e-05f) || (t66 >= 1.5258789e-05f) || (t67 >= 1.5258789e-05f) || (t68 >= 1.5258789e-05f)))))) {
+    const float t65 = fabsf(q[0]);
+    const float t66 = fabsf(q[1]);
+    const float t67 = fabsf(q[2]);
+    const float t68 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t65 <= 65536.0f) && (t66 <= 65536.0f) && (t67 <= 65536.0f) && (t68 <= 65536.0f) && ((t65 >= 1.5258789e-05f) || (t66 >= 1.5258789e-05f) || (t67 >= 1.5258789e-05f) || (t68 >= 1.5258789e-05f)))))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
-    const float t69 = fabsf(p_0);
-    const float t70 = fabsf(p_1);
-    const float t71 = fabsf(p_2);
-    const float t72 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && (t72 <= 65536.0f) && ((t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f) || (t72 >= 1.5258789e-05f)))))) {
+    const float t69 = fabsf(p[0]);
+    const float t70 = fabsf(p[1]);
+    const float t71 = fabsf(p[2]);
+    const float t72 = fabsf(p[3]);
+    if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && (t72 <= 65536.0f) && ((t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f) || (t72 >= 1.5258789e-05f)))))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
@@ -37078,19 +37033,19 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
             }
             t50 = 2.0f*t59;
         }
-        const float t65 = fabsf(q_0);
-        const float t66 = fabsf(q_1);
-        const float t67 = fabsf(q_2);
-        const float t68 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t65 <= 65536.0f) && (t66 <= 65536.0f) && (t67 <= 65536.0f) && (t68 <= 65536.0f) && ((t65 >= 1.5258789e-05f) || (t66 >= 1.5258789e-05f) || (t67 >= 1.5258789e-05f) || (t68 >= 1.5258789e-05f)))))) {
+        const float t65 = fabsf(q[0]);
+        const float t66 = fabsf(q[1]);
+        const float t67 = fabsf(q[2]);
+        const float t68 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t65 <= 65536.0f) && (t66 <= 65536.0f) && (t67 <= 65536.0f) && (t68 <= 65536.0f) && ((t65 >= 1.5258789e-05f) || (t66 >= 1.5258789e-05f) || (t67 >= 1.5258789e-05f) || (t68 >= 1.5258789e-05f)))))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
-        const float t69 = fabsf(p_0);
-        const float t70 = fabsf(p_1);
-        const float t71 = fabsf(p_2);
-        const float t72 = fabsf(p_3);
-        if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && (t72 <= 65536.0f) && ((t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f) || (t72 >= 1.5258789e-05f)))))) {
+        const float t69 = fabsf(p[0]);
+        const float t70 = fabsf(p[1]);
+        const float t71 = fabsf(p[2]);
+        const float t72 = fabsf(p[3]);
+        if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && (t72 <= 65536.0f) && ((t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f) || (t72 >= 1.5258789e-05f)))))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
@@ -39215,9 +39170,9 @@ void qsf_from_axis_angle_with_jacobians(const float axis[3], float angle, float 
     if (d_angle != NULL) {
         const float t3 = (0.5f)*t2;
         d_angle[0] = -0.5f*t1;
-        d_angle[1] = t3*axis_0;
-        d_angle[2] = t3*axis_1;
-        d_angle[3] = t3*axis_2;
+        d_angle[1] = t3*axis[0];
+        d_angle[2] = t3*axis[1];
+        d_angle[3] = t3*axis[2];
     }
     out[0] = cosf(t0);
     out[1] = t1*axis_0;
@@ -39273,7 +39228,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
         if (t20) {
             const float t23 = (((q_0 == 0.0f)) ? (1.0f) : (t21));
             const float t24 = atanf((t19/t23));
-            if (((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) {
+            if (((t0) ? ((q[0] <= 0.0f)) : ((q[0] >= 0.0f)))) {
                 t22 = t24;
             } else {
                 const float t25 = t24 - 8.742278e-08f;
@@ -39289,7 +39244,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
     const float t28 = fabsf(t3);
     const float t29 = fabsf(t5);
     const float t30 = fabsf(t7);
-    if (!(((t4 && t6 && t8 && (q_0 == 0.0f)) || ((t28 <= 65536.0f) && (t29 <= 65536.0f) && (t30 <= 65536.0f) && (t10 <= 65536.0f) && ((t28 >= 1.5258789e-05f) || (t29 >= 1.5258789e-05f) || (t30 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
+    if (!(((t4 && t6 && t8 && (q[0] == 0.0f)) || ((t28 <= 65536.0f) && (t29 <= 65536.0f) && (t30 <= 65536.0f) && (t10 <= 65536.0f) && ((t28 >= 1.5258789e-05f) || (t29 >= 1.5258789e-05f) || (t30 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
         qsf__to_axis_angle_full(q, axis, angle, NULL);
         return;
     }
@@ -39348,7 +39303,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
             if (t20) {
                 const float t23 = (((q_0 == 0.0f)) ? (1.0f) : (t21));
                 const float t24 = atanf((t19/t23));
-                if (((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) {
+                if (((t0) ? ((q[0] <= 0.0f)) : ((q[0] >= 0.0f)))) {
                     t22 = t24;
                 } else {
                     const float t25 = t24 - 8.742278e-08f;
@@ -39364,7 +39319,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
         const float t28 = fabsf(t3);
         const float t29 = fabsf(t5);
         const float t30 = fabsf(t7);
-        if (!(((t4 && t6 && t8 && (q_0 == 0.0f)) || ((t28 <= 65536.0f) && (t29 <= 65536.0f) && (t30 <= 65536.0f) && (t10 <= 65536.0f) && ((t28 >= 1.5258789e-05f) || (t29 >= 1.5258789e-05f) || (t30 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
+        if (!(((t4 && t6 && t8 && (q[0] == 0.0f)) || ((t28 <= 65536.0f) && (t29 <= 65536.0f) && (t30 <= 65536.0f) && (t10 <= 65536.0f) && ((t28 >= 1.5258789e-05f) || (t29 >= 1.5258789e-05f) || (t30 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
             qsf__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
@@ -39461,14 +39416,14 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
         if (t20) {
             const float t23 = (((q_0 == 0.0f)) ? (1.0f) : (t21));
             const float t24 = atanf((t19/t23));
-            if (((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) {
+            if (((t0) ? ((q[0] <= 0.0f)) : ((q[0] >= 0.0f)))) {
                 t22 = t24;
             } else {
                 const float t25 = t24 - 8.742278e-08f;
                 t22 = t25 + 3.1415927f;
             }
             const float t74 = 1.0f + (t47/t23/t23);
-            const float t75 = (((q_0 == 0.0f)) ? (0.0f) : (t1));
+            const float t75 = (((q[0] == 0.0f)) ? (0.0f) : (t1));
             const float t76 = (t61/t74/t23) + ((-t19*t75)/t74/t23/t23);
             t43 = 2.0f*t76;
             const float t77 = (1.0f/t74/t23);
@@ -39482,8 +39437,8 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
             const float t26 = t19;
             const float t27 = -atanf((t21/t26)) - 4.371139e-08f;
             t22 = t27 + 1.5707964f;
-            const float t81 = 1.0f + ((q_0*q_0)/t26/t26);
-            const float t82 = (q_0/t81/t26/t26);
+            const float t81 = 1.0f + ((q[0]*q[0])/t26/t26);
+            const float t82 = (q[0]/t81/t26/t26);
             const float t83 = t61;
             const float t84 = (1.0f/t81/t26) - t83*t82;
             const float t85 = ((t0) ? (t84) : (-t84));
@@ -39517,7 +39472,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
     const float t28 = fabsf(t3);
     const float t29 = fabsf(t5);
     const float t30 = fabsf(t7);
-    if (!(((t4 && t6 && t8 && (q_0 == 0.0f)) || ((t28 <= 65536.0f) && (t29 <= 65536.0f) && (t30 <= 65536.0f) && (t10 <= 65536.0f) && ((t28 >= 1.5258789e-05f) || (t29 >= 1.5258789e-05f) || (t30 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
+    if (!(((t4 && t6 && t8 && (q[0] == 0.0f)) || ((t28 <= 65536.0f) && (t29 <= 65536.0f) && (t30 <= 65536.0f) && (t10 <= 65536.0f) && ((t28 >= 1.5258789e-05f) || (t29 >= 1.5258789e-05f) || (t30 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
         qsf__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
@@ -39745,11 +39700,11 @@ void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], floa
             t5 = t9;
             t6 = (t10/t8);
         }
-        const float t11 = (0.5f)*r_0;
+        const float t11 = (0.5f)*r[0];
         const float t12 = t11*t6;
-        const float t13 = (0.5f)*r_1;
+        const float t13 = (0.5f)*r[1];
         const float t14 = t13*t6;
-        const float t15 = (0.5f)*r_2;
+        const float t15 = (0.5f)*r[2];
         const float t16 = t15*t6;
         out[0] = t5;
         out[1] = t12;
@@ -39779,11 +39734,11 @@ void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], floa
         t5 = t9;
         t6 = (t10/t8);
     }
-    const float t11 = (0.5f)*r_0;
+    const float t11 = (0.5f)*r[0];
     const float t12 = t11*t6;
-    const float t13 = (0.5f)*r_1;
+    const float t13 = (0.5f)*r[1];
     const float t14 = t13*t6;
-    const float t15 = (0.5f)*r_2;
+    const float t15 = (0.5f)*r[2];
     const float t16 = t15*t6;
     const float t17 = t6*t5;
     const float t18 = t17;
@@ -40129,11 +40084,11 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
                     const float t33 = t27;
                     const float t34 = -atanf((t1/t33)) - 4.371139e-08f;
                     t29 = t34 + 1.5707964f;
-                    const float t99 = (t0/((((t0*t0)*(q_0*q_0))/t33/t33) + 1.0f));
+                    const float t99 = (t0/((((t0*t0)*(q[0]*q[0]))/t33/t33) + 1.0f));
                     const float t100 = ((-t99)/t33);
                     t84 = (t100/t27);
                     const float t101 = t34 + 1.5707964f;
-                    const float t102 = ((t99*q_0)/t33/t33);
+                    const float t102 = ((t99*q[0])/t33/t33);
                     const float t103 = t74;
                     const float t104 = t103*t102;
                     t85 = (t104/t27) - t75*t101;
@@ -40226,9 +40181,9 @@ void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float 
             t5 = (t10/t9);
         }
         const float t11 = t0*t5;
-        const float t12 = t11*q_1;
-        const float t13 = t11*q_2;
-        const float t14 = t11*q_3;
+        const float t12 = t11*q[1];
+        const float t13 = t11*q[2];
+        const float t14 = t11*q[3];
         out[0] = 2.0f*t12;
         out[1] = 2.0f*t13;
         out[2] = 2.0f*t14;
@@ -40262,9 +40217,9 @@ void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float 
         t16 = ((1.0f - t18)/t10/t10);
     }
     const float t11 = t0*t5;
-    const float t12 = t11*q_1;
-    const float t13 = t11*q_2;
-    const float t14 = t11*q_3;
+    const float t12 = t11*q[1];
+    const float t13 = t11*q[2];
+    const float t14 = t11*q[3];
     const float t19 = t16*t12;
     const float t20 = t13*t19;
     const float t21 = t14*t19;
@@ -43628,16 +43583,16 @@ void qsf_retract(const float q[4], const float d[3], float out[4])
         t6 = (t11/t9);
     }
     const float t12 = t2*t6;
-    const float t13 = t5*q_0 - t12*q_3;
+    const float t13 = t5*q[0] - t12*q[3];
     const float t14 = t0*t6;
     const float t15 = t1*t6;
-    const float t16 = t15*q_2 + t14*q_1;
-    const float t17 = t14*q_0 - t15*q_3;
-    const float t18 = t12*q_2 + t5*q_1;
-    const float t19 = t15*q_0 + t14*q_3;
-    const float t20 = t12*q_1 - t5*q_2;
-    const float t21 = t12*q_0 + t5*q_3;
-    const float t22 = t15*q_1 - t14*q_2;
+    const float t16 = t15*q[2] + t14*q[1];
+    const float t17 = t14*q[0] - t15*q[3];
+    const float t18 = t12*q[2] + t5*q[1];
+    const float t19 = t15*q[0] + t14*q[3];
+    const float t20 = t12*q[1] - t5*q[2];
+    const float t21 = t12*q[0] + t5*q[3];
+    const float t22 = t15*q[1] - t14*q[2];
     out[0] = t13 - t16;
     out[1] = t17 + t18;
     out[2] = t19 - t20;
@@ -43683,16 +43638,16 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
             t6 = (t11/t9);
         }
         const float t12 = t2*t6;
-        const float t13 = t5*q_0 - t12*q_3;
+        const float t13 = t5*q[0] - t12*q[3];
         const float t14 = t0*t6;
         const float t15 = t1*t6;
-        const float t16 = t15*q_2 + t14*q_1;
-        const float t17 = t14*q_0 - t15*q_3;
-        const float t18 = t12*q_2 + t5*q_1;
-        const float t19 = t15*q_0 + t14*q_3;
-        const float t20 = t12*q_1 - t5*q_2;
-        const float t21 = t12*q_0 + t5*q_3;
-        const float t22 = t15*q_1 - t14*q_2;
+        const float t16 = t15*q[2] + t14*q[1];
+        const float t17 = t14*q[0] - t15*q[3];
+        const float t18 = t12*q[2] + t5*q[1];
+        const float t19 = t15*q[0] + t14*q[3];
+        const float t20 = t12*q[1] - t5*q[2];
+        const float t21 = t12*q[0] + t5*q[3];
+        const float t22 = t15*q[1] - t14*q[2];
         out[0] = t13 - t16;
         out[1] = t17 + t18;
         out[2] = t19 - t20;
@@ -43757,16 +43712,16 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
         t28 = t46*t42;
     }
     const float t12 = t2*t6;
-    const float t13 = t5*q_0 - t12*q_3;
+    const float t13 = t5*q[0] - t12*q[3];
     const float t14 = t0*t6;
     const float t15 = t1*t6;
-    const float t16 = t15*q_2 + t14*q_1;
-    const float t17 = t14*q_0 - t15*q_3;
-    const float t18 = t12*q_2 + t5*q_1;
-    const float t19 = t15*q_0 + t14*q_3;
-    const float t20 = t12*q_1 - t5*q_2;
-    const float t21 = t12*q_0 + t5*q_3;
-    const float t22 = t15*q_1 - t14*q_2;
+    const float t16 = t15*q[2] + t14*q[1];
+    const float t17 = t14*q[0] - t15*q[3];
+    const float t18 = t12*q[2] + t5*q[1];
+    const float t19 = t15*q[0] + t14*q[3];
+    const float t20 = t12*q[1] - t5*q[2];
+    const float t21 = t12*q[0] + t5*q[3];
+    const float t22 = t15*q[1] - t14*q[2];
     if (d_q != NULL) {
         const float t47 = -t12;
         const float t48 = -t15;
@@ -43791,39 +43746,39 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
     }
     if (d_d != NULL) {
         const float t51 = t2*t24;
-        const float t52 = t23*q_0 - t51*q_3;
+        const float t52 = t23*q[0] - t51*q[3];
         const float t53 = (0.5f)*t6;
         const float t54 = t0*t24 + t53;
         const float t55 = t1*t24;
-        const float t56 = t55*q_2 + t54*q_1;
+        const float t56 = t55*q[2] + t54*q[1];
         const float t57 = t2*t26;
-        const float t58 = t25*q_0 - t57*q_3;
+        const float t58 = t25*q[0] - t57*q[3];
         const float t59 = t0*t26;
         const float t60 = t1*t26 + t53;
-        const float t61 = t60*q_2 + t59*q_1;
+        const float t61 = t60*q[2] + t59*q[1];
         const float t62 = t2*t28 + t53;
-        const float t63 = t27*q_0 - t62*q_3;
+        const float t63 = t27*q[0] - t62*q[3];
         const float t64 = t0*t28;
         const float t65 = t1*t28;
-        const float t66 = t65*q_2 + t64*q_1;
-        const float t67 = t54*q_0 - t55*q_3;
-        const float t68 = t51*q_2 + t23*q_1;
-        const float t69 = t59*q_0 - t60*q_3;
-        const float t70 = t57*q_2 + t25*q_1;
-        const float t71 = t64*q_0 - t65*q_3;
-        const float t72 = t62*q_2 + t27*q_1;
-        const float t73 = t55*q_0 + t54*q_3;
-        const float t74 = t51*q_1 - t23*q_2;
-        const float t75 = t60*q_0 + t59*q_3;
-        const float t76 = t57*q_1 - t25*q_2;
-        const float t77 = t65*q_0 + t64*q_3;
-        const float t78 = t62*q_1 - t27*q_2;
-        const float t79 = t51*q_0 + t23*q_3;
-        const float t80 = t55*q_1 - t54*q_2;
-        const float t81 = t57*q_0 + t25*q_3;
-        const float t82 = t60*q_1 - t59*q_2;
-        const float t83 = t62*q_0 + t27*q_3;
-        const float t84 = t65*q_1 - t64*q_2;
+        const float t66 = t65*q[2] + t64*q[1];
+        const float t67 = t54*q[0] - t55*q[3];
+        const float t68 = t51*q[2] + t23*q[1];
+        const float t69 = t59*q[0] - t60*q[3];
+        const float t70 = t57*q[2] + t25*q[1];
+        const float t71 = t64*q[0] - t65*q[3];
+        const float t72 = t62*q[2] + t27*q[1];
+        const float t73 = t55*q[0] + t54*q[3];
+        const float t74 = t51*q[1] - t23*q[2];
+        const float t75 = t60*q[0] + t59*q[3];
+        const float t76 = t57*q[1] - t25*q[2];
+        const float t77 = t65*q[0] + t64*q[3];
+        const float t78 = t62*q[1] - t27*q[2];
+        const float t79 = t51*q[0] + t23*q[3];
+        const float t80 = t55*q[1] - t54*q[2];
+        const float t81 = t57*q[0] + t25*q[3];
+        const float t82 = t60*q[1] - t59*q[2];
+        const float t83 = t62*q[0] + t27*q[3];
+        const float t84 = t65*q[1] - t64*q[2];
         d_d[0] = t52 - t56;
         d_d[1] = t58 - t61;
         d_d[2] = t63 - t66;
@@ -43846,10 +43801,6 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
 /* spec entry: retract (value and tangent-space Jacobians); 236 operations */
 void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], float out[4], float *d_q, float *d_d)
 {
-    const float q_0 = q[0];
-    const float q_1 = q[1];
-    const float q_2 = q[2];
-    const float q_3 = q[3];
     const float d_0 = d[0];
     const float d_1 = d[1];
     const float d_2 = d[2];
@@ -43882,16 +43833,16 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
             t6 = (t11/t9);
         }
         const float t12 = t2*t6;
-        const float t13 = t5*q_0 - t12*q_3;
+        const float t13 = t5*q[0] - t12*q[3];
         const float t14 = t0*t6;
         const float t15 = t1*t6;
-        const float t16 = t15*q_2 + t14*q_1;
-        const float t17 = t14*q_0 - t15*q_3;
-        const float t18 = t12*q_2 + t5*q_1;
-        const float t19 = t15*q_0 + t14*q_3;
-        const float t20 = t12*q_1 - t5*q_2;
-        const float t21 = t12*q_0 + t5*q_3;
-        const float t22 = t15*q_1 - t14*q_2;
+        const float t16 = t15*q[2] + t14*q[1];
+        const float t17 = t14*q[0] - t15*q[3];
+        const float t18 = t12*q[2] + t5*q[1];
+        const float t19 = t15*q[0] + t14*q[3];
+        const float t20 = t12*q[1] - t5*q[2];
+        const float t21 = t12*q[0] + t5*q[3];
+        const float t22 = t15*q[1] - t14*q[2];
         out[0] = t13 - t16;
         out[1] = t17 + t18;
         out[2] = t19 - t20;
@@ -43956,16 +43907,16 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
         t28 = t46*t42;
     }
     const float t12 = t2*t6;
-    const float t13 = t5*q_0 - t12*q_3;
+    const float t13 = t5*q[0] - t12*q[3];
     const float t14 = t0*t6;
     const float t15 = t1*t6;
-    const float t16 = t15*q_2 + t14*q_1;
-    const float t17 = t14*q_0 - t15*q_3;
-    const float t18 = t12*q_2 + t5*q_1;
-    const float t19 = t15*q_0 + t14*q_3;
-    const float t20 = t12*q_1 - t5*q_2;
-    const float t21 = t12*q_0 + t5*q_3;
-    const float t22 = t15*q_1 - t14*q_2;
+    const float t16 = t15*q[2] + t14*q[1];
+    const float t17 = t14*q[0] - t15*q[3];
+    const float t18 = t12*q[2] + t5*q[1];
+    const float t19 = t15*q[0] + t14*q[3];
+    const float t20 = t12*q[1] - t5*q[2];
+    const float t21 = t12*q[0] + t5*q[3];
+    const float t22 = t15*q[1] - t14*q[2];
     const float t52 = 2.0f*t15;
     const float t54 = 2.0f*t12;
     const float t59 = 2.0f*t5;
@@ -44117,19 +44068,19 @@ void qsf_local(const float q[4], const float p[4], float out[3])
             }
         }
     }
-    const float t48 = fabsf(q_0);
-    const float t49 = fabsf(q_1);
-    const float t50 = fabsf(q_2);
-    const float t51 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && (t50 <= 65536.0f) && (t51 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f) || (t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f)))))) {
+    const float t48 = fabsf(q[0]);
+    const float t49 = fabsf(q[1]);
+    const float t50 = fabsf(q[2]);
+    const float t51 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && (t50 <= 65536.0f) && (t51 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f) || (t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f)))))) {
         qsf__local_full(q, p, out, NULL, NULL);
         return;
     }
-    const float t52 = fabsf(p_0);
-    const float t53 = fabsf(p_1);
-    const float t54 = fabsf(p_2);
-    const float t55 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t52 <= 65536.0f) && (t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && ((t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f)))))) {
+    const float t52 = fabsf(p[0]);
+    const float t53 = fabsf(p[1]);
+    const float t54 = fabsf(p[2]);
+    const float t55 = fabsf(p[3]);
+    if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t52 <= 65536.0f) && (t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && ((t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f)))))) {
         qsf__local_full(q, p, out, NULL, NULL);
         return;
     }
@@ -44237,19 +44188,19 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
                 }
             }
         }
-        const float t48 = fabsf(q_0);
-        const float t49 = fabsf(q_1);
-        const float t50 = fabsf(q_2);
-        const float t51 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && (t50 <= 65536.0f) && (t51 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f) || (t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f)))))) {
+        const float t48 = fabsf(q[0]);
+        const float t49 = fabsf(q[1]);
+        const float t50 = fabsf(q[2]);
+        const float t51 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && (t50 <= 65536.0f) && (t51 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f) || (t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f)))))) {
             qsf__local_full(q, p, out, NULL, NULL);
             return;
         }
-        const float t52 = fabsf(p_0);
-        const float t53 = fabsf(p_1);
-        const float t54 = fabsf(p_2);
-        const float t55 = fabsf(p_3);
-        if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t52 <= 65536.0f) && (t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && ((t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f)))))) {
+        const float t52 = fabsf(p[0]);
+        const float t53 = fabsf(p[1]);
+        const float t54 = fabsf(p[2]);
+        const float t55 = fabsf(p[3]);
+        if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t52 <= 65536.0f) && (t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && ((t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f)))))) {
             qsf__local_full(q, p, out, NULL, NULL);
             return;
         }
@@ -44863,16 +44814,14 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
 /* spec entry: from_euler_intrinsic_xyz (value); 25 operations */
 void qsf_from_euler_intrinsic_xyz(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -44892,17 +44841,15 @@ void qsf_from_euler_intrinsic_xyz(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_xyz (value and Jacobians); 75 operations */
 void qsf_from_euler_intrinsic_xyz_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t9, t6;
         qsf__sincos(t5, &t9, &t6);
         const float t7 = t4*t6;
@@ -44922,10 +44869,10 @@ void qsf_from_euler_intrinsic_xyz_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -45063,7 +45010,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -45158,11 +45105,11 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
             }
         }
     }
-    const float t89 = fabsf(q_0);
-    const float t90 = fabsf(q_1);
-    const float t91 = fabsf(q_2);
-    const float t92 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+    const float t89 = fabsf(q[0]);
+    const float t90 = fabsf(q[1]);
+    const float t91 = fabsf(q[2]);
+    const float t92 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -45253,7 +45200,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -45348,11 +45295,11 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t89 = fabsf(q_0);
-        const float t90 = fabsf(q_1);
-        const float t91 = fabsf(q_2);
-        const float t92 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+        const float t89 = fabsf(q[0]);
+        const float t90 = fabsf(q[1]);
+        const float t91 = fabsf(q[2]);
+        const float t92 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -45938,16 +45885,14 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_xzy (value); 26 operations */
 void qsf_from_euler_intrinsic_xzy(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -45967,17 +45912,15 @@ void qsf_from_euler_intrinsic_xzy(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_xzy (value and Jacobians); 75 operations */
 void qsf_from_euler_intrinsic_xzy_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t9, t6;
         qsf__sincos(t5, &t9, &t6);
         const float t7 = t4*t6;
@@ -45997,10 +45940,10 @@ void qsf_from_euler_intrinsic_xzy_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -46138,7 +46081,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -46234,11 +46177,11 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
             }
         }
     }
-    const float t90 = fabsf(q_0);
-    const float t91 = fabsf(q_1);
-    const float t92 = fabsf(q_2);
-    const float t93 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+    const float t90 = fabsf(q[0]);
+    const float t91 = fabsf(q[1]);
+    const float t92 = fabsf(q[2]);
+    const float t93 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -46329,7 +46272,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -46425,11 +46368,11 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t90 = fabsf(q_0);
-        const float t91 = fabsf(q_1);
-        const float t92 = fabsf(q_2);
-        const float t93 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+        const float t90 = fabsf(q[0]);
+        const float t91 = fabsf(q[1]);
+        const float t92 = fabsf(q[2]);
+        const float t93 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -47019,16 +46962,14 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_yxz (value); 26 operations */
 void qsf_from_euler_intrinsic_yxz(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t9, t4;
     qsf__sincos(t3, &t9, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -47048,17 +46989,15 @@ void qsf_from_euler_intrinsic_yxz(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_yxz (value and Jacobians); 76 operations */
 void qsf_from_euler_intrinsic_yxz_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t9, t4;
         qsf__sincos(t3, &t9, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -47078,10 +47017,10 @@ void qsf_from_euler_intrinsic_yxz_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t9, t4;
     qsf__sincos(t3, &t9, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -47219,7 +47158,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -47315,11 +47254,11 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
             }
         }
     }
-    const float t90 = fabsf(q_0);
-    const float t91 = fabsf(q_1);
-    const float t92 = fabsf(q_2);
-    const float t93 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+    const float t90 = fabsf(q[0]);
+    const float t91 = fabsf(q[1]);
+    const float t92 = fabsf(q[2]);
+    const float t93 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -47410,7 +47349,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -47506,11 +47445,11 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t90 = fabsf(q_0);
-        const float t91 = fabsf(q_1);
-        const float t92 = fabsf(q_2);
-        const float t93 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+        const float t90 = fabsf(q[0]);
+        const float t91 = fabsf(q[1]);
+        const float t92 = fabsf(q[2]);
+        const float t93 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -48100,16 +48039,14 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_yzx (value); 25 operations */
 void qsf_from_euler_intrinsic_yzx(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -48129,17 +48066,15 @@ void qsf_from_euler_intrinsic_yzx(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_yzx (value and Jacobians); 75 operations */
 void qsf_from_euler_intrinsic_yzx_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t9, t6;
         qsf__sincos(t5, &t9, &t6);
         const float t7 = t4*t6;
@@ -48159,10 +48094,10 @@ void qsf_from_euler_intrinsic_yzx_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -48300,7 +48235,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -48395,11 +48330,11 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
             }
         }
     }
-    const float t89 = fabsf(q_0);
-    const float t90 = fabsf(q_1);
-    const float t91 = fabsf(q_2);
-    const float t92 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+    const float t89 = fabsf(q[0]);
+    const float t90 = fabsf(q[1]);
+    const float t91 = fabsf(q[2]);
+    const float t92 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -48490,7 +48425,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -48585,11 +48520,11 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t89 = fabsf(q_0);
-        const float t90 = fabsf(q_1);
-        const float t91 = fabsf(q_2);
-        const float t92 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+        const float t89 = fabsf(q[0]);
+        const float t90 = fabsf(q[1]);
+        const float t91 = fabsf(q[2]);
+        const float t92 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -49175,16 +49110,14 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_zxy (value); 25 operations */
 void qsf_from_euler_intrinsic_zxy(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t9, t4;
     qsf__sincos(t3, &t9, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -49204,17 +49137,15 @@ void qsf_from_euler_intrinsic_zxy(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_zxy (value and Jacobians); 74 operations */
 void qsf_from_euler_intrinsic_zxy_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t9, t4;
         qsf__sincos(t3, &t9, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -49234,10 +49165,10 @@ void qsf_from_euler_intrinsic_zxy_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t9, t4;
     qsf__sincos(t3, &t9, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -49375,7 +49306,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -49470,11 +49401,11 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
             }
         }
     }
-    const float t89 = fabsf(q_0);
-    const float t90 = fabsf(q_1);
-    const float t91 = fabsf(q_2);
-    const float t92 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+    const float t89 = fabsf(q[0]);
+    const float t90 = fabsf(q[1]);
+    const float t91 = fabsf(q[2]);
+    const float t92 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -49565,7 +49496,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -49660,11 +49591,11 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t89 = fabsf(q_0);
-        const float t90 = fabsf(q_1);
-        const float t91 = fabsf(q_2);
-        const float t92 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+        const float t89 = fabsf(q[0]);
+        const float t90 = fabsf(q[1]);
+        const float t91 = fabsf(q[2]);
+        const float t92 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -50250,16 +50181,14 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_zyx (value); 26 operations */
 void qsf_from_euler_intrinsic_zyx(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -50279,17 +50208,15 @@ void qsf_from_euler_intrinsic_zyx(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_zyx (value and Jacobians); 76 operations */
 void qsf_from_euler_intrinsic_zyx_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t9, t6;
         qsf__sincos(t5, &t9, &t6);
         const float t7 = t4*t6;
@@ -50309,10 +50236,10 @@ void qsf_from_euler_intrinsic_zyx_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -50450,7 +50377,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -50546,11 +50473,11 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
             }
         }
     }
-    const float t90 = fabsf(q_0);
-    const float t91 = fabsf(q_1);
-    const float t92 = fabsf(q_2);
-    const float t93 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+    const float t90 = fabsf(q[0]);
+    const float t91 = fabsf(q[1]);
+    const float t92 = fabsf(q[2]);
+    const float t93 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -50641,7 +50568,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -50737,11 +50664,11 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t90 = fabsf(q_0);
-        const float t91 = fabsf(q_1);
-        const float t92 = fabsf(q_2);
-        const float t93 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+        const float t90 = fabsf(q[0]);
+        const float t91 = fabsf(q[1]);
+        const float t92 = fabsf(q[2]);
+        const float t93 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -51331,16 +51258,14 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_xyx (value); 25 operations */
 void qsf_from_euler_intrinsic_xyx(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t12, t6;
     qsf__sincos(t5, &t12, &t6);
     const float t7 = t4*t6;
@@ -51360,17 +51285,15 @@ void qsf_from_euler_intrinsic_xyx(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_xyx (value and Jacobians); 75 operations */
 void qsf_from_euler_intrinsic_xyx_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t12, t6;
         qsf__sincos(t5, &t12, &t6);
         const float t7 = t4*t6;
@@ -51390,10 +51313,10 @@ void qsf_from_euler_intrinsic_xyx_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t12, t6;
     qsf__sincos(t5, &t12, &t6);
     const float t7 = t4*t6;
@@ -51544,10 +51467,10 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_2;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_3;
+        const float t48 = q[2];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
@@ -51607,10 +51530,10 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
         return;
@@ -51715,10 +51638,10 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_2;
-            const float t49 = q_0;
-            const float t50 = q_1;
-            const float t51 = q_3;
+            const float t48 = q[2];
+            const float t49 = q[0];
+            const float t50 = q[1];
+            const float t51 = q[3];
             const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
@@ -51778,10 +51701,10 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
@@ -52039,10 +51962,10 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         t199 = 0.0f;
         t200 = 0.0f;
     } else {
-        const float t48 = q_2;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_3;
+        const float t48 = q[2];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
@@ -52215,10 +52138,10 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
         return;
@@ -52243,16 +52166,14 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_xzx (value); 26 operations */
 void qsf_from_euler_intrinsic_xzx(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t12, t6;
     qsf__sincos(t5, &t12, &t6);
     const float t7 = t4*t6;
@@ -52272,17 +52193,15 @@ void qsf_from_euler_intrinsic_xzx(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_xzx (value and Jacobians); 76 operations */
 void qsf_from_euler_intrinsic_xzx_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t12, t6;
         qsf__sincos(t5, &t12, &t6);
         const float t7 = t4*t6;
@@ -52302,10 +52221,10 @@ void qsf_from_euler_intrinsic_xzx_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t12, t6;
     qsf__sincos(t5, &t12, &t6);
     const float t7 = t4*t6;
@@ -52454,10 +52373,10 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_3;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_2;
+        const float t48 = q[3];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[2];
         const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
@@ -52516,10 +52435,10 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
         return;
@@ -52622,10 +52541,10 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_3;
-            const float t49 = q_0;
-            const float t50 = q_1;
-            const float t51 = q_2;
+            const float t48 = q[3];
+            const float t49 = q[0];
+            const float t50 = q[1];
+            const float t51 = q[2];
             const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
@@ -52684,10 +52603,10 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
@@ -52942,10 +52861,10 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         t198 = 0.0f;
         t199 = 0.0f;
     } else {
-        const float t48 = q_3;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_2;
+        const float t48 = q[3];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[2];
         const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
@@ -53117,10 +53036,10 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
         return;
@@ -53145,16 +53064,14 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_yxy (value); 26 operations */
 void qsf_from_euler_intrinsic_yxy(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t11, t6;
     qsf__sincos(t5, &t11, &t6);
     const float t7 = t4*t6;
@@ -53174,17 +53091,15 @@ void qsf_from_euler_intrinsic_yxy(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_yxy (value and Jacobians); 75 operations */
 void qsf_from_euler_intrinsic_yxy_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t11, t6;
         qsf__sincos(t5, &t11, &t6);
         const float t7 = t4*t6;
@@ -53204,10 +53119,10 @@ void qsf_from_euler_intrinsic_yxy_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t11, t6;
     qsf__sincos(t5, &t11, &t6);
     const float t7 = t4*t6;
@@ -53356,10 +53271,10 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_1;
-        const float t49 = q_0;
-        const float t50 = q_2;
-        const float t51 = q_3;
+        const float t48 = q[1];
+        const float t49 = q[0];
+        const float t50 = q[2];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
@@ -53418,10 +53333,10 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
         return;
@@ -53524,10 +53439,10 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_1;
-            const float t49 = q_0;
-            const float t50 = q_2;
-            const float t51 = q_3;
+            const float t48 = q[1];
+            const float t49 = q[0];
+            const float t50 = q[2];
+            const float t51 = q[3];
             const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
@@ -53586,10 +53501,10 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
@@ -53844,10 +53759,10 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         t198 = 0.0f;
         t199 = 0.0f;
     } else {
-        const float t48 = q_1;
-        const float t49 = q_0;
-        const float t50 = q_2;
-        const float t51 = q_3;
+        const float t48 = q[1];
+        const float t49 = q[0];
+        const float t50 = q[2];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
@@ -54019,10 +53934,10 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
         return;
@@ -54047,16 +53962,14 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_yzy (value); 25 operations */
 void qsf_from_euler_intrinsic_yzy(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t11, t6;
     qsf__sincos(t5, &t11, &t6);
     const float t7 = t4*t6;
@@ -54076,17 +53989,15 @@ void qsf_from_euler_intrinsic_yzy(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_yzy (value and Jacobians); 74 operations */
 void qsf_from_euler_intrinsic_yzy_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t11, t6;
         qsf__sincos(t5, &t11, &t6);
         const float t7 = t4*t6;
@@ -54106,10 +54017,10 @@ void qsf_from_euler_intrinsic_yzy_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t11, t6;
     qsf__sincos(t5, &t11, &t6);
     const float t7 = t4*t6;
@@ -54260,10 +54171,10 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_3;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_2;
+        const float t48 = q[3];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[2];
         const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
@@ -54323,10 +54234,10 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
         return;
@@ -54431,10 +54342,10 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_3;
-            const float t49 = q_0;
-            const float t50 = q_1;
-            const float t51 = q_2;
+            const float t48 = q[3];
+            const float t49 = q[0];
+            const float t50 = q[1];
+            const float t51 = q[2];
             const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
@@ -54494,10 +54405,10 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
@@ -54755,10 +54666,10 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         t199 = 0.0f;
         t200 = 0.0f;
     } else {
-        const float t48 = q_3;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_2;
+        const float t48 = q[3];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[2];
         const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
@@ -54931,10 +54842,10 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
         return;
@@ -54959,16 +54870,14 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_zxz (value); 25 operations */
 void qsf_from_euler_intrinsic_zxz(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t11, t6;
     qsf__sincos(t5, &t11, &t6);
     const float t7 = t4*t6;
@@ -54988,17 +54897,15 @@ void qsf_from_euler_intrinsic_zxz(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_zxz (value and Jacobians); 75 operations */
 void qsf_from_euler_intrinsic_zxz_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t11, t6;
         qsf__sincos(t5, &t11, &t6);
         const float t7 = t4*t6;
@@ -55018,10 +54925,10 @@ void qsf_from_euler_intrinsic_zxz_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t11, t6;
     qsf__sincos(t5, &t11, &t6);
     const float t7 = t4*t6;
@@ -55172,10 +55079,10 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_1;
-        const float t49 = q_0;
-        const float t50 = q_2;
-        const float t51 = q_3;
+        const float t48 = q[1];
+        const float t49 = q[0];
+        const float t50 = q[2];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
@@ -55235,10 +55142,10 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
         return;
@@ -55343,10 +55250,10 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_1;
-            const float t49 = q_0;
-            const float t50 = q_2;
-            const float t51 = q_3;
+            const float t48 = q[1];
+            const float t49 = q[0];
+            const float t50 = q[2];
+            const float t51 = q[3];
             const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
@@ -55406,10 +55313,10 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
@@ -55667,10 +55574,10 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         t199 = 0.0f;
         t200 = 0.0f;
     } else {
-        const float t48 = q_1;
-        const float t49 = q_0;
-        const float t50 = q_2;
-        const float t51 = q_3;
+        const float t48 = q[1];
+        const float t49 = q[0];
+        const float t50 = q[2];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
@@ -55843,10 +55750,10 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
         return;
@@ -55871,16 +55778,14 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
 /* spec entry: from_euler_intrinsic_zyz (value); 26 operations */
 void qsf_from_euler_intrinsic_zyz(const float angles[3], float out[4])
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t11, t6;
     qsf__sincos(t5, &t11, &t6);
     const float t7 = t4*t6;
@@ -55900,17 +55805,15 @@ void qsf_from_euler_intrinsic_zyz(const float angles[3], float out[4])
 /* spec entry: from_euler_intrinsic_zyz (value and Jacobians); 76 operations */
 void qsf_from_euler_intrinsic_zyz_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
-    const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
     const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_2;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_0;
+        const float t3 = (0.5f)*angles[0];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_1;
+        const float t5 = (0.5f)*angles[1];
         float t11, t6;
         qsf__sincos(t5, &t11, &t6);
         const float t7 = t4*t6;
@@ -55930,10 +55833,10 @@ void qsf_from_euler_intrinsic_zyz_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_2;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_0;
+    const float t3 = (0.5f)*angles[0];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_1;
+    const float t5 = (0.5f)*angles[1];
     float t11, t6;
     qsf__sincos(t5, &t11, &t6);
     const float t7 = t4*t6;
@@ -56082,10 +55985,10 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_2;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_3;
+        const float t48 = q[2];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
@@ -56144,10 +56047,10 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
         return;
@@ -56250,10 +56153,10 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_2;
-            const float t49 = q_0;
-            const float t50 = q_1;
-            const float t51 = q_3;
+            const float t48 = q[2];
+            const float t49 = q[0];
+            const float t50 = q[1];
+            const float t51 = q[3];
             const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
@@ -56312,10 +56215,10 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
@@ -56570,10 +56473,10 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         t198 = 0.0f;
         t199 = 0.0f;
     } else {
-        const float t48 = q_2;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_3;
+        const float t48 = q[2];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
@@ -56745,10 +56648,10 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
         return;
@@ -56774,15 +56677,13 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_xyz(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -56803,16 +56704,14 @@ void qsf_from_euler_extrinsic_xyz(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_xyz_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t9, t6;
         qsf__sincos(t5, &t9, &t6);
         const float t7 = t4*t6;
@@ -56832,10 +56731,10 @@ void qsf_from_euler_extrinsic_xyz_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -56973,7 +56872,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -57069,11 +56968,11 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
             }
         }
     }
-    const float t90 = fabsf(q_0);
-    const float t91 = fabsf(q_1);
-    const float t92 = fabsf(q_2);
-    const float t93 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+    const float t90 = fabsf(q[0]);
+    const float t91 = fabsf(q[1]);
+    const float t92 = fabsf(q[2]);
+    const float t93 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -57164,7 +57063,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -57260,11 +57159,11 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t90 = fabsf(q_0);
-        const float t91 = fabsf(q_1);
-        const float t92 = fabsf(q_2);
-        const float t93 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+        const float t90 = fabsf(q[0]);
+        const float t91 = fabsf(q[1]);
+        const float t92 = fabsf(q[2]);
+        const float t93 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -57856,15 +57755,13 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_xzy(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -57885,16 +57782,14 @@ void qsf_from_euler_extrinsic_xzy(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_xzy_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t9, t6;
         qsf__sincos(t5, &t9, &t6);
         const float t7 = t4*t6;
@@ -57914,10 +57809,10 @@ void qsf_from_euler_extrinsic_xzy_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -58055,7 +57950,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -58150,11 +58045,11 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
             }
         }
     }
-    const float t89 = fabsf(q_0);
-    const float t90 = fabsf(q_1);
-    const float t91 = fabsf(q_2);
-    const float t92 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+    const float t89 = fabsf(q[0]);
+    const float t90 = fabsf(q[1]);
+    const float t91 = fabsf(q[2]);
+    const float t92 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -58245,7 +58140,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -58340,11 +58235,11 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t89 = fabsf(q_0);
-        const float t90 = fabsf(q_1);
-        const float t91 = fabsf(q_2);
-        const float t92 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+        const float t89 = fabsf(q[0]);
+        const float t90 = fabsf(q[1]);
+        const float t91 = fabsf(q[2]);
+        const float t92 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -58931,15 +58826,13 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_yxz(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -58960,16 +58853,14 @@ void qsf_from_euler_extrinsic_yxz(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_yxz_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t9, t6;
         qsf__sincos(t5, &t9, &t6);
         const float t7 = t4*t6;
@@ -58989,10 +58880,10 @@ void qsf_from_euler_extrinsic_yxz_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -59130,7 +59021,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -59225,11 +59116,11 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
             }
         }
     }
-    const float t89 = fabsf(q_0);
-    const float t90 = fabsf(q_1);
-    const float t91 = fabsf(q_2);
-    const float t92 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+    const float t89 = fabsf(q[0]);
+    const float t90 = fabsf(q[1]);
+    const float t91 = fabsf(q[2]);
+    const float t92 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -59320,7 +59211,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -59415,11 +59306,11 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t89 = fabsf(q_0);
-        const float t90 = fabsf(q_1);
-        const float t91 = fabsf(q_2);
-        const float t92 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+        const float t89 = fabsf(q[0]);
+        const float t90 = fabsf(q[1]);
+        const float t91 = fabsf(q[2]);
+        const float t92 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -60006,15 +59897,13 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_yzx(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t9, t4;
     qsf__sincos(t3, &t9, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -60035,16 +59924,14 @@ void qsf_from_euler_extrinsic_yzx(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_yzx_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t9, t4;
         qsf__sincos(t3, &t9, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -60064,10 +59951,10 @@ void qsf_from_euler_extrinsic_yzx_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t9, t4;
     qsf__sincos(t3, &t9, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -60205,7 +60092,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -60301,11 +60188,11 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
             }
         }
     }
-    const float t90 = fabsf(q_0);
-    const float t91 = fabsf(q_1);
-    const float t92 = fabsf(q_2);
-    const float t93 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+    const float t90 = fabsf(q[0]);
+    const float t91 = fabsf(q[1]);
+    const float t92 = fabsf(q[2]);
+    const float t93 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -60396,7 +60283,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -60492,11 +60379,11 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t90 = fabsf(q_0);
-        const float t91 = fabsf(q_1);
-        const float t92 = fabsf(q_2);
-        const float t93 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+        const float t90 = fabsf(q[0]);
+        const float t91 = fabsf(q[1]);
+        const float t92 = fabsf(q[2]);
+        const float t93 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -61088,15 +60975,13 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_zxy(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -61117,16 +61002,14 @@ void qsf_from_euler_extrinsic_zxy(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_zxy_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t8, t4;
         qsf__sincos(t3, &t8, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t9, t6;
         qsf__sincos(t5, &t9, &t6);
         const float t7 = t4*t6;
@@ -61146,10 +61029,10 @@ void qsf_from_euler_extrinsic_zxy_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t8, t4;
     qsf__sincos(t3, &t8, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t9, t6;
     qsf__sincos(t5, &t9, &t6);
     const float t7 = t4*t6;
@@ -61287,7 +61170,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -61383,11 +61266,11 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
             }
         }
     }
-    const float t90 = fabsf(q_0);
-    const float t91 = fabsf(q_1);
-    const float t92 = fabsf(q_2);
-    const float t93 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+    const float t90 = fabsf(q[0]);
+    const float t91 = fabsf(q[1]);
+    const float t92 = fabsf(q[2]);
+    const float t93 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -61478,7 +61361,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -61574,11 +61457,11 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t90 = fabsf(q_0);
-        const float t91 = fabsf(q_1);
-        const float t92 = fabsf(q_2);
-        const float t93 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
+        const float t90 = fabsf(q[0]);
+        const float t91 = fabsf(q[1]);
+        const float t92 = fabsf(q[2]);
+        const float t93 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && (t93 <= 65536.0f) && ((t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f) || (t93 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -62170,15 +62053,13 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_zyx(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t9, t4;
     qsf__sincos(t3, &t9, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -62199,16 +62080,14 @@ void qsf_from_euler_extrinsic_zyx(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_zyx_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t9, t4;
         qsf__sincos(t3, &t9, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -62228,10 +62107,10 @@ void qsf_from_euler_extrinsic_zyx_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t9, t4;
     qsf__sincos(t3, &t9, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -62369,7 +62248,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
         const float t39 = t35;
         t36 = atan2f(t38, t39);
     }
-    const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
     float t41, t42;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t40) {
@@ -62464,11 +62343,11 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
             }
         }
     }
-    const float t89 = fabsf(q_0);
-    const float t90 = fabsf(q_1);
-    const float t91 = fabsf(q_2);
-    const float t92 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+    const float t89 = fabsf(q[0]);
+    const float t90 = fabsf(q[1]);
+    const float t91 = fabsf(q[2]);
+    const float t92 = fabsf(q[3]);
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -62559,7 +62438,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t39 = t35;
             t36 = atan2f(t38, t39);
         }
-        const int t40 = ((t21 || t28) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t40 = ((t21 || t28) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -62654,11 +62533,11 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
                 }
             }
         }
-        const float t89 = fabsf(q_0);
-        const float t90 = fabsf(q_1);
-        const float t91 = fabsf(q_2);
-        const float t92 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
+        const float t89 = fabsf(q[0]);
+        const float t90 = fabsf(q[1]);
+        const float t91 = fabsf(q[2]);
+        const float t92 = fabsf(q[3]);
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t89 <= 65536.0f) && (t90 <= 65536.0f) && (t91 <= 65536.0f) && (t92 <= 65536.0f) && ((t89 >= 1.5258789e-05f) || (t90 >= 1.5258789e-05f) || (t91 >= 1.5258789e-05f) || (t92 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -63245,15 +63124,13 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_xyx(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t12, t4;
     qsf__sincos(t3, &t12, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -63274,16 +63151,14 @@ void qsf_from_euler_extrinsic_xyx(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_xyx_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t12, t4;
         qsf__sincos(t3, &t12, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -63303,10 +63178,10 @@ void qsf_from_euler_extrinsic_xyx_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t12, t4;
     qsf__sincos(t3, &t12, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -63457,10 +63332,10 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_2;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_3;
+        const float t48 = q[2];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
@@ -63520,10 +63395,10 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
         return;
@@ -63628,10 +63503,10 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_2;
-            const float t49 = q_0;
-            const float t50 = q_1;
-            const float t51 = q_3;
+            const float t48 = q[2];
+            const float t49 = q[0];
+            const float t50 = q[1];
+            const float t51 = q[3];
             const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
@@ -63691,10 +63566,10 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
@@ -63951,10 +63826,10 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         t198 = 0.0f;
         t199 = 0.0f;
     } else {
-        const float t48 = q_2;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_3;
+        const float t48 = q[2];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
@@ -64127,10 +64002,10 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
         return;
@@ -64156,15 +64031,13 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_xzx(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t12, t4;
     qsf__sincos(t3, &t12, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -64185,16 +64058,14 @@ void qsf_from_euler_extrinsic_xzx(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_xzx_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t12, t4;
         qsf__sincos(t3, &t12, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -64214,10 +64085,10 @@ void qsf_from_euler_extrinsic_xzx_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t12, t4;
     qsf__sincos(t3, &t12, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -64366,10 +64237,10 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_3;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_2;
+        const float t48 = q[3];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[2];
         const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
@@ -64428,10 +64299,10 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
         return;
@@ -64534,10 +64405,10 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_3;
-            const float t49 = q_0;
-            const float t50 = q_1;
-            const float t51 = q_2;
+            const float t48 = q[3];
+            const float t49 = q[0];
+            const float t50 = q[1];
+            const float t51 = q[2];
             const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
@@ -64596,10 +64467,10 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
@@ -64855,10 +64726,10 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         t199 = 0.0f;
         t200 = 0.0f;
     } else {
-        const float t48 = q_3;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_2;
+        const float t48 = q[3];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[2];
         const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
@@ -65030,10 +64901,10 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
         return;
@@ -65059,15 +64930,13 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_yxy(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t11, t4;
     qsf__sincos(t3, &t11, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -65088,16 +64957,14 @@ void qsf_from_euler_extrinsic_yxy(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_yxy_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t11, t4;
         qsf__sincos(t3, &t11, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -65117,10 +64984,10 @@ void qsf_from_euler_extrinsic_yxy_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t11, t4;
     qsf__sincos(t3, &t11, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -65269,10 +65136,10 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_1;
-        const float t49 = q_0;
-        const float t50 = q_2;
-        const float t51 = q_3;
+        const float t48 = q[1];
+        const float t49 = q[0];
+        const float t50 = q[2];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
@@ -65331,10 +65198,10 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
         return;
@@ -65437,10 +65304,10 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_1;
-            const float t49 = q_0;
-            const float t50 = q_2;
-            const float t51 = q_3;
+            const float t48 = q[1];
+            const float t49 = q[0];
+            const float t50 = q[2];
+            const float t51 = q[3];
             const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
@@ -65499,10 +65366,10 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
@@ -65758,10 +65625,10 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         t199 = 0.0f;
         t200 = 0.0f;
     } else {
-        const float t48 = q_1;
-        const float t49 = q_0;
-        const float t50 = q_2;
-        const float t51 = q_3;
+        const float t48 = q[1];
+        const float t49 = q[0];
+        const float t50 = q[2];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
@@ -65933,10 +65800,10 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
         return;
@@ -65962,15 +65829,13 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_yzy(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t11, t4;
     qsf__sincos(t3, &t11, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -65991,16 +65856,14 @@ void qsf_from_euler_extrinsic_yzy(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_yzy_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t11, t4;
         qsf__sincos(t3, &t11, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -66020,10 +65883,10 @@ void qsf_from_euler_extrinsic_yzy_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t11, t4;
     qsf__sincos(t3, &t11, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -66174,10 +66037,10 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_3;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_2;
+        const float t48 = q[3];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[2];
         const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
@@ -66237,10 +66100,10 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
         return;
@@ -66345,10 +66208,10 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_3;
-            const float t49 = q_0;
-            const float t50 = q_1;
-            const float t51 = q_2;
+            const float t48 = q[3];
+            const float t49 = q[0];
+            const float t50 = q[1];
+            const float t51 = q[2];
             const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
@@ -66408,10 +66271,10 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
@@ -66668,10 +66531,10 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         t198 = 0.0f;
         t199 = 0.0f;
     } else {
-        const float t48 = q_3;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_2;
+        const float t48 = q[3];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[2];
         const float t52 = (t49*t49) + (t50*t50) + (t51*t51) + (t48*t48);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
@@ -66844,10 +66707,10 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
         return;
@@ -66873,15 +66736,13 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_zxz(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t11, t4;
     qsf__sincos(t3, &t11, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -66902,16 +66763,14 @@ void qsf_from_euler_extrinsic_zxz(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_zxz_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t11, t4;
         qsf__sincos(t3, &t11, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -66931,10 +66790,10 @@ void qsf_from_euler_extrinsic_zxz_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t11, t4;
     qsf__sincos(t3, &t11, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -67085,10 +66944,10 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_1;
-        const float t49 = q_0;
-        const float t50 = q_2;
-        const float t51 = q_3;
+        const float t48 = q[1];
+        const float t49 = q[0];
+        const float t50 = q[2];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
@@ -67148,10 +67007,10 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
         return;
@@ -67256,10 +67115,10 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_1;
-            const float t49 = q_0;
-            const float t50 = q_2;
-            const float t51 = q_3;
+            const float t48 = q[1];
+            const float t49 = q[0];
+            const float t50 = q[2];
+            const float t51 = q[3];
             const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
@@ -67319,10 +67178,10 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
@@ -67579,10 +67438,10 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         t198 = 0.0f;
         t199 = 0.0f;
     } else {
-        const float t48 = q_1;
-        const float t49 = q_0;
-        const float t50 = q_2;
-        const float t51 = q_3;
+        const float t48 = q[1];
+        const float t49 = q[0];
+        const float t50 = q[2];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t48*t48) + (t50*t50) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
@@ -67755,10 +67614,10 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
         return;
@@ -67784,15 +67643,13 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_zyz(const float angles[3], float out[4])
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t11, t4;
     qsf__sincos(t3, &t11, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -67813,16 +67670,14 @@ void qsf_from_euler_extrinsic_zyz(const float angles[3], float out[4])
 void qsf_from_euler_extrinsic_zyz_with_jacobians(const float angles[3], float out[4], float *d_angles)
 {
     const float angles_0 = angles[0];
-    const float angles_1 = angles[1];
-    const float angles_2 = angles[2];
     if (d_angles == NULL) {
         const float t0 = (0.5f)*angles_0;
         float t2, t1;
         qsf__sincos(t0, &t2, &t1);
-        const float t3 = (0.5f)*angles_1;
+        const float t3 = (0.5f)*angles[1];
         float t11, t4;
         qsf__sincos(t3, &t11, &t4);
-        const float t5 = (0.5f)*angles_2;
+        const float t5 = (0.5f)*angles[2];
         float t8, t6;
         qsf__sincos(t5, &t8, &t6);
         const float t7 = t4*t6;
@@ -67842,10 +67697,10 @@ void qsf_from_euler_extrinsic_zyz_with_jacobians(const float angles[3], float ou
     const float t0 = (0.5f)*angles_0;
     float t2, t1;
     qsf__sincos(t0, &t2, &t1);
-    const float t3 = (0.5f)*angles_1;
+    const float t3 = (0.5f)*angles[1];
     float t11, t4;
     qsf__sincos(t3, &t11, &t4);
-    const float t5 = (0.5f)*angles_2;
+    const float t5 = (0.5f)*angles[2];
     float t8, t6;
     qsf__sincos(t5, &t8, &t6);
     const float t7 = t4*t6;
@@ -67994,10 +67849,10 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
     if (t46) {
         t47 = 0.0f;
     } else {
-        const float t48 = q_2;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_3;
+        const float t48 = q[2];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
@@ -68056,10 +67911,10 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
         return;
@@ -68162,10 +68017,10 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         if (t46) {
             t47 = 0.0f;
         } else {
-            const float t48 = q_2;
-            const float t49 = q_0;
-            const float t50 = q_1;
-            const float t51 = q_3;
+            const float t48 = q[2];
+            const float t49 = q[0];
+            const float t50 = q[1];
+            const float t51 = q[3];
             const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
             if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
@@ -68224,10 +68079,10 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             }
             t47 = 2.0f*t69;
         }
-        const float t75 = fabsf(q_0);
-        const float t76 = fabsf(q_1);
-        const float t77 = fabsf(q_2);
-        const float t78 = fabsf(q_3);
+        const float t75 = fabsf(q[0]);
+        const float t76 = fabsf(q[1]);
+        const float t77 = fabsf(q[2]);
+        const float t78 = fabsf(q[3]);
         if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
@@ -68483,10 +68338,10 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         t199 = 0.0f;
         t200 = 0.0f;
     } else {
-        const float t48 = q_2;
-        const float t49 = q_0;
-        const float t50 = q_1;
-        const float t51 = q_3;
+        const float t48 = q[2];
+        const float t49 = q[0];
+        const float t50 = q[1];
+        const float t51 = q[3];
         const float t52 = (t49*t49) + (t50*t50) + (t48*t48) + (t51*t51);
         if (!((t52 >= 2.3283064e-10f) && (t52 <= 4.2949673e+09f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
@@ -68658,10 +68513,10 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         }
         t47 = 2.0f*t69;
     }
-    const float t75 = fabsf(q_0);
-    const float t76 = fabsf(q_1);
-    const float t77 = fabsf(q_2);
-    const float t78 = fabsf(q_3);
+    const float t75 = fabsf(q[0]);
+    const float t76 = fabsf(q[1]);
+    const float t77 = fabsf(q[2]);
+    const float t78 = fabsf(q[3]);
     if (!((t46 || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && (t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
         qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
         return;

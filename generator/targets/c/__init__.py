@@ -112,19 +112,38 @@ class _Body:
         self.p = printer
         self.fallback_call = fallback_call
         self.lines: list = []
+        # input element -> its array element: what statements read once a library call may
+        # have run on the way to them (every xmm register is caller-saved, so a local kept
+        # across the call costs a spill and a reload, the array one load); ``called`` says
+        # whether one may have, ``locals_read`` which locals were printed (the ones declared)
+        self.arrays = {s: f"{a.name}[{i}]" for a, syms in f.inputs if a.shape != () for i, s in enumerate(syms)}
+        self.called = False
+        self.locals_read: set = set()
 
     def expr(self, e) -> str:
-        return self.p.doprint(e)
+        return self.printed(e, self.arrays if self.called else {})
+
+    def printed(self, e, arrays: dict) -> str:
+        """``e`` printed with the inputs in ``arrays`` read from their array elements."""
+        e = sp.sympify(e)
+        self.locals_read |= (e.free_symbols & self.arrays.keys()) - arrays.keys()
+        keep = {s: self.p.table[s] for s in arrays}
+        self.p.table.update(arrays)
+        try:
+            return self.p.doprint(e)
+        finally:
+            self.p.table.update(keep)
 
     def lines_of(self, items) -> list:
         """The lines ``items`` print as, unindented, without adding them to the body."""
         return self.captured(lambda: self.items(items, ""))
 
     def captured(self, print_) -> list:
-        """The lines ``print_()`` prints, without adding them to the body."""
-        keep, self.lines = self.lines, []
+        """The lines ``print_()`` prints, without adding them to the body (nor its calls to
+        what the body reads next)."""
+        keep, self.lines, called = self.lines, [], self.called
         print_()
-        out, self.lines = self.lines, keep
+        out, self.lines, self.called = self.lines, keep, called
         return out
 
     def name(self, sym) -> str:
@@ -151,6 +170,7 @@ class _Body:
                 self.lines.append(
                     f"{ind}{self.flavour.prefix}_sincos({arg}, &{self.name(s.sym)}, &{self.name(c.sym)});"
                 )
+                self.called = True
                 continue
             if isinstance(it, Check):
                 checks.append(it.cond)
@@ -175,14 +195,18 @@ class _Body:
                 if it.note:
                     self.lines.append(f"{ind}/* {it.note} */")
                 self.lines.append(f"{ind}if ({self.expr(it.cond)}) {{")
+                before = self.called
                 self.items(it.then, ind + "    ")
+                self.called, then_called = before, self.called
                 self.lines.append(f"{ind}}} else {{")
                 self.items(it.other, ind + "    ")
+                self.called = self.called or then_called
                 self.lines.append(f"{ind}}}")
-            elif it.declare:
-                self.lines.append(f"{ind}const {self.ctype(it)} {self.name(it.sym)} = {self.expr(it.expr)};")
             else:
-                self.lines.append(f"{ind}{self.name(it.sym)} = {self.expr(it.expr)};")
+                text = self.expr(it.expr)
+                lhs = f"const {self.ctype(it)} {self.name(it.sym)}" if it.declare else self.name(it.sym)
+                self.lines.append(f"{ind}{lhs} = {text};")
+                self.called = self.called or sp.sympify(it.expr).has(*LIBRARY_CALLS)
 
     def stores(self, ind, reread=None):
         """The outputs' stores; ``reread`` (input symbol -> (index, its array element)): those
@@ -193,10 +217,7 @@ class _Body:
             r = next(r for r in self.f.results if r.name == out)
             lhs = f"*{out}" if r.shape == () else f"{out}[{i}]"
             again = {s: text for s, (k, text) in (reread or {}).items() if k not in written}
-            keep = {s: self.p.table[s] for s in again}
-            self.p.table.update(again)
-            self.lines.append(f"{ind}{lhs} = {self.expr(e)};")
-            self.p.table.update(keep)
+            self.lines.append(f"{ind}{lhs} = {self.printed(e, again)};")
             written.add(i)
 
 
@@ -275,20 +296,25 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     body = _Body(f, flavour, printer, call)
     used = f.used_inputs()
     for a, syms in f.inputs:
-        if a.shape == ():
-            if syms[0] not in used and not call:
-                body.lines.append(f"(void){a.name};")
-            continue
-        for i, s in enumerate(syms):
-            if s in used:
-                printer.table[s] = s.name
-                body.lines.append(f"const {flavour.ctype} {s.name} = {a.name}[{i}];")
-    for a, syms in f.inputs:
-        if a.shape == ():
-            printer.table[syms[0]] = a.name
+        printer.table.update({s: s.name for s in syms} if a.shape != () else {syms[0]: a.name})
+
+    def inputs(lines: list) -> list:
+        """``lines`` after the inputs' locals (those printed: body.locals_read)."""
+        head = []
+        for a, syms in f.inputs:
+            if a.shape == ():
+                if syms[0] not in used and not call:
+                    head.append(f"(void){a.name};")
+                continue
+            head += [
+                f"const {flavour.ctype} {s.name} = {a.name}[{i}];" for i, s in enumerate(syms) if s in body.locals_read
+            ]
+        return head + lines
+
     if f.kind == "value":
         body.items(f.body, "")
         body.stores("", _rereads(f, f.body))
+        body.lines = inputs(body.lines)
         lanes = two_lane_body(body.lines, flavour.ctype, _runtime(flavour))
         # the same operations two at a time where the compiler has two-lane vectors (simd.py)
         return body.lines if lanes is None else _either(flavour, lanes, body.lines)
@@ -302,6 +328,7 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     body.lines.append("    return;")
     body.lines.append("}")
     body.fallback_call = call
+    body.called = False
     readers = _readers(f)
     main, tails = _split_tails(f, readers)
     # the end of the function (the outputs' stores and the top-level statements only they
@@ -309,9 +336,12 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     # statements then move from main to the end, beside the stores
     tail = _value_only(main, readers)
     stores = body.captured(lambda: body.stores(""))
+    printed = set(body.locals_read)
     scalar_tail = body.lines_of(tail) + stores
     tail_lanes = two_lane_body(scalar_tail, flavour.ctype, _runtime(flavour), opaque=True, prefix="out_")
     moved = {id(it) for it in tail} if tail_lanes is not None else set()
+    if not moved:  # the tail is printed with main below: the locals this copy read may not be
+        body.locals_read = printed
     body.items([it for it in main if id(it) not in moved], "")
     single = len(f.inputs) == 1
     for name, g, entries in f.jacobian_stores:
@@ -327,8 +357,8 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
             body.lines.append("}")
     # the outputs last, so that they may alias the inputs
     if tail_lanes is None:
-        return body.lines + stores
-    return [*body.lines, *_either(flavour, tail_lanes, scalar_tail)]
+        return inputs(body.lines + stores)
+    return inputs([*body.lines, *_either(flavour, tail_lanes, scalar_tail)])
 
 
 def _runtime(flavour: CFlavour) -> str:

@@ -27,7 +27,9 @@ from __future__ import annotations
 import re
 from functools import cache
 
-_TOKEN = re.compile(r"\s*(?:(?P<num>\d+\.\d*(?:e[+-]?\d+)?|\d+e[+-]?\d+)|(?P<id>[A-Za-z_]\w*)|(?P<op>[-+*/(),]))")
+_TOKEN = re.compile(
+    r"\s*(?:(?P<num>\d+\.\d*(?:e[+-]?\d+)?|\d+e[+-]?\d+)|(?P<id>[A-Za-z_]\w*(?:\[\d+\])?)|(?P<op>[-+*/(),]))"
+)
 _INPUT = re.compile(r"^const double (\w+) = (\w+)\[(\d+)\];$")
 _STMT = re.compile(r"^const double (\w+) = (.*);$")
 _STORE = re.compile(r"^(\w+)\[(\d+)\] = (.*);$")
