@@ -283,7 +283,7 @@ void qs_exp(const double q[4], double out[4]);
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 214.
+ * Operation count: 210.
  */
 void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -299,7 +299,7 @@ void qs_log(const double q[4], double out[4]);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 361.
+ * Operation count: 358.
  */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -315,7 +315,7 @@ void qs_power(const double q[4], double t, double out[4]);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 702.
+ * Operation count: 695.
  */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t);
 
@@ -331,7 +331,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1057.
+ * Operation count: 1050.
  */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -347,7 +347,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1183.
+ * Operation count: 1176.
  */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -363,7 +363,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 821.
+ * Operation count: 812.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -575,7 +575,7 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out);
  * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 703.
+ * Operation count: 678.
  */
 void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -591,7 +591,7 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 925.
+ * Operation count: 902.
  */
 void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -607,7 +607,7 @@ void qs_distance_inner(const double q[4], const double p[4], double *out);
  * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 637.
+ * Operation count: 636.
  */
 void qs_distance_inner_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -699,7 +699,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 181.
+ * Operation count: 183.
  */
 void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *angle, double *d_q);
 
@@ -819,7 +819,7 @@ void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[
  * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 85.
+ * Operation count: 84.
  */
 void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 
@@ -835,7 +835,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 779.
+ * Operation count: 778.
  */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 
@@ -943,7 +943,7 @@ void qs_local(const double q[4], const double p[4], double out[3]);
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 827.
+ * Operation count: 826.
  */
 void qs_local_with_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
 
@@ -987,7 +987,7 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1012.
+ * Operation count: 1006.
  */
 void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1019,7 +1019,7 @@ void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1032.
+ * Operation count: 1026.
  */
 void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1051,7 +1051,7 @@ void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1032.
+ * Operation count: 1026.
  */
 void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1083,7 +1083,7 @@ void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1012.
+ * Operation count: 1006.
  */
 void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1115,7 +1115,7 @@ void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1012.
+ * Operation count: 1006.
  */
 void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1147,7 +1147,7 @@ void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1032.
+ * Operation count: 1026.
  */
 void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1179,7 +1179,7 @@ void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 691.
+ * Operation count: 684.
  */
 void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1211,7 +1211,7 @@ void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 702.
+ * Operation count: 695.
  */
 void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1243,7 +1243,7 @@ void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 702.
+ * Operation count: 695.
  */
 void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1275,7 +1275,7 @@ void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 691.
+ * Operation count: 684.
  */
 void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1307,7 +1307,7 @@ void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 691.
+ * Operation count: 684.
  */
 void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1339,7 +1339,7 @@ void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 702.
+ * Operation count: 695.
  */
 void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1371,7 +1371,7 @@ void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1037.
+ * Operation count: 1031.
  */
 void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1403,7 +1403,7 @@ void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1013.
+ * Operation count: 1007.
  */
 void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1435,7 +1435,7 @@ void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1013.
+ * Operation count: 1007.
  */
 void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1467,7 +1467,7 @@ void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1037.
+ * Operation count: 1031.
  */
 void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1499,7 +1499,7 @@ void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1037.
+ * Operation count: 1031.
  */
 void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1531,7 +1531,7 @@ void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1013.
+ * Operation count: 1007.
  */
 void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1563,7 +1563,7 @@ void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 694.
+ * Operation count: 687.
  */
 void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1595,7 +1595,7 @@ void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 699.
+ * Operation count: 692.
  */
 void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1627,7 +1627,7 @@ void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 699.
+ * Operation count: 692.
  */
 void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1659,7 +1659,7 @@ void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 694.
+ * Operation count: 687.
  */
 void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1691,7 +1691,7 @@ void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 694.
+ * Operation count: 687.
  */
 void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1723,7 +1723,7 @@ void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 699.
+ * Operation count: 692.
  */
 void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 

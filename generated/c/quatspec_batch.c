@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "2060c694c3a71ab7";
+    return "7f7f40dea28a93a0";
 }
 
 /* spec entry: pure (value), batched */

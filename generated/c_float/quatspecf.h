@@ -279,7 +279,7 @@ void qsf_exp(const float q[4], float out[4]);
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 176.
+ * Operation count: 172.
  */
 void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q);
 
@@ -295,7 +295,7 @@ void qsf_log(const float q[4], float out[4]);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 320.
+ * Operation count: 317.
  */
 void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q);
 
@@ -311,7 +311,7 @@ void qsf_power(const float q[4], float t, float out[4]);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 623.
+ * Operation count: 616.
  */
 void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_q, float *d_t);
 
@@ -327,7 +327,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 978.
+ * Operation count: 971.
  */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
@@ -343,7 +343,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1104.
+ * Operation count: 1097.
  */
 void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -359,7 +359,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 742.
+ * Operation count: 733.
  */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -571,7 +571,7 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out);
  * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 703.
+ * Operation count: 678.
  */
 void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
@@ -587,7 +587,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 927.
+ * Operation count: 904.
  */
 void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
@@ -603,7 +603,7 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out);
  * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 637.
+ * Operation count: 636.
  */
 void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
@@ -695,7 +695,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle);
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 182.
+ * Operation count: 184.
  */
 void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *angle, float *d_q);
 
@@ -815,7 +815,7 @@ void qsf_attitude_error_vec(const float q[4], const float q_ref[4], float out[3]
  * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 85.
+ * Operation count: 84.
  */
 void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 
@@ -831,7 +831,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 750.
+ * Operation count: 749.
  */
 void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 
@@ -939,7 +939,7 @@ void qsf_local(const float q[4], const float p[4], float out[3]);
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 798.
+ * Operation count: 797.
  */
 void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 
@@ -983,7 +983,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1012.
+ * Operation count: 1006.
  */
 void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1015,7 +1015,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1032.
+ * Operation count: 1026.
  */
 void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1047,7 +1047,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1032.
+ * Operation count: 1026.
  */
 void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1079,7 +1079,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1012.
+ * Operation count: 1006.
  */
 void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1111,7 +1111,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1012.
+ * Operation count: 1006.
  */
 void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1143,7 +1143,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1032.
+ * Operation count: 1026.
  */
 void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1175,7 +1175,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Operation count: 685.
  */
 void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1207,7 +1207,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 703.
+ * Operation count: 696.
  */
 void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1239,7 +1239,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 703.
+ * Operation count: 696.
  */
 void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1271,7 +1271,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Operation count: 685.
  */
 void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1303,7 +1303,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Operation count: 685.
  */
 void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1335,7 +1335,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 703.
+ * Operation count: 696.
  */
 void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1367,7 +1367,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1037.
+ * Operation count: 1031.
  */
 void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1399,7 +1399,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1013.
+ * Operation count: 1007.
  */
 void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1431,7 +1431,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1013.
+ * Operation count: 1007.
  */
 void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1463,7 +1463,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1037.
+ * Operation count: 1031.
  */
 void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1495,7 +1495,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1037.
+ * Operation count: 1031.
  */
 void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1527,7 +1527,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1013.
+ * Operation count: 1007.
  */
 void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1559,7 +1559,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Operation count: 688.
  */
 void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1591,7 +1591,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 700.
+ * Operation count: 693.
  */
 void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1623,7 +1623,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 700.
+ * Operation count: 693.
  */
 void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1655,7 +1655,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Operation count: 688.
  */
 void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1687,7 +1687,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Operation count: 688.
  */
 void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1719,7 +1719,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 700.
+ * Operation count: 693.
  */
 void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "60d747c4b8dbad9c";
+    return "daca86d4049d51c5";
 }
 
 /* spec entry: pure (value), batched */
