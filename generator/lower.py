@@ -22,6 +22,8 @@ compute the same operations in the same order (up to each language's libm).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
@@ -29,7 +31,7 @@ from spec.core import Build
 
 from .ir import Function, Result, walk
 from .products import share_products
-from .schedule import Branch, Check, Stmt, schedule, tidy
+from .schedule import Branch, Check, Stmt, is_select, schedule, tidy
 
 
 def _cse(named, results, prefix):
@@ -282,6 +284,36 @@ def _live(roots) -> set:
     return out
 
 
+def _one_condition(values, derivatives):
+    """The derivatives' statements with each select on a condition the values' selects also
+    test reading it as the values write it.  The two are shared out separately (_cse), so a
+    where() and its derivatives can meet as ``c`` and ``y = c``, or with a product of ``c``
+    named in one only: to the scheduler two conditions, each with its branch, and the work
+    both false arms need computed in front of both.  Conditions are compared with the
+    derivatives' own temporaries written out.  For the branching body only: a target that
+    evaluates every arm (every_arm) keeps the named truth value, computed once."""
+    defs = {s.sym: s.expr for s in derivatives if not is_select(s.expr)}
+
+    def plain(c):
+        for _ in range(len(defs) + 1):
+            wider = c.xreplace(defs)
+            if wider == c:
+                return c
+            c = wider
+        return c
+
+    written = {plain(s.expr.args[0][1]): s.expr.args[0][1] for s in values if is_select(s.expr)}
+    out = []
+    for s in derivatives:
+        if is_select(s.expr):
+            (a, c), (b, _) = s.expr.args
+            w = written.get(plain(c))
+            if w is not None and w != c:
+                s = replace(s, expr=sp.Piecewise((a, w), (b, True)))
+        out.append(s)
+    return out
+
+
 def _function(op, name, kind, prog: Program, fallback):
     jac = kind != "value"
     stores, jac_stores = _stores(prog, jac)
@@ -296,7 +328,8 @@ def _function(op, name, kind, prog: Program, fallback):
         # read by the derivatives there.  Top-level work that only one Jacobian reads is a
         # group of its own, which a target may skip when that Jacobian is not requested.
         live = _live(_roots(stores, jac_stores))
-        body = tidy(schedule(items, live), live)
+        derivatives = _one_condition(prog.values, prog.jacobian_stmts)
+        body = tidy(schedule(prog.values + derivatives + prog.checks, live), live)
     for it in walk(body + every_arm + (value_body or [])):
         if isinstance(it, Branch) and not it.note:
             cond = sp.sympify(it.cond).xreplace(prog.expanded)

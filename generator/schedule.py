@@ -161,7 +161,6 @@ def schedule(items, live_out, known=None, bool_defs=None, decide_known=True):  #
     guard as written: the tree for targets that evaluate both arms of every branch, where a
     guard decided away would expose the unguarded argument to the arm not taken."""
     if bool_defs is None:
-        items = _one_name_per_condition(items)
         bool_defs = {it.sym: it.expr for it in items if isinstance(it, Stmt) and it.is_bool}
     known = _closure(known or {}, bool_defs) if decide_known else {}
     items = [_decided(s, known) for s in items]
@@ -190,24 +189,6 @@ def schedule(items, live_out, known=None, bool_defs=None, decide_known=True):  #
         split = {c for c in out if not isinstance(c, Phase) and _split(c, items, info)}
         if not split:  # (a split may break the cycle for the other conditions too: retry first)
             bad |= out
-
-
-def _one_name_per_condition(items):
-    """Selects on a condition that one select writes out and others read as a truth value
-    of their own (the values and the Jacobian statements are shared out separately, so a
-    where() and its derivatives can meet as ``c`` and ``y = c``): all read ``c``, so that
-    they are one condition here and share one branch, with the work only their arms need."""
-    written = {it.expr.args[0][1] for it in items if isinstance(it, Stmt) and is_select(it.expr)}
-    named = {it.sym: it.expr for it in items if isinstance(it, Stmt) and it.is_bool and it.expr in written}
-    if not named:
-        return items
-    out = []
-    for it in items:
-        if isinstance(it, Stmt) and is_select(it.expr) and it.expr.args[0][1] in named:
-            (a, c), (b, _) = it.expr.args
-            it = replace(it, expr=sp.Piecewise((a, named[c]), (b, True)))
-        out.append(it)
-    return out
 
 
 @dataclass(frozen=True)
