@@ -26,7 +26,6 @@ from .core import (
     let,
     log1p,
     magnitude,
-    magnitude_of_square,
     not_nan,
     ordinary_exponent,
     pow2_rescale,
@@ -340,7 +339,7 @@ def power_coefficients_of_squares(w, v2, n2, t):
     v != 0 off the series side, so no test for a real q and no side beyond pi/2 is written.
     The series side is v2 < LOG_SERIES_T2 w^2, the bound the atan series' length is chosen
     for (power_general's 40 |v_i| < w implies it), where the last coefficient is
-    t g sinc(t theta) / w, exact as v -> 0 where it tends to t / w; ln|q| is log1p(n2 - 1) / 2 near 1, n2 - 1 being exact to the rounding of n2."""
+    t g sinc(t theta) / w, exact as v -> 0 where it tends to t / w; |q|^t is :func:`power_of_square`."""
     if current_build().range == "full":
         raise ValueError("power_coefficients_of_squares: relies on the ordinary build's range assumptions")
     small = sp.And(w > 0, v2 < LOG_SERIES_T2 * w * w)
@@ -348,12 +347,32 @@ def power_coefficients_of_squares(w, v2, n2, t):
     t2 = let(v2 / w_small / w_small)
     g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
     sinc, cos_small = _sinc_cos_of_square(let(t**2 * g**2 * t2))  # (t theta)^2
-    s = let(magnitude_of_square(let(guard(v2, sp.Not(small), 1))))
+    # no range assumption of its own: off the series side v2 >= (3/1600) w^2, and with
+    # w^2 + v2 = n2 that is v2 > n2 / 535, so n2's range (assumed for ln|q|) bounds v2 to
+    # within 2^-10 of it, where neither sqrt(v2) nor a division by it under- or overflows
+    s = let(sp.sqrt(let(guard(v2, sp.Not(small), 1))))
     theta = let(angle(s, w, x_nonnegative=True))
     cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
     k = where(small, (t * g * sinc) / w_small, sp.sin(t * theta) / s)
-    mag = exp_of(t * half_log_of_square(n2, n2 - 1))
-    return let(mag), let(cos_part), let(k)
+    return let(power_of_square(n2, t)), let(cos_part), let(k)
+
+
+def power_of_square(n2, t):
+    """n2^(t/2), the |q|^t of a squared magnitude n2 the caller has formed (ordinary build).
+
+    Near n2 = 1, where the inputs of unit quaternions put it, the binomial series
+    1 + h d + C(h, 2) d^2 + C(h, 3) d^3 in d = n2 - 1 (h = t/2) for |d| and |t d| below
+    delta = 2^-(p/2 + 2) (2^-28 for float64): each factor (h - k) d of the first omitted
+    term C(h, 4) d^4 is then below (k + 1) delta, so that term is below delta^4 of the
+    value, its first derivatives below 4 delta^3 of theirs and its second below 6 delta^2
+    = 3/8 eps of theirs (the criteria of :func:`series`), and no libm call is needed.
+    Elsewhere exp(t ln sqrt(n2)), ln sqrt(n2) by log1p(d) / 2 near 1."""
+    d = let(n2 - 1)
+    delta = sp.Rational(1, 2 ** (current_build().fmt.p // 2 + 2))
+    near = sp.And(sp.Abs(d) < delta, sp.Abs(t * d) < delta)
+    h = t / 2
+    binomial = 1 + h * d * (1 + (h - 1) * d / 2 * (1 + (h - 2) * d / 3))
+    return where(near, binomial, exp_of(t * half_log_of_square(n2, d)), why="|q|^2 near 1: binomial series")
 
 
 def exp_general(q):

@@ -33237,7 +33237,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
 #endif
 }
 
-/* spec entry: slerp_shortest (value); 210 operations */
+/* spec entry: slerp_shortest (value); 227 operations */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -33273,91 +33273,95 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
         qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const int t9 = ((t8 > 0.5) && (t8 < 2.0));
+    const double t9 = t8 - 1.0;
     double t10;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t9) {
-        const double t11 = t8 - 1.0;
-        const double t12 = (((fabs(t11) < 9.5367431640625e-07)) ? (t11*(1.0 - t11*(0.5 - t11*(0.3333333333333333 - t11*(0.25 - 0.2*t11))))) : (log1p(t11)));
-        t10 = (0.5)*t12;
+    /* |q|^2 near 1: binomial series */
+    if (((fabs(t9) < 3.725290298461914e-09) && (fabs(t9*t) < 3.725290298461914e-09))) {
+        const double t11 = (0.5)*t;
+        t10 = t9*t11*((0.5)*t9*(t11 - 1.0)*((0.3333333333333333)*t9*(t11 - 2.0) + 1.0) + 1.0) + 1.0;
     } else {
-        const double t13 = t8;
-        t10 = (0.5)*log(t13);
+        const int t12 = ((t8 > 0.5) && (t8 < 2.0));
+        double t13;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t12) {
+            const double t14 = t9;
+            const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(1.0 - t14*(0.5 - t14*(0.3333333333333333 - t14*(0.25 - 0.2*t14))))) : (log1p(t14)));
+            t13 = (0.5)*t15;
+        } else {
+            const double t16 = t8;
+            t13 = (0.5)*log(t16);
+        }
+        const double t17 = t13*t;
+        t10 = (((fabs(t17) < 9.5367431640625e-07)) ? (t17*(t17*(t17*((0.041666666666666664)*t17 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t17)));
     }
-    const double t14 = t10*t;
-    const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(t14*(t14*((0.041666666666666664)*t14 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t14)));
-    const double t16 = ((t3) ? (-t2) : (t2));
-    const double t17 = t8 - (t2*t2);
-    double t18;
+    const double t18 = ((t3) ? (-t2) : (t2));
+    const double t19 = t8 - (t2*t2);
+    double t20;
     /* theta > 30 deg: Lagrange's identity */
-    if ((t17 > (0.25)*t8)) {
-        t18 = t17;
+    if ((t19 > (0.25)*t8)) {
+        t20 = t19;
     } else {
-        const double t19 = q0[2]*q1[3] - q0[1]*q1[0];
-        const double t20 = -q0[1]*q1[3] - q0[2]*q1[0];
-        const double t21 = q0[0]*q1[3] - q0[3]*q1[0];
-        const double t22 = q0[0]*q1[1] - q0[3]*q1[2];
-        const double t23 = -q0[0]*q1[2] - q0[3]*q1[1];
-        const double t24 = q0[1]*q1[2] - q0[2]*q1[1];
-        t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
+        const double t21 = q0[2]*q1[3] - q0[1]*q1[0];
+        const double t22 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const double t23 = q0[0]*q1[3] - q0[3]*q1[0];
+        const double t24 = q0[0]*q1[1] - q0[3]*q1[2];
+        const double t25 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const double t26 = q0[1]*q1[2] - q0[2]*q1[1];
+        t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
     }
-    const int t25 = ((t16 > 0.0) && (t18 < (0.001875)*(t16*t16)));
-    double t26, t27;
+    const int t27 = ((t18 > 0.0) && (t20 < (0.001875)*(t18*t18)));
+    double t28, t29;
     /* w dominates v: atan series */
-    if (t25) {
-        const double t28 = t16;
-        const double t29 = (t18/t28/t28);
-        const double t30 = 1.0 - t29*(0.3333333333333333 - t29*(0.2 - t29*(0.14285714285714285 - t29*(0.1111111111111111 - t29*(0.09090909090909091 - t29*(0.07692307692307693 - 0.06666666666666667*t29))))));
-        const double t31 = t29*(t30*t30)*(t*t);
-        const int t32 = (t31 < 0.1);
-        double t33;
+    if (t27) {
+        const double t30 = t18;
+        const double t31 = (t20/t30/t30);
+        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
+        const double t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1);
+        double t35;
         /* small angle: series, exact at 0 */
-        if (t32) {
-            const double t34 = 1.0 - t31*(0.16666666666666666 - t31*(0.008333333333333333 - t31*(0.0001984126984126984 - t31*(2.7557319223985893e-06 - t31*(2.505210838544172e-08 - t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31))))));
-            t33 = t34;
-            t27 = qs__sqrt(1.0 - t31*(t34*t34));
+        if (t34) {
+            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
+            t35 = t36;
+            t29 = qs__sqrt(1.0 - t33*(t36*t36));
         } else {
-            const double t35 = t31;
-            const double t36 = qs__sqrt(t35);
-            double t37, t38;
-            qs__sincos(t36, &t37, &t38);
-            t33 = (t37/t36);
-            t27 = t38;
+            const double t37 = t33;
+            const double t38 = qs__sqrt(t37);
+            double t39, t40;
+            qs__sincos(t38, &t39, &t40);
+            t35 = (t39/t38);
+            t29 = t40;
         }
-        t26 = ((t30*t33*t)/t28);
+        t28 = ((t32*t35*t)/t30);
     } else {
-        const double t39 = t18;
-        if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
-            qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
-            return;
-        }
-        const double t40 = qs__sqrt(t39);
-        const int t41 = (t40 <= fabs(t16));
-        double t42;
-        if (t41) {
-            const double t43 = (((t16 == 0.0)) ? (1.0) : (t16));
-            t42 = atan((t40/t43));
+        const double t41 = t20;
+        const double t42 = qs__sqrt(t41);
+        const int t43 = (t42 <= fabs(t18));
+        double t44;
+        if (t43) {
+            const double t45 = (((t18 == 0.0)) ? (1.0) : (t18));
+            t44 = atan((t42/t45));
         } else {
-            const double t44 = t40;
-            const double t45 = 6.123233995736766e-17 - atan((t16/t44));
-            t42 = t45 + 1.5707963267948966;
+            const double t46 = t42;
+            const double t47 = 6.123233995736766e-17 - atan((t18/t46));
+            t44 = t47 + 1.5707963267948966;
         }
-        const double t46 = t42*t;
-        double t47, t48;
-        qs__sincos(t46, &t47, &t48);
-        t26 = (t47/t40);
-        t27 = t48;
+        const double t48 = t44*t;
+        double t49, t50;
+        qs__sincos(t48, &t49, &t50);
+        t28 = (t49/t42);
+        t29 = t50;
     }
-    const double t49 = t5*t15*t26;
-    const double t50 = ((t3) ? (-t49) : (t49));
-    const double t51 = t15*(t27 - t16*t26);
-    out[0] = t51*q0[0] + t50*q1[0];
-    out[1] = t51*q0[1] + t50*q1[1];
-    out[2] = t51*q0[2] + t50*q1[2];
-    out[3] = t51*q0[3] + t50*q1[3];
+    const double t51 = t5*t10*t28;
+    const double t52 = ((t3) ? (-t51) : (t51));
+    const double t53 = t10*(t29 - t18*t28);
+    out[0] = t53*q0[0] + t52*q1[0];
+    out[1] = t53*q0[1] + t52*q1[1];
+    out[2] = t53*q0[2] + t52*q1[2];
+    out[3] = t53*q0[3] + t52*q1[3];
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 812 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 862 operations */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -33394,88 +33398,92 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t9 = ((t8 > 0.5) && (t8 < 2.0));
+        const double t9 = t8 - 1.0;
         double t10;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t9) {
-            const double t11 = t8 - 1.0;
-            const double t12 = (((fabs(t11) < 9.5367431640625e-07)) ? (t11*(1.0 - t11*(0.5 - t11*(0.3333333333333333 - t11*(0.25 - 0.2*t11))))) : (log1p(t11)));
-            t10 = (0.5)*t12;
+        /* |q|^2 near 1: binomial series */
+        if (((fabs(t9) < 3.725290298461914e-09) && (fabs(t9*t) < 3.725290298461914e-09))) {
+            const double t11 = (0.5)*t;
+            t10 = t9*t11*((0.5)*t9*(t11 - 1.0)*((0.3333333333333333)*t9*(t11 - 2.0) + 1.0) + 1.0) + 1.0;
         } else {
-            const double t13 = t8;
-            t10 = (0.5)*log(t13);
+            const int t12 = ((t8 > 0.5) && (t8 < 2.0));
+            double t13;
+            /* |q| near 1: log1p keeps ln|q| exact */
+            if (t12) {
+                const double t14 = t9;
+                const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(1.0 - t14*(0.5 - t14*(0.3333333333333333 - t14*(0.25 - 0.2*t14))))) : (log1p(t14)));
+                t13 = (0.5)*t15;
+            } else {
+                const double t16 = t8;
+                t13 = (0.5)*log(t16);
+            }
+            const double t17 = t13*t;
+            t10 = (((fabs(t17) < 9.5367431640625e-07)) ? (t17*(t17*(t17*((0.041666666666666664)*t17 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t17)));
         }
-        const double t14 = t10*t;
-        const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(t14*(t14*((0.041666666666666664)*t14 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t14)));
-        const double t16 = ((t3) ? (-t2) : (t2));
-        const double t17 = t8 - (t2*t2);
-        double t18;
+        const double t18 = ((t3) ? (-t2) : (t2));
+        const double t19 = t8 - (t2*t2);
+        double t20;
         /* theta > 30 deg: Lagrange's identity */
-        if ((t17 > (0.25)*t8)) {
-            t18 = t17;
+        if ((t19 > (0.25)*t8)) {
+            t20 = t19;
         } else {
-            const double t19 = q0[2]*q1[3] - q0[1]*q1[0];
-            const double t20 = -q0[1]*q1[3] - q0[2]*q1[0];
-            const double t21 = q0[0]*q1[3] - q0[3]*q1[0];
-            const double t22 = q0[0]*q1[1] - q0[3]*q1[2];
-            const double t23 = -q0[0]*q1[2] - q0[3]*q1[1];
-            const double t24 = q0[1]*q1[2] - q0[2]*q1[1];
-            t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
+            const double t21 = q0[2]*q1[3] - q0[1]*q1[0];
+            const double t22 = -q0[1]*q1[3] - q0[2]*q1[0];
+            const double t23 = q0[0]*q1[3] - q0[3]*q1[0];
+            const double t24 = q0[0]*q1[1] - q0[3]*q1[2];
+            const double t25 = -q0[0]*q1[2] - q0[3]*q1[1];
+            const double t26 = q0[1]*q1[2] - q0[2]*q1[1];
+            t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
         }
-        const int t25 = ((t16 > 0.0) && (t18 < (0.001875)*(t16*t16)));
-        double t26, t27;
+        const int t27 = ((t18 > 0.0) && (t20 < (0.001875)*(t18*t18)));
+        double t28, t29;
         /* w dominates v: atan series */
-        if (t25) {
-            const double t28 = t16;
-            const double t29 = (t18/t28/t28);
-            const double t30 = 1.0 - t29*(0.3333333333333333 - t29*(0.2 - t29*(0.14285714285714285 - t29*(0.1111111111111111 - t29*(0.09090909090909091 - t29*(0.07692307692307693 - 0.06666666666666667*t29))))));
-            const double t31 = t29*(t30*t30)*(t*t);
-            const int t32 = (t31 < 0.1);
-            double t33;
+        if (t27) {
+            const double t30 = t18;
+            const double t31 = (t20/t30/t30);
+            const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
+            const double t33 = t31*(t32*t32)*(t*t);
+            const int t34 = (t33 < 0.1);
+            double t35;
             /* small angle: series, exact at 0 */
-            if (t32) {
-                const double t34 = 1.0 - t31*(0.16666666666666666 - t31*(0.008333333333333333 - t31*(0.0001984126984126984 - t31*(2.7557319223985893e-06 - t31*(2.505210838544172e-08 - t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31))))));
-                t33 = t34;
-                t27 = qs__sqrt(1.0 - t31*(t34*t34));
+            if (t34) {
+                const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
+                t35 = t36;
+                t29 = qs__sqrt(1.0 - t33*(t36*t36));
             } else {
-                const double t35 = t31;
-                const double t36 = qs__sqrt(t35);
-                double t37, t38;
-                qs__sincos(t36, &t37, &t38);
-                t33 = (t37/t36);
-                t27 = t38;
+                const double t37 = t33;
+                const double t38 = qs__sqrt(t37);
+                double t39, t40;
+                qs__sincos(t38, &t39, &t40);
+                t35 = (t39/t38);
+                t29 = t40;
             }
-            t26 = ((t30*t33*t)/t28);
+            t28 = ((t32*t35*t)/t30);
         } else {
-            const double t39 = t18;
-            if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
-                qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
-                return;
-            }
-            const double t40 = qs__sqrt(t39);
-            const int t41 = (t40 <= fabs(t16));
-            double t42;
-            if (t41) {
-                const double t43 = (((t16 == 0.0)) ? (1.0) : (t16));
-                t42 = atan((t40/t43));
+            const double t41 = t20;
+            const double t42 = qs__sqrt(t41);
+            const int t43 = (t42 <= fabs(t18));
+            double t44;
+            if (t43) {
+                const double t45 = (((t18 == 0.0)) ? (1.0) : (t18));
+                t44 = atan((t42/t45));
             } else {
-                const double t44 = t40;
-                const double t45 = 6.123233995736766e-17 - atan((t16/t44));
-                t42 = t45 + 1.5707963267948966;
+                const double t46 = t42;
+                const double t47 = 6.123233995736766e-17 - atan((t18/t46));
+                t44 = t47 + 1.5707963267948966;
             }
-            const double t46 = t42*t;
-            double t47, t48;
-            qs__sincos(t46, &t47, &t48);
-            t26 = (t47/t40);
-            t27 = t48;
+            const double t48 = t44*t;
+            double t49, t50;
+            qs__sincos(t48, &t49, &t50);
+            t28 = (t49/t42);
+            t29 = t50;
         }
-        const double t49 = t5*t15*t26;
-        const double t50 = ((t3) ? (-t49) : (t49));
-        const double t51 = t15*(t27 - t16*t26);
-        out[0] = t51*q0[0] + t50*q1[0];
-        out[1] = t51*q0[1] + t50*q1[1];
-        out[2] = t51*q0[2] + t50*q1[2];
-        out[3] = t51*q0[3] + t50*q1[3];
+        const double t51 = t5*t10*t28;
+        const double t52 = ((t3) ? (-t51) : (t51));
+        const double t53 = t10*(t29 - t18*t28);
+        out[0] = t53*q0[0] + t52*q1[0];
+        out[1] = t53*q0[1] + t52*q1[1];
+        out[2] = t53*q0[2] + t52*q1[2];
+        out[3] = t53*q0[3] + t52*q1[3];
         return;
     }
     if (!((fabs(t) <= 3.402823669209385e+38))) {
@@ -33503,367 +33511,381 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t9 = ((t8 > 0.5) && (t8 < 2.0));
-    double t10, t52, t53;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t9) {
-        const double t11 = t8 - 1.0;
-        const double t54 = t7;
-        const double t55 = t5;
-        double t12;
+    const double t9 = t8 - 1.0;
+    double t10, t54, t55, t56;
+    /* |q|^2 near 1: binomial series */
+    if (((fabs(t9) < 3.725290298461914e-09) && (fabs(t9*t) < 3.725290298461914e-09))) {
+        const double t11 = (0.5)*t;
+        t10 = t9*t11*((0.5)*t9*(t11 - 1.0)*((0.3333333333333333)*t9*(t11 - 2.0) + 1.0) + 1.0) + 1.0;
+        const double t57 = t9*t;
+        const double t58 = (0.3333333333333333)*t9*(t11 - 2.0) + 1.0;
+        const double t59 = t11 - 1.0;
+        const double t60 = (0.5)*t59;
+        const double t61 = t9*t58;
+        const double t62 = (0.5)*t61*t60 + 0.5;
+        const double t63 = (0.5)*t57;
+        const double t64 = t62*t + t63*(t9*t60*((0.16666666666666666)*t - 0.6666666666666666) + t58*t60);
+        t54 = t7*t64;
+        t55 = t5*t64;
+        t56 = t9*t62 + t63*((0.08333333333333333)*(t9*t9)*t59 + (0.25)*t61);
+    } else {
+        const int t12 = ((t8 > 0.5) && (t8 < 2.0));
+        double t13, t65, t66;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t12) {
+            const double t14 = t9;
+            const double t67 = t7;
+            const double t68 = t5;
+            double t15;
+            /* tiny argument: series */
+            if ((fabs(t14) < 9.5367431640625e-07)) {
+                t15 = t14*(1.0 - t14*(0.5 - t14*(0.3333333333333333 - t14*(0.25 - 0.2*t14))));
+                const double t69 = t14*(0.25 - 0.2*t14);
+                const double t70 = t14*(0.3333333333333333 - t69);
+                const double t71 = (0.5)*t14;
+                const double t72 = t71*(t70 - t14*(t69 - t14*((0.4)*t14 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t71*(0.5 - t70);
+                t65 = t67*t72;
+                t66 = t68*t72;
+            } else {
+                t15 = log1p(t14);
+                const double t73 = ((0.5)/(t14 + 1.0));
+                t65 = t67*t73;
+                t66 = t68*t73;
+            }
+            t13 = (0.5)*t15;
+        } else {
+            const double t16 = t8;
+            t13 = (0.5)*log(t16);
+            const double t74 = ((0.5)/t16);
+            const double t75 = t7;
+            t65 = t75*t74;
+            const double t76 = t5;
+            t66 = t76*t74;
+        }
+        const double t17 = t13*t;
+        const double t77 = t65*t;
+        const double t78 = t66*t;
         /* tiny argument: series */
-        if ((fabs(t11) < 9.5367431640625e-07)) {
-            t12 = t11*(1.0 - t11*(0.5 - t11*(0.3333333333333333 - t11*(0.25 - 0.2*t11))));
-            const double t56 = t11*(0.25 - 0.2*t11);
-            const double t57 = t11*(0.3333333333333333 - t56);
-            const double t58 = (0.5)*t11;
-            const double t59 = t58*(t57 - t11*(t56 - t11*((0.4)*t11 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t58*(0.5 - t57);
-            t52 = t54*t59;
-            t53 = t55*t59;
+        if ((fabs(t17) < 9.5367431640625e-07)) {
+            t10 = t17*(t17*(t17*((0.041666666666666664)*t17 + 0.16666666666666666) + 0.5) + 1.0) + 1.0;
+            const double t79 = t17*((0.041666666666666664)*t17 + 0.16666666666666666) + 0.5;
+            const double t80 = t17*t79 + t17*(t17*((0.08333333333333333)*t17 + 0.16666666666666666) + t79) + 1.0;
+            t54 = t77*t80;
+            t55 = t78*t80;
+            t56 = t13*t80;
         } else {
-            t12 = log1p(t11);
-            const double t60 = ((0.5)/(t11 + 1.0));
-            t52 = t54*t60;
-            t53 = t55*t60;
+            const double t39 = exp(t17);
+            t10 = t39;
+            const double t81 = t39;
+            t54 = t77*t81;
+            t55 = t78*t81;
+            t56 = t13*t81;
         }
-        t10 = (0.5)*t12;
-    } else {
-        const double t13 = t8;
-        t10 = (0.5)*log(t13);
-        const double t61 = ((0.5)/t13);
-        const double t62 = t7;
-        t52 = t62*t61;
-        const double t63 = t5;
-        t53 = t63*t61;
     }
-    const double t14 = t10*t;
-    const double t16 = ((t3) ? (-t2) : (t2));
-    const double t17 = t8 - (t2*t2);
-    double t18, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74;
+    const double t18 = ((t3) ? (-t2) : (t2));
+    const double t19 = t8 - (t2*t2);
+    double t20, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92;
     /* theta > 30 deg: Lagrange's identity */
-    if ((t17 > (0.25)*t8)) {
-        t18 = t17;
-        t64 = 0.0;
-        t65 = -2.0*t2;
-        t66 = t7;
-        t67 = 0.0;
-        t68 = 0.0;
-        t69 = 0.0;
-        t70 = 0.0;
-        t71 = t5;
-        t72 = 0.0;
-        t73 = 0.0;
-        t74 = 0.0;
+    if ((t19 > (0.25)*t8)) {
+        t20 = t19;
+        t82 = 0.0;
+        t83 = -2.0*t2;
+        t84 = t7;
+        t85 = 0.0;
+        t86 = 0.0;
+        t87 = 0.0;
+        t88 = 0.0;
+        t89 = t5;
+        t90 = 0.0;
+        t91 = 0.0;
+        t92 = 0.0;
     } else {
-        const double t19 = q0[2]*q1[3] - q0[1]*q1[0];
-        const double t20 = -q0[1]*q1[3] - q0[2]*q1[0];
-        const double t21 = q0[0]*q1[3] - q0[3]*q1[0];
-        const double t22 = q0[0]*q1[1] - q0[3]*q1[2];
-        const double t23 = -q0[0]*q1[2] - q0[3]*q1[1];
-        const double t24 = q0[1]*q1[2] - q0[2]*q1[1];
-        t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
-        const double t75 = 2.0*t23 - 2.0*t20;
-        const double t76 = 2.0*t22 + 2.0*t19;
-        const double t77 = 2.0*t24 + 2.0*t21;
-        const double t78 = -q1[2];
-        t64 = t78*t75 + t77*q1[3] + t76*q1[1];
-        t65 = 0.0;
-        t66 = 0.0;
-        const double t79 = -q1[0];
-        const double t80 = -q1[3];
-        t67 = t79*t76 + t77*q1[2] - t80*t75;
-        const double t81 = t79;
-        const double t82 = -q1[1];
-        t68 = t82*t77 + t76*q1[3] - t81*t75;
-        const double t83 = t79;
-        const double t84 = t78;
-        const double t85 = t82;
-        t69 = t84*t76 + t85*t75 + t83*t77;
-        const double t86 = -q0[1];
-        const double t87 = -q0[2];
-        const double t88 = -q0[3];
-        t70 = t86*t76 + t88*t77 - t87*t75;
-        t71 = 0.0;
-        const double t89 = t88;
-        const double t90 = t87;
-        t72 = t89*t75 + t90*t77 + t76*q0[0];
-        const double t91 = t88;
-        const double t92 = -q0[0];
-        t73 = t91*t76 + t92*t75 + t77*q0[1];
-        const double t93 = t86;
-        t74 = t77*q0[0] + t76*q0[2] - t93*t75;
+        const double t21 = q0[2]*q1[3] - q0[1]*q1[0];
+        const double t22 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const double t23 = q0[0]*q1[3] - q0[3]*q1[0];
+        const double t24 = q0[0]*q1[1] - q0[3]*q1[2];
+        const double t25 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const double t26 = q0[1]*q1[2] - q0[2]*q1[1];
+        t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
+        const double t93 = 2.0*t25 - 2.0*t22;
+        const double t94 = 2.0*t24 + 2.0*t21;
+        const double t95 = 2.0*t26 + 2.0*t23;
+        const double t96 = -q1[2];
+        t82 = t96*t93 + t95*q1[3] + t94*q1[1];
+        t83 = 0.0;
+        t84 = 0.0;
+        const double t97 = -q1[0];
+        const double t98 = -q1[3];
+        t85 = t97*t94 + t95*q1[2] - t98*t93;
+        const double t99 = t97;
+        const double t100 = -q1[1];
+        t86 = t100*t95 + t94*q1[3] - t99*t93;
+        const double t101 = t97;
+        const double t102 = t96;
+        const double t103 = t100;
+        t87 = t102*t94 + t103*t93 + t101*t95;
+        const double t104 = -q0[1];
+        const double t105 = -q0[2];
+        const double t106 = -q0[3];
+        t88 = t104*t94 + t106*t95 - t105*t93;
+        t89 = 0.0;
+        const double t107 = t106;
+        const double t108 = t105;
+        t90 = t107*t93 + t108*t95 + t94*q0[0];
+        const double t109 = t106;
+        const double t110 = -q0[0];
+        t91 = t109*t94 + t110*t93 + t95*q0[1];
+        const double t111 = t104;
+        t92 = t95*q0[0] + t94*q0[2] - t111*t93;
     }
-    const int t25 = ((t16 > 0.0) && (t18 < (0.001875)*(t16*t16)));
-    const double t94 = ((t3) ? (-q1[0]) : (q1[0]));
-    const double t97 = ((t3) ? (-1.0) : (1.0));
-    double t26, t27, t98, t99, t100, t101, t102, t103;
+    const int t27 = ((t18 > 0.0) && (t20 < (0.001875)*(t18*t18)));
+    const double t112 = ((t3) ? (-q1[0]) : (q1[0]));
+    const double t115 = t18*t10;
+    const double t116 = ((t3) ? (-1.0) : (1.0));
+    double t28, t29, t117, t118, t119, t120, t121, t122;
     /* w dominates v: atan series */
-    if (t25) {
-        const double t28 = t16;
-        const double t29 = (t18/t28/t28);
-        const double t30 = 1.0 - t29*(0.3333333333333333 - t29*(0.2 - t29*(0.14285714285714285 - t29*(0.1111111111111111 - t29*(0.09090909090909091 - t29*(0.07692307692307693 - 0.06666666666666667*t29))))));
-        const double t31 = t29*(t30*t30)*(t*t);
-        const int t32 = (t31 < 0.1);
-        const double t104 = (t30*t30);
-        const double t105 = (t*t);
-        const double t106 = t104*t105;
-        const double t107 = 2.0*t29;
-        const double t108 = t30*t107*t105;
-        const double t109 = t97;
-        const double t110 = ((-2.0*t18*t109)/t28/t28/t28);
-        const double t111 = t29*(0.07692307692307693 - 0.06666666666666667*t29);
-        const double t112 = t29*(0.09090909090909091 - t111);
-        const double t113 = t29*(0.1111111111111111 - t112);
-        const double t114 = t29*(0.14285714285714285 - t113);
-        const double t115 = t29*(0.2 - t114) - t29*(t114 - t29*(t113 - t29*(t112 - t29*(t111 - t29*((0.13333333333333333)*t29 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        const double t116 = t110*t115;
-        const double t117 = t110*t106 + t116*t108;
-        const double t118 = (t30/t28);
-        const double t119 = t118*t;
-        const double t120 = (1.0/t28/t28);
-        const double t121 = t120*t115;
-        const double t122 = t120*t106 + t121*t108;
-        const double t123 = t104*t107*t;
-        double t33, t124, t125, t126;
+    if (t27) {
+        const double t30 = t18;
+        const double t31 = (t20/t30/t30);
+        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
+        const double t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1);
+        const double t123 = (t32*t32);
+        const double t124 = (t*t);
+        const double t125 = t123*t124;
+        const double t126 = 2.0*t31;
+        const double t127 = t32*t126*t124;
+        const double t128 = t116;
+        const double t129 = ((-2.0*t20*t128)/t30/t30/t30);
+        const double t130 = t31*(0.07692307692307693 - 0.06666666666666667*t31);
+        const double t131 = t31*(0.09090909090909091 - t130);
+        const double t132 = t31*(0.1111111111111111 - t131);
+        const double t133 = t31*(0.14285714285714285 - t132);
+        const double t134 = t31*(0.2 - t133) - t31*(t133 - t31*(t132 - t31*(t131 - t31*(t130 - t31*((0.13333333333333333)*t31 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        const double t135 = t129*t134;
+        const double t136 = t129*t125 + t135*t127;
+        const double t137 = (t32/t30);
+        const double t138 = t137*t;
+        const double t139 = (1.0/t30/t30);
+        const double t140 = t139*t134;
+        const double t141 = t139*t125 + t140*t127;
+        const double t142 = t123*t126*t;
+        double t35, t143, t144, t145;
         /* small angle: series, exact at 0 */
-        if (t32) {
-            const double t34 = 1.0 - t31*(0.16666666666666666 - t31*(0.008333333333333333 - t31*(0.0001984126984126984 - t31*(2.7557319223985893e-06 - t31*(2.505210838544172e-08 - t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31))))));
-            t33 = t34;
-            t27 = qs__sqrt(1.0 - t31*(t34*t34));
-            const double t127 = (t34*t34);
-            const double t128 = (1.0/qs__sqrt(1.0 - t31*t127));
-            const double t129 = (0.5)*t127*t128;
-            const double t130 = t31*t34*t128;
-            const double t131 = t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31);
-            const double t132 = t31*(2.505210838544172e-08 - t131);
-            const double t133 = t31*(2.7557319223985893e-06 - t132);
-            const double t134 = t31*(0.0001984126984126984 - t133);
-            const double t135 = t31*(0.008333333333333333 - t134) - t31*(t134 - t31*(t133 - t31*(t132 - t31*(t131 - t31*((1.5294327463639633e-12)*t31 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-            const double t136 = t117*t135;
-            t98 = -t117*t129 - t136*t130;
-            t124 = t136;
-            const double t137 = t122*t135;
-            t100 = -t122*t129 - t137*t130;
-            t125 = t137;
-            const double t138 = t123*t135;
-            t102 = -t123*t129 - t138*t130;
-            t126 = t138;
+        if (t34) {
+            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
+            t35 = t36;
+            t29 = qs__sqrt(1.0 - t33*(t36*t36));
+            const double t146 = (t36*t36);
+            const double t147 = (1.0/qs__sqrt(1.0 - t33*t146));
+            const double t148 = (0.5)*t146*t147;
+            const double t149 = t33*t36*t147;
+            const double t150 = t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33);
+            const double t151 = t33*(2.505210838544172e-08 - t150);
+            const double t152 = t33*(2.7557319223985893e-06 - t151);
+            const double t153 = t33*(0.0001984126984126984 - t152);
+            const double t154 = t33*(0.008333333333333333 - t153) - t33*(t153 - t33*(t152 - t33*(t151 - t33*(t150 - t33*((1.5294327463639633e-12)*t33 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+            const double t155 = t136*t154;
+            t117 = -t136*t148 - t155*t149;
+            t143 = t155;
+            const double t156 = t141*t154;
+            t119 = -t141*t148 - t156*t149;
+            t144 = t156;
+            const double t157 = t142*t154;
+            t121 = -t142*t148 - t157*t149;
+            t145 = t157;
         } else {
-            const double t35 = t31;
-            const double t36 = qs__sqrt(t35);
-            double t37, t38;
-            qs__sincos(t36, &t37, &t38);
-            t33 = (t37/t36);
-            t27 = t38;
-            const double t139 = t37;
-            const double t140 = (0.5)/qs__sqrt(t35);
-            const double t141 = t117;
-            const double t142 = t141*t140;
-            t98 = -t142*t139;
-            const double t143 = (t38/t36) + ((-t139)/t36/t36);
-            t124 = t142*t143;
-            const double t144 = t122;
-            const double t145 = t144*t140;
-            t100 = -t145*t139;
-            t125 = t145*t143;
-            const double t146 = t123;
-            const double t147 = t146*t140;
-            t102 = -t147*t139;
-            t126 = t147*t143;
+            const double t37 = t33;
+            const double t38 = qs__sqrt(t37);
+            double t40, t49;
+            qs__sincos(t38, &t40, &t49);
+            t35 = (t40/t38);
+            t29 = t49;
+            const double t158 = t40;
+            const double t159 = (0.5)/qs__sqrt(t37);
+            const double t160 = t136;
+            const double t161 = t160*t159;
+            t117 = -t161*t158;
+            const double t162 = (t49/t38) + ((-t158)/t38/t38);
+            t143 = t161*t162;
+            const double t163 = t141;
+            const double t164 = t163*t159;
+            t119 = -t164*t158;
+            t144 = t164*t162;
+            const double t165 = t142;
+            const double t166 = t165*t159;
+            t121 = -t166*t158;
+            t145 = t166*t162;
         }
-        t26 = ((t30*t33*t)/t28);
-        const double t148 = t33*t;
-        const double t149 = (t148/t28);
-        t99 = t116*t149 + t124*t119 + ((-t109*t30*t148)/t28/t28);
-        t101 = t121*t149 + t125*t119;
-        t103 = t33*t118 + t126*t119;
+        t28 = ((t32*t35*t)/t30);
+        const double t167 = t35*t;
+        const double t168 = (t167/t30);
+        t118 = t135*t168 + t143*t138 + ((-t128*t32*t167)/t30/t30);
+        t120 = t140*t168 + t144*t138;
+        t122 = t35*t137 + t145*t138;
     } else {
-        const double t39 = t18;
-        if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
-            qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
-            return;
-        }
-        const double t40 = qs__sqrt(t39);
-        const int t41 = (t40 <= fabs(t16));
-        const double t150 = (t40*t40);
-        const double t151 = (0.5)/qs__sqrt(t39);
-        double t42, t152, t153;
-        if (t41) {
-            const double t43 = (((t16 == 0.0)) ? (1.0) : (t16));
-            t42 = atan((t40/t43));
-            const double t154 = 1.0 + (t150/t43/t43);
-            const double t155 = (((t16 == 0.0)) ? (0.0) : (t97));
-            t152 = ((-t40*t155)/t154/t43/t43);
-            t153 = (t151/t154/t43);
+        const double t41 = t20;
+        const double t42 = qs__sqrt(t41);
+        const int t43 = (t42 <= fabs(t18));
+        const double t169 = (t42*t42);
+        const double t170 = (0.5)/qs__sqrt(t41);
+        double t44, t171, t172;
+        if (t43) {
+            const double t45 = (((t18 == 0.0)) ? (1.0) : (t18));
+            t44 = atan((t42/t45));
+            const double t173 = 1.0 + (t169/t45/t45);
+            const double t174 = (((t18 == 0.0)) ? (0.0) : (t116));
+            t171 = ((-t42*t174)/t173/t45/t45);
+            t172 = (t170/t173/t45);
         } else {
-            const double t44 = t40;
-            const double t45 = 6.123233995736766e-17 - atan((t16/t44));
-            t42 = t45 + 1.5707963267948966;
-            const double t156 = ((t16*t16)/t44/t44) + 1.0;
-            t152 = ((-t97)/t156/t44);
-            const double t157 = t151;
-            t153 = ((t16*t157)/t156/t44/t44);
+            const double t46 = t42;
+            const double t47 = 6.123233995736766e-17 - atan((t18/t46));
+            t44 = t47 + 1.5707963267948966;
+            const double t175 = ((t18*t18)/t46/t46) + 1.0;
+            t171 = ((-t116)/t175/t46);
+            const double t176 = t170;
+            t172 = ((t18*t176)/t175/t46/t46);
         }
-        const double t46 = t42*t;
-        double t47, t48;
-        qs__sincos(t46, &t47, &t48);
-        t26 = (t47/t40);
-        t27 = t48;
-        const double t158 = t47;
-        const double t159 = t158*t;
-        t98 = -t152*t159;
-        const double t160 = (t48/t40);
-        const double t161 = t160*t;
-        t99 = t152*t161;
-        t100 = -t153*t159;
-        t101 = t153*t161 + ((-t151*t158)/t150);
-        t102 = -t42*t158;
-        t103 = t42*t160;
+        const double t48 = t44*t;
+        double t50, t177;
+        qs__sincos(t48, &t50, &t177);
+        t28 = (t50/t42);
+        t29 = t177;
+        const double t178 = t50;
+        const double t179 = t178*t;
+        t117 = -t171*t179;
+        const double t180 = (t177/t42);
+        const double t181 = t180*t;
+        t118 = t171*t181;
+        t119 = -t172*t179;
+        t120 = t172*t181 + ((-t170*t178)/t169);
+        t121 = -t44*t178;
+        t122 = t44*t180;
     }
-    const double t162 = t27 - t16*t26;
-    const double t163 = t52*t;
-    const double t164 = t5*t26;
-    const double t171 = ((t3) ? (-q1[1]) : (q1[1]));
-    const double t172 = ((t3) ? (-q1[2]) : (q1[2]));
-    const double t173 = ((t3) ? (-q1[3]) : (q1[3]));
-    const double t176 = t53*t;
-    double t15, t177, t178, t179;
-    /* tiny argument: series */
-    if ((fabs(t14) < 9.5367431640625e-07)) {
-        t15 = t14*(t14*(t14*((0.041666666666666664)*t14 + 0.16666666666666666) + 0.5) + 1.0) + 1.0;
-        const double t180 = t14*((0.041666666666666664)*t14 + 0.16666666666666666) + 0.5;
-        const double t181 = t14*t180 + t14*(t14*((0.08333333333333333)*t14 + 0.16666666666666666) + t180) + 1.0;
-        t177 = t163*t181;
-        t178 = t176*t181;
-        t179 = t10*t181;
-    } else {
-        const double t182 = exp(t14);
-        t15 = t182;
-        const double t183 = t182;
-        t177 = t163*t183;
-        t178 = t176*t183;
-        t179 = t10*t183;
-    }
-    const double t49 = t5*t15*t26;
-    const double t50 = ((t3) ? (-t49) : (t49));
-    const double t51 = t15*(t27 - t16*t26);
-    const double t184 = t16*t15;
-    const double t185 = t15*t26;
-    const double t186 = t15*t98 - t97*t185 - t99*t184;
-    const double t188 = t15*t100 - t101*t184;
-    const double t190 = t5*t15;
-    const double t191 = t99*t190;
-    const double t193 = t101*t190;
+    const double t51 = t5*t10*t28;
+    const double t52 = ((t3) ? (-t51) : (t51));
+    const double t53 = t10*(t29 - t18*t28);
+    const double t182 = t10*t28;
+    const double t183 = t10*t117 - t116*t182 - t118*t115;
+    const double t184 = t29 - t18*t28;
+    const double t186 = t10*t119 - t120*t115;
+    const double t188 = t5*t10;
+    const double t189 = t118*t188;
+    const double t190 = t5*t28;
+    const double t192 = t120*t188;
+    const double t206 = ((t3) ? (-q1[1]) : (q1[1]));
+    const double t207 = ((t3) ? (-q1[2]) : (q1[2]));
+    const double t208 = ((t3) ? (-q1[3]) : (q1[3]));
     if (d_q0 != NULL) {
-        const double t95 = 2.0*q0[0];
-        const double t96 = t64 + t66*t95 + t65*q1[0];
-        const double t165 = 2.0*q0[1];
-        const double t166 = t67 + t66*t165 + t65*q1[1];
-        const double t167 = 2.0*q0[2];
-        const double t168 = t66*t167 + t68 + t65*q1[2];
-        const double t169 = 2.0*q0[3];
-        const double t170 = t66*t169 + t69 + t65*q1[3];
-        const double t187 = t177*t162;
-        const double t189 = t96*t188 + t95*t187 + t186*q1[0];
-        const double t192 = t177*t164 + t185;
-        const double t194 = t96*t193 + t95*t192 + t191*q1[0];
-        const double t195 = t166*t188 + t165*t187 + t186*q1[1];
-        const double t196 = t166*t193 + t165*t192 + t191*q1[1];
-        const double t197 = t168*t188 + t167*t187 + t186*q1[2];
-        const double t198 = t168*t193 + t167*t192 + t191*q1[2];
-        const double t199 = t170*t188 + t169*t187 + t186*q1[3];
-        const double t200 = t170*t193 + t169*t192 + t191*q1[3];
-        d_q0[0] = t51 + t189*q0[0] + t194*t94;
-        d_q0[1] = t195*q0[0] + t196*t94;
-        d_q0[2] = t197*q0[0] + t198*t94;
-        d_q0[3] = t199*q0[0] + t200*t94;
-        d_q0[4] = t189*q0[1] + t194*t171;
-        d_q0[5] = t51 + t195*q0[1] + t196*t171;
-        d_q0[6] = t197*q0[1] + t198*t171;
-        d_q0[7] = t199*q0[1] + t200*t171;
-        d_q0[8] = t189*q0[2] + t194*t172;
-        d_q0[9] = t195*q0[2] + t196*t172;
-        d_q0[10] = t51 + t197*q0[2] + t198*t172;
-        d_q0[11] = t199*q0[2] + t200*t172;
-        d_q0[12] = t189*q0[3] + t194*t173;
-        d_q0[13] = t195*q0[3] + t196*t173;
-        d_q0[14] = t197*q0[3] + t198*t173;
-        d_q0[15] = t51 + t199*q0[3] + t200*t173;
+        const double t113 = 2.0*q0[0];
+        const double t114 = t82 + t84*t113 + t83*q1[0];
+        const double t185 = t54*t184;
+        const double t187 = t114*t186 + t113*t185 + t183*q1[0];
+        const double t191 = t54*t190 + t182;
+        const double t193 = t114*t192 + t113*t191 + t189*q1[0];
+        const double t194 = 2.0*q0[1];
+        const double t195 = t85 + t84*t194 + t83*q1[1];
+        const double t196 = t195*t186 + t194*t185 + t183*q1[1];
+        const double t197 = t195*t192 + t194*t191 + t189*q1[1];
+        const double t198 = 2.0*q0[2];
+        const double t199 = t84*t198 + t86 + t83*q1[2];
+        const double t200 = t199*t186 + t198*t185 + t183*q1[2];
+        const double t201 = t199*t192 + t198*t191 + t189*q1[2];
+        const double t202 = 2.0*q0[3];
+        const double t203 = t84*t202 + t87 + t83*q1[3];
+        const double t204 = t203*t186 + t202*t185 + t183*q1[3];
+        const double t205 = t203*t192 + t202*t191 + t189*q1[3];
+        d_q0[0] = t53 + t187*q0[0] + t193*t112;
+        d_q0[1] = t196*q0[0] + t197*t112;
+        d_q0[2] = t200*q0[0] + t201*t112;
+        d_q0[3] = t204*q0[0] + t205*t112;
+        d_q0[4] = t187*q0[1] + t193*t206;
+        d_q0[5] = t53 + t196*q0[1] + t197*t206;
+        d_q0[6] = t200*q0[1] + t201*t206;
+        d_q0[7] = t204*q0[1] + t205*t206;
+        d_q0[8] = t187*q0[2] + t193*t207;
+        d_q0[9] = t196*q0[2] + t197*t207;
+        d_q0[10] = t53 + t200*q0[2] + t201*t207;
+        d_q0[11] = t204*q0[2] + t205*t207;
+        d_q0[12] = t187*q0[3] + t193*t208;
+        d_q0[13] = t196*q0[3] + t197*t208;
+        d_q0[14] = t200*q0[3] + t201*t208;
+        d_q0[15] = t53 + t204*q0[3] + t205*t208;
     }
     if (d_q1 != NULL) {
-        const double t174 = 2.0*q1[0];
-        const double t175 = t71*t174 + t70 + t65*q0[0];
-        const double t201 = t178*t162;
-        const double t202 = t175*t188 + t201*t174 + t186*q0[0];
-        const double t203 = t178*t164;
-        const double t204 = t175*t193 + t203*t174 + t191*q0[0];
-        const double t205 = 2.0*q1[1];
-        const double t206 = t71*t205 + t72 + t65*q0[1];
-        const double t207 = t206*t188 + t201*t205 + t186*q0[1];
-        const double t208 = t206*t193 + t203*t205 + t191*q0[1];
-        const double t209 = 2.0*q1[2];
-        const double t210 = t71*t209 + t73 + t65*q0[2];
-        const double t211 = t210*t188 + t201*t209 + t186*q0[2];
-        const double t212 = t210*t193 + t203*t209 + t191*q0[2];
-        const double t213 = 2.0*q1[3];
-        const double t214 = t71*t213 + t74 + t65*q0[3];
-        const double t215 = t214*t188 + t201*t213 + t186*q0[3];
-        const double t216 = t214*t193 + t203*t213 + t191*q0[3];
-        d_q1[0] = t202*q0[0] + t204*t94 + t50;
-        d_q1[1] = t207*q0[0] + t208*t94;
-        d_q1[2] = t211*q0[0] + t212*t94;
-        d_q1[3] = t215*q0[0] + t216*t94;
-        d_q1[4] = t202*q0[1] + t204*t171;
-        d_q1[5] = t207*q0[1] + t208*t171 + t50;
-        d_q1[6] = t211*q0[1] + t212*t171;
-        d_q1[7] = t215*q0[1] + t216*t171;
-        d_q1[8] = t202*q0[2] + t204*t172;
-        d_q1[9] = t207*q0[2] + t208*t172;
-        d_q1[10] = t211*q0[2] + t212*t172 + t50;
-        d_q1[11] = t215*q0[2] + t216*t172;
-        d_q1[12] = t202*q0[3] + t204*t173;
-        d_q1[13] = t207*q0[3] + t208*t173;
-        d_q1[14] = t211*q0[3] + t212*t173;
-        d_q1[15] = t215*q0[3] + t216*t173 + t50;
+        const double t209 = 2.0*q1[0];
+        const double t210 = t89*t209 + t88 + t83*q0[0];
+        const double t211 = t55*t184;
+        const double t212 = t210*t186 + t211*t209 + t183*q0[0];
+        const double t213 = t55*t190;
+        const double t214 = t210*t192 + t209*t213 + t189*q0[0];
+        const double t215 = 2.0*q1[1];
+        const double t216 = t89*t215 + t90 + t83*q0[1];
+        const double t217 = t216*t186 + t211*t215 + t183*q0[1];
+        const double t218 = t216*t192 + t215*t213 + t189*q0[1];
+        const double t219 = 2.0*q1[2];
+        const double t220 = t89*t219 + t91 + t83*q0[2];
+        const double t221 = t220*t186 + t211*t219 + t183*q0[2];
+        const double t222 = t220*t192 + t219*t213 + t189*q0[2];
+        const double t223 = 2.0*q1[3];
+        const double t224 = t89*t223 + t92 + t83*q0[3];
+        const double t225 = t224*t186 + t211*t223 + t183*q0[3];
+        const double t226 = t224*t192 + t223*t213 + t189*q0[3];
+        d_q1[0] = t212*q0[0] + t214*t112 + t52;
+        d_q1[1] = t217*q0[0] + t218*t112;
+        d_q1[2] = t221*q0[0] + t222*t112;
+        d_q1[3] = t225*q0[0] + t226*t112;
+        d_q1[4] = t212*q0[1] + t214*t206;
+        d_q1[5] = t217*q0[1] + t218*t206 + t52;
+        d_q1[6] = t221*q0[1] + t222*t206;
+        d_q1[7] = t225*q0[1] + t226*t206;
+        d_q1[8] = t212*q0[2] + t214*t207;
+        d_q1[9] = t217*q0[2] + t218*t207;
+        d_q1[10] = t221*q0[2] + t222*t207 + t52;
+        d_q1[11] = t225*q0[2] + t226*t207;
+        d_q1[12] = t212*q0[3] + t214*t208;
+        d_q1[13] = t217*q0[3] + t218*t208;
+        d_q1[14] = t221*q0[3] + t222*t208;
+        d_q1[15] = t225*q0[3] + t226*t208 + t52;
     }
     if (d_t != NULL) {
 #if QS__V2D
-        const double d_t_s0 = t15 * t102;
-        const double d_t_s1 = t179 * t162;
+        const double d_t_s0 = t10 * t121;
+        const double d_t_s1 = t56 * t184;
         const double d_t_s2 = d_t_s0 + d_t_s1;
-        const double d_t_s3 = t103 * t184;
+        const double d_t_s3 = t122 * t115;
         const double d_t_s4 = d_t_s2 - d_t_s3;
         const qs__v2d d_t_v5 = (qs__v2d){d_t_s4, d_t_s4};
         const qs__v2d d_t_v6 = (qs__v2d){q0[0], q0[1]};
         const qs__v2d d_t_v7 = d_t_v5 * d_t_v6;
-        const double d_t_s8 = t179 * t164;
-        const double d_t_s9 = t103 * t190;
+        const double d_t_s8 = t56 * t190;
+        const double d_t_s9 = t122 * t188;
         const double d_t_s10 = d_t_s8 + d_t_s9;
         const qs__v2d d_t_v11 = (qs__v2d){d_t_s10, d_t_s10};
-        const qs__v2d d_t_v12 = (qs__v2d){t94, t171};
+        const qs__v2d d_t_v12 = (qs__v2d){t112, t206};
         const qs__v2d d_t_v13 = d_t_v11 * d_t_v12;
         const qs__v2d d_t_v14 = d_t_v7 + d_t_v13;
         const qs__v2d d_t_v15 = (qs__v2d){q0[2], q0[3]};
         const qs__v2d d_t_v16 = d_t_v5 * d_t_v15;
-        const qs__v2d d_t_v17 = (qs__v2d){t172, t173};
+        const qs__v2d d_t_v17 = (qs__v2d){t207, t208};
         const qs__v2d d_t_v18 = d_t_v11 * d_t_v17;
         const qs__v2d d_t_v19 = d_t_v16 + d_t_v18;
         qs__store2(d_t + 0, d_t_v14);
         qs__store2(d_t + 2, d_t_v19);
 #else
-        const double t217 = t15*t102 + t179*t162 - t103*t184;
-        const double t218 = t179*t164 + t103*t190;
-        d_t[0] = t217*q0[0] + t218*t94;
-        d_t[1] = t217*q0[1] + t218*t171;
-        d_t[2] = t217*q0[2] + t218*t172;
-        d_t[3] = t217*q0[3] + t218*t173;
+        const double t227 = t10*t121 + t56*t184 - t122*t115;
+        const double t228 = t56*t190 + t122*t188;
+        d_t[0] = t227*q0[0] + t228*t112;
+        d_t[1] = t227*q0[1] + t228*t206;
+        d_t[2] = t227*q0[2] + t228*t207;
+        d_t[3] = t227*q0[3] + t228*t208;
 #endif
     }
 #if QS__V2D
-    const qs__v2d out_v0 = (qs__v2d){t51, t51};
+    const qs__v2d out_v0 = (qs__v2d){t53, t53};
     const qs__v2d out_v1 = (qs__v2d){q0_0, q0_1};
     const qs__v2d out_v2 = out_v0 * out_v1;
-    const qs__v2d out_v3 = (qs__v2d){t50, t50};
+    const qs__v2d out_v3 = (qs__v2d){t52, t52};
     const qs__v2d out_v4 = (qs__v2d){q1_0, q1_1};
     const qs__v2d out_v5 = out_v3 * out_v4;
     const qs__v2d out_v6 = out_v2 + out_v5;
@@ -33875,10 +33897,10 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     qs__store2(out + 0, out_v6);
     qs__store2(out + 2, out_v11);
 #else
-    out[0] = t51*q0_0 + t50*q1_0;
-    out[1] = t51*q0_1 + t50*q1_1;
-    out[2] = t51*q0_2 + t50*q1_2;
-    out[3] = t51*q0_3 + t50*q1_3;
+    out[0] = t53*q0_0 + t52*q1_0;
+    out[1] = t53*q0_1 + t52*q1_1;
+    out[2] = t53*q0_2 + t52*q1_2;
+    out[3] = t53*q0_3 + t52*q1_3;
 #endif
 }
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "7f7f40dea28a93a0";
+    return "8568bd2a50d66104";
 }
 
 /* spec entry: pure (value), batched */

@@ -31814,7 +31814,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     out[3] = t68 + t69;
 }
 
-/* spec entry: slerp_shortest (value); 187 operations */
+/* spec entry: slerp_shortest (value); 204 operations */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4])
 {
     const float q0_0 = q0[0];
@@ -31850,91 +31850,95 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
-    const int t9 = ((t8 > 0.5f) && (t8 < 2.0f));
+    const float t9 = t8 - 1.0f;
     float t10;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t9) {
-        const float t11 = t8 - 1.0f;
-        const float t12 = (((fabsf(t11) < 9.536743e-07f)) ? (t11*(1.0f - t11*(0.5f - t11*(0.33333334f - 0.25f*t11)))) : (log1pf(t11)));
-        t10 = (0.5f)*t12;
+    /* |q|^2 near 1: binomial series */
+    if (((fabsf(t9) < 6.1035156e-05f) && (fabsf(t9*t) < 6.1035156e-05f))) {
+        const float t11 = (0.5f)*t;
+        t10 = t9*t11*((0.5f)*t9*(t11 - 1.0f)*((0.33333334f)*t9*(t11 - 2.0f) + 1.0f) + 1.0f) + 1.0f;
     } else {
-        const float t13 = t8;
-        t10 = (0.5f)*logf(t13);
+        const int t12 = ((t8 > 0.5f) && (t8 < 2.0f));
+        float t13;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t12) {
+            const float t14 = t9;
+            const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(1.0f - t14*(0.5f - t14*(0.33333334f - 0.25f*t14)))) : (log1pf(t14)));
+            t13 = (0.5f)*t15;
+        } else {
+            const float t16 = t8;
+            t13 = (0.5f)*logf(t16);
+        }
+        const float t17 = t13*t;
+        t10 = (((fabsf(t17) < 9.536743e-07f)) ? (t17*(t17*((0.16666667f)*t17 + 0.5f) + 1.0f) + 1.0f) : (expf(t17)));
     }
-    const float t14 = t10*t;
-    const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(t14*((0.16666667f)*t14 + 0.5f) + 1.0f) + 1.0f) : (expf(t14)));
-    const float t16 = ((t3) ? (-t2) : (t2));
-    const float t17 = t8 - (t2*t2);
-    float t18;
+    const float t18 = ((t3) ? (-t2) : (t2));
+    const float t19 = t8 - (t2*t2);
+    float t20;
     /* theta > 30 deg: Lagrange's identity */
-    if ((t17 > (0.25f)*t8)) {
-        t18 = t17;
+    if ((t19 > (0.25f)*t8)) {
+        t20 = t19;
     } else {
-        const float t19 = q0[2]*q1[3] - q0[1]*q1[0];
-        const float t20 = -q0[1]*q1[3] - q0[2]*q1[0];
-        const float t21 = q0[0]*q1[3] - q0[3]*q1[0];
-        const float t22 = q0[0]*q1[1] - q0[3]*q1[2];
-        const float t23 = -q0[0]*q1[2] - q0[3]*q1[1];
-        const float t24 = q0[1]*q1[2] - q0[2]*q1[1];
-        t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
+        const float t21 = q0[2]*q1[3] - q0[1]*q1[0];
+        const float t22 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const float t23 = q0[0]*q1[3] - q0[3]*q1[0];
+        const float t24 = q0[0]*q1[1] - q0[3]*q1[2];
+        const float t25 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const float t26 = q0[1]*q1[2] - q0[2]*q1[1];
+        t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
     }
-    const int t25 = ((t16 > 0.0f) && (t18 < (0.001875f)*(t16*t16)));
-    float t26, t27;
+    const int t27 = ((t18 > 0.0f) && (t20 < (0.001875f)*(t18*t18)));
+    float t28, t29;
     /* w dominates v: atan series */
-    if (t25) {
-        const float t28 = t16;
-        const float t29 = (t18/t28/t28);
-        const float t30 = 1.0f - t29*(0.33333334f - t29*(0.2f - t29*(0.14285715f - 0.11111111f*t29)));
-        const float t31 = t29*(t30*t30)*(t*t);
-        const int t32 = (t31 < 0.1f);
-        float t33;
+    if (t27) {
+        const float t30 = t18;
+        const float t31 = (t20/t30/t30);
+        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
+        const float t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1f);
+        float t35;
         /* small angle: series, exact at 0 */
-        if (t32) {
-            const float t34 = 1.0f - t31*(0.16666667f - t31*(0.008333334f - t31*(0.0001984127f - 2.7557319e-06f*t31)));
-            t33 = t34;
-            t27 = qsf__sqrt(1.0f - t31*(t34*t34));
+        if (t34) {
+            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
+            t35 = t36;
+            t29 = qsf__sqrt(1.0f - t33*(t36*t36));
         } else {
-            const float t35 = t31;
-            const float t36 = qsf__sqrt(t35);
-            float t37, t38;
-            qsf__sincos(t36, &t37, &t38);
-            t33 = (t37/t36);
-            t27 = t38;
+            const float t37 = t33;
+            const float t38 = qsf__sqrt(t37);
+            float t39, t40;
+            qsf__sincos(t38, &t39, &t40);
+            t35 = (t39/t38);
+            t29 = t40;
         }
-        t26 = ((t30*t33*t)/t28);
+        t28 = ((t32*t35*t)/t30);
     } else {
-        const float t39 = t18;
-        if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
-            qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
-            return;
-        }
-        const float t40 = qsf__sqrt(t39);
-        const int t41 = (t40 <= fabsf(t16));
-        float t42;
-        if (t41) {
-            const float t43 = (((t16 == 0.0f)) ? (1.0f) : (t16));
-            t42 = atanf((t40/t43));
+        const float t41 = t20;
+        const float t42 = qsf__sqrt(t41);
+        const int t43 = (t42 <= fabsf(t18));
+        float t44;
+        if (t43) {
+            const float t45 = (((t18 == 0.0f)) ? (1.0f) : (t18));
+            t44 = atanf((t42/t45));
         } else {
-            const float t44 = t40;
-            const float t45 = -atanf((t16/t44)) - 4.371139e-08f;
-            t42 = t45 + 1.5707964f;
+            const float t46 = t42;
+            const float t47 = -atanf((t18/t46)) - 4.371139e-08f;
+            t44 = t47 + 1.5707964f;
         }
-        const float t46 = t42*t;
-        float t47, t48;
-        qsf__sincos(t46, &t47, &t48);
-        t26 = (t47/t40);
-        t27 = t48;
+        const float t48 = t44*t;
+        float t49, t50;
+        qsf__sincos(t48, &t49, &t50);
+        t28 = (t49/t42);
+        t29 = t50;
     }
-    const float t49 = t5*t15*t26;
-    const float t50 = ((t3) ? (-t49) : (t49));
-    const float t51 = t15*(t27 - t16*t26);
-    out[0] = t51*q0[0] + t50*q1[0];
-    out[1] = t51*q0[1] + t50*q1[1];
-    out[2] = t51*q0[2] + t50*q1[2];
-    out[3] = t51*q0[3] + t50*q1[3];
+    const float t51 = t5*t10*t28;
+    const float t52 = ((t3) ? (-t51) : (t51));
+    const float t53 = t10*(t29 - t18*t28);
+    out[0] = t53*q0[0] + t52*q1[0];
+    out[1] = t53*q0[1] + t52*q1[1];
+    out[2] = t53*q0[2] + t52*q1[2];
+    out[3] = t53*q0[3] + t52*q1[3];
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 733 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 783 operations */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t)
 {
     const float q0_0 = q0[0];
@@ -31971,88 +31975,92 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const int t9 = ((t8 > 0.5f) && (t8 < 2.0f));
+        const float t9 = t8 - 1.0f;
         float t10;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t9) {
-            const float t11 = t8 - 1.0f;
-            const float t12 = (((fabsf(t11) < 9.536743e-07f)) ? (t11*(1.0f - t11*(0.5f - t11*(0.33333334f - 0.25f*t11)))) : (log1pf(t11)));
-            t10 = (0.5f)*t12;
+        /* |q|^2 near 1: binomial series */
+        if (((fabsf(t9) < 6.1035156e-05f) && (fabsf(t9*t) < 6.1035156e-05f))) {
+            const float t11 = (0.5f)*t;
+            t10 = t9*t11*((0.5f)*t9*(t11 - 1.0f)*((0.33333334f)*t9*(t11 - 2.0f) + 1.0f) + 1.0f) + 1.0f;
         } else {
-            const float t13 = t8;
-            t10 = (0.5f)*logf(t13);
+            const int t12 = ((t8 > 0.5f) && (t8 < 2.0f));
+            float t13;
+            /* |q| near 1: log1p keeps ln|q| exact */
+            if (t12) {
+                const float t14 = t9;
+                const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(1.0f - t14*(0.5f - t14*(0.33333334f - 0.25f*t14)))) : (log1pf(t14)));
+                t13 = (0.5f)*t15;
+            } else {
+                const float t16 = t8;
+                t13 = (0.5f)*logf(t16);
+            }
+            const float t17 = t13*t;
+            t10 = (((fabsf(t17) < 9.536743e-07f)) ? (t17*(t17*((0.16666667f)*t17 + 0.5f) + 1.0f) + 1.0f) : (expf(t17)));
         }
-        const float t14 = t10*t;
-        const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(t14*((0.16666667f)*t14 + 0.5f) + 1.0f) + 1.0f) : (expf(t14)));
-        const float t16 = ((t3) ? (-t2) : (t2));
-        const float t17 = t8 - (t2*t2);
-        float t18;
+        const float t18 = ((t3) ? (-t2) : (t2));
+        const float t19 = t8 - (t2*t2);
+        float t20;
         /* theta > 30 deg: Lagrange's identity */
-        if ((t17 > (0.25f)*t8)) {
-            t18 = t17;
+        if ((t19 > (0.25f)*t8)) {
+            t20 = t19;
         } else {
-            const float t19 = q0[2]*q1[3] - q0[1]*q1[0];
-            const float t20 = -q0[1]*q1[3] - q0[2]*q1[0];
-            const float t21 = q0[0]*q1[3] - q0[3]*q1[0];
-            const float t22 = q0[0]*q1[1] - q0[3]*q1[2];
-            const float t23 = -q0[0]*q1[2] - q0[3]*q1[1];
-            const float t24 = q0[1]*q1[2] - q0[2]*q1[1];
-            t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
+            const float t21 = q0[2]*q1[3] - q0[1]*q1[0];
+            const float t22 = -q0[1]*q1[3] - q0[2]*q1[0];
+            const float t23 = q0[0]*q1[3] - q0[3]*q1[0];
+            const float t24 = q0[0]*q1[1] - q0[3]*q1[2];
+            const float t25 = -q0[0]*q1[2] - q0[3]*q1[1];
+            const float t26 = q0[1]*q1[2] - q0[2]*q1[1];
+            t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
         }
-        const int t25 = ((t16 > 0.0f) && (t18 < (0.001875f)*(t16*t16)));
-        float t26, t27;
+        const int t27 = ((t18 > 0.0f) && (t20 < (0.001875f)*(t18*t18)));
+        float t28, t29;
         /* w dominates v: atan series */
-        if (t25) {
-            const float t28 = t16;
-            const float t29 = (t18/t28/t28);
-            const float t30 = 1.0f - t29*(0.33333334f - t29*(0.2f - t29*(0.14285715f - 0.11111111f*t29)));
-            const float t31 = t29*(t30*t30)*(t*t);
-            const int t32 = (t31 < 0.1f);
-            float t33;
+        if (t27) {
+            const float t30 = t18;
+            const float t31 = (t20/t30/t30);
+            const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
+            const float t33 = t31*(t32*t32)*(t*t);
+            const int t34 = (t33 < 0.1f);
+            float t35;
             /* small angle: series, exact at 0 */
-            if (t32) {
-                const float t34 = 1.0f - t31*(0.16666667f - t31*(0.008333334f - t31*(0.0001984127f - 2.7557319e-06f*t31)));
-                t33 = t34;
-                t27 = qsf__sqrt(1.0f - t31*(t34*t34));
+            if (t34) {
+                const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
+                t35 = t36;
+                t29 = qsf__sqrt(1.0f - t33*(t36*t36));
             } else {
-                const float t35 = t31;
-                const float t36 = qsf__sqrt(t35);
-                float t37, t38;
-                qsf__sincos(t36, &t37, &t38);
-                t33 = (t37/t36);
-                t27 = t38;
+                const float t37 = t33;
+                const float t38 = qsf__sqrt(t37);
+                float t39, t40;
+                qsf__sincos(t38, &t39, &t40);
+                t35 = (t39/t38);
+                t29 = t40;
             }
-            t26 = ((t30*t33*t)/t28);
+            t28 = ((t32*t35*t)/t30);
         } else {
-            const float t39 = t18;
-            if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
-                qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
-                return;
-            }
-            const float t40 = qsf__sqrt(t39);
-            const int t41 = (t40 <= fabsf(t16));
-            float t42;
-            if (t41) {
-                const float t43 = (((t16 == 0.0f)) ? (1.0f) : (t16));
-                t42 = atanf((t40/t43));
+            const float t41 = t20;
+            const float t42 = qsf__sqrt(t41);
+            const int t43 = (t42 <= fabsf(t18));
+            float t44;
+            if (t43) {
+                const float t45 = (((t18 == 0.0f)) ? (1.0f) : (t18));
+                t44 = atanf((t42/t45));
             } else {
-                const float t44 = t40;
-                const float t45 = -atanf((t16/t44)) - 4.371139e-08f;
-                t42 = t45 + 1.5707964f;
+                const float t46 = t42;
+                const float t47 = -atanf((t18/t46)) - 4.371139e-08f;
+                t44 = t47 + 1.5707964f;
             }
-            const float t46 = t42*t;
-            float t47, t48;
-            qsf__sincos(t46, &t47, &t48);
-            t26 = (t47/t40);
-            t27 = t48;
+            const float t48 = t44*t;
+            float t49, t50;
+            qsf__sincos(t48, &t49, &t50);
+            t28 = (t49/t42);
+            t29 = t50;
         }
-        const float t49 = t5*t15*t26;
-        const float t50 = ((t3) ? (-t49) : (t49));
-        const float t51 = t15*(t27 - t16*t26);
-        out[0] = t51*q0[0] + t50*q1[0];
-        out[1] = t51*q0[1] + t50*q1[1];
-        out[2] = t51*q0[2] + t50*q1[2];
-        out[3] = t51*q0[3] + t50*q1[3];
+        const float t51 = t5*t10*t28;
+        const float t52 = ((t3) ? (-t51) : (t51));
+        const float t53 = t10*(t29 - t18*t28);
+        out[0] = t53*q0[0] + t52*q1[0];
+        out[1] = t53*q0[1] + t52*q1[1];
+        out[2] = t53*q0[2] + t52*q1[2];
+        out[3] = t53*q0[3] + t52*q1[3];
         return;
     }
     if (!((fabsf(t) <= 65536.0f))) {
@@ -32080,333 +32088,347 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
-    const int t9 = ((t8 > 0.5f) && (t8 < 2.0f));
-    float t10, t52, t53;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t9) {
-        const float t11 = t8 - 1.0f;
-        const float t54 = t7;
-        const float t55 = t5;
-        float t12;
+    const float t9 = t8 - 1.0f;
+    float t10, t54, t55, t56;
+    /* |q|^2 near 1: binomial series */
+    if (((fabsf(t9) < 6.1035156e-05f) && (fabsf(t9*t) < 6.1035156e-05f))) {
+        const float t11 = (0.5f)*t;
+        t10 = t9*t11*((0.5f)*t9*(t11 - 1.0f)*((0.33333334f)*t9*(t11 - 2.0f) + 1.0f) + 1.0f) + 1.0f;
+        const float t57 = t9*t;
+        const float t58 = (0.33333334f)*t9*(t11 - 2.0f) + 1.0f;
+        const float t59 = t11 - 1.0f;
+        const float t60 = (0.5f)*t59;
+        const float t61 = t9*t58;
+        const float t62 = (0.5f)*t61*t60 + 0.5f;
+        const float t63 = (0.5f)*t57;
+        const float t64 = t62*t + t63*(t9*t60*((0.16666667f)*t - 0.6666667f) + t58*t60);
+        t54 = t7*t64;
+        t55 = t5*t64;
+        t56 = t9*t62 + t63*((0.083333336f)*(t9*t9)*t59 + (0.25f)*t61);
+    } else {
+        const int t12 = ((t8 > 0.5f) && (t8 < 2.0f));
+        float t13, t65, t66;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t12) {
+            const float t14 = t9;
+            const float t67 = t7;
+            const float t68 = t5;
+            float t15;
+            /* tiny argument: series */
+            if ((fabsf(t14) < 9.536743e-07f)) {
+                t15 = t14*(1.0f - t14*(0.5f - t14*(0.33333334f - 0.25f*t14)));
+                const float t69 = (0.5f)*t14;
+                const float t70 = t14*(0.33333334f - 0.25f*t14);
+                const float t71 = t69*(t70 - t14*(t69 - 0.33333334f) - 0.5f) + 0.5f - t69*(0.5f - t70);
+                t65 = t67*t71;
+                t66 = t68*t71;
+            } else {
+                t15 = log1pf(t14);
+                const float t72 = ((0.5f)/(t14 + 1.0f));
+                t65 = t67*t72;
+                t66 = t68*t72;
+            }
+            t13 = (0.5f)*t15;
+        } else {
+            const float t16 = t8;
+            t13 = (0.5f)*logf(t16);
+            const float t73 = ((0.5f)/t16);
+            const float t74 = t7;
+            t65 = t74*t73;
+            const float t75 = t5;
+            t66 = t75*t73;
+        }
+        const float t17 = t13*t;
+        const float t76 = t65*t;
+        const float t77 = t66*t;
         /* tiny argument: series */
-        if ((fabsf(t11) < 9.536743e-07f)) {
-            t12 = t11*(1.0f - t11*(0.5f - t11*(0.33333334f - 0.25f*t11)));
-            const float t56 = (0.5f)*t11;
-            const float t57 = t11*(0.33333334f - 0.25f*t11);
-            const float t58 = t56*(t57 - t11*(t56 - 0.33333334f) - 0.5f) + 0.5f - t56*(0.5f - t57);
-            t52 = t54*t58;
-            t53 = t55*t58;
+        if ((fabsf(t17) < 9.536743e-07f)) {
+            t10 = t17*(t17*((0.16666667f)*t17 + 0.5f) + 1.0f) + 1.0f;
+            const float t78 = t17*((0.16666667f)*t17 + 0.5f) + t17*((0.33333334f)*t17 + 0.5f) + 1.0f;
+            t54 = t76*t78;
+            t55 = t77*t78;
+            t56 = t13*t78;
         } else {
-            t12 = log1pf(t11);
-            const float t59 = ((0.5f)/(t11 + 1.0f));
-            t52 = t54*t59;
-            t53 = t55*t59;
+            const float t39 = expf(t17);
+            t10 = t39;
+            const float t79 = t39;
+            t54 = t76*t79;
+            t55 = t77*t79;
+            t56 = t13*t79;
         }
-        t10 = (0.5f)*t12;
-    } else {
-        const float t13 = t8;
-        t10 = (0.5f)*logf(t13);
-        const float t60 = ((0.5f)/t13);
-        const float t61 = t7;
-        t52 = t61*t60;
-        const float t62 = t5;
-        t53 = t62*t60;
     }
-    const float t14 = t10*t;
-    const float t16 = ((t3) ? (-t2) : (t2));
-    const float t17 = t8 - (t2*t2);
-    float t18, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73;
+    const float t18 = ((t3) ? (-t2) : (t2));
+    const float t19 = t8 - (t2*t2);
+    float t20, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90;
     /* theta > 30 deg: Lagrange's identity */
-    if ((t17 > (0.25f)*t8)) {
-        t18 = t17;
-        t63 = 0.0f;
-        t64 = -2.0f*t2;
-        t65 = t7;
-        t66 = 0.0f;
-        t67 = 0.0f;
-        t68 = 0.0f;
-        t69 = 0.0f;
-        t70 = t5;
-        t71 = 0.0f;
-        t72 = 0.0f;
-        t73 = 0.0f;
+    if ((t19 > (0.25f)*t8)) {
+        t20 = t19;
+        t80 = 0.0f;
+        t81 = -2.0f*t2;
+        t82 = t7;
+        t83 = 0.0f;
+        t84 = 0.0f;
+        t85 = 0.0f;
+        t86 = 0.0f;
+        t87 = t5;
+        t88 = 0.0f;
+        t89 = 0.0f;
+        t90 = 0.0f;
     } else {
-        const float t19 = q0[2]*q1[3] - q0[1]*q1[0];
-        const float t20 = -q0[1]*q1[3] - q0[2]*q1[0];
-        const float t21 = q0[0]*q1[3] - q0[3]*q1[0];
-        const float t22 = q0[0]*q1[1] - q0[3]*q1[2];
-        const float t23 = -q0[0]*q1[2] - q0[3]*q1[1];
-        const float t24 = q0[1]*q1[2] - q0[2]*q1[1];
-        t18 = ((t22 + t19)*(t22 + t19)) + ((t20 - t23)*(t20 - t23)) + ((t24 + t21)*(t24 + t21));
-        const float t74 = 2.0f*t23 - 2.0f*t20;
-        const float t75 = 2.0f*t22 + 2.0f*t19;
-        const float t76 = 2.0f*t24 + 2.0f*t21;
-        const float t77 = -q1[2];
-        t63 = t77*t74 + t76*q1[3] + t75*q1[1];
-        t64 = 0.0f;
-        t65 = 0.0f;
-        const float t78 = -q1[0];
-        const float t79 = -q1[3];
-        t66 = t78*t75 + t76*q1[2] - t79*t74;
-        const float t80 = t78;
-        const float t81 = -q1[1];
-        t67 = t81*t76 + t75*q1[3] - t80*t74;
-        const float t82 = t78;
-        const float t83 = t77;
-        const float t84 = t81;
-        t68 = t83*t75 + t84*t74 + t82*t76;
-        const float t85 = -q0[1];
-        const float t86 = -q0[2];
-        const float t87 = -q0[3];
-        t69 = t85*t75 + t87*t76 - t86*t74;
-        t70 = 0.0f;
-        const float t88 = t87;
-        const float t89 = t86;
-        t71 = t88*t74 + t89*t76 + t75*q0[0];
-        const float t90 = t87;
-        const float t91 = -q0[0];
-        t72 = t90*t75 + t91*t74 + t76*q0[1];
-        const float t92 = t85;
-        t73 = t76*q0[0] + t75*q0[2] - t92*t74;
+        const float t21 = q0[2]*q1[3] - q0[1]*q1[0];
+        const float t22 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const float t23 = q0[0]*q1[3] - q0[3]*q1[0];
+        const float t24 = q0[0]*q1[1] - q0[3]*q1[2];
+        const float t25 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const float t26 = q0[1]*q1[2] - q0[2]*q1[1];
+        t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
+        const float t91 = 2.0f*t25 - 2.0f*t22;
+        const float t92 = 2.0f*t24 + 2.0f*t21;
+        const float t93 = 2.0f*t26 + 2.0f*t23;
+        const float t94 = -q1[2];
+        t80 = t94*t91 + t93*q1[3] + t92*q1[1];
+        t81 = 0.0f;
+        t82 = 0.0f;
+        const float t95 = -q1[0];
+        const float t96 = -q1[3];
+        t83 = t95*t92 + t93*q1[2] - t96*t91;
+        const float t97 = t95;
+        const float t98 = -q1[1];
+        t84 = t98*t93 + t92*q1[3] - t97*t91;
+        const float t99 = t95;
+        const float t100 = t94;
+        const float t101 = t98;
+        t85 = t100*t92 + t101*t91 + t99*t93;
+        const float t102 = -q0[1];
+        const float t103 = -q0[2];
+        const float t104 = -q0[3];
+        t86 = t102*t92 + t104*t93 - t103*t91;
+        t87 = 0.0f;
+        const float t105 = t104;
+        const float t106 = t103;
+        t88 = t105*t91 + t106*t93 + t92*q0[0];
+        const float t107 = t104;
+        const float t108 = -q0[0];
+        t89 = t107*t92 + t108*t91 + t93*q0[1];
+        const float t109 = t102;
+        t90 = t93*q0[0] + t92*q0[2] - t109*t91;
     }
-    const int t25 = ((t16 > 0.0f) && (t18 < (0.001875f)*(t16*t16)));
-    const float t93 = ((t3) ? (-q1[0]) : (q1[0]));
-    const float t96 = ((t3) ? (-1.0f) : (1.0f));
-    float t26, t27, t97, t98, t99, t100, t101, t102;
+    const int t27 = ((t18 > 0.0f) && (t20 < (0.001875f)*(t18*t18)));
+    const float t110 = ((t3) ? (-q1[0]) : (q1[0]));
+    const float t113 = t18*t10;
+    const float t114 = ((t3) ? (-1.0f) : (1.0f));
+    float t28, t29, t115, t116, t117, t118, t119, t120;
     /* w dominates v: atan series */
-    if (t25) {
-        const float t28 = t16;
-        const float t29 = (t18/t28/t28);
-        const float t30 = 1.0f - t29*(0.33333334f - t29*(0.2f - t29*(0.14285715f - 0.11111111f*t29)));
-        const float t31 = t29*(t30*t30)*(t*t);
-        const int t32 = (t31 < 0.1f);
-        const float t103 = (t30*t30);
-        const float t104 = (t*t);
-        const float t105 = t103*t104;
-        const float t106 = 2.0f*t29;
-        const float t107 = t30*t106*t104;
-        const float t108 = t96;
-        const float t109 = ((-2.0f*t18*t108)/t28/t28/t28);
-        const float t110 = t29*(0.14285715f - 0.11111111f*t29);
-        const float t111 = t29*(0.2f - t110) - t29*(t110 - t29*((0.22222222f)*t29 - 0.14285715f) - 0.2f) - 0.33333334f;
-        const float t112 = t109*t111;
-        const float t113 = t109*t105 + t112*t107;
-        const float t114 = (t30/t28);
-        const float t115 = t114*t;
-        const float t116 = (1.0f/t28/t28);
-        const float t117 = t116*t111;
-        const float t118 = t116*t105 + t117*t107;
-        const float t119 = t103*t106*t;
-        float t33, t120, t121, t122;
+    if (t27) {
+        const float t30 = t18;
+        const float t31 = (t20/t30/t30);
+        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
+        const float t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1f);
+        const float t121 = (t32*t32);
+        const float t122 = (t*t);
+        const float t123 = t121*t122;
+        const float t124 = 2.0f*t31;
+        const float t125 = t32*t124*t122;
+        const float t126 = t114;
+        const float t127 = ((-2.0f*t20*t126)/t30/t30/t30);
+        const float t128 = t31*(0.14285715f - 0.11111111f*t31);
+        const float t129 = t31*(0.2f - t128) - t31*(t128 - t31*((0.22222222f)*t31 - 0.14285715f) - 0.2f) - 0.33333334f;
+        const float t130 = t127*t129;
+        const float t131 = t127*t123 + t130*t125;
+        const float t132 = (t32/t30);
+        const float t133 = t132*t;
+        const float t134 = (1.0f/t30/t30);
+        const float t135 = t134*t129;
+        const float t136 = t134*t123 + t135*t125;
+        const float t137 = t121*t124*t;
+        float t35, t138, t139, t140;
         /* small angle: series, exact at 0 */
-        if (t32) {
-            const float t34 = 1.0f - t31*(0.16666667f - t31*(0.008333334f - t31*(0.0001984127f - 2.7557319e-06f*t31)));
-            t33 = t34;
-            t27 = qsf__sqrt(1.0f - t31*(t34*t34));
-            const float t123 = (t34*t34);
-            const float t124 = (1.0f/qsf__sqrt(1.0f - t31*t123));
-            const float t125 = (0.5f)*t123*t124;
-            const float t126 = t31*t34*t124;
-            const float t127 = t31*(0.0001984127f - 2.7557319e-06f*t31);
-            const float t128 = t31*(0.008333334f - t127) - t31*(t127 - t31*((5.5114638e-06f)*t31 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-            const float t129 = t113*t128;
-            t97 = -t113*t125 - t129*t126;
-            t120 = t129;
-            const float t130 = t118*t128;
-            t99 = -t118*t125 - t130*t126;
-            t121 = t130;
-            const float t131 = t119*t128;
-            t101 = -t119*t125 - t131*t126;
-            t122 = t131;
+        if (t34) {
+            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
+            t35 = t36;
+            t29 = qsf__sqrt(1.0f - t33*(t36*t36));
+            const float t141 = (t36*t36);
+            const float t142 = (1.0f/qsf__sqrt(1.0f - t33*t141));
+            const float t143 = (0.5f)*t141*t142;
+            const float t144 = t33*t36*t142;
+            const float t145 = t33*(0.0001984127f - 2.7557319e-06f*t33);
+            const float t146 = t33*(0.008333334f - t145) - t33*(t145 - t33*((5.5114638e-06f)*t33 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+            const float t147 = t131*t146;
+            t115 = -t131*t143 - t147*t144;
+            t138 = t147;
+            const float t148 = t136*t146;
+            t117 = -t136*t143 - t148*t144;
+            t139 = t148;
+            const float t149 = t137*t146;
+            t119 = -t137*t143 - t149*t144;
+            t140 = t149;
         } else {
-            const float t35 = t31;
-            const float t36 = qsf__sqrt(t35);
-            float t37, t38;
-            qsf__sincos(t36, &t37, &t38);
-            t33 = (t37/t36);
-            t27 = t38;
-            const float t132 = t37;
-            const float t133 = (0.5f)/qsf__sqrt(t35);
-            const float t134 = t113;
-            const float t135 = t134*t133;
-            t97 = -t135*t132;
-            const float t136 = (t38/t36) + ((-t132)/t36/t36);
-            t120 = t135*t136;
-            const float t137 = t118;
-            const float t138 = t137*t133;
-            t99 = -t138*t132;
-            t121 = t138*t136;
-            const float t139 = t119;
-            const float t140 = t139*t133;
-            t101 = -t140*t132;
-            t122 = t140*t136;
+            const float t37 = t33;
+            const float t38 = qsf__sqrt(t37);
+            float t40, t49;
+            qsf__sincos(t38, &t40, &t49);
+            t35 = (t40/t38);
+            t29 = t49;
+            const float t150 = t40;
+            const float t151 = (0.5f)/qsf__sqrt(t37);
+            const float t152 = t131;
+            const float t153 = t152*t151;
+            t115 = -t153*t150;
+            const float t154 = (t49/t38) + ((-t150)/t38/t38);
+            t138 = t153*t154;
+            const float t155 = t136;
+            const float t156 = t155*t151;
+            t117 = -t156*t150;
+            t139 = t156*t154;
+            const float t157 = t137;
+            const float t158 = t157*t151;
+            t119 = -t158*t150;
+            t140 = t158*t154;
         }
-        t26 = ((t30*t33*t)/t28);
-        const float t141 = t33*t;
-        const float t142 = (t141/t28);
-        t98 = t112*t142 + t120*t115 + ((-t108*t30*t141)/t28/t28);
-        t100 = t117*t142 + t121*t115;
-        t102 = t33*t114 + t122*t115;
+        t28 = ((t32*t35*t)/t30);
+        const float t159 = t35*t;
+        const float t160 = (t159/t30);
+        t116 = t130*t160 + t138*t133 + ((-t126*t32*t159)/t30/t30);
+        t118 = t135*t160 + t139*t133;
+        t120 = t35*t132 + t140*t133;
     } else {
-        const float t39 = t18;
-        if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
-            qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
-            return;
-        }
-        const float t40 = qsf__sqrt(t39);
-        const int t41 = (t40 <= fabsf(t16));
-        const float t143 = (t40*t40);
-        const float t144 = (0.5f)/qsf__sqrt(t39);
-        float t42, t145, t146;
-        if (t41) {
-            const float t43 = (((t16 == 0.0f)) ? (1.0f) : (t16));
-            t42 = atanf((t40/t43));
-            const float t147 = 1.0f + (t143/t43/t43);
-            const float t148 = (((t16 == 0.0f)) ? (0.0f) : (t96));
-            t145 = ((-t40*t148)/t147/t43/t43);
-            t146 = (t144/t147/t43);
+        const float t41 = t20;
+        const float t42 = qsf__sqrt(t41);
+        const int t43 = (t42 <= fabsf(t18));
+        const float t161 = (t42*t42);
+        const float t162 = (0.5f)/qsf__sqrt(t41);
+        float t44, t163, t164;
+        if (t43) {
+            const float t45 = (((t18 == 0.0f)) ? (1.0f) : (t18));
+            t44 = atanf((t42/t45));
+            const float t165 = 1.0f + (t161/t45/t45);
+            const float t166 = (((t18 == 0.0f)) ? (0.0f) : (t114));
+            t163 = ((-t42*t166)/t165/t45/t45);
+            t164 = (t162/t165/t45);
         } else {
-            const float t44 = t40;
-            const float t45 = -atanf((t16/t44)) - 4.371139e-08f;
-            t42 = t45 + 1.5707964f;
-            const float t149 = ((t16*t16)/t44/t44) + 1.0f;
-            t145 = ((-t96)/t149/t44);
-            const float t150 = t144;
-            t146 = ((t16*t150)/t149/t44/t44);
+            const float t46 = t42;
+            const float t47 = -atanf((t18/t46)) - 4.371139e-08f;
+            t44 = t47 + 1.5707964f;
+            const float t167 = ((t18*t18)/t46/t46) + 1.0f;
+            t163 = ((-t114)/t167/t46);
+            const float t168 = t162;
+            t164 = ((t18*t168)/t167/t46/t46);
         }
-        const float t46 = t42*t;
-        float t47, t48;
-        qsf__sincos(t46, &t47, &t48);
-        t26 = (t47/t40);
-        t27 = t48;
-        const float t151 = t47;
-        const float t152 = t151*t;
-        t97 = -t145*t152;
-        const float t153 = (t48/t40);
-        const float t154 = t153*t;
-        t98 = t145*t154;
-        t99 = -t146*t152;
-        t100 = t146*t154 + ((-t144*t151)/t143);
-        t101 = -t42*t151;
-        t102 = t42*t153;
+        const float t48 = t44*t;
+        float t50, t169;
+        qsf__sincos(t48, &t50, &t169);
+        t28 = (t50/t42);
+        t29 = t169;
+        const float t170 = t50;
+        const float t171 = t170*t;
+        t115 = -t163*t171;
+        const float t172 = (t169/t42);
+        const float t173 = t172*t;
+        t116 = t163*t173;
+        t117 = -t164*t171;
+        t118 = t164*t173 + ((-t162*t170)/t161);
+        t119 = -t44*t170;
+        t120 = t44*t172;
     }
-    const float t155 = t27 - t16*t26;
-    const float t156 = t52*t;
-    const float t157 = t5*t26;
-    const float t164 = ((t3) ? (-q1[1]) : (q1[1]));
-    const float t165 = ((t3) ? (-q1[2]) : (q1[2]));
-    const float t166 = ((t3) ? (-q1[3]) : (q1[3]));
-    const float t169 = t53*t;
-    float t15, t170, t171, t172;
-    /* tiny argument: series */
-    if ((fabsf(t14) < 9.536743e-07f)) {
-        t15 = t14*(t14*((0.16666667f)*t14 + 0.5f) + 1.0f) + 1.0f;
-        const float t173 = t14*((0.16666667f)*t14 + 0.5f) + t14*((0.33333334f)*t14 + 0.5f) + 1.0f;
-        t170 = t156*t173;
-        t171 = t169*t173;
-        t172 = t10*t173;
-    } else {
-        const float t174 = expf(t14);
-        t15 = t174;
-        const float t175 = t174;
-        t170 = t156*t175;
-        t171 = t169*t175;
-        t172 = t10*t175;
-    }
-    const float t49 = t5*t15*t26;
-    const float t50 = ((t3) ? (-t49) : (t49));
-    const float t51 = t15*(t27 - t16*t26);
-    const float t176 = t16*t15;
-    const float t177 = t15*t26;
-    const float t178 = t15*t97 - t96*t177 - t98*t176;
-    const float t180 = t15*t99 - t100*t176;
-    const float t182 = t5*t15;
-    const float t183 = t98*t182;
-    const float t185 = t100*t182;
+    const float t51 = t5*t10*t28;
+    const float t52 = ((t3) ? (-t51) : (t51));
+    const float t53 = t10*(t29 - t18*t28);
+    const float t174 = t10*t28;
+    const float t175 = t10*t115 - t114*t174 - t116*t113;
+    const float t176 = t29 - t18*t28;
+    const float t178 = t10*t117 - t118*t113;
+    const float t180 = t5*t10;
+    const float t181 = t116*t180;
+    const float t182 = t5*t28;
+    const float t184 = t118*t180;
+    const float t198 = ((t3) ? (-q1[1]) : (q1[1]));
+    const float t199 = ((t3) ? (-q1[2]) : (q1[2]));
+    const float t200 = ((t3) ? (-q1[3]) : (q1[3]));
     if (d_q0 != NULL) {
-        const float t94 = 2.0f*q0[0];
-        const float t95 = t63 + t65*t94 + t64*q1[0];
-        const float t158 = 2.0f*q0[1];
-        const float t159 = t66 + t65*t158 + t64*q1[1];
-        const float t160 = 2.0f*q0[2];
-        const float t161 = t65*t160 + t67 + t64*q1[2];
-        const float t162 = 2.0f*q0[3];
-        const float t163 = t65*t162 + t68 + t64*q1[3];
-        const float t179 = t170*t155;
-        const float t181 = t95*t180 + t94*t179 + t178*q1[0];
-        const float t184 = t170*t157 + t177;
-        const float t186 = t95*t185 + t94*t184 + t183*q1[0];
-        const float t187 = t159*t180 + t158*t179 + t178*q1[1];
-        const float t188 = t159*t185 + t158*t184 + t183*q1[1];
-        const float t189 = t161*t180 + t160*t179 + t178*q1[2];
-        const float t190 = t161*t185 + t160*t184 + t183*q1[2];
-        const float t191 = t163*t180 + t162*t179 + t178*q1[3];
-        const float t192 = t163*t185 + t162*t184 + t183*q1[3];
-        d_q0[0] = t51 + t181*q0[0] + t186*t93;
-        d_q0[1] = t187*q0[0] + t188*t93;
-        d_q0[2] = t189*q0[0] + t190*t93;
-        d_q0[3] = t191*q0[0] + t192*t93;
-        d_q0[4] = t181*q0[1] + t186*t164;
-        d_q0[5] = t51 + t187*q0[1] + t188*t164;
-        d_q0[6] = t189*q0[1] + t190*t164;
-        d_q0[7] = t191*q0[1] + t192*t164;
-        d_q0[8] = t181*q0[2] + t186*t165;
-        d_q0[9] = t187*q0[2] + t188*t165;
-        d_q0[10] = t51 + t189*q0[2] + t190*t165;
-        d_q0[11] = t191*q0[2] + t192*t165;
-        d_q0[12] = t181*q0[3] + t186*t166;
-        d_q0[13] = t187*q0[3] + t188*t166;
-        d_q0[14] = t189*q0[3] + t190*t166;
-        d_q0[15] = t51 + t191*q0[3] + t192*t166;
+        const float t111 = 2.0f*q0[0];
+        const float t112 = t80 + t82*t111 + t81*q1[0];
+        const float t177 = t54*t176;
+        const float t179 = t112*t178 + t111*t177 + t175*q1[0];
+        const float t183 = t54*t182 + t174;
+        const float t185 = t112*t184 + t111*t183 + t181*q1[0];
+        const float t186 = 2.0f*q0[1];
+        const float t187 = t83 + t82*t186 + t81*q1[1];
+        const float t188 = t187*t178 + t186*t177 + t175*q1[1];
+        const float t189 = t187*t184 + t186*t183 + t181*q1[1];
+        const float t190 = 2.0f*q0[2];
+        const float t191 = t82*t190 + t84 + t81*q1[2];
+        const float t192 = t191*t178 + t190*t177 + t175*q1[2];
+        const float t193 = t191*t184 + t190*t183 + t181*q1[2];
+        const float t194 = 2.0f*q0[3];
+        const float t195 = t82*t194 + t85 + t81*q1[3];
+        const float t196 = t195*t178 + t194*t177 + t175*q1[3];
+        const float t197 = t195*t184 + t194*t183 + t181*q1[3];
+        d_q0[0] = t53 + t179*q0[0] + t185*t110;
+        d_q0[1] = t188*q0[0] + t189*t110;
+        d_q0[2] = t192*q0[0] + t193*t110;
+        d_q0[3] = t196*q0[0] + t197*t110;
+        d_q0[4] = t179*q0[1] + t185*t198;
+        d_q0[5] = t53 + t188*q0[1] + t189*t198;
+        d_q0[6] = t192*q0[1] + t193*t198;
+        d_q0[7] = t196*q0[1] + t197*t198;
+        d_q0[8] = t179*q0[2] + t185*t199;
+        d_q0[9] = t188*q0[2] + t189*t199;
+        d_q0[10] = t53 + t192*q0[2] + t193*t199;
+        d_q0[11] = t196*q0[2] + t197*t199;
+        d_q0[12] = t179*q0[3] + t185*t200;
+        d_q0[13] = t188*q0[3] + t189*t200;
+        d_q0[14] = t192*q0[3] + t193*t200;
+        d_q0[15] = t53 + t196*q0[3] + t197*t200;
     }
     if (d_q1 != NULL) {
-        const float t167 = 2.0f*q1[0];
-        const float t168 = t70*t167 + t69 + t64*q0[0];
-        const float t193 = t171*t155;
-        const float t194 = t168*t180 + t193*t167 + t178*q0[0];
-        const float t195 = t171*t157;
-        const float t196 = t168*t185 + t195*t167 + t183*q0[0];
-        const float t197 = 2.0f*q1[1];
-        const float t198 = t70*t197 + t71 + t64*q0[1];
-        const float t199 = t198*t180 + t193*t197 + t178*q0[1];
-        const float t200 = t198*t185 + t195*t197 + t183*q0[1];
-        const float t201 = 2.0f*q1[2];
-        const float t202 = t70*t201 + t72 + t64*q0[2];
-        const float t203 = t202*t180 + t193*t201 + t178*q0[2];
-        const float t204 = t202*t185 + t195*t201 + t183*q0[2];
-        const float t205 = 2.0f*q1[3];
-        const float t206 = t70*t205 + t73 + t64*q0[3];
-        const float t207 = t206*t180 + t193*t205 + t178*q0[3];
-        const float t208 = t206*t185 + t195*t205 + t183*q0[3];
-        d_q1[0] = t194*q0[0] + t196*t93 + t50;
-        d_q1[1] = t199*q0[0] + t200*t93;
-        d_q1[2] = t203*q0[0] + t204*t93;
-        d_q1[3] = t207*q0[0] + t208*t93;
-        d_q1[4] = t194*q0[1] + t196*t164;
-        d_q1[5] = t199*q0[1] + t200*t164 + t50;
-        d_q1[6] = t203*q0[1] + t204*t164;
-        d_q1[7] = t207*q0[1] + t208*t164;
-        d_q1[8] = t194*q0[2] + t196*t165;
-        d_q1[9] = t199*q0[2] + t200*t165;
-        d_q1[10] = t203*q0[2] + t204*t165 + t50;
-        d_q1[11] = t207*q0[2] + t208*t165;
-        d_q1[12] = t194*q0[3] + t196*t166;
-        d_q1[13] = t199*q0[3] + t200*t166;
-        d_q1[14] = t203*q0[3] + t204*t166;
-        d_q1[15] = t207*q0[3] + t208*t166 + t50;
+        const float t201 = 2.0f*q1[0];
+        const float t202 = t87*t201 + t86 + t81*q0[0];
+        const float t203 = t55*t176;
+        const float t204 = t202*t178 + t203*t201 + t175*q0[0];
+        const float t205 = t55*t182;
+        const float t206 = t202*t184 + t201*t205 + t181*q0[0];
+        const float t207 = 2.0f*q1[1];
+        const float t208 = t87*t207 + t88 + t81*q0[1];
+        const float t209 = t208*t178 + t203*t207 + t175*q0[1];
+        const float t210 = t208*t184 + t207*t205 + t181*q0[1];
+        const float t211 = 2.0f*q1[2];
+        const float t212 = t87*t211 + t89 + t81*q0[2];
+        const float t213 = t212*t178 + t203*t211 + t175*q0[2];
+        const float t214 = t212*t184 + t211*t205 + t181*q0[2];
+        const float t215 = 2.0f*q1[3];
+        const float t216 = t87*t215 + t90 + t81*q0[3];
+        const float t217 = t216*t178 + t203*t215 + t175*q0[3];
+        const float t218 = t216*t184 + t215*t205 + t181*q0[3];
+        d_q1[0] = t204*q0[0] + t206*t110 + t52;
+        d_q1[1] = t209*q0[0] + t210*t110;
+        d_q1[2] = t213*q0[0] + t214*t110;
+        d_q1[3] = t217*q0[0] + t218*t110;
+        d_q1[4] = t204*q0[1] + t206*t198;
+        d_q1[5] = t209*q0[1] + t210*t198 + t52;
+        d_q1[6] = t213*q0[1] + t214*t198;
+        d_q1[7] = t217*q0[1] + t218*t198;
+        d_q1[8] = t204*q0[2] + t206*t199;
+        d_q1[9] = t209*q0[2] + t210*t199;
+        d_q1[10] = t213*q0[2] + t214*t199 + t52;
+        d_q1[11] = t217*q0[2] + t218*t199;
+        d_q1[12] = t204*q0[3] + t206*t200;
+        d_q1[13] = t209*q0[3] + t210*t200;
+        d_q1[14] = t213*q0[3] + t214*t200;
+        d_q1[15] = t217*q0[3] + t218*t200 + t52;
     }
     if (d_t != NULL) {
-        const float t209 = t15*t101 + t172*t155 - t102*t176;
-        const float t210 = t172*t157 + t102*t182;
-        d_t[0] = t209*q0[0] + t210*t93;
-        d_t[1] = t209*q0[1] + t210*t164;
-        d_t[2] = t209*q0[2] + t210*t165;
-        d_t[3] = t209*q0[3] + t210*t166;
+        const float t219 = t10*t119 + t56*t176 - t120*t113;
+        const float t220 = t56*t182 + t120*t180;
+        d_t[0] = t219*q0[0] + t220*t110;
+        d_t[1] = t219*q0[1] + t220*t198;
+        d_t[2] = t219*q0[2] + t220*t199;
+        d_t[3] = t219*q0[3] + t220*t200;
     }
-    out[0] = t51*q0_0 + t50*q1_0;
-    out[1] = t51*q0_1 + t50*q1_1;
-    out[2] = t51*q0_2 + t50*q1_2;
-    out[3] = t51*q0_3 + t50*q1_3;
+    out[0] = t53*q0_0 + t52*q1_0;
+    out[1] = t53*q0_1 + t52*q1_1;
+    out[2] = t53*q0_2 + t52*q1_2;
+    out[3] = t53*q0_3 + t52*q1_3;
 }
 
 /* spec entry: slerp_shortest (value and tangent-space Jacobians); 216 operations */

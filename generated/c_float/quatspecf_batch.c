@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "daca86d4049d51c5";
+    return "6aa3560feb97ca4e";
 }
 
 /* spec entry: pure (value), batched */
