@@ -7,6 +7,8 @@ select's arm (evaluated only when taken, by ?:) is left where it is, and a sibli
 gets its own.  sin(x) and cos(x) are both named where a tree makes both, and the C printer
 makes such a pair one sincos call."""
 
+from types import SimpleNamespace
+
 import sympy as sp
 
 from generator.schedule import Branch, Stmt, tidy
@@ -97,10 +99,11 @@ def test_the_c_printer_makes_one_sincos_call_of_partners_it_prints_together():
 
     p = printer_for(DOUBLE)
     p.table = {s: s.name for s in (a, b, d, e, x, y)}
-    body = _Body(None, DOUBLE, p, None)
+    f = SimpleNamespace(inputs=[])  # no array inputs: what is printed is the pairing
+    body = _Body(f, DOUBLE, p, None)
     s1, c1 = Stmt(a, sp.sin(x), partner=b), Stmt(b, sp.cos(x), partner=a)
     body.items([s1, Stmt(e, x + y), c1], "")
     assert body.lines == ["double a, b;", "qs__sincos(x, &a, &b);", "const double e = x + y;"]
-    alone = _Body(None, DOUBLE, p, None)  # its partner printed elsewhere (a Jacobian's block)
+    alone = _Body(f, DOUBLE, p, None)  # its partner printed elsewhere (a Jacobian's block)
     alone.items([c1], "")
     assert alone.lines == ["const double b = cos(x);"]

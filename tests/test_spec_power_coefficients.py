@@ -11,7 +11,7 @@ import pytest
 import sympy as sp
 
 from spec.core import Build, Q, S, dot, op
-from spec.functions import power_coefficients_of_squares
+from spec.functions import power_coefficients_of_squares, power_of_square
 
 ORDINARY = Build(range="ordinary")
 
@@ -70,3 +70,51 @@ def test_coefficients_of_squares_are_the_power_coefficients(registry, point):
 def test_coefficients_of_squares_are_refused_in_the_full_build(registry):
     with pytest.raises(Exception, match="power_coefficients_of_squares"):
         _entry(registry).program(Build(range="full"))
+
+
+def _power_of_square_entry(registry):
+    def power_of_square_toy(q, t):
+        return sp.Matrix([power_of_square(dot(q, q), t), 0, 0, 0])
+
+    power_of_square_toy.__module__ = "spec.toy"
+    op(doc="A toy entry.", eq=None, inputs={"q": Q, "t": S}, outputs={"out": Q}, tol=4, singular="none")(
+        power_of_square_toy
+    )
+    return registry["power_of_square_toy"]
+
+
+# |q|^2 - 1 = d within the binomial series' 2^-28 (|d| and |t d|), either sign of d
+NEAR_ONE = [
+    (1, sp.Rational(1, 2**15), 0, 0, sp.Rational(1, 3)),
+    (1, 0, sp.Rational(-1, 2**16), sp.Rational(1, 2**16), 3),
+    (1 - sp.Rational(1, 2**31), 0, 0, 0, sp.Rational(-5, 2)),
+    (sp.Rational(3, 5), sp.Rational(4, 5), 0, sp.Rational(1, 2**20), 2),
+]
+
+
+@pytest.mark.parametrize("point", NEAR_ONE, ids=range(len(NEAR_ONE)))
+def test_power_of_square_and_its_derivatives_are_exact_near_one(registry, point):
+    """n2^(t/2) from the binomial series, with its first and second derivatives in t and in
+    a component of q (through n2 = |q|^2), against the closed form's at 40 digits: the
+    series' truncation is below delta^4 = 2^-112 of the value, 4 delta^3 of the first
+    derivatives and 3/8 eps of the second (spec.functions.power_of_square)."""
+    program = _power_of_square_entry(registry).program(ORDINARY)
+    expr = program.outputs[0]
+    for s, e in reversed(program.bindings):
+        expr = expr.xreplace({s: e})
+    (qs, (tt,)) = program.inputs
+    assert expr.atoms(sp.Piecewise), "the binomial series is a where() of its own"
+    exact = (qs[0] ** 2 + qs[1] ** 2 + qs[2] ** 2 + qs[3] ** 2) ** (tt / 2)
+    at = dict(zip([*qs, tt], point))
+    # the series' criteria, relative: value and first derivatives 2^-62, second 3/8 eps
+    for d, rel in [
+        ((), 2**-62),
+        ((tt,), 2**-62),
+        ((qs[1],), 2**-62),
+        ((tt, tt), 2**-54),
+        ((qs[1], tt), 2**-54),
+        ((qs[0], qs[0]), 2**-54),
+    ]:
+        got = sp.N(sp.diff(expr, *d).subs(at), 40) if d else sp.N(expr.subs(at), 40)
+        want = sp.N(sp.diff(exact, *d).subs(at), 40) if d else sp.N(exact.subs(at), 40)
+        assert abs(got - want) <= rel * max(abs(want), sp.Rational(1, 2**60)), (d, got, want)
