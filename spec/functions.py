@@ -334,9 +334,10 @@ def power_coefficients_of_squares(w, v2, n2, t):
     """(|q|^t, cos t theta, sin(t theta)/|v|) for q = (w, v) known through w >= 0, v2 = |v|^2
     and n2 = |q|^2, each formed by the caller, where q^t = |q|^t (cos t theta, v sin(t
     theta)/|v|) (seed eq. 12): the coefficients of a power whose axis the caller does not
-    need (slerp_shortest's two-term form).  Ordinary build only: n2 and, off the series
-    side, v2 are assumed in range, and with w >= 0 and q != 0 the angle is in [0, pi/2] and
-    v != 0 off the series side, so no test for a real q and no side beyond pi/2 is written.
+    need (slerp_shortest's two-term form).  Ordinary build only: n2 is assumed in range
+    (and bounds v2 off the series side), and with w >= 0 and q != 0 the angle is in
+    [0, pi/2] and v != 0 off the series side, so no test for a real q and no side beyond
+    pi/2 is written.
     The series side is v2 < LOG_SERIES_T2 w^2, the bound the atan series' length is chosen
     for (power_general's 40 |v_i| < w implies it), where the last coefficient is
     t g sinc(t theta) / w, exact as v -> 0 where it tends to t / w; |q|^t is :func:`power_of_square`."""
@@ -367,6 +368,8 @@ def power_of_square(n2, t):
     value, its first derivatives below 4 delta^3 of theirs and its second below 6 delta^2
     = 3/8 eps of theirs (the criteria of :func:`series`), and no libm call is needed.
     Elsewhere exp(t ln sqrt(n2)), ln sqrt(n2) by log1p(d) / 2 near 1."""
+    if current_build().range == "full":
+        raise ValueError("power_of_square: relies on the ordinary build's range assumption on n2")
     d = let(n2 - 1)
     delta = sp.Rational(1, 2 ** (current_build().fmt.p // 2 + 2))
     near = sp.And(sp.Abs(d) < delta, sp.Abs(t * d) < delta)

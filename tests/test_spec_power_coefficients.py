@@ -118,3 +118,8 @@ def test_power_of_square_and_its_derivatives_are_exact_near_one(registry, point)
         got = sp.N(sp.diff(expr, *d).subs(at), 40) if d else sp.N(expr.subs(at), 40)
         want = sp.N(sp.diff(exact, *d).subs(at), 40) if d else sp.N(exact.subs(at), 40)
         assert abs(got - want) <= rel * max(abs(want), sp.Rational(1, 2**60)), (d, got, want)
+
+
+def test_power_of_square_is_refused_in_the_full_build(registry):
+    with pytest.raises(Exception, match="power_of_square"):
+        _power_of_square_entry(registry).program(Build(range="full"))
