@@ -117,6 +117,7 @@ class _Body:
         # across the call costs a spill and a reload, the array one load); ``called`` says
         # whether one may have, ``locals_read`` which locals were printed (the ones declared)
         self.arrays = {s: f"{a.name}[{i}]" for a, syms in f.inputs if a.shape != () for i, s in enumerate(syms)}
+        self.element = {s: i for a, syms in f.inputs if a.shape != () for i, s in enumerate(syms)}
         self.called = False
         self.locals_read: set = set()
 
@@ -208,37 +209,18 @@ class _Body:
                 self.lines.append(f"{ind}{lhs} = {text};")
                 self.called = self.called or sp.sympify(it.expr).has(*LIBRARY_CALLS)
 
-    def stores(self, ind, reread=None):
-        """The outputs' stores; ``reread`` (input symbol -> (index, its array element)): those
-        inputs are read from their arrays again, where no earlier store can have overwritten
-        them (see :func:`_rereads`)."""
+    def stores(self, ind):
+        """The outputs' stores.  Once a library call may have run, they read the inputs from
+        their arrays as the statements do, but element k of an input only while no earlier
+        store has written element k of an output: an output may be the very array of an
+        input (quatspec.h), and each store then overwrites only its own element."""
         written: set = set()
         for out, i, e in self.f.stores:
             r = next(r for r in self.f.results if r.name == out)
             lhs = f"*{out}" if r.shape == () else f"{out}[{i}]"
-            again = {s: text for s, (k, text) in (reread or {}).items() if k not in written}
+            again = {s: t for s, t in self.arrays.items() if self.element[s] not in written} if self.called else {}
             self.lines.append(f"{ind}{lhs} = {self.printed(e, again)};")
             written.add(i)
-
-
-def _rereads(f: Function, items) -> dict:
-    """Inputs the outputs' stores read from their arrays again after ``items`` make a
-    library call: every xmm register is caller-saved, so an input element kept in a local
-    across the call is stored to the stack and loaded back (gcc 12 -O2 did so for all eight
-    of slerp_shortest's q0, q1 around its atan and again around its sincos), where reading
-    the array once more costs one load, or none as an operand.  A store's expression reads
-    element k of an input only while no earlier store has written element k of an output:
-    an output may be the very array of an input (quatspec.h), and each store then overwrites
-    only its own element.  Only inputs the statements read too (their locals stay used)."""
-    read: set = set()
-    calls = False
-    for it in walk(items):
-        e = sp.sympify(it.expr if isinstance(it, Stmt) else it.cond)
-        read |= e.free_symbols
-        calls = calls or (isinstance(it, Stmt) and e.has(*LIBRARY_CALLS))
-    if not calls:
-        return {}
-    return {s: (i, f"{a.name}[{i}]") for a, syms in f.inputs if a.shape != () for i, s in enumerate(syms) if s in read}
 
 
 def _readers(f: Function) -> dict:
@@ -313,7 +295,7 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
 
     if f.kind == "value":
         body.items(f.body, "")
-        body.stores("", _rereads(f, f.body))
+        body.stores("")
         body.lines = inputs(body.lines)
         lanes = two_lane_body(body.lines, flavour.ctype, _runtime(flavour))
         # the same operations two at a time where the compiler has two-lane vectors (simd.py)
@@ -324,7 +306,7 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     body.fallback_call = value_call
     body.lines.append(f"if ({no_jac}) {{")
     body.items(f.value_body, "    ")
-    body.stores("    ", _rereads(f, f.value_body))
+    body.stores("    ")
     body.lines.append("    return;")
     body.lines.append("}")
     body.fallback_call = call
