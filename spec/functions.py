@@ -117,20 +117,23 @@ def log1p_of(x):
     )
 
 
-def angle(y, x, x_nonnegative=False):
+def angle(y, x, x_nonnegative=False, inverse_y=None):
     """atan2(y, x) for y >= 0 (an angle in [0, pi]).  In the ordinary build through atan of
     a ratio in [-1, 1] on the side of |x| >= y, pi/2 - atan(x/y) on the other: the same
     angle, where a libm's atan2 costs twice its atan and the ratio and its derivatives stay
     bounded (the ordinary range has finite inputs).  ``x_nonnegative``: the caller knows
     x >= 0 (or x = -0.0 with y > 0, which takes the steep side), so the side beyond pi/2
-    is never taken and is not written."""
+    is never taken and is not written.  ``inverse_y``: 1/y, which the caller forms for its
+    own use; both ratios are then products, y (1/x) and x (1/y), whose divisions need not
+    wait for y (often a square root just formed) and leave the path into atan (the
+    rounding of one more product: 1/2 ulp of the ratio)."""
     if current_build().range == "full":
         return sp.atan2(y, x)
     by_x = sp.Abs(x) >= y
     x_safe = guard(x, sp.And(by_x, sp.Not(sp.Eq(x, 0))), 1)
     y_safe = guard(y, sp.Not(by_x), 1)
     fmt = current_build().fmt
-    near_x = let(sp.atan(y / x_safe))  # in [-pi/4, pi/4]
+    near_x = let(sp.atan(y / x_safe if inverse_y is None else y * let(1 / x_safe)))  # in [-pi/4, pi/4]
     # pi + t and pi/2 - t with the constant split in two (hi + (lo + t)), as libm's atan2 does:
     # rounded pi alone is off by 0.55 eps, which near 180 deg is the whole error budget of log
     pi_hi, pi_lo = fmt.split(sp.pi)
@@ -140,7 +143,7 @@ def angle(y, x, x_nonnegative=False):
     else:
         beyond = pi_hi + let(pi_lo + near_x)
         side = where(x >= 0, near_x, beyond, why="x < 0: the angle beyond pi/2")
-    steep = half_hi + let(half_lo - sp.atan(x / y_safe))
+    steep = half_hi + let(half_lo - sp.atan(x / y_safe if inverse_y is None else x * inverse_y))
     return where(by_x, side, steep, why="|x| >= y: atan of y/x")
 
 
@@ -330,20 +333,22 @@ def power_general(q, t):
     return let(where(q0, quat(1, sp.zeros(3, 1)), general, why="q^0 = 1 where ln|q| does not exist"))
 
 
-def power_coefficients_of_squares(w, v2, n2, t):
+def power_coefficients_of_squares(w, v2, n2, t, large=sp.false):
     """(|q|^t, cos t theta, sin(t theta)/|v|) for q = (w, v) known through w >= 0, v2 = |v|^2
     and n2 = |q|^2, each formed by the caller, where q^t = |q|^t (cos t theta, v sin(t
     theta)/|v|) (seed eq. 12): the coefficients of a power whose axis the caller does not
     need (slerp_shortest's two-term form).  Ordinary build only: n2 is assumed in range
     (and bounds v2 off the series side), and with w >= 0 and q != 0 the angle is in
     [0, pi/2] and v != 0 off the series side, so no test for a real q and no side beyond
-    pi/2 is written.
+    pi/2 is written.  ``large``: a condition the caller has tested that puts v2 off the
+    series side; it is tested first, so a branch on it decides the series test.
     The series side is v2 < LOG_SERIES_T2 w^2, the bound the atan series' length is chosen
     for (power_general's 40 |v_i| < w implies it), where the last coefficient is
-    t g sinc(t theta) / w, exact as v -> 0 where it tends to t / w; |q|^t is :func:`power_of_square`."""
+    t g sinc(t theta) / w, exact as v -> 0 where it tends to t / w; off it sin(t theta)
+    (1/|v|), the reciprocal formed while the libm calls run; |q|^t is :func:`power_of_square`."""
     if current_build().range == "full":
         raise ValueError("power_coefficients_of_squares: relies on the ordinary build's range assumptions")
-    small = sp.And(w > 0, v2 < LOG_SERIES_T2 * w * w)
+    small = sp.And(sp.Not(large), w > 0, v2 < LOG_SERIES_T2 * w * w)
     w_small = let(guard(w, small, 1))
     t2 = let(v2 / w_small / w_small)
     g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
@@ -352,9 +357,10 @@ def power_coefficients_of_squares(w, v2, n2, t):
     # w^2 + v2 = n2 that is v2 > n2 / 535, so n2's range (assumed for ln|q|) bounds v2 to
     # within 2^-10 of it, where neither sqrt(v2) nor a division by it under- or overflows
     s = let(sp.sqrt(let(guard(v2, sp.Not(small), 1))))
-    theta = let(angle(s, w, x_nonnegative=True))
+    inverse_s = let(1 / s)
+    theta = let(angle(s, w, x_nonnegative=True, inverse_y=inverse_s))
     cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
-    k = where(small, (t * g * sinc) / w_small, sp.sin(t * theta) / s)
+    k = where(small, (t * g * sinc) / w_small, sp.sin(t * theta) * inverse_s)
     return let(power_of_square(n2, t)), let(cos_part), let(k)
 
 

@@ -112,8 +112,9 @@ def _slerp_two_terms(q0, q1, t):
     n2 = let(n0 * n1)
     lagrange = let(n2 - signed * signed)
     v = hamilton(q1, conj(q0))[1:, 0]
-    v2 = waist(where(lagrange > n2 / 4, lagrange, dot(v, v), why="theta > 30 deg: Lagrange's identity"))
-    mag, cos_part, k = power_coefficients_of_squares(w, v2, n2, t)
+    large = lagrange > n2 / 4  # off the atan series side: v2 > n2/4 >= w^2/4
+    v2 = waist(where(large, lagrange, dot(v, v), why="theta > 30 deg: Lagrange's identity"))
+    mag, cos_part, k = power_coefficients_of_squares(w, v2, n2, t, large)
     a = waist(mag * (cos_part - k * w))
     b = waist(mag * k * n0)
     return a * q0 + where(other_side, -b, b) * q1

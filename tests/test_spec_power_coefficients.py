@@ -16,10 +16,10 @@ from spec.functions import power_coefficients_of_squares, power_of_square
 ORDINARY = Build(range="ordinary")
 
 
-def _entry(registry):
+def _entry(registry, large=sp.false):
     def coefficients_of_squares(q, t):
         v = q[1:, 0]
-        return sp.Matrix([*power_coefficients_of_squares(q[0], dot(v, v), dot(q, q), t), 0])
+        return sp.Matrix([*power_coefficients_of_squares(q[0], dot(v, v), dot(q, q), t, large), 0])
 
     coefficients_of_squares.__module__ = "spec.toy"
     op(doc="A toy entry.", eq=None, inputs={"q": Q, "t": S}, outputs={"out": Q}, tol=4, singular="none")(
@@ -64,6 +64,24 @@ def test_coefficients_of_squares_are_the_power_coefficients(registry, point):
         got, want = _evaluate(program, point), _direct(point)
         for g, w in zip(got, want):
             # the series are truncated where their first omitted term is below eps/1024
+            assert mpmath.almosteq(g, w, rel_eps=mpmath.mpf(2) ** -60, abs_eps=mpmath.mpf(2) ** -60), (g, w)
+
+
+def _selects(program):
+    return sum(e.count(sp.Piecewise) for _, e in program.bindings)
+
+
+def test_a_known_large_condition_decides_the_series_test(registry):
+    """``large`` says the caller knows v2 is off the series side: the series arm is gone
+    (fewer selects), and the closed form gives the coefficients, here even at a point the
+    series would have taken (exact arithmetic: the closed form holds wherever v != 0)."""
+    series_point = POINTS[0]
+    series_program = _entry(registry).program(ORDINARY)
+    registry.clear()
+    closed_program = _entry(registry, large=sp.true).program(ORDINARY)
+    assert _selects(closed_program) < _selects(series_program)
+    with mpmath.workdps(40):
+        for g, w in zip(_evaluate(closed_program, series_point), _direct(series_point)):
             assert mpmath.almosteq(g, w, rel_eps=mpmath.mpf(2) ** -60, abs_eps=mpmath.mpf(2) ** -60), (g, w)
 
 

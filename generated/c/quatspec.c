@@ -33237,7 +33237,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
 #endif
 }
 
-/* spec entry: slerp_shortest (value); 227 operations */
+/* spec entry: slerp_shortest (value); 230 operations */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -33294,74 +33294,76 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
         const double t17 = t13*t;
         t10 = (((fabs(t17) < 9.5367431640625e-07)) ? (t17*(t17*(t17*((0.041666666666666664)*t17 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t17)));
     }
-    const double t18 = ((t3) ? (-t2) : (t2));
-    const double t19 = t8 - (t2*t2);
-    double t20;
+    const double t18 = (0.25)*t8;
+    const double t19 = ((t3) ? (-t2) : (t2));
+    const double t20 = t8 - (t2*t2);
+    double t21;
     /* theta > 30 deg: Lagrange's identity */
-    if ((t19 > (0.25)*t8)) {
-        t20 = t19;
+    if ((t20 > t18)) {
+        t21 = t20;
     } else {
-        const double t21 = q0[2]*q1[3] - q0[1]*q1[0];
-        const double t22 = -q0[1]*q1[3] - q0[2]*q1[0];
-        const double t23 = q0[0]*q1[3] - q0[3]*q1[0];
-        const double t24 = q0[0]*q1[1] - q0[3]*q1[2];
-        const double t25 = -q0[0]*q1[2] - q0[3]*q1[1];
-        const double t26 = q0[1]*q1[2] - q0[2]*q1[1];
-        t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
+        const double t22 = q0[2]*q1[3] - q0[1]*q1[0];
+        const double t23 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const double t24 = q0[0]*q1[3] - q0[3]*q1[0];
+        const double t25 = q0[0]*q1[1] - q0[3]*q1[2];
+        const double t26 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const double t27 = q0[1]*q1[2] - q0[2]*q1[1];
+        t21 = ((t25 + t22)*(t25 + t22)) + ((t23 - t26)*(t23 - t26)) + ((t27 + t24)*(t27 + t24));
     }
-    const int t27 = ((t18 > 0.0) && (t20 < (0.001875)*(t18*t18)));
-    double t28, t29;
+    const int t28 = ((t20 <= t18) && (t19 > 0.0) && (t21 < (0.001875)*(t19*t19)));
+    double t29, t30;
     /* w dominates v: atan series */
-    if (t27) {
-        const double t30 = t18;
-        const double t31 = (t20/t30/t30);
-        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
-        const double t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1);
-        double t35;
+    if (t28) {
+        const double t31 = t19;
+        const double t32 = (t21/t31/t31);
+        const double t33 = 1.0 - t32*(0.3333333333333333 - t32*(0.2 - t32*(0.14285714285714285 - t32*(0.1111111111111111 - t32*(0.09090909090909091 - t32*(0.07692307692307693 - 0.06666666666666667*t32))))));
+        const double t34 = t32*(t33*t33)*(t*t);
+        const int t35 = (t34 < 0.1);
+        double t36;
         /* small angle: series, exact at 0 */
-        if (t34) {
-            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
-            t35 = t36;
-            t29 = qs__sqrt(1.0 - t33*(t36*t36));
+        if (t35) {
+            const double t37 = 1.0 - t34*(0.16666666666666666 - t34*(0.008333333333333333 - t34*(0.0001984126984126984 - t34*(2.7557319223985893e-06 - t34*(2.505210838544172e-08 - t34*(1.6059043836821613e-10 - 7.647163731819816e-13*t34))))));
+            t36 = t37;
+            t30 = qs__sqrt(1.0 - t34*(t37*t37));
         } else {
-            const double t37 = t33;
-            const double t38 = qs__sqrt(t37);
-            double t39, t40;
-            qs__sincos(t38, &t39, &t40);
-            t35 = (t39/t38);
-            t29 = t40;
+            const double t38 = t34;
+            const double t39 = qs__sqrt(t38);
+            double t40, t41;
+            qs__sincos(t39, &t40, &t41);
+            t36 = (t40/t39);
+            t30 = t41;
         }
-        t28 = ((t32*t35*t)/t30);
+        t29 = ((t33*t36*t)/t31);
     } else {
-        const double t41 = t20;
-        const double t42 = qs__sqrt(t41);
-        const int t43 = (t42 <= fabs(t18));
-        double t44;
-        if (t43) {
-            const double t45 = (((t18 == 0.0)) ? (1.0) : (t18));
-            t44 = atan((t42/t45));
+        const double t42 = t21;
+        const double t43 = qs__sqrt(t42);
+        const double t44 = (1.0/t43);
+        const int t45 = (t43 <= fabs(t19));
+        double t46;
+        if (t45) {
+            const double t47 = (((t19 == 0.0)) ? (1.0) : (t19));
+            const double t48 = (1.0/t47);
+            t46 = atan(t43*t48);
         } else {
-            const double t46 = t42;
-            const double t47 = 6.123233995736766e-17 - atan((t18/t46));
-            t44 = t47 + 1.5707963267948966;
+            const double t49 = 6.123233995736766e-17 - atan(t19*t44);
+            t46 = t49 + 1.5707963267948966;
         }
-        const double t48 = t44*t;
-        double t49, t50;
-        qs__sincos(t48, &t49, &t50);
-        t28 = (t49/t42);
-        t29 = t50;
+        const double t50 = t46*t;
+        double t51, t52;
+        qs__sincos(t50, &t51, &t52);
+        t29 = t51*t44;
+        t30 = t52;
     }
-    const double t51 = t5*t10*t28;
-    const double t52 = ((t3) ? (-t51) : (t51));
-    const double t53 = t10*(t29 - t18*t28);
-    out[0] = t53*q0[0] + t52*q1[0];
-    out[1] = t53*q0[1] + t52*q1[1];
-    out[2] = t53*q0[2] + t52*q1[2];
-    out[3] = t53*q0[3] + t52*q1[3];
+    const double t53 = t5*t10*t29;
+    const double t54 = ((t3) ? (-t53) : (t53));
+    const double t55 = t10*(t30 - t19*t29);
+    out[0] = t55*q0[0] + t54*q1[0];
+    out[1] = t55*q0[1] + t54*q1[1];
+    out[2] = t55*q0[2] + t54*q1[2];
+    out[3] = t55*q0[3] + t54*q1[3];
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 862 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 865 operations */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -33419,71 +33421,73 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
             const double t17 = t13*t;
             t10 = (((fabs(t17) < 9.5367431640625e-07)) ? (t17*(t17*(t17*((0.041666666666666664)*t17 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t17)));
         }
-        const double t18 = ((t3) ? (-t2) : (t2));
-        const double t19 = t8 - (t2*t2);
-        double t20;
+        const double t18 = (0.25)*t8;
+        const double t19 = ((t3) ? (-t2) : (t2));
+        const double t20 = t8 - (t2*t2);
+        double t21;
         /* theta > 30 deg: Lagrange's identity */
-        if ((t19 > (0.25)*t8)) {
-            t20 = t19;
+        if ((t20 > t18)) {
+            t21 = t20;
         } else {
-            const double t21 = q0[2]*q1[3] - q0[1]*q1[0];
-            const double t22 = -q0[1]*q1[3] - q0[2]*q1[0];
-            const double t23 = q0[0]*q1[3] - q0[3]*q1[0];
-            const double t24 = q0[0]*q1[1] - q0[3]*q1[2];
-            const double t25 = -q0[0]*q1[2] - q0[3]*q1[1];
-            const double t26 = q0[1]*q1[2] - q0[2]*q1[1];
-            t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
+            const double t22 = q0[2]*q1[3] - q0[1]*q1[0];
+            const double t23 = -q0[1]*q1[3] - q0[2]*q1[0];
+            const double t24 = q0[0]*q1[3] - q0[3]*q1[0];
+            const double t25 = q0[0]*q1[1] - q0[3]*q1[2];
+            const double t26 = -q0[0]*q1[2] - q0[3]*q1[1];
+            const double t27 = q0[1]*q1[2] - q0[2]*q1[1];
+            t21 = ((t25 + t22)*(t25 + t22)) + ((t23 - t26)*(t23 - t26)) + ((t27 + t24)*(t27 + t24));
         }
-        const int t27 = ((t18 > 0.0) && (t20 < (0.001875)*(t18*t18)));
-        double t28, t29;
+        const int t28 = ((t20 <= t18) && (t19 > 0.0) && (t21 < (0.001875)*(t19*t19)));
+        double t29, t30;
         /* w dominates v: atan series */
-        if (t27) {
-            const double t30 = t18;
-            const double t31 = (t20/t30/t30);
-            const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
-            const double t33 = t31*(t32*t32)*(t*t);
-            const int t34 = (t33 < 0.1);
-            double t35;
+        if (t28) {
+            const double t31 = t19;
+            const double t32 = (t21/t31/t31);
+            const double t33 = 1.0 - t32*(0.3333333333333333 - t32*(0.2 - t32*(0.14285714285714285 - t32*(0.1111111111111111 - t32*(0.09090909090909091 - t32*(0.07692307692307693 - 0.06666666666666667*t32))))));
+            const double t34 = t32*(t33*t33)*(t*t);
+            const int t35 = (t34 < 0.1);
+            double t36;
             /* small angle: series, exact at 0 */
-            if (t34) {
-                const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
-                t35 = t36;
-                t29 = qs__sqrt(1.0 - t33*(t36*t36));
+            if (t35) {
+                const double t37 = 1.0 - t34*(0.16666666666666666 - t34*(0.008333333333333333 - t34*(0.0001984126984126984 - t34*(2.7557319223985893e-06 - t34*(2.505210838544172e-08 - t34*(1.6059043836821613e-10 - 7.647163731819816e-13*t34))))));
+                t36 = t37;
+                t30 = qs__sqrt(1.0 - t34*(t37*t37));
             } else {
-                const double t37 = t33;
-                const double t38 = qs__sqrt(t37);
-                double t39, t40;
-                qs__sincos(t38, &t39, &t40);
-                t35 = (t39/t38);
-                t29 = t40;
+                const double t38 = t34;
+                const double t39 = qs__sqrt(t38);
+                double t40, t41;
+                qs__sincos(t39, &t40, &t41);
+                t36 = (t40/t39);
+                t30 = t41;
             }
-            t28 = ((t32*t35*t)/t30);
+            t29 = ((t33*t36*t)/t31);
         } else {
-            const double t41 = t20;
-            const double t42 = qs__sqrt(t41);
-            const int t43 = (t42 <= fabs(t18));
-            double t44;
-            if (t43) {
-                const double t45 = (((t18 == 0.0)) ? (1.0) : (t18));
-                t44 = atan((t42/t45));
+            const double t42 = t21;
+            const double t43 = qs__sqrt(t42);
+            const double t44 = (1.0/t43);
+            const int t45 = (t43 <= fabs(t19));
+            double t46;
+            if (t45) {
+                const double t47 = (((t19 == 0.0)) ? (1.0) : (t19));
+                const double t48 = (1.0/t47);
+                t46 = atan(t43*t48);
             } else {
-                const double t46 = t42;
-                const double t47 = 6.123233995736766e-17 - atan((t18/t46));
-                t44 = t47 + 1.5707963267948966;
+                const double t49 = 6.123233995736766e-17 - atan(t19*t44);
+                t46 = t49 + 1.5707963267948966;
             }
-            const double t48 = t44*t;
-            double t49, t50;
-            qs__sincos(t48, &t49, &t50);
-            t28 = (t49/t42);
-            t29 = t50;
+            const double t50 = t46*t;
+            double t51, t52;
+            qs__sincos(t50, &t51, &t52);
+            t29 = t51*t44;
+            t30 = t52;
         }
-        const double t51 = t5*t10*t28;
-        const double t52 = ((t3) ? (-t51) : (t51));
-        const double t53 = t10*(t29 - t18*t28);
-        out[0] = t53*q0[0] + t52*q1[0];
-        out[1] = t53*q0[1] + t52*q1[1];
-        out[2] = t53*q0[2] + t52*q1[2];
-        out[3] = t53*q0[3] + t52*q1[3];
+        const double t53 = t5*t10*t29;
+        const double t54 = ((t3) ? (-t53) : (t53));
+        const double t55 = t10*(t30 - t19*t29);
+        out[0] = t55*q0[0] + t54*q1[0];
+        out[1] = t55*q0[1] + t54*q1[1];
+        out[2] = t55*q0[2] + t54*q1[2];
+        out[3] = t55*q0[3] + t54*q1[3];
         return;
     }
     if (!((fabs(t) <= 3.402823669209385e+38))) {
@@ -33512,380 +33516,383 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         return;
     }
     const double t9 = t8 - 1.0;
-    double t10, t54, t55, t56;
+    double t10, t56, t57, t58;
     /* |q|^2 near 1: binomial series */
     if (((fabs(t9) < 3.725290298461914e-09) && (fabs(t9*t) < 3.725290298461914e-09))) {
         const double t11 = (0.5)*t;
         t10 = t9*t11*((0.5)*t9*(t11 - 1.0)*((0.3333333333333333)*t9*(t11 - 2.0) + 1.0) + 1.0) + 1.0;
-        const double t57 = t9*t;
-        const double t58 = (0.3333333333333333)*t9*(t11 - 2.0) + 1.0;
-        const double t59 = t11 - 1.0;
-        const double t60 = (0.5)*t59;
-        const double t61 = t9*t58;
-        const double t62 = (0.5)*t61*t60 + 0.5;
-        const double t63 = (0.5)*t57;
-        const double t64 = t62*t + t63*(t9*t60*((0.16666666666666666)*t - 0.6666666666666666) + t58*t60);
-        t54 = t7*t64;
-        t55 = t5*t64;
-        t56 = t9*t62 + t63*((0.08333333333333333)*(t9*t9)*t59 + (0.25)*t61);
+        const double t59 = t9*t;
+        const double t60 = (0.3333333333333333)*t9*(t11 - 2.0) + 1.0;
+        const double t61 = t11 - 1.0;
+        const double t62 = (0.5)*t61;
+        const double t63 = t9*t60;
+        const double t64 = (0.5)*t63*t62 + 0.5;
+        const double t65 = (0.5)*t59;
+        const double t66 = t64*t + t65*(t9*t62*((0.16666666666666666)*t - 0.6666666666666666) + t60*t62);
+        t56 = t7*t66;
+        t57 = t5*t66;
+        t58 = t9*t64 + t65*((0.08333333333333333)*(t9*t9)*t61 + (0.25)*t63);
     } else {
         const int t12 = ((t8 > 0.5) && (t8 < 2.0));
-        double t13, t65, t66;
+        double t13, t67, t68;
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t12) {
             const double t14 = t9;
-            const double t67 = t7;
-            const double t68 = t5;
+            const double t69 = t7;
+            const double t70 = t5;
             double t15;
             /* tiny argument: series */
             if ((fabs(t14) < 9.5367431640625e-07)) {
                 t15 = t14*(1.0 - t14*(0.5 - t14*(0.3333333333333333 - t14*(0.25 - 0.2*t14))));
-                const double t69 = t14*(0.25 - 0.2*t14);
-                const double t70 = t14*(0.3333333333333333 - t69);
-                const double t71 = (0.5)*t14;
-                const double t72 = t71*(t70 - t14*(t69 - t14*((0.4)*t14 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t71*(0.5 - t70);
-                t65 = t67*t72;
-                t66 = t68*t72;
+                const double t71 = t14*(0.25 - 0.2*t14);
+                const double t72 = t14*(0.3333333333333333 - t71);
+                const double t73 = (0.5)*t14;
+                const double t74 = t73*(t72 - t14*(t71 - t14*((0.4)*t14 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t73*(0.5 - t72);
+                t67 = t69*t74;
+                t68 = t70*t74;
             } else {
                 t15 = log1p(t14);
-                const double t73 = ((0.5)/(t14 + 1.0));
-                t65 = t67*t73;
-                t66 = t68*t73;
+                const double t75 = ((0.5)/(t14 + 1.0));
+                t67 = t69*t75;
+                t68 = t70*t75;
             }
             t13 = (0.5)*t15;
         } else {
             const double t16 = t8;
             t13 = (0.5)*log(t16);
-            const double t74 = ((0.5)/t16);
-            const double t75 = t7;
-            t65 = t75*t74;
-            const double t76 = t5;
-            t66 = t76*t74;
+            const double t76 = ((0.5)/t16);
+            const double t77 = t7;
+            t67 = t77*t76;
+            const double t78 = t5;
+            t68 = t78*t76;
         }
         const double t17 = t13*t;
-        const double t77 = t65*t;
-        const double t78 = t66*t;
+        const double t79 = t67*t;
+        const double t80 = t68*t;
         /* tiny argument: series */
         if ((fabs(t17) < 9.5367431640625e-07)) {
             t10 = t17*(t17*(t17*((0.041666666666666664)*t17 + 0.16666666666666666) + 0.5) + 1.0) + 1.0;
-            const double t79 = t17*((0.041666666666666664)*t17 + 0.16666666666666666) + 0.5;
-            const double t80 = t17*t79 + t17*(t17*((0.08333333333333333)*t17 + 0.16666666666666666) + t79) + 1.0;
-            t54 = t77*t80;
-            t55 = t78*t80;
-            t56 = t13*t80;
+            const double t81 = t17*((0.041666666666666664)*t17 + 0.16666666666666666) + 0.5;
+            const double t82 = t17*t81 + t17*(t17*((0.08333333333333333)*t17 + 0.16666666666666666) + t81) + 1.0;
+            t56 = t79*t82;
+            t57 = t80*t82;
+            t58 = t13*t82;
         } else {
-            const double t39 = exp(t17);
-            t10 = t39;
-            const double t81 = t39;
-            t54 = t77*t81;
-            t55 = t78*t81;
-            t56 = t13*t81;
+            const double t40 = exp(t17);
+            t10 = t40;
+            const double t83 = t40;
+            t56 = t79*t83;
+            t57 = t80*t83;
+            t58 = t13*t83;
         }
     }
-    const double t18 = ((t3) ? (-t2) : (t2));
-    const double t19 = t8 - (t2*t2);
-    double t20, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92;
+    const double t18 = (0.25)*t8;
+    const double t19 = ((t3) ? (-t2) : (t2));
+    const double t20 = t8 - (t2*t2);
+    double t21, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94;
     /* theta > 30 deg: Lagrange's identity */
-    if ((t19 > (0.25)*t8)) {
-        t20 = t19;
-        t82 = 0.0;
-        t83 = -2.0*t2;
-        t84 = t7;
-        t85 = 0.0;
-        t86 = 0.0;
+    if ((t20 > t18)) {
+        t21 = t20;
+        t84 = 0.0;
+        t85 = -2.0*t2;
+        t86 = t7;
         t87 = 0.0;
         t88 = 0.0;
-        t89 = t5;
-        t90 = 0.0;
-        t91 = 0.0;
-        t92 = 0.0;
-    } else {
-        const double t21 = q0[2]*q1[3] - q0[1]*q1[0];
-        const double t22 = -q0[1]*q1[3] - q0[2]*q1[0];
-        const double t23 = q0[0]*q1[3] - q0[3]*q1[0];
-        const double t24 = q0[0]*q1[1] - q0[3]*q1[2];
-        const double t25 = -q0[0]*q1[2] - q0[3]*q1[1];
-        const double t26 = q0[1]*q1[2] - q0[2]*q1[1];
-        t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
-        const double t93 = 2.0*t25 - 2.0*t22;
-        const double t94 = 2.0*t24 + 2.0*t21;
-        const double t95 = 2.0*t26 + 2.0*t23;
-        const double t96 = -q1[2];
-        t82 = t96*t93 + t95*q1[3] + t94*q1[1];
-        t83 = 0.0;
-        t84 = 0.0;
-        const double t97 = -q1[0];
-        const double t98 = -q1[3];
-        t85 = t97*t94 + t95*q1[2] - t98*t93;
-        const double t99 = t97;
-        const double t100 = -q1[1];
-        t86 = t100*t95 + t94*q1[3] - t99*t93;
-        const double t101 = t97;
-        const double t102 = t96;
-        const double t103 = t100;
-        t87 = t102*t94 + t103*t93 + t101*t95;
-        const double t104 = -q0[1];
-        const double t105 = -q0[2];
-        const double t106 = -q0[3];
-        t88 = t104*t94 + t106*t95 - t105*t93;
         t89 = 0.0;
-        const double t107 = t106;
-        const double t108 = t105;
-        t90 = t107*t93 + t108*t95 + t94*q0[0];
-        const double t109 = t106;
-        const double t110 = -q0[0];
-        t91 = t109*t94 + t110*t93 + t95*q0[1];
-        const double t111 = t104;
-        t92 = t95*q0[0] + t94*q0[2] - t111*t93;
-    }
-    const int t27 = ((t18 > 0.0) && (t20 < (0.001875)*(t18*t18)));
-    const double t112 = ((t3) ? (-q1[0]) : (q1[0]));
-    const double t115 = t18*t10;
-    const double t116 = ((t3) ? (-1.0) : (1.0));
-    double t28, t29, t117, t118, t119, t120, t121, t122;
-    /* w dominates v: atan series */
-    if (t27) {
-        const double t30 = t18;
-        const double t31 = (t20/t30/t30);
-        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
-        const double t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1);
-        const double t123 = (t32*t32);
-        const double t124 = (t*t);
-        const double t125 = t123*t124;
-        const double t126 = 2.0*t31;
-        const double t127 = t32*t126*t124;
-        const double t128 = t116;
-        const double t129 = ((-2.0*t20*t128)/t30/t30/t30);
-        const double t130 = t31*(0.07692307692307693 - 0.06666666666666667*t31);
-        const double t131 = t31*(0.09090909090909091 - t130);
-        const double t132 = t31*(0.1111111111111111 - t131);
-        const double t133 = t31*(0.14285714285714285 - t132);
-        const double t134 = t31*(0.2 - t133) - t31*(t133 - t31*(t132 - t31*(t131 - t31*(t130 - t31*((0.13333333333333333)*t31 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        const double t135 = t129*t134;
-        const double t136 = t129*t125 + t135*t127;
-        const double t137 = (t32/t30);
-        const double t138 = t137*t;
-        const double t139 = (1.0/t30/t30);
-        const double t140 = t139*t134;
-        const double t141 = t139*t125 + t140*t127;
-        const double t142 = t123*t126*t;
-        double t35, t143, t144, t145;
-        /* small angle: series, exact at 0 */
-        if (t34) {
-            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
-            t35 = t36;
-            t29 = qs__sqrt(1.0 - t33*(t36*t36));
-            const double t146 = (t36*t36);
-            const double t147 = (1.0/qs__sqrt(1.0 - t33*t146));
-            const double t148 = (0.5)*t146*t147;
-            const double t149 = t33*t36*t147;
-            const double t150 = t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33);
-            const double t151 = t33*(2.505210838544172e-08 - t150);
-            const double t152 = t33*(2.7557319223985893e-06 - t151);
-            const double t153 = t33*(0.0001984126984126984 - t152);
-            const double t154 = t33*(0.008333333333333333 - t153) - t33*(t153 - t33*(t152 - t33*(t151 - t33*(t150 - t33*((1.5294327463639633e-12)*t33 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-            const double t155 = t136*t154;
-            t117 = -t136*t148 - t155*t149;
-            t143 = t155;
-            const double t156 = t141*t154;
-            t119 = -t141*t148 - t156*t149;
-            t144 = t156;
-            const double t157 = t142*t154;
-            t121 = -t142*t148 - t157*t149;
-            t145 = t157;
-        } else {
-            const double t37 = t33;
-            const double t38 = qs__sqrt(t37);
-            double t40, t49;
-            qs__sincos(t38, &t40, &t49);
-            t35 = (t40/t38);
-            t29 = t49;
-            const double t158 = t40;
-            const double t159 = (0.5)/qs__sqrt(t37);
-            const double t160 = t136;
-            const double t161 = t160*t159;
-            t117 = -t161*t158;
-            const double t162 = (t49/t38) + ((-t158)/t38/t38);
-            t143 = t161*t162;
-            const double t163 = t141;
-            const double t164 = t163*t159;
-            t119 = -t164*t158;
-            t144 = t164*t162;
-            const double t165 = t142;
-            const double t166 = t165*t159;
-            t121 = -t166*t158;
-            t145 = t166*t162;
-        }
-        t28 = ((t32*t35*t)/t30);
-        const double t167 = t35*t;
-        const double t168 = (t167/t30);
-        t118 = t135*t168 + t143*t138 + ((-t128*t32*t167)/t30/t30);
-        t120 = t140*t168 + t144*t138;
-        t122 = t35*t137 + t145*t138;
+        t90 = 0.0;
+        t91 = t5;
+        t92 = 0.0;
+        t93 = 0.0;
+        t94 = 0.0;
     } else {
-        const double t41 = t20;
-        const double t42 = qs__sqrt(t41);
-        const int t43 = (t42 <= fabs(t18));
-        const double t169 = (t42*t42);
-        const double t170 = (0.5)/qs__sqrt(t41);
-        double t44, t171, t172;
-        if (t43) {
-            const double t45 = (((t18 == 0.0)) ? (1.0) : (t18));
-            t44 = atan((t42/t45));
-            const double t173 = 1.0 + (t169/t45/t45);
-            const double t174 = (((t18 == 0.0)) ? (0.0) : (t116));
-            t171 = ((-t42*t174)/t173/t45/t45);
-            t172 = (t170/t173/t45);
-        } else {
-            const double t46 = t42;
-            const double t47 = 6.123233995736766e-17 - atan((t18/t46));
-            t44 = t47 + 1.5707963267948966;
-            const double t175 = ((t18*t18)/t46/t46) + 1.0;
-            t171 = ((-t116)/t175/t46);
-            const double t176 = t170;
-            t172 = ((t18*t176)/t175/t46/t46);
-        }
-        const double t48 = t44*t;
-        double t50, t177;
-        qs__sincos(t48, &t50, &t177);
-        t28 = (t50/t42);
-        t29 = t177;
-        const double t178 = t50;
-        const double t179 = t178*t;
-        t117 = -t171*t179;
-        const double t180 = (t177/t42);
-        const double t181 = t180*t;
-        t118 = t171*t181;
-        t119 = -t172*t179;
-        t120 = t172*t181 + ((-t170*t178)/t169);
-        t121 = -t44*t178;
-        t122 = t44*t180;
+        const double t22 = q0[2]*q1[3] - q0[1]*q1[0];
+        const double t23 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const double t24 = q0[0]*q1[3] - q0[3]*q1[0];
+        const double t25 = q0[0]*q1[1] - q0[3]*q1[2];
+        const double t26 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const double t27 = q0[1]*q1[2] - q0[2]*q1[1];
+        t21 = ((t25 + t22)*(t25 + t22)) + ((t23 - t26)*(t23 - t26)) + ((t27 + t24)*(t27 + t24));
+        const double t95 = 2.0*t26 - 2.0*t23;
+        const double t96 = 2.0*t25 + 2.0*t22;
+        const double t97 = 2.0*t27 + 2.0*t24;
+        const double t98 = -q1[2];
+        t84 = t98*t95 + t97*q1[3] + t96*q1[1];
+        t85 = 0.0;
+        t86 = 0.0;
+        const double t99 = -q1[0];
+        const double t100 = -q1[3];
+        t87 = t99*t96 + t97*q1[2] - t100*t95;
+        const double t101 = t99;
+        const double t102 = -q1[1];
+        t88 = t102*t97 + t96*q1[3] - t101*t95;
+        const double t103 = t99;
+        const double t104 = t98;
+        const double t105 = t102;
+        t89 = t104*t96 + t105*t95 + t103*t97;
+        const double t106 = -q0[1];
+        const double t107 = -q0[2];
+        const double t108 = -q0[3];
+        t90 = t106*t96 + t108*t97 - t107*t95;
+        t91 = 0.0;
+        const double t109 = t108;
+        const double t110 = t107;
+        t92 = t109*t95 + t110*t97 + t96*q0[0];
+        const double t111 = t108;
+        const double t112 = -q0[0];
+        t93 = t111*t96 + t112*t95 + t97*q0[1];
+        const double t113 = t106;
+        t94 = t97*q0[0] + t96*q0[2] - t113*t95;
     }
-    const double t51 = t5*t10*t28;
-    const double t52 = ((t3) ? (-t51) : (t51));
-    const double t53 = t10*(t29 - t18*t28);
-    const double t182 = t10*t28;
-    const double t183 = t10*t117 - t116*t182 - t118*t115;
-    const double t184 = t29 - t18*t28;
-    const double t186 = t10*t119 - t120*t115;
-    const double t188 = t5*t10;
-    const double t189 = t118*t188;
-    const double t190 = t5*t28;
-    const double t192 = t120*t188;
-    const double t206 = ((t3) ? (-q1[1]) : (q1[1]));
-    const double t207 = ((t3) ? (-q1[2]) : (q1[2]));
-    const double t208 = ((t3) ? (-q1[3]) : (q1[3]));
+    const int t28 = ((t20 <= t18) && (t19 > 0.0) && (t21 < (0.001875)*(t19*t19)));
+    const double t114 = ((t3) ? (-q1[0]) : (q1[0]));
+    const double t117 = t19*t10;
+    const double t118 = ((t3) ? (-1.0) : (1.0));
+    double t29, t30, t119, t120, t121, t122, t123, t124;
+    /* w dominates v: atan series */
+    if (t28) {
+        const double t31 = t19;
+        const double t32 = (t21/t31/t31);
+        const double t33 = 1.0 - t32*(0.3333333333333333 - t32*(0.2 - t32*(0.14285714285714285 - t32*(0.1111111111111111 - t32*(0.09090909090909091 - t32*(0.07692307692307693 - 0.06666666666666667*t32))))));
+        const double t34 = t32*(t33*t33)*(t*t);
+        const int t35 = (t34 < 0.1);
+        const double t125 = (t33*t33);
+        const double t126 = (t*t);
+        const double t127 = t125*t126;
+        const double t128 = 2.0*t32;
+        const double t129 = t33*t128*t126;
+        const double t130 = t118;
+        const double t131 = ((-2.0*t21*t130)/t31/t31/t31);
+        const double t132 = t32*(0.07692307692307693 - 0.06666666666666667*t32);
+        const double t133 = t32*(0.09090909090909091 - t132);
+        const double t134 = t32*(0.1111111111111111 - t133);
+        const double t135 = t32*(0.14285714285714285 - t134);
+        const double t136 = t32*(0.2 - t135) - t32*(t135 - t32*(t134 - t32*(t133 - t32*(t132 - t32*((0.13333333333333333)*t32 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        const double t137 = t131*t136;
+        const double t138 = t131*t127 + t137*t129;
+        const double t139 = (t33/t31);
+        const double t140 = t139*t;
+        const double t141 = (1.0/t31/t31);
+        const double t142 = t141*t136;
+        const double t143 = t141*t127 + t142*t129;
+        const double t144 = t125*t128*t;
+        double t36, t145, t146, t147;
+        /* small angle: series, exact at 0 */
+        if (t35) {
+            const double t37 = 1.0 - t34*(0.16666666666666666 - t34*(0.008333333333333333 - t34*(0.0001984126984126984 - t34*(2.7557319223985893e-06 - t34*(2.505210838544172e-08 - t34*(1.6059043836821613e-10 - 7.647163731819816e-13*t34))))));
+            t36 = t37;
+            t30 = qs__sqrt(1.0 - t34*(t37*t37));
+            const double t148 = (t37*t37);
+            const double t149 = (1.0/qs__sqrt(1.0 - t34*t148));
+            const double t150 = (0.5)*t148*t149;
+            const double t151 = t34*t37*t149;
+            const double t152 = t34*(1.6059043836821613e-10 - 7.647163731819816e-13*t34);
+            const double t153 = t34*(2.505210838544172e-08 - t152);
+            const double t154 = t34*(2.7557319223985893e-06 - t153);
+            const double t155 = t34*(0.0001984126984126984 - t154);
+            const double t156 = t34*(0.008333333333333333 - t155) - t34*(t155 - t34*(t154 - t34*(t153 - t34*(t152 - t34*((1.5294327463639633e-12)*t34 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+            const double t157 = t138*t156;
+            t119 = -t138*t150 - t157*t151;
+            t145 = t157;
+            const double t158 = t143*t156;
+            t121 = -t143*t150 - t158*t151;
+            t146 = t158;
+            const double t159 = t144*t156;
+            t123 = -t144*t150 - t159*t151;
+            t147 = t159;
+        } else {
+            const double t38 = t34;
+            const double t39 = qs__sqrt(t38);
+            double t41, t51;
+            qs__sincos(t39, &t41, &t51);
+            t36 = (t41/t39);
+            t30 = t51;
+            const double t160 = t41;
+            const double t161 = (0.5)/qs__sqrt(t38);
+            const double t162 = t138;
+            const double t163 = t162*t161;
+            t119 = -t163*t160;
+            const double t164 = (t51/t39) + ((-t160)/t39/t39);
+            t145 = t163*t164;
+            const double t165 = t143;
+            const double t166 = t165*t161;
+            t121 = -t166*t160;
+            t146 = t166*t164;
+            const double t167 = t144;
+            const double t168 = t167*t161;
+            t123 = -t168*t160;
+            t147 = t168*t164;
+        }
+        t29 = ((t33*t36*t)/t31);
+        const double t169 = t36*t;
+        const double t170 = (t169/t31);
+        t120 = t137*t170 + t145*t140 + ((-t130*t33*t169)/t31/t31);
+        t122 = t142*t170 + t146*t140;
+        t124 = t36*t139 + t147*t140;
+    } else {
+        const double t42 = t21;
+        const double t43 = qs__sqrt(t42);
+        const double t44 = (1.0/t43);
+        const int t45 = (t43 <= fabs(t19));
+        const double t171 = (t43*t43);
+        const double t172 = (0.5)/qs__sqrt(t42);
+        const double t173 = ((-t172)/t171);
+        double t46, t174, t175;
+        if (t45) {
+            const double t47 = (((t19 == 0.0)) ? (1.0) : (t19));
+            const double t48 = (1.0/t47);
+            t46 = atan(t43*t48);
+            const double t176 = (t48*t48)*t171 + 1.0;
+            const double t177 = (((t19 == 0.0)) ? (0.0) : (t118));
+            const double t178 = ((-t177)/t47/t47);
+            t174 = ((t43*t178)/t176);
+            t175 = ((t172*t48)/t176);
+        } else {
+            const double t49 = 6.123233995736766e-17 - atan(t19*t44);
+            t46 = t49 + 1.5707963267948966;
+            const double t179 = (t19*t19)*(t44*t44) + 1.0;
+            t174 = ((-t118*t44)/t179);
+            t175 = ((-t19*t173)/t179);
+        }
+        const double t50 = t46*t;
+        double t52, t180;
+        qs__sincos(t50, &t52, &t180);
+        t29 = t52*t44;
+        t30 = t180;
+        const double t181 = t52;
+        const double t182 = t181*t;
+        t119 = -t174*t182;
+        const double t183 = t180*t44;
+        const double t184 = t183*t;
+        t120 = t174*t184;
+        t121 = -t175*t182;
+        t122 = t173*t181 + t175*t184;
+        t123 = -t46*t181;
+        t124 = t46*t183;
+    }
+    const double t53 = t5*t10*t29;
+    const double t54 = ((t3) ? (-t53) : (t53));
+    const double t55 = t10*(t30 - t19*t29);
+    const double t185 = t10*t29;
+    const double t186 = t10*t119 - t118*t185 - t120*t117;
+    const double t187 = t30 - t19*t29;
+    const double t189 = t10*t121 - t122*t117;
+    const double t191 = t5*t10;
+    const double t192 = t120*t191;
+    const double t193 = t5*t29;
+    const double t195 = t122*t191;
+    const double t209 = ((t3) ? (-q1[1]) : (q1[1]));
+    const double t210 = ((t3) ? (-q1[2]) : (q1[2]));
+    const double t211 = ((t3) ? (-q1[3]) : (q1[3]));
     if (d_q0 != NULL) {
-        const double t113 = 2.0*q0[0];
-        const double t114 = t82 + t84*t113 + t83*q1[0];
-        const double t185 = t54*t184;
-        const double t187 = t114*t186 + t113*t185 + t183*q1[0];
-        const double t191 = t54*t190 + t182;
-        const double t193 = t114*t192 + t113*t191 + t189*q1[0];
-        const double t194 = 2.0*q0[1];
-        const double t195 = t85 + t84*t194 + t83*q1[1];
-        const double t196 = t195*t186 + t194*t185 + t183*q1[1];
-        const double t197 = t195*t192 + t194*t191 + t189*q1[1];
-        const double t198 = 2.0*q0[2];
-        const double t199 = t84*t198 + t86 + t83*q1[2];
-        const double t200 = t199*t186 + t198*t185 + t183*q1[2];
-        const double t201 = t199*t192 + t198*t191 + t189*q1[2];
-        const double t202 = 2.0*q0[3];
-        const double t203 = t84*t202 + t87 + t83*q1[3];
-        const double t204 = t203*t186 + t202*t185 + t183*q1[3];
-        const double t205 = t203*t192 + t202*t191 + t189*q1[3];
-        d_q0[0] = t53 + t187*q0[0] + t193*t112;
-        d_q0[1] = t196*q0[0] + t197*t112;
-        d_q0[2] = t200*q0[0] + t201*t112;
-        d_q0[3] = t204*q0[0] + t205*t112;
-        d_q0[4] = t187*q0[1] + t193*t206;
-        d_q0[5] = t53 + t196*q0[1] + t197*t206;
-        d_q0[6] = t200*q0[1] + t201*t206;
-        d_q0[7] = t204*q0[1] + t205*t206;
-        d_q0[8] = t187*q0[2] + t193*t207;
-        d_q0[9] = t196*q0[2] + t197*t207;
-        d_q0[10] = t53 + t200*q0[2] + t201*t207;
-        d_q0[11] = t204*q0[2] + t205*t207;
-        d_q0[12] = t187*q0[3] + t193*t208;
-        d_q0[13] = t196*q0[3] + t197*t208;
-        d_q0[14] = t200*q0[3] + t201*t208;
-        d_q0[15] = t53 + t204*q0[3] + t205*t208;
+        const double t115 = 2.0*q0[0];
+        const double t116 = t84 + t86*t115 + t85*q1[0];
+        const double t188 = t56*t187;
+        const double t190 = t116*t189 + t115*t188 + t186*q1[0];
+        const double t194 = t56*t193 + t185;
+        const double t196 = t116*t195 + t115*t194 + t192*q1[0];
+        const double t197 = 2.0*q0[1];
+        const double t198 = t87 + t86*t197 + t85*q1[1];
+        const double t199 = t198*t189 + t197*t188 + t186*q1[1];
+        const double t200 = t198*t195 + t197*t194 + t192*q1[1];
+        const double t201 = 2.0*q0[2];
+        const double t202 = t86*t201 + t88 + t85*q1[2];
+        const double t203 = t202*t189 + t201*t188 + t186*q1[2];
+        const double t204 = t202*t195 + t201*t194 + t192*q1[2];
+        const double t205 = 2.0*q0[3];
+        const double t206 = t86*t205 + t89 + t85*q1[3];
+        const double t207 = t206*t189 + t205*t188 + t186*q1[3];
+        const double t208 = t206*t195 + t205*t194 + t192*q1[3];
+        d_q0[0] = t55 + t190*q0[0] + t196*t114;
+        d_q0[1] = t199*q0[0] + t200*t114;
+        d_q0[2] = t203*q0[0] + t204*t114;
+        d_q0[3] = t207*q0[0] + t208*t114;
+        d_q0[4] = t190*q0[1] + t196*t209;
+        d_q0[5] = t55 + t199*q0[1] + t200*t209;
+        d_q0[6] = t203*q0[1] + t204*t209;
+        d_q0[7] = t207*q0[1] + t208*t209;
+        d_q0[8] = t190*q0[2] + t196*t210;
+        d_q0[9] = t199*q0[2] + t200*t210;
+        d_q0[10] = t55 + t203*q0[2] + t204*t210;
+        d_q0[11] = t207*q0[2] + t208*t210;
+        d_q0[12] = t190*q0[3] + t196*t211;
+        d_q0[13] = t199*q0[3] + t200*t211;
+        d_q0[14] = t203*q0[3] + t204*t211;
+        d_q0[15] = t55 + t207*q0[3] + t208*t211;
     }
     if (d_q1 != NULL) {
-        const double t209 = 2.0*q1[0];
-        const double t210 = t89*t209 + t88 + t83*q0[0];
-        const double t211 = t55*t184;
-        const double t212 = t210*t186 + t211*t209 + t183*q0[0];
-        const double t213 = t55*t190;
-        const double t214 = t210*t192 + t209*t213 + t189*q0[0];
-        const double t215 = 2.0*q1[1];
-        const double t216 = t89*t215 + t90 + t83*q0[1];
-        const double t217 = t216*t186 + t211*t215 + t183*q0[1];
-        const double t218 = t216*t192 + t215*t213 + t189*q0[1];
-        const double t219 = 2.0*q1[2];
-        const double t220 = t89*t219 + t91 + t83*q0[2];
-        const double t221 = t220*t186 + t211*t219 + t183*q0[2];
-        const double t222 = t220*t192 + t219*t213 + t189*q0[2];
-        const double t223 = 2.0*q1[3];
-        const double t224 = t89*t223 + t92 + t83*q0[3];
-        const double t225 = t224*t186 + t211*t223 + t183*q0[3];
-        const double t226 = t224*t192 + t223*t213 + t189*q0[3];
-        d_q1[0] = t212*q0[0] + t214*t112 + t52;
-        d_q1[1] = t217*q0[0] + t218*t112;
-        d_q1[2] = t221*q0[0] + t222*t112;
-        d_q1[3] = t225*q0[0] + t226*t112;
-        d_q1[4] = t212*q0[1] + t214*t206;
-        d_q1[5] = t217*q0[1] + t218*t206 + t52;
-        d_q1[6] = t221*q0[1] + t222*t206;
-        d_q1[7] = t225*q0[1] + t226*t206;
-        d_q1[8] = t212*q0[2] + t214*t207;
-        d_q1[9] = t217*q0[2] + t218*t207;
-        d_q1[10] = t221*q0[2] + t222*t207 + t52;
-        d_q1[11] = t225*q0[2] + t226*t207;
-        d_q1[12] = t212*q0[3] + t214*t208;
-        d_q1[13] = t217*q0[3] + t218*t208;
-        d_q1[14] = t221*q0[3] + t222*t208;
-        d_q1[15] = t225*q0[3] + t226*t208 + t52;
+        const double t212 = 2.0*q1[0];
+        const double t213 = t91*t212 + t90 + t85*q0[0];
+        const double t214 = t57*t187;
+        const double t215 = t213*t189 + t212*t214 + t186*q0[0];
+        const double t216 = t57*t193;
+        const double t217 = t213*t195 + t212*t216 + t192*q0[0];
+        const double t218 = 2.0*q1[1];
+        const double t219 = t91*t218 + t92 + t85*q0[1];
+        const double t220 = t219*t189 + t218*t214 + t186*q0[1];
+        const double t221 = t219*t195 + t218*t216 + t192*q0[1];
+        const double t222 = 2.0*q1[2];
+        const double t223 = t91*t222 + t93 + t85*q0[2];
+        const double t224 = t223*t189 + t222*t214 + t186*q0[2];
+        const double t225 = t223*t195 + t222*t216 + t192*q0[2];
+        const double t226 = 2.0*q1[3];
+        const double t227 = t91*t226 + t94 + t85*q0[3];
+        const double t228 = t227*t189 + t226*t214 + t186*q0[3];
+        const double t229 = t227*t195 + t226*t216 + t192*q0[3];
+        d_q1[0] = t215*q0[0] + t217*t114 + t54;
+        d_q1[1] = t220*q0[0] + t221*t114;
+        d_q1[2] = t224*q0[0] + t225*t114;
+        d_q1[3] = t228*q0[0] + t229*t114;
+        d_q1[4] = t215*q0[1] + t217*t209;
+        d_q1[5] = t220*q0[1] + t221*t209 + t54;
+        d_q1[6] = t224*q0[1] + t225*t209;
+        d_q1[7] = t228*q0[1] + t229*t209;
+        d_q1[8] = t215*q0[2] + t217*t210;
+        d_q1[9] = t220*q0[2] + t221*t210;
+        d_q1[10] = t224*q0[2] + t225*t210 + t54;
+        d_q1[11] = t228*q0[2] + t229*t210;
+        d_q1[12] = t215*q0[3] + t217*t211;
+        d_q1[13] = t220*q0[3] + t221*t211;
+        d_q1[14] = t224*q0[3] + t225*t211;
+        d_q1[15] = t228*q0[3] + t229*t211 + t54;
     }
     if (d_t != NULL) {
 #if QS__V2D
-        const double d_t_s0 = t10 * t121;
-        const double d_t_s1 = t56 * t184;
+        const double d_t_s0 = t10 * t123;
+        const double d_t_s1 = t58 * t187;
         const double d_t_s2 = d_t_s0 + d_t_s1;
-        const double d_t_s3 = t122 * t115;
+        const double d_t_s3 = t124 * t117;
         const double d_t_s4 = d_t_s2 - d_t_s3;
         const qs__v2d d_t_v5 = (qs__v2d){d_t_s4, d_t_s4};
         const qs__v2d d_t_v6 = (qs__v2d){q0[0], q0[1]};
         const qs__v2d d_t_v7 = d_t_v5 * d_t_v6;
-        const double d_t_s8 = t56 * t190;
-        const double d_t_s9 = t122 * t188;
+        const double d_t_s8 = t58 * t193;
+        const double d_t_s9 = t124 * t191;
         const double d_t_s10 = d_t_s8 + d_t_s9;
         const qs__v2d d_t_v11 = (qs__v2d){d_t_s10, d_t_s10};
-        const qs__v2d d_t_v12 = (qs__v2d){t112, t206};
+        const qs__v2d d_t_v12 = (qs__v2d){t114, t209};
         const qs__v2d d_t_v13 = d_t_v11 * d_t_v12;
         const qs__v2d d_t_v14 = d_t_v7 + d_t_v13;
         const qs__v2d d_t_v15 = (qs__v2d){q0[2], q0[3]};
         const qs__v2d d_t_v16 = d_t_v5 * d_t_v15;
-        const qs__v2d d_t_v17 = (qs__v2d){t207, t208};
+        const qs__v2d d_t_v17 = (qs__v2d){t210, t211};
         const qs__v2d d_t_v18 = d_t_v11 * d_t_v17;
         const qs__v2d d_t_v19 = d_t_v16 + d_t_v18;
         qs__store2(d_t + 0, d_t_v14);
         qs__store2(d_t + 2, d_t_v19);
 #else
-        const double t227 = t10*t121 + t56*t184 - t122*t115;
-        const double t228 = t56*t190 + t122*t188;
-        d_t[0] = t227*q0[0] + t228*t112;
-        d_t[1] = t227*q0[1] + t228*t206;
-        d_t[2] = t227*q0[2] + t228*t207;
-        d_t[3] = t227*q0[3] + t228*t208;
+        const double t230 = t10*t123 + t58*t187 - t124*t117;
+        const double t231 = t58*t193 + t124*t191;
+        d_t[0] = t230*q0[0] + t231*t114;
+        d_t[1] = t230*q0[1] + t231*t209;
+        d_t[2] = t230*q0[2] + t231*t210;
+        d_t[3] = t230*q0[3] + t231*t211;
 #endif
     }
 #if QS__V2D
-    const qs__v2d out_v0 = (qs__v2d){t53, t53};
+    const qs__v2d out_v0 = (qs__v2d){t55, t55};
     const qs__v2d out_v1 = (qs__v2d){q0_0, q0_1};
     const qs__v2d out_v2 = out_v0 * out_v1;
-    const qs__v2d out_v3 = (qs__v2d){t52, t52};
+    const qs__v2d out_v3 = (qs__v2d){t54, t54};
     const qs__v2d out_v4 = (qs__v2d){q1_0, q1_1};
     const qs__v2d out_v5 = out_v3 * out_v4;
     const qs__v2d out_v6 = out_v2 + out_v5;
@@ -33897,10 +33904,10 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     qs__store2(out + 0, out_v6);
     qs__store2(out + 2, out_v11);
 #else
-    out[0] = t53*q0_0 + t52*q1_0;
-    out[1] = t53*q0_1 + t52*q1_1;
-    out[2] = t53*q0_2 + t52*q1_2;
-    out[3] = t53*q0_3 + t52*q1_3;
+    out[0] = t55*q0_0 + t54*q1_0;
+    out[1] = t55*q0_1 + t54*q1_1;
+    out[2] = t55*q0_2 + t54*q1_2;
+    out[3] = t55*q0_3 + t54*q1_3;
 #endif
 }
 

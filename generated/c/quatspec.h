@@ -355,7 +355,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 227.
+ * Operation count: 230.
  */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -363,7 +363,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 862.
+ * Operation count: 865.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 

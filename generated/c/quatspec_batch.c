@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "8568bd2a50d66104";
+    return "44aef556d1513d93";
 }
 
 /* spec entry: pure (value), batched */

@@ -31814,7 +31814,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     out[3] = t68 + t69;
 }
 
-/* spec entry: slerp_shortest (value); 204 operations */
+/* spec entry: slerp_shortest (value); 207 operations */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4])
 {
     const float q0_0 = q0[0];
@@ -31871,74 +31871,76 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
         const float t17 = t13*t;
         t10 = (((fabsf(t17) < 9.536743e-07f)) ? (t17*(t17*((0.16666667f)*t17 + 0.5f) + 1.0f) + 1.0f) : (expf(t17)));
     }
-    const float t18 = ((t3) ? (-t2) : (t2));
-    const float t19 = t8 - (t2*t2);
-    float t20;
+    const float t18 = (0.25f)*t8;
+    const float t19 = ((t3) ? (-t2) : (t2));
+    const float t20 = t8 - (t2*t2);
+    float t21;
     /* theta > 30 deg: Lagrange's identity */
-    if ((t19 > (0.25f)*t8)) {
-        t20 = t19;
+    if ((t20 > t18)) {
+        t21 = t20;
     } else {
-        const float t21 = q0[2]*q1[3] - q0[1]*q1[0];
-        const float t22 = -q0[1]*q1[3] - q0[2]*q1[0];
-        const float t23 = q0[0]*q1[3] - q0[3]*q1[0];
-        const float t24 = q0[0]*q1[1] - q0[3]*q1[2];
-        const float t25 = -q0[0]*q1[2] - q0[3]*q1[1];
-        const float t26 = q0[1]*q1[2] - q0[2]*q1[1];
-        t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
+        const float t22 = q0[2]*q1[3] - q0[1]*q1[0];
+        const float t23 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const float t24 = q0[0]*q1[3] - q0[3]*q1[0];
+        const float t25 = q0[0]*q1[1] - q0[3]*q1[2];
+        const float t26 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const float t27 = q0[1]*q1[2] - q0[2]*q1[1];
+        t21 = ((t25 + t22)*(t25 + t22)) + ((t23 - t26)*(t23 - t26)) + ((t27 + t24)*(t27 + t24));
     }
-    const int t27 = ((t18 > 0.0f) && (t20 < (0.001875f)*(t18*t18)));
-    float t28, t29;
+    const int t28 = ((t20 <= t18) && (t19 > 0.0f) && (t21 < (0.001875f)*(t19*t19)));
+    float t29, t30;
     /* w dominates v: atan series */
-    if (t27) {
-        const float t30 = t18;
-        const float t31 = (t20/t30/t30);
-        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
-        const float t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1f);
-        float t35;
+    if (t28) {
+        const float t31 = t19;
+        const float t32 = (t21/t31/t31);
+        const float t33 = 1.0f - t32*(0.33333334f - t32*(0.2f - t32*(0.14285715f - 0.11111111f*t32)));
+        const float t34 = t32*(t33*t33)*(t*t);
+        const int t35 = (t34 < 0.1f);
+        float t36;
         /* small angle: series, exact at 0 */
-        if (t34) {
-            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
-            t35 = t36;
-            t29 = qsf__sqrt(1.0f - t33*(t36*t36));
+        if (t35) {
+            const float t37 = 1.0f - t34*(0.16666667f - t34*(0.008333334f - t34*(0.0001984127f - 2.7557319e-06f*t34)));
+            t36 = t37;
+            t30 = qsf__sqrt(1.0f - t34*(t37*t37));
         } else {
-            const float t37 = t33;
-            const float t38 = qsf__sqrt(t37);
-            float t39, t40;
-            qsf__sincos(t38, &t39, &t40);
-            t35 = (t39/t38);
-            t29 = t40;
+            const float t38 = t34;
+            const float t39 = qsf__sqrt(t38);
+            float t40, t41;
+            qsf__sincos(t39, &t40, &t41);
+            t36 = (t40/t39);
+            t30 = t41;
         }
-        t28 = ((t32*t35*t)/t30);
+        t29 = ((t33*t36*t)/t31);
     } else {
-        const float t41 = t20;
-        const float t42 = qsf__sqrt(t41);
-        const int t43 = (t42 <= fabsf(t18));
-        float t44;
-        if (t43) {
-            const float t45 = (((t18 == 0.0f)) ? (1.0f) : (t18));
-            t44 = atanf((t42/t45));
+        const float t42 = t21;
+        const float t43 = qsf__sqrt(t42);
+        const float t44 = (1.0f/t43);
+        const int t45 = (t43 <= fabsf(t19));
+        float t46;
+        if (t45) {
+            const float t47 = (((t19 == 0.0f)) ? (1.0f) : (t19));
+            const float t48 = (1.0f/t47);
+            t46 = atanf(t43*t48);
         } else {
-            const float t46 = t42;
-            const float t47 = -atanf((t18/t46)) - 4.371139e-08f;
-            t44 = t47 + 1.5707964f;
+            const float t49 = -atanf(t19*t44) - 4.371139e-08f;
+            t46 = t49 + 1.5707964f;
         }
-        const float t48 = t44*t;
-        float t49, t50;
-        qsf__sincos(t48, &t49, &t50);
-        t28 = (t49/t42);
-        t29 = t50;
+        const float t50 = t46*t;
+        float t51, t52;
+        qsf__sincos(t50, &t51, &t52);
+        t29 = t51*t44;
+        t30 = t52;
     }
-    const float t51 = t5*t10*t28;
-    const float t52 = ((t3) ? (-t51) : (t51));
-    const float t53 = t10*(t29 - t18*t28);
-    out[0] = t53*q0[0] + t52*q1[0];
-    out[1] = t53*q0[1] + t52*q1[1];
-    out[2] = t53*q0[2] + t52*q1[2];
-    out[3] = t53*q0[3] + t52*q1[3];
+    const float t53 = t5*t10*t29;
+    const float t54 = ((t3) ? (-t53) : (t53));
+    const float t55 = t10*(t30 - t19*t29);
+    out[0] = t55*q0[0] + t54*q1[0];
+    out[1] = t55*q0[1] + t54*q1[1];
+    out[2] = t55*q0[2] + t54*q1[2];
+    out[3] = t55*q0[3] + t54*q1[3];
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 783 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 786 operations */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t)
 {
     const float q0_0 = q0[0];
@@ -31996,71 +31998,73 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
             const float t17 = t13*t;
             t10 = (((fabsf(t17) < 9.536743e-07f)) ? (t17*(t17*((0.16666667f)*t17 + 0.5f) + 1.0f) + 1.0f) : (expf(t17)));
         }
-        const float t18 = ((t3) ? (-t2) : (t2));
-        const float t19 = t8 - (t2*t2);
-        float t20;
+        const float t18 = (0.25f)*t8;
+        const float t19 = ((t3) ? (-t2) : (t2));
+        const float t20 = t8 - (t2*t2);
+        float t21;
         /* theta > 30 deg: Lagrange's identity */
-        if ((t19 > (0.25f)*t8)) {
-            t20 = t19;
+        if ((t20 > t18)) {
+            t21 = t20;
         } else {
-            const float t21 = q0[2]*q1[3] - q0[1]*q1[0];
-            const float t22 = -q0[1]*q1[3] - q0[2]*q1[0];
-            const float t23 = q0[0]*q1[3] - q0[3]*q1[0];
-            const float t24 = q0[0]*q1[1] - q0[3]*q1[2];
-            const float t25 = -q0[0]*q1[2] - q0[3]*q1[1];
-            const float t26 = q0[1]*q1[2] - q0[2]*q1[1];
-            t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
+            const float t22 = q0[2]*q1[3] - q0[1]*q1[0];
+            const float t23 = -q0[1]*q1[3] - q0[2]*q1[0];
+            const float t24 = q0[0]*q1[3] - q0[3]*q1[0];
+            const float t25 = q0[0]*q1[1] - q0[3]*q1[2];
+            const float t26 = -q0[0]*q1[2] - q0[3]*q1[1];
+            const float t27 = q0[1]*q1[2] - q0[2]*q1[1];
+            t21 = ((t25 + t22)*(t25 + t22)) + ((t23 - t26)*(t23 - t26)) + ((t27 + t24)*(t27 + t24));
         }
-        const int t27 = ((t18 > 0.0f) && (t20 < (0.001875f)*(t18*t18)));
-        float t28, t29;
+        const int t28 = ((t20 <= t18) && (t19 > 0.0f) && (t21 < (0.001875f)*(t19*t19)));
+        float t29, t30;
         /* w dominates v: atan series */
-        if (t27) {
-            const float t30 = t18;
-            const float t31 = (t20/t30/t30);
-            const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
-            const float t33 = t31*(t32*t32)*(t*t);
-            const int t34 = (t33 < 0.1f);
-            float t35;
+        if (t28) {
+            const float t31 = t19;
+            const float t32 = (t21/t31/t31);
+            const float t33 = 1.0f - t32*(0.33333334f - t32*(0.2f - t32*(0.14285715f - 0.11111111f*t32)));
+            const float t34 = t32*(t33*t33)*(t*t);
+            const int t35 = (t34 < 0.1f);
+            float t36;
             /* small angle: series, exact at 0 */
-            if (t34) {
-                const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
-                t35 = t36;
-                t29 = qsf__sqrt(1.0f - t33*(t36*t36));
+            if (t35) {
+                const float t37 = 1.0f - t34*(0.16666667f - t34*(0.008333334f - t34*(0.0001984127f - 2.7557319e-06f*t34)));
+                t36 = t37;
+                t30 = qsf__sqrt(1.0f - t34*(t37*t37));
             } else {
-                const float t37 = t33;
-                const float t38 = qsf__sqrt(t37);
-                float t39, t40;
-                qsf__sincos(t38, &t39, &t40);
-                t35 = (t39/t38);
-                t29 = t40;
+                const float t38 = t34;
+                const float t39 = qsf__sqrt(t38);
+                float t40, t41;
+                qsf__sincos(t39, &t40, &t41);
+                t36 = (t40/t39);
+                t30 = t41;
             }
-            t28 = ((t32*t35*t)/t30);
+            t29 = ((t33*t36*t)/t31);
         } else {
-            const float t41 = t20;
-            const float t42 = qsf__sqrt(t41);
-            const int t43 = (t42 <= fabsf(t18));
-            float t44;
-            if (t43) {
-                const float t45 = (((t18 == 0.0f)) ? (1.0f) : (t18));
-                t44 = atanf((t42/t45));
+            const float t42 = t21;
+            const float t43 = qsf__sqrt(t42);
+            const float t44 = (1.0f/t43);
+            const int t45 = (t43 <= fabsf(t19));
+            float t46;
+            if (t45) {
+                const float t47 = (((t19 == 0.0f)) ? (1.0f) : (t19));
+                const float t48 = (1.0f/t47);
+                t46 = atanf(t43*t48);
             } else {
-                const float t46 = t42;
-                const float t47 = -atanf((t18/t46)) - 4.371139e-08f;
-                t44 = t47 + 1.5707964f;
+                const float t49 = -atanf(t19*t44) - 4.371139e-08f;
+                t46 = t49 + 1.5707964f;
             }
-            const float t48 = t44*t;
-            float t49, t50;
-            qsf__sincos(t48, &t49, &t50);
-            t28 = (t49/t42);
-            t29 = t50;
+            const float t50 = t46*t;
+            float t51, t52;
+            qsf__sincos(t50, &t51, &t52);
+            t29 = t51*t44;
+            t30 = t52;
         }
-        const float t51 = t5*t10*t28;
-        const float t52 = ((t3) ? (-t51) : (t51));
-        const float t53 = t10*(t29 - t18*t28);
-        out[0] = t53*q0[0] + t52*q1[0];
-        out[1] = t53*q0[1] + t52*q1[1];
-        out[2] = t53*q0[2] + t52*q1[2];
-        out[3] = t53*q0[3] + t52*q1[3];
+        const float t53 = t5*t10*t29;
+        const float t54 = ((t3) ? (-t53) : (t53));
+        const float t55 = t10*(t30 - t19*t29);
+        out[0] = t55*q0[0] + t54*q1[0];
+        out[1] = t55*q0[1] + t54*q1[1];
+        out[2] = t55*q0[2] + t54*q1[2];
+        out[3] = t55*q0[3] + t54*q1[3];
         return;
     }
     if (!((fabsf(t) <= 65536.0f))) {
@@ -32089,346 +32093,349 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         return;
     }
     const float t9 = t8 - 1.0f;
-    float t10, t54, t55, t56;
+    float t10, t56, t57, t58;
     /* |q|^2 near 1: binomial series */
     if (((fabsf(t9) < 6.1035156e-05f) && (fabsf(t9*t) < 6.1035156e-05f))) {
         const float t11 = (0.5f)*t;
         t10 = t9*t11*((0.5f)*t9*(t11 - 1.0f)*((0.33333334f)*t9*(t11 - 2.0f) + 1.0f) + 1.0f) + 1.0f;
-        const float t57 = t9*t;
-        const float t58 = (0.33333334f)*t9*(t11 - 2.0f) + 1.0f;
-        const float t59 = t11 - 1.0f;
-        const float t60 = (0.5f)*t59;
-        const float t61 = t9*t58;
-        const float t62 = (0.5f)*t61*t60 + 0.5f;
-        const float t63 = (0.5f)*t57;
-        const float t64 = t62*t + t63*(t9*t60*((0.16666667f)*t - 0.6666667f) + t58*t60);
-        t54 = t7*t64;
-        t55 = t5*t64;
-        t56 = t9*t62 + t63*((0.083333336f)*(t9*t9)*t59 + (0.25f)*t61);
+        const float t59 = t9*t;
+        const float t60 = (0.33333334f)*t9*(t11 - 2.0f) + 1.0f;
+        const float t61 = t11 - 1.0f;
+        const float t62 = (0.5f)*t61;
+        const float t63 = t9*t60;
+        const float t64 = (0.5f)*t63*t62 + 0.5f;
+        const float t65 = (0.5f)*t59;
+        const float t66 = t64*t + t65*(t9*t62*((0.16666667f)*t - 0.6666667f) + t60*t62);
+        t56 = t7*t66;
+        t57 = t5*t66;
+        t58 = t9*t64 + t65*((0.083333336f)*(t9*t9)*t61 + (0.25f)*t63);
     } else {
         const int t12 = ((t8 > 0.5f) && (t8 < 2.0f));
-        float t13, t65, t66;
+        float t13, t67, t68;
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t12) {
             const float t14 = t9;
-            const float t67 = t7;
-            const float t68 = t5;
+            const float t69 = t7;
+            const float t70 = t5;
             float t15;
             /* tiny argument: series */
             if ((fabsf(t14) < 9.536743e-07f)) {
                 t15 = t14*(1.0f - t14*(0.5f - t14*(0.33333334f - 0.25f*t14)));
-                const float t69 = (0.5f)*t14;
-                const float t70 = t14*(0.33333334f - 0.25f*t14);
-                const float t71 = t69*(t70 - t14*(t69 - 0.33333334f) - 0.5f) + 0.5f - t69*(0.5f - t70);
-                t65 = t67*t71;
-                t66 = t68*t71;
+                const float t71 = (0.5f)*t14;
+                const float t72 = t14*(0.33333334f - 0.25f*t14);
+                const float t73 = t71*(t72 - t14*(t71 - 0.33333334f) - 0.5f) + 0.5f - t71*(0.5f - t72);
+                t67 = t69*t73;
+                t68 = t70*t73;
             } else {
                 t15 = log1pf(t14);
-                const float t72 = ((0.5f)/(t14 + 1.0f));
-                t65 = t67*t72;
-                t66 = t68*t72;
+                const float t74 = ((0.5f)/(t14 + 1.0f));
+                t67 = t69*t74;
+                t68 = t70*t74;
             }
             t13 = (0.5f)*t15;
         } else {
             const float t16 = t8;
             t13 = (0.5f)*logf(t16);
-            const float t73 = ((0.5f)/t16);
-            const float t74 = t7;
-            t65 = t74*t73;
-            const float t75 = t5;
-            t66 = t75*t73;
+            const float t75 = ((0.5f)/t16);
+            const float t76 = t7;
+            t67 = t76*t75;
+            const float t77 = t5;
+            t68 = t77*t75;
         }
         const float t17 = t13*t;
-        const float t76 = t65*t;
-        const float t77 = t66*t;
+        const float t78 = t67*t;
+        const float t79 = t68*t;
         /* tiny argument: series */
         if ((fabsf(t17) < 9.536743e-07f)) {
             t10 = t17*(t17*((0.16666667f)*t17 + 0.5f) + 1.0f) + 1.0f;
-            const float t78 = t17*((0.16666667f)*t17 + 0.5f) + t17*((0.33333334f)*t17 + 0.5f) + 1.0f;
-            t54 = t76*t78;
-            t55 = t77*t78;
-            t56 = t13*t78;
+            const float t80 = t17*((0.16666667f)*t17 + 0.5f) + t17*((0.33333334f)*t17 + 0.5f) + 1.0f;
+            t56 = t78*t80;
+            t57 = t79*t80;
+            t58 = t13*t80;
         } else {
-            const float t39 = expf(t17);
-            t10 = t39;
-            const float t79 = t39;
-            t54 = t76*t79;
-            t55 = t77*t79;
-            t56 = t13*t79;
+            const float t40 = expf(t17);
+            t10 = t40;
+            const float t81 = t40;
+            t56 = t78*t81;
+            t57 = t79*t81;
+            t58 = t13*t81;
         }
     }
-    const float t18 = ((t3) ? (-t2) : (t2));
-    const float t19 = t8 - (t2*t2);
-    float t20, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90;
+    const float t18 = (0.25f)*t8;
+    const float t19 = ((t3) ? (-t2) : (t2));
+    const float t20 = t8 - (t2*t2);
+    float t21, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92;
     /* theta > 30 deg: Lagrange's identity */
-    if ((t19 > (0.25f)*t8)) {
-        t20 = t19;
-        t80 = 0.0f;
-        t81 = -2.0f*t2;
-        t82 = t7;
-        t83 = 0.0f;
-        t84 = 0.0f;
+    if ((t20 > t18)) {
+        t21 = t20;
+        t82 = 0.0f;
+        t83 = -2.0f*t2;
+        t84 = t7;
         t85 = 0.0f;
         t86 = 0.0f;
-        t87 = t5;
-        t88 = 0.0f;
-        t89 = 0.0f;
-        t90 = 0.0f;
-    } else {
-        const float t21 = q0[2]*q1[3] - q0[1]*q1[0];
-        const float t22 = -q0[1]*q1[3] - q0[2]*q1[0];
-        const float t23 = q0[0]*q1[3] - q0[3]*q1[0];
-        const float t24 = q0[0]*q1[1] - q0[3]*q1[2];
-        const float t25 = -q0[0]*q1[2] - q0[3]*q1[1];
-        const float t26 = q0[1]*q1[2] - q0[2]*q1[1];
-        t20 = ((t24 + t21)*(t24 + t21)) + ((t22 - t25)*(t22 - t25)) + ((t26 + t23)*(t26 + t23));
-        const float t91 = 2.0f*t25 - 2.0f*t22;
-        const float t92 = 2.0f*t24 + 2.0f*t21;
-        const float t93 = 2.0f*t26 + 2.0f*t23;
-        const float t94 = -q1[2];
-        t80 = t94*t91 + t93*q1[3] + t92*q1[1];
-        t81 = 0.0f;
-        t82 = 0.0f;
-        const float t95 = -q1[0];
-        const float t96 = -q1[3];
-        t83 = t95*t92 + t93*q1[2] - t96*t91;
-        const float t97 = t95;
-        const float t98 = -q1[1];
-        t84 = t98*t93 + t92*q1[3] - t97*t91;
-        const float t99 = t95;
-        const float t100 = t94;
-        const float t101 = t98;
-        t85 = t100*t92 + t101*t91 + t99*t93;
-        const float t102 = -q0[1];
-        const float t103 = -q0[2];
-        const float t104 = -q0[3];
-        t86 = t102*t92 + t104*t93 - t103*t91;
         t87 = 0.0f;
-        const float t105 = t104;
-        const float t106 = t103;
-        t88 = t105*t91 + t106*t93 + t92*q0[0];
-        const float t107 = t104;
-        const float t108 = -q0[0];
-        t89 = t107*t92 + t108*t91 + t93*q0[1];
-        const float t109 = t102;
-        t90 = t93*q0[0] + t92*q0[2] - t109*t91;
-    }
-    const int t27 = ((t18 > 0.0f) && (t20 < (0.001875f)*(t18*t18)));
-    const float t110 = ((t3) ? (-q1[0]) : (q1[0]));
-    const float t113 = t18*t10;
-    const float t114 = ((t3) ? (-1.0f) : (1.0f));
-    float t28, t29, t115, t116, t117, t118, t119, t120;
-    /* w dominates v: atan series */
-    if (t27) {
-        const float t30 = t18;
-        const float t31 = (t20/t30/t30);
-        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
-        const float t33 = t31*(t32*t32)*(t*t);
-        const int t34 = (t33 < 0.1f);
-        const float t121 = (t32*t32);
-        const float t122 = (t*t);
-        const float t123 = t121*t122;
-        const float t124 = 2.0f*t31;
-        const float t125 = t32*t124*t122;
-        const float t126 = t114;
-        const float t127 = ((-2.0f*t20*t126)/t30/t30/t30);
-        const float t128 = t31*(0.14285715f - 0.11111111f*t31);
-        const float t129 = t31*(0.2f - t128) - t31*(t128 - t31*((0.22222222f)*t31 - 0.14285715f) - 0.2f) - 0.33333334f;
-        const float t130 = t127*t129;
-        const float t131 = t127*t123 + t130*t125;
-        const float t132 = (t32/t30);
-        const float t133 = t132*t;
-        const float t134 = (1.0f/t30/t30);
-        const float t135 = t134*t129;
-        const float t136 = t134*t123 + t135*t125;
-        const float t137 = t121*t124*t;
-        float t35, t138, t139, t140;
-        /* small angle: series, exact at 0 */
-        if (t34) {
-            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
-            t35 = t36;
-            t29 = qsf__sqrt(1.0f - t33*(t36*t36));
-            const float t141 = (t36*t36);
-            const float t142 = (1.0f/qsf__sqrt(1.0f - t33*t141));
-            const float t143 = (0.5f)*t141*t142;
-            const float t144 = t33*t36*t142;
-            const float t145 = t33*(0.0001984127f - 2.7557319e-06f*t33);
-            const float t146 = t33*(0.008333334f - t145) - t33*(t145 - t33*((5.5114638e-06f)*t33 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-            const float t147 = t131*t146;
-            t115 = -t131*t143 - t147*t144;
-            t138 = t147;
-            const float t148 = t136*t146;
-            t117 = -t136*t143 - t148*t144;
-            t139 = t148;
-            const float t149 = t137*t146;
-            t119 = -t137*t143 - t149*t144;
-            t140 = t149;
-        } else {
-            const float t37 = t33;
-            const float t38 = qsf__sqrt(t37);
-            float t40, t49;
-            qsf__sincos(t38, &t40, &t49);
-            t35 = (t40/t38);
-            t29 = t49;
-            const float t150 = t40;
-            const float t151 = (0.5f)/qsf__sqrt(t37);
-            const float t152 = t131;
-            const float t153 = t152*t151;
-            t115 = -t153*t150;
-            const float t154 = (t49/t38) + ((-t150)/t38/t38);
-            t138 = t153*t154;
-            const float t155 = t136;
-            const float t156 = t155*t151;
-            t117 = -t156*t150;
-            t139 = t156*t154;
-            const float t157 = t137;
-            const float t158 = t157*t151;
-            t119 = -t158*t150;
-            t140 = t158*t154;
-        }
-        t28 = ((t32*t35*t)/t30);
-        const float t159 = t35*t;
-        const float t160 = (t159/t30);
-        t116 = t130*t160 + t138*t133 + ((-t126*t32*t159)/t30/t30);
-        t118 = t135*t160 + t139*t133;
-        t120 = t35*t132 + t140*t133;
+        t88 = 0.0f;
+        t89 = t5;
+        t90 = 0.0f;
+        t91 = 0.0f;
+        t92 = 0.0f;
     } else {
-        const float t41 = t20;
-        const float t42 = qsf__sqrt(t41);
-        const int t43 = (t42 <= fabsf(t18));
-        const float t161 = (t42*t42);
-        const float t162 = (0.5f)/qsf__sqrt(t41);
-        float t44, t163, t164;
-        if (t43) {
-            const float t45 = (((t18 == 0.0f)) ? (1.0f) : (t18));
-            t44 = atanf((t42/t45));
-            const float t165 = 1.0f + (t161/t45/t45);
-            const float t166 = (((t18 == 0.0f)) ? (0.0f) : (t114));
-            t163 = ((-t42*t166)/t165/t45/t45);
-            t164 = (t162/t165/t45);
-        } else {
-            const float t46 = t42;
-            const float t47 = -atanf((t18/t46)) - 4.371139e-08f;
-            t44 = t47 + 1.5707964f;
-            const float t167 = ((t18*t18)/t46/t46) + 1.0f;
-            t163 = ((-t114)/t167/t46);
-            const float t168 = t162;
-            t164 = ((t18*t168)/t167/t46/t46);
-        }
-        const float t48 = t44*t;
-        float t50, t169;
-        qsf__sincos(t48, &t50, &t169);
-        t28 = (t50/t42);
-        t29 = t169;
-        const float t170 = t50;
-        const float t171 = t170*t;
-        t115 = -t163*t171;
-        const float t172 = (t169/t42);
-        const float t173 = t172*t;
-        t116 = t163*t173;
-        t117 = -t164*t171;
-        t118 = t164*t173 + ((-t162*t170)/t161);
-        t119 = -t44*t170;
-        t120 = t44*t172;
+        const float t22 = q0[2]*q1[3] - q0[1]*q1[0];
+        const float t23 = -q0[1]*q1[3] - q0[2]*q1[0];
+        const float t24 = q0[0]*q1[3] - q0[3]*q1[0];
+        const float t25 = q0[0]*q1[1] - q0[3]*q1[2];
+        const float t26 = -q0[0]*q1[2] - q0[3]*q1[1];
+        const float t27 = q0[1]*q1[2] - q0[2]*q1[1];
+        t21 = ((t25 + t22)*(t25 + t22)) + ((t23 - t26)*(t23 - t26)) + ((t27 + t24)*(t27 + t24));
+        const float t93 = 2.0f*t26 - 2.0f*t23;
+        const float t94 = 2.0f*t25 + 2.0f*t22;
+        const float t95 = 2.0f*t27 + 2.0f*t24;
+        const float t96 = -q1[2];
+        t82 = t96*t93 + t95*q1[3] + t94*q1[1];
+        t83 = 0.0f;
+        t84 = 0.0f;
+        const float t97 = -q1[0];
+        const float t98 = -q1[3];
+        t85 = t97*t94 + t95*q1[2] - t98*t93;
+        const float t99 = t97;
+        const float t100 = -q1[1];
+        t86 = t100*t95 + t94*q1[3] - t99*t93;
+        const float t101 = t97;
+        const float t102 = t96;
+        const float t103 = t100;
+        t87 = t102*t94 + t103*t93 + t101*t95;
+        const float t104 = -q0[1];
+        const float t105 = -q0[2];
+        const float t106 = -q0[3];
+        t88 = t104*t94 + t106*t95 - t105*t93;
+        t89 = 0.0f;
+        const float t107 = t106;
+        const float t108 = t105;
+        t90 = t107*t93 + t108*t95 + t94*q0[0];
+        const float t109 = t106;
+        const float t110 = -q0[0];
+        t91 = t109*t94 + t110*t93 + t95*q0[1];
+        const float t111 = t104;
+        t92 = t95*q0[0] + t94*q0[2] - t111*t93;
     }
-    const float t51 = t5*t10*t28;
-    const float t52 = ((t3) ? (-t51) : (t51));
-    const float t53 = t10*(t29 - t18*t28);
-    const float t174 = t10*t28;
-    const float t175 = t10*t115 - t114*t174 - t116*t113;
-    const float t176 = t29 - t18*t28;
-    const float t178 = t10*t117 - t118*t113;
-    const float t180 = t5*t10;
-    const float t181 = t116*t180;
-    const float t182 = t5*t28;
-    const float t184 = t118*t180;
-    const float t198 = ((t3) ? (-q1[1]) : (q1[1]));
-    const float t199 = ((t3) ? (-q1[2]) : (q1[2]));
-    const float t200 = ((t3) ? (-q1[3]) : (q1[3]));
+    const int t28 = ((t20 <= t18) && (t19 > 0.0f) && (t21 < (0.001875f)*(t19*t19)));
+    const float t112 = ((t3) ? (-q1[0]) : (q1[0]));
+    const float t115 = t19*t10;
+    const float t116 = ((t3) ? (-1.0f) : (1.0f));
+    float t29, t30, t117, t118, t119, t120, t121, t122;
+    /* w dominates v: atan series */
+    if (t28) {
+        const float t31 = t19;
+        const float t32 = (t21/t31/t31);
+        const float t33 = 1.0f - t32*(0.33333334f - t32*(0.2f - t32*(0.14285715f - 0.11111111f*t32)));
+        const float t34 = t32*(t33*t33)*(t*t);
+        const int t35 = (t34 < 0.1f);
+        const float t123 = (t33*t33);
+        const float t124 = (t*t);
+        const float t125 = t123*t124;
+        const float t126 = 2.0f*t32;
+        const float t127 = t33*t126*t124;
+        const float t128 = t116;
+        const float t129 = ((-2.0f*t21*t128)/t31/t31/t31);
+        const float t130 = t32*(0.14285715f - 0.11111111f*t32);
+        const float t131 = t32*(0.2f - t130) - t32*(t130 - t32*((0.22222222f)*t32 - 0.14285715f) - 0.2f) - 0.33333334f;
+        const float t132 = t129*t131;
+        const float t133 = t129*t125 + t132*t127;
+        const float t134 = (t33/t31);
+        const float t135 = t134*t;
+        const float t136 = (1.0f/t31/t31);
+        const float t137 = t136*t131;
+        const float t138 = t136*t125 + t137*t127;
+        const float t139 = t123*t126*t;
+        float t36, t140, t141, t142;
+        /* small angle: series, exact at 0 */
+        if (t35) {
+            const float t37 = 1.0f - t34*(0.16666667f - t34*(0.008333334f - t34*(0.0001984127f - 2.7557319e-06f*t34)));
+            t36 = t37;
+            t30 = qsf__sqrt(1.0f - t34*(t37*t37));
+            const float t143 = (t37*t37);
+            const float t144 = (1.0f/qsf__sqrt(1.0f - t34*t143));
+            const float t145 = (0.5f)*t143*t144;
+            const float t146 = t34*t37*t144;
+            const float t147 = t34*(0.0001984127f - 2.7557319e-06f*t34);
+            const float t148 = t34*(0.008333334f - t147) - t34*(t147 - t34*((5.5114638e-06f)*t34 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+            const float t149 = t133*t148;
+            t117 = -t133*t145 - t149*t146;
+            t140 = t149;
+            const float t150 = t138*t148;
+            t119 = -t138*t145 - t150*t146;
+            t141 = t150;
+            const float t151 = t139*t148;
+            t121 = -t139*t145 - t151*t146;
+            t142 = t151;
+        } else {
+            const float t38 = t34;
+            const float t39 = qsf__sqrt(t38);
+            float t41, t51;
+            qsf__sincos(t39, &t41, &t51);
+            t36 = (t41/t39);
+            t30 = t51;
+            const float t152 = t41;
+            const float t153 = (0.5f)/qsf__sqrt(t38);
+            const float t154 = t133;
+            const float t155 = t154*t153;
+            t117 = -t155*t152;
+            const float t156 = (t51/t39) + ((-t152)/t39/t39);
+            t140 = t155*t156;
+            const float t157 = t138;
+            const float t158 = t157*t153;
+            t119 = -t158*t152;
+            t141 = t158*t156;
+            const float t159 = t139;
+            const float t160 = t159*t153;
+            t121 = -t160*t152;
+            t142 = t160*t156;
+        }
+        t29 = ((t33*t36*t)/t31);
+        const float t161 = t36*t;
+        const float t162 = (t161/t31);
+        t118 = t132*t162 + t140*t135 + ((-t128*t33*t161)/t31/t31);
+        t120 = t137*t162 + t141*t135;
+        t122 = t36*t134 + t142*t135;
+    } else {
+        const float t42 = t21;
+        const float t43 = qsf__sqrt(t42);
+        const float t44 = (1.0f/t43);
+        const int t45 = (t43 <= fabsf(t19));
+        const float t163 = (t43*t43);
+        const float t164 = (0.5f)/qsf__sqrt(t42);
+        const float t165 = ((-t164)/t163);
+        float t46, t166, t167;
+        if (t45) {
+            const float t47 = (((t19 == 0.0f)) ? (1.0f) : (t19));
+            const float t48 = (1.0f/t47);
+            t46 = atanf(t43*t48);
+            const float t168 = (t48*t48)*t163 + 1.0f;
+            const float t169 = (((t19 == 0.0f)) ? (0.0f) : (t116));
+            const float t170 = ((-t169)/t47/t47);
+            t166 = ((t43*t170)/t168);
+            t167 = ((t164*t48)/t168);
+        } else {
+            const float t49 = -atanf(t19*t44) - 4.371139e-08f;
+            t46 = t49 + 1.5707964f;
+            const float t171 = (t19*t19)*(t44*t44) + 1.0f;
+            t166 = ((-t116*t44)/t171);
+            t167 = ((-t19*t165)/t171);
+        }
+        const float t50 = t46*t;
+        float t52, t172;
+        qsf__sincos(t50, &t52, &t172);
+        t29 = t52*t44;
+        t30 = t172;
+        const float t173 = t52;
+        const float t174 = t173*t;
+        t117 = -t166*t174;
+        const float t175 = t172*t44;
+        const float t176 = t175*t;
+        t118 = t166*t176;
+        t119 = -t167*t174;
+        t120 = t165*t173 + t167*t176;
+        t121 = -t46*t173;
+        t122 = t46*t175;
+    }
+    const float t53 = t5*t10*t29;
+    const float t54 = ((t3) ? (-t53) : (t53));
+    const float t55 = t10*(t30 - t19*t29);
+    const float t177 = t10*t29;
+    const float t178 = t10*t117 - t116*t177 - t118*t115;
+    const float t179 = t30 - t19*t29;
+    const float t181 = t10*t119 - t120*t115;
+    const float t183 = t5*t10;
+    const float t184 = t118*t183;
+    const float t185 = t5*t29;
+    const float t187 = t120*t183;
+    const float t201 = ((t3) ? (-q1[1]) : (q1[1]));
+    const float t202 = ((t3) ? (-q1[2]) : (q1[2]));
+    const float t203 = ((t3) ? (-q1[3]) : (q1[3]));
     if (d_q0 != NULL) {
-        const float t111 = 2.0f*q0[0];
-        const float t112 = t80 + t82*t111 + t81*q1[0];
-        const float t177 = t54*t176;
-        const float t179 = t112*t178 + t111*t177 + t175*q1[0];
-        const float t183 = t54*t182 + t174;
-        const float t185 = t112*t184 + t111*t183 + t181*q1[0];
-        const float t186 = 2.0f*q0[1];
-        const float t187 = t83 + t82*t186 + t81*q1[1];
-        const float t188 = t187*t178 + t186*t177 + t175*q1[1];
-        const float t189 = t187*t184 + t186*t183 + t181*q1[1];
-        const float t190 = 2.0f*q0[2];
-        const float t191 = t82*t190 + t84 + t81*q1[2];
-        const float t192 = t191*t178 + t190*t177 + t175*q1[2];
-        const float t193 = t191*t184 + t190*t183 + t181*q1[2];
-        const float t194 = 2.0f*q0[3];
-        const float t195 = t82*t194 + t85 + t81*q1[3];
-        const float t196 = t195*t178 + t194*t177 + t175*q1[3];
-        const float t197 = t195*t184 + t194*t183 + t181*q1[3];
-        d_q0[0] = t53 + t179*q0[0] + t185*t110;
-        d_q0[1] = t188*q0[0] + t189*t110;
-        d_q0[2] = t192*q0[0] + t193*t110;
-        d_q0[3] = t196*q0[0] + t197*t110;
-        d_q0[4] = t179*q0[1] + t185*t198;
-        d_q0[5] = t53 + t188*q0[1] + t189*t198;
-        d_q0[6] = t192*q0[1] + t193*t198;
-        d_q0[7] = t196*q0[1] + t197*t198;
-        d_q0[8] = t179*q0[2] + t185*t199;
-        d_q0[9] = t188*q0[2] + t189*t199;
-        d_q0[10] = t53 + t192*q0[2] + t193*t199;
-        d_q0[11] = t196*q0[2] + t197*t199;
-        d_q0[12] = t179*q0[3] + t185*t200;
-        d_q0[13] = t188*q0[3] + t189*t200;
-        d_q0[14] = t192*q0[3] + t193*t200;
-        d_q0[15] = t53 + t196*q0[3] + t197*t200;
+        const float t113 = 2.0f*q0[0];
+        const float t114 = t82 + t84*t113 + t83*q1[0];
+        const float t180 = t56*t179;
+        const float t182 = t114*t181 + t113*t180 + t178*q1[0];
+        const float t186 = t56*t185 + t177;
+        const float t188 = t114*t187 + t113*t186 + t184*q1[0];
+        const float t189 = 2.0f*q0[1];
+        const float t190 = t85 + t84*t189 + t83*q1[1];
+        const float t191 = t190*t181 + t189*t180 + t178*q1[1];
+        const float t192 = t190*t187 + t189*t186 + t184*q1[1];
+        const float t193 = 2.0f*q0[2];
+        const float t194 = t84*t193 + t86 + t83*q1[2];
+        const float t195 = t194*t181 + t193*t180 + t178*q1[2];
+        const float t196 = t194*t187 + t193*t186 + t184*q1[2];
+        const float t197 = 2.0f*q0[3];
+        const float t198 = t84*t197 + t87 + t83*q1[3];
+        const float t199 = t198*t181 + t197*t180 + t178*q1[3];
+        const float t200 = t198*t187 + t197*t186 + t184*q1[3];
+        d_q0[0] = t55 + t182*q0[0] + t188*t112;
+        d_q0[1] = t191*q0[0] + t192*t112;
+        d_q0[2] = t195*q0[0] + t196*t112;
+        d_q0[3] = t199*q0[0] + t200*t112;
+        d_q0[4] = t182*q0[1] + t188*t201;
+        d_q0[5] = t55 + t191*q0[1] + t192*t201;
+        d_q0[6] = t195*q0[1] + t196*t201;
+        d_q0[7] = t199*q0[1] + t200*t201;
+        d_q0[8] = t182*q0[2] + t188*t202;
+        d_q0[9] = t191*q0[2] + t192*t202;
+        d_q0[10] = t55 + t195*q0[2] + t196*t202;
+        d_q0[11] = t199*q0[2] + t200*t202;
+        d_q0[12] = t182*q0[3] + t188*t203;
+        d_q0[13] = t191*q0[3] + t192*t203;
+        d_q0[14] = t195*q0[3] + t196*t203;
+        d_q0[15] = t55 + t199*q0[3] + t200*t203;
     }
     if (d_q1 != NULL) {
-        const float t201 = 2.0f*q1[0];
-        const float t202 = t87*t201 + t86 + t81*q0[0];
-        const float t203 = t55*t176;
-        const float t204 = t202*t178 + t203*t201 + t175*q0[0];
-        const float t205 = t55*t182;
-        const float t206 = t202*t184 + t201*t205 + t181*q0[0];
-        const float t207 = 2.0f*q1[1];
-        const float t208 = t87*t207 + t88 + t81*q0[1];
-        const float t209 = t208*t178 + t203*t207 + t175*q0[1];
-        const float t210 = t208*t184 + t207*t205 + t181*q0[1];
-        const float t211 = 2.0f*q1[2];
-        const float t212 = t87*t211 + t89 + t81*q0[2];
-        const float t213 = t212*t178 + t203*t211 + t175*q0[2];
-        const float t214 = t212*t184 + t211*t205 + t181*q0[2];
-        const float t215 = 2.0f*q1[3];
-        const float t216 = t87*t215 + t90 + t81*q0[3];
-        const float t217 = t216*t178 + t203*t215 + t175*q0[3];
-        const float t218 = t216*t184 + t215*t205 + t181*q0[3];
-        d_q1[0] = t204*q0[0] + t206*t110 + t52;
-        d_q1[1] = t209*q0[0] + t210*t110;
-        d_q1[2] = t213*q0[0] + t214*t110;
-        d_q1[3] = t217*q0[0] + t218*t110;
-        d_q1[4] = t204*q0[1] + t206*t198;
-        d_q1[5] = t209*q0[1] + t210*t198 + t52;
-        d_q1[6] = t213*q0[1] + t214*t198;
-        d_q1[7] = t217*q0[1] + t218*t198;
-        d_q1[8] = t204*q0[2] + t206*t199;
-        d_q1[9] = t209*q0[2] + t210*t199;
-        d_q1[10] = t213*q0[2] + t214*t199 + t52;
-        d_q1[11] = t217*q0[2] + t218*t199;
-        d_q1[12] = t204*q0[3] + t206*t200;
-        d_q1[13] = t209*q0[3] + t210*t200;
-        d_q1[14] = t213*q0[3] + t214*t200;
-        d_q1[15] = t217*q0[3] + t218*t200 + t52;
+        const float t204 = 2.0f*q1[0];
+        const float t205 = t89*t204 + t88 + t83*q0[0];
+        const float t206 = t57*t179;
+        const float t207 = t205*t181 + t204*t206 + t178*q0[0];
+        const float t208 = t57*t185;
+        const float t209 = t205*t187 + t204*t208 + t184*q0[0];
+        const float t210 = 2.0f*q1[1];
+        const float t211 = t89*t210 + t90 + t83*q0[1];
+        const float t212 = t211*t181 + t210*t206 + t178*q0[1];
+        const float t213 = t211*t187 + t210*t208 + t184*q0[1];
+        const float t214 = 2.0f*q1[2];
+        const float t215 = t89*t214 + t91 + t83*q0[2];
+        const float t216 = t215*t181 + t214*t206 + t178*q0[2];
+        const float t217 = t215*t187 + t214*t208 + t184*q0[2];
+        const float t218 = 2.0f*q1[3];
+        const float t219 = t89*t218 + t92 + t83*q0[3];
+        const float t220 = t219*t181 + t218*t206 + t178*q0[3];
+        const float t221 = t219*t187 + t218*t208 + t184*q0[3];
+        d_q1[0] = t207*q0[0] + t209*t112 + t54;
+        d_q1[1] = t212*q0[0] + t213*t112;
+        d_q1[2] = t216*q0[0] + t217*t112;
+        d_q1[3] = t220*q0[0] + t221*t112;
+        d_q1[4] = t207*q0[1] + t209*t201;
+        d_q1[5] = t212*q0[1] + t213*t201 + t54;
+        d_q1[6] = t216*q0[1] + t217*t201;
+        d_q1[7] = t220*q0[1] + t221*t201;
+        d_q1[8] = t207*q0[2] + t209*t202;
+        d_q1[9] = t212*q0[2] + t213*t202;
+        d_q1[10] = t216*q0[2] + t217*t202 + t54;
+        d_q1[11] = t220*q0[2] + t221*t202;
+        d_q1[12] = t207*q0[3] + t209*t203;
+        d_q1[13] = t212*q0[3] + t213*t203;
+        d_q1[14] = t216*q0[3] + t217*t203;
+        d_q1[15] = t220*q0[3] + t221*t203 + t54;
     }
     if (d_t != NULL) {
-        const float t219 = t10*t119 + t56*t176 - t120*t113;
-        const float t220 = t56*t182 + t120*t180;
-        d_t[0] = t219*q0[0] + t220*t110;
-        d_t[1] = t219*q0[1] + t220*t198;
-        d_t[2] = t219*q0[2] + t220*t199;
-        d_t[3] = t219*q0[3] + t220*t200;
+        const float t222 = t10*t121 + t58*t179 - t122*t115;
+        const float t223 = t58*t185 + t122*t183;
+        d_t[0] = t222*q0[0] + t223*t112;
+        d_t[1] = t222*q0[1] + t223*t201;
+        d_t[2] = t222*q0[2] + t223*t202;
+        d_t[3] = t222*q0[3] + t223*t203;
     }
-    out[0] = t53*q0_0 + t52*q1_0;
-    out[1] = t53*q0_1 + t52*q1_1;
-    out[2] = t53*q0_2 + t52*q1_2;
-    out[3] = t53*q0_3 + t52*q1_3;
+    out[0] = t55*q0_0 + t54*q1_0;
+    out[1] = t55*q0_1 + t54*q1_1;
+    out[2] = t55*q0_2 + t54*q1_2;
+    out[3] = t55*q0_3 + t54*q1_3;
 }
 
 /* spec entry: slerp_shortest (value and tangent-space Jacobians); 216 operations */

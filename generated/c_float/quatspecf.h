@@ -351,7 +351,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 204.
+ * Operation count: 207.
  */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4]);
 
@@ -359,7 +359,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 783.
+ * Operation count: 786.
  */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 

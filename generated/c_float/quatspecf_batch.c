@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "6aa3560feb97ca4e";
+    return "4fc1dd29fbb75e44";
 }
 
 /* spec entry: pure (value), batched */
