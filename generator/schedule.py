@@ -110,13 +110,18 @@ def decide(expr, known):
 
 
 def _closure(known, bool_defs):
-    """``known`` plus every boolean temporary whose definition it decides."""
+    """``known`` plus every boolean temporary whose definition it decides, and the
+    definition of every boolean temporary it holds: a compound condition (a guard's
+    ``Or(small, w >= s)``) may hold the comparison itself where the branch tests its name."""
     known = dict(known)
     changed = True
     while changed:
         changed = False
         for sym, e in bool_defs.items():
             if sym in known:
+                if e not in known:
+                    known[e] = known[sym]
+                    changed = True
                 continue
             v = decide(e, known)
             if v is sp.true or v is sp.false:

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "44aef556d1513d93";
+    return "3e56d778cc1baa80";
 }
 
 /* spec entry: pure (value), batched */

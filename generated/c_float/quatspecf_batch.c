@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "4fc1dd29fbb75e44";
+    return "0d93ee572d81d52d";
 }
 
 /* spec entry: pure (value), batched */
