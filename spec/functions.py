@@ -295,15 +295,20 @@ def finite_nonzero(q):
     return sp.And(*[finite(x) for x in q], sp.Not(all_zero(*q)))
 
 
+def _series_power(t2, t):
+    """The atan series side of a power q^t, in t2 = |v/w|^2 only: g = atan(|v/w|)/|v/w|
+    (so theta = |v/w| g) and sinc(t theta), cos(t theta) from (t theta)^2 = t^2 g^2 t2."""
+    g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
+    sinc, cos_small = _sinc_cos_of_square(let(t**2 * g**2 * t2))
+    return g, sinc, cos_small
+
+
 def _polar_power(q, t):
     """The parts of q^t = |q|^t (cos t theta, u sin t theta) (seed eq. 12) that
     :func:`power_general` composes, in this order of naming."""
     w, v = q[0], sp.Matrix(q[1:])
-    # series side: theta = |v/w| g with g = atan(|v/w|)/|v/w|, as functions of |v/w|^2 only
     small, ratios, t2, _ = _log_series_domain(v, w)
-    g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
-    y = let(t**2 * g**2 * t2)  # (t theta)^2
-    sinc, cos_small = _sinc_cos_of_square(y)
+    g, sinc, cos_small = _series_power(t2, t)
     # closed form: theta = atan2(|v|, w), u = v/|v| (as log_vector)
     zero = all_zero(*v)
     v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(zero)))
@@ -351,8 +356,7 @@ def power_coefficients_of_squares(w, v2, n2, t, large=sp.false):
     small = sp.And(sp.Not(large), w > 0, v2 < LOG_SERIES_T2 * w * w)
     w_small = let(guard(w, small, 1))
     t2 = let(v2 / w_small / w_small)
-    g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
-    sinc, cos_small = _sinc_cos_of_square(let(t**2 * g**2 * t2))  # (t theta)^2
+    g, sinc, cos_small = _series_power(t2, t)
     # no range assumption of its own: off the series side v2 >= (3/1600) w^2, and with
     # w^2 + v2 = n2 that is v2 > n2 / 535, so n2's range (assumed for ln|q|) bounds v2 to
     # within 2^-10 of it, where neither sqrt(v2) nor a division by it under- or overflows
