@@ -345,8 +345,9 @@ def power_coefficients_of_squares(w, v2, n2, t, large=sp.false):
     need (slerp_shortest's two-term form).  Ordinary build only: n2 is assumed in range
     (and bounds v2 off the series side), and with w >= 0 and q != 0 the angle is in
     [0, pi/2] and v != 0 off the series side, so no test for a real q and no side beyond
-    pi/2 is written.  ``large``: a condition the caller has tested that puts v2 off the
-    series side; it is tested first, so a branch on it decides the series test.
+    pi/2 is written.  ``large``: a condition the caller has branched on that puts v2 off
+    the series side; it is the series test's first conjunct, so compilers thread the
+    branch the caller took into it (gcc and clang do: 2 to 5 instructions a call).
     The series side is v2 < LOG_SERIES_T2 w^2, the bound the atan series' length is chosen
     for (power_general's 40 |v_i| < w implies it), where the last coefficient is
     t g sinc(t theta) / w, exact as v -> 0 where it tends to t / w; off it sin(t theta)
