@@ -126,7 +126,10 @@ def angle(y, x, x_nonnegative=False, inverse_y=None):
     is never taken and is not written.  ``inverse_y``: 1/y, which the caller forms for its
     own use; both ratios are then products, y (1/x) and x (1/y), whose divisions need not
     wait for y (often a square root just formed) and leave the path into atan (the
-    rounding of one more product: 1/2 ulp of the ratio)."""
+    rounding of one more product: 1/2 ulp of the ratio).  It replaces the guarded 1/y of
+    the steep side, so it must be finite everywhere, on the side of |x| >= y too, which
+    NumPy and CasADi evaluate as well: a y the caller keeps nonzero (slerp's |v|, 1 on its
+    series side)."""
     if current_build().range == "full":
         return sp.atan2(y, x)
     by_x = sp.Abs(x) >= y
