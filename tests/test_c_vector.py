@@ -21,8 +21,8 @@ import spec
 SOURCE = (ROOT / "generated/c/quatspec.c").read_text()
 # the public functions whose body has a two-lane version: value functions, and the
 # _with_jacobians functions with a part in two lanes (their outputs, a Jacobian's block)
-TWO_LANE = re.findall(r"^void qs_(\w+)\(.*\)\n\{\n#if QS__V2D\n", SOURCE, re.M)
 FUNCTIONS = re.findall(r"^void qs_(\w+)\([^\n]*\)\n\{\n(.*?)\n\}\n", SOURCE, re.M | re.S)
+TWO_LANE = [name for name, body in FUNCTIONS if not name.endswith("_jacobians") and "QS__V2D" in body]
 TWO_LANE_JACOBIANS = [
     name[: -len("_with_jacobians")]
     for name, body in FUNCTIONS
@@ -33,8 +33,10 @@ PREFETCH = [("cc", _cbuild.PORTABLE_FLAGS, s) for s in C_SOURCES]
 
 
 def test_the_anchor_comparisons_have_two_lanes():
-    """multiply is what bench/ compares with Eigen's SSE2 product: it must have them."""
+    """multiply is what bench/ compares with Eigen's SSE2 product: it must have them; to_matrix
+    stores its matrix two entries at a time, as Eigen's code does."""
     assert "multiply" in TWO_LANE and "multiply" in TWO_LANE_JACOBIANS
+    assert "to_matrix" in TWO_LANE
     assert all(name in spec.OPS for name in TWO_LANE + TWO_LANE_JACOBIANS), (TWO_LANE, TWO_LANE_JACOBIANS)
 
 
@@ -74,6 +76,25 @@ def _two_lanes(lines, ctype="double"):
 
 def test_operations_of_different_kinds_stay_scalar():
     assert _two_lanes(_lines("out[0] = q_0*p_0;", "out[1] = q_1 + p_1;")) is None
+
+
+def test_many_pairs_of_scalar_values_are_stored_two_at_a_time():
+    """Nothing to compute in two lanes, but two pairs and a single output: the scalar code as
+    it is, the single store first, each pair stored by one qs__store2; one pair stays scalar."""
+    stores = ("out[0] = q_0*p_0;", "out[1] = q_1 + p_1;", "out[2] = q_2 - p_2;", "out[3] = q_3*p_0;", "out[4] = q_0;")
+    lines = _lines("const double t0 = q_1*p_3;", *stores)
+    got = _two_lanes(lines)
+    assert got == [
+        *lines[:-5],
+        "out[4] = q_0;",
+        "qs__store2(out + 0, (qs__v2d){q_0*p_0, q_1 + p_1});",
+        "qs__store2(out + 2, (qs__v2d){q_2 - p_2, q_3*p_0});",
+    ], got
+    assert _two_lanes(_lines(*stores[:2], "out[2] = q_0;")) is None
+    # a part of a function (its outputs after its Jacobians) keeps its stores as they are
+    from generator.targets.c.simd import two_lane_body
+
+    assert two_lane_body(lines, "double", "qs__", opaque=True) is None
 
 
 def test_a_line_it_does_not_read_keeps_the_function_scalar():

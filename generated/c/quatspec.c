@@ -40189,6 +40189,13 @@ void qs_to_matrix(const double q[4], double out[9])
     const double t14 = t12 - t13;
     const double t15 = t9 + t10;
     const double t16 = t12 + t13;
+#if QS__V2D
+    out[8] = t15 - t16;
+    qs__store2(out + 0, (qs__v2d){t11 + t14, t3 - t1});
+    qs__store2(out + 2, (qs__v2d){t4 + t5, t1 + t3});
+    qs__store2(out + 4, (qs__v2d){t11 - t14, t8 - t6});
+    qs__store2(out + 6, (qs__v2d){t5 - t4, t6 + t8});
+#else
     out[0] = t11 + t14;
     out[1] = t3 - t1;
     out[2] = t4 + t5;
@@ -40198,6 +40205,7 @@ void qs_to_matrix(const double q[4], double out[9])
     out[6] = t5 - t4;
     out[7] = t6 + t8;
     out[8] = t15 - t16;
+#endif
 }
 
 /* spec entry: to_matrix (value and Jacobians); 36 operations */

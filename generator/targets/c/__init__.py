@@ -349,7 +349,12 @@ def _runtime(flavour: CFlavour) -> str:
 
 
 def _either(flavour: CFlavour, lanes: list, scalar: list) -> list:
-    return [f"#if {_runtime(flavour).upper()}V2D", *lanes, "#else", *scalar, "#endif"]
+    """``lanes`` where the compiler has two-lane vectors, else ``scalar``; the lines they
+    begin with in common (simd._paired_stores changes only the stores) printed once."""
+    n = 0
+    while n < min(len(lanes), len(scalar)) and lanes[n] == scalar[n]:
+        n += 1
+    return [*scalar[:n], f"#if {_runtime(flavour).upper()}V2D", *lanes[n:], "#else", *scalar[n:], "#endif"]
 
 
 def _value_only(main: list, readers: dict) -> list:

@@ -376,8 +376,8 @@ def _two_lanes(lines, runtime, opaque, em) -> list | None:
             plan.append(("pair", arr, i, packed[(arr, i)][0]))
         elif (arr, i - 1) not in packed:
             plan.append(("one", arr, i, tree))
-    if not packed:
-        return None
+    if not packed:  # no operation pays in two lanes; a value function's stores still may
+        return None if opaque else _paired_stores(lines, pairs, runtime)
     results = []
     for kind, arr, i, x in plan:  # every value first: the outputs may alias the inputs
         results.append((kind, arr, i, em.vector(x) if kind == "pair" else em.scalar(x)))
@@ -385,3 +385,33 @@ def _two_lanes(lines, runtime, opaque, em) -> list | None:
     for kind, arr, i, name in results:
         out.append(f"{runtime}store2({arr} + {i}, {name});" if kind == "pair" else f"{arr}[{i}] = {name};")
     return out
+
+
+# a value function that computes nothing two at a time still stores its outputs two at a
+# time where it has at least this many pairs (see _paired_stores)
+PAIRED_STORES_MIN = 2
+
+
+def _paired_stores(lines, pairs, runtime):
+    """The scalar ``lines`` as they are, with ``out[2k]`` and ``out[2k + 1]`` stored by one
+    instruction, or None where there are fewer than PAIRED_STORES_MIN pairs.
+
+    Where no operation pays in two lanes but a function stores many outputs, its time waits
+    on the stores: to_matrix's nine scalar stores made gcc's to_matrix 1.1x Eigen's time (the
+    same instruction count, but Eigen's code stores its matrix in pairs); in pairs it is
+    0.95x, with the same count (gcc 12 and clang 14 -O2, bench/c/harness.c).  rotate's one
+    pair cost gcc an instruction and clang 6% time: hence the minimum.  The values are the
+    scalar code's, bit for bit.  Every input was read into a local before the first store,
+    so the stores may come in any order; the single ones first, for gcc then needs no
+    register copy to build the pairs (one fewer instruction in to_matrix)."""
+    if len(pairs) < PAIRED_STORES_MIN:
+        return None
+    stores = {(m.group(1), int(m.group(2))): m.group(3) for line in lines if (m := _STORE.match(line))}
+    paired = set(pairs) | {(arr, i + 1) for arr, i in pairs}
+    body = [line for line in lines if not _STORE.match(line)]
+    singles = [f"{arr}[{i}] = {e};" for (arr, i), e in stores.items() if (arr, i) not in paired]
+    doubles = [
+        f"{runtime}store2({arr} + {i}, ({runtime}v2d){{{stores[(arr, i)]}, {stores[(arr, i + 1)]}}});"
+        for arr, i in pairs
+    ]
+    return body + singles + doubles
