@@ -1,5 +1,5 @@
 """Python: the generated NumPy package against rowan, scipy.spatial.transform and
-numpy-quaternion on batches of 10^6 (best of 3), ns per element."""
+numpy-quaternion on batches of 10^6 (best of 7), ns per element."""
 
 from __future__ import annotations
 
@@ -9,7 +9,9 @@ import numpy as np
 
 N = 10**6
 N_HEAVY = 10**5  # slerp_shortest_with_jacobians: ~1500 NumPy temporaries, ~3 GB at 10^6
-REPEATS = 3
+# best of 7: with 3, a run where every call waited on the allocator could decide a row
+# (numpy-quaternion's multiply measured 11 ns in one bench run, 3.5 to 4.8 ns in others)
+REPEATS = 7
 OPS = ["multiply", "rotate", "to_matrix", "log", "exp", "slerp_shortest"]
 ANCHORS = ["rowan", "scipy", "numpy-quaternion"]
 
@@ -151,4 +153,4 @@ def run(log=print) -> dict:
         if lib
         else "pure NumPy (no matching libquatspec.so found)"
     )
-    return {"n": N, "rows": res, "missing": missing, "floor_ns": floor, "path": path}
+    return {"n": N, "repeats": REPEATS, "rows": res, "missing": missing, "floor_ns": floor, "path": path}

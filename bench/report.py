@@ -338,7 +338,7 @@ def py_section(p) -> str:
     miss = "".join(f"\n- {k}: {v}" for k, v in p["missing"].items())
     return "\n".join(
         [
-            f"## Python: batches of {p['n']:.0e}, ns per element (best of 3)",
+            f"## Python: batches of {p['n']:.0e}, ns per element (best of {p['repeats']})",
             "",
             "scipy includes `Rotation.from_quat`/`as_quat` from and to raw arrays; its log/exp go through the "
             "rotation vector. numpy-quaternion's array views are free. n/a: the anchor has no elementwise version.",

@@ -132,6 +132,7 @@ def _synthetic():
         },
         "python": {
             "n": 10**6,
+            "repeats": 7,
             "floor_ns": 5.0,
             "missing": {},
             "rows": {
