@@ -20,6 +20,10 @@ OPT = ["-O2"]
 CXXSTD = ["-std=c++17"]  # Sophus 1.24 needs C++17 (std::optional); clang 14 defaults to C++14
 EIGEN_INCLUDE = Path("/usr/include/eigen3")
 N = 4096  # elements per loop in bench/c/harness.c
+# best of this many harness runs of best-of-7 rounds: a run takes about 0.5 s, and this VM
+# has slow spells of seconds, so three runs (the count before) could all fall in one and
+# flip a row near 1 between bench runs (clang's multiply: 1.02x, then 0.89x directly after)
+TIME_RUNS = 25
 COMPILERS = (("gcc", "g++"), ("clang", "clang++"))  # (C compiler, C++ compiler of the same family)
 
 
@@ -235,7 +239,7 @@ def run_compiler(cc: str, cxx: str, sophus: Path | None, log=print) -> dict:
     names = kernels(exe)
     log(f"  C ({cc}): timing {len(names)} kernels")
     ns: dict[str, float] = {}
-    for _ in range(3):  # best of 3 runs of best-of-7
+    for _ in range(TIME_RUNS):
         for k, v in time_ns(exe, names).items():
             ns[k] = min(v, ns.get(k, float("inf")))
     ir: dict[str, float] = {}
