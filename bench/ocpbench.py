@@ -30,7 +30,7 @@ HORIZON = 10.0  # s
 INERTIA = np.diag([1.0, 2.0, 3.0])
 TAU_MAX = 0.5
 AXIS = np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0)
-REPEATS = 5
+REPEATS = 9  # 5 let the expand=True solve-time ratio range over 1.15-1.53 between bench runs
 VARIANTS = ("quatspec", "liecasadi", "hand-written")
 CONFIGS = {"MX (default)": False, "expand=True": True}
 IPOPT = {"print_level": 0, "sb": "yes"}
