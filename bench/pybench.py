@@ -40,6 +40,23 @@ def best(fn, repeats=REPEATS):
     return out
 
 
+def best_interleaved(fns: dict, repeats=REPEATS) -> dict:
+    """Seconds per call of each of ``fns`` (name -> callable), best of ``repeats`` rounds that
+    call each once in turn.  What one call leaves behind (a trimmed heap, 10^6-row
+    temporaries) changes what the next pays to allocate its output, by up to 2x at 10^6 rows
+    (a multiply timed after the Jacobians took 7.7 ns a row, before them 4.1): in rounds,
+    every variant of an op meets the same states."""
+    for fn in fns.values():
+        fn()  # warm-up (imports, allocator)
+    out = dict.fromkeys(fns, float("inf"))
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            out[name] = min(out[name], time.perf_counter() - t0)
+    return out
+
+
 def _quatspec(d):
     import quatspec as qs
 
@@ -119,29 +136,40 @@ def run(log=print) -> dict:
     log(
         f"  Python: quatspec ({'compiled batch kernels' if lib else 'pure NumPy'}), {len(OPS)} ops and Jacobians at N = {N}"
     )
-    for op in OPS:
-        res[op]["quatspec"] = 1e9 * best(qs_calls[op]) / N
-        with _native.using(None):
-            res[op]["quatspec_pure"] = 1e9 * best(qs_calls[op]) / N
-        if op == "slerp_shortest":
-            res[op]["quatspec_jac"] = 1e9 * best(qs_jac_small[op]) / N_HEAVY
-            res[op]["jac_n"] = N_HEAVY
-        else:
-            res[op]["quatspec_jac"] = 1e9 * best(qs_jac[op]) / N
-            res[op]["jac_n"] = N
     missing = {}
+    anchors = {}
     for name, maker in (("rowan", _rowan), ("scipy", _scipy), ("numpy-quaternion", _npq)):
         try:
-            calls = maker(d)
+            anchors[name] = maker(d)
         except ImportError as exc:
             missing[name] = str(exc)
-            continue
-        log(f"  Python: {name}")
-        for op, fn in calls.items():
-            try:
-                res[op][name] = 1e9 * best(fn) / N
-            except Exception as exc:  # an anchor's API drifting must not sink the run
-                missing[f"{name}.{op}"] = f"{type(exc).__name__}: {exc}"
+    log(f"  Python: against {', '.join(anchors) or 'no anchor'}, each op's variants timed in the same rounds")
+
+    def pure(fn):
+        def call():
+            with _native.using(None):
+                fn()
+
+        return call
+
+    for op in OPS:
+        fns = {"quatspec": qs_calls[op], "quatspec_pure": pure(qs_calls[op])}
+        fns.update({name: calls[op] for name, calls in anchors.items() if op in calls})
+        per_row = dict.fromkeys(fns, N)
+        if op == "slerp_shortest":
+            fns["quatspec_jac"], per_row["quatspec_jac"] = qs_jac_small[op], N_HEAVY
+        else:
+            fns["quatspec_jac"], per_row["quatspec_jac"] = qs_jac[op], N
+        res[op]["jac_n"] = per_row["quatspec_jac"]
+        for name, fn in list(fns.items()):
+            if name in anchors:  # an anchor's API drifting must not sink the run
+                try:
+                    fn()
+                except Exception as exc:
+                    missing[f"{name}.{op}"] = f"{type(exc).__name__}: {exc}"
+                    del fns[name]
+        for name, seconds in best_interleaved(fns).items():
+            res[op][name] = 1e9 * seconds / per_row[name]
     # memory floor: read two (N,4) arrays, write one
     out = np.empty_like(d["q"])
     floor = 1e9 * best(lambda: np.add(d["q"], d["p"], out=out)) / N
