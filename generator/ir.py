@@ -61,10 +61,6 @@ class Function:
     jacobian_stores: list  # (d_<arg> name, group, entries)
     value_body: list | None = None
     every_arm_body: list = field(default_factory=list)  # flat, no guard decided away
-    # every_arm_body with each shortcut select (spec.core.where) reading its general arm
-    # alone, for a target that evaluates every arm and need not match the others' bits; None
-    # where the function has no shortcut
-    every_arm_lean_body: list | None = None
     fallback: str | None = None  # name of the full-range function to fall back to
     internal: bool = False  # not part of the public API (the full-range fallback)
     comments: dict = field(default_factory=dict)

@@ -208,7 +208,6 @@ class Program:
         assigns, reduced = _substitute_copies(assigns, reduced, alias)
         self.inputs = prog.inputs
         self.notes = dict(prog.notes)
-        self.shortcuts = set(prog.shortcuts)
         self.expanded = {s: e for s, e in _frozen_map(assigns).items()}
         self.outputs = reduced[:n_out]
         self.values = [Stmt(s, e) for s, e in _order(assigns, reduced, set(), ranked=n_out)]
@@ -315,41 +314,11 @@ def _one_condition(values, derivatives):
     return out
 
 
-def _general_arms(items, prog: Program, live) -> list | None:
-    """The flat ``items`` with each select of a shortcut where() (spec.core.where: its other
-    arm is right there too) reading its general arm alone, and what only the shortcut arm
-    read dropped; None where no select is one.  Conditions are compared as the spec wrote
-    them: the statements' own temporaries written out, then the value program's."""
-    defs = {s.sym: s.expr for s in items if isinstance(s, Stmt) and not is_select(s.expr)}
-
-    def written(c):
-        for _ in range(len(defs) + 1):
-            wider = c.xreplace(defs)
-            if wider == c:
-                break
-            c = wider
-        return c.xreplace(prog.expanded)
-
-    out, changed = [], False
-    for it in items:
-        if isinstance(it, Stmt) and is_select(it.expr):
-            (a, c), (b, _) = sp.sympify(it.expr).args
-            c = written(sp.sympify(c))
-            if c in prog.shortcuts:
-                it, changed = replace(it, expr=b), True
-            elif isinstance(c, sp.Not) and c.args[0] in prog.shortcuts:
-                it, changed = replace(it, expr=a), True
-        out.append(it)
-    return tidy(out, live) if changed else None
-
-
 def _function(op, name, kind, prog: Program, fallback):
     jac = kind != "value"
     stores, jac_stores = _stores(prog, jac)
     items = prog.values + (prog.jacobian_stmts if jac else []) + prog.checks
-    live_all = _live(_roots(stores, jac_stores))
-    every_arm = tidy(list(items), live_all)  # flat: every select and guard as written
-    lean = _general_arms(every_arm, prog, live_all) if prog.shortcuts else None
+    every_arm = tidy(list(items), _live(_roots(stores, jac_stores)))  # flat: every select and guard as written
     live_values = _live([e for _, _, e in stores])
     value_body = tidy(schedule(prog.values + prog.checks, live_values), live_values)
     body = value_body
@@ -377,7 +346,6 @@ def _function(op, name, kind, prog: Program, fallback):
         jacobian_stores=jac_stores,
         value_body=value_body,
         every_arm_body=every_arm,
-        every_arm_lean_body=lean,
         fallback=fallback,
     )
 

@@ -320,13 +320,11 @@ def flat_names(flat, inputs) -> dict:
     return table
 
 
-def flat_lines(f, printer, element, check_name="ok", lean=False):
+def flat_lines(f, printer, element, check_name="ok"):
     """Python statements of ``f``'s flat form: the used components of each array input
     unpacked as ``name = <element(arg name, index text)>``, every assignment, and the
-    conjunction of its checks (where each applies) as ``check_name`` (True if none).
-    ``lean``: shortcut selects read their general arm alone (Function.every_arm_lean_body)."""
-    body = f.every_arm_lean_body if lean and f.every_arm_lean_body is not None else f.every_arm_body
-    flat = flatten(body)  # every arm is evaluated: keep every guard
+    conjunction of its checks (where each applies) as ``check_name`` (True if none)."""
+    flat = flatten(f.every_arm_body)  # every arm is evaluated: keep every guard
     printer.table = flat_names(flat, f.inputs)
     used = f.used_inputs()
     lines = []

@@ -168,28 +168,20 @@ def functions() -> frozenset:
     return frozenset({sp.sin, sp.cos, sp.exp, sp.log, sp.atan2, sp.asin, sp.acos, sp.atan, sp.Abs, Norm, _log1p})
 
 
-def where(cond, if_true, if_false, why=None, shortcut=False):
+def where(cond, if_true, if_false, why=None):
     """The one branching construct: ``if_true`` where ``cond`` holds, else ``if_false``.
 
     Both sides are evaluated by some targets, so both must be finite everywhere: feed the
     side that is not wanted a safe argument with :func:`guard`.  Works elementwise on
     matrices.  ``why`` says in a few words which singular set or range the branch handles;
     targets print it as a comment at the branch.
-
-    ``shortcut``: ``if_false`` is right where ``cond`` holds too, to the entry's tolerance
-    and with exact derivatives; the branch only saves work (a series in place of a libm
-    call).  A target that evaluates both arms of every select and promises no bit-equality
-    with the others (CasADi) computes ``if_false`` alone there.
     """
-    if _ACTIVE and cond is not sp.true and cond is not sp.false:
-        if why:
-            _ACTIVE[-1].notes.setdefault(sp.sympify(cond), why)
-        if shortcut:
-            _ACTIVE[-1].shortcuts.add(sp.sympify(cond))
+    if why and _ACTIVE and cond is not sp.true and cond is not sp.false:
+        _ACTIVE[-1].notes.setdefault(sp.sympify(cond), why)
     if isinstance(if_true, sp.MatrixBase) or isinstance(if_false, sp.MatrixBase):
         a = sp.Matrix(if_true)
         b = sp.Matrix(if_false)
-        return sp.Matrix(a.rows, a.cols, [where(cond, a[i], b[i], shortcut=shortcut) for i in range(len(a))])
+        return sp.Matrix(a.rows, a.cols, [where(cond, a[i], b[i]) for i in range(len(a))])
     if cond is sp.true:
         return if_true
     if cond is sp.false:
@@ -367,7 +359,6 @@ class Op:
                 flat,
                 builder.assumptions,
                 builder.notes,
-                builder.shortcuts,
                 builder.products,
                 builder.waists,
             )
@@ -540,7 +531,6 @@ class Program:
     outputs: list
     assumptions: list = field(default_factory=list)
     notes: dict = field(default_factory=dict)  # branch condition -> why it exists
-    shortcuts: set = field(default_factory=set)  # conditions of where(..., shortcut=True)
     products: list = field(default_factory=list)  # (result, q, p): entries of each hamilton(q, p)
     waists: set = field(default_factory=set)  # bound symbols differentiated through (see waist)
 
@@ -574,7 +564,6 @@ class _Builder:
         self.bindings = []
         self.assumptions = []
         self.notes = {}  # condition -> why (see where)
-        self.shortcuts = set()  # conditions of shortcut selects (see where)
         self.products = []  # (result, q, p) of every hamilton(q, p): spec.tangent_program's chain rule
         self.waists = set()  # see waist
 

@@ -100,7 +100,6 @@ def exp_of(x):
         horner(x, series(lambda k: sp.Rational(1, factorial(k)), TINY_ARGUMENT)),
         sp.exp(x),
         why="tiny argument: series",
-        shortcut=True,  # libm's exp is exact here too, and so are its derivatives
     )
 
 
@@ -115,7 +114,6 @@ def log1p_of(x):
         x * horner(-x, series(lambda k: sp.Rational(1, k + 1), TINY_ARGUMENT)),
         log1p(x),
         why="tiny argument: series",
-        shortcut=True,  # as exp_of's
     )
 
 

@@ -274,7 +274,7 @@ def tangent_program(op, build: Build = DEFAULT_BUILD) -> TangentProgram:
     # the range assumptions, for unit quaternions (|q|^2 = 1 is in range)
     assumptions = [_reduce_condition(sp.sympify(c).xreplace(inline), quats) for c in vp.assumptions]
     assumptions = [c for c in assumptions if c is not sp.true]
-    value = Program(vp.inputs, list(vp.bindings), outputs, assumptions, dict(vp.notes), set(vp.shortcuts))
+    value = Program(vp.inputs, list(vp.bindings), outputs, assumptions, dict(vp.notes))
     return TangentProgram(syms, bindings, outputs, jacobians, assumptions, len(vp.bindings), value=value)
 
 
@@ -314,7 +314,7 @@ def stated_program(op, build: Build) -> TangentProgram:
     first = [(s, e) for s, e in builder.bindings if s in need]
     rest = [(s, e) for s, e in builder.bindings if s not in need]
     inputs = op.flat_symbols()
-    value = Program(inputs, first, outputs, assumptions, dict(builder.notes), set(builder.shortcuts), builder.products)
+    value = Program(inputs, first, outputs, assumptions, dict(builder.notes), builder.products)
     return TangentProgram(inputs, first + rest, outputs, jacobians, assumptions, len(first), value=value)
 
 

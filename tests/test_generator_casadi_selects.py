@@ -30,28 +30,3 @@ def test_a_negation_is_defined_once_before_its_first_reader():
     a, b = printer.doprint(sp.Piecewise((1, c), (2, True))), printer.doprint(sp.Piecewise((3, sp.Not(c)), (4, True)))
     assert (a, b) == ("ca.if_else(c_not, 2.0, 1.0)", "ca.if_else(c_not, 3.0, 4.0)")
     assert printer.definitions() == ["c_not = ca.logic_not(c)"] and printer.definitions() == []
-
-
-def test_a_shortcut_select_reads_its_general_arm_in_casadi_alone():
-    """exp's e^w has a series for |w| < 2^-20 (spec.functions.exp_of: where(...,
-    shortcut=True)), which saves the C a libm call; SX evaluates both arms of every select, so
-    CasADi's exp computes ca.exp(w) alone, values and Jacobians (its other series, sin(a)/a's,
-    is no shortcut and stays).  The flat form NumPy prints keeps both: it matches the C's bits."""
-    import spec
-    from generator.lower import lower_entry
-    from generator.printing import flatten
-
-    value, with_jacobians = lower_entry(spec.OPS["exp"], spec.core.FLOAT64)[:2]
-    w = value.inputs[0][1][0]
-    tiny = sp.Abs(w) < spec.functions.TINY_ARGUMENT
-
-    def conditions(items):
-        return {c for _, _, e in items for c in sp.sympify(e).atoms(sp.StrictLessThan)}
-
-    for f in (value, with_jacobians):
-        assert tiny in conditions(flatten(f.every_arm_body)), f.name
-        assert f.every_arm_lean_body is not None and tiny not in conditions(flatten(f.every_arm_lean_body)), f.name
-        assert conditions(flatten(f.every_arm_lean_body)), f.name  # the sin(a)/a threshold
-    q = ca.SX.sym("q", 4)
-    ops = _ops(ca.Function("exp", [q], [qc.exp(q)]))
-    assert ops.count("OP_EXP") == 1 and ops.count("OP_FABS") == 0, ops

@@ -178,9 +178,7 @@ def signature(op, jac: bool) -> str:
 def _kernel(f, printer):
     """(kernel lines, results) of ``f`` (flat_lines names its values)."""
     printer.negated, printer.pending = set(), []
-    # SX evaluates both arms of every if_else: a shortcut's series would only add to the
-    # graph, and CasADi's results need not match the C's bits (they are judged in eps)
-    body, _ = flat_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range", lean=True)
+    body, _ = flat_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
     results = flat_results(f, printer, _dims)
     return body + printer.definitions(), results  # (what the results asked for: before them)
 
