@@ -32,22 +32,15 @@ def _data(n, seed=5):
 
 def best(fn, repeats=REPEATS):
     fn()  # warm-up (imports, allocator)
-    out = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        out = min(out, time.perf_counter() - t0)
-    return out
+    return best_interleaved({"fn": fn}, repeats)["fn"]
 
 
 def best_interleaved(fns: dict, repeats=REPEATS) -> dict:
-    """Seconds per call of each of ``fns`` (name -> callable), best of ``repeats`` rounds that
-    call each once in turn.  What one call leaves behind (a trimmed heap, 10^6-row
-    temporaries) changes what the next pays to allocate its output, by up to 2x at 10^6 rows
-    (a multiply timed after the Jacobians took 7.7 ns a row, before them 4.1): in rounds,
-    every variant of an op meets the same states."""
-    for fn in fns.values():
-        fn()  # warm-up (imports, allocator)
+    """Seconds per call of each of ``fns`` (name -> callable, each called once already: the
+    warm-up), best of ``repeats`` rounds that call each once in turn.  What one call leaves
+    behind (a trimmed heap, 10^6-row temporaries) changes what the next pays to allocate its
+    output, by up to 2x at 10^6 rows (a multiply timed after the Jacobians took 7.7 ns a row,
+    before them 4.1): in rounds, every variant of an op meets the same states."""
     out = dict.fromkeys(fns, float("inf"))
     for _ in range(repeats):
         for name, fn in fns.items():
@@ -161,13 +154,15 @@ def run(log=print) -> dict:
         else:
             fns["quatspec_jac"], per_row["quatspec_jac"] = qs_jac[op], N
         res[op]["jac_n"] = per_row["quatspec_jac"]
-        for name, fn in list(fns.items()):
-            if name in anchors:  # an anchor's API drifting must not sink the run
-                try:
-                    fn()
-                except Exception as exc:
-                    missing[f"{name}.{op}"] = f"{type(exc).__name__}: {exc}"
-                    del fns[name]
+        for name, fn in list(fns.items()):  # warm-up (imports, allocator)
+            if name not in anchors:
+                fn()
+                continue
+            try:  # an anchor's API drifting must not sink the run
+                fn()
+            except Exception as exc:
+                missing[f"{name}.{op}"] = f"{type(exc).__name__}: {exc}"
+                del fns[name]
         for name, seconds in best_interleaved(fns).items():
             res[op][name] = 1e9 * seconds / per_row[name]
     # memory floor: read two (N,4) arrays, write one

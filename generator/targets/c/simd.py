@@ -406,9 +406,13 @@ def _paired_stores(lines, pairs, runtime):
     register copy to build the pairs (one fewer instruction in to_matrix)."""
     if len(pairs) < PAIRED_STORES_MIN:
         return None
-    stores = {(m.group(1), int(m.group(2))): m.group(3) for line in lines if (m := _STORE.match(line))}
+    body, stores = [], {}
+    for line in lines:
+        if m := _STORE.match(line):
+            stores[(m.group(1), int(m.group(2)))] = m.group(3)
+        else:
+            body.append(line)
     paired = set(pairs) | {(arr, i + 1) for arr, i in pairs}
-    body = [line for line in lines if not _STORE.match(line)]
     singles = [f"{arr}[{i}] = {e};" for (arr, i), e in stores.items() if (arr, i) not in paired]
     doubles = [
         f"{runtime}store2({arr} + {i}, ({runtime}v2d){{{stores[(arr, i)]}, {stores[(arr, i + 1)]}}});"
