@@ -109,8 +109,8 @@ build/eigen_adapter: conformance/eigen_adapter/eigen_adapter.cpp
 
 # how the shipped adapters (rowan, scipy, numpy-quaternion, pyquaternion, transforms3d,
 # pytransform3d, jaxlie, Eigen) fare against the vectors (committed)
-conformance-report: setup eigen-adapter ## docs/conformance-report.md: the shipped adapters against the vectors
-	$(PY) -m conformance.verify --report docs/conformance-report.md
+conformance-report: setup eigen-adapter ## docs/conformance-report.md and docs/verify-findings.md: the shipped adapters against the vectors
+	$(PY) -m conformance.verify --report docs/conformance-report.md --findings docs/verify-findings.md
 
 # accuracy against rotation angle, quatspec and the libraries above (docs/accuracy.png, shown
 # in the README, and its data docs/accuracy.json).  matplotlib is installed on the fly, as

@@ -42,7 +42,12 @@ FULL_RANGE_TAG = "full-range"
 OUT_OF_RANGE_TAG = "out-of-range"
 COVERS = ("full", "ordinary")
 CATEGORIES = ("ordinary", "non-unit", "bad-input")
-DEFECT_FACTOR = 1e6  # an error this many times the tolerance is far beyond rounding: a defect
+# A DEFECT: an ordinary case whose error is more than this many times what rounding
+# explains, i.e. the op's tolerance plus the case's condition number (excess() below).  The
+# margin is wide: 9.4e4 eps at 1e-3 rad (a cut-off series) is 1e4 times it, a library with
+# the usual few-ulp formulas stays far below it.
+DEFECT_FACTOR = 1e3
+OUTSIDE_CONTRACT = "outside-contract"
 
 
 class _NonFinite:
@@ -153,7 +158,7 @@ def out_of_range(case, covers: str = "full") -> str | None:
 
 @dataclass
 class CaseVerdict:
-    """One case judged: ``status`` pass / fail / out-of-range."""
+    """One case judged: ``status`` pass / fail / out-of-range / outside-contract."""
 
     case: str
     tags: list
@@ -162,12 +167,18 @@ class CaseVerdict:
     inputs: dict = field(default_factory=dict)
     value_error: float | None = None
     jacobian_errors: dict = field(default_factory=dict)  # d_<arg> -> error
-    jacobians: str = "not provided"  # checked / not checked (vectors) / not provided
+    jacobians: str = "not provided"  # checked / not checked (vectors) / not provided / not compared (form)
     what: str = ""  # the worst failing check: "value", "d_<arg>" or "error" (refused)
     error: float = 0.0  # its error (the largest of the failing checks)
     expected: list = field(default_factory=list)  # of that check
     got: object = None  # of that check (a list, or the refusal message)
-    reason: str = ""  # why out of range
+    reason: str = ""  # why out of range, or outside the contract
+    form: int = 0  # which equivalent form of the expected values matched (0: as the vectors state it)
+    # how far beyond rounding a failure is (conformance.judge.excess): the error divided by
+    # what rounding of the inputs explains; None where that cannot be told
+    excess: float | None = None
+    conditioning: float | None = None  # the case's condition number (eps of error per eps of input rounding)
+    judged_by: str = ""  # how excess was found: "conditioning" or "unit norm"
 
     @property
     def passed(self) -> bool:
@@ -182,10 +193,115 @@ def refused(case, message: str) -> CaseVerdict:
     return v
 
 
-def judge_case(doc, case, outputs, jacobians=None, covers: str = "full") -> CaseVerdict:
+def _flat_expected(doc, form) -> list:
+    """The outputs of one form concatenated; None entries (an axis left free) stay None."""
+    out = []
+    for o in doc["outputs"]:
+        vals = form[o["name"]]
+        out += [None] * _size(o["shape"]) if vals is None else list(vals)
+    return out
+
+
+def _size(shape) -> int:
+    n = 1
+    for s in shape:
+        n *= s
+    return n
+
+
+def _masked_error(got, exp, scale, precision) -> float:
+    """error_eps over the entries the form states (None: not compared)."""
+    keep = [i for i, e in enumerate(exp) if e is not None]
+    return error_eps([got[i] for i in keep], [exp[i] for i in keep], scale, precision)
+
+
+def condition_numbers(doc, case) -> list | None:
+    """Per output entry i, sum over inputs j of |d out_i / d in_j| |in_j| / scale: the error
+    (in eps of the case's scale, per eps of relative rounding of every input component)
+    that rounding of the inputs alone produces, to first order.  From the vectors' exact
+    Jacobians; None where the case has none (near-singular cases) or they are not finite."""
+    jac = case.get("jacobians")
+    if jac is None:
+        return None
+    scale = decode(case["scales"]["value"])
+    if not (math.isfinite(scale) and scale > 0):
+        return None
+    n_out = sum(_size(o["shape"]) for o in doc["outputs"])
+    cond = [0.0] * n_out
+    for a in doc["inputs"]:
+        block = jac.get(f"d_{a['name']}")
+        x = case["inputs"][a["name"]]
+        x = [decode(v) for v in x] if isinstance(x, list) else [decode(x)]
+        if block is None:
+            return None
+        vals = [decode(v) for v in block]
+        if not all(math.isfinite(v) for v in vals) or not all(math.isfinite(v) for v in x):
+            return None
+        n_in = len(x)
+        for i in range(n_out):
+            cond[i] += math.fsum(abs(vals[i * n_in + j]) * abs(x[j]) for j in range(n_in)) / scale
+    return cond
+
+
+def excess(doc, case, got, exp, tol, precision, cond) -> float:
+    """How many times a value error exceeds what rounding explains: the largest over the
+    entries of |got - expected| / (scale eps) / (tol + condition number of that entry),
+    tol at least 1.  Well above DEFECT_FACTOR no rounding of the inputs (each component
+    moved by its own ulp) nor of the computation (tol) gives it."""
+    scale = decode(case["scales"]["value"])
+    scale = scale if scale >= precision.tiny else precision.tiny
+    worst = 0.0
+    for i, (g, e) in enumerate(zip(got, exp)):
+        if e is None:
+            continue
+        err = error_eps([g], [e], scale, precision)
+        if err == 0:
+            continue
+        r = err / (max(tol, 1) + cond[i])
+        if not r <= worst:
+            worst = r if not math.isnan(r) else math.inf
+    return worst
+
+
+def _norm_excess(doc, got, exp, tol, precision) -> float | None:
+    """For outputs that are unit quaternions (or a unit axis) whenever the inputs are unit:
+    | |got| - |expected| | in eps, over tol + 1.  The output's norm does not depend on how
+    ill-conditioned its direction is, so no rounding explains a zero or non-unit answer
+    (slerp(q, -q, 1/2) = 0)."""
+    from .contract import ROTATION_KINDS
+
+    worst, i, any_unit = 0.0, 0, False
+    for o in doc["outputs"]:
+        n = _size(o["shape"])
+        kind = o.get("represents")
+        if kind in ROTATION_KINDS or (kind == "axis-angle" and n == 3):
+            g, e = got[i : i + n], exp[i : i + n]
+            if all(x is not None for x in e) and all(math.isfinite(x) for x in e):
+                any_unit = True
+                if not all(math.isfinite(x) for x in g):
+                    return math.inf
+                dn = abs(math.sqrt(math.fsum(x * x for x in g)) - math.sqrt(math.fsum(x * x for x in e)))
+                worst = max(worst, dn / precision.eps / (max(tol, 1) + 1))
+        i += n
+    return worst if any_unit else None
+
+
+def _unit_inputs(doc, case) -> bool:
+    for a in doc["inputs"]:
+        if tuple(a["shape"]) == (4,):
+            q = [decode(x) for x in case["inputs"][a["name"]]]
+            if not all(math.isfinite(x) for x in q) or abs(math.fsum(x * x for x in q) - 1) > 1e-12:
+                return False
+    return True
+
+
+def judge_case(doc, case, outputs, jacobians=None, covers: str = "full", terms=None) -> CaseVerdict:
     """Judge one case of ``doc`` (a vector document): ``outputs`` {name: flat list of
     floats} (every output of the op), ``jacobians`` {d_<arg>: flat list of floats, None or
-    NONFINITE entries} (any subset; None or {} for none)."""
+    NONFINITE entries} (any subset; None or {} for none).  ``terms``
+    (conformance.contract.Terms): the library's contract for the op: cases outside it are
+    not judged ("outside-contract"), equivalent forms of the answer are equal, Jacobians are
+    compared in its frame; None: quatspec's own contract (every case as it stands)."""
     tol = doc["tolerance_eps"]
     precision = precision_of(doc)
     v = CaseVerdict(case["id"], list(case["tags"]), category(case["tags"]), "pass", decoded_inputs(case))
@@ -193,26 +309,65 @@ def judge_case(doc, case, outputs, jacobians=None, covers: str = "full") -> Case
     if reason is not None:
         v.status, v.reason = "out-of-range", reason
         return v
-    exp = [decode(x) for o in doc["outputs"] for x in case["expected"][o["name"]]]
+    if terms is not None:
+        why = terms.outside(doc, case)
+        if why is not None:
+            v.status, v.reason = OUTSIDE_CONTRACT, why
+            return v
+    stated = {o["name"]: [decode(x) for x in case["expected"][o["name"]]] for o in doc["outputs"]}
     got = [g for o in doc["outputs"] for g in outputs[o["name"]]]
-    v.value_error = error_eps(got, exp, decode(case["scales"]["value"]), precision)
+    scale = decode(case["scales"]["value"])
+    forms = [(stated, 1)] if terms is None else terms.equivalents(doc, case, stated, tol)
+    errors = [_masked_error(got, _flat_expected(doc, f), scale, precision) for f, _ in forms]
+    best = min(range(len(forms)), key=lambda k: (errors[k] if not math.isnan(errors[k]) else math.inf, k))
+    form, sign = forms[best]
+    exp = _flat_expected(doc, form)
+    v.value_error, v.form = errors[best], best
     checks = [("value", v.value_error, exp, got)]
     if jacobians:
         if case["jacobians"] is None:
             v.jacobians = "not checked"
+        elif sign is None:
+            v.jacobians = "not compared"  # the answer matched a form the Jacobians are not mapped to
         else:
             v.jacobians = "checked"
+            view = terms.jacobian_view(doc, case, form) if terms is not None else None
             for j in doc["jacobians"]:
                 key = j["name"]
                 if jacobians.get(key) is None:
                     continue
                 exp_j = [decode(x) for x in case["jacobians"][key]]
-                err = error_eps(jacobians[key], exp_j, decode(case["scales"][key]), precision)
+                if view is not None:
+                    exp_j = view.expected(key, exp_j)
+                    if exp_j is None:
+                        continue
+                elif sign < 0:
+                    exp_j = [-x for x in exp_j]
+                if len(exp_j) != len(jacobians[key]):
+                    raise ValueError(f"{key}: {len(jacobians[key])} values, the library's frame has {len(exp_j)}")
+                got_j = view.got(key, list(jacobians[key])) if view is not None else list(jacobians[key])
+                err = error_eps(got_j, exp_j, decode(case["scales"][key]), precision)
                 v.jacobian_errors[key] = err
-                checks.append((key, err, exp_j, list(jacobians[key])))
+                checks.append((key, err, exp_j, got_j))
     failing = [c for c in checks if not c[1] <= tol]
     if failing:
         worst = max(failing, key=lambda c: c[1] if not math.isnan(c[1]) else math.inf)
         v.status = "fail"
         v.what, v.error, v.expected, v.got = worst[0], worst[1], worst[2], worst[3]
+        _measure_excess(v, doc, case, got, exp, tol, precision, terms)
     return v
+
+
+def _measure_excess(v, doc, case, got, exp, tol, precision, terms):
+    """v.excess: how far beyond rounding the failure is, and how that was told."""
+    cond = condition_numbers(doc, case)
+    if cond is not None:
+        v.conditioning = max(cond) if cond else 0.0
+        if v.what == "value":
+            v.excess, v.judged_by = excess(doc, case, got, exp, tol, precision, cond), "conditioning"
+        else:  # a Jacobian: its own error over tol + the value's condition number (no second derivatives here)
+            v.excess, v.judged_by = v.error / (max(tol, 1) + v.conditioning), "conditioning"
+    if v.what == "value" and _unit_inputs(doc, case):
+        n = _norm_excess(doc, got, exp, tol, precision)
+        if n is not None and (v.excess is None or n > v.excess):
+            v.excess, v.judged_by = n, "unit norm"

@@ -30,6 +30,7 @@ class Tally:
     passed: int = 0
     failed: int = 0
     out_of_range: int = 0
+    outside_contract: int = 0
     jacobians_not_checked: int = 0
     worst_value: float | None = None
     worst_jacobian: float | None = None
@@ -38,6 +39,9 @@ class Tally:
         self.total += 1
         if v.status == "out-of-range":
             self.out_of_range += 1
+            return
+        if v.status == judge.OUTSIDE_CONTRACT:
+            self.outside_contract += 1
             return
         self.passed += v.passed
         self.failed += not v.passed
@@ -68,6 +72,14 @@ class OpResult:
     jacobians_provided: bool = False
     failures: list = field(default_factory=list)  # CaseVerdict of every failing case, in file order
     out_of_range: list = field(default_factory=list)  # CaseVerdict of every case out of range
+    outside_contract: list = field(default_factory=list)  # CaseVerdict of every case outside the contract
+    contract: str = ""  # the library's terms for this op that differ from quatspec's (a sentence)
+    diagnosis: str | None = None  # the convention difference its failures match (conformance.diagnose)
+
+    @property
+    def judged(self) -> int:
+        """Cases judged: neither out of range nor outside the contract."""
+        return self.all.total - self.all.out_of_range - self.all.outside_contract
 
     @property
     def total(self):
@@ -95,8 +107,18 @@ class OpResult:
         return self.provided and self.all.failed == 0
 
     @property
+    def no_case(self) -> bool:
+        """Provided, but no case was judged (a tag filter or the contract left none): no
+        verdict, never a pass."""
+        return self.provided and self.judged == 0
+
+    @property
     def status(self) -> str:
-        return "not provided" if not self.provided else ("pass" if self.ok else "fail")
+        if not self.provided:
+            return "not provided"
+        if self.no_case:
+            return "no case"
+        return "pass" if self.ok else "fail"
 
     def worst_failures(self, n=None) -> list:
         """The failing cases: ordinary ones first, then non-unit, then bad-input, each
@@ -106,18 +128,33 @@ class OpResult:
         return sorted(self.failures, key=key)[:n]
 
     def defect(self) -> judge.CaseVerdict | None:
-        """The worst failing ordinary case whose answer is far beyond rounding (more than
-        judge.DEFECT_FACTOR times the tolerance off), else None.  A refused case (an
-        error answer) is a failure, not a defect: the implementation said it does not
-        compute it."""
-        bound = judge.DEFECT_FACTOR * max(self.tolerance_eps, 1)
+        """The failing ordinary case furthest beyond rounding, if one is more than
+        judge.DEFECT_FACTOR times what rounding explains (its ``excess``: the error over the
+        tolerance plus the case's condition number, or the error of a unit output's norm),
+        else None.  A case whose excess cannot be told (no Jacobian in the vectors, near a
+        singular set) is never called a defect; nor is a refused case (an error answer):
+        the implementation said it does not compute it."""
         bad = [
-            v for v in self.worst_failures() if v.category == "ordinary" and v.what != "error" and not v.error <= bound
+            v
+            for v in self.failures
+            if v.category == "ordinary"
+            and v.what != "error"
+            and v.excess is not None
+            and v.excess > judge.DEFECT_FACTOR
         ]
-        return bad[0] if bad else None
+        return max(bad, key=lambda v: v.excess) if bad else None
+
+    def explained(self) -> list:
+        """The failing ordinary cases within what rounding explains (excess known and at most
+        judge.DEFECT_FACTOR): ill-conditioned cases, not defects."""
+        return [
+            v
+            for v in self.failures
+            if v.category == "ordinary" and v.excess is not None and v.excess <= judge.DEFECT_FACTOR
+        ]
 
 
-def _validated(doc, answer, where, jacobians):
+def _validated(doc, answer, where, jacobians, terms=None):
     """(outputs, jacobians) of an answer, checked against the op's shapes."""
     if not isinstance(answer, Answer):
         raise MalformedAnswer(f"{where}: the adapter's result is not an Answer")
@@ -135,30 +172,43 @@ def _validated(doc, answer, where, jacobians):
         for j in doc["jacobians"]:
             block = (answer.jacobians or {}).get(j["name"])
             if block is not None:
+                n = size(j["shape"]) if terms is None else terms.jacobian_size(doc, j["name"])
                 jacs[j["name"]] = as_floats(
-                    block, where, f"jacobian {j['name']!r}", size(j["shape"]), unstated=(None, judge.NONFINITE)
+                    block, where, f"jacobian {j['name']!r}", n, unstated=(None, judge.NONFINITE)
                 )
     return outs, jacs
 
 
 def check_doc(
-    impl, doc: dict, covers: str = "full", with_jacobians: bool = True, select: Callable | None = None
+    impl,
+    doc: dict,
+    covers: str = "full",
+    with_jacobians: bool = True,
+    select: Callable | None = None,
+    contract=None,
 ) -> OpResult:
     """Judge ``impl`` on the cases of vector document ``doc`` (those ``select(case)``
-    keeps, default all) at the document's precision."""
+    keeps, default all) at the document's precision, within ``contract``
+    (conformance.contract.Contract: the library's documented terms; None: quatspec's own).
+    Cases out of range or outside the contract are never sent."""
     cases = [c for c in doc["cases"] if select is None or select(c)]
     res = OpResult(doc["op"], doc["tolerance_eps"], judge.precision_of(doc).name)
+    terms = contract.terms(doc["op"]) if contract is not None else None
+    if terms is not None and not terms.literal:
+        from .contract import Contract
+
+        res.contract = Contract(terms).describe()
     verdicts: list = [None] * len(cases)
     sent = []
     for i, c in enumerate(cases):
-        reason = judge.out_of_range(c, covers)
+        reason, status = judge.out_of_range(c, covers), "out-of-range"
+        if reason is None and terms is not None:
+            reason, status = terms.outside(doc, c), judge.OUTSIDE_CONTRACT
         if reason is None:
             sent.append(i)
         else:
             cat = judge.category(c["tags"])
-            verdicts[i] = judge.CaseVerdict(
-                c["id"], list(c["tags"]), cat, "out-of-range", decoded_inputs(c), reason=reason
-            )
+            verdicts[i] = judge.CaseVerdict(c["id"], list(c["tags"]), cat, status, decoded_inputs(c), reason=reason)
     asked = {**doc, "cases": [cases[i] for i in sent]}  # the document of exactly the cases asked
     answers = impl.run(asked, [decoded_inputs(c) for c in asked["cases"]], with_jacobians) if sent else []
     if answers is None:
@@ -173,9 +223,9 @@ def check_doc(
         if isinstance(answer, Answer) and answer.error is not None:
             verdicts[i] = judge.refused(c, answer.error)
             continue
-        outs, jacs = _validated(doc, answer, where, with_jacobians)
+        outs, jacs = _validated(doc, answer, where, with_jacobians, terms)
         res.jacobians_provided |= bool(jacs)
-        verdicts[i] = judge.judge_case(doc, c, outs, jacs, covers)
+        verdicts[i] = judge.judge_case(doc, c, outs, jacs, covers, terms)
     for v in verdicts:
         res.all.add(v)
         res.by_category[v.category].add(v)
@@ -183,6 +233,8 @@ def check_doc(
             res.failures.append(v)
         elif v.status == "out-of-range":
             res.out_of_range.append(v)
+        elif v.status == judge.OUTSIDE_CONTRACT:
+            res.outside_contract.append(v)
     return res
 
 

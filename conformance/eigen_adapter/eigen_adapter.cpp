@@ -6,9 +6,9 @@
 //   order      quatspec (w, x, y, z) -> Quaterniond(w, x, y, z); Eigen stores x, y, z, w
 //   product    both Hamilton, q * p applies p first
 //   rotate     q * v (Eigen's _transformVector, which assumes |q| = 1)
-//   from_matrix  Quaterniond(Matrix3d), then the sign with w >= 0 (quatspec's choice)
+//   from_matrix  Quaterniond(Matrix3d), either sign (verify compares it up to q ~ -q)
 //   to_axis_angle / from_axis_angle  AngleAxisd
-//   slerp, slerp_shortest  both q0.slerp(t, q1) (Eigen has only the shortest-path form)
+//   slerp_shortest  q0.slerp(t, q1) (Eigen has only the shortest-path form: slerp is not provided)
 //   distance_intrinsic  q.angularDistance(p) / 2 (Eigen gives the full rotation angle)
 // Build: g++ -std=c++17 -O2 -I/usr/include/eigen3 eigen_adapter.cpp -o eigen_adapter
 #include <Eigen/Geometry>
@@ -177,7 +177,6 @@ std::string answer(const std::string &op, const Json &in) {
         Eigen::Matrix3d R;
         R << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
         Quaterniond q(R);
-        if (q.w() < 0) q.coeffs() = -q.coeffs();
         return out(wxyz(q));
     }
     if (op == "from_axis_angle")
@@ -186,7 +185,7 @@ std::string answer(const std::string &op, const Json &in) {
         Eigen::AngleAxisd aa(quat(in, "q"));
         return "{\"outputs\":{\"axis\":" + list(xyz(aa.axis())) + ",\"angle\":" + list({aa.angle()}) + "}}";
     }
-    if (op == "slerp" || op == "slerp_shortest")
+    if (op == "slerp_shortest")
         return out(wxyz(quat(in, "q0").slerp(scalar(in, "t"), quat(in, "q1"))));
     if (op == "distance_intrinsic") return out({quat(in, "q").angularDistance(quat(in, "p")) / 2});
     return "{\"not_provided\":true}";

@@ -8,15 +8,10 @@ import warnings
 
 import numpy as np
 
+from ..contract import QUATSPEC, Contract
 from ..errors import VerifyError
 from ..implementation import Answer
 from ..process import ProcessImplementation
-
-
-def canonical(q):
-    """The sign of q with w >= 0, quatspec's choice for from_matrix."""
-    q = [float(x) for x in np.ravel(q)]
-    return [-x for x in q] if q[0] < 0 else q
 
 
 class PythonLibrary:
@@ -36,6 +31,9 @@ class PythonLibrary:
     conventions: dict = {}
     notes: dict = {}
     claims: list = []
+    # what the library documents (conformance.contract): cases outside it are not judged,
+    # equivalent answers are equal; quatspec's own contract until an adapter says otherwise
+    contract: Contract = QUATSPEC
 
     @classmethod
     def installed(cls) -> bool:
@@ -116,7 +114,7 @@ def worker_env() -> dict:
 def isolated(cls, key, timeout):
     """A shipped Python library run in a worker process (crashes and hangs are caught)."""
     cls.require()
-    return ProcessImplementation(
+    impl = ProcessImplementation(
         worker_command("library", key),
         name=cls.display_name(),
         timeout=timeout,
@@ -126,3 +124,5 @@ def isolated(cls, key, timeout):
         claims=cls.claims,
         env=worker_env(),
     )
+    impl.contract = cls.contract
+    return impl

@@ -7,6 +7,7 @@ import os
 import subprocess
 from pathlib import Path
 
+from ..contract import contract
 from ..errors import VerifyError
 from ..process import ProcessImplementation
 
@@ -29,14 +30,28 @@ class Eigen:
     }
     notes = {
         "rotate": "q * v (_transformVector; assumes unit q)",
-        "from_matrix": "Quaterniond(Matrix3d), then the sign with w >= 0",
+        "from_matrix": "Quaterniond(Matrix3d) (either sign: compared up to q ~ -q)",
         "to_axis_angle": "AngleAxisd(q)",
         "from_axis_angle": "Quaterniond(AngleAxisd(angle, axis))",
-        "slerp": "q0.slerp(t, q1) (Eigen has only the shortest-path slerp)",
+        "slerp": "not provided: Eigen's only slerp, q0.slerp(t, q1), takes the shortest path (slerp_shortest)",
         "slerp_shortest": "q0.slerp(t, q1)",
         "distance_intrinsic": "q.angularDistance(p) / 2 (Eigen gives the full angle)",
     }
     claims: list = []
+    # Eigen's documentation: toRotationMatrix, _transformVector (q * v) and angularDistance
+    # take unit quaternions ("the quaternion is required to be normalized"); Quaterniond(R)
+    # takes a rotation matrix; slerp's t is in [0, 1]; AngleAxisd(q)'s angle is in [0, pi];
+    # nothing on NaN or inf
+    contract = contract(
+        "Eigen 3.4 Geometry module documentation (Quaternion, AngleAxis)",
+        nonfinite="undefined",
+        sign="either",
+        ops={
+            **{op: {"inputs": "unit"} for op in ("rotate", "to_matrix", "from_matrix", "distance_intrinsic")},
+            "to_axis_angle": {"inputs": "normalizes"},
+            "slerp_shortest": {"inputs": "unit", "t": (0, 1)},
+        },
+    )
 
     @classmethod
     def installed(cls) -> bool:
@@ -82,7 +97,7 @@ class Eigen:
 
     @classmethod
     def implementation(cls, key, timeout):
-        return ProcessImplementation(
+        impl = ProcessImplementation(
             [str(cls.build())],
             name=cls.display_name(),
             timeout=timeout,
@@ -90,6 +105,8 @@ class Eigen:
             conventions=cls.conventions,
             notes=cls.notes,
         )
+        impl.contract = cls.contract
+        return impl
 
 
 ADAPTER = Eigen

@@ -8,10 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import PythonLibrary, canonical
-
-# ops whose quatspec result is the sign with w >= 0 (jaxlie returns either sign)
-CANONICAL_SIGN = ("from_matrix",)
+from ..contract import contract
+from .base import PythonLibrary
 
 
 class Jaxlie(PythonLibrary):
@@ -30,12 +28,26 @@ class Jaxlie(PythonLibrary):
         "normalize": "SO3(wxyz=q).normalize()",
         "rotate": "SO3(wxyz=q).apply(v)",
         "to_matrix": "SO3(wxyz=q).as_matrix()",
-        "from_matrix": "SO3.from_matrix(R), then the sign with w >= 0",
+        "from_matrix": "SO3.from_matrix(R) (either sign: compared up to q ~ -q, its Jacobian with it)",
         "from_rotvec": "SO3.exp(r)",
         "to_rotvec": "SO3(wxyz=q).log()",
         "integrate_body": "SO3(wxyz=q) @ SO3.exp(omega dt): body frame",
         "integrate_world": "SO3.exp(omega dt) @ SO3(wxyz=q): world frame",
     }
+
+    # jaxlie's SO3 holds a unit quaternion (its docs: "wxyz: internal parameters, (w, x, y,
+    # z) quaternion", every method assumes unit norm: inverse() is the conjugate); from_matrix
+    # returns either sign; log() of a quaternion with w < 0 is taken of -q (|r| <= pi) but
+    # the docs state no range; nothing on NaN or inf.  Its Jacobians here are jax.jacfwd of
+    # formulas that hold on the unit sphere only: compared on its tangent (inputs "unit").
+    contract = contract(
+        "jaxlie.SO3 documentation",
+        inputs="unit",
+        nonfinite="undefined",
+        sign="either",
+        angles="any",
+        ops={"normalize": {"inputs": "any"}},
+    )
 
     def functions(self):
         import jax
@@ -59,7 +71,6 @@ class Jaxlie(PythonLibrary):
         }
 
         def op(name, f, args):
-            canonical_sign = name in CANONICAL_SIGN
             value = jax.jit(f)
             jac = jax.jit(jax.jacfwd(f, argnums=tuple(range(len(args)))))
 
@@ -68,8 +79,6 @@ class Jaxlie(PythonLibrary):
                 out = np.asarray(value(*xs))
                 ds = jac(*xs)
                 res = {f"d_{a}": np.asarray(d).reshape(out.size, -1) for a, d in zip(args, ds)}
-                if canonical_sign and out[0] < 0:  # the sign choice is a convention: flip its derivative too
-                    return {"out": canonical(out), **{k: -v for k, v in res.items()}}
                 return {"out": out, **res}
 
             return call

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import PythonLibrary, canonical
+from ..contract import contract
+from .base import PythonLibrary
 
 
 class NumpyQuaternion(PythonLibrary):
@@ -16,13 +17,31 @@ class NumpyQuaternion(PythonLibrary):
         "norm": "abs(q) (numpy-quaternion's q.norm() is the squared norm)",
         "power": "q ** t",
         "power_quat": "q ** p",
-        "slerp": "quaternion.slerp_evaluate(q0, q1, t)",
-        "slerp_shortest": "quaternion.slerp_evaluate(q0, q1, t) (the only slerp it has)",
+        "slerp": "not provided: slerp_evaluate, its only slerp, takes the shortest path (slerp_shortest)",
+        "slerp_shortest": "quaternion.slerp_evaluate(q0, q1, t)",
         "distance_euclidean": "quaternion.rotation_chordal_distance",
         "distance_intrinsic": "quaternion.rotation_intrinsic_distance / 2 (it gives the full angle)",
-        "from_matrix": "quaternion.from_rotation_matrix, then the sign with w >= 0",
+        "from_matrix": "quaternion.from_rotation_matrix (either sign: compared up to q ~ -q)",
         "to_matrix": "quaternion.as_rotation_matrix (normalizes q)",
     }
+
+    # numpy-quaternion's docstrings: as_rotation_matrix and from_rotation_matrix normalize
+    # ("need not be normalized"); rotation_*_distance are distances between rotors (q ~ -q);
+    # slerp_evaluate interpolates "along the geodesic between two rotors"; nothing on NaN/inf
+    contract = contract(
+        "numpy-quaternion docstrings (quaternion.as_rotation_matrix, rotation_*_distance, slerp_evaluate)",
+        nonfinite="undefined",
+        sign="either",
+        angles="any",
+        ops={
+            "to_matrix": {"inputs": "normalizes"},
+            "from_matrix": {"inputs": "unit"},
+            "to_rotvec": {"inputs": "normalizes"},
+            "distance_euclidean": {"inputs": "unit"},
+            "distance_intrinsic": {"inputs": "unit"},
+            "slerp_shortest": {"inputs": "unit"},
+        },
+    )
 
     def functions(self):
         import quaternion as nq
@@ -47,11 +66,10 @@ class NumpyQuaternion(PythonLibrary):
             "log": lambda c: {"out": arr(np.log(Q(c["q"])))},
             "power": lambda c: {"out": arr(Q(c["q"]) ** c["t"])},
             "power_quat": lambda c: {"out": arr(Q(c["q"]) ** Q(c["p"]))},
-            "slerp": lambda c: {"out": arr(nq.slerp_evaluate(Q(c["q0"]), Q(c["q1"]), c["t"]))},
             "slerp_shortest": lambda c: {"out": arr(nq.slerp_evaluate(Q(c["q0"]), Q(c["q1"]), c["t"]))},
             "rotate": lambda c: {"out": nq.rotate_vectors(Q(c["q"]), np.asarray(c["v"]))},
             "to_matrix": lambda c: {"out": nq.as_rotation_matrix(Q(c["q"]))},
-            "from_matrix": lambda c: {"out": canonical(arr(nq.from_rotation_matrix(np.reshape(c["R"], (3, 3)))))},
+            "from_matrix": lambda c: {"out": arr(nq.from_rotation_matrix(np.reshape(c["R"], (3, 3))))},
             "from_rotvec": lambda c: {"out": arr(nq.from_rotation_vector(np.asarray(c["r"])))},
             "to_rotvec": lambda c: {"out": nq.as_rotation_vector(Q(c["q"]))},
             "distance_euclidean": lambda c: {"out": nq.rotation_chordal_distance(Q(c["q"]), Q(c["p"]))},

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..claims import Claim
-from .base import PythonLibrary, canonical
+from ..contract import contract
+from .base import PythonLibrary
 
 
 class PyQuaternion(PythonLibrary):
@@ -17,15 +18,31 @@ class PyQuaternion(PythonLibrary):
         "power": "q ** t (polar decomposition)",
         "rotate": "q.rotate(v) (q v q*)",
         "to_matrix": "q.rotation_matrix (normalizes q)",
-        "from_matrix": "Quaternion(matrix=R) (refuses non-orthogonal R), then the sign with w >= 0",
+        "from_matrix": "Quaternion(matrix=R) (refuses non-orthogonal R; either sign: compared up to q ~ -q)",
         "from_axis_angle": "Quaternion(axis=axis, angle=angle) (normalizes the axis)",
         "to_axis_angle": "(q.axis, q.angle)",
         "slerp_shortest": "Quaternion.slerp(q0, q1, t); it flips q0 where quatspec flips q1, so its result is negated where q0 . q1 < 0",
         "distance_euclidean": "Quaternion.absolute_distance(q, p) = min(|q - p|, |q + p|) (no normalization)",
-        "distance_intrinsic": "Quaternion.distance(q, p) = |log(q^-1 p)|, the half angle, but in [0, pi]: q and -q are pi apart there",
+        "distance_intrinsic": "not provided: Quaternion.distance is documented as the geodesic on the hypersphere, where q and -q are pi apart, not a distance of rotations",
         "qdot_body": "q.derivative(omega) = 1/2 q omega: body frame (its docstring says rates about the global axes)",
         "integrate_body": "q.integrate(omega, dt): q (x) exp(omega dt / 2), body frame, then normalized (its docstring says global axes)",
     }
+    # pyquaternion's docstrings: rotate, rotation_matrix, axis, angle, slerp and integrate
+    # "implicitly normalise" the quaternion; angle is "within the range (-pi:pi) with the
+    # direction of rotation indicated by the sign"; slerp's amount is "between 0 and 1" (and
+    # clipped); Quaternion(matrix=R) requires an orthogonal R; nothing on NaN or inf
+    contract = contract(
+        "pyquaternion docstrings (Quaternion.rotate, .angle, .slerp, .integrate, __init__(matrix=))",
+        nonfinite="undefined",
+        sign="either",
+        ops={
+            **{op: {"inputs": "normalizes"} for op in ("rotate", "to_matrix", "integrate_body")},
+            "to_axis_angle": {"inputs": "normalizes", "angles": "any"},
+            "slerp_shortest": {"inputs": "normalizes", "t": (0, 1)},
+            "from_matrix": {"inputs": "unit"},
+            "distance_euclidean": {"inputs": "unit"},
+        },
+    )
     claims = [
         Claim(
             "pyquaternion.Quaternion.derivative",
@@ -78,12 +95,11 @@ class PyQuaternion(PythonLibrary):
             "power": lambda c: {"out": (q(c["q"]) ** c["t"]).elements},
             "rotate": lambda c: {"out": q(c["q"]).rotate(np.asarray(c["v"], dtype=float))},
             "to_matrix": lambda c: {"out": q(c["q"]).rotation_matrix},
-            "from_matrix": lambda c: {"out": canonical(Q(matrix=np.reshape(c["R"], (3, 3))).elements)},
+            "from_matrix": lambda c: {"out": Q(matrix=np.reshape(c["R"], (3, 3))).elements},
             "from_axis_angle": lambda c: {"out": Q(axis=c["axis"], angle=c["angle"]).elements},
             "to_axis_angle": to_axis_angle,
             "slerp_shortest": slerp,
             "distance_euclidean": lambda c: {"out": Q.absolute_distance(q(c["q"]), q(c["p"]))},
-            "distance_intrinsic": lambda c: {"out": Q.distance(q(c["q"]), q(c["p"]))},
             "qdot_body": derivative,
             "integrate_body": integrate,
         }

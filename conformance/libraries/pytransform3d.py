@@ -5,14 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import PythonLibrary, canonical
-
-
-def _literal_sign(q, angle):
-    """pytransform3d's quaternion (w >= 0) with the sign of quatspec's literal
-    (cos(angle/2), sin(angle/2) axis): a sign convention, the same rotation."""
-    q = np.asarray(q, dtype=float)
-    return -q if np.cos(angle / 2) < 0 else q
+from ..contract import contract
+from .base import PythonLibrary
 
 
 class PyTransform3d(PythonLibrary):
@@ -30,16 +24,29 @@ class PyTransform3d(PythonLibrary):
         "conjugate": "q_conj(q)",
         "rotate": "q_prod_vector(q, v)",
         "to_matrix": "matrix_from_quaternion(q)",
-        "from_matrix": "quaternion_from_matrix(R) (checks R is a rotation), then the sign with w >= 0",
-        "from_axis_angle": "quaternion_from_axis_angle((axis, angle)); it normalizes the angle into [0, pi] (w >= 0), so the sign is flipped back where quatspec's literal cos(angle/2) < 0",
+        "from_matrix": "quaternion_from_matrix(R) (checks R is a rotation; either sign: compared up to q ~ -q)",
+        "from_axis_angle": "quaternion_from_axis_angle((axis, angle)); it normalizes the angle into [0, pi] (w >= 0): compared up to q ~ -q",
         "to_axis_angle": "axis_angle_from_quaternion(q)",
-        "from_rotvec": "quaternion_from_compact_axis_angle(r); the sign flipped back where cos(|r|/2) < 0, as for from_axis_angle",
+        "from_rotvec": "quaternion_from_compact_axis_angle(r) (w >= 0: compared up to q ~ -q)",
         "to_rotvec": "compact_axis_angle_from_quaternion(q)",
         "slerp": "quaternion_slerp(q0, q1, t, shortest_path=False)",
         "slerp_shortest": "quaternion_slerp(q0, q1, t, shortest_path=True)",
         "distance_intrinsic": "quaternion_dist(q, p) / 2 (it gives the full angle)",
         "integrate_world": "quaternion_integrate([omega, omega], q, dt)[1]: exp(omega dt/2) (x) q, world frame",
     }
+
+    # pytransform3d's docstrings: every quaternion goes through check_quaternion, which
+    # normalizes it; quaternion_slerp's t is "float in [0, 1]"; quaternion_from_axis_angle
+    # and quaternion_from_compact_axis_angle normalize the angle into [0, pi] (w >= 0: the
+    # other sign of quatspec's literal cos(angle/2) where that is negative); axis angles are
+    # in [0, pi]; quaternion_from_matrix checks that R is a rotation; nothing on NaN or inf
+    contract = contract(
+        "pytransform3d.rotations docstrings (check_quaternion, quaternion_slerp, quaternion_from_axis_angle)",
+        inputs="normalizes",
+        nonfinite="undefined",
+        sign="either",
+        ops={"slerp": {"t": (0, 1)}, "slerp_shortest": {"t": (0, 1)}, "from_matrix": {"inputs": "unit"}},
+    )
 
     def functions(self):
         import pytransform3d.rotations as pr
@@ -53,14 +60,10 @@ class PyTransform3d(PythonLibrary):
             "conjugate": lambda c: {"out": pr.q_conj(c["q"])},
             "rotate": lambda c: {"out": pr.q_prod_vector(c["q"], c["v"])},
             "to_matrix": lambda c: {"out": pr.matrix_from_quaternion(c["q"])},
-            "from_matrix": lambda c: {"out": canonical(pr.quaternion_from_matrix(np.reshape(c["R"], (3, 3))))},
-            "from_axis_angle": lambda c: {
-                "out": _literal_sign(pr.quaternion_from_axis_angle(list(c["axis"]) + [c["angle"]]), c["angle"])
-            },
+            "from_matrix": lambda c: {"out": pr.quaternion_from_matrix(np.reshape(c["R"], (3, 3)))},
+            "from_axis_angle": lambda c: {"out": pr.quaternion_from_axis_angle(list(c["axis"]) + [c["angle"]])},
             "to_axis_angle": to_axis_angle,
-            "from_rotvec": lambda c: {
-                "out": _literal_sign(pr.quaternion_from_compact_axis_angle(c["r"]), float(np.linalg.norm(c["r"])))
-            },
+            "from_rotvec": lambda c: {"out": pr.quaternion_from_compact_axis_angle(c["r"])},
             "to_rotvec": lambda c: {"out": pr.compact_axis_angle_from_quaternion(c["q"])},
             "slerp": lambda c: {"out": pr.quaternion_slerp(c["q0"], c["q1"], c["t"], shortest_path=False)},
             "slerp_shortest": lambda c: {"out": pr.quaternion_slerp(c["q0"], c["q1"], c["t"], shortest_path=True)},

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..claims import Claim
-from .base import PythonLibrary, canonical
+from ..contract import contract
+from .base import PythonLibrary
 
 
 class Rowan(PythonLibrary):
@@ -20,9 +21,26 @@ class Rowan(PythonLibrary):
         "slerp_shortest": "rowan.interpolate.slerp(q0, q1, t, ensure_shortest=True)",
         "distance_euclidean": "rowan.geometry.sym_distance (no normalization)",
         "distance_intrinsic": "rowan.geometry.sym_intrinsic_distance (half angle, as quatspec)",
-        "from_matrix": "rowan.from_matrix, then the sign with w >= 0",
+        "from_matrix": "rowan.from_matrix (either sign: compared up to q ~ -q)",
         "to_matrix": "rowan.to_matrix(q) (require_unit=True: refuses non-unit q)",
     }
+    # rowan's docstrings: slerp's "t in [0, 1]; values outside are assumed to be 0 or 1";
+    # to_axis_angle, to_matrix, slerp, calculus.* call _validate_unit (unit quaternions only)
+    # and to_axis_angle's angle is 2 arccos(w), in [0, 2 pi]; sym_distance and
+    # sym_intrinsic_distance are stated "when applied to unit quaternions"; nothing is said
+    # of NaN or inf
+    contract = contract(
+        "rowan's docstrings (interpolate.slerp, functions._validate_unit, geometry.sym_*)",
+        nonfinite="undefined",
+        sign="either",
+        ops={
+            **{op: {"inputs": "unit"} for op in ("to_matrix", "rotate", "qdot_body", "integrate_world")},
+            **{op: {"inputs": "unit"} for op in ("distance_euclidean", "distance_intrinsic")},
+            "to_axis_angle": {"inputs": "unit", "angles": "any"},
+            "slerp": {"inputs": "unit", "t": (0, 1)},
+            "slerp_shortest": {"inputs": "unit", "t": (0, 1)},
+        },
+    )
     claims = [
         Claim(
             "rowan.calculus.derivative",
@@ -58,7 +76,7 @@ class Rowan(PythonLibrary):
             "power": lambda c: {"out": r.power(c["q"], c["t"])},
             "rotate": lambda c: {"out": r.rotate(c["q"], c["v"])},
             "to_matrix": lambda c: {"out": r.to_matrix(c["q"])},
-            "from_matrix": lambda c: {"out": canonical(r.from_matrix(np.reshape(c["R"], (3, 3))))},
+            "from_matrix": lambda c: {"out": r.from_matrix(np.reshape(c["R"], (3, 3)))},
             "from_axis_angle": lambda c: {"out": r.from_axis_angle(c["axis"], c["angle"])},
             "to_axis_angle": to_axis_angle,
             "qdot_body": lambda c: {"out": r.calculus.derivative(c["q"], c["omega"])},

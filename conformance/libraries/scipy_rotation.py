@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import PythonLibrary, canonical
+from ..contract import contract
+from .base import PythonLibrary
 
 
 def _finite_matrix(R):
@@ -30,14 +31,27 @@ class Scipy(PythonLibrary):
         "multiply": "(R(q) * R(p)).as_quat(): composition applies p first, as quatspec",
         "inverse": "R(q).inv()",
         "normalize": "R.from_quat(q).as_quat() (normalizes)",
-        "from_matrix": "Rotation.from_matrix, then the sign with w >= 0",
+        "from_matrix": "Rotation.from_matrix (either sign: compared up to q ~ -q)",
         "from_axis_angle": "Rotation.from_rotvec(angle * axis)",
-        "to_axis_angle": "as_rotvec(): angle = |r|, axis = r/|r| ((1,0,0) at 0)",
+        "to_axis_angle": "angle = magnitude(), axis = as_rotvec() / angle ((1,0,0) at 0): scipy's own norm, which does not underflow",
         "slerp_shortest": "scipy.spatial.transform.Slerp over times [0, 1] (shortest path; refuses t outside [0, 1])",
         "distance_intrinsic": "(R(q).inv() * R(p)).magnitude() / 2 (scipy gives the full angle)",
         "integrate_body": "R(q) * Rotation.from_rotvec(omega dt): body frame",
         "integrate_world": "Rotation.from_rotvec(omega dt) * R(q): world frame",
     }
+
+    # scipy's documentation: from_quat normalizes every quaternion and refuses a zero one
+    # (a NaN one too, as having "zero norm"); Slerp refuses times outside its key times
+    # [0, 1]; as_rotvec and magnitude() give angles in [0, pi]; as_quat returns either sign
+    # unless canonical=True; from_matrix of a non-finite matrix does not return (its
+    # orthogonalization never converges), so NaN and inf are outside what it computes
+    contract = contract(
+        "scipy.spatial.transform.Rotation and Slerp documentation",
+        inputs="normalizes",
+        nonfinite="raises",
+        sign="either",
+        ops={"slerp_shortest": {"t": (0, 1)}},
+    )
 
     @classmethod
     def display_name(cls):
@@ -58,8 +72,8 @@ class Scipy(PythonLibrary):
             return {"out": quat(s([c["t"]]))}
 
         def to_axis_angle(c):
-            rv = rq(c["q"]).as_rotvec()
-            a = float(np.linalg.norm(rv))
+            rot = rq(c["q"])
+            rv, a = rot.as_rotvec(), float(rot.magnitude())  # np.linalg.norm(rv) underflows at 1e-300
             return {"axis": rv / a if a > 0 else [1.0, 0.0, 0.0], "angle": a}
 
         ops = {
@@ -68,7 +82,7 @@ class Scipy(PythonLibrary):
             "normalize": lambda c: {"out": quat(rq(c["q"]))},
             "rotate": lambda c: {"out": rq(c["q"]).apply(c["v"])},
             "to_matrix": lambda c: {"out": rq(c["q"]).as_matrix()},
-            "from_matrix": lambda c: {"out": canonical(quat(R.from_matrix(_finite_matrix(c["R"]))))},
+            "from_matrix": lambda c: {"out": quat(R.from_matrix(_finite_matrix(c["R"])))},
             "from_rotvec": lambda c: {"out": quat(R.from_rotvec(c["r"]))},
             "to_rotvec": lambda c: {"out": rq(c["q"]).as_rotvec()},
             "from_axis_angle": lambda c: {"out": quat(R.from_rotvec(np.asarray(c["axis"]) * c["angle"]))},

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import PythonLibrary, canonical
+from ..contract import contract
+from .base import PythonLibrary
 
 
 class Transforms3d(PythonLibrary):
@@ -15,11 +16,27 @@ class Transforms3d(PythonLibrary):
     notes = {
         "rotate": "rotate_vector(v, q) (assumes unit q)",
         "to_matrix": "quat2mat(q) (normalizes q)",
-        "from_matrix": "mat2quat(R) (Bar-Itzhack: nearest rotation), then the sign with w >= 0",
+        "from_matrix": "mat2quat(R) (Bar-Itzhack: nearest rotation; either sign: compared up to q ~ -q)",
         "from_axis_angle": "axangle2quat(axis, angle) (normalizes the axis)",
         "to_axis_angle": "quat2axangle(q)",
         "power": "qpow(q, t)",
     }
+
+    # transforms3d's docstrings: quat2mat and quat2axangle "allow quaternions that have not
+    # been normalized" (quat2axangle: angle 2 acos(w/|q|), in [0, 2 pi]; NaN angle for a
+    # non-finite quaternion); mat2quat takes a rotation matrix (the nearest one, Bar-Itzhack);
+    # rotate_vector assumes a unit quaternion; nothing else on NaN or inf
+    contract = contract(
+        "transforms3d.quaternions docstrings",
+        nonfinite="undefined",
+        sign="either",
+        ops={
+            "to_matrix": {"inputs": "normalizes"},
+            "to_axis_angle": {"inputs": "normalizes", "angles": "any"},
+            "from_matrix": {"inputs": "unit"},
+            "rotate": {"inputs": "unit"},
+        },
+    )
 
     def functions(self):
         import transforms3d.quaternions as tq
@@ -38,7 +55,7 @@ class Transforms3d(PythonLibrary):
             "power": lambda c: {"out": tq.qpow(c["q"], c["t"])},
             "rotate": lambda c: {"out": tq.rotate_vector(c["v"], c["q"])},
             "to_matrix": lambda c: {"out": tq.quat2mat(c["q"])},
-            "from_matrix": lambda c: {"out": canonical(tq.mat2quat(np.reshape(c["R"], (3, 3))))},
+            "from_matrix": lambda c: {"out": tq.mat2quat(np.reshape(c["R"], (3, 3)))},
             "from_axis_angle": lambda c: {"out": tq.axangle2quat(c["axis"], c["angle"])},
             "to_axis_angle": to_axis_angle,
         }

@@ -22,7 +22,7 @@ def fmt(x) -> str:
 
 
 def _tally(t) -> str:
-    judged = t.total - t.out_of_range
+    judged = t.total - t.out_of_range - t.outside_contract
     if judged == 0:
         return "-"
     return f"{t.passed}/{judged} {fmt(t.worst_value)}"
@@ -31,18 +31,30 @@ def _tally(t) -> str:
 def status(r) -> str:
     if not r.provided:
         return "not provided"
+    if r.no_case:
+        return "no case"
     if r.ok:
         return "pass"
     return "DEFECT" if r.defect() else "FAIL"
 
 
 def table(results) -> str:
-    head = ["op", "tol", "status", "ordinary", "non-unit", "bad-input", "jac eps", "out of range"]
+    head = ["op", "tol", "status", "ordinary", "non-unit", "bad-input", "jac eps", "outside contract", "out of range"]
     rows = []
     for r in results:
         cats = [_tally(r.by_category[c]) if r.provided else "-" for c in judge.CATEGORIES]
         jac = fmt(r.worst_jacobian) if r.jacobians_provided else "-"
-        rows.append([r.op, f"{r.tolerance_eps:g}", status(r), *cats, jac, str(r.all.out_of_range or "")])
+        rows.append(
+            [
+                r.op,
+                f"{r.tolerance_eps:g}",
+                status(r),
+                *cats,
+                jac,
+                str(r.all.outside_contract or ""),
+                str(r.all.out_of_range or ""),
+            ]
+        )
     widths = [max(len(str(x)) for x in col) for col in zip(head, *rows)]
 
     def line(r):
@@ -51,21 +63,44 @@ def table(results) -> str:
     return "\n".join([line(head), line(["-" * w for w in widths])] + [line(r) for r in rows])
 
 
+def _beyond(f) -> str:
+    """What rounding explains of a failing case, and how that was told."""
+    if f.judged_by == "unit norm":
+        return "its norm is off by that much, and no rounding moves a unit output off the unit sphere"
+    return f"condition number {fmt(f.conditioning)}"
+
+
 def summary(r) -> str:
-    """One line for a failing op: "defect" when an ordinary case is far beyond rounding."""
+    """One line for a failing op: DEFECT when an ordinary case is far beyond what rounding
+    of its inputs explains (judge.excess), else FAIL with how much of it rounding explains."""
     f = r.defect()
     tol = r.tolerance_eps
     if f is not None:
-        return (
+        line = (
             f"{r.op}: DEFECT: ordinary case {f.case!r} is {fmt(f.error)} eps off ({f.what}; tolerance {tol:g}, "
-            f"so more than {judge.DEFECT_FACTOR:g} x tolerance: not rounding)"
+            f"{_beyond(f)}): {fmt(f.excess)} x what rounding of its inputs explains, not rounding"
         )
+        return line + (f"\n  hint: {r.diagnosis.split(': ', 1)[1]}" if r.diagnosis else "")
     counts = ", ".join(f"{c} {r.by_category[c].failed}" for c in judge.CATEGORIES if r.by_category[c].failed)
     worst = r.worst_failures(1)[0]
-    return (
-        f"{r.op}: {len(r.failures)} of {r.total - r.all.out_of_range} cases fail ({counts}); "
+    line = (
+        f"{r.op}: {len(r.failures)} of {r.judged} cases fail ({counts}); "
         f"worst {fmt(worst.error)} eps at {worst.case!r} [{worst.category}] ({worst.what}; tolerance {tol:g})"
     )
+    ordinary = [v for v in r.failures if v.category == "ordinary"]
+    if ordinary:
+        explained = r.explained()
+        if len(explained) == len(ordinary):
+            worst_c = max(explained, key=lambda v: v.conditioning or 0)
+            line += (
+                f"; every failing ordinary case is ill-conditioned, within what rounding of its inputs explains "
+                f"(condition numbers up to {fmt(worst_c.conditioning)})"
+            )
+        elif explained:
+            line += (
+                f"; {len(explained)} of the {len(ordinary)} failing ordinary cases are within what rounding explains"
+            )
+    return line
 
 
 def values(vals, number=lambda x: repr(float(x))) -> str:
@@ -112,6 +147,9 @@ def _case(f) -> dict:
         "category": f.category,
         "what": f.what,
         "error_eps": _num(f.error),
+        "excess": _num(f.excess),
+        "conditioning": _num(f.conditioning),
+        "judged_by": f.judged_by or None,
         "inputs": _enc(f.inputs),
         "expected": _enc(f.expected),
         "got": _enc(f.got),
@@ -124,6 +162,7 @@ def _tally_json(t) -> dict:
         "passed": t.passed,
         "failed": t.failed,
         "out_of_range": t.out_of_range,
+        "outside_contract": t.outside_contract,
         "worst_value_eps": _num(t.worst_value),
         "worst_jacobian_eps": _num(t.worst_jacobian),
     }
@@ -147,11 +186,15 @@ def op_json(r) -> dict:
         "failing_cases": [_case(f) for f in r.worst_failures()],
         "first_failure": _case(r.failures[0]) if r.failures else None,
         "out_of_range_cases": [{"case": v.case, "reason": v.reason} for v in r.out_of_range],
+        "outside_contract": r.all.outside_contract,
+        "outside_contract_cases": [{"case": v.case, "reason": v.reason} for v in r.outside_contract],
+        "contract": r.contract or None,
+        "diagnosis": r.diagnosis,
     }
 
 
 def counts(results) -> dict:
-    return {s: sum(r.status == s for r in results) for s in ("pass", "fail", "not provided")}
+    return {s: sum(r.status == s for r in results) for s in ("pass", "fail", "not provided", "no case")}
 
 
 def to_json(impl, precision, results, claims) -> dict:

@@ -24,11 +24,15 @@ def _cell(r) -> str:
     if not r.provided:
         return "not provided"
     judged = r.total - r.all.out_of_range
+    judged -= r.all.outside_contract
+    if r.no_case:
+        return "no case"
     if r.ok:
         return f"PASS {r.passed}/{judged} ({render.fmt(r.worst_value)})"
     o = r.by_category["ordinary"]
     status = "DEFECT" if r.defect() else "FAIL"
-    return f"{status} ordinary {o.passed}/{o.total - o.out_of_range} ({render.fmt(o.worst_value)}); all {r.passed}/{judged}"
+    o_judged = o.total - o.out_of_range - o.outside_contract
+    return f"{status} ordinary {o.passed}/{o_judged} ({render.fmt(o.worst_value)}); all {r.passed}/{judged}"
 
 
 def _tags(failures) -> str:
@@ -55,7 +59,8 @@ def _run(key, names, directory, timeout):
     adapter = libraries.adapter(key)
     impl = adapter.implementation(key, timeout)
     try:
-        results = [runner.check_doc(impl, load(n, directory)) for n in names]
+        contract = getattr(impl, "contract", None)
+        results = [runner.check_doc(impl, load(n, directory), contract=contract) for n in names]
         checked = claim_checks.check(impl, impl.claims, directory) if getattr(impl, "claims", None) else []
         impl.close()
     except BaseException:
@@ -64,10 +69,11 @@ def _run(key, names, directory, timeout):
     return impl, results, checked
 
 
-def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> str:
+def run_all(names=None, directory=VECTOR_DIR, timeout=10.0):
+    """Every shipped adapter that is installed, run once: (names, runs, missing) with runs
+    [(key, implementation, results, claims checked)] and missing [(key, why)]."""
     names = names or op_names(directory)
-    tolerances = {n: load(n, directory)["tolerance_eps"] for n in names}
-    runs: list[tuple] = []  # (key, implementation, results, claims checked)
+    runs: list[tuple] = []
     missing: list[tuple[str, str]] = []
     for key in libraries.ADAPTERS:
         adapter = libraries.adapter(key)
@@ -78,6 +84,12 @@ def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> s
             runs.append((key, *_run(key, names, directory, timeout)))
         except ConformanceError as exc:
             missing.append((key, f"could not be run: {exc}"))
+    return names, runs, missing
+
+
+def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3, ran=None) -> str:
+    names, runs, missing = ran or run_all(names, directory, timeout)
+    tolerances = {n: load(n, directory)["tolerance_eps"] for n in names}
     out = [
         "# Conformance of other quaternion libraries to the quatspec vectors",
         "",
@@ -87,13 +99,15 @@ def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> s
         "Every library is checked against the same vectors as quatspec's own targets: the spec evaluated at "
         "60 digits and rounded once (`conformance/vectors/`), each library in a child process.  A cell is the "
         "verdict on the op: PASS with cases passed/judged and the worst error in eps = 2^-52 of the case's scale; "
-        f"FAIL, or DEFECT (an ordinary case more than {judge.DEFECT_FACTOR:g} x the tolerance off, far beyond "
-        "rounding), with the *ordinary* cases (finite, unit or near-unit inputs) passed/judged and their worst "
+        f"FAIL, or DEFECT (an ordinary case more than {judge.DEFECT_FACTOR:g} x what rounding explains: the "
+        "op's tolerance plus the case's condition number, so that ill-conditioned cases are not called defects), "
+        "with the *ordinary* cases (finite, unit or near-unit inputs) passed/judged and their worst "
         "error (`inf`: a non-finite or refused answer), then all cases.  The tolerance is the "
-        "op's own (column tol).  Each adapter maps conventions only (component order, frame, half/full angle, "
-        "from_matrix's sign); whatever the library computes is compared.  Non-unit, zero and non-finite inputs are "
-        "part of quatspec's contract; libraries that normalize or refuse them fail those cases, counted apart "
-        "from the ordinary ones.",
+        "op's own (column tol).  Each adapter maps conventions only (component order, frame, half/full angle) "
+        "and declares its library's documented contract (which inputs it takes, its t range, its sign and angle "
+        "conventions); cases outside it are not judged and equivalent answers (q and -q where the sign is free) "
+        "are equal.  Whatever the library computes is compared.  Details of every DEFECT: "
+        "[verify-findings.md](verify-findings.md).",
         "",
         "## Summary",
         "",
@@ -122,6 +136,8 @@ def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> s
             "",
             "Convention mapping: " + "; ".join(f"{k}: {v}" for k, v in impl.conventions.items()) + ".",
             "",
+            "Contract: " + _contract_line(impl) + ".",
+            "",
         ]
         if impl.notes:
             out += ["| op | mapped to |", "|---|---|"] + [f"| `{k}` | {v} |" for k, v in impl.notes.items()] + [""]
@@ -137,4 +153,73 @@ def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> s
     out += ["", "## Plain-text tables", ""]
     for _key, impl, results, _ in runs:
         out += [f"### {impl.name}", "", "```", render.table(results), "```", ""]
+    return "\n".join(out).rstrip() + "\n"
+
+
+def _contract_line(impl) -> str:
+    c = getattr(impl, "contract", None)
+    if c is None:
+        return "quatspec's own (every case judged as it stands)"
+    return c.describe() + (f" (from {c.source})" if c.source else "")
+
+
+def markdown_findings(ran) -> str:
+    """docs/verify-findings.md: per shipped library, every DEFECT with its case, the
+    library's output, the exact value and why it is a defect (the adapter's ``findings``,
+    citing the library's source or documentation), then the failures that rounding
+    explains and what the contract leaves out."""
+    _names, runs, missing = ran
+    out = [
+        "# What verify finds in other quaternion libraries",
+        "",
+        "Generated by `make conformance-report` (`python -m conformance.verify --report docs/conformance-report.md "
+        "--findings docs/verify-findings.md`) from one run of every shipped adapter; do not edit by hand.  Each "
+        "library is judged within the contract its documentation states (`conformance/libraries/<name>.py`).  A "
+        f"DEFECT is an ordinary case whose error is more than {judge.DEFECT_FACTOR:g} times what rounding explains "
+        "(the op's tolerance plus the case's condition number, from the vectors' exact Jacobians; for unit "
+        "outputs, the error of their norm): the exact value below is the spec at 60 digits, rounded once.",
+        "",
+    ]
+    for key, impl, results, _claims in runs:
+        adapter = libraries.adapter(key)
+        why = getattr(adapter, "findings", {}) or {}
+        defects = [(r, r.defect()) for r in results if r.provided and not r.ok and r.defect() is not None]
+        out += [f"## {impl.name}", "", "Contract: " + _contract_line(impl) + ".", ""]
+        if not defects:
+            out += ["No DEFECT.", ""]
+        for r, f in defects:
+            out += [
+                f"### `{r.op}`: DEFECT",
+                "",
+                f"- case `{f.case}` [{', '.join(f.tags)}]: inputs "
+                + "; ".join(
+                    f"{k} = {render.values(v, _digits) if isinstance(v, list) else _digits(v)}"
+                    for k, v in f.inputs.items()
+                ),
+                f"- the library gives {render.values(f.got, _digits)}",
+                f"- the exact value is {render.values(f.expected, _digits)}",
+                f"- error {render.fmt(f.error)} eps ({f.what}), {render.fmt(f.excess)} times what rounding explains "
+                + (
+                    "(its norm: no rounding moves a unit output off the unit sphere)"
+                    if f.judged_by == "unit norm"
+                    else f"(condition number {render.fmt(f.conditioning)}, tolerance {r.tolerance_eps:g})"
+                ),
+                f"- {len([v for v in r.failures if v.category == 'ordinary' and v.excess is not None and v.excess > judge.DEFECT_FACTOR])} "
+                f"ordinary cases are defects; by tag: {_tags([v for v in r.failures if v.category == 'ordinary'])}",
+                f"- why: {why.get(r.op, '(no explanation recorded in the adapter)')}",
+                "",
+            ]
+        explained = [r for r in results if r.provided and not r.ok and r.defect() is None and r.explained()]
+        if explained:
+            out += [
+                "Failures within what rounding explains (ill-conditioned cases, not defects): "
+                + ", ".join(f"`{r.op}` ({len(r.explained())})" for r in explained)
+                + ".",
+                "",
+            ]
+        outside = [(r.op, r.all.outside_contract) for r in results if r.provided and r.all.outside_contract]
+        if outside:
+            out += ["Cases outside the contract: " + ", ".join(f"`{op}` {n}" for op, n in outside) + ".", ""]
+    if missing:
+        out += ["## Not run", ""] + [f"- **{k}**: {why}" for k, why in missing] + [""]
     return "\n".join(out).rstrip() + "\n"
