@@ -54,6 +54,7 @@ def attitude_error_vec(q, q_ref):
     formula=r"\mathrm{out} = \operatorname{to\_rotvec}(\mathbf e), \quad \mathbf e = \mathbf q_{\mathrm{ref}}^* \otimes \mathbf q",
     inputs={"q": Q, "q_ref": Q},
     outputs={"out": V},
+    represents={"out": "rotvec"},
     tol=8,
     singular="flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free)",
     error_scale=lambda q, q_ref: sp.Integer(2),

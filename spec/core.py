@@ -305,6 +305,11 @@ class Op:
     # <op>_with_tangent_jacobians; verified against the derived ones, generator.validate)
     tangent_form: Callable | None = None
     layout_fixed: bool = False  # its quaternions are in the order its name says (no scalar_first)
+    # {output name: kind}: what an output *is*, so that a checker can compare the answers the
+    # entry's contract makes equivalent as equal (REPRESENTS_KINDS says what each kind means;
+    # the conformance vectors carry it on each output of their header).  Read by conformance
+    # only: the generator derives and prints nothing from it.
+    represents: dict | None = None
     # a user's spec module (spec.user): the file and line of the entry; None for quatspec's own
     origin: str | None = None
     line: int | None = None
@@ -751,6 +756,28 @@ UNSTATED = "not stated"  # the singular behaviour of a user entry that does not 
 
 
 FINITE_DOMAIN_KEYS = ("values", "jacobians")
+# The kinds of output an entry's ``represents`` may state (the same words in
+# conformance/vectors.schema.json), with the shape each needs and, in words, the answers
+# its contract makes equivalent:
+REPRESENTS_KINDS = {
+    # a unit quaternion whose sign is a convention of the entry: q and -q are the same
+    # rotation, quatspec picks one by a documented rule (w >= 0, or the literal formula);
+    # where the rule ties (w = 0) either sign is right
+    "rotation": (4,),
+    # a quaternion that is unit whenever the quaternion inputs are unit, its sign fixed by
+    # the inputs (multiply, slerp, integrate_*): -q is another answer
+    "unit-quaternion": (4,),
+    # the (axis, angle) pair, both outputs in that order: (axis, angle) ~ (-axis, -angle) ~
+    # (axis, angle + 2 k pi); quatspec keeps the angle in [0, pi] (at pi either axis)
+    "axis-angle": None,
+    # a rotation vector whose norm the entry keeps within [0, pi]: r ~ r - 2 pi r/|r|, and at
+    # |r| = pi, r ~ -r
+    "rotvec": (3,),
+    # the three angles of an Euler sequence, in the entry's ranges (a0, a2 in (-pi, pi], a1
+    # in [-pi/2, pi/2] or [0, pi]); at gimbal lock only a0 + a2 or a0 - a2 is defined and
+    # quatspec sets a2 = 0
+    "euler": (3,),
+}
 DERIVATIVE_SCOPES = ("ad", "second")
 
 
@@ -775,6 +802,7 @@ def op(
     tangent_jacobians=False,
     tangent_form=None,
     layout_fixed=False,
+    represents=None,
 ):
     """Register a spec entry.
 
@@ -838,6 +866,13 @@ def op(
     (generator.validate) and fails naming the entry where they differ.
     ``layout_fixed``: the entry's (4,) arguments are stored in the order its name says
     (to_xyzw, from_xyzw), so its Python functions take no ``scalar_first`` option.
+    ``represents``: ``{output name: kind}``, what an output is, so that a checker compares
+    the answers the entry's contract makes equivalent as equal (:data:`REPRESENTS_KINDS`):
+    "rotation" (a unit quaternion whose sign is the entry's convention: q ~ -q, e.g.
+    from_matrix's w >= 0), "unit-quaternion" (unit for unit quaternion inputs, its sign fixed
+    by them), "axis-angle" (both outputs of an (axis, angle) pair), "rotvec" (a rotation
+    vector with |r| <= pi), "euler" (three Euler angles).  State it only where it holds for
+    every unit input.  The conformance vectors carry it; the generator ignores it.
     """
 
     def deco(fn):
@@ -865,6 +900,7 @@ def op(
             tangent_jacobians=tangent_jacobians,
             tangent_form=tangent_form,
             layout_fixed=layout_fixed,
+            represents=dict(represents) if represents is not None else None,
             origin=origin,
             line=fn.__code__.co_firstlineno if origin else None,
         )
@@ -886,6 +922,8 @@ def op(
             raise SpecError(entry, f"derivative_overflow scopes must be among {DERIVATIVE_SCOPES}")
         if not set(input_roles or {}) <= names:
             raise SpecError(entry, f"input_roles {input_roles!r}: keys must be input names")
+        if represents is not None:
+            _check_represents(entry, represents)
         if tangent_form is not None and not tangent_jacobians:
             raise SpecError(entry, "tangent_form= states <op>_with_tangent_jacobians: it needs tangent_jacobians=True")
         if entry.name in registry:
@@ -894,6 +932,23 @@ def op(
         return fn
 
     return deco
+
+
+def _check_represents(entry, represents):
+    """``represents`` names outputs, each with a kind of REPRESENTS_KINDS and its shape; an
+    "axis-angle" pair is a (3,) axis followed by a scalar angle."""
+    shapes = {a.name: a.shape for a in entry.outputs}
+    if not isinstance(represents, dict) or not set(represents) <= set(shapes):
+        raise SpecError(entry, f"represents {represents!r}: {{output name: kind}}")
+    for name, kind in represents.items():
+        if kind not in REPRESENTS_KINDS:
+            raise SpecError(entry, f"represents[{name!r}] = {kind!r}: one of {', '.join(REPRESENTS_KINDS)}")
+        want = REPRESENTS_KINDS[kind]
+        if want is not None and shapes[name] != want:
+            raise SpecError(entry, f"represents[{name!r}] = {kind!r} needs shape {want}, the output has {shapes[name]}")
+    pair = [n for n in shapes if represents.get(n) == "axis-angle"]
+    if pair and [shapes[n] for n in pair] != [(3,), ()]:
+        raise SpecError(entry, f"represents: 'axis-angle' is an axis (3,) then an angle (), got {pair}")
 
 
 # ------------------------------------------------------------- quaternion algebra helpers

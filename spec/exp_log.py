@@ -42,6 +42,7 @@ def log(q):
     formula=r"\mathbf q^t = \exp(t \ln\mathbf q) = \|\mathbf q\|^t\left(\cos t\phi,\ \hat u \sin t\phi\right), \quad \phi = \operatorname{atan2}(\|\vec q\|, q_w),\ \hat u = \vec q / \|\vec q\|",
     inputs={"q": Q, "t": S},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=16,
     singular="as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included)",
     # d q^t / dt = log(q) q^t: relative condition |t| |log q| (|t ln|q|| off the sphere)

@@ -107,6 +107,7 @@ def omega_world(q0, q1, dt):
     formula=r"\mathrm{out} = \mathbf q \otimes \exp\left(\overline{\boldsymbol\omega\,\Delta t/2}\right)",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=8,
     singular="none: smooth everywhere (series for small |omega dt|)",
     # the rotation angle |omega dt|/2 is known to its own size in eps
@@ -123,6 +124,7 @@ def integrate_body(q, omega, dt):
     formula=r"\mathrm{out} = \exp\left(\overline{\boldsymbol\omega\,\Delta t/2}\right) \otimes \mathbf q",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=8,
     singular="none: smooth everywhere (series for small |omega dt|)",
     # the rotation angle |omega dt|/2 is known to its own size in eps
@@ -139,6 +141,7 @@ def integrate_world(q, omega, dt):
     formula=r"\mathbf q_1 = \mathbf q + \Delta t\,\tfrac12\,\mathbf q \otimes \bar{\boldsymbol\omega}, \quad \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=8,
     singular=INTEG_SING,
 )
@@ -153,6 +156,7 @@ def integrate_euler_body(q, omega, dt):
     formula=r"\mathbf q_1 = \mathbf q + \Delta t\,\tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf q, \quad \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=8,
     singular=INTEG_SING,
 )
@@ -167,6 +171,7 @@ def integrate_euler_world(q, omega, dt):
     formula=r"f(\mathbf x) = \tfrac12\,\mathbf x \otimes \bar{\boldsymbol\omega}; \ k_1 = f(\mathbf q),\ k_2 = f(\mathbf q + \tfrac{\Delta t}{2}k_1),\ k_3 = f(\mathbf q + \tfrac{\Delta t}{2}k_2),\ k_4 = f(\mathbf q + \Delta t\,k_3); \ \mathbf q_1 = \mathbf q + \tfrac{\Delta t}{6}(k_1 + 2k_2 + 2k_3 + k_4),\ \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=8,
     singular=INTEG_SING,
 )
@@ -181,6 +186,7 @@ def integrate_rk4_body(q, omega, dt):
     formula=r"f(\mathbf x) = \tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf x; \ k_1 = f(\mathbf q),\ k_2 = f(\mathbf q + \tfrac{\Delta t}{2}k_1),\ k_3 = f(\mathbf q + \tfrac{\Delta t}{2}k_2),\ k_4 = f(\mathbf q + \Delta t\,k_3); \ \mathbf q_1 = \mathbf q + \tfrac{\Delta t}{6}(k_1 + 2k_2 + 2k_3 + k_4),\ \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=8,
     singular=INTEG_SING,
 )

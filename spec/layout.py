@@ -31,6 +31,7 @@ def to_xyzw(q):
     formula=r"\mathrm{out} = (q_3,\ q_0,\ q_1,\ q_2) \quad \text{for}\ \mathbf q = (x, y, z, w)",
     inputs={"q": Q},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=0,
     singular=EXACT,
     finite_domain={"values": (), "jacobians": ()},

@@ -79,6 +79,7 @@ def to_matrix(q):
     formula=r"\mathrm{out} = \mathbf q \ \text{with}\ R(\mathbf q) = R,\ \|\mathbf q\| = 1,\ q_w \ge 0; \quad \text{e.g. } q_w = \tfrac12\sqrt{1 + \operatorname{tr} R},\ \vec q = \tfrac{1}{4 q_w}(R_{21} - R_{12},\ R_{02} - R_{20},\ R_{10} - R_{01})",
     inputs={"R": M},
     outputs={"out": Q},
+    represents={"out": "rotation"},
     tol=8,
     singular="none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive",
     # the chosen branch's radicand is the largest of 1 + tr and the 1 + 2 d_i - tr: at least 1
@@ -128,6 +129,7 @@ def from_matrix(R):
     formula=r"\mathrm{out} = \left(\cos\tfrac{\alpha}{2},\ \mathbf a \sin\tfrac{\alpha}{2}\right), \quad \mathbf a = \mathrm{axis},\ \alpha = \mathrm{angle}",
     inputs={"axis": V, "angle": S},
     outputs={"out": Q},
+    represents={"out": "rotation"},
     tol=8,
     singular="none: smooth everywhere",
     # an angle is known to its own rounding, eps |angle|, which moves the result by |angle|/2 eps
@@ -143,6 +145,7 @@ def from_axis_angle(axis, angle):
     formula=r"\mathrm{angle} = 2\operatorname{atan2}(\|\vec q\|, |q_w|), \quad \mathrm{axis} = \sigma\,\vec q / \|\vec q\|, \quad \sigma = \operatorname{sign}(q_w),\ \operatorname{sign}(0) = 1",
     inputs={"q": Q},
     outputs={"axis": V, "angle": S},
+    represents={"axis": "axis-angle", "angle": "axis-angle"},
     tol=8,
     singular="axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0",
     finite_domain={"values": ()},
@@ -174,6 +177,7 @@ def to_axis_angle(q):
     formula=r"\mathrm{out} = \exp(\bar{\mathbf r}/2) = \left(\cos\tfrac{\|\mathbf r\|}{2},\ \tfrac{\mathbf r}{\|\mathbf r\|}\sin\tfrac{\|\mathbf r\|}{2}\right)",
     inputs={"r": V},
     outputs={"out": Q},
+    represents={"out": "rotation"},
     tol=8,
     singular="none: smooth everywhere",
     # the angle |r| is a rounded hypot, known to |r| eps: the result to |r|/2 eps
@@ -191,6 +195,7 @@ def from_rotvec(r):
     formula=r"\mathrm{out} = 2\operatorname{atan2}(\|\vec q\|, |q_w|)\,\frac{\sigma\,\vec q}{\|\vec q\|} = 2\operatorname{Im}\ln(\sigma\hat{\mathbf q}), \quad \sigma = \operatorname{sign}(q_w),\ \operatorname{sign}(0) = 1",
     inputs={"q": Q},
     outputs={"out": V},
+    represents={"out": "rotvec"},
     tol=8,
     singular="flips to -r across angle pi (w = 0); q = 0 gives r = 0",
     tangent_jacobians=True,
@@ -255,6 +260,7 @@ def _perpendicular(a):
     formula=r"\mathrm{out} = \left(\tfrac{\|\mathbf h\|}{2},\ \frac{\hat{\mathbf a} \times \hat{\mathbf b}}{\|\mathbf h\|}\right), \quad \mathbf h = \hat{\mathbf a} + \hat{\mathbf b},\ \hat{\mathbf a} = \mathbf a / \|\mathbf a\|",
     inputs={"a": V, "b": V},
     outputs={"out": Q},
+    represents={"out": "rotation"},
     tol=4,
     singular="exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors",
     error_scale=lambda a, b: 2 * Norm(*a) * Norm(*b) / Norm(*(Norm(*b) * a + Norm(*a) * b)),

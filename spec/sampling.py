@@ -11,6 +11,7 @@ from .core import Q, op
     formula=r"\mathrm{out} = \left(\sqrt{1 - r_1}\sin 2\pi r_2,\ \sqrt{1 - r_1}\cos 2\pi r_2,\ \sqrt{r_1}\sin 2\pi r_3,\ \sqrt{r_1}\cos 2\pi r_3\right)",
     inputs={"r1": (), "r2": (), "r3": ()},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=8,
     singular="d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN",
 )

@@ -211,6 +211,7 @@ def left_jacobian_inverse(r):
     formula=r"\mathrm{out} = \mathbf q \otimes \operatorname{Exp}(\mathbf d), \quad \operatorname{Exp}(\mathbf d) = \left(\cos\tfrac{\|\mathbf d\|}{2},\ \tfrac{\mathbf d}{\|\mathbf d\|}\sin\tfrac{\|\mathbf d\|}{2}\right)",
     inputs={"q": Q, "d": V},
     outputs={"out": Q},
+    represents={"out": "unit-quaternion"},
     tol=4,
     singular="none: smooth everywhere (series for small |d|)",
     # the rotation angle |d|/2 is known to its own size in eps (|d| is a rounded hypot)
@@ -227,6 +228,7 @@ def retract(q, d):
     formula=r"\mathrm{out} = 2\operatorname{atan2}(\|\vec r\|, |r_w|)\,\frac{\sigma\,\vec r}{\|\vec r\|}, \quad \mathbf r = \hat{\mathbf q}^* \otimes \hat{\mathbf p},\ \sigma = \operatorname{sign}(r_w),\ \operatorname{sign}(0) = 1",
     inputs={"q": Q, "p": Q},
     outputs={"out": V},
+    represents={"out": "rotvec"},
     tol=8,
     singular="flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free)",
     error_scale=lambda q, p: sp.Integer(2),
