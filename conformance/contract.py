@@ -80,6 +80,9 @@ class Terms:
     sign: str = "as-quatspec"
     angles: str = "as-quatspec"
     jacobians: str = "ambient"
+    # the library documents that it treats a quaternion whose vector part is shorter than
+    # this as the identity (transforms3d's identity_thresh): such inputs are outside it
+    identity_below: float | None = None
 
     def __post_init__(self):
         for name, allowed in CHOICES.items():
@@ -107,6 +110,15 @@ class Terms:
             return "a zero, subnormal or huge input is not unit: the library assumes unit inputs"
         if self.nonfinite != "propagates" and "nan-inf" in tags:
             return f"non-finite input: the library {'refuses' if self.nonfinite == 'raises' else 'documents nothing for'} NaN and inf"
+        if self.identity_below is not None:
+            for a in doc["inputs"]:
+                if tuple(a["shape"]) == (4,):
+                    v = [decode(x) for x in case["inputs"][a["name"]][1:]]
+                    n = math.hypot(*v) if all(math.isfinite(x) for x in v) else math.inf
+                    if 0 < n < self.identity_below:
+                        return (
+                            f"|v| = {n:.3g} is below the {self.identity_below:g} the library documents as the identity"
+                        )
         if self.t is not None and "t" in case["inputs"]:
             t = decode(case["inputs"]["t"])
             if not self.t[0] <= t <= self.t[1]:
@@ -114,7 +126,7 @@ class Terms:
         return None
 
     # ------------------------------------------------------------- equivalents
-    def equivalents(self, doc, case, expected: dict, tolerance: float) -> list:
+    def equivalents(self, doc, case, expected: dict, tolerance: float, answer: dict | None = None) -> list:
         """Every form of the expected outputs ({name: list of floats}) that the contract
         makes the same answer, ``expected`` first, each with the sign its Jacobians take
         (+1, or -1 for a negated rotation; None: the Jacobians of that form are not
@@ -128,7 +140,7 @@ class Terms:
         for name in by_kind.get("rotation", []):
             q = expected[name]
             if self.sign == "either" or (math.isfinite(q[0]) and abs(q[0]) <= slack):
-                forms += [({**e, name: [-x for x in e[name]]}, -s) for e, s in forms]
+                forms += [({**e, name: [-x for x in e[name]]}, None if s is None else -s) for e, s in forms]
         pair = by_kind.get("axis-angle", [])
         if len(pair) == 2:
             axis_name, angle_name = pair
@@ -136,7 +148,8 @@ class Terms:
                 forms += [(alt, None) for alt in _axis_angle_forms(e, axis_name, angle_name, self.angles, slack)]
         for name in by_kind.get("rotvec", []):
             for e, _ in list(forms):
-                forms += [({**e, name: r}, None) for r in _rotvec_forms(e[name], self.angles, slack)]
+                got = (answer or {}).get(name)
+                forms += [({**e, name: r}, None) for r in _rotvec_forms(e[name], self.angles, slack, got)]
         return forms
 
     # ---------------------------------------------------------------- jacobians
@@ -274,11 +287,20 @@ def _axis_angle_forms(e: dict, axis_name: str, angle_name: str, angles: str, sla
     return out
 
 
-def _rotvec_forms(r: list, angles: str, slack: float) -> list:
+def _rotvec_forms(r: list, angles: str, slack: float, got: list | None = None) -> list:
     """Rotation vectors of the same rotation: r - 2 pi r/|r| (norm 2 pi - |r|) where the
-    library's |r| may reach 2 pi, and -r at a tie (|r| = pi within rounding)."""
-    if not all(math.isfinite(x) for x in r) or not any(r):
+    library's |r| may reach 2 pi, and -r at a tie (|r| = pi within rounding); for r = 0 (the
+    identity), 2 pi along the direction the library answered, its other name."""
+    if not all(math.isfinite(x) for x in r):
         return []
+    if not any(r):
+        if angles != "any" or not got or not all(math.isfinite(x) for x in got) or not any(got):
+            return []
+        with localcontext() as ctx:
+            ctx.prec = 50
+            g = [Decimal(x) for x in got]
+            n = sum((x * x for x in g), Decimal(0)).sqrt()
+            return [[_round(TWO_PI * x / n) for x in g]]
     with localcontext() as ctx:
         ctx.prec = 50
         d = [Decimal(x) for x in r]
@@ -351,6 +373,8 @@ class _JacobianView:
             return None
         n_in = self._n_in(arg)
         J = [[Fraction(flat[i * n_in + j]) for j in range(n_in)] for i in range(len(flat) // n_in)]
+        if self.project and self._matrix_input(arg):
+            J = _matmul(J, self._so3_projection(arg))
         if self._quaternion_input(arg):
             q = [Fraction(decode(x)) for x in self.case_inputs[arg]]
             if self.frame == "ambient":
@@ -390,19 +414,38 @@ class _JacobianView:
         expected one where the library assumes unit inputs (its radial derivative is outside
         its contract); as given in a tangent frame."""
         arg = jac_name[2:]
-        if self.frame != "ambient" or not self._quaternion_input(arg):
+        if self.frame != "ambient" or not (self._quaternion_input(arg) or self._matrix_input(arg)):
             return flat
         stated = [x for x in flat if isinstance(x, float)]
         if len(stated) != len(flat) or not all(math.isfinite(x) for x in flat):
             return flat  # unstated or non-finite entries: compared as they stand
+        n_in = self._n_in(arg)
+        J = [[Fraction(flat[i * n_in + j]) for j in range(n_in)] for i in range(len(flat) // n_in)]
+        if self._matrix_input(arg):
+            return [float(x) for row in _matmul(J, self._so3_projection(arg)) for x in row]
         q = [Fraction(decode(x)) for x in self.case_inputs[arg]]
         n2 = sum(x * x for x in q)
         if n2 == 0:
             return flat
-        n_in = self._n_in(arg)
-        J = [[Fraction(flat[i * n_in + j]) for j in range(n_in)] for i in range(len(flat) // n_in)]
         P = [[(1 if i == j else 0) - q[i] * q[j] / n2 for j in range(4)] for i in range(4)]
         return [float(x) for row in _matmul(J, P) for x in row]
+
+    def _matrix_input(self, arg) -> bool:
+        return tuple(self.inputs[arg]["shape"]) == (3, 3)
+
+    def _so3_projection(self, arg):
+        """9 x 9: dR -> R skew(R^T dR), the projection onto the tangent of the rotations at R
+        (a library that takes rotation matrices only differentiates along it)."""
+        R = [Fraction(decode(x)) for x in self.case_inputs[arg]]
+        Rm = [[R[3 * i + j] for j in range(3)] for i in range(3)]
+        cols = []
+        for k in range(9):
+            E = [[Fraction(1 if 3 * i + j == k else 0) for j in range(3)] for i in range(3)]
+            A = _matmul([[Rm[j][i] for j in range(3)] for i in range(3)], E)  # R^T E
+            S = [[(A[i][j] - A[j][i]) / 2 for j in range(3)] for i in range(3)]
+            P = _matmul(Rm, S)
+            cols.append([P[i][j] for i in range(3) for j in range(3)])
+        return [[cols[k][m] for k in range(9)] for m in range(9)]
 
     def _n_in(self, arg) -> int:
         n = 1

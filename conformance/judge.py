@@ -317,7 +317,8 @@ def judge_case(doc, case, outputs, jacobians=None, covers: str = "full", terms=N
     stated = {o["name"]: [decode(x) for x in case["expected"][o["name"]]] for o in doc["outputs"]}
     got = [g for o in doc["outputs"] for g in outputs[o["name"]]]
     scale = decode(case["scales"]["value"])
-    forms = [(stated, 1)] if terms is None else terms.equivalents(doc, case, stated, tol)
+    answer = {o["name"]: list(outputs[o["name"]]) for o in doc["outputs"]}
+    forms = [(stated, 1)] if terms is None else terms.equivalents(doc, case, stated, tol, answer)
     errors = [_masked_error(got, _flat_expected(doc, f), scale, precision) for f, _ in forms]
     best = min(range(len(forms)), key=lambda k: (errors[k] if not math.isnan(errors[k]) else math.inf, k))
     form, sign = forms[best]
@@ -327,8 +328,10 @@ def judge_case(doc, case, outputs, jacobians=None, covers: str = "full", terms=N
     if jacobians:
         if case["jacobians"] is None:
             v.jacobians = "not checked"
-        elif sign is None:
-            v.jacobians = "not compared"  # the answer matched a form the Jacobians are not mapped to
+        elif sign is None or (terms is not None and "tie" in case["tags"]):
+            # the answer matched a form the Jacobians are not mapped to, or sits on a tie of a
+            # convention, where each side of it has its own derivative
+            v.jacobians = "not compared"
         else:
             v.jacobians = "checked"
             view = terms.jacobian_view(doc, case, form) if terms is not None else None
@@ -337,12 +340,12 @@ def judge_case(doc, case, outputs, jacobians=None, covers: str = "full", terms=N
                 if jacobians.get(key) is None:
                     continue
                 exp_j = [decode(x) for x in case["jacobians"][key]]
+                if sign < 0:  # the answer matched -y: its derivative is -dy (in a tangent frame too)
+                    exp_j = [-x for x in exp_j]
                 if view is not None:
                     exp_j = view.expected(key, exp_j)
                     if exp_j is None:
                         continue
-                elif sign < 0:
-                    exp_j = [-x for x in exp_j]
                 if len(exp_j) != len(jacobians[key]):
                     raise ValueError(f"{key}: {len(jacobians[key])} values, the library's frame has {len(exp_j)}")
                 got_j = view.got(key, list(jacobians[key])) if view is not None else list(jacobians[key])

@@ -49,6 +49,12 @@ class Jaxlie(PythonLibrary):
         ops={"normalize": {"inputs": "any"}},
     )
 
+    # why each DEFECT verify finds is one (docs/verify-findings.md)
+    findings = {
+        "to_rotvec": "jax.jacfwd of SO3.log at an angle of pi (w = 6e-62) gives d r / d w = 0, where the exact "
+        "derivative of 2 atan2(|v|, w) v/|v| is -2 along v: its safe branch near w = 0 cuts the dependence on w",
+    }
+
     def functions(self):
         import jax
 

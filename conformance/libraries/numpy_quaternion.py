@@ -43,6 +43,16 @@ class NumpyQuaternion(PythonLibrary):
         },
     )
 
+    # why each DEFECT verify finds is one (docs/verify-findings.md), from numpy-quaternion's source
+    findings = {
+        "log": "np.log of a quaternion near -1 with a tiny vector part (|v| below its epsilon test) returns "
+        "(log|q|, pi, 0, 0): pi about x whatever the axis of v, where the exact log is pi about v/|v|",
+        "power": "q ** t is exp(t log q) with that log: near -1 the axis is replaced by x",
+        "power_quat": "q ** p is exp(log(q) p) with that log: near -1 the axis is replaced by x",
+        "to_rotvec": "as_rotation_vector is 2 log(q) with that log: at -1 with |v| = 1e-300 it gives a non-finite "
+        "vector, where the exact rotation vector is 2 pi - 1e-300 about x's opposite, i.e. ~0",
+    }
+
     def functions(self):
         import quaternion as nq
 

@@ -43,6 +43,14 @@ class PyQuaternion(PythonLibrary):
             "distance_euclidean": {"inputs": "unit"},
         },
     )
+    # why each DEFECT verify finds is one (docs/verify-findings.md), from pyquaternion 0.9.9's source
+    findings = {
+        "log": "Quaternion.log returns (log|q|, 0, 0, 0) when |v| is below its tolerance (1e-17): log(-1) = 0 "
+        "instead of pi about an axis, and every rotation of angle below ~2e-17 loses its vector part",
+        "power": "q ** t goes through the polar decomposition with an undefined axis at |v| = 0: (-1) ** t is NaN",
+        "to_axis_angle": "Quaternion.axis returns (0, 0, 0) when |v| < 1e-17 (its docstring documents that only "
+        "for a null rotation): a 1e-300 rotation gets a zero, non-unit axis",
+    }
     claims = [
         Claim(
             "pyquaternion.Quaternion.derivative",

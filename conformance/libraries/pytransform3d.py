@@ -48,6 +48,17 @@ class PyTransform3d(PythonLibrary):
         ops={"slerp": {"t": (0, 1)}, "slerp_shortest": {"t": (0, 1)}, "from_matrix": {"inputs": "unit"}},
     )
 
+    # why each DEFECT verify finds is one (docs/verify-findings.md), from pytransform3d 3.18's source
+    findings = {
+        "slerp": "quaternion_slerp(q, -q, 0.5) returns the zero quaternion: its formula divides sin((1-t) w) q0 + "
+        "sin(t w) q1 by sin(w) with w = pi, and the two terms cancel; no unit quaternion is 0",
+        "distance_intrinsic": "quaternion_dist takes the angle through arccos of the dot product: at q . p = "
+        "-1 + 2e-16 (rotations 2e-8 apart) arccos keeps only half the digits",
+        "to_axis_angle": "axis_angle_from_quaternion returns (1, 0, 0, 0) wherever |v| < eps "
+        "(np.finfo(float).eps): a rotation by 1e-300 about a generic axis gets axis x and angle 0",
+        "to_rotvec": "compact_axis_angle_from_quaternion goes through that cut-off: a rotation by 1e-300 gives 0",
+    }
+
     def functions(self):
         import pytransform3d.rotations as pr
 

@@ -41,6 +41,26 @@ class Rowan(PythonLibrary):
             "slerp_shortest": {"inputs": "unit", "t": (0, 1)},
         },
     )
+    # why each DEFECT verify finds is one (docs/verify-findings.md), from rowan 1.3's source
+    findings = {
+        "exp": "rowan.exp zeroes the vector part wherever np.isclose(|v|, 0), i.e. |v| <= 1e-8 (numpy's default "
+        "atol): exp((0, 1e-8, 0, 0)) = (1, 0, 0, 0) instead of (cos 1e-8, sin 1e-8, 0, 0)",
+        "log": "rowan.log takes the angle as arccos(w/|q|), which loses half the digits near the identity, and sets "
+        "the vector part to 0 wherever np.isclose(|v|, 0) (|v| <= 1e-8): log(-1) = 0 and log of a rotation by "
+        "2e-8 is 0",
+        "power": "rowan.power is exp(t log(q)) with the log above: below |v| = 1e-8 the angle is lost, so q^t of a "
+        "quaternion near -1 is (1, 0, 0, 0)",
+        "slerp": "rowan.interpolate.slerp is q0 (q0* q1)^t through rowan.power: where q0* q1 is near -1 (q1 near "
+        "-q0) its log is lost and the result is q0 at t = 1",
+        "slerp_shortest": "the same power: for q0, q1 1e-8 apart, (q0* q1)^t is computed through arccos near 1 and "
+        "the np.isclose cut-off, so the interpolant stays at q0",
+        "integrate_world": "rowan.calculus.integrate is exp(omega dt / 2) q with rowan.exp: an angular step below "
+        "1e-8 rad is dropped (np.isclose cut-off), so q comes back unchanged",
+        "distance_intrinsic": "rowan.geometry.sym_intrinsic_distance goes through rowan.log (arccos and the "
+        "np.isclose cut-off): two rotations 1e-8 apart are at distance 0",
+        "to_axis_angle": "rowan.to_axis_angle takes angle = 2 arccos(w): near the identity (w = 1 - 5e-17 at angle "
+        "2e-8) arccos returns 0 or loses all digits of the angle",
+    }
     claims = [
         Claim(
             "rowan.calculus.derivative",

@@ -33,7 +33,7 @@ class Scipy(PythonLibrary):
         "normalize": "R.from_quat(q).as_quat() (normalizes)",
         "from_matrix": "Rotation.from_matrix (either sign: compared up to q ~ -q)",
         "from_axis_angle": "Rotation.from_rotvec(angle * axis)",
-        "to_axis_angle": "angle = magnitude(), axis = as_rotvec() / angle ((1,0,0) at 0): scipy's own norm, which does not underflow",
+        "to_axis_angle": "as_rotvec(): angle = |r| (scaled, so it does not underflow at 1e-300), axis = r/|r| ((1,0,0) at 0)",
         "slerp_shortest": "scipy.spatial.transform.Slerp over times [0, 1] (shortest path; refuses t outside [0, 1])",
         "distance_intrinsic": "(R(q).inv() * R(p)).magnitude() / 2 (scipy gives the full angle)",
         "integrate_body": "R(q) * Rotation.from_rotvec(omega dt): body frame",
@@ -72,8 +72,9 @@ class Scipy(PythonLibrary):
             return {"out": quat(s([c["t"]]))}
 
         def to_axis_angle(c):
-            rot = rq(c["q"])
-            rv, a = rot.as_rotvec(), float(rot.magnitude())  # np.linalg.norm(rv) underflows at 1e-300
+            rv = rq(c["q"]).as_rotvec()
+            m = float(np.max(np.abs(rv)))
+            a = m * float(np.linalg.norm(rv / m)) if m > 0 else 0.0  # scaled: norm(rv) underflows at 1e-300
             return {"axis": rv / a if a > 0 else [1.0, 0.0, 0.0], "angle": a}
 
         ops = {

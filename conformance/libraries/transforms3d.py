@@ -32,11 +32,23 @@ class Transforms3d(PythonLibrary):
         sign="either",
         ops={
             "to_matrix": {"inputs": "normalizes"},
-            "to_axis_angle": {"inputs": "normalizes", "angles": "any"},
+            # quat2axangle: "identity_thresh: threshold below which the norm of the vector part
+            # ... is deemed to be 0"; its default is 3 eps
+            "to_axis_angle": {"inputs": "normalizes", "angles": "any", "identity_below": 3 * 2.0**-52},
             "from_matrix": {"inputs": "unit"},
             "rotate": {"inputs": "unit"},
         },
     )
+
+    # why each DEFECT verify finds is one (docs/verify-findings.md), from transforms3d 0.4's source
+    findings = {
+        "exp": "qexp(q) of a real quaternion (v = 0) returns (1, 0, 0, 0) whatever w: qexp(-1) = 1, not 1/e "
+        "(it drops the factor e^w when |v| = 0)",
+        "log": "qlog(q) of a real quaternion returns (1, 0, 0, 0) (not (log w, 0, 0, 0)): qlog(1) = 1, not 0",
+        "power": "qpow goes through the same real-quaternion branch: (-1)^t is 1",
+        "to_axis_angle": "quat2axangle takes the angle as 2 acos(w/|q|): near the identity (angle 2e-8) acos "
+        "of a number within 1e-16 of 1 keeps a few digits only",
+    }
 
     def functions(self):
         import transforms3d.quaternions as tq
