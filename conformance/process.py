@@ -2,11 +2,19 @@
 process: any program (``--cmd``), verify's own workers for C files and Python libraries
 (conformance.verify.worker), the Eigen adapter.
 
-Isolation: every case has a deadline (``timeout`` seconds after the previous answer); a
-child that dies (a crash names its signal), stops answering, answers too few or too many
-lines, or exits with a nonzero status after answering is a :class:`VerifyError` naming
-the program, the op and the case.  Requests are written while answers are read (one
-thread, non-blocking pipes), so no pipe can fill up and deadlock.
+Isolation: every case has a deadline (``timeout`` seconds after the previous answer).  A
+child that dies before answering every request (a signal, any exit status) crashed at the
+first case it did not answer; one that stops answering hung there.  That case is answered
+``Answer(error="crash: ...")`` or ``Answer(error="hang: ...")`` (a failed case), recorded
+in ``incidents``, and the rest of the op goes to a fresh process; after
+:data:`MAX_INCIDENTS` in one op its remaining cases are answered :data:`NOT_RUN` (failed,
+never passed).  What is not pinned to a case stays a :class:`VerifyError` naming the
+program and the op: an answer that is not JSON, more lines than requests, a nonzero exit
+status after the last answer.  Requests are written while answers are read (one thread,
+non-blocking pipes), so no pipe can fill up and deadlock.
+
+``prepare(docs)`` asks a one-process-per-op program once, in one process, which of the
+ops it provides (the first case of each), so that only those are started again.
 """
 
 from __future__ import annotations
@@ -25,6 +33,16 @@ from .implementation import Answer
 # what the first request of an op carries of its vector document; "function": a document of
 # one function (<op>_with_tangent_jacobians), which verify's own workers look up by that name
 HEADER_KEYS = ("inputs", "outputs", "jacobians", "tolerance_eps", "precision", "function")
+# crashes and hangs in one op after which its remaining cases are not sent
+MAX_INCIDENTS = 3
+NOT_RUN = f"not run: the implementation crashed or hung {MAX_INCIDENTS} times in this op"
+GAVE_UP = f"not run: the implementation crashed or hung in {MAX_INCIDENTS} ops before answering any request"
+
+
+def describe(kind: str, message: str) -> str:
+    """'crashed (SIGSEGV, signal 11)', 'hung (no answer within 10 s)'."""
+    verb = {"crash": "crashed", "hang": "hung"}.get(kind, kind)
+    return f"{verb} ({message})"
 
 
 def _signal_name(rc: int) -> str:
@@ -34,11 +52,23 @@ def _signal_name(rc: int) -> str:
         return f"signal {-rc}"
 
 
+class _Stopped(Exception):
+    """The child crashed or hung after answering the lines ``answered``: ``kind`` is
+    "crash" or "hang", ``message`` what happened (a signal, an exit status, the deadline)."""
+
+    def __init__(self, kind: str, message: str, answered: list):
+        super().__init__(f"{kind}: {message}")
+        self.kind, self.message, self.answered = kind, message, answered
+
+
 class ProcessImplementation:
     """``argv`` speaking the protocol.  ``per_op``: one process per op (the documented
     behaviour for ``--cmd`` programs, which may read all of their input first) or one
     process for the whole run (verify's own workers).  ``extra``: fields added to every
-    request (e.g. {"claim": ...})."""
+    request (e.g. {"claim": ...}).
+
+    ``incidents``: every crash or hang, as (op, case id, "crash" | "hang", message);
+    ``not_run``: (op, number of cases) of every op given up after MAX_INCIDENTS."""
 
     def __init__(
         self, argv, name=None, timeout=10.0, per_op=True, conventions=None, notes=None, claims=(), env=None, extra=None
@@ -52,6 +82,15 @@ class ProcessImplementation:
         self.claims = list(claims)
         self.env = env
         self.extra = dict(extra or {})
+        self.incidents: list[tuple[str, str, str, str]] = []
+        self.not_run: list[tuple[str, int]] = []
+        # set (to the last incident, "op, case 'id': crashed (...)") when the child crashed
+        # or hung in MAX_INCIDENTS ops before it ever answered a request (a program that
+        # cannot start): it is not started again, every later case is answered GAVE_UP
+        self.gave_up: str | None = None
+        self._answered_any = False
+        self._silent_ops: set = set()  # ops it crashed or hung in before any answer
+        self._provides: dict[str, bool] = {}  # what prepare() learnt: op -> provided
         self._proc = None
         self._stderr = None
         self._headers_sent: set = set()
@@ -59,10 +98,12 @@ class ProcessImplementation:
             self._start()  # a whole-run child starts now: its imports overlap verify's loading
 
     def with_extra(self, **fields):
-        """The same program (and process) with more fields in every request."""
+        """The same program (and process) with more fields in every request; its incidents
+        are recorded with this one's."""
         view = ProcessImplementation.__new__(ProcessImplementation)
         view.__dict__ = self.__dict__.copy()
         view.extra = {**self.extra, **fields}
+        view._provides = {}  # other requests: what the probe learnt does not apply
         view._owner = self
         return view
 
@@ -108,24 +149,37 @@ class ProcessImplementation:
         lines = f.read().decode(errors="replace").strip().splitlines()
         return lines[-1].strip() if lines else ""
 
-    def _died(self, op, case, answered, total):
-        """The error for a child that closed its output before answering everything."""
+    def _death(self, answered, total) -> str:
+        """What happened to a child that closed its output before answering everything
+        (it is gone afterwards)."""
         p = self._owner_of()._proc
         try:
             rc = p.wait(timeout=self.timeout)
         except subprocess.TimeoutExpired:
             self._kill()
-            rc = p.returncode
+            rc = None
         tail = self._stderr_tail()
-        where = f"{self.name}: {op}, case {case!r}"
-        if rc is not None and rc < 0:
-            return VerifyError(f"{where}: crashed ({_signal_name(rc)})" + (f": {tail}" if tail else ""))
-        if rc:
-            return VerifyError(f"{where}: the program failed (exit status {rc}" + (f": {tail})" if tail else ")"))
-        return VerifyError(f"{where}: the program exited after answering {answered} of {total} requests")
+        if rc is None:
+            what = "closed its output without exiting"
+        elif rc < 0:
+            what = _signal_name(rc)
+        elif rc:
+            what = f"exit status {rc}"
+        else:
+            what = f"exit status 0 after answering {answered} of {total} requests"
+        self._drop()
+        return what + (f": {tail}" if tail else "")
+
+    def _drop(self):
+        """Forget the (killed or exited) child: the next request starts a fresh one."""
+        owner = self._owner_of()
+        if owner._proc is not None:
+            self._release(owner._proc)
+        owner._proc = None
 
     def _exchange(self, op, ids, payload: bytes, close_after_writing: bool) -> list:
-        """Write payload, read one answer line per id, with a deadline per case."""
+        """Write payload, read one answer line per id, with a deadline per case; a child
+        that dies or misses a deadline raises :class:`_Stopped` with the lines answered."""
         p = self._owner_of()._proc
         sel = selectors.DefaultSelector()
         sel.register(p.stdout, selectors.EVENT_READ)
@@ -143,9 +197,8 @@ class ProcessImplementation:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     self._kill()
-                    raise VerifyError(
-                        f"{self.name}: {op}, case {ids[len(answers)]!r}: no answer within {self.timeout:g} s (timeout)"
-                    )
+                    self._drop()
+                    raise _Stopped("hang", f"no answer within {self.timeout:g} s", answers)
                 for key, _ in sel.select(remaining):
                     if key.fd == stdin_fd:
                         try:
@@ -160,11 +213,12 @@ class ProcessImplementation:
                         continue
                     chunk = os.read(p.stdout.fileno(), 65536)
                     if not chunk:
-                        raise self._died(op, ids[len(answers)], len(answers), len(ids))
+                        raise _Stopped("crash", self._death(len(answers), len(ids)), answers)
                     buf += chunk
                     *lines, buf = buf.split(b"\n")
                     if lines:
                         answers += [ln.decode(errors="replace") for ln in lines]
+                        self._owner_of()._answered_any = True
                         deadline = time.monotonic() + self.timeout
         finally:
             sel.close()
@@ -221,58 +275,166 @@ class ProcessImplementation:
         self._owner_of()._proc = None
 
     # ---------------------------------------------------------------- protocol
-    def run(self, doc, inputs, jacobians=True):
-        op = doc["op"]
-        ids = [c["id"] for c in doc["cases"]]
+    def _request(self, op, doc, case, jacobians) -> str:
+        """One request line (their inputs as the vector file writes them: JSON-ready); the
+        first of an op in a process carries the op's header."""
+        owner = self._owner_of()
+        req = {"op": op, "case": case["id"], "inputs": case["inputs"], "jacobians": jacobians, **self.extra}
+        if op not in owner._headers_sent:
+            req["header"] = {k: doc[k] for k in HEADER_KEYS if k in doc}
+            owner._headers_sent.add(op)
+        return json.dumps(req, separators=(",", ":"))
+
+    def _ask(self, op, doc, cases, jacobians):
+        """(answer lines, None) for ``cases``, or (the lines answered, _Stopped) when the
+        child crashed or hung before answering them all (it is gone then)."""
         owner = self._owner_of()
         if owner._proc is None or owner._proc.poll() is not None:
             self._start()
-        lines = []
-        for case in doc["cases"]:  # their inputs as the vector file writes them: JSON-ready
-            req = {"op": op, "case": case["id"], "inputs": case["inputs"], "jacobians": jacobians, **self.extra}
-            if op not in owner._headers_sent:
-                req["header"] = {k: doc[k] for k in HEADER_KEYS if k in doc}
-                owner._headers_sent.add(op)
-            lines.append(json.dumps(req, separators=(",", ":")))
+        payload = self._payload([self._request(op, doc, c, jacobians) for c in cases])
+        try:
+            raw = self._exchange(op, [c["id"] for c in cases], payload, close_after_writing=self.per_op)
+        except _Stopped as stop:
+            return stop.answered, stop
         if self.per_op:
-            raw = self._exchange(op, ids, self._payload(lines), close_after_writing=True)
             self._finish(op)
-            return self._answers(op, ids, raw)
-        # verify's own workers provide an op for every case or for none: ask one case first
-        first = self._answers(op, ids[:1], self._exchange(op, ids[:1], self._payload(lines[:1]), False))
-        if first is None or len(ids) == 1:
-            return first
-        return first + self._answers(op, ids[1:], self._exchange(op, ids[1:], self._payload(lines[1:]), False), True)
+        return raw, None
+
+    def run(self, doc, inputs, jacobians=True):
+        op = doc["op"]
+        cases = doc["cases"]
+        if not cases:
+            return []
+        if self.per_op and self._provides.get(op) is False:
+            return None  # the probe's answer (prepare): not started again
+        owner = self._owner_of()
+        answers: list = []  # an Answer per case answered, None for not_provided
+        incidents = 0
+        while len(answers) < len(cases):
+            if owner.gave_up:
+                answers += [Answer(error=GAVE_UP) for _ in cases[len(answers) :]]
+                break
+            if incidents == MAX_INCIDENTS:
+                owner.not_run.append((op, len(cases) - len(answers)))
+                answers += [Answer(error=NOT_RUN) for _ in cases[len(answers) :]]
+                break
+            rest = cases[len(answers) :]
+            if not self.per_op and not answers:
+                rest = rest[:1]  # verify's own workers provide an op for every case or for none: ask one first
+            raw, stop = self._ask(op, doc, rest, jacobians)
+            answers += [self._parsed(op, c["id"], line) for c, line in zip(rest, raw)]
+            if stop is not None:
+                incidents += 1
+                cid = cases[len(answers)]["id"]
+                owner.incidents.append((op, cid, stop.kind, stop.message))
+                answers.append(Answer(error=f"{stop.kind}: {stop.message}"))
+                self._silent(op, cid, stop)
+            elif not self.per_op and answers == [None]:
+                return None
+        if incidents == 0 and all(a is None for a in answers):
+            return None
+        return [Answer(error="not provided for this case") if a is None else a for a in answers]
+
+    def _silent(self, op, cid, stop):
+        """Count a crash or hang before the child ever answered; give up on it after
+        MAX_INCIDENTS ops (a program that cannot start fails the same way in every op)."""
+        owner = self._owner_of()
+        if owner._answered_any:
+            return
+        owner._silent_ops.add(op)
+        if len(owner._silent_ops) >= MAX_INCIDENTS:
+            owner.gave_up = f"{op}, case {cid!r}: {describe(stop.kind, stop.message)}"
 
     @staticmethod
     def _payload(lines) -> bytes:
         return ("\n".join(lines) + "\n").encode() if lines else b""
 
-    def _answers(self, op, ids, raw, provided=False):
-        """Answers of raw lines; None if every one is not_provided (and ``provided`` is not
-        already known)."""
-        results, not_provided = [], 0
-        for cid, line in zip(ids, raw):
-            where = f"{self.name}: {op}, case {cid!r}"
+    def _parsed(self, op, cid, line) -> Answer | None:
+        """The Answer of one line; None for not_provided."""
+        where = f"{self.name}: {op}, case {cid!r}"
+        try:
+            r = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise VerifyError(f"{where}: response is not JSON ({exc.msg}): {line[:60]!r}") from None
+        if not isinstance(r, dict):
+            raise VerifyError(f"{where}: response is not a JSON object: {line[:60]!r}")
+        if r.get("not_provided"):
+            return None
+        if "error" in r:
+            return Answer(error=str(r["error"]))
+        if "outputs" in r:
+            return Answer(r["outputs"], r.get("jacobians") or {})
+        raise VerifyError(f"{where}: response has none of outputs, error, not_provided: {line[:60]!r}")
+
+    # ------------------------------------------------------------------ probing
+    def prepare(self, docs, jacobians=True):
+        """Before the ops of a one-process-per-op program: start it once, send the first
+        case of each of ``docs`` (documents of the cases that will be asked, each request
+        with its op's header), and remember which ops answer not_provided: those are not
+        started again.  The answers are not judged (each provided op's own process answers
+        every case).  A probe process that crashes or hangs leaves that op undecided and
+        the rest goes to a fresh one (MAX_INCIDENTS times); one that answers something
+        that is not a JSON object, too many lines or exits nonzero decides nothing; a probe
+        that finds no op provided is not trusted (a program may serve only the op of its
+        first request).  Undecided ops are asked in their own process, as without it."""
+        if not self.per_op:
+            return
+        firsts = [(d, d["cases"][0]) for d in docs if d["cases"]]
+        if len(firsts) < 2:
+            return  # one op: its own process is the probe
+        decided: dict[str, bool] = {}
+        incidents = 0
+        rest = firsts
+        while rest and incidents < MAX_INCIDENTS:
+            self._start()
+            lines = [self._request(d["op"], d, c, jacobians) for d, c in rest]
+            ids = [f"{d['op']}: {c['id']}" for d, c in rest]
+            stop = None
+            try:
+                raw = self._exchange("probing which ops it provides", ids, self._payload(lines), True)
+            except _Stopped as s:
+                raw, stop = s.answered, s
+            except VerifyError:  # more lines than requests: nothing it said is trusted
+                self.abort()
+                break
+            these = self._probe_answers(rest, raw)
+            if these is None:  # not JSON objects: nothing it said is trusted
+                self.abort()
+                break
+            if stop is None:
+                try:
+                    self._finish("probing which ops it provides")
+                except VerifyError:  # more lines, a nonzero exit: nothing it said is trusted
+                    self.abort()
+                    break
+                decided.update(these)
+                break
+            decided.update(these)
+            incidents += 1
+            d, c = rest[len(raw)]
+            self._silent(d["op"], c["id"], stop)
+            if self._owner_of().gave_up:
+                break
+            rest = rest[len(raw) + 1 :]  # the op it stopped at stays undecided
+        if decided and not any(decided.values()):
+            decided = {}
+        self._provides = decided
+
+    @staticmethod
+    def _probe_answers(asked, raw) -> dict | None:
+        """{op: provided} of the probe's answer lines; None if one is not a JSON object."""
+        these = {}
+        for (d, _), line in zip(asked, raw):
             try:
                 r = json.loads(line)
-            except json.JSONDecodeError as exc:
-                raise VerifyError(f"{where}: response is not JSON ({exc.msg}): {line[:60]!r}") from None
+            except json.JSONDecodeError:
+                return None
             if not isinstance(r, dict):
-                raise VerifyError(f"{where}: response is not a JSON object: {line[:60]!r}")
-            if r.get("not_provided"):
-                not_provided += 1
-                results.append(Answer(error="not provided for this case"))
-            elif "error" in r:
-                results.append(Answer(error=str(r["error"])))
-            elif "outputs" in r:
-                results.append(Answer(r["outputs"], r.get("jacobians") or {}))
-            else:
-                raise VerifyError(f"{where}: response has none of outputs, error, not_provided: {line[:60]!r}")
-        if results and not_provided == len(results) and not provided:
-            return None
-        return results
+                return None
+            these[d["op"]] = not r.get("not_provided")
+        return these
 
+    # ---------------------------------------------------------------- the end
     def _release(self, p):
         for f in (p.stdin, p.stdout):
             if f is not None and not f.closed:
@@ -304,7 +466,4 @@ class ProcessImplementation:
     def abort(self):
         """Stop the child without judging its exit (after another error)."""
         self._kill()
-        owner = self._owner_of()
-        if owner._proc is not None:
-            self._release(owner._proc)
-        owner._proc = None
+        self._drop()

@@ -316,7 +316,11 @@ def test_c_source_that_crashes_names_op_case_and_signal(tmp_path):
     src.write_text(CRASH_C)
     p = verify("--c-source", src, "--op", "negate")
     case = first_case("negate", lambda x: x["q"][0] > 0.5)
-    one_line_error(p, 2, str(src), "negate", repr(case), "crashed (SIGSEGV")
+    # a failing case, not the end of the run (tests/test_verify_runs.py has the rest)
+    assert p.returncode == 1 and "Traceback" not in p.stderr, (p.returncode, p.stderr)
+    first = p.stderr.splitlines()[0]
+    assert str(src) in first and f"negate, case {case!r}: crashed (SIGSEGV" in first, first
+    assert "negate" in p.stdout and "FAIL" in p.stdout
 
 
 def test_c_source_that_hangs_times_out(tmp_path):
@@ -324,7 +328,10 @@ def test_c_source_that_hangs_times_out(tmp_path):
     src.write_text(LOOP_C)
     p = verify("--c-source", src, "--op", "negate", "--timeout", "1", timeout=60)
     case = first_case("negate", lambda x: x["q"][0] > 0.5)
-    one_line_error(p, 2, str(src), "negate", repr(case), "no answer within 1 s (timeout)")
+    assert p.returncode == 1 and "Traceback" not in p.stderr, (p.returncode, p.stderr)
+    first = p.stderr.splitlines()[0]
+    assert str(src) in first and f"negate, case {case!r}: hung (no answer within 1 s)" in first, first
+    assert "negate" in p.stdout and "FAIL" in p.stdout
 
 
 def test_cmd_that_never_answers_times_out(tmp_path):
@@ -332,7 +339,10 @@ def test_cmd_that_never_answers_times_out(tmp_path):
     toy.write_text("import sys, time\nsys.stdin.readline()\ntime.sleep(600)\n")
     doc = json.loads((VECTORS / "conjugate.json").read_text())
     p = verify("--cmd", f"{PY} {toy}", "--op", "conjugate", "--timeout", "1", timeout=60)
-    one_line_error(p, 2, "conjugate", repr(doc["cases"][0]["id"]), "no answer within 1 s (timeout)")
+    assert p.returncode == 1 and "Traceback" not in p.stderr, (p.returncode, p.stderr)
+    first = p.stderr.splitlines()[0]
+    assert f"conjugate, case {doc['cases'][0]['id']!r}: hung (no answer within 1 s)" in first, first
+    assert "not run after 3 crashes or hangs" in p.stderr  # then given up, not 10 s per case
 
 
 def test_cmd_that_exits_nonzero_after_answering_is_an_error(tmp_path):
@@ -405,7 +415,7 @@ def test_adapter_that_is_not_installed_is_a_usage_error():
 
 def test_usage_errors_exit_2_without_traceback(tmp_path):
     one_line_error(verify("--op", "log"), 2, "give exactly one of")
-    one_line_error(verify("--adapter", "rowan", "--op", "no_such_op"), 2, "unknown operation(s): no_such_op")
+    one_line_error(verify("--adapter", "rowan", "--op", "no_such_op"), 2, "unknown operation 'no_such_op'")
     one_line_error(verify("--adapter", "rowan", "--precision", "float16"), 2, "invalid choice")
     for seconds in ("0", "-1", "nan", "inf", "soon"):
         one_line_error(verify("--adapter", "rowan", "--timeout", seconds), 2, "--timeout", "positive number of seconds")
@@ -579,7 +589,9 @@ def test_crashing_adapter(tmp_path):
     toy = tmp_path / "crash.py"
     toy.write_text("import sys\nsys.stdin.readline()\nraise SystemExit('boom')\n")
     p = verify("--cmd", f"{PY} {toy}", "--op", "conjugate")
-    one_line_error(p, 2, "conjugate", "boom")
+    assert p.returncode == 1 and "Traceback" not in p.stderr, (p.returncode, p.stderr)
+    first = p.stderr.splitlines()[0]
+    assert "conjugate, case" in first and "crashed (exit status 1: boom)" in first, first
 
 
 def test_exit_status_0_when_every_provided_op_passes():

@@ -1,49 +1,26 @@
-"""`python -m conformance.verify` (or `quatspec-verify`): check any quaternion
-implementation against the quatspec vectors.
-
-  --adapter NAME        a shipped adapter: rowan, scipy, numpy-quaternion, pyquaternion,
-                        transforms3d, pytransform3d, jaxlie, eigen
-  --cmd "PROGRAM ..."   any program speaking the stdin/stdout protocol (docs/verify.md)
-  --c-source FILE.c     a C file implementing qs_<op> (double) or, with --precision
-                        float32, qsf_<op> (float) signatures; --prefix P for P<op>
-                        (a generated standalone package: python -m generator --spec)
-  --python-module PKG   a NumPy package of the generated kind (a folder or an importable
-                        name: DIR/python/my_residuals), its NumPy kernels
-  --casadi-module PKG   a CasADi package of the generated kind (DIR/python/my_residuals/casadi),
-                        its Functions built from --graph SX (default) or MX symbols; checked
-                        on the ordinary range the CasADi target declares (generated/targets.json)
-  --report FILE.md      the Markdown report of every shipped adapter
-
-Options: --op NAME (repeatable), --precision float64|float32, --tags T,... and
---exclude-tags T,... (cases with any of these tags only / left out), --show N (largest
-errors printed per failing op, default 5; all are in --json), --json FILE, --no-jacobians,
---vectors DIR, --timeout S (per case, default 10), --cflags "..." (for --c-source).
---vectors DIR checks against another vector set, e.g. the one `python -m conformance.vectors
---spec FILE --out DIR` computes for your own entries (docs/your-own-functions.md).
-
-Expected values come only from the vector files (the spec evaluated at 60 digits).  Every
-implementation runs in a child process.  Exit status: 0 every provided op passes, 1 some
-op fails, 2 a usage error, malformed input (a vector file or an answer), or an
-implementation that does not build, crashes, hangs or exits nonzero: one line naming the
-file or implementation, the op and the case.
+"""`quatspec-verify` (or `python -m conformance.verify`): check any quaternion
+implementation against the quatspec vectors.  The options are in ``parser()`` (and
+``--help``), everything else in docs/verify.md; the run is ``_verify``.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import os
 import shlex
 import sys
+import time
 from pathlib import Path
 
 from .. import claims as claim_checks
 from .. import judge, libraries, runner
 from ..errors import ConformanceError, VerifyError
 from ..libraries.base import worker_command, worker_env
-from ..process import ProcessImplementation
+from ..process import MAX_INCIDENTS, ProcessImplementation, describe
 from ..vector_io import VECTOR_DIR, load, op_names, vector_dir
-from . import render
+from . import junit, render
 from .c_source import CSource
 
 STRING_OPTIONS = ("--cflags", "--cmd")  # their values may start with "-" ("-I x")
@@ -83,28 +60,78 @@ def _seconds(text):
     return value
 
 
+DESCRIPTION = """\
+Check a quaternion implementation, in any language, against the quatspec conformance
+vectors (every spec entry evaluated at 60 digits and rounded once).  Give exactly one
+implementation: a shipped adapter, a program speaking the stdin/stdout protocol, a C
+file, or a generated NumPy or CasADi package."""
+
+EPILOG = """\
+exit status: 0 every op the implementation provides passes; 1 some op fails (a case that
+crashes or hangs is a failing case, named on stderr, and the run goes on); 2 a usage
+error, a malformed vector file or answer, or an implementation that does not build or
+provides none of the ops asked (one line on stderr naming the file or implementation,
+the op and the case).  The protocol, the C ABI and the rules: docs/verify.md."""
+
+
 def parser():
     ap = _Parser(
-        prog="python -m conformance.verify", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="quatspec-verify",
+        description=DESCRIPTION,
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    ap.add_argument("--adapter", help="a shipped adapter: " + ", ".join(libraries.ADAPTERS))
-    ap.add_argument("--cmd", help="a program speaking the stdin/stdout protocol (shell-quoted)")
-    ap.add_argument("--c-source", help="a C file implementing qs_<op> (or qsf_<op>) signatures")
-    ap.add_argument("--cflags", default="", help="extra compiler flags for --c-source (shell-quoted)")
-    ap.add_argument("--prefix", help="the --c-source functions' prefix (default qs_, at float32 also qsf_)")
-    ap.add_argument("--python-module", help="a generated NumPy package (a folder or an importable name)")
-    ap.add_argument("--casadi-module", help="a generated CasADi package (a folder or an importable name)")
-    ap.add_argument("--graph", choices=["SX", "MX"], default="SX", help="--casadi-module: the symbols (default SX)")
-    ap.add_argument("--op", action="append", help="only this operation (repeatable)")
-    ap.add_argument("--precision", choices=sorted(judge.PRECISIONS), default="float64", help="default float64")
-    ap.add_argument("--tags", action="append", help="only cases with any of these tags (comma-separated)")
-    ap.add_argument("--exclude-tags", action="append", help="leave out cases with any of these tags")
-    ap.add_argument("--vectors", type=Path, help="vector directory (default: the shipped set); validated")
-    ap.add_argument("--json", type=Path, help="also write the result as JSON to this file (before the table)")
-    ap.add_argument("--no-jacobians", action="store_true", help="do not ask for or check Jacobians")
-    ap.add_argument("--show", type=int, default=5, help="largest errors printed per failing op (default 5)")
-    ap.add_argument("--timeout", type=_seconds, default=10.0, help="seconds per case before it counts as a hang (> 0)")
-    ap.add_argument("--report", type=Path, help="write the Markdown report of every shipped adapter to this file")
+    what = ap.add_argument_group("the implementation (exactly one)")
+    what.add_argument("--adapter", metavar="NAME", help="a shipped adapter: " + ", ".join(libraries.ADAPTERS))
+    what.add_argument(
+        "--cmd", metavar="PROGRAM", help="a program speaking the stdin/stdout protocol (shell-quoted, one string)"
+    )
+    what.add_argument(
+        "--c-source", metavar="FILE.c", help="a C file defining qs_<op> (double) or, at float32, qsf_<op> functions"
+    )
+    what.add_argument(
+        "--python-module", metavar="PKG", help="a generated NumPy package (a folder or an importable name)"
+    )
+    what.add_argument(
+        "--casadi-module",
+        metavar="PKG",
+        help="a generated CasADi package (a folder or an importable name), on the ordinary range",
+    )
+    what.add_argument(
+        "--report", metavar="FILE.md", type=Path, help="instead: the Markdown report of every shipped adapter"
+    )
+    how = ap.add_argument_group("what is checked")
+    how.add_argument("--op", metavar="NAME", action="append", help="only this operation (repeatable)")
+    how.add_argument("--list-ops", action="store_true", help="print the operations of the vector set and exit")
+    how.add_argument("--precision", choices=sorted(judge.PRECISIONS), default="float64", help="default float64")
+    how.add_argument(
+        "--tags",
+        metavar="T,...",
+        action="append",
+        help="only cases with any of these tags (comma-separated; repeatable)",
+    )
+    how.add_argument("--exclude-tags", metavar="T,...", action="append", help="leave out cases with any of these tags")
+    how.add_argument("--no-jacobians", action="store_true", help="do not ask for or check Jacobians")
+    how.add_argument("--vectors", metavar="DIR", type=Path, help="another vector directory (validated)")
+    run = ap.add_argument_group("running it")
+    run.add_argument(
+        "--timeout",
+        metavar="S",
+        type=_seconds,
+        default=10.0,
+        help="seconds a case may take before it counts as hung (default 10)",
+    )
+    run.add_argument("--cflags", metavar="FLAGS", default="", help="extra compiler flags for C files (shell-quoted)")
+    run.add_argument("--prefix", metavar="P", help="the C functions are P<op> (default qs_, at float32 also qsf_)")
+    run.add_argument("--graph", choices=["SX", "MX"], default="SX", help="the CasADi package's symbols (default SX)")
+    out = ap.add_argument_group("output")
+    out.add_argument(
+        "--show", metavar="N", type=int, default=5, help="largest errors printed per failing op (default 5)"
+    )
+    out.add_argument("--json", metavar="FILE", type=Path, help="the result as JSON, written before the table")
+    out.add_argument(
+        "--junit", metavar="FILE", type=Path, help="the result as JUnit XML (one test per op), written before the table"
+    )
     return ap
 
 
@@ -171,6 +198,21 @@ class _Progress:
             sys.stderr.flush()
 
 
+def _unknown_ops(unknown, names) -> str:
+    """unknown operation 'mulitply' (did you mean 'multiply'?); --list-ops lists the N operations"""
+    parts = []
+    for n in unknown:
+        close = difflib.get_close_matches(n, names, n=1)
+        parts.append(f"{n!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+    what = "operation" if len(unknown) == 1 else "operations"
+    return f"unknown {what} {', '.join(parts)}; --list-ops lists the {len(names)} operations"
+
+
+def _asked(case, select, covers) -> bool:
+    """Whether the run sends this case (as runner.check_doc decides)."""
+    return select(case) and judge.out_of_range(case, covers) is None
+
+
 def _verify(args):
     directory = args.vectors or VECTOR_DIR
     validate = args.vectors is not None  # the shipped set is validated by the tests, not on every run
@@ -178,9 +220,9 @@ def _verify(args):
     pdir = vector_dir(directory, precision)
     names = op_names(pdir)
     if args.op:
-        unknown = [n for n in args.op if n not in names]
+        unknown = [n for n in dict.fromkeys(args.op) if n not in names]
         if unknown:
-            raise VerifyError(f"unknown operation(s): {', '.join(unknown)} (the vectors have {', '.join(names)})")
+            raise VerifyError(_unknown_ops(unknown, names))
         names = [n for n in names if n in args.op]
     wanted, excluded = _tag_set(args.tags), _tag_set(args.exclude_tags)
 
@@ -190,13 +232,22 @@ def _verify(args):
 
     impl, built = make_implementation(args, pdir)
     covers = CASADI_COVERS if args.casadi_module else "full"
+    jacobians = not args.no_jacobians
     progress = _Progress(len(names))
     results, claims = [], []
+    seconds: dict = {}  # op -> seconds its run took (for --junit)
     try:
-        for i, name in enumerate(names, 1):
-            progress(i, name)
-            doc = load(name, pdir, validate)
-            results.append(runner.check_doc(impl, doc, covers, with_jacobians=not args.no_jacobians, select=select))
+        docs = [load(name, pdir, validate) for name in names]
+        prepare = getattr(impl, "prepare", None)
+        if prepare is not None:  # a program run once per op: asked once which ops it provides
+            progress(0, "asking which operations it provides")
+            asked = [{**d, "cases": [c for c in d["cases"] if _asked(c, select, covers)]} for d in docs]
+            prepare(asked, jacobians=jacobians)
+        for i, doc in enumerate(docs, 1):
+            progress(i, doc["op"])
+            start = time.monotonic()
+            results.append(runner.check_doc(impl, doc, covers, with_jacobians=jacobians, select=select))
+            seconds[doc["op"]] = time.monotonic() - start
         if getattr(impl, "claims", None):  # the adapter's documented conventions, always checked
             claims = claim_checks.check(impl, impl.claims, pdir, progress=lambda what: progress(len(names), what))
         impl.close()
@@ -209,10 +260,37 @@ def _verify(args):
             built.close()
     if not any(r.provided for r in results):
         raise VerifyError(f"{impl.name}: provides none of the {len(results)} operation(s) checked")
-    return impl, precision, results, claims
+    return impl, precision, results, claims, seconds
+
+
+def incident_lines(impl) -> list:
+    """(op, line): one line per case that crashed or hung, and per op given up after
+    MAX_INCIDENTS of them (ProcessImplementation.incidents and .not_run), grouped by op;
+    (None, line) for an implementation given up for the rest of the run."""
+    by_op: dict = {}
+    for op, case, kind, message in getattr(impl, "incidents", ()):
+        by_op.setdefault(op, []).append(f"{impl.name}: {op}, case {case!r}: {describe(kind, message)}")
+    for op, n in getattr(impl, "not_run", ()):
+        by_op.setdefault(op, []).append(
+            f"{impl.name}: {op}: the remaining {n} case(s) not run after {MAX_INCIDENTS} crashes or hangs (they fail)"
+        )
+    out = [(op, line) for op, lines in by_op.items() for line in lines]
+    gave_up = getattr(impl, "gave_up", None)
+    if gave_up:
+        out.append(
+            (
+                None,
+                f"{impl.name}: crashed or hung in {MAX_INCIDENTS} operations before answering any request"
+                f" (the last: {gave_up}); not started again, every later case fails (not run)",
+            )
+        )
+    return out
 
 
 def _print_results(impl, precision, results, claims, show):
+    for _, line in incident_lines(impl):  # on stderr, like the errors of kind 2
+        print(f"verify: {line}", file=sys.stderr)
+    sys.stderr.flush()
     exp = "2^-52" if precision.bits == 64 else "2^-23"
     print(
         f"{impl.name}: conformance against the quatspec vectors, {precision.name} (errors in eps = {exp} of each case's scale)\n"
@@ -256,11 +334,18 @@ def main(argv=None) -> int:
         args = parser().parse_args(_joined(argv))
         if args.report:
             return _report(args)
-        impl, precision, results, claims = _verify(args)
-        code = 1 if any(r.provided and not r.ok for r in results) else 0
+        if args.list_ops:
+            print("\n".join(op_names(vector_dir(args.vectors or VECTOR_DIR, judge.PRECISIONS[args.precision]))))
+            return 0
+        impl, precision, results, claims, seconds = _verify(args)
+        failed = any(r.provided and not r.ok for r in results) or getattr(impl, "incidents", None)
+        code = 1 if failed else 0
         if args.json:
             args.json.parent.mkdir(parents=True, exist_ok=True)
             args.json.write_text(json.dumps(render.to_json(impl, precision, results, claims), indent=1) + "\n")
+        if args.junit:
+            args.junit.parent.mkdir(parents=True, exist_ok=True)
+            junit.write(args.junit, impl.name, precision, results, args.show, seconds, incident_lines(impl))
         _print_results(impl, precision, results, claims, args.show)
         sys.stdout.flush()
         return code
