@@ -9,10 +9,13 @@ per case, after "bad-input"):
   subnormal        components below 2^-1022 (down to 5e-324)
   huge             magnitudes 1e+300 and 1e-300
   dt=0             dt = +0 and -0 (omega_* divide by it)
-  t-outside        t outside [0, 1] (extrapolation)
+  t-outside        t outside [0, 1] (extrapolation); an interpolation parameter (slerp's
+                   t, conformance.inputs NAMED_ROLES["interpolation"]) carries it in
+                   every case where it is not in [0, 1], random ones and NaN included
   r-outside        random_uniform's r1, r2, r3 outside [0, 1]
   non-rotation     from_matrix of a matrix that is not a rotation, with det<=0,
-                   non-orthogonal or NaN as further tags
+                   non-orthogonal or NaN as further tags, and always "non-unit" (the
+                   category, and the word --exclude-tags takes, of every non-unit input)
   nan-sweep        (with nan-inf) a NaN in one input component at a time, at each base
                    point of NAN_SWEEP_BASES: every output that depends on that component
                    must be NaN (tests/test_equality_nan.py says which outputs do)

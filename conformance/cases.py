@@ -6,7 +6,13 @@ is read from its spec entry, never from its name:
   ``conditioning``   cases where it exceeds half the tolerance are left out (no double
                      implementation can meet the tolerance there);
   ``near_singular``  cases where it holds are tagged "near-singular": the value is
-                     checked, the Jacobian is not (never counted as passed).
+                     checked, the Jacobian is not (never counted as passed);
+  ``input_roles``    an argument's role may tag its values in every case, random ones
+                     included (conformance.inputs Role.value_tags: slerp's t outside
+                     [0, 1] is "t-outside");
+  ``represents``     a case whose exact answer lies on a tie of the convention of such an
+                     output is tagged "tie" (:func:`convention_tie`, from the expected
+                     values, by conformance.vectors, which computes them).
 """
 
 from __future__ import annotations
@@ -70,8 +76,15 @@ def cases_for(op) -> list[Case]:
     rng = random.Random(zlib.crc32(op.name.encode()))
     roles = {a.name: role(a, op) for a in op.inputs}
     cases = []
+
+    def value_tags(inputs):
+        """The tags the arguments' roles give their values (Role.value_tags: "t-outside")."""
+        return [t for a in op.inputs for t in roles[a.name].tags_of(inputs[a.name])]
+
     for i in range(N_RANDOM):
-        cases.append(Case(f"random-{i}", ["random"], {a.name: roles[a.name].random(rng) for a in op.inputs}))
+        inputs = {a.name: roles[a.name].random(rng) for a in op.inputs}
+        extra = value_tags(inputs)
+        cases.append(Case(f"random-{i}", ["random"] + sorted(set(extra) - {"random"}), inputs))
     seen = set()
 
     def add(tags, cid, inputs):
@@ -81,7 +94,7 @@ def cases_for(op) -> list[Case]:
         seen.add(key)
         if op.near_singular is not None and op.near_singular(inputs):
             tags = tags + ["near-singular"]
-        cases.append(Case(cid, sorted(set(tags)), inputs))
+        cases.append(Case(cid, sorted(set(tags) | set(value_tags(inputs))), inputs))
 
     # two arguments of a role with joint values (two quaternions, two directions)
     paired = [a for a in op.inputs if roles[a.name].pairs is not None]
@@ -115,3 +128,86 @@ def cases_for(op) -> list[Case]:
         dup = sorted({i for i in ids if ids.count(i) > 1})
         raise ValueError(f"{op.name}: case ids used twice: {dup[:5]}")
     return cases
+
+
+# ------------------------------------------------------------------------------ ties
+# A tie is a case whose exact answer lies exactly where the convention of an output's kind
+# (the spec entry's ``represents``) chooses between equally right answers, read from the
+# expected values: a "rotation" with w = 0 (q and -q both satisfy w >= 0); an "axis-angle"
+# or "rotvec" at an angle of exactly pi ((-axis, pi) and -r are the same rotation within
+# the range [0, pi]); "euler" angles at an exact gimbal lock (the spec sets a2 = 0 there:
+# a2 is exactly 0 and does not move with the input, its Jacobian row is exactly 0, where
+# elsewhere a2 = arg(...) does).  Only for finite inputs none of which (a quaternion, vector
+# or matrix) is all zero: there is no rotation to choose for.
+TIE_DIGITS = 700  # tells apart pi - 2 w/|v| from pi for any two doubles w, v (ratio >= 3e-632)
+
+
+def represents(op) -> dict:
+    """{output name: kind} of a spec entry (spec.core.Op ``represents``; an
+    <op>_with_tangent_jacobians document has its base entry's), {} where it states none."""
+    own = getattr(op, "represents", None)
+    if own is None and getattr(op, "base", None) is not None:
+        own = getattr(op.base, "represents", None)
+    return dict(own or {})
+
+
+def _on_tie(op, kinds, outs, jacs, digits) -> bool:
+    """Whether values ``outs`` (mpf, at ``digits``) lie on a tie of an output's kind (to
+    within that precision); ``jacs``: the Jacobians (for "euler")."""
+    slack = mpmath.mpf(10) ** -(digits - 10)
+    pi = +mpmath.pi
+    sizes = [(a.name, a.size) for a in op.outputs]
+    n_out = sum(n for _, n in sizes)
+    start = {}
+    k = 0
+    for name, n in sizes:
+        start[name] = k
+        k += n
+
+    def at(x, value):
+        return mpmath.isfinite(x) and abs(x - value) <= slack * max(abs(value), 1)
+
+    for name, kind in kinds.items():
+        v = outs[name]
+        if not all(mpmath.isfinite(x) for x in v):
+            continue
+        if kind == "rotation" and v[0] == 0:
+            return True
+        if kind == "rotvec" and at(mpmath.sqrt(sum(x * x for x in v)), pi):
+            return True
+        if kind == "axis-angle" and len(v) == 1 and at(v[0], pi):
+            return True
+        if kind == "euler" and v[2] == 0 and any(at(v[1], m) for m in (0, pi / 2, -pi / 2, pi)):
+            row = start[name] + 2
+            cols = [(jac, len(jac) // n_out) for jac in jacs.values()]
+            if cols and all(x == 0 for jac, m in cols for x in jac[row * m : (row + 1) * m]):
+                return True
+    return False
+
+
+def convention_tie(op, inputs, outs, jacs) -> bool:
+    """Whether the case at ``inputs`` with expected values ``outs`` and Jacobians ``jacs``
+    (conformance.reference.evaluate, at its DIGITS) lies on a tie of an output's kind: on
+    the tie at the reference's precision, and still on it at TIE_DIGITS (an input w of
+    1e-61 next to |v| = 1 is pi - 2e-61 away from the tie, which 60 digits cannot see)."""
+    kinds = {k: v for k, v in represents(op).items() if k in outs}
+    if not kinds:
+        return False
+    for a in op.inputs:
+        v = inputs[a.name]
+        vals = v if isinstance(v, list) else [v]
+        if not all(math.isfinite(x) for x in vals) or (a.shape != () and not any(vals)):
+            return False
+    with mpmath.workdps(reference.DIGITS):
+        if not _on_tie(op, kinds, outs, jacs, reference.DIGITS):
+            return False
+    findings = len(reference.OVERFLOW_FINDINGS)
+    digits = reference.DIGITS
+    try:
+        reference.DIGITS = TIE_DIGITS  # the one evaluation of this case at more digits
+        exact, _ = reference.evaluate(op.name, inputs)
+        with mpmath.workdps(TIE_DIGITS):
+            return _on_tie(op, kinds, exact, jacs, TIE_DIGITS)
+    finally:
+        reference.DIGITS = digits
+        del reference.OVERFLOW_FINDINGS[findings:]  # (already reported by the first evaluation)

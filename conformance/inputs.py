@@ -3,15 +3,17 @@
 An "angle 1e-300 about (1, 1, 1)/sqrt 3" quaternion is the double nearest to that rotation
 (mpmath at 60 digits, one rounding).  Every argument of every spec entry gets its values
 from its *role*: quaternions and matrices by shape, the other arguments by name through
-the one table :data:`ROLES` (t, dt, axis, angle, ...); what each op does with them is a
-field of its spec entry, never decided here.
+the one table :data:`ROLES` (t, dt, axis, angle, ...), or by the role its spec entry names
+(``input_roles``: :data:`NAMED_ROLES`); what each op does with them is a field of its spec
+entry, never decided here.  A role may tag its values wherever they appear
+(``Role.value_tags``: slerp's t outside [0, 1] is "t-outside" in random cases too).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mpmath
 
@@ -167,6 +169,12 @@ def edge_quats():
     return out
 
 
+# A matrix that is not a rotation is tagged "non-rotation" and, as a non-unit quaternion
+# is, "non-unit": the category of a verdict (conformance.judge.category) and
+# `--exclude-tags non-unit` name both by the one word.
+NON_ROTATION = ("non-rotation", "non-unit")
+
+
 def edge_matrices():
     """Rotation matrices hitting each from_matrix branch, ties, exact 180 deg, det = -1."""
     out = []
@@ -186,9 +194,9 @@ def edge_matrices():
     for cid, R in exact.items():
         tie = "branch-tie" if "180@(1" in cid or "120" in cid else "exact"
         out.append((["matrix", "exact", tie], cid, [float(r) for r in R]))
-    out.append((["matrix", "non-rotation", "det=-1"], "det=-1 (-I)", [-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0]))
-    out.append((["matrix", "non-rotation", "det=-1"], "reflection z", [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]))
-    out.append((["matrix", "non-rotation"], "2*I", [2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0]))
+    out.append((["matrix", *NON_ROTATION, "det=-1"], "det=-1 (-I)", [-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0]))
+    out.append((["matrix", *NON_ROTATION, "det=-1"], "reflection z", [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]))
+    out.append((["matrix", *NON_ROTATION], "2*I", [2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0]))
     return out
 
 
@@ -279,20 +287,20 @@ def bad_matrices():
     with_inf = list(R)
     with_inf[0] = INF
     return [
-        (["nan-inf", "non-rotation", "NaN"], "R[1,1]=nan", with_nan),
-        (["nan-inf", "non-rotation", "NaN"], "all nan", [NAN] * 9),
-        (["nan-inf", "non-rotation"], "R[0,0]=inf", with_inf),
-        (["zero", "non-rotation", "det<=0"], "zero", [0.0] * 9),
-        (["zero", "non-rotation", "det<=0"], "-zero", [-0.0] * 9),
-        (["non-rotation", "det<=0"], "det=0 (rank 2)", [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
-        (["non-rotation", "det<=0"], "-R (det=-1)", [-r for r in R]),
-        (["non-rotation", "det<=0"], "reflection x", [-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
-        (["non-rotation", "non-orthogonal"], "shear", shear),
-        (["non-rotation", "non-orthogonal"], "R*(1+1e-8)", scaled(R, 1 + 1e-8)),
-        (["non-rotation", "non-orthogonal"], "diag(1,2,3)", [1.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 3.0]),
-        (["non-rotation", "non-orthogonal", "subnormal"], "R*1e-310", scaled(R, 1e-310)),
-        (["non-rotation", "non-orthogonal", "huge"], "R*1e300", scaled(R, 1e300)),
-        (["non-rotation", "non-orthogonal", "huge"], "R*1e-300", scaled(R, 1e-300)),
+        (["nan-inf", *NON_ROTATION, "NaN"], "R[1,1]=nan", with_nan),
+        (["nan-inf", *NON_ROTATION, "NaN"], "all nan", [NAN] * 9),
+        (["nan-inf", *NON_ROTATION], "R[0,0]=inf", with_inf),
+        (["zero", *NON_ROTATION, "det<=0"], "zero", [0.0] * 9),
+        (["zero", *NON_ROTATION, "det<=0"], "-zero", [-0.0] * 9),
+        ([*NON_ROTATION, "det<=0"], "det=0 (rank 2)", [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
+        ([*NON_ROTATION, "det<=0"], "-R (det=-1)", [-r for r in R]),
+        ([*NON_ROTATION, "det<=0"], "reflection x", [-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+        ([*NON_ROTATION, "non-orthogonal"], "shear", shear),
+        ([*NON_ROTATION, "non-orthogonal"], "R*(1+1e-8)", scaled(R, 1 + 1e-8)),
+        ([*NON_ROTATION, "non-orthogonal"], "diag(1,2,3)", [1.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 3.0]),
+        ([*NON_ROTATION, "non-orthogonal", "subnormal"], "R*1e-310", scaled(R, 1e-310)),
+        ([*NON_ROTATION, "non-orthogonal", "huge"], "R*1e300", scaled(R, 1e300)),
+        ([*NON_ROTATION, "non-orthogonal", "huge"], "R*1e-300", scaled(R, 1e-300)),
     ]
 
 
@@ -314,6 +322,12 @@ class Role:
     # (tags, id, x0, x1) values chosen together for an entry with two arguments of this
     # role (two quaternions, two directions), or None
     pairs: Callable | None = None
+    # the tags a value of this role carries in every case it is in (random, edge, paired
+    # or bad), decided by the value itself: value -> list of tags; None: none
+    value_tags: Callable | None = None
+
+    def tags_of(self, value) -> list:
+        return list(self.value_tags(value)) if self.value_tags is not None else []
 
 
 _VECTOR_EDGES = [
@@ -371,16 +385,25 @@ def _uniform_role(name, ordinary):
     )
 
 
+# a real parameter t: power's exponent, and (NAMED_ROLES["interpolation"]) slerp's t
+T_ROLE = Role(
+    lambda: [(["t"], f"t={t}", t) for t in (0.0, 0.5, 1.0, -0.5, 1.5)],
+    lambda rng: rng.uniform(-0.5, 1.5),
+    0.3,
+    lambda: _NONFINITE + [(["t-outside"], f"t={t:g}", t) for t in (-1.0, 2.0, 10.0, -3.5)] + [(["zero"], "t=-0", -0.0)],
+)
+
+
+def t_outside(t) -> list:
+    """["t-outside"] for an interpolation parameter that is not in [0, 1]: beyond it
+    (extrapolation, +-inf included) or NaN (as a contract's t range counts it,
+    conformance.contract), else []."""
+    return [] if 0 <= t <= 1 else ["t-outside"]
+
+
 # The one table of argument roles by name (the other names get VECTOR or SCALAR by shape).
 ROLES = {
-    "t": Role(  # interpolation parameter / exponent
-        lambda: [(["t"], f"t={t}", t) for t in (0.0, 0.5, 1.0, -0.5, 1.5)],
-        lambda rng: rng.uniform(-0.5, 1.5),
-        0.3,
-        lambda: (
-            _NONFINITE + [(["t-outside"], f"t={t:g}", t) for t in (-1.0, 2.0, 10.0, -3.5)] + [(["zero"], "t=-0", -0.0)]
-        ),
-    ),
+    "t": T_ROLE,  # power's exponent; slerp's t is NAMED_ROLES["interpolation"]
     "dt": Role(  # time step
         # (dt = 1e-150, not 1e-300: d out/d dt ~ 1/dt^2 would overflow and compare only
         # the rounding noise of Im(q1 q0*) against infinities)
@@ -424,6 +447,8 @@ ROLES = {
 NAMED_ROLES = {
     # to_euler: the quaternions at and next to every sequence's gimbal lock as well
     "gimbal_lock": Role(lambda: edge_quats() + euler_lock_quats(), random_unit_quat, ORDINARY_Q, bad_quats),
+    # slerp's t: power's values (the same cases), each outside [0, 1] tagged "t-outside"
+    "interpolation": replace(T_ROLE, value_tags=t_outside),
 }
 
 

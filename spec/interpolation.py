@@ -51,6 +51,7 @@ def _conditioning(q0, q1, t):
     inputs={"q0": Q, "q1": Q, "t": S},
     outputs={"out": Q},
     represents={"out": "unit-quaternion"},
+    input_roles={"t": "interpolation"},  # t outside [0, 1] extrapolates: tagged "t-outside"
     tol=16,
     singular="q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does",
     conditioning=_conditioning,
@@ -68,6 +69,7 @@ def slerp(q0, q1, t):
     inputs={"q0": Q, "q1": Q, "t": S},
     outputs={"out": Q},
     represents={"out": "unit-quaternion"},
+    input_roles={"t": "interpolation"},  # t outside [0, 1] extrapolates: tagged "t-outside"
     tol=16,
     singular="switches branch (Jacobian jumps) where q0 . q1 changes sign",
     conditioning=lambda q0, q1, t: _conditioning(q0, where(dot(q0, q1) < 0, -q1, q1), t),
