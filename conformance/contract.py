@@ -150,11 +150,23 @@ class Terms:
             for e, _ in list(forms):
                 got = (answer or {}).get(name)
                 forms += [({**e, name: r}, None) for r in _rotvec_forms(e[name], self.angles, slack, got)]
+        for name in by_kind.get("euler", []):
+            got = (answer or {}).get(name)
+            for e, s in list(forms):
+                wrapped = _euler_wrapped(e[name], got, self.angles)
+                if wrapped is not None:
+                    forms.append(({**e, name: wrapped}, s))
         return forms
 
     # ---------------------------------------------------------------- jacobians
     def jacobian_size(self, doc, name: str) -> int:
         """How many values the library's Jacobian block ``name`` (d_<arg>) has."""
+        if self.jacobians == "ambient" or "function" in doc:  # as the vector file states it
+            shape = next(j["shape"] for j in doc["jacobians"] if j["name"] == name)
+            n = 1
+            for s in shape:
+                n *= s
+            return n
         rows, cols = _JacobianView(doc, None, None, self.jacobians, False).shape(name)
         return rows * cols
 
@@ -163,8 +175,8 @@ class Terms:
         flat Jacobian) -> the expected block in the library's frame (a flat list), and the
         shape the library's block has; or None when compared as they stand."""
         project = self.inputs != "any"
-        if self.jacobians == "ambient" and not project:
-            return None
+        if (self.jacobians == "ambient" and not project) or "function" in doc:
+            return None  # ambient as stated; a tangent document's Jacobians are already tangent
         return _JacobianView(doc, case, expected_outputs, self.jacobians, project)
 
 
@@ -313,6 +325,27 @@ def _rotvec_forms(r: list, angles: str, slack: float, got: list | None = None) -
     return out
 
 
+def _euler_wrapped(angles: list, got: list | None, free: str) -> list | None:
+    """Each Euler angle moved by the multiple of 2 pi that brings it nearest the library's
+    (the same rotation, whatever the range): where the library's range is free ("any"), or
+    at +-pi, the end of quatspec's range (-pi, pi], where -pi and pi tie.  Computed at 50
+    digits and rounded once; its Jacobian is the same (a constant shift)."""
+    if not got or not all(math.isfinite(x) for x in list(angles) + list(got)):
+        return None
+    out, moved = [], False
+    with localcontext() as ctx:
+        ctx.prec = 50
+        for e, g in zip(angles, got):
+            k = round((g - e) / (2 * math.pi))
+            at_end = abs(abs(e) - math.pi) <= 4 * 2.0**-52 * math.pi
+            if k != 0 and (free == "any" or (at_end and abs(k) == 1)):
+                out.append(_round(Decimal(e) + k * TWO_PI))
+                moved = True
+            else:
+                out.append(e)
+    return out if moved else None
+
+
 # ------------------------------------------------------------------ Jacobian frames
 def _qmul(a, b):
     w1, x1, y1, z1 = a
@@ -369,7 +402,7 @@ class _JacobianView:
         """The expected block in the library's frame, or None where the vectors' block is
         not finite (a non-finite entry has no image under the change of frame)."""
         arg = jac_name[2:]
-        if not all(math.isfinite(x) for x in flat):
+        if not all(math.isfinite(x) for x in flat) or not self._finite_input(arg):
             return None
         n_in = self._n_in(arg)
         J = [[Fraction(flat[i * n_in + j]) for j in range(n_in)] for i in range(len(flat) // n_in)]
@@ -416,6 +449,8 @@ class _JacobianView:
         arg = jac_name[2:]
         if self.frame != "ambient" or not (self._quaternion_input(arg) or self._matrix_input(arg)):
             return flat
+        if not self._finite_input(arg):
+            return flat
         stated = [x for x in flat if isinstance(x, float)]
         if len(stated) != len(flat) or not all(math.isfinite(x) for x in flat):
             return flat  # unstated or non-finite entries: compared as they stand
@@ -429,6 +464,11 @@ class _JacobianView:
             return flat
         P = [[(1 if i == j else 0) - q[i] * q[j] / n2 for j in range(4)] for i in range(4)]
         return [float(x) for row in _matmul(J, P) for x in row]
+
+    def _finite_input(self, arg) -> bool:
+        x = self.case_inputs.get(arg)
+        x = x if isinstance(x, list) else [x]
+        return all(v is not None and math.isfinite(decode(v)) for v in x)
 
     def _matrix_input(self, arg) -> bool:
         return tuple(self.inputs[arg]["shape"]) == (3, 3)

@@ -243,12 +243,11 @@ def condition_numbers(doc, case) -> list | None:
     return cond
 
 
-def excess(doc, case, got, exp, tol, precision, cond) -> float:
+def excess(got, exp, tol, precision, cond, scale) -> float:
     """How many times a value error exceeds what rounding explains: the largest over the
     entries of |got - expected| / (scale eps) / (tol + condition number of that entry),
     tol at least 1.  Well above DEFECT_FACTOR no rounding of the inputs (each component
     moved by its own ulp) nor of the computation (tol) gives it."""
-    scale = decode(case["scales"]["value"])
     scale = scale if scale >= precision.tiny else precision.tiny
     worst = 0.0
     for i, (g, e) in enumerate(zip(got, exp)):
@@ -319,7 +318,8 @@ def judge_case(doc, case, outputs, jacobians=None, covers: str = "full", terms=N
     scale = decode(case["scales"]["value"])
     answer = {o["name"]: list(outputs[o["name"]]) for o in doc["outputs"]}
     forms = [(stated, 1)] if terms is None else terms.equivalents(doc, case, stated, tol, answer)
-    errors = [_masked_error(got, _flat_expected(doc, f), scale, precision) for f, _ in forms]
+    scales = [scale if s is not None else _form_scale(scale, _flat_expected(doc, f)) for f, s in forms]
+    errors = [_masked_error(got, _flat_expected(doc, f), sc, precision) for (f, _), sc in zip(forms, scales)]
     best = min(range(len(forms)), key=lambda k: (errors[k] if not math.isnan(errors[k]) else math.inf, k))
     form, sign = forms[best]
     exp = _flat_expected(doc, form)
@@ -357,17 +357,29 @@ def judge_case(doc, case, outputs, jacobians=None, covers: str = "full", terms=N
         worst = max(failing, key=lambda c: c[1] if not math.isnan(c[1]) else math.inf)
         v.status = "fail"
         v.what, v.error, v.expected, v.got = worst[0], worst[1], worst[2], worst[3]
-        _measure_excess(v, doc, case, got, exp, tol, precision, terms)
+        _measure_excess(v, doc, case, got, exp, tol, precision, scales[best])
     return v
 
 
-def _measure_excess(v, doc, case, got, exp, tol, precision, terms):
-    """v.excess: how far beyond rounding the failure is, and how that was told."""
+def _form_scale(stated: float, values: list) -> float:
+    """The scale of an equivalent form that is not a sign flip (r - 2 pi r/|r|, 2 pi - angle):
+    its own largest entry where that exceeds the stated scale; errors of that form are
+    measured against the value it has (the stated scale may be 1e-10 where the form is 2 pi)."""
+    finite = [abs(x) for x in values if x is not None and math.isfinite(x)]
+    return max([stated] + finite) if math.isfinite(stated) else stated
+
+
+def _measure_excess(v, doc, case, got, exp, tol, precision, scale):
+    """v.excess: how far beyond rounding the failure is, and how that was told (``scale``:
+    the matched form's; the condition numbers are relative to the stated scale)."""
     cond = condition_numbers(doc, case)
+    stated = decode(case["scales"]["value"])
+    if cond is not None and scale > stated > 0:
+        cond = [c * stated / scale for c in cond]
     if cond is not None:
         v.conditioning = max(cond) if cond else 0.0
         if v.what == "value":
-            v.excess, v.judged_by = excess(doc, case, got, exp, tol, precision, cond), "conditioning"
+            v.excess, v.judged_by = excess(got, exp, tol, precision, cond, scale), "conditioning"
         else:  # a Jacobian: its own error over tol + the value's condition number (no second derivatives here)
             v.excess, v.judged_by = v.error / (max(tol, 1) + v.conditioning), "conditioning"
     if v.what == "value" and _unit_inputs(doc, case):

@@ -113,6 +113,7 @@ class ProcessImplementation:
 
     def _start(self):
         owner = self._owner_of()
+        self._close_stderr()  # the previous process's, read by now
         owner._stderr = tempfile.TemporaryFile()
         try:
             owner._proc = subprocess.Popen(
@@ -435,6 +436,12 @@ class ProcessImplementation:
         return these
 
     # ---------------------------------------------------------------- the end
+    def _close_stderr(self):
+        owner = self._owner_of()
+        if owner._stderr is not None:
+            owner._stderr.close()
+            owner._stderr = None
+
     def _release(self, p):
         for f in (p.stdin, p.stdout):
             if f is not None and not f.closed:
@@ -446,6 +453,7 @@ class ProcessImplementation:
         p = owner._proc
         owner._proc = None
         if p is None:
+            self._close_stderr()
             return
         if p.poll() is None:
             try:
@@ -458,12 +466,14 @@ class ProcessImplementation:
         else:
             rc = p.returncode
         self._release(p)
+        tail = self._stderr_tail() if rc else ""
+        self._close_stderr()
         if rc:
             what = f"crashed ({_signal_name(rc)})" if rc < 0 else f"exited with status {rc}"
-            tail = self._stderr_tail()
             raise VerifyError(f"{self.name}: {what} at the end of the run" + (f" ({tail})" if tail else ""))
 
     def abort(self):
         """Stop the child without judging its exit (after another error)."""
         self._kill()
         self._drop()
+        self._close_stderr()

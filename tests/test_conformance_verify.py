@@ -65,12 +65,12 @@ def one_line_error(p, code, *needles):
 SHIPPED = [
     ("rowan", ["multiply", "log", "slerp_shortest", "qdot_body"], "random_uniform"),
     ("scipy", ["multiply", "to_rotvec", "from_rotvec", "slerp_shortest"], "random_uniform"),
-    ("numpy-quaternion", ["multiply", "log", "exp", "slerp"], "random_uniform"),
+    ("numpy-quaternion", ["multiply", "log", "exp", "slerp_shortest"], "slerp"),
     ("pyquaternion", ["multiply", "log", "slerp_shortest", "rotate"], "random_uniform"),
     ("transforms3d", ["multiply", "log", "rotate", "from_matrix"], "random_uniform"),
     ("pytransform3d", ["multiply", "slerp", "to_rotvec", "from_matrix"], "random_uniform"),
     ("jaxlie", ["multiply", "rotate", "to_rotvec"], "log"),
-    ("eigen", ["multiply", "slerp", "slerp_shortest", "from_matrix"], "log"),
+    ("eigen", ["multiply", "slerp_shortest", "from_matrix"], "slerp"),
 ]
 
 
@@ -96,13 +96,16 @@ def test_jaxlie_jacobians_are_checked(tmp_path):
 
 
 def test_field_note_predictions(tmp_path):
-    """rowan's log loses the small angles, Eigen's slerp takes the shortest path."""
+    """rowan's log loses the small angles (a DEFECT); Eigen's only slerp takes the shortest
+    path, so it is mapped to slerp_shortest, where it passes every ordinary case inside its
+    contract (t in [0, 1], unit inputs), and literal slerp is not provided."""
     _, _, rowan = result(tmp_path, "--adapter", "rowan", "--op", "log")
     tags = {t for f in rowan["log"]["failing_cases"] for t in f["tags"]}
-    assert rowan["log"]["status"] == "fail" and "small-angle" in tags
+    assert rowan["log"]["status"] == "fail" and rowan["log"]["defect"] and "small-angle" in tags
     _, _, eig = result(tmp_path, "--adapter", "eigen", "--op", "slerp", "--op", "slerp_shortest")
-    assert eig["slerp"]["status"] == "fail"
-    assert eig["slerp_shortest"]["categories"]["ordinary"]["failed"] < eig["slerp"]["categories"]["ordinary"]["failed"]
+    assert eig["slerp"]["status"] == "not provided"
+    shortest = eig["slerp_shortest"]
+    assert shortest["categories"]["ordinary"]["failed"] == 0 and shortest["outside_contract"] > 0
 
 
 def test_rowan_derivative_code_and_docs_disagree(tmp_path):

@@ -49,8 +49,9 @@ class NumpyQuaternion(PythonLibrary):
         "(log|q|, pi, 0, 0): pi about x whatever the axis of v, where the exact log is pi about v/|v|",
         "power": "q ** t is exp(t log q) with that log: near -1 the axis is replaced by x",
         "power_quat": "q ** p is exp(log(q) p) with that log: near -1 the axis is replaced by x",
-        "to_rotvec": "as_rotation_vector is 2 log(q) with that log: at -1 with |v| = 1e-300 it gives a non-finite "
-        "vector, where the exact rotation vector is 2 pi - 1e-300 about x's opposite, i.e. ~0",
+        "to_rotvec": "as_rotation_vector is 2 log(q) with that log: near -1 it answers 2 pi about x whatever the "
+        "axis of v (the identity rotation, where the exact one turns by 1e-15 about -v/|v|), and at |v| = 1e-300 "
+        "a non-finite vector",
     }
 
     def functions(self):

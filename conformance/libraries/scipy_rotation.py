@@ -38,6 +38,8 @@ class Scipy(PythonLibrary):
         "distance_intrinsic": "(R(q).inv() * R(p)).magnitude() / 2 (scipy gives the full angle)",
         "integrate_body": "R(q) * Rotation.from_rotvec(omega dt): body frame",
         "integrate_world": "Rotation.from_rotvec(omega dt) * R(q): world frame",
+        "from_euler_<frame>_<seq>": "Rotation.from_euler(SEQ or seq, angles): upper case intrinsic, lower case extrinsic",
+        "to_euler_<frame>_<seq>": "as_euler(SEQ or seq): at gimbal lock scipy sets the third angle to 0, as quatspec",
     }
 
     # scipy's documentation: from_quat normalizes every quaternion and refuses a zero one
@@ -52,6 +54,18 @@ class Scipy(PythonLibrary):
         sign="either",
         ops={"slerp_shortest": {"t": (0, 1)}},
     )
+
+    # why each DEFECT verify finds is one (docs/verify-findings.md), from scipy 1.17's source
+    # (spatial/transform/_rotation_xp.py, _get_angles)
+    findings = {
+        f"to_euler_{frame}_{seq}": "Rotation.as_euler (Bernardes and Viollet's method) works on sums and "
+        "differences of quaternion components (a, b, c, d), which cancel for a small rotation with w < 0 (q near "
+        "-1): its angles then keep an absolute accuracy of ~1e-16 only (4.4e-16 for an angle of 3.0e-16); and it "
+        "treats a middle angle within 1e-7 of its lock (eps = 1e-7 in _get_angles) as locked, setting the third "
+        "angle to 0, a rotation up to 1e-7 rad away"
+        for frame in ("intrinsic", "extrinsic")
+        for seq in [a + b + c for a in "xyz" for b in "xyz" for c in "xyz" if a != b and b != c]
+    }
 
     @classmethod
     def display_name(cls):
@@ -93,7 +107,24 @@ class Scipy(PythonLibrary):
             "integrate_body": lambda c: {"out": quat(rq(c["q"]) * R.from_rotvec(np.asarray(c["omega"]) * c["dt"]))},
             "integrate_world": lambda c: {"out": quat(R.from_rotvec(np.asarray(c["omega"]) * c["dt"]) * rq(c["q"]))},
         }
+        ops.update(_euler_ops(R, quat))
         return ops, {}
 
 
 ADAPTER = Scipy
+
+
+EULER_SEQUENCES = [a + b + c for a in "xyz" for b in "xyz" for c in "xyz" if a != b and b != c]
+
+
+def _euler_ops(R, quat) -> dict:
+    """from_euler_<frame>_<seq> / to_euler_<frame>_<seq>: scipy's upper-case sequences are
+    intrinsic, lower-case extrinsic, the angles in the order of the sequence, as quatspec's."""
+    ops = {}
+    for seq in EULER_SEQUENCES:
+        for frame, spelled in (("intrinsic", seq.upper()), ("extrinsic", seq)):
+            ops[f"from_euler_{frame}_{seq}"] = lambda c, s=spelled: {"out": quat(R.from_euler(s, c["angles"]))}
+            ops[f"to_euler_{frame}_{seq}"] = lambda c, s=spelled: {
+                "angles": R.from_quat(c["q"], scalar_first=True).as_euler(s)
+            }
+    return ops

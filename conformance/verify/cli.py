@@ -16,6 +16,7 @@ from pathlib import Path
 
 from .. import claims as claim_checks
 from .. import judge, libraries, runner
+from ..diagnose import diagnose
 from ..errors import ConformanceError, VerifyError
 from ..libraries.base import worker_command, worker_env
 from ..process import MAX_INCIDENTS, ProcessImplementation, describe
@@ -100,6 +101,12 @@ def parser():
     what.add_argument(
         "--report", metavar="FILE.md", type=Path, help="instead: the Markdown report of every shipped adapter"
     )
+    what.add_argument(
+        "--findings",
+        metavar="FILE.md",
+        type=Path,
+        help="with --report: also every DEFECT of every shipped adapter with its evidence (docs/verify-findings.md)",
+    )
     how = ap.add_argument_group("what is checked")
     how.add_argument("--op", metavar="NAME", action="append", help="only this operation (repeatable)")
     how.add_argument("--list-ops", action="store_true", help="print the operations of the vector set and exit")
@@ -112,6 +119,12 @@ def parser():
     )
     how.add_argument("--exclude-tags", metavar="T,...", action="append", help="leave out cases with any of these tags")
     how.add_argument("--no-jacobians", action="store_true", help="do not ask for or check Jacobians")
+    how.add_argument(
+        "--contract",
+        metavar="JSON",
+        help="the library's documented contract: a JSON file or the JSON itself (docs/verify.md, Contracts); "
+        "cases outside it are not judged, equivalent answers are equal (a shipped adapter brings its own)",
+    )
     how.add_argument("--vectors", metavar="DIR", type=Path, help="another vector directory (validated)")
     run = ap.add_argument_group("running it")
     run.add_argument(
@@ -180,6 +193,16 @@ def make_implementation(args, directory):
     return built.implementation(), built
 
 
+def contract_of(args, impl):
+    """The contract verify judges within: --contract, else the shipped adapter's own, else
+    quatspec's (every case as it stands)."""
+    from .. import contract as contracts
+
+    if getattr(args, "contract", None):
+        return contracts.load(args.contract)
+    return getattr(impl, "contract", None) or contracts.QUATSPEC
+
+
 class _Progress:
     """One line per op on a terminal (stderr), overwritten; nothing otherwise."""
 
@@ -208,9 +231,11 @@ def _unknown_ops(unknown, names) -> str:
     return f"unknown {what} {', '.join(parts)}; --list-ops lists the {len(names)} operations"
 
 
-def _asked(case, select, covers) -> bool:
-    """Whether the run sends this case (as runner.check_doc decides)."""
-    return select(case) and judge.out_of_range(case, covers) is None
+def _asked(doc, case, select, covers, contract) -> bool:
+    """Whether the run sends this case (as runner.check_doc decides: selected, in range, and
+    inside the library's contract)."""
+    terms = contract.terms(doc["op"])
+    return select(case) and judge.out_of_range(case, covers) is None and terms.outside(doc, case) is None
 
 
 def _verify(args):
@@ -231,6 +256,7 @@ def _verify(args):
         return (not wanted or bool(tags & wanted)) and not tags & excluded
 
     impl, built = make_implementation(args, pdir)
+    contract = contract_of(args, impl)
     covers = CASADI_COVERS if args.casadi_module else "full"
     jacobians = not args.no_jacobians
     progress = _Progress(len(names))
@@ -241,13 +267,18 @@ def _verify(args):
         prepare = getattr(impl, "prepare", None)
         if prepare is not None:  # a program run once per op: asked once which ops it provides
             progress(0, "asking which operations it provides")
-            asked = [{**d, "cases": [c for c in d["cases"] if _asked(c, select, covers)]} for d in docs]
+            asked = [{**d, "cases": [c for c in d["cases"] if _asked(d, c, select, covers, contract)]} for d in docs]
             prepare(asked, jacobians=jacobians)
         for i, doc in enumerate(docs, 1):
             progress(i, doc["op"])
             start = time.monotonic()
-            results.append(runner.check_doc(impl, doc, covers, with_jacobians=jacobians, select=select))
+            results.append(
+                runner.check_doc(impl, doc, covers, with_jacobians=jacobians, select=select, contract=contract)
+            )
             seconds[doc["op"]] = time.monotonic() - start
+            r = results[-1]
+            if r.provided and not r.ok and r.defect() is not None:  # a convention difference, not numerics?
+                r.diagnosis = diagnose(impl, doc, r, contract)
         if getattr(impl, "claims", None):  # the adapter's documented conventions, always checked
             claims = claim_checks.check(impl, impl.claims, pdir, progress=lambda what: progress(len(names), what))
         impl.close()
@@ -318,12 +349,17 @@ def _print_results(impl, precision, results, claims, show):
 
 
 def _report(args):
-    from .report import markdown_report
+    from .report import markdown_findings, markdown_report, run_all
 
-    text = markdown_report(args.op, args.vectors or VECTOR_DIR, timeout=args.timeout)
-    args.report.parent.mkdir(parents=True, exist_ok=True)
-    args.report.write_text(text)
-    print(f"wrote {args.report}")
+    directory = args.vectors or VECTOR_DIR
+    ran = run_all(args.op, directory, timeout=args.timeout)
+    written = [(args.report, markdown_report(args.op, directory, timeout=args.timeout, ran=ran))]
+    if args.findings:
+        written.append((args.findings, markdown_findings(ran)))
+    for path, text in written:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+        print(f"wrote {path}")
     return 0
 
 

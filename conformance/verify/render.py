@@ -39,22 +39,16 @@ def status(r) -> str:
 
 
 def table(results) -> str:
-    head = ["op", "tol", "status", "ordinary", "non-unit", "bad-input", "jac eps", "outside contract", "out of range"]
+    """One row per op; the "outside contract" column only when a contract left cases out."""
+    contract = any(r.all.outside_contract for r in results)
+    head = ["op", "tol", "status", "ordinary", "non-unit", "bad-input", "jac eps"]
+    head += ["outside contract"] * contract + ["out of range"]
     rows = []
     for r in results:
         cats = [_tally(r.by_category[c]) if r.provided else "-" for c in judge.CATEGORIES]
         jac = fmt(r.worst_jacobian) if r.jacobians_provided else "-"
-        rows.append(
-            [
-                r.op,
-                f"{r.tolerance_eps:g}",
-                status(r),
-                *cats,
-                jac,
-                str(r.all.outside_contract or ""),
-                str(r.all.out_of_range or ""),
-            ]
-        )
+        outside = [str(r.all.outside_contract or "")] * contract
+        rows.append([r.op, f"{r.tolerance_eps:g}", status(r), *cats, jac, *outside, str(r.all.out_of_range or "")])
     widths = [max(len(str(x)) for x in col) for col in zip(head, *rows)]
 
     def line(r):

@@ -187,11 +187,23 @@ def markdown_findings(ran) -> str:
         out += [f"## {impl.name}", "", "Contract: " + _contract_line(impl) + ".", ""]
         if not defects:
             out += ["No DEFECT.", ""]
+        groups: dict = {}  # one section per explanation: a family (the 24 Euler names) shares one
         for r, f in defects:
+            groups.setdefault(why.get(r.op, ""), []).append((r, f))
+        for reason, members in groups.items():
+            r, f = max(members, key=lambda m: m[1].excess)
+            ops = ", ".join(f"`{m[0].op}`" for m in members)
+            n_defect = sum(
+                1
+                for m in members
+                for v in m[0].failures
+                if v.category == "ordinary" and v.excess is not None and v.excess > judge.DEFECT_FACTOR
+            )
             out += [
-                f"### `{r.op}`: DEFECT",
+                f"### {ops}: DEFECT" if len(members) == 1 else f"### {len(members)} ops: DEFECT",
                 "",
-                f"- case `{f.case}` [{', '.join(f.tags)}]: inputs "
+                *([f"- ops: {ops}"] if len(members) > 1 else []),
+                f"- case `{f.case}`{f' of `{r.op}`' if len(members) > 1 else ''} [{', '.join(f.tags)}]: inputs "
                 + "; ".join(
                     f"{k} = {render.values(v, _digits) if isinstance(v, list) else _digits(v)}"
                     for k, v in f.inputs.items()
@@ -204,9 +216,9 @@ def markdown_findings(ran) -> str:
                     if f.judged_by == "unit norm"
                     else f"(condition number {render.fmt(f.conditioning)}, tolerance {r.tolerance_eps:g})"
                 ),
-                f"- {len([v for v in r.failures if v.category == 'ordinary' and v.excess is not None and v.excess > judge.DEFECT_FACTOR])} "
-                f"ordinary cases are defects; by tag: {_tags([v for v in r.failures if v.category == 'ordinary'])}",
-                f"- why: {why.get(r.op, '(no explanation recorded in the adapter)')}",
+                f"- {n_defect} ordinary cases are defects; by tag: "
+                + _tags([v for m in members for v in m[0].failures if v.category == "ordinary"]),
+                f"- why: {reason or '(no explanation recorded in the adapter)'}",
                 "",
             ]
         explained = [r for r in results if r.provided and not r.ok and r.defect() is None and r.explained()]
