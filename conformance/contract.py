@@ -23,7 +23,7 @@ for ``--cmd``/``--c-source`` programs: ``--contract FILE.json``) and verify then
 What an output *is* comes from the vector header (``outputs[i]["represents"]``, the spec
 entry's ``represents`` field): "rotation" (a unit quaternion whose sign is a convention),
 "unit-quaternion" (unit for unit inputs, its sign fixed by them), "axis-angle", "rotvec",
-"euler".  Equivalent forms are computed from the expected values exactly (fractions) or at
+"euler".  Equivalent forms and changes of Jacobian frame are computed from the expected values at
 50 digits (decimal) and rounded once, so the comparison adds no rounding of its own.
 
 The JSON form (docs/verify.md "Contracts")::
@@ -39,7 +39,6 @@ import json
 import math
 from dataclasses import dataclass, field, fields, replace
 from decimal import Decimal, localcontext
-from fractions import Fraction
 from pathlib import Path
 
 from .errors import VerifyError
@@ -273,7 +272,7 @@ def load(text_or_path: str) -> Contract:
 
 
 # ------------------------------------------------------------------ equivalent forms
-def _round(x: Decimal | Fraction) -> float:
+def _round(x: Decimal) -> float:
     return float(x)
 
 
@@ -361,9 +360,15 @@ def _qmul(a, b):
 _E = [(0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1)]
 
 
+# digits for the changes of frame: a product of two doubles has at most 32 significant
+# digits, so products and the few sums of them here are exact, or within 1e-60, before the
+# one rounding back to double
+EXACT_DIGITS = 60
+
+
 class _JacobianView:
-    """Expected Jacobians in a library's frame, computed exactly (fractions) from the
-    vectors' ambient ones and rounded once.
+    """Expected Jacobians in a library's frame, computed at 60 digits (exact for these
+    products of doubles) from the vectors' ambient ones and rounded once.
 
     At a quaternion input q: "right" columns are d/d delta of q (x) Exp(delta) = the
     ambient columns times E = 1/2 [q (x) e_i] (4 x 3), "left" ones 1/2 [e_i (x) q]; where
@@ -399,17 +404,22 @@ class _JacobianView:
         return rows, cols
 
     def expected(self, jac_name: str, flat: list) -> list | None:
+        with localcontext() as ctx:
+            ctx.prec = EXACT_DIGITS
+            return self._expected(jac_name, flat)
+
+    def _expected(self, jac_name: str, flat: list) -> list | None:
         """The expected block in the library's frame, or None where the vectors' block is
         not finite (a non-finite entry has no image under the change of frame)."""
         arg = jac_name[2:]
         if not all(math.isfinite(x) for x in flat) or not self._finite_input(arg):
             return None
         n_in = self._n_in(arg)
-        J = [[Fraction(flat[i * n_in + j]) for j in range(n_in)] for i in range(len(flat) // n_in)]
+        J = [[Decimal(flat[i * n_in + j]) for j in range(n_in)] for i in range(len(flat) // n_in)]
         if self.project and self._matrix_input(arg):
             J = _matmul(J, self._so3_projection(arg))
         if self._quaternion_input(arg):
-            q = [Fraction(decode(x)) for x in self.case_inputs[arg]]
+            q = [Decimal(decode(x)) for x in self.case_inputs[arg]]
             if self.frame == "ambient":
                 n2 = sum(x * x for x in q)
                 if n2 != 0:
@@ -418,7 +428,7 @@ class _JacobianView:
             else:
                 cols = [
                     [c / 2 for c in (_qmul(q, e) if self.frame == "right" else _qmul(e, q))]
-                    for e in [tuple(Fraction(v) for v in e) for e in _E]
+                    for e in [tuple(Decimal(v) for v in e) for e in _E]
                 ]
                 E = [[cols[j][i] for j in range(3)] for i in range(4)]  # 4 x 3
                 J = _matmul(J, E)
@@ -429,13 +439,13 @@ class _JacobianView:
             if y is None:
                 out_rows += block
                 continue
-            yq = [Fraction(v) for v in y]
+            yq = [Decimal(v) for v in y]
             yc = (yq[0], -yq[1], -yq[2], -yq[3])
             T = []
             for k in range(3):  # row k of 2 Im(y* (x) dy) (right) or 2 Im(dy (x) y*) (left), over dy = e_m
                 row = []
                 for m in range(4):
-                    unit = tuple(Fraction(1 if m == j else 0) for j in range(4))
+                    unit = tuple(Decimal(1 if m == j else 0) for j in range(4))
                     prod = _qmul(yc, unit) if self.frame == "right" else _qmul(unit, yc)
                     row.append(2 * prod[k + 1])
                 T.append(row)
@@ -443,6 +453,11 @@ class _JacobianView:
         return [float(x) for row in out_rows for x in row]
 
     def got(self, jac_name: str, flat: list) -> list:
+        with localcontext() as ctx:
+            ctx.prec = EXACT_DIGITS
+            return self._got(jac_name, flat)
+
+    def _got(self, jac_name: str, flat: list) -> list:
         """The library's block as compared: projected onto the sphere's tangent like the
         expected one where the library assumes unit inputs (its radial derivative is outside
         its contract); as given in a tangent frame."""
@@ -455,10 +470,10 @@ class _JacobianView:
         if len(stated) != len(flat) or not all(math.isfinite(x) for x in flat):
             return flat  # unstated or non-finite entries: compared as they stand
         n_in = self._n_in(arg)
-        J = [[Fraction(flat[i * n_in + j]) for j in range(n_in)] for i in range(len(flat) // n_in)]
+        J = [[Decimal(flat[i * n_in + j]) for j in range(n_in)] for i in range(len(flat) // n_in)]
         if self._matrix_input(arg):
             return [float(x) for row in _matmul(J, self._so3_projection(arg)) for x in row]
-        q = [Fraction(decode(x)) for x in self.case_inputs[arg]]
+        q = [Decimal(decode(x)) for x in self.case_inputs[arg]]
         n2 = sum(x * x for x in q)
         if n2 == 0:
             return flat
@@ -476,11 +491,11 @@ class _JacobianView:
     def _so3_projection(self, arg):
         """9 x 9: dR -> R skew(R^T dR), the projection onto the tangent of the rotations at R
         (a library that takes rotation matrices only differentiates along it)."""
-        R = [Fraction(decode(x)) for x in self.case_inputs[arg]]
+        R = [Decimal(decode(x)) for x in self.case_inputs[arg]]
         Rm = [[R[3 * i + j] for j in range(3)] for i in range(3)]
         cols = []
         for k in range(9):
-            E = [[Fraction(1 if 3 * i + j == k else 0) for j in range(3)] for i in range(3)]
+            E = [[Decimal(1 if 3 * i + j == k else 0) for j in range(3)] for i in range(3)]
             A = _matmul([[Rm[j][i] for j in range(3)] for i in range(3)], E)  # R^T E
             S = [[(A[i][j] - A[j][i]) / 2 for j in range(3)] for i in range(3)]
             P = _matmul(Rm, S)
@@ -496,5 +511,5 @@ class _JacobianView:
 
 def _matmul(A, B):
     return [
-        [sum((A[i][k] * B[k][j] for k in range(len(B))), Fraction(0)) for j in range(len(B[0]))] for i in range(len(A))
+        [sum((A[i][k] * B[k][j] for k in range(len(B))), Decimal(0)) for j in range(len(B[0]))] for i in range(len(A))
     ]

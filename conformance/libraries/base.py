@@ -37,7 +37,9 @@ class PythonLibrary:
 
     @classmethod
     def installed(cls) -> bool:
-        return importlib.util.find_spec(cls.module) is not None
+        # the top-level package only: find_spec of "scipy.spatial.transform" imports its
+        # parents, half a second spent in verify itself rather than in its worker
+        return importlib.util.find_spec(cls.module.split(".")[0]) is not None
 
     @classmethod
     def version(cls) -> str:
