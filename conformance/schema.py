@@ -6,7 +6,8 @@ items, properties, required, additionalProperties, anyOf, local $ref into $defs,
 annotations $schema/$id/title/description); any other keyword in the schema is an error,
 so the schema cannot silently grow past what is checked.  ``check_doc`` adds what JSON
 Schema cannot express: every array's length agrees with the shapes in the file header,
-case ids are unique within the file, and (``check_file``) the file is named after its op.
+an output's ``represents`` kind fits its shape (:data:`KIND_SHAPES`), case ids are unique
+within the file, and (``check_file``) the file is named after its op.
 Errors are one line each and name the case.
 """
 
@@ -20,6 +21,9 @@ from pathlib import Path
 from .shapes import size
 
 SCHEMA_PATH = Path(__file__).resolve().parent / "vectors.schema.json"
+# the shape an output of each ``represents`` kind has (spec.core.REPRESENTS_KINDS; the
+# schema's enum lists the same words); "axis-angle" is a pair: an axis [3], then an angle []
+KIND_SHAPES = {"rotation": [4], "unit-quaternion": [4], "axis-angle": None, "rotvec": [3], "euler": [3]}
 ANNOTATIONS = {"$schema", "$id", "title", "description", "$defs"}
 KEYWORDS = ANNOTATIONS | {
     "type",
@@ -185,6 +189,7 @@ def check_doc(doc, schema=None, op=None):
     # a single quaternion output's rows and a quaternion input's columns
     tangent = doc.get("function", "").endswith("_with_tangent_jacobians")
     quat_out = tangent and list(outs.values()) == [[4]]
+    errs += _kind_errors(doc["outputs"])
     for a in doc["inputs"]:
         cols = 3 if tangent and a["shape"] == [4] else size(a["shape"])
         want = [3 if quat_out else out_size, cols]
@@ -234,6 +239,20 @@ def check_doc(doc, schema=None, op=None):
             errs.append(f"case {cid!r}: jacobians is null without a jacobians_not_checked reason")
         if errs:
             break
+    return errs
+
+
+def _kind_errors(outputs) -> list:
+    """An output's ``represents`` kind against its shape (the schema has checked the word)."""
+    errs = []
+    for o in outputs:
+        kind = o.get("represents")
+        want = KIND_SHAPES.get(kind)
+        if kind is not None and want is not None and o["shape"] != want:
+            errs.append(f"header: output {o['name']!r} represents {kind!r}, which has shape {want}, not {o['shape']}")
+    pair = [o["shape"] for o in outputs if o.get("represents") == "axis-angle"]
+    if pair and pair != [[3], []]:
+        errs.append(f"header: the 'axis-angle' outputs must be an axis [3] then an angle [], got shapes {pair}")
     return errs
 
 

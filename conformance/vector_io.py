@@ -3,7 +3,9 @@
 File format (see conformance/vectors.schema.json): one JSON file per operation; numbers
 are shortest round-trip decimal doubles, non-finite values the strings "nan", "inf",
 "-inf".  Each case has the scale its errors are measured against ("scales", in the same
-units as the values).  ``index.json`` lists the operations in catalog order.  The set for
+units as the values).  An output of the header may say what it is ("represents": rotation,
+unit-quaternion, axis-angle, rotvec or euler; :func:`output_kinds`), so that a checker can
+compare the answers the entry's contract makes equivalent (q and -q of a rotation) as equal.  ``index.json`` lists the operations in catalog order.  The set for
 float64 is conformance/vectors/, the set for float32 (inputs rounded to float) is its
 subdirectory float32/ (:func:`vector_dir`).  This module
 needs neither the spec nor the oracle, so checking against existing vectors works from
@@ -18,7 +20,17 @@ from pathlib import Path
 
 from .errors import VectorFileError
 
-__all__ = ["VECTOR_DIR", "VectorFileError", "decode", "decoded_inputs", "dumps", "encode", "load", "op_names"]
+__all__ = [
+    "VECTOR_DIR",
+    "VectorFileError",
+    "decode",
+    "decoded_inputs",
+    "dumps",
+    "encode",
+    "load",
+    "op_names",
+    "output_kinds",
+]
 
 VECTOR_DIR = Path(__file__).resolve().parent / "vectors"
 FORMAT = "quatspec-vectors/1"
@@ -47,6 +59,12 @@ def decode(x) -> float:
 def decoded_inputs(case) -> dict:
     """A case's inputs as {name: float or list of floats}."""
     return {k: ([decode(x) for x in v] if isinstance(v, list) else decode(v)) for k, v in case["inputs"].items()}
+
+
+def output_kinds(doc) -> dict:
+    """{output name: kind} of a vector document (or its header): the "represents" of its
+    outputs (vectors.schema.json), for the outputs that state one."""
+    return {o["name"]: o["represents"] for o in doc.get("outputs", []) if "represents" in o}
 
 
 def dumps(doc) -> str:

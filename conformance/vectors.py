@@ -56,7 +56,7 @@ from pathlib import Path
 import mpmath
 
 from . import catalog, judge, reference
-from .cases import cases_for
+from .cases import cases_for, convention_tie, represents
 from .errors import ConformanceError
 from .mirror import with_mirrors
 from .ranges import beyond_ordinary
@@ -107,6 +107,8 @@ def _entry(op, cid, tags, inputs, jacobian_checked, tiny) -> dict:
     tags = list(tags)
     if beyond_ordinary(op.name, inputs):  # a target that covers the ordinary range skips it
         tags = sorted(set(tags) | {"full-range"})
+    if convention_tie(op, inputs, outs, jacs):  # the exact answer is where the convention chooses
+        tags = sorted(set(tags) | {"tie"})
     if found:
         # The spec's printed program loses a representable result to the double range
         # here: a spec numerics defect.  The expected value stays what the printed
@@ -145,6 +147,7 @@ def _entry(op, cid, tags, inputs, jacobian_checked, tiny) -> dict:
 
 
 def _header(op, precision) -> dict:
+    kinds = represents(op)
     return {
         "format": FORMAT,
         "op": op.name,
@@ -156,7 +159,11 @@ def _header(op, precision) -> dict:
         "eps": precision.eps,
         "digits": reference.DIGITS,
         "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
-        "outputs": [{"name": a.name, "shape": list(a.shape)} for a in op.outputs],
+        # with what an output is ("represents": spec.core.REPRESENTS_KINDS) where the entry says
+        "outputs": [
+            {"name": a.name, "shape": list(a.shape), **({"represents": kinds[a.name]} if a.name in kinds else {})}
+            for a in op.outputs
+        ],
         "jacobians": [
             {"name": f"d_{a.name}", "shape": list(shape)}
             for a, shape in zip(op.inputs, getattr(op, "jacobian_shapes", [(op.out_size, a.size) for a in op.inputs]))
