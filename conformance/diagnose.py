@@ -108,8 +108,44 @@ class _Mapped:
         return out
 
 
-def diagnose(impl, doc, result, contract=None) -> str | None:
-    """One line naming the convention difference the op's failures match, or None."""
+# The spec names the two members of a frame family <x>_body and <x>_world (qdot, omega,
+# integrate, ...): the same program with the angular velocity in the other frame.
+FRAMES = ("_body", "_world")
+
+
+def _frame_twin(op: str) -> str | None:
+    for here, there in (FRAMES, FRAMES[::-1]):
+        if op.endswith(here):
+            return op[: -len(here)] + there
+    return None
+
+
+def _other_frame(impl, doc, contract, load) -> str | None:
+    """Whether the op computes its frame twin: the twin's ordinary cases, asked under this
+    op's name, pass."""
+    from . import runner
+
+    twin = _frame_twin(doc["op"])
+    if twin is None or load is None:
+        return None
+    try:
+        other = load(twin)
+    except Exception:  # noqa: BLE001 - no twin in this vector set
+        return None
+    cases = [c for c in other["cases"] if "bad-input" not in c["tags"] and "non-unit" not in c["tags"]][:SAMPLE]
+    res = runner.check_doc(impl, {**other, "op": doc["op"], "cases": cases}, with_jacobians=False, contract=contract)
+    if res.provided and res.judged and res.passed >= 0.9 * res.judged:
+        frame = twin.rsplit("_", 1)[1]
+        return (
+            f"{doc['op']}: the angular velocity looks taken in the {frame} frame: {res.passed} of {res.judged} "
+            f"ordinary cases of {twin} pass under this name"
+        )
+    return None
+
+
+def diagnose(impl, doc, result, contract=None, load=None) -> str | None:
+    """One line naming the convention difference the op's failures match, or None.
+    ``load(op)``: the vector document of another op (for the frame twin)."""
     from . import runner
 
     ordinary = result.by_category["ordinary"]
@@ -128,4 +164,4 @@ def diagnose(impl, doc, result, contract=None) -> str | None:
             continue
         if res.provided and res.judged and res.passed >= 0.9 * res.judged:
             return f"{doc['op']}: {what}: {res.passed} of {res.judged} failing ordinary cases pass that way"
-    return None
+    return _other_frame(impl, doc, contract, load)

@@ -278,7 +278,7 @@ def _verify(args):
             seconds[doc["op"]] = time.monotonic() - start
             r = results[-1]
             if r.provided and not r.ok and r.defect() is not None:  # a convention difference, not numerics?
-                r.diagnosis = diagnose(impl, doc, r, contract)
+                r.diagnosis = diagnose(impl, doc, r, contract, lambda op: load(op, pdir, validate))
         if getattr(impl, "claims", None):  # the adapter's documented conventions, always checked
             claims = claim_checks.check(impl, impl.claims, pdir, progress=lambda what: progress(len(names), what))
         impl.close()
