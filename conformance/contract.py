@@ -42,6 +42,7 @@ from decimal import Decimal, localcontext
 from pathlib import Path
 
 from .errors import VerifyError
+from .judge import ROTATION_KINDS
 from .vector_io import decode
 
 # the values each term takes; the first is quatspec's own (the spec's contract)
@@ -64,8 +65,6 @@ CHOICES = {
     "jacobians": ("ambient", "right", "left"),
 }
 KINDS = ("rotation", "unit-quaternion", "axis-angle", "rotvec", "euler")
-ROTATION_KINDS = ("rotation", "unit-quaternion")  # unit quaternions for unit inputs
-OUTSIDE_CONTRACT = "outside-contract"
 TWO_PI = Decimal("6.28318530717958647692528676655900576839433879875021164194988918461563281257241799725606965")
 
 

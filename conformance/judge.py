@@ -28,6 +28,18 @@ implementation that covers the "full" or only the "ordinary" range:
 3. The case passes when the value error and every compared Jacobian error are <= tol
    (a NaN error fails).  Cases whose Jacobians the vectors leave unchecked
    (``jacobians`` null) are counted "jacobians not checked", never as passed Jacobians.
+
+For another library (``python -m conformance.verify``) two things more, never for
+quatspec's own targets, whose contract is the spec itself:
+
+4. Within its contract (conformance.contract.Terms): a case outside it is not judged
+   ("outside-contract"); the value is compared with every equivalent form of the expected
+   one the contract allows (q ~ -q, axis-angle and rotation-vector forms, ties), the
+   closest counting, at that form's own scale; Jacobians in the library's frame.
+5. How far beyond rounding a failure is (``excess``): its error over the tolerance plus the
+   case's condition number (:func:`condition_numbers`, from the vectors' exact Jacobians),
+   or, for an output that is unit for unit inputs, the error of its norm.  An ordinary case
+   more than DEFECT_FACTOR times beyond is a defect (conformance.runner.OpResult.defect).
 """
 
 from __future__ import annotations
@@ -48,6 +60,8 @@ CATEGORIES = ("ordinary", "non-unit", "bad-input")
 # the usual few-ulp formulas stays far below it.
 DEFECT_FACTOR = 1e3
 OUTSIDE_CONTRACT = "outside-contract"
+# output kinds (the vector header's "represents") that are unit quaternions for unit inputs
+ROTATION_KINDS = ("rotation", "unit-quaternion")
 
 
 class _NonFinite:
@@ -267,8 +281,6 @@ def _norm_excess(doc, got, exp, tol, precision) -> float | None:
     | |got| - |expected| | in eps, over tol + 1.  The output's norm does not depend on how
     ill-conditioned its direction is, so no rounding explains a zero or non-unit answer
     (slerp(q, -q, 1/2) = 0)."""
-    from .contract import ROTATION_KINDS
-
     worst, i, any_unit = 0.0, 0, False
     for o in doc["outputs"]:
         n = _size(o["shape"])

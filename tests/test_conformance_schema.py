@@ -94,7 +94,7 @@ def _doc():
         (lambda d: d.update(format="quatspec-vectors/0"), "must be 'quatspec-vectors/1'"),
         (lambda d: d["cases"][4]["jacobians"]["d_t"].append(0.0), "case 'random-4': jacobians['d_t'] has 5 values"),
         (lambda d: d["cases"][6].update(id="random-5"), "case 'random-5': the id is used by an earlier case"),
-        (lambda d: d["cases"][6]["tags"].append("two words"), "case 'random-6': ['tags'][1]"),
+        (lambda d: d["cases"][6]["tags"].insert(1, "two words"), "case 'random-6': ['tags'][1]"),
         (lambda d: d.update(precision="float16"), "['precision']: must be one of"),
     ],
 )
