@@ -44,7 +44,9 @@ def case(cid="c", q=(0.6, 0.8, 0.0, 0.0), expected=None, tags=("random",), jac=N
 class Fixed:
     """Answers every case with ``answer(inputs)``."""
 
-    name, conventions, notes = "fixed", {}, {}
+    name = "fixed"
+    conventions: dict = {}
+    notes: dict = {}
 
     def __init__(self, answer, jacobians=None):
         self.answer, self.jacobians = answer, jacobians

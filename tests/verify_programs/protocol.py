@@ -59,6 +59,7 @@ def serve(handlers: dict) -> None:
         op = req["op"]
         if "header" in req:
             headers[op] = req["header"]
+        answer: dict
         if op not in handlers:
             answer = {"not_provided": True}
         else:
