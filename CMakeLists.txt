@@ -5,6 +5,7 @@
 # headers, library name), so a new C target needs no edit here.
 #
 #   cmake -S . -B build/cmake && cmake --build build/cmake && cmake --install build/cmake --prefix P
+#     (a Release build unless -DCMAKE_BUILD_TYPE says otherwise)
 #     per C library L: P/lib/libL.so.X.Y.Z (SONAME libL.so.<soversion>) and libL.a, its headers
 #     in P/include, P/lib/pkgconfig/L.pc, and the CMake package P/lib/cmake/quatspec:
 #     find_package(quatspec) gives quatspec::L (shared) and quatspec::L_static.
@@ -14,6 +15,17 @@
 #     carries the pure-NumPy code only, with a warning.
 # docs/design.md, "Packaging", says why it is built this way.
 cmake_minimum_required(VERSION 3.19)  # string(JSON)
+
+# Release (-O3 -DNDEBUG with gcc and clang), as the wheel is built, when the user names no
+# build type: CMake's own default compiles without optimisation.  Asked before project(),
+# which creates the (empty) cache entry, so that an explicit -DCMAKE_BUILD_TYPE= (CMake's
+# plain flags), a CMAKE_BUILD_TYPE in the environment or a multi-config generator's
+# --config still decide.
+get_property(_qs_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
+if(NOT DEFINED CACHE{CMAKE_BUILD_TYPE} AND NOT DEFINED ENV{CMAKE_BUILD_TYPE} AND NOT _qs_multi_config)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "the build type (Release unless given: -DCMAKE_BUILD_TYPE=...)")
+  message(STATUS "quatspec: no build type given: Release (-DCMAKE_BUILD_TYPE=... picks another)")
+endif()
 
 # the version: pyproject.toml's [project].version, the one source of truth
 if(DEFINED SKBUILD_PROJECT_VERSION)

@@ -1,8 +1,13 @@
 """The Makefile's bookkeeping: `make help`, and stamps that re-run generation and the
 conformance check exactly when something they read is newer (checked with `make -q` and
-`make -n` on stamps in a temporary directory, so nothing here runs the steps themselves)."""
+`make -n` on stamps in a temporary directory, so nothing here runs the steps themselves).
+And CMakeLists.txt's build type: Release when none is given (configured only, nothing
+compiled)."""
 
+import json
 import os
+import re
+import shutil
 import subprocess
 import time
 from pathlib import Path
@@ -44,3 +49,23 @@ def test_a_step_reruns_exactly_when_an_input_is_newer(tmp_path, stamp, command, 
     os.utime(target, (older, older))
     assert make("-q", stamps, str(target)).returncode == 1
     assert command in make("-n", stamps, str(target)).stdout
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="needs cmake")
+@pytest.mark.parametrize("given, expected", [(None, "Release"), ("", ""), ("Debug", "Debug")])
+def test_cmake_builds_release_unless_told_otherwise(tmp_path, given, expected):
+    """`cmake -S . -B b` with no build type compiles at -O3 (as the wheel does); an
+    explicit -DCMAKE_BUILD_TYPE, even an empty one (tests/test_packaging.py's -O0 build),
+    is kept."""
+    cmd = ["cmake", "-S", ROOT, "-B", tmp_path, "-DCMAKE_EXPORT_COMPILE_COMMANDS=ON"]
+    if given is not None:
+        cmd.append(f"-DCMAKE_BUILD_TYPE={given}")
+    env = {k: v for k, v in os.environ.items() if k != "CMAKE_BUILD_TYPE"}
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    assert res.returncode == 0, res.stdout + res.stderr
+    cache = (tmp_path / "CMakeCache.txt").read_text()
+    assert re.search(rf"^CMAKE_BUILD_TYPE:\w+={expected}$", cache, re.M), "the cache's build type"
+    commands = [c["command"] for c in json.loads((tmp_path / "compile_commands.json").read_text())]
+    assert commands, "no compile command"
+    optimised = [bool(re.search(r"(^| )-O[23]( |$)", c)) for c in commands]
+    assert all(optimised) if expected == "Release" else not any(optimised), commands
