@@ -1,5 +1,6 @@
 # quatspec: `make` sets up, regenerates what spec/ or generator/ changed, builds, checks
-# every target (again only when code or vectors changed) and prints the conformance table;
+# every target (again only when code or vectors changed), one line per step, and prints a
+# summary of the conformance check (the full table in build/conformance.txt);
 # `make test` runs the test suite; `make help` lists every target.
 PY       ?= .venv/bin/python
 CC       ?= cc
@@ -29,14 +30,28 @@ GEN_INPUTS := $(shell find spec generator -name '*.py' -o -name '*.j2') pyprojec
 CHECK_INPUTS = $(TARGET_LIBRARIES) $(TARGET_RUNNERS) $(shell find generated -type f -not -path '*/__pycache__/*') \
                $(shell find conformance spec -name '*.py' -o -name '*.json' -o -name '*.txt' -o -name '*.c')
 
-# The sub-makes run the steps in order and re-read generated/targets.mk after generation.
-all: setup ## set up, regenerate (if spec/ or generator/ changed), build, check (if anything changed), print the table
-	@$(MAKE) --no-print-directory $(STAMPS)/generate
-	@$(MAKE) --no-print-directory build
-	@$(MAKE) --no-print-directory $(STAMPS)/check
-	@cat build/conformance.txt
-	@if [ -e $(STAMPS)/check.fresh ]; then rm -f $(STAMPS)/check.fresh; else \
-	    echo "(unchanged since the last check: nothing it reads changed; \`make check\` runs it again)"; fi
+# Where `make` keeps the conformance table and its summary, and options it gives the check
+# (python -m conformance.report --help; the tests check one target into a directory of theirs).
+REPORT_DIR   := build
+REPORT_FLAGS :=
+TABLE         = $(REPORT_DIR)/conformance.txt
+SUMMARY       = $(REPORT_DIR)/conformance-summary.txt
+
+# The sub-makes run the steps in order and re-read generated/targets.mk after generation;
+# each step prints one line (its tool's output goes to a log under build/, or, for the
+# compiler, only its warnings and errors), then comes the summary, last.
+SUBMAKE := $(MAKE) --no-print-directory
+all: ## set up, regenerate (if spec/ or generator/ changed), build, check (if anything changed): one line each, then a summary
+	@if $(SUBMAKE) -q .venv/.setup-done; then echo "setup: current (.venv)"; \
+	else $(SUBMAKE) -s .venv/.setup-done || exit 1; fi
+	@if $(SUBMAKE) -q $(STAMPS)/generate; then echo "generate: current (spec/, generator/ and the version unchanged; \`make generate\` forces it)"; \
+	else $(SUBMAKE) -s $(STAMPS)/generate || exit 1; fi
+	@if $(SUBMAKE) -q build; then echo "build: current (the C libraries and conformance runners)"; \
+	else printf 'build: the C libraries and conformance runners ... '; $(SUBMAKE) -s build || exit 1; echo done; fi
+	@[ -e $(SUMMARY) ] || rm -f $(STAMPS)/check
+	@if $(SUBMAKE) -q $(STAMPS)/check; then echo "check: current (nothing it reads changed; \`make check\` forces it)"; \
+	else $(SUBMAKE) -s $(STAMPS)/check || exit 1; fi
+	@echo && cat $(SUMMARY)
 
 help: ## list the targets
 	@echo "make [target]   (the default is all)"
@@ -44,17 +59,27 @@ help: ## list the targets
 
 setup: .venv/.setup-done ## the virtualenv with every tool (tools/setup.sh), once per change of pyproject.toml
 
+# its output in build/setup.log, its warnings (stderr) after the step's line
 .venv/.setup-done: pyproject.toml tools/setup.sh
-	bash tools/setup.sh
-	touch $@
+	@mkdir -p build
+	@printf 'setup: .venv and the tools (tools/setup.sh, log: build/setup.log) ... '
+	@bash tools/setup.sh > build/setup.log 2> build/setup.err; rc=$$?; \
+	if [ $$rc -eq 0 ]; then echo done; else echo FAILED; tail -n 20 build/setup.log; fi; \
+	cat build/setup.err >&2; exit $$rc
+	@touch $@
 
 generate: setup ## regenerate generated/ and docs/reference/ from the spec (always)
 	$(PY) -m generator
 	@mkdir -p $(STAMPS) && touch $(STAMPS)/generate
 
+# the generation as `make` runs it: its per-entry lines in build/generate.log, its last
+# line (what it wrote, how long it took) on the step's line
 $(STAMPS)/generate: $(GEN_INPUTS) | .venv/.setup-done
-	$(PY) -m generator
-	@mkdir -p $(STAMPS) && touch $@
+	@mkdir -p $(STAMPS) build
+	@printf 'generate: spec/ -> generated/, docs/reference/ (log: build/generate.log) ... '
+	@$(PY) -m generator > build/generate.log || { rc=$$?; echo FAILED; tail -n 20 build/generate.log; exit $$rc; }
+	@tail -n 1 build/generate.log
+	@touch $@
 
 check-generated: setup ## fail with a diff if generated/ or docs/reference/ is stale
 	$(PY) -m generator --check --quiet
@@ -130,14 +155,15 @@ vectors-check: setup ## fail if any conformance vector is stale, every case comp
 check: setup build ## check every target against the vectors (always) and print the table
 	$(PY) -m conformance.report
 
-# the check as `make` runs it: only when something it reads changed; the table is kept in
-# build/conformance.txt (the progress lines go to stderr, live)
+# the check as `make` runs it: only when something it reads changed; the table goes to
+# $(TABLE) and the summary to $(SUMMARY), which `make` prints (the progress: one line on
+# stderr, live).  A failing check prints its summary and leaves the stamp stale.
 $(STAMPS)/check: $(CHECK_INPUTS) | .venv/.setup-done
-	@mkdir -p $(STAMPS)
-	@$(PY) -m conformance.report > build/conformance.txt.new; rc=$$?; \
-	if [ $$rc -ne 0 ]; then cat build/conformance.txt.new; rm -f build/conformance.txt.new; exit $$rc; fi
-	@mv build/conformance.txt.new build/conformance.txt
-	@touch $@ $(STAMPS)/check.fresh
+	@mkdir -p $(STAMPS) $(REPORT_DIR)
+	@$(PY) -m conformance.report --table $(TABLE) $(REPORT_FLAGS) > $(SUMMARY).new; rc=$$?; \
+	if [ $$rc -ne 0 ]; then cat $(SUMMARY).new; rm -f $(SUMMARY).new; exit $$rc; fi
+	@mv $(SUMMARY).new $(SUMMARY)
+	@touch $@
 
 # ruff (lint + format) and mypy over the hand-written Python
 LINTED := spec generator conformance tools tests bench fuzz examples docs

@@ -1,8 +1,9 @@
 """The Makefile's bookkeeping: `make help`, and stamps that re-run generation and the
 conformance check exactly when something they read is newer (checked with `make -q` and
 `make -n` on stamps in a temporary directory, so nothing here runs the steps themselves).
-And CMakeLists.txt's build type: Release when none is given (configured only, nothing
-compiled)."""
+`make`'s output: one line per step, then the conformance summary last (its check run on
+one target into a temporary directory, generation never).  And CMakeLists.txt's build
+type: Release when none is given (configured only, nothing compiled)."""
 
 import json
 import os
@@ -49,6 +50,61 @@ def test_a_step_reruns_exactly_when_an_input_is_newer(tmp_path, stamp, command, 
     os.utime(target, (older, older))
     assert make("-q", stamps, str(target)).returncode == 1
     assert command in make("-n", stamps, str(target)).stdout
+
+
+def test_make_prints_a_line_per_step_and_the_summary_last(tmp_path):
+    """The Done-when of issue 28: `make` prints its summary in the last lines a terminal
+    shows, the full table in a file; a second `make` prints the same summary."""
+    assert make("build").returncode == 0
+    stamps = tmp_path / "stamps"
+    stamps.mkdir()
+    (stamps / "generate").touch()
+    future = time.time() + 86400  # never regenerate generated/ here
+    os.utime(stamps / "generate", (future, future))
+    args = [f"STAMPS={stamps}", f"REPORT_DIR={tmp_path}", "REPORT_FLAGS=--target c-runner"]
+    table = tmp_path / "conformance.txt"
+    for run, check_line in ((1, "check: 1 target x "), (2, "check: current")):
+        res = subprocess.run(
+            ["make", "--no-print-directory", *args],
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        lines = res.stdout.splitlines()
+        assert res.returncode == 0, res.stdout
+        steps = [x for x in lines if x.startswith(("setup:", "generate:", "build:", "check:"))]
+        assert [x.split(":")[0] for x in steps] == ["setup", "generate", "build", "check"], res.stdout
+        assert steps[-1].startswith(check_line), (run, steps[-1])
+        assert not any(x.startswith("|") for x in lines), "the table is in the file, not on the terminal"
+        tail = lines[-10:]
+        assert tail[-1] == f"full table: {table}", tail
+        assert tail[-2].startswith("all targets conform: "), tail
+        assert any(re.match(r"  c-runner +(\d+)/\1 +value [\d.]+ \(\w+\) +Jacobian", x) for x in tail), tail
+        # the summary and the table come from the same results
+        assert table.read_text().splitlines()[-1] == tail[-2]
+        assert "| op " in table.read_text()
+
+
+def test_the_summary_names_a_failing_target_its_ops_and_worst_case():
+    from conformance import judge, report, runner, targets
+
+    def result(op, failing):
+        r = runner.OpResult(op=op, tolerance_eps=4)
+        r.all = runner.Tally(total=10, passed=10 - failing, failed=failing, worst_value=2.0 + 1e3 * failing)
+        r.failures = [
+            judge.CaseVerdict(case=f"{op}-{k}", tags=[], category="ordinary", status="fail", what="value", error=1e3)
+            for k in range(failing)
+        ]
+        return r
+
+    chosen = [c for c in targets.checks() if c.id in ("c", "numpy")]
+    results = {"c": [result("log", 0), result("exp", 0)], "numpy": [result("log", 2), result("exp", 0)]}
+    lines = report.summary(results, chosen, "build/conformance.txt").splitlines()
+    assert re.match(r"  c +20/20 +value 2\.00 \(log\)$", lines[1]), lines
+    assert re.match(r"  numpy +18/20 +value 2002\.00 \(log\) +FAIL: log$", lines[2]), lines
+    assert lines[3] == "  numpy: log fails worst at case 'log-0' (value): 1e+03 eps"
+    assert lines[-2:] == ["FAILED: 38 of 40 case checks passed", "full table: build/conformance.txt"]
 
 
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="needs cmake")
