@@ -1,5 +1,9 @@
 """NumPy target: the `quatspec` Python package, one module per spec group.
 
+The package's ``__init__`` imports no group: a module-level ``__getattr__`` (PEP 562) imports
+the group defining a name the first time it is used (issue 28), ``__all__``/``__dir__`` list
+every name, and type checkers read the group stubs through imports under TYPE_CHECKING.
+
 Every function broadcasts over leading axes; where() becomes np.where, and the spec's safe
 arguments keep both sides finite, so no NumPy warning is ever raised.
 """
@@ -168,8 +172,22 @@ def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT
         )
     # _random draws the inputs of the random_uniform entry (runtime/_random.py)
     random = "random_uniform" in catalog
+    # what __init__ binds on first use: each group's public functions (its __all__), and
+    # the runtime modules' public functions
+    extras = {"_mean": ["mean"], "_native": ["backend"]} | ({"_random": ["random"]} if random else {})
+    exports = {
+        group: [f.name for op in members for f in catalog[op.name] if not f.internal]
+        for group, members in groups.items()
+    } | extras
+    submodules = sorted({*exports, "_catalog", "_validate"})
     files[f"{out_dir}/__init__.py"] = env.get_template("__init__.py.j2").render(
-        groups=groups, conventions=conventions, version=version(), package=package, random=random
+        groups=groups,
+        conventions=conventions,
+        version=version(),
+        package=package,
+        exports=exports,
+        extras=extras,
+        submodules=submodules,
     )
     ops = [fs[0].op for fs in catalog.values()]
     files[f"{out_dir}/_catalog.py"] = env.get_template("_catalog.py.j2").render(
