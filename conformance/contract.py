@@ -148,12 +148,26 @@ class Terms:
             for e, _ in list(forms):
                 got = (answer or {}).get(name)
                 forms += [({**e, name: r}, None) for r in _rotvec_forms(e[name], self.angles, slack, got)]
-        for name in by_kind.get("euler", []):
+        for o in doc["outputs"]:
+            if o.get("represents") != "euler":
+                continue
+            name = o["name"]
             got = (answer or {}).get(name)
+            axes = o.get("euler")
             for e, s in list(forms):
-                wrapped = _euler_wrapped(e[name], got, self.angles)
-                if wrapped is not None:
-                    forms.append(({**e, name: wrapped}, s))
+                triples = [(e[name], s)]
+                if axes and self.angles == "any":  # the other solution: the same rotation (its b1 turns
+                    triples.append((_euler_other(e[name], axes), None))  # the other way: Jacobians not mapped)
+                if axes and got and "tie" in case["tags"]:  # at an exact lock only a sum is fixed
+                    split = _euler_split(e[name], got, axes)
+                    if split is not None:
+                        triples.append((split, None))
+                for t, ts in triples:
+                    wrapped = _euler_wrapped(t, got, self.angles)
+                    if t is not e[name]:
+                        forms.append(({**e, name: t}, ts))
+                    if wrapped is not None:
+                        forms.append(({**e, name: wrapped}, ts))
         return forms
 
     # ---------------------------------------------------------------- jacobians
@@ -321,6 +335,63 @@ def _rotvec_forms(r: list, angles: str, slack: float, got: list | None = None) -
         if abs(float(n) - math.pi) <= slack + 2.0**-52 * math.pi:
             out.append([-x for x in r])
     return out
+
+
+def _product_order(angles, axes):
+    """(angles, axes) in the order of the product q = q_A(b0) (x) q_B(b1) (x) q_C(b2): as
+    given for intrinsic angles, reversed for extrinsic ones."""
+    seq = axes["sequence"]
+    if axes["frame"] == "intrinsic":
+        return list(angles), seq
+    return list(angles)[::-1], seq[::-1]
+
+
+def _euler_other(angles: list, axes: dict) -> list:
+    """The other Euler triple of the same rotation: (b0 + pi, -b1, b2 + pi) for a proper
+    sequence (A = C), (b0 + pi, pi - b1, b2 + pi) for Tait-Bryan, in product order; at 50
+    digits, rounded once (the 2 pi wraps that bring it near the library's come after)."""
+    b, seq = _product_order(angles, axes)
+    if not all(math.isfinite(x) for x in b):
+        return list(angles)
+    with localcontext() as ctx:
+        ctx.prec = 50
+        half = TWO_PI / 2
+        d = [Decimal(x) for x in b]
+        mid = -d[1] if seq[0] == seq[2] else half - d[1]
+        out = [_round(d[0] + half), _round(mid), _round(d[2] + half)]
+    return out if axes["frame"] == "intrinsic" else out[::-1]
+
+
+def _elementary(axis: str, angle: float):
+    c, s = math.cos(angle / 2), math.sin(angle / 2)
+    return (c, s if axis == "x" else 0.0, s if axis == "y" else 0.0, s if axis == "z" else 0.0)
+
+
+def _compose(b, seq):
+    q = (1.0, 0.0, 0.0, 0.0)
+    for axis, angle in zip(seq, b):
+        q = _qmul(q, _elementary(axis, angle))
+    return q
+
+
+def _euler_split(angles: list, got: list, axes: dict) -> list | None:
+    """At an exact gimbal lock only b0 + s b2 is fixed (s = +1 or -1 by the sequence and the
+    lock): the split of it that the library chose, (b0 + s (b2 - g2), b1, g2) in product
+    order.  Which s holds is decided by composing both in floating point (a choice between
+    two structures, not a measurement); the angle itself is computed at 50 digits."""
+    b, seq = _product_order(angles, axes)
+    g, _ = _product_order(got, axes)
+    if not all(math.isfinite(x) for x in b + g):
+        return None
+    target = _compose(b, seq)
+    for s in (1, -1):
+        with localcontext() as ctx:
+            ctx.prec = 50
+            first = _round(Decimal(b[0]) + s * (Decimal(b[2]) - Decimal(g[2])))
+        split = [first, b[1], g[2]]
+        if abs(abs(sum(x * y for x, y in zip(_compose(split, seq), target))) - 1) < 1e-9:
+            return split if axes["frame"] == "intrinsic" else split[::-1]
+    return None
 
 
 def _euler_wrapped(angles: list, got: list | None, free: str) -> list | None:

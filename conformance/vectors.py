@@ -146,6 +146,13 @@ def _entry(op, cid, tags, inputs, jacobian_checked, tiny) -> dict:
     return entry
 
 
+def _euler(op) -> dict:
+    """The axes of an "euler" output: {"euler": {"frame": ..., "sequence": ...}} (the spec
+    entry's euler_sequence, or its base entry's for a tangent document)."""
+    seq = getattr(op, "euler_sequence", None) or getattr(getattr(op, "base", None), "euler_sequence", None)
+    return {"euler": {"frame": seq[0], "sequence": seq[1]}} if seq else {}
+
+
 def _header(op, precision) -> dict:
     kinds = represents(op)
     return {
@@ -161,7 +168,12 @@ def _header(op, precision) -> dict:
         "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
         # with what an output is ("represents": spec.core.REPRESENTS_KINDS) where the entry says
         "outputs": [
-            {"name": a.name, "shape": list(a.shape), **({"represents": kinds[a.name]} if a.name in kinds else {})}
+            {
+                "name": a.name,
+                "shape": list(a.shape),
+                **({"represents": kinds[a.name]} if a.name in kinds else {}),
+                **(_euler(op) if kinds.get(a.name) == "euler" else {}),
+            }
             for a in op.outputs
         ],
         "jacobians": [

@@ -310,6 +310,10 @@ class Op:
     # the conformance vectors carry it on each output of their header).  Read by conformance
     # only: the generator derives and prints nothing from it.
     represents: dict | None = None
+    # (frame, sequence) of an entry whose angles are Euler angles ("intrinsic", "zyx"): about
+    # which axes, in which order, its "euler" output or input turns; read by conformance only
+    # (to compare equivalent Euler triples, the other solution and the splits at gimbal lock)
+    euler_sequence: tuple | None = None
     # a user's spec module (spec.user): the file and line of the entry; None for quatspec's own
     origin: str | None = None
     line: int | None = None
@@ -803,6 +807,7 @@ def op(
     tangent_form=None,
     layout_fixed=False,
     represents=None,
+    euler_sequence=None,
 ):
     """Register a spec entry.
 
@@ -901,6 +906,7 @@ def op(
             tangent_form=tangent_form,
             layout_fixed=layout_fixed,
             represents=dict(represents) if represents is not None else None,
+            euler_sequence=tuple(euler_sequence) if euler_sequence is not None else None,
             origin=origin,
             line=fn.__code__.co_firstlineno if origin else None,
         )

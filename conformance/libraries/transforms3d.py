@@ -7,6 +7,16 @@ import numpy as np
 from ..contract import contract
 from .base import PythonLibrary
 
+# every Euler entry: (frame, sequence)
+EULER = [
+    (frame, a + b + c)
+    for frame in ("intrinsic", "extrinsic")
+    for a in "xyz"
+    for b in "xyz"
+    for c in "xyz"
+    if a != b and b != c
+]
+
 
 class Transforms3d(PythonLibrary):
     title = "transforms3d"
@@ -20,6 +30,8 @@ class Transforms3d(PythonLibrary):
         "from_axis_angle": "axangle2quat(axis, angle) (normalizes the axis)",
         "to_axis_angle": "quat2axangle(q)",
         "power": "qpow(q, t)",
+        "from_euler_<frame>_<seq>": "transforms3d.euler.euler2quat(*angles, axes='r<seq>' (intrinsic) or 's<seq>' (extrinsic))",
+        "to_euler_<frame>_<seq>": "transforms3d.euler.quat2euler(q, axes=...) (through the rotation matrix)",
     }
 
     # transforms3d's docstrings: quat2mat and quat2axangle "allow quaternions that have not
@@ -37,6 +49,10 @@ class Transforms3d(PythonLibrary):
             "to_axis_angle": {"inputs": "normalizes", "angles": "any", "identity_below": 3 * 2.0**-52},
             "from_matrix": {"inputs": "unit"},
             "rotate": {"inputs": "unit"},
+            # quat2euler goes through quat2mat ("allows quaternions that have not been
+            # normalized") and mat2euler, whose ranges are not quatspec's (its proper
+            # sequences take the other solution, its rotating frames put 0 first at a lock)
+            **{f"to_euler_{frame}_{seq}": {"inputs": "normalizes", "angles": "any"} for frame, seq in EULER},
         },
     )
 
@@ -48,6 +64,14 @@ class Transforms3d(PythonLibrary):
         "power": "qpow goes through the same real-quaternion branch: (-1)^t is 1",
         "to_axis_angle": "quat2axangle takes the angle as 2 acos(w/|q|): near the identity (angle 2e-8) acos "
         "of a number within 1e-16 of 1 keeps a few digits only",
+        **{
+            f"to_euler_{frame}_{seq}": "quat2euler goes through the rotation matrix (quat2mat, then mat2euler): "
+            "the middle angle of a proper sequence is atan2 of a sum of squares of matrix entries, which at a "
+            "rotation of 1e-15 are below rounding, and mat2euler treats a middle angle below 4 eps as 0 (its "
+            "_EPS4): the angles of a small rotation keep an absolute accuracy of ~1e-16 only, 0 at 1e-300"
+            for frame, seq in EULER
+            if seq[0] == seq[2]
+        },
     }
 
     def functions(self):
@@ -71,6 +95,12 @@ class Transforms3d(PythonLibrary):
             "from_axis_angle": lambda c: {"out": tq.axangle2quat(c["axis"], c["angle"])},
             "to_axis_angle": to_axis_angle,
         }
+        import transforms3d.euler as te
+
+        for frame, seq in EULER:
+            axes = ("r" if frame == "intrinsic" else "s") + seq  # r: rotating (moving) axes, s: static
+            ops[f"from_euler_{frame}_{seq}"] = lambda c, a=axes: {"out": te.euler2quat(*c["angles"], axes=a)}
+            ops[f"to_euler_{frame}_{seq}"] = lambda c, a=axes: {"angles": te.quat2euler(c["q"], axes=a)}
         return ops, {}
 
 
