@@ -204,3 +204,61 @@ def test_contract_json_round_trip_and_errors():
         with pytest.raises(VerifyError, match=needle):
             contract.from_json(bad)
     assert judge.DEFECT_FACTOR == 1e3
+
+
+def _euler_doc(op):
+    import json
+    from pathlib import Path
+
+    return json.loads((Path(__file__).resolve().parent.parent / "conformance" / "vectors" / f"{op}.json").read_text())
+
+
+@pytest.mark.parametrize("op", ["to_euler_intrinsic_zyx", "to_euler_extrinsic_zxz"])
+def test_euler_other_solution_and_lock_split_are_the_same_rotation(op):
+    """The other Euler triple of a rotation, and at an exact gimbal lock another split of the
+    fixed sum, pass where the contract frees the angles (the split at a tie always); each
+    library answer here is first checked to be the same rotation through quatspec's own
+    from_euler."""
+    import numpy as np
+
+    import quatspec
+
+    d = _euler_doc(op)
+    from_euler = getattr(quatspec, op.replace("to_", "from_"))
+    seq = d["outputs"][0]["euler"]
+    proper = seq["sequence"][0] == seq["sequence"][2]
+
+    def other(a):
+        b = a if seq["frame"] == "intrinsic" else a[::-1]
+        b = [b[0] + math.pi, -b[1] if proper else math.pi - b[1], b[2] + math.pi]
+        return b if seq["frame"] == "intrinsic" else b[::-1]
+
+    def same_rotation(c, a):
+        q = np.array([float(x) for x in c["inputs"]["q"]])
+        return abs(abs(float(np.dot(from_euler(np.array(a)), q / np.linalg.norm(q)))) - 1) < 1e-12
+
+    ordinary = [c for c in d["cases"] if c["tags"] == ["random"]][:20]
+    for c in ordinary:
+        assert same_rotation(c, other(c["expected"]["angles"]))
+    lib = Fixed(lambda x: None)
+    lib.run = lambda dd, inputs, jacobians=True: [  # type: ignore[method-assign]
+        __import__("conformance.implementation").implementation.Answer({"angles": other(c["expected"]["angles"])}, {})
+        for c in dd["cases"]
+    ]
+    assert not check_doc(lib, {**d, "cases": ordinary}).ok
+    assert check_doc(lib, {**d, "cases": ordinary}, contract=contract.contract(angles="any")).ok
+    ties = [c for c in d["cases"] if "tie" in c["tags"] and "bad-input" not in c["tags"]][:6]
+    assert ties
+    for c in ties:  # find a split with the free angle at 0.3 that is the same rotation
+        e = c["expected"]["angles"]
+        splits = [[e[0] + s * (e[2] - 0.3), e[1], 0.3] for s in (1, -1)] + [
+            [0.3, e[1], e[2] + s * (e[0] - 0.3)] for s in (1, -1)
+        ]
+        good = [a for a in splits if same_rotation(c, a)]
+        assert good, c["id"]
+        answer = good[0]
+        lib.run = lambda dd, inputs, jacobians=True, a=answer: [  # type: ignore[method-assign]
+            __import__("conformance.implementation").implementation.Answer({"angles": a}, {})
+        ]
+        r = check_doc(lib, {**d, "cases": [c]}, contract=contract.QUATSPEC)
+        assert r.ok, (c["id"], r.failures[0].got, r.failures[0].expected)
