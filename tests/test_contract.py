@@ -241,7 +241,7 @@ def test_euler_other_solution_and_lock_split_are_the_same_rotation(op):
     for c in ordinary:
         assert same_rotation(c, other(c["expected"]["angles"]))
     lib = Fixed(lambda x: None)
-    lib.run = lambda dd, inputs, jacobians=True: [  # type: ignore[method-assign]
+    lib.run = lambda dd, inputs, jacobians=True: [
         __import__("conformance.implementation").implementation.Answer({"angles": other(c["expected"]["angles"])}, {})
         for c in dd["cases"]
     ]
@@ -257,7 +257,7 @@ def test_euler_other_solution_and_lock_split_are_the_same_rotation(op):
         good = [a for a in splits if same_rotation(c, a)]
         assert good, c["id"]
         answer = good[0]
-        lib.run = lambda dd, inputs, jacobians=True, a=answer: [  # type: ignore[method-assign]
+        lib.run = lambda dd, inputs, jacobians=True, a=answer: [
             __import__("conformance.implementation").implementation.Answer({"angles": a}, {})
         ]
         r = check_doc(lib, {**d, "cases": [c]}, contract=contract.QUATSPEC)
