@@ -4,6 +4,7 @@ quatspec figure to an anchor figure measured in the same run, against a limit.""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 C_EIGEN_OPS = ("multiply", "rotate", "to_matrix", "slerp_shortest")
 C_SOPHUS_OPS = ("log", "exp", "to_rotvec", "from_rotvec")
@@ -197,6 +198,49 @@ def tangent_goals(t: dict) -> list[Goal]:
     ]
 
 
+# issue 28's weight goals: limits in the figures' own units (bytes, seconds)
+C_FILE_LIMIT = 1.0e6
+VECTORS_LIMIT = 25.0e6
+IMPORT_LIMIT_S = 0.15
+WHEEL_LIMIT_S = 25.0
+
+
+def build_goals(b: dict) -> list[Goal]:
+    """Each weight goal against its limit (the anchor is the limit itself: met at ratio <= 1).
+    The cold ``make`` on a fresh clone is not measured here (minutes of generation): it is
+    listed unmeasured, never counted as met."""
+    imp = b.get("import", {})
+    delta = imp["numpy_quatspec_s"] - imp["numpy_s"] if imp else None
+    out = [
+        Goal(28, "build", f"{Path(f).name} <= 1.0 MB", n, C_FILE_LIMIT, "1.0 MB", "bytes")
+        for f, n in b.get("c_bytes", {}).items()
+    ]
+    out += [
+        Goal(
+            28,
+            "build",
+            "conformance vectors in git <= 25 MB",
+            b.get("vectors_git_bytes"),
+            VECTORS_LIMIT,
+            "25 MB",
+            "bytes",
+        ),
+        Goal(28, "build", "import quatspec <= import numpy + 0.15 s", delta, IMPORT_LIMIT_S, "0.15 s", "s"),
+        Goal(
+            28,
+            "build",
+            "pip wheel of a clean checkout < 25 s",
+            b.get("wheel_s"),
+            WHEEL_LIMIT_S,
+            "25 s",
+            "s",
+            strict=True,
+        ),
+        Goal(28, "build", "cold make on a fresh clone < 2 min (not measured by the bench)", None, 120.0, "2 min", "s"),
+    ]
+    return out
+
+
 def all_goals(res: dict) -> list[Goal]:
     out: list[Goal] = []
     if isinstance(res.get("c"), dict):
@@ -209,4 +253,6 @@ def all_goals(res: dict) -> list[Goal]:
         out += python_goals(res["python"])
     if isinstance(res.get("tangent"), dict):
         out += tangent_goals(res["tangent"])
+    if isinstance(res.get("build"), dict):
+        out += build_goals(res["build"])
     return out

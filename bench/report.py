@@ -393,6 +393,21 @@ def gen_section(g) -> str:
     )
 
 
+def build_section(b) -> str:
+    imp = b["import"]
+    wheel = "not built" if b["wheel_s"] is None else f"{b['wheel_s']:.1f} s"
+    rows = [[f"`{f}`", f"{n / 1e6:.2f} MB"] for f, n in b["c_bytes"].items()]
+    rows += [
+        ["conformance vectors as git holds them", f"{b['vectors_git_bytes'] / 1e6:.1f} MB"],
+        [
+            f"`import numpy` / `import numpy, quatspec` (fresh interpreters, best of {imp['runs']})",
+            f"{imp['numpy_s'] * 1e3:.0f} ms / {imp['numpy_quatspec_s'] * 1e3:.0f} ms",
+        ],
+        ["`pip wheel .` of a clean checkout (no build isolation)", wheel],
+    ]
+    return "\n".join(["## Build", "", _table(["what", "figure"], rows), ""])
+
+
 SECTIONS = {
     "c": c_section,
     "ocp": ocp_section,
@@ -400,6 +415,7 @@ SECTIONS = {
     "python": py_section,
     "generator": gen_section,
     "tangent": tangentbench.markdown,
+    "build": build_section,
 }
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 PARTIAL = HERE.parent / "build" / "bench" / "partial"
-SECTIONS = ("c", "ocp", "casadi", "python", "generator", "tangent")
+SECTIONS = ("c", "ocp", "casadi", "python", "generator", "tangent", "build")
 
 
 def install_requirements(log=print):
@@ -59,7 +59,7 @@ def main(argv=None) -> int:
     for p in (root, os.path.join(root, "generated", "python")):  # this checkout's package first
         if p not in sys.path:
             sys.path.insert(0, p)
-    from . import casadibench, cbench, genbench, machine, ocpbench, pybench, tangentbench
+    from . import buildbench, casadibench, cbench, genbench, machine, ocpbench, pybench, tangentbench
 
     runners = {
         "c": cbench.run,
@@ -68,6 +68,7 @@ def main(argv=None) -> int:
         "python": pybench.run,
         "generator": genbench.run,
         "tangent": tangentbench.run,  # operation counts against SymForce (issue 14)
+        "build": buildbench.run,  # what a user pays before the first call (issue 28)
     }
     sections = [s for s in SECTIONS if s in (args.only or SECTIONS)]
     t0 = time.perf_counter()

@@ -258,3 +258,23 @@ def test_ocp_stats_helpers():
     ]
     b = ocpbench.best_of(runs)
     assert (b["build_s"], b["solve_s"], b["eval_wall_s"], b["eval_proc_s"], b["runs"]) == (1, 1, 1, 3, 2)
+
+
+def test_build_goals_hold_each_weight_against_its_limit():
+    from bench.goals import build_goals
+    from bench.report import build_section
+
+    b = {
+        "c_bytes": {"generated/c/quatspec.c": 2_900_000, "generated/c_float/quatspecf.c": 900_000},
+        "vectors_git_bytes": 24_000_000,
+        "import": {"numpy_s": 0.150, "numpy_quatspec_s": 0.200, "runs": 9},
+        "wheel_s": 25.0,
+    }
+    met = {g.goal: g.met for g in build_goals(b)}
+    assert met["quatspec.c <= 1.0 MB"] is False and met["quatspecf.c <= 1.0 MB"] is True
+    assert met["conformance vectors in git <= 25 MB"] is True
+    assert met["import quatspec <= import numpy + 0.15 s"] is True  # 0.05 s more
+    assert met["pip wheel of a clean checkout < 25 s"] is False  # strict: 25 s is not under 25 s
+    assert [m for g, m in met.items() if "cold make" in g] == [None]  # unmeasured: never met
+    text = build_section(b)
+    assert "2.90 MB" in text and "150 ms / 200 ms" in text and "25.0 s" in text

@@ -1,0 +1,72 @@
+"""Build: what a user pays before the first call, each figure from this one run (issue 28's
+weight goals).
+
+* the generated C files' sizes (generated/c/quatspec.c, generated/c_float/quatspecf.c);
+* the conformance vectors as git holds them (the tracked files under conformance/vectors);
+* ``import quatspec`` against ``import numpy``: fresh interpreters, bytecode cached, the
+  best of several runs of each, interleaved so that load on the machine hits both alike;
+* ``pip wheel .`` of a clean checkout (a ``git clone`` of HEAD into a temporary
+  directory, no build isolation, no dependencies): the C compile it is made of.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+C_FILES = ("generated/c/quatspec.c", "generated/c_float/quatspecf.c")
+IMPORT_RUNS = 9
+
+
+def _tracked_bytes(under: str) -> int:
+    out = subprocess.run(["git", "ls-files", "-z", under], cwd=ROOT, capture_output=True, check=True).stdout
+    return sum((ROOT / f).stat().st_size for f in out.decode().split("\0") if f)
+
+
+def _import_seconds(code: str) -> float:
+    """Wall time of a fresh interpreter running ``code`` (its start-up included)."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT / "generated" / "python"), str(ROOT)]))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)  # bytecode cached, as a user's installed package has it
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], env=env, check=True)
+    return time.perf_counter() - t0
+
+
+def import_times(runs: int = IMPORT_RUNS) -> dict:
+    _import_seconds("import numpy, quatspec")  # write the bytecode once
+    numpy_s, both_s = [], []
+    for _ in range(runs):
+        numpy_s.append(_import_seconds("import numpy"))
+        both_s.append(_import_seconds("import numpy, quatspec"))
+    return {"numpy_s": min(numpy_s), "numpy_quatspec_s": min(both_s), "runs": runs}
+
+
+def wheel_seconds() -> float | None:
+    """``pip wheel .`` of a clean checkout of HEAD, or None where it cannot be built here."""
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / "src"
+        subprocess.run(["git", "clone", "--quiet", "--no-hardlinks", str(ROOT), str(src)], check=True)
+        t0 = time.perf_counter()
+        p = subprocess.run(
+            [sys.executable, "-m", "pip", "wheel", ".", "--no-deps", "--no-build-isolation", "-q", "-w", tmp],
+            cwd=src,
+            capture_output=True,
+            text=True,
+        )
+        return time.perf_counter() - t0 if p.returncode == 0 else None
+
+
+def run(log=print) -> dict:
+    log("  build: generated C sizes, vectors in git, import quatspec vs numpy, pip wheel of a clean checkout")
+    sizes = {f: (ROOT / f).stat().st_size for f in C_FILES}
+    return {
+        "c_bytes": sizes,
+        "vectors_git_bytes": _tracked_bytes("conformance/vectors"),
+        "import": import_times(),
+        "wheel_s": wheel_seconds(),
+    }
