@@ -73,12 +73,17 @@ generate: setup ## regenerate generated/ and docs/reference/ from the spec (alwa
 	@mkdir -p $(STAMPS) && touch $(STAMPS)/generate
 
 # the generation as `make` runs it: its per-entry lines in build/generate.log, its last
-# line (what it wrote, how long it took) on the step's line
+# line (what it wrote, how long it took) on the step's line.  Where the checked-in
+# generated/ records the digest of spec/, generator/ and the version as they are
+# (generated/inputs.sha256: a fresh clone, or a touch without a change), it is reused, not
+# regenerated; tests/test_generated_current.py proves a cold generation writes exactly it.
 $(STAMPS)/generate: $(GEN_INPUTS) | .venv/.setup-done
 	@mkdir -p $(STAMPS) build
-	@printf 'generate: spec/ -> generated/, docs/reference/ (log: build/generate.log) ... '
-	@$(PY) -m generator > build/generate.log || { rc=$$?; echo FAILED; tail -n 20 build/generate.log; exit $$rc; }
-	@tail -n 1 build/generate.log
+	@if $(PY) -m generator --current; then \
+	    echo "generate: current (generated/inputs.sha256 records spec/, generator/ and the version as they are)"; \
+	else printf 'generate: spec/ -> generated/, docs/reference/ (log: build/generate.log) ... '; \
+	    $(PY) -m generator > build/generate.log || { rc=$$?; echo FAILED; tail -n 20 build/generate.log; exit $$rc; }; \
+	    tail -n 1 build/generate.log; fi
 	@touch $@
 
 check-generated: setup ## fail with a diff if generated/ or docs/reference/ is stale

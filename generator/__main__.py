@@ -88,6 +88,9 @@ def build_all(log=print, cache=None):
         if len(cache.misses) + len(cache.hits) == before:
             log("  nothing changed since the last run (spec/, generator/, version): the cached output")
     files, docs = result["files"], result["docs"]
+    from . import inputs
+
+    files = {**files, inputs.RECORD: inputs.record()}  # what they were made from, for `make`
     log(f"generated {len(files)} files and {len(docs)} reference pages in {time.perf_counter() - t0:.1f} s")
     return files, docs
 
@@ -101,6 +104,12 @@ def _parser():
     )
     ap.add_argument("--docs", type=Path, default=None, help="where the reference pages go (quatspec's catalog)")
     ap.add_argument("--check", action="store_true", help="fail with a diff if OUT is stale")
+    ap.add_argument(
+        "--current",
+        action="store_true",
+        help="exit 0 if generated/ records the digest of what it is generated from as it is now "
+        "(generated/inputs.sha256), 1 otherwise: no generation (what `make` asks on a fresh clone)",
+    )
     ap.add_argument("--quiet", action="store_true")
     ap.add_argument("--spec", type=Path, help="a spec module of your own entries (spec.user)")
     ap.add_argument("--op", action="append", help="only this entry (repeatable)")
@@ -162,6 +171,10 @@ def _stale(outputs) -> list:
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    if args.current:
+        from . import inputs
+
+        return 0 if inputs.current(args.out or ROOT / "generated") else 1
     from spec import SpecError
 
     from .cache import Cache, directory_from
