@@ -116,9 +116,6 @@ class R:
             _CONSTANTS[key] = r  # (one whose construction flagged a range change is made anew)
         return r
 
-    def is_zero(self):
-        return self.v == 0
-
     def __float__(self):
         f = float(self.v)
         return -0.0 if (f == 0 and self.neg) else f

@@ -66,10 +66,6 @@ def _float32_text(f: float) -> str:
     return text + "f"
 
 
-def double_literal(value) -> str:
-    return literal(value, "float64")
-
-
 def quotient(e: sp.Mul):
     """Split a product into (numerator, [divisor, ...]) when it has negative integer powers.
 

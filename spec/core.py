@@ -400,10 +400,6 @@ class Op:
             flat.extend(items)
         return flat
 
-    def outputs_flat(self):
-        """Flat list of output expressions (bindings left as symbols)."""
-        return self.program().outputs
-
     @property
     def out_size(self) -> int:
         return sum(a.size for a in self.outputs)
