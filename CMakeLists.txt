@@ -70,7 +70,7 @@ enable_language(C)
 include(GNUInstallDirs)
 include(CheckCCompilerFlag)
 # Keep a*b + c as two roundings (clang contracts to FMA by default, which changes results
-# the generated code relies on: issue 10).  Harmless where contraction is already off.
+# the generated code relies on: its error bounds assume each operation rounds once).  Harmless where contraction is already off.
 check_c_compiler_flag(-ffp-contract=off QUATSPEC_HAVE_FP_CONTRACT_OFF)
 find_library(QUATSPEC_LIBM m)
 

@@ -199,7 +199,7 @@ bench: setup build ## benchmarks against the anchors, goals table in bench/resul
 clean: ## remove build/ (stamps, libraries, logs)
 	rm -rf build
 
-# Fuzzing (issue 6): a libFuzzer target over every generated C function under ASan+UBSan
+# Fuzzing: a libFuzzer target over every generated C function under ASan+UBSan
 # (invariants: no crash, no sanitizer report, finite outputs on each op's domain), then a
 # bounded differential run of C against NumPy.  FUZZ_SECONDS bounds each half.
 FUZZ_SECONDS ?= 30

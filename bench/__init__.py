@@ -1,3 +1,3 @@
 """`python -m bench`: quatspec's generated code side by side with the libraries users
-compare it to (issue 5).  Every figure is a ratio against anchors measured in the same
+compare it to.  Every figure is a ratio against anchors measured in the same
 run on the same machine; nothing here asserts a time."""

@@ -1,5 +1,5 @@
-"""Build: what a user pays before the first call, each figure from this one run (issue 28's
-weight goals).
+"""Build: what a user pays before the first call, each figure from this one run (the
+weight goals: sizes and times a user waits for, each against a limit below).
 
 * the generated C files' sizes (generated/c/quatspec.c, generated/c_float/quatspecf.c);
 * the conformance vectors as git holds them (the tracked files under conformance/vectors);

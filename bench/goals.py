@@ -1,4 +1,4 @@
-"""The goals of issues 9, 5 and 14, computed from one run's results: each is a ratio of a
+"""The speed, operation-count and weight goals (docs/benchmarks.md), computed from one run's results: each is a ratio of a
 quatspec figure to an anchor figure measured in the same run, against a limit."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ from pathlib import Path
 C_EIGEN_OPS = ("multiply", "rotate", "to_matrix", "slerp_shortest")
 C_SOPHUS_OPS = ("log", "exp", "to_rotvec", "from_rotvec")
 JACOBIAN_LIMIT = 3.0
-NUMPY_QUATERNION_LIMIT = 1.2  # issue 9: log and exp within 1.2x numpy-quaternion
-FASTEST_ANCHOR_LIMIT = 1.5  # issue 5
+NUMPY_QUATERNION_LIMIT = 1.2  # log and exp within 1.2x numpy-quaternion
+FASTEST_ANCHOR_LIMIT = 1.5  # within 1.5x the fastest anchor library
 
 
 @dataclass(frozen=True)
@@ -182,7 +182,7 @@ def python_goals(p: dict) -> list[Goal]:
 
 
 def tangent_goals(t: dict) -> list[Goal]:
-    """Issue 14: every tangent-space Jacobian in fewer operations than SymForce's."""
+    """Every tangent-space Jacobian in fewer operations than SymForce's."""
     return [
         Goal(
             14,
@@ -198,7 +198,7 @@ def tangent_goals(t: dict) -> list[Goal]:
     ]
 
 
-# issue 28's weight goals: limits in the figures' own units (bytes, seconds)
+# the weight goals: limits in the figures' own units (bytes, seconds)
 C_FILE_LIMIT = 1.0e6
 VECTORS_LIMIT = 25.0e6
 IMPORT_LIMIT_S = 0.15

@@ -1,4 +1,4 @@
-"""The optimal-control comparison of issue 9: a 40-step minimum-effort 180 deg slew in
+"""The optimal-control comparison: a 40-step minimum-effort 180 deg slew in
 casadi.Opti + IPOPT (Euler's equations, exp-map step, terminal attitude residual; the
 shape of examples/attitude_opti.py), written three ways in the same run:
 

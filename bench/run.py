@@ -67,8 +67,8 @@ def main(argv=None) -> int:
         "casadi": casadibench.run,
         "python": pybench.run,
         "generator": genbench.run,
-        "tangent": tangentbench.run,  # operation counts against SymForce (issue 14)
-        "build": buildbench.run,  # what a user pays before the first call (issue 28)
+        "tangent": tangentbench.run,  # operation counts against SymForce
+        "build": buildbench.run,  # what a user pays before the first call
     }
     sections = [s for s in SECTIONS if s in (args.only or SECTIONS)]
     t0 = time.perf_counter()

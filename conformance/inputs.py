@@ -467,7 +467,7 @@ def role(arg, op=None) -> Role:
     return VECTOR if arg.shape == (3,) else SCALAR
 
 
-# -------------------------------------- tangent space, Euler angles, two vectors (issue 14)
+# ---------------------------------------------------- tangent space, Euler angles, two vectors
 def rotation_vector_edges():
     """Rotation vectors on the tangent Jacobians' series threshold |r|^2 = 1 (both sides, at a
     relative distance of 1e-12) and near 2 pi, where the inverse Jacobians are singular.  The

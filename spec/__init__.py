@@ -8,9 +8,9 @@ knows about any target language; ``generator/`` reads it, never the other way ro
 # registration order is the catalog order: the import order below is deliberate
 from . import algebra, exp_log, interpolation, kinematics, metrics, rotation, sampling  # noqa: F401  (registers)
 from . import attitude_error  # noqa: F401  (registers; after the seed groups, so their catalog order stays)
-from . import tangent  # noqa: F401  (registers; issue 14, after the groups that existed before)
-from . import euler  # noqa: F401  (registers; issue 14, after tangent, as in GROUPS)
-from . import layout  # noqa: F401  (registers; issue 14, last)
+from . import tangent  # noqa: F401  (registers; after the groups above, so their catalog order stays)
+from . import euler  # noqa: F401  (registers; after tangent, as in GROUPS)
+from . import layout  # noqa: F401  (registers; last)
 from .core import (
     M,
     Q,

@@ -1,4 +1,4 @@
-"""Issue 6, Python API: bad arguments raise errors naming the op, the argument and the
+"""Bad input, Python API: bad arguments raise errors naming the op, the argument and the
 expected shape; integers are accepted; float32 in gives float64 out; no NumPy warning at
 any edge input (pytest runs with warnings as errors)."""
 

@@ -1,4 +1,4 @@
-"""`import quatspec` is cheap (issue 28): the package defines its public names without
+"""`import quatspec` is cheap: the package defines its public names without
 importing any op group, and a group loads the first time one of its names is used.
 
 What is checked here is the mechanism, never a time (speed is the benchmarks' business):

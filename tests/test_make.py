@@ -53,7 +53,7 @@ def test_a_step_reruns_exactly_when_an_input_is_newer(tmp_path, stamp, command, 
 
 
 def test_make_prints_a_line_per_step_and_the_summary_last(tmp_path):
-    """The Done-when of issue 28: `make` prints its summary in the last lines a terminal
+    """`make` prints its summary in the last lines a terminal
     shows, the full table in a file; a second `make` prints the same summary."""
     assert make("build").returncode == 0
     stamps = tmp_path / "stamps"

@@ -1,4 +1,4 @@
-"""quatspec installed as a user installs it (issue 13).
+"""quatspec installed as a user installs it.
 
 - The wheel `pip wheel .` builds (scikit-build-core + CMakeLists.txt) is a platform wheel
   carrying libquatspec.so, py.typed, the stubs and the license; installed into a fresh

@@ -167,9 +167,9 @@ def test_tangent_jacobians_at_the_singular_points(name, label, sign):
             assert worst <= AGREE, (name, label, key, mpmath.nstr(worst, 5))
 
 
-def test_every_tangent_entry_is_derived_for_the_entries_issue_14_names():
+def test_the_entries_with_tangent_jacobians_are_the_listed_ones():
     # multiply, inverse, rotate, retract, local, from_rotvec, to_rotvec, slerp_shortest,
-    # integrate_body and integrate_world (issue 14) declare tangent_jacobians
+    # integrate_body and integrate_world declare tangent_jacobians, and no other entry
     want = {
         "multiply",
         "inverse",

@@ -1,7 +1,7 @@
 """NumPy target: the `quatspec` Python package, one module per spec group.
 
 The package's ``__init__`` imports no group: a module-level ``__getattr__`` (PEP 562) imports
-the group defining a name the first time it is used (issue 28), ``__all__``/``__dir__`` list
+the group defining a name the first time it is used (so ``import quatspec`` stays cheap), ``__all__``/``__dir__`` list
 every name, and type checkers read the group stubs through imports under TYPE_CHECKING.
 
 Every function broadcasts over leading axes; where() becomes np.where, and the spec's safe
