@@ -243,4 +243,7 @@ def c_runner_results(exe=C_RUNNER, names=None, directory=VECTOR_DIR, covers="ful
     return results
 
 
+# the loader of each check kind a target may declare (generator/target.py's CHECK_KINDS, but
+# c-runner, a process conformance/targets.py runs): the kinds are written in both places,
+# since conformance/ never imports generator/, and tests/test_targets_conform.py checks they agree
 LOADERS = {"c-abi": CLibrary, "python-numpy": NumpyPackage, "python-casadi": CasadiPackage}

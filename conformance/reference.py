@@ -16,28 +16,11 @@ import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import MpmathPrinter
 
+from spec.core import quotient
+
 from . import catalog, ieee
 
 DIGITS = 60
-
-
-def _quotient(e: sp.Mul):
-    """(numerator, [divisor, ...]) of a product with negative integer powers, else None.
-
-    The oracle's own rule, the same arithmetic as every target prints (a * b^-2 is
-    a / b / b, never a * (1 / (b * b))): the product of divisors over- or underflows (R3,
-    R10) long before the quotients do, e.g. at b = 1e-300, and the expected value must be
-    what a correct double evaluation of the spec's program gives.
-    """
-    num, dens = [], []
-    for f in e.args:
-        if f.is_Pow and f.exp.is_Integer and f.exp < 0 and not f.base.is_Number:
-            dens.extend([f.base] * int(-f.exp))
-        else:
-            num.append(f)
-    if not dens:
-        return None
-    return sp.Mul(*num), dens
 
 
 class _Printer(MpmathPrinter):
@@ -50,7 +33,7 @@ class _Printer(MpmathPrinter):
         return super()._print_Pow(e, rational)
 
     def _print_Mul(self, e):
-        split = _quotient(e)
+        split = quotient(e)  # (over- or underflow: ieee R3, R10)
         if split is not None:
             num, dens = split
             return (

@@ -11,7 +11,7 @@ A :class:`Function` is one generated function.  Its ``body`` is a list of items 
   may compute in the same call;
 - ``Branch(cond, selects, then, other)``: ``if cond: then else: other``; the ``selects``'
   variables are assigned in both arms;
-- ``Check(sym, cond)``: a range assumption of the ordinary program; where it fails, the
+- ``RangeCheck(sym, cond)``: a range assumption of the ordinary program; where it fails, the
   function's result is ``fallback``'s (the full program) instead.
 
 ``stores`` say what each output component is, ``jacobian_stores`` each optional Jacobian's
@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from .schedule import Branch, Check, Stmt
+from .schedule import Branch, RangeCheck, Stmt, walk
 
 
 @dataclass(frozen=True)
@@ -107,17 +107,7 @@ def memo(f: Function, what: tuple, compute):
     return f.printed[what]
 
 
-def walk(items):
-    for it in items:
-        if isinstance(it, Branch):
-            yield it
-            yield from walk(it.then)
-            yield from walk(it.other)
-        else:
-            yield it
-
-
-__all__ = ["Function", "Result", "Stmt", "Branch", "Check", "memo", "walk"]
+__all__ = ["Function", "Result", "Stmt", "Branch", "RangeCheck", "memo", "walk"]
 
 
 def alias(sym, tag) -> sp.Symbol:

@@ -7,7 +7,7 @@ For one entry and one format, :func:`lower_entry` returns its :class:`ir.Functio
   output is not requested).  The value statements are lowered once and shared, so the value
   part of ``<op>_with_jacobians`` is the very program ``<op>`` runs, bit for bit.
 - Both are the entry's *ordinary* build (spec.core.Build): no power-of-two rescaling, plain
-  ``sqrt`` norms.  Where that build needed range assumptions, they become :class:`Check` s in
+  ``sqrt`` norms.  Where that build needed range assumptions, they become :class:`RangeCheck` s in
   the body, and ``<op>__full`` (the full build, values and optional Jacobians) is the
   fallback wherever a check fails.  Entries without assumptions have no fallback.
 - For entries with ``tangent_jacobians``: ``<op>_with_tangent_jacobians`` (kind "tangent"),
@@ -31,7 +31,7 @@ from spec.core import Build
 
 from .ir import Function, Result, walk
 from .products import share_products
-from .schedule import Branch, Check, Stmt, is_select, schedule, tidy
+from .schedule import Branch, RangeCheck, Stmt, is_select, schedule, tidy
 
 
 def _cse(named, results, prefix):
@@ -185,7 +185,7 @@ def _frozen(assigns) -> dict:
     return table
 
 
-class Program:
+class LoweredProgram:
     """One lowered build of an entry: value statements, Jacobian statements (grouped by
     the input they differentiate), checks, flat outputs and Jacobian entries."""
 
@@ -211,7 +211,7 @@ class Program:
         self.expanded = {s: e for s, e in _frozen_map(assigns).items()}
         self.outputs = reduced[:n_out]
         self.values = [Stmt(s, e) for s, e in _order(assigns, reduced, set(), ranked=n_out)]
-        self.checks = [Check(sp.Symbol(f"_ok{i}"), c) for i, c in enumerate(reduced[n_out:])]
+        self.checks = [RangeCheck(sp.Symbol(f"_ok{i}"), c) for i, c in enumerate(reduced[n_out:])]
         self.jacobians = None
         self.jacobian_stmts: list = []
         if not with_jacobians:
@@ -246,7 +246,7 @@ class Program:
             self.jacobian_stmts.append(Stmt(s, e, group=owners[0] if len(owners) == 1 else "shared"))
 
 
-def _results(prog: Program, with_jacobians):
+def _results(prog: LoweredProgram, with_jacobians):
     res = [Result(a.name, a.shape, a.size, None) for a in prog.op.outputs]
     if with_jacobians:
         for k, (a, rows) in enumerate(zip(prog.op.inputs, prog.jacobians)):
@@ -255,7 +255,7 @@ def _results(prog: Program, with_jacobians):
     return res
 
 
-def _stores(prog: Program, with_jacobians):
+def _stores(prog: LoweredProgram, with_jacobians):
     stores = []
     k = 0
     for a in prog.op.outputs:
@@ -314,7 +314,7 @@ def _one_condition(values, derivatives):
     return out
 
 
-def _function(op, name, kind, prog: Program, fallback):
+def _function(op, name, kind, prog: LoweredProgram, fallback):
     jac = kind != "value"
     stores, jac_stores = _stores(prog, jac)
     items = prog.values + (prog.jacobian_stmts if jac else []) + prog.checks
@@ -353,13 +353,13 @@ def _function(op, name, kind, prog: Program, fallback):
 def lower_entry(op, fmt) -> list[Function]:
     """The functions of one spec entry for format ``fmt`` (see the module docstring)."""
     fast = Build(fmt, "ordinary")
-    value = Program(op, fast, False)
-    jac = Program(op, fast, True)
+    value = LoweredProgram(op, fast, False)
+    jac = LoweredProgram(op, fast, True)
     fallback = None
     out = []
     if value.checks:
         fallback = f"{op.name}__full"
-        full = Program(op, Build(fmt, "full"), True)
+        full = LoweredProgram(op, Build(fmt, "full"), True)
         f = _function(op, fallback, "jacobians", full, None)
         f.internal = True
         out.append(f)
@@ -375,14 +375,16 @@ def _tangent_functions(op, fmt) -> list[Function]:
     the tangent space) and, where its ordinary build has range checks, its full-range
     fallback ``<op>_with_tangent_jacobians__full``."""
     name = f"{op.name}_with_tangent_jacobians"
-    prog = Program(op, Build(fmt, "ordinary"), True, tangent_space=True)
+    prog = LoweredProgram(op, Build(fmt, "ordinary"), True, tangent_space=True)
     fallback = f"{name}__full" if prog.checks else None
     out = [_function(op, name, "tangent", prog, fallback)]
     if fallback:
-        full = _function(op, fallback, "tangent", Program(op, Build(fmt, "full"), True, tangent_space=True), None)
+        full = _function(
+            op, fallback, "tangent", LoweredProgram(op, Build(fmt, "full"), True, tangent_space=True), None
+        )
         full.internal = True
         out.insert(0, full)
     return out
 
 
-__all__ = ["Program", "lower_entry"]
+__all__ = ["LoweredProgram", "lower_entry"]

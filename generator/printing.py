@@ -12,9 +12,11 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
+from spec.core import quotient
+
 from .evaluation_order import term_order
 from .ir import Function, alias, memo, walk
-from .schedule import Branch, Check, Stmt
+from .schedule import Branch, RangeCheck, Stmt
 
 
 def literal(value, scalar="float64") -> str:
@@ -66,23 +68,6 @@ def _float32_text(f: float) -> str:
     return text + "f"
 
 
-def quotient(e: sp.Mul):
-    """Split a product into (numerator, [divisor, ...]) when it has negative integer powers.
-
-    Targets print a * b^-2 as a / b / b rather than a / (b*b): the product of divisors
-    underflows or overflows long before the quotients do (e.g. b = 1e-300).
-    """
-    num, dens = [], []
-    for f in e.args:
-        if f.is_Pow and f.exp.is_Integer and f.exp < 0 and not f.base.is_Number:
-            dens.extend([f.base] * int(-f.exp))
-        else:
-            num.append(f)
-    if not dens:
-        return None
-    return sp.Mul(*num), dens
-
-
 def doc_lines(op):
     """The text every target puts in front of an operation (same words everywhere)."""
     ins = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.inputs)
@@ -114,7 +99,8 @@ def _fingerprint_text(f) -> bytes:
         if isinstance(it, Stmt):
             parts.append(f"{it.sym}={it.expr};")
         else:
-            parts.append(f"{type(it).__name__}({it.cond});")
+            # a label of its own, not the class name: renaming a class changes no program
+            parts.append(f"{'Branch' if isinstance(it, Branch) else 'Check'}({it.cond});")
     parts += [str(f.stores), str(f.jacobian_stores)]
     return "".join(parts).encode()
 
@@ -299,7 +285,7 @@ def _flatten(items, path, out, renamed, fresh):
             for s in it.selects:
                 a, b = arms[0][s.sym], arms[1][s.sym]
                 out.append(("let", renamed.get(s.sym, s.sym), sp.Piecewise((a, cond), (b, True))))
-        elif isinstance(it, Check):
+        elif isinstance(it, RangeCheck):
             out.append(("check", path, sp.sympify(it.cond).xreplace(renamed)))
         else:
             target = renamed.get(it.sym, it.sym) if not it.declare else it.sym

@@ -15,7 +15,7 @@ top of its own statement, see :mod:`generator.lower`) into a tree:
    would have to sit both before and after some statement is left as a select, which
    every target can print (``?:``, ``np.where``, ``if_else``).
 
-A :class:`Check` (a range assumption of the ordinary program) is scheduled like a statement
+A :class:`RangeCheck` (a range assumption of the ordinary program) is scheduled like a statement
 that nobody reads: it sits in the innermost arm that holds everything it reads, so an
 assumption about values only one arm uses is tested only when that arm is taken.
 
@@ -50,7 +50,7 @@ class Stmt:
 
 
 @dataclass
-class Check:
+class RangeCheck:
     """Range assumption ``cond``: where it fails, the function falls back to its full program."""
 
     sym: sp.Symbol  # a name for scheduling only
@@ -73,7 +73,7 @@ def is_select(e) -> bool:
 
 
 def _refs(item) -> set:
-    e = item.cond if isinstance(item, Check) else item.expr
+    e = item.cond if isinstance(item, RangeCheck) else item.expr
     return set(sp.sympify(e).free_symbols)
 
 
@@ -131,8 +131,8 @@ def _closure(known, bool_defs):
 
 
 def _decided(item, known):
-    if isinstance(item, Check):
-        return Check(item.sym, decide(item.cond, known), item.group)
+    if isinstance(item, RangeCheck):
+        return RangeCheck(item.sym, decide(item.cond, known), item.group)
     return Stmt(item.sym, decide(item.expr, known), item.declare, item.group)
 
 
@@ -146,8 +146,8 @@ def _propagate_copies(items, bool_defs):
     for it in items:
         if alias:
             it = (
-                Check(it.sym, sp.sympify(it.cond).xreplace(alias), it.group)
-                if isinstance(it, Check)
+                RangeCheck(it.sym, sp.sympify(it.cond).xreplace(alias), it.group)
+                if isinstance(it, RangeCheck)
                 else Stmt(it.sym, sp.sympify(it.expr).xreplace(alias), it.declare, it.group)
             )
         if isinstance(it, Stmt) and it.is_bool:
@@ -160,8 +160,8 @@ def _propagate_copies(items, bool_defs):
 
 
 def schedule(items, live_out, known=None, bool_defs=None, decide_known=True):  # noqa: C901
-    """Items (Stmt, Check or Branch) computing what ``live_out`` needs from ``items`` (in
-    order), and every Check whose inputs are computed; ``known`` maps the conditions of the
+    """Items (Stmt, RangeCheck or Branch) computing what ``live_out`` needs from ``items`` (in
+    order), and every RangeCheck whose inputs are computed; ``known`` maps the conditions of the
     enclosing branches to their value there.  ``decide_known=False`` keeps every select and
     guard as written: the tree for targets that evaluate both arms of every branch, where a
     guard decided away would expose the unguarded argument to the arm not taken."""
@@ -171,18 +171,18 @@ def schedule(items, live_out, known=None, bool_defs=None, decide_known=True):  #
     items = [_decided(s, known) for s in items]
     if known:
         items = _propagate_copies(items, bool_defs)
-    items = [s for s in items if not (isinstance(s, Check) and s.cond is sp.true)]
+    items = [s for s in items if not (isinstance(s, RangeCheck) and s.cond is sp.true)]
     info = {s.sym: _arm_refs(s) for s in items}
     # a statement that only fed a select now decided the other way is not needed
     needed = set(live_out)
     for s in reversed(items):
-        if isinstance(s, Check) or s.sym in needed:
+        if isinstance(s, RangeCheck) or s.sym in needed:
             uncond, ra, rb, _ = info[s.sym]
             needed |= uncond | ra | rb
-    items = [s for s in items if isinstance(s, Check) or s.sym in needed]
+    items = [s for s in items if isinstance(s, RangeCheck) or s.sym in needed]
     order: dict = {}
     for i, s in enumerate(items):
-        if isinstance(s, Check):  # as early as it can run: right after what it reads
+        if isinstance(s, RangeCheck):  # as early as it can run: right after what it reads
             order[s.sym] = max([order[r] for r in info[s.sym][0] if r in order], default=-1) + 0.5
         else:
             order[s.sym] = i
@@ -239,8 +239,8 @@ def _split(cond, items, info) -> bool:
 def _homes(items, live_out, info, bad):
     """Where each item must run: None (this level) or (condition, arm).
 
-    A Check runs in the one arm that holds the statements it reads (following those only
-    checks read to what they read), and what only checks read runs with them; a Check
+    A RangeCheck runs in the one arm that holds the statements it reads (following those only
+    checks read to what they read), and what only checks read runs with them; a RangeCheck
     whose reads are not in one arm runs here, and then so does everything it reads."""
     forced: set = set()
     while True:
@@ -249,7 +249,7 @@ def _homes(items, live_out, info, bad):
         claimed: dict = {}
         now = set(forced)
         for s in items:
-            if not isinstance(s, Check):
+            if not isinstance(s, RangeCheck):
                 continue
             mine, arms, todo = set(), set(), list(info[s.sym][0])
             while todo:
@@ -280,7 +280,7 @@ def _statement_homes(items, live, info, bad):
     """Homes from the statements' readers; "free" for what only checks read."""
     users: dict = {}
     for s in items:
-        if isinstance(s, Check):
+        if isinstance(s, RangeCheck):
             continue
         uncond, ra, rb, c = info[s.sym]
         for r in uncond:
@@ -291,7 +291,7 @@ def _statement_homes(items, live, info, bad):
             users.setdefault(r, []).append((s.sym, (c, False) if c not in bad else None))
     home: dict = {}
     for s in reversed(items):
-        if isinstance(s, Check):
+        if isinstance(s, RangeCheck):
             continue
         ctx = set()
         if s.sym in live:
@@ -315,7 +315,7 @@ def _fuse_select_copies(items):
             arm[:] = _fuse_select_copies(arm)
             inner = {s.sym: b for b in arm if isinstance(b, Branch) for s in b.selects}
             reads: dict = {}
-            for x in walk_items(arm):
+            for x in walk(arm):
                 e = x.expr if isinstance(x, Stmt) else x.cond
                 for r in sp.sympify(e).free_symbols:
                     reads[r] = reads.get(r, 0) + 1
@@ -340,12 +340,13 @@ def _fuse_select_copies(items):
     return items
 
 
-def walk_items(items):
+def walk(items):
+    """Every item of ``items`` and, after each branch, the items of its arms, in order."""
     for it in items:
         yield it
         if isinstance(it, Branch):
-            yield from walk_items(it.then)
-            yield from walk_items(it.other)
+            yield from walk(it.then)
+            yield from walk(it.other)
 
 
 def _rename(branch, old, new):
@@ -507,7 +508,7 @@ def _repeated_calls(items) -> set:
     """Library calls that more than one statement of the tree makes, and both of sin(x) and
     cos(x) where the tree makes both (the C target makes the pair one sincos call)."""
     count: dict = {}
-    for it in walk_items(items):
+    for it in walk(items):
         if isinstance(it, Stmt) and not it.is_bool:
             for c in _unconditional_calls(it.expr):
                 count[c] = count.get(c, 0) + 1
@@ -529,13 +530,13 @@ def _number(items, seen, alias, keep, bools=None, calls=(frozenset(), None)):
     out = []
     # every item is copied, never edited: other trees tidied from the same statements share them
     for it in items:
-        cond = sp.sympify(it.cond).xreplace(alias) if alias and isinstance(it, (Branch, Check)) else None
+        cond = sp.sympify(it.cond).xreplace(alias) if alias and isinstance(it, (Branch, RangeCheck)) else None
         if isinstance(it, Branch):
             then = _number(it.then, seen, dict(alias), keep, bools, calls)
             other = _number(it.other, seen, dict(alias), keep, bools, calls)
             out.append(replace(it, cond=it.cond if cond is None else cond, then=then, other=other))
             continue
-        if isinstance(it, Check):
+        if isinstance(it, RangeCheck):
             out.append(it if cond is None else replace(it, cond=cond))
             continue
         e = sp.sympify(it.expr).xreplace(alias) if alias else it.expr
@@ -580,7 +581,7 @@ def _prune(items, live):
             if not it.then and not it.other:
                 del items[k]
             continue
-        if isinstance(it, Check):
+        if isinstance(it, RangeCheck):
             live |= set(sp.sympify(it.cond).free_symbols)
             continue
         if it.sym not in live:

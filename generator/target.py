@@ -17,6 +17,8 @@ import pkgutil
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
+from spec.core import RANGES
+
 from .printing import LICENSE_ID, license_line
 
 # How a conformance runner loads a target; each kind has one generic loader in conformance/:
@@ -24,12 +26,13 @@ from .printing import LICENSE_ID, license_line
 #   c-runner       the standalone C runner built against the target's dispatch table: {"exe"}
 #   python-numpy   the NumPy package: {"module", "path": "native" | "pure"}
 #   python-casadi  the CasADi package, numeric evaluation: {"module", "graph": "SX" | "MX"}
+# (written here and in conformance/adapters.py's LOADERS, c-runner aside: generator/ and
+# conformance/ may not import each other, and tests/test_targets_conform.py checks the two agree)
 CHECK_KINDS = ("c-abi", "c-runner", "python-numpy", "python-casadi")
 
 # What a target's code is exact on: "full" = every input (the conformance vectors all
 # apply); "ordinary" = the ordinary range only (cases tagged "full-range" are reported
 # out of range for it, never as passed).  See docs/design.md, "Declared range".
-RANGES = ("full", "ordinary")
 
 
 @dataclass(frozen=True)

@@ -92,6 +92,27 @@ class Build:
 DEFAULT_BUILD = Build()
 
 
+def quotient(e: sp.Mul):
+    """Split a product into (numerator, [divisor, ...]) when it has negative integer powers,
+    else None: how a program's a * b^-2 is evaluated in floating point, a / b / b, never
+    a * (1 / (b * b)).
+
+    The product of divisors underflows or overflows long before the quotients do (e.g. at
+    b = 1e-300), so every target prints a quotient this way and the vectors' reference
+    evaluation (conformance/reference.py) follows the same rule: the expected value is what
+    a correct evaluation of the program in the format gives.
+    """
+    num, dens = [], []
+    for f in e.args:
+        if f.is_Pow and f.exp.is_Integer and f.exp < 0 and not f.base.is_Number:
+            dens.extend([f.base] * int(-f.exp))
+        else:
+            num.append(f)
+    if not dens:
+        return None
+    return sp.Mul(*num), dens
+
+
 def current_build() -> Build:
     """The build of the entry being built (DEFAULT_BUILD outside an entry)."""
     return _ACTIVE[-1].build if _ACTIVE else DEFAULT_BUILD

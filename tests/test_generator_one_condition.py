@@ -44,7 +44,7 @@ def test_a_condition_of_the_derivatives_alone_is_left_alone():
 
 def test_slerp_shortest_with_jacobians_branches_once_per_condition():
     op = OPS["slerp_shortest"]
-    prog = lower.Program(op, Build(FLOAT64, "ordinary"), True)
+    prog = lower.LoweredProgram(op, Build(FLOAT64, "ordinary"), True)
     f = lower._function(op, "slerp_shortest_with_jacobians", "jacobians", prog, None)
     defs = {s.sym: s.expr for s in walk(f.body) if isinstance(s, Stmt)}
 

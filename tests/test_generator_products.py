@@ -7,7 +7,7 @@ import sympy as sp
 
 import spec
 from generator.evaluation_order import factor_order, term_order
-from generator.lower import Program
+from generator.lower import LoweredProgram
 from generator.products import share_products
 from spec.core import FLOAT64, Build
 
@@ -109,7 +109,7 @@ def test_rewritten_programs_give_the_same_bits():
 
 
 def test_to_matrix_computes_each_doubled_product_once():
-    prog = Program(spec.OPS["to_matrix"], Build(FLOAT64, "ordinary"), False)
+    prog = LoweredProgram(spec.OPS["to_matrix"], Build(FLOAT64, "ordinary"), False)
     products = [s.expr for s in prog.values if s.expr.is_Mul]
     # six off-diagonal products and three doublings, each one statement, none left in the
     # outputs (which are sums of two names, or of the squares)

@@ -395,7 +395,7 @@ def test_slerp_constant_angular_rate(t, pq, u):
 
 # ------------------------------------------------------------------------------ metrics
 METRICS = ("distance_euclidean", "distance_intrinsic", "distance_inner")
-RANGES = {"distance_euclidean": math.sqrt(2), "distance_intrinsic": PI / 2, "distance_inner": 1.0}
+DISTANCE_MAX = {"distance_euclidean": math.sqrt(2), "distance_intrinsic": PI / 2, "distance_inner": 1.0}
 
 
 @PROPS
@@ -407,7 +407,7 @@ def test_metrics_symmetric_in_range_sign_invariant(t, pq, s0, s1):
         # the exact distance is within the range; the computed one within the op's tolerance
         # of it (distance_inner = 1 + 2 eps at a pair exactly 180 deg apart, found by the
         # pure-path run), and the bound itself rounds once
-        assert 0 <= d <= RANGES[m] * (1 + EPS) + spec.OPS[m].tolerance_eps * EPS * RANGES[m], (m, d)
+        assert 0 <= d <= DISTANCE_MAX[m] * (1 + EPS) + spec.OPS[m].tolerance_eps * EPS * DISTANCE_MAX[m], (m, d)
 
         # symmetric formulas evaluated in another order (.../|q|/|p| vs .../|p|/|q|, the
         # |q| != |p| correction on one side): 2 eps relative, and for nearby rotations each

@@ -14,6 +14,7 @@ from conformance import adapters, judge, targets
 from conformance.implementation import Answer
 from conformance.runner import check_op
 from conformance.vector_io import op_names
+from generator.target import CHECK_KINDS
 
 CHECKS = targets.checks()
 OPS = op_names()
@@ -108,6 +109,7 @@ def test_c_runner_conforms(check):
 
 def test_every_check_kind_has_a_loader():
     assert {c.kind for c in CHECKS} <= set(adapters.LOADERS) | {"c-runner"}
+    assert set(CHECK_KINDS) == set(adapters.LOADERS) | {"c-runner"}  # the generator's list, the same kinds
     assert {c.target for c in CHECKS} == set(DESCRIPTIONS)
 
 

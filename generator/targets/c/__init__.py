@@ -20,9 +20,8 @@ from spec.core import functions
 
 from ...ir import Function, memo, walk
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
-from ...schedule import LIBRARY_CALLS, Branch, Check, Stmt
-from ...target import QUATSPEC, CBuild, Package, Target
-from ...target import Check as TargetCheck
+from ...schedule import LIBRARY_CALLS, Branch, RangeCheck, Stmt
+from ...target import QUATSPEC, CBuild, Check, Package, Target
 from .simd import two_lane_body
 
 NAME = "c"
@@ -173,9 +172,9 @@ class _Body:
                 )
                 self.called = True
                 continue
-            if isinstance(it, Check):
+            if isinstance(it, RangeCheck):
                 checks.append(it.cond)
-                if k + 1 == len(items) or not isinstance(items[k + 1], Check):
+                if k + 1 == len(items) or not isinstance(items[k + 1], RangeCheck):
                     parts = []
                     for c in checks:  # each condition once (the assumptions of several helpers repeat)
                         for p in c.args if isinstance(c, sp.And) else (c,):
@@ -479,8 +478,8 @@ TARGET = Target(
     covers="full",
     header_suffixes=(".c", ".h"),
     checks=(
-        TargetCheck("c-runner", "c-runner", {"exe": f"build/{OUT_DIR}/qs_conformance"}),
-        TargetCheck(
+        Check("c-runner", "c-runner", {"exe": f"build/{OUT_DIR}/qs_conformance"}),
+        Check(
             "c", "c-abi", {"library": f"build/{OUT_DIR}/libquatspec.so", "prefix": DOUBLE.prefix, "scalar": "double"}
         ),
     ),
