@@ -73,9 +73,9 @@ def doc_lines(op):
     ins = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.inputs)
     outs = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.outputs)
     if op.origin is None:  # quatspec's own entry
-        where = f"spec/{op.group}.py), " + (f"seed eq. {op.eq}" if op.eq else "beyond the seed")
+        where = f"spec/{op.group}.py), " + (f"docs/math.md eq. {op.eq}" if op.eq else "beyond docs/math.md")
     else:  # a user's (its file by name only: the text does not depend on where it lies)
-        where = Path(op.origin).name + ")" + (f", seed eq. {op.eq}" if op.eq else "")
+        where = Path(op.origin).name + ")" + (f", docs/math.md eq. {op.eq}" if op.eq else "")
     return [
         op.doc,
         f"Spec entry `{op.name}` ({where}; inputs {ins} -> outputs {outs}.",

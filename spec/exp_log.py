@@ -55,7 +55,7 @@ def power(q, t):
 
 
 @op(
-    doc="q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).",
+    doc="q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as docs/math.md eq. 13).",
     eq="13",
     formula=r"\mathbf q^{\mathbf p} = \exp(\ln(\mathbf q) \otimes \mathbf p)",
     inputs={"q": Q, "p": Q},

@@ -63,7 +63,7 @@ def slerp(q0, q1, t):
 
 
 @op(
-    doc="Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.",
+    doc="Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.",
     eq="21",
     formula=r"\mathrm{out} = \left(\mathbf q_1' \otimes \mathbf q_0^*\right)^t \otimes \mathbf q_0, \quad \mathbf q_1' = -\mathbf q_1 \ \text{if}\ \mathbf q_0 \cdot \mathbf q_1 < 0,\ \text{else}\ \mathbf q_1",
     inputs={"q0": Q, "q1": Q, "t": S},

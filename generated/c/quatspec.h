@@ -56,7 +56,7 @@ extern "C" {
 #endif
 
 /* pure: Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
- * Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
+ * Spec entry `pure` (spec/algebra.py), docs/math.md eq. 3; inputs v[3] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -64,7 +64,7 @@ extern "C" {
 void qs_pure(const double v[3], double out[4]);
 
 /* pure_with_jacobians: Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
- * Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
+ * Spec entry `pure` (spec/algebra.py), docs/math.md eq. 3; inputs v[3] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -72,7 +72,7 @@ void qs_pure(const double v[3], double out[4]);
 void qs_pure_with_jacobians(const double v[3], double out[4], double *d_v);
 
 /* vec: Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
- * Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
+ * Spec entry `vec` (spec/algebra.py), docs/math.md eq. 4; inputs q[4] -> outputs out[3].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -80,7 +80,7 @@ void qs_pure_with_jacobians(const double v[3], double out[4], double *d_v);
 void qs_vec(const double q[4], double out[3]);
 
 /* vec_with_jacobians: Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
- * Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
+ * Spec entry `vec` (spec/algebra.py), docs/math.md eq. 4; inputs q[4] -> outputs out[3].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -88,7 +88,7 @@ void qs_vec(const double q[4], double out[3]);
 void qs_vec_with_jacobians(const double q[4], double out[3], double *d_q);
 
 /* negate: -q, the same rotation as q for unit q.
- * Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
+ * Spec entry `negate` (spec/algebra.py), docs/math.md eq. 6; inputs q[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -96,7 +96,7 @@ void qs_vec_with_jacobians(const double q[4], double out[3], double *d_q);
 void qs_negate(const double q[4], double out[4]);
 
 /* negate_with_jacobians: -q, the same rotation as q for unit q.
- * Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
+ * Spec entry `negate` (spec/algebra.py), docs/math.md eq. 6; inputs q[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 8.
@@ -104,7 +104,7 @@ void qs_negate(const double q[4], double out[4]);
 void qs_negate_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* add: Componentwise q + p (any quaternions).
- * Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `add` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -112,7 +112,7 @@ void qs_negate_with_jacobians(const double q[4], double out[4], double *d_q);
 void qs_add(const double q[4], const double p[4], double out[4]);
 
 /* add_with_jacobians: Componentwise q + p (any quaternions).
- * Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `add` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -120,7 +120,7 @@ void qs_add(const double q[4], const double p[4], double out[4]);
 void qs_add_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
 /* sub: Componentwise q - p (any quaternions).
- * Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `sub` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -128,7 +128,7 @@ void qs_add_with_jacobians(const double q[4], const double p[4], double out[4], 
 void qs_sub(const double q[4], const double p[4], double out[4]);
 
 /* sub_with_jacobians: Componentwise q - p (any quaternions).
- * Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `sub` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 8.
@@ -136,7 +136,7 @@ void qs_sub(const double q[4], const double p[4], double out[4]);
 void qs_sub_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
 /* scale: s * q for a real scalar s (division is scale by 1/s).
- * Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
+ * Spec entry `scale` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], s -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -144,7 +144,7 @@ void qs_sub_with_jacobians(const double q[4], const double p[4], double out[4], 
 void qs_scale(const double q[4], double s, double out[4]);
 
 /* scale_with_jacobians: s * q for a real scalar s (division is scale by 1/s).
- * Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
+ * Spec entry `scale` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], s -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -152,7 +152,7 @@ void qs_scale(const double q[4], double s, double out[4]);
 void qs_scale_with_jacobians(const double q[4], double s, double out[4], double *d_q, double *d_s);
 
 /* conjugate: Conjugate (w, -x, -y, -z); the inverse for unit q.
- * Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
+ * Spec entry `conjugate` (spec/algebra.py), docs/math.md eq. 8; inputs q[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 3.
@@ -160,7 +160,7 @@ void qs_scale_with_jacobians(const double q[4], double s, double out[4], double 
 void qs_conjugate(const double q[4], double out[4]);
 
 /* conjugate_with_jacobians: Conjugate (w, -x, -y, -z); the inverse for unit q.
- * Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
+ * Spec entry `conjugate` (spec/algebra.py), docs/math.md eq. 8; inputs q[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 6.
@@ -168,7 +168,7 @@ void qs_conjugate(const double q[4], double out[4]);
 void qs_conjugate_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* norm: |q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
- * Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
+ * Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
  * Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
  * Tolerance: 2 eps normwise against the spec at 60 digits.
  * Operation count: 14.
@@ -176,7 +176,7 @@ void qs_conjugate_with_jacobians(const double q[4], double out[4], double *d_q);
 void qs_norm(const double q[4], double *out);
 
 /* norm_with_jacobians: |q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
- * Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
+ * Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
  * Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
  * Tolerance: 2 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -184,7 +184,7 @@ void qs_norm(const double q[4], double *out);
 void qs_norm_with_jacobians(const double q[4], double *out, double *d_q);
 
 /* dot: Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
- * Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+ * Spec entry `dot` (spec/algebra.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 7.
@@ -192,7 +192,7 @@ void qs_norm_with_jacobians(const double q[4], double *out, double *d_q);
 void qs_dot(const double q[4], const double p[4], double *out);
 
 /* dot_with_jacobians: Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
- * Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+ * Spec entry `dot` (spec/algebra.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 7.
@@ -200,7 +200,7 @@ void qs_dot(const double q[4], const double p[4], double *out);
 void qs_dot_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
 /* multiply: Hamilton product q (x) p, scalar first: applies p first, then q.
- * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 28.
@@ -208,7 +208,7 @@ void qs_dot_with_jacobians(const double q[4], const double p[4], double *out, do
 void qs_multiply(const double q[4], const double p[4], double out[4]);
 
 /* multiply_with_jacobians: Hamilton product q (x) p, scalar first: applies p first, then q.
- * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 44.
@@ -216,7 +216,7 @@ void qs_multiply(const double q[4], const double p[4], double out[4]);
 void qs_multiply_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
 /* multiply_with_tangent_jacobians: Hamilton product q (x) p, scalar first: applies p first, then q.
- * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -228,7 +228,7 @@ void qs_multiply_with_jacobians(const double q[4], const double p[4], double out
 void qs_multiply_with_tangent_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
 /* normalize: q / |q| (unit quaternion along q); the zero quaternion gives NaN.
- * Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 18.
@@ -236,7 +236,7 @@ void qs_multiply_with_tangent_jacobians(const double q[4], const double p[4], do
 void qs_normalize(const double q[4], double out[4]);
 
 /* normalize_with_jacobians: q / |q| (unit quaternion along q); the zero quaternion gives NaN.
- * Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -244,7 +244,7 @@ void qs_normalize(const double q[4], double out[4]);
 void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* inverse: Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
- * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 19.
@@ -252,7 +252,7 @@ void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q);
 void qs_inverse(const double q[4], double out[4]);
 
 /* inverse_with_jacobians: Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
- * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 64.
@@ -260,7 +260,7 @@ void qs_inverse(const double q[4], double out[4]);
 void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* inverse_with_tangent_jacobians: Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
- * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -272,7 +272,7 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q);
 void qs_inverse_with_tangent_jacobians(const double q[4], double out[4], double *d_q);
 
 /* exp: exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
- * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
+ * Spec entry `exp` (spec/exp_log.py), docs/math.md eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 62.
@@ -280,7 +280,7 @@ void qs_inverse_with_tangent_jacobians(const double q[4], double out[4], double 
 void qs_exp(const double q[4], double out[4]);
 
 /* exp_with_jacobians: exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
- * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
+ * Spec entry `exp` (spec/exp_log.py), docs/math.md eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 210.
@@ -288,7 +288,7 @@ void qs_exp(const double q[4], double out[4]);
 void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* log: log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
- * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
+ * Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 127.
@@ -296,7 +296,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
 void qs_log(const double q[4], double out[4]);
 
 /* log_with_jacobians: log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
- * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
+ * Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 358.
@@ -304,7 +304,7 @@ void qs_log(const double q[4], double out[4]);
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* power: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
- * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
+ * Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 181.
@@ -312,23 +312,23 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
 void qs_power(const double q[4], double t, double out[4]);
 
 /* power_with_jacobians: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
- * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
+ * Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 695.
  */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t);
 
-/* power_quat: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
- * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
+/* power_quat: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as docs/math.md eq. 13).
+ * Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 222.
  */
 void qs_power_quat(const double q[4], const double p[4], double out[4]);
 
-/* power_quat_with_jacobians: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
- * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
+/* power_quat_with_jacobians: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as docs/math.md eq. 13).
+ * Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 1050.
@@ -336,7 +336,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4]);
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
 /* slerp: Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
- * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+ * Spec entry `slerp` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 255.
@@ -344,31 +344,31 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
 void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
 
 /* slerp_with_jacobians: Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
- * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+ * Spec entry `slerp` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 1176.
  */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
-/* slerp_shortest: Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
- * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+/* slerp_shortest: Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+ * Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 230.
  */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4]);
 
-/* slerp_shortest_with_jacobians: Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
- * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+/* slerp_shortest_with_jacobians: Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+ * Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 865.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
-/* slerp_shortest_with_tangent_jacobians: Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
- * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+/* slerp_shortest_with_tangent_jacobians: Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+ * Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -380,7 +380,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
 void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
 /* qdot_body: qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
- * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
+ * Spec entry `qdot_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 29.
@@ -388,7 +388,7 @@ void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q
 void qs_qdot_body(const double q[4], const double omega[3], double out[4]);
 
 /* qdot_body_with_jacobians: qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
- * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
+ * Spec entry `qdot_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 54.
@@ -396,7 +396,7 @@ void qs_qdot_body(const double q[4], const double omega[3], double out[4]);
 void qs_qdot_body_with_jacobians(const double q[4], const double omega[3], double out[4], double *d_q, double *d_omega);
 
 /* qdot_world: qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
- * Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
+ * Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 30.
@@ -404,7 +404,7 @@ void qs_qdot_body_with_jacobians(const double q[4], const double omega[3], doubl
 void qs_qdot_world(const double q[4], const double omega[3], double out[4]);
 
 /* qdot_world_with_jacobians: qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
- * Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
+ * Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 61.
@@ -412,7 +412,7 @@ void qs_qdot_world(const double q[4], const double omega[3], double out[4]);
 void qs_qdot_world_with_jacobians(const double q[4], const double omega[3], double out[4], double *d_q, double *d_omega);
 
 /* omega_body: Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
- * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
+ * Spec entry `omega_body` (spec/kinematics.py), docs/math.md eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 31.
@@ -420,7 +420,7 @@ void qs_qdot_world_with_jacobians(const double q[4], const double omega[3], doub
 void qs_omega_body(const double q0[4], const double q1[4], double dt, double out[3]);
 
 /* omega_body_with_jacobians: Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
- * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
+ * Spec entry `omega_body` (spec/kinematics.py), docs/math.md eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 85.
@@ -428,7 +428,7 @@ void qs_omega_body(const double q0[4], const double q1[4], double dt, double out
 void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt);
 
 /* omega_world: World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
- * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
+ * Spec entry `omega_world` (spec/kinematics.py), docs/math.md eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 32.
@@ -436,7 +436,7 @@ void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double
 void qs_omega_world(const double q0[4], const double q1[4], double dt, double out[3]);
 
 /* omega_world_with_jacobians: World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
- * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
+ * Spec entry `omega_world` (spec/kinematics.py), docs/math.md eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 93.
@@ -444,7 +444,7 @@ void qs_omega_world(const double q0[4], const double q1[4], double dt, double ou
 void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt);
 
 /* integrate_body: Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_body` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 89.
@@ -452,7 +452,7 @@ void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], doubl
 void qs_integrate_body(const double q[4], const double omega[3], double dt, double out[4]);
 
 /* integrate_body_with_jacobians: Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_body` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 340.
@@ -460,7 +460,7 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
 /* integrate_body_with_tangent_jacobians: Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_body` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -472,7 +472,7 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
 void qs_integrate_body_with_tangent_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
 /* integrate_world: Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_world` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 89.
@@ -480,7 +480,7 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
 void qs_integrate_world(const double q[4], const double omega[3], double dt, double out[4]);
 
 /* integrate_world_with_jacobians: Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_world` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 340.
@@ -488,7 +488,7 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
 /* integrate_world_with_tangent_jacobians: Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_world` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -500,7 +500,7 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
 void qs_integrate_world_with_tangent_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
 /* integrate_euler_body: Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
- * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_euler_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 94.
@@ -508,7 +508,7 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
 void qs_integrate_euler_body(const double q[4], const double omega[3], double dt, double out[4]);
 
 /* integrate_euler_body_with_jacobians: Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
- * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_euler_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 303.
@@ -516,7 +516,7 @@ void qs_integrate_euler_body(const double q[4], const double omega[3], double dt
 void qs_integrate_euler_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
 /* integrate_euler_world: Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
- * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 95.
@@ -524,7 +524,7 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
 void qs_integrate_euler_world(const double q[4], const double omega[3], double dt, double out[4]);
 
 /* integrate_euler_world_with_jacobians: Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
- * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 309.
@@ -532,7 +532,7 @@ void qs_integrate_euler_world(const double q[4], const double omega[3], double d
 void qs_integrate_euler_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
 /* integrate_rk4_body: Classical RK4 step of qdot_body with omega constant over the step, then normalized.
- * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_rk4_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 227.
@@ -540,7 +540,7 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
 void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, double out[4]);
 
 /* integrate_rk4_body_with_jacobians: Classical RK4 step of qdot_body with omega constant over the step, then normalized.
- * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_rk4_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 1511.
@@ -548,7 +548,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
 void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
 /* integrate_rk4_world: Classical RK4 step of qdot_world with omega constant over the step, then normalized.
- * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 231.
@@ -556,7 +556,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
 void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt, double out[4]);
 
 /* integrate_rk4_world_with_jacobians: Classical RK4 step of qdot_world with omega constant over the step, then normalized.
- * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 1556.
@@ -564,7 +564,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
 void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
 /* distance_euclidean: min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
- * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 187.
@@ -572,7 +572,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
 void qs_distance_euclidean(const double q[4], const double p[4], double *out);
 
 /* distance_euclidean_with_jacobians: min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
- * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 678.
@@ -580,7 +580,7 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out);
 void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
 /* distance_intrinsic: arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
- * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 221.
@@ -588,7 +588,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
 void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
 
 /* distance_intrinsic_with_jacobians: arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
- * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 902.
@@ -596,7 +596,7 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
 void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
 /* distance_inner: 1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
- * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 153.
@@ -604,7 +604,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
 void qs_distance_inner(const double q[4], const double p[4], double *out);
 
 /* distance_inner_with_jacobians: 1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
- * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 636.
@@ -612,7 +612,7 @@ void qs_distance_inner(const double q[4], const double p[4], double *out);
 void qs_distance_inner_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
 /* rotate: Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
- * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+ * Spec entry `rotate` (spec/rotation.py), docs/math.md eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 38.
@@ -620,7 +620,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
 void qs_rotate(const double q[4], const double v[3], double out[3]);
 
 /* rotate_with_jacobians: Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
- * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+ * Spec entry `rotate` (spec/rotation.py), docs/math.md eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 85.
@@ -628,7 +628,7 @@ void qs_rotate(const double q[4], const double v[3], double out[3]);
 void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3], double *d_q, double *d_v);
 
 /* rotate_with_tangent_jacobians: Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
- * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+ * Spec entry `rotate` (spec/rotation.py), docs/math.md eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -640,7 +640,7 @@ void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3
 void qs_rotate_with_tangent_jacobians(const double q[4], const double v[3], double out[3], double *d_q, double *d_v);
 
 /* to_matrix: Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
- * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
+ * Spec entry `to_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -648,7 +648,7 @@ void qs_rotate_with_tangent_jacobians(const double q[4], const double v[3], doub
 void qs_to_matrix(const double q[4], double out[9]);
 
 /* to_matrix_with_jacobians: Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
- * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
+ * Spec entry `to_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 36.
@@ -656,7 +656,7 @@ void qs_to_matrix(const double q[4], double out[9]);
 void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q);
 
 /* from_matrix: Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
- * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
+ * Spec entry `from_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 70.
@@ -664,7 +664,7 @@ void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q);
 void qs_from_matrix(const double R[9], double out[4]);
 
 /* from_matrix_with_jacobians: Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
- * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
+ * Spec entry `from_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 273.
@@ -672,7 +672,7 @@ void qs_from_matrix(const double R[9], double out[4]);
 void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R);
 
 /* from_axis_angle: (cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
- * Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
+ * Spec entry `from_axis_angle` (spec/rotation.py), docs/math.md eq. 20; inputs axis[3], angle -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 6.
@@ -680,7 +680,7 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
 void qs_from_axis_angle(const double axis[3], double angle, double out[4]);
 
 /* from_axis_angle_with_jacobians: (cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
- * Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
+ * Spec entry `from_axis_angle` (spec/rotation.py), docs/math.md eq. 20; inputs axis[3], angle -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 13.
@@ -688,7 +688,7 @@ void qs_from_axis_angle(const double axis[3], double angle, double out[4]);
 void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, double out[4], double *d_axis, double *d_angle);
 
 /* to_axis_angle: Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
- * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
+ * Spec entry `to_axis_angle` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -696,7 +696,7 @@ void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, doubl
 void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
 
 /* to_axis_angle_with_jacobians: Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
- * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
+ * Spec entry `to_axis_angle` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 183.
@@ -704,7 +704,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
 void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *angle, double *d_q);
 
 /* from_rotvec: Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
- * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+ * Spec entry `from_rotvec` (spec/rotation.py), docs/math.md eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 50.
@@ -712,7 +712,7 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
 void qs_from_rotvec(const double r[3], double out[4]);
 
 /* from_rotvec_with_jacobians: Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
- * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+ * Spec entry `from_rotvec` (spec/rotation.py), docs/math.md eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 147.
@@ -720,7 +720,7 @@ void qs_from_rotvec(const double r[3], double out[4]);
 void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r);
 
 /* from_rotvec_with_tangent_jacobians: Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
- * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+ * Spec entry `from_rotvec` (spec/rotation.py), docs/math.md eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -732,7 +732,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
 void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], double *d_r);
 
 /* to_rotvec: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
- * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+ * Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 104.
@@ -740,7 +740,7 @@ void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], dou
 void qs_to_rotvec(const double q[4], double out[3]);
 
 /* to_rotvec_with_jacobians: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
- * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+ * Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 298.
@@ -748,7 +748,7 @@ void qs_to_rotvec(const double q[4], double out[3]);
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
 
 /* to_rotvec_with_tangent_jacobians: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
- * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+ * Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -760,7 +760,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
 void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], double *d_q);
 
 /* from_two_vectors: Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
- * Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+ * Spec entry `from_two_vectors` (spec/rotation.py), beyond docs/math.md; inputs a[3], b[3] -> outputs out[4].
  * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 188.
@@ -768,7 +768,7 @@ void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], doubl
 void qs_from_two_vectors(const double a[3], const double b[3], double out[4]);
 
 /* from_two_vectors_with_jacobians: Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
- * Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+ * Spec entry `from_two_vectors` (spec/rotation.py), beyond docs/math.md; inputs a[3], b[3] -> outputs out[4].
  * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 524.
@@ -776,7 +776,7 @@ void qs_from_two_vectors(const double a[3], const double b[3], double out[4]);
 void qs_from_two_vectors_with_jacobians(const double a[3], const double b[3], double out[4], double *d_a, double *d_b);
 
 /* random_uniform: Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
- * Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
+ * Spec entry `random_uniform` (spec/sampling.py), docs/math.md eq. 26; inputs r1, r2, r3 -> outputs out[4].
  * Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 16.
@@ -784,7 +784,7 @@ void qs_from_two_vectors_with_jacobians(const double a[3], const double b[3], do
 void qs_random_uniform(double r1, double r2, double r3, double out[4]);
 
 /* random_uniform_with_jacobians: Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
- * Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
+ * Spec entry `random_uniform` (spec/sampling.py), docs/math.md eq. 26; inputs r1, r2, r3 -> outputs out[4].
  * Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 43.
@@ -792,7 +792,7 @@ void qs_random_uniform(double r1, double r2, double r3, double out[4]);
 void qs_random_uniform_with_jacobians(double r1, double r2, double r3, double out[4], double *d_r1, double *d_r2, double *d_r3);
 
 /* attitude_error_dot: 1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
- * Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
+ * Spec entry `attitude_error_dot` (spec/attitude_error.py), docs/math.md eq. 24; inputs q[4], q_ref[4] -> outputs out.
  * Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 9.
@@ -800,7 +800,7 @@ void qs_random_uniform_with_jacobians(double r1, double r2, double r3, double ou
 void qs_attitude_error_dot(const double q[4], const double q_ref[4], double *out);
 
 /* attitude_error_dot_with_jacobians: 1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
- * Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
+ * Spec entry `attitude_error_dot` (spec/attitude_error.py), docs/math.md eq. 24; inputs q[4], q_ref[4] -> outputs out.
  * Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -808,7 +808,7 @@ void qs_attitude_error_dot(const double q[4], const double q_ref[4], double *out
 void qs_attitude_error_dot_with_jacobians(const double q[4], const double q_ref[4], double *out, double *d_q, double *d_q_ref);
 
 /* attitude_error_vec: sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
- * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
+ * Spec entry `attitude_error_vec` (spec/attitude_error.py), docs/math.md eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 35.
@@ -816,7 +816,7 @@ void qs_attitude_error_dot_with_jacobians(const double q[4], const double q_ref[
 void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[3]);
 
 /* attitude_error_vec_with_jacobians: sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
- * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
+ * Spec entry `attitude_error_vec` (spec/attitude_error.py), docs/math.md eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 84.
@@ -824,7 +824,7 @@ void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[
 void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 
 /* attitude_error_rotvec: Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
- * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
+ * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), docs/math.md eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 142.
@@ -832,7 +832,7 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
 void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3]);
 
 /* attitude_error_rotvec_with_jacobians: Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
- * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
+ * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), docs/math.md eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 778.
@@ -840,7 +840,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 
 /* right_jacobian: Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
- * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `right_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 137.
@@ -848,7 +848,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
 void qs_right_jacobian(const double r[3], double out[9]);
 
 /* right_jacobian_with_jacobians: Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
- * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `right_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 520.
@@ -856,7 +856,7 @@ void qs_right_jacobian(const double r[3], double out[9]);
 void qs_right_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
 
 /* right_jacobian_inverse: Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
- * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 119.
@@ -864,7 +864,7 @@ void qs_right_jacobian_with_jacobians(const double r[3], double out[9], double *
 void qs_right_jacobian_inverse(const double r[3], double out[9]);
 
 /* right_jacobian_inverse_with_jacobians: Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
- * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 449.
@@ -872,7 +872,7 @@ void qs_right_jacobian_inverse(const double r[3], double out[9]);
 void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
 
 /* left_jacobian: Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
- * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 135.
@@ -880,7 +880,7 @@ void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], 
 void qs_left_jacobian(const double r[3], double out[9]);
 
 /* left_jacobian_with_jacobians: Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
- * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 518.
@@ -888,7 +888,7 @@ void qs_left_jacobian(const double r[3], double out[9]);
 void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
 
 /* left_jacobian_inverse: Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
- * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 120.
@@ -896,7 +896,7 @@ void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d
 void qs_left_jacobian_inverse(const double r[3], double out[9]);
 
 /* left_jacobian_inverse_with_jacobians: Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
- * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 453.
@@ -904,7 +904,7 @@ void qs_left_jacobian_inverse(const double r[3], double out[9]);
 void qs_left_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
 
 /* retract: q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
- * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+ * Spec entry `retract` (spec/tangent.py), docs/math.md eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 86.
@@ -912,7 +912,7 @@ void qs_left_jacobian_inverse_with_jacobians(const double r[3], double out[9], d
 void qs_retract(const double q[4], const double d[3], double out[4]);
 
 /* retract_with_jacobians: q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
- * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+ * Spec entry `retract` (spec/tangent.py), docs/math.md eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 275.
@@ -920,7 +920,7 @@ void qs_retract(const double q[4], const double d[3], double out[4]);
 void qs_retract_with_jacobians(const double q[4], const double d[3], double out[4], double *d_q, double *d_d);
 
 /* retract_with_tangent_jacobians: q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
- * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+ * Spec entry `retract` (spec/tangent.py), docs/math.md eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -932,7 +932,7 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
 void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], double out[4], double *d_q, double *d_d);
 
 /* local: Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
- * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+ * Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 190.
@@ -940,7 +940,7 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
 void qs_local(const double q[4], const double p[4], double out[3]);
 
 /* local_with_jacobians: Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
- * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+ * Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 826.
@@ -948,7 +948,7 @@ void qs_local(const double q[4], const double p[4], double out[3]);
 void qs_local_with_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
 
 /* local_with_tangent_jacobians: Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
- * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+ * Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -960,7 +960,7 @@ void qs_local_with_jacobians(const double q[4], const double p[4], double out[3]
 void qs_local_with_tangent_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
 
 /* from_euler_intrinsic_xyz: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -968,7 +968,7 @@ void qs_local_with_tangent_jacobians(const double q[4], const double p[4], doubl
 void qs_from_euler_intrinsic_xyz(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_xyz_with_jacobians: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -976,7 +976,7 @@ void qs_from_euler_intrinsic_xyz(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_xyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_xyz: Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 254.
@@ -984,7 +984,7 @@ void qs_from_euler_intrinsic_xyz_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_xyz_with_jacobians: Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1004.
@@ -992,7 +992,7 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_xzy: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1000,7 +1000,7 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_xzy(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_xzy_with_jacobians: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1008,7 +1008,7 @@ void qs_from_euler_intrinsic_xzy(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_xzy: Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 256.
@@ -1016,7 +1016,7 @@ void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_xzy_with_jacobians: Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1024.
@@ -1024,7 +1024,7 @@ void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_yxz: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1032,7 +1032,7 @@ void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_yxz(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_yxz_with_jacobians: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1040,7 +1040,7 @@ void qs_from_euler_intrinsic_yxz(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_yxz: Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 256.
@@ -1048,7 +1048,7 @@ void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_yxz_with_jacobians: Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1024.
@@ -1056,7 +1056,7 @@ void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_yzx: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1064,7 +1064,7 @@ void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_yzx(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_yzx_with_jacobians: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1072,7 +1072,7 @@ void qs_from_euler_intrinsic_yzx(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_yzx: Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 254.
@@ -1080,7 +1080,7 @@ void qs_from_euler_intrinsic_yzx_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_yzx_with_jacobians: Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1004.
@@ -1088,7 +1088,7 @@ void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_zxy: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1096,7 +1096,7 @@ void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_zxy(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_zxy_with_jacobians: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -1104,7 +1104,7 @@ void qs_from_euler_intrinsic_zxy(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_zxy: Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 254.
@@ -1112,7 +1112,7 @@ void qs_from_euler_intrinsic_zxy_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_zxy_with_jacobians: Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1004.
@@ -1120,7 +1120,7 @@ void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_zyx: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1128,7 +1128,7 @@ void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_zyx(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_zyx_with_jacobians: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1136,7 +1136,7 @@ void qs_from_euler_intrinsic_zyx(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_zyx: Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 256.
@@ -1144,7 +1144,7 @@ void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_zyx_with_jacobians: Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1024.
@@ -1152,7 +1152,7 @@ void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_xyx: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1160,7 +1160,7 @@ void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_xyx(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_xyx_with_jacobians: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1168,7 +1168,7 @@ void qs_from_euler_intrinsic_xyx(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_xyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_xyx: Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 217.
@@ -1176,7 +1176,7 @@ void qs_from_euler_intrinsic_xyx_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_xyx_with_jacobians: Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 684.
@@ -1184,7 +1184,7 @@ void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_xzx: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1192,7 +1192,7 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_xzx(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_xzx_with_jacobians: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1200,7 +1200,7 @@ void qs_from_euler_intrinsic_xzx(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_xzx: Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 220.
@@ -1208,7 +1208,7 @@ void qs_from_euler_intrinsic_xzx_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_xzx_with_jacobians: Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 695.
@@ -1216,7 +1216,7 @@ void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_yxy: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1224,7 +1224,7 @@ void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_yxy(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_yxy_with_jacobians: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1232,7 +1232,7 @@ void qs_from_euler_intrinsic_yxy(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_yxy: Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 220.
@@ -1240,7 +1240,7 @@ void qs_from_euler_intrinsic_yxy_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_yxy_with_jacobians: Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 695.
@@ -1248,7 +1248,7 @@ void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_yzy: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1256,7 +1256,7 @@ void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_yzy(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_yzy_with_jacobians: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -1264,7 +1264,7 @@ void qs_from_euler_intrinsic_yzy(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_yzy: Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 217.
@@ -1272,7 +1272,7 @@ void qs_from_euler_intrinsic_yzy_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_yzy_with_jacobians: Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 684.
@@ -1280,7 +1280,7 @@ void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_zxz: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1288,7 +1288,7 @@ void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_zxz(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_zxz_with_jacobians: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1296,7 +1296,7 @@ void qs_from_euler_intrinsic_zxz(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_zxz: Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 217.
@@ -1304,7 +1304,7 @@ void qs_from_euler_intrinsic_zxz_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_zxz_with_jacobians: Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 684.
@@ -1312,7 +1312,7 @@ void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_intrinsic_zyz: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1320,7 +1320,7 @@ void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_intrinsic_zyz(const double angles[3], double out[4]);
 
 /* from_euler_intrinsic_zyz_with_jacobians: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1328,7 +1328,7 @@ void qs_from_euler_intrinsic_zyz(const double angles[3], double out[4]);
 void qs_from_euler_intrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_intrinsic_zyz: Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 220.
@@ -1336,7 +1336,7 @@ void qs_from_euler_intrinsic_zyz_with_jacobians(const double angles[3], double o
 void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3]);
 
 /* to_euler_intrinsic_zyz_with_jacobians: Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 695.
@@ -1344,7 +1344,7 @@ void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3]);
 void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_xyz: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1352,7 +1352,7 @@ void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_xyz(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_xyz_with_jacobians: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1360,7 +1360,7 @@ void qs_from_euler_extrinsic_xyz(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_xyz: Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 258.
@@ -1368,7 +1368,7 @@ void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_xyz_with_jacobians: Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1029.
@@ -1376,7 +1376,7 @@ void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_xzy: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1384,7 +1384,7 @@ void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_xzy(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_xzy_with_jacobians: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1392,7 +1392,7 @@ void qs_from_euler_extrinsic_xzy(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_xzy: Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 255.
@@ -1400,7 +1400,7 @@ void qs_from_euler_extrinsic_xzy_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_xzy_with_jacobians: Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1005.
@@ -1408,7 +1408,7 @@ void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_yxz: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1416,7 +1416,7 @@ void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_yxz(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_yxz_with_jacobians: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -1424,7 +1424,7 @@ void qs_from_euler_extrinsic_yxz(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_yxz: Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 255.
@@ -1432,7 +1432,7 @@ void qs_from_euler_extrinsic_yxz_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_yxz_with_jacobians: Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1005.
@@ -1440,7 +1440,7 @@ void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_yzx: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1448,7 +1448,7 @@ void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_yzx(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_yzx_with_jacobians: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1456,7 +1456,7 @@ void qs_from_euler_extrinsic_yzx(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_yzx: Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 258.
@@ -1464,7 +1464,7 @@ void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_yzx_with_jacobians: Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1029.
@@ -1472,7 +1472,7 @@ void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_zxy: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1480,7 +1480,7 @@ void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_zxy(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_zxy_with_jacobians: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1488,7 +1488,7 @@ void qs_from_euler_extrinsic_zxy(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_zxy: Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 258.
@@ -1496,7 +1496,7 @@ void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_zxy_with_jacobians: Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1029.
@@ -1504,7 +1504,7 @@ void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_zyx: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1512,7 +1512,7 @@ void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_zyx(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_zyx_with_jacobians: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1520,7 +1520,7 @@ void qs_from_euler_extrinsic_zyx(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_zyx: Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 255.
@@ -1528,7 +1528,7 @@ void qs_from_euler_extrinsic_zyx_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_zyx_with_jacobians: Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1005.
@@ -1536,7 +1536,7 @@ void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_xyx: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1544,7 +1544,7 @@ void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_xyx(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_xyx_with_jacobians: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1552,7 +1552,7 @@ void qs_from_euler_extrinsic_xyx(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_xyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_xyx: Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 218.
@@ -1560,7 +1560,7 @@ void qs_from_euler_extrinsic_xyx_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_xyx_with_jacobians: Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 687.
@@ -1568,7 +1568,7 @@ void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_xzx: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1576,7 +1576,7 @@ void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_xzx(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_xzx_with_jacobians: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1584,7 +1584,7 @@ void qs_from_euler_extrinsic_xzx(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_xzx: Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 219.
@@ -1592,7 +1592,7 @@ void qs_from_euler_extrinsic_xzx_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_xzx_with_jacobians: Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 692.
@@ -1600,7 +1600,7 @@ void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_yxy: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1608,7 +1608,7 @@ void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_yxy(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_yxy_with_jacobians: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1616,7 +1616,7 @@ void qs_from_euler_extrinsic_yxy(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_yxy: Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 219.
@@ -1624,7 +1624,7 @@ void qs_from_euler_extrinsic_yxy_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_yxy_with_jacobians: Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 692.
@@ -1632,7 +1632,7 @@ void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_yzy: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1640,7 +1640,7 @@ void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_yzy(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_yzy_with_jacobians: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -1648,7 +1648,7 @@ void qs_from_euler_extrinsic_yzy(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_yzy: Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 218.
@@ -1656,7 +1656,7 @@ void qs_from_euler_extrinsic_yzy_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_yzy_with_jacobians: Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 687.
@@ -1664,7 +1664,7 @@ void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_zxz: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1672,7 +1672,7 @@ void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_zxz(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_zxz_with_jacobians: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1680,7 +1680,7 @@ void qs_from_euler_extrinsic_zxz(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_zxz: Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 218.
@@ -1688,7 +1688,7 @@ void qs_from_euler_extrinsic_zxz_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_zxz_with_jacobians: Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 687.
@@ -1696,7 +1696,7 @@ void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* from_euler_extrinsic_zyz: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1704,7 +1704,7 @@ void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3
 void qs_from_euler_extrinsic_zyz(const double angles[3], double out[4]);
 
 /* from_euler_extrinsic_zyz_with_jacobians: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1712,7 +1712,7 @@ void qs_from_euler_extrinsic_zyz(const double angles[3], double out[4]);
 void qs_from_euler_extrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
 /* to_euler_extrinsic_zyz: Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 219.
@@ -1720,7 +1720,7 @@ void qs_from_euler_extrinsic_zyz_with_jacobians(const double angles[3], double o
 void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3]);
 
 /* to_euler_extrinsic_zyz_with_jacobians: Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 692.
@@ -1728,7 +1728,7 @@ void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3]);
 void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
 /* to_xyzw: The scalar-first quaternion (w, x, y, z) stored scalar last: (x, y, z, w); exact.
- * Spec entry `to_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `to_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: none: a permutation, exact everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -1736,7 +1736,7 @@ void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3
 void qs_to_xyzw(const double q[4], double out[4]);
 
 /* to_xyzw_with_jacobians: The scalar-first quaternion (w, x, y, z) stored scalar last: (x, y, z, w); exact.
- * Spec entry `to_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `to_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: none: a permutation, exact everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -1744,7 +1744,7 @@ void qs_to_xyzw(const double q[4], double out[4]);
 void qs_to_xyzw_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* from_xyzw: A quaternion stored scalar last, q = (x, y, z, w), in the spec's scalar-first order (w, x, y, z); exact.
- * Spec entry `from_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `from_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: none: a permutation, exact everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -1752,7 +1752,7 @@ void qs_to_xyzw_with_jacobians(const double q[4], double out[4], double *d_q);
 void qs_from_xyzw(const double q[4], double out[4]);
 
 /* from_xyzw_with_jacobians: A quaternion stored scalar last, q = (x, y, z, w), in the spec's scalar-first order (w, x, y, z); exact.
- * Spec entry `from_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `from_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: none: a permutation, exact everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.

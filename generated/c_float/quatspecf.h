@@ -52,7 +52,7 @@ extern "C" {
 #endif
 
 /* pure: Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
- * Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
+ * Spec entry `pure` (spec/algebra.py), docs/math.md eq. 3; inputs v[3] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -60,7 +60,7 @@ extern "C" {
 void qsf_pure(const float v[3], float out[4]);
 
 /* pure_with_jacobians: Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
- * Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
+ * Spec entry `pure` (spec/algebra.py), docs/math.md eq. 3; inputs v[3] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -68,7 +68,7 @@ void qsf_pure(const float v[3], float out[4]);
 void qsf_pure_with_jacobians(const float v[3], float out[4], float *d_v);
 
 /* vec: Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
- * Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
+ * Spec entry `vec` (spec/algebra.py), docs/math.md eq. 4; inputs q[4] -> outputs out[3].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -76,7 +76,7 @@ void qsf_pure_with_jacobians(const float v[3], float out[4], float *d_v);
 void qsf_vec(const float q[4], float out[3]);
 
 /* vec_with_jacobians: Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
- * Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
+ * Spec entry `vec` (spec/algebra.py), docs/math.md eq. 4; inputs q[4] -> outputs out[3].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -84,7 +84,7 @@ void qsf_vec(const float q[4], float out[3]);
 void qsf_vec_with_jacobians(const float q[4], float out[3], float *d_q);
 
 /* negate: -q, the same rotation as q for unit q.
- * Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
+ * Spec entry `negate` (spec/algebra.py), docs/math.md eq. 6; inputs q[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -92,7 +92,7 @@ void qsf_vec_with_jacobians(const float q[4], float out[3], float *d_q);
 void qsf_negate(const float q[4], float out[4]);
 
 /* negate_with_jacobians: -q, the same rotation as q for unit q.
- * Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
+ * Spec entry `negate` (spec/algebra.py), docs/math.md eq. 6; inputs q[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 8.
@@ -100,7 +100,7 @@ void qsf_negate(const float q[4], float out[4]);
 void qsf_negate_with_jacobians(const float q[4], float out[4], float *d_q);
 
 /* add: Componentwise q + p (any quaternions).
- * Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `add` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -108,7 +108,7 @@ void qsf_negate_with_jacobians(const float q[4], float out[4], float *d_q);
 void qsf_add(const float q[4], const float p[4], float out[4]);
 
 /* add_with_jacobians: Componentwise q + p (any quaternions).
- * Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `add` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -116,7 +116,7 @@ void qsf_add(const float q[4], const float p[4], float out[4]);
 void qsf_add_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
 /* sub: Componentwise q - p (any quaternions).
- * Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `sub` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -124,7 +124,7 @@ void qsf_add_with_jacobians(const float q[4], const float p[4], float out[4], fl
 void qsf_sub(const float q[4], const float p[4], float out[4]);
 
 /* sub_with_jacobians: Componentwise q - p (any quaternions).
- * Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `sub` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 8.
@@ -132,7 +132,7 @@ void qsf_sub(const float q[4], const float p[4], float out[4]);
 void qsf_sub_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
 /* scale: s * q for a real scalar s (division is scale by 1/s).
- * Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
+ * Spec entry `scale` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], s -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -140,7 +140,7 @@ void qsf_sub_with_jacobians(const float q[4], const float p[4], float out[4], fl
 void qsf_scale(const float q[4], float s, float out[4]);
 
 /* scale_with_jacobians: s * q for a real scalar s (division is scale by 1/s).
- * Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
+ * Spec entry `scale` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], s -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 1 eps normwise against the spec at 60 digits.
  * Operation count: 4.
@@ -148,7 +148,7 @@ void qsf_scale(const float q[4], float s, float out[4]);
 void qsf_scale_with_jacobians(const float q[4], float s, float out[4], float *d_q, float *d_s);
 
 /* conjugate: Conjugate (w, -x, -y, -z); the inverse for unit q.
- * Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
+ * Spec entry `conjugate` (spec/algebra.py), docs/math.md eq. 8; inputs q[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 3.
@@ -156,7 +156,7 @@ void qsf_scale_with_jacobians(const float q[4], float s, float out[4], float *d_
 void qsf_conjugate(const float q[4], float out[4]);
 
 /* conjugate_with_jacobians: Conjugate (w, -x, -y, -z); the inverse for unit q.
- * Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
+ * Spec entry `conjugate` (spec/algebra.py), docs/math.md eq. 8; inputs q[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 6.
@@ -164,7 +164,7 @@ void qsf_conjugate(const float q[4], float out[4]);
 void qsf_conjugate_with_jacobians(const float q[4], float out[4], float *d_q);
 
 /* norm: |q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
- * Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
+ * Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
  * Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
  * Tolerance: 2 eps normwise against the spec at 60 digits.
  * Operation count: 14.
@@ -172,7 +172,7 @@ void qsf_conjugate_with_jacobians(const float q[4], float out[4], float *d_q);
 void qsf_norm(const float q[4], float *out);
 
 /* norm_with_jacobians: |q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
- * Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
+ * Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
  * Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
  * Tolerance: 2 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -180,7 +180,7 @@ void qsf_norm(const float q[4], float *out);
 void qsf_norm_with_jacobians(const float q[4], float *out, float *d_q);
 
 /* dot: Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
- * Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+ * Spec entry `dot` (spec/algebra.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 7.
@@ -188,7 +188,7 @@ void qsf_norm_with_jacobians(const float q[4], float *out, float *d_q);
 void qsf_dot(const float q[4], const float p[4], float *out);
 
 /* dot_with_jacobians: Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
- * Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+ * Spec entry `dot` (spec/algebra.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 7.
@@ -196,7 +196,7 @@ void qsf_dot(const float q[4], const float p[4], float *out);
 void qsf_dot_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
 /* multiply: Hamilton product q (x) p, scalar first: applies p first, then q.
- * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 28.
@@ -204,7 +204,7 @@ void qsf_dot_with_jacobians(const float q[4], const float p[4], float *out, floa
 void qsf_multiply(const float q[4], const float p[4], float out[4]);
 
 /* multiply_with_jacobians: Hamilton product q (x) p, scalar first: applies p first, then q.
- * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 44.
@@ -212,7 +212,7 @@ void qsf_multiply(const float q[4], const float p[4], float out[4]);
 void qsf_multiply_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
 /* multiply_with_tangent_jacobians: Hamilton product q (x) p, scalar first: applies p first, then q.
- * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+ * Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -224,7 +224,7 @@ void qsf_multiply_with_jacobians(const float q[4], const float p[4], float out[4
 void qsf_multiply_with_tangent_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
 /* normalize: q / |q| (unit quaternion along q); the zero quaternion gives NaN.
- * Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 18.
@@ -232,7 +232,7 @@ void qsf_multiply_with_tangent_jacobians(const float q[4], const float p[4], flo
 void qsf_normalize(const float q[4], float out[4]);
 
 /* normalize_with_jacobians: q / |q| (unit quaternion along q); the zero quaternion gives NaN.
- * Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -240,7 +240,7 @@ void qsf_normalize(const float q[4], float out[4]);
 void qsf_normalize_with_jacobians(const float q[4], float out[4], float *d_q);
 
 /* inverse: Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
- * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 19.
@@ -248,7 +248,7 @@ void qsf_normalize_with_jacobians(const float q[4], float out[4], float *d_q);
 void qsf_inverse(const float q[4], float out[4]);
 
 /* inverse_with_jacobians: Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
- * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 64.
@@ -256,7 +256,7 @@ void qsf_inverse(const float q[4], float out[4]);
 void qsf_inverse_with_jacobians(const float q[4], float out[4], float *d_q);
 
 /* inverse_with_tangent_jacobians: Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
- * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -268,7 +268,7 @@ void qsf_inverse_with_jacobians(const float q[4], float out[4], float *d_q);
 void qsf_inverse_with_tangent_jacobians(const float q[4], float out[4], float *d_q);
 
 /* exp: exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
- * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
+ * Spec entry `exp` (spec/exp_log.py), docs/math.md eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 50.
@@ -276,7 +276,7 @@ void qsf_inverse_with_tangent_jacobians(const float q[4], float out[4], float *d
 void qsf_exp(const float q[4], float out[4]);
 
 /* exp_with_jacobians: exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
- * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
+ * Spec entry `exp` (spec/exp_log.py), docs/math.md eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 172.
@@ -284,7 +284,7 @@ void qsf_exp(const float q[4], float out[4]);
 void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q);
 
 /* log: log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
- * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
+ * Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 116.
@@ -292,7 +292,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q);
 void qsf_log(const float q[4], float out[4]);
 
 /* log_with_jacobians: log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
- * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
+ * Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 317.
@@ -300,7 +300,7 @@ void qsf_log(const float q[4], float out[4]);
 void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q);
 
 /* power: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
- * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
+ * Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 158.
@@ -308,23 +308,23 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q);
 void qsf_power(const float q[4], float t, float out[4]);
 
 /* power_with_jacobians: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
- * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
+ * Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 616.
  */
 void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_q, float *d_t);
 
-/* power_quat: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
- * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
+/* power_quat: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as docs/math.md eq. 13).
+ * Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 199.
  */
 void qsf_power_quat(const float q[4], const float p[4], float out[4]);
 
-/* power_quat_with_jacobians: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
- * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
+/* power_quat_with_jacobians: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as docs/math.md eq. 13).
+ * Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 971.
@@ -332,7 +332,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4]);
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
 /* slerp: Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
- * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+ * Spec entry `slerp` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 232.
@@ -340,31 +340,31 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
 void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4]);
 
 /* slerp_with_jacobians: Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
- * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+ * Spec entry `slerp` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 1097.
  */
 void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
-/* slerp_shortest: Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
- * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+/* slerp_shortest: Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+ * Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 207.
  */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4]);
 
-/* slerp_shortest_with_jacobians: Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
- * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+/* slerp_shortest_with_jacobians: Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+ * Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 786.
  */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
-/* slerp_shortest_with_tangent_jacobians: Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
- * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+/* slerp_shortest_with_tangent_jacobians: Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+ * Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -376,7 +376,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
 void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
 /* qdot_body: qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
- * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
+ * Spec entry `qdot_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 29.
@@ -384,7 +384,7 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
 void qsf_qdot_body(const float q[4], const float omega[3], float out[4]);
 
 /* qdot_body_with_jacobians: qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
- * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
+ * Spec entry `qdot_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 54.
@@ -392,7 +392,7 @@ void qsf_qdot_body(const float q[4], const float omega[3], float out[4]);
 void qsf_qdot_body_with_jacobians(const float q[4], const float omega[3], float out[4], float *d_q, float *d_omega);
 
 /* qdot_world: qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
- * Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
+ * Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 30.
@@ -400,7 +400,7 @@ void qsf_qdot_body_with_jacobians(const float q[4], const float omega[3], float 
 void qsf_qdot_world(const float q[4], const float omega[3], float out[4]);
 
 /* qdot_world_with_jacobians: qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
- * Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
+ * Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 61.
@@ -408,7 +408,7 @@ void qsf_qdot_world(const float q[4], const float omega[3], float out[4]);
 void qsf_qdot_world_with_jacobians(const float q[4], const float omega[3], float out[4], float *d_q, float *d_omega);
 
 /* omega_body: Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
- * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
+ * Spec entry `omega_body` (spec/kinematics.py), docs/math.md eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 31.
@@ -416,7 +416,7 @@ void qsf_qdot_world_with_jacobians(const float q[4], const float omega[3], float
 void qsf_omega_body(const float q0[4], const float q1[4], float dt, float out[3]);
 
 /* omega_body_with_jacobians: Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
- * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
+ * Spec entry `omega_body` (spec/kinematics.py), docs/math.md eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 85.
@@ -424,7 +424,7 @@ void qsf_omega_body(const float q0[4], const float q1[4], float dt, float out[3]
 void qsf_omega_body_with_jacobians(const float q0[4], const float q1[4], float dt, float out[3], float *d_q0, float *d_q1, float *d_dt);
 
 /* omega_world: World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
- * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
+ * Spec entry `omega_world` (spec/kinematics.py), docs/math.md eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 32.
@@ -432,7 +432,7 @@ void qsf_omega_body_with_jacobians(const float q0[4], const float q1[4], float d
 void qsf_omega_world(const float q0[4], const float q1[4], float dt, float out[3]);
 
 /* omega_world_with_jacobians: World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
- * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
+ * Spec entry `omega_world` (spec/kinematics.py), docs/math.md eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 93.
@@ -440,7 +440,7 @@ void qsf_omega_world(const float q0[4], const float q1[4], float dt, float out[3
 void qsf_omega_world_with_jacobians(const float q0[4], const float q1[4], float dt, float out[3], float *d_q0, float *d_q1, float *d_dt);
 
 /* integrate_body: Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_body` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 80.
@@ -448,7 +448,7 @@ void qsf_omega_world_with_jacobians(const float q0[4], const float q1[4], float 
 void qsf_integrate_body(const float q[4], const float omega[3], float dt, float out[4]);
 
 /* integrate_body_with_jacobians: Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_body` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 310.
@@ -456,7 +456,7 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
 void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
 /* integrate_body_with_tangent_jacobians: Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_body` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -468,7 +468,7 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
 void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
 /* integrate_world: Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_world` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 80.
@@ -476,7 +476,7 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
 void qsf_integrate_world(const float q[4], const float omega[3], float dt, float out[4]);
 
 /* integrate_world_with_jacobians: Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_world` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 310.
@@ -484,7 +484,7 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
 void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
 /* integrate_world_with_tangent_jacobians: Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
- * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_world` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -496,7 +496,7 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
 void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
 /* integrate_euler_body: Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
- * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_euler_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 94.
@@ -504,7 +504,7 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
 void qsf_integrate_euler_body(const float q[4], const float omega[3], float dt, float out[4]);
 
 /* integrate_euler_body_with_jacobians: Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
- * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_euler_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 303.
@@ -512,7 +512,7 @@ void qsf_integrate_euler_body(const float q[4], const float omega[3], float dt, 
 void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
 /* integrate_euler_world: Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
- * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 95.
@@ -520,7 +520,7 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
 void qsf_integrate_euler_world(const float q[4], const float omega[3], float dt, float out[4]);
 
 /* integrate_euler_world_with_jacobians: Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
- * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 309.
@@ -528,7 +528,7 @@ void qsf_integrate_euler_world(const float q[4], const float omega[3], float dt,
 void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
 /* integrate_rk4_body: Classical RK4 step of qdot_body with omega constant over the step, then normalized.
- * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_rk4_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 227.
@@ -536,7 +536,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
 void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, float out[4]);
 
 /* integrate_rk4_body_with_jacobians: Classical RK4 step of qdot_body with omega constant over the step, then normalized.
- * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_rk4_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 1511.
@@ -544,7 +544,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
 void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
 /* integrate_rk4_world: Classical RK4 step of qdot_world with omega constant over the step, then normalized.
- * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 231.
@@ -552,7 +552,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
 void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, float out[4]);
 
 /* integrate_rk4_world_with_jacobians: Classical RK4 step of qdot_world with omega constant over the step, then normalized.
- * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+ * Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 1556.
@@ -560,7 +560,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
 void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
 /* distance_euclidean: min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
- * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 187.
@@ -568,7 +568,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
 void qsf_distance_euclidean(const float q[4], const float p[4], float *out);
 
 /* distance_euclidean_with_jacobians: min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
- * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 678.
@@ -576,7 +576,7 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out);
 void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
 /* distance_intrinsic: arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
- * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 223.
@@ -584,7 +584,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
 void qsf_distance_intrinsic(const float q[4], const float p[4], float *out);
 
 /* distance_intrinsic_with_jacobians: arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
- * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 904.
@@ -592,7 +592,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out);
 void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
 /* distance_inner: 1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
- * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 153.
@@ -600,7 +600,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
 void qsf_distance_inner(const float q[4], const float p[4], float *out);
 
 /* distance_inner_with_jacobians: 1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
- * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+ * Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 636.
@@ -608,7 +608,7 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out);
 void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
 /* rotate: Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
- * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+ * Spec entry `rotate` (spec/rotation.py), docs/math.md eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 38.
@@ -616,7 +616,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
 void qsf_rotate(const float q[4], const float v[3], float out[3]);
 
 /* rotate_with_jacobians: Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
- * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+ * Spec entry `rotate` (spec/rotation.py), docs/math.md eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 85.
@@ -624,7 +624,7 @@ void qsf_rotate(const float q[4], const float v[3], float out[3]);
 void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3], float *d_q, float *d_v);
 
 /* rotate_with_tangent_jacobians: Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
- * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+ * Spec entry `rotate` (spec/rotation.py), docs/math.md eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -636,7 +636,7 @@ void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3],
 void qsf_rotate_with_tangent_jacobians(const float q[4], const float v[3], float out[3], float *d_q, float *d_v);
 
 /* to_matrix: Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
- * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
+ * Spec entry `to_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -644,7 +644,7 @@ void qsf_rotate_with_tangent_jacobians(const float q[4], const float v[3], float
 void qsf_to_matrix(const float q[4], float out[9]);
 
 /* to_matrix_with_jacobians: Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
- * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
+ * Spec entry `to_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 36.
@@ -652,7 +652,7 @@ void qsf_to_matrix(const float q[4], float out[9]);
 void qsf_to_matrix_with_jacobians(const float q[4], float out[9], float *d_q);
 
 /* from_matrix: Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
- * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
+ * Spec entry `from_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 70.
@@ -660,7 +660,7 @@ void qsf_to_matrix_with_jacobians(const float q[4], float out[9], float *d_q);
 void qsf_from_matrix(const float R[9], float out[4]);
 
 /* from_matrix_with_jacobians: Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
- * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
+ * Spec entry `from_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 273.
@@ -668,7 +668,7 @@ void qsf_from_matrix(const float R[9], float out[4]);
 void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R);
 
 /* from_axis_angle: (cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
- * Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
+ * Spec entry `from_axis_angle` (spec/rotation.py), docs/math.md eq. 20; inputs axis[3], angle -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 6.
@@ -676,7 +676,7 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R);
 void qsf_from_axis_angle(const float axis[3], float angle, float out[4]);
 
 /* from_axis_angle_with_jacobians: (cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
- * Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
+ * Spec entry `from_axis_angle` (spec/rotation.py), docs/math.md eq. 20; inputs axis[3], angle -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 13.
@@ -684,7 +684,7 @@ void qsf_from_axis_angle(const float axis[3], float angle, float out[4]);
 void qsf_from_axis_angle_with_jacobians(const float axis[3], float angle, float out[4], float *d_axis, float *d_angle);
 
 /* to_axis_angle: Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
- * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
+ * Spec entry `to_axis_angle` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -692,7 +692,7 @@ void qsf_from_axis_angle_with_jacobians(const float axis[3], float angle, float 
 void qsf_to_axis_angle(const float q[4], float axis[3], float *angle);
 
 /* to_axis_angle_with_jacobians: Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
- * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
+ * Spec entry `to_axis_angle` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 184.
@@ -700,7 +700,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle);
 void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *angle, float *d_q);
 
 /* from_rotvec: Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
- * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+ * Spec entry `from_rotvec` (spec/rotation.py), docs/math.md eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 41.
@@ -708,7 +708,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
 void qsf_from_rotvec(const float r[3], float out[4]);
 
 /* from_rotvec_with_jacobians: Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
- * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+ * Spec entry `from_rotvec` (spec/rotation.py), docs/math.md eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 117.
@@ -716,7 +716,7 @@ void qsf_from_rotvec(const float r[3], float out[4]);
 void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r);
 
 /* from_rotvec_with_tangent_jacobians: Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
- * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+ * Spec entry `from_rotvec` (spec/rotation.py), docs/math.md eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -728,7 +728,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r);
 void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], float *d_r);
 
 /* to_rotvec: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
- * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+ * Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 96.
@@ -736,7 +736,7 @@ void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], floa
 void qsf_to_rotvec(const float q[4], float out[3]);
 
 /* to_rotvec_with_jacobians: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
- * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+ * Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 269.
@@ -744,7 +744,7 @@ void qsf_to_rotvec(const float q[4], float out[3]);
 void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q);
 
 /* to_rotvec_with_tangent_jacobians: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
- * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+ * Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -756,7 +756,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q);
 void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float *d_q);
 
 /* from_two_vectors: Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
- * Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+ * Spec entry `from_two_vectors` (spec/rotation.py), beyond docs/math.md; inputs a[3], b[3] -> outputs out[4].
  * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 188.
@@ -764,7 +764,7 @@ void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float 
 void qsf_from_two_vectors(const float a[3], const float b[3], float out[4]);
 
 /* from_two_vectors_with_jacobians: Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
- * Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+ * Spec entry `from_two_vectors` (spec/rotation.py), beyond docs/math.md; inputs a[3], b[3] -> outputs out[4].
  * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 524.
@@ -772,7 +772,7 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4]);
 void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], float out[4], float *d_a, float *d_b);
 
 /* random_uniform: Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
- * Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
+ * Spec entry `random_uniform` (spec/sampling.py), docs/math.md eq. 26; inputs r1, r2, r3 -> outputs out[4].
  * Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 16.
@@ -780,7 +780,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
 void qsf_random_uniform(float r1, float r2, float r3, float out[4]);
 
 /* random_uniform_with_jacobians: Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
- * Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
+ * Spec entry `random_uniform` (spec/sampling.py), docs/math.md eq. 26; inputs r1, r2, r3 -> outputs out[4].
  * Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 43.
@@ -788,7 +788,7 @@ void qsf_random_uniform(float r1, float r2, float r3, float out[4]);
 void qsf_random_uniform_with_jacobians(float r1, float r2, float r3, float out[4], float *d_r1, float *d_r2, float *d_r3);
 
 /* attitude_error_dot: 1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
- * Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
+ * Spec entry `attitude_error_dot` (spec/attitude_error.py), docs/math.md eq. 24; inputs q[4], q_ref[4] -> outputs out.
  * Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 9.
@@ -796,7 +796,7 @@ void qsf_random_uniform_with_jacobians(float r1, float r2, float r3, float out[4
 void qsf_attitude_error_dot(const float q[4], const float q_ref[4], float *out);
 
 /* attitude_error_dot_with_jacobians: 1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
- * Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
+ * Spec entry `attitude_error_dot` (spec/attitude_error.py), docs/math.md eq. 24; inputs q[4], q_ref[4] -> outputs out.
  * Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -804,7 +804,7 @@ void qsf_attitude_error_dot(const float q[4], const float q_ref[4], float *out);
 void qsf_attitude_error_dot_with_jacobians(const float q[4], const float q_ref[4], float *out, float *d_q, float *d_q_ref);
 
 /* attitude_error_vec: sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
- * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
+ * Spec entry `attitude_error_vec` (spec/attitude_error.py), docs/math.md eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 35.
@@ -812,7 +812,7 @@ void qsf_attitude_error_dot_with_jacobians(const float q[4], const float q_ref[4
 void qsf_attitude_error_vec(const float q[4], const float q_ref[4], float out[3]);
 
 /* attitude_error_vec_with_jacobians: sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
- * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
+ * Spec entry `attitude_error_vec` (spec/attitude_error.py), docs/math.md eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 84.
@@ -820,7 +820,7 @@ void qsf_attitude_error_vec(const float q[4], const float q_ref[4], float out[3]
 void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 
 /* attitude_error_rotvec: Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
- * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
+ * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), docs/math.md eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 134.
@@ -828,7 +828,7 @@ void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4
 void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out[3]);
 
 /* attitude_error_rotvec_with_jacobians: Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
- * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
+ * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), docs/math.md eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 749.
@@ -836,7 +836,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
 void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 
 /* right_jacobian: Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
- * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `right_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 119.
@@ -844,7 +844,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
 void qsf_right_jacobian(const float r[3], float out[9]);
 
 /* right_jacobian_with_jacobians: Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
- * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `right_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 472.
@@ -852,7 +852,7 @@ void qsf_right_jacobian(const float r[3], float out[9]);
 void qsf_right_jacobian_with_jacobians(const float r[3], float out[9], float *d_r);
 
 /* right_jacobian_inverse: Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
- * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 101.
@@ -860,7 +860,7 @@ void qsf_right_jacobian_with_jacobians(const float r[3], float out[9], float *d_
 void qsf_right_jacobian_inverse(const float r[3], float out[9]);
 
 /* right_jacobian_inverse_with_jacobians: Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
- * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 401.
@@ -868,7 +868,7 @@ void qsf_right_jacobian_inverse(const float r[3], float out[9]);
 void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], float *d_r);
 
 /* left_jacobian: Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
- * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 117.
@@ -876,7 +876,7 @@ void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], f
 void qsf_left_jacobian(const float r[3], float out[9]);
 
 /* left_jacobian_with_jacobians: Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
- * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 470.
@@ -884,7 +884,7 @@ void qsf_left_jacobian(const float r[3], float out[9]);
 void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r);
 
 /* left_jacobian_inverse: Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
- * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 102.
@@ -892,7 +892,7 @@ void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r
 void qsf_left_jacobian_inverse(const float r[3], float out[9]);
 
 /* left_jacobian_inverse_with_jacobians: Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
- * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 405.
@@ -900,7 +900,7 @@ void qsf_left_jacobian_inverse(const float r[3], float out[9]);
 void qsf_left_jacobian_inverse_with_jacobians(const float r[3], float out[9], float *d_r);
 
 /* retract: q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
- * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+ * Spec entry `retract` (spec/tangent.py), docs/math.md eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 77.
@@ -908,7 +908,7 @@ void qsf_left_jacobian_inverse_with_jacobians(const float r[3], float out[9], fl
 void qsf_retract(const float q[4], const float d[3], float out[4]);
 
 /* retract_with_jacobians: q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
- * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+ * Spec entry `retract` (spec/tangent.py), docs/math.md eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 245.
@@ -916,7 +916,7 @@ void qsf_retract(const float q[4], const float d[3], float out[4]);
 void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4], float *d_q, float *d_d);
 
 /* retract_with_tangent_jacobians: q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
- * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+ * Spec entry `retract` (spec/tangent.py), docs/math.md eq. 20; inputs q[4], d[3] -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |d|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -928,7 +928,7 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
 void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], float out[4], float *d_q, float *d_d);
 
 /* local: Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
- * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+ * Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 182.
@@ -936,7 +936,7 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
 void qsf_local(const float q[4], const float p[4], float out[3]);
 
 /* local_with_jacobians: Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
- * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+ * Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 797.
@@ -944,7 +944,7 @@ void qsf_local(const float q[4], const float p[4], float out[3]);
 void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 
 /* local_with_tangent_jacobians: Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
- * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+ * Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
@@ -956,7 +956,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
 void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 
 /* from_euler_intrinsic_xyz: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -964,7 +964,7 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
 void qsf_from_euler_intrinsic_xyz(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_xyz_with_jacobians: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -972,7 +972,7 @@ void qsf_from_euler_intrinsic_xyz(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_xyz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_xyz: Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 254.
@@ -980,7 +980,7 @@ void qsf_from_euler_intrinsic_xyz_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_xyz_with_jacobians: Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1004.
@@ -988,7 +988,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_xzy: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -996,7 +996,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_xzy(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_xzy_with_jacobians: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1004,7 +1004,7 @@ void qsf_from_euler_intrinsic_xzy(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_xzy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_xzy: Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 256.
@@ -1012,7 +1012,7 @@ void qsf_from_euler_intrinsic_xzy_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_xzy_with_jacobians: Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1024.
@@ -1020,7 +1020,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_yxz: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1028,7 +1028,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_yxz(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_yxz_with_jacobians: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1036,7 +1036,7 @@ void qsf_from_euler_intrinsic_yxz(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_yxz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_yxz: Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 256.
@@ -1044,7 +1044,7 @@ void qsf_from_euler_intrinsic_yxz_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_yxz_with_jacobians: Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1024.
@@ -1052,7 +1052,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_yzx: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1060,7 +1060,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_yzx(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_yzx_with_jacobians: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1068,7 +1068,7 @@ void qsf_from_euler_intrinsic_yzx(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_yzx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_yzx: Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 254.
@@ -1076,7 +1076,7 @@ void qsf_from_euler_intrinsic_yzx_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_yzx_with_jacobians: Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1004.
@@ -1084,7 +1084,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_zxy: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1092,7 +1092,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_zxy(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_zxy_with_jacobians: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -1100,7 +1100,7 @@ void qsf_from_euler_intrinsic_zxy(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_zxy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_zxy: Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 254.
@@ -1108,7 +1108,7 @@ void qsf_from_euler_intrinsic_zxy_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_zxy_with_jacobians: Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1004.
@@ -1116,7 +1116,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_zyx: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1124,7 +1124,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_zyx(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_zyx_with_jacobians: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1132,7 +1132,7 @@ void qsf_from_euler_intrinsic_zyx(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_zyx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_zyx: Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 256.
@@ -1140,7 +1140,7 @@ void qsf_from_euler_intrinsic_zyx_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_zyx_with_jacobians: Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1024.
@@ -1148,7 +1148,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_xyx: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1156,7 +1156,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_xyx(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_xyx_with_jacobians: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1164,7 +1164,7 @@ void qsf_from_euler_intrinsic_xyx(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_xyx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_xyx: Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 218.
@@ -1172,7 +1172,7 @@ void qsf_from_euler_intrinsic_xyx_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_xyx_with_jacobians: Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 685.
@@ -1180,7 +1180,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_xzx: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1188,7 +1188,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_xzx(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_xzx_with_jacobians: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1196,7 +1196,7 @@ void qsf_from_euler_intrinsic_xzx(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_xzx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_xzx: Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 221.
@@ -1204,7 +1204,7 @@ void qsf_from_euler_intrinsic_xzx_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_xzx_with_jacobians: Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 696.
@@ -1212,7 +1212,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_yxy: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1220,7 +1220,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_yxy(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_yxy_with_jacobians: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1228,7 +1228,7 @@ void qsf_from_euler_intrinsic_yxy(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_yxy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_yxy: Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 221.
@@ -1236,7 +1236,7 @@ void qsf_from_euler_intrinsic_yxy_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_yxy_with_jacobians: Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 696.
@@ -1244,7 +1244,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_yzy: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1252,7 +1252,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_yzy(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_yzy_with_jacobians: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -1260,7 +1260,7 @@ void qsf_from_euler_intrinsic_yzy(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_yzy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_yzy: Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 218.
@@ -1268,7 +1268,7 @@ void qsf_from_euler_intrinsic_yzy_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_yzy_with_jacobians: Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 685.
@@ -1276,7 +1276,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_zxz: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1284,7 +1284,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_zxz(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_zxz_with_jacobians: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1292,7 +1292,7 @@ void qsf_from_euler_intrinsic_zxz(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_zxz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_zxz: Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 218.
@@ -1300,7 +1300,7 @@ void qsf_from_euler_intrinsic_zxz_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_zxz_with_jacobians: Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 685.
@@ -1308,7 +1308,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_intrinsic_zyz: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1316,7 +1316,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_intrinsic_zyz(const float angles[3], float out[4]);
 
 /* from_euler_intrinsic_zyz_with_jacobians: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1324,7 +1324,7 @@ void qsf_from_euler_intrinsic_zyz(const float angles[3], float out[4]);
 void qsf_from_euler_intrinsic_zyz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_intrinsic_zyz: Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 221.
@@ -1332,7 +1332,7 @@ void qsf_from_euler_intrinsic_zyz_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3]);
 
 /* to_euler_intrinsic_zyz_with_jacobians: Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 696.
@@ -1340,7 +1340,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3]);
 void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_xyz: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1348,7 +1348,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_xyz(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_xyz_with_jacobians: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1356,7 +1356,7 @@ void qsf_from_euler_extrinsic_xyz(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_xyz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_xyz: Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 258.
@@ -1364,7 +1364,7 @@ void qsf_from_euler_extrinsic_xyz_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_xyz_with_jacobians: Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1029.
@@ -1372,7 +1372,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_xzy: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1380,7 +1380,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_xzy(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_xzy_with_jacobians: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1388,7 +1388,7 @@ void qsf_from_euler_extrinsic_xzy(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_xzy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_xzy: Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 255.
@@ -1396,7 +1396,7 @@ void qsf_from_euler_extrinsic_xzy_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_xzy_with_jacobians: Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1005.
@@ -1404,7 +1404,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_yxz: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1412,7 +1412,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_yxz(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_yxz_with_jacobians: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -1420,7 +1420,7 @@ void qsf_from_euler_extrinsic_yxz(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_yxz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_yxz: Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 255.
@@ -1428,7 +1428,7 @@ void qsf_from_euler_extrinsic_yxz_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_yxz_with_jacobians: Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1005.
@@ -1436,7 +1436,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_yzx: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1444,7 +1444,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_yzx(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_yzx_with_jacobians: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1452,7 +1452,7 @@ void qsf_from_euler_extrinsic_yzx(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_yzx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_yzx: Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 258.
@@ -1460,7 +1460,7 @@ void qsf_from_euler_extrinsic_yzx_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_yzx_with_jacobians: Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1029.
@@ -1468,7 +1468,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_zxy: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1476,7 +1476,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_zxy(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_zxy_with_jacobians: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1484,7 +1484,7 @@ void qsf_from_euler_extrinsic_zxy(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_zxy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_zxy: Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 258.
@@ -1492,7 +1492,7 @@ void qsf_from_euler_extrinsic_zxy_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_zxy_with_jacobians: Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1029.
@@ -1500,7 +1500,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_zyx: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1508,7 +1508,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_zyx(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_zyx_with_jacobians: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1516,7 +1516,7 @@ void qsf_from_euler_extrinsic_zyx(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_zyx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_zyx: Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 255.
@@ -1524,7 +1524,7 @@ void qsf_from_euler_extrinsic_zyx_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_zyx_with_jacobians: Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 1005.
@@ -1532,7 +1532,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_xyx: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1540,7 +1540,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_xyx(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_xyx_with_jacobians: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1548,7 +1548,7 @@ void qsf_from_euler_extrinsic_xyx(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_xyx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_xyx: Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 219.
@@ -1556,7 +1556,7 @@ void qsf_from_euler_extrinsic_xyx_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_xyx_with_jacobians: Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 688.
@@ -1564,7 +1564,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_xzx: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1572,7 +1572,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_xzx(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_xzx_with_jacobians: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
- * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1580,7 +1580,7 @@ void qsf_from_euler_extrinsic_xzx(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_xzx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_xzx: Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 220.
@@ -1588,7 +1588,7 @@ void qsf_from_euler_extrinsic_xzx_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_xzx_with_jacobians: Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 693.
@@ -1596,7 +1596,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_yxy: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1604,7 +1604,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_yxy(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_yxy_with_jacobians: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1612,7 +1612,7 @@ void qsf_from_euler_extrinsic_yxy(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_yxy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_yxy: Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 220.
@@ -1620,7 +1620,7 @@ void qsf_from_euler_extrinsic_yxy_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_yxy_with_jacobians: Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 693.
@@ -1628,7 +1628,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_yzy: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1636,7 +1636,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_yzy(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_yzy_with_jacobians: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
- * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 74.
@@ -1644,7 +1644,7 @@ void qsf_from_euler_extrinsic_yzy(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_yzy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_yzy: Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 219.
@@ -1652,7 +1652,7 @@ void qsf_from_euler_extrinsic_yzy_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_yzy_with_jacobians: Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 688.
@@ -1660,7 +1660,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_zxz: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 25.
@@ -1668,7 +1668,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_zxz(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_zxz_with_jacobians: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 75.
@@ -1676,7 +1676,7 @@ void qsf_from_euler_extrinsic_zxz(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_zxz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_zxz: Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 219.
@@ -1684,7 +1684,7 @@ void qsf_from_euler_extrinsic_zxz_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_zxz_with_jacobians: Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 688.
@@ -1692,7 +1692,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* from_euler_extrinsic_zyz: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 26.
@@ -1700,7 +1700,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
 void qsf_from_euler_extrinsic_zyz(const float angles[3], float out[4]);
 
 /* from_euler_extrinsic_zyz_with_jacobians: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
- * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 76.
@@ -1708,7 +1708,7 @@ void qsf_from_euler_extrinsic_zyz(const float angles[3], float out[4]);
 void qsf_from_euler_extrinsic_zyz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
 /* to_euler_extrinsic_zyz: Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 220.
@@ -1716,7 +1716,7 @@ void qsf_from_euler_extrinsic_zyz_with_jacobians(const float angles[3], float ou
 void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3]);
 
 /* to_euler_extrinsic_zyz_with_jacobians: Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
- * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
  * Operation count: 693.
@@ -1724,7 +1724,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3]);
 void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
 /* to_xyzw: The scalar-first quaternion (w, x, y, z) stored scalar last: (x, y, z, w); exact.
- * Spec entry `to_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `to_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: none: a permutation, exact everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -1732,7 +1732,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
 void qsf_to_xyzw(const float q[4], float out[4]);
 
 /* to_xyzw_with_jacobians: The scalar-first quaternion (w, x, y, z) stored scalar last: (x, y, z, w); exact.
- * Spec entry `to_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `to_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: none: a permutation, exact everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -1740,7 +1740,7 @@ void qsf_to_xyzw(const float q[4], float out[4]);
 void qsf_to_xyzw_with_jacobians(const float q[4], float out[4], float *d_q);
 
 /* from_xyzw: A quaternion stored scalar last, q = (x, y, z, w), in the spec's scalar-first order (w, x, y, z); exact.
- * Spec entry `from_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `from_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: none: a permutation, exact everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.
@@ -1748,7 +1748,7 @@ void qsf_to_xyzw_with_jacobians(const float q[4], float out[4], float *d_q);
 void qsf_from_xyzw(const float q[4], float out[4]);
 
 /* from_xyzw_with_jacobians: A quaternion stored scalar last, q = (x, y, z, w), in the spec's scalar-first order (w, x, y, z); exact.
- * Spec entry `from_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Spec entry `from_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: none: a permutation, exact everywhere.
  * Tolerance: 0 eps normwise against the spec at 60 digits.
  * Operation count: 0.

@@ -8,7 +8,7 @@ from .sampling import random_uniform
 
 
 def random(shape=(), rng=None):
-    """Uniformly distributed unit quaternions of shape ``shape + (4,)`` (seed eqs. 25-26).
+    """Uniformly distributed unit quaternions of shape ``shape + (4,)`` (docs/math.md eqs. 25-26).
 
     ``rng`` is a ``numpy.random.Generator`` (or a seed for one); r1, r2, r3 are drawn from
     U[0, 1) and passed to ``random_uniform``.

@@ -44,7 +44,7 @@ __all__ = [
 def pure(v, scalar_first=True):
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
-    Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
+    Spec entry `pure` (spec/algebra.py), docs/math.md eq. 3; inputs v[3] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -76,7 +76,7 @@ def _pure(shape, v):
 def pure_with_jacobians(v, scalar_first=True):
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
-    Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
+    Spec entry `pure` (spec/algebra.py), docs/math.md eq. 3; inputs v[3] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_v: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -115,7 +115,7 @@ def _pure_with_jacobians(shape, v):
 def vec(q, scalar_first=True):
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
-    Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
+    Spec entry `vec` (spec/algebra.py), docs/math.md eq. 4; inputs q[4] -> outputs out[3].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -147,7 +147,7 @@ def _vec(shape, q):
 def vec_with_jacobians(q, scalar_first=True):
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
-    Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
+    Spec entry `vec` (spec/algebra.py), docs/math.md eq. 4; inputs q[4] -> outputs out[3].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -186,7 +186,7 @@ def _vec_with_jacobians(shape, q):
 def negate(q, scalar_first=True):
     """-q, the same rotation as q for unit q.
 
-    Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
+    Spec entry `negate` (spec/algebra.py), docs/math.md eq. 6; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -219,7 +219,7 @@ def _negate(shape, q):
 def negate_with_jacobians(q, scalar_first=True):
     """-q, the same rotation as q for unit q.
 
-    Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
+    Spec entry `negate` (spec/algebra.py), docs/math.md eq. 6; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -259,7 +259,7 @@ def _negate_with_jacobians(shape, q):
 def add(q, p, scalar_first=True):
     """Componentwise q + p (any quaternions).
 
-    Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `add` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -308,7 +308,7 @@ def _add(shape, q, p):
 def add_with_jacobians(q, p, scalar_first=True):
     """Componentwise q + p (any quaternions).
 
-    Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `add` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -370,7 +370,7 @@ def _add_with_jacobians(shape, q, p):
 def sub(q, p, scalar_first=True):
     """Componentwise q - p (any quaternions).
 
-    Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `sub` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -419,7 +419,7 @@ def _sub(shape, q, p):
 def sub_with_jacobians(q, p, scalar_first=True):
     """Componentwise q - p (any quaternions).
 
-    Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `sub` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -481,7 +481,7 @@ def _sub_with_jacobians(shape, q, p):
 def scale(q, s, scalar_first=True):
     """s * q for a real scalar s (division is scale by 1/s).
 
-    Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
+    Spec entry `scale` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], s -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -526,7 +526,7 @@ def _scale(shape, q, s):
 def scale_with_jacobians(q, s, scalar_first=True):
     """s * q for a real scalar s (division is scale by 1/s).
 
-    Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
+    Spec entry `scale` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], s -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_s: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -584,7 +584,7 @@ def _scale_with_jacobians(shape, q, s):
 def conjugate(q, scalar_first=True):
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
-    Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
+    Spec entry `conjugate` (spec/algebra.py), docs/math.md eq. 8; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -617,7 +617,7 @@ def _conjugate(shape, q):
 def conjugate_with_jacobians(q, scalar_first=True):
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
-    Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
+    Spec entry `conjugate` (spec/algebra.py), docs/math.md eq. 8; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -657,7 +657,7 @@ def _conjugate_with_jacobians(shape, q):
 def norm(q, scalar_first=True):
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
-    Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
+    Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
     Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
     Tolerance: 2 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -693,7 +693,7 @@ def _norm(shape, q):
 def norm_with_jacobians(q, scalar_first=True):
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
-    Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
+    Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
     Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
     Tolerance: 2 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 1, size of arg), row-major.
@@ -754,7 +754,7 @@ def _norm__full(shape, q):
 def dot(q, p, scalar_first=True):
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
-    Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+    Spec entry `dot` (spec/algebra.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -803,7 +803,7 @@ def _dot(shape, q, p):
 def dot_with_jacobians(q, p, scalar_first=True):
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
-    Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+    Spec entry `dot` (spec/algebra.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 1, size of arg), row-major.
@@ -861,7 +861,7 @@ def _dot_with_jacobians(shape, q, p):
 def multiply(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
-    Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -918,7 +918,7 @@ def _multiply(shape, q, p):
 def multiply_with_jacobians(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
-    Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -996,7 +996,7 @@ def _multiply_with_jacobians(shape, q, p):
 def multiply_with_tangent_jacobians(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
-    Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q d_p: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
@@ -1078,7 +1078,7 @@ def _multiply_with_tangent_jacobians(shape, q, p):
 def normalize(q, scalar_first=True):
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
-    Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1115,7 +1115,7 @@ def _normalize(shape, q):
 def normalize_with_jacobians(q, scalar_first=True):
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
-    Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -1235,7 +1235,7 @@ def _normalize__full(shape, q):
 def inverse(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
-    Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1271,7 +1271,7 @@ def _inverse(shape, q):
 def inverse_with_jacobians(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
-    Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -1419,7 +1419,7 @@ def _inverse__full(shape, q):
 def inverse_with_tangent_jacobians(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
-    Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.

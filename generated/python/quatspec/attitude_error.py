@@ -24,7 +24,7 @@ __all__ = [
 def attitude_error_dot(q, q_ref, scalar_first=True):
     """1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
 
-    Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
+    Spec entry `attitude_error_dot` (spec/attitude_error.py), docs/math.md eq. 24; inputs q[4], q_ref[4] -> outputs out.
     Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -74,7 +74,7 @@ def _attitude_error_dot(shape, q, q_ref):
 def attitude_error_dot_with_jacobians(q, q_ref, scalar_first=True):
     """1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
 
-    Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
+    Spec entry `attitude_error_dot` (spec/attitude_error.py), docs/math.md eq. 24; inputs q[4], q_ref[4] -> outputs out.
     Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 1, size of arg), row-major.
@@ -134,7 +134,7 @@ def _attitude_error_dot_with_jacobians(shape, q, q_ref):
 def attitude_error_vec(q, q_ref, scalar_first=True):
     """sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
 
-    Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
+    Spec entry `attitude_error_vec` (spec/attitude_error.py), docs/math.md eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
     Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -196,7 +196,7 @@ def _attitude_error_vec(shape, q, q_ref):
 def attitude_error_vec_with_jacobians(q, q_ref, scalar_first=True):
     """sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
 
-    Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
+    Spec entry `attitude_error_vec` (spec/attitude_error.py), docs/math.md eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
     Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -304,7 +304,7 @@ def _attitude_error_vec_with_jacobians(shape, q, q_ref):
 def attitude_error_rotvec(q, q_ref, scalar_first=True):
     """Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
 
-    Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
+    Spec entry `attitude_error_rotvec` (spec/attitude_error.py), docs/math.md eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
     Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -433,7 +433,7 @@ def _attitude_error_rotvec(shape, q, q_ref):
 def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
     """Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
 
-    Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
+    Spec entry `attitude_error_rotvec` (spec/attitude_error.py), docs/math.md eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
     Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 3, size of arg), row-major.

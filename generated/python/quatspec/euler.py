@@ -114,7 +114,7 @@ __all__ = [
 def from_euler_intrinsic_xyz(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -163,7 +163,7 @@ def _from_euler_intrinsic_xyz(shape, angles):
 def from_euler_intrinsic_xyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -247,7 +247,7 @@ def _from_euler_intrinsic_xyz_with_jacobians(shape, angles):
 def to_euler_intrinsic_xyz(q, scalar_first=True):
     """Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -440,7 +440,7 @@ def _to_euler_intrinsic_xyz(shape, q):
 def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     """Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -1541,7 +1541,7 @@ def _to_euler_intrinsic_xyz__full(shape, q):
 def from_euler_intrinsic_xzy(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1590,7 +1590,7 @@ def _from_euler_intrinsic_xzy(shape, angles):
 def from_euler_intrinsic_xzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -1674,7 +1674,7 @@ def _from_euler_intrinsic_xzy_with_jacobians(shape, angles):
 def to_euler_intrinsic_xzy(q, scalar_first=True):
     """Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1868,7 +1868,7 @@ def _to_euler_intrinsic_xzy(shape, q):
 def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     """Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -2978,7 +2978,7 @@ def _to_euler_intrinsic_xzy__full(shape, q):
 def from_euler_intrinsic_yxz(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -3027,7 +3027,7 @@ def _from_euler_intrinsic_yxz(shape, angles):
 def from_euler_intrinsic_yxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -3111,7 +3111,7 @@ def _from_euler_intrinsic_yxz_with_jacobians(shape, angles):
 def to_euler_intrinsic_yxz(q, scalar_first=True):
     """Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -3305,7 +3305,7 @@ def _to_euler_intrinsic_yxz(shape, q):
 def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     """Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -4415,7 +4415,7 @@ def _to_euler_intrinsic_yxz__full(shape, q):
 def from_euler_intrinsic_yzx(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -4464,7 +4464,7 @@ def _from_euler_intrinsic_yzx(shape, angles):
 def from_euler_intrinsic_yzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -4548,7 +4548,7 @@ def _from_euler_intrinsic_yzx_with_jacobians(shape, angles):
 def to_euler_intrinsic_yzx(q, scalar_first=True):
     """Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -4741,7 +4741,7 @@ def _to_euler_intrinsic_yzx(shape, q):
 def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     """Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -5842,7 +5842,7 @@ def _to_euler_intrinsic_yzx__full(shape, q):
 def from_euler_intrinsic_zxy(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -5891,7 +5891,7 @@ def _from_euler_intrinsic_zxy(shape, angles):
 def from_euler_intrinsic_zxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -5975,7 +5975,7 @@ def _from_euler_intrinsic_zxy_with_jacobians(shape, angles):
 def to_euler_intrinsic_zxy(q, scalar_first=True):
     """Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -6168,7 +6168,7 @@ def _to_euler_intrinsic_zxy(shape, q):
 def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     """Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -7269,7 +7269,7 @@ def _to_euler_intrinsic_zxy__full(shape, q):
 def from_euler_intrinsic_zyx(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -7318,7 +7318,7 @@ def _from_euler_intrinsic_zyx(shape, angles):
 def from_euler_intrinsic_zyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -7402,7 +7402,7 @@ def _from_euler_intrinsic_zyx_with_jacobians(shape, angles):
 def to_euler_intrinsic_zyx(q, scalar_first=True):
     """Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -7596,7 +7596,7 @@ def _to_euler_intrinsic_zyx(shape, q):
 def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     """Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -8706,7 +8706,7 @@ def _to_euler_intrinsic_zyx__full(shape, q):
 def from_euler_intrinsic_xyx(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -8755,7 +8755,7 @@ def _from_euler_intrinsic_xyx(shape, angles):
 def from_euler_intrinsic_xyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -8839,7 +8839,7 @@ def _from_euler_intrinsic_xyx_with_jacobians(shape, angles):
 def to_euler_intrinsic_xyx(q, scalar_first=True):
     """Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -9015,7 +9015,7 @@ def _to_euler_intrinsic_xyx(shape, q):
 def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     """Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -9856,7 +9856,7 @@ def _to_euler_intrinsic_xyx__full(shape, q):
 def from_euler_intrinsic_xzx(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -9905,7 +9905,7 @@ def _from_euler_intrinsic_xzx(shape, angles):
 def from_euler_intrinsic_xzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -9989,7 +9989,7 @@ def _from_euler_intrinsic_xzx_with_jacobians(shape, angles):
 def to_euler_intrinsic_xzx(q, scalar_first=True):
     """Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -10165,7 +10165,7 @@ def _to_euler_intrinsic_xzx(shape, q):
 def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     """Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -11004,7 +11004,7 @@ def _to_euler_intrinsic_xzx__full(shape, q):
 def from_euler_intrinsic_yxy(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -11053,7 +11053,7 @@ def _from_euler_intrinsic_yxy(shape, angles):
 def from_euler_intrinsic_yxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -11137,7 +11137,7 @@ def _from_euler_intrinsic_yxy_with_jacobians(shape, angles):
 def to_euler_intrinsic_yxy(q, scalar_first=True):
     """Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -11313,7 +11313,7 @@ def _to_euler_intrinsic_yxy(shape, q):
 def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     """Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -12152,7 +12152,7 @@ def _to_euler_intrinsic_yxy__full(shape, q):
 def from_euler_intrinsic_yzy(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -12201,7 +12201,7 @@ def _from_euler_intrinsic_yzy(shape, angles):
 def from_euler_intrinsic_yzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -12285,7 +12285,7 @@ def _from_euler_intrinsic_yzy_with_jacobians(shape, angles):
 def to_euler_intrinsic_yzy(q, scalar_first=True):
     """Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -12461,7 +12461,7 @@ def _to_euler_intrinsic_yzy(shape, q):
 def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     """Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -13302,7 +13302,7 @@ def _to_euler_intrinsic_yzy__full(shape, q):
 def from_euler_intrinsic_zxz(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -13351,7 +13351,7 @@ def _from_euler_intrinsic_zxz(shape, angles):
 def from_euler_intrinsic_zxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -13435,7 +13435,7 @@ def _from_euler_intrinsic_zxz_with_jacobians(shape, angles):
 def to_euler_intrinsic_zxz(q, scalar_first=True):
     """Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -13611,7 +13611,7 @@ def _to_euler_intrinsic_zxz(shape, q):
 def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     """Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -14452,7 +14452,7 @@ def _to_euler_intrinsic_zxz__full(shape, q):
 def from_euler_intrinsic_zyz(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -14501,7 +14501,7 @@ def _from_euler_intrinsic_zyz(shape, angles):
 def from_euler_intrinsic_zyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -14585,7 +14585,7 @@ def _from_euler_intrinsic_zyz_with_jacobians(shape, angles):
 def to_euler_intrinsic_zyz(q, scalar_first=True):
     """Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -14761,7 +14761,7 @@ def _to_euler_intrinsic_zyz(shape, q):
 def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     """Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -15600,7 +15600,7 @@ def _to_euler_intrinsic_zyz__full(shape, q):
 def from_euler_extrinsic_xyz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -15649,7 +15649,7 @@ def _from_euler_extrinsic_xyz(shape, angles):
 def from_euler_extrinsic_xyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -15733,7 +15733,7 @@ def _from_euler_extrinsic_xyz_with_jacobians(shape, angles):
 def to_euler_extrinsic_xyz(q, scalar_first=True):
     """Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -15927,7 +15927,7 @@ def _to_euler_extrinsic_xyz(shape, q):
 def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     """Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -17037,7 +17037,7 @@ def _to_euler_extrinsic_xyz__full(shape, q):
 def from_euler_extrinsic_xzy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -17086,7 +17086,7 @@ def _from_euler_extrinsic_xzy(shape, angles):
 def from_euler_extrinsic_xzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -17170,7 +17170,7 @@ def _from_euler_extrinsic_xzy_with_jacobians(shape, angles):
 def to_euler_extrinsic_xzy(q, scalar_first=True):
     """Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -17363,7 +17363,7 @@ def _to_euler_extrinsic_xzy(shape, q):
 def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     """Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -18464,7 +18464,7 @@ def _to_euler_extrinsic_xzy__full(shape, q):
 def from_euler_extrinsic_yxz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -18513,7 +18513,7 @@ def _from_euler_extrinsic_yxz(shape, angles):
 def from_euler_extrinsic_yxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -18597,7 +18597,7 @@ def _from_euler_extrinsic_yxz_with_jacobians(shape, angles):
 def to_euler_extrinsic_yxz(q, scalar_first=True):
     """Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -18790,7 +18790,7 @@ def _to_euler_extrinsic_yxz(shape, q):
 def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     """Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -19891,7 +19891,7 @@ def _to_euler_extrinsic_yxz__full(shape, q):
 def from_euler_extrinsic_yzx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -19940,7 +19940,7 @@ def _from_euler_extrinsic_yzx(shape, angles):
 def from_euler_extrinsic_yzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -20024,7 +20024,7 @@ def _from_euler_extrinsic_yzx_with_jacobians(shape, angles):
 def to_euler_extrinsic_yzx(q, scalar_first=True):
     """Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -20218,7 +20218,7 @@ def _to_euler_extrinsic_yzx(shape, q):
 def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     """Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -21328,7 +21328,7 @@ def _to_euler_extrinsic_yzx__full(shape, q):
 def from_euler_extrinsic_zxy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -21377,7 +21377,7 @@ def _from_euler_extrinsic_zxy(shape, angles):
 def from_euler_extrinsic_zxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -21461,7 +21461,7 @@ def _from_euler_extrinsic_zxy_with_jacobians(shape, angles):
 def to_euler_extrinsic_zxy(q, scalar_first=True):
     """Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -21655,7 +21655,7 @@ def _to_euler_extrinsic_zxy(shape, q):
 def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     """Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -22765,7 +22765,7 @@ def _to_euler_extrinsic_zxy__full(shape, q):
 def from_euler_extrinsic_zyx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -22814,7 +22814,7 @@ def _from_euler_extrinsic_zyx(shape, angles):
 def from_euler_extrinsic_zyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -22898,7 +22898,7 @@ def _from_euler_extrinsic_zyx_with_jacobians(shape, angles):
 def to_euler_extrinsic_zyx(q, scalar_first=True):
     """Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -23091,7 +23091,7 @@ def _to_euler_extrinsic_zyx(shape, q):
 def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     """Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -24192,7 +24192,7 @@ def _to_euler_extrinsic_zyx__full(shape, q):
 def from_euler_extrinsic_xyx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -24241,7 +24241,7 @@ def _from_euler_extrinsic_xyx(shape, angles):
 def from_euler_extrinsic_xyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -24325,7 +24325,7 @@ def _from_euler_extrinsic_xyx_with_jacobians(shape, angles):
 def to_euler_extrinsic_xyx(q, scalar_first=True):
     """Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -24501,7 +24501,7 @@ def _to_euler_extrinsic_xyx(shape, q):
 def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     """Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -25340,7 +25340,7 @@ def _to_euler_extrinsic_xyx__full(shape, q):
 def from_euler_extrinsic_xzx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -25389,7 +25389,7 @@ def _from_euler_extrinsic_xzx(shape, angles):
 def from_euler_extrinsic_xzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -25473,7 +25473,7 @@ def _from_euler_extrinsic_xzx_with_jacobians(shape, angles):
 def to_euler_extrinsic_xzx(q, scalar_first=True):
     """Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -25649,7 +25649,7 @@ def _to_euler_extrinsic_xzx(shape, q):
 def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     """Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -26490,7 +26490,7 @@ def _to_euler_extrinsic_xzx__full(shape, q):
 def from_euler_extrinsic_yxy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -26539,7 +26539,7 @@ def _from_euler_extrinsic_yxy(shape, angles):
 def from_euler_extrinsic_yxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -26623,7 +26623,7 @@ def _from_euler_extrinsic_yxy_with_jacobians(shape, angles):
 def to_euler_extrinsic_yxy(q, scalar_first=True):
     """Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -26799,7 +26799,7 @@ def _to_euler_extrinsic_yxy(shape, q):
 def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     """Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -27640,7 +27640,7 @@ def _to_euler_extrinsic_yxy__full(shape, q):
 def from_euler_extrinsic_yzy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -27689,7 +27689,7 @@ def _from_euler_extrinsic_yzy(shape, angles):
 def from_euler_extrinsic_yzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -27773,7 +27773,7 @@ def _from_euler_extrinsic_yzy_with_jacobians(shape, angles):
 def to_euler_extrinsic_yzy(q, scalar_first=True):
     """Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -27949,7 +27949,7 @@ def _to_euler_extrinsic_yzy(shape, q):
 def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     """Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -28788,7 +28788,7 @@ def _to_euler_extrinsic_yzy__full(shape, q):
 def from_euler_extrinsic_zxz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -28837,7 +28837,7 @@ def _from_euler_extrinsic_zxz(shape, angles):
 def from_euler_extrinsic_zxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -28921,7 +28921,7 @@ def _from_euler_extrinsic_zxz_with_jacobians(shape, angles):
 def to_euler_extrinsic_zxz(q, scalar_first=True):
     """Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -29097,7 +29097,7 @@ def _to_euler_extrinsic_zxz(shape, q):
 def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     """Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -29936,7 +29936,7 @@ def _to_euler_extrinsic_zxz__full(shape, q):
 def from_euler_extrinsic_zyz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -29985,7 +29985,7 @@ def _from_euler_extrinsic_zyz(shape, angles):
 def from_euler_extrinsic_zyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -30069,7 +30069,7 @@ def _from_euler_extrinsic_zyz_with_jacobians(shape, angles):
 def to_euler_extrinsic_zyz(q, scalar_first=True):
     """Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -30245,7 +30245,7 @@ def _to_euler_extrinsic_zyz(shape, q):
 def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     """Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.

@@ -58,7 +58,7 @@ def power_with_jacobians(
     """
 
 def power_quat(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
-    """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
+    """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as docs/math.md eq. 13).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4).
     """
@@ -66,7 +66,7 @@ def power_quat(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray
 def power_quat_with_jacobians(
     q: ArrayLike, p: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
+    """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as docs/math.md eq. 13).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4), d_q (..., 4, 4), d_p (..., 4, 4).
     """

@@ -23,7 +23,7 @@ __all__ = [
 def slerp(q0, q1, t, scalar_first=True):
     """Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
 
-    Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+    Spec entry `slerp` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -194,7 +194,7 @@ def _slerp(shape, q0, q1, t):
 def slerp_with_jacobians(q0, q1, t, scalar_first=True):
     """Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
 
-    Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+    Spec entry `slerp` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_t: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -1297,9 +1297,9 @@ def _slerp__full(shape, q0, q1, t):
 
 
 def slerp_shortest(q0, q1, t, scalar_first=True):
-    """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+    """Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
-    Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+    Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1461,9 +1461,9 @@ def _slerp_shortest(shape, q0, q1, t):
 
 
 def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
-    """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+    """Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
-    Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+    Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_t: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -3240,9 +3240,9 @@ def _slerp_shortest_with_tangent_jacobians__full(shape, q0, q1, t):
 
 
 def slerp_shortest_with_tangent_jacobians(q0, q1, t, scalar_first=True):
-    """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+    """Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
-    Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+    Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q0 d_q1 d_t: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.

@@ -31,7 +31,7 @@ def slerp_with_jacobians(
     """
 
 def slerp_shortest(q0: ArrayLike, q1: ArrayLike, t: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
-    """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+    """Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
     Shapes: q0 (..., 4), q1 (..., 4), t (...) -> out (..., 4).
     """
@@ -39,7 +39,7 @@ def slerp_shortest(q0: ArrayLike, q1: ArrayLike, t: ArrayLike, scalar_first: boo
 def slerp_shortest_with_jacobians(
     q0: ArrayLike, q1: ArrayLike, t: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+    """Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
     Shapes: q0 (..., 4), q1 (..., 4), t (...) -> out (..., 4), d_q0 (..., 4, 4), d_q1 (..., 4, 4), d_t (..., 4, 1).
     """
@@ -47,7 +47,7 @@ def slerp_shortest_with_jacobians(
 def slerp_shortest_with_tangent_jacobians(
     q0: ArrayLike, q1: ArrayLike, t: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+    """Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
     Shapes: q0 (..., 4), q1 (..., 4), t (...) -> out (..., 4), d_q0 (..., 3, 3), d_q1 (..., 3, 3), d_t (..., 3, 1).
     """

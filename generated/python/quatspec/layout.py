@@ -22,7 +22,7 @@ __all__ = [
 def to_xyzw(q):
     """The scalar-first quaternion (w, x, y, z) stored scalar last: (x, y, z, w); exact.
 
-    Spec entry `to_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `to_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: none: a permutation, exact everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     """
@@ -53,7 +53,7 @@ def _to_xyzw(shape, q):
 def to_xyzw_with_jacobians(q):
     """The scalar-first quaternion (w, x, y, z) stored scalar last: (x, y, z, w); exact.
 
-    Spec entry `to_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `to_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: none: a permutation, exact everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -91,7 +91,7 @@ def _to_xyzw_with_jacobians(shape, q):
 def from_xyzw(q):
     """A quaternion stored scalar last, q = (x, y, z, w), in the spec's scalar-first order (w, x, y, z); exact.
 
-    Spec entry `from_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `from_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: none: a permutation, exact everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     """
@@ -122,7 +122,7 @@ def _from_xyzw(shape, q):
 def from_xyzw_with_jacobians(q):
     """A quaternion stored scalar last, q = (x, y, z, w), in the spec's scalar-first order (w, x, y, z); exact.
 
-    Spec entry `from_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `from_xyzw` (spec/layout.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: none: a permutation, exact everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.

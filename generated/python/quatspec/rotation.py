@@ -37,7 +37,7 @@ __all__ = [
 def rotate(q, v, scalar_first=True):
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
-    Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+    Spec entry `rotate` (spec/rotation.py), docs/math.md eq. 15; inputs q[4], v[3] -> outputs out[3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -99,7 +99,7 @@ def _rotate(shape, q, v):
 def rotate_with_jacobians(q, v, scalar_first=True):
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
-    Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+    Spec entry `rotate` (spec/rotation.py), docs/math.md eq. 15; inputs q[4], v[3] -> outputs out[3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_v: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -202,7 +202,7 @@ def _rotate_with_jacobians(shape, q, v):
 def rotate_with_tangent_jacobians(q, v, scalar_first=True):
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
-    Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+    Spec entry `rotate` (spec/rotation.py), docs/math.md eq. 15; inputs q[4], v[3] -> outputs out[3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q d_v: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
@@ -305,7 +305,7 @@ def _rotate_with_tangent_jacobians(shape, q, v):
 def to_matrix(q, scalar_first=True):
     """Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
 
-    Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
+    Spec entry `to_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs q[4] -> outputs out[3, 3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -359,7 +359,7 @@ def _to_matrix(shape, q):
 def to_matrix_with_jacobians(q, scalar_first=True):
     """Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
 
-    Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
+    Spec entry `to_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs q[4] -> outputs out[3, 3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 9, size of arg), row-major.
@@ -470,7 +470,7 @@ def _to_matrix_with_jacobians(shape, q):
 def from_matrix(R, scalar_first=True):
     """Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
 
-    Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
+    Spec entry `from_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs R[3, 3] -> outputs out[4].
     Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -556,7 +556,7 @@ def _from_matrix(shape, R):
 def from_matrix_with_jacobians(R, scalar_first=True):
     """Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
 
-    Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
+    Spec entry `from_matrix` (spec/rotation.py), docs/math.md eq. 5; inputs R[3, 3] -> outputs out[4].
     Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_R: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -886,7 +886,7 @@ def _from_matrix_with_jacobians(shape, R):
 def from_axis_angle(axis, angle, scalar_first=True):
     """(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
 
-    Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
+    Spec entry `from_axis_angle` (spec/rotation.py), docs/math.md eq. 20; inputs axis[3], angle -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -932,7 +932,7 @@ def _from_axis_angle(shape, axis, angle):
 def from_axis_angle_with_jacobians(axis, angle, scalar_first=True):
     """(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
 
-    Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
+    Spec entry `from_axis_angle` (spec/rotation.py), docs/math.md eq. 20; inputs axis[3], angle -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_axis d_angle: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -993,7 +993,7 @@ def _from_axis_angle_with_jacobians(shape, axis, angle):
 def to_axis_angle(q, scalar_first=True):
     """Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
 
-    Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
+    Spec entry `to_axis_angle` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs axis[3], angle.
     Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1084,7 +1084,7 @@ def _to_axis_angle(shape, q):
 def to_axis_angle_with_jacobians(q, scalar_first=True):
     """Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
 
-    Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
+    Spec entry `to_axis_angle` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs axis[3], angle.
     Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the outputs followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -1385,7 +1385,7 @@ def _to_axis_angle__full(shape, q):
 def from_rotvec(r, scalar_first=True):
     """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
 
-    Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+    Spec entry `from_rotvec` (spec/rotation.py), docs/math.md eq. 20; inputs r[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1446,7 +1446,7 @@ def _from_rotvec(shape, r):
 def from_rotvec_with_jacobians(r, scalar_first=True):
     """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
 
-    Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+    Spec entry `from_rotvec` (spec/rotation.py), docs/math.md eq. 20; inputs r[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> has shape (..., 4, size of arg), row-major.
@@ -1788,7 +1788,7 @@ def _from_rotvec_with_tangent_jacobians__full(shape, r):
 def from_rotvec_with_tangent_jacobians(r, scalar_first=True):
     """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
 
-    Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+    Spec entry `from_rotvec` (spec/rotation.py), docs/math.md eq. 20; inputs r[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_r: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
@@ -1870,7 +1870,7 @@ def _from_rotvec_with_tangent_jacobians(shape, r):
 def to_rotvec(q, scalar_first=True):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
-    Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+    Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs out[3].
     Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1967,7 +1967,7 @@ def _to_rotvec(shape, q):
 def to_rotvec_with_jacobians(q, scalar_first=True):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
-    Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+    Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs out[3].
     Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
@@ -2653,7 +2653,7 @@ def _to_rotvec_with_tangent_jacobians__full(shape, q):
 def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
-    Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+    Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q[4] -> outputs out[3].
     Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
@@ -2733,7 +2733,7 @@ def _to_rotvec_with_tangent_jacobians(shape, q):
 def from_two_vectors(a, b, scalar_first=True):
     """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
 
-    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond docs/math.md; inputs a[3], b[3] -> outputs out[4].
     Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -2876,7 +2876,7 @@ def _from_two_vectors(shape, a, b):
 def from_two_vectors_with_jacobians(a, b, scalar_first=True):
     """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
 
-    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond docs/math.md; inputs a[3], b[3] -> outputs out[4].
     Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_a d_b: d_<arg> has shape (..., 4, size of arg), row-major.

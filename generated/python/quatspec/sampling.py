@@ -20,7 +20,7 @@ __all__ = [
 def random_uniform(r1, r2, r3, scalar_first=True):
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
 
-    Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
+    Spec entry `random_uniform` (spec/sampling.py), docs/math.md eq. 26; inputs r1, r2, r3 -> outputs out[4].
     Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -69,7 +69,7 @@ def _random_uniform(shape, r1, r2, r3):
 def random_uniform_with_jacobians(r1, r2, r3, scalar_first=True):
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
 
-    Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
+    Spec entry `random_uniform` (spec/sampling.py), docs/math.md eq. 26; inputs r1, r2, r3 -> outputs out[4].
     Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r1 d_r2 d_r3: d_<arg> has shape (..., 4, size of arg), row-major.

@@ -45,7 +45,7 @@ __all__ = [
 def pure(v, scalar_first=True):
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
-    Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
+    Spec entry `pure` (spec/algebra.py), docs/math.md eq. 3; inputs v[3] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -65,7 +65,7 @@ def pure(v, scalar_first=True):
 def pure_with_jacobians(v, scalar_first=True):
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
-    Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
+    Spec entry `pure` (spec/algebra.py), docs/math.md eq. 3; inputs v[3] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_v: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -89,7 +89,7 @@ def pure_with_jacobians(v, scalar_first=True):
 def vec(q, scalar_first=True):
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
-    Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
+    Spec entry `vec` (spec/algebra.py), docs/math.md eq. 4; inputs q[4] -> outputs out[3].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -109,7 +109,7 @@ def vec(q, scalar_first=True):
 def vec_with_jacobians(q, scalar_first=True):
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
-    Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
+    Spec entry `vec` (spec/algebra.py), docs/math.md eq. 4; inputs q[4] -> outputs out[3].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -133,7 +133,7 @@ def vec_with_jacobians(q, scalar_first=True):
 def negate(q, scalar_first=True):
     """-q, the same rotation as q for unit q.
 
-    Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
+    Spec entry `negate` (spec/algebra.py), docs/math.md eq. 6; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -154,7 +154,7 @@ def negate(q, scalar_first=True):
 def negate_with_jacobians(q, scalar_first=True):
     """-q, the same rotation as q for unit q.
 
-    Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
+    Spec entry `negate` (spec/algebra.py), docs/math.md eq. 6; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -179,7 +179,7 @@ def negate_with_jacobians(q, scalar_first=True):
 def add(q, p, scalar_first=True):
     """Componentwise q + p (any quaternions).
 
-    Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `add` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -228,7 +228,7 @@ def add(q, p, scalar_first=True):
 def add_with_jacobians(q, p, scalar_first=True):
     """Componentwise q + p (any quaternions).
 
-    Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `add` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -285,7 +285,7 @@ def add_with_jacobians(q, p, scalar_first=True):
 def sub(q, p, scalar_first=True):
     """Componentwise q - p (any quaternions).
 
-    Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `sub` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -334,7 +334,7 @@ def sub(q, p, scalar_first=True):
 def sub_with_jacobians(q, p, scalar_first=True):
     """Componentwise q - p (any quaternions).
 
-    Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `sub` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -391,7 +391,7 @@ def sub_with_jacobians(q, p, scalar_first=True):
 def scale(q, s, scalar_first=True):
     """s * q for a real scalar s (division is scale by 1/s).
 
-    Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
+    Spec entry `scale` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], s -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -436,7 +436,7 @@ def scale(q, s, scalar_first=True):
 def scale_with_jacobians(q, s, scalar_first=True):
     """s * q for a real scalar s (division is scale by 1/s).
 
-    Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
+    Spec entry `scale` (spec/algebra.py), docs/math.md eq. 7; inputs q[4], s -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_s: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -488,7 +488,7 @@ def scale_with_jacobians(q, s, scalar_first=True):
 def conjugate(q, scalar_first=True):
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
-    Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
+    Spec entry `conjugate` (spec/algebra.py), docs/math.md eq. 8; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -509,7 +509,7 @@ def conjugate(q, scalar_first=True):
 def conjugate_with_jacobians(q, scalar_first=True):
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
-    Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
+    Spec entry `conjugate` (spec/algebra.py), docs/math.md eq. 8; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -534,7 +534,7 @@ def conjugate_with_jacobians(q, scalar_first=True):
 def norm(q, scalar_first=True):
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
-    Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
+    Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
     Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
     Tolerance: 2 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -557,7 +557,7 @@ def norm(q, scalar_first=True):
 def norm_with_jacobians(q, scalar_first=True):
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
-    Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
+    Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
     Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
     Tolerance: 2 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
@@ -589,7 +589,7 @@ def norm_with_jacobians(q, scalar_first=True):
 def dot(q, p, scalar_first=True):
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
-    Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+    Spec entry `dot` (spec/algebra.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -638,7 +638,7 @@ def dot(q, p, scalar_first=True):
 def dot_with_jacobians(q, p, scalar_first=True):
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
-    Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+    Spec entry `dot` (spec/algebra.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
@@ -692,7 +692,7 @@ def dot_with_jacobians(q, p, scalar_first=True):
 def multiply(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
-    Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -749,7 +749,7 @@ def multiply(q, p, scalar_first=True):
 def multiply_with_jacobians(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
-    Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -822,7 +822,7 @@ def multiply_with_jacobians(q, p, scalar_first=True):
 def multiply_with_tangent_jacobians(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
-    Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `multiply` (spec/algebra.py), docs/math.md eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q d_p: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
@@ -902,7 +902,7 @@ def multiply_with_tangent_jacobians(q, p, scalar_first=True):
 def normalize(q, scalar_first=True):
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
-    Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -926,7 +926,7 @@ def normalize(q, scalar_first=True):
 def normalize_with_jacobians(q, scalar_first=True):
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
-    Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -988,7 +988,7 @@ def normalize_with_jacobians(q, scalar_first=True):
 def inverse(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
-    Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1011,7 +1011,7 @@ def inverse(q, scalar_first=True):
 def inverse_with_jacobians(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
-    Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -1067,7 +1067,7 @@ def inverse_with_jacobians(q, scalar_first=True):
 def inverse_with_tangent_jacobians(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
-    Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Spec entry `inverse` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.

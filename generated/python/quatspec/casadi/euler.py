@@ -115,7 +115,7 @@ __all__ = [
 def from_euler_intrinsic_xyz(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -152,7 +152,7 @@ def from_euler_intrinsic_xyz(angles, scalar_first=True):
 def from_euler_intrinsic_xyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -223,7 +223,7 @@ def from_euler_intrinsic_xyz_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_xyz(q, scalar_first=True):
     """Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -373,7 +373,7 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
 def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     """Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -908,7 +908,7 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_xzy(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -945,7 +945,7 @@ def from_euler_intrinsic_xzy(angles, scalar_first=True):
 def from_euler_intrinsic_xzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -1016,7 +1016,7 @@ def from_euler_intrinsic_xzy_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_xzy(q, scalar_first=True):
     """Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1167,7 +1167,7 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
 def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     """Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -1706,7 +1706,7 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_yxz(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1743,7 +1743,7 @@ def from_euler_intrinsic_yxz(angles, scalar_first=True):
 def from_euler_intrinsic_yxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -1814,7 +1814,7 @@ def from_euler_intrinsic_yxz_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_yxz(q, scalar_first=True):
     """Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1965,7 +1965,7 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
 def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     """Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -2504,7 +2504,7 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_yzx(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -2541,7 +2541,7 @@ def from_euler_intrinsic_yzx(angles, scalar_first=True):
 def from_euler_intrinsic_yzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -2612,7 +2612,7 @@ def from_euler_intrinsic_yzx_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_yzx(q, scalar_first=True):
     """Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -2762,7 +2762,7 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
 def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     """Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -3297,7 +3297,7 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_zxy(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -3334,7 +3334,7 @@ def from_euler_intrinsic_zxy(angles, scalar_first=True):
 def from_euler_intrinsic_zxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -3405,7 +3405,7 @@ def from_euler_intrinsic_zxy_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_zxy(q, scalar_first=True):
     """Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -3555,7 +3555,7 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
 def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     """Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -4090,7 +4090,7 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_zyx(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -4127,7 +4127,7 @@ def from_euler_intrinsic_zyx(angles, scalar_first=True):
 def from_euler_intrinsic_zyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -4198,7 +4198,7 @@ def from_euler_intrinsic_zyx_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_zyx(q, scalar_first=True):
     """Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -4349,7 +4349,7 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
 def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     """Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -4888,7 +4888,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_xyx(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -4925,7 +4925,7 @@ def from_euler_intrinsic_xyx(angles, scalar_first=True):
 def from_euler_intrinsic_xyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -4996,7 +4996,7 @@ def from_euler_intrinsic_xyx_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_xyx(q, scalar_first=True):
     """Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -5124,7 +5124,7 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
 def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     """Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -5541,7 +5541,7 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_xzx(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -5578,7 +5578,7 @@ def from_euler_intrinsic_xzx(angles, scalar_first=True):
 def from_euler_intrinsic_xzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -5649,7 +5649,7 @@ def from_euler_intrinsic_xzx_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_xzx(q, scalar_first=True):
     """Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -5777,7 +5777,7 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
 def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     """Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -6193,7 +6193,7 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_yxy(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -6230,7 +6230,7 @@ def from_euler_intrinsic_yxy(angles, scalar_first=True):
 def from_euler_intrinsic_yxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -6301,7 +6301,7 @@ def from_euler_intrinsic_yxy_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_yxy(q, scalar_first=True):
     """Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -6429,7 +6429,7 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
 def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     """Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -6845,7 +6845,7 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_yzy(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -6882,7 +6882,7 @@ def from_euler_intrinsic_yzy(angles, scalar_first=True):
 def from_euler_intrinsic_yzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -6953,7 +6953,7 @@ def from_euler_intrinsic_yzy_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_yzy(q, scalar_first=True):
     """Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -7081,7 +7081,7 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
 def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     """Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -7498,7 +7498,7 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_zxz(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -7535,7 +7535,7 @@ def from_euler_intrinsic_zxz(angles, scalar_first=True):
 def from_euler_intrinsic_zxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -7606,7 +7606,7 @@ def from_euler_intrinsic_zxz_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_zxz(q, scalar_first=True):
     """Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -7734,7 +7734,7 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
 def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     """Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -8151,7 +8151,7 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
 def from_euler_intrinsic_zyz(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -8188,7 +8188,7 @@ def from_euler_intrinsic_zyz(angles, scalar_first=True):
 def from_euler_intrinsic_zyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -8259,7 +8259,7 @@ def from_euler_intrinsic_zyz_with_jacobians(angles, scalar_first=True):
 def to_euler_intrinsic_zyz(q, scalar_first=True):
     """Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -8387,7 +8387,7 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
 def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     """Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -8803,7 +8803,7 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_xyz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -8840,7 +8840,7 @@ def from_euler_extrinsic_xyz(angles, scalar_first=True):
 def from_euler_extrinsic_xyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -8911,7 +8911,7 @@ def from_euler_extrinsic_xyz_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_xyz(q, scalar_first=True):
     """Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -9062,7 +9062,7 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
 def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     """Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -9601,7 +9601,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_xzy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -9638,7 +9638,7 @@ def from_euler_extrinsic_xzy(angles, scalar_first=True):
 def from_euler_extrinsic_xzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -9709,7 +9709,7 @@ def from_euler_extrinsic_xzy_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_xzy(q, scalar_first=True):
     """Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -9859,7 +9859,7 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
 def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     """Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -10394,7 +10394,7 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_yxz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -10431,7 +10431,7 @@ def from_euler_extrinsic_yxz(angles, scalar_first=True):
 def from_euler_extrinsic_yxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -10502,7 +10502,7 @@ def from_euler_extrinsic_yxz_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_yxz(q, scalar_first=True):
     """Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -10652,7 +10652,7 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
 def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     """Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -11187,7 +11187,7 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_yzx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -11224,7 +11224,7 @@ def from_euler_extrinsic_yzx(angles, scalar_first=True):
 def from_euler_extrinsic_yzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -11295,7 +11295,7 @@ def from_euler_extrinsic_yzx_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_yzx(q, scalar_first=True):
     """Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -11446,7 +11446,7 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
 def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     """Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -11985,7 +11985,7 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_zxy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -12022,7 +12022,7 @@ def from_euler_extrinsic_zxy(angles, scalar_first=True):
 def from_euler_extrinsic_zxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -12093,7 +12093,7 @@ def from_euler_extrinsic_zxy_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_zxy(q, scalar_first=True):
     """Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -12244,7 +12244,7 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
 def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     """Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -12783,7 +12783,7 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_zyx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -12820,7 +12820,7 @@ def from_euler_extrinsic_zyx(angles, scalar_first=True):
 def from_euler_extrinsic_zyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -12891,7 +12891,7 @@ def from_euler_extrinsic_zyx_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_zyx(q, scalar_first=True):
     """Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -13041,7 +13041,7 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
 def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     """Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -13576,7 +13576,7 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_xyx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -13613,7 +13613,7 @@ def from_euler_extrinsic_xyx(angles, scalar_first=True):
 def from_euler_extrinsic_xyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -13684,7 +13684,7 @@ def from_euler_extrinsic_xyx_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_xyx(q, scalar_first=True):
     """Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -13812,7 +13812,7 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
 def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     """Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -14228,7 +14228,7 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_xzx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -14265,7 +14265,7 @@ def from_euler_extrinsic_xzx(angles, scalar_first=True):
 def from_euler_extrinsic_xzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
-    Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -14336,7 +14336,7 @@ def from_euler_extrinsic_xzx_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_xzx(q, scalar_first=True):
     """Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -14464,7 +14464,7 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
 def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     """Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -14881,7 +14881,7 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_yxy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -14918,7 +14918,7 @@ def from_euler_extrinsic_yxy(angles, scalar_first=True):
 def from_euler_extrinsic_yxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -14989,7 +14989,7 @@ def from_euler_extrinsic_yxy_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_yxy(q, scalar_first=True):
     """Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -15117,7 +15117,7 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
 def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     """Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -15534,7 +15534,7 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_yzy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -15571,7 +15571,7 @@ def from_euler_extrinsic_yzy(angles, scalar_first=True):
 def from_euler_extrinsic_yzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
-    Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -15642,7 +15642,7 @@ def from_euler_extrinsic_yzy_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_yzy(q, scalar_first=True):
     """Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -15770,7 +15770,7 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
 def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     """Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -16186,7 +16186,7 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_zxz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -16223,7 +16223,7 @@ def from_euler_extrinsic_zxz(angles, scalar_first=True):
 def from_euler_extrinsic_zxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -16294,7 +16294,7 @@ def from_euler_extrinsic_zxz_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_zxz(q, scalar_first=True):
     """Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -16422,7 +16422,7 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
 def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     """Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -16838,7 +16838,7 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
 def from_euler_extrinsic_zyz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -16875,7 +16875,7 @@ def from_euler_extrinsic_zyz(angles, scalar_first=True):
 def from_euler_extrinsic_zyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
-    Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+    Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -16946,7 +16946,7 @@ def from_euler_extrinsic_zyz_with_jacobians(angles, scalar_first=True):
 def to_euler_extrinsic_zyz(q, scalar_first=True):
     """Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -17074,7 +17074,7 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
 def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     """Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
-    Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+    Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).

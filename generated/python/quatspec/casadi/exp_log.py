@@ -27,7 +27,7 @@ __all__ = [
 def exp(q, scalar_first=True):
     """exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
 
-    Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
+    Spec entry `exp` (spec/exp_log.py), docs/math.md eq. 10; inputs q[4] -> outputs out[4].
     Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -84,7 +84,7 @@ def exp(q, scalar_first=True):
 def exp_with_jacobians(q, scalar_first=True):
     """exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
 
-    Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
+    Spec entry `exp` (spec/exp_log.py), docs/math.md eq. 10; inputs q[4] -> outputs out[4].
     Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -227,7 +227,7 @@ def exp_with_jacobians(q, scalar_first=True):
 def log(q, scalar_first=True):
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
-    Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
+    Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
     Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -330,7 +330,7 @@ def log(q, scalar_first=True):
 def log_with_jacobians(q, scalar_first=True):
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
-    Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
+    Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
     Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -603,7 +603,7 @@ def log_with_jacobians(q, scalar_first=True):
 def power(q, t, scalar_first=True):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
-    Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
+    Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -749,7 +749,7 @@ def power(q, t, scalar_first=True):
 def power_with_jacobians(q, t, scalar_first=True):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
-    Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
+    Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_t: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -1163,9 +1163,9 @@ def power_with_jacobians(q, t, scalar_first=True):
 
 
 def power_quat(q, p, scalar_first=True):
-    """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
+    """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as docs/math.md eq. 13).
 
-    Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1341,9 +1341,9 @@ def power_quat(q, p, scalar_first=True):
 
 
 def power_quat_with_jacobians(q, p, scalar_first=True):
-    """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
+    """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as docs/math.md eq. 13).
 
-    Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
+    Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).

@@ -41,7 +41,7 @@ __all__ = [
 def qdot_body(q, omega, scalar_first=True):
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
 
-    Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
+    Spec entry `qdot_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -103,7 +103,7 @@ def qdot_body(q, omega, scalar_first=True):
 def qdot_body_with_jacobians(q, omega, scalar_first=True):
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
 
-    Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
+    Spec entry `qdot_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -190,7 +190,7 @@ def qdot_body_with_jacobians(q, omega, scalar_first=True):
 def qdot_world(q, omega, scalar_first=True):
     """qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
 
-    Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
+    Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -252,7 +252,7 @@ def qdot_world(q, omega, scalar_first=True):
 def qdot_world_with_jacobians(q, omega, scalar_first=True):
     """qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
 
-    Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
+    Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -357,7 +357,7 @@ def qdot_world_with_jacobians(q, omega, scalar_first=True):
 def omega_body(q0, q1, dt, scalar_first=True):
     """Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
-    Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
+    Spec entry `omega_body` (spec/kinematics.py), docs/math.md eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -418,7 +418,7 @@ def omega_body(q0, q1, dt, scalar_first=True):
 def omega_body_with_jacobians(q0, q1, dt, scalar_first=True):
     """Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
-    Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
+    Spec entry `omega_body` (spec/kinematics.py), docs/math.md eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_dt: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -514,7 +514,7 @@ def omega_body_with_jacobians(q0, q1, dt, scalar_first=True):
 def omega_world(q0, q1, dt, scalar_first=True):
     """World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
-    Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
+    Spec entry `omega_world` (spec/kinematics.py), docs/math.md eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -575,7 +575,7 @@ def omega_world(q0, q1, dt, scalar_first=True):
 def omega_world_with_jacobians(q0, q1, dt, scalar_first=True):
     """World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
-    Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
+    Spec entry `omega_world` (spec/kinematics.py), docs/math.md eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_dt: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -699,7 +699,7 @@ def omega_world_with_jacobians(q0, q1, dt, scalar_first=True):
 def integrate_body(q, omega, dt, scalar_first=True):
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
-    Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_body` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -789,7 +789,7 @@ def integrate_body(q, omega, dt, scalar_first=True):
 def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
-    Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_body` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -1018,7 +1018,7 @@ def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
 def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
-    Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_body` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q d_omega d_dt: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
@@ -1238,7 +1238,7 @@ def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
 def integrate_world(q, omega, dt, scalar_first=True):
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
-    Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_world` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1328,7 +1328,7 @@ def integrate_world(q, omega, dt, scalar_first=True):
 def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
-    Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_world` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -1557,7 +1557,7 @@ def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
 def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
-    Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_world` (spec/kinematics.py), docs/math.md eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q d_omega d_dt: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
@@ -1800,7 +1800,7 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
 def integrate_euler_body(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
 
-    Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_euler_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1870,7 +1870,7 @@ def integrate_euler_body(q, omega, dt, scalar_first=True):
 def integrate_euler_body_with_jacobians(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
 
-    Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_euler_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -2057,7 +2057,7 @@ def integrate_euler_body_with_jacobians(q, omega, dt, scalar_first=True):
 def integrate_euler_world(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
 
-    Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -2127,7 +2127,7 @@ def integrate_euler_world(q, omega, dt, scalar_first=True):
 def integrate_euler_world_with_jacobians(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
 
-    Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -2317,7 +2317,7 @@ def integrate_euler_world_with_jacobians(q, omega, dt, scalar_first=True):
 def integrate_rk4_body(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_body with omega constant over the step, then normalized.
 
-    Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_rk4_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -2441,7 +2441,7 @@ def integrate_rk4_body(q, omega, dt, scalar_first=True):
 def integrate_rk4_body_with_jacobians(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_body with omega constant over the step, then normalized.
 
-    Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_rk4_body` (spec/kinematics.py), docs/math.md eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -3052,7 +3052,7 @@ def integrate_rk4_body_with_jacobians(q, omega, dt, scalar_first=True):
 def integrate_rk4_world(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_world with omega constant over the step, then normalized.
 
-    Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -3176,7 +3176,7 @@ def integrate_rk4_world(q, omega, dt, scalar_first=True):
 def integrate_rk4_world_with_jacobians(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_world with omega constant over the step, then normalized.
 
-    Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
+    Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).

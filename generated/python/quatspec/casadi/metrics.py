@@ -25,7 +25,7 @@ __all__ = [
 def distance_euclidean(q, p, scalar_first=True):
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
 
-    Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
+    Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -142,7 +142,7 @@ def distance_euclidean(q, p, scalar_first=True):
 def distance_euclidean_with_jacobians(q, p, scalar_first=True):
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
 
-    Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
+    Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
@@ -571,7 +571,7 @@ def distance_euclidean_with_jacobians(q, p, scalar_first=True):
 def distance_intrinsic(q, p, scalar_first=True):
     """arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
 
-    Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
+    Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -706,7 +706,7 @@ def distance_intrinsic(q, p, scalar_first=True):
 def distance_intrinsic_with_jacobians(q, p, scalar_first=True):
     """arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
 
-    Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
+    Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
@@ -1249,7 +1249,7 @@ def distance_intrinsic_with_jacobians(q, p, scalar_first=True):
 def distance_inner(q, p, scalar_first=True):
     """1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
 
-    Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+    Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1346,7 +1346,7 @@ def distance_inner(q, p, scalar_first=True):
 def distance_inner_with_jacobians(q, p, scalar_first=True):
     """1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
 
-    Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
+    Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).

@@ -33,7 +33,7 @@ __all__ = [
 def right_jacobian(r, scalar_first=True):
     """Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
 
-    Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+    Spec entry `right_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
     Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -156,7 +156,7 @@ def right_jacobian(r, scalar_first=True):
 def right_jacobian_with_jacobians(r, scalar_first=True):
     """Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
 
-    Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+    Spec entry `right_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
     Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
@@ -507,7 +507,7 @@ def right_jacobian_with_jacobians(r, scalar_first=True):
 def right_jacobian_inverse(r, scalar_first=True):
     """Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
 
-    Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+    Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
     Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -623,7 +623,7 @@ def right_jacobian_inverse(r, scalar_first=True):
 def right_jacobian_inverse_with_jacobians(r, scalar_first=True):
     """Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
 
-    Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+    Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
     Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
@@ -963,7 +963,7 @@ def right_jacobian_inverse_with_jacobians(r, scalar_first=True):
 def left_jacobian(r, scalar_first=True):
     """Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
 
-    Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+    Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
     Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1086,7 +1086,7 @@ def left_jacobian(r, scalar_first=True):
 def left_jacobian_with_jacobians(r, scalar_first=True):
     """Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
 
-    Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+    Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
     Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
@@ -1437,7 +1437,7 @@ def left_jacobian_with_jacobians(r, scalar_first=True):
 def left_jacobian_inverse(r, scalar_first=True):
     """Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
 
-    Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+    Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
     Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1553,7 +1553,7 @@ def left_jacobian_inverse(r, scalar_first=True):
 def left_jacobian_inverse_with_jacobians(r, scalar_first=True):
     """Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
 
-    Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+    Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
     Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
@@ -1893,7 +1893,7 @@ def left_jacobian_inverse_with_jacobians(r, scalar_first=True):
 def retract(q, d, scalar_first=True):
     """q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
 
-    Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+    Spec entry `retract` (spec/tangent.py), docs/math.md eq. 20; inputs q[4], d[3] -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |d|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1978,7 +1978,7 @@ def retract(q, d, scalar_first=True):
 def retract_with_jacobians(q, d, scalar_first=True):
     """q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
 
-    Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+    Spec entry `retract` (spec/tangent.py), docs/math.md eq. 20; inputs q[4], d[3] -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |d|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_d: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
@@ -2172,7 +2172,7 @@ def retract_with_jacobians(q, d, scalar_first=True):
 def retract_with_tangent_jacobians(q, d, scalar_first=True):
     """q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
 
-    Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+    Spec entry `retract` (spec/tangent.py), docs/math.md eq. 20; inputs q[4], d[3] -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |d|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q d_d: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
@@ -2362,7 +2362,7 @@ def retract_with_tangent_jacobians(q, d, scalar_first=True):
 def local(q, p, scalar_first=True):
     """Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
 
-    Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+    Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q[4], p[4] -> outputs out[3].
     Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -2500,7 +2500,7 @@ def local(q, p, scalar_first=True):
 def local_with_jacobians(q, p, scalar_first=True):
     """Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
 
-    Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+    Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q[4], p[4] -> outputs out[3].
     Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
@@ -2997,7 +2997,7 @@ def local_with_jacobians(q, p, scalar_first=True):
 def local_with_tangent_jacobians(q, p, scalar_first=True):
     """Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
 
-    Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+    Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q[4], p[4] -> outputs out[3].
     Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     For unit quaternion inputs.  Returns the output followed by d_q d_p: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
