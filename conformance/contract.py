@@ -43,6 +43,7 @@ from pathlib import Path
 
 from .errors import VerifyError
 from .judge import ROTATION_KINDS
+from .shapes import flat, size
 from .vector_io import decode
 
 # the values each term takes; the first is quatspec's own (the spec's contract)
@@ -174,11 +175,7 @@ class Terms:
     def jacobian_size(self, doc, name: str) -> int:
         """How many values the library's Jacobian block ``name`` (d_<arg>) has."""
         if self.jacobians == "ambient" or "function" in doc:  # as the vector file states it
-            shape = next(j["shape"] for j in doc["jacobians"] if j["name"] == name)
-            n = 1
-            for s in shape:
-                n *= s
-            return n
+            return size(next(j["shape"] for j in doc["jacobians"] if j["name"] == name))
         rows, cols = _JacobianView(doc, None, None, self.jacobians, False).shape(name)
         return rows * cols
 
@@ -453,9 +450,7 @@ class _JacobianView:
         self.case_inputs = case["inputs"] if case is not None else {}
         self.rows = []  # per output: (name, size, rotation value (or True without a case) or None)
         for o in doc["outputs"]:
-            n = 1
-            for s in o["shape"]:
-                n *= s
+            n = size(o["shape"])
             rot = o.get("represents") in ROTATION_KINDS and frame != "ambient"
             value = (expected_outputs[o["name"]] if expected_outputs is not None else True) if rot else None
             self.rows.append((o["name"], n, value))
@@ -466,9 +461,7 @@ class _JacobianView:
 
     def shape(self, jac_name: str) -> tuple:
         arg = jac_name[2:]
-        n_in = 1
-        for s in self.inputs[arg]["shape"]:
-            n_in *= s
+        n_in = self._n_in(arg)
         cols = 3 if self.frame != "ambient" and self._quaternion_input(arg) else n_in
         rows = sum(3 if y is not None else n for _, n, y in self.rows)
         return rows, cols
@@ -552,8 +545,7 @@ class _JacobianView:
 
     def _finite_input(self, arg) -> bool:
         x = self.case_inputs.get(arg)
-        x = x if isinstance(x, list) else [x]
-        return all(v is not None and math.isfinite(decode(v)) for v in x)
+        return x is not None and all(math.isfinite(decode(v)) for v in flat(x))
 
     def _matrix_input(self, arg) -> bool:
         return tuple(self.inputs[arg]["shape"]) == (3, 3)
@@ -573,10 +565,7 @@ class _JacobianView:
         return [[cols[k][m] for k in range(9)] for m in range(9)]
 
     def _n_in(self, arg) -> int:
-        n = 1
-        for s in self.inputs[arg]["shape"]:
-            n *= s
-        return n
+        return size(self.inputs[arg]["shape"])
 
 
 def _matmul(A, B):

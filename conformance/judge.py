@@ -48,6 +48,7 @@ import math
 import struct
 from dataclasses import dataclass, field
 
+from .shapes import flat, size
 from .vector_io import decode, decoded_inputs
 
 FULL_RANGE_TAG = "full-range"
@@ -212,15 +213,8 @@ def _flat_expected(doc, form) -> list:
     out = []
     for o in doc["outputs"]:
         vals = form[o["name"]]
-        out += [None] * _size(o["shape"]) if vals is None else list(vals)
+        out += [None] * size(o["shape"]) if vals is None else list(vals)
     return out
-
-
-def _size(shape) -> int:
-    n = 1
-    for s in shape:
-        n *= s
-    return n
 
 
 def _masked_error(got, exp, scale, precision) -> float:
@@ -240,12 +234,12 @@ def condition_numbers(doc, case) -> list | None:
     scale = decode(case["scales"]["value"])
     if not (math.isfinite(scale) and scale > 0):
         return None
-    n_out = sum(_size(o["shape"]) for o in doc["outputs"])
+    n_out = sum(size(o["shape"]) for o in doc["outputs"])
     cond = [0.0] * n_out
     for a in doc["inputs"]:
         block = jac.get(f"d_{a['name']}")
         x = case["inputs"][a["name"]]
-        x = [decode(v) for v in x] if isinstance(x, list) else [decode(x)]
+        x = [decode(v) for v in flat(x)]
         if block is None:
             return None
         vals = [decode(v) for v in block]
@@ -283,7 +277,7 @@ def _norm_excess(doc, got, exp, tol, precision) -> float | None:
     (slerp(q, -q, 1/2) = 0)."""
     worst, i, any_unit = 0.0, 0, False
     for o in doc["outputs"]:
-        n = _size(o["shape"])
+        n = size(o["shape"])
         kind = o.get("represents")
         if kind in ROTATION_KINDS or (kind == "axis-angle" and n == 3):
             g, e = got[i : i + n], exp[i : i + n]

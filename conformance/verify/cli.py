@@ -267,8 +267,9 @@ def _verify(args):
         prepare = getattr(impl, "prepare", None)
         if prepare is not None:  # a program run once per op: asked once which ops it provides
             progress(0, "asking which operations it provides")
-            asked = [{**d, "cases": [c for c in d["cases"] if _asked(d, c, select, covers, contract)]} for d in docs]
-            prepare(asked, jacobians=jacobians)
+            # the probe sends each op's first case that the run will ask, and only that one
+            firsts = [next((c for c in d["cases"] if _asked(d, c, select, covers, contract)), None) for d in docs]
+            prepare([{**d, "cases": [c] if c else []} for d, c in zip(docs, firsts)], jacobians=jacobians)
         for i, doc in enumerate(docs, 1):
             progress(i, doc["op"])
             start = time.monotonic()
