@@ -28,6 +28,8 @@ from . import reference
 from .bad_input_cases import bad_cases
 from .errors import ConformanceError
 from .inputs import role
+from .judge import unit_quaternions
+from .shapes import flat
 
 N_RANDOM = 50
 POOL_SHAPES = ((4,), (3,), (3, 3), ())  # the shapes conformance.inputs has values for
@@ -50,17 +52,6 @@ def well_conditioned(op, inputs) -> bool:
     is an IEEE special, not a rounded value: those cases stay."""
     c = reference.conditioning(op.name, inputs)
     return c is None or not mpmath.isfinite(c) or c <= op.tolerance_eps / 2
-
-
-def _unit_quaternions(op, inputs) -> bool:
-    """Every quaternion input finite and unit to rounding (| |q|^2 - 1 | <= 1e-12): the
-    inputs a tangent function is defined for (its other arguments may be anything)."""
-    for a in op.inputs:
-        if tuple(a.shape) == (4,):
-            q = inputs[a.name]
-            if not all(math.isfinite(c) for c in q) or abs(math.fsum(c * c for c in q) - 1) > 1e-12:
-                return False
-    return True
 
 
 def cases_for(op) -> list[Case]:
@@ -122,7 +113,7 @@ def cases_for(op) -> list[Case]:
     for tags, cid, inputs in bad_cases(op):
         add(tags, cid, inputs)
     if getattr(op, "unit_quaternion_inputs", False):  # spec.tangent_program.TangentEntry
-        cases = [c for c in cases if _unit_quaternions(op, c.inputs)]
+        cases = [c for c in cases if unit_quaternions((a.shape, flat(c.inputs[a.name])) for a in op.inputs)]
     ids = [c.id for c in cases]
     if len(set(ids)) != len(ids):
         dup = sorted({i for i in ids if ids.count(i) > 1})

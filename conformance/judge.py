@@ -291,13 +291,20 @@ def _norm_excess(doc, got, exp, tol, precision) -> float | None:
     return worst if any_unit else None
 
 
-def _unit_inputs(doc, case) -> bool:
-    for a in doc["inputs"]:
-        if tuple(a["shape"]) == (4,):
-            q = [decode(x) for x in case["inputs"][a["name"]]]
-            if not all(math.isfinite(x) for x in q) or abs(math.fsum(x * x for x in q) - 1) > 1e-12:
+def unit_quaternions(args) -> bool:
+    """Every quaternion among ``args`` ((shape, flat values) pairs) finite and unit to
+    rounding (| |q|^2 - 1 | <= 1e-12); the other arguments may be anything.  The vector build
+    keeps a tangent function's cases to these (conformance.cases); the judge trusts a unit
+    output's norm on them."""
+    for shape, q in args:
+        if tuple(shape) == (4,):
+            if not all(math.isfinite(c) for c in q) or abs(math.fsum(c * c for c in q) - 1) > 1e-12:
                 return False
     return True
+
+
+def _unit_inputs(doc, case) -> bool:
+    return unit_quaternions((a["shape"], [decode(x) for x in flat(case["inputs"][a["name"]])]) for a in doc["inputs"])
 
 
 def judge_case(doc, case, outputs, jacobians=None, covers: str = "full", terms=None) -> CaseVerdict:
