@@ -16,6 +16,7 @@ from spec.core import SpecError
 
 from .cache import Cache, attached, detached
 from .lower import lower_entry
+from .relabel import relabeled_functions
 from .validate import validate
 
 JOBS = "QUATSPEC_GENERATOR_JOBS"
@@ -24,10 +25,17 @@ JOBS = "QUATSPEC_GENERATOR_JOBS"
 def lower_catalog(ops, fmt, cache: Cache, log=lambda *_: None, into: str = "") -> dict:
     """{entry name: its lowered functions} of ``ops`` for format ``fmt``, each validated
     first (a malformed entry raises SpecError naming it, and its file for a user's entry)."""
-    ahead = _lowered_ahead([op for op in ops if not cache.has(op, fmt)], fmt)
+    names = {op.name for op in ops}
+    twins = {op.name for op in ops if op.relabeling is not None and op.relabeling.base in names}
+    ahead = _lowered_ahead([op for op in ops if op.name not in twins and not cache.has(op, fmt)], fmt)
     catalog = {}
     for i, op in enumerate(ops, 1):
         t = time.perf_counter()
+        if op.name in twins:
+            # a relabeling of an entry lowered here: calls of the base's functions
+            catalog[op.name] = relabeled_functions(op, catalog[op.relabeling.base])
+            log(f"  [{i:2d}/{len(ops)}] {op.name:24s} relabels {op.relabeling.base}{into}")
+            continue
         hits = len(cache.hits)
         done = ahead.pop(op.name, None)
         compute = (lambda op=op: _validated_and_lowered(op, fmt)) if done is None else (lambda done=done: done[0])

@@ -63,6 +63,10 @@ class Function:
     every_arm_body: list = field(default_factory=list)  # flat, no guard decided away
     fallback: str | None = None  # name of the full-range function to fall back to
     internal: bool = False  # not part of the public API (the full-range fallback)
+    # (base function, spec.relabeling.Relabeling) of an entry that is another entry with its
+    # components relabeled: the function is a call of the base's function of the same kind,
+    # and ``body``, ``stores`` and the rest are empty (see generator.relabel)
+    relabeled: tuple | None = None
     comments: dict = field(default_factory=dict)
     # what targets print of this function, by what (see memo); kept with the function in
     # the generator's cache while the generator's sources are unchanged (generator.cache)

@@ -335,6 +335,10 @@ class Op:
     # which axes, in which order, its "euler" output or input turns; read by conformance only
     # (to compare equivalent Euler triples, the other solution and the splits at gimbal lock)
     euler_sequence: tuple | None = None
+    # this entry is another entry (its base) with input and output components permuted and
+    # negated (spec.relabeling.Relabeling): its program is the base's on the relabeled
+    # inputs, and targets print it as a call of the base's function
+    relabeling: object | None = None
     # a user's spec module (spec.user): the file and line of the entry; None for quatspec's own
     origin: str | None = None
     line: int | None = None
@@ -825,6 +829,7 @@ def op(
     layout_fixed=False,
     represents=None,
     euler_sequence=None,
+    relabeling=None,
 ):
     """Register a spec entry.
 
@@ -895,6 +900,9 @@ def op(
     by them), "axis-angle" (both outputs of an (axis, angle) pair), "rotvec" (a rotation
     vector with |r| <= pi), "euler" (three Euler angles).  State it only where it holds for
     every unit input.  The conformance vectors carry it; the generator ignores it.
+    ``relabeling``: the entry is another, earlier entry with its components relabeled
+    (:class:`spec.relabeling.Relabeling`, whose ``register`` passes it): the decorated
+    function is its ``build``.
     """
 
     def deco(fn):
@@ -924,6 +932,7 @@ def op(
             layout_fixed=layout_fixed,
             represents=dict(represents) if represents is not None else None,
             euler_sequence=tuple(euler_sequence) if euler_sequence is not None else None,
+            relabeling=relabeling,
             origin=origin,
             line=fn.__code__.co_firstlineno if origin else None,
         )

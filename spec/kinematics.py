@@ -2,6 +2,7 @@
 
 import sympy as sp
 
+from . import relabeling
 from .core import Norm, Q, S, V, conj, hamilton, im, let, magnitude, op, pow2_rescale, quat
 from .functions import exp_pure
 
@@ -12,10 +13,6 @@ def _pure(w):
 
 def _qdot_body(q, omega):
     return hamilton(q, _pure(omega)) / 2
-
-
-def _qdot_world(q, omega):
-    return hamilton(_pure(omega), q) / 2
 
 
 def _normalized(q):
@@ -44,6 +41,18 @@ OMEGA_SING = "dt = 0 gives inf/NaN (IEEE division); smooth elsewhere"
 INTEG_SING = "q = 0 gives NaN (normalization of zero); smooth elsewhere"
 ANGLE_CONDITIONING = lambda q, omega, dt: Norm(*omega) * sp.Abs(dt) / 2
 
+# A world-frame entry is its body-frame twin in the mirror (spec.relabeling): for a pure w,
+# conj(q (x) w) = conj(w) (x) conj(q) = (-w) (x) conj(q), so q solves the world-frame
+# equation qdot = 1/2 w (x) q exactly when conj(q) solves the body-frame one with -w, and each
+# step (Euler, RK4, exponential) maps the same way.  Conjugating and negating are exact.
+CONJUGATE = ((0, 1), (1, -1), (2, -1), (3, -1))
+NEGATED = ((0, -1), (1, -1), (2, -1))
+
+
+def _world(body: str) -> relabeling.Relabeling:
+    """The world-frame entry of body-frame entry ``body``: conj(body(conj(q), -omega, ...))."""
+    return relabeling.Relabeling(body, inputs=(("q", CONJUGATE), ("omega", NEGATED)), outputs=(("out", CONJUGATE),))
+
 
 @op(
     doc="qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).",
@@ -59,18 +68,16 @@ def qdot_body(q, omega):
     return _qdot_body(q, omega)
 
 
-@op(
+relabeling.register(
+    _world("qdot_body"),
+    name="qdot_world",
     doc="qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).",
     eq="17",
     formula=r"\dot{\mathbf q} = \tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf q",
-    inputs={"q": Q, "omega": V},
-    outputs={"out": Q},
     tol=4,
     singular=SMOOTH,
     finite_domain={"values": (), "jacobians": ()},
 )
-def qdot_world(q, omega):
-    return _qdot_world(q, omega)
 
 
 @op(
@@ -118,6 +125,10 @@ def integrate_body(q, omega, dt):
     return hamilton(q, exp_pure(omega * dt / 2))
 
 
+# not a relabeling of integrate_body: its tangent Jacobians are derived from its own
+# program, whose products the group's chain rule differentiates (spec.tangent_program); through
+# conjugations the derivation would read omega where the exact d_q is the identity (a NaN omega
+# would make d_q NaN)
 @op(
     doc="Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.",
     eq="20",
@@ -150,19 +161,16 @@ def integrate_euler_body(q, omega, dt):
     return _normalized(q + dt * _qdot_body(q, omega))
 
 
-@op(
+relabeling.register(
+    _world("integrate_euler_body"),
+    name="integrate_euler_world",
     doc="Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).",
     eq="17",
     formula=r"\mathbf q_1 = \mathbf q + \Delta t\,\tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf q, \quad \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
-    inputs={"q": Q, "omega": V, "dt": S},
-    outputs={"out": Q},
     represents={"out": "unit-quaternion"},
     tol=8,
     singular=INTEG_SING,
 )
-def integrate_euler_world(q, omega, dt):
-    q = _rescaled(q)
-    return _normalized(q + dt * _qdot_world(q, omega))
 
 
 @op(
@@ -180,16 +188,13 @@ def integrate_rk4_body(q, omega, dt):
     return _normalized(_rk4(lambda x: _qdot_body(x, omega), q, dt))
 
 
-@op(
+relabeling.register(
+    _world("integrate_rk4_body"),
+    name="integrate_rk4_world",
     doc="Classical RK4 step of qdot_world with omega constant over the step, then normalized.",
     eq="17",
     formula=r"f(\mathbf x) = \tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf x; \ k_1 = f(\mathbf q),\ k_2 = f(\mathbf q + \tfrac{\Delta t}{2}k_1),\ k_3 = f(\mathbf q + \tfrac{\Delta t}{2}k_2),\ k_4 = f(\mathbf q + \Delta t\,k_3); \ \mathbf q_1 = \mathbf q + \tfrac{\Delta t}{6}(k_1 + 2k_2 + 2k_3 + k_4),\ \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
-    inputs={"q": Q, "omega": V, "dt": S},
-    outputs={"out": Q},
     represents={"out": "unit-quaternion"},
     tol=8,
     singular=INTEG_SING,
 )
-def integrate_rk4_world(q, omega, dt):
-    q = _rescaled(q)
-    return _normalized(_rk4(lambda x: _qdot_world(x, omega), q, dt))

@@ -18,6 +18,7 @@ from math import factorial
 
 import sympy as sp
 
+from . import relabeling
 from .core import E1, M, Norm, Q, V, conj, dot, guard, hamilton, let, magnitude, op, pow2_rescale, where
 from .functions import exp_pure, horner, near_sign_change, series
 from .lie import log_unit
@@ -93,16 +94,6 @@ def _jr_far(theta):
     return -_one_minus_cos_over_t(theta), 1 - sp.sin(theta) / theta
 
 
-def _jl_near(x):
-    a, b = _jr_near(x)
-    return -a, b
-
-
-def _jl_far(theta):
-    a, b = _jr_far(theta)
-    return -a, b
-
-
 def _half_cot_far(theta):
     h = theta / 2
     return 1 - h * sp.cos(h) / sp.sin(h)  # 1 - (t/2) cot(t/2) = beta t^2
@@ -114,14 +105,6 @@ def _jr_inv_near(x):
 
 def _jr_inv_far(theta):
     return theta / 2, _half_cot_far(theta)
-
-
-def _jl_inv_near(x):
-    return -sp.Rational(1, 2), _series(x, _half_cot_coeff)
-
-
-def _jl_inv_far(theta):
-    return -theta / 2, _half_cot_far(theta)
 
 
 def _jacobian_conditioning(r):
@@ -177,32 +160,30 @@ def right_jacobian_inverse(r):
     return _tangent_matrix(r, _jr_inv_near, _jr_inv_far)
 
 
-@op(
+# J_l(r) = J_r(r)^T and J_l(r)^-1 = J_r(r)^-T: the right ones with their entries transposed
+# (spec.relabeling), so each pair is one program
+TRANSPOSED = tuple((3 * (i % 3) + i // 3, 1) for i in range(9))
+
+relabeling.register(
+    relabeling.Relabeling("right_jacobian", outputs=(("out", TRANSPOSED),)),
+    name="left_jacobian",
     doc="Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.",
     eq=None,
     formula=r"J_l(\mathbf r) = J_r(-\mathbf r) = I + \frac{1 - \cos\theta}{\theta^2}[\mathbf r]_\times + \frac{\theta - \sin\theta}{\theta^3}[\mathbf r]_\times^2, \quad \theta = \|\mathbf r\|",
-    inputs={"r": V},
-    outputs={"out": M},
     tol=4,
     singular=JACOBIAN_SMOOTH,
     conditioning=_jacobian_conditioning,
 )
-def left_jacobian(r):
-    return _tangent_matrix(r, _jl_near, _jl_far)
-
-
-@op(
+relabeling.register(
+    relabeling.Relabeling("right_jacobian_inverse", outputs=(("out", TRANSPOSED),)),
+    name="left_jacobian_inverse",
     doc="Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.",
     eq=None,
     formula=r"J_l^{-1}(\mathbf r) = I - \tfrac12[\mathbf r]_\times + \left(\frac{1}{\theta^2} - \frac{1 + \cos\theta}{2\theta\sin\theta}\right)[\mathbf r]_\times^2, \quad \theta = \|\mathbf r\|",
-    inputs={"r": V},
-    outputs={"out": M},
     tol=4,
     singular=INVERSE_SINGULAR,
     conditioning=_inverse_conditioning,
 )
-def left_jacobian_inverse(r):
-    return _tangent_matrix(r, _jl_inv_near, _jl_inv_far)
 
 
 @op(

@@ -399,7 +399,7 @@ void qs_qdot_body_with_jacobians(const double q[4], const double omega[3], doubl
  * Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 30.
+ * Computed by qdot_body of relabeled arguments (exact).
  */
 void qs_qdot_world(const double q[4], const double omega[3], double out[4]);
 
@@ -407,7 +407,7 @@ void qs_qdot_world(const double q[4], const double omega[3], double out[4]);
  * Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 61.
+ * Computed by qdot_body of relabeled arguments (exact).
  */
 void qs_qdot_world_with_jacobians(const double q[4], const double omega[3], double out[4], double *d_q, double *d_omega);
 
@@ -519,7 +519,7 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
  * Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 95.
+ * Computed by integrate_euler_body of relabeled arguments (exact).
  */
 void qs_integrate_euler_world(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -527,7 +527,7 @@ void qs_integrate_euler_world(const double q[4], const double omega[3], double d
  * Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 309.
+ * Computed by integrate_euler_body of relabeled arguments (exact).
  */
 void qs_integrate_euler_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -551,7 +551,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 231.
+ * Computed by integrate_rk4_body of relabeled arguments (exact).
  */
 void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -559,7 +559,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1556.
+ * Computed by integrate_rk4_body of relabeled arguments (exact).
  */
 void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -875,7 +875,7 @@ void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], 
  * Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 135.
+ * Computed by right_jacobian of relabeled arguments (exact).
  */
 void qs_left_jacobian(const double r[3], double out[9]);
 
@@ -883,7 +883,7 @@ void qs_left_jacobian(const double r[3], double out[9]);
  * Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 518.
+ * Computed by right_jacobian of relabeled arguments (exact).
  */
 void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -891,7 +891,7 @@ void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 120.
+ * Computed by right_jacobian_inverse of relabeled arguments (exact).
  */
 void qs_left_jacobian_inverse(const double r[3], double out[9]);
 
@@ -899,7 +899,7 @@ void qs_left_jacobian_inverse(const double r[3], double out[9]);
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 453.
+ * Computed by right_jacobian_inverse of relabeled arguments (exact).
  */
 void qs_left_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
 
@@ -995,7 +995,7 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_xzy(const double angles[3], double out[4]);
 
@@ -1003,7 +1003,7 @@ void qs_from_euler_intrinsic_xzy(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1011,7 +1011,7 @@ void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 256.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3]);
 
@@ -1019,7 +1019,7 @@ void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1024.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1027,7 +1027,7 @@ void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_yxz(const double angles[3], double out[4]);
 
@@ -1035,7 +1035,7 @@ void qs_from_euler_intrinsic_yxz(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1043,7 +1043,7 @@ void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 256.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3]);
 
@@ -1051,7 +1051,7 @@ void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1024.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1059,7 +1059,7 @@ void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_yzx(const double angles[3], double out[4]);
 
@@ -1067,7 +1067,7 @@ void qs_from_euler_intrinsic_yzx(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1075,7 +1075,7 @@ void qs_from_euler_intrinsic_yzx_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 254.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3]);
 
@@ -1083,7 +1083,7 @@ void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1004.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1091,7 +1091,7 @@ void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_zxy(const double angles[3], double out[4]);
 
@@ -1099,7 +1099,7 @@ void qs_from_euler_intrinsic_zxy(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1107,7 +1107,7 @@ void qs_from_euler_intrinsic_zxy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 254.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3]);
 
@@ -1115,7 +1115,7 @@ void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1004.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1123,7 +1123,7 @@ void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_zyx(const double angles[3], double out[4]);
 
@@ -1131,7 +1131,7 @@ void qs_from_euler_intrinsic_zyx(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1139,7 +1139,7 @@ void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 256.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3]);
 
@@ -1147,7 +1147,7 @@ void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1024.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1187,7 +1187,7 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_xzx(const double angles[3], double out[4]);
 
@@ -1195,7 +1195,7 @@ void qs_from_euler_intrinsic_xzx(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1203,7 +1203,7 @@ void qs_from_euler_intrinsic_xzx_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 220.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3]);
 
@@ -1211,7 +1211,7 @@ void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1219,7 +1219,7 @@ void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_yxy(const double angles[3], double out[4]);
 
@@ -1227,7 +1227,7 @@ void qs_from_euler_intrinsic_yxy(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1235,7 +1235,7 @@ void qs_from_euler_intrinsic_yxy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 220.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3]);
 
@@ -1243,7 +1243,7 @@ void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1251,7 +1251,7 @@ void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_yzy(const double angles[3], double out[4]);
 
@@ -1259,7 +1259,7 @@ void qs_from_euler_intrinsic_yzy(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1267,7 +1267,7 @@ void qs_from_euler_intrinsic_yzy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 217.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3]);
 
@@ -1275,7 +1275,7 @@ void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 684.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1283,7 +1283,7 @@ void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_zxz(const double angles[3], double out[4]);
 
@@ -1291,7 +1291,7 @@ void qs_from_euler_intrinsic_zxz(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1299,7 +1299,7 @@ void qs_from_euler_intrinsic_zxz_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 217.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3]);
 
@@ -1307,7 +1307,7 @@ void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 684.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1315,7 +1315,7 @@ void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_zyz(const double angles[3], double out[4]);
 
@@ -1323,7 +1323,7 @@ void qs_from_euler_intrinsic_zyz(const double angles[3], double out[4]);
  * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_intrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1331,7 +1331,7 @@ void qs_from_euler_intrinsic_zyz_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 220.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3]);
 
@@ -1339,7 +1339,7 @@ void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1347,7 +1347,7 @@ void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_xyz(const double angles[3], double out[4]);
 
@@ -1355,7 +1355,7 @@ void qs_from_euler_extrinsic_xyz(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1363,7 +1363,7 @@ void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 258.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3]);
 
@@ -1371,7 +1371,7 @@ void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1029.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1379,7 +1379,7 @@ void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_xzy(const double angles[3], double out[4]);
 
@@ -1387,7 +1387,7 @@ void qs_from_euler_extrinsic_xzy(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1395,7 +1395,7 @@ void qs_from_euler_extrinsic_xzy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 255.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3]);
 
@@ -1403,7 +1403,7 @@ void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1005.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1411,7 +1411,7 @@ void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_yxz(const double angles[3], double out[4]);
 
@@ -1419,7 +1419,7 @@ void qs_from_euler_extrinsic_yxz(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1427,7 +1427,7 @@ void qs_from_euler_extrinsic_yxz_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 255.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3]);
 
@@ -1435,7 +1435,7 @@ void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1005.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1443,7 +1443,7 @@ void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_yzx(const double angles[3], double out[4]);
 
@@ -1451,7 +1451,7 @@ void qs_from_euler_extrinsic_yzx(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1459,7 +1459,7 @@ void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 258.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3]);
 
@@ -1467,7 +1467,7 @@ void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1029.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1475,7 +1475,7 @@ void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_zxy(const double angles[3], double out[4]);
 
@@ -1483,7 +1483,7 @@ void qs_from_euler_extrinsic_zxy(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1491,7 +1491,7 @@ void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 258.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3]);
 
@@ -1499,7 +1499,7 @@ void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1029.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1507,7 +1507,7 @@ void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_zyx(const double angles[3], double out[4]);
 
@@ -1515,7 +1515,7 @@ void qs_from_euler_extrinsic_zyx(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1523,7 +1523,7 @@ void qs_from_euler_extrinsic_zyx_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 255.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3]);
 
@@ -1531,7 +1531,7 @@ void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1005.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1539,7 +1539,7 @@ void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_xyx(const double angles[3], double out[4]);
 
@@ -1547,7 +1547,7 @@ void qs_from_euler_extrinsic_xyx(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_xyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1555,7 +1555,7 @@ void qs_from_euler_extrinsic_xyx_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 218.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3]);
 
@@ -1563,7 +1563,7 @@ void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 687.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1571,7 +1571,7 @@ void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_xzx(const double angles[3], double out[4]);
 
@@ -1579,7 +1579,7 @@ void qs_from_euler_extrinsic_xzx(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1587,7 +1587,7 @@ void qs_from_euler_extrinsic_xzx_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 219.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3]);
 
@@ -1595,7 +1595,7 @@ void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1603,7 +1603,7 @@ void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_yxy(const double angles[3], double out[4]);
 
@@ -1611,7 +1611,7 @@ void qs_from_euler_extrinsic_yxy(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1619,7 +1619,7 @@ void qs_from_euler_extrinsic_yxy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 219.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3]);
 
@@ -1627,7 +1627,7 @@ void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1635,7 +1635,7 @@ void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_yzy(const double angles[3], double out[4]);
 
@@ -1643,7 +1643,7 @@ void qs_from_euler_extrinsic_yzy(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1651,7 +1651,7 @@ void qs_from_euler_extrinsic_yzy_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 218.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3]);
 
@@ -1659,7 +1659,7 @@ void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 687.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1667,7 +1667,7 @@ void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_zxz(const double angles[3], double out[4]);
 
@@ -1675,7 +1675,7 @@ void qs_from_euler_extrinsic_zxz(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1683,7 +1683,7 @@ void qs_from_euler_extrinsic_zxz_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 218.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3]);
 
@@ -1691,7 +1691,7 @@ void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 687.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
 
@@ -1699,7 +1699,7 @@ void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3
  * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_zyz(const double angles[3], double out[4]);
 
@@ -1707,7 +1707,7 @@ void qs_from_euler_extrinsic_zyz(const double angles[3], double out[4]);
  * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_from_euler_extrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
 
@@ -1715,7 +1715,7 @@ void qs_from_euler_extrinsic_zyz_with_jacobians(const double angles[3], double o
  * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 219.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3]);
 
@@ -1723,7 +1723,7 @@ void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3]);
  * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "3e56d778cc1baa80";
+    return "c381f9dbf31a274c";
 }
 
 /* spec entry: pure (value), batched */

@@ -395,7 +395,7 @@ void qsf_qdot_body_with_jacobians(const float q[4], const float omega[3], float 
  * Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 30.
+ * Computed by qdot_body of relabeled arguments (exact).
  */
 void qsf_qdot_world(const float q[4], const float omega[3], float out[4]);
 
@@ -403,7 +403,7 @@ void qsf_qdot_world(const float q[4], const float omega[3], float out[4]);
  * Spec entry `qdot_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 61.
+ * Computed by qdot_body of relabeled arguments (exact).
  */
 void qsf_qdot_world_with_jacobians(const float q[4], const float omega[3], float out[4], float *d_q, float *d_omega);
 
@@ -515,7 +515,7 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
  * Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 95.
+ * Computed by integrate_euler_body of relabeled arguments (exact).
  */
 void qsf_integrate_euler_world(const float q[4], const float omega[3], float dt, float out[4]);
 
@@ -523,7 +523,7 @@ void qsf_integrate_euler_world(const float q[4], const float omega[3], float dt,
  * Spec entry `integrate_euler_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 309.
+ * Computed by integrate_euler_body of relabeled arguments (exact).
  */
 void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -547,7 +547,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 231.
+ * Computed by integrate_rk4_body of relabeled arguments (exact).
  */
 void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, float out[4]);
 
@@ -555,7 +555,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), docs/math.md eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1556.
+ * Computed by integrate_rk4_body of relabeled arguments (exact).
  */
 void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -871,7 +871,7 @@ void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], f
  * Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 117.
+ * Computed by right_jacobian of relabeled arguments (exact).
  */
 void qsf_left_jacobian(const float r[3], float out[9]);
 
@@ -879,7 +879,7 @@ void qsf_left_jacobian(const float r[3], float out[9]);
  * Spec entry `left_jacobian` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 470.
+ * Computed by right_jacobian of relabeled arguments (exact).
  */
 void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -887,7 +887,7 @@ void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 102.
+ * Computed by right_jacobian_inverse of relabeled arguments (exact).
  */
 void qsf_left_jacobian_inverse(const float r[3], float out[9]);
 
@@ -895,7 +895,7 @@ void qsf_left_jacobian_inverse(const float r[3], float out[9]);
  * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r[3] -> outputs out[3, 3].
  * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 405.
+ * Computed by right_jacobian_inverse of relabeled arguments (exact).
  */
 void qsf_left_jacobian_inverse_with_jacobians(const float r[3], float out[9], float *d_r);
 
@@ -991,7 +991,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_xzy(const float angles[3], float out[4]);
 
@@ -999,7 +999,7 @@ void qsf_from_euler_intrinsic_xzy(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_xzy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1007,7 +1007,7 @@ void qsf_from_euler_intrinsic_xzy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 256.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3]);
 
@@ -1015,7 +1015,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1024.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1023,7 +1023,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_yxz(const float angles[3], float out[4]);
 
@@ -1031,7 +1031,7 @@ void qsf_from_euler_intrinsic_yxz(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_yxz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1039,7 +1039,7 @@ void qsf_from_euler_intrinsic_yxz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 256.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3]);
 
@@ -1047,7 +1047,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1024.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1055,7 +1055,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_yzx(const float angles[3], float out[4]);
 
@@ -1063,7 +1063,7 @@ void qsf_from_euler_intrinsic_yzx(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_yzx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1071,7 +1071,7 @@ void qsf_from_euler_intrinsic_yzx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 254.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3]);
 
@@ -1079,7 +1079,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1004.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1087,7 +1087,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_zxy(const float angles[3], float out[4]);
 
@@ -1095,7 +1095,7 @@ void qsf_from_euler_intrinsic_zxy(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_zxy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1103,7 +1103,7 @@ void qsf_from_euler_intrinsic_zxy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 254.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3]);
 
@@ -1111,7 +1111,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1004.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1119,7 +1119,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_zyx(const float angles[3], float out[4]);
 
@@ -1127,7 +1127,7 @@ void qsf_from_euler_intrinsic_zyx(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_zyx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1135,7 +1135,7 @@ void qsf_from_euler_intrinsic_zyx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 256.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3]);
 
@@ -1143,7 +1143,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1024.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1183,7 +1183,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_xzx(const float angles[3], float out[4]);
 
@@ -1191,7 +1191,7 @@ void qsf_from_euler_intrinsic_xzx(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_xzx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1199,7 +1199,7 @@ void qsf_from_euler_intrinsic_xzx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 221.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3]);
 
@@ -1207,7 +1207,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 696.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1215,7 +1215,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_yxy(const float angles[3], float out[4]);
 
@@ -1223,7 +1223,7 @@ void qsf_from_euler_intrinsic_yxy(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_yxy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1231,7 +1231,7 @@ void qsf_from_euler_intrinsic_yxy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 221.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3]);
 
@@ -1239,7 +1239,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 696.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1247,7 +1247,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_yzy(const float angles[3], float out[4]);
 
@@ -1255,7 +1255,7 @@ void qsf_from_euler_intrinsic_yzy(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_yzy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1263,7 +1263,7 @@ void qsf_from_euler_intrinsic_yzy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 218.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3]);
 
@@ -1271,7 +1271,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 685.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1279,7 +1279,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_zxz(const float angles[3], float out[4]);
 
@@ -1287,7 +1287,7 @@ void qsf_from_euler_intrinsic_zxz(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_zxz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1295,7 +1295,7 @@ void qsf_from_euler_intrinsic_zxz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 218.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3]);
 
@@ -1303,7 +1303,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 685.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1311,7 +1311,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_zyz(const float angles[3], float out[4]);
 
@@ -1319,7 +1319,7 @@ void qsf_from_euler_intrinsic_zyz(const float angles[3], float out[4]);
  * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_intrinsic_zyz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1327,7 +1327,7 @@ void qsf_from_euler_intrinsic_zyz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 221.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3]);
 
@@ -1335,7 +1335,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 696.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1343,7 +1343,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_xyz(const float angles[3], float out[4]);
 
@@ -1351,7 +1351,7 @@ void qsf_from_euler_extrinsic_xyz(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_xyz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1359,7 +1359,7 @@ void qsf_from_euler_extrinsic_xyz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 258.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3]);
 
@@ -1367,7 +1367,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1029.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1375,7 +1375,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_xzy(const float angles[3], float out[4]);
 
@@ -1383,7 +1383,7 @@ void qsf_from_euler_extrinsic_xzy(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_xzy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1391,7 +1391,7 @@ void qsf_from_euler_extrinsic_xzy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 255.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3]);
 
@@ -1399,7 +1399,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1005.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1407,7 +1407,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_yxz(const float angles[3], float out[4]);
 
@@ -1415,7 +1415,7 @@ void qsf_from_euler_extrinsic_yxz(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_yxz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1423,7 +1423,7 @@ void qsf_from_euler_extrinsic_yxz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 255.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3]);
 
@@ -1431,7 +1431,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1005.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1439,7 +1439,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_yzx(const float angles[3], float out[4]);
 
@@ -1447,7 +1447,7 @@ void qsf_from_euler_extrinsic_yzx(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_yzx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1455,7 +1455,7 @@ void qsf_from_euler_extrinsic_yzx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 258.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3]);
 
@@ -1463,7 +1463,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1029.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1471,7 +1471,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_zxy(const float angles[3], float out[4]);
 
@@ -1479,7 +1479,7 @@ void qsf_from_euler_extrinsic_zxy(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_zxy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1487,7 +1487,7 @@ void qsf_from_euler_extrinsic_zxy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 258.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3]);
 
@@ -1495,7 +1495,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1029.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1503,7 +1503,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_zyx(const float angles[3], float out[4]);
 
@@ -1511,7 +1511,7 @@ void qsf_from_euler_extrinsic_zyx(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_zyx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1519,7 +1519,7 @@ void qsf_from_euler_extrinsic_zyx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 255.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3]);
 
@@ -1527,7 +1527,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 1005.
+ * Computed by to_euler_intrinsic_xyz of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1535,7 +1535,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_xyx(const float angles[3], float out[4]);
 
@@ -1543,7 +1543,7 @@ void qsf_from_euler_extrinsic_xyx(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_xyx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1551,7 +1551,7 @@ void qsf_from_euler_extrinsic_xyx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 219.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3]);
 
@@ -1559,7 +1559,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 688.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1567,7 +1567,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_xzx(const float angles[3], float out[4]);
 
@@ -1575,7 +1575,7 @@ void qsf_from_euler_extrinsic_xzx(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_xzx_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1583,7 +1583,7 @@ void qsf_from_euler_extrinsic_xzx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 220.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3]);
 
@@ -1591,7 +1591,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 693.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1599,7 +1599,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_yxy(const float angles[3], float out[4]);
 
@@ -1607,7 +1607,7 @@ void qsf_from_euler_extrinsic_yxy(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_yxy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1615,7 +1615,7 @@ void qsf_from_euler_extrinsic_yxy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 220.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3]);
 
@@ -1623,7 +1623,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 693.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1631,7 +1631,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_yzy(const float angles[3], float out[4]);
 
@@ -1639,7 +1639,7 @@ void qsf_from_euler_extrinsic_yzy(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_yzy_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1647,7 +1647,7 @@ void qsf_from_euler_extrinsic_yzy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 219.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3]);
 
@@ -1655,7 +1655,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 688.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1663,7 +1663,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_zxz(const float angles[3], float out[4]);
 
@@ -1671,7 +1671,7 @@ void qsf_from_euler_extrinsic_zxz(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_zxz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1679,7 +1679,7 @@ void qsf_from_euler_extrinsic_zxz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 219.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3]);
 
@@ -1687,7 +1687,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 688.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1695,7 +1695,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
  * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_zyz(const float angles[3], float out[4]);
 
@@ -1703,7 +1703,7 @@ void qsf_from_euler_extrinsic_zyz(const float angles[3], float out[4]);
  * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), docs/math.md eq. 20; inputs angles[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 76.
+ * Computed by from_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_from_euler_extrinsic_zyz_with_jacobians(const float angles[3], float out[4], float *d_angles);
 
@@ -1711,7 +1711,7 @@ void qsf_from_euler_extrinsic_zyz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 220.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3]);
 
@@ -1719,7 +1719,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond docs/math.md; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 693.
+ * Computed by to_euler_intrinsic_xyx of relabeled arguments (exact).
  */
 void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 

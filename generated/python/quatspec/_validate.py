@@ -94,6 +94,17 @@ def pack(batch, shape, items):
     return out[()] if out.ndim == 0 else out
 
 
+def relabel(x, components, shape):
+    """``x`` (a block of arguments of trailing ``shape``) relabeled for a relabeling entry's
+    base (spec.relabeling): flat component k of the result is ``sign * x``'s component
+    ``index`` for ``(index, sign) = components[k]``; a sign change is exact."""
+    if shape == ():
+        return x if components[0][1] > 0 else -x
+    batch = x.shape[: x.ndim - len(shape)]
+    flat = x.reshape(batch + (-1,))
+    return np.stack([flat[..., j] if sign > 0 else -flat[..., j] for j, sign in components], axis=-1).reshape(x.shape)
+
+
 BLOCK = 8192  # elements per block: a block's temporaries stay in cache
 
 

@@ -9,7 +9,7 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare, scalar_last
+from ._validate import blocked, pack, prepare, relabel, scalar_last
 
 __all__ = [
     "qdot_body",
@@ -230,28 +230,11 @@ def qdot_world(q, omega, scalar_first=True):
 
 def _qdot_world(shape, q, omega):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
-        q_0 = q[..., 0]
-        q_1 = q[..., 1]
-        q_2 = q[..., 2]
-        q_3 = q[..., 3]
-        omega_0 = omega[..., 0]
-        omega_1 = omega[..., 1]
-        omega_2 = omega[..., 2]
-        t0 = -omega_2 * q_3
-        t1 = omega_0 * q_1 + omega_1 * q_2
-        t2 = -omega_2 * q_2
-        t3 = omega_0 * q_0 + omega_1 * q_3
-        t4 = omega_2 * q_1
-        t5 = omega_0 * q_3 - omega_1 * q_0
-        t6 = omega_2 * q_0
-        t7 = omega_0 * q_2 - omega_1 * q_1
-        return (
-            pack(
-                shape,
-                (4,),
-                [(0.5) * t0 - 0.5 * t1, (0.5) * t2 + (0.5) * t3, (0.5) * t4 - 0.5 * t5, (0.5) * t6 + (0.5) * t7],
-            ),
-        ), True
+        base_q = relabel(q, ((0, 1), (1, -1), (2, -1), (3, -1)), (4,))
+        base_omega = relabel(omega, ((0, -1), (1, -1), (2, -1)), (3,))
+        (base_out,), ok = _qdot_body(shape, base_q, base_omega)
+        base_out = base_out.reshape(shape + (-1,))
+        return (pack(shape, (4,), [base_out[..., 0], -base_out[..., 1], -base_out[..., 2], -base_out[..., 3]]),), True
 
 
 def qdot_world_with_jacobians(q, omega, scalar_first=True):
@@ -301,68 +284,60 @@ def qdot_world_with_jacobians(q, omega, scalar_first=True):
 
 def _qdot_world_with_jacobians(shape, q, omega):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
-        q_0 = q[..., 0]
-        q_1 = q[..., 1]
-        q_2 = q[..., 2]
-        q_3 = q[..., 3]
-        omega_0 = omega[..., 0]
-        omega_1 = omega[..., 1]
-        omega_2 = omega[..., 2]
-        t0 = -omega_2 * q_3
-        t1 = omega_0 * q_1 + omega_1 * q_2
-        t2 = -omega_2 * q_2
-        t3 = omega_0 * q_0 + omega_1 * q_3
-        t4 = omega_2 * q_1
-        t5 = omega_0 * q_3 - omega_1 * q_0
-        t6 = omega_2 * q_0
-        t7 = omega_0 * q_2 - omega_1 * q_1
-        t8 = (0.5) * omega_0
-        t9 = (0.5) * omega_1
-        t10 = -omega_2
-        t11 = -omega_2
-        t12 = -omega_1
-        t13 = (0.5) * omega_2
-        t14 = -omega_1
-        t15 = (0.5) * q_1
-        t16 = (0.5) * q_2
-        t17 = -q_3
-        t18 = (0.5) * q_0
-        t19 = (0.5) * q_3
-        t20 = -q_2
-        t21 = -q_0
-        t22 = -q_1
-        return (
-            pack(
-                shape,
-                (4,),
-                [(0.5) * t0 - 0.5 * t1, (0.5) * t2 + (0.5) * t3, (0.5) * t4 - 0.5 * t5, (0.5) * t6 + (0.5) * t7],
+        base_q = relabel(q, ((0, 1), (1, -1), (2, -1), (3, -1)), (4,))
+        base_omega = relabel(omega, ((0, -1), (1, -1), (2, -1)), (3,))
+        (
+            (
+                base_out,
+                base_d_q,
+                base_d_omega,
             ),
+            ok,
+        ) = _qdot_body_with_jacobians(shape, base_q, base_omega)
+        base_out = base_out.reshape(shape + (-1,))
+        base_d_q = base_d_q.reshape(shape + (-1,))
+        base_d_omega = base_d_omega.reshape(shape + (-1,))
+        return (
+            pack(shape, (4,), [base_out[..., 0], -base_out[..., 1], -base_out[..., 2], -base_out[..., 3]]),
             pack(
                 shape,
                 (4, 4),
                 [
-                    0.0,
-                    -t8,
-                    -t9,
-                    (0.5) * t10,
-                    t8,
-                    0.0,
-                    (0.5) * t11,
-                    t9,
-                    -0.5 * t12,
-                    t13,
-                    0.0,
-                    -t8,
-                    t13,
-                    (0.5) * t14,
-                    t8,
-                    0.0,
+                    base_d_q[..., 0],
+                    -base_d_q[..., 1],
+                    -base_d_q[..., 2],
+                    -base_d_q[..., 3],
+                    -base_d_q[..., 4],
+                    base_d_q[..., 5],
+                    base_d_q[..., 6],
+                    base_d_q[..., 7],
+                    -base_d_q[..., 8],
+                    base_d_q[..., 9],
+                    base_d_q[..., 10],
+                    base_d_q[..., 11],
+                    -base_d_q[..., 12],
+                    base_d_q[..., 13],
+                    base_d_q[..., 14],
+                    base_d_q[..., 15],
                 ],
             ),
             pack(
                 shape,
                 (4, 3),
-                [-t15, -t16, (0.5) * t17, t18, t19, (0.5) * t20, -t19, -0.5 * t21, t15, t16, (0.5) * t22, t18],
+                [
+                    -base_d_omega[..., 0],
+                    -base_d_omega[..., 1],
+                    -base_d_omega[..., 2],
+                    base_d_omega[..., 3],
+                    base_d_omega[..., 4],
+                    base_d_omega[..., 5],
+                    base_d_omega[..., 6],
+                    base_d_omega[..., 7],
+                    base_d_omega[..., 8],
+                    base_d_omega[..., 9],
+                    base_d_omega[..., 10],
+                    base_d_omega[..., 11],
+                ],
             ),
         ), True
 
@@ -3168,54 +3143,11 @@ def integrate_euler_world(q, omega, dt, scalar_first=True):
 
 def _integrate_euler_world(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
-        q_0 = q[..., 0]
-        q_1 = q[..., 1]
-        q_2 = q[..., 2]
-        q_3 = q[..., 3]
-        omega_0 = omega[..., 0]
-        omega_1 = omega[..., 1]
-        omega_2 = omega[..., 2]
-        t0 = -omega_2 * q_3
-        t1 = omega_0 * q_1 + omega_1 * q_2
-        t2 = dt * ((0.5) * t0 - 0.5 * t1) + q_0
-        t3 = -omega_2 * q_2
-        t4 = omega_0 * q_0 + omega_1 * q_3
-        t5 = dt * ((0.5) * t3 + (0.5) * t4) + q_1
-        t6 = omega_2 * q_1
-        t7 = omega_0 * q_3 - omega_1 * q_0
-        t8 = dt * ((0.5) * t6 - 0.5 * t7) + q_2
-        t9 = omega_2 * q_0
-        t10 = omega_0 * q_2 - omega_1 * q_1
-        t11 = dt * ((0.5) * t9 + (0.5) * t10) + q_3
-        t12 = (t8 * t8) + (t11 * t11) + (t2 * t2) + (t5 * t5)
-        t13 = np.sqrt(t12)
-        t14 = np.abs(q_0)
-        t15 = np.abs(q_1)
-        t16 = np.abs(q_2)
-        t17 = np.abs(q_3)
-        ok = (
-            (t12 >= 8.636168555094445e-78)
-            & (t12 <= 1.157920892373162e77)
-            & (np.abs(dt) <= 3.402823669209385e38)
-            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
-            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
-            & (
-                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
-                | (
-                    (t14 <= 3.402823669209385e38)
-                    & (t15 <= 3.402823669209385e38)
-                    & (t16 <= 3.402823669209385e38)
-                    & (t17 <= 3.402823669209385e38)
-                    & (
-                        (t14 >= 2.938735877055719e-39)
-                        | (t15 >= 2.938735877055719e-39)
-                        | (t16 >= 2.938735877055719e-39)
-                        | (t17 >= 2.938735877055719e-39)
-                    )
-                )
-            )
-        )
-        return (pack(shape, (4,), [(t2 / t13), (t5 / t13), (t8 / t13), (t11 / t13)]),), ok
+        base_q = relabel(q, ((0, 1), (1, -1), (2, -1), (3, -1)), (4,))
+        base_omega = relabel(omega, ((0, -1), (1, -1), (2, -1)), (3,))
+        (base_out,), ok = _integrate_euler_body(shape, base_q, base_omega, dt)
+        base_out = base_out.reshape(shape + (-1,))
+        return (pack(shape, (4,), [base_out[..., 0], -base_out[..., 1], -base_out[..., 2], -base_out[..., 3]]),), ok
 
 
 def integrate_euler_world_with_jacobians(q, omega, dt, scalar_first=True):
@@ -3271,335 +3203,127 @@ def integrate_euler_world_with_jacobians(q, omega, dt, scalar_first=True):
 
 def _integrate_euler_world_with_jacobians(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
-        q_0 = q[..., 0]
-        q_1 = q[..., 1]
-        q_2 = q[..., 2]
-        q_3 = q[..., 3]
-        omega_0 = omega[..., 0]
-        omega_1 = omega[..., 1]
-        omega_2 = omega[..., 2]
-        t0 = -omega_2 * q_3
-        t1 = omega_0 * q_1 + omega_1 * q_2
-        t2 = dt * ((0.5) * t0 - 0.5 * t1) + q_0
-        t3 = -omega_2 * q_2
-        t4 = omega_0 * q_0 + omega_1 * q_3
-        t5 = dt * ((0.5) * t3 + (0.5) * t4) + q_1
-        t6 = omega_2 * q_1
-        t7 = omega_0 * q_3 - omega_1 * q_0
-        t8 = dt * ((0.5) * t6 - 0.5 * t7) + q_2
-        t9 = omega_2 * q_0
-        t10 = omega_0 * q_2 - omega_1 * q_1
-        t11 = dt * ((0.5) * t9 + (0.5) * t10) + q_3
-        t12 = (t8 * t8) + (t11 * t11) + (t2 * t2) + (t5 * t5)
-        t13 = np.sqrt(t12)
-        t14 = np.abs(q_0)
-        t15 = np.abs(q_1)
-        t16 = np.abs(q_2)
-        t17 = np.abs(q_3)
-        t18 = t2 / t13 / t13
-        t19 = (0.5) / np.sqrt(t12)
-        t20 = 2.0 * t2
-        t21 = 2.0 * t8
-        t22 = 2.0 * t11
-        t23 = 2.0 * t5
-        t24 = (0.5) * dt
-        t25 = t24 * omega_0
-        t26 = t25
-        t27 = -omega_1
-        t28 = -t27 * t24
-        t29 = t24 * omega_2
-        t30 = t29
-        t31 = t28 * t21 + t30 * t22 + t26 * t23 + t20
-        t32 = t31 * t19
-        t33 = -t25
-        t34 = t29
-        t35 = t27
-        t36 = t35 * t24
-        t37 = t34 * t21 + t36 * t22 + t33 * t20 + t23
-        t38 = t37 * t19
-        t39 = t24 * omega_1
-        t40 = -t39
-        t41 = -omega_2
-        t42 = t41 * t24
-        t43 = t25
-        t44 = t43 * t22 + t40 * t20 + t42 * t23 + t21
-        t45 = t44 * t19
-        t46 = t41
-        t47 = t46 * t24
-        t48 = t39
-        t49 = -t25
-        t50 = t49 * t21 + t47 * t20 + t48 * t23 + t22
-        t51 = t50 * t19
-        t52 = t5 / t13 / t13
-        t53 = t8 / t13 / t13
-        t54 = t11 / t13 / t13
-        t55 = t24 * q_1
-        t56 = -t55
-        t57 = t24 * q_0
-        t58 = t57
-        t59 = t24 * q_3
-        t60 = -t59
-        t61 = t24 * q_2
-        t62 = t61
-        t63 = t60 * t21 + t62 * t22 + t56 * t20 + t58 * t23
-        t64 = t63 * t19
-        t65 = -t61
-        t66 = t59
-        t67 = -q_0
-        t68 = -t67 * t24
-        t69 = -q_1
-        t70 = t69 * t24
-        t71 = t68 * t21 + t70 * t22 + t65 * t20 + t66 * t23
-        t72 = t71 * t19
-        t73 = -q_3
-        t74 = t73 * t24
-        t75 = -q_2
-        t76 = t75 * t24
-        t77 = t55
-        t78 = t57
-        t79 = t77 * t21 + t78 * t22 + t74 * t20 + t76 * t23
-        t80 = t79 * t19
-        t81 = (0.5) * t0 - 0.5 * t1
-        t82 = (0.5) * t3 + (0.5) * t4
-        t83 = (0.5) * t6 - 0.5 * t7
-        t84 = (0.5) * t9 + (0.5) * t10
-        t85 = t83 * t21 + t84 * t22 + t81 * t20 + t82 * t23
-        t86 = t85 * t19
-        ok = (
-            (t12 >= 8.636168555094445e-78)
-            & (t12 <= 1.157920892373162e77)
-            & (np.abs(dt) <= 3.402823669209385e38)
-            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
-            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
-            & (
-                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
-                | (
-                    (t14 <= 3.402823669209385e38)
-                    & (t15 <= 3.402823669209385e38)
-                    & (t16 <= 3.402823669209385e38)
-                    & (t17 <= 3.402823669209385e38)
-                    & (
-                        (t14 >= 2.938735877055719e-39)
-                        | (t15 >= 2.938735877055719e-39)
-                        | (t16 >= 2.938735877055719e-39)
-                        | (t17 >= 2.938735877055719e-39)
-                    )
-                )
-            )
-        )
+        base_q = relabel(q, ((0, 1), (1, -1), (2, -1), (3, -1)), (4,))
+        base_omega = relabel(omega, ((0, -1), (1, -1), (2, -1)), (3,))
+        (
+            (
+                base_out,
+                base_d_q,
+                base_d_omega,
+                base_d_dt,
+            ),
+            ok,
+        ) = _integrate_euler_body_with_jacobians(shape, base_q, base_omega, dt)
+        base_out = base_out.reshape(shape + (-1,))
+        base_d_q = base_d_q.reshape(shape + (-1,))
+        base_d_omega = base_d_omega.reshape(shape + (-1,))
+        base_d_dt = base_d_dt.reshape(shape + (-1,))
         return (
-            pack(shape, (4,), [(t2 / t13), (t5 / t13), (t8 / t13), (t11 / t13)]),
+            pack(shape, (4,), [base_out[..., 0], -base_out[..., 1], -base_out[..., 2], -base_out[..., 3]]),
             pack(
                 shape,
                 (4, 4),
                 [
-                    (1.0 / t13) - t32 * t18,
-                    (t33 / t13) - t38 * t18,
-                    (t40 / t13) - t45 * t18,
-                    (t47 / t13) - t51 * t18,
-                    (t26 / t13) - t32 * t52,
-                    (1.0 / t13) - t38 * t52,
-                    (t42 / t13) - t45 * t52,
-                    (t48 / t13) - t51 * t52,
-                    (t28 / t13) - t32 * t53,
-                    (t34 / t13) - t38 * t53,
-                    (1.0 / t13) - t45 * t53,
-                    (t49 / t13) - t51 * t53,
-                    (t30 / t13) - t32 * t54,
-                    (t36 / t13) - t38 * t54,
-                    (t43 / t13) - t45 * t54,
-                    (1.0 / t13) - t51 * t54,
+                    base_d_q[..., 0],
+                    -base_d_q[..., 1],
+                    -base_d_q[..., 2],
+                    -base_d_q[..., 3],
+                    -base_d_q[..., 4],
+                    base_d_q[..., 5],
+                    base_d_q[..., 6],
+                    base_d_q[..., 7],
+                    -base_d_q[..., 8],
+                    base_d_q[..., 9],
+                    base_d_q[..., 10],
+                    base_d_q[..., 11],
+                    -base_d_q[..., 12],
+                    base_d_q[..., 13],
+                    base_d_q[..., 14],
+                    base_d_q[..., 15],
                 ],
             ),
             pack(
                 shape,
                 (4, 3),
                 [
-                    (t56 / t13) - t64 * t18,
-                    (t65 / t13) - t72 * t18,
-                    (t74 / t13) - t80 * t18,
-                    (t58 / t13) - t64 * t52,
-                    (t66 / t13) - t72 * t52,
-                    (t76 / t13) - t80 * t52,
-                    (t60 / t13) - t64 * t53,
-                    (t68 / t13) - t72 * t53,
-                    (t77 / t13) - t80 * t53,
-                    (t62 / t13) - t64 * t54,
-                    (t70 / t13) - t72 * t54,
-                    (t78 / t13) - t80 * t54,
+                    -base_d_omega[..., 0],
+                    -base_d_omega[..., 1],
+                    -base_d_omega[..., 2],
+                    base_d_omega[..., 3],
+                    base_d_omega[..., 4],
+                    base_d_omega[..., 5],
+                    base_d_omega[..., 6],
+                    base_d_omega[..., 7],
+                    base_d_omega[..., 8],
+                    base_d_omega[..., 9],
+                    base_d_omega[..., 10],
+                    base_d_omega[..., 11],
                 ],
             ),
-            pack(
-                shape,
-                (4, 1),
-                [(t81 / t13) - t86 * t18, (t82 / t13) - t86 * t52, (t83 / t13) - t86 * t53, (t84 / t13) - t86 * t54],
-            ),
+            pack(shape, (4, 1), [base_d_dt[..., 0], -base_d_dt[..., 1], -base_d_dt[..., 2], -base_d_dt[..., 3]]),
         ), ok
 
 
 def _integrate_euler_world__full(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
-        q_0 = q[..., 0]
-        q_1 = q[..., 1]
-        q_2 = q[..., 2]
-        q_3 = q[..., 3]
-        omega_0 = omega[..., 0]
-        omega_1 = omega[..., 1]
-        omega_2 = omega[..., 2]
-        t0 = np.abs(q_0)
-        t1 = np.abs(q_1)
-        t2 = np.abs(q_2)
-        t3 = np.abs(q_3)
-        t4 = np.where(
+        base_q = relabel(q, ((0, 1), (1, -1), (2, -1), (3, -1)), (4,))
+        base_omega = relabel(omega, ((0, -1), (1, -1), (2, -1)), (3,))
+        (
             (
-                (t0 > 3.273390607896142e150)
-                | (t1 > 3.273390607896142e150)
-                | (t2 > 3.273390607896142e150)
-                | (t3 > 3.273390607896142e150)
+                base_out,
+                base_d_q,
+                base_d_omega,
+                base_d_dt,
             ),
-            4.1223352125421653e-230,
-            1.0,
-        )
-        t5 = np.where(
-            (
-                (t0 < 3.054936363499605e-151)
-                & (t1 < 3.054936363499605e-151)
-                & (t2 < 3.054936363499605e-151)
-                & (t3 < 3.054936363499605e-151)
-                & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))
-            ),
-            8.139666055761541e236,
-            t4,
-        )
-        t6 = t5 * q_0
-        t7 = t5 * q_3
-        t8 = -t7 * omega_2
-        t9 = t5 * q_1
-        t10 = t5 * q_2
-        t11 = t9 * omega_0 + t10 * omega_1
-        t12 = t6 + dt * ((0.5) * t8 - 0.5 * t11)
-        t13 = -t10 * omega_2
-        t14 = t6 * omega_0 + t7 * omega_1
-        t15 = t9 + dt * ((0.5) * t14 + (0.5) * t13)
-        t16 = t9 * omega_2
-        t17 = t7 * omega_0 - t6 * omega_1
-        t18 = t10 + dt * ((0.5) * t16 - 0.5 * t17)
-        t19 = t6 * omega_2
-        t20 = t10 * omega_0 - t9 * omega_1
-        t21 = t7 + dt * ((0.5) * t20 + (0.5) * t19)
-        t22 = np.hypot(np.hypot(t12, t15), np.hypot(t18, t21))
-        t23 = t5 / t22
-        t24 = t12 / t22 / t22
-        t25 = (0.5) * dt
-        t26 = t5 * omega_0
-        t27 = t26
-        t28 = t27 * t25
-        t29 = t5 * omega_1
-        t30 = -t29
-        t31 = -t30 * t25
-        t32 = t5 * omega_2
-        t33 = t32
-        t34 = t33 * t25
-        t35 = t12 * t23 + ((t15 * t28) / t22) + ((t18 * t31) / t22) + ((t21 * t34) / t22)
-        t36 = t27
-        t37 = -t36 * t25
-        t38 = t33
-        t39 = t38 * t25
-        t40 = t30
-        t41 = t40 * t25
-        t42 = ((t12 * t37) / t22) + t15 * t23 + ((t18 * t39) / t22) + ((t21 * t41) / t22)
-        t43 = t29
-        t44 = -t43 * t25
-        t45 = -t32
-        t46 = t45 * t25
-        t47 = t27
-        t48 = t47 * t25
-        t49 = ((t12 * t44) / t22) + ((t15 * t46) / t22) + t18 * t23 + ((t21 * t48) / t22)
-        t50 = t45
-        t51 = t50 * t25
-        t52 = t43
-        t53 = t52 * t25
-        t54 = t27
-        t55 = -t54 * t25
-        t56 = ((t12 * t51) / t22) + ((t15 * t53) / t22) + ((t18 * t55) / t22) + t21 * t23
-        t57 = t15 / t22 / t22
-        t58 = t18 / t22 / t22
-        t59 = t21 / t22 / t22
-        t60 = t9 * t25
-        t61 = -t60
-        t62 = t6 * t25
-        t63 = t62
-        t64 = t7 * t25
-        t65 = -t64
-        t66 = t10 * t25
-        t67 = t66
-        t68 = ((t12 * t61) / t22) + ((t15 * t63) / t22) + ((t18 * t65) / t22) + ((t21 * t67) / t22)
-        t69 = -t66
-        t70 = t64
-        t71 = -t6
-        t72 = -t71 * t25
-        t73 = -t9
-        t74 = t73 * t25
-        t75 = ((t12 * t69) / t22) + ((t15 * t70) / t22) + ((t18 * t72) / t22) + ((t21 * t74) / t22)
-        t76 = -t7
-        t77 = t76 * t25
-        t78 = -t10
-        t79 = t78 * t25
-        t80 = t60
-        t81 = t62
-        t82 = ((t12 * t77) / t22) + ((t15 * t79) / t22) + ((t18 * t80) / t22) + ((t21 * t81) / t22)
-        t83 = (0.5) * t8 - 0.5 * t11
-        t84 = (0.5) * t14 + (0.5) * t13
-        t85 = (0.5) * t16 - 0.5 * t17
-        t86 = (0.5) * t20 + (0.5) * t19
-        t87 = ((t12 * t83) / t22) + ((t15 * t84) / t22) + ((t18 * t85) / t22) + ((t21 * t86) / t22)
+            ok,
+        ) = _integrate_euler_body__full(shape, base_q, base_omega, dt)
+        base_out = base_out.reshape(shape + (-1,))
+        base_d_q = base_d_q.reshape(shape + (-1,))
+        base_d_omega = base_d_omega.reshape(shape + (-1,))
+        base_d_dt = base_d_dt.reshape(shape + (-1,))
         return (
-            pack(shape, (4,), [(t12 / t22), (t15 / t22), (t18 / t22), (t21 / t22)]),
+            pack(shape, (4,), [base_out[..., 0], -base_out[..., 1], -base_out[..., 2], -base_out[..., 3]]),
             pack(
                 shape,
                 (4, 4),
                 [
-                    t23 - t35 * t24,
-                    (t37 / t22) - t42 * t24,
-                    (t44 / t22) - t49 * t24,
-                    (t51 / t22) - t56 * t24,
-                    (t28 / t22) - t35 * t57,
-                    t23 - t42 * t57,
-                    (t46 / t22) - t49 * t57,
-                    (t53 / t22) - t56 * t57,
-                    (t31 / t22) - t35 * t58,
-                    (t39 / t22) - t42 * t58,
-                    t23 - t49 * t58,
-                    (t55 / t22) - t56 * t58,
-                    (t34 / t22) - t35 * t59,
-                    (t41 / t22) - t42 * t59,
-                    (t48 / t22) - t49 * t59,
-                    t23 - t56 * t59,
+                    base_d_q[..., 0],
+                    -base_d_q[..., 1],
+                    -base_d_q[..., 2],
+                    -base_d_q[..., 3],
+                    -base_d_q[..., 4],
+                    base_d_q[..., 5],
+                    base_d_q[..., 6],
+                    base_d_q[..., 7],
+                    -base_d_q[..., 8],
+                    base_d_q[..., 9],
+                    base_d_q[..., 10],
+                    base_d_q[..., 11],
+                    -base_d_q[..., 12],
+                    base_d_q[..., 13],
+                    base_d_q[..., 14],
+                    base_d_q[..., 15],
                 ],
             ),
             pack(
                 shape,
                 (4, 3),
                 [
-                    (t61 / t22) - t68 * t24,
-                    (t69 / t22) - t75 * t24,
-                    (t77 / t22) - t82 * t24,
-                    (t63 / t22) - t68 * t57,
-                    (t70 / t22) - t75 * t57,
-                    (t79 / t22) - t82 * t57,
-                    (t65 / t22) - t68 * t58,
-                    (t72 / t22) - t75 * t58,
-                    (t80 / t22) - t82 * t58,
-                    (t67 / t22) - t68 * t59,
-                    (t74 / t22) - t75 * t59,
-                    (t81 / t22) - t82 * t59,
+                    -base_d_omega[..., 0],
+                    -base_d_omega[..., 1],
+                    -base_d_omega[..., 2],
+                    base_d_omega[..., 3],
+                    base_d_omega[..., 4],
+                    base_d_omega[..., 5],
+                    base_d_omega[..., 6],
+                    base_d_omega[..., 7],
+                    base_d_omega[..., 8],
+                    base_d_omega[..., 9],
+                    base_d_omega[..., 10],
+                    base_d_omega[..., 11],
                 ],
             ),
-            pack(
-                shape,
-                (4, 1),
-                [(t83 / t22) - t87 * t24, (t84 / t22) - t87 * t57, (t85 / t22) - t87 * t58, (t86 / t22) - t87 * t59],
-            ),
+            pack(shape, (4, 1), [base_d_dt[..., 0], -base_d_dt[..., 1], -base_d_dt[..., 2], -base_d_dt[..., 3]]),
         ), True
 
 
@@ -5027,108 +4751,11 @@ def integrate_rk4_world(q, omega, dt, scalar_first=True):
 
 def _integrate_rk4_world(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
-        q_0 = q[..., 0]
-        q_1 = q[..., 1]
-        q_2 = q[..., 2]
-        q_3 = q[..., 3]
-        omega_0 = omega[..., 0]
-        omega_1 = omega[..., 1]
-        omega_2 = omega[..., 2]
-        t0 = (0.16666666666666666) * dt
-        t1 = -omega_2 * q_3
-        t2 = omega_0 * q_1 + omega_1 * q_2
-        t3 = (0.5) * t1 - 0.5 * t2
-        t4 = (0.5) * dt
-        t5 = omega_2 * q_0
-        t6 = omega_0 * q_2 - omega_1 * q_1
-        t7 = (0.5) * t5 + (0.5) * t6
-        t8 = t7 * t4 + q_3
-        t9 = -t8 * omega_2
-        t10 = omega_2 * q_1
-        t11 = omega_0 * q_3 - omega_1 * q_0
-        t12 = (0.5) * t10 - 0.5 * t11
-        t13 = t12 * t4 + q_2
-        t14 = -omega_2 * q_2
-        t15 = omega_0 * q_0 + omega_1 * q_3
-        t16 = (0.5) * t14 + (0.5) * t15
-        t17 = t16 * t4 + q_1
-        t18 = t13 * omega_1 + t17 * omega_0
-        t19 = (0.5) * t9 - 0.5 * t18
-        t20 = t3 * t4 + q_0
-        t21 = t20 * omega_2
-        t22 = t13 * omega_0 - t17 * omega_1
-        t23 = (0.5) * t21 + (0.5) * t22
-        t24 = t23 * t4 + q_3
-        t25 = -t24 * omega_2
-        t26 = t17 * omega_2
-        t27 = t8 * omega_0 - t20 * omega_1
-        t28 = (0.5) * t26 - 0.5 * t27
-        t29 = t28 * t4 + q_2
-        t30 = -t13 * omega_2
-        t31 = t8 * omega_1 + t20 * omega_0
-        t32 = (0.5) * t30 + (0.5) * t31
-        t33 = t32 * t4 + q_1
-        t34 = t29 * omega_1 + t33 * omega_0
-        t35 = (0.5) * t25 - 0.5 * t34
-        t36 = t19 * t4 + q_0
-        t37 = t36 * omega_2
-        t38 = t29 * omega_0 - t33 * omega_1
-        t39 = (0.5) * t37 + (0.5) * t38
-        t40 = t39 * dt + q_3
-        t41 = -t40 * omega_2
-        t42 = t33 * omega_2
-        t43 = t24 * omega_0 - t36 * omega_1
-        t44 = (0.5) * t42 - 0.5 * t43
-        t45 = t44 * dt + q_2
-        t46 = -t29 * omega_2
-        t47 = t24 * omega_1 + t36 * omega_0
-        t48 = (0.5) * t46 + (0.5) * t47
-        t49 = t48 * dt + q_1
-        t50 = t45 * omega_1 + t49 * omega_0
-        t51 = (0.5) * t41 - 0.5 * t50
-        t52 = t0 * (2.0 * t19 + 2.0 * t35 + t51 + t3) + q_0
-        t53 = -t45 * omega_2
-        t54 = t35 * dt + q_0
-        t55 = t54 * omega_0 + t40 * omega_1
-        t56 = (0.5) * t53 + (0.5) * t55
-        t57 = t0 * (2.0 * t32 + 2.0 * t48 + t56 + t16) + q_1
-        t58 = t49 * omega_2
-        t59 = t40 * omega_0 - t54 * omega_1
-        t60 = (0.5) * t58 - 0.5 * t59
-        t61 = t0 * (t12 + 2.0 * t28 + 2.0 * t44 + t60) + q_2
-        t62 = t54 * omega_2
-        t63 = t45 * omega_0 - t49 * omega_1
-        t64 = (0.5) * t62 + (0.5) * t63
-        t65 = t0 * (t7 + 2.0 * t23 + 2.0 * t39 + t64) + q_3
-        t66 = (t52 * t52) + (t57 * t57) + (t61 * t61) + (t65 * t65)
-        t67 = np.sqrt(t66)
-        t68 = np.abs(q_0)
-        t69 = np.abs(q_1)
-        t70 = np.abs(q_2)
-        t71 = np.abs(q_3)
-        ok = (
-            (t66 >= 8.636168555094445e-78)
-            & (t66 <= 1.157920892373162e77)
-            & (np.abs(dt) <= 3.402823669209385e38)
-            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
-            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
-            & (
-                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
-                | (
-                    (t68 <= 3.402823669209385e38)
-                    & (t69 <= 3.402823669209385e38)
-                    & (t70 <= 3.402823669209385e38)
-                    & (t71 <= 3.402823669209385e38)
-                    & (
-                        (t68 >= 2.938735877055719e-39)
-                        | (t69 >= 2.938735877055719e-39)
-                        | (t70 >= 2.938735877055719e-39)
-                        | (t71 >= 2.938735877055719e-39)
-                    )
-                )
-            )
-        )
-        return (pack(shape, (4,), [(t52 / t67), (t57 / t67), (t61 / t67), (t65 / t67)]),), ok
+        base_q = relabel(q, ((0, 1), (1, -1), (2, -1), (3, -1)), (4,))
+        base_omega = relabel(omega, ((0, -1), (1, -1), (2, -1)), (3,))
+        (base_out,), ok = _integrate_rk4_body(shape, base_q, base_omega, dt)
+        base_out = base_out.reshape(shape + (-1,))
+        return (pack(shape, (4,), [base_out[..., 0], -base_out[..., 1], -base_out[..., 2], -base_out[..., 3]]),), ok
 
 
 def integrate_rk4_world_with_jacobians(q, omega, dt, scalar_first=True):
@@ -5184,1191 +4811,125 @@ def integrate_rk4_world_with_jacobians(q, omega, dt, scalar_first=True):
 
 def _integrate_rk4_world_with_jacobians(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
-        q_0 = q[..., 0]
-        q_1 = q[..., 1]
-        q_2 = q[..., 2]
-        q_3 = q[..., 3]
-        omega_0 = omega[..., 0]
-        omega_1 = omega[..., 1]
-        omega_2 = omega[..., 2]
-        t0 = (0.16666666666666666) * dt
-        t1 = -omega_2 * q_3
-        t2 = omega_0 * q_1 + omega_1 * q_2
-        t3 = (0.5) * t1 - 0.5 * t2
-        t4 = (0.5) * dt
-        t5 = omega_2 * q_0
-        t6 = omega_0 * q_2 - omega_1 * q_1
-        t7 = (0.5) * t5 + (0.5) * t6
-        t8 = t7 * t4 + q_3
-        t9 = -t8 * omega_2
-        t10 = omega_2 * q_1
-        t11 = omega_0 * q_3 - omega_1 * q_0
-        t12 = (0.5) * t10 - 0.5 * t11
-        t13 = t12 * t4 + q_2
-        t14 = -omega_2 * q_2
-        t15 = omega_0 * q_0 + omega_1 * q_3
-        t16 = (0.5) * t14 + (0.5) * t15
-        t17 = t16 * t4 + q_1
-        t18 = t13 * omega_1 + t17 * omega_0
-        t19 = (0.5) * t9 - 0.5 * t18
-        t20 = t3 * t4 + q_0
-        t21 = t20 * omega_2
-        t22 = t13 * omega_0 - t17 * omega_1
-        t23 = (0.5) * t21 + (0.5) * t22
-        t24 = t23 * t4 + q_3
-        t25 = -t24 * omega_2
-        t26 = t17 * omega_2
-        t27 = t8 * omega_0 - t20 * omega_1
-        t28 = (0.5) * t26 - 0.5 * t27
-        t29 = t28 * t4 + q_2
-        t30 = -t13 * omega_2
-        t31 = t8 * omega_1 + t20 * omega_0
-        t32 = (0.5) * t30 + (0.5) * t31
-        t33 = t32 * t4 + q_1
-        t34 = t29 * omega_1 + t33 * omega_0
-        t35 = (0.5) * t25 - 0.5 * t34
-        t36 = t19 * t4 + q_0
-        t37 = t36 * omega_2
-        t38 = t29 * omega_0 - t33 * omega_1
-        t39 = (0.5) * t37 + (0.5) * t38
-        t40 = t39 * dt + q_3
-        t41 = -t40 * omega_2
-        t42 = t33 * omega_2
-        t43 = t24 * omega_0 - t36 * omega_1
-        t44 = (0.5) * t42 - 0.5 * t43
-        t45 = t44 * dt + q_2
-        t46 = -t29 * omega_2
-        t47 = t24 * omega_1 + t36 * omega_0
-        t48 = (0.5) * t46 + (0.5) * t47
-        t49 = t48 * dt + q_1
-        t50 = t45 * omega_1 + t49 * omega_0
-        t51 = (0.5) * t41 - 0.5 * t50
-        t52 = t0 * (2.0 * t19 + 2.0 * t35 + t51 + t3) + q_0
-        t53 = -t45 * omega_2
-        t54 = t35 * dt + q_0
-        t55 = t54 * omega_0 + t40 * omega_1
-        t56 = (0.5) * t53 + (0.5) * t55
-        t57 = t0 * (2.0 * t32 + 2.0 * t48 + t56 + t16) + q_1
-        t58 = t49 * omega_2
-        t59 = t40 * omega_0 - t54 * omega_1
-        t60 = (0.5) * t58 - 0.5 * t59
-        t61 = t0 * (t12 + 2.0 * t28 + 2.0 * t44 + t60) + q_2
-        t62 = t54 * omega_2
-        t63 = t45 * omega_0 - t49 * omega_1
-        t64 = (0.5) * t62 + (0.5) * t63
-        t65 = t0 * (t7 + 2.0 * t23 + 2.0 * t39 + t64) + q_3
-        t66 = (t52 * t52) + (t57 * t57) + (t61 * t61) + (t65 * t65)
-        t67 = np.sqrt(t66)
-        t68 = np.abs(q_0)
-        t69 = np.abs(q_1)
-        t70 = np.abs(q_2)
-        t71 = np.abs(q_3)
-        t72 = t52 / t67 / t67
-        t73 = (0.3333333333333333) * dt
-        t74 = t0
-        t75 = (0.5) * omega_2
-        t76 = t75 * dt
-        t77 = t75
-        t78 = -t77 * t76
-        t79 = (0.5) * omega_1
-        t80 = t79 * dt
-        t81 = (0.5) * omega_0
-        t82 = t81 * dt
-        t83 = t81
-        t84 = -omega_1
-        t85 = -0.5 * t84
-        t86 = t85 * t80 + t83 * t82
-        t87 = (0.5) * t78 - 0.5 * t86
-        t88 = t85 * t82 - t83 * t80
-        t89 = (0.5) * t88 + t75
-        t90 = -t89 * t76
-        t91 = -t85 * t76
-        t92 = t77 * t80 + omega_0
-        t93 = (0.5) * t91 + (0.5) * t92
-        t94 = t83 * t76
-        t95 = t77 * t82 - omega_1
-        t96 = (0.5) * t94 - 0.5 * t95
-        t97 = t93 * t82 + t96 * t80
-        t98 = (0.5) * t90 - 0.5 * t97
-        t99 = dt * omega_2
-        t100 = t87 * t76 + omega_2
-        t101 = (0.5) * t96 * dt * omega_0 - t93 * t80
-        t102 = (0.5) * t100 + (0.5) * t101
-        t103 = -t102 * t99
-        t104 = dt * omega_0
-        t105 = dt * omega_1
-        t106 = -t96 * t76
-        t107 = t87 * t82 + t89 * t80 + omega_0
-        t108 = (0.5) * t106 + (0.5) * t107
-        t109 = t93 * t76
-        t110 = (0.5) * t89 * dt * omega_0 - t87 * t80 - omega_1
-        t111 = (0.5) * t109 - 0.5 * t110
-        t112 = t108 * t104 + t111 * t105
-        t113 = (0.5) * t103 - 0.5 * t112
-        t114 = t87 * t73 + t98 * t73 + t113 * t74 + 1.0
-        t115 = (0.5) / np.sqrt(t66)
-        t116 = 2.0 * t52
-        t117 = 2.0 * t57
-        t118 = 2.0 * t61
-        t119 = 2.0 * t65
-        t120 = -t111 * t99
-        t121 = t98 * t104 + t102 * t105 + omega_0
-        t122 = (0.5) * t120 + (0.5) * t121
-        t123 = t93 * t73 + t108 * t73 + t122 * t74 + t83 * t74
-        t124 = t108 * t99
-        t125 = t102 * dt * omega_0 - t98 * t105 - omega_1
-        t126 = (0.5) * t124 - 0.5 * t125
-        t127 = t85 * t74 + t96 * t73 + t111 * t73 + t126 * t74
-        t128 = t98 * t99 + omega_2
-        t129 = t111 * dt * omega_0 - t108 * t105
-        t130 = (0.5) * t128 + (0.5) * t129
-        t131 = t77 * t74 + t89 * t73 + t102 * t73 + t130 * t74
-        t132 = t114 * t116 + t123 * t117 + t127 * t118 + t131 * t119
-        t133 = t132 * t115
-        t134 = -t81
-        t135 = t84
-        t136 = (0.5) * t135
-        t137 = -t136 * t76
-        t138 = t77
-        t139 = t138 * t80 + omega_0
-        t140 = (0.5) * t137 - 0.5 * t139
-        t141 = t134 * t76
-        t142 = t138 * t82 - omega_1
-        t143 = (0.5) * t141 + (0.5) * t142
-        t144 = -t143 * t76
-        t145 = -t138 * t76
-        t146 = t136 * t80 + t134 * t82
-        t147 = (0.5) * t145 + (0.5) * t146
-        t148 = t136 * t82 - t134 * t80
-        t149 = t75 - 0.5 * t148
-        t150 = t147 * t82 + t149 * t80 + omega_0
-        t151 = (0.5) * t144 - 0.5 * t150
-        t152 = t140 * t76
-        t153 = (0.5) * t149 * dt * omega_0 - t147 * t80 - omega_1
-        t154 = (0.5) * t152 + (0.5) * t153
-        t155 = -t154 * t99
-        t156 = -t149 * t76
-        t157 = t140 * t82 + t143 * t80
-        t158 = (0.5) * t156 + (0.5) * t157
-        t159 = t147 * t76 + omega_2
-        t160 = (0.5) * t143 * dt * omega_0 - t140 * t80
-        t161 = (0.5) * t159 - 0.5 * t160
-        t162 = t158 * t104 + t161 * t105 + omega_0
-        t163 = (0.5) * t155 - 0.5 * t162
-        t164 = t140 * t73 + t151 * t73 + t163 * t74 + t134 * t74
-        t165 = -t161 * t99
-        t166 = t151 * t104 + t154 * t105
-        t167 = (0.5) * t165 + (0.5) * t166
-        t168 = t147 * t73 + t158 * t73 + t167 * t74 + 1.0
-        t169 = t158 * t99 + omega_2
-        t170 = t154 * dt * omega_0 - t151 * t105
-        t171 = (0.5) * t169 - 0.5 * t170
-        t172 = t138 * t74 + t149 * t73 + t161 * t73 + t171 * t74
-        t173 = t151 * t99
-        t174 = t161 * dt * omega_0 - t158 * t105 - omega_1
-        t175 = (0.5) * t173 + (0.5) * t174
-        t176 = t136 * t74 + t143 * t73 + t154 * t73 + t175 * t74
-        t177 = t164 * t116 + t168 * t117 + t172 * t118 + t176 * t119
-        t178 = t177 * t115
-        t179 = -t79
-        t180 = t83
-        t181 = -t180 * t76
-        t182 = -omega_2
-        t183 = (0.5) * t182
-        t184 = t183 * t82 + omega_1
-        t185 = (0.5) * t181 - 0.5 * t184
-        t186 = t179 * t76
-        t187 = omega_0 - t183 * t80
-        t188 = (0.5) * t186 + (0.5) * t187
-        t189 = -t188 * t76
-        t190 = t182
-        t191 = t180 * t80 + t179 * t82
-        t192 = (0.5) * t190 + (0.5) * t191
-        t193 = t183 * t76
-        t194 = t180 * t82 - t179 * t80
-        t195 = (0.5) * t193 - 0.5 * t194
-        t196 = t192 * t82 + t195 * t80 + omega_1
-        t197 = (0.5) * t189 - 0.5 * t196
-        t198 = t185 * t76
-        t199 = t195 * t82 + omega_0 - t192 * t80
-        t200 = (0.5) * t198 + (0.5) * t199
-        t201 = -t200 * t99
-        t202 = -t195 * t76 - omega_2
-        t203 = t185 * t82 + t188 * t80
-        t204 = (0.5) * t202 + (0.5) * t203
-        t205 = t192 * t76
-        t206 = (0.5) * t188 * dt * omega_0 - t185 * t80
-        t207 = (0.5) * t205 - 0.5 * t206
-        t208 = t204 * t104 + t207 * t105 + omega_1
-        t209 = (0.5) * t201 - 0.5 * t208
-        t210 = t185 * t73 + t197 * t73 + t209 * t74 + t179 * t74
-        t211 = -t207 * t99 - omega_2
-        t212 = t197 * t104 + t200 * t105
-        t213 = (0.5) * t211 + (0.5) * t212
-        t214 = t192 * t73 + t204 * t73 + t213 * t74 + t183 * t74
-        t215 = t204 * t99
-        t216 = t200 * dt * omega_0 - t197 * t105
-        t217 = (0.5) * t215 - 0.5 * t216
-        t218 = t195 * t73 + t207 * t73 + t217 * t74 + 1.0
-        t219 = t197 * t99
-        t220 = t207 * t104 + omega_0 - t204 * t105
-        t221 = (0.5) * t219 + (0.5) * t220
-        t222 = t180 * t74 + t188 * t73 + t200 * t73 + t221 * t74
-        t223 = t210 * t116 + t214 * t117 + t218 * t118 + t222 * t119
-        t224 = t223 * t115
-        t225 = t182
-        t226 = (0.5) * t225
-        t227 = t182
-        t228 = t79
-        t229 = t134
-        t230 = t229 * t80 + t228 * t82
-        t231 = (0.5) * t227 - 0.5 * t230
-        t232 = t226 * t76
-        t233 = t229 * t82 - t228 * t80
-        t234 = (0.5) * t232 + (0.5) * t233
-        t235 = -t234 * t76 - omega_2
-        t236 = -t229 * t76
-        t237 = t226 * t82 + omega_1
-        t238 = (0.5) * t236 + (0.5) * t237
-        t239 = t228 * t76
-        t240 = omega_0 - t226 * t80
-        t241 = (0.5) * t239 - 0.5 * t240
-        t242 = t238 * t82 + t241 * t80
-        t243 = (0.5) * t235 - 0.5 * t242
-        t244 = t231 * t76
-        t245 = (0.5) * t241 * dt * omega_0 - t238 * t80
-        t246 = (0.5) * t244 + (0.5) * t245
-        t247 = -t246 * t99 - omega_2
-        t248 = -t241 * t76
-        t249 = t231 * t82 + t234 * t80 + omega_1
-        t250 = (0.5) * t248 + (0.5) * t249
-        t251 = t238 * t76
-        t252 = t234 * t82 + omega_0 - t231 * t80
-        t253 = (0.5) * t251 - 0.5 * t252
-        t254 = t250 * t104 + t253 * t105
-        t255 = (0.5) * t247 - 0.5 * t254
-        t256 = t231 * t73 + t243 * t73 + t255 * t74 + t226 * t74
-        t257 = -t253 * t99
-        t258 = t243 * t104 + t246 * t105 + omega_1
-        t259 = (0.5) * t257 + (0.5) * t258
-        t260 = t238 * t73 + t250 * t73 + t259 * t74 + t228 * t74
-        t261 = t250 * t99
-        t262 = t246 * t104 + omega_0 - t243 * t105
-        t263 = (0.5) * t261 - 0.5 * t262
-        t264 = t229 * t74 + t241 * t73 + t253 * t73 + t263 * t74
-        t265 = t243 * t99
-        t266 = t253 * dt * omega_0 - t250 * t105
-        t267 = (0.5) * t265 + (0.5) * t266
-        t268 = t234 * t73 + t246 * t73 + t267 * t74 + 1.0
-        t269 = t256 * t116 + t260 * t117 + t264 * t118 + t268 * t119
-        t270 = t269 * t115
-        t271 = t57 / t67 / t67
-        t272 = t61 / t67 / t67
-        t273 = t65 / t67 / t67
-        t274 = (0.5) * q_1
-        t275 = -t274
-        t276 = (0.5) * q_2
-        t277 = t276
-        t278 = -t277 * t76
-        t279 = t4
-        t280 = t16 * t279 + q_1
-        t281 = (0.5) * q_0
-        t282 = t281
-        t283 = (0.5) * q_3
-        t284 = -t283
-        t285 = t284 * t80 + t282 * t82 + t280
-        t286 = (0.5) * t278 - 0.5 * t285
-        t287 = t275 * t76
-        t288 = t12 * t279 + q_2
-        t289 = t284 * t82 + t288 - t282 * t80
-        t290 = (0.5) * t287 + (0.5) * t289
-        t291 = -t290 * t76
-        t292 = t32 * t279 + q_1
-        t293 = -t284 * t76
-        t294 = t3 * t279 + q_0
-        t295 = t277 * t80 + t275 * t82 + t294
-        t296 = (0.5) * t293 + (0.5) * t295
-        t297 = t282 * t76
-        t298 = t7 * t279 + q_3
-        t299 = t277 * t82 + t298 - t275 * t80
-        t300 = (0.5) * t297 - 0.5 * t299
-        t301 = t296 * t82 + t300 * t80 + t292
-        t302 = (0.5) * t291 - 0.5 * t301
-        t303 = t286 * t76
-        t304 = t28 * t279 + q_2
-        t305 = t300 * t82 + t304 - t296 * t80
-        t306 = (0.5) * t303 + (0.5) * t305
-        t307 = -t306 * t99
-        t308 = t49
-        t309 = -t300 * t76
-        t310 = t19 * t279 + q_0
-        t311 = t286 * t82 + t290 * t80 + t310
-        t312 = (0.5) * t309 + (0.5) * t311
-        t313 = t296 * t76
-        t314 = t23 * t279 + q_3
-        t315 = t290 * t82 + t314 - t286 * t80
-        t316 = (0.5) * t313 - 0.5 * t315
-        t317 = t312 * t104 + t316 * t105 + t308
-        t318 = (0.5) * t307 - 0.5 * t317
-        t319 = t286 * t73 + t302 * t73 + t318 * t74 + t275 * t74
-        t320 = -t316 * t99
-        t321 = t54
-        t322 = t302 * t104 + t306 * t105 + t321
-        t323 = (0.5) * t320 + (0.5) * t322
-        t324 = t296 * t73 + t312 * t73 + t323 * t74 + t282 * t74
-        t325 = t312 * t99
-        t326 = t40
-        t327 = t306 * t104 + t326 - t302 * t105
-        t328 = (0.5) * t325 - 0.5 * t327
-        t329 = t284 * t74 + t300 * t73 + t316 * t73 + t328 * t74
-        t330 = t302 * t99
-        t331 = t45
-        t332 = t316 * t104 + t331 - t312 * t105
-        t333 = (0.5) * t330 + (0.5) * t332
-        t334 = t277 * t74 + t290 * t73 + t306 * t73 + t333 * t74
-        t335 = t319 * t116 + t324 * t117 + t329 * t118 + t334 * t119
-        t336 = t335 * t115
-        t337 = -t276
-        t338 = -q_1
-        t339 = (0.5) * t338
-        t340 = -t339 * t76
-        t341 = t283
-        t342 = -q_0
-        t343 = -0.5 * t342
-        t344 = t343 * t80 + t341 * t82 + t288
-        t345 = (0.5) * t340 - 0.5 * t344
-        t346 = t337 * t76
-        t347 = (0.5) * t343 * dt * omega_0 - t341 * t80 - t280
-        t348 = (0.5) * t346 + (0.5) * t347
-        t349 = -t348 * t76
-        t350 = -t343 * t76
-        t351 = t339 * t80 + t337 * t82 + t298
-        t352 = (0.5) * t350 + (0.5) * t351
-        t353 = t341 * t76
-        t354 = (0.5) * t339 * dt * omega_0 - t337 * t80 - t294
-        t355 = (0.5) * t353 - 0.5 * t354
-        t356 = t352 * t82 + t355 * t80 + t304
-        t357 = (0.5) * t349 - 0.5 * t356
-        t358 = t345 * t76
-        t359 = (0.5) * t355 * dt * omega_0 - t352 * t80 - t292
-        t360 = (0.5) * t358 + (0.5) * t359
-        t361 = -t360 * t99
-        t362 = -t355 * t76
-        t363 = t345 * t82 + t348 * t80 + t314
-        t364 = (0.5) * t362 + (0.5) * t363
-        t365 = t352 * t76
-        t366 = (0.5) * t348 * dt * omega_0 - t345 * t80 - t310
-        t367 = (0.5) * t365 - 0.5 * t366
-        t368 = t364 * t104 + t367 * t105 + t331
-        t369 = (0.5) * t361 - 0.5 * t368
-        t370 = t345 * t73 + t357 * t73 + t369 * t74 + t337 * t74
-        t371 = -t367 * t99
-        t372 = t357 * t104 + t360 * t105 + t326
-        t373 = (0.5) * t371 + (0.5) * t372
-        t374 = t352 * t73 + t364 * t73 + t373 * t74 + t341 * t74
-        t375 = t364 * t99
-        t376 = t360 * dt * omega_0 - t357 * t105 - t321
-        t377 = (0.5) * t375 - 0.5 * t376
-        t378 = t343 * t74 + t355 * t73 + t367 * t73 + t377 * t74
-        t379 = t357 * t99
-        t380 = t367 * dt * omega_0 - t364 * t105 - t308
-        t381 = (0.5) * t379 + (0.5) * t380
-        t382 = t339 * t74 + t348 * t73 + t360 * t73 + t381 * t74
-        t383 = t370 * t116 + t374 * t117 + t378 * t118 + t382 * t119
-        t384 = t383 * t115
-        t385 = -q_3
-        t386 = (0.5) * t385
-        t387 = t282
-        t388 = -t387 * t76 - t298
-        t389 = -q_2
-        t390 = (0.5) * t389
-        t391 = t274
-        t392 = t391 * t80 + t390 * t82
-        t393 = (0.5) * t388 - 0.5 * t392
-        t394 = t386 * t76 + t294
-        t395 = t391 * t82 - t390 * t80
-        t396 = (0.5) * t394 + (0.5) * t395
-        t397 = -t396 * t76 - t314
-        t398 = -t391 * t76 - t288
-        t399 = t387 * t80 + t386 * t82
-        t400 = (0.5) * t398 + (0.5) * t399
-        t401 = t390 * t76 + t280
-        t402 = t387 * t82 - t386 * t80
-        t403 = (0.5) * t401 - 0.5 * t402
-        t404 = t400 * t82 + t403 * t80
-        t405 = (0.5) * t397 - 0.5 * t404
-        t406 = t393 * t76 + t310
-        t407 = (0.5) * t403 * dt * omega_0 - t400 * t80
-        t408 = (0.5) * t406 + (0.5) * t407
-        t409 = -t408 * t99 - t326
-        t410 = -t403 * t76 - t304
-        t411 = t393 * t82 + t396 * t80
-        t412 = (0.5) * t410 + (0.5) * t411
-        t413 = t400 * t76 + t292
-        t414 = (0.5) * t396 * dt * omega_0 - t393 * t80
-        t415 = (0.5) * t413 - 0.5 * t414
-        t416 = t412 * t104 + t415 * t105
-        t417 = (0.5) * t409 - 0.5 * t416
-        t418 = t393 * t73 + t405 * t73 + t417 * t74 + t386 * t74
-        t419 = -t415 * t99 - t331
-        t420 = t405 * t104 + t408 * t105
-        t421 = (0.5) * t419 + (0.5) * t420
-        t422 = t400 * t73 + t412 * t73 + t421 * t74 + t390 * t74
-        t423 = t412 * t99 + t308
-        t424 = t408 * dt * omega_0 - t405 * t105
-        t425 = (0.5) * t423 - 0.5 * t424
-        t426 = t391 * t74 + t403 * t73 + t415 * t73 + t425 * t74
-        t427 = t405 * t99 + t321
-        t428 = t415 * dt * omega_0 - t412 * t105
-        t429 = (0.5) * t427 + (0.5) * t428
-        t430 = t387 * t74 + t396 * t73 + t408 * t73 + t429 * t74
-        t431 = t418 * t116 + t422 * t117 + t426 * t118 + t430 * t119
-        t432 = t431 * t115
-        t433 = -t7 * t75
-        t434 = t12 * t79 + t16 * t81
-        t435 = (0.5) * t433 - 0.5 * t434
-        t436 = t3 * t75
-        t437 = t12 * t81 - t16 * t79
-        t438 = (0.5) * t436 + (0.5) * t437
-        t439 = -t23 * t75 - t438 * t76
-        t440 = -t12 * t75
-        t441 = t7 * t79 + t3 * t81
-        t442 = (0.5) * t440 + (0.5) * t441
-        t443 = t16 * t75
-        t444 = t7 * t81 - t3 * t79
-        t445 = (0.5) * t443 - 0.5 * t444
-        t446 = t32 * t81 + t442 * t82 + t28 * t79 + t445 * t80
-        t447 = (0.5) * t439 - 0.5 * t446
-        t448 = t19 * t75 + t435 * t76
-        t449 = (0.5) * t28 * omega_0 + (0.5) * t445 * dt * omega_0 - t32 * t79 - t442 * t80
-        t450 = (0.5) * t448 + (0.5) * t449
-        t451 = -t39 * omega_2 - t450 * t99
-        t452 = -t28 * t75 - t445 * t76
-        t453 = t19 * t81 + t435 * t82 + t23 * t79 + t438 * t80
-        t454 = (0.5) * t452 + (0.5) * t453
-        t455 = t32 * t75 + t442 * t76
-        t456 = (0.5) * t23 * omega_0 + (0.5) * t438 * dt * omega_0 - t19 * t79 - t435 * t80
-        t457 = (0.5) * t455 - 0.5 * t456
-        t458 = t48 * omega_0 + t454 * t104 + t44 * omega_1 + t457 * t105
-        t459 = (0.5) * t451 - 0.5 * t458
-        t460 = (
-            (0.3333333333333333) * t19
-            + t435 * t73
-            + (0.3333333333333333) * t35
-            + t447 * t73
-            + (0.16666666666666666) * t51
-            + t459 * t74
-            + (0.16666666666666666) * t3
-        )
-        t461 = -t44 * omega_2 - t457 * t99
-        t462 = t35 * omega_0 + t447 * t104 + t39 * omega_1 + t450 * t105
-        t463 = (0.5) * t461 + (0.5) * t462
-        t464 = (
-            (0.3333333333333333) * t32
-            + t442 * t73
-            + (0.3333333333333333) * t48
-            + t454 * t73
-            + (0.16666666666666666) * t56
-            + t463 * t74
-            + (0.16666666666666666) * t16
-        )
-        t465 = t48 * omega_2 + t454 * t99
-        t466 = t39 * omega_0 + t450 * dt * omega_0 - t35 * omega_1 - t447 * t105
-        t467 = (0.5) * t465 - 0.5 * t466
-        t468 = (
-            (0.16666666666666666) * t12
-            + (0.3333333333333333) * t28
-            + t445 * t73
-            + (0.3333333333333333) * t44
-            + t457 * t73
-            + (0.16666666666666666) * t60
-            + t467 * t74
-        )
-        t469 = t35 * omega_2 + t447 * t99
-        t470 = t44 * omega_0 + t457 * dt * omega_0 - t48 * omega_1 - t454 * t105
-        t471 = (0.5) * t469 + (0.5) * t470
-        t472 = (
-            (0.16666666666666666) * t7
-            + (0.3333333333333333) * t23
-            + t438 * t73
-            + (0.3333333333333333) * t39
-            + t450 * t73
-            + (0.16666666666666666) * t64
-            + t471 * t74
-        )
-        t473 = t460 * t116 + t464 * t117 + t468 * t118 + t472 * t119
-        t474 = t473 * t115
-        ok = (
-            (t66 >= 8.636168555094445e-78)
-            & (t66 <= 1.157920892373162e77)
-            & (np.abs(dt) <= 3.402823669209385e38)
-            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
-            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
-            & (
-                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
-                | (
-                    (t68 <= 3.402823669209385e38)
-                    & (t69 <= 3.402823669209385e38)
-                    & (t70 <= 3.402823669209385e38)
-                    & (t71 <= 3.402823669209385e38)
-                    & (
-                        (t68 >= 2.938735877055719e-39)
-                        | (t69 >= 2.938735877055719e-39)
-                        | (t70 >= 2.938735877055719e-39)
-                        | (t71 >= 2.938735877055719e-39)
-                    )
-                )
-            )
-        )
+        base_q = relabel(q, ((0, 1), (1, -1), (2, -1), (3, -1)), (4,))
+        base_omega = relabel(omega, ((0, -1), (1, -1), (2, -1)), (3,))
+        (
+            (
+                base_out,
+                base_d_q,
+                base_d_omega,
+                base_d_dt,
+            ),
+            ok,
+        ) = _integrate_rk4_body_with_jacobians(shape, base_q, base_omega, dt)
+        base_out = base_out.reshape(shape + (-1,))
+        base_d_q = base_d_q.reshape(shape + (-1,))
+        base_d_omega = base_d_omega.reshape(shape + (-1,))
+        base_d_dt = base_d_dt.reshape(shape + (-1,))
         return (
-            pack(shape, (4,), [(t52 / t67), (t57 / t67), (t61 / t67), (t65 / t67)]),
+            pack(shape, (4,), [base_out[..., 0], -base_out[..., 1], -base_out[..., 2], -base_out[..., 3]]),
             pack(
                 shape,
                 (4, 4),
                 [
-                    (t114 / t67) - t133 * t72,
-                    (t164 / t67) - t178 * t72,
-                    (t210 / t67) - t224 * t72,
-                    (t256 / t67) - t270 * t72,
-                    (t123 / t67) - t133 * t271,
-                    (t168 / t67) - t178 * t271,
-                    (t214 / t67) - t224 * t271,
-                    (t260 / t67) - t270 * t271,
-                    (t127 / t67) - t133 * t272,
-                    (t172 / t67) - t178 * t272,
-                    (t218 / t67) - t224 * t272,
-                    (t264 / t67) - t270 * t272,
-                    (t131 / t67) - t133 * t273,
-                    (t176 / t67) - t178 * t273,
-                    (t222 / t67) - t224 * t273,
-                    (t268 / t67) - t270 * t273,
+                    base_d_q[..., 0],
+                    -base_d_q[..., 1],
+                    -base_d_q[..., 2],
+                    -base_d_q[..., 3],
+                    -base_d_q[..., 4],
+                    base_d_q[..., 5],
+                    base_d_q[..., 6],
+                    base_d_q[..., 7],
+                    -base_d_q[..., 8],
+                    base_d_q[..., 9],
+                    base_d_q[..., 10],
+                    base_d_q[..., 11],
+                    -base_d_q[..., 12],
+                    base_d_q[..., 13],
+                    base_d_q[..., 14],
+                    base_d_q[..., 15],
                 ],
             ),
             pack(
                 shape,
                 (4, 3),
                 [
-                    (t319 / t67) - t336 * t72,
-                    (t370 / t67) - t384 * t72,
-                    (t418 / t67) - t432 * t72,
-                    (t324 / t67) - t336 * t271,
-                    (t374 / t67) - t384 * t271,
-                    (t422 / t67) - t432 * t271,
-                    (t329 / t67) - t336 * t272,
-                    (t378 / t67) - t384 * t272,
-                    (t426 / t67) - t432 * t272,
-                    (t334 / t67) - t336 * t273,
-                    (t382 / t67) - t384 * t273,
-                    (t430 / t67) - t432 * t273,
+                    -base_d_omega[..., 0],
+                    -base_d_omega[..., 1],
+                    -base_d_omega[..., 2],
+                    base_d_omega[..., 3],
+                    base_d_omega[..., 4],
+                    base_d_omega[..., 5],
+                    base_d_omega[..., 6],
+                    base_d_omega[..., 7],
+                    base_d_omega[..., 8],
+                    base_d_omega[..., 9],
+                    base_d_omega[..., 10],
+                    base_d_omega[..., 11],
                 ],
             ),
-            pack(
-                shape,
-                (4, 1),
-                [
-                    (t460 / t67) - t474 * t72,
-                    (t464 / t67) - t474 * t271,
-                    (t468 / t67) - t474 * t272,
-                    (t472 / t67) - t474 * t273,
-                ],
-            ),
+            pack(shape, (4, 1), [base_d_dt[..., 0], -base_d_dt[..., 1], -base_d_dt[..., 2], -base_d_dt[..., 3]]),
         ), ok
 
 
 def _integrate_rk4_world__full(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
-        q_0 = q[..., 0]
-        q_1 = q[..., 1]
-        q_2 = q[..., 2]
-        q_3 = q[..., 3]
-        omega_0 = omega[..., 0]
-        omega_1 = omega[..., 1]
-        omega_2 = omega[..., 2]
-        t0 = (0.16666666666666666) * dt
-        t1 = np.abs(q_0)
-        t2 = np.abs(q_1)
-        t3 = np.abs(q_2)
-        t4 = np.abs(q_3)
-        t5 = np.where(
+        base_q = relabel(q, ((0, 1), (1, -1), (2, -1), (3, -1)), (4,))
+        base_omega = relabel(omega, ((0, -1), (1, -1), (2, -1)), (3,))
+        (
             (
-                (t1 > 3.273390607896142e150)
-                | (t2 > 3.273390607896142e150)
-                | (t3 > 3.273390607896142e150)
-                | (t4 > 3.273390607896142e150)
+                base_out,
+                base_d_q,
+                base_d_omega,
+                base_d_dt,
             ),
-            4.1223352125421653e-230,
-            1.0,
-        )
-        t6 = np.where(
-            (
-                (t1 < 3.054936363499605e-151)
-                & (t2 < 3.054936363499605e-151)
-                & (t3 < 3.054936363499605e-151)
-                & (t4 < 3.054936363499605e-151)
-                & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))
-            ),
-            8.139666055761541e236,
-            t5,
-        )
-        t7 = t6 * q_0
-        t8 = t6 * q_3
-        t9 = -t8 * omega_2
-        t10 = t6 * q_1
-        t11 = t6 * q_2
-        t12 = t10 * omega_0 + t11 * omega_1
-        t13 = (0.5) * t9 - 0.5 * t12
-        t14 = (0.5) * dt
-        t15 = t7 * omega_2
-        t16 = t11 * omega_0 - t10 * omega_1
-        t17 = (0.5) * t16 + (0.5) * t15
-        t18 = t17 * t14 + t8
-        t19 = -t18 * omega_2
-        t20 = t10 * omega_2
-        t21 = t8 * omega_0 - t7 * omega_1
-        t22 = (0.5) * t20 - 0.5 * t21
-        t23 = t22 * t14 + t11
-        t24 = -t11 * omega_2
-        t25 = t7 * omega_0 + t8 * omega_1
-        t26 = (0.5) * t25 + (0.5) * t24
-        t27 = t26 * t14 + t10
-        t28 = t23 * omega_1 + t27 * omega_0
-        t29 = (0.5) * t19 - 0.5 * t28
-        t30 = t7 + t13 * t14
-        t31 = t30 * omega_2
-        t32 = t23 * omega_0 - t27 * omega_1
-        t33 = (0.5) * t31 + (0.5) * t32
-        t34 = t33 * t14 + t8
-        t35 = -t34 * omega_2
-        t36 = t27 * omega_2
-        t37 = t18 * omega_0 - t30 * omega_1
-        t38 = (0.5) * t36 - 0.5 * t37
-        t39 = t38 * t14 + t11
-        t40 = -t23 * omega_2
-        t41 = t18 * omega_1 + t30 * omega_0
-        t42 = (0.5) * t40 + (0.5) * t41
-        t43 = t10 + t42 * t14
-        t44 = t39 * omega_1 + t43 * omega_0
-        t45 = (0.5) * t35 - 0.5 * t44
-        t46 = t7 + t29 * t14
-        t47 = t46 * omega_2
-        t48 = t39 * omega_0 - t43 * omega_1
-        t49 = (0.5) * t47 + (0.5) * t48
-        t50 = t8 + t49 * dt
-        t51 = -t50 * omega_2
-        t52 = t43 * omega_2
-        t53 = t34 * omega_0 - t46 * omega_1
-        t54 = (0.5) * t52 - 0.5 * t53
-        t55 = t11 + t54 * dt
-        t56 = -t39 * omega_2
-        t57 = t46 * omega_0 + t34 * omega_1
-        t58 = (0.5) * t56 + (0.5) * t57
-        t59 = t10 + t58 * dt
-        t60 = t55 * omega_1 + t59 * omega_0
-        t61 = (0.5) * t51 - 0.5 * t60
-        t62 = t7 + t0 * (t13 + 2.0 * t29 + 2.0 * t45 + t61)
-        t63 = -t55 * omega_2
-        t64 = t7 + t45 * dt
-        t65 = t50 * omega_1 + t64 * omega_0
-        t66 = (0.5) * t63 + (0.5) * t65
-        t67 = t10 + t0 * (t26 + 2.0 * t42 + 2.0 * t58 + t66)
-        t68 = t59 * omega_2
-        t69 = t50 * omega_0 - t64 * omega_1
-        t70 = (0.5) * t68 - 0.5 * t69
-        t71 = t11 + t0 * (t22 + 2.0 * t38 + 2.0 * t54 + t70)
-        t72 = t64 * omega_2
-        t73 = t55 * omega_0 - t59 * omega_1
-        t74 = (0.5) * t72 + (0.5) * t73
-        t75 = t8 + t0 * (t17 + 2.0 * t33 + 2.0 * t49 + t74)
-        t76 = np.hypot(np.hypot(t62, t67), np.hypot(t71, t75))
-        t77 = t62 / t76 / t76
-        t78 = (0.3333333333333333) * dt
-        t79 = t0
-        t80 = dt * omega_2
-        t81 = (0.5) * t80
-        t82 = t6 * omega_2
-        t83 = t82
-        t84 = (0.5) * t83
-        t85 = -t84 * t81
-        t86 = dt * omega_0
-        t87 = (0.5) * t86
-        t88 = dt * omega_1
-        t89 = (0.5) * t88
-        t90 = t6 * omega_0
-        t91 = t90
-        t92 = (0.5) * t91
-        t93 = t6 * omega_1
-        t94 = -t93
-        t95 = -0.5 * t94
-        t96 = t92 * t87 + t95 * t89
-        t97 = (0.5) * t85 - 0.5 * t96
-        t98 = t83
-        t99 = (0.5) * t95 * dt * omega_0 - t92 * t89
-        t100 = (0.5) * t98 + (0.5) * t99
-        t101 = -t100 * t81
-        t102 = -t95 * t81
-        t103 = t84 * t89 + t90
-        t104 = (0.5) * t102 + (0.5) * t103
-        t105 = t92 * t81
-        t106 = (0.5) * t84 * dt * omega_0 - t93
-        t107 = (0.5) * t105 - 0.5 * t106
-        t108 = t104 * t87 + t107 * t89
-        t109 = (0.5) * t101 - 0.5 * t108
-        t110 = t97 * t81 + t82
-        t111 = (0.5) * t107 * dt * omega_0 - t104 * t89
-        t112 = (0.5) * t110 + (0.5) * t111
-        t113 = -t112 * t80
-        t114 = -t107 * t81
-        t115 = t97 * t87 + t100 * t89 + t90
-        t116 = (0.5) * t114 + (0.5) * t115
-        t117 = t104 * t81
-        t118 = (0.5) * t100 * dt * omega_0 - t97 * t89 - t93
-        t119 = (0.5) * t117 - 0.5 * t118
-        t120 = t116 * t86 + t119 * t88
-        t121 = (0.5) * t113 - 0.5 * t120
-        t122 = t6 + t97 * t78 + t109 * t78 + t121 * t79
-        t123 = -t119 * t80
-        t124 = t109 * t86 + t112 * t88 + t90
-        t125 = (0.5) * t123 + (0.5) * t124
-        t126 = t92 * t79 + t104 * t78 + t116 * t78 + t125 * t79
-        t127 = t116 * t80
-        t128 = t112 * dt * omega_0 - t109 * t88 - t93
-        t129 = (0.5) * t127 - 0.5 * t128
-        t130 = t95 * t79 + t107 * t78 + t119 * t78 + t129 * t79
-        t131 = t109 * t80 + t82
-        t132 = t119 * dt * omega_0 - t116 * t88
-        t133 = (0.5) * t131 + (0.5) * t132
-        t134 = t84 * t79 + t100 * t78 + t112 * t78 + t133 * t79
-        t135 = ((t62 * t122) / t76) + ((t67 * t126) / t76) + ((t71 * t130) / t76) + ((t75 * t134) / t76)
-        t136 = t91
-        t137 = -0.5 * t136
-        t138 = t94
-        t139 = (0.5) * t138
-        t140 = -t139 * t81
-        t141 = t83
-        t142 = (0.5) * t141
-        t143 = t142 * t89 + t90
-        t144 = (0.5) * t140 - 0.5 * t143
-        t145 = t137 * t81
-        t146 = (0.5) * t142 * dt * omega_0 - t93
-        t147 = (0.5) * t145 + (0.5) * t146
-        t148 = -t147 * t81
-        t149 = -t142 * t81
-        t150 = t137 * t87 + t139 * t89
-        t151 = (0.5) * t149 + (0.5) * t150
-        t152 = t83
-        t153 = (0.5) * t139 * dt * omega_0 - t137 * t89
-        t154 = (0.5) * t152 - 0.5 * t153
-        t155 = t151 * t87 + t154 * t89 + t90
-        t156 = (0.5) * t148 - 0.5 * t155
-        t157 = t144 * t81
-        t158 = (0.5) * t154 * dt * omega_0 - t151 * t89 - t93
-        t159 = (0.5) * t157 + (0.5) * t158
-        t160 = -t159 * t80
-        t161 = -t154 * t81
-        t162 = t144 * t87 + t147 * t89
-        t163 = (0.5) * t161 + (0.5) * t162
-        t164 = t151 * t81 + t82
-        t165 = (0.5) * t147 * dt * omega_0 - t144 * t89
-        t166 = (0.5) * t164 - 0.5 * t165
-        t167 = t163 * t86 + t166 * t88 + t90
-        t168 = (0.5) * t160 - 0.5 * t167
-        t169 = t137 * t79 + t144 * t78 + t156 * t78 + t168 * t79
-        t170 = -t166 * t80
-        t171 = t156 * t86 + t159 * t88
-        t172 = (0.5) * t170 + (0.5) * t171
-        t173 = t6 + t151 * t78 + t163 * t78 + t172 * t79
-        t174 = t163 * t80 + t82
-        t175 = t159 * dt * omega_0 - t156 * t88
-        t176 = (0.5) * t174 - 0.5 * t175
-        t177 = t142 * t79 + t154 * t78 + t166 * t78 + t176 * t79
-        t178 = t156 * t80
-        t179 = t166 * dt * omega_0 - t163 * t88 - t93
-        t180 = (0.5) * t178 + (0.5) * t179
-        t181 = t139 * t79 + t147 * t78 + t159 * t78 + t180 * t79
-        t182 = ((t62 * t169) / t76) + ((t67 * t173) / t76) + ((t71 * t177) / t76) + ((t75 * t181) / t76)
-        t183 = t93
-        t184 = -0.5 * t183
-        t185 = t91
-        t186 = (0.5) * t185
-        t187 = -t186 * t81
-        t188 = -t82
-        t189 = (0.5) * t188
-        t190 = t189 * t87 + t93
-        t191 = (0.5) * t187 - 0.5 * t190
-        t192 = t184 * t81
-        t193 = t90 - t189 * t89
-        t194 = (0.5) * t192 + (0.5) * t193
-        t195 = -t194 * t81
-        t196 = t188
-        t197 = t184 * t87 + t186 * t89
-        t198 = (0.5) * t196 + (0.5) * t197
-        t199 = t189 * t81
-        t200 = (0.5) * t186 * dt * omega_0 - t184 * t89
-        t201 = (0.5) * t199 - 0.5 * t200
-        t202 = t198 * t87 + t201 * t89 + t93
-        t203 = (0.5) * t195 - 0.5 * t202
-        t204 = t191 * t81
-        t205 = t201 * t87 + t90 - t198 * t89
-        t206 = (0.5) * t204 + (0.5) * t205
-        t207 = -t206 * t80
-        t208 = -t201 * t81 - t82
-        t209 = t191 * t87 + t194 * t89
-        t210 = (0.5) * t208 + (0.5) * t209
-        t211 = t198 * t81
-        t212 = (0.5) * t194 * dt * omega_0 - t191 * t89
-        t213 = (0.5) * t211 - 0.5 * t212
-        t214 = t210 * t86 + t213 * t88 + t93
-        t215 = (0.5) * t207 - 0.5 * t214
-        t216 = t184 * t79 + t191 * t78 + t203 * t78 + t215 * t79
-        t217 = -t213 * t80 - t82
-        t218 = t203 * t86 + t206 * t88
-        t219 = (0.5) * t217 + (0.5) * t218
-        t220 = t189 * t79 + t198 * t78 + t210 * t78 + t219 * t79
-        t221 = t210 * t80
-        t222 = t206 * dt * omega_0 - t203 * t88
-        t223 = (0.5) * t221 - 0.5 * t222
-        t224 = t6 + t201 * t78 + t213 * t78 + t223 * t79
-        t225 = t203 * t80
-        t226 = t213 * t86 + t90 - t210 * t88
-        t227 = (0.5) * t225 + (0.5) * t226
-        t228 = t186 * t79 + t194 * t78 + t206 * t78 + t227 * t79
-        t229 = ((t62 * t216) / t76) + ((t67 * t220) / t76) + ((t71 * t224) / t76) + ((t75 * t228) / t76)
-        t230 = t188
-        t231 = (0.5) * t230
-        t232 = t188
-        t233 = t183
-        t234 = (0.5) * t233
-        t235 = t91
-        t236 = -0.5 * t235
-        t237 = t234 * t87 + t236 * t89
-        t238 = (0.5) * t232 - 0.5 * t237
-        t239 = t231 * t81
-        t240 = (0.5) * t236 * dt * omega_0 - t234 * t89
-        t241 = (0.5) * t239 + (0.5) * t240
-        t242 = -t241 * t81 - t82
-        t243 = -t236 * t81
-        t244 = t231 * t87 + t93
-        t245 = (0.5) * t243 + (0.5) * t244
-        t246 = t234 * t81
-        t247 = t90 - t231 * t89
-        t248 = (0.5) * t246 - 0.5 * t247
-        t249 = t245 * t87 + t248 * t89
-        t250 = (0.5) * t242 - 0.5 * t249
-        t251 = t238 * t81
-        t252 = (0.5) * t248 * dt * omega_0 - t245 * t89
-        t253 = (0.5) * t251 + (0.5) * t252
-        t254 = -t253 * t80 - t82
-        t255 = -t248 * t81
-        t256 = t238 * t87 + t241 * t89 + t93
-        t257 = (0.5) * t255 + (0.5) * t256
-        t258 = t245 * t81
-        t259 = t241 * t87 + t90 - t238 * t89
-        t260 = (0.5) * t258 - 0.5 * t259
-        t261 = t257 * t86 + t260 * t88
-        t262 = (0.5) * t254 - 0.5 * t261
-        t263 = t231 * t79 + t238 * t78 + t250 * t78 + t262 * t79
-        t264 = -t260 * t80
-        t265 = t250 * t86 + t253 * t88 + t93
-        t266 = (0.5) * t264 + (0.5) * t265
-        t267 = t234 * t79 + t245 * t78 + t257 * t78 + t266 * t79
-        t268 = t257 * t80
-        t269 = t253 * t86 + t90 - t250 * t88
-        t270 = (0.5) * t268 - 0.5 * t269
-        t271 = t236 * t79 + t248 * t78 + t260 * t78 + t270 * t79
-        t272 = t250 * t80
-        t273 = t260 * dt * omega_0 - t257 * t88
-        t274 = (0.5) * t272 + (0.5) * t273
-        t275 = t6 + t241 * t78 + t253 * t78 + t274 * t79
-        t276 = ((t62 * t263) / t76) + ((t67 * t267) / t76) + ((t71 * t271) / t76) + ((t75 * t275) / t76)
-        t277 = t67 / t76 / t76
-        t278 = t71 / t76 / t76
-        t279 = t75 / t76 / t76
-        t280 = (0.5) * t10
-        t281 = -t280
-        t282 = (0.5) * t11
-        t283 = t282
-        t284 = -t283 * t81
-        t285 = (0.5) * t26
-        t286 = t10 + t285 * dt
-        t287 = (0.5) * t7
-        t288 = t287
-        t289 = (0.5) * t8
-        t290 = -t289
-        t291 = t288 * t87 + t290 * t89 + t286
-        t292 = (0.5) * t284 - 0.5 * t291
-        t293 = t281 * t81
-        t294 = (0.5) * t22
-        t295 = t11 + t294 * dt
-        t296 = t290 * t87 + t295 - t288 * t89
-        t297 = (0.5) * t293 + (0.5) * t296
-        t298 = -t297 * t81
-        t299 = (0.5) * t42
-        t300 = t10 + t299 * dt
-        t301 = -t290 * t81
-        t302 = (0.5) * t13
-        t303 = t7 + t302 * dt
-        t304 = t281 * t87 + t283 * t89 + t303
-        t305 = (0.5) * t301 + (0.5) * t304
-        t306 = t288 * t81
-        t307 = (0.5) * t17
-        t308 = t8 + t307 * dt
-        t309 = t283 * t87 + t308 - t281 * t89
-        t310 = (0.5) * t306 - 0.5 * t309
-        t311 = t305 * t87 + t310 * t89 + t300
-        t312 = (0.5) * t298 - 0.5 * t311
-        t313 = t292 * t81
-        t314 = (0.5) * t38
-        t315 = t11 + t314 * dt
-        t316 = t310 * t87 + t315 - t305 * t89
-        t317 = (0.5) * t313 + (0.5) * t316
-        t318 = -t317 * t80
-        t319 = t59
-        t320 = -t310 * t81
-        t321 = (0.5) * t29
-        t322 = t7 + t321 * dt
-        t323 = t292 * t87 + t297 * t89 + t322
-        t324 = (0.5) * t320 + (0.5) * t323
-        t325 = t305 * t81
-        t326 = (0.5) * t33
-        t327 = t8 + t326 * dt
-        t328 = t297 * t87 + t327 - t292 * t89
-        t329 = (0.5) * t325 - 0.5 * t328
-        t330 = t324 * t86 + t329 * t88 + t319
-        t331 = (0.5) * t318 - 0.5 * t330
-        t332 = t281 * t79 + t292 * t78 + t312 * t78 + t331 * t79
-        t333 = -t329 * t80
-        t334 = t64
-        t335 = t312 * t86 + t317 * t88 + t334
-        t336 = (0.5) * t333 + (0.5) * t335
-        t337 = t288 * t79 + t305 * t78 + t324 * t78 + t336 * t79
-        t338 = t324 * t80
-        t339 = t50
-        t340 = t317 * t86 + t339 - t312 * t88
-        t341 = (0.5) * t338 - 0.5 * t340
-        t342 = t290 * t79 + t310 * t78 + t329 * t78 + t341 * t79
-        t343 = t312 * t80
-        t344 = t55
-        t345 = t329 * t86 + t344 - t324 * t88
-        t346 = (0.5) * t343 + (0.5) * t345
-        t347 = t283 * t79 + t297 * t78 + t317 * t78 + t346 * t79
-        t348 = ((t62 * t332) / t76) + ((t67 * t337) / t76) + ((t71 * t342) / t76) + ((t75 * t347) / t76)
-        t349 = -t282
-        t350 = -t10
-        t351 = (0.5) * t350
-        t352 = -t351 * t81
-        t353 = t289
-        t354 = -t7
-        t355 = -0.5 * t354
-        t356 = t353 * t87 + t355 * t89 + t295
-        t357 = (0.5) * t352 - 0.5 * t356
-        t358 = t349 * t81
-        t359 = (0.5) * t355 * dt * omega_0 - t353 * t89 - t286
-        t360 = (0.5) * t358 + (0.5) * t359
-        t361 = -t360 * t81
-        t362 = -t355 * t81
-        t363 = t349 * t87 + t351 * t89 + t308
-        t364 = (0.5) * t362 + (0.5) * t363
-        t365 = t353 * t81
-        t366 = (0.5) * t351 * dt * omega_0 - t349 * t89 - t303
-        t367 = (0.5) * t365 - 0.5 * t366
-        t368 = t364 * t87 + t367 * t89 + t315
-        t369 = (0.5) * t361 - 0.5 * t368
-        t370 = t357 * t81
-        t371 = (0.5) * t367 * dt * omega_0 - t364 * t89 - t300
-        t372 = (0.5) * t370 + (0.5) * t371
-        t373 = -t372 * t80
-        t374 = -t367 * t81
-        t375 = t357 * t87 + t360 * t89 + t327
-        t376 = (0.5) * t374 + (0.5) * t375
-        t377 = t364 * t81
-        t378 = (0.5) * t360 * dt * omega_0 - t357 * t89 - t322
-        t379 = (0.5) * t377 - 0.5 * t378
-        t380 = t376 * t86 + t379 * t88 + t344
-        t381 = (0.5) * t373 - 0.5 * t380
-        t382 = t349 * t79 + t357 * t78 + t369 * t78 + t381 * t79
-        t383 = -t379 * t80
-        t384 = t369 * t86 + t372 * t88 + t339
-        t385 = (0.5) * t383 + (0.5) * t384
-        t386 = t353 * t79 + t364 * t78 + t376 * t78 + t385 * t79
-        t387 = t376 * t80
-        t388 = t372 * dt * omega_0 - t369 * t88 - t334
-        t389 = (0.5) * t387 - 0.5 * t388
-        t390 = t355 * t79 + t367 * t78 + t379 * t78 + t389 * t79
-        t391 = t369 * t80
-        t392 = t379 * dt * omega_0 - t376 * t88 - t319
-        t393 = (0.5) * t391 + (0.5) * t392
-        t394 = t351 * t79 + t360 * t78 + t372 * t78 + t393 * t79
-        t395 = ((t62 * t382) / t76) + ((t67 * t386) / t76) + ((t71 * t390) / t76) + ((t75 * t394) / t76)
-        t396 = -t8
-        t397 = (0.5) * t396
-        t398 = t288
-        t399 = -t398 * t81 - t308
-        t400 = -t11
-        t401 = (0.5) * t400
-        t402 = t280
-        t403 = t401 * t87 + t402 * t89
-        t404 = (0.5) * t399 - 0.5 * t403
-        t405 = t397 * t81 + t303
-        t406 = (0.5) * t402 * dt * omega_0 - t401 * t89
-        t407 = (0.5) * t405 + (0.5) * t406
-        t408 = -t407 * t81 - t327
-        t409 = -t402 * t81 - t295
-        t410 = t397 * t87 + t398 * t89
-        t411 = (0.5) * t409 + (0.5) * t410
-        t412 = t401 * t81 + t286
-        t413 = (0.5) * t398 * dt * omega_0 - t397 * t89
-        t414 = (0.5) * t412 - 0.5 * t413
-        t415 = t411 * t87 + t414 * t89
-        t416 = (0.5) * t408 - 0.5 * t415
-        t417 = t404 * t81 + t322
-        t418 = (0.5) * t414 * dt * omega_0 - t411 * t89
-        t419 = (0.5) * t417 + (0.5) * t418
-        t420 = -t419 * t80 - t339
-        t421 = -t414 * t81 - t315
-        t422 = t404 * t87 + t407 * t89
-        t423 = (0.5) * t421 + (0.5) * t422
-        t424 = t411 * t81 + t300
-        t425 = (0.5) * t407 * dt * omega_0 - t404 * t89
-        t426 = (0.5) * t424 - 0.5 * t425
-        t427 = t423 * t86 + t426 * t88
-        t428 = (0.5) * t420 - 0.5 * t427
-        t429 = t397 * t79 + t404 * t78 + t416 * t78 + t428 * t79
-        t430 = -t426 * t80 - t344
-        t431 = t416 * t86 + t419 * t88
-        t432 = (0.5) * t430 + (0.5) * t431
-        t433 = t401 * t79 + t411 * t78 + t423 * t78 + t432 * t79
-        t434 = t423 * t80 + t319
-        t435 = t419 * dt * omega_0 - t416 * t88
-        t436 = (0.5) * t434 - 0.5 * t435
-        t437 = t402 * t79 + t414 * t78 + t426 * t78 + t436 * t79
-        t438 = t416 * t80 + t334
-        t439 = t426 * dt * omega_0 - t423 * t88
-        t440 = (0.5) * t438 + (0.5) * t439
-        t441 = t398 * t79 + t407 * t78 + t419 * t78 + t440 * t79
-        t442 = ((t62 * t429) / t76) + ((t67 * t433) / t76) + ((t71 * t437) / t76) + ((t75 * t441) / t76)
-        t443 = -t307 * omega_2
-        t444 = t294 * omega_1 + t285 * omega_0
-        t445 = (0.5) * t443 - 0.5 * t444
-        t446 = t302 * omega_2
-        t447 = t294 * omega_0 - t285 * omega_1
-        t448 = (0.5) * t446 + (0.5) * t447
-        t449 = -t448 * t81 - t326 * omega_2
-        t450 = -t294 * omega_2
-        t451 = t307 * omega_1 + t302 * omega_0
-        t452 = (0.5) * t450 + (0.5) * t451
-        t453 = t285 * omega_2
-        t454 = t307 * omega_0 - t302 * omega_1
-        t455 = (0.5) * t453 - 0.5 * t454
-        t456 = t452 * t87 + t455 * t89 + t314 * omega_1 + t299 * omega_0
-        t457 = (0.5) * t449 - 0.5 * t456
-        t458 = t445 * t81 + t321 * omega_2
-        t459 = (0.5) * t38 * omega_0 + (0.5) * t455 * dt * omega_0 - t452 * t89 - t299 * omega_1
-        t460 = (0.5) * t458 + (0.5) * t459
-        t461 = -t49 * omega_2 - t460 * t80
-        t462 = -t455 * t81 - t314 * omega_2
-        t463 = t445 * t87 + t448 * t89 + t326 * omega_1 + t321 * omega_0
-        t464 = (0.5) * t462 + (0.5) * t463
-        t465 = t452 * t81 + t299 * omega_2
-        t466 = (0.5) * t33 * omega_0 + (0.5) * t448 * dt * omega_0 - t445 * t89 - t321 * omega_1
-        t467 = (0.5) * t465 - 0.5 * t466
-        t468 = t58 * omega_0 + t464 * t86 + t54 * omega_1 + t467 * t88
-        t469 = (0.5) * t461 - 0.5 * t468
-        t470 = (
-            (0.16666666666666666) * t13
-            + (0.3333333333333333) * t29
-            + t445 * t78
-            + (0.3333333333333333) * t45
-            + t457 * t78
-            + (0.16666666666666666) * t61
-            + t469 * t79
-        )
-        t471 = -t54 * omega_2 - t467 * t80
-        t472 = t45 * omega_0 + t457 * t86 + t49 * omega_1 + t460 * t88
-        t473 = (0.5) * t471 + (0.5) * t472
-        t474 = (
-            (0.16666666666666666) * t26
-            + (0.3333333333333333) * t42
-            + t452 * t78
-            + (0.3333333333333333) * t58
-            + t464 * t78
-            + (0.16666666666666666) * t66
-            + t473 * t79
-        )
-        t475 = t58 * omega_2 + t464 * t80
-        t476 = t49 * omega_0 + t460 * dt * omega_0 - t45 * omega_1 - t457 * t88
-        t477 = (0.5) * t475 - 0.5 * t476
-        t478 = (
-            (0.16666666666666666) * t22
-            + (0.3333333333333333) * t38
-            + t455 * t78
-            + (0.3333333333333333) * t54
-            + t467 * t78
-            + (0.16666666666666666) * t70
-            + t477 * t79
-        )
-        t479 = t45 * omega_2 + t457 * t80
-        t480 = t54 * omega_0 + t467 * dt * omega_0 - t58 * omega_1 - t464 * t88
-        t481 = (0.5) * t479 + (0.5) * t480
-        t482 = (
-            (0.16666666666666666) * t17
-            + (0.3333333333333333) * t33
-            + t448 * t78
-            + (0.3333333333333333) * t49
-            + t460 * t78
-            + (0.16666666666666666) * t74
-            + t481 * t79
-        )
-        t483 = ((t62 * t470) / t76) + ((t67 * t474) / t76) + ((t71 * t478) / t76) + ((t75 * t482) / t76)
+            ok,
+        ) = _integrate_rk4_body__full(shape, base_q, base_omega, dt)
+        base_out = base_out.reshape(shape + (-1,))
+        base_d_q = base_d_q.reshape(shape + (-1,))
+        base_d_omega = base_d_omega.reshape(shape + (-1,))
+        base_d_dt = base_d_dt.reshape(shape + (-1,))
         return (
-            pack(shape, (4,), [(t62 / t76), (t67 / t76), (t71 / t76), (t75 / t76)]),
+            pack(shape, (4,), [base_out[..., 0], -base_out[..., 1], -base_out[..., 2], -base_out[..., 3]]),
             pack(
                 shape,
                 (4, 4),
                 [
-                    (t122 / t76) - t135 * t77,
-                    (t169 / t76) - t182 * t77,
-                    (t216 / t76) - t229 * t77,
-                    (t263 / t76) - t276 * t77,
-                    (t126 / t76) - t135 * t277,
-                    (t173 / t76) - t182 * t277,
-                    (t220 / t76) - t229 * t277,
-                    (t267 / t76) - t276 * t277,
-                    (t130 / t76) - t135 * t278,
-                    (t177 / t76) - t182 * t278,
-                    (t224 / t76) - t229 * t278,
-                    (t271 / t76) - t276 * t278,
-                    (t134 / t76) - t135 * t279,
-                    (t181 / t76) - t182 * t279,
-                    (t228 / t76) - t229 * t279,
-                    (t275 / t76) - t276 * t279,
+                    base_d_q[..., 0],
+                    -base_d_q[..., 1],
+                    -base_d_q[..., 2],
+                    -base_d_q[..., 3],
+                    -base_d_q[..., 4],
+                    base_d_q[..., 5],
+                    base_d_q[..., 6],
+                    base_d_q[..., 7],
+                    -base_d_q[..., 8],
+                    base_d_q[..., 9],
+                    base_d_q[..., 10],
+                    base_d_q[..., 11],
+                    -base_d_q[..., 12],
+                    base_d_q[..., 13],
+                    base_d_q[..., 14],
+                    base_d_q[..., 15],
                 ],
             ),
             pack(
                 shape,
                 (4, 3),
                 [
-                    (t332 / t76) - t348 * t77,
-                    (t382 / t76) - t395 * t77,
-                    (t429 / t76) - t442 * t77,
-                    (t337 / t76) - t348 * t277,
-                    (t386 / t76) - t395 * t277,
-                    (t433 / t76) - t442 * t277,
-                    (t342 / t76) - t348 * t278,
-                    (t390 / t76) - t395 * t278,
-                    (t437 / t76) - t442 * t278,
-                    (t347 / t76) - t348 * t279,
-                    (t394 / t76) - t395 * t279,
-                    (t441 / t76) - t442 * t279,
+                    -base_d_omega[..., 0],
+                    -base_d_omega[..., 1],
+                    -base_d_omega[..., 2],
+                    base_d_omega[..., 3],
+                    base_d_omega[..., 4],
+                    base_d_omega[..., 5],
+                    base_d_omega[..., 6],
+                    base_d_omega[..., 7],
+                    base_d_omega[..., 8],
+                    base_d_omega[..., 9],
+                    base_d_omega[..., 10],
+                    base_d_omega[..., 11],
                 ],
             ),
-            pack(
-                shape,
-                (4, 1),
-                [
-                    (t470 / t76) - t483 * t77,
-                    (t474 / t76) - t483 * t277,
-                    (t478 / t76) - t483 * t278,
-                    (t482 / t76) - t483 * t279,
-                ],
-            ),
+            pack(shape, (4, 1), [base_d_dt[..., 0], -base_d_dt[..., 1], -base_d_dt[..., 2], -base_d_dt[..., 3]]),
         ), True

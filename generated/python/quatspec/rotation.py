@@ -9,7 +9,7 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare, scalar_last
+from ._validate import blocked, pack, prepare, relabel, scalar_last
 
 __all__ = [
     "rotate",

@@ -20,6 +20,7 @@ from spec.core import functions
 
 from ...ir import Function, memo, walk
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
+from ...relabel import input_components, jacobian_sources, output_sources
 from ...schedule import LIBRARY_CALLS, Branch, RangeCheck, Stmt
 from ...target import QUATSPEC, CBuild, Check, Package, Target
 from .simd import two_lane_body
@@ -268,7 +269,9 @@ def _split_tails(f: Function, readers: dict):
     return keep, tails
 
 
-def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -> list:
+def render_function(f: Function, flavour: CFlavour, fallback: Function | None, value: Function | None = None) -> list:
+    """The body of ``f``; ``value``: the entry's value function, which a Jacobian function
+    calls when no Jacobian is requested (the same statements: ``Function.value_body``)."""
     printer = printer_for(flavour)
     printer.table = names(f)
     args = [a.name for a, _ in f.inputs] + [r.name for r in f.results if r.group is None]
@@ -301,11 +304,14 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
         return body.lines if lanes is None else _either(flavour, lanes, body.lines)
     # no Jacobian requested: the value program, the same statements as the value function
     no_jac = " && ".join(f"d_{a.name} == NULL" for a, _ in f.inputs)
-    value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
-    body.fallback_call = value_call
     body.lines.append(f"if ({no_jac}) {{")
-    body.items(f.value_body, "    ")
-    body.stores("    ")
+    if value is not None:  # which runs them: one copy of the value program in the file
+        body.lines.append(f"    {c_name(value, flavour)}({', '.join(args)});")
+    else:
+        value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
+        body.fallback_call = value_call
+        body.items(f.value_body, "    ")
+        body.stores("    ")
     body.lines.append("    return;")
     body.lines.append("}")
     body.fallback_call = call
@@ -340,6 +346,55 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     if tail_lanes is None:
         return inputs(body.lines + stores)
     return inputs([*body.lines, *_either(flavour, tail_lanes, scalar_tail)])
+
+
+def render_twin(f: Function, flavour: CFlavour) -> list:
+    """The body of a relabeling entry's function (generator.relabel): the base's function
+    of the relabeled arguments, its results relabeled; an argument or result the relabeling
+    keeps is passed as it is.  The base's function does its own range checks and fallback."""
+    base, _ = f.relabeled
+    t = flavour.ctype
+    lines = [f"/* {base.op.name} of the relabeled arguments (a signed permutation: exact) */"]
+    args = []
+    for a, _ in f.inputs:
+        comps = input_components(f, a)
+        if comps == [(i, 1) for i in range(a.size)]:
+            args.append(a.name)
+            continue
+        read = [("-" if sign < 0 else "") + (a.name if a.shape == () else f"{a.name}[{j}]") for j, sign in comps]
+        if a.shape == ():
+            lines.append(f"const {t} base_{a.name} = {read[0]};")
+        else:
+            lines.append(f"const {t} base_{a.name}[{a.size}] = {{{', '.join(read)}}};")
+        args.append(f"base_{a.name}")
+    sources = output_sources(f)
+    copies = []
+    offset = 0
+    for r in (r for r in f.results if r.group is None):
+        own = sources[offset : offset + r.size]
+        offset += r.size
+        if own == [(offset - r.size + i, 1) for i in range(r.size)]:
+            args.append(r.name)
+            continue
+        lines.append(f"{t} base_{r.name}[{r.size}];")
+        args.append(f"base_{r.name}")
+        start = offset - r.size
+        for i, (j, sign) in enumerate(own):
+            lhs = f"*{r.name}" if r.shape == () else f"{r.name}[{i}]"
+            copies.append(f"{lhs} = {'-' if sign < 0 else ''}base_{r.name}[{j - start}];")
+    jacobians = []
+    for r in (r for r in f.results if r.group is not None):
+        entries = jacobian_sources(f, r)
+        if entries == [(i, 1) for i in range(r.size)]:
+            args.append(r.name)
+            continue
+        lines.append(f"{t} base_{r.name}[{r.size}];")
+        args.append(f"{r.name} != NULL ? base_{r.name} : NULL")
+        jacobians.append(f"if ({r.name} != NULL) {{")
+        jacobians += [f"    {r.name}[{i}] = {'-' if sign < 0 else ''}base_{r.name}[{j}];" for i, (j, sign) in enumerate(entries)]
+        jacobians.append("}")
+    lines.append(f"{c_name(base, flavour)}({', '.join(args)});")
+    return lines + copies + jacobians
 
 
 def _runtime(flavour: CFlavour) -> str:
@@ -402,9 +457,21 @@ def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str, packag
     functions = [f for fs in catalog.values() for f in fs]
     for fs in catalog.values():
         fallbacks = {f.name: f for f in fs if f.internal}
+        values = {f.name: f for f in fs if f.kind == "value"}
         for f in fs:
+            if f.relabeled and f.internal:  # the base's function falls back on its own
+                continue
             fb = fallbacks.get(f.fallback) if not f.internal else None
-            lines = memo(f, ("c", flavour, fb and fb.name), lambda f=f, fb=fb: render_function(f, flavour, fb))
+            # an ambient-Jacobian function's value part is its entry's value function
+            value = values.get(f.name.removesuffix("_with_jacobians")) if f.kind == "jacobians" else None
+            if f.relabeled:
+                lines = memo(f, ("c", flavour), lambda f=f: render_twin(f, flavour))
+            else:
+                lines = memo(
+                    f,
+                    ("c", flavour, fb and fb.name, value and value.name),
+                    lambda f=f, fb=fb, value=value: render_function(f, flavour, fb, value),
+                )
             entry = {
                 "op": f.op,
                 "jac": f.kind != "value",
@@ -415,6 +482,7 @@ def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str, packag
                 "signature": signature(f, flavour),
                 "doc": doc_lines(f.op),
                 "ops": f.count_ops(),
+                "base": f.relabeled[0].op.name if f.relabeled else None,
                 "body": lines,
             }
             if f.internal:

@@ -30,6 +30,7 @@ from ...printing import (
     scalar_last_layout,
     template_env,
 )
+from ...relabel import input_components, jacobian_sources, output_sources
 from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "casadi"
@@ -183,6 +184,42 @@ def _kernel(f, printer):
     return body + printer.definitions(), results  # (what the results asked for: before them)
 
 
+def _twin_kernel(f):
+    """(body lines, results) of a relabeling entry's function (generator.relabel): the
+    base's function of the relabeled arguments, its results relabeled."""
+    base, _ = f.relabeled
+    lines, args = [], []
+
+    def element(name, shape, index):
+        if shape == ():
+            return name
+        cols = shape[1] if len(shape) == 2 else 1
+        return f"{name}[{index}]" if cols == 1 else f"{name}[{index // cols}, {index % cols}]"
+
+    for a, _ in f.inputs:
+        comps = input_components(f, a)
+        if comps == [(i, 1) for i in range(a.size)]:
+            args.append(a.name)
+            continue
+        items = [("-" if sign < 0 else "") + element(a.name, a.shape, j) for j, sign in comps]
+        lines.append(f"base_{a.name} = pack(kind, {_dims(a.shape)}, [{', '.join(items)}])")
+        args.append(f"base_{a.name}")
+    names = [f"base_{r.name}" for r in f.results]
+    call = f"{base.name}({', '.join(args)})"
+    lines.append(f"{names[0]} = {call}" if len(names) == 1 else f"{', '.join(names)} = {call}")
+    results, offset = [], 0
+    sources = output_sources(f)
+    for r in f.results:
+        if r.group is None:
+            own = [(j - offset, sign) for j, sign in sources[offset : offset + r.size]]
+            offset += r.size
+        else:
+            own = jacobian_sources(f, r)
+        items = [("-" if sign < 0 else "") + element(f"base_{r.name}", r.shape, j) for j, sign in own]
+        results.append((r.name, _dims(r.shape), items))
+    return lines, results
+
+
 def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):
     """The subpackage's files under ``out_dir``: quatspec's own (the defaults), or that of a
     standalone package named ``package.name`` (generator/package.py)."""
@@ -196,7 +233,8 @@ def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT
             for f in catalog[op.name]:
                 if f.internal:  # the declared range is the ordinary one: no fallback
                     continue
-                body, printed = memo(f, ("casadi",), lambda f=f: _kernel(f, printer))
+                kernel = _twin_kernel if f.relabeled else (lambda f: _kernel(f, printer))
+                body, printed = memo(f, ("casadi",), lambda f=f, kernel=kernel: kernel(f))
                 funcs.append(
                     {
                         "op": op,

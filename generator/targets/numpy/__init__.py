@@ -29,6 +29,7 @@ from ...printing import (
     template_env,
 )
 from ...project import version
+from ...relabel import input_components, jacobian_sources, output_sources
 from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "numpy"
@@ -140,6 +141,42 @@ def _kernel(f, printer):
     return body, checked, flat_results(f, printer)
 
 
+def _twin_kernel(f):
+    """(kernel lines, whether it has checks, results) of a relabeling entry's function
+    (generator.relabel): the base's kernel of the relabeled inputs, its results relabeled
+    (their flat components as the template packs them)."""
+    base, _ = f.relabeled
+    if base.op.group != f.op.group:
+        raise NotImplementedError(f"numpy: {f.op.name} relabels {base.op.name} of another group")
+    lines, args = [], []
+    for a, _ in f.inputs:
+        comps = input_components(f, a)
+        if comps == [(i, 1) for i in range(a.size)]:
+            args.append(a.name)
+            continue
+        lines.append(f"base_{a.name} = relabel({a.name}, {tuple(comps)}, {a.shape})")
+        args.append(f"base_{a.name}")
+    names = [f"base_{r.name}" for r in f.results]
+    lines.append(f"({', '.join(names)},), ok = _{base.name}(shape, {', '.join(args)})")
+    checked = base.fallback is not None
+    lines += [f"base_{r.name} = base_{r.name}.reshape(shape + (-1,))" for r in f.results if r.shape != ()]
+
+    def item(r, index, sign):
+        element = f"base_{r.name}" if r.shape == () else f"base_{r.name}[..., {index}]"
+        return ("-" if sign < 0 else "") + element
+
+    results, offset = [], 0
+    sources = output_sources(f)
+    for r in f.results:
+        if r.group is None:
+            own = [(j - offset, sign) for j, sign in sources[offset : offset + r.size]]
+            offset += r.size
+        else:
+            own = jacobian_sources(f, r)
+        results.append((r.name, r.shape, [item(r, j, sign) for j, sign in own]))
+    return lines, checked, results
+
+
 def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):
     """The package's files under ``out_dir``: quatspec's own (the defaults), or a standalone
     package named ``package.name`` (generator/package.py), which has no compiled library
@@ -153,7 +190,8 @@ def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT
         funcs = []
         for op in members:
             for f in catalog[op.name]:
-                body, checked, printed = memo(f, ("numpy",), lambda f=f: _kernel(f, printer))
+                kernel = _twin_kernel if f.relabeled else (lambda f: _kernel(f, printer))
+                body, checked, printed = memo(f, ("numpy",), lambda f=f, kernel=kernel: kernel(f))
                 funcs.append(
                     {
                         "op": op,

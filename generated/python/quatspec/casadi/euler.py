@@ -919,27 +919,9 @@ def from_euler_intrinsic_xzy(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_xzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xzy", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t6 * t8
-    t13 = t4 * t9
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t10 * t1
-    t16 = t12 * t2 + t13 * t1
-    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out = from_euler_intrinsic_xyz(base_angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[1], base_out[3], -base_out[2]]),)[0]
 
 
 def from_euler_intrinsic_xzy_with_jacobians(angles, scalar_first=True):
@@ -959,57 +941,28 @@ def from_euler_intrinsic_xzy_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_xzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xzy_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t6 * t8
-    t13 = t4 * t9
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t10 * t1
-    t16 = t12 * t2 + t13 * t1
-    t17 = (0.5) * t6
-    t18 = -t8 * t17
-    t19 = t18
-    t20 = (0.5) * t9
-    t21 = -t4 * t20
-    t22 = t21
-    t23 = t19 * t1 - t22 * t2
-    t24 = t22
-    t25 = t19
-    t26 = t24 * t1 - t25 * t2
-    t27 = (0.5) * t1
-    t28 = (0.5) * t2
-    t29 = -t7 * t28 - t10 * t27
-    t30 = t4 * t17
-    t31 = t30
-    t32 = -t8 * t20
-    t33 = t32
-    t34 = t31 * t1 - t33 * t2
-    t35 = t33
-    t36 = t31
-    t37 = t35 * t1 - t36 * t2
-    t38 = -t12 * t28 - t13 * t27
-    t39 = t19 * t2 + t22 * t1
-    t40 = t24 * t2 + t25 * t1
-    t41 = t7 * t27 - t10 * t28
-    t42 = t31 * t2 + t33 * t1
-    t43 = t35 * t2 + t36 * t1
-    t44 = t12 * t27 - t13 * t28
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(base_angles)
     return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-        pack(kind, (4, 3), [t23, t26, t29, t34, t37, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[1], base_out[3], -base_out[2]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                -base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[1, 0],
+                -base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                -base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                -base_d_angles[2, 2],
+            ],
+        ),
     )
 
 
@@ -1027,141 +980,9 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_xzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xzy", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_3
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 - q_2
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_3
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 + q_2
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_1, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_2, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t9 * t9) + (t11 * t11) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t15 + t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = -t47
-    t49 = ca.if_else(
-        ca.logic_and(ca.eq(t48, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t48, -t46), ca.atan2(t48, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t50 = ca.if_else(t40_not, t0, 1.0)
-    t51 = ca.if_else(t40_not, t2, 0.0)
-    t52 = (t50 * t50) + (t51 * t51)
-    t53 = ca.sqrt(t52)
-    t54 = t50 / t53
-    t55 = ca.if_else(t40_not, t4, 1.0)
-    t56 = ca.if_else(t40_not, t6, 0.0)
-    t57 = (t55 * t55) + (t56 * t56)
-    t58 = ca.sqrt(t57)
-    t59 = t55 / t58
-    t60 = t59 * t54
-    t61 = t51 / t53
-    t62 = t56 / t58
-    t63 = t62 * t61
-    t64 = t60 + t63
-    t65 = t59 * t61
-    t66 = t62 * t54
-    t67 = t66 - t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t64, 0.0)), 3.141592653589793 - ca.atan2(t67, -t64), ca.atan2(t67, t64)
-    )
-    t41_not = ca.logic_not(t41)
-    t69 = ca.if_else(t41_not, t68, t49)
-    t70 = ca.if_else(t40_not, t69, 0.0)
-    t71 = ca.if_else(t30_not, t4, t0)
-    t72 = ca.if_else(t30_not, t6, t2)
-    t73 = ca.logic_and(ca.eq(t71, 0.0), ca.eq(t72, 0.0))
-    t73_not = ca.logic_not(t73)
-    t74 = ca.if_else(t73_not, t71, 1.0)
-    t75 = ca.if_else(t73_not, t72, 0.0)
-    t76 = (t74 * t74) + (t75 * t75)
-    t77 = ca.sqrt(t76)
-    t78 = t74 / t77
-    t79 = t75 / t77
-    t80 = (t78 * t78) - (t79 * t79)
-    t81 = 2.0 * t78 * t79
-    t82 = ca.if_else(
-        ca.logic_and(ca.eq(t81, 0.0), ca.lt(t80, 0.0)), 3.141592653589793 - ca.atan2(t81, -t80), ca.atan2(t81, t80)
-    )
-    t83 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t84 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
-    )
-    t86 = t60 - t63
-    t87 = t65 + t66
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t82)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t51)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t56)
-    t99 = ca.fabs(t74)
-    t100 = ca.fabs(t75)
-    return (pack(kind, (3, 1), [t90, t39, t70]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[1], -q[3], q[2]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
@@ -1179,527 +1000,28 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_xzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xzy_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_3
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 - q_2
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_3
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 + q_2
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_1, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_2, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t9 * t9) + (t11 * t11) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t15 + t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = -t47
-    t49 = ca.if_else(
-        ca.logic_and(ca.eq(t48, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t48, -t46), ca.atan2(t48, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t50 = ca.if_else(t40_not, t0, 1.0)
-    t51 = ca.if_else(t40_not, t2, 0.0)
-    t52 = (t50 * t50) + (t51 * t51)
-    t53 = ca.sqrt(t52)
-    t54 = t50 / t53
-    t55 = ca.if_else(t40_not, t4, 1.0)
-    t56 = ca.if_else(t40_not, t6, 0.0)
-    t57 = (t55 * t55) + (t56 * t56)
-    t58 = ca.sqrt(t57)
-    t59 = t55 / t58
-    t60 = t59 * t54
-    t61 = t51 / t53
-    t62 = t56 / t58
-    t63 = t62 * t61
-    t64 = t60 + t63
-    t65 = t59 * t61
-    t66 = t62 * t54
-    t67 = t66 - t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t64, 0.0)), 3.141592653589793 - ca.atan2(t67, -t64), ca.atan2(t67, t64)
-    )
-    t41_not = ca.logic_not(t41)
-    t69 = ca.if_else(t41_not, t68, t49)
-    t70 = ca.if_else(t40_not, t69, 0.0)
-    t71 = ca.if_else(t30_not, t4, t0)
-    t72 = ca.if_else(t30_not, t6, t2)
-    t73 = ca.logic_and(ca.eq(t71, 0.0), ca.eq(t72, 0.0))
-    t73_not = ca.logic_not(t73)
-    t74 = ca.if_else(t73_not, t71, 1.0)
-    t75 = ca.if_else(t73_not, t72, 0.0)
-    t76 = (t74 * t74) + (t75 * t75)
-    t77 = ca.sqrt(t76)
-    t78 = t74 / t77
-    t79 = t75 / t77
-    t80 = (t78 * t78) - (t79 * t79)
-    t81 = 2.0 * t78 * t79
-    t82 = ca.if_else(
-        ca.logic_and(ca.eq(t81, 0.0), ca.lt(t80, 0.0)), 3.141592653589793 - ca.atan2(t81, -t80), ca.atan2(t81, t80)
-    )
-    t83 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t84 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
-    )
-    t86 = t60 - t63
-    t87 = t65 + t66
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t82)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t51)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t56)
-    t99 = ca.fabs(t74)
-    t100 = ca.fabs(t75)
-    t101 = 2.0 * t79
-    t102 = t81 * t81
-    t103 = (t79 * t79) - (t78 * t78)
-    t104 = t102 + (t103 * t103)
-    t105 = t103 / t104
-    t106 = t81 / t104
-    t107 = 2.0 * t78
-    t108 = t74 / t77 / t77
-    t109 = ca.if_else(t73_not, 1.0, 0.0)
-    t110 = t109
-    t111 = (0.5) / ca.sqrt(t76)
-    t112 = 2.0 * t74
-    t113 = t110 * t112
-    t114 = t113 * t111
-    t115 = (t110 / t77) - t114 * t108
-    t116 = t115 * t107
-    t117 = ca.logic_and(ca.eq(t81, 0.0), ca.lt(t80, 0.0))
-    t118 = (t80 * t80) + t102
-    t119 = t80 / t118
-    t120 = t81 / t118
-    t121 = t75 / t77 / t77
-    t122 = -t114 * t121
-    t123 = t115 * t101 + t122 * t107
-    t117_not = ca.logic_not(t117)
-    t124 = ca.if_else(
-        t117_not,
-        t122 * t101 * t120 + t123 * t119 - t116 * t120,
-        ((2.0 * t79 * t122 * t81) / t104) - t123 * t105 - t106 * t116,
-    )
-    t125 = (t83 * t83) + (t84 * t84)
-    t126 = t83 / t125
-    t127 = t84 / t125
-    t128 = t16
-    t129 = t9 / t14 / t14
-    t130 = (0.5) / ca.sqrt(t13)
-    t131 = ca.if_else(t8_not, 1.0, 0.0)
-    t132 = t131
-    t133 = 2.0 * t10 * t132
-    t134 = t133 * t130
-    t135 = -t134 * t129
-    t136 = t135 * t128
-    t137 = 2.0 * t20
-    t138 = t11 / t14 / t14
-    t139 = -t134 * t138
-    t140 = t139 * t137
-    t141 = 2.0 * t19
-    t142 = t18
-    t143 = t10 / t14 / t14
-    t144 = (t132 / t14) - t134 * t143
-    t145 = t12 / t14 / t14
-    t146 = -t134 * t145
-    t147 = t144 * t141 - t146 * t142
-    t148 = ca.if_else(t42_not, t140 + t147 - t136, 0.0)
-    t149 = ca.if_else(t42_not, t144 * t128 + t135 * t141 + t139 * t142 + t146 * t137, 0.0)
-    t150 = t87 * t87
-    t151 = t60
-    t152 = t63 - t151
-    t153 = t150 + (t152 * t152)
-    t154 = t152 / t153
-    t155 = t87 / t153
-    t156 = t50 / t53 / t53
-    t157 = ca.if_else(t40_not, 1.0, 0.0)
-    t158 = t157
-    t159 = (0.5) / ca.sqrt(t52)
-    t160 = 2.0 * t50
-    t161 = t158 * t160
-    t162 = t161 * t159
-    t163 = (t158 / t53) - t162 * t156
-    t164 = t59 * t163
-    t165 = t55 / t58 / t58
-    t166 = t158
-    t167 = (0.5) / ca.sqrt(t57)
-    t168 = 2.0 * t55
-    t169 = t166 * t168
-    t170 = t169 * t167
-    t171 = (t166 / t58) - t170 * t165
-    t172 = t171 * t54
-    t173 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t174 = (t86 * t86) + t150
-    t175 = t86 / t174
-    t176 = t51 / t53 / t53
-    t177 = -t162 * t176
-    t178 = t62 * t177
-    t179 = t87 / t174
-    t180 = t56 / t58 / t58
-    t181 = -t170 * t180
-    t182 = t181 * t61
-    t183 = t59 * t177 + t171 * t61
-    t184 = t62 * t163 + t181 * t54 + t183
-    t173_not = ca.logic_not(t173)
-    t185 = ca.if_else(
-        t173_not,
-        t184 * t175 + t178 * t179 + t179 * t182 - t164 * t179 - t172 * t179,
-        ((t62 * t87 * t177) / t153) + ((t181 * t87 * t61) / t153) - t184 * t154 - t155 * t164 - t155 * t172,
-    )
-    t186 = ca.if_else(t41_not, t185, t149 * t126 - t148 * t127)
-    t187 = ca.if_else(t40_not, t186, t124)
-    t188 = 2.0 * t75
-    t189 = t110
-    t190 = t189 * t188
-    t191 = t190 * t111
-    t192 = -t191 * t108
-    t193 = t192 * t107
-    t194 = (t189 / t77) - t191 * t121
-    t195 = t192 * t101 + t194 * t107
-    t196 = ca.if_else(
-        t117_not,
-        t194 * t101 * t120 + t195 * t119 - t120 * t193,
-        ((2.0 * t79 * t194 * t81) / t104) - t195 * t105 - t106 * t193,
-    )
-    t197 = t132
-    t198 = 2.0 * t9 * t197
-    t199 = t198 * t130
-    t200 = (t197 / t14) - t199 * t129
-    t201 = t200 * t128
-    t202 = -t199 * t138
-    t203 = t202 * t137
-    t204 = -t199 * t143
-    t205 = -t199 * t145
-    t206 = t204 * t141 - t205 * t142
-    t207 = ca.if_else(t42_not, t203 + t206 - t201, 0.0)
-    t208 = ca.if_else(t42_not, t204 * t128 + t200 * t141 + t202 * t142 + t205 * t137, 0.0)
-    t209 = 2.0 * t51
-    t210 = t158
-    t211 = t210 * t209
-    t212 = t211 * t159
-    t213 = -t212 * t156
-    t214 = t59 * t213
-    t215 = 2.0 * t56
-    t216 = t158
-    t217 = t216 * t215
-    t218 = t217 * t167
-    t219 = -t218 * t165
-    t220 = t219 * t54
-    t221 = (t210 / t53) - t212 * t176
-    t222 = t62 * t221
-    t223 = (t216 / t58) - t218 * t180
-    t224 = t223 * t61
-    t225 = t59 * t221 + t219 * t61
-    t226 = t62 * t213 + t223 * t54 + t225
-    t227 = ca.if_else(
-        t173_not,
-        t226 * t175 + t179 * t222 + t179 * t224 - t179 * t214 - t179 * t220,
-        ((t62 * t87 * t221) / t153) + ((t223 * t87 * t61) / t153) - t226 * t154 - t155 * t214 - t155 * t220,
-    )
-    t228 = ca.if_else(t41_not, t227, t208 * t126 - t207 * t127)
-    t229 = ca.if_else(t40_not, t228, t196)
-    t230 = ca.if_else(t30_not, 1.0, -1.0)
-    t231 = ca.if_else(t73_not, t230, 0.0)
-    t232 = t231 * t188
-    t233 = t232 * t111
-    t234 = -t233 * t108
-    t235 = t234 * t107
-    t236 = (t231 / t77) - t233 * t121
-    t237 = t234 * t101 + t236 * t107
-    t238 = ca.if_else(
-        t117_not,
-        t236 * t101 * t120 + t237 * t119 - t120 * t235,
-        ((2.0 * t79 * t236 * t81) / t104) - t237 * t105 - t106 * t235,
-    )
-    t239 = t132
-    t240 = 2.0 * t11 * t239
-    t241 = t240 * t130
-    t242 = -t241 * t129
-    t243 = t242 * t128
-    t244 = (t239 / t14) - t241 * t138
-    t245 = t244 * t137
-    t246 = -t241 * t143
-    t247 = -t241 * t145
-    t248 = t246 * t141 - t247 * t142
-    t249 = ca.if_else(t42_not, t245 + t248 - t243, 0.0)
-    t250 = ca.if_else(t42_not, t246 * t128 + t242 * t141 + t244 * t142 + t247 * t137, 0.0)
-    t251 = ca.if_else(t40_not, -1.0, 0.0)
-    t252 = t251
-    t253 = t252 * t209
-    t254 = t253 * t159
-    t255 = -t254 * t156
-    t256 = t59 * t255
-    t257 = t158
-    t258 = t257 * t215
-    t259 = t258 * t167
-    t260 = -t259 * t165
-    t261 = t260 * t54
-    t262 = (t252 / t53) - t254 * t176
-    t263 = t62 * t262
-    t264 = (t257 / t58) - t259 * t180
-    t265 = t264 * t61
-    t266 = t59 * t262 + t260 * t61
-    t267 = t62 * t255 + t264 * t54 + t266
-    t268 = ca.if_else(
-        t173_not,
-        t267 * t175 + t179 * t263 + t179 * t265 - t179 * t256 - t179 * t261,
-        ((t62 * t87 * t262) / t153) + ((t264 * t87 * t61) / t153) - t267 * t154 - t155 * t256 - t155 * t261,
-    )
-    t269 = ca.if_else(t41_not, t268, t250 * t126 - t249 * t127)
-    t270 = ca.if_else(t40_not, t269, t238)
-    t271 = ca.if_else(t30_not, -1.0, 1.0)
-    t272 = ca.if_else(t73_not, t271, 0.0)
-    t273 = t272 * t112
-    t274 = t273 * t111
-    t275 = (t272 / t77) - t274 * t108
-    t276 = t275 * t107
-    t277 = -t274 * t121
-    t278 = t275 * t101 + t277 * t107
-    t279 = ca.if_else(
-        t117_not,
-        t277 * t101 * t120 + t278 * t119 - t120 * t276,
-        ((2.0 * t79 * t277 * t81) / t104) - t278 * t105 - t106 * t276,
-    )
-    t280 = t132
-    t281 = 2.0 * t12 * t280
-    t282 = t281 * t130
-    t283 = -t282 * t129
-    t284 = t283 * t128
-    t285 = -t282 * t138
-    t286 = t285 * t137
-    t287 = -t282 * t143
-    t288 = (t280 / t14) - t282 * t145
-    t289 = t287 * t141 - t288 * t142
-    t290 = ca.if_else(t42_not, t286 + t289 - t284, 0.0)
-    t291 = ca.if_else(t42_not, t287 * t128 + t283 * t141 + t285 * t142 + t288 * t137, 0.0)
-    t292 = t158
-    t293 = t292 * t160
-    t294 = t293 * t159
-    t295 = (t292 / t53) - t294 * t156
-    t296 = t59 * t295
-    t297 = t252
-    t298 = t297 * t168
-    t299 = t298 * t167
-    t300 = (t297 / t58) - t299 * t165
-    t301 = t300 * t54
-    t302 = -t294 * t176
-    t303 = t62 * t302
-    t304 = -t299 * t180
-    t305 = t304 * t61
-    t306 = t59 * t302 + t300 * t61
-    t307 = t62 * t295 + t304 * t54 + t306
-    t308 = ca.if_else(
-        t173_not,
-        t307 * t175 + t303 * t179 + t305 * t179 - t179 * t296 - t179 * t301,
-        ((t62 * t87 * t302) / t153) + ((t304 * t87 * t61) / t153) - t307 * t154 - t155 * t296 - t155 * t301,
-    )
-    t309 = ca.if_else(t41_not, t308, t291 * t126 - t290 * t127)
-    t310 = ca.if_else(t40_not, t309, t279)
-    t311 = (t22 * t22) + (t38 * t38)
-    t312 = t22 / t311
-    t313 = t144 * t142 + t146 * t141 - t135 * t137 - t139 * t128
-    t314 = ca.if_else(t8_not, t313, 0.0)
-    t315 = (0.5) / ca.sqrt(t28)
-    t316 = 2.0 * t25
-    t317 = 2.0 * t27
-    t318 = t144 + t146
-    t319 = ca.if_else(t23_not, t318, 0.0)
-    t320 = t135 - t139
-    t321 = ca.if_else(t23_not, t320, 0.0)
-    t322 = t319 * t316 + t321 * t317
-    t323 = ca.if_else(t23_not, t322 * t315, 0.0)
-    t324 = (0.5) / ca.sqrt(t35)
-    t325 = 2.0 * t32
-    t326 = 2.0 * t34
-    t327 = t144 - t146
-    t328 = ca.if_else(t30_not, t327, 0.0)
-    t329 = t135 + t139
-    t330 = ca.if_else(t30_not, t329, 0.0)
-    t331 = t328 * t325 + t330 * t326
-    t332 = ca.if_else(t30_not, t331 * t324, 0.0)
-    t333 = t29 * t332 + t323 * t36
-    t334 = ca.if_else(t8_not, t333, 0.0)
-    t335 = ca.if_else(t8_not, ((t314 * t38) / t311) - t334 * t312, 0.0)
-    t336 = t204 * t142 + t205 * t141 - t200 * t137 - t202 * t128
-    t337 = ca.if_else(t8_not, t336, 0.0)
-    t338 = t204 + t205
-    t339 = ca.if_else(t23_not, t338, 0.0)
-    t340 = t200 - t202
-    t341 = ca.if_else(t23_not, t340, 0.0)
-    t342 = t339 * t316 + t341 * t317
-    t343 = ca.if_else(t23_not, t342 * t315, 0.0)
-    t344 = t204 - t205
-    t345 = ca.if_else(t30_not, t344, 0.0)
-    t346 = t200 + t202
-    t347 = ca.if_else(t30_not, t346, 0.0)
-    t348 = t345 * t325 + t347 * t326
-    t349 = ca.if_else(t30_not, t348 * t324, 0.0)
-    t350 = t29 * t349 + t343 * t36
-    t351 = ca.if_else(t8_not, t350, 0.0)
-    t352 = ca.if_else(t8_not, ((t337 * t38) / t311) - t351 * t312, 0.0)
-    t353 = t246 * t142 + t247 * t141 - t242 * t137 - t244 * t128
-    t354 = ca.if_else(t8_not, t353, 0.0)
-    t355 = t246 + t247
-    t356 = ca.if_else(t23_not, t355, 0.0)
-    t357 = t242 - t244
-    t358 = ca.if_else(t23_not, t357, 0.0)
-    t359 = t356 * t316 + t358 * t317
-    t360 = ca.if_else(t23_not, t359 * t315, 0.0)
-    t361 = t246 - t247
-    t362 = ca.if_else(t30_not, t361, 0.0)
-    t363 = t242 + t244
-    t364 = ca.if_else(t30_not, t363, 0.0)
-    t365 = t362 * t325 + t364 * t326
-    t366 = ca.if_else(t30_not, t365 * t324, 0.0)
-    t367 = t29 * t366 + t360 * t36
-    t368 = ca.if_else(t8_not, t367, 0.0)
-    t369 = ca.if_else(t8_not, ((t354 * t38) / t311) - t368 * t312, 0.0)
-    t370 = t287 * t142 + t288 * t141 - t283 * t137 - t285 * t128
-    t371 = ca.if_else(t8_not, t370, 0.0)
-    t372 = t287 + t288
-    t373 = ca.if_else(t23_not, t372, 0.0)
-    t374 = t283 - t285
-    t375 = ca.if_else(t23_not, t374, 0.0)
-    t376 = t373 * t316 + t375 * t317
-    t377 = ca.if_else(t23_not, t376 * t315, 0.0)
-    t378 = t287 - t288
-    t379 = ca.if_else(t30_not, t378, 0.0)
-    t380 = t283 + t285
-    t381 = ca.if_else(t30_not, t380, 0.0)
-    t382 = t379 * t325 + t381 * t326
-    t383 = ca.if_else(t30_not, t382 * t324, 0.0)
-    t384 = t29 * t383 + t377 * t36
-    t385 = ca.if_else(t8_not, t384, 0.0)
-    t386 = ca.if_else(t8_not, ((t371 * t38) / t311) - t385 * t312, 0.0)
-    t387 = (t46 * t46) + (t48 * t48)
-    t388 = t46 / t387
-    t389 = t48 / t387
-    t390 = ca.if_else(t42_not, t136 + t147 - t140, 0.0)
-    t391 = ca.if_else(t42_not, -t144 * t137 - t135 * t142 - t139 * t141 - t146 * t128, 0.0)
-    t392 = -t391
-    t393 = -t63 - t151
-    t394 = t67 * t67
-    t395 = t394 + (t393 * t393)
-    t396 = t393 / t395
-    t397 = t67 / t395
-    t398 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t64, 0.0))
-    t399 = (t64 * t64) + t394
-    t400 = t67 / t399
-    t401 = t62 * t163
-    t402 = t181 * t54
-    t403 = t401 + t402 - t183
-    t398_not = ca.logic_not(t398)
-    t404 = ca.if_else(
-        t398_not,
-        ((t403 * t64) / t399) - t400 * t164 - t400 * t172 - t400 * t178 - t400 * t182,
-        -t403 * t396 - t397 * t164 - t397 * t172 - t397 * t178 - t397 * t182,
-    )
-    t405 = ca.if_else(t41_not, t404, t392 * t388 - t390 * t389)
-    t406 = ca.if_else(t40_not, t405, 0.0)
-    t407 = ca.if_else(t42_not, t201 + t206 - t203, 0.0)
-    t408 = ca.if_else(t42_not, -t204 * t137 - t200 * t142 - t202 * t141 - t205 * t128, 0.0)
-    t409 = -t408
-    t410 = t62 * t213
-    t411 = t223 * t54
-    t412 = t410 + t411 - t225
-    t413 = ca.if_else(
-        t398_not,
-        ((t412 * t64) / t399) - t400 * t214 - t400 * t220 - t400 * t222 - t400 * t224,
-        -t412 * t396 - t397 * t214 - t397 * t220 - t397 * t222 - t397 * t224,
-    )
-    t414 = ca.if_else(t41_not, t413, t409 * t388 - t407 * t389)
-    t415 = ca.if_else(t40_not, t414, 0.0)
-    t416 = ca.if_else(t42_not, t243 + t248 - t245, 0.0)
-    t417 = ca.if_else(t42_not, -t246 * t137 - t242 * t142 - t244 * t141 - t247 * t128, 0.0)
-    t418 = -t417
-    t419 = t62 * t255
-    t420 = t264 * t54
-    t421 = t419 + t420 - t266
-    t422 = ca.if_else(
-        t398_not,
-        ((t421 * t64) / t399) - t400 * t256 - t400 * t261 - t400 * t263 - t400 * t265,
-        -t421 * t396 - t397 * t256 - t397 * t261 - t397 * t263 - t397 * t265,
-    )
-    t423 = ca.if_else(t41_not, t422, t418 * t388 - t416 * t389)
-    t424 = ca.if_else(t40_not, t423, 0.0)
-    t425 = ca.if_else(t42_not, t284 + t289 - t286, 0.0)
-    t426 = ca.if_else(t42_not, -t287 * t137 - t283 * t142 - t285 * t141 - t288 * t128, 0.0)
-    t427 = -t426
-    t428 = t62 * t295
-    t429 = t304 * t54
-    t430 = t428 + t429 - t306
-    t431 = ca.if_else(
-        t398_not,
-        ((t430 * t64) / t399) - t303 * t400 - t305 * t400 - t400 * t296 - t400 * t301,
-        -t430 * t396 - t303 * t397 - t305 * t397 - t397 * t296 - t397 * t301,
-    )
-    t432 = ca.if_else(t41_not, t431, t427 * t388 - t425 * t389)
-    t433 = ca.if_else(t40_not, t432, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[1], -q[3], q[2]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t90, t39, t70]),
-        pack(kind, (3, 4), [t187, t229, t270, t310, t335, t352, t369, t386, t406, t415, t424, t433]),
+        pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 1],
+                base_d_q[0, 3],
+                -base_d_q[0, 2],
+                -base_d_q[1, 0],
+                -base_d_q[1, 1],
+                -base_d_q[1, 3],
+                base_d_q[1, 2],
+                base_d_q[2, 0],
+                base_d_q[2, 1],
+                base_d_q[2, 3],
+                -base_d_q[2, 2],
+            ],
+        ),
     )
 
 
@@ -1717,27 +1039,9 @@ def from_euler_intrinsic_yxz(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_yxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yxz", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = ca.sin(t3)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t4 * t8
-    t13 = t6 * t9
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t10 * t1
-    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out = from_euler_intrinsic_xyz(base_angles)
+    return (pack(kind, (4, 1), [base_out[0], -base_out[2], base_out[1], base_out[3]]),)[0]
 
 
 def from_euler_intrinsic_yxz_with_jacobians(angles, scalar_first=True):
@@ -1757,57 +1061,28 @@ def from_euler_intrinsic_yxz_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_yxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yxz_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = ca.sin(t3)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t4 * t8
-    t13 = t6 * t9
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t10 * t1
-    t17 = (0.5) * t9
-    t18 = -t6 * t17
-    t19 = t18
-    t20 = (0.5) * t4
-    t21 = -t8 * t20
-    t22 = t21
-    t23 = t19 * t1 - t22 * t2
-    t24 = t22
-    t25 = t19
-    t26 = t24 * t1 - t25 * t2
-    t27 = (0.5) * t1
-    t28 = (0.5) * t2
-    t29 = -t7 * t28 - t10 * t27
-    t30 = -t8 * t17
-    t31 = t30
-    t32 = t6 * t20
-    t33 = t32
-    t34 = t31 * t1 + t33 * t2
-    t35 = t33
-    t36 = t31
-    t37 = t35 * t1 + t36 * t2
-    t38 = (0.5) * t13 * t1 - t12 * t28
-    t39 = t33 * t1 - t31 * t2
-    t40 = t36 * t1 - t35 * t2
-    t41 = -t12 * t27 - t13 * t28
-    t42 = t19 * t2 + t22 * t1
-    t43 = t24 * t2 + t25 * t1
-    t44 = t7 * t27 - t10 * t28
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(base_angles)
     return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-        pack(kind, (4, 3), [t23, t26, t29, t34, t37, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], -base_out[2], base_out[1], base_out[3]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                -base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                -base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                -base_d_angles[2, 2],
+                base_d_angles[1, 0],
+                -base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                base_d_angles[3, 2],
+            ],
+        ),
     )
 
 
@@ -1825,141 +1100,9 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_yxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yxz", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_1
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_2 - q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_1
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_2 + q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_2, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t9 * t9) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t11 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t12 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t15 + t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = -t47
-    t49 = ca.if_else(
-        ca.logic_and(ca.eq(t48, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t48, -t46), ca.atan2(t48, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t50 = ca.if_else(t40_not, t0, 1.0)
-    t51 = ca.if_else(t40_not, t2, 0.0)
-    t52 = (t50 * t50) + (t51 * t51)
-    t53 = ca.sqrt(t52)
-    t54 = t50 / t53
-    t55 = ca.if_else(t40_not, t4, 1.0)
-    t56 = ca.if_else(t40_not, t6, 0.0)
-    t57 = (t55 * t55) + (t56 * t56)
-    t58 = ca.sqrt(t57)
-    t59 = t55 / t58
-    t60 = t59 * t54
-    t61 = t51 / t53
-    t62 = t56 / t58
-    t63 = t62 * t61
-    t64 = t60 + t63
-    t65 = t59 * t61
-    t66 = t62 * t54
-    t67 = t66 - t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t64, 0.0)), 3.141592653589793 - ca.atan2(t67, -t64), ca.atan2(t67, t64)
-    )
-    t41_not = ca.logic_not(t41)
-    t69 = ca.if_else(t41_not, t68, t49)
-    t70 = ca.if_else(t40_not, t69, 0.0)
-    t71 = ca.if_else(t30_not, t4, t0)
-    t72 = ca.if_else(t30_not, t6, t2)
-    t73 = ca.logic_and(ca.eq(t71, 0.0), ca.eq(t72, 0.0))
-    t73_not = ca.logic_not(t73)
-    t74 = ca.if_else(t73_not, t71, 1.0)
-    t75 = ca.if_else(t73_not, t72, 0.0)
-    t76 = (t74 * t74) + (t75 * t75)
-    t77 = ca.sqrt(t76)
-    t78 = t74 / t77
-    t79 = t75 / t77
-    t80 = (t78 * t78) - (t79 * t79)
-    t81 = 2.0 * t78 * t79
-    t82 = ca.if_else(
-        ca.logic_and(ca.eq(t81, 0.0), ca.lt(t80, 0.0)), 3.141592653589793 - ca.atan2(t81, -t80), ca.atan2(t81, t80)
-    )
-    t83 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t84 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
-    )
-    t86 = t60 - t63
-    t87 = t65 + t66
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t82)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t51)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t56)
-    t99 = ca.fabs(t74)
-    t100 = ca.fabs(t75)
-    return (pack(kind, (3, 1), [t90, t39, t70]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[2], -q[1], q[3]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
@@ -1977,527 +1120,28 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_yxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yxz_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_1
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_2 - q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_1
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_2 + q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_2, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t9 * t9) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t11 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t12 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t15 + t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = -t47
-    t49 = ca.if_else(
-        ca.logic_and(ca.eq(t48, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t48, -t46), ca.atan2(t48, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t50 = ca.if_else(t40_not, t0, 1.0)
-    t51 = ca.if_else(t40_not, t2, 0.0)
-    t52 = (t50 * t50) + (t51 * t51)
-    t53 = ca.sqrt(t52)
-    t54 = t50 / t53
-    t55 = ca.if_else(t40_not, t4, 1.0)
-    t56 = ca.if_else(t40_not, t6, 0.0)
-    t57 = (t55 * t55) + (t56 * t56)
-    t58 = ca.sqrt(t57)
-    t59 = t55 / t58
-    t60 = t59 * t54
-    t61 = t51 / t53
-    t62 = t56 / t58
-    t63 = t62 * t61
-    t64 = t60 + t63
-    t65 = t59 * t61
-    t66 = t62 * t54
-    t67 = t66 - t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t64, 0.0)), 3.141592653589793 - ca.atan2(t67, -t64), ca.atan2(t67, t64)
-    )
-    t41_not = ca.logic_not(t41)
-    t69 = ca.if_else(t41_not, t68, t49)
-    t70 = ca.if_else(t40_not, t69, 0.0)
-    t71 = ca.if_else(t30_not, t4, t0)
-    t72 = ca.if_else(t30_not, t6, t2)
-    t73 = ca.logic_and(ca.eq(t71, 0.0), ca.eq(t72, 0.0))
-    t73_not = ca.logic_not(t73)
-    t74 = ca.if_else(t73_not, t71, 1.0)
-    t75 = ca.if_else(t73_not, t72, 0.0)
-    t76 = (t74 * t74) + (t75 * t75)
-    t77 = ca.sqrt(t76)
-    t78 = t74 / t77
-    t79 = t75 / t77
-    t80 = (t78 * t78) - (t79 * t79)
-    t81 = 2.0 * t78 * t79
-    t82 = ca.if_else(
-        ca.logic_and(ca.eq(t81, 0.0), ca.lt(t80, 0.0)), 3.141592653589793 - ca.atan2(t81, -t80), ca.atan2(t81, t80)
-    )
-    t83 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t84 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
-    )
-    t86 = t60 - t63
-    t87 = t65 + t66
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t82)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t51)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t56)
-    t99 = ca.fabs(t74)
-    t100 = ca.fabs(t75)
-    t101 = 2.0 * t79
-    t102 = t81 * t81
-    t103 = (t79 * t79) - (t78 * t78)
-    t104 = t102 + (t103 * t103)
-    t105 = t103 / t104
-    t106 = t81 / t104
-    t107 = 2.0 * t78
-    t108 = t74 / t77 / t77
-    t109 = ca.if_else(t73_not, 1.0, 0.0)
-    t110 = t109
-    t111 = (0.5) / ca.sqrt(t76)
-    t112 = 2.0 * t74
-    t113 = t110 * t112
-    t114 = t113 * t111
-    t115 = (t110 / t77) - t114 * t108
-    t116 = t115 * t107
-    t117 = ca.logic_and(ca.eq(t81, 0.0), ca.lt(t80, 0.0))
-    t118 = (t80 * t80) + t102
-    t119 = t80 / t118
-    t120 = t81 / t118
-    t121 = t75 / t77 / t77
-    t122 = -t114 * t121
-    t123 = t115 * t101 + t122 * t107
-    t117_not = ca.logic_not(t117)
-    t124 = ca.if_else(
-        t117_not,
-        t122 * t101 * t120 + t123 * t119 - t116 * t120,
-        ((2.0 * t79 * t122 * t81) / t104) - t123 * t105 - t106 * t116,
-    )
-    t125 = (t83 * t83) + (t84 * t84)
-    t126 = t83 / t125
-    t127 = t84 / t125
-    t128 = t16
-    t129 = t9 / t14 / t14
-    t130 = (0.5) / ca.sqrt(t13)
-    t131 = ca.if_else(t8_not, 1.0, 0.0)
-    t132 = t131
-    t133 = 2.0 * t10 * t132
-    t134 = t133 * t130
-    t135 = -t134 * t129
-    t136 = t135 * t128
-    t137 = 2.0 * t20
-    t138 = t12 / t14 / t14
-    t139 = -t134 * t138
-    t140 = t139 * t137
-    t141 = 2.0 * t19
-    t142 = t18
-    t143 = t10 / t14 / t14
-    t144 = (t132 / t14) - t134 * t143
-    t145 = t11 / t14 / t14
-    t146 = -t134 * t145
-    t147 = t144 * t141 - t146 * t142
-    t148 = ca.if_else(t42_not, t140 + t147 - t136, 0.0)
-    t149 = ca.if_else(t42_not, t144 * t128 + t146 * t137 + t135 * t141 + t139 * t142, 0.0)
-    t150 = t87 * t87
-    t151 = t60
-    t152 = t63 - t151
-    t153 = t150 + (t152 * t152)
-    t154 = t152 / t153
-    t155 = t87 / t153
-    t156 = t50 / t53 / t53
-    t157 = ca.if_else(t40_not, 1.0, 0.0)
-    t158 = t157
-    t159 = (0.5) / ca.sqrt(t52)
-    t160 = 2.0 * t50
-    t161 = t158 * t160
-    t162 = t161 * t159
-    t163 = (t158 / t53) - t162 * t156
-    t164 = t59 * t163
-    t165 = t55 / t58 / t58
-    t166 = t158
-    t167 = (0.5) / ca.sqrt(t57)
-    t168 = 2.0 * t55
-    t169 = t166 * t168
-    t170 = t169 * t167
-    t171 = (t166 / t58) - t170 * t165
-    t172 = t171 * t54
-    t173 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t174 = (t86 * t86) + t150
-    t175 = t86 / t174
-    t176 = t51 / t53 / t53
-    t177 = -t162 * t176
-    t178 = t62 * t177
-    t179 = t87 / t174
-    t180 = t56 / t58 / t58
-    t181 = -t170 * t180
-    t182 = t181 * t61
-    t183 = t59 * t177 + t171 * t61
-    t184 = t62 * t163 + t181 * t54 + t183
-    t173_not = ca.logic_not(t173)
-    t185 = ca.if_else(
-        t173_not,
-        t184 * t175 + t178 * t179 + t179 * t182 - t164 * t179 - t172 * t179,
-        ((t62 * t87 * t177) / t153) + ((t181 * t87 * t61) / t153) - t184 * t154 - t155 * t164 - t155 * t172,
-    )
-    t186 = ca.if_else(t41_not, t185, t149 * t126 - t148 * t127)
-    t187 = ca.if_else(t40_not, t186, t124)
-    t188 = ca.if_else(t30_not, -1.0, 1.0)
-    t189 = ca.if_else(t73_not, t188, 0.0)
-    t190 = t189 * t112
-    t191 = t190 * t111
-    t192 = (t189 / t77) - t191 * t108
-    t193 = t192 * t107
-    t194 = -t191 * t121
-    t195 = t192 * t101 + t194 * t107
-    t196 = ca.if_else(
-        t117_not,
-        t194 * t101 * t120 + t195 * t119 - t120 * t193,
-        ((2.0 * t79 * t194 * t81) / t104) - t195 * t105 - t106 * t193,
-    )
-    t197 = t132
-    t198 = 2.0 * t11 * t197
-    t199 = t198 * t130
-    t200 = -t199 * t129
-    t201 = t200 * t128
-    t202 = -t199 * t138
-    t203 = t202 * t137
-    t204 = -t199 * t143
-    t205 = (t197 / t14) - t199 * t145
-    t206 = t204 * t141 - t205 * t142
-    t207 = ca.if_else(t42_not, t203 + t206 - t201, 0.0)
-    t208 = ca.if_else(t42_not, t204 * t128 + t205 * t137 + t200 * t141 + t202 * t142, 0.0)
-    t209 = t158
-    t210 = t209 * t160
-    t211 = t210 * t159
-    t212 = (t209 / t53) - t211 * t156
-    t213 = t59 * t212
-    t214 = ca.if_else(t40_not, -1.0, 0.0)
-    t215 = t214
-    t216 = t215 * t168
-    t217 = t216 * t167
-    t218 = (t215 / t58) - t217 * t165
-    t219 = t218 * t54
-    t220 = -t211 * t176
-    t221 = t62 * t220
-    t222 = -t217 * t180
-    t223 = t222 * t61
-    t224 = t59 * t220 + t218 * t61
-    t225 = t62 * t212 + t222 * t54 + t224
-    t226 = ca.if_else(
-        t173_not,
-        t225 * t175 + t179 * t221 + t179 * t223 - t179 * t213 - t179 * t219,
-        ((t62 * t87 * t220) / t153) + ((t222 * t87 * t61) / t153) - t225 * t154 - t155 * t213 - t155 * t219,
-    )
-    t227 = ca.if_else(t41_not, t226, t208 * t126 - t207 * t127)
-    t228 = ca.if_else(t40_not, t227, t196)
-    t229 = 2.0 * t75
-    t230 = t110
-    t231 = t230 * t229
-    t232 = t231 * t111
-    t233 = -t232 * t108
-    t234 = t233 * t107
-    t235 = (t230 / t77) - t232 * t121
-    t236 = t233 * t101 + t235 * t107
-    t237 = ca.if_else(
-        t117_not,
-        t235 * t101 * t120 + t236 * t119 - t120 * t234,
-        ((2.0 * t79 * t235 * t81) / t104) - t236 * t105 - t106 * t234,
-    )
-    t238 = t132
-    t239 = 2.0 * t9 * t238
-    t240 = t239 * t130
-    t241 = (t238 / t14) - t240 * t129
-    t242 = t241 * t128
-    t243 = -t240 * t138
-    t244 = t243 * t137
-    t245 = -t240 * t143
-    t246 = -t240 * t145
-    t247 = t245 * t141 - t246 * t142
-    t248 = ca.if_else(t42_not, t244 + t247 - t242, 0.0)
-    t249 = ca.if_else(t42_not, t245 * t128 + t246 * t137 + t241 * t141 + t243 * t142, 0.0)
-    t250 = 2.0 * t51
-    t251 = t158
-    t252 = t251 * t250
-    t253 = t252 * t159
-    t254 = -t253 * t156
-    t255 = t59 * t254
-    t256 = 2.0 * t56
-    t257 = t158
-    t258 = t257 * t256
-    t259 = t258 * t167
-    t260 = -t259 * t165
-    t261 = t260 * t54
-    t262 = (t251 / t53) - t253 * t176
-    t263 = t62 * t262
-    t264 = (t257 / t58) - t259 * t180
-    t265 = t264 * t61
-    t266 = t59 * t262 + t260 * t61
-    t267 = t62 * t254 + t264 * t54 + t266
-    t268 = ca.if_else(
-        t173_not,
-        t267 * t175 + t179 * t263 + t179 * t265 - t179 * t255 - t179 * t261,
-        ((t62 * t87 * t262) / t153) + ((t264 * t87 * t61) / t153) - t267 * t154 - t155 * t255 - t155 * t261,
-    )
-    t269 = ca.if_else(t41_not, t268, t249 * t126 - t248 * t127)
-    t270 = ca.if_else(t40_not, t269, t237)
-    t271 = ca.if_else(t30_not, 1.0, -1.0)
-    t272 = ca.if_else(t73_not, t271, 0.0)
-    t273 = t272 * t229
-    t274 = t273 * t111
-    t275 = -t274 * t108
-    t276 = t275 * t107
-    t277 = (t272 / t77) - t274 * t121
-    t278 = t275 * t101 + t277 * t107
-    t279 = ca.if_else(
-        t117_not,
-        t277 * t101 * t120 + t278 * t119 - t120 * t276,
-        ((2.0 * t79 * t277 * t81) / t104) - t278 * t105 - t106 * t276,
-    )
-    t280 = t132
-    t281 = 2.0 * t12 * t280
-    t282 = t281 * t130
-    t283 = -t282 * t129
-    t284 = t283 * t128
-    t285 = (t280 / t14) - t282 * t138
-    t286 = t285 * t137
-    t287 = -t282 * t143
-    t288 = -t282 * t145
-    t289 = t287 * t141 - t288 * t142
-    t290 = ca.if_else(t42_not, t286 + t289 - t284, 0.0)
-    t291 = ca.if_else(t42_not, t287 * t128 + t288 * t137 + t283 * t141 + t285 * t142, 0.0)
-    t292 = t215
-    t293 = t292 * t250
-    t294 = t293 * t159
-    t295 = -t294 * t156
-    t296 = t59 * t295
-    t297 = t158
-    t298 = t297 * t256
-    t299 = t298 * t167
-    t300 = -t299 * t165
-    t301 = t300 * t54
-    t302 = (t292 / t53) - t294 * t176
-    t303 = t62 * t302
-    t304 = (t297 / t58) - t299 * t180
-    t305 = t304 * t61
-    t306 = t59 * t302 + t300 * t61
-    t307 = t62 * t295 + t304 * t54 + t306
-    t308 = ca.if_else(
-        t173_not,
-        t307 * t175 + t303 * t179 + t305 * t179 - t179 * t296 - t179 * t301,
-        ((t62 * t87 * t302) / t153) + ((t304 * t87 * t61) / t153) - t307 * t154 - t155 * t296 - t155 * t301,
-    )
-    t309 = ca.if_else(t41_not, t308, t291 * t126 - t290 * t127)
-    t310 = ca.if_else(t40_not, t309, t279)
-    t311 = (t22 * t22) + (t38 * t38)
-    t312 = t22 / t311
-    t313 = t144 * t142 + t146 * t141 - t135 * t137 - t139 * t128
-    t314 = ca.if_else(t8_not, t313, 0.0)
-    t315 = (0.5) / ca.sqrt(t28)
-    t316 = 2.0 * t25
-    t317 = 2.0 * t27
-    t318 = t144 + t146
-    t319 = ca.if_else(t23_not, t318, 0.0)
-    t320 = t135 - t139
-    t321 = ca.if_else(t23_not, t320, 0.0)
-    t322 = t319 * t316 + t321 * t317
-    t323 = ca.if_else(t23_not, t322 * t315, 0.0)
-    t324 = (0.5) / ca.sqrt(t35)
-    t325 = 2.0 * t32
-    t326 = 2.0 * t34
-    t327 = t144 - t146
-    t328 = ca.if_else(t30_not, t327, 0.0)
-    t329 = t135 + t139
-    t330 = ca.if_else(t30_not, t329, 0.0)
-    t331 = t328 * t325 + t330 * t326
-    t332 = ca.if_else(t30_not, t331 * t324, 0.0)
-    t333 = t29 * t332 + t323 * t36
-    t334 = ca.if_else(t8_not, t333, 0.0)
-    t335 = ca.if_else(t8_not, ((t314 * t38) / t311) - t334 * t312, 0.0)
-    t336 = t204 * t142 + t205 * t141 - t200 * t137 - t202 * t128
-    t337 = ca.if_else(t8_not, t336, 0.0)
-    t338 = t204 + t205
-    t339 = ca.if_else(t23_not, t338, 0.0)
-    t340 = t200 - t202
-    t341 = ca.if_else(t23_not, t340, 0.0)
-    t342 = t339 * t316 + t341 * t317
-    t343 = ca.if_else(t23_not, t342 * t315, 0.0)
-    t344 = t204 - t205
-    t345 = ca.if_else(t30_not, t344, 0.0)
-    t346 = t200 + t202
-    t347 = ca.if_else(t30_not, t346, 0.0)
-    t348 = t345 * t325 + t347 * t326
-    t349 = ca.if_else(t30_not, t348 * t324, 0.0)
-    t350 = t29 * t349 + t343 * t36
-    t351 = ca.if_else(t8_not, t350, 0.0)
-    t352 = ca.if_else(t8_not, ((t337 * t38) / t311) - t351 * t312, 0.0)
-    t353 = t245 * t142 + t246 * t141 - t241 * t137 - t243 * t128
-    t354 = ca.if_else(t8_not, t353, 0.0)
-    t355 = t245 + t246
-    t356 = ca.if_else(t23_not, t355, 0.0)
-    t357 = t241 - t243
-    t358 = ca.if_else(t23_not, t357, 0.0)
-    t359 = t356 * t316 + t358 * t317
-    t360 = ca.if_else(t23_not, t359 * t315, 0.0)
-    t361 = t245 - t246
-    t362 = ca.if_else(t30_not, t361, 0.0)
-    t363 = t241 + t243
-    t364 = ca.if_else(t30_not, t363, 0.0)
-    t365 = t362 * t325 + t364 * t326
-    t366 = ca.if_else(t30_not, t365 * t324, 0.0)
-    t367 = t29 * t366 + t360 * t36
-    t368 = ca.if_else(t8_not, t367, 0.0)
-    t369 = ca.if_else(t8_not, ((t354 * t38) / t311) - t368 * t312, 0.0)
-    t370 = t287 * t142 + t288 * t141 - t283 * t137 - t285 * t128
-    t371 = ca.if_else(t8_not, t370, 0.0)
-    t372 = t287 + t288
-    t373 = ca.if_else(t23_not, t372, 0.0)
-    t374 = t283 - t285
-    t375 = ca.if_else(t23_not, t374, 0.0)
-    t376 = t373 * t316 + t375 * t317
-    t377 = ca.if_else(t23_not, t376 * t315, 0.0)
-    t378 = t287 - t288
-    t379 = ca.if_else(t30_not, t378, 0.0)
-    t380 = t283 + t285
-    t381 = ca.if_else(t30_not, t380, 0.0)
-    t382 = t379 * t325 + t381 * t326
-    t383 = ca.if_else(t30_not, t382 * t324, 0.0)
-    t384 = t29 * t383 + t377 * t36
-    t385 = ca.if_else(t8_not, t384, 0.0)
-    t386 = ca.if_else(t8_not, ((t371 * t38) / t311) - t385 * t312, 0.0)
-    t387 = (t46 * t46) + (t48 * t48)
-    t388 = t46 / t387
-    t389 = t48 / t387
-    t390 = ca.if_else(t42_not, t136 + t147 - t140, 0.0)
-    t391 = ca.if_else(t42_not, -t144 * t137 - t146 * t128 - t135 * t142 - t139 * t141, 0.0)
-    t392 = -t391
-    t393 = -t63 - t151
-    t394 = t67 * t67
-    t395 = t394 + (t393 * t393)
-    t396 = t393 / t395
-    t397 = t67 / t395
-    t398 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t64, 0.0))
-    t399 = (t64 * t64) + t394
-    t400 = t67 / t399
-    t401 = t62 * t163
-    t402 = t181 * t54
-    t403 = t401 + t402 - t183
-    t398_not = ca.logic_not(t398)
-    t404 = ca.if_else(
-        t398_not,
-        ((t403 * t64) / t399) - t400 * t164 - t400 * t172 - t400 * t178 - t400 * t182,
-        -t403 * t396 - t397 * t164 - t397 * t172 - t397 * t178 - t397 * t182,
-    )
-    t405 = ca.if_else(t41_not, t404, t392 * t388 - t390 * t389)
-    t406 = ca.if_else(t40_not, t405, 0.0)
-    t407 = ca.if_else(t42_not, t201 + t206 - t203, 0.0)
-    t408 = ca.if_else(t42_not, -t204 * t137 - t205 * t128 - t200 * t142 - t202 * t141, 0.0)
-    t409 = -t408
-    t410 = t62 * t212
-    t411 = t222 * t54
-    t412 = t410 + t411 - t224
-    t413 = ca.if_else(
-        t398_not,
-        ((t412 * t64) / t399) - t400 * t213 - t400 * t219 - t400 * t221 - t400 * t223,
-        -t412 * t396 - t397 * t213 - t397 * t219 - t397 * t221 - t397 * t223,
-    )
-    t414 = ca.if_else(t41_not, t413, t409 * t388 - t407 * t389)
-    t415 = ca.if_else(t40_not, t414, 0.0)
-    t416 = ca.if_else(t42_not, t242 + t247 - t244, 0.0)
-    t417 = ca.if_else(t42_not, -t245 * t137 - t246 * t128 - t241 * t142 - t243 * t141, 0.0)
-    t418 = -t417
-    t419 = t62 * t254
-    t420 = t264 * t54
-    t421 = t419 + t420 - t266
-    t422 = ca.if_else(
-        t398_not,
-        ((t421 * t64) / t399) - t400 * t255 - t400 * t261 - t400 * t263 - t400 * t265,
-        -t421 * t396 - t397 * t255 - t397 * t261 - t397 * t263 - t397 * t265,
-    )
-    t423 = ca.if_else(t41_not, t422, t418 * t388 - t416 * t389)
-    t424 = ca.if_else(t40_not, t423, 0.0)
-    t425 = ca.if_else(t42_not, t284 + t289 - t286, 0.0)
-    t426 = ca.if_else(t42_not, -t287 * t137 - t288 * t128 - t283 * t142 - t285 * t141, 0.0)
-    t427 = -t426
-    t428 = t62 * t295
-    t429 = t304 * t54
-    t430 = t428 + t429 - t306
-    t431 = ca.if_else(
-        t398_not,
-        ((t430 * t64) / t399) - t303 * t400 - t305 * t400 - t400 * t296 - t400 * t301,
-        -t430 * t396 - t303 * t397 - t305 * t397 - t397 * t296 - t397 * t301,
-    )
-    t432 = ca.if_else(t41_not, t431, t427 * t388 - t425 * t389)
-    t433 = ca.if_else(t40_not, t432, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[2], -q[1], q[3]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t90, t39, t70]),
-        pack(kind, (3, 4), [t187, t228, t270, t310, t335, t352, t369, t386, t406, t415, t424, t433]),
+        pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                -base_d_q[0, 2],
+                base_d_q[0, 1],
+                base_d_q[0, 3],
+                -base_d_q[1, 0],
+                base_d_q[1, 2],
+                -base_d_q[1, 1],
+                -base_d_q[1, 3],
+                base_d_q[2, 0],
+                -base_d_q[2, 2],
+                base_d_q[2, 1],
+                base_d_q[2, 3],
+            ],
+        ),
     )
 
 
@@ -2515,27 +1159,8 @@ def from_euler_intrinsic_yzx(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_yzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yzx", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t7 * t2 + t10 * t1
-    t13 = t6 * t8
-    t14 = t4 * t9
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    return (pack(kind, (4, 1), [t11, t12, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyz(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[3], base_out[1], base_out[2]]),)[0]
 
 
 def from_euler_intrinsic_yzx_with_jacobians(angles, scalar_first=True):
@@ -2555,57 +1180,27 @@ def from_euler_intrinsic_yzx_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_yzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yzx_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t7 * t2 + t10 * t1
-    t13 = t6 * t8
-    t14 = t4 * t9
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    t17 = (0.5) * t6
-    t18 = t8 * t17
-    t19 = -t18
-    t20 = (0.5) * t9
-    t21 = t4 * t20
-    t22 = t21
-    t23 = t19 * t1 - t22 * t2
-    t24 = -t21
-    t25 = t18
-    t26 = t24 * t1 - t25 * t2
-    t27 = (0.5) * t1
-    t28 = (0.5) * t2
-    t29 = -t7 * t28 - t10 * t27
-    t30 = t19 * t2 + t22 * t1
-    t31 = t24 * t2 + t25 * t1
-    t32 = t7 * t27 - t10 * t28
-    t33 = t4 * t17
-    t34 = t33
-    t35 = -t8 * t20
-    t36 = t35
-    t37 = t34 * t1 + t36 * t2
-    t38 = t36
-    t39 = t34
-    t40 = t38 * t1 + t39 * t2
-    t41 = (0.5) * t14 * t1 - t13 * t28
-    t42 = t36 * t1 - t34 * t2
-    t43 = t39 * t1 - t38 * t2
-    t44 = -t13 * t27 - t14 * t28
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t11, t12, t15, t16]),
-        pack(kind, (4, 3), [t23, t26, t29, t30, t31, t32, t37, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[3], base_out[1], base_out[2]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+            ],
+        ),
     )
 
 
@@ -2623,140 +1218,9 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_yzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yzx", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_3
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 + q_2
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_3
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_2 - q_1
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_3, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_2, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12) + (t9 * t9)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t20 + t17
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 + t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 - t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t83 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 - t62
-    t86 = t65 + t64
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    return (pack(kind, (3, 1), [t89, t39, t69]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[3], q[1]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
@@ -2774,523 +1238,28 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_yzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yzx_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_3
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 + q_2
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_3
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_2 - q_1
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_3, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_2, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12) + (t9 * t9)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t20 + t17
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 + t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 - t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t83 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 - t62
-    t86 = t65 + t64
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    t100 = 2.0 * t78
-    t101 = t80 * t80
-    t102 = (t78 * t78) - (t77 * t77)
-    t103 = t101 + (t102 * t102)
-    t104 = t102 / t103
-    t105 = t80 / t103
-    t106 = 2.0 * t77
-    t107 = t73 / t76 / t76
-    t108 = ca.if_else(t72_not, 1.0, 0.0)
-    t109 = t108
-    t110 = (0.5) / ca.sqrt(t75)
-    t111 = 2.0 * t73
-    t112 = t109 * t111
-    t113 = t112 * t110
-    t114 = (t109 / t76) - t113 * t107
-    t115 = t114 * t106
-    t116 = ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0))
-    t117 = (t79 * t79) + t101
-    t118 = t79 / t117
-    t119 = t80 / t117
-    t120 = t74 / t76 / t76
-    t121 = -t113 * t120
-    t122 = t114 * t100 + t121 * t106
-    t116_not = ca.logic_not(t116)
-    t123 = ca.if_else(
-        t116_not,
-        t121 * t100 * t119 + t122 * t118 - t115 * t119,
-        ((2.0 * t78 * t121 * t80) / t103) - t122 * t104 - t105 * t115,
-    )
-    t124 = (t82 * t82) + (t83 * t83)
-    t125 = t82 / t124
-    t126 = t83 / t124
-    t127 = t18
-    t128 = t12 / t14 / t14
-    t129 = (0.5) / ca.sqrt(t13)
-    t130 = ca.if_else(t8_not, 1.0, 0.0)
-    t131 = t130
-    t132 = 2.0 * t10 * t131
-    t133 = t132 * t129
-    t134 = -t133 * t128
-    t135 = t134 * t127
-    t136 = 2.0 * t20
-    t137 = t11 / t14 / t14
-    t138 = -t133 * t137
-    t139 = t138 * t136
-    t140 = 2.0 * t19
-    t141 = t16
-    t142 = t10 / t14 / t14
-    t143 = (t131 / t14) - t133 * t142
-    t144 = t9 / t14 / t14
-    t145 = -t133 * t144
-    t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t42_not, t139 + t146 - t135, 0.0)
-    t148 = ca.if_else(t42_not, t143 * t127 + t134 * t140 - t138 * t141 - t145 * t136, 0.0)
-    t149 = t86 * t86
-    t150 = t59
-    t151 = t62 - t150
-    t152 = t149 + (t151 * t151)
-    t153 = t151 / t152
-    t154 = t86 / t152
-    t155 = t49 / t52 / t52
-    t156 = ca.if_else(t40_not, 1.0, 0.0)
-    t157 = t156
-    t158 = (0.5) / ca.sqrt(t51)
-    t159 = 2.0 * t49
-    t160 = t157 * t159
-    t161 = t160 * t158
-    t162 = (t157 / t52) - t161 * t155
-    t163 = t58 * t162
-    t164 = t54 / t57 / t57
-    t165 = t157
-    t166 = (0.5) / ca.sqrt(t56)
-    t167 = 2.0 * t54
-    t168 = t165 * t167
-    t169 = t168 * t166
-    t170 = (t165 / t57) - t169 * t164
-    t171 = t170 * t53
-    t172 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t173 = (t85 * t85) + t149
-    t174 = t85 / t173
-    t175 = t50 / t52 / t52
-    t176 = -t161 * t175
-    t177 = t61 * t176
-    t178 = t86 / t173
-    t179 = t55 / t57 / t57
-    t180 = -t169 * t179
-    t181 = t180 * t60
-    t182 = t61 * t162
-    t183 = t180 * t53
-    t184 = t58 * t176 + t170 * t60
-    t185 = t182 + t183 + t184
-    t172_not = ca.logic_not(t172)
-    t186 = ca.if_else(
-        t172_not,
-        t185 * t174 + t177 * t178 + t178 * t181 - t163 * t178 - t171 * t178,
-        ((t61 * t86 * t176) / t152) + ((t180 * t86 * t60) / t152) - t185 * t153 - t154 * t163 - t154 * t171,
-    )
-    t187 = ca.if_else(t41_not, t186, t148 * t125 - t147 * t126)
-    t188 = ca.if_else(t40_not, t187, t123)
-    t189 = 2.0 * t74
-    t190 = ca.if_else(t30_not, -1.0, 1.0)
-    t191 = t190
-    t192 = ca.if_else(t72_not, t191, 0.0)
-    t193 = t192 * t189
-    t194 = t193 * t110
-    t195 = -t194 * t107
-    t196 = t195 * t106
-    t197 = (t192 / t76) - t194 * t120
-    t198 = t195 * t100 + t197 * t106
-    t199 = ca.if_else(
-        t116_not,
-        t197 * t100 * t119 + t198 * t118 - t119 * t196,
-        ((2.0 * t78 * t197 * t80) / t103) - t198 * t104 - t105 * t196,
-    )
-    t200 = t131
-    t201 = 2.0 * t11 * t200
-    t202 = t201 * t129
-    t203 = -t202 * t128
-    t204 = t203 * t127
-    t205 = (t200 / t14) - t202 * t137
-    t206 = t205 * t136
-    t207 = -t202 * t142
-    t208 = -t202 * t144
-    t209 = t207 * t140 - t208 * t141
-    t210 = ca.if_else(t42_not, t206 + t209 - t204, 0.0)
-    t211 = ca.if_else(t42_not, t207 * t127 + t203 * t140 - t205 * t141 - t208 * t136, 0.0)
-    t212 = 2.0 * t50
-    t213 = t157
-    t214 = t213 * t212
-    t215 = t214 * t158
-    t216 = -t215 * t155
-    t217 = t58 * t216
-    t218 = 2.0 * t55
-    t219 = ca.if_else(t40_not, -1.0, 0.0)
-    t220 = t219
-    t221 = t220 * t218
-    t222 = t221 * t166
-    t223 = -t222 * t164
-    t224 = t223 * t53
-    t225 = (t213 / t52) - t215 * t175
-    t226 = t61 * t225
-    t227 = (t220 / t57) - t222 * t179
-    t228 = t227 * t60
-    t229 = t61 * t216
-    t230 = t227 * t53
-    t231 = t58 * t225 + t223 * t60
-    t232 = t229 + t230 + t231
-    t233 = ca.if_else(
-        t172_not,
-        t232 * t174 + t228 * t178 + t178 * t226 - t178 * t217 - t178 * t224,
-        ((t61 * t86 * t225) / t152) + ((t227 * t86 * t60) / t152) - t232 * t153 - t154 * t217 - t154 * t224,
-    )
-    t234 = ca.if_else(t41_not, t233, t211 * t125 - t210 * t126)
-    t235 = ca.if_else(t40_not, t234, t199)
-    t236 = t109
-    t237 = t236 * t189
-    t238 = t237 * t110
-    t239 = -t238 * t107
-    t240 = t239 * t106
-    t241 = (t236 / t76) - t238 * t120
-    t242 = t239 * t100 + t241 * t106
-    t243 = ca.if_else(
-        t116_not,
-        t241 * t100 * t119 + t242 * t118 - t240 * t119,
-        ((2.0 * t78 * t241 * t80) / t103) - t242 * t104 - t240 * t105,
-    )
-    t244 = t131
-    t245 = 2.0 * t12 * t244
-    t246 = t245 * t129
-    t247 = (t244 / t14) - t246 * t128
-    t248 = t247 * t127
-    t249 = -t246 * t137
-    t250 = t249 * t136
-    t251 = -t246 * t142
-    t252 = -t246 * t144
-    t253 = t251 * t140 - t252 * t141
-    t254 = ca.if_else(t42_not, t250 + t253 - t248, 0.0)
-    t255 = ca.if_else(t42_not, t251 * t127 + t247 * t140 - t249 * t141 - t252 * t136, 0.0)
-    t256 = t157
-    t257 = t256 * t212
-    t258 = t257 * t158
-    t259 = -t258 * t155
-    t260 = t58 * t259
-    t261 = t157
-    t262 = t261 * t218
-    t263 = t262 * t166
-    t264 = -t263 * t164
-    t265 = t264 * t53
-    t266 = (t256 / t52) - t258 * t175
-    t267 = t61 * t266
-    t268 = (t261 / t57) - t263 * t179
-    t269 = t268 * t60
-    t270 = t61 * t259
-    t271 = t268 * t53
-    t272 = t58 * t266 + t264 * t60
-    t273 = t270 + t271 + t272
-    t274 = ca.if_else(
-        t172_not,
-        t273 * t174 + t267 * t178 + t269 * t178 - t260 * t178 - t265 * t178,
-        ((t61 * t86 * t266) / t152) + ((t268 * t86 * t60) / t152) - t273 * t153 - t260 * t154 - t265 * t154,
-    )
-    t275 = ca.if_else(t41_not, t274, t255 * t125 - t254 * t126)
-    t276 = ca.if_else(t40_not, t275, t243)
-    t277 = t191
-    t278 = ca.if_else(t72_not, t277, 0.0)
-    t279 = t278 * t111
-    t280 = t279 * t110
-    t281 = (t278 / t76) - t280 * t107
-    t282 = t281 * t106
-    t283 = -t280 * t120
-    t284 = t281 * t100 + t283 * t106
-    t285 = ca.if_else(
-        t116_not,
-        t283 * t100 * t119 + t284 * t118 - t282 * t119,
-        ((2.0 * t78 * t283 * t80) / t103) - t284 * t104 - t282 * t105,
-    )
-    t286 = t131
-    t287 = 2.0 * t9 * t286
-    t288 = t287 * t129
-    t289 = -t288 * t128
-    t290 = t289 * t127
-    t291 = -t288 * t137
-    t292 = t291 * t136
-    t293 = -t288 * t142
-    t294 = (t286 / t14) - t288 * t144
-    t295 = t293 * t140 - t294 * t141
-    t296 = ca.if_else(t42_not, t292 + t295 - t290, 0.0)
-    t297 = ca.if_else(t42_not, t293 * t127 + t289 * t140 - t291 * t141 - t294 * t136, 0.0)
-    t298 = t157
-    t299 = t298 * t159
-    t300 = t299 * t158
-    t301 = (t298 / t52) - t300 * t155
-    t302 = t58 * t301
-    t303 = t220
-    t304 = t303 * t167
-    t305 = t304 * t166
-    t306 = (t303 / t57) - t305 * t164
-    t307 = t306 * t53
-    t308 = -t300 * t175
-    t309 = t61 * t308
-    t310 = -t305 * t179
-    t311 = t310 * t60
-    t312 = t61 * t301
-    t313 = t310 * t53
-    t314 = t58 * t308 + t306 * t60
-    t315 = t312 + t313 + t314
-    t316 = ca.if_else(
-        t172_not,
-        t315 * t174 + t309 * t178 + t311 * t178 - t302 * t178 - t307 * t178,
-        ((t61 * t86 * t308) / t152) + ((t310 * t86 * t60) / t152) - t315 * t153 - t302 * t154 - t307 * t154,
-    )
-    t317 = ca.if_else(t41_not, t316, t297 * t125 - t296 * t126)
-    t318 = ca.if_else(t40_not, t317, t285)
-    t319 = (t22 * t22) + (t38 * t38)
-    t320 = t22 / t319
-    t321 = t143 * t141 + t138 * t127 + t134 * t136 + t145 * t140
-    t322 = ca.if_else(t8_not, t321, 0.0)
-    t323 = (0.5) / ca.sqrt(t28)
-    t324 = 2.0 * t25
-    t325 = 2.0 * t27
-    t326 = t143 + t145
-    t327 = ca.if_else(t23_not, t326, 0.0)
-    t328 = t138 + t134
-    t329 = ca.if_else(t23_not, t328, 0.0)
-    t330 = t327 * t324 + t329 * t325
-    t331 = ca.if_else(t23_not, t330 * t323, 0.0)
-    t332 = (0.5) / ca.sqrt(t35)
-    t333 = 2.0 * t32
-    t334 = 2.0 * t34
-    t335 = t143 - t145
-    t336 = ca.if_else(t30_not, t335, 0.0)
-    t337 = t134 - t138
-    t338 = ca.if_else(t30_not, t337, 0.0)
-    t339 = t336 * t333 + t338 * t334
-    t340 = ca.if_else(t30_not, t339 * t332, 0.0)
-    t341 = t29 * t340 + t331 * t36
-    t342 = ca.if_else(t8_not, t341, 0.0)
-    t343 = ca.if_else(t8_not, ((t322 * t38) / t319) - t342 * t320, 0.0)
-    t344 = t207 * t141 + t205 * t127 + t203 * t136 + t208 * t140
-    t345 = ca.if_else(t8_not, t344, 0.0)
-    t346 = t207 + t208
-    t347 = ca.if_else(t23_not, t346, 0.0)
-    t348 = t205 + t203
-    t349 = ca.if_else(t23_not, t348, 0.0)
-    t350 = t347 * t324 + t349 * t325
-    t351 = ca.if_else(t23_not, t350 * t323, 0.0)
-    t352 = t207 - t208
-    t353 = ca.if_else(t30_not, t352, 0.0)
-    t354 = t203 - t205
-    t355 = ca.if_else(t30_not, t354, 0.0)
-    t356 = t353 * t333 + t355 * t334
-    t357 = ca.if_else(t30_not, t356 * t332, 0.0)
-    t358 = t29 * t357 + t351 * t36
-    t359 = ca.if_else(t8_not, t358, 0.0)
-    t360 = ca.if_else(t8_not, ((t345 * t38) / t319) - t359 * t320, 0.0)
-    t361 = t251 * t141 + t249 * t127 + t247 * t136 + t252 * t140
-    t362 = ca.if_else(t8_not, t361, 0.0)
-    t363 = t251 + t252
-    t364 = ca.if_else(t23_not, t363, 0.0)
-    t365 = t249 + t247
-    t366 = ca.if_else(t23_not, t365, 0.0)
-    t367 = t364 * t324 + t366 * t325
-    t368 = ca.if_else(t23_not, t367 * t323, 0.0)
-    t369 = t251 - t252
-    t370 = ca.if_else(t30_not, t369, 0.0)
-    t371 = t247 - t249
-    t372 = ca.if_else(t30_not, t371, 0.0)
-    t373 = t370 * t333 + t372 * t334
-    t374 = ca.if_else(t30_not, t373 * t332, 0.0)
-    t375 = t29 * t374 + t368 * t36
-    t376 = ca.if_else(t8_not, t375, 0.0)
-    t377 = ca.if_else(t8_not, ((t362 * t38) / t319) - t376 * t320, 0.0)
-    t378 = t293 * t141 + t291 * t127 + t289 * t136 + t294 * t140
-    t379 = ca.if_else(t8_not, t378, 0.0)
-    t380 = t293 + t294
-    t381 = ca.if_else(t23_not, t380, 0.0)
-    t382 = t291 + t289
-    t383 = ca.if_else(t23_not, t382, 0.0)
-    t384 = t381 * t324 + t383 * t325
-    t385 = ca.if_else(t23_not, t384 * t323, 0.0)
-    t386 = t293 - t294
-    t387 = ca.if_else(t30_not, t386, 0.0)
-    t388 = t289 - t291
-    t389 = ca.if_else(t30_not, t388, 0.0)
-    t390 = t387 * t333 + t389 * t334
-    t391 = ca.if_else(t30_not, t390 * t332, 0.0)
-    t392 = t29 * t391 + t385 * t36
-    t393 = ca.if_else(t8_not, t392, 0.0)
-    t394 = ca.if_else(t8_not, ((t379 * t38) / t319) - t393 * t320, 0.0)
-    t395 = (t46 * t46) + (t47 * t47)
-    t396 = t46 / t395
-    t397 = t47 / t395
-    t398 = ca.if_else(t42_not, t135 + t146 - t139, 0.0)
-    t399 = ca.if_else(t42_not, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127, 0.0)
-    t400 = -t62 - t150
-    t401 = t66 * t66
-    t402 = t401 + (t400 * t400)
-    t403 = t400 / t402
-    t404 = t66 / t402
-    t405 = ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0))
-    t406 = (t63 * t63) + t401
-    t407 = t66 / t406
-    t408 = t184 - t182 - t183
-    t405_not = ca.logic_not(t405)
-    t409 = ca.if_else(
-        t405_not,
-        ((t408 * t63) / t406) - t407 * t163 - t407 * t171 - t407 * t177 - t407 * t181,
-        -t408 * t403 - t404 * t163 - t404 * t171 - t404 * t177 - t404 * t181,
-    )
-    t410 = ca.if_else(t41_not, t409, t399 * t396 - t398 * t397)
-    t411 = ca.if_else(t40_not, t410, 0.0)
-    t412 = ca.if_else(t42_not, t204 + t209 - t206, 0.0)
-    t413 = ca.if_else(t42_not, t207 * t136 + t205 * t140 - t203 * t141 - t208 * t127, 0.0)
-    t414 = t231 - t229 - t230
-    t415 = ca.if_else(
-        t405_not,
-        ((t414 * t63) / t406) - t228 * t407 - t407 * t217 - t407 * t224 - t407 * t226,
-        -t414 * t403 - t228 * t404 - t404 * t217 - t404 * t224 - t404 * t226,
-    )
-    t416 = ca.if_else(t41_not, t415, t413 * t396 - t412 * t397)
-    t417 = ca.if_else(t40_not, t416, 0.0)
-    t418 = ca.if_else(t42_not, t248 + t253 - t250, 0.0)
-    t419 = ca.if_else(t42_not, t251 * t136 + t249 * t140 - t247 * t141 - t252 * t127, 0.0)
-    t420 = t272 - t270 - t271
-    t421 = ca.if_else(
-        t405_not,
-        ((t420 * t63) / t406) - t260 * t407 - t265 * t407 - t267 * t407 - t269 * t407,
-        -t420 * t403 - t260 * t404 - t265 * t404 - t267 * t404 - t269 * t404,
-    )
-    t422 = ca.if_else(t41_not, t421, t419 * t396 - t418 * t397)
-    t423 = ca.if_else(t40_not, t422, 0.0)
-    t424 = ca.if_else(t42_not, t290 + t295 - t292, 0.0)
-    t425 = ca.if_else(t42_not, t293 * t136 + t291 * t140 - t289 * t141 - t294 * t127, 0.0)
-    t426 = t314 - t312 - t313
-    t427 = ca.if_else(
-        t405_not,
-        ((t426 * t63) / t406) - t302 * t407 - t307 * t407 - t309 * t407 - t311 * t407,
-        -t426 * t403 - t302 * t404 - t307 * t404 - t309 * t404 - t311 * t404,
-    )
-    t428 = ca.if_else(t41_not, t427, t425 * t396 - t424 * t397)
-    t429 = ca.if_else(t40_not, t428, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[3], q[1]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t89, t39, t69]),
-        pack(kind, (3, 4), [t188, t235, t276, t318, t343, t360, t377, t394, t411, t417, t423, t429]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 3],
+                base_d_q[0, 1],
+                base_d_q[0, 2],
+                base_d_q[1, 0],
+                base_d_q[1, 3],
+                base_d_q[1, 1],
+                base_d_q[1, 2],
+                base_d_q[2, 0],
+                base_d_q[2, 3],
+                base_d_q[2, 1],
+                base_d_q[2, 2],
+            ],
+        ),
     )
 
 
@@ -3308,27 +1277,8 @@ def from_euler_intrinsic_zxy(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_zxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zxy", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = ca.sin(t3)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t4 * t8
-    t13 = t6 * t9
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t10 * t1
-    t16 = t12 * t2 + t13 * t1
-    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyz(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[2], base_out[3], base_out[1]]),)[0]
 
 
 def from_euler_intrinsic_zxy_with_jacobians(angles, scalar_first=True):
@@ -3348,57 +1298,27 @@ def from_euler_intrinsic_zxy_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_zxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zxy_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = ca.sin(t3)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t4 * t8
-    t13 = t6 * t9
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t10 * t1
-    t16 = t12 * t2 + t13 * t1
-    t17 = (0.5) * t9
-    t18 = t6 * t17
-    t19 = -t18
-    t20 = (0.5) * t4
-    t21 = t8 * t20
-    t22 = t21
-    t23 = t19 * t1 - t22 * t2
-    t24 = -t21
-    t25 = t18
-    t26 = t24 * t1 - t25 * t2
-    t27 = (0.5) * t1
-    t28 = (0.5) * t2
-    t29 = -t7 * t28 - t10 * t27
-    t30 = -t8 * t17
-    t31 = t30
-    t32 = t6 * t20
-    t33 = t32
-    t34 = t31 * t1 - t33 * t2
-    t35 = t33
-    t36 = t31
-    t37 = t35 * t1 - t36 * t2
-    t38 = -t12 * t28 - t13 * t27
-    t39 = t19 * t2 + t22 * t1
-    t40 = t24 * t2 + t25 * t1
-    t41 = t7 * t27 - t10 * t28
-    t42 = t31 * t2 + t33 * t1
-    t43 = t35 * t2 + t36 * t1
-    t44 = t12 * t27 - t13 * t28
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-        pack(kind, (4, 3), [t23, t26, t29, t34, t37, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[2], base_out[3], base_out[1]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+            ],
+        ),
     )
 
 
@@ -3416,140 +1336,9 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_zxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zxy", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_1
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_2 + q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_1
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_3 - q_2
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_1, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_2, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t9 * t9) + (t11 * t11) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t20 + t17
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 + t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 - t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t83 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 - t62
-    t86 = t65 + t64
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    return (pack(kind, (3, 1), [t89, t39, t69]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[1], q[2]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
@@ -3567,523 +1356,28 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_zxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zxy_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_1
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_2 + q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_1
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_3 - q_2
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_1, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_2, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t9 * t9) + (t11 * t11) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t20 + t17
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 + t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 - t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t83 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 - t62
-    t86 = t65 + t64
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    t100 = 2.0 * t78
-    t101 = t80 * t80
-    t102 = (t78 * t78) - (t77 * t77)
-    t103 = t101 + (t102 * t102)
-    t104 = t102 / t103
-    t105 = t80 / t103
-    t106 = 2.0 * t77
-    t107 = t73 / t76 / t76
-    t108 = ca.if_else(t72_not, 1.0, 0.0)
-    t109 = t108
-    t110 = (0.5) / ca.sqrt(t75)
-    t111 = 2.0 * t73
-    t112 = t109 * t111
-    t113 = t112 * t110
-    t114 = (t109 / t76) - t113 * t107
-    t115 = t114 * t106
-    t116 = ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0))
-    t117 = (t79 * t79) + t101
-    t118 = t79 / t117
-    t119 = t80 / t117
-    t120 = t74 / t76 / t76
-    t121 = -t113 * t120
-    t122 = t114 * t100 + t121 * t106
-    t116_not = ca.logic_not(t116)
-    t123 = ca.if_else(
-        t116_not,
-        t121 * t100 * t119 + t122 * t118 - t115 * t119,
-        ((2.0 * t78 * t121 * t80) / t103) - t122 * t104 - t105 * t115,
-    )
-    t124 = (t82 * t82) + (t83 * t83)
-    t125 = t82 / t124
-    t126 = t83 / t124
-    t127 = t18
-    t128 = t12 / t14 / t14
-    t129 = (0.5) / ca.sqrt(t13)
-    t130 = ca.if_else(t8_not, 1.0, 0.0)
-    t131 = t130
-    t132 = 2.0 * t10 * t131
-    t133 = t132 * t129
-    t134 = -t133 * t128
-    t135 = t134 * t127
-    t136 = 2.0 * t20
-    t137 = t11 / t14 / t14
-    t138 = -t133 * t137
-    t139 = t138 * t136
-    t140 = 2.0 * t19
-    t141 = t16
-    t142 = t10 / t14 / t14
-    t143 = (t131 / t14) - t133 * t142
-    t144 = t9 / t14 / t14
-    t145 = -t133 * t144
-    t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t42_not, t139 + t146 - t135, 0.0)
-    t148 = ca.if_else(t42_not, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141, 0.0)
-    t149 = t86 * t86
-    t150 = t59
-    t151 = t62 - t150
-    t152 = t149 + (t151 * t151)
-    t153 = t151 / t152
-    t154 = t86 / t152
-    t155 = t49 / t52 / t52
-    t156 = ca.if_else(t40_not, 1.0, 0.0)
-    t157 = t156
-    t158 = (0.5) / ca.sqrt(t51)
-    t159 = 2.0 * t49
-    t160 = t157 * t159
-    t161 = t160 * t158
-    t162 = (t157 / t52) - t161 * t155
-    t163 = t58 * t162
-    t164 = t54 / t57 / t57
-    t165 = t157
-    t166 = (0.5) / ca.sqrt(t56)
-    t167 = 2.0 * t54
-    t168 = t165 * t167
-    t169 = t168 * t166
-    t170 = (t165 / t57) - t169 * t164
-    t171 = t170 * t53
-    t172 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t173 = (t85 * t85) + t149
-    t174 = t85 / t173
-    t175 = t50 / t52 / t52
-    t176 = -t161 * t175
-    t177 = t61 * t176
-    t178 = t86 / t173
-    t179 = t55 / t57 / t57
-    t180 = -t169 * t179
-    t181 = t180 * t60
-    t182 = t61 * t162
-    t183 = t180 * t53
-    t184 = t58 * t176 + t170 * t60
-    t185 = t182 + t183 + t184
-    t172_not = ca.logic_not(t172)
-    t186 = ca.if_else(
-        t172_not,
-        t185 * t174 + t177 * t178 + t178 * t181 - t163 * t178 - t171 * t178,
-        ((t61 * t86 * t176) / t152) + ((t180 * t86 * t60) / t152) - t185 * t153 - t154 * t163 - t154 * t171,
-    )
-    t187 = ca.if_else(t41_not, t186, t148 * t125 - t147 * t126)
-    t188 = ca.if_else(t40_not, t187, t123)
-    t189 = ca.if_else(t30_not, -1.0, 1.0)
-    t190 = t189
-    t191 = ca.if_else(t72_not, t190, 0.0)
-    t192 = t191 * t111
-    t193 = t192 * t110
-    t194 = (t191 / t76) - t193 * t107
-    t195 = t194 * t106
-    t196 = -t193 * t120
-    t197 = t194 * t100 + t196 * t106
-    t198 = ca.if_else(
-        t116_not,
-        t196 * t100 * t119 + t197 * t118 - t119 * t195,
-        ((2.0 * t78 * t196 * t80) / t103) - t197 * t104 - t105 * t195,
-    )
-    t199 = t131
-    t200 = 2.0 * t9 * t199
-    t201 = t200 * t129
-    t202 = -t201 * t128
-    t203 = t202 * t127
-    t204 = -t201 * t137
-    t205 = t204 * t136
-    t206 = -t201 * t142
-    t207 = (t199 / t14) - t201 * t144
-    t208 = t206 * t140 - t207 * t141
-    t209 = ca.if_else(t42_not, t205 + t208 - t203, 0.0)
-    t210 = ca.if_else(t42_not, t206 * t127 + t202 * t140 - t207 * t136 - t204 * t141, 0.0)
-    t211 = t157
-    t212 = t211 * t159
-    t213 = t212 * t158
-    t214 = (t211 / t52) - t213 * t155
-    t215 = t58 * t214
-    t216 = ca.if_else(t40_not, -1.0, 0.0)
-    t217 = t216
-    t218 = t217 * t167
-    t219 = t218 * t166
-    t220 = (t217 / t57) - t219 * t164
-    t221 = t220 * t53
-    t222 = -t213 * t175
-    t223 = t61 * t222
-    t224 = -t219 * t179
-    t225 = t224 * t60
-    t226 = t61 * t214
-    t227 = t224 * t53
-    t228 = t58 * t222 + t220 * t60
-    t229 = t226 + t227 + t228
-    t230 = ca.if_else(
-        t172_not,
-        t229 * t174 + t225 * t178 + t178 * t223 - t178 * t215 - t178 * t221,
-        ((t61 * t86 * t222) / t152) + ((t224 * t86 * t60) / t152) - t229 * t153 - t154 * t215 - t154 * t221,
-    )
-    t231 = ca.if_else(t41_not, t230, t210 * t125 - t209 * t126)
-    t232 = ca.if_else(t40_not, t231, t198)
-    t233 = 2.0 * t74
-    t234 = t190
-    t235 = ca.if_else(t72_not, t234, 0.0)
-    t236 = t235 * t233
-    t237 = t236 * t110
-    t238 = -t237 * t107
-    t239 = t238 * t106
-    t240 = (t235 / t76) - t237 * t120
-    t241 = t238 * t100 + t240 * t106
-    t242 = ca.if_else(
-        t116_not,
-        t240 * t100 * t119 + t241 * t118 - t239 * t119,
-        ((2.0 * t78 * t240 * t80) / t103) - t241 * t104 - t239 * t105,
-    )
-    t243 = t131
-    t244 = 2.0 * t11 * t243
-    t245 = t244 * t129
-    t246 = -t245 * t128
-    t247 = t246 * t127
-    t248 = (t243 / t14) - t245 * t137
-    t249 = t248 * t136
-    t250 = -t245 * t142
-    t251 = -t245 * t144
-    t252 = t250 * t140 - t251 * t141
-    t253 = ca.if_else(t42_not, t249 + t252 - t247, 0.0)
-    t254 = ca.if_else(t42_not, t250 * t127 + t246 * t140 - t251 * t136 - t248 * t141, 0.0)
-    t255 = 2.0 * t50
-    t256 = t157
-    t257 = t256 * t255
-    t258 = t257 * t158
-    t259 = -t258 * t155
-    t260 = t58 * t259
-    t261 = 2.0 * t55
-    t262 = t217
-    t263 = t262 * t261
-    t264 = t263 * t166
-    t265 = -t264 * t164
-    t266 = t265 * t53
-    t267 = (t256 / t52) - t258 * t175
-    t268 = t61 * t267
-    t269 = (t262 / t57) - t264 * t179
-    t270 = t269 * t60
-    t271 = t61 * t259
-    t272 = t269 * t53
-    t273 = t58 * t267 + t265 * t60
-    t274 = t271 + t272 + t273
-    t275 = ca.if_else(
-        t172_not,
-        t274 * t174 + t268 * t178 + t270 * t178 - t260 * t178 - t266 * t178,
-        ((t61 * t86 * t267) / t152) + ((t269 * t86 * t60) / t152) - t274 * t153 - t260 * t154 - t266 * t154,
-    )
-    t276 = ca.if_else(t41_not, t275, t254 * t125 - t253 * t126)
-    t277 = ca.if_else(t40_not, t276, t242)
-    t278 = t109
-    t279 = t278 * t233
-    t280 = t279 * t110
-    t281 = -t280 * t107
-    t282 = t281 * t106
-    t283 = (t278 / t76) - t280 * t120
-    t284 = t281 * t100 + t283 * t106
-    t285 = ca.if_else(
-        t116_not,
-        t283 * t100 * t119 + t284 * t118 - t282 * t119,
-        ((2.0 * t78 * t283 * t80) / t103) - t284 * t104 - t282 * t105,
-    )
-    t286 = t131
-    t287 = 2.0 * t12 * t286
-    t288 = t287 * t129
-    t289 = (t286 / t14) - t288 * t128
-    t290 = t289 * t127
-    t291 = -t288 * t137
-    t292 = t291 * t136
-    t293 = -t288 * t142
-    t294 = -t288 * t144
-    t295 = t293 * t140 - t294 * t141
-    t296 = ca.if_else(t42_not, t292 + t295 - t290, 0.0)
-    t297 = ca.if_else(t42_not, t293 * t127 + t289 * t140 - t294 * t136 - t291 * t141, 0.0)
-    t298 = t157
-    t299 = t298 * t255
-    t300 = t299 * t158
-    t301 = -t300 * t155
-    t302 = t58 * t301
-    t303 = t157
-    t304 = t303 * t261
-    t305 = t304 * t166
-    t306 = -t305 * t164
-    t307 = t306 * t53
-    t308 = (t298 / t52) - t300 * t175
-    t309 = t61 * t308
-    t310 = (t303 / t57) - t305 * t179
-    t311 = t310 * t60
-    t312 = t61 * t301
-    t313 = t310 * t53
-    t314 = t58 * t308 + t306 * t60
-    t315 = t312 + t313 + t314
-    t316 = ca.if_else(
-        t172_not,
-        t315 * t174 + t309 * t178 + t311 * t178 - t302 * t178 - t307 * t178,
-        ((t61 * t86 * t308) / t152) + ((t310 * t86 * t60) / t152) - t315 * t153 - t302 * t154 - t307 * t154,
-    )
-    t317 = ca.if_else(t41_not, t316, t297 * t125 - t296 * t126)
-    t318 = ca.if_else(t40_not, t317, t285)
-    t319 = (t22 * t22) + (t38 * t38)
-    t320 = t22 / t319
-    t321 = t143 * t141 + t145 * t140 + t138 * t127 + t134 * t136
-    t322 = ca.if_else(t8_not, t321, 0.0)
-    t323 = (0.5) / ca.sqrt(t28)
-    t324 = 2.0 * t25
-    t325 = 2.0 * t27
-    t326 = t143 + t145
-    t327 = ca.if_else(t23_not, t326, 0.0)
-    t328 = t138 + t134
-    t329 = ca.if_else(t23_not, t328, 0.0)
-    t330 = t327 * t324 + t329 * t325
-    t331 = ca.if_else(t23_not, t330 * t323, 0.0)
-    t332 = (0.5) / ca.sqrt(t35)
-    t333 = 2.0 * t32
-    t334 = 2.0 * t34
-    t335 = t143 - t145
-    t336 = ca.if_else(t30_not, t335, 0.0)
-    t337 = t134 - t138
-    t338 = ca.if_else(t30_not, t337, 0.0)
-    t339 = t336 * t333 + t338 * t334
-    t340 = ca.if_else(t30_not, t339 * t332, 0.0)
-    t341 = t29 * t340 + t331 * t36
-    t342 = ca.if_else(t8_not, t341, 0.0)
-    t343 = ca.if_else(t8_not, ((t322 * t38) / t319) - t342 * t320, 0.0)
-    t344 = t206 * t141 + t207 * t140 + t204 * t127 + t202 * t136
-    t345 = ca.if_else(t8_not, t344, 0.0)
-    t346 = t206 + t207
-    t347 = ca.if_else(t23_not, t346, 0.0)
-    t348 = t204 + t202
-    t349 = ca.if_else(t23_not, t348, 0.0)
-    t350 = t347 * t324 + t349 * t325
-    t351 = ca.if_else(t23_not, t350 * t323, 0.0)
-    t352 = t206 - t207
-    t353 = ca.if_else(t30_not, t352, 0.0)
-    t354 = t202 - t204
-    t355 = ca.if_else(t30_not, t354, 0.0)
-    t356 = t353 * t333 + t355 * t334
-    t357 = ca.if_else(t30_not, t356 * t332, 0.0)
-    t358 = t29 * t357 + t351 * t36
-    t359 = ca.if_else(t8_not, t358, 0.0)
-    t360 = ca.if_else(t8_not, ((t345 * t38) / t319) - t359 * t320, 0.0)
-    t361 = t250 * t141 + t251 * t140 + t248 * t127 + t246 * t136
-    t362 = ca.if_else(t8_not, t361, 0.0)
-    t363 = t250 + t251
-    t364 = ca.if_else(t23_not, t363, 0.0)
-    t365 = t248 + t246
-    t366 = ca.if_else(t23_not, t365, 0.0)
-    t367 = t364 * t324 + t366 * t325
-    t368 = ca.if_else(t23_not, t367 * t323, 0.0)
-    t369 = t250 - t251
-    t370 = ca.if_else(t30_not, t369, 0.0)
-    t371 = t246 - t248
-    t372 = ca.if_else(t30_not, t371, 0.0)
-    t373 = t370 * t333 + t372 * t334
-    t374 = ca.if_else(t30_not, t373 * t332, 0.0)
-    t375 = t29 * t374 + t368 * t36
-    t376 = ca.if_else(t8_not, t375, 0.0)
-    t377 = ca.if_else(t8_not, ((t362 * t38) / t319) - t376 * t320, 0.0)
-    t378 = t293 * t141 + t294 * t140 + t291 * t127 + t289 * t136
-    t379 = ca.if_else(t8_not, t378, 0.0)
-    t380 = t293 + t294
-    t381 = ca.if_else(t23_not, t380, 0.0)
-    t382 = t291 + t289
-    t383 = ca.if_else(t23_not, t382, 0.0)
-    t384 = t381 * t324 + t383 * t325
-    t385 = ca.if_else(t23_not, t384 * t323, 0.0)
-    t386 = t293 - t294
-    t387 = ca.if_else(t30_not, t386, 0.0)
-    t388 = t289 - t291
-    t389 = ca.if_else(t30_not, t388, 0.0)
-    t390 = t387 * t333 + t389 * t334
-    t391 = ca.if_else(t30_not, t390 * t332, 0.0)
-    t392 = t29 * t391 + t385 * t36
-    t393 = ca.if_else(t8_not, t392, 0.0)
-    t394 = ca.if_else(t8_not, ((t379 * t38) / t319) - t393 * t320, 0.0)
-    t395 = (t46 * t46) + (t47 * t47)
-    t396 = t46 / t395
-    t397 = t47 / t395
-    t398 = ca.if_else(t42_not, t135 + t146 - t139, 0.0)
-    t399 = ca.if_else(t42_not, t143 * t136 + t138 * t140 - t145 * t127 - t134 * t141, 0.0)
-    t400 = -t62 - t150
-    t401 = t66 * t66
-    t402 = t401 + (t400 * t400)
-    t403 = t400 / t402
-    t404 = t66 / t402
-    t405 = ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0))
-    t406 = (t63 * t63) + t401
-    t407 = t66 / t406
-    t408 = t184 - t182 - t183
-    t405_not = ca.logic_not(t405)
-    t409 = ca.if_else(
-        t405_not,
-        ((t408 * t63) / t406) - t407 * t163 - t407 * t171 - t407 * t177 - t407 * t181,
-        -t408 * t403 - t404 * t163 - t404 * t171 - t404 * t177 - t404 * t181,
-    )
-    t410 = ca.if_else(t41_not, t409, t399 * t396 - t398 * t397)
-    t411 = ca.if_else(t40_not, t410, 0.0)
-    t412 = ca.if_else(t42_not, t203 + t208 - t205, 0.0)
-    t413 = ca.if_else(t42_not, t206 * t136 + t204 * t140 - t207 * t127 - t202 * t141, 0.0)
-    t414 = t228 - t226 - t227
-    t415 = ca.if_else(
-        t405_not,
-        ((t414 * t63) / t406) - t225 * t407 - t407 * t215 - t407 * t221 - t407 * t223,
-        -t414 * t403 - t225 * t404 - t404 * t215 - t404 * t221 - t404 * t223,
-    )
-    t416 = ca.if_else(t41_not, t415, t413 * t396 - t412 * t397)
-    t417 = ca.if_else(t40_not, t416, 0.0)
-    t418 = ca.if_else(t42_not, t247 + t252 - t249, 0.0)
-    t419 = ca.if_else(t42_not, t250 * t136 + t248 * t140 - t251 * t127 - t246 * t141, 0.0)
-    t420 = t273 - t271 - t272
-    t421 = ca.if_else(
-        t405_not,
-        ((t420 * t63) / t406) - t260 * t407 - t266 * t407 - t268 * t407 - t270 * t407,
-        -t420 * t403 - t260 * t404 - t266 * t404 - t268 * t404 - t270 * t404,
-    )
-    t422 = ca.if_else(t41_not, t421, t419 * t396 - t418 * t397)
-    t423 = ca.if_else(t40_not, t422, 0.0)
-    t424 = ca.if_else(t42_not, t290 + t295 - t292, 0.0)
-    t425 = ca.if_else(t42_not, t293 * t136 + t291 * t140 - t294 * t127 - t289 * t141, 0.0)
-    t426 = t314 - t312 - t313
-    t427 = ca.if_else(
-        t405_not,
-        ((t426 * t63) / t406) - t302 * t407 - t307 * t407 - t309 * t407 - t311 * t407,
-        -t426 * t403 - t302 * t404 - t307 * t404 - t309 * t404 - t311 * t404,
-    )
-    t428 = ca.if_else(t41_not, t427, t425 * t396 - t424 * t397)
-    t429 = ca.if_else(t40_not, t428, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[1], q[2]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t89, t39, t69]),
-        pack(kind, (3, 4), [t188, t232, t277, t318, t343, t360, t377, t394, t411, t417, t423, t429]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 2],
+                base_d_q[0, 3],
+                base_d_q[0, 1],
+                base_d_q[1, 0],
+                base_d_q[1, 2],
+                base_d_q[1, 3],
+                base_d_q[1, 1],
+                base_d_q[2, 0],
+                base_d_q[2, 2],
+                base_d_q[2, 3],
+                base_d_q[2, 1],
+            ],
+        ),
     )
 
 
@@ -4101,27 +1395,9 @@ def from_euler_intrinsic_zyx(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_zyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zyx", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t7 * t2 + t10 * t1
-    t13 = t4 * t9
-    t14 = t6 * t8
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    return (pack(kind, (4, 1), [t11, t12, t15, t16]),)[0]
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out = from_euler_intrinsic_xyz(base_angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[3], -base_out[2], base_out[1]]),)[0]
 
 
 def from_euler_intrinsic_zyx_with_jacobians(angles, scalar_first=True):
@@ -4141,57 +1417,28 @@ def from_euler_intrinsic_zyx_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_zyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zyx_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t7 * t2 + t10 * t1
-    t13 = t4 * t9
-    t14 = t6 * t8
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    t17 = (0.5) * t8
-    t18 = -t6 * t17
-    t19 = t18
-    t20 = (0.5) * t4
-    t21 = -t9 * t20
-    t22 = t21
-    t23 = t19 * t1 - t22 * t2
-    t24 = t22
-    t25 = t19
-    t26 = t24 * t1 - t25 * t2
-    t27 = (0.5) * t1
-    t28 = (0.5) * t2
-    t29 = -t7 * t28 - t10 * t27
-    t30 = t19 * t2 + t22 * t1
-    t31 = t24 * t2 + t25 * t1
-    t32 = t7 * t27 - t10 * t28
-    t33 = -t9 * t17
-    t34 = t33
-    t35 = t6 * t20
-    t36 = t35
-    t37 = t34 * t1 + t36 * t2
-    t38 = t36
-    t39 = t34
-    t40 = t38 * t1 + t39 * t2
-    t41 = (0.5) * t14 * t1 - t13 * t28
-    t42 = t36 * t1 - t34 * t2
-    t43 = t39 * t1 - t38 * t2
-    t44 = -t13 * t27 - t14 * t28
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(base_angles)
     return (
-        pack(kind, (4, 1), [t11, t12, t15, t16]),
-        pack(kind, (4, 3), [t23, t26, t29, t30, t31, t32, t37, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[3], -base_out[2], base_out[1]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                -base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                -base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                -base_d_angles[2, 2],
+                base_d_angles[1, 0],
+                -base_d_angles[1, 1],
+                base_d_angles[1, 2],
+            ],
+        ),
     )
 
 
@@ -4209,141 +1456,9 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_zyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zyx", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_2
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_3 - q_1
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_2
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 + q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_3, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_2, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12) + (t9 * t9)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t20 + t15
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = -t47
-    t49 = ca.if_else(
-        ca.logic_and(ca.eq(t48, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t48, -t46), ca.atan2(t48, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t50 = ca.if_else(t40_not, t0, 1.0)
-    t51 = ca.if_else(t40_not, t2, 0.0)
-    t52 = (t50 * t50) + (t51 * t51)
-    t53 = ca.sqrt(t52)
-    t54 = t50 / t53
-    t55 = ca.if_else(t40_not, t4, 1.0)
-    t56 = ca.if_else(t40_not, t6, 0.0)
-    t57 = (t55 * t55) + (t56 * t56)
-    t58 = ca.sqrt(t57)
-    t59 = t55 / t58
-    t60 = t59 * t54
-    t61 = t51 / t53
-    t62 = t56 / t58
-    t63 = t62 * t61
-    t64 = t60 + t63
-    t65 = t59 * t61
-    t66 = t62 * t54
-    t67 = t66 - t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t64, 0.0)), 3.141592653589793 - ca.atan2(t67, -t64), ca.atan2(t67, t64)
-    )
-    t41_not = ca.logic_not(t41)
-    t69 = ca.if_else(t41_not, t68, t49)
-    t70 = ca.if_else(t40_not, t69, 0.0)
-    t71 = ca.if_else(t30_not, t4, t0)
-    t72 = ca.if_else(t30_not, t6, t2)
-    t73 = ca.logic_and(ca.eq(t71, 0.0), ca.eq(t72, 0.0))
-    t73_not = ca.logic_not(t73)
-    t74 = ca.if_else(t73_not, t71, 1.0)
-    t75 = ca.if_else(t73_not, t72, 0.0)
-    t76 = (t74 * t74) + (t75 * t75)
-    t77 = ca.sqrt(t76)
-    t78 = t74 / t77
-    t79 = t75 / t77
-    t80 = (t78 * t78) - (t79 * t79)
-    t81 = 2.0 * t78 * t79
-    t82 = ca.if_else(
-        ca.logic_and(ca.eq(t81, 0.0), ca.lt(t80, 0.0)), 3.141592653589793 - ca.atan2(t81, -t80), ca.atan2(t81, t80)
-    )
-    t83 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t84 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
-    )
-    t86 = t60 - t63
-    t87 = t65 + t66
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t82)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t51)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t56)
-    t99 = ca.fabs(t74)
-    t100 = ca.fabs(t75)
-    return (pack(kind, (3, 1), [t90, t39, t70]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[3], -q[2], q[1]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
@@ -4361,527 +1476,28 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_zyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zyx_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_2
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_3 - q_1
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_2
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 + q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_3, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_2, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12) + (t9 * t9)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t20 + t15
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t47 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t48 = -t47
-    t49 = ca.if_else(
-        ca.logic_and(ca.eq(t48, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t48, -t46), ca.atan2(t48, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t50 = ca.if_else(t40_not, t0, 1.0)
-    t51 = ca.if_else(t40_not, t2, 0.0)
-    t52 = (t50 * t50) + (t51 * t51)
-    t53 = ca.sqrt(t52)
-    t54 = t50 / t53
-    t55 = ca.if_else(t40_not, t4, 1.0)
-    t56 = ca.if_else(t40_not, t6, 0.0)
-    t57 = (t55 * t55) + (t56 * t56)
-    t58 = ca.sqrt(t57)
-    t59 = t55 / t58
-    t60 = t59 * t54
-    t61 = t51 / t53
-    t62 = t56 / t58
-    t63 = t62 * t61
-    t64 = t60 + t63
-    t65 = t59 * t61
-    t66 = t62 * t54
-    t67 = t66 - t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t64, 0.0)), 3.141592653589793 - ca.atan2(t67, -t64), ca.atan2(t67, t64)
-    )
-    t41_not = ca.logic_not(t41)
-    t69 = ca.if_else(t41_not, t68, t49)
-    t70 = ca.if_else(t40_not, t69, 0.0)
-    t71 = ca.if_else(t30_not, t4, t0)
-    t72 = ca.if_else(t30_not, t6, t2)
-    t73 = ca.logic_and(ca.eq(t71, 0.0), ca.eq(t72, 0.0))
-    t73_not = ca.logic_not(t73)
-    t74 = ca.if_else(t73_not, t71, 1.0)
-    t75 = ca.if_else(t73_not, t72, 0.0)
-    t76 = (t74 * t74) + (t75 * t75)
-    t77 = ca.sqrt(t76)
-    t78 = t74 / t77
-    t79 = t75 / t77
-    t80 = (t78 * t78) - (t79 * t79)
-    t81 = 2.0 * t78 * t79
-    t82 = ca.if_else(
-        ca.logic_and(ca.eq(t81, 0.0), ca.lt(t80, 0.0)), 3.141592653589793 - ca.atan2(t81, -t80), ca.atan2(t81, t80)
-    )
-    t83 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t84 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), 3.141592653589793 - ca.atan2(t84, -t83), ca.atan2(t84, t83)
-    )
-    t86 = t60 - t63
-    t87 = t65 + t66
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t82)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t51)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t56)
-    t99 = ca.fabs(t74)
-    t100 = ca.fabs(t75)
-    t101 = 2.0 * t79
-    t102 = t81 * t81
-    t103 = (t79 * t79) - (t78 * t78)
-    t104 = t102 + (t103 * t103)
-    t105 = t103 / t104
-    t106 = t81 / t104
-    t107 = 2.0 * t78
-    t108 = t74 / t77 / t77
-    t109 = ca.if_else(t73_not, 1.0, 0.0)
-    t110 = t109
-    t111 = (0.5) / ca.sqrt(t76)
-    t112 = 2.0 * t74
-    t113 = t110 * t112
-    t114 = t113 * t111
-    t115 = (t110 / t77) - t114 * t108
-    t116 = t115 * t107
-    t117 = ca.logic_and(ca.eq(t81, 0.0), ca.lt(t80, 0.0))
-    t118 = (t80 * t80) + t102
-    t119 = t80 / t118
-    t120 = t81 / t118
-    t121 = t75 / t77 / t77
-    t122 = -t114 * t121
-    t123 = t115 * t101 + t122 * t107
-    t117_not = ca.logic_not(t117)
-    t124 = ca.if_else(
-        t117_not,
-        t122 * t101 * t120 + t123 * t119 - t116 * t120,
-        ((2.0 * t79 * t122 * t81) / t104) - t123 * t105 - t106 * t116,
-    )
-    t125 = (t83 * t83) + (t84 * t84)
-    t126 = t83 / t125
-    t127 = t84 / t125
-    t128 = t16
-    t129 = t9 / t14 / t14
-    t130 = (0.5) / ca.sqrt(t13)
-    t131 = ca.if_else(t8_not, 1.0, 0.0)
-    t132 = t131
-    t133 = 2.0 * t10 * t132
-    t134 = t133 * t130
-    t135 = -t134 * t129
-    t136 = t135 * t128
-    t137 = 2.0 * t20
-    t138 = t11 / t14 / t14
-    t139 = -t134 * t138
-    t140 = t139 * t137
-    t141 = 2.0 * t19
-    t142 = t18
-    t143 = t10 / t14 / t14
-    t144 = (t132 / t14) - t134 * t143
-    t145 = t12 / t14 / t14
-    t146 = -t134 * t145
-    t147 = t144 * t141 - t146 * t142
-    t148 = ca.if_else(t42_not, t140 + t147 - t136, 0.0)
-    t149 = ca.if_else(t42_not, t144 * t128 + t139 * t142 + t146 * t137 + t135 * t141, 0.0)
-    t150 = t87 * t87
-    t151 = t60
-    t152 = t63 - t151
-    t153 = t150 + (t152 * t152)
-    t154 = t152 / t153
-    t155 = t87 / t153
-    t156 = t50 / t53 / t53
-    t157 = ca.if_else(t40_not, 1.0, 0.0)
-    t158 = t157
-    t159 = (0.5) / ca.sqrt(t52)
-    t160 = 2.0 * t50
-    t161 = t158 * t160
-    t162 = t161 * t159
-    t163 = (t158 / t53) - t162 * t156
-    t164 = t59 * t163
-    t165 = t55 / t58 / t58
-    t166 = t158
-    t167 = (0.5) / ca.sqrt(t57)
-    t168 = 2.0 * t55
-    t169 = t166 * t168
-    t170 = t169 * t167
-    t171 = (t166 / t58) - t170 * t165
-    t172 = t171 * t54
-    t173 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t174 = (t86 * t86) + t150
-    t175 = t86 / t174
-    t176 = t51 / t53 / t53
-    t177 = -t162 * t176
-    t178 = t62 * t177
-    t179 = t87 / t174
-    t180 = t56 / t58 / t58
-    t181 = -t170 * t180
-    t182 = t181 * t61
-    t183 = t59 * t177 + t171 * t61
-    t184 = t62 * t163 + t181 * t54 + t183
-    t173_not = ca.logic_not(t173)
-    t185 = ca.if_else(
-        t173_not,
-        t184 * t175 + t178 * t179 + t179 * t182 - t164 * t179 - t172 * t179,
-        ((t62 * t87 * t177) / t153) + ((t181 * t87 * t61) / t153) - t184 * t154 - t155 * t164 - t155 * t172,
-    )
-    t186 = ca.if_else(t41_not, t185, t149 * t126 - t148 * t127)
-    t187 = ca.if_else(t40_not, t186, t124)
-    t188 = 2.0 * t75
-    t189 = ca.if_else(t30_not, 1.0, -1.0)
-    t190 = ca.if_else(t73_not, t189, 0.0)
-    t191 = t190 * t188
-    t192 = t191 * t111
-    t193 = -t192 * t108
-    t194 = t193 * t107
-    t195 = (t190 / t77) - t192 * t121
-    t196 = t193 * t101 + t195 * t107
-    t197 = ca.if_else(
-        t117_not,
-        t195 * t101 * t120 + t196 * t119 - t120 * t194,
-        ((2.0 * t79 * t195 * t81) / t104) - t196 * t105 - t106 * t194,
-    )
-    t198 = t132
-    t199 = 2.0 * t11 * t198
-    t200 = t199 * t130
-    t201 = -t200 * t129
-    t202 = t201 * t128
-    t203 = (t198 / t14) - t200 * t138
-    t204 = t203 * t137
-    t205 = -t200 * t143
-    t206 = -t200 * t145
-    t207 = t205 * t141 - t206 * t142
-    t208 = ca.if_else(t42_not, t204 + t207 - t202, 0.0)
-    t209 = ca.if_else(t42_not, t205 * t128 + t203 * t142 + t206 * t137 + t201 * t141, 0.0)
-    t210 = 2.0 * t51
-    t211 = ca.if_else(t40_not, -1.0, 0.0)
-    t212 = t211
-    t213 = t212 * t210
-    t214 = t213 * t159
-    t215 = -t214 * t156
-    t216 = t59 * t215
-    t217 = 2.0 * t56
-    t218 = t158
-    t219 = t218 * t217
-    t220 = t219 * t167
-    t221 = -t220 * t165
-    t222 = t221 * t54
-    t223 = (t212 / t53) - t214 * t176
-    t224 = t62 * t223
-    t225 = (t218 / t58) - t220 * t180
-    t226 = t225 * t61
-    t227 = t59 * t223 + t221 * t61
-    t228 = t62 * t215 + t225 * t54 + t227
-    t229 = ca.if_else(
-        t173_not,
-        t228 * t175 + t179 * t224 + t179 * t226 - t179 * t216 - t179 * t222,
-        ((t62 * t87 * t223) / t153) + ((t225 * t87 * t61) / t153) - t228 * t154 - t155 * t216 - t155 * t222,
-    )
-    t230 = ca.if_else(t41_not, t229, t209 * t126 - t208 * t127)
-    t231 = ca.if_else(t40_not, t230, t197)
-    t232 = ca.if_else(t30_not, -1.0, 1.0)
-    t233 = ca.if_else(t73_not, t232, 0.0)
-    t234 = t233 * t112
-    t235 = t234 * t111
-    t236 = (t233 / t77) - t235 * t108
-    t237 = t236 * t107
-    t238 = -t235 * t121
-    t239 = t236 * t101 + t238 * t107
-    t240 = ca.if_else(
-        t117_not,
-        t238 * t101 * t120 + t239 * t119 - t120 * t237,
-        ((2.0 * t79 * t238 * t81) / t104) - t239 * t105 - t106 * t237,
-    )
-    t241 = t132
-    t242 = 2.0 * t12 * t241
-    t243 = t242 * t130
-    t244 = -t243 * t129
-    t245 = t244 * t128
-    t246 = -t243 * t138
-    t247 = t246 * t137
-    t248 = -t243 * t143
-    t249 = (t241 / t14) - t243 * t145
-    t250 = t248 * t141 - t249 * t142
-    t251 = ca.if_else(t42_not, t247 + t250 - t245, 0.0)
-    t252 = ca.if_else(t42_not, t248 * t128 + t246 * t142 + t249 * t137 + t244 * t141, 0.0)
-    t253 = t158
-    t254 = t253 * t160
-    t255 = t254 * t159
-    t256 = (t253 / t53) - t255 * t156
-    t257 = t59 * t256
-    t258 = t212
-    t259 = t258 * t168
-    t260 = t259 * t167
-    t261 = (t258 / t58) - t260 * t165
-    t262 = t261 * t54
-    t263 = -t255 * t176
-    t264 = t62 * t263
-    t265 = -t260 * t180
-    t266 = t265 * t61
-    t267 = t59 * t263 + t261 * t61
-    t268 = t62 * t256 + t265 * t54 + t267
-    t269 = ca.if_else(
-        t173_not,
-        t268 * t175 + t179 * t264 + t179 * t266 - t179 * t257 - t179 * t262,
-        ((t62 * t87 * t263) / t153) + ((t265 * t87 * t61) / t153) - t268 * t154 - t155 * t257 - t155 * t262,
-    )
-    t270 = ca.if_else(t41_not, t269, t252 * t126 - t251 * t127)
-    t271 = ca.if_else(t40_not, t270, t240)
-    t272 = t110
-    t273 = t272 * t188
-    t274 = t273 * t111
-    t275 = -t274 * t108
-    t276 = t275 * t107
-    t277 = (t272 / t77) - t274 * t121
-    t278 = t275 * t101 + t277 * t107
-    t279 = ca.if_else(
-        t117_not,
-        t277 * t101 * t120 + t278 * t119 - t120 * t276,
-        ((2.0 * t79 * t277 * t81) / t104) - t278 * t105 - t106 * t276,
-    )
-    t280 = t132
-    t281 = 2.0 * t9 * t280
-    t282 = t281 * t130
-    t283 = (t280 / t14) - t282 * t129
-    t284 = t283 * t128
-    t285 = -t282 * t138
-    t286 = t285 * t137
-    t287 = -t282 * t143
-    t288 = -t282 * t145
-    t289 = t287 * t141 - t288 * t142
-    t290 = ca.if_else(t42_not, t286 + t289 - t284, 0.0)
-    t291 = ca.if_else(t42_not, t287 * t128 + t285 * t142 + t288 * t137 + t283 * t141, 0.0)
-    t292 = t158
-    t293 = t292 * t210
-    t294 = t293 * t159
-    t295 = -t294 * t156
-    t296 = t59 * t295
-    t297 = t158
-    t298 = t297 * t217
-    t299 = t298 * t167
-    t300 = -t299 * t165
-    t301 = t300 * t54
-    t302 = (t292 / t53) - t294 * t176
-    t303 = t62 * t302
-    t304 = (t297 / t58) - t299 * t180
-    t305 = t304 * t61
-    t306 = t59 * t302 + t300 * t61
-    t307 = t62 * t295 + t304 * t54 + t306
-    t308 = ca.if_else(
-        t173_not,
-        t307 * t175 + t303 * t179 + t305 * t179 - t179 * t296 - t179 * t301,
-        ((t62 * t87 * t302) / t153) + ((t304 * t87 * t61) / t153) - t307 * t154 - t155 * t296 - t155 * t301,
-    )
-    t309 = ca.if_else(t41_not, t308, t291 * t126 - t290 * t127)
-    t310 = ca.if_else(t40_not, t309, t279)
-    t311 = (t22 * t22) + (t38 * t38)
-    t312 = t22 / t311
-    t313 = t144 * t142 + t146 * t141 - t139 * t128 - t135 * t137
-    t314 = ca.if_else(t8_not, t313, 0.0)
-    t315 = (0.5) / ca.sqrt(t28)
-    t316 = 2.0 * t25
-    t317 = 2.0 * t27
-    t318 = t144 + t146
-    t319 = ca.if_else(t23_not, t318, 0.0)
-    t320 = t135 - t139
-    t321 = ca.if_else(t23_not, t320, 0.0)
-    t322 = t319 * t316 + t321 * t317
-    t323 = ca.if_else(t23_not, t322 * t315, 0.0)
-    t324 = (0.5) / ca.sqrt(t35)
-    t325 = 2.0 * t32
-    t326 = 2.0 * t34
-    t327 = t144 - t146
-    t328 = ca.if_else(t30_not, t327, 0.0)
-    t329 = t139 + t135
-    t330 = ca.if_else(t30_not, t329, 0.0)
-    t331 = t328 * t325 + t330 * t326
-    t332 = ca.if_else(t30_not, t331 * t324, 0.0)
-    t333 = t29 * t332 + t323 * t36
-    t334 = ca.if_else(t8_not, t333, 0.0)
-    t335 = ca.if_else(t8_not, ((t314 * t38) / t311) - t334 * t312, 0.0)
-    t336 = t205 * t142 + t206 * t141 - t203 * t128 - t201 * t137
-    t337 = ca.if_else(t8_not, t336, 0.0)
-    t338 = t205 + t206
-    t339 = ca.if_else(t23_not, t338, 0.0)
-    t340 = t201 - t203
-    t341 = ca.if_else(t23_not, t340, 0.0)
-    t342 = t339 * t316 + t341 * t317
-    t343 = ca.if_else(t23_not, t342 * t315, 0.0)
-    t344 = t205 - t206
-    t345 = ca.if_else(t30_not, t344, 0.0)
-    t346 = t203 + t201
-    t347 = ca.if_else(t30_not, t346, 0.0)
-    t348 = t345 * t325 + t347 * t326
-    t349 = ca.if_else(t30_not, t348 * t324, 0.0)
-    t350 = t29 * t349 + t343 * t36
-    t351 = ca.if_else(t8_not, t350, 0.0)
-    t352 = ca.if_else(t8_not, ((t337 * t38) / t311) - t351 * t312, 0.0)
-    t353 = t248 * t142 + t249 * t141 - t246 * t128 - t244 * t137
-    t354 = ca.if_else(t8_not, t353, 0.0)
-    t355 = t248 + t249
-    t356 = ca.if_else(t23_not, t355, 0.0)
-    t357 = t244 - t246
-    t358 = ca.if_else(t23_not, t357, 0.0)
-    t359 = t356 * t316 + t358 * t317
-    t360 = ca.if_else(t23_not, t359 * t315, 0.0)
-    t361 = t248 - t249
-    t362 = ca.if_else(t30_not, t361, 0.0)
-    t363 = t246 + t244
-    t364 = ca.if_else(t30_not, t363, 0.0)
-    t365 = t362 * t325 + t364 * t326
-    t366 = ca.if_else(t30_not, t365 * t324, 0.0)
-    t367 = t29 * t366 + t360 * t36
-    t368 = ca.if_else(t8_not, t367, 0.0)
-    t369 = ca.if_else(t8_not, ((t354 * t38) / t311) - t368 * t312, 0.0)
-    t370 = t287 * t142 + t288 * t141 - t285 * t128 - t283 * t137
-    t371 = ca.if_else(t8_not, t370, 0.0)
-    t372 = t287 + t288
-    t373 = ca.if_else(t23_not, t372, 0.0)
-    t374 = t283 - t285
-    t375 = ca.if_else(t23_not, t374, 0.0)
-    t376 = t373 * t316 + t375 * t317
-    t377 = ca.if_else(t23_not, t376 * t315, 0.0)
-    t378 = t287 - t288
-    t379 = ca.if_else(t30_not, t378, 0.0)
-    t380 = t285 + t283
-    t381 = ca.if_else(t30_not, t380, 0.0)
-    t382 = t379 * t325 + t381 * t326
-    t383 = ca.if_else(t30_not, t382 * t324, 0.0)
-    t384 = t29 * t383 + t377 * t36
-    t385 = ca.if_else(t8_not, t384, 0.0)
-    t386 = ca.if_else(t8_not, ((t371 * t38) / t311) - t385 * t312, 0.0)
-    t387 = (t46 * t46) + (t48 * t48)
-    t388 = t46 / t387
-    t389 = t48 / t387
-    t390 = ca.if_else(t42_not, t136 + t147 - t140, 0.0)
-    t391 = ca.if_else(t42_not, -t144 * t137 - t139 * t141 - t146 * t128 - t135 * t142, 0.0)
-    t392 = -t391
-    t393 = -t63 - t151
-    t394 = t67 * t67
-    t395 = t394 + (t393 * t393)
-    t396 = t393 / t395
-    t397 = t67 / t395
-    t398 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t64, 0.0))
-    t399 = (t64 * t64) + t394
-    t400 = t67 / t399
-    t401 = t62 * t163
-    t402 = t181 * t54
-    t403 = t401 + t402 - t183
-    t398_not = ca.logic_not(t398)
-    t404 = ca.if_else(
-        t398_not,
-        ((t403 * t64) / t399) - t400 * t164 - t400 * t172 - t400 * t178 - t400 * t182,
-        -t403 * t396 - t397 * t164 - t397 * t172 - t397 * t178 - t397 * t182,
-    )
-    t405 = ca.if_else(t41_not, t404, t392 * t388 - t390 * t389)
-    t406 = ca.if_else(t40_not, t405, 0.0)
-    t407 = ca.if_else(t42_not, t202 + t207 - t204, 0.0)
-    t408 = ca.if_else(t42_not, -t205 * t137 - t203 * t141 - t206 * t128 - t201 * t142, 0.0)
-    t409 = -t408
-    t410 = t62 * t215
-    t411 = t225 * t54
-    t412 = t410 + t411 - t227
-    t413 = ca.if_else(
-        t398_not,
-        ((t412 * t64) / t399) - t400 * t216 - t400 * t222 - t400 * t224 - t400 * t226,
-        -t412 * t396 - t397 * t216 - t397 * t222 - t397 * t224 - t397 * t226,
-    )
-    t414 = ca.if_else(t41_not, t413, t409 * t388 - t407 * t389)
-    t415 = ca.if_else(t40_not, t414, 0.0)
-    t416 = ca.if_else(t42_not, t245 + t250 - t247, 0.0)
-    t417 = ca.if_else(t42_not, -t248 * t137 - t246 * t141 - t249 * t128 - t244 * t142, 0.0)
-    t418 = -t417
-    t419 = t62 * t256
-    t420 = t265 * t54
-    t421 = t419 + t420 - t267
-    t422 = ca.if_else(
-        t398_not,
-        ((t421 * t64) / t399) - t400 * t257 - t400 * t262 - t400 * t264 - t400 * t266,
-        -t421 * t396 - t397 * t257 - t397 * t262 - t397 * t264 - t397 * t266,
-    )
-    t423 = ca.if_else(t41_not, t422, t418 * t388 - t416 * t389)
-    t424 = ca.if_else(t40_not, t423, 0.0)
-    t425 = ca.if_else(t42_not, t284 + t289 - t286, 0.0)
-    t426 = ca.if_else(t42_not, -t287 * t137 - t285 * t141 - t288 * t128 - t283 * t142, 0.0)
-    t427 = -t426
-    t428 = t62 * t295
-    t429 = t304 * t54
-    t430 = t428 + t429 - t306
-    t431 = ca.if_else(
-        t398_not,
-        ((t430 * t64) / t399) - t303 * t400 - t305 * t400 - t400 * t296 - t400 * t301,
-        -t430 * t396 - t303 * t397 - t305 * t397 - t397 * t296 - t397 * t301,
-    )
-    t432 = ca.if_else(t41_not, t431, t427 * t388 - t425 * t389)
-    t433 = ca.if_else(t40_not, t432, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[3], -q[2], q[1]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t90, t39, t70]),
-        pack(kind, (3, 4), [t187, t231, t271, t310, t335, t352, t369, t386, t406, t415, t424, t433]),
+        pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 3],
+                -base_d_q[0, 2],
+                base_d_q[0, 1],
+                -base_d_q[1, 0],
+                -base_d_q[1, 3],
+                base_d_q[1, 2],
+                -base_d_q[1, 1],
+                base_d_q[2, 0],
+                base_d_q[2, 3],
+                -base_d_q[2, 2],
+                base_d_q[2, 1],
+            ],
+        ),
     )
 
 
@@ -5552,27 +2168,8 @@ def from_euler_intrinsic_xzx(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_xzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xzx", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = t7 * t2 + t9 * t1
-    t12 = ca.sin(t5)
-    t13 = -t8 * t12
-    t14 = t4 * t12
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    return (pack(kind, (4, 1), [t10, t11, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[1], -base_out[3], base_out[2]]),)[0]
 
 
 def from_euler_intrinsic_xzx_with_jacobians(angles, scalar_first=True):
@@ -5592,57 +2189,27 @@ def from_euler_intrinsic_xzx_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_xzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xzx_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = t7 * t2 + t9 * t1
-    t12 = ca.sin(t5)
-    t13 = -t8 * t12
-    t14 = t4 * t12
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    t17 = (0.5) * t6
-    t18 = -t8 * t17
-    t19 = t18
-    t20 = t4 * t17
-    t21 = t20
-    t22 = t19 * t1 - t21 * t2
-    t23 = (0.5) * t12
-    t24 = -t4 * t23
-    t25 = t24
-    t26 = -t8 * t23
-    t27 = t26
-    t28 = t25 * t1 - t27 * t2
-    t29 = (0.5) * t1
-    t30 = (0.5) * t2
-    t31 = -t7 * t30 - t9 * t29
-    t32 = t19 * t2 + t21 * t1
-    t33 = t25 * t2 + t27 * t1
-    t34 = t7 * t29 - t9 * t30
-    t35 = t25
-    t36 = t27
-    t37 = t35 * t1 + t36 * t2
-    t38 = t19
-    t39 = t21
-    t40 = t38 * t1 + t39 * t2
-    t41 = (0.5) * t14 * t1 - t13 * t30
-    t42 = t36 * t1 - t35 * t2
-    t43 = t39 * t1 - t38 * t2
-    t44 = -t13 * t29 - t14 * t30
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t11, t15, t16]),
-        pack(kind, (4, 3), [t22, t28, t31, t32, t33, t34, t37, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[1], -base_out[3], base_out[2]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                -base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                -base_d_angles[3, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+            ],
+        ),
     )
 
 
@@ -5660,118 +2227,9 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_xzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xzx", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_1, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_2, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_1, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_3, 1.0)
-    t13 = ca.if_else(t6_not, -q_2, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_3, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_2, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31) + (t28 * t28)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_3, q_0)
-    t58 = ca.if_else(t5_not, -q_2, q_1)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t22 + t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[1], q[3], -q[2]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
@@ -5789,404 +2247,28 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_xzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xzx_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_1, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_2, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_1, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_3, 1.0)
-    t13 = ca.if_else(t6_not, -q_2, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_3, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_2, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31) + (t28 * t28)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_3, q_0)
-    t58 = ca.if_else(t5_not, -q_2, q_1)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t22 + t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t70 * t70
-    t109 = t17
-    t110 = t20 - t109
-    t111 = t108 + (t110 * t110)
-    t112 = t110 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t123 = (t69 * t69) + t108
-    t124 = t69 / t123
-    t125 = t8 / t10 / t10
-    t126 = -t119 * t125
-    t127 = t19 * t126
-    t128 = t70 / t123
-    t129 = t16 * t126
-    t130 = t19 * t120
-    t131 = t129 + t130
-    t122_not = ca.logic_not(t122)
-    t132 = ca.if_else(
-        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t19 * t70 * t126) / t111) - t131 * t112 - t113 * t121
-    )
-    t133 = ca.if_else(t6_not, t132, t107)
-    t134 = 2.0 * t61
-    t135 = t92
-    t136 = ca.if_else(t59_not, t135, 0.0)
-    t137 = t136 * t134
-    t138 = t137 * t94
-    t139 = -t138 * t90
-    t140 = t139 * t89
-    t141 = (t136 / t63) - t138 * t104
-    t142 = t139 * t83 + t141 * t89
-    t143 = ca.if_else(
-        t100_not,
-        t141 * t83 * t103 + t142 * t102 - t103 * t140,
-        ((2.0 * t65 * t141 * t67) / t86) - t142 * t87 - t88 * t140,
-    )
-    t144 = t116
-    t145 = 2.0 * t8 * t144
-    t146 = t145 * t117
-    t147 = -t146 * t114
-    t148 = t16 * t147
-    t149 = (t144 / t10) - t146 * t125
-    t150 = t19 * t149
-    t151 = t16 * t149
-    t152 = t19 * t147
-    t153 = t151 + t152
-    t154 = ca.if_else(
-        t122_not, t153 * t124 + t128 * t150 - t128 * t148, ((t19 * t70 * t149) / t111) - t153 * t112 - t113 * t148
-    )
-    t155 = ca.if_else(t6_not, t154, t143)
-    t156 = ca.if_else(t5_not, -1.0, 0.0)
-    t157 = ca.if_else(t59_not, t156, 0.0)
-    t158 = t157 * t134
-    t159 = t158 * t94
-    t160 = -t159 * t90
-    t161 = t160 * t89
-    t162 = (t157 / t63) - t159 * t104
-    t163 = t160 * t83 + t162 * t89
-    t164 = ca.if_else(
-        t100_not,
-        t162 * t83 * t103 + t163 * t102 - t103 * t161,
-        ((2.0 * t65 * t162 * t67) / t86) - t163 * t87 - t88 * t161,
-    )
-    t165 = t12 / t15 / t15
-    t166 = (0.5) / ca.sqrt(t14)
-    t167 = ca.if_else(t6_not, -1.0, 0.0)
-    t168 = 2.0 * t13 * t167
-    t169 = t168 * t166
-    t170 = -t169 * t165
-    t171 = t170 * t11
-    t172 = t13 / t15 / t15
-    t173 = (t167 / t15) - t169 * t172
-    t174 = t173 * t18
-    t175 = t170 * t18
-    t176 = t173 * t11
-    t177 = t175 + t176
-    t178 = ca.if_else(
-        t122_not, t177 * t124 + t128 * t174 - t128 * t171, ((t173 * t70 * t18) / t111) - t177 * t112 - t113 * t171
-    )
-    t179 = ca.if_else(t6_not, t178, t164)
-    t180 = ca.if_else(t5_not, 1.0, 0.0)
-    t181 = ca.if_else(t59_not, t180, 0.0)
-    t182 = t181 * t95
-    t183 = t182 * t94
-    t184 = (t181 / t63) - t183 * t90
-    t185 = t184 * t89
-    t186 = -t183 * t104
-    t187 = t184 * t83 + t186 * t89
-    t188 = ca.if_else(
-        t100_not,
-        t186 * t83 * t103 + t187 * t102 - t103 * t185,
-        ((2.0 * t65 * t186 * t67) / t86) - t187 * t87 - t88 * t185,
-    )
-    t189 = t116
-    t190 = 2.0 * t12 * t189
-    t191 = t190 * t166
-    t192 = (t189 / t15) - t191 * t165
-    t193 = t192 * t11
-    t194 = -t191 * t172
-    t195 = t194 * t18
-    t196 = t192 * t18
-    t197 = t194 * t11
-    t198 = t196 + t197
-    t199 = ca.if_else(
-        t122_not, t198 * t124 + t128 * t195 - t128 * t193, ((t194 * t70 * t18) / t111) - t198 * t112 - t113 * t193
-    )
-    t200 = ca.if_else(t6_not, t199, t188)
-    t201 = ((t40 * t40) / t51 / t51) + 1.0
-    t202 = t40 / t201 / t51 / t51
-    t203 = (0.5) / ca.sqrt(t38)
-    t204 = 2.0 * t35
-    t205 = 2.0 * t37
-    t206 = t28 / t33 / t33
-    t207 = (0.5) / ca.sqrt(t32)
-    t208 = ca.if_else(t27_not, 1.0, 0.0)
-    t209 = t208
-    t210 = 2.0 * t29 * t209
-    t211 = t210 * t207
-    t212 = -t211 * t206
-    t213 = ca.if_else(t5_not, t212, 0.0)
-    t214 = t31 / t33 / t33
-    t215 = -t211 * t214
-    t216 = ca.if_else(t5_not, -t215, 0.0)
-    t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
-    t219 = ca.if_else(t27_not, t218, 0.0)
-    t220 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t221 = (0.5) / ca.sqrt(t45)
-    t222 = 2.0 * t42
-    t223 = 2.0 * t44
-    t224 = t29 / t33 / t33
-    t225 = (t209 / t33) - t211 * t224
-    t226 = ca.if_else(t2_not, t225, 0.0)
-    t227 = t30 / t33 / t33
-    t228 = -t211 * t227
-    t229 = ca.if_else(t2_not, t228, 0.0)
-    t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
-    t232 = ca.if_else(t27_not, t231, 0.0)
-    t220_not = ca.logic_not(t220)
-    t233 = ca.if_else(t220_not, t232, 0.0)
-    t234 = (t219 / t201 / t51) - t233 * t202
-    t235 = ((t47 * t47) / t49 / t49) + 1.0
-    t236 = 1.0 / t235 / t49
-    t237 = t47 / t235 / t49 / t49
-    t238 = ca.if_else(t48_not, t219, 0.0)
-    t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t48_not, 2.0 * t239, 2.0 * t234)
-    t241 = ca.if_else(t27_not, t240, 0.0)
-    t242 = t209
-    t243 = 2.0 * t30 * t242
-    t244 = t243 * t207
-    t245 = -t244 * t206
-    t246 = ca.if_else(t5_not, t245, 0.0)
-    t247 = -t244 * t214
-    t248 = ca.if_else(t5_not, -t247, 0.0)
-    t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
-    t251 = ca.if_else(t27_not, t250, 0.0)
-    t252 = -t244 * t224
-    t253 = ca.if_else(t2_not, t252, 0.0)
-    t254 = (t242 / t33) - t244 * t227
-    t255 = ca.if_else(t2_not, t254, 0.0)
-    t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
-    t258 = ca.if_else(t27_not, t257, 0.0)
-    t259 = ca.if_else(t220_not, t258, 0.0)
-    t260 = (t251 / t201 / t51) - t259 * t202
-    t261 = ca.if_else(t48_not, t251, 0.0)
-    t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t48_not, 2.0 * t262, 2.0 * t260)
-    t264 = ca.if_else(t27_not, t263, 0.0)
-    t265 = t209
-    t266 = 2.0 * t31 * t265
-    t267 = t266 * t207
-    t268 = -t267 * t206
-    t269 = ca.if_else(t5_not, t268, 0.0)
-    t270 = (t265 / t33) - t267 * t214
-    t271 = ca.if_else(t5_not, -t270, 0.0)
-    t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
-    t274 = ca.if_else(t27_not, t273, 0.0)
-    t275 = -t267 * t224
-    t276 = ca.if_else(t2_not, t275, 0.0)
-    t277 = -t267 * t227
-    t278 = ca.if_else(t2_not, t277, 0.0)
-    t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
-    t281 = ca.if_else(t27_not, t280, 0.0)
-    t282 = ca.if_else(t220_not, t281, 0.0)
-    t283 = (t274 / t201 / t51) - t282 * t202
-    t284 = ca.if_else(t48_not, t274, 0.0)
-    t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t48_not, 2.0 * t285, 2.0 * t283)
-    t287 = ca.if_else(t27_not, t286, 0.0)
-    t288 = t209
-    t289 = 2.0 * t28 * t288
-    t290 = t289 * t207
-    t291 = (t288 / t33) - t290 * t206
-    t292 = ca.if_else(t5_not, t291, 0.0)
-    t293 = -t290 * t214
-    t294 = ca.if_else(t5_not, -t293, 0.0)
-    t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
-    t297 = ca.if_else(t27_not, t296, 0.0)
-    t298 = -t290 * t224
-    t299 = ca.if_else(t2_not, t298, 0.0)
-    t300 = -t290 * t227
-    t301 = ca.if_else(t2_not, t300, 0.0)
-    t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
-    t304 = ca.if_else(t27_not, t303, 0.0)
-    t305 = ca.if_else(t220_not, t304, 0.0)
-    t306 = (t297 / t201 / t51) - t305 * t202
-    t307 = ca.if_else(t48_not, t297, 0.0)
-    t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t48_not, 2.0 * t308, 2.0 * t306)
-    t310 = ca.if_else(t27_not, t309, 0.0)
-    t311 = -t20 - t109
-    t312 = t24 * t24
-    t313 = t312 + (t311 * t311)
-    t314 = t311 / t313
-    t315 = t24 / t313
-    t316 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t317 = (t21 * t21) + t312
-    t318 = t24 / t317
-    t319 = t129 - t130
-    t316_not = ca.logic_not(t316)
-    t320 = ca.if_else(
-        t316_not, ((t319 * t21) / t317) - t121 * t318 - t127 * t318, -t319 * t314 - t121 * t315 - t127 * t315
-    )
-    t321 = ca.if_else(t6_not, t320, 0.0)
-    t322 = t151 - t152
-    t323 = ca.if_else(
-        t316_not, ((t322 * t21) / t317) - t148 * t318 - t150 * t318, -t322 * t314 - t148 * t315 - t150 * t315
-    )
-    t324 = ca.if_else(t6_not, t323, 0.0)
-    t325 = t175 - t176
-    t326 = ca.if_else(
-        t316_not, ((t325 * t21) / t317) - t171 * t318 - t174 * t318, -t325 * t314 - t171 * t315 - t174 * t315
-    )
-    t327 = ca.if_else(t6_not, t326, 0.0)
-    t328 = t196 - t197
-    t329 = ca.if_else(
-        t316_not, ((t328 * t21) / t317) - t193 * t318 - t195 * t318, -t328 * t314 - t193 * t315 - t195 * t315
-    )
-    t330 = ca.if_else(t6_not, t329, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[1], q[3], -q[2]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t133, t155, t179, t200, t241, t264, t287, t310, t321, t324, t327, t330]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 1],
+                -base_d_q[0, 3],
+                base_d_q[0, 2],
+                base_d_q[1, 0],
+                base_d_q[1, 1],
+                -base_d_q[1, 3],
+                base_d_q[1, 2],
+                base_d_q[2, 0],
+                base_d_q[2, 1],
+                -base_d_q[2, 3],
+                base_d_q[2, 2],
+            ],
+        ),
     )
 
 
@@ -6204,27 +2286,8 @@ def from_euler_intrinsic_yxy(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_yxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yxy", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t5)
-    t12 = t4 * t11
-    t13 = -t11 * t8
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t9 * t1
-    t16 = t12 * t2 + t13 * t1
-    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[2], base_out[1], -base_out[3]]),)[0]
 
 
 def from_euler_intrinsic_yxy_with_jacobians(angles, scalar_first=True):
@@ -6244,57 +2307,27 @@ def from_euler_intrinsic_yxy_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_yxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yxy_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t5)
-    t12 = t4 * t11
-    t13 = -t11 * t8
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t9 * t1
-    t16 = t12 * t2 + t13 * t1
-    t17 = (0.5) * t8
-    t18 = -t6 * t17
-    t19 = t18
-    t20 = (0.5) * t4
-    t21 = t6 * t20
-    t22 = t21
-    t23 = t19 * t1 - t22 * t2
-    t24 = -t11 * t20
-    t25 = t24
-    t26 = -t11 * t17
-    t27 = t26
-    t28 = t25 * t1 - t27 * t2
-    t29 = (0.5) * t1
-    t30 = (0.5) * t2
-    t31 = -t7 * t30 - t9 * t29
-    t32 = t27
-    t33 = t25
-    t34 = t32 * t1 - t33 * t2
-    t35 = t22
-    t36 = t19
-    t37 = t35 * t1 - t36 * t2
-    t38 = -t12 * t30 - t13 * t29
-    t39 = t19 * t2 + t22 * t1
-    t40 = t25 * t2 + t27 * t1
-    t41 = t7 * t29 - t9 * t30
-    t42 = t32 * t2 + t33 * t1
-    t43 = t35 * t2 + t36 * t1
-    t44 = t12 * t29 - t13 * t30
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-        pack(kind, (4, 3), [t23, t28, t31, t34, t37, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[2], base_out[1], -base_out[3]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                -base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                -base_d_angles[3, 2],
+            ],
+        ),
     )
 
 
@@ -6312,118 +2345,9 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_yxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yxy", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_2, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_2, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_1, 1.0)
-    t13 = ca.if_else(t6_not, -q_3, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_1, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_2, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t28 * t28) + (t30 * t30) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_1, q_0)
-    t58 = ca.if_else(t5_not, -q_3, q_2)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t22 + t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[1], -q[3]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
@@ -6441,404 +2365,28 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_yxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yxy_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_2, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_2, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_1, 1.0)
-    t13 = ca.if_else(t6_not, -q_3, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_1, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_2, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t28 * t28) + (t30 * t30) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_1, q_0)
-    t58 = ca.if_else(t5_not, -q_3, q_2)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t22 + t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t70 * t70
-    t109 = t17
-    t110 = t20 - t109
-    t111 = t108 + (t110 * t110)
-    t112 = t110 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t123 = (t69 * t69) + t108
-    t124 = t69 / t123
-    t125 = t8 / t10 / t10
-    t126 = -t119 * t125
-    t127 = t19 * t126
-    t128 = t70 / t123
-    t129 = t16 * t126
-    t130 = t19 * t120
-    t131 = t129 + t130
-    t122_not = ca.logic_not(t122)
-    t132 = ca.if_else(
-        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t19 * t70 * t126) / t111) - t131 * t112 - t113 * t121
-    )
-    t133 = ca.if_else(t6_not, t132, t107)
-    t134 = ca.if_else(t5_not, 1.0, 0.0)
-    t135 = ca.if_else(t59_not, t134, 0.0)
-    t136 = t135 * t95
-    t137 = t136 * t94
-    t138 = (t135 / t63) - t137 * t90
-    t139 = t138 * t89
-    t140 = -t137 * t104
-    t141 = t138 * t83 + t140 * t89
-    t142 = ca.if_else(
-        t100_not,
-        t140 * t83 * t103 + t141 * t102 - t103 * t139,
-        ((2.0 * t65 * t140 * t67) / t86) - t141 * t87 - t88 * t139,
-    )
-    t143 = t12 / t15 / t15
-    t144 = t116
-    t145 = (0.5) / ca.sqrt(t14)
-    t146 = 2.0 * t12 * t144
-    t147 = t146 * t145
-    t148 = (t144 / t15) - t147 * t143
-    t149 = t148 * t11
-    t150 = t13 / t15 / t15
-    t151 = -t147 * t150
-    t152 = t151 * t18
-    t153 = t148 * t18
-    t154 = t151 * t11
-    t155 = t153 + t154
-    t156 = ca.if_else(
-        t122_not, t155 * t124 + t128 * t152 - t128 * t149, ((t151 * t70 * t18) / t111) - t155 * t112 - t113 * t149
-    )
-    t157 = ca.if_else(t6_not, t156, t142)
-    t158 = 2.0 * t61
-    t159 = t92
-    t160 = ca.if_else(t59_not, t159, 0.0)
-    t161 = t160 * t158
-    t162 = t161 * t94
-    t163 = -t162 * t90
-    t164 = t163 * t89
-    t165 = (t160 / t63) - t162 * t104
-    t166 = t163 * t83 + t165 * t89
-    t167 = ca.if_else(
-        t100_not,
-        t165 * t83 * t103 + t166 * t102 - t103 * t164,
-        ((2.0 * t65 * t165 * t67) / t86) - t166 * t87 - t88 * t164,
-    )
-    t168 = t116
-    t169 = 2.0 * t8 * t168
-    t170 = t169 * t117
-    t171 = -t170 * t114
-    t172 = t16 * t171
-    t173 = (t168 / t10) - t170 * t125
-    t174 = t19 * t173
-    t175 = t16 * t173
-    t176 = t19 * t171
-    t177 = t175 + t176
-    t178 = ca.if_else(
-        t122_not, t177 * t124 + t128 * t174 - t128 * t172, ((t19 * t70 * t173) / t111) - t177 * t112 - t113 * t172
-    )
-    t179 = ca.if_else(t6_not, t178, t167)
-    t180 = ca.if_else(t5_not, -1.0, 0.0)
-    t181 = ca.if_else(t59_not, t180, 0.0)
-    t182 = t181 * t158
-    t183 = t182 * t94
-    t184 = -t183 * t90
-    t185 = t184 * t89
-    t186 = (t181 / t63) - t183 * t104
-    t187 = t184 * t83 + t186 * t89
-    t188 = ca.if_else(
-        t100_not,
-        t186 * t83 * t103 + t187 * t102 - t103 * t185,
-        ((2.0 * t65 * t186 * t67) / t86) - t187 * t87 - t88 * t185,
-    )
-    t189 = ca.if_else(t6_not, -1.0, 0.0)
-    t190 = 2.0 * t13 * t189
-    t191 = t190 * t145
-    t192 = -t191 * t143
-    t193 = t192 * t11
-    t194 = (t189 / t15) - t191 * t150
-    t195 = t194 * t18
-    t196 = t192 * t18
-    t197 = t194 * t11
-    t198 = t196 + t197
-    t199 = ca.if_else(
-        t122_not, t198 * t124 + t128 * t195 - t128 * t193, ((t194 * t70 * t18) / t111) - t198 * t112 - t113 * t193
-    )
-    t200 = ca.if_else(t6_not, t199, t188)
-    t201 = ((t40 * t40) / t51 / t51) + 1.0
-    t202 = t40 / t201 / t51 / t51
-    t203 = (0.5) / ca.sqrt(t38)
-    t204 = 2.0 * t35
-    t205 = 2.0 * t37
-    t206 = t28 / t33 / t33
-    t207 = (0.5) / ca.sqrt(t32)
-    t208 = ca.if_else(t27_not, 1.0, 0.0)
-    t209 = t208
-    t210 = 2.0 * t29 * t209
-    t211 = t210 * t207
-    t212 = -t211 * t206
-    t213 = ca.if_else(t5_not, t212, 0.0)
-    t214 = t31 / t33 / t33
-    t215 = -t211 * t214
-    t216 = ca.if_else(t5_not, -t215, 0.0)
-    t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
-    t219 = ca.if_else(t27_not, t218, 0.0)
-    t220 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t221 = (0.5) / ca.sqrt(t45)
-    t222 = 2.0 * t42
-    t223 = 2.0 * t44
-    t224 = t29 / t33 / t33
-    t225 = (t209 / t33) - t211 * t224
-    t226 = ca.if_else(t2_not, t225, 0.0)
-    t227 = t30 / t33 / t33
-    t228 = -t211 * t227
-    t229 = ca.if_else(t2_not, t228, 0.0)
-    t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
-    t232 = ca.if_else(t27_not, t231, 0.0)
-    t220_not = ca.logic_not(t220)
-    t233 = ca.if_else(t220_not, t232, 0.0)
-    t234 = (t219 / t201 / t51) - t233 * t202
-    t235 = ((t47 * t47) / t49 / t49) + 1.0
-    t236 = 1.0 / t235 / t49
-    t237 = t47 / t235 / t49 / t49
-    t238 = ca.if_else(t48_not, t219, 0.0)
-    t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t48_not, 2.0 * t239, 2.0 * t234)
-    t241 = ca.if_else(t27_not, t240, 0.0)
-    t242 = t209
-    t243 = 2.0 * t28 * t242
-    t244 = t243 * t207
-    t245 = (t242 / t33) - t244 * t206
-    t246 = ca.if_else(t5_not, t245, 0.0)
-    t247 = -t244 * t214
-    t248 = ca.if_else(t5_not, -t247, 0.0)
-    t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
-    t251 = ca.if_else(t27_not, t250, 0.0)
-    t252 = -t244 * t224
-    t253 = ca.if_else(t2_not, t252, 0.0)
-    t254 = -t244 * t227
-    t255 = ca.if_else(t2_not, t254, 0.0)
-    t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
-    t258 = ca.if_else(t27_not, t257, 0.0)
-    t259 = ca.if_else(t220_not, t258, 0.0)
-    t260 = (t251 / t201 / t51) - t259 * t202
-    t261 = ca.if_else(t48_not, t251, 0.0)
-    t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t48_not, 2.0 * t262, 2.0 * t260)
-    t264 = ca.if_else(t27_not, t263, 0.0)
-    t265 = t209
-    t266 = 2.0 * t30 * t265
-    t267 = t266 * t207
-    t268 = -t267 * t206
-    t269 = ca.if_else(t5_not, t268, 0.0)
-    t270 = -t267 * t214
-    t271 = ca.if_else(t5_not, -t270, 0.0)
-    t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
-    t274 = ca.if_else(t27_not, t273, 0.0)
-    t275 = -t267 * t224
-    t276 = ca.if_else(t2_not, t275, 0.0)
-    t277 = (t265 / t33) - t267 * t227
-    t278 = ca.if_else(t2_not, t277, 0.0)
-    t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
-    t281 = ca.if_else(t27_not, t280, 0.0)
-    t282 = ca.if_else(t220_not, t281, 0.0)
-    t283 = (t274 / t201 / t51) - t282 * t202
-    t284 = ca.if_else(t48_not, t274, 0.0)
-    t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t48_not, 2.0 * t285, 2.0 * t283)
-    t287 = ca.if_else(t27_not, t286, 0.0)
-    t288 = t209
-    t289 = 2.0 * t31 * t288
-    t290 = t289 * t207
-    t291 = -t290 * t206
-    t292 = ca.if_else(t5_not, t291, 0.0)
-    t293 = (t288 / t33) - t290 * t214
-    t294 = ca.if_else(t5_not, -t293, 0.0)
-    t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
-    t297 = ca.if_else(t27_not, t296, 0.0)
-    t298 = -t290 * t224
-    t299 = ca.if_else(t2_not, t298, 0.0)
-    t300 = -t290 * t227
-    t301 = ca.if_else(t2_not, t300, 0.0)
-    t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
-    t304 = ca.if_else(t27_not, t303, 0.0)
-    t305 = ca.if_else(t220_not, t304, 0.0)
-    t306 = (t297 / t201 / t51) - t305 * t202
-    t307 = ca.if_else(t48_not, t297, 0.0)
-    t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t48_not, 2.0 * t308, 2.0 * t306)
-    t310 = ca.if_else(t27_not, t309, 0.0)
-    t311 = -t20 - t109
-    t312 = t24 * t24
-    t313 = t312 + (t311 * t311)
-    t314 = t311 / t313
-    t315 = t24 / t313
-    t316 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t317 = (t21 * t21) + t312
-    t318 = t24 / t317
-    t319 = t129 - t130
-    t316_not = ca.logic_not(t316)
-    t320 = ca.if_else(
-        t316_not, ((t319 * t21) / t317) - t121 * t318 - t127 * t318, -t319 * t314 - t121 * t315 - t127 * t315
-    )
-    t321 = ca.if_else(t6_not, t320, 0.0)
-    t322 = t153 - t154
-    t323 = ca.if_else(
-        t316_not, ((t322 * t21) / t317) - t149 * t318 - t152 * t318, -t322 * t314 - t149 * t315 - t152 * t315
-    )
-    t324 = ca.if_else(t6_not, t323, 0.0)
-    t325 = t175 - t176
-    t326 = ca.if_else(
-        t316_not, ((t325 * t21) / t317) - t172 * t318 - t174 * t318, -t325 * t314 - t172 * t315 - t174 * t315
-    )
-    t327 = ca.if_else(t6_not, t326, 0.0)
-    t328 = t196 - t197
-    t329 = ca.if_else(
-        t316_not, ((t328 * t21) / t317) - t193 * t318 - t195 * t318, -t328 * t314 - t193 * t315 - t195 * t315
-    )
-    t330 = ca.if_else(t6_not, t329, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[1], -q[3]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t133, t157, t179, t200, t241, t264, t287, t310, t321, t324, t327, t330]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 2],
+                base_d_q[0, 1],
+                -base_d_q[0, 3],
+                base_d_q[1, 0],
+                base_d_q[1, 2],
+                base_d_q[1, 1],
+                -base_d_q[1, 3],
+                base_d_q[2, 0],
+                base_d_q[2, 2],
+                base_d_q[2, 1],
+                -base_d_q[2, 3],
+            ],
+        ),
     )
 
 
@@ -6856,27 +2404,8 @@ def from_euler_intrinsic_yzy(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_yzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yzy", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t5)
-    t12 = t8 * t11
-    t13 = t4 * t11
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t9 * t1
-    t16 = t12 * t2 + t13 * t1
-    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[3], base_out[1], base_out[2]]),)[0]
 
 
 def from_euler_intrinsic_yzy_with_jacobians(angles, scalar_first=True):
@@ -6896,57 +2425,27 @@ def from_euler_intrinsic_yzy_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_yzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yzy_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t5)
-    t12 = t8 * t11
-    t13 = t4 * t11
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t9 * t1
-    t16 = t12 * t2 + t13 * t1
-    t17 = (0.5) * t6
-    t18 = t8 * t17
-    t19 = -t18
-    t20 = t4 * t17
-    t21 = t20
-    t22 = t19 * t1 - t21 * t2
-    t23 = (0.5) * t11
-    t24 = t4 * t23
-    t25 = -t24
-    t26 = -t8 * t23
-    t27 = t26
-    t28 = t25 * t1 - t27 * t2
-    t29 = (0.5) * t1
-    t30 = (0.5) * t2
-    t31 = -t7 * t30 - t9 * t29
-    t32 = t24
-    t33 = t27
-    t34 = t32 * t1 - t33 * t2
-    t35 = t18
-    t36 = t21
-    t37 = t35 * t1 - t36 * t2
-    t38 = -t12 * t30 - t13 * t29
-    t39 = t19 * t2 + t21 * t1
-    t40 = t25 * t2 + t27 * t1
-    t41 = t7 * t29 - t9 * t30
-    t42 = t32 * t2 + t33 * t1
-    t43 = t35 * t2 + t36 * t1
-    t44 = t12 * t29 - t13 * t30
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-        pack(kind, (4, 3), [t22, t28, t31, t34, t37, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[3], base_out[1], base_out[2]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+            ],
+        ),
     )
 
 
@@ -6964,118 +2463,9 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_yzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yzy", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_2, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_2, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_3, 1.0)
-    t13 = ca.if_else(t6_not, q_1, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_3, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_2, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31) + (t28 * t28)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_3, q_0)
-    t58 = ca.if_else(t5_not, q_1, q_2)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t23 + t22
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[3], q[1]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
@@ -7093,405 +2483,28 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_yzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yzy_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_2, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_2, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_3, 1.0)
-    t13 = ca.if_else(t6_not, q_1, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_3, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_2, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31) + (t28 * t28)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_3, q_0)
-    t58 = ca.if_else(t5_not, q_1, q_2)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t23 + t22
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t70 * t70
-    t109 = t17
-    t110 = t20 - t109
-    t111 = t108 + (t110 * t110)
-    t112 = t110 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t123 = (t69 * t69) + t108
-    t124 = t69 / t123
-    t125 = t8 / t10 / t10
-    t126 = -t119 * t125
-    t127 = t19 * t126
-    t128 = t70 / t123
-    t129 = t16 * t126
-    t130 = t19 * t120
-    t131 = t129 + t130
-    t122_not = ca.logic_not(t122)
-    t132 = ca.if_else(
-        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t19 * t70 * t126) / t111) - t131 * t112 - t113 * t121
-    )
-    t133 = ca.if_else(t6_not, t132, t107)
-    t134 = 2.0 * t61
-    t135 = ca.if_else(t5_not, 1.0, 0.0)
-    t136 = t135
-    t137 = ca.if_else(t59_not, t136, 0.0)
-    t138 = t137 * t134
-    t139 = t138 * t94
-    t140 = -t139 * t90
-    t141 = t140 * t89
-    t142 = (t137 / t63) - t139 * t104
-    t143 = t140 * t83 + t142 * t89
-    t144 = ca.if_else(
-        t100_not,
-        t142 * t83 * t103 + t143 * t102 - t103 * t141,
-        ((2.0 * t65 * t142 * t67) / t86) - t143 * t87 - t88 * t141,
-    )
-    t145 = t12 / t15 / t15
-    t146 = (0.5) / ca.sqrt(t14)
-    t147 = t116
-    t148 = 2.0 * t13 * t147
-    t149 = t148 * t146
-    t150 = -t149 * t145
-    t151 = t150 * t11
-    t152 = t13 / t15 / t15
-    t153 = (t147 / t15) - t149 * t152
-    t154 = t153 * t18
-    t155 = t150 * t18
-    t156 = t153 * t11
-    t157 = t155 + t156
-    t158 = ca.if_else(
-        t122_not, t157 * t124 + t128 * t154 - t128 * t151, ((t153 * t70 * t18) / t111) - t157 * t112 - t113 * t151
-    )
-    t159 = ca.if_else(t6_not, t158, t144)
-    t160 = t92
-    t161 = ca.if_else(t59_not, t160, 0.0)
-    t162 = t161 * t134
-    t163 = t162 * t94
-    t164 = -t163 * t90
-    t165 = t164 * t89
-    t166 = (t161 / t63) - t163 * t104
-    t167 = t164 * t83 + t166 * t89
-    t168 = ca.if_else(
-        t100_not,
-        t166 * t83 * t103 + t167 * t102 - t103 * t165,
-        ((2.0 * t65 * t166 * t67) / t86) - t167 * t87 - t88 * t165,
-    )
-    t169 = t116
-    t170 = 2.0 * t8 * t169
-    t171 = t170 * t117
-    t172 = -t171 * t114
-    t173 = t16 * t172
-    t174 = (t169 / t10) - t171 * t125
-    t175 = t19 * t174
-    t176 = t16 * t174
-    t177 = t19 * t172
-    t178 = t176 + t177
-    t179 = ca.if_else(
-        t122_not, t178 * t124 + t128 * t175 - t128 * t173, ((t19 * t70 * t174) / t111) - t178 * t112 - t113 * t173
-    )
-    t180 = ca.if_else(t6_not, t179, t168)
-    t181 = t136
-    t182 = ca.if_else(t59_not, t181, 0.0)
-    t183 = t182 * t95
-    t184 = t183 * t94
-    t185 = (t182 / t63) - t184 * t90
-    t186 = t185 * t89
-    t187 = -t184 * t104
-    t188 = t185 * t83 + t187 * t89
-    t189 = ca.if_else(
-        t100_not,
-        t187 * t83 * t103 + t188 * t102 - t103 * t186,
-        ((2.0 * t65 * t187 * t67) / t86) - t188 * t87 - t88 * t186,
-    )
-    t190 = t116
-    t191 = 2.0 * t12 * t190
-    t192 = t191 * t146
-    t193 = (t190 / t15) - t192 * t145
-    t194 = t193 * t11
-    t195 = -t192 * t152
-    t196 = t195 * t18
-    t197 = t193 * t18
-    t198 = t195 * t11
-    t199 = t197 + t198
-    t200 = ca.if_else(
-        t122_not, t199 * t124 + t128 * t196 - t128 * t194, ((t195 * t70 * t18) / t111) - t199 * t112 - t113 * t194
-    )
-    t201 = ca.if_else(t6_not, t200, t189)
-    t202 = ((t40 * t40) / t51 / t51) + 1.0
-    t203 = t40 / t202 / t51 / t51
-    t204 = (0.5) / ca.sqrt(t38)
-    t205 = 2.0 * t35
-    t206 = 2.0 * t37
-    t207 = t28 / t33 / t33
-    t208 = (0.5) / ca.sqrt(t32)
-    t209 = ca.if_else(t27_not, 1.0, 0.0)
-    t210 = t209
-    t211 = 2.0 * t29 * t210
-    t212 = t211 * t208
-    t213 = -t212 * t207
-    t214 = ca.if_else(t5_not, t213, 0.0)
-    t215 = t30 / t33 / t33
-    t216 = -t212 * t215
-    t217 = ca.if_else(t5_not, t216, 0.0)
-    t218 = t214 * t205 + t217 * t206
-    t219 = ca.if_else(t5_not, t218 * t204, 0.0)
-    t220 = ca.if_else(t27_not, t219, 0.0)
-    t221 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t222 = (0.5) / ca.sqrt(t45)
-    t223 = 2.0 * t42
-    t224 = 2.0 * t44
-    t225 = t29 / t33 / t33
-    t226 = (t210 / t33) - t212 * t225
-    t227 = ca.if_else(t2_not, t226, 0.0)
-    t228 = t31 / t33 / t33
-    t229 = -t212 * t228
-    t230 = ca.if_else(t2_not, t229, 0.0)
-    t231 = t227 * t223 + t230 * t224
-    t232 = ca.if_else(t2_not, t231 * t222, 0.0)
-    t233 = ca.if_else(t27_not, t232, 0.0)
-    t221_not = ca.logic_not(t221)
-    t234 = ca.if_else(t221_not, t233, 0.0)
-    t235 = (t220 / t202 / t51) - t234 * t203
-    t236 = ((t47 * t47) / t49 / t49) + 1.0
-    t237 = 1.0 / t236 / t49
-    t238 = t47 / t236 / t49 / t49
-    t239 = ca.if_else(t48_not, t220, 0.0)
-    t240 = t239 * t238 - t233 * t237
-    t241 = ca.if_else(t48_not, 2.0 * t240, 2.0 * t235)
-    t242 = ca.if_else(t27_not, t241, 0.0)
-    t243 = t210
-    t244 = 2.0 * t30 * t243
-    t245 = t244 * t208
-    t246 = -t245 * t207
-    t247 = ca.if_else(t5_not, t246, 0.0)
-    t248 = (t243 / t33) - t245 * t215
-    t249 = ca.if_else(t5_not, t248, 0.0)
-    t250 = t247 * t205 + t249 * t206
-    t251 = ca.if_else(t5_not, t250 * t204, 0.0)
-    t252 = ca.if_else(t27_not, t251, 0.0)
-    t253 = -t245 * t225
-    t254 = ca.if_else(t2_not, t253, 0.0)
-    t255 = -t245 * t228
-    t256 = ca.if_else(t2_not, t255, 0.0)
-    t257 = t254 * t223 + t256 * t224
-    t258 = ca.if_else(t2_not, t257 * t222, 0.0)
-    t259 = ca.if_else(t27_not, t258, 0.0)
-    t260 = ca.if_else(t221_not, t259, 0.0)
-    t261 = (t252 / t202 / t51) - t260 * t203
-    t262 = ca.if_else(t48_not, t252, 0.0)
-    t263 = t262 * t238 - t259 * t237
-    t264 = ca.if_else(t48_not, 2.0 * t263, 2.0 * t261)
-    t265 = ca.if_else(t27_not, t264, 0.0)
-    t266 = t210
-    t267 = 2.0 * t31 * t266
-    t268 = t267 * t208
-    t269 = -t268 * t207
-    t270 = ca.if_else(t5_not, t269, 0.0)
-    t271 = -t268 * t215
-    t272 = ca.if_else(t5_not, t271, 0.0)
-    t273 = t270 * t205 + t272 * t206
-    t274 = ca.if_else(t5_not, t273 * t204, 0.0)
-    t275 = ca.if_else(t27_not, t274, 0.0)
-    t276 = -t268 * t225
-    t277 = ca.if_else(t2_not, t276, 0.0)
-    t278 = (t266 / t33) - t268 * t228
-    t279 = ca.if_else(t2_not, t278, 0.0)
-    t280 = t277 * t223 + t279 * t224
-    t281 = ca.if_else(t2_not, t280 * t222, 0.0)
-    t282 = ca.if_else(t27_not, t281, 0.0)
-    t283 = ca.if_else(t221_not, t282, 0.0)
-    t284 = (t275 / t202 / t51) - t283 * t203
-    t285 = ca.if_else(t48_not, t275, 0.0)
-    t286 = t285 * t238 - t282 * t237
-    t287 = ca.if_else(t48_not, 2.0 * t286, 2.0 * t284)
-    t288 = ca.if_else(t27_not, t287, 0.0)
-    t289 = t210
-    t290 = 2.0 * t28 * t289
-    t291 = t290 * t208
-    t292 = (t289 / t33) - t291 * t207
-    t293 = ca.if_else(t5_not, t292, 0.0)
-    t294 = -t291 * t215
-    t295 = ca.if_else(t5_not, t294, 0.0)
-    t296 = t293 * t205 + t295 * t206
-    t297 = ca.if_else(t5_not, t296 * t204, 0.0)
-    t298 = ca.if_else(t27_not, t297, 0.0)
-    t299 = -t291 * t225
-    t300 = ca.if_else(t2_not, t299, 0.0)
-    t301 = -t291 * t228
-    t302 = ca.if_else(t2_not, t301, 0.0)
-    t303 = t300 * t223 + t302 * t224
-    t304 = ca.if_else(t2_not, t303 * t222, 0.0)
-    t305 = ca.if_else(t27_not, t304, 0.0)
-    t306 = ca.if_else(t221_not, t305, 0.0)
-    t307 = (t298 / t202 / t51) - t306 * t203
-    t308 = ca.if_else(t48_not, t298, 0.0)
-    t309 = t308 * t238 - t305 * t237
-    t310 = ca.if_else(t48_not, 2.0 * t309, 2.0 * t307)
-    t311 = ca.if_else(t27_not, t310, 0.0)
-    t312 = -t20 - t109
-    t313 = t24 * t24
-    t314 = t313 + (t312 * t312)
-    t315 = t312 / t314
-    t316 = t24 / t314
-    t317 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t318 = (t21 * t21) + t313
-    t319 = t24 / t318
-    t320 = t129 - t130
-    t317_not = ca.logic_not(t317)
-    t321 = ca.if_else(
-        t317_not, ((t320 * t21) / t318) - t121 * t319 - t127 * t319, -t320 * t315 - t121 * t316 - t127 * t316
-    )
-    t322 = ca.if_else(t6_not, t321, 0.0)
-    t323 = t155 - t156
-    t324 = ca.if_else(
-        t317_not, ((t323 * t21) / t318) - t151 * t319 - t154 * t319, -t323 * t315 - t151 * t316 - t154 * t316
-    )
-    t325 = ca.if_else(t6_not, t324, 0.0)
-    t326 = t176 - t177
-    t327 = ca.if_else(
-        t317_not, ((t326 * t21) / t318) - t173 * t319 - t175 * t319, -t326 * t315 - t173 * t316 - t175 * t316
-    )
-    t328 = ca.if_else(t6_not, t327, 0.0)
-    t329 = t197 - t198
-    t330 = ca.if_else(
-        t317_not, ((t329 * t21) / t318) - t194 * t319 - t196 * t319, -t329 * t315 - t194 * t316 - t196 * t316
-    )
-    t331 = ca.if_else(t6_not, t330, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[3], q[1]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t133, t159, t180, t201, t242, t265, t288, t311, t322, t325, t328, t331]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 3],
+                base_d_q[0, 1],
+                base_d_q[0, 2],
+                base_d_q[1, 0],
+                base_d_q[1, 3],
+                base_d_q[1, 1],
+                base_d_q[1, 2],
+                base_d_q[2, 0],
+                base_d_q[2, 3],
+                base_d_q[2, 1],
+                base_d_q[2, 2],
+            ],
+        ),
     )
 
 
@@ -7509,27 +2522,8 @@ def from_euler_intrinsic_zxz(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_zxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zxz", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t5)
-    t12 = t4 * t11
-    t13 = t11 * t8
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t9 * t1
-    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[2], base_out[3], base_out[1]]),)[0]
 
 
 def from_euler_intrinsic_zxz_with_jacobians(angles, scalar_first=True):
@@ -7549,57 +2543,27 @@ def from_euler_intrinsic_zxz_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_zxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zxz_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t5)
-    t12 = t4 * t11
-    t13 = t11 * t8
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t9 * t1
-    t17 = (0.5) * t8
-    t18 = t6 * t17
-    t19 = -t18
-    t20 = (0.5) * t4
-    t21 = t6 * t20
-    t22 = t21
-    t23 = t19 * t1 - t22 * t2
-    t24 = t11 * t20
-    t25 = -t24
-    t26 = -t11 * t17
-    t27 = t26
-    t28 = t25 * t1 - t27 * t2
-    t29 = (0.5) * t1
-    t30 = (0.5) * t2
-    t31 = -t7 * t30 - t9 * t29
-    t32 = t27
-    t33 = t24
-    t34 = t32 * t1 + t33 * t2
-    t35 = t22
-    t36 = t18
-    t37 = t35 * t1 + t36 * t2
-    t38 = (0.5) * t13 * t1 - t12 * t30
-    t39 = t33 * t1 - t32 * t2
-    t40 = t36 * t1 - t35 * t2
-    t41 = -t12 * t29 - t13 * t30
-    t42 = t19 * t2 + t22 * t1
-    t43 = t25 * t2 + t27 * t1
-    t44 = t7 * t29 - t9 * t30
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-        pack(kind, (4, 3), [t23, t28, t31, t34, t37, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[2], base_out[3], base_out[1]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+            ],
+        ),
     )
 
 
@@ -7617,118 +2581,9 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_zxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zxz", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_3, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_2, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_3, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_1, 1.0)
-    t13 = ca.if_else(t6_not, q_2, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_1, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_2, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t28 * t28) + (t30 * t30) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_1, q_0)
-    t58 = ca.if_else(t5_not, q_2, q_3)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t23 + t22
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[1], q[2]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
@@ -7746,405 +2601,28 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_zxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zxz_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_3, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_2, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_3, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_1, 1.0)
-    t13 = ca.if_else(t6_not, q_2, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_1, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_2, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t28 * t28) + (t30 * t30) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_1, q_0)
-    t58 = ca.if_else(t5_not, q_2, q_3)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t23 + t22
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t70 * t70
-    t109 = t17
-    t110 = t20 - t109
-    t111 = t108 + (t110 * t110)
-    t112 = t110 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t123 = (t69 * t69) + t108
-    t124 = t69 / t123
-    t125 = t8 / t10 / t10
-    t126 = -t119 * t125
-    t127 = t19 * t126
-    t128 = t70 / t123
-    t129 = t16 * t126
-    t130 = t19 * t120
-    t131 = t129 + t130
-    t122_not = ca.logic_not(t122)
-    t132 = ca.if_else(
-        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t19 * t70 * t126) / t111) - t131 * t112 - t113 * t121
-    )
-    t133 = ca.if_else(t6_not, t132, t107)
-    t134 = ca.if_else(t5_not, 1.0, 0.0)
-    t135 = t134
-    t136 = ca.if_else(t59_not, t135, 0.0)
-    t137 = t136 * t95
-    t138 = t137 * t94
-    t139 = (t136 / t63) - t138 * t90
-    t140 = t139 * t89
-    t141 = -t138 * t104
-    t142 = t139 * t83 + t141 * t89
-    t143 = ca.if_else(
-        t100_not,
-        t141 * t83 * t103 + t142 * t102 - t103 * t140,
-        ((2.0 * t65 * t141 * t67) / t86) - t142 * t87 - t88 * t140,
-    )
-    t144 = t12 / t15 / t15
-    t145 = t116
-    t146 = (0.5) / ca.sqrt(t14)
-    t147 = 2.0 * t12 * t145
-    t148 = t147 * t146
-    t149 = (t145 / t15) - t148 * t144
-    t150 = t149 * t11
-    t151 = t13 / t15 / t15
-    t152 = -t148 * t151
-    t153 = t152 * t18
-    t154 = t149 * t18
-    t155 = t152 * t11
-    t156 = t154 + t155
-    t157 = ca.if_else(
-        t122_not, t156 * t124 + t128 * t153 - t128 * t150, ((t152 * t70 * t18) / t111) - t156 * t112 - t113 * t150
-    )
-    t158 = ca.if_else(t6_not, t157, t143)
-    t159 = 2.0 * t61
-    t160 = t135
-    t161 = ca.if_else(t59_not, t160, 0.0)
-    t162 = t161 * t159
-    t163 = t162 * t94
-    t164 = -t163 * t90
-    t165 = t164 * t89
-    t166 = (t161 / t63) - t163 * t104
-    t167 = t164 * t83 + t166 * t89
-    t168 = ca.if_else(
-        t100_not,
-        t166 * t83 * t103 + t167 * t102 - t103 * t165,
-        ((2.0 * t65 * t166 * t67) / t86) - t167 * t87 - t88 * t165,
-    )
-    t169 = t116
-    t170 = 2.0 * t13 * t169
-    t171 = t170 * t146
-    t172 = -t171 * t144
-    t173 = t172 * t11
-    t174 = (t169 / t15) - t171 * t151
-    t175 = t174 * t18
-    t176 = t172 * t18
-    t177 = t174 * t11
-    t178 = t176 + t177
-    t179 = ca.if_else(
-        t122_not, t178 * t124 + t128 * t175 - t128 * t173, ((t174 * t70 * t18) / t111) - t178 * t112 - t113 * t173
-    )
-    t180 = ca.if_else(t6_not, t179, t168)
-    t181 = t92
-    t182 = ca.if_else(t59_not, t181, 0.0)
-    t183 = t182 * t159
-    t184 = t183 * t94
-    t185 = -t184 * t90
-    t186 = t185 * t89
-    t187 = (t182 / t63) - t184 * t104
-    t188 = t185 * t83 + t187 * t89
-    t189 = ca.if_else(
-        t100_not,
-        t187 * t83 * t103 + t188 * t102 - t103 * t186,
-        ((2.0 * t65 * t187 * t67) / t86) - t188 * t87 - t88 * t186,
-    )
-    t190 = t116
-    t191 = 2.0 * t8 * t190
-    t192 = t191 * t117
-    t193 = -t192 * t114
-    t194 = t16 * t193
-    t195 = (t190 / t10) - t192 * t125
-    t196 = t19 * t195
-    t197 = t16 * t195
-    t198 = t19 * t193
-    t199 = t197 + t198
-    t200 = ca.if_else(
-        t122_not, t199 * t124 + t128 * t196 - t128 * t194, ((t19 * t70 * t195) / t111) - t199 * t112 - t113 * t194
-    )
-    t201 = ca.if_else(t6_not, t200, t189)
-    t202 = ((t40 * t40) / t51 / t51) + 1.0
-    t203 = t40 / t202 / t51 / t51
-    t204 = (0.5) / ca.sqrt(t38)
-    t205 = 2.0 * t35
-    t206 = 2.0 * t37
-    t207 = t28 / t33 / t33
-    t208 = (0.5) / ca.sqrt(t32)
-    t209 = ca.if_else(t27_not, 1.0, 0.0)
-    t210 = t209
-    t211 = 2.0 * t29 * t210
-    t212 = t211 * t208
-    t213 = -t212 * t207
-    t214 = ca.if_else(t5_not, t213, 0.0)
-    t215 = t30 / t33 / t33
-    t216 = -t212 * t215
-    t217 = ca.if_else(t5_not, t216, 0.0)
-    t218 = t214 * t205 + t217 * t206
-    t219 = ca.if_else(t5_not, t218 * t204, 0.0)
-    t220 = ca.if_else(t27_not, t219, 0.0)
-    t221 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t222 = (0.5) / ca.sqrt(t45)
-    t223 = 2.0 * t42
-    t224 = 2.0 * t44
-    t225 = t29 / t33 / t33
-    t226 = (t210 / t33) - t212 * t225
-    t227 = ca.if_else(t2_not, t226, 0.0)
-    t228 = t31 / t33 / t33
-    t229 = -t212 * t228
-    t230 = ca.if_else(t2_not, t229, 0.0)
-    t231 = t227 * t223 + t230 * t224
-    t232 = ca.if_else(t2_not, t231 * t222, 0.0)
-    t233 = ca.if_else(t27_not, t232, 0.0)
-    t221_not = ca.logic_not(t221)
-    t234 = ca.if_else(t221_not, t233, 0.0)
-    t235 = (t220 / t202 / t51) - t234 * t203
-    t236 = ((t47 * t47) / t49 / t49) + 1.0
-    t237 = 1.0 / t236 / t49
-    t238 = t47 / t236 / t49 / t49
-    t239 = ca.if_else(t48_not, t220, 0.0)
-    t240 = t239 * t238 - t233 * t237
-    t241 = ca.if_else(t48_not, 2.0 * t240, 2.0 * t235)
-    t242 = ca.if_else(t27_not, t241, 0.0)
-    t243 = t210
-    t244 = 2.0 * t28 * t243
-    t245 = t244 * t208
-    t246 = (t243 / t33) - t245 * t207
-    t247 = ca.if_else(t5_not, t246, 0.0)
-    t248 = -t245 * t215
-    t249 = ca.if_else(t5_not, t248, 0.0)
-    t250 = t247 * t205 + t249 * t206
-    t251 = ca.if_else(t5_not, t250 * t204, 0.0)
-    t252 = ca.if_else(t27_not, t251, 0.0)
-    t253 = -t245 * t225
-    t254 = ca.if_else(t2_not, t253, 0.0)
-    t255 = -t245 * t228
-    t256 = ca.if_else(t2_not, t255, 0.0)
-    t257 = t254 * t223 + t256 * t224
-    t258 = ca.if_else(t2_not, t257 * t222, 0.0)
-    t259 = ca.if_else(t27_not, t258, 0.0)
-    t260 = ca.if_else(t221_not, t259, 0.0)
-    t261 = (t252 / t202 / t51) - t260 * t203
-    t262 = ca.if_else(t48_not, t252, 0.0)
-    t263 = t262 * t238 - t259 * t237
-    t264 = ca.if_else(t48_not, 2.0 * t263, 2.0 * t261)
-    t265 = ca.if_else(t27_not, t264, 0.0)
-    t266 = t210
-    t267 = 2.0 * t30 * t266
-    t268 = t267 * t208
-    t269 = -t268 * t207
-    t270 = ca.if_else(t5_not, t269, 0.0)
-    t271 = (t266 / t33) - t268 * t215
-    t272 = ca.if_else(t5_not, t271, 0.0)
-    t273 = t270 * t205 + t272 * t206
-    t274 = ca.if_else(t5_not, t273 * t204, 0.0)
-    t275 = ca.if_else(t27_not, t274, 0.0)
-    t276 = -t268 * t225
-    t277 = ca.if_else(t2_not, t276, 0.0)
-    t278 = -t268 * t228
-    t279 = ca.if_else(t2_not, t278, 0.0)
-    t280 = t277 * t223 + t279 * t224
-    t281 = ca.if_else(t2_not, t280 * t222, 0.0)
-    t282 = ca.if_else(t27_not, t281, 0.0)
-    t283 = ca.if_else(t221_not, t282, 0.0)
-    t284 = (t275 / t202 / t51) - t283 * t203
-    t285 = ca.if_else(t48_not, t275, 0.0)
-    t286 = t285 * t238 - t282 * t237
-    t287 = ca.if_else(t48_not, 2.0 * t286, 2.0 * t284)
-    t288 = ca.if_else(t27_not, t287, 0.0)
-    t289 = t210
-    t290 = 2.0 * t31 * t289
-    t291 = t290 * t208
-    t292 = -t291 * t207
-    t293 = ca.if_else(t5_not, t292, 0.0)
-    t294 = -t291 * t215
-    t295 = ca.if_else(t5_not, t294, 0.0)
-    t296 = t293 * t205 + t295 * t206
-    t297 = ca.if_else(t5_not, t296 * t204, 0.0)
-    t298 = ca.if_else(t27_not, t297, 0.0)
-    t299 = -t291 * t225
-    t300 = ca.if_else(t2_not, t299, 0.0)
-    t301 = (t289 / t33) - t291 * t228
-    t302 = ca.if_else(t2_not, t301, 0.0)
-    t303 = t300 * t223 + t302 * t224
-    t304 = ca.if_else(t2_not, t303 * t222, 0.0)
-    t305 = ca.if_else(t27_not, t304, 0.0)
-    t306 = ca.if_else(t221_not, t305, 0.0)
-    t307 = (t298 / t202 / t51) - t306 * t203
-    t308 = ca.if_else(t48_not, t298, 0.0)
-    t309 = t308 * t238 - t305 * t237
-    t310 = ca.if_else(t48_not, 2.0 * t309, 2.0 * t307)
-    t311 = ca.if_else(t27_not, t310, 0.0)
-    t312 = -t20 - t109
-    t313 = t24 * t24
-    t314 = t313 + (t312 * t312)
-    t315 = t312 / t314
-    t316 = t24 / t314
-    t317 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t318 = (t21 * t21) + t313
-    t319 = t24 / t318
-    t320 = t129 - t130
-    t317_not = ca.logic_not(t317)
-    t321 = ca.if_else(
-        t317_not, ((t320 * t21) / t318) - t121 * t319 - t127 * t319, -t320 * t315 - t121 * t316 - t127 * t316
-    )
-    t322 = ca.if_else(t6_not, t321, 0.0)
-    t323 = t154 - t155
-    t324 = ca.if_else(
-        t317_not, ((t323 * t21) / t318) - t150 * t319 - t153 * t319, -t323 * t315 - t150 * t316 - t153 * t316
-    )
-    t325 = ca.if_else(t6_not, t324, 0.0)
-    t326 = t176 - t177
-    t327 = ca.if_else(
-        t317_not, ((t326 * t21) / t318) - t173 * t319 - t175 * t319, -t326 * t315 - t173 * t316 - t175 * t316
-    )
-    t328 = ca.if_else(t6_not, t327, 0.0)
-    t329 = t197 - t198
-    t330 = ca.if_else(
-        t317_not, ((t329 * t21) / t318) - t194 * t319 - t196 * t319, -t329 * t315 - t194 * t316 - t196 * t316
-    )
-    t331 = ca.if_else(t6_not, t330, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[1], q[2]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t133, t158, t180, t201, t242, t265, t288, t311, t322, t325, t328, t331]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 2],
+                base_d_q[0, 3],
+                base_d_q[0, 1],
+                base_d_q[1, 0],
+                base_d_q[1, 2],
+                base_d_q[1, 3],
+                base_d_q[1, 1],
+                base_d_q[2, 0],
+                base_d_q[2, 2],
+                base_d_q[2, 3],
+                base_d_q[2, 1],
+            ],
+        ),
     )
 
 
@@ -8162,27 +2640,8 @@ def from_euler_intrinsic_zyz(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_zyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zyz", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t5)
-    t12 = -t8 * t11
-    t13 = t4 * t11
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t9 * t1
-    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], -base_out[3], base_out[2], base_out[1]]),)[0]
 
 
 def from_euler_intrinsic_zyz_with_jacobians(angles, scalar_first=True):
@@ -8202,57 +2661,27 @@ def from_euler_intrinsic_zyz_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_intrinsic_zyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zyz_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_2
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_0
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_1
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = t6 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t5)
-    t12 = -t8 * t11
-    t13 = t4 * t11
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t9 * t1
-    t17 = (0.5) * t8
-    t18 = -t6 * t17
-    t19 = t18
-    t20 = (0.5) * t4
-    t21 = t6 * t20
-    t22 = t21
-    t23 = t19 * t1 - t22 * t2
-    t24 = -t11 * t20
-    t25 = t24
-    t26 = -t11 * t17
-    t27 = t26
-    t28 = t25 * t1 - t27 * t2
-    t29 = (0.5) * t1
-    t30 = (0.5) * t2
-    t31 = -t7 * t30 - t9 * t29
-    t32 = t25
-    t33 = t27
-    t34 = t32 * t1 + t33 * t2
-    t35 = t19
-    t36 = t22
-    t37 = t35 * t1 + t36 * t2
-    t38 = (0.5) * t13 * t1 - t12 * t30
-    t39 = t33 * t1 - t32 * t2
-    t40 = t36 * t1 - t35 * t2
-    t41 = -t12 * t29 - t13 * t30
-    t42 = t19 * t2 + t22 * t1
-    t43 = t25 * t2 + t27 * t1
-    t44 = t7 * t29 - t9 * t30
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-        pack(kind, (4, 3), [t23, t28, t31, t34, t37, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], -base_out[3], base_out[2], base_out[1]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                -base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                -base_d_angles[3, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+            ],
+        ),
     )
 
 
@@ -8270,118 +2699,9 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_zyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zyz", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_3, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_2, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_3, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_2, 1.0)
-    t13 = ca.if_else(t6_not, -q_1, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_2, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t28 * t28) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_2, q_0)
-    t58 = ca.if_else(t5_not, -q_1, q_3)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t22 + t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[2], -q[1]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
@@ -8399,404 +2719,28 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_intrinsic_zyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zyz_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_3, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_2, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_3, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_2, 1.0)
-    t13 = ca.if_else(t6_not, -q_1, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 + t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t22 - t23
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_2, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t28 * t28) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_2, q_0)
-    t58 = ca.if_else(t5_not, -q_1, q_3)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 - t20
-    t70 = t22 + t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t70 * t70
-    t109 = t17
-    t110 = t20 - t109
-    t111 = t108 + (t110 * t110)
-    t112 = t110 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t123 = (t69 * t69) + t108
-    t124 = t69 / t123
-    t125 = t8 / t10 / t10
-    t126 = -t119 * t125
-    t127 = t19 * t126
-    t128 = t70 / t123
-    t129 = t16 * t126
-    t130 = t19 * t120
-    t131 = t129 + t130
-    t122_not = ca.logic_not(t122)
-    t132 = ca.if_else(
-        t122_not, t131 * t124 + t127 * t128 - t121 * t128, ((t19 * t70 * t126) / t111) - t131 * t112 - t113 * t121
-    )
-    t133 = ca.if_else(t6_not, t132, t107)
-    t134 = 2.0 * t61
-    t135 = ca.if_else(t5_not, -1.0, 0.0)
-    t136 = ca.if_else(t59_not, t135, 0.0)
-    t137 = t136 * t134
-    t138 = t137 * t94
-    t139 = -t138 * t90
-    t140 = t139 * t89
-    t141 = (t136 / t63) - t138 * t104
-    t142 = t139 * t83 + t141 * t89
-    t143 = ca.if_else(
-        t100_not,
-        t141 * t83 * t103 + t142 * t102 - t103 * t140,
-        ((2.0 * t65 * t141 * t67) / t86) - t142 * t87 - t88 * t140,
-    )
-    t144 = t12 / t15 / t15
-    t145 = (0.5) / ca.sqrt(t14)
-    t146 = ca.if_else(t6_not, -1.0, 0.0)
-    t147 = 2.0 * t13 * t146
-    t148 = t147 * t145
-    t149 = -t148 * t144
-    t150 = t149 * t11
-    t151 = t13 / t15 / t15
-    t152 = (t146 / t15) - t148 * t151
-    t153 = t152 * t18
-    t154 = t149 * t18
-    t155 = t152 * t11
-    t156 = t154 + t155
-    t157 = ca.if_else(
-        t122_not, t156 * t124 + t128 * t153 - t128 * t150, ((t152 * t70 * t18) / t111) - t156 * t112 - t113 * t150
-    )
-    t158 = ca.if_else(t6_not, t157, t143)
-    t159 = ca.if_else(t5_not, 1.0, 0.0)
-    t160 = ca.if_else(t59_not, t159, 0.0)
-    t161 = t160 * t95
-    t162 = t161 * t94
-    t163 = (t160 / t63) - t162 * t90
-    t164 = t163 * t89
-    t165 = -t162 * t104
-    t166 = t163 * t83 + t165 * t89
-    t167 = ca.if_else(
-        t100_not,
-        t165 * t83 * t103 + t166 * t102 - t103 * t164,
-        ((2.0 * t65 * t165 * t67) / t86) - t166 * t87 - t88 * t164,
-    )
-    t168 = t116
-    t169 = 2.0 * t12 * t168
-    t170 = t169 * t145
-    t171 = (t168 / t15) - t170 * t144
-    t172 = t171 * t11
-    t173 = -t170 * t151
-    t174 = t173 * t18
-    t175 = t171 * t18
-    t176 = t173 * t11
-    t177 = t175 + t176
-    t178 = ca.if_else(
-        t122_not, t177 * t124 + t128 * t174 - t128 * t172, ((t173 * t70 * t18) / t111) - t177 * t112 - t113 * t172
-    )
-    t179 = ca.if_else(t6_not, t178, t167)
-    t180 = t92
-    t181 = ca.if_else(t59_not, t180, 0.0)
-    t182 = t181 * t134
-    t183 = t182 * t94
-    t184 = -t183 * t90
-    t185 = t184 * t89
-    t186 = (t181 / t63) - t183 * t104
-    t187 = t184 * t83 + t186 * t89
-    t188 = ca.if_else(
-        t100_not,
-        t186 * t83 * t103 + t187 * t102 - t103 * t185,
-        ((2.0 * t65 * t186 * t67) / t86) - t187 * t87 - t88 * t185,
-    )
-    t189 = t116
-    t190 = 2.0 * t8 * t189
-    t191 = t190 * t117
-    t192 = -t191 * t114
-    t193 = t16 * t192
-    t194 = (t189 / t10) - t191 * t125
-    t195 = t19 * t194
-    t196 = t16 * t194
-    t197 = t19 * t192
-    t198 = t196 + t197
-    t199 = ca.if_else(
-        t122_not, t198 * t124 + t128 * t195 - t128 * t193, ((t19 * t70 * t194) / t111) - t198 * t112 - t113 * t193
-    )
-    t200 = ca.if_else(t6_not, t199, t188)
-    t201 = ((t40 * t40) / t51 / t51) + 1.0
-    t202 = t40 / t201 / t51 / t51
-    t203 = (0.5) / ca.sqrt(t38)
-    t204 = 2.0 * t35
-    t205 = 2.0 * t37
-    t206 = t28 / t33 / t33
-    t207 = (0.5) / ca.sqrt(t32)
-    t208 = ca.if_else(t27_not, 1.0, 0.0)
-    t209 = t208
-    t210 = 2.0 * t29 * t209
-    t211 = t210 * t207
-    t212 = -t211 * t206
-    t213 = ca.if_else(t5_not, t212, 0.0)
-    t214 = t30 / t33 / t33
-    t215 = -t211 * t214
-    t216 = ca.if_else(t5_not, -t215, 0.0)
-    t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
-    t219 = ca.if_else(t27_not, t218, 0.0)
-    t220 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t221 = (0.5) / ca.sqrt(t45)
-    t222 = 2.0 * t42
-    t223 = 2.0 * t44
-    t224 = t29 / t33 / t33
-    t225 = (t209 / t33) - t211 * t224
-    t226 = ca.if_else(t2_not, t225, 0.0)
-    t227 = t31 / t33 / t33
-    t228 = -t211 * t227
-    t229 = ca.if_else(t2_not, t228, 0.0)
-    t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
-    t232 = ca.if_else(t27_not, t231, 0.0)
-    t220_not = ca.logic_not(t220)
-    t233 = ca.if_else(t220_not, t232, 0.0)
-    t234 = (t219 / t201 / t51) - t233 * t202
-    t235 = ((t47 * t47) / t49 / t49) + 1.0
-    t236 = 1.0 / t235 / t49
-    t237 = t47 / t235 / t49 / t49
-    t238 = ca.if_else(t48_not, t219, 0.0)
-    t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t48_not, 2.0 * t239, 2.0 * t234)
-    t241 = ca.if_else(t27_not, t240, 0.0)
-    t242 = t209
-    t243 = 2.0 * t30 * t242
-    t244 = t243 * t207
-    t245 = -t244 * t206
-    t246 = ca.if_else(t5_not, t245, 0.0)
-    t247 = (t242 / t33) - t244 * t214
-    t248 = ca.if_else(t5_not, -t247, 0.0)
-    t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
-    t251 = ca.if_else(t27_not, t250, 0.0)
-    t252 = -t244 * t224
-    t253 = ca.if_else(t2_not, t252, 0.0)
-    t254 = -t244 * t227
-    t255 = ca.if_else(t2_not, t254, 0.0)
-    t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
-    t258 = ca.if_else(t27_not, t257, 0.0)
-    t259 = ca.if_else(t220_not, t258, 0.0)
-    t260 = (t251 / t201 / t51) - t259 * t202
-    t261 = ca.if_else(t48_not, t251, 0.0)
-    t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t48_not, 2.0 * t262, 2.0 * t260)
-    t264 = ca.if_else(t27_not, t263, 0.0)
-    t265 = t209
-    t266 = 2.0 * t28 * t265
-    t267 = t266 * t207
-    t268 = (t265 / t33) - t267 * t206
-    t269 = ca.if_else(t5_not, t268, 0.0)
-    t270 = -t267 * t214
-    t271 = ca.if_else(t5_not, -t270, 0.0)
-    t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
-    t274 = ca.if_else(t27_not, t273, 0.0)
-    t275 = -t267 * t224
-    t276 = ca.if_else(t2_not, t275, 0.0)
-    t277 = -t267 * t227
-    t278 = ca.if_else(t2_not, t277, 0.0)
-    t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
-    t281 = ca.if_else(t27_not, t280, 0.0)
-    t282 = ca.if_else(t220_not, t281, 0.0)
-    t283 = (t274 / t201 / t51) - t282 * t202
-    t284 = ca.if_else(t48_not, t274, 0.0)
-    t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t48_not, 2.0 * t285, 2.0 * t283)
-    t287 = ca.if_else(t27_not, t286, 0.0)
-    t288 = t209
-    t289 = 2.0 * t31 * t288
-    t290 = t289 * t207
-    t291 = -t290 * t206
-    t292 = ca.if_else(t5_not, t291, 0.0)
-    t293 = -t290 * t214
-    t294 = ca.if_else(t5_not, -t293, 0.0)
-    t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
-    t297 = ca.if_else(t27_not, t296, 0.0)
-    t298 = -t290 * t224
-    t299 = ca.if_else(t2_not, t298, 0.0)
-    t300 = (t288 / t33) - t290 * t227
-    t301 = ca.if_else(t2_not, t300, 0.0)
-    t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
-    t304 = ca.if_else(t27_not, t303, 0.0)
-    t305 = ca.if_else(t220_not, t304, 0.0)
-    t306 = (t297 / t201 / t51) - t305 * t202
-    t307 = ca.if_else(t48_not, t297, 0.0)
-    t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t48_not, 2.0 * t308, 2.0 * t306)
-    t310 = ca.if_else(t27_not, t309, 0.0)
-    t311 = -t20 - t109
-    t312 = t24 * t24
-    t313 = t312 + (t311 * t311)
-    t314 = t311 / t313
-    t315 = t24 / t313
-    t316 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t317 = (t21 * t21) + t312
-    t318 = t24 / t317
-    t319 = t129 - t130
-    t316_not = ca.logic_not(t316)
-    t320 = ca.if_else(
-        t316_not, ((t319 * t21) / t317) - t121 * t318 - t127 * t318, -t319 * t314 - t121 * t315 - t127 * t315
-    )
-    t321 = ca.if_else(t6_not, t320, 0.0)
-    t322 = t154 - t155
-    t323 = ca.if_else(
-        t316_not, ((t322 * t21) / t317) - t150 * t318 - t153 * t318, -t322 * t314 - t150 * t315 - t153 * t315
-    )
-    t324 = ca.if_else(t6_not, t323, 0.0)
-    t325 = t175 - t176
-    t326 = ca.if_else(
-        t316_not, ((t325 * t21) / t317) - t172 * t318 - t174 * t318, -t325 * t314 - t172 * t315 - t174 * t315
-    )
-    t327 = ca.if_else(t6_not, t326, 0.0)
-    t328 = t196 - t197
-    t329 = ca.if_else(
-        t316_not, ((t328 * t21) / t317) - t193 * t318 - t195 * t318, -t328 * t314 - t193 * t315 - t195 * t315
-    )
-    t330 = ca.if_else(t6_not, t329, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[2], -q[1]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t133, t158, t179, t200, t241, t264, t287, t310, t321, t324, t327, t330]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                -base_d_q[0, 3],
+                base_d_q[0, 2],
+                base_d_q[0, 1],
+                base_d_q[1, 0],
+                -base_d_q[1, 3],
+                base_d_q[1, 2],
+                base_d_q[1, 1],
+                base_d_q[2, 0],
+                -base_d_q[2, 3],
+                base_d_q[2, 2],
+                base_d_q[2, 1],
+            ],
+        ),
     )
 
 
@@ -8814,27 +2758,9 @@ def from_euler_extrinsic_xyz(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_xyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xyz", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t7 * t2 + t10 * t1
-    t13 = t6 * t8
-    t14 = t4 * t9
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    return (pack(kind, (4, 1), [t11, t12, t15, t16]),)[0]
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out = from_euler_intrinsic_xyz(base_angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[1], -base_out[2], base_out[3]]),)[0]
 
 
 def from_euler_extrinsic_xyz_with_jacobians(angles, scalar_first=True):
@@ -8854,57 +2780,28 @@ def from_euler_extrinsic_xyz_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_xyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xyz_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t7 * t2 + t10 * t1
-    t13 = t6 * t8
-    t14 = t4 * t9
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t10 * t17
-    t20 = (0.5) * t6
-    t21 = -t8 * t20
-    t22 = t21
-    t23 = (0.5) * t9
-    t24 = -t4 * t23
-    t25 = t24
-    t26 = t22 * t1 - t25 * t2
-    t27 = t25
-    t28 = t22
-    t29 = t27 * t1 - t28 * t2
-    t30 = t7 * t17 - t10 * t18
-    t31 = t22 * t2 + t25 * t1
-    t32 = t27 * t2 + t28 * t1
-    t33 = (0.5) * t14 * t1 - t13 * t18
-    t34 = t4 * t20
-    t35 = t34
-    t36 = -t8 * t23
-    t37 = t36
-    t38 = t35 * t1 + t37 * t2
-    t39 = t37
-    t40 = t35
-    t41 = t39 * t1 + t40 * t2
-    t42 = -t13 * t17 - t14 * t18
-    t43 = t37 * t1 - t35 * t2
-    t44 = t40 * t1 - t39 * t2
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(base_angles)
     return (
-        pack(kind, (4, 1), [t11, t12, t15, t16]),
-        pack(kind, (4, 3), [t19, t26, t29, t30, t31, t32, t33, t38, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[1], -base_out[2], base_out[3]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                -base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[1, 0],
+                -base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                -base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                -base_d_angles[2, 2],
+                base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                base_d_angles[3, 2],
+            ],
+        ),
     )
 
 
@@ -8922,141 +2819,9 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_xyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xyz", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_2
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_3 - q_1
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_2
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 + q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_3, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_2, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12) + (t9 * t9)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t20 + t15
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 + t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = -2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = -t83
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
-    )
-    t86 = t59 + t62
-    t87 = t65 - t64
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t81)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t49)
-    t96 = ca.fabs(t50)
-    t97 = ca.fabs(t54)
-    t98 = ca.fabs(t55)
-    t99 = ca.fabs(t73)
-    t100 = ca.fabs(t74)
-    return (pack(kind, (3, 1), [t90, t39, t69]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[1], -q[2], q[3]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
@@ -9074,527 +2839,28 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_xyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xyz_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_2
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_3 - q_1
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_2
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 + q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_3, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_2, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12) + (t9 * t9)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t20 + t15
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 + t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = -2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = -t83
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
-    )
-    t86 = t59 + t62
-    t87 = t65 - t64
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t81)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t49)
-    t96 = ca.fabs(t50)
-    t97 = ca.fabs(t54)
-    t98 = ca.fabs(t55)
-    t99 = ca.fabs(t73)
-    t100 = ca.fabs(t74)
-    t101 = 2.0 * t78
-    t102 = t80 * t80
-    t103 = (t78 * t78) - (t77 * t77)
-    t104 = t102 + (t103 * t103)
-    t105 = t103 / t104
-    t106 = t80 / t104
-    t107 = 2.0 * t77
-    t108 = t73 / t76 / t76
-    t109 = ca.if_else(t72_not, 1.0, 0.0)
-    t110 = (0.5) / ca.sqrt(t75)
-    t111 = 2.0 * t73
-    t112 = t109 * t111
-    t113 = t112 * t110
-    t114 = (t109 / t76) - t113 * t108
-    t115 = t114 * t107
-    t116 = ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0))
-    t117 = (t79 * t79) + t102
-    t118 = t79 / t117
-    t119 = t80 / t117
-    t120 = t74 / t76 / t76
-    t121 = -t113 * t120
-    t122 = -t114 * t101 - t121 * t107
-    t116_not = ca.logic_not(t116)
-    t123 = ca.if_else(
-        t116_not,
-        t121 * t101 * t119 + t122 * t118 - t115 * t119,
-        ((2.0 * t78 * t121 * t80) / t104) - t122 * t105 - t106 * t115,
-    )
-    t124 = (t82 * t82) + (t84 * t84)
-    t125 = t82 / t124
-    t126 = t84 / t124
-    t127 = t16
-    t128 = t9 / t14 / t14
-    t129 = (0.5) / ca.sqrt(t13)
-    t130 = ca.if_else(t8_not, 1.0, 0.0)
-    t131 = t130
-    t132 = 2.0 * t10 * t131
-    t133 = t132 * t129
-    t134 = -t133 * t128
-    t135 = t134 * t127
-    t136 = 2.0 * t20
-    t137 = t11 / t14 / t14
-    t138 = -t133 * t137
-    t139 = t138 * t136
-    t140 = 2.0 * t19
-    t141 = t18
-    t142 = t10 / t14 / t14
-    t143 = (t131 / t14) - t133 * t142
-    t144 = t12 / t14 / t14
-    t145 = -t133 * t144
-    t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t42_not, t135 + t146 - t139, 0.0)
-    t148 = ca.if_else(t42_not, -t143 * t136 - t138 * t140 - t145 * t127 - t134 * t141, 0.0)
-    t149 = -t148
-    t150 = t59
-    t151 = -t62 - t150
-    t152 = t87 * t87
-    t153 = t152 + (t151 * t151)
-    t154 = t151 / t153
-    t155 = t87 / t153
-    t156 = t49 / t52 / t52
-    t157 = ca.if_else(t40_not, 1.0, 0.0)
-    t158 = t157
-    t159 = (0.5) / ca.sqrt(t51)
-    t160 = 2.0 * t49
-    t161 = t158 * t160
-    t162 = t161 * t159
-    t163 = (t158 / t52) - t162 * t156
-    t164 = t58 * t163
-    t165 = t54 / t57 / t57
-    t166 = t158
-    t167 = (0.5) / ca.sqrt(t56)
-    t168 = 2.0 * t54
-    t169 = t166 * t168
-    t170 = t169 * t167
-    t171 = (t166 / t57) - t170 * t165
-    t172 = t171 * t53
-    t173 = t50 / t52 / t52
-    t174 = -t162 * t173
-    t175 = t61 * t174
-    t176 = t55 / t57 / t57
-    t177 = -t170 * t176
-    t178 = t177 * t60
-    t179 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t180 = (t86 * t86) + t152
-    t181 = t87 / t180
-    t182 = t58 * t174 + t171 * t60
-    t183 = t61 * t163
-    t184 = t177 * t53
-    t185 = t183 + t184 - t182
-    t179_not = ca.logic_not(t179)
-    t186 = ca.if_else(
-        t179_not,
-        ((t185 * t86) / t180) - t164 * t181 - t172 * t181 - t175 * t181 - t178 * t181,
-        -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
-    )
-    t187 = ca.if_else(t41_not, t186, t149 * t125 - t147 * t126)
-    t188 = ca.if_else(t40_not, t187, t123)
-    t189 = 2.0 * t74
-    t190 = ca.if_else(t72_not, -1.0, 0.0)
-    t191 = t190 * t189
-    t192 = t191 * t110
-    t193 = -t192 * t108
-    t194 = t193 * t107
-    t195 = (t190 / t76) - t192 * t120
-    t196 = -t193 * t101 - t195 * t107
-    t197 = ca.if_else(
-        t116_not,
-        t195 * t101 * t119 + t196 * t118 - t119 * t194,
-        ((2.0 * t78 * t195 * t80) / t104) - t196 * t105 - t106 * t194,
-    )
-    t198 = t131
-    t199 = 2.0 * t11 * t198
-    t200 = t199 * t129
-    t201 = -t200 * t128
-    t202 = t201 * t127
-    t203 = (t198 / t14) - t200 * t137
-    t204 = t203 * t136
-    t205 = -t200 * t142
-    t206 = -t200 * t144
-    t207 = t205 * t140 - t206 * t141
-    t208 = ca.if_else(t42_not, t202 + t207 - t204, 0.0)
-    t209 = ca.if_else(t42_not, -t205 * t136 - t203 * t140 - t206 * t127 - t201 * t141, 0.0)
-    t210 = -t209
-    t211 = 2.0 * t50
-    t212 = ca.if_else(t40_not, -1.0, 0.0)
-    t213 = t212
-    t214 = t213 * t211
-    t215 = t214 * t159
-    t216 = -t215 * t156
-    t217 = t58 * t216
-    t218 = 2.0 * t55
-    t219 = t158
-    t220 = t219 * t218
-    t221 = t220 * t167
-    t222 = -t221 * t165
-    t223 = t222 * t53
-    t224 = (t213 / t52) - t215 * t173
-    t225 = t61 * t224
-    t226 = (t219 / t57) - t221 * t176
-    t227 = t226 * t60
-    t228 = t58 * t224 + t222 * t60
-    t229 = t61 * t216
-    t230 = t226 * t53
-    t231 = t229 + t230 - t228
-    t232 = ca.if_else(
-        t179_not,
-        ((t231 * t86) / t180) - t181 * t217 - t181 * t223 - t181 * t225 - t181 * t227,
-        -t231 * t154 - t155 * t217 - t155 * t223 - t155 * t225 - t155 * t227,
-    )
-    t233 = ca.if_else(t41_not, t232, t210 * t125 - t208 * t126)
-    t234 = ca.if_else(t40_not, t233, t197)
-    t235 = ca.if_else(t30_not, -1.0, 1.0)
-    t236 = t235
-    t237 = ca.if_else(t72_not, t236, 0.0)
-    t238 = t237 * t111
-    t239 = t238 * t110
-    t240 = (t237 / t76) - t239 * t108
-    t241 = t240 * t107
-    t242 = -t239 * t120
-    t243 = -t240 * t101 - t242 * t107
-    t244 = ca.if_else(
-        t116_not,
-        t242 * t101 * t119 + t243 * t118 - t119 * t241,
-        ((2.0 * t78 * t242 * t80) / t104) - t243 * t105 - t106 * t241,
-    )
-    t245 = t131
-    t246 = 2.0 * t12 * t245
-    t247 = t246 * t129
-    t248 = -t247 * t128
-    t249 = t248 * t127
-    t250 = -t247 * t137
-    t251 = t250 * t136
-    t252 = -t247 * t142
-    t253 = (t245 / t14) - t247 * t144
-    t254 = t252 * t140 - t253 * t141
-    t255 = ca.if_else(t42_not, t249 + t254 - t251, 0.0)
-    t256 = ca.if_else(t42_not, -t252 * t136 - t250 * t140 - t253 * t127 - t248 * t141, 0.0)
-    t257 = -t256
-    t258 = t158
-    t259 = t258 * t160
-    t260 = t259 * t159
-    t261 = (t258 / t52) - t260 * t156
-    t262 = t58 * t261
-    t263 = t213
-    t264 = t263 * t168
-    t265 = t264 * t167
-    t266 = (t263 / t57) - t265 * t165
-    t267 = t266 * t53
-    t268 = -t260 * t173
-    t269 = t61 * t268
-    t270 = -t265 * t176
-    t271 = t270 * t60
-    t272 = t58 * t268 + t266 * t60
-    t273 = t61 * t261
-    t274 = t270 * t53
-    t275 = t273 + t274 - t272
-    t276 = ca.if_else(
-        t179_not,
-        ((t275 * t86) / t180) - t181 * t262 - t181 * t267 - t181 * t269 - t181 * t271,
-        -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
-    )
-    t277 = ca.if_else(t41_not, t276, t257 * t125 - t255 * t126)
-    t278 = ca.if_else(t40_not, t277, t244)
-    t279 = t236
-    t280 = ca.if_else(t72_not, t279, 0.0)
-    t281 = t280 * t189
-    t282 = t281 * t110
-    t283 = -t282 * t108
-    t284 = t283 * t107
-    t285 = (t280 / t76) - t282 * t120
-    t286 = -t283 * t101 - t285 * t107
-    t287 = ca.if_else(
-        t116_not,
-        t285 * t101 * t119 + t286 * t118 - t119 * t284,
-        ((2.0 * t78 * t285 * t80) / t104) - t286 * t105 - t106 * t284,
-    )
-    t288 = t131
-    t289 = 2.0 * t9 * t288
-    t290 = t289 * t129
-    t291 = (t288 / t14) - t290 * t128
-    t292 = t291 * t127
-    t293 = -t290 * t137
-    t294 = t293 * t136
-    t295 = -t290 * t142
-    t296 = -t290 * t144
-    t297 = t295 * t140 - t296 * t141
-    t298 = ca.if_else(t42_not, t292 + t297 - t294, 0.0)
-    t299 = ca.if_else(t42_not, -t295 * t136 - t293 * t140 - t296 * t127 - t291 * t141, 0.0)
-    t300 = -t299
-    t301 = t158
-    t302 = t301 * t211
-    t303 = t302 * t159
-    t304 = -t303 * t156
-    t305 = t58 * t304
-    t306 = t158
-    t307 = t306 * t218
-    t308 = t307 * t167
-    t309 = -t308 * t165
-    t310 = t309 * t53
-    t311 = (t301 / t52) - t303 * t173
-    t312 = t61 * t311
-    t313 = (t306 / t57) - t308 * t176
-    t314 = t313 * t60
-    t315 = t58 * t311 + t309 * t60
-    t316 = t61 * t304
-    t317 = t313 * t53
-    t318 = t316 + t317 - t315
-    t319 = ca.if_else(
-        t179_not,
-        ((t318 * t86) / t180) - t314 * t181 - t181 * t305 - t181 * t310 - t181 * t312,
-        -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
-    )
-    t320 = ca.if_else(t41_not, t319, t300 * t125 - t298 * t126)
-    t321 = ca.if_else(t40_not, t320, t287)
-    t322 = (t22 * t22) + (t38 * t38)
-    t323 = t22 / t322
-    t324 = t143 * t141 + t145 * t140 - t138 * t127 - t134 * t136
-    t325 = ca.if_else(t8_not, t324, 0.0)
-    t326 = (0.5) / ca.sqrt(t28)
-    t327 = 2.0 * t25
-    t328 = 2.0 * t27
-    t329 = t143 + t145
-    t330 = ca.if_else(t23_not, t329, 0.0)
-    t331 = t134 - t138
-    t332 = ca.if_else(t23_not, t331, 0.0)
-    t333 = t330 * t327 + t332 * t328
-    t334 = ca.if_else(t23_not, t333 * t326, 0.0)
-    t335 = (0.5) / ca.sqrt(t35)
-    t336 = 2.0 * t32
-    t337 = 2.0 * t34
-    t338 = t143 - t145
-    t339 = ca.if_else(t30_not, t338, 0.0)
-    t340 = t138 + t134
-    t341 = ca.if_else(t30_not, t340, 0.0)
-    t342 = t339 * t336 + t341 * t337
-    t343 = ca.if_else(t30_not, t342 * t335, 0.0)
-    t344 = t29 * t343 + t334 * t36
-    t345 = ca.if_else(t8_not, t344, 0.0)
-    t346 = ca.if_else(t8_not, ((t325 * t38) / t322) - t345 * t323, 0.0)
-    t347 = t205 * t141 + t206 * t140 - t203 * t127 - t201 * t136
-    t348 = ca.if_else(t8_not, t347, 0.0)
-    t349 = t205 + t206
-    t350 = ca.if_else(t23_not, t349, 0.0)
-    t351 = t201 - t203
-    t352 = ca.if_else(t23_not, t351, 0.0)
-    t353 = t350 * t327 + t352 * t328
-    t354 = ca.if_else(t23_not, t353 * t326, 0.0)
-    t355 = t205 - t206
-    t356 = ca.if_else(t30_not, t355, 0.0)
-    t357 = t203 + t201
-    t358 = ca.if_else(t30_not, t357, 0.0)
-    t359 = t356 * t336 + t358 * t337
-    t360 = ca.if_else(t30_not, t359 * t335, 0.0)
-    t361 = t29 * t360 + t354 * t36
-    t362 = ca.if_else(t8_not, t361, 0.0)
-    t363 = ca.if_else(t8_not, ((t348 * t38) / t322) - t362 * t323, 0.0)
-    t364 = t252 * t141 + t253 * t140 - t250 * t127 - t248 * t136
-    t365 = ca.if_else(t8_not, t364, 0.0)
-    t366 = t252 + t253
-    t367 = ca.if_else(t23_not, t366, 0.0)
-    t368 = t248 - t250
-    t369 = ca.if_else(t23_not, t368, 0.0)
-    t370 = t367 * t327 + t369 * t328
-    t371 = ca.if_else(t23_not, t370 * t326, 0.0)
-    t372 = t252 - t253
-    t373 = ca.if_else(t30_not, t372, 0.0)
-    t374 = t250 + t248
-    t375 = ca.if_else(t30_not, t374, 0.0)
-    t376 = t373 * t336 + t375 * t337
-    t377 = ca.if_else(t30_not, t376 * t335, 0.0)
-    t378 = t29 * t377 + t371 * t36
-    t379 = ca.if_else(t8_not, t378, 0.0)
-    t380 = ca.if_else(t8_not, ((t365 * t38) / t322) - t379 * t323, 0.0)
-    t381 = t295 * t141 + t296 * t140 - t293 * t127 - t291 * t136
-    t382 = ca.if_else(t8_not, t381, 0.0)
-    t383 = t295 + t296
-    t384 = ca.if_else(t23_not, t383, 0.0)
-    t385 = t291 - t293
-    t386 = ca.if_else(t23_not, t385, 0.0)
-    t387 = t384 * t327 + t386 * t328
-    t388 = ca.if_else(t23_not, t387 * t326, 0.0)
-    t389 = t295 - t296
-    t390 = ca.if_else(t30_not, t389, 0.0)
-    t391 = t293 + t291
-    t392 = ca.if_else(t30_not, t391, 0.0)
-    t393 = t390 * t336 + t392 * t337
-    t394 = ca.if_else(t30_not, t393 * t335, 0.0)
-    t395 = t29 * t394 + t388 * t36
-    t396 = ca.if_else(t8_not, t395, 0.0)
-    t397 = ca.if_else(t8_not, ((t382 * t38) / t322) - t396 * t323, 0.0)
-    t398 = (t46 * t46) + (t47 * t47)
-    t399 = t46 / t398
-    t400 = t47 / t398
-    t401 = ca.if_else(t42_not, t139 + t146 - t135, 0.0)
-    t402 = ca.if_else(t42_not, t143 * t127 + t138 * t141 + t145 * t136 + t134 * t140, 0.0)
-    t403 = t66 * t66
-    t404 = t62 - t150
-    t405 = t403 + (t404 * t404)
-    t406 = t404 / t405
-    t407 = t66 / t405
-    t408 = ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0))
-    t409 = (t63 * t63) + t403
-    t410 = t63 / t409
-    t411 = t66 / t409
-    t412 = t61 * t163 + t177 * t53 + t182
-    t408_not = ca.logic_not(t408)
-    t413 = ca.if_else(
-        t408_not,
-        t412 * t410 + t411 * t175 + t411 * t178 - t411 * t164 - t411 * t172,
-        ((t61 * t66 * t174) / t405) + ((t177 * t66 * t60) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
-    )
-    t414 = ca.if_else(t41_not, t413, t402 * t399 - t401 * t400)
-    t415 = ca.if_else(t40_not, t414, 0.0)
-    t416 = ca.if_else(t42_not, t204 + t207 - t202, 0.0)
-    t417 = ca.if_else(t42_not, t205 * t127 + t203 * t141 + t206 * t136 + t201 * t140, 0.0)
-    t418 = t61 * t216 + t226 * t53 + t228
-    t419 = ca.if_else(
-        t408_not,
-        t418 * t410 + t411 * t225 + t411 * t227 - t411 * t217 - t411 * t223,
-        ((t61 * t66 * t224) / t405) + ((t226 * t66 * t60) / t405) - t418 * t406 - t407 * t217 - t407 * t223,
-    )
-    t420 = ca.if_else(t41_not, t419, t417 * t399 - t416 * t400)
-    t421 = ca.if_else(t40_not, t420, 0.0)
-    t422 = ca.if_else(t42_not, t251 + t254 - t249, 0.0)
-    t423 = ca.if_else(t42_not, t252 * t127 + t250 * t141 + t253 * t136 + t248 * t140, 0.0)
-    t424 = t61 * t261 + t270 * t53 + t272
-    t425 = ca.if_else(
-        t408_not,
-        t424 * t410 + t411 * t269 + t411 * t271 - t411 * t262 - t411 * t267,
-        ((t61 * t66 * t268) / t405) + ((t270 * t66 * t60) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
-    )
-    t426 = ca.if_else(t41_not, t425, t423 * t399 - t422 * t400)
-    t427 = ca.if_else(t40_not, t426, 0.0)
-    t428 = ca.if_else(t42_not, t294 + t297 - t292, 0.0)
-    t429 = ca.if_else(t42_not, t295 * t127 + t293 * t141 + t296 * t136 + t291 * t140, 0.0)
-    t430 = t61 * t304 + t313 * t53 + t315
-    t431 = ca.if_else(
-        t408_not,
-        t430 * t410 + t314 * t411 + t411 * t312 - t411 * t305 - t411 * t310,
-        ((t61 * t66 * t311) / t405) + ((t313 * t66 * t60) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
-    )
-    t432 = ca.if_else(t41_not, t431, t429 * t399 - t428 * t400)
-    t433 = ca.if_else(t40_not, t432, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[1], -q[2], q[3]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t90, t39, t69]),
-        pack(kind, (3, 4), [t188, t234, t278, t321, t346, t363, t380, t397, t415, t421, t427, t433]),
+        pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 1],
+                -base_d_q[0, 2],
+                base_d_q[0, 3],
+                -base_d_q[1, 0],
+                -base_d_q[1, 1],
+                base_d_q[1, 2],
+                -base_d_q[1, 3],
+                base_d_q[2, 0],
+                base_d_q[2, 1],
+                -base_d_q[2, 2],
+                base_d_q[2, 3],
+            ],
+        ),
     )
 
 
@@ -9612,27 +2878,8 @@ def from_euler_extrinsic_xzy(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_xzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xzy", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t7 * t2 + t10 * t1
-    t13 = t4 * t9
-    t14 = t6 * t8
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    return (pack(kind, (4, 1), [t11, t12, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyz(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[1], base_out[3], base_out[2]]),)[0]
 
 
 def from_euler_extrinsic_xzy_with_jacobians(angles, scalar_first=True):
@@ -9652,57 +2899,27 @@ def from_euler_extrinsic_xzy_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_xzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xzy_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t7 * t2 + t10 * t1
-    t13 = t4 * t9
-    t14 = t6 * t8
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t10 * t17
-    t20 = (0.5) * t8
-    t21 = t6 * t20
-    t22 = -t21
-    t23 = (0.5) * t4
-    t24 = t9 * t23
-    t25 = t24
-    t26 = t22 * t1 - t25 * t2
-    t27 = -t24
-    t28 = t21
-    t29 = t27 * t1 - t28 * t2
-    t30 = t7 * t17 - t10 * t18
-    t31 = t22 * t2 + t25 * t1
-    t32 = t27 * t2 + t28 * t1
-    t33 = (0.5) * t14 * t1 - t13 * t18
-    t34 = -t9 * t20
-    t35 = t34
-    t36 = t6 * t23
-    t37 = t36
-    t38 = t35 * t1 + t37 * t2
-    t39 = t37
-    t40 = t35
-    t41 = t39 * t1 + t40 * t2
-    t42 = -t13 * t17 - t14 * t18
-    t43 = t37 * t1 - t35 * t2
-    t44 = t40 * t1 - t39 * t2
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t11, t12, t15, t16]),
-        pack(kind, (4, 3), [t19, t26, t29, t30, t31, t32, t33, t38, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[1], base_out[3], base_out[2]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+            ],
+        ),
     )
 
 
@@ -9720,140 +2937,9 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_xzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xzy", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_3
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 + q_2
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_3
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_2 - q_1
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_3, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_2, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12) + (t9 * t9)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t20 + t17
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t65 + t64
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 + t62
-    t86 = t64 - t65
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    return (pack(kind, (3, 1), [t89, t39, t69]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[1], q[3], q[2]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
@@ -9871,523 +2957,28 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_xzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xzy_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_3
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 + q_2
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_3
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_2 - q_1
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_3, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_2, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12) + (t9 * t9)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t20 + t17
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t65 + t64
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 + t62
-    t86 = t64 - t65
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    t100 = 2.0 * t78
-    t101 = t80 * t80
-    t102 = (t78 * t78) - (t77 * t77)
-    t103 = t101 + (t102 * t102)
-    t104 = t102 / t103
-    t105 = t80 / t103
-    t106 = 2.0 * t77
-    t107 = t73 / t76 / t76
-    t108 = ca.if_else(t72_not, 1.0, 0.0)
-    t109 = t108
-    t110 = (0.5) / ca.sqrt(t75)
-    t111 = 2.0 * t73
-    t112 = t109 * t111
-    t113 = t112 * t110
-    t114 = (t109 / t76) - t113 * t107
-    t115 = t114 * t106
-    t116 = ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0))
-    t117 = (t79 * t79) + t101
-    t118 = t79 / t117
-    t119 = t80 / t117
-    t120 = t74 / t76 / t76
-    t121 = -t113 * t120
-    t122 = t114 * t100 + t121 * t106
-    t116_not = ca.logic_not(t116)
-    t123 = ca.if_else(
-        t116_not,
-        t121 * t100 * t119 + t122 * t118 - t115 * t119,
-        ((2.0 * t78 * t121 * t80) / t103) - t122 * t104 - t105 * t115,
-    )
-    t124 = (t82 * t82) + (t83 * t83)
-    t125 = t82 / t124
-    t126 = t83 / t124
-    t127 = t18
-    t128 = t12 / t14 / t14
-    t129 = (0.5) / ca.sqrt(t13)
-    t130 = ca.if_else(t8_not, 1.0, 0.0)
-    t131 = t130
-    t132 = 2.0 * t10 * t131
-    t133 = t132 * t129
-    t134 = -t133 * t128
-    t135 = t134 * t127
-    t136 = 2.0 * t20
-    t137 = t11 / t14 / t14
-    t138 = -t133 * t137
-    t139 = t138 * t136
-    t140 = 2.0 * t19
-    t141 = t16
-    t142 = t10 / t14 / t14
-    t143 = (t131 / t14) - t133 * t142
-    t144 = t9 / t14 / t14
-    t145 = -t133 * t144
-    t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t42_not, t135 + t146 - t139, 0.0)
-    t148 = ca.if_else(t42_not, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127, 0.0)
-    t149 = t59
-    t150 = -t62 - t149
-    t151 = t86 * t86
-    t152 = t151 + (t150 * t150)
-    t153 = t150 / t152
-    t154 = t86 / t152
-    t155 = t49 / t52 / t52
-    t156 = ca.if_else(t40_not, 1.0, 0.0)
-    t157 = t156
-    t158 = (0.5) / ca.sqrt(t51)
-    t159 = 2.0 * t49
-    t160 = t157 * t159
-    t161 = t160 * t158
-    t162 = (t157 / t52) - t161 * t155
-    t163 = t58 * t162
-    t164 = t54 / t57 / t57
-    t165 = t157
-    t166 = (0.5) / ca.sqrt(t56)
-    t167 = 2.0 * t54
-    t168 = t165 * t167
-    t169 = t168 * t166
-    t170 = (t165 / t57) - t169 * t164
-    t171 = t170 * t53
-    t172 = t50 / t52 / t52
-    t173 = -t161 * t172
-    t174 = t61 * t173
-    t175 = t55 / t57 / t57
-    t176 = -t169 * t175
-    t177 = t176 * t60
-    t178 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t179 = (t85 * t85) + t151
-    t180 = t86 / t179
-    t181 = t61 * t162
-    t182 = t176 * t53
-    t183 = t58 * t173 + t170 * t60
-    t184 = t183 - t181 - t182
-    t178_not = ca.logic_not(t178)
-    t185 = ca.if_else(
-        t178_not,
-        ((t184 * t85) / t179) - t163 * t180 - t171 * t180 - t174 * t180 - t177 * t180,
-        -t184 * t153 - t154 * t163 - t154 * t171 - t154 * t174 - t154 * t177,
-    )
-    t186 = ca.if_else(t41_not, t185, t148 * t125 - t147 * t126)
-    t187 = ca.if_else(t40_not, t186, t123)
-    t188 = 2.0 * t74
-    t189 = t109
-    t190 = t189 * t188
-    t191 = t190 * t110
-    t192 = -t191 * t107
-    t193 = t192 * t106
-    t194 = (t189 / t76) - t191 * t120
-    t195 = t192 * t100 + t194 * t106
-    t196 = ca.if_else(
-        t116_not,
-        t194 * t100 * t119 + t195 * t118 - t119 * t193,
-        ((2.0 * t78 * t194 * t80) / t103) - t195 * t104 - t105 * t193,
-    )
-    t197 = t131
-    t198 = 2.0 * t11 * t197
-    t199 = t198 * t129
-    t200 = -t199 * t128
-    t201 = t200 * t127
-    t202 = (t197 / t14) - t199 * t137
-    t203 = t202 * t136
-    t204 = -t199 * t142
-    t205 = -t199 * t144
-    t206 = t204 * t140 - t205 * t141
-    t207 = ca.if_else(t42_not, t201 + t206 - t203, 0.0)
-    t208 = ca.if_else(t42_not, t204 * t136 + t202 * t140 - t200 * t141 - t205 * t127, 0.0)
-    t209 = 2.0 * t50
-    t210 = t157
-    t211 = t210 * t209
-    t212 = t211 * t158
-    t213 = -t212 * t155
-    t214 = t58 * t213
-    t215 = 2.0 * t55
-    t216 = ca.if_else(t40_not, -1.0, 0.0)
-    t217 = t216
-    t218 = t217 * t215
-    t219 = t218 * t166
-    t220 = -t219 * t164
-    t221 = t220 * t53
-    t222 = (t210 / t52) - t212 * t172
-    t223 = t61 * t222
-    t224 = (t217 / t57) - t219 * t175
-    t225 = t224 * t60
-    t226 = t61 * t213
-    t227 = t224 * t53
-    t228 = t58 * t222 + t220 * t60
-    t229 = t228 - t226 - t227
-    t230 = ca.if_else(
-        t178_not,
-        ((t229 * t85) / t179) - t180 * t214 - t180 * t221 - t180 * t223 - t180 * t225,
-        -t229 * t153 - t154 * t214 - t154 * t221 - t154 * t223 - t154 * t225,
-    )
-    t231 = ca.if_else(t41_not, t230, t208 * t125 - t207 * t126)
-    t232 = ca.if_else(t40_not, t231, t196)
-    t233 = ca.if_else(t30_not, -1.0, 1.0)
-    t234 = t233
-    t235 = ca.if_else(t72_not, t234, 0.0)
-    t236 = t235 * t188
-    t237 = t236 * t110
-    t238 = -t237 * t107
-    t239 = t238 * t106
-    t240 = (t235 / t76) - t237 * t120
-    t241 = t238 * t100 + t240 * t106
-    t242 = ca.if_else(
-        t116_not,
-        t240 * t100 * t119 + t241 * t118 - t239 * t119,
-        ((2.0 * t78 * t240 * t80) / t103) - t241 * t104 - t239 * t105,
-    )
-    t243 = t131
-    t244 = 2.0 * t12 * t243
-    t245 = t244 * t129
-    t246 = (t243 / t14) - t245 * t128
-    t247 = t246 * t127
-    t248 = -t245 * t137
-    t249 = t248 * t136
-    t250 = -t245 * t142
-    t251 = -t245 * t144
-    t252 = t250 * t140 - t251 * t141
-    t253 = ca.if_else(t42_not, t247 + t252 - t249, 0.0)
-    t254 = ca.if_else(t42_not, t250 * t136 + t248 * t140 - t246 * t141 - t251 * t127, 0.0)
-    t255 = t157
-    t256 = t255 * t209
-    t257 = t256 * t158
-    t258 = -t257 * t155
-    t259 = t58 * t258
-    t260 = t157
-    t261 = t260 * t215
-    t262 = t261 * t166
-    t263 = -t262 * t164
-    t264 = t263 * t53
-    t265 = (t255 / t52) - t257 * t172
-    t266 = t61 * t265
-    t267 = (t260 / t57) - t262 * t175
-    t268 = t267 * t60
-    t269 = t61 * t258
-    t270 = t267 * t53
-    t271 = t58 * t265 + t263 * t60
-    t272 = t271 - t269 - t270
-    t273 = ca.if_else(
-        t178_not,
-        ((t272 * t85) / t179) - t259 * t180 - t264 * t180 - t266 * t180 - t268 * t180,
-        -t272 * t153 - t259 * t154 - t264 * t154 - t266 * t154 - t268 * t154,
-    )
-    t274 = ca.if_else(t41_not, t273, t254 * t125 - t253 * t126)
-    t275 = ca.if_else(t40_not, t274, t242)
-    t276 = t234
-    t277 = ca.if_else(t72_not, t276, 0.0)
-    t278 = t277 * t111
-    t279 = t278 * t110
-    t280 = (t277 / t76) - t279 * t107
-    t281 = t280 * t106
-    t282 = -t279 * t120
-    t283 = t280 * t100 + t282 * t106
-    t284 = ca.if_else(
-        t116_not,
-        t282 * t100 * t119 + t283 * t118 - t281 * t119,
-        ((2.0 * t78 * t282 * t80) / t103) - t283 * t104 - t281 * t105,
-    )
-    t285 = t131
-    t286 = 2.0 * t9 * t285
-    t287 = t286 * t129
-    t288 = -t287 * t128
-    t289 = t288 * t127
-    t290 = -t287 * t137
-    t291 = t290 * t136
-    t292 = -t287 * t142
-    t293 = (t285 / t14) - t287 * t144
-    t294 = t292 * t140 - t293 * t141
-    t295 = ca.if_else(t42_not, t289 + t294 - t291, 0.0)
-    t296 = ca.if_else(t42_not, t292 * t136 + t290 * t140 - t288 * t141 - t293 * t127, 0.0)
-    t297 = t157
-    t298 = t297 * t159
-    t299 = t298 * t158
-    t300 = (t297 / t52) - t299 * t155
-    t301 = t58 * t300
-    t302 = t217
-    t303 = t302 * t167
-    t304 = t303 * t166
-    t305 = (t302 / t57) - t304 * t164
-    t306 = t305 * t53
-    t307 = -t299 * t172
-    t308 = t61 * t307
-    t309 = -t304 * t175
-    t310 = t309 * t60
-    t311 = t61 * t300
-    t312 = t309 * t53
-    t313 = t58 * t307 + t305 * t60
-    t314 = t313 - t311 - t312
-    t315 = ca.if_else(
-        t178_not,
-        ((t314 * t85) / t179) - t301 * t180 - t306 * t180 - t308 * t180 - t310 * t180,
-        -t314 * t153 - t301 * t154 - t306 * t154 - t308 * t154 - t310 * t154,
-    )
-    t316 = ca.if_else(t41_not, t315, t296 * t125 - t295 * t126)
-    t317 = ca.if_else(t40_not, t316, t284)
-    t318 = (t22 * t22) + (t38 * t38)
-    t319 = t22 / t318
-    t320 = t143 * t141 + t138 * t127 + t134 * t136 + t145 * t140
-    t321 = ca.if_else(t8_not, t320, 0.0)
-    t322 = (0.5) / ca.sqrt(t28)
-    t323 = 2.0 * t25
-    t324 = 2.0 * t27
-    t325 = t143 + t145
-    t326 = ca.if_else(t23_not, t325, 0.0)
-    t327 = t138 + t134
-    t328 = ca.if_else(t23_not, t327, 0.0)
-    t329 = t326 * t323 + t328 * t324
-    t330 = ca.if_else(t23_not, t329 * t322, 0.0)
-    t331 = (0.5) / ca.sqrt(t35)
-    t332 = 2.0 * t32
-    t333 = 2.0 * t34
-    t334 = t143 - t145
-    t335 = ca.if_else(t30_not, t334, 0.0)
-    t336 = t134 - t138
-    t337 = ca.if_else(t30_not, t336, 0.0)
-    t338 = t335 * t332 + t337 * t333
-    t339 = ca.if_else(t30_not, t338 * t331, 0.0)
-    t340 = t29 * t339 + t330 * t36
-    t341 = ca.if_else(t8_not, t340, 0.0)
-    t342 = ca.if_else(t8_not, ((t321 * t38) / t318) - t341 * t319, 0.0)
-    t343 = t204 * t141 + t202 * t127 + t200 * t136 + t205 * t140
-    t344 = ca.if_else(t8_not, t343, 0.0)
-    t345 = t204 + t205
-    t346 = ca.if_else(t23_not, t345, 0.0)
-    t347 = t202 + t200
-    t348 = ca.if_else(t23_not, t347, 0.0)
-    t349 = t346 * t323 + t348 * t324
-    t350 = ca.if_else(t23_not, t349 * t322, 0.0)
-    t351 = t204 - t205
-    t352 = ca.if_else(t30_not, t351, 0.0)
-    t353 = t200 - t202
-    t354 = ca.if_else(t30_not, t353, 0.0)
-    t355 = t352 * t332 + t354 * t333
-    t356 = ca.if_else(t30_not, t355 * t331, 0.0)
-    t357 = t29 * t356 + t350 * t36
-    t358 = ca.if_else(t8_not, t357, 0.0)
-    t359 = ca.if_else(t8_not, ((t344 * t38) / t318) - t358 * t319, 0.0)
-    t360 = t250 * t141 + t248 * t127 + t246 * t136 + t251 * t140
-    t361 = ca.if_else(t8_not, t360, 0.0)
-    t362 = t250 + t251
-    t363 = ca.if_else(t23_not, t362, 0.0)
-    t364 = t248 + t246
-    t365 = ca.if_else(t23_not, t364, 0.0)
-    t366 = t363 * t323 + t365 * t324
-    t367 = ca.if_else(t23_not, t366 * t322, 0.0)
-    t368 = t250 - t251
-    t369 = ca.if_else(t30_not, t368, 0.0)
-    t370 = t246 - t248
-    t371 = ca.if_else(t30_not, t370, 0.0)
-    t372 = t369 * t332 + t371 * t333
-    t373 = ca.if_else(t30_not, t372 * t331, 0.0)
-    t374 = t29 * t373 + t367 * t36
-    t375 = ca.if_else(t8_not, t374, 0.0)
-    t376 = ca.if_else(t8_not, ((t361 * t38) / t318) - t375 * t319, 0.0)
-    t377 = t292 * t141 + t290 * t127 + t288 * t136 + t293 * t140
-    t378 = ca.if_else(t8_not, t377, 0.0)
-    t379 = t292 + t293
-    t380 = ca.if_else(t23_not, t379, 0.0)
-    t381 = t290 + t288
-    t382 = ca.if_else(t23_not, t381, 0.0)
-    t383 = t380 * t323 + t382 * t324
-    t384 = ca.if_else(t23_not, t383 * t322, 0.0)
-    t385 = t292 - t293
-    t386 = ca.if_else(t30_not, t385, 0.0)
-    t387 = t288 - t290
-    t388 = ca.if_else(t30_not, t387, 0.0)
-    t389 = t386 * t332 + t388 * t333
-    t390 = ca.if_else(t30_not, t389 * t331, 0.0)
-    t391 = t29 * t390 + t384 * t36
-    t392 = ca.if_else(t8_not, t391, 0.0)
-    t393 = ca.if_else(t8_not, ((t378 * t38) / t318) - t392 * t319, 0.0)
-    t394 = (t46 * t46) + (t47 * t47)
-    t395 = t46 / t394
-    t396 = t47 / t394
-    t397 = ca.if_else(t42_not, t139 + t146 - t135, 0.0)
-    t398 = ca.if_else(t42_not, t143 * t127 + t134 * t140 - t138 * t141 - t145 * t136, 0.0)
-    t399 = t66 * t66
-    t400 = t62 - t149
-    t401 = t399 + (t400 * t400)
-    t402 = t400 / t401
-    t403 = t66 / t401
-    t404 = ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0))
-    t405 = (t63 * t63) + t399
-    t406 = t63 / t405
-    t407 = t66 / t405
-    t408 = t181 + t182 + t183
-    t404_not = ca.logic_not(t404)
-    t409 = ca.if_else(
-        t404_not,
-        t408 * t406 + t407 * t174 + t407 * t177 - t407 * t163 - t407 * t171,
-        ((t61 * t66 * t173) / t401) + ((t176 * t66 * t60) / t401) - t408 * t402 - t403 * t163 - t403 * t171,
-    )
-    t410 = ca.if_else(t41_not, t409, t398 * t395 - t397 * t396)
-    t411 = ca.if_else(t40_not, t410, 0.0)
-    t412 = ca.if_else(t42_not, t203 + t206 - t201, 0.0)
-    t413 = ca.if_else(t42_not, t204 * t127 + t200 * t140 - t202 * t141 - t205 * t136, 0.0)
-    t414 = t226 + t227 + t228
-    t415 = ca.if_else(
-        t404_not,
-        t414 * t406 + t407 * t223 + t407 * t225 - t407 * t214 - t407 * t221,
-        ((t61 * t66 * t222) / t401) + ((t224 * t66 * t60) / t401) - t414 * t402 - t403 * t214 - t403 * t221,
-    )
-    t416 = ca.if_else(t41_not, t415, t413 * t395 - t412 * t396)
-    t417 = ca.if_else(t40_not, t416, 0.0)
-    t418 = ca.if_else(t42_not, t249 + t252 - t247, 0.0)
-    t419 = ca.if_else(t42_not, t250 * t127 + t246 * t140 - t248 * t141 - t251 * t136, 0.0)
-    t420 = t269 + t270 + t271
-    t421 = ca.if_else(
-        t404_not,
-        t420 * t406 + t266 * t407 + t268 * t407 - t259 * t407 - t264 * t407,
-        ((t61 * t66 * t265) / t401) + ((t267 * t66 * t60) / t401) - t420 * t402 - t259 * t403 - t264 * t403,
-    )
-    t422 = ca.if_else(t41_not, t421, t419 * t395 - t418 * t396)
-    t423 = ca.if_else(t40_not, t422, 0.0)
-    t424 = ca.if_else(t42_not, t291 + t294 - t289, 0.0)
-    t425 = ca.if_else(t42_not, t292 * t127 + t288 * t140 - t290 * t141 - t293 * t136, 0.0)
-    t426 = t311 + t312 + t313
-    t427 = ca.if_else(
-        t404_not,
-        t426 * t406 + t308 * t407 + t310 * t407 - t301 * t407 - t306 * t407,
-        ((t61 * t66 * t307) / t401) + ((t309 * t66 * t60) / t401) - t426 * t402 - t301 * t403 - t306 * t403,
-    )
-    t428 = ca.if_else(t41_not, t427, t425 * t395 - t424 * t396)
-    t429 = ca.if_else(t40_not, t428, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[1], q[3], q[2]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t89, t39, t69]),
-        pack(kind, (3, 4), [t187, t232, t275, t317, t342, t359, t376, t393, t411, t417, t423, t429]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 1],
+                base_d_q[0, 3],
+                base_d_q[0, 2],
+                base_d_q[1, 0],
+                base_d_q[1, 1],
+                base_d_q[1, 3],
+                base_d_q[1, 2],
+                base_d_q[2, 0],
+                base_d_q[2, 1],
+                base_d_q[2, 3],
+                base_d_q[2, 2],
+            ],
+        ),
     )
 
 
@@ -10405,27 +2996,8 @@ def from_euler_extrinsic_yxz(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_yxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yxz", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t6 * t8
-    t13 = t4 * t9
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t10 * t1
-    t16 = t12 * t2 + t13 * t1
-    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyz(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[2], base_out[1], base_out[3]]),)[0]
 
 
 def from_euler_extrinsic_yxz_with_jacobians(angles, scalar_first=True):
@@ -10445,57 +3017,27 @@ def from_euler_extrinsic_yxz_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_yxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yxz_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t6 * t8
-    t13 = t4 * t9
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t10 * t1
-    t16 = t12 * t2 + t13 * t1
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t10 * t17
-    t20 = (0.5) * t6
-    t21 = t8 * t20
-    t22 = -t21
-    t23 = (0.5) * t9
-    t24 = t4 * t23
-    t25 = t24
-    t26 = t22 * t1 - t25 * t2
-    t27 = -t24
-    t28 = t21
-    t29 = t27 * t1 - t28 * t2
-    t30 = -t12 * t18 - t13 * t17
-    t31 = t4 * t20
-    t32 = t31
-    t33 = -t8 * t23
-    t34 = t33
-    t35 = t32 * t1 - t34 * t2
-    t36 = t34
-    t37 = t32
-    t38 = t36 * t1 - t37 * t2
-    t39 = t7 * t17 - t10 * t18
-    t40 = t22 * t2 + t25 * t1
-    t41 = t27 * t2 + t28 * t1
-    t42 = t12 * t17 - t13 * t18
-    t43 = t32 * t2 + t34 * t1
-    t44 = t36 * t2 + t37 * t1
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-        pack(kind, (4, 3), [t19, t26, t29, t30, t35, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[2], base_out[1], base_out[3]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+            ],
+        ),
     )
 
 
@@ -10513,140 +3055,9 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_yxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yxz", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_1
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_2 + q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_1
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_3 - q_2
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_1, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_2, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t9 * t9) + (t11 * t11) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t20 + t17
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t65 + t64
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 + t62
-    t86 = t64 - t65
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    return (pack(kind, (3, 1), [t89, t39, t69]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[1], q[3]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
@@ -10664,523 +3075,28 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_yxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yxz_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_1
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_2 + q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_1
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_3 - q_2
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_1, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_2, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t9 * t9) + (t11 * t11) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t20 + t17
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t65 + t64
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 + t62
-    t86 = t64 - t65
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    t100 = 2.0 * t78
-    t101 = t80 * t80
-    t102 = (t78 * t78) - (t77 * t77)
-    t103 = t101 + (t102 * t102)
-    t104 = t102 / t103
-    t105 = t80 / t103
-    t106 = 2.0 * t77
-    t107 = t73 / t76 / t76
-    t108 = ca.if_else(t72_not, 1.0, 0.0)
-    t109 = t108
-    t110 = (0.5) / ca.sqrt(t75)
-    t111 = 2.0 * t73
-    t112 = t109 * t111
-    t113 = t112 * t110
-    t114 = (t109 / t76) - t113 * t107
-    t115 = t114 * t106
-    t116 = ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0))
-    t117 = (t79 * t79) + t101
-    t118 = t79 / t117
-    t119 = t80 / t117
-    t120 = t74 / t76 / t76
-    t121 = -t113 * t120
-    t122 = t114 * t100 + t121 * t106
-    t116_not = ca.logic_not(t116)
-    t123 = ca.if_else(
-        t116_not,
-        t121 * t100 * t119 + t122 * t118 - t115 * t119,
-        ((2.0 * t78 * t121 * t80) / t103) - t122 * t104 - t105 * t115,
-    )
-    t124 = (t82 * t82) + (t83 * t83)
-    t125 = t82 / t124
-    t126 = t83 / t124
-    t127 = t18
-    t128 = t12 / t14 / t14
-    t129 = (0.5) / ca.sqrt(t13)
-    t130 = ca.if_else(t8_not, 1.0, 0.0)
-    t131 = t130
-    t132 = 2.0 * t10 * t131
-    t133 = t132 * t129
-    t134 = -t133 * t128
-    t135 = t134 * t127
-    t136 = 2.0 * t20
-    t137 = t11 / t14 / t14
-    t138 = -t133 * t137
-    t139 = t138 * t136
-    t140 = 2.0 * t19
-    t141 = t16
-    t142 = t10 / t14 / t14
-    t143 = (t131 / t14) - t133 * t142
-    t144 = t9 / t14 / t14
-    t145 = -t133 * t144
-    t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t42_not, t135 + t146 - t139, 0.0)
-    t148 = ca.if_else(t42_not, t143 * t136 + t138 * t140 - t145 * t127 - t134 * t141, 0.0)
-    t149 = t59
-    t150 = -t62 - t149
-    t151 = t86 * t86
-    t152 = t151 + (t150 * t150)
-    t153 = t150 / t152
-    t154 = t86 / t152
-    t155 = t49 / t52 / t52
-    t156 = ca.if_else(t40_not, 1.0, 0.0)
-    t157 = t156
-    t158 = (0.5) / ca.sqrt(t51)
-    t159 = 2.0 * t49
-    t160 = t157 * t159
-    t161 = t160 * t158
-    t162 = (t157 / t52) - t161 * t155
-    t163 = t58 * t162
-    t164 = t54 / t57 / t57
-    t165 = t157
-    t166 = (0.5) / ca.sqrt(t56)
-    t167 = 2.0 * t54
-    t168 = t165 * t167
-    t169 = t168 * t166
-    t170 = (t165 / t57) - t169 * t164
-    t171 = t170 * t53
-    t172 = t50 / t52 / t52
-    t173 = -t161 * t172
-    t174 = t61 * t173
-    t175 = t55 / t57 / t57
-    t176 = -t169 * t175
-    t177 = t176 * t60
-    t178 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t179 = (t85 * t85) + t151
-    t180 = t86 / t179
-    t181 = t61 * t162
-    t182 = t176 * t53
-    t183 = t58 * t173 + t170 * t60
-    t184 = t183 - t181 - t182
-    t178_not = ca.logic_not(t178)
-    t185 = ca.if_else(
-        t178_not,
-        ((t184 * t85) / t179) - t163 * t180 - t171 * t180 - t174 * t180 - t177 * t180,
-        -t184 * t153 - t154 * t163 - t154 * t171 - t154 * t174 - t154 * t177,
-    )
-    t186 = ca.if_else(t41_not, t185, t148 * t125 - t147 * t126)
-    t187 = ca.if_else(t40_not, t186, t123)
-    t188 = ca.if_else(t30_not, -1.0, 1.0)
-    t189 = t188
-    t190 = ca.if_else(t72_not, t189, 0.0)
-    t191 = t190 * t111
-    t192 = t191 * t110
-    t193 = (t190 / t76) - t192 * t107
-    t194 = t193 * t106
-    t195 = -t192 * t120
-    t196 = t193 * t100 + t195 * t106
-    t197 = ca.if_else(
-        t116_not,
-        t195 * t100 * t119 + t196 * t118 - t119 * t194,
-        ((2.0 * t78 * t195 * t80) / t103) - t196 * t104 - t105 * t194,
-    )
-    t198 = t131
-    t199 = 2.0 * t9 * t198
-    t200 = t199 * t129
-    t201 = -t200 * t128
-    t202 = t201 * t127
-    t203 = -t200 * t137
-    t204 = t203 * t136
-    t205 = -t200 * t142
-    t206 = (t198 / t14) - t200 * t144
-    t207 = t205 * t140 - t206 * t141
-    t208 = ca.if_else(t42_not, t202 + t207 - t204, 0.0)
-    t209 = ca.if_else(t42_not, t205 * t136 + t203 * t140 - t206 * t127 - t201 * t141, 0.0)
-    t210 = t157
-    t211 = t210 * t159
-    t212 = t211 * t158
-    t213 = (t210 / t52) - t212 * t155
-    t214 = t58 * t213
-    t215 = ca.if_else(t40_not, -1.0, 0.0)
-    t216 = t215
-    t217 = t216 * t167
-    t218 = t217 * t166
-    t219 = (t216 / t57) - t218 * t164
-    t220 = t219 * t53
-    t221 = -t212 * t172
-    t222 = t61 * t221
-    t223 = -t218 * t175
-    t224 = t223 * t60
-    t225 = t61 * t213
-    t226 = t223 * t53
-    t227 = t58 * t221 + t219 * t60
-    t228 = t227 - t225 - t226
-    t229 = ca.if_else(
-        t178_not,
-        ((t228 * t85) / t179) - t180 * t214 - t180 * t220 - t180 * t222 - t180 * t224,
-        -t228 * t153 - t154 * t214 - t154 * t220 - t154 * t222 - t154 * t224,
-    )
-    t230 = ca.if_else(t41_not, t229, t209 * t125 - t208 * t126)
-    t231 = ca.if_else(t40_not, t230, t197)
-    t232 = 2.0 * t74
-    t233 = t109
-    t234 = t233 * t232
-    t235 = t234 * t110
-    t236 = -t235 * t107
-    t237 = t236 * t106
-    t238 = (t233 / t76) - t235 * t120
-    t239 = t236 * t100 + t238 * t106
-    t240 = ca.if_else(
-        t116_not,
-        t238 * t100 * t119 + t239 * t118 - t237 * t119,
-        ((2.0 * t78 * t238 * t80) / t103) - t239 * t104 - t237 * t105,
-    )
-    t241 = t131
-    t242 = 2.0 * t11 * t241
-    t243 = t242 * t129
-    t244 = -t243 * t128
-    t245 = t244 * t127
-    t246 = (t241 / t14) - t243 * t137
-    t247 = t246 * t136
-    t248 = -t243 * t142
-    t249 = -t243 * t144
-    t250 = t248 * t140 - t249 * t141
-    t251 = ca.if_else(t42_not, t245 + t250 - t247, 0.0)
-    t252 = ca.if_else(t42_not, t248 * t136 + t246 * t140 - t249 * t127 - t244 * t141, 0.0)
-    t253 = 2.0 * t50
-    t254 = t157
-    t255 = t254 * t253
-    t256 = t255 * t158
-    t257 = -t256 * t155
-    t258 = t58 * t257
-    t259 = 2.0 * t55
-    t260 = t216
-    t261 = t260 * t259
-    t262 = t261 * t166
-    t263 = -t262 * t164
-    t264 = t263 * t53
-    t265 = (t254 / t52) - t256 * t172
-    t266 = t61 * t265
-    t267 = (t260 / t57) - t262 * t175
-    t268 = t267 * t60
-    t269 = t61 * t257
-    t270 = t267 * t53
-    t271 = t58 * t265 + t263 * t60
-    t272 = t271 - t269 - t270
-    t273 = ca.if_else(
-        t178_not,
-        ((t272 * t85) / t179) - t258 * t180 - t264 * t180 - t266 * t180 - t268 * t180,
-        -t272 * t153 - t258 * t154 - t264 * t154 - t266 * t154 - t268 * t154,
-    )
-    t274 = ca.if_else(t41_not, t273, t252 * t125 - t251 * t126)
-    t275 = ca.if_else(t40_not, t274, t240)
-    t276 = t189
-    t277 = ca.if_else(t72_not, t276, 0.0)
-    t278 = t277 * t232
-    t279 = t278 * t110
-    t280 = -t279 * t107
-    t281 = t280 * t106
-    t282 = (t277 / t76) - t279 * t120
-    t283 = t280 * t100 + t282 * t106
-    t284 = ca.if_else(
-        t116_not,
-        t282 * t100 * t119 + t283 * t118 - t281 * t119,
-        ((2.0 * t78 * t282 * t80) / t103) - t283 * t104 - t281 * t105,
-    )
-    t285 = t131
-    t286 = 2.0 * t12 * t285
-    t287 = t286 * t129
-    t288 = (t285 / t14) - t287 * t128
-    t289 = t288 * t127
-    t290 = -t287 * t137
-    t291 = t290 * t136
-    t292 = -t287 * t142
-    t293 = -t287 * t144
-    t294 = t292 * t140 - t293 * t141
-    t295 = ca.if_else(t42_not, t289 + t294 - t291, 0.0)
-    t296 = ca.if_else(t42_not, t292 * t136 + t290 * t140 - t293 * t127 - t288 * t141, 0.0)
-    t297 = t157
-    t298 = t297 * t253
-    t299 = t298 * t158
-    t300 = -t299 * t155
-    t301 = t58 * t300
-    t302 = t157
-    t303 = t302 * t259
-    t304 = t303 * t166
-    t305 = -t304 * t164
-    t306 = t305 * t53
-    t307 = (t297 / t52) - t299 * t172
-    t308 = t61 * t307
-    t309 = (t302 / t57) - t304 * t175
-    t310 = t309 * t60
-    t311 = t61 * t300
-    t312 = t309 * t53
-    t313 = t58 * t307 + t305 * t60
-    t314 = t313 - t311 - t312
-    t315 = ca.if_else(
-        t178_not,
-        ((t314 * t85) / t179) - t301 * t180 - t306 * t180 - t308 * t180 - t310 * t180,
-        -t314 * t153 - t301 * t154 - t306 * t154 - t308 * t154 - t310 * t154,
-    )
-    t316 = ca.if_else(t41_not, t315, t296 * t125 - t295 * t126)
-    t317 = ca.if_else(t40_not, t316, t284)
-    t318 = (t22 * t22) + (t38 * t38)
-    t319 = t22 / t318
-    t320 = t143 * t141 + t145 * t140 + t138 * t127 + t134 * t136
-    t321 = ca.if_else(t8_not, t320, 0.0)
-    t322 = (0.5) / ca.sqrt(t28)
-    t323 = 2.0 * t25
-    t324 = 2.0 * t27
-    t325 = t143 + t145
-    t326 = ca.if_else(t23_not, t325, 0.0)
-    t327 = t138 + t134
-    t328 = ca.if_else(t23_not, t327, 0.0)
-    t329 = t326 * t323 + t328 * t324
-    t330 = ca.if_else(t23_not, t329 * t322, 0.0)
-    t331 = (0.5) / ca.sqrt(t35)
-    t332 = 2.0 * t32
-    t333 = 2.0 * t34
-    t334 = t143 - t145
-    t335 = ca.if_else(t30_not, t334, 0.0)
-    t336 = t134 - t138
-    t337 = ca.if_else(t30_not, t336, 0.0)
-    t338 = t335 * t332 + t337 * t333
-    t339 = ca.if_else(t30_not, t338 * t331, 0.0)
-    t340 = t29 * t339 + t330 * t36
-    t341 = ca.if_else(t8_not, t340, 0.0)
-    t342 = ca.if_else(t8_not, ((t321 * t38) / t318) - t341 * t319, 0.0)
-    t343 = t205 * t141 + t206 * t140 + t203 * t127 + t201 * t136
-    t344 = ca.if_else(t8_not, t343, 0.0)
-    t345 = t205 + t206
-    t346 = ca.if_else(t23_not, t345, 0.0)
-    t347 = t203 + t201
-    t348 = ca.if_else(t23_not, t347, 0.0)
-    t349 = t346 * t323 + t348 * t324
-    t350 = ca.if_else(t23_not, t349 * t322, 0.0)
-    t351 = t205 - t206
-    t352 = ca.if_else(t30_not, t351, 0.0)
-    t353 = t201 - t203
-    t354 = ca.if_else(t30_not, t353, 0.0)
-    t355 = t352 * t332 + t354 * t333
-    t356 = ca.if_else(t30_not, t355 * t331, 0.0)
-    t357 = t29 * t356 + t350 * t36
-    t358 = ca.if_else(t8_not, t357, 0.0)
-    t359 = ca.if_else(t8_not, ((t344 * t38) / t318) - t358 * t319, 0.0)
-    t360 = t248 * t141 + t249 * t140 + t246 * t127 + t244 * t136
-    t361 = ca.if_else(t8_not, t360, 0.0)
-    t362 = t248 + t249
-    t363 = ca.if_else(t23_not, t362, 0.0)
-    t364 = t246 + t244
-    t365 = ca.if_else(t23_not, t364, 0.0)
-    t366 = t363 * t323 + t365 * t324
-    t367 = ca.if_else(t23_not, t366 * t322, 0.0)
-    t368 = t248 - t249
-    t369 = ca.if_else(t30_not, t368, 0.0)
-    t370 = t244 - t246
-    t371 = ca.if_else(t30_not, t370, 0.0)
-    t372 = t369 * t332 + t371 * t333
-    t373 = ca.if_else(t30_not, t372 * t331, 0.0)
-    t374 = t29 * t373 + t367 * t36
-    t375 = ca.if_else(t8_not, t374, 0.0)
-    t376 = ca.if_else(t8_not, ((t361 * t38) / t318) - t375 * t319, 0.0)
-    t377 = t292 * t141 + t293 * t140 + t290 * t127 + t288 * t136
-    t378 = ca.if_else(t8_not, t377, 0.0)
-    t379 = t292 + t293
-    t380 = ca.if_else(t23_not, t379, 0.0)
-    t381 = t290 + t288
-    t382 = ca.if_else(t23_not, t381, 0.0)
-    t383 = t380 * t323 + t382 * t324
-    t384 = ca.if_else(t23_not, t383 * t322, 0.0)
-    t385 = t292 - t293
-    t386 = ca.if_else(t30_not, t385, 0.0)
-    t387 = t288 - t290
-    t388 = ca.if_else(t30_not, t387, 0.0)
-    t389 = t386 * t332 + t388 * t333
-    t390 = ca.if_else(t30_not, t389 * t331, 0.0)
-    t391 = t29 * t390 + t384 * t36
-    t392 = ca.if_else(t8_not, t391, 0.0)
-    t393 = ca.if_else(t8_not, ((t378 * t38) / t318) - t392 * t319, 0.0)
-    t394 = (t46 * t46) + (t47 * t47)
-    t395 = t46 / t394
-    t396 = t47 / t394
-    t397 = ca.if_else(t42_not, t139 + t146 - t135, 0.0)
-    t398 = ca.if_else(t42_not, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141, 0.0)
-    t399 = t66 * t66
-    t400 = t62 - t149
-    t401 = t399 + (t400 * t400)
-    t402 = t400 / t401
-    t403 = t66 / t401
-    t404 = ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0))
-    t405 = (t63 * t63) + t399
-    t406 = t63 / t405
-    t407 = t66 / t405
-    t408 = t181 + t182 + t183
-    t404_not = ca.logic_not(t404)
-    t409 = ca.if_else(
-        t404_not,
-        t408 * t406 + t407 * t174 + t407 * t177 - t407 * t163 - t407 * t171,
-        ((t61 * t66 * t173) / t401) + ((t176 * t66 * t60) / t401) - t408 * t402 - t403 * t163 - t403 * t171,
-    )
-    t410 = ca.if_else(t41_not, t409, t398 * t395 - t397 * t396)
-    t411 = ca.if_else(t40_not, t410, 0.0)
-    t412 = ca.if_else(t42_not, t204 + t207 - t202, 0.0)
-    t413 = ca.if_else(t42_not, t205 * t127 + t201 * t140 - t206 * t136 - t203 * t141, 0.0)
-    t414 = t225 + t226 + t227
-    t415 = ca.if_else(
-        t404_not,
-        t414 * t406 + t407 * t222 + t407 * t224 - t407 * t214 - t407 * t220,
-        ((t61 * t66 * t221) / t401) + ((t223 * t66 * t60) / t401) - t414 * t402 - t403 * t214 - t403 * t220,
-    )
-    t416 = ca.if_else(t41_not, t415, t413 * t395 - t412 * t396)
-    t417 = ca.if_else(t40_not, t416, 0.0)
-    t418 = ca.if_else(t42_not, t247 + t250 - t245, 0.0)
-    t419 = ca.if_else(t42_not, t248 * t127 + t244 * t140 - t249 * t136 - t246 * t141, 0.0)
-    t420 = t269 + t270 + t271
-    t421 = ca.if_else(
-        t404_not,
-        t420 * t406 + t266 * t407 + t268 * t407 - t258 * t407 - t264 * t407,
-        ((t61 * t66 * t265) / t401) + ((t267 * t66 * t60) / t401) - t420 * t402 - t258 * t403 - t264 * t403,
-    )
-    t422 = ca.if_else(t41_not, t421, t419 * t395 - t418 * t396)
-    t423 = ca.if_else(t40_not, t422, 0.0)
-    t424 = ca.if_else(t42_not, t291 + t294 - t289, 0.0)
-    t425 = ca.if_else(t42_not, t292 * t127 + t288 * t140 - t293 * t136 - t290 * t141, 0.0)
-    t426 = t311 + t312 + t313
-    t427 = ca.if_else(
-        t404_not,
-        t426 * t406 + t308 * t407 + t310 * t407 - t301 * t407 - t306 * t407,
-        ((t61 * t66 * t307) / t401) + ((t309 * t66 * t60) / t401) - t426 * t402 - t301 * t403 - t306 * t403,
-    )
-    t428 = ca.if_else(t41_not, t427, t425 * t395 - t424 * t396)
-    t429 = ca.if_else(t40_not, t428, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[1], q[3]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t89, t39, t69]),
-        pack(kind, (3, 4), [t187, t231, t275, t317, t342, t359, t376, t393, t411, t417, t423, t429]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 2],
+                base_d_q[0, 1],
+                base_d_q[0, 3],
+                base_d_q[1, 0],
+                base_d_q[1, 2],
+                base_d_q[1, 1],
+                base_d_q[1, 3],
+                base_d_q[2, 0],
+                base_d_q[2, 2],
+                base_d_q[2, 1],
+                base_d_q[2, 3],
+            ],
+        ),
     )
 
 
@@ -11198,27 +3114,9 @@ def from_euler_extrinsic_yzx(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_yzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yzx", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = ca.sin(t3)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t4 * t8
-    t13 = t6 * t9
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t10 * t1
-    t16 = t12 * t2 + t13 * t1
-    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out = from_euler_intrinsic_xyz(base_angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[3], base_out[1], -base_out[2]]),)[0]
 
 
 def from_euler_extrinsic_yzx_with_jacobians(angles, scalar_first=True):
@@ -11238,57 +3136,28 @@ def from_euler_extrinsic_yzx_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_yzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yzx_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = ca.sin(t3)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t4 * t8
-    t13 = t6 * t9
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t10 * t1
-    t16 = t12 * t2 + t13 * t1
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t10 * t17
-    t20 = (0.5) * t9
-    t21 = -t6 * t20
-    t22 = t21
-    t23 = (0.5) * t4
-    t24 = -t8 * t23
-    t25 = t24
-    t26 = t22 * t1 - t25 * t2
-    t27 = t25
-    t28 = t22
-    t29 = t27 * t1 - t28 * t2
-    t30 = -t12 * t18 - t13 * t17
-    t31 = -t8 * t20
-    t32 = t31
-    t33 = t6 * t23
-    t34 = t33
-    t35 = t32 * t1 - t34 * t2
-    t36 = t34
-    t37 = t32
-    t38 = t36 * t1 - t37 * t2
-    t39 = t7 * t17 - t10 * t18
-    t40 = t22 * t2 + t25 * t1
-    t41 = t27 * t2 + t28 * t1
-    t42 = t12 * t17 - t13 * t18
-    t43 = t32 * t2 + t34 * t1
-    t44 = t36 * t2 + t37 * t1
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(base_angles)
     return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-        pack(kind, (4, 3), [t19, t26, t29, t30, t35, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[3], base_out[1], -base_out[2]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                -base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[1, 0],
+                -base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                -base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                -base_d_angles[2, 2],
+            ],
+        ),
     )
 
 
@@ -11306,141 +3175,9 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_yzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yzx", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_3
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 - q_2
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_3
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 + q_2
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_1, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_2, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t9 * t9) + (t11 * t11) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t15 + t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 + t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = -2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = -t83
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
-    )
-    t86 = t59 + t62
-    t87 = t65 - t64
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t81)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t49)
-    t96 = ca.fabs(t50)
-    t97 = ca.fabs(t54)
-    t98 = ca.fabs(t55)
-    t99 = ca.fabs(t73)
-    t100 = ca.fabs(t74)
-    return (pack(kind, (3, 1), [t90, t39, t69]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[2], -q[3], q[1]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
@@ -11458,527 +3195,28 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_yzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yzx_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_3
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 - q_2
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_3
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 + q_2
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_1, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_2, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t9 * t9) + (t11 * t11) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t12 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t11 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t15 + t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 + t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = -2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = -t83
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
-    )
-    t86 = t59 + t62
-    t87 = t65 - t64
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t81)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t49)
-    t96 = ca.fabs(t50)
-    t97 = ca.fabs(t54)
-    t98 = ca.fabs(t55)
-    t99 = ca.fabs(t73)
-    t100 = ca.fabs(t74)
-    t101 = 2.0 * t78
-    t102 = t80 * t80
-    t103 = (t78 * t78) - (t77 * t77)
-    t104 = t102 + (t103 * t103)
-    t105 = t103 / t104
-    t106 = t80 / t104
-    t107 = 2.0 * t77
-    t108 = t73 / t76 / t76
-    t109 = ca.if_else(t72_not, 1.0, 0.0)
-    t110 = (0.5) / ca.sqrt(t75)
-    t111 = 2.0 * t73
-    t112 = t109 * t111
-    t113 = t112 * t110
-    t114 = (t109 / t76) - t113 * t108
-    t115 = t114 * t107
-    t116 = ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0))
-    t117 = (t79 * t79) + t102
-    t118 = t79 / t117
-    t119 = t80 / t117
-    t120 = t74 / t76 / t76
-    t121 = -t113 * t120
-    t122 = -t114 * t101 - t121 * t107
-    t116_not = ca.logic_not(t116)
-    t123 = ca.if_else(
-        t116_not,
-        t121 * t101 * t119 + t122 * t118 - t115 * t119,
-        ((2.0 * t78 * t121 * t80) / t104) - t122 * t105 - t106 * t115,
-    )
-    t124 = (t82 * t82) + (t84 * t84)
-    t125 = t82 / t124
-    t126 = t84 / t124
-    t127 = t16
-    t128 = t9 / t14 / t14
-    t129 = (0.5) / ca.sqrt(t13)
-    t130 = ca.if_else(t8_not, 1.0, 0.0)
-    t131 = t130
-    t132 = 2.0 * t10 * t131
-    t133 = t132 * t129
-    t134 = -t133 * t128
-    t135 = t134 * t127
-    t136 = 2.0 * t20
-    t137 = t11 / t14 / t14
-    t138 = -t133 * t137
-    t139 = t138 * t136
-    t140 = 2.0 * t19
-    t141 = t18
-    t142 = t10 / t14 / t14
-    t143 = (t131 / t14) - t133 * t142
-    t144 = t12 / t14 / t14
-    t145 = -t133 * t144
-    t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t42_not, t135 + t146 - t139, 0.0)
-    t148 = ca.if_else(t42_not, -t143 * t136 - t134 * t141 - t138 * t140 - t145 * t127, 0.0)
-    t149 = -t148
-    t150 = t59
-    t151 = -t62 - t150
-    t152 = t87 * t87
-    t153 = t152 + (t151 * t151)
-    t154 = t151 / t153
-    t155 = t87 / t153
-    t156 = t49 / t52 / t52
-    t157 = ca.if_else(t40_not, 1.0, 0.0)
-    t158 = t157
-    t159 = (0.5) / ca.sqrt(t51)
-    t160 = 2.0 * t49
-    t161 = t158 * t160
-    t162 = t161 * t159
-    t163 = (t158 / t52) - t162 * t156
-    t164 = t58 * t163
-    t165 = t54 / t57 / t57
-    t166 = t158
-    t167 = (0.5) / ca.sqrt(t56)
-    t168 = 2.0 * t54
-    t169 = t166 * t168
-    t170 = t169 * t167
-    t171 = (t166 / t57) - t170 * t165
-    t172 = t171 * t53
-    t173 = t50 / t52 / t52
-    t174 = -t162 * t173
-    t175 = t61 * t174
-    t176 = t55 / t57 / t57
-    t177 = -t170 * t176
-    t178 = t177 * t60
-    t179 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t180 = (t86 * t86) + t152
-    t181 = t87 / t180
-    t182 = t58 * t174 + t171 * t60
-    t183 = t61 * t163
-    t184 = t177 * t53
-    t185 = t183 + t184 - t182
-    t179_not = ca.logic_not(t179)
-    t186 = ca.if_else(
-        t179_not,
-        ((t185 * t86) / t180) - t164 * t181 - t172 * t181 - t175 * t181 - t178 * t181,
-        -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
-    )
-    t187 = ca.if_else(t41_not, t186, t149 * t125 - t147 * t126)
-    t188 = ca.if_else(t40_not, t187, t123)
-    t189 = 2.0 * t74
-    t190 = ca.if_else(t30_not, -1.0, 1.0)
-    t191 = t190
-    t192 = ca.if_else(t72_not, t191, 0.0)
-    t193 = t192 * t189
-    t194 = t193 * t110
-    t195 = -t194 * t108
-    t196 = t195 * t107
-    t197 = (t192 / t76) - t194 * t120
-    t198 = -t195 * t101 - t197 * t107
-    t199 = ca.if_else(
-        t116_not,
-        t197 * t101 * t119 + t198 * t118 - t119 * t196,
-        ((2.0 * t78 * t197 * t80) / t104) - t198 * t105 - t106 * t196,
-    )
-    t200 = t131
-    t201 = 2.0 * t9 * t200
-    t202 = t201 * t129
-    t203 = (t200 / t14) - t202 * t128
-    t204 = t203 * t127
-    t205 = -t202 * t137
-    t206 = t205 * t136
-    t207 = -t202 * t142
-    t208 = -t202 * t144
-    t209 = t207 * t140 - t208 * t141
-    t210 = ca.if_else(t42_not, t204 + t209 - t206, 0.0)
-    t211 = ca.if_else(t42_not, -t207 * t136 - t203 * t141 - t205 * t140 - t208 * t127, 0.0)
-    t212 = -t211
-    t213 = 2.0 * t50
-    t214 = t158
-    t215 = t214 * t213
-    t216 = t215 * t159
-    t217 = -t216 * t156
-    t218 = t58 * t217
-    t219 = 2.0 * t55
-    t220 = t158
-    t221 = t220 * t219
-    t222 = t221 * t167
-    t223 = -t222 * t165
-    t224 = t223 * t53
-    t225 = (t214 / t52) - t216 * t173
-    t226 = t61 * t225
-    t227 = (t220 / t57) - t222 * t176
-    t228 = t227 * t60
-    t229 = t58 * t225 + t223 * t60
-    t230 = t61 * t217
-    t231 = t227 * t53
-    t232 = t230 + t231 - t229
-    t233 = ca.if_else(
-        t179_not,
-        ((t232 * t86) / t180) - t181 * t218 - t181 * t224 - t181 * t226 - t181 * t228,
-        -t232 * t154 - t155 * t218 - t155 * t224 - t155 * t226 - t155 * t228,
-    )
-    t234 = ca.if_else(t41_not, t233, t212 * t125 - t210 * t126)
-    t235 = ca.if_else(t40_not, t234, t199)
-    t236 = ca.if_else(t72_not, -1.0, 0.0)
-    t237 = t236 * t189
-    t238 = t237 * t110
-    t239 = -t238 * t108
-    t240 = t239 * t107
-    t241 = (t236 / t76) - t238 * t120
-    t242 = -t239 * t101 - t241 * t107
-    t243 = ca.if_else(
-        t116_not,
-        t241 * t101 * t119 + t242 * t118 - t119 * t240,
-        ((2.0 * t78 * t241 * t80) / t104) - t242 * t105 - t106 * t240,
-    )
-    t244 = t131
-    t245 = 2.0 * t11 * t244
-    t246 = t245 * t129
-    t247 = -t246 * t128
-    t248 = t247 * t127
-    t249 = (t244 / t14) - t246 * t137
-    t250 = t249 * t136
-    t251 = -t246 * t142
-    t252 = -t246 * t144
-    t253 = t251 * t140 - t252 * t141
-    t254 = ca.if_else(t42_not, t248 + t253 - t250, 0.0)
-    t255 = ca.if_else(t42_not, -t251 * t136 - t247 * t141 - t249 * t140 - t252 * t127, 0.0)
-    t256 = -t255
-    t257 = ca.if_else(t40_not, -1.0, 0.0)
-    t258 = t257
-    t259 = t258 * t213
-    t260 = t259 * t159
-    t261 = -t260 * t156
-    t262 = t58 * t261
-    t263 = t158
-    t264 = t263 * t219
-    t265 = t264 * t167
-    t266 = -t265 * t165
-    t267 = t266 * t53
-    t268 = (t258 / t52) - t260 * t173
-    t269 = t61 * t268
-    t270 = (t263 / t57) - t265 * t176
-    t271 = t270 * t60
-    t272 = t58 * t268 + t266 * t60
-    t273 = t61 * t261
-    t274 = t270 * t53
-    t275 = t273 + t274 - t272
-    t276 = ca.if_else(
-        t179_not,
-        ((t275 * t86) / t180) - t181 * t262 - t181 * t267 - t181 * t269 - t181 * t271,
-        -t275 * t154 - t155 * t262 - t155 * t267 - t155 * t269 - t155 * t271,
-    )
-    t277 = ca.if_else(t41_not, t276, t256 * t125 - t254 * t126)
-    t278 = ca.if_else(t40_not, t277, t243)
-    t279 = t191
-    t280 = ca.if_else(t72_not, t279, 0.0)
-    t281 = t280 * t111
-    t282 = t281 * t110
-    t283 = (t280 / t76) - t282 * t108
-    t284 = t283 * t107
-    t285 = -t282 * t120
-    t286 = -t283 * t101 - t285 * t107
-    t287 = ca.if_else(
-        t116_not,
-        t285 * t101 * t119 + t286 * t118 - t119 * t284,
-        ((2.0 * t78 * t285 * t80) / t104) - t286 * t105 - t106 * t284,
-    )
-    t288 = t131
-    t289 = 2.0 * t12 * t288
-    t290 = t289 * t129
-    t291 = -t290 * t128
-    t292 = t291 * t127
-    t293 = -t290 * t137
-    t294 = t293 * t136
-    t295 = -t290 * t142
-    t296 = (t288 / t14) - t290 * t144
-    t297 = t295 * t140 - t296 * t141
-    t298 = ca.if_else(t42_not, t292 + t297 - t294, 0.0)
-    t299 = ca.if_else(t42_not, -t295 * t136 - t291 * t141 - t293 * t140 - t296 * t127, 0.0)
-    t300 = -t299
-    t301 = t158
-    t302 = t301 * t160
-    t303 = t302 * t159
-    t304 = (t301 / t52) - t303 * t156
-    t305 = t58 * t304
-    t306 = t258
-    t307 = t306 * t168
-    t308 = t307 * t167
-    t309 = (t306 / t57) - t308 * t165
-    t310 = t309 * t53
-    t311 = -t303 * t173
-    t312 = t61 * t311
-    t313 = -t308 * t176
-    t314 = t313 * t60
-    t315 = t58 * t311 + t309 * t60
-    t316 = t61 * t304
-    t317 = t313 * t53
-    t318 = t316 + t317 - t315
-    t319 = ca.if_else(
-        t179_not,
-        ((t318 * t86) / t180) - t314 * t181 - t181 * t305 - t181 * t310 - t181 * t312,
-        -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
-    )
-    t320 = ca.if_else(t41_not, t319, t300 * t125 - t298 * t126)
-    t321 = ca.if_else(t40_not, t320, t287)
-    t322 = (t22 * t22) + (t38 * t38)
-    t323 = t22 / t322
-    t324 = t143 * t141 + t145 * t140 - t134 * t136 - t138 * t127
-    t325 = ca.if_else(t8_not, t324, 0.0)
-    t326 = (0.5) / ca.sqrt(t28)
-    t327 = 2.0 * t25
-    t328 = 2.0 * t27
-    t329 = t143 + t145
-    t330 = ca.if_else(t23_not, t329, 0.0)
-    t331 = t134 - t138
-    t332 = ca.if_else(t23_not, t331, 0.0)
-    t333 = t330 * t327 + t332 * t328
-    t334 = ca.if_else(t23_not, t333 * t326, 0.0)
-    t335 = (0.5) / ca.sqrt(t35)
-    t336 = 2.0 * t32
-    t337 = 2.0 * t34
-    t338 = t143 - t145
-    t339 = ca.if_else(t30_not, t338, 0.0)
-    t340 = t134 + t138
-    t341 = ca.if_else(t30_not, t340, 0.0)
-    t342 = t339 * t336 + t341 * t337
-    t343 = ca.if_else(t30_not, t342 * t335, 0.0)
-    t344 = t29 * t343 + t334 * t36
-    t345 = ca.if_else(t8_not, t344, 0.0)
-    t346 = ca.if_else(t8_not, ((t325 * t38) / t322) - t345 * t323, 0.0)
-    t347 = t207 * t141 + t208 * t140 - t203 * t136 - t205 * t127
-    t348 = ca.if_else(t8_not, t347, 0.0)
-    t349 = t207 + t208
-    t350 = ca.if_else(t23_not, t349, 0.0)
-    t351 = t203 - t205
-    t352 = ca.if_else(t23_not, t351, 0.0)
-    t353 = t350 * t327 + t352 * t328
-    t354 = ca.if_else(t23_not, t353 * t326, 0.0)
-    t355 = t207 - t208
-    t356 = ca.if_else(t30_not, t355, 0.0)
-    t357 = t203 + t205
-    t358 = ca.if_else(t30_not, t357, 0.0)
-    t359 = t356 * t336 + t358 * t337
-    t360 = ca.if_else(t30_not, t359 * t335, 0.0)
-    t361 = t29 * t360 + t354 * t36
-    t362 = ca.if_else(t8_not, t361, 0.0)
-    t363 = ca.if_else(t8_not, ((t348 * t38) / t322) - t362 * t323, 0.0)
-    t364 = t251 * t141 + t252 * t140 - t247 * t136 - t249 * t127
-    t365 = ca.if_else(t8_not, t364, 0.0)
-    t366 = t251 + t252
-    t367 = ca.if_else(t23_not, t366, 0.0)
-    t368 = t247 - t249
-    t369 = ca.if_else(t23_not, t368, 0.0)
-    t370 = t367 * t327 + t369 * t328
-    t371 = ca.if_else(t23_not, t370 * t326, 0.0)
-    t372 = t251 - t252
-    t373 = ca.if_else(t30_not, t372, 0.0)
-    t374 = t247 + t249
-    t375 = ca.if_else(t30_not, t374, 0.0)
-    t376 = t373 * t336 + t375 * t337
-    t377 = ca.if_else(t30_not, t376 * t335, 0.0)
-    t378 = t29 * t377 + t371 * t36
-    t379 = ca.if_else(t8_not, t378, 0.0)
-    t380 = ca.if_else(t8_not, ((t365 * t38) / t322) - t379 * t323, 0.0)
-    t381 = t295 * t141 + t296 * t140 - t291 * t136 - t293 * t127
-    t382 = ca.if_else(t8_not, t381, 0.0)
-    t383 = t295 + t296
-    t384 = ca.if_else(t23_not, t383, 0.0)
-    t385 = t291 - t293
-    t386 = ca.if_else(t23_not, t385, 0.0)
-    t387 = t384 * t327 + t386 * t328
-    t388 = ca.if_else(t23_not, t387 * t326, 0.0)
-    t389 = t295 - t296
-    t390 = ca.if_else(t30_not, t389, 0.0)
-    t391 = t291 + t293
-    t392 = ca.if_else(t30_not, t391, 0.0)
-    t393 = t390 * t336 + t392 * t337
-    t394 = ca.if_else(t30_not, t393 * t335, 0.0)
-    t395 = t29 * t394 + t388 * t36
-    t396 = ca.if_else(t8_not, t395, 0.0)
-    t397 = ca.if_else(t8_not, ((t382 * t38) / t322) - t396 * t323, 0.0)
-    t398 = (t46 * t46) + (t47 * t47)
-    t399 = t46 / t398
-    t400 = t47 / t398
-    t401 = ca.if_else(t42_not, t139 + t146 - t135, 0.0)
-    t402 = ca.if_else(t42_not, t143 * t127 + t134 * t140 + t138 * t141 + t145 * t136, 0.0)
-    t403 = t66 * t66
-    t404 = t62 - t150
-    t405 = t403 + (t404 * t404)
-    t406 = t404 / t405
-    t407 = t66 / t405
-    t408 = ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0))
-    t409 = (t63 * t63) + t403
-    t410 = t63 / t409
-    t411 = t66 / t409
-    t412 = t61 * t163 + t177 * t53 + t182
-    t408_not = ca.logic_not(t408)
-    t413 = ca.if_else(
-        t408_not,
-        t412 * t410 + t411 * t175 + t411 * t178 - t411 * t164 - t411 * t172,
-        ((t61 * t66 * t174) / t405) + ((t177 * t66 * t60) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
-    )
-    t414 = ca.if_else(t41_not, t413, t402 * t399 - t401 * t400)
-    t415 = ca.if_else(t40_not, t414, 0.0)
-    t416 = ca.if_else(t42_not, t206 + t209 - t204, 0.0)
-    t417 = ca.if_else(t42_not, t207 * t127 + t203 * t140 + t205 * t141 + t208 * t136, 0.0)
-    t418 = t61 * t217 + t227 * t53 + t229
-    t419 = ca.if_else(
-        t408_not,
-        t418 * t410 + t411 * t226 + t411 * t228 - t411 * t218 - t411 * t224,
-        ((t61 * t66 * t225) / t405) + ((t227 * t66 * t60) / t405) - t418 * t406 - t407 * t218 - t407 * t224,
-    )
-    t420 = ca.if_else(t41_not, t419, t417 * t399 - t416 * t400)
-    t421 = ca.if_else(t40_not, t420, 0.0)
-    t422 = ca.if_else(t42_not, t250 + t253 - t248, 0.0)
-    t423 = ca.if_else(t42_not, t251 * t127 + t247 * t140 + t249 * t141 + t252 * t136, 0.0)
-    t424 = t61 * t261 + t270 * t53 + t272
-    t425 = ca.if_else(
-        t408_not,
-        t424 * t410 + t411 * t269 + t411 * t271 - t411 * t262 - t411 * t267,
-        ((t61 * t66 * t268) / t405) + ((t270 * t66 * t60) / t405) - t424 * t406 - t407 * t262 - t407 * t267,
-    )
-    t426 = ca.if_else(t41_not, t425, t423 * t399 - t422 * t400)
-    t427 = ca.if_else(t40_not, t426, 0.0)
-    t428 = ca.if_else(t42_not, t294 + t297 - t292, 0.0)
-    t429 = ca.if_else(t42_not, t295 * t127 + t291 * t140 + t293 * t141 + t296 * t136, 0.0)
-    t430 = t61 * t304 + t313 * t53 + t315
-    t431 = ca.if_else(
-        t408_not,
-        t430 * t410 + t314 * t411 + t411 * t312 - t411 * t305 - t411 * t310,
-        ((t61 * t66 * t311) / t405) + ((t313 * t66 * t60) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
-    )
-    t432 = ca.if_else(t41_not, t431, t429 * t399 - t428 * t400)
-    t433 = ca.if_else(t40_not, t432, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[2], -q[3], q[1]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t90, t39, t69]),
-        pack(kind, (3, 4), [t188, t235, t278, t321, t346, t363, t380, t397, t415, t421, t427, t433]),
+        pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 3],
+                base_d_q[0, 1],
+                -base_d_q[0, 2],
+                -base_d_q[1, 0],
+                -base_d_q[1, 3],
+                -base_d_q[1, 1],
+                base_d_q[1, 2],
+                base_d_q[2, 0],
+                base_d_q[2, 3],
+                base_d_q[2, 1],
+                -base_d_q[2, 2],
+            ],
+        ),
     )
 
 
@@ -11996,27 +3234,9 @@ def from_euler_extrinsic_zxy(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_zxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zxy", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t6 * t8
-    t13 = t4 * t9
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t10 * t1
-    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out = from_euler_intrinsic_xyz(base_angles)
+    return (pack(kind, (4, 1), [base_out[0], -base_out[2], base_out[3], base_out[1]]),)[0]
 
 
 def from_euler_extrinsic_zxy_with_jacobians(angles, scalar_first=True):
@@ -12036,57 +3256,28 @@ def from_euler_extrinsic_zxy_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_zxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zxy_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t3)
-    t9 = ca.sin(t5)
-    t10 = -t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t6 * t8
-    t13 = t4 * t9
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t10 * t1
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t10 * t17
-    t20 = (0.5) * t6
-    t21 = -t8 * t20
-    t22 = t21
-    t23 = (0.5) * t9
-    t24 = -t4 * t23
-    t25 = t24
-    t26 = t22 * t1 - t25 * t2
-    t27 = t25
-    t28 = t22
-    t29 = t27 * t1 - t28 * t2
-    t30 = (0.5) * t13 * t1 - t12 * t18
-    t31 = t4 * t20
-    t32 = t31
-    t33 = -t8 * t23
-    t34 = t33
-    t35 = t32 * t1 + t34 * t2
-    t36 = t34
-    t37 = t32
-    t38 = t36 * t1 + t37 * t2
-    t39 = -t12 * t17 - t13 * t18
-    t40 = t34 * t1 - t32 * t2
-    t41 = t37 * t1 - t36 * t2
-    t42 = t7 * t17 - t10 * t18
-    t43 = t22 * t2 + t25 * t1
-    t44 = t27 * t2 + t28 * t1
+    base_angles = pack(kind, (3, 1), [angles[0], -angles[1], angles[2]])
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(base_angles)
     return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-        pack(kind, (4, 3), [t19, t26, t29, t30, t35, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], -base_out[2], base_out[3], base_out[1]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                -base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                -base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                -base_d_angles[2, 2],
+                base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[1, 0],
+                -base_d_angles[1, 1],
+                base_d_angles[1, 2],
+            ],
+        ),
     )
 
 
@@ -12104,141 +3295,9 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_zxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zxy", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_1
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_2 - q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_1
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_2 + q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_2, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t9 * t9) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t11 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t12 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t15 + t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 + t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = -2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = -t83
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
-    )
-    t86 = t59 + t62
-    t87 = t65 - t64
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t81)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t49)
-    t96 = ca.fabs(t50)
-    t97 = ca.fabs(t54)
-    t98 = ca.fabs(t55)
-    t99 = ca.fabs(t73)
-    t100 = ca.fabs(t74)
-    return (pack(kind, (3, 1), [t90, t39, t69]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[3], -q[1], q[2]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
@@ -12256,527 +3315,28 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_zxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zxy_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_1
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_2 - q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_1
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_2 + q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_2, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t9 * t9) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t11 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t12 / t14
-    t21 = t19 * t18 - t20 * t16
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t17
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t15 - t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t17
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t15 + t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t15 * t15
-    t45 = (t19 * t19) - (t17 * t17)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t16 + t20 * t18, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t64 + t65
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = -2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, -2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = -t83
-    t85 = ca.if_else(
-        ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t84, -t82), ca.atan2(t84, t82)
-    )
-    t86 = t59 + t62
-    t87 = t65 - t64
-    t88 = ca.if_else(
-        ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), 3.141592653589793 - ca.atan2(t87, -t86), ca.atan2(t87, t86)
-    )
-    t89 = ca.if_else(t41_not, t88, t85)
-    t90 = ca.if_else(t40_not, t89, t81)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
-    t95 = ca.fabs(t49)
-    t96 = ca.fabs(t50)
-    t97 = ca.fabs(t54)
-    t98 = ca.fabs(t55)
-    t99 = ca.fabs(t73)
-    t100 = ca.fabs(t74)
-    t101 = 2.0 * t78
-    t102 = t80 * t80
-    t103 = (t78 * t78) - (t77 * t77)
-    t104 = t102 + (t103 * t103)
-    t105 = t103 / t104
-    t106 = t80 / t104
-    t107 = 2.0 * t77
-    t108 = t73 / t76 / t76
-    t109 = ca.if_else(t72_not, 1.0, 0.0)
-    t110 = (0.5) / ca.sqrt(t75)
-    t111 = 2.0 * t73
-    t112 = t109 * t111
-    t113 = t112 * t110
-    t114 = (t109 / t76) - t113 * t108
-    t115 = t114 * t107
-    t116 = ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0))
-    t117 = (t79 * t79) + t102
-    t118 = t79 / t117
-    t119 = t80 / t117
-    t120 = t74 / t76 / t76
-    t121 = -t113 * t120
-    t122 = -t114 * t101 - t121 * t107
-    t116_not = ca.logic_not(t116)
-    t123 = ca.if_else(
-        t116_not,
-        t121 * t101 * t119 + t122 * t118 - t115 * t119,
-        ((2.0 * t78 * t121 * t80) / t104) - t122 * t105 - t106 * t115,
-    )
-    t124 = (t82 * t82) + (t84 * t84)
-    t125 = t82 / t124
-    t126 = t84 / t124
-    t127 = t16
-    t128 = t9 / t14 / t14
-    t129 = (0.5) / ca.sqrt(t13)
-    t130 = ca.if_else(t8_not, 1.0, 0.0)
-    t131 = t130
-    t132 = 2.0 * t10 * t131
-    t133 = t132 * t129
-    t134 = -t133 * t128
-    t135 = t134 * t127
-    t136 = 2.0 * t20
-    t137 = t12 / t14 / t14
-    t138 = -t133 * t137
-    t139 = t138 * t136
-    t140 = 2.0 * t19
-    t141 = t18
-    t142 = t10 / t14 / t14
-    t143 = (t131 / t14) - t133 * t142
-    t144 = t11 / t14 / t14
-    t145 = -t133 * t144
-    t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t42_not, t135 + t146 - t139, 0.0)
-    t148 = ca.if_else(t42_not, -t143 * t136 - t145 * t127 - t134 * t141 - t138 * t140, 0.0)
-    t149 = -t148
-    t150 = t59
-    t151 = -t62 - t150
-    t152 = t87 * t87
-    t153 = t152 + (t151 * t151)
-    t154 = t151 / t153
-    t155 = t87 / t153
-    t156 = t49 / t52 / t52
-    t157 = ca.if_else(t40_not, 1.0, 0.0)
-    t158 = t157
-    t159 = (0.5) / ca.sqrt(t51)
-    t160 = 2.0 * t49
-    t161 = t158 * t160
-    t162 = t161 * t159
-    t163 = (t158 / t52) - t162 * t156
-    t164 = t58 * t163
-    t165 = t54 / t57 / t57
-    t166 = t158
-    t167 = (0.5) / ca.sqrt(t56)
-    t168 = 2.0 * t54
-    t169 = t166 * t168
-    t170 = t169 * t167
-    t171 = (t166 / t57) - t170 * t165
-    t172 = t171 * t53
-    t173 = t50 / t52 / t52
-    t174 = -t162 * t173
-    t175 = t61 * t174
-    t176 = t55 / t57 / t57
-    t177 = -t170 * t176
-    t178 = t177 * t60
-    t179 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t180 = (t86 * t86) + t152
-    t181 = t87 / t180
-    t182 = t58 * t174 + t171 * t60
-    t183 = t61 * t163
-    t184 = t177 * t53
-    t185 = t183 + t184 - t182
-    t179_not = ca.logic_not(t179)
-    t186 = ca.if_else(
-        t179_not,
-        ((t185 * t86) / t180) - t164 * t181 - t172 * t181 - t175 * t181 - t178 * t181,
-        -t185 * t154 - t155 * t164 - t155 * t172 - t155 * t175 - t155 * t178,
-    )
-    t187 = ca.if_else(t41_not, t186, t149 * t125 - t147 * t126)
-    t188 = ca.if_else(t40_not, t187, t123)
-    t189 = ca.if_else(t30_not, -1.0, 1.0)
-    t190 = t189
-    t191 = ca.if_else(t72_not, t190, 0.0)
-    t192 = t191 * t111
-    t193 = t192 * t110
-    t194 = (t191 / t76) - t193 * t108
-    t195 = t194 * t107
-    t196 = -t193 * t120
-    t197 = -t194 * t101 - t196 * t107
-    t198 = ca.if_else(
-        t116_not,
-        t196 * t101 * t119 + t197 * t118 - t119 * t195,
-        ((2.0 * t78 * t196 * t80) / t104) - t197 * t105 - t106 * t195,
-    )
-    t199 = t131
-    t200 = 2.0 * t11 * t199
-    t201 = t200 * t129
-    t202 = -t201 * t128
-    t203 = t202 * t127
-    t204 = -t201 * t137
-    t205 = t204 * t136
-    t206 = -t201 * t142
-    t207 = (t199 / t14) - t201 * t144
-    t208 = t206 * t140 - t207 * t141
-    t209 = ca.if_else(t42_not, t203 + t208 - t205, 0.0)
-    t210 = ca.if_else(t42_not, -t206 * t136 - t207 * t127 - t202 * t141 - t204 * t140, 0.0)
-    t211 = -t210
-    t212 = t158
-    t213 = t212 * t160
-    t214 = t213 * t159
-    t215 = (t212 / t52) - t214 * t156
-    t216 = t58 * t215
-    t217 = ca.if_else(t40_not, -1.0, 0.0)
-    t218 = t217
-    t219 = t218 * t168
-    t220 = t219 * t167
-    t221 = (t218 / t57) - t220 * t165
-    t222 = t221 * t53
-    t223 = -t214 * t173
-    t224 = t61 * t223
-    t225 = -t220 * t176
-    t226 = t225 * t60
-    t227 = t58 * t223 + t221 * t60
-    t228 = t61 * t215
-    t229 = t225 * t53
-    t230 = t228 + t229 - t227
-    t231 = ca.if_else(
-        t179_not,
-        ((t230 * t86) / t180) - t181 * t216 - t181 * t222 - t181 * t224 - t181 * t226,
-        -t230 * t154 - t155 * t216 - t155 * t222 - t155 * t224 - t155 * t226,
-    )
-    t232 = ca.if_else(t41_not, t231, t211 * t125 - t209 * t126)
-    t233 = ca.if_else(t40_not, t232, t198)
-    t234 = 2.0 * t74
-    t235 = t190
-    t236 = ca.if_else(t72_not, t235, 0.0)
-    t237 = t236 * t234
-    t238 = t237 * t110
-    t239 = -t238 * t108
-    t240 = t239 * t107
-    t241 = (t236 / t76) - t238 * t120
-    t242 = -t239 * t101 - t241 * t107
-    t243 = ca.if_else(
-        t116_not,
-        t241 * t101 * t119 + t242 * t118 - t119 * t240,
-        ((2.0 * t78 * t241 * t80) / t104) - t242 * t105 - t106 * t240,
-    )
-    t244 = t131
-    t245 = 2.0 * t9 * t244
-    t246 = t245 * t129
-    t247 = (t244 / t14) - t246 * t128
-    t248 = t247 * t127
-    t249 = -t246 * t137
-    t250 = t249 * t136
-    t251 = -t246 * t142
-    t252 = -t246 * t144
-    t253 = t251 * t140 - t252 * t141
-    t254 = ca.if_else(t42_not, t248 + t253 - t250, 0.0)
-    t255 = ca.if_else(t42_not, -t251 * t136 - t252 * t127 - t247 * t141 - t249 * t140, 0.0)
-    t256 = -t255
-    t257 = 2.0 * t50
-    t258 = t158
-    t259 = t258 * t257
-    t260 = t259 * t159
-    t261 = -t260 * t156
-    t262 = t58 * t261
-    t263 = 2.0 * t55
-    t264 = t158
-    t265 = t264 * t263
-    t266 = t265 * t167
-    t267 = -t266 * t165
-    t268 = t267 * t53
-    t269 = (t258 / t52) - t260 * t173
-    t270 = t61 * t269
-    t271 = (t264 / t57) - t266 * t176
-    t272 = t271 * t60
-    t273 = t58 * t269 + t267 * t60
-    t274 = t61 * t261
-    t275 = t271 * t53
-    t276 = t274 + t275 - t273
-    t277 = ca.if_else(
-        t179_not,
-        ((t276 * t86) / t180) - t181 * t262 - t181 * t268 - t181 * t270 - t181 * t272,
-        -t276 * t154 - t155 * t262 - t155 * t268 - t155 * t270 - t155 * t272,
-    )
-    t278 = ca.if_else(t41_not, t277, t256 * t125 - t254 * t126)
-    t279 = ca.if_else(t40_not, t278, t243)
-    t280 = ca.if_else(t72_not, -1.0, 0.0)
-    t281 = t280 * t234
-    t282 = t281 * t110
-    t283 = -t282 * t108
-    t284 = t283 * t107
-    t285 = (t280 / t76) - t282 * t120
-    t286 = -t283 * t101 - t285 * t107
-    t287 = ca.if_else(
-        t116_not,
-        t285 * t101 * t119 + t286 * t118 - t119 * t284,
-        ((2.0 * t78 * t285 * t80) / t104) - t286 * t105 - t106 * t284,
-    )
-    t288 = t131
-    t289 = 2.0 * t12 * t288
-    t290 = t289 * t129
-    t291 = -t290 * t128
-    t292 = t291 * t127
-    t293 = (t288 / t14) - t290 * t137
-    t294 = t293 * t136
-    t295 = -t290 * t142
-    t296 = -t290 * t144
-    t297 = t295 * t140 - t296 * t141
-    t298 = ca.if_else(t42_not, t292 + t297 - t294, 0.0)
-    t299 = ca.if_else(t42_not, -t295 * t136 - t296 * t127 - t291 * t141 - t293 * t140, 0.0)
-    t300 = -t299
-    t301 = t218
-    t302 = t301 * t257
-    t303 = t302 * t159
-    t304 = -t303 * t156
-    t305 = t58 * t304
-    t306 = t158
-    t307 = t306 * t263
-    t308 = t307 * t167
-    t309 = -t308 * t165
-    t310 = t309 * t53
-    t311 = (t301 / t52) - t303 * t173
-    t312 = t61 * t311
-    t313 = (t306 / t57) - t308 * t176
-    t314 = t313 * t60
-    t315 = t58 * t311 + t309 * t60
-    t316 = t61 * t304
-    t317 = t313 * t53
-    t318 = t316 + t317 - t315
-    t319 = ca.if_else(
-        t179_not,
-        ((t318 * t86) / t180) - t314 * t181 - t181 * t305 - t181 * t310 - t181 * t312,
-        -t318 * t154 - t314 * t155 - t155 * t305 - t155 * t310 - t155 * t312,
-    )
-    t320 = ca.if_else(t41_not, t319, t300 * t125 - t298 * t126)
-    t321 = ca.if_else(t40_not, t320, t287)
-    t322 = (t22 * t22) + (t38 * t38)
-    t323 = t22 / t322
-    t324 = t143 * t141 + t145 * t140 - t134 * t136 - t138 * t127
-    t325 = ca.if_else(t8_not, t324, 0.0)
-    t326 = (0.5) / ca.sqrt(t28)
-    t327 = 2.0 * t25
-    t328 = 2.0 * t27
-    t329 = t143 + t145
-    t330 = ca.if_else(t23_not, t329, 0.0)
-    t331 = t134 - t138
-    t332 = ca.if_else(t23_not, t331, 0.0)
-    t333 = t330 * t327 + t332 * t328
-    t334 = ca.if_else(t23_not, t333 * t326, 0.0)
-    t335 = (0.5) / ca.sqrt(t35)
-    t336 = 2.0 * t32
-    t337 = 2.0 * t34
-    t338 = t143 - t145
-    t339 = ca.if_else(t30_not, t338, 0.0)
-    t340 = t134 + t138
-    t341 = ca.if_else(t30_not, t340, 0.0)
-    t342 = t339 * t336 + t341 * t337
-    t343 = ca.if_else(t30_not, t342 * t335, 0.0)
-    t344 = t29 * t343 + t334 * t36
-    t345 = ca.if_else(t8_not, t344, 0.0)
-    t346 = ca.if_else(t8_not, ((t325 * t38) / t322) - t345 * t323, 0.0)
-    t347 = t206 * t141 + t207 * t140 - t202 * t136 - t204 * t127
-    t348 = ca.if_else(t8_not, t347, 0.0)
-    t349 = t206 + t207
-    t350 = ca.if_else(t23_not, t349, 0.0)
-    t351 = t202 - t204
-    t352 = ca.if_else(t23_not, t351, 0.0)
-    t353 = t350 * t327 + t352 * t328
-    t354 = ca.if_else(t23_not, t353 * t326, 0.0)
-    t355 = t206 - t207
-    t356 = ca.if_else(t30_not, t355, 0.0)
-    t357 = t202 + t204
-    t358 = ca.if_else(t30_not, t357, 0.0)
-    t359 = t356 * t336 + t358 * t337
-    t360 = ca.if_else(t30_not, t359 * t335, 0.0)
-    t361 = t29 * t360 + t354 * t36
-    t362 = ca.if_else(t8_not, t361, 0.0)
-    t363 = ca.if_else(t8_not, ((t348 * t38) / t322) - t362 * t323, 0.0)
-    t364 = t251 * t141 + t252 * t140 - t247 * t136 - t249 * t127
-    t365 = ca.if_else(t8_not, t364, 0.0)
-    t366 = t251 + t252
-    t367 = ca.if_else(t23_not, t366, 0.0)
-    t368 = t247 - t249
-    t369 = ca.if_else(t23_not, t368, 0.0)
-    t370 = t367 * t327 + t369 * t328
-    t371 = ca.if_else(t23_not, t370 * t326, 0.0)
-    t372 = t251 - t252
-    t373 = ca.if_else(t30_not, t372, 0.0)
-    t374 = t247 + t249
-    t375 = ca.if_else(t30_not, t374, 0.0)
-    t376 = t373 * t336 + t375 * t337
-    t377 = ca.if_else(t30_not, t376 * t335, 0.0)
-    t378 = t29 * t377 + t371 * t36
-    t379 = ca.if_else(t8_not, t378, 0.0)
-    t380 = ca.if_else(t8_not, ((t365 * t38) / t322) - t379 * t323, 0.0)
-    t381 = t295 * t141 + t296 * t140 - t291 * t136 - t293 * t127
-    t382 = ca.if_else(t8_not, t381, 0.0)
-    t383 = t295 + t296
-    t384 = ca.if_else(t23_not, t383, 0.0)
-    t385 = t291 - t293
-    t386 = ca.if_else(t23_not, t385, 0.0)
-    t387 = t384 * t327 + t386 * t328
-    t388 = ca.if_else(t23_not, t387 * t326, 0.0)
-    t389 = t295 - t296
-    t390 = ca.if_else(t30_not, t389, 0.0)
-    t391 = t291 + t293
-    t392 = ca.if_else(t30_not, t391, 0.0)
-    t393 = t390 * t336 + t392 * t337
-    t394 = ca.if_else(t30_not, t393 * t335, 0.0)
-    t395 = t29 * t394 + t388 * t36
-    t396 = ca.if_else(t8_not, t395, 0.0)
-    t397 = ca.if_else(t8_not, ((t382 * t38) / t322) - t396 * t323, 0.0)
-    t398 = (t46 * t46) + (t47 * t47)
-    t399 = t46 / t398
-    t400 = t47 / t398
-    t401 = ca.if_else(t42_not, t139 + t146 - t135, 0.0)
-    t402 = ca.if_else(t42_not, t143 * t127 + t145 * t136 + t134 * t140 + t138 * t141, 0.0)
-    t403 = t66 * t66
-    t404 = t62 - t150
-    t405 = t403 + (t404 * t404)
-    t406 = t404 / t405
-    t407 = t66 / t405
-    t408 = ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0))
-    t409 = (t63 * t63) + t403
-    t410 = t63 / t409
-    t411 = t66 / t409
-    t412 = t61 * t163 + t177 * t53 + t182
-    t408_not = ca.logic_not(t408)
-    t413 = ca.if_else(
-        t408_not,
-        t412 * t410 + t411 * t175 + t411 * t178 - t411 * t164 - t411 * t172,
-        ((t61 * t66 * t174) / t405) + ((t177 * t66 * t60) / t405) - t412 * t406 - t407 * t164 - t407 * t172,
-    )
-    t414 = ca.if_else(t41_not, t413, t402 * t399 - t401 * t400)
-    t415 = ca.if_else(t40_not, t414, 0.0)
-    t416 = ca.if_else(t42_not, t205 + t208 - t203, 0.0)
-    t417 = ca.if_else(t42_not, t206 * t127 + t207 * t136 + t202 * t140 + t204 * t141, 0.0)
-    t418 = t61 * t215 + t225 * t53 + t227
-    t419 = ca.if_else(
-        t408_not,
-        t418 * t410 + t411 * t224 + t411 * t226 - t411 * t216 - t411 * t222,
-        ((t61 * t66 * t223) / t405) + ((t225 * t66 * t60) / t405) - t418 * t406 - t407 * t216 - t407 * t222,
-    )
-    t420 = ca.if_else(t41_not, t419, t417 * t399 - t416 * t400)
-    t421 = ca.if_else(t40_not, t420, 0.0)
-    t422 = ca.if_else(t42_not, t250 + t253 - t248, 0.0)
-    t423 = ca.if_else(t42_not, t251 * t127 + t252 * t136 + t247 * t140 + t249 * t141, 0.0)
-    t424 = t61 * t261 + t271 * t53 + t273
-    t425 = ca.if_else(
-        t408_not,
-        t424 * t410 + t411 * t270 + t411 * t272 - t411 * t262 - t411 * t268,
-        ((t61 * t66 * t269) / t405) + ((t271 * t66 * t60) / t405) - t424 * t406 - t407 * t262 - t407 * t268,
-    )
-    t426 = ca.if_else(t41_not, t425, t423 * t399 - t422 * t400)
-    t427 = ca.if_else(t40_not, t426, 0.0)
-    t428 = ca.if_else(t42_not, t294 + t297 - t292, 0.0)
-    t429 = ca.if_else(t42_not, t295 * t127 + t296 * t136 + t291 * t140 + t293 * t141, 0.0)
-    t430 = t61 * t304 + t313 * t53 + t315
-    t431 = ca.if_else(
-        t408_not,
-        t430 * t410 + t314 * t411 + t411 * t312 - t411 * t305 - t411 * t310,
-        ((t61 * t66 * t311) / t405) + ((t313 * t66 * t60) / t405) - t430 * t406 - t407 * t305 - t407 * t310,
-    )
-    t432 = ca.if_else(t41_not, t431, t429 * t399 - t428 * t400)
-    t433 = ca.if_else(t40_not, t432, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[3], -q[1], q[2]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t90, t39, t69]),
-        pack(kind, (3, 4), [t188, t233, t279, t321, t346, t363, t380, t397, t415, t421, t427, t433]),
+        pack(kind, (3, 1), [base_angles[0], -base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                -base_d_q[0, 2],
+                base_d_q[0, 3],
+                base_d_q[0, 1],
+                -base_d_q[1, 0],
+                base_d_q[1, 2],
+                -base_d_q[1, 3],
+                -base_d_q[1, 1],
+                base_d_q[2, 0],
+                -base_d_q[2, 2],
+                base_d_q[2, 3],
+                base_d_q[2, 1],
+            ],
+        ),
     )
 
 
@@ -12794,27 +3354,8 @@ def from_euler_extrinsic_zyx(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_zyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zyx", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = ca.sin(t3)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t4 * t8
-    t13 = t6 * t9
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t10 * t1
-    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyz(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[3], base_out[2], base_out[1]]),)[0]
 
 
 def from_euler_extrinsic_zyx_with_jacobians(angles, scalar_first=True):
@@ -12834,57 +3375,27 @@ def from_euler_extrinsic_zyx_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_zyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zyx_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = ca.sin(t3)
-    t10 = t8 * t9
-    t11 = t7 * t1 - t10 * t2
-    t12 = t4 * t8
-    t13 = t6 * t9
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t10 * t1
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t10 * t17
-    t20 = (0.5) * t9
-    t21 = t6 * t20
-    t22 = -t21
-    t23 = (0.5) * t4
-    t24 = t8 * t23
-    t25 = t24
-    t26 = t22 * t1 - t25 * t2
-    t27 = -t24
-    t28 = t21
-    t29 = t27 * t1 - t28 * t2
-    t30 = (0.5) * t13 * t1 - t12 * t18
-    t31 = -t8 * t20
-    t32 = t31
-    t33 = t6 * t23
-    t34 = t33
-    t35 = t32 * t1 + t34 * t2
-    t36 = t34
-    t37 = t32
-    t38 = t36 * t1 + t37 * t2
-    t39 = -t12 * t17 - t13 * t18
-    t40 = t34 * t1 - t32 * t2
-    t41 = t37 * t1 - t36 * t2
-    t42 = t7 * t17 - t10 * t18
-    t43 = t22 * t2 + t25 * t1
-    t44 = t27 * t2 + t28 * t1
+    base_out, base_d_angles = from_euler_intrinsic_xyz_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-        pack(kind, (4, 3), [t19, t26, t29, t30, t35, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[3], base_out[2], base_out[1]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+            ],
+        ),
     )
 
 
@@ -12902,140 +3413,9 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_zyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zyx", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_2
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 + q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_2
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 - q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_2, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t9 * t9) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t11 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t12 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t17 + t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t65 + t64
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 + t62
-    t86 = t64 - t65
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    return (pack(kind, (3, 1), [t89, t39, t69]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[2], q[1]])
+    base_angles = to_euler_intrinsic_xyz(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
@@ -13053,523 +3433,28 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_zyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zyx_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = q_0 + q_2
-    t1 = ca.eq(t0, 0.0)
-    t2 = q_1 + q_3
-    t3 = ca.eq(t2, 0.0)
-    t4 = q_0 - q_2
-    t5 = ca.eq(t4, 0.0)
-    t6 = q_1 - q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t5), t7)
-    t8_not = ca.logic_not(t8)
-    t9 = ca.if_else(t8_not, q_2, 0.0)
-    t10 = ca.if_else(t8_not, q_0, 1.0)
-    t11 = ca.if_else(t8_not, q_1, 0.0)
-    t12 = ca.if_else(t8_not, q_3, 0.0)
-    t13 = (t10 * t10) + (t11 * t11) + (t9 * t9) + (t12 * t12)
-    t14 = ca.sqrt(t13)
-    t15 = t9 / t14
-    t16 = 2.0 * t15
-    t17 = t11 / t14
-    t18 = 2.0 * t17
-    t19 = t10 / t14
-    t20 = t12 / t14
-    t21 = t19 * t16 + t20 * t18
-    t22 = ca.if_else(t8_not, t21, 0.0)
-    t23 = ca.logic_and(t1, t3)
-    t24 = t19 + t15
-    t23_not = ca.logic_not(t23)
-    t25 = ca.if_else(t23_not, t24, 1.0)
-    t26 = t17 + t20
-    t27 = ca.if_else(t23_not, t26, 0.0)
-    t28 = (t25 * t25) + (t27 * t27)
-    t29 = ca.if_else(t23_not, ca.sqrt(t28), 0.0)
-    t30 = ca.logic_and(t5, t7)
-    t31 = t19 - t15
-    t30_not = ca.logic_not(t30)
-    t32 = ca.if_else(t30_not, t31, 1.0)
-    t33 = t17 - t20
-    t34 = ca.if_else(t30_not, t33, 0.0)
-    t35 = (t32 * t32) + (t34 * t34)
-    t36 = ca.if_else(t30_not, ca.sqrt(t35), 0.0)
-    t37 = t29 * t36
-    t38 = ca.if_else(t8_not, t37, 1.0)
-    t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
-    t40 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t41 = ca.ge(t37, 0.5)
-    t42 = ca.lt(t37, 0.5)
-    t43 = t20 * t20
-    t44 = t17 * t17
-    t45 = (t19 * t19) - (t15 * t15)
-    t42_not = ca.logic_not(t42)
-    t46 = ca.if_else(t42_not, t43 + t45 - t44, 1.0)
-    t47 = ca.if_else(t42_not, t19 * t18 - t20 * t16, 0.0)
-    t48 = ca.if_else(
-        ca.logic_and(ca.eq(t47, 0.0), ca.lt(t46, 0.0)), 3.141592653589793 - ca.atan2(t47, -t46), ca.atan2(t47, t46)
-    )
-    t40_not = ca.logic_not(t40)
-    t49 = ca.if_else(t40_not, t0, 1.0)
-    t50 = ca.if_else(t40_not, t2, 0.0)
-    t51 = (t49 * t49) + (t50 * t50)
-    t52 = ca.sqrt(t51)
-    t53 = t49 / t52
-    t54 = ca.if_else(t40_not, t4, 1.0)
-    t55 = ca.if_else(t40_not, t6, 0.0)
-    t56 = (t54 * t54) + (t55 * t55)
-    t57 = ca.sqrt(t56)
-    t58 = t54 / t57
-    t59 = t58 * t53
-    t60 = t50 / t52
-    t61 = t55 / t57
-    t62 = t61 * t60
-    t63 = t59 - t62
-    t64 = t58 * t60
-    t65 = t61 * t53
-    t66 = t65 + t64
-    t67 = ca.if_else(
-        ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0)), 3.141592653589793 - ca.atan2(t66, -t63), ca.atan2(t66, t63)
-    )
-    t41_not = ca.logic_not(t41)
-    t68 = ca.if_else(t41_not, t67, t48)
-    t69 = ca.if_else(t40_not, t68, 0.0)
-    t70 = ca.if_else(t30_not, t4, t0)
-    t71 = ca.if_else(t30_not, -t6, t2)
-    t72 = ca.logic_and(ca.eq(t70, 0.0), ca.eq(t71, 0.0))
-    t72_not = ca.logic_not(t72)
-    t73 = ca.if_else(t72_not, t70, 1.0)
-    t74 = ca.if_else(t72_not, t71, 0.0)
-    t75 = (t73 * t73) + (t74 * t74)
-    t76 = ca.sqrt(t75)
-    t77 = t73 / t76
-    t78 = t74 / t76
-    t79 = (t77 * t77) - (t78 * t78)
-    t80 = 2.0 * t77 * t78
-    t81 = ca.if_else(
-        ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0)), 3.141592653589793 - ca.atan2(t80, -t79), ca.atan2(t80, t79)
-    )
-    t82 = ca.if_else(t42_not, t44 + t45 - t43, 1.0)
-    t83 = ca.if_else(t42_not, 2.0 * t19 * t20 - t17 * t16, 0.0)
-    t84 = ca.if_else(
-        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
-    )
-    t85 = t59 + t62
-    t86 = t64 - t65
-    t87 = ca.if_else(
-        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
-    )
-    t88 = ca.if_else(t41_not, t87, t84)
-    t89 = ca.if_else(t40_not, t88, t81)
-    t90 = ca.fabs(q_0)
-    t91 = ca.fabs(q_1)
-    t92 = ca.fabs(q_2)
-    t93 = ca.fabs(q_3)
-    t94 = ca.fabs(t49)
-    t95 = ca.fabs(t50)
-    t96 = ca.fabs(t54)
-    t97 = ca.fabs(t55)
-    t98 = ca.fabs(t73)
-    t99 = ca.fabs(t74)
-    t100 = 2.0 * t78
-    t101 = t80 * t80
-    t102 = (t78 * t78) - (t77 * t77)
-    t103 = t101 + (t102 * t102)
-    t104 = t102 / t103
-    t105 = t80 / t103
-    t106 = 2.0 * t77
-    t107 = t73 / t76 / t76
-    t108 = ca.if_else(t72_not, 1.0, 0.0)
-    t109 = t108
-    t110 = (0.5) / ca.sqrt(t75)
-    t111 = 2.0 * t73
-    t112 = t109 * t111
-    t113 = t112 * t110
-    t114 = (t109 / t76) - t113 * t107
-    t115 = t114 * t106
-    t116 = ca.logic_and(ca.eq(t80, 0.0), ca.lt(t79, 0.0))
-    t117 = (t79 * t79) + t101
-    t118 = t79 / t117
-    t119 = t80 / t117
-    t120 = t74 / t76 / t76
-    t121 = -t113 * t120
-    t122 = t114 * t100 + t121 * t106
-    t116_not = ca.logic_not(t116)
-    t123 = ca.if_else(
-        t116_not,
-        t121 * t100 * t119 + t122 * t118 - t115 * t119,
-        ((2.0 * t78 * t121 * t80) / t103) - t122 * t104 - t105 * t115,
-    )
-    t124 = (t82 * t82) + (t83 * t83)
-    t125 = t82 / t124
-    t126 = t83 / t124
-    t127 = t18
-    t128 = t11 / t14 / t14
-    t129 = (0.5) / ca.sqrt(t13)
-    t130 = ca.if_else(t8_not, 1.0, 0.0)
-    t131 = t130
-    t132 = 2.0 * t10 * t131
-    t133 = t132 * t129
-    t134 = -t133 * t128
-    t135 = t134 * t127
-    t136 = 2.0 * t20
-    t137 = t12 / t14 / t14
-    t138 = -t133 * t137
-    t139 = t138 * t136
-    t140 = 2.0 * t19
-    t141 = t16
-    t142 = t10 / t14 / t14
-    t143 = (t131 / t14) - t133 * t142
-    t144 = t9 / t14 / t14
-    t145 = -t133 * t144
-    t146 = t143 * t140 - t145 * t141
-    t147 = ca.if_else(t42_not, t135 + t146 - t139, 0.0)
-    t148 = ca.if_else(t42_not, t143 * t136 + t138 * t140 - t134 * t141 - t145 * t127, 0.0)
-    t149 = t59
-    t150 = -t62 - t149
-    t151 = t86 * t86
-    t152 = t151 + (t150 * t150)
-    t153 = t150 / t152
-    t154 = t86 / t152
-    t155 = t49 / t52 / t52
-    t156 = ca.if_else(t40_not, 1.0, 0.0)
-    t157 = t156
-    t158 = (0.5) / ca.sqrt(t51)
-    t159 = 2.0 * t49
-    t160 = t157 * t159
-    t161 = t160 * t158
-    t162 = (t157 / t52) - t161 * t155
-    t163 = t58 * t162
-    t164 = t54 / t57 / t57
-    t165 = t157
-    t166 = (0.5) / ca.sqrt(t56)
-    t167 = 2.0 * t54
-    t168 = t165 * t167
-    t169 = t168 * t166
-    t170 = (t165 / t57) - t169 * t164
-    t171 = t170 * t53
-    t172 = t50 / t52 / t52
-    t173 = -t161 * t172
-    t174 = t61 * t173
-    t175 = t55 / t57 / t57
-    t176 = -t169 * t175
-    t177 = t176 * t60
-    t178 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
-    t179 = (t85 * t85) + t151
-    t180 = t86 / t179
-    t181 = t61 * t162
-    t182 = t176 * t53
-    t183 = t58 * t173 + t170 * t60
-    t184 = t183 - t181 - t182
-    t178_not = ca.logic_not(t178)
-    t185 = ca.if_else(
-        t178_not,
-        ((t184 * t85) / t179) - t163 * t180 - t171 * t180 - t174 * t180 - t177 * t180,
-        -t184 * t153 - t154 * t163 - t154 * t171 - t154 * t174 - t154 * t177,
-    )
-    t186 = ca.if_else(t41_not, t185, t148 * t125 - t147 * t126)
-    t187 = ca.if_else(t40_not, t186, t123)
-    t188 = 2.0 * t74
-    t189 = ca.if_else(t30_not, -1.0, 1.0)
-    t190 = t189
-    t191 = ca.if_else(t72_not, t190, 0.0)
-    t192 = t191 * t188
-    t193 = t192 * t110
-    t194 = -t193 * t107
-    t195 = t194 * t106
-    t196 = (t191 / t76) - t193 * t120
-    t197 = t194 * t100 + t196 * t106
-    t198 = ca.if_else(
-        t116_not,
-        t196 * t100 * t119 + t197 * t118 - t119 * t195,
-        ((2.0 * t78 * t196 * t80) / t103) - t197 * t104 - t105 * t195,
-    )
-    t199 = t131
-    t200 = 2.0 * t11 * t199
-    t201 = t200 * t129
-    t202 = (t199 / t14) - t201 * t128
-    t203 = t202 * t127
-    t204 = -t201 * t137
-    t205 = t204 * t136
-    t206 = -t201 * t142
-    t207 = -t201 * t144
-    t208 = t206 * t140 - t207 * t141
-    t209 = ca.if_else(t42_not, t203 + t208 - t205, 0.0)
-    t210 = ca.if_else(t42_not, t206 * t136 + t204 * t140 - t202 * t141 - t207 * t127, 0.0)
-    t211 = 2.0 * t50
-    t212 = t157
-    t213 = t212 * t211
-    t214 = t213 * t158
-    t215 = -t214 * t155
-    t216 = t58 * t215
-    t217 = 2.0 * t55
-    t218 = t157
-    t219 = t218 * t217
-    t220 = t219 * t166
-    t221 = -t220 * t164
-    t222 = t221 * t53
-    t223 = (t212 / t52) - t214 * t172
-    t224 = t61 * t223
-    t225 = (t218 / t57) - t220 * t175
-    t226 = t225 * t60
-    t227 = t61 * t215
-    t228 = t225 * t53
-    t229 = t58 * t223 + t221 * t60
-    t230 = t229 - t227 - t228
-    t231 = ca.if_else(
-        t178_not,
-        ((t230 * t85) / t179) - t180 * t216 - t180 * t222 - t180 * t224 - t180 * t226,
-        -t230 * t153 - t154 * t216 - t154 * t222 - t154 * t224 - t154 * t226,
-    )
-    t232 = ca.if_else(t41_not, t231, t210 * t125 - t209 * t126)
-    t233 = ca.if_else(t40_not, t232, t198)
-    t234 = t190
-    t235 = ca.if_else(t72_not, t234, 0.0)
-    t236 = t235 * t111
-    t237 = t236 * t110
-    t238 = (t235 / t76) - t237 * t107
-    t239 = t238 * t106
-    t240 = -t237 * t120
-    t241 = t238 * t100 + t240 * t106
-    t242 = ca.if_else(
-        t116_not,
-        t240 * t100 * t119 + t241 * t118 - t239 * t119,
-        ((2.0 * t78 * t240 * t80) / t103) - t241 * t104 - t239 * t105,
-    )
-    t243 = t131
-    t244 = 2.0 * t9 * t243
-    t245 = t244 * t129
-    t246 = -t245 * t128
-    t247 = t246 * t127
-    t248 = -t245 * t137
-    t249 = t248 * t136
-    t250 = -t245 * t142
-    t251 = (t243 / t14) - t245 * t144
-    t252 = t250 * t140 - t251 * t141
-    t253 = ca.if_else(t42_not, t247 + t252 - t249, 0.0)
-    t254 = ca.if_else(t42_not, t250 * t136 + t248 * t140 - t246 * t141 - t251 * t127, 0.0)
-    t255 = t157
-    t256 = t255 * t159
-    t257 = t256 * t158
-    t258 = (t255 / t52) - t257 * t155
-    t259 = t58 * t258
-    t260 = ca.if_else(t40_not, -1.0, 0.0)
-    t261 = t260
-    t262 = t261 * t167
-    t263 = t262 * t166
-    t264 = (t261 / t57) - t263 * t164
-    t265 = t264 * t53
-    t266 = -t257 * t172
-    t267 = t61 * t266
-    t268 = -t263 * t175
-    t269 = t268 * t60
-    t270 = t61 * t258
-    t271 = t268 * t53
-    t272 = t58 * t266 + t264 * t60
-    t273 = t272 - t270 - t271
-    t274 = ca.if_else(
-        t178_not,
-        ((t273 * t85) / t179) - t259 * t180 - t265 * t180 - t267 * t180 - t269 * t180,
-        -t273 * t153 - t259 * t154 - t265 * t154 - t267 * t154 - t269 * t154,
-    )
-    t275 = ca.if_else(t41_not, t274, t254 * t125 - t253 * t126)
-    t276 = ca.if_else(t40_not, t275, t242)
-    t277 = t109
-    t278 = t277 * t188
-    t279 = t278 * t110
-    t280 = -t279 * t107
-    t281 = t280 * t106
-    t282 = (t277 / t76) - t279 * t120
-    t283 = t280 * t100 + t282 * t106
-    t284 = ca.if_else(
-        t116_not,
-        t282 * t100 * t119 + t283 * t118 - t281 * t119,
-        ((2.0 * t78 * t282 * t80) / t103) - t283 * t104 - t281 * t105,
-    )
-    t285 = t131
-    t286 = 2.0 * t12 * t285
-    t287 = t286 * t129
-    t288 = -t287 * t128
-    t289 = t288 * t127
-    t290 = (t285 / t14) - t287 * t137
-    t291 = t290 * t136
-    t292 = -t287 * t142
-    t293 = -t287 * t144
-    t294 = t292 * t140 - t293 * t141
-    t295 = ca.if_else(t42_not, t289 + t294 - t291, 0.0)
-    t296 = ca.if_else(t42_not, t292 * t136 + t290 * t140 - t288 * t141 - t293 * t127, 0.0)
-    t297 = t157
-    t298 = t297 * t211
-    t299 = t298 * t158
-    t300 = -t299 * t155
-    t301 = t58 * t300
-    t302 = t261
-    t303 = t302 * t217
-    t304 = t303 * t166
-    t305 = -t304 * t164
-    t306 = t305 * t53
-    t307 = (t297 / t52) - t299 * t172
-    t308 = t61 * t307
-    t309 = (t302 / t57) - t304 * t175
-    t310 = t309 * t60
-    t311 = t61 * t300
-    t312 = t309 * t53
-    t313 = t58 * t307 + t305 * t60
-    t314 = t313 - t311 - t312
-    t315 = ca.if_else(
-        t178_not,
-        ((t314 * t85) / t179) - t301 * t180 - t306 * t180 - t308 * t180 - t310 * t180,
-        -t314 * t153 - t301 * t154 - t306 * t154 - t308 * t154 - t310 * t154,
-    )
-    t316 = ca.if_else(t41_not, t315, t296 * t125 - t295 * t126)
-    t317 = ca.if_else(t40_not, t316, t284)
-    t318 = (t22 * t22) + (t38 * t38)
-    t319 = t22 / t318
-    t320 = t143 * t141 + t134 * t136 + t145 * t140 + t138 * t127
-    t321 = ca.if_else(t8_not, t320, 0.0)
-    t322 = (0.5) / ca.sqrt(t28)
-    t323 = 2.0 * t25
-    t324 = 2.0 * t27
-    t325 = t143 + t145
-    t326 = ca.if_else(t23_not, t325, 0.0)
-    t327 = t134 + t138
-    t328 = ca.if_else(t23_not, t327, 0.0)
-    t329 = t326 * t323 + t328 * t324
-    t330 = ca.if_else(t23_not, t329 * t322, 0.0)
-    t331 = (0.5) / ca.sqrt(t35)
-    t332 = 2.0 * t32
-    t333 = 2.0 * t34
-    t334 = t143 - t145
-    t335 = ca.if_else(t30_not, t334, 0.0)
-    t336 = t134 - t138
-    t337 = ca.if_else(t30_not, t336, 0.0)
-    t338 = t335 * t332 + t337 * t333
-    t339 = ca.if_else(t30_not, t338 * t331, 0.0)
-    t340 = t29 * t339 + t330 * t36
-    t341 = ca.if_else(t8_not, t340, 0.0)
-    t342 = ca.if_else(t8_not, ((t321 * t38) / t318) - t341 * t319, 0.0)
-    t343 = t206 * t141 + t202 * t136 + t207 * t140 + t204 * t127
-    t344 = ca.if_else(t8_not, t343, 0.0)
-    t345 = t206 + t207
-    t346 = ca.if_else(t23_not, t345, 0.0)
-    t347 = t202 + t204
-    t348 = ca.if_else(t23_not, t347, 0.0)
-    t349 = t346 * t323 + t348 * t324
-    t350 = ca.if_else(t23_not, t349 * t322, 0.0)
-    t351 = t206 - t207
-    t352 = ca.if_else(t30_not, t351, 0.0)
-    t353 = t202 - t204
-    t354 = ca.if_else(t30_not, t353, 0.0)
-    t355 = t352 * t332 + t354 * t333
-    t356 = ca.if_else(t30_not, t355 * t331, 0.0)
-    t357 = t29 * t356 + t350 * t36
-    t358 = ca.if_else(t8_not, t357, 0.0)
-    t359 = ca.if_else(t8_not, ((t344 * t38) / t318) - t358 * t319, 0.0)
-    t360 = t250 * t141 + t246 * t136 + t251 * t140 + t248 * t127
-    t361 = ca.if_else(t8_not, t360, 0.0)
-    t362 = t250 + t251
-    t363 = ca.if_else(t23_not, t362, 0.0)
-    t364 = t246 + t248
-    t365 = ca.if_else(t23_not, t364, 0.0)
-    t366 = t363 * t323 + t365 * t324
-    t367 = ca.if_else(t23_not, t366 * t322, 0.0)
-    t368 = t250 - t251
-    t369 = ca.if_else(t30_not, t368, 0.0)
-    t370 = t246 - t248
-    t371 = ca.if_else(t30_not, t370, 0.0)
-    t372 = t369 * t332 + t371 * t333
-    t373 = ca.if_else(t30_not, t372 * t331, 0.0)
-    t374 = t29 * t373 + t367 * t36
-    t375 = ca.if_else(t8_not, t374, 0.0)
-    t376 = ca.if_else(t8_not, ((t361 * t38) / t318) - t375 * t319, 0.0)
-    t377 = t292 * t141 + t288 * t136 + t293 * t140 + t290 * t127
-    t378 = ca.if_else(t8_not, t377, 0.0)
-    t379 = t292 + t293
-    t380 = ca.if_else(t23_not, t379, 0.0)
-    t381 = t288 + t290
-    t382 = ca.if_else(t23_not, t381, 0.0)
-    t383 = t380 * t323 + t382 * t324
-    t384 = ca.if_else(t23_not, t383 * t322, 0.0)
-    t385 = t292 - t293
-    t386 = ca.if_else(t30_not, t385, 0.0)
-    t387 = t288 - t290
-    t388 = ca.if_else(t30_not, t387, 0.0)
-    t389 = t386 * t332 + t388 * t333
-    t390 = ca.if_else(t30_not, t389 * t331, 0.0)
-    t391 = t29 * t390 + t384 * t36
-    t392 = ca.if_else(t8_not, t391, 0.0)
-    t393 = ca.if_else(t8_not, ((t378 * t38) / t318) - t392 * t319, 0.0)
-    t394 = (t46 * t46) + (t47 * t47)
-    t395 = t46 / t394
-    t396 = t47 / t394
-    t397 = ca.if_else(t42_not, t139 + t146 - t135, 0.0)
-    t398 = ca.if_else(t42_not, t143 * t127 + t134 * t140 - t145 * t136 - t138 * t141, 0.0)
-    t399 = t66 * t66
-    t400 = t62 - t149
-    t401 = t399 + (t400 * t400)
-    t402 = t400 / t401
-    t403 = t66 / t401
-    t404 = ca.logic_and(ca.eq(t66, 0.0), ca.lt(t63, 0.0))
-    t405 = (t63 * t63) + t399
-    t406 = t63 / t405
-    t407 = t66 / t405
-    t408 = t181 + t182 + t183
-    t404_not = ca.logic_not(t404)
-    t409 = ca.if_else(
-        t404_not,
-        t408 * t406 + t407 * t174 + t407 * t177 - t407 * t163 - t407 * t171,
-        ((t61 * t66 * t173) / t401) + ((t176 * t66 * t60) / t401) - t408 * t402 - t403 * t163 - t403 * t171,
-    )
-    t410 = ca.if_else(t41_not, t409, t398 * t395 - t397 * t396)
-    t411 = ca.if_else(t40_not, t410, 0.0)
-    t412 = ca.if_else(t42_not, t205 + t208 - t203, 0.0)
-    t413 = ca.if_else(t42_not, t206 * t127 + t202 * t140 - t207 * t136 - t204 * t141, 0.0)
-    t414 = t227 + t228 + t229
-    t415 = ca.if_else(
-        t404_not,
-        t414 * t406 + t407 * t224 + t407 * t226 - t407 * t216 - t407 * t222,
-        ((t61 * t66 * t223) / t401) + ((t225 * t66 * t60) / t401) - t414 * t402 - t403 * t216 - t403 * t222,
-    )
-    t416 = ca.if_else(t41_not, t415, t413 * t395 - t412 * t396)
-    t417 = ca.if_else(t40_not, t416, 0.0)
-    t418 = ca.if_else(t42_not, t249 + t252 - t247, 0.0)
-    t419 = ca.if_else(t42_not, t250 * t127 + t246 * t140 - t251 * t136 - t248 * t141, 0.0)
-    t420 = t270 + t271 + t272
-    t421 = ca.if_else(
-        t404_not,
-        t420 * t406 + t267 * t407 + t269 * t407 - t259 * t407 - t265 * t407,
-        ((t61 * t66 * t266) / t401) + ((t268 * t66 * t60) / t401) - t420 * t402 - t259 * t403 - t265 * t403,
-    )
-    t422 = ca.if_else(t41_not, t421, t419 * t395 - t418 * t396)
-    t423 = ca.if_else(t40_not, t422, 0.0)
-    t424 = ca.if_else(t42_not, t291 + t294 - t289, 0.0)
-    t425 = ca.if_else(t42_not, t292 * t127 + t288 * t140 - t293 * t136 - t290 * t141, 0.0)
-    t426 = t311 + t312 + t313
-    t427 = ca.if_else(
-        t404_not,
-        t426 * t406 + t308 * t407 + t310 * t407 - t301 * t407 - t306 * t407,
-        ((t61 * t66 * t307) / t401) + ((t309 * t66 * t60) / t401) - t426 * t402 - t301 * t403 - t306 * t403,
-    )
-    t428 = ca.if_else(t41_not, t427, t425 * t395 - t424 * t396)
-    t429 = ca.if_else(t40_not, t428, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[2], q[1]])
+    base_angles, base_d_q = to_euler_intrinsic_xyz_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t89, t39, t69]),
-        pack(kind, (3, 4), [t187, t233, t276, t317, t342, t359, t376, t393, t411, t417, t423, t429]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 3],
+                base_d_q[0, 2],
+                base_d_q[0, 1],
+                base_d_q[1, 0],
+                base_d_q[1, 3],
+                base_d_q[1, 2],
+                base_d_q[1, 1],
+                base_d_q[2, 0],
+                base_d_q[2, 3],
+                base_d_q[2, 2],
+                base_d_q[2, 1],
+            ],
+        ),
     )
 
 
@@ -13587,27 +3472,8 @@ def from_euler_extrinsic_xyx(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_xyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xyx", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = t7 * t2 + t9 * t1
-    t12 = ca.sin(t3)
-    t13 = t6 * t12
-    t14 = t8 * t12
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    return (pack(kind, (4, 1), [t10, t11, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[1], base_out[2], -base_out[3]]),)[0]
 
 
 def from_euler_extrinsic_xyx_with_jacobians(angles, scalar_first=True):
@@ -13627,57 +3493,27 @@ def from_euler_extrinsic_xyx_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_xyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xyx_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = t7 * t2 + t9 * t1
-    t12 = ca.sin(t3)
-    t13 = t6 * t12
-    t14 = t8 * t12
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t9 * t17
-    t20 = (0.5) * t12
-    t21 = t6 * t20
-    t22 = -t21
-    t23 = -t8 * t20
-    t24 = t23
-    t25 = t22 * t1 - t24 * t2
-    t26 = (0.5) * t4
-    t27 = t8 * t26
-    t28 = -t27
-    t29 = t6 * t26
-    t30 = t29
-    t31 = t28 * t1 - t30 * t2
-    t32 = t7 * t17 - t9 * t18
-    t33 = t22 * t2 + t24 * t1
-    t34 = t28 * t2 + t30 * t1
-    t35 = (0.5) * t14 * t1 - t13 * t18
-    t36 = t30
-    t37 = t27
-    t38 = t36 * t1 + t37 * t2
-    t39 = t24
-    t40 = t21
-    t41 = t39 * t1 + t40 * t2
-    t42 = -t13 * t17 - t14 * t18
-    t43 = t37 * t1 - t36 * t2
-    t44 = t40 * t1 - t39 * t2
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t11, t15, t16]),
-        pack(kind, (4, 3), [t19, t25, t31, t32, t33, t34, t35, t38, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[1], base_out[2], -base_out[3]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                -base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                -base_d_angles[3, 2],
+            ],
+        ),
     )
 
 
@@ -13695,118 +3531,9 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_xyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xyx", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_1, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_2, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_1, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_2, 1.0)
-    t13 = ca.if_else(t6_not, q_3, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_2, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t28 * t28) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_2, q_0)
-    t58 = ca.if_else(t5_not, -q_3, q_1)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[1], q[2], -q[3]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
@@ -13824,404 +3551,28 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_xyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xyx_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_1, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_2, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_1, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_2, 1.0)
-    t13 = ca.if_else(t6_not, q_3, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_2, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t28 * t28) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_2, q_0)
-    t58 = ca.if_else(t5_not, -q_3, q_1)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t17
-    t109 = -t20 - t108
-    t110 = t70 * t70
-    t111 = t110 + (t109 * t109)
-    t112 = t109 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = t8 / t10 / t10
-    t123 = -t119 * t122
-    t124 = t19 * t123
-    t125 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t126 = (t69 * t69) + t110
-    t127 = t70 / t126
-    t128 = t16 * t123
-    t129 = t19 * t120
-    t130 = t128 - t129
-    t125_not = ca.logic_not(t125)
-    t131 = ca.if_else(
-        t125_not, ((t130 * t69) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
-    )
-    t132 = ca.if_else(t6_not, t131, t107)
-    t133 = 2.0 * t61
-    t134 = t92
-    t135 = ca.if_else(t59_not, t134, 0.0)
-    t136 = t135 * t133
-    t137 = t136 * t94
-    t138 = -t137 * t90
-    t139 = t138 * t89
-    t140 = (t135 / t63) - t137 * t104
-    t141 = t138 * t83 + t140 * t89
-    t142 = ca.if_else(
-        t100_not,
-        t140 * t83 * t103 + t141 * t102 - t103 * t139,
-        ((2.0 * t65 * t140 * t67) / t86) - t141 * t87 - t88 * t139,
-    )
-    t143 = t116
-    t144 = 2.0 * t8 * t143
-    t145 = t144 * t117
-    t146 = -t145 * t114
-    t147 = t16 * t146
-    t148 = (t143 / t10) - t145 * t122
-    t149 = t19 * t148
-    t150 = t16 * t148
-    t151 = t19 * t146
-    t152 = t150 - t151
-    t153 = ca.if_else(
-        t125_not, ((t152 * t69) / t126) - t127 * t147 - t127 * t149, -t152 * t112 - t113 * t147 - t113 * t149
-    )
-    t154 = ca.if_else(t6_not, t153, t142)
-    t155 = ca.if_else(t5_not, 1.0, 0.0)
-    t156 = ca.if_else(t59_not, t155, 0.0)
-    t157 = t156 * t95
-    t158 = t157 * t94
-    t159 = (t156 / t63) - t158 * t90
-    t160 = t159 * t89
-    t161 = -t158 * t104
-    t162 = t159 * t83 + t161 * t89
-    t163 = ca.if_else(
-        t100_not,
-        t161 * t83 * t103 + t162 * t102 - t103 * t160,
-        ((2.0 * t65 * t161 * t67) / t86) - t162 * t87 - t88 * t160,
-    )
-    t164 = t12 / t15 / t15
-    t165 = t116
-    t166 = (0.5) / ca.sqrt(t14)
-    t167 = 2.0 * t12 * t165
-    t168 = t167 * t166
-    t169 = (t165 / t15) - t168 * t164
-    t170 = t169 * t11
-    t171 = t13 / t15 / t15
-    t172 = -t168 * t171
-    t173 = t172 * t18
-    t174 = t169 * t18
-    t175 = t172 * t11
-    t176 = t174 - t175
-    t177 = ca.if_else(
-        t125_not, ((t176 * t69) / t126) - t127 * t170 - t127 * t173, -t176 * t112 - t113 * t170 - t113 * t173
-    )
-    t178 = ca.if_else(t6_not, t177, t163)
-    t179 = ca.if_else(t5_not, -1.0, 0.0)
-    t180 = ca.if_else(t59_not, t179, 0.0)
-    t181 = t180 * t133
-    t182 = t181 * t94
-    t183 = -t182 * t90
-    t184 = t183 * t89
-    t185 = (t180 / t63) - t182 * t104
-    t186 = t183 * t83 + t185 * t89
-    t187 = ca.if_else(
-        t100_not,
-        t185 * t83 * t103 + t186 * t102 - t103 * t184,
-        ((2.0 * t65 * t185 * t67) / t86) - t186 * t87 - t88 * t184,
-    )
-    t188 = t116
-    t189 = 2.0 * t13 * t188
-    t190 = t189 * t166
-    t191 = -t190 * t164
-    t192 = t191 * t11
-    t193 = (t188 / t15) - t190 * t171
-    t194 = t193 * t18
-    t195 = t191 * t18
-    t196 = t193 * t11
-    t197 = t195 - t196
-    t198 = ca.if_else(
-        t125_not, ((t197 * t69) / t126) - t127 * t192 - t127 * t194, -t197 * t112 - t113 * t192 - t113 * t194
-    )
-    t199 = ca.if_else(t6_not, t198, t187)
-    t200 = ((t40 * t40) / t51 / t51) + 1.0
-    t201 = t40 / t200 / t51 / t51
-    t202 = (0.5) / ca.sqrt(t38)
-    t203 = 2.0 * t35
-    t204 = 2.0 * t37
-    t205 = t28 / t33 / t33
-    t206 = (0.5) / ca.sqrt(t32)
-    t207 = ca.if_else(t27_not, 1.0, 0.0)
-    t208 = t207
-    t209 = 2.0 * t29 * t208
-    t210 = t209 * t206
-    t211 = -t210 * t205
-    t212 = ca.if_else(t5_not, t211, 0.0)
-    t213 = t31 / t33 / t33
-    t214 = -t210 * t213
-    t215 = ca.if_else(t5_not, t214, 0.0)
-    t216 = t212 * t203 + t215 * t204
-    t217 = ca.if_else(t5_not, t216 * t202, 0.0)
-    t218 = ca.if_else(t27_not, t217, 0.0)
-    t219 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t220 = (0.5) / ca.sqrt(t45)
-    t221 = 2.0 * t42
-    t222 = 2.0 * t44
-    t223 = t29 / t33 / t33
-    t224 = (t208 / t33) - t210 * t223
-    t225 = ca.if_else(t2_not, t224, 0.0)
-    t226 = t30 / t33 / t33
-    t227 = -t210 * t226
-    t228 = ca.if_else(t2_not, t227, 0.0)
-    t229 = t225 * t221 + t228 * t222
-    t230 = ca.if_else(t2_not, t229 * t220, 0.0)
-    t231 = ca.if_else(t27_not, t230, 0.0)
-    t219_not = ca.logic_not(t219)
-    t232 = ca.if_else(t219_not, t231, 0.0)
-    t233 = (t218 / t200 / t51) - t232 * t201
-    t234 = ((t47 * t47) / t49 / t49) + 1.0
-    t235 = 1.0 / t234 / t49
-    t236 = t47 / t234 / t49 / t49
-    t237 = ca.if_else(t48_not, t218, 0.0)
-    t238 = t237 * t236 - t231 * t235
-    t239 = ca.if_else(t48_not, 2.0 * t238, 2.0 * t233)
-    t240 = ca.if_else(t27_not, t239, 0.0)
-    t241 = t208
-    t242 = 2.0 * t30 * t241
-    t243 = t242 * t206
-    t244 = -t243 * t205
-    t245 = ca.if_else(t5_not, t244, 0.0)
-    t246 = -t243 * t213
-    t247 = ca.if_else(t5_not, t246, 0.0)
-    t248 = t245 * t203 + t247 * t204
-    t249 = ca.if_else(t5_not, t248 * t202, 0.0)
-    t250 = ca.if_else(t27_not, t249, 0.0)
-    t251 = -t243 * t223
-    t252 = ca.if_else(t2_not, t251, 0.0)
-    t253 = (t241 / t33) - t243 * t226
-    t254 = ca.if_else(t2_not, t253, 0.0)
-    t255 = t252 * t221 + t254 * t222
-    t256 = ca.if_else(t2_not, t255 * t220, 0.0)
-    t257 = ca.if_else(t27_not, t256, 0.0)
-    t258 = ca.if_else(t219_not, t257, 0.0)
-    t259 = (t250 / t200 / t51) - t258 * t201
-    t260 = ca.if_else(t48_not, t250, 0.0)
-    t261 = t260 * t236 - t257 * t235
-    t262 = ca.if_else(t48_not, 2.0 * t261, 2.0 * t259)
-    t263 = ca.if_else(t27_not, t262, 0.0)
-    t264 = t208
-    t265 = 2.0 * t28 * t264
-    t266 = t265 * t206
-    t267 = (t264 / t33) - t266 * t205
-    t268 = ca.if_else(t5_not, t267, 0.0)
-    t269 = -t266 * t213
-    t270 = ca.if_else(t5_not, t269, 0.0)
-    t271 = t268 * t203 + t270 * t204
-    t272 = ca.if_else(t5_not, t271 * t202, 0.0)
-    t273 = ca.if_else(t27_not, t272, 0.0)
-    t274 = -t266 * t223
-    t275 = ca.if_else(t2_not, t274, 0.0)
-    t276 = -t266 * t226
-    t277 = ca.if_else(t2_not, t276, 0.0)
-    t278 = t275 * t221 + t277 * t222
-    t279 = ca.if_else(t2_not, t278 * t220, 0.0)
-    t280 = ca.if_else(t27_not, t279, 0.0)
-    t281 = ca.if_else(t219_not, t280, 0.0)
-    t282 = (t273 / t200 / t51) - t281 * t201
-    t283 = ca.if_else(t48_not, t273, 0.0)
-    t284 = t283 * t236 - t280 * t235
-    t285 = ca.if_else(t48_not, 2.0 * t284, 2.0 * t282)
-    t286 = ca.if_else(t27_not, t285, 0.0)
-    t287 = t208
-    t288 = 2.0 * t31 * t287
-    t289 = t288 * t206
-    t290 = -t289 * t205
-    t291 = ca.if_else(t5_not, t290, 0.0)
-    t292 = (t287 / t33) - t289 * t213
-    t293 = ca.if_else(t5_not, t292, 0.0)
-    t294 = t291 * t203 + t293 * t204
-    t295 = ca.if_else(t5_not, t294 * t202, 0.0)
-    t296 = ca.if_else(t27_not, t295, 0.0)
-    t297 = -t289 * t223
-    t298 = ca.if_else(t2_not, t297, 0.0)
-    t299 = -t289 * t226
-    t300 = ca.if_else(t2_not, t299, 0.0)
-    t301 = t298 * t221 + t300 * t222
-    t302 = ca.if_else(t2_not, t301 * t220, 0.0)
-    t303 = ca.if_else(t27_not, t302, 0.0)
-    t304 = ca.if_else(t219_not, t303, 0.0)
-    t305 = (t296 / t200 / t51) - t304 * t201
-    t306 = ca.if_else(t48_not, t296, 0.0)
-    t307 = t306 * t236 - t303 * t235
-    t308 = ca.if_else(t48_not, 2.0 * t307, 2.0 * t305)
-    t309 = ca.if_else(t27_not, t308, 0.0)
-    t310 = t24 * t24
-    t311 = t20 - t108
-    t312 = t310 + (t311 * t311)
-    t313 = t311 / t312
-    t314 = t24 / t312
-    t315 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t316 = (t21 * t21) + t310
-    t317 = t21 / t316
-    t318 = t24 / t316
-    t319 = t128 + t129
-    t315_not = ca.logic_not(t315)
-    t320 = ca.if_else(
-        t315_not, t319 * t317 + t124 * t318 - t121 * t318, ((t19 * t24 * t123) / t312) - t319 * t313 - t121 * t314
-    )
-    t321 = ca.if_else(t6_not, t320, 0.0)
-    t322 = t150 + t151
-    t323 = ca.if_else(
-        t315_not, t322 * t317 + t149 * t318 - t147 * t318, ((t19 * t24 * t148) / t312) - t322 * t313 - t147 * t314
-    )
-    t324 = ca.if_else(t6_not, t323, 0.0)
-    t325 = t174 + t175
-    t326 = ca.if_else(
-        t315_not, t325 * t317 + t173 * t318 - t170 * t318, ((t172 * t24 * t18) / t312) - t325 * t313 - t170 * t314
-    )
-    t327 = ca.if_else(t6_not, t326, 0.0)
-    t328 = t195 + t196
-    t329 = ca.if_else(
-        t315_not, t328 * t317 + t194 * t318 - t192 * t318, ((t193 * t24 * t18) / t312) - t328 * t313 - t192 * t314
-    )
-    t330 = ca.if_else(t6_not, t329, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[1], q[2], -q[3]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t132, t154, t178, t199, t240, t263, t286, t309, t321, t324, t327, t330]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 1],
+                base_d_q[0, 2],
+                -base_d_q[0, 3],
+                base_d_q[1, 0],
+                base_d_q[1, 1],
+                base_d_q[1, 2],
+                -base_d_q[1, 3],
+                base_d_q[2, 0],
+                base_d_q[2, 1],
+                base_d_q[2, 2],
+                -base_d_q[2, 3],
+            ],
+        ),
     )
 
 
@@ -14239,27 +3590,8 @@ def from_euler_extrinsic_xzx(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_xzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xzx", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = t7 * t2 + t9 * t1
-    t12 = ca.sin(t3)
-    t13 = -t8 * t12
-    t14 = t6 * t12
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    return (pack(kind, (4, 1), [t10, t11, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[1], base_out[3], base_out[2]]),)[0]
 
 
 def from_euler_extrinsic_xzx_with_jacobians(angles, scalar_first=True):
@@ -14279,57 +3611,27 @@ def from_euler_extrinsic_xzx_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_xzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xzx_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = t7 * t2 + t9 * t1
-    t12 = ca.sin(t3)
-    t13 = -t8 * t12
-    t14 = t6 * t12
-    t15 = t13 * t1 + t14 * t2
-    t16 = t14 * t1 - t13 * t2
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t9 * t17
-    t20 = (0.5) * t12
-    t21 = -t6 * t20
-    t22 = t21
-    t23 = -t8 * t20
-    t24 = t23
-    t25 = t22 * t1 - t24 * t2
-    t26 = (0.5) * t4
-    t27 = -t8 * t26
-    t28 = t27
-    t29 = t6 * t26
-    t30 = t29
-    t31 = t28 * t1 - t30 * t2
-    t32 = t7 * t17 - t9 * t18
-    t33 = t22 * t2 + t24 * t1
-    t34 = t28 * t2 + t30 * t1
-    t35 = (0.5) * t14 * t1 - t13 * t18
-    t36 = t28
-    t37 = t30
-    t38 = t36 * t1 + t37 * t2
-    t39 = t22
-    t40 = t24
-    t41 = t39 * t1 + t40 * t2
-    t42 = -t13 * t17 - t14 * t18
-    t43 = t37 * t1 - t36 * t2
-    t44 = t40 * t1 - t39 * t2
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t11, t15, t16]),
-        pack(kind, (4, 3), [t19, t25, t31, t32, t33, t34, t35, t38, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[1], base_out[3], base_out[2]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+            ],
+        ),
     )
 
 
@@ -14347,118 +3649,9 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_xzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xzx", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_1, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_2, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_1, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_3, 1.0)
-    t13 = ca.if_else(t6_not, -q_2, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_3, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_2, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31) + (t28 * t28)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_3, q_0)
-    t58 = ca.if_else(t5_not, q_2, q_1)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[1], q[3], q[2]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
@@ -14476,405 +3669,28 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_xzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xzx_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_1, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_2, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_1, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_3, 1.0)
-    t13 = ca.if_else(t6_not, -q_2, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_3, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_2, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31) + (t28 * t28)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_3, q_0)
-    t58 = ca.if_else(t5_not, q_2, q_1)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t17
-    t109 = -t20 - t108
-    t110 = t70 * t70
-    t111 = t110 + (t109 * t109)
-    t112 = t109 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = t8 / t10 / t10
-    t123 = -t119 * t122
-    t124 = t19 * t123
-    t125 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t126 = (t69 * t69) + t110
-    t127 = t70 / t126
-    t128 = t16 * t123
-    t129 = t19 * t120
-    t130 = t128 - t129
-    t125_not = ca.logic_not(t125)
-    t131 = ca.if_else(
-        t125_not, ((t130 * t69) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
-    )
-    t132 = ca.if_else(t6_not, t131, t107)
-    t133 = 2.0 * t61
-    t134 = t92
-    t135 = ca.if_else(t59_not, t134, 0.0)
-    t136 = t135 * t133
-    t137 = t136 * t94
-    t138 = -t137 * t90
-    t139 = t138 * t89
-    t140 = (t135 / t63) - t137 * t104
-    t141 = t138 * t83 + t140 * t89
-    t142 = ca.if_else(
-        t100_not,
-        t140 * t83 * t103 + t141 * t102 - t103 * t139,
-        ((2.0 * t65 * t140 * t67) / t86) - t141 * t87 - t88 * t139,
-    )
-    t143 = t116
-    t144 = 2.0 * t8 * t143
-    t145 = t144 * t117
-    t146 = -t145 * t114
-    t147 = t16 * t146
-    t148 = (t143 / t10) - t145 * t122
-    t149 = t19 * t148
-    t150 = t16 * t148
-    t151 = t19 * t146
-    t152 = t150 - t151
-    t153 = ca.if_else(
-        t125_not, ((t152 * t69) / t126) - t127 * t147 - t127 * t149, -t152 * t112 - t113 * t147 - t113 * t149
-    )
-    t154 = ca.if_else(t6_not, t153, t142)
-    t155 = ca.if_else(t5_not, 1.0, 0.0)
-    t156 = t155
-    t157 = ca.if_else(t59_not, t156, 0.0)
-    t158 = t157 * t133
-    t159 = t158 * t94
-    t160 = -t159 * t90
-    t161 = t160 * t89
-    t162 = (t157 / t63) - t159 * t104
-    t163 = t160 * t83 + t162 * t89
-    t164 = ca.if_else(
-        t100_not,
-        t162 * t83 * t103 + t163 * t102 - t103 * t161,
-        ((2.0 * t65 * t162 * t67) / t86) - t163 * t87 - t88 * t161,
-    )
-    t165 = t12 / t15 / t15
-    t166 = (0.5) / ca.sqrt(t14)
-    t167 = ca.if_else(t6_not, -1.0, 0.0)
-    t168 = 2.0 * t13 * t167
-    t169 = t168 * t166
-    t170 = -t169 * t165
-    t171 = t170 * t11
-    t172 = t13 / t15 / t15
-    t173 = (t167 / t15) - t169 * t172
-    t174 = t173 * t18
-    t175 = t170 * t18
-    t176 = t173 * t11
-    t177 = t175 - t176
-    t178 = ca.if_else(
-        t125_not, ((t177 * t69) / t126) - t127 * t171 - t127 * t174, -t177 * t112 - t113 * t171 - t113 * t174
-    )
-    t179 = ca.if_else(t6_not, t178, t164)
-    t180 = t156
-    t181 = ca.if_else(t59_not, t180, 0.0)
-    t182 = t181 * t95
-    t183 = t182 * t94
-    t184 = (t181 / t63) - t183 * t90
-    t185 = t184 * t89
-    t186 = -t183 * t104
-    t187 = t184 * t83 + t186 * t89
-    t188 = ca.if_else(
-        t100_not,
-        t186 * t83 * t103 + t187 * t102 - t103 * t185,
-        ((2.0 * t65 * t186 * t67) / t86) - t187 * t87 - t88 * t185,
-    )
-    t189 = t116
-    t190 = 2.0 * t12 * t189
-    t191 = t190 * t166
-    t192 = (t189 / t15) - t191 * t165
-    t193 = t192 * t11
-    t194 = -t191 * t172
-    t195 = t194 * t18
-    t196 = t192 * t18
-    t197 = t194 * t11
-    t198 = t196 - t197
-    t199 = ca.if_else(
-        t125_not, ((t198 * t69) / t126) - t127 * t193 - t127 * t195, -t198 * t112 - t113 * t193 - t113 * t195
-    )
-    t200 = ca.if_else(t6_not, t199, t188)
-    t201 = ((t40 * t40) / t51 / t51) + 1.0
-    t202 = t40 / t201 / t51 / t51
-    t203 = (0.5) / ca.sqrt(t38)
-    t204 = 2.0 * t35
-    t205 = 2.0 * t37
-    t206 = t28 / t33 / t33
-    t207 = (0.5) / ca.sqrt(t32)
-    t208 = ca.if_else(t27_not, 1.0, 0.0)
-    t209 = t208
-    t210 = 2.0 * t29 * t209
-    t211 = t210 * t207
-    t212 = -t211 * t206
-    t213 = ca.if_else(t5_not, t212, 0.0)
-    t214 = t31 / t33 / t33
-    t215 = -t211 * t214
-    t216 = ca.if_else(t5_not, -t215, 0.0)
-    t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
-    t219 = ca.if_else(t27_not, t218, 0.0)
-    t220 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t221 = (0.5) / ca.sqrt(t45)
-    t222 = 2.0 * t42
-    t223 = 2.0 * t44
-    t224 = t29 / t33 / t33
-    t225 = (t209 / t33) - t211 * t224
-    t226 = ca.if_else(t2_not, t225, 0.0)
-    t227 = t30 / t33 / t33
-    t228 = -t211 * t227
-    t229 = ca.if_else(t2_not, t228, 0.0)
-    t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
-    t232 = ca.if_else(t27_not, t231, 0.0)
-    t220_not = ca.logic_not(t220)
-    t233 = ca.if_else(t220_not, t232, 0.0)
-    t234 = (t219 / t201 / t51) - t233 * t202
-    t235 = ((t47 * t47) / t49 / t49) + 1.0
-    t236 = 1.0 / t235 / t49
-    t237 = t47 / t235 / t49 / t49
-    t238 = ca.if_else(t48_not, t219, 0.0)
-    t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t48_not, 2.0 * t239, 2.0 * t234)
-    t241 = ca.if_else(t27_not, t240, 0.0)
-    t242 = t209
-    t243 = 2.0 * t30 * t242
-    t244 = t243 * t207
-    t245 = -t244 * t206
-    t246 = ca.if_else(t5_not, t245, 0.0)
-    t247 = -t244 * t214
-    t248 = ca.if_else(t5_not, -t247, 0.0)
-    t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
-    t251 = ca.if_else(t27_not, t250, 0.0)
-    t252 = -t244 * t224
-    t253 = ca.if_else(t2_not, t252, 0.0)
-    t254 = (t242 / t33) - t244 * t227
-    t255 = ca.if_else(t2_not, t254, 0.0)
-    t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
-    t258 = ca.if_else(t27_not, t257, 0.0)
-    t259 = ca.if_else(t220_not, t258, 0.0)
-    t260 = (t251 / t201 / t51) - t259 * t202
-    t261 = ca.if_else(t48_not, t251, 0.0)
-    t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t48_not, 2.0 * t262, 2.0 * t260)
-    t264 = ca.if_else(t27_not, t263, 0.0)
-    t265 = t209
-    t266 = 2.0 * t31 * t265
-    t267 = t266 * t207
-    t268 = -t267 * t206
-    t269 = ca.if_else(t5_not, t268, 0.0)
-    t270 = (t265 / t33) - t267 * t214
-    t271 = ca.if_else(t5_not, -t270, 0.0)
-    t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
-    t274 = ca.if_else(t27_not, t273, 0.0)
-    t275 = -t267 * t224
-    t276 = ca.if_else(t2_not, t275, 0.0)
-    t277 = -t267 * t227
-    t278 = ca.if_else(t2_not, t277, 0.0)
-    t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
-    t281 = ca.if_else(t27_not, t280, 0.0)
-    t282 = ca.if_else(t220_not, t281, 0.0)
-    t283 = (t274 / t201 / t51) - t282 * t202
-    t284 = ca.if_else(t48_not, t274, 0.0)
-    t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t48_not, 2.0 * t285, 2.0 * t283)
-    t287 = ca.if_else(t27_not, t286, 0.0)
-    t288 = t209
-    t289 = 2.0 * t28 * t288
-    t290 = t289 * t207
-    t291 = (t288 / t33) - t290 * t206
-    t292 = ca.if_else(t5_not, t291, 0.0)
-    t293 = -t290 * t214
-    t294 = ca.if_else(t5_not, -t293, 0.0)
-    t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
-    t297 = ca.if_else(t27_not, t296, 0.0)
-    t298 = -t290 * t224
-    t299 = ca.if_else(t2_not, t298, 0.0)
-    t300 = -t290 * t227
-    t301 = ca.if_else(t2_not, t300, 0.0)
-    t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
-    t304 = ca.if_else(t27_not, t303, 0.0)
-    t305 = ca.if_else(t220_not, t304, 0.0)
-    t306 = (t297 / t201 / t51) - t305 * t202
-    t307 = ca.if_else(t48_not, t297, 0.0)
-    t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t48_not, 2.0 * t308, 2.0 * t306)
-    t310 = ca.if_else(t27_not, t309, 0.0)
-    t311 = t24 * t24
-    t312 = t20 - t108
-    t313 = t311 + (t312 * t312)
-    t314 = t312 / t313
-    t315 = t24 / t313
-    t316 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t317 = (t21 * t21) + t311
-    t318 = t21 / t317
-    t319 = t24 / t317
-    t320 = t128 + t129
-    t316_not = ca.logic_not(t316)
-    t321 = ca.if_else(
-        t316_not, t320 * t318 + t124 * t319 - t121 * t319, ((t19 * t24 * t123) / t313) - t320 * t314 - t121 * t315
-    )
-    t322 = ca.if_else(t6_not, t321, 0.0)
-    t323 = t150 + t151
-    t324 = ca.if_else(
-        t316_not, t323 * t318 + t149 * t319 - t147 * t319, ((t19 * t24 * t148) / t313) - t323 * t314 - t147 * t315
-    )
-    t325 = ca.if_else(t6_not, t324, 0.0)
-    t326 = t175 + t176
-    t327 = ca.if_else(
-        t316_not, t326 * t318 + t174 * t319 - t171 * t319, ((t173 * t24 * t18) / t313) - t326 * t314 - t171 * t315
-    )
-    t328 = ca.if_else(t6_not, t327, 0.0)
-    t329 = t196 + t197
-    t330 = ca.if_else(
-        t316_not, t329 * t318 + t195 * t319 - t193 * t319, ((t194 * t24 * t18) / t313) - t329 * t314 - t193 * t315
-    )
-    t331 = ca.if_else(t6_not, t330, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[1], q[3], q[2]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t132, t154, t179, t200, t241, t264, t287, t310, t322, t325, t328, t331]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 1],
+                base_d_q[0, 3],
+                base_d_q[0, 2],
+                base_d_q[1, 0],
+                base_d_q[1, 1],
+                base_d_q[1, 3],
+                base_d_q[1, 2],
+                base_d_q[2, 0],
+                base_d_q[2, 1],
+                base_d_q[2, 3],
+                base_d_q[2, 2],
+            ],
+        ),
     )
 
 
@@ -14892,27 +3708,8 @@ def from_euler_extrinsic_yxy(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_yxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yxy", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t3)
-    t12 = t6 * t11
-    t13 = -t11 * t8
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t9 * t1
-    t16 = t12 * t2 + t13 * t1
-    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[2], base_out[1], base_out[3]]),)[0]
 
 
 def from_euler_extrinsic_yxy_with_jacobians(angles, scalar_first=True):
@@ -14932,57 +3729,27 @@ def from_euler_extrinsic_yxy_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_yxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yxy_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t3)
-    t12 = t6 * t11
-    t13 = -t11 * t8
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t9 * t1
-    t16 = t12 * t2 + t13 * t1
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t9 * t17
-    t20 = (0.5) * t6
-    t21 = -t11 * t20
-    t22 = t21
-    t23 = (0.5) * t8
-    t24 = -t11 * t23
-    t25 = t24
-    t26 = t22 * t1 - t25 * t2
-    t27 = -t4 * t23
-    t28 = t27
-    t29 = t4 * t20
-    t30 = t29
-    t31 = t28 * t1 - t30 * t2
-    t32 = -t12 * t18 - t13 * t17
-    t33 = t30
-    t34 = t28
-    t35 = t33 * t1 - t34 * t2
-    t36 = t25
-    t37 = t22
-    t38 = t36 * t1 - t37 * t2
-    t39 = t7 * t17 - t9 * t18
-    t40 = t22 * t2 + t25 * t1
-    t41 = t28 * t2 + t30 * t1
-    t42 = t12 * t17 - t13 * t18
-    t43 = t33 * t2 + t34 * t1
-    t44 = t36 * t2 + t37 * t1
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-        pack(kind, (4, 3), [t19, t26, t31, t32, t35, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[2], base_out[1], base_out[3]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+            ],
+        ),
     )
 
 
@@ -15000,118 +3767,9 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_yxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yxy", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_2, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_2, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_1, 1.0)
-    t13 = ca.if_else(t6_not, -q_3, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_1, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_2, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t28 * t28) + (t30 * t30) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_1, q_0)
-    t58 = ca.if_else(t5_not, q_3, q_2)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[1], q[3]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
@@ -15129,405 +3787,28 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_yxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yxy_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_2, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_2, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_1, 1.0)
-    t13 = ca.if_else(t6_not, -q_3, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_1, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_2, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t28 * t28) + (t30 * t30) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t31 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t30 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_1, q_0)
-    t58 = ca.if_else(t5_not, q_3, q_2)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t17
-    t109 = -t20 - t108
-    t110 = t70 * t70
-    t111 = t110 + (t109 * t109)
-    t112 = t109 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = t8 / t10 / t10
-    t123 = -t119 * t122
-    t124 = t19 * t123
-    t125 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t126 = (t69 * t69) + t110
-    t127 = t70 / t126
-    t128 = t16 * t123
-    t129 = t19 * t120
-    t130 = t128 - t129
-    t125_not = ca.logic_not(t125)
-    t131 = ca.if_else(
-        t125_not, ((t130 * t69) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
-    )
-    t132 = ca.if_else(t6_not, t131, t107)
-    t133 = ca.if_else(t5_not, 1.0, 0.0)
-    t134 = t133
-    t135 = ca.if_else(t59_not, t134, 0.0)
-    t136 = t135 * t95
-    t137 = t136 * t94
-    t138 = (t135 / t63) - t137 * t90
-    t139 = t138 * t89
-    t140 = -t137 * t104
-    t141 = t138 * t83 + t140 * t89
-    t142 = ca.if_else(
-        t100_not,
-        t140 * t83 * t103 + t141 * t102 - t103 * t139,
-        ((2.0 * t65 * t140 * t67) / t86) - t141 * t87 - t88 * t139,
-    )
-    t143 = t12 / t15 / t15
-    t144 = t116
-    t145 = (0.5) / ca.sqrt(t14)
-    t146 = 2.0 * t12 * t144
-    t147 = t146 * t145
-    t148 = (t144 / t15) - t147 * t143
-    t149 = t148 * t11
-    t150 = t13 / t15 / t15
-    t151 = -t147 * t150
-    t152 = t151 * t18
-    t153 = t148 * t18
-    t154 = t151 * t11
-    t155 = t153 - t154
-    t156 = ca.if_else(
-        t125_not, ((t155 * t69) / t126) - t127 * t149 - t127 * t152, -t155 * t112 - t113 * t149 - t113 * t152
-    )
-    t157 = ca.if_else(t6_not, t156, t142)
-    t158 = 2.0 * t61
-    t159 = t92
-    t160 = ca.if_else(t59_not, t159, 0.0)
-    t161 = t160 * t158
-    t162 = t161 * t94
-    t163 = -t162 * t90
-    t164 = t163 * t89
-    t165 = (t160 / t63) - t162 * t104
-    t166 = t163 * t83 + t165 * t89
-    t167 = ca.if_else(
-        t100_not,
-        t165 * t83 * t103 + t166 * t102 - t103 * t164,
-        ((2.0 * t65 * t165 * t67) / t86) - t166 * t87 - t88 * t164,
-    )
-    t168 = t116
-    t169 = 2.0 * t8 * t168
-    t170 = t169 * t117
-    t171 = -t170 * t114
-    t172 = t16 * t171
-    t173 = (t168 / t10) - t170 * t122
-    t174 = t19 * t173
-    t175 = t16 * t173
-    t176 = t19 * t171
-    t177 = t175 - t176
-    t178 = ca.if_else(
-        t125_not, ((t177 * t69) / t126) - t127 * t172 - t127 * t174, -t177 * t112 - t113 * t172 - t113 * t174
-    )
-    t179 = ca.if_else(t6_not, t178, t167)
-    t180 = t134
-    t181 = ca.if_else(t59_not, t180, 0.0)
-    t182 = t181 * t158
-    t183 = t182 * t94
-    t184 = -t183 * t90
-    t185 = t184 * t89
-    t186 = (t181 / t63) - t183 * t104
-    t187 = t184 * t83 + t186 * t89
-    t188 = ca.if_else(
-        t100_not,
-        t186 * t83 * t103 + t187 * t102 - t103 * t185,
-        ((2.0 * t65 * t186 * t67) / t86) - t187 * t87 - t88 * t185,
-    )
-    t189 = ca.if_else(t6_not, -1.0, 0.0)
-    t190 = 2.0 * t13 * t189
-    t191 = t190 * t145
-    t192 = -t191 * t143
-    t193 = t192 * t11
-    t194 = (t189 / t15) - t191 * t150
-    t195 = t194 * t18
-    t196 = t192 * t18
-    t197 = t194 * t11
-    t198 = t196 - t197
-    t199 = ca.if_else(
-        t125_not, ((t198 * t69) / t126) - t127 * t193 - t127 * t195, -t198 * t112 - t113 * t193 - t113 * t195
-    )
-    t200 = ca.if_else(t6_not, t199, t188)
-    t201 = ((t40 * t40) / t51 / t51) + 1.0
-    t202 = t40 / t201 / t51 / t51
-    t203 = (0.5) / ca.sqrt(t38)
-    t204 = 2.0 * t35
-    t205 = 2.0 * t37
-    t206 = t28 / t33 / t33
-    t207 = (0.5) / ca.sqrt(t32)
-    t208 = ca.if_else(t27_not, 1.0, 0.0)
-    t209 = t208
-    t210 = 2.0 * t29 * t209
-    t211 = t210 * t207
-    t212 = -t211 * t206
-    t213 = ca.if_else(t5_not, t212, 0.0)
-    t214 = t31 / t33 / t33
-    t215 = -t211 * t214
-    t216 = ca.if_else(t5_not, -t215, 0.0)
-    t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
-    t219 = ca.if_else(t27_not, t218, 0.0)
-    t220 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t221 = (0.5) / ca.sqrt(t45)
-    t222 = 2.0 * t42
-    t223 = 2.0 * t44
-    t224 = t29 / t33 / t33
-    t225 = (t209 / t33) - t211 * t224
-    t226 = ca.if_else(t2_not, t225, 0.0)
-    t227 = t30 / t33 / t33
-    t228 = -t211 * t227
-    t229 = ca.if_else(t2_not, t228, 0.0)
-    t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
-    t232 = ca.if_else(t27_not, t231, 0.0)
-    t220_not = ca.logic_not(t220)
-    t233 = ca.if_else(t220_not, t232, 0.0)
-    t234 = (t219 / t201 / t51) - t233 * t202
-    t235 = ((t47 * t47) / t49 / t49) + 1.0
-    t236 = 1.0 / t235 / t49
-    t237 = t47 / t235 / t49 / t49
-    t238 = ca.if_else(t48_not, t219, 0.0)
-    t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t48_not, 2.0 * t239, 2.0 * t234)
-    t241 = ca.if_else(t27_not, t240, 0.0)
-    t242 = t209
-    t243 = 2.0 * t28 * t242
-    t244 = t243 * t207
-    t245 = (t242 / t33) - t244 * t206
-    t246 = ca.if_else(t5_not, t245, 0.0)
-    t247 = -t244 * t214
-    t248 = ca.if_else(t5_not, -t247, 0.0)
-    t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
-    t251 = ca.if_else(t27_not, t250, 0.0)
-    t252 = -t244 * t224
-    t253 = ca.if_else(t2_not, t252, 0.0)
-    t254 = -t244 * t227
-    t255 = ca.if_else(t2_not, t254, 0.0)
-    t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
-    t258 = ca.if_else(t27_not, t257, 0.0)
-    t259 = ca.if_else(t220_not, t258, 0.0)
-    t260 = (t251 / t201 / t51) - t259 * t202
-    t261 = ca.if_else(t48_not, t251, 0.0)
-    t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t48_not, 2.0 * t262, 2.0 * t260)
-    t264 = ca.if_else(t27_not, t263, 0.0)
-    t265 = t209
-    t266 = 2.0 * t30 * t265
-    t267 = t266 * t207
-    t268 = -t267 * t206
-    t269 = ca.if_else(t5_not, t268, 0.0)
-    t270 = -t267 * t214
-    t271 = ca.if_else(t5_not, -t270, 0.0)
-    t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
-    t274 = ca.if_else(t27_not, t273, 0.0)
-    t275 = -t267 * t224
-    t276 = ca.if_else(t2_not, t275, 0.0)
-    t277 = (t265 / t33) - t267 * t227
-    t278 = ca.if_else(t2_not, t277, 0.0)
-    t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
-    t281 = ca.if_else(t27_not, t280, 0.0)
-    t282 = ca.if_else(t220_not, t281, 0.0)
-    t283 = (t274 / t201 / t51) - t282 * t202
-    t284 = ca.if_else(t48_not, t274, 0.0)
-    t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t48_not, 2.0 * t285, 2.0 * t283)
-    t287 = ca.if_else(t27_not, t286, 0.0)
-    t288 = t209
-    t289 = 2.0 * t31 * t288
-    t290 = t289 * t207
-    t291 = -t290 * t206
-    t292 = ca.if_else(t5_not, t291, 0.0)
-    t293 = (t288 / t33) - t290 * t214
-    t294 = ca.if_else(t5_not, -t293, 0.0)
-    t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
-    t297 = ca.if_else(t27_not, t296, 0.0)
-    t298 = -t290 * t224
-    t299 = ca.if_else(t2_not, t298, 0.0)
-    t300 = -t290 * t227
-    t301 = ca.if_else(t2_not, t300, 0.0)
-    t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
-    t304 = ca.if_else(t27_not, t303, 0.0)
-    t305 = ca.if_else(t220_not, t304, 0.0)
-    t306 = (t297 / t201 / t51) - t305 * t202
-    t307 = ca.if_else(t48_not, t297, 0.0)
-    t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t48_not, 2.0 * t308, 2.0 * t306)
-    t310 = ca.if_else(t27_not, t309, 0.0)
-    t311 = t24 * t24
-    t312 = t20 - t108
-    t313 = t311 + (t312 * t312)
-    t314 = t312 / t313
-    t315 = t24 / t313
-    t316 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t317 = (t21 * t21) + t311
-    t318 = t21 / t317
-    t319 = t24 / t317
-    t320 = t128 + t129
-    t316_not = ca.logic_not(t316)
-    t321 = ca.if_else(
-        t316_not, t320 * t318 + t124 * t319 - t121 * t319, ((t19 * t24 * t123) / t313) - t320 * t314 - t121 * t315
-    )
-    t322 = ca.if_else(t6_not, t321, 0.0)
-    t323 = t153 + t154
-    t324 = ca.if_else(
-        t316_not, t323 * t318 + t152 * t319 - t149 * t319, ((t151 * t24 * t18) / t313) - t323 * t314 - t149 * t315
-    )
-    t325 = ca.if_else(t6_not, t324, 0.0)
-    t326 = t175 + t176
-    t327 = ca.if_else(
-        t316_not, t326 * t318 + t174 * t319 - t172 * t319, ((t19 * t24 * t173) / t313) - t326 * t314 - t172 * t315
-    )
-    t328 = ca.if_else(t6_not, t327, 0.0)
-    t329 = t196 + t197
-    t330 = ca.if_else(
-        t316_not, t329 * t318 + t195 * t319 - t193 * t319, ((t194 * t24 * t18) / t313) - t329 * t314 - t193 * t315
-    )
-    t331 = ca.if_else(t6_not, t330, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[1], q[3]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t132, t157, t179, t200, t241, t264, t287, t310, t322, t325, t328, t331]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 2],
+                base_d_q[0, 1],
+                base_d_q[0, 3],
+                base_d_q[1, 0],
+                base_d_q[1, 2],
+                base_d_q[1, 1],
+                base_d_q[1, 3],
+                base_d_q[2, 0],
+                base_d_q[2, 2],
+                base_d_q[2, 1],
+                base_d_q[2, 3],
+            ],
+        ),
     )
 
 
@@ -15545,27 +3826,8 @@ def from_euler_extrinsic_yzy(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_yzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yzy", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t3)
-    t12 = t11 * t8
-    t13 = t6 * t11
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t9 * t1
-    t16 = t12 * t2 + t13 * t1
-    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], -base_out[3], base_out[1], base_out[2]]),)[0]
 
 
 def from_euler_extrinsic_yzy_with_jacobians(angles, scalar_first=True):
@@ -15585,57 +3847,27 @@ def from_euler_extrinsic_yzy_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_yzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yzy_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t3)
-    t12 = t11 * t8
-    t13 = t6 * t11
-    t14 = t12 * t1 - t13 * t2
-    t15 = t7 * t2 + t9 * t1
-    t16 = t12 * t2 + t13 * t1
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t9 * t17
-    t20 = (0.5) * t11
-    t21 = t6 * t20
-    t22 = -t21
-    t23 = -t8 * t20
-    t24 = t23
-    t25 = t22 * t1 - t24 * t2
-    t26 = (0.5) * t4
-    t27 = t8 * t26
-    t28 = -t27
-    t29 = t6 * t26
-    t30 = t29
-    t31 = t28 * t1 - t30 * t2
-    t32 = -t12 * t18 - t13 * t17
-    t33 = t27
-    t34 = t30
-    t35 = t33 * t1 - t34 * t2
-    t36 = t21
-    t37 = t24
-    t38 = t36 * t1 - t37 * t2
-    t39 = t7 * t17 - t9 * t18
-    t40 = t22 * t2 + t24 * t1
-    t41 = t28 * t2 + t30 * t1
-    t42 = t12 * t17 - t13 * t18
-    t43 = t33 * t2 + t34 * t1
-    t44 = t36 * t2 + t37 * t1
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-        pack(kind, (4, 3), [t19, t25, t31, t32, t35, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], -base_out[3], base_out[1], base_out[2]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                -base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                -base_d_angles[3, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+            ],
+        ),
     )
 
 
@@ -15653,118 +3885,9 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_yzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yzy", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_2, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_2, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_3, 1.0)
-    t13 = ca.if_else(t6_not, q_1, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_3, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_2, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31) + (t28 * t28)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_3, q_0)
-    t58 = ca.if_else(t5_not, -q_1, q_2)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[3], -q[1]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
@@ -15782,404 +3905,28 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_yzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yzy_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_2, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_3, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_2, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_3, 1.0)
-    t13 = ca.if_else(t6_not, q_1, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_3, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_2, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31) + (t28 * t28)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_3, q_0)
-    t58 = ca.if_else(t5_not, -q_1, q_2)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t17
-    t109 = -t20 - t108
-    t110 = t70 * t70
-    t111 = t110 + (t109 * t109)
-    t112 = t109 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = t8 / t10 / t10
-    t123 = -t119 * t122
-    t124 = t19 * t123
-    t125 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t126 = (t69 * t69) + t110
-    t127 = t70 / t126
-    t128 = t16 * t123
-    t129 = t19 * t120
-    t130 = t128 - t129
-    t125_not = ca.logic_not(t125)
-    t131 = ca.if_else(
-        t125_not, ((t130 * t69) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
-    )
-    t132 = ca.if_else(t6_not, t131, t107)
-    t133 = 2.0 * t61
-    t134 = ca.if_else(t5_not, -1.0, 0.0)
-    t135 = ca.if_else(t59_not, t134, 0.0)
-    t136 = t135 * t133
-    t137 = t136 * t94
-    t138 = -t137 * t90
-    t139 = t138 * t89
-    t140 = (t135 / t63) - t137 * t104
-    t141 = t138 * t83 + t140 * t89
-    t142 = ca.if_else(
-        t100_not,
-        t140 * t83 * t103 + t141 * t102 - t103 * t139,
-        ((2.0 * t65 * t140 * t67) / t86) - t141 * t87 - t88 * t139,
-    )
-    t143 = t12 / t15 / t15
-    t144 = (0.5) / ca.sqrt(t14)
-    t145 = t116
-    t146 = 2.0 * t13 * t145
-    t147 = t146 * t144
-    t148 = -t147 * t143
-    t149 = t148 * t11
-    t150 = t13 / t15 / t15
-    t151 = (t145 / t15) - t147 * t150
-    t152 = t151 * t18
-    t153 = t148 * t18
-    t154 = t151 * t11
-    t155 = t153 - t154
-    t156 = ca.if_else(
-        t125_not, ((t155 * t69) / t126) - t127 * t149 - t127 * t152, -t155 * t112 - t113 * t149 - t113 * t152
-    )
-    t157 = ca.if_else(t6_not, t156, t142)
-    t158 = t92
-    t159 = ca.if_else(t59_not, t158, 0.0)
-    t160 = t159 * t133
-    t161 = t160 * t94
-    t162 = -t161 * t90
-    t163 = t162 * t89
-    t164 = (t159 / t63) - t161 * t104
-    t165 = t162 * t83 + t164 * t89
-    t166 = ca.if_else(
-        t100_not,
-        t164 * t83 * t103 + t165 * t102 - t103 * t163,
-        ((2.0 * t65 * t164 * t67) / t86) - t165 * t87 - t88 * t163,
-    )
-    t167 = t116
-    t168 = 2.0 * t8 * t167
-    t169 = t168 * t117
-    t170 = -t169 * t114
-    t171 = t16 * t170
-    t172 = (t167 / t10) - t169 * t122
-    t173 = t19 * t172
-    t174 = t16 * t172
-    t175 = t19 * t170
-    t176 = t174 - t175
-    t177 = ca.if_else(
-        t125_not, ((t176 * t69) / t126) - t127 * t171 - t127 * t173, -t176 * t112 - t113 * t171 - t113 * t173
-    )
-    t178 = ca.if_else(t6_not, t177, t166)
-    t179 = ca.if_else(t5_not, 1.0, 0.0)
-    t180 = ca.if_else(t59_not, t179, 0.0)
-    t181 = t180 * t95
-    t182 = t181 * t94
-    t183 = (t180 / t63) - t182 * t90
-    t184 = t183 * t89
-    t185 = -t182 * t104
-    t186 = t183 * t83 + t185 * t89
-    t187 = ca.if_else(
-        t100_not,
-        t185 * t83 * t103 + t186 * t102 - t103 * t184,
-        ((2.0 * t65 * t185 * t67) / t86) - t186 * t87 - t88 * t184,
-    )
-    t188 = t116
-    t189 = 2.0 * t12 * t188
-    t190 = t189 * t144
-    t191 = (t188 / t15) - t190 * t143
-    t192 = t191 * t11
-    t193 = -t190 * t150
-    t194 = t193 * t18
-    t195 = t191 * t18
-    t196 = t193 * t11
-    t197 = t195 - t196
-    t198 = ca.if_else(
-        t125_not, ((t197 * t69) / t126) - t127 * t192 - t127 * t194, -t197 * t112 - t113 * t192 - t113 * t194
-    )
-    t199 = ca.if_else(t6_not, t198, t187)
-    t200 = ((t40 * t40) / t51 / t51) + 1.0
-    t201 = t40 / t200 / t51 / t51
-    t202 = (0.5) / ca.sqrt(t38)
-    t203 = 2.0 * t35
-    t204 = 2.0 * t37
-    t205 = t28 / t33 / t33
-    t206 = (0.5) / ca.sqrt(t32)
-    t207 = ca.if_else(t27_not, 1.0, 0.0)
-    t208 = t207
-    t209 = 2.0 * t29 * t208
-    t210 = t209 * t206
-    t211 = -t210 * t205
-    t212 = ca.if_else(t5_not, t211, 0.0)
-    t213 = t30 / t33 / t33
-    t214 = -t210 * t213
-    t215 = ca.if_else(t5_not, t214, 0.0)
-    t216 = t212 * t203 + t215 * t204
-    t217 = ca.if_else(t5_not, t216 * t202, 0.0)
-    t218 = ca.if_else(t27_not, t217, 0.0)
-    t219 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t220 = (0.5) / ca.sqrt(t45)
-    t221 = 2.0 * t42
-    t222 = 2.0 * t44
-    t223 = t29 / t33 / t33
-    t224 = (t208 / t33) - t210 * t223
-    t225 = ca.if_else(t2_not, t224, 0.0)
-    t226 = t31 / t33 / t33
-    t227 = -t210 * t226
-    t228 = ca.if_else(t2_not, t227, 0.0)
-    t229 = t225 * t221 + t228 * t222
-    t230 = ca.if_else(t2_not, t229 * t220, 0.0)
-    t231 = ca.if_else(t27_not, t230, 0.0)
-    t219_not = ca.logic_not(t219)
-    t232 = ca.if_else(t219_not, t231, 0.0)
-    t233 = (t218 / t200 / t51) - t232 * t201
-    t234 = ((t47 * t47) / t49 / t49) + 1.0
-    t235 = 1.0 / t234 / t49
-    t236 = t47 / t234 / t49 / t49
-    t237 = ca.if_else(t48_not, t218, 0.0)
-    t238 = t237 * t236 - t231 * t235
-    t239 = ca.if_else(t48_not, 2.0 * t238, 2.0 * t233)
-    t240 = ca.if_else(t27_not, t239, 0.0)
-    t241 = t208
-    t242 = 2.0 * t30 * t241
-    t243 = t242 * t206
-    t244 = -t243 * t205
-    t245 = ca.if_else(t5_not, t244, 0.0)
-    t246 = (t241 / t33) - t243 * t213
-    t247 = ca.if_else(t5_not, t246, 0.0)
-    t248 = t245 * t203 + t247 * t204
-    t249 = ca.if_else(t5_not, t248 * t202, 0.0)
-    t250 = ca.if_else(t27_not, t249, 0.0)
-    t251 = -t243 * t223
-    t252 = ca.if_else(t2_not, t251, 0.0)
-    t253 = -t243 * t226
-    t254 = ca.if_else(t2_not, t253, 0.0)
-    t255 = t252 * t221 + t254 * t222
-    t256 = ca.if_else(t2_not, t255 * t220, 0.0)
-    t257 = ca.if_else(t27_not, t256, 0.0)
-    t258 = ca.if_else(t219_not, t257, 0.0)
-    t259 = (t250 / t200 / t51) - t258 * t201
-    t260 = ca.if_else(t48_not, t250, 0.0)
-    t261 = t260 * t236 - t257 * t235
-    t262 = ca.if_else(t48_not, 2.0 * t261, 2.0 * t259)
-    t263 = ca.if_else(t27_not, t262, 0.0)
-    t264 = t208
-    t265 = 2.0 * t31 * t264
-    t266 = t265 * t206
-    t267 = -t266 * t205
-    t268 = ca.if_else(t5_not, t267, 0.0)
-    t269 = -t266 * t213
-    t270 = ca.if_else(t5_not, t269, 0.0)
-    t271 = t268 * t203 + t270 * t204
-    t272 = ca.if_else(t5_not, t271 * t202, 0.0)
-    t273 = ca.if_else(t27_not, t272, 0.0)
-    t274 = -t266 * t223
-    t275 = ca.if_else(t2_not, t274, 0.0)
-    t276 = (t264 / t33) - t266 * t226
-    t277 = ca.if_else(t2_not, t276, 0.0)
-    t278 = t275 * t221 + t277 * t222
-    t279 = ca.if_else(t2_not, t278 * t220, 0.0)
-    t280 = ca.if_else(t27_not, t279, 0.0)
-    t281 = ca.if_else(t219_not, t280, 0.0)
-    t282 = (t273 / t200 / t51) - t281 * t201
-    t283 = ca.if_else(t48_not, t273, 0.0)
-    t284 = t283 * t236 - t280 * t235
-    t285 = ca.if_else(t48_not, 2.0 * t284, 2.0 * t282)
-    t286 = ca.if_else(t27_not, t285, 0.0)
-    t287 = t208
-    t288 = 2.0 * t28 * t287
-    t289 = t288 * t206
-    t290 = (t287 / t33) - t289 * t205
-    t291 = ca.if_else(t5_not, t290, 0.0)
-    t292 = -t289 * t213
-    t293 = ca.if_else(t5_not, t292, 0.0)
-    t294 = t291 * t203 + t293 * t204
-    t295 = ca.if_else(t5_not, t294 * t202, 0.0)
-    t296 = ca.if_else(t27_not, t295, 0.0)
-    t297 = -t289 * t223
-    t298 = ca.if_else(t2_not, t297, 0.0)
-    t299 = -t289 * t226
-    t300 = ca.if_else(t2_not, t299, 0.0)
-    t301 = t298 * t221 + t300 * t222
-    t302 = ca.if_else(t2_not, t301 * t220, 0.0)
-    t303 = ca.if_else(t27_not, t302, 0.0)
-    t304 = ca.if_else(t219_not, t303, 0.0)
-    t305 = (t296 / t200 / t51) - t304 * t201
-    t306 = ca.if_else(t48_not, t296, 0.0)
-    t307 = t306 * t236 - t303 * t235
-    t308 = ca.if_else(t48_not, 2.0 * t307, 2.0 * t305)
-    t309 = ca.if_else(t27_not, t308, 0.0)
-    t310 = t24 * t24
-    t311 = t20 - t108
-    t312 = t310 + (t311 * t311)
-    t313 = t311 / t312
-    t314 = t24 / t312
-    t315 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t316 = (t21 * t21) + t310
-    t317 = t21 / t316
-    t318 = t24 / t316
-    t319 = t128 + t129
-    t315_not = ca.logic_not(t315)
-    t320 = ca.if_else(
-        t315_not, t319 * t317 + t124 * t318 - t121 * t318, ((t19 * t24 * t123) / t312) - t319 * t313 - t121 * t314
-    )
-    t321 = ca.if_else(t6_not, t320, 0.0)
-    t322 = t153 + t154
-    t323 = ca.if_else(
-        t315_not, t322 * t317 + t152 * t318 - t149 * t318, ((t151 * t24 * t18) / t312) - t322 * t313 - t149 * t314
-    )
-    t324 = ca.if_else(t6_not, t323, 0.0)
-    t325 = t174 + t175
-    t326 = ca.if_else(
-        t315_not, t325 * t317 + t173 * t318 - t171 * t318, ((t19 * t24 * t172) / t312) - t325 * t313 - t171 * t314
-    )
-    t327 = ca.if_else(t6_not, t326, 0.0)
-    t328 = t195 + t196
-    t329 = ca.if_else(
-        t315_not, t328 * t317 + t194 * t318 - t192 * t318, ((t193 * t24 * t18) / t312) - t328 * t313 - t192 * t314
-    )
-    t330 = ca.if_else(t6_not, t329, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[2], q[3], -q[1]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t132, t157, t178, t199, t240, t263, t286, t309, t321, t324, t327, t330]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                -base_d_q[0, 3],
+                base_d_q[0, 1],
+                base_d_q[0, 2],
+                base_d_q[1, 0],
+                -base_d_q[1, 3],
+                base_d_q[1, 1],
+                base_d_q[1, 2],
+                base_d_q[2, 0],
+                -base_d_q[2, 3],
+                base_d_q[2, 1],
+                base_d_q[2, 2],
+            ],
+        ),
     )
 
 
@@ -16197,27 +3944,8 @@ def from_euler_extrinsic_zxz(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_zxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zxz", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t3)
-    t12 = t6 * t11
-    t13 = t11 * t8
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t9 * t1
-    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[2], -base_out[3], base_out[1]]),)[0]
 
 
 def from_euler_extrinsic_zxz_with_jacobians(angles, scalar_first=True):
@@ -16237,57 +3965,27 @@ def from_euler_extrinsic_zxz_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_zxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zxz_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t3)
-    t12 = t6 * t11
-    t13 = t11 * t8
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t9 * t1
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t9 * t17
-    t20 = (0.5) * t6
-    t21 = t11 * t20
-    t22 = -t21
-    t23 = (0.5) * t8
-    t24 = -t11 * t23
-    t25 = t24
-    t26 = t22 * t1 - t25 * t2
-    t27 = t4 * t23
-    t28 = -t27
-    t29 = t4 * t20
-    t30 = t29
-    t31 = t28 * t1 - t30 * t2
-    t32 = (0.5) * t13 * t1 - t12 * t18
-    t33 = t30
-    t34 = t27
-    t35 = t33 * t1 + t34 * t2
-    t36 = t25
-    t37 = t21
-    t38 = t36 * t1 + t37 * t2
-    t39 = -t12 * t17 - t13 * t18
-    t40 = t34 * t1 - t33 * t2
-    t41 = t37 * t1 - t36 * t2
-    t42 = t7 * t17 - t9 * t18
-    t43 = t22 * t2 + t25 * t1
-    t44 = t28 * t2 + t30 * t1
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-        pack(kind, (4, 3), [t19, t26, t31, t32, t35, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[2], -base_out[3], base_out[1]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                -base_d_angles[3, 0],
+                -base_d_angles[3, 1],
+                -base_d_angles[3, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+            ],
+        ),
     )
 
 
@@ -16305,118 +4003,9 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_zxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zxz", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_3, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_2, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_3, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_1, 1.0)
-    t13 = ca.if_else(t6_not, q_2, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_1, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_2, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t28 * t28) + (t30 * t30) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_1, q_0)
-    t58 = ca.if_else(t5_not, -q_2, q_3)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[1], -q[2]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
@@ -16434,404 +4023,28 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_zxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zxz_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_3, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_2, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_3, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_1, 1.0)
-    t13 = ca.if_else(t6_not, q_2, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_1, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_2, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t28 * t28) + (t30 * t30) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_1, q_0)
-    t58 = ca.if_else(t5_not, -q_2, q_3)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t17
-    t109 = -t20 - t108
-    t110 = t70 * t70
-    t111 = t110 + (t109 * t109)
-    t112 = t109 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = t8 / t10 / t10
-    t123 = -t119 * t122
-    t124 = t19 * t123
-    t125 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t126 = (t69 * t69) + t110
-    t127 = t70 / t126
-    t128 = t16 * t123
-    t129 = t19 * t120
-    t130 = t128 - t129
-    t125_not = ca.logic_not(t125)
-    t131 = ca.if_else(
-        t125_not, ((t130 * t69) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
-    )
-    t132 = ca.if_else(t6_not, t131, t107)
-    t133 = ca.if_else(t5_not, 1.0, 0.0)
-    t134 = ca.if_else(t59_not, t133, 0.0)
-    t135 = t134 * t95
-    t136 = t135 * t94
-    t137 = (t134 / t63) - t136 * t90
-    t138 = t137 * t89
-    t139 = -t136 * t104
-    t140 = t137 * t83 + t139 * t89
-    t141 = ca.if_else(
-        t100_not,
-        t139 * t83 * t103 + t140 * t102 - t103 * t138,
-        ((2.0 * t65 * t139 * t67) / t86) - t140 * t87 - t88 * t138,
-    )
-    t142 = t12 / t15 / t15
-    t143 = t116
-    t144 = (0.5) / ca.sqrt(t14)
-    t145 = 2.0 * t12 * t143
-    t146 = t145 * t144
-    t147 = (t143 / t15) - t146 * t142
-    t148 = t147 * t11
-    t149 = t13 / t15 / t15
-    t150 = -t146 * t149
-    t151 = t150 * t18
-    t152 = t147 * t18
-    t153 = t150 * t11
-    t154 = t152 - t153
-    t155 = ca.if_else(
-        t125_not, ((t154 * t69) / t126) - t127 * t148 - t127 * t151, -t154 * t112 - t113 * t148 - t113 * t151
-    )
-    t156 = ca.if_else(t6_not, t155, t141)
-    t157 = 2.0 * t61
-    t158 = ca.if_else(t5_not, -1.0, 0.0)
-    t159 = ca.if_else(t59_not, t158, 0.0)
-    t160 = t159 * t157
-    t161 = t160 * t94
-    t162 = -t161 * t90
-    t163 = t162 * t89
-    t164 = (t159 / t63) - t161 * t104
-    t165 = t162 * t83 + t164 * t89
-    t166 = ca.if_else(
-        t100_not,
-        t164 * t83 * t103 + t165 * t102 - t103 * t163,
-        ((2.0 * t65 * t164 * t67) / t86) - t165 * t87 - t88 * t163,
-    )
-    t167 = t116
-    t168 = 2.0 * t13 * t167
-    t169 = t168 * t144
-    t170 = -t169 * t142
-    t171 = t170 * t11
-    t172 = (t167 / t15) - t169 * t149
-    t173 = t172 * t18
-    t174 = t170 * t18
-    t175 = t172 * t11
-    t176 = t174 - t175
-    t177 = ca.if_else(
-        t125_not, ((t176 * t69) / t126) - t127 * t171 - t127 * t173, -t176 * t112 - t113 * t171 - t113 * t173
-    )
-    t178 = ca.if_else(t6_not, t177, t166)
-    t179 = t92
-    t180 = ca.if_else(t59_not, t179, 0.0)
-    t181 = t180 * t157
-    t182 = t181 * t94
-    t183 = -t182 * t90
-    t184 = t183 * t89
-    t185 = (t180 / t63) - t182 * t104
-    t186 = t183 * t83 + t185 * t89
-    t187 = ca.if_else(
-        t100_not,
-        t185 * t83 * t103 + t186 * t102 - t103 * t184,
-        ((2.0 * t65 * t185 * t67) / t86) - t186 * t87 - t88 * t184,
-    )
-    t188 = t116
-    t189 = 2.0 * t8 * t188
-    t190 = t189 * t117
-    t191 = -t190 * t114
-    t192 = t16 * t191
-    t193 = (t188 / t10) - t190 * t122
-    t194 = t19 * t193
-    t195 = t16 * t193
-    t196 = t19 * t191
-    t197 = t195 - t196
-    t198 = ca.if_else(
-        t125_not, ((t197 * t69) / t126) - t127 * t192 - t127 * t194, -t197 * t112 - t113 * t192 - t113 * t194
-    )
-    t199 = ca.if_else(t6_not, t198, t187)
-    t200 = ((t40 * t40) / t51 / t51) + 1.0
-    t201 = t40 / t200 / t51 / t51
-    t202 = (0.5) / ca.sqrt(t38)
-    t203 = 2.0 * t35
-    t204 = 2.0 * t37
-    t205 = t28 / t33 / t33
-    t206 = (0.5) / ca.sqrt(t32)
-    t207 = ca.if_else(t27_not, 1.0, 0.0)
-    t208 = t207
-    t209 = 2.0 * t29 * t208
-    t210 = t209 * t206
-    t211 = -t210 * t205
-    t212 = ca.if_else(t5_not, t211, 0.0)
-    t213 = t30 / t33 / t33
-    t214 = -t210 * t213
-    t215 = ca.if_else(t5_not, t214, 0.0)
-    t216 = t212 * t203 + t215 * t204
-    t217 = ca.if_else(t5_not, t216 * t202, 0.0)
-    t218 = ca.if_else(t27_not, t217, 0.0)
-    t219 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t220 = (0.5) / ca.sqrt(t45)
-    t221 = 2.0 * t42
-    t222 = 2.0 * t44
-    t223 = t29 / t33 / t33
-    t224 = (t208 / t33) - t210 * t223
-    t225 = ca.if_else(t2_not, t224, 0.0)
-    t226 = t31 / t33 / t33
-    t227 = -t210 * t226
-    t228 = ca.if_else(t2_not, t227, 0.0)
-    t229 = t225 * t221 + t228 * t222
-    t230 = ca.if_else(t2_not, t229 * t220, 0.0)
-    t231 = ca.if_else(t27_not, t230, 0.0)
-    t219_not = ca.logic_not(t219)
-    t232 = ca.if_else(t219_not, t231, 0.0)
-    t233 = (t218 / t200 / t51) - t232 * t201
-    t234 = ((t47 * t47) / t49 / t49) + 1.0
-    t235 = 1.0 / t234 / t49
-    t236 = t47 / t234 / t49 / t49
-    t237 = ca.if_else(t48_not, t218, 0.0)
-    t238 = t237 * t236 - t231 * t235
-    t239 = ca.if_else(t48_not, 2.0 * t238, 2.0 * t233)
-    t240 = ca.if_else(t27_not, t239, 0.0)
-    t241 = t208
-    t242 = 2.0 * t28 * t241
-    t243 = t242 * t206
-    t244 = (t241 / t33) - t243 * t205
-    t245 = ca.if_else(t5_not, t244, 0.0)
-    t246 = -t243 * t213
-    t247 = ca.if_else(t5_not, t246, 0.0)
-    t248 = t245 * t203 + t247 * t204
-    t249 = ca.if_else(t5_not, t248 * t202, 0.0)
-    t250 = ca.if_else(t27_not, t249, 0.0)
-    t251 = -t243 * t223
-    t252 = ca.if_else(t2_not, t251, 0.0)
-    t253 = -t243 * t226
-    t254 = ca.if_else(t2_not, t253, 0.0)
-    t255 = t252 * t221 + t254 * t222
-    t256 = ca.if_else(t2_not, t255 * t220, 0.0)
-    t257 = ca.if_else(t27_not, t256, 0.0)
-    t258 = ca.if_else(t219_not, t257, 0.0)
-    t259 = (t250 / t200 / t51) - t258 * t201
-    t260 = ca.if_else(t48_not, t250, 0.0)
-    t261 = t260 * t236 - t257 * t235
-    t262 = ca.if_else(t48_not, 2.0 * t261, 2.0 * t259)
-    t263 = ca.if_else(t27_not, t262, 0.0)
-    t264 = t208
-    t265 = 2.0 * t30 * t264
-    t266 = t265 * t206
-    t267 = -t266 * t205
-    t268 = ca.if_else(t5_not, t267, 0.0)
-    t269 = (t264 / t33) - t266 * t213
-    t270 = ca.if_else(t5_not, t269, 0.0)
-    t271 = t268 * t203 + t270 * t204
-    t272 = ca.if_else(t5_not, t271 * t202, 0.0)
-    t273 = ca.if_else(t27_not, t272, 0.0)
-    t274 = -t266 * t223
-    t275 = ca.if_else(t2_not, t274, 0.0)
-    t276 = -t266 * t226
-    t277 = ca.if_else(t2_not, t276, 0.0)
-    t278 = t275 * t221 + t277 * t222
-    t279 = ca.if_else(t2_not, t278 * t220, 0.0)
-    t280 = ca.if_else(t27_not, t279, 0.0)
-    t281 = ca.if_else(t219_not, t280, 0.0)
-    t282 = (t273 / t200 / t51) - t281 * t201
-    t283 = ca.if_else(t48_not, t273, 0.0)
-    t284 = t283 * t236 - t280 * t235
-    t285 = ca.if_else(t48_not, 2.0 * t284, 2.0 * t282)
-    t286 = ca.if_else(t27_not, t285, 0.0)
-    t287 = t208
-    t288 = 2.0 * t31 * t287
-    t289 = t288 * t206
-    t290 = -t289 * t205
-    t291 = ca.if_else(t5_not, t290, 0.0)
-    t292 = -t289 * t213
-    t293 = ca.if_else(t5_not, t292, 0.0)
-    t294 = t291 * t203 + t293 * t204
-    t295 = ca.if_else(t5_not, t294 * t202, 0.0)
-    t296 = ca.if_else(t27_not, t295, 0.0)
-    t297 = -t289 * t223
-    t298 = ca.if_else(t2_not, t297, 0.0)
-    t299 = (t287 / t33) - t289 * t226
-    t300 = ca.if_else(t2_not, t299, 0.0)
-    t301 = t298 * t221 + t300 * t222
-    t302 = ca.if_else(t2_not, t301 * t220, 0.0)
-    t303 = ca.if_else(t27_not, t302, 0.0)
-    t304 = ca.if_else(t219_not, t303, 0.0)
-    t305 = (t296 / t200 / t51) - t304 * t201
-    t306 = ca.if_else(t48_not, t296, 0.0)
-    t307 = t306 * t236 - t303 * t235
-    t308 = ca.if_else(t48_not, 2.0 * t307, 2.0 * t305)
-    t309 = ca.if_else(t27_not, t308, 0.0)
-    t310 = t24 * t24
-    t311 = t20 - t108
-    t312 = t310 + (t311 * t311)
-    t313 = t311 / t312
-    t314 = t24 / t312
-    t315 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t316 = (t21 * t21) + t310
-    t317 = t21 / t316
-    t318 = t24 / t316
-    t319 = t128 + t129
-    t315_not = ca.logic_not(t315)
-    t320 = ca.if_else(
-        t315_not, t319 * t317 + t124 * t318 - t121 * t318, ((t19 * t24 * t123) / t312) - t319 * t313 - t121 * t314
-    )
-    t321 = ca.if_else(t6_not, t320, 0.0)
-    t322 = t152 + t153
-    t323 = ca.if_else(
-        t315_not, t322 * t317 + t151 * t318 - t148 * t318, ((t150 * t24 * t18) / t312) - t322 * t313 - t148 * t314
-    )
-    t324 = ca.if_else(t6_not, t323, 0.0)
-    t325 = t174 + t175
-    t326 = ca.if_else(
-        t315_not, t325 * t317 + t173 * t318 - t171 * t318, ((t172 * t24 * t18) / t312) - t325 * t313 - t171 * t314
-    )
-    t327 = ca.if_else(t6_not, t326, 0.0)
-    t328 = t195 + t196
-    t329 = ca.if_else(
-        t315_not, t328 * t317 + t194 * t318 - t192 * t318, ((t19 * t24 * t193) / t312) - t328 * t313 - t192 * t314
-    )
-    t330 = ca.if_else(t6_not, t329, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[1], -q[2]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t132, t156, t178, t199, t240, t263, t286, t309, t321, t324, t327, t330]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 2],
+                -base_d_q[0, 3],
+                base_d_q[0, 1],
+                base_d_q[1, 0],
+                base_d_q[1, 2],
+                -base_d_q[1, 3],
+                base_d_q[1, 1],
+                base_d_q[2, 0],
+                base_d_q[2, 2],
+                -base_d_q[2, 3],
+                base_d_q[2, 1],
+            ],
+        ),
     )
 
 
@@ -16849,27 +4062,8 @@ def from_euler_extrinsic_zyz(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_zyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zyz", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t3)
-    t12 = -t11 * t8
-    t13 = t6 * t11
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t9 * t1
-    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
+    base_out = from_euler_intrinsic_xyx(angles)
+    return (pack(kind, (4, 1), [base_out[0], base_out[3], base_out[2], base_out[1]]),)[0]
 
 
 def from_euler_extrinsic_zyz_with_jacobians(angles, scalar_first=True):
@@ -16889,57 +4083,27 @@ def from_euler_extrinsic_zyz_with_jacobians(angles, scalar_first=True):
     (angles,), kind = prepare("from_euler_extrinsic_zyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zyz_with_jacobians", (angles,))
-    angles_0 = angles[0]
-    angles_1 = angles[1]
-    angles_2 = angles[2]
-    t0 = (0.5) * angles_0
-    t1 = ca.cos(t0)
-    t2 = ca.sin(t0)
-    t3 = (0.5) * angles_1
-    t4 = ca.cos(t3)
-    t5 = (0.5) * angles_2
-    t6 = ca.cos(t5)
-    t7 = t4 * t6
-    t8 = ca.sin(t5)
-    t9 = t4 * t8
-    t10 = t7 * t1 - t9 * t2
-    t11 = ca.sin(t3)
-    t12 = -t11 * t8
-    t13 = t6 * t11
-    t14 = t12 * t1 + t13 * t2
-    t15 = t13 * t1 - t12 * t2
-    t16 = t7 * t2 + t9 * t1
-    t17 = (0.5) * t1
-    t18 = (0.5) * t2
-    t19 = -t7 * t18 - t9 * t17
-    t20 = (0.5) * t6
-    t21 = -t11 * t20
-    t22 = t21
-    t23 = (0.5) * t8
-    t24 = -t11 * t23
-    t25 = t24
-    t26 = t22 * t1 - t25 * t2
-    t27 = -t4 * t23
-    t28 = t27
-    t29 = t4 * t20
-    t30 = t29
-    t31 = t28 * t1 - t30 * t2
-    t32 = (0.5) * t13 * t1 - t12 * t18
-    t33 = t28
-    t34 = t30
-    t35 = t33 * t1 + t34 * t2
-    t36 = t22
-    t37 = t25
-    t38 = t36 * t1 + t37 * t2
-    t39 = -t12 * t17 - t13 * t18
-    t40 = t34 * t1 - t33 * t2
-    t41 = t37 * t1 - t36 * t2
-    t42 = t7 * t17 - t9 * t18
-    t43 = t22 * t2 + t25 * t1
-    t44 = t28 * t2 + t30 * t1
+    base_out, base_d_angles = from_euler_intrinsic_xyx_with_jacobians(angles)
     return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-        pack(kind, (4, 3), [t19, t26, t31, t32, t35, t38, t39, t40, t41, t42, t43, t44]),
+        pack(kind, (4, 1), [base_out[0], base_out[3], base_out[2], base_out[1]]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                base_d_angles[0, 0],
+                base_d_angles[0, 1],
+                base_d_angles[0, 2],
+                base_d_angles[3, 0],
+                base_d_angles[3, 1],
+                base_d_angles[3, 2],
+                base_d_angles[2, 0],
+                base_d_angles[2, 1],
+                base_d_angles[2, 2],
+                base_d_angles[1, 0],
+                base_d_angles[1, 1],
+                base_d_angles[1, 2],
+            ],
+        ),
     )
 
 
@@ -16957,118 +4121,9 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_zyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zyz", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_3, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_2, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_3, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_2, 1.0)
-    t13 = ca.if_else(t6_not, -q_1, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_2, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t28 * t28) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_2, q_0)
-    t58 = ca.if_else(t5_not, q_1, q_3)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    return (pack(kind, (3, 1), [t72, t56, t26]),)[0]
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[2], q[1]])
+    base_angles = to_euler_intrinsic_xyx(base_q)
+    return (pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),)[0]
 
 
 def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
@@ -17086,403 +4141,26 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     (q,), kind = prepare("to_euler_extrinsic_zyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zyz_with_jacobians", (q,))
-    q_0 = q[0]
-    q_1 = q[1]
-    q_2 = q[2]
-    q_3 = q[3]
-    t0 = ca.eq(q_0, 0.0)
-    t1 = ca.eq(q_3, 0.0)
-    t2 = ca.logic_and(t0, t1)
-    t3 = ca.eq(q_1, 0.0)
-    t4 = ca.eq(q_2, 0.0)
-    t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_and(
-        ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
-        ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
-    )
-    t6_not = ca.logic_not(t6)
-    t7 = ca.if_else(t6_not, q_0, 1.0)
-    t8 = ca.if_else(t6_not, q_3, 0.0)
-    t9 = (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t7 / t10
-    t12 = ca.if_else(t6_not, q_2, 1.0)
-    t13 = ca.if_else(t6_not, -q_1, 0.0)
-    t14 = (t12 * t12) + (t13 * t13)
-    t15 = ca.sqrt(t14)
-    t16 = t12 / t15
-    t17 = t16 * t11
-    t18 = t8 / t10
-    t19 = t13 / t15
-    t20 = t19 * t18
-    t21 = t17 - t20
-    t22 = t16 * t18
-    t23 = t19 * t11
-    t24 = t23 + t22
-    t25 = ca.if_else(
-        ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0)), 3.141592653589793 - ca.atan2(t24, -t21), ca.atan2(t24, t21)
-    )
-    t26 = ca.if_else(t6_not, t25, 0.0)
-    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t27_not = ca.logic_not(t27)
-    t28 = ca.if_else(t27_not, q_2, 0.0)
-    t29 = ca.if_else(t27_not, q_0, 1.0)
-    t30 = ca.if_else(t27_not, q_1, 0.0)
-    t31 = ca.if_else(t27_not, q_3, 0.0)
-    t32 = (t29 * t29) + (t30 * t30) + (t28 * t28) + (t31 * t31)
-    t33 = ca.sqrt(t32)
-    t34 = t28 / t33
-    t5_not = ca.logic_not(t5)
-    t35 = ca.if_else(t5_not, t34, 1.0)
-    t36 = t30 / t33
-    t37 = ca.if_else(t5_not, -t36, 0.0)
-    t38 = (t35 * t35) + (t37 * t37)
-    t39 = ca.if_else(t5_not, ca.sqrt(t38), 0.0)
-    t40 = ca.if_else(t27_not, t39, 0.0)
-    t41 = t29 / t33
-    t2_not = ca.logic_not(t2)
-    t42 = ca.if_else(t2_not, t41, 1.0)
-    t43 = t31 / t33
-    t44 = ca.if_else(t2_not, t43, 0.0)
-    t45 = (t42 * t42) + (t44 * t44)
-    t46 = ca.if_else(t2_not, ca.sqrt(t45), 0.0)
-    t47 = ca.if_else(t27_not, t46, 1.0)
-    t48 = ca.le(t40, ca.fabs(t47))
-    t48_not = ca.logic_not(t48)
-    t49 = ca.if_else(t48_not, t40, 1.0)
-    t50 = 6.123233995736766e-17 - ca.atan((t47 / t49))
-    t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0))), 1.0, t47)
-    t52 = ca.atan((t40 / t51))
-    t53 = t52 + 1.2246467991473532e-16
-    t54 = ca.if_else(ca.ge(t47, 0.0), t52, t53 + 3.141592653589793)
-    t55 = ca.if_else(t48_not, t50 + 1.5707963267948966, t54)
-    t56 = ca.if_else(t27_not, 2.0 * t55, 0.0)
-    t57 = ca.if_else(t5_not, q_2, q_0)
-    t58 = ca.if_else(t5_not, q_1, q_3)
-    t59 = ca.logic_and(ca.eq(t57, 0.0), ca.eq(t58, 0.0))
-    t59_not = ca.logic_not(t59)
-    t60 = ca.if_else(t59_not, t57, 1.0)
-    t61 = ca.if_else(t59_not, t58, 0.0)
-    t62 = (t60 * t60) + (t61 * t61)
-    t63 = ca.sqrt(t62)
-    t64 = t60 / t63
-    t65 = t61 / t63
-    t66 = (t64 * t64) - (t65 * t65)
-    t67 = 2.0 * t64 * t65
-    t68 = ca.if_else(
-        ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0)), 3.141592653589793 - ca.atan2(t67, -t66), ca.atan2(t67, t66)
-    )
-    t69 = t17 + t20
-    t70 = t22 - t23
-    t71 = ca.if_else(
-        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
-    )
-    t72 = ca.if_else(t6_not, t71, t68)
-    t73 = ca.fabs(q_0)
-    t74 = ca.fabs(q_1)
-    t75 = ca.fabs(q_2)
-    t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t7)
-    t78 = ca.fabs(t8)
-    t79 = ca.fabs(t12)
-    t80 = ca.fabs(t13)
-    t81 = ca.fabs(t60)
-    t82 = ca.fabs(t61)
-    t83 = 2.0 * t65
-    t84 = t67 * t67
-    t85 = (t65 * t65) - (t64 * t64)
-    t86 = t84 + (t85 * t85)
-    t87 = t85 / t86
-    t88 = t67 / t86
-    t89 = 2.0 * t64
-    t90 = t60 / t63 / t63
-    t91 = ca.if_else(t5_not, 0.0, 1.0)
-    t92 = t91
-    t93 = ca.if_else(t59_not, t92, 0.0)
-    t94 = (0.5) / ca.sqrt(t62)
-    t95 = 2.0 * t60
-    t96 = t93 * t95
-    t97 = t96 * t94
-    t98 = (t93 / t63) - t97 * t90
-    t99 = t98 * t89
-    t100 = ca.logic_and(ca.eq(t67, 0.0), ca.lt(t66, 0.0))
-    t101 = (t66 * t66) + t84
-    t102 = t66 / t101
-    t103 = t67 / t101
-    t104 = t61 / t63 / t63
-    t105 = -t97 * t104
-    t106 = t98 * t83 + t105 * t89
-    t100_not = ca.logic_not(t100)
-    t107 = ca.if_else(
-        t100_not,
-        t105 * t83 * t103 + t106 * t102 - t99 * t103,
-        ((2.0 * t65 * t105 * t67) / t86) - t106 * t87 - t88 * t99,
-    )
-    t108 = t17
-    t109 = -t20 - t108
-    t110 = t70 * t70
-    t111 = t110 + (t109 * t109)
-    t112 = t109 / t111
-    t113 = t70 / t111
-    t114 = t7 / t10 / t10
-    t115 = ca.if_else(t6_not, 1.0, 0.0)
-    t116 = t115
-    t117 = (0.5) / ca.sqrt(t9)
-    t118 = 2.0 * t7 * t116
-    t119 = t118 * t117
-    t120 = (t116 / t10) - t119 * t114
-    t121 = t16 * t120
-    t122 = t8 / t10 / t10
-    t123 = -t119 * t122
-    t124 = t19 * t123
-    t125 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t126 = (t69 * t69) + t110
-    t127 = t70 / t126
-    t128 = t16 * t123
-    t129 = t19 * t120
-    t130 = t128 - t129
-    t125_not = ca.logic_not(t125)
-    t131 = ca.if_else(
-        t125_not, ((t130 * t69) / t126) - t121 * t127 - t124 * t127, -t130 * t112 - t113 * t121 - t113 * t124
-    )
-    t132 = ca.if_else(t6_not, t131, t107)
-    t133 = 2.0 * t61
-    t134 = ca.if_else(t5_not, 1.0, 0.0)
-    t135 = t134
-    t136 = ca.if_else(t59_not, t135, 0.0)
-    t137 = t136 * t133
-    t138 = t137 * t94
-    t139 = -t138 * t90
-    t140 = t139 * t89
-    t141 = (t136 / t63) - t138 * t104
-    t142 = t139 * t83 + t141 * t89
-    t143 = ca.if_else(
-        t100_not,
-        t141 * t83 * t103 + t142 * t102 - t103 * t140,
-        ((2.0 * t65 * t141 * t67) / t86) - t142 * t87 - t88 * t140,
-    )
-    t144 = t12 / t15 / t15
-    t145 = (0.5) / ca.sqrt(t14)
-    t146 = ca.if_else(t6_not, -1.0, 0.0)
-    t147 = 2.0 * t13 * t146
-    t148 = t147 * t145
-    t149 = -t148 * t144
-    t150 = t149 * t11
-    t151 = t13 / t15 / t15
-    t152 = (t146 / t15) - t148 * t151
-    t153 = t152 * t18
-    t154 = t149 * t18
-    t155 = t152 * t11
-    t156 = t154 - t155
-    t157 = ca.if_else(
-        t125_not, ((t156 * t69) / t126) - t127 * t150 - t127 * t153, -t156 * t112 - t113 * t150 - t113 * t153
-    )
-    t158 = ca.if_else(t6_not, t157, t143)
-    t159 = t135
-    t160 = ca.if_else(t59_not, t159, 0.0)
-    t161 = t160 * t95
-    t162 = t161 * t94
-    t163 = (t160 / t63) - t162 * t90
-    t164 = t163 * t89
-    t165 = -t162 * t104
-    t166 = t163 * t83 + t165 * t89
-    t167 = ca.if_else(
-        t100_not,
-        t165 * t83 * t103 + t166 * t102 - t103 * t164,
-        ((2.0 * t65 * t165 * t67) / t86) - t166 * t87 - t88 * t164,
-    )
-    t168 = t116
-    t169 = 2.0 * t12 * t168
-    t170 = t169 * t145
-    t171 = (t168 / t15) - t170 * t144
-    t172 = t171 * t11
-    t173 = -t170 * t151
-    t174 = t173 * t18
-    t175 = t171 * t18
-    t176 = t173 * t11
-    t177 = t175 - t176
-    t178 = ca.if_else(
-        t125_not, ((t177 * t69) / t126) - t127 * t172 - t127 * t174, -t177 * t112 - t113 * t172 - t113 * t174
-    )
-    t179 = ca.if_else(t6_not, t178, t167)
-    t180 = t92
-    t181 = ca.if_else(t59_not, t180, 0.0)
-    t182 = t181 * t133
-    t183 = t182 * t94
-    t184 = -t183 * t90
-    t185 = t184 * t89
-    t186 = (t181 / t63) - t183 * t104
-    t187 = t184 * t83 + t186 * t89
-    t188 = ca.if_else(
-        t100_not,
-        t186 * t83 * t103 + t187 * t102 - t103 * t185,
-        ((2.0 * t65 * t186 * t67) / t86) - t187 * t87 - t88 * t185,
-    )
-    t189 = t116
-    t190 = 2.0 * t8 * t189
-    t191 = t190 * t117
-    t192 = -t191 * t114
-    t193 = t16 * t192
-    t194 = (t189 / t10) - t191 * t122
-    t195 = t19 * t194
-    t196 = t16 * t194
-    t197 = t19 * t192
-    t198 = t196 - t197
-    t199 = ca.if_else(
-        t125_not, ((t198 * t69) / t126) - t127 * t193 - t127 * t195, -t198 * t112 - t113 * t193 - t113 * t195
-    )
-    t200 = ca.if_else(t6_not, t199, t188)
-    t201 = ((t40 * t40) / t51 / t51) + 1.0
-    t202 = t40 / t201 / t51 / t51
-    t203 = (0.5) / ca.sqrt(t38)
-    t204 = 2.0 * t35
-    t205 = 2.0 * t37
-    t206 = t28 / t33 / t33
-    t207 = (0.5) / ca.sqrt(t32)
-    t208 = ca.if_else(t27_not, 1.0, 0.0)
-    t209 = t208
-    t210 = 2.0 * t29 * t209
-    t211 = t210 * t207
-    t212 = -t211 * t206
-    t213 = ca.if_else(t5_not, t212, 0.0)
-    t214 = t30 / t33 / t33
-    t215 = -t211 * t214
-    t216 = ca.if_else(t5_not, -t215, 0.0)
-    t217 = t213 * t204 + t216 * t205
-    t218 = ca.if_else(t5_not, t217 * t203, 0.0)
-    t219 = ca.if_else(t27_not, t218, 0.0)
-    t220 = ca.logic_not(ca.logic_and(t48, ca.ne(t47, 0.0)))
-    t221 = (0.5) / ca.sqrt(t45)
-    t222 = 2.0 * t42
-    t223 = 2.0 * t44
-    t224 = t29 / t33 / t33
-    t225 = (t209 / t33) - t211 * t224
-    t226 = ca.if_else(t2_not, t225, 0.0)
-    t227 = t31 / t33 / t33
-    t228 = -t211 * t227
-    t229 = ca.if_else(t2_not, t228, 0.0)
-    t230 = t226 * t222 + t229 * t223
-    t231 = ca.if_else(t2_not, t230 * t221, 0.0)
-    t232 = ca.if_else(t27_not, t231, 0.0)
-    t220_not = ca.logic_not(t220)
-    t233 = ca.if_else(t220_not, t232, 0.0)
-    t234 = (t219 / t201 / t51) - t233 * t202
-    t235 = ((t47 * t47) / t49 / t49) + 1.0
-    t236 = 1.0 / t235 / t49
-    t237 = t47 / t235 / t49 / t49
-    t238 = ca.if_else(t48_not, t219, 0.0)
-    t239 = t238 * t237 - t232 * t236
-    t240 = ca.if_else(t48_not, 2.0 * t239, 2.0 * t234)
-    t241 = ca.if_else(t27_not, t240, 0.0)
-    t242 = t209
-    t243 = 2.0 * t30 * t242
-    t244 = t243 * t207
-    t245 = -t244 * t206
-    t246 = ca.if_else(t5_not, t245, 0.0)
-    t247 = (t242 / t33) - t244 * t214
-    t248 = ca.if_else(t5_not, -t247, 0.0)
-    t249 = t246 * t204 + t248 * t205
-    t250 = ca.if_else(t5_not, t249 * t203, 0.0)
-    t251 = ca.if_else(t27_not, t250, 0.0)
-    t252 = -t244 * t224
-    t253 = ca.if_else(t2_not, t252, 0.0)
-    t254 = -t244 * t227
-    t255 = ca.if_else(t2_not, t254, 0.0)
-    t256 = t253 * t222 + t255 * t223
-    t257 = ca.if_else(t2_not, t256 * t221, 0.0)
-    t258 = ca.if_else(t27_not, t257, 0.0)
-    t259 = ca.if_else(t220_not, t258, 0.0)
-    t260 = (t251 / t201 / t51) - t259 * t202
-    t261 = ca.if_else(t48_not, t251, 0.0)
-    t262 = t261 * t237 - t258 * t236
-    t263 = ca.if_else(t48_not, 2.0 * t262, 2.0 * t260)
-    t264 = ca.if_else(t27_not, t263, 0.0)
-    t265 = t209
-    t266 = 2.0 * t28 * t265
-    t267 = t266 * t207
-    t268 = (t265 / t33) - t267 * t206
-    t269 = ca.if_else(t5_not, t268, 0.0)
-    t270 = -t267 * t214
-    t271 = ca.if_else(t5_not, -t270, 0.0)
-    t272 = t269 * t204 + t271 * t205
-    t273 = ca.if_else(t5_not, t272 * t203, 0.0)
-    t274 = ca.if_else(t27_not, t273, 0.0)
-    t275 = -t267 * t224
-    t276 = ca.if_else(t2_not, t275, 0.0)
-    t277 = -t267 * t227
-    t278 = ca.if_else(t2_not, t277, 0.0)
-    t279 = t276 * t222 + t278 * t223
-    t280 = ca.if_else(t2_not, t279 * t221, 0.0)
-    t281 = ca.if_else(t27_not, t280, 0.0)
-    t282 = ca.if_else(t220_not, t281, 0.0)
-    t283 = (t274 / t201 / t51) - t282 * t202
-    t284 = ca.if_else(t48_not, t274, 0.0)
-    t285 = t284 * t237 - t281 * t236
-    t286 = ca.if_else(t48_not, 2.0 * t285, 2.0 * t283)
-    t287 = ca.if_else(t27_not, t286, 0.0)
-    t288 = t209
-    t289 = 2.0 * t31 * t288
-    t290 = t289 * t207
-    t291 = -t290 * t206
-    t292 = ca.if_else(t5_not, t291, 0.0)
-    t293 = -t290 * t214
-    t294 = ca.if_else(t5_not, -t293, 0.0)
-    t295 = t292 * t204 + t294 * t205
-    t296 = ca.if_else(t5_not, t295 * t203, 0.0)
-    t297 = ca.if_else(t27_not, t296, 0.0)
-    t298 = -t290 * t224
-    t299 = ca.if_else(t2_not, t298, 0.0)
-    t300 = (t288 / t33) - t290 * t227
-    t301 = ca.if_else(t2_not, t300, 0.0)
-    t302 = t299 * t222 + t301 * t223
-    t303 = ca.if_else(t2_not, t302 * t221, 0.0)
-    t304 = ca.if_else(t27_not, t303, 0.0)
-    t305 = ca.if_else(t220_not, t304, 0.0)
-    t306 = (t297 / t201 / t51) - t305 * t202
-    t307 = ca.if_else(t48_not, t297, 0.0)
-    t308 = t307 * t237 - t304 * t236
-    t309 = ca.if_else(t48_not, 2.0 * t308, 2.0 * t306)
-    t310 = ca.if_else(t27_not, t309, 0.0)
-    t311 = t24 * t24
-    t312 = t20 - t108
-    t313 = t311 + (t312 * t312)
-    t314 = t312 / t313
-    t315 = t24 / t313
-    t316 = ca.logic_and(ca.eq(t24, 0.0), ca.lt(t21, 0.0))
-    t317 = (t21 * t21) + t311
-    t318 = t21 / t317
-    t319 = t24 / t317
-    t320 = t128 + t129
-    t316_not = ca.logic_not(t316)
-    t321 = ca.if_else(
-        t316_not, t320 * t318 + t124 * t319 - t121 * t319, ((t19 * t24 * t123) / t313) - t320 * t314 - t121 * t315
-    )
-    t322 = ca.if_else(t6_not, t321, 0.0)
-    t323 = t154 + t155
-    t324 = ca.if_else(
-        t316_not, t323 * t318 + t153 * t319 - t150 * t319, ((t152 * t24 * t18) / t313) - t323 * t314 - t150 * t315
-    )
-    t325 = ca.if_else(t6_not, t324, 0.0)
-    t326 = t175 + t176
-    t327 = ca.if_else(
-        t316_not, t326 * t318 + t174 * t319 - t172 * t319, ((t173 * t24 * t18) / t313) - t326 * t314 - t172 * t315
-    )
-    t328 = ca.if_else(t6_not, t327, 0.0)
-    t329 = t196 + t197
-    t330 = ca.if_else(
-        t316_not, t329 * t318 + t195 * t319 - t193 * t319, ((t19 * t24 * t194) / t313) - t329 * t314 - t193 * t315
-    )
-    t331 = ca.if_else(t6_not, t330, 0.0)
+    base_q = pack(kind, (4, 1), [q[0], q[3], q[2], q[1]])
+    base_angles, base_d_q = to_euler_intrinsic_xyx_with_jacobians(base_q)
     return (
-        pack(kind, (3, 1), [t72, t56, t26]),
-        pack(kind, (3, 4), [t132, t158, t179, t200, t241, t264, t287, t310, t322, t325, t328, t331]),
+        pack(kind, (3, 1), [base_angles[0], base_angles[1], base_angles[2]]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                base_d_q[0, 0],
+                base_d_q[0, 3],
+                base_d_q[0, 2],
+                base_d_q[0, 1],
+                base_d_q[1, 0],
+                base_d_q[1, 3],
+                base_d_q[1, 2],
+                base_d_q[1, 1],
+                base_d_q[2, 0],
+                base_d_q[2, 3],
+                base_d_q[2, 2],
+                base_d_q[2, 1],
+            ],
+        ),
     )

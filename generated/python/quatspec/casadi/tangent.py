@@ -974,113 +974,24 @@ def left_jacobian(r, scalar_first=True):
     (r,), kind = prepare("left_jacobian", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("left_jacobian", (r,))
-    r_0 = r[0]
-    r_1 = r[1]
-    r_2 = r[2]
-    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
-    t1 = t0
-    t2 = ca.lt(t1, 1.0)
-    t3 = ca.ge(t1, 1.0)
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, r_0, 0.0)
-    t5 = ca.if_else(t3_not, t1, 0.0)
-    t2_not = ca.logic_not(t2)
-    t6 = ca.if_else(t2_not, r_0, 1.0)
-    t7 = ca.if_else(t2_not, r_1, 0.0)
-    t8 = ca.if_else(t2_not, r_2, 0.0)
-    t9 = (t6 * t6) + (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t6 / t10
-    t12 = (
-        t5
-        * (
-            t5
-            * (
-                t5
-                * (
-                    t5
-                    * (
-                        t5
-                        * (
-                            t5
-                            * (
-                                t5
-                                * (t5 * (8.22063524662433e-18 - 1.9572941063391263e-20 * t5) - 2.8114572543455206e-15)
-                                + 7.647163731819816e-13
-                            )
-                            - 1.6059043836821613e-10
-                        )
-                        + 2.505210838544172e-08
-                    )
-                    - 2.7557319223985893e-06
-                )
-                + 0.0001984126984126984
-            )
-            - 0.008333333333333333
-        )
-        + 0.16666666666666666
-    )
-    t13 = 1.0 + ((-ca.sin(t10)) / t10)
-    t14 = ca.if_else(t2_not, t13 * ((t11 * t11) - 1.0) + 1.0, t12 * ((t4 * t4) - t5) + 1.0)
-    t15 = ca.if_else(t3_not, r_1, 0.0)
-    t16 = t7 / t10
-    t17 = ca.if_else(t2_not, t13 * ((t16 * t16) - 1.0) + 1.0, t12 * ((t15 * t15) - t5) + 1.0)
-    t18 = ca.if_else(t3_not, r_2, 0.0)
-    t19 = t8 / t10
-    t20 = ca.if_else(t2_not, t13 * ((t19 * t19) - 1.0) + 1.0, t12 * ((t18 * t18) - t5) + 1.0)
-    t21 = (
-        t5
-        * (
-            t5
-            * (
-                t5
-                * (
-                    t5
-                    * (
-                        t5
-                        * (
-                            t5
-                            * (
-                                t5
-                                * (t5 * (1.5619206968586225e-16 - 4.110317623312165e-19 * t5) - 4.779477332387385e-14)
-                                + 1.1470745597729725e-11
-                            )
-                            - 2.08767569878681e-09
-                        )
-                        + 2.755731922398589e-07
-                    )
-                    - 2.48015873015873e-05
-                )
-                + 0.001388888888888889
-            )
-            - 0.041666666666666664
-        )
-        + 0.5
-    )
-    t22 = t21 * t18
-    t23 = t4 * t12
-    t24 = t15 * t23
-    t25 = (2.0 * ((ca.sin((0.5) * t10)) * (ca.sin((0.5) * t10)))) / t10
-    t26 = t19 * t25
-    t27 = t11 * t13
-    t28 = t16 * t27
-    t29 = ca.if_else(t2_not, t28 - t26, t24 - t22)
-    t30 = t21 * t15
-    t31 = t18 * t23
-    t32 = t16 * t25
-    t33 = t19 * t27
-    t34 = ca.if_else(t2_not, t32 + t33, t30 + t31)
-    t35 = ca.if_else(t2_not, t28 + t26, t22 + t24)
-    t36 = t4 * t21
-    t37 = t11 * t25
-    t38 = t12 * t15
-    t39 = t18 * t38
-    t40 = t16 * t19
-    t41 = t13 * t40
-    t42 = ca.if_else(t2_not, t41 - t37, t39 - t36)
-    t43 = ca.if_else(t2_not, t33 - t32, t31 - t30)
-    t44 = ca.if_else(t2_not, t37 + t41, t36 + t39)
-    return (pack(kind, (3, 3), [t14, t29, t34, t35, t17, t42, t43, t44, t20]),)[0]
+    base_out = right_jacobian(r)
+    return (
+        pack(
+            kind,
+            (3, 3),
+            [
+                base_out[0, 0],
+                base_out[1, 0],
+                base_out[2, 0],
+                base_out[0, 1],
+                base_out[1, 1],
+                base_out[2, 1],
+                base_out[0, 2],
+                base_out[1, 2],
+                base_out[2, 2],
+            ],
+        ),
+    )[0]
 
 
 def left_jacobian_with_jacobians(r, scalar_first=True):
@@ -1098,337 +1009,54 @@ def left_jacobian_with_jacobians(r, scalar_first=True):
     (r,), kind = prepare("left_jacobian", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("left_jacobian_with_jacobians", (r,))
-    r_0 = r[0]
-    r_1 = r[1]
-    r_2 = r[2]
-    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
-    t1 = t0
-    t2 = ca.lt(t1, 1.0)
-    t3 = ca.ge(t1, 1.0)
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, r_0, 0.0)
-    t5 = ca.if_else(t3_not, t1, 0.0)
-    t2_not = ca.logic_not(t2)
-    t6 = ca.if_else(t2_not, r_0, 1.0)
-    t7 = ca.if_else(t2_not, r_1, 0.0)
-    t8 = ca.if_else(t2_not, r_2, 0.0)
-    t9 = (t6 * t6) + (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t6 / t10
-    t12 = (
-        t5
-        * (
-            t5
-            * (
-                t5
-                * (
-                    t5
-                    * (
-                        t5
-                        * (
-                            t5
-                            * (
-                                t5
-                                * (t5 * (8.22063524662433e-18 - 1.9572941063391263e-20 * t5) - 2.8114572543455206e-15)
-                                + 7.647163731819816e-13
-                            )
-                            - 1.6059043836821613e-10
-                        )
-                        + 2.505210838544172e-08
-                    )
-                    - 2.7557319223985893e-06
-                )
-                + 0.0001984126984126984
-            )
-            - 0.008333333333333333
-        )
-        + 0.16666666666666666
-    )
-    t13 = ca.sin(t10)
-    t14 = 1.0 + ((-t13) / t10)
-    t15 = ca.if_else(t2_not, t14 * ((t11 * t11) - 1.0) + 1.0, t12 * ((t4 * t4) - t5) + 1.0)
-    t16 = ca.if_else(t3_not, r_1, 0.0)
-    t17 = t7 / t10
-    t18 = ca.if_else(t2_not, t14 * ((t17 * t17) - 1.0) + 1.0, t12 * ((t16 * t16) - t5) + 1.0)
-    t19 = ca.if_else(t3_not, r_2, 0.0)
-    t20 = t8 / t10
-    t21 = ca.if_else(t2_not, t14 * ((t20 * t20) - 1.0) + 1.0, t12 * ((t19 * t19) - t5) + 1.0)
-    t22 = (
-        t5
-        * (
-            t5
-            * (
-                t5
-                * (
-                    t5
-                    * (
-                        t5
-                        * (
-                            t5
-                            * (
-                                t5
-                                * (t5 * (1.5619206968586225e-16 - 4.110317623312165e-19 * t5) - 4.779477332387385e-14)
-                                + 1.1470745597729725e-11
-                            )
-                            - 2.08767569878681e-09
-                        )
-                        + 2.755731922398589e-07
-                    )
-                    - 2.48015873015873e-05
-                )
-                + 0.001388888888888889
-            )
-            - 0.041666666666666664
-        )
-        + 0.5
-    )
-    t23 = t22 * t19
-    t24 = t4 * t12
-    t25 = t16 * t24
-    t26 = (2.0 * ((ca.sin((0.5) * t10)) * (ca.sin((0.5) * t10)))) / t10
-    t27 = t20 * t26
-    t28 = t11 * t14
-    t29 = t17 * t28
-    t30 = ca.if_else(t2_not, t29 - t27, t25 - t23)
-    t31 = t22 * t16
-    t32 = t19 * t24
-    t33 = t17 * t26
-    t34 = t20 * t28
-    t35 = ca.if_else(t2_not, t33 + t34, t31 + t32)
-    t36 = ca.if_else(t2_not, t29 + t27, t23 + t25)
-    t37 = t4 * t22
-    t38 = t11 * t26
-    t39 = t12 * t16
-    t40 = t19 * t39
-    t41 = t17 * t20
-    t42 = t14 * t41
-    t43 = ca.if_else(t2_not, t42 - t38, t40 - t37)
-    t44 = ca.if_else(t2_not, t34 - t33, t32 - t31)
-    t45 = ca.if_else(t2_not, t38 + t42, t37 + t40)
-    t46 = (t4 * t4) - t5
-    t47 = 2.0 * r_0
-    t48 = ca.if_else(t3_not, t47, 0.0)
-    t49 = t12 * t48
-    t50 = ca.if_else(t3_not, 1.0, 0.0)
-    t51 = t50
-    t52 = t12 * t51
-    t53 = (t11 * t11) - 1.0
-    t54 = t28
-    t55 = 2.0 * t54
-    t56 = t6 / t10 / t10
-    t57 = ca.if_else(t2_not, 1.0, 0.0)
-    t58 = t57
-    t59 = (0.5) / ca.sqrt(t9)
-    t60 = 2.0 * t6 * t58
-    t61 = t60 * t59
-    t62 = (t58 / t10) - t61 * t56
-    t63 = t5 * (8.22063524662433e-18 - 1.9572941063391263e-20 * t5) - 2.8114572543455206e-15
-    t64 = t5 * t63 + 7.647163731819816e-13
-    t65 = t5 * t64 - 1.6059043836821613e-10
-    t66 = t5 * t65 + 2.505210838544172e-08
-    t67 = t5 * t66 - 2.7557319223985893e-06
-    t68 = t5 * t67 + 0.0001984126984126984
-    t69 = (
-        t5 * t68
-        + t5
-        * (
-            t5
-            * (
-                t5
-                * (
-                    t5 * (t5 * (t5 * (t5 * (8.22063524662433e-18 - 3.9145882126782525e-20 * t5) + t63) + t64) + t65)
-                    + t66
-                )
-                + t67
-            )
-            + t68
-        )
-        - 0.008333333333333333
-    )
-    t70 = t48 * t69
-    t71 = ca.cos(t10)
-    t72 = (t13 / t10 / t10) + ((-t71) / t10)
-    t73 = t61 * t72
-    t74 = ca.if_else(t2_not, t62 * t55 + t73 * t53, 2.0 * t4 * t52 + t70 * t46 - t49)
-    t75 = 2.0 * r_1
-    t76 = ca.if_else(t3_not, t75, 0.0)
-    t77 = t12 * t76
-    t78 = t58
-    t79 = 2.0 * t7 * t78
-    t80 = t79 * t59
-    t81 = -t80 * t56
-    t82 = t76 * t69
-    t83 = t80 * t72
-    t84 = ca.if_else(t2_not, t81 * t55 + t83 * t53, t82 * t46 - t77)
-    t85 = 2.0 * r_2
-    t86 = ca.if_else(t3_not, t85, 0.0)
-    t87 = t12 * t86
-    t88 = t58
-    t89 = 2.0 * t8 * t88
-    t90 = t89 * t59
-    t91 = -t90 * t56
-    t92 = t86 * t69
-    t93 = t90 * t72
-    t94 = ca.if_else(t2_not, t91 * t55 + t93 * t53, t92 * t46 - t87)
-    t95 = t5 * (1.5619206968586225e-16 - 4.110317623312165e-19 * t5) - 4.779477332387385e-14
-    t96 = t5 * t95 + 1.1470745597729725e-11
-    t97 = t5 * t96 - 2.08767569878681e-09
-    t98 = t5 * t97 + 2.755731922398589e-07
-    t99 = t5 * t98 - 2.48015873015873e-05
-    t100 = t5 * t99 + 0.001388888888888889
-    t101 = (
-        t5 * t100
-        + t5
-        * (
-            t5
-            * (
-                t5
-                * (
-                    t5 * (t5 * (t5 * (t5 * (1.5619206968586225e-16 - 8.22063524662433e-19 * t5) + t95) + t96) + t97)
-                    + t98
-                )
-                + t99
-            )
-            + t100
-        )
-        - 0.041666666666666664
-    )
-    t102 = t48 * t101
-    t103 = t102 * t19
-    t104 = t4 * t16
-    t105 = t70 * t104 + t16 * t52
-    t106 = (0.5) * t10
-    t107 = ca.sin(t106)
-    t108 = ca.cos(t106)
-    t109 = ((2.0 * t108 * t107) / t10) + ((-2.0 * (t107 * t107)) / t10 / t10)
-    t110 = t61 * t109
-    t111 = t20 * t110
-    t112 = t8 / t10 / t10
-    t113 = -t61 * t112
-    t114 = t113 * t26
-    t115 = t11 * t17
-    t116 = t17 * t14
-    t117 = t7 / t10 / t10
-    t118 = -t61 * t117
-    t119 = t62 * t116 + t118 * t54 + t73 * t115
-    t120 = ca.if_else(t2_not, t119 - t111 - t114, t105 - t103)
-    t121 = t76 * t101
-    t122 = t121 * t19
-    t123 = t24
-    t124 = t51
-    t125 = t82 * t104 + t124 * t123
-    t126 = t80 * t109
-    t127 = t20 * t126
-    t128 = -t80 * t112
-    t129 = t128 * t26
-    t130 = (t78 / t10) - t80 * t117
-    t131 = t81 * t116 + t130 * t54 + t83 * t115
-    t132 = ca.if_else(t2_not, t131 - t127 - t129, t125 - t122)
-    t133 = t51
-    t134 = t86 * t101
-    t135 = t22 * t133 + t134 * t19
-    t136 = t90 * t109
-    t137 = t20 * t136
-    t138 = (t88 / t10) - t90 * t112
-    t139 = t138 * t26
-    t140 = -t90 * t117
-    t141 = t91 * t116 + t140 * t54 + t93 * t115
-    t142 = ca.if_else(t2_not, t141 - t137 - t139, t4 * t92 * t16 - t135)
-    t143 = t102 * t16
-    t144 = t4 * t19
-    t145 = t70 * t144 + t19 * t52
-    t146 = t17 * t110
-    t147 = t118 * t26
-    t148 = t11 * t20
-    t149 = t20 * t14
-    t150 = t62 * t149 + t113 * t54 + t73 * t148
-    t151 = ca.if_else(t2_not, t146 + t147 + t150, t143 + t145)
-    t152 = t22 * t124 + t121 * t16
-    t153 = t17 * t126
-    t154 = t130 * t26
-    t155 = t81 * t149 + t128 * t54 + t83 * t148
-    t156 = ca.if_else(t2_not, t153 + t154 + t155, t82 * t144 + t152)
-    t157 = t134 * t16
-    t158 = t92 * t144 + t133 * t123
-    t159 = t17 * t136
-    t160 = t140 * t26
-    t161 = t91 * t149 + t138 * t54 + t93 * t148
-    t162 = ca.if_else(t2_not, t159 + t160 + t161, t157 + t158)
-    t163 = ca.if_else(t2_not, t111 + t114 + t119, t103 + t105)
-    t164 = ca.if_else(t2_not, t127 + t129 + t131, t122 + t125)
-    t165 = ca.if_else(t2_not, t137 + t139 + t141, t92 * t104 + t135)
-    t166 = (t16 * t16) - t5
-    t167 = (t17 * t17) - 1.0
-    t168 = 2.0 * t116
-    t169 = ca.if_else(t2_not, t118 * t168 + t73 * t167, t70 * t166 - t49)
-    t170 = t12 * t124
-    t171 = ca.if_else(t2_not, t130 * t168 + t83 * t167, t82 * t166 + 2.0 * t16 * t170 - t77)
-    t172 = ca.if_else(t2_not, t140 * t168 + t93 * t167, t92 * t166 - t87)
-    t173 = t4 * t102 + t22 * t51
-    t174 = t11 * t110
-    t175 = t62 * t26
-    t176 = t41
-    t177 = t118 * t149 + t113 * t116 + t73 * t176
-    t178 = ca.if_else(t2_not, t177 - t174 - t175, t70 * t16 * t19 - t173)
-    t179 = t4 * t121
-    t180 = t16 * t19
-    t181 = t82 * t180 + t19 * t170
-    t182 = t11 * t126
-    t183 = t81 * t26
-    t184 = t130 * t149 + t128 * t116 + t83 * t176
-    t185 = ca.if_else(t2_not, t184 - t182 - t183, t181 - t179)
-    t186 = t4 * t134
-    t187 = t12 * t133
-    t188 = t92 * t180 + t16 * t187
-    t189 = t11 * t136
-    t190 = t91 * t26
-    t191 = t140 * t149 + t138 * t116 + t93 * t176
-    t192 = ca.if_else(t2_not, t191 - t189 - t190, t188 - t186)
-    t193 = ca.if_else(t2_not, t150 - t146 - t147, t145 - t143)
-    t194 = ca.if_else(t2_not, t155 - t153 - t154, t4 * t82 * t19 - t152)
-    t195 = ca.if_else(t2_not, t161 - t159 - t160, t158 - t157)
-    t196 = ca.if_else(t2_not, t174 + t175 + t177, t70 * t180 + t173)
-    t197 = ca.if_else(t2_not, t182 + t183 + t184, t179 + t181)
-    t198 = ca.if_else(t2_not, t189 + t190 + t191, t186 + t188)
-    t199 = (t19 * t19) - t5
-    t200 = (t20 * t20) - 1.0
-    t201 = 2.0 * t149
-    t202 = ca.if_else(t2_not, t113 * t201 + t73 * t200, t70 * t199 - t49)
-    t203 = ca.if_else(t2_not, t128 * t201 + t83 * t200, t82 * t199 - t77)
-    t204 = ca.if_else(t2_not, t138 * t201 + t93 * t200, t92 * t199 + 2.0 * t19 * t187 - t87)
+    base_out, base_d_r = right_jacobian_with_jacobians(r)
     return (
-        pack(kind, (3, 3), [t15, t30, t35, t36, t18, t43, t44, t45, t21]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                base_out[0, 0],
+                base_out[1, 0],
+                base_out[2, 0],
+                base_out[0, 1],
+                base_out[1, 1],
+                base_out[2, 1],
+                base_out[0, 2],
+                base_out[1, 2],
+                base_out[2, 2],
+            ],
+        ),
         pack(
             kind,
             (9, 3),
             [
-                t74,
-                t84,
-                t94,
-                t120,
-                t132,
-                t142,
-                t151,
-                t156,
-                t162,
-                t163,
-                t164,
-                t165,
-                t169,
-                t171,
-                t172,
-                t178,
-                t185,
-                t192,
-                t193,
-                t194,
-                t195,
-                t196,
-                t197,
-                t198,
-                t202,
-                t203,
-                t204,
+                base_d_r[0, 0],
+                base_d_r[0, 1],
+                base_d_r[0, 2],
+                base_d_r[3, 0],
+                base_d_r[3, 1],
+                base_d_r[3, 2],
+                base_d_r[6, 0],
+                base_d_r[6, 1],
+                base_d_r[6, 2],
+                base_d_r[1, 0],
+                base_d_r[1, 1],
+                base_d_r[1, 2],
+                base_d_r[4, 0],
+                base_d_r[4, 1],
+                base_d_r[4, 2],
+                base_d_r[7, 0],
+                base_d_r[7, 1],
+                base_d_r[7, 2],
+                base_d_r[2, 0],
+                base_d_r[2, 1],
+                base_d_r[2, 2],
+                base_d_r[5, 0],
+                base_d_r[5, 1],
+                base_d_r[5, 2],
+                base_d_r[8, 0],
+                base_d_r[8, 1],
+                base_d_r[8, 2],
             ],
         ),
     )
@@ -1448,106 +1076,24 @@ def left_jacobian_inverse(r, scalar_first=True):
     (r,), kind = prepare("left_jacobian_inverse", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("left_jacobian_inverse", (r,))
-    r_0 = r[0]
-    r_1 = r[1]
-    r_2 = r[2]
-    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
-    t1 = t0
-    t2 = ca.lt(t1, 1.0)
-    t3 = ca.ge(t1, 1.0)
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, r_0, 0.0)
-    t5 = ca.if_else(t3_not, t1, 0.0)
-    t2_not = ca.logic_not(t2)
-    t6 = ca.if_else(t2_not, r_0, 1.0)
-    t7 = ca.if_else(t2_not, r_1, 0.0)
-    t8 = ca.if_else(t2_not, r_2, 0.0)
-    t9 = (t6 * t6) + (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t6 / t10
-    t12 = (
-        t5
-        * (
-            t5
-            * (
-                t5
-                * (
-                    t5
-                    * (
-                        t5
-                        * (
-                            t5
-                            * (
-                                t5
-                                * (
-                                    t5
-                                    * (
-                                        t5
-                                        * (
-                                            t5
-                                            * (
-                                                t5
-                                                * (
-                                                    t5 * ((8.953517427037546e-23) * t5 + 3.534707039629467e-21)
-                                                    + 1.3954464685812522e-19
-                                                )
-                                                + 5.5090028283602295e-18
-                                            )
-                                            + 2.174868698558062e-16
-                                        )
-                                        + 8.586062056277845e-15
-                                    )
-                                    + 3.3896802963225827e-13
-                                )
-                                + 1.3382536530684679e-11
-                            )
-                            + 5.284190138687493e-10
-                        )
-                        + 2.08767569878681e-08
-                    )
-                    + 8.267195767195768e-07
-                )
-                + 3.306878306878307e-05
-            )
-            + 0.001388888888888889
-        )
-        + 0.08333333333333333
-    )
-    t13 = (0.5) * t10
-    t14 = ca.sin(t13)
-    t15 = ca.cos(t13)
-    t16 = 1.0 + ((-t15 * t13) / t14)
-    t17 = ca.if_else(t2_not, t16 * ((t11 * t11) - 1.0) + 1.0, t12 * ((t4 * t4) - t5) + 1.0)
-    t18 = ca.if_else(t3_not, r_1, 0.0)
-    t19 = t7 / t10
-    t20 = ca.if_else(t2_not, t16 * ((t19 * t19) - 1.0) + 1.0, t12 * ((t18 * t18) - t5) + 1.0)
-    t21 = ca.if_else(t3_not, r_2, 0.0)
-    t22 = t8 / t10
-    t23 = ca.if_else(t2_not, t16 * ((t22 * t22) - 1.0) + 1.0, t12 * ((t21 * t21) - t5) + 1.0)
-    t24 = (0.5) * t21
-    t25 = t4 * t12
-    t26 = t18 * t25
-    t27 = -t13
-    t28 = t22 * t27
-    t29 = t11 * t16
-    t30 = t19 * t29
-    t31 = ca.if_else(t2_not, t30 - t28, t24 + t26)
-    t32 = (0.5) * t18
-    t33 = t21 * t25
-    t34 = t19 * t27
-    t35 = t22 * t29
-    t36 = ca.if_else(t2_not, t34 + t35, t33 - t32)
-    t37 = ca.if_else(t2_not, t30 + t28, t26 - t24)
-    t38 = (0.5) * t4
-    t39 = t11 * t27
-    t40 = t12 * t18
-    t41 = t21 * t40
-    t42 = t19 * t22
-    t43 = t16 * t42
-    t44 = ca.if_else(t2_not, t43 - t39, t38 + t41)
-    t45 = ca.if_else(t2_not, t35 - t34, t32 + t33)
-    t46 = ca.if_else(t2_not, t39 + t43, t41 - t38)
-    return (pack(kind, (3, 3), [t17, t31, t36, t37, t20, t44, t45, t46, t23]),)[0]
+    base_out = right_jacobian_inverse(r)
+    return (
+        pack(
+            kind,
+            (3, 3),
+            [
+                base_out[0, 0],
+                base_out[1, 0],
+                base_out[2, 0],
+                base_out[0, 1],
+                base_out[1, 1],
+                base_out[2, 1],
+                base_out[0, 2],
+                base_out[1, 2],
+                base_out[2, 2],
+            ],
+        ),
+    )[0]
 
 
 def left_jacobian_inverse_with_jacobians(r, scalar_first=True):
@@ -1565,326 +1111,54 @@ def left_jacobian_inverse_with_jacobians(r, scalar_first=True):
     (r,), kind = prepare("left_jacobian_inverse", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("left_jacobian_inverse_with_jacobians", (r,))
-    r_0 = r[0]
-    r_1 = r[1]
-    r_2 = r[2]
-    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
-    t1 = t0
-    t2 = ca.lt(t1, 1.0)
-    t3 = ca.ge(t1, 1.0)
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, r_0, 0.0)
-    t5 = ca.if_else(t3_not, t1, 0.0)
-    t2_not = ca.logic_not(t2)
-    t6 = ca.if_else(t2_not, r_0, 1.0)
-    t7 = ca.if_else(t2_not, r_1, 0.0)
-    t8 = ca.if_else(t2_not, r_2, 0.0)
-    t9 = (t6 * t6) + (t7 * t7) + (t8 * t8)
-    t10 = ca.sqrt(t9)
-    t11 = t6 / t10
-    t12 = (
-        t5
-        * (
-            t5
-            * (
-                t5
-                * (
-                    t5
-                    * (
-                        t5
-                        * (
-                            t5
-                            * (
-                                t5
-                                * (
-                                    t5
-                                    * (
-                                        t5
-                                        * (
-                                            t5
-                                            * (
-                                                t5
-                                                * (
-                                                    t5 * ((8.953517427037546e-23) * t5 + 3.534707039629467e-21)
-                                                    + 1.3954464685812522e-19
-                                                )
-                                                + 5.5090028283602295e-18
-                                            )
-                                            + 2.174868698558062e-16
-                                        )
-                                        + 8.586062056277845e-15
-                                    )
-                                    + 3.3896802963225827e-13
-                                )
-                                + 1.3382536530684679e-11
-                            )
-                            + 5.284190138687493e-10
-                        )
-                        + 2.08767569878681e-08
-                    )
-                    + 8.267195767195768e-07
-                )
-                + 3.306878306878307e-05
-            )
-            + 0.001388888888888889
-        )
-        + 0.08333333333333333
-    )
-    t13 = (0.5) * t10
-    t14 = ca.sin(t13)
-    t15 = ca.cos(t13)
-    t16 = 1.0 + ((-t15 * t13) / t14)
-    t17 = ca.if_else(t2_not, t16 * ((t11 * t11) - 1.0) + 1.0, t12 * ((t4 * t4) - t5) + 1.0)
-    t18 = ca.if_else(t3_not, r_1, 0.0)
-    t19 = t7 / t10
-    t20 = ca.if_else(t2_not, t16 * ((t19 * t19) - 1.0) + 1.0, t12 * ((t18 * t18) - t5) + 1.0)
-    t21 = ca.if_else(t3_not, r_2, 0.0)
-    t22 = t8 / t10
-    t23 = ca.if_else(t2_not, t16 * ((t22 * t22) - 1.0) + 1.0, t12 * ((t21 * t21) - t5) + 1.0)
-    t24 = (0.5) * t21
-    t25 = t4 * t12
-    t26 = t18 * t25
-    t27 = -t13
-    t28 = t22 * t27
-    t29 = t11 * t16
-    t30 = t19 * t29
-    t31 = ca.if_else(t2_not, t30 - t28, t24 + t26)
-    t32 = (0.5) * t18
-    t33 = t21 * t25
-    t34 = t19 * t27
-    t35 = t22 * t29
-    t36 = ca.if_else(t2_not, t34 + t35, t33 - t32)
-    t37 = ca.if_else(t2_not, t30 + t28, t26 - t24)
-    t38 = (0.5) * t4
-    t39 = t11 * t27
-    t40 = t12 * t18
-    t41 = t21 * t40
-    t42 = t19 * t22
-    t43 = t16 * t42
-    t44 = ca.if_else(t2_not, t43 - t39, t38 + t41)
-    t45 = ca.if_else(t2_not, t35 - t34, t32 + t33)
-    t46 = ca.if_else(t2_not, t39 + t43, t41 - t38)
-    t47 = (t4 * t4) - t5
-    t48 = 2.0 * r_0
-    t49 = ca.if_else(t3_not, t48, 0.0)
-    t50 = t12 * t49
-    t51 = ca.if_else(t3_not, 1.0, 0.0)
-    t52 = t51
-    t53 = t12 * t52
-    t54 = (t11 * t11) - 1.0
-    t55 = t29
-    t56 = 2.0 * t55
-    t57 = t6 / t10 / t10
-    t58 = ca.if_else(t2_not, 1.0, 0.0)
-    t59 = t58
-    t60 = (0.5) / ca.sqrt(t9)
-    t61 = 2.0 * t6 * t59
-    t62 = t61 * t60
-    t63 = (t59 / t10) - t62 * t57
-    t64 = t5 * ((8.953517427037546e-23) * t5 + 3.534707039629467e-21) + 1.3954464685812522e-19
-    t65 = t5 * t64 + 5.5090028283602295e-18
-    t66 = t5 * t65 + 2.174868698558062e-16
-    t67 = t5 * t66 + 8.586062056277845e-15
-    t68 = t5 * t67 + 3.3896802963225827e-13
-    t69 = t5 * t68 + 1.3382536530684679e-11
-    t70 = t5 * t69 + 5.284190138687493e-10
-    t71 = t5 * t70 + 2.08767569878681e-08
-    t72 = t5 * t71 + 8.267195767195768e-07
-    t73 = t5 * t72 + 3.306878306878307e-05
-    t74 = (
-        t5 * t73
-        + t5
-        * (
-            t5
-            * (
-                t5
-                * (
-                    t5
-                    * (
-                        t5
-                        * (
-                            t5
-                            * (
-                                t5
-                                * (
-                                    t5
-                                    * (
-                                        t5
-                                        * (
-                                            t5 * (t5 * ((1.7907034854075093e-22) * t5 + 3.534707039629467e-21) + t64)
-                                            + t65
-                                        )
-                                        + t66
-                                    )
-                                    + t67
-                                )
-                                + t68
-                            )
-                            + t69
-                        )
-                        + t70
-                    )
-                    + t71
-                )
-                + t72
-            )
-            + t73
-        )
-        + 0.001388888888888889
-    )
-    t75 = t49 * t74
-    t76 = (0.25) * t10
-    t77 = t14
-    t78 = t15
-    t79 = t76 + ((t76 * (t78 * t78)) / t77 / t77) + ((-0.5 * t78) / t77)
-    t80 = t62 * t79
-    t81 = ca.if_else(t2_not, t63 * t56 + t80 * t54, 2.0 * t4 * t53 + t75 * t47 - t50)
-    t82 = 2.0 * r_1
-    t83 = ca.if_else(t3_not, t82, 0.0)
-    t84 = t12 * t83
-    t85 = t59
-    t86 = 2.0 * t7 * t85
-    t87 = t86 * t60
-    t88 = -t87 * t57
-    t89 = t83 * t74
-    t90 = t87 * t79
-    t91 = ca.if_else(t2_not, t88 * t56 + t90 * t54, t89 * t47 - t84)
-    t92 = 2.0 * r_2
-    t93 = ca.if_else(t3_not, t92, 0.0)
-    t94 = t12 * t93
-    t95 = t59
-    t96 = 2.0 * t8 * t95
-    t97 = t96 * t60
-    t98 = -t97 * t57
-    t99 = t93 * t74
-    t100 = t97 * t79
-    t101 = ca.if_else(t2_not, t98 * t56 + t100 * t54, t99 * t47 - t94)
-    t102 = t4 * t18
-    t103 = t75 * t102 + t18 * t53
-    t104 = -0.5 * t62
-    t105 = t22 * t104
-    t106 = t8 / t10 / t10
-    t107 = -t62 * t106
-    t108 = t107 * t27
-    t109 = t11 * t19
-    t110 = t19 * t16
-    t111 = t7 / t10 / t10
-    t112 = -t62 * t111
-    t113 = t63 * t110 + t112 * t55 + t80 * t109
-    t114 = ca.if_else(t2_not, t113 - t105 - t108, t103)
-    t115 = t25
-    t116 = t52
-    t117 = t89 * t102 + t116 * t115
-    t118 = -0.5 * t87
-    t119 = t22 * t118
-    t120 = -t87 * t106
-    t121 = t120 * t27
-    t122 = (t85 / t10) - t87 * t111
-    t123 = t88 * t110 + t122 * t55 + t90 * t109
-    t124 = ca.if_else(t2_not, t123 - t119 - t121, t117)
-    t125 = t52
-    t126 = (0.5) * t125
-    t127 = t99 * t102
-    t128 = -0.5 * t97
-    t129 = t22 * t128
-    t130 = (t95 / t10) - t97 * t106
-    t131 = t130 * t27
-    t132 = -t97 * t111
-    t133 = t98 * t110 + t132 * t55 + t100 * t109
-    t134 = ca.if_else(t2_not, t133 - t129 - t131, t126 + t127)
-    t135 = t4 * t21
-    t136 = t75 * t135 + t21 * t53
-    t137 = t19 * t104
-    t138 = t112 * t27
-    t139 = t11 * t22
-    t140 = t22 * t16
-    t141 = t63 * t140 + t107 * t55 + t80 * t139
-    t142 = ca.if_else(t2_not, t137 + t138 + t141, t136)
-    t143 = (0.5) * t116
-    t144 = t89 * t135
-    t145 = t19 * t118
-    t146 = t122 * t27
-    t147 = t88 * t140 + t120 * t55 + t90 * t139
-    t148 = ca.if_else(t2_not, t145 + t146 + t147, t144 - t143)
-    t149 = t99 * t135 + t125 * t115
-    t150 = t19 * t128
-    t151 = t132 * t27
-    t152 = t98 * t140 + t130 * t55 + t100 * t139
-    t153 = ca.if_else(t2_not, t150 + t151 + t152, t149)
-    t154 = ca.if_else(t2_not, t105 + t108 + t113, t103)
-    t155 = ca.if_else(t2_not, t119 + t121 + t123, t117)
-    t156 = ca.if_else(t2_not, t129 + t131 + t133, t127 - t126)
-    t157 = (t18 * t18) - t5
-    t158 = (t19 * t19) - 1.0
-    t159 = 2.0 * t110
-    t160 = ca.if_else(t2_not, t112 * t159 + t80 * t158, t75 * t157 - t50)
-    t161 = t12 * t116
-    t162 = ca.if_else(t2_not, t122 * t159 + t90 * t158, t89 * t157 + 2.0 * t18 * t161 - t84)
-    t163 = ca.if_else(t2_not, t132 * t159 + t100 * t158, t99 * t157 - t94)
-    t164 = (0.5) * t52
-    t165 = t18 * t21
-    t166 = t75 * t165
-    t167 = t11 * t104
-    t168 = t63 * t27
-    t169 = t42
-    t170 = t112 * t140 + t107 * t110 + t80 * t169
-    t171 = ca.if_else(t2_not, t170 - t167 - t168, t164 + t166)
-    t172 = t89 * t165 + t21 * t161
-    t173 = t11 * t118
-    t174 = t88 * t27
-    t175 = t122 * t140 + t120 * t110 + t90 * t169
-    t176 = ca.if_else(t2_not, t175 - t173 - t174, t172)
-    t177 = t12 * t125
-    t178 = t99 * t165 + t18 * t177
-    t179 = t11 * t128
-    t180 = t98 * t27
-    t181 = t132 * t140 + t130 * t110 + t100 * t169
-    t182 = ca.if_else(t2_not, t181 - t179 - t180, t178)
-    t183 = ca.if_else(t2_not, t141 - t137 - t138, t136)
-    t184 = ca.if_else(t2_not, t147 - t145 - t146, t143 + t144)
-    t185 = ca.if_else(t2_not, t152 - t150 - t151, t149)
-    t186 = ca.if_else(t2_not, t167 + t168 + t170, t166 - t164)
-    t187 = ca.if_else(t2_not, t173 + t174 + t175, t172)
-    t188 = ca.if_else(t2_not, t179 + t180 + t181, t178)
-    t189 = (t21 * t21) - t5
-    t190 = (t22 * t22) - 1.0
-    t191 = 2.0 * t140
-    t192 = ca.if_else(t2_not, t107 * t191 + t80 * t190, t75 * t189 - t50)
-    t193 = ca.if_else(t2_not, t120 * t191 + t90 * t190, t89 * t189 - t84)
-    t194 = ca.if_else(t2_not, t130 * t191 + t100 * t190, t99 * t189 + 2.0 * t21 * t177 - t94)
+    base_out, base_d_r = right_jacobian_inverse_with_jacobians(r)
     return (
-        pack(kind, (3, 3), [t17, t31, t36, t37, t20, t44, t45, t46, t23]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                base_out[0, 0],
+                base_out[1, 0],
+                base_out[2, 0],
+                base_out[0, 1],
+                base_out[1, 1],
+                base_out[2, 1],
+                base_out[0, 2],
+                base_out[1, 2],
+                base_out[2, 2],
+            ],
+        ),
         pack(
             kind,
             (9, 3),
             [
-                t81,
-                t91,
-                t101,
-                t114,
-                t124,
-                t134,
-                t142,
-                t148,
-                t153,
-                t154,
-                t155,
-                t156,
-                t160,
-                t162,
-                t163,
-                t171,
-                t176,
-                t182,
-                t183,
-                t184,
-                t185,
-                t186,
-                t187,
-                t188,
-                t192,
-                t193,
-                t194,
+                base_d_r[0, 0],
+                base_d_r[0, 1],
+                base_d_r[0, 2],
+                base_d_r[3, 0],
+                base_d_r[3, 1],
+                base_d_r[3, 2],
+                base_d_r[6, 0],
+                base_d_r[6, 1],
+                base_d_r[6, 2],
+                base_d_r[1, 0],
+                base_d_r[1, 1],
+                base_d_r[1, 2],
+                base_d_r[4, 0],
+                base_d_r[4, 1],
+                base_d_r[4, 2],
+                base_d_r[7, 0],
+                base_d_r[7, 1],
+                base_d_r[7, 2],
+                base_d_r[2, 0],
+                base_d_r[2, 1],
+                base_d_r[2, 2],
+                base_d_r[5, 0],
+                base_d_r[5, 1],
+                base_d_r[5, 2],
+                base_d_r[8, 0],
+                base_d_r[8, 1],
+                base_d_r[8, 2],
             ],
         ),
     )
