@@ -246,6 +246,8 @@ def condition_numbers(doc, case) -> list | None:
         if not all(math.isfinite(v) for v in vals) or not all(math.isfinite(v) for v in x):
             return None
         n_in = len(x)
+        if len(vals) != n_out * n_in:  # tangent-space columns: not the inputs' components
+            return None
         for i in range(n_out):
             cond[i] += math.fsum(abs(vals[i * n_in + j]) * abs(x[j]) for j in range(n_in)) / scale
     return cond

@@ -285,7 +285,9 @@ def _register(frame, seq):
         return
     relabeling.register(
         relabeling.Relabeling(
-            f"from_euler_intrinsic_{base}", inputs=(("angles", _inverse(angles)),), outputs=(("out", _inverse(quaternion)),)
+            f"from_euler_intrinsic_{base}",
+            inputs=(("angles", _inverse(angles)),),
+            outputs=(("out", _inverse(quaternion)),),
         ),
         name=f"from_euler_{frame}_{seq}",
         **from_entry,

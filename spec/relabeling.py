@@ -91,11 +91,7 @@ def _shaped(shape, comps):
 
 
 def _is_signed_permutation(m, size) -> bool:
-    return (
-        len(m) == size
-        and sorted(j for j, _ in m) == list(range(size))
-        and all(sign in (1, -1) for _, sign in m)
-    )
+    return len(m) == size and sorted(j for j, _ in m) == list(range(size)) and all(sign in (1, -1) for _, sign in m)
 
 
 def register(relabeling: Relabeling, *, name: str, **entry):

@@ -391,7 +391,9 @@ def render_twin(f: Function, flavour: CFlavour) -> list:
         lines.append(f"{t} base_{r.name}[{r.size}];")
         args.append(f"{r.name} != NULL ? base_{r.name} : NULL")
         jacobians.append(f"if ({r.name} != NULL) {{")
-        jacobians += [f"    {r.name}[{i}] = {'-' if sign < 0 else ''}base_{r.name}[{j}];" for i, (j, sign) in enumerate(entries)]
+        jacobians += [
+            f"    {r.name}[{i}] = {'-' if sign < 0 else ''}base_{r.name}[{j}];" for i, (j, sign) in enumerate(entries)
+        ]
         jacobians.append("}")
     lines.append(f"{c_name(base, flavour)}({', '.join(args)});")
     return lines + copies + jacobians
