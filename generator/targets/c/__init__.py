@@ -302,18 +302,24 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None, v
         lanes = two_lane_body(body.lines, flavour.ctype, _runtime(flavour))
         # the same operations two at a time where the compiler has two-lane vectors (simd.py)
         return body.lines if lanes is None else _either(flavour, lanes, body.lines)
-    # no Jacobian requested: the value program, the same statements as the value function
+    # no Jacobian requested: the value program, the same statements as the value function,
+    # which runs them (one copy of the value program in the file)
     no_jac = " && ".join(f"d_{a.name} == NULL" for a, _ in f.inputs)
-    body.lines.append(f"if ({no_jac}) {{")
-    if value is not None:  # which runs them: one copy of the value program in the file
-        body.lines.append(f"    {c_name(value, flavour)}({', '.join(args)});")
-    else:
+    if value is not None:
+        body.lines += [f"if ({no_jac}) {{", f"    {c_name(value, flavour)}({', '.join(args)});", "    return;", "}"]
+    elif f.internal and len(f.inputs) == 1:
+        # the full-range fallback (only inputs outside the ordinary range reach it) computes
+        # its Jacobian anyway, into a scratch array: the values are the same statements
+        r = next(r for r in f.results if r.group is not None)
+        body.lines += [f"{flavour.ctype} scratch_{r.name}[{r.size}];", f"if ({r.name} == NULL) {r.name} = scratch_{r.name};"]
+    elif not f.internal:
+        body.lines.append(f"if ({no_jac}) {{")
         value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
         body.fallback_call = value_call
         body.items(f.value_body, "    ")
         body.stores("    ")
-    body.lines.append("    return;")
-    body.lines.append("}")
+        body.lines += ["    return;", "}"]
+    # (a full-range fallback of several inputs skips each Jacobian not requested: its groups)
     body.fallback_call = call
     body.called = False
     readers = _readers(f)
