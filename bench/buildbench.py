@@ -6,7 +6,11 @@ weight goals: sizes and times a user waits for, each against a limit below).
 * ``import quatspec`` against ``import numpy``: fresh interpreters, bytecode cached, the
   best of several runs of each, interleaved so that load on the machine hits both alike;
 * ``pip wheel .`` of a clean checkout (a ``git clone`` of HEAD into a temporary
-  directory, no build isolation, no dependencies): the C compile it is made of.
+  directory, no build isolation, no dependencies): the C compile it is made of;
+* ``make`` in a fresh clone of HEAD, as a new contributor's first one: the set-up of its
+  .venv (pip's cache warm, as on any machine that has installed the tools once), the
+  generation (reused where generated/inputs.sha256 records the sources as they are), the
+  build and the conformance check of every target.
 """
 
 from __future__ import annotations
@@ -61,12 +65,24 @@ def wheel_seconds() -> float | None:
         return time.perf_counter() - t0 if p.returncode == 0 else None
 
 
+def cold_make_seconds() -> float | None:
+    """``make`` in a fresh clone of HEAD, or None where it fails here."""
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / "src"
+        subprocess.run(["git", "clone", "--quiet", "--no-hardlinks", str(ROOT), str(src)], check=True)
+        env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH", "MAKEFLAGS", "MAKELEVEL")}
+        t0 = time.perf_counter()
+        p = subprocess.run(["make"], cwd=src, env=env, capture_output=True, text=True)
+        return time.perf_counter() - t0 if p.returncode == 0 else None
+
+
 def run(log=print) -> dict:
-    log("  build: generated C sizes, vectors in git, import quatspec vs numpy, pip wheel of a clean checkout")
+    log("  build: generated C sizes, vectors in git, import quatspec vs numpy, pip wheel, cold make of a fresh clone")
     sizes = {f: (ROOT / f).stat().st_size for f in C_FILES}
     return {
         "c_bytes": sizes,
         "vectors_git_bytes": _tracked_bytes("conformance/vectors"),
         "import": import_times(),
         "wheel_s": wheel_seconds(),
+        "cold_make_s": cold_make_seconds(),
     }

@@ -202,13 +202,13 @@ def tangent_goals(t: dict) -> list[Goal]:
 C_FILE_LIMIT = 1.0e6
 VECTORS_LIMIT = 25.0e6
 IMPORT_LIMIT_S = 0.15
+COLD_MAKE_LIMIT_S = 120.0  # a fresh clone's first `make`: set-up, generation, build, check
 WHEEL_LIMIT_S = 25.0
 
 
 def build_goals(b: dict) -> list[Goal]:
-    """Each weight goal against its limit (the anchor is the limit itself: met at ratio <= 1).
-    The cold ``make`` on a fresh clone is not measured here (minutes of generation): it is
-    listed unmeasured, never counted as met."""
+    """Each weight goal against its limit (the anchor is the limit itself: met at ratio <= 1);
+    a figure that could not be measured (a failed build) is listed unmeasured, never met."""
     imp = b.get("import", {})
     delta = imp["numpy_quatspec_s"] - imp["numpy_s"] if imp else None
     out = [
@@ -236,7 +236,16 @@ def build_goals(b: dict) -> list[Goal]:
             "s",
             strict=True,
         ),
-        Goal(28, "build", "cold make on a fresh clone < 2 min (not measured by the bench)", None, 120.0, "2 min", "s"),
+        Goal(
+            28,
+            "build",
+            "cold make on a fresh clone < 2 min",
+            b.get("cold_make_s"),
+            COLD_MAKE_LIMIT_S,
+            "2 min",
+            "s",
+            strict=True,
+        ),
     ]
     return out
 

@@ -396,6 +396,7 @@ def gen_section(g) -> str:
 def build_section(b) -> str:
     imp = b["import"]
     wheel = "not built" if b["wheel_s"] is None else f"{b['wheel_s']:.1f} s"
+    cold = "failed" if b.get("cold_make_s") is None else f"{b['cold_make_s']:.0f} s"
     rows = [[f"`{f}`", f"{n / 1e6:.2f} MB"] for f, n in b["c_bytes"].items()]
     rows += [
         ["conformance vectors as git holds them", f"{b['vectors_git_bytes'] / 1e6:.1f} MB"],
@@ -404,6 +405,7 @@ def build_section(b) -> str:
             f"{imp['numpy_s'] * 1e3:.0f} ms / {imp['numpy_quatspec_s'] * 1e3:.0f} ms",
         ],
         ["`pip wheel .` of a clean checkout (no build isolation)", wheel],
+        ["`make` in a fresh clone (set-up from pip's cache, build, check)", cold],
     ]
     return "\n".join(["## Build", "", _table(["what", "figure"], rows), ""])
 

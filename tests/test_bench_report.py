@@ -269,12 +269,14 @@ def test_build_goals_hold_each_weight_against_its_limit():
         "vectors_git_bytes": 24_000_000,
         "import": {"numpy_s": 0.150, "numpy_quatspec_s": 0.200, "runs": 9},
         "wheel_s": 25.0,
+        "cold_make_s": None,
     }
     met = {g.goal: g.met for g in build_goals(b)}
     assert met["quatspec.c <= 1.0 MB"] is False and met["quatspecf.c <= 1.0 MB"] is True
     assert met["conformance vectors in git <= 25 MB"] is True
     assert met["import quatspec <= import numpy + 0.15 s"] is True  # 0.05 s more
     assert met["pip wheel of a clean checkout < 25 s"] is False  # strict: 25 s is not under 25 s
-    assert [m for g, m in met.items() if "cold make" in g] == [None]  # unmeasured: never met
+    assert met["cold make on a fresh clone < 2 min"] is None  # unmeasured (it failed): never met
+    assert {g.goal: g.met for g in build_goals({**b, "cold_make_s": 119.0})}["cold make on a fresh clone < 2 min"]
     text = build_section(b)
     assert "2.90 MB" in text and "150 ms / 200 ms" in text and "25.0 s" in text
