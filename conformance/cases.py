@@ -32,6 +32,11 @@ from .judge import unit_quaternions
 from .shapes import flat
 
 N_RANDOM = 50
+# A relabeling (spec.relabeling) runs its base's program, which keeps every case: its own
+# vectors keep the cases at its singular points (the tags its Relabeling names: where the
+# relabeling decides the side of a lock or of a cut at +-pi) and this many of the rest,
+# evenly spread over them (random, edge and bad inputs alike)
+RELABELING_SAMPLE = 24
 POOL_SHAPES = ((4,), (3,), (3, 3), ())  # the shapes conformance.inputs has values for
 
 
@@ -114,11 +119,22 @@ def cases_for(op) -> list[Case]:
         add(tags, cid, inputs)
     if getattr(op, "unit_quaternion_inputs", False):  # spec.tangent_program.TangentEntry
         cases = [c for c in cases if unit_quaternions((a.shape, flat(c.inputs[a.name])) for a in op.inputs)]
+    if getattr(op, "relabeling", None) is not None:
+        cases = relabeling_cases(op.relabeling.singular_tags, cases)
     ids = [c.id for c in cases]
     if len(set(ids)) != len(ids):
         dup = sorted({i for i in ids if ids.count(i) > 1})
         raise ValueError(f"{op.name}: case ids used twice: {dup[:5]}")
     return cases
+
+
+def relabeling_cases(singular_tags, cases: list) -> list:
+    """The cases a relabeling keeps (see RELABELING_SAMPLE), in their order."""
+    at_singular = [c for c in cases if set(c.tags) & set(singular_tags)]
+    rest = [c for c in cases if not set(c.tags) & set(singular_tags)]
+    step = max(1, len(rest) // RELABELING_SAMPLE)
+    kept = {id(c) for c in at_singular + rest[::step][:RELABELING_SAMPLE]}
+    return [c for c in cases if id(c) in kept]
 
 
 # ------------------------------------------------------------------------------ ties

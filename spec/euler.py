@@ -288,12 +288,19 @@ def _register(frame, seq):
             f"from_euler_intrinsic_{base}",
             inputs=(("angles", _inverse(angles)),),
             outputs=(("out", _inverse(quaternion)),),
+            singular_tags=("gimbal-lock",),
         ),
         name=f"from_euler_{frame}_{seq}",
         **from_entry,
     )
     relabeling.register(
-        relabeling.Relabeling(f"to_euler_intrinsic_{base}", inputs=(("q", quaternion),), outputs=(("angles", angles),)),
+        relabeling.Relabeling(
+            f"to_euler_intrinsic_{base}",
+            inputs=(("q", quaternion),),
+            outputs=(("angles", angles),),
+            # the locks, and the 180 degree rotations whose angles lie on the cut at +-pi
+            singular_tags=("gimbal-lock", "near-gimbal-lock", "near-pi"),
+        ),
         name=f"to_euler_{frame}_{seq}",
         **to_entry,
     )

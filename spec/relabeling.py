@@ -39,11 +39,16 @@ class Relabeling:
     ``outputs``: ``((output name, map), ...)``: the entry's component i of that output is
     ``sign * base_out[index]``.  An argument not listed is passed unchanged.  The entry has
     the base's arguments (names and shapes, in order).
+    ``singular_tags``: the conformance case tags (conformance.inputs) of the entry's own
+    singular points, where the relabeling decides which side of a lock or a cut an output
+    lands on: its vectors keep every such case and a sample of the others, the base's keep
+    every case (conformance.cases).
     """
 
     base: str
     inputs: tuple = ()
     outputs: tuple = ()
+    singular_tags: tuple = ()
 
     def base_op(self):
         return REGISTRY[self.base]
