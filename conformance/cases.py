@@ -134,7 +134,7 @@ TIE_DIGITS = 700  # tells apart pi - 2 w/|v| from pi for any two doubles w, v (r
 
 
 def represents(op) -> dict:
-    """{output name: kind} of a spec entry (spec.core.Op ``represents``; an
+    """{output name: kind} of a spec entry (spec.registry.Op ``represents``; an
     <op>_with_tangent_jacobians document has its base entry's), {} where it states none."""
     own = getattr(op, "represents", None)
     if own is None and getattr(op, "base", None) is not None:

@@ -442,7 +442,7 @@ ROLES = {
 }
 
 
-# Roles an entry names for an argument (spec.core.op ``input_roles``) whose values are not
+# Roles an entry names for an argument (spec.registry.op ``input_roles``) whose values are not
 # those of its shape and name.
 NAMED_ROLES = {
     # to_euler: the quaternions at and next to every sequence's gimbal lock as well
@@ -453,7 +453,7 @@ NAMED_ROLES = {
 
 
 def role(arg, op=None) -> Role:
-    """The role of spec argument ``arg`` (a spec.core.Arg) of entry ``op`` (a spec.core.Op,
+    """The role of spec argument ``arg`` (a spec.registry.Arg) of entry ``op`` (a spec.registry.Op,
     whose ``input_roles`` name a role of :data:`NAMED_ROLES` for some arguments)."""
     named = (op.input_roles or {}).get(arg.name) if op is not None else None
     if named is not None:

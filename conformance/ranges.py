@@ -1,6 +1,6 @@
 """Which cases lie outside an op's ordinary range (tag ``full-range``).
 
-Every op's ordinary program (spec.core.Build range "ordinary": no power-of-two rescaling,
+Every op's ordinary program (spec.vocabulary.Build range "ordinary": no power-of-two rescaling,
 plain sqrt norms) states where it is valid as range assumptions; outside them a target runs
 the full program instead, and a target that declares it covers the ordinary range only
 (generated/targets.json, ``covers``) is not checked there.  This module evaluates those
@@ -15,7 +15,7 @@ import functools
 import numpy as np
 import sympy as sp
 
-from spec.core import Build
+from spec.vocabulary import Build
 
 from . import catalog
 

@@ -16,7 +16,7 @@ import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import MpmathPrinter
 
-from spec.core import quotient
+from spec.derivation import quotient
 
 from . import catalog, ieee
 
@@ -211,7 +211,7 @@ def error_scale(name: str, inputs: dict):
 
 
 def conditioning(name: str, inputs: dict):
-    """The entry's condition number at the inputs (spec.core.op ``conditioning``), an mpf
+    """The entry's condition number at the inputs (spec.registry.op ``conditioning``), an mpf
     (NaN or inf at bad inputs), or None if the entry declares none."""
     if _op(name).conditioning is None:
         return None

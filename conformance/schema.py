@@ -21,7 +21,7 @@ from pathlib import Path
 from .shapes import size
 
 SCHEMA_PATH = Path(__file__).resolve().parent / "vectors.schema.json"
-# the shape an output of each ``represents`` kind has (spec.core.REPRESENTS_KINDS; the
+# the shape an output of each ``represents`` kind has (spec.registry.REPRESENTS_KINDS; the
 # schema's enum lists the same words); "axis-angle" is a pair: an axis [3], then an angle []
 KIND_SHAPES = {"rotation": [4], "unit-quaternion": [4], "axis-angle": None, "rotvec": [3], "euler": [3]}
 ANNOTATIONS = {"$schema", "$id", "title", "description", "$defs"}

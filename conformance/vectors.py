@@ -166,7 +166,7 @@ def _header(op, precision) -> dict:
         "eps": precision.eps,
         "digits": reference.DIGITS,
         "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
-        # with what an output is ("represents": spec.core.REPRESENTS_KINDS) where the entry says
+        # with what an output is ("represents": spec.registry.REPRESENTS_KINDS) where the entry says
         "outputs": [
             {
                 "name": a.name,

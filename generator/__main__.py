@@ -41,7 +41,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def build_all(log=print, cache=None):
     """({path under generated/: text}, {path under docs/reference/: text})."""
     import spec
-    from spec.core import FLOAT32, FLOAT64
+    from spec.vocabulary import FLOAT32, FLOAT64
 
     from .cache import Cache, run_key
     from .catalog import lower_catalog

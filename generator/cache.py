@@ -16,8 +16,9 @@ or ``--no-cache`` disables it):
 
 An entry's key is a SHA-256 of: the cache format, quatspec's version, the Python and SymPy
 versions, the generator's lowering modules (:data:`LOWERING_MODULES`), every file of spec/
-that defines no entry (:func:`shared_spec_sources`: core.py with the vocabulary, Op.program,
-Build/Format and the symbolic differentiation, functions.py with the shared numerics,
+that defines no entry (:func:`shared_spec_sources`: vocabulary.py with the primitives and
+Build/Format, derivation.py and tangent_program.py with the symbolic differentiation,
+registry.py with Op.program, errors.py, functions.py with the shared numerics,
 __init__.py, catalog.py, user.py), the format lowered for, every declared field of the
 entry (:func:`declared`: doc, tolerance, shapes, the per-op facts and the functions they
 are given by), and the source of the entry's function and of everything it reaches by name
@@ -165,7 +166,7 @@ def _names(code) -> set:
 def _source(obj) -> str:
     """The source of a class, or of a function's own code (not of what functools.wraps
     says it wraps: a decorator's wrapper is code of its own).  Once per object: every
-    entry's closure reaches the same helpers of spec/core.py, and a class's source costs
+    entry's closure reaches the same helpers of spec/vocabulary.py, and a class's source costs
     a parse of its module (~2 s for the catalog's keys otherwise); a module loaded again
     (a user's file, edited) has new objects."""
     try:
@@ -212,12 +213,12 @@ def _parts(value) -> list:
 
 def closure(fn, roots) -> list:
     """(name, text) of ``fn`` and of everything it reaches by name within ``roots``
-    (folders): functions and classes by their source, quatspec entries (spec.core.Op) by
+    (folders): functions and classes by their source, quatspec entries (spec.registry.Op) by
     their function and declared shapes, and by value every constant they read (a global of
     their module, a default argument, a variable of an enclosing function: a factory's
     arguments), with what a constant that is not plain data holds (a table of functions, an
     object's attributes); a partial or a bound method by its function and arguments."""
-    from spec.core import Op
+    from spec.registry import Op
 
     seen: dict = {}
     # (where it is read, value, whether its value counts (read by code in roots), the names
@@ -291,8 +292,9 @@ def _file_of(obj):
 
 
 def shared_spec_sources() -> list[Path]:
-    """spec/'s files that define none of quatspec's entries (the vocabulary and Op in
-    core.py, the shared numerics in functions.py, the catalog and the user-module loader),
+    """spec/'s files that define none of quatspec's entries (the vocabulary, the derivation
+    and the registry with Op, the shared numerics in functions.py, the catalog and the
+    user-module loader),
     hashed whole into every entry's key: an entry reaches them in ways a name does not show
     (methods of their objects, Build and Format, tables of functions), and a stale lowering
     costs more than deriving again after an edit there."""

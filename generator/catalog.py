@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import time
 
-from spec.core import SpecError
+from spec.errors import SpecError
 
 from .cache import Cache, attached, detached
 from .lower import lower_entry

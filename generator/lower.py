@@ -6,7 +6,7 @@ For one entry and one format, :func:`lower_entry` returns its :class:`ir.Functio
   symbolically derived Jacobians, each in an optional group (a target may skip a group whose
   output is not requested).  The value statements are lowered once and shared, so the value
   part of ``<op>_with_jacobians`` is the very program ``<op>`` runs, bit for bit.
-- Both are the entry's *ordinary* build (spec.core.Build): no power-of-two rescaling, plain
+- Both are the entry's *ordinary* build (spec.vocabulary.Build): no power-of-two rescaling, plain
   ``sqrt`` norms.  Where that build needed range assumptions, they become :class:`RangeCheck` s in
   the body, and ``<op>__full`` (the full build, values and optional Jacobians) is the
   fallback wherever a check fails.  Entries without assumptions have no fallback.
@@ -27,7 +27,7 @@ from dataclasses import replace
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
-from spec.core import Build
+from spec.vocabulary import Build
 
 from .ir import Function, Result, walk
 from .products import share_products

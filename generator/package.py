@@ -17,8 +17,8 @@ import shlex
 from dataclasses import dataclass
 
 import spec
-from spec.core import FLOAT32, FLOAT64
 from spec.user import SpecModule
+from spec.vocabulary import FLOAT32, FLOAT64
 
 from .cache import Cache, run_key
 from .catalog import lower_catalog

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from spec.core import quotient
+from spec.derivation import quotient
 
 from .evaluation_order import term_order
 from .ir import Function, alias, memo, walk

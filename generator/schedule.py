@@ -31,7 +31,7 @@ from dataclasses import dataclass, field, replace
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
-from spec.core import functions
+from spec.vocabulary import functions
 
 
 @dataclass

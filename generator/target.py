@@ -17,7 +17,7 @@ import pkgutil
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
-from spec.core import RANGES
+from spec.vocabulary import RANGES
 
 from .printing import LICENSE_ID, license_line
 
@@ -95,7 +95,7 @@ class Target:
     signature: Callable | None = field(default=None, repr=False, compare=False)
     # (catalogs, conventions, Package, scalar) -> {path under DIR: text}: the target's part
     # of a standalone package (python -m generator --spec/--op, generator/package.py);
-    # ``catalogs`` maps a spec.core.Format to the catalog lowered for it, ``scalar`` is
+    # ``catalogs`` maps a spec.vocabulary.Format to the catalog lowered for it, ``scalar`` is
     # "double" or "float" (C); None: the target makes no standalone packages
     package: Callable | None = field(default=None, repr=False, compare=False)
 

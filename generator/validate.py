@@ -1,12 +1,12 @@
 """Checks a spec entry before anything is printed, so that a malformed entry fails
 `make generate` with one line naming the entry and what is wrong:
 
-- the entry builds (declared shapes match what it returns; SpecError from spec.core);
+- the entry builds (declared shapes match what it returns; SpecError from spec.errors);
 - it uses only the vocabulary every target can print (KNOWN_FUNCTIONS) and no symbol that
   is neither an input nor a named intermediate;
 - every side of every where() is finite at a set of ordinary edge inputs (identity, -q,
   angle 1e-300, exactly 180 deg, a generic rotation): targets evaluate both sides, so an
-  untaken side that is inf or NaN there lacks its safe argument (spec.core.guard);
+  untaken side that is inf or NaN there lacks its safe argument (spec.vocabulary.guard);
 - a stated tangent form (``tangent_form``, spec.tangent_program.stated_program) is never
   trusted: it must agree with the derived tangent program to 1e-30 relative at 60 digits at
   unit inputs that take every arm of its branches (:func:`check_tangent_form`).
@@ -21,7 +21,8 @@ import sympy as sp
 from sympy.codegen.cfunctions import log1p
 from sympy.logic.boolalg import BooleanFalse, BooleanTrue
 
-from spec.core import FLOAT32, FLOAT64, Build, Norm, SpecError, functions
+from spec.errors import SpecError
+from spec.vocabulary import FLOAT32, FLOAT64, Build, Norm, functions
 
 KNOWN_FUNCTIONS = {*functions(), sp.Piecewise}
 

@@ -1,6 +1,6 @@
 """quatspec's single source of truth: every quaternion operation as a SymPy expression.
 
-``spec.OPS`` maps each operation name to its :class:`spec.core.Op` entry, in catalog order.
+``spec.OPS`` maps each operation name to its :class:`spec.registry.Op` entry, in catalog order.
 ``spec.CONVENTIONS`` is the machine-readable convention table.  Nothing in this package
 knows about any target language; ``generator/`` reads it, never the other way round.
 """
@@ -11,31 +11,10 @@ from . import attitude_error  # noqa: F401  (registers; after the seed groups, s
 from . import tangent  # noqa: F401  (registers; after the groups above, so their catalog order stays)
 from . import euler  # noqa: F401  (registers; after tangent, as in GROUPS)
 from . import layout  # noqa: F401  (registers; last)
-from .core import (
-    M,
-    Q,
-    REGISTRY,
-    S,
-    V,
-    Arg,
-    Norm,
-    Op,
-    SpecError,
-    all_zero,
-    conj,
-    cross,
-    dot,
-    guard,
-    hamilton,
-    im,
-    let,
-    magnitude,
-    op,
-    quat,
-    vec3,
-    where,
-)
+from .errors import SpecError
+from .registry import REGISTRY, Arg, M, Op, Q, S, V, op
 from .tangent_program import tangent_entries
+from .vocabulary import Norm, all_zero, conj, cross, dot, guard, hamilton, im, let, magnitude, quat, vec3, where
 
 OPS = REGISTRY
 # <op>_with_tangent_jacobians as entries of their own ("<op>_tangent"), for the vector set

@@ -2,24 +2,8 @@
 
 import sympy as sp
 
-from .core import (
-    Norm,
-    Q,
-    S,
-    V,
-    conj,
-    current_build,
-    dot,
-    guard,
-    hamilton,
-    im,
-    let,
-    magnitude,
-    op,
-    ordinary_case,
-    quat,
-    where,
-)
+from .registry import Q, S, V, op
+from .vocabulary import Norm, conj, current_build, dot, guard, hamilton, im, let, magnitude, ordinary_case, quat, where
 
 EXACT = "none: polynomial in its inputs, defined and smooth everywhere"
 

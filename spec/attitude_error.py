@@ -6,9 +6,10 @@ eqs. 8 and 14), reusing the algebra and the rotation-vector helpers of the catal
 
 import sympy as sp
 
-from .core import Norm, Q, S, V, conj, dot, hamilton, im, let, op, where
 from .functions import near_sign_change
+from .registry import Q, S, V, op
 from .rotation import to_rotvec
+from .vocabulary import Norm, conj, dot, hamilton, im, let, where
 
 
 def _error(q, q_ref):

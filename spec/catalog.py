@@ -6,7 +6,7 @@
     def my_entry(q, v):
         return qs.rotate(qs.normalize(q), v)
 
-``qs.<name>`` is the :class:`spec.core.Op` of quatspec's entry ``name`` (spec.OPS); calling
+``qs.<name>`` is the :class:`spec.registry.Op` of quatspec's entry ``name`` (spec.OPS); calling
 it builds the entry's own program into the entry being built (see ``Op.__call__``): its
 lets, guards, where() branches and range assumptions, for the build being made, so the
 composite keeps every safe branch of its parts.  Arguments are SymPy expressions (scalars)
@@ -18,7 +18,7 @@ from __future__ import annotations
 import difflib
 
 from . import OPS
-from .core import Op
+from .registry import Op
 
 globals().update(OPS)
 

@@ -38,8 +38,9 @@ W of U, V.
 
 import sympy as sp
 
-from .core import Q, V, all_zero, guard, let, magnitude, not_nan, op, pow2_rescale, quat, where
 from .functions import angle as nonneg_angle
+from .registry import Q, V, op
+from .vocabulary import all_zero, guard, let, magnitude, not_nan, pow2_rescale, quat, where
 
 SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 FRAMES = ("intrinsic", "extrinsic")

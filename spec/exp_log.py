@@ -2,8 +2,9 @@
 
 import sympy as sp
 
-from .core import Norm, Q, S, all_zero, current_build, hamilton, let, op, quat, where
 from .functions import exp_general, finite_nonzero, log_general, power_general
+from .registry import Q, S, op
+from .vocabulary import Norm, all_zero, current_build, hamilton, let, quat, where
 
 
 @op(

@@ -15,7 +15,7 @@ from math import factorial
 
 import sympy as sp
 
-from .core import (
+from .vocabulary import (
     E1,
     all_zero,
     assume,

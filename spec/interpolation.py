@@ -4,9 +4,10 @@ import math
 
 import sympy as sp
 
-from .core import Norm, Q, S, all_zero, conj, current_build, dot, hamilton, let, op, waist, where
 from .functions import near_sign_change, power_coefficients_of_squares, power_general
 from .lie import exp_half, log_unit
+from .registry import Q, S, op
+from .vocabulary import Norm, all_zero, conj, current_build, dot, hamilton, let, waist, where
 
 
 def _slerp(q0, q1, t):

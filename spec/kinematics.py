@@ -2,8 +2,9 @@
 
 import sympy as sp
 
-from .core import Norm, Q, S, V, conj, hamilton, im, let, magnitude, op, pow2_rescale, quat
 from .functions import exp_pure
+from .registry import Q, S, V, op
+from .vocabulary import Norm, conj, hamilton, im, let, magnitude, pow2_rescale, quat
 
 
 def _pure(w):

@@ -5,7 +5,7 @@ else; these two permutations convert at the boundary (the Python packages also t
 
 import sympy as sp
 
-from .core import Q, op
+from .registry import Q, op
 
 EXACT = "none: a permutation, exact everywhere"
 

@@ -37,7 +37,7 @@ from typing import Any
 
 import sympy as sp
 
-from .core import current_build, dot, guard, let, quat, where
+from .vocabulary import current_build, dot, guard, let, quat, where
 
 
 def leading_terms_below(*omitted):

@@ -8,8 +8,9 @@ eq. 24 is min(|e|, |f|)^2 / 2: none goes through arccos of a rounded dot product
 
 import sympy as sp
 
-from .core import Q, S, all_zero, dot, guard, let, magnitude, op, pow2_rescale, where
 from .functions import angle, near_sign_change
+from .registry import Q, S, op
+from .vocabulary import all_zero, dot, guard, let, magnitude, pow2_rescale, where
 
 
 def _e_f(q, p):

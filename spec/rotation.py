@@ -5,13 +5,13 @@ import math
 import mpmath
 import sympy as sp
 
-from .core import (
+from .functions import angle as atan2_nonneg
+from .functions import exp_pure, log_vector, scaled_vector
+from .lie import exp_half, log_unit
+from .registry import M, Q, S, V, op
+from .vocabulary import (
     E1,
-    M,
     Norm,
-    Q,
-    S,
-    V,
     all_zero,
     cross,
     dot,
@@ -20,15 +20,11 @@ from .core import (
     let,
     magnitude,
     not_nan,
-    op,
     pow2_rescale,
     quat,
     vec3,
     where,
 )
-from .functions import angle as atan2_nonneg
-from .functions import exp_pure, log_vector, scaled_vector
-from .lie import exp_half, log_unit
 
 
 @op(

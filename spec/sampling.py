@@ -2,7 +2,7 @@
 
 import sympy as sp
 
-from .core import Q, op
+from .registry import Q, op
 
 
 @op(

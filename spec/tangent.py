@@ -18,10 +18,11 @@ from math import factorial
 
 import sympy as sp
 
-from .core import E1, M, Norm, Q, V, conj, dot, guard, hamilton, let, magnitude, op, pow2_rescale, where
 from .functions import exp_pure, horner, near_sign_change, series
 from .lie import log_unit
+from .registry import M, Q, V, op
 from .rotation import to_rotvec
+from .vocabulary import E1, Norm, conj, dot, guard, hamilton, let, magnitude, pow2_rescale, where
 
 # x = |r|^2 below this uses the series (|r| < 1 rad)
 TANGENT_SERIES_BELOW = sp.Integer(1)

@@ -24,7 +24,7 @@ tangent functions document; they are a different function from the entry's own f
 non-unit inputs.
 
 Stated forms: an entry may give its tangent function in closed form instead (``tangent_form``
-of spec.core.op: the Lie-group identities, Sola et al., "A micro Lie theory", written with the
+of spec.registry.op: the Lie-group identities, Sola et al., "A micro Lie theory", written with the
 value's own intermediates), which is far smaller than the chain rule through every arm of
 the value program.  :func:`stated_program` builds it, for the ordinary build only: the
 full-range fallback stays :func:`tangent_program`, and generation checks the two agree at 60
@@ -38,16 +38,9 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
-from .core import (
-    DEFAULT_BUILD,
-    Build,
-    JacobianProgram,
-    Program,
-    SpecError,
-    _Builder,
-    _inputs_in_range,
-    chain_rule,
-)
+from .derivation import JacobianProgram, Program, chain_rule
+from .errors import SpecError
+from .vocabulary import DEFAULT_BUILD, Build, Builder, inputs_in_range
 
 # an inlined binding larger than this (SymPy operations) stays a symbol of its own
 INLINE_LIMIT = 80
@@ -283,7 +276,7 @@ def stated_program(op, build: Build) -> TangentProgram:
     input (shapes of :func:`tangent_shapes`), built as an entry's program is (lets, where()s,
     range assumptions with the inputs-in-range check first); the bindings the values (and the
     range checks) need come first, the Jacobians' after them."""
-    builder = _Builder(build)
+    builder = Builder(build)
     syms = op.symbols()
     res = op.run(op.tangent_form, builder, "tangent_form failed")
     res = tuple(res) if isinstance(res, (tuple, list)) else (res,)
@@ -301,7 +294,7 @@ def stated_program(op, build: Build) -> TangentProgram:
         jacobians.append([list(J.row(i)) for i in range(rows)])
     # a stated form is for finite inputs (in the ordinary range, as every ordinary program):
     # where an input is inf or NaN the derived full program, and its IEEE behaviour, applies
-    assumptions = [c for c in _inputs_in_range(syms, build.fmt) if c is not sp.true] + list(builder.assumptions)
+    assumptions = [c for c in inputs_in_range(syms, build.fmt) if c is not sp.true] + list(builder.assumptions)
     # the value program: the bindings the outputs and the checks reach, in their order
     bound = dict(builder.bindings)
     need: set = set()

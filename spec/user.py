@@ -23,7 +23,8 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .core import _LOADING, REGISTRY, Op, SpecError, line_in
+from .errors import SpecError, line_in
+from .registry import REGISTRY, Op, loading
 
 # module names a user's package cannot take: they would shadow quatspec's own packages
 RESERVED = ("spec", "quatspec", "generator", "conformance", "casadi", "numpy")
@@ -81,24 +82,23 @@ def load(path) -> SpecModule:
     before = set(REGISTRY)
     _forget(_HELPERS.pop(path, ()))
     modules_before = set(sys.modules)
-    _LOADING.append((name, str(path), registry))
-    sys.modules[loaded_as] = module
-    sys.path.insert(0, str(path.parent))  # the module may import its own helpers
-    try:
-        spec_obj.loader.exec_module(module)
-    except SpecError:
-        raise
-    except Exception as exc:
-        line = line_in(exc, str(path))
-        first = str(exc).splitlines()[0] if str(exc) else ""
-        raise SpecModuleError(f"{path}:{line}" if line else path, f"{type(exc).__name__}: {first}") from exc
-    finally:
-        _LOADING.pop()
-        sys.path.remove(str(path.parent))
-        # inspect.getsource (the generator's cache keys) must read the file as it is now,
-        # not as linecache kept it from an earlier load in this process
-        linecache.cache.pop(str(path), None)
-        _HELPERS[path] = _helpers(set(sys.modules) - modules_before - {loaded_as}, path.parent)
+    with loading(name, str(path), registry):
+        sys.modules[loaded_as] = module
+        sys.path.insert(0, str(path.parent))  # the module may import its own helpers
+        try:
+            spec_obj.loader.exec_module(module)
+        except SpecError:
+            raise
+        except Exception as exc:
+            line = line_in(exc, str(path))
+            first = str(exc).splitlines()[0] if str(exc) else ""
+            raise SpecModuleError(f"{path}:{line}" if line else path, f"{type(exc).__name__}: {first}") from exc
+        finally:
+            sys.path.remove(str(path.parent))
+            # inspect.getsource (the generator's cache keys) must read the file as it is now,
+            # not as linecache kept it from an earlier load in this process
+            linecache.cache.pop(str(path), None)
+            _HELPERS[path] = _helpers(set(sys.modules) - modules_before - {loaded_as}, path.parent)
     if set(REGISTRY) != before:  # never: the decorator routes user entries elsewhere
         raise SpecModuleError(path, "added entries to quatspec's own catalog")
     if not registry:

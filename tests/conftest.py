@@ -131,12 +131,12 @@ def traced_driver():
 
 @pytest.fixture
 def registry(monkeypatch):
-    """A throwaway registry of spec entries: spec.core.REGISTRY and spec.OPS are swapped
+    """A throwaway registry of spec entries: spec.registry.REGISTRY and spec.OPS are swapped
     for the test's duration, so a toy entry it registers is left nowhere."""
     import spec
-    from spec import core
+    from spec import registry
 
     fresh: dict = {}
-    monkeypatch.setattr(core, "REGISTRY", fresh)
+    monkeypatch.setattr(registry, "REGISTRY", fresh)
     monkeypatch.setattr(spec, "OPS", fresh)
     return fresh

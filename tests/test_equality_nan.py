@@ -39,7 +39,7 @@ import spec
 from conformance.bad_input_cases import nan_sweep_cases
 from conformance.ranges import beyond_ordinary
 from conformance.vector_io import decoded_inputs, load
-from spec.core import Build, Norm
+from spec.vocabulary import Build, Norm
 
 _UNARY = {sp.sin: np.sin, sp.cos: np.cos, sp.exp: np.exp, sp.log: np.log, sp.atan: np.arctan, log1p: np.log1p}
 _RELATIONS = {

@@ -89,7 +89,7 @@ def test_a_cached_entry_is_the_same_lowering(tmp_path):
 
 def test_entry_keys_are_the_same_in_every_process():
     code = (
-        "import spec; from spec.core import FLOAT64; from generator.cache import entry_key;"
+        "import spec; from spec.vocabulary import FLOAT64; from generator.cache import entry_key;"
         " print(' '.join(entry_key(op, FLOAT64) for op in spec.OPS.values()))"
     )
     keys = []
@@ -137,7 +137,7 @@ def test_the_lowering_modules_import_no_other_generator_module():
 def test_printed_texts_are_kept_until_a_printer_changes(tmp_path, monkeypatch):
     """The targets' texts of a cached entry come from the cache while every generator source
     is the same; when one changes (another digest), the entry is printed anew."""
-    from spec.core import FLOAT64
+    from spec.vocabulary import FLOAT64
 
     path = tmp_path / "cached_entries.py"
     path.write_text(MODULE)
@@ -156,7 +156,7 @@ def test_printed_texts_are_kept_until_a_printer_changes(tmp_path, monkeypatch):
 
 
 def _key_of(tmp_path, text, name="keyed"):
-    from spec.core import FLOAT64
+    from spec.vocabulary import FLOAT64
 
     path = tmp_path / f"{name}.py"
     path.write_text(text)
@@ -208,7 +208,7 @@ def test_an_entrys_key_does_not_move_with_its_line(tmp_path):
 
 
 def test_every_key_covers_the_shared_spec_files(tmp_path, monkeypatch):
-    from spec.core import FLOAT64
+    from spec.vocabulary import FLOAT64
 
     shared = tmp_path / "functions.py"
     shared.write_text("a")
@@ -221,7 +221,7 @@ def test_every_key_covers_the_shared_spec_files(tmp_path, monkeypatch):
 
 def test_the_shared_spec_files_are_those_that_define_no_entry():
     names = [p.name for p in cache_module.shared_spec_sources()]
-    assert {"core.py", "functions.py", "__init__.py"} <= set(names)
+    assert {"vocabulary.py", "derivation.py", "registry.py", "functions.py", "__init__.py"} <= set(names)
     assert not set(names) & {f"{op.group}.py" for op in spec.OPS.values()}
 
 
@@ -236,7 +236,7 @@ def test_a_run_key_covers_the_tools_and_the_options(monkeypatch):
 
 
 def test_an_entry_has_a_key_per_format():
-    from spec.core import FLOAT32, FLOAT64
+    from spec.vocabulary import FLOAT32, FLOAT64
 
     op = spec.OPS["log"]
     assert cache_module.entry_key(op, FLOAT64) != cache_module.entry_key(op, FLOAT32)

@@ -12,7 +12,7 @@ from generator import lower
 from generator.ir import walk
 from generator.schedule import Branch, Stmt
 from spec import OPS
-from spec.core import FLOAT64, Build
+from spec.vocabulary import FLOAT64, Build
 
 x, t, a, b, da, db = sp.symbols("x t a b da db", real=True)
 v, dv, dw, p, y = sp.symbols("v dv dw p y", real=True)

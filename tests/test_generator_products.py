@@ -9,7 +9,7 @@ import spec
 from generator.evaluation_order import factor_order, term_order
 from generator.lower import LoweredProgram
 from generator.products import share_products
-from spec.core import FLOAT64, Build
+from spec.vocabulary import FLOAT64, Build
 
 q0, q1, q2, q3, a, b, c = sp.symbols("q_0 q_1 q_2 q_3 a b c", real=True)
 

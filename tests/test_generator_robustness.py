@@ -1,6 +1,6 @@
 """A malformed spec entry fails generation with one line naming the entry and the fault.
 
-The broken entries live in a throwaway registry: spec.core.REGISTRY is swapped for the
+The broken entries live in a throwaway registry: spec.registry.REGISTRY is swapped for the
 duration of each test, so nothing is left in spec/."""
 
 import pytest
@@ -9,7 +9,9 @@ import sympy as sp
 import spec
 from generator import __main__ as gen
 from generator.validate import validate
-from spec.core import Norm, Q, S, SpecError, guard, op, where
+from spec.errors import SpecError
+from spec.registry import Q, S, op
+from spec.vocabulary import Norm, guard, where
 
 
 def _entry(registry, build, **kw):

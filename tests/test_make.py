@@ -31,7 +31,7 @@ def test_help_lists_the_targets():
 @pytest.mark.parametrize(
     "stamp, command, an_input",
     [
-        ("generate", "-m generator", "spec/core.py"),
+        ("generate", "-m generator", "spec/vocabulary.py"),
         ("generate", "-m generator", "generator/targets/numpy/templates/group.pyi.j2"),
         ("check", "-m conformance.report", "conformance/vectors/log.json"),
         ("check", "-m conformance.report", "generated/python/quatspec/exp_log.py"),

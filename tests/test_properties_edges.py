@@ -569,7 +569,7 @@ def test_attitude_errors_sign_invariant(t, pq):
     # e = ref* (x) q flips sign exactly with q or ref; every residual depends on e only through
     # (e . e) or the sign choice sign(w_e) e, so the flip cancels bitwise.  At w_e = +-0 (a half
     # turn) the sign choice sees +0 both times and the two representatives +-axis are both valid
-    # w of ref* (x) q as spec.core.hamilton groups it, (r0 q0 + r3 q3) + (r1 q1 + r2 q2): the
+    # w of ref* (x) q as spec.vocabulary.hamilton groups it, (r0 q0 + r3 q3) + (r1 q1 + r2 q2): the
     # same roundings (x - (-y) = x + y exactly)
     w_e = (float(ref[0]) * float(q[0]) + float(ref[3]) * float(q[3])) + (
         float(ref[1]) * float(q[1]) + float(ref[2]) * float(q[2])

@@ -138,7 +138,9 @@ def test_to_matrix_is_eq5_and_rotates_like_eq15():
     # R(q) v is the seed's rotation Im(q (x) v (x) q*) for every q, unit or not
     rot = spec.OPS["rotate"]
     qs_, v = rot.symbols()
-    lit = spec.core.hamilton(spec.core.hamilton(qs_, spec.core.quat(0, v)), spec.core.conj(qs_))[1:, 0]
+    lit = spec.vocabulary.hamilton(
+        spec.vocabulary.hamilton(qs_, spec.vocabulary.quat(0, v)), spec.vocabulary.conj(qs_)
+    )[1:, 0]
     subs = dict(zip(list(q), list(qs_)))
     assert sp.expand(got.subs(subs) * v - lit) == sp.zeros(3, 1)
     assert sp.expand(_inline(rot)[0] - lit) == sp.zeros(3, 1)

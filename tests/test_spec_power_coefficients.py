@@ -10,8 +10,9 @@ import mpmath
 import pytest
 import sympy as sp
 
-from spec.core import Build, Q, S, dot, op
 from spec.functions import power_coefficients_of_squares, power_of_square
+from spec.registry import Q, S, op
+from spec.vocabulary import Build, dot
 
 ORDINARY = Build(range="ordinary")
 

@@ -1,11 +1,12 @@
-"""spec.core.waist: differentiating through waists, one after another (slerp_shortest's r,
+"""spec.vocabulary.waist: differentiating through waists, one after another (slerp_shortest's r,
 then its scalars a and b of r), gives the Jacobians of the plain forward mode.
 
 The toy entries live in a throwaway registry (the registry fixture, tests/conftest.py)."""
 
 import sympy as sp
 
-from spec.core import Q, S, let, op, waist
+from spec.registry import Q, S, op
+from spec.vocabulary import let, waist
 
 
 def _entry(registry, build):

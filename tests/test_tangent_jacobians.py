@@ -18,8 +18,9 @@ from _seed_math import qmul
 import spec
 from conformance import reference
 from generator.validate import _mp_function, _tangent_results, check_tangent_form, validate
-from spec.core import FLOAT32, FLOAT64, Build, SpecError
+from spec.errors import SpecError
 from spec.tangent_program import is_quaternion, tangent_shapes
+from spec.vocabulary import FLOAT32, FLOAT64, Build
 
 H = mpmath.mpf("1e-25")
 AGREE = mpmath.mpf("1e-20")
@@ -270,8 +271,8 @@ def test_stated_tangent_form_float32_build_agrees_to_its_series_truncation(name)
 def test_a_wrong_tangent_form_fails_generation_naming_the_entry():
     """The check is not a formality: J_l^-1 stated for to_rotvec's J_r^-1 (a transposed
     skew part, equal at the identity) fails, and the message names the entry."""
-    from spec.core import Op
     from spec.lie import log_unit
+    from spec.registry import Op
 
     base = spec.OPS["to_rotvec"]
 
@@ -290,8 +291,9 @@ def test_a_tangent_form_that_is_nan_somewhere_fails_the_check_naming_the_entry()
     (log(0) - log(0) at the identity, exactly 0 elsewhere) must fail, not pass unseen."""
     import sympy as sp
 
-    from spec.core import Op, dot, let
     from spec.lie import log_unit
+    from spec.registry import Op
+    from spec.vocabulary import dot, let
 
     base = spec.OPS["to_rotvec"]
 

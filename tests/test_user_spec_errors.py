@@ -12,7 +12,8 @@ import sympy as sp
 import spec
 import spec.catalog as qs
 import spec.user
-from spec.core import REGISTRY, UNSTATED, SpecError
+from spec.errors import SpecError
+from spec.registry import REGISTRY, UNSTATED
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "user_spec" / "my_residuals.py"

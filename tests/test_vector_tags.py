@@ -58,10 +58,10 @@ def _finite_nonzero(case):
 
 # ------------------------------------------------------------------------- kinds
 def test_the_kinds_are_the_documented_ones_everywhere():
-    import spec.core
+    import spec.registry
 
     enum = load_schema()["$defs"]["output"]["properties"]["represents"]["enum"]
-    assert tuple(enum) == KINDS == tuple(spec.core.REPRESENTS_KINDS) == tuple(KIND_SHAPES)
+    assert tuple(enum) == KINDS == tuple(spec.registry.REPRESENTS_KINDS) == tuple(KIND_SHAPES)
 
 
 @pytest.mark.parametrize("directory", SETS, ids=SET_IDS)

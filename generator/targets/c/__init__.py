@@ -16,7 +16,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from spec.core import functions
+from spec.vocabulary import functions
 
 from ...ir import Function, memo, walk
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
@@ -456,7 +456,7 @@ def flavours() -> dict:
 
 def scalar_format(ctype: str):
     """The spec format a flavour's functions are lowered for."""
-    from spec.core import FLOAT32, FLOAT64
+    from spec.vocabulary import FLOAT32, FLOAT64
 
     return {"float64": FLOAT64, "float32": FLOAT32}[flavours()[ctype].scalar]
 

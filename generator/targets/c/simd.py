@@ -19,7 +19,7 @@ from whichever operand the compiler puts first; tests/test_c_vector.py compares 
 
 What pairs up is decided by an estimated instruction count: a pair is packed only where
 that is cheaper than its two scalar outputs.  The spec's Hamilton product is grouped so
-that its components pair up (spec.core.hamilton).
+that its components pair up (spec.vocabulary.hamilton).
 """
 
 from __future__ import annotations

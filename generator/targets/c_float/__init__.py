@@ -1,7 +1,7 @@
 """C99 float32 target: qsf_<op> over float, for embedded flight controllers.
 
 The C renderer of generator/targets/c with the float flavour: every function is the spec
-entry lowered for float32 (spec.core.FLOAT32: series lengths, rescaling thresholds and the
+entry lowered for float32 (spec.vocabulary.FLOAT32: series lengths, rescaling thresholds and the
 ordinary range derived from float's eps and exponent range), printed with float literals
 and libm's float functions (sinf, sqrtf, ...), no double arithmetic anywhere.
 """

@@ -231,7 +231,7 @@ def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT
 
 def render_package(catalogs, conventions, package: Package, scalar: str = "double") -> dict:
     """``python/<name>/casadi/``: the CasADi subpackage of a standalone package (float64)."""
-    from spec.core import FLOAT64
+    from spec.vocabulary import FLOAT64
 
     return render(catalogs[FLOAT64], conventions, package, f"python/{package.name}/casadi")
 
