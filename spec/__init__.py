@@ -1,38 +1,43 @@
 """quatspec's single source of truth: every quaternion operation as a SymPy expression.
 
-``spec.OPS`` maps each operation name to its :class:`spec.registry.Op` entry, in catalog order.
+``spec.OPS`` maps each operation name to its :class:`spec.registry.Op` entry, in the
+order of ``spec.GROUPS``.
 ``spec.CONVENTIONS`` is the machine-readable convention table.  Nothing in this package
 knows about any target language; ``generator/`` reads it, never the other way round.
 """
 
-# registration order is the catalog order: the import order below is deliberate
-from . import algebra, exp_log, interpolation, kinematics, metrics, rotation, sampling  # noqa: F401  (registers)
-from . import attitude_error  # noqa: F401  (registers; after the seed groups, so their catalog order stays)
-from . import tangent  # noqa: F401  (registers; after the groups above, so their catalog order stays)
-from . import euler  # noqa: F401  (registers; after tangent, as in GROUPS)
-from . import layout  # noqa: F401  (registers; last)
+import importlib
+
 from .errors import SpecError
-from .registry import REGISTRY, Arg, M, Op, Q, S, V, op
+from .registry import REGISTRY, Arg, M, Op, Q, S, V, arrange, op
 from .tangent_program import tangent_entries
 from .vocabulary import Norm, all_zero, conj, cross, dot, guard, hamilton, im, let, magnitude, quat, vec3, where
 
-OPS = REGISTRY
-# <op>_with_tangent_jacobians as entries of their own ("<op>_tangent"), for the vector set
-TANGENT_OPS = tangent_entries(OPS)
-
+# The groups of the catalog, in its order, with their titles: each is the module spec/<group>.py.
+# This list, not the order Python imports the modules in, is the order of spec.OPS (arrange),
+# and so of everything generated from it; a module that defines entries must be listed.
 GROUPS = {
     "algebra": "Quaternion algebra (seed sections 2, 4 and eq. 14)",
-    "rotation": "Rotating vectors and converting between representations",
     "exp_log": "Exponential, logarithm and powers (seed eqs. 10-13)",
-    "kinematics": "Derivatives, angular velocity and integration (seed section 6)",
     "interpolation": "Interpolation (seed section 7)",
+    "kinematics": "Derivatives, angular velocity and integration (seed section 6)",
     "metrics": "Distances between rotations (seed section 8)",
+    "rotation": "Rotating vectors and converting between representations",
     "sampling": "Uniform random rotations (seed section 9)",
     "attitude_error": "Attitude-error residuals for optimal control (seed eqs. 8, 14, 11, 24)",
     "tangent": "Tangent space: Lie Jacobians, retract and local (right perturbations)",
     "euler": "Euler angles: 12 sequences, intrinsic and extrinsic",
     "layout": "Storage order: scalar-last (x, y, z, w) conversions",
 }
+
+for _group in GROUPS:  # each registers its entries
+    importlib.import_module(f"{__name__}.{_group}")
+del _group
+arrange(GROUPS)
+
+OPS = REGISTRY
+# <op>_with_tangent_jacobians as entries of their own ("<op>_tangent"), for the vector set
+TANGENT_OPS = tangent_entries(OPS)
 
 CONVENTIONS = {
     "quaternion_order": "wxyz",  # scalar first, seed eq. 2

@@ -4,7 +4,8 @@ and where they go, quatspec's catalog (:data:`REGISTRY`, spec.OPS) or a user mod
 An :class:`Op` holds what an entry declares (doc, shapes, tolerance, facts about its
 numerics) and its function; it builds its programs with spec.vocabulary's builder and
 derives their Jacobians with spec.derivation and spec.tangent_program, caching each per
-build.
+build.  The catalog's order is the order of spec.GROUPS (:func:`arrange`), not the order
+in which Python happens to import the group modules.
 """
 
 from __future__ import annotations
@@ -287,6 +288,21 @@ def loading(group: str, origin: str, registry: dict):
         yield registry
     finally:
         _LOADING.pop()
+
+
+def arrange(groups) -> None:
+    """Put :data:`REGISTRY` in catalog order: the groups in the order of ``groups`` (spec.GROUPS),
+    each group's entries in the order its module defines them.  Entries register as their
+    modules are imported, and one group's module importing another's would register that
+    one first: the catalog follows the list, whatever the imports do.  An entry of a group
+    the list does not name is an error (its module would otherwise be imported by chance)."""
+    index = {group: i for i, group in enumerate(groups)}
+    for entry in REGISTRY.values():
+        if entry.group not in index:
+            raise SpecError(entry, f"its group {entry.group!r} (spec/{entry.group}.py) is not in spec.GROUPS")
+    ordered = sorted(REGISTRY.values(), key=lambda entry: index[entry.group])  # stable: file order kept
+    REGISTRY.clear()
+    REGISTRY.update((entry.name, entry) for entry in ordered)
 
 
 def is_own_module(module_name: str) -> bool:
