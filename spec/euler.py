@@ -60,8 +60,9 @@ to_euler took them from.
 import sympy as sp
 
 from . import relabeling
-from .core import Q, V, all_zero, guard, let, magnitude, not_nan, op, pow2_rescale, quat, where
 from .functions import angle as nonneg_angle
+from .registry import Q, V, op
+from .vocabulary import all_zero, guard, let, magnitude, not_nan, pow2_rescale, quat, where
 
 SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 FRAMES = ("intrinsic", "extrinsic")
@@ -129,7 +130,7 @@ def _arg(z, sign=1):
 
 
 def _safe(z, usable):
-    """z where usable, else the harmless 1 (as the guard of spec.core, on a complex pair)."""
+    """z where usable, else the harmless 1 (as the guard of spec.vocabulary, on a complex pair)."""
     return tuple(let(where(sp.Not(usable), s, x)) for x, s in zip(z, (1, 0)))
 
 

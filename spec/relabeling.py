@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .core import REGISTRY, SpecError, op
+from .errors import SpecError
+from .registry import REGISTRY, op
 
 # a component map: per component (flat, row-major) of the argument it describes, the index
 # of the component it is taken from and the sign it is taken with
@@ -101,7 +102,7 @@ def _is_signed_permutation(m, size) -> bool:
 
 def register(relabeling: Relabeling, *, name: str, **entry):
     """Register entry ``name`` as ``relabeling`` of its base (an entry registered before it),
-    with the other fields of :func:`spec.core.op` (its inputs and outputs are the base's)."""
+    with the other fields of :func:`spec.registry.op` (its inputs and outputs are the base's)."""
     base = REGISTRY.get(relabeling.base)
     if base is None:
         raise SpecError(name, f"relabeling of {relabeling.base!r}: the base must be registered first")

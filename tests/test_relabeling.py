@@ -17,7 +17,8 @@ import pytest
 import quatspec
 
 import spec
-from spec.core import REGISTRY, SpecError
+from spec.errors import SpecError
+from spec.registry import REGISTRY
 from spec.relabeling import Relabeling, register
 
 ROOT = Path(__file__).resolve().parent.parent
