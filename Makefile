@@ -19,7 +19,7 @@ RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
 SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: help lint all setup generate check-generated build c-runner c-runner-sanitize c-matrix eigen-adapter conformance-report check vectors vectors-check test bench clean fuzz fuzz-short fuzz-short-logged install wheel accuracy-plot
+.PHONY: help lint all setup generate check-generated build c-runner c-runner-sanitize c-matrix eigen-adapter conformance-report check vectors vectors-check vectors-text test bench clean fuzz fuzz-short fuzz-short-logged install wheel accuracy-plot
 .DEFAULT_GOAL := all
 
 # Stamps under build/stamps record when a step last succeeded; a step re-runs only when one
@@ -28,7 +28,17 @@ export PYTHONHASHSEED := 0
 STAMPS     := build/stamps
 GEN_INPUTS := $(shell find spec generator -name '*.py' -o -name '*.j2') pyproject.toml
 CHECK_INPUTS = $(TARGET_LIBRARIES) $(TARGET_RUNNERS) $(shell find generated -type f -not -path '*/__pycache__/*') \
-               $(shell find conformance spec -name '*.py' -o -name '*.json' -o -name '*.txt' -o -name '*.c')
+               $(shell find conformance spec -name '*.py' -o -name '*.json' -o -name '*.c') $(VECTOR_TEXT)
+
+# The hex-float text mirrors of the vectors (conformance/mirror.py), what the standalone C
+# runners read: made from the checked-in JSON into build/vectors-text/ (float32/ under it),
+# all of them again when a JSON file or the code that writes them changed.  The check makes
+# them first (they are among its inputs); conformance.adapters also remakes a missing or
+# stale one itself, for a runner started from Python without make.
+TEXT_DIR    := build/vectors-text
+VECTOR_JSON := $(filter-out %/index.json,$(wildcard conformance/vectors/*.json conformance/vectors/float32/*.json))
+VECTOR_TEXT := $(patsubst conformance/vectors/%.json,$(TEXT_DIR)/%.txt,$(VECTOR_JSON))
+MIRROR_SRC  := conformance/mirror.py conformance/shapes.py conformance/vector_io.py
 
 # Where `make` keeps the conformance table and its summary, and options it gives the check
 # (python -m conformance.report --help; the tests check one target into a directory of theirs).
@@ -95,7 +105,7 @@ include generated/targets.mk
 
 build: $(TARGET_LIBRARIES) $(TARGET_RUNNERS) ## compile every C target's libraries and conformance runner
 
-c-runner: $(RUNNER)
+c-runner: $(RUNNER) $(VECTOR_TEXT)
 
 # make install PREFIX=/opt/quatspec (DESTDIR for staging): per C target its headers, static
 # and shared library (SONAME, versioned), pkg-config file, and the CMake package
@@ -115,7 +125,7 @@ wheel: setup ## build the Python wheel into dist/ (what `pip wheel .` makes)
 # the runner and the library together under AddressSanitizer + UBSan (make test runs it);
 # SAN_CC picks the compiler (gcc or clang)
 SAN_CC ?= $(CC)
-c-runner-sanitize: $(BUILD)/sanitize-$(notdir $(SAN_CC))/qs_conformance
+c-runner-sanitize: $(BUILD)/sanitize-$(notdir $(SAN_CC))/qs_conformance $(VECTOR_TEXT)
 
 $(BUILD)/sanitize-%/qs_conformance: $(RSRC) $(RHDR) $(CSRC)
 	@mkdir -p $(dir $@)
@@ -152,12 +162,19 @@ accuracy-plot: setup eigen-adapter ## docs/accuracy.{json,png}: error in eps aga
 vectors: setup ## recompute the conformance vectors from the spec at 60 digits (~2 min)
 	$(PY) -m conformance.vectors
 
+vectors-text: $(VECTOR_TEXT) ## the hex-float text mirrors of the vectors, for the C runner, in build/vectors-text/
+
+# one run writes them all (a grouped target): a second ~1 s, where one process per file
+# would start Python 200 times
+$(VECTOR_TEXT) &: $(VECTOR_JSON) $(MIRROR_SRC) | .venv/.setup-done
+	@$(PY) -m conformance.vectors --mirror > /dev/null
+
 # what `make test` asks in seconds (the digests in index.json and a sample of every op's
 # cases, tests/test_vectors_current.py), asked in full: every case computed again
 vectors-check: setup ## fail if any conformance vector is stale, every case computed again (~2 min; CI runs it)
 	$(PY) -m conformance.vectors --check
 
-check: setup build ## check every target against the vectors (always) and print the table
+check: setup build $(VECTOR_TEXT) ## check every target against the vectors (always) and print the table
 	$(PY) -m conformance.report
 
 # the check as `make` runs it: only when something it reads changed; the table goes to

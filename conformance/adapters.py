@@ -24,6 +24,7 @@ import numpy as np
 from . import judge
 from .errors import ConformanceError
 from .implementation import Answer, nan_list
+from .mirror import write_mirrors
 from .shapes import size
 from .vector_io import VECTOR_DIR
 
@@ -211,13 +212,15 @@ class CasadiPackage:
 
 def c_runner_results(exe=C_RUNNER, names=None, directory=VECTOR_DIR, covers="full", tolerances=None):
     """Run the standalone C runner (conformance/c_runner) and read its --machine lines into
-    {op: OpResult}; the runner does all the judging itself, in C, from the .txt mirrors."""
+    {op: OpResult}; the runner does all the judging itself, in C, from the text mirrors of
+    the vector files in ``directory`` (made from the JSON here if missing or stale)."""
     from .runner import OpResult
 
     exe = Path(exe)
     if not exe.exists():
         raise ConformanceError(f"{exe}: not built; run `make build`")
-    cmd = [str(exe), "--machine", "--dir", str(directory), "--covers", covers]
+    text = write_mirrors(directory, names)
+    cmd = [str(exe), "--machine", "--dir", str(text), "--covers", covers]
     for n in names or []:
         cmd += ["--op", n]
     p = subprocess.run(cmd, capture_output=True, text=True)

@@ -3,9 +3,10 @@
 The targets and their checks (the columns) come from generated/targets.json: one row per
 operation, one column per check, each cell cases passed/total and the worst error in eps
 of the target's precision (value / Jacobian).  The "c-runner" column is the standalone C
-runner (conformance/c_runner/), which checks the C library from the .txt mirrors with no
-Python in its loop; "c" is the same library through ctypes.  Cases out of a target's range
-(its precision, or its declared ordinary range) are counted apart, never as passed.
+runner (conformance/c_runner/), which checks the C library from the hex-float text
+mirrors of the vectors (made from the JSON into build/vectors-text/) with no Python in
+its loop; "c" is the same library through ctypes.  Cases out of a target's range (its
+precision, or its declared ordinary range) are counted apart, never as passed.
 Exits 1 if any case of any target fails, 2 on a usage error or a missing build.
 
 With ``--table FILE`` (how `make` runs it) the report goes to FILE and stdout gets a summary

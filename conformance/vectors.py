@@ -1,7 +1,7 @@
 """The conformance vector set: every case of every spec entry with its expected outputs and
 Jacobians, computed from the spec at 60 digits and rounded once to the nearest double.
 
-  python -m conformance.vectors            rewrite conformance/vectors/ (JSON, mirrors, index)
+  python -m conformance.vectors            rewrite conformance/vectors/ (JSON, index)
                                            and conformance/vectors/float32/
   python -m conformance.vectors --check    fail (exit 1) if the checked-in set is stale
                                            (every case computed again, ~2 min: `make vectors-check`)
@@ -10,18 +10,21 @@ Jacobians, computed from the spec at 60 digits and rounded once to the nearest d
                                            asks): the digests in index.json against the
                                            sources and the files, and a sample of every op's
                                            cases computed again (see "What the set is built from")
-  python -m conformance.vectors --mirror   only rewrite the .txt mirrors from the .json files
+  python -m conformance.vectors --mirror   only write the hex-float text mirrors of the .json
+                                           files, into build/vectors-text/ (`make vectors-text`;
+                                           with --out DIR: beside DIR's JSON)
   python -m conformance.vectors --spec my_residuals.py --out DIR
                                            the vectors of a user's spec module (spec.user) in
                                            DIR, from the same input pools and at the same 60
                                            digits (docs/your-own-functions.md); --op NAME
                                            picks entries (the file's, else quatspec's)
 
-The files: <op>.json (format in conformance/vector_io.py and vectors.schema.json), its
-hex-float mirror <op>.txt for the standalone C runner (conformance/mirror.py) and
+The files: <op>.json (format in conformance/vector_io.py and vectors.schema.json) and
 index.json, the operations in catalog order; once for float64 (conformance/vectors/) and
 once for float32 (conformance/vectors/float32/: the same cases with their inputs rounded
-to float and the expected values of the spec at those inputs, see conformance/judge.py).  Each case carries the scale its errors are
+to float and the expected values of the spec at those inputs, see conformance/judge.py).
+The hex-float mirror <op>.txt the standalone C runner reads is not one of them: it is made
+from the JSON at build time (conformance/mirror.py).  Each case carries the scale its errors are
 measured against ("scales"), so every judge (conformance/judge.py, runner.c) computes
 error = max|got - expected| / (eps scale) and compares it with the op's tolerance in eps.
 
@@ -31,7 +34,7 @@ conformance/ that this module reaches, function-local imports included) and of t
 written (every vector file but that index).  ``--check --sample`` then answers "is the
 set stale?" without computing all of it: the sources digest says nothing they are made
 from changed since they were written, the files digest that no file changed since (any
-byte of any vector, mirror or float32 file), and a sample of every op's cases computed
+byte of any vector or float32 file), and a sample of every op's cases computed
 again (:func:`sample`: the first case of every kind, i.e. of every tag set, and every
 ``SAMPLE_EVERY``-th case; header, case ids and order in full) says the files are what these
 sources give in this environment (mpmath and SymPy are not in the digest: the sample is
@@ -58,7 +61,7 @@ import mpmath
 from . import catalog, judge, reference
 from .cases import cases_for, convention_tie, represents
 from .errors import ConformanceError
-from .mirror import with_mirrors
+from .mirror import write_mirrors
 from .ranges import beyond_ordinary
 from .vector_io import FORMAT, INDEX, VECTOR_DIR, decode, dumps, encode, index_text, vector_dir
 
@@ -345,7 +348,7 @@ def sources_digest() -> str:
 def _set_names(everything) -> list:
     """Every file of quatspec's vector set, relative to its directory, but the float64
     index (which records the digests)."""
-    names = [_relative(p.name, f"{n}{ext}") for p in PRECISIONS for n in everything for ext in (".json", ".txt")]
+    names = [_relative(p.name, f"{n}.json") for p in PRECISIONS for n in everything]
     return names + [_relative(p.name, INDEX) for p in PRECISIONS if p is not judge.FLOAT64]
 
 
@@ -490,7 +493,9 @@ def main(argv=None) -> int:
         help="with --check: the digests in index.json and a sample of every op's cases instead of every case",
     )
     ap.add_argument("--op", action="append", help="only this operation (repeatable)")
-    ap.add_argument("--mirror", action="store_true", help="only rewrite the .txt mirrors of the .json files")
+    ap.add_argument(
+        "--mirror", action="store_true", help="only write the text mirrors of the .json files (build/vectors-text/)"
+    )
     ap.add_argument("--jobs", type=int, help="processes building the ops (default: one per CPU)")
     ap.add_argument("--spec", type=Path, help="the entries of this spec module (spec.user) instead of quatspec's")
     ap.add_argument("--out", type=Path, help="where the vectors go (default conformance/vectors; required with --spec)")
@@ -518,12 +523,14 @@ def main(argv=None) -> int:
             print("conformance vectors are current (digests in index.json, and a sample computed again)")
             return 0
         if args.mirror:
-            jsons = {_relative(p.name, f"{n}.json"): "" for p in PRECISIONS for n in names}
-            files = with_mirrors({k: (out / k).read_text() for k in jsons})
-            files = {n: t for n, t in files.items() if n.endswith(".txt")}
-        else:
-            files = with_mirrors(build_all(op_filter, jobs=args.jobs))
-            _report_range_defects()
+            if args.check:
+                raise ConformanceError("--mirror writes the mirrors from the JSON as it is: nothing to check")
+            # every mirror rewritten (make calls this when a JSON file or the mirror's code changed)
+            dirs = [write_mirrors(vector_dir(out, p), names, force=True) for p in PRECISIONS]
+            print(f"wrote the text mirrors of {len(names)} operations (float64 and float32) to {dirs[0]}")
+            return 0
+        files = build_all(op_filter, jobs=args.jobs)
+        _report_range_defects()
     except (SpecError, ConformanceError) as exc:
         print(f"vectors: {exc}", file=sys.stderr)
         return 2
@@ -542,7 +549,7 @@ def main(argv=None) -> int:
     for n, text in files.items():
         (out / n).parent.mkdir(parents=True, exist_ok=True)
         (out / n).write_text(text)
-    print(f"wrote {len(files)} vector files (JSON, .txt mirrors and {INDEX}, float64 and float32) to {out}")
+    print(f"wrote {len(files)} vector files (JSON and {INDEX}, float64 and float32) to {out}")
     return 0
 
 

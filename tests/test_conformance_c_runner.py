@@ -1,7 +1,7 @@
 """The standalone C runner (conformance/c_runner): built normally, under ASan+UBSan with gcc
 and clang, and run under valgrind memcheck, over every vector; it must report every op and
 fail (exit 1, naming op and case) when the library is wrong, and reject malformed mirrors
-with a one-line error (exit 2).  It judges as conformance/judge.py does: a float library
+with a one-line error (exit 2); it reads the text mirrors made from the JSON at build time.  It judges as conformance/judge.py does: a float library
 (QS_DISPATCH_SCALAR_BITS 32) on the float32 set at float eps, cases tagged full-range out
 of range with --covers ordinary; checked here on synthetic libraries."""
 
@@ -15,12 +15,16 @@ import pytest
 
 import spec
 from conformance.catalog import documents
+from conformance.mirror import text_dir, write_mirrors
+from conformance.vector_io import vector_dir
 from spec.tangent_program import tangent_shapes
 
 # every vector document (the spec entries and their <op>_tangent), in the runner's order
 DOCUMENTS = list(documents())
 ROOT = Path(__file__).resolve().parent.parent
-VECTORS = ROOT / "conformance" / "vectors"
+JSON_DIR = ROOT / "conformance" / "vectors"
+# what the runner reads: the text mirrors of the JSON, made at build time (build/vectors-text/)
+TEXT = text_dir(JSON_DIR)
 STRICT = _cbuild.STRICT
 SANITIZE = _cbuild.SANITIZE
 SOURCES = [ROOT / "conformance/c_runner/runner.c", ROOT / "generated/c/quatspec_dispatch.c"]
@@ -59,7 +63,7 @@ def build_object():
 
 def run(exe, *args, prefix=(), timeout=120):
     return subprocess.run(
-        [*prefix, str(exe), "--dir", str(VECTORS), *args], capture_output=True, text=True, timeout=timeout
+        [*prefix, str(exe), "--dir", str(TEXT), *args], capture_output=True, text=True, timeout=timeout
     )
 
 
@@ -72,6 +76,13 @@ def _assert_all_pass(p):
     assert p.stderr == ""
 
 
+@pytest.fixture(scope="module", autouse=True)
+def text_mirrors():
+    """The mirrors made from the JSON as it is (those missing or stale), float64 and float32."""
+    for precision in ("float64", "float32"):
+        write_mirrors(vector_dir(JSON_DIR, precision))
+
+
 @pytest.fixture(scope="module")
 def runner():
     return build()
@@ -79,6 +90,14 @@ def runner():
 
 def test_runner_passes_every_op(runner):
     _assert_all_pass(run(runner, "--machine"))
+
+
+def test_runner_reads_the_build_time_mirrors_by_default(runner):
+    """Run from the repository with no --dir, as docs/verify.md shows it: build/vectors-text."""
+    p = subprocess.run([str(runner), "--machine", "--op", "log"], cwd=ROOT, capture_output=True, text=True)
+    assert p.returncode == 0 and p.stdout.startswith("result log "), p.stdout + p.stderr
+    q = subprocess.run([str(runner), "--op", "log"], cwd=ROOT / "conformance", capture_output=True, text=True)
+    assert q.returncode == 2 and "build/vectors-text/log.txt" in q.stderr and "make vectors-text" in q.stderr
 
 
 def test_runner_human_output(runner):
@@ -140,7 +159,7 @@ def test_runner_catches_a_wrong_library(tmp_path):
     bad = [(n, cid) for n, passed, total, cid in failing if passed != total]
     import json
 
-    doc = json.loads((VECTORS / "log.json").read_text())
+    doc = json.loads((JSON_DIR / "log.json").read_text())
     first = next(
         c["id"]
         for c in doc["cases"]
@@ -159,7 +178,7 @@ def test_runner_catches_a_wrong_library(tmp_path):
     ],
 )
 def test_runner_rejects_malformed_mirror(runner, tmp_path, edit, message):
-    text = (VECTORS / "log.txt").read_text()
+    text = (TEXT / "log.txt").read_text()
     (tmp_path / "log.txt").write_text(edit(text))
     p = subprocess.run([str(runner), "--dir", str(tmp_path), "--op", "log"], capture_output=True, text=True)
     assert p.returncode == 2
@@ -239,7 +258,7 @@ def _float_rounding_library(tmp_path):
 
 def test_float_library_is_judged_on_the_float32_set(tmp_path):
     exe = _float_rounding_library(tmp_path)
-    p = subprocess.run([str(exe), "--machine", "--dir", str(VECTORS / "float32")], capture_output=True, text=True)
+    p = subprocess.run([str(exe), "--machine", "--dir", str(TEXT / "float32")], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr
     rows = re.findall(r"^result (\S+) (\d+) (\d+) (\d+) (\S+) ", p.stdout, re.M)
     assert [r[0] for r in rows] == DOCUMENTS
@@ -248,21 +267,21 @@ def test_float_library_is_judged_on_the_float32_set(tmp_path):
         assert float.fromhex(worst) <= 2.5, name  # rounded to float: within a couple of float eps
     assert sum(int(r[3]) for r in rows) > 500  # 1e-300, subnormals, 1e300: out of range for float
     # and the double set is refused: the library computes in float
-    q = subprocess.run([str(exe), "--dir", str(VECTORS), "--op", "log"], capture_output=True, text=True)
+    q = subprocess.run([str(exe), "--dir", str(TEXT), "--op", "log"], capture_output=True, text=True)
     assert q.returncode == 2 and "vectors for float64, the library computes in float32" in q.stderr
 
 
 def test_double_library_refuses_the_float32_set(runner):
     p = run(runner, "--op", "log")
     assert p.returncode == 0
-    q = subprocess.run([str(runner), "--dir", str(VECTORS / "float32"), "--op", "log"], capture_output=True, text=True)
+    q = subprocess.run([str(runner), "--dir", str(TEXT / "float32"), "--op", "log"], capture_output=True, text=True)
     assert q.returncode == 2 and "vectors for float32, the library computes in float64" in q.stderr
 
 
 def test_covers_ordinary_puts_full_range_cases_out_of_range(runner, tmp_path):
     """Cases tagged full-range are out of range for a library covering the ordinary range
     only (--covers ordinary): counted apart, never passed; with --covers full they are judged."""
-    text = (VECTORS / "log.txt").read_text()
+    text = (TEXT / "log.txt").read_text()
     lines = text.splitlines()
     tagged = 0
     for i, line in enumerate(lines):
@@ -292,7 +311,7 @@ def test_covers_ordinary_puts_full_range_cases_out_of_range(runner, tmp_path):
 def test_out_of_range_tag_is_never_judged(runner, tmp_path):
     """A case tagged out-of-range is not judged even if the library gets it wrong: here
     its expected value is corrupted, and the runner still passes, counting it apart."""
-    text = (VECTORS / "log.txt").read_text()
+    text = (TEXT / "log.txt").read_text()
     lines = text.splitlines()
     i = lines.index("case random-0")
     n, *tags = lines[i + 1].split()[1:]

@@ -1,7 +1,8 @@
 """Every vector file (float64 and float32 sets) satisfies conformance/vectors.schema.json
 (checked by our own validator for the subset it uses, no dependency), case ids are unique
-within a file and the file is named after its op; the validator does reject bad files,
-and the hex-float mirrors hold the same doubles."""
+within a file and the file is named after its op (and the set holds the JSON alone: the
+text mirrors are made at build time, tests/test_vector_mirrors.py); the validator does
+reject bad files, and the hex-float mirror holds the same doubles."""
 
 import copy
 import json
@@ -52,7 +53,7 @@ def test_every_vector_file_is_a_spec_op(precision):
     d = vector_dir(VECTOR_DIR, precision)
     assert op_names(d) == DOCUMENTS  # index.json, in catalog order
     assert sorted(p.stem for p in d.glob("*.json") if p.name != "index.json") == sorted(DOCUMENTS)
-    assert sorted(p.stem for p in d.glob("*.txt")) == sorted(DOCUMENTS)
+    assert not list(d.glob("*.txt"))  # one form checked in: the mirrors are made from it
     assert set(DOCUMENTS) == set(spec.OPS) | set(spec.TANGENT_OPS)
     for name in DOCUMENTS:
         assert load_header(name, d)["precision"] == precision.name
@@ -164,7 +165,6 @@ def test_mirror_is_exact():
     ins = [float.fromhex(x) for x in lines[i + 2].split()[1:]]
     assert ins == c["inputs"]["q0"] + c["inputs"]["q1"] + [c["inputs"]["t"]]
     assert [float.fromhex(x) for x in lines[i + 3].split()[1:]] == c["expected"]["out"]
-    assert mirror_text(d) == (VECTOR_DIR / "slerp.txt").read_text()
+    assert lines[2] == "precision float64"
     d32 = load("slerp", vector_dir(VECTOR_DIR, "float32"))
-    assert mirror_text(d32) == (vector_dir(VECTOR_DIR, "float32") / "slerp.txt").read_text()
     assert mirror_text(d32).splitlines()[2] == "precision float32"

@@ -610,7 +610,7 @@ def test_verify_runs_without_the_spec_sympy_mpmath_or_the_generator(tmp_path):
     import shutil
 
     pkg = tmp_path / "site" / "conformance"
-    shutil.copytree(ROOT / "conformance", pkg, ignore=shutil.ignore_patterns("*.txt", "__pycache__", "c_runner"))
+    shutil.copytree(ROOT / "conformance", pkg, ignore=shutil.ignore_patterns("__pycache__", "c_runner"))
     (tmp_path / "site" / "sitecustomize.py").write_text(
         "import sys\nfor m in ('spec', 'sympy', 'mpmath', 'generator'):\n    sys.modules[m] = None\n"
     )

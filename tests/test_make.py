@@ -38,7 +38,8 @@ def test_help_lists_the_targets():
     ],
 )
 def test_a_step_reruns_exactly_when_an_input_is_newer(tmp_path, stamp, command, an_input):
-    assert make("build").returncode == 0  # the check reads the libraries: make them current first
+    # the check reads the libraries and the vectors' text mirrors: make them current first
+    assert make("build", "vectors-text").returncode == 0
     stamps = f"STAMPS={tmp_path}"
     target = tmp_path / stamp
     target.touch()
@@ -50,6 +51,23 @@ def test_a_step_reruns_exactly_when_an_input_is_newer(tmp_path, stamp, command, 
     os.utime(target, (older, older))
     assert make("-q", stamps, str(target)).returncode == 1
     assert command in make("-n", stamps, str(target)).stdout
+
+
+@pytest.mark.parametrize("json", ["conformance/vectors/log.json", "conformance/vectors/float32/slerp.json"])
+def test_the_check_makes_the_text_mirrors_first_from_a_newer_json(tmp_path, json):
+    """The C runners read build/vectors-text/ (made from the checked-in JSON, never checked
+    in): a JSON newer than the mirrors (make -W: as if just changed) remakes them, before the
+    check; with nothing newer they are current."""
+    assert make("build", "vectors-text").returncode == 0
+    assert make("-q", "vectors-text").returncode == 0
+    stamps = f"STAMPS={tmp_path}"
+    (tmp_path / "check").touch()
+    future = time.time() + 86400
+    os.utime(tmp_path / "check", (future, future))
+    assert make("-q", "-W", json, "vectors-text").returncode == 1
+    plan = make("-n", "-W", json, stamps, str(tmp_path / "check")).stdout
+    assert "-m conformance.vectors --mirror" in plan and "-m conformance.report" in plan, plan
+    assert plan.index("-m conformance.vectors --mirror") < plan.index("-m conformance.report"), plan
 
 
 def test_make_prints_a_line_per_step_and_the_summary_last(tmp_path):

@@ -1,7 +1,7 @@
 /* qs_conformance: the standalone C conformance runner.
  *
- * Reads the line-oriented mirror of the vector set (conformance/vectors/<op>.txt, hex
- * floats, written by `python -m conformance.vectors`; format in conformance/vectors.py,
+ * Reads the line-oriented mirror of the vector set (build/vectors-text/<op>.txt, hex
+ * floats, made from conformance/vectors/<op>.json by `make vectors-text`; format in
  * conformance/mirror.py) and checks every spec entry of the generated C library, through
  * the generated dispatch table (generated/c/quatspec_dispatch.c), with no Python involved.
  * For each case it calls qs_<op>_with_jacobians and qs_<op> (through the dispatch
@@ -16,7 +16,7 @@
  *      must be matched exactly in class, else the error is infinite.
  *
  * The vector set must be for the library's precision (QS_DISPATCH_SCALAR_BITS of the
- * dispatch header: 64 reads conformance/vectors, 32 conformance/vectors/float32, whose
+ * dispatch header: 64 reads build/vectors-text, 32 build/vectors-text/float32, whose
  * inputs are floats, so the double wrappers pass them on exactly); the file header says
  * which, and a mismatch is an error.
  *   3. a case passes when the value (of both functions) and every checked Jacobian are
@@ -342,7 +342,7 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
     res->worst_jac = -1.0;
     snprintf(path, sizeof path, "%s/%s.txt", dir, e->name);
     if (!read_file(&r, path)) {
-        fprintf(stderr, "qs_conformance: %s: no vectors for operation '%s' (%s); run `make vectors`\n",
+        fprintf(stderr, "qs_conformance: %s: no vectors for operation '%s' (%s); run `make vectors-text`\n",
                 path, e->name, strerror(errno));
         exit(2);
     }
@@ -523,7 +523,7 @@ static void usage(void)
 
 int main(int argc, char **argv)
 {
-    const char *dir = "conformance/vectors";
+    const char *dir = "build/vectors-text";
     const char *ops[MAX_OPS];
     int n_ops = 0, machine = 0, ordinary_only = 0, i, j, failed = 0;
     long max_cases = -1, judged = 0, passed = 0, out_of_range = 0;
