@@ -2,7 +2,8 @@
 weight goals: sizes and times a user waits for, each against a limit below).
 
 * the generated C files' sizes (generated/c/quatspec.c, generated/c_float/quatspecf.c);
-* the conformance vectors as git holds them (the tracked files under conformance/vectors);
+* the conformance vectors as git holds them (the committed files under conformance/vectors,
+  at HEAD: the text mirrors made from them at build time are not among them);
 * ``import quatspec`` against ``import numpy``: fresh interpreters, bytecode cached, the
   best of several runs of each, interleaved so that load on the machine hits both alike;
 * ``pip wheel .`` of a clean checkout (a ``git clone`` of HEAD into a temporary
@@ -23,9 +24,15 @@ C_FILES = ("generated/c/quatspec.c", "generated/c_float/quatspecf.c")
 IMPORT_RUNS = 9
 
 
-def _tracked_bytes(under: str) -> int:
-    out = subprocess.run(["git", "ls-files", "-z", under], cwd=ROOT, capture_output=True, check=True).stdout
-    return sum((ROOT / f).stat().st_size for f in out.decode().split("\0") if f)
+def git_bytes(under: str, root: Path = ROOT) -> int:
+    """The bytes git holds under ``under`` at HEAD: its committed blobs (``git ls-tree -l``),
+    so neither a file made at build time beside them (untracked, ignored) nor an edit not
+    yet committed counts."""
+    out = subprocess.run(
+        ["git", "ls-tree", "-r", "-l", "-z", "HEAD", "--", under], cwd=root, capture_output=True, check=True
+    ).stdout
+    # each entry: "<mode> blob <object> <size>\t<path>"
+    return sum(int(e.split("\t", 1)[0].split()[3]) for e in out.decode().split("\0") if e)
 
 
 def _import_seconds(code: str) -> float:
@@ -66,7 +73,7 @@ def run(log=print) -> dict:
     sizes = {f: (ROOT / f).stat().st_size for f in C_FILES}
     return {
         "c_bytes": sizes,
-        "vectors_git_bytes": _tracked_bytes("conformance/vectors"),
+        "vectors_git_bytes": git_bytes("conformance/vectors"),
         "import": import_times(),
         "wheel_s": wheel_seconds(),
     }

@@ -278,3 +278,26 @@ def test_build_goals_hold_each_weight_against_its_limit():
     assert [m for g, m in met.items() if "cold make" in g] == [None]  # unmeasured: never met
     text = build_section(b)
     assert "2.90 MB" in text and "150 ms / 200 ms" in text and "25.0 s" in text
+
+
+def test_vectors_size_is_what_git_holds_at_head(tmp_path):
+    """The vectors goal counts the committed bytes: not a file made beside them at build
+    time (untracked), nor an uncommitted edit."""
+    import subprocess
+
+    from bench.buildbench import git_bytes
+
+    def git(*args):
+        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=tmp_path, check=True)
+
+    git("init", "-q")
+    (tmp_path / "v").mkdir()
+    (tmp_path / "v" / "a.json").write_text("x" * 100)
+    (tmp_path / "v" / "b.json").write_text("y" * 20)
+    (tmp_path / "other.json").write_text("z" * 7)
+    git("add", ".")
+    git("commit", "-q", "-m", "vectors")
+    (tmp_path / "v" / "a.txt").write_text("m" * 1000)  # a mirror made at build time
+    (tmp_path / "v" / "b.json").write_text("y" * 5000)  # edited, not committed
+    assert git_bytes("v", tmp_path) == 120
+    assert git_bytes("v/a.json", tmp_path) == 100
