@@ -23,10 +23,11 @@ The files: <op>.json (format in conformance/vector_io.py and vectors.schema.json
 index.json, the operations in catalog order; once for float64 (conformance/vectors/) and
 once for float32 (conformance/vectors/float32/: the same cases with their inputs rounded
 to float and the expected values of the spec at those inputs, see conformance/judge.py).
-The hex-float mirror <op>.txt the standalone C runner reads is not one of them: it is made
-from the JSON at build time (conformance/mirror.py).  Each case carries the scale its errors are
-measured against ("scales"), so every judge (conformance/judge.py, runner.c) computes
-error = max|got - expected| / (eps scale) and compares it with the op's tolerance in eps.
+The hex-float mirror <op>.txt the standalone C runner reads is not one of them: it is
+made from the JSON at build time (conformance/mirror.py).  Each case carries the scale
+its errors are measured against ("scales"), so every judge (conformance/judge.py,
+runner.c) computes error = max|got - expected| / (eps scale) and compares it with the
+op's tolerance in eps.
 
 What the set is built from: quatspec's index.json records ``built_from``, the SHA-256 of
 the sources the vectors are computed from (:func:`sources`: every module of spec/ and
