@@ -130,6 +130,12 @@ def test_wheel_is_a_platform_wheel_with_the_library_stubs_and_license(wheel):
     assert {f"quatspec/{g}.pyi" for g in GROUPS} <= names and len(GROUPS) >= 8
     assert "quatspec/casadi/__init__.py" in names
     assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc")]
+    # verify's vectors: the JSON of both precisions with their indexes, and nothing else (the
+    # hex-float text mirrors are the C runner's, made at build time and not shipped)
+    vectors = {n for n in names if n.startswith("conformance/vectors/")}
+    assert {"conformance/vectors/index.json", "conformance/vectors/float32/index.json"} <= vectors
+    assert "conformance/vectors/slerp.json" in vectors and "conformance/vectors/float32/slerp.json" in vectors
+    assert not [n for n in vectors if not n.endswith(".json")], sorted(vectors)[:5]
     meta = zipfile.ZipFile(wheel).read(f"quatspec-{VERSION}.dist-info/METADATA").decode()
     assert f"quatspec-{VERSION}.dist-info/licenses/LICENSE" in names
     assert "License-Expression: MIT" in meta
