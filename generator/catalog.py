@@ -28,7 +28,7 @@ def lower_catalog(ops, fmt, cache: Cache, log=lambda *_: None, into: str = "") -
     names = {op.name for op in ops}
     twins = {op.name for op in ops if op.relabeling is not None and op.relabeling.base in names}
     ahead = _lowered_ahead([op for op in ops if op.name not in twins and not cache.has(op, fmt)], fmt)
-    catalog = {}
+    catalog: dict = {}
     for i, op in enumerate(ops, 1):
         t = time.perf_counter()
         if op.name in twins:

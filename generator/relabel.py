@@ -12,6 +12,8 @@ any other, from its program.
 
 from __future__ import annotations
 
+from typing import Any
+
 from .ir import Function
 
 RELABELED_KINDS = ("value", "jacobians")  # a base's tangent-space functions have no twin
@@ -52,11 +54,18 @@ def relabeled_functions(op, base_functions: list) -> list:
     return out
 
 
+def twin(f: Function) -> tuple[Function, Any]:
+    """(the base's function, the spec.relabeling.Relabeling) of twin ``f``."""
+    assert f.relabeled is not None, f"{f.name} is not a relabeling's function"
+    return f.relabeled
+
+
 def jacobian_sources(f: Function, result) -> list:
     """For the Jacobian ``result`` (d_<arg>) of twin ``f``, per entry (row-major): (the
     flat index of the base's entry it is, its sign)."""
-    _, relabeling = f.relabeled
-    arg = f.op.inputs[result.group]
+    _, relabeling = twin(f)
+    op: Any = f.op
+    arg = op.inputs[result.group]
     columns = relabeling.input_inverse(arg.name, arg.size)
     rows = output_sources(f)
     return [(r * arg.size + k, s_out * s_in) for r, s_out in rows for k, s_in in columns]
@@ -65,9 +74,10 @@ def jacobian_sources(f: Function, result) -> list:
 def output_sources(f: Function) -> list:
     """For each flat output component of twin ``f`` (all outputs, in order): (the flat index
     of the base's output component it is, its sign)."""
-    _, relabeling = f.relabeled
+    _, relabeling = twin(f)
+    op: Any = f.op
     out, offset = [], 0
-    for a in f.op.outputs:
+    for a in op.outputs:
         out += [(offset + i, sign) for i, sign in relabeling.output_map(a.name, a.size)]
         offset += a.size
     return out
@@ -75,5 +85,5 @@ def output_sources(f: Function) -> list:
 
 def input_components(f: Function, arg) -> list:
     """Per component of the base's input ``arg``: (the twin's component it reads, its sign)."""
-    _, relabeling = f.relabeled
+    _, relabeling = twin(f)
     return list(relabeling.input_map(arg.name, arg.size))

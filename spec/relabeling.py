@@ -65,10 +65,8 @@ class Relabeling:
     def input_inverse(self, name: str, size: int) -> ComponentMap:
         """Per entry component j of input ``name``: (the base component k that reads it, its
         sign): what a Jacobian's column j is taken from."""
-        inverse = [None] * size
-        for k, (j, sign) in enumerate(self.input_map(name, size)):
-            inverse[j] = (k, sign)
-        return tuple(inverse)
+        inverse = {j: (k, sign) for k, (j, sign) in enumerate(self.input_map(name, size))}
+        return tuple(inverse[j] for j in range(size))
 
     def build(self, *args):
         """The entry's outputs: the base entry of the relabeled arguments, relabeled."""

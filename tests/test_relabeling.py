@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import quatspec
 
+import quatspec
 import spec
 from spec.errors import SpecError
 from spec.registry import REGISTRY
@@ -30,7 +30,13 @@ def test_the_families_are_relabelings():
     # twins of body-frame entries without tangent Jacobians, the two left Jacobians
     names = {op.name for op in RELABELED}
     assert len([n for n in names if "euler_" in n and "integrate" not in n]) == 44
-    assert {"qdot_world", "integrate_euler_world", "integrate_rk4_world", "left_jacobian", "left_jacobian_inverse"} <= names
+    assert {
+        "qdot_world",
+        "integrate_euler_world",
+        "integrate_rk4_world",
+        "left_jacobian",
+        "left_jacobian_inverse",
+    } <= names
     bases = {op.relabeling.base for op in RELABELED}
     assert {"to_euler_intrinsic_xyz", "to_euler_intrinsic_xyx", "from_euler_intrinsic_xyz"} <= bases
     assert all(spec.OPS[b].relabeling is None for b in bases)

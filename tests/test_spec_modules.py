@@ -38,7 +38,7 @@ def test_an_entry_of_a_group_the_list_does_not_name_is_an_error(registry):
 
 def _imports(path: Path) -> list:
     """(module, name) of every ``from .module import name`` of a spec/ file."""
-    out = []
+    out: list[tuple[str, str | None]] = []
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom) and node.level == 1:
             for alias in node.names:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
@@ -20,7 +21,7 @@ from spec.vocabulary import functions
 
 from ...ir import Function, memo, walk
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
-from ...relabel import input_components, jacobian_sources, output_sources
+from ...relabel import input_components, jacobian_sources, output_sources, twin
 from ...schedule import LIBRARY_CALLS, Branch, RangeCheck, Stmt
 from ...target import QUATSPEC, CBuild, Check, Package, Target
 from .simd import two_lane_body
@@ -311,7 +312,10 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None, v
         # the full-range fallback (only inputs outside the ordinary range reach it) computes
         # its Jacobian anyway, into a scratch array: the values are the same statements
         r = next(r for r in f.results if r.group is not None)
-        body.lines += [f"{flavour.ctype} scratch_{r.name}[{r.size}];", f"if ({r.name} == NULL) {r.name} = scratch_{r.name};"]
+        body.lines += [
+            f"{flavour.ctype} scratch_{r.name}[{r.size}];",
+            f"if ({r.name} == NULL) {r.name} = scratch_{r.name};",
+        ]
     elif not f.internal:
         body.lines.append(f"if ({no_jac}) {{")
         value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
@@ -358,9 +362,10 @@ def render_twin(f: Function, flavour: CFlavour) -> list:
     """The body of a relabeling entry's function (generator.relabel): the base's function
     of the relabeled arguments, its results relabeled; an argument or result the relabeling
     keeps is passed as it is.  The base's function does its own range checks and fallback."""
-    base, _ = f.relabeled
+    base, _ = twin(f)
     t = flavour.ctype
-    lines = [f"/* {base.op.name} of the relabeled arguments (a signed permutation: exact) */"]
+    entry: Any = f.op
+    lines = [f"/* {entry.relabeling.base} of the relabeled arguments (a signed permutation: exact) */"]
     args = []
     for a, _ in f.inputs:
         comps = input_components(f, a)

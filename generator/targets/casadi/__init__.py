@@ -30,7 +30,7 @@ from ...printing import (
     scalar_last_layout,
     template_env,
 )
-from ...relabel import input_components, jacobian_sources, output_sources
+from ...relabel import input_components, jacobian_sources, output_sources, twin
 from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "casadi"
@@ -187,7 +187,7 @@ def _kernel(f, printer):
 def _twin_kernel(f):
     """(body lines, results) of a relabeling entry's function (generator.relabel): the
     base's function of the relabeled arguments, its results relabeled."""
-    base, _ = f.relabeled
+    base, _ = twin(f)
     lines, args = [], []
 
     def element(name, shape, index):

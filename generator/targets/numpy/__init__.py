@@ -29,7 +29,7 @@ from ...printing import (
     template_env,
 )
 from ...project import version
-from ...relabel import input_components, jacobian_sources, output_sources
+from ...relabel import input_components, jacobian_sources, output_sources, twin
 from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "numpy"
@@ -145,7 +145,7 @@ def _twin_kernel(f):
     """(kernel lines, whether it has checks, results) of a relabeling entry's function
     (generator.relabel): the base's kernel of the relabeled inputs, its results relabeled
     (their flat components as the template packs them)."""
-    base, _ = f.relabeled
+    base, _ = twin(f)
     if base.op.group != f.op.group:
         raise NotImplementedError(f"numpy: {f.op.name} relabels {base.op.name} of another group")
     lines, args = [], []
