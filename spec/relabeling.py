@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from . import registry
 from .errors import SpecError
-from .registry import REGISTRY, op
 
 # a component map: per component (flat, row-major) of the argument it describes, the index
 # of the component it is taken from and the sign it is taken with
@@ -52,7 +52,7 @@ class Relabeling:
     singular_tags: tuple = ()
 
     def base_op(self):
-        return REGISTRY[self.base]
+        return registry.REGISTRY[self.base]
 
     def input_map(self, name: str, size: int) -> ComponentMap:
         """Per base component of input ``name``: (entry component, sign)."""
@@ -101,7 +101,7 @@ def _is_signed_permutation(m, size) -> bool:
 def register(relabeling: Relabeling, *, name: str, **entry):
     """Register entry ``name`` as ``relabeling`` of its base (an entry registered before it),
     with the other fields of :func:`spec.registry.op` (its inputs and outputs are the base's)."""
-    base = REGISTRY.get(relabeling.base)
+    base = registry.REGISTRY.get(relabeling.base)
     if base is None:
         raise SpecError(name, f"relabeling of {relabeling.base!r}: the base must be registered first")
     if base.relabeling is not None:
@@ -124,7 +124,7 @@ def register(relabeling: Relabeling, *, name: str, **entry):
 
     build.__module__ = _caller_module()
     build.__qualname__ = build.__name__ = name
-    op(name=name, inputs=inputs, outputs=outputs, relabeling=relabeling, **entry)(build)
+    registry.op(name=name, inputs=inputs, outputs=outputs, relabeling=relabeling, **entry)(build)
 
 
 def _caller_module() -> str:
