@@ -321,9 +321,14 @@ def _imports(path: Path) -> set:
 
 
 def sources() -> list[Path]:
-    """The files the vector set is computed from: this module and every module of this
-    source tree it reaches (spec/, the rest of conformance/), in path order."""
-    todo, seen = [Path(__file__).resolve()], set()
+    """The files the vector set is computed from: this module, every module of the spec's
+    group list (spec.GROUPS: spec/__init__.py imports them by name, which no import
+    statement shows) and every module of this source tree they reach (spec/, the rest of
+    conformance/), in path order."""
+    import spec
+
+    groups = [_module_file(f"spec.{g}") for g in spec.GROUPS]
+    todo, seen = [Path(__file__).resolve(), *(g for g in groups if g is not None)], set()
     while todo:
         path = todo.pop()
         if path in seen:
