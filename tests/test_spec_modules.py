@@ -36,7 +36,7 @@ def test_an_entry_of_a_group_the_list_does_not_name_is_an_error(registry):
         spec.registry.arrange(spec.GROUPS)
 
 
-def _imports(path: Path) -> list:
+def _imports(path: Path) -> list[tuple[str, str | None]]:
     """(module, name) of every ``from .module import name`` of a spec/ file."""
     out: list[tuple[str, str | None]] = []
     for node in ast.walk(ast.parse(path.read_text())):

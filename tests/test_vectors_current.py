@@ -105,21 +105,12 @@ def test_vectors_built_from_other_sources_fail_the_sources_digest(scratch):
 
 
 def test_the_sources_are_the_spec_and_the_vector_builder():
-    from conformance import vectors
-
-    names = {p.relative_to(ROOT).as_posix() for p in vectors.sources()}
-    entry_modules = {f"spec/{m}.py" for m in ("core", "functions", "tangent_program", "rotation", "exp_log")}
-    builders = {f"conformance/{m}.py" for m in ("vectors", "cases", "inputs", "bad_input_cases", "reference", "ieee")}
-    assert entry_modules | builders <= names
-    assert not [n for n in names if n.startswith(("generator/", "tests/", "conformance/verify/"))]
-
-
-def test_every_spec_module_is_a_source_of_the_vectors():
-    # the digest in index.json says when the set is stale: an edit of any spec entry must
-    # change it, including the group modules spec/__init__.py imports by name only and the
-    # modules they use (the relabeling of the Euler and world-frame entries)
     import spec
     from conformance import vectors
 
     names = {p.relative_to(ROOT).as_posix() for p in vectors.sources()}
-    assert {f"spec/{g}.py" for g in spec.GROUPS} | {"spec/relabeling.py", "conformance/cases.py"} <= names
+    parts = ("vocabulary", "derivation", "registry", "errors", "functions", "tangent_program", "relabeling")
+    entry_modules = {f"spec/{m}.py" for m in parts + tuple(spec.GROUPS)}
+    builders = {f"conformance/{m}.py" for m in ("vectors", "cases", "inputs", "bad_input_cases", "reference", "ieee")}
+    assert entry_modules | builders <= names
+    assert not [n for n in names if n.startswith(("generator/", "tests/", "conformance/verify/"))]
