@@ -37,6 +37,10 @@ N_RANDOM = 50
 # relabeling decides the side of a lock or of a cut at +-pi) and this many of the rest,
 # evenly spread over them (random, edge and bad inputs alike)
 RELABELING_SAMPLE = 24
+# ... and, whatever a relabeling's singular points, the NaN sweep (conformance.bad_input_cases):
+# every op's documented NaN behaviour is in its own vectors, where an implementation of that
+# op (not a relabeling in its own code) is checked on it
+ALWAYS_KEPT = ("nan-sweep",)
 POOL_SHAPES = ((4,), (3,), (3, 3), ())  # the shapes conformance.inputs has values for
 
 
@@ -130,8 +134,9 @@ def cases_for(op) -> list[Case]:
 
 def relabeling_cases(singular_tags, cases: list) -> list:
     """The cases a relabeling keeps (see RELABELING_SAMPLE), in their order."""
-    at_singular = [c for c in cases if set(c.tags) & set(singular_tags)]
-    rest = [c for c in cases if not set(c.tags) & set(singular_tags)]
+    kept_tags = set(singular_tags) | set(ALWAYS_KEPT)
+    at_singular = [c for c in cases if set(c.tags) & kept_tags]
+    rest = [c for c in cases if not set(c.tags) & kept_tags]
     step = max(1, len(rest) // RELABELING_SAMPLE)
     kept = {id(c) for c in at_singular + rest[::step][:RELABELING_SAMPLE]}
     return [c for c in cases if id(c) in kept]

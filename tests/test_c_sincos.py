@@ -42,7 +42,9 @@ def test_no_call_is_in_two_lane_code():
         assert "#if" not in two_lane, "a nested conditional: the block's end above would be wrong"
         inside += two_lane.count("qs__sincos(")
     outside = SOURCE.count("qs__sincos(") - inside
-    assert inside == 0 and outside > 100, (inside, outside)
+    # every sin/cos pair of the catalog's programs calls it (75 of them; a relabeling calls
+    # its base's function and has none of its own)
+    assert inside == 0 and outside > 50, (inside, outside)
 
 
 @pytest.fixture(scope="module")

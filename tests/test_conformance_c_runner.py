@@ -12,6 +12,7 @@ from pathlib import Path
 
 import _cbuild
 import pytest
+from _cases import at_least
 
 import spec
 from conformance.catalog import documents
@@ -72,7 +73,7 @@ def _assert_all_pass(p):
     names = re.findall(r"^result (\S+) (\d+) (\d+) ", p.stdout, re.M)
     assert [n for n, _, _ in names] == DOCUMENTS
     for n, passed, total in names:
-        assert int(total) > 50 and passed == total, n
+        assert int(total) >= at_least(n) and passed == total, n
     assert p.stderr == ""
 
 

@@ -8,6 +8,7 @@ import json
 
 import _cbuild
 import pytest
+from _cases import at_least
 from conftest import ROOT
 
 from conformance import adapters, judge, targets
@@ -77,7 +78,7 @@ def checked(request, built):
 
 def _assert_conforms(result):
     assert result.provided, f"{result.op}: not provided"
-    assert result.total > 50, f"{result.op}: only {result.total} cases"
+    assert result.total >= at_least(result.op), f"{result.op}: only {result.total} cases"
     msgs = [
         f"{f.case} {f.what}: {f.error:.3g} eps\n  expected {f.expected}\n  got      {f.got}"
         for f in result.failures[:5]
@@ -104,7 +105,12 @@ def test_c_runner_conforms(check):
     exe = _compile(check.target, ["conformance/c_runner/runner.c", *b["runner_sources"]], False)
     results = targets.run(check, OPS, exe=exe)
     for r in results:
-        assert r.total > 50 and r.ok and r.passed > 0.5 * r.total, (r.op, r.passed, r.total, r.failures[:1])
+        assert r.total >= at_least(r.op) and r.ok and r.passed > 0.5 * r.total, (
+            r.op,
+            r.passed,
+            r.total,
+            r.failures[:1],
+        )
 
 
 def test_every_check_kind_has_a_loader():
