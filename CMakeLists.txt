@@ -53,6 +53,17 @@ else()
   set(_qs_compatibility SameMajorVersion)
 endif()
 
+if(SKBUILD)
+  # Python files the wheel places by path (pyproject.toml's wheel.packages maps the packages):
+  # the generator's commands as quatspec/_commands.py, and the pyproject.toml the shipped
+  # generator reads the version from (generator/project.py: next to spec/ and generator/).
+  # Before the compiler check: a wheel without the C kernels carries them too.
+  install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/tools/installed_commands.py"
+          DESTINATION "${SKBUILD_PLATLIB_DIR}/quatspec" RENAME _commands.py)
+  install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml"
+          DESTINATION "${SKBUILD_PLATLIB_DIR}/quatspec/_source")
+endif()
+
 include(CheckLanguage)
 check_language(C)
 if(NOT CMAKE_C_COMPILER)

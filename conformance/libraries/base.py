@@ -96,11 +96,17 @@ class PythonLibrary:
         pass
 
 
+# "conformance" or "quatspec.conformance": the package this module is part of
+_CONFORMANCE = __package__.rsplit(".", 1)[0]
+
+
 def worker_command(*args) -> list:
-    """argv of verify's worker process (conformance.verify.worker) with ``args``."""
+    """argv of verify's worker process (conformance.verify.worker) with ``args``.  The module
+    is named from this package's own name: ``conformance`` in the repository,
+    ``quatspec.conformance`` in the installed wheel."""
     import sys
 
-    return [sys.executable, "-m", "conformance.verify.worker", *args]
+    return [sys.executable, "-m", f"{_CONFORMANCE}.verify.worker", *args]
 
 
 def worker_env() -> dict:
@@ -108,7 +114,10 @@ def worker_env() -> dict:
     import os
     from pathlib import Path
 
-    here = str(Path(__file__).resolve().parent.parent.parent)
+    # the folder holding this package's top-level package (the repository, or site-packages
+    # for quatspec.conformance): never the quatspec package's own folder, whose subpackage
+    # `casadi` would shadow CasADi itself
+    here = str(Path(__file__).resolve().parents[len(__package__.split("."))])
     path = os.environ.get("PYTHONPATH", "")
     return {**os.environ, "PYTHONPATH": here + (os.pathsep + path if path else "")}
 
