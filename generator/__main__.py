@@ -137,6 +137,15 @@ def _package(args, cache, log):
     chosen = tuple(dict.fromkeys(args.target or [t.name for t in targets if t.package is not None]))
     if args.out is None:
         raise UsageError("--out DIR is required with --spec or --op (the package is written there)")
+    if module is not None and name == module.path.stem and any(t != "c" for t in chosen):
+        # Python puts the script's (or the current) folder first on sys.path: run from the
+        # spec file's folder, `import tilt` finds tilt.py (which needs SymPy), not the package
+        print(
+            f"generator: warning: the Python package {name!r} has the name of its spec file "
+            f"{module.path.name}: Python run from {module.path.parent} imports that file instead of "
+            f"the package; run it from another folder, or name the package apart (--name {name}_gen)",
+            file=sys.stderr,
+        )
     label = module.label if module is not None else None
     picks_quatspec = any(op.origin is None for op in ops)
     source = " and ".join(s for s in (label, "spec/" if picks_quatspec else None) if s)

@@ -102,16 +102,20 @@ class _Evaluator:
         self.op = op
         self.env = env
         self.memo = {}
+        self.untaken = 0  # > 0 while a side of a where() that its condition does not take is evaluated
 
     def check(self, expr, context):
         self.context = context
         return self.value(expr)
 
     def fail(self, e, val):
+        # the hint names what the entry has there: an untaken where() side, or none at all
+        if self.untaken:
+            hint = "feed the side of where() that is not taken a safe argument (guard)"
+        else:
+            hint = "every output must be finite there: branch around the point with where(cond, a, b) and guard(x, ok, safe)"
         raise SpecError(
-            self.op,
-            f"{self.context}: {sp.sstr(e)[:120]} is {val} at ordinary inputs "
-            f"({self.where}); feed the side of where() that is not taken a safe argument (guard)",
+            self.op, f"{self.context}: {sp.sstr(e)[:120]} is {val} at ordinary inputs ({self.where}); {hint}"
         )
 
     def value(self, e):
@@ -134,11 +138,16 @@ class _Evaluator:
             return np.float64(float(e))
         args = e.args
         if isinstance(e, sp.Piecewise):
-            vals = [(self.value(a), self.value(c)) for a, c in args]  # every side, as targets do
-            for a, c in vals:
-                if c:
-                    return a
-            return vals[-1][0]
+            conds = [bool(self.value(c)) for _, c in args]
+            taken = next((i for i, c in enumerate(conds) if c), len(args) - 1)
+            vals = []
+            for i, (a, _) in enumerate(args):  # every side, as targets do
+                self.untaken += i != taken
+                try:
+                    vals.append(self.value(a))
+                finally:
+                    self.untaken -= i != taken
+            return vals[taken]
         if isinstance(e, sp.Add):
             return np.float64(sum(self.value(a) for a in args))
         if isinstance(e, sp.Mul):
