@@ -1,10 +1,11 @@
-"""Regenerate the README's spec-derived sections (conventions, operations, conformance).
+"""Regenerate the docs' spec-derived sections (conventions, operations, conformance).
 
-  python -m tools.readme            rewrite the marked sections of README.md
+  python -m tools.readme            rewrite the marked sections (docs/operations.md, docs/conformance.md)
   python -m tools.readme --check    exit 1 if the conventions/operations sections are stale
 
 Sections sit between `<!-- BEGIN name -->` and `<!-- END name -->` markers.  The conformance
-section is the output of `python -m conformance.report` (it needs `make build`).
+section is the output of `python -m conformance.report` (it needs `make build`).  They live
+in docs/, not in the README, which stays a short landing page that links to them.
 """
 
 from __future__ import annotations
@@ -17,7 +18,8 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-README = ROOT / "README.md"
+OPERATIONS = ROOT / "docs" / "operations.md"
+CONFORMANCE = ROOT / "docs" / "conformance.md"
 
 
 def conventions() -> str:
@@ -59,12 +61,14 @@ def conformance() -> str:
 
 
 SECTIONS = {"conventions": conventions, "operations": operations, "conformance": conformance}
+# the file each section is written into
+FILES = {"conventions": OPERATIONS, "operations": OPERATIONS, "conformance": CONFORMANCE}
 
 
 def replace(text: str, name: str, body: str) -> str:
     pat = re.compile(rf"(<!-- BEGIN {name} -->\n)(?:.*?\n)?(<!-- END {name} -->)", re.S)
     if not pat.search(text):
-        raise SystemExit(f"README.md: no section markers for {name!r}")
+        raise SystemExit(f"{FILES[name].relative_to(ROOT)}: no section markers for {name!r}")
     return pat.sub(lambda m: m.group(1) + body + "\n" + m.group(2), text)
 
 
@@ -72,17 +76,21 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tools.readme")
     ap.add_argument("--check", action="store_true")
     args = ap.parse_args(argv)
-    text = README.read_text()
     names = ["conventions", "operations"] if args.check else list(SECTIONS)
-    new = text
-    for n in names:
-        new = replace(new, n, SECTIONS[n]())
-    if args.check:
+    stale = []
+    for path in dict.fromkeys(FILES[n] for n in names):
+        text = path.read_text()
+        new = text
+        for n in names:
+            if FILES[n] == path:
+                new = replace(new, n, SECTIONS[n]())
         if new != text:
-            print("README.md sections are stale: run `python -m tools.readme`", file=sys.stderr)
-            return 1
-        return 0
-    README.write_text(new)
+            stale.append(str(path.relative_to(ROOT)))
+            if not args.check:
+                path.write_text(new)
+    if args.check and stale:
+        print(f"{', '.join(stale)}: generated sections are stale: run `python -m tools.readme`", file=sys.stderr)
+        return 1
     return 0
 
 
