@@ -1,7 +1,10 @@
 """A user's own entries (examples/user_spec/), generated, checked and documented.
 
 docs/your-own-functions.md runs as written (its ```sh blocks, in order, in a temporary
-workspace that links the repository's folders: the output lands there); on what it wrote,
+workspace that links the repository's folders: the output lands there), with the commands
+of an installed wheel (quatspec-generate, quatspec-vectors, quatspec-verify, python) as the
+clone's `.venv/bin/python -m ...` (tests/test_packaging.py runs the page from the wheel
+itself); on what it wrote,
 the C compiles with the strict flags under gcc and clang, and the C (through ctypes), the
 NumPy package and the CasADi package (SX and MX) pass the vectors the walkthrough computed.
 """
@@ -23,6 +26,12 @@ ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "your-own-functions.md"
 LINKED = ("spec", "generator", "conformance", "examples", ".venv", "pyproject.toml")
 ENTRIES = ["gravity_residual", "attitude_control_error"]
+# the installed wheel's commands, as a clone runs them
+COMMANDS = {
+    "quatspec-generate": "generator",
+    "quatspec-vectors": "conformance.vectors",
+    "quatspec-verify": "conformance.verify",
+}
 
 
 def doc_commands() -> str:
@@ -36,7 +45,16 @@ def _run_the_walkthrough():
     work.mkdir()
     for name in LINKED:
         (work / name).symlink_to(ROOT / name)
-    script = "set -euo pipefail\n" + doc_commands()
+    bin_dir = work / "bin"
+    bin_dir.mkdir()
+    python = ROOT / ".venv" / "bin" / "python"
+    for command, module in COMMANDS.items():
+        (bin_dir / command).write_text(f'#!/bin/sh\nexec "{python}" -m {module} "$@"\n')
+        (bin_dir / command).chmod(0o755)
+    # a script, not a link: a linked interpreter would not find its virtualenv
+    (bin_dir / "python").write_text(f'#!/bin/sh\nexec "{python}" "$@"\n')
+    (bin_dir / "python").chmod(0o755)
+    script = f'set -euo pipefail\nexport PATH="{bin_dir}:$PATH"\n' + doc_commands()
     res = _cbuild.run(["bash", "-c", script], cwd=work, capture_output=True, text=True)
     assert res.returncode == 0, f"the walkthrough failed:\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}"
     return work / "build" / "my_residuals", res.stdout
@@ -52,6 +70,13 @@ PREFETCH = [WALKTHROUGH]
 def walkthrough():
     """The walkthrough's output folder, after running its commands as written."""
     return WALKTHROUGH.get()
+
+
+def test_the_walkthrough_writes_the_example_spec_file_as_it_is():
+    """The page's first command writes the spec file it walks through: the example's text."""
+    (first, *_) = re.findall(r"^```sh\n(.*?)^```", DOC.read_text(), re.S | re.M)
+    written = re.search(r"<<'EOF'\n(.*?)^EOF$", first, re.S | re.M)
+    assert written and written.group(1) == (ROOT / "examples" / "user_spec" / "my_residuals.py").read_text()
 
 
 def test_the_walkthrough_runs_as_written_and_every_package_passes(walkthrough):
