@@ -19,6 +19,7 @@ so nothing is downloaded.
 import json
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -340,3 +341,209 @@ def test_the_library_in_the_wheel_passes_every_vector(wheel, tmp_path):
     assert len(results) >= 40 and sum(r.total for r in results) > 9000
     failed = [(r.op, r.failures[:1]) for r in results if not r.ok]
     assert not failed, failed
+
+
+# ------------------------------------------------------ the wheel's names: only `quatspec`
+def test_wheel_adds_no_top_level_name_but_quatspec(wheel):
+    """Everything the wheel installs is under `quatspec` (or a `_`-private name): verify and
+    its vectors as quatspec.conformance, the spec and the generator in quatspec/_source; no
+    .data tree that would install elsewhere; the JSON vectors only (the .txt mirrors serve
+    the repository's C runner)."""
+    names = zipfile.ZipFile(wheel).namelist()
+    top = {n.split("/")[0] for n in names} - {f"quatspec-{VERSION}.dist-info"}
+    assert {t for t in top if not t.startswith("_")} == {"quatspec"}, sorted(top)
+    assert "quatspec/conformance/verify/__main__.py" in names and "quatspec/_commands.py" in names
+    for source in ("spec/__init__.py", "spec/user.py", "generator/__main__.py", "pyproject.toml"):
+        assert f"quatspec/_source/{source}" in names, source
+    vectors = [n for n in names if n.startswith("quatspec/conformance/vectors/")]
+    assert "quatspec/conformance/vectors/index.json" in vectors and len(vectors) > 100
+    assert not [n for n in vectors if n.endswith(".txt")]
+    scripts = zipfile.ZipFile(wheel).read(f"quatspec-{VERSION}.dist-info/entry_points.txt").decode()
+    assert "quatspec-verify = quatspec.conformance.verify:main" in scripts
+    assert "quatspec-generate = quatspec._commands:generate" in scripts
+    assert "quatspec-vectors = quatspec._commands:vectors" in scripts
+
+
+def test_installed_wheel_adds_only_quatspec_to_site_packages(installed, tmp_path):
+    """What pip put into the fresh environment's site-packages, besides the linked NumPy: the
+    package and its metadata; `import conformance` finds nothing, and verify runs from the
+    installed command (its worker process included: --python-module)."""
+    site = Path(run([installed, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).stdout.strip())
+    added = {p.name for p in site.iterdir() if not p.is_symlink()}
+    assert added == {"quatspec", f"quatspec-{VERSION}.dist-info"}, sorted(added)
+    code = (
+        "import importlib.util as u; print(u.find_spec('conformance'), u.find_spec('spec'), u.find_spec('generator'))"
+    )
+    assert in_fresh_python(installed, code, tmp_path).stdout.split() == ["None", "None", "None"]
+    verify = installed.parent / "quatspec-verify"
+    res = run([verify, "--python-module", "quatspec", "--op", "multiply", "--op", "log"], cwd=tmp_path, env=clean_env())
+    assert "2 pass, 0 fail" in res.stdout, res.stdout[-2000:]
+
+
+# ------------------------------------- the README's first screens, from the installed wheel
+README = ROOT / "README.md"
+FIRST_SCREENS = README.read_text().split("\n## Working on quatspec\n")[0]
+BLOCK = re.compile(r"^```(\w+)\n(.*?)^```\n", re.S | re.M)
+# the one prefix and build folder the README's C example names, and the test's stand-ins
+README_PREFIX, README_BUILD = "/opt/quatspec", "build/cmake"
+
+
+def readme_blocks():
+    """The fenced blocks of the README before "Working on quatspec", in order: (language,
+    text, the prose just before it)."""
+    out, end = [], 0
+    for m in BLOCK.finditer(FIRST_SCREENS):
+        out.append((m.group(1), m.group(2), FIRST_SCREENS[end : m.start()]))
+        end = m.end()
+    return out
+
+
+def _readme_c_install():
+    """The README's CMake install block as written, run in the repository (its `-S .`), with
+    the build folder and the prefix in this session's directory."""
+    (block,) = [text for lang, text, _ in readme_blocks() if lang == "sh" and "cmake -S ." in text]
+    base = _cbuild.directory() / "readme-cmake"
+    script = block.replace(README_BUILD, str(base / "build")).replace(README_PREFIX, str(base / "prefix"))
+    run(["bash", "-euo", "pipefail", "-c", script], cwd=ROOT)
+    return base / "prefix"
+
+
+README_C_INSTALL = _cbuild.job("README's cmake install", _readme_c_install)
+PREFETCH.append(README_C_INSTALL)
+
+
+def _link_distribution(name: str, site: Path, bindir: Path, done: set):
+    """Make the running environment's installed distribution ``name`` (and what it requires)
+    importable in a fresh one, by links: the test installs nothing from an index."""
+    from importlib import metadata
+
+    from packaging.requirements import Requirement
+
+    dist = metadata.distribution(name)
+    key = dist.metadata["Name"].lower()
+    if key in done:
+        return
+    done.add(key)
+    base = Path(dist.locate_file(""))
+    for f in dist.files or ():
+        parts = Path(f).parts
+        if parts[0] == "..":  # a command: <prefix>/bin/<name> (ruff's binary, for one)
+            src = (base / f).resolve()
+            dst = bindir / src.name
+        else:
+            src, dst = base / parts[0], site / parts[0]
+        if src.parent.name != "__pycache__" and not (dst.exists() or dst.is_symlink()):
+            dst.symlink_to(src)
+    for req in dist.requires or ():
+        r = Requirement(req)
+        if r.marker is None or r.marker.evaluate({"extra": ""}):
+            _link_distribution(r.name, site, bindir, done)
+
+
+class UserEnvironment:
+    """A fresh virtual environment and an empty folder outside the repository, where the
+    docs' commands run as a user types them.  `pip install .` / `pip install '.[extra]'`
+    install this session's wheel (`pip wheel .` of the same tree) with the extra's
+    requirements, and `pip install NAME` a distribution, both from the running environment
+    (linked: nothing is downloaded); every other line runs in bash as written."""
+
+    def __init__(self, wheel: Path, root: Path):
+        self.wheel = wheel
+        self.python = fresh_venv(root / "env")
+        self.bin = self.python.parent
+        self.site = Path(
+            run([self.python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).stdout.strip()
+        )
+        self.work = root / "work"
+        self.work.mkdir()
+        self.env = clean_env(PATH=f"{self.bin}{os.pathsep}{os.environ['PATH']}", HOME=str(root / "home"))
+        self.linked: set = {"numpy"}
+        self.installed = False
+
+    def pip_install(self, words):
+        for word in words:
+            if word == "." or word.startswith(".["):
+                extras = re.findall(r"[\w-]+", word[1:])
+                meta = zipfile.ZipFile(self.wheel).read(f"quatspec-{VERSION}.dist-info/METADATA").decode()
+                for extra in extras:
+                    reqs = re.findall(rf"^Requires-Dist: ([\w-]+).*extra == \"{extra}\"", meta, re.M)
+                    assert reqs, f"the wheel has no extra {extra!r}"
+                    for r in reqs:
+                        _link_distribution(r, self.site, self.bin, self.linked)
+                target = f"{self.wheel}[{','.join(extras)}]" if extras else str(self.wheel)
+                pip = [sys.executable, "-m", "pip", "--python", self.python, "install", "--quiet", "--no-index"]
+                run(pip + (["--force-reinstall", "--no-deps"] if self.installed else []) + [target])
+                self.installed = True
+            else:
+                _link_distribution(word, self.site, self.bin, self.linked)
+
+    def sh(self, text: str, **kw) -> subprocess.CompletedProcess:
+        lines = []
+        for line in text.splitlines():
+            if line.startswith("pip install "):
+                self.pip_install(shlex.split(line)[2:])
+            else:
+                lines.append(line)
+        return self.bash("\n".join(lines), **kw)
+
+    def bash(self, script: str, cwd=None) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            ["bash", "-uo", "pipefail", "-c", script],
+            cwd=cwd or self.work,
+            env=self.env,
+            capture_output=True,
+            text=True,
+        )
+
+
+def _prints(expected: str, res: subprocess.CompletedProcess, status: int):
+    """The command exits with ``status`` and prints the lines shown, in order (others between
+    them: the README may show an excerpt)."""
+    assert res.returncode == status, f"exit {res.returncode}, not {status}:\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}"
+    got = iter(line.rstrip() for line in res.stdout.splitlines())
+    for line in expected.strip("\n").splitlines():
+        assert any(g == line.rstrip() for g in got), f"{line!r} not printed (in this order):\n{res.stdout[-3000:]}"
+
+
+def test_readme_first_screens_run_as_written_from_the_installed_wheel(wheel, tmp_path):
+    """Every block before "Working on quatspec", in order, in an empty folder with only the
+    wheel installed (and the walkthrough's spec file, the file the README's generator
+    commands name): each ```sh block runs in bash (`cmake -S .` in the repository, through
+    the prefetched install; the prefix it names is this session's), each ```c block is the
+    file its first line names, each ```python block runs with the environment's Python, and
+    each ```text block is what the block before it prints, with the exit status the prose
+    before it states (else 0); a block with no output shown must exit 0."""
+    assert README_PREFIX in FIRST_SCREENS and "pip install .\n" in FIRST_SCREENS
+    user = UserEnvironment(wheel, tmp_path)
+    shutil.copy(ROOT / "examples" / "user_spec" / "my_residuals.py", user.work)
+    blocks = readme_blocks()
+    prefix = last = None
+    for i, (lang, text, prose) in enumerate(blocks):
+        shown = i + 1 < len(blocks) and blocks[i + 1][0] == "text"
+        res = None
+        if lang == "sh" and "cmake -S ." in text:
+            prefix = README_C_INSTALL.get()
+            assert (prefix / "include" / "quatspec.h").is_file()
+        elif lang == "sh":
+            res = user.sh(text.replace(README_PREFIX, str(prefix)) if prefix else text)
+        elif lang == "c":
+            name = re.match(r"/\* (\S+\.c) \*/\n", text)
+            assert name, f"block {i}: a C block's first line names its file: /* app.c */"
+            (user.work / name.group(1)).write_text(text)
+        elif lang == "python":
+            (user.work / f"readme_{i}.py").write_text(text)
+            res = user.bash(f"python readme_{i}.py")
+        elif lang == "text":
+            assert last is not None, f"block {i}: the output of a block that runs nothing"
+            status = re.search(r"exit status (\d+)", prose)
+            _prints(text, last, int(status.group(1)) if status else 0)
+        else:
+            raise AssertionError(f"block {i}: a ```{lang} block this test does not know how to run")
+        if res is not None and not shown:
+            assert res.returncode == 0, f"block {i} failed:\n{text}\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}"
+        last = res
+    kinds = [lang for lang, _, _ in blocks]
+    # the four examples the landing page promises (Python, C, CasADi, verify), each with what it prints
+    assert kinds.count("python") == 2 and kinds.count("c") == 1 and kinds.count("text") == 4, kinds
+    assert prefix is not None and "quatspec-verify --adapter" in FIRST_SCREENS
+    assert (user.work / "out" / "vectors" / "index.json").is_file()  # the generator commands ran
