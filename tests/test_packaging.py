@@ -547,3 +547,28 @@ def test_readme_first_screens_run_as_written_from_the_installed_wheel(wheel, tmp
     assert kinds.count("python") == 2 and kinds.count("c") == 1 and kinds.count("text") == 4, kinds
     assert prefix is not None and "quatspec-verify --adapter" in FIRST_SCREENS
     assert (user.work / "out" / "vectors" / "index.json").is_file()  # the generator commands ran
+
+
+def test_your_own_functions_runs_from_the_installed_generator_extra(wheel, tmp_path):
+    """docs/your-own-functions.md, every ```sh block in order, in an empty folder of a fresh
+    environment with `pip install '.[generator,casadi]'` of the wheel and nothing of this
+    repository on any path: the spec and the generator come from the wheel."""
+    doc = (ROOT / "docs" / "your-own-functions.md").read_text()
+    assert "pip install '.[generator]'" in doc
+    blocks = re.findall(r"^```sh\n(.*?)^```", doc, re.S | re.M)
+    assert len(blocks) >= 5
+    user = UserEnvironment(wheel, tmp_path)
+    user.pip_install([".[generator,casadi]"])
+    where = user.bash("command -v quatspec-generate quatspec-vectors quatspec-verify python")
+    assert where.stdout.split() == [
+        str(user.bin / c) for c in ("quatspec-generate", "quatspec-vectors", "quatspec-verify", "python")
+    ]
+    res = user.bash("set -e\n" + "\n".join(blocks))
+    assert res.returncode == 0, f"{res.stdout[-3000:]}\n{res.stderr[-3000:]}"
+    # four verify runs (C, NumPy, CasADi; the float C at float32), each exiting 0 only if every entry passes
+    assert res.stdout.count("2 pass, 0 fail (0 with a defect), 0 not provided") == 4, res.stdout[-2000:]
+    assert "NumPy: (2, 3) (2, 3, 4) (2, 3, 3)" in res.stdout
+    assert str(ROOT) not in (user.work / "build" / "my_residuals" / "c" / "my_residuals.c").read_text()
+    # the generator's cache went to the user's cache folder, not into site-packages
+    assert (tmp_path / "home" / ".cache" / "quatspec" / "generator").is_dir()
+    assert not (user.site / "quatspec" / "_source" / "build").exists()
