@@ -5,6 +5,11 @@
   virtual environment that sees nothing of this repository, `import quatspec` from another
   directory runs the compiled kernels.  Without a C compiler the wheel still builds, warns,
   and runs the pure-NumPy code.
+- The wheel installs nothing but `quatspec` (verify and its vectors are quatspec.conformance,
+  the spec and the generator are in quatspec/_source); the README's first screens
+  (Python, C, CasADi, verify, your own functions) run as written from it, outside the
+  repository, and print what they show; docs/your-own-functions.md runs from its
+  `[generator]` extra.
 - `make install PREFIX=...` and `cmake --install` give a prefix that a CMake consumer
   (find_package(quatspec)) and a pkg-config consumer build and run against, shared and
   static, with a versioned SONAME.
@@ -424,7 +429,7 @@ def _link_distribution(name: str, site: Path, bindir: Path, done: set):
     if key in done:
         return
     done.add(key)
-    base = Path(dist.locate_file(""))
+    base = Path(str(dist.locate_file("")))
     for f in dist.files or ():
         parts = Path(f).parts
         if parts[0] == "..":  # a command: <prefix>/bin/<name> (ruff's binary, for one)
