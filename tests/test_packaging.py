@@ -387,15 +387,16 @@ def test_installed_wheel_adds_only_quatspec_to_site_packages(installed, tmp_path
 
 # ------------------------------------- the README's first screens, from the installed wheel
 README = ROOT / "README.md"
-FIRST_SCREENS = README.read_text().split("\n## Working on quatspec\n")[0]
+# the README but its contributors' section (`make`, `make test`: tests/test_make.py)
+FIRST_SCREENS = re.sub(r"\n## Working on quatspec\n.*?(?=\n## )", "", README.read_text(), flags=re.S)
 BLOCK = re.compile(r"^```(\w+)\n(.*?)^```\n", re.S | re.M)
 # the one prefix and build folder the README's C example names, and the test's stand-ins
 README_PREFIX, README_BUILD = "/opt/quatspec", "build/cmake"
 
 
 def readme_blocks():
-    """The fenced blocks of the README before "Working on quatspec", in order: (language,
-    text, the prose just before it)."""
+    """The fenced blocks of the README but "Working on quatspec", in order: (language, text,
+    the prose just before it)."""
     out, end = [], 0
     for m in BLOCK.finditer(FIRST_SCREENS):
         out.append((m.group(1), m.group(2), FIRST_SCREENS[end : m.start()]))
@@ -511,7 +512,7 @@ def _prints(expected: str, res: subprocess.CompletedProcess, status: int):
 
 
 def test_readme_first_screens_run_as_written_from_the_installed_wheel(wheel, tmp_path):
-    """Every block before "Working on quatspec", in order, in an empty folder with only the
+    """Every block but those of "Working on quatspec", in order, in an empty folder with only the
     wheel installed (and the walkthrough's spec file, the file the README's generator
     commands name): each ```sh block runs in bash (`cmake -S .` in the repository, through
     the prefetched install; the prefix it names is this session's), each ```c block is the
