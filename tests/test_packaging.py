@@ -584,3 +584,34 @@ def test_your_own_functions_runs_from_the_installed_generator_extra(wheel, tmp_p
     # the generator's cache went to the user's cache folder, not into site-packages
     assert (tmp_path / "home" / ".cache" / "quatspec" / "generator").is_dir()
     assert not (user.site / "quatspec" / "_source" / "build").exists()
+
+
+def test_c_docs_link_commands_run_as_written(tmp_path):
+    """docs/c.md's linking commands (shared with an rpath, LD_LIBRARY_PATH, all static,
+    only quatspec static), as written, against the README's CMake install and its app.c;
+    and the archive without -lm fails to link, which is why the page says to add it."""
+    prefix = README_C_INSTALL.get()
+    doc = (ROOT / "docs" / "c.md").read_text()
+    (install, *linking) = re.findall(r"^```sh\n(.*?)^```", doc, re.S | re.M)
+    assert "cmake --install" in install and len(linking) == 2
+    (app,) = [text for lang, text, _ in readme_blocks() if lang == "c"]
+    (tmp_path / "app.c").write_text(app)
+    env = clean_env()
+    for block in linking:
+        for line in block.replace(README_PREFIX, str(prefix)).splitlines():
+            if line.startswith("export "):
+                name, _, value = line[len("export ") :].partition("=")
+                env[name] = value
+                continue
+            runs = line if "./app" in line else f"{line}\n./app"  # each line builds app (set -e): run it
+            res = subprocess.run(["bash", "-ec", runs], cwd=tmp_path, env=env, capture_output=True, text=True)
+            assert res.returncode == 0 and "to_rotvec: 1e-300" in res.stdout, f"{line}\n{res.stdout}\n{res.stderr}"
+            (tmp_path / "app").unlink()
+    cc = os.environ.get("CC", "cc")
+    res = subprocess.run(
+        [cc, "app.c", f"-I{prefix}/include", f"{prefix}/lib/libquatspec.a", "-o", "app"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode != 0 and "undefined reference" in res.stderr, res.stderr
