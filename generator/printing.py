@@ -105,15 +105,38 @@ def _fingerprint_text(f) -> bytes:
     return "".join(parts).encode()
 
 
+def is_copy(it) -> bool:
+    """Whether ``it`` declares a name for the value of another (``a = b``).  The lowering
+    keeps such a statement where its name sets the order of a sum's terms (ir.alias, and
+    schedule.tidy); it is never printed: every read of its name prints the other's
+    (:func:`copies`, ``TargetPrinter.same``)."""
+    return isinstance(it, Stmt) and it.declare and isinstance(it.expr, sp.Symbol)
+
+
+def copies(items) -> dict:
+    """copy -> the name it copies (through chains of copies), for the copies of ``items``
+    (statements and branches, or the flat form's ("let", sym, expr) triples, declared
+    once each)."""
+    out: dict = {}
+    for it in items:
+        if isinstance(it, tuple):
+            kind, sym, e = it
+            if kind == "let" and isinstance(e, sp.Symbol):
+                out[sym] = out.get(e, e)
+        elif is_copy(it):
+            out[it.sym] = out.get(it.expr, it.expr)
+    return out
+
+
 def names(function: Function) -> dict:
     """One naming scheme for a function's temporaries: t0, t1, ... in order of definition
-    (inputs keep their spec names, q_0 ...)."""
+    (inputs keep their spec names, q_0 ...); a copy has none of its own (:func:`copies`)."""
     table: dict = {}
     for it in walk((function.value_body or []) + function.body):
         if isinstance(it, Branch):
             for s in it.selects:
                 table.setdefault(s.sym, f"t{len(table)}")
-        elif isinstance(it, Stmt):
+        elif isinstance(it, Stmt) and not is_copy(it):
             table.setdefault(it.sym, f"t{len(table)}")
     return table
 
@@ -135,8 +158,10 @@ class TargetPrinter:
     FABS = "fabs"
     SCALAR = "float64"
     table: dict = {}
+    same: dict = {}  # copy -> what it copies (copies()): a copy prints as the name it copies
 
     def _print_Symbol(self, e):
+        e = self.same.get(e, e)
         return self.table.get(e, e.name)
 
     def _print_Rational(self, e):
@@ -294,10 +319,10 @@ def _flatten(items, path, out, renamed, fresh):
 
 
 def flat_names(flat, inputs) -> dict:
-    """t0, t1, ... for the flat form's assignments, in order."""
+    """t0, t1, ... for the flat form's assignments, in order (none for a copy: copies())."""
     table: dict = {}
-    for kind, sym, _ in flat:
-        if kind == "let" and sym not in table:
+    for kind, sym, e in flat:
+        if kind == "let" and sym not in table and not isinstance(e, sp.Symbol):
             table[sym] = f"t{len(table)}"
     return table
 
@@ -308,6 +333,7 @@ def flat_lines(f, printer, element, check_name="ok"):
     conjunction of its checks (where each applies) as ``check_name`` (True if none)."""
     flat = flatten(f.every_arm_body)  # every arm is evaluated: keep every guard
     printer.table = flat_names(flat, f.inputs)
+    printer.same = copies(flat)
     used = f.used_inputs()
     lines = []
     for a, syms in f.inputs:
@@ -322,6 +348,8 @@ def flat_lines(f, printer, element, check_name="ok"):
     conds = []
     for kind, x, e in flat:
         if kind == "let":
+            if x in printer.same:  # a copy: its reads print what it copies
+                continue
             text = printer.doprint(e)
             lines += printer.definitions()
             lines.append(f"{printer.table[x]} = {text}")

@@ -162,14 +162,13 @@ def _rotate_with_jacobians(shape, q, v):
         t13 = q_0 * q_0
         t14 = q_3 * q_3
         t15 = t13 - t14
-        t16 = t3
-        t17 = t16 * q_3
-        t18 = t9 * q_2
-        t19 = t16 * q_2
-        t20 = t9 * q_3
-        t21 = t16 * q_1
-        t22 = 2.0 * q_2
-        t23 = t22 * q_3
+        t16 = t3 * q_3
+        t17 = t9 * q_2
+        t18 = t3 * q_2
+        t19 = t9 * q_3
+        t20 = t3 * q_1
+        t21 = 2.0 * q_2
+        t22 = t21 * q_3
         return (
             pack(
                 shape,
@@ -186,13 +185,13 @@ def _rotate_with_jacobians(shape, q, v):
                 (3, 3),
                 [
                     t15 + t11 - t12,
-                    t18 - t17,
-                    t19 + t20,
-                    t17 + t18,
+                    t17 - t16,
+                    t18 + t19,
+                    t16 + t17,
                     t15 + t12 - t11,
-                    t23 - t21,
-                    t20 - t19,
-                    t21 + t23,
+                    t22 - t20,
+                    t19 - t18,
+                    t20 + t22,
                     t14 + t13 - t11 - t12,
                 ],
             ),
@@ -407,17 +406,10 @@ def _to_matrix_with_jacobians(shape, q):
         t14 = t12 - t13
         t15 = t9 + t10
         t16 = t12 + t13
-        t17 = t0
-        t18 = t2
-        t19 = -t7
-        t20 = t19
-        t21 = 2.0 * q_3
-        t22 = -t21
-        t23 = -t0
-        t24 = t0
-        t25 = t2
-        t26 = t7
-        t27 = t21
+        t17 = -t7
+        t18 = 2.0 * q_3
+        t19 = -t18
+        t20 = -t0
         return (
             pack(
                 shape, (3, 3), [t11 + t14, t3 - t1, t4 + t5, t1 + t3, t11 - t14, t8 - t6, t5 - t4, t6 + t8, t15 - t16]
@@ -426,42 +418,42 @@ def _to_matrix_with_jacobians(shape, q):
                 shape,
                 (9, 4),
                 [
+                    t0,
+                    t2,
+                    t17,
+                    t19,
+                    -t18,
+                    t7,
+                    t2,
+                    t20,
+                    t7,
+                    t18,
+                    t0,
+                    t2,
+                    t18,
+                    t7,
+                    t2,
+                    t0,
+                    t0,
+                    -t2,
+                    -t17,
+                    t19,
+                    -t2,
+                    t20,
+                    t18,
+                    t7,
                     t17,
                     t18,
                     t20,
-                    t22,
-                    -t21,
-                    t7,
                     t2,
-                    t23,
-                    t7,
-                    t21,
-                    t0,
-                    t2,
-                    t21,
-                    t7,
                     t2,
                     t0,
-                    t17,
-                    -t18,
-                    -t20,
-                    t22,
+                    t18,
+                    t7,
+                    t0,
                     -t2,
-                    t23,
-                    t21,
-                    t7,
-                    t19,
-                    t21,
-                    t23,
-                    t2,
-                    t2,
-                    t0,
-                    t21,
-                    t7,
-                    t24,
-                    -t25,
-                    -t26,
-                    t27,
+                    -t7,
+                    t18,
                 ],
             ),
         ), True
@@ -642,242 +634,212 @@ def _from_matrix_with_jacobians(shape, R):
         t47 = np.where(t25, -t45, t46)
         t48 = (0.5) / np.sqrt(t4)
         t49 = np.where(t3, 0.0, 1.0)
-        t50 = t49
-        t51 = t50 * t48
-        t52 = (0.5) * t51
-        t53 = (0.5) / np.sqrt(t10)
-        t54 = np.where(t8, 0.0, 1.0)
-        t55 = t54 * t53
-        t56 = (0.5) * t55
-        t57 = R_7 - R_5
-        t58 = t57 / t11 / t11
-        t59 = (0.5) / np.sqrt(t15)
-        t60 = np.where(t14, 0.0, -1.0)
-        t61 = t60
-        t62 = t61 * t59
-        t63 = (0.5) * t62
-        t64 = t13 / t16 / t16
-        t65 = (0.5) / np.sqrt(t19)
-        t66 = ~(t3 & t8 & t14)
-        t67 = np.where(t66, 0.0, -1.0)
-        t68 = t67
-        t69 = t68 * t65
-        t70 = (0.5) * t69
-        t71 = t18 / t20 / t20
-        t72 = np.where(t12, -t63 * t64, -t70 * t71)
-        t73 = np.where(t6, -t56 * t58, t72)
-        t74 = np.where(t2, t52, t73)
-        t75 = np.where(t25, -t74, t74)
-        t76 = np.where(t12, 0.0, ((-0.5) / t20))
-        t77 = np.where(t6, 0.0, t76)
-        t78 = np.where(t2, 0.0, t77)
-        t79 = np.where(t25, -t78, t78)
-        t80 = np.where(t12, t17, 0.0)
-        t81 = np.where(t6, 0.0, t80)
-        t82 = np.where(t2, 0.0, t81)
-        t83 = t82
+        t50 = t49 * t48
+        t51 = (0.5) * t50
+        t52 = (0.5) / np.sqrt(t10)
+        t53 = np.where(t8, 0.0, 1.0)
+        t54 = t53 * t52
+        t55 = (0.5) * t54
+        t56 = R_7 - R_5
+        t57 = t56 / t11 / t11
+        t58 = (0.5) / np.sqrt(t15)
+        t59 = np.where(t14, 0.0, -1.0)
+        t60 = t59 * t58
+        t61 = (0.5) * t60
+        t62 = t13 / t16 / t16
+        t63 = (0.5) / np.sqrt(t19)
+        t64 = ~(t3 & t8 & t14)
+        t65 = np.where(t64, 0.0, -1.0)
+        t66 = t65 * t63
+        t67 = (0.5) * t66
+        t68 = t18 / t20 / t20
+        t69 = np.where(t12, -t61 * t62, -t67 * t68)
+        t70 = np.where(t6, -t55 * t57, t69)
+        t71 = np.where(t2, t51, t70)
+        t72 = np.where(t25, -t71, t71)
+        t73 = np.where(t12, 0.0, ((-0.5) / t20))
+        t74 = np.where(t6, 0.0, t73)
+        t75 = np.where(t2, 0.0, t74)
+        t76 = np.where(t25, -t75, t75)
+        t77 = np.where(t12, t17, 0.0)
+        t78 = np.where(t6, 0.0, t77)
+        t79 = np.where(t2, 0.0, t78)
+        t80 = np.where(t25, -t79, t79)
+        t81 = np.where(t12, 0.0, t21)
+        t82 = np.where(t6, 0.0, t81)
+        t83 = np.where(t2, 0.0, t82)
         t84 = np.where(t25, -t83, t83)
-        t85 = np.where(t12, 0.0, t21)
-        t86 = np.where(t6, 0.0, t85)
-        t87 = np.where(t2, 0.0, t86)
-        t88 = t87
-        t89 = np.where(t25, -t88, t88)
-        t90 = t50
-        t91 = t90 * t48
+        t85 = t49 * t48
+        t86 = (0.5) * t85
+        t87 = np.where(t8, 0.0, -1.0)
+        t88 = t87 * t52
+        t89 = (0.5) * t88
+        t90 = np.where(t14, 0.0, 1.0)
+        t91 = t90 * t58
         t92 = (0.5) * t91
-        t93 = np.where(t8, 0.0, -1.0)
-        t94 = t93
-        t95 = t94 * t53
-        t96 = (0.5) * t95
-        t97 = np.where(t14, 0.0, 1.0)
-        t98 = t97 * t59
-        t99 = (0.5) * t98
-        t100 = t68
-        t101 = t100 * t65
-        t102 = (0.5) * t101
-        t103 = np.where(t12, -t64 * t99, -t71 * t102)
-        t104 = np.where(t6, -t58 * t96, t103)
-        t105 = np.where(t2, t92, t104)
-        t106 = np.where(t25, -t105, t105)
-        t107 = np.where(t6, ((-0.5) / t11), 0.0)
-        t108 = np.where(t2, 0.0, t107)
-        t109 = np.where(t25, -t108, t108)
-        t110 = np.where(t12, ((-0.5) / t16), 0.0)
-        t111 = np.where(t6, 0.0, t110)
-        t112 = np.where(t2, 0.0, t111)
-        t113 = np.where(t25, -t112, t112)
-        t114 = np.where(t6, t36, 0.0)
-        t115 = np.where(t2, 0.0, t114)
-        t116 = t115
-        t117 = np.where(t25, -t116, t116)
-        t118 = t50
-        t119 = t118 * t48
-        t120 = (0.5) * t119
-        t121 = t94
-        t122 = t121 * t53
-        t123 = (0.5) * t122
-        t124 = t61
-        t125 = t124 * t59
-        t126 = (0.5) * t125
-        t127 = np.where(t66, 0.0, 1.0)
-        t128 = t127 * t65
-        t129 = (0.5) * t128
-        t130 = np.where(t12, -t64 * t126, -t71 * t129)
-        t131 = np.where(t6, -t58 * t123, t130)
-        t132 = np.where(t2, t120, t131)
-        t133 = np.where(t25, -t132, t132)
-        t134 = t57 / t5 / t5
-        t135 = t27 / t16 / t16
-        t136 = t28 / t20 / t20
-        t137 = np.where(t12, -t63 * t135, -t70 * t136)
-        t138 = np.where(t6, t56, t137)
-        t139 = np.where(t2, -t134 * t52, t138)
-        t140 = np.where(t32, t139, t74)
-        t141 = np.where(t25, -t139, t140)
-        t142 = t83
-        t143 = np.where(t32, t142, t78)
-        t144 = np.where(t25, -t142, t143)
-        t145 = t88
-        t146 = np.where(t32, t145, t83)
-        t147 = np.where(t25, -t145, t146)
-        t148 = t83
-        t149 = np.where(t32, t148, t88)
-        t150 = np.where(t25, -t148, t149)
-        t151 = np.where(t12, -t99 * t135, -t102 * t136)
-        t152 = np.where(t6, t96, t151)
-        t153 = np.where(t2, -t92 * t134, t152)
-        t154 = np.where(t32, t153, t105)
-        t155 = np.where(t25, -t153, t154)
-        t156 = np.where(t2, ((-0.5) / t5), 0.0)
-        t157 = t156
-        t158 = np.where(t32, t157, t108)
-        t159 = np.where(t25, -t157, t158)
-        t160 = t88
-        t161 = np.where(t32, t160, t112)
-        t162 = np.where(t25, -t160, t161)
-        t163 = np.where(t2, t35, 0.0)
-        t164 = t163
-        t165 = np.where(t32, t164, t116)
-        t166 = np.where(t25, -t164, t165)
-        t167 = np.where(t12, -t126 * t135, -t129 * t136)
-        t168 = np.where(t6, t123, t167)
-        t169 = np.where(t2, -t120 * t134, t168)
-        t170 = np.where(t32, t169, t132)
-        t171 = np.where(t25, -t169, t170)
-        t172 = t13 / t5 / t5
-        t173 = t27 / t11 / t11
-        t174 = t37 / t20 / t20
-        t175 = np.where(t12, t63, -t70 * t174)
-        t176 = np.where(t6, -t56 * t173, t175)
-        t177 = np.where(t2, -t172 * t52, t176)
-        t178 = np.where(t32, t177, t74)
-        t179 = np.where(t25, -t177, t178)
-        t180 = t116
-        t181 = np.where(t32, t180, t78)
-        t182 = np.where(t25, -t180, t181)
-        t183 = t164
-        t184 = np.where(t32, t183, t83)
-        t185 = np.where(t25, -t183, t184)
-        t186 = t116
-        t187 = np.where(t32, t186, t88)
-        t188 = np.where(t25, -t186, t187)
-        t189 = np.where(t12, t99, -t102 * t174)
-        t190 = np.where(t6, -t96 * t173, t189)
-        t191 = np.where(t2, -t92 * t172, t190)
-        t192 = np.where(t32, t191, t105)
-        t193 = np.where(t25, -t191, t192)
-        t194 = t88
-        t195 = np.where(t32, t194, t108)
-        t196 = np.where(t25, -t194, t195)
-        t197 = t157
-        t198 = np.where(t32, t197, t112)
-        t199 = np.where(t25, -t197, t198)
-        t200 = t88
-        t201 = np.where(t32, t200, t116)
+        t93 = t65 * t63
+        t94 = (0.5) * t93
+        t95 = np.where(t12, -t62 * t92, -t68 * t94)
+        t96 = np.where(t6, -t57 * t89, t95)
+        t97 = np.where(t2, t86, t96)
+        t98 = np.where(t25, -t97, t97)
+        t99 = np.where(t6, ((-0.5) / t11), 0.0)
+        t100 = np.where(t2, 0.0, t99)
+        t101 = np.where(t25, -t100, t100)
+        t102 = np.where(t12, ((-0.5) / t16), 0.0)
+        t103 = np.where(t6, 0.0, t102)
+        t104 = np.where(t2, 0.0, t103)
+        t105 = np.where(t25, -t104, t104)
+        t106 = np.where(t6, t36, 0.0)
+        t107 = np.where(t2, 0.0, t106)
+        t108 = np.where(t25, -t107, t107)
+        t109 = t49 * t48
+        t110 = (0.5) * t109
+        t111 = t87 * t52
+        t112 = (0.5) * t111
+        t113 = t59 * t58
+        t114 = (0.5) * t113
+        t115 = np.where(t64, 0.0, 1.0)
+        t116 = t115 * t63
+        t117 = (0.5) * t116
+        t118 = np.where(t12, -t62 * t114, -t68 * t117)
+        t119 = np.where(t6, -t57 * t112, t118)
+        t120 = np.where(t2, t110, t119)
+        t121 = np.where(t25, -t120, t120)
+        t122 = t56 / t5 / t5
+        t123 = t27 / t16 / t16
+        t124 = t28 / t20 / t20
+        t125 = np.where(t12, -t61 * t123, -t67 * t124)
+        t126 = np.where(t6, t55, t125)
+        t127 = np.where(t2, -t122 * t51, t126)
+        t128 = np.where(t32, t127, t71)
+        t129 = np.where(t25, -t127, t128)
+        t130 = np.where(t32, t79, t75)
+        t131 = np.where(t25, -t79, t130)
+        t132 = np.where(t32, t83, t79)
+        t133 = np.where(t25, -t83, t132)
+        t134 = np.where(t32, t79, t83)
+        t135 = np.where(t25, -t79, t134)
+        t136 = np.where(t12, -t92 * t123, -t94 * t124)
+        t137 = np.where(t6, t89, t136)
+        t138 = np.where(t2, -t86 * t122, t137)
+        t139 = np.where(t32, t138, t97)
+        t140 = np.where(t25, -t138, t139)
+        t141 = np.where(t2, ((-0.5) / t5), 0.0)
+        t142 = np.where(t32, t141, t100)
+        t143 = np.where(t25, -t141, t142)
+        t144 = np.where(t32, t83, t104)
+        t145 = np.where(t25, -t83, t144)
+        t146 = np.where(t2, t35, 0.0)
+        t147 = np.where(t32, t146, t107)
+        t148 = np.where(t25, -t146, t147)
+        t149 = np.where(t12, -t114 * t123, -t117 * t124)
+        t150 = np.where(t6, t112, t149)
+        t151 = np.where(t2, -t110 * t122, t150)
+        t152 = np.where(t32, t151, t120)
+        t153 = np.where(t25, -t151, t152)
+        t154 = t13 / t5 / t5
+        t155 = t27 / t11 / t11
+        t156 = t37 / t20 / t20
+        t157 = np.where(t12, t61, -t67 * t156)
+        t158 = np.where(t6, -t55 * t155, t157)
+        t159 = np.where(t2, -t154 * t51, t158)
+        t160 = np.where(t32, t159, t71)
+        t161 = np.where(t25, -t159, t160)
+        t162 = np.where(t32, t107, t75)
+        t163 = np.where(t25, -t107, t162)
+        t164 = np.where(t32, t146, t79)
+        t165 = np.where(t25, -t146, t164)
+        t166 = np.where(t32, t107, t83)
+        t167 = np.where(t25, -t107, t166)
+        t168 = np.where(t12, t92, -t94 * t156)
+        t169 = np.where(t6, -t89 * t155, t168)
+        t170 = np.where(t2, -t86 * t154, t169)
+        t171 = np.where(t32, t170, t97)
+        t172 = np.where(t25, -t170, t171)
+        t173 = np.where(t32, t83, t100)
+        t174 = np.where(t25, -t83, t173)
+        t175 = np.where(t32, t141, t104)
+        t176 = np.where(t25, -t141, t175)
+        t177 = np.where(t32, t83, t107)
+        t178 = np.where(t25, -t83, t177)
+        t179 = np.where(t12, t114, -t117 * t156)
+        t180 = np.where(t6, -t112 * t155, t179)
+        t181 = np.where(t2, -t110 * t154, t180)
+        t182 = np.where(t32, t181, t120)
+        t183 = np.where(t25, -t181, t182)
+        t184 = t18 / t5 / t5
+        t185 = t28 / t11 / t11
+        t186 = t37 / t16 / t16
+        t187 = np.where(t12, -t61 * t186, t67)
+        t188 = np.where(t6, -t55 * t185, t187)
+        t189 = np.where(t2, -t184 * t51, t188)
+        t190 = np.where(t32, t189, t71)
+        t191 = np.where(t25, -t189, t190)
+        t192 = np.where(t32, t141, t75)
+        t193 = np.where(t25, -t141, t192)
+        t194 = np.where(t32, t107, t79)
+        t195 = np.where(t25, -t107, t194)
+        t196 = np.where(t32, t146, t83)
+        t197 = np.where(t25, -t146, t196)
+        t198 = np.where(t12, -t92 * t186, t94)
+        t199 = np.where(t6, -t89 * t185, t198)
+        t200 = np.where(t2, -t86 * t184, t199)
+        t201 = np.where(t32, t200, t97)
         t202 = np.where(t25, -t200, t201)
-        t203 = np.where(t12, t126, -t129 * t174)
-        t204 = np.where(t6, -t123 * t173, t203)
-        t205 = np.where(t2, -t120 * t172, t204)
-        t206 = np.where(t32, t205, t132)
-        t207 = np.where(t25, -t205, t206)
-        t208 = t18 / t5 / t5
-        t209 = t28 / t11 / t11
-        t210 = t37 / t16 / t16
-        t211 = np.where(t12, -t63 * t210, t70)
-        t212 = np.where(t6, -t56 * t209, t211)
-        t213 = np.where(t2, -t208 * t52, t212)
-        t214 = np.where(t32, t213, t74)
-        t215 = np.where(t25, -t213, t214)
-        t216 = t157
-        t217 = np.where(t32, t216, t78)
-        t218 = np.where(t25, -t216, t217)
-        t219 = t116
-        t220 = np.where(t32, t219, t83)
-        t221 = np.where(t25, -t219, t220)
-        t222 = t164
-        t223 = np.where(t32, t222, t88)
-        t224 = np.where(t25, -t222, t223)
-        t225 = np.where(t12, -t99 * t210, t102)
-        t226 = np.where(t6, -t96 * t209, t225)
-        t227 = np.where(t2, -t92 * t208, t226)
-        t228 = np.where(t32, t227, t105)
-        t229 = np.where(t25, -t227, t228)
-        t230 = t83
-        t231 = np.where(t32, t230, t108)
-        t232 = np.where(t25, -t230, t231)
-        t233 = t116
-        t234 = np.where(t32, t233, t112)
-        t235 = np.where(t25, -t233, t234)
-        t236 = t83
-        t237 = np.where(t32, t236, t116)
-        t238 = np.where(t25, -t236, t237)
-        t239 = np.where(t12, -t126 * t210, t129)
-        t240 = np.where(t6, -t123 * t209, t239)
-        t241 = np.where(t2, -t120 * t208, t240)
-        t242 = np.where(t32, t241, t132)
-        t243 = np.where(t25, -t241, t242)
+        t203 = np.where(t32, t79, t100)
+        t204 = np.where(t25, -t79, t203)
+        t205 = np.where(t32, t107, t104)
+        t206 = np.where(t25, -t107, t205)
+        t207 = np.where(t32, t79, t107)
+        t208 = np.where(t25, -t79, t207)
+        t209 = np.where(t12, -t114 * t186, t117)
+        t210 = np.where(t6, -t112 * t185, t209)
+        t211 = np.where(t2, -t110 * t184, t210)
+        t212 = np.where(t32, t211, t120)
+        t213 = np.where(t25, -t211, t212)
         return (
             pack(shape, (4,), [t26, t34, t42, t47]),
             pack(
                 shape,
                 (4, 9),
                 [
-                    t75,
-                    t79,
+                    t72,
+                    t76,
+                    t80,
                     t84,
-                    t89,
-                    t106,
-                    t109,
-                    t113,
-                    t117,
+                    t98,
+                    t101,
+                    t105,
+                    t108,
+                    t121,
+                    t129,
+                    t131,
                     t133,
-                    t141,
-                    t144,
-                    t147,
-                    t150,
-                    t155,
-                    t159,
-                    t162,
-                    t166,
-                    t171,
-                    t179,
-                    t182,
-                    t185,
-                    t188,
+                    t135,
+                    t140,
+                    t143,
+                    t145,
+                    t148,
+                    t153,
+                    t161,
+                    t163,
+                    t165,
+                    t167,
+                    t172,
+                    t174,
+                    t176,
+                    t178,
+                    t183,
+                    t191,
                     t193,
-                    t196,
-                    t199,
+                    t195,
+                    t197,
                     t202,
-                    t207,
-                    t215,
-                    t218,
-                    t221,
-                    t224,
-                    t229,
-                    t232,
-                    t235,
-                    t238,
-                    t243,
+                    t204,
+                    t206,
+                    t208,
+                    t213,
                 ],
             ),
         ), True
@@ -1164,60 +1126,57 @@ def _to_axis_angle_with_jacobians(shape, q):
         t45 = t36 * t38 + t42 * t39 + t44 * t40
         t46 = t45 * t37
         t47 = np.where(t9, 0.0, (t36 / t14) - t46 * t33)
-        t48 = t2
-        t49 = np.where(t9, 0.0, t48)
-        t50 = t49 * t38
-        t51 = t50 * t37
-        t52 = np.where(t9, 0.0, (t49 / t14) - t51 * t33)
-        t53 = t48
-        t54 = np.where(t9, 0.0, t53)
-        t55 = t54 * t39
-        t56 = t55 * t37
-        t57 = np.where(t9, 0.0, -t56 * t33)
-        t58 = t48
-        t59 = np.where(t9, 0.0, t58)
-        t60 = t59 * t40
-        t61 = t60 * t37
-        t62 = np.where(t9, 0.0, -t61 * t33)
-        t63 = t11 / t32
-        t64 = np.where(t9, 0.0, (t42 / t14) - t46 * t63)
-        t65 = np.where(t9, 0.0, -t51 * t63)
-        t66 = np.where(t9, 0.0, (t54 / t14) - t56 * t63)
-        t67 = np.where(t9, 0.0, -t61 * t63)
-        t68 = t12 / t32
-        t69 = np.where(t9, 0.0, (t44 / t14) - t46 * t68)
-        t70 = np.where(t9, 0.0, -t51 * t68)
-        t71 = np.where(t9, 0.0, -t56 * t68)
-        t72 = np.where(t9, 0.0, (t59 / t14) - t61 * t68)
-        t73 = 1.0 + (t32 / t23 / t23)
-        t74 = np.where((~(t19 & (q_0 != 0.0))), 0.0, t1)
-        t75 = (t46 / t73 / t23) + ((-t14 * t74) / t73 / t23 / t23)
-        t76 = 1.0 + ((q_0 * q_0) / t21 / t21)
-        t77 = q_0 / t76 / t21 / t21
-        t78 = np.where(t19, 0.0, t46)
-        t79 = (1.0 / t76 / t21) - t78 * t77
-        t80 = np.where(t0, t79, -t79)
-        t81 = np.where(t19, 2.0 * t75, 2.0 * t80)
-        t82 = np.where(t9, 0.0, t81)
-        t83 = 1.0 / t73 / t23
-        t84 = t51 * t83
-        t85 = np.where(t19, 0.0, t51)
-        t86 = t85 * t77
-        t87 = np.where(t0, -t86, t86)
-        t88 = np.where(t19, 2.0 * t84, 2.0 * t87)
-        t89 = np.where(t9, 0.0, t88)
-        t90 = t56 * t83
-        t91 = np.where(t19, 0.0, t56)
-        t92 = t91 * t77
-        t93 = np.where(t0, -t92, t92)
-        t94 = np.where(t19, 2.0 * t90, 2.0 * t93)
-        t95 = np.where(t9, 0.0, t94)
-        t96 = t61 * t83
-        t97 = np.where(t19, 0.0, t61)
-        t98 = t97 * t77
-        t99 = np.where(t0, -t98, t98)
-        t100 = np.where(t19, 2.0 * t96, 2.0 * t99)
-        t101 = np.where(t9, 0.0, t100)
+        t48 = np.where(t9, 0.0, t2)
+        t49 = t48 * t38
+        t50 = t49 * t37
+        t51 = np.where(t9, 0.0, (t48 / t14) - t50 * t33)
+        t52 = np.where(t9, 0.0, t2)
+        t53 = t52 * t39
+        t54 = t53 * t37
+        t55 = np.where(t9, 0.0, -t54 * t33)
+        t56 = np.where(t9, 0.0, t2)
+        t57 = t56 * t40
+        t58 = t57 * t37
+        t59 = np.where(t9, 0.0, -t58 * t33)
+        t60 = t11 / t32
+        t61 = np.where(t9, 0.0, (t42 / t14) - t46 * t60)
+        t62 = np.where(t9, 0.0, -t50 * t60)
+        t63 = np.where(t9, 0.0, (t52 / t14) - t54 * t60)
+        t64 = np.where(t9, 0.0, -t58 * t60)
+        t65 = t12 / t32
+        t66 = np.where(t9, 0.0, (t44 / t14) - t46 * t65)
+        t67 = np.where(t9, 0.0, -t50 * t65)
+        t68 = np.where(t9, 0.0, -t54 * t65)
+        t69 = np.where(t9, 0.0, (t56 / t14) - t58 * t65)
+        t70 = 1.0 + (t32 / t23 / t23)
+        t71 = np.where((~(t19 & (q_0 != 0.0))), 0.0, t1)
+        t72 = (t46 / t70 / t23) + ((-t14 * t71) / t70 / t23 / t23)
+        t73 = 1.0 + ((q_0 * q_0) / t21 / t21)
+        t74 = q_0 / t73 / t21 / t21
+        t75 = np.where(t19, 0.0, t46)
+        t76 = (1.0 / t73 / t21) - t75 * t74
+        t77 = np.where(t0, t76, -t76)
+        t78 = np.where(t19, 2.0 * t72, 2.0 * t77)
+        t79 = np.where(t9, 0.0, t78)
+        t80 = 1.0 / t70 / t23
+        t81 = t50 * t80
+        t82 = np.where(t19, 0.0, t50)
+        t83 = t82 * t74
+        t84 = np.where(t0, -t83, t83)
+        t85 = np.where(t19, 2.0 * t81, 2.0 * t84)
+        t86 = np.where(t9, 0.0, t85)
+        t87 = t54 * t80
+        t88 = np.where(t19, 0.0, t54)
+        t89 = t88 * t74
+        t90 = np.where(t0, -t89, t89)
+        t91 = np.where(t19, 2.0 * t87, 2.0 * t90)
+        t92 = np.where(t9, 0.0, t91)
+        t93 = t58 * t80
+        t94 = np.where(t19, 0.0, t58)
+        t95 = t94 * t74
+        t96 = np.where(t0, -t95, t95)
+        t97 = np.where(t19, 2.0 * t93, 2.0 * t96)
+        t98 = np.where(t9, 0.0, t97)
         ok = (
             (t13 >= 8.636168555094445e-78)
             & (t13 <= 1.157920892373162e77)
@@ -1241,7 +1200,7 @@ def _to_axis_angle_with_jacobians(shape, q):
         return (
             pack(shape, (3,), [t15, t16, t17]),
             pack(shape, (), [t28]),
-            pack(shape, (4, 4), [t47, t52, t57, t62, t64, t65, t66, t67, t69, t70, t71, t72, t82, t89, t95, t101]),
+            pack(shape, (4, 4), [t47, t51, t55, t59, t61, t62, t63, t64, t66, t67, t68, t69, t79, t86, t92, t98]),
         ), ok
 
 
@@ -1332,53 +1291,50 @@ def _to_axis_angle__full(shape, q):
         t46 = t45 / t20
         t47 = t17 * t36 + t18 * t42 + t19 * t46
         t48 = np.where(t8, 0.0, t36 - t47 * t38)
-        t49 = t1
-        t50 = np.where(t8, 0.0, t49)
-        t51 = t50 * t16
-        t52 = t51 / t20
-        t53 = t17 * t52
-        t54 = np.where(t8, 0.0, t52 - t53 * t38)
-        t55 = t49
-        t56 = np.where(t8, 0.0, t55)
-        t57 = t56 * t16
-        t58 = t57 / t20
-        t59 = t18 * t58
-        t60 = np.where(t8, 0.0, -t59 * t38)
-        t61 = t49
-        t62 = np.where(t8, 0.0, t61)
-        t63 = t62 * t16
-        t64 = t63 / t20
-        t65 = t19 * t64
-        t66 = np.where(t8, 0.0, -t65 * t38)
-        t67 = t18 / t37
-        t68 = np.where(t8, 0.0, t42 - t47 * t67)
-        t69 = np.where(t8, 0.0, -t53 * t67)
-        t70 = np.where(t8, 0.0, t58 - t59 * t67)
-        t71 = np.where(t8, 0.0, -t65 * t67)
-        t72 = t19 / t37
-        t73 = np.where(t8, 0.0, t46 - t47 * t72)
-        t74 = np.where(t8, 0.0, -t53 * t72)
-        t75 = np.where(t8, 0.0, -t59 * t72)
-        t76 = np.where(t8, 0.0, t64 - t65 * t72)
-        t77 = (2.0 * t29 * t30) / ((t29 * t29) * (q_0 * q_0) + (t30 * t30) * t37)
-        t78 = t77 * q_0
-        t79 = t20 * t77 - t47 * t78
-        t80 = q_0 < 0.0
-        t81 = np.where(t80, t79, -t79)
+        t49 = np.where(t8, 0.0, t1)
+        t50 = t49 * t16
+        t51 = t50 / t20
+        t52 = t17 * t51
+        t53 = np.where(t8, 0.0, t51 - t52 * t38)
+        t54 = np.where(t8, 0.0, t1)
+        t55 = t54 * t16
+        t56 = t55 / t20
+        t57 = t18 * t56
+        t58 = np.where(t8, 0.0, -t57 * t38)
+        t59 = np.where(t8, 0.0, t1)
+        t60 = t59 * t16
+        t61 = t60 / t20
+        t62 = t19 * t61
+        t63 = np.where(t8, 0.0, -t62 * t38)
+        t64 = t18 / t37
+        t65 = np.where(t8, 0.0, t42 - t47 * t64)
+        t66 = np.where(t8, 0.0, -t52 * t64)
+        t67 = np.where(t8, 0.0, t56 - t57 * t64)
+        t68 = np.where(t8, 0.0, -t62 * t64)
+        t69 = t19 / t37
+        t70 = np.where(t8, 0.0, t46 - t47 * t69)
+        t71 = np.where(t8, 0.0, -t52 * t69)
+        t72 = np.where(t8, 0.0, -t57 * t69)
+        t73 = np.where(t8, 0.0, t61 - t62 * t69)
+        t74 = (2.0 * t29 * t30) / ((t29 * t29) * (q_0 * q_0) + (t30 * t30) * t37)
+        t75 = t74 * q_0
+        t76 = t20 * t74 - t47 * t75
+        t77 = q_0 < 0.0
+        t78 = np.where(t77, t76, -t76)
+        t79 = np.where(t8, 0.0, t78)
+        t80 = t52 * t75
+        t81 = np.where(t77, -t80, t80)
         t82 = np.where(t8, 0.0, t81)
-        t83 = t53 * t78
-        t84 = np.where(t80, -t83, t83)
+        t83 = t57 * t75
+        t84 = np.where(t77, -t83, t83)
         t85 = np.where(t8, 0.0, t84)
-        t86 = t59 * t78
-        t87 = np.where(t80, -t86, t86)
+        t86 = t62 * t75
+        t87 = np.where(t77, -t86, t86)
         t88 = np.where(t8, 0.0, t87)
-        t89 = t65 * t78
-        t90 = np.where(t80, -t89, t89)
-        t91 = np.where(t8, 0.0, t90)
         return (
             pack(shape, (3,), [t21, t22, t23]),
             pack(shape, (), [t31]),
-            pack(shape, (4, 4), [t48, t54, t60, t66, t68, t69, t70, t71, t73, t74, t75, t76, t82, t85, t88, t91]),
+            pack(shape, (4, 4), [t48, t53, t58, t63, t65, t66, t67, t68, t70, t71, t72, t73, t79, t82, t85, t88]),
         ), True
 
 
@@ -1610,25 +1566,24 @@ def _from_rotvec__full(shape, r):
         t18 = t3 * t9 * t16
         t19 = np.sin(t8)
         t20 = np.where(t4, 0.0, 0.5)
-        t21 = t20
-        t22 = (t5 * t21) / t8
-        t23 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-        t24 = t3 * (2.505210838544172e-08 - t23)
-        t25 = t3 * (2.7557319223985893e-06 - t24)
-        t26 = t3 * (0.0001984126984126984 - t25)
-        t27 = (
-            t3 * (0.008333333333333333 - t26)
+        t21 = (t5 * t20) / t8
+        t22 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+        t23 = t3 * (2.505210838544172e-08 - t22)
+        t24 = t3 * (2.7557319223985893e-06 - t23)
+        t25 = t3 * (0.0001984126984126984 - t24)
+        t26 = (
+            t3 * (0.008333333333333333 - t25)
             - t3
             * (
-                t26
+                t25
                 - t3
                 * (
-                    t25
+                    t24
                     - t3
                     * (
-                        t24
+                        t23
                         - t3
-                        * (t23 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        * (t22 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -1637,34 +1592,32 @@ def _from_rotvec__full(shape, r):
             )
             - 0.16666666666666666
         )
-        t28 = t0 * t27
-        t29 = np.where(t4, -t0 * t17 - t28 * t18, -t22 * t19)
-        t30 = t21
-        t31 = (t6 * t30) / t8
-        t32 = t1 * t27
-        t33 = np.where(t4, -t1 * t17 - t32 * t18, -t31 * t19)
-        t34 = t21
-        t35 = (t7 * t34) / t8
-        t36 = t2 * t27
-        t37 = np.where(t4, -t2 * t17 - t36 * t18, -t35 * t19)
-        t38 = (0.5) * t11
-        t39 = np.cos(t8)
-        t40 = (t39 / t8) + ((-t19) / t8 / t8)
-        t41 = np.where(t4, t28, t22 * t40)
-        t42 = t0 * t41 + t38
-        t43 = np.where(t4, t32, t31 * t40)
-        t44 = t0 * t43
-        t45 = np.where(t4, t36, t35 * t40)
-        t46 = t0 * t45
-        t47 = t1 * t41
-        t48 = t1 * t43 + t38
-        t49 = t1 * t45
-        t50 = t41 * t2
-        t51 = t43 * t2
-        t52 = t45 * t2 + t38
+        t27 = t0 * t26
+        t28 = np.where(t4, -t0 * t17 - t27 * t18, -t21 * t19)
+        t29 = (t6 * t20) / t8
+        t30 = t1 * t26
+        t31 = np.where(t4, -t1 * t17 - t30 * t18, -t29 * t19)
+        t32 = (t7 * t20) / t8
+        t33 = t2 * t26
+        t34 = np.where(t4, -t2 * t17 - t33 * t18, -t32 * t19)
+        t35 = (0.5) * t11
+        t36 = np.cos(t8)
+        t37 = (t36 / t8) + ((-t19) / t8 / t8)
+        t38 = np.where(t4, t27, t21 * t37)
+        t39 = t0 * t38 + t35
+        t40 = np.where(t4, t30, t29 * t37)
+        t41 = t0 * t40
+        t42 = np.where(t4, t33, t32 * t37)
+        t43 = t0 * t42
+        t44 = t1 * t38
+        t45 = t1 * t40 + t35
+        t46 = t1 * t42
+        t47 = t38 * t2
+        t48 = t40 * t2
+        t49 = t42 * t2 + t35
         return (
             pack(shape, (4,), [t10, t12, t13, t14]),
-            pack(shape, (4, 3), [t29, t33, t37, t42, t44, t46, t47, t48, t49, t50, t51, t52]),
+            pack(shape, (4, 3), [t28, t31, t34, t39, t41, t43, t44, t45, t46, t47, t48, t49]),
         ), True
 
 
@@ -1713,25 +1666,24 @@ def _from_rotvec_with_tangent_jacobians__full(shape, r):
         t22 = t3 * t9 * t20
         t23 = np.sin(t8)
         t24 = np.where(t4, 0.0, 0.5)
-        t25 = t24
-        t26 = (t5 * t25) / t8
-        t27 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-        t28 = t3 * (2.505210838544172e-08 - t27)
-        t29 = t3 * (2.7557319223985893e-06 - t28)
-        t30 = t3 * (0.0001984126984126984 - t29)
-        t31 = (
-            t3 * (0.008333333333333333 - t30)
+        t25 = (t5 * t24) / t8
+        t26 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+        t27 = t3 * (2.505210838544172e-08 - t26)
+        t28 = t3 * (2.7557319223985893e-06 - t27)
+        t29 = t3 * (0.0001984126984126984 - t28)
+        t30 = (
+            t3 * (0.008333333333333333 - t29)
             - t3
             * (
-                t30
+                t29
                 - t3
                 * (
-                    t29
+                    t28
                     - t3
                     * (
-                        t28
+                        t27
                         - t3
-                        * (t27 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        * (t26 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -1740,46 +1692,44 @@ def _from_rotvec_with_tangent_jacobians__full(shape, r):
             )
             - 0.16666666666666666
         )
-        t32 = t0 * t31
-        t33 = np.where(t4, -t0 * t21 - t32 * t22, -t26 * t23)
-        t34 = (0.5) * t11
-        t35 = np.cos(t8)
-        t36 = (t35 / t8) + ((-t23) / t8 / t8)
-        t37 = np.where(t4, t32, t26 * t36)
-        t38 = t0 * t37 + t34
-        t39 = t1 * t37
-        t40 = t37 * t2
-        t41 = t25
-        t42 = (t6 * t41) / t8
-        t43 = t1 * t31
-        t44 = np.where(t4, -t1 * t21 - t43 * t22, -t42 * t23)
-        t45 = np.where(t4, t43, t42 * t36)
-        t46 = t0 * t45
-        t47 = t1 * t45 + t34
-        t48 = t45 * t2
-        t49 = t25
-        t50 = (t7 * t49) / t8
-        t51 = t2 * t31
-        t52 = np.where(t4, -t2 * t21 - t51 * t22, -t50 * t23)
-        t53 = np.where(t4, t51, t50 * t36)
-        t54 = t0 * t53
-        t55 = t1 * t53
-        t56 = t53 * t2 + t34
+        t31 = t0 * t30
+        t32 = np.where(t4, -t0 * t21 - t31 * t22, -t25 * t23)
+        t33 = (0.5) * t11
+        t34 = np.cos(t8)
+        t35 = (t34 / t8) + ((-t23) / t8 / t8)
+        t36 = np.where(t4, t31, t25 * t35)
+        t37 = t0 * t36 + t33
+        t38 = t1 * t36
+        t39 = t36 * t2
+        t40 = (t6 * t24) / t8
+        t41 = t1 * t30
+        t42 = np.where(t4, -t1 * t21 - t41 * t22, -t40 * t23)
+        t43 = np.where(t4, t41, t40 * t35)
+        t44 = t0 * t43
+        t45 = t1 * t43 + t33
+        t46 = t43 * t2
+        t47 = (t7 * t24) / t8
+        t48 = t2 * t30
+        t49 = np.where(t4, -t2 * t21 - t48 * t22, -t47 * t23)
+        t50 = np.where(t4, t48, t47 * t35)
+        t51 = t0 * t50
+        t52 = t1 * t50
+        t53 = t50 * t2 + t33
         return (
             pack(shape, (4,), [t10, t12, t13, t14]),
             pack(
                 shape,
                 (3, 3),
                 [
-                    t38 * t15 + t39 * t16 - t40 * t18 - t33 * t17,
-                    t46 * t15 + t47 * t16 - t48 * t18 - t44 * t17,
-                    t54 * t15 + t55 * t16 - t56 * t18 - t52 * t17,
-                    t39 * t15 + t40 * t17 - t38 * t16 - t33 * t18,
-                    t47 * t15 + t48 * t17 - t46 * t16 - t44 * t18,
-                    t55 * t15 + t56 * t17 - t54 * t16 - t52 * t18,
-                    t38 * t18 + t40 * t15 - t39 * t17 - t33 * t16,
-                    t46 * t18 + t48 * t15 - t47 * t17 - t44 * t16,
-                    t54 * t18 + t56 * t15 - t55 * t17 - t52 * t16,
+                    t37 * t15 + t38 * t16 - t39 * t18 - t32 * t17,
+                    t44 * t15 + t45 * t16 - t46 * t18 - t42 * t17,
+                    t51 * t15 + t52 * t16 - t53 * t18 - t49 * t17,
+                    t38 * t15 + t39 * t17 - t37 * t16 - t32 * t18,
+                    t45 * t15 + t46 * t17 - t44 * t16 - t42 * t18,
+                    t52 * t15 + t53 * t17 - t51 * t16 - t49 * t18,
+                    t37 * t18 + t39 * t15 - t38 * t17 - t32 * t16,
+                    t44 * t18 + t46 * t15 - t45 * t17 - t42 * t16,
+                    t51 * t18 + t53 * t15 - t52 * t17 - t49 * t16,
                 ],
             ),
         ), True
@@ -1834,18 +1784,17 @@ def _from_rotvec_with_tangent_jacobians(shape, r):
         t13 = (0.5) * r_2
         t14 = t13 * t9
         t15 = t9 * t7
-        t16 = t15
-        t17 = np.where(t4, 0.6666666666666666, ((1.0 - t16) / t5))
-        t18 = t8 * t17
-        t19 = t11 * t18
-        t20 = t9 * t9
-        t21 = -t20 * t13
-        t22 = t18 * t13
-        t23 = -t11 * t20
-        t24 = t11 * t17
-        t25 = t24 * t13
-        t26 = -t8 * t20
-        t27 = t13 * t17
+        t16 = np.where(t4, 0.6666666666666666, ((1.0 - t15) / t5))
+        t17 = t8 * t16
+        t18 = t11 * t17
+        t19 = t9 * t9
+        t20 = -t19 * t13
+        t21 = t17 * t13
+        t22 = -t11 * t19
+        t23 = t11 * t16
+        t24 = t23 * t13
+        t25 = -t8 * t19
+        t26 = t13 * t16
         ok = t0 + t1 + t2 <= 1.157920892373162e77
         return (
             pack(shape, (4,), [t7, t10, t12, t14]),
@@ -1853,15 +1802,15 @@ def _from_rotvec_with_tangent_jacobians(shape, r):
                 shape,
                 (3, 3),
                 [
-                    t8 * t18 + t16,
-                    t19 - t21,
-                    t23 + t22,
-                    t21 + t19,
-                    t11 * t24 + t16,
-                    t25 - t26,
-                    t22 - t23,
-                    t26 + t25,
-                    t27 * t13 + t16,
+                    t8 * t17 + t15,
+                    t18 - t20,
+                    t22 + t21,
+                    t20 + t18,
+                    t11 * t23 + t15,
+                    t24 - t25,
+                    t21 - t22,
+                    t25 + t24,
+                    t26 * t13 + t15,
                 ],
             ),
         ), ok
@@ -2102,83 +2051,77 @@ def _to_rotvec_with_jacobians(shape, q):
         t67 = np.where(t17, 0.0, t66)
         t68 = np.where(t5, t52 * t12 + t58 * t49, t67)
         t69 = t0 / t7
-        t70 = t69
-        t71 = t70 * t53
-        t72 = np.where(t20, 0.0, t0)
-        t73 = t72
-        t74 = (0.5) / np.sqrt(t24)
-        t75 = 2.0 * t21 * t73
-        t76 = t75 * t74
-        t77 = t76 / t59
-        t78 = t28 + 1.5707963267948966
-        t79 = (t63 * q_0) / t27 / t27
-        t80 = np.where(t26, 0.0, t76)
-        t81 = t80 * t79
-        t82 = 1.0 / t60 / t29
-        t83 = t76 * t82
-        t84 = t83 / t25
-        t85 = t31 + 3.141592653589793
-        t86 = np.where(t16, t84 - t30 * t77, t84 - t77 * t85)
-        t87 = np.where(t26, t86, (t81 / t25) - t77 * t78)
-        t88 = np.where(t19, t34 * t73 + t87 * t21, 0.0)
-        t89 = np.where(t17, 0.0, t88)
-        t90 = np.where(t5, t70 * t12 + t71 * t49, t89)
-        t91 = t70
-        t92 = t91 * t54
-        t93 = t73
-        t94 = 2.0 * t22 * t93
-        t95 = t94 * t74
-        t96 = t95 / t59
-        t97 = np.where(t26, 0.0, t95)
-        t98 = t97 * t79
-        t99 = t95 * t82
-        t100 = t99 / t25
-        t101 = np.where(t16, t100 - t30 * t96, t100 - t85 * t96)
-        t102 = np.where(t26, t101, (t98 / t25) - t78 * t96)
-        t103 = np.where(t19, t102 * t21, 0.0)
-        t104 = np.where(t17, 0.0, t103)
-        t105 = np.where(t5, t92 * t49, t104)
-        t106 = t70
-        t107 = t106 * t55
-        t108 = t73
-        t109 = 2.0 * t23 * t108
-        t110 = t109 * t74
-        t111 = t110 / t59
-        t112 = np.where(t26, 0.0, t110)
-        t113 = t112 * t79
-        t114 = t110 * t82
-        t115 = t114 / t25
-        t116 = np.where(t16, t115 - t30 * t111, t115 - t85 * t111)
-        t117 = np.where(t26, t116, (t113 / t25) - t78 * t111)
-        t118 = np.where(t19, t117 * t21, 0.0)
-        t119 = np.where(t17, 0.0, t118)
-        t120 = np.where(t5, t107 * t49, t119)
-        t121 = t9 * t48
-        t122 = np.where(t19, t22 * t65, t0)
+        t70 = t69 * t53
+        t71 = np.where(t20, 0.0, t0)
+        t72 = (0.5) / np.sqrt(t24)
+        t73 = 2.0 * t21 * t71
+        t74 = t73 * t72
+        t75 = t74 / t59
+        t76 = t28 + 1.5707963267948966
+        t77 = (t63 * q_0) / t27 / t27
+        t78 = np.where(t26, 0.0, t74)
+        t79 = t78 * t77
+        t80 = 1.0 / t60 / t29
+        t81 = t74 * t80
+        t82 = t81 / t25
+        t83 = t31 + 3.141592653589793
+        t84 = np.where(t16, t82 - t30 * t75, t82 - t75 * t83)
+        t85 = np.where(t26, t84, (t79 / t25) - t75 * t76)
+        t86 = np.where(t19, t34 * t71 + t85 * t21, 0.0)
+        t87 = np.where(t17, 0.0, t86)
+        t88 = np.where(t5, t69 * t12 + t70 * t49, t87)
+        t89 = t69 * t54
+        t90 = 2.0 * t22 * t71
+        t91 = t90 * t72
+        t92 = t91 / t59
+        t93 = np.where(t26, 0.0, t91)
+        t94 = t93 * t77
+        t95 = t91 * t80
+        t96 = t95 / t25
+        t97 = np.where(t16, t96 - t30 * t92, t96 - t83 * t92)
+        t98 = np.where(t26, t97, (t94 / t25) - t76 * t92)
+        t99 = np.where(t19, t98 * t21, 0.0)
+        t100 = np.where(t17, 0.0, t99)
+        t101 = np.where(t5, t89 * t49, t100)
+        t102 = t69 * t55
+        t103 = 2.0 * t23 * t71
+        t104 = t103 * t72
+        t105 = t104 / t59
+        t106 = np.where(t26, 0.0, t104)
+        t107 = t106 * t77
+        t108 = t104 * t80
+        t109 = t108 / t25
+        t110 = np.where(t16, t109 - t30 * t105, t109 - t83 * t105)
+        t111 = np.where(t26, t110, (t107 / t25) - t76 * t105)
+        t112 = np.where(t19, t111 * t21, 0.0)
+        t113 = np.where(t17, 0.0, t112)
+        t114 = np.where(t5, t102 * t49, t113)
+        t115 = t9 * t48
+        t116 = np.where(t19, t22 * t65, t0)
+        t117 = np.where(t17, 0.0, t116)
+        t118 = np.where(t5, t56 * t12 + t58 * t115, t117)
+        t119 = np.where(t19, t22 * t85, 0.0)
+        t120 = np.where(t17, 0.0, t119)
+        t121 = np.where(t5, t70 * t115, t120)
+        t122 = np.where(t19, t22 * t98 + t71 * t34, 0.0)
         t123 = np.where(t17, 0.0, t122)
-        t124 = np.where(t5, t56 * t12 + t58 * t121, t123)
-        t125 = np.where(t19, t22 * t87, 0.0)
+        t124 = np.where(t5, t69 * t12 + t89 * t115, t123)
+        t125 = np.where(t19, t22 * t111, 0.0)
         t126 = np.where(t17, 0.0, t125)
-        t127 = np.where(t5, t71 * t121, t126)
-        t128 = np.where(t19, t22 * t102 + t93 * t34, 0.0)
-        t129 = np.where(t17, 0.0, t128)
-        t130 = np.where(t5, t91 * t12 + t92 * t121, t129)
-        t131 = np.where(t19, t22 * t117, 0.0)
-        t132 = np.where(t17, 0.0, t131)
-        t133 = np.where(t5, t107 * t121, t132)
-        t134 = t10 * t48
-        t135 = np.where(t19, t23 * t65, t0)
+        t127 = np.where(t5, t102 * t115, t126)
+        t128 = t10 * t48
+        t129 = np.where(t19, t23 * t65, t0)
+        t130 = np.where(t17, 0.0, t129)
+        t131 = np.where(t5, t57 * t12 + t58 * t128, t130)
+        t132 = np.where(t19, t23 * t85, 0.0)
+        t133 = np.where(t17, 0.0, t132)
+        t134 = np.where(t5, t70 * t128, t133)
+        t135 = np.where(t19, t23 * t98, 0.0)
         t136 = np.where(t17, 0.0, t135)
-        t137 = np.where(t5, t57 * t12 + t58 * t134, t136)
-        t138 = np.where(t19, t23 * t87, 0.0)
+        t137 = np.where(t5, t89 * t128, t136)
+        t138 = np.where(t19, t23 * t111 + t71 * t34, 0.0)
         t139 = np.where(t17, 0.0, t138)
-        t140 = np.where(t5, t71 * t134, t139)
-        t141 = np.where(t19, t23 * t102, 0.0)
-        t142 = np.where(t17, 0.0, t141)
-        t143 = np.where(t5, t92 * t134, t142)
-        t144 = np.where(t19, t23 * t117 + t108 * t34, 0.0)
-        t145 = np.where(t17, 0.0, t144)
-        t146 = np.where(t5, t106 * t12 + t107 * t134, t145)
+        t140 = np.where(t5, t69 * t12 + t102 * t128, t139)
         ok = (
             (t24 >= 8.636168555094445e-78)
             & (t24 <= 1.157920892373162e77)
@@ -2191,17 +2134,17 @@ def _to_rotvec_with_jacobians(shape, q):
                 (3, 4),
                 [
                     2.0 * t68,
-                    2.0 * t90,
-                    2.0 * t105,
-                    2.0 * t120,
+                    2.0 * t88,
+                    2.0 * t101,
+                    2.0 * t114,
+                    2.0 * t118,
+                    2.0 * t121,
                     2.0 * t124,
                     2.0 * t127,
-                    2.0 * t130,
-                    2.0 * t133,
+                    2.0 * t131,
+                    2.0 * t134,
                     2.0 * t137,
                     2.0 * t140,
-                    2.0 * t143,
-                    2.0 * t146,
                 ],
             ),
         ), ok
@@ -2327,73 +2270,67 @@ def _to_rotvec__full(shape, q):
         t64 = np.where(t16, 0.0, t63)
         t65 = np.where(t5, t53 * t12 + t59 * t50, t64)
         t66 = t0 / t7
-        t67 = t66
-        t68 = t67 * t54
-        t69 = t61 * q_0
-        t70 = t33 * t69
-        t71 = np.where(t18, 0.0, t0)
-        t72 = t71
-        t73 = t26 * t72
-        t74 = (t27 * t73) / t30
-        t75 = t27 / t60
-        t76 = (t73 / t30) - t74 * t75
-        t77 = np.where(t32, t74 * t70 + t76 * t31, 0.0)
-        t78 = np.where(t16, 0.0, t77)
-        t79 = np.where(t5, t67 * t12 + t68 * t50, t78)
-        t80 = t67
-        t81 = t80 * t55
-        t82 = t72
-        t83 = t82 * t26
-        t84 = (t28 * t83) / t30
-        t85 = -t84 * t75
-        t86 = np.where(t32, t84 * t70 + t85 * t31, 0.0)
-        t87 = np.where(t16, 0.0, t86)
-        t88 = np.where(t5, t81 * t50, t87)
-        t89 = t67
-        t90 = t89 * t56
-        t91 = t72
-        t92 = t91 * t26
-        t93 = (t29 * t92) / t30
-        t94 = -t93 * t75
-        t95 = np.where(t32, t93 * t70 + t94 * t31, 0.0)
-        t96 = np.where(t16, 0.0, t95)
-        t97 = np.where(t5, t90 * t50, t96)
-        t98 = t9 * t49
-        t99 = np.where(t32, -t37 * t62, t0)
+        t67 = t66 * t54
+        t68 = t61 * q_0
+        t69 = t33 * t68
+        t70 = np.where(t18, 0.0, t0)
+        t71 = t26 * t70
+        t72 = (t27 * t71) / t30
+        t73 = t27 / t60
+        t74 = (t71 / t30) - t72 * t73
+        t75 = np.where(t32, t72 * t69 + t74 * t31, 0.0)
+        t76 = np.where(t16, 0.0, t75)
+        t77 = np.where(t5, t66 * t12 + t67 * t50, t76)
+        t78 = t66 * t55
+        t79 = t70 * t26
+        t80 = (t28 * t79) / t30
+        t81 = -t80 * t73
+        t82 = np.where(t32, t80 * t69 + t81 * t31, 0.0)
+        t83 = np.where(t16, 0.0, t82)
+        t84 = np.where(t5, t78 * t50, t83)
+        t85 = t66 * t56
+        t86 = t70 * t26
+        t87 = (t29 * t86) / t30
+        t88 = -t87 * t73
+        t89 = np.where(t32, t87 * t69 + t88 * t31, 0.0)
+        t90 = np.where(t16, 0.0, t89)
+        t91 = np.where(t5, t85 * t50, t90)
+        t92 = t9 * t49
+        t93 = np.where(t32, -t37 * t62, t0)
+        t94 = np.where(t16, 0.0, t93)
+        t95 = np.where(t5, t57 * t12 + t59 * t92, t94)
+        t96 = t37 * t68
+        t97 = t28 / t60
+        t98 = -t72 * t97
+        t99 = np.where(t32, t72 * t96 + t98 * t31, 0.0)
         t100 = np.where(t16, 0.0, t99)
-        t101 = np.where(t5, t57 * t12 + t59 * t98, t100)
-        t102 = t37 * t69
-        t103 = t28 / t60
-        t104 = -t74 * t103
-        t105 = np.where(t32, t74 * t102 + t104 * t31, 0.0)
-        t106 = np.where(t16, 0.0, t105)
-        t107 = np.where(t5, t68 * t98, t106)
-        t108 = (t83 / t30) - t84 * t103
-        t109 = np.where(t32, t84 * t102 + t108 * t31, 0.0)
-        t110 = np.where(t16, 0.0, t109)
-        t111 = np.where(t5, t80 * t12 + t81 * t98, t110)
-        t112 = -t93 * t103
-        t113 = np.where(t32, t93 * t102 + t112 * t31, 0.0)
-        t114 = np.where(t16, 0.0, t113)
-        t115 = np.where(t5, t90 * t98, t114)
-        t116 = t10 * t49
-        t117 = np.where(t32, -t41 * t62, t0)
+        t101 = np.where(t5, t67 * t92, t100)
+        t102 = (t79 / t30) - t80 * t97
+        t103 = np.where(t32, t80 * t96 + t102 * t31, 0.0)
+        t104 = np.where(t16, 0.0, t103)
+        t105 = np.where(t5, t66 * t12 + t78 * t92, t104)
+        t106 = -t87 * t97
+        t107 = np.where(t32, t87 * t96 + t106 * t31, 0.0)
+        t108 = np.where(t16, 0.0, t107)
+        t109 = np.where(t5, t85 * t92, t108)
+        t110 = t10 * t49
+        t111 = np.where(t32, -t41 * t62, t0)
+        t112 = np.where(t16, 0.0, t111)
+        t113 = np.where(t5, t58 * t12 + t59 * t110, t112)
+        t114 = t41 * t68
+        t115 = t29 / t60
+        t116 = -t72 * t115
+        t117 = np.where(t32, t72 * t114 + t116 * t31, 0.0)
         t118 = np.where(t16, 0.0, t117)
-        t119 = np.where(t5, t58 * t12 + t59 * t116, t118)
-        t120 = t41 * t69
-        t121 = t29 / t60
-        t122 = -t74 * t121
-        t123 = np.where(t32, t74 * t120 + t122 * t31, 0.0)
-        t124 = np.where(t16, 0.0, t123)
-        t125 = np.where(t5, t68 * t116, t124)
-        t126 = -t84 * t121
-        t127 = np.where(t32, t84 * t120 + t126 * t31, 0.0)
-        t128 = np.where(t16, 0.0, t127)
-        t129 = np.where(t5, t81 * t116, t128)
-        t130 = (t92 / t30) - t93 * t121
-        t131 = np.where(t32, t93 * t120 + t130 * t31, 0.0)
-        t132 = np.where(t16, 0.0, t131)
-        t133 = np.where(t5, t89 * t12 + t90 * t116, t132)
+        t119 = np.where(t5, t67 * t110, t118)
+        t120 = -t80 * t115
+        t121 = np.where(t32, t80 * t114 + t120 * t31, 0.0)
+        t122 = np.where(t16, 0.0, t121)
+        t123 = np.where(t5, t78 * t110, t122)
+        t124 = (t86 / t30) - t87 * t115
+        t125 = np.where(t32, t87 * t114 + t124 * t31, 0.0)
+        t126 = np.where(t16, 0.0, t125)
+        t127 = np.where(t5, t66 * t12 + t85 * t110, t126)
         return (
             pack(shape, (3,), [2.0 * t36, 2.0 * t40, 2.0 * t44]),
             pack(
@@ -2401,17 +2338,17 @@ def _to_rotvec__full(shape, q):
                 (3, 4),
                 [
                     2.0 * t65,
-                    2.0 * t79,
-                    2.0 * t88,
-                    2.0 * t97,
+                    2.0 * t77,
+                    2.0 * t84,
+                    2.0 * t91,
+                    2.0 * t95,
                     2.0 * t101,
-                    2.0 * t107,
-                    2.0 * t111,
-                    2.0 * t115,
+                    2.0 * t105,
+                    2.0 * t109,
+                    2.0 * t113,
                     2.0 * t119,
-                    2.0 * t125,
-                    2.0 * t129,
-                    2.0 * t133,
+                    2.0 * t123,
+                    2.0 * t127,
                 ],
             ),
         ), True
@@ -2524,127 +2461,120 @@ def _to_rotvec_with_tangent_jacobians__full(shape, q):
         t51 = t2 / t7 / t7
         t52 = (0.5) * t0
         t53 = t52 * q_0
-        t54 = t53
-        t55 = t52 * q_1
-        t56 = np.where(t6, 0.0, -t55)
-        t57 = (t54 / t7) - t56 * t51
-        t58 = 2.0 * t8
-        t59 = 2.0 * t9
-        t60 = 2.0 * t10
-        t61 = t3 / t7 / t7
-        t62 = t52 * q_3
-        t63 = t62
-        t64 = (t63 / t7) - t56 * t61
-        t65 = t4 / t7 / t7
-        t66 = t52 * q_2
-        t67 = -t66
-        t68 = (t67 / t7) - t56 * t65
-        t69 = t57 * t58 + t64 * t59 + t68 * t60
-        t70 = t30 * t30
-        t71 = 1.0 / t26 / ((t0 * t0) * (q_0 * q_0) + (t70 / t26 / t26))
-        t72 = t33 * t71
-        t73 = t1
-        t74 = t72 * t73
-        t75 = t30 * t72
-        t76 = np.where(t18, 0.0, t54)
-        t77 = t26 * t76
-        t78 = np.where(t18, 0.0, t63)
-        t79 = t78 * t26
-        t80 = np.where(t18, 0.0, t67)
-        t81 = t80 * t26
-        t82 = ((t27 * t77) / t30) + ((t28 * t79) / t30) + ((t29 * t81) / t30)
-        t83 = t27 / t70
-        t84 = (t77 / t30) - t82 * t83
-        t85 = np.where(t32, t82 * t74 + t84 * t31 + t75 * t55, -t55)
-        t86 = np.where(t16, 0.0, t85)
-        t87 = np.where(t5, t57 * t12 + t69 * t50, t86)
-        t88 = -t62
-        t89 = np.where(t6, 0.0, -t66)
-        t90 = (t88 / t7) - t89 * t51
-        t91 = t54
-        t92 = (t91 / t7) - t89 * t61
-        t93 = t55
-        t94 = (t93 / t7) - t89 * t65
-        t95 = t90 * t58 + t92 * t59 + t94 * t60
-        t96 = np.where(t18, 0.0, t88)
-        t97 = t26 * t96
-        t98 = np.where(t18, 0.0, t91)
-        t99 = t98 * t26
-        t100 = np.where(t18, 0.0, t93)
-        t101 = t100 * t26
-        t102 = ((t27 * t97) / t30) + ((t28 * t99) / t30) + ((t29 * t101) / t30)
-        t103 = (t97 / t30) - t102 * t83
-        t104 = np.where(t32, t102 * t74 + t103 * t31 + t75 * t66, -t66)
-        t105 = np.where(t16, 0.0, t104)
-        t106 = np.where(t5, t90 * t12 + t95 * t50, t105)
-        t107 = t66
-        t108 = np.where(t6, 0.0, -t62)
-        t109 = (t107 / t7) - t108 * t51
-        t110 = -t55
-        t111 = (t110 / t7) - t108 * t61
-        t112 = t54
-        t113 = (t112 / t7) - t108 * t65
-        t114 = t109 * t58 + t111 * t59 + t113 * t60
-        t115 = np.where(t18, 0.0, t107)
-        t116 = t26 * t115
-        t117 = np.where(t18, 0.0, t110)
-        t118 = t117 * t26
-        t119 = np.where(t18, 0.0, t112)
-        t120 = t119 * t26
-        t121 = ((t27 * t116) / t30) + ((t28 * t118) / t30) + ((t29 * t120) / t30)
-        t122 = (t116 / t30) - t121 * t83
-        t123 = np.where(t32, t121 * t74 + t122 * t31 + t62 * t75, -t62)
-        t124 = np.where(t16, 0.0, t123)
-        t125 = np.where(t5, t109 * t12 + t114 * t50, t124)
-        t126 = t9 * t49
-        t127 = t71 * t73
-        t128 = t37 * t127
-        t129 = t30 * t71
-        t130 = t37 * t129
-        t131 = t28 / t70
-        t132 = (t79 / t30) - t82 * t131
-        t133 = np.where(t32, t82 * t128 + t132 * t31 + t130 * t55, -t55)
-        t134 = np.where(t16, 0.0, t133)
-        t135 = np.where(t5, t64 * t12 + t69 * t126, t134)
-        t136 = (t99 / t30) - t102 * t131
-        t137 = np.where(t32, t102 * t128 + t136 * t31 + t130 * t66, -t66)
-        t138 = np.where(t16, 0.0, t137)
-        t139 = np.where(t5, t92 * t12 + t95 * t126, t138)
-        t140 = (t118 / t30) - t121 * t131
-        t141 = np.where(t32, t121 * t128 + t140 * t31 + t62 * t130, -t62)
-        t142 = np.where(t16, 0.0, t141)
-        t143 = np.where(t5, t111 * t12 + t114 * t126, t142)
-        t144 = t10 * t49
-        t145 = t41 * t127
-        t146 = t41 * t129
-        t147 = t29 / t70
-        t148 = (t81 / t30) - t82 * t147
-        t149 = np.where(t32, t82 * t145 + t148 * t31 + t146 * t55, -t55)
-        t150 = np.where(t16, 0.0, t149)
-        t151 = np.where(t5, t68 * t12 + t69 * t144, t150)
-        t152 = (t101 / t30) - t102 * t147
-        t153 = np.where(t32, t102 * t145 + t152 * t31 + t66 * t146, -t66)
-        t154 = np.where(t16, 0.0, t153)
-        t155 = np.where(t5, t94 * t12 + t95 * t144, t154)
-        t156 = (t120 / t30) - t121 * t147
-        t157 = np.where(t32, t121 * t145 + t156 * t31 + t62 * t146, -t62)
-        t158 = np.where(t16, 0.0, t157)
-        t159 = np.where(t5, t113 * t12 + t114 * t144, t158)
+        t54 = t52 * q_1
+        t55 = np.where(t6, 0.0, -t54)
+        t56 = (t53 / t7) - t55 * t51
+        t57 = 2.0 * t8
+        t58 = 2.0 * t9
+        t59 = 2.0 * t10
+        t60 = t3 / t7 / t7
+        t61 = t52 * q_3
+        t62 = (t61 / t7) - t55 * t60
+        t63 = t4 / t7 / t7
+        t64 = t52 * q_2
+        t65 = -t64
+        t66 = (t65 / t7) - t55 * t63
+        t67 = t56 * t57 + t62 * t58 + t66 * t59
+        t68 = t30 * t30
+        t69 = 1.0 / t26 / ((t0 * t0) * (q_0 * q_0) + (t68 / t26 / t26))
+        t70 = t33 * t69
+        t71 = t70 * t1
+        t72 = t30 * t70
+        t73 = np.where(t18, 0.0, t53)
+        t74 = t26 * t73
+        t75 = np.where(t18, 0.0, t61)
+        t76 = t75 * t26
+        t77 = np.where(t18, 0.0, t65)
+        t78 = t77 * t26
+        t79 = ((t27 * t74) / t30) + ((t28 * t76) / t30) + ((t29 * t78) / t30)
+        t80 = t27 / t68
+        t81 = (t74 / t30) - t79 * t80
+        t82 = np.where(t32, t79 * t71 + t81 * t31 + t72 * t54, -t54)
+        t83 = np.where(t16, 0.0, t82)
+        t84 = np.where(t5, t56 * t12 + t67 * t50, t83)
+        t85 = -t61
+        t86 = np.where(t6, 0.0, -t64)
+        t87 = (t85 / t7) - t86 * t51
+        t88 = (t53 / t7) - t86 * t60
+        t89 = (t54 / t7) - t86 * t63
+        t90 = t87 * t57 + t88 * t58 + t89 * t59
+        t91 = np.where(t18, 0.0, t85)
+        t92 = t26 * t91
+        t93 = np.where(t18, 0.0, t53)
+        t94 = t93 * t26
+        t95 = np.where(t18, 0.0, t54)
+        t96 = t95 * t26
+        t97 = ((t27 * t92) / t30) + ((t28 * t94) / t30) + ((t29 * t96) / t30)
+        t98 = (t92 / t30) - t97 * t80
+        t99 = np.where(t32, t97 * t71 + t98 * t31 + t72 * t64, -t64)
+        t100 = np.where(t16, 0.0, t99)
+        t101 = np.where(t5, t87 * t12 + t90 * t50, t100)
+        t102 = np.where(t6, 0.0, -t61)
+        t103 = (t64 / t7) - t102 * t51
+        t104 = -t54
+        t105 = (t104 / t7) - t102 * t60
+        t106 = (t53 / t7) - t102 * t63
+        t107 = t103 * t57 + t105 * t58 + t106 * t59
+        t108 = np.where(t18, 0.0, t64)
+        t109 = t26 * t108
+        t110 = np.where(t18, 0.0, t104)
+        t111 = t110 * t26
+        t112 = np.where(t18, 0.0, t53)
+        t113 = t112 * t26
+        t114 = ((t27 * t109) / t30) + ((t28 * t111) / t30) + ((t29 * t113) / t30)
+        t115 = (t109 / t30) - t114 * t80
+        t116 = np.where(t32, t114 * t71 + t115 * t31 + t61 * t72, -t61)
+        t117 = np.where(t16, 0.0, t116)
+        t118 = np.where(t5, t103 * t12 + t107 * t50, t117)
+        t119 = t9 * t49
+        t120 = t69 * t1
+        t121 = t37 * t120
+        t122 = t30 * t69
+        t123 = t37 * t122
+        t124 = t28 / t68
+        t125 = (t76 / t30) - t79 * t124
+        t126 = np.where(t32, t79 * t121 + t125 * t31 + t123 * t54, -t54)
+        t127 = np.where(t16, 0.0, t126)
+        t128 = np.where(t5, t62 * t12 + t67 * t119, t127)
+        t129 = (t94 / t30) - t97 * t124
+        t130 = np.where(t32, t97 * t121 + t129 * t31 + t123 * t64, -t64)
+        t131 = np.where(t16, 0.0, t130)
+        t132 = np.where(t5, t88 * t12 + t90 * t119, t131)
+        t133 = (t111 / t30) - t114 * t124
+        t134 = np.where(t32, t114 * t121 + t133 * t31 + t61 * t123, -t61)
+        t135 = np.where(t16, 0.0, t134)
+        t136 = np.where(t5, t105 * t12 + t107 * t119, t135)
+        t137 = t10 * t49
+        t138 = t41 * t120
+        t139 = t41 * t122
+        t140 = t29 / t68
+        t141 = (t78 / t30) - t79 * t140
+        t142 = np.where(t32, t79 * t138 + t141 * t31 + t139 * t54, -t54)
+        t143 = np.where(t16, 0.0, t142)
+        t144 = np.where(t5, t66 * t12 + t67 * t137, t143)
+        t145 = (t96 / t30) - t97 * t140
+        t146 = np.where(t32, t97 * t138 + t145 * t31 + t64 * t139, -t64)
+        t147 = np.where(t16, 0.0, t146)
+        t148 = np.where(t5, t89 * t12 + t90 * t137, t147)
+        t149 = (t113 / t30) - t114 * t140
+        t150 = np.where(t32, t114 * t138 + t149 * t31 + t61 * t139, -t61)
+        t151 = np.where(t16, 0.0, t150)
+        t152 = np.where(t5, t106 * t12 + t107 * t137, t151)
         return (
             pack(shape, (3,), [2.0 * t36, 2.0 * t40, 2.0 * t44]),
             pack(
                 shape,
                 (3, 3),
                 [
-                    2.0 * t87,
-                    2.0 * t106,
-                    2.0 * t125,
-                    2.0 * t135,
-                    2.0 * t139,
-                    2.0 * t143,
-                    2.0 * t151,
-                    2.0 * t155,
-                    2.0 * t159,
+                    2.0 * t84,
+                    2.0 * t101,
+                    2.0 * t118,
+                    2.0 * t128,
+                    2.0 * t132,
+                    2.0 * t136,
+                    2.0 * t144,
+                    2.0 * t148,
+                    2.0 * t152,
                 ],
             ),
         ), True
@@ -2686,45 +2616,44 @@ def _to_rotvec_with_tangent_jacobians(shape, q):
         q_3 = q[..., 3]
         t0 = np.where((q_0 < 0.0), -1.0, 1.0)
         t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-        t2 = t1
-        t3 = t2 < 9.313225746154785e-10
-        t4 = 1.0 - 0.3333333333333333 * t2
-        t5 = t0 * q_0
-        t6 = np.where((t2 >= 9.313225746154785e-10), 1.0, t5)
-        t7 = np.where(t3, 1.0, t2)
-        t8 = np.sqrt(t7)
-        t9 = np.arctan2(t8, t5)
-        t10 = t9 / t8
-        t11 = np.where(t3, (t4 / t6), t10)
-        t12 = t0 * t11
-        t13 = t12 * q_1
-        t14 = t12 * q_2
-        t15 = t12 * q_3
-        t16 = t5 * t10
-        t17 = np.where(t3, t4, t16)
-        t18 = np.where(t3, 0.3333333333333333, ((1.0 - t16) / t9 / t9))
-        t19 = t18 * t13
-        t20 = t14 * t19
-        t21 = t15 * t19
-        t22 = t18 * t14
-        t23 = t15 * t22
-        t24 = t18 * t15
+        t2 = t1 < 9.313225746154785e-10
+        t3 = 1.0 - 0.3333333333333333 * t1
+        t4 = t0 * q_0
+        t5 = np.where((t1 >= 9.313225746154785e-10), 1.0, t4)
+        t6 = np.where(t2, 1.0, t1)
+        t7 = np.sqrt(t6)
+        t8 = np.arctan2(t7, t4)
+        t9 = t8 / t7
+        t10 = np.where(t2, (t3 / t5), t9)
+        t11 = t0 * t10
+        t12 = t11 * q_1
+        t13 = t11 * q_2
+        t14 = t11 * q_3
+        t15 = t4 * t9
+        t16 = np.where(t2, t3, t15)
+        t17 = np.where(t2, 0.3333333333333333, ((1.0 - t15) / t8 / t8))
+        t18 = t17 * t12
+        t19 = t13 * t18
+        t20 = t14 * t18
+        t21 = t17 * t13
+        t22 = t14 * t21
+        t23 = t17 * t14
         ok = t1 + (q_0 * q_0) <= 1.157920892373162e77
         return (
-            pack(shape, (3,), [2.0 * t13, 2.0 * t14, 2.0 * t15]),
+            pack(shape, (3,), [2.0 * t12, 2.0 * t13, 2.0 * t14]),
             pack(
                 shape,
                 (3, 3),
                 [
-                    t17 + t13 * t19,
-                    t20 - t15,
-                    t14 + t21,
-                    t15 + t20,
-                    t17 + t14 * t22,
-                    t23 - t13,
-                    t21 - t14,
-                    t13 + t23,
-                    t17 + t15 * t24,
+                    t16 + t12 * t18,
+                    t19 - t14,
+                    t13 + t20,
+                    t14 + t19,
+                    t16 + t13 * t21,
+                    t22 - t12,
+                    t20 - t13,
+                    t12 + t22,
+                    t16 + t14 * t23,
                 ],
             ),
         ), ok
@@ -3006,168 +2935,162 @@ def _from_two_vectors_with_jacobians(shape, a, b):
         t59 = 2.0 * t25
         t60 = t3 / t7 / t7
         t61 = np.where(t0, 0.0, 1.0)
-        t62 = t61
-        t63 = (0.5) / np.sqrt(t6)
-        t64 = 2.0 * t3 * t62
-        t65 = t64 * t63
-        t66 = (t62 / t7) - t65 * t60
-        t67 = np.where(t22, 0.0, t66)
-        t68 = t4 / t7 / t7
-        t69 = -t65 * t68
-        t70 = np.where(t22, 0.0, t69)
-        t71 = t5 / t7 / t7
-        t72 = -t65 * t71
-        t73 = np.where(t22, 0.0, t72)
-        t74 = t67 * t57 + t70 * t58 + t73 * t59
-        t75 = t74 * t56
-        t76 = np.where(t22, 0.0, (0.5) * t75)
-        t77 = np.where(t2, 0.0, t76)
-        t78 = t62
-        t79 = 2.0 * t4 * t78
-        t80 = t79 * t63
-        t81 = -t80 * t60
+        t62 = (0.5) / np.sqrt(t6)
+        t63 = 2.0 * t3 * t61
+        t64 = t63 * t62
+        t65 = (t61 / t7) - t64 * t60
+        t66 = np.where(t22, 0.0, t65)
+        t67 = t4 / t7 / t7
+        t68 = -t64 * t67
+        t69 = np.where(t22, 0.0, t68)
+        t70 = t5 / t7 / t7
+        t71 = -t64 * t70
+        t72 = np.where(t22, 0.0, t71)
+        t73 = t66 * t57 + t69 * t58 + t72 * t59
+        t74 = t73 * t56
+        t75 = np.where(t22, 0.0, (0.5) * t74)
+        t76 = np.where(t2, 0.0, t75)
+        t77 = 2.0 * t4 * t61
+        t78 = t77 * t62
+        t79 = -t78 * t60
+        t80 = np.where(t22, 0.0, t79)
+        t81 = (t61 / t7) - t78 * t67
         t82 = np.where(t22, 0.0, t81)
-        t83 = (t78 / t7) - t80 * t68
+        t83 = -t78 * t70
         t84 = np.where(t22, 0.0, t83)
-        t85 = -t80 * t71
-        t86 = np.where(t22, 0.0, t85)
-        t87 = t82 * t57 + t84 * t58 + t86 * t59
-        t88 = t87 * t56
-        t89 = np.where(t22, 0.0, (0.5) * t88)
-        t90 = np.where(t2, 0.0, t89)
-        t91 = t62
-        t92 = 2.0 * t5 * t91
-        t93 = t92 * t63
-        t94 = -t93 * t60
-        t95 = np.where(t22, 0.0, t94)
-        t96 = -t93 * t68
-        t97 = np.where(t22, 0.0, t96)
-        t98 = (t91 / t7) - t93 * t71
-        t99 = np.where(t22, 0.0, t98)
-        t100 = t95 * t57 + t97 * t58 + t99 * t59
-        t101 = t100 * t56
-        t102 = np.where(t22, 0.0, (0.5) * t101)
-        t103 = np.where(t2, 0.0, t102)
-        t104 = t36 / t42 / t42
-        t105 = t17 / t27
-        t106 = (t20 * t16 - t17 * t19) / t27 / t27
-        t107 = np.where(t34, -t72, t69)
-        t108 = np.where(t33, 0.0, t107)
-        t109 = (0.5) / np.sqrt(t41)
-        t110 = 2.0 * t36
-        t111 = 2.0 * t38
-        t112 = 2.0 * t40
-        t113 = np.where(t34, 0.0, -t66)
-        t114 = np.where(t33, t72, t113)
-        t115 = np.where(t34, t66, 0.0)
-        t116 = np.where(t33, -t69, t115)
-        t117 = t108 * t110 + t114 * t111 + t116 * t112
-        t118 = t117 * t109
-        t119 = np.where(t22, (t108 / t42) - t118 * t104, ((t20 * t69) / t27) - t75 * t106 - t72 * t105)
-        t120 = np.where(t2, 0.0, t119)
-        t121 = np.where(t34, -t85, t83)
-        t122 = np.where(t33, 0.0, t121)
-        t123 = np.where(t34, 0.0, -t81)
-        t124 = np.where(t33, t85, t123)
-        t125 = np.where(t34, t81, 0.0)
-        t126 = np.where(t33, -t83, t125)
-        t127 = t122 * t110 + t124 * t111 + t126 * t112
-        t128 = t127 * t109
-        t129 = np.where(t22, (t122 / t42) - t128 * t104, ((t20 * t83) / t27) - t88 * t106 - t85 * t105)
-        t130 = np.where(t2, 0.0, t129)
-        t131 = np.where(t34, -t98, t96)
-        t132 = np.where(t33, 0.0, t131)
-        t133 = np.where(t34, 0.0, -t94)
-        t134 = np.where(t33, t98, t133)
-        t135 = np.where(t34, t94, 0.0)
-        t136 = np.where(t33, -t96, t135)
-        t137 = t132 * t110 + t134 * t111 + t136 * t112
-        t138 = t137 * t109
-        t139 = np.where(t22, (t132 / t42) - t138 * t104, ((t20 * t96) / t27) - t101 * t106 - t98 * t105)
-        t140 = np.where(t2, 0.0, t139)
-        t141 = t38 / t42 / t42
-        t142 = t20 / t27
-        t143 = (t14 * t19 - t20 * t8) / t27 / t27
-        t144 = np.where(t22, (t114 / t42) - t118 * t141, ((t14 * t72) / t27) - t75 * t143 - t66 * t142)
-        t145 = np.where(t2, 0.0, t144)
-        t146 = np.where(t22, (t124 / t42) - t128 * t141, ((t14 * t85) / t27) - t88 * t143 - t81 * t142)
-        t147 = np.where(t2, 0.0, t146)
-        t148 = np.where(t22, (t134 / t42) - t138 * t141, ((t14 * t98) / t27) - t101 * t143 - t94 * t142)
-        t149 = np.where(t2, 0.0, t148)
-        t150 = t40 / t42 / t42
-        t151 = t14 / t27
-        t152 = (t17 * t8 - t14 * t16) / t27 / t27
-        t153 = np.where(t22, (t116 / t42) - t118 * t150, ((t17 * t66) / t27) - t75 * t152 - t69 * t151)
-        t154 = np.where(t2, 0.0, t153)
-        t155 = np.where(t22, (t126 / t42) - t128 * t150, ((t17 * t81) / t27) - t88 * t152 - t83 * t151)
-        t156 = np.where(t2, 0.0, t155)
-        t157 = np.where(t22, (t136 / t42) - t138 * t150, ((t17 * t94) / t27) - t101 * t152 - t96 * t151)
-        t158 = np.where(t2, 0.0, t157)
-        t159 = t9 / t13 / t13
-        t160 = np.where(t1, 0.0, 1.0)
-        t161 = t160
-        t162 = (0.5) / np.sqrt(t12)
-        t163 = 2.0 * t9 * t161
-        t164 = t163 * t162
-        t165 = (t161 / t13) - t164 * t159
-        t166 = np.where(t22, 0.0, t165)
-        t167 = t10 / t13 / t13
-        t168 = -t164 * t167
-        t169 = np.where(t22, 0.0, t168)
-        t170 = t11 / t13 / t13
-        t171 = -t164 * t170
-        t172 = np.where(t22, 0.0, t171)
-        t173 = t166 * t57 + t169 * t58 + t172 * t59
-        t174 = t173 * t56
-        t175 = np.where(t22, 0.0, (0.5) * t174)
-        t176 = np.where(t2, 0.0, t175)
-        t177 = t161
-        t178 = 2.0 * t10 * t177
-        t179 = t178 * t162
-        t180 = -t179 * t159
-        t181 = np.where(t22, 0.0, t180)
-        t182 = (t177 / t13) - t179 * t167
-        t183 = np.where(t22, 0.0, t182)
-        t184 = -t179 * t170
-        t185 = np.where(t22, 0.0, t184)
-        t186 = t181 * t57 + t183 * t58 + t185 * t59
-        t187 = t186 * t56
-        t188 = np.where(t22, 0.0, (0.5) * t187)
-        t189 = np.where(t2, 0.0, t188)
-        t190 = t161
-        t191 = 2.0 * t11 * t190
-        t192 = t191 * t162
-        t193 = -t192 * t159
-        t194 = np.where(t22, 0.0, t193)
-        t195 = -t192 * t167
-        t196 = np.where(t22, 0.0, t195)
-        t197 = (t190 / t13) - t192 * t170
-        t198 = np.where(t22, 0.0, t197)
-        t199 = t194 * t57 + t196 * t58 + t198 * t59
-        t200 = t199 * t56
-        t201 = np.where(t22, 0.0, (0.5) * t200)
-        t202 = np.where(t2, 0.0, t201)
-        t203 = t19 / t27
-        t204 = np.where(t22, 0.0, ((t171 * t16) / t27) - t168 * t203 - t174 * t106)
-        t205 = np.where(t2, 0.0, t204)
-        t206 = np.where(t22, 0.0, ((t184 * t16) / t27) - t182 * t203 - t187 * t106)
-        t207 = np.where(t2, 0.0, t206)
-        t208 = np.where(t22, 0.0, ((t197 * t16) / t27) - t195 * t203 - t200 * t106)
-        t209 = np.where(t2, 0.0, t208)
-        t210 = t8 / t27
-        t211 = np.where(t22, 0.0, ((t165 * t19) / t27) - t171 * t210 - t174 * t143)
-        t212 = np.where(t2, 0.0, t211)
-        t213 = np.where(t22, 0.0, ((t180 * t19) / t27) - t184 * t210 - t187 * t143)
-        t214 = np.where(t2, 0.0, t213)
-        t215 = np.where(t22, 0.0, ((t193 * t19) / t27) - t197 * t210 - t200 * t143)
-        t216 = np.where(t2, 0.0, t215)
-        t217 = t16 / t27
-        t218 = np.where(t22, 0.0, ((t168 * t8) / t27) - t165 * t217 - t174 * t152)
-        t219 = np.where(t2, 0.0, t218)
-        t220 = np.where(t22, 0.0, ((t182 * t8) / t27) - t180 * t217 - t187 * t152)
-        t221 = np.where(t2, 0.0, t220)
-        t222 = np.where(t22, 0.0, ((t195 * t8) / t27) - t193 * t217 - t200 * t152)
-        t223 = np.where(t2, 0.0, t222)
+        t85 = t80 * t57 + t82 * t58 + t84 * t59
+        t86 = t85 * t56
+        t87 = np.where(t22, 0.0, (0.5) * t86)
+        t88 = np.where(t2, 0.0, t87)
+        t89 = 2.0 * t5 * t61
+        t90 = t89 * t62
+        t91 = -t90 * t60
+        t92 = np.where(t22, 0.0, t91)
+        t93 = -t90 * t67
+        t94 = np.where(t22, 0.0, t93)
+        t95 = (t61 / t7) - t90 * t70
+        t96 = np.where(t22, 0.0, t95)
+        t97 = t92 * t57 + t94 * t58 + t96 * t59
+        t98 = t97 * t56
+        t99 = np.where(t22, 0.0, (0.5) * t98)
+        t100 = np.where(t2, 0.0, t99)
+        t101 = t36 / t42 / t42
+        t102 = t17 / t27
+        t103 = (t20 * t16 - t17 * t19) / t27 / t27
+        t104 = np.where(t34, -t71, t68)
+        t105 = np.where(t33, 0.0, t104)
+        t106 = (0.5) / np.sqrt(t41)
+        t107 = 2.0 * t36
+        t108 = 2.0 * t38
+        t109 = 2.0 * t40
+        t110 = np.where(t34, 0.0, -t65)
+        t111 = np.where(t33, t71, t110)
+        t112 = np.where(t34, t65, 0.0)
+        t113 = np.where(t33, -t68, t112)
+        t114 = t105 * t107 + t111 * t108 + t113 * t109
+        t115 = t114 * t106
+        t116 = np.where(t22, (t105 / t42) - t115 * t101, ((t20 * t68) / t27) - t74 * t103 - t71 * t102)
+        t117 = np.where(t2, 0.0, t116)
+        t118 = np.where(t34, -t83, t81)
+        t119 = np.where(t33, 0.0, t118)
+        t120 = np.where(t34, 0.0, -t79)
+        t121 = np.where(t33, t83, t120)
+        t122 = np.where(t34, t79, 0.0)
+        t123 = np.where(t33, -t81, t122)
+        t124 = t119 * t107 + t121 * t108 + t123 * t109
+        t125 = t124 * t106
+        t126 = np.where(t22, (t119 / t42) - t125 * t101, ((t20 * t81) / t27) - t86 * t103 - t83 * t102)
+        t127 = np.where(t2, 0.0, t126)
+        t128 = np.where(t34, -t95, t93)
+        t129 = np.where(t33, 0.0, t128)
+        t130 = np.where(t34, 0.0, -t91)
+        t131 = np.where(t33, t95, t130)
+        t132 = np.where(t34, t91, 0.0)
+        t133 = np.where(t33, -t93, t132)
+        t134 = t129 * t107 + t131 * t108 + t133 * t109
+        t135 = t134 * t106
+        t136 = np.where(t22, (t129 / t42) - t135 * t101, ((t20 * t93) / t27) - t98 * t103 - t95 * t102)
+        t137 = np.where(t2, 0.0, t136)
+        t138 = t38 / t42 / t42
+        t139 = t20 / t27
+        t140 = (t14 * t19 - t20 * t8) / t27 / t27
+        t141 = np.where(t22, (t111 / t42) - t115 * t138, ((t14 * t71) / t27) - t74 * t140 - t65 * t139)
+        t142 = np.where(t2, 0.0, t141)
+        t143 = np.where(t22, (t121 / t42) - t125 * t138, ((t14 * t83) / t27) - t86 * t140 - t79 * t139)
+        t144 = np.where(t2, 0.0, t143)
+        t145 = np.where(t22, (t131 / t42) - t135 * t138, ((t14 * t95) / t27) - t98 * t140 - t91 * t139)
+        t146 = np.where(t2, 0.0, t145)
+        t147 = t40 / t42 / t42
+        t148 = t14 / t27
+        t149 = (t17 * t8 - t14 * t16) / t27 / t27
+        t150 = np.where(t22, (t113 / t42) - t115 * t147, ((t17 * t65) / t27) - t74 * t149 - t68 * t148)
+        t151 = np.where(t2, 0.0, t150)
+        t152 = np.where(t22, (t123 / t42) - t125 * t147, ((t17 * t79) / t27) - t86 * t149 - t81 * t148)
+        t153 = np.where(t2, 0.0, t152)
+        t154 = np.where(t22, (t133 / t42) - t135 * t147, ((t17 * t91) / t27) - t98 * t149 - t93 * t148)
+        t155 = np.where(t2, 0.0, t154)
+        t156 = t9 / t13 / t13
+        t157 = np.where(t1, 0.0, 1.0)
+        t158 = (0.5) / np.sqrt(t12)
+        t159 = 2.0 * t9 * t157
+        t160 = t159 * t158
+        t161 = (t157 / t13) - t160 * t156
+        t162 = np.where(t22, 0.0, t161)
+        t163 = t10 / t13 / t13
+        t164 = -t160 * t163
+        t165 = np.where(t22, 0.0, t164)
+        t166 = t11 / t13 / t13
+        t167 = -t160 * t166
+        t168 = np.where(t22, 0.0, t167)
+        t169 = t162 * t57 + t165 * t58 + t168 * t59
+        t170 = t169 * t56
+        t171 = np.where(t22, 0.0, (0.5) * t170)
+        t172 = np.where(t2, 0.0, t171)
+        t173 = 2.0 * t10 * t157
+        t174 = t173 * t158
+        t175 = -t174 * t156
+        t176 = np.where(t22, 0.0, t175)
+        t177 = (t157 / t13) - t174 * t163
+        t178 = np.where(t22, 0.0, t177)
+        t179 = -t174 * t166
+        t180 = np.where(t22, 0.0, t179)
+        t181 = t176 * t57 + t178 * t58 + t180 * t59
+        t182 = t181 * t56
+        t183 = np.where(t22, 0.0, (0.5) * t182)
+        t184 = np.where(t2, 0.0, t183)
+        t185 = 2.0 * t11 * t157
+        t186 = t185 * t158
+        t187 = -t186 * t156
+        t188 = np.where(t22, 0.0, t187)
+        t189 = -t186 * t163
+        t190 = np.where(t22, 0.0, t189)
+        t191 = (t157 / t13) - t186 * t166
+        t192 = np.where(t22, 0.0, t191)
+        t193 = t188 * t57 + t190 * t58 + t192 * t59
+        t194 = t193 * t56
+        t195 = np.where(t22, 0.0, (0.5) * t194)
+        t196 = np.where(t2, 0.0, t195)
+        t197 = t19 / t27
+        t198 = np.where(t22, 0.0, ((t167 * t16) / t27) - t164 * t197 - t170 * t103)
+        t199 = np.where(t2, 0.0, t198)
+        t200 = np.where(t22, 0.0, ((t179 * t16) / t27) - t177 * t197 - t182 * t103)
+        t201 = np.where(t2, 0.0, t200)
+        t202 = np.where(t22, 0.0, ((t191 * t16) / t27) - t189 * t197 - t194 * t103)
+        t203 = np.where(t2, 0.0, t202)
+        t204 = t8 / t27
+        t205 = np.where(t22, 0.0, ((t161 * t19) / t27) - t167 * t204 - t170 * t140)
+        t206 = np.where(t2, 0.0, t205)
+        t207 = np.where(t22, 0.0, ((t175 * t19) / t27) - t179 * t204 - t182 * t140)
+        t208 = np.where(t2, 0.0, t207)
+        t209 = np.where(t22, 0.0, ((t187 * t19) / t27) - t191 * t204 - t194 * t140)
+        t210 = np.where(t2, 0.0, t209)
+        t211 = t16 / t27
+        t212 = np.where(t22, 0.0, ((t164 * t8) / t27) - t161 * t211 - t170 * t149)
+        t213 = np.where(t2, 0.0, t212)
+        t214 = np.where(t22, 0.0, ((t177 * t8) / t27) - t175 * t211 - t182 * t149)
+        t215 = np.where(t2, 0.0, t214)
+        t216 = np.where(t22, 0.0, ((t189 * t8) / t27) - t187 * t211 - t194 * t149)
+        t217 = np.where(t2, 0.0, t216)
         ok = (
             t55
             & (t12 >= 8.636168555094445e-78)
@@ -3192,8 +3115,8 @@ def _from_two_vectors_with_jacobians(shape, a, b):
         )
         return (
             pack(shape, (4,), [t29, t44, t46, t48]),
-            pack(shape, (4, 3), [t77, t90, t103, t120, t130, t140, t145, t147, t149, t154, t156, t158]),
-            pack(shape, (4, 3), [t176, t189, t202, t205, t207, t209, t212, t214, t216, t219, t221, t223]),
+            pack(shape, (4, 3), [t76, t88, t100, t117, t127, t137, t142, t144, t146, t151, t153, t155]),
+            pack(shape, (4, 3), [t172, t184, t196, t199, t201, t203, t206, t208, t210, t213, t215, t217]),
         ), ok
 
 
@@ -3243,207 +3166,199 @@ def _from_two_vectors__full(shape, a, b):
             8.139666055761541e236,
             t12,
         )
-        t14 = t13
-        t15 = t8 * t14
-        t16 = t14 * b_0
-        t17 = np.where(t0, 0.0, t7 * a_1)
-        t18 = t14 * t17
-        t19 = np.where(t0, 0.0, t7 * a_2)
-        t20 = t14 * t19
-        t21 = np.hypot(np.hypot(t8, t17), t19)
-        t22 = t8 / t21
-        t23 = t14
-        t24 = np.where(t1, 1.0, t23 * b_0)
-        t25 = np.where(t1, 0.0, t23 * b_1)
-        t26 = np.where(t1, 0.0, t23 * b_2)
-        t27 = np.hypot(np.hypot(t24, t25), t26)
-        t28 = t24 / t27
-        t29 = t28 + t22
-        t30 = t17 / t21
-        t31 = t25 / t27
-        t32 = t31 + t30
-        t33 = t19 / t21
-        t34 = t26 / t27
-        t35 = t34 + t33
-        t36 = ((t29 == 0.0) & (t32 == 0.0) & (t35 == 0.0)) | (
-            (t15 * b_1 - t17 * t16 == 0.0)
-            & (t15 * b_2 - t19 * t16 == 0.0)
-            & (t18 * b_2 - t20 * b_1 == 0.0)
-            & (t15 * b_0 + t18 * b_1 + t20 * b_2 < 0.0)
+        t14 = t8 * t13
+        t15 = t13 * b_0
+        t16 = np.where(t0, 0.0, t7 * a_1)
+        t17 = t13 * t16
+        t18 = np.where(t0, 0.0, t7 * a_2)
+        t19 = t13 * t18
+        t20 = np.hypot(np.hypot(t8, t16), t18)
+        t21 = t8 / t20
+        t22 = np.where(t1, 1.0, t13 * b_0)
+        t23 = np.where(t1, 0.0, t13 * b_1)
+        t24 = np.where(t1, 0.0, t13 * b_2)
+        t25 = np.hypot(np.hypot(t22, t23), t24)
+        t26 = t22 / t25
+        t27 = t26 + t21
+        t28 = t16 / t20
+        t29 = t23 / t25
+        t30 = t29 + t28
+        t31 = t18 / t20
+        t32 = t24 / t25
+        t33 = t32 + t31
+        t34 = ((t27 == 0.0) & (t30 == 0.0) & (t33 == 0.0)) | (
+            (t14 * b_1 - t16 * t15 == 0.0)
+            & (t14 * b_2 - t18 * t15 == 0.0)
+            & (t17 * b_2 - t19 * b_1 == 0.0)
+            & (t14 * b_0 + t17 * b_1 + t19 * b_2 < 0.0)
         )
-        t37 = np.where(t36, 1.0, t29)
-        t38 = np.where(t36, 0.0, t32)
-        t39 = np.where(t36, 0.0, t35)
-        t40 = np.hypot(np.hypot(t37, t38), t39)
-        t41 = np.where(t36, 0.0, (0.5) * t40)
-        t42 = np.where(t2, 1.0, t41)
-        t43 = np.abs(t22)
-        t44 = np.abs(t30)
-        t45 = np.abs(t33)
-        t46 = (t43 <= t44) & (t43 <= t45)
-        t47 = (~t46) & (t44 <= t45)
-        t48 = np.where(t47, -t33, t30)
-        t49 = np.where(t46, 0.0, t48)
-        t50 = np.where(t47, 0.0, -t22)
-        t51 = np.where(t46, t33, t50)
-        t52 = np.where(t47, t22, 0.0)
-        t53 = np.where(t46, -t30, t52)
-        t54 = np.hypot(np.hypot(t49, t51), t53)
-        t55 = np.where(t36, (t49 / t54), ((t34 * t30 - t31 * t33) / t40))
+        t35 = np.where(t34, 1.0, t27)
+        t36 = np.where(t34, 0.0, t30)
+        t37 = np.where(t34, 0.0, t33)
+        t38 = np.hypot(np.hypot(t35, t36), t37)
+        t39 = np.where(t34, 0.0, (0.5) * t38)
+        t40 = np.where(t2, 1.0, t39)
+        t41 = np.abs(t21)
+        t42 = np.abs(t28)
+        t43 = np.abs(t31)
+        t44 = (t41 <= t42) & (t41 <= t43)
+        t45 = (~t44) & (t42 <= t43)
+        t46 = np.where(t45, -t31, t28)
+        t47 = np.where(t44, 0.0, t46)
+        t48 = np.where(t45, 0.0, -t21)
+        t49 = np.where(t44, t31, t48)
+        t50 = np.where(t45, t21, 0.0)
+        t51 = np.where(t44, -t28, t50)
+        t52 = np.hypot(np.hypot(t47, t49), t51)
+        t53 = np.where(t34, (t47 / t52), ((t32 * t28 - t29 * t31) / t38))
+        t54 = np.where(t2, 0.0, t53)
+        t55 = np.where(t34, (t49 / t52), ((t26 * t31 - t32 * t21) / t38))
         t56 = np.where(t2, 0.0, t55)
-        t57 = np.where(t36, (t51 / t54), ((t28 * t33 - t34 * t22) / t40))
+        t57 = np.where(t34, (t51 / t52), ((t29 * t21 - t26 * t28) / t38))
         t58 = np.where(t2, 0.0, t57)
-        t59 = np.where(t36, (t53 / t54), ((t31 * t22 - t28 * t30) / t40))
-        t60 = np.where(t2, 0.0, t59)
-        t61 = t37 / t40
-        t62 = t38 / t40
-        t63 = t39 / t40
-        t64 = t8 / t21 / t21
-        t65 = np.where(t0, 0.0, t7)
-        t66 = t65
-        t67 = (t8 * t66) / t21
-        t68 = (t66 / t21) - t67 * t64
-        t69 = np.where(t36, 0.0, t68)
-        t70 = t17 / t21 / t21
-        t71 = -t67 * t70
-        t72 = np.where(t36, 0.0, t71)
-        t73 = t19 / t21 / t21
-        t74 = -t67 * t73
-        t75 = np.where(t36, 0.0, t74)
-        t76 = t69 * t61 + t72 * t62 + t75 * t63
-        t77 = np.where(t36, 0.0, (0.5) * t76)
-        t78 = np.where(t2, 0.0, t77)
-        t79 = t66
-        t80 = (t17 * t79) / t21
-        t81 = -t80 * t64
-        t82 = np.where(t36, 0.0, t81)
-        t83 = (t79 / t21) - t80 * t70
-        t84 = np.where(t36, 0.0, t83)
-        t85 = -t80 * t73
-        t86 = np.where(t36, 0.0, t85)
-        t87 = t82 * t61 + t84 * t62 + t86 * t63
-        t88 = np.where(t36, 0.0, (0.5) * t87)
-        t89 = np.where(t2, 0.0, t88)
-        t90 = t66
-        t91 = (t19 * t90) / t21
-        t92 = -t91 * t64
-        t93 = np.where(t36, 0.0, t92)
-        t94 = -t91 * t70
-        t95 = np.where(t36, 0.0, t94)
-        t96 = (t90 / t21) - t91 * t73
-        t97 = np.where(t36, 0.0, t96)
-        t98 = t93 * t61 + t95 * t62 + t97 * t63
-        t99 = np.where(t36, 0.0, (0.5) * t98)
-        t100 = np.where(t2, 0.0, t99)
-        t101 = t49 / t54 / t54
-        t102 = t31 / t40
-        t103 = (t34 * t30 - t31 * t33) / t40 / t40
-        t104 = np.where(t47, -t74, t71)
-        t105 = np.where(t46, 0.0, t104)
-        t106 = np.where(t47, 0.0, -t68)
-        t107 = np.where(t46, t74, t106)
-        t108 = np.where(t47, t68, 0.0)
-        t109 = np.where(t46, -t71, t108)
-        t110 = ((t49 * t105) / t54) + ((t51 * t107) / t54) + ((t53 * t109) / t54)
-        t111 = np.where(t36, (t105 / t54) - t110 * t101, ((t34 * t71) / t40) - t76 * t103 - t74 * t102)
-        t112 = np.where(t2, 0.0, t111)
-        t113 = np.where(t47, -t85, t83)
-        t114 = np.where(t46, 0.0, t113)
-        t115 = np.where(t47, 0.0, -t81)
-        t116 = np.where(t46, t85, t115)
-        t117 = np.where(t47, t81, 0.0)
-        t118 = np.where(t46, -t83, t117)
-        t119 = ((t49 * t114) / t54) + ((t51 * t116) / t54) + ((t53 * t118) / t54)
-        t120 = np.where(t36, (t114 / t54) - t119 * t101, ((t34 * t83) / t40) - t87 * t103 - t85 * t102)
-        t121 = np.where(t2, 0.0, t120)
-        t122 = np.where(t47, -t96, t94)
-        t123 = np.where(t46, 0.0, t122)
-        t124 = np.where(t47, 0.0, -t92)
-        t125 = np.where(t46, t96, t124)
-        t126 = np.where(t47, t92, 0.0)
-        t127 = np.where(t46, -t94, t126)
-        t128 = ((t49 * t123) / t54) + ((t51 * t125) / t54) + ((t53 * t127) / t54)
-        t129 = np.where(t36, (t123 / t54) - t128 * t101, ((t34 * t94) / t40) - t98 * t103 - t96 * t102)
+        t59 = t35 / t38
+        t60 = t36 / t38
+        t61 = t37 / t38
+        t62 = t8 / t20 / t20
+        t63 = np.where(t0, 0.0, t7)
+        t64 = (t8 * t63) / t20
+        t65 = (t63 / t20) - t64 * t62
+        t66 = np.where(t34, 0.0, t65)
+        t67 = t16 / t20 / t20
+        t68 = -t64 * t67
+        t69 = np.where(t34, 0.0, t68)
+        t70 = t18 / t20 / t20
+        t71 = -t64 * t70
+        t72 = np.where(t34, 0.0, t71)
+        t73 = t66 * t59 + t69 * t60 + t72 * t61
+        t74 = np.where(t34, 0.0, (0.5) * t73)
+        t75 = np.where(t2, 0.0, t74)
+        t76 = (t16 * t63) / t20
+        t77 = -t76 * t62
+        t78 = np.where(t34, 0.0, t77)
+        t79 = (t63 / t20) - t76 * t67
+        t80 = np.where(t34, 0.0, t79)
+        t81 = -t76 * t70
+        t82 = np.where(t34, 0.0, t81)
+        t83 = t78 * t59 + t80 * t60 + t82 * t61
+        t84 = np.where(t34, 0.0, (0.5) * t83)
+        t85 = np.where(t2, 0.0, t84)
+        t86 = (t18 * t63) / t20
+        t87 = -t86 * t62
+        t88 = np.where(t34, 0.0, t87)
+        t89 = -t86 * t67
+        t90 = np.where(t34, 0.0, t89)
+        t91 = (t63 / t20) - t86 * t70
+        t92 = np.where(t34, 0.0, t91)
+        t93 = t88 * t59 + t90 * t60 + t92 * t61
+        t94 = np.where(t34, 0.0, (0.5) * t93)
+        t95 = np.where(t2, 0.0, t94)
+        t96 = t47 / t52 / t52
+        t97 = t29 / t38
+        t98 = (t32 * t28 - t29 * t31) / t38 / t38
+        t99 = np.where(t45, -t71, t68)
+        t100 = np.where(t44, 0.0, t99)
+        t101 = np.where(t45, 0.0, -t65)
+        t102 = np.where(t44, t71, t101)
+        t103 = np.where(t45, t65, 0.0)
+        t104 = np.where(t44, -t68, t103)
+        t105 = ((t47 * t100) / t52) + ((t49 * t102) / t52) + ((t51 * t104) / t52)
+        t106 = np.where(t34, (t100 / t52) - t105 * t96, ((t32 * t68) / t38) - t73 * t98 - t71 * t97)
+        t107 = np.where(t2, 0.0, t106)
+        t108 = np.where(t45, -t81, t79)
+        t109 = np.where(t44, 0.0, t108)
+        t110 = np.where(t45, 0.0, -t77)
+        t111 = np.where(t44, t81, t110)
+        t112 = np.where(t45, t77, 0.0)
+        t113 = np.where(t44, -t79, t112)
+        t114 = ((t47 * t109) / t52) + ((t49 * t111) / t52) + ((t51 * t113) / t52)
+        t115 = np.where(t34, (t109 / t52) - t114 * t96, ((t32 * t79) / t38) - t83 * t98 - t81 * t97)
+        t116 = np.where(t2, 0.0, t115)
+        t117 = np.where(t45, -t91, t89)
+        t118 = np.where(t44, 0.0, t117)
+        t119 = np.where(t45, 0.0, -t87)
+        t120 = np.where(t44, t91, t119)
+        t121 = np.where(t45, t87, 0.0)
+        t122 = np.where(t44, -t89, t121)
+        t123 = ((t47 * t118) / t52) + ((t49 * t120) / t52) + ((t51 * t122) / t52)
+        t124 = np.where(t34, (t118 / t52) - t123 * t96, ((t32 * t89) / t38) - t93 * t98 - t91 * t97)
+        t125 = np.where(t2, 0.0, t124)
+        t126 = t49 / t52 / t52
+        t127 = t32 / t38
+        t128 = (t26 * t31 - t32 * t21) / t38 / t38
+        t129 = np.where(t34, (t102 / t52) - t105 * t126, ((t26 * t71) / t38) - t73 * t128 - t65 * t127)
         t130 = np.where(t2, 0.0, t129)
-        t131 = t51 / t54 / t54
-        t132 = t34 / t40
-        t133 = (t28 * t33 - t34 * t22) / t40 / t40
-        t134 = np.where(t36, (t107 / t54) - t110 * t131, ((t28 * t74) / t40) - t76 * t133 - t68 * t132)
-        t135 = np.where(t2, 0.0, t134)
-        t136 = np.where(t36, (t116 / t54) - t119 * t131, ((t28 * t85) / t40) - t87 * t133 - t81 * t132)
-        t137 = np.where(t2, 0.0, t136)
-        t138 = np.where(t36, (t125 / t54) - t128 * t131, ((t28 * t96) / t40) - t98 * t133 - t92 * t132)
+        t131 = np.where(t34, (t111 / t52) - t114 * t126, ((t26 * t81) / t38) - t83 * t128 - t77 * t127)
+        t132 = np.where(t2, 0.0, t131)
+        t133 = np.where(t34, (t120 / t52) - t123 * t126, ((t26 * t91) / t38) - t93 * t128 - t87 * t127)
+        t134 = np.where(t2, 0.0, t133)
+        t135 = t51 / t52 / t52
+        t136 = t26 / t38
+        t137 = (t29 * t21 - t26 * t28) / t38 / t38
+        t138 = np.where(t34, (t104 / t52) - t105 * t135, ((t29 * t65) / t38) - t73 * t137 - t68 * t136)
         t139 = np.where(t2, 0.0, t138)
-        t140 = t53 / t54 / t54
-        t141 = t28 / t40
-        t142 = (t31 * t22 - t28 * t30) / t40 / t40
-        t143 = np.where(t36, (t109 / t54) - t110 * t140, ((t31 * t68) / t40) - t76 * t142 - t71 * t141)
-        t144 = np.where(t2, 0.0, t143)
-        t145 = np.where(t36, (t118 / t54) - t119 * t140, ((t31 * t81) / t40) - t87 * t142 - t83 * t141)
-        t146 = np.where(t2, 0.0, t145)
-        t147 = np.where(t36, (t127 / t54) - t128 * t140, ((t31 * t92) / t40) - t98 * t142 - t94 * t141)
-        t148 = np.where(t2, 0.0, t147)
-        t149 = np.where(t1, 0.0, t23)
-        t150 = t149
-        t151 = t150 / t27
-        t152 = t24 / t27 / t27
-        t153 = t24 * t151
-        t154 = t151 - t153 * t152
-        t155 = np.where(t36, 0.0, t154)
-        t156 = t25 / t27 / t27
-        t157 = -t153 * t156
-        t158 = np.where(t36, 0.0, t157)
-        t159 = t26 / t27 / t27
-        t160 = -t153 * t159
-        t161 = np.where(t36, 0.0, t160)
-        t162 = t155 * t61 + t158 * t62 + t161 * t63
-        t163 = np.where(t36, 0.0, (0.5) * t162)
-        t164 = np.where(t2, 0.0, t163)
-        t165 = t150
-        t166 = (t25 * t165) / t27
-        t167 = -t166 * t152
-        t168 = np.where(t36, 0.0, t167)
-        t169 = (t165 / t27) - t166 * t156
-        t170 = np.where(t36, 0.0, t169)
-        t171 = -t166 * t159
-        t172 = np.where(t36, 0.0, t171)
-        t173 = t168 * t61 + t170 * t62 + t172 * t63
-        t174 = np.where(t36, 0.0, (0.5) * t173)
-        t175 = np.where(t2, 0.0, t174)
-        t176 = t150
-        t177 = (t26 * t176) / t27
-        t178 = -t177 * t152
-        t179 = np.where(t36, 0.0, t178)
-        t180 = -t177 * t156
-        t181 = np.where(t36, 0.0, t180)
-        t182 = (t176 / t27) - t177 * t159
-        t183 = np.where(t36, 0.0, t182)
-        t184 = t179 * t61 + t181 * t62 + t183 * t63
-        t185 = np.where(t36, 0.0, (0.5) * t184)
-        t186 = np.where(t2, 0.0, t185)
-        t187 = t33 / t40
-        t188 = np.where(t36, 0.0, ((t160 * t30) / t40) - t157 * t187 - t162 * t103)
-        t189 = np.where(t2, 0.0, t188)
-        t190 = np.where(t36, 0.0, ((t171 * t30) / t40) - t169 * t187 - t173 * t103)
-        t191 = np.where(t2, 0.0, t190)
-        t192 = np.where(t36, 0.0, ((t182 * t30) / t40) - t180 * t187 - t184 * t103)
-        t193 = np.where(t2, 0.0, t192)
-        t194 = t22 / t40
-        t195 = np.where(t36, 0.0, ((t154 * t33) / t40) - t160 * t194 - t162 * t133)
-        t196 = np.where(t2, 0.0, t195)
-        t197 = np.where(t36, 0.0, ((t167 * t33) / t40) - t171 * t194 - t173 * t133)
-        t198 = np.where(t2, 0.0, t197)
-        t199 = np.where(t36, 0.0, ((t178 * t33) / t40) - t182 * t194 - t184 * t133)
-        t200 = np.where(t2, 0.0, t199)
-        t201 = t30 / t40
-        t202 = np.where(t36, 0.0, ((t157 * t22) / t40) - t154 * t201 - t162 * t142)
-        t203 = np.where(t2, 0.0, t202)
-        t204 = np.where(t36, 0.0, ((t169 * t22) / t40) - t167 * t201 - t173 * t142)
-        t205 = np.where(t2, 0.0, t204)
-        t206 = np.where(t36, 0.0, ((t180 * t22) / t40) - t178 * t201 - t184 * t142)
-        t207 = np.where(t2, 0.0, t206)
+        t140 = np.where(t34, (t113 / t52) - t114 * t135, ((t29 * t77) / t38) - t83 * t137 - t79 * t136)
+        t141 = np.where(t2, 0.0, t140)
+        t142 = np.where(t34, (t122 / t52) - t123 * t135, ((t29 * t87) / t38) - t93 * t137 - t89 * t136)
+        t143 = np.where(t2, 0.0, t142)
+        t144 = np.where(t1, 0.0, t13)
+        t145 = t144 / t25
+        t146 = t22 / t25 / t25
+        t147 = t22 * t145
+        t148 = t145 - t147 * t146
+        t149 = np.where(t34, 0.0, t148)
+        t150 = t23 / t25 / t25
+        t151 = -t147 * t150
+        t152 = np.where(t34, 0.0, t151)
+        t153 = t24 / t25 / t25
+        t154 = -t147 * t153
+        t155 = np.where(t34, 0.0, t154)
+        t156 = t149 * t59 + t152 * t60 + t155 * t61
+        t157 = np.where(t34, 0.0, (0.5) * t156)
+        t158 = np.where(t2, 0.0, t157)
+        t159 = (t23 * t144) / t25
+        t160 = -t159 * t146
+        t161 = np.where(t34, 0.0, t160)
+        t162 = (t144 / t25) - t159 * t150
+        t163 = np.where(t34, 0.0, t162)
+        t164 = -t159 * t153
+        t165 = np.where(t34, 0.0, t164)
+        t166 = t161 * t59 + t163 * t60 + t165 * t61
+        t167 = np.where(t34, 0.0, (0.5) * t166)
+        t168 = np.where(t2, 0.0, t167)
+        t169 = (t24 * t144) / t25
+        t170 = -t169 * t146
+        t171 = np.where(t34, 0.0, t170)
+        t172 = -t169 * t150
+        t173 = np.where(t34, 0.0, t172)
+        t174 = (t144 / t25) - t169 * t153
+        t175 = np.where(t34, 0.0, t174)
+        t176 = t171 * t59 + t173 * t60 + t175 * t61
+        t177 = np.where(t34, 0.0, (0.5) * t176)
+        t178 = np.where(t2, 0.0, t177)
+        t179 = t31 / t38
+        t180 = np.where(t34, 0.0, ((t154 * t28) / t38) - t151 * t179 - t156 * t98)
+        t181 = np.where(t2, 0.0, t180)
+        t182 = np.where(t34, 0.0, ((t164 * t28) / t38) - t162 * t179 - t166 * t98)
+        t183 = np.where(t2, 0.0, t182)
+        t184 = np.where(t34, 0.0, ((t174 * t28) / t38) - t172 * t179 - t176 * t98)
+        t185 = np.where(t2, 0.0, t184)
+        t186 = t21 / t38
+        t187 = np.where(t34, 0.0, ((t148 * t31) / t38) - t154 * t186 - t156 * t128)
+        t188 = np.where(t2, 0.0, t187)
+        t189 = np.where(t34, 0.0, ((t160 * t31) / t38) - t164 * t186 - t166 * t128)
+        t190 = np.where(t2, 0.0, t189)
+        t191 = np.where(t34, 0.0, ((t170 * t31) / t38) - t174 * t186 - t176 * t128)
+        t192 = np.where(t2, 0.0, t191)
+        t193 = t28 / t38
+        t194 = np.where(t34, 0.0, ((t151 * t21) / t38) - t148 * t193 - t156 * t137)
+        t195 = np.where(t2, 0.0, t194)
+        t196 = np.where(t34, 0.0, ((t162 * t21) / t38) - t160 * t193 - t166 * t137)
+        t197 = np.where(t2, 0.0, t196)
+        t198 = np.where(t34, 0.0, ((t172 * t21) / t38) - t170 * t193 - t176 * t137)
+        t199 = np.where(t2, 0.0, t198)
         return (
-            pack(shape, (4,), [t42, t56, t58, t60]),
-            pack(shape, (4, 3), [t78, t89, t100, t112, t121, t130, t135, t137, t139, t144, t146, t148]),
-            pack(shape, (4, 3), [t164, t175, t186, t189, t191, t193, t196, t198, t200, t203, t205, t207]),
+            pack(shape, (4,), [t40, t54, t56, t58]),
+            pack(shape, (4, 3), [t75, t85, t95, t107, t116, t125, t130, t132, t134, t139, t141, t143]),
+            pack(shape, (4, 3), [t158, t168, t178, t181, t183, t185, t188, t190, t192, t195, t197, t199]),
         ), True

@@ -130,12 +130,11 @@ def _random_uniform_with_jacobians(shape, r1, r2, r3):
         t8 = np.sin(t4)
         t9 = (0.5) / np.sqrt(r1)
         t10 = np.cos(t4)
-        t11 = t1
-        t12 = t0 * t11
-        t13 = t3 * t11
+        t11 = t0 * t1
+        t12 = t3 * t1
         return (
             pack(shape, (4,), [t0 * np.sin(t2), t0 * np.cos(t2), t3 * np.sin(t4), t3 * np.cos(t4)]),
             pack(shape, (4, 1), [-t5 * t6, -t6 * t7, t8 * t9, t9 * t10]),
-            pack(shape, (4, 1), [t7 * t12, -t5 * t12, 0.0, 0.0]),
-            pack(shape, (4, 1), [0.0, 0.0, t10 * t13, -t8 * t13]),
+            pack(shape, (4, 1), [t7 * t11, -t5 * t11, 0.0, 0.0]),
+            pack(shape, (4, 1), [0.0, 0.0, t10 * t12, -t8 * t12]),
         ), True

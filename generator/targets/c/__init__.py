@@ -19,7 +19,7 @@ from sympy.printing.c import C99CodePrinter
 from spec.core import functions
 
 from ...ir import Function, memo, walk
-from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
+from ...printing import TargetPrinter, by_group, copies, doc_lines, fingerprint, is_copy, literal, names, template_env
 from ...schedule import LIBRARY_CALLS, Branch, RangeCheck, Stmt
 from ...target import QUATSPEC, CBuild, Check, Package, Target
 from .simd import two_lane_body
@@ -126,7 +126,8 @@ class _Body:
     def printed(self, e, arrays: dict) -> str:
         """``e`` printed with the inputs in ``arrays`` read from their array elements."""
         e = sp.sympify(e)
-        self.locals_read |= (e.free_symbols & self.arrays.keys()) - arrays.keys()
+        read = {self.p.same.get(s, s) for s in e.free_symbols}  # (a copy reads what it copies)
+        self.locals_read |= (read & self.arrays.keys()) - arrays.keys()
         keep = {s: self.p.table[s] for s in arrays}
         self.p.table.update(arrays)
         try:
@@ -187,6 +188,8 @@ class _Body:
                     self.lines.append(f"{ind}    return;")
                     self.lines.append(f"{ind}}}")
                     checks = []
+            elif is_copy(it):  # not printed: its reads print what it copies
+                continue
             elif isinstance(it, Branch):
                 for ctype in ("int", self.flavour.ctype):
                     declared = [self.name(s.sym) for s in it.selects if s.declare and self.ctype(s) == ctype]
@@ -271,6 +274,7 @@ def _split_tails(f: Function, readers: dict):
 def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -> list:
     printer = printer_for(flavour)
     printer.table = names(f)
+    printer.same = copies(walk(f.body))
     args = [a.name for a, _ in f.inputs] + [r.name for r in f.results if r.group is None]
     nulls = [("NULL" if f.kind == "value" else f"d_{a.name}") for a, _ in f.inputs]
     call = f"{c_name(fallback, flavour)}({', '.join(args + nulls)})" if fallback else None
@@ -304,11 +308,12 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
     body.fallback_call = value_call
     body.lines.append(f"if ({no_jac}) {{")
+    main_copies, printer.same = printer.same, copies(walk(f.value_body))
     body.items(f.value_body, "    ")
     body.stores("    ")
     body.lines.append("    return;")
     body.lines.append("}")
-    body.fallback_call = call
+    body.fallback_call, printer.same = call, main_copies
     body.called = False
     readers = _readers(f)
     main, tails = _split_tails(f, readers)

@@ -550,8 +550,7 @@ def norm(q, scalar_first=True):
     q_2 = q[2]
     q_3 = q[3]
     t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t1 = t0
-    return (pack(kind, (1, 1), [ca.sqrt(t1)]),)[0]
+    return (pack(kind, (1, 1), [ca.sqrt(t0)]),)[0]
 
 
 def norm_with_jacobians(q, scalar_first=True):
@@ -574,15 +573,14 @@ def norm_with_jacobians(q, scalar_first=True):
     q_2 = q[2]
     q_3 = q[3]
     t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t1 = t0
-    t2 = (0.5) / ca.sqrt(t1)
-    t3 = 2.0 * q_0
-    t4 = 2.0 * q_1
-    t5 = 2.0 * q_2
-    t6 = 2.0 * q_3
+    t1 = (0.5) / ca.sqrt(t0)
+    t2 = 2.0 * q_0
+    t3 = 2.0 * q_1
+    t4 = 2.0 * q_2
+    t5 = 2.0 * q_3
     return (
-        pack(kind, (1, 1), [ca.sqrt(t1)]),
-        pack(kind, (1, 4), [t3 * t2, t4 * t2, t5 * t2, t6 * t2]),
+        pack(kind, (1, 1), [ca.sqrt(t0)]),
+        pack(kind, (1, 4), [t2 * t1, t3 * t1, t4 * t1, t5 * t1]),
     )
 
 
@@ -918,9 +916,8 @@ def normalize(q, scalar_first=True):
     q_2 = q[2]
     q_3 = q[3]
     t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t1 = t0
-    t2 = ca.sqrt(t1)
-    return (pack(kind, (4, 1), [(q_0 / t2), (q_1 / t2), (q_2 / t2), (q_3 / t2)]),)[0]
+    t1 = ca.sqrt(t0)
+    return (pack(kind, (4, 1), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),)[0]
 
 
 def normalize_with_jacobians(q, scalar_first=True):
@@ -943,43 +940,42 @@ def normalize_with_jacobians(q, scalar_first=True):
     q_2 = q[2]
     q_3 = q[3]
     t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t1 = t0
-    t2 = ca.sqrt(t1)
-    t3 = q_0 / t2 / t2
-    t4 = (0.5) / ca.sqrt(t1)
-    t5 = 2.0 * q_0
-    t6 = t5 * t4
-    t7 = 2.0 * q_1
-    t8 = t7 * t4
-    t9 = 2.0 * q_2
-    t10 = t9 * t4
-    t11 = 2.0 * q_3
-    t12 = t11 * t4
-    t13 = q_1 / t2 / t2
-    t14 = q_2 / t2 / t2
-    t15 = q_3 / t2 / t2
+    t1 = ca.sqrt(t0)
+    t2 = q_0 / t1 / t1
+    t3 = (0.5) / ca.sqrt(t0)
+    t4 = 2.0 * q_0
+    t5 = t4 * t3
+    t6 = 2.0 * q_1
+    t7 = t6 * t3
+    t8 = 2.0 * q_2
+    t9 = t8 * t3
+    t10 = 2.0 * q_3
+    t11 = t10 * t3
+    t12 = q_1 / t1 / t1
+    t13 = q_2 / t1 / t1
+    t14 = q_3 / t1 / t1
     return (
-        pack(kind, (4, 1), [(q_0 / t2), (q_1 / t2), (q_2 / t2), (q_3 / t2)]),
+        pack(kind, (4, 1), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),
         pack(
             kind,
             (4, 4),
             [
-                (1.0 / t2) - t6 * t3,
-                -t8 * t3,
-                -t10 * t3,
-                -t12 * t3,
-                -t6 * t13,
-                (1.0 / t2) - t8 * t13,
-                -t10 * t13,
-                -t12 * t13,
-                -t6 * t14,
-                -t8 * t14,
-                (1.0 / t2) - t10 * t14,
-                -t12 * t14,
-                -t6 * t15,
-                -t8 * t15,
-                -t10 * t15,
-                (1.0 / t2) - t12 * t15,
+                (1.0 / t1) - t5 * t2,
+                -t7 * t2,
+                -t9 * t2,
+                -t11 * t2,
+                -t5 * t12,
+                (1.0 / t1) - t7 * t12,
+                -t9 * t12,
+                -t11 * t12,
+                -t5 * t13,
+                -t7 * t13,
+                (1.0 / t1) - t9 * t13,
+                -t11 * t13,
+                -t5 * t14,
+                -t7 * t14,
+                -t9 * t14,
+                (1.0 / t1) - t11 * t14,
             ],
         ),
     )
@@ -1004,8 +1000,7 @@ def inverse(q, scalar_first=True):
     q_2 = q[2]
     q_3 = q[3]
     t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t1 = t0
-    return (pack(kind, (4, 1), [(q_0 / t1), ((-q_1) / t1), ((-q_2) / t1), ((-q_3) / t1)]),)[0]
+    return (pack(kind, (4, 1), [(q_0 / t0), ((-q_1) / t0), ((-q_2) / t0), ((-q_3) / t0)]),)[0]
 
 
 def inverse_with_jacobians(q, scalar_first=True):
@@ -1028,37 +1023,36 @@ def inverse_with_jacobians(q, scalar_first=True):
     q_2 = q[2]
     q_3 = q[3]
     t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t1 = t0
-    t2 = q_0 / t1 / t1
-    t3 = 2.0 * q_0
-    t4 = 2.0 * q_1
-    t5 = 2.0 * q_2
-    t6 = 2.0 * q_3
-    t7 = q_1 / t1 / t1
-    t8 = q_2 / t1 / t1
-    t9 = q_3 / t1 / t1
+    t1 = q_0 / t0 / t0
+    t2 = 2.0 * q_0
+    t3 = 2.0 * q_1
+    t4 = 2.0 * q_2
+    t5 = 2.0 * q_3
+    t6 = q_1 / t0 / t0
+    t7 = q_2 / t0 / t0
+    t8 = q_3 / t0 / t0
     return (
-        pack(kind, (4, 1), [(q_0 / t1), ((-q_1) / t1), ((-q_2) / t1), ((-q_3) / t1)]),
+        pack(kind, (4, 1), [(q_0 / t0), ((-q_1) / t0), ((-q_2) / t0), ((-q_3) / t0)]),
         pack(
             kind,
             (4, 4),
             [
-                (1.0 / t1) - t3 * t2,
-                -t4 * t2,
-                -t5 * t2,
-                -t6 * t2,
+                (1.0 / t0) - t2 * t1,
+                -t3 * t1,
+                -t4 * t1,
+                -t5 * t1,
+                t2 * t6,
+                ((t3 * q_1) / t0 / t0) + ((-1.0) / t0),
+                t4 * t6,
+                t5 * t6,
+                t2 * t7,
                 t3 * t7,
-                ((t4 * q_1) / t1 / t1) + ((-1.0) / t1),
+                ((t4 * q_2) / t0 / t0) + ((-1.0) / t0),
                 t5 * t7,
-                t6 * t7,
+                t2 * t8,
                 t3 * t8,
                 t4 * t8,
-                ((t5 * q_2) / t1 / t1) + ((-1.0) / t1),
-                t6 * t8,
-                t3 * t9,
-                t4 * t9,
-                t5 * t9,
-                ((t6 * q_3) / t1 / t1) + ((-1.0) / t1),
+                ((t5 * q_3) / t0 / t0) + ((-1.0) / t0),
             ],
         ),
     )

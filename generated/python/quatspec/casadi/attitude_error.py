@@ -262,40 +262,33 @@ def attitude_error_vec_with_jacobians(q, q_ref, scalar_first=True):
     t17 = ca.if_else(t13_not, q_ref_3, -q_ref_3)
     t18 = -q_ref_2
     t19 = ca.if_else(t13_not, t18, -t18)
-    t20 = t18
-    t21 = ca.if_else(t13_not, t20, -t20)
-    t22 = -q_ref_3
-    t23 = ca.if_else(t13_not, t22, -t22)
-    t24 = t14
-    t25 = -t24
-    t26 = ca.if_else(t13_not, t25, -t25)
-    t27 = t22
-    t28 = ca.if_else(t13_not, t27, -t27)
-    t29 = ca.if_else(t13_not, q_ref_2, -q_ref_2)
-    t30 = t14
-    t31 = ca.if_else(t13_not, t30, -t30)
-    t32 = ca.if_else(t13_not, q_1, -q_1)
-    t33 = -q_0
-    t34 = ca.if_else(t13_not, t33, -t33)
-    t35 = -q_3
-    t36 = ca.if_else(t13_not, t35, -t35)
-    t37 = ca.if_else(t13_not, q_2, -q_2)
-    t38 = t35
-    t39 = -t38
-    t40 = ca.if_else(t13_not, t39, -t39)
-    t41 = t33
-    t42 = ca.if_else(t13_not, t41, -t41)
-    t43 = -q_1
-    t44 = ca.if_else(t13_not, t43, -t43)
-    t45 = ca.if_else(t13_not, q_3, -q_3)
-    t46 = -q_2
-    t47 = ca.if_else(t13_not, t46, -t46)
-    t48 = t33
-    t49 = ca.if_else(t13_not, t48, -t48)
+    t20 = ca.if_else(t13_not, t18, -t18)
+    t21 = -q_ref_3
+    t22 = ca.if_else(t13_not, t21, -t21)
+    t23 = -t14
+    t24 = ca.if_else(t13_not, t23, -t23)
+    t25 = ca.if_else(t13_not, t21, -t21)
+    t26 = ca.if_else(t13_not, q_ref_2, -q_ref_2)
+    t27 = ca.if_else(t13_not, t14, -t14)
+    t28 = ca.if_else(t13_not, q_1, -q_1)
+    t29 = -q_0
+    t30 = ca.if_else(t13_not, t29, -t29)
+    t31 = -q_3
+    t32 = ca.if_else(t13_not, t31, -t31)
+    t33 = ca.if_else(t13_not, q_2, -q_2)
+    t34 = -t31
+    t35 = ca.if_else(t13_not, t34, -t34)
+    t36 = ca.if_else(t13_not, t29, -t29)
+    t37 = -q_1
+    t38 = ca.if_else(t13_not, t37, -t37)
+    t39 = ca.if_else(t13_not, q_3, -q_3)
+    t40 = -q_2
+    t41 = ca.if_else(t13_not, t40, -t40)
+    t42 = ca.if_else(t13_not, t29, -t29)
     return (
         pack(kind, (3, 1), [t6 * t3, t9 * t3, t12 * t3]),
-        pack(kind, (3, 4), [t15, t16, t17, t19, t21, t23, t16, t26, t28, t29, t31, t16]),
-        pack(kind, (3, 4), [t32, t34, t36, t37, t37, t40, t42, t44, t45, t47, t32, t49]),
+        pack(kind, (3, 4), [t15, t16, t17, t19, t20, t22, t16, t24, t25, t26, t27, t16]),
+        pack(kind, (3, 4), [t28, t30, t32, t33, t33, t35, t36, t38, t39, t41, t28, t42]),
     )
 
 
@@ -631,254 +624,234 @@ def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
     t105 = ca.if_else(t31_not, t65, t33 * t104 + t80 * t46)
     t106 = ca.if_else(t29_not, t105, 0.0)
     t107 = ca.if_else(t17_not, t106, t67 * t24 + t79 * t61)
-    t108 = t65
-    t109 = t63
-    t110 = -t109
-    t111 = t3 * t110
-    t112 = ca.if_else(t18_not, t111, 0.0)
-    t113 = (t108 / t19) - t112 * t62
-    t114 = t76
-    t115 = t3 * t114
-    t116 = (t115 / t19) - t112 * t71
-    t117 = t3 * q_ref_2
-    t118 = (t117 / t19) - t112 * t75
-    t119 = t113 * t68 + t116 * t69 + t118 * t70
-    t120 = ca.if_else(t32_not, t108, 0.0)
-    t121 = ca.if_else(t32_not, t115, 0.0)
-    t122 = ca.if_else(t32_not, t117, 0.0)
-    t123 = t120 * t83 + t121 * t84 + t122 * t85
-    t124 = t123 * t82
-    t125 = t124 / t81
-    t126 = ca.if_else(t38_not, t124, 0.0)
-    t127 = ((t3 * t126 * t2) / t92 / t39 / t39) - t111 * t93
-    t128 = ca.if_else(t98_not, t111, 0.0)
-    t129 = (t124 / t96 / t41) - t128 * t97
-    t130 = t129 / t37
-    t131 = ca.if_else(t28_not, t130 - t102 * t125, t130 - t42 * t125)
-    t132 = ca.if_else(t38_not, (t127 / t37) - t91 * t125, t131)
-    t133 = ca.if_else(t31_not, t111, t33 * t132 + t120 * t46)
-    t134 = ca.if_else(t29_not, t133, 0.0)
-    t135 = ca.if_else(t17_not, t134, t113 * t24 + t119 * t61)
-    t136 = t3 * q_ref_3
-    t137 = t136
-    t138 = t72
-    t139 = -t138
-    t140 = t3 * t139
-    t141 = ca.if_else(t18_not, t140, 0.0)
-    t142 = (t137 / t19) - t141 * t62
-    t143 = t108
-    t144 = (t143 / t19) - t141 * t71
-    t145 = t63
-    t146 = t3 * t145
-    t147 = (t146 / t19) - t141 * t75
-    t148 = t142 * t68 + t144 * t69 + t147 * t70
-    t149 = ca.if_else(t32_not, t137, 0.0)
-    t150 = ca.if_else(t32_not, t143, 0.0)
-    t151 = ca.if_else(t32_not, t146, 0.0)
-    t152 = t149 * t83 + t150 * t84 + t151 * t85
-    t153 = t152 * t82
-    t154 = t153 / t81
-    t155 = ca.if_else(t38_not, t153, 0.0)
-    t156 = ((t3 * t155 * t2) / t92 / t39 / t39) - t140 * t93
-    t157 = ca.if_else(t98_not, t140, 0.0)
-    t158 = (t153 / t96 / t41) - t157 * t97
-    t159 = t158 / t37
-    t160 = ca.if_else(t28_not, t159 - t102 * t154, t159 - t42 * t154)
-    t161 = ca.if_else(t38_not, (t156 / t37) - t91 * t154, t160)
-    t162 = ca.if_else(t31_not, t140, t33 * t161 + t149 * t46)
-    t163 = ca.if_else(t29_not, t162, 0.0)
-    t164 = ca.if_else(t17_not, t163, t142 * t24 + t148 * t61)
-    t165 = t72
-    t166 = t3 * t165
-    t167 = ca.if_else(t18_not, t136, 0.0)
-    t168 = (t166 / t19) - t167 * t62
-    t169 = t63
-    t170 = -t169
-    t171 = t170 * t3
-    t172 = (t171 / t19) - t167 * t71
-    t173 = t108
-    t174 = (t173 / t19) - t167 * t75
-    t175 = t168 * t68 + t172 * t69 + t174 * t70
-    t176 = ca.if_else(t32_not, t166, 0.0)
-    t177 = ca.if_else(t32_not, t171, 0.0)
-    t178 = ca.if_else(t32_not, t173, 0.0)
-    t179 = t176 * t83 + t177 * t84 + t178 * t85
-    t180 = t179 * t82
-    t181 = t180 / t81
-    t182 = ca.if_else(t38_not, t180, 0.0)
-    t183 = ((t3 * t182 * t2) / t92 / t39 / t39) - t93 * t136
-    t184 = ca.if_else(t98_not, t136, 0.0)
-    t185 = (t180 / t96 / t41) - t184 * t97
-    t186 = t185 / t37
-    t187 = ca.if_else(t28_not, t186 - t102 * t181, t186 - t42 * t181)
-    t188 = ca.if_else(t38_not, (t183 / t37) - t91 * t181, t187)
-    t189 = ca.if_else(t31_not, t136, t33 * t188 + t176 * t46)
+    t108 = -t63
+    t109 = t3 * t108
+    t110 = ca.if_else(t18_not, t109, 0.0)
+    t111 = (t65 / t19) - t110 * t62
+    t112 = t3 * t76
+    t113 = (t112 / t19) - t110 * t71
+    t114 = t3 * q_ref_2
+    t115 = (t114 / t19) - t110 * t75
+    t116 = t111 * t68 + t113 * t69 + t115 * t70
+    t117 = ca.if_else(t32_not, t65, 0.0)
+    t118 = ca.if_else(t32_not, t112, 0.0)
+    t119 = ca.if_else(t32_not, t114, 0.0)
+    t120 = t117 * t83 + t118 * t84 + t119 * t85
+    t121 = t120 * t82
+    t122 = t121 / t81
+    t123 = ca.if_else(t38_not, t121, 0.0)
+    t124 = ((t3 * t123 * t2) / t92 / t39 / t39) - t109 * t93
+    t125 = ca.if_else(t98_not, t109, 0.0)
+    t126 = (t121 / t96 / t41) - t125 * t97
+    t127 = t126 / t37
+    t128 = ca.if_else(t28_not, t127 - t102 * t122, t127 - t42 * t122)
+    t129 = ca.if_else(t38_not, (t124 / t37) - t91 * t122, t128)
+    t130 = ca.if_else(t31_not, t109, t33 * t129 + t117 * t46)
+    t131 = ca.if_else(t29_not, t130, 0.0)
+    t132 = ca.if_else(t17_not, t131, t111 * t24 + t116 * t61)
+    t133 = t3 * q_ref_3
+    t134 = -t72
+    t135 = t3 * t134
+    t136 = ca.if_else(t18_not, t135, 0.0)
+    t137 = (t133 / t19) - t136 * t62
+    t138 = (t65 / t19) - t136 * t71
+    t139 = t3 * t63
+    t140 = (t139 / t19) - t136 * t75
+    t141 = t137 * t68 + t138 * t69 + t140 * t70
+    t142 = ca.if_else(t32_not, t133, 0.0)
+    t143 = ca.if_else(t32_not, t65, 0.0)
+    t144 = ca.if_else(t32_not, t139, 0.0)
+    t145 = t142 * t83 + t143 * t84 + t144 * t85
+    t146 = t145 * t82
+    t147 = t146 / t81
+    t148 = ca.if_else(t38_not, t146, 0.0)
+    t149 = ((t3 * t148 * t2) / t92 / t39 / t39) - t135 * t93
+    t150 = ca.if_else(t98_not, t135, 0.0)
+    t151 = (t146 / t96 / t41) - t150 * t97
+    t152 = t151 / t37
+    t153 = ca.if_else(t28_not, t152 - t102 * t147, t152 - t42 * t147)
+    t154 = ca.if_else(t38_not, (t149 / t37) - t91 * t147, t153)
+    t155 = ca.if_else(t31_not, t135, t33 * t154 + t142 * t46)
+    t156 = ca.if_else(t29_not, t155, 0.0)
+    t157 = ca.if_else(t17_not, t156, t137 * t24 + t141 * t61)
+    t158 = t3 * t72
+    t159 = ca.if_else(t18_not, t133, 0.0)
+    t160 = (t158 / t19) - t159 * t62
+    t161 = -t63
+    t162 = t161 * t3
+    t163 = (t162 / t19) - t159 * t71
+    t164 = (t65 / t19) - t159 * t75
+    t165 = t160 * t68 + t163 * t69 + t164 * t70
+    t166 = ca.if_else(t32_not, t158, 0.0)
+    t167 = ca.if_else(t32_not, t162, 0.0)
+    t168 = ca.if_else(t32_not, t65, 0.0)
+    t169 = t166 * t83 + t167 * t84 + t168 * t85
+    t170 = t169 * t82
+    t171 = t170 / t81
+    t172 = ca.if_else(t38_not, t170, 0.0)
+    t173 = ((t3 * t172 * t2) / t92 / t39 / t39) - t93 * t133
+    t174 = ca.if_else(t98_not, t133, 0.0)
+    t175 = (t170 / t96 / t41) - t174 * t97
+    t176 = t175 / t37
+    t177 = ca.if_else(t28_not, t176 - t102 * t171, t176 - t42 * t171)
+    t178 = ca.if_else(t38_not, (t173 / t37) - t91 * t171, t177)
+    t179 = ca.if_else(t31_not, t133, t33 * t178 + t166 * t46)
+    t180 = ca.if_else(t29_not, t179, 0.0)
+    t181 = ca.if_else(t17_not, t180, t160 * t24 + t165 * t61)
+    t182 = t21 * t60
+    t183 = ca.if_else(t31_not, t65, t34 * t104 + t86 * t46)
+    t184 = ca.if_else(t29_not, t183, 0.0)
+    t185 = ca.if_else(t17_not, t184, t74 * t24 + t79 * t182)
+    t186 = ca.if_else(t31_not, t109, t34 * t129 + t118 * t46)
+    t187 = ca.if_else(t29_not, t186, 0.0)
+    t188 = ca.if_else(t17_not, t187, t113 * t24 + t116 * t182)
+    t189 = ca.if_else(t31_not, t135, t34 * t154 + t143 * t46)
     t190 = ca.if_else(t29_not, t189, 0.0)
-    t191 = ca.if_else(t17_not, t190, t168 * t24 + t175 * t61)
-    t192 = t21 * t60
-    t193 = ca.if_else(t31_not, t65, t34 * t104 + t86 * t46)
-    t194 = ca.if_else(t29_not, t193, 0.0)
-    t195 = ca.if_else(t17_not, t194, t74 * t24 + t79 * t192)
-    t196 = ca.if_else(t31_not, t111, t34 * t132 + t121 * t46)
+    t191 = ca.if_else(t17_not, t190, t138 * t24 + t141 * t182)
+    t192 = ca.if_else(t31_not, t133, t34 * t178 + t167 * t46)
+    t193 = ca.if_else(t29_not, t192, 0.0)
+    t194 = ca.if_else(t17_not, t193, t163 * t24 + t165 * t182)
+    t195 = t22 * t60
+    t196 = ca.if_else(t31_not, t65, t35 * t104 + t87 * t46)
     t197 = ca.if_else(t29_not, t196, 0.0)
-    t198 = ca.if_else(t17_not, t197, t116 * t24 + t119 * t192)
-    t199 = ca.if_else(t31_not, t140, t34 * t161 + t150 * t46)
+    t198 = ca.if_else(t17_not, t197, t78 * t24 + t79 * t195)
+    t199 = ca.if_else(t31_not, t109, t35 * t129 + t119 * t46)
     t200 = ca.if_else(t29_not, t199, 0.0)
-    t201 = ca.if_else(t17_not, t200, t144 * t24 + t148 * t192)
-    t202 = ca.if_else(t31_not, t136, t34 * t188 + t177 * t46)
+    t201 = ca.if_else(t17_not, t200, t115 * t24 + t116 * t195)
+    t202 = ca.if_else(t31_not, t135, t35 * t154 + t144 * t46)
     t203 = ca.if_else(t29_not, t202, 0.0)
-    t204 = ca.if_else(t17_not, t203, t172 * t24 + t175 * t192)
-    t205 = t22 * t60
-    t206 = ca.if_else(t31_not, t65, t35 * t104 + t87 * t46)
-    t207 = ca.if_else(t29_not, t206, 0.0)
-    t208 = ca.if_else(t17_not, t207, t78 * t24 + t79 * t205)
-    t209 = ca.if_else(t31_not, t111, t35 * t132 + t122 * t46)
-    t210 = ca.if_else(t29_not, t209, 0.0)
-    t211 = ca.if_else(t17_not, t210, t118 * t24 + t119 * t205)
-    t212 = ca.if_else(t31_not, t140, t35 * t161 + t151 * t46)
-    t213 = ca.if_else(t29_not, t212, 0.0)
-    t214 = ca.if_else(t17_not, t213, t147 * t24 + t148 * t205)
-    t215 = ca.if_else(t31_not, t136, t35 * t188 + t178 * t46)
-    t216 = ca.if_else(t29_not, t215, 0.0)
-    t217 = ca.if_else(t17_not, t216, t174 * t24 + t175 * t205)
-    t218 = t3 * q_1
-    t219 = t218
-    t220 = t3 * q_0
-    t221 = ca.if_else(t18_not, t220, 0.0)
-    t222 = (t219 / t19) - t221 * t62
-    t223 = t3 * q_2
-    t224 = t223
-    t225 = (t224 / t19) - t221 * t71
-    t226 = t3 * q_3
-    t227 = t226
-    t228 = (t227 / t19) - t221 * t75
-    t229 = t222 * t68 + t225 * t69 + t228 * t70
-    t230 = ca.if_else(t32_not, t219, 0.0)
-    t231 = ca.if_else(t32_not, t224, 0.0)
-    t232 = ca.if_else(t32_not, t227, 0.0)
-    t233 = t230 * t83 + t231 * t84 + t232 * t85
-    t234 = t233 * t82
-    t235 = t234 / t81
-    t236 = ca.if_else(t38_not, t234, 0.0)
-    t237 = ((t3 * t236 * t2) / t92 / t39 / t39) - t220 * t93
-    t238 = ca.if_else(t98_not, t220, 0.0)
-    t239 = (t234 / t96 / t41) - t238 * t97
-    t240 = t239 / t37
-    t241 = ca.if_else(t28_not, t240 - t102 * t235, t240 - t42 * t235)
-    t242 = ca.if_else(t38_not, (t237 / t37) - t91 * t235, t241)
-    t243 = ca.if_else(t31_not, t220, t33 * t242 + t230 * t46)
-    t244 = ca.if_else(t29_not, t243, 0.0)
-    t245 = ca.if_else(t17_not, t244, t222 * t24 + t229 * t61)
-    t246 = -q_0
-    t247 = t3 * t246
-    t248 = -q_1
-    t249 = -t248
-    t250 = t3 * t249
-    t251 = ca.if_else(t18_not, t250, 0.0)
-    t252 = (t247 / t19) - t251 * t62
-    t253 = -q_3
-    t254 = -t253
-    t255 = t254 * t3
-    t256 = (t255 / t19) - t251 * t71
-    t257 = -q_2
-    t258 = t3 * t257
-    t259 = (t258 / t19) - t251 * t75
-    t260 = t252 * t68 + t256 * t69 + t259 * t70
-    t261 = ca.if_else(t32_not, t247, 0.0)
-    t262 = ca.if_else(t32_not, t255, 0.0)
-    t263 = ca.if_else(t32_not, t258, 0.0)
-    t264 = t261 * t83 + t262 * t84 + t263 * t85
-    t265 = t264 * t82
-    t266 = t265 / t81
-    t267 = ca.if_else(t38_not, t265, 0.0)
-    t268 = ((t3 * t267 * t2) / t92 / t39 / t39) - t250 * t93
-    t269 = ca.if_else(t98_not, t250, 0.0)
-    t270 = (t265 / t96 / t41) - t269 * t97
-    t271 = t270 / t37
-    t272 = ca.if_else(t28_not, t271 - t102 * t266, t271 - t42 * t266)
-    t273 = ca.if_else(t38_not, (t268 / t37) - t91 * t266, t272)
-    t274 = ca.if_else(t31_not, t250, t33 * t273 + t261 * t46)
-    t275 = ca.if_else(t29_not, t274, 0.0)
-    t276 = ca.if_else(t17_not, t275, t252 * t24 + t260 * t61)
-    t277 = t253
-    t278 = t3 * t277
-    t279 = t257
-    t280 = -t279
-    t281 = t3 * t280
-    t282 = ca.if_else(t18_not, t281, 0.0)
-    t283 = (t278 / t19) - t282 * t62
-    t284 = t246
-    t285 = t284 * t3
-    t286 = (t285 / t19) - t282 * t71
-    t287 = t219
-    t288 = (t287 / t19) - t282 * t75
-    t289 = t283 * t68 + t286 * t69 + t288 * t70
-    t290 = ca.if_else(t32_not, t278, 0.0)
-    t291 = ca.if_else(t32_not, t285, 0.0)
-    t292 = ca.if_else(t32_not, t287, 0.0)
-    t293 = t290 * t83 + t291 * t84 + t292 * t85
-    t294 = t293 * t82
-    t295 = t294 / t81
-    t296 = ca.if_else(t38_not, t294, 0.0)
-    t297 = ((t3 * t296 * t2) / t92 / t39 / t39) - t281 * t93
-    t298 = ca.if_else(t98_not, t281, 0.0)
-    t299 = (t294 / t96 / t41) - t298 * t97
-    t300 = t299 / t37
-    t301 = ca.if_else(t28_not, t300 - t102 * t295, t300 - t42 * t295)
-    t302 = ca.if_else(t38_not, (t297 / t37) - t91 * t295, t301)
-    t303 = ca.if_else(t31_not, t281, t33 * t302 + t290 * t46)
-    t304 = ca.if_else(t29_not, t303, 0.0)
-    t305 = ca.if_else(t17_not, t304, t283 * t24 + t289 * t61)
-    t306 = t224
-    t307 = ca.if_else(t18_not, t226, 0.0)
-    t308 = (t306 / t19) - t307 * t62
-    t309 = t248
-    t310 = t3 * t309
-    t311 = (t310 / t19) - t307 * t71
-    t312 = t246
-    t313 = t3 * t312
-    t314 = (t313 / t19) - t307 * t75
-    t315 = t308 * t68 + t311 * t69 + t314 * t70
-    t316 = ca.if_else(t32_not, t306, 0.0)
-    t317 = ca.if_else(t32_not, t310, 0.0)
-    t318 = ca.if_else(t32_not, t313, 0.0)
-    t319 = t316 * t83 + t317 * t84 + t318 * t85
-    t320 = t319 * t82
-    t321 = t320 / t81
-    t322 = ca.if_else(t38_not, t320, 0.0)
-    t323 = ((t3 * t322 * t2) / t92 / t39 / t39) - t226 * t93
-    t324 = ca.if_else(t98_not, t226, 0.0)
-    t325 = (t320 / t96 / t41) - t324 * t97
-    t326 = t325 / t37
-    t327 = ca.if_else(t28_not, t326 - t102 * t321, t326 - t42 * t321)
-    t328 = ca.if_else(t38_not, (t323 / t37) - t91 * t321, t327)
-    t329 = ca.if_else(t31_not, t226, t33 * t328 + t316 * t46)
-    t330 = ca.if_else(t29_not, t329, 0.0)
-    t331 = ca.if_else(t17_not, t330, t308 * t24 + t315 * t61)
-    t332 = ca.if_else(t31_not, t220, t34 * t242 + t231 * t46)
-    t333 = ca.if_else(t29_not, t332, 0.0)
-    t334 = ca.if_else(t17_not, t333, t225 * t24 + t229 * t192)
-    t335 = ca.if_else(t31_not, t250, t34 * t273 + t262 * t46)
-    t336 = ca.if_else(t29_not, t335, 0.0)
-    t337 = ca.if_else(t17_not, t336, t256 * t24 + t260 * t192)
-    t338 = ca.if_else(t31_not, t281, t34 * t302 + t291 * t46)
-    t339 = ca.if_else(t29_not, t338, 0.0)
-    t340 = ca.if_else(t17_not, t339, t286 * t24 + t289 * t192)
-    t341 = ca.if_else(t31_not, t226, t34 * t328 + t317 * t46)
-    t342 = ca.if_else(t29_not, t341, 0.0)
-    t343 = ca.if_else(t17_not, t342, t311 * t24 + t315 * t192)
-    t344 = ca.if_else(t31_not, t220, t35 * t242 + t232 * t46)
-    t345 = ca.if_else(t29_not, t344, 0.0)
-    t346 = ca.if_else(t17_not, t345, t228 * t24 + t229 * t205)
-    t347 = ca.if_else(t31_not, t250, t35 * t273 + t263 * t46)
-    t348 = ca.if_else(t29_not, t347, 0.0)
-    t349 = ca.if_else(t17_not, t348, t259 * t24 + t260 * t205)
-    t350 = ca.if_else(t31_not, t281, t35 * t302 + t292 * t46)
-    t351 = ca.if_else(t29_not, t350, 0.0)
-    t352 = ca.if_else(t17_not, t351, t288 * t24 + t289 * t205)
-    t353 = ca.if_else(t31_not, t226, t35 * t328 + t318 * t46)
-    t354 = ca.if_else(t29_not, t353, 0.0)
-    t355 = ca.if_else(t17_not, t354, t314 * t24 + t315 * t205)
+    t204 = ca.if_else(t17_not, t203, t140 * t24 + t141 * t195)
+    t205 = ca.if_else(t31_not, t133, t35 * t178 + t168 * t46)
+    t206 = ca.if_else(t29_not, t205, 0.0)
+    t207 = ca.if_else(t17_not, t206, t164 * t24 + t165 * t195)
+    t208 = t3 * q_1
+    t209 = t3 * q_0
+    t210 = ca.if_else(t18_not, t209, 0.0)
+    t211 = (t208 / t19) - t210 * t62
+    t212 = t3 * q_2
+    t213 = (t212 / t19) - t210 * t71
+    t214 = t3 * q_3
+    t215 = (t214 / t19) - t210 * t75
+    t216 = t211 * t68 + t213 * t69 + t215 * t70
+    t217 = ca.if_else(t32_not, t208, 0.0)
+    t218 = ca.if_else(t32_not, t212, 0.0)
+    t219 = ca.if_else(t32_not, t214, 0.0)
+    t220 = t217 * t83 + t218 * t84 + t219 * t85
+    t221 = t220 * t82
+    t222 = t221 / t81
+    t223 = ca.if_else(t38_not, t221, 0.0)
+    t224 = ((t3 * t223 * t2) / t92 / t39 / t39) - t209 * t93
+    t225 = ca.if_else(t98_not, t209, 0.0)
+    t226 = (t221 / t96 / t41) - t225 * t97
+    t227 = t226 / t37
+    t228 = ca.if_else(t28_not, t227 - t102 * t222, t227 - t42 * t222)
+    t229 = ca.if_else(t38_not, (t224 / t37) - t91 * t222, t228)
+    t230 = ca.if_else(t31_not, t209, t33 * t229 + t217 * t46)
+    t231 = ca.if_else(t29_not, t230, 0.0)
+    t232 = ca.if_else(t17_not, t231, t211 * t24 + t216 * t61)
+    t233 = -q_0
+    t234 = t3 * t233
+    t235 = -q_1
+    t236 = -t235
+    t237 = t3 * t236
+    t238 = ca.if_else(t18_not, t237, 0.0)
+    t239 = (t234 / t19) - t238 * t62
+    t240 = -q_3
+    t241 = -t240
+    t242 = t241 * t3
+    t243 = (t242 / t19) - t238 * t71
+    t244 = -q_2
+    t245 = t3 * t244
+    t246 = (t245 / t19) - t238 * t75
+    t247 = t239 * t68 + t243 * t69 + t246 * t70
+    t248 = ca.if_else(t32_not, t234, 0.0)
+    t249 = ca.if_else(t32_not, t242, 0.0)
+    t250 = ca.if_else(t32_not, t245, 0.0)
+    t251 = t248 * t83 + t249 * t84 + t250 * t85
+    t252 = t251 * t82
+    t253 = t252 / t81
+    t254 = ca.if_else(t38_not, t252, 0.0)
+    t255 = ((t3 * t254 * t2) / t92 / t39 / t39) - t237 * t93
+    t256 = ca.if_else(t98_not, t237, 0.0)
+    t257 = (t252 / t96 / t41) - t256 * t97
+    t258 = t257 / t37
+    t259 = ca.if_else(t28_not, t258 - t102 * t253, t258 - t42 * t253)
+    t260 = ca.if_else(t38_not, (t255 / t37) - t91 * t253, t259)
+    t261 = ca.if_else(t31_not, t237, t33 * t260 + t248 * t46)
+    t262 = ca.if_else(t29_not, t261, 0.0)
+    t263 = ca.if_else(t17_not, t262, t239 * t24 + t247 * t61)
+    t264 = t3 * t240
+    t265 = -t244
+    t266 = t3 * t265
+    t267 = ca.if_else(t18_not, t266, 0.0)
+    t268 = (t264 / t19) - t267 * t62
+    t269 = t233 * t3
+    t270 = (t269 / t19) - t267 * t71
+    t271 = (t208 / t19) - t267 * t75
+    t272 = t268 * t68 + t270 * t69 + t271 * t70
+    t273 = ca.if_else(t32_not, t264, 0.0)
+    t274 = ca.if_else(t32_not, t269, 0.0)
+    t275 = ca.if_else(t32_not, t208, 0.0)
+    t276 = t273 * t83 + t274 * t84 + t275 * t85
+    t277 = t276 * t82
+    t278 = t277 / t81
+    t279 = ca.if_else(t38_not, t277, 0.0)
+    t280 = ((t3 * t279 * t2) / t92 / t39 / t39) - t266 * t93
+    t281 = ca.if_else(t98_not, t266, 0.0)
+    t282 = (t277 / t96 / t41) - t281 * t97
+    t283 = t282 / t37
+    t284 = ca.if_else(t28_not, t283 - t102 * t278, t283 - t42 * t278)
+    t285 = ca.if_else(t38_not, (t280 / t37) - t91 * t278, t284)
+    t286 = ca.if_else(t31_not, t266, t33 * t285 + t273 * t46)
+    t287 = ca.if_else(t29_not, t286, 0.0)
+    t288 = ca.if_else(t17_not, t287, t268 * t24 + t272 * t61)
+    t289 = ca.if_else(t18_not, t214, 0.0)
+    t290 = (t212 / t19) - t289 * t62
+    t291 = t3 * t235
+    t292 = (t291 / t19) - t289 * t71
+    t293 = t3 * t233
+    t294 = (t293 / t19) - t289 * t75
+    t295 = t290 * t68 + t292 * t69 + t294 * t70
+    t296 = ca.if_else(t32_not, t212, 0.0)
+    t297 = ca.if_else(t32_not, t291, 0.0)
+    t298 = ca.if_else(t32_not, t293, 0.0)
+    t299 = t296 * t83 + t297 * t84 + t298 * t85
+    t300 = t299 * t82
+    t301 = t300 / t81
+    t302 = ca.if_else(t38_not, t300, 0.0)
+    t303 = ((t3 * t302 * t2) / t92 / t39 / t39) - t214 * t93
+    t304 = ca.if_else(t98_not, t214, 0.0)
+    t305 = (t300 / t96 / t41) - t304 * t97
+    t306 = t305 / t37
+    t307 = ca.if_else(t28_not, t306 - t102 * t301, t306 - t42 * t301)
+    t308 = ca.if_else(t38_not, (t303 / t37) - t91 * t301, t307)
+    t309 = ca.if_else(t31_not, t214, t33 * t308 + t296 * t46)
+    t310 = ca.if_else(t29_not, t309, 0.0)
+    t311 = ca.if_else(t17_not, t310, t290 * t24 + t295 * t61)
+    t312 = ca.if_else(t31_not, t209, t34 * t229 + t218 * t46)
+    t313 = ca.if_else(t29_not, t312, 0.0)
+    t314 = ca.if_else(t17_not, t313, t213 * t24 + t216 * t182)
+    t315 = ca.if_else(t31_not, t237, t34 * t260 + t249 * t46)
+    t316 = ca.if_else(t29_not, t315, 0.0)
+    t317 = ca.if_else(t17_not, t316, t243 * t24 + t247 * t182)
+    t318 = ca.if_else(t31_not, t266, t34 * t285 + t274 * t46)
+    t319 = ca.if_else(t29_not, t318, 0.0)
+    t320 = ca.if_else(t17_not, t319, t270 * t24 + t272 * t182)
+    t321 = ca.if_else(t31_not, t214, t34 * t308 + t297 * t46)
+    t322 = ca.if_else(t29_not, t321, 0.0)
+    t323 = ca.if_else(t17_not, t322, t292 * t24 + t295 * t182)
+    t324 = ca.if_else(t31_not, t209, t35 * t229 + t219 * t46)
+    t325 = ca.if_else(t29_not, t324, 0.0)
+    t326 = ca.if_else(t17_not, t325, t215 * t24 + t216 * t195)
+    t327 = ca.if_else(t31_not, t237, t35 * t260 + t250 * t46)
+    t328 = ca.if_else(t29_not, t327, 0.0)
+    t329 = ca.if_else(t17_not, t328, t246 * t24 + t247 * t195)
+    t330 = ca.if_else(t31_not, t266, t35 * t285 + t275 * t46)
+    t331 = ca.if_else(t29_not, t330, 0.0)
+    t332 = ca.if_else(t17_not, t331, t271 * t24 + t272 * t195)
+    t333 = ca.if_else(t31_not, t214, t35 * t308 + t298 * t46)
+    t334 = ca.if_else(t29_not, t333, 0.0)
+    t335 = ca.if_else(t17_not, t334, t294 * t24 + t295 * t195)
     return (
         pack(kind, (3, 1), [2.0 * t49, 2.0 * t52, 2.0 * t55]),
         pack(
@@ -886,35 +859,35 @@ def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
             (3, 4),
             [
                 2.0 * t107,
-                2.0 * t135,
-                2.0 * t164,
+                2.0 * t132,
+                2.0 * t157,
+                2.0 * t181,
+                2.0 * t185,
+                2.0 * t188,
                 2.0 * t191,
-                2.0 * t195,
+                2.0 * t194,
                 2.0 * t198,
                 2.0 * t201,
                 2.0 * t204,
-                2.0 * t208,
-                2.0 * t211,
-                2.0 * t214,
-                2.0 * t217,
+                2.0 * t207,
             ],
         ),
         pack(
             kind,
             (3, 4),
             [
-                2.0 * t245,
-                2.0 * t276,
-                2.0 * t305,
-                2.0 * t331,
-                2.0 * t334,
-                2.0 * t337,
-                2.0 * t340,
-                2.0 * t343,
-                2.0 * t346,
-                2.0 * t349,
-                2.0 * t352,
-                2.0 * t355,
+                2.0 * t232,
+                2.0 * t263,
+                2.0 * t288,
+                2.0 * t311,
+                2.0 * t314,
+                2.0 * t317,
+                2.0 * t320,
+                2.0 * t323,
+                2.0 * t326,
+                2.0 * t329,
+                2.0 * t332,
+                2.0 * t335,
             ],
         ),
     )

@@ -48,37 +48,36 @@ def exp(q, scalar_first=True):
         ca.exp(q_0),
     )
     t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t2 = t1
-    t3 = ca.lt(t2, 0.1)
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, t2, 1.0)
-    t5 = ca.sqrt(t4)
-    t6 = 1.0 - t2 * (
+    t2 = ca.lt(t1, 0.1)
+    t2_not = ca.logic_not(t2)
+    t3 = ca.if_else(t2_not, t1, 1.0)
+    t4 = ca.sqrt(t3)
+    t5 = 1.0 - t1 * (
         0.16666666666666666
-        - t2
+        - t1
         * (
             0.008333333333333333
-            - t2
+            - t1
             * (
                 0.0001984126984126984
-                - t2
+                - t1
                 * (
                     2.7557319223985893e-06
-                    - t2 * (2.505210838544172e-08 - t2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t2))
+                    - t1 * (2.505210838544172e-08 - t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1))
                 )
             )
         )
     )
-    t7 = ca.if_else(t3_not, ca.cos(t5), ca.sqrt(1.0 - t2 * (t6 * t6)))
-    t8 = t7 * t0
-    t9 = ca.if_else(t3_not, (ca.sin(t5) / t5), t6)
-    t10 = t9 * q_1
-    t11 = t10 * t0
-    t12 = t9 * q_2
-    t13 = t12 * t0
-    t14 = t9 * q_3
-    t15 = t14 * t0
-    return (pack(kind, (4, 1), [t8, t11, t13, t15]),)[0]
+    t6 = ca.if_else(t2_not, ca.cos(t4), ca.sqrt(1.0 - t1 * (t5 * t5)))
+    t7 = t6 * t0
+    t8 = ca.if_else(t2_not, (ca.sin(t4) / t4), t5)
+    t9 = t8 * q_1
+    t10 = t9 * t0
+    t11 = t8 * q_2
+    t12 = t11 * t0
+    t13 = t8 * q_3
+    t14 = t13 * t0
+    return (pack(kind, (4, 1), [t7, t10, t12, t14]),)[0]
 
 
 def exp_with_jacobians(q, scalar_first=True):
@@ -106,69 +105,68 @@ def exp_with_jacobians(q, scalar_first=True):
         ca.exp(q_0),
     )
     t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t2 = t1
-    t3 = ca.lt(t2, 0.1)
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, t2, 1.0)
-    t5 = ca.sqrt(t4)
-    t6 = 1.0 - t2 * (
+    t2 = ca.lt(t1, 0.1)
+    t2_not = ca.logic_not(t2)
+    t3 = ca.if_else(t2_not, t1, 1.0)
+    t4 = ca.sqrt(t3)
+    t5 = 1.0 - t1 * (
         0.16666666666666666
-        - t2
+        - t1
         * (
             0.008333333333333333
-            - t2
+            - t1
             * (
                 0.0001984126984126984
-                - t2
+                - t1
                 * (
                     2.7557319223985893e-06
-                    - t2 * (2.505210838544172e-08 - t2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t2))
+                    - t1 * (2.505210838544172e-08 - t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1))
                 )
             )
         )
     )
-    t7 = ca.if_else(t3_not, ca.cos(t5), ca.sqrt(1.0 - t2 * (t6 * t6)))
-    t8 = t7 * t0
-    t9 = ca.if_else(t3_not, (ca.sin(t5) / t5), t6)
-    t10 = t9 * q_1
-    t11 = t10 * t0
-    t12 = t9 * q_2
-    t13 = t12 * t0
-    t14 = t9 * q_3
-    t15 = t14 * t0
-    t16 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
-    t17 = t16 * q_0 + 1.0
-    t18 = t17 + q_0 * (t16 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666))
-    t19 = ca.lt(ca.fabs(q_0), 9.5367431640625e-07)
-    t20 = ca.exp(q_0)
-    t19_not = ca.logic_not(t19)
-    t21 = ca.if_else(t19_not, t7 * t20, t7 * t18)
-    t22 = t17 * q_0 + 1.0
-    t23 = t6 * t6
-    t24 = 1.0 / ca.sqrt(1.0 - t2 * t23)
-    t25 = (0.5) * t23 * t24
-    t26 = t2 * t6 * t24
-    t27 = ca.sin(t5)
-    t28 = 2.0 * q_1
-    t29 = (0.5) / ca.sqrt(t4)
-    t30 = ca.if_else(t3_not, t28, 0.0)
-    t31 = t30 * t29
-    t32 = t2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t2)
-    t33 = t2 * (2.505210838544172e-08 - t32)
-    t34 = t2 * (2.7557319223985893e-06 - t33)
-    t35 = t2 * (0.0001984126984126984 - t34)
-    t36 = (
-        t2 * (0.008333333333333333 - t35)
-        - t2
+    t6 = ca.if_else(t2_not, ca.cos(t4), ca.sqrt(1.0 - t1 * (t5 * t5)))
+    t7 = t6 * t0
+    t8 = ca.if_else(t2_not, (ca.sin(t4) / t4), t5)
+    t9 = t8 * q_1
+    t10 = t9 * t0
+    t11 = t8 * q_2
+    t12 = t11 * t0
+    t13 = t8 * q_3
+    t14 = t13 * t0
+    t15 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
+    t16 = t15 * q_0 + 1.0
+    t17 = t16 + q_0 * (t15 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666))
+    t18 = ca.lt(ca.fabs(q_0), 9.5367431640625e-07)
+    t19 = ca.exp(q_0)
+    t18_not = ca.logic_not(t18)
+    t20 = ca.if_else(t18_not, t6 * t19, t6 * t17)
+    t21 = t16 * q_0 + 1.0
+    t22 = t5 * t5
+    t23 = 1.0 / ca.sqrt(1.0 - t1 * t22)
+    t24 = (0.5) * t22 * t23
+    t25 = t1 * t5 * t23
+    t26 = ca.sin(t4)
+    t27 = 2.0 * q_1
+    t28 = (0.5) / ca.sqrt(t3)
+    t29 = ca.if_else(t2_not, t27, 0.0)
+    t30 = t29 * t28
+    t31 = t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1)
+    t32 = t1 * (2.505210838544172e-08 - t31)
+    t33 = t1 * (2.7557319223985893e-06 - t32)
+    t34 = t1 * (0.0001984126984126984 - t33)
+    t35 = (
+        t1 * (0.008333333333333333 - t34)
+        - t1
         * (
-            t35
-            - t2
+            t34
+            - t1
             * (
-                t34
-                - t2
+                t33
+                - t1
                 * (
-                    t33
-                    - t2 * (t32 - t2 * ((1.5294327463639633e-12) * t2 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t32
+                    - t1 * (t31 - t1 * ((1.5294327463639633e-12) * t1 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -177,50 +175,50 @@ def exp_with_jacobians(q, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t37 = t28 * t36
-    t38 = ca.if_else(t3_not, -t31 * t27, -t28 * t25 - t37 * t26)
-    t39 = ca.if_else(t19_not, t38 * t20, t38 * t22)
-    t40 = 2.0 * q_2
-    t41 = ca.if_else(t3_not, t40, 0.0)
-    t42 = t41 * t29
-    t43 = t40 * t36
-    t44 = ca.if_else(t3_not, -t42 * t27, -t40 * t25 - t43 * t26)
-    t45 = ca.if_else(t19_not, t44 * t20, t44 * t22)
-    t46 = 2.0 * q_3
-    t47 = ca.if_else(t3_not, t46, 0.0)
-    t48 = t47 * t29
-    t49 = t46 * t36
-    t50 = ca.if_else(t3_not, -t48 * t27, -t46 * t25 - t49 * t26)
-    t51 = ca.if_else(t19_not, t50 * t20, t50 * t22)
-    t52 = ca.if_else(t19_not, t10 * t20, t10 * t18)
-    t53 = ca.cos(t5)
-    t54 = (t53 / t5) + ((-t27) / t5 / t5)
-    t55 = ca.if_else(t3_not, t31 * t54, t37)
-    t56 = t9 + t55 * q_1
-    t57 = ca.if_else(t19_not, t56 * t20, t56 * t22)
-    t58 = ca.if_else(t3_not, t42 * t54, t43)
-    t59 = t58 * q_1
-    t60 = ca.if_else(t19_not, t59 * t20, t59 * t22)
-    t61 = ca.if_else(t3_not, t48 * t54, t49)
-    t62 = t61 * q_1
-    t63 = ca.if_else(t19_not, t62 * t20, t62 * t22)
-    t64 = ca.if_else(t19_not, t12 * t20, t12 * t18)
-    t65 = t55 * q_2
-    t66 = ca.if_else(t19_not, t65 * t20, t65 * t22)
-    t67 = t9 + t58 * q_2
-    t68 = ca.if_else(t19_not, t67 * t20, t67 * t22)
-    t69 = t61 * q_2
-    t70 = ca.if_else(t19_not, t69 * t20, t69 * t22)
-    t71 = ca.if_else(t19_not, t14 * t20, t14 * t18)
-    t72 = t55 * q_3
-    t73 = ca.if_else(t19_not, t72 * t20, t72 * t22)
-    t74 = t58 * q_3
-    t75 = ca.if_else(t19_not, t74 * t20, t74 * t22)
-    t76 = t9 + t61 * q_3
-    t77 = ca.if_else(t19_not, t76 * t20, t76 * t22)
+    t36 = t27 * t35
+    t37 = ca.if_else(t2_not, -t30 * t26, -t27 * t24 - t36 * t25)
+    t38 = ca.if_else(t18_not, t37 * t19, t37 * t21)
+    t39 = 2.0 * q_2
+    t40 = ca.if_else(t2_not, t39, 0.0)
+    t41 = t40 * t28
+    t42 = t39 * t35
+    t43 = ca.if_else(t2_not, -t41 * t26, -t39 * t24 - t42 * t25)
+    t44 = ca.if_else(t18_not, t43 * t19, t43 * t21)
+    t45 = 2.0 * q_3
+    t46 = ca.if_else(t2_not, t45, 0.0)
+    t47 = t46 * t28
+    t48 = t45 * t35
+    t49 = ca.if_else(t2_not, -t47 * t26, -t45 * t24 - t48 * t25)
+    t50 = ca.if_else(t18_not, t49 * t19, t49 * t21)
+    t51 = ca.if_else(t18_not, t9 * t19, t9 * t17)
+    t52 = ca.cos(t4)
+    t53 = (t52 / t4) + ((-t26) / t4 / t4)
+    t54 = ca.if_else(t2_not, t30 * t53, t36)
+    t55 = t8 + t54 * q_1
+    t56 = ca.if_else(t18_not, t55 * t19, t55 * t21)
+    t57 = ca.if_else(t2_not, t41 * t53, t42)
+    t58 = t57 * q_1
+    t59 = ca.if_else(t18_not, t58 * t19, t58 * t21)
+    t60 = ca.if_else(t2_not, t47 * t53, t48)
+    t61 = t60 * q_1
+    t62 = ca.if_else(t18_not, t61 * t19, t61 * t21)
+    t63 = ca.if_else(t18_not, t11 * t19, t11 * t17)
+    t64 = t54 * q_2
+    t65 = ca.if_else(t18_not, t64 * t19, t64 * t21)
+    t66 = t8 + t57 * q_2
+    t67 = ca.if_else(t18_not, t66 * t19, t66 * t21)
+    t68 = t60 * q_2
+    t69 = ca.if_else(t18_not, t68 * t19, t68 * t21)
+    t70 = ca.if_else(t18_not, t13 * t19, t13 * t17)
+    t71 = t54 * q_3
+    t72 = ca.if_else(t18_not, t71 * t19, t71 * t21)
+    t73 = t57 * q_3
+    t74 = ca.if_else(t18_not, t73 * t19, t73 * t21)
+    t75 = t8 + t60 * q_3
+    t76 = ca.if_else(t18_not, t75 * t19, t75 * t21)
     return (
-        pack(kind, (4, 1), [t8, t11, t13, t15]),
-        pack(kind, (4, 4), [t21, t39, t45, t51, t52, t57, t60, t63, t64, t66, t68, t70, t71, t73, t75, t77]),
+        pack(kind, (4, 1), [t7, t10, t12, t14]),
+        pack(kind, (4, 4), [t20, t38, t44, t50, t51, t56, t59, t62, t63, t65, t67, t69, t70, t72, t74, t76]),
     )
 
 
@@ -244,87 +242,86 @@ def log(q, scalar_first=True):
     q_3 = q[3]
     t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0 + (q_0 * q_0)
-    t2 = t1
-    t3 = ca.logic_and(ca.gt(t2, 0.5), ca.lt(t2, 2.0))
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, t2, 1.0)
-    t5 = ca.if_else(t3_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
-    t6 = ca.if_else(
-        ca.lt(ca.fabs(t5), 9.5367431640625e-07),
-        t5 * (1.0 - t5 * (0.5 - t5 * (0.3333333333333333 - t5 * (0.25 - 0.2 * t5)))),
-        ca.log1p(t5),
+    t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
+    t2_not = ca.logic_not(t2)
+    t3 = ca.if_else(t2_not, t1, 1.0)
+    t4 = ca.if_else(t2_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
     )
-    t7 = ca.if_else(t3_not, (0.5) * ca.log(t4), (0.5) * t6)
-    t8 = ca.eq(q_1, 0.0)
-    t9 = ca.eq(q_2, 0.0)
-    t10 = ca.eq(q_3, 0.0)
-    t11 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), ca.lt(q_0, 0.0))
-    t12 = ca.logic_and(
+    t6 = ca.if_else(t2_not, (0.5) * ca.log(t3), (0.5) * t5)
+    t7 = ca.eq(q_1, 0.0)
+    t8 = ca.eq(q_2, 0.0)
+    t9 = ca.eq(q_3, 0.0)
+    t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
+    t11 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t13 = ca.logic_not(t12)
-    t13_not = ca.logic_not(t13)
-    t14 = ca.if_else(t13_not, q_0, 1.0)
-    t15 = q_1 / t14
-    t16 = q_2 / t14
-    t17 = q_3 / t14
-    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
-    t19 = 1.0 - t18 * (
+    t12 = ca.logic_not(t11)
+    t12_not = ca.logic_not(t12)
+    t13 = ca.if_else(t12_not, q_0, 1.0)
+    t14 = q_1 / t13
+    t15 = q_2 / t13
+    t16 = q_3 / t13
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = 1.0 - t17 * (
         0.3333333333333333
-        - t18
+        - t17
         * (
             0.2
-            - t18
+            - t17
             * (
                 0.14285714285714285
-                - t18
+                - t17
                 * (
                     0.1111111111111111
-                    - t18 * (0.09090909090909091 - t18 * (0.07692307692307693 - 0.06666666666666667 * t18))
+                    - t17 * (0.09090909090909091 - t17 * (0.07692307692307693 - 0.06666666666666667 * t17))
                 )
             )
         )
     )
-    t20 = ca.ge(q_0, 0.0)
-    t21 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), t20)
-    t22 = ca.logic_not(ca.logic_and(ca.logic_and(t8, t9), t10))
-    t23 = ca.logic_or(ca.logic_or(t22, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
-    t24 = ca.logic_not(ca.logic_and(t13, t22))
-    t24_not = ca.logic_not(t24)
-    t25 = ca.if_else(t24_not, q_1, 1.0)
-    t26 = ca.if_else(t24_not, q_2, 0.0)
-    t27 = ca.if_else(t24_not, q_3, 0.0)
-    t28 = (t25 * t25) + (t26 * t26) + (t27 * t27)
-    t29 = ca.sqrt(t28)
-    t30 = ca.le(t29, ca.fabs(q_0))
-    t30_not = ca.logic_not(t30)
-    t31 = ca.if_else(t30_not, t29, 1.0)
-    t32 = 6.123233995736766e-17 - ca.atan((q_0 / t31))
-    t33 = ca.if_else(ca.logic_not(ca.logic_and(t30, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t34 = ca.atan((t29 / t33))
-    t35 = t34 + 1.2246467991473532e-16
-    t20_not = ca.logic_not(t20)
-    t36 = ca.if_else(t20_not, t35 + 3.141592653589793, t34)
-    t37 = ca.if_else(t30_not, t32 + 1.5707963267948966, t36)
-    t38 = t37 / t29
+    t19 = ca.ge(q_0, 0.0)
+    t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
+    t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
+    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t23 = ca.logic_not(ca.logic_and(t12, t21))
     t23_not = ca.logic_not(t23)
-    t39 = ca.if_else(t23_not, q_0, t38 * t25)
-    t21_not = ca.logic_not(t21)
-    t40 = ca.if_else(t21_not, t39, 0.0)
-    t12_not = ca.logic_not(t12)
-    t41 = ca.if_else(t12_not, t40, t15 * t19)
+    t24 = ca.if_else(t23_not, q_1, 1.0)
+    t25 = ca.if_else(t23_not, q_2, 0.0)
+    t26 = ca.if_else(t23_not, q_3, 0.0)
+    t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+    t28 = ca.sqrt(t27)
+    t29 = ca.le(t28, ca.fabs(q_0))
+    t29_not = ca.logic_not(t29)
+    t30 = ca.if_else(t29_not, t28, 1.0)
+    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
+    t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t33 = ca.atan((t28 / t32))
+    t34 = t33 + 1.2246467991473532e-16
+    t19_not = ca.logic_not(t19)
+    t35 = ca.if_else(t19_not, t34 + 3.141592653589793, t33)
+    t36 = ca.if_else(t29_not, t31 + 1.5707963267948966, t35)
+    t37 = t36 / t28
+    t22_not = ca.logic_not(t22)
+    t38 = ca.if_else(t22_not, q_0, t37 * t24)
+    t20_not = ca.logic_not(t20)
+    t39 = ca.if_else(t20_not, t38, 0.0)
     t11_not = ca.logic_not(t11)
-    t42 = ca.if_else(t11_not, t41, 3.141592653589793)
-    t43 = ca.if_else(t23_not, q_0, t38 * t26)
-    t44 = ca.if_else(t21_not, t43, 0.0)
-    t45 = ca.if_else(t12_not, t44, t16 * t19)
-    t46 = ca.if_else(t11_not, t45, 0.0)
-    t47 = ca.if_else(t23_not, q_0, t38 * t27)
-    t48 = ca.if_else(t21_not, t47, 0.0)
-    t49 = ca.if_else(t12_not, t48, t17 * t19)
-    t50 = ca.if_else(t11_not, t49, 0.0)
-    return (pack(kind, (4, 1), [t7, t42, t46, t50]),)[0]
+    t40 = ca.if_else(t11_not, t39, t14 * t18)
+    t10_not = ca.logic_not(t10)
+    t41 = ca.if_else(t10_not, t40, 3.141592653589793)
+    t42 = ca.if_else(t22_not, q_0, t37 * t25)
+    t43 = ca.if_else(t20_not, t42, 0.0)
+    t44 = ca.if_else(t11_not, t43, t15 * t18)
+    t45 = ca.if_else(t10_not, t44, 0.0)
+    t46 = ca.if_else(t22_not, q_0, t37 * t26)
+    t47 = ca.if_else(t20_not, t46, 0.0)
+    t48 = ca.if_else(t11_not, t47, t16 * t18)
+    t49 = ca.if_else(t10_not, t48, 0.0)
+    return (pack(kind, (4, 1), [t6, t41, t45, t49]),)[0]
 
 
 def log_with_jacobians(q, scalar_first=True):
@@ -348,136 +345,131 @@ def log_with_jacobians(q, scalar_first=True):
     q_3 = q[3]
     t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0 + (q_0 * q_0)
-    t2 = t1
-    t3 = ca.logic_and(ca.gt(t2, 0.5), ca.lt(t2, 2.0))
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, t2, 1.0)
-    t5 = ca.if_else(t3_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
-    t6 = ca.if_else(
-        ca.lt(ca.fabs(t5), 9.5367431640625e-07),
-        t5 * (1.0 - t5 * (0.5 - t5 * (0.3333333333333333 - t5 * (0.25 - 0.2 * t5)))),
-        ca.log1p(t5),
+    t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
+    t2_not = ca.logic_not(t2)
+    t3 = ca.if_else(t2_not, t1, 1.0)
+    t4 = ca.if_else(t2_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
     )
-    t7 = ca.if_else(t3_not, (0.5) * ca.log(t4), (0.5) * t6)
-    t8 = ca.eq(q_1, 0.0)
-    t9 = ca.eq(q_2, 0.0)
-    t10 = ca.eq(q_3, 0.0)
-    t11 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), ca.lt(q_0, 0.0))
-    t12 = ca.logic_and(
+    t6 = ca.if_else(t2_not, (0.5) * ca.log(t3), (0.5) * t5)
+    t7 = ca.eq(q_1, 0.0)
+    t8 = ca.eq(q_2, 0.0)
+    t9 = ca.eq(q_3, 0.0)
+    t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
+    t11 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t13 = ca.logic_not(t12)
-    t13_not = ca.logic_not(t13)
-    t14 = ca.if_else(t13_not, q_0, 1.0)
-    t15 = q_1 / t14
-    t16 = q_2 / t14
-    t17 = q_3 / t14
-    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
-    t19 = 1.0 - t18 * (
+    t12 = ca.logic_not(t11)
+    t12_not = ca.logic_not(t12)
+    t13 = ca.if_else(t12_not, q_0, 1.0)
+    t14 = q_1 / t13
+    t15 = q_2 / t13
+    t16 = q_3 / t13
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = 1.0 - t17 * (
         0.3333333333333333
-        - t18
+        - t17
         * (
             0.2
-            - t18
+            - t17
             * (
                 0.14285714285714285
-                - t18
+                - t17
                 * (
                     0.1111111111111111
-                    - t18 * (0.09090909090909091 - t18 * (0.07692307692307693 - 0.06666666666666667 * t18))
+                    - t17 * (0.09090909090909091 - t17 * (0.07692307692307693 - 0.06666666666666667 * t17))
                 )
             )
         )
     )
-    t20 = ca.ge(q_0, 0.0)
-    t21 = ca.logic_and(ca.logic_and(ca.logic_and(t8, t9), t10), t20)
-    t22 = ca.logic_not(ca.logic_and(ca.logic_and(t8, t9), t10))
-    t23 = ca.logic_or(ca.logic_or(t22, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
-    t24 = ca.logic_not(ca.logic_and(t13, t22))
-    t24_not = ca.logic_not(t24)
-    t25 = ca.if_else(t24_not, q_1, 1.0)
-    t26 = ca.if_else(t24_not, q_2, 0.0)
-    t27 = ca.if_else(t24_not, q_3, 0.0)
-    t28 = (t25 * t25) + (t26 * t26) + (t27 * t27)
-    t29 = ca.sqrt(t28)
-    t30 = ca.le(t29, ca.fabs(q_0))
-    t30_not = ca.logic_not(t30)
-    t31 = ca.if_else(t30_not, t29, 1.0)
-    t32 = 6.123233995736766e-17 - ca.atan((q_0 / t31))
-    t33 = ca.if_else(ca.logic_not(ca.logic_and(t30, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t34 = ca.atan((t29 / t33))
-    t35 = t34 + 1.2246467991473532e-16
-    t20_not = ca.logic_not(t20)
-    t36 = ca.if_else(t20_not, t35 + 3.141592653589793, t34)
-    t37 = ca.if_else(t30_not, t32 + 1.5707963267948966, t36)
-    t38 = t37 / t29
+    t19 = ca.ge(q_0, 0.0)
+    t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
+    t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
+    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t23 = ca.logic_not(ca.logic_and(t12, t21))
     t23_not = ca.logic_not(t23)
-    t39 = ca.if_else(t23_not, q_0, t38 * t25)
-    t21_not = ca.logic_not(t21)
-    t40 = ca.if_else(t21_not, t39, 0.0)
-    t12_not = ca.logic_not(t12)
-    t41 = ca.if_else(t12_not, t40, t15 * t19)
+    t24 = ca.if_else(t23_not, q_1, 1.0)
+    t25 = ca.if_else(t23_not, q_2, 0.0)
+    t26 = ca.if_else(t23_not, q_3, 0.0)
+    t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+    t28 = ca.sqrt(t27)
+    t29 = ca.le(t28, ca.fabs(q_0))
+    t29_not = ca.logic_not(t29)
+    t30 = ca.if_else(t29_not, t28, 1.0)
+    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
+    t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t33 = ca.atan((t28 / t32))
+    t34 = t33 + 1.2246467991473532e-16
+    t19_not = ca.logic_not(t19)
+    t35 = ca.if_else(t19_not, t34 + 3.141592653589793, t33)
+    t36 = ca.if_else(t29_not, t31 + 1.5707963267948966, t35)
+    t37 = t36 / t28
+    t22_not = ca.logic_not(t22)
+    t38 = ca.if_else(t22_not, q_0, t37 * t24)
+    t20_not = ca.logic_not(t20)
+    t39 = ca.if_else(t20_not, t38, 0.0)
     t11_not = ca.logic_not(t11)
-    t42 = ca.if_else(t11_not, t41, 3.141592653589793)
-    t43 = ca.if_else(t23_not, q_0, t38 * t26)
-    t44 = ca.if_else(t21_not, t43, 0.0)
-    t45 = ca.if_else(t12_not, t44, t16 * t19)
-    t46 = ca.if_else(t11_not, t45, 0.0)
-    t47 = ca.if_else(t23_not, q_0, t38 * t27)
-    t48 = ca.if_else(t21_not, t47, 0.0)
-    t49 = ca.if_else(t12_not, t48, t17 * t19)
-    t50 = ca.if_else(t11_not, t49, 0.0)
-    t51 = (0.5) / t4
-    t52 = 2.0 * q_0
-    t53 = t52
-    t54 = ca.if_else(t3_not, t53, 0.0)
-    t55 = t5 * (0.25 - 0.2 * t5)
-    t56 = t5 * (0.3333333333333333 - t55)
-    t57 = (0.5) * t5
-    t58 = t57 * (t56 - t5 * (t55 - t5 * ((0.4) * t5 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t57 * (0.5 - t56)
-    t59 = ca.lt(ca.fabs(t5), 9.5367431640625e-07)
-    t60 = (0.5) / (t5 + 1.0)
-    t61 = ca.logic_not(t3)
-    t61_not = ca.logic_not(t61)
-    t62 = ca.if_else(t61_not, t52, 0.0)
+    t40 = ca.if_else(t11_not, t39, t14 * t18)
+    t10_not = ca.logic_not(t10)
+    t41 = ca.if_else(t10_not, t40, 3.141592653589793)
+    t42 = ca.if_else(t22_not, q_0, t37 * t25)
+    t43 = ca.if_else(t20_not, t42, 0.0)
+    t44 = ca.if_else(t11_not, t43, t15 * t18)
+    t45 = ca.if_else(t10_not, t44, 0.0)
+    t46 = ca.if_else(t22_not, q_0, t37 * t26)
+    t47 = ca.if_else(t20_not, t46, 0.0)
+    t48 = ca.if_else(t11_not, t47, t16 * t18)
+    t49 = ca.if_else(t10_not, t48, 0.0)
+    t50 = (0.5) / t3
+    t51 = 2.0 * q_0
+    t52 = ca.if_else(t2_not, t51, 0.0)
+    t53 = t4 * (0.25 - 0.2 * t4)
+    t54 = t4 * (0.3333333333333333 - t53)
+    t55 = (0.5) * t4
+    t56 = t55 * (t54 - t4 * (t53 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t55 * (0.5 - t54)
+    t57 = ca.lt(ca.fabs(t4), 9.5367431640625e-07)
+    t58 = (0.5) / (t4 + 1.0)
+    t59 = ca.logic_not(t2)
     t59_not = ca.logic_not(t59)
-    t63 = ca.if_else(t59_not, t62 * t60, t62 * t58)
-    t64 = ca.if_else(t3_not, t54 * t51, t63)
-    t65 = 2.0 * q_1
-    t66 = t65
-    t67 = ca.if_else(t3_not, t66, 0.0)
-    t68 = ca.if_else(t61_not, t65, 0.0)
-    t69 = ca.if_else(t59_not, t68 * t60, t68 * t58)
-    t70 = ca.if_else(t3_not, t67 * t51, t69)
-    t71 = 2.0 * q_2
-    t72 = t71
-    t73 = ca.if_else(t3_not, t72, 0.0)
-    t74 = ca.if_else(t61_not, t71, 0.0)
-    t75 = ca.if_else(t59_not, t74 * t60, t74 * t58)
-    t76 = ca.if_else(t3_not, t73 * t51, t75)
-    t77 = 2.0 * q_3
-    t78 = t77
-    t79 = ca.if_else(t3_not, t78, 0.0)
-    t80 = ca.if_else(t61_not, t77, 0.0)
-    t81 = ca.if_else(t59_not, t80 * t60, t80 * t58)
-    t82 = ca.if_else(t3_not, t79 * t51, t81)
-    t83 = t18 * (0.07692307692307693 - 0.06666666666666667 * t18)
-    t84 = t18 * (0.09090909090909091 - t83)
-    t85 = t18 * (0.1111111111111111 - t84)
-    t86 = t18 * (0.14285714285714285 - t85)
-    t87 = (
-        t18 * (0.2 - t86)
-        - t18
+    t60 = ca.if_else(t59_not, t51, 0.0)
+    t57_not = ca.logic_not(t57)
+    t61 = ca.if_else(t57_not, t60 * t58, t60 * t56)
+    t62 = ca.if_else(t2_not, t52 * t50, t61)
+    t63 = 2.0 * q_1
+    t64 = ca.if_else(t2_not, t63, 0.0)
+    t65 = ca.if_else(t59_not, t63, 0.0)
+    t66 = ca.if_else(t57_not, t65 * t58, t65 * t56)
+    t67 = ca.if_else(t2_not, t64 * t50, t66)
+    t68 = 2.0 * q_2
+    t69 = ca.if_else(t2_not, t68, 0.0)
+    t70 = ca.if_else(t59_not, t68, 0.0)
+    t71 = ca.if_else(t57_not, t70 * t58, t70 * t56)
+    t72 = ca.if_else(t2_not, t69 * t50, t71)
+    t73 = 2.0 * q_3
+    t74 = ca.if_else(t2_not, t73, 0.0)
+    t75 = ca.if_else(t59_not, t73, 0.0)
+    t76 = ca.if_else(t57_not, t75 * t58, t75 * t56)
+    t77 = ca.if_else(t2_not, t74 * t50, t76)
+    t78 = t17 * (0.07692307692307693 - 0.06666666666666667 * t17)
+    t79 = t17 * (0.09090909090909091 - t78)
+    t80 = t17 * (0.1111111111111111 - t79)
+    t81 = t17 * (0.14285714285714285 - t80)
+    t82 = (
+        t17 * (0.2 - t81)
+        - t17
         * (
-            t86
-            - t18
+            t81
+            - t17
             * (
-                t85
-                - t18
+                t80
+                - t17
                 * (
-                    t84
-                    - t18 * (t83 - t18 * ((0.13333333333333333) * t18 - 0.07692307692307693) - 0.09090909090909091)
+                    t79
+                    - t17 * (t78 - t17 * ((0.13333333333333333) * t17 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -486,116 +478,111 @@ def log_with_jacobians(q, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t88 = t15 * t87
-    t89 = ca.if_else(t13_not, 1.0, 0.0)
-    t90 = t89 / t14 / t14
-    t91 = -t90 * q_1
-    t92 = 2.0 * t15
-    t93 = 2.0 * t16
-    t94 = 2.0 * t17
-    t95 = -t90 * q_2
-    t96 = -t90 * q_3
-    t97 = t91 * t92 + t95 * t93 + t96 * t94
-    t98 = t29 * t29
-    t99 = 1.0 + (t98 / t33 / t33)
-    t100 = ca.if_else(ca.logic_not(ca.logic_and(t30, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t101 = (-t100 * t29) / t99 / t33 / t33
-    t102 = 1.0 + ((q_0 * q_0) / t31 / t31)
-    t103 = (-1.0) / t102 / t31
-    t104 = ca.if_else(t30_not, (t103 / t29), (t101 / t29))
-    t105 = ca.if_else(t23_not, 1.0, t104 * t25)
-    t106 = ca.if_else(t21_not, t105, 0.0)
-    t107 = ca.if_else(t12_not, t106, t91 * t19 + t97 * t88)
-    t108 = ca.if_else(t11_not, t107, 0.0)
-    t109 = 1.0 / t14
-    t110 = t109 * t92
-    t111 = ca.if_else(t24_not, 1.0, 0.0)
-    t112 = t111
-    t113 = (0.5) / ca.sqrt(t28)
-    t114 = 2.0 * t25 * t112
-    t115 = t114 * t113
-    t116 = t115 / t98
-    t117 = t32 + 1.5707963267948966
-    t118 = q_0 / t102 / t31 / t31
-    t119 = ca.if_else(t30_not, t115, 0.0)
-    t120 = t119 * t118
-    t121 = t35 + 3.141592653589793
-    t122 = 1.0 / t99 / t33
-    t123 = t115 * t122
-    t124 = ca.if_else(t20_not, (t123 / t29) - t116 * t121, (t123 / t29) - t34 * t116)
-    t125 = ca.if_else(t30_not, (t120 / t29) - t116 * t117, t124)
-    t126 = ca.if_else(t23_not, 0.0, t38 * t112 + t125 * t25)
-    t127 = ca.if_else(t21_not, t126, 0.0)
-    t128 = ca.if_else(t12_not, t127, t109 * t19 + t110 * t88)
-    t129 = ca.if_else(t11_not, t128, 0.0)
-    t130 = t109
-    t131 = t130 * t93
-    t132 = t112
-    t133 = 2.0 * t26 * t132
-    t134 = t133 * t113
-    t135 = t134 / t98
-    t136 = ca.if_else(t30_not, t134, 0.0)
-    t137 = t136 * t118
-    t138 = t134 * t122
-    t139 = ca.if_else(t20_not, (t138 / t29) - t121 * t135, (t138 / t29) - t34 * t135)
-    t140 = ca.if_else(t30_not, (t137 / t29) - t117 * t135, t139)
-    t141 = ca.if_else(t23_not, 0.0, t140 * t25)
-    t142 = ca.if_else(t21_not, t141, 0.0)
-    t143 = ca.if_else(t12_not, t142, t131 * t88)
-    t144 = ca.if_else(t11_not, t143, 0.0)
-    t145 = t109
-    t146 = t145 * t94
-    t147 = t112
-    t148 = 2.0 * t27 * t147
-    t149 = t148 * t113
-    t150 = t149 / t98
-    t151 = ca.if_else(t30_not, t149, 0.0)
-    t152 = t151 * t118
-    t153 = t149 * t122
-    t154 = ca.if_else(t20_not, (t153 / t29) - t121 * t150, (t153 / t29) - t34 * t150)
-    t155 = ca.if_else(t30_not, (t152 / t29) - t117 * t150, t154)
-    t156 = ca.if_else(t23_not, 0.0, t155 * t25)
-    t157 = ca.if_else(t21_not, t156, 0.0)
-    t158 = ca.if_else(t12_not, t157, t146 * t88)
-    t159 = ca.if_else(t11_not, t158, 0.0)
-    t160 = t16 * t87
-    t161 = ca.if_else(t23_not, 1.0, t104 * t26)
-    t162 = ca.if_else(t21_not, t161, 0.0)
-    t163 = ca.if_else(t12_not, t162, t95 * t19 + t97 * t160)
-    t164 = ca.if_else(t11_not, t163, 0.0)
-    t165 = ca.if_else(t23_not, 0.0, t125 * t26)
-    t166 = ca.if_else(t21_not, t165, 0.0)
-    t167 = ca.if_else(t12_not, t166, t110 * t160)
-    t168 = ca.if_else(t11_not, t167, 0.0)
-    t169 = ca.if_else(t23_not, 0.0, t38 * t132 + t140 * t26)
-    t170 = ca.if_else(t21_not, t169, 0.0)
-    t171 = ca.if_else(t12_not, t170, t130 * t19 + t131 * t160)
-    t172 = ca.if_else(t11_not, t171, 0.0)
-    t173 = ca.if_else(t23_not, 0.0, t155 * t26)
-    t174 = ca.if_else(t21_not, t173, 0.0)
-    t175 = ca.if_else(t12_not, t174, t146 * t160)
-    t176 = ca.if_else(t11_not, t175, 0.0)
-    t177 = t17 * t87
-    t178 = ca.if_else(t23_not, 1.0, t104 * t27)
-    t179 = ca.if_else(t21_not, t178, 0.0)
-    t180 = ca.if_else(t12_not, t179, t96 * t19 + t97 * t177)
-    t181 = ca.if_else(t11_not, t180, 0.0)
-    t182 = ca.if_else(t23_not, 0.0, t125 * t27)
-    t183 = ca.if_else(t21_not, t182, 0.0)
-    t184 = ca.if_else(t12_not, t183, t110 * t177)
-    t185 = ca.if_else(t11_not, t184, 0.0)
-    t186 = ca.if_else(t23_not, 0.0, t140 * t27)
-    t187 = ca.if_else(t21_not, t186, 0.0)
-    t188 = ca.if_else(t12_not, t187, t131 * t177)
-    t189 = ca.if_else(t11_not, t188, 0.0)
-    t190 = ca.if_else(t23_not, 0.0, t38 * t147 + t155 * t27)
-    t191 = ca.if_else(t21_not, t190, 0.0)
-    t192 = ca.if_else(t12_not, t191, t145 * t19 + t146 * t177)
-    t193 = ca.if_else(t11_not, t192, 0.0)
+    t83 = t14 * t82
+    t84 = ca.if_else(t12_not, 1.0, 0.0)
+    t85 = t84 / t13 / t13
+    t86 = -t85 * q_1
+    t87 = 2.0 * t14
+    t88 = 2.0 * t15
+    t89 = 2.0 * t16
+    t90 = -t85 * q_2
+    t91 = -t85 * q_3
+    t92 = t86 * t87 + t90 * t88 + t91 * t89
+    t93 = t28 * t28
+    t94 = 1.0 + (t93 / t32 / t32)
+    t95 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t96 = (-t95 * t28) / t94 / t32 / t32
+    t97 = 1.0 + ((q_0 * q_0) / t30 / t30)
+    t98 = (-1.0) / t97 / t30
+    t99 = ca.if_else(t29_not, (t98 / t28), (t96 / t28))
+    t100 = ca.if_else(t22_not, 1.0, t99 * t24)
+    t101 = ca.if_else(t20_not, t100, 0.0)
+    t102 = ca.if_else(t11_not, t101, t86 * t18 + t92 * t83)
+    t103 = ca.if_else(t10_not, t102, 0.0)
+    t104 = 1.0 / t13
+    t105 = t104 * t87
+    t106 = ca.if_else(t23_not, 1.0, 0.0)
+    t107 = (0.5) / ca.sqrt(t27)
+    t108 = 2.0 * t24 * t106
+    t109 = t108 * t107
+    t110 = t109 / t93
+    t111 = t31 + 1.5707963267948966
+    t112 = q_0 / t97 / t30 / t30
+    t113 = ca.if_else(t29_not, t109, 0.0)
+    t114 = t113 * t112
+    t115 = t34 + 3.141592653589793
+    t116 = 1.0 / t94 / t32
+    t117 = t109 * t116
+    t118 = ca.if_else(t19_not, (t117 / t28) - t110 * t115, (t117 / t28) - t33 * t110)
+    t119 = ca.if_else(t29_not, (t114 / t28) - t110 * t111, t118)
+    t120 = ca.if_else(t22_not, 0.0, t37 * t106 + t119 * t24)
+    t121 = ca.if_else(t20_not, t120, 0.0)
+    t122 = ca.if_else(t11_not, t121, t104 * t18 + t105 * t83)
+    t123 = ca.if_else(t10_not, t122, 0.0)
+    t124 = t104 * t88
+    t125 = 2.0 * t25 * t106
+    t126 = t125 * t107
+    t127 = t126 / t93
+    t128 = ca.if_else(t29_not, t126, 0.0)
+    t129 = t128 * t112
+    t130 = t126 * t116
+    t131 = ca.if_else(t19_not, (t130 / t28) - t115 * t127, (t130 / t28) - t33 * t127)
+    t132 = ca.if_else(t29_not, (t129 / t28) - t111 * t127, t131)
+    t133 = ca.if_else(t22_not, 0.0, t132 * t24)
+    t134 = ca.if_else(t20_not, t133, 0.0)
+    t135 = ca.if_else(t11_not, t134, t124 * t83)
+    t136 = ca.if_else(t10_not, t135, 0.0)
+    t137 = t104 * t89
+    t138 = 2.0 * t26 * t106
+    t139 = t138 * t107
+    t140 = t139 / t93
+    t141 = ca.if_else(t29_not, t139, 0.0)
+    t142 = t141 * t112
+    t143 = t139 * t116
+    t144 = ca.if_else(t19_not, (t143 / t28) - t115 * t140, (t143 / t28) - t33 * t140)
+    t145 = ca.if_else(t29_not, (t142 / t28) - t111 * t140, t144)
+    t146 = ca.if_else(t22_not, 0.0, t145 * t24)
+    t147 = ca.if_else(t20_not, t146, 0.0)
+    t148 = ca.if_else(t11_not, t147, t137 * t83)
+    t149 = ca.if_else(t10_not, t148, 0.0)
+    t150 = t15 * t82
+    t151 = ca.if_else(t22_not, 1.0, t99 * t25)
+    t152 = ca.if_else(t20_not, t151, 0.0)
+    t153 = ca.if_else(t11_not, t152, t90 * t18 + t92 * t150)
+    t154 = ca.if_else(t10_not, t153, 0.0)
+    t155 = ca.if_else(t22_not, 0.0, t119 * t25)
+    t156 = ca.if_else(t20_not, t155, 0.0)
+    t157 = ca.if_else(t11_not, t156, t105 * t150)
+    t158 = ca.if_else(t10_not, t157, 0.0)
+    t159 = ca.if_else(t22_not, 0.0, t37 * t106 + t132 * t25)
+    t160 = ca.if_else(t20_not, t159, 0.0)
+    t161 = ca.if_else(t11_not, t160, t104 * t18 + t124 * t150)
+    t162 = ca.if_else(t10_not, t161, 0.0)
+    t163 = ca.if_else(t22_not, 0.0, t145 * t25)
+    t164 = ca.if_else(t20_not, t163, 0.0)
+    t165 = ca.if_else(t11_not, t164, t137 * t150)
+    t166 = ca.if_else(t10_not, t165, 0.0)
+    t167 = t16 * t82
+    t168 = ca.if_else(t22_not, 1.0, t99 * t26)
+    t169 = ca.if_else(t20_not, t168, 0.0)
+    t170 = ca.if_else(t11_not, t169, t91 * t18 + t92 * t167)
+    t171 = ca.if_else(t10_not, t170, 0.0)
+    t172 = ca.if_else(t22_not, 0.0, t119 * t26)
+    t173 = ca.if_else(t20_not, t172, 0.0)
+    t174 = ca.if_else(t11_not, t173, t105 * t167)
+    t175 = ca.if_else(t10_not, t174, 0.0)
+    t176 = ca.if_else(t22_not, 0.0, t132 * t26)
+    t177 = ca.if_else(t20_not, t176, 0.0)
+    t178 = ca.if_else(t11_not, t177, t124 * t167)
+    t179 = ca.if_else(t10_not, t178, 0.0)
+    t180 = ca.if_else(t22_not, 0.0, t37 * t106 + t145 * t26)
+    t181 = ca.if_else(t20_not, t180, 0.0)
+    t182 = ca.if_else(t11_not, t181, t104 * t18 + t137 * t167)
+    t183 = ca.if_else(t10_not, t182, 0.0)
     return (
-        pack(kind, (4, 1), [t7, t42, t46, t50]),
+        pack(kind, (4, 1), [t6, t41, t45, t49]),
         pack(
-            kind, (4, 4), [t64, t70, t76, t82, t108, t129, t144, t159, t164, t168, t172, t176, t181, t185, t189, t193]
+            kind, (4, 4), [t62, t67, t72, t77, t103, t123, t136, t149, t154, t158, t162, t166, t171, t175, t179, t183]
         ),
     )
 
@@ -644,106 +631,105 @@ def power(q, t, scalar_first=True):
     q_3 = q[3]
     t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0 + (q_0 * q_0)
-    t2 = t1
-    t3 = ca.logic_and(ca.gt(t2, 0.5), ca.lt(t2, 2.0))
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, t2, 1.0)
-    t5 = ca.if_else(t3_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
-    t6 = ca.if_else(
-        ca.lt(ca.fabs(t5), 9.5367431640625e-07),
-        t5 * (1.0 - t5 * (0.5 - t5 * (0.3333333333333333 - t5 * (0.25 - 0.2 * t5)))),
-        ca.log1p(t5),
+    t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
+    t2_not = ca.logic_not(t2)
+    t3 = ca.if_else(t2_not, t1, 1.0)
+    t4 = ca.if_else(t2_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
     )
-    t7 = ca.if_else(t3_not, (0.5) * ca.log(t4), (0.5) * t6)
-    t8 = t7 * t
-    t9 = ca.if_else(
-        ca.lt(ca.fabs(t8), 9.5367431640625e-07),
-        t8 * (t8 * (t8 * ((0.041666666666666664) * t8 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t8),
+    t6 = ca.if_else(t2_not, (0.5) * ca.log(t3), (0.5) * t5)
+    t7 = t6 * t
+    t8 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t7),
     )
-    t10 = ca.logic_and(
+    t9 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t11 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t12 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
-    t13 = ca.logic_not(t10)
-    t14 = ca.logic_not(ca.logic_and(t13, ca.logic_not(t11)))
-    t14_not = ca.logic_not(t14)
-    t15 = ca.if_else(t14_not, q_1, 1.0)
-    t16 = ca.if_else(t14_not, q_2, 0.0)
-    t17 = ca.if_else(t14_not, q_3, 0.0)
-    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
-    t19 = ca.sqrt(t18)
-    t20 = ca.le(t19, ca.fabs(q_0))
-    t20_not = ca.logic_not(t20)
-    t21 = ca.if_else(t20_not, t19, 1.0)
-    t22 = 6.123233995736766e-17 - ca.atan((q_0 / t21))
-    t23 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t24 = ca.atan((t19 / t23))
-    t25 = t24 + 1.2246467991473532e-16
-    t26 = ca.if_else(ca.ge(q_0, 0.0), t24, t25 + 3.141592653589793)
-    t27 = ca.if_else(t20_not, t22 + 1.5707963267948966, t26)
-    t11_not = ca.logic_not(t11)
-    t28 = ca.if_else(t11_not, t27, t12)
-    t29 = t28 * t
+    t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
+    t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
+    t12 = ca.logic_not(t9)
+    t13 = ca.logic_not(ca.logic_and(t12, ca.logic_not(t10)))
     t13_not = ca.logic_not(t13)
-    t30 = ca.if_else(t13_not, q_0, 1.0)
-    t31 = q_1 / t30
-    t32 = q_2 / t30
-    t33 = q_3 / t30
-    t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
-    t35 = 1.0 - t34 * (
+    t14 = ca.if_else(t13_not, q_1, 1.0)
+    t15 = ca.if_else(t13_not, q_2, 0.0)
+    t16 = ca.if_else(t13_not, q_3, 0.0)
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = ca.sqrt(t17)
+    t19 = ca.le(t18, ca.fabs(q_0))
+    t19_not = ca.logic_not(t19)
+    t20 = ca.if_else(t19_not, t18, 1.0)
+    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
+    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t23 = ca.atan((t18 / t22))
+    t24 = t23 + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
+    t26 = ca.if_else(t19_not, t21 + 1.5707963267948966, t25)
+    t10_not = ca.logic_not(t10)
+    t27 = ca.if_else(t10_not, t26, t11)
+    t28 = t27 * t
+    t12_not = ca.logic_not(t12)
+    t29 = ca.if_else(t12_not, q_0, 1.0)
+    t30 = q_1 / t29
+    t31 = q_2 / t29
+    t32 = q_3 / t29
+    t33 = (t30 * t30) + (t31 * t31) + (t32 * t32)
+    t34 = 1.0 - t33 * (
         0.3333333333333333
-        - t34
+        - t33
         * (
             0.2
-            - t34
+            - t33
             * (
                 0.14285714285714285
-                - t34
+                - t33
                 * (
                     0.1111111111111111
-                    - t34 * (0.09090909090909091 - t34 * (0.07692307692307693 - 0.06666666666666667 * t34))
+                    - t33 * (0.09090909090909091 - t33 * (0.07692307692307693 - 0.06666666666666667 * t33))
                 )
             )
         )
     )
-    t36 = t34 * (t35 * t35) * (t * t)
-    t37 = ca.lt(t36, 0.1)
-    t37_not = ca.logic_not(t37)
-    t38 = ca.if_else(t37_not, t36, 1.0)
-    t39 = ca.sqrt(t38)
-    t40 = 1.0 - t36 * (
+    t35 = t33 * (t34 * t34) * (t * t)
+    t36 = ca.lt(t35, 0.1)
+    t36_not = ca.logic_not(t36)
+    t37 = ca.if_else(t36_not, t35, 1.0)
+    t38 = ca.sqrt(t37)
+    t39 = 1.0 - t35 * (
         0.16666666666666666
-        - t36
+        - t35
         * (
             0.008333333333333333
-            - t36
+            - t35
             * (
                 0.0001984126984126984
-                - t36
+                - t35
                 * (
                     2.7557319223985893e-06
-                    - t36 * (2.505210838544172e-08 - t36 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t36))
+                    - t35 * (2.505210838544172e-08 - t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35))
                 )
             )
         )
     )
-    t41 = ca.if_else(t37_not, ca.cos(t39), ca.sqrt(1.0 - t36 * (t40 * t40)))
-    t10_not = ca.logic_not(t10)
-    t42 = ca.if_else(t10_not, ca.cos(t29), t41)
-    t43 = t9 * t42
-    t44 = ca.if_else(t37_not, (ca.sin(t39) / t39), t40)
-    t45 = t44 * t35 * t
-    t46 = ca.sin(t29) / t19
-    t47 = ca.if_else(t10_not, t15 * t46, t31 * t45)
-    t48 = t9 * t47
-    t49 = ca.if_else(t10_not, t16 * t46, t32 * t45)
-    t50 = t9 * t49
-    t51 = ca.if_else(t10_not, t17 * t46, t33 * t45)
-    t52 = t9 * t51
-    return (pack(kind, (4, 1), [t43, t48, t50, t52]),)[0]
+    t40 = ca.if_else(t36_not, ca.cos(t38), ca.sqrt(1.0 - t35 * (t39 * t39)))
+    t9_not = ca.logic_not(t9)
+    t41 = ca.if_else(t9_not, ca.cos(t28), t40)
+    t42 = t8 * t41
+    t43 = ca.if_else(t36_not, (ca.sin(t38) / t38), t39)
+    t44 = t43 * t34 * t
+    t45 = ca.sin(t28) / t18
+    t46 = ca.if_else(t9_not, t14 * t45, t30 * t44)
+    t47 = t8 * t46
+    t48 = ca.if_else(t9_not, t15 * t45, t31 * t44)
+    t49 = t8 * t48
+    t50 = ca.if_else(t9_not, t16 * t45, t32 * t44)
+    t51 = t8 * t50
+    return (pack(kind, (4, 1), [t42, t47, t49, t51]),)[0]
 
 
 def power_with_jacobians(q, t, scalar_first=True):
@@ -793,145 +779,143 @@ def power_with_jacobians(q, t, scalar_first=True):
     q_3 = q[3]
     t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0 + (q_0 * q_0)
-    t2 = t1
-    t3 = ca.logic_and(ca.gt(t2, 0.5), ca.lt(t2, 2.0))
-    t3_not = ca.logic_not(t3)
-    t4 = ca.if_else(t3_not, t2, 1.0)
-    t5 = ca.if_else(t3_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
-    t6 = ca.if_else(
-        ca.lt(ca.fabs(t5), 9.5367431640625e-07),
-        t5 * (1.0 - t5 * (0.5 - t5 * (0.3333333333333333 - t5 * (0.25 - 0.2 * t5)))),
-        ca.log1p(t5),
+    t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
+    t2_not = ca.logic_not(t2)
+    t3 = ca.if_else(t2_not, t1, 1.0)
+    t4 = ca.if_else(t2_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
     )
-    t7 = ca.if_else(t3_not, (0.5) * ca.log(t4), (0.5) * t6)
-    t8 = t7 * t
-    t9 = ca.if_else(
-        ca.lt(ca.fabs(t8), 9.5367431640625e-07),
-        t8 * (t8 * (t8 * ((0.041666666666666664) * t8 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t8),
+    t6 = ca.if_else(t2_not, (0.5) * ca.log(t3), (0.5) * t5)
+    t7 = t6 * t
+    t8 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t7),
     )
-    t10 = ca.logic_and(
+    t9 = ca.logic_and(
         ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
         ca.gt(q_0, 40.0 * ca.fabs(q_3)),
     )
-    t11 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t12 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
-    t13 = ca.logic_not(t10)
-    t14 = ca.logic_not(ca.logic_and(t13, ca.logic_not(t11)))
-    t14_not = ca.logic_not(t14)
-    t15 = ca.if_else(t14_not, q_1, 1.0)
-    t16 = ca.if_else(t14_not, q_2, 0.0)
-    t17 = ca.if_else(t14_not, q_3, 0.0)
-    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
-    t19 = ca.sqrt(t18)
-    t20 = ca.le(t19, ca.fabs(q_0))
-    t20_not = ca.logic_not(t20)
-    t21 = ca.if_else(t20_not, t19, 1.0)
-    t22 = 6.123233995736766e-17 - ca.atan((q_0 / t21))
-    t23 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t24 = ca.atan((t19 / t23))
-    t25 = t24 + 1.2246467991473532e-16
-    t26 = ca.if_else(ca.ge(q_0, 0.0), t24, t25 + 3.141592653589793)
-    t27 = ca.if_else(t20_not, t22 + 1.5707963267948966, t26)
-    t11_not = ca.logic_not(t11)
-    t28 = ca.if_else(t11_not, t27, t12)
-    t29 = t28 * t
+    t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
+    t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
+    t12 = ca.logic_not(t9)
+    t13 = ca.logic_not(ca.logic_and(t12, ca.logic_not(t10)))
     t13_not = ca.logic_not(t13)
-    t30 = ca.if_else(t13_not, q_0, 1.0)
-    t31 = q_1 / t30
-    t32 = q_2 / t30
-    t33 = q_3 / t30
-    t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
-    t35 = 1.0 - t34 * (
+    t14 = ca.if_else(t13_not, q_1, 1.0)
+    t15 = ca.if_else(t13_not, q_2, 0.0)
+    t16 = ca.if_else(t13_not, q_3, 0.0)
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = ca.sqrt(t17)
+    t19 = ca.le(t18, ca.fabs(q_0))
+    t19_not = ca.logic_not(t19)
+    t20 = ca.if_else(t19_not, t18, 1.0)
+    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
+    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t23 = ca.atan((t18 / t22))
+    t24 = t23 + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
+    t26 = ca.if_else(t19_not, t21 + 1.5707963267948966, t25)
+    t10_not = ca.logic_not(t10)
+    t27 = ca.if_else(t10_not, t26, t11)
+    t28 = t27 * t
+    t12_not = ca.logic_not(t12)
+    t29 = ca.if_else(t12_not, q_0, 1.0)
+    t30 = q_1 / t29
+    t31 = q_2 / t29
+    t32 = q_3 / t29
+    t33 = (t30 * t30) + (t31 * t31) + (t32 * t32)
+    t34 = 1.0 - t33 * (
         0.3333333333333333
-        - t34
+        - t33
         * (
             0.2
-            - t34
+            - t33
             * (
                 0.14285714285714285
-                - t34
+                - t33
                 * (
                     0.1111111111111111
-                    - t34 * (0.09090909090909091 - t34 * (0.07692307692307693 - 0.06666666666666667 * t34))
+                    - t33 * (0.09090909090909091 - t33 * (0.07692307692307693 - 0.06666666666666667 * t33))
                 )
             )
         )
     )
-    t36 = t34 * (t35 * t35) * (t * t)
-    t37 = ca.lt(t36, 0.1)
-    t37_not = ca.logic_not(t37)
-    t38 = ca.if_else(t37_not, t36, 1.0)
-    t39 = ca.sqrt(t38)
-    t40 = 1.0 - t36 * (
+    t35 = t33 * (t34 * t34) * (t * t)
+    t36 = ca.lt(t35, 0.1)
+    t36_not = ca.logic_not(t36)
+    t37 = ca.if_else(t36_not, t35, 1.0)
+    t38 = ca.sqrt(t37)
+    t39 = 1.0 - t35 * (
         0.16666666666666666
-        - t36
+        - t35
         * (
             0.008333333333333333
-            - t36
+            - t35
             * (
                 0.0001984126984126984
-                - t36
+                - t35
                 * (
                     2.7557319223985893e-06
-                    - t36 * (2.505210838544172e-08 - t36 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t36))
+                    - t35 * (2.505210838544172e-08 - t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35))
                 )
             )
         )
     )
-    t41 = ca.if_else(t37_not, ca.cos(t39), ca.sqrt(1.0 - t36 * (t40 * t40)))
-    t10_not = ca.logic_not(t10)
-    t42 = ca.if_else(t10_not, ca.cos(t29), t41)
-    t43 = t9 * t42
-    t44 = ca.if_else(t37_not, (ca.sin(t39) / t39), t40)
-    t45 = t44 * t35 * t
-    t46 = ca.sin(t29)
-    t47 = t46 / t19
-    t48 = ca.if_else(t10_not, t15 * t47, t31 * t45)
-    t49 = t9 * t48
-    t50 = ca.if_else(t10_not, t16 * t47, t32 * t45)
-    t51 = t9 * t50
-    t52 = ca.if_else(t10_not, t17 * t47, t33 * t45)
-    t53 = t9 * t52
-    t54 = ca.cos(t29)
-    t55 = t46
-    t56 = t9 * t55
-    t57 = t56 * t
-    t58 = ca.sin(t39)
-    t59 = t40 * t40
-    t60 = 1.0 / ca.sqrt(1.0 - t36 * t59)
-    t61 = (0.5) * t59 * t60
-    t62 = t36 * t40 * t60
-    t63 = t35 * t35
-    t64 = t * t
-    t65 = t63 * t64
-    t66 = 2.0 * t34
-    t67 = t35 * t64 * t66
-    t68 = 2.0 * t31
-    t69 = 2.0 * t32
-    t70 = 2.0 * t33
-    t71 = ca.if_else(t13_not, 1.0, 0.0)
-    t72 = t71 / t30 / t30
-    t73 = -t72 * q_1
-    t74 = -t72 * q_2
-    t75 = -t72 * q_3
-    t76 = t73 * t68 + t74 * t69 + t75 * t70
-    t77 = t34 * (0.07692307692307693 - 0.06666666666666667 * t34)
-    t78 = t34 * (0.09090909090909091 - t77)
-    t79 = t34 * (0.1111111111111111 - t78)
-    t80 = t34 * (0.14285714285714285 - t79)
-    t81 = (
-        t34 * (0.2 - t80)
-        - t34
+    t40 = ca.if_else(t36_not, ca.cos(t38), ca.sqrt(1.0 - t35 * (t39 * t39)))
+    t9_not = ca.logic_not(t9)
+    t41 = ca.if_else(t9_not, ca.cos(t28), t40)
+    t42 = t8 * t41
+    t43 = ca.if_else(t36_not, (ca.sin(t38) / t38), t39)
+    t44 = t43 * t34 * t
+    t45 = ca.sin(t28)
+    t46 = t45 / t18
+    t47 = ca.if_else(t9_not, t14 * t46, t30 * t44)
+    t48 = t8 * t47
+    t49 = ca.if_else(t9_not, t15 * t46, t31 * t44)
+    t50 = t8 * t49
+    t51 = ca.if_else(t9_not, t16 * t46, t32 * t44)
+    t52 = t8 * t51
+    t53 = ca.cos(t28)
+    t54 = t8 * t45
+    t55 = t54 * t
+    t56 = ca.sin(t38)
+    t57 = t39 * t39
+    t58 = 1.0 / ca.sqrt(1.0 - t35 * t57)
+    t59 = (0.5) * t57 * t58
+    t60 = t35 * t39 * t58
+    t61 = t34 * t34
+    t62 = t * t
+    t63 = t61 * t62
+    t64 = 2.0 * t33
+    t65 = t34 * t62 * t64
+    t66 = 2.0 * t30
+    t67 = 2.0 * t31
+    t68 = 2.0 * t32
+    t69 = ca.if_else(t12_not, 1.0, 0.0)
+    t70 = t69 / t29 / t29
+    t71 = -t70 * q_1
+    t72 = -t70 * q_2
+    t73 = -t70 * q_3
+    t74 = t71 * t66 + t72 * t67 + t73 * t68
+    t75 = t33 * (0.07692307692307693 - 0.06666666666666667 * t33)
+    t76 = t33 * (0.09090909090909091 - t75)
+    t77 = t33 * (0.1111111111111111 - t76)
+    t78 = t33 * (0.14285714285714285 - t77)
+    t79 = (
+        t33 * (0.2 - t78)
+        - t33
         * (
-            t80
-            - t34
+            t78
+            - t33
             * (
-                t79
-                - t34
+                t77
+                - t33
                 * (
-                    t78
-                    - t34 * (t77 - t34 * ((0.13333333333333333) * t34 - 0.07692307692307693) - 0.09090909090909091)
+                    t76
+                    - t33 * (t75 - t33 * ((0.13333333333333333) * t33 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -940,28 +924,28 @@ def power_with_jacobians(q, t, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t82 = t76 * t81
-    t83 = t76 * t65 + t82 * t67
-    t84 = (0.5) / ca.sqrt(t38)
-    t85 = ca.if_else(t37_not, t83, 0.0)
-    t86 = t85 * t84
-    t87 = t36 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t36)
-    t88 = t36 * (2.505210838544172e-08 - t87)
-    t89 = t36 * (2.7557319223985893e-06 - t88)
-    t90 = t36 * (0.0001984126984126984 - t89)
-    t91 = (
-        t36 * (0.008333333333333333 - t90)
-        - t36
+    t80 = t74 * t79
+    t81 = t74 * t63 + t80 * t65
+    t82 = (0.5) / ca.sqrt(t37)
+    t83 = ca.if_else(t36_not, t81, 0.0)
+    t84 = t83 * t82
+    t85 = t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35)
+    t86 = t35 * (2.505210838544172e-08 - t85)
+    t87 = t35 * (2.7557319223985893e-06 - t86)
+    t88 = t35 * (0.0001984126984126984 - t87)
+    t89 = (
+        t35 * (0.008333333333333333 - t88)
+        - t35
         * (
-            t90
-            - t36
+            t88
+            - t35
             * (
-                t89
-                - t36
+                t87
+                - t35
                 * (
-                    t88
-                    - t36
-                    * (t87 - t36 * ((1.5294327463639633e-12) * t36 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t86
+                    - t35
+                    * (t85 - t35 * ((1.5294327463639633e-12) * t35 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -970,195 +954,186 @@ def power_with_jacobians(q, t, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t92 = t83 * t91
-    t93 = ca.if_else(t37_not, -t86 * t58, -t83 * t61 - t92 * t62)
-    t94 = t19 * t19
-    t95 = 1.0 + (t94 / t23 / t23)
-    t96 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t97 = (-t19 * t96) / t95 / t23 / t23
-    t98 = 1.0 + ((q_0 * q_0) / t21 / t21)
-    t99 = (-1.0) / t98 / t21
-    t100 = ca.if_else(t20_not, t99, t97)
-    t101 = ca.if_else(t11_not, t100, 0.0)
-    t102 = t8 * ((0.041666666666666664) * t8 + 0.16666666666666666) + 0.5
-    t103 = t8 * t102 + t8 * (t8 * ((0.08333333333333333) * t8 + 0.16666666666666666) + t102) + 1.0
-    t104 = ca.lt(ca.fabs(t8), 9.5367431640625e-07)
-    t105 = ca.exp(t8)
-    t106 = (0.5) / t4
-    t107 = 2.0 * q_0
-    t108 = t107
-    t109 = ca.if_else(t3_not, t108, 0.0)
-    t110 = t5 * (0.25 - 0.2 * t5)
-    t111 = t5 * (0.3333333333333333 - t110)
-    t112 = (0.5) * t5
-    t113 = t112 * (t111 - t5 * (t110 - t5 * ((0.4) * t5 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t112 * (0.5 - t111)
-    t114 = ca.lt(ca.fabs(t5), 9.5367431640625e-07)
-    t115 = (0.5) / (t5 + 1.0)
-    t116 = ca.logic_not(t3)
-    t116_not = ca.logic_not(t116)
-    t117 = ca.if_else(t116_not, t107, 0.0)
-    t114_not = ca.logic_not(t114)
-    t118 = ca.if_else(t114_not, t117 * t115, t117 * t113)
-    t119 = ca.if_else(t3_not, t109 * t106, t118)
-    t120 = t119 * t
-    t104_not = ca.logic_not(t104)
-    t121 = ca.if_else(t104_not, t120 * t105, t120 * t103)
-    t122 = ca.if_else(t10_not, t121 * t54 - t101 * t57, t41 * t121 + t93 * t9)
-    t123 = 1.0 / t30
-    t124 = t123 * t68
-    t125 = t124 * t81
-    t126 = t124 * t65 + t125 * t67
-    t127 = ca.if_else(t37_not, t126, 0.0)
-    t128 = t127 * t84
-    t129 = t126 * t91
-    t130 = ca.if_else(t37_not, -t128 * t58, -t126 * t61 - t129 * t62)
-    t131 = 1.0 / t95 / t23
-    t132 = (0.5) / ca.sqrt(t18)
-    t133 = ca.if_else(t14_not, 1.0, 0.0)
-    t134 = t133
-    t135 = 2.0 * t15 * t134
-    t136 = t135 * t132
-    t137 = t136 * t131
-    t138 = q_0 / t98 / t21 / t21
-    t139 = ca.if_else(t20_not, t136, 0.0)
-    t140 = t139 * t138
-    t141 = ca.if_else(t20_not, t140, t137)
-    t142 = ca.if_else(t11_not, t141, 0.0)
-    t143 = 2.0 * q_1
-    t144 = t143
-    t145 = ca.if_else(t3_not, t144, 0.0)
-    t146 = ca.if_else(t116_not, t143, 0.0)
-    t147 = ca.if_else(t114_not, t146 * t115, t146 * t113)
-    t148 = ca.if_else(t3_not, t145 * t106, t147)
-    t149 = t148 * t
-    t150 = ca.if_else(t104_not, t149 * t105, t149 * t103)
-    t151 = ca.if_else(t10_not, t150 * t54 - t142 * t57, t41 * t150 + t130 * t9)
-    t152 = t123
-    t153 = t152 * t69
-    t154 = t153 * t81
-    t155 = t153 * t65 + t154 * t67
-    t156 = ca.if_else(t37_not, t155, 0.0)
-    t157 = t156 * t84
-    t158 = t155 * t91
-    t159 = ca.if_else(t37_not, -t157 * t58, -t155 * t61 - t158 * t62)
-    t160 = t134
-    t161 = 2.0 * t16 * t160
-    t162 = t161 * t132
-    t163 = t162 * t131
-    t164 = ca.if_else(t20_not, t162, 0.0)
-    t165 = t164 * t138
-    t166 = ca.if_else(t20_not, t165, t163)
-    t167 = ca.if_else(t11_not, t166, 0.0)
-    t168 = 2.0 * q_2
-    t169 = t168
-    t170 = ca.if_else(t3_not, t169, 0.0)
-    t171 = ca.if_else(t116_not, t168, 0.0)
-    t172 = ca.if_else(t114_not, t171 * t115, t171 * t113)
-    t173 = ca.if_else(t3_not, t170 * t106, t172)
-    t174 = t173 * t
-    t175 = ca.if_else(t104_not, t174 * t105, t174 * t103)
-    t176 = ca.if_else(t10_not, t175 * t54 - t167 * t57, t41 * t175 + t159 * t9)
-    t177 = t123
-    t178 = t177 * t70
-    t179 = t178 * t81
-    t180 = t178 * t65 + t179 * t67
-    t181 = ca.if_else(t37_not, t180, 0.0)
-    t182 = t181 * t84
-    t183 = t180 * t91
-    t184 = ca.if_else(t37_not, -t182 * t58, -t180 * t61 - t183 * t62)
-    t185 = t134
-    t186 = 2.0 * t17 * t185
-    t187 = t186 * t132
-    t188 = t187 * t131
-    t189 = ca.if_else(t20_not, t187, 0.0)
-    t190 = t189 * t138
-    t191 = ca.if_else(t20_not, t190, t188)
-    t192 = ca.if_else(t11_not, t191, 0.0)
-    t193 = 2.0 * q_3
-    t194 = t193
-    t195 = ca.if_else(t3_not, t194, 0.0)
-    t196 = ca.if_else(t116_not, t193, 0.0)
-    t197 = ca.if_else(t114_not, t196 * t115, t196 * t113)
-    t198 = ca.if_else(t3_not, t195 * t106, t197)
-    t199 = t198 * t
-    t200 = ca.if_else(t104_not, t199 * t105, t199 * t103)
-    t201 = ca.if_else(t10_not, t200 * t54 - t192 * t57, t41 * t200 + t184 * t9)
-    t202 = t44 * t9
-    t203 = t31 * t
-    t204 = t202 * t203
-    t205 = t35 * t203
-    t206 = t44 * t205
-    t207 = t9 * t205
-    t208 = t35 * t202
-    t209 = t208 * t
-    t210 = t15 * t47
-    t211 = t15 * t9
-    t212 = ca.cos(t39)
-    t213 = (t212 / t39) + ((-t58) / t39 / t39)
-    t214 = ca.if_else(t37_not, t86 * t213, t92)
-    t215 = t54 / t19
-    t216 = t215 * t
-    t217 = t101 * t216
-    t218 = ca.if_else(t10_not, t217 * t211 + t121 * t210, t214 * t207 + t73 * t209 + t121 * t206 + t82 * t204)
-    t219 = t47 * t9
-    t220 = ca.if_else(t37_not, t128 * t213, t129)
-    t221 = t55 / t94
-    t222 = t142 * t216 - t136 * t221
-    t223 = ca.if_else(
-        t10_not, t134 * t219 + t222 * t211 + t150 * t210, t220 * t207 + t123 * t209 + t150 * t206 + t125 * t204
+    t90 = t81 * t89
+    t91 = ca.if_else(t36_not, -t84 * t56, -t81 * t59 - t90 * t60)
+    t92 = t18 * t18
+    t93 = 1.0 + (t92 / t22 / t22)
+    t94 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t95 = (-t18 * t94) / t93 / t22 / t22
+    t96 = 1.0 + ((q_0 * q_0) / t20 / t20)
+    t97 = (-1.0) / t96 / t20
+    t98 = ca.if_else(t19_not, t97, t95)
+    t99 = ca.if_else(t10_not, t98, 0.0)
+    t100 = t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5
+    t101 = t7 * t100 + t7 * (t7 * ((0.08333333333333333) * t7 + 0.16666666666666666) + t100) + 1.0
+    t102 = ca.lt(ca.fabs(t7), 9.5367431640625e-07)
+    t103 = ca.exp(t7)
+    t104 = (0.5) / t3
+    t105 = 2.0 * q_0
+    t106 = ca.if_else(t2_not, t105, 0.0)
+    t107 = t4 * (0.25 - 0.2 * t4)
+    t108 = t4 * (0.3333333333333333 - t107)
+    t109 = (0.5) * t4
+    t110 = t109 * (t108 - t4 * (t107 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t109 * (0.5 - t108)
+    t111 = ca.lt(ca.fabs(t4), 9.5367431640625e-07)
+    t112 = (0.5) / (t4 + 1.0)
+    t113 = ca.logic_not(t2)
+    t113_not = ca.logic_not(t113)
+    t114 = ca.if_else(t113_not, t105, 0.0)
+    t111_not = ca.logic_not(t111)
+    t115 = ca.if_else(t111_not, t114 * t112, t114 * t110)
+    t116 = ca.if_else(t2_not, t106 * t104, t115)
+    t117 = t116 * t
+    t102_not = ca.logic_not(t102)
+    t118 = ca.if_else(t102_not, t117 * t103, t117 * t101)
+    t119 = ca.if_else(t9_not, t118 * t53 - t99 * t55, t40 * t118 + t91 * t8)
+    t120 = 1.0 / t29
+    t121 = t120 * t66
+    t122 = t121 * t79
+    t123 = t121 * t63 + t122 * t65
+    t124 = ca.if_else(t36_not, t123, 0.0)
+    t125 = t124 * t82
+    t126 = t123 * t89
+    t127 = ca.if_else(t36_not, -t125 * t56, -t123 * t59 - t126 * t60)
+    t128 = 1.0 / t93 / t22
+    t129 = (0.5) / ca.sqrt(t17)
+    t130 = ca.if_else(t13_not, 1.0, 0.0)
+    t131 = 2.0 * t14 * t130
+    t132 = t131 * t129
+    t133 = t132 * t128
+    t134 = q_0 / t96 / t20 / t20
+    t135 = ca.if_else(t19_not, t132, 0.0)
+    t136 = t135 * t134
+    t137 = ca.if_else(t19_not, t136, t133)
+    t138 = ca.if_else(t10_not, t137, 0.0)
+    t139 = 2.0 * q_1
+    t140 = ca.if_else(t2_not, t139, 0.0)
+    t141 = ca.if_else(t113_not, t139, 0.0)
+    t142 = ca.if_else(t111_not, t141 * t112, t141 * t110)
+    t143 = ca.if_else(t2_not, t140 * t104, t142)
+    t144 = t143 * t
+    t145 = ca.if_else(t102_not, t144 * t103, t144 * t101)
+    t146 = ca.if_else(t9_not, t145 * t53 - t138 * t55, t40 * t145 + t127 * t8)
+    t147 = t120 * t67
+    t148 = t147 * t79
+    t149 = t147 * t63 + t148 * t65
+    t150 = ca.if_else(t36_not, t149, 0.0)
+    t151 = t150 * t82
+    t152 = t149 * t89
+    t153 = ca.if_else(t36_not, -t151 * t56, -t149 * t59 - t152 * t60)
+    t154 = 2.0 * t15 * t130
+    t155 = t154 * t129
+    t156 = t155 * t128
+    t157 = ca.if_else(t19_not, t155, 0.0)
+    t158 = t157 * t134
+    t159 = ca.if_else(t19_not, t158, t156)
+    t160 = ca.if_else(t10_not, t159, 0.0)
+    t161 = 2.0 * q_2
+    t162 = ca.if_else(t2_not, t161, 0.0)
+    t163 = ca.if_else(t113_not, t161, 0.0)
+    t164 = ca.if_else(t111_not, t163 * t112, t163 * t110)
+    t165 = ca.if_else(t2_not, t162 * t104, t164)
+    t166 = t165 * t
+    t167 = ca.if_else(t102_not, t166 * t103, t166 * t101)
+    t168 = ca.if_else(t9_not, t167 * t53 - t160 * t55, t40 * t167 + t153 * t8)
+    t169 = t120 * t68
+    t170 = t169 * t79
+    t171 = t169 * t63 + t170 * t65
+    t172 = ca.if_else(t36_not, t171, 0.0)
+    t173 = t172 * t82
+    t174 = t171 * t89
+    t175 = ca.if_else(t36_not, -t173 * t56, -t171 * t59 - t174 * t60)
+    t176 = 2.0 * t16 * t130
+    t177 = t176 * t129
+    t178 = t177 * t128
+    t179 = ca.if_else(t19_not, t177, 0.0)
+    t180 = t179 * t134
+    t181 = ca.if_else(t19_not, t180, t178)
+    t182 = ca.if_else(t10_not, t181, 0.0)
+    t183 = 2.0 * q_3
+    t184 = ca.if_else(t2_not, t183, 0.0)
+    t185 = ca.if_else(t113_not, t183, 0.0)
+    t186 = ca.if_else(t111_not, t185 * t112, t185 * t110)
+    t187 = ca.if_else(t2_not, t184 * t104, t186)
+    t188 = t187 * t
+    t189 = ca.if_else(t102_not, t188 * t103, t188 * t101)
+    t190 = ca.if_else(t9_not, t189 * t53 - t182 * t55, t40 * t189 + t175 * t8)
+    t191 = t43 * t8
+    t192 = t30 * t
+    t193 = t191 * t192
+    t194 = t34 * t192
+    t195 = t43 * t194
+    t196 = t8 * t194
+    t197 = t34 * t191
+    t198 = t197 * t
+    t199 = t14 * t46
+    t200 = t14 * t8
+    t201 = ca.cos(t38)
+    t202 = (t201 / t38) + ((-t56) / t38 / t38)
+    t203 = ca.if_else(t36_not, t84 * t202, t90)
+    t204 = t53 / t18
+    t205 = t204 * t
+    t206 = t99 * t205
+    t207 = ca.if_else(t9_not, t206 * t200 + t118 * t199, t203 * t196 + t71 * t198 + t118 * t195 + t80 * t193)
+    t208 = t46 * t8
+    t209 = ca.if_else(t36_not, t125 * t202, t126)
+    t210 = t45 / t92
+    t211 = t138 * t205 - t132 * t210
+    t212 = ca.if_else(
+        t9_not, t130 * t208 + t211 * t200 + t145 * t199, t209 * t196 + t120 * t198 + t145 * t195 + t122 * t193
     )
-    t224 = ca.if_else(t37_not, t157 * t213, t158)
-    t225 = t167 * t216 - t162 * t221
-    t226 = ca.if_else(t10_not, t225 * t211 + t175 * t210, t224 * t207 + t175 * t206 + t154 * t204)
-    t227 = ca.if_else(t37_not, t182 * t213, t183)
-    t228 = t192 * t216 - t187 * t221
-    t229 = ca.if_else(t10_not, t228 * t211 + t200 * t210, t227 * t207 + t200 * t206 + t179 * t204)
+    t213 = ca.if_else(t36_not, t151 * t202, t152)
+    t214 = t160 * t205 - t155 * t210
+    t215 = ca.if_else(t9_not, t214 * t200 + t167 * t199, t213 * t196 + t167 * t195 + t148 * t193)
+    t216 = ca.if_else(t36_not, t173 * t202, t174)
+    t217 = t182 * t205 - t177 * t210
+    t218 = ca.if_else(t9_not, t217 * t200 + t189 * t199, t216 * t196 + t189 * t195 + t170 * t193)
+    t219 = t31 * t
+    t220 = t191 * t219
+    t221 = t34 * t219
+    t222 = t43 * t221
+    t223 = t8 * t221
+    t224 = t15 * t46
+    t225 = t15 * t8
+    t226 = ca.if_else(t9_not, t206 * t225 + t118 * t224, t203 * t223 + t118 * t222 + t72 * t198 + t80 * t220)
+    t227 = ca.if_else(t9_not, t211 * t225 + t145 * t224, t209 * t223 + t145 * t222 + t122 * t220)
+    t228 = ca.if_else(
+        t9_not, t130 * t208 + t214 * t225 + t167 * t224, t213 * t223 + t167 * t222 + t120 * t198 + t148 * t220
+    )
+    t229 = ca.if_else(t9_not, t217 * t225 + t189 * t224, t216 * t223 + t189 * t222 + t170 * t220)
     t230 = t32 * t
-    t231 = t202 * t230
-    t232 = t35 * t230
-    t233 = t44 * t232
-    t234 = t9 * t232
-    t235 = t16 * t47
-    t236 = t16 * t9
-    t237 = ca.if_else(t10_not, t217 * t236 + t121 * t235, t214 * t234 + t121 * t233 + t74 * t209 + t82 * t231)
-    t238 = ca.if_else(t10_not, t222 * t236 + t150 * t235, t220 * t234 + t150 * t233 + t125 * t231)
-    t239 = ca.if_else(
-        t10_not, t160 * t219 + t225 * t236 + t175 * t235, t224 * t234 + t175 * t233 + t152 * t209 + t154 * t231
+    t231 = t191 * t230
+    t232 = t34 * t230
+    t233 = t43 * t232
+    t234 = t8 * t232
+    t235 = t16 * t46
+    t236 = t16 * t8
+    t237 = ca.if_else(t9_not, t206 * t236 + t118 * t235, t203 * t234 + t118 * t233 + t73 * t198 + t80 * t231)
+    t238 = ca.if_else(t9_not, t211 * t236 + t145 * t235, t209 * t234 + t145 * t233 + t122 * t231)
+    t239 = ca.if_else(t9_not, t214 * t236 + t167 * t235, t213 * t234 + t167 * t233 + t148 * t231)
+    t240 = ca.if_else(
+        t9_not, t130 * t208 + t217 * t236 + t189 * t235, t216 * t234 + t189 * t233 + t120 * t198 + t170 * t231
     )
-    t240 = ca.if_else(t10_not, t228 * t236 + t200 * t235, t227 * t234 + t200 * t233 + t179 * t231)
-    t241 = t33 * t
-    t242 = t202 * t241
-    t243 = t35 * t241
-    t244 = t44 * t243
-    t245 = t9 * t243
-    t246 = t17 * t47
-    t247 = t17 * t9
-    t248 = ca.if_else(t10_not, t217 * t247 + t121 * t246, t214 * t245 + t121 * t244 + t75 * t209 + t82 * t242)
-    t249 = ca.if_else(t10_not, t222 * t247 + t150 * t246, t220 * t245 + t150 * t244 + t125 * t242)
-    t250 = ca.if_else(t10_not, t225 * t247 + t175 * t246, t224 * t245 + t175 * t244 + t154 * t242)
-    t251 = ca.if_else(
-        t10_not, t185 * t219 + t228 * t247 + t200 * t246, t227 * t245 + t200 * t244 + t177 * t209 + t179 * t242
-    )
-    t252 = t63 * t66 * t
-    t253 = ca.if_else(t37_not, t252, 0.0)
-    t254 = t253 * t84
-    t255 = t252 * t91
-    t256 = ca.if_else(t37_not, -t254 * t58, -t252 * t61 - t255 * t62)
-    t257 = ca.if_else(t104_not, t7 * t105, t7 * t103)
-    t258 = ca.if_else(t10_not, t257 * t54 - t28 * t56, t41 * t257 + t256 * t9)
-    t259 = ca.if_else(t37_not, t254 * t213, t255)
-    t260 = t28 * t215
-    t261 = ca.if_else(t10_not, t260 * t211 + t257 * t210, t31 * t208 + t259 * t207 + t257 * t206)
-    t262 = ca.if_else(t10_not, t260 * t236 + t257 * t235, t259 * t234 + t32 * t208 + t257 * t233)
-    t263 = ca.if_else(t10_not, t260 * t247 + t257 * t246, t259 * t245 + t257 * t244 + t33 * t208)
+    t241 = t61 * t64 * t
+    t242 = ca.if_else(t36_not, t241, 0.0)
+    t243 = t242 * t82
+    t244 = t241 * t89
+    t245 = ca.if_else(t36_not, -t243 * t56, -t241 * t59 - t244 * t60)
+    t246 = ca.if_else(t102_not, t6 * t103, t6 * t101)
+    t247 = ca.if_else(t9_not, t246 * t53 - t27 * t54, t40 * t246 + t245 * t8)
+    t248 = ca.if_else(t36_not, t243 * t202, t244)
+    t249 = t27 * t204
+    t250 = ca.if_else(t9_not, t249 * t200 + t246 * t199, t30 * t197 + t248 * t196 + t246 * t195)
+    t251 = ca.if_else(t9_not, t249 * t225 + t246 * t224, t248 * t223 + t31 * t197 + t246 * t222)
+    t252 = ca.if_else(t9_not, t249 * t236 + t246 * t235, t248 * t234 + t246 * t233 + t32 * t197)
     return (
-        pack(kind, (4, 1), [t43, t49, t51, t53]),
+        pack(kind, (4, 1), [t42, t48, t50, t52]),
         pack(
             kind,
             (4, 4),
-            [t122, t151, t176, t201, t218, t223, t226, t229, t237, t238, t239, t240, t248, t249, t250, t251],
+            [t119, t146, t168, t190, t207, t212, t215, t218, t226, t227, t228, t229, t237, t238, t239, t240],
         ),
-        pack(kind, (4, 1), [t258, t261, t262, t263]),
+        pack(kind, (4, 1), [t247, t250, t251, t252]),
     )
 
 
@@ -1271,73 +1246,72 @@ def power_quat(q, p, scalar_first=True):
     t34 = ca.if_else(t3_not, t33, 0.0)
     t35 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t36 = t35 + (q_0 * q_0)
-    t37 = t36
-    t38 = ca.logic_and(ca.gt(t37, 0.5), ca.lt(t37, 2.0))
-    t38_not = ca.logic_not(t38)
-    t39 = ca.if_else(t38_not, t37, 1.0)
-    t40 = ca.if_else(t38_not, 0.0, t35 + (q_0 - 1.0) * (q_0 + 1.0))
-    t41 = ca.if_else(
-        ca.lt(ca.fabs(t40), 9.5367431640625e-07),
-        t40 * (1.0 - t40 * (0.5 - t40 * (0.3333333333333333 - t40 * (0.25 - 0.2 * t40)))),
-        ca.log1p(t40),
+    t37 = ca.logic_and(ca.gt(t36, 0.5), ca.lt(t36, 2.0))
+    t37_not = ca.logic_not(t37)
+    t38 = ca.if_else(t37_not, t36, 1.0)
+    t39 = ca.if_else(t37_not, 0.0, t35 + (q_0 - 1.0) * (q_0 + 1.0))
+    t40 = ca.if_else(
+        ca.lt(ca.fabs(t39), 9.5367431640625e-07),
+        t39 * (1.0 - t39 * (0.5 - t39 * (0.3333333333333333 - t39 * (0.25 - 0.2 * t39)))),
+        ca.log1p(t39),
     )
-    t42 = ca.if_else(t38_not, (0.5) * ca.log(t39), (0.5) * t41)
-    t43 = t42 * p_0 - t34 * p_3
-    t44 = ca.if_else(t15_not, q_0, t30 * t18)
-    t45 = ca.if_else(t13_not, t44, 0.0)
-    t46 = ca.if_else(t4_not, t45, t8 * t11)
-    t47 = ca.if_else(t3_not, t46, 3.141592653589793)
-    t48 = ca.if_else(t15_not, q_0, t30 * t19)
-    t49 = ca.if_else(t13_not, t48, 0.0)
-    t50 = ca.if_else(t4_not, t49, t9 * t11)
-    t51 = ca.if_else(t3_not, t50, 0.0)
-    t52 = t47 * p_1 + t51 * p_2
-    t53 = t43 - t52
-    t54 = ca.if_else(
-        ca.lt(ca.fabs(t53), 9.5367431640625e-07),
-        t53 * (t53 * (t53 * ((0.041666666666666664) * t53 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t53),
+    t41 = ca.if_else(t37_not, (0.5) * ca.log(t38), (0.5) * t40)
+    t42 = t41 * p_0 - t34 * p_3
+    t43 = ca.if_else(t15_not, q_0, t30 * t18)
+    t44 = ca.if_else(t13_not, t43, 0.0)
+    t45 = ca.if_else(t4_not, t44, t8 * t11)
+    t46 = ca.if_else(t3_not, t45, 3.141592653589793)
+    t47 = ca.if_else(t15_not, q_0, t30 * t19)
+    t48 = ca.if_else(t13_not, t47, 0.0)
+    t49 = ca.if_else(t4_not, t48, t9 * t11)
+    t50 = ca.if_else(t3_not, t49, 0.0)
+    t51 = t46 * p_1 + t50 * p_2
+    t52 = t42 - t51
+    t53 = ca.if_else(
+        ca.lt(ca.fabs(t52), 9.5367431640625e-07),
+        t52 * (t52 * (t52 * ((0.041666666666666664) * t52 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t52),
     )
-    t55 = t42 * p_1 - t34 * p_2
-    t56 = t47 * p_0 + t51 * p_3
-    t57 = t55 + t56
-    t58 = t34 * p_1 + t42 * p_2
-    t59 = t47 * p_3 - t51 * p_0
-    t60 = t58 - t59
-    t61 = t34 * p_0 + t42 * p_3
-    t62 = t47 * p_2 - t51 * p_1
-    t63 = t61 + t62
-    t64 = (t57 * t57) + (t60 * t60) + (t63 * t63)
-    t65 = ca.lt(t64, 0.1)
-    t65_not = ca.logic_not(t65)
-    t66 = ca.if_else(t65_not, t64, 1.0)
-    t67 = ca.sqrt(t66)
-    t68 = 1.0 - t64 * (
+    t54 = t41 * p_1 - t34 * p_2
+    t55 = t46 * p_0 + t50 * p_3
+    t56 = t54 + t55
+    t57 = t34 * p_1 + t41 * p_2
+    t58 = t46 * p_3 - t50 * p_0
+    t59 = t57 - t58
+    t60 = t34 * p_0 + t41 * p_3
+    t61 = t46 * p_2 - t50 * p_1
+    t62 = t60 + t61
+    t63 = (t56 * t56) + (t59 * t59) + (t62 * t62)
+    t64 = ca.lt(t63, 0.1)
+    t64_not = ca.logic_not(t64)
+    t65 = ca.if_else(t64_not, t63, 1.0)
+    t66 = ca.sqrt(t65)
+    t67 = 1.0 - t63 * (
         0.16666666666666666
-        - t64
+        - t63
         * (
             0.008333333333333333
-            - t64
+            - t63
             * (
                 0.0001984126984126984
-                - t64
+                - t63
                 * (
                     2.7557319223985893e-06
-                    - t64 * (2.505210838544172e-08 - t64 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t64))
+                    - t63 * (2.505210838544172e-08 - t63 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63))
                 )
             )
         )
     )
-    t69 = ca.if_else(t65_not, ca.cos(t67), ca.sqrt(1.0 - t64 * (t68 * t68)))
-    t70 = t69 * t54
-    t71 = ca.if_else(t65_not, (ca.sin(t67) / t67), t68)
-    t72 = t57 * t71
-    t73 = t72 * t54
-    t74 = t60 * t71
-    t75 = t74 * t54
-    t76 = t63 * t71
-    t77 = t76 * t54
-    return (pack(kind, (4, 1), [t70, t73, t75, t77]),)[0]
+    t68 = ca.if_else(t64_not, ca.cos(t66), ca.sqrt(1.0 - t63 * (t67 * t67)))
+    t69 = t68 * t53
+    t70 = ca.if_else(t64_not, (ca.sin(t66) / t66), t67)
+    t71 = t56 * t70
+    t72 = t71 * t53
+    t73 = t59 * t70
+    t74 = t73 * t53
+    t75 = t62 * t70
+    t76 = t75 * t53
+    return (pack(kind, (4, 1), [t69, t72, t74, t76]),)[0]
 
 
 def power_quat_with_jacobians(q, p, scalar_first=True):
@@ -1453,92 +1427,91 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t34 = ca.if_else(t3_not, t33, 0.0)
     t35 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t36 = t35 + (q_0 * q_0)
-    t37 = t36
-    t38 = ca.logic_and(ca.gt(t37, 0.5), ca.lt(t37, 2.0))
-    t38_not = ca.logic_not(t38)
-    t39 = ca.if_else(t38_not, t37, 1.0)
-    t40 = ca.if_else(t38_not, 0.0, t35 + (q_0 - 1.0) * (q_0 + 1.0))
-    t41 = ca.if_else(
-        ca.lt(ca.fabs(t40), 9.5367431640625e-07),
-        t40 * (1.0 - t40 * (0.5 - t40 * (0.3333333333333333 - t40 * (0.25 - 0.2 * t40)))),
-        ca.log1p(t40),
+    t37 = ca.logic_and(ca.gt(t36, 0.5), ca.lt(t36, 2.0))
+    t37_not = ca.logic_not(t37)
+    t38 = ca.if_else(t37_not, t36, 1.0)
+    t39 = ca.if_else(t37_not, 0.0, t35 + (q_0 - 1.0) * (q_0 + 1.0))
+    t40 = ca.if_else(
+        ca.lt(ca.fabs(t39), 9.5367431640625e-07),
+        t39 * (1.0 - t39 * (0.5 - t39 * (0.3333333333333333 - t39 * (0.25 - 0.2 * t39)))),
+        ca.log1p(t39),
     )
-    t42 = ca.if_else(t38_not, (0.5) * ca.log(t39), (0.5) * t41)
-    t43 = t42 * p_0 - t34 * p_3
-    t44 = ca.if_else(t15_not, q_0, t30 * t18)
-    t45 = ca.if_else(t13_not, t44, 0.0)
-    t46 = ca.if_else(t4_not, t45, t8 * t11)
-    t47 = ca.if_else(t3_not, t46, 3.141592653589793)
-    t48 = ca.if_else(t15_not, q_0, t30 * t19)
-    t49 = ca.if_else(t13_not, t48, 0.0)
-    t50 = ca.if_else(t4_not, t49, t9 * t11)
-    t51 = ca.if_else(t3_not, t50, 0.0)
-    t52 = t47 * p_1 + t51 * p_2
-    t53 = t43 - t52
-    t54 = ca.if_else(
-        ca.lt(ca.fabs(t53), 9.5367431640625e-07),
-        t53 * (t53 * (t53 * ((0.041666666666666664) * t53 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t53),
+    t41 = ca.if_else(t37_not, (0.5) * ca.log(t38), (0.5) * t40)
+    t42 = t41 * p_0 - t34 * p_3
+    t43 = ca.if_else(t15_not, q_0, t30 * t18)
+    t44 = ca.if_else(t13_not, t43, 0.0)
+    t45 = ca.if_else(t4_not, t44, t8 * t11)
+    t46 = ca.if_else(t3_not, t45, 3.141592653589793)
+    t47 = ca.if_else(t15_not, q_0, t30 * t19)
+    t48 = ca.if_else(t13_not, t47, 0.0)
+    t49 = ca.if_else(t4_not, t48, t9 * t11)
+    t50 = ca.if_else(t3_not, t49, 0.0)
+    t51 = t46 * p_1 + t50 * p_2
+    t52 = t42 - t51
+    t53 = ca.if_else(
+        ca.lt(ca.fabs(t52), 9.5367431640625e-07),
+        t52 * (t52 * (t52 * ((0.041666666666666664) * t52 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t52),
     )
-    t55 = t42 * p_1 - t34 * p_2
-    t56 = t47 * p_0 + t51 * p_3
-    t57 = t55 + t56
-    t58 = t34 * p_1 + t42 * p_2
-    t59 = t47 * p_3 - t51 * p_0
-    t60 = t58 - t59
-    t61 = t34 * p_0 + t42 * p_3
-    t62 = t47 * p_2 - t51 * p_1
-    t63 = t61 + t62
-    t64 = (t57 * t57) + (t60 * t60) + (t63 * t63)
-    t65 = ca.lt(t64, 0.1)
-    t65_not = ca.logic_not(t65)
-    t66 = ca.if_else(t65_not, t64, 1.0)
-    t67 = ca.sqrt(t66)
-    t68 = 1.0 - t64 * (
+    t54 = t41 * p_1 - t34 * p_2
+    t55 = t46 * p_0 + t50 * p_3
+    t56 = t54 + t55
+    t57 = t34 * p_1 + t41 * p_2
+    t58 = t46 * p_3 - t50 * p_0
+    t59 = t57 - t58
+    t60 = t34 * p_0 + t41 * p_3
+    t61 = t46 * p_2 - t50 * p_1
+    t62 = t60 + t61
+    t63 = (t56 * t56) + (t59 * t59) + (t62 * t62)
+    t64 = ca.lt(t63, 0.1)
+    t64_not = ca.logic_not(t64)
+    t65 = ca.if_else(t64_not, t63, 1.0)
+    t66 = ca.sqrt(t65)
+    t67 = 1.0 - t63 * (
         0.16666666666666666
-        - t64
+        - t63
         * (
             0.008333333333333333
-            - t64
+            - t63
             * (
                 0.0001984126984126984
-                - t64
+                - t63
                 * (
                     2.7557319223985893e-06
-                    - t64 * (2.505210838544172e-08 - t64 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t64))
+                    - t63 * (2.505210838544172e-08 - t63 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63))
                 )
             )
         )
     )
-    t69 = ca.if_else(t65_not, ca.cos(t67), ca.sqrt(1.0 - t64 * (t68 * t68)))
-    t70 = t69 * t54
-    t71 = ca.if_else(t65_not, (ca.sin(t67) / t67), t68)
-    t72 = t57 * t71
-    t73 = t72 * t54
-    t74 = t60 * t71
-    t75 = t74 * t54
-    t76 = t63 * t71
-    t77 = t76 * t54
-    t78 = t53 * ((0.041666666666666664) * t53 + 0.16666666666666666) + 0.5
-    t79 = t53 * t78 + 1.0
-    t80 = t53 * t79 + 1.0
-    t81 = t53 * (t53 * ((0.08333333333333333) * t53 + 0.16666666666666666) + t78) + t79
-    t82 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
-    t83 = t10 * (0.09090909090909091 - t82)
-    t84 = t10 * (0.1111111111111111 - t83)
-    t85 = t10 * (0.14285714285714285 - t84)
-    t86 = (
-        t10 * (0.2 - t85)
+    t68 = ca.if_else(t64_not, ca.cos(t66), ca.sqrt(1.0 - t63 * (t67 * t67)))
+    t69 = t68 * t53
+    t70 = ca.if_else(t64_not, (ca.sin(t66) / t66), t67)
+    t71 = t56 * t70
+    t72 = t71 * t53
+    t73 = t59 * t70
+    t74 = t73 * t53
+    t75 = t62 * t70
+    t76 = t75 * t53
+    t77 = t52 * ((0.041666666666666664) * t52 + 0.16666666666666666) + 0.5
+    t78 = t52 * t77 + 1.0
+    t79 = t52 * t78 + 1.0
+    t80 = t52 * (t52 * ((0.08333333333333333) * t52 + 0.16666666666666666) + t77) + t78
+    t81 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
+    t82 = t10 * (0.09090909090909091 - t81)
+    t83 = t10 * (0.1111111111111111 - t82)
+    t84 = t10 * (0.14285714285714285 - t83)
+    t85 = (
+        t10 * (0.2 - t84)
         - t10
         * (
-            t85
+            t84
             - t10
             * (
-                t84
+                t83
                 - t10
                 * (
-                    t83
-                    - t10 * (t82 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
+                    t82
+                    - t10 * (t81 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -1547,99 +1520,98 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
         )
         - 0.3333333333333333
     )
-    t87 = t7 * t86
-    t88 = ca.if_else(t5_not, 1.0, 0.0)
-    t89 = t88 / t6 / t6
-    t90 = -t89 * q_3
-    t91 = 2.0 * t8
-    t92 = 2.0 * t9
-    t93 = 2.0 * t7
-    t94 = -t89 * q_1
-    t95 = -t89 * q_2
-    t96 = t94 * t91 + t95 * t92 + t90 * t93
-    t97 = t21 * t21
-    t98 = 1.0 + (t97 / t25 / t25)
-    t99 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t100 = (-t99 * t21) / t98 / t25 / t25
-    t101 = 1.0 + ((q_0 * q_0) / t23 / t23)
-    t102 = (-1.0) / t101 / t23
-    t103 = ca.if_else(t22_not, (t102 / t21), (t100 / t21))
-    t104 = ca.if_else(t15_not, 1.0, t103 * t17)
-    t105 = ca.if_else(t13_not, t104, 0.0)
-    t106 = ca.if_else(t4_not, t105, t90 * t11 + t96 * t87)
-    t107 = ca.if_else(t3_not, t106, 0.0)
-    t108 = (0.5) / t39
-    t109 = 2.0 * q_0
-    t110 = t109
-    t111 = ca.if_else(t38_not, t110, 0.0)
-    t112 = t40 * (0.25 - 0.2 * t40)
-    t113 = t40 * (0.3333333333333333 - t112)
-    t114 = (0.5) * t40
-    t115 = (
-        t114 * (t113 - t40 * (t112 - t40 * ((0.4) * t40 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t114 * (0.5 - t113)
+    t86 = t7 * t85
+    t87 = ca.if_else(t5_not, 1.0, 0.0)
+    t88 = t87 / t6 / t6
+    t89 = -t88 * q_3
+    t90 = 2.0 * t8
+    t91 = 2.0 * t9
+    t92 = 2.0 * t7
+    t93 = -t88 * q_1
+    t94 = -t88 * q_2
+    t95 = t93 * t90 + t94 * t91 + t89 * t92
+    t96 = t21 * t21
+    t97 = 1.0 + (t96 / t25 / t25)
+    t98 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t99 = (-t98 * t21) / t97 / t25 / t25
+    t100 = 1.0 + ((q_0 * q_0) / t23 / t23)
+    t101 = (-1.0) / t100 / t23
+    t102 = ca.if_else(t22_not, (t101 / t21), (t99 / t21))
+    t103 = ca.if_else(t15_not, 1.0, t102 * t17)
+    t104 = ca.if_else(t13_not, t103, 0.0)
+    t105 = ca.if_else(t4_not, t104, t89 * t11 + t95 * t86)
+    t106 = ca.if_else(t3_not, t105, 0.0)
+    t107 = (0.5) / t38
+    t108 = 2.0 * q_0
+    t109 = ca.if_else(t37_not, t108, 0.0)
+    t110 = t39 * (0.25 - 0.2 * t39)
+    t111 = t39 * (0.3333333333333333 - t110)
+    t112 = (0.5) * t39
+    t113 = (
+        t112 * (t111 - t39 * (t110 - t39 * ((0.4) * t39 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t112 * (0.5 - t111)
     )
-    t116 = ca.lt(ca.fabs(t40), 9.5367431640625e-07)
-    t117 = (0.5) / (t40 + 1.0)
-    t118 = ca.logic_not(t38)
-    t118_not = ca.logic_not(t118)
-    t119 = ca.if_else(t118_not, t109, 0.0)
+    t114 = ca.lt(ca.fabs(t39), 9.5367431640625e-07)
+    t115 = (0.5) / (t39 + 1.0)
+    t116 = ca.logic_not(t37)
     t116_not = ca.logic_not(t116)
-    t120 = ca.if_else(t116_not, t119 * t117, t119 * t115)
-    t121 = ca.if_else(t38_not, t111 * t108, t120)
-    t122 = t121 * p_0 - t107 * p_3
-    t123 = t8 * t86
-    t124 = ca.if_else(t15_not, 1.0, t103 * t18)
-    t125 = ca.if_else(t13_not, t124, 0.0)
-    t126 = ca.if_else(t4_not, t125, t94 * t11 + t96 * t123)
-    t127 = ca.if_else(t3_not, t126, 0.0)
-    t128 = t9 * t86
-    t129 = ca.if_else(t15_not, 1.0, t103 * t19)
-    t130 = ca.if_else(t13_not, t129, 0.0)
-    t131 = ca.if_else(t4_not, t130, t95 * t11 + t96 * t128)
-    t132 = ca.if_else(t3_not, t131, 0.0)
-    t133 = t127 * p_1 + t132 * p_2
-    t134 = t122 - t133
-    t135 = t134 * t69
-    t136 = ca.lt(ca.fabs(t53), 9.5367431640625e-07)
-    t137 = ca.exp(t53)
-    t138 = t68 * t68
-    t139 = 1.0 / ca.sqrt(1.0 - t64 * t138)
-    t140 = (0.5) * t138 * t139
-    t141 = t64 * t68 * t139
-    t142 = ca.sin(t67)
-    t143 = 2.0 * t57
-    t144 = 2.0 * t60
-    t145 = 2.0 * t63
-    t146 = t121 * p_1 - t107 * p_2
-    t147 = t127 * p_0 + t132 * p_3
-    t148 = t146 + t147
-    t149 = t107 * p_1 + t121 * p_2
-    t150 = t127 * p_3 - t132 * p_0
-    t151 = t149 - t150
-    t152 = t107 * p_0 + t121 * p_3
-    t153 = t127 * p_2 - t132 * p_1
-    t154 = t152 + t153
-    t155 = t148 * t143 + t151 * t144 + t154 * t145
-    t156 = (0.5) / ca.sqrt(t66)
-    t157 = ca.if_else(t65_not, t155, 0.0)
-    t158 = t157 * t156
-    t159 = t64 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t64)
-    t160 = t64 * (2.505210838544172e-08 - t159)
-    t161 = t64 * (2.7557319223985893e-06 - t160)
-    t162 = t64 * (0.0001984126984126984 - t161)
-    t163 = (
-        t64 * (0.008333333333333333 - t162)
-        - t64
+    t117 = ca.if_else(t116_not, t108, 0.0)
+    t114_not = ca.logic_not(t114)
+    t118 = ca.if_else(t114_not, t117 * t115, t117 * t113)
+    t119 = ca.if_else(t37_not, t109 * t107, t118)
+    t120 = t119 * p_0 - t106 * p_3
+    t121 = t8 * t85
+    t122 = ca.if_else(t15_not, 1.0, t102 * t18)
+    t123 = ca.if_else(t13_not, t122, 0.0)
+    t124 = ca.if_else(t4_not, t123, t93 * t11 + t95 * t121)
+    t125 = ca.if_else(t3_not, t124, 0.0)
+    t126 = t9 * t85
+    t127 = ca.if_else(t15_not, 1.0, t102 * t19)
+    t128 = ca.if_else(t13_not, t127, 0.0)
+    t129 = ca.if_else(t4_not, t128, t94 * t11 + t95 * t126)
+    t130 = ca.if_else(t3_not, t129, 0.0)
+    t131 = t125 * p_1 + t130 * p_2
+    t132 = t120 - t131
+    t133 = t132 * t68
+    t134 = ca.lt(ca.fabs(t52), 9.5367431640625e-07)
+    t135 = ca.exp(t52)
+    t136 = t67 * t67
+    t137 = 1.0 / ca.sqrt(1.0 - t63 * t136)
+    t138 = (0.5) * t136 * t137
+    t139 = t63 * t67 * t137
+    t140 = ca.sin(t66)
+    t141 = 2.0 * t56
+    t142 = 2.0 * t59
+    t143 = 2.0 * t62
+    t144 = t119 * p_1 - t106 * p_2
+    t145 = t125 * p_0 + t130 * p_3
+    t146 = t144 + t145
+    t147 = t106 * p_1 + t119 * p_2
+    t148 = t125 * p_3 - t130 * p_0
+    t149 = t147 - t148
+    t150 = t106 * p_0 + t119 * p_3
+    t151 = t125 * p_2 - t130 * p_1
+    t152 = t150 + t151
+    t153 = t146 * t141 + t149 * t142 + t152 * t143
+    t154 = (0.5) / ca.sqrt(t65)
+    t155 = ca.if_else(t64_not, t153, 0.0)
+    t156 = t155 * t154
+    t157 = t63 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63)
+    t158 = t63 * (2.505210838544172e-08 - t157)
+    t159 = t63 * (2.7557319223985893e-06 - t158)
+    t160 = t63 * (0.0001984126984126984 - t159)
+    t161 = (
+        t63 * (0.008333333333333333 - t160)
+        - t63
         * (
-            t162
-            - t64
+            t160
+            - t63
             * (
-                t161
-                - t64
+                t159
+                - t63
                 * (
-                    t160
-                    - t64
-                    * (t159 - t64 * ((1.5294327463639633e-12) * t64 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t158
+                    - t63
+                    * (t157 - t63 * ((1.5294327463639633e-12) * t63 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1648,291 +1620,279 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
         )
         - 0.16666666666666666
     )
-    t164 = t155 * t163
-    t165 = ca.if_else(t65_not, -t158 * t142, -t155 * t140 - t164 * t141)
-    t136_not = ca.logic_not(t136)
-    t166 = ca.if_else(t136_not, t165 * t137 + t135 * t137, t165 * t80 + t81 * t135)
-    t167 = 1.0 / t6
-    t168 = t167 * t91
-    t169 = (0.5) / ca.sqrt(t20)
-    t170 = ca.if_else(t16_not, 1.0, 0.0)
-    t171 = t170
-    t172 = 2.0 * t18 * t171
-    t173 = t172 * t169
-    t174 = t173 / t97
-    t175 = t24 + 1.5707963267948966
-    t176 = q_0 / t101 / t23 / t23
-    t177 = ca.if_else(t22_not, t173, 0.0)
-    t178 = t177 * t176
-    t179 = t27 + 3.141592653589793
-    t180 = 1.0 / t98 / t25
-    t181 = t173 * t180
-    t182 = ca.if_else(t12_not, (t181 / t21) - t174 * t179, (t181 / t21) - t26 * t174)
-    t183 = ca.if_else(t22_not, (t178 / t21) - t174 * t175, t182)
-    t184 = ca.if_else(t15_not, 0.0, t183 * t17)
-    t185 = ca.if_else(t13_not, t184, 0.0)
-    t186 = ca.if_else(t4_not, t185, t168 * t87)
-    t187 = ca.if_else(t3_not, t186, 0.0)
-    t188 = 2.0 * q_1
-    t189 = t188
-    t190 = ca.if_else(t38_not, t189, 0.0)
-    t191 = ca.if_else(t118_not, t188, 0.0)
-    t192 = ca.if_else(t116_not, t191 * t117, t191 * t115)
-    t193 = ca.if_else(t38_not, t190 * t108, t192)
-    t194 = t193 * p_0 - t187 * p_3
-    t195 = ca.if_else(t15_not, 0.0, t30 * t171 + t183 * t18)
+    t162 = t153 * t161
+    t163 = ca.if_else(t64_not, -t156 * t140, -t153 * t138 - t162 * t139)
+    t134_not = ca.logic_not(t134)
+    t164 = ca.if_else(t134_not, t163 * t135 + t133 * t135, t163 * t79 + t80 * t133)
+    t165 = 1.0 / t6
+    t166 = t165 * t90
+    t167 = (0.5) / ca.sqrt(t20)
+    t168 = ca.if_else(t16_not, 1.0, 0.0)
+    t169 = 2.0 * t18 * t168
+    t170 = t169 * t167
+    t171 = t170 / t96
+    t172 = t24 + 1.5707963267948966
+    t173 = q_0 / t100 / t23 / t23
+    t174 = ca.if_else(t22_not, t170, 0.0)
+    t175 = t174 * t173
+    t176 = t27 + 3.141592653589793
+    t177 = 1.0 / t97 / t25
+    t178 = t170 * t177
+    t179 = ca.if_else(t12_not, (t178 / t21) - t171 * t176, (t178 / t21) - t26 * t171)
+    t180 = ca.if_else(t22_not, (t175 / t21) - t171 * t172, t179)
+    t181 = ca.if_else(t15_not, 0.0, t180 * t17)
+    t182 = ca.if_else(t13_not, t181, 0.0)
+    t183 = ca.if_else(t4_not, t182, t166 * t86)
+    t184 = ca.if_else(t3_not, t183, 0.0)
+    t185 = 2.0 * q_1
+    t186 = ca.if_else(t37_not, t185, 0.0)
+    t187 = ca.if_else(t116_not, t185, 0.0)
+    t188 = ca.if_else(t114_not, t187 * t115, t187 * t113)
+    t189 = ca.if_else(t37_not, t186 * t107, t188)
+    t190 = t189 * p_0 - t184 * p_3
+    t191 = ca.if_else(t15_not, 0.0, t30 * t168 + t180 * t18)
+    t192 = ca.if_else(t13_not, t191, 0.0)
+    t193 = ca.if_else(t4_not, t192, t165 * t11 + t166 * t121)
+    t194 = ca.if_else(t3_not, t193, 0.0)
+    t195 = ca.if_else(t15_not, 0.0, t180 * t19)
     t196 = ca.if_else(t13_not, t195, 0.0)
-    t197 = ca.if_else(t4_not, t196, t167 * t11 + t168 * t123)
+    t197 = ca.if_else(t4_not, t196, t166 * t126)
     t198 = ca.if_else(t3_not, t197, 0.0)
-    t199 = ca.if_else(t15_not, 0.0, t183 * t19)
-    t200 = ca.if_else(t13_not, t199, 0.0)
-    t201 = ca.if_else(t4_not, t200, t168 * t128)
-    t202 = ca.if_else(t3_not, t201, 0.0)
-    t203 = t198 * p_1 + t202 * p_2
-    t204 = t194 - t203
-    t205 = t204 * t69
-    t206 = t193 * p_1 - t187 * p_2
-    t207 = t198 * p_0 + t202 * p_3
-    t208 = t206 + t207
-    t209 = t187 * p_1 + t193 * p_2
-    t210 = t198 * p_3 - t202 * p_0
-    t211 = t209 - t210
-    t212 = t187 * p_0 + t193 * p_3
-    t213 = t198 * p_2 - t202 * p_1
-    t214 = t212 + t213
-    t215 = t208 * t143 + t211 * t144 + t214 * t145
-    t216 = ca.if_else(t65_not, t215, 0.0)
-    t217 = t216 * t156
-    t218 = t215 * t163
-    t219 = ca.if_else(t65_not, -t217 * t142, -t215 * t140 - t218 * t141)
-    t220 = ca.if_else(t136_not, t219 * t137 + t137 * t205, t219 * t80 + t81 * t205)
-    t221 = t167
-    t222 = t221 * t92
-    t223 = t171
-    t224 = 2.0 * t19 * t223
-    t225 = t224 * t169
-    t226 = t225 / t97
-    t227 = ca.if_else(t22_not, t225, 0.0)
-    t228 = t227 * t176
-    t229 = t225 * t180
-    t230 = ca.if_else(t12_not, (t229 / t21) - t179 * t226, (t229 / t21) - t26 * t226)
-    t231 = ca.if_else(t22_not, (t228 / t21) - t175 * t226, t230)
-    t232 = ca.if_else(t15_not, 0.0, t231 * t17)
-    t233 = ca.if_else(t13_not, t232, 0.0)
-    t234 = ca.if_else(t4_not, t233, t222 * t87)
-    t235 = ca.if_else(t3_not, t234, 0.0)
-    t236 = 2.0 * q_2
-    t237 = t236
-    t238 = ca.if_else(t38_not, t237, 0.0)
-    t239 = ca.if_else(t118_not, t236, 0.0)
-    t240 = ca.if_else(t116_not, t239 * t117, t239 * t115)
-    t241 = ca.if_else(t38_not, t238 * t108, t240)
-    t242 = t241 * p_0 - t235 * p_3
-    t243 = ca.if_else(t15_not, 0.0, t231 * t18)
-    t244 = ca.if_else(t13_not, t243, 0.0)
-    t245 = ca.if_else(t4_not, t244, t222 * t123)
-    t246 = ca.if_else(t3_not, t245, 0.0)
-    t247 = ca.if_else(t15_not, 0.0, t30 * t223 + t231 * t19)
-    t248 = ca.if_else(t13_not, t247, 0.0)
-    t249 = ca.if_else(t4_not, t248, t221 * t11 + t222 * t128)
-    t250 = ca.if_else(t3_not, t249, 0.0)
-    t251 = t246 * p_1 + t250 * p_2
-    t252 = t242 - t251
-    t253 = t252 * t69
-    t254 = t241 * p_1 - t235 * p_2
-    t255 = t246 * p_0 + t250 * p_3
-    t256 = t254 + t255
-    t257 = t235 * p_1 + t241 * p_2
-    t258 = t246 * p_3 - t250 * p_0
-    t259 = t257 - t258
-    t260 = t235 * p_0 + t241 * p_3
-    t261 = t246 * p_2 - t250 * p_1
-    t262 = t260 + t261
-    t263 = t256 * t143 + t259 * t144 + t262 * t145
-    t264 = ca.if_else(t65_not, t263, 0.0)
-    t265 = t264 * t156
-    t266 = t263 * t163
-    t267 = ca.if_else(t65_not, -t265 * t142, -t263 * t140 - t266 * t141)
-    t268 = ca.if_else(t136_not, t267 * t137 + t137 * t253, t267 * t80 + t81 * t253)
-    t269 = t167
-    t270 = t269 * t93
-    t271 = t171
-    t272 = 2.0 * t17 * t271
-    t273 = t272 * t169
-    t274 = t273 / t97
-    t275 = ca.if_else(t22_not, t273, 0.0)
-    t276 = t275 * t176
-    t277 = t273 * t180
-    t278 = ca.if_else(t12_not, (t277 / t21) - t179 * t274, (t277 / t21) - t26 * t274)
-    t279 = ca.if_else(t22_not, (t276 / t21) - t175 * t274, t278)
-    t280 = ca.if_else(t15_not, 0.0, t30 * t271 + t279 * t17)
-    t281 = ca.if_else(t13_not, t280, 0.0)
-    t282 = ca.if_else(t4_not, t281, t269 * t11 + t270 * t87)
-    t283 = ca.if_else(t3_not, t282, 0.0)
-    t284 = 2.0 * q_3
-    t285 = t284
-    t286 = ca.if_else(t38_not, t285, 0.0)
-    t287 = ca.if_else(t118_not, t284, 0.0)
-    t288 = ca.if_else(t116_not, t287 * t117, t287 * t115)
-    t289 = ca.if_else(t38_not, t286 * t108, t288)
-    t290 = t289 * p_0 - t283 * p_3
-    t291 = ca.if_else(t15_not, 0.0, t279 * t18)
-    t292 = ca.if_else(t13_not, t291, 0.0)
-    t293 = ca.if_else(t4_not, t292, t270 * t123)
-    t294 = ca.if_else(t3_not, t293, 0.0)
-    t295 = ca.if_else(t15_not, 0.0, t279 * t19)
-    t296 = ca.if_else(t13_not, t295, 0.0)
-    t297 = ca.if_else(t4_not, t296, t270 * t128)
-    t298 = ca.if_else(t3_not, t297, 0.0)
-    t299 = t294 * p_1 + t298 * p_2
-    t300 = t290 - t299
-    t301 = t300 * t69
-    t302 = t289 * p_1 - t283 * p_2
-    t303 = t294 * p_0 + t298 * p_3
-    t304 = t302 + t303
-    t305 = t283 * p_1 + t289 * p_2
-    t306 = t294 * p_3 - t298 * p_0
-    t307 = t305 - t306
-    t308 = t283 * p_0 + t289 * p_3
-    t309 = t294 * p_2 - t298 * p_1
-    t310 = t308 + t309
-    t311 = t304 * t143 + t307 * t144 + t310 * t145
-    t312 = ca.if_else(t65_not, t311, 0.0)
-    t313 = t312 * t156
-    t314 = t311 * t163
-    t315 = ca.if_else(t65_not, -t313 * t142, -t311 * t140 - t314 * t141)
-    t316 = ca.if_else(t136_not, t315 * t137 + t137 * t301, t315 * t80 + t81 * t301)
-    t317 = t134 * t72
-    t318 = ca.cos(t67)
-    t319 = (t318 / t67) + ((-t142) / t67 / t67)
-    t320 = ca.if_else(t65_not, t158 * t319, t164)
-    t321 = t57 * t320 + t148 * t71
-    t322 = ca.if_else(t136_not, t321 * t137 + t137 * t317, t321 * t80 + t81 * t317)
-    t323 = t204 * t72
-    t324 = ca.if_else(t65_not, t217 * t319, t218)
-    t325 = t57 * t324 + t208 * t71
-    t326 = ca.if_else(t136_not, t325 * t137 + t137 * t323, t325 * t80 + t81 * t323)
-    t327 = t252 * t72
-    t328 = ca.if_else(t65_not, t265 * t319, t266)
-    t329 = t57 * t328 + t256 * t71
-    t330 = ca.if_else(t136_not, t329 * t137 + t137 * t327, t329 * t80 + t81 * t327)
-    t331 = t300 * t72
-    t332 = ca.if_else(t65_not, t313 * t319, t314)
-    t333 = t57 * t332 + t304 * t71
-    t334 = ca.if_else(t136_not, t333 * t137 + t137 * t331, t333 * t80 + t81 * t331)
-    t335 = t134 * t74
-    t336 = t60 * t320 + t151 * t71
-    t337 = ca.if_else(t136_not, t336 * t137 + t137 * t335, t336 * t80 + t81 * t335)
-    t338 = t204 * t74
-    t339 = t60 * t324 + t211 * t71
-    t340 = ca.if_else(t136_not, t339 * t137 + t137 * t338, t339 * t80 + t81 * t338)
-    t341 = t252 * t74
-    t342 = t60 * t328 + t259 * t71
-    t343 = ca.if_else(t136_not, t342 * t137 + t137 * t341, t342 * t80 + t81 * t341)
-    t344 = t300 * t74
-    t345 = t60 * t332 + t307 * t71
-    t346 = ca.if_else(t136_not, t345 * t137 + t137 * t344, t345 * t80 + t81 * t344)
-    t347 = t134 * t76
-    t348 = t63 * t320 + t154 * t71
-    t349 = ca.if_else(t136_not, t348 * t137 + t137 * t347, t348 * t80 + t81 * t347)
-    t350 = t204 * t76
-    t351 = t63 * t324 + t214 * t71
-    t352 = ca.if_else(t136_not, t351 * t137 + t137 * t350, t351 * t80 + t81 * t350)
-    t353 = t252 * t76
-    t354 = t63 * t328 + t262 * t71
-    t355 = ca.if_else(t136_not, t354 * t137 + t137 * t353, t354 * t80 + t81 * t353)
-    t356 = t300 * t76
-    t357 = t63 * t332 + t310 * t71
-    t358 = ca.if_else(t136_not, t357 * t137 + t137 * t356, t357 * t80 + t81 * t356)
-    t359 = t42 * t69
-    t360 = -t51
-    t361 = -t360
-    t362 = t47 * t143 + t34 * t145 + t361 * t144
-    t363 = ca.if_else(t65_not, t362, 0.0)
-    t364 = t363 * t156
-    t365 = t362 * t163
-    t366 = ca.if_else(t65_not, -t364 * t142, -t362 * t140 - t365 * t141)
-    t367 = ca.if_else(t136_not, t366 * t137 + t137 * t359, t366 * t80 + t81 * t359)
-    t368 = -t47
-    t369 = t368 * t69
-    t370 = t360
-    t371 = t34 * t144 + t42 * t143 + t370 * t145
-    t372 = ca.if_else(t65_not, t371, 0.0)
-    t373 = t372 * t156
-    t374 = t371 * t163
-    t375 = ca.if_else(t65_not, -t373 * t142, -t371 * t140 - t374 * t141)
-    t376 = ca.if_else(t136_not, t375 * t137 + t137 * t369, t375 * t80 + t81 * t369)
-    t377 = t360
-    t378 = t377 * t69
-    t379 = -t34
-    t380 = t47 * t145 + t42 * t144 + t379 * t143
-    t381 = ca.if_else(t65_not, t380, 0.0)
-    t382 = t381 * t156
-    t383 = t380 * t163
-    t384 = ca.if_else(t65_not, -t382 * t142, -t380 * t140 - t383 * t141)
-    t385 = ca.if_else(t136_not, t384 * t137 + t137 * t378, t384 * t80 + t81 * t378)
-    t386 = t379
-    t387 = t386 * t69
-    t388 = t368
-    t389 = t51 * t143 + t42 * t145 + t388 * t144
-    t390 = ca.if_else(t65_not, t389, 0.0)
-    t391 = t390 * t156
-    t392 = t389 * t163
-    t393 = ca.if_else(t65_not, -t391 * t142, -t389 * t140 - t392 * t141)
-    t394 = ca.if_else(t136_not, t393 * t137 + t137 * t387, t393 * t80 + t81 * t387)
-    t395 = t42 * t72
-    t396 = t47 * t71
-    t397 = ca.if_else(t65_not, t364 * t319, t365)
-    t398 = t57 * t397 + t396
-    t399 = ca.if_else(t136_not, t398 * t137 + t137 * t395, t398 * t80 + t81 * t395)
-    t400 = t368 * t72
-    t401 = t42 * t71
-    t402 = ca.if_else(t65_not, t373 * t319, t374)
-    t403 = t57 * t402 + t401
-    t404 = ca.if_else(t136_not, t403 * t137 + t137 * t400, t403 * t80 + t81 * t400)
-    t405 = t377 * t72
-    t406 = ca.if_else(t65_not, t382 * t319, t383)
-    t407 = t379 * t71 + t57 * t406
-    t408 = ca.if_else(t136_not, t407 * t137 + t137 * t405, t407 * t80 + t81 * t405)
-    t409 = t386 * t72
-    t410 = ca.if_else(t65_not, t391 * t319, t392)
-    t411 = t51 * t71 + t57 * t410
-    t412 = ca.if_else(t136_not, t411 * t137 + t137 * t409, t411 * t80 + t81 * t409)
-    t413 = t42 * t74
-    t414 = t60 * t397 + t361 * t71
-    t415 = ca.if_else(t136_not, t414 * t137 + t137 * t413, t414 * t80 + t81 * t413)
-    t416 = t368 * t74
-    t417 = t34 * t71
-    t418 = t60 * t402 + t417
-    t419 = ca.if_else(t136_not, t418 * t137 + t137 * t416, t418 * t80 + t81 * t416)
-    t420 = t377 * t74
-    t421 = t60 * t406 + t401
-    t422 = ca.if_else(t136_not, t421 * t137 + t137 * t420, t421 * t80 + t81 * t420)
-    t423 = t386 * t74
-    t424 = t60 * t410 + t388 * t71
-    t425 = ca.if_else(t136_not, t424 * t137 + t137 * t423, t424 * t80 + t81 * t423)
-    t426 = t42 * t76
-    t427 = t63 * t397 + t417
-    t428 = ca.if_else(t136_not, t427 * t137 + t137 * t426, t427 * t80 + t81 * t426)
-    t429 = t368 * t76
-    t430 = t370 * t71 + t63 * t402
-    t431 = ca.if_else(t136_not, t430 * t137 + t137 * t429, t430 * t80 + t81 * t429)
-    t432 = t377 * t76
-    t433 = t63 * t406 + t396
-    t434 = ca.if_else(t136_not, t433 * t137 + t137 * t432, t433 * t80 + t81 * t432)
-    t435 = t386 * t76
-    t436 = t63 * t410 + t401
-    t437 = ca.if_else(t136_not, t436 * t137 + t137 * t435, t436 * t80 + t81 * t435)
+    t199 = t194 * p_1 + t198 * p_2
+    t200 = t190 - t199
+    t201 = t200 * t68
+    t202 = t189 * p_1 - t184 * p_2
+    t203 = t194 * p_0 + t198 * p_3
+    t204 = t202 + t203
+    t205 = t184 * p_1 + t189 * p_2
+    t206 = t194 * p_3 - t198 * p_0
+    t207 = t205 - t206
+    t208 = t184 * p_0 + t189 * p_3
+    t209 = t194 * p_2 - t198 * p_1
+    t210 = t208 + t209
+    t211 = t204 * t141 + t207 * t142 + t210 * t143
+    t212 = ca.if_else(t64_not, t211, 0.0)
+    t213 = t212 * t154
+    t214 = t211 * t161
+    t215 = ca.if_else(t64_not, -t213 * t140, -t211 * t138 - t214 * t139)
+    t216 = ca.if_else(t134_not, t215 * t135 + t135 * t201, t215 * t79 + t80 * t201)
+    t217 = t165 * t91
+    t218 = 2.0 * t19 * t168
+    t219 = t218 * t167
+    t220 = t219 / t96
+    t221 = ca.if_else(t22_not, t219, 0.0)
+    t222 = t221 * t173
+    t223 = t219 * t177
+    t224 = ca.if_else(t12_not, (t223 / t21) - t176 * t220, (t223 / t21) - t26 * t220)
+    t225 = ca.if_else(t22_not, (t222 / t21) - t172 * t220, t224)
+    t226 = ca.if_else(t15_not, 0.0, t225 * t17)
+    t227 = ca.if_else(t13_not, t226, 0.0)
+    t228 = ca.if_else(t4_not, t227, t217 * t86)
+    t229 = ca.if_else(t3_not, t228, 0.0)
+    t230 = 2.0 * q_2
+    t231 = ca.if_else(t37_not, t230, 0.0)
+    t232 = ca.if_else(t116_not, t230, 0.0)
+    t233 = ca.if_else(t114_not, t232 * t115, t232 * t113)
+    t234 = ca.if_else(t37_not, t231 * t107, t233)
+    t235 = t234 * p_0 - t229 * p_3
+    t236 = ca.if_else(t15_not, 0.0, t225 * t18)
+    t237 = ca.if_else(t13_not, t236, 0.0)
+    t238 = ca.if_else(t4_not, t237, t217 * t121)
+    t239 = ca.if_else(t3_not, t238, 0.0)
+    t240 = ca.if_else(t15_not, 0.0, t30 * t168 + t225 * t19)
+    t241 = ca.if_else(t13_not, t240, 0.0)
+    t242 = ca.if_else(t4_not, t241, t165 * t11 + t217 * t126)
+    t243 = ca.if_else(t3_not, t242, 0.0)
+    t244 = t239 * p_1 + t243 * p_2
+    t245 = t235 - t244
+    t246 = t245 * t68
+    t247 = t234 * p_1 - t229 * p_2
+    t248 = t239 * p_0 + t243 * p_3
+    t249 = t247 + t248
+    t250 = t229 * p_1 + t234 * p_2
+    t251 = t239 * p_3 - t243 * p_0
+    t252 = t250 - t251
+    t253 = t229 * p_0 + t234 * p_3
+    t254 = t239 * p_2 - t243 * p_1
+    t255 = t253 + t254
+    t256 = t249 * t141 + t252 * t142 + t255 * t143
+    t257 = ca.if_else(t64_not, t256, 0.0)
+    t258 = t257 * t154
+    t259 = t256 * t161
+    t260 = ca.if_else(t64_not, -t258 * t140, -t256 * t138 - t259 * t139)
+    t261 = ca.if_else(t134_not, t260 * t135 + t135 * t246, t260 * t79 + t80 * t246)
+    t262 = t165 * t92
+    t263 = 2.0 * t17 * t168
+    t264 = t263 * t167
+    t265 = t264 / t96
+    t266 = ca.if_else(t22_not, t264, 0.0)
+    t267 = t266 * t173
+    t268 = t264 * t177
+    t269 = ca.if_else(t12_not, (t268 / t21) - t176 * t265, (t268 / t21) - t26 * t265)
+    t270 = ca.if_else(t22_not, (t267 / t21) - t172 * t265, t269)
+    t271 = ca.if_else(t15_not, 0.0, t30 * t168 + t270 * t17)
+    t272 = ca.if_else(t13_not, t271, 0.0)
+    t273 = ca.if_else(t4_not, t272, t165 * t11 + t262 * t86)
+    t274 = ca.if_else(t3_not, t273, 0.0)
+    t275 = 2.0 * q_3
+    t276 = ca.if_else(t37_not, t275, 0.0)
+    t277 = ca.if_else(t116_not, t275, 0.0)
+    t278 = ca.if_else(t114_not, t277 * t115, t277 * t113)
+    t279 = ca.if_else(t37_not, t276 * t107, t278)
+    t280 = t279 * p_0 - t274 * p_3
+    t281 = ca.if_else(t15_not, 0.0, t270 * t18)
+    t282 = ca.if_else(t13_not, t281, 0.0)
+    t283 = ca.if_else(t4_not, t282, t262 * t121)
+    t284 = ca.if_else(t3_not, t283, 0.0)
+    t285 = ca.if_else(t15_not, 0.0, t270 * t19)
+    t286 = ca.if_else(t13_not, t285, 0.0)
+    t287 = ca.if_else(t4_not, t286, t262 * t126)
+    t288 = ca.if_else(t3_not, t287, 0.0)
+    t289 = t284 * p_1 + t288 * p_2
+    t290 = t280 - t289
+    t291 = t290 * t68
+    t292 = t279 * p_1 - t274 * p_2
+    t293 = t284 * p_0 + t288 * p_3
+    t294 = t292 + t293
+    t295 = t274 * p_1 + t279 * p_2
+    t296 = t284 * p_3 - t288 * p_0
+    t297 = t295 - t296
+    t298 = t274 * p_0 + t279 * p_3
+    t299 = t284 * p_2 - t288 * p_1
+    t300 = t298 + t299
+    t301 = t294 * t141 + t297 * t142 + t300 * t143
+    t302 = ca.if_else(t64_not, t301, 0.0)
+    t303 = t302 * t154
+    t304 = t301 * t161
+    t305 = ca.if_else(t64_not, -t303 * t140, -t301 * t138 - t304 * t139)
+    t306 = ca.if_else(t134_not, t305 * t135 + t135 * t291, t305 * t79 + t80 * t291)
+    t307 = t132 * t71
+    t308 = ca.cos(t66)
+    t309 = (t308 / t66) + ((-t140) / t66 / t66)
+    t310 = ca.if_else(t64_not, t156 * t309, t162)
+    t311 = t56 * t310 + t146 * t70
+    t312 = ca.if_else(t134_not, t311 * t135 + t135 * t307, t311 * t79 + t80 * t307)
+    t313 = t200 * t71
+    t314 = ca.if_else(t64_not, t213 * t309, t214)
+    t315 = t56 * t314 + t204 * t70
+    t316 = ca.if_else(t134_not, t315 * t135 + t135 * t313, t315 * t79 + t80 * t313)
+    t317 = t245 * t71
+    t318 = ca.if_else(t64_not, t258 * t309, t259)
+    t319 = t56 * t318 + t249 * t70
+    t320 = ca.if_else(t134_not, t319 * t135 + t135 * t317, t319 * t79 + t80 * t317)
+    t321 = t290 * t71
+    t322 = ca.if_else(t64_not, t303 * t309, t304)
+    t323 = t56 * t322 + t294 * t70
+    t324 = ca.if_else(t134_not, t323 * t135 + t135 * t321, t323 * t79 + t80 * t321)
+    t325 = t132 * t73
+    t326 = t59 * t310 + t149 * t70
+    t327 = ca.if_else(t134_not, t326 * t135 + t135 * t325, t326 * t79 + t80 * t325)
+    t328 = t200 * t73
+    t329 = t59 * t314 + t207 * t70
+    t330 = ca.if_else(t134_not, t329 * t135 + t135 * t328, t329 * t79 + t80 * t328)
+    t331 = t245 * t73
+    t332 = t59 * t318 + t252 * t70
+    t333 = ca.if_else(t134_not, t332 * t135 + t135 * t331, t332 * t79 + t80 * t331)
+    t334 = t290 * t73
+    t335 = t59 * t322 + t297 * t70
+    t336 = ca.if_else(t134_not, t335 * t135 + t135 * t334, t335 * t79 + t80 * t334)
+    t337 = t132 * t75
+    t338 = t62 * t310 + t152 * t70
+    t339 = ca.if_else(t134_not, t338 * t135 + t135 * t337, t338 * t79 + t80 * t337)
+    t340 = t200 * t75
+    t341 = t62 * t314 + t210 * t70
+    t342 = ca.if_else(t134_not, t341 * t135 + t135 * t340, t341 * t79 + t80 * t340)
+    t343 = t245 * t75
+    t344 = t62 * t318 + t255 * t70
+    t345 = ca.if_else(t134_not, t344 * t135 + t135 * t343, t344 * t79 + t80 * t343)
+    t346 = t290 * t75
+    t347 = t62 * t322 + t300 * t70
+    t348 = ca.if_else(t134_not, t347 * t135 + t135 * t346, t347 * t79 + t80 * t346)
+    t349 = t41 * t68
+    t350 = -t50
+    t351 = -t350
+    t352 = t46 * t141 + t34 * t143 + t351 * t142
+    t353 = ca.if_else(t64_not, t352, 0.0)
+    t354 = t353 * t154
+    t355 = t352 * t161
+    t356 = ca.if_else(t64_not, -t354 * t140, -t352 * t138 - t355 * t139)
+    t357 = ca.if_else(t134_not, t356 * t135 + t135 * t349, t356 * t79 + t80 * t349)
+    t358 = -t46
+    t359 = t358 * t68
+    t360 = t34 * t142 + t41 * t141 + t350 * t143
+    t361 = ca.if_else(t64_not, t360, 0.0)
+    t362 = t361 * t154
+    t363 = t360 * t161
+    t364 = ca.if_else(t64_not, -t362 * t140, -t360 * t138 - t363 * t139)
+    t365 = ca.if_else(t134_not, t364 * t135 + t135 * t359, t364 * t79 + t80 * t359)
+    t366 = t350 * t68
+    t367 = -t34
+    t368 = t46 * t143 + t41 * t142 + t367 * t141
+    t369 = ca.if_else(t64_not, t368, 0.0)
+    t370 = t369 * t154
+    t371 = t368 * t161
+    t372 = ca.if_else(t64_not, -t370 * t140, -t368 * t138 - t371 * t139)
+    t373 = ca.if_else(t134_not, t372 * t135 + t135 * t366, t372 * t79 + t80 * t366)
+    t374 = t367 * t68
+    t375 = t50 * t141 + t41 * t143 + t358 * t142
+    t376 = ca.if_else(t64_not, t375, 0.0)
+    t377 = t376 * t154
+    t378 = t375 * t161
+    t379 = ca.if_else(t64_not, -t377 * t140, -t375 * t138 - t378 * t139)
+    t380 = ca.if_else(t134_not, t379 * t135 + t135 * t374, t379 * t79 + t80 * t374)
+    t381 = t41 * t71
+    t382 = t46 * t70
+    t383 = ca.if_else(t64_not, t354 * t309, t355)
+    t384 = t56 * t383 + t382
+    t385 = ca.if_else(t134_not, t384 * t135 + t135 * t381, t384 * t79 + t80 * t381)
+    t386 = t358 * t71
+    t387 = t41 * t70
+    t388 = ca.if_else(t64_not, t362 * t309, t363)
+    t389 = t56 * t388 + t387
+    t390 = ca.if_else(t134_not, t389 * t135 + t135 * t386, t389 * t79 + t80 * t386)
+    t391 = t350 * t71
+    t392 = ca.if_else(t64_not, t370 * t309, t371)
+    t393 = t367 * t70 + t56 * t392
+    t394 = ca.if_else(t134_not, t393 * t135 + t135 * t391, t393 * t79 + t80 * t391)
+    t395 = t367 * t71
+    t396 = ca.if_else(t64_not, t377 * t309, t378)
+    t397 = t50 * t70 + t56 * t396
+    t398 = ca.if_else(t134_not, t397 * t135 + t135 * t395, t397 * t79 + t80 * t395)
+    t399 = t41 * t73
+    t400 = t59 * t383 + t351 * t70
+    t401 = ca.if_else(t134_not, t400 * t135 + t135 * t399, t400 * t79 + t80 * t399)
+    t402 = t358 * t73
+    t403 = t34 * t70
+    t404 = t59 * t388 + t403
+    t405 = ca.if_else(t134_not, t404 * t135 + t135 * t402, t404 * t79 + t80 * t402)
+    t406 = t350 * t73
+    t407 = t59 * t392 + t387
+    t408 = ca.if_else(t134_not, t407 * t135 + t135 * t406, t407 * t79 + t80 * t406)
+    t409 = t367 * t73
+    t410 = t59 * t396 + t358 * t70
+    t411 = ca.if_else(t134_not, t410 * t135 + t135 * t409, t410 * t79 + t80 * t409)
+    t412 = t41 * t75
+    t413 = t62 * t383 + t403
+    t414 = ca.if_else(t134_not, t413 * t135 + t135 * t412, t413 * t79 + t80 * t412)
+    t415 = t358 * t75
+    t416 = t350 * t70 + t62 * t388
+    t417 = ca.if_else(t134_not, t416 * t135 + t135 * t415, t416 * t79 + t80 * t415)
+    t418 = t350 * t75
+    t419 = t62 * t392 + t382
+    t420 = ca.if_else(t134_not, t419 * t135 + t135 * t418, t419 * t79 + t80 * t418)
+    t421 = t367 * t75
+    t422 = t62 * t396 + t387
+    t423 = ca.if_else(t134_not, t422 * t135 + t135 * t421, t422 * t79 + t80 * t421)
     return (
-        pack(kind, (4, 1), [t70, t73, t75, t77]),
+        pack(kind, (4, 1), [t69, t72, t74, t76]),
         pack(
             kind,
             (4, 4),
-            [t166, t220, t268, t316, t322, t326, t330, t334, t337, t340, t343, t346, t349, t352, t355, t358],
+            [t164, t216, t261, t306, t312, t316, t320, t324, t327, t330, t333, t336, t339, t342, t345, t348],
         ),
         pack(
             kind,
             (4, 4),
-            [t367, t376, t385, t394, t399, t404, t408, t412, t415, t419, t422, t425, t428, t431, t434, t437],
+            [t357, t365, t373, t380, t385, t390, t394, t398, t401, t405, t408, t411, t414, t417, t420, t423],
         ),
     )

@@ -159,14 +159,13 @@ def rotate_with_jacobians(q, v, scalar_first=True):
     t13 = q_0 * q_0
     t14 = q_3 * q_3
     t15 = t13 - t14
-    t16 = t3
-    t17 = t16 * q_3
-    t18 = t9 * q_2
-    t19 = t16 * q_2
-    t20 = t9 * q_3
-    t21 = t16 * q_1
-    t22 = 2.0 * q_2
-    t23 = t22 * q_3
+    t16 = t3 * q_3
+    t17 = t9 * q_2
+    t18 = t3 * q_2
+    t19 = t9 * q_3
+    t20 = t3 * q_1
+    t21 = 2.0 * q_2
+    t22 = t21 * q_3
     return (
         pack(
             kind,
@@ -183,13 +182,13 @@ def rotate_with_jacobians(q, v, scalar_first=True):
             (3, 3),
             [
                 t15 + t11 - t12,
-                t18 - t17,
-                t19 + t20,
-                t17 + t18,
+                t17 - t16,
+                t18 + t19,
+                t16 + t17,
                 t15 + t12 - t11,
-                t23 - t21,
-                t20 - t19,
-                t21 + t23,
+                t22 - t20,
+                t19 - t18,
+                t20 + t22,
                 t14 + t13 - t11 - t12,
             ],
         ),
@@ -371,59 +370,52 @@ def to_matrix_with_jacobians(q, scalar_first=True):
     t14 = t12 - t13
     t15 = t9 + t10
     t16 = t12 + t13
-    t17 = t0
-    t18 = t2
-    t19 = -t7
-    t20 = t19
-    t21 = 2.0 * q_3
-    t22 = -t21
-    t23 = -t0
-    t24 = t0
-    t25 = t2
-    t26 = t7
-    t27 = t21
+    t17 = -t7
+    t18 = 2.0 * q_3
+    t19 = -t18
+    t20 = -t0
     return (
         pack(kind, (3, 3), [t11 + t14, t3 - t1, t4 + t5, t1 + t3, t11 - t14, t8 - t6, t5 - t4, t6 + t8, t15 - t16]),
         pack(
             kind,
             (9, 4),
             [
+                t0,
+                t2,
+                t17,
+                t19,
+                -t18,
+                t7,
+                t2,
+                t20,
+                t7,
+                t18,
+                t0,
+                t2,
+                t18,
+                t7,
+                t2,
+                t0,
+                t0,
+                -t2,
+                -t17,
+                t19,
+                -t2,
+                t20,
+                t18,
+                t7,
                 t17,
                 t18,
                 t20,
-                t22,
-                -t21,
-                t7,
                 t2,
-                t23,
-                t7,
-                t21,
-                t0,
-                t2,
-                t21,
-                t7,
                 t2,
                 t0,
-                t17,
-                -t18,
-                -t20,
-                t22,
+                t18,
+                t7,
+                t0,
                 -t2,
-                t23,
-                t21,
-                t7,
-                t19,
-                t21,
-                t23,
-                t2,
-                t2,
-                t0,
-                t21,
-                t7,
-                t24,
-                -t25,
-                -t26,
-                t27,
+                -t7,
+                t18,
             ],
         ),
     )
@@ -593,243 +585,213 @@ def from_matrix_with_jacobians(R, scalar_first=True):
     t47 = ca.if_else(t25_not, t46, -t45)
     t48 = (0.5) / ca.sqrt(t4)
     t49 = ca.if_else(t3_not, 1.0, 0.0)
-    t50 = t49
-    t51 = t50 * t48
-    t52 = (0.5) * t51
-    t53 = (0.5) / ca.sqrt(t10)
-    t54 = ca.if_else(t8_not, 1.0, 0.0)
-    t55 = t54 * t53
-    t56 = (0.5) * t55
-    t57 = R_7 - R_5
-    t58 = t57 / t11 / t11
-    t59 = (0.5) / ca.sqrt(t15)
-    t60 = ca.if_else(t14_not, -1.0, 0.0)
-    t61 = t60
-    t62 = t61 * t59
-    t63 = (0.5) * t62
-    t64 = t13 / t16 / t16
-    t65 = (0.5) / ca.sqrt(t19)
-    t66 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
-    t66_not = ca.logic_not(t66)
-    t67 = ca.if_else(t66_not, -1.0, 0.0)
-    t68 = t67
-    t69 = t68 * t65
-    t70 = (0.5) * t69
-    t71 = t18 / t20 / t20
-    t72 = ca.if_else(t12_not, -t70 * t71, -t63 * t64)
-    t73 = ca.if_else(t6_not, t72, -t56 * t58)
-    t74 = ca.if_else(t2_not, t73, t52)
-    t75 = ca.if_else(t25_not, t74, -t74)
-    t76 = ca.if_else(t12_not, ((-0.5) / t20), 0.0)
-    t77 = ca.if_else(t6_not, t76, 0.0)
-    t78 = ca.if_else(t2_not, t77, 0.0)
-    t79 = ca.if_else(t25_not, t78, -t78)
-    t80 = ca.if_else(t12_not, 0.0, t17)
-    t81 = ca.if_else(t6_not, t80, 0.0)
-    t82 = ca.if_else(t2_not, t81, 0.0)
-    t83 = t82
+    t50 = t49 * t48
+    t51 = (0.5) * t50
+    t52 = (0.5) / ca.sqrt(t10)
+    t53 = ca.if_else(t8_not, 1.0, 0.0)
+    t54 = t53 * t52
+    t55 = (0.5) * t54
+    t56 = R_7 - R_5
+    t57 = t56 / t11 / t11
+    t58 = (0.5) / ca.sqrt(t15)
+    t59 = ca.if_else(t14_not, -1.0, 0.0)
+    t60 = t59 * t58
+    t61 = (0.5) * t60
+    t62 = t13 / t16 / t16
+    t63 = (0.5) / ca.sqrt(t19)
+    t64 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
+    t64_not = ca.logic_not(t64)
+    t65 = ca.if_else(t64_not, -1.0, 0.0)
+    t66 = t65 * t63
+    t67 = (0.5) * t66
+    t68 = t18 / t20 / t20
+    t69 = ca.if_else(t12_not, -t67 * t68, -t61 * t62)
+    t70 = ca.if_else(t6_not, t69, -t55 * t57)
+    t71 = ca.if_else(t2_not, t70, t51)
+    t72 = ca.if_else(t25_not, t71, -t71)
+    t73 = ca.if_else(t12_not, ((-0.5) / t20), 0.0)
+    t74 = ca.if_else(t6_not, t73, 0.0)
+    t75 = ca.if_else(t2_not, t74, 0.0)
+    t76 = ca.if_else(t25_not, t75, -t75)
+    t77 = ca.if_else(t12_not, 0.0, t17)
+    t78 = ca.if_else(t6_not, t77, 0.0)
+    t79 = ca.if_else(t2_not, t78, 0.0)
+    t80 = ca.if_else(t25_not, t79, -t79)
+    t81 = ca.if_else(t12_not, t21, 0.0)
+    t82 = ca.if_else(t6_not, t81, 0.0)
+    t83 = ca.if_else(t2_not, t82, 0.0)
     t84 = ca.if_else(t25_not, t83, -t83)
-    t85 = ca.if_else(t12_not, t21, 0.0)
-    t86 = ca.if_else(t6_not, t85, 0.0)
-    t87 = ca.if_else(t2_not, t86, 0.0)
-    t88 = t87
-    t89 = ca.if_else(t25_not, t88, -t88)
-    t90 = t50
-    t91 = t90 * t48
+    t85 = t49 * t48
+    t86 = (0.5) * t85
+    t87 = ca.if_else(t8_not, -1.0, 0.0)
+    t88 = t87 * t52
+    t89 = (0.5) * t88
+    t90 = ca.if_else(t14_not, 1.0, 0.0)
+    t91 = t90 * t58
     t92 = (0.5) * t91
-    t93 = ca.if_else(t8_not, -1.0, 0.0)
-    t94 = t93
-    t95 = t94 * t53
-    t96 = (0.5) * t95
-    t97 = ca.if_else(t14_not, 1.0, 0.0)
-    t98 = t97 * t59
-    t99 = (0.5) * t98
-    t100 = t68
-    t101 = t100 * t65
-    t102 = (0.5) * t101
-    t103 = ca.if_else(t12_not, -t71 * t102, -t64 * t99)
-    t104 = ca.if_else(t6_not, t103, -t58 * t96)
-    t105 = ca.if_else(t2_not, t104, t92)
-    t106 = ca.if_else(t25_not, t105, -t105)
-    t107 = ca.if_else(t6_not, 0.0, ((-0.5) / t11))
-    t108 = ca.if_else(t2_not, t107, 0.0)
-    t109 = ca.if_else(t25_not, t108, -t108)
-    t110 = ca.if_else(t12_not, 0.0, ((-0.5) / t16))
-    t111 = ca.if_else(t6_not, t110, 0.0)
-    t112 = ca.if_else(t2_not, t111, 0.0)
-    t113 = ca.if_else(t25_not, t112, -t112)
-    t114 = ca.if_else(t6_not, 0.0, t36)
-    t115 = ca.if_else(t2_not, t114, 0.0)
-    t116 = t115
-    t117 = ca.if_else(t25_not, t116, -t116)
-    t118 = t50
-    t119 = t118 * t48
-    t120 = (0.5) * t119
-    t121 = t94
-    t122 = t121 * t53
-    t123 = (0.5) * t122
-    t124 = t61
-    t125 = t124 * t59
-    t126 = (0.5) * t125
-    t127 = ca.if_else(t66_not, 1.0, 0.0)
-    t128 = t127 * t65
-    t129 = (0.5) * t128
-    t130 = ca.if_else(t12_not, -t71 * t129, -t64 * t126)
-    t131 = ca.if_else(t6_not, t130, -t58 * t123)
-    t132 = ca.if_else(t2_not, t131, t120)
-    t133 = ca.if_else(t25_not, t132, -t132)
-    t134 = t57 / t5 / t5
-    t135 = t27 / t16 / t16
-    t136 = t28 / t20 / t20
-    t137 = ca.if_else(t12_not, -t70 * t136, -t63 * t135)
-    t138 = ca.if_else(t6_not, t137, t56)
-    t139 = ca.if_else(t2_not, t138, -t134 * t52)
-    t140 = ca.if_else(t32_not, t74, t139)
-    t141 = ca.if_else(t25_not, t140, -t139)
-    t142 = t83
-    t143 = ca.if_else(t32_not, t78, t142)
-    t144 = ca.if_else(t25_not, t143, -t142)
-    t145 = t88
-    t146 = ca.if_else(t32_not, t83, t145)
-    t147 = ca.if_else(t25_not, t146, -t145)
-    t148 = t83
-    t149 = ca.if_else(t32_not, t88, t148)
-    t150 = ca.if_else(t25_not, t149, -t148)
-    t151 = ca.if_else(t12_not, -t102 * t136, -t99 * t135)
-    t152 = ca.if_else(t6_not, t151, t96)
-    t153 = ca.if_else(t2_not, t152, -t92 * t134)
-    t154 = ca.if_else(t32_not, t105, t153)
-    t155 = ca.if_else(t25_not, t154, -t153)
-    t156 = ca.if_else(t2_not, 0.0, ((-0.5) / t5))
-    t157 = t156
-    t158 = ca.if_else(t32_not, t108, t157)
-    t159 = ca.if_else(t25_not, t158, -t157)
-    t160 = t88
-    t161 = ca.if_else(t32_not, t112, t160)
-    t162 = ca.if_else(t25_not, t161, -t160)
-    t163 = ca.if_else(t2_not, 0.0, t35)
-    t164 = t163
-    t165 = ca.if_else(t32_not, t116, t164)
-    t166 = ca.if_else(t25_not, t165, -t164)
-    t167 = ca.if_else(t12_not, -t129 * t136, -t126 * t135)
-    t168 = ca.if_else(t6_not, t167, t123)
-    t169 = ca.if_else(t2_not, t168, -t120 * t134)
-    t170 = ca.if_else(t32_not, t132, t169)
-    t171 = ca.if_else(t25_not, t170, -t169)
-    t172 = t13 / t5 / t5
-    t173 = t27 / t11 / t11
-    t174 = t37 / t20 / t20
-    t175 = ca.if_else(t12_not, -t70 * t174, t63)
-    t176 = ca.if_else(t6_not, t175, -t56 * t173)
-    t177 = ca.if_else(t2_not, t176, -t172 * t52)
-    t178 = ca.if_else(t32_not, t74, t177)
-    t179 = ca.if_else(t25_not, t178, -t177)
-    t180 = t116
-    t181 = ca.if_else(t32_not, t78, t180)
-    t182 = ca.if_else(t25_not, t181, -t180)
-    t183 = t164
-    t184 = ca.if_else(t32_not, t83, t183)
-    t185 = ca.if_else(t25_not, t184, -t183)
-    t186 = t116
-    t187 = ca.if_else(t32_not, t88, t186)
-    t188 = ca.if_else(t25_not, t187, -t186)
-    t189 = ca.if_else(t12_not, -t102 * t174, t99)
-    t190 = ca.if_else(t6_not, t189, -t96 * t173)
-    t191 = ca.if_else(t2_not, t190, -t92 * t172)
-    t192 = ca.if_else(t32_not, t105, t191)
-    t193 = ca.if_else(t25_not, t192, -t191)
-    t194 = t88
-    t195 = ca.if_else(t32_not, t108, t194)
-    t196 = ca.if_else(t25_not, t195, -t194)
-    t197 = t157
-    t198 = ca.if_else(t32_not, t112, t197)
-    t199 = ca.if_else(t25_not, t198, -t197)
-    t200 = t88
-    t201 = ca.if_else(t32_not, t116, t200)
+    t93 = t65 * t63
+    t94 = (0.5) * t93
+    t95 = ca.if_else(t12_not, -t68 * t94, -t62 * t92)
+    t96 = ca.if_else(t6_not, t95, -t57 * t89)
+    t97 = ca.if_else(t2_not, t96, t86)
+    t98 = ca.if_else(t25_not, t97, -t97)
+    t99 = ca.if_else(t6_not, 0.0, ((-0.5) / t11))
+    t100 = ca.if_else(t2_not, t99, 0.0)
+    t101 = ca.if_else(t25_not, t100, -t100)
+    t102 = ca.if_else(t12_not, 0.0, ((-0.5) / t16))
+    t103 = ca.if_else(t6_not, t102, 0.0)
+    t104 = ca.if_else(t2_not, t103, 0.0)
+    t105 = ca.if_else(t25_not, t104, -t104)
+    t106 = ca.if_else(t6_not, 0.0, t36)
+    t107 = ca.if_else(t2_not, t106, 0.0)
+    t108 = ca.if_else(t25_not, t107, -t107)
+    t109 = t49 * t48
+    t110 = (0.5) * t109
+    t111 = t87 * t52
+    t112 = (0.5) * t111
+    t113 = t59 * t58
+    t114 = (0.5) * t113
+    t115 = ca.if_else(t64_not, 1.0, 0.0)
+    t116 = t115 * t63
+    t117 = (0.5) * t116
+    t118 = ca.if_else(t12_not, -t68 * t117, -t62 * t114)
+    t119 = ca.if_else(t6_not, t118, -t57 * t112)
+    t120 = ca.if_else(t2_not, t119, t110)
+    t121 = ca.if_else(t25_not, t120, -t120)
+    t122 = t56 / t5 / t5
+    t123 = t27 / t16 / t16
+    t124 = t28 / t20 / t20
+    t125 = ca.if_else(t12_not, -t67 * t124, -t61 * t123)
+    t126 = ca.if_else(t6_not, t125, t55)
+    t127 = ca.if_else(t2_not, t126, -t122 * t51)
+    t128 = ca.if_else(t32_not, t71, t127)
+    t129 = ca.if_else(t25_not, t128, -t127)
+    t130 = ca.if_else(t32_not, t75, t79)
+    t131 = ca.if_else(t25_not, t130, -t79)
+    t132 = ca.if_else(t32_not, t79, t83)
+    t133 = ca.if_else(t25_not, t132, -t83)
+    t134 = ca.if_else(t32_not, t83, t79)
+    t135 = ca.if_else(t25_not, t134, -t79)
+    t136 = ca.if_else(t12_not, -t94 * t124, -t92 * t123)
+    t137 = ca.if_else(t6_not, t136, t89)
+    t138 = ca.if_else(t2_not, t137, -t86 * t122)
+    t139 = ca.if_else(t32_not, t97, t138)
+    t140 = ca.if_else(t25_not, t139, -t138)
+    t141 = ca.if_else(t2_not, 0.0, ((-0.5) / t5))
+    t142 = ca.if_else(t32_not, t100, t141)
+    t143 = ca.if_else(t25_not, t142, -t141)
+    t144 = ca.if_else(t32_not, t104, t83)
+    t145 = ca.if_else(t25_not, t144, -t83)
+    t146 = ca.if_else(t2_not, 0.0, t35)
+    t147 = ca.if_else(t32_not, t107, t146)
+    t148 = ca.if_else(t25_not, t147, -t146)
+    t149 = ca.if_else(t12_not, -t117 * t124, -t114 * t123)
+    t150 = ca.if_else(t6_not, t149, t112)
+    t151 = ca.if_else(t2_not, t150, -t110 * t122)
+    t152 = ca.if_else(t32_not, t120, t151)
+    t153 = ca.if_else(t25_not, t152, -t151)
+    t154 = t13 / t5 / t5
+    t155 = t27 / t11 / t11
+    t156 = t37 / t20 / t20
+    t157 = ca.if_else(t12_not, -t67 * t156, t61)
+    t158 = ca.if_else(t6_not, t157, -t55 * t155)
+    t159 = ca.if_else(t2_not, t158, -t154 * t51)
+    t160 = ca.if_else(t32_not, t71, t159)
+    t161 = ca.if_else(t25_not, t160, -t159)
+    t162 = ca.if_else(t32_not, t75, t107)
+    t163 = ca.if_else(t25_not, t162, -t107)
+    t164 = ca.if_else(t32_not, t79, t146)
+    t165 = ca.if_else(t25_not, t164, -t146)
+    t166 = ca.if_else(t32_not, t83, t107)
+    t167 = ca.if_else(t25_not, t166, -t107)
+    t168 = ca.if_else(t12_not, -t94 * t156, t92)
+    t169 = ca.if_else(t6_not, t168, -t89 * t155)
+    t170 = ca.if_else(t2_not, t169, -t86 * t154)
+    t171 = ca.if_else(t32_not, t97, t170)
+    t172 = ca.if_else(t25_not, t171, -t170)
+    t173 = ca.if_else(t32_not, t100, t83)
+    t174 = ca.if_else(t25_not, t173, -t83)
+    t175 = ca.if_else(t32_not, t104, t141)
+    t176 = ca.if_else(t25_not, t175, -t141)
+    t177 = ca.if_else(t32_not, t107, t83)
+    t178 = ca.if_else(t25_not, t177, -t83)
+    t179 = ca.if_else(t12_not, -t117 * t156, t114)
+    t180 = ca.if_else(t6_not, t179, -t112 * t155)
+    t181 = ca.if_else(t2_not, t180, -t110 * t154)
+    t182 = ca.if_else(t32_not, t120, t181)
+    t183 = ca.if_else(t25_not, t182, -t181)
+    t184 = t18 / t5 / t5
+    t185 = t28 / t11 / t11
+    t186 = t37 / t16 / t16
+    t187 = ca.if_else(t12_not, t67, -t61 * t186)
+    t188 = ca.if_else(t6_not, t187, -t55 * t185)
+    t189 = ca.if_else(t2_not, t188, -t184 * t51)
+    t190 = ca.if_else(t32_not, t71, t189)
+    t191 = ca.if_else(t25_not, t190, -t189)
+    t192 = ca.if_else(t32_not, t75, t141)
+    t193 = ca.if_else(t25_not, t192, -t141)
+    t194 = ca.if_else(t32_not, t79, t107)
+    t195 = ca.if_else(t25_not, t194, -t107)
+    t196 = ca.if_else(t32_not, t83, t146)
+    t197 = ca.if_else(t25_not, t196, -t146)
+    t198 = ca.if_else(t12_not, t94, -t92 * t186)
+    t199 = ca.if_else(t6_not, t198, -t89 * t185)
+    t200 = ca.if_else(t2_not, t199, -t86 * t184)
+    t201 = ca.if_else(t32_not, t97, t200)
     t202 = ca.if_else(t25_not, t201, -t200)
-    t203 = ca.if_else(t12_not, -t129 * t174, t126)
-    t204 = ca.if_else(t6_not, t203, -t123 * t173)
-    t205 = ca.if_else(t2_not, t204, -t120 * t172)
-    t206 = ca.if_else(t32_not, t132, t205)
-    t207 = ca.if_else(t25_not, t206, -t205)
-    t208 = t18 / t5 / t5
-    t209 = t28 / t11 / t11
-    t210 = t37 / t16 / t16
-    t211 = ca.if_else(t12_not, t70, -t63 * t210)
-    t212 = ca.if_else(t6_not, t211, -t56 * t209)
-    t213 = ca.if_else(t2_not, t212, -t208 * t52)
-    t214 = ca.if_else(t32_not, t74, t213)
-    t215 = ca.if_else(t25_not, t214, -t213)
-    t216 = t157
-    t217 = ca.if_else(t32_not, t78, t216)
-    t218 = ca.if_else(t25_not, t217, -t216)
-    t219 = t116
-    t220 = ca.if_else(t32_not, t83, t219)
-    t221 = ca.if_else(t25_not, t220, -t219)
-    t222 = t164
-    t223 = ca.if_else(t32_not, t88, t222)
-    t224 = ca.if_else(t25_not, t223, -t222)
-    t225 = ca.if_else(t12_not, t102, -t99 * t210)
-    t226 = ca.if_else(t6_not, t225, -t96 * t209)
-    t227 = ca.if_else(t2_not, t226, -t92 * t208)
-    t228 = ca.if_else(t32_not, t105, t227)
-    t229 = ca.if_else(t25_not, t228, -t227)
-    t230 = t83
-    t231 = ca.if_else(t32_not, t108, t230)
-    t232 = ca.if_else(t25_not, t231, -t230)
-    t233 = t116
-    t234 = ca.if_else(t32_not, t112, t233)
-    t235 = ca.if_else(t25_not, t234, -t233)
-    t236 = t83
-    t237 = ca.if_else(t32_not, t116, t236)
-    t238 = ca.if_else(t25_not, t237, -t236)
-    t239 = ca.if_else(t12_not, t129, -t126 * t210)
-    t240 = ca.if_else(t6_not, t239, -t123 * t209)
-    t241 = ca.if_else(t2_not, t240, -t120 * t208)
-    t242 = ca.if_else(t32_not, t132, t241)
-    t243 = ca.if_else(t25_not, t242, -t241)
+    t203 = ca.if_else(t32_not, t100, t79)
+    t204 = ca.if_else(t25_not, t203, -t79)
+    t205 = ca.if_else(t32_not, t104, t107)
+    t206 = ca.if_else(t25_not, t205, -t107)
+    t207 = ca.if_else(t32_not, t107, t79)
+    t208 = ca.if_else(t25_not, t207, -t79)
+    t209 = ca.if_else(t12_not, t117, -t114 * t186)
+    t210 = ca.if_else(t6_not, t209, -t112 * t185)
+    t211 = ca.if_else(t2_not, t210, -t110 * t184)
+    t212 = ca.if_else(t32_not, t120, t211)
+    t213 = ca.if_else(t25_not, t212, -t211)
     return (
         pack(kind, (4, 1), [t26, t34, t42, t47]),
         pack(
             kind,
             (4, 9),
             [
-                t75,
-                t79,
+                t72,
+                t76,
+                t80,
                 t84,
-                t89,
-                t106,
-                t109,
-                t113,
-                t117,
+                t98,
+                t101,
+                t105,
+                t108,
+                t121,
+                t129,
+                t131,
                 t133,
-                t141,
-                t144,
-                t147,
-                t150,
-                t155,
-                t159,
-                t162,
-                t166,
-                t171,
-                t179,
-                t182,
-                t185,
-                t188,
+                t135,
+                t140,
+                t143,
+                t145,
+                t148,
+                t153,
+                t161,
+                t163,
+                t165,
+                t167,
+                t172,
+                t174,
+                t176,
+                t178,
+                t183,
+                t191,
                 t193,
-                t196,
-                t199,
+                t195,
+                t197,
                 t202,
-                t207,
-                t215,
-                t218,
-                t221,
-                t224,
-                t229,
-                t232,
-                t235,
-                t238,
-                t243,
+                t204,
+                t206,
+                t208,
+                t213,
             ],
         ),
     )
@@ -1066,64 +1028,61 @@ def to_axis_angle_with_jacobians(q, scalar_first=True):
     t45 = t36 * t38 + t42 * t39 + t44 * t40
     t46 = t45 * t37
     t47 = ca.if_else(t9_not, (t36 / t14) - t46 * t33, 0.0)
-    t48 = t2
-    t49 = ca.if_else(t9_not, t48, 0.0)
-    t50 = t49 * t38
-    t51 = t50 * t37
-    t52 = ca.if_else(t9_not, (t49 / t14) - t51 * t33, 0.0)
-    t53 = t48
-    t54 = ca.if_else(t9_not, t53, 0.0)
-    t55 = t54 * t39
-    t56 = t55 * t37
-    t57 = ca.if_else(t9_not, -t56 * t33, 0.0)
-    t58 = t48
-    t59 = ca.if_else(t9_not, t58, 0.0)
-    t60 = t59 * t40
-    t61 = t60 * t37
-    t62 = ca.if_else(t9_not, -t61 * t33, 0.0)
-    t63 = t11 / t32
-    t64 = ca.if_else(t9_not, (t42 / t14) - t46 * t63, 0.0)
-    t65 = ca.if_else(t9_not, -t51 * t63, 0.0)
-    t66 = ca.if_else(t9_not, (t54 / t14) - t56 * t63, 0.0)
-    t67 = ca.if_else(t9_not, -t61 * t63, 0.0)
-    t68 = t12 / t32
-    t69 = ca.if_else(t9_not, (t44 / t14) - t46 * t68, 0.0)
-    t70 = ca.if_else(t9_not, -t51 * t68, 0.0)
-    t71 = ca.if_else(t9_not, -t56 * t68, 0.0)
-    t72 = ca.if_else(t9_not, (t59 / t14) - t61 * t68, 0.0)
-    t73 = 1.0 + (t32 / t23 / t23)
-    t74 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, t1)
-    t75 = (t46 / t73 / t23) + ((-t14 * t74) / t73 / t23 / t23)
-    t76 = 1.0 + ((q_0 * q_0) / t21 / t21)
-    t77 = q_0 / t76 / t21 / t21
-    t78 = ca.if_else(t19_not, t46, 0.0)
-    t79 = (1.0 / t76 / t21) - t78 * t77
-    t80 = ca.if_else(t0_not, -t79, t79)
-    t81 = ca.if_else(t19_not, 2.0 * t80, 2.0 * t75)
-    t82 = ca.if_else(t9_not, t81, 0.0)
-    t83 = 1.0 / t73 / t23
-    t84 = t51 * t83
-    t85 = ca.if_else(t19_not, t51, 0.0)
-    t86 = t85 * t77
-    t87 = ca.if_else(t0_not, t86, -t86)
-    t88 = ca.if_else(t19_not, 2.0 * t87, 2.0 * t84)
-    t89 = ca.if_else(t9_not, t88, 0.0)
-    t90 = t56 * t83
-    t91 = ca.if_else(t19_not, t56, 0.0)
-    t92 = t91 * t77
-    t93 = ca.if_else(t0_not, t92, -t92)
-    t94 = ca.if_else(t19_not, 2.0 * t93, 2.0 * t90)
-    t95 = ca.if_else(t9_not, t94, 0.0)
-    t96 = t61 * t83
-    t97 = ca.if_else(t19_not, t61, 0.0)
-    t98 = t97 * t77
-    t99 = ca.if_else(t0_not, t98, -t98)
-    t100 = ca.if_else(t19_not, 2.0 * t99, 2.0 * t96)
-    t101 = ca.if_else(t9_not, t100, 0.0)
+    t48 = ca.if_else(t9_not, t2, 0.0)
+    t49 = t48 * t38
+    t50 = t49 * t37
+    t51 = ca.if_else(t9_not, (t48 / t14) - t50 * t33, 0.0)
+    t52 = ca.if_else(t9_not, t2, 0.0)
+    t53 = t52 * t39
+    t54 = t53 * t37
+    t55 = ca.if_else(t9_not, -t54 * t33, 0.0)
+    t56 = ca.if_else(t9_not, t2, 0.0)
+    t57 = t56 * t40
+    t58 = t57 * t37
+    t59 = ca.if_else(t9_not, -t58 * t33, 0.0)
+    t60 = t11 / t32
+    t61 = ca.if_else(t9_not, (t42 / t14) - t46 * t60, 0.0)
+    t62 = ca.if_else(t9_not, -t50 * t60, 0.0)
+    t63 = ca.if_else(t9_not, (t52 / t14) - t54 * t60, 0.0)
+    t64 = ca.if_else(t9_not, -t58 * t60, 0.0)
+    t65 = t12 / t32
+    t66 = ca.if_else(t9_not, (t44 / t14) - t46 * t65, 0.0)
+    t67 = ca.if_else(t9_not, -t50 * t65, 0.0)
+    t68 = ca.if_else(t9_not, -t54 * t65, 0.0)
+    t69 = ca.if_else(t9_not, (t56 / t14) - t58 * t65, 0.0)
+    t70 = 1.0 + (t32 / t23 / t23)
+    t71 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, t1)
+    t72 = (t46 / t70 / t23) + ((-t14 * t71) / t70 / t23 / t23)
+    t73 = 1.0 + ((q_0 * q_0) / t21 / t21)
+    t74 = q_0 / t73 / t21 / t21
+    t75 = ca.if_else(t19_not, t46, 0.0)
+    t76 = (1.0 / t73 / t21) - t75 * t74
+    t77 = ca.if_else(t0_not, -t76, t76)
+    t78 = ca.if_else(t19_not, 2.0 * t77, 2.0 * t72)
+    t79 = ca.if_else(t9_not, t78, 0.0)
+    t80 = 1.0 / t70 / t23
+    t81 = t50 * t80
+    t82 = ca.if_else(t19_not, t50, 0.0)
+    t83 = t82 * t74
+    t84 = ca.if_else(t0_not, t83, -t83)
+    t85 = ca.if_else(t19_not, 2.0 * t84, 2.0 * t81)
+    t86 = ca.if_else(t9_not, t85, 0.0)
+    t87 = t54 * t80
+    t88 = ca.if_else(t19_not, t54, 0.0)
+    t89 = t88 * t74
+    t90 = ca.if_else(t0_not, t89, -t89)
+    t91 = ca.if_else(t19_not, 2.0 * t90, 2.0 * t87)
+    t92 = ca.if_else(t9_not, t91, 0.0)
+    t93 = t58 * t80
+    t94 = ca.if_else(t19_not, t58, 0.0)
+    t95 = t94 * t74
+    t96 = ca.if_else(t0_not, t95, -t95)
+    t97 = ca.if_else(t19_not, 2.0 * t96, 2.0 * t93)
+    t98 = ca.if_else(t9_not, t97, 0.0)
     return (
         pack(kind, (3, 1), [t15, t16, t17]),
         pack(kind, (1, 1), [t28]),
-        pack(kind, (4, 4), [t47, t52, t57, t62, t64, t65, t66, t67, t69, t70, t71, t72, t82, t89, t95, t101]),
+        pack(kind, (4, 4), [t47, t51, t55, t59, t61, t62, t63, t64, t66, t67, t68, t69, t79, t86, t92, t98]),
     )
 
 
@@ -1321,33 +1280,32 @@ def from_rotvec_with_tangent_jacobians(r, scalar_first=True):
     t13 = (0.5) * r_2
     t14 = t13 * t9
     t15 = t9 * t7
-    t16 = t15
-    t17 = ca.if_else(t4_not, ((1.0 - t16) / t5), 0.6666666666666666)
-    t18 = t8 * t17
-    t19 = t11 * t18
-    t20 = t9 * t9
-    t21 = -t20 * t13
-    t22 = t18 * t13
-    t23 = -t11 * t20
-    t24 = t11 * t17
-    t25 = t24 * t13
-    t26 = -t8 * t20
-    t27 = t13 * t17
+    t16 = ca.if_else(t4_not, ((1.0 - t15) / t5), 0.6666666666666666)
+    t17 = t8 * t16
+    t18 = t11 * t17
+    t19 = t9 * t9
+    t20 = -t19 * t13
+    t21 = t17 * t13
+    t22 = -t11 * t19
+    t23 = t11 * t16
+    t24 = t23 * t13
+    t25 = -t8 * t19
+    t26 = t13 * t16
     return (
         pack(kind, (4, 1), [t7, t10, t12, t14]),
         pack(
             kind,
             (3, 3),
             [
-                t8 * t18 + t16,
-                t19 - t21,
-                t23 + t22,
-                t21 + t19,
-                t11 * t24 + t16,
-                t25 - t26,
-                t22 - t23,
-                t26 + t25,
-                t27 * t13 + t16,
+                t8 * t17 + t15,
+                t18 - t20,
+                t22 + t21,
+                t20 + t18,
+                t11 * t23 + t15,
+                t24 - t25,
+                t21 - t22,
+                t25 + t24,
+                t26 * t13 + t15,
             ],
         ),
     )
@@ -1576,83 +1534,77 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
     t67 = ca.if_else(t17_not, t66, 0.0)
     t68 = ca.if_else(t5_not, t67, t52 * t12 + t58 * t49)
     t69 = t0 / t7
-    t70 = t69
-    t71 = t70 * t53
-    t72 = ca.if_else(t20_not, t0, 0.0)
-    t73 = t72
-    t74 = (0.5) / ca.sqrt(t24)
-    t75 = 2.0 * t21 * t73
-    t76 = t75 * t74
-    t77 = t76 / t59
-    t78 = t28 + 1.5707963267948966
-    t79 = (t63 * q_0) / t27 / t27
-    t80 = ca.if_else(t26_not, t76, 0.0)
-    t81 = t80 * t79
-    t82 = 1.0 / t60 / t29
-    t83 = t76 * t82
-    t84 = t83 / t25
-    t85 = t31 + 3.141592653589793
-    t86 = ca.if_else(t16_not, t84 - t77 * t85, t84 - t30 * t77)
-    t87 = ca.if_else(t26_not, (t81 / t25) - t77 * t78, t86)
-    t88 = ca.if_else(t19_not, 0.0, t34 * t73 + t87 * t21)
-    t89 = ca.if_else(t17_not, t88, 0.0)
-    t90 = ca.if_else(t5_not, t89, t70 * t12 + t71 * t49)
-    t91 = t70
-    t92 = t91 * t54
-    t93 = t73
-    t94 = 2.0 * t22 * t93
-    t95 = t94 * t74
-    t96 = t95 / t59
-    t97 = ca.if_else(t26_not, t95, 0.0)
-    t98 = t97 * t79
-    t99 = t95 * t82
-    t100 = t99 / t25
-    t101 = ca.if_else(t16_not, t100 - t85 * t96, t100 - t30 * t96)
-    t102 = ca.if_else(t26_not, (t98 / t25) - t78 * t96, t101)
-    t103 = ca.if_else(t19_not, 0.0, t102 * t21)
-    t104 = ca.if_else(t17_not, t103, 0.0)
-    t105 = ca.if_else(t5_not, t104, t92 * t49)
-    t106 = t70
-    t107 = t106 * t55
-    t108 = t73
-    t109 = 2.0 * t23 * t108
-    t110 = t109 * t74
-    t111 = t110 / t59
-    t112 = ca.if_else(t26_not, t110, 0.0)
-    t113 = t112 * t79
-    t114 = t110 * t82
-    t115 = t114 / t25
-    t116 = ca.if_else(t16_not, t115 - t85 * t111, t115 - t30 * t111)
-    t117 = ca.if_else(t26_not, (t113 / t25) - t78 * t111, t116)
-    t118 = ca.if_else(t19_not, 0.0, t117 * t21)
-    t119 = ca.if_else(t17_not, t118, 0.0)
-    t120 = ca.if_else(t5_not, t119, t107 * t49)
-    t121 = t9 * t48
-    t122 = ca.if_else(t19_not, t0, t22 * t65)
+    t70 = t69 * t53
+    t71 = ca.if_else(t20_not, t0, 0.0)
+    t72 = (0.5) / ca.sqrt(t24)
+    t73 = 2.0 * t21 * t71
+    t74 = t73 * t72
+    t75 = t74 / t59
+    t76 = t28 + 1.5707963267948966
+    t77 = (t63 * q_0) / t27 / t27
+    t78 = ca.if_else(t26_not, t74, 0.0)
+    t79 = t78 * t77
+    t80 = 1.0 / t60 / t29
+    t81 = t74 * t80
+    t82 = t81 / t25
+    t83 = t31 + 3.141592653589793
+    t84 = ca.if_else(t16_not, t82 - t75 * t83, t82 - t30 * t75)
+    t85 = ca.if_else(t26_not, (t79 / t25) - t75 * t76, t84)
+    t86 = ca.if_else(t19_not, 0.0, t34 * t71 + t85 * t21)
+    t87 = ca.if_else(t17_not, t86, 0.0)
+    t88 = ca.if_else(t5_not, t87, t69 * t12 + t70 * t49)
+    t89 = t69 * t54
+    t90 = 2.0 * t22 * t71
+    t91 = t90 * t72
+    t92 = t91 / t59
+    t93 = ca.if_else(t26_not, t91, 0.0)
+    t94 = t93 * t77
+    t95 = t91 * t80
+    t96 = t95 / t25
+    t97 = ca.if_else(t16_not, t96 - t83 * t92, t96 - t30 * t92)
+    t98 = ca.if_else(t26_not, (t94 / t25) - t76 * t92, t97)
+    t99 = ca.if_else(t19_not, 0.0, t98 * t21)
+    t100 = ca.if_else(t17_not, t99, 0.0)
+    t101 = ca.if_else(t5_not, t100, t89 * t49)
+    t102 = t69 * t55
+    t103 = 2.0 * t23 * t71
+    t104 = t103 * t72
+    t105 = t104 / t59
+    t106 = ca.if_else(t26_not, t104, 0.0)
+    t107 = t106 * t77
+    t108 = t104 * t80
+    t109 = t108 / t25
+    t110 = ca.if_else(t16_not, t109 - t83 * t105, t109 - t30 * t105)
+    t111 = ca.if_else(t26_not, (t107 / t25) - t76 * t105, t110)
+    t112 = ca.if_else(t19_not, 0.0, t111 * t21)
+    t113 = ca.if_else(t17_not, t112, 0.0)
+    t114 = ca.if_else(t5_not, t113, t102 * t49)
+    t115 = t9 * t48
+    t116 = ca.if_else(t19_not, t0, t22 * t65)
+    t117 = ca.if_else(t17_not, t116, 0.0)
+    t118 = ca.if_else(t5_not, t117, t56 * t12 + t58 * t115)
+    t119 = ca.if_else(t19_not, 0.0, t22 * t85)
+    t120 = ca.if_else(t17_not, t119, 0.0)
+    t121 = ca.if_else(t5_not, t120, t70 * t115)
+    t122 = ca.if_else(t19_not, 0.0, t22 * t98 + t71 * t34)
     t123 = ca.if_else(t17_not, t122, 0.0)
-    t124 = ca.if_else(t5_not, t123, t56 * t12 + t58 * t121)
-    t125 = ca.if_else(t19_not, 0.0, t22 * t87)
+    t124 = ca.if_else(t5_not, t123, t69 * t12 + t89 * t115)
+    t125 = ca.if_else(t19_not, 0.0, t22 * t111)
     t126 = ca.if_else(t17_not, t125, 0.0)
-    t127 = ca.if_else(t5_not, t126, t71 * t121)
-    t128 = ca.if_else(t19_not, 0.0, t22 * t102 + t93 * t34)
-    t129 = ca.if_else(t17_not, t128, 0.0)
-    t130 = ca.if_else(t5_not, t129, t91 * t12 + t92 * t121)
-    t131 = ca.if_else(t19_not, 0.0, t22 * t117)
-    t132 = ca.if_else(t17_not, t131, 0.0)
-    t133 = ca.if_else(t5_not, t132, t107 * t121)
-    t134 = t10 * t48
-    t135 = ca.if_else(t19_not, t0, t23 * t65)
+    t127 = ca.if_else(t5_not, t126, t102 * t115)
+    t128 = t10 * t48
+    t129 = ca.if_else(t19_not, t0, t23 * t65)
+    t130 = ca.if_else(t17_not, t129, 0.0)
+    t131 = ca.if_else(t5_not, t130, t57 * t12 + t58 * t128)
+    t132 = ca.if_else(t19_not, 0.0, t23 * t85)
+    t133 = ca.if_else(t17_not, t132, 0.0)
+    t134 = ca.if_else(t5_not, t133, t70 * t128)
+    t135 = ca.if_else(t19_not, 0.0, t23 * t98)
     t136 = ca.if_else(t17_not, t135, 0.0)
-    t137 = ca.if_else(t5_not, t136, t57 * t12 + t58 * t134)
-    t138 = ca.if_else(t19_not, 0.0, t23 * t87)
+    t137 = ca.if_else(t5_not, t136, t89 * t128)
+    t138 = ca.if_else(t19_not, 0.0, t23 * t111 + t71 * t34)
     t139 = ca.if_else(t17_not, t138, 0.0)
-    t140 = ca.if_else(t5_not, t139, t71 * t134)
-    t141 = ca.if_else(t19_not, 0.0, t23 * t102)
-    t142 = ca.if_else(t17_not, t141, 0.0)
-    t143 = ca.if_else(t5_not, t142, t92 * t134)
-    t144 = ca.if_else(t19_not, 0.0, t23 * t117 + t108 * t34)
-    t145 = ca.if_else(t17_not, t144, 0.0)
-    t146 = ca.if_else(t5_not, t145, t106 * t12 + t107 * t134)
+    t140 = ca.if_else(t5_not, t139, t69 * t12 + t102 * t128)
     return (
         pack(kind, (3, 1), [2.0 * t37, 2.0 * t40, 2.0 * t43]),
         pack(
@@ -1660,17 +1612,17 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
             (3, 4),
             [
                 2.0 * t68,
-                2.0 * t90,
-                2.0 * t105,
-                2.0 * t120,
+                2.0 * t88,
+                2.0 * t101,
+                2.0 * t114,
+                2.0 * t118,
+                2.0 * t121,
                 2.0 * t124,
                 2.0 * t127,
-                2.0 * t130,
-                2.0 * t133,
+                2.0 * t131,
+                2.0 * t134,
                 2.0 * t137,
                 2.0 * t140,
-                2.0 * t143,
-                2.0 * t146,
             ],
         ),
     )
@@ -1697,45 +1649,44 @@ def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
     q_3 = q[3]
     t0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
     t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t2 = t1
-    t3 = ca.lt(t2, 9.313225746154785e-10)
-    t4 = 1.0 - 0.3333333333333333 * t2
-    t5 = t0 * q_0
-    t6 = ca.if_else(ca.ge(t2, 9.313225746154785e-10), 1.0, t5)
-    t3_not = ca.logic_not(t3)
-    t7 = ca.if_else(t3_not, t2, 1.0)
-    t8 = ca.sqrt(t7)
-    t9 = ca.atan2(t8, t5)
-    t10 = t9 / t8
-    t11 = ca.if_else(t3_not, t10, (t4 / t6))
-    t12 = t0 * t11
-    t13 = t12 * q_1
-    t14 = t12 * q_2
-    t15 = t12 * q_3
-    t16 = t5 * t10
-    t17 = ca.if_else(t3_not, t16, t4)
-    t18 = ca.if_else(t3_not, ((1.0 - t16) / t9 / t9), 0.3333333333333333)
-    t19 = t18 * t13
-    t20 = t14 * t19
-    t21 = t15 * t19
-    t22 = t18 * t14
-    t23 = t15 * t22
-    t24 = t18 * t15
+    t2 = ca.lt(t1, 9.313225746154785e-10)
+    t3 = 1.0 - 0.3333333333333333 * t1
+    t4 = t0 * q_0
+    t5 = ca.if_else(ca.ge(t1, 9.313225746154785e-10), 1.0, t4)
+    t2_not = ca.logic_not(t2)
+    t6 = ca.if_else(t2_not, t1, 1.0)
+    t7 = ca.sqrt(t6)
+    t8 = ca.atan2(t7, t4)
+    t9 = t8 / t7
+    t10 = ca.if_else(t2_not, t9, (t3 / t5))
+    t11 = t0 * t10
+    t12 = t11 * q_1
+    t13 = t11 * q_2
+    t14 = t11 * q_3
+    t15 = t4 * t9
+    t16 = ca.if_else(t2_not, t15, t3)
+    t17 = ca.if_else(t2_not, ((1.0 - t15) / t8 / t8), 0.3333333333333333)
+    t18 = t17 * t12
+    t19 = t13 * t18
+    t20 = t14 * t18
+    t21 = t17 * t13
+    t22 = t14 * t21
+    t23 = t17 * t14
     return (
-        pack(kind, (3, 1), [2.0 * t13, 2.0 * t14, 2.0 * t15]),
+        pack(kind, (3, 1), [2.0 * t12, 2.0 * t13, 2.0 * t14]),
         pack(
             kind,
             (3, 3),
             [
-                t17 + t13 * t19,
-                t20 - t15,
-                t14 + t21,
-                t15 + t20,
-                t17 + t14 * t22,
-                t23 - t13,
-                t21 - t14,
-                t13 + t23,
-                t17 + t15 * t24,
+                t16 + t12 * t18,
+                t19 - t14,
+                t13 + t20,
+                t14 + t19,
+                t16 + t13 * t21,
+                t22 - t12,
+                t20 - t13,
+                t12 + t22,
+                t16 + t14 * t23,
             ],
         ),
     )
@@ -2043,170 +1994,164 @@ def from_two_vectors_with_jacobians(a, b, scalar_first=True):
     t59 = 2.0 * t25
     t60 = t3 / t7 / t7
     t61 = ca.if_else(t0_not, 1.0, 0.0)
-    t62 = t61
-    t63 = (0.5) / ca.sqrt(t6)
-    t64 = 2.0 * t3 * t62
-    t65 = t64 * t63
-    t66 = (t62 / t7) - t65 * t60
-    t67 = ca.if_else(t22_not, t66, 0.0)
-    t68 = t4 / t7 / t7
-    t69 = -t65 * t68
-    t70 = ca.if_else(t22_not, t69, 0.0)
-    t71 = t5 / t7 / t7
-    t72 = -t65 * t71
-    t73 = ca.if_else(t22_not, t72, 0.0)
-    t74 = t67 * t57 + t70 * t58 + t73 * t59
-    t75 = t74 * t56
-    t76 = ca.if_else(t22_not, (0.5) * t75, 0.0)
-    t77 = ca.if_else(t2_not, t76, 0.0)
-    t78 = t62
-    t79 = 2.0 * t4 * t78
-    t80 = t79 * t63
-    t81 = -t80 * t60
+    t62 = (0.5) / ca.sqrt(t6)
+    t63 = 2.0 * t3 * t61
+    t64 = t63 * t62
+    t65 = (t61 / t7) - t64 * t60
+    t66 = ca.if_else(t22_not, t65, 0.0)
+    t67 = t4 / t7 / t7
+    t68 = -t64 * t67
+    t69 = ca.if_else(t22_not, t68, 0.0)
+    t70 = t5 / t7 / t7
+    t71 = -t64 * t70
+    t72 = ca.if_else(t22_not, t71, 0.0)
+    t73 = t66 * t57 + t69 * t58 + t72 * t59
+    t74 = t73 * t56
+    t75 = ca.if_else(t22_not, (0.5) * t74, 0.0)
+    t76 = ca.if_else(t2_not, t75, 0.0)
+    t77 = 2.0 * t4 * t61
+    t78 = t77 * t62
+    t79 = -t78 * t60
+    t80 = ca.if_else(t22_not, t79, 0.0)
+    t81 = (t61 / t7) - t78 * t67
     t82 = ca.if_else(t22_not, t81, 0.0)
-    t83 = (t78 / t7) - t80 * t68
+    t83 = -t78 * t70
     t84 = ca.if_else(t22_not, t83, 0.0)
-    t85 = -t80 * t71
-    t86 = ca.if_else(t22_not, t85, 0.0)
-    t87 = t82 * t57 + t84 * t58 + t86 * t59
-    t88 = t87 * t56
-    t89 = ca.if_else(t22_not, (0.5) * t88, 0.0)
-    t90 = ca.if_else(t2_not, t89, 0.0)
-    t91 = t62
-    t92 = 2.0 * t5 * t91
-    t93 = t92 * t63
-    t94 = -t93 * t60
-    t95 = ca.if_else(t22_not, t94, 0.0)
-    t96 = -t93 * t68
-    t97 = ca.if_else(t22_not, t96, 0.0)
-    t98 = (t91 / t7) - t93 * t71
-    t99 = ca.if_else(t22_not, t98, 0.0)
-    t100 = t95 * t57 + t97 * t58 + t99 * t59
-    t101 = t100 * t56
-    t102 = ca.if_else(t22_not, (0.5) * t101, 0.0)
-    t103 = ca.if_else(t2_not, t102, 0.0)
-    t104 = t36 / t42 / t42
-    t105 = t17 / t27
-    t106 = (t20 * t16 - t17 * t19) / t27 / t27
-    t107 = ca.if_else(t34_not, t69, -t72)
-    t108 = ca.if_else(t33_not, t107, 0.0)
-    t109 = (0.5) / ca.sqrt(t41)
-    t110 = 2.0 * t36
-    t111 = 2.0 * t38
-    t112 = 2.0 * t40
-    t113 = ca.if_else(t34_not, -t66, 0.0)
-    t114 = ca.if_else(t33_not, t113, t72)
-    t115 = ca.if_else(t34_not, 0.0, t66)
-    t116 = ca.if_else(t33_not, t115, -t69)
-    t117 = t108 * t110 + t114 * t111 + t116 * t112
-    t118 = t117 * t109
-    t119 = ca.if_else(t22_not, ((t20 * t69) / t27) - t75 * t106 - t72 * t105, (t108 / t42) - t118 * t104)
-    t120 = ca.if_else(t2_not, t119, 0.0)
-    t121 = ca.if_else(t34_not, t83, -t85)
-    t122 = ca.if_else(t33_not, t121, 0.0)
-    t123 = ca.if_else(t34_not, -t81, 0.0)
-    t124 = ca.if_else(t33_not, t123, t85)
-    t125 = ca.if_else(t34_not, 0.0, t81)
-    t126 = ca.if_else(t33_not, t125, -t83)
-    t127 = t122 * t110 + t124 * t111 + t126 * t112
-    t128 = t127 * t109
-    t129 = ca.if_else(t22_not, ((t20 * t83) / t27) - t88 * t106 - t85 * t105, (t122 / t42) - t128 * t104)
-    t130 = ca.if_else(t2_not, t129, 0.0)
-    t131 = ca.if_else(t34_not, t96, -t98)
-    t132 = ca.if_else(t33_not, t131, 0.0)
-    t133 = ca.if_else(t34_not, -t94, 0.0)
-    t134 = ca.if_else(t33_not, t133, t98)
-    t135 = ca.if_else(t34_not, 0.0, t94)
-    t136 = ca.if_else(t33_not, t135, -t96)
-    t137 = t132 * t110 + t134 * t111 + t136 * t112
-    t138 = t137 * t109
-    t139 = ca.if_else(t22_not, ((t20 * t96) / t27) - t101 * t106 - t98 * t105, (t132 / t42) - t138 * t104)
-    t140 = ca.if_else(t2_not, t139, 0.0)
-    t141 = t38 / t42 / t42
-    t142 = t20 / t27
-    t143 = (t14 * t19 - t20 * t8) / t27 / t27
-    t144 = ca.if_else(t22_not, ((t14 * t72) / t27) - t75 * t143 - t66 * t142, (t114 / t42) - t118 * t141)
-    t145 = ca.if_else(t2_not, t144, 0.0)
-    t146 = ca.if_else(t22_not, ((t14 * t85) / t27) - t88 * t143 - t81 * t142, (t124 / t42) - t128 * t141)
-    t147 = ca.if_else(t2_not, t146, 0.0)
-    t148 = ca.if_else(t22_not, ((t14 * t98) / t27) - t101 * t143 - t94 * t142, (t134 / t42) - t138 * t141)
-    t149 = ca.if_else(t2_not, t148, 0.0)
-    t150 = t40 / t42 / t42
-    t151 = t14 / t27
-    t152 = (t17 * t8 - t14 * t16) / t27 / t27
-    t153 = ca.if_else(t22_not, ((t17 * t66) / t27) - t75 * t152 - t69 * t151, (t116 / t42) - t118 * t150)
-    t154 = ca.if_else(t2_not, t153, 0.0)
-    t155 = ca.if_else(t22_not, ((t17 * t81) / t27) - t88 * t152 - t83 * t151, (t126 / t42) - t128 * t150)
-    t156 = ca.if_else(t2_not, t155, 0.0)
-    t157 = ca.if_else(t22_not, ((t17 * t94) / t27) - t101 * t152 - t96 * t151, (t136 / t42) - t138 * t150)
-    t158 = ca.if_else(t2_not, t157, 0.0)
-    t159 = t9 / t13 / t13
-    t160 = ca.if_else(t1_not, 1.0, 0.0)
-    t161 = t160
-    t162 = (0.5) / ca.sqrt(t12)
-    t163 = 2.0 * t9 * t161
-    t164 = t163 * t162
-    t165 = (t161 / t13) - t164 * t159
-    t166 = ca.if_else(t22_not, t165, 0.0)
-    t167 = t10 / t13 / t13
-    t168 = -t164 * t167
-    t169 = ca.if_else(t22_not, t168, 0.0)
-    t170 = t11 / t13 / t13
-    t171 = -t164 * t170
-    t172 = ca.if_else(t22_not, t171, 0.0)
-    t173 = t166 * t57 + t169 * t58 + t172 * t59
-    t174 = t173 * t56
-    t175 = ca.if_else(t22_not, (0.5) * t174, 0.0)
-    t176 = ca.if_else(t2_not, t175, 0.0)
-    t177 = t161
-    t178 = 2.0 * t10 * t177
-    t179 = t178 * t162
-    t180 = -t179 * t159
-    t181 = ca.if_else(t22_not, t180, 0.0)
-    t182 = (t177 / t13) - t179 * t167
-    t183 = ca.if_else(t22_not, t182, 0.0)
-    t184 = -t179 * t170
-    t185 = ca.if_else(t22_not, t184, 0.0)
-    t186 = t181 * t57 + t183 * t58 + t185 * t59
-    t187 = t186 * t56
-    t188 = ca.if_else(t22_not, (0.5) * t187, 0.0)
-    t189 = ca.if_else(t2_not, t188, 0.0)
-    t190 = t161
-    t191 = 2.0 * t11 * t190
-    t192 = t191 * t162
-    t193 = -t192 * t159
-    t194 = ca.if_else(t22_not, t193, 0.0)
-    t195 = -t192 * t167
-    t196 = ca.if_else(t22_not, t195, 0.0)
-    t197 = (t190 / t13) - t192 * t170
-    t198 = ca.if_else(t22_not, t197, 0.0)
-    t199 = t194 * t57 + t196 * t58 + t198 * t59
-    t200 = t199 * t56
-    t201 = ca.if_else(t22_not, (0.5) * t200, 0.0)
-    t202 = ca.if_else(t2_not, t201, 0.0)
-    t203 = t19 / t27
-    t204 = ca.if_else(t22_not, ((t171 * t16) / t27) - t168 * t203 - t174 * t106, 0.0)
-    t205 = ca.if_else(t2_not, t204, 0.0)
-    t206 = ca.if_else(t22_not, ((t184 * t16) / t27) - t182 * t203 - t187 * t106, 0.0)
-    t207 = ca.if_else(t2_not, t206, 0.0)
-    t208 = ca.if_else(t22_not, ((t197 * t16) / t27) - t195 * t203 - t200 * t106, 0.0)
-    t209 = ca.if_else(t2_not, t208, 0.0)
-    t210 = t8 / t27
-    t211 = ca.if_else(t22_not, ((t165 * t19) / t27) - t171 * t210 - t174 * t143, 0.0)
-    t212 = ca.if_else(t2_not, t211, 0.0)
-    t213 = ca.if_else(t22_not, ((t180 * t19) / t27) - t184 * t210 - t187 * t143, 0.0)
-    t214 = ca.if_else(t2_not, t213, 0.0)
-    t215 = ca.if_else(t22_not, ((t193 * t19) / t27) - t197 * t210 - t200 * t143, 0.0)
-    t216 = ca.if_else(t2_not, t215, 0.0)
-    t217 = t16 / t27
-    t218 = ca.if_else(t22_not, ((t168 * t8) / t27) - t165 * t217 - t174 * t152, 0.0)
-    t219 = ca.if_else(t2_not, t218, 0.0)
-    t220 = ca.if_else(t22_not, ((t182 * t8) / t27) - t180 * t217 - t187 * t152, 0.0)
-    t221 = ca.if_else(t2_not, t220, 0.0)
-    t222 = ca.if_else(t22_not, ((t195 * t8) / t27) - t193 * t217 - t200 * t152, 0.0)
-    t223 = ca.if_else(t2_not, t222, 0.0)
+    t85 = t80 * t57 + t82 * t58 + t84 * t59
+    t86 = t85 * t56
+    t87 = ca.if_else(t22_not, (0.5) * t86, 0.0)
+    t88 = ca.if_else(t2_not, t87, 0.0)
+    t89 = 2.0 * t5 * t61
+    t90 = t89 * t62
+    t91 = -t90 * t60
+    t92 = ca.if_else(t22_not, t91, 0.0)
+    t93 = -t90 * t67
+    t94 = ca.if_else(t22_not, t93, 0.0)
+    t95 = (t61 / t7) - t90 * t70
+    t96 = ca.if_else(t22_not, t95, 0.0)
+    t97 = t92 * t57 + t94 * t58 + t96 * t59
+    t98 = t97 * t56
+    t99 = ca.if_else(t22_not, (0.5) * t98, 0.0)
+    t100 = ca.if_else(t2_not, t99, 0.0)
+    t101 = t36 / t42 / t42
+    t102 = t17 / t27
+    t103 = (t20 * t16 - t17 * t19) / t27 / t27
+    t104 = ca.if_else(t34_not, t68, -t71)
+    t105 = ca.if_else(t33_not, t104, 0.0)
+    t106 = (0.5) / ca.sqrt(t41)
+    t107 = 2.0 * t36
+    t108 = 2.0 * t38
+    t109 = 2.0 * t40
+    t110 = ca.if_else(t34_not, -t65, 0.0)
+    t111 = ca.if_else(t33_not, t110, t71)
+    t112 = ca.if_else(t34_not, 0.0, t65)
+    t113 = ca.if_else(t33_not, t112, -t68)
+    t114 = t105 * t107 + t111 * t108 + t113 * t109
+    t115 = t114 * t106
+    t116 = ca.if_else(t22_not, ((t20 * t68) / t27) - t74 * t103 - t71 * t102, (t105 / t42) - t115 * t101)
+    t117 = ca.if_else(t2_not, t116, 0.0)
+    t118 = ca.if_else(t34_not, t81, -t83)
+    t119 = ca.if_else(t33_not, t118, 0.0)
+    t120 = ca.if_else(t34_not, -t79, 0.0)
+    t121 = ca.if_else(t33_not, t120, t83)
+    t122 = ca.if_else(t34_not, 0.0, t79)
+    t123 = ca.if_else(t33_not, t122, -t81)
+    t124 = t119 * t107 + t121 * t108 + t123 * t109
+    t125 = t124 * t106
+    t126 = ca.if_else(t22_not, ((t20 * t81) / t27) - t86 * t103 - t83 * t102, (t119 / t42) - t125 * t101)
+    t127 = ca.if_else(t2_not, t126, 0.0)
+    t128 = ca.if_else(t34_not, t93, -t95)
+    t129 = ca.if_else(t33_not, t128, 0.0)
+    t130 = ca.if_else(t34_not, -t91, 0.0)
+    t131 = ca.if_else(t33_not, t130, t95)
+    t132 = ca.if_else(t34_not, 0.0, t91)
+    t133 = ca.if_else(t33_not, t132, -t93)
+    t134 = t129 * t107 + t131 * t108 + t133 * t109
+    t135 = t134 * t106
+    t136 = ca.if_else(t22_not, ((t20 * t93) / t27) - t98 * t103 - t95 * t102, (t129 / t42) - t135 * t101)
+    t137 = ca.if_else(t2_not, t136, 0.0)
+    t138 = t38 / t42 / t42
+    t139 = t20 / t27
+    t140 = (t14 * t19 - t20 * t8) / t27 / t27
+    t141 = ca.if_else(t22_not, ((t14 * t71) / t27) - t74 * t140 - t65 * t139, (t111 / t42) - t115 * t138)
+    t142 = ca.if_else(t2_not, t141, 0.0)
+    t143 = ca.if_else(t22_not, ((t14 * t83) / t27) - t86 * t140 - t79 * t139, (t121 / t42) - t125 * t138)
+    t144 = ca.if_else(t2_not, t143, 0.0)
+    t145 = ca.if_else(t22_not, ((t14 * t95) / t27) - t98 * t140 - t91 * t139, (t131 / t42) - t135 * t138)
+    t146 = ca.if_else(t2_not, t145, 0.0)
+    t147 = t40 / t42 / t42
+    t148 = t14 / t27
+    t149 = (t17 * t8 - t14 * t16) / t27 / t27
+    t150 = ca.if_else(t22_not, ((t17 * t65) / t27) - t74 * t149 - t68 * t148, (t113 / t42) - t115 * t147)
+    t151 = ca.if_else(t2_not, t150, 0.0)
+    t152 = ca.if_else(t22_not, ((t17 * t79) / t27) - t86 * t149 - t81 * t148, (t123 / t42) - t125 * t147)
+    t153 = ca.if_else(t2_not, t152, 0.0)
+    t154 = ca.if_else(t22_not, ((t17 * t91) / t27) - t98 * t149 - t93 * t148, (t133 / t42) - t135 * t147)
+    t155 = ca.if_else(t2_not, t154, 0.0)
+    t156 = t9 / t13 / t13
+    t157 = ca.if_else(t1_not, 1.0, 0.0)
+    t158 = (0.5) / ca.sqrt(t12)
+    t159 = 2.0 * t9 * t157
+    t160 = t159 * t158
+    t161 = (t157 / t13) - t160 * t156
+    t162 = ca.if_else(t22_not, t161, 0.0)
+    t163 = t10 / t13 / t13
+    t164 = -t160 * t163
+    t165 = ca.if_else(t22_not, t164, 0.0)
+    t166 = t11 / t13 / t13
+    t167 = -t160 * t166
+    t168 = ca.if_else(t22_not, t167, 0.0)
+    t169 = t162 * t57 + t165 * t58 + t168 * t59
+    t170 = t169 * t56
+    t171 = ca.if_else(t22_not, (0.5) * t170, 0.0)
+    t172 = ca.if_else(t2_not, t171, 0.0)
+    t173 = 2.0 * t10 * t157
+    t174 = t173 * t158
+    t175 = -t174 * t156
+    t176 = ca.if_else(t22_not, t175, 0.0)
+    t177 = (t157 / t13) - t174 * t163
+    t178 = ca.if_else(t22_not, t177, 0.0)
+    t179 = -t174 * t166
+    t180 = ca.if_else(t22_not, t179, 0.0)
+    t181 = t176 * t57 + t178 * t58 + t180 * t59
+    t182 = t181 * t56
+    t183 = ca.if_else(t22_not, (0.5) * t182, 0.0)
+    t184 = ca.if_else(t2_not, t183, 0.0)
+    t185 = 2.0 * t11 * t157
+    t186 = t185 * t158
+    t187 = -t186 * t156
+    t188 = ca.if_else(t22_not, t187, 0.0)
+    t189 = -t186 * t163
+    t190 = ca.if_else(t22_not, t189, 0.0)
+    t191 = (t157 / t13) - t186 * t166
+    t192 = ca.if_else(t22_not, t191, 0.0)
+    t193 = t188 * t57 + t190 * t58 + t192 * t59
+    t194 = t193 * t56
+    t195 = ca.if_else(t22_not, (0.5) * t194, 0.0)
+    t196 = ca.if_else(t2_not, t195, 0.0)
+    t197 = t19 / t27
+    t198 = ca.if_else(t22_not, ((t167 * t16) / t27) - t164 * t197 - t170 * t103, 0.0)
+    t199 = ca.if_else(t2_not, t198, 0.0)
+    t200 = ca.if_else(t22_not, ((t179 * t16) / t27) - t177 * t197 - t182 * t103, 0.0)
+    t201 = ca.if_else(t2_not, t200, 0.0)
+    t202 = ca.if_else(t22_not, ((t191 * t16) / t27) - t189 * t197 - t194 * t103, 0.0)
+    t203 = ca.if_else(t2_not, t202, 0.0)
+    t204 = t8 / t27
+    t205 = ca.if_else(t22_not, ((t161 * t19) / t27) - t167 * t204 - t170 * t140, 0.0)
+    t206 = ca.if_else(t2_not, t205, 0.0)
+    t207 = ca.if_else(t22_not, ((t175 * t19) / t27) - t179 * t204 - t182 * t140, 0.0)
+    t208 = ca.if_else(t2_not, t207, 0.0)
+    t209 = ca.if_else(t22_not, ((t187 * t19) / t27) - t191 * t204 - t194 * t140, 0.0)
+    t210 = ca.if_else(t2_not, t209, 0.0)
+    t211 = t16 / t27
+    t212 = ca.if_else(t22_not, ((t164 * t8) / t27) - t161 * t211 - t170 * t149, 0.0)
+    t213 = ca.if_else(t2_not, t212, 0.0)
+    t214 = ca.if_else(t22_not, ((t177 * t8) / t27) - t175 * t211 - t182 * t149, 0.0)
+    t215 = ca.if_else(t2_not, t214, 0.0)
+    t216 = ca.if_else(t22_not, ((t189 * t8) / t27) - t187 * t211 - t194 * t149, 0.0)
+    t217 = ca.if_else(t2_not, t216, 0.0)
     return (
         pack(kind, (4, 1), [t29, t44, t46, t48]),
-        pack(kind, (4, 3), [t77, t90, t103, t120, t130, t140, t145, t147, t149, t154, t156, t158]),
-        pack(kind, (4, 3), [t176, t189, t202, t205, t207, t209, t212, t214, t216, t219, t221, t223]),
+        pack(kind, (4, 3), [t76, t88, t100, t117, t127, t137, t142, t144, t146, t151, t153, t155]),
+        pack(kind, (4, 3), [t172, t184, t196, t199, t201, t203, t206, t208, t210, t213, t215, t217]),
     )

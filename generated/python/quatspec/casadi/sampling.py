@@ -125,12 +125,11 @@ def random_uniform_with_jacobians(r1, r2, r3, scalar_first=True):
     t8 = ca.sin(t4)
     t9 = (0.5) / ca.sqrt(r1)
     t10 = ca.cos(t4)
-    t11 = t1
-    t12 = t0 * t11
-    t13 = t3 * t11
+    t11 = t0 * t1
+    t12 = t3 * t1
     return (
         pack(kind, (4, 1), [t0 * ca.sin(t2), t0 * ca.cos(t2), t3 * ca.sin(t4), t3 * ca.cos(t4)]),
         pack(kind, (4, 1), [-t5 * t6, -t6 * t7, t8 * t9, t9 * t10]),
-        pack(kind, (4, 1), [t7 * t12, -t5 * t12, 0.0, 0.0]),
-        pack(kind, (4, 1), [0.0, 0.0, t10 * t13, -t8 * t13]),
+        pack(kind, (4, 1), [t7 * t11, -t5 * t11, 0.0, 0.0]),
+        pack(kind, (4, 1), [0.0, 0.0, t10 * t12, -t8 * t12]),
     )
