@@ -12,16 +12,20 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from spec.core import quotient
+from spec.core import FLOAT32, FLOAT64, quotient
 
 from .evaluation_order import term_order
 from .ir import Function, alias, memo, walk
 from .schedule import Branch, RangeCheck, Stmt
 
 
+def _exact(value) -> Fraction:
+    return Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
+
+
 def literal(value, scalar="float64") -> str:
     """The correctly rounded ``scalar`` of an exact constant, printed so it round-trips."""
-    exact = Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
+    exact = _exact(value)
     # round the exact value once, to the target's format (never through a double first)
     f = float(exact) if scalar == "float64" else _round_to_float32(exact)
     if not math.isfinite(f):  # a constant the format cannot hold: a spec constant not derived from it
@@ -63,9 +67,57 @@ def _float32_text(f: float) -> str:
             back = float(np.float32(text))
         if back == f:
             break
+    if "e" in text and abs(f) < 2**24 and f == int(f):  # an integer: 40.0f, not 4e+01f
+        text = str(int(f))
     if "." not in text and "e" not in text and "n" not in text:
         text += ".0"
     return text + "f"
+
+
+# the largest finite number of each format: spec.core.not_nan tests x <= max or x >= -max
+FORMAT_MAX = {"float64": FLOAT64.max_value, "float32": FLOAT32.max_value}
+
+
+def power_of_two(value) -> int | None:
+    """k where the exact constant ``value`` is 2^k, else None."""
+    x = abs(_exact(value))
+    n, d = x.numerator, x.denominator
+    if n & (n - 1) == 0 and d == 1:
+        return n.bit_length() - 1
+    if n == 1 and d & (d - 1) == 0:
+        return 1 - d.bit_length()
+    return None
+
+
+def _bound(r, m):
+    """(x, 1) where the relation ``r`` is x <= m, (x, -1) where it is x >= -m, else None."""
+    if not isinstance(r, (sp.LessThan, sp.GreaterThan)):
+        return None
+    lo, hi = (r.lhs, r.rhs) if isinstance(r, sp.LessThan) else (r.rhs, r.lhs)
+    if hi == m and not lo.is_Number:
+        return lo, 1
+    if lo == -m and not hi.is_Number:
+        return hi, -1
+    return None
+
+
+def not_nan_tests(terms, scalar) -> list:
+    """The disjunction of ``terms`` with each pair x <= max, x >= -max (spec.core.not_nan:
+    true unless x is NaN) as one ("not nan", x), where the first of the two stood."""
+    m = FORMAT_MAX[scalar]
+    bounds = [_bound(t, m) for t in terms]
+    sides: dict = {}
+    for b in bounds:
+        if b is not None:
+            sides.setdefault(b[0], set()).add(b[1])
+    out, done = [], set()
+    for t, b in zip(terms, bounds):
+        if b is None or len(sides[b[0]]) < 2:
+            out.append(t)
+        elif b[0] not in done:
+            done.add(b[0])
+            out.append(("not nan", b[0]))
+    return out
 
 
 def doc_lines(op):
@@ -157,6 +209,8 @@ class TargetPrinter:
     LOG1P = "log1p"
     FABS = "fabs"
     SCALAR = "float64"
+    MAX: str | None = None  # the format's largest finite number by name (None: as a decimal literal)
+    NOT_NAN = IS_NAN = "{}"  # "x is not NaN", "x is NaN" with x printed in place of {}
     table: dict = {}
     same: dict = {}  # copy -> what it copies (copies()): a copy prints as the name it copies
 
@@ -165,12 +219,52 @@ class TargetPrinter:
         return self.table.get(e, e.name)
 
     def _print_Rational(self, e):
-        return literal(e, self.SCALAR)
+        return self._constant(e)
 
     _print_Integer = _print_Float = _print_Rational
 
     def _print_Pi(self, e):
         return literal(sp.pi, self.SCALAR)
+
+    def _constant(self, e) -> str:
+        """literal(), except that a constant a decimal can only give in exponent form says
+        what it is: the format's largest number (MAX), or a power of two (_power_of_two:
+        2^256 is the spec's rescaling bound, 1.157920892373162e+77 does not say so)."""
+        text = literal(e, self.SCALAR)
+        if "e" not in text:
+            return text
+        sign = "-" if e < 0 else ""
+        if self.MAX and abs(_exact(e)) == FORMAT_MAX[self.SCALAR]:
+            return sign + self.MAX
+        k = power_of_two(e)
+        return text if k is None else sign + self._power_of_two(k)
+
+    def _power_of_two(self, k: int) -> str:
+        """2^k (Python's spelling: 2.0**k is exact and folded when the code is compiled)."""
+        return f"2.0**{k}"
+
+    def _print_Or(self, e):
+        parts = [
+            self.NOT_NAN.format(self._print(t[1])) if isinstance(t, tuple) else self._print(t)
+            for t in not_nan_tests(e.args, self.SCALAR)
+        ]
+        return parts[0] if len(parts) == 1 else self._or(parts)
+
+    def _or(self, parts: list) -> str:
+        """The disjunction of the printed ``parts`` (each target's own)."""
+        raise NotImplementedError
+
+    def _print_Not(self, e):
+        (x,) = e.args
+        if isinstance(x, sp.Or):
+            tests = not_nan_tests(x.args, self.SCALAR)
+            if len(tests) == 1 and isinstance(tests[0], tuple):
+                return self.IS_NAN.format(self._print(tests[0][1]))
+        return self._not(self._print(x))
+
+    def _not(self, text: str) -> str:
+        """The negation of the printed ``text`` (each target's own)."""
+        raise NotImplementedError
 
     def _print_Pow(self, e, rational=False):
         base, ex = e.args
@@ -197,7 +291,7 @@ class TargetPrinter:
 
     def _print_Mul(self, e):
         if not e.free_symbols:  # a constant such as pi/2: its correctly rounded value
-            return literal(e, self.SCALAR)
+            return self._constant(e)
         split = quotient(e)
         if split is None:
             return super()._print_Mul(e)

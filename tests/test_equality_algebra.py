@@ -73,9 +73,10 @@ NUMPY_LIBM = {
     "hypot": "hypot",
     "power": "pow",
 }
-# what the printers emit besides: correctly rounded (sqrt, fabs), selects and bookkeeping
-NUMPY_EXACT = {"sqrt", "abs", "where", "errstate", "broadcast_to", "asarray", "float64"}
-C_EXACT = {"sqrt", "fabs"}
+# what the printers emit besides: correctly rounded (sqrt, fabs), selects, NaN tests (no
+# rounding: spec.core.not_nan) and bookkeeping
+NUMPY_EXACT = {"sqrt", "abs", "where", "isnan", "finfo", "errstate", "broadcast_to", "asarray", "float64"}
+C_EXACT = {"sqrt", "fabs", "isnan"}
 
 
 def _glibc_numpy(driver):

@@ -5,6 +5,7 @@
  * falls back to the entry's full-range program (the static qsf__<op>_full below).
  * Jacobians are derived symbolically from the spec.
  */
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 
@@ -153,7 +154,7 @@ static void qsf__inverse_full(const float q[4], float out[4], float *d_q)
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const int t1 = ((t0 > 1.92593e-34f) && (t0 < 5.192297e+33f));
+        const int t1 = ((t0 > 0x1p-112f) && (t0 < 0x1p+112f));
         float t2, t3, t4, t5;
         /* |q|^2 in range: one rounding */
         if (t1) {
@@ -175,7 +176,7 @@ static void qsf__inverse_full(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const int t1 = ((t0 > 1.92593e-34f) && (t0 < 5.192297e+33f));
+    const int t1 = ((t0 > 0x1p-112f) && (t0 < 0x1p+112f));
     const float t7 = 2.0f*q_0;
     const float t8 = 2.0f*q_1;
     const float t9 = 2.0f*q_2;
@@ -418,7 +419,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
             t10 = 0.0f;
             t11 = 0.0f;
         } else {
-            const int t12 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
+            const int t12 = ((q[0] > 0.0f) && (q[0] > 40.0f*fabsf(q[1])) && (q[0] > 40.0f*fabsf(q[2])) && (q[0] > 40.0f*fabsf(q[3])));
             if (t12) {
                 const float t13 = (q[1]/q[0]);
                 const float t14 = (q[2]/q[0]);
@@ -437,7 +438,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                     t11 = 0.0f;
                 } else {
                     const int t19 = (!(t5 && t6 && t7));
-                    const int t20 = (t19 || (q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f));
+                    const int t20 = (t19 || (!isnan(q[0])));
                     /* v = 0, w NaN */
                     if (t20) {
                         const int t21 = (!t19);
@@ -448,10 +449,10 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                         const float t26 = ((t21) ? (0.0f) : (q[3]));
                         const float t27 = fabsf(t26);
                         float t28;
-                        if (((t27 < 2.220446e-16f) && (t23 < 2.220446e-16f) && (t25 < 2.220446e-16f) && (!((t22 == 0.0f) && (t24 == 0.0f) && (t26 == 0.0f))))) {
-                            t28 = 1.2676506e+30f;
+                        if (((t27 < 0x1p-52f) && (t23 < 0x1p-52f) && (t25 < 0x1p-52f) && (!((t22 == 0.0f) && (t24 == 0.0f) && (t26 == 0.0f))))) {
+                            t28 = 0x1p+100f;
                         } else {
-                            t28 = ((((t27 > 4.5035996e+15f) || (t23 > 4.5035996e+15f) || (t25 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                            t28 = ((((t27 > 0x1p+52f) || (t23 > 0x1p+52f) || (t25 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                         }
                         const float t29 = t22*t28;
                         const float t30 = t24*t28;
@@ -526,7 +527,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
         t57 = 0.0f;
         t58 = 0.0f;
     } else {
-        const int t12 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
+        const int t12 = ((q[0] > 0.0f) && (q[0] > 40.0f*fabsf(q[1])) && (q[0] > 40.0f*fabsf(q[2])) && (q[0] > 40.0f*fabsf(q[3])));
         if (t12) {
             const float t13 = (q[1]/q[0]);
             const float t14 = (q[2]/q[0]);
@@ -586,7 +587,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                 t58 = 0.0f;
             } else {
                 const int t19 = (!(t5 && t6 && t7));
-                const int t20 = (t19 || (q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f));
+                const int t20 = (t19 || (!isnan(q[0])));
                 /* v = 0, w NaN */
                 if (t20) {
                     const int t21 = (!t19);
@@ -597,10 +598,10 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                     const float t26 = ((t21) ? (0.0f) : (q[3]));
                     const float t27 = fabsf(t26);
                     float t28;
-                    if (((t27 < 2.220446e-16f) && (t23 < 2.220446e-16f) && (t25 < 2.220446e-16f) && (!((t22 == 0.0f) && (t24 == 0.0f) && (t26 == 0.0f))))) {
-                        t28 = 1.2676506e+30f;
+                    if (((t27 < 0x1p-52f) && (t23 < 0x1p-52f) && (t25 < 0x1p-52f) && (!((t22 == 0.0f) && (t24 == 0.0f) && (t26 == 0.0f))))) {
+                        t28 = 0x1p+100f;
                     } else {
-                        t28 = ((((t27 > 4.5035996e+15f) || (t23 > 4.5035996e+15f) || (t25 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        t28 = ((((t27 > 0x1p+52f) || (t23 > 0x1p+52f) || (t25 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                     }
                     const float t29 = t22*t28;
                     const float t30 = t24*t28;
@@ -708,7 +709,7 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (q_3 == 0.0f);
-        const int t6 = ((t == 0.0f) && (!((t0 <= 3.4028235e+38f) && (t1 <= 3.4028235e+38f) && (t2 <= 3.4028235e+38f) && (fabsf(q_0) <= 3.4028235e+38f) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
+        const int t6 = ((t == 0.0f) && (!((t0 <= FLT_MAX) && (t1 <= FLT_MAX) && (t2 <= FLT_MAX) && (fabsf(q_0) <= FLT_MAX) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
         float t7, t8, t9, t10;
         /* q^0 = 1 where ln|q| does not exist */
         if (t6) {
@@ -729,7 +730,7 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
                 t14 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
             }
             const float t16 = expf(t14*t);
-            const int t17 = ((q[0] > 0.0f) && (q[0] > 4e+01f*t0) && (q[0] > 4e+01f*t1) && (q[0] > 4e+01f*t2));
+            const int t17 = ((q[0] > 0.0f) && (q[0] > 40.0f*t0) && (q[0] > 40.0f*t1) && (q[0] > 40.0f*t2));
             float t18, t19, t20, t21;
             if (t17) {
                 const float t22 = (q[1]/q[0]);
@@ -765,10 +766,10 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
                 const float t40 = ((t35) ? (0.0f) : (q[3]));
                 const float t41 = fabsf(t40);
                 float t42;
-                if (((t37 < 2.220446e-16f) && (t39 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t36 == 0.0f) && (t38 == 0.0f) && (t40 == 0.0f))))) {
-                    t42 = 1.2676506e+30f;
+                if (((t37 < 0x1p-52f) && (t39 < 0x1p-52f) && (t41 < 0x1p-52f) && (!((t36 == 0.0f) && (t38 == 0.0f) && (t40 == 0.0f))))) {
+                    t42 = 0x1p+100f;
                 } else {
-                    t42 = ((((t37 > 4.5035996e+15f) || (t39 > 4.5035996e+15f) || (t41 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t42 = ((((t37 > 0x1p+52f) || (t39 > 0x1p+52f) || (t41 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t43 = t36*t42;
                 const float t44 = t38*t42;
@@ -809,7 +810,7 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (q_3 == 0.0f);
-    const int t6 = ((t == 0.0f) && (!((t0 <= 3.4028235e+38f) && (t1 <= 3.4028235e+38f) && (t2 <= 3.4028235e+38f) && (fabsf(q_0) <= 3.4028235e+38f) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
+    const int t6 = ((t == 0.0f) && (!((t0 <= FLT_MAX) && (t1 <= FLT_MAX) && (t2 <= FLT_MAX) && (fabsf(q_0) <= FLT_MAX) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
     float t7, t8, t9, t10, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73;
     /* q^0 = 1 where ln|q| does not exist */
     if (t6) {
@@ -864,7 +865,7 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
             t77 = (q[3]/t32/t32);
         }
         const float t16 = expf(t14*t);
-        const int t17 = ((q[0] > 0.0f) && (q[0] > 4e+01f*t0) && (q[0] > 4e+01f*t1) && (q[0] > 4e+01f*t2));
+        const int t17 = ((q[0] > 0.0f) && (q[0] > 40.0f*t0) && (q[0] > 40.0f*t1) && (q[0] > 40.0f*t2));
         const float t83 = t16*t;
         const float t84 = t74*t83;
         const float t85 = t75*t83;
@@ -1010,10 +1011,10 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
             const float t40 = ((t35) ? (0.0f) : (q[3]));
             const float t41 = fabsf(t40);
             float t42;
-            if (((t37 < 2.220446e-16f) && (t39 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t36 == 0.0f) && (t38 == 0.0f) && (t40 == 0.0f))))) {
-                t42 = 1.2676506e+30f;
+            if (((t37 < 0x1p-52f) && (t39 < 0x1p-52f) && (t41 < 0x1p-52f) && (!((t36 == 0.0f) && (t38 == 0.0f) && (t40 == 0.0f))))) {
+                t42 = 0x1p+100f;
             } else {
-                t42 = ((((t37 > 4.5035996e+15f) || (t39 > 4.5035996e+15f) || (t41 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t42 = ((((t37 > 0x1p+52f) || (t39 > 0x1p+52f) || (t41 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t43 = t36*t42;
             const float t44 = t38*t42;
@@ -1152,7 +1153,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (q_3 == 0.0f);
-        const int t6 = ((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f) && (!((t0 <= 3.4028235e+38f) && (t1 <= 3.4028235e+38f) && (t2 <= 3.4028235e+38f) && (fabsf(q_0) <= 3.4028235e+38f) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
+        const int t6 = ((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f) && (!((t0 <= FLT_MAX) && (t1 <= FLT_MAX) && (t2 <= FLT_MAX) && (fabsf(q_0) <= FLT_MAX) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
         float t7, t8, t9, t10;
         /* q^0 = 1 where ln|q| does not exist */
         if (t6) {
@@ -1169,7 +1170,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                 t13 = 3.1415927f;
                 t14 = 0.0f;
             } else {
-                const int t15 = ((q_0 > 0.0f) && (q_0 > 4e+01f*t0) && (q_0 > 4e+01f*t1) && (q_0 > 4e+01f*t2));
+                const int t15 = ((q_0 > 0.0f) && (q_0 > 40.0f*t0) && (q_0 > 40.0f*t1) && (q_0 > 40.0f*t2));
                 if (t15) {
                     const float t16 = (q_3/q_0);
                     const float t17 = (q_1/q_0);
@@ -1188,7 +1189,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                         t14 = 0.0f;
                     } else {
                         const int t22 = (!(t3 && t4 && t5));
-                        const int t23 = (t22 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                        const int t23 = (t22 || (!isnan(q_0)));
                         /* v = 0, w NaN */
                         if (t23) {
                             const int t24 = (!t22);
@@ -1199,10 +1200,10 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                             const float t29 = ((t24) ? (0.0f) : (q_3));
                             const float t30 = fabsf(t29);
                             float t31;
-                            if (((t26 < 2.220446e-16f) && (t28 < 2.220446e-16f) && (t30 < 2.220446e-16f) && (!((t25 == 0.0f) && (t27 == 0.0f) && (t29 == 0.0f))))) {
-                                t31 = 1.2676506e+30f;
+                            if (((t26 < 0x1p-52f) && (t28 < 0x1p-52f) && (t30 < 0x1p-52f) && (!((t25 == 0.0f) && (t27 == 0.0f) && (t29 == 0.0f))))) {
+                                t31 = 0x1p+100f;
                             } else {
-                                t31 = ((((t26 > 4.5035996e+15f) || (t28 > 4.5035996e+15f) || (t30 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                                t31 = ((((t26 > 0x1p+52f) || (t28 > 0x1p+52f) || (t30 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                             }
                             const float t32 = t25*t31;
                             const float t33 = t27*t31;
@@ -1282,7 +1283,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (q_3 == 0.0f);
-    const int t6 = ((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f) && (!((t0 <= 3.4028235e+38f) && (t1 <= 3.4028235e+38f) && (t2 <= 3.4028235e+38f) && (fabsf(q_0) <= 3.4028235e+38f) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
+    const int t6 = ((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f) && (!((t0 <= FLT_MAX) && (t1 <= FLT_MAX) && (t2 <= FLT_MAX) && (fabsf(q_0) <= FLT_MAX) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
     float t7, t8, t9, t10, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100;
     /* q^0 = 1 where ln|q| does not exist */
     if (t6) {
@@ -1343,7 +1344,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
             t111 = 0.0f;
             t112 = 0.0f;
         } else {
-            const int t15 = ((q_0 > 0.0f) && (q_0 > 4e+01f*t0) && (q_0 > 4e+01f*t1) && (q_0 > 4e+01f*t2));
+            const int t15 = ((q_0 > 0.0f) && (q_0 > 40.0f*t0) && (q_0 > 40.0f*t1) && (q_0 > 40.0f*t2));
             if (t15) {
                 const float t16 = (q_3/q_0);
                 const float t17 = (q_1/q_0);
@@ -1403,7 +1404,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                     t112 = 0.0f;
                 } else {
                     const int t22 = (!(t3 && t4 && t5));
-                    const int t23 = (t22 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                    const int t23 = (t22 || (!isnan(q_0)));
                     /* v = 0, w NaN */
                     if (t23) {
                         const int t24 = (!t22);
@@ -1414,10 +1415,10 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                         const float t29 = ((t24) ? (0.0f) : (q_3));
                         const float t30 = fabsf(t29);
                         float t31;
-                        if (((t26 < 2.220446e-16f) && (t28 < 2.220446e-16f) && (t30 < 2.220446e-16f) && (!((t25 == 0.0f) && (t27 == 0.0f) && (t29 == 0.0f))))) {
-                            t31 = 1.2676506e+30f;
+                        if (((t26 < 0x1p-52f) && (t28 < 0x1p-52f) && (t30 < 0x1p-52f) && (!((t25 == 0.0f) && (t27 == 0.0f) && (t29 == 0.0f))))) {
+                            t31 = 0x1p+100f;
                         } else {
-                            t31 = ((((t26 > 4.5035996e+15f) || (t28 > 4.5035996e+15f) || (t30 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                            t31 = ((((t26 > 0x1p+52f) || (t28 > 0x1p+52f) || (t30 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                         }
                         const float t32 = t25*t31;
                         const float t33 = t27*t31;
@@ -1806,7 +1807,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t15 = q0_0*q1_0 + q0_3*q1_3;
         const float t16 = -q0_1*q1_1 - q0_2*q1_2;
         const float t17 = t15 - t16;
-        const int t18 = ((t == 0.0f) && (!((t3 <= 3.4028235e+38f) && (t7 <= 3.4028235e+38f) && (t11 <= 3.4028235e+38f) && (fabsf(t17) <= 3.4028235e+38f) && (!(t12 && t13 && t14 && (t17 == 0.0f))))));
+        const int t18 = ((t == 0.0f) && (!((t3 <= FLT_MAX) && (t7 <= FLT_MAX) && (t11 <= FLT_MAX) && (fabsf(t17) <= FLT_MAX) && (!(t12 && t13 && t14 && (t17 == 0.0f))))));
         float t19, t20, t21, t22;
         /* q^0 = 1 where ln|q| does not exist */
         if (t18) {
@@ -1827,7 +1828,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
                 t26 = logf(hypotf(hypotf(t17, t10), hypotf(t2, t6)));
             }
             const float t28 = expf(t26*t);
-            const int t29 = ((t17 > 0.0f) && (t17 > 4e+01f*t3) && (t17 > 4e+01f*t7) && (t17 > 4e+01f*t11));
+            const int t29 = ((t17 > 0.0f) && (t17 > 40.0f*t3) && (t17 > 40.0f*t7) && (t17 > 40.0f*t11));
             float t30, t31, t32, t33;
             if (t29) {
                 const float t34 = (t10/t17);
@@ -1863,10 +1864,10 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
                 const float t52 = ((t47) ? (0.0f) : (t6));
                 const float t53 = fabsf(t52);
                 float t54;
-                if (((t49 < 2.220446e-16f) && (t51 < 2.220446e-16f) && (t53 < 2.220446e-16f) && (!((t48 == 0.0f) && (t50 == 0.0f) && (t52 == 0.0f))))) {
-                    t54 = 1.2676506e+30f;
+                if (((t49 < 0x1p-52f) && (t51 < 0x1p-52f) && (t53 < 0x1p-52f) && (!((t48 == 0.0f) && (t50 == 0.0f) && (t52 == 0.0f))))) {
+                    t54 = 0x1p+100f;
                 } else {
-                    t54 = ((((t49 > 4.5035996e+15f) || (t51 > 4.5035996e+15f) || (t53 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t54 = ((((t49 > 0x1p+52f) || (t51 > 0x1p+52f) || (t53 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t55 = t48*t54;
                 const float t56 = t50*t54;
@@ -1927,7 +1928,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
     const float t15 = q0_0*q1_0 + q0_3*q1_3;
     const float t16 = -q0_1*q1_1 - q0_2*q1_2;
     const float t17 = t15 - t16;
-    const int t18 = ((t == 0.0f) && (!((t3 <= 3.4028235e+38f) && (t7 <= 3.4028235e+38f) && (t11 <= 3.4028235e+38f) && (fabsf(t17) <= 3.4028235e+38f) && (!(t12 && t13 && t14 && (t17 == 0.0f))))));
+    const int t18 = ((t == 0.0f) && (!((t3 <= FLT_MAX) && (t7 <= FLT_MAX) && (t11 <= FLT_MAX) && (fabsf(t17) <= FLT_MAX) && (!(t12 && t13 && t14 && (t17 == 0.0f))))));
     float t19, t20, t21, t22, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93;
     /* q^0 = 1 where ln|q| does not exist */
     if (t18) {
@@ -1982,7 +1983,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
             t97 = (t6/t44/t44);
         }
         const float t28 = expf(t26*t);
-        const int t29 = ((t17 > 0.0f) && (t17 > 4e+01f*t3) && (t17 > 4e+01f*t7) && (t17 > 4e+01f*t11));
+        const int t29 = ((t17 > 0.0f) && (t17 > 40.0f*t3) && (t17 > 40.0f*t7) && (t17 > 40.0f*t11));
         const float t103 = t28*t;
         const float t104 = t94*t103;
         const float t105 = t95*t103;
@@ -2128,10 +2129,10 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
             const float t52 = ((t47) ? (0.0f) : (t6));
             const float t53 = fabsf(t52);
             float t54;
-            if (((t49 < 2.220446e-16f) && (t51 < 2.220446e-16f) && (t53 < 2.220446e-16f) && (!((t48 == 0.0f) && (t50 == 0.0f) && (t52 == 0.0f))))) {
-                t54 = 1.2676506e+30f;
+            if (((t49 < 0x1p-52f) && (t51 < 0x1p-52f) && (t53 < 0x1p-52f) && (!((t48 == 0.0f) && (t50 == 0.0f) && (t52 == 0.0f))))) {
+                t54 = 0x1p+100f;
             } else {
-                t54 = ((((t49 > 4.5035996e+15f) || (t51 > 4.5035996e+15f) || (t53 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t54 = ((((t49 > 0x1p+52f) || (t51 > 0x1p+52f) || (t53 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t55 = t48*t54;
             const float t56 = t50*t54;
@@ -2396,7 +2397,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t20 = t1*q0_0 + t2*q0_3;
         const float t21 = -t4*q0_1 - t5*q0_2;
         const float t22 = t20 - t21;
-        const int t23 = ((t == 0.0f) && (!((t8 <= 3.4028235e+38f) && (t12 <= 3.4028235e+38f) && (t16 <= 3.4028235e+38f) && (fabsf(t22) <= 3.4028235e+38f) && (!(t19 && t17 && t18 && (t22 == 0.0f))))));
+        const int t23 = ((t == 0.0f) && (!((t8 <= FLT_MAX) && (t12 <= FLT_MAX) && (t16 <= FLT_MAX) && (fabsf(t22) <= FLT_MAX) && (!(t19 && t17 && t18 && (t22 == 0.0f))))));
         float t24, t25, t26, t27;
         /* q^0 = 1 where ln|q| does not exist */
         if (t23) {
@@ -2417,7 +2418,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
                 t31 = logf(hypotf(hypotf(t22, t7), hypotf(t11, t15)));
             }
             const float t33 = expf(t31*t);
-            const int t34 = ((t22 > 0.0f) && (t22 > 4e+01f*t8) && (t22 > 4e+01f*t12) && (t22 > 4e+01f*t16));
+            const int t34 = ((t22 > 0.0f) && (t22 > 40.0f*t8) && (t22 > 40.0f*t12) && (t22 > 40.0f*t16));
             float t35, t36, t37, t38;
             if (t34) {
                 const float t39 = (t7/t22);
@@ -2453,10 +2454,10 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
                 const float t57 = ((t52) ? (0.0f) : (t15));
                 const float t58 = fabsf(t57);
                 float t59;
-                if (((t54 < 2.220446e-16f) && (t56 < 2.220446e-16f) && (t58 < 2.220446e-16f) && (!((t53 == 0.0f) && (t55 == 0.0f) && (t57 == 0.0f))))) {
-                    t59 = 1.2676506e+30f;
+                if (((t54 < 0x1p-52f) && (t56 < 0x1p-52f) && (t58 < 0x1p-52f) && (!((t53 == 0.0f) && (t55 == 0.0f) && (t57 == 0.0f))))) {
+                    t59 = 0x1p+100f;
                 } else {
-                    t59 = ((((t54 > 4.5035996e+15f) || (t56 > 4.5035996e+15f) || (t58 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t59 = ((((t54 > 0x1p+52f) || (t56 > 0x1p+52f) || (t58 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t60 = t53*t59;
                 const float t61 = t55*t59;
@@ -2522,7 +2523,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
     const float t20 = t1*q0_0 + t2*q0_3;
     const float t21 = -t4*q0_1 - t5*q0_2;
     const float t22 = t20 - t21;
-    const int t23 = ((t == 0.0f) && (!((t8 <= 3.4028235e+38f) && (t12 <= 3.4028235e+38f) && (t16 <= 3.4028235e+38f) && (fabsf(t22) <= 3.4028235e+38f) && (!(t19 && t17 && t18 && (t22 == 0.0f))))));
+    const int t23 = ((t == 0.0f) && (!((t8 <= FLT_MAX) && (t12 <= FLT_MAX) && (t16 <= FLT_MAX) && (fabsf(t22) <= FLT_MAX) && (!(t19 && t17 && t18 && (t22 == 0.0f))))));
     float t24, t25, t26, t27, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98;
     /* q^0 = 1 where ln|q| does not exist */
     if (t23) {
@@ -2577,7 +2578,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
             t102 = (t15/t49/t49);
         }
         const float t33 = expf(t31*t);
-        const int t34 = ((t22 > 0.0f) && (t22 > 4e+01f*t8) && (t22 > 4e+01f*t12) && (t22 > 4e+01f*t16));
+        const int t34 = ((t22 > 0.0f) && (t22 > 40.0f*t8) && (t22 > 40.0f*t12) && (t22 > 40.0f*t16));
         const float t108 = t33*t;
         const float t109 = t99*t108;
         const float t110 = t100*t108;
@@ -2723,10 +2724,10 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
             const float t57 = ((t52) ? (0.0f) : (t15));
             const float t58 = fabsf(t57);
             float t59;
-            if (((t54 < 2.220446e-16f) && (t56 < 2.220446e-16f) && (t58 < 2.220446e-16f) && (!((t53 == 0.0f) && (t55 == 0.0f) && (t57 == 0.0f))))) {
-                t59 = 1.2676506e+30f;
+            if (((t54 < 0x1p-52f) && (t56 < 0x1p-52f) && (t58 < 0x1p-52f) && (!((t53 == 0.0f) && (t55 == 0.0f) && (t57 == 0.0f))))) {
+                t59 = 0x1p+100f;
             } else {
-                t59 = ((((t54 > 4.5035996e+15f) || (t56 > 4.5035996e+15f) || (t58 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t59 = ((((t54 > 0x1p+52f) || (t56 > 0x1p+52f) || (t58 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t60 = t53*t59;
             const float t61 = t55*t59;
@@ -3001,7 +3002,7 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
         const float t20 = t1*q0_0 + t2*q0_3;
         const float t21 = -t4*q0_1 - t5*q0_2;
         const float t22 = t20 - t21;
-        const int t23 = ((t == 0.0f) && (!((t8 <= 3.4028235e+38f) && (t12 <= 3.4028235e+38f) && (t16 <= 3.4028235e+38f) && (fabsf(t22) <= 3.4028235e+38f) && (!(t19 && t17 && t18 && (t22 == 0.0f))))));
+        const int t23 = ((t == 0.0f) && (!((t8 <= FLT_MAX) && (t12 <= FLT_MAX) && (t16 <= FLT_MAX) && (fabsf(t22) <= FLT_MAX) && (!(t19 && t17 && t18 && (t22 == 0.0f))))));
         float t24, t25, t26, t27;
         /* q^0 = 1 where ln|q| does not exist */
         if (t23) {
@@ -3022,7 +3023,7 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
                 t31 = logf(hypotf(hypotf(t22, t7), hypotf(t11, t15)));
             }
             const float t33 = expf(t31*t);
-            const int t34 = ((t22 > 0.0f) && (t22 > 4e+01f*t8) && (t22 > 4e+01f*t12) && (t22 > 4e+01f*t16));
+            const int t34 = ((t22 > 0.0f) && (t22 > 40.0f*t8) && (t22 > 40.0f*t12) && (t22 > 40.0f*t16));
             float t35, t36, t37, t38;
             if (t34) {
                 const float t39 = (t7/t22);
@@ -3058,10 +3059,10 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
                 const float t57 = ((t52) ? (0.0f) : (t15));
                 const float t58 = fabsf(t57);
                 float t59;
-                if (((t54 < 2.220446e-16f) && (t56 < 2.220446e-16f) && (t58 < 2.220446e-16f) && (!((t53 == 0.0f) && (t55 == 0.0f) && (t57 == 0.0f))))) {
-                    t59 = 1.2676506e+30f;
+                if (((t54 < 0x1p-52f) && (t56 < 0x1p-52f) && (t58 < 0x1p-52f) && (!((t53 == 0.0f) && (t55 == 0.0f) && (t57 == 0.0f))))) {
+                    t59 = 0x1p+100f;
                 } else {
-                    t59 = ((((t54 > 4.5035996e+15f) || (t56 > 4.5035996e+15f) || (t58 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t59 = ((((t54 > 0x1p+52f) || (t56 > 0x1p+52f) || (t58 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t60 = t53*t59;
                 const float t61 = t55*t59;
@@ -3127,7 +3128,7 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
     const float t20 = t1*q0_0 + t2*q0_3;
     const float t21 = -t4*q0_1 - t5*q0_2;
     const float t22 = t20 - t21;
-    const int t23 = ((t == 0.0f) && (!((t8 <= 3.4028235e+38f) && (t12 <= 3.4028235e+38f) && (t16 <= 3.4028235e+38f) && (fabsf(t22) <= 3.4028235e+38f) && (!(t19 && t17 && t18 && (t22 == 0.0f))))));
+    const int t23 = ((t == 0.0f) && (!((t8 <= FLT_MAX) && (t12 <= FLT_MAX) && (t16 <= FLT_MAX) && (fabsf(t22) <= FLT_MAX) && (!(t19 && t17 && t18 && (t22 == 0.0f))))));
     float t24, t25, t26, t27, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106;
     /* q^0 = 1 where ln|q| does not exist */
     if (t23) {
@@ -3167,7 +3168,7 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
         const float t28 = (t7*t7) + (t11*t11) + (t15*t15);
         const float t29 = (t22*t22) + t28;
         const int t30 = ((t29 > 0.5f) && (t29 < 2.0f));
-        const int t34 = ((t22 > 0.0f) && (t22 > 4e+01f*t8) && (t22 > 4e+01f*t12) && (t22 > 4e+01f*t16));
+        const int t34 = ((t22 > 0.0f) && (t22 > 40.0f*t8) && (t22 > 40.0f*t12) && (t22 > 40.0f*t16));
         const float t107 = (0.5f)*t1;
         const float t108 = t107*q0_0;
         const float t109 = (0.5f)*t2;
@@ -3494,10 +3495,10 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
             const float t57 = ((t52) ? (0.0f) : (t15));
             const float t58 = fabsf(t57);
             float t59;
-            if (((t54 < 2.220446e-16f) && (t56 < 2.220446e-16f) && (t58 < 2.220446e-16f) && (!((t53 == 0.0f) && (t55 == 0.0f) && (t57 == 0.0f))))) {
-                t59 = 1.2676506e+30f;
+            if (((t54 < 0x1p-52f) && (t56 < 0x1p-52f) && (t58 < 0x1p-52f) && (!((t53 == 0.0f) && (t55 == 0.0f) && (t57 == 0.0f))))) {
+                t59 = 0x1p+100f;
             } else {
-                t59 = ((((t54 > 4.5035996e+15f) || (t56 > 4.5035996e+15f) || (t58 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t59 = ((((t54 > 0x1p+52f) || (t56 > 0x1p+52f) || (t58 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t60 = t53*t59;
             const float t61 = t55*t59;
@@ -4574,10 +4575,10 @@ static void qsf__integrate_euler_body_full(const float q[4], const float omega[3
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
@@ -4607,10 +4608,10 @@ static void qsf__integrate_euler_body_full(const float q[4], const float omega[3
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
@@ -4737,10 +4738,10 @@ static void qsf__integrate_euler_world_full(const float q[4], const float omega[
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
@@ -4770,10 +4771,10 @@ static void qsf__integrate_euler_world_full(const float q[4], const float omega[
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
@@ -4903,10 +4904,10 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t3 = fabsf(q_2);
         const float t4 = fabsf(q_3);
         float t5;
-        if (((t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (t4 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t5 = 1.2676506e+30f;
+        if (((t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (t4 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t5 = 0x1p+100f;
         } else {
-            t5 = ((((t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f) || (t4 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t5 = ((((t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f) || (t4 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t6 = t5*q_0;
         const float t7 = t5*q_3;
@@ -4990,10 +4991,10 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
     const float t3 = fabsf(q_2);
     const float t4 = fabsf(q_3);
     float t5;
-    if (((t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (t4 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t5 = 1.2676506e+30f;
+    if (((t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (t4 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t5 = 0x1p+100f;
     } else {
-        t5 = ((((t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f) || (t4 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t5 = ((((t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f) || (t4 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t6 = t5*q_0;
     const float t7 = t5*q_3;
@@ -5506,10 +5507,10 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t3 = fabsf(q_2);
         const float t4 = fabsf(q_3);
         float t5;
-        if (((t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (t4 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t5 = 1.2676506e+30f;
+        if (((t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (t4 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t5 = 0x1p+100f;
         } else {
-            t5 = ((((t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f) || (t4 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t5 = ((((t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f) || (t4 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t6 = t5*q_0;
         const float t7 = t5*q_3;
@@ -5593,10 +5594,10 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
     const float t3 = fabsf(q_2);
     const float t4 = fabsf(q_3);
     float t5;
-    if (((t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (t4 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t5 = 1.2676506e+30f;
+    if (((t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (t4 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t5 = 0x1p+100f;
     } else {
-        t5 = ((((t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f) || (t4 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t5 = ((((t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f) || (t4 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t6 = t5*q_0;
     const float t7 = t5*q_3;
@@ -6108,10 +6109,10 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
@@ -6123,10 +6124,10 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t12 = fabsf(p[2]);
         const float t13 = fabsf(p[3]);
         float t14;
-        if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
-            t14 = 1.2676506e+30f;
+        if (((t10 < 0x1p-52f) && (t11 < 0x1p-52f) && (t12 < 0x1p-52f) && (t13 < 0x1p-52f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
+            t14 = 0x1p+100f;
         } else {
-            t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t14 = ((((t10 > 0x1p+52f) || (t11 > 0x1p+52f) || (t12 > 0x1p+52f) || (t13 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t15 = t14*p[0];
         const float t16 = t14*p[1];
@@ -6203,10 +6204,10 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
@@ -6218,10 +6219,10 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
     const float t12 = fabsf(p[2]);
     const float t13 = fabsf(p[3]);
     float t14;
-    if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
-        t14 = 1.2676506e+30f;
+    if (((t10 < 0x1p-52f) && (t11 < 0x1p-52f) && (t12 < 0x1p-52f) && (t13 < 0x1p-52f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
+        t14 = 0x1p+100f;
     } else {
-        t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t14 = ((((t10 > 0x1p+52f) || (t11 > 0x1p+52f) || (t12 > 0x1p+52f) || (t13 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t15 = t14*p[0];
     const float t29 = t5 - t15;
@@ -6610,10 +6611,10 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
@@ -6625,10 +6626,10 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t12 = fabsf(p[2]);
         const float t13 = fabsf(p[3]);
         float t14;
-        if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
-            t14 = 1.2676506e+30f;
+        if (((t10 < 0x1p-52f) && (t11 < 0x1p-52f) && (t12 < 0x1p-52f) && (t13 < 0x1p-52f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
+            t14 = 0x1p+100f;
         } else {
-            t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t14 = ((((t10 > 0x1p+52f) || (t11 > 0x1p+52f) || (t12 > 0x1p+52f) || (t13 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t15 = t14*p[0];
         const float t16 = t14*p[1];
@@ -6703,10 +6704,10 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
@@ -6718,10 +6719,10 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
     const float t12 = fabsf(p[2]);
     const float t13 = fabsf(p[3]);
     float t14;
-    if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
-        t14 = 1.2676506e+30f;
+    if (((t10 < 0x1p-52f) && (t11 < 0x1p-52f) && (t12 < 0x1p-52f) && (t13 < 0x1p-52f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
+        t14 = 0x1p+100f;
     } else {
-        t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t14 = ((((t10 > 0x1p+52f) || (t11 > 0x1p+52f) || (t12 > 0x1p+52f) || (t13 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t15 = t14*p[0];
     const float t29 = t5 - t15;
@@ -7126,10 +7127,10 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
@@ -7141,10 +7142,10 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t12 = fabsf(p[2]);
         const float t13 = fabsf(p[3]);
         float t14;
-        if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
-            t14 = 1.2676506e+30f;
+        if (((t10 < 0x1p-52f) && (t11 < 0x1p-52f) && (t12 < 0x1p-52f) && (t13 < 0x1p-52f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
+            t14 = 0x1p+100f;
         } else {
-            t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t14 = ((((t10 > 0x1p+52f) || (t11 > 0x1p+52f) || (t12 > 0x1p+52f) || (t13 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t15 = t14*p[0];
         const float t16 = t14*p[1];
@@ -7205,10 +7206,10 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
@@ -7220,10 +7221,10 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
     const float t12 = fabsf(p[2]);
     const float t13 = fabsf(p[3]);
     float t14;
-    if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
-        t14 = 1.2676506e+30f;
+    if (((t10 < 0x1p-52f) && (t11 < 0x1p-52f) && (t12 < 0x1p-52f) && (t13 < 0x1p-52f) && (!((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f))))) {
+        t14 = 0x1p+100f;
     } else {
-        t14 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t14 = ((((t10 > 0x1p+52f) || (t11 > 0x1p+52f) || (t12 > 0x1p+52f) || (t13 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t15 = t14*p[0];
     const float t29 = t5 - t15;
@@ -7596,7 +7597,7 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
-        const float t1 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t0) : (q_0));
+        const float t1 = (((!isnan(q_0))) ? (t0) : (q_0));
         const float t2 = t1*q_1;
         const int t3 = (t2 == 0.0f);
         const float t4 = t1*q_2;
@@ -7616,10 +7617,10 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
             const float t14 = fabsf(t4);
             const float t15 = fabsf(t6);
             float t16;
-            if (((t13 < 2.220446e-16f) && (t14 < 2.220446e-16f) && (t15 < 2.220446e-16f) && (!((t2 == 0.0f) && (t4 == 0.0f) && (t6 == 0.0f))))) {
-                t16 = 1.2676506e+30f;
+            if (((t13 < 0x1p-52f) && (t14 < 0x1p-52f) && (t15 < 0x1p-52f) && (!((t2 == 0.0f) && (t4 == 0.0f) && (t6 == 0.0f))))) {
+                t16 = 0x1p+100f;
             } else {
-                t16 = ((((t13 > 4.5035996e+15f) || (t14 > 4.5035996e+15f) || (t15 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t16 = ((((t13 > 0x1p+52f) || (t14 > 0x1p+52f) || (t15 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t17 = t2*t16;
             const float t18 = t4*t16;
@@ -7633,10 +7634,10 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
             const float t23 = fabsf(t6);
             const float t24 = fabsf(q[0]);
             float t25;
-            if (((t22 < 2.220446e-16f) && (t23 < 2.220446e-16f) && (t24 < 2.220446e-16f) && (t21 < 2.220446e-16f) && (!(t3 && t5 && t7 && (q[0] == 0.0f))))) {
-                t25 = 1.2676506e+30f;
+            if (((t22 < 0x1p-52f) && (t23 < 0x1p-52f) && (t24 < 0x1p-52f) && (t21 < 0x1p-52f) && (!(t3 && t5 && t7 && (q[0] == 0.0f))))) {
+                t25 = 0x1p+100f;
             } else {
-                t25 = ((((t22 > 4.5035996e+15f) || (t23 > 4.5035996e+15f) || (t24 > 4.5035996e+15f) || (t21 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t25 = ((((t22 > 0x1p+52f) || (t23 > 0x1p+52f) || (t24 > 0x1p+52f) || (t21 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t26 = (t25/t16);
             t12 = 2.0f*atan2f(t20*t26, t25*t0*q[0]);
@@ -7648,7 +7649,7 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
         return;
     }
     const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
-    const float t1 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t0) : (q_0));
+    const float t1 = (((!isnan(q_0))) ? (t0) : (q_0));
     const float t2 = t1*q_1;
     const int t3 = (t2 == 0.0f);
     const float t4 = t1*q_2;
@@ -7684,10 +7685,10 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
         const float t14 = fabsf(t4);
         const float t15 = fabsf(t6);
         float t16;
-        if (((t13 < 2.220446e-16f) && (t14 < 2.220446e-16f) && (t15 < 2.220446e-16f) && (!((t2 == 0.0f) && (t4 == 0.0f) && (t6 == 0.0f))))) {
-            t16 = 1.2676506e+30f;
+        if (((t13 < 0x1p-52f) && (t14 < 0x1p-52f) && (t15 < 0x1p-52f) && (!((t2 == 0.0f) && (t4 == 0.0f) && (t6 == 0.0f))))) {
+            t16 = 0x1p+100f;
         } else {
-            t16 = ((((t13 > 4.5035996e+15f) || (t14 > 4.5035996e+15f) || (t15 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t16 = ((((t13 > 0x1p+52f) || (t14 > 0x1p+52f) || (t15 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t17 = t2*t16;
         const float t18 = t4*t16;
@@ -7701,22 +7702,22 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
         const float t23 = fabsf(t6);
         const float t24 = fabsf(q[0]);
         float t25;
-        if (((t22 < 2.220446e-16f) && (t23 < 2.220446e-16f) && (t24 < 2.220446e-16f) && (t21 < 2.220446e-16f) && (!(t3 && t5 && t7 && (q[0] == 0.0f))))) {
-            t25 = 1.2676506e+30f;
+        if (((t22 < 0x1p-52f) && (t23 < 0x1p-52f) && (t24 < 0x1p-52f) && (t21 < 0x1p-52f) && (!(t3 && t5 && t7 && (q[0] == 0.0f))))) {
+            t25 = 0x1p+100f;
         } else {
-            t25 = ((((t22 > 4.5035996e+15f) || (t23 > 4.5035996e+15f) || (t24 > 4.5035996e+15f) || (t21 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t25 = ((((t22 > 0x1p+52f) || (t23 > 0x1p+52f) || (t24 > 0x1p+52f) || (t21 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t26 = (t25/t16);
         t12 = 2.0f*atan2f(t20*t26, t25*t0*q[0]);
-        const float t43 = ((((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f))) ? (0.0f) : (q[1]));
+        const float t43 = (((!isnan(q[0]))) ? (0.0f) : (q[1]));
         const float t44 = t43*t16;
         const float t45 = (t44/t20);
         const float t46 = (t20*t20);
         const float t47 = (t17/t46);
-        const float t48 = ((((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f))) ? (0.0f) : (q[2]));
+        const float t48 = (((!isnan(q[0]))) ? (0.0f) : (q[2]));
         const float t49 = t48*t16;
         const float t50 = (t49/t20);
-        const float t51 = ((((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f))) ? (0.0f) : (q[3]));
+        const float t51 = (((!isnan(q[0]))) ? (0.0f) : (q[3]));
         const float t52 = t51*t16;
         const float t53 = (t52/t20);
         const float t54 = t17*t45 + t18*t50 + t19*t53;
@@ -8006,7 +8007,7 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
         const float t2 = t0*q_1;
         const float t3 = t0*q_2;
         const float t4 = t0*q_3;
-        const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
+        const int t5 = ((t1 > 0.0f) && (t1 > 40.0f*fabsf(t2)) && (t1 > 40.0f*fabsf(t3)) && (t1 > 40.0f*fabsf(t4)));
         float t6, t7, t8;
         if (t5) {
             const float t9 = (t2/t1);
@@ -8029,7 +8030,7 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
                 t8 = 0.0f;
             } else {
                 const int t18 = (!(t14 && t15 && t16));
-                const int t19 = (t18 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+                const int t19 = (t18 || (!isnan(t1)));
                 /* v = 0, w NaN */
                 if (t19) {
                     const int t20 = (!t18);
@@ -8040,10 +8041,10 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
                     const float t25 = ((t20) ? (1.0f) : (t2));
                     const float t26 = fabsf(t25);
                     float t27;
-                    if (((t24 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t22 < 2.220446e-16f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
-                        t27 = 1.2676506e+30f;
+                    if (((t24 < 0x1p-52f) && (t26 < 0x1p-52f) && (t22 < 0x1p-52f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
+                        t27 = 0x1p+100f;
                     } else {
-                        t27 = ((((t24 > 4.5035996e+15f) || (t26 > 4.5035996e+15f) || (t22 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        t27 = ((((t24 > 0x1p+52f) || (t26 > 0x1p+52f) || (t22 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                     }
                     const float t28 = t27*t25;
                     const float t29 = t21*t27;
@@ -8073,7 +8074,7 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
     const float t2 = t0*q_1;
     const float t3 = t0*q_2;
     const float t4 = t0*q_3;
-    const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
+    const int t5 = ((t1 > 0.0f) && (t1 > 40.0f*fabsf(t2)) && (t1 > 40.0f*fabsf(t3)) && (t1 > 40.0f*fabsf(t4)));
     float t6, t7, t8, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47;
     if (t5) {
         const float t9 = (t2/t1);
@@ -8137,7 +8138,7 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
             t47 = 0.0f;
         } else {
             const int t18 = (!(t14 && t15 && t16));
-            const int t19 = (t18 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+            const int t19 = (t18 || (!isnan(t1)));
             /* v = 0, w NaN */
             if (t19) {
                 const int t20 = (!t18);
@@ -8148,10 +8149,10 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
                 const float t25 = ((t20) ? (1.0f) : (t2));
                 const float t26 = fabsf(t25);
                 float t27;
-                if (((t24 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t22 < 2.220446e-16f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
-                    t27 = 1.2676506e+30f;
+                if (((t24 < 0x1p-52f) && (t26 < 0x1p-52f) && (t22 < 0x1p-52f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
+                    t27 = 0x1p+100f;
                 } else {
-                    t27 = ((((t24 > 4.5035996e+15f) || (t26 > 4.5035996e+15f) || (t22 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t27 = ((((t24 > 0x1p+52f) || (t26 > 0x1p+52f) || (t22 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t28 = t27*t25;
                 const float t29 = t21*t27;
@@ -8251,7 +8252,7 @@ static void qsf__to_rotvec_with_tangent_jacobians_full(const float q[4], float o
         const float t2 = t0*q_1;
         const float t3 = t0*q_2;
         const float t4 = t0*q_3;
-        const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
+        const int t5 = ((t1 > 0.0f) && (t1 > 40.0f*fabsf(t2)) && (t1 > 40.0f*fabsf(t3)) && (t1 > 40.0f*fabsf(t4)));
         float t6, t7, t8;
         if (t5) {
             const float t9 = (t2/t1);
@@ -8274,7 +8275,7 @@ static void qsf__to_rotvec_with_tangent_jacobians_full(const float q[4], float o
                 t8 = 0.0f;
             } else {
                 const int t18 = (!(t14 && t15 && t16));
-                const int t19 = (t18 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+                const int t19 = (t18 || (!isnan(t1)));
                 /* v = 0, w NaN */
                 if (t19) {
                     const int t20 = (!t18);
@@ -8285,10 +8286,10 @@ static void qsf__to_rotvec_with_tangent_jacobians_full(const float q[4], float o
                     const float t25 = ((t20) ? (1.0f) : (t2));
                     const float t26 = fabsf(t25);
                     float t27;
-                    if (((t24 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t22 < 2.220446e-16f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
-                        t27 = 1.2676506e+30f;
+                    if (((t24 < 0x1p-52f) && (t26 < 0x1p-52f) && (t22 < 0x1p-52f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
+                        t27 = 0x1p+100f;
                     } else {
-                        t27 = ((((t24 > 4.5035996e+15f) || (t26 > 4.5035996e+15f) || (t22 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        t27 = ((((t24 > 0x1p+52f) || (t26 > 0x1p+52f) || (t22 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                     }
                     const float t28 = t27*t25;
                     const float t29 = t21*t27;
@@ -8318,7 +8319,7 @@ static void qsf__to_rotvec_with_tangent_jacobians_full(const float q[4], float o
     const float t2 = t0*q_1;
     const float t3 = t0*q_2;
     const float t4 = t0*q_3;
-    const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
+    const int t5 = ((t1 > 0.0f) && (t1 > 40.0f*fabsf(t2)) && (t1 > 40.0f*fabsf(t3)) && (t1 > 40.0f*fabsf(t4)));
     const float t36 = (0.5f)*t0;
     const float t37 = t36*q_0;
     const float t38 = t36*q_1;
@@ -8390,7 +8391,7 @@ static void qsf__to_rotvec_with_tangent_jacobians_full(const float q[4], float o
             t52 = 0.0f;
         } else {
             const int t18 = (!(t14 && t15 && t16));
-            const int t19 = (t18 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+            const int t19 = (t18 || (!isnan(t1)));
             /* v = 0, w NaN */
             if (t19) {
                 const int t20 = (!t18);
@@ -8401,10 +8402,10 @@ static void qsf__to_rotvec_with_tangent_jacobians_full(const float q[4], float o
                 const float t25 = ((t20) ? (1.0f) : (t2));
                 const float t26 = fabsf(t25);
                 float t27;
-                if (((t24 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t22 < 2.220446e-16f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
-                    t27 = 1.2676506e+30f;
+                if (((t24 < 0x1p-52f) && (t26 < 0x1p-52f) && (t22 < 0x1p-52f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
+                    t27 = 0x1p+100f;
                 } else {
-                    t27 = ((((t24 > 4.5035996e+15f) || (t26 > 4.5035996e+15f) || (t22 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t27 = ((((t24 > 0x1p+52f) || (t26 > 0x1p+52f) || (t22 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t28 = t27*t25;
                 const float t29 = t21*t27;
@@ -8512,7 +8513,7 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
     if (d_a == NULL && d_b == NULL) {
         const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
         const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-        const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
+        const int t2 = ((t0 || t1) && (!isnan(a_0)) && (!isnan(a_1)) && (!isnan(a_2)) && (!isnan(b_0)) && (!isnan(b_1)) && (!isnan(b_2)));
         float t3, t4, t5, t6;
         /* a = 0 or b = 0: the identity */
         if (t2) {
@@ -8531,10 +8532,10 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
                 const float t11 = fabsf(a_1);
                 const float t12 = fabsf(a_2);
                 float t13;
-                if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f))) {
-                    t13 = 1.2676506e+30f;
+                if (((t10 < 0x1p-52f) && (t11 < 0x1p-52f) && (t12 < 0x1p-52f))) {
+                    t13 = 0x1p+100f;
                 } else {
-                    t13 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t13 = ((((t10 > 0x1p+52f) || (t11 > 0x1p+52f) || (t12 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 t7 = t13*a_0;
                 t8 = t13*a_1;
@@ -8544,10 +8545,10 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
             const float t15 = fabsf(b_1);
             const float t16 = fabsf(b_2);
             float t17;
-            if (((!t1) && (t14 < 2.220446e-16f) && (t15 < 2.220446e-16f) && (t16 < 2.220446e-16f))) {
-                t17 = 1.2676506e+30f;
+            if (((!t1) && (t14 < 0x1p-52f) && (t15 < 0x1p-52f) && (t16 < 0x1p-52f))) {
+                t17 = 0x1p+100f;
             } else {
-                t17 = ((((t14 > 4.5035996e+15f) || (t15 > 4.5035996e+15f) || (t16 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t17 = ((((t14 > 0x1p+52f) || (t15 > 0x1p+52f) || (t16 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t18 = t7*t17;
             const float t19 = t17*b_0;
@@ -8613,7 +8614,7 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
     }
     const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
     const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-    const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
+    const int t2 = ((t0 || t1) && (!isnan(a_0)) && (!isnan(a_1)) && (!isnan(a_2)) && (!isnan(b_0)) && (!isnan(b_1)) && (!isnan(b_2)));
     float t3, t4, t5, t6, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70;
     /* a = 0 or b = 0: the identity */
     if (t2) {
@@ -8657,10 +8658,10 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
             const float t11 = fabsf(a_1);
             const float t12 = fabsf(a_2);
             float t13;
-            if (((t10 < 2.220446e-16f) && (t11 < 2.220446e-16f) && (t12 < 2.220446e-16f))) {
-                t13 = 1.2676506e+30f;
+            if (((t10 < 0x1p-52f) && (t11 < 0x1p-52f) && (t12 < 0x1p-52f))) {
+                t13 = 0x1p+100f;
             } else {
-                t13 = ((((t10 > 4.5035996e+15f) || (t11 > 4.5035996e+15f) || (t12 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t13 = ((((t10 > 0x1p+52f) || (t11 > 0x1p+52f) || (t12 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             t7 = t13*a_0;
             t8 = t13*a_1;
@@ -8671,10 +8672,10 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
         const float t15 = fabsf(b_1);
         const float t16 = fabsf(b_2);
         float t17;
-        if (((!t1) && (t14 < 2.220446e-16f) && (t15 < 2.220446e-16f) && (t16 < 2.220446e-16f))) {
-            t17 = 1.2676506e+30f;
+        if (((!t1) && (t14 < 0x1p-52f) && (t15 < 0x1p-52f) && (t16 < 0x1p-52f))) {
+            t17 = 0x1p+100f;
         } else {
-            t17 = ((((t14 > 4.5035996e+15f) || (t15 > 4.5035996e+15f) || (t16 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t17 = ((((t14 > 0x1p+52f) || (t15 > 0x1p+52f) || (t16 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t18 = t7*t17;
         const float t19 = t17*b_0;
@@ -8910,7 +8911,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t14 = q_1*q_ref_2 - q_2*q_ref_1;
         const float t15 = t13 + t14;
         const float t16 = t15*t3;
-        const int t17 = ((t4 > 0.0f) && (t4 > 4e+01f*fabsf(t8)) && (t4 > 4e+01f*fabsf(t12)) && (t4 > 4e+01f*fabsf(t16)));
+        const int t17 = ((t4 > 0.0f) && (t4 > 40.0f*fabsf(t8)) && (t4 > 40.0f*fabsf(t12)) && (t4 > 40.0f*fabsf(t16)));
         float t18, t19, t20;
         if (t17) {
             const float t21 = (t8/t4);
@@ -8933,7 +8934,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
                 t20 = 0.0f;
             } else {
                 const int t30 = (!(t26 && t27 && t28));
-                const int t31 = (t30 || (t4 >= -3.4028235e+38f) || (t4 <= 3.4028235e+38f));
+                const int t31 = (t30 || (!isnan(t4)));
                 /* v = 0, w NaN */
                 if (t31) {
                     const int t32 = (!t30);
@@ -8944,10 +8945,10 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
                     const float t37 = ((t32) ? (0.0f) : (t16));
                     const float t38 = fabsf(t37);
                     float t39;
-                    if (((t36 < 2.220446e-16f) && (t38 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t33 == 0.0f) && (t35 == 0.0f) && (t37 == 0.0f))))) {
-                        t39 = 1.2676506e+30f;
+                    if (((t36 < 0x1p-52f) && (t38 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t33 == 0.0f) && (t35 == 0.0f) && (t37 == 0.0f))))) {
+                        t39 = 0x1p+100f;
                     } else {
-                        t39 = ((((t36 > 4.5035996e+15f) || (t38 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        t39 = ((((t36 > 0x1p+52f) || (t38 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                     }
                     const float t40 = t33*t39;
                     const float t41 = t35*t39;
@@ -8989,7 +8990,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
     const float t14 = q_1*q_ref_2 - q_2*q_ref_1;
     const float t15 = t13 + t14;
     const float t16 = t15*t3;
-    const int t17 = ((t4 > 0.0f) && (t4 > 4e+01f*fabsf(t8)) && (t4 > 4e+01f*fabsf(t12)) && (t4 > 4e+01f*fabsf(t16)));
+    const int t17 = ((t4 > 0.0f) && (t4 > 40.0f*fabsf(t8)) && (t4 > 40.0f*fabsf(t12)) && (t4 > 40.0f*fabsf(t16)));
     const float t48 = -q_ref_1;
     const float t49 = t3*t48;
     const float t50 = t3*q_ref_0;
@@ -9141,7 +9142,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
             t109 = 0.0f;
         } else {
             const int t30 = (!(t26 && t27 && t28));
-            const int t31 = (t30 || (t4 >= -3.4028235e+38f) || (t4 <= 3.4028235e+38f));
+            const int t31 = (t30 || (!isnan(t4)));
             /* v = 0, w NaN */
             if (t31) {
                 const int t32 = (!t30);
@@ -9152,10 +9153,10 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
                 const float t37 = ((t32) ? (0.0f) : (t16));
                 const float t38 = fabsf(t37);
                 float t39;
-                if (((t36 < 2.220446e-16f) && (t38 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t33 == 0.0f) && (t35 == 0.0f) && (t37 == 0.0f))))) {
-                    t39 = 1.2676506e+30f;
+                if (((t36 < 0x1p-52f) && (t38 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t33 == 0.0f) && (t35 == 0.0f) && (t37 == 0.0f))))) {
+                    t39 = 0x1p+100f;
                 } else {
-                    t39 = ((((t36 > 4.5035996e+15f) || (t38 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t39 = ((((t36 > 0x1p+52f) || (t38 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t40 = t33*t39;
                 const float t41 = t35*t39;
@@ -10892,10 +10893,10 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
@@ -10904,10 +10905,10 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
         const float t9 = fabsf(p_2);
         const float t10 = fabsf(p_3);
         float t11;
-        if (((t7 < 2.220446e-16f) && (t8 < 2.220446e-16f) && (t9 < 2.220446e-16f) && (t10 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
-            t11 = 1.2676506e+30f;
+        if (((t7 < 0x1p-52f) && (t8 < 0x1p-52f) && (t9 < 0x1p-52f) && (t10 < 0x1p-52f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+            t11 = 0x1p+100f;
         } else {
-            t11 = ((((t7 > 4.5035996e+15f) || (t8 > 4.5035996e+15f) || (t9 > 4.5035996e+15f) || (t10 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t11 = ((((t7 > 0x1p+52f) || (t8 > 0x1p+52f) || (t9 > 0x1p+52f) || (t10 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t12 = t11*p_0;
         const float t13 = t11*p_3;
@@ -10932,7 +10933,7 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
         const float t32 = t16*t17 - t15*t18;
         const float t33 = t31 + t32;
         const float t34 = t33*t21;
-        const int t35 = ((t22 > 0.0f) && (t22 > 4e+01f*fabsf(t26)) && (t22 > 4e+01f*fabsf(t30)) && (t22 > 4e+01f*fabsf(t34)));
+        const int t35 = ((t22 > 0.0f) && (t22 > 40.0f*fabsf(t26)) && (t22 > 40.0f*fabsf(t30)) && (t22 > 40.0f*fabsf(t34)));
         float t36, t37, t38;
         if (t35) {
             const float t39 = (t26/t22);
@@ -10955,7 +10956,7 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
                 t38 = 0.0f;
             } else {
                 const int t48 = (!(t44 && t45 && t46));
-                const int t49 = (t48 || (t22 >= -3.4028235e+38f) || (t22 <= 3.4028235e+38f));
+                const int t49 = (t48 || (!isnan(t22)));
                 /* v = 0, w NaN */
                 if (t49) {
                     const int t50 = (!t48);
@@ -10966,10 +10967,10 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
                     const float t55 = ((t50) ? (0.0f) : (t34));
                     const float t56 = fabsf(t55);
                     float t57;
-                    if (((t52 < 2.220446e-16f) && (t54 < 2.220446e-16f) && (t56 < 2.220446e-16f) && (!((t51 == 0.0f) && (t53 == 0.0f) && (t55 == 0.0f))))) {
-                        t57 = 1.2676506e+30f;
+                    if (((t52 < 0x1p-52f) && (t54 < 0x1p-52f) && (t56 < 0x1p-52f) && (!((t51 == 0.0f) && (t53 == 0.0f) && (t55 == 0.0f))))) {
+                        t57 = 0x1p+100f;
                     } else {
-                        t57 = ((((t52 > 4.5035996e+15f) || (t54 > 4.5035996e+15f) || (t56 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        t57 = ((((t52 > 0x1p+52f) || (t54 > 0x1p+52f) || (t56 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                     }
                     const float t58 = t51*t57;
                     const float t59 = t53*t57;
@@ -10999,10 +11000,10 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
@@ -11011,10 +11012,10 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
     const float t9 = fabsf(p_2);
     const float t10 = fabsf(p_3);
     float t11;
-    if (((t7 < 2.220446e-16f) && (t8 < 2.220446e-16f) && (t9 < 2.220446e-16f) && (t10 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
-        t11 = 1.2676506e+30f;
+    if (((t7 < 0x1p-52f) && (t8 < 0x1p-52f) && (t9 < 0x1p-52f) && (t10 < 0x1p-52f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+        t11 = 0x1p+100f;
     } else {
-        t11 = ((((t7 > 4.5035996e+15f) || (t8 > 4.5035996e+15f) || (t9 > 4.5035996e+15f) || (t10 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t11 = ((((t7 > 0x1p+52f) || (t8 > 0x1p+52f) || (t9 > 0x1p+52f) || (t10 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t12 = t11*p_0;
     const float t13 = t11*p_3;
@@ -11039,7 +11040,7 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
     const float t32 = t16*t17 - t15*t18;
     const float t33 = t31 + t32;
     const float t34 = t33*t21;
-    const int t35 = ((t22 > 0.0f) && (t22 > 4e+01f*fabsf(t26)) && (t22 > 4e+01f*fabsf(t30)) && (t22 > 4e+01f*fabsf(t34)));
+    const int t35 = ((t22 > 0.0f) && (t22 > 40.0f*fabsf(t26)) && (t22 > 40.0f*fabsf(t30)) && (t22 > 40.0f*fabsf(t34)));
     const float t66 = t4*t17;
     const float t67 = t66*t21;
     const float t68 = t4*t12;
@@ -11207,7 +11208,7 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
             t143 = 0.0f;
         } else {
             const int t48 = (!(t44 && t45 && t46));
-            const int t49 = (t48 || (t22 >= -3.4028235e+38f) || (t22 <= 3.4028235e+38f));
+            const int t49 = (t48 || (!isnan(t22)));
             /* v = 0, w NaN */
             if (t49) {
                 const int t50 = (!t48);
@@ -11218,10 +11219,10 @@ static void qsf__local_full(const float q[4], const float p[4], float out[3], fl
                 const float t55 = ((t50) ? (0.0f) : (t34));
                 const float t56 = fabsf(t55);
                 float t57;
-                if (((t52 < 2.220446e-16f) && (t54 < 2.220446e-16f) && (t56 < 2.220446e-16f) && (!((t51 == 0.0f) && (t53 == 0.0f) && (t55 == 0.0f))))) {
-                    t57 = 1.2676506e+30f;
+                if (((t52 < 0x1p-52f) && (t54 < 0x1p-52f) && (t56 < 0x1p-52f) && (!((t51 == 0.0f) && (t53 == 0.0f) && (t55 == 0.0f))))) {
+                    t57 = 0x1p+100f;
                 } else {
-                    t57 = ((((t52 > 4.5035996e+15f) || (t54 > 4.5035996e+15f) || (t56 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t57 = ((((t52 > 0x1p+52f) || (t54 > 0x1p+52f) || (t56 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t58 = t51*t57;
                 const float t59 = t53*t57;
@@ -11433,10 +11434,10 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
@@ -11445,10 +11446,10 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
         const float t9 = fabsf(p_2);
         const float t10 = fabsf(p_3);
         float t11;
-        if (((t7 < 2.220446e-16f) && (t8 < 2.220446e-16f) && (t9 < 2.220446e-16f) && (t10 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
-            t11 = 1.2676506e+30f;
+        if (((t7 < 0x1p-52f) && (t8 < 0x1p-52f) && (t9 < 0x1p-52f) && (t10 < 0x1p-52f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+            t11 = 0x1p+100f;
         } else {
-            t11 = ((((t7 > 4.5035996e+15f) || (t8 > 4.5035996e+15f) || (t9 > 4.5035996e+15f) || (t10 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t11 = ((((t7 > 0x1p+52f) || (t8 > 0x1p+52f) || (t9 > 0x1p+52f) || (t10 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t12 = t11*p_0;
         const float t13 = t11*p_3;
@@ -11473,7 +11474,7 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
         const float t32 = t16*t17 - t15*t18;
         const float t33 = t31 + t32;
         const float t34 = t33*t21;
-        const int t35 = ((t22 > 0.0f) && (t22 > 4e+01f*fabsf(t26)) && (t22 > 4e+01f*fabsf(t30)) && (t22 > 4e+01f*fabsf(t34)));
+        const int t35 = ((t22 > 0.0f) && (t22 > 40.0f*fabsf(t26)) && (t22 > 40.0f*fabsf(t30)) && (t22 > 40.0f*fabsf(t34)));
         float t36, t37, t38;
         if (t35) {
             const float t39 = (t26/t22);
@@ -11496,7 +11497,7 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
                 t38 = 0.0f;
             } else {
                 const int t48 = (!(t44 && t45 && t46));
-                const int t49 = (t48 || (t22 >= -3.4028235e+38f) || (t22 <= 3.4028235e+38f));
+                const int t49 = (t48 || (!isnan(t22)));
                 /* v = 0, w NaN */
                 if (t49) {
                     const int t50 = (!t48);
@@ -11507,10 +11508,10 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
                     const float t55 = ((t50) ? (0.0f) : (t34));
                     const float t56 = fabsf(t55);
                     float t57;
-                    if (((t52 < 2.220446e-16f) && (t54 < 2.220446e-16f) && (t56 < 2.220446e-16f) && (!((t51 == 0.0f) && (t53 == 0.0f) && (t55 == 0.0f))))) {
-                        t57 = 1.2676506e+30f;
+                    if (((t52 < 0x1p-52f) && (t54 < 0x1p-52f) && (t56 < 0x1p-52f) && (!((t51 == 0.0f) && (t53 == 0.0f) && (t55 == 0.0f))))) {
+                        t57 = 0x1p+100f;
                     } else {
-                        t57 = ((((t52 > 4.5035996e+15f) || (t54 > 4.5035996e+15f) || (t56 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        t57 = ((((t52 > 0x1p+52f) || (t54 > 0x1p+52f) || (t56 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                     }
                     const float t58 = t51*t57;
                     const float t59 = t53*t57;
@@ -11540,10 +11541,10 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
@@ -11552,10 +11553,10 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
     const float t9 = fabsf(p_2);
     const float t10 = fabsf(p_3);
     float t11;
-    if (((t7 < 2.220446e-16f) && (t8 < 2.220446e-16f) && (t9 < 2.220446e-16f) && (t10 < 2.220446e-16f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
-        t11 = 1.2676506e+30f;
+    if (((t7 < 0x1p-52f) && (t8 < 0x1p-52f) && (t9 < 0x1p-52f) && (t10 < 0x1p-52f) && (!((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f))))) {
+        t11 = 0x1p+100f;
     } else {
-        t11 = ((((t7 > 4.5035996e+15f) || (t8 > 4.5035996e+15f) || (t9 > 4.5035996e+15f) || (t10 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t11 = ((((t7 > 0x1p+52f) || (t8 > 0x1p+52f) || (t9 > 0x1p+52f) || (t10 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t12 = t11*p_0;
     const float t13 = t11*p_3;
@@ -11580,7 +11581,7 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
     const float t32 = t16*t17 - t15*t18;
     const float t33 = t31 + t32;
     const float t34 = t33*t21;
-    const int t35 = ((t22 > 0.0f) && (t22 > 4e+01f*fabsf(t26)) && (t22 > 4e+01f*fabsf(t30)) && (t22 > 4e+01f*fabsf(t34)));
+    const int t35 = ((t22 > 0.0f) && (t22 > 40.0f*fabsf(t26)) && (t22 > 40.0f*fabsf(t30)) && (t22 > 40.0f*fabsf(t34)));
     const float t66 = (0.5f)*t4;
     const float t67 = t66*q_1;
     const float t68 = -t67;
@@ -11786,7 +11787,7 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
             t195 = 0.0f;
         } else {
             const int t48 = (!(t44 && t45 && t46));
-            const int t49 = (t48 || (t22 >= -3.4028235e+38f) || (t22 <= 3.4028235e+38f));
+            const int t49 = (t48 || (!isnan(t22)));
             /* v = 0, w NaN */
             if (t49) {
                 const int t50 = (!t48);
@@ -11797,10 +11798,10 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
                 const float t55 = ((t50) ? (0.0f) : (t34));
                 const float t56 = fabsf(t55);
                 float t57;
-                if (((t52 < 2.220446e-16f) && (t54 < 2.220446e-16f) && (t56 < 2.220446e-16f) && (!((t51 == 0.0f) && (t53 == 0.0f) && (t55 == 0.0f))))) {
-                    t57 = 1.2676506e+30f;
+                if (((t52 < 0x1p-52f) && (t54 < 0x1p-52f) && (t56 < 0x1p-52f) && (!((t51 == 0.0f) && (t53 == 0.0f) && (t55 == 0.0f))))) {
+                    t57 = 0x1p+100f;
                 } else {
-                    t57 = ((((t52 > 4.5035996e+15f) || (t54 > 4.5035996e+15f) || (t56 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t57 = ((((t52 > 0x1p+52f) || (t54 > 0x1p+52f) || (t56 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t58 = t51*t57;
                 const float t59 = t53*t57;
@@ -11970,10 +11971,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_2;
@@ -12028,7 +12029,7 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
             const float t39 = t27*t24 + t28*t26;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -12041,10 +12042,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -12071,10 +12072,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
                 const float t66 = fabsf(t11);
                 const float t67 = fabsf(t7);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t68 = 1.2676506e+30f;
+                if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t68 = 0x1p+100f;
                 } else {
-                    t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t69 = t68*t7;
                 const float t70 = t11*t68;
@@ -12083,10 +12084,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
                 const float t73 = fabsf(t13);
                 const float t74 = fabsf(t15);
                 float t75;
-                if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t75 = 1.2676506e+30f;
+                if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t75 = 0x1p+100f;
                 } else {
-                    t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t76 = t13*t75;
                 const float t77 = t15*t75;
@@ -12116,10 +12117,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_2;
@@ -12168,7 +12169,7 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t92, t93)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
     const float t94 = (t20/t22/t22);
     const float t95 = ((t17) ? (0.0f) : (t4));
     const float t96 = ((t19*t95)/t22);
@@ -12295,10 +12296,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -12420,10 +12421,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
             const float t66 = fabsf(t11);
             const float t67 = fabsf(t7);
             float t68;
-            if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t68 = 1.2676506e+30f;
+            if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t68 = 0x1p+100f;
             } else {
-                t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t69 = t68*t7;
             const float t70 = t11*t68;
@@ -12432,10 +12433,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
             const float t73 = fabsf(t13);
             const float t74 = fabsf(t15);
             float t75;
-            if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t75 = 1.2676506e+30f;
+            if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t75 = 0x1p+100f;
             } else {
-                t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t76 = t13*t75;
             const float t77 = t15*t75;
@@ -12598,10 +12599,10 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
@@ -12656,7 +12657,7 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
             const float t39 = t27*t26 - t28*t24;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t10)) && (!isnan(t6)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -12669,10 +12670,10 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -12700,10 +12701,10 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
                 const float t67 = fabsf(t11);
                 const float t68 = fabsf(t7);
                 float t69;
-                if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t69 = 1.2676506e+30f;
+                if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t69 = 0x1p+100f;
                 } else {
-                    t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t70 = t69*t7;
                 const float t71 = t11*t69;
@@ -12712,10 +12713,10 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
                 const float t74 = fabsf(t13);
                 const float t75 = fabsf(t15);
                 float t76;
-                if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t76 = 1.2676506e+30f;
+                if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t76 = 0x1p+100f;
                 } else {
-                    t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t77 = t13*t76;
                 const float t78 = t15*t76;
@@ -12745,10 +12746,10 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
@@ -12797,7 +12798,7 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t93, t94)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t10)) && (!isnan(t6)));
     const float t95 = (t18/t22/t22);
     const float t96 = ((t17) ? (0.0f) : (t4));
     const float t97 = ((t19*t96)/t22);
@@ -12924,10 +12925,10 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -13054,10 +13055,10 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
             const float t67 = fabsf(t11);
             const float t68 = fabsf(t7);
             float t69;
-            if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t69 = 1.2676506e+30f;
+            if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t69 = 0x1p+100f;
             } else {
-                t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t70 = t69*t7;
             const float t71 = t11*t69;
@@ -13066,10 +13067,10 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
             const float t74 = fabsf(t13);
             const float t75 = fabsf(t15);
             float t76;
-            if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t76 = 1.2676506e+30f;
+            if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t76 = 0x1p+100f;
             } else {
-                t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t77 = t13*t76;
             const float t78 = t15*t76;
@@ -13232,10 +13233,10 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
@@ -13290,7 +13291,7 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
             const float t39 = t27*t26 - t28*t24;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t6)) && (!isnan(t9)) && (!isnan(t10)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -13303,10 +13304,10 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -13334,10 +13335,10 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
                 const float t67 = fabsf(t11);
                 const float t68 = fabsf(t7);
                 float t69;
-                if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t69 = 1.2676506e+30f;
+                if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t69 = 0x1p+100f;
                 } else {
-                    t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t70 = t69*t7;
                 const float t71 = t11*t69;
@@ -13346,10 +13347,10 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
                 const float t74 = fabsf(t13);
                 const float t75 = fabsf(t15);
                 float t76;
-                if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t76 = 1.2676506e+30f;
+                if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t76 = 0x1p+100f;
                 } else {
-                    t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t77 = t13*t76;
                 const float t78 = t15*t76;
@@ -13379,10 +13380,10 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
@@ -13431,7 +13432,7 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t93, t94)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t6)) && (!isnan(t9)) && (!isnan(t10)));
     const float t95 = (t18/t22/t22);
     const float t96 = ((t17) ? (0.0f) : (t4));
     const float t97 = ((t19*t96)/t22);
@@ -13558,10 +13559,10 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -13688,10 +13689,10 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
             const float t67 = fabsf(t11);
             const float t68 = fabsf(t7);
             float t69;
-            if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t69 = 1.2676506e+30f;
+            if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t69 = 0x1p+100f;
             } else {
-                t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t70 = t69*t7;
             const float t71 = t11*t69;
@@ -13700,10 +13701,10 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
             const float t74 = fabsf(t13);
             const float t75 = fabsf(t15);
             float t76;
-            if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t76 = 1.2676506e+30f;
+            if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t76 = 0x1p+100f;
             } else {
-                t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t77 = t13*t76;
             const float t78 = t15*t76;
@@ -13866,10 +13867,10 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
@@ -13924,7 +13925,7 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
             const float t39 = t27*t24 + t28*t26;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t10)) && (!isnan(t6)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -13937,10 +13938,10 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -13967,10 +13968,10 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
                 const float t66 = fabsf(t11);
                 const float t67 = fabsf(t7);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t68 = 1.2676506e+30f;
+                if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t68 = 0x1p+100f;
                 } else {
-                    t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t69 = t68*t7;
                 const float t70 = t11*t68;
@@ -13979,10 +13980,10 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
                 const float t73 = fabsf(t13);
                 const float t74 = fabsf(t15);
                 float t75;
-                if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t75 = 1.2676506e+30f;
+                if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t75 = 0x1p+100f;
                 } else {
-                    t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t76 = t13*t75;
                 const float t77 = t15*t75;
@@ -14012,10 +14013,10 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
@@ -14064,7 +14065,7 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t92, t93)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t10)) && (!isnan(t6)));
     const float t94 = (t21/t22/t22);
     const float t95 = ((t17) ? (0.0f) : (t4));
     const float t96 = ((t19*t95)/t22);
@@ -14191,10 +14192,10 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -14316,10 +14317,10 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
             const float t66 = fabsf(t11);
             const float t67 = fabsf(t7);
             float t68;
-            if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t68 = 1.2676506e+30f;
+            if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t68 = 0x1p+100f;
             } else {
-                t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t69 = t68*t7;
             const float t70 = t11*t68;
@@ -14328,10 +14329,10 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
             const float t73 = fabsf(t13);
             const float t74 = fabsf(t15);
             float t75;
-            if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t75 = 1.2676506e+30f;
+            if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t75 = 0x1p+100f;
             } else {
-                t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t76 = t13*t75;
             const float t77 = t15*t75;
@@ -14494,10 +14495,10 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
@@ -14552,7 +14553,7 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
             const float t39 = t27*t24 + t28*t26;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t6)) && (!isnan(t9)) && (!isnan(t10)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -14565,10 +14566,10 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -14595,10 +14596,10 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
                 const float t66 = fabsf(t11);
                 const float t67 = fabsf(t7);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t68 = 1.2676506e+30f;
+                if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t68 = 0x1p+100f;
                 } else {
-                    t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t69 = t68*t7;
                 const float t70 = t11*t68;
@@ -14607,10 +14608,10 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
                 const float t73 = fabsf(t13);
                 const float t74 = fabsf(t15);
                 float t75;
-                if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t75 = 1.2676506e+30f;
+                if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t75 = 0x1p+100f;
                 } else {
-                    t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t76 = t13*t75;
                 const float t77 = t15*t75;
@@ -14640,10 +14641,10 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
@@ -14692,7 +14693,7 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t92, t93)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t6)) && (!isnan(t9)) && (!isnan(t10)));
     const float t94 = (t21/t22/t22);
     const float t95 = ((t17) ? (0.0f) : (t4));
     const float t96 = ((t19*t95)/t22);
@@ -14819,10 +14820,10 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -14944,10 +14945,10 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
             const float t66 = fabsf(t11);
             const float t67 = fabsf(t7);
             float t68;
-            if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t68 = 1.2676506e+30f;
+            if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t68 = 0x1p+100f;
             } else {
-                t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t69 = t68*t7;
             const float t70 = t11*t68;
@@ -14956,10 +14957,10 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
             const float t73 = fabsf(t13);
             const float t74 = fabsf(t15);
             float t75;
-            if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t75 = 1.2676506e+30f;
+            if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t75 = 0x1p+100f;
             } else {
-                t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t76 = t13*t75;
             const float t77 = t15*t75;
@@ -15122,10 +15123,10 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_2;
@@ -15180,7 +15181,7 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
             const float t39 = t27*t26 - t28*t24;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -15193,10 +15194,10 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -15224,10 +15225,10 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
                 const float t67 = fabsf(t11);
                 const float t68 = fabsf(t7);
                 float t69;
-                if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t69 = 1.2676506e+30f;
+                if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t69 = 0x1p+100f;
                 } else {
-                    t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t70 = t69*t7;
                 const float t71 = t11*t69;
@@ -15236,10 +15237,10 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
                 const float t74 = fabsf(t13);
                 const float t75 = fabsf(t15);
                 float t76;
-                if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t76 = 1.2676506e+30f;
+                if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t76 = 0x1p+100f;
                 } else {
-                    t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t77 = t13*t76;
                 const float t78 = t15*t76;
@@ -15269,10 +15270,10 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_2;
@@ -15321,7 +15322,7 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t93, t94)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
     const float t95 = (t18/t22/t22);
     const float t96 = ((t17) ? (0.0f) : (t4));
     const float t97 = ((t19*t96)/t22);
@@ -15448,10 +15449,10 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -15578,10 +15579,10 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
             const float t67 = fabsf(t11);
             const float t68 = fabsf(t7);
             float t69;
-            if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t69 = 1.2676506e+30f;
+            if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t69 = 0x1p+100f;
             } else {
-                t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t70 = t69*t7;
             const float t71 = t11*t69;
@@ -15590,10 +15591,10 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
             const float t74 = fabsf(t13);
             const float t75 = fabsf(t15);
             float t76;
-            if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t76 = 1.2676506e+30f;
+            if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t76 = 0x1p+100f;
             } else {
-                t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t77 = t13*t76;
             const float t78 = t15*t76;
@@ -15756,10 +15757,10 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -15798,7 +15799,7 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t21);
         }
-        const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+        const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
         float t25, t26;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t24) {
@@ -15811,10 +15812,10 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
             const float t32 = ((t29) ? (0.0f) : (t28));
             const float t33 = fabsf(t32);
             float t34;
-            if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-                t34 = 1.2676506e+30f;
+            if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+                t34 = 0x1p+100f;
             } else {
-                t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t35 = t30*t34;
             const float t36 = t32*t34;
@@ -15828,10 +15829,10 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
             const float t42 = fabsf(t5);
             const float t43 = fabsf(t7);
             float t44;
-            if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t44 = 1.2676506e+30f;
+            if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t44 = 0x1p+100f;
             } else {
-                t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t45 = t5*t44;
             const float t46 = t7*t44;
@@ -15840,10 +15841,10 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
             const float t49 = fabsf(t9);
             const float t50 = fabsf(t11);
             float t51;
-            if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
-                t51 = 1.2676506e+30f;
+            if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
+                t51 = 0x1p+100f;
             } else {
-                t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t52 = t9*t51;
             const float t53 = t11*t51;
@@ -15872,10 +15873,10 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -15970,7 +15971,7 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
         t68 = ((2.0f*t76*t21)/t108) - t93*t109;
         t69 = ((2.0f*t77*t21)/t108) - t94*t109;
     }
-    const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
     float t25, t26, t110, t111, t112, t113, t114, t115, t116, t117;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t24) {
@@ -15999,10 +16000,10 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
         const float t31 = fabsf(t30);
         const float t33 = fabsf(t32);
         float t34;
-        if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-            t34 = 1.2676506e+30f;
+        if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+            t34 = 0x1p+100f;
         } else {
-            t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t35 = t30*t34;
         const float t36 = t32*t34;
@@ -16069,10 +16070,10 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
         const float t42 = fabsf(t5);
         const float t43 = fabsf(t7);
         float t44;
-        if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t44 = 1.2676506e+30f;
+        if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t44 = 0x1p+100f;
         } else {
-            t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t45 = t5*t44;
         const float t46 = t7*t44;
@@ -16081,10 +16082,10 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
         const float t49 = fabsf(t9);
         const float t50 = fabsf(t11);
         float t51;
-        if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
-            t51 = 1.2676506e+30f;
+        if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
+            t51 = 0x1p+100f;
         } else {
-            t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t52 = t9*t51;
         const float t53 = t11*t51;
@@ -16220,10 +16221,10 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -16261,7 +16262,7 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t22);
         }
-        const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+        const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
         float t26, t27;
         if (t25) {
             t26 = 0.0f;
@@ -16273,10 +16274,10 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
             const float t33 = ((t30) ? (0.0f) : (t29));
             const float t34 = fabsf(t33);
             float t35;
-            if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-                t35 = 1.2676506e+30f;
+            if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+                t35 = 0x1p+100f;
             } else {
-                t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t36 = t31*t35;
             const float t37 = t33*t35;
@@ -16290,10 +16291,10 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
             const float t43 = fabsf(t5);
             const float t44 = fabsf(t7);
             float t45;
-            if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t45 = 1.2676506e+30f;
+            if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t45 = 0x1p+100f;
             } else {
-                t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t46 = t5*t45;
             const float t47 = t7*t45;
@@ -16303,10 +16304,10 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
             const float t51 = -t9;
             const float t52 = fabsf(t51);
             float t53;
-            if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
-                t53 = 1.2676506e+30f;
+            if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
+                t53 = 0x1p+100f;
             } else {
-                t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t54 = t11*t53;
             const float t55 = t51*t53;
@@ -16335,10 +16336,10 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -16436,7 +16437,7 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
         t70 = ((2.0f*t78*t22)/t114) - t99*t115;
         t71 = ((2.0f*t79*t22)/t114) - t100*t115;
     }
-    const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
     float t26, t27, t116, t117, t118, t119, t120, t121, t122, t123;
     if (t25) {
         t26 = 0.0f;
@@ -16463,10 +16464,10 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
         const float t32 = fabsf(t31);
         const float t34 = fabsf(t33);
         float t35;
-        if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-            t35 = 1.2676506e+30f;
+        if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+            t35 = 0x1p+100f;
         } else {
-            t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t36 = t31*t35;
         const float t37 = t33*t35;
@@ -16533,10 +16534,10 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
         const float t43 = fabsf(t5);
         const float t44 = fabsf(t7);
         float t45;
-        if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t45 = 1.2676506e+30f;
+        if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t45 = 0x1p+100f;
         } else {
-            t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t46 = t5*t45;
         const float t47 = t7*t45;
@@ -16546,10 +16547,10 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
         const float t51 = -t9;
         const float t52 = fabsf(t51);
         float t53;
-        if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
-            t53 = 1.2676506e+30f;
+        if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
+            t53 = 0x1p+100f;
         } else {
-            t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t54 = t11*t53;
         const float t55 = t51*t53;
@@ -16686,10 +16687,10 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -16727,7 +16728,7 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t22);
         }
-        const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+        const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t7)) && (!isnan(t11)));
         float t26, t27;
         if (t25) {
             t26 = 0.0f;
@@ -16739,10 +16740,10 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
             const float t33 = ((t30) ? (0.0f) : (t29));
             const float t34 = fabsf(t33);
             float t35;
-            if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-                t35 = 1.2676506e+30f;
+            if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+                t35 = 0x1p+100f;
             } else {
-                t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t36 = t31*t35;
             const float t37 = t33*t35;
@@ -16756,10 +16757,10 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
             const float t43 = fabsf(t5);
             const float t44 = fabsf(t7);
             float t45;
-            if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t45 = 1.2676506e+30f;
+            if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t45 = 0x1p+100f;
             } else {
-                t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t46 = t5*t45;
             const float t47 = t7*t45;
@@ -16769,10 +16770,10 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
             const float t51 = -t11;
             const float t52 = fabsf(t51);
             float t53;
-            if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t9 == 0.0f) && (t51 == 0.0f))))) {
-                t53 = 1.2676506e+30f;
+            if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t9 == 0.0f) && (t51 == 0.0f))))) {
+                t53 = 0x1p+100f;
             } else {
-                t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t54 = t9*t53;
             const float t55 = t51*t53;
@@ -16801,10 +16802,10 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -16902,7 +16903,7 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
         t70 = ((2.0f*t78*t22)/t114) - t99*t115;
         t71 = ((2.0f*t79*t22)/t114) - t100*t115;
     }
-    const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t7)) && (!isnan(t11)));
     float t26, t27, t116, t117, t118, t119, t120, t121, t122, t123;
     if (t25) {
         t26 = 0.0f;
@@ -16929,10 +16930,10 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
         const float t32 = fabsf(t31);
         const float t34 = fabsf(t33);
         float t35;
-        if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-            t35 = 1.2676506e+30f;
+        if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+            t35 = 0x1p+100f;
         } else {
-            t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t36 = t31*t35;
         const float t37 = t33*t35;
@@ -16999,10 +17000,10 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
         const float t43 = fabsf(t5);
         const float t44 = fabsf(t7);
         float t45;
-        if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t45 = 1.2676506e+30f;
+        if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t45 = 0x1p+100f;
         } else {
-            t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t46 = t5*t45;
         const float t47 = t7*t45;
@@ -17012,10 +17013,10 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
         const float t51 = -t11;
         const float t52 = fabsf(t51);
         float t53;
-        if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t9 == 0.0f) && (t51 == 0.0f))))) {
-            t53 = 1.2676506e+30f;
+        if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t9 == 0.0f) && (t51 == 0.0f))))) {
+            t53 = 0x1p+100f;
         } else {
-            t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t54 = t9*t53;
         const float t55 = t51*t53;
@@ -17152,10 +17153,10 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -17194,7 +17195,7 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t21);
         }
-        const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+        const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t7)) && (!isnan(t11)));
         float t25, t26;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t24) {
@@ -17207,10 +17208,10 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
             const float t32 = ((t29) ? (0.0f) : (t28));
             const float t33 = fabsf(t32);
             float t34;
-            if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-                t34 = 1.2676506e+30f;
+            if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+                t34 = 0x1p+100f;
             } else {
-                t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t35 = t30*t34;
             const float t36 = t32*t34;
@@ -17224,10 +17225,10 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
             const float t42 = fabsf(t5);
             const float t43 = fabsf(t7);
             float t44;
-            if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t44 = 1.2676506e+30f;
+            if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t44 = 0x1p+100f;
             } else {
-                t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t45 = t5*t44;
             const float t46 = t7*t44;
@@ -17236,10 +17237,10 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
             const float t49 = fabsf(t11);
             const float t50 = fabsf(t9);
             float t51;
-            if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t11 == 0.0f) && (t9 == 0.0f))))) {
-                t51 = 1.2676506e+30f;
+            if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t11 == 0.0f) && (t9 == 0.0f))))) {
+                t51 = 0x1p+100f;
             } else {
-                t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t52 = t11*t51;
             const float t53 = t9*t51;
@@ -17268,10 +17269,10 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -17366,7 +17367,7 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
         t68 = ((2.0f*t76*t21)/t108) - t93*t109;
         t69 = ((2.0f*t77*t21)/t108) - t94*t109;
     }
-    const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t7)) && (!isnan(t11)));
     float t25, t26, t110, t111, t112, t113, t114, t115, t116, t117;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t24) {
@@ -17395,10 +17396,10 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
         const float t31 = fabsf(t30);
         const float t33 = fabsf(t32);
         float t34;
-        if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-            t34 = 1.2676506e+30f;
+        if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+            t34 = 0x1p+100f;
         } else {
-            t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t35 = t30*t34;
         const float t36 = t32*t34;
@@ -17465,10 +17466,10 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
         const float t42 = fabsf(t5);
         const float t43 = fabsf(t7);
         float t44;
-        if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t44 = 1.2676506e+30f;
+        if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t44 = 0x1p+100f;
         } else {
-            t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t45 = t5*t44;
         const float t46 = t7*t44;
@@ -17477,10 +17478,10 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
         const float t49 = fabsf(t11);
         const float t50 = fabsf(t9);
         float t51;
-        if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t11 == 0.0f) && (t9 == 0.0f))))) {
-            t51 = 1.2676506e+30f;
+        if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t11 == 0.0f) && (t9 == 0.0f))))) {
+            t51 = 0x1p+100f;
         } else {
-            t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t52 = t11*t51;
         const float t53 = t9*t51;
@@ -17616,10 +17617,10 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -17658,7 +17659,7 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t21);
         }
-        const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)));
+        const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t11)) && (!isnan(t7)));
         float t25, t26;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t24) {
@@ -17671,10 +17672,10 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
             const float t32 = ((t29) ? (0.0f) : (t28));
             const float t33 = fabsf(t32);
             float t34;
-            if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-                t34 = 1.2676506e+30f;
+            if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+                t34 = 0x1p+100f;
             } else {
-                t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t35 = t30*t34;
             const float t36 = t32*t34;
@@ -17688,10 +17689,10 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
             const float t42 = fabsf(t5);
             const float t43 = fabsf(t7);
             float t44;
-            if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t44 = 1.2676506e+30f;
+            if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t44 = 0x1p+100f;
             } else {
-                t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t45 = t5*t44;
             const float t46 = t7*t44;
@@ -17700,10 +17701,10 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
             const float t49 = fabsf(t9);
             const float t50 = fabsf(t11);
             float t51;
-            if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
-                t51 = 1.2676506e+30f;
+            if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
+                t51 = 0x1p+100f;
             } else {
-                t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t52 = t9*t51;
             const float t53 = t11*t51;
@@ -17732,10 +17733,10 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -17830,7 +17831,7 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
         t68 = ((2.0f*t76*t21)/t108) - t93*t109;
         t69 = ((2.0f*t77*t21)/t108) - t94*t109;
     }
-    const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)));
+    const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t11)) && (!isnan(t7)));
     float t25, t26, t110, t111, t112, t113, t114, t115, t116, t117;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t24) {
@@ -17859,10 +17860,10 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
         const float t31 = fabsf(t30);
         const float t33 = fabsf(t32);
         float t34;
-        if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-            t34 = 1.2676506e+30f;
+        if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+            t34 = 0x1p+100f;
         } else {
-            t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t35 = t30*t34;
         const float t36 = t32*t34;
@@ -17929,10 +17930,10 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
         const float t42 = fabsf(t5);
         const float t43 = fabsf(t7);
         float t44;
-        if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t44 = 1.2676506e+30f;
+        if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t44 = 0x1p+100f;
         } else {
-            t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t45 = t5*t44;
         const float t46 = t7*t44;
@@ -17941,10 +17942,10 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
         const float t49 = fabsf(t9);
         const float t50 = fabsf(t11);
         float t51;
-        if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
-            t51 = 1.2676506e+30f;
+        if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
+            t51 = 0x1p+100f;
         } else {
-            t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t52 = t9*t51;
         const float t53 = t11*t51;
@@ -18080,10 +18081,10 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -18121,7 +18122,7 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t22);
         }
-        const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)));
+        const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t11)) && (!isnan(t7)));
         float t26, t27;
         if (t25) {
             t26 = 0.0f;
@@ -18133,10 +18134,10 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
             const float t33 = ((t30) ? (0.0f) : (t29));
             const float t34 = fabsf(t33);
             float t35;
-            if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-                t35 = 1.2676506e+30f;
+            if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+                t35 = 0x1p+100f;
             } else {
-                t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t36 = t31*t35;
             const float t37 = t33*t35;
@@ -18150,10 +18151,10 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
             const float t43 = fabsf(t5);
             const float t44 = fabsf(t7);
             float t45;
-            if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t45 = 1.2676506e+30f;
+            if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t45 = 0x1p+100f;
             } else {
-                t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t46 = t5*t45;
             const float t47 = t7*t45;
@@ -18163,10 +18164,10 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
             const float t51 = -t9;
             const float t52 = fabsf(t51);
             float t53;
-            if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
-                t53 = 1.2676506e+30f;
+            if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
+                t53 = 0x1p+100f;
             } else {
-                t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t54 = t11*t53;
             const float t55 = t51*t53;
@@ -18195,10 +18196,10 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -18296,7 +18297,7 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
         t70 = ((2.0f*t78*t22)/t114) - t99*t115;
         t71 = ((2.0f*t79*t22)/t114) - t100*t115;
     }
-    const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)));
+    const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t11)) && (!isnan(t7)));
     float t26, t27, t116, t117, t118, t119, t120, t121, t122, t123;
     if (t25) {
         t26 = 0.0f;
@@ -18323,10 +18324,10 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
         const float t32 = fabsf(t31);
         const float t34 = fabsf(t33);
         float t35;
-        if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-            t35 = 1.2676506e+30f;
+        if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+            t35 = 0x1p+100f;
         } else {
-            t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t36 = t31*t35;
         const float t37 = t33*t35;
@@ -18393,10 +18394,10 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
         const float t43 = fabsf(t5);
         const float t44 = fabsf(t7);
         float t45;
-        if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t45 = 1.2676506e+30f;
+        if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t45 = 0x1p+100f;
         } else {
-            t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t46 = t5*t45;
         const float t47 = t7*t45;
@@ -18406,10 +18407,10 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
         const float t51 = -t9;
         const float t52 = fabsf(t51);
         float t53;
-        if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
-            t53 = 1.2676506e+30f;
+        if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
+            t53 = 0x1p+100f;
         } else {
-            t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t54 = t11*t53;
         const float t55 = t51*t53;
@@ -18546,10 +18547,10 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_2;
@@ -18604,7 +18605,7 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
             const float t39 = t27*t26 - t28*t24;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -18617,10 +18618,10 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -18648,10 +18649,10 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
                 const float t67 = fabsf(t11);
                 const float t68 = fabsf(t7);
                 float t69;
-                if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t69 = 1.2676506e+30f;
+                if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t69 = 0x1p+100f;
                 } else {
-                    t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t70 = t69*t7;
                 const float t71 = t11*t69;
@@ -18660,10 +18661,10 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
                 const float t74 = fabsf(t13);
                 const float t75 = fabsf(t15);
                 float t76;
-                if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t76 = 1.2676506e+30f;
+                if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t76 = 0x1p+100f;
                 } else {
-                    t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t77 = t13*t76;
                 const float t78 = t15*t76;
@@ -18693,10 +18694,10 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_2;
@@ -18745,7 +18746,7 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t93, t94)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
     const float t95 = (t18/t22/t22);
     const float t96 = ((t17) ? (0.0f) : (t4));
     const float t97 = ((t19*t96)/t22);
@@ -18874,10 +18875,10 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -19004,10 +19005,10 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
             const float t67 = fabsf(t11);
             const float t68 = fabsf(t7);
             float t69;
-            if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t69 = 1.2676506e+30f;
+            if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t69 = 0x1p+100f;
             } else {
-                t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t70 = t69*t7;
             const float t71 = t11*t69;
@@ -19016,10 +19017,10 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
             const float t74 = fabsf(t13);
             const float t75 = fabsf(t15);
             float t76;
-            if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t76 = 1.2676506e+30f;
+            if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t76 = 0x1p+100f;
             } else {
-                t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t77 = t13*t76;
             const float t78 = t15*t76;
@@ -19182,10 +19183,10 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
@@ -19240,7 +19241,7 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
             const float t39 = t27*t24 + t28*t26;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t10)) && (!isnan(t6)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -19253,10 +19254,10 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -19283,10 +19284,10 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
                 const float t66 = fabsf(t11);
                 const float t67 = fabsf(t7);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t68 = 1.2676506e+30f;
+                if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t68 = 0x1p+100f;
                 } else {
-                    t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t69 = t68*t7;
                 const float t70 = t11*t68;
@@ -19295,10 +19296,10 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
                 const float t73 = fabsf(t13);
                 const float t74 = fabsf(t15);
                 float t75;
-                if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t75 = 1.2676506e+30f;
+                if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t75 = 0x1p+100f;
                 } else {
-                    t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t76 = t13*t75;
                 const float t77 = t15*t75;
@@ -19328,10 +19329,10 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
@@ -19380,7 +19381,7 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t92, t93)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t10)) && (!isnan(t6)));
     const float t94 = (t21/t22/t22);
     const float t95 = ((t17) ? (0.0f) : (t4));
     const float t96 = ((t19*t95)/t22);
@@ -19509,10 +19510,10 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -19634,10 +19635,10 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
             const float t66 = fabsf(t11);
             const float t67 = fabsf(t7);
             float t68;
-            if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t68 = 1.2676506e+30f;
+            if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t68 = 0x1p+100f;
             } else {
-                t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t69 = t68*t7;
             const float t70 = t11*t68;
@@ -19646,10 +19647,10 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
             const float t73 = fabsf(t13);
             const float t74 = fabsf(t15);
             float t75;
-            if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t75 = 1.2676506e+30f;
+            if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t75 = 0x1p+100f;
             } else {
-                t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t76 = t13*t75;
             const float t77 = t15*t75;
@@ -19812,10 +19813,10 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
@@ -19870,7 +19871,7 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
             const float t39 = t27*t24 + t28*t26;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t6)) && (!isnan(t9)) && (!isnan(t10)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -19883,10 +19884,10 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -19913,10 +19914,10 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
                 const float t66 = fabsf(t11);
                 const float t67 = fabsf(t7);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t68 = 1.2676506e+30f;
+                if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t68 = 0x1p+100f;
                 } else {
-                    t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t69 = t68*t7;
                 const float t70 = t11*t68;
@@ -19925,10 +19926,10 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
                 const float t73 = fabsf(t13);
                 const float t74 = fabsf(t15);
                 float t75;
-                if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t75 = 1.2676506e+30f;
+                if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t75 = 0x1p+100f;
                 } else {
-                    t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t76 = t13*t75;
                 const float t77 = t15*t75;
@@ -19958,10 +19959,10 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
@@ -20010,7 +20011,7 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t92, t93)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t6)) && (!isnan(t9)) && (!isnan(t10)));
     const float t94 = (t21/t22/t22);
     const float t95 = ((t17) ? (0.0f) : (t4));
     const float t96 = ((t19*t95)/t22);
@@ -20139,10 +20140,10 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -20264,10 +20265,10 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
             const float t66 = fabsf(t11);
             const float t67 = fabsf(t7);
             float t68;
-            if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t68 = 1.2676506e+30f;
+            if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t68 = 0x1p+100f;
             } else {
-                t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t69 = t68*t7;
             const float t70 = t11*t68;
@@ -20276,10 +20277,10 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
             const float t73 = fabsf(t13);
             const float t74 = fabsf(t15);
             float t75;
-            if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t75 = 1.2676506e+30f;
+            if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t75 = 0x1p+100f;
             } else {
-                t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t76 = t13*t75;
             const float t77 = t15*t75;
@@ -20442,10 +20443,10 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
@@ -20500,7 +20501,7 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
             const float t39 = t27*t26 - t28*t24;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t10)) && (!isnan(t6)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -20513,10 +20514,10 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -20544,10 +20545,10 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
                 const float t67 = fabsf(t11);
                 const float t68 = fabsf(t7);
                 float t69;
-                if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t69 = 1.2676506e+30f;
+                if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t69 = 0x1p+100f;
                 } else {
-                    t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t70 = t69*t7;
                 const float t71 = t11*t69;
@@ -20556,10 +20557,10 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
                 const float t74 = fabsf(t13);
                 const float t75 = fabsf(t15);
                 float t76;
-                if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t76 = 1.2676506e+30f;
+                if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t76 = 0x1p+100f;
                 } else {
-                    t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t77 = t13*t76;
                 const float t78 = t15*t76;
@@ -20589,10 +20590,10 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
@@ -20641,7 +20642,7 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t93, t94)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t10)) && (!isnan(t6)));
     const float t95 = (t18/t22/t22);
     const float t96 = ((t17) ? (0.0f) : (t4));
     const float t97 = ((t19*t96)/t22);
@@ -20770,10 +20771,10 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -20900,10 +20901,10 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
             const float t67 = fabsf(t11);
             const float t68 = fabsf(t7);
             float t69;
-            if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t69 = 1.2676506e+30f;
+            if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t69 = 0x1p+100f;
             } else {
-                t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t70 = t69*t7;
             const float t71 = t11*t69;
@@ -20912,10 +20913,10 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
             const float t74 = fabsf(t13);
             const float t75 = fabsf(t15);
             float t76;
-            if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t76 = 1.2676506e+30f;
+            if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t76 = 0x1p+100f;
             } else {
-                t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t77 = t13*t76;
             const float t78 = t15*t76;
@@ -21078,10 +21079,10 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
@@ -21136,7 +21137,7 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
             const float t39 = t27*t26 - t28*t24;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t6)) && (!isnan(t9)) && (!isnan(t10)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -21149,10 +21150,10 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -21180,10 +21181,10 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
                 const float t67 = fabsf(t11);
                 const float t68 = fabsf(t7);
                 float t69;
-                if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t69 = 1.2676506e+30f;
+                if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t69 = 0x1p+100f;
                 } else {
-                    t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t70 = t69*t7;
                 const float t71 = t11*t69;
@@ -21192,10 +21193,10 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
                 const float t74 = fabsf(t13);
                 const float t75 = fabsf(t15);
                 float t76;
-                if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t76 = 1.2676506e+30f;
+                if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t76 = 0x1p+100f;
                 } else {
-                    t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t77 = t13*t76;
                 const float t78 = t15*t76;
@@ -21225,10 +21226,10 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
@@ -21277,7 +21278,7 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t93, t94)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t6)) && (!isnan(t9)) && (!isnan(t10)));
     const float t95 = (t18/t22/t22);
     const float t96 = ((t17) ? (0.0f) : (t4));
     const float t97 = ((t19*t96)/t22);
@@ -21406,10 +21407,10 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -21536,10 +21537,10 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
             const float t67 = fabsf(t11);
             const float t68 = fabsf(t7);
             float t69;
-            if (((t67 < 2.220446e-16f) && (t68 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t69 = 1.2676506e+30f;
+            if (((t67 < 0x1p-52f) && (t68 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t69 = 0x1p+100f;
             } else {
-                t69 = ((((t67 > 4.5035996e+15f) || (t68 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t69 = ((((t67 > 0x1p+52f) || (t68 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t70 = t69*t7;
             const float t71 = t11*t69;
@@ -21548,10 +21549,10 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
             const float t74 = fabsf(t13);
             const float t75 = fabsf(t15);
             float t76;
-            if (((t74 < 2.220446e-16f) && (t75 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t76 = 1.2676506e+30f;
+            if (((t74 < 0x1p-52f) && (t75 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t76 = 0x1p+100f;
             } else {
-                t76 = ((((t74 > 4.5035996e+15f) || (t75 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t76 = ((((t74 > 0x1p+52f) || (t75 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t77 = t13*t76;
             const float t78 = t15*t76;
@@ -21714,10 +21715,10 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_2;
@@ -21772,7 +21773,7 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
             const float t39 = t27*t24 + t28*t26;
             t38 = atan2f(t39, t37);
         }
-        const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+        const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
         float t41, t42;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t40) {
@@ -21785,10 +21786,10 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
             const float t48 = ((t45) ? (0.0f) : (t44));
             const float t49 = fabsf(t48);
             float t50;
-            if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-                t50 = 1.2676506e+30f;
+            if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+                t50 = 0x1p+100f;
             } else {
-                t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t51 = t46*t50;
             const float t52 = t48*t50;
@@ -21815,10 +21816,10 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
                 const float t66 = fabsf(t11);
                 const float t67 = fabsf(t7);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                    t68 = 1.2676506e+30f;
+                if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                    t68 = 0x1p+100f;
                 } else {
-                    t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t69 = t68*t7;
                 const float t70 = t11*t68;
@@ -21827,10 +21828,10 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
                 const float t73 = fabsf(t13);
                 const float t74 = fabsf(t15);
                 float t75;
-                if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                    t75 = 1.2676506e+30f;
+                if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                    t75 = 0x1p+100f;
                 } else {
-                    t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
                 }
                 const float t76 = t13*t75;
                 const float t77 = t15*t75;
@@ -21860,10 +21861,10 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_2;
@@ -21912,7 +21913,7 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
     }
     const float t34 = ((t33) ? (0.0f) : (hypotf(t92, t93)));
     const float t37 = t30*t34;
-    const int t40 = ((t29 || t33) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)));
+    const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
     const float t94 = (t20/t22/t22);
     const float t95 = ((t17) ? (0.0f) : (t4));
     const float t96 = ((t19*t95)/t22);
@@ -22041,10 +22042,10 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
         const float t47 = fabsf(t46);
         const float t49 = fabsf(t48);
         float t50;
-        if (((t47 < 2.220446e-16f) && (t49 < 2.220446e-16f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
-            t50 = 1.2676506e+30f;
+        if (((t47 < 0x1p-52f) && (t49 < 0x1p-52f) && (!((t46 == 0.0f) && (t48 == 0.0f))))) {
+            t50 = 0x1p+100f;
         } else {
-            t50 = ((((t47 > 4.5035996e+15f) || (t49 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t50 = ((((t47 > 0x1p+52f) || (t49 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t51 = t46*t50;
         const float t52 = t48*t50;
@@ -22166,10 +22167,10 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
             const float t66 = fabsf(t11);
             const float t67 = fabsf(t7);
             float t68;
-            if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
-                t68 = 1.2676506e+30f;
+            if (((t66 < 0x1p-52f) && (t67 < 0x1p-52f) && (!((t11 == 0.0f) && (t7 == 0.0f))))) {
+                t68 = 0x1p+100f;
             } else {
-                t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t68 = ((((t66 > 0x1p+52f) || (t67 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t69 = t68*t7;
             const float t70 = t11*t68;
@@ -22178,10 +22179,10 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
             const float t73 = fabsf(t13);
             const float t74 = fabsf(t15);
             float t75;
-            if (((t73 < 2.220446e-16f) && (t74 < 2.220446e-16f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
-                t75 = 1.2676506e+30f;
+            if (((t73 < 0x1p-52f) && (t74 < 0x1p-52f) && (!((t13 == 0.0f) && (t15 == 0.0f))))) {
+                t75 = 0x1p+100f;
             } else {
-                t75 = ((((t73 > 4.5035996e+15f) || (t74 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t75 = ((((t73 > 0x1p+52f) || (t74 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t76 = t13*t75;
             const float t77 = t15*t75;
@@ -22344,10 +22345,10 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -22386,7 +22387,7 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t21);
         }
-        const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+        const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
         float t25, t26;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t24) {
@@ -22399,10 +22400,10 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
             const float t32 = ((t29) ? (0.0f) : (t28));
             const float t33 = fabsf(t32);
             float t34;
-            if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-                t34 = 1.2676506e+30f;
+            if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+                t34 = 0x1p+100f;
             } else {
-                t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t35 = t30*t34;
             const float t36 = t32*t34;
@@ -22416,10 +22417,10 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
             const float t42 = fabsf(t5);
             const float t43 = fabsf(t7);
             float t44;
-            if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t44 = 1.2676506e+30f;
+            if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t44 = 0x1p+100f;
             } else {
-                t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t45 = t5*t44;
             const float t46 = t7*t44;
@@ -22428,10 +22429,10 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
             const float t49 = fabsf(t9);
             const float t50 = fabsf(t11);
             float t51;
-            if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
-                t51 = 1.2676506e+30f;
+            if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
+                t51 = 0x1p+100f;
             } else {
-                t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t52 = t9*t51;
             const float t53 = t11*t51;
@@ -22460,10 +22461,10 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -22558,7 +22559,7 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
         t68 = ((2.0f*t76*t21)/t108) - t93*t109;
         t69 = ((2.0f*t77*t21)/t108) - t94*t109;
     }
-    const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
     float t25, t26, t110, t111, t112, t113, t114, t115, t116, t117;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t24) {
@@ -22586,10 +22587,10 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
         const float t31 = fabsf(t30);
         const float t33 = fabsf(t32);
         float t34;
-        if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-            t34 = 1.2676506e+30f;
+        if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+            t34 = 0x1p+100f;
         } else {
-            t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t35 = t30*t34;
         const float t36 = t32*t34;
@@ -22656,10 +22657,10 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
         const float t42 = fabsf(t5);
         const float t43 = fabsf(t7);
         float t44;
-        if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t44 = 1.2676506e+30f;
+        if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t44 = 0x1p+100f;
         } else {
-            t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t45 = t5*t44;
         const float t46 = t7*t44;
@@ -22668,10 +22669,10 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
         const float t49 = fabsf(t9);
         const float t50 = fabsf(t11);
         float t51;
-        if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
-            t51 = 1.2676506e+30f;
+        if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
+            t51 = 0x1p+100f;
         } else {
-            t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t52 = t9*t51;
         const float t53 = t11*t51;
@@ -22807,10 +22808,10 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -22848,7 +22849,7 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t22);
         }
-        const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+        const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
         float t26, t27;
         if (t25) {
             t26 = 0.0f;
@@ -22860,10 +22861,10 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
             const float t33 = ((t30) ? (0.0f) : (t29));
             const float t34 = fabsf(t33);
             float t35;
-            if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-                t35 = 1.2676506e+30f;
+            if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+                t35 = 0x1p+100f;
             } else {
-                t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t36 = t31*t35;
             const float t37 = t33*t35;
@@ -22877,10 +22878,10 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
             const float t43 = fabsf(t5);
             const float t44 = fabsf(t7);
             float t45;
-            if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t45 = 1.2676506e+30f;
+            if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t45 = 0x1p+100f;
             } else {
-                t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t46 = t5*t45;
             const float t47 = t7*t45;
@@ -22890,10 +22891,10 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
             const float t51 = -t9;
             const float t52 = fabsf(t51);
             float t53;
-            if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
-                t53 = 1.2676506e+30f;
+            if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
+                t53 = 0x1p+100f;
             } else {
-                t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t54 = t11*t53;
             const float t55 = t51*t53;
@@ -22922,10 +22923,10 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -23023,7 +23024,7 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
         t70 = ((2.0f*t78*t22)/t114) - t99*t115;
         t71 = ((2.0f*t79*t22)/t114) - t100*t115;
     }
-    const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
     float t26, t27, t116, t117, t118, t119, t120, t121, t122, t123;
     if (t25) {
         t26 = 0.0f;
@@ -23051,10 +23052,10 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
         const float t32 = fabsf(t31);
         const float t34 = fabsf(t33);
         float t35;
-        if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-            t35 = 1.2676506e+30f;
+        if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+            t35 = 0x1p+100f;
         } else {
-            t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t36 = t31*t35;
         const float t37 = t33*t35;
@@ -23121,10 +23122,10 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
         const float t43 = fabsf(t5);
         const float t44 = fabsf(t7);
         float t45;
-        if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t45 = 1.2676506e+30f;
+        if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t45 = 0x1p+100f;
         } else {
-            t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t46 = t5*t45;
         const float t47 = t7*t45;
@@ -23134,10 +23135,10 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
         const float t51 = -t9;
         const float t52 = fabsf(t51);
         float t53;
-        if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
-            t53 = 1.2676506e+30f;
+        if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
+            t53 = 0x1p+100f;
         } else {
-            t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t54 = t11*t53;
         const float t55 = t51*t53;
@@ -23274,10 +23275,10 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -23315,7 +23316,7 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t22);
         }
-        const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+        const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t7)) && (!isnan(t11)));
         float t26, t27;
         if (t25) {
             t26 = 0.0f;
@@ -23327,10 +23328,10 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
             const float t33 = ((t30) ? (0.0f) : (t29));
             const float t34 = fabsf(t33);
             float t35;
-            if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-                t35 = 1.2676506e+30f;
+            if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+                t35 = 0x1p+100f;
             } else {
-                t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t36 = t31*t35;
             const float t37 = t33*t35;
@@ -23344,10 +23345,10 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
             const float t43 = fabsf(t5);
             const float t44 = fabsf(t7);
             float t45;
-            if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t45 = 1.2676506e+30f;
+            if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t45 = 0x1p+100f;
             } else {
-                t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t46 = t5*t45;
             const float t47 = t7*t45;
@@ -23357,10 +23358,10 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
             const float t51 = -t11;
             const float t52 = fabsf(t51);
             float t53;
-            if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t9 == 0.0f) && (t51 == 0.0f))))) {
-                t53 = 1.2676506e+30f;
+            if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t9 == 0.0f) && (t51 == 0.0f))))) {
+                t53 = 0x1p+100f;
             } else {
-                t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t54 = t9*t53;
             const float t55 = t51*t53;
@@ -23389,10 +23390,10 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -23490,7 +23491,7 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
         t70 = ((2.0f*t78*t22)/t114) - t99*t115;
         t71 = ((2.0f*t79*t22)/t114) - t100*t115;
     }
-    const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t7)) && (!isnan(t11)));
     float t26, t27, t116, t117, t118, t119, t120, t121, t122, t123;
     if (t25) {
         t26 = 0.0f;
@@ -23518,10 +23519,10 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
         const float t32 = fabsf(t31);
         const float t34 = fabsf(t33);
         float t35;
-        if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-            t35 = 1.2676506e+30f;
+        if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+            t35 = 0x1p+100f;
         } else {
-            t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t36 = t31*t35;
         const float t37 = t33*t35;
@@ -23588,10 +23589,10 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
         const float t43 = fabsf(t5);
         const float t44 = fabsf(t7);
         float t45;
-        if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t45 = 1.2676506e+30f;
+        if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t45 = 0x1p+100f;
         } else {
-            t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t46 = t5*t45;
         const float t47 = t7*t45;
@@ -23601,10 +23602,10 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
         const float t51 = -t11;
         const float t52 = fabsf(t51);
         float t53;
-        if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t9 == 0.0f) && (t51 == 0.0f))))) {
-            t53 = 1.2676506e+30f;
+        if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t9 == 0.0f) && (t51 == 0.0f))))) {
+            t53 = 0x1p+100f;
         } else {
-            t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t54 = t9*t53;
         const float t55 = t51*t53;
@@ -23741,10 +23742,10 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -23783,7 +23784,7 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t21);
         }
-        const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+        const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t7)) && (!isnan(t11)));
         float t25, t26;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t24) {
@@ -23796,10 +23797,10 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
             const float t32 = ((t29) ? (0.0f) : (t28));
             const float t33 = fabsf(t32);
             float t34;
-            if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-                t34 = 1.2676506e+30f;
+            if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+                t34 = 0x1p+100f;
             } else {
-                t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t35 = t30*t34;
             const float t36 = t32*t34;
@@ -23813,10 +23814,10 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
             const float t42 = fabsf(t5);
             const float t43 = fabsf(t7);
             float t44;
-            if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t44 = 1.2676506e+30f;
+            if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t44 = 0x1p+100f;
             } else {
-                t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t45 = t5*t44;
             const float t46 = t7*t44;
@@ -23825,10 +23826,10 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
             const float t49 = fabsf(t11);
             const float t50 = fabsf(t9);
             float t51;
-            if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t11 == 0.0f) && (t9 == 0.0f))))) {
-                t51 = 1.2676506e+30f;
+            if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t11 == 0.0f) && (t9 == 0.0f))))) {
+                t51 = 0x1p+100f;
             } else {
-                t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t52 = t11*t51;
             const float t53 = t9*t51;
@@ -23857,10 +23858,10 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -23955,7 +23956,7 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
         t68 = ((2.0f*t76*t21)/t108) - t93*t109;
         t69 = ((2.0f*t77*t21)/t108) - t94*t109;
     }
-    const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t7)) && (!isnan(t11)));
     float t25, t26, t110, t111, t112, t113, t114, t115, t116, t117;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t24) {
@@ -23983,10 +23984,10 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
         const float t31 = fabsf(t30);
         const float t33 = fabsf(t32);
         float t34;
-        if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-            t34 = 1.2676506e+30f;
+        if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+            t34 = 0x1p+100f;
         } else {
-            t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t35 = t30*t34;
         const float t36 = t32*t34;
@@ -24053,10 +24054,10 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
         const float t42 = fabsf(t5);
         const float t43 = fabsf(t7);
         float t44;
-        if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t44 = 1.2676506e+30f;
+        if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t44 = 0x1p+100f;
         } else {
-            t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t45 = t5*t44;
         const float t46 = t7*t44;
@@ -24065,10 +24066,10 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
         const float t49 = fabsf(t11);
         const float t50 = fabsf(t9);
         float t51;
-        if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t11 == 0.0f) && (t9 == 0.0f))))) {
-            t51 = 1.2676506e+30f;
+        if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t11 == 0.0f) && (t9 == 0.0f))))) {
+            t51 = 0x1p+100f;
         } else {
-            t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t52 = t11*t51;
         const float t53 = t9*t51;
@@ -24204,10 +24205,10 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -24246,7 +24247,7 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t21);
         }
-        const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)));
+        const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t11)) && (!isnan(t7)));
         float t25, t26;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t24) {
@@ -24259,10 +24260,10 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
             const float t32 = ((t29) ? (0.0f) : (t28));
             const float t33 = fabsf(t32);
             float t34;
-            if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-                t34 = 1.2676506e+30f;
+            if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+                t34 = 0x1p+100f;
             } else {
-                t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t35 = t30*t34;
             const float t36 = t32*t34;
@@ -24276,10 +24277,10 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
             const float t42 = fabsf(t5);
             const float t43 = fabsf(t7);
             float t44;
-            if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t44 = 1.2676506e+30f;
+            if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t44 = 0x1p+100f;
             } else {
-                t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t45 = t5*t44;
             const float t46 = t7*t44;
@@ -24288,10 +24289,10 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
             const float t49 = fabsf(t9);
             const float t50 = fabsf(t11);
             float t51;
-            if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
-                t51 = 1.2676506e+30f;
+            if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
+                t51 = 0x1p+100f;
             } else {
-                t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t52 = t9*t51;
             const float t53 = t11*t51;
@@ -24320,10 +24321,10 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -24418,7 +24419,7 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
         t68 = ((2.0f*t76*t21)/t108) - t93*t109;
         t69 = ((2.0f*t77*t21)/t108) - t94*t109;
     }
-    const int t24 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)));
+    const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t11)) && (!isnan(t7)));
     float t25, t26, t110, t111, t112, t113, t114, t115, t116, t117;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t24) {
@@ -24446,10 +24447,10 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
         const float t31 = fabsf(t30);
         const float t33 = fabsf(t32);
         float t34;
-        if (((t31 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
-            t34 = 1.2676506e+30f;
+        if (((t31 < 0x1p-52f) && (t33 < 0x1p-52f) && (!((t30 == 0.0f) && (t32 == 0.0f))))) {
+            t34 = 0x1p+100f;
         } else {
-            t34 = ((((t31 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t34 = ((((t31 > 0x1p+52f) || (t33 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t35 = t30*t34;
         const float t36 = t32*t34;
@@ -24516,10 +24517,10 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
         const float t42 = fabsf(t5);
         const float t43 = fabsf(t7);
         float t44;
-        if (((t42 < 2.220446e-16f) && (t43 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t44 = 1.2676506e+30f;
+        if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t44 = 0x1p+100f;
         } else {
-            t44 = ((((t42 > 4.5035996e+15f) || (t43 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t45 = t5*t44;
         const float t46 = t7*t44;
@@ -24528,10 +24529,10 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
         const float t49 = fabsf(t9);
         const float t50 = fabsf(t11);
         float t51;
-        if (((t49 < 2.220446e-16f) && (t50 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
-            t51 = 1.2676506e+30f;
+        if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
+            t51 = 0x1p+100f;
         } else {
-            t51 = ((((t49 > 4.5035996e+15f) || (t50 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t52 = t9*t51;
         const float t53 = t11*t51;
@@ -24667,10 +24668,10 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
         const float t2 = fabsf(q_2);
         const float t3 = fabsf(q_3);
         float t4;
-        if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-            t4 = 1.2676506e+30f;
+        if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+            t4 = 0x1p+100f;
         } else {
-            t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t5 = t4*q_0;
         const int t6 = (t5 == 0.0f);
@@ -24708,7 +24709,7 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
             }
             t16 = 2.0f*atan2f(t18, t22);
         }
-        const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)));
+        const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t11)) && (!isnan(t7)));
         float t26, t27;
         if (t25) {
             t26 = 0.0f;
@@ -24720,10 +24721,10 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
             const float t33 = ((t30) ? (0.0f) : (t29));
             const float t34 = fabsf(t33);
             float t35;
-            if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-                t35 = 1.2676506e+30f;
+            if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+                t35 = 0x1p+100f;
             } else {
-                t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t36 = t31*t35;
             const float t37 = t33*t35;
@@ -24737,10 +24738,10 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
             const float t43 = fabsf(t5);
             const float t44 = fabsf(t7);
             float t45;
-            if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-                t45 = 1.2676506e+30f;
+            if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+                t45 = 0x1p+100f;
             } else {
-                t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t46 = t5*t45;
             const float t47 = t7*t45;
@@ -24750,10 +24751,10 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
             const float t51 = -t9;
             const float t52 = fabsf(t51);
             float t53;
-            if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
-                t53 = 1.2676506e+30f;
+            if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
+                t53 = 0x1p+100f;
             } else {
-                t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
             }
             const float t54 = t11*t53;
             const float t55 = t51*t53;
@@ -24782,10 +24783,10 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
     const float t2 = fabsf(q_2);
     const float t3 = fabsf(q_3);
     float t4;
-    if (((t0 < 2.220446e-16f) && (t1 < 2.220446e-16f) && (t2 < 2.220446e-16f) && (t3 < 2.220446e-16f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
-        t4 = 1.2676506e+30f;
+    if (((t0 < 0x1p-52f) && (t1 < 0x1p-52f) && (t2 < 0x1p-52f) && (t3 < 0x1p-52f) && (!((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f))))) {
+        t4 = 0x1p+100f;
     } else {
-        t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
     const float t5 = t4*q_0;
     const int t6 = (t5 == 0.0f);
@@ -24883,7 +24884,7 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
         t70 = ((2.0f*t78*t22)/t114) - t99*t115;
         t71 = ((2.0f*t79*t22)/t114) - t100*t115;
     }
-    const int t25 = ((t15 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t9 >= -3.4028235e+38f) || (t9 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)));
+    const int t25 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t11)) && (!isnan(t7)));
     float t26, t27, t116, t117, t118, t119, t120, t121, t122, t123;
     if (t25) {
         t26 = 0.0f;
@@ -24911,10 +24912,10 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
         const float t32 = fabsf(t31);
         const float t34 = fabsf(t33);
         float t35;
-        if (((t32 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
-            t35 = 1.2676506e+30f;
+        if (((t32 < 0x1p-52f) && (t34 < 0x1p-52f) && (!((t31 == 0.0f) && (t33 == 0.0f))))) {
+            t35 = 0x1p+100f;
         } else {
-            t35 = ((((t32 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t35 = ((((t32 > 0x1p+52f) || (t34 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t36 = t31*t35;
         const float t37 = t33*t35;
@@ -24981,10 +24982,10 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
         const float t43 = fabsf(t5);
         const float t44 = fabsf(t7);
         float t45;
-        if (((t43 < 2.220446e-16f) && (t44 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
-            t45 = 1.2676506e+30f;
+        if (((t43 < 0x1p-52f) && (t44 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            t45 = 0x1p+100f;
         } else {
-            t45 = ((((t43 > 4.5035996e+15f) || (t44 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t45 = ((((t43 > 0x1p+52f) || (t44 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t46 = t5*t45;
         const float t47 = t7*t45;
@@ -24994,10 +24995,10 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
         const float t51 = -t9;
         const float t52 = fabsf(t51);
         float t53;
-        if (((t50 < 2.220446e-16f) && (t52 < 2.220446e-16f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
-            t53 = 1.2676506e+30f;
+        if (((t50 < 0x1p-52f) && (t52 < 0x1p-52f) && (!((t11 == 0.0f) && (t51 == 0.0f))))) {
+            t53 = 0x1p+100f;
         } else {
-            t53 = ((((t50 > 4.5035996e+15f) || (t52 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t53 = ((((t50 > 0x1p+52f) || (t52 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
         }
         const float t54 = t11*t53;
         const float t55 = t51*t53;
@@ -25521,11 +25522,11 @@ void qsf_norm(const float q[4], float *out)
     const float q_2 = q[2];
     const float q_3 = q[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__norm_full(q, out, NULL);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__norm_full(q, out, NULL);
         return;
     }
@@ -25541,11 +25542,11 @@ void qsf_norm_with_jacobians(const float q[4], float *out, float *d_q)
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__norm_full(q, out, NULL);
             return;
         }
-        if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
             qsf__norm_full(q, out, NULL);
             return;
         }
@@ -25553,11 +25554,11 @@ void qsf_norm_with_jacobians(const float q[4], float *out, float *d_q)
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__norm_full(q, out, d_q);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__norm_full(q, out, d_q);
         return;
     }
@@ -25808,11 +25809,11 @@ void qsf_normalize(const float q[4], float out[4])
     const float q_2 = q[2];
     const float q_3 = q[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__normalize_full(q, out, NULL);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__normalize_full(q, out, NULL);
         return;
     }
@@ -25832,11 +25833,11 @@ void qsf_normalize_with_jacobians(const float q[4], float out[4], float *d_q)
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__normalize_full(q, out, NULL);
             return;
         }
-        if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
             qsf__normalize_full(q, out, NULL);
             return;
         }
@@ -25848,11 +25849,11 @@ void qsf_normalize_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__normalize_full(q, out, d_q);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__normalize_full(q, out, d_q);
         return;
     }
@@ -25900,11 +25901,11 @@ void qsf_inverse(const float q[4], float out[4])
     const float q_2 = q[2];
     const float q_3 = q[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__inverse_full(q, out, NULL);
         return;
     }
-    if (!((t0 > 1.92593e-34f) && (t0 < 5.192297e+33f))) {
+    if (!((t0 > 0x1p-112f) && (t0 < 0x1p+112f))) {
         qsf__inverse_full(q, out, NULL);
         return;
     }
@@ -25923,11 +25924,11 @@ void qsf_inverse_with_jacobians(const float q[4], float out[4], float *d_q)
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__inverse_full(q, out, NULL);
             return;
         }
-        if (!((t0 > 1.92593e-34f) && (t0 < 5.192297e+33f))) {
+        if (!((t0 > 0x1p-112f) && (t0 < 0x1p+112f))) {
             qsf__inverse_full(q, out, NULL);
             return;
         }
@@ -25938,11 +25939,11 @@ void qsf_inverse_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__inverse_full(q, out, d_q);
         return;
     }
-    if (!((t0 > 1.92593e-34f) && (t0 < 5.192297e+33f))) {
+    if (!((t0 > 0x1p-112f) && (t0 < 0x1p+112f))) {
         qsf__inverse_full(q, out, d_q);
         return;
     }
@@ -26020,13 +26021,13 @@ void qsf_inverse_with_tangent_jacobians(const float q[4], float out[4], float *d
 void qsf_exp(const float q[4], float out[4])
 {
     const float q_0 = q[0];
-    const float t0 = (((fabsf(q_0) < 9.536743e-07f)) ? (q_0*(q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f) + 1.0f) : (expf(q_0)));
+    const float t0 = (((fabsf(q_0) < 0x1p-20f)) ? (q_0*(q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f) + 1.0f) : (expf(q_0)));
     const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-    if (!((t1 + (q[0]*q[0]) <= 4.2949673e+09f))) {
+    if (!((t1 + (q[0]*q[0]) <= 0x1p+32f))) {
         qsf__exp_full(q, out, NULL);
         return;
     }
-    if (!((t1 <= 4.2949673e+09f))) {
+    if (!((t1 <= 0x1p+32f))) {
         qsf__exp_full(q, out, NULL);
         return;
     }
@@ -26065,13 +26066,13 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        const float t0 = (((fabsf(q_0) < 9.536743e-07f)) ? (q_0*(q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f) + 1.0f) : (expf(q_0)));
+        const float t0 = (((fabsf(q_0) < 0x1p-20f)) ? (q_0*(q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f) + 1.0f) : (expf(q_0)));
         const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t1 + (q[0]*q[0]) <= 4.2949673e+09f))) {
+        if (!((t1 + (q[0]*q[0]) <= 0x1p+32f))) {
             qsf__exp_full(q, out, NULL);
             return;
         }
-        if (!((t1 <= 4.2949673e+09f))) {
+        if (!((t1 <= 0x1p+32f))) {
             qsf__exp_full(q, out, NULL);
             return;
         }
@@ -26103,11 +26104,11 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t1 + (q_0*q_0) <= 4.2949673e+09f))) {
+    if (!((t1 + (q_0*q_0) <= 0x1p+32f))) {
         qsf__exp_full(q, out, d_q);
         return;
     }
-    if (!((t1 <= 4.2949673e+09f))) {
+    if (!((t1 <= 0x1p+32f))) {
         qsf__exp_full(q, out, d_q);
         return;
     }
@@ -26168,7 +26169,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     const float t47 = t4 + t24*q[3];
     float t0, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63;
     /* tiny argument: series */
-    if ((fabsf(q[0]) < 9.536743e-07f)) {
+    if ((fabsf(q[0]) < 0x1p-20f)) {
         t0 = q[0]*(q[0]*((0.16666667f)*q[0] + 0.5f) + 1.0f) + 1.0f;
         const float t64 = q[0]*((0.16666667f)*q[0] + 0.5f) + 1.0f;
         const float t65 = t64 + q[0]*((0.33333334f)*q[0] + 0.5f);
@@ -26244,11 +26245,11 @@ void qsf_log(const float q[4], float out[4])
     const float q_3 = q[3];
     const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const float t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 4.2949673e+09f))) {
+    if (!((t1 <= 0x1p+32f))) {
         qsf__log_full(q, out, NULL);
         return;
     }
-    if (!((t1 <= 4.2949673e+09f) && (t1 >= 2.3283064e-10f))) {
+    if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
         qsf__log_full(q, out, NULL);
         return;
     }
@@ -26257,7 +26258,7 @@ void qsf_log(const float q[4], float out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
+        const float t5 = (((fabsf(t4) < 0x1p-20f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
         t3 = (0.5f)*t5;
     } else {
         t3 = (0.5f)*logf(t1);
@@ -26273,7 +26274,7 @@ void qsf_log(const float q[4], float out[4])
         t11 = 0.0f;
         t12 = 0.0f;
     } else {
-        const int t13 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
+        const int t13 = ((q[0] > 0.0f) && (q[0] > 40.0f*fabsf(q[1])) && (q[0] > 40.0f*fabsf(q[2])) && (q[0] > 40.0f*fabsf(q[3])));
         if (t13) {
             const float t14 = (q[1]/q[0]);
             const float t15 = (q[2]/q[0]);
@@ -26293,7 +26294,7 @@ void qsf_log(const float q[4], float out[4])
                 t12 = 0.0f;
             } else {
                 const int t21 = (!(t6 && t7 && t8));
-                const int t22 = (t21 || (q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f));
+                const int t22 = (t21 || (!isnan(q[0])));
                 /* v = 0, w NaN */
                 if (t22) {
                     const int t23 = (!t21);
@@ -26301,7 +26302,7 @@ void qsf_log(const float q[4], float out[4])
                     const float t25 = ((t23) ? (0.0f) : (q[2]));
                     const float t26 = ((t23) ? (0.0f) : (q[3]));
                     const float t27 = (t24*t24) + (t25*t25) + (t26*t26);
-                    if (!((t27 >= 2.3283064e-10f) && (t27 <= 4.2949673e+09f))) {
+                    if (!((t27 >= 0x1p-32f) && (t27 <= 0x1p+32f))) {
                         qsf__log_full(q, out, NULL);
                         return;
                     }
@@ -26350,11 +26351,11 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
     if (d_q == NULL) {
         const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
         const float t1 = t0 + (q_0*q_0);
-        if (!((t1 <= 4.2949673e+09f))) {
+        if (!((t1 <= 0x1p+32f))) {
             qsf__log_full(q, out, NULL);
             return;
         }
-        if (!((t1 <= 4.2949673e+09f) && (t1 >= 2.3283064e-10f))) {
+        if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
             qsf__log_full(q, out, NULL);
             return;
         }
@@ -26363,7 +26364,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t2) {
             const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-            const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
+            const float t5 = (((fabsf(t4) < 0x1p-20f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
             t3 = (0.5f)*t5;
         } else {
             t3 = (0.5f)*logf(t1);
@@ -26379,7 +26380,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
             t11 = 0.0f;
             t12 = 0.0f;
         } else {
-            const int t13 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
+            const int t13 = ((q[0] > 0.0f) && (q[0] > 40.0f*fabsf(q[1])) && (q[0] > 40.0f*fabsf(q[2])) && (q[0] > 40.0f*fabsf(q[3])));
             if (t13) {
                 const float t14 = (q[1]/q[0]);
                 const float t15 = (q[2]/q[0]);
@@ -26399,7 +26400,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                     t12 = 0.0f;
                 } else {
                     const int t21 = (!(t6 && t7 && t8));
-                    const int t22 = (t21 || (q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f));
+                    const int t22 = (t21 || (!isnan(q[0])));
                     /* v = 0, w NaN */
                     if (t22) {
                         const int t23 = (!t21);
@@ -26407,7 +26408,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                         const float t25 = ((t23) ? (0.0f) : (q[2]));
                         const float t26 = ((t23) ? (0.0f) : (q[3]));
                         const float t27 = (t24*t24) + (t25*t25) + (t26*t26);
-                        if (!((t27 >= 2.3283064e-10f) && (t27 <= 4.2949673e+09f))) {
+                        if (!((t27 >= 0x1p-32f) && (t27 <= 0x1p+32f))) {
                             qsf__log_full(q, out, NULL);
                             return;
                         }
@@ -26448,11 +26449,11 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
     }
     const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const float t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 4.2949673e+09f))) {
+    if (!((t1 <= 0x1p+32f))) {
         qsf__log_full(q, out, d_q);
         return;
     }
-    if (!((t1 <= 4.2949673e+09f) && (t1 >= 2.3283064e-10f))) {
+    if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
         qsf__log_full(q, out, d_q);
         return;
     }
@@ -26480,7 +26481,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
         t46 = 0.0f;
         t47 = 0.0f;
     } else {
-        const int t13 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+        const int t13 = ((q_0 > 0.0f) && (q_0 > 40.0f*fabsf(q_1)) && (q_0 > 40.0f*fabsf(q_2)) && (q_0 > 40.0f*fabsf(q_3)));
         if (t13) {
             const float t14 = (q_1/q_0);
             const float t15 = (q_2/q_0);
@@ -26541,7 +26542,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                 t47 = 0.0f;
             } else {
                 const int t21 = (!(t6 && t7 && t8));
-                const int t22 = (t21 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                const int t22 = (t21 || (!isnan(q_0)));
                 /* v = 0, w NaN */
                 if (t22) {
                     const int t23 = (!t21);
@@ -26549,7 +26550,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                     const float t25 = ((t23) ? (0.0f) : (q_2));
                     const float t26 = ((t23) ? (0.0f) : (q_3));
                     const float t27 = (t24*t24) + (t25*t25) + (t26*t26);
-                    if (!((t27 >= 2.3283064e-10f) && (t27 <= 4.2949673e+09f))) {
+                    if (!((t27 >= 0x1p-32f) && (t27 <= 0x1p+32f))) {
                         qsf__log_full(q, out, d_q);
                         return;
                     }
@@ -26654,7 +26655,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
         const float t4 = t0 + (q[0] - 1.0f)*(q[0] + 1.0f);
         float t5;
         /* tiny argument: series */
-        if ((fabsf(t4) < 9.536743e-07f)) {
+        if ((fabsf(t4) < 0x1p-20f)) {
             t5 = t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)));
             const float t104 = (0.5f)*t4;
             const float t105 = t4*(0.33333334f - 0.25f*t4);
@@ -26715,11 +26716,11 @@ void qsf_power(const float q[4], float t, float out[4])
     }
     const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const float t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 4.2949673e+09f))) {
+    if (!((t1 <= 0x1p+32f))) {
         qsf__power_full(q, t, out, NULL, NULL);
         return;
     }
-    if (!((t1 <= 4.2949673e+09f) && (t1 >= 2.3283064e-10f))) {
+    if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
         qsf__power_full(q, t, out, NULL, NULL);
         return;
     }
@@ -26728,14 +26729,14 @@ void qsf_power(const float q[4], float t, float out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
+        const float t5 = (((fabsf(t4) < 0x1p-20f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
         t3 = (0.5f)*t5;
     } else {
         t3 = (0.5f)*logf(t1);
     }
     const float t6 = t3*t;
-    const float t7 = (((fabsf(t6) < 9.536743e-07f)) ? (t6*(t6*((0.16666667f)*t6 + 0.5f) + 1.0f) + 1.0f) : (expf(t6)));
-    const int t8 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
+    const float t7 = (((fabsf(t6) < 0x1p-20f)) ? (t6*(t6*((0.16666667f)*t6 + 0.5f) + 1.0f) + 1.0f) : (expf(t6)));
+    const int t8 = ((q[0] > 0.0f) && (q[0] > 40.0f*fabsf(q[1])) && (q[0] > 40.0f*fabsf(q[2])) && (q[0] > 40.0f*fabsf(q[3])));
     float t9, t10, t11, t12;
     if (t8) {
         const float t13 = (q[1]/q[0]);
@@ -26768,7 +26769,7 @@ void qsf_power(const float q[4], float t, float out[4])
         const float t28 = ((t26) ? (0.0f) : (q[2]));
         const float t29 = ((t26) ? (0.0f) : (q[3]));
         const float t30 = (t27*t27) + (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__power_full(q, t, out, NULL, NULL);
             return;
         }
@@ -26827,11 +26828,11 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         }
         const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
         const float t1 = t0 + (q_0*q_0);
-        if (!((t1 <= 4.2949673e+09f))) {
+        if (!((t1 <= 0x1p+32f))) {
             qsf__power_full(q, t, out, NULL, NULL);
             return;
         }
-        if (!((t1 <= 4.2949673e+09f) && (t1 >= 2.3283064e-10f))) {
+        if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
             qsf__power_full(q, t, out, NULL, NULL);
             return;
         }
@@ -26840,14 +26841,14 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t2) {
             const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-            const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
+            const float t5 = (((fabsf(t4) < 0x1p-20f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
             t3 = (0.5f)*t5;
         } else {
             t3 = (0.5f)*logf(t1);
         }
         const float t6 = t3*t;
-        const float t7 = (((fabsf(t6) < 9.536743e-07f)) ? (t6*(t6*((0.16666667f)*t6 + 0.5f) + 1.0f) + 1.0f) : (expf(t6)));
-        const int t8 = ((q[0] > 0.0f) && (q[0] > 4e+01f*fabsf(q[1])) && (q[0] > 4e+01f*fabsf(q[2])) && (q[0] > 4e+01f*fabsf(q[3])));
+        const float t7 = (((fabsf(t6) < 0x1p-20f)) ? (t6*(t6*((0.16666667f)*t6 + 0.5f) + 1.0f) + 1.0f) : (expf(t6)));
+        const int t8 = ((q[0] > 0.0f) && (q[0] > 40.0f*fabsf(q[1])) && (q[0] > 40.0f*fabsf(q[2])) && (q[0] > 40.0f*fabsf(q[3])));
         float t9, t10, t11, t12;
         if (t8) {
             const float t13 = (q[1]/q[0]);
@@ -26880,7 +26881,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
             const float t28 = ((t26) ? (0.0f) : (q[2]));
             const float t29 = ((t26) ? (0.0f) : (q[3]));
             const float t30 = (t27*t27) + (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__power_full(q, t, out, NULL, NULL);
                 return;
             }
@@ -26931,16 +26932,16 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     }
     const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const float t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 4.2949673e+09f))) {
+    if (!((t1 <= 0x1p+32f))) {
         qsf__power_full(q, t, out, d_q, d_t);
         return;
     }
-    if (!((t1 <= 4.2949673e+09f) && (t1 >= 2.3283064e-10f))) {
+    if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
         qsf__power_full(q, t, out, d_q, d_t);
         return;
     }
     const int t2 = ((t1 > 0.5f) && (t1 < 2.0f));
-    const int t8 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+    const int t8 = ((q_0 > 0.0f) && (q_0 > 40.0f*fabsf(q_1)) && (q_0 > 40.0f*fabsf(q_2)) && (q_0 > 40.0f*fabsf(q_3)));
     const float t46 = 2.0f*q_0;
     const float t47 = 2.0f*q_1;
     const float t48 = 2.0f*q_2;
@@ -26951,7 +26952,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
         float t5;
         /* tiny argument: series */
-        if ((fabsf(t4) < 9.536743e-07f)) {
+        if ((fabsf(t4) < 0x1p-20f)) {
             t5 = t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)));
             const float t54 = (0.5f)*t4;
             const float t55 = t4*(0.33333334f - 0.25f*t4);
@@ -26984,7 +26985,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     const float t62 = t53*t;
     float t7, t63, t64, t65, t66, t67;
     /* tiny argument: series */
-    if ((fabsf(t6) < 9.536743e-07f)) {
+    if ((fabsf(t6) < 0x1p-20f)) {
         t7 = t6*(t6*((0.16666667f)*t6 + 0.5f) + 1.0f) + 1.0f;
         const float t68 = t6*((0.16666667f)*t6 + 0.5f) + t6*((0.33333334f)*t6 + 0.5f) + 1.0f;
         t63 = t59*t68;
@@ -27138,7 +27139,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         const float t28 = ((t26) ? (0.0f) : (q[2]));
         const float t29 = ((t26) ? (0.0f) : (q[3]));
         const float t30 = (t27*t27) + (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__power_full(q, t, out, d_q, d_t);
             return;
         }
@@ -27281,7 +27282,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     const float p_1 = p[1];
     const float p_2 = p[2];
     const float p_3 = p[3];
-    if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
+    if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+32f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
@@ -27296,7 +27297,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
         t5 = 3.1415927f;
         t6 = 0.0f;
     } else {
-        const int t7 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+        const int t7 = ((q_0 > 0.0f) && (q_0 > 40.0f*fabsf(q_1)) && (q_0 > 40.0f*fabsf(q_2)) && (q_0 > 40.0f*fabsf(q_3)));
         if (t7) {
             const float t8 = (q_3/q_0);
             const float t9 = (q_1/q_0);
@@ -27316,7 +27317,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
                 t6 = 0.0f;
             } else {
                 const int t15 = (!(t0 && t1 && t2));
-                const int t16 = (t15 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                const int t16 = (t15 || (!isnan(q_0)));
                 /* v = 0, w NaN */
                 if (t16) {
                     const int t17 = (!t15);
@@ -27324,7 +27325,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
                     const float t19 = ((t17) ? (1.0f) : (q_1));
                     const float t20 = ((t17) ? (0.0f) : (q_2));
                     const float t21 = (t19*t19) + (t20*t20) + (t18*t18);
-                    if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+                    if (!((t21 >= 0x1p-32f) && (t21 <= 0x1p+32f))) {
                         qsf__power_quat_full(q, p, out, NULL, NULL);
                         return;
                     }
@@ -27359,11 +27360,11 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     }
     const float t30 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
     const float t31 = t30 + (q[0]*q[0]);
-    if (!((t31 <= 4.2949673e+09f))) {
+    if (!((t31 <= 0x1p+32f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    if (!((t31 <= 4.2949673e+09f) && (t31 >= 2.3283064e-10f))) {
+    if (!((t31 <= 0x1p+32f) && (t31 >= 0x1p-32f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
@@ -27372,7 +27373,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t32) {
         const float t34 = t30 + (q[0] - 1.0f)*(q[0] + 1.0f);
-        const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(1.0f - t34*(0.5f - t34*(0.33333334f - 0.25f*t34)))) : (log1pf(t34)));
+        const float t35 = (((fabsf(t34) < 0x1p-20f)) ? (t34*(1.0f - t34*(0.5f - t34*(0.33333334f - 0.25f*t34)))) : (log1pf(t34)));
         t33 = (0.5f)*t35;
     } else {
         t33 = (0.5f)*logf(t31);
@@ -27380,7 +27381,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     const float t36 = t33*p[0] - t4*p[3];
     const float t37 = t5*p[1] + t6*p[2];
     const float t38 = t36 - t37;
-    const float t39 = (((fabsf(t38) < 9.536743e-07f)) ? (t38*(t38*((0.16666667f)*t38 + 0.5f) + 1.0f) + 1.0f) : (expf(t38)));
+    const float t39 = (((fabsf(t38) < 0x1p-20f)) ? (t38*(t38*((0.16666667f)*t38 + 0.5f) + 1.0f) + 1.0f) : (expf(t38)));
     const float t40 = t33*p[1] - t4*p[2];
     const float t41 = t5*p[0] + t6*p[3];
     const float t42 = t40 + t41;
@@ -27391,7 +27392,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     const float t47 = t5*p[2] - t6*p[1];
     const float t48 = t46 + t47;
     const float t49 = (t42*t42) + (t45*t45) + (t48*t48);
-    if (!((t49 <= 4.2949673e+09f))) {
+    if (!((t49 <= 0x1p+32f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
@@ -27434,7 +27435,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     const float p_2 = p[2];
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
+        if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+32f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
@@ -27449,7 +27450,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
             t5 = 3.1415927f;
             t6 = 0.0f;
         } else {
-            const int t7 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+            const int t7 = ((q_0 > 0.0f) && (q_0 > 40.0f*fabsf(q_1)) && (q_0 > 40.0f*fabsf(q_2)) && (q_0 > 40.0f*fabsf(q_3)));
             if (t7) {
                 const float t8 = (q_3/q_0);
                 const float t9 = (q_1/q_0);
@@ -27469,7 +27470,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                     t6 = 0.0f;
                 } else {
                     const int t15 = (!(t0 && t1 && t2));
-                    const int t16 = (t15 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                    const int t16 = (t15 || (!isnan(q_0)));
                     /* v = 0, w NaN */
                     if (t16) {
                         const int t17 = (!t15);
@@ -27477,7 +27478,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                         const float t19 = ((t17) ? (1.0f) : (q_1));
                         const float t20 = ((t17) ? (0.0f) : (q_2));
                         const float t21 = (t19*t19) + (t20*t20) + (t18*t18);
-                        if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+                        if (!((t21 >= 0x1p-32f) && (t21 <= 0x1p+32f))) {
                             qsf__power_quat_full(q, p, out, NULL, NULL);
                             return;
                         }
@@ -27512,11 +27513,11 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         }
         const float t30 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
         const float t31 = t30 + (q[0]*q[0]);
-        if (!((t31 <= 4.2949673e+09f))) {
+        if (!((t31 <= 0x1p+32f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        if (!((t31 <= 4.2949673e+09f) && (t31 >= 2.3283064e-10f))) {
+        if (!((t31 <= 0x1p+32f) && (t31 >= 0x1p-32f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
@@ -27525,7 +27526,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t32) {
             const float t34 = t30 + (q[0] - 1.0f)*(q[0] + 1.0f);
-            const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(1.0f - t34*(0.5f - t34*(0.33333334f - 0.25f*t34)))) : (log1pf(t34)));
+            const float t35 = (((fabsf(t34) < 0x1p-20f)) ? (t34*(1.0f - t34*(0.5f - t34*(0.33333334f - 0.25f*t34)))) : (log1pf(t34)));
             t33 = (0.5f)*t35;
         } else {
             t33 = (0.5f)*logf(t31);
@@ -27533,7 +27534,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const float t36 = t33*p[0] - t4*p[3];
         const float t37 = t5*p[1] + t6*p[2];
         const float t38 = t36 - t37;
-        const float t39 = (((fabsf(t38) < 9.536743e-07f)) ? (t38*(t38*((0.16666667f)*t38 + 0.5f) + 1.0f) + 1.0f) : (expf(t38)));
+        const float t39 = (((fabsf(t38) < 0x1p-20f)) ? (t38*(t38*((0.16666667f)*t38 + 0.5f) + 1.0f) + 1.0f) : (expf(t38)));
         const float t40 = t33*p[1] - t4*p[2];
         const float t41 = t5*p[0] + t6*p[3];
         const float t42 = t40 + t41;
@@ -27544,7 +27545,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const float t47 = t5*p[2] - t6*p[1];
         const float t48 = t46 + t47;
         const float t49 = (t42*t42) + (t45*t45) + (t48*t48);
-        if (!((t49 <= 4.2949673e+09f))) {
+        if (!((t49 <= 0x1p+32f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
@@ -27575,7 +27576,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         out[3] = t63;
         return;
     }
-    if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
+    if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+32f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
@@ -27602,7 +27603,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         t74 = 0.0f;
         t75 = 0.0f;
     } else {
-        const int t7 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+        const int t7 = ((q_0 > 0.0f) && (q_0 > 40.0f*fabsf(q_1)) && (q_0 > 40.0f*fabsf(q_2)) && (q_0 > 40.0f*fabsf(q_3)));
         if (t7) {
             const float t8 = (q_3/q_0);
             const float t9 = (q_1/q_0);
@@ -27663,7 +27664,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                 t75 = 0.0f;
             } else {
                 const int t15 = (!(t0 && t1 && t2));
-                const int t16 = (t15 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                const int t16 = (t15 || (!isnan(q_0)));
                 /* v = 0, w NaN */
                 if (t16) {
                     const int t17 = (!t15);
@@ -27671,7 +27672,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                     const float t19 = ((t17) ? (1.0f) : (q_1));
                     const float t20 = ((t17) ? (0.0f) : (q_2));
                     const float t21 = (t19*t19) + (t20*t20) + (t18*t18);
-                    if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+                    if (!((t21 >= 0x1p-32f) && (t21 <= 0x1p+32f))) {
                         qsf__power_quat_full(q, p, out, d_q, d_p);
                         return;
                     }
@@ -27768,11 +27769,11 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     }
     const float t30 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
     const float t31 = t30 + (q[0]*q[0]);
-    if (!((t31 <= 4.2949673e+09f))) {
+    if (!((t31 <= 0x1p+32f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    if (!((t31 <= 4.2949673e+09f) && (t31 >= 2.3283064e-10f))) {
+    if (!((t31 <= 0x1p+32f) && (t31 >= 0x1p-32f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
@@ -27803,7 +27804,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const float t34 = t30 + (q[0] - 1.0f)*(q[0] + 1.0f);
         float t35;
         /* tiny argument: series */
-        if ((fabsf(t34) < 9.536743e-07f)) {
+        if ((fabsf(t34) < 0x1p-20f)) {
             t35 = t34*(1.0f - t34*(0.5f - t34*(0.33333334f - 0.25f*t34)));
             const float t144 = (0.5f)*t34;
             const float t145 = t34*(0.33333334f - 0.25f*t34);
@@ -27838,7 +27839,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     const float t46 = t4*p[0] + t33*p[3];
     const float t48 = t46 + t47;
     const float t49 = (t42*t42) + (t45*t45) + (t48*t48);
-    if (!((t49 <= 4.2949673e+09f))) {
+    if (!((t49 <= 0x1p+32f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
@@ -28027,7 +28028,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     const float t298 = t48*t215 + t276;
     float t39, t299, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311, t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325, t326, t327, t328, t329, t330;
     /* tiny argument: series */
-    if ((fabsf(t38) < 9.536743e-07f)) {
+    if ((fabsf(t38) < 0x1p-20f)) {
         t39 = t38*(t38*((0.16666667f)*t38 + 0.5f) + 1.0f) + 1.0f;
         const float t331 = t38*((0.16666667f)*t38 + 0.5f) + 1.0f;
         const float t332 = t38*t331 + 1.0f;
@@ -28157,7 +28158,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
     const float q1_1 = q1[1];
     const float q1_2 = q1[2];
     const float q1_3 = q1[3];
-    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 0x1p+32f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 0x1p+32f) && (fabsf(t) <= 65536.0f))) {
         qsf__slerp_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
@@ -28175,7 +28176,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
     const float t11 = t9 + t10;
     const float t12 = (t8*t8) + (t11*t11) + (t5*t5);
     const float t13 = (t2*t2) + t12;
-    if (!((t13 <= 4.2949673e+09f) && (t13 >= 2.3283064e-10f))) {
+    if (!((t13 <= 0x1p+32f) && (t13 >= 0x1p-32f))) {
         qsf__slerp_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
@@ -28184,14 +28185,14 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t14) {
         const float t16 = t12 + (t2 - 1.0f)*(t2 + 1.0f);
-        const float t17 = (((fabsf(t16) < 9.536743e-07f)) ? (t16*(1.0f - t16*(0.5f - t16*(0.33333334f - 0.25f*t16)))) : (log1pf(t16)));
+        const float t17 = (((fabsf(t16) < 0x1p-20f)) ? (t16*(1.0f - t16*(0.5f - t16*(0.33333334f - 0.25f*t16)))) : (log1pf(t16)));
         t15 = (0.5f)*t17;
     } else {
         t15 = (0.5f)*logf(t13);
     }
     const float t18 = t15*t;
-    const float t19 = (((fabsf(t18) < 9.536743e-07f)) ? (t18*(t18*((0.16666667f)*t18 + 0.5f) + 1.0f) + 1.0f) : (expf(t18)));
-    const int t20 = ((t2 > 0.0f) && (t2 > 4e+01f*fabsf(t8)) && (t2 > 4e+01f*fabsf(t11)) && (t2 > 4e+01f*fabsf(t5)));
+    const float t19 = (((fabsf(t18) < 0x1p-20f)) ? (t18*(t18*((0.16666667f)*t18 + 0.5f) + 1.0f) + 1.0f) : (expf(t18)));
+    const int t20 = ((t2 > 0.0f) && (t2 > 40.0f*fabsf(t8)) && (t2 > 40.0f*fabsf(t11)) && (t2 > 40.0f*fabsf(t5)));
     float t21, t22, t23, t24;
     if (t20) {
         const float t25 = (t5/t2);
@@ -28224,7 +28225,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
         const float t40 = ((t38) ? (0.0f) : (t8));
         const float t41 = ((t38) ? (0.0f) : (t11));
         const float t42 = (t39*t39) + (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__slerp_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
@@ -28289,7 +28290,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     const float q1_2 = q1[2];
     const float q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_t == NULL) {
-        if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+        if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 0x1p+32f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 0x1p+32f) && (fabsf(t) <= 65536.0f))) {
             qsf__slerp_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
@@ -28307,7 +28308,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t11 = t9 + t10;
         const float t12 = (t8*t8) + (t11*t11) + (t5*t5);
         const float t13 = (t2*t2) + t12;
-        if (!((t13 <= 4.2949673e+09f) && (t13 >= 2.3283064e-10f))) {
+        if (!((t13 <= 0x1p+32f) && (t13 >= 0x1p-32f))) {
             qsf__slerp_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
@@ -28316,14 +28317,14 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t14) {
             const float t16 = t12 + (t2 - 1.0f)*(t2 + 1.0f);
-            const float t17 = (((fabsf(t16) < 9.536743e-07f)) ? (t16*(1.0f - t16*(0.5f - t16*(0.33333334f - 0.25f*t16)))) : (log1pf(t16)));
+            const float t17 = (((fabsf(t16) < 0x1p-20f)) ? (t16*(1.0f - t16*(0.5f - t16*(0.33333334f - 0.25f*t16)))) : (log1pf(t16)));
             t15 = (0.5f)*t17;
         } else {
             t15 = (0.5f)*logf(t13);
         }
         const float t18 = t15*t;
-        const float t19 = (((fabsf(t18) < 9.536743e-07f)) ? (t18*(t18*((0.16666667f)*t18 + 0.5f) + 1.0f) + 1.0f) : (expf(t18)));
-        const int t20 = ((t2 > 0.0f) && (t2 > 4e+01f*fabsf(t8)) && (t2 > 4e+01f*fabsf(t11)) && (t2 > 4e+01f*fabsf(t5)));
+        const float t19 = (((fabsf(t18) < 0x1p-20f)) ? (t18*(t18*((0.16666667f)*t18 + 0.5f) + 1.0f) + 1.0f) : (expf(t18)));
+        const int t20 = ((t2 > 0.0f) && (t2 > 40.0f*fabsf(t8)) && (t2 > 40.0f*fabsf(t11)) && (t2 > 40.0f*fabsf(t5)));
         float t21, t22, t23, t24;
         if (t20) {
             const float t25 = (t5/t2);
@@ -28356,7 +28357,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
             const float t40 = ((t38) ? (0.0f) : (t8));
             const float t41 = ((t38) ? (0.0f) : (t11));
             const float t42 = (t39*t39) + (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__slerp_full(q0, q1, t, out, NULL, NULL, NULL);
                 return;
             }
@@ -28409,7 +28410,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         out[3] = t64 + t65;
         return;
     }
-    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 0x1p+32f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 0x1p+32f) && (fabsf(t) <= 65536.0f))) {
         qsf__slerp_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
@@ -28427,12 +28428,12 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     const float t11 = t9 + t10;
     const float t12 = (t8*t8) + (t11*t11) + (t5*t5);
     const float t13 = (t2*t2) + t12;
-    if (!((t13 <= 4.2949673e+09f) && (t13 >= 2.3283064e-10f))) {
+    if (!((t13 <= 0x1p+32f) && (t13 >= 0x1p-32f))) {
         qsf__slerp_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
     const int t14 = ((t13 > 0.5f) && (t13 < 2.0f));
-    const int t20 = ((t2 > 0.0f) && (t2 > 4e+01f*fabsf(t8)) && (t2 > 4e+01f*fabsf(t11)) && (t2 > 4e+01f*fabsf(t5)));
+    const int t20 = ((t2 > 0.0f) && (t2 > 40.0f*fabsf(t8)) && (t2 > 40.0f*fabsf(t11)) && (t2 > 40.0f*fabsf(t5)));
     const float t66 = 2.0f*t8;
     const float t67 = 2.0f*t2;
     const float t68 = 2.0f*t5;
@@ -28443,7 +28444,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t16 = t12 + (t2 - 1.0f)*(t2 + 1.0f);
         float t17;
         /* tiny argument: series */
-        if ((fabsf(t16) < 9.536743e-07f)) {
+        if ((fabsf(t16) < 0x1p-20f)) {
             t17 = t16*(1.0f - t16*(0.5f - t16*(0.33333334f - 0.25f*t16)));
             const float t74 = (0.5f)*t16;
             const float t75 = t16*(0.33333334f - 0.25f*t16);
@@ -28476,7 +28477,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     const float t82 = t73*t;
     float t19, t83, t84, t85, t86, t87;
     /* tiny argument: series */
-    if ((fabsf(t18) < 9.536743e-07f)) {
+    if ((fabsf(t18) < 0x1p-20f)) {
         t19 = t18*(t18*((0.16666667f)*t18 + 0.5f) + 1.0f) + 1.0f;
         const float t88 = t18*((0.16666667f)*t18 + 0.5f) + t18*((0.33333334f)*t18 + 0.5f) + 1.0f;
         t83 = t79*t88;
@@ -28630,7 +28631,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t40 = ((t38) ? (0.0f) : (t8));
         const float t41 = ((t38) ? (0.0f) : (t11));
         const float t42 = (t39*t39) + (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__slerp_full(q0, q1, t, out, d_q0, d_q1, d_t);
             return;
         }
@@ -28891,24 +28892,24 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     const float t2 = t0 + t1;
     const int t3 = (t2 < 0.0f);
     const float t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
-    if (!((t4 <= 4.2949673e+09f))) {
+    if (!((t4 <= 0x1p+32f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
     const float t5 = (q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3);
-    if (!((t5 <= 4.2949673e+09f))) {
+    if (!((t5 <= 0x1p+32f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
     const float t6 = t4*t5;
-    if (!((t6 <= 4.2949673e+09f) && (t6 >= 2.3283064e-10f))) {
+    if (!((t6 <= 0x1p+32f) && (t6 >= 0x1p-32f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
         return;
     }
     const float t7 = t6 - 1.0f;
     float t8;
     /* |q|^2 near 1: binomial series */
-    if (((fabsf(t7) < 6.1035156e-05f) && (fabsf(t7*t) < 6.1035156e-05f))) {
+    if (((fabsf(t7) < 0x1p-14f) && (fabsf(t7*t) < 0x1p-14f))) {
         const float t9 = (0.5f)*t;
         t8 = t7*t9*((0.5f)*t7*(t9 - 1.0f)*((0.33333334f)*t7*(t9 - 2.0f) + 1.0f) + 1.0f) + 1.0f;
     } else {
@@ -28916,13 +28917,13 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
         float t11;
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t10) {
-            const float t12 = (((fabsf(t7) < 9.536743e-07f)) ? (t7*(1.0f - t7*(0.5f - t7*(0.33333334f - 0.25f*t7)))) : (log1pf(t7)));
+            const float t12 = (((fabsf(t7) < 0x1p-20f)) ? (t7*(1.0f - t7*(0.5f - t7*(0.33333334f - 0.25f*t7)))) : (log1pf(t7)));
             t11 = (0.5f)*t12;
         } else {
             t11 = (0.5f)*logf(t6);
         }
         const float t13 = t11*t;
-        t8 = (((fabsf(t13) < 9.536743e-07f)) ? (t13*(t13*((0.16666667f)*t13 + 0.5f) + 1.0f) + 1.0f) : (expf(t13)));
+        t8 = (((fabsf(t13) < 0x1p-20f)) ? (t13*(t13*((0.16666667f)*t13 + 0.5f) + 1.0f) + 1.0f) : (expf(t13)));
     }
     const float t14 = (0.25f)*t6;
     const float t15 = ((t3) ? (-t2) : (t2));
@@ -29011,24 +29012,24 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t2 = t0 + t1;
         const int t3 = (t2 < 0.0f);
         const float t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
-        if (!((t4 <= 4.2949673e+09f))) {
+        if (!((t4 <= 0x1p+32f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
         const float t5 = (q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3);
-        if (!((t5 <= 4.2949673e+09f))) {
+        if (!((t5 <= 0x1p+32f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
         const float t6 = t4*t5;
-        if (!((t6 <= 4.2949673e+09f) && (t6 >= 2.3283064e-10f))) {
+        if (!((t6 <= 0x1p+32f) && (t6 >= 0x1p-32f))) {
             qsf__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
         const float t7 = t6 - 1.0f;
         float t8;
         /* |q|^2 near 1: binomial series */
-        if (((fabsf(t7) < 6.1035156e-05f) && (fabsf(t7*t) < 6.1035156e-05f))) {
+        if (((fabsf(t7) < 0x1p-14f) && (fabsf(t7*t) < 0x1p-14f))) {
             const float t9 = (0.5f)*t;
             t8 = t7*t9*((0.5f)*t7*(t9 - 1.0f)*((0.33333334f)*t7*(t9 - 2.0f) + 1.0f) + 1.0f) + 1.0f;
         } else {
@@ -29036,13 +29037,13 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
             float t11;
             /* |q| near 1: log1p keeps ln|q| exact */
             if (t10) {
-                const float t12 = (((fabsf(t7) < 9.536743e-07f)) ? (t7*(1.0f - t7*(0.5f - t7*(0.33333334f - 0.25f*t7)))) : (log1pf(t7)));
+                const float t12 = (((fabsf(t7) < 0x1p-20f)) ? (t7*(1.0f - t7*(0.5f - t7*(0.33333334f - 0.25f*t7)))) : (log1pf(t7)));
                 t11 = (0.5f)*t12;
             } else {
                 t11 = (0.5f)*logf(t6);
             }
             const float t13 = t11*t;
-            t8 = (((fabsf(t13) < 9.536743e-07f)) ? (t13*(t13*((0.16666667f)*t13 + 0.5f) + 1.0f) + 1.0f) : (expf(t13)));
+            t8 = (((fabsf(t13) < 0x1p-20f)) ? (t13*(t13*((0.16666667f)*t13 + 0.5f) + 1.0f) + 1.0f) : (expf(t13)));
         }
         const float t14 = (0.25f)*t6;
         const float t15 = ((t3) ? (-t2) : (t2));
@@ -29119,24 +29120,24 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     const float t2 = t0 + t1;
     const int t3 = (t2 < 0.0f);
     const float t4 = (q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3);
-    if (!((t4 <= 4.2949673e+09f))) {
+    if (!((t4 <= 0x1p+32f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
     const float t5 = (q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3);
-    if (!((t5 <= 4.2949673e+09f))) {
+    if (!((t5 <= 0x1p+32f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
     const float t6 = t4*t5;
-    if (!((t6 <= 4.2949673e+09f) && (t6 >= 2.3283064e-10f))) {
+    if (!((t6 <= 0x1p+32f) && (t6 >= 0x1p-32f))) {
         qsf__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
     const float t7 = t6 - 1.0f;
     float t8, t49, t50, t51;
     /* |q|^2 near 1: binomial series */
-    if (((fabsf(t7) < 6.1035156e-05f) && (fabsf(t7*t) < 6.1035156e-05f))) {
+    if (((fabsf(t7) < 0x1p-14f) && (fabsf(t7*t) < 0x1p-14f))) {
         const float t9 = (0.5f)*t;
         t8 = t7*t9*((0.5f)*t7*(t9 - 1.0f)*((0.33333334f)*t7*(t9 - 2.0f) + 1.0f) + 1.0f) + 1.0f;
         const float t52 = t7*t;
@@ -29157,7 +29158,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         if (t10) {
             float t12;
             /* tiny argument: series */
-            if ((fabsf(t7) < 9.536743e-07f)) {
+            if ((fabsf(t7) < 0x1p-20f)) {
                 t12 = t7*(1.0f - t7*(0.5f - t7*(0.33333334f - 0.25f*t7)));
                 const float t62 = (0.5f)*t7;
                 const float t63 = t7*(0.33333334f - 0.25f*t7);
@@ -29181,7 +29182,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t67 = t60*t;
         const float t68 = t61*t;
         /* tiny argument: series */
-        if ((fabsf(t13) < 9.536743e-07f)) {
+        if ((fabsf(t13) < 0x1p-20f)) {
             t8 = t13*(t13*((0.16666667f)*t13 + 0.5f) + 1.0f) + 1.0f;
             const float t69 = t13*((0.16666667f)*t13 + 0.5f) + t13*((0.33333334f)*t13 + 0.5f) + 1.0f;
             t49 = t67*t69;
@@ -29467,7 +29468,7 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
     const float q1_2 = q1[2];
     const float q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_t == NULL) {
-        if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+        if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 0x1p+32f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 0x1p+32f) && (fabsf(t) <= 65536.0f))) {
             qsf__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
@@ -29485,7 +29486,7 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
         const float t11 = q0_2*q1_1 - q0_1*q1_2;
         const float t12 = t10 + t11;
         const float t13 = (t9*t9) + (t12*t12) + (t2*t2);
-        const int t14 = (t13 < 1.5258789e-05f);
+        const int t14 = (t13 < 0x1p-16f);
         const float t15 = t6*t5;
         float t16;
         /* small angle: series, exact at 0 */
@@ -29503,7 +29504,7 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
         const float t23 = t12*t20;
         const float t24 = (t21*t21) + (t22*t22) + (t23*t23);
         const float t25 = t24*(t*t);
-        const int t26 = (t25 < 1.5258789e-05f);
+        const int t26 = (t25 < 0x1p-16f);
         float t27, t28;
         /* small angle: series, exact at 0 */
         if (t26) {
@@ -29536,7 +29537,7 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
         out[3] = t44 + t45;
         return;
     }
-    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
+    if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 0x1p+32f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 0x1p+32f) && (fabsf(t) <= 65536.0f))) {
         qsf__slerp_shortest_with_tangent_jacobians_full(q0, q1, t, out, d_q0, d_q1, d_t);
         return;
     }
@@ -29554,7 +29555,7 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
     const float t11 = q0_2*q1_1 - q0_1*q1_2;
     const float t12 = t10 + t11;
     const float t13 = (t9*t9) + (t12*t12) + (t2*t2);
-    const int t14 = (t13 < 1.5258789e-05f);
+    const int t14 = (t13 < 0x1p-16f);
     const float t15 = t6*t5;
     float t16, t46, t47;
     /* small angle: series, exact at 0 */
@@ -29578,7 +29579,7 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
     const float t23 = t12*t20;
     const float t24 = (t21*t21) + (t22*t22) + (t23*t23);
     const float t25 = t24*(t*t);
-    const int t26 = (t25 < 1.5258789e-05f);
+    const int t26 = (t25 < 0x1p-16f);
     const float t50 = ((t26) ? (1.0f) : (t25));
     float t27, t28;
     /* small angle: series, exact at 0 */
@@ -30128,7 +30129,7 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_body_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -30137,7 +30138,7 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
     const float t2 = t0*omega_1;
     const float t3 = t0*omega_2;
     const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 4.2949673e+09f))) {
+    if (!((t4 <= 0x1p+32f))) {
         qsf__integrate_body_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -30183,7 +30184,7 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL && d_dt == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
             qsf__integrate_body_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -30192,7 +30193,7 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
         const float t2 = t0*omega_1;
         const float t3 = t0*omega_2;
         const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-        if (!((t4 <= 4.2949673e+09f))) {
+        if (!((t4 <= 0x1p+32f))) {
             qsf__integrate_body_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -30227,7 +30228,7 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
         out[3] = t21 + t22;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -30236,7 +30237,7 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     const float t2 = t0*omega_1;
     const float t3 = t0*omega_2;
     const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 4.2949673e+09f))) {
+    if (!((t4 <= 0x1p+32f))) {
         qsf__integrate_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -30406,7 +30407,7 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL && d_dt == NULL) {
-        if (!(((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+        if (!(((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
             qsf__integrate_body_with_tangent_jacobians_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -30415,7 +30416,7 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
         const float t2 = t0*omega_1;
         const float t3 = t0*omega_2;
         const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-        if (!((t4 <= 4.2949673e+09f))) {
+        if (!((t4 <= 0x1p+32f))) {
             qsf__integrate_body_with_tangent_jacobians_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -30450,7 +30451,7 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
         out[3] = t21 + t22;
         return;
     }
-    if (!(((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_body_with_tangent_jacobians_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -30459,7 +30460,7 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
     const float t2 = t0*omega_1;
     const float t3 = t0*omega_2;
     const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 4.2949673e+09f))) {
+    if (!((t4 <= 0x1p+32f))) {
         qsf__integrate_body_with_tangent_jacobians_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -30596,7 +30597,7 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_world_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -30605,7 +30606,7 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
     const float t2 = t0*omega_1;
     const float t3 = t0*omega_2;
     const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 4.2949673e+09f))) {
+    if (!((t4 <= 0x1p+32f))) {
         qsf__integrate_world_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -30651,7 +30652,7 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL && d_dt == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
             qsf__integrate_world_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -30660,7 +30661,7 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
         const float t2 = t0*omega_1;
         const float t3 = t0*omega_2;
         const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-        if (!((t4 <= 4.2949673e+09f))) {
+        if (!((t4 <= 0x1p+32f))) {
             qsf__integrate_world_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -30695,7 +30696,7 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
         out[3] = t21 + t22;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -30704,7 +30705,7 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
     const float t2 = t0*omega_1;
     const float t3 = t0*omega_2;
     const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 4.2949673e+09f))) {
+    if (!((t4 <= 0x1p+32f))) {
         qsf__integrate_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -30878,7 +30879,7 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL && d_dt == NULL) {
-        if (!(((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+        if (!(((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
             qsf__integrate_world_with_tangent_jacobians_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -30887,7 +30888,7 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
         const float t2 = t0*omega_1;
         const float t3 = t0*omega_2;
         const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-        if (!((t4 <= 4.2949673e+09f))) {
+        if (!((t4 <= 0x1p+32f))) {
             qsf__integrate_world_with_tangent_jacobians_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -30922,7 +30923,7 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
         out[3] = t21 + t22;
         return;
     }
-    if (!(((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_world_with_tangent_jacobians_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -30931,7 +30932,7 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     const float t2 = t0*omega_1;
     const float t3 = t0*omega_2;
     const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 4.2949673e+09f))) {
+    if (!((t4 <= 0x1p+32f))) {
         qsf__integrate_world_with_tangent_jacobians_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -31105,7 +31106,7 @@ void qsf_integrate_euler_body(const float q[4], const float omega[3], float dt, 
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_euler_body_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -31122,7 +31123,7 @@ void qsf_integrate_euler_body(const float q[4], const float omega[3], float dt, 
     const float t10 = omega_1*q_1 - omega_0*q_2;
     const float t11 = dt*((0.5f)*t9 + (0.5f)*t10) + q_3;
     const float t12 = (t8*t8) + (t11*t11) + (t2*t2) + (t5*t5);
-    if (!((t12 >= 2.3283064e-10f) && (t12 <= 4.2949673e+09f))) {
+    if (!((t12 >= 0x1p-32f) && (t12 <= 0x1p+32f))) {
         qsf__integrate_euler_body_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -31131,7 +31132,7 @@ void qsf_integrate_euler_body(const float q[4], const float omega[3], float dt, 
     const float t15 = fabsf(q_1);
     const float t16 = fabsf(q_2);
     const float t17 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 1.5258789e-05f) || (t15 >= 1.5258789e-05f) || (t16 >= 1.5258789e-05f) || (t17 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 0x1p-16f) || (t15 >= 0x1p-16f) || (t16 >= 0x1p-16f) || (t17 >= 0x1p-16f)))))) {
         qsf__integrate_euler_body_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -31152,7 +31153,7 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL && d_dt == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
             qsf__integrate_euler_body_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -31169,7 +31170,7 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
         const float t10 = omega_1*q_1 - omega_0*q_2;
         const float t11 = dt*((0.5f)*t9 + (0.5f)*t10) + q_3;
         const float t12 = (t8*t8) + (t11*t11) + (t2*t2) + (t5*t5);
-        if (!((t12 >= 2.3283064e-10f) && (t12 <= 4.2949673e+09f))) {
+        if (!((t12 >= 0x1p-32f) && (t12 <= 0x1p+32f))) {
             qsf__integrate_euler_body_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -31178,7 +31179,7 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
         const float t15 = fabsf(q_1);
         const float t16 = fabsf(q_2);
         const float t17 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 1.5258789e-05f) || (t15 >= 1.5258789e-05f) || (t16 >= 1.5258789e-05f) || (t17 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 0x1p-16f) || (t15 >= 0x1p-16f) || (t16 >= 0x1p-16f) || (t17 >= 0x1p-16f)))))) {
             qsf__integrate_euler_body_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -31188,7 +31189,7 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
         out[3] = (t11/t13);
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_euler_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -31205,7 +31206,7 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
     const float t10 = omega_1*q_1 - omega_0*q_2;
     const float t11 = dt*((0.5f)*t9 + (0.5f)*t10) + q_3;
     const float t12 = (t8*t8) + (t11*t11) + (t2*t2) + (t5*t5);
-    if (!((t12 >= 2.3283064e-10f) && (t12 <= 4.2949673e+09f))) {
+    if (!((t12 >= 0x1p-32f) && (t12 <= 0x1p+32f))) {
         qsf__integrate_euler_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -31214,7 +31215,7 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
     const float t15 = fabsf(q_1);
     const float t16 = fabsf(q_2);
     const float t17 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 1.5258789e-05f) || (t15 >= 1.5258789e-05f) || (t16 >= 1.5258789e-05f) || (t17 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 0x1p-16f) || (t15 >= 0x1p-16f) || (t16 >= 0x1p-16f) || (t17 >= 0x1p-16f)))))) {
         qsf__integrate_euler_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -31326,7 +31327,7 @@ void qsf_integrate_euler_world(const float q[4], const float omega[3], float dt,
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_euler_world_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -31343,7 +31344,7 @@ void qsf_integrate_euler_world(const float q[4], const float omega[3], float dt,
     const float t10 = omega_0*q_2 - omega_1*q_1;
     const float t11 = dt*((0.5f)*t9 + (0.5f)*t10) + q_3;
     const float t12 = (t8*t8) + (t11*t11) + (t2*t2) + (t5*t5);
-    if (!((t12 >= 2.3283064e-10f) && (t12 <= 4.2949673e+09f))) {
+    if (!((t12 >= 0x1p-32f) && (t12 <= 0x1p+32f))) {
         qsf__integrate_euler_world_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -31352,7 +31353,7 @@ void qsf_integrate_euler_world(const float q[4], const float omega[3], float dt,
     const float t15 = fabsf(q_1);
     const float t16 = fabsf(q_2);
     const float t17 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 1.5258789e-05f) || (t15 >= 1.5258789e-05f) || (t16 >= 1.5258789e-05f) || (t17 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 0x1p-16f) || (t15 >= 0x1p-16f) || (t16 >= 0x1p-16f) || (t17 >= 0x1p-16f)))))) {
         qsf__integrate_euler_world_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -31373,7 +31374,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL && d_dt == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
             qsf__integrate_euler_world_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -31390,7 +31391,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
         const float t10 = omega_0*q_2 - omega_1*q_1;
         const float t11 = dt*((0.5f)*t9 + (0.5f)*t10) + q_3;
         const float t12 = (t8*t8) + (t11*t11) + (t2*t2) + (t5*t5);
-        if (!((t12 >= 2.3283064e-10f) && (t12 <= 4.2949673e+09f))) {
+        if (!((t12 >= 0x1p-32f) && (t12 <= 0x1p+32f))) {
             qsf__integrate_euler_world_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -31399,7 +31400,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
         const float t15 = fabsf(q_1);
         const float t16 = fabsf(q_2);
         const float t17 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 1.5258789e-05f) || (t15 >= 1.5258789e-05f) || (t16 >= 1.5258789e-05f) || (t17 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 0x1p-16f) || (t15 >= 0x1p-16f) || (t16 >= 0x1p-16f) || (t17 >= 0x1p-16f)))))) {
             qsf__integrate_euler_world_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -31409,7 +31410,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
         out[3] = (t11/t13);
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_euler_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -31426,7 +31427,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
     const float t10 = omega_0*q_2 - omega_1*q_1;
     const float t11 = dt*((0.5f)*t9 + (0.5f)*t10) + q_3;
     const float t12 = (t8*t8) + (t11*t11) + (t2*t2) + (t5*t5);
-    if (!((t12 >= 2.3283064e-10f) && (t12 <= 4.2949673e+09f))) {
+    if (!((t12 >= 0x1p-32f) && (t12 <= 0x1p+32f))) {
         qsf__integrate_euler_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -31435,7 +31436,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
     const float t15 = fabsf(q_1);
     const float t16 = fabsf(q_2);
     const float t17 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 1.5258789e-05f) || (t15 >= 1.5258789e-05f) || (t16 >= 1.5258789e-05f) || (t17 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t14 <= 65536.0f) && (t15 <= 65536.0f) && (t16 <= 65536.0f) && (t17 <= 65536.0f) && ((t14 >= 0x1p-16f) || (t15 >= 0x1p-16f) || (t16 >= 0x1p-16f) || (t17 >= 0x1p-16f)))))) {
         qsf__integrate_euler_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -31550,7 +31551,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_rk4_body_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -31621,7 +31622,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
     const float t64 = (0.5f)*t62 + (0.5f)*t63;
     const float t65 = t0*(t7 + 2.0f*t23 + 2.0f*t39 + t64) + q_3;
     const float t66 = (t52*t52) + (t57*t57) + (t61*t61) + (t65*t65);
-    if (!((t66 >= 2.3283064e-10f) && (t66 <= 4.2949673e+09f))) {
+    if (!((t66 >= 0x1p-32f) && (t66 <= 0x1p+32f))) {
         qsf__integrate_rk4_body_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -31630,7 +31631,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
     const float t69 = fabsf(q_1);
     const float t70 = fabsf(q_2);
     const float t71 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 1.5258789e-05f) || (t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 0x1p-16f) || (t69 >= 0x1p-16f) || (t70 >= 0x1p-16f) || (t71 >= 0x1p-16f)))))) {
         qsf__integrate_rk4_body_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -31651,7 +31652,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL && d_dt == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
             qsf__integrate_rk4_body_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -31722,7 +31723,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t64 = (0.5f)*t62 + (0.5f)*t63;
         const float t65 = t0*(t7 + 2.0f*t23 + 2.0f*t39 + t64) + q_3;
         const float t66 = (t52*t52) + (t57*t57) + (t61*t61) + (t65*t65);
-        if (!((t66 >= 2.3283064e-10f) && (t66 <= 4.2949673e+09f))) {
+        if (!((t66 >= 0x1p-32f) && (t66 <= 0x1p+32f))) {
             qsf__integrate_rk4_body_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -31731,7 +31732,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t69 = fabsf(q_1);
         const float t70 = fabsf(q_2);
         const float t71 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 1.5258789e-05f) || (t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 0x1p-16f) || (t69 >= 0x1p-16f) || (t70 >= 0x1p-16f) || (t71 >= 0x1p-16f)))))) {
             qsf__integrate_rk4_body_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -31741,7 +31742,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         out[3] = (t65/t67);
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_rk4_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -31812,7 +31813,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
     const float t64 = (0.5f)*t62 + (0.5f)*t63;
     const float t65 = t0*(t7 + 2.0f*t23 + 2.0f*t39 + t64) + q_3;
     const float t66 = (t52*t52) + (t57*t57) + (t61*t61) + (t65*t65);
-    if (!((t66 >= 2.3283064e-10f) && (t66 <= 4.2949673e+09f))) {
+    if (!((t66 >= 0x1p-32f) && (t66 <= 0x1p+32f))) {
         qsf__integrate_rk4_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -31821,7 +31822,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
     const float t69 = fabsf(q_1);
     const float t70 = fabsf(q_2);
     const float t71 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 1.5258789e-05f) || (t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 0x1p-16f) || (t69 >= 0x1p-16f) || (t70 >= 0x1p-16f) || (t71 >= 0x1p-16f)))))) {
         qsf__integrate_rk4_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -32258,7 +32259,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
     const float omega_0 = omega[0];
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_rk4_world_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -32329,7 +32330,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
     const float t64 = (0.5f)*t62 + (0.5f)*t63;
     const float t65 = t0*(t7 + 2.0f*t23 + 2.0f*t39 + t64) + q_3;
     const float t66 = (t52*t52) + (t57*t57) + (t61*t61) + (t65*t65);
-    if (!((t66 >= 2.3283064e-10f) && (t66 <= 4.2949673e+09f))) {
+    if (!((t66 >= 0x1p-32f) && (t66 <= 0x1p+32f))) {
         qsf__integrate_rk4_world_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -32338,7 +32339,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
     const float t69 = fabsf(q_1);
     const float t70 = fabsf(q_2);
     const float t71 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 1.5258789e-05f) || (t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 0x1p-16f) || (t69 >= 0x1p-16f) || (t70 >= 0x1p-16f) || (t71 >= 0x1p-16f)))))) {
         qsf__integrate_rk4_world_full(q, omega, dt, out, NULL, NULL, NULL);
         return;
     }
@@ -32359,7 +32360,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL && d_dt == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
             qsf__integrate_rk4_world_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -32430,7 +32431,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t64 = (0.5f)*t62 + (0.5f)*t63;
         const float t65 = t0*(t7 + 2.0f*t23 + 2.0f*t39 + t64) + q_3;
         const float t66 = (t52*t52) + (t57*t57) + (t61*t61) + (t65*t65);
-        if (!((t66 >= 2.3283064e-10f) && (t66 <= 4.2949673e+09f))) {
+        if (!((t66 >= 0x1p-32f) && (t66 <= 0x1p+32f))) {
             qsf__integrate_rk4_world_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -32439,7 +32440,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t69 = fabsf(q_1);
         const float t70 = fabsf(q_2);
         const float t71 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 1.5258789e-05f) || (t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 0x1p-16f) || (t69 >= 0x1p-16f) || (t70 >= 0x1p-16f) || (t71 >= 0x1p-16f)))))) {
             qsf__integrate_rk4_world_full(q, omega, dt, out, NULL, NULL, NULL);
             return;
         }
@@ -32449,7 +32450,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         out[3] = (t65/t67);
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 4.2949673e+09f) && (fabsf(dt) <= 65536.0f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 0x1p+32f) && (fabsf(dt) <= 65536.0f))) {
         qsf__integrate_rk4_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -32520,7 +32521,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
     const float t64 = (0.5f)*t62 + (0.5f)*t63;
     const float t65 = t0*(t7 + 2.0f*t23 + 2.0f*t39 + t64) + q_3;
     const float t66 = (t52*t52) + (t57*t57) + (t61*t61) + (t65*t65);
-    if (!((t66 >= 2.3283064e-10f) && (t66 <= 4.2949673e+09f))) {
+    if (!((t66 >= 0x1p-32f) && (t66 <= 0x1p+32f))) {
         qsf__integrate_rk4_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -32529,7 +32530,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
     const float t69 = fabsf(q_1);
     const float t70 = fabsf(q_2);
     const float t71 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 1.5258789e-05f) || (t69 >= 1.5258789e-05f) || (t70 >= 1.5258789e-05f) || (t71 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t68 <= 65536.0f) && (t69 <= 65536.0f) && (t70 <= 65536.0f) && (t71 <= 65536.0f) && ((t68 >= 0x1p-16f) || (t69 >= 0x1p-16f) || (t70 >= 0x1p-16f) || (t71 >= 0x1p-16f)))))) {
         qsf__integrate_rk4_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
         return;
     }
@@ -32971,21 +32972,21 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out)
     const float p_2 = p[2];
     const float p_3 = p[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 4.2949673e+09f))) {
+    if (!((t2 <= 0x1p+32f))) {
         qsf__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
-    if (!((t2 >= 2.3283064e-10f) && (t2 <= 4.2949673e+09f))) {
+    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
         qsf__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
@@ -33042,7 +33043,7 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out)
             t34 = 0.0f;
         } else {
             const float t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
-            if (!((t36 >= 2.3283064e-10f) && (t36 <= 4.2949673e+09f))) {
+            if (!((t36 >= 0x1p-32f) && (t36 <= 0x1p+32f))) {
                 qsf__distance_euclidean_full(q, p, out, NULL, NULL);
                 return;
             }
@@ -33055,7 +33056,7 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out)
             t34 = 0.0f;
         } else {
             const float t38 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
-            if (!((t38 >= 2.3283064e-10f) && (t38 <= 4.2949673e+09f))) {
+            if (!((t38 >= 0x1p-32f) && (t38 <= 0x1p+32f))) {
                 qsf__distance_euclidean_full(q, p, out, NULL, NULL);
                 return;
             }
@@ -33066,7 +33067,7 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out)
     const float t40 = fabsf(q_1);
     const float t41 = fabsf(q_2);
     const float t42 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f) || (t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
         qsf__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
@@ -33074,7 +33075,7 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out)
     const float t44 = fabsf(p_1);
     const float t45 = fabsf(p_2);
     const float t46 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t43 <= 65536.0f) && (t44 <= 65536.0f) && (t45 <= 65536.0f) && (t46 <= 65536.0f) && ((t43 >= 1.5258789e-05f) || (t44 >= 1.5258789e-05f) || (t45 >= 1.5258789e-05f) || (t46 >= 1.5258789e-05f)))))) {
+    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t43 <= 65536.0f) && (t44 <= 65536.0f) && (t45 <= 65536.0f) && (t46 <= 65536.0f) && ((t43 >= 0x1p-16f) || (t44 >= 0x1p-16f) || (t45 >= 0x1p-16f) || (t46 >= 0x1p-16f)))))) {
         qsf__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
@@ -33094,21 +33095,21 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
-        if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
             qsf__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
         const float t1 = qsf__sqrt(t0);
         const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-        if (!((t2 <= 4.2949673e+09f))) {
+        if (!((t2 <= 0x1p+32f))) {
             qsf__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
-        if (!((t2 >= 2.3283064e-10f) && (t2 <= 4.2949673e+09f))) {
+        if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
             qsf__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33165,7 +33166,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
                 t34 = 0.0f;
             } else {
                 const float t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
-                if (!((t36 >= 2.3283064e-10f) && (t36 <= 4.2949673e+09f))) {
+                if (!((t36 >= 0x1p-32f) && (t36 <= 0x1p+32f))) {
                     qsf__distance_euclidean_full(q, p, out, NULL, NULL);
                     return;
                 }
@@ -33178,7 +33179,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
                 t34 = 0.0f;
             } else {
                 const float t38 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
-                if (!((t38 >= 2.3283064e-10f) && (t38 <= 4.2949673e+09f))) {
+                if (!((t38 >= 0x1p-32f) && (t38 <= 0x1p+32f))) {
                     qsf__distance_euclidean_full(q, p, out, NULL, NULL);
                     return;
                 }
@@ -33189,7 +33190,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t40 = fabsf(q_1);
         const float t41 = fabsf(q_2);
         const float t42 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f) || (t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33197,7 +33198,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t44 = fabsf(p_1);
         const float t45 = fabsf(p_2);
         const float t46 = fabsf(p_3);
-        if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t43 <= 65536.0f) && (t44 <= 65536.0f) && (t45 <= 65536.0f) && (t46 <= 65536.0f) && ((t43 >= 1.5258789e-05f) || (t44 >= 1.5258789e-05f) || (t45 >= 1.5258789e-05f) || (t46 >= 1.5258789e-05f)))))) {
+        if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t43 <= 65536.0f) && (t44 <= 65536.0f) && (t45 <= 65536.0f) && (t46 <= 65536.0f) && ((t43 >= 0x1p-16f) || (t44 >= 0x1p-16f) || (t45 >= 0x1p-16f) || (t46 >= 0x1p-16f)))))) {
             qsf__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33205,22 +33206,22 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t13 = q_0 - p_0;
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 4.2949673e+09f))) {
+    if (!((t2 <= 0x1p+32f))) {
         qsf__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
-    if (!((t2 >= 2.3283064e-10f) && (t2 <= 4.2949673e+09f))) {
+    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
         qsf__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
@@ -33271,7 +33272,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
     const float t40 = fabsf(q_1);
     const float t41 = fabsf(q_2);
     const float t42 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f) || (t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
         qsf__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
@@ -33279,7 +33280,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
     const float t44 = fabsf(p_1);
     const float t45 = fabsf(p_2);
     const float t46 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t43 <= 65536.0f) && (t44 <= 65536.0f) && (t45 <= 65536.0f) && (t46 <= 65536.0f) && ((t43 >= 1.5258789e-05f) || (t44 >= 1.5258789e-05f) || (t45 >= 1.5258789e-05f) || (t46 >= 1.5258789e-05f)))))) {
+    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t43 <= 65536.0f) && (t44 <= 65536.0f) && (t45 <= 65536.0f) && (t46 <= 65536.0f) && ((t43 >= 0x1p-16f) || (t44 >= 0x1p-16f) || (t45 >= 0x1p-16f) || (t46 >= 0x1p-16f)))))) {
         qsf__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
@@ -33415,7 +33416,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
             t169 = 0.0f;
         } else {
             const float t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
-            if (!((t36 >= 2.3283064e-10f) && (t36 <= 4.2949673e+09f))) {
+            if (!((t36 >= 0x1p-32f) && (t36 <= 0x1p+32f))) {
                 qsf__distance_euclidean_full(q, p, out, d_q, d_p);
                 return;
             }
@@ -33530,7 +33531,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
             t169 = 0.0f;
         } else {
             const float t38 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
-            if (!((t38 >= 2.3283064e-10f) && (t38 <= 4.2949673e+09f))) {
+            if (!((t38 >= 0x1p-32f) && (t38 <= 0x1p+32f))) {
                 qsf__distance_euclidean_full(q, p, out, d_q, d_p);
                 return;
             }
@@ -33658,21 +33659,21 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
     const float p_2 = p[2];
     const float p_3 = p[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 4.2949673e+09f))) {
+    if (!((t2 <= 0x1p+32f))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
-    if (!((t2 >= 2.3283064e-10f) && (t2 <= 4.2949673e+09f))) {
+    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
@@ -33727,7 +33728,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
         t35 = 0.0f;
     } else {
         const float t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
-        if (!((t36 >= 2.3283064e-10f) && (t36 <= 4.2949673e+09f))) {
+        if (!((t36 >= 0x1p-32f) && (t36 <= 0x1p+32f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33740,7 +33741,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
         t38 = 0.0f;
     } else {
         const float t39 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
-        if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
+        if (!((t39 >= 0x1p-32f) && (t39 <= 0x1p+32f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33789,7 +33790,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
     const float t54 = fabsf(q[1]);
     const float t55 = fabsf(q[2]);
     const float t56 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && ((t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f) || (t56 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && ((t53 >= 0x1p-16f) || (t54 >= 0x1p-16f) || (t55 >= 0x1p-16f) || (t56 >= 0x1p-16f)))))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
@@ -33797,7 +33798,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
     const float t58 = fabsf(p[1]);
     const float t59 = fabsf(p[2]);
     const float t60 = fabsf(p[3]);
-    if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t57 <= 65536.0f) && (t58 <= 65536.0f) && (t59 <= 65536.0f) && (t60 <= 65536.0f) && ((t57 >= 1.5258789e-05f) || (t58 >= 1.5258789e-05f) || (t59 >= 1.5258789e-05f) || (t60 >= 1.5258789e-05f)))))) {
+    if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t57 <= 65536.0f) && (t58 <= 65536.0f) && (t59 <= 65536.0f) && (t60 <= 65536.0f) && ((t57 >= 0x1p-16f) || (t58 >= 0x1p-16f) || (t59 >= 0x1p-16f) || (t60 >= 0x1p-16f)))))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
@@ -33817,21 +33818,21 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
-        if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
         const float t1 = qsf__sqrt(t0);
         const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-        if (!((t2 <= 4.2949673e+09f))) {
+        if (!((t2 <= 0x1p+32f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
-        if (!((t2 >= 2.3283064e-10f) && (t2 <= 4.2949673e+09f))) {
+        if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33886,7 +33887,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
             t35 = 0.0f;
         } else {
             const float t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
-            if (!((t36 >= 2.3283064e-10f) && (t36 <= 4.2949673e+09f))) {
+            if (!((t36 >= 0x1p-32f) && (t36 <= 0x1p+32f))) {
                 qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
                 return;
             }
@@ -33899,7 +33900,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
             t38 = 0.0f;
         } else {
             const float t39 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
-            if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
+            if (!((t39 >= 0x1p-32f) && (t39 <= 0x1p+32f))) {
                 qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
                 return;
             }
@@ -33948,7 +33949,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t54 = fabsf(q[1]);
         const float t55 = fabsf(q[2]);
         const float t56 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && ((t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f) || (t56 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && ((t53 >= 0x1p-16f) || (t54 >= 0x1p-16f) || (t55 >= 0x1p-16f) || (t56 >= 0x1p-16f)))))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33956,7 +33957,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t58 = fabsf(p[1]);
         const float t59 = fabsf(p[2]);
         const float t60 = fabsf(p[3]);
-        if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t57 <= 65536.0f) && (t58 <= 65536.0f) && (t59 <= 65536.0f) && (t60 <= 65536.0f) && ((t57 >= 1.5258789e-05f) || (t58 >= 1.5258789e-05f) || (t59 >= 1.5258789e-05f) || (t60 >= 1.5258789e-05f)))))) {
+        if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t57 <= 65536.0f) && (t58 <= 65536.0f) && (t59 <= 65536.0f) && (t60 <= 65536.0f) && ((t57 >= 0x1p-16f) || (t58 >= 0x1p-16f) || (t59 >= 0x1p-16f) || (t60 >= 0x1p-16f)))))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33964,22 +33965,22 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t13 = q_0 - p_0;
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 4.2949673e+09f))) {
+    if (!((t2 <= 0x1p+32f))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
-    if (!((t2 >= 2.3283064e-10f) && (t2 <= 4.2949673e+09f))) {
+    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
@@ -34032,7 +34033,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
     const float t54 = fabsf(q_1);
     const float t55 = fabsf(q_2);
     const float t56 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && ((t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f) || (t56 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && ((t53 >= 0x1p-16f) || (t54 >= 0x1p-16f) || (t55 >= 0x1p-16f) || (t56 >= 0x1p-16f)))))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
@@ -34040,7 +34041,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
     const float t58 = fabsf(p_1);
     const float t59 = fabsf(p_2);
     const float t60 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t57 <= 65536.0f) && (t58 <= 65536.0f) && (t59 <= 65536.0f) && (t60 <= 65536.0f) && ((t57 >= 1.5258789e-05f) || (t58 >= 1.5258789e-05f) || (t59 >= 1.5258789e-05f) || (t60 >= 1.5258789e-05f)))))) {
+    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t57 <= 65536.0f) && (t58 <= 65536.0f) && (t59 <= 65536.0f) && (t60 <= 65536.0f) && ((t57 >= 0x1p-16f) || (t58 >= 0x1p-16f) || (t59 >= 0x1p-16f) || (t60 >= 0x1p-16f)))))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
@@ -34173,7 +34174,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         t183 = 0.0f;
     } else {
         const float t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
-        if (!((t36 >= 2.3283064e-10f) && (t36 <= 4.2949673e+09f))) {
+        if (!((t36 >= 0x1p-32f) && (t36 <= 0x1p+32f))) {
             qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
             return;
         }
@@ -34287,7 +34288,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         t240 = 0.0f;
     } else {
         const float t39 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
-        if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
+        if (!((t39 >= 0x1p-32f) && (t39 <= 0x1p+32f))) {
             qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
             return;
         }
@@ -34545,21 +34546,21 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out)
     const float p_2 = p[2];
     const float p_3 = p[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 4.2949673e+09f))) {
+    if (!((t2 <= 0x1p+32f))) {
         qsf__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
-    if (!((t2 >= 2.3283064e-10f) && (t2 <= 4.2949673e+09f))) {
+    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
         qsf__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
@@ -34614,7 +34615,7 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out)
     const float t38 = fabsf(q_1);
     const float t39 = fabsf(q_2);
     const float t40 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && (t40 <= 65536.0f) && (t37 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f) || (t37 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && (t40 <= 65536.0f) && (t37 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f) || (t40 >= 0x1p-16f) || (t37 >= 0x1p-16f)))))) {
         qsf__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
@@ -34622,7 +34623,7 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out)
     const float t42 = fabsf(p_1);
     const float t43 = fabsf(p_2);
     const float t44 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f) || (t43 >= 1.5258789e-05f) || (t44 >= 1.5258789e-05f)))))) {
+    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f) || (t43 >= 0x1p-16f) || (t44 >= 0x1p-16f)))))) {
         qsf__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
@@ -34642,21 +34643,21 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
-        if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
             qsf__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
         const float t1 = qsf__sqrt(t0);
         const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-        if (!((t2 <= 4.2949673e+09f))) {
+        if (!((t2 <= 0x1p+32f))) {
             qsf__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
-        if (!((t2 >= 2.3283064e-10f) && (t2 <= 4.2949673e+09f))) {
+        if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
             qsf__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
@@ -34711,7 +34712,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t38 = fabsf(q_1);
         const float t39 = fabsf(q_2);
         const float t40 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && (t40 <= 65536.0f) && (t37 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f) || (t37 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && (t40 <= 65536.0f) && (t37 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f) || (t40 >= 0x1p-16f) || (t37 >= 0x1p-16f)))))) {
             qsf__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
@@ -34719,7 +34720,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t42 = fabsf(p_1);
         const float t43 = fabsf(p_2);
         const float t44 = fabsf(p_3);
-        if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f) || (t43 >= 1.5258789e-05f) || (t44 >= 1.5258789e-05f)))))) {
+        if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f) || (t43 >= 0x1p-16f) || (t44 >= 0x1p-16f)))))) {
             qsf__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
@@ -34727,22 +34728,22 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
-    if (!((t0 >= 2.3283064e-10f) && (t0 <= 4.2949673e+09f))) {
+    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
         qsf__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t13 = q_0 - p_0;
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 4.2949673e+09f))) {
+    if (!((t2 <= 0x1p+32f))) {
         qsf__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
-    if (!((t2 >= 2.3283064e-10f) && (t2 <= 4.2949673e+09f))) {
+    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
         qsf__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
@@ -34795,7 +34796,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
     const float t38 = fabsf(q_1);
     const float t39 = fabsf(q_2);
     const float t40 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && (t40 <= 65536.0f) && (t37 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f) || (t37 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && (t40 <= 65536.0f) && (t37 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f) || (t40 >= 0x1p-16f) || (t37 >= 0x1p-16f)))))) {
         qsf__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
@@ -34803,7 +34804,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
     const float t42 = fabsf(p_1);
     const float t43 = fabsf(p_2);
     const float t44 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f) || (t43 >= 1.5258789e-05f) || (t44 >= 1.5258789e-05f)))))) {
+    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f) || (t43 >= 0x1p-16f) || (t44 >= 0x1p-16f)))))) {
         qsf__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
@@ -35504,7 +35505,7 @@ void qsf_from_matrix(const float R[9], float out[4])
         t32 = -t9;
     } else {
         t29 = t6;
-        const int t33 = ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f));
+        const int t33 = (!isnan(t6));
         t30 = ((t33) ? (t7) : (t6));
         t31 = ((t33) ? (t8) : (t6));
         t32 = ((t33) ? (t9) : (t6));
@@ -35588,7 +35589,7 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
             t32 = -t9;
         } else {
             t29 = t6;
-            const int t33 = ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f));
+            const int t33 = (!isnan(t6));
             t30 = ((t33) ? (t7) : (t6));
             t31 = ((t33) ? (t8) : (t6));
             t32 = ((t33) ? (t9) : (t6));
@@ -35801,7 +35802,7 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
         t121 = -t54;
     } else {
         t29 = t6;
-        const int t33 = ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f));
+        const int t33 = (!isnan(t6));
         t30 = ((t33) ? (t7) : (t6));
         t31 = ((t33) ? (t8) : (t6));
         t32 = ((t33) ? (t9) : (t6));
@@ -35950,13 +35951,13 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_axis_angle_full(q, axis, angle, NULL);
         return;
     }
     const int t0 = (q_0 < 0.0f);
     const float t1 = ((t0) ? (-1.0f) : (1.0f));
-    const float t2 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t1) : (q_0));
+    const float t2 = (((!isnan(q_0))) ? (t1) : (q_0));
     const float t3 = t2*q_1;
     const int t4 = (t3 == 0.0f);
     const float t5 = t2*q_2;
@@ -35974,7 +35975,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
         t14 = 0.0f;
     } else {
         const float t15 = (t3*t3) + (t5*t5) + (t7*t7);
-        if (!((t15 >= 2.3283064e-10f) && (t15 <= 4.2949673e+09f))) {
+        if (!((t15 >= 0x1p-32f) && (t15 <= 0x1p+32f))) {
             qsf__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
@@ -36003,7 +36004,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
     const float t24 = fabsf(t3);
     const float t25 = fabsf(t5);
     const float t26 = fabsf(t7);
-    if (!(((t4 && t6 && t8 && (q[0] == 0.0f)) || ((t24 <= 65536.0f) && (t25 <= 65536.0f) && (t26 <= 65536.0f) && (t10 <= 65536.0f) && ((t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t26 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
+    if (!(((t4 && t6 && t8 && (q[0] == 0.0f)) || ((t24 <= 65536.0f) && (t25 <= 65536.0f) && (t26 <= 65536.0f) && (t10 <= 65536.0f) && ((t24 >= 0x1p-16f) || (t25 >= 0x1p-16f) || (t26 >= 0x1p-16f) || (t10 >= 0x1p-16f)))))) {
         qsf__to_axis_angle_full(q, axis, angle, NULL);
         return;
     }
@@ -36021,13 +36022,13 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
         const int t0 = (q_0 < 0.0f);
         const float t1 = ((t0) ? (-1.0f) : (1.0f));
-        const float t2 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t1) : (q_0));
+        const float t2 = (((!isnan(q_0))) ? (t1) : (q_0));
         const float t3 = t2*q_1;
         const int t4 = (t3 == 0.0f);
         const float t5 = t2*q_2;
@@ -36045,7 +36046,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
             t14 = 0.0f;
         } else {
             const float t15 = (t3*t3) + (t5*t5) + (t7*t7);
-            if (!((t15 >= 2.3283064e-10f) && (t15 <= 4.2949673e+09f))) {
+            if (!((t15 >= 0x1p-32f) && (t15 <= 0x1p+32f))) {
                 qsf__to_axis_angle_full(q, axis, angle, NULL);
                 return;
             }
@@ -36074,7 +36075,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
         const float t24 = fabsf(t3);
         const float t25 = fabsf(t5);
         const float t26 = fabsf(t7);
-        if (!(((t4 && t6 && t8 && (q[0] == 0.0f)) || ((t24 <= 65536.0f) && (t25 <= 65536.0f) && (t26 <= 65536.0f) && (t10 <= 65536.0f) && ((t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t26 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
+        if (!(((t4 && t6 && t8 && (q[0] == 0.0f)) || ((t24 <= 65536.0f) && (t25 <= 65536.0f) && (t26 <= 65536.0f) && (t10 <= 65536.0f) && ((t24 >= 0x1p-16f) || (t25 >= 0x1p-16f) || (t26 >= 0x1p-16f) || (t10 >= 0x1p-16f)))))) {
             qsf__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
@@ -36084,13 +36085,13 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
         *angle = t14;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
     const int t0 = (q_0 < 0.0f);
     const float t1 = ((t0) ? (-1.0f) : (1.0f));
-    const float t2 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t1) : (q_0));
+    const float t2 = (((!isnan(q_0))) ? (t1) : (q_0));
     const float t3 = t2*q_1;
     const int t4 = (t3 == 0.0f);
     const float t5 = t2*q_2;
@@ -36124,7 +36125,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
         t42 = 0.0f;
     } else {
         const float t15 = (t3*t3) + (t5*t5) + (t7*t7);
-        if (!((t15 >= 2.3283064e-10f) && (t15 <= 4.2949673e+09f))) {
+        if (!((t15 >= 0x1p-32f) && (t15 <= 0x1p+32f))) {
             qsf__to_axis_angle_full(q, axis, angle, d_q);
             return;
         }
@@ -36136,13 +36137,13 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
         const float t18 = t1*q_0;
         const float t43 = (t16*t16);
         const float t44 = (t3/t43);
-        const float t45 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (0.0f) : (q_1));
+        const float t45 = (((!isnan(q_0))) ? (0.0f) : (q_1));
         const float t46 = (0.5f)/qsf__sqrt(t15);
         const float t47 = 2.0f*t3;
         const float t48 = 2.0f*t5;
         const float t49 = 2.0f*t7;
-        const float t50 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (0.0f) : (q_2));
-        const float t51 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (0.0f) : (q_3));
+        const float t50 = (((!isnan(q_0))) ? (0.0f) : (q_2));
+        const float t51 = (((!isnan(q_0))) ? (0.0f) : (q_3));
         const float t52 = t45*t47 + t50*t48 + t51*t49;
         const float t53 = t52*t46;
         t27 = (t45/t16) - t53*t44;
@@ -36209,7 +36210,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
     const float t24 = fabsf(t3);
     const float t25 = fabsf(t5);
     const float t26 = fabsf(t7);
-    if (!(((t4 && t6 && t8 && (q[0] == 0.0f)) || ((t24 <= 65536.0f) && (t25 <= 65536.0f) && (t26 <= 65536.0f) && (t10 <= 65536.0f) && ((t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t26 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
+    if (!(((t4 && t6 && t8 && (q[0] == 0.0f)) || ((t24 <= 65536.0f) && (t25 <= 65536.0f) && (t26 <= 65536.0f) && (t10 <= 65536.0f) && ((t24 >= 0x1p-16f) || (t25 >= 0x1p-16f) || (t26 >= 0x1p-16f) || (t10 >= 0x1p-16f)))))) {
         qsf__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
@@ -36241,7 +36242,7 @@ void qsf_from_rotvec(const float r[3], float out[4])
     const float r_0 = r[0];
     const float r_1 = r[1];
     const float r_2 = r[2];
-    if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 4.2949673e+09f))) {
+    if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 0x1p+32f))) {
         qsf__from_rotvec_full(r, out, NULL);
         return;
     }
@@ -36249,7 +36250,7 @@ void qsf_from_rotvec(const float r[3], float out[4])
     const float t1 = (0.5f)*r_1;
     const float t2 = (0.5f)*r_2;
     const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if (!((t3 <= 4.2949673e+09f))) {
+    if (!((t3 <= 0x1p+32f))) {
         qsf__from_rotvec_full(r, out, NULL);
         return;
     }
@@ -36283,7 +36284,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
     const float r_1 = r[1];
     const float r_2 = r[2];
     if (d_r == NULL) {
-        if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 4.2949673e+09f))) {
+        if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 0x1p+32f))) {
             qsf__from_rotvec_full(r, out, NULL);
             return;
         }
@@ -36291,7 +36292,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
         const float t1 = (0.5f)*r_1;
         const float t2 = (0.5f)*r_2;
         const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-        if (!((t3 <= 4.2949673e+09f))) {
+        if (!((t3 <= 0x1p+32f))) {
             qsf__from_rotvec_full(r, out, NULL);
             return;
         }
@@ -36318,7 +36319,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
         out[3] = t13;
         return;
     }
-    if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 4.2949673e+09f))) {
+    if (!(((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 0x1p+32f))) {
         qsf__from_rotvec_full(r, out, d_r);
         return;
     }
@@ -36326,7 +36327,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
     const float t1 = (0.5f)*r_1;
     const float t2 = (0.5f)*r_2;
     const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if (!((t3 <= 4.2949673e+09f))) {
+    if (!((t3 <= 0x1p+32f))) {
         qsf__from_rotvec_full(r, out, d_r);
         return;
     }
@@ -36411,12 +36412,12 @@ void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], floa
         const float t0 = (r_0*r_0);
         const float t1 = (r_1*r_1);
         const float t2 = (r_2*r_2);
-        if (!((t0 + t1 + t2 <= 4.2949673e+09f))) {
+        if (!((t0 + t1 + t2 <= 0x1p+32f))) {
             qsf__from_rotvec_with_tangent_jacobians_full(r, out, NULL);
             return;
         }
         const float t3 = (0.25f)*t0 + (0.25f)*t1 + (0.25f)*t2;
-        const int t4 = (t3 < 1.5258789e-05f);
+        const int t4 = (t3 < 0x1p-16f);
         float t5, t6;
         /* small angle: series, exact at 0 */
         if (t4) {
@@ -36444,12 +36445,12 @@ void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], floa
     const float t0 = (r_0*r_0);
     const float t1 = (r_1*r_1);
     const float t2 = (r_2*r_2);
-    if (!((t0 + t1 + t2 <= 4.2949673e+09f))) {
+    if (!((t0 + t1 + t2 <= 0x1p+32f))) {
         qsf__from_rotvec_with_tangent_jacobians_full(r, out, d_r);
         return;
     }
     const float t3 = (0.25f)*t0 + (0.25f)*t1 + (0.25f)*t2;
-    const int t4 = (t3 < 1.5258789e-05f);
+    const int t4 = (t3 < 0x1p-16f);
     const float t16 = ((t4) ? (1.0f) : (t3));
     float t5, t6;
     /* small angle: series, exact at 0 */
@@ -36503,7 +36504,7 @@ void qsf_to_rotvec(const float q[4], float out[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_rotvec_full(q, out, NULL);
         return;
     }
@@ -36512,7 +36513,7 @@ void qsf_to_rotvec(const float q[4], float out[3])
     const float t2 = t0*q_1;
     const float t3 = t0*q_2;
     const float t4 = t0*q_3;
-    const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
+    const int t5 = ((t1 > 0.0f) && (t1 > 40.0f*fabsf(t2)) && (t1 > 40.0f*fabsf(t3)) && (t1 > 40.0f*fabsf(t4)));
     float t6, t7, t8;
     if (t5) {
         const float t9 = (t2/t1);
@@ -36536,7 +36537,7 @@ void qsf_to_rotvec(const float q[4], float out[3])
             t8 = 0.0f;
         } else {
             const int t19 = (!(t14 && t15 && t16));
-            const int t20 = (t19 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+            const int t20 = (t19 || (!isnan(t1)));
             /* v = 0, w NaN */
             if (t20) {
                 const int t21 = (!t19);
@@ -36544,7 +36545,7 @@ void qsf_to_rotvec(const float q[4], float out[3])
                 const float t23 = ((t21) ? (0.0f) : (t3));
                 const float t24 = ((t21) ? (0.0f) : (t4));
                 const float t25 = (t23*t23) + (t24*t24) + (t22*t22);
-                if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+                if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                     qsf__to_rotvec_full(q, out, NULL);
                     return;
                 }
@@ -36589,7 +36590,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_rotvec_full(q, out, NULL);
             return;
         }
@@ -36598,7 +36599,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
         const float t2 = t0*q_1;
         const float t3 = t0*q_2;
         const float t4 = t0*q_3;
-        const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
+        const int t5 = ((t1 > 0.0f) && (t1 > 40.0f*fabsf(t2)) && (t1 > 40.0f*fabsf(t3)) && (t1 > 40.0f*fabsf(t4)));
         float t6, t7, t8;
         if (t5) {
             const float t9 = (t2/t1);
@@ -36622,7 +36623,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
                 t8 = 0.0f;
             } else {
                 const int t19 = (!(t14 && t15 && t16));
-                const int t20 = (t19 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+                const int t20 = (t19 || (!isnan(t1)));
                 /* v = 0, w NaN */
                 if (t20) {
                     const int t21 = (!t19);
@@ -36630,7 +36631,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
                     const float t23 = ((t21) ? (0.0f) : (t3));
                     const float t24 = ((t21) ? (0.0f) : (t4));
                     const float t25 = (t23*t23) + (t24*t24) + (t22*t22);
-                    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+                    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                         qsf__to_rotvec_full(q, out, NULL);
                         return;
                     }
@@ -36667,7 +36668,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
         out[2] = 2.0f*t8;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_rotvec_full(q, out, d_q);
         return;
     }
@@ -36676,7 +36677,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
     const float t2 = t0*q_1;
     const float t3 = t0*q_2;
     const float t4 = t0*q_3;
-    const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
+    const int t5 = ((t1 > 0.0f) && (t1 > 40.0f*fabsf(t2)) && (t1 > 40.0f*fabsf(t3)) && (t1 > 40.0f*fabsf(t4)));
     float t6, t7, t8, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45;
     if (t5) {
         const float t9 = (t2/t1);
@@ -36741,7 +36742,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
             t45 = 0.0f;
         } else {
             const int t19 = (!(t14 && t15 && t16));
-            const int t20 = (t19 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+            const int t20 = (t19 || (!isnan(t1)));
             /* v = 0, w NaN */
             if (t20) {
                 const int t21 = (!t19);
@@ -36749,7 +36750,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
                 const float t23 = ((t21) ? (0.0f) : (t3));
                 const float t24 = ((t21) ? (0.0f) : (t4));
                 const float t25 = (t23*t23) + (t24*t24) + (t22*t22);
-                if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+                if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                     qsf__to_rotvec_full(q, out, d_q);
                     return;
                 }
@@ -36873,11 +36874,11 @@ void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float 
     if (d_q == NULL) {
         const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
         const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t1 + (q_0*q_0) <= 4.2949673e+09f))) {
+        if (!((t1 + (q_0*q_0) <= 0x1p+32f))) {
             qsf__to_rotvec_with_tangent_jacobians_full(q, out, NULL);
             return;
         }
-        const int t2 = (t1 < 1.5258789e-05f);
+        const int t2 = (t1 < 0x1p-16f);
         const float t3 = t0*q_0;
         float t4;
         /* small angle: series, exact at 0 */
@@ -36900,11 +36901,11 @@ void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float 
     }
     const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
     const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t1 + (q_0*q_0) <= 4.2949673e+09f))) {
+    if (!((t1 + (q_0*q_0) <= 0x1p+32f))) {
         qsf__to_rotvec_with_tangent_jacobians_full(q, out, d_q);
         return;
     }
-    const int t2 = (t1 < 1.5258789e-05f);
+    const int t2 = (t1 < 0x1p-16f);
     const float t3 = t0*q_0;
     float t4, t12, t13;
     /* small angle: series, exact at 0 */
@@ -36955,13 +36956,13 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4])
     const float b_0 = b[0];
     const float b_1 = b[1];
     const float b_2 = b[2];
-    if (!(((a_0*a_0) + (a_1*a_1) + (a_2*a_2) <= 4.2949673e+09f) && ((b_0*b_0) + (b_1*b_1) + (b_2*b_2) <= 4.2949673e+09f))) {
+    if (!(((a_0*a_0) + (a_1*a_1) + (a_2*a_2) <= 0x1p+32f) && ((b_0*b_0) + (b_1*b_1) + (b_2*b_2) <= 0x1p+32f))) {
         qsf__from_two_vectors_full(a, b, out, NULL, NULL);
         return;
     }
     const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
     const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-    const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
+    const int t2 = ((t0 || t1) && (!isnan(a_0)) && (!isnan(a_1)) && (!isnan(a_2)) && (!isnan(b_0)) && (!isnan(b_1)) && (!isnan(b_2)));
     float t3, t4, t5, t6;
     /* a = 0 or b = 0: the identity */
     if (t2) {
@@ -36974,7 +36975,7 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4])
         const float t8 = ((t0) ? (0.0f) : (a_1));
         const float t9 = ((t0) ? (0.0f) : (a_2));
         const float t10 = (t7*t7) + (t8*t8) + (t9*t9);
-        if (!((t10 >= 2.3283064e-10f) && (t10 <= 4.2949673e+09f))) {
+        if (!((t10 >= 0x1p-32f) && (t10 <= 0x1p+32f))) {
             qsf__from_two_vectors_full(a, b, out, NULL, NULL);
             return;
         }
@@ -36984,7 +36985,7 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4])
         const float t14 = ((t1) ? (0.0f) : (b_1));
         const float t15 = ((t1) ? (0.0f) : (b_2));
         const float t16 = (t15*t15) + (t13*t13) + (t14*t14);
-        if (!((t16 >= 2.3283064e-10f) && (t16 <= 4.2949673e+09f))) {
+        if (!((t16 >= 0x1p-32f) && (t16 <= 0x1p+32f))) {
             qsf__from_two_vectors_full(a, b, out, NULL, NULL);
             return;
         }
@@ -37017,7 +37018,7 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4])
                 t33 = ((t34) ? (t12) : (0.0f));
             }
             const float t35 = (t31*t31) + (t32*t32) + (t33*t33);
-            if (!((t35 >= 2.3283064e-10f) && (t35 <= 4.2949673e+09f))) {
+            if (!((t35 >= 0x1p-32f) && (t35 <= 0x1p+32f))) {
                 qsf__from_two_vectors_full(a, b, out, NULL, NULL);
                 return;
             }
@@ -37027,7 +37028,7 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4])
             t6 = (t33/t36);
         } else {
             const float t37 = (t19*t19) + (t22*t22) + (t25*t25);
-            if (!((t37 >= 2.3283064e-10f) && (t37 <= 4.2949673e+09f))) {
+            if (!((t37 >= 0x1p-32f) && (t37 <= 0x1p+32f))) {
                 qsf__from_two_vectors_full(a, b, out, NULL, NULL);
                 return;
             }
@@ -37041,14 +37042,14 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4])
     const float t39 = fabsf(a_0);
     const float t40 = fabsf(a_1);
     const float t41 = fabsf(a_2);
-    if (!((t0 || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+    if (!((t0 || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
         qsf__from_two_vectors_full(a, b, out, NULL, NULL);
         return;
     }
     const float t42 = fabsf(b_0);
     const float t43 = fabsf(b_1);
     const float t44 = fabsf(b_2);
-    const int t45 = (t1 || ((t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t42 >= 1.5258789e-05f) || (t43 >= 1.5258789e-05f) || (t44 >= 1.5258789e-05f))));
+    const int t45 = (t1 || ((t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t42 >= 0x1p-16f) || (t43 >= 0x1p-16f) || (t44 >= 0x1p-16f))));
     if (!(t45)) {
         qsf__from_two_vectors_full(a, b, out, NULL, NULL);
         return;
@@ -37069,13 +37070,13 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
     const float b_1 = b[1];
     const float b_2 = b[2];
     if (d_a == NULL && d_b == NULL) {
-        if (!(((a_0*a_0) + (a_1*a_1) + (a_2*a_2) <= 4.2949673e+09f) && ((b_0*b_0) + (b_1*b_1) + (b_2*b_2) <= 4.2949673e+09f))) {
+        if (!(((a_0*a_0) + (a_1*a_1) + (a_2*a_2) <= 0x1p+32f) && ((b_0*b_0) + (b_1*b_1) + (b_2*b_2) <= 0x1p+32f))) {
             qsf__from_two_vectors_full(a, b, out, NULL, NULL);
             return;
         }
         const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
         const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-        const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
+        const int t2 = ((t0 || t1) && (!isnan(a_0)) && (!isnan(a_1)) && (!isnan(a_2)) && (!isnan(b_0)) && (!isnan(b_1)) && (!isnan(b_2)));
         float t3, t4, t5, t6;
         /* a = 0 or b = 0: the identity */
         if (t2) {
@@ -37088,7 +37089,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
             const float t8 = ((t0) ? (0.0f) : (a_1));
             const float t9 = ((t0) ? (0.0f) : (a_2));
             const float t10 = (t7*t7) + (t8*t8) + (t9*t9);
-            if (!((t10 >= 2.3283064e-10f) && (t10 <= 4.2949673e+09f))) {
+            if (!((t10 >= 0x1p-32f) && (t10 <= 0x1p+32f))) {
                 qsf__from_two_vectors_full(a, b, out, NULL, NULL);
                 return;
             }
@@ -37098,7 +37099,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
             const float t14 = ((t1) ? (0.0f) : (b_1));
             const float t15 = ((t1) ? (0.0f) : (b_2));
             const float t16 = (t15*t15) + (t13*t13) + (t14*t14);
-            if (!((t16 >= 2.3283064e-10f) && (t16 <= 4.2949673e+09f))) {
+            if (!((t16 >= 0x1p-32f) && (t16 <= 0x1p+32f))) {
                 qsf__from_two_vectors_full(a, b, out, NULL, NULL);
                 return;
             }
@@ -37131,7 +37132,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
                     t33 = ((t34) ? (t12) : (0.0f));
                 }
                 const float t35 = (t31*t31) + (t32*t32) + (t33*t33);
-                if (!((t35 >= 2.3283064e-10f) && (t35 <= 4.2949673e+09f))) {
+                if (!((t35 >= 0x1p-32f) && (t35 <= 0x1p+32f))) {
                     qsf__from_two_vectors_full(a, b, out, NULL, NULL);
                     return;
                 }
@@ -37141,7 +37142,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
                 t6 = (t33/t36);
             } else {
                 const float t37 = (t19*t19) + (t22*t22) + (t25*t25);
-                if (!((t37 >= 2.3283064e-10f) && (t37 <= 4.2949673e+09f))) {
+                if (!((t37 >= 0x1p-32f) && (t37 <= 0x1p+32f))) {
                     qsf__from_two_vectors_full(a, b, out, NULL, NULL);
                     return;
                 }
@@ -37155,14 +37156,14 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
         const float t39 = fabsf(a_0);
         const float t40 = fabsf(a_1);
         const float t41 = fabsf(a_2);
-        if (!((t0 || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((t0 || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__from_two_vectors_full(a, b, out, NULL, NULL);
             return;
         }
         const float t42 = fabsf(b_0);
         const float t43 = fabsf(b_1);
         const float t44 = fabsf(b_2);
-        const int t45 = (t1 || ((t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t42 >= 1.5258789e-05f) || (t43 >= 1.5258789e-05f) || (t44 >= 1.5258789e-05f))));
+        const int t45 = (t1 || ((t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t42 >= 0x1p-16f) || (t43 >= 0x1p-16f) || (t44 >= 0x1p-16f))));
         if (!(t45)) {
             qsf__from_two_vectors_full(a, b, out, NULL, NULL);
             return;
@@ -37173,13 +37174,13 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
         out[3] = t6;
         return;
     }
-    if (!(((a_0*a_0) + (a_1*a_1) + (a_2*a_2) <= 4.2949673e+09f) && ((b_0*b_0) + (b_1*b_1) + (b_2*b_2) <= 4.2949673e+09f))) {
+    if (!(((a_0*a_0) + (a_1*a_1) + (a_2*a_2) <= 0x1p+32f) && ((b_0*b_0) + (b_1*b_1) + (b_2*b_2) <= 0x1p+32f))) {
         qsf__from_two_vectors_full(a, b, out, d_a, d_b);
         return;
     }
     const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
     const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-    const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
+    const int t2 = ((t0 || t1) && (!isnan(a_0)) && (!isnan(a_1)) && (!isnan(a_2)) && (!isnan(b_0)) && (!isnan(b_1)) && (!isnan(b_2)));
     float t3, t4, t5, t6, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69;
     /* a = 0 or b = 0: the identity */
     if (t2) {
@@ -37216,7 +37217,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
         const float t8 = ((t0) ? (0.0f) : (a_1));
         const float t9 = ((t0) ? (0.0f) : (a_2));
         const float t10 = (t7*t7) + (t8*t8) + (t9*t9);
-        if (!((t10 >= 2.3283064e-10f) && (t10 <= 4.2949673e+09f))) {
+        if (!((t10 >= 0x1p-32f) && (t10 <= 0x1p+32f))) {
             qsf__from_two_vectors_full(a, b, out, d_a, d_b);
             return;
         }
@@ -37226,7 +37227,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
         const float t14 = ((t1) ? (0.0f) : (b_1));
         const float t15 = ((t1) ? (0.0f) : (b_2));
         const float t16 = (t15*t15) + (t13*t13) + (t14*t14);
-        if (!((t16 >= 2.3283064e-10f) && (t16 <= 4.2949673e+09f))) {
+        if (!((t16 >= 0x1p-32f) && (t16 <= 0x1p+32f))) {
             qsf__from_two_vectors_full(a, b, out, d_a, d_b);
             return;
         }
@@ -37297,7 +37298,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
                 t98 = ((t34) ? (t87) : (0.0f));
             }
             const float t35 = (t31*t31) + (t32*t32) + (t33*t33);
-            if (!((t35 >= 2.3283064e-10f) && (t35 <= 4.2949673e+09f))) {
+            if (!((t35 >= 0x1p-32f) && (t35 <= 0x1p+32f))) {
                 qsf__from_two_vectors_full(a, b, out, d_a, d_b);
                 return;
             }
@@ -37344,7 +37345,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
             t69 = 0.0f;
         } else {
             const float t37 = (t19*t19) + (t22*t22) + (t25*t25);
-            if (!((t37 >= 2.3283064e-10f) && (t37 <= 4.2949673e+09f))) {
+            if (!((t37 >= 0x1p-32f) && (t37 <= 0x1p+32f))) {
                 qsf__from_two_vectors_full(a, b, out, d_a, d_b);
                 return;
             }
@@ -37427,14 +37428,14 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
     const float t39 = fabsf(a_0);
     const float t40 = fabsf(a_1);
     const float t41 = fabsf(a_2);
-    if (!((t0 || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+    if (!((t0 || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
         qsf__from_two_vectors_full(a, b, out, d_a, d_b);
         return;
     }
     const float t42 = fabsf(b_0);
     const float t43 = fabsf(b_1);
     const float t44 = fabsf(b_2);
-    const int t45 = (t1 || ((t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t42 >= 1.5258789e-05f) || (t43 >= 1.5258789e-05f) || (t44 >= 1.5258789e-05f))));
+    const int t45 = (t1 || ((t42 <= 65536.0f) && (t43 <= 65536.0f) && (t44 <= 65536.0f) && ((t42 >= 0x1p-16f) || (t43 >= 0x1p-16f) || (t44 >= 0x1p-16f))));
     if (!(t45)) {
         qsf__from_two_vectors_full(a, b, out, d_a, d_b);
         return;
@@ -37732,7 +37733,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
     const float q_ref_1 = q_ref[1];
     const float q_ref_2 = q_ref[2];
     const float q_ref_3 = q_ref[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 0x1p+32f))) {
         qsf__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
         return;
     }
@@ -37753,7 +37754,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
     const float t14 = q_1*q_ref_2 - q_2*q_ref_1;
     const float t15 = t13 + t14;
     const float t16 = t15*t3;
-    const int t17 = ((t4 > 0.0f) && (t4 > 4e+01f*fabsf(t8)) && (t4 > 4e+01f*fabsf(t12)) && (t4 > 4e+01f*fabsf(t16)));
+    const int t17 = ((t4 > 0.0f) && (t4 > 40.0f*fabsf(t8)) && (t4 > 40.0f*fabsf(t12)) && (t4 > 40.0f*fabsf(t16)));
     float t18, t19, t20;
     if (t17) {
         const float t21 = (t8/t4);
@@ -37777,7 +37778,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
             t20 = 0.0f;
         } else {
             const int t31 = (!(t26 && t27 && t28));
-            const int t32 = (t31 || (t4 >= -3.4028235e+38f) || (t4 <= 3.4028235e+38f));
+            const int t32 = (t31 || (!isnan(t4)));
             /* v = 0, w NaN */
             if (t32) {
                 const int t33 = (!t31);
@@ -37785,7 +37786,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
                 const float t35 = ((t33) ? (0.0f) : (t12));
                 const float t36 = ((t33) ? (0.0f) : (t16));
                 const float t37 = (t34*t34) + (t35*t35) + (t36*t36);
-                if (!((t37 >= 2.3283064e-10f) && (t37 <= 4.2949673e+09f))) {
+                if (!((t37 >= 0x1p-32f) && (t37 <= 0x1p+32f))) {
                     qsf__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
                     return;
                 }
@@ -37834,7 +37835,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
     const float q_ref_2 = q_ref[2];
     const float q_ref_3 = q_ref[3];
     if (d_q == NULL && d_q_ref == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 0x1p+32f))) {
             qsf__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
             return;
         }
@@ -37855,7 +37856,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t14 = q_1*q_ref_2 - q_2*q_ref_1;
         const float t15 = t13 + t14;
         const float t16 = t15*t3;
-        const int t17 = ((t4 > 0.0f) && (t4 > 4e+01f*fabsf(t8)) && (t4 > 4e+01f*fabsf(t12)) && (t4 > 4e+01f*fabsf(t16)));
+        const int t17 = ((t4 > 0.0f) && (t4 > 40.0f*fabsf(t8)) && (t4 > 40.0f*fabsf(t12)) && (t4 > 40.0f*fabsf(t16)));
         float t18, t19, t20;
         if (t17) {
             const float t21 = (t8/t4);
@@ -37879,7 +37880,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
                 t20 = 0.0f;
             } else {
                 const int t31 = (!(t26 && t27 && t28));
-                const int t32 = (t31 || (t4 >= -3.4028235e+38f) || (t4 <= 3.4028235e+38f));
+                const int t32 = (t31 || (!isnan(t4)));
                 /* v = 0, w NaN */
                 if (t32) {
                     const int t33 = (!t31);
@@ -37887,7 +37888,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
                     const float t35 = ((t33) ? (0.0f) : (t12));
                     const float t36 = ((t33) ? (0.0f) : (t16));
                     const float t37 = (t34*t34) + (t35*t35) + (t36*t36);
-                    if (!((t37 >= 2.3283064e-10f) && (t37 <= 4.2949673e+09f))) {
+                    if (!((t37 >= 0x1p-32f) && (t37 <= 0x1p+32f))) {
                         qsf__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
                         return;
                     }
@@ -37924,7 +37925,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         out[2] = 2.0f*t20;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 0x1p+32f))) {
         qsf__attitude_error_rotvec_full(q, q_ref, out, d_q, d_q_ref);
         return;
     }
@@ -37945,7 +37946,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
     const float t14 = q_1*q_ref_2 - q_2*q_ref_1;
     const float t15 = t13 + t14;
     const float t16 = t15*t3;
-    const int t17 = ((t4 > 0.0f) && (t4 > 4e+01f*fabsf(t8)) && (t4 > 4e+01f*fabsf(t12)) && (t4 > 4e+01f*fabsf(t16)));
+    const int t17 = ((t4 > 0.0f) && (t4 > 40.0f*fabsf(t8)) && (t4 > 40.0f*fabsf(t12)) && (t4 > 40.0f*fabsf(t16)));
     const float t46 = -q_ref_1;
     const float t47 = t3*t46;
     const float t48 = t3*q_ref_0;
@@ -38098,7 +38099,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
             t107 = 0.0f;
         } else {
             const int t31 = (!(t26 && t27 && t28));
-            const int t32 = (t31 || (t4 >= -3.4028235e+38f) || (t4 <= 3.4028235e+38f));
+            const int t32 = (t31 || (!isnan(t4)));
             /* v = 0, w NaN */
             if (t32) {
                 const int t33 = (!t31);
@@ -38106,7 +38107,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
                 const float t35 = ((t33) ? (0.0f) : (t12));
                 const float t36 = ((t33) ? (0.0f) : (t16));
                 const float t37 = (t34*t34) + (t35*t35) + (t36*t36);
-                if (!((t37 >= 2.3283064e-10f) && (t37 <= 4.2949673e+09f))) {
+                if (!((t37 >= 0x1p-32f) && (t37 <= 0x1p+32f))) {
                     qsf__attitude_error_rotvec_full(q, q_ref, out, d_q, d_q_ref);
                     return;
                 }
@@ -38341,7 +38342,7 @@ void qsf_right_jacobian(const float r[3], float out[9])
     const float r_1 = r[1];
     const float r_2 = r[2];
     const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__right_jacobian_full(r, out, NULL);
         return;
     }
@@ -38370,7 +38371,7 @@ void qsf_right_jacobian(const float r[3], float out[9])
         t10 = t18 + t20;
     } else {
         const float t21 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+        if (!((t21 >= 0x1p-32f) && (t21 <= 0x1p+32f))) {
             qsf__right_jacobian_full(r, out, NULL);
             return;
         }
@@ -38417,7 +38418,7 @@ void qsf_right_jacobian_with_jacobians(const float r[3], float out[9], float *d_
     const float r_2 = r[2];
     if (d_r == NULL) {
         const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__right_jacobian_full(r, out, NULL);
             return;
         }
@@ -38446,7 +38447,7 @@ void qsf_right_jacobian_with_jacobians(const float r[3], float out[9], float *d_
             t10 = t18 + t20;
         } else {
             const float t21 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-            if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+            if (!((t21 >= 0x1p-32f) && (t21 <= 0x1p+32f))) {
                 qsf__right_jacobian_full(r, out, NULL);
                 return;
             }
@@ -38486,7 +38487,7 @@ void qsf_right_jacobian_with_jacobians(const float r[3], float out[9], float *d_
         return;
     }
     const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__right_jacobian_full(r, out, d_r);
         return;
     }
@@ -38583,7 +38584,7 @@ void qsf_right_jacobian_with_jacobians(const float r[3], float out[9], float *d_
         t62 = t76*t103 + 2.0f*r_2*t11 - t75;
     } else {
         const float t21 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+        if (!((t21 >= 0x1p-32f) && (t21 <= 0x1p+32f))) {
             qsf__right_jacobian_full(r, out, d_r);
             return;
         }
@@ -38752,7 +38753,7 @@ void qsf_right_jacobian_inverse(const float r[3], float out[9])
     const float r_1 = r[1];
     const float r_2 = r[2];
     const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__right_jacobian_inverse_full(r, out, NULL);
         return;
     }
@@ -38780,7 +38781,7 @@ void qsf_right_jacobian_inverse(const float r[3], float out[9])
         t10 = t17 + t19;
     } else {
         const float t20 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t20 >= 2.3283064e-10f) && (t20 <= 4.2949673e+09f))) {
+        if (!((t20 >= 0x1p-32f) && (t20 <= 0x1p+32f))) {
             qsf__right_jacobian_inverse_full(r, out, NULL);
             return;
         }
@@ -38829,7 +38830,7 @@ void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], f
     const float r_2 = r[2];
     if (d_r == NULL) {
         const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__right_jacobian_inverse_full(r, out, NULL);
             return;
         }
@@ -38857,7 +38858,7 @@ void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], f
             t10 = t17 + t19;
         } else {
             const float t20 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-            if (!((t20 >= 2.3283064e-10f) && (t20 <= 4.2949673e+09f))) {
+            if (!((t20 >= 0x1p-32f) && (t20 <= 0x1p+32f))) {
                 qsf__right_jacobian_inverse_full(r, out, NULL);
                 return;
             }
@@ -38899,7 +38900,7 @@ void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], f
         return;
     }
     const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__right_jacobian_inverse_full(r, out, d_r);
         return;
     }
@@ -38983,7 +38984,7 @@ void qsf_right_jacobian_inverse_with_jacobians(const float r[3], float out[9], f
         t63 = t78*t92 + 2.0f*r_2*t11 - t77;
     } else {
         const float t20 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t20 >= 2.3283064e-10f) && (t20 <= 4.2949673e+09f))) {
+        if (!((t20 >= 0x1p-32f) && (t20 <= 0x1p+32f))) {
             qsf__right_jacobian_inverse_full(r, out, d_r);
             return;
         }
@@ -39149,7 +39150,7 @@ void qsf_left_jacobian(const float r[3], float out[9])
     const float r_1 = r[1];
     const float r_2 = r[2];
     const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__left_jacobian_full(r, out, NULL);
         return;
     }
@@ -39178,7 +39179,7 @@ void qsf_left_jacobian(const float r[3], float out[9])
         t10 = t18 + t20;
     } else {
         const float t21 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+        if (!((t21 >= 0x1p-32f) && (t21 <= 0x1p+32f))) {
             qsf__left_jacobian_full(r, out, NULL);
             return;
         }
@@ -39225,7 +39226,7 @@ void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r
     const float r_2 = r[2];
     if (d_r == NULL) {
         const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__left_jacobian_full(r, out, NULL);
             return;
         }
@@ -39254,7 +39255,7 @@ void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r
             t10 = t18 + t20;
         } else {
             const float t21 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-            if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+            if (!((t21 >= 0x1p-32f) && (t21 <= 0x1p+32f))) {
                 qsf__left_jacobian_full(r, out, NULL);
                 return;
             }
@@ -39294,7 +39295,7 @@ void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r
         return;
     }
     const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__left_jacobian_full(r, out, d_r);
         return;
     }
@@ -39391,7 +39392,7 @@ void qsf_left_jacobian_with_jacobians(const float r[3], float out[9], float *d_r
         t62 = t76*t103 + 2.0f*r_2*t11 - t75;
     } else {
         const float t21 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+        if (!((t21 >= 0x1p-32f) && (t21 <= 0x1p+32f))) {
             qsf__left_jacobian_full(r, out, d_r);
             return;
         }
@@ -39560,7 +39561,7 @@ void qsf_left_jacobian_inverse(const float r[3], float out[9])
     const float r_1 = r[1];
     const float r_2 = r[2];
     const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__left_jacobian_inverse_full(r, out, NULL);
         return;
     }
@@ -39588,7 +39589,7 @@ void qsf_left_jacobian_inverse(const float r[3], float out[9])
         t10 = t19 - t17;
     } else {
         const float t20 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t20 >= 2.3283064e-10f) && (t20 <= 4.2949673e+09f))) {
+        if (!((t20 >= 0x1p-32f) && (t20 <= 0x1p+32f))) {
             qsf__left_jacobian_inverse_full(r, out, NULL);
             return;
         }
@@ -39638,7 +39639,7 @@ void qsf_left_jacobian_inverse_with_jacobians(const float r[3], float out[9], fl
     const float r_2 = r[2];
     if (d_r == NULL) {
         const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t0 <= 4.2949673e+09f))) {
+        if (!((t0 <= 0x1p+32f))) {
             qsf__left_jacobian_inverse_full(r, out, NULL);
             return;
         }
@@ -39666,7 +39667,7 @@ void qsf_left_jacobian_inverse_with_jacobians(const float r[3], float out[9], fl
             t10 = t19 - t17;
         } else {
             const float t20 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-            if (!((t20 >= 2.3283064e-10f) && (t20 <= 4.2949673e+09f))) {
+            if (!((t20 >= 0x1p-32f) && (t20 <= 0x1p+32f))) {
                 qsf__left_jacobian_inverse_full(r, out, NULL);
                 return;
             }
@@ -39709,7 +39710,7 @@ void qsf_left_jacobian_inverse_with_jacobians(const float r[3], float out[9], fl
         return;
     }
     const float t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-    if (!((t0 <= 4.2949673e+09f))) {
+    if (!((t0 <= 0x1p+32f))) {
         qsf__left_jacobian_inverse_full(r, out, d_r);
         return;
     }
@@ -39793,7 +39794,7 @@ void qsf_left_jacobian_inverse_with_jacobians(const float r[3], float out[9], fl
         t64 = t79*t93 + 2.0f*r_2*t11 - t78;
     } else {
         const float t20 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
-        if (!((t20 >= 2.3283064e-10f) && (t20 <= 4.2949673e+09f))) {
+        if (!((t20 >= 0x1p-32f) && (t20 <= 0x1p+32f))) {
             qsf__left_jacobian_inverse_full(r, out, d_r);
             return;
         }
@@ -39963,7 +39964,7 @@ void qsf_retract(const float q[4], const float d[3], float out[4])
     const float d_0 = d[0];
     const float d_1 = d[1];
     const float d_2 = d[2];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 0x1p+32f))) {
         qsf__retract_full(q, d, out, NULL, NULL);
         return;
     }
@@ -39971,7 +39972,7 @@ void qsf_retract(const float q[4], const float d[3], float out[4])
     const float t1 = (0.5f)*d_1;
     const float t2 = (0.5f)*d_2;
     const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if (!((t3 <= 4.2949673e+09f))) {
+    if (!((t3 <= 0x1p+32f))) {
         qsf__retract_full(q, d, out, NULL, NULL);
         return;
     }
@@ -40017,7 +40018,7 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
     const float d_1 = d[1];
     const float d_2 = d[2];
     if (d_q == NULL && d_d == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 0x1p+32f))) {
             qsf__retract_full(q, d, out, NULL, NULL);
             return;
         }
@@ -40025,7 +40026,7 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
         const float t1 = (0.5f)*d_1;
         const float t2 = (0.5f)*d_2;
         const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-        if (!((t3 <= 4.2949673e+09f))) {
+        if (!((t3 <= 0x1p+32f))) {
             qsf__retract_full(q, d, out, NULL, NULL);
             return;
         }
@@ -40060,7 +40061,7 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
         out[3] = t20 + t21;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 0x1p+32f))) {
         qsf__retract_full(q, d, out, d_q, d_d);
         return;
     }
@@ -40068,7 +40069,7 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
     const float t1 = (0.5f)*d_1;
     const float t2 = (0.5f)*d_2;
     const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if (!((t3 <= 4.2949673e+09f))) {
+    if (!((t3 <= 0x1p+32f))) {
         qsf__retract_full(q, d, out, d_q, d_d);
         return;
     }
@@ -40206,7 +40207,7 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
     const float d_1 = d[1];
     const float d_2 = d[2];
     if (d_q == NULL && d_d == NULL) {
-        if (!(((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 4.2949673e+09f))) {
+        if (!(((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 0x1p+32f))) {
             qsf__retract_with_tangent_jacobians_full(q, d, out, NULL, NULL);
             return;
         }
@@ -40214,7 +40215,7 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
         const float t1 = (0.5f)*d_1;
         const float t2 = (0.5f)*d_2;
         const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-        if (!((t3 <= 4.2949673e+09f))) {
+        if (!((t3 <= 0x1p+32f))) {
             qsf__retract_with_tangent_jacobians_full(q, d, out, NULL, NULL);
             return;
         }
@@ -40249,7 +40250,7 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
         out[3] = t20 + t21;
         return;
     }
-    if (!(((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 4.2949673e+09f))) {
+    if (!(((d_0*d_0) + (d_1*d_1) + (d_2*d_2) <= 0x1p+32f))) {
         qsf__retract_with_tangent_jacobians_full(q, d, out, d_q, d_d);
         return;
     }
@@ -40257,7 +40258,7 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
     const float t1 = (0.5f)*d_1;
     const float t2 = (0.5f)*d_2;
     const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if (!((t3 <= 4.2949673e+09f))) {
+    if (!((t3 <= 0x1p+32f))) {
         qsf__retract_with_tangent_jacobians_full(q, d, out, d_q, d_d);
         return;
     }
@@ -40376,7 +40377,7 @@ void qsf_local(const float q[4], const float p[4], float out[3])
     const float p_1 = p[1];
     const float p_2 = p[2];
     const float p_3 = p[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+32f))) {
         qsf__local_full(q, p, out, NULL, NULL);
         return;
     }
@@ -40397,7 +40398,7 @@ void qsf_local(const float q[4], const float p[4], float out[3])
     const float t14 = p_1*q_2 - p_2*q_1;
     const float t15 = t13 + t14;
     const float t16 = t15*t3;
-    const int t17 = ((t4 > 0.0f) && (t4 > 4e+01f*fabsf(t8)) && (t4 > 4e+01f*fabsf(t12)) && (t4 > 4e+01f*fabsf(t16)));
+    const int t17 = ((t4 > 0.0f) && (t4 > 40.0f*fabsf(t8)) && (t4 > 40.0f*fabsf(t12)) && (t4 > 40.0f*fabsf(t16)));
     float t18, t19, t20;
     if (t17) {
         const float t21 = (t8/t4);
@@ -40421,7 +40422,7 @@ void qsf_local(const float q[4], const float p[4], float out[3])
             t20 = 0.0f;
         } else {
             const int t31 = (!(t26 && t27 && t28));
-            const int t32 = (t31 || (t4 >= -3.4028235e+38f) || (t4 <= 3.4028235e+38f));
+            const int t32 = (t31 || (!isnan(t4)));
             /* v = 0, w NaN */
             if (t32) {
                 const int t33 = (!t31);
@@ -40429,7 +40430,7 @@ void qsf_local(const float q[4], const float p[4], float out[3])
                 const float t35 = ((t33) ? (0.0f) : (t12));
                 const float t36 = ((t33) ? (0.0f) : (t16));
                 const float t37 = (t34*t34) + (t35*t35) + (t36*t36);
-                if (!((t37 >= 2.3283064e-10f) && (t37 <= 4.2949673e+09f))) {
+                if (!((t37 >= 0x1p-32f) && (t37 <= 0x1p+32f))) {
                     qsf__local_full(q, p, out, NULL, NULL);
                     return;
                 }
@@ -40465,7 +40466,7 @@ void qsf_local(const float q[4], const float p[4], float out[3])
     const float t47 = fabsf(q[1]);
     const float t48 = fabsf(q[2]);
     const float t49 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t46 <= 65536.0f) && (t47 <= 65536.0f) && (t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t46 >= 1.5258789e-05f) || (t47 >= 1.5258789e-05f) || (t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t46 <= 65536.0f) && (t47 <= 65536.0f) && (t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t46 >= 0x1p-16f) || (t47 >= 0x1p-16f) || (t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
         qsf__local_full(q, p, out, NULL, NULL);
         return;
     }
@@ -40473,7 +40474,7 @@ void qsf_local(const float q[4], const float p[4], float out[3])
     const float t51 = fabsf(p[1]);
     const float t52 = fabsf(p[2]);
     const float t53 = fabsf(p[3]);
-    if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t50 <= 65536.0f) && (t51 <= 65536.0f) && (t52 <= 65536.0f) && (t53 <= 65536.0f) && ((t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f) || (t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f)))))) {
+    if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t50 <= 65536.0f) && (t51 <= 65536.0f) && (t52 <= 65536.0f) && (t53 <= 65536.0f) && ((t50 >= 0x1p-16f) || (t51 >= 0x1p-16f) || (t52 >= 0x1p-16f) || (t53 >= 0x1p-16f)))))) {
         qsf__local_full(q, p, out, NULL, NULL);
         return;
     }
@@ -40494,7 +40495,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
     const float p_2 = p[2];
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+32f))) {
             qsf__local_full(q, p, out, NULL, NULL);
             return;
         }
@@ -40515,7 +40516,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
         const float t14 = p_1*q_2 - p_2*q_1;
         const float t15 = t13 + t14;
         const float t16 = t15*t3;
-        const int t17 = ((t4 > 0.0f) && (t4 > 4e+01f*fabsf(t8)) && (t4 > 4e+01f*fabsf(t12)) && (t4 > 4e+01f*fabsf(t16)));
+        const int t17 = ((t4 > 0.0f) && (t4 > 40.0f*fabsf(t8)) && (t4 > 40.0f*fabsf(t12)) && (t4 > 40.0f*fabsf(t16)));
         float t18, t19, t20;
         if (t17) {
             const float t21 = (t8/t4);
@@ -40539,7 +40540,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
                 t20 = 0.0f;
             } else {
                 const int t31 = (!(t26 && t27 && t28));
-                const int t32 = (t31 || (t4 >= -3.4028235e+38f) || (t4 <= 3.4028235e+38f));
+                const int t32 = (t31 || (!isnan(t4)));
                 /* v = 0, w NaN */
                 if (t32) {
                     const int t33 = (!t31);
@@ -40547,7 +40548,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
                     const float t35 = ((t33) ? (0.0f) : (t12));
                     const float t36 = ((t33) ? (0.0f) : (t16));
                     const float t37 = (t34*t34) + (t35*t35) + (t36*t36);
-                    if (!((t37 >= 2.3283064e-10f) && (t37 <= 4.2949673e+09f))) {
+                    if (!((t37 >= 0x1p-32f) && (t37 <= 0x1p+32f))) {
                         qsf__local_full(q, p, out, NULL, NULL);
                         return;
                     }
@@ -40583,7 +40584,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
         const float t47 = fabsf(q[1]);
         const float t48 = fabsf(q[2]);
         const float t49 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t46 <= 65536.0f) && (t47 <= 65536.0f) && (t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t46 >= 1.5258789e-05f) || (t47 >= 1.5258789e-05f) || (t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t46 <= 65536.0f) && (t47 <= 65536.0f) && (t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t46 >= 0x1p-16f) || (t47 >= 0x1p-16f) || (t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__local_full(q, p, out, NULL, NULL);
             return;
         }
@@ -40591,7 +40592,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
         const float t51 = fabsf(p[1]);
         const float t52 = fabsf(p[2]);
         const float t53 = fabsf(p[3]);
-        if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t50 <= 65536.0f) && (t51 <= 65536.0f) && (t52 <= 65536.0f) && (t53 <= 65536.0f) && ((t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f) || (t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f)))))) {
+        if (!((((p[0] == 0.0f) && (p[1] == 0.0f) && (p[2] == 0.0f) && (p[3] == 0.0f)) || ((t50 <= 65536.0f) && (t51 <= 65536.0f) && (t52 <= 65536.0f) && (t53 <= 65536.0f) && ((t50 >= 0x1p-16f) || (t51 >= 0x1p-16f) || (t52 >= 0x1p-16f) || (t53 >= 0x1p-16f)))))) {
             qsf__local_full(q, p, out, NULL, NULL);
             return;
         }
@@ -40600,7 +40601,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
         out[2] = 2.0f*t20;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+32f))) {
         qsf__local_full(q, p, out, d_q, d_p);
         return;
     }
@@ -40621,12 +40622,12 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
     const float t14 = p_1*q_2 - p_2*q_1;
     const float t15 = t13 + t14;
     const float t16 = t15*t3;
-    const int t17 = ((t4 > 0.0f) && (t4 > 4e+01f*fabsf(t8)) && (t4 > 4e+01f*fabsf(t12)) && (t4 > 4e+01f*fabsf(t16)));
+    const int t17 = ((t4 > 0.0f) && (t4 > 40.0f*fabsf(t8)) && (t4 > 40.0f*fabsf(t12)) && (t4 > 40.0f*fabsf(t16)));
     const float t46 = fabsf(q_0);
     const float t47 = fabsf(q_1);
     const float t48 = fabsf(q_2);
     const float t49 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t46 <= 65536.0f) && (t47 <= 65536.0f) && (t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t46 >= 1.5258789e-05f) || (t47 >= 1.5258789e-05f) || (t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t46 <= 65536.0f) && (t47 <= 65536.0f) && (t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t46 >= 0x1p-16f) || (t47 >= 0x1p-16f) || (t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
         qsf__local_full(q, p, out, d_q, d_p);
         return;
     }
@@ -40634,7 +40635,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
     const float t51 = fabsf(p_1);
     const float t52 = fabsf(p_2);
     const float t53 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t50 <= 65536.0f) && (t51 <= 65536.0f) && (t52 <= 65536.0f) && (t53 <= 65536.0f) && ((t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f) || (t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f)))))) {
+    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t50 <= 65536.0f) && (t51 <= 65536.0f) && (t52 <= 65536.0f) && (t53 <= 65536.0f) && ((t50 >= 0x1p-16f) || (t51 >= 0x1p-16f) || (t52 >= 0x1p-16f) || (t53 >= 0x1p-16f)))))) {
         qsf__local_full(q, p, out, d_q, d_p);
         return;
     }
@@ -40790,7 +40791,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
             t115 = 0.0f;
         } else {
             const int t31 = (!(t26 && t27 && t28));
-            const int t32 = (t31 || (t4 >= -3.4028235e+38f) || (t4 <= 3.4028235e+38f));
+            const int t32 = (t31 || (!isnan(t4)));
             /* v = 0, w NaN */
             if (t32) {
                 const int t33 = (!t31);
@@ -40798,7 +40799,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
                 const float t35 = ((t33) ? (0.0f) : (t12));
                 const float t36 = ((t33) ? (0.0f) : (t16));
                 const float t37 = (t34*t34) + (t35*t35) + (t36*t36);
-                if (!((t37 >= 2.3283064e-10f) && (t37 <= 4.2949673e+09f))) {
+                if (!((t37 >= 0x1p-32f) && (t37 <= 0x1p+32f))) {
                     qsf__local_full(q, p, out, d_q, d_p);
                     return;
                 }
@@ -41038,7 +41039,7 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
     const float p_2 = p[2];
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+32f))) {
             qsf__local_with_tangent_jacobians_full(q, p, out, NULL, NULL);
             return;
         }
@@ -41056,7 +41057,7 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
         const float t11 = p_1*q_2 - p_2*q_1;
         const float t12 = t10 + t11;
         const float t13 = (t9*t9) + (t12*t12) + (t2*t2);
-        const int t14 = (t13 < 1.5258789e-05f);
+        const int t14 = (t13 < 0x1p-16f);
         const float t15 = t6*t5;
         float t16;
         /* small angle: series, exact at 0 */
@@ -41077,7 +41078,7 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
         out[2] = 2.0f*t23;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+32f))) {
         qsf__local_with_tangent_jacobians_full(q, p, out, d_q, d_p);
         return;
     }
@@ -41095,7 +41096,7 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
     const float t11 = p_1*q_2 - p_2*q_1;
     const float t12 = t10 + t11;
     const float t13 = (t9*t9) + (t12*t12) + (t2*t2);
-    const int t14 = (t13 < 1.5258789e-05f);
+    const int t14 = (t13 < 0x1p-16f);
     const float t15 = t6*t5;
     float t16, t24, t25;
     /* small angle: series, exact at 0 */
@@ -41278,7 +41279,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -41296,7 +41297,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -41316,7 +41317,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
         const float t23 = t19 + t15;
         const float t24 = t17 + t20;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -41331,7 +41332,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
         const float t28 = t19 - t15;
         const float t29 = t17 - t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -41346,7 +41347,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
         const float t33 = t19*t16 + t20*t18;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -41357,7 +41358,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -41369,7 +41370,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -41388,14 +41389,14 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
             t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -41415,13 +41416,13 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
             t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -41431,7 +41432,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
     const float t79 = fabsf(q[1]);
     const float t80 = fabsf(q[2]);
     const float t81 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -41448,7 +41449,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -41466,7 +41467,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_1));
         const float t12 = ((t8) ? (0.0f) : (q_3));
         const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -41486,7 +41487,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t15;
             const float t24 = t17 + t20;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -41501,7 +41502,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t15;
             const float t29 = t17 - t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -41516,7 +41517,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t16 + t20*t18;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -41527,7 +41528,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -41539,7 +41540,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -41558,14 +41559,14 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
             } else {
                 const float t58 = (t0*t0) + (t2*t2);
-                if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+                if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                     return;
                 }
                 const float t59 = qsf__sqrt(t58);
                 const float t60 = (t0/t59);
                 const float t61 = (t4*t4) + (t6*t6);
-                if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+                if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                     return;
                 }
@@ -41585,13 +41586,13 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
                 const float t74 = fabsf(t0);
                 const float t75 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                     return;
                 }
                 const float t76 = fabsf(t4);
                 const float t77 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
                     return;
                 }
@@ -41601,7 +41602,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         const float t79 = fabsf(q[1]);
         const float t80 = fabsf(q[2]);
         const float t81 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -41610,7 +41611,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
         return;
     }
@@ -41628,7 +41629,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
         return;
     }
@@ -41650,7 +41651,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         t83 = t17 + t20;
     }
     const float t25 = (t82*t82) + (t83*t83);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
         return;
     }
@@ -41666,18 +41667,18 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         t85 = t17 - t20;
     }
     const float t30 = (t84*t84) + (t85*t85);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t78 = fabsf(q_0);
     const float t79 = fabsf(q_1);
     const float t80 = fabsf(q_2);
     const float t81 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
         return;
     }
@@ -41818,7 +41819,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             t180 = t181;
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
             return;
         }
@@ -41829,7 +41830,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         const float t47 = 2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
             return;
         }
@@ -41947,14 +41948,14 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             t177 = t254*t245 - t253*t246;
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
                 return;
             }
@@ -41972,13 +41973,13 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t73 = t70 + t69;
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
                 return;
             }
@@ -42233,7 +42234,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -42251,7 +42252,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_2));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -42271,7 +42272,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
         const float t23 = t19 + t17;
         const float t24 = t15 - t20;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -42286,7 +42287,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
         const float t28 = t19 - t17;
         const float t29 = t15 + t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -42301,7 +42302,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
         const float t33 = t19*t18 - t20*t16;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -42312,7 +42313,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -42324,7 +42325,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -42344,14 +42345,14 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
             t36 = ((((t58 == 0.0f) && (t57 < 0.0f))) ? (3.1415927f - atan2f(t58, -t57)) : (atan2f(t58, t57)));
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -42371,13 +42372,13 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
             t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -42387,7 +42388,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
     const float t80 = fabsf(q[1]);
     const float t81 = fabsf(q[2]);
     const float t82 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -42404,7 +42405,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -42422,7 +42423,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_2));
         const float t12 = ((t8) ? (0.0f) : (q_3));
         const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -42442,7 +42443,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t17;
             const float t24 = t15 - t20;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -42457,7 +42458,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t17;
             const float t29 = t15 + t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -42472,7 +42473,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t18 - t20*t16;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -42483,7 +42484,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -42495,7 +42496,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -42515,14 +42516,14 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t58 == 0.0f) && (t57 < 0.0f))) ? (3.1415927f - atan2f(t58, -t57)) : (atan2f(t58, t57)));
             } else {
                 const float t59 = (t0*t0) + (t2*t2);
-                if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+                if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                     return;
                 }
                 const float t60 = qsf__sqrt(t59);
                 const float t61 = (t0/t60);
                 const float t62 = (t4*t4) + (t6*t6);
-                if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+                if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                     return;
                 }
@@ -42542,13 +42543,13 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
                 const float t75 = fabsf(t0);
                 const float t76 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                     return;
                 }
                 const float t77 = fabsf(t4);
                 const float t78 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
                     return;
                 }
@@ -42558,7 +42559,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         const float t80 = fabsf(q[1]);
         const float t81 = fabsf(q[2]);
         const float t82 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -42567,7 +42568,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
         return;
     }
@@ -42585,7 +42586,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_2));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
         return;
     }
@@ -42607,7 +42608,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         t84 = t15 - t20;
     }
     const float t25 = (t83*t83) + (t84*t84);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
         return;
     }
@@ -42623,18 +42624,18 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         t86 = t15 + t20;
     }
     const float t30 = (t85*t85) + (t86*t86);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t79 = fabsf(q_0);
     const float t80 = fabsf(q_1);
     const float t81 = fabsf(q_2);
     const float t82 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
         return;
     }
@@ -42774,7 +42775,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             t181 = ((t26) ? (1.0f) : (-1.0f));
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
             return;
         }
@@ -42785,7 +42786,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         const float t47 = 2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
             return;
         }
@@ -42908,14 +42909,14 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             t178 = t258*t245 - t256*t246;
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
                 return;
             }
@@ -42933,13 +42934,13 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t74 = t70 + t71;
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xzy_full(q, angles, d_q);
                 return;
             }
@@ -43194,7 +43195,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -43212,7 +43213,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -43232,7 +43233,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
         const float t23 = t19 + t17;
         const float t24 = t15 - t20;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -43247,7 +43248,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
         const float t28 = t19 - t17;
         const float t29 = t15 + t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -43262,7 +43263,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
         const float t33 = t19*t18 - t20*t16;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -43273,7 +43274,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -43285,7 +43286,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -43305,14 +43306,14 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
             t36 = ((((t58 == 0.0f) && (t57 < 0.0f))) ? (3.1415927f - atan2f(t58, -t57)) : (atan2f(t58, t57)));
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -43332,13 +43333,13 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
             t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -43348,7 +43349,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
     const float t80 = fabsf(q[1]);
     const float t81 = fabsf(q[2]);
     const float t82 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -43365,7 +43366,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -43383,7 +43384,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_1));
         const float t12 = ((t8) ? (0.0f) : (q_3));
         const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -43403,7 +43404,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t17;
             const float t24 = t15 - t20;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -43418,7 +43419,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t17;
             const float t29 = t15 + t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -43433,7 +43434,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t18 - t20*t16;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -43444,7 +43445,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -43456,7 +43457,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -43476,14 +43477,14 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t58 == 0.0f) && (t57 < 0.0f))) ? (3.1415927f - atan2f(t58, -t57)) : (atan2f(t58, t57)));
             } else {
                 const float t59 = (t0*t0) + (t2*t2);
-                if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+                if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                     return;
                 }
                 const float t60 = qsf__sqrt(t59);
                 const float t61 = (t0/t60);
                 const float t62 = (t4*t4) + (t6*t6);
-                if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+                if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                     return;
                 }
@@ -43503,13 +43504,13 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
                 const float t75 = fabsf(t0);
                 const float t76 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                     return;
                 }
                 const float t77 = fabsf(t4);
                 const float t78 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
                     return;
                 }
@@ -43519,7 +43520,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         const float t80 = fabsf(q[1]);
         const float t81 = fabsf(q[2]);
         const float t82 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -43528,7 +43529,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
         return;
     }
@@ -43546,7 +43547,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
         return;
     }
@@ -43568,7 +43569,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         t84 = t15 - t20;
     }
     const float t25 = (t83*t83) + (t84*t84);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
         return;
     }
@@ -43584,18 +43585,18 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         t86 = t15 + t20;
     }
     const float t30 = (t85*t85) + (t86*t86);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t79 = fabsf(q_0);
     const float t80 = fabsf(q_1);
     const float t81 = fabsf(q_2);
     const float t82 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
         return;
     }
@@ -43735,7 +43736,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             t181 = ((t26) ? (-1.0f) : (1.0f));
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
             return;
         }
@@ -43746,7 +43747,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         const float t47 = 2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
             return;
         }
@@ -43869,14 +43870,14 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             t178 = t258*t245 - t256*t246;
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
                 return;
             }
@@ -43894,13 +43895,13 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t74 = t70 + t71;
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yxz_full(q, angles, d_q);
                 return;
             }
@@ -44157,7 +44158,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -44175,7 +44176,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_2));
     const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -44195,7 +44196,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
         const float t23 = t19 + t15;
         const float t24 = t20 + t17;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -44210,7 +44211,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
         const float t28 = t19 - t15;
         const float t29 = t17 - t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -44225,7 +44226,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
         const float t33 = t19*t16 + t20*t18;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -44236,7 +44237,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -44248,7 +44249,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -44267,14 +44268,14 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
             t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -44294,13 +44295,13 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
             t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -44310,7 +44311,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
     const float t79 = fabsf(q[1]);
     const float t80 = fabsf(q[2]);
     const float t81 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -44327,7 +44328,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -44345,7 +44346,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_1));
         const float t12 = ((t8) ? (0.0f) : (q_2));
         const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -44365,7 +44366,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t15;
             const float t24 = t20 + t17;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -44380,7 +44381,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t15;
             const float t29 = t17 - t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -44395,7 +44396,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t16 + t20*t18;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -44406,7 +44407,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -44418,7 +44419,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -44437,14 +44438,14 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
             } else {
                 const float t58 = (t0*t0) + (t2*t2);
-                if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+                if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                     return;
                 }
                 const float t59 = qsf__sqrt(t58);
                 const float t60 = (t0/t59);
                 const float t61 = (t4*t4) + (t6*t6);
-                if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+                if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                     return;
                 }
@@ -44464,13 +44465,13 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
                 const float t74 = fabsf(t0);
                 const float t75 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                     return;
                 }
                 const float t76 = fabsf(t4);
                 const float t77 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
                     return;
                 }
@@ -44480,7 +44481,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         const float t79 = fabsf(q[1]);
         const float t80 = fabsf(q[2]);
         const float t81 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -44489,7 +44490,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
         return;
     }
@@ -44507,7 +44508,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_2));
     const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
         return;
     }
@@ -44529,7 +44530,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         t83 = t20 + t17;
     }
     const float t25 = (t82*t82) + (t83*t83);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
         return;
     }
@@ -44545,18 +44546,18 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         t85 = t17 - t20;
     }
     const float t30 = (t84*t84) + (t85*t85);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t78 = fabsf(q_0);
     const float t79 = fabsf(q_1);
     const float t80 = fabsf(q_2);
     const float t81 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
         return;
     }
@@ -44697,7 +44698,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             t180 = t181;
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
             return;
         }
@@ -44708,7 +44709,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         const float t47 = 2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
             return;
         }
@@ -44826,14 +44827,14 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             t177 = t254*t245 - t253*t246;
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
                 return;
             }
@@ -44851,13 +44852,13 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t73 = t70 + t69;
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yzx_full(q, angles, d_q);
                 return;
             }
@@ -45114,7 +45115,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -45132,7 +45133,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_2));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -45152,7 +45153,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
         const float t23 = t19 + t15;
         const float t24 = t20 + t17;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -45167,7 +45168,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
         const float t28 = t19 - t15;
         const float t29 = t17 - t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -45182,7 +45183,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
         const float t33 = t19*t16 + t20*t18;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -45193,7 +45194,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -45205,7 +45206,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -45224,14 +45225,14 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
             t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -45251,13 +45252,13 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
             t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -45267,7 +45268,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
     const float t79 = fabsf(q[1]);
     const float t80 = fabsf(q[2]);
     const float t81 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -45284,7 +45285,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -45302,7 +45303,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_2));
         const float t12 = ((t8) ? (0.0f) : (q_3));
         const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -45322,7 +45323,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t15;
             const float t24 = t20 + t17;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -45337,7 +45338,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t15;
             const float t29 = t17 - t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -45352,7 +45353,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t16 + t20*t18;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -45363,7 +45364,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -45375,7 +45376,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -45394,14 +45395,14 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
             } else {
                 const float t58 = (t0*t0) + (t2*t2);
-                if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+                if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                     return;
                 }
                 const float t59 = qsf__sqrt(t58);
                 const float t60 = (t0/t59);
                 const float t61 = (t4*t4) + (t6*t6);
-                if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+                if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                     return;
                 }
@@ -45421,13 +45422,13 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
                 const float t74 = fabsf(t0);
                 const float t75 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                     return;
                 }
                 const float t76 = fabsf(t4);
                 const float t77 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
                     return;
                 }
@@ -45437,7 +45438,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         const float t79 = fabsf(q[1]);
         const float t80 = fabsf(q[2]);
         const float t81 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -45446,7 +45447,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
         return;
     }
@@ -45464,7 +45465,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_2));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
         return;
     }
@@ -45486,7 +45487,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         t83 = t20 + t17;
     }
     const float t25 = (t82*t82) + (t83*t83);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
         return;
     }
@@ -45502,18 +45503,18 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         t85 = t17 - t20;
     }
     const float t30 = (t84*t84) + (t85*t85);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t78 = fabsf(q_0);
     const float t79 = fabsf(q_1);
     const float t80 = fabsf(q_2);
     const float t81 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
         return;
     }
@@ -45654,7 +45655,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             t180 = t181;
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
             return;
         }
@@ -45665,7 +45666,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         const float t47 = 2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
             return;
         }
@@ -45783,14 +45784,14 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             t177 = t254*t245 - t253*t246;
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
                 return;
             }
@@ -45808,13 +45809,13 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t73 = t70 + t69;
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zxy_full(q, angles, d_q);
                 return;
             }
@@ -46069,7 +46070,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -46087,7 +46088,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_2));
     const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -46107,7 +46108,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
         const float t23 = t19 + t17;
         const float t24 = t15 - t20;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -46122,7 +46123,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
         const float t28 = t19 - t17;
         const float t29 = t20 + t15;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -46137,7 +46138,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
         const float t33 = t19*t18 - t20*t16;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -46148,7 +46149,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -46160,7 +46161,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -46180,14 +46181,14 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
             t36 = ((((t58 == 0.0f) && (t57 < 0.0f))) ? (3.1415927f - atan2f(t58, -t57)) : (atan2f(t58, t57)));
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -46207,13 +46208,13 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
             t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -46223,7 +46224,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
     const float t80 = fabsf(q[1]);
     const float t81 = fabsf(q[2]);
     const float t82 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -46240,7 +46241,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -46258,7 +46259,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_1));
         const float t12 = ((t8) ? (0.0f) : (q_2));
         const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -46278,7 +46279,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t17;
             const float t24 = t15 - t20;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -46293,7 +46294,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t17;
             const float t29 = t20 + t15;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -46308,7 +46309,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t18 - t20*t16;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -46319,7 +46320,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -46331,7 +46332,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -46351,14 +46352,14 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t58 == 0.0f) && (t57 < 0.0f))) ? (3.1415927f - atan2f(t58, -t57)) : (atan2f(t58, t57)));
             } else {
                 const float t59 = (t0*t0) + (t2*t2);
-                if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+                if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                     return;
                 }
                 const float t60 = qsf__sqrt(t59);
                 const float t61 = (t0/t60);
                 const float t62 = (t4*t4) + (t6*t6);
-                if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+                if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                     return;
                 }
@@ -46378,13 +46379,13 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
                 const float t75 = fabsf(t0);
                 const float t76 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                     return;
                 }
                 const float t77 = fabsf(t4);
                 const float t78 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                     qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
                     return;
                 }
@@ -46394,7 +46395,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         const float t80 = fabsf(q[1]);
         const float t81 = fabsf(q[2]);
         const float t82 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -46403,7 +46404,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
         return;
     }
@@ -46421,7 +46422,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_2));
     const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
         return;
     }
@@ -46443,7 +46444,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         t84 = t15 - t20;
     }
     const float t25 = (t83*t83) + (t84*t84);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
         return;
     }
@@ -46459,18 +46460,18 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         t86 = t20 + t15;
     }
     const float t30 = (t85*t85) + (t86*t86);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t79 = fabsf(q_0);
     const float t80 = fabsf(q_1);
     const float t81 = fabsf(q_2);
     const float t82 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
         return;
     }
@@ -46610,7 +46611,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             t181 = ((t26) ? (1.0f) : (-1.0f));
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
             return;
         }
@@ -46621,7 +46622,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         const float t47 = 2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
             return;
         }
@@ -46744,14 +46745,14 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             t178 = t258*t245 - t256*t246;
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
                 return;
             }
@@ -46769,13 +46770,13 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t74 = t70 + t71;
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zyx_full(q, angles, d_q);
                 return;
             }
@@ -47032,7 +47033,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
         return;
     }
@@ -47042,7 +47043,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -47053,7 +47054,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -47065,20 +47066,20 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_1*q_1);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_2*q_2) + (q_3*q_3);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -47098,13 +47099,13 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
         t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
         const float t38 = fabsf(q[0]);
         const float t39 = fabsf(q[1]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
         }
         const float t40 = fabsf(q[2]);
         const float t41 = fabsf(q[3]);
-        if (!((((q[2] == 0.0f) && (q[3] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q[2] == 0.0f) && (q[3] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -47116,7 +47117,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
         t43 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -47129,7 +47130,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
             const float t47 = (q[2]/t45);
             const float t48 = (q[3]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -47143,7 +47144,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
             const float t51 = (q[0]/t45);
             const float t52 = (q[1]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -47171,7 +47172,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
         return;
     }
@@ -47188,7 +47189,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -47198,7 +47199,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_2 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -47209,7 +47210,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -47221,20 +47222,20 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_1*q_1);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                 return;
             }
             const float t23 = qsf__sqrt(t22);
             const float t24 = (q_0/t23);
             const float t25 = (q_2*q_2) + (q_3*q_3);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -47254,13 +47255,13 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
             const float t38 = fabsf(q[0]);
             const float t39 = fabsf(q[1]);
-            if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                 return;
             }
             const float t40 = fabsf(q[2]);
             const float t41 = fabsf(q[3]);
-            if (!((((q[2] == 0.0f) && (q[3] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+            if (!((((q[2] == 0.0f) && (q[3] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -47272,7 +47273,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             t43 = 0.0f;
         } else {
             const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+            if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -47285,7 +47286,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
                 const float t47 = (q[2]/t45);
                 const float t48 = (q[3]/t45);
                 const float t49 = (t47*t47) + (t48*t48);
-                if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+                if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                     return;
                 }
@@ -47299,7 +47300,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
                 const float t51 = (q[0]/t45);
                 const float t52 = (q[1]/t45);
                 const float t53 = (t51*t51) + (t52*t52);
-                if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+                if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
                     return;
                 }
@@ -47327,7 +47328,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const float t61 = fabsf(q[1]);
         const float t62 = fabsf(q[2]);
         const float t63 = fabsf(q[3]);
-        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -47336,7 +47337,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
         return;
     }
@@ -47346,7 +47347,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t64, t65, t66, t67, t68, t69, t70, t71;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -47373,7 +47374,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             t75 = t77;
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -47384,7 +47385,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -47447,14 +47448,14 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         t71 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_1*q_1);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_2*q_2) + (q_3*q_3);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -47472,13 +47473,13 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const float t37 = t34 + t33;
         const float t38 = fabsf(q_0);
         const float t39 = fabsf(q_1);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
             return;
         }
         const float t40 = fabsf(q_2);
         const float t41 = fabsf(q_3);
-        if (!((((q_2 == 0.0f) && (q_3 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q_2 == 0.0f) && (q_3 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -47583,7 +47584,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         t181 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -47609,7 +47610,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             const float t47 = (q[2]/t45);
             const float t48 = (q[3]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
                 return;
             }
@@ -47648,7 +47649,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             const float t51 = (q[0]/t45);
             const float t52 = (q[1]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
                 return;
             }
@@ -47722,7 +47723,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
         return;
     }
@@ -47860,7 +47861,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
         return;
     }
@@ -47870,7 +47871,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     if (t6) {
         t7 = 0.0f;
@@ -47880,7 +47881,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -47892,13 +47893,13 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_1*q_1);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -47906,7 +47907,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
         const float t24 = (q_0/t23);
         const float t25 = -q_2;
         const float t26 = (q_3*q_3) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -47926,13 +47927,13 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
         t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
         const float t39 = fabsf(q[0]);
         const float t40 = fabsf(q[1]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
         }
         const float t41 = fabsf(q[3]);
         const float t42 = fabsf(t25);
-        if (!((((q[3] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q[3] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -47943,7 +47944,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
         t44 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -47956,7 +47957,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
             const float t49 = (q[2]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -47970,7 +47971,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
             const float t53 = (q[0]/t46);
             const float t54 = (q[1]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -47998,7 +47999,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
         return;
     }
@@ -48015,7 +48016,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -48025,7 +48026,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_2 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         if (t6) {
             t7 = 0.0f;
@@ -48035,7 +48036,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -48047,13 +48048,13 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_1*q_1);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -48061,7 +48062,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             const float t24 = (q_0/t23);
             const float t25 = -q_2;
             const float t26 = (q_3*q_3) + (t25*t25);
-            if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+            if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -48081,13 +48082,13 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
             const float t39 = fabsf(q[0]);
             const float t40 = fabsf(q[1]);
-            if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                 return;
             }
             const float t41 = fabsf(q[3]);
             const float t42 = fabsf(t25);
-            if (!((((q[3] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+            if (!((((q[3] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -48098,7 +48099,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             t44 = 0.0f;
         } else {
             const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+            if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -48111,7 +48112,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
                 const float t49 = (q[2]/t46);
                 const float t50 = -t49;
                 const float t51 = (t48*t48) + (t50*t50);
-                if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+                if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                     return;
                 }
@@ -48125,7 +48126,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
                 const float t53 = (q[0]/t46);
                 const float t54 = (q[1]/t46);
                 const float t55 = (t53*t53) + (t54*t54);
-                if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+                if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
                     return;
                 }
@@ -48153,7 +48154,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const float t63 = fabsf(q[1]);
         const float t64 = fabsf(q[2]);
         const float t65 = fabsf(q[3]);
-        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -48162,7 +48163,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
         return;
     }
@@ -48172,7 +48173,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t66, t67, t68, t69, t70, t71, t72, t73;
     if (t6) {
         t7 = 0.0f;
@@ -48197,7 +48198,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             t77 = ((t5) ? (0.0f) : (1.0f));
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -48208,7 +48209,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -48271,7 +48272,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         t73 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_1*q_1);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -48279,7 +48280,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const float t24 = (q_0/t23);
         const float t25 = -q_2;
         const float t26 = (q_3*q_3) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -48297,13 +48298,13 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const float t38 = t34 + t35;
         const float t39 = fabsf(q_0);
         const float t40 = fabsf(q_1);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
             return;
         }
         const float t41 = fabsf(q_3);
         const float t42 = fabsf(t25);
-        if (!((((q_3 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q_3 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -48407,7 +48408,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         t182 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -48433,7 +48434,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             const float t49 = (q[2]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
                 return;
             }
@@ -48476,7 +48477,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             const float t53 = (q[0]/t46);
             const float t54 = (q[1]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
                 return;
             }
@@ -48550,7 +48551,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_xzx_full(q, angles, d_q);
         return;
     }
@@ -48688,7 +48689,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
         return;
     }
@@ -48698,7 +48699,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     if (t6) {
         t7 = 0.0f;
@@ -48708,7 +48709,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -48720,13 +48721,13 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_2*q_2);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -48734,7 +48735,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
         const float t24 = (q_0/t23);
         const float t25 = -q_3;
         const float t26 = (q_1*q_1) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -48754,13 +48755,13 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
         t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
         const float t39 = fabsf(q[0]);
         const float t40 = fabsf(q[2]);
-        if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
         }
         const float t41 = fabsf(q[1]);
         const float t42 = fabsf(t25);
-        if (!((((q[1] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q[1] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -48771,7 +48772,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
         t44 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -48784,7 +48785,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
             const float t49 = (q[3]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -48798,7 +48799,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
             const float t53 = (q[0]/t46);
             const float t54 = (q[2]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -48826,7 +48827,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
         return;
     }
@@ -48843,7 +48844,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -48853,7 +48854,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         if (t6) {
             t7 = 0.0f;
@@ -48863,7 +48864,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -48875,13 +48876,13 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_2*q_2);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -48889,7 +48890,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             const float t24 = (q_0/t23);
             const float t25 = -q_3;
             const float t26 = (q_1*q_1) + (t25*t25);
-            if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+            if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -48909,13 +48910,13 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
             const float t39 = fabsf(q[0]);
             const float t40 = fabsf(q[2]);
-            if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                 return;
             }
             const float t41 = fabsf(q[1]);
             const float t42 = fabsf(t25);
-            if (!((((q[1] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+            if (!((((q[1] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -48926,7 +48927,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             t44 = 0.0f;
         } else {
             const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+            if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -48939,7 +48940,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
                 const float t49 = (q[3]/t46);
                 const float t50 = -t49;
                 const float t51 = (t48*t48) + (t50*t50);
-                if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+                if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                     return;
                 }
@@ -48953,7 +48954,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
                 const float t53 = (q[0]/t46);
                 const float t54 = (q[2]/t46);
                 const float t55 = (t53*t53) + (t54*t54);
-                if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+                if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
                     return;
                 }
@@ -48981,7 +48982,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const float t63 = fabsf(q[1]);
         const float t64 = fabsf(q[2]);
         const float t65 = fabsf(q[3]);
-        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -48990,7 +48991,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
         return;
     }
@@ -49000,7 +49001,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t66, t67, t68, t69, t70, t71, t72, t73;
     if (t6) {
         t7 = 0.0f;
@@ -49025,7 +49026,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             t77 = ((t5) ? (0.0f) : (-1.0f));
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -49036,7 +49037,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -49099,7 +49100,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         t73 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_2*q_2);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -49107,7 +49108,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const float t24 = (q_0/t23);
         const float t25 = -q_3;
         const float t26 = (q_1*q_1) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -49125,13 +49126,13 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const float t38 = t34 + t35;
         const float t39 = fabsf(q_0);
         const float t40 = fabsf(q_2);
-        if (!((((q_0 == 0.0f) && (q_2 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_2 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
             return;
         }
         const float t41 = fabsf(q_1);
         const float t42 = fabsf(t25);
-        if (!((((q_1 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q_1 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -49235,7 +49236,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         t182 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -49261,7 +49262,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             const float t49 = (q[3]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
                 return;
             }
@@ -49304,7 +49305,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             const float t53 = (q[0]/t46);
             const float t54 = (q[2]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
                 return;
             }
@@ -49378,7 +49379,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_yxy_full(q, angles, d_q);
         return;
     }
@@ -49518,7 +49519,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
         return;
     }
@@ -49528,7 +49529,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -49539,7 +49540,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -49551,20 +49552,20 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_2*q_2);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_3*q_3) + (q_1*q_1);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -49584,13 +49585,13 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
         t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
         const float t38 = fabsf(q[0]);
         const float t39 = fabsf(q[2]);
-        if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
         }
         const float t40 = fabsf(q[3]);
         const float t41 = fabsf(q[1]);
-        if (!((((q[3] == 0.0f) && (q[1] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q[3] == 0.0f) && (q[1] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -49602,7 +49603,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
         t43 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -49615,7 +49616,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
             const float t47 = (q[3]/t45);
             const float t48 = (q[1]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -49629,7 +49630,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
             const float t51 = (q[0]/t45);
             const float t52 = (q[2]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -49657,7 +49658,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
         return;
     }
@@ -49674,7 +49675,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -49684,7 +49685,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -49695,7 +49696,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -49707,20 +49708,20 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_2*q_2);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                 return;
             }
             const float t23 = qsf__sqrt(t22);
             const float t24 = (q_0/t23);
             const float t25 = (q_3*q_3) + (q_1*q_1);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -49740,13 +49741,13 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
             const float t38 = fabsf(q[0]);
             const float t39 = fabsf(q[2]);
-            if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                 return;
             }
             const float t40 = fabsf(q[3]);
             const float t41 = fabsf(q[1]);
-            if (!((((q[3] == 0.0f) && (q[1] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+            if (!((((q[3] == 0.0f) && (q[1] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -49758,7 +49759,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             t43 = 0.0f;
         } else {
             const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+            if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -49771,7 +49772,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
                 const float t47 = (q[3]/t45);
                 const float t48 = (q[1]/t45);
                 const float t49 = (t47*t47) + (t48*t48);
-                if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+                if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                     return;
                 }
@@ -49785,7 +49786,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
                 const float t51 = (q[0]/t45);
                 const float t52 = (q[2]/t45);
                 const float t53 = (t51*t51) + (t52*t52);
-                if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+                if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
                     return;
                 }
@@ -49813,7 +49814,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const float t61 = fabsf(q[1]);
         const float t62 = fabsf(q[2]);
         const float t63 = fabsf(q[3]);
-        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -49822,7 +49823,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
         return;
     }
@@ -49832,7 +49833,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t64, t65, t66, t67, t68, t69, t70, t71;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -49859,7 +49860,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             t75 = t77;
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -49870,7 +49871,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -49933,14 +49934,14 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         t71 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_2*q_2);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_3*q_3) + (q_1*q_1);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -49958,13 +49959,13 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const float t37 = t34 + t33;
         const float t38 = fabsf(q_0);
         const float t39 = fabsf(q_2);
-        if (!((((q_0 == 0.0f) && (q_2 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_2 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
             return;
         }
         const float t40 = fabsf(q_3);
         const float t41 = fabsf(q_1);
-        if (!((((q_3 == 0.0f) && (q_1 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q_3 == 0.0f) && (q_1 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -50069,7 +50070,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         t181 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -50095,7 +50096,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             const float t47 = (q[3]/t45);
             const float t48 = (q[1]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
                 return;
             }
@@ -50134,7 +50135,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             const float t51 = (q[0]/t45);
             const float t52 = (q[2]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
                 return;
             }
@@ -50208,7 +50209,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_yzy_full(q, angles, d_q);
         return;
     }
@@ -50348,7 +50349,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
         return;
     }
@@ -50358,7 +50359,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -50369,7 +50370,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -50381,20 +50382,20 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_3*q_3);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_1*q_1) + (q_2*q_2);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -50414,13 +50415,13 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
         t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
         const float t38 = fabsf(q[0]);
         const float t39 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
         }
         const float t40 = fabsf(q[1]);
         const float t41 = fabsf(q[2]);
-        if (!((((q[1] == 0.0f) && (q[2] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q[1] == 0.0f) && (q[2] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -50432,7 +50433,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
         t43 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -50445,7 +50446,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
             const float t47 = (q[1]/t45);
             const float t48 = (q[2]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -50459,7 +50460,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
             const float t51 = (q[0]/t45);
             const float t52 = (q[3]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -50487,7 +50488,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
         return;
     }
@@ -50504,7 +50505,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -50514,7 +50515,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -50525,7 +50526,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -50537,20 +50538,20 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_3*q_3);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                 return;
             }
             const float t23 = qsf__sqrt(t22);
             const float t24 = (q_0/t23);
             const float t25 = (q_1*q_1) + (q_2*q_2);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -50570,13 +50571,13 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
             const float t38 = fabsf(q[0]);
             const float t39 = fabsf(q[3]);
-            if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                 return;
             }
             const float t40 = fabsf(q[1]);
             const float t41 = fabsf(q[2]);
-            if (!((((q[1] == 0.0f) && (q[2] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+            if (!((((q[1] == 0.0f) && (q[2] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -50588,7 +50589,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             t43 = 0.0f;
         } else {
             const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+            if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -50601,7 +50602,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
                 const float t47 = (q[1]/t45);
                 const float t48 = (q[2]/t45);
                 const float t49 = (t47*t47) + (t48*t48);
-                if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+                if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                     return;
                 }
@@ -50615,7 +50616,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
                 const float t51 = (q[0]/t45);
                 const float t52 = (q[3]/t45);
                 const float t53 = (t51*t51) + (t52*t52);
-                if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+                if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
                     return;
                 }
@@ -50643,7 +50644,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const float t61 = fabsf(q[1]);
         const float t62 = fabsf(q[2]);
         const float t63 = fabsf(q[3]);
-        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -50652,7 +50653,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
         return;
     }
@@ -50662,7 +50663,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t64, t65, t66, t67, t68, t69, t70, t71;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -50689,7 +50690,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             t75 = t76;
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -50700,7 +50701,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -50763,14 +50764,14 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         t71 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_3*q_3);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_1*q_1) + (q_2*q_2);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -50788,13 +50789,13 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const float t37 = t34 + t33;
         const float t38 = fabsf(q_0);
         const float t39 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
             return;
         }
         const float t40 = fabsf(q_1);
         const float t41 = fabsf(q_2);
-        if (!((((q_1 == 0.0f) && (q_2 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q_1 == 0.0f) && (q_2 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -50899,7 +50900,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         t181 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -50925,7 +50926,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             const float t47 = (q[1]/t45);
             const float t48 = (q[2]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
                 return;
             }
@@ -50964,7 +50965,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             const float t51 = (q[0]/t45);
             const float t52 = (q[3]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
                 return;
             }
@@ -51038,7 +51039,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_zxz_full(q, angles, d_q);
         return;
     }
@@ -51176,7 +51177,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
         return;
     }
@@ -51186,7 +51187,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     if (t6) {
         t7 = 0.0f;
@@ -51196,7 +51197,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -51208,13 +51209,13 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_3*q_3);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -51222,7 +51223,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
         const float t24 = (q_0/t23);
         const float t25 = -q_1;
         const float t26 = (q_2*q_2) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -51242,13 +51243,13 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
         t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
         const float t39 = fabsf(q[0]);
         const float t40 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
         }
         const float t41 = fabsf(q[2]);
         const float t42 = fabsf(t25);
-        if (!((((q[2] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q[2] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -51259,7 +51260,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
         t44 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -51272,7 +51273,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
             const float t49 = (q[1]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -51286,7 +51287,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
             const float t53 = (q[0]/t46);
             const float t54 = (q[3]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -51314,7 +51315,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
         return;
     }
@@ -51331,7 +51332,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -51341,7 +51342,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         if (t6) {
             t7 = 0.0f;
@@ -51351,7 +51352,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -51363,13 +51364,13 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_3*q_3);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -51377,7 +51378,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             const float t24 = (q_0/t23);
             const float t25 = -q_1;
             const float t26 = (q_2*q_2) + (t25*t25);
-            if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+            if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -51397,13 +51398,13 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
             const float t39 = fabsf(q[0]);
             const float t40 = fabsf(q[3]);
-            if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                 return;
             }
             const float t41 = fabsf(q[2]);
             const float t42 = fabsf(t25);
-            if (!((((q[2] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+            if (!((((q[2] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -51414,7 +51415,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             t44 = 0.0f;
         } else {
             const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+            if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -51427,7 +51428,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
                 const float t49 = (q[1]/t46);
                 const float t50 = -t49;
                 const float t51 = (t48*t48) + (t50*t50);
-                if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+                if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                     return;
                 }
@@ -51441,7 +51442,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
                 const float t53 = (q[0]/t46);
                 const float t54 = (q[3]/t46);
                 const float t55 = (t53*t53) + (t54*t54);
-                if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+                if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                     qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
                     return;
                 }
@@ -51469,7 +51470,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const float t63 = fabsf(q[1]);
         const float t64 = fabsf(q[2]);
         const float t65 = fabsf(q[3]);
-        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -51478,7 +51479,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
         return;
     }
@@ -51488,7 +51489,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t66, t67, t68, t69, t70, t71, t72, t73;
     if (t6) {
         t7 = 0.0f;
@@ -51513,7 +51514,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             t77 = t78;
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -51524,7 +51525,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -51587,7 +51588,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         t73 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_3*q_3);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -51595,7 +51596,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const float t24 = (q_0/t23);
         const float t25 = -q_1;
         const float t26 = (q_2*q_2) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -51613,13 +51614,13 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const float t38 = t34 + t35;
         const float t39 = fabsf(q_0);
         const float t40 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
             return;
         }
         const float t41 = fabsf(q_2);
         const float t42 = fabsf(t25);
-        if (!((((q_2 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q_2 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -51723,7 +51724,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         t182 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -51749,7 +51750,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             const float t49 = (q[1]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
                 return;
             }
@@ -51792,7 +51793,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             const float t53 = (q[0]/t46);
             const float t54 = (q[3]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
                 return;
             }
@@ -51866,7 +51867,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_intrinsic_zyz_full(q, angles, d_q);
         return;
     }
@@ -52004,7 +52005,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -52022,7 +52023,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_2));
     const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -52042,7 +52043,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
         const float t23 = t19 + t17;
         const float t24 = t15 - t20;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -52057,7 +52058,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
         const float t28 = t19 - t17;
         const float t29 = t20 + t15;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -52072,7 +52073,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
         const float t33 = t19*t18 - t20*t16;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -52083,7 +52084,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -52095,7 +52096,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -52115,14 +52116,14 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
             t36 = ((((t58 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t58, -t56)) : (atan2f(t58, t56)));
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -52142,13 +52143,13 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
             t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -52158,7 +52159,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
     const float t80 = fabsf(q[1]);
     const float t81 = fabsf(q[2]);
     const float t82 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
         return;
     }
@@ -52175,7 +52176,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -52193,7 +52194,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_1));
         const float t12 = ((t8) ? (0.0f) : (q_2));
         const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -52213,7 +52214,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t17;
             const float t24 = t15 - t20;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -52228,7 +52229,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t17;
             const float t29 = t20 + t15;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -52243,7 +52244,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t18 - t20*t16;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -52254,7 +52255,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -52266,7 +52267,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                 return;
             }
@@ -52286,14 +52287,14 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t58 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t58, -t56)) : (atan2f(t58, t56)));
             } else {
                 const float t59 = (t0*t0) + (t2*t2);
-                if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+                if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                     return;
                 }
                 const float t60 = qsf__sqrt(t59);
                 const float t61 = (t0/t60);
                 const float t62 = (t4*t4) + (t6*t6);
-                if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+                if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                     return;
                 }
@@ -52313,13 +52314,13 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
                 const float t75 = fabsf(t0);
                 const float t76 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                     return;
                 }
                 const float t77 = fabsf(t4);
                 const float t78 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
                     return;
                 }
@@ -52329,7 +52330,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         const float t80 = fabsf(q[1]);
         const float t81 = fabsf(q[2]);
         const float t82 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, NULL);
             return;
         }
@@ -52338,7 +52339,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
         return;
     }
@@ -52356,7 +52357,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_2));
     const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
         return;
     }
@@ -52378,7 +52379,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         t84 = t15 - t20;
     }
     const float t25 = (t83*t83) + (t84*t84);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
         return;
     }
@@ -52394,18 +52395,18 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         t86 = t20 + t15;
     }
     const float t30 = (t85*t85) + (t86*t86);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t79 = fabsf(q_0);
     const float t80 = fabsf(q_1);
     const float t81 = fabsf(q_2);
     const float t82 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
         return;
     }
@@ -52548,7 +52549,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             t182 = t183;
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
             return;
         }
@@ -52559,7 +52560,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         const float t47 = -2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
             return;
         }
@@ -52682,14 +52683,14 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             t178 = t260*t251 - t259*t252;
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
                 return;
             }
@@ -52707,13 +52708,13 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
             const float t74 = t71 - t70;
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xyz_full(q, angles, d_q);
                 return;
             }
@@ -52970,7 +52971,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -52988,7 +52989,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_2));
     const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -53008,7 +53009,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
         const float t23 = t19 + t15;
         const float t24 = t20 + t17;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -53023,7 +53024,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
         const float t28 = t19 - t15;
         const float t29 = t17 - t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -53038,7 +53039,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
         const float t33 = t19*t16 + t20*t18;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -53049,7 +53050,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -53061,7 +53062,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -53080,14 +53081,14 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
             t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -53107,13 +53108,13 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
             t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -53123,7 +53124,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
     const float t79 = fabsf(q[1]);
     const float t80 = fabsf(q[2]);
     const float t81 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
         return;
     }
@@ -53140,7 +53141,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -53158,7 +53159,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_1));
         const float t12 = ((t8) ? (0.0f) : (q_2));
         const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -53178,7 +53179,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t15;
             const float t24 = t20 + t17;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -53193,7 +53194,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t15;
             const float t29 = t17 - t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -53208,7 +53209,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t16 + t20*t18;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -53219,7 +53220,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -53231,7 +53232,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                 return;
             }
@@ -53250,14 +53251,14 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
             } else {
                 const float t58 = (t0*t0) + (t2*t2);
-                if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+                if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                     return;
                 }
                 const float t59 = qsf__sqrt(t58);
                 const float t60 = (t0/t59);
                 const float t61 = (t4*t4) + (t6*t6);
-                if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+                if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                     return;
                 }
@@ -53277,13 +53278,13 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
                 const float t74 = fabsf(t0);
                 const float t75 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                     return;
                 }
                 const float t76 = fabsf(t4);
                 const float t77 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
                     return;
                 }
@@ -53293,7 +53294,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         const float t79 = fabsf(q[1]);
         const float t80 = fabsf(q[2]);
         const float t81 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, NULL);
             return;
         }
@@ -53302,7 +53303,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
         return;
     }
@@ -53320,7 +53321,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_2));
     const float t13 = (t10*t10) + (t11*t11) + (t12*t12) + (t9*t9);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
         return;
     }
@@ -53342,7 +53343,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         t83 = t20 + t17;
     }
     const float t25 = (t82*t82) + (t83*t83);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
         return;
     }
@@ -53358,18 +53359,18 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         t85 = t17 - t20;
     }
     const float t30 = (t84*t84) + (t85*t85);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t78 = fabsf(q_0);
     const float t79 = fabsf(q_1);
     const float t80 = fabsf(q_2);
     const float t81 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
         return;
     }
@@ -53510,7 +53511,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             t180 = t181;
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
             return;
         }
@@ -53521,7 +53522,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         const float t47 = 2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
             return;
         }
@@ -53639,14 +53640,14 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             t177 = t254*t245 - t253*t246;
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
                 return;
             }
@@ -53664,13 +53665,13 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
             const float t73 = t69 - t70;
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xzy_full(q, angles, d_q);
                 return;
             }
@@ -53927,7 +53928,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -53945,7 +53946,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_2));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -53965,7 +53966,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
         const float t23 = t19 + t15;
         const float t24 = t20 + t17;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -53980,7 +53981,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
         const float t28 = t19 - t15;
         const float t29 = t17 - t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -53995,7 +53996,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
         const float t33 = t19*t16 + t20*t18;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -54006,7 +54007,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -54018,7 +54019,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -54037,14 +54038,14 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
             t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -54064,13 +54065,13 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
             t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -54080,7 +54081,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
     const float t79 = fabsf(q[1]);
     const float t80 = fabsf(q[2]);
     const float t81 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
         return;
     }
@@ -54097,7 +54098,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -54115,7 +54116,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_2));
         const float t12 = ((t8) ? (0.0f) : (q_3));
         const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -54135,7 +54136,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t15;
             const float t24 = t20 + t17;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -54150,7 +54151,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t15;
             const float t29 = t17 - t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -54165,7 +54166,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t16 + t20*t18;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -54176,7 +54177,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -54188,7 +54189,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                 return;
             }
@@ -54207,14 +54208,14 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
             } else {
                 const float t58 = (t0*t0) + (t2*t2);
-                if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+                if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                     return;
                 }
                 const float t59 = qsf__sqrt(t58);
                 const float t60 = (t0/t59);
                 const float t61 = (t4*t4) + (t6*t6);
-                if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+                if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                     return;
                 }
@@ -54234,13 +54235,13 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
                 const float t74 = fabsf(t0);
                 const float t75 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                     return;
                 }
                 const float t76 = fabsf(t4);
                 const float t77 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
                     return;
                 }
@@ -54250,7 +54251,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         const float t79 = fabsf(q[1]);
         const float t80 = fabsf(q[2]);
         const float t81 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, NULL);
             return;
         }
@@ -54259,7 +54260,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
         return;
     }
@@ -54277,7 +54278,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_2));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
         return;
     }
@@ -54299,7 +54300,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         t83 = t20 + t17;
     }
     const float t25 = (t82*t82) + (t83*t83);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
         return;
     }
@@ -54315,18 +54316,18 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         t85 = t17 - t20;
     }
     const float t30 = (t84*t84) + (t85*t85);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t78 = fabsf(q_0);
     const float t79 = fabsf(q_1);
     const float t80 = fabsf(q_2);
     const float t81 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
         return;
     }
@@ -54467,7 +54468,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             t180 = t181;
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
             return;
         }
@@ -54478,7 +54479,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         const float t47 = 2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
             return;
         }
@@ -54596,14 +54597,14 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             t177 = t254*t245 - t253*t246;
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
                 return;
             }
@@ -54621,13 +54622,13 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
             const float t73 = t69 - t70;
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yxz_full(q, angles, d_q);
                 return;
             }
@@ -54882,7 +54883,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -54900,7 +54901,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_2));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -54920,7 +54921,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
         const float t23 = t19 + t17;
         const float t24 = t15 - t20;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -54935,7 +54936,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
         const float t28 = t19 - t17;
         const float t29 = t15 + t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -54950,7 +54951,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
         const float t33 = t19*t18 - t20*t16;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -54961,7 +54962,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -54973,7 +54974,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -54993,14 +54994,14 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
             t36 = ((((t58 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t58, -t56)) : (atan2f(t58, t56)));
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -55020,13 +55021,13 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
             t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -55036,7 +55037,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
     const float t80 = fabsf(q[1]);
     const float t81 = fabsf(q[2]);
     const float t82 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
         return;
     }
@@ -55053,7 +55054,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -55071,7 +55072,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_2));
         const float t12 = ((t8) ? (0.0f) : (q_3));
         const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -55091,7 +55092,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t17;
             const float t24 = t15 - t20;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -55106,7 +55107,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t17;
             const float t29 = t15 + t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -55121,7 +55122,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t18 - t20*t16;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -55132,7 +55133,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -55144,7 +55145,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                 return;
             }
@@ -55164,14 +55165,14 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t58 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t58, -t56)) : (atan2f(t58, t56)));
             } else {
                 const float t59 = (t0*t0) + (t2*t2);
-                if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+                if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                     return;
                 }
                 const float t60 = qsf__sqrt(t59);
                 const float t61 = (t0/t60);
                 const float t62 = (t4*t4) + (t6*t6);
-                if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+                if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                     return;
                 }
@@ -55191,13 +55192,13 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
                 const float t75 = fabsf(t0);
                 const float t76 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                     return;
                 }
                 const float t77 = fabsf(t4);
                 const float t78 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
                     return;
                 }
@@ -55207,7 +55208,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         const float t80 = fabsf(q[1]);
         const float t81 = fabsf(q[2]);
         const float t82 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, NULL);
             return;
         }
@@ -55216,7 +55217,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
         return;
     }
@@ -55234,7 +55235,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_2));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t9*t9) + (t11*t11) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
         return;
     }
@@ -55256,7 +55257,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         t84 = t15 - t20;
     }
     const float t25 = (t83*t83) + (t84*t84);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
         return;
     }
@@ -55272,18 +55273,18 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         t86 = t15 + t20;
     }
     const float t30 = (t85*t85) + (t86*t86);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t79 = fabsf(q_0);
     const float t80 = fabsf(q_1);
     const float t81 = fabsf(q_2);
     const float t82 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
         return;
     }
@@ -55426,7 +55427,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             t182 = t183;
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
             return;
         }
@@ -55437,7 +55438,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         const float t47 = -2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
             return;
         }
@@ -55560,14 +55561,14 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             t178 = t260*t251 - t259*t252;
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
                 return;
             }
@@ -55585,13 +55586,13 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
             const float t74 = t71 - t70;
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yzx_full(q, angles, d_q);
                 return;
             }
@@ -55846,7 +55847,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -55864,7 +55865,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -55884,7 +55885,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
         const float t23 = t19 + t17;
         const float t24 = t15 - t20;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -55899,7 +55900,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
         const float t28 = t19 - t17;
         const float t29 = t15 + t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -55914,7 +55915,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
         const float t33 = t19*t18 - t20*t16;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -55925,7 +55926,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -55937,7 +55938,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -55957,14 +55958,14 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
             t36 = ((((t58 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t58, -t56)) : (atan2f(t58, t56)));
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -55984,13 +55985,13 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
             t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -56000,7 +56001,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
     const float t80 = fabsf(q[1]);
     const float t81 = fabsf(q[2]);
     const float t82 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
         return;
     }
@@ -56017,7 +56018,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -56035,7 +56036,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_1));
         const float t12 = ((t8) ? (0.0f) : (q_3));
         const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -56055,7 +56056,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t17;
             const float t24 = t15 - t20;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -56070,7 +56071,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t17;
             const float t29 = t15 + t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -56085,7 +56086,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t18 - t20*t16;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -56096,7 +56097,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -56108,7 +56109,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                 return;
             }
@@ -56128,14 +56129,14 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t58 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t58, -t56)) : (atan2f(t58, t56)));
             } else {
                 const float t59 = (t0*t0) + (t2*t2);
-                if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+                if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                     return;
                 }
                 const float t60 = qsf__sqrt(t59);
                 const float t61 = (t0/t60);
                 const float t62 = (t4*t4) + (t6*t6);
-                if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+                if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                     return;
                 }
@@ -56155,13 +56156,13 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t74 == 0.0f) && (t73 < 0.0f))) ? (3.1415927f - atan2f(t74, -t73)) : (atan2f(t74, t73)));
                 const float t75 = fabsf(t0);
                 const float t76 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                     return;
                 }
                 const float t77 = fabsf(t4);
                 const float t78 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
                     return;
                 }
@@ -56171,7 +56172,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         const float t80 = fabsf(q[1]);
         const float t81 = fabsf(q[2]);
         const float t82 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, NULL);
             return;
         }
@@ -56180,7 +56181,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
         return;
     }
@@ -56198,7 +56199,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
         return;
     }
@@ -56220,7 +56221,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         t84 = t15 - t20;
     }
     const float t25 = (t83*t83) + (t84*t84);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
         return;
     }
@@ -56236,18 +56237,18 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         t86 = t15 + t20;
     }
     const float t30 = (t85*t85) + (t86*t86);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t79 = fabsf(q_0);
     const float t80 = fabsf(q_1);
     const float t81 = fabsf(q_2);
     const float t82 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f) || (t82 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && (t82 <= 65536.0f) && ((t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f) || (t82 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
         return;
     }
@@ -56390,7 +56391,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             t182 = -1.0f;
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
             return;
         }
@@ -56401,7 +56402,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         const float t47 = -2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
             return;
         }
@@ -56524,14 +56525,14 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             t178 = t260*t251 - t259*t252;
         } else {
             const float t59 = (t0*t0) + (t2*t2);
-            if (!((t59 >= 2.3283064e-10f) && (t59 <= 4.2949673e+09f))) {
+            if (!((t59 >= 0x1p-32f) && (t59 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
                 return;
             }
             const float t60 = qsf__sqrt(t59);
             const float t61 = (t0/t60);
             const float t62 = (t4*t4) + (t6*t6);
-            if (!((t62 >= 2.3283064e-10f) && (t62 <= 4.2949673e+09f))) {
+            if (!((t62 >= 0x1p-32f) && (t62 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
                 return;
             }
@@ -56549,13 +56550,13 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
             const float t74 = t71 - t70;
             const float t75 = fabsf(t0);
             const float t76 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 1.5258789e-05f) || (t76 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t75 <= 65536.0f) && (t76 <= 65536.0f) && ((t75 >= 0x1p-16f) || (t76 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
                 return;
             }
             const float t77 = fabsf(t4);
             const float t78 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 1.5258789e-05f) || (t78 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t77 <= 65536.0f) && (t78 <= 65536.0f) && ((t77 >= 0x1p-16f) || (t78 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zxy_full(q, angles, d_q);
                 return;
             }
@@ -56812,7 +56813,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -56830,7 +56831,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -56850,7 +56851,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
         const float t23 = t19 + t15;
         const float t24 = t17 + t20;
         const float t25 = (t23*t23) + (t24*t24);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -56865,7 +56866,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
         const float t28 = t19 - t15;
         const float t29 = t17 - t20;
         const float t30 = (t28*t28) + (t29*t29);
-        if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+        if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -56880,7 +56881,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
         const float t33 = t19*t16 + t20*t18;
         t32 = atan2f(t33, t31);
     }
-    const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
     float t35, t36;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t34) {
@@ -56891,7 +56892,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
         const float t40 = ((t39) ? (1.0f) : (t37));
         const float t41 = ((t39) ? (0.0f) : (t38));
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -56903,7 +56904,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
         t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -56922,14 +56923,14 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
             t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -56949,13 +56950,13 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
             t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -56965,7 +56966,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
     const float t79 = fabsf(q[1]);
     const float t80 = fabsf(q[2]);
     const float t81 = fabsf(q[3]);
-    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
         return;
     }
@@ -56982,7 +56983,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -57000,7 +57001,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         const float t11 = ((t8) ? (0.0f) : (q_1));
         const float t12 = ((t8) ? (0.0f) : (q_3));
         const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-        if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+        if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -57020,7 +57021,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t23 = t19 + t15;
             const float t24 = t17 + t20;
             const float t25 = (t23*t23) + (t24*t24);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -57035,7 +57036,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t28 = t19 - t15;
             const float t29 = t17 - t20;
             const float t30 = (t28*t28) + (t29*t29);
-            if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+            if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -57050,7 +57051,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t33 = t19*t16 + t20*t18;
             t32 = atan2f(t33, t31);
         }
-        const int t34 = ((t21 || t26) && ((q[0] >= -3.4028235e+38f) || (q[0] <= 3.4028235e+38f)) && ((q[1] >= -3.4028235e+38f) || (q[1] <= 3.4028235e+38f)) && ((q[2] >= -3.4028235e+38f) || (q[2] <= 3.4028235e+38f)) && ((q[3] >= -3.4028235e+38f) || (q[3] <= 3.4028235e+38f)));
+        const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
         float t35, t36;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t34) {
@@ -57061,7 +57062,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t40 = ((t39) ? (1.0f) : (t37));
             const float t41 = ((t39) ? (0.0f) : (t38));
             const float t42 = (t40*t40) + (t41*t41);
-            if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+            if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -57073,7 +57074,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             t36 = ((((t47 == 0.0f) && (t46 < 0.0f))) ? (3.1415927f - atan2f(t47, -t46)) : (atan2f(t47, t46)));
             const float t48 = fabsf(t40);
             const float t49 = fabsf(t41);
-            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+            if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                 return;
             }
@@ -57092,14 +57093,14 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
             } else {
                 const float t58 = (t0*t0) + (t2*t2);
-                if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+                if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                     return;
                 }
                 const float t59 = qsf__sqrt(t58);
                 const float t60 = (t0/t59);
                 const float t61 = (t4*t4) + (t6*t6);
-                if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+                if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                     return;
                 }
@@ -57119,13 +57120,13 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
                 t36 = ((((t73 == 0.0f) && (t72 < 0.0f))) ? (3.1415927f - atan2f(t73, -t72)) : (atan2f(t73, t72)));
                 const float t74 = fabsf(t0);
                 const float t75 = fabsf(t2);
-                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+                if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                     return;
                 }
                 const float t76 = fabsf(t4);
                 const float t77 = fabsf(t6);
-                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+                if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                     qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
                     return;
                 }
@@ -57135,7 +57136,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         const float t79 = fabsf(q[1]);
         const float t80 = fabsf(q[2]);
         const float t81 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f) && (q[2] == 0.0f) && (q[3] == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, NULL);
             return;
         }
@@ -57144,7 +57145,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         angles[2] = t35;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
         return;
     }
@@ -57162,7 +57163,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
     const float t11 = ((t8) ? (0.0f) : (q_1));
     const float t12 = ((t8) ? (0.0f) : (q_3));
     const float t13 = (t10*t10) + (t11*t11) + (t9*t9) + (t12*t12);
-    if (!((t13 >= 2.3283064e-10f) && (t13 <= 4.2949673e+09f))) {
+    if (!((t13 >= 0x1p-32f) && (t13 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
         return;
     }
@@ -57184,7 +57185,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         t83 = t17 + t20;
     }
     const float t25 = (t82*t82) + (t83*t83);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
         return;
     }
@@ -57200,18 +57201,18 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         t85 = t17 - t20;
     }
     const float t30 = (t84*t84) + (t85*t85);
-    if (!((t30 >= 2.3283064e-10f) && (t30 <= 4.2949673e+09f))) {
+    if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
         return;
     }
     const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
     const float t31 = t22*t27;
-    const int t34 = ((t21 || t26) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     const float t78 = fabsf(q_0);
     const float t79 = fabsf(q_1);
     const float t80 = fabsf(q_2);
     const float t81 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 1.5258789e-05f) || (t79 >= 1.5258789e-05f) || (t80 >= 1.5258789e-05f) || (t81 >= 1.5258789e-05f)))))) {
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t78 <= 65536.0f) && (t79 <= 65536.0f) && (t80 <= 65536.0f) && (t81 <= 65536.0f) && ((t78 >= 0x1p-16f) || (t79 >= 0x1p-16f) || (t80 >= 0x1p-16f) || (t81 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
         return;
     }
@@ -57352,7 +57353,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             t180 = t181;
         }
         const float t42 = (t40*t40) + (t41*t41);
-        if (!((t42 >= 2.3283064e-10f) && (t42 <= 4.2949673e+09f))) {
+        if (!((t42 >= 0x1p-32f) && (t42 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
             return;
         }
@@ -57363,7 +57364,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         const float t47 = 2.0f*t44*t45;
         const float t48 = fabsf(t40);
         const float t49 = fabsf(t41);
-        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 1.5258789e-05f) || (t49 >= 1.5258789e-05f)))))) {
+        if (!((((t40 == 0.0f) && (t41 == 0.0f)) || ((t48 <= 65536.0f) && (t49 <= 65536.0f) && ((t48 >= 0x1p-16f) || (t49 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
             return;
         }
@@ -57481,14 +57482,14 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             t177 = t254*t245 - t253*t246;
         } else {
             const float t58 = (t0*t0) + (t2*t2);
-            if (!((t58 >= 2.3283064e-10f) && (t58 <= 4.2949673e+09f))) {
+            if (!((t58 >= 0x1p-32f) && (t58 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
                 return;
             }
             const float t59 = qsf__sqrt(t58);
             const float t60 = (t0/t59);
             const float t61 = (t4*t4) + (t6*t6);
-            if (!((t61 >= 2.3283064e-10f) && (t61 <= 4.2949673e+09f))) {
+            if (!((t61 >= 0x1p-32f) && (t61 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
                 return;
             }
@@ -57506,13 +57507,13 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
             const float t73 = t69 - t70;
             const float t74 = fabsf(t0);
             const float t75 = fabsf(t2);
-            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 1.5258789e-05f) || (t75 >= 1.5258789e-05f)))))) {
+            if (!((((t0 == 0.0f) && (t2 == 0.0f)) || ((t74 <= 65536.0f) && (t75 <= 65536.0f) && ((t74 >= 0x1p-16f) || (t75 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
                 return;
             }
             const float t76 = fabsf(t4);
             const float t77 = fabsf(t6);
-            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 1.5258789e-05f) || (t77 >= 1.5258789e-05f)))))) {
+            if (!((((t4 == 0.0f) && (t6 == 0.0f)) || ((t76 <= 65536.0f) && (t77 <= 65536.0f) && ((t76 >= 0x1p-16f) || (t77 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zyx_full(q, angles, d_q);
                 return;
             }
@@ -57769,7 +57770,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
         return;
     }
@@ -57779,7 +57780,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -57790,7 +57791,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -57802,20 +57803,20 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_1*q_1);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_2*q_2) + (q_3*q_3);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -57835,13 +57836,13 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
         t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
         const float t38 = fabsf(q[0]);
         const float t39 = fabsf(q[1]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
         }
         const float t40 = fabsf(q[2]);
         const float t41 = fabsf(q[3]);
-        if (!((((q[2] == 0.0f) && (q[3] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q[2] == 0.0f) && (q[3] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -57853,7 +57854,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
         t43 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -57866,7 +57867,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
             const float t47 = (q[2]/t45);
             const float t48 = (q[3]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -57880,7 +57881,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
             const float t51 = (q[0]/t45);
             const float t52 = (q[1]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -57908,7 +57909,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
         return;
     }
@@ -57925,7 +57926,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -57935,7 +57936,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_2 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -57946,7 +57947,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -57958,20 +57959,20 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_1*q_1);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                 return;
             }
             const float t23 = qsf__sqrt(t22);
             const float t24 = (q_0/t23);
             const float t25 = (q_2*q_2) + (q_3*q_3);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -57991,13 +57992,13 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
             const float t38 = fabsf(q[0]);
             const float t39 = fabsf(q[1]);
-            if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                 return;
             }
             const float t40 = fabsf(q[2]);
             const float t41 = fabsf(q[3]);
-            if (!((((q[2] == 0.0f) && (q[3] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+            if (!((((q[2] == 0.0f) && (q[3] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -58009,7 +58010,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             t43 = 0.0f;
         } else {
             const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+            if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                 return;
             }
@@ -58022,7 +58023,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
                 const float t47 = (q[2]/t45);
                 const float t48 = (q[3]/t45);
                 const float t49 = (t47*t47) + (t48*t48);
-                if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+                if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                     return;
                 }
@@ -58036,7 +58037,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
                 const float t51 = (q[0]/t45);
                 const float t52 = (q[1]/t45);
                 const float t53 = (t51*t51) + (t52*t52);
-                if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+                if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
                     return;
                 }
@@ -58064,7 +58065,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const float t61 = fabsf(q[1]);
         const float t62 = fabsf(q[2]);
         const float t63 = fabsf(q[3]);
-        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, NULL);
             return;
         }
@@ -58073,7 +58074,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
         return;
     }
@@ -58083,7 +58084,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t64, t65, t66, t67, t68, t69, t70, t71;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -58109,7 +58110,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             t75 = ((t5) ? (0.0f) : (-1.0f));
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -58120,7 +58121,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -58183,14 +58184,14 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         t71 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_1*q_1);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_2*q_2) + (q_3*q_3);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -58208,13 +58209,13 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const float t37 = t33 - t34;
         const float t38 = fabsf(q_0);
         const float t39 = fabsf(q_1);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
             return;
         }
         const float t40 = fabsf(q_2);
         const float t41 = fabsf(q_3);
-        if (!((((q_2 == 0.0f) && (q_3 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q_2 == 0.0f) && (q_3 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -58319,7 +58320,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         t180 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
             return;
         }
@@ -58345,7 +58346,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             const float t47 = (q[2]/t45);
             const float t48 = (q[3]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
                 return;
             }
@@ -58384,7 +58385,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
             const float t51 = (q[0]/t45);
             const float t52 = (q[1]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
                 return;
             }
@@ -58458,7 +58459,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_xyx_full(q, angles, d_q);
         return;
     }
@@ -58596,7 +58597,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
         return;
     }
@@ -58606,7 +58607,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     if (t6) {
         t7 = 0.0f;
@@ -58616,7 +58617,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -58628,13 +58629,13 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_1*q_1);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -58642,7 +58643,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
         const float t24 = (q_0/t23);
         const float t25 = -q_2;
         const float t26 = (q_3*q_3) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -58662,13 +58663,13 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
         t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
         const float t39 = fabsf(q[0]);
         const float t40 = fabsf(q[1]);
-        if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
         }
         const float t41 = fabsf(q[3]);
         const float t42 = fabsf(t25);
-        if (!((((q[3] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q[3] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -58679,7 +58680,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
         t44 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -58692,7 +58693,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
             const float t49 = (q[2]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -58706,7 +58707,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
             const float t53 = (q[0]/t46);
             const float t54 = (q[1]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -58734,7 +58735,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
         return;
     }
@@ -58751,7 +58752,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -58761,7 +58762,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_2 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         if (t6) {
             t7 = 0.0f;
@@ -58771,7 +58772,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -58783,13 +58784,13 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_1*q_1);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -58797,7 +58798,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             const float t24 = (q_0/t23);
             const float t25 = -q_2;
             const float t26 = (q_3*q_3) + (t25*t25);
-            if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+            if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -58817,13 +58818,13 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
             const float t39 = fabsf(q[0]);
             const float t40 = fabsf(q[1]);
-            if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[1] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                 return;
             }
             const float t41 = fabsf(q[3]);
             const float t42 = fabsf(t25);
-            if (!((((q[3] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+            if (!((((q[3] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -58834,7 +58835,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             t44 = 0.0f;
         } else {
             const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+            if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                 return;
             }
@@ -58847,7 +58848,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
                 const float t49 = (q[2]/t46);
                 const float t50 = -t49;
                 const float t51 = (t48*t48) + (t50*t50);
-                if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+                if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                     return;
                 }
@@ -58861,7 +58862,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
                 const float t53 = (q[0]/t46);
                 const float t54 = (q[1]/t46);
                 const float t55 = (t53*t53) + (t54*t54);
-                if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+                if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
                     return;
                 }
@@ -58889,7 +58890,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const float t63 = fabsf(q[1]);
         const float t64 = fabsf(q[2]);
         const float t65 = fabsf(q[3]);
-        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, NULL);
             return;
         }
@@ -58898,7 +58899,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
         return;
     }
@@ -58908,7 +58909,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t66, t67, t68, t69, t70, t71, t72, t73;
     if (t6) {
         t7 = 0.0f;
@@ -58934,7 +58935,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             t77 = t79;
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -58945,7 +58946,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -59008,7 +59009,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         t73 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_1*q_1);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -59016,7 +59017,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const float t24 = (q_0/t23);
         const float t25 = -q_2;
         const float t26 = (q_3*q_3) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -59034,13 +59035,13 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const float t38 = t34 - t35;
         const float t39 = fabsf(q_0);
         const float t40 = fabsf(q_1);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
             return;
         }
         const float t41 = fabsf(q_3);
         const float t42 = fabsf(t25);
-        if (!((((q_3 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q_3 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -59144,7 +59145,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         t183 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
             return;
         }
@@ -59170,7 +59171,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             const float t49 = (q[2]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
                 return;
             }
@@ -59213,7 +59214,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
             const float t53 = (q[0]/t46);
             const float t54 = (q[1]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
                 return;
             }
@@ -59287,7 +59288,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_xzx_full(q, angles, d_q);
         return;
     }
@@ -59425,7 +59426,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
         return;
     }
@@ -59435,7 +59436,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     if (t6) {
         t7 = 0.0f;
@@ -59445,7 +59446,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -59457,13 +59458,13 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_2*q_2);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -59471,7 +59472,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
         const float t24 = (q_0/t23);
         const float t25 = -q_3;
         const float t26 = (q_1*q_1) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -59491,13 +59492,13 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
         t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
         const float t39 = fabsf(q[0]);
         const float t40 = fabsf(q[2]);
-        if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
         }
         const float t41 = fabsf(q[1]);
         const float t42 = fabsf(t25);
-        if (!((((q[1] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q[1] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -59508,7 +59509,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
         t44 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -59521,7 +59522,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
             const float t49 = (q[3]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -59535,7 +59536,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
             const float t53 = (q[0]/t46);
             const float t54 = (q[2]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -59563,7 +59564,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
         return;
     }
@@ -59580,7 +59581,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -59590,7 +59591,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         if (t6) {
             t7 = 0.0f;
@@ -59600,7 +59601,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -59612,13 +59613,13 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_2*q_2);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -59626,7 +59627,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             const float t24 = (q_0/t23);
             const float t25 = -q_3;
             const float t26 = (q_1*q_1) + (t25*t25);
-            if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+            if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -59646,13 +59647,13 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
             const float t39 = fabsf(q[0]);
             const float t40 = fabsf(q[2]);
-            if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                 return;
             }
             const float t41 = fabsf(q[1]);
             const float t42 = fabsf(t25);
-            if (!((((q[1] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+            if (!((((q[1] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -59663,7 +59664,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             t44 = 0.0f;
         } else {
             const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+            if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                 return;
             }
@@ -59676,7 +59677,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
                 const float t49 = (q[3]/t46);
                 const float t50 = -t49;
                 const float t51 = (t48*t48) + (t50*t50);
-                if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+                if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                     return;
                 }
@@ -59690,7 +59691,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
                 const float t53 = (q[0]/t46);
                 const float t54 = (q[2]/t46);
                 const float t55 = (t53*t53) + (t54*t54);
-                if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+                if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
                     return;
                 }
@@ -59718,7 +59719,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const float t63 = fabsf(q[1]);
         const float t64 = fabsf(q[2]);
         const float t65 = fabsf(q[3]);
-        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, NULL);
             return;
         }
@@ -59727,7 +59728,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
         return;
     }
@@ -59737,7 +59738,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t66, t67, t68, t69, t70, t71, t72, t73;
     if (t6) {
         t7 = 0.0f;
@@ -59763,7 +59764,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             t77 = t79;
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -59774,7 +59775,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -59837,7 +59838,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         t73 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_2*q_2);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -59845,7 +59846,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const float t24 = (q_0/t23);
         const float t25 = -q_3;
         const float t26 = (q_1*q_1) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -59863,13 +59864,13 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const float t38 = t34 - t35;
         const float t39 = fabsf(q_0);
         const float t40 = fabsf(q_2);
-        if (!((((q_0 == 0.0f) && (q_2 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_2 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
             return;
         }
         const float t41 = fabsf(q_1);
         const float t42 = fabsf(t25);
-        if (!((((q_1 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q_1 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -59973,7 +59974,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         t183 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
             return;
         }
@@ -59999,7 +60000,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             const float t49 = (q[3]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
                 return;
             }
@@ -60042,7 +60043,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
             const float t53 = (q[0]/t46);
             const float t54 = (q[2]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
                 return;
             }
@@ -60116,7 +60117,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_yxy_full(q, angles, d_q);
         return;
     }
@@ -60256,7 +60257,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
         return;
     }
@@ -60266,7 +60267,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -60277,7 +60278,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -60289,20 +60290,20 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_2*q_2);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_3*q_3) + (q_1*q_1);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -60322,13 +60323,13 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
         t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
         const float t38 = fabsf(q[0]);
         const float t39 = fabsf(q[2]);
-        if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
         }
         const float t40 = fabsf(q[3]);
         const float t41 = fabsf(q[1]);
-        if (!((((q[3] == 0.0f) && (q[1] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q[3] == 0.0f) && (q[1] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -60340,7 +60341,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
         t43 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -60353,7 +60354,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
             const float t47 = (q[3]/t45);
             const float t48 = (q[1]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -60367,7 +60368,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
             const float t51 = (q[0]/t45);
             const float t52 = (q[2]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -60395,7 +60396,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
         return;
     }
@@ -60412,7 +60413,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -60422,7 +60423,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -60433,7 +60434,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -60445,20 +60446,20 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_2*q_2);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                 return;
             }
             const float t23 = qsf__sqrt(t22);
             const float t24 = (q_0/t23);
             const float t25 = (q_3*q_3) + (q_1*q_1);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -60478,13 +60479,13 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
             const float t38 = fabsf(q[0]);
             const float t39 = fabsf(q[2]);
-            if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[2] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                 return;
             }
             const float t40 = fabsf(q[3]);
             const float t41 = fabsf(q[1]);
-            if (!((((q[3] == 0.0f) && (q[1] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+            if (!((((q[3] == 0.0f) && (q[1] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -60496,7 +60497,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             t43 = 0.0f;
         } else {
             const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+            if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                 return;
             }
@@ -60509,7 +60510,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
                 const float t47 = (q[3]/t45);
                 const float t48 = (q[1]/t45);
                 const float t49 = (t47*t47) + (t48*t48);
-                if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+                if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                     return;
                 }
@@ -60523,7 +60524,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
                 const float t51 = (q[0]/t45);
                 const float t52 = (q[2]/t45);
                 const float t53 = (t51*t51) + (t52*t52);
-                if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+                if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
                     return;
                 }
@@ -60551,7 +60552,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const float t61 = fabsf(q[1]);
         const float t62 = fabsf(q[2]);
         const float t63 = fabsf(q[3]);
-        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, NULL);
             return;
         }
@@ -60560,7 +60561,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
         return;
     }
@@ -60570,7 +60571,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t64, t65, t66, t67, t68, t69, t70, t71;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -60596,7 +60597,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             t75 = ((t5) ? (0.0f) : (1.0f));
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -60607,7 +60608,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -60670,14 +60671,14 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         t71 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_2*q_2);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_3*q_3) + (q_1*q_1);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -60695,13 +60696,13 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const float t37 = t33 - t34;
         const float t38 = fabsf(q_0);
         const float t39 = fabsf(q_2);
-        if (!((((q_0 == 0.0f) && (q_2 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_2 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
             return;
         }
         const float t40 = fabsf(q_3);
         const float t41 = fabsf(q_1);
-        if (!((((q_3 == 0.0f) && (q_1 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q_3 == 0.0f) && (q_1 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -60806,7 +60807,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         t180 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
             return;
         }
@@ -60832,7 +60833,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             const float t47 = (q[3]/t45);
             const float t48 = (q[1]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
                 return;
             }
@@ -60871,7 +60872,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
             const float t51 = (q[0]/t45);
             const float t52 = (q[2]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
                 return;
             }
@@ -60945,7 +60946,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_yzy_full(q, angles, d_q);
         return;
     }
@@ -61085,7 +61086,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
         return;
     }
@@ -61095,7 +61096,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -61106,7 +61107,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -61118,20 +61119,20 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_3*q_3);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_1*q_1) + (q_2*q_2);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -61151,13 +61152,13 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
         t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
         const float t38 = fabsf(q[0]);
         const float t39 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
         }
         const float t40 = fabsf(q[1]);
         const float t41 = fabsf(q[2]);
-        if (!((((q[1] == 0.0f) && (q[2] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q[1] == 0.0f) && (q[2] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -61169,7 +61170,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
         t43 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -61182,7 +61183,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
             const float t47 = (q[1]/t45);
             const float t48 = (q[2]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -61196,7 +61197,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
             const float t51 = (q[0]/t45);
             const float t52 = (q[3]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -61224,7 +61225,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
         return;
     }
@@ -61241,7 +61242,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -61251,7 +61252,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -61262,7 +61263,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -61274,20 +61275,20 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_3*q_3);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                 return;
             }
             const float t23 = qsf__sqrt(t22);
             const float t24 = (q_0/t23);
             const float t25 = (q_1*q_1) + (q_2*q_2);
-            if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+            if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -61307,13 +61308,13 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t37 == 0.0f) && (t36 < 0.0f))) ? (3.1415927f - atan2f(t37, -t36)) : (atan2f(t37, t36)));
             const float t38 = fabsf(q[0]);
             const float t39 = fabsf(q[3]);
-            if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                 return;
             }
             const float t40 = fabsf(q[1]);
             const float t41 = fabsf(q[2]);
-            if (!((((q[1] == 0.0f) && (q[2] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+            if (!((((q[1] == 0.0f) && (q[2] == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -61325,7 +61326,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             t43 = 0.0f;
         } else {
             const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+            if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                 return;
             }
@@ -61338,7 +61339,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
                 const float t47 = (q[1]/t45);
                 const float t48 = (q[2]/t45);
                 const float t49 = (t47*t47) + (t48*t48);
-                if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+                if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                     return;
                 }
@@ -61352,7 +61353,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
                 const float t51 = (q[0]/t45);
                 const float t52 = (q[3]/t45);
                 const float t53 = (t51*t51) + (t52*t52);
-                if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+                if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
                     return;
                 }
@@ -61380,7 +61381,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const float t61 = fabsf(q[1]);
         const float t62 = fabsf(q[2]);
         const float t63 = fabsf(q[3]);
-        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+        if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, NULL);
             return;
         }
@@ -61389,7 +61390,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
         return;
     }
@@ -61399,7 +61400,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t64, t65, t66, t67, t68, t69, t70, t71;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -61425,7 +61426,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             t75 = t76;
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -61436,7 +61437,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -61499,14 +61500,14 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         t71 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_3*q_3);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
             return;
         }
         const float t23 = qsf__sqrt(t22);
         const float t24 = (q_0/t23);
         const float t25 = (q_1*q_1) + (q_2*q_2);
-        if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+        if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -61524,13 +61525,13 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const float t37 = t33 - t34;
         const float t38 = fabsf(q_0);
         const float t39 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 1.5258789e-05f) || (t39 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_3 == 0.0f)) || ((t38 <= 65536.0f) && (t39 <= 65536.0f) && ((t38 >= 0x1p-16f) || (t39 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
             return;
         }
         const float t40 = fabsf(q_1);
         const float t41 = fabsf(q_2);
-        if (!((((q_1 == 0.0f) && (q_2 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 1.5258789e-05f) || (t41 >= 1.5258789e-05f)))))) {
+        if (!((((q_1 == 0.0f) && (q_2 == 0.0f)) || ((t40 <= 65536.0f) && (t41 <= 65536.0f) && ((t40 >= 0x1p-16f) || (t41 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -61635,7 +61636,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         t180 = 0.0f;
     } else {
         const float t44 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t44 >= 2.3283064e-10f) && (t44 <= 4.2949673e+09f))) {
+        if (!((t44 >= 0x1p-32f) && (t44 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
             return;
         }
@@ -61661,7 +61662,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             const float t47 = (q[1]/t45);
             const float t48 = (q[2]/t45);
             const float t49 = (t47*t47) + (t48*t48);
-            if (!((t49 >= 2.3283064e-10f) && (t49 <= 4.2949673e+09f))) {
+            if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
                 return;
             }
@@ -61700,7 +61701,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
             const float t51 = (q[0]/t45);
             const float t52 = (q[3]/t45);
             const float t53 = (t51*t51) + (t52*t52);
-            if (!((t53 >= 2.3283064e-10f) && (t53 <= 4.2949673e+09f))) {
+            if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
                 return;
             }
@@ -61774,7 +61775,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
     const float t61 = fabsf(q[1]);
     const float t62 = fabsf(q[2]);
     const float t63 = fabsf(q[3]);
-    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 1.5258789e-05f) || (t61 >= 1.5258789e-05f) || (t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f)))))) {
+    if (!((t42 || ((t60 <= 65536.0f) && (t61 <= 65536.0f) && (t62 <= 65536.0f) && (t63 <= 65536.0f) && ((t60 >= 0x1p-16f) || (t61 >= 0x1p-16f) || (t62 >= 0x1p-16f) || (t63 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_zxz_full(q, angles, d_q);
         return;
     }
@@ -61912,7 +61913,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
     const float q_1 = q[1];
     const float q_2 = q[2];
     const float q_3 = q[3];
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
         return;
     }
@@ -61922,7 +61923,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8;
     if (t6) {
         t7 = 0.0f;
@@ -61932,7 +61933,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
         const float t12 = ((t11) ? (1.0f) : (t9));
         const float t13 = ((t11) ? (0.0f) : (t10));
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -61944,13 +61945,13 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
         t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
         }
     } else {
         const float t22 = (q_0*q_0) + (q_3*q_3);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -61958,7 +61959,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
         const float t24 = (q_0/t23);
         const float t25 = -q_1;
         const float t26 = (q_2*q_2) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -61978,13 +61979,13 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
         t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
         const float t39 = fabsf(q[0]);
         const float t40 = fabsf(q[3]);
-        if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
         }
         const float t41 = fabsf(q[2]);
         const float t42 = fabsf(t25);
-        if (!((((q[2] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q[2] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -61995,7 +61996,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
         t44 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -62008,7 +62009,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
             const float t49 = (q[1]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -62022,7 +62023,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
             const float t53 = (q[0]/t46);
             const float t54 = (q[3]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -62050,7 +62051,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
         return;
     }
@@ -62067,7 +62068,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
     const float q_2 = q[2];
     const float q_3 = q[3];
     if (d_q == NULL) {
-        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+        if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -62077,7 +62078,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+        const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
         float t7, t8;
         if (t6) {
             t7 = 0.0f;
@@ -62087,7 +62088,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             const float t12 = ((t11) ? (1.0f) : (t9));
             const float t13 = ((t11) ? (0.0f) : (t10));
             const float t14 = (t12*t12) + (t13*t13);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -62099,13 +62100,13 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t19 == 0.0f) && (t18 < 0.0f))) ? (3.1415927f - atan2f(t19, -t18)) : (atan2f(t19, t18)));
             const float t20 = fabsf(t12);
             const float t21 = fabsf(t13);
-            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+            if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                 return;
             }
         } else {
             const float t22 = (q_0*q_0) + (q_3*q_3);
-            if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+            if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -62113,7 +62114,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             const float t24 = (q_0/t23);
             const float t25 = -q_1;
             const float t26 = (q_2*q_2) + (t25*t25);
-            if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+            if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -62133,13 +62134,13 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             t8 = ((((t38 == 0.0f) && (t37 < 0.0f))) ? (3.1415927f - atan2f(t38, -t37)) : (atan2f(t38, t37)));
             const float t39 = fabsf(q[0]);
             const float t40 = fabsf(q[3]);
-            if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+            if (!((((q[0] == 0.0f) && (q[3] == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                 return;
             }
             const float t41 = fabsf(q[2]);
             const float t42 = fabsf(t25);
-            if (!((((q[2] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+            if (!((((q[2] == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -62150,7 +62151,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             t44 = 0.0f;
         } else {
             const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-            if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+            if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                 return;
             }
@@ -62163,7 +62164,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
                 const float t49 = (q[1]/t46);
                 const float t50 = -t49;
                 const float t51 = (t48*t48) + (t50*t50);
-                if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+                if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                     return;
                 }
@@ -62177,7 +62178,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
                 const float t53 = (q[0]/t46);
                 const float t54 = (q[3]/t46);
                 const float t55 = (t53*t53) + (t54*t54);
-                if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+                if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                     qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
                     return;
                 }
@@ -62205,7 +62206,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const float t63 = fabsf(q[1]);
         const float t64 = fabsf(q[2]);
         const float t65 = fabsf(q[3]);
-        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+        if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, NULL);
             return;
         }
@@ -62214,7 +62215,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         angles[2] = t7;
         return;
     }
-    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
+    if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f))) {
         qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
         return;
     }
@@ -62224,7 +62225,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
+    const int t6 = ((t2 || t5) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
     float t7, t8, t66, t67, t68, t69, t70, t71, t72, t73;
     if (t6) {
         t7 = 0.0f;
@@ -62250,7 +62251,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             t77 = t78;
         }
         const float t14 = (t12*t12) + (t13*t13);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        if (!((t14 >= 0x1p-32f) && (t14 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -62261,7 +62262,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const float t19 = 2.0f*t16*t17;
         const float t20 = fabsf(t12);
         const float t21 = fabsf(t13);
-        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 1.5258789e-05f) || (t21 >= 1.5258789e-05f)))))) {
+        if (!((((t12 == 0.0f) && (t13 == 0.0f)) || ((t20 <= 65536.0f) && (t21 <= 65536.0f) && ((t20 >= 0x1p-16f) || (t21 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -62324,7 +62325,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         t73 = 0.0f;
     } else {
         const float t22 = (q_0*q_0) + (q_3*q_3);
-        if (!((t22 >= 2.3283064e-10f) && (t22 <= 4.2949673e+09f))) {
+        if (!((t22 >= 0x1p-32f) && (t22 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -62332,7 +62333,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const float t24 = (q_0/t23);
         const float t25 = -q_1;
         const float t26 = (q_2*q_2) + (t25*t25);
-        if (!((t26 >= 2.3283064e-10f) && (t26 <= 4.2949673e+09f))) {
+        if (!((t26 >= 0x1p-32f) && (t26 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -62350,13 +62351,13 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const float t38 = t34 - t35;
         const float t39 = fabsf(q_0);
         const float t40 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 1.5258789e-05f) || (t40 >= 1.5258789e-05f)))))) {
+        if (!((((q_0 == 0.0f) && (q_3 == 0.0f)) || ((t39 <= 65536.0f) && (t40 <= 65536.0f) && ((t39 >= 0x1p-16f) || (t40 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
             return;
         }
         const float t41 = fabsf(q_2);
         const float t42 = fabsf(t25);
-        if (!((((q_2 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 1.5258789e-05f) || (t42 >= 1.5258789e-05f)))))) {
+        if (!((((q_2 == 0.0f) && (t25 == 0.0f)) || ((t41 <= 65536.0f) && (t42 <= 65536.0f) && ((t41 >= 0x1p-16f) || (t42 >= 0x1p-16f)))))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -62460,7 +62461,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         t183 = 0.0f;
     } else {
         const float t45 = (q[0]*q[0]) + (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t45 >= 2.3283064e-10f) && (t45 <= 4.2949673e+09f))) {
+        if (!((t45 >= 0x1p-32f) && (t45 <= 0x1p+32f))) {
             qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
             return;
         }
@@ -62486,7 +62487,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             const float t49 = (q[1]/t46);
             const float t50 = -t49;
             const float t51 = (t48*t48) + (t50*t50);
-            if (!((t51 >= 2.3283064e-10f) && (t51 <= 4.2949673e+09f))) {
+            if (!((t51 >= 0x1p-32f) && (t51 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
                 return;
             }
@@ -62529,7 +62530,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
             const float t53 = (q[0]/t46);
             const float t54 = (q[3]/t46);
             const float t55 = (t53*t53) + (t54*t54);
-            if (!((t55 >= 2.3283064e-10f) && (t55 <= 4.2949673e+09f))) {
+            if (!((t55 >= 0x1p-32f) && (t55 <= 0x1p+32f))) {
                 qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
                 return;
             }
@@ -62603,7 +62604,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
     const float t63 = fabsf(q[1]);
     const float t64 = fabsf(q[2]);
     const float t65 = fabsf(q[3]);
-    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 1.5258789e-05f) || (t63 >= 1.5258789e-05f) || (t64 >= 1.5258789e-05f) || (t65 >= 1.5258789e-05f)))))) {
+    if (!((t43 || ((t62 <= 65536.0f) && (t63 <= 65536.0f) && (t64 <= 65536.0f) && (t65 <= 65536.0f) && ((t62 >= 0x1p-16f) || (t63 >= 0x1p-16f) || (t64 >= 0x1p-16f) || (t65 >= 0x1p-16f)))))) {
         qsf__to_euler_extrinsic_zyz_full(q, angles, d_q);
         return;
     }

@@ -50,6 +50,11 @@ def printer_for(flavour: CFlavour):
         POW, HYPOT, LOG1P, FABS = (f"{n}{flavour.suffix}" for n in ("pow", "hypot", "log1p", "fabs"))
         SQRT = f"{flavour.prefix}_sqrt"  # libm's, or the instruction where clang would call it (quatspec.c)
         SCALAR = flavour.scalar
+        MAX = {"double": "DBL_MAX", "float": "FLT_MAX"}[flavour.ctype]  # float.h's
+        NOT_NAN, IS_NAN = "(!isnan({}))", "isnan({})"  # math.h's, of any floating type
+
+        def _power_of_two(self, k):
+            return f"0x1p{k:+d}{flavour.suffix}"  # a C99 hexadecimal floating constant
 
         def _print_Piecewise(self, e):
             (a, cond), (b, _) = e.args
@@ -58,11 +63,11 @@ def printer_for(flavour: CFlavour):
         def _print_And(self, e):
             return "(" + " && ".join(self._print(a) for a in e.args) + ")"
 
-        def _print_Or(self, e):
-            return "(" + " || ".join(self._print(a) for a in e.args) + ")"
+        def _or(self, parts):
+            return "(" + " || ".join(parts) + ")"
 
-        def _print_Not(self, e):
-            return f"(!{self._print(e.args[0])})"
+        def _not(self, text):
+            return f"(!{text})"
 
         def _print_BooleanTrue(self, e):
             return "1"

@@ -112,20 +112,24 @@ class Printer(TargetPrinter, PythonCodePrinter):
     def _print_Relational(self, e):
         return f"ca.{_RELS[e.rel_op]}({self._print(e.lhs)}, {self._print(e.rhs)})"
 
-    def _logic(self, fn, args):
-        out = self._print(args[0])
-        for a in args[1:]:
-            out = f"ca.{fn}({out}, {self._print(a)})"
+    # CasADi has no NaN test of its own: _support.not_nan is the spec's (spec.core.not_nan)
+    NOT_NAN, IS_NAN = "_s.not_nan({})", "ca.logic_not(_s.not_nan({}))"
+    MAX = "_s.DBL_MAX"
+
+    def _logic(self, fn, parts):
+        out = parts[0]
+        for a in parts[1:]:
+            out = f"ca.{fn}({out}, {a})"
         return out
 
     def _print_And(self, e):
-        return self._logic("logic_and", e.args)
+        return self._logic("logic_and", [self._print(a) for a in e.args])
 
-    def _print_Or(self, e):
-        return self._logic("logic_or", e.args)
+    def _or(self, parts):
+        return self._logic("logic_or", parts)
 
-    def _print_Not(self, e):
-        return f"ca.logic_not({self._print(e.args[0])})"
+    def _not(self, text):
+        return f"ca.logic_not({text})"
 
     def _print_Function(self, e):
         name = _FUNCS.get(e.func.__name__)

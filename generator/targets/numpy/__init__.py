@@ -49,11 +49,14 @@ class Printer(TargetPrinter, NumPyPrinter):
     def _print_And(self, e):
         return "(" + " & ".join(self._print(a) for a in e.args) + ")"
 
-    def _print_Or(self, e):
-        return "(" + " | ".join(self._print(a) for a in e.args) + ")"
+    MAX = "np.finfo(np.float64).max"
+    NOT_NAN, IS_NAN = "(~np.isnan({}))", "np.isnan({})"
 
-    def _print_Not(self, e):
-        return f"(~{self._print(e.args[0])})"
+    def _or(self, parts):
+        return "(" + " | ".join(parts) + ")"
+
+    def _not(self, text):
+        return f"(~{text})"
 
     def _print_BooleanTrue(self, e):
         return "True"

@@ -69,6 +69,15 @@ def prepare(op, specs):
     return tuple(_convert(op, name, value, dims, kind) for name, value, dims in specs), kind
 
 
+DBL_MAX = float(np.finfo(np.float64).max)  # the generated code's name of the largest double
+
+
+def not_nan(x):
+    """x is not NaN (any finite value or +-inf): x <= max or x >= -max, the test of
+    spec.core.not_nan, which only a NaN fails (CasADi has no NaN test of SX and MX)."""
+    return ca.logic_or(ca.le(x, DBL_MAX), ca.ge(x, -DBL_MAX))
+
+
 def norm(*xs):
     """Euclidean norm of 3 or 4 expressions, scaled by the largest |x| (no overflow or
     underflow of the squares), ~1.3 ulp.  Unlike nested hypot its CasADi derivatives

@@ -277,16 +277,9 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -428,16 +421,9 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -1043,16 +1029,9 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -1195,16 +1174,9 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -1816,16 +1788,9 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -1968,16 +1933,9 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -2591,16 +2549,9 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -2742,16 +2693,9 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -3359,16 +3303,9 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -3510,16 +3447,9 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -4125,16 +4055,9 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -4277,16 +4200,9 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -4863,16 +4779,9 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -4992,16 +4901,9 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -5493,16 +5395,9 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -5622,16 +5517,9 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -6125,16 +6013,9 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -6254,16 +6135,9 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -6759,16 +6633,9 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -6888,16 +6755,9 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -7391,16 +7251,9 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -7520,16 +7373,9 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -8021,16 +7867,9 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -8150,16 +7989,9 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -8690,16 +8522,9 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -8842,16 +8667,9 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -9465,16 +9283,9 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -9616,16 +9427,9 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -10233,16 +10037,9 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -10384,16 +10181,9 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -10999,16 +10789,9 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -11151,16 +10934,9 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -11772,16 +11548,9 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -11924,16 +11693,9 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -12547,16 +12309,9 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -12698,16 +12453,9 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t39 = ca.if_else(t8_not, ca.atan2(t22, t38), 0.0)
     t40 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t23, t30),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t23, t30), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t41 = ca.ge(t37, 0.5)
     t42 = ca.lt(t37, 0.5)
@@ -13278,16 +13026,9 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -13407,16 +13148,9 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -13909,16 +13643,9 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -14038,16 +13765,9 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -14540,16 +14260,9 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -14669,16 +14382,9 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -15173,16 +14879,9 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -15302,16 +15001,9 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -15806,16 +15498,9 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -15935,16 +15620,9 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -16437,16 +16115,9 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)
@@ -16566,16 +16237,9 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_and(
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(
-                    ca.logic_or(t2, t5),
-                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
-                ),
-                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
-            ),
-            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+            ca.logic_and(ca.logic_and(ca.logic_or(t2, t5), _s.not_nan(q_0)), _s.not_nan(q_1)), _s.not_nan(q_2)
         ),
-        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+        _s.not_nan(q_3),
     )
     t6_not = ca.logic_not(t6)
     t7 = ca.if_else(t6_not, q_0, 1.0)

@@ -43,7 +43,7 @@ def exp(q, scalar_first=True):
     q_2 = q[2]
     q_3 = q[3]
     t0 = ca.if_else(
-        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        ca.lt(ca.fabs(q_0), 2.0**-20),
         q_0 * (q_0 * (q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(q_0),
     )
@@ -100,7 +100,7 @@ def exp_with_jacobians(q, scalar_first=True):
     q_2 = q[2]
     q_3 = q[3]
     t0 = ca.if_else(
-        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        ca.lt(ca.fabs(q_0), 2.0**-20),
         q_0 * (q_0 * (q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(q_0),
     )
@@ -137,7 +137,7 @@ def exp_with_jacobians(q, scalar_first=True):
     t15 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
     t16 = t15 * q_0 + 1.0
     t17 = t16 + q_0 * (t15 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666))
-    t18 = ca.lt(ca.fabs(q_0), 9.5367431640625e-07)
+    t18 = ca.lt(ca.fabs(q_0), 2.0**-20)
     t19 = ca.exp(q_0)
     t18_not = ca.logic_not(t18)
     t20 = ca.if_else(t18_not, t6 * t19, t6 * t17)
@@ -247,7 +247,7 @@ def log(q, scalar_first=True):
     t3 = ca.if_else(t2_not, t1, 1.0)
     t4 = ca.if_else(t2_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
     t5 = ca.if_else(
-        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t4), 2.0**-20),
         t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
         ca.log1p(t4),
     )
@@ -286,7 +286,7 @@ def log(q, scalar_first=True):
     t19 = ca.ge(q_0, 0.0)
     t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
     t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
-    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t22 = ca.logic_or(t21, _s.not_nan(q_0))
     t23 = ca.logic_not(ca.logic_and(t12, t21))
     t23_not = ca.logic_not(t23)
     t24 = ca.if_else(t23_not, q_1, 1.0)
@@ -350,7 +350,7 @@ def log_with_jacobians(q, scalar_first=True):
     t3 = ca.if_else(t2_not, t1, 1.0)
     t4 = ca.if_else(t2_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
     t5 = ca.if_else(
-        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t4), 2.0**-20),
         t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
         ca.log1p(t4),
     )
@@ -389,7 +389,7 @@ def log_with_jacobians(q, scalar_first=True):
     t19 = ca.ge(q_0, 0.0)
     t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
     t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
-    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t22 = ca.logic_or(t21, _s.not_nan(q_0))
     t23 = ca.logic_not(ca.logic_and(t12, t21))
     t23_not = ca.logic_not(t23)
     t24 = ca.if_else(t23_not, q_1, 1.0)
@@ -431,7 +431,7 @@ def log_with_jacobians(q, scalar_first=True):
     t54 = t4 * (0.3333333333333333 - t53)
     t55 = (0.5) * t4
     t56 = t55 * (t54 - t4 * (t53 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t55 * (0.5 - t54)
-    t57 = ca.lt(ca.fabs(t4), 9.5367431640625e-07)
+    t57 = ca.lt(ca.fabs(t4), 2.0**-20)
     t58 = (0.5) / (t4 + 1.0)
     t59 = ca.logic_not(t2)
     t59_not = ca.logic_not(t59)
@@ -636,14 +636,14 @@ def power(q, t, scalar_first=True):
     t3 = ca.if_else(t2_not, t1, 1.0)
     t4 = ca.if_else(t2_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
     t5 = ca.if_else(
-        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t4), 2.0**-20),
         t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
         ca.log1p(t4),
     )
     t6 = ca.if_else(t2_not, (0.5) * ca.log(t3), (0.5) * t5)
     t7 = t6 * t
     t8 = ca.if_else(
-        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t7), 2.0**-20),
         t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(t7),
     )
@@ -784,14 +784,14 @@ def power_with_jacobians(q, t, scalar_first=True):
     t3 = ca.if_else(t2_not, t1, 1.0)
     t4 = ca.if_else(t2_not, 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
     t5 = ca.if_else(
-        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t4), 2.0**-20),
         t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
         ca.log1p(t4),
     )
     t6 = ca.if_else(t2_not, (0.5) * ca.log(t3), (0.5) * t5)
     t7 = t6 * t
     t8 = ca.if_else(
-        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t7), 2.0**-20),
         t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(t7),
     )
@@ -966,7 +966,7 @@ def power_with_jacobians(q, t, scalar_first=True):
     t99 = ca.if_else(t10_not, t98, 0.0)
     t100 = t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5
     t101 = t7 * t100 + t7 * (t7 * ((0.08333333333333333) * t7 + 0.16666666666666666) + t100) + 1.0
-    t102 = ca.lt(ca.fabs(t7), 9.5367431640625e-07)
+    t102 = ca.lt(ca.fabs(t7), 2.0**-20)
     t103 = ca.exp(t7)
     t104 = (0.5) / t3
     t105 = 2.0 * q_0
@@ -975,7 +975,7 @@ def power_with_jacobians(q, t, scalar_first=True):
     t108 = t4 * (0.3333333333333333 - t107)
     t109 = (0.5) * t4
     t110 = t109 * (t108 - t4 * (t107 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t109 * (0.5 - t108)
-    t111 = ca.lt(ca.fabs(t4), 9.5367431640625e-07)
+    t111 = ca.lt(ca.fabs(t4), 2.0**-20)
     t112 = (0.5) / (t4 + 1.0)
     t113 = ca.logic_not(t2)
     t113_not = ca.logic_not(t113)
@@ -1217,7 +1217,7 @@ def power_quat(q, p, scalar_first=True):
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
     t14 = ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))
-    t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t15 = ca.logic_or(t14, _s.not_nan(q_0))
     t16 = ca.logic_not(ca.logic_and(t5, t14))
     t16_not = ca.logic_not(t16)
     t17 = ca.if_else(t16_not, q_3, 0.0)
@@ -1251,7 +1251,7 @@ def power_quat(q, p, scalar_first=True):
     t38 = ca.if_else(t37_not, t36, 1.0)
     t39 = ca.if_else(t37_not, 0.0, t35 + (q_0 - 1.0) * (q_0 + 1.0))
     t40 = ca.if_else(
-        ca.lt(ca.fabs(t39), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t39), 2.0**-20),
         t39 * (1.0 - t39 * (0.5 - t39 * (0.3333333333333333 - t39 * (0.25 - 0.2 * t39)))),
         ca.log1p(t39),
     )
@@ -1268,7 +1268,7 @@ def power_quat(q, p, scalar_first=True):
     t51 = t46 * p_1 + t50 * p_2
     t52 = t42 - t51
     t53 = ca.if_else(
-        ca.lt(ca.fabs(t52), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t52), 2.0**-20),
         t52 * (t52 * (t52 * ((0.041666666666666664) * t52 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(t52),
     )
@@ -1398,7 +1398,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
     t14 = ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))
-    t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t15 = ca.logic_or(t14, _s.not_nan(q_0))
     t16 = ca.logic_not(ca.logic_and(t5, t14))
     t16_not = ca.logic_not(t16)
     t17 = ca.if_else(t16_not, q_3, 0.0)
@@ -1432,7 +1432,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t38 = ca.if_else(t37_not, t36, 1.0)
     t39 = ca.if_else(t37_not, 0.0, t35 + (q_0 - 1.0) * (q_0 + 1.0))
     t40 = ca.if_else(
-        ca.lt(ca.fabs(t39), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t39), 2.0**-20),
         t39 * (1.0 - t39 * (0.5 - t39 * (0.3333333333333333 - t39 * (0.25 - 0.2 * t39)))),
         ca.log1p(t39),
     )
@@ -1449,7 +1449,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t51 = t46 * p_1 + t50 * p_2
     t52 = t42 - t51
     t53 = ca.if_else(
-        ca.lt(ca.fabs(t52), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t52), 2.0**-20),
         t52 * (t52 * (t52 * ((0.041666666666666664) * t52 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(t52),
     )
@@ -1550,7 +1550,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t113 = (
         t112 * (t111 - t39 * (t110 - t39 * ((0.4) * t39 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t112 * (0.5 - t111)
     )
-    t114 = ca.lt(ca.fabs(t39), 9.5367431640625e-07)
+    t114 = ca.lt(ca.fabs(t39), 2.0**-20)
     t115 = (0.5) / (t39 + 1.0)
     t116 = ca.logic_not(t37)
     t116_not = ca.logic_not(t116)
@@ -1572,7 +1572,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t131 = t125 * p_1 + t130 * p_2
     t132 = t120 - t131
     t133 = t132 * t68
-    t134 = ca.lt(ca.fabs(t52), 9.5367431640625e-07)
+    t134 = ca.lt(ca.fabs(t52), 2.0**-20)
     t135 = ca.exp(t52)
     t136 = t67 * t67
     t137 = 1.0 / ca.sqrt(1.0 - t63 * t136)

@@ -90,14 +90,14 @@ def slerp(q0, q1, t, scalar_first=True):
     t15 = ca.if_else(t14_not, t13, 1.0)
     t16 = ca.if_else(t14_not, 0.0, t12 + (t2 - 1.0) * (t2 + 1.0))
     t17 = ca.if_else(
-        ca.lt(ca.fabs(t16), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t16), 2.0**-20),
         t16 * (1.0 - t16 * (0.5 - t16 * (0.3333333333333333 - t16 * (0.25 - 0.2 * t16)))),
         ca.log1p(t16),
     )
     t18 = ca.if_else(t14_not, (0.5) * ca.log(t15), (0.5) * t17)
     t19 = t18 * t
     t20 = ca.if_else(
-        ca.lt(ca.fabs(t19), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t19), 2.0**-20),
         t19 * (t19 * (t19 * ((0.041666666666666664) * t19 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(t19),
     )
@@ -267,14 +267,14 @@ def slerp_with_jacobians(q0, q1, t, scalar_first=True):
     t15 = ca.if_else(t14_not, t13, 1.0)
     t16 = ca.if_else(t14_not, 0.0, t12 + (t2 - 1.0) * (t2 + 1.0))
     t17 = ca.if_else(
-        ca.lt(ca.fabs(t16), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t16), 2.0**-20),
         t16 * (1.0 - t16 * (0.5 - t16 * (0.3333333333333333 - t16 * (0.25 - 0.2 * t16)))),
         ca.log1p(t16),
     )
     t18 = ca.if_else(t14_not, (0.5) * ca.log(t15), (0.5) * t17)
     t19 = t18 * t
     t20 = ca.if_else(
-        ca.lt(ca.fabs(t19), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t19), 2.0**-20),
         t19 * (t19 * (t19 * ((0.041666666666666664) * t19 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(t19),
     )
@@ -457,7 +457,7 @@ def slerp_with_jacobians(q0, q1, t, scalar_first=True):
     t119 = ca.if_else(t22_not, t118, 0.0)
     t120 = t19 * ((0.041666666666666664) * t19 + 0.16666666666666666) + 0.5
     t121 = t19 * t120 + t19 * (t19 * ((0.08333333333333333) * t19 + 0.16666666666666666) + t120) + 1.0
-    t122 = ca.lt(ca.fabs(t19), 9.5367431640625e-07)
+    t122 = ca.lt(ca.fabs(t19), 2.0**-20)
     t123 = ca.exp(t19)
     t124 = (0.5) / t15
     t125 = 2.0 * t8
@@ -468,7 +468,7 @@ def slerp_with_jacobians(q0, q1, t, scalar_first=True):
     t130 = (
         t129 * (t128 - t16 * (t127 - t16 * ((0.4) * t16 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t129 * (0.5 - t128)
     )
-    t131 = ca.lt(ca.fabs(t16), 9.5367431640625e-07)
+    t131 = ca.lt(ca.fabs(t16), 2.0**-20)
     t132 = (0.5) / (t16 + 1.0)
     t133 = ca.logic_not(t14)
     t133_not = ca.logic_not(t133)
@@ -816,19 +816,19 @@ def slerp_shortest(q0, q1, t, scalar_first=True):
     t10 = ca.if_else(t9_not, t7, 1.0)
     t11 = ca.if_else(t9_not, 0.0, t8)
     t12 = ca.if_else(
-        ca.lt(ca.fabs(t11), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t11), 2.0**-20),
         t11 * (1.0 - t11 * (0.5 - t11 * (0.3333333333333333 - t11 * (0.25 - 0.2 * t11)))),
         ca.log1p(t11),
     )
     t13 = ca.if_else(t9_not, (0.5) * ca.log(t10), (0.5) * t12)
     t14 = t13 * t
     t15 = ca.if_else(
-        ca.lt(ca.fabs(t14), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t14), 2.0**-20),
         t14 * (t14 * (t14 * ((0.041666666666666664) * t14 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(t14),
     )
     t16 = ca.if_else(
-        ca.logic_and(ca.lt(ca.fabs(t8), 3.725290298461914e-09), ca.lt(ca.fabs(t8 * t), 3.725290298461914e-09)),
+        ca.logic_and(ca.lt(ca.fabs(t8), 2.0**-28), ca.lt(ca.fabs(t8 * t), 2.0**-28)),
         t8 * t5 * ((0.5) * t8 * (t5 - 1.0) * ((0.3333333333333333) * t8 * (t5 - 2.0) + 1.0) + 1.0) + 1.0,
         t15,
     )
@@ -981,19 +981,19 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     t10 = ca.if_else(t9_not, t7, 1.0)
     t11 = ca.if_else(t9_not, 0.0, t8)
     t12 = ca.if_else(
-        ca.lt(ca.fabs(t11), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t11), 2.0**-20),
         t11 * (1.0 - t11 * (0.5 - t11 * (0.3333333333333333 - t11 * (0.25 - 0.2 * t11)))),
         ca.log1p(t11),
     )
     t13 = ca.if_else(t9_not, (0.5) * ca.log(t10), (0.5) * t12)
     t14 = t13 * t
     t15 = ca.if_else(
-        ca.lt(ca.fabs(t14), 9.5367431640625e-07),
+        ca.lt(ca.fabs(t14), 2.0**-20),
         t14 * (t14 * (t14 * ((0.041666666666666664) * t14 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
         ca.exp(t14),
     )
     t16 = ca.if_else(
-        ca.logic_and(ca.lt(ca.fabs(t8), 3.725290298461914e-09), ca.lt(ca.fabs(t8 * t), 3.725290298461914e-09)),
+        ca.logic_and(ca.lt(ca.fabs(t8), 2.0**-28), ca.lt(ca.fabs(t8 * t), 2.0**-28)),
         t8 * t5 * ((0.5) * t8 * (t5 - 1.0) * ((0.3333333333333333) * t8 * (t5 - 2.0) + 1.0) + 1.0) + 1.0,
         t15,
     )
@@ -1178,7 +1178,7 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     t119 = t16 * t107 - t67 * t66 - t118 * t65
     t120 = t51 - t18 * t47
     t121 = t8 * t
-    t122 = ca.logic_and(ca.lt(ca.fabs(t8), 3.725290298461914e-09), ca.lt(ca.fabs(t121), 3.725290298461914e-09))
+    t122 = ca.logic_and(ca.lt(ca.fabs(t8), 2.0**-28), ca.lt(ca.fabs(t121), 2.0**-28))
     t123 = (0.3333333333333333) * t8 * (t5 - 2.0) + 1.0
     t124 = t5 - 1.0
     t125 = (0.5) * t124
@@ -1188,7 +1188,7 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     t129 = t127 * t + t128 * (t8 * t125 * ((0.16666666666666666) * t - 0.6666666666666666) + t123 * t125)
     t130 = t14 * ((0.041666666666666664) * t14 + 0.16666666666666666) + 0.5
     t131 = t14 * t130 + t14 * (t14 * ((0.08333333333333333) * t14 + 0.16666666666666666) + t130) + 1.0
-    t132 = ca.lt(ca.fabs(t14), 9.5367431640625e-07)
+    t132 = ca.lt(ca.fabs(t14), 2.0**-20)
     t133 = ca.exp(t14)
     t134 = (0.5) / t10
     t135 = ca.if_else(t9_not, t6, 0.0)
@@ -1198,7 +1198,7 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     t139 = (
         t138 * (t137 - t11 * (t136 - t11 * ((0.4) * t11 - 0.25) - 0.3333333333333333) - 0.5) + 0.5 - t138 * (0.5 - t137)
     )
-    t140 = ca.lt(ca.fabs(t11), 9.5367431640625e-07)
+    t140 = ca.lt(ca.fabs(t11), 2.0**-20)
     t141 = (0.5) / (t11 + 1.0)
     t142 = ca.logic_not(t9)
     t142_not = ca.logic_not(t142)
@@ -1429,10 +1429,10 @@ def slerp_shortest_with_tangent_jacobians(q0, q1, t, scalar_first=True):
     t11 = q0_2 * q1_1 - q0_1 * q1_2
     t12 = t10 + t11
     t13 = (t9 * t9) + (t12 * t12) + (t2 * t2)
-    t14 = ca.lt(t13, 9.313225746154785e-10)
+    t14 = ca.lt(t13, 2.0**-30)
     t15 = 1.0 - 0.3333333333333333 * t13
     t16 = t6 * t5
-    t17 = ca.if_else(ca.ge(t13, 9.313225746154785e-10), 1.0, t16)
+    t17 = ca.if_else(ca.ge(t13, 2.0**-30), 1.0, t16)
     t14_not = ca.logic_not(t14)
     t18 = ca.if_else(t14_not, t13, 1.0)
     t19 = ca.sqrt(t18)
@@ -1445,7 +1445,7 @@ def slerp_shortest_with_tangent_jacobians(q0, q1, t, scalar_first=True):
     t26 = t12 * t23
     t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
     t28 = t27 * (t * t)
-    t29 = ca.lt(t28, 9.313225746154785e-10)
+    t29 = ca.lt(t28, 2.0**-30)
     t29_not = ca.logic_not(t29)
     t30 = ca.if_else(t29_not, t28, 1.0)
     t31 = ca.sqrt(t30)

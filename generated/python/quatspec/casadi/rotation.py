@@ -483,7 +483,7 @@ def from_matrix(R, scalar_first=True):
     t29 = ca.if_else(t12_not, t21 * t28, t17 * t27)
     t30 = ca.if_else(t6_not, t29, (0.5) * t11)
     t31 = ca.if_else(t2_not, t30, (t7 / t5))
-    t32 = ca.logic_or(ca.ge(t24, -1.7976931348623157e308), ca.le(t24, 1.7976931348623157e308))
+    t32 = _s.not_nan(t24)
     t32_not = ca.logic_not(t32)
     t33 = ca.if_else(t32_not, t24, t31)
     t34 = ca.if_else(t25_not, t33, -t31)
@@ -566,7 +566,7 @@ def from_matrix_with_jacobians(R, scalar_first=True):
     t29 = ca.if_else(t12_not, t21 * t28, t17 * t27)
     t30 = ca.if_else(t6_not, t29, (0.5) * t11)
     t31 = ca.if_else(t2_not, t30, (t7 / t5))
-    t32 = ca.logic_or(ca.ge(t24, -1.7976931348623157e308), ca.le(t24, 1.7976931348623157e308))
+    t32 = _s.not_nan(t24)
     t32_not = ca.logic_not(t32)
     t33 = ca.if_else(t32_not, t24, t31)
     t34 = ca.if_else(t25_not, t33, -t31)
@@ -919,7 +919,7 @@ def to_axis_angle(q, scalar_first=True):
     t0 = ca.lt(q_0, 0.0)
     t0_not = ca.logic_not(t0)
     t1 = ca.if_else(t0_not, 1.0, -1.0)
-    t2 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)), t1, q_0)
+    t2 = ca.if_else(_s.not_nan(q_0), t1, q_0)
     t3 = t2 * q_1
     t4 = ca.eq(t3, 0.0)
     t5 = t2 * q_2
@@ -979,7 +979,7 @@ def to_axis_angle_with_jacobians(q, scalar_first=True):
     t0 = ca.lt(q_0, 0.0)
     t0_not = ca.logic_not(t0)
     t1 = ca.if_else(t0_not, 1.0, -1.0)
-    t2 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)), t1, q_0)
+    t2 = ca.if_else(_s.not_nan(q_0), t1, q_0)
     t3 = t2 * q_1
     t4 = ca.eq(t3, 0.0)
     t5 = t2 * q_2
@@ -1013,7 +1013,7 @@ def to_axis_angle_with_jacobians(q, scalar_first=True):
     t31 = ca.fabs(t7)
     t32 = t14 * t14
     t33 = t10 / t32
-    t34 = ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308))
+    t34 = _s.not_nan(q_0)
     t34_not = ca.logic_not(t34)
     t35 = ca.if_else(t34_not, q_1, 0.0)
     t36 = ca.if_else(t9_not, t35, 0.0)
@@ -1267,7 +1267,7 @@ def from_rotvec_with_tangent_jacobians(r, scalar_first=True):
     t1 = r_1 * r_1
     t2 = r_2 * r_2
     t3 = (0.25) * t0 + (0.25) * t1 + (0.25) * t2
-    t4 = ca.lt(t3, 9.313225746154785e-10)
+    t4 = ca.lt(t3, 2.0**-30)
     t4_not = ca.logic_not(t4)
     t5 = ca.if_else(t4_not, t3, 1.0)
     t6 = ca.sqrt(t5)
@@ -1367,7 +1367,7 @@ def to_rotvec(q, scalar_first=True):
     t16 = ca.ge(t1, 0.0)
     t17 = ca.logic_and(ca.logic_and(ca.logic_and(t16, t13), t14), t15)
     t18 = ca.logic_not(ca.logic_and(ca.logic_and(t13, t14), t15))
-    t19 = ca.logic_or(ca.logic_or(t18, ca.ge(t1, -1.7976931348623157e308)), ca.le(t1, 1.7976931348623157e308))
+    t19 = ca.logic_or(t18, _s.not_nan(t1))
     t20 = ca.logic_not(ca.logic_and(t6, t18))
     t20_not = ca.logic_not(t20)
     t21 = ca.if_else(t20_not, t2, 1.0)
@@ -1458,7 +1458,7 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
     t16 = ca.ge(t1, 0.0)
     t17 = ca.logic_and(ca.logic_and(ca.logic_and(t16, t13), t14), t15)
     t18 = ca.logic_not(ca.logic_and(ca.logic_and(t13, t14), t15))
-    t19 = ca.logic_or(ca.logic_or(t18, ca.ge(t1, -1.7976931348623157e308)), ca.le(t1, 1.7976931348623157e308))
+    t19 = ca.logic_or(t18, _s.not_nan(t1))
     t20 = ca.logic_not(ca.logic_and(t6, t18))
     t20_not = ca.logic_not(t20)
     t21 = ca.if_else(t20_not, t2, 1.0)
@@ -1649,10 +1649,10 @@ def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
     q_3 = q[3]
     t0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
     t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t2 = ca.lt(t1, 9.313225746154785e-10)
+    t2 = ca.lt(t1, 2.0**-30)
     t3 = 1.0 - 0.3333333333333333 * t1
     t4 = t0 * q_0
-    t5 = ca.if_else(ca.ge(t1, 9.313225746154785e-10), 1.0, t4)
+    t5 = ca.if_else(ca.ge(t1, 2.0**-30), 1.0, t4)
     t2_not = ca.logic_not(t2)
     t6 = ca.if_else(t2_not, t1, 1.0)
     t7 = ca.sqrt(t6)
@@ -1742,20 +1742,13 @@ def from_two_vectors(a, b, scalar_first=True):
         ca.logic_and(
             ca.logic_and(
                 ca.logic_and(
-                    ca.logic_and(
-                        ca.logic_and(
-                            ca.logic_or(t0, t1),
-                            ca.logic_or(ca.ge(a_0, -1.7976931348623157e308), ca.le(a_0, 1.7976931348623157e308)),
-                        ),
-                        ca.logic_or(ca.ge(a_1, -1.7976931348623157e308), ca.le(a_1, 1.7976931348623157e308)),
-                    ),
-                    ca.logic_or(ca.ge(a_2, -1.7976931348623157e308), ca.le(a_2, 1.7976931348623157e308)),
+                    ca.logic_and(ca.logic_and(ca.logic_or(t0, t1), _s.not_nan(a_0)), _s.not_nan(a_1)), _s.not_nan(a_2)
                 ),
-                ca.logic_or(ca.ge(b_0, -1.7976931348623157e308), ca.le(b_0, 1.7976931348623157e308)),
+                _s.not_nan(b_0),
             ),
-            ca.logic_or(ca.ge(b_1, -1.7976931348623157e308), ca.le(b_1, 1.7976931348623157e308)),
+            _s.not_nan(b_1),
         ),
-        ca.logic_or(ca.ge(b_2, -1.7976931348623157e308), ca.le(b_2, 1.7976931348623157e308)),
+        _s.not_nan(b_2),
     )
     t0_not = ca.logic_not(t0)
     t3 = ca.if_else(t0_not, a_0, 1.0)
@@ -1827,14 +1820,8 @@ def from_two_vectors(a, b, scalar_first=True):
     t55 = ca.logic_or(
         t1,
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(ca.le(t52, 3.402823669209385e38), ca.le(t53, 3.402823669209385e38)),
-                ca.le(t54, 3.402823669209385e38),
-            ),
-            ca.logic_or(
-                ca.logic_or(ca.ge(t52, 2.938735877055719e-39), ca.ge(t53, 2.938735877055719e-39)),
-                ca.ge(t54, 2.938735877055719e-39),
-            ),
+            ca.logic_and(ca.logic_and(ca.le(t52, 2.0**128), ca.le(t53, 2.0**128)), ca.le(t54, 2.0**128)),
+            ca.logic_or(ca.logic_or(ca.ge(t52, 2.0**-128), ca.ge(t53, 2.0**-128)), ca.ge(t54, 2.0**-128)),
         ),
     )
     return (pack(kind, (4, 1), [t29, t44, t46, t48]),)[0]
@@ -1893,20 +1880,13 @@ def from_two_vectors_with_jacobians(a, b, scalar_first=True):
         ca.logic_and(
             ca.logic_and(
                 ca.logic_and(
-                    ca.logic_and(
-                        ca.logic_and(
-                            ca.logic_or(t0, t1),
-                            ca.logic_or(ca.ge(a_0, -1.7976931348623157e308), ca.le(a_0, 1.7976931348623157e308)),
-                        ),
-                        ca.logic_or(ca.ge(a_1, -1.7976931348623157e308), ca.le(a_1, 1.7976931348623157e308)),
-                    ),
-                    ca.logic_or(ca.ge(a_2, -1.7976931348623157e308), ca.le(a_2, 1.7976931348623157e308)),
+                    ca.logic_and(ca.logic_and(ca.logic_or(t0, t1), _s.not_nan(a_0)), _s.not_nan(a_1)), _s.not_nan(a_2)
                 ),
-                ca.logic_or(ca.ge(b_0, -1.7976931348623157e308), ca.le(b_0, 1.7976931348623157e308)),
+                _s.not_nan(b_0),
             ),
-            ca.logic_or(ca.ge(b_1, -1.7976931348623157e308), ca.le(b_1, 1.7976931348623157e308)),
+            _s.not_nan(b_1),
         ),
-        ca.logic_or(ca.ge(b_2, -1.7976931348623157e308), ca.le(b_2, 1.7976931348623157e308)),
+        _s.not_nan(b_2),
     )
     t0_not = ca.logic_not(t0)
     t3 = ca.if_else(t0_not, a_0, 1.0)
@@ -1978,14 +1958,8 @@ def from_two_vectors_with_jacobians(a, b, scalar_first=True):
     t55 = ca.logic_or(
         t1,
         ca.logic_and(
-            ca.logic_and(
-                ca.logic_and(ca.le(t52, 3.402823669209385e38), ca.le(t53, 3.402823669209385e38)),
-                ca.le(t54, 3.402823669209385e38),
-            ),
-            ca.logic_or(
-                ca.logic_or(ca.ge(t52, 2.938735877055719e-39), ca.ge(t53, 2.938735877055719e-39)),
-                ca.ge(t54, 2.938735877055719e-39),
-            ),
+            ca.logic_and(ca.logic_and(ca.le(t52, 2.0**128), ca.le(t53, 2.0**128)), ca.le(t54, 2.0**128)),
+            ca.logic_or(ca.logic_or(ca.ge(t52, 2.0**-128), ca.ge(t53, 2.0**-128)), ca.ge(t54, 2.0**-128)),
         ),
     )
     t56 = (0.5) / ca.sqrt(t26)
