@@ -520,24 +520,29 @@ def _partner(c):
     return (sp.cos if isinstance(c, sp.sin) else sp.sin)(*c.args)
 
 
-def _number(items, seen, alias, keep, bools=None, calls=(frozenset(), None)):
+def _number(items, seen, alias, keep, bools=None, calls=(frozenset(), None), checked=None, copies=None):
     """Value numbering over the tree: ``seen`` maps an expression to the symbol holding it;
     ``bools`` collects the names of truth values; ``calls`` is (the repeated library calls,
-    fresh names for them)."""
+    fresh names for them); ``checked``, the conditions the checks before this point on
+    this path test, each written through ``copies`` (a copy -> the name it copies)."""
     seen = dict(seen)
     bools = set() if bools is None else bools
+    checked = set() if checked is None else set(checked)
+    copies = {} if copies is None else copies
     repeated, fresh = calls
     out = []
     # every item is copied, never edited: other trees tidied from the same statements share them
     for it in items:
         cond = sp.sympify(it.cond).xreplace(alias) if alias and isinstance(it, (Branch, RangeCheck)) else None
         if isinstance(it, Branch):
-            then = _number(it.then, seen, dict(alias), keep, bools, calls)
-            other = _number(it.other, seen, dict(alias), keep, bools, calls)
+            then = _number(it.then, seen, dict(alias), keep, bools, calls, checked, copies)
+            other = _number(it.other, seen, dict(alias), keep, bools, calls, checked, copies)
             out.append(replace(it, cond=it.cond if cond is None else cond, then=then, other=other))
             continue
         if isinstance(it, RangeCheck):
-            out.append(it if cond is None else replace(it, cond=cond))
+            it = _uncovered(it if cond is None else replace(it, cond=cond), checked, copies)
+            if it is not None:
+                out.append(it)
             continue
         e = sp.sympify(it.expr).xreplace(alias) if alias else it.expr
         if not it.is_bool:
@@ -562,8 +567,27 @@ def _number(items, seen, alias, keep, bools=None, calls=(frozenset(), None)):
             it.expr = other
         if it.declare:
             seen.setdefault(e, it.sym)
+            if isinstance(it.expr, sp.Symbol):
+                copies[it.sym] = copies.get(it.expr, it.expr)
         out.append(it)
     return out
+
+
+def _uncovered(check, checked, copies):
+    """``check`` without the conditions that a check before it on its path tested already
+    (``checked``, to which it adds its own), or None if it tests nothing new.  Helpers'
+    assumptions repeat (|q|^2 <= 2^256 from one, 2^-256 <= |q|^2 <= 2^256 from another,
+    maybe of a copy): where the first failed, the function has fallen back already."""
+    parts = check.cond.args if isinstance(check.cond, sp.And) else (check.cond,)
+    new = []
+    for p in parts:
+        key = p.xreplace(copies) if copies else p
+        if key not in checked:
+            checked.add(key)
+            new.append(p)
+    if not new:
+        return None
+    return check if len(new) == len(parts) else replace(check, cond=sp.And(*new))
 
 
 def _prune(items, live):

@@ -100,3 +100,41 @@ def test_nan_tests_read_as_such(files, pattern):
     assert _offending(files, pattern) == []
     test = {"c": "isnan(", "numpy": "np.isnan(", "casadi": "_s.not_nan("}
     assert any(t in p.read_text() for p in files for t in test.values())
+
+
+def _function(path, name) -> str:
+    """The text of C function ``name`` in ``path`` (from its signature to its closing brace)."""
+    text = path.read_text()
+    found = re.search(rf"^(static )?void {name}\(", text, re.M)
+    assert found, name
+    start = found.start()
+    return text[start : text.index("\n}\n", start)]
+
+
+def test_a_check_an_earlier_one_covers_is_not_printed():
+    # log: |q|^2 <= 2^256 (the norm's assumption), then 2^-256 <= |q|^2 <= 2^256 (log's own)
+    body = _function(C_FILES[0], "qs_log")
+    assert body.count("t1 <= 0x1p+256") == 1
+    assert body.count("t1 >= 0x1p-256") == 1
+
+
+def test_tidy_drops_what_an_earlier_check_on_the_path_tested():
+    import sympy as sp
+
+    from generator.schedule import Branch, RangeCheck, Stmt, tidy
+
+    a, b, c, x = sp.symbols("a b c x", real=True)
+    hi, lo = a <= 2**256, a >= sp.Rational(1, 2**256)
+    items = [
+        Stmt(a, x * x),
+        RangeCheck(sp.Symbol("ok0"), hi),
+        Stmt(b, x * x),  # a repeat of a: tidy makes it a copy of a
+        RangeCheck(sp.Symbol("ok1"), sp.And(b <= 2**256, b >= sp.Rational(1, 2**256))),
+        Branch(c > 0, [], then=[RangeCheck(sp.Symbol("ok2"), lo), RangeCheck(sp.Symbol("ok3"), x > 1)]),
+        RangeCheck(sp.Symbol("ok4"), x > 1),  # tested in one arm only: still tested here
+    ]
+    out = tidy(items, [a])
+    checks = [it.cond for it in out if isinstance(it, RangeCheck)]
+    assert checks == [hi, b >= sp.Rational(1, 2**256), x > 1]
+    (branch,) = [it for it in out if isinstance(it, Branch)]
+    assert [it.cond for it in branch.then] == [x > 1]

@@ -26602,7 +26602,7 @@ void qs_conjugate_with_jacobians(const double q[4], double out[4], double *d_q)
 #endif
 }
 
-/* spec entry: norm (value); 14 operations */
+/* spec entry: norm (value); 12 operations */
 void qs_norm(const double q[4], double *out)
 {
     const double q_0 = q[0];
@@ -26610,18 +26610,14 @@ void qs_norm(const double q[4], double *out)
     const double q_2 = q[2];
     const double q_3 = q[3];
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__norm_full(q, out, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__norm_full(q, out, NULL);
         return;
     }
     *out = qs__sqrt(t0);
 }
 
-/* spec entry: norm (value and Jacobians); 26 operations */
+/* spec entry: norm (value and Jacobians); 24 operations */
 void qs_norm_with_jacobians(const double q[4], double *out, double *d_q)
 {
     const double q_0 = q[0];
@@ -26630,11 +26626,7 @@ void qs_norm_with_jacobians(const double q[4], double *out, double *d_q)
     const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+256))) {
-            qs__norm_full(q, out, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+        if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
             qs__norm_full(q, out, NULL);
             return;
         }
@@ -26642,11 +26634,7 @@ void qs_norm_with_jacobians(const double q[4], double *out, double *d_q)
         return;
     }
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__norm_full(q, out, d_q);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__norm_full(q, out, d_q);
         return;
     }
@@ -27000,7 +26988,7 @@ void qs_multiply_with_tangent_jacobians(const double q[4], const double p[4], do
 #endif
 }
 
-/* spec entry: normalize (value); 18 operations */
+/* spec entry: normalize (value); 16 operations */
 void qs_normalize(const double q[4], double out[4])
 {
     const double q_0 = q[0];
@@ -27008,11 +26996,7 @@ void qs_normalize(const double q[4], double out[4])
     const double q_2 = q[2];
     const double q_3 = q[3];
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__normalize_full(q, out, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__normalize_full(q, out, NULL);
         return;
     }
@@ -27023,7 +27007,7 @@ void qs_normalize(const double q[4], double out[4])
     out[3] = (q_3/t1);
 }
 
-/* spec entry: normalize (value and Jacobians); 74 operations */
+/* spec entry: normalize (value and Jacobians); 72 operations */
 void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -27032,11 +27016,7 @@ void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+256))) {
-            qs__normalize_full(q, out, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+        if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
             qs__normalize_full(q, out, NULL);
             return;
         }
@@ -27048,11 +27028,7 @@ void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__normalize_full(q, out, d_q);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__normalize_full(q, out, d_q);
         return;
     }
@@ -27110,11 +27086,7 @@ void qs_inverse(const double q[4], double out[4])
     const double q_2 = q[2];
     const double q_3 = q[3];
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__inverse_full(q, out, NULL);
-        return;
-    }
-    if (!((t0 > 0x1p-896) && (t0 < 0x1p+896))) {
+    if (!((t0 <= 0x1p+256) && (t0 > 0x1p-896) && (t0 < 0x1p+896))) {
         qs__inverse_full(q, out, NULL);
         return;
     }
@@ -27133,11 +27105,7 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+256))) {
-            qs__inverse_full(q, out, NULL);
-            return;
-        }
-        if (!((t0 > 0x1p-896) && (t0 < 0x1p+896))) {
+        if (!((t0 <= 0x1p+256) && (t0 > 0x1p-896) && (t0 < 0x1p+896))) {
             qs__inverse_full(q, out, NULL);
             return;
         }
@@ -27148,11 +27116,7 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__inverse_full(q, out, d_q);
-        return;
-    }
-    if (!((t0 > 0x1p-896) && (t0 < 0x1p+896))) {
+    if (!((t0 <= 0x1p+256) && (t0 > 0x1p-896) && (t0 < 0x1p+896))) {
         qs__inverse_full(q, out, d_q);
         return;
     }
@@ -27326,11 +27290,7 @@ void qs_exp(const double q[4], double out[4])
     const double q_0 = q[0];
     const double t0 = (((fabs(q_0) < 0x1p-20)) ? (q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(q_0)));
     const double t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-    if (!((t1 + (q[0]*q[0]) <= 0x1p+256))) {
-        qs__exp_full(q, out, NULL);
-        return;
-    }
-    if (!((t1 <= 0x1p+256))) {
+    if (!((t1 + (q[0]*q[0]) <= 0x1p+256) && (t1 <= 0x1p+256))) {
         qs__exp_full(q, out, NULL);
         return;
     }
@@ -27371,11 +27331,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     if (d_q == NULL) {
         const double t0 = (((fabs(q_0) < 0x1p-20)) ? (q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(q_0)));
         const double t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t1 + (q[0]*q[0]) <= 0x1p+256))) {
-            qs__exp_full(q, out, NULL);
-            return;
-        }
-        if (!((t1 <= 0x1p+256))) {
+        if (!((t1 + (q[0]*q[0]) <= 0x1p+256) && (t1 <= 0x1p+256))) {
             qs__exp_full(q, out, NULL);
             return;
         }
@@ -27407,11 +27363,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t1 + (q_0*q_0) <= 0x1p+256))) {
-        qs__exp_full(q, out, d_q);
-        return;
-    }
-    if (!((t1 <= 0x1p+256))) {
+    if (!((t1 + (q_0*q_0) <= 0x1p+256) && (t1 <= 0x1p+256))) {
         qs__exp_full(q, out, d_q);
         return;
     }
@@ -27553,7 +27505,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
 #endif
 }
 
-/* spec entry: log (value); 127 operations */
+/* spec entry: log (value); 126 operations */
 void qs_log(const double q[4], double out[4])
 {
     const double q_0 = q[0];
@@ -27562,10 +27514,6 @@ void qs_log(const double q[4], double out[4])
     const double q_3 = q[3];
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 0x1p+256))) {
-        qs__log_full(q, out, NULL);
-        return;
-    }
     if (!((t1 <= 0x1p+256) && (t1 >= 0x1p-256))) {
         qs__log_full(q, out, NULL);
         return;
@@ -27658,7 +27606,7 @@ void qs_log(const double q[4], double out[4])
     out[3] = t12;
 }
 
-/* spec entry: log (value and Jacobians); 358 operations */
+/* spec entry: log (value and Jacobians); 357 operations */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -27668,10 +27616,6 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     if (d_q == NULL) {
         const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
         const double t1 = t0 + (q_0*q_0);
-        if (!((t1 <= 0x1p+256))) {
-            qs__log_full(q, out, NULL);
-            return;
-        }
         if (!((t1 <= 0x1p+256) && (t1 >= 0x1p-256))) {
             qs__log_full(q, out, NULL);
             return;
@@ -27766,10 +27710,6 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     }
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 0x1p+256))) {
-        qs__log_full(q, out, d_q);
-        return;
-    }
     if (!((t1 <= 0x1p+256) && (t1 >= 0x1p-256))) {
         qs__log_full(q, out, d_q);
         return;
@@ -28024,7 +27964,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     out[3] = t12;
 }
 
-/* spec entry: power (value); 181 operations */
+/* spec entry: power (value); 180 operations */
 void qs_power(const double q[4], double t, double out[4])
 {
     const double q_0 = q[0];
@@ -28037,10 +27977,6 @@ void qs_power(const double q[4], double t, double out[4])
     }
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 0x1p+256))) {
-        qs__power_full(q, t, out, NULL, NULL);
-        return;
-    }
     if (!((t1 <= 0x1p+256) && (t1 >= 0x1p-256))) {
         qs__power_full(q, t, out, NULL, NULL);
         return;
@@ -28135,7 +28071,7 @@ void qs_power(const double q[4], double t, double out[4])
     out[3] = t45;
 }
 
-/* spec entry: power (value and Jacobians); 695 operations */
+/* spec entry: power (value and Jacobians); 694 operations */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t)
 {
     const double q_0 = q[0];
@@ -28149,10 +28085,6 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         }
         const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
         const double t1 = t0 + (q_0*q_0);
-        if (!((t1 <= 0x1p+256))) {
-            qs__power_full(q, t, out, NULL, NULL);
-            return;
-        }
         if (!((t1 <= 0x1p+256) && (t1 >= 0x1p-256))) {
             qs__power_full(q, t, out, NULL, NULL);
             return;
@@ -28253,10 +28185,6 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     }
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 0x1p+256))) {
-        qs__power_full(q, t, out, d_q, d_t);
-        return;
-    }
     if (!((t1 <= 0x1p+256) && (t1 >= 0x1p-256))) {
         qs__power_full(q, t, out, d_q, d_t);
         return;
@@ -28610,7 +28538,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
 #endif
 }
 
-/* spec entry: power_quat (value); 222 operations */
+/* spec entry: power_quat (value); 221 operations */
 void qs_power_quat(const double q[4], const double p[4], double out[4])
 {
     const double q_0 = q[0];
@@ -28699,10 +28627,6 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     }
     const double t30 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
     const double t31 = t30 + (q[0]*q[0]);
-    if (!((t31 <= 0x1p+256))) {
-        qs__power_quat_full(q, p, out, NULL, NULL);
-        return;
-    }
     if (!((t31 <= 0x1p+256) && (t31 >= 0x1p-256))) {
         qs__power_quat_full(q, p, out, NULL, NULL);
         return;
@@ -28762,7 +28686,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     out[3] = t63;
 }
 
-/* spec entry: power_quat (value and Jacobians); 1050 operations */
+/* spec entry: power_quat (value and Jacobians); 1049 operations */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -28852,10 +28776,6 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         }
         const double t30 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
         const double t31 = t30 + (q[0]*q[0]);
-        if (!((t31 <= 0x1p+256))) {
-            qs__power_quat_full(q, p, out, NULL, NULL);
-            return;
-        }
         if (!((t31 <= 0x1p+256) && (t31 >= 0x1p-256))) {
             qs__power_quat_full(q, p, out, NULL, NULL);
             return;
@@ -29111,10 +29031,6 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     }
     const double t30 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
     const double t31 = t30 + (q[0]*q[0]);
-    if (!((t31 <= 0x1p+256))) {
-        qs__power_quat_full(q, p, out, d_q, d_p);
-        return;
-    }
     if (!((t31 <= 0x1p+256) && (t31 >= 0x1p-256))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
@@ -34970,7 +34886,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
 #endif
 }
 
-/* spec entry: distance_euclidean (value); 187 operations */
+/* spec entry: distance_euclidean (value); 183 operations */
 void qs_distance_euclidean(const double q[4], const double p[4], double *out)
 {
     const double q_0 = q[0];
@@ -34982,21 +34898,13 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out)
     const double p_2 = p[2];
     const double p_3 = p[3];
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__distance_euclidean_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
     const double t1 = qs__sqrt(t0);
     const double t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+256))) {
-        qs__distance_euclidean_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t2 >= 0x1p-256) && (t2 <= 0x1p+256))) {
+    if (!((t2 <= 0x1p+256) && (t2 >= 0x1p-256))) {
         qs__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
@@ -35092,7 +35000,7 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out)
     *out = t34;
 }
 
-/* spec entry: distance_euclidean (value and Jacobians); 678 operations */
+/* spec entry: distance_euclidean (value and Jacobians); 674 operations */
 void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -35105,21 +35013,13 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+256))) {
-            qs__distance_euclidean_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+        if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
             qs__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
         const double t1 = qs__sqrt(t0);
         const double t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-        if (!((t2 <= 0x1p+256))) {
-            qs__distance_euclidean_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t2 >= 0x1p-256) && (t2 <= 0x1p+256))) {
+        if (!((t2 <= 0x1p+256) && (t2 >= 0x1p-256))) {
             qs__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
@@ -35216,22 +35116,14 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         return;
     }
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__distance_euclidean_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
     const double t1 = qs__sqrt(t0);
     const double t13 = q_0 - p_0;
     const double t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+256))) {
-        qs__distance_euclidean_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t2 >= 0x1p-256) && (t2 <= 0x1p+256))) {
+    if (!((t2 <= 0x1p+256) && (t2 >= 0x1p-256))) {
         qs__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
@@ -35657,7 +35549,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     *out = t34;
 }
 
-/* spec entry: distance_intrinsic (value); 221 operations */
+/* spec entry: distance_intrinsic (value); 217 operations */
 void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
 {
     const double q_0 = q[0];
@@ -35669,21 +35561,13 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
     const double p_2 = p[2];
     const double p_3 = p[3];
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__distance_intrinsic_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
     const double t1 = qs__sqrt(t0);
     const double t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+256))) {
-        qs__distance_intrinsic_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t2 >= 0x1p-256) && (t2 <= 0x1p+256))) {
+    if (!((t2 <= 0x1p+256) && (t2 >= 0x1p-256))) {
         qs__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
@@ -35815,7 +35699,7 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
     *out = t40;
 }
 
-/* spec entry: distance_intrinsic (value and Jacobians); 902 operations */
+/* spec entry: distance_intrinsic (value and Jacobians); 898 operations */
 void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -35828,21 +35712,13 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+256))) {
-            qs__distance_intrinsic_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+        if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
             qs__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
         const double t1 = qs__sqrt(t0);
         const double t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-        if (!((t2 <= 0x1p+256))) {
-            qs__distance_intrinsic_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t2 >= 0x1p-256) && (t2 <= 0x1p+256))) {
+        if (!((t2 <= 0x1p+256) && (t2 >= 0x1p-256))) {
             qs__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
@@ -35975,22 +35851,14 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         return;
     }
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__distance_intrinsic_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
     const double t1 = qs__sqrt(t0);
     const double t13 = q_0 - p_0;
     const double t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+256))) {
-        qs__distance_intrinsic_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t2 >= 0x1p-256) && (t2 <= 0x1p+256))) {
+    if (!((t2 <= 0x1p+256) && (t2 >= 0x1p-256))) {
         qs__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
@@ -36544,7 +36412,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     *out = t40;
 }
 
-/* spec entry: distance_inner (value); 153 operations */
+/* spec entry: distance_inner (value); 149 operations */
 void qs_distance_inner(const double q[4], const double p[4], double *out)
 {
     const double q_0 = q[0];
@@ -36556,21 +36424,13 @@ void qs_distance_inner(const double q[4], const double p[4], double *out)
     const double p_2 = p[2];
     const double p_3 = p[3];
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__distance_inner_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
     const double t1 = qs__sqrt(t0);
     const double t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+256))) {
-        qs__distance_inner_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t2 >= 0x1p-256) && (t2 <= 0x1p+256))) {
+    if (!((t2 <= 0x1p+256) && (t2 >= 0x1p-256))) {
         qs__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
@@ -36640,7 +36500,7 @@ void qs_distance_inner(const double q[4], const double p[4], double *out)
     *out = t36;
 }
 
-/* spec entry: distance_inner (value and Jacobians); 636 operations */
+/* spec entry: distance_inner (value and Jacobians); 632 operations */
 void qs_distance_inner_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -36653,21 +36513,13 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
     const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+256))) {
-            qs__distance_inner_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+        if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
             qs__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
         const double t1 = qs__sqrt(t0);
         const double t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-        if (!((t2 <= 0x1p+256))) {
-            qs__distance_inner_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t2 >= 0x1p-256) && (t2 <= 0x1p+256))) {
+        if (!((t2 <= 0x1p+256) && (t2 >= 0x1p-256))) {
             qs__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
@@ -36738,22 +36590,14 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         return;
     }
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+256))) {
-        qs__distance_inner_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t0 >= 0x1p-256) && (t0 <= 0x1p+256))) {
+    if (!((t0 <= 0x1p+256) && (t0 >= 0x1p-256))) {
         qs__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
     const double t1 = qs__sqrt(t0);
     const double t13 = q_0 - p_0;
     const double t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+256))) {
-        qs__distance_inner_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t2 >= 0x1p-256) && (t2 <= 0x1p+256))) {
+    if (!((t2 <= 0x1p+256) && (t2 >= 0x1p-256))) {
         qs__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }

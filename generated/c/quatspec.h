@@ -171,7 +171,7 @@ void qs_conjugate_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
  * Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
  * Tolerance: 2 eps normwise against the spec at 60 digits.
- * Operation count: 14.
+ * Operation count: 12.
  */
 void qs_norm(const double q[4], double *out);
 
@@ -179,7 +179,7 @@ void qs_norm(const double q[4], double *out);
  * Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
  * Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
  * Tolerance: 2 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Operation count: 24.
  */
 void qs_norm_with_jacobians(const double q[4], double *out, double *d_q);
 
@@ -231,7 +231,7 @@ void qs_multiply_with_tangent_jacobians(const double q[4], const double p[4], do
  * Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 18.
+ * Operation count: 16.
  */
 void qs_normalize(const double q[4], double out[4]);
 
@@ -239,7 +239,7 @@ void qs_normalize(const double q[4], double out[4]);
  * Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Operation count: 72.
  */
 void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -291,7 +291,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 127.
+ * Operation count: 126.
  */
 void qs_log(const double q[4], double out[4]);
 
@@ -299,7 +299,7 @@ void qs_log(const double q[4], double out[4]);
  * Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 358.
+ * Operation count: 357.
  */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -307,7 +307,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 181.
+ * Operation count: 180.
  */
 void qs_power(const double q[4], double t, double out[4]);
 
@@ -315,7 +315,7 @@ void qs_power(const double q[4], double t, double out[4]);
  * Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 695.
+ * Operation count: 694.
  */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t);
 
@@ -323,7 +323,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
  * Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 222.
+ * Operation count: 221.
  */
 void qs_power_quat(const double q[4], const double p[4], double out[4]);
 
@@ -331,7 +331,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1050.
+ * Operation count: 1049.
  */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -567,7 +567,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
  * Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 187.
+ * Operation count: 183.
  */
 void qs_distance_euclidean(const double q[4], const double p[4], double *out);
 
@@ -575,7 +575,7 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out);
  * Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 678.
+ * Operation count: 674.
  */
 void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -583,7 +583,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
  * Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 221.
+ * Operation count: 217.
  */
 void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
 
@@ -591,7 +591,7 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 902.
+ * Operation count: 898.
  */
 void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -599,7 +599,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
  * Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 153.
+ * Operation count: 149.
  */
 void qs_distance_inner(const double q[4], const double p[4], double *out);
 
@@ -607,7 +607,7 @@ void qs_distance_inner(const double q[4], const double p[4], double *out);
  * Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 636.
+ * Operation count: 632.
  */
 void qs_distance_inner_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "3e56d778cc1baa80";
+    return "f39f353ed7edad0e";
 }
 
 /* spec entry: pure (value), batched */

@@ -25514,7 +25514,7 @@ void qsf_conjugate_with_jacobians(const float q[4], float out[4], float *d_q)
     out[3] = -q_3;
 }
 
-/* spec entry: norm (value); 14 operations */
+/* spec entry: norm (value); 12 operations */
 void qsf_norm(const float q[4], float *out)
 {
     const float q_0 = q[0];
@@ -25522,18 +25522,14 @@ void qsf_norm(const float q[4], float *out)
     const float q_2 = q[2];
     const float q_3 = q[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__norm_full(q, out, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__norm_full(q, out, NULL);
         return;
     }
     *out = qsf__sqrt(t0);
 }
 
-/* spec entry: norm (value and Jacobians); 26 operations */
+/* spec entry: norm (value and Jacobians); 24 operations */
 void qsf_norm_with_jacobians(const float q[4], float *out, float *d_q)
 {
     const float q_0 = q[0];
@@ -25542,11 +25538,7 @@ void qsf_norm_with_jacobians(const float q[4], float *out, float *d_q)
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+32f))) {
-            qsf__norm_full(q, out, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+        if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
             qsf__norm_full(q, out, NULL);
             return;
         }
@@ -25554,11 +25546,7 @@ void qsf_norm_with_jacobians(const float q[4], float *out, float *d_q)
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__norm_full(q, out, d_q);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__norm_full(q, out, d_q);
         return;
     }
@@ -25801,7 +25789,7 @@ void qsf_multiply_with_tangent_jacobians(const float q[4], const float p[4], flo
     out[3] = t6 + t7;
 }
 
-/* spec entry: normalize (value); 18 operations */
+/* spec entry: normalize (value); 16 operations */
 void qsf_normalize(const float q[4], float out[4])
 {
     const float q_0 = q[0];
@@ -25809,11 +25797,7 @@ void qsf_normalize(const float q[4], float out[4])
     const float q_2 = q[2];
     const float q_3 = q[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__normalize_full(q, out, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__normalize_full(q, out, NULL);
         return;
     }
@@ -25824,7 +25808,7 @@ void qsf_normalize(const float q[4], float out[4])
     out[3] = (q_3/t1);
 }
 
-/* spec entry: normalize (value and Jacobians); 74 operations */
+/* spec entry: normalize (value and Jacobians); 72 operations */
 void qsf_normalize_with_jacobians(const float q[4], float out[4], float *d_q)
 {
     const float q_0 = q[0];
@@ -25833,11 +25817,7 @@ void qsf_normalize_with_jacobians(const float q[4], float out[4], float *d_q)
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+32f))) {
-            qsf__normalize_full(q, out, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+        if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
             qsf__normalize_full(q, out, NULL);
             return;
         }
@@ -25849,11 +25829,7 @@ void qsf_normalize_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__normalize_full(q, out, d_q);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__normalize_full(q, out, d_q);
         return;
     }
@@ -25901,11 +25877,7 @@ void qsf_inverse(const float q[4], float out[4])
     const float q_2 = q[2];
     const float q_3 = q[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__inverse_full(q, out, NULL);
-        return;
-    }
-    if (!((t0 > 0x1p-112f) && (t0 < 0x1p+112f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 > 0x1p-112f) && (t0 < 0x1p+112f))) {
         qsf__inverse_full(q, out, NULL);
         return;
     }
@@ -25924,11 +25896,7 @@ void qsf_inverse_with_jacobians(const float q[4], float out[4], float *d_q)
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+32f))) {
-            qsf__inverse_full(q, out, NULL);
-            return;
-        }
-        if (!((t0 > 0x1p-112f) && (t0 < 0x1p+112f))) {
+        if (!((t0 <= 0x1p+32f) && (t0 > 0x1p-112f) && (t0 < 0x1p+112f))) {
             qsf__inverse_full(q, out, NULL);
             return;
         }
@@ -25939,11 +25907,7 @@ void qsf_inverse_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__inverse_full(q, out, d_q);
-        return;
-    }
-    if (!((t0 > 0x1p-112f) && (t0 < 0x1p+112f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 > 0x1p-112f) && (t0 < 0x1p+112f))) {
         qsf__inverse_full(q, out, d_q);
         return;
     }
@@ -26023,11 +25987,7 @@ void qsf_exp(const float q[4], float out[4])
     const float q_0 = q[0];
     const float t0 = (((fabsf(q_0) < 0x1p-20f)) ? (q_0*(q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f) + 1.0f) : (expf(q_0)));
     const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-    if (!((t1 + (q[0]*q[0]) <= 0x1p+32f))) {
-        qsf__exp_full(q, out, NULL);
-        return;
-    }
-    if (!((t1 <= 0x1p+32f))) {
+    if (!((t1 + (q[0]*q[0]) <= 0x1p+32f) && (t1 <= 0x1p+32f))) {
         qsf__exp_full(q, out, NULL);
         return;
     }
@@ -26068,11 +26028,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     if (d_q == NULL) {
         const float t0 = (((fabsf(q_0) < 0x1p-20f)) ? (q_0*(q_0*((0.16666667f)*q_0 + 0.5f) + 1.0f) + 1.0f) : (expf(q_0)));
         const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-        if (!((t1 + (q[0]*q[0]) <= 0x1p+32f))) {
-            qsf__exp_full(q, out, NULL);
-            return;
-        }
-        if (!((t1 <= 0x1p+32f))) {
+        if (!((t1 + (q[0]*q[0]) <= 0x1p+32f) && (t1 <= 0x1p+32f))) {
             qsf__exp_full(q, out, NULL);
             return;
         }
@@ -26104,11 +26060,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t1 + (q_0*q_0) <= 0x1p+32f))) {
-        qsf__exp_full(q, out, d_q);
-        return;
-    }
-    if (!((t1 <= 0x1p+32f))) {
+    if (!((t1 + (q_0*q_0) <= 0x1p+32f) && (t1 <= 0x1p+32f))) {
         qsf__exp_full(q, out, d_q);
         return;
     }
@@ -26236,7 +26188,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     out[3] = t15;
 }
 
-/* spec entry: log (value); 116 operations */
+/* spec entry: log (value); 115 operations */
 void qsf_log(const float q[4], float out[4])
 {
     const float q_0 = q[0];
@@ -26245,10 +26197,6 @@ void qsf_log(const float q[4], float out[4])
     const float q_3 = q[3];
     const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const float t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 0x1p+32f))) {
-        qsf__log_full(q, out, NULL);
-        return;
-    }
     if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
         qsf__log_full(q, out, NULL);
         return;
@@ -26341,7 +26289,7 @@ void qsf_log(const float q[4], float out[4])
     out[3] = t12;
 }
 
-/* spec entry: log (value and Jacobians); 317 operations */
+/* spec entry: log (value and Jacobians); 316 operations */
 void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
 {
     const float q_0 = q[0];
@@ -26351,10 +26299,6 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
     if (d_q == NULL) {
         const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
         const float t1 = t0 + (q_0*q_0);
-        if (!((t1 <= 0x1p+32f))) {
-            qsf__log_full(q, out, NULL);
-            return;
-        }
         if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
             qsf__log_full(q, out, NULL);
             return;
@@ -26449,10 +26393,6 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
     }
     const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const float t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 0x1p+32f))) {
-        qsf__log_full(q, out, d_q);
-        return;
-    }
     if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
         qsf__log_full(q, out, d_q);
         return;
@@ -26703,7 +26643,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
     out[3] = t12;
 }
 
-/* spec entry: power (value); 158 operations */
+/* spec entry: power (value); 157 operations */
 void qsf_power(const float q[4], float t, float out[4])
 {
     const float q_0 = q[0];
@@ -26716,10 +26656,6 @@ void qsf_power(const float q[4], float t, float out[4])
     }
     const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const float t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 0x1p+32f))) {
-        qsf__power_full(q, t, out, NULL, NULL);
-        return;
-    }
     if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
         qsf__power_full(q, t, out, NULL, NULL);
         return;
@@ -26814,7 +26750,7 @@ void qsf_power(const float q[4], float t, float out[4])
     out[3] = t45;
 }
 
-/* spec entry: power (value and Jacobians); 616 operations */
+/* spec entry: power (value and Jacobians); 615 operations */
 void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_q, float *d_t)
 {
     const float q_0 = q[0];
@@ -26828,10 +26764,6 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         }
         const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
         const float t1 = t0 + (q_0*q_0);
-        if (!((t1 <= 0x1p+32f))) {
-            qsf__power_full(q, t, out, NULL, NULL);
-            return;
-        }
         if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
             qsf__power_full(q, t, out, NULL, NULL);
             return;
@@ -26932,10 +26864,6 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     }
     const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const float t1 = t0 + (q_0*q_0);
-    if (!((t1 <= 0x1p+32f))) {
-        qsf__power_full(q, t, out, d_q, d_t);
-        return;
-    }
     if (!((t1 <= 0x1p+32f) && (t1 >= 0x1p-32f))) {
         qsf__power_full(q, t, out, d_q, d_t);
         return;
@@ -27271,7 +27199,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     out[3] = t45;
 }
 
-/* spec entry: power_quat (value); 199 operations */
+/* spec entry: power_quat (value); 198 operations */
 void qsf_power_quat(const float q[4], const float p[4], float out[4])
 {
     const float q_0 = q[0];
@@ -27360,10 +27288,6 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     }
     const float t30 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
     const float t31 = t30 + (q[0]*q[0]);
-    if (!((t31 <= 0x1p+32f))) {
-        qsf__power_quat_full(q, p, out, NULL, NULL);
-        return;
-    }
     if (!((t31 <= 0x1p+32f) && (t31 >= 0x1p-32f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
@@ -27423,7 +27347,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     out[3] = t63;
 }
 
-/* spec entry: power_quat (value and Jacobians); 971 operations */
+/* spec entry: power_quat (value and Jacobians); 970 operations */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -27513,10 +27437,6 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         }
         const float t30 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
         const float t31 = t30 + (q[0]*q[0]);
-        if (!((t31 <= 0x1p+32f))) {
-            qsf__power_quat_full(q, p, out, NULL, NULL);
-            return;
-        }
         if (!((t31 <= 0x1p+32f) && (t31 >= 0x1p-32f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
@@ -27769,10 +27689,6 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     }
     const float t30 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
     const float t31 = t30 + (q[0]*q[0]);
-    if (!((t31 <= 0x1p+32f))) {
-        qsf__power_quat_full(q, p, out, d_q, d_p);
-        return;
-    }
     if (!((t31 <= 0x1p+32f) && (t31 >= 0x1p-32f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
@@ -32960,7 +32876,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
     out[3] = (t65/t67);
 }
 
-/* spec entry: distance_euclidean (value); 187 operations */
+/* spec entry: distance_euclidean (value); 183 operations */
 void qsf_distance_euclidean(const float q[4], const float p[4], float *out)
 {
     const float q_0 = q[0];
@@ -32972,21 +32888,13 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out)
     const float p_2 = p[2];
     const float p_3 = p[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__distance_euclidean_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+32f))) {
-        qsf__distance_euclidean_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
+    if (!((t2 <= 0x1p+32f) && (t2 >= 0x1p-32f))) {
         qsf__distance_euclidean_full(q, p, out, NULL, NULL);
         return;
     }
@@ -33082,7 +32990,7 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out)
     *out = t34;
 }
 
-/* spec entry: distance_euclidean (value and Jacobians); 678 operations */
+/* spec entry: distance_euclidean (value and Jacobians); 674 operations */
 void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -33095,21 +33003,13 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+32f))) {
-            qsf__distance_euclidean_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+        if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
             qsf__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
         const float t1 = qsf__sqrt(t0);
         const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-        if (!((t2 <= 0x1p+32f))) {
-            qsf__distance_euclidean_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
+        if (!((t2 <= 0x1p+32f) && (t2 >= 0x1p-32f))) {
             qsf__distance_euclidean_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33206,22 +33106,14 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__distance_euclidean_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t13 = q_0 - p_0;
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+32f))) {
-        qsf__distance_euclidean_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
+    if (!((t2 <= 0x1p+32f) && (t2 >= 0x1p-32f))) {
         qsf__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
@@ -33647,7 +33539,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
     *out = t34;
 }
 
-/* spec entry: distance_intrinsic (value); 223 operations */
+/* spec entry: distance_intrinsic (value); 219 operations */
 void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
 {
     const float q_0 = q[0];
@@ -33659,21 +33551,13 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
     const float p_2 = p[2];
     const float p_3 = p[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+32f))) {
-        qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
+    if (!((t2 <= 0x1p+32f) && (t2 >= 0x1p-32f))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
@@ -33805,7 +33689,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
     *out = t40;
 }
 
-/* spec entry: distance_intrinsic (value and Jacobians); 904 operations */
+/* spec entry: distance_intrinsic (value and Jacobians); 900 operations */
 void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -33818,21 +33702,13 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+32f))) {
-            qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+        if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
         const float t1 = qsf__sqrt(t0);
         const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-        if (!((t2 <= 0x1p+32f))) {
-            qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
+        if (!((t2 <= 0x1p+32f) && (t2 >= 0x1p-32f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
@@ -33965,22 +33841,14 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t13 = q_0 - p_0;
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+32f))) {
-        qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
+    if (!((t2 <= 0x1p+32f) && (t2 >= 0x1p-32f))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
@@ -34534,7 +34402,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
     *out = t40;
 }
 
-/* spec entry: distance_inner (value); 153 operations */
+/* spec entry: distance_inner (value); 149 operations */
 void qsf_distance_inner(const float q[4], const float p[4], float *out)
 {
     const float q_0 = q[0];
@@ -34546,21 +34414,13 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out)
     const float p_2 = p[2];
     const float p_3 = p[3];
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__distance_inner_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+32f))) {
-        qsf__distance_inner_full(q, p, out, NULL, NULL);
-        return;
-    }
-    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
+    if (!((t2 <= 0x1p+32f) && (t2 >= 0x1p-32f))) {
         qsf__distance_inner_full(q, p, out, NULL, NULL);
         return;
     }
@@ -34630,7 +34490,7 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out)
     *out = t36;
 }
 
-/* spec entry: distance_inner (value and Jacobians); 636 operations */
+/* spec entry: distance_inner (value and Jacobians); 632 operations */
 void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -34643,21 +34503,13 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        if (!((t0 <= 0x1p+32f))) {
-            qsf__distance_inner_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+        if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
             qsf__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
         const float t1 = qsf__sqrt(t0);
         const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-        if (!((t2 <= 0x1p+32f))) {
-            qsf__distance_inner_full(q, p, out, NULL, NULL);
-            return;
-        }
-        if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
+        if (!((t2 <= 0x1p+32f) && (t2 >= 0x1p-32f))) {
             qsf__distance_inner_full(q, p, out, NULL, NULL);
             return;
         }
@@ -34728,22 +34580,14 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    if (!((t0 <= 0x1p+32f))) {
-        qsf__distance_inner_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t0 >= 0x1p-32f) && (t0 <= 0x1p+32f))) {
+    if (!((t0 <= 0x1p+32f) && (t0 >= 0x1p-32f))) {
         qsf__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
     const float t1 = qsf__sqrt(t0);
     const float t13 = q_0 - p_0;
     const float t2 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3);
-    if (!((t2 <= 0x1p+32f))) {
-        qsf__distance_inner_full(q, p, out, d_q, d_p);
-        return;
-    }
-    if (!((t2 >= 0x1p-32f) && (t2 <= 0x1p+32f))) {
+    if (!((t2 <= 0x1p+32f) && (t2 >= 0x1p-32f))) {
         qsf__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }

@@ -167,7 +167,7 @@ void qsf_conjugate_with_jacobians(const float q[4], float out[4], float *d_q);
  * Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
  * Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
  * Tolerance: 2 eps normwise against the spec at 60 digits.
- * Operation count: 14.
+ * Operation count: 12.
  */
 void qsf_norm(const float q[4], float *out);
 
@@ -175,7 +175,7 @@ void qsf_norm(const float q[4], float *out);
  * Spec entry `norm` (spec/algebra.py), docs/math.md eq. 9; inputs q[4] -> outputs out.
  * Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
  * Tolerance: 2 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Operation count: 24.
  */
 void qsf_norm_with_jacobians(const float q[4], float *out, float *d_q);
 
@@ -227,7 +227,7 @@ void qsf_multiply_with_tangent_jacobians(const float q[4], const float p[4], flo
  * Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 18.
+ * Operation count: 16.
  */
 void qsf_normalize(const float q[4], float out[4]);
 
@@ -235,7 +235,7 @@ void qsf_normalize(const float q[4], float out[4]);
  * Spec entry `normalize` (spec/algebra.py), beyond docs/math.md; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 74.
+ * Operation count: 72.
  */
 void qsf_normalize_with_jacobians(const float q[4], float out[4], float *d_q);
 
@@ -287,7 +287,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q);
  * Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 116.
+ * Operation count: 115.
  */
 void qsf_log(const float q[4], float out[4]);
 
@@ -295,7 +295,7 @@ void qsf_log(const float q[4], float out[4]);
  * Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 317.
+ * Operation count: 316.
  */
 void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q);
 
@@ -303,7 +303,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q);
  * Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 158.
+ * Operation count: 157.
  */
 void qsf_power(const float q[4], float t, float out[4]);
 
@@ -311,7 +311,7 @@ void qsf_power(const float q[4], float t, float out[4]);
  * Spec entry `power` (spec/exp_log.py), docs/math.md eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 616.
+ * Operation count: 615.
  */
 void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_q, float *d_t);
 
@@ -319,7 +319,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
  * Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 199.
+ * Operation count: 198.
  */
 void qsf_power_quat(const float q[4], const float p[4], float out[4]);
 
@@ -327,7 +327,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), docs/math.md eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 971.
+ * Operation count: 970.
  */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
@@ -563,7 +563,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
  * Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 187.
+ * Operation count: 183.
  */
 void qsf_distance_euclidean(const float q[4], const float p[4], float *out);
 
@@ -571,7 +571,7 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out);
  * Spec entry `distance_euclidean` (spec/metrics.py), docs/math.md eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 678.
+ * Operation count: 674.
  */
 void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
@@ -579,7 +579,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
  * Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 223.
+ * Operation count: 219.
  */
 void qsf_distance_intrinsic(const float q[4], const float p[4], float *out);
 
@@ -587,7 +587,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), docs/math.md eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 904.
+ * Operation count: 900.
  */
 void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
@@ -595,7 +595,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
  * Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 153.
+ * Operation count: 149.
  */
 void qsf_distance_inner(const float q[4], const float p[4], float *out);
 
@@ -603,7 +603,7 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out);
  * Spec entry `distance_inner` (spec/metrics.py), docs/math.md eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 636.
+ * Operation count: 632.
  */
 void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "0d93ee572d81d52d";
+    return "175ee73852baa227";
 }
 
 /* spec entry: pure (value), batched */

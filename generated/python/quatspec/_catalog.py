@@ -5,7 +5,7 @@ What the hand-written runtime modules need to know about this build of the packa
 """
 
 # digest of every lowered program; the C batch library carries the same (qs_batch_fingerprint)
-FINGERPRINT = "3e56d778cc1baa80"
+FINGERPRINT = "f39f353ed7edad0e"
 
 # every op's inputs, (name, trailing shape), in call order (quatspec._selftest sweeps them)
 INPUTS = {

@@ -180,7 +180,9 @@ class _Body:
                 continue
             if isinstance(it, RangeCheck):
                 checks.append(it.cond)
-                if k + 1 == len(items) or not isinstance(items[k + 1], RangeCheck):
+                # checks one after the other (copies, not printed, aside) are one test
+                after = next((x for x in items[k + 1 :] if not is_copy(x)), None)
+                if not isinstance(after, RangeCheck):
                     parts = []
                     for c in checks:  # each condition once (the assumptions of several helpers repeat)
                         for p in c.args if isinstance(c, sp.And) else (c,):
