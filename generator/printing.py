@@ -165,19 +165,31 @@ def is_copy(it) -> bool:
     return isinstance(it, Stmt) and it.declare and isinstance(it.expr, sp.Symbol)
 
 
-def copies(items) -> dict:
-    """copy -> the name it copies (through chains of copies), for the copies of ``items``
-    (statements and branches, or the flat form's ("let", sym, expr) triples, declared
-    once each)."""
-    out: dict = {}
+def _declared(items):
+    """(name, expression) of each declaration of ``items``: statements and branches (walked),
+    or the flat form's ("let", sym, expr) triples; each name is declared once."""
     for it in items:
         if isinstance(it, tuple):
-            kind, sym, e = it
-            if kind == "let" and isinstance(e, sp.Symbol):
-                out[sym] = out.get(e, e)
-        elif is_copy(it):
-            out[it.sym] = out.get(it.expr, it.expr)
+            if it[0] == "let":
+                yield it[1], it[2]
+        elif isinstance(it, Stmt) and it.declare:
+            yield it.sym, it.expr
+
+
+def copies(items) -> dict:
+    """copy -> the name it copies (through chains of copies), for the copies of ``items``
+    (as :func:`_declared`)."""
+    out: dict = {}
+    for sym, e in _declared(items):
+        if isinstance(e, sp.Symbol):
+            out[sym] = out.get(e, e)
     return out
+
+
+def negations(items) -> dict:
+    """truth value -> its definition, for those of ``items`` (as :func:`_declared`) defined as
+    a negation: "not t" with t = not b prints as b (TargetPrinter._negated)."""
+    return {sym: e for sym, e in _declared(items) if isinstance(e, sp.Not)}
 
 
 def names(function: Function) -> dict:
@@ -213,6 +225,7 @@ class TargetPrinter:
     NOT_NAN = IS_NAN = "{}"  # "x is not NaN", "x is NaN" with x printed in place of {}
     table: dict = {}
     same: dict = {}  # copy -> what it copies (copies()): a copy prints as the name it copies
+    defs: dict = {}  # truth value -> its definition, where that is a negation (negations())
 
     def _print_Symbol(self, e):
         e = self.same.get(e, e)
@@ -254,8 +267,15 @@ class TargetPrinter:
         """The disjunction of the printed ``parts`` (each target's own)."""
         raise NotImplementedError
 
+    def _negated(self, x):
+        """What the name ``x`` is the negation of, or None."""
+        d = self.defs.get(self.same.get(x, x))
+        return None if d is None else d.args[0]
+
     def _print_Not(self, e):
         (x,) = e.args
+        if isinstance(self._negated(x), sp.Symbol):  # not t, t = not b: b
+            return self._print(self._negated(x))
         if isinstance(x, sp.Or):
             tests = not_nan_tests(x.args, self.SCALAR)
             if len(tests) == 1 and isinstance(tests[0], tuple):
@@ -427,7 +447,7 @@ def flat_lines(f, printer, element, check_name="ok"):
     conjunction of its checks (where each applies) as ``check_name`` (True if none)."""
     flat = flatten(f.every_arm_body)  # every arm is evaluated: keep every guard
     printer.table = flat_names(flat, f.inputs)
-    printer.same = copies(flat)
+    printer.same, printer.defs = copies(flat), negations(flat)
     used = f.used_inputs()
     lines = []
     for a, syms in f.inputs:

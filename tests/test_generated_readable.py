@@ -138,3 +138,37 @@ def test_tidy_drops_what_an_earlier_check_on_the_path_tested():
     assert checks == [hi, b >= sp.Rational(1, 2**256), x > 1]
     (branch,) = [it for it in out if isinstance(it, Branch)]
     assert [it.cond for it in branch.then] == [x > 1]
+
+
+def test_no_double_negation():
+    # CasADi selects on a condition named as a negation as it is, without <name>_not
+    found: list = []
+    for path in CASADI_FILES:
+        negations: set = set()  # the names defined as a negation, in this function
+        for n, line in enumerate(path.read_text().splitlines(), 1):
+            if line.startswith("def "):
+                negations = set()
+            m = re.match(r"\s+t\d+(_not)? = ca\.logic_not\((t\d+)\)$", line)
+            if m and m.group(2) in negations:
+                found.append(f"{path.name}:{n}: {line.strip()}")
+            m = re.match(r"\s+(t\d+) = ca\.logic_not\(", line)
+            if m:
+                negations.add(m.group(1))
+    assert found == []
+    assert _offending(CASADI_FILES, r"logic_not\(ca\.logic_not\(") == []
+    assert _offending(C_FILES, r"\(!\(!|!\(\(!") == []
+    assert _offending(NUMPY_FILES, r"~\(~|~\(\(~") == []
+
+
+def test_not_of_a_negated_name_prints_the_name():
+    import sympy as sp
+
+    from generator.printing import negations
+    from generator.schedule import Stmt
+    from generator.targets.c import DOUBLE, printer_for
+
+    a, b, x = sp.symbols("a b x", real=True)
+    p = printer_for(DOUBLE)
+    p.table = {a: "a", b: "b", x: "x"}
+    p.defs = negations([Stmt(b, x > 0), Stmt(a, sp.Not(b))])
+    assert p.doprint(sp.Not(a)) == "b"

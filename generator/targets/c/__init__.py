@@ -19,7 +19,18 @@ from sympy.printing.c import C99CodePrinter
 from spec.core import functions
 
 from ...ir import Function, memo, walk
-from ...printing import TargetPrinter, by_group, copies, doc_lines, fingerprint, is_copy, literal, names, template_env
+from ...printing import (
+    TargetPrinter,
+    by_group,
+    copies,
+    doc_lines,
+    fingerprint,
+    is_copy,
+    literal,
+    names,
+    negations,
+    template_env,
+)
 from ...schedule import LIBRARY_CALLS, Branch, RangeCheck, Stmt
 from ...target import QUATSPEC, CBuild, Check, Package, Target
 from .simd import two_lane_body
@@ -281,7 +292,7 @@ def _split_tails(f: Function, readers: dict):
 def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -> list:
     printer = printer_for(flavour)
     printer.table = names(f)
-    printer.same = copies(walk(f.body))
+    printer.same, printer.defs = copies(walk(f.body)), negations(walk(f.body))
     args = [a.name for a, _ in f.inputs] + [r.name for r in f.results if r.group is None]
     nulls = [("NULL" if f.kind == "value" else f"d_{a.name}") for a, _ in f.inputs]
     call = f"{c_name(fallback, flavour)}({', '.join(args + nulls)})" if fallback else None
@@ -315,12 +326,13 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
     body.fallback_call = value_call
     body.lines.append(f"if ({no_jac}) {{")
-    main_copies, printer.same = printer.same, copies(walk(f.value_body))
+    main = printer.same, printer.defs
+    printer.same, printer.defs = copies(walk(f.value_body)), negations(walk(f.value_body))
     body.items(f.value_body, "    ")
     body.stores("    ")
     body.lines.append("    return;")
     body.lines.append("}")
-    body.fallback_call, printer.same = call, main_copies
+    body.fallback_call, (printer.same, printer.defs) = call, main
     body.called = False
     readers = _readers(f)
     main, tails = _split_tails(f, readers)

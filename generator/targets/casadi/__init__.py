@@ -90,9 +90,12 @@ class Printer(TargetPrinter, PythonCodePrinter):
         # CasADi builds if_else(c, a, b) as (c ? a : 0) + (!c ? b : 0), with a new !c node
         # each time unless c is itself a negation (!!x folds to x).  So a named condition is
         # negated once, as <name>_not (see definitions()), and every select on it reads that.
+        # A condition named as a negation already (t = not u) is selected on as it is.
         if isinstance(c, sp.Not) and isinstance(c.args[0], sp.Symbol):
-            return f"ca.if_else({self._negation(c.args[0])}, {a}, {b})"
+            c, a, b = c.args[0], b, a  # (c ? b : a)
         if isinstance(c, sp.Symbol):
+            if self._negated(c) is not None:
+                return f"ca.if_else({self._print(c)}, {a}, {b})"
             return f"ca.if_else({self._negation(c)}, {b}, {a})"
         return f"ca.if_else({self._print(c)}, {a}, {b})"
 
