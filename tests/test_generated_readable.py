@@ -36,8 +36,9 @@ def _offending(files, pattern, limit=5) -> list:
 @pytest.mark.parametrize(
     "files, pattern",
     [
-        # C: a temporary declared as another name (the input unpacks q_0 = q[0] are no copy)
-        (C_FILES, r"^\s*const (double|float|int) t\d+ = [A-Za-z_]\w*;$"),
+        # C: a temporary declared as another name or an input element (the input unpacks
+        # q_0 = q[0] name the inputs, no temporary)
+        (C_FILES, r"^\s*const (double|float|int) t\d+ = [A-Za-z_]\w*(\[\d+\])?;$"),
         # NumPy and CasADi: a temporary bound to another name
         (PY_FILES, r"^\s+t\d+ = [A-Za-z_]\w*$"),
     ],
