@@ -13,15 +13,20 @@ import numpy as np
 import sympy as sp
 
 from spec.derivation import quotient
+from spec.vocabulary import FLOAT32, FLOAT64
 
 from .evaluation_order import term_order
 from .ir import Function, alias, memo, walk
 from .schedule import Branch, RangeCheck, Stmt
 
 
+def _exact(value) -> Fraction:
+    return Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
+
+
 def literal(value, scalar="float64") -> str:
     """The correctly rounded ``scalar`` of an exact constant, printed so it round-trips."""
-    exact = Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
+    exact = _exact(value)
     # round the exact value once, to the target's format (never through a double first)
     f = float(exact) if scalar == "float64" else _round_to_float32(exact)
     if not math.isfinite(f):  # a constant the format cannot hold: a spec constant not derived from it
@@ -63,9 +68,57 @@ def _float32_text(f: float) -> str:
             back = float(np.float32(text))
         if back == f:
             break
+    if "e" in text and abs(f) < 2**24 and f == int(f):  # an integer: 40.0f, not 4e+01f
+        text = str(int(f))
     if "." not in text and "e" not in text and "n" not in text:
         text += ".0"
     return text + "f"
+
+
+# the largest finite number of each format: spec.vocabulary.not_nan tests x <= max or x >= -max
+FORMAT_MAX = {"float64": FLOAT64.max_value, "float32": FLOAT32.max_value}
+
+
+def power_of_two(value) -> int | None:
+    """k where the exact constant ``value`` is 2^k, else None."""
+    x = abs(_exact(value))
+    n, d = x.numerator, x.denominator
+    if n & (n - 1) == 0 and d == 1:
+        return n.bit_length() - 1
+    if n == 1 and d & (d - 1) == 0:
+        return 1 - d.bit_length()
+    return None
+
+
+def _bound(r, m):
+    """(x, 1) where the relation ``r`` is x <= m, (x, -1) where it is x >= -m, else None."""
+    if not isinstance(r, (sp.LessThan, sp.GreaterThan)):
+        return None
+    lo, hi = (r.lhs, r.rhs) if isinstance(r, sp.LessThan) else (r.rhs, r.lhs)
+    if hi == m and not lo.is_Number:
+        return lo, 1
+    if lo == -m and not hi.is_Number:
+        return hi, -1
+    return None
+
+
+def not_nan_tests(terms, scalar) -> list:
+    """The disjunction of ``terms`` with each pair x <= max, x >= -max (spec.vocabulary.not_nan:
+    true unless x is NaN) as one ("not nan", x), where the first of the two stood."""
+    m = FORMAT_MAX[scalar]
+    bounds = [_bound(t, m) for t in terms]
+    sides: dict = {}
+    for b in bounds:
+        if b is not None:
+            sides.setdefault(b[0], set()).add(b[1])
+    out, done = [], set()
+    for t, b in zip(terms, bounds):
+        if b is None or len(sides[b[0]]) < 2:
+            out.append(t)
+        elif b[0] not in done:
+            done.add(b[0])
+            out.append(("not nan", b[0]))
+    return out
 
 
 def doc_lines(op):
@@ -105,15 +158,50 @@ def _fingerprint_text(f) -> bytes:
     return "".join(parts).encode()
 
 
+def is_copy(it) -> bool:
+    """Whether ``it`` declares a name for the value of another (``a = b``).  The lowering
+    keeps such a statement where its name sets the order of a sum's terms (ir.alias, and
+    schedule.tidy); it is never printed: every read of its name prints the other's
+    (:func:`copies`, ``TargetPrinter.same``)."""
+    return isinstance(it, Stmt) and it.declare and isinstance(it.expr, sp.Symbol)
+
+
+def _declared(items):
+    """(name, expression) of each declaration of ``items``: statements and branches (walked),
+    or the flat form's ("let", sym, expr) triples; each name is declared once."""
+    for it in items:
+        if isinstance(it, tuple):
+            if it[0] == "let":
+                yield it[1], it[2]
+        elif isinstance(it, Stmt) and it.declare:
+            yield it.sym, it.expr
+
+
+def copies(items) -> dict:
+    """copy -> the name it copies (through chains of copies), for the copies of ``items``
+    (as :func:`_declared`)."""
+    out: dict = {}
+    for sym, e in _declared(items):
+        if isinstance(e, sp.Symbol):
+            out[sym] = out.get(e, e)
+    return out
+
+
+def negations(items) -> dict:
+    """truth value -> its definition, for those of ``items`` (as :func:`_declared`) defined as
+    a negation: "not t" with t = not b prints as b (TargetPrinter._negated)."""
+    return {sym: e for sym, e in _declared(items) if isinstance(e, sp.Not)}
+
+
 def names(function: Function) -> dict:
     """One naming scheme for a function's temporaries: t0, t1, ... in order of definition
-    (inputs keep their spec names, q_0 ...)."""
+    (inputs keep their spec names, q_0 ...); a copy has none of its own (:func:`copies`)."""
     table: dict = {}
     for it in walk((function.value_body or []) + function.body):
         if isinstance(it, Branch):
             for s in it.selects:
                 table.setdefault(s.sym, f"t{len(table)}")
-        elif isinstance(it, Stmt):
+        elif isinstance(it, Stmt) and not is_copy(it):
             table.setdefault(it.sym, f"t{len(table)}")
     return table
 
@@ -134,18 +222,70 @@ class TargetPrinter:
     LOG1P = "log1p"
     FABS = "fabs"
     SCALAR = "float64"
+    MAX: str | None = None  # the format's largest finite number by name (None: as a decimal literal)
+    NOT_NAN = IS_NAN = "{}"  # "x is not NaN", "x is NaN" with x printed in place of {}
     table: dict = {}
+    same: dict = {}  # copy -> what it copies (copies()): a copy prints as the name it copies
+    defs: dict = {}  # truth value -> its definition, where that is a negation (negations())
 
     def _print_Symbol(self, e):
+        e = self.same.get(e, e)
         return self.table.get(e, e.name)
 
     def _print_Rational(self, e):
-        return literal(e, self.SCALAR)
+        return self._constant(e)
 
     _print_Integer = _print_Float = _print_Rational
 
     def _print_Pi(self, e):
         return literal(sp.pi, self.SCALAR)
+
+    def _constant(self, e) -> str:
+        """literal(), except that a constant a decimal can only give in exponent form says
+        what it is: the format's largest number (MAX), or a power of two (_power_of_two:
+        2^256 is the spec's rescaling bound, 1.157920892373162e+77 does not say so)."""
+        text = literal(e, self.SCALAR)
+        if "e" not in text:
+            return text
+        sign = "-" if e < 0 else ""
+        if self.MAX and abs(_exact(e)) == FORMAT_MAX[self.SCALAR]:
+            return sign + self.MAX
+        k = power_of_two(e)
+        return text if k is None else sign + self._power_of_two(k)
+
+    def _power_of_two(self, k: int) -> str:
+        """2^k (Python's spelling: 2.0**k is exact and folded when the code is compiled)."""
+        return f"2.0**{k}"
+
+    def _print_Or(self, e):
+        parts = [
+            self.NOT_NAN.format(self._print(t[1])) if isinstance(t, tuple) else self._print(t)
+            for t in not_nan_tests(e.args, self.SCALAR)
+        ]
+        return parts[0] if len(parts) == 1 else self._or(parts)
+
+    def _or(self, parts: list) -> str:
+        """The disjunction of the printed ``parts`` (each target's own)."""
+        raise NotImplementedError
+
+    def _negated(self, x):
+        """What the name ``x`` is the negation of, or None."""
+        d = self.defs.get(self.same.get(x, x))
+        return None if d is None else d.args[0]
+
+    def _print_Not(self, e):
+        (x,) = e.args
+        if isinstance(self._negated(x), sp.Symbol):  # not t, t = not b: b
+            return self._print(self._negated(x))
+        if isinstance(x, sp.Or):
+            tests = not_nan_tests(x.args, self.SCALAR)
+            if len(tests) == 1 and isinstance(tests[0], tuple):
+                return self.IS_NAN.format(self._print(tests[0][1]))
+        return self._not(self._print(x))
+
+    def _not(self, text: str) -> str:
+        """The negation of the printed ``text`` (each target's own)."""
+        raise NotImplementedError
 
     def _print_Pow(self, e, rational=False):
         base, ex = e.args
@@ -172,7 +312,7 @@ class TargetPrinter:
 
     def _print_Mul(self, e):
         if not e.free_symbols:  # a constant such as pi/2: its correctly rounded value
-            return literal(e, self.SCALAR)
+            return self._constant(e)
         split = quotient(e)
         if split is None:
             return super()._print_Mul(e)
@@ -294,10 +434,10 @@ def _flatten(items, path, out, renamed, fresh):
 
 
 def flat_names(flat, inputs) -> dict:
-    """t0, t1, ... for the flat form's assignments, in order."""
+    """t0, t1, ... for the flat form's assignments, in order (none for a copy: copies())."""
     table: dict = {}
-    for kind, sym, _ in flat:
-        if kind == "let" and sym not in table:
+    for kind, sym, e in flat:
+        if kind == "let" and sym not in table and not isinstance(e, sp.Symbol):
             table[sym] = f"t{len(table)}"
     return table
 
@@ -308,6 +448,7 @@ def flat_lines(f, printer, element, check_name="ok"):
     conjunction of its checks (where each applies) as ``check_name`` (True if none)."""
     flat = flatten(f.every_arm_body)  # every arm is evaluated: keep every guard
     printer.table = flat_names(flat, f.inputs)
+    printer.same, printer.defs = copies(flat), negations(flat)
     used = f.used_inputs()
     lines = []
     for a, syms in f.inputs:
@@ -322,6 +463,8 @@ def flat_lines(f, printer, element, check_name="ok"):
     conds = []
     for kind, x, e in flat:
         if kind == "let":
+            if x in printer.same:  # a copy: its reads print what it copies
+                continue
             text = printer.doprint(e)
             lines += printer.definitions()
             lines.append(f"{printer.table[x]} = {text}")

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "c381f9dbf31a274c";
+    return "a8e814dab2ee2fd1";
 }
 
 /* spec entry: pure (value), batched */

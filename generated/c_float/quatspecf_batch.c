@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "8d1bab90fd9afb02";
+    return "d9c1ab2f21b8dc39";
 }
 
 /* spec entry: pure (value), batched */

@@ -20,7 +20,18 @@ from sympy.printing.c import C99CodePrinter
 from spec.vocabulary import functions
 
 from ...ir import Function, memo, walk
-from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
+from ...printing import (
+    TargetPrinter,
+    by_group,
+    copies,
+    doc_lines,
+    fingerprint,
+    is_copy,
+    literal,
+    names,
+    negations,
+    template_env,
+)
 from ...relabel import input_components, jacobian_sources, output_sources, twin
 from ...schedule import LIBRARY_CALLS, Branch, RangeCheck, Stmt
 from ...target import QUATSPEC, CBuild, Check, Package, Target
@@ -52,6 +63,11 @@ def printer_for(flavour: CFlavour):
         POW, HYPOT, LOG1P, FABS = (f"{n}{flavour.suffix}" for n in ("pow", "hypot", "log1p", "fabs"))
         SQRT = f"{flavour.prefix}_sqrt"  # libm's, or the instruction where clang would call it (quatspec.c)
         SCALAR = flavour.scalar
+        MAX = {"double": "DBL_MAX", "float": "FLT_MAX"}[flavour.ctype]  # float.h's
+        NOT_NAN, IS_NAN = "(!isnan({}))", "isnan({})"  # math.h's, of any floating type
+
+        def _power_of_two(self, k):
+            return f"0x1p{k:+d}{flavour.suffix}"  # a C99 hexadecimal floating constant
 
         def _print_Piecewise(self, e):
             (a, cond), (b, _) = e.args
@@ -60,11 +76,11 @@ def printer_for(flavour: CFlavour):
         def _print_And(self, e):
             return "(" + " && ".join(self._print(a) for a in e.args) + ")"
 
-        def _print_Or(self, e):
-            return "(" + " || ".join(self._print(a) for a in e.args) + ")"
+        def _or(self, parts):
+            return "(" + " || ".join(parts) + ")"
 
-        def _print_Not(self, e):
-            return f"(!{self._print(e.args[0])})"
+        def _not(self, text):
+            return f"(!{text})"
 
         def _print_BooleanTrue(self, e):
             return "1"
@@ -128,7 +144,8 @@ class _Body:
     def printed(self, e, arrays: dict) -> str:
         """``e`` printed with the inputs in ``arrays`` read from their array elements."""
         e = sp.sympify(e)
-        self.locals_read |= (e.free_symbols & self.arrays.keys()) - arrays.keys()
+        read = {self.p.same.get(s, s) for s in e.free_symbols}  # (a copy reads what it copies)
+        self.locals_read |= (read & self.arrays.keys()) - arrays.keys()
         keep = {s: self.p.table[s] for s in arrays}
         self.p.table.update(arrays)
         try:
@@ -176,7 +193,9 @@ class _Body:
                 continue
             if isinstance(it, RangeCheck):
                 checks.append(it.cond)
-                if k + 1 == len(items) or not isinstance(items[k + 1], RangeCheck):
+                # checks one after the other (copies, not printed, aside) are one test
+                after = next((x for x in items[k + 1 :] if not is_copy(x)), None)
+                if not isinstance(after, RangeCheck):
                     parts = []
                     for c in checks:  # each condition once (the assumptions of several helpers repeat)
                         for p in c.args if isinstance(c, sp.And) else (c,):
@@ -189,6 +208,8 @@ class _Body:
                     self.lines.append(f"{ind}    return;")
                     self.lines.append(f"{ind}}}")
                     checks = []
+            elif is_copy(it):  # not printed: its reads print what it copies
+                continue
             elif isinstance(it, Branch):
                 for ctype in ("int", self.flavour.ctype):
                     declared = [self.name(s.sym) for s in it.selects if s.declare and self.ctype(s) == ctype]
@@ -275,6 +296,7 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None, v
     calls when no Jacobian is requested (the same statements: ``Function.value_body``)."""
     printer = printer_for(flavour)
     printer.table = names(f)
+    printer.same, printer.defs = copies(walk(f.body)), negations(walk(f.body))
     args = [a.name for a, _ in f.inputs] + [r.name for r in f.results if r.group is None]
     nulls = [("NULL" if f.kind == "value" else f"d_{a.name}") for a, _ in f.inputs]
     call = f"{c_name(fallback, flavour)}({', '.join(args + nulls)})" if fallback else None
@@ -320,9 +342,12 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None, v
         body.lines.append(f"if ({no_jac}) {{")
         value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
         body.fallback_call = value_call
+        main = printer.same, printer.defs
+        printer.same, printer.defs = copies(walk(f.value_body)), negations(walk(f.value_body))
         body.items(f.value_body, "    ")
         body.stores("    ")
         body.lines += ["    return;", "}"]
+        printer.same, printer.defs = main
     # (a full-range fallback of several inputs skips each Jacobian not requested: its groups)
     body.fallback_call = call
     body.called = False

@@ -91,9 +91,12 @@ class Printer(TargetPrinter, PythonCodePrinter):
         # CasADi builds if_else(c, a, b) as (c ? a : 0) + (!c ? b : 0), with a new !c node
         # each time unless c is itself a negation (!!x folds to x).  So a named condition is
         # negated once, as <name>_not (see definitions()), and every select on it reads that.
+        # A condition named as a negation already (t = not u) is selected on as it is.
         if isinstance(c, sp.Not) and isinstance(c.args[0], sp.Symbol):
-            return f"ca.if_else({self._negation(c.args[0])}, {a}, {b})"
+            c, a, b = c.args[0], b, a  # (c ? b : a)
         if isinstance(c, sp.Symbol):
+            if self._negated(c) is not None:
+                return f"ca.if_else({self._print(c)}, {a}, {b})"
             return f"ca.if_else({self._negation(c)}, {b}, {a})"
         return f"ca.if_else({self._print(c)}, {a}, {b})"
 
@@ -113,20 +116,24 @@ class Printer(TargetPrinter, PythonCodePrinter):
     def _print_Relational(self, e):
         return f"ca.{_RELS[e.rel_op]}({self._print(e.lhs)}, {self._print(e.rhs)})"
 
-    def _logic(self, fn, args):
-        out = self._print(args[0])
-        for a in args[1:]:
-            out = f"ca.{fn}({out}, {self._print(a)})"
+    # CasADi has no NaN test of its own: _support.not_nan is the spec's (spec.vocabulary.not_nan)
+    NOT_NAN, IS_NAN = "_s.not_nan({})", "ca.logic_not(_s.not_nan({}))"
+    MAX = "_s.DBL_MAX"
+
+    def _logic(self, fn, parts):
+        out = parts[0]
+        for a in parts[1:]:
+            out = f"ca.{fn}({out}, {a})"
         return out
 
     def _print_And(self, e):
-        return self._logic("logic_and", e.args)
+        return self._logic("logic_and", [self._print(a) for a in e.args])
 
-    def _print_Or(self, e):
-        return self._logic("logic_or", e.args)
+    def _or(self, parts):
+        return self._logic("logic_or", parts)
 
-    def _print_Not(self, e):
-        return f"ca.logic_not({self._print(e.args[0])})"
+    def _not(self, text):
+        return f"ca.logic_not({text})"
 
     def _print_Function(self, e):
         name = _FUNCS.get(e.func.__name__)
