@@ -489,6 +489,17 @@ def _batch(f: Function, flavour: CFlavour):
     return (f"void {c_name(f, flavour)}_batch({', '.join(parts)})", f"{c_name(f, flavour)}({', '.join(args)})")
 
 
+def two_space(lines: list) -> list:
+    """``lines`` indented two spaces a level (the LLVM style) instead of the four they are
+    printed with: the branches of a program nest deep, and at four spaces a level the
+    indentation was a fifth of quatspec.c."""
+    out = []
+    for line in lines:
+        text = line.lstrip(" ")
+        out.append(" " * ((len(line) - len(text)) // 2) + text)
+    return out
+
+
 def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str, package: Package = QUATSPEC):
     env = template_env(Path(__file__).parent)
     funcs, internal = [], []
@@ -521,7 +532,7 @@ def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str, packag
                 "doc": doc_lines(f.op),
                 "ops": f.count_ops(),
                 "base": f.relabeled[0].op.name if f.relabeled else None,
-                "body": lines,
+                "body": two_space(lines),
             }
             if f.internal:
                 internal.append(entry)
