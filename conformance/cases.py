@@ -37,10 +37,11 @@ N_RANDOM = 50
 # relabeling decides the side of a lock or of a cut at +-pi) and this many of the rest,
 # evenly spread over them (random, edge and bad inputs alike)
 RELABELING_SAMPLE = 24
-# ... and, whatever a relabeling's singular points, the NaN sweep (conformance.bad_input_cases):
-# every op's documented NaN behaviour is in its own vectors, where an implementation of that
-# op (not a relabeling in its own code) is checked on it
-ALWAYS_KEPT = ("nan-sweep",)
+# ... and, whatever a relabeling's singular points, its NaN and infinite inputs (the NaN
+# sweep of conformance.bad_input_cases and the bad inputs it coincides with): every op's
+# documented IEEE behaviour is in its own vectors, where an implementation of that op (not
+# a relabeling in its own code) is checked on it
+ALWAYS_KEPT = ("nan-sweep", "nan-inf")
 POOL_SHAPES = ((4,), (3,), (3, 3), ())  # the shapes conformance.inputs has values for
 
 

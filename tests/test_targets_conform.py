@@ -8,7 +8,7 @@ import json
 
 import _cbuild
 import pytest
-from _cases import at_least
+from _cases import at_least, in_range_floor
 from conftest import ROOT
 
 from conformance import adapters, judge, targets
@@ -84,7 +84,7 @@ def _assert_conforms(result):
         for f in result.failures[:5]
     ]
     assert result.ok, f"{result.op}: {len(result.failures)} cases fail\n" + "\n".join(msgs)
-    assert result.passed > 0.5 * result.total, f"{result.op}: most cases out of range"
+    assert result.passed >= in_range_floor(result.op, result.total), f"{result.op}: most cases out of range"
     assert result.worst_jacobian is not None, f"{result.op}: no Jacobian was compared"
 
 
@@ -105,7 +105,7 @@ def test_c_runner_conforms(check):
     exe = _compile(check.target, ["conformance/c_runner/runner.c", *b["runner_sources"]], False)
     results = targets.run(check, OPS, exe=exe)
     for r in results:
-        assert r.total >= at_least(r.op) and r.ok and r.passed > 0.5 * r.total, (
+        assert r.total >= at_least(r.op) and r.ok and r.passed >= in_range_floor(r.op, r.total), (
             r.op,
             r.passed,
             r.total,
