@@ -27,7 +27,7 @@ export PYTHONHASHSEED := 0
 # the conformance check reads the built libraries, generated/, the vectors and the checkers.
 STAMPS     := build/stamps
 GEN_INPUTS := $(shell find spec generator -name '*.py' -o -name '*.j2') pyproject.toml
-CHECK_INPUTS = $(TARGET_LIBRARIES) $(TARGET_RUNNERS) $(shell find generated -type f -not -path '*/__pycache__/*') \
+CHECK_INPUTS = $(TARGET_LIBRARIES) $(TARGET_RUNNERS) $(RUST_RUNNER) $(shell find generated -type f -not -path '*/__pycache__/*') \
                $(shell find conformance spec -name '*.py' -o -name '*.json' -o -name '*.c') $(VECTOR_TEXT)
 
 # The hex-float text mirrors of the vectors (conformance/mirror.py), what the standalone C
@@ -56,8 +56,8 @@ all: ## set up, regenerate (if spec/ or generator/ changed), build, check (if an
 	else $(SUBMAKE) -s .venv/.setup-done || exit 1; fi
 	@if $(SUBMAKE) -q $(STAMPS)/generate; then echo "generate: current (spec/, generator/ and the version unchanged; \`make generate\` forces it)"; \
 	else $(SUBMAKE) -s $(STAMPS)/generate || exit 1; fi
-	@if $(SUBMAKE) -q build; then echo "build: current (the C libraries and conformance runners)"; \
-	else printf 'build: the C libraries and conformance runners ... '; $(SUBMAKE) -s build || exit 1; echo done; fi
+	@if $(SUBMAKE) -q build; then echo "build: current (the C libraries, the Rust crate and the conformance runners)"; \
+	else printf 'build: the C libraries, the Rust crate and the conformance runners ... '; $(SUBMAKE) -s build || exit 1; echo done; fi
 	@[ -e $(SUMMARY) ] || rm -f $(STAMPS)/check
 	@if $(SUBMAKE) -q $(STAMPS)/check; then echo "check: current (nothing it reads changed; \`make check\` forces it)"; \
 	else $(SUBMAKE) -s $(STAMPS)/check || exit 1; fi
@@ -103,7 +103,17 @@ check-generated: setup ## fail with a diff if generated/ or docs/reference/ is s
 # description (generator/targets/<name>/), see generated/targets.mk
 include generated/targets.mk
 
-build: $(TARGET_LIBRARIES) $(TARGET_RUNNERS) ## compile every C target's libraries and conformance runner
+# the Rust target: the crate generated/rust/ and its conformance runner (a binary of the
+# crate, quatspec-verify's --cmd protocol), built by cargo into build/rust/; cargo says
+# nothing unless it warns or fails.  (Cargo.lock stays out of git: the crate has no dependency.)
+RUST_RUNNER := build/rust/release/quatspec-conformance
+RUST_SRC    := $(shell find generated/rust -name '*.rs' -o -name Cargo.toml 2>/dev/null)
+$(RUST_RUNNER): $(RUST_SRC)
+	@command -v cargo >/dev/null || { echo "build: the Rust target needs cargo (https://rustup.rs)" >&2; exit 1; }
+	@cargo build --release --quiet --manifest-path generated/rust/Cargo.toml --target-dir build/rust
+	@touch $@
+
+build: $(TARGET_LIBRARIES) $(TARGET_RUNNERS) $(RUST_RUNNER) ## compile every C target's libraries and conformance runner, and the Rust crate
 
 c-runner: $(RUNNER) $(VECTOR_TEXT)
 

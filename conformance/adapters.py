@@ -5,8 +5,10 @@
   python-numpy   :class:`NumpyPackage`  the NumPy package, compiled or pure path (module, path)
   python-casadi  :class:`CasadiPackage` the CasADi package's Functions evaluated numerically
                                         (module, graph)
+  cmd            :class:`Program`       a program speaking quatspec-verify's --cmd protocol
+                                        (exe): the Rust crate's conformance runner
 
-Each of the first, third and fourth is an Implementation (conformance.implementation), so
+Each but c-runner is an Implementation (conformance.implementation), so
 a new target of an existing kind needs no code here: conformance.targets builds the
 loader from the target's description.
 """
@@ -25,6 +27,7 @@ from . import judge
 from .errors import ConformanceError
 from .implementation import Answer, nan_list
 from .mirror import write_mirrors
+from .process import ProcessImplementation
 from .shapes import size
 from .vector_io import VECTOR_DIR
 
@@ -210,6 +213,20 @@ class CasadiPackage:
         pass
 
 
+class Program(ProcessImplementation):
+    """A target's conformance program (``exe``) behind the protocol of ``quatspec-verify
+    --cmd`` (docs/verify.md), the way verify checks any implementation.  One process
+    serves the whole run: the program answers each request on its own flushed line, so
+    the requests of an op need not end its input (a crash or a hang is still pinned to its
+    case: conformance.process)."""
+
+    def __init__(self, exe, name=None, timeout=30.0):
+        exe = Path(exe)
+        if not exe.exists():
+            raise ConformanceError(f"{exe}: not built; run `make build`")
+        super().__init__([str(exe)], name=name or exe.name, timeout=timeout, per_op=False)
+
+
 def c_runner_results(exe=C_RUNNER, names=None, directory=VECTOR_DIR, covers="full", tolerances=None):
     """Run the standalone C runner (conformance/c_runner) and read its --machine lines into
     {op: OpResult}; the runner does all the judging itself, in C, from the text mirrors of
@@ -249,4 +266,4 @@ def c_runner_results(exe=C_RUNNER, names=None, directory=VECTOR_DIR, covers="ful
 # the loader of each check kind a target may declare (generator/target.py's CHECK_KINDS, but
 # c-runner, a process conformance/targets.py runs): the kinds are written in both places,
 # since conformance/ never imports generator/, and tests/test_targets_conform.py checks they agree
-LOADERS = {"c-abi": CLibrary, "python-numpy": NumpyPackage, "python-casadi": CasadiPackage}
+LOADERS = {"c-abi": CLibrary, "python-numpy": NumpyPackage, "python-casadi": CasadiPackage, "cmd": Program}

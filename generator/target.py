@@ -26,9 +26,11 @@ from .printing import LICENSE_ID, license_line
 #   c-runner       the standalone C runner built against the target's dispatch table: {"exe"}
 #   python-numpy   the NumPy package: {"module", "path": "native" | "pure"}
 #   python-casadi  the CasADi package, numeric evaluation: {"module", "graph": "SX" | "MX"}
+#   cmd            a program speaking quatspec-verify's --cmd protocol (docs/verify.md),
+#                  one process for the whole run: {"exe"}
 # (written here and in conformance/adapters.py's LOADERS, c-runner aside: generator/ and
 # conformance/ may not import each other, and tests/test_targets_conform.py checks the two agree)
-CHECK_KINDS = ("c-abi", "c-runner", "python-numpy", "python-casadi")
+CHECK_KINDS = ("c-abi", "c-runner", "python-numpy", "python-casadi", "cmd")
 
 # What a target's code is exact on: "full" = every input (the conformance vectors all
 # apply); "ordinary" = the ordinary range only (cases tagged "full-range" are reported
