@@ -67,7 +67,7 @@ def _resolve(params):
 
 
 def implementation(check: Check, **overrides):
-    """The Implementation of a check of kind c-abi, python-numpy or python-casadi;
+    """The Implementation of a check of kind c-abi, python-numpy, python-casadi or cmd;
     ``overrides`` replace params (e.g. library= a freshly built one in the tests)."""
     return adapters.LOADERS[check.kind](**{**_resolve(check.params), **overrides})
 
