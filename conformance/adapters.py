@@ -226,6 +226,25 @@ class Program(ProcessImplementation):
             raise ConformanceError(f"{exe}: not built; run `make build`")
         super().__init__([str(exe)], name=name or exe.name, timeout=timeout, per_op=False)
 
+    def run(self, doc, inputs, jacobians=True):
+        """The answers with the protocol's "nan", "inf", "-inf" as floats, as every other
+        loader's (a malformed value is left for the judge's validation to name)."""
+        answers = super().run(doc, inputs, jacobians)
+        if answers is None:
+            return None
+        for a in answers:
+            if a.error is None:
+                a.outputs = {k: _numbers(v) for k, v in (a.outputs or {}).items()}
+                a.jacobians = {k: _numbers(v) for k, v in (a.jacobians or {}).items()}
+        return answers
+
+
+def _numbers(values):
+    """A protocol answer's block with its non-finite strings as floats."""
+    if not isinstance(values, list):
+        return values
+    return [float(x) if isinstance(x, str) and x in ("nan", "inf", "-inf") else x for x in values]
+
 
 def c_runner_results(exe=C_RUNNER, names=None, directory=VECTOR_DIR, covers="full", tolerances=None):
     """Run the standalone C runner (conformance/c_runner) and read its --machine lines into
