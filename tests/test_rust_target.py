@@ -13,17 +13,23 @@ import re
 import shutil
 import subprocess
 
+import _cbuild
 import pytest
 from conftest import ROOT
 
 from conformance import adapters, judge, targets
 from conformance.runner import check_op
-from conformance.vector_io import decode, load, op_names
+from conformance.vector_io import decode, decoded_inputs, load, op_names
 
 CRATE = ROOT / "generated" / "rust"
 CARGO = shutil.which("cargo")
 pytestmark = pytest.mark.skipif(CARGO is None, reason="the Rust target needs cargo (rustup)")
 RUNNER = "quatspec-conformance"
+# the C target's library, for the bit-for-bit comparison (compiled in the background,
+# shared with the other tests that link the same objects: tests/_cbuild.py)
+C_FLAGS = _cbuild.library_flags("-O2", ROOT / "generated" / "c")
+C_SOURCES = [ROOT / "generated" / "c" / "quatspec.c", ROOT / "generated" / "c" / "quatspec_batch.c"]
+PREFETCH = [("cc", tuple(C_FLAGS), s) for s in C_SOURCES]
 
 
 def _cargo(args, target_dir, cwd=CRATE, **kw):
@@ -90,6 +96,36 @@ def test_runner_passes_every_vector(runner):
         assert r.total >= 20 and r.passed > 0.5 * r.total, (r.op, r.passed, r.total)
         assert r.worst_jacobian is not None, f"{r.op}: no Jacobian compared"
     assert sum(r.passed for r in results) > 15000
+
+
+def _bits(x: float):
+    return "nan" if math.isnan(x) else x.hex()
+
+
+def test_bit_for_bit_the_c_target(runner):
+    """The two print the same lowered statements with the same arithmetic and call the same
+    libm: every output and Jacobian entry of every vector case is the C target's double,
+    bit for bit (a NaN as a NaN), with and without Jacobians."""
+    impl = adapters.Program(runner)
+    c = adapters.CLibrary(_cbuild.shared("cc", C_FLAGS, C_SOURCES))
+    compared, differ = 0, []
+    try:
+        for name in op_names():
+            doc = load(name)
+            inputs = [decoded_inputs(k) for k in doc["cases"]]
+            for jacobians in (False, True):
+                for case, a, b in zip(doc["cases"], impl.run(doc, inputs, jacobians), c.run(doc, inputs, jacobians)):
+                    for block in ("outputs", "jacobians"):
+                        theirs = getattr(b, block)
+                        for key, values in getattr(a, block).items():
+                            for x, y in zip(values, theirs[key], strict=True):
+                                compared += 1
+                                if _bits(x) != _bits(y):
+                                    differ.append((name, case["id"], key, x, y))
+    finally:
+        impl.close()
+    assert compared > 400000
+    assert differ == [], differ[:5]
 
 
 def _ask(exe, requests):
