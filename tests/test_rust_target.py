@@ -1,5 +1,5 @@
-"""The Rust target (generated/rust/): the crate builds warning-free (rustc, and clippy where
-it is installed) from the checked-in sources, its conformance runner passes every float64
+"""The Rust target (generated/rust/): the crate builds warning-free (rustc, rustdoc, and
+clippy where it is installed) from the checked-in sources, its conformance runner passes every float64
 vector through the loader `make`'s check uses (conformance.adapters.Program), bad input
 propagates NaN as the C target does, and the example of docs/rust.md runs as printed.
 
@@ -33,7 +33,7 @@ PREFETCH = [("cc", tuple(C_FLAGS), s) for s in C_SOURCES]
 
 
 def _cargo(args, target_dir, cwd=CRATE, **kw):
-    env = dict(os.environ, RUSTFLAGS="-D warnings", CARGO_TARGET_DIR=str(target_dir))
+    env = dict(os.environ, RUSTFLAGS="-D warnings", RUSTDOCFLAGS="-D warnings", CARGO_TARGET_DIR=str(target_dir))
     return subprocess.run([CARGO, *args], cwd=cwd, env=env, capture_output=True, text=True, **kw)
 
 
@@ -59,6 +59,12 @@ def test_crate_builds_without_warnings(runner):
     if subprocess.run([CARGO, "clippy", "--version"], capture_output=True).returncode != 0:
         pytest.skip("clippy is not installed")
     res = _cargo(["clippy", "--release", "--quiet", "--", "-D", "warnings"], runner.parent.parent)
+    assert res.returncode == 0, res.stderr[-4000:]
+
+
+def test_rustdoc_of_the_spec_docs_is_warning_free(runner):
+    """The spec's doc text as rustdoc: q[4] or d_<arg> read as links or HTML tags would warn."""
+    res = _cargo(["doc", "--no-deps", "--quiet"], runner.parent.parent)
     assert res.returncode == 0, res.stderr[-4000:]
 
 

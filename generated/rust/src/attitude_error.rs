@@ -144,7 +144,7 @@ pub fn attitude_error_vec_with_jacobians(q: &[f64; 4], q_ref: &[f64; 4]) -> ([f6
     ([t6*t3, t9*t3, t12*t3], [t14, t15, t16, t18, t20, t22, t15, t25, t27, t28, t30, t15], [t31, t33, t35, t36, t36, t39, t41, t43, t44, t46, t31, t48])
 }
 
-/// Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
+/// Rotation vector of e = q_ref* (x) q with |r| \<= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
 ///
 /// Spec entry `attitude_error_rotvec` (spec/attitude_error.py), docs/math.md eq. 11; inputs q\[4\], q_ref\[4\] -> outputs out\[3\].
 ///
@@ -250,7 +250,7 @@ pub fn attitude_error_rotvec(q: &[f64; 4], q_ref: &[f64; 4]) -> [f64; 3] {
     [2.0*t18, 2.0*t19, 2.0*t20]
 }
 
-/// Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
+/// Rotation vector of e = q_ref* (x) q with |r| \<= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
 ///
 /// Spec entry `attitude_error_rotvec` (spec/attitude_error.py), docs/math.md eq. 11; inputs q\[4\], q_ref\[4\] -> outputs out\[3\].
 ///

@@ -294,7 +294,7 @@ fn exp_full_range(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
 ///
 /// Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q\[4\] -> outputs out\[4\].
 ///
-/// Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
+/// Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w \< 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
 ///
 /// Tolerance: 8 eps normwise against the spec at 60 digits.
 ///
@@ -402,7 +402,7 @@ pub fn log(q: &[f64; 4]) -> [f64; 4] {
 ///
 /// Spec entry `log` (spec/exp_log.py), docs/math.md eq. 11; inputs q\[4\] -> outputs out\[4\].
 ///
-/// Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
+/// Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w \< 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
 ///
 /// Tolerance: 8 eps normwise against the spec at 60 digits.
 ///

@@ -1086,7 +1086,7 @@ fn slerp_full_range(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> ([f64; 4], [f64; 16
     ([t68 - t69, t70 + t71, t72 - t73, t74 + t75], [t260*t249 + t19 + t252*q1_0 + t255*q1_1 + t258*q1_3, t261*t255 + t262*t249 + t264*t252 + t258*q1_2 - t21, t265*t249 + t266*t258 + t268*t252 + t255*q1_3 - t22, t272*t249 + t269*t258 + t273 + t270*t255 + t252*q1_3, t260*t276 + t21 + t279*q1_0 + t282*q1_1 + t285*q1_3, t261*t282 + t262*t276 + t19 + t264*t279 + t285*q1_2, t265*t276 + t286 + t266*t285 + t268*t279 + t282*q1_3, t272*t276 + t269*t285 + t22 + t270*t282 + t279*q1_3, t260*t289 + t292*q1_0 + t295*q1_1 + t298*q1_3 - t299, t261*t295 + t262*t289 + t20 + t264*t292 + t298*q1_2, t265*t289 + t19 + t266*t298 + t268*t292 + t295*q1_3, t272*t289 + t269*t298 + t270*t295 + t292*q1_3 - t21, t260*t302 + t20 + t305*q1_0 + t308*q1_1 + t311*q1_3, t261*t308 + t262*t302 + t312 + t264*t305 + t311*q1_2, t265*t302 + t21 + t266*t311 + t268*t305 + t308*q1_3, t272*t302 + t269*t311 + t19 + t270*t308 + t305*q1_3], [t313*t255 + t314*t249 + t315*t258 + t252*q0_0, t320*t249 + t316*t258 + t318*t252 + t255*q0_0, t325*t249 + t321*t255 + t323*t252 + t258*q0_1, t326*t249 + t252*q0_3 + t255*q0_2 + t258*q0_0, t313*t282 + t314*t276 + t315*t285 + t279*q0_0, t320*t276 + t316*t285 + t318*t279 + t282*q0_0, t325*t276 + t321*t282 + t323*t279 + t285*q0_1, t326*t276 + t279*q0_3 + t282*q0_2 + t285*q0_0, t313*t295 + t314*t289 + t315*t298 + t292*q0_0, t320*t289 + t316*t298 + t318*t292 + t295*q0_0, t325*t289 + t321*t295 + t323*t292 + t298*q0_1, t326*t289 + t292*q0_3 + t295*q0_2 + t298*q0_0, t313*t308 + t314*t302 + t315*t311 + t305*q0_0, t320*t302 + t316*t311 + t318*t305 + t308*q0_0, t325*t302 + t321*t308 + t323*t305 + t311*q0_1, t326*t302 + t305*q0_3 + t308*q0_2 + t311*q0_0], [t327 - t328, t329 + t330, t331 - t332, t333 + t334])
 }
 
-/// Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+/// Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 \< 0; any real t.
 ///
 /// Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0\[4\], q1\[4\], t -> outputs out\[4\].
 ///
@@ -1204,7 +1204,7 @@ pub fn slerp_shortest(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> [f64; 4] {
     [t55*q0_0 + t54*q1_0, t55*q0_1 + t54*q1_1, t55*q0_2 + t54*q1_2, t55*q0_3 + t54*q1_3]
 }
 
-/// Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+/// Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 \< 0; any real t.
 ///
 /// Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0\[4\], q1\[4\], t -> outputs out\[4\].
 ///
@@ -2732,7 +2732,7 @@ fn slerp_shortest_with_tangent_jacobians_full_range(q0: &[f64; 4], q1: &[f64; 4]
     ([t73 - t74, t75 + t76, t77 - t78, t79 + t80], [t481*t486 + t489*t490 + t496*t497 + 1.0, t481*t502 + t489*t503 + t496*t504, t481*t509 + t489*t510 + t496*t511, t486*t516 + t490*t517 + t497*t512, t502*t516 + t503*t517 + t504*t512 + 1.0, t509*t516 + t510*t517 + t511*t512, t486*t520 + t490*t518 + t497*t519, t502*t520 + t503*t518 + t504*t519, t509*t520 + t510*t518 + t511*t519 + 1.0], [t481*t525 + t489*t526 + t496*t527, t481*t532 + t489*t533 + t496*t534, t481*t539 + t489*t540 + t496*t541, t512*t527 + t516*t525 + t517*t526, t512*t534 + t516*t532 + t517*t533, t512*t541 + t516*t539 + t517*t540, t518*t526 + t519*t527 + t520*t525, t518*t533 + t519*t534 + t520*t532, t518*t540 + t519*t541 + t520*t539], [t481*t546 + t489*t547 + t496*t548, t512*t548 + t516*t546 + t517*t547, t518*t547 + t519*t548 + t520*t546])
 }
 
-/// Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+/// Shortest-path slerp: docs/math.md eq. 21 with q1 replaced by -q1 when q0 . q1 \< 0; any real t.
 ///
 /// Spec entry `slerp_shortest` (spec/interpolation.py), docs/math.md eq. 21; inputs q0\[4\], q1\[4\], t -> outputs out\[4\].
 ///

@@ -25,11 +25,11 @@
 //! - matrix_storage: row-major
 //! - angle_unit: radian
 //! - omega_frames: body: qdot = 1/2 q (x) omega (eq. 16); world: qdot = 1/2 omega (x) q (eq. 17)
-//! - jacobian_layout: d_<arg>\[i\]\[j\] = d out_flat\[i\] / d arg_flat\[j\]; outputs concatenated in order, row-major
+//! - jacobian_layout: d_\<arg>\[i\]\[j\] = d out_flat\[i\] / d arg_flat\[j\]; outputs concatenated in order, row-major
 //! - log_angle_range: \[0, pi\] (atan2(|v|, w))
-//! - slerp: literal (no sign flip); slerp_shortest flips q1 when q0 . q1 < 0
-//! - tangent: right perturbations (Sola et al., 'A micro Lie theory'): Exp(d) = from_rotvec(d), retract(q, d) = q (x) Exp(d), local(q, p) = to_rotvec(q* (x) p) with |local| <= pi; Exp(r + dr) = Exp(r) (x) Exp(J_r(r) dr) to first order (right_jacobian). The left variants perturb in the world frame: Exp(d) (x) q, Exp(r + dr) = Exp(J_l(r) dr) (x) Exp(r), J_l(r) = J_r(-r) = J_r(r)^T = R(r) J_r(r); a left perturbation d_l equals the right one R(q)^T d_l
-//! - euler_angles: from_euler_<frame>_<seq>(angles): angles\[i\] (radians) about axis seq\[i\]; intrinsic (moving axes): q = q_seq0(a0) (x) q_seq1(a1) (x) q_seq2(a2); extrinsic (fixed axes): q = q_seq2(a2) (x) q_seq1(a1) (x) q_seq0(a0); to_euler: a0, a2 in (-pi, pi\], a1 in \[-pi/2, pi/2\] (Tait-Bryan) or \[0, pi\] (proper); at exact gimbal lock a2 = 0 (as scipy)
+//! - slerp: literal (no sign flip); slerp_shortest flips q1 when q0 . q1 \< 0
+//! - tangent: right perturbations (Sola et al., 'A micro Lie theory'): Exp(d) = from_rotvec(d), retract(q, d) = q (x) Exp(d), local(q, p) = to_rotvec(q* (x) p) with |local| \<= pi; Exp(r + dr) = Exp(r) (x) Exp(J_r(r) dr) to first order (right_jacobian). The left variants perturb in the world frame: Exp(d) (x) q, Exp(r + dr) = Exp(J_l(r) dr) (x) Exp(r), J_l(r) = J_r(-r) = J_r(r)^T = R(r) J_r(r); a left perturbation d_l equals the right one R(q)^T d_l
+//! - euler_angles: from_euler_\<frame>_\<seq>(angles): angles\[i\] (radians) about axis seq\[i\]; intrinsic (moving axes): q = q_seq0(a0) (x) q_seq1(a1) (x) q_seq2(a2); extrinsic (fixed axes): q = q_seq2(a2) (x) q_seq1(a1) (x) q_seq0(a0); to_euler: a0, a2 in (-pi, pi\], a1 in \[-pi/2, pi/2\] (Tait-Bryan) or \[0, pi\] (proper); at exact gimbal lock a2 = 0 (as scipy)
 #![forbid(unsafe_code)]
 // The code is printed by the same printer as the C target's, so that both round alike:
 // every relation and select in parentheses (unused_parens, double_parens); the spec's

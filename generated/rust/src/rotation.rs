@@ -1349,7 +1349,7 @@ pub fn from_rotvec_with_tangent_jacobians(r: &[f64; 3]) -> ([f64; 4], [f64; 9]) 
     ([t5, t12, t14, t16], [t11*t20 + t17, t21 - t23, t25 + t24, t23 + t21, t13*t26 + t17, t27 - t28, t24 - t25, t28 + t27, t29*t15 + t17])
 }
 
-/// Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
+/// Rotation vector r = angle * axis of q/|q| with |r| \<= pi (sign of q chosen with w >= 0); exact at identity.
 ///
 /// Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q\[4\] -> outputs out\[3\].
 ///
@@ -1439,7 +1439,7 @@ pub fn to_rotvec(q: &[f64; 4]) -> [f64; 3] {
     [2.0*t6, 2.0*t7, 2.0*t8]
 }
 
-/// Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
+/// Rotation vector r = angle * axis of q/|q| with |r| \<= pi (sign of q chosen with w >= 0); exact at identity.
 ///
 /// Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q\[4\] -> outputs out\[3\].
 ///
@@ -2029,7 +2029,7 @@ fn to_rotvec_with_tangent_jacobians_full_range(q: &[f64; 4]) -> ([f64; 3], [f64;
     ([2.0*t6, 2.0*t7, 2.0*t8], [2.0*t51, 2.0*t52, 2.0*t53, 2.0*t54, 2.0*t55, 2.0*t56, 2.0*t57, 2.0*t58, 2.0*t59])
 }
 
-/// Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
+/// Rotation vector r = angle * axis of q/|q| with |r| \<= pi (sign of q chosen with w >= 0); exact at identity.
 ///
 /// Spec entry `to_rotvec` (spec/rotation.py), docs/math.md eq. 11; inputs q\[4\] -> outputs out\[3\].
 ///
@@ -2085,7 +2085,7 @@ pub fn to_rotvec_with_tangent_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 9]) {
 ///
 /// Spec entry `from_two_vectors` (spec/rotation.py), beyond docs/math.md; inputs a\[3\], b\[3\] -> outputs out\[4\].
 ///
-/// Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+/// Singular points: exactly antiparallel (a x b = 0, a . b \< 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
 ///
 /// Tolerance: 4 eps normwise against the spec at 60 digits.
 ///
@@ -2200,7 +2200,7 @@ pub fn from_two_vectors(a: &[f64; 3], b: &[f64; 3]) -> [f64; 4] {
 ///
 /// Spec entry `from_two_vectors` (spec/rotation.py), beyond docs/math.md; inputs a\[3\], b\[3\] -> outputs out\[4\].
 ///
-/// Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+/// Singular points: exactly antiparallel (a x b = 0, a . b \< 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
 ///
 /// Tolerance: 4 eps normwise against the spec at 60 digits.
 ///

@@ -613,7 +613,7 @@ fn right_jacobian_full_range(r: &[f64; 3]) -> ([f64; 9], [f64; 27]) {
 ///
 /// Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r\[3\] -> outputs out\[3, 3\].
 ///
-/// Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
+/// Singular points: exact at r = 0 and smooth for |r| \< 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
 ///
 /// Tolerance: 4 eps normwise against the spec at 60 digits.
 ///
@@ -693,7 +693,7 @@ pub fn right_jacobian_inverse(r: &[f64; 3]) -> [f64; 9] {
 ///
 /// Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r\[3\] -> outputs out\[3, 3\].
 ///
-/// Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
+/// Singular points: exact at r = 0 and smooth for |r| \< 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
 ///
 /// Tolerance: 4 eps normwise against the spec at 60 digits.
 ///
@@ -1220,7 +1220,7 @@ pub fn left_jacobian_with_jacobians(r: &[f64; 3]) -> ([f64; 9], [f64; 27]) {
 ///
 /// Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r\[3\] -> outputs out\[3, 3\].
 ///
-/// Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
+/// Singular points: exact at r = 0 and smooth for |r| \< 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
 ///
 /// Tolerance: 4 eps normwise against the spec at 60 digits.
 ///
@@ -1235,7 +1235,7 @@ pub fn left_jacobian_inverse(r: &[f64; 3]) -> [f64; 9] {
 ///
 /// Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond docs/math.md; inputs r\[3\] -> outputs out\[3, 3\].
 ///
-/// Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
+/// Singular points: exact at r = 0 and smooth for |r| \< 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
 ///
 /// Tolerance: 4 eps normwise against the spec at 60 digits.
 ///
@@ -1757,7 +1757,7 @@ pub fn retract_with_tangent_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], 
     ([t13 - t16, t17 + t18, t19 - t20, t21 + t22], [t51 - t50 - t54, t56 + t58, t60 - t59, t56 - t58, t51 + t54 - t50, t61 + t63, t59 + t60, t61 - t63, t50 + t51 - t52 - t53], [t67*t57 + t66*t62 - t68*t55 - t23*t64, t70*t57 + t69*t62 - t71*t55 - t25*t64, t73*t57 + t72*t62 - t74*t55 - t27*t64, t67*t62 + t68*t64 - t23*t55 - t66*t57, t70*t62 + t71*t64 - t25*t55 - t69*t57, t73*t62 + t74*t64 - t27*t55 - t72*t57, t68*t62 + t66*t55 - t67*t64 - t23*t57, t71*t62 + t69*t55 - t70*t64 - t25*t57, t74*t62 + t72*t55 - t73*t64 - t27*t57])
 }
 
-/// Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
+/// Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| \<= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| \< pi.
 ///
 /// Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q\[4\], p\[4\] -> outputs out\[3\].
 ///
@@ -1877,7 +1877,7 @@ pub fn local(q: &[f64; 4], p: &[f64; 4]) -> [f64; 3] {
     [2.0*t18, 2.0*t19, 2.0*t20]
 }
 
-/// Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
+/// Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| \<= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| \< pi.
 ///
 /// Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q\[4\], p\[4\] -> outputs out\[3\].
 ///
@@ -3186,7 +3186,7 @@ fn local_with_tangent_jacobians_full_range(q: &[f64; 4], p: &[f64; 4]) -> ([f64;
     ([2.0*t36, 2.0*t37, 2.0*t38], [2.0*t197, 2.0*t198, 2.0*t199, 2.0*t200, 2.0*t201, 2.0*t202, 2.0*t203, 2.0*t204, 2.0*t205], [2.0*t206, 2.0*t207, 2.0*t208, 2.0*t209, 2.0*t210, 2.0*t211, 2.0*t212, 2.0*t213, 2.0*t214])
 }
 
-/// Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
+/// Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| \<= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| \< pi.
 ///
 /// Spec entry `local` (spec/tangent.py), docs/math.md eq. 11; inputs q\[4\], p\[4\] -> outputs out\[3\].
 ///

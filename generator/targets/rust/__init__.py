@@ -332,13 +332,18 @@ def _power(k: int) -> str:
     return literal(sp.Integer(2) ** k)
 
 
+def rustdoc_text(text: str) -> str:
+    """Plain text as rustdoc Markdown: q[4] and d_<arg> are not links nor HTML tags."""
+    return text.replace("[", "\\[").replace("]", "\\]").replace("<", "\\<")
+
+
 def _doc(op) -> list:
     """rustdoc lines (the text every target gives an operation), as paragraphs."""
     out = []
     for i, line in enumerate(doc_lines(op)):
         if i:
             out.append("")
-        out.append(line.replace("[", "\\[").replace("]", "\\]"))
+        out.append(rustdoc_text(line))
     return out
 
 
@@ -390,6 +395,7 @@ def rust_license_line(style: str = "rust") -> str:
 def render(catalog, conventions):
     env = template_env(HERE)
     env.globals["license_line"] = rust_license_line
+    env.filters["rustdoc"] = rustdoc_text
     from ...project import version
 
     groups = _entries(catalog)
