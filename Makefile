@@ -103,15 +103,16 @@ check-generated: setup ## fail with a diff if generated/ or docs/reference/ is s
 # description (generator/targets/<name>/), see generated/targets.mk
 include generated/targets.mk
 
-# the Rust target: the crate generated/rust/ and its conformance runner (a binary of the
-# crate, quatspec-verify's --cmd protocol), built by cargo into build/rust/; cargo says
-# nothing unless it warns or fails.  (Cargo.lock stays out of git: the crate has no dependency.)
-RUST_RUNNER := build/rust/release/quatspec-conformance
+# the Rust targets: the crate generated/rust/ (f64 at its root, f32 in quatspec::f32) and its
+# conformance runners (binaries of the crate, quatspec-verify's --cmd protocol), built by
+# cargo into build/rust/ in one run; cargo says nothing unless it warns or fails.
+# (Cargo.lock stays out of git: the crate has no dependency.)
+RUST_RUNNER := build/rust/release/quatspec-conformance build/rust/release/quatspec-conformance-f32
 RUST_SRC    := $(shell find generated/rust -name '*.rs' -o -name Cargo.toml 2>/dev/null)
-$(RUST_RUNNER): $(RUST_SRC)
+$(RUST_RUNNER) &: $(RUST_SRC)
 	@command -v cargo >/dev/null || { echo "build: the Rust target needs cargo (https://rustup.rs)" >&2; exit 1; }
 	@cargo build --release --quiet --manifest-path generated/rust/Cargo.toml --target-dir build/rust
-	@touch $@
+	@touch $(RUST_RUNNER)
 
 build: $(TARGET_LIBRARIES) $(TARGET_RUNNERS) $(RUST_RUNNER) ## compile every C target's libraries and conformance runner, and the Rust crate
 

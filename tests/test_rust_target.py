@@ -104,6 +104,22 @@ def test_runner_passes_every_vector(runner):
     assert sum(r.passed for r in results) > 15000
 
 
+def test_f32_runner_passes_every_float32_vector(runner):
+    """quatspec::f32 through its own runner, on the float32 set at float eps (the check of
+    the rust_f32 target): values and Jacobians, every op."""
+    check = next(c for c in targets.checks() if c.target == "rust_f32")
+    assert check.kind == "cmd" and check.precision is judge.FLOAT32
+    impl = targets.implementation(check, exe=runner.parent / (RUNNER + "-f32"))
+    try:
+        results = [check_op(impl, n, precision=check.precision, covers=check.covers) for n in op_names()]
+    finally:
+        impl.close()
+    for r in results:
+        assert r.provided and r.ok, (r.op, r.passed, r.total, r.worst_failures(1)[:1])
+        assert r.worst_jacobian is not None, f"{r.op}: no Jacobian compared"
+    assert sum(r.passed for r in results) > 15000
+
+
 def _bits(x: float):
     return "nan" if math.isnan(x) else x.hex()
 

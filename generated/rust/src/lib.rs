@@ -56,6 +56,8 @@ pub mod attitude_error;
 pub mod tangent;
 pub mod euler;
 pub mod layout;
+/// The same functions in `f32` (lowered for float32: quatspec::f32::log, ...).
+pub mod f32;
 
 pub use algebra::*;
 pub use exp_log::*;

@@ -23,6 +23,7 @@ crate that depends on quatspec never builds it.
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import sympy as sp
@@ -31,7 +32,7 @@ from sympy.printing.c import C99CodePrinter
 from spec.vocabulary import functions
 
 from ...ir import Function, memo, walk
-from ...printing import LICENSE_ID, TargetPrinter, by_group, doc_lines, license_line, literal, names, template_env
+from ...printing import LICENSE_ID, TargetPrinter, doc_lines, license_line, literal, names, template_env
 from ...relabel import input_components, jacobian_sources, output_sources
 from ...schedule import Branch, RangeCheck, Stmt
 from ...target import Check, Target
@@ -44,7 +45,21 @@ RUNNER = "quatspec-conformance"  # the crate's binary speaking quatspec-verify's
 RUNNER_EXE = f"build/{OUT_DIR}/release/{RUNNER}"
 HERE = Path(__file__).parent
 
-# std's f64 functions for the spec's elementary functions (SymPy name -> Rust name)
+
+@dataclass(frozen=True)
+class Flavour:
+    """What differs between the crate's f64 functions (the crate root) and its f32 ones
+    (the module quatspec::f32, the rust_f32 target)."""
+
+    scalar: str  # "float64" or "float32": the lowering and the literals
+    ty: str  # "f64" or "f32"
+    path: str  # where the functions are, from the crate root: "crate" or "crate::f32"
+
+
+F64 = Flavour("float64", "f64", "crate")
+F32 = Flavour("float32", "f32", "crate::f32")
+
+# std's functions for the spec's elementary functions (SymPy name -> Rust name)
 _RUST_NAMES = {"log": "ln", "exp": "exp", "sin": "sin", "cos": "cos", "atan2": "atan2"}
 _RUST_NAMES.update({n: n for n in ("asin", "acos", "atan")})
 
@@ -55,6 +70,7 @@ class RustPrinter(TargetPrinter, C99CodePrinter):
 
     SQRT, POW, HYPOT, LOG1P, FABS = "f64::sqrt", "f64::powf", "f64::hypot", "f64::ln_1p", "f64::abs"
     SCALAR = "float64"
+    TY = "f64"
     # what the shared printer uses where it prints the largest double by name, NaN tests
     # and powers of two (constants only a decimal exponent could give otherwise)
     MAX = "f64::MAX"
@@ -104,10 +120,32 @@ class RustPrinter(TargetPrinter, C99CodePrinter):
         # (Norm, log1p and Abs have their own printers: TargetPrinter)
         if e.func not in functions() or e.func.__name__ not in _RUST_NAMES:
             raise NotImplementedError(f"Rust printer: no rendering for {e.func.__name__}")
-        return f"f64::{_RUST_NAMES[e.func.__name__]}(" + ", ".join(self._print(a) for a in e.args) + ")"
+        return f"{self.TY}::{_RUST_NAMES[e.func.__name__]}(" + ", ".join(self._print(a) for a in e.args) + ")"
 
     _print_sin = _print_cos = _print_exp = _print_log = _print_atan2 = _print_Function
     _print_asin = _print_acos = _print_atan = _print_Function
+
+
+class RustF32Printer(RustPrinter):
+    """The same for f32: std's f32 functions (libm's float ones, as the C float target's),
+    literals rounded once to float32 (a decimal that reads back as that float)."""
+
+    SQRT, POW, HYPOT, LOG1P, FABS = "f32::sqrt", "f32::powf", "f32::hypot", "f32::ln_1p", "f32::abs"
+    SCALAR = "float32"
+    TY = "f32"
+    MAX = "f32::MAX"
+
+    def doprint(self, expr, assign_to=None):
+        # the shared literal() spells float32 constants with C's suffix (0.5f): in Rust the
+        # type comes from the context instead
+        return _C_SUFFIX.sub(r"\1", super().doprint(expr, assign_to))
+
+
+_C_SUFFIX = re.compile(r"(?<![\w.])(\d+(?:\.\d*)?(?:e[+-]?\d+)?)f\b")
+
+
+def printer_for(flavour: Flavour):
+    return (RustPrinter if flavour.ty == "f64" else RustF32Printer)({"strict": False})
 
 
 def ident(name: str) -> str:
@@ -120,8 +158,8 @@ def rust_name(f: Function) -> str:
     return f.name.replace("__full", "_full_range") if f.internal else f.name
 
 
-def rust_type(shape) -> str:
-    return "f64" if shape == () else f"[f64; {_size(shape)}]"
+def rust_type(shape, ty: str = "f64") -> str:
+    return ty if shape == () else f"[{ty}; {_size(shape)}]"
 
 
 def _size(shape) -> int:
@@ -131,15 +169,15 @@ def _size(shape) -> int:
     return n
 
 
-def returns(f: Function) -> str:
-    types = [rust_type(r.shape) if r.group is None else f"[f64; {r.size}]" for r in f.results]
+def returns(f: Function, ty: str = "f64") -> str:
+    types = [rust_type(r.shape, ty) if r.group is None else f"[{ty}; {r.size}]" for r in f.results]
     return types[0] if len(types) == 1 else "(" + ", ".join(types) + ")"
 
 
-def signature(f: Function) -> str:
-    params = [f"{ident(a.name)}: {'f64' if a.shape == () else '&' + rust_type(a.shape)}" for a, _ in f.inputs]
+def signature(f: Function, ty: str = "f64") -> str:
+    params = [f"{ident(a.name)}: {ty if a.shape == () else '&' + rust_type(a.shape, ty)}" for a, _ in f.inputs]
     vis = "" if f.internal else "pub "
-    return f"{vis}fn {rust_name(f)}({', '.join(params)}) -> {returns(f)}"
+    return f"{vis}fn {rust_name(f)}({', '.join(params)}) -> {returns(f, ty)}"
 
 
 def _is_copy(it) -> bool:
@@ -159,8 +197,9 @@ def _copies(items) -> dict:
 class _Body:
     """Prints one function's lowered body as Rust lines."""
 
-    def __init__(self, f: Function, printer, fallback: str | None):
+    def __init__(self, f: Function, printer, fallback: str | None, ty: str = "f64"):
         self.f = f
+        self.ty = ty
         self.p = printer
         self.fallback = fallback  # the statement that returns the full-range result
         self.lines: list = []
@@ -184,7 +223,7 @@ class _Body:
                 s, c = (it, other) if isinstance(it.expr, sp.sin) else (other, it)
                 # one call for both (std's sin_cos: the bits of sin and cos)
                 arg = self.expr(s.expr.args[0])
-                self.lines.append(f"{ind}let ({self.name(s.sym)}, {self.name(c.sym)}) = f64::sin_cos({arg});")
+                self.lines.append(f"{ind}let ({self.name(s.sym)}, {self.name(c.sym)}) = {self.ty}::sin_cos({arg});")
                 continue
             if isinstance(it, RangeCheck):
                 checks.append(it.cond)
@@ -205,7 +244,7 @@ class _Body:
             elif isinstance(it, Branch):
                 for s in it.selects:
                     if s.declare:
-                        self.lines.append(f"{ind}let {self.name(s.sym)}: {'bool' if s.is_bool else 'f64'};")
+                        self.lines.append(f"{ind}let {self.name(s.sym)}: {'bool' if s.is_bool else self.ty};")
                 if it.note:
                     self.lines.append(f"{ind}// {it.note}")
                 self.lines.append(f"{ind}if {self.expr(it.cond)} {{")
@@ -235,8 +274,8 @@ def _fallback_return(f: Function, fallback: Function) -> str:
     return f"{{ let full = {call}; return ({', '.join(f'full.{k}' for k in picks)}); }}"
 
 
-def render_function(f: Function, fallback: Function | None) -> list:
-    printer = RustPrinter({"strict": False})
+def render_function(f: Function, fallback: Function | None, flavour: Flavour = F64) -> list:
+    printer = printer_for(flavour)
     printer.table = names(f)
     printer.same = _copies(f.body)
     for a, syms in f.inputs:
@@ -244,7 +283,7 @@ def render_function(f: Function, fallback: Function | None) -> list:
             printer.table[syms[0]] = ident(a.name)
         else:
             printer.table.update({s: f"{ident(a.name)}_{i}" for i, s in enumerate(syms)})
-    body = _Body(f, printer, _fallback_return(f, fallback) if fallback else None)
+    body = _Body(f, printer, _fallback_return(f, fallback) if fallback else None, flavour.ty)
     body.items(f.body, "")
     results = []
     for r in f.results:
@@ -272,7 +311,7 @@ def _reads(text: str, a, i: int) -> bool:
     return re.search(rf"\b{ident(a.name)}_{i}\b", text) is not None
 
 
-def render_twin(f: Function) -> list:
+def render_twin(f: Function, flavour: Flavour = F64) -> list:
     """A relabeling entry's function: the base's function of the relabeled arguments, its
     results relabeled (a signed permutation: exact).  The base does its own range checks."""
     assert f.relabeled is not None
@@ -292,7 +331,7 @@ def render_twin(f: Function) -> list:
         else:
             lines.append(f"let base_{name} = [{', '.join(read)}];")
             args.append(f"&base_{name}")
-    lines.append(f"let base = crate::{rust_name(base)}({', '.join(args)});")
+    lines.append(f"let base = {flavour.path}::{rust_name(base)}({', '.join(args)});")
     parts = [f"base.{k}" for k in range(len(base.results))] if len(base.results) > 1 else ["base"]
     # where each flat output component of the base is: (result, element or None for a scalar)
     where: list = []
@@ -327,9 +366,9 @@ def powers(lines) -> list:
     return sorted(found, key=lambda x: x[1])
 
 
-def _power(k: int) -> str:
-    """The double 2^k as a decimal literal (its shortest form reads back as exactly 2^k)."""
-    return literal(sp.Integer(2) ** k)
+def _power(k: int, flavour: Flavour = F64) -> str:
+    """2^k as a decimal literal (its shortest form reads back as exactly 2^k)."""
+    return literal(sp.Integer(2) ** k, flavour.scalar).removesuffix("f")
 
 
 def rustdoc_text(text: str) -> str:
@@ -347,7 +386,7 @@ def _doc(op) -> list:
     return out
 
 
-def _entries(catalog):
+def _entries(catalog, flavour: Flavour = F64):
     """Per group: its functions as template entries, in catalog order."""
     groups: dict = {}
     for fs in catalog.values():
@@ -357,9 +396,9 @@ def _entries(catalog):
                 continue
             fb = fallbacks.get(f.fallback) if f.fallback and not f.relabeled else None
             if f.relabeled:
-                lines = memo(f, ("rust",), lambda f=f: render_twin(f))
+                lines = memo(f, ("rust", flavour), lambda f=f: render_twin(f, flavour))
             else:
-                lines = memo(f, ("rust", fb and fb.name), lambda f=f, fb=fb: render_function(f, fb))
+                lines = memo(f, ("rust", flavour, fb and fb.name), lambda f=f, fb=fb: render_function(f, fb, flavour))
             kind = {
                 "value": "value",
                 "jacobians": "value and Jacobians",
@@ -370,7 +409,7 @@ def _entries(catalog):
                     "op": f.op,
                     "f": f,
                     "internal": f.internal,
-                    "signature": signature(f),
+                    "signature": signature(f, flavour.ty),
                     "doc": _doc(f.op),
                     "what": kind[f.kind] + (", full range" if f.internal else ""),
                     "about": f"a relabeling of {f.relabeled[0].op.name}"
@@ -392,22 +431,26 @@ def rust_license_line(style: str = "rust") -> str:
     return license_line(style)
 
 
-def render(catalog, conventions):
+def render_flavour(catalog, conventions, flavour: Flavour) -> dict:
+    """The crate's files of one flavour: the f64 functions at the crate root (with the
+    crate's Cargo.toml and lib.rs), the f32 ones in src/f32/; each with its runner binary."""
     env = template_env(HERE)
     env.globals["license_line"] = rust_license_line
     env.filters["rustdoc"] = rustdoc_text
     from ...project import version
 
-    groups = _entries(catalog)
-    names_ = [e["f"].name for es in groups.values() for e in es]
+    groups = _entries(catalog, flavour)
     rust = [rust_name(e["f"]) for es in groups.values() for e in es]
     assert len(set(rust)) == len(rust), "two functions with one Rust name"
+    f32 = flavour.ty == "f32"
+    src = f"{OUT_DIR}/src/f32" if f32 else f"{OUT_DIR}/src"
+    runner = RUNNER + ("-f32" if f32 else "")
     files = {}
-    titles = by_group([fs[0].op for fs in catalog.values()])
     for group, entries in groups.items():
         lines = [line for e in entries for line in e["body"]]
-        ctx = {"group": group, "entries": entries, "powers": [(n, _power(k), k) for n, k in powers(lines)]}
-        files[f"{OUT_DIR}/src/{group}.rs"] = env.get_template("group.rs.j2").render(ctx)
+        found = [(n, _power(k, flavour), k) for n, k in powers(lines)]
+        ctx = {"group": group, "entries": entries, "powers": found, "ty": flavour.ty, "f32": f32}
+        files[f"{src}/{group}.rs"] = env.get_template("group.rs.j2").render(ctx)
     dispatch = []
     for es in groups.values():
         for e in es:
@@ -432,21 +475,29 @@ def render(catalog, conventions):
         "version": version(),
         "license": LICENSE_ID,
         "groups": list(groups),
-        "titles": titles,
         "conventions": conventions,
         "dispatch": dispatch,
-        "runner": RUNNER,
-        "count": len(names_),
+        "runners": [RUNNER, RUNNER + "-f32"],
+        "runner": runner,
+        "ty": flavour.ty,
+        "module": "f32::" if f32 else "",
     }
-    files[f"{OUT_DIR}/Cargo.toml"] = env.get_template("Cargo.toml.j2").render(ctx)
-    files[f"{OUT_DIR}/src/lib.rs"] = env.get_template("lib.rs.j2").render(ctx)
-    files[f"{OUT_DIR}/src/bin/{RUNNER}/dispatch.rs"] = env.get_template("dispatch.rs.j2").render(ctx)
+    if f32:
+        files[f"{src}/mod.rs"] = env.get_template("f32.rs.j2").render(ctx)
+    else:
+        files[f"{OUT_DIR}/Cargo.toml"] = env.get_template("Cargo.toml.j2").render(ctx)
+        files[f"{OUT_DIR}/src/lib.rs"] = env.get_template("lib.rs.j2").render(ctx)
+    files[f"{OUT_DIR}/src/bin/{runner}/dispatch.rs"] = env.get_template("dispatch.rs.j2").render(ctx)
     # the hand-written protocol (a template so that the generation's digest covers it)
-    files[f"{OUT_DIR}/src/bin/{RUNNER}/main.rs"] = env.get_template("conformance.rs.j2").render(ctx)
+    files[f"{OUT_DIR}/src/bin/{runner}/main.rs"] = env.get_template("conformance.rs.j2").render(ctx)
     return files
 
 
-def declarations(op, jac: bool) -> str:
+def render(catalog, conventions):
+    return render_flavour(catalog, conventions, F64)
+
+
+def declarations(op, jac: bool, ty: str = "f64") -> str:
     """How a user calls spec entry ``op`` in Rust (docs/reference/)."""
     from ...ir import Result
 
@@ -457,7 +508,7 @@ def declarations(op, jac: bool) -> str:
         ]
     name = op.name + ("_with_jacobians" if jac else "")
     shim = Function(name, op, "jacobians" if jac else "value", None, [(a, []) for a in op.inputs], results, [], [], [])
-    return signature(shim) + ";"
+    return signature(shim, ty) + ";"
 
 
 TARGET = Target(

@@ -32,6 +32,19 @@ mod flat {
             self.to_vec()
         }
     }
+
+    // an f32 result widened (exactly) to f64
+    impl Flat for f32 {
+        fn flat(&self) -> Vec<f64> {
+            vec![f64::from(*self)]
+        }
+    }
+
+    impl<const N: usize> Flat for [f32; N] {
+        fn flat(&self) -> Vec<f64> {
+            self.iter().map(|x| f64::from(*x)).collect()
+        }
+    }
 }
 
 use std::io::{self, BufRead, Write};
