@@ -17,6 +17,7 @@ from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import MpmathPrinter
 
 from spec.derivation import quotient
+from spec.vocabulary import identifier
 
 from . import catalog, ieee
 
@@ -52,7 +53,7 @@ class _Printer(MpmathPrinter):
         return f"mpmath.log1p({self._print(e.args[0])})"
 
     def _print_Symbol(self, e):
-        return e.name.lstrip("_") if e.name.startswith("_t") else e.name
+        return identifier(e).lstrip("_") if e.name.startswith("_t") else e.name
 
 
 def _op(name):

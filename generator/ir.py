@@ -119,5 +119,6 @@ def alias(sym, tag) -> sp.Symbol:
     sorts where ``sym`` does: SymPy orders a sum's terms and a product's factors by symbol
     name, and a rename that moved a symbol in that order would change how a target
     associates the sum, so one target's copy would round differently from another's
-    original.  The suffix starts with "!", which sorts below every character of a name."""
-    return sp.Symbol(f"{sym.name}!{tag}", real=True)
+    original.  The suffix starts with "!", which sorts below every character of a name,
+    then "~", which no name a spec's let gives starts with (spec.vocabulary.let_name)."""
+    return sp.Symbol(f"{sym.name}!~{tag}", real=True)

@@ -13,7 +13,7 @@ import numpy as np
 import sympy as sp
 
 from spec.derivation import quotient
-from spec.vocabulary import FLOAT32, FLOAT64
+from spec.vocabulary import FLOAT32, FLOAT64, let_name
 
 from .evaluation_order import term_order
 from .ir import Function, alias, memo, walk
@@ -193,16 +193,24 @@ def negations(items) -> dict:
     return {sym: e for sym, e in _declared(items) if isinstance(e, sp.Not)}
 
 
+def temporary(sym, n: int) -> str:
+    """The printed name of the ``n``-th temporary: ``t<n>``, and the name of the spec's let it
+    is where it has one (``t12_half_angle``: spec.vocabulary.let_name)."""
+    name = let_name(sym)
+    return f"t{n}_{name}" if name else f"t{n}"
+
+
 def names(function: Function) -> dict:
-    """One naming scheme for a function's temporaries: t0, t1, ... in order of definition
-    (inputs keep their spec names, q_0 ...); a copy has none of its own (:func:`copies`)."""
+    """One naming scheme for a function's temporaries: t0, t1, ... in order of definition,
+    with the spec's let names (:func:`temporary`; inputs keep their spec names, q_0 ...); a
+    copy has none of its own (:func:`copies`)."""
     table: dict = {}
     for it in walk((function.value_body or []) + function.body):
         if isinstance(it, Branch):
             for s in it.selects:
-                table.setdefault(s.sym, f"t{len(table)}")
+                table.setdefault(s.sym, temporary(s.sym, len(table)))
         elif isinstance(it, Stmt) and not is_copy(it):
-            table.setdefault(it.sym, f"t{len(table)}")
+            table.setdefault(it.sym, temporary(it.sym, len(table)))
     return table
 
 
@@ -434,11 +442,12 @@ def _flatten(items, path, out, renamed, fresh):
 
 
 def flat_names(flat, inputs) -> dict:
-    """t0, t1, ... for the flat form's assignments, in order (none for a copy: copies())."""
+    """t0, t1, ... for the flat form's assignments, in order, with the spec's let names
+    (:func:`temporary`; none for a copy: copies())."""
     table: dict = {}
     for kind, sym, e in flat:
         if kind == "let" and sym not in table and not isinstance(e, sp.Symbol):
-            table[sym] = f"t{len(table)}"
+            table[sym] = temporary(sym, len(table))
     return table
 
 

@@ -22,7 +22,7 @@ from sympy.codegen.cfunctions import log1p
 from sympy.logic.boolalg import BooleanFalse, BooleanTrue
 
 from spec.errors import SpecError
-from spec.vocabulary import FLOAT32, FLOAT64, Build, Norm, functions
+from spec.vocabulary import FLOAT32, FLOAT64, Build, Norm, functions, identifier
 
 KNOWN_FUNCTIONS = {*functions(), sp.Piecewise}
 
@@ -264,7 +264,7 @@ def _mp_function(prog_inputs, bindings, results):
             return f"mpmath.log1p({self._print(e.args[0])})"
 
         def _print_Symbol(self, e):
-            return "v" + e.name
+            return "v" + identifier(e)
 
     pr = Printer({"fully_qualified_modules": True})
     args = [pr._print(x) for arg in prog_inputs for x in arg]

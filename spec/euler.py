@@ -148,7 +148,7 @@ def to_euler(proper, q):
     """The angles of intrinsic xyx (``proper``) or xyz: the base of each family."""
     # the angles are invariant under scaling q: exactly (2^k q), so that U and V keep their
     # exact zeros and full relative precision near the lock
-    qs = let(pow2_rescale(list(q)) * q)
+    qs = let(pow2_rescale(list(q)) * q, "q_scaled")
     _, _, u, v = _pairs(qs, proper)
     u_zero, v_zero = all_zero(*u), all_zero(*v)
     # a NaN component keeps q off the lock (the zero of V does not hide a NaN in U: every
@@ -161,16 +161,16 @@ def to_euler(proper, q):
     # the middle angle from the unit quaternion (a rounding of eps changes it by eps only)
     both = sp.And(u_zero, v_zero)  # q = 0
     qn = let(guard(qs, sp.Not(both), sp.Matrix([1, 0, 0, 0])))
-    qn = let(qn / let(magnitude(*qn)))
+    qn = let(qn / let(magnitude(*qn), "q_norm"), "q_unit")
     p, r, un, vn = _pairs(qn, proper)
-    nu = let(where(u_zero, 0, magnitude(*_safe(un, sp.Not(u_zero))), why="U = 0: at the lock"))
-    nv = let(where(v_zero, 0, magnitude(*_safe(vn, sp.Not(v_zero))), why="V = 0: at the lock"))
+    nu = let(where(u_zero, 0, magnitude(*_safe(un, sp.Not(u_zero))), why="U = 0: at the lock"), "abs_u")
+    nv = let(where(v_zero, 0, magnitude(*_safe(vn, sp.Not(v_zero))), why="V = 0: at the lock"), "abs_v")
     if proper:
         y, x = nv, nu  # 2 atan2(|Q|, |P|) in [0, pi]
     else:
         # atan2(sin b2, cos b2) = atan2(2 Re(P conj Q), |P + Q| |P - Q|) in [-pi/2, pi/2]; at
         # the lock cos b2 = 0 exactly
-        y, x = let(2 * (p[0] * r[0] + p[1] * r[1])), let(nu * nv)
+        y, x = let(2 * (p[0] * r[0] + p[1] * r[1]), "sin_mid"), let(nu * nv, "cos_mid")
         # Away from the lock (cos b2 >= 1/2) the Tait-Bryan products are formed from the
         # components directly, U V = P^2 - Q^2 and U conj V = |P|^2 - |Q|^2 + 2i Im(Q conj P):
         # P + Q rounds away the tiny components that decide on which side of the cut at

@@ -136,7 +136,9 @@ def angle(y, x, x_nonnegative=False, inverse_y=None):
     x_safe = guard(x, sp.And(by_x, sp.Not(sp.Eq(x, 0))), 1)
     y_safe = guard(y, sp.Not(by_x), 1)
     fmt = current_build().fmt
-    near_x = let(sp.atan(y / x_safe if inverse_y is None else y * let(1 / x_safe)))  # in [-pi/4, pi/4]
+    near_x = let(
+        sp.atan(y / x_safe if inverse_y is None else y * let(1 / x_safe, "inverse_x")), "atan_y_over_x"
+    )  # in [-pi/4, pi/4]
     # pi + t and pi/2 - t with the constant split in two (hi + (lo + t)), as libm's atan2 does:
     # rounded pi alone is off by 0.55 eps, which near 180 deg is the whole error budget of log
     pi_hi, pi_lo = fmt.split(sp.pi)
@@ -144,26 +146,26 @@ def angle(y, x, x_nonnegative=False, inverse_y=None):
     if x_nonnegative:
         side = near_x
     else:
-        beyond = pi_hi + let(pi_lo + near_x)
+        beyond = pi_hi + let(pi_lo + near_x, "beyond_lo")
         side = where(x >= 0, near_x, beyond, why="x < 0: the angle beyond pi/2")
-    steep = half_hi + let(half_lo - sp.atan(x / y_safe if inverse_y is None else x * inverse_y))
+    steep = half_hi + let(half_lo - sp.atan(x / y_safe if inverse_y is None else x * inverse_y), "steep_lo")
     return where(by_x, side, steep, why="|x| >= y: atan of y/x")
 
 
 def exp_pure(v):
     """exp of the pure quaternion (0, v): (cos|v|, v sin|v|/|v|); exact as v -> 0."""
     v = let(v)
-    s2 = let(dot(v, v))
+    s2 = let(dot(v, v), "angle2")
     small = s2 < EXP_SERIES_BELOW  # an underflowed s2 = 0 correctly picks the series
     if current_build().range == "ordinary":
         # |v| from s2 itself: it is in range (assumed), so no second sum of squares
         assume_in_range(s2)
-        s = let(sp.sqrt(guard(s2, sp.Not(small), 1)))
+        s = let(sp.sqrt(guard(s2, sp.Not(small), 1)), "angle")
     else:
-        s = let(magnitude(*guard(v, sp.Not(small), E1)))
+        s = let(magnitude(*guard(v, sp.Not(small), E1)), "angle")
     k_series, c_series = _series_sinc_cos(s2)
-    c = let(where(small, c_series, sp.cos(s), why="small angle: series, exact at 0"))
-    k = let(where(small, k_series, sp.sin(s) / s))
+    c = let(where(small, c_series, sp.cos(s), why="small angle: series, exact at 0"), "cos_angle")
+    k = let(where(small, k_series, sp.sin(s) / s), "sinc_angle")
     return quat(c, let(k * v))
 
 
@@ -171,7 +173,7 @@ def _series_sinc_cos(y):
     """(sin(a)/a, cos(a)) for a^2 = y below EXP_SERIES_BELOW: sin(a)/a by its series, and
     cos(a) = sqrt(1 - y (sin(a)/a)^2) from it (a < pi/2 there, so cos a > 0.9): one series
     instead of two, with no cancellation (1 - y k^2 > 0.9) in it or its derivatives."""
-    k = let(horner(-y, series(_sinc_coeff, EXP_SERIES_BELOW)))
+    k = let(horner(-y, series(_sinc_coeff, EXP_SERIES_BELOW)), "sinc_series")
     return k, sp.sqrt(1 - y * k * k)
 
 

@@ -115,22 +115,22 @@ def log_unit(q):
     the order kept, for unit q), and the h h^T coefficient 1/3: its next terms, 2 n^4/15 and
     n^2/45 |h|^2, are below eps/1024 there."""
     w, v = q[0], sp.Matrix(q[1:])
-    sign = let(where(w < 0, -1, 1, why="w < 0: -q, the same rotation"))
-    ws = let(sign * w)
-    n2 = let(dot(v, v))
+    sign = let(where(w < 0, -1, 1, why="w < 0: -q, the same rotation"), "sign")
+    ws = let(sign * w, "w_nonneg")
+    n2 = let(dot(v, v), "v_norm2")
     small = n2 < leading_terms_below((sp.Rational(2, 15), 2), (sp.Rational(1, 45), 2))
     # series side: w near 1 (guarded: at 180 deg w = 0 and the other side is taken)
     g = let(1 - n2 / 3)
     ws_g = guard(ws, small, 1)
     # closed side: the half angle a = atan2(n, w) in [0, pi/2]
-    n = let(sp.sqrt(guard(n2, sp.Not(small), 1)))
-    a = let(sp.atan2(n, ws))
+    n = let(sp.sqrt(guard(n2, sp.Not(small), 1)), "v_norm")
+    a = let(sp.atan2(n, ws), "half_angle")
     a_n = let(a / n)
     diag_closed = let(ws * a_n)
     a_over_n = let(where(small, g / ws_g, a_n, why="small angle: series, exact at 0"))
     diag = let(where(small, g, diag_closed))
     gamma = let(where(small, sp.Rational(1, 3), (1 - diag_closed) / (a * a)))
-    h = let(sign * a_over_n * v)
+    h = let(sign * a_over_n * v, "half_rotvec")
     return h, AxisMatrix(diag, sp.Integer(1), gamma, h, let(dot(h, h)))
 
 
@@ -144,9 +144,9 @@ def exp_half(rho, phi2=None):
     phi2 = let(dot(rho, rho)) if phi2 is None else phi2
     small = phi2 < leading_terms_below((sp.Rational(1, 120), 2), (sp.Rational(1, 24), 2), (sp.Rational(2, 15), 2))
     phi2_g = guard(phi2, sp.Not(small), 1)
-    phi = let(sp.sqrt(phi2_g))
-    k = let(where(small, 1 - phi2 / 6, sp.sin(phi) / phi, why="small angle: series, exact at 0"))
-    c = let(where(small, 1 - phi2 / 2, sp.cos(phi)))
+    phi = let(sp.sqrt(phi2_g), "phi")
+    k = let(where(small, 1 - phi2 / 6, sp.sin(phi) / phi, why="small angle: series, exact at 0"), "sinc_phi")
+    c = let(where(small, 1 - phi2 / 2, sp.cos(phi)), "cos_phi")
     kc = let(k * c)
     gamma = let(where(small, sp.Rational(2, 3), (1 - kc) / phi2_g))
     k2 = let(k * k)

@@ -137,20 +137,49 @@ def active_builder() -> Builder | None:
     return _ACTIVE[-1] if _ACTIVE else None
 
 
-def let(x):
+def let(x, name: str | None = None):
     """Name an intermediate value so later steps (and derivatives) refer to it by symbol.
 
-    Outside an entry being built it is the identity, so helpers stay usable on their own.
+    ``name`` (an identifier, e.g. "half_angle") is what the generated code calls the value,
+    beside its number: the symbol is ``_t<n>!<name>!`` (:func:`let_name` reads it back), and
+    "!" sorts below every character of a name, so the symbol sorts where ``_t<n>`` does
+    (SymPy orders a sum's terms by symbol name: the name changes no rounding).  A Matrix's
+    entries are named ``<name>_<i>``.  Outside an entry being built it is the identity, so
+    helpers stay usable on their own.
     """
+    if name is not None and not name.isidentifier():
+        raise ValueError(f"let: name must be an identifier, got {name!r}")
     if isinstance(x, sp.MatrixBase):
-        return sp.Matrix(x.rows, x.cols, [let(e) for e in x])
+        names = [None if name is None else f"{name}_{i}" for i in range(len(x))]
+        return sp.Matrix(x.rows, x.cols, [let(e, n) for e, n in zip(x, names)])
     e = sp.sympify(x)
     if not _ACTIVE or e.is_Atom:
         return e
     b = _ACTIVE[-1]
-    sym = sp.Symbol(f"_t{len(b.bindings)}", real=True)
+    sym = sp.Symbol(f"_t{len(b.bindings)}" + (f"{LET_NAME}{name}{LET_NAME}" if name else ""), real=True)
     b.bindings.append((sym, e))
     return sym
+
+
+# between a binding's number and its name: sorts below every character of a name (let)
+LET_NAME = "!"
+
+
+def let_name(sym) -> str | None:
+    """The name a binding was given (:func:`let`), also through the generator's aliases of
+    it (``<binding>!~arm3``, generator.ir.alias); None for an unnamed one or any other symbol,
+    such as one the derivation makes of it (``<binding>_d0``: a derivative is not the value
+    the name says)."""
+    parts = sym.name.split(LET_NAME)
+    if len(parts) < 3 or not parts[0].startswith("_t") or not parts[1].isidentifier() or parts[2]:
+        return None
+    return parts[1]
+
+
+def identifier(sym) -> str:
+    """A Python identifier for ``sym`` (a named binding's "!" is not one): "!" as "__",
+    which no other symbol's name has."""
+    return sym.name.replace(LET_NAME, "__")
 
 
 def current_build() -> Build:

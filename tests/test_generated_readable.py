@@ -173,3 +173,37 @@ def test_not_of_a_negated_name_prints_the_name():
     p.table = {a: "a", b: "b", x: "x"}
     p.defs = negations([Stmt(b, x > 0), Stmt(a, sp.Not(b))])
     assert p.doprint(sp.Not(a)) == "b"
+
+
+def test_temporaries_carry_the_name_of_their_let():
+    # spec/euler.py names its lets (abs_u, sin_mid, ...), spec/functions.py those of exp_pure
+    # (angle, cos_angle, ...): every target prints them after the temporary's number
+    c = re.search(r"\nvoid qs_to_euler_intrinsic_xyz\(.*?\n\}\n", (ROOT / "generated/c/quatspec.c").read_text(), re.S)
+    assert c and re.search(r"\bt\d+_abs_u\b", c.group(0)), "C: no t<n>_abs_u"
+    assert re.search(r"\bt\d+_cos_mid\b", c.group(0))
+    py = (ROOT / "generated/python/quatspec/euler.py").read_text()
+    ca = (ROOT / "generated/python/quatspec/casadi/euler.py").read_text()
+    assert re.search(r"\bt\d+_sin_mid = ", py) and re.search(r"\bt\d+_sin_mid = ", ca)
+    exp = re.search(r"\nvoid qs_exp\(.*?\n\}\n", (ROOT / "generated/c/quatspec.c").read_text(), re.S).group(0)
+    assert re.search(r"\bt\d+_cos_angle\b", exp), exp[:2000]
+
+
+def test_a_let_name_is_read_back_and_sorts_where_its_number_does():
+    import sympy as sp
+
+    from generator.ir import alias
+    from spec.vocabulary import DEFAULT_BUILD, Builder, building, let, let_name
+
+    with building(Builder(DEFAULT_BUILD)):
+        x = sp.Symbol("x", real=True)
+        named = let(x + 1, "half_angle")
+        plain = let(x + 2)
+    assert let_name(named) == "half_angle" and let_name(plain) is None
+    # an arm's alias of it is not a let name of its own
+    assert let_name(alias(plain, "arm3")) is None and let_name(alias(named, "arm3")) == "half_angle"
+    # a derivative the derivation names after it is not the value the name says
+    assert let_name(sp.Symbol(f"{named.name}_d0")) is None
+    # "_t0!half_angle!" sorts before "_t1" and "_t10" as "_t0" does
+    assert sorted(["_t10", "_t1", named.name]) == [named.name, "_t1", "_t10"]
+    with pytest.raises(ValueError, match="identifier"):
+        let(x, "not a name")

@@ -299,24 +299,24 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
   double scratch_d_q[16];
   if (d_q == NULL) d_q = scratch_d_q;
   const double t0 = exp(q_0);
-  const double t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-  const int t2 = (t1 < 0.1);
-  double t3, t4, t16, t17, t18, t19, t20, t21;
+  const double t1_angle2 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+  const int t2 = (t1_angle2 < 0.1);
+  double t3_cos_angle, t4_sinc_angle, t16, t17, t18, t19, t20, t21;
   /* small angle: series, exact at 0 */
   if (t2) {
-    const double t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
-    t3 = qs__sqrt(1.0 - t1*(t5*t5));
-    t4 = t5;
-    const double t22 = (t5*t5);
-    const double t23 = (1.0/qs__sqrt(1.0 - t1*t22));
+    const double t5_sinc_series = 1.0 - t1_angle2*(0.16666666666666666 - t1_angle2*(0.008333333333333333 - t1_angle2*(0.0001984126984126984 - t1_angle2*(2.7557319223985893e-06 - t1_angle2*(2.505210838544172e-08 - t1_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t1_angle2))))));
+    t3_cos_angle = qs__sqrt(1.0 - t1_angle2*(t5_sinc_series*t5_sinc_series));
+    t4_sinc_angle = t5_sinc_series;
+    const double t22 = (t5_sinc_series*t5_sinc_series);
+    const double t23 = (1.0/qs__sqrt(1.0 - t1_angle2*t22));
     const double t24 = (0.5)*t22*t23;
-    const double t25 = t1*t5*t23;
+    const double t25 = t1_angle2*t5_sinc_series*t23;
     const double t26 = 2.0*q[1];
-    const double t27 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1);
-    const double t28 = t1*(2.505210838544172e-08 - t27);
-    const double t29 = t1*(2.7557319223985893e-06 - t28);
-    const double t30 = t1*(0.0001984126984126984 - t29);
-    const double t31 = t1*(0.008333333333333333 - t30) - t1*(t30 - t1*(t29 - t1*(t28 - t1*(t27 - t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t27 = t1_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t1_angle2);
+    const double t28 = t1_angle2*(2.505210838544172e-08 - t27);
+    const double t29 = t1_angle2*(2.7557319223985893e-06 - t28);
+    const double t30 = t1_angle2*(0.0001984126984126984 - t29);
+    const double t31 = t1_angle2*(0.008333333333333333 - t30) - t1_angle2*(t30 - t1_angle2*(t29 - t1_angle2*(t28 - t1_angle2*(t27 - t1_angle2*((1.5294327463639633e-12)*t1_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t32 = t26*t31;
     t16 = -t26*t24 - t32*t25;
     const double t33 = 2.0*q[2];
@@ -329,33 +329,33 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
     t20 = t34;
     t21 = t36;
   } else {
-    const double t6 = hypot(hypot(q[1], q[2]), q[3]);
+    const double t6_angle = hypot(hypot(q[1], q[2]), q[3]);
     double t8, t7;
-    qs__sincos(t6, &t8, &t7);
-    t3 = t7;
-    t4 = (t8/t6);
-    const double t37 = (q[1]/t6);
+    qs__sincos(t6_angle, &t8, &t7);
+    t3_cos_angle = t7;
+    t4_sinc_angle = (t8/t6_angle);
+    const double t37 = (q[1]/t6_angle);
     t16 = -t37*t8;
-    const double t38 = (q[2]/t6);
+    const double t38 = (q[2]/t6_angle);
     t17 = -t38*t8;
-    const double t39 = (q[3]/t6);
+    const double t39 = (q[3]/t6_angle);
     t18 = -t39*t8;
-    const double t40 = (t7/t6) + ((-t8)/t6/t6);
+    const double t40 = (t7/t6_angle) + ((-t8)/t6_angle/t6_angle);
     t19 = t37*t40;
     t20 = t38*t40;
     t21 = t39*t40;
   }
-  const double t9 = t3*t0;
-  const double t10 = t4*q[1];
+  const double t9 = t3_cos_angle*t0;
+  const double t10 = t4_sinc_angle*q[1];
   const double t11 = t10*t0;
-  const double t12 = t4*q[2];
+  const double t12 = t4_sinc_angle*q[2];
   const double t13 = t12*t0;
-  const double t14 = t4*q[3];
+  const double t14 = t4_sinc_angle*q[3];
   const double t15 = t14*t0;
   const double t41 = t16*t0;
   const double t42 = t17*t0;
   const double t43 = t18*t0;
-  const double t44 = t4 + t19*q[1];
+  const double t44 = t4_sinc_angle + t19*q[1];
   const double t45 = t44*t0;
   const double t46 = t20*q[1];
   const double t47 = t46*t0;
@@ -363,7 +363,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
   const double t49 = t48*t0;
   const double t50 = t19*q[2];
   const double t51 = t50*t0;
-  const double t52 = t4 + t20*q[2];
+  const double t52 = t4_sinc_angle + t20*q[2];
   const double t53 = t52*t0;
   const double t54 = t21*q[2];
   const double t55 = t54*t0;
@@ -371,7 +371,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
   const double t57 = t56*t0;
   const double t58 = t20*q[3];
   const double t59 = t58*t0;
-  const double t60 = t4 + t21*q[3];
+  const double t60 = t4_sinc_angle + t21*q[3];
   const double t61 = t60*t0;
   d_q[0] = t9;
   d_q[1] = t41;
@@ -746,13 +746,13 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
       double t125, t29, t126, t127, t128, t129, t130, t131, t132, t133, t134, t135;
       /* small angle: series, exact at 0 */
       if (t28) {
-        const double t30 = 1.0 - t27*(0.16666666666666666 - t27*(0.008333333333333333 - t27*(0.0001984126984126984 - t27*(2.7557319223985893e-06 - t27*(2.505210838544172e-08 - t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27))))));
-        t125 = qs__sqrt(1.0 - t27*(t30*t30));
-        t29 = t30;
-        const double t136 = (t30*t30);
+        const double t30_sinc_series = 1.0 - t27*(0.16666666666666666 - t27*(0.008333333333333333 - t27*(0.0001984126984126984 - t27*(2.7557319223985893e-06 - t27*(2.505210838544172e-08 - t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27))))));
+        t125 = qs__sqrt(1.0 - t27*(t30_sinc_series*t30_sinc_series));
+        t29 = t30_sinc_series;
+        const double t136 = (t30_sinc_series*t30_sinc_series);
         const double t137 = (1.0/qs__sqrt(1.0 - t27*t136));
         const double t138 = (0.5)*t136*t137;
-        const double t139 = t27*t30*t137;
+        const double t139 = t27*t30_sinc_series*t137;
         const double t140 = t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27);
         const double t141 = t27*(2.505210838544172e-08 - t140);
         const double t142 = t27*(2.7557319223985893e-06 - t141);
@@ -1232,8 +1232,8 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
     const double t55 = t12*p[0] + t43*p[3];
     const double t56 = t13*p[2] - t14*p[1];
     const double t57 = t55 + t56;
-    const double t58 = (t51*t51) + (t54*t54) + (t57*t57);
-    const int t59 = (t58 < 0.1);
+    const double t58_angle2 = (t51*t51) + (t54*t54) + (t57*t57);
+    const int t59 = (t58_angle2 < 0.1);
     const double t169 = t160*p[0] - t101*p[3];
     const double t170 = t102*p[1] + t103*p[2];
     const double t171 = t169 - t170;
@@ -1286,25 +1286,25 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
     const double t218 = -t217;
     const double t219 = -t13;
     const double t220 = -t12;
-    double t60, t61, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236;
+    double t60_cos_angle, t61_sinc_angle, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236;
     /* small angle: series, exact at 0 */
     if (t59) {
-      const double t62 = 1.0 - t58*(0.16666666666666666 - t58*(0.008333333333333333 - t58*(0.0001984126984126984 - t58*(2.7557319223985893e-06 - t58*(2.505210838544172e-08 - t58*(1.6059043836821613e-10 - 7.647163731819816e-13*t58))))));
-      t60 = qs__sqrt(1.0 - t58*(t62*t62));
-      t61 = t62;
-      const double t237 = (t62*t62);
-      const double t238 = (1.0/qs__sqrt(1.0 - t58*t237));
+      const double t62_sinc_series = 1.0 - t58_angle2*(0.16666666666666666 - t58_angle2*(0.008333333333333333 - t58_angle2*(0.0001984126984126984 - t58_angle2*(2.7557319223985893e-06 - t58_angle2*(2.505210838544172e-08 - t58_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t58_angle2))))));
+      t60_cos_angle = qs__sqrt(1.0 - t58_angle2*(t62_sinc_series*t62_sinc_series));
+      t61_sinc_angle = t62_sinc_series;
+      const double t237 = (t62_sinc_series*t62_sinc_series);
+      const double t238 = (1.0/qs__sqrt(1.0 - t58_angle2*t237));
       const double t239 = (0.5)*t237*t238;
-      const double t240 = t58*t62*t238;
+      const double t240 = t58_angle2*t62_sinc_series*t238;
       const double t241 = 2.0*t51;
       const double t242 = 2.0*t54;
       const double t243 = 2.0*t57;
       const double t244 = t174*t241 + t177*t242 + t180*t243;
-      const double t245 = t58*(1.6059043836821613e-10 - 7.647163731819816e-13*t58);
-      const double t246 = t58*(2.505210838544172e-08 - t245);
-      const double t247 = t58*(2.7557319223985893e-06 - t246);
-      const double t248 = t58*(0.0001984126984126984 - t247);
-      const double t249 = t58*(0.008333333333333333 - t248) - t58*(t248 - t58*(t247 - t58*(t246 - t58*(t245 - t58*((1.5294327463639633e-12)*t58 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+      const double t245 = t58_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t58_angle2);
+      const double t246 = t58_angle2*(2.505210838544172e-08 - t245);
+      const double t247 = t58_angle2*(2.7557319223985893e-06 - t246);
+      const double t248 = t58_angle2*(0.0001984126984126984 - t247);
+      const double t249 = t58_angle2*(0.008333333333333333 - t248) - t58_angle2*(t248 - t58_angle2*(t247 - t58_angle2*(t246 - t58_angle2*(t245 - t58_angle2*((1.5294327463639633e-12)*t58_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
       const double t250 = t244*t249;
       t221 = -t244*t239 - t250*t240;
       const double t251 = t186*t241 + t189*t242 + t192*t243;
@@ -1337,14 +1337,14 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
       t235 = t262;
       t236 = t264;
     } else {
-      const double t63 = hypot(hypot(t51, t54), t57);
+      const double t63_angle = hypot(hypot(t51, t54), t57);
       double t265, t65;
-      qs__sincos(t63, &t265, &t65);
-      t60 = t65;
-      t61 = (t265/t63);
-      const double t266 = (t51/t63);
-      const double t267 = (t54/t63);
-      const double t268 = (t57/t63);
+      qs__sincos(t63_angle, &t265, &t65);
+      t60_cos_angle = t65;
+      t61_sinc_angle = (t265/t63_angle);
+      const double t266 = (t51/t63_angle);
+      const double t267 = (t54/t63_angle);
+      const double t268 = (t57/t63_angle);
       const double t269 = t174*t266 + t177*t267 + t180*t268;
       t221 = -t269*t265;
       const double t270 = t186*t266 + t189*t267 + t192*t268;
@@ -1353,7 +1353,7 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
       t223 = -t271*t265;
       const double t272 = t210*t266 + t213*t267 + t216*t268;
       t224 = -t272*t265;
-      const double t273 = (t65/t63) + ((-t265)/t63/t63);
+      const double t273 = (t65/t63_angle) + ((-t265)/t63_angle/t63_angle);
       t225 = t269*t273;
       t226 = t270*t273;
       t227 = t271*t273;
@@ -1371,71 +1371,71 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
       t235 = t276*t273;
       t236 = t277*t273;
     }
-    const double t278 = t60*t48;
+    const double t278 = t60_cos_angle*t48;
     t7 = t278;
-    const double t66 = t51*t61;
+    const double t66 = t51*t61_sinc_angle;
     const double t279 = t66*t48;
     t8 = t279;
-    const double t67 = t54*t61;
+    const double t67 = t54*t61_sinc_angle;
     const double t280 = t67*t48;
     t9 = t280;
-    const double t68 = t57*t61;
+    const double t68 = t57*t61_sinc_angle;
     const double t281 = t68*t48;
     t10 = t281;
     t69 = t171*t278 + t221*t48;
     t70 = t183*t278 + t222*t48;
     t71 = t195*t278 + t223*t48;
     t72 = t207*t278 + t224*t48;
-    const double t282 = t51*t225 + t174*t61;
+    const double t282 = t51*t225 + t174*t61_sinc_angle;
     t73 = t171*t279 + t282*t48;
-    const double t283 = t51*t226 + t186*t61;
+    const double t283 = t51*t226 + t186*t61_sinc_angle;
     t74 = t183*t279 + t283*t48;
-    const double t284 = t51*t227 + t198*t61;
+    const double t284 = t51*t227 + t198*t61_sinc_angle;
     t75 = t195*t279 + t284*t48;
-    const double t285 = t51*t228 + t210*t61;
+    const double t285 = t51*t228 + t210*t61_sinc_angle;
     t76 = t207*t279 + t285*t48;
-    const double t286 = t54*t225 + t177*t61;
+    const double t286 = t54*t225 + t177*t61_sinc_angle;
     t77 = t171*t280 + t286*t48;
-    const double t287 = t54*t226 + t189*t61;
+    const double t287 = t54*t226 + t189*t61_sinc_angle;
     t78 = t183*t280 + t287*t48;
-    const double t288 = t54*t227 + t201*t61;
+    const double t288 = t54*t227 + t201*t61_sinc_angle;
     t79 = t195*t280 + t288*t48;
-    const double t289 = t54*t228 + t213*t61;
+    const double t289 = t54*t228 + t213*t61_sinc_angle;
     t80 = t207*t280 + t289*t48;
-    const double t290 = t57*t225 + t180*t61;
+    const double t290 = t57*t225 + t180*t61_sinc_angle;
     t81 = t171*t281 + t290*t48;
-    const double t291 = t57*t226 + t192*t61;
+    const double t291 = t57*t226 + t192*t61_sinc_angle;
     t82 = t183*t281 + t291*t48;
-    const double t292 = t57*t227 + t204*t61;
+    const double t292 = t57*t227 + t204*t61_sinc_angle;
     t83 = t195*t281 + t292*t48;
-    const double t293 = t57*t228 + t216*t61;
+    const double t293 = t57*t228 + t216*t61_sinc_angle;
     t84 = t207*t281 + t293*t48;
     t85 = t43*t278 + t229*t48;
     t86 = t219*t278 + t230*t48;
     t87 = t217*t278 + t231*t48;
     t88 = t220*t278 + t232*t48;
-    const double t294 = t13*t61;
+    const double t294 = t13*t61_sinc_angle;
     const double t295 = t51*t233 + t294;
     t89 = t43*t279 + t295*t48;
-    const double t296 = t43*t61;
+    const double t296 = t43*t61_sinc_angle;
     const double t297 = t51*t234 + t296;
     t90 = t219*t279 + t297*t48;
-    const double t298 = t220*t61 + t51*t235;
+    const double t298 = t220*t61_sinc_angle + t51*t235;
     t91 = t217*t279 + t298*t48;
-    const double t299 = t14*t61 + t51*t236;
+    const double t299 = t14*t61_sinc_angle + t51*t236;
     t92 = t220*t279 + t299*t48;
-    const double t300 = t54*t233 + t218*t61;
+    const double t300 = t54*t233 + t218*t61_sinc_angle;
     t93 = t43*t280 + t300*t48;
-    const double t301 = t12*t61;
+    const double t301 = t12*t61_sinc_angle;
     const double t302 = t54*t234 + t301;
     t94 = t219*t280 + t302*t48;
     const double t303 = t54*t235 + t296;
     t95 = t217*t280 + t303*t48;
-    const double t304 = t54*t236 + t219*t61;
+    const double t304 = t54*t236 + t219*t61_sinc_angle;
     t96 = t220*t280 + t304*t48;
     const double t305 = t57*t233 + t301;
     t97 = t43*t281 + t305*t48;
-    const double t306 = t217*t61 + t57*t234;
+    const double t306 = t217*t61_sinc_angle + t57*t234;
     t98 = t219*t281 + t306*t48;
     const double t307 = t57*t235 + t294;
     t99 = t217*t281 + t307*t48;
@@ -1624,13 +1624,13 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
       double t146, t41, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156;
       /* small angle: series, exact at 0 */
       if (t40) {
-        const double t42 = 1.0 - t39*(0.16666666666666666 - t39*(0.008333333333333333 - t39*(0.0001984126984126984 - t39*(2.7557319223985893e-06 - t39*(2.505210838544172e-08 - t39*(1.6059043836821613e-10 - 7.647163731819816e-13*t39))))));
-        t146 = qs__sqrt(1.0 - t39*(t42*t42));
-        t41 = t42;
-        const double t157 = (t42*t42);
+        const double t42_sinc_series = 1.0 - t39*(0.16666666666666666 - t39*(0.008333333333333333 - t39*(0.0001984126984126984 - t39*(2.7557319223985893e-06 - t39*(2.505210838544172e-08 - t39*(1.6059043836821613e-10 - 7.647163731819816e-13*t39))))));
+        t146 = qs__sqrt(1.0 - t39*(t42_sinc_series*t42_sinc_series));
+        t41 = t42_sinc_series;
+        const double t157 = (t42_sinc_series*t42_sinc_series);
         const double t158 = (1.0/qs__sqrt(1.0 - t39*t157));
         const double t159 = (0.5)*t157*t158;
-        const double t160 = t39*t42*t158;
+        const double t160 = t39*t42_sinc_series*t158;
         const double t161 = t39*(1.6059043836821613e-10 - 7.647163731819816e-13*t39);
         const double t162 = t39*(2.505210838544172e-08 - t161);
         const double t163 = t39*(2.7557319223985893e-06 - t162);
@@ -2156,13 +2156,13 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
       double t151, t46, t152, t153, t154, t155, t156, t157, t158, t159, t160, t161;
       /* small angle: series, exact at 0 */
       if (t45) {
-        const double t47 = 1.0 - t44*(0.16666666666666666 - t44*(0.008333333333333333 - t44*(0.0001984126984126984 - t44*(2.7557319223985893e-06 - t44*(2.505210838544172e-08 - t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44))))));
-        t151 = qs__sqrt(1.0 - t44*(t47*t47));
-        t46 = t47;
-        const double t162 = (t47*t47);
+        const double t47_sinc_series = 1.0 - t44*(0.16666666666666666 - t44*(0.008333333333333333 - t44*(0.0001984126984126984 - t44*(2.7557319223985893e-06 - t44*(2.505210838544172e-08 - t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44))))));
+        t151 = qs__sqrt(1.0 - t44*(t47_sinc_series*t47_sinc_series));
+        t46 = t47_sinc_series;
+        const double t162 = (t47_sinc_series*t47_sinc_series);
         const double t163 = (1.0/qs__sqrt(1.0 - t44*t162));
         const double t164 = (0.5)*t162*t163;
-        const double t165 = t44*t47*t163;
+        const double t165 = t44*t47_sinc_series*t163;
         const double t166 = t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44);
         const double t167 = t44*(2.505210838544172e-08 - t166);
         const double t168 = t44*(2.7557319223985893e-06 - t167);
@@ -2844,13 +2844,13 @@ static void qs__slerp_shortest_with_tangent_jacobians_full(const double q0[4], c
       double t295, t46, t296, t297, t298, t299, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309;
       /* small angle: series, exact at 0 */
       if (t45) {
-        const double t47 = 1.0 - t44*(0.16666666666666666 - t44*(0.008333333333333333 - t44*(0.0001984126984126984 - t44*(2.7557319223985893e-06 - t44*(2.505210838544172e-08 - t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44))))));
-        t295 = qs__sqrt(1.0 - t44*(t47*t47));
-        t46 = t47;
-        const double t310 = (t47*t47);
+        const double t47_sinc_series = 1.0 - t44*(0.16666666666666666 - t44*(0.008333333333333333 - t44*(0.0001984126984126984 - t44*(2.7557319223985893e-06 - t44*(2.505210838544172e-08 - t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44))))));
+        t295 = qs__sqrt(1.0 - t44*(t47_sinc_series*t47_sinc_series));
+        t46 = t47_sinc_series;
+        const double t310 = (t47_sinc_series*t47_sinc_series);
         const double t311 = (1.0/qs__sqrt(1.0 - t44*t310));
         const double t312 = (0.5)*t310*t311;
-        const double t313 = t44*t47*t311;
+        const double t313 = t44*t47_sinc_series*t311;
         const double t314 = t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44);
         const double t315 = t44*(2.505210838544172e-08 - t314);
         const double t316 = t44*(2.7557319223985893e-06 - t315);
@@ -3267,28 +3267,28 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  const int t5 = (t4 < 0.1);
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  const int t5 = (t4_angle2 < 0.1);
   const double t23 = (0.5)*omega_0;
   const double t24 = (0.5)*omega_1;
   const double t25 = (0.5)*omega_2;
-  double t6, t7, t26, t27, t28, t29, t30, t31, t32, t33;
+  double t6_cos_angle, t7_sinc_angle, t26, t27, t28, t29, t30, t31, t32, t33;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
-    const double t34 = (t8*t8);
-    const double t35 = (1.0/qs__sqrt(1.0 - t4*t34));
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const double t34 = (t8_sinc_series*t8_sinc_series);
+    const double t35 = (1.0/qs__sqrt(1.0 - t4_angle2*t34));
     const double t36 = (0.5)*t34*t35;
-    const double t37 = t4*t8*t35;
+    const double t37 = t4_angle2*t8_sinc_series*t35;
     const double t38 = 2.0*t1;
     const double t39 = t0*t38;
-    const double t40 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t41 = t4*(2.505210838544172e-08 - t40);
-    const double t42 = t4*(2.7557319223985893e-06 - t41);
-    const double t43 = t4*(0.0001984126984126984 - t42);
-    const double t44 = t4*(0.008333333333333333 - t43) - t4*(t43 - t4*(t42 - t4*(t41 - t4*(t40 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t40 = t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2);
+    const double t41 = t4_angle2*(2.505210838544172e-08 - t40);
+    const double t42 = t4_angle2*(2.7557319223985893e-06 - t41);
+    const double t43 = t4_angle2*(0.0001984126984126984 - t42);
+    const double t44 = t4_angle2*(0.008333333333333333 - t43) - t4_angle2*(t43 - t4_angle2*(t42 - t4_angle2*(t41 - t4_angle2*(t40 - t4_angle2*((1.5294327463639633e-12)*t4_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t45 = t39*t44;
     t26 = -t39*t36 - t45*t37;
     t27 = t45;
@@ -3307,21 +3307,21 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
     t32 = -t52*t36 - t53*t37;
     t33 = t53;
   } else {
-    const double t9 = hypot(hypot(t1, t2), t3);
+    const double t9_angle = hypot(hypot(t1, t2), t3);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const double t54 = (t1/t9);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const double t54 = (t1/t9_angle);
     const double t55 = t0*t54;
     t26 = -t55*t11;
-    const double t56 = (t10/t9) + ((-t11)/t9/t9);
+    const double t56 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t27 = t55*t56;
-    const double t57 = (t2/t9);
+    const double t57 = (t2/t9_angle);
     const double t58 = t0*t57;
     t28 = -t58*t11;
     t29 = t58*t56;
-    const double t59 = (t3/t9);
+    const double t59 = (t3/t9_angle);
     const double t60 = t0*t59;
     t30 = -t60*t11;
     t31 = t60*t56;
@@ -3329,20 +3329,20 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
     t32 = -t61*t11;
     t33 = t61*t56;
   }
-  const double t12 = t7*t3;
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
+  const double t12 = t7_sinc_angle*t3;
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
   if (d_q != NULL) {
     const double t62 = -t12;
     const double t63 = -t15;
-    const double t64 = -t6;
+    const double t64 = -t6_cos_angle;
     const double t65 = -t14;
-    d_q[0] = t6;
+    d_q[0] = t6_cos_angle;
     d_q[1] = -t14;
     d_q[2] = -t15;
     d_q[3] = t62;
     d_q[4] = t14;
-    d_q[5] = t6;
+    d_q[5] = t6_cos_angle;
     d_q[6] = t12;
     d_q[7] = t63;
     d_q[8] = t15;
@@ -3352,20 +3352,20 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
     d_q[12] = t12;
     d_q[13] = t15;
     d_q[14] = t65;
-    d_q[15] = t6;
+    d_q[15] = t6_cos_angle;
   }
   if (d_omega != NULL) {
     const double t66 = t27*t3;
     const double t67 = t26*q[0] - t66*q[3];
-    const double t68 = t1*t27 + t0*t7;
+    const double t68 = t1*t27 + t0*t7_sinc_angle;
     const double t69 = t2*t27;
     const double t70 = t68*q[1] + t69*q[2];
     const double t71 = t29*t3;
     const double t72 = t28*q[0] - t71*q[3];
     const double t73 = t1*t29;
-    const double t74 = t2*t29 + t7*t0;
+    const double t74 = t2*t29 + t7_sinc_angle*t0;
     const double t75 = t73*q[1] + t74*q[2];
-    const double t76 = t7*t0 + t31*t3;
+    const double t76 = t7_sinc_angle*t0 + t31*t3;
     const double t77 = t30*q[0] - t76*q[3];
     const double t78 = t1*t31;
     const double t79 = t2*t31;
@@ -3402,10 +3402,10 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
     d_omega[11] = t97 + t98;
   }
   if (d_dt != NULL) {
-    const double t99 = t7*t25 + t33*t3;
+    const double t99 = t7_sinc_angle*t25 + t33*t3;
     const double t100 = t32*q[0] - t99*q[3];
-    const double t101 = t1*t33 + t23*t7;
-    const double t102 = t2*t33 + t7*t24;
+    const double t101 = t1*t33 + t23*t7_sinc_angle;
+    const double t102 = t2*t33 + t7_sinc_angle*t24;
     const double t103 = t101*q[1] + t102*q[2];
     const double t104 = t101*q[0] - t102*q[3];
     const double t105 = t99*q[2] + t32*q[1];
@@ -3419,7 +3419,7 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
     d_dt[3] = t108 + t109;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t6, t14};
+  const qs__v2d out_v0 = (qs__v2d){t6_cos_angle, t14};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_0};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t12, t15};
@@ -3429,7 +3429,7 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
   const qs__v2d out_v7 = (qs__v2d){t14, t12};
   const qs__v2d out_v8 = (qs__v2d){q_1, q_2};
   const qs__v2d out_v9 = out_v7 * out_v8;
-  const qs__v2d out_v10 = (qs__v2d){t15, t6};
+  const qs__v2d out_v10 = (qs__v2d){t15, t6_cos_angle};
   const qs__v2d out_v11 = (qs__v2d){q_2, q_1};
   const qs__v2d out_v12 = out_v10 * out_v11;
   const qs__v2d out_v13 = out_v9 + out_v12;
@@ -3450,13 +3450,13 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v27);
 #else
-  const double t13 = t6*q_0 - t12*q_3;
+  const double t13 = t6_cos_angle*q_0 - t12*q_3;
   const double t16 = t14*q_1 + t15*q_2;
   const double t17 = t14*q_0 - t15*q_3;
-  const double t18 = t12*q_2 + t6*q_1;
+  const double t18 = t12*q_2 + t6_cos_angle*q_1;
   const double t19 = t14*q_3 + t15*q_0;
-  const double t20 = t12*q_1 - t6*q_2;
-  const double t21 = t12*q_0 + t6*q_3;
+  const double t20 = t12*q_1 - t6_cos_angle*q_2;
+  const double t21 = t12*q_0 + t6_cos_angle*q_3;
   const double t22 = t15*q_1 - t14*q_2;
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -3479,27 +3479,27 @@ static void qs__integrate_body_with_tangent_jacobians_full(const double q[4], co
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  const int t5 = (t4 < 0.1);
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  const int t5 = (t4_angle2 < 0.1);
   const double t23 = (0.5)*omega_0;
   const double t24 = (0.5)*omega_1;
   const double t25 = (0.5)*omega_2;
-  double t6, t7, t26, t27, t28, t29, t30, t31, t32, t33;
+  double t6_cos_angle, t7_sinc_angle, t26, t27, t28, t29, t30, t31, t32, t33;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
-    const double t34 = (t8*t8);
-    const double t35 = (1.0/qs__sqrt(1.0 - t4*t34));
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const double t34 = (t8_sinc_series*t8_sinc_series);
+    const double t35 = (1.0/qs__sqrt(1.0 - t4_angle2*t34));
     const double t36 = (0.5)*t34*t35;
-    const double t37 = t4*t8*t35;
+    const double t37 = t4_angle2*t8_sinc_series*t35;
     const double t38 = t1*dt;
-    const double t39 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t40 = t4*(2.505210838544172e-08 - t39);
-    const double t41 = t4*(2.7557319223985893e-06 - t40);
-    const double t42 = t4*(0.0001984126984126984 - t41);
-    const double t43 = t4*(0.008333333333333333 - t42) - t4*(t42 - t4*(t41 - t4*(t40 - t4*(t39 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t39 = t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2);
+    const double t40 = t4_angle2*(2.505210838544172e-08 - t39);
+    const double t41 = t4_angle2*(2.7557319223985893e-06 - t40);
+    const double t42 = t4_angle2*(0.0001984126984126984 - t41);
+    const double t43 = t4_angle2*(0.008333333333333333 - t42) - t4_angle2*(t42 - t4_angle2*(t41 - t4_angle2*(t40 - t4_angle2*(t39 - t4_angle2*((1.5294327463639633e-12)*t4_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t44 = t38*t43;
     t26 = -t38*t36 - t44*t37;
     t27 = t44;
@@ -3516,21 +3516,21 @@ static void qs__integrate_body_with_tangent_jacobians_full(const double q[4], co
     t32 = -t49*t36 - t50*t37;
     t33 = t50;
   } else {
-    const double t9 = hypot(hypot(t1, t2), t3);
+    const double t9_angle = hypot(hypot(t1, t2), t3);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const double t51 = (t1/t9);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const double t51 = (t1/t9_angle);
     const double t52 = t0*t51;
     t26 = -t52*t11;
-    const double t53 = (t10/t9) + ((-t11)/t9/t9);
+    const double t53 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t27 = t52*t53;
-    const double t54 = (t2/t9);
+    const double t54 = (t2/t9_angle);
     const double t55 = t0*t54;
     t28 = -t55*t11;
     t29 = t55*t53;
-    const double t56 = (t3/t9);
+    const double t56 = (t3/t9_angle);
     const double t57 = t0*t56;
     t30 = -t57*t11;
     t31 = t57*t53;
@@ -3538,22 +3538,22 @@ static void qs__integrate_body_with_tangent_jacobians_full(const double q[4], co
     t32 = -t58*t11;
     t33 = t58*t53;
   }
-  const double t12 = t7*t3;
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
+  const double t12 = t7_sinc_angle*t3;
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
   const double t64 = 2.0*t15;
   const double t66 = 2.0*t12;
-  const double t70 = 2.0*t6;
+  const double t70 = 2.0*t6_cos_angle;
   const double t73 = 2.0*t14;
   if (d_q != NULL) {
-    const double t59 = (t6*t6);
+    const double t59 = (t6_cos_angle*t6_cos_angle);
     const double t60 = (t12*t12);
     const double t61 = (t14*t14);
     const double t62 = (t15*t15);
     const double t63 = t61 - t62;
     const double t65 = t14*t64;
-    const double t67 = t6*t66;
-    const double t68 = t6*t64;
+    const double t67 = t6_cos_angle*t66;
+    const double t68 = t6_cos_angle*t64;
     const double t69 = t14*t66;
     const double t71 = t14*t70;
     const double t72 = t12*t64;
@@ -3568,7 +3568,7 @@ static void qs__integrate_body_with_tangent_jacobians_full(const double q[4], co
     d_q[8] = t59 + t60 - t61 - t62;
   }
   if (d_omega != NULL) {
-    const double t74 = (0.5)*t7*dt;
+    const double t74 = (0.5)*t7_sinc_angle*dt;
     const double t75 = t1*t27 + t74;
     const double t76 = t2*t27;
     const double t77 = t27*t3;
@@ -3589,15 +3589,15 @@ static void qs__integrate_body_with_tangent_jacobians_full(const double q[4], co
     d_omega[8] = t81*t64 + t83*t70 - t82*t73 - t30*t66;
   }
   if (d_dt != NULL) {
-    const double t84 = t1*t33 + t7*t23;
-    const double t85 = t2*t33 + t7*t24;
-    const double t86 = t7*t25 + t33*t3;
+    const double t84 = t1*t33 + t7_sinc_angle*t23;
+    const double t85 = t2*t33 + t7_sinc_angle*t24;
+    const double t86 = t7_sinc_angle*t25 + t33*t3;
     d_dt[0] = t84*t70 + t85*t66 - t86*t64 - t32*t73;
     d_dt[1] = t85*t70 + t86*t73 - t84*t66 - t32*t64;
     d_dt[2] = t84*t64 + t86*t70 - t85*t73 - t32*t66;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t6, t14};
+  const qs__v2d out_v0 = (qs__v2d){t6_cos_angle, t14};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_0};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t12, t15};
@@ -3607,7 +3607,7 @@ static void qs__integrate_body_with_tangent_jacobians_full(const double q[4], co
   const qs__v2d out_v7 = (qs__v2d){t14, t12};
   const qs__v2d out_v8 = (qs__v2d){q_1, q_2};
   const qs__v2d out_v9 = out_v7 * out_v8;
-  const qs__v2d out_v10 = (qs__v2d){t15, t6};
+  const qs__v2d out_v10 = (qs__v2d){t15, t6_cos_angle};
   const qs__v2d out_v11 = (qs__v2d){q_2, q_1};
   const qs__v2d out_v12 = out_v10 * out_v11;
   const qs__v2d out_v13 = out_v9 + out_v12;
@@ -3628,13 +3628,13 @@ static void qs__integrate_body_with_tangent_jacobians_full(const double q[4], co
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v27);
 #else
-  const double t13 = t6*q_0 - t12*q_3;
+  const double t13 = t6_cos_angle*q_0 - t12*q_3;
   const double t16 = t14*q_1 + t15*q_2;
   const double t17 = t14*q_0 - t15*q_3;
-  const double t18 = t12*q_2 + t6*q_1;
+  const double t18 = t12*q_2 + t6_cos_angle*q_1;
   const double t19 = t14*q_3 + t15*q_0;
-  const double t20 = t12*q_1 - t6*q_2;
-  const double t21 = t12*q_0 + t6*q_3;
+  const double t20 = t12*q_1 - t6_cos_angle*q_2;
+  const double t21 = t12*q_0 + t6_cos_angle*q_3;
   const double t22 = t15*q_1 - t14*q_2;
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -3657,28 +3657,28 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  const int t5 = (t4 < 0.1);
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  const int t5 = (t4_angle2 < 0.1);
   const double t23 = (0.5)*omega_0;
   const double t24 = (0.5)*omega_1;
   const double t25 = (0.5)*omega_2;
-  double t6, t7, t26, t27, t28, t29, t30, t31, t32, t33;
+  double t6_cos_angle, t7_sinc_angle, t26, t27, t28, t29, t30, t31, t32, t33;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
-    const double t34 = (t8*t8);
-    const double t35 = (1.0/qs__sqrt(1.0 - t4*t34));
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const double t34 = (t8_sinc_series*t8_sinc_series);
+    const double t35 = (1.0/qs__sqrt(1.0 - t4_angle2*t34));
     const double t36 = (0.5)*t34*t35;
-    const double t37 = t4*t8*t35;
+    const double t37 = t4_angle2*t8_sinc_series*t35;
     const double t38 = 2.0*t1;
     const double t39 = t0*t38;
-    const double t40 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t41 = t4*(2.505210838544172e-08 - t40);
-    const double t42 = t4*(2.7557319223985893e-06 - t41);
-    const double t43 = t4*(0.0001984126984126984 - t42);
-    const double t44 = t4*(0.008333333333333333 - t43) - t4*(t43 - t4*(t42 - t4*(t41 - t4*(t40 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t40 = t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2);
+    const double t41 = t4_angle2*(2.505210838544172e-08 - t40);
+    const double t42 = t4_angle2*(2.7557319223985893e-06 - t41);
+    const double t43 = t4_angle2*(0.0001984126984126984 - t42);
+    const double t44 = t4_angle2*(0.008333333333333333 - t43) - t4_angle2*(t43 - t4_angle2*(t42 - t4_angle2*(t41 - t4_angle2*(t40 - t4_angle2*((1.5294327463639633e-12)*t4_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t45 = t39*t44;
     t26 = -t39*t36 - t45*t37;
     t27 = t45;
@@ -3697,21 +3697,21 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
     t32 = -t52*t36 - t53*t37;
     t33 = t53;
   } else {
-    const double t9 = hypot(hypot(t1, t2), t3);
+    const double t9_angle = hypot(hypot(t1, t2), t3);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const double t54 = (t1/t9);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const double t54 = (t1/t9_angle);
     const double t55 = t0*t54;
     t26 = -t55*t11;
-    const double t56 = (t10/t9) + ((-t11)/t9/t9);
+    const double t56 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t27 = t55*t56;
-    const double t57 = (t2/t9);
+    const double t57 = (t2/t9_angle);
     const double t58 = t0*t57;
     t28 = -t58*t11;
     t29 = t58*t56;
-    const double t59 = (t3/t9);
+    const double t59 = (t3/t9_angle);
     const double t60 = t0*t59;
     t30 = -t60*t11;
     t31 = t60*t56;
@@ -3719,43 +3719,43 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
     t32 = -t61*t11;
     t33 = t61*t56;
   }
-  const double t12 = t7*t3;
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
+  const double t12 = t7_sinc_angle*t3;
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
   if (d_q != NULL) {
     const double t62 = -t12;
     const double t63 = -t12;
     const double t64 = -t15;
     const double t65 = -t15;
-    d_q[0] = t6;
+    d_q[0] = t6_cos_angle;
     d_q[1] = -t14;
     d_q[2] = -t15;
     d_q[3] = t62;
     d_q[4] = t14;
-    d_q[5] = t6;
+    d_q[5] = t6_cos_angle;
     d_q[6] = t63;
     d_q[7] = t15;
     d_q[8] = -t64;
     d_q[9] = t12;
-    d_q[10] = t6;
+    d_q[10] = t6_cos_angle;
     d_q[11] = -t14;
     d_q[12] = t12;
     d_q[13] = t65;
     d_q[14] = t14;
-    d_q[15] = t6;
+    d_q[15] = t6_cos_angle;
   }
   if (d_omega != NULL) {
     const double t66 = t27*t3;
     const double t67 = t26*q[0] - t66*q[3];
-    const double t68 = t1*t27 + t0*t7;
+    const double t68 = t1*t27 + t0*t7_sinc_angle;
     const double t69 = t2*t27;
     const double t70 = t68*q[1] + t69*q[2];
     const double t71 = t29*t3;
     const double t72 = t28*q[0] - t71*q[3];
     const double t73 = t1*t29;
-    const double t74 = t2*t29 + t7*t0;
+    const double t74 = t2*t29 + t7_sinc_angle*t0;
     const double t75 = t73*q[1] + t74*q[2];
-    const double t76 = t7*t0 + t31*t3;
+    const double t76 = t7_sinc_angle*t0 + t31*t3;
     const double t77 = t30*q[0] - t76*q[3];
     const double t78 = t1*t31;
     const double t79 = t2*t31;
@@ -3796,7 +3796,7 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
     const qs__v2d d_dt_v0 = (qs__v2d){t32, t32};
     const qs__v2d d_dt_v1 = (qs__v2d){q[0], q[1]};
     const qs__v2d d_dt_v2 = d_dt_v0 * d_dt_v1;
-    const double d_dt_s3 = t7 * t25;
+    const double d_dt_s3 = t7_sinc_angle * t25;
     const double d_dt_s4 = t33 * t3;
     const double d_dt_s5 = d_dt_s3 + d_dt_s4;
     const qs__v2d d_dt_v6 = (qs__v2d){d_dt_s5, d_dt_s5};
@@ -3804,13 +3804,13 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
     const qs__v2d d_dt_v8 = d_dt_v6 * d_dt_v7;
     const qs__v2d d_dt_v9 = d_dt_v2 - d_dt_v8;
     const double d_dt_s10 = t1 * t33;
-    const double d_dt_s11 = t23 * t7;
+    const double d_dt_s11 = t23 * t7_sinc_angle;
     const double d_dt_s12 = d_dt_s10 + d_dt_s11;
     const qs__v2d d_dt_v13 = (qs__v2d){d_dt_s12, d_dt_s12};
     const qs__v2d d_dt_v14 = (qs__v2d){q[1], q[0]};
     const qs__v2d d_dt_v15 = d_dt_v13 * d_dt_v14;
     const double d_dt_s16 = t2 * t33;
-    const double d_dt_s17 = t7 * t24;
+    const double d_dt_s17 = t7_sinc_angle * t24;
     const double d_dt_s18 = d_dt_s16 + d_dt_s17;
     const qs__v2d d_dt_v19 = (qs__v2d){d_dt_s18, d_dt_s18};
     const qs__v2d d_dt_v20 = (qs__v2d){q[2], q[3]};
@@ -3829,10 +3829,10 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
     qs__store2(d_dt + 0, d_dt_v24);
     qs__store2(d_dt + 2, d_dt_v32);
 #else
-    const double t99 = t7*t25 + t33*t3;
+    const double t99 = t7_sinc_angle*t25 + t33*t3;
     const double t100 = t32*q[0] - t99*q[3];
-    const double t101 = t1*t33 + t23*t7;
-    const double t102 = t2*t33 + t7*t24;
+    const double t101 = t1*t33 + t23*t7_sinc_angle;
+    const double t102 = t2*t33 + t7_sinc_angle*t24;
     const double t103 = t101*q[1] + t102*q[2];
     const double t104 = t32*q[1] - t99*q[2];
     const double t105 = t101*q[0] + t102*q[3];
@@ -3847,7 +3847,7 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
 #endif
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t6, t6};
+  const qs__v2d out_v0 = (qs__v2d){t6_cos_angle, t6_cos_angle};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_1};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t12, t12};
@@ -3874,13 +3874,13 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v23);
 #else
-  const double t13 = t6*q_0 - t12*q_3;
+  const double t13 = t6_cos_angle*q_0 - t12*q_3;
   const double t16 = t14*q_1 + t15*q_2;
-  const double t17 = t6*q_1 - t12*q_2;
+  const double t17 = t6_cos_angle*q_1 - t12*q_2;
   const double t18 = t14*q_0 + t15*q_3;
-  const double t19 = t12*q_1 + t6*q_2;
+  const double t19 = t12*q_1 + t6_cos_angle*q_2;
   const double t20 = t14*q_3 - t15*q_0;
-  const double t21 = t12*q_0 + t6*q_3;
+  const double t21 = t12*q_0 + t6_cos_angle*q_3;
   const double t22 = t14*q_2 - t15*q_1;
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -3903,8 +3903,8 @@ static void qs__integrate_world_with_tangent_jacobians_full(const double q[4], c
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  const int t5 = (t4 < 0.1);
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  const int t5 = (t4_angle2 < 0.1);
   const double t23 = 2.0*q_0;
   const double t24 = t23*q_2;
   const double t25 = 2.0*q_1;
@@ -3931,22 +3931,22 @@ static void qs__integrate_world_with_tangent_jacobians_full(const double q[4], c
   const double t46 = (0.5)*omega_0;
   const double t47 = (0.5)*omega_1;
   const double t48 = (0.5)*omega_2;
-  double t6, t7, t49, t50, t51, t52, t53, t54, t55, t56;
+  double t6_cos_angle, t7_sinc_angle, t49, t50, t51, t52, t53, t54, t55, t56;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
-    const double t57 = (t8*t8);
-    const double t58 = (1.0/qs__sqrt(1.0 - t4*t57));
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const double t57 = (t8_sinc_series*t8_sinc_series);
+    const double t58 = (1.0/qs__sqrt(1.0 - t4_angle2*t57));
     const double t59 = (0.5)*t57*t58;
-    const double t60 = t4*t8*t58;
+    const double t60 = t4_angle2*t8_sinc_series*t58;
     const double t61 = t1*dt;
-    const double t62 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t63 = t4*(2.505210838544172e-08 - t62);
-    const double t64 = t4*(2.7557319223985893e-06 - t63);
-    const double t65 = t4*(0.0001984126984126984 - t64);
-    const double t66 = t4*(0.008333333333333333 - t65) - t4*(t65 - t4*(t64 - t4*(t63 - t4*(t62 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t62 = t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2);
+    const double t63 = t4_angle2*(2.505210838544172e-08 - t62);
+    const double t64 = t4_angle2*(2.7557319223985893e-06 - t63);
+    const double t65 = t4_angle2*(0.0001984126984126984 - t64);
+    const double t66 = t4_angle2*(0.008333333333333333 - t65) - t4_angle2*(t65 - t4_angle2*(t64 - t4_angle2*(t63 - t4_angle2*(t62 - t4_angle2*((1.5294327463639633e-12)*t4_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t67 = t61*t66;
     t49 = -t61*t59 - t67*t60;
     t50 = t67;
@@ -3963,21 +3963,21 @@ static void qs__integrate_world_with_tangent_jacobians_full(const double q[4], c
     t55 = -t72*t59 - t73*t60;
     t56 = t73;
   } else {
-    const double t9 = hypot(hypot(t1, t2), t3);
+    const double t9_angle = hypot(hypot(t1, t2), t3);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const double t74 = (t1/t9);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const double t74 = (t1/t9_angle);
     const double t75 = t0*t74;
     t49 = -t75*t11;
-    const double t76 = (t10/t9) + ((-t11)/t9/t9);
+    const double t76 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t50 = t75*t76;
-    const double t77 = (t2/t9);
+    const double t77 = (t2/t9_angle);
     const double t78 = t0*t77;
     t51 = -t78*t11;
     t52 = t78*t76;
-    const double t79 = (t3/t9);
+    const double t79 = (t3/t9_angle);
     const double t80 = t0*t79;
     t53 = -t80*t11;
     t54 = t80*t76;
@@ -3985,13 +3985,13 @@ static void qs__integrate_world_with_tangent_jacobians_full(const double q[4], c
     t55 = -t81*t11;
     t56 = t81*t76;
   }
-  const double t12 = t7*t3;
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
+  const double t12 = t7_sinc_angle*t3;
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
   const double t82 = 2.0*t14;
   const double t83 = 2.0*t12;
   const double t90 = 2.0*t15;
-  const double t91 = 2.0*t6;
+  const double t91 = 2.0*t6_cos_angle;
   if (d_q != NULL) {
 #if QS__V2D
     const qs__v2d d_q_v0 = (qs__v2d){1.0, 0.0};
@@ -4016,26 +4016,26 @@ static void qs__integrate_world_with_tangent_jacobians_full(const double q[4], c
   if (d_omega != NULL) {
     const double t84 = t2*t50;
     const double t85 = t50*t3;
-    const double t86 = (0.5)*t7*dt;
+    const double t86 = (0.5)*t7_sinc_angle*dt;
     const double t87 = t1*t50 + t86;
     const double t88 = 2.0*t87;
-    const double t89 = t15*t88 + 2.0*t85*t6 - t84*t82 - t49*t83;
+    const double t89 = t15*t88 + 2.0*t85*t6_cos_angle - t84*t82 - t49*t83;
     const double t92 = t84*t91 + t85*t82 - t87*t83 - t49*t90;
-    const double t93 = 2.0*t87*t6 + 2.0*t84*t12 - t85*t90 - t49*t82;
+    const double t93 = 2.0*t87*t6_cos_angle + 2.0*t84*t12 - t85*t90 - t49*t82;
     const double t94 = t2*t52 + t86;
     const double t95 = t52*t3;
     const double t96 = t1*t52;
     const double t97 = 2.0*t96;
-    const double t98 = t15*t97 + 2.0*t95*t6 - t94*t82 - t51*t83;
+    const double t98 = t15*t97 + 2.0*t95*t6_cos_angle - t94*t82 - t51*t83;
     const double t99 = t94*t91 + t95*t82 - t96*t83 - t51*t90;
-    const double t100 = 2.0*t96*t6 + 2.0*t94*t12 - t95*t90 - t51*t82;
+    const double t100 = 2.0*t96*t6_cos_angle + 2.0*t94*t12 - t95*t90 - t51*t82;
     const double t101 = t2*t54;
     const double t102 = t54*t3 + t86;
     const double t103 = t1*t54;
     const double t104 = 2.0*t103;
-    const double t105 = t15*t104 + 2.0*t102*t6 - t101*t82 - t53*t83;
+    const double t105 = t15*t104 + 2.0*t102*t6_cos_angle - t101*t82 - t53*t83;
     const double t106 = t101*t91 + t102*t82 - t103*t83 - t53*t90;
-    const double t107 = 2.0*t103*t6 + 2.0*t101*t12 - t102*t90 - t53*t82;
+    const double t107 = 2.0*t103*t6_cos_angle + 2.0*t101*t12 - t102*t90 - t53*t82;
     d_omega[0] = t27*t89 + t30*t92 + t36*t93;
     d_omega[1] = t27*t98 + t30*t99 + t36*t100;
     d_omega[2] = t27*t105 + t30*t106 + t36*t107;
@@ -4047,19 +4047,19 @@ static void qs__integrate_world_with_tangent_jacobians_full(const double q[4], c
     d_omega[8] = t105*t45 + t106*t43 + t107*t44;
   }
   if (d_dt != NULL) {
-    const double t108 = t2*t56 + t7*t47;
-    const double t109 = t7*t48 + t56*t3;
-    const double t110 = t1*t56 + t7*t46;
+    const double t108 = t2*t56 + t7_sinc_angle*t47;
+    const double t109 = t7_sinc_angle*t48 + t56*t3;
+    const double t110 = t1*t56 + t7_sinc_angle*t46;
     const double t111 = 2.0*t110;
-    const double t112 = t15*t111 + 2.0*t109*t6 - t108*t82 - t55*t83;
+    const double t112 = t15*t111 + 2.0*t109*t6_cos_angle - t108*t82 - t55*t83;
     const double t113 = t108*t91 + t109*t82 - t110*t83 - t55*t90;
-    const double t114 = 2.0*t110*t6 + 2.0*t108*t12 - t109*t90 - t55*t82;
+    const double t114 = 2.0*t110*t6_cos_angle + 2.0*t108*t12 - t109*t90 - t55*t82;
     d_dt[0] = t27*t112 + t30*t113 + t36*t114;
     d_dt[1] = t37*t114 + t41*t112 + t42*t113;
     d_dt[2] = t43*t113 + t44*t114 + t45*t112;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t6, t6};
+  const qs__v2d out_v0 = (qs__v2d){t6_cos_angle, t6_cos_angle};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_1};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t12, t12};
@@ -4086,13 +4086,13 @@ static void qs__integrate_world_with_tangent_jacobians_full(const double q[4], c
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v23);
 #else
-  const double t13 = t6*q_0 - t12*q_3;
+  const double t13 = t6_cos_angle*q_0 - t12*q_3;
   const double t16 = t14*q_1 + t15*q_2;
-  const double t17 = t6*q_1 - t12*q_2;
+  const double t17 = t6_cos_angle*q_1 - t12*q_2;
   const double t18 = t14*q_0 + t15*q_3;
-  const double t19 = t12*q_1 + t6*q_2;
+  const double t19 = t12*q_1 + t6_cos_angle*q_2;
   const double t20 = t14*q_3 - t15*q_0;
-  const double t21 = t12*q_0 + t6*q_3;
+  const double t21 = t12*q_0 + t6_cos_angle*q_3;
   const double t22 = t14*q_2 - t15*q_1;
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -6136,23 +6136,23 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
   const double t0 = (0.5)*r_0;
   const double t1 = (0.5)*r_1;
   const double t2 = (0.5)*r_2;
-  const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  const int t4 = (t3 < 0.1);
-  double t5, t6, t14, t15, t16, t17, t18, t19;
+  const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  const int t4 = (t3_angle2 < 0.1);
+  double t5_cos_angle, t6_sinc_angle, t14, t15, t16, t17, t18, t19;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-    t5 = qs__sqrt(1.0 - t3*(t7*t7));
-    t6 = t7;
-    const double t20 = (t7*t7);
-    const double t21 = (1.0/qs__sqrt(1.0 - t3*t20));
+    const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+    t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const double t20 = (t7_sinc_series*t7_sinc_series);
+    const double t21 = (1.0/qs__sqrt(1.0 - t3_angle2*t20));
     const double t22 = (0.5)*t20*t21;
-    const double t23 = t3*t7*t21;
-    const double t24 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-    const double t25 = t3*(2.505210838544172e-08 - t24);
-    const double t26 = t3*(2.7557319223985893e-06 - t25);
-    const double t27 = t3*(0.0001984126984126984 - t26);
-    const double t28 = t3*(0.008333333333333333 - t27) - t3*(t27 - t3*(t26 - t3*(t25 - t3*(t24 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t23 = t3_angle2*t7_sinc_series*t21;
+    const double t24 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+    const double t25 = t3_angle2*(2.505210838544172e-08 - t24);
+    const double t26 = t3_angle2*(2.7557319223985893e-06 - t25);
+    const double t27 = t3_angle2*(0.0001984126984126984 - t26);
+    const double t28 = t3_angle2*(0.008333333333333333 - t27) - t3_angle2*(t27 - t3_angle2*(t26 - t3_angle2*(t25 - t3_angle2*(t24 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t29 = t0*t28;
     t14 = -t0*t22 - t29*t23;
     const double t30 = t1*t28;
@@ -6163,26 +6163,26 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
     t18 = t30;
     t19 = t31;
   } else {
-    const double t8 = hypot(hypot(t0, t1), t2);
+    const double t8_angle = hypot(hypot(t0, t1), t2);
     double t10, t9;
-    qs__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const double t32 = (((0.5)*t0)/t8);
+    qs__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const double t32 = (((0.5)*t0)/t8_angle);
     t14 = -t32*t10;
-    const double t33 = (((0.5)*t1)/t8);
+    const double t33 = (((0.5)*t1)/t8_angle);
     t15 = -t33*t10;
-    const double t34 = (((0.5)*t2)/t8);
+    const double t34 = (((0.5)*t2)/t8_angle);
     t16 = -t34*t10;
-    const double t35 = (t9/t8) + ((-t10)/t8/t8);
+    const double t35 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t17 = t32*t35;
     t18 = t33*t35;
     t19 = t34*t35;
   }
-  const double t11 = t0*t6;
-  const double t12 = t1*t6;
-  const double t13 = t6*t2;
-  const double t36 = (0.5)*t6;
+  const double t11 = t0*t6_sinc_angle;
+  const double t12 = t1*t6_sinc_angle;
+  const double t13 = t6_sinc_angle*t2;
+  const double t36 = (0.5)*t6_sinc_angle;
   const double t37 = t0*t17 + t36;
   const double t38 = t0*t18;
   const double t39 = t0*t19;
@@ -6204,7 +6204,7 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
   d_r[9] = t43;
   d_r[10] = t44;
   d_r[11] = t45;
-  out[0] = t5;
+  out[0] = t5_cos_angle;
   out[1] = t11;
   out[2] = t12;
   out[3] = t13;
@@ -6221,23 +6221,23 @@ static void qs__from_rotvec_with_tangent_jacobians_full(const double r[3], doubl
   const double t0 = (0.5)*r_0;
   const double t1 = (0.5)*r_1;
   const double t2 = (0.5)*r_2;
-  const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  const int t4 = (t3 < 0.1);
-  double t5, t6, t14, t15, t16, t17, t18, t19;
+  const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  const int t4 = (t3_angle2 < 0.1);
+  double t5_cos_angle, t6_sinc_angle, t14, t15, t16, t17, t18, t19;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-    t5 = qs__sqrt(1.0 - t3*(t7*t7));
-    t6 = t7;
-    const double t20 = (t7*t7);
-    const double t21 = (1.0/qs__sqrt(1.0 - t3*t20));
+    const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+    t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const double t20 = (t7_sinc_series*t7_sinc_series);
+    const double t21 = (1.0/qs__sqrt(1.0 - t3_angle2*t20));
     const double t22 = (0.5)*t20*t21;
-    const double t23 = t3*t7*t21;
-    const double t24 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-    const double t25 = t3*(2.505210838544172e-08 - t24);
-    const double t26 = t3*(2.7557319223985893e-06 - t25);
-    const double t27 = t3*(0.0001984126984126984 - t26);
-    const double t28 = t3*(0.008333333333333333 - t27) - t3*(t27 - t3*(t26 - t3*(t25 - t3*(t24 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t23 = t3_angle2*t7_sinc_series*t21;
+    const double t24 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+    const double t25 = t3_angle2*(2.505210838544172e-08 - t24);
+    const double t26 = t3_angle2*(2.7557319223985893e-06 - t25);
+    const double t27 = t3_angle2*(0.0001984126984126984 - t26);
+    const double t28 = t3_angle2*(0.008333333333333333 - t27) - t3_angle2*(t27 - t3_angle2*(t26 - t3_angle2*(t25 - t3_angle2*(t24 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t29 = t0*t28;
     t14 = -t0*t22 - t29*t23;
     t15 = t29;
@@ -6248,30 +6248,30 @@ static void qs__from_rotvec_with_tangent_jacobians_full(const double r[3], doubl
     t18 = -t2*t22 - t31*t23;
     t19 = t31;
   } else {
-    const double t8 = hypot(hypot(t0, t1), t2);
+    const double t8_angle = hypot(hypot(t0, t1), t2);
     double t10, t9;
-    qs__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const double t32 = (((0.5)*t0)/t8);
+    qs__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const double t32 = (((0.5)*t0)/t8_angle);
     t14 = -t32*t10;
-    const double t33 = (t9/t8) + ((-t10)/t8/t8);
+    const double t33 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t15 = t32*t33;
-    const double t34 = (((0.5)*t1)/t8);
+    const double t34 = (((0.5)*t1)/t8_angle);
     t16 = -t34*t10;
     t17 = t34*t33;
-    const double t35 = (((0.5)*t2)/t8);
+    const double t35 = (((0.5)*t2)/t8_angle);
     t18 = -t35*t10;
     t19 = t35*t33;
   }
-  const double t11 = t0*t6;
-  const double t12 = t1*t6;
-  const double t13 = t6*t2;
-  const double t36 = 2.0*t5;
+  const double t11 = t0*t6_sinc_angle;
+  const double t12 = t1*t6_sinc_angle;
+  const double t13 = t6_sinc_angle*t2;
+  const double t36 = 2.0*t5_cos_angle;
   const double t37 = 2.0*t13;
   const double t38 = 2.0*t11;
   const double t39 = 2.0*t12;
-  const double t40 = (0.5)*t6;
+  const double t40 = (0.5)*t6_sinc_angle;
   const double t41 = t0*t15 + t40;
   const double t42 = t1*t15;
   const double t43 = t15*t2;
@@ -6352,7 +6352,7 @@ static void qs__from_rotvec_with_tangent_jacobians_full(const double r[3], doubl
   d_r[7] = t44*t39 + t46*t36 - t45*t38 - t16*t37;
   d_r[8] = t47*t39 + t49*t36 - t48*t38 - t18*t37;
 #endif
-  out[0] = t5;
+  out[0] = t5_cos_angle;
   out[1] = t11;
   out[2] = t12;
   out[3] = t13;
@@ -8032,23 +8032,23 @@ static void qs__retract_full(const double q[4], const double d[3], double out[4]
   const double t0 = (0.5)*d_0;
   const double t1 = (0.5)*d_1;
   const double t2 = (0.5)*d_2;
-  const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  const int t4 = (t3 < 0.1);
-  double t5, t6, t22, t23, t24, t25, t26, t27;
+  const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  const int t4 = (t3_angle2 < 0.1);
+  double t5_cos_angle, t6_sinc_angle, t22, t23, t24, t25, t26, t27;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-    t5 = qs__sqrt(1.0 - t3*(t7*t7));
-    t6 = t7;
-    const double t28 = (t7*t7);
-    const double t29 = (1.0/qs__sqrt(1.0 - t3*t28));
+    const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+    t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const double t28 = (t7_sinc_series*t7_sinc_series);
+    const double t29 = (1.0/qs__sqrt(1.0 - t3_angle2*t28));
     const double t30 = (0.5)*t28*t29;
-    const double t31 = t3*t7*t29;
-    const double t32 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-    const double t33 = t3*(2.505210838544172e-08 - t32);
-    const double t34 = t3*(2.7557319223985893e-06 - t33);
-    const double t35 = t3*(0.0001984126984126984 - t34);
-    const double t36 = t3*(0.008333333333333333 - t35) - t3*(t35 - t3*(t34 - t3*(t33 - t3*(t32 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t31 = t3_angle2*t7_sinc_series*t29;
+    const double t32 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+    const double t33 = t3_angle2*(2.505210838544172e-08 - t32);
+    const double t34 = t3_angle2*(2.7557319223985893e-06 - t33);
+    const double t35 = t3_angle2*(0.0001984126984126984 - t34);
+    const double t36 = t3_angle2*(0.008333333333333333 - t35) - t3_angle2*(t35 - t3_angle2*(t34 - t3_angle2*(t33 - t3_angle2*(t32 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t37 = t0*t36;
     t22 = -t0*t30 - t37*t31;
     t23 = t37;
@@ -8059,36 +8059,36 @@ static void qs__retract_full(const double q[4], const double d[3], double out[4]
     t26 = -t2*t30 - t39*t31;
     t27 = t39;
   } else {
-    const double t8 = hypot(hypot(t0, t1), t2);
+    const double t8_angle = hypot(hypot(t0, t1), t2);
     double t10, t9;
-    qs__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const double t40 = (((0.5)*t0)/t8);
+    qs__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const double t40 = (((0.5)*t0)/t8_angle);
     t22 = -t40*t10;
-    const double t41 = (t9/t8) + ((-t10)/t8/t8);
+    const double t41 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t23 = t40*t41;
-    const double t42 = (((0.5)*t1)/t8);
+    const double t42 = (((0.5)*t1)/t8_angle);
     t24 = -t42*t10;
     t25 = t42*t41;
-    const double t43 = (((0.5)*t2)/t8);
+    const double t43 = (((0.5)*t2)/t8_angle);
     t26 = -t43*t10;
     t27 = t43*t41;
   }
-  const double t11 = t6*t2;
-  const double t13 = t0*t6;
-  const double t14 = t1*t6;
+  const double t11 = t6_sinc_angle*t2;
+  const double t13 = t0*t6_sinc_angle;
+  const double t14 = t1*t6_sinc_angle;
   if (d_q != NULL) {
     const double t44 = -t11;
     const double t45 = -t14;
-    const double t46 = -t5;
+    const double t46 = -t5_cos_angle;
     const double t47 = -t13;
-    d_q[0] = t5;
+    d_q[0] = t5_cos_angle;
     d_q[1] = -t13;
     d_q[2] = -t14;
     d_q[3] = t44;
     d_q[4] = t13;
-    d_q[5] = t5;
+    d_q[5] = t5_cos_angle;
     d_q[6] = t11;
     d_q[7] = t45;
     d_q[8] = t14;
@@ -8098,12 +8098,12 @@ static void qs__retract_full(const double q[4], const double d[3], double out[4]
     d_q[12] = t11;
     d_q[13] = t14;
     d_q[14] = t47;
-    d_q[15] = t5;
+    d_q[15] = t5_cos_angle;
   }
   if (d_d != NULL) {
     const double t48 = t23*t2;
     const double t49 = t22*q[0] - t48*q[3];
-    const double t50 = (0.5)*t6;
+    const double t50 = (0.5)*t6_sinc_angle;
     const double t51 = t0*t23 + t50;
     const double t52 = t1*t23;
     const double t53 = t51*q[1] + t52*q[2];
@@ -8149,7 +8149,7 @@ static void qs__retract_full(const double q[4], const double d[3], double out[4]
     d_d[11] = t80 + t81;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t5, t13};
+  const qs__v2d out_v0 = (qs__v2d){t5_cos_angle, t13};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_0};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t11, t14};
@@ -8159,7 +8159,7 @@ static void qs__retract_full(const double q[4], const double d[3], double out[4]
   const qs__v2d out_v7 = (qs__v2d){t13, t11};
   const qs__v2d out_v8 = (qs__v2d){q_1, q_2};
   const qs__v2d out_v9 = out_v7 * out_v8;
-  const qs__v2d out_v10 = (qs__v2d){t14, t5};
+  const qs__v2d out_v10 = (qs__v2d){t14, t5_cos_angle};
   const qs__v2d out_v11 = (qs__v2d){q_2, q_1};
   const qs__v2d out_v12 = out_v10 * out_v11;
   const qs__v2d out_v13 = out_v9 + out_v12;
@@ -8180,13 +8180,13 @@ static void qs__retract_full(const double q[4], const double d[3], double out[4]
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v27);
 #else
-  const double t12 = t5*q_0 - t11*q_3;
+  const double t12 = t5_cos_angle*q_0 - t11*q_3;
   const double t15 = t13*q_1 + t14*q_2;
   const double t16 = t13*q_0 - t14*q_3;
-  const double t17 = t11*q_2 + t5*q_1;
+  const double t17 = t11*q_2 + t5_cos_angle*q_1;
   const double t18 = t13*q_3 + t14*q_0;
-  const double t19 = t11*q_1 - t5*q_2;
-  const double t20 = t11*q_0 + t5*q_3;
+  const double t19 = t11*q_1 - t5_cos_angle*q_2;
+  const double t20 = t11*q_0 + t5_cos_angle*q_3;
   const double t21 = t14*q_1 - t13*q_2;
   out[0] = t12 - t15;
   out[1] = t16 + t17;
@@ -8208,23 +8208,23 @@ static void qs__retract_with_tangent_jacobians_full(const double q[4], const dou
   const double t0 = (0.5)*d_0;
   const double t1 = (0.5)*d_1;
   const double t2 = (0.5)*d_2;
-  const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  const int t4 = (t3 < 0.1);
-  double t5, t6, t22, t23, t24, t25, t26, t27;
+  const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  const int t4 = (t3_angle2 < 0.1);
+  double t5_cos_angle, t6_sinc_angle, t22, t23, t24, t25, t26, t27;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-    t5 = qs__sqrt(1.0 - t3*(t7*t7));
-    t6 = t7;
-    const double t28 = (t7*t7);
-    const double t29 = (1.0/qs__sqrt(1.0 - t3*t28));
+    const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+    t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const double t28 = (t7_sinc_series*t7_sinc_series);
+    const double t29 = (1.0/qs__sqrt(1.0 - t3_angle2*t28));
     const double t30 = (0.5)*t28*t29;
-    const double t31 = t3*t7*t29;
-    const double t32 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-    const double t33 = t3*(2.505210838544172e-08 - t32);
-    const double t34 = t3*(2.7557319223985893e-06 - t33);
-    const double t35 = t3*(0.0001984126984126984 - t34);
-    const double t36 = t3*(0.008333333333333333 - t35) - t3*(t35 - t3*(t34 - t3*(t33 - t3*(t32 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t31 = t3_angle2*t7_sinc_series*t29;
+    const double t32 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+    const double t33 = t3_angle2*(2.505210838544172e-08 - t32);
+    const double t34 = t3_angle2*(2.7557319223985893e-06 - t33);
+    const double t35 = t3_angle2*(0.0001984126984126984 - t34);
+    const double t36 = t3_angle2*(0.008333333333333333 - t35) - t3_angle2*(t35 - t3_angle2*(t34 - t3_angle2*(t33 - t3_angle2*(t32 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t37 = t0*t36;
     t22 = -t0*t30 - t37*t31;
     t23 = t37;
@@ -8235,37 +8235,37 @@ static void qs__retract_with_tangent_jacobians_full(const double q[4], const dou
     t26 = -t2*t30 - t39*t31;
     t27 = t39;
   } else {
-    const double t8 = hypot(hypot(t0, t1), t2);
+    const double t8_angle = hypot(hypot(t0, t1), t2);
     double t10, t9;
-    qs__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const double t40 = (((0.5)*t0)/t8);
+    qs__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const double t40 = (((0.5)*t0)/t8_angle);
     t22 = -t40*t10;
-    const double t41 = (t9/t8) + ((-t10)/t8/t8);
+    const double t41 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t23 = t40*t41;
-    const double t42 = (((0.5)*t1)/t8);
+    const double t42 = (((0.5)*t1)/t8_angle);
     t24 = -t42*t10;
     t25 = t42*t41;
-    const double t43 = (((0.5)*t2)/t8);
+    const double t43 = (((0.5)*t2)/t8_angle);
     t26 = -t43*t10;
     t27 = t43*t41;
   }
-  const double t11 = t6*t2;
-  const double t13 = t0*t6;
-  const double t14 = t1*t6;
+  const double t11 = t6_sinc_angle*t2;
+  const double t13 = t0*t6_sinc_angle;
+  const double t14 = t1*t6_sinc_angle;
   const double t49 = 2.0*t14;
   const double t51 = 2.0*t11;
-  const double t55 = 2.0*t5;
+  const double t55 = 2.0*t5_cos_angle;
   if (d_q != NULL) {
-    const double t44 = (t5*t5);
+    const double t44 = (t5_cos_angle*t5_cos_angle);
     const double t45 = (t11*t11);
     const double t46 = (t13*t13);
     const double t47 = (t14*t14);
     const double t48 = t46 - t47;
     const double t50 = t13*t49;
-    const double t52 = t5*t51;
-    const double t53 = t5*t49;
+    const double t52 = t5_cos_angle*t51;
+    const double t53 = t5_cos_angle*t49;
     const double t54 = t13*t51;
     const double t56 = t13*t55;
     const double t57 = t11*t49;
@@ -8281,7 +8281,7 @@ static void qs__retract_with_tangent_jacobians_full(const double q[4], const dou
   }
   if (d_d != NULL) {
     const double t58 = 2.0*t13;
-    const double t59 = (0.5)*t6;
+    const double t59 = (0.5)*t6_sinc_angle;
     const double t60 = t0*t23 + t59;
     const double t61 = t1*t23;
     const double t62 = t23*t2;
@@ -8302,7 +8302,7 @@ static void qs__retract_with_tangent_jacobians_full(const double q[4], const dou
     d_d[8] = t66*t49 + t68*t55 - t67*t58 - t26*t51;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t5, t13};
+  const qs__v2d out_v0 = (qs__v2d){t5_cos_angle, t13};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_0};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t11, t14};
@@ -8312,7 +8312,7 @@ static void qs__retract_with_tangent_jacobians_full(const double q[4], const dou
   const qs__v2d out_v7 = (qs__v2d){t13, t11};
   const qs__v2d out_v8 = (qs__v2d){q_1, q_2};
   const qs__v2d out_v9 = out_v7 * out_v8;
-  const qs__v2d out_v10 = (qs__v2d){t14, t5};
+  const qs__v2d out_v10 = (qs__v2d){t14, t5_cos_angle};
   const qs__v2d out_v11 = (qs__v2d){q_2, q_1};
   const qs__v2d out_v12 = out_v10 * out_v11;
   const qs__v2d out_v13 = out_v9 + out_v12;
@@ -8333,13 +8333,13 @@ static void qs__retract_with_tangent_jacobians_full(const double q[4], const dou
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v27);
 #else
-  const double t12 = t5*q_0 - t11*q_3;
+  const double t12 = t5_cos_angle*q_0 - t11*q_3;
   const double t15 = t13*q_1 + t14*q_2;
   const double t16 = t13*q_0 - t14*q_3;
-  const double t17 = t11*q_2 + t5*q_1;
+  const double t17 = t11*q_2 + t5_cos_angle*q_1;
   const double t18 = t13*q_3 + t14*q_0;
-  const double t19 = t11*q_1 - t5*q_2;
-  const double t20 = t11*q_0 + t5*q_3;
+  const double t19 = t11*q_1 - t5_cos_angle*q_2;
+  const double t20 = t11*q_0 + t5_cos_angle*q_3;
   const double t21 = t14*q_1 - t13*q_2;
   out[0] = t12 - t15;
   out[1] = t16 + t17;
@@ -9337,30 +9337,30 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
   } else {
     t4 = ((((t0 > 0x1p+500) || (t1 > 0x1p+500) || (t2 > 0x1p+500) || (t3 > 0x1p+500))) ? (0x1p-762) : (1.0));
   }
-  const double t5 = t4*q_0;
-  const double t6 = t4*q_2;
-  const double t7 = t5 + t6;
+  const double t5_q_scaled_0 = t4*q_0;
+  const double t6_q_scaled_2 = t4*q_2;
+  const double t7 = t5_q_scaled_0 + t6_q_scaled_2;
   const int t8 = (t7 == 0.0);
-  const double t9 = t4*q_1;
-  const double t10 = t4*q_3;
-  const double t11 = t9 + t10;
+  const double t9_q_scaled_1 = t4*q_1;
+  const double t10_q_scaled_3 = t4*q_3;
+  const double t11 = t9_q_scaled_1 + t10_q_scaled_3;
   const int t12 = (t11 == 0.0);
-  const double t13 = t5 - t6;
+  const double t13 = t5_q_scaled_0 - t6_q_scaled_2;
   const int t14 = (t13 == 0.0);
-  const double t15 = t9 - t10;
+  const double t15 = t9_q_scaled_1 - t10_q_scaled_3;
   const int t16 = (t15 == 0.0);
   const int t17 = (t8 && t12 && t14 && t16);
-  const double t18 = ((t17) ? (0.0) : (t6));
-  const double t19 = ((t17) ? (1.0) : (t5));
-  const double t20 = ((t17) ? (0.0) : (t9));
-  const double t21 = ((t17) ? (0.0) : (t10));
-  const double t22 = hypot(hypot(t19, t20), hypot(t18, t21));
-  const double t23 = (t18/t22);
-  const double t24 = 2.0*t23;
-  const double t25 = (t20/t22);
-  const double t26 = 2.0*t25;
-  const double t27 = (t19/t22);
-  const double t28 = (t21/t22);
+  const double t18 = ((t17) ? (0.0) : (t6_q_scaled_2));
+  const double t19 = ((t17) ? (1.0) : (t5_q_scaled_0));
+  const double t20 = ((t17) ? (0.0) : (t9_q_scaled_1));
+  const double t21 = ((t17) ? (0.0) : (t10_q_scaled_3));
+  const double t22_q_norm = hypot(hypot(t19, t20), hypot(t18, t21));
+  const double t23_q_unit_2 = (t18/t22_q_norm);
+  const double t24 = 2.0*t23_q_unit_2;
+  const double t25_q_unit_1 = (t20/t22_q_norm);
+  const double t26 = 2.0*t25_q_unit_1;
+  const double t27_q_unit_0 = (t19/t22_q_norm);
+  const double t28_q_unit_3 = (t21/t22_q_norm);
   const int t29 = (t8 && t12);
   double t90, t91;
   /* U = 0: at the lock */
@@ -9368,10 +9368,10 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
     t90 = 1.0;
     t91 = 0.0;
   } else {
-    t90 = t27 + t23;
-    t91 = t25 + t28;
+    t90 = t27_q_unit_0 + t23_q_unit_2;
+    t91 = t25_q_unit_1 + t28_q_unit_3;
   }
-  const double t30 = ((t29) ? (0.0) : (hypot(t90, t91)));
+  const double t30_abs_u = ((t29) ? (0.0) : (hypot(t90, t91)));
   const int t33 = (t14 && t16);
   double t92, t93;
   /* V = 0: at the lock */
@@ -9379,38 +9379,38 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
     t92 = 1.0;
     t93 = 0.0;
   } else {
-    t92 = t27 - t23;
-    t93 = t25 - t28;
+    t92 = t27_q_unit_0 - t23_q_unit_2;
+    t93 = t25_q_unit_1 - t28_q_unit_3;
   }
-  const double t34 = ((t33) ? (0.0) : (hypot(t92, t93)));
-  const double t37 = t30*t34;
-  const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
-  const double t94 = (t20/t22/t22);
+  const double t34_abs_v = ((t33) ? (0.0) : (hypot(t92, t93)));
+  const double t37_cos_mid = t30_abs_u*t34_abs_v;
+  const int t40 = ((t29 || t33) && (!isnan(t5_q_scaled_0)) && (!isnan(t9_q_scaled_1)) && (!isnan(t6_q_scaled_2)) && (!isnan(t10_q_scaled_3)));
+  const double t94 = (t20/t22_q_norm/t22_q_norm);
   const double t95 = ((t17) ? (0.0) : (t4));
-  const double t96 = ((t19*t95)/t22);
+  const double t96 = ((t19*t95)/t22_q_norm);
   const double t97 = -t96*t94;
-  const double t98 = 2.0*t28;
-  const double t99 = (t21/t22/t22);
+  const double t98 = 2.0*t28_q_unit_3;
+  const double t99 = (t21/t22_q_norm/t22_q_norm);
   const double t100 = -t96*t99;
-  const double t101 = 2.0*t27;
-  const double t102 = (t19/t22/t22);
-  const double t103 = (t95/t22) - t96*t102;
-  const double t104 = (t18/t22/t22);
+  const double t101 = 2.0*t27_q_unit_0;
+  const double t102 = (t19/t22_q_norm/t22_q_norm);
+  const double t103 = (t95/t22_q_norm) - t96*t102;
+  const double t104 = (t18/t22_q_norm/t22_q_norm);
   const double t105 = -t96*t104;
-  const double t106 = ((t20*t95)/t22);
-  const double t107 = (t95/t22) - t106*t94;
+  const double t106 = ((t20*t95)/t22_q_norm);
+  const double t107 = (t95/t22_q_norm) - t106*t94;
   const double t108 = -t106*t99;
   const double t109 = -t106*t102;
   const double t110 = -t106*t104;
   const double t111 = -t4;
-  const double t112 = ((t18*t95)/t22);
+  const double t112 = ((t18*t95)/t22_q_norm);
   const double t113 = -t112*t94;
   const double t114 = -t112*t99;
   const double t115 = -t112*t102;
-  const double t116 = (t95/t22) - t112*t104;
-  const double t117 = ((t21*t95)/t22);
+  const double t116 = (t95/t22_q_norm) - t112*t104;
+  const double t117 = ((t21*t95)/t22_q_norm);
   const double t118 = -t117*t94;
-  const double t119 = (t95/t22) - t117*t99;
+  const double t119 = (t95/t22_q_norm) - t117*t99;
   const double t120 = -t117*t102;
   const double t121 = -t117*t104;
   double t38, t122, t123, t124, t125;
@@ -9422,10 +9422,10 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
     t124 = 0.0;
     t125 = 0.0;
   } else {
-    const double t39 = t27*t24 + t28*t26;
-    t38 = atan2(t39, t37);
-    const double t126 = (t39*t39) + (t37*t37);
-    const double t127 = (t39/t126);
+    const double t39_sin_mid = t27_q_unit_0*t24 + t28_q_unit_3*t26;
+    t38 = atan2(t39_sin_mid, t37_cos_mid);
+    const double t126 = (t39_sin_mid*t39_sin_mid) + (t37_cos_mid*t37_cos_mid);
+    const double t127 = (t39_sin_mid/t126);
     const double t128 = t103*t24 + t97*t98 + t105*t101 + t100*t26;
     double t129, t130, t131, t132;
     /* U = 0: at the lock */
@@ -9475,17 +9475,17 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
       const double t158 = t118 - t119;
       t147 = t157*t149 + t158*t150;
     }
-    const double t159 = t30*t144 + t129*t34;
-    t122 = ((t128*t37)/t126) - t159*t127;
+    const double t159 = t30_abs_u*t144 + t129*t34_abs_v;
+    t122 = ((t128*t37_cos_mid)/t126) - t159*t127;
     const double t160 = t109*t24 + t107*t98 + t110*t101 + t108*t26;
-    const double t161 = t30*t145 + t130*t34;
-    t123 = ((t160*t37)/t126) - t161*t127;
+    const double t161 = t30_abs_u*t145 + t130*t34_abs_v;
+    t123 = ((t160*t37_cos_mid)/t126) - t161*t127;
     const double t162 = t115*t24 + t113*t98 + t116*t101 + t114*t26;
-    const double t163 = t30*t146 + t131*t34;
-    t124 = ((t162*t37)/t126) - t163*t127;
+    const double t163 = t30_abs_u*t146 + t131*t34_abs_v;
+    t124 = ((t162*t37_cos_mid)/t126) - t163*t127;
     const double t164 = t120*t24 + t118*t98 + t121*t101 + t119*t26;
-    const double t165 = t30*t147 + t132*t34;
-    t125 = ((t164*t37)/t126) - t165*t127;
+    const double t165 = t30_abs_u*t147 + t132*t34_abs_v;
+    t125 = ((t164*t37_cos_mid)/t126) - t165*t127;
   }
   double t41, t42, t166, t167, t168, t169, t170, t171, t172, t173;
   /* gimbal lock: the third angle 0, the first the sum */
@@ -9578,17 +9578,17 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
     t172 = 0.0;
     t173 = 0.0;
   } else {
-    const int t58 = (t37 >= 0.5);
+    const int t58 = (t37_cos_mid >= 0.5);
     /* cos b2 >= 1/2: products of the components */
     if (t58) {
-      const double t59 = (t28*t28);
-      const double t60 = (t25*t25);
-      const double t61 = (t27*t27) - (t23*t23);
+      const double t59 = (t28_q_unit_3*t28_q_unit_3);
+      const double t60 = (t25_q_unit_1*t25_q_unit_1);
+      const double t61 = (t27_q_unit_0*t27_q_unit_0) - (t23_q_unit_2*t23_q_unit_2);
       const double t62 = t60 + t61 - t59;
-      const double t63 = 2.0*t27*t28 - t25*t24;
+      const double t63 = 2.0*t27_q_unit_0*t28_q_unit_3 - t25_q_unit_1*t24;
       t41 = ((((t63 == 0.0) && (t62 < 0.0))) ? (3.141592653589793 - atan2(t63, -t62)) : (atan2(t63, t62)));
       const double t64 = t59 + t61 - t60;
-      const double t65 = t27*t26 - t28*t24;
+      const double t65 = t27_q_unit_0*t26 - t28_q_unit_3*t24;
       t42 = ((((t65 == 0.0) && (t64 < 0.0))) ? (3.141592653589793 - atan2(t65, -t64)) : (atan2(t65, t64)));
       const double t213 = (t64*t64) + (t65*t65);
       const double t214 = (t64/t213);
@@ -9820,14 +9820,14 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
   } else {
     t4 = ((((t0 > 0x1p+500) || (t1 > 0x1p+500) || (t2 > 0x1p+500) || (t3 > 0x1p+500))) ? (0x1p-762) : (1.0));
   }
-  const double t5 = t4*q_0;
-  const int t6 = (t5 == 0.0);
-  const double t7 = t4*q_1;
-  const int t8 = (t7 == 0.0);
-  const double t9 = t4*q_2;
-  const int t10 = (t9 == 0.0);
-  const double t11 = t4*q_3;
-  const int t12 = (t11 == 0.0);
+  const double t5_q_scaled_0 = t4*q_0;
+  const int t6 = (t5_q_scaled_0 == 0.0);
+  const double t7_q_scaled_1 = t4*q_1;
+  const int t8 = (t7_q_scaled_1 == 0.0);
+  const double t9_q_scaled_2 = t4*q_2;
+  const int t10 = (t9_q_scaled_2 == 0.0);
+  const double t11_q_scaled_3 = t4*q_3;
+  const int t12 = (t11_q_scaled_3 == 0.0);
   const int t13 = (t6 && t8 && t10 && t12);
   const int t14 = (t10 && t12);
   const int t15 = (t6 && t8);
@@ -9840,63 +9840,63 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
     t68 = 0.0;
     t69 = 0.0;
   } else {
-    const double t17 = hypot(hypot(t5, t7), hypot(t9, t11));
-    const double t70 = ((t5*t4)/t17);
-    const double t71 = ((t7*t4)/t17);
-    const double t72 = ((t9*t4)/t17);
-    const double t73 = ((t11*t4)/t17);
-    double t18, t74, t75, t76, t77;
+    const double t17_q_norm = hypot(hypot(t5_q_scaled_0, t7_q_scaled_1), hypot(t9_q_scaled_2, t11_q_scaled_3));
+    const double t70 = ((t5_q_scaled_0*t4)/t17_q_norm);
+    const double t71 = ((t7_q_scaled_1*t4)/t17_q_norm);
+    const double t72 = ((t9_q_scaled_2*t4)/t17_q_norm);
+    const double t73 = ((t11_q_scaled_3*t4)/t17_q_norm);
+    double t18_abs_v, t74, t75, t76, t77;
     /* V = 0: at the lock */
     if (t14) {
-      t18 = 0.0;
+      t18_abs_v = 0.0;
       t74 = 0.0;
       t75 = 0.0;
       t76 = 0.0;
       t77 = 0.0;
     } else {
-      const double t19 = (t9/t17);
-      const double t20 = (t11/t17);
-      const double t78 = hypot(t19, t20);
-      t18 = t78;
-      const double t79 = (t19/t78);
-      const double t80 = (t20/t78);
-      const double t81 = (t9/t17/t17);
+      const double t19_q_unit_2 = (t9_q_scaled_2/t17_q_norm);
+      const double t20_q_unit_3 = (t11_q_scaled_3/t17_q_norm);
+      const double t78 = hypot(t19_q_unit_2, t20_q_unit_3);
+      t18_abs_v = t78;
+      const double t79 = (t19_q_unit_2/t78);
+      const double t80 = (t20_q_unit_3/t78);
+      const double t81 = (t9_q_scaled_2/t17_q_norm/t17_q_norm);
       const double t82 = -t70*t81;
-      const double t83 = (t11/t17/t17);
+      const double t83 = (t11_q_scaled_3/t17_q_norm/t17_q_norm);
       const double t84 = -t70*t83;
       t74 = t82*t79 + t84*t80;
       const double t85 = -t71*t81;
       const double t86 = -t71*t83;
       t75 = t85*t79 + t86*t80;
-      const double t87 = (t4/t17) - t72*t81;
+      const double t87 = (t4/t17_q_norm) - t72*t81;
       const double t88 = -t72*t83;
       t76 = t87*t79 + t88*t80;
       const double t89 = -t73*t81;
-      const double t90 = (t4/t17) - t73*t83;
+      const double t90 = (t4/t17_q_norm) - t73*t83;
       t77 = t89*t79 + t90*t80;
     }
-    double t21, t91, t92, t93, t94;
+    double t21_abs_u, t91, t92, t93, t94;
     /* U = 0: at the lock */
     if (t15) {
-      t21 = 0.0;
+      t21_abs_u = 0.0;
       t91 = 0.0;
       t92 = 0.0;
       t93 = 0.0;
       t94 = 0.0;
     } else {
-      const double t22 = (t5/t17);
-      const double t23 = (t7/t17);
-      const double t95 = hypot(t22, t23);
-      t21 = t95;
-      const double t96 = (t22/t95);
-      const double t97 = (t23/t95);
-      const double t98 = (t5/t17/t17);
-      const double t99 = (t4/t17) - t70*t98;
-      const double t100 = (t7/t17/t17);
+      const double t22_q_unit_0 = (t5_q_scaled_0/t17_q_norm);
+      const double t23_q_unit_1 = (t7_q_scaled_1/t17_q_norm);
+      const double t95 = hypot(t22_q_unit_0, t23_q_unit_1);
+      t21_abs_u = t95;
+      const double t96 = (t22_q_unit_0/t95);
+      const double t97 = (t23_q_unit_1/t95);
+      const double t98 = (t5_q_scaled_0/t17_q_norm/t17_q_norm);
+      const double t99 = (t4/t17_q_norm) - t70*t98;
+      const double t100 = (t7_q_scaled_1/t17_q_norm/t17_q_norm);
       const double t101 = -t70*t100;
       t91 = t99*t96 + t101*t97;
       const double t102 = -t71*t98;
-      const double t103 = (t4/t17) - t71*t100;
+      const double t103 = (t4/t17_q_norm) - t71*t100;
       t92 = t102*t96 + t103*t97;
       const double t104 = -t72*t98;
       const double t105 = -t72*t100;
@@ -9905,21 +9905,21 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
       const double t107 = -t73*t100;
       t94 = t106*t96 + t107*t97;
     }
-    t16 = 2.0*atan2(t18, t21);
-    const double t108 = (t18*t18) + (t21*t21);
-    const double t109 = ((2.0*t18)/t108);
-    t66 = ((2.0*t74*t21)/t108) - t91*t109;
-    t67 = ((2.0*t75*t21)/t108) - t92*t109;
-    t68 = ((2.0*t76*t21)/t108) - t93*t109;
-    t69 = ((2.0*t77*t21)/t108) - t94*t109;
+    t16 = 2.0*atan2(t18_abs_v, t21_abs_u);
+    const double t108 = (t18_abs_v*t18_abs_v) + (t21_abs_u*t21_abs_u);
+    const double t109 = ((2.0*t18_abs_v)/t108);
+    t66 = ((2.0*t74*t21_abs_u)/t108) - t91*t109;
+    t67 = ((2.0*t75*t21_abs_u)/t108) - t92*t109;
+    t68 = ((2.0*t76*t21_abs_u)/t108) - t93*t109;
+    t69 = ((2.0*t77*t21_abs_u)/t108) - t94*t109;
   }
-  const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
+  const int t24 = ((t15 || t14) && (!isnan(t5_q_scaled_0)) && (!isnan(t7_q_scaled_1)) && (!isnan(t9_q_scaled_2)) && (!isnan(t11_q_scaled_3)));
   double t25, t26, t110, t111, t112, t113, t114, t115, t116, t117;
   /* gimbal lock: the third angle 0, the first the sum */
   if (t24) {
     t25 = 0.0;
-    const double t27 = ((t14) ? (t5) : (t9));
-    const double t28 = ((t14) ? (t7) : (t11));
+    const double t27 = ((t14) ? (t5_q_scaled_0) : (t9_q_scaled_2));
+    const double t28 = ((t14) ? (t7_q_scaled_1) : (t11_q_scaled_3));
     const int t29 = ((t27 == 0.0) && (t28 == 0.0));
     double t30, t32, t118, t119, t120, t121;
     if (t29) {
@@ -10009,28 +10009,28 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
     t116 = 0.0;
     t117 = 0.0;
   } else {
-    const double t42 = fabs(t5);
-    const double t43 = fabs(t7);
+    const double t42 = fabs(t5_q_scaled_0);
+    const double t43 = fabs(t7_q_scaled_1);
     double t44;
-    if (((t42 < 0x1p-500) && (t43 < 0x1p-500) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+    if (((t42 < 0x1p-500) && (t43 < 0x1p-500) && (!((t5_q_scaled_0 == 0.0) && (t7_q_scaled_1 == 0.0))))) {
       t44 = 0x1p+787;
     } else {
       t44 = ((((t42 > 0x1p+500) || (t43 > 0x1p+500))) ? (0x1p-762) : (1.0));
     }
-    const double t45 = t5*t44;
-    const double t46 = t7*t44;
+    const double t45 = t5_q_scaled_0*t44;
+    const double t46 = t7_q_scaled_1*t44;
     const double t47 = hypot(t45, t46);
     const double t48 = (t45/t47);
-    const double t49 = fabs(t9);
-    const double t50 = fabs(t11);
+    const double t49 = fabs(t9_q_scaled_2);
+    const double t50 = fabs(t11_q_scaled_3);
     double t51;
-    if (((t49 < 0x1p-500) && (t50 < 0x1p-500) && (!((t9 == 0.0) && (t11 == 0.0))))) {
+    if (((t49 < 0x1p-500) && (t50 < 0x1p-500) && (!((t9_q_scaled_2 == 0.0) && (t11_q_scaled_3 == 0.0))))) {
       t51 = 0x1p+787;
     } else {
       t51 = ((((t49 > 0x1p+500) || (t50 > 0x1p+500))) ? (0x1p-762) : (1.0));
     }
-    const double t52 = t9*t51;
-    const double t53 = t11*t51;
+    const double t52 = t9_q_scaled_2*t51;
+    const double t53 = t11_q_scaled_3*t51;
     const double t54 = hypot(t52, t53);
     const double t55 = (t52/t54);
     const double t56 = t48*t55;
@@ -11397,25 +11397,25 @@ void qs_exp(const double q[4], double out[4])
     return;
   }
   const int t2 = (t1 < 0.1);
-  double t3, t4;
+  double t3_cos_angle, t4_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t2) {
-    const double t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
-    t3 = qs__sqrt(1.0 - t1*(t5*t5));
-    t4 = t5;
+    const double t5_sinc_series = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
+    t3_cos_angle = qs__sqrt(1.0 - t1*(t5_sinc_series*t5_sinc_series));
+    t4_sinc_angle = t5_sinc_series;
   } else {
-    const double t6 = qs__sqrt(t1);
+    const double t6_angle = qs__sqrt(t1);
     double t8, t7;
-    qs__sincos(t6, &t8, &t7);
-    t3 = t7;
-    t4 = (t8/t6);
+    qs__sincos(t6_angle, &t8, &t7);
+    t3_cos_angle = t7;
+    t4_sinc_angle = (t8/t6_angle);
   }
-  const double t9 = t3*t0;
-  const double t10 = t4*q[1];
+  const double t9 = t3_cos_angle*t0;
+  const double t10 = t4_sinc_angle*q[1];
   const double t11 = t10*t0;
-  const double t12 = t4*q[2];
+  const double t12 = t4_sinc_angle*q[2];
   const double t13 = t12*t0;
-  const double t14 = t4*q[3];
+  const double t14 = t4_sinc_angle*q[3];
   const double t15 = t14*t0;
   out[0] = t9;
   out[1] = t11;
@@ -11443,16 +11443,16 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
   const double t16 = 2.0*q_1;
   const double t17 = 2.0*q_2;
   const double t18 = 2.0*q_3;
-  double t3, t4, t19, t20, t21, t22, t23, t24;
+  double t3_cos_angle, t4_sinc_angle, t19, t20, t21, t22, t23, t24;
   /* small angle: series, exact at 0 */
   if (t2) {
-    const double t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
-    t3 = qs__sqrt(1.0 - t1*(t5*t5));
-    t4 = t5;
-    const double t25 = (t5*t5);
+    const double t5_sinc_series = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
+    t3_cos_angle = qs__sqrt(1.0 - t1*(t5_sinc_series*t5_sinc_series));
+    t4_sinc_angle = t5_sinc_series;
+    const double t25 = (t5_sinc_series*t5_sinc_series);
     const double t26 = (1.0/qs__sqrt(1.0 - t1*t25));
     const double t27 = (0.5)*t25*t26;
-    const double t28 = t1*t5*t26;
+    const double t28 = t1*t5_sinc_series*t26;
     const double t29 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1);
     const double t30 = t1*(2.505210838544172e-08 - t29);
     const double t31 = t1*(2.7557319223985893e-06 - t30);
@@ -11468,11 +11468,11 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     t23 = t35;
     t24 = t36;
   } else {
-    const double t6 = qs__sqrt(t1);
+    const double t6_angle = qs__sqrt(t1);
     double t8, t7;
-    qs__sincos(t6, &t8, &t7);
-    t3 = t7;
-    t4 = (t8/t6);
+    qs__sincos(t6_angle, &t8, &t7);
+    t3_cos_angle = t7;
+    t4_sinc_angle = (t8/t6_angle);
     const double t37 = (0.5)/qs__sqrt(t1);
     const double t38 = t16*t37;
     t19 = -t38*t8;
@@ -11480,23 +11480,23 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     t20 = -t39*t8;
     const double t40 = t18*t37;
     t21 = -t40*t8;
-    const double t41 = (t7/t6) + ((-t8)/t6/t6);
+    const double t41 = (t7/t6_angle) + ((-t8)/t6_angle/t6_angle);
     t22 = t38*t41;
     t23 = t39*t41;
     t24 = t40*t41;
   }
-  const double t10 = t4*q[1];
-  const double t12 = t4*q[2];
-  const double t14 = t4*q[3];
-  const double t42 = t4 + t22*q[1];
+  const double t10 = t4_sinc_angle*q[1];
+  const double t12 = t4_sinc_angle*q[2];
+  const double t14 = t4_sinc_angle*q[3];
+  const double t42 = t4_sinc_angle + t22*q[1];
   const double t43 = t23*q[1];
   const double t44 = t24*q[1];
   const double t45 = t22*q[2];
-  const double t46 = t4 + t23*q[2];
+  const double t46 = t4_sinc_angle + t23*q[2];
   const double t47 = t24*q[2];
   const double t48 = t22*q[3];
   const double t49 = t23*q[3];
-  const double t50 = t4 + t24*q[3];
+  const double t50 = t4_sinc_angle + t24*q[3];
   double t0, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66;
   /* tiny argument: series */
   if ((fabs(q[0]) < 0x1p-20)) {
@@ -11504,7 +11504,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t67 = q[0]*((0.041666666666666664)*q[0] + 0.16666666666666666) + 0.5;
     const double t68 = t67*q[0] + 1.0;
     const double t69 = t68 + q[0]*(t67 + q[0]*((0.08333333333333333)*q[0] + 0.16666666666666666));
-    t51 = t3*t69;
+    t51 = t3_cos_angle*t69;
     const double t70 = t68*q[0] + 1.0;
     t52 = t19*t70;
     t53 = t20*t70;
@@ -11524,7 +11524,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
   } else {
     const double t71 = exp(q[0]);
     t0 = t71;
-    t51 = t3*t71;
+    t51 = t3_cos_angle*t71;
     t52 = t19*t71;
     t53 = t20*t71;
     t54 = t21*t71;
@@ -11558,7 +11558,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
   d_q[14] = t65;
   d_q[15] = t66;
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t3, t10};
+  const qs__v2d out_v0 = (qs__v2d){t3_cos_angle, t10};
   const qs__v2d out_v1 = (qs__v2d){t0, t0};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t12, t14};
@@ -11566,7 +11566,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
   qs__store2(out + 0, out_v2);
   qs__store2(out + 2, out_v4);
 #else
-  const double t9 = t3*t0;
+  const double t9 = t3_cos_angle*t0;
   const double t11 = t10*t0;
   const double t13 = t12*t0;
   const double t15 = t14*t0;
@@ -11648,17 +11648,17 @@ void qs_log(const double q[4], double out[4])
           double t30;
           if (t29) {
             const double t31 = (((q[0] == 0.0)) ? (1.0) : (q[0]));
-            const double t32 = atan((t28/t31));
+            const double t32_atan_y_over_x = atan((t28/t31));
             /* x < 0: the angle beyond pi/2 */
             if (t19) {
-              t30 = t32;
+              t30 = t32_atan_y_over_x;
             } else {
-              const double t33 = t32 + 1.2246467991473532e-16;
-              t30 = t33 + 3.141592653589793;
+              const double t33_beyond_lo = t32_atan_y_over_x + 1.2246467991473532e-16;
+              t30 = t33_beyond_lo + 3.141592653589793;
             }
           } else {
-            const double t34 = 6.123233995736766e-17 - atan((q[0]/t28));
-            t30 = t34 + 1.5707963267948966;
+            const double t34_steep_lo = 6.123233995736766e-17 - atan((q[0]/t28));
+            t30 = t34_steep_lo + 1.5707963267948966;
           }
           const double t35 = (t30/t28);
           t10 = t35*t24;
@@ -11812,7 +11812,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
           double t30, t80, t81, t82, t83;
           if (t29) {
             const double t31 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-            const double t32 = atan((t28/t31));
+            const double t32_atan_y_over_x = atan((t28/t31));
             const double t84 = 1.0 + (t68/t31/t31);
             const double t85 = (((q[0] == 0.0)) ? (0.0) : (1.0));
             const double t86 = ((-t85*t28)/t84/t31/t31);
@@ -11823,25 +11823,25 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
             const double t90 = t78*t87;
             /* x < 0: the angle beyond pi/2 */
             if (t19) {
-              t30 = t32;
-              t81 = (t88/t28) - t32*t73;
-              t82 = (t89/t28) - t32*t76;
-              t83 = (t90/t28) - t32*t79;
+              t30 = t32_atan_y_over_x;
+              t81 = (t88/t28) - t32_atan_y_over_x*t73;
+              t82 = (t89/t28) - t32_atan_y_over_x*t76;
+              t83 = (t90/t28) - t32_atan_y_over_x*t79;
             } else {
-              const double t33 = t32 + 1.2246467991473532e-16;
-              t30 = t33 + 3.141592653589793;
-              const double t91 = t33 + 3.141592653589793;
+              const double t33_beyond_lo = t32_atan_y_over_x + 1.2246467991473532e-16;
+              t30 = t33_beyond_lo + 3.141592653589793;
+              const double t91 = t33_beyond_lo + 3.141592653589793;
               t81 = (t88/t28) - t73*t91;
               t82 = (t89/t28) - t91*t76;
               t83 = (t90/t28) - t91*t79;
             }
           } else {
-            const double t34 = 6.123233995736766e-17 - atan((q_0/t28));
-            t30 = t34 + 1.5707963267948966;
+            const double t34_steep_lo = 6.123233995736766e-17 - atan((q_0/t28));
+            t30 = t34_steep_lo + 1.5707963267948966;
             const double t92 = 1.0 + ((q[0]*q[0])/t28/t28);
             const double t93 = ((-1.0)/t92/t28);
             t80 = (t93/t28);
-            const double t94 = t34 + 1.5707963267948966;
+            const double t94 = t34_steep_lo + 1.5707963267948966;
             const double t95 = (q[0]/t92/t28/t28);
             const double t96 = t72*t95;
             t81 = (t96/t28) - t73*t94;
@@ -11987,9 +11987,9 @@ void qs_power(const double q[4], double t, double out[4])
     double t20;
     /* small angle: series, exact at 0 */
     if (t19) {
-      const double t21 = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
-      t9 = qs__sqrt(1.0 - t18*(t21*t21));
-      t20 = t21;
+      const double t21_sinc_series = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
+      t9 = qs__sqrt(1.0 - t18*(t21_sinc_series*t21_sinc_series));
+      t20 = t21_sinc_series;
     } else {
       const double t22 = qs__sqrt(t18);
       double t24, t23;
@@ -12020,17 +12020,17 @@ void qs_power(const double q[4], double t, double out[4])
       const int t33 = (t31 <= fabs(q[0]));
       if (t33) {
         const double t34 = (((q[0] == 0.0)) ? (1.0) : (q[0]));
-        const double t35 = atan((t31/t34));
+        const double t35_atan_y_over_x = atan((t31/t34));
         /* x < 0: the angle beyond pi/2 */
         if ((q[0] >= 0.0)) {
-          t32 = t35;
+          t32 = t35_atan_y_over_x;
         } else {
-          const double t36 = t35 + 1.2246467991473532e-16;
-          t32 = t36 + 3.141592653589793;
+          const double t36_beyond_lo = t35_atan_y_over_x + 1.2246467991473532e-16;
+          t32 = t36_beyond_lo + 3.141592653589793;
         }
       } else {
-        const double t37 = 6.123233995736766e-17 - atan((q[0]/t31));
-        t32 = t37 + 1.5707963267948966;
+        const double t37_steep_lo = 6.123233995736766e-17 - atan((q[0]/t31));
+        t32 = t37_steep_lo + 1.5707963267948966;
       }
     }
     const double t38 = t32*t;
@@ -12189,13 +12189,13 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     double t131, t20, t132, t133, t134, t135, t136, t137, t138, t139, t140, t141;
     /* small angle: series, exact at 0 */
     if (t19) {
-      const double t21 = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
-      t131 = qs__sqrt(1.0 - t18*(t21*t21));
-      t20 = t21;
-      const double t142 = (t21*t21);
+      const double t21_sinc_series = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
+      t131 = qs__sqrt(1.0 - t18*(t21_sinc_series*t21_sinc_series));
+      t20 = t21_sinc_series;
+      const double t142 = (t21_sinc_series*t21_sinc_series);
       const double t143 = (1.0/qs__sqrt(1.0 - t18*t142));
       const double t144 = (0.5)*t142*t143;
-      const double t145 = t18*t21*t143;
+      const double t145 = t18*t21_sinc_series*t143;
       const double t146 = t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18);
       const double t147 = t18*(2.505210838544172e-08 - t146);
       const double t148 = t18*(2.7557319223985893e-06 - t147);
@@ -12306,13 +12306,13 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
       const int t33 = (t31 <= fabs(q[0]));
       if (t33) {
         const double t34 = (((q[0] == 0.0)) ? (1.0) : (q[0]));
-        const double t35 = atan((t31/t34));
+        const double t35_atan_y_over_x = atan((t31/t34));
         /* x < 0: the angle beyond pi/2 */
         if ((q[0] >= 0.0)) {
-          t32 = t35;
+          t32 = t35_atan_y_over_x;
         } else {
-          const double t36 = t35 + 1.2246467991473532e-16;
-          t32 = t36 + 3.141592653589793;
+          const double t36_beyond_lo = t35_atan_y_over_x + 1.2246467991473532e-16;
+          t32 = t36_beyond_lo + 3.141592653589793;
         }
         const double t185 = 1.0 + (t172/t34/t34);
         const double t186 = (((q[0] == 0.0)) ? (0.0) : (1.0));
@@ -12322,8 +12322,8 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         t183 = t178*t187;
         t184 = t180*t187;
       } else {
-        const double t37 = 6.123233995736766e-17 - atan((q[0]/t31));
-        t32 = t37 + 1.5707963267948966;
+        const double t37_steep_lo = 6.123233995736766e-17 - atan((q[0]/t31));
+        t32 = t37_steep_lo + 1.5707963267948966;
         const double t188 = 1.0 + ((q[0]*q[0])/t31/t31);
         t181 = ((-1.0)/t188/t31);
         const double t189 = (q[0]/t188/t31/t31);
@@ -12485,17 +12485,17 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
           double t24;
           if (t23) {
             const double t25 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-            const double t26 = atan((t22/t25));
+            const double t26_atan_y_over_x = atan((t22/t25));
             /* x < 0: the angle beyond pi/2 */
             if (t13) {
-              t24 = t26;
+              t24 = t26_atan_y_over_x;
             } else {
-              const double t27 = t26 + 1.2246467991473532e-16;
-              t24 = t27 + 3.141592653589793;
+              const double t27_beyond_lo = t26_atan_y_over_x + 1.2246467991473532e-16;
+              t24 = t27_beyond_lo + 3.141592653589793;
             }
           } else {
-            const double t28 = 6.123233995736766e-17 - atan((q_0/t22));
-            t24 = t28 + 1.5707963267948966;
+            const double t28_steep_lo = 6.123233995736766e-17 - atan((q_0/t22));
+            t24 = t28_steep_lo + 1.5707963267948966;
           }
           const double t29 = (t24/t22);
           t4 = t29*t18;
@@ -12538,31 +12538,31 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
   const double t46 = t4*p[0] + t33*p[3];
   const double t47 = t5*p[2] - t6*p[1];
   const double t48 = t46 + t47;
-  const double t49 = (t42*t42) + (t45*t45) + (t48*t48);
-  if (!((t49 <= 0x1p+256))) {
+  const double t49_angle2 = (t42*t42) + (t45*t45) + (t48*t48);
+  if (!((t49_angle2 <= 0x1p+256))) {
     qs__power_quat_full(q, p, out, NULL, NULL);
     return;
   }
-  const int t50 = (t49 < 0.1);
-  double t51, t52;
+  const int t50 = (t49_angle2 < 0.1);
+  double t51_cos_angle, t52_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t50) {
-    const double t53 = 1.0 - t49*(0.16666666666666666 - t49*(0.008333333333333333 - t49*(0.0001984126984126984 - t49*(2.7557319223985893e-06 - t49*(2.505210838544172e-08 - t49*(1.6059043836821613e-10 - 7.647163731819816e-13*t49))))));
-    t51 = qs__sqrt(1.0 - t49*(t53*t53));
-    t52 = t53;
+    const double t53_sinc_series = 1.0 - t49_angle2*(0.16666666666666666 - t49_angle2*(0.008333333333333333 - t49_angle2*(0.0001984126984126984 - t49_angle2*(2.7557319223985893e-06 - t49_angle2*(2.505210838544172e-08 - t49_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t49_angle2))))));
+    t51_cos_angle = qs__sqrt(1.0 - t49_angle2*(t53_sinc_series*t53_sinc_series));
+    t52_sinc_angle = t53_sinc_series;
   } else {
-    const double t54 = qs__sqrt(t49);
+    const double t54_angle = qs__sqrt(t49_angle2);
     double t56, t55;
-    qs__sincos(t54, &t56, &t55);
-    t51 = t55;
-    t52 = (t56/t54);
+    qs__sincos(t54_angle, &t56, &t55);
+    t51_cos_angle = t55;
+    t52_sinc_angle = (t56/t54_angle);
   }
-  const double t57 = t51*t39;
-  const double t58 = t42*t52;
+  const double t57 = t51_cos_angle*t39;
+  const double t58 = t42*t52_sinc_angle;
   const double t59 = t58*t39;
-  const double t60 = t45*t52;
+  const double t60 = t45*t52_sinc_angle;
   const double t61 = t60*t39;
-  const double t62 = t48*t52;
+  const double t62 = t48*t52_sinc_angle;
   const double t63 = t62*t39;
   out[0] = t57;
   out[1] = t59;
@@ -12705,7 +12705,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
           double t24, t108, t109, t110, t111;
           if (t23) {
             const double t25 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-            const double t26 = atan((t22/t25));
+            const double t26_atan_y_over_x = atan((t22/t25));
             const double t112 = 1.0 + (t96/t25/t25);
             const double t113 = (((q[0] == 0.0)) ? (0.0) : (1.0));
             const double t114 = ((-t113*t22)/t112/t25/t25);
@@ -12716,25 +12716,25 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t118 = t106*t115;
             /* x < 0: the angle beyond pi/2 */
             if (t13) {
-              t24 = t26;
-              t109 = (t116/t22) - t26*t101;
-              t110 = (t117/t22) - t26*t104;
-              t111 = (t118/t22) - t26*t107;
+              t24 = t26_atan_y_over_x;
+              t109 = (t116/t22) - t26_atan_y_over_x*t101;
+              t110 = (t117/t22) - t26_atan_y_over_x*t104;
+              t111 = (t118/t22) - t26_atan_y_over_x*t107;
             } else {
-              const double t27 = t26 + 1.2246467991473532e-16;
-              t24 = t27 + 3.141592653589793;
-              const double t119 = t27 + 3.141592653589793;
+              const double t27_beyond_lo = t26_atan_y_over_x + 1.2246467991473532e-16;
+              t24 = t27_beyond_lo + 3.141592653589793;
+              const double t119 = t27_beyond_lo + 3.141592653589793;
               t109 = (t116/t22) - t101*t119;
               t110 = (t117/t22) - t119*t104;
               t111 = (t118/t22) - t119*t107;
             }
           } else {
-            const double t28 = 6.123233995736766e-17 - atan((q_0/t22));
-            t24 = t28 + 1.5707963267948966;
+            const double t28_steep_lo = 6.123233995736766e-17 - atan((q_0/t22));
+            t24 = t28_steep_lo + 1.5707963267948966;
             const double t120 = 1.0 + ((q[0]*q[0])/t22/t22);
             const double t121 = ((-1.0)/t120/t22);
             t108 = (t121/t22);
-            const double t122 = t28 + 1.5707963267948966;
+            const double t122 = t28_steep_lo + 1.5707963267948966;
             const double t123 = (q[0]/t120/t22/t22);
             const double t124 = t100*t123;
             t109 = (t124/t22) - t101*t122;
@@ -12847,12 +12847,12 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
   const double t45 = t43 - t44;
   const double t46 = t4*p[0] + t33*p[3];
   const double t48 = t46 + t47;
-  const double t49 = (t42*t42) + (t45*t45) + (t48*t48);
-  if (!((t49 <= 0x1p+256))) {
+  const double t49_angle2 = (t42*t42) + (t45*t45) + (t48*t48);
+  if (!((t49_angle2 <= 0x1p+256))) {
     qs__power_quat_full(q, p, out, d_q, d_p);
     return;
   }
-  const int t50 = (t49 < 0.1);
+  const int t50 = (t49_angle2 < 0.1);
   const double t153 = t143*p[0] - t64*p[3];
   const double t154 = t153 - t128;
   const double t155 = 2.0*t42;
@@ -12904,21 +12904,21 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
   const double t201 = -t4;
   const double t202 = t5*t157 + t33*t156 + t201*t155;
   const double t203 = t6*t155 + t33*t157 + t199*t156;
-  double t51, t52, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213, t214, t215, t216, t217, t218, t219;
+  double t51_cos_angle, t52_sinc_angle, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213, t214, t215, t216, t217, t218, t219;
   /* small angle: series, exact at 0 */
   if (t50) {
-    const double t53 = 1.0 - t49*(0.16666666666666666 - t49*(0.008333333333333333 - t49*(0.0001984126984126984 - t49*(2.7557319223985893e-06 - t49*(2.505210838544172e-08 - t49*(1.6059043836821613e-10 - 7.647163731819816e-13*t49))))));
-    t51 = qs__sqrt(1.0 - t49*(t53*t53));
-    t52 = t53;
-    const double t220 = (t53*t53);
-    const double t221 = (1.0/qs__sqrt(1.0 - t49*t220));
+    const double t53_sinc_series = 1.0 - t49_angle2*(0.16666666666666666 - t49_angle2*(0.008333333333333333 - t49_angle2*(0.0001984126984126984 - t49_angle2*(2.7557319223985893e-06 - t49_angle2*(2.505210838544172e-08 - t49_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t49_angle2))))));
+    t51_cos_angle = qs__sqrt(1.0 - t49_angle2*(t53_sinc_series*t53_sinc_series));
+    t52_sinc_angle = t53_sinc_series;
+    const double t220 = (t53_sinc_series*t53_sinc_series);
+    const double t221 = (1.0/qs__sqrt(1.0 - t49_angle2*t220));
     const double t222 = (0.5)*t220*t221;
-    const double t223 = t49*t53*t221;
-    const double t224 = t49*(1.6059043836821613e-10 - 7.647163731819816e-13*t49);
-    const double t225 = t49*(2.505210838544172e-08 - t224);
-    const double t226 = t49*(2.7557319223985893e-06 - t225);
-    const double t227 = t49*(0.0001984126984126984 - t226);
-    const double t228 = t49*(0.008333333333333333 - t227) - t49*(t227 - t49*(t226 - t49*(t225 - t49*(t224 - t49*((1.5294327463639633e-12)*t49 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t223 = t49_angle2*t53_sinc_series*t221;
+    const double t224 = t49_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t49_angle2);
+    const double t225 = t49_angle2*(2.505210838544172e-08 - t224);
+    const double t226 = t49_angle2*(2.7557319223985893e-06 - t225);
+    const double t227 = t49_angle2*(0.0001984126984126984 - t226);
+    const double t228 = t49_angle2*(0.008333333333333333 - t227) - t49_angle2*(t227 - t49_angle2*(t226 - t49_angle2*(t225 - t49_angle2*(t224 - t49_angle2*((1.5294327463639633e-12)*t49_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t229 = t164*t228;
     t204 = -t164*t222 - t229*t223;
     const double t230 = t173*t228;
@@ -12944,12 +12944,12 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     t218 = t235;
     t219 = t236;
   } else {
-    const double t54 = qs__sqrt(t49);
+    const double t54_angle = qs__sqrt(t49_angle2);
     double t56, t55;
-    qs__sincos(t54, &t56, &t55);
-    t51 = t55;
-    t52 = (t56/t54);
-    const double t237 = (0.5)/qs__sqrt(t49);
+    qs__sincos(t54_angle, &t56, &t55);
+    t51_cos_angle = t55;
+    t52_sinc_angle = (t56/t54_angle);
+    const double t237 = (0.5)/qs__sqrt(t49_angle2);
     const double t238 = t164*t237;
     t204 = -t238*t56;
     const double t239 = t173*t237;
@@ -12958,7 +12958,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     t206 = -t240*t56;
     const double t241 = t195*t237;
     t207 = -t241*t56;
-    const double t242 = (t55/t54) + ((-t56)/t54/t54);
+    const double t242 = (t55/t54_angle) + ((-t56)/t54_angle/t54_angle);
     t208 = t238*t242;
     t209 = t239*t242;
     t210 = t240*t242;
@@ -12976,64 +12976,64 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     t218 = t245*t242;
     t219 = t246*t242;
   }
-  const double t58 = t42*t52;
-  const double t60 = t45*t52;
-  const double t62 = t48*t52;
-  const double t247 = t154*t51;
-  const double t248 = t166*t51;
-  const double t249 = t175*t51;
-  const double t250 = t185*t51;
+  const double t58 = t42*t52_sinc_angle;
+  const double t60 = t45*t52_sinc_angle;
+  const double t62 = t48*t52_sinc_angle;
+  const double t247 = t154*t51_cos_angle;
+  const double t248 = t166*t51_cos_angle;
+  const double t249 = t175*t51_cos_angle;
+  const double t250 = t185*t51_cos_angle;
   const double t251 = t154*t58;
-  const double t252 = t42*t208 + t159*t52;
+  const double t252 = t42*t208 + t159*t52_sinc_angle;
   const double t253 = t166*t58;
-  const double t254 = t42*t209 + t168*t52;
+  const double t254 = t42*t209 + t168*t52_sinc_angle;
   const double t255 = t175*t58;
-  const double t256 = t42*t210 + t177*t52;
+  const double t256 = t42*t210 + t177*t52_sinc_angle;
   const double t257 = t185*t58;
-  const double t258 = t42*t211 + t188*t52;
+  const double t258 = t42*t211 + t188*t52_sinc_angle;
   const double t259 = t154*t60;
-  const double t260 = t45*t208 + t161*t52;
+  const double t260 = t45*t208 + t161*t52_sinc_angle;
   const double t261 = t166*t60;
-  const double t262 = t45*t209 + t170*t52;
+  const double t262 = t45*t209 + t170*t52_sinc_angle;
   const double t263 = t175*t60;
-  const double t264 = t45*t210 + t179*t52;
+  const double t264 = t45*t210 + t179*t52_sinc_angle;
   const double t265 = t185*t60;
-  const double t266 = t45*t211 + t191*t52;
+  const double t266 = t45*t211 + t191*t52_sinc_angle;
   const double t267 = t154*t62;
-  const double t268 = t48*t208 + t163*t52;
+  const double t268 = t48*t208 + t163*t52_sinc_angle;
   const double t269 = t166*t62;
-  const double t270 = t48*t209 + t172*t52;
+  const double t270 = t48*t209 + t172*t52_sinc_angle;
   const double t271 = t175*t62;
-  const double t272 = t48*t210 + t181*t52;
+  const double t272 = t48*t210 + t181*t52_sinc_angle;
   const double t273 = t185*t62;
-  const double t274 = t48*t211 + t194*t52;
-  const double t275 = t33*t51;
-  const double t276 = t199*t51;
-  const double t277 = t196*t51;
-  const double t278 = t201*t51;
+  const double t274 = t48*t211 + t194*t52_sinc_angle;
+  const double t275 = t33*t51_cos_angle;
+  const double t276 = t199*t51_cos_angle;
+  const double t277 = t196*t51_cos_angle;
+  const double t278 = t201*t51_cos_angle;
   const double t279 = t33*t58;
-  const double t280 = t5*t52;
+  const double t280 = t5*t52_sinc_angle;
   const double t281 = t42*t216 + t280;
   const double t282 = t199*t58;
-  const double t283 = t33*t52;
+  const double t283 = t33*t52_sinc_angle;
   const double t284 = t42*t217 + t283;
   const double t285 = t196*t58;
-  const double t286 = t201*t52 + t42*t218;
+  const double t286 = t201*t52_sinc_angle + t42*t218;
   const double t287 = t201*t58;
-  const double t288 = t6*t52 + t42*t219;
+  const double t288 = t6*t52_sinc_angle + t42*t219;
   const double t289 = t33*t60;
-  const double t290 = t45*t216 + t197*t52;
+  const double t290 = t45*t216 + t197*t52_sinc_angle;
   const double t291 = t199*t60;
-  const double t292 = t4*t52;
+  const double t292 = t4*t52_sinc_angle;
   const double t293 = t45*t217 + t292;
   const double t294 = t196*t60;
   const double t295 = t45*t218 + t283;
   const double t296 = t201*t60;
-  const double t297 = t45*t219 + t199*t52;
+  const double t297 = t45*t219 + t199*t52_sinc_angle;
   const double t298 = t33*t62;
   const double t299 = t48*t216 + t292;
   const double t300 = t199*t62;
-  const double t301 = t196*t52 + t48*t217;
+  const double t301 = t196*t52_sinc_angle + t48*t217;
   const double t302 = t196*t62;
   const double t303 = t48*t218 + t280;
   const double t304 = t201*t62;
@@ -13151,7 +13151,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     d_p[15] = t337;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t51, t58};
+  const qs__v2d out_v0 = (qs__v2d){t51_cos_angle, t58};
   const qs__v2d out_v1 = (qs__v2d){t39, t39};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t60, t62};
@@ -13159,7 +13159,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
   qs__store2(out + 0, out_v2);
   qs__store2(out + 2, out_v4);
 #else
-  const double t57 = t51*t39;
+  const double t57 = t51_cos_angle*t39;
   const double t59 = t58*t39;
   const double t61 = t60*t39;
   const double t63 = t62*t39;
@@ -13228,9 +13228,9 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     double t32;
     /* small angle: series, exact at 0 */
     if (t31) {
-      const double t33 = 1.0 - t30*(0.16666666666666666 - t30*(0.008333333333333333 - t30*(0.0001984126984126984 - t30*(2.7557319223985893e-06 - t30*(2.505210838544172e-08 - t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30))))));
-      t21 = qs__sqrt(1.0 - t30*(t33*t33));
-      t32 = t33;
+      const double t33_sinc_series = 1.0 - t30*(0.16666666666666666 - t30*(0.008333333333333333 - t30*(0.0001984126984126984 - t30*(2.7557319223985893e-06 - t30*(2.505210838544172e-08 - t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30))))));
+      t21 = qs__sqrt(1.0 - t30*(t33_sinc_series*t33_sinc_series));
+      t32 = t33_sinc_series;
     } else {
       const double t34 = qs__sqrt(t30);
       double t36, t35;
@@ -13261,17 +13261,17 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
       const int t45 = (t43 <= fabs(t2));
       if (t45) {
         const double t46 = (((t2 == 0.0)) ? (1.0) : (t2));
-        const double t47 = atan((t43/t46));
+        const double t47_atan_y_over_x = atan((t43/t46));
         /* x < 0: the angle beyond pi/2 */
         if ((t2 >= 0.0)) {
-          t44 = t47;
+          t44 = t47_atan_y_over_x;
         } else {
-          const double t48 = t47 + 1.2246467991473532e-16;
-          t44 = t48 + 3.141592653589793;
+          const double t48_beyond_lo = t47_atan_y_over_x + 1.2246467991473532e-16;
+          t44 = t48_beyond_lo + 3.141592653589793;
         }
       } else {
-        const double t49 = 6.123233995736766e-17 - atan((t2/t43));
-        t44 = t49 + 1.5707963267948966;
+        const double t49_steep_lo = 6.123233995736766e-17 - atan((t2/t43));
+        t44 = t49_steep_lo + 1.5707963267948966;
       }
     }
     const double t50 = t44*t;
@@ -13454,13 +13454,13 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     double t151, t32, t152, t153, t154, t155, t156, t157, t158, t159, t160, t161;
     /* small angle: series, exact at 0 */
     if (t31) {
-      const double t33 = 1.0 - t30*(0.16666666666666666 - t30*(0.008333333333333333 - t30*(0.0001984126984126984 - t30*(2.7557319223985893e-06 - t30*(2.505210838544172e-08 - t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30))))));
-      t151 = qs__sqrt(1.0 - t30*(t33*t33));
-      t32 = t33;
-      const double t162 = (t33*t33);
+      const double t33_sinc_series = 1.0 - t30*(0.16666666666666666 - t30*(0.008333333333333333 - t30*(0.0001984126984126984 - t30*(2.7557319223985893e-06 - t30*(2.505210838544172e-08 - t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30))))));
+      t151 = qs__sqrt(1.0 - t30*(t33_sinc_series*t33_sinc_series));
+      t32 = t33_sinc_series;
+      const double t162 = (t33_sinc_series*t33_sinc_series);
       const double t163 = (1.0/qs__sqrt(1.0 - t30*t162));
       const double t164 = (0.5)*t162*t163;
-      const double t165 = t30*t33*t163;
+      const double t165 = t30*t33_sinc_series*t163;
       const double t166 = t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30);
       const double t167 = t30*(2.505210838544172e-08 - t166);
       const double t168 = t30*(2.7557319223985893e-06 - t167);
@@ -13574,13 +13574,13 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
       const int t45 = (t43 <= fabs(t2));
       if (t45) {
         const double t46 = (((t2 == 0.0)) ? (1.0) : (t2));
-        const double t47 = atan((t43/t46));
+        const double t47_atan_y_over_x = atan((t43/t46));
         /* x < 0: the angle beyond pi/2 */
         if ((t2 >= 0.0)) {
-          t44 = t47;
+          t44 = t47_atan_y_over_x;
         } else {
-          const double t48 = t47 + 1.2246467991473532e-16;
-          t44 = t48 + 3.141592653589793;
+          const double t48_beyond_lo = t47_atan_y_over_x + 1.2246467991473532e-16;
+          t44 = t48_beyond_lo + 3.141592653589793;
         }
         const double t208 = 1.0 + (t192/t46/t46);
         const double t209 = (1.0/t208/t46);
@@ -13590,8 +13590,8 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         t206 = t201*t209;
         t207 = t203*t209;
       } else {
-        const double t49 = 6.123233995736766e-17 - atan((t2/t43));
-        t44 = t49 + 1.5707963267948966;
+        const double t49_steep_lo = 6.123233995736766e-17 - atan((t2/t43));
+        t44 = t49_steep_lo + 1.5707963267948966;
         const double t211 = 1.0 + ((t2*t2)/t43/t43);
         const double t212 = (t2/t211/t43/t43);
         t204 = t196*t212;
@@ -13924,9 +13924,9 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     double t31;
     /* small angle: series, exact at 0 */
     if (t30) {
-      const double t32 = 1.0 - t29*(0.16666666666666666 - t29*(0.008333333333333333 - t29*(0.0001984126984126984 - t29*(2.7557319223985893e-06 - t29*(2.505210838544172e-08 - t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29))))));
-      t31 = t32;
-      t26 = qs__sqrt(1.0 - t29*(t32*t32));
+      const double t32_sinc_series = 1.0 - t29*(0.16666666666666666 - t29*(0.008333333333333333 - t29*(0.0001984126984126984 - t29*(2.7557319223985893e-06 - t29*(2.505210838544172e-08 - t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29))))));
+      t31 = t32_sinc_series;
+      t26 = qs__sqrt(1.0 - t29*(t32_sinc_series*t32_sinc_series));
     } else {
       const double t33 = qs__sqrt(t29);
       double t34, t35;
@@ -13942,11 +13942,11 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     double t39;
     if (t38) {
       const double t40 = (((t15 == 0.0)) ? (1.0) : (t15));
-      const double t41 = (1.0/t40);
-      t39 = atan(t36*t41);
+      const double t41_inverse_x = (1.0/t40);
+      t39 = atan(t36*t41_inverse_x);
     } else {
-      const double t42 = 6.123233995736766e-17 - atan(t15*t37);
-      t39 = t42 + 1.5707963267948966;
+      const double t42_steep_lo = 6.123233995736766e-17 - atan(t15*t37);
+      t39 = t42_steep_lo + 1.5707963267948966;
     }
     const double t43 = t39*t;
     double t44, t45;
@@ -14147,13 +14147,13 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     double t31, t124, t125, t126;
     /* small angle: series, exact at 0 */
     if (t30) {
-      const double t32 = 1.0 - t29*(0.16666666666666666 - t29*(0.008333333333333333 - t29*(0.0001984126984126984 - t29*(2.7557319223985893e-06 - t29*(2.505210838544172e-08 - t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29))))));
-      t31 = t32;
-      t26 = qs__sqrt(1.0 - t29*(t32*t32));
-      const double t127 = (t32*t32);
+      const double t32_sinc_series = 1.0 - t29*(0.16666666666666666 - t29*(0.008333333333333333 - t29*(0.0001984126984126984 - t29*(2.7557319223985893e-06 - t29*(2.505210838544172e-08 - t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29))))));
+      t31 = t32_sinc_series;
+      t26 = qs__sqrt(1.0 - t29*(t32_sinc_series*t32_sinc_series));
+      const double t127 = (t32_sinc_series*t32_sinc_series);
       const double t128 = (1.0/qs__sqrt(1.0 - t29*t127));
       const double t129 = (0.5)*t127*t128;
-      const double t130 = t29*t32*t128;
+      const double t130 = t29*t32_sinc_series*t128;
       const double t131 = t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29);
       const double t132 = t29*(2.505210838544172e-08 - t131);
       const double t133 = t29*(2.7557319223985893e-06 - t132);
@@ -14202,16 +14202,16 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     double t39, t149, t150;
     if (t38) {
       const double t40 = (((t15 == 0.0)) ? (1.0) : (t15));
-      const double t41 = (1.0/t40);
-      t39 = atan(t36*t41);
-      const double t151 = (t41*t41)*t146 + 1.0;
+      const double t41_inverse_x = (1.0/t40);
+      t39 = atan(t36*t41_inverse_x);
+      const double t151 = (t41_inverse_x*t41_inverse_x)*t146 + 1.0;
       const double t152 = (((t15 == 0.0)) ? (0.0) : (t98));
       const double t153 = ((-t152)/t40/t40);
       t149 = ((t36*t153)/t151);
-      t150 = ((t147*t41)/t151);
+      t150 = ((t147*t41_inverse_x)/t151);
     } else {
-      const double t42 = 6.123233995736766e-17 - atan(t15*t37);
-      t39 = t42 + 1.5707963267948966;
+      const double t42_steep_lo = 6.123233995736766e-17 - atan(t15*t37);
+      t39 = t42_steep_lo + 1.5707963267948966;
       const double t154 = (t15*t15)*(t37*t37) + 1.0;
       t149 = ((-t98*t37)/t154);
       t150 = ((-t15*t148)/t154);
@@ -14395,58 +14395,58 @@ void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q
     const double t3 = q0_0*q1_0 + q0_3*q1_3;
     const double t4 = -q0_1*q1_1 - q0_2*q1_2;
     const double t5 = t3 - t4;
-    const double t6 = (((t5 < 0.0)) ? (-1.0) : (1.0));
+    const double t6_sign = (((t5 < 0.0)) ? (-1.0) : (1.0));
     const double t7 = q0_0*q1_2 - q0_3*q1_1;
     const double t8 = q0_2*q1_0 - q0_1*q1_3;
     const double t9 = t7 - t8;
     const double t10 = q0_0*q1_3 - q0_3*q1_0;
     const double t11 = q0_2*q1_1 - q0_1*q1_2;
     const double t12 = t10 + t11;
-    const double t13 = (t9*t9) + (t12*t12) + (t2*t2);
-    const int t14 = (t13 < 0x1p-30);
-    const double t15 = t6*t5;
+    const double t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+    const int t14 = (t13_v_norm2 < 0x1p-30);
+    const double t15_w_nonneg = t6_sign*t5;
     double t16;
     /* small angle: series, exact at 0 */
     if (t14) {
-      const double t17 = 1.0 - 0.3333333333333333*t13;
-      t16 = (t17/t15);
+      const double t17 = 1.0 - 0.3333333333333333*t13_v_norm2;
+      t16 = (t17/t15_w_nonneg);
     } else {
-      const double t18 = qs__sqrt(t13);
-      const double t19 = atan2(t18, t15);
-      t16 = (t19/t18);
+      const double t18_v_norm = qs__sqrt(t13_v_norm2);
+      const double t19_half_angle = atan2(t18_v_norm, t15_w_nonneg);
+      t16 = (t19_half_angle/t18_v_norm);
     }
-    const double t20 = t6*t16;
-    const double t21 = t2*t20;
-    const double t22 = t9*t20;
-    const double t23 = t12*t20;
-    const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
+    const double t20 = t6_sign*t16;
+    const double t21_half_rotvec_0 = t2*t20;
+    const double t22_half_rotvec_1 = t9*t20;
+    const double t23_half_rotvec_2 = t12*t20;
+    const double t24 = (t21_half_rotvec_0*t21_half_rotvec_0) + (t22_half_rotvec_1*t22_half_rotvec_1) + (t23_half_rotvec_2*t23_half_rotvec_2);
     const double t25 = t24*(t*t);
     const int t26 = (t25 < 0x1p-30);
-    double t27, t28;
+    double t27_cos_phi, t28_sinc_phi;
     /* small angle: series, exact at 0 */
     if (t26) {
-      t27 = 1.0 - 0.5*t25;
-      t28 = 1.0 - 0.16666666666666666*t25;
+      t27_cos_phi = 1.0 - 0.5*t25;
+      t28_sinc_phi = 1.0 - 0.16666666666666666*t25;
     } else {
-      const double t29 = qs__sqrt(t25);
+      const double t29_phi = qs__sqrt(t25);
       double t31, t30;
-      qs__sincos(t29, &t31, &t30);
-      t27 = t30;
-      t28 = (t31/t29);
+      qs__sincos(t29_phi, &t31, &t30);
+      t27_cos_phi = t30;
+      t28_sinc_phi = (t31/t29_phi);
     }
-    const double t32 = t23*t;
-    const double t33 = t32*t28;
-    const double t34 = t27*q0[0] - t33*q0[3];
-    const double t35 = t21*t;
-    const double t36 = t35*t28;
-    const double t37 = t22*t;
-    const double t38 = t37*t28;
+    const double t32 = t23_half_rotvec_2*t;
+    const double t33 = t32*t28_sinc_phi;
+    const double t34 = t27_cos_phi*q0[0] - t33*q0[3];
+    const double t35 = t21_half_rotvec_0*t;
+    const double t36 = t35*t28_sinc_phi;
+    const double t37 = t22_half_rotvec_1*t;
+    const double t38 = t37*t28_sinc_phi;
     const double t39 = t36*q0[1] + t38*q0[2];
     const double t40 = t36*q0[0] - t38*q0[3];
-    const double t41 = t27*q0[1] + t33*q0[2];
+    const double t41 = t27_cos_phi*q0[1] + t33*q0[2];
     const double t42 = t36*q0[3] + t38*q0[0];
-    const double t43 = t33*q0[1] - t27*q0[2];
-    const double t44 = t27*q0[3] + t33*q0[0];
+    const double t43 = t33*q0[1] - t27_cos_phi*q0[2];
+    const double t44 = t27_cos_phi*q0[3] + t33*q0[0];
     const double t45 = t38*q0[1] - t36*q0[2];
     out[0] = t34 - t39;
     out[1] = t40 + t41;
@@ -14464,54 +14464,54 @@ void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q
   const double t3 = q0_0*q1_0 + q0_3*q1_3;
   const double t4 = -q0_1*q1_1 - q0_2*q1_2;
   const double t5 = t3 - t4;
-  const double t6 = (((t5 < 0.0)) ? (-1.0) : (1.0));
+  const double t6_sign = (((t5 < 0.0)) ? (-1.0) : (1.0));
   const double t7 = q0_0*q1_2 - q0_3*q1_1;
   const double t8 = q0_2*q1_0 - q0_1*q1_3;
   const double t9 = t7 - t8;
   const double t10 = q0_0*q1_3 - q0_3*q1_0;
   const double t11 = q0_2*q1_1 - q0_1*q1_2;
   const double t12 = t10 + t11;
-  const double t13 = (t9*t9) + (t12*t12) + (t2*t2);
-  const int t14 = (t13 < 0x1p-30);
-  const double t15 = t6*t5;
+  const double t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+  const int t14 = (t13_v_norm2 < 0x1p-30);
+  const double t15_w_nonneg = t6_sign*t5;
   double t16, t46, t47;
   /* small angle: series, exact at 0 */
   if (t14) {
-    const double t17 = 1.0 - 0.3333333333333333*t13;
-    t16 = (t17/t15);
+    const double t17 = 1.0 - 0.3333333333333333*t13_v_norm2;
+    t16 = (t17/t15_w_nonneg);
     t46 = t17;
     t47 = 0.3333333333333333;
   } else {
-    const double t18 = qs__sqrt(t13);
-    const double t19 = atan2(t18, t15);
-    const double t48 = (t19/t18);
+    const double t18_v_norm = qs__sqrt(t13_v_norm2);
+    const double t19_half_angle = atan2(t18_v_norm, t15_w_nonneg);
+    const double t48 = (t19_half_angle/t18_v_norm);
     t16 = t48;
-    const double t49 = t15*t48;
+    const double t49 = t15_w_nonneg*t48;
     t46 = t49;
-    t47 = ((1.0 - t49)/t19/t19);
+    t47 = ((1.0 - t49)/t19_half_angle/t19_half_angle);
   }
-  const double t20 = t6*t16;
-  const double t21 = t2*t20;
-  const double t22 = t9*t20;
-  const double t23 = t12*t20;
-  const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
+  const double t20 = t6_sign*t16;
+  const double t21_half_rotvec_0 = t2*t20;
+  const double t22_half_rotvec_1 = t9*t20;
+  const double t23_half_rotvec_2 = t12*t20;
+  const double t24 = (t21_half_rotvec_0*t21_half_rotvec_0) + (t22_half_rotvec_1*t22_half_rotvec_1) + (t23_half_rotvec_2*t23_half_rotvec_2);
   const double t25 = t24*(t*t);
   const int t26 = (t25 < 0x1p-30);
   const double t50 = ((t26) ? (1.0) : (t25));
-  double t27, t28;
+  double t27_cos_phi, t28_sinc_phi;
   /* small angle: series, exact at 0 */
   if (t26) {
-    t27 = 1.0 - 0.5*t25;
-    t28 = 1.0 - 0.16666666666666666*t25;
+    t27_cos_phi = 1.0 - 0.5*t25;
+    t28_sinc_phi = 1.0 - 0.16666666666666666*t25;
   } else {
-    const double t29 = qs__sqrt(t50);
+    const double t29_phi = qs__sqrt(t50);
     double t31, t30;
-    qs__sincos(t29, &t31, &t30);
-    t27 = t30;
-    t28 = (t31/t29);
+    qs__sincos(t29_phi, &t31, &t30);
+    t27_cos_phi = t30;
+    t28_sinc_phi = (t31/t29_phi);
   }
-  const double t51 = (t28*t28);
-  const double t53 = t28*t27;
+  const double t51 = (t28_sinc_phi*t28_sinc_phi);
+  const double t53 = t28_sinc_phi*t27_cos_phi;
   const double t54 = t46*t53;
   const double t55 = -t51*t;
   const double t56 = t24*t55;
@@ -14521,7 +14521,7 @@ void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q
   const double t65 = t46*t64 + t47*t24*t64 + t47*t53;
   const double t73 = t46*t55;
   if (d_q0 != NULL) {
-    const double t52 = (t27*t27) - t25*t51;
+    const double t52 = (t27_cos_phi*t27_cos_phi) - t25*t51;
     const double t57 = t54 + t56;
     const double t58 = t57*t;
     const double t59 = t52 - t58;
@@ -14530,88 +14530,88 @@ void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q
     const double t66 = t65 - t55;
     const double t67 = t66*t;
     const double t68 = t62 - t67;
-    const double t69 = t21*t68;
-    const double t70 = t22*t69;
+    const double t69 = t21_half_rotvec_0*t68;
+    const double t70 = t22_half_rotvec_1*t69;
     const double t71 = 2.0*t53;
     const double t72 = t71*t;
     const double t74 = t73 - t53;
     const double t75 = t74*t;
     const double t76 = -t72 - t75;
-    const double t77 = t23*t76;
-    const double t78 = t23*t69;
-    const double t79 = t22*t76;
-    const double t80 = t22*t68;
-    const double t81 = t23*t80;
-    const double t82 = t21*t76;
-    const double t83 = t23*t68;
-    d_q0[0] = t21*t69 + t59;
+    const double t77 = t23_half_rotvec_2*t76;
+    const double t78 = t23_half_rotvec_2*t69;
+    const double t79 = t22_half_rotvec_1*t76;
+    const double t80 = t22_half_rotvec_1*t68;
+    const double t81 = t23_half_rotvec_2*t80;
+    const double t82 = t21_half_rotvec_0*t76;
+    const double t83 = t23_half_rotvec_2*t68;
+    d_q0[0] = t21_half_rotvec_0*t69 + t59;
     d_q0[1] = t70 - t77;
     d_q0[2] = t79 + t78;
     d_q0[3] = t77 + t70;
-    d_q0[4] = t22*t80 + t59;
+    d_q0[4] = t22_half_rotvec_1*t80 + t59;
     d_q0[5] = t81 - t82;
     d_q0[6] = t78 - t79;
     d_q0[7] = t82 + t81;
-    d_q0[8] = t23*t83 + t59;
+    d_q0[8] = t23_half_rotvec_2*t83 + t59;
   }
   if (d_q1 != NULL) {
     const double t84 = t54 - t56;
     const double t85 = t84*t;
     const double t86 = t55 + t65;
     const double t87 = t86*t;
-    const double t88 = t21*t87;
-    const double t89 = t22*t88;
+    const double t88 = t21_half_rotvec_0*t87;
+    const double t89 = t22_half_rotvec_1*t88;
     const double t90 = t53 + t73;
     const double t91 = t90*t;
-    const double t92 = t23*t91;
-    const double t93 = t23*t88;
-    const double t94 = t22*t91;
-    const double t95 = t22*t87;
-    const double t96 = t23*t95;
-    const double t97 = t21*t91;
-    const double t98 = t23*t87;
-    d_q1[0] = t21*t88 + t85;
+    const double t92 = t23_half_rotvec_2*t91;
+    const double t93 = t23_half_rotvec_2*t88;
+    const double t94 = t22_half_rotvec_1*t91;
+    const double t95 = t22_half_rotvec_1*t87;
+    const double t96 = t23_half_rotvec_2*t95;
+    const double t97 = t21_half_rotvec_0*t91;
+    const double t98 = t23_half_rotvec_2*t87;
+    d_q1[0] = t21_half_rotvec_0*t88 + t85;
     d_q1[1] = t89 - t92;
     d_q1[2] = t94 + t93;
     d_q1[3] = t92 + t89;
-    d_q1[4] = t22*t95 + t85;
+    d_q1[4] = t22_half_rotvec_1*t95 + t85;
     d_q1[5] = t96 - t97;
     d_q1[6] = t93 - t94;
     d_q1[7] = t97 + t96;
-    d_q1[8] = t23*t98 + t85;
+    d_q1[8] = t23_half_rotvec_2*t98 + t85;
   }
   if (d_t != NULL) {
 #if QS__V2D
     const qs__v2d d_t_v0 = (qs__v2d){2.0, 2.0};
-    const qs__v2d d_t_v1 = (qs__v2d){t21, t22};
+    const qs__v2d d_t_v1 = (qs__v2d){t21_half_rotvec_0, t22_half_rotvec_1};
     const qs__v2d d_t_v2 = d_t_v0 * d_t_v1;
-    const double d_t_s3 = 2.0 * t23;
+    const double d_t_s3 = 2.0 * t23_half_rotvec_2;
     qs__store2(d_t + 0, d_t_v2);
     d_t[2] = d_t_s3;
 #else
-    d_t[0] = 2.0*t21;
-    d_t[1] = 2.0*t22;
-    d_t[2] = 2.0*t23;
+    d_t[0] = 2.0*t21_half_rotvec_0;
+    d_t[1] = 2.0*t22_half_rotvec_1;
+    d_t[2] = 2.0*t23_half_rotvec_2;
 #endif
   }
 #if QS__V2D
-  const double out_s0 = t21 * t;
-  const double out_s1 = out_s0 * t28;
-  const qs__v2d out_v2 = (qs__v2d){t27, out_s1};
+  const double out_s0 = t21_half_rotvec_0 * t;
+  const double out_s1 = out_s0 * t28_sinc_phi;
+  const qs__v2d out_v2 = (qs__v2d){t27_cos_phi, out_s1};
   const qs__v2d out_v3 = (qs__v2d){q0_0, q0_0};
   const qs__v2d out_v4 = out_v2 * out_v3;
-  const qs__v2d out_v5 = (qs__v2d){t23, t22};
+  const qs__v2d out_v5 = (qs__v2d){t23_half_rotvec_2, t22_half_rotvec_1};
   const qs__v2d out_v6 = (qs__v2d){t, t};
   const qs__v2d out_v7 = out_v5 * out_v6;
-  const qs__v2d out_v8 = (qs__v2d){t28, t28};
+  const qs__v2d out_v8 = (qs__v2d){t28_sinc_phi, t28_sinc_phi};
   const qs__v2d out_v9 = out_v7 * out_v8;
   const qs__v2d out_v10 = (qs__v2d){q0_3, q0_3};
   const qs__v2d out_v11 = out_v9 * out_v10;
   const qs__v2d out_v12 = out_v4 - out_v11;
-  const qs__v2d out_v13 = (qs__v2d){out_s1, t27};
+  const qs__v2d out_v13 = (qs__v2d){out_s1, t27_cos_phi};
   const qs__v2d out_v14 = (qs__v2d){q0_1, q0_1};
   const qs__v2d out_v15 = out_v13 * out_v14;
-  const qs__v2d out_v16 = (qs__v2d){t22, t23};
+  const qs__v2d out_v16 = (qs__v2d){t22_half_rotvec_1, t23_half_rotvec_2};
   const qs__v2d out_v17 = out_v16 * out_v6;
   const qs__v2d out_v18 = out_v17 * out_v8;
   const qs__v2d out_v19 = (qs__v2d){q0_2, q0_2};
@@ -14630,19 +14630,19 @@ void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q
   qs__store2(out + 0, out_v23);
   qs__store2(out + 2, out_v31);
 #else
-  const double t32 = t23*t;
-  const double t33 = t32*t28;
-  const double t34 = t27*q0_0 - t33*q0_3;
-  const double t35 = t21*t;
-  const double t36 = t35*t28;
-  const double t37 = t22*t;
-  const double t38 = t37*t28;
+  const double t32 = t23_half_rotvec_2*t;
+  const double t33 = t32*t28_sinc_phi;
+  const double t34 = t27_cos_phi*q0_0 - t33*q0_3;
+  const double t35 = t21_half_rotvec_0*t;
+  const double t36 = t35*t28_sinc_phi;
+  const double t37 = t22_half_rotvec_1*t;
+  const double t38 = t37*t28_sinc_phi;
   const double t39 = t36*q0_1 + t38*q0_2;
   const double t40 = t36*q0_0 - t38*q0_3;
-  const double t41 = t27*q0_1 + t33*q0_2;
+  const double t41 = t27_cos_phi*q0_1 + t33*q0_2;
   const double t42 = t36*q0_3 + t38*q0_0;
-  const double t43 = t33*q0_1 - t27*q0_2;
-  const double t44 = t27*q0_3 + t33*q0_0;
+  const double t43 = t33*q0_1 - t27_cos_phi*q0_2;
+  const double t44 = t27_cos_phi*q0_3 + t33*q0_0;
   const double t45 = t38*q0_1 - t36*q0_2;
   out[0] = t34 - t39;
   out[1] = t40 + t41;
@@ -15231,35 +15231,35 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+256))) {
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+256))) {
     qs__integrate_body_full(q, omega, dt, out, NULL, NULL, NULL);
     return;
   }
-  const int t5 = (t4 < 0.1);
-  double t6, t7;
+  const int t5 = (t4_angle2 < 0.1);
+  double t6_cos_angle, t7_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
   } else {
-    const double t9 = qs__sqrt(t4);
+    const double t9_angle = qs__sqrt(t4_angle2);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
   }
-  const double t12 = t3*t7;
-  const double t13 = t6*q[0] - t12*q[3];
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
+  const double t12 = t3*t7_sinc_angle;
+  const double t13 = t6_cos_angle*q[0] - t12*q[3];
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
   const double t16 = t15*q[2] + t14*q[1];
   const double t17 = t14*q[0] - t15*q[3];
-  const double t18 = t12*q[2] + t6*q[1];
+  const double t18 = t12*q[2] + t6_cos_angle*q[1];
   const double t19 = t15*q[0] + t14*q[3];
-  const double t20 = t12*q[1] - t6*q[2];
-  const double t21 = t12*q[0] + t6*q[3];
+  const double t20 = t12*q[1] - t6_cos_angle*q[2];
+  const double t21 = t12*q[0] + t6_cos_angle*q[3];
   const double t22 = t15*q[1] - t14*q[2];
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -15289,12 +15289,12 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+256))) {
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+256))) {
     qs__integrate_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
     return;
   }
-  const int t5 = (t4 < 0.1);
+  const int t5 = (t4_angle2 < 0.1);
   const double t23 = 2.0*t1;
   const double t24 = t0*t23;
   const double t25 = 2.0*t2;
@@ -15305,21 +15305,21 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
   const double t30 = (0.5)*omega_1;
   const double t31 = (0.5)*omega_2;
   const double t32 = t29*t23 + t30*t25 + t31*t27;
-  double t6, t7, t33, t34, t35, t36, t37, t38, t39, t40;
+  double t6_cos_angle, t7_sinc_angle, t33, t34, t35, t36, t37, t38, t39, t40;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
-    const double t41 = (t8*t8);
-    const double t42 = (1.0/qs__sqrt(1.0 - t4*t41));
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const double t41 = (t8_sinc_series*t8_sinc_series);
+    const double t42 = (1.0/qs__sqrt(1.0 - t4_angle2*t41));
     const double t43 = (0.5)*t42*t41;
-    const double t44 = t4*t8*t42;
-    const double t45 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t46 = t4*(2.505210838544172e-08 - t45);
-    const double t47 = t4*(2.7557319223985893e-06 - t46);
-    const double t48 = t4*(0.0001984126984126984 - t47);
-    const double t49 = t4*(0.008333333333333333 - t48) - t4*(t48 - t4*(t47 - t4*(t46 - t4*(t45 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t44 = t4_angle2*t8_sinc_series*t42;
+    const double t45 = t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2);
+    const double t46 = t4_angle2*(2.505210838544172e-08 - t45);
+    const double t47 = t4_angle2*(2.7557319223985893e-06 - t46);
+    const double t48 = t4_angle2*(0.0001984126984126984 - t47);
+    const double t49 = t4_angle2*(0.008333333333333333 - t48) - t4_angle2*(t48 - t4_angle2*(t47 - t4_angle2*(t46 - t4_angle2*(t45 - t4_angle2*((1.5294327463639633e-12)*t4_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t50 = t24*t49;
     t33 = -t24*t43 - t50*t44;
     t34 = t50;
@@ -15333,15 +15333,15 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     t39 = -t32*t43 - t53*t44;
     t40 = t53;
   } else {
-    const double t9 = qs__sqrt(t4);
+    const double t9_angle = qs__sqrt(t4_angle2);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const double t54 = (0.5)/qs__sqrt(t4);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const double t54 = (0.5)/qs__sqrt(t4_angle2);
     const double t55 = t24*t54;
     t33 = -t55*t11;
-    const double t56 = (t10/t9) + ((-t11)/t9/t9);
+    const double t56 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t34 = t55*t56;
     const double t57 = t26*t54;
     t35 = -t57*t11;
@@ -15353,20 +15353,20 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     t39 = -t59*t11;
     t40 = t59*t56;
   }
-  const double t12 = t3*t7;
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
+  const double t12 = t3*t7_sinc_angle;
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
   if (d_q != NULL) {
     const double t60 = -t12;
     const double t61 = -t15;
-    const double t62 = -t6;
+    const double t62 = -t6_cos_angle;
     const double t63 = -t14;
-    d_q[0] = t6;
+    d_q[0] = t6_cos_angle;
     d_q[1] = -t14;
     d_q[2] = -t15;
     d_q[3] = t60;
     d_q[4] = t14;
-    d_q[5] = t6;
+    d_q[5] = t6_cos_angle;
     d_q[6] = t12;
     d_q[7] = t61;
     d_q[8] = t15;
@@ -15376,20 +15376,20 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     d_q[12] = t12;
     d_q[13] = t15;
     d_q[14] = t63;
-    d_q[15] = t6;
+    d_q[15] = t6_cos_angle;
   }
   if (d_omega != NULL) {
     const double t64 = t3*t34;
     const double t65 = t33*q[0] - t64*q[3];
-    const double t66 = t1*t34 + t0*t7;
+    const double t66 = t1*t34 + t0*t7_sinc_angle;
     const double t67 = t2*t34;
     const double t68 = t67*q[2] + t66*q[1];
     const double t69 = t3*t36;
     const double t70 = t35*q[0] - t69*q[3];
     const double t71 = t1*t36;
-    const double t72 = t2*t36 + t0*t7;
+    const double t72 = t2*t36 + t0*t7_sinc_angle;
     const double t73 = t72*q[2] + t71*q[1];
-    const double t74 = t3*t38 + t0*t7;
+    const double t74 = t3*t38 + t0*t7_sinc_angle;
     const double t75 = t37*q[0] - t74*q[3];
     const double t76 = t1*t38;
     const double t77 = t2*t38;
@@ -15426,10 +15426,10 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     d_omega[11] = t95 + t96;
   }
   if (d_dt != NULL) {
-    const double t97 = t3*t40 + t31*t7;
+    const double t97 = t3*t40 + t31*t7_sinc_angle;
     const double t98 = t39*q[0] - t97*q[3];
-    const double t99 = t1*t40 + t29*t7;
-    const double t100 = t2*t40 + t30*t7;
+    const double t99 = t1*t40 + t29*t7_sinc_angle;
+    const double t100 = t2*t40 + t30*t7_sinc_angle;
     const double t101 = t100*q[2] + t99*q[1];
     const double t102 = t99*q[0] - t100*q[3];
     const double t103 = t97*q[2] + t39*q[1];
@@ -15443,7 +15443,7 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     d_dt[3] = t106 + t107;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t6, t14};
+  const qs__v2d out_v0 = (qs__v2d){t6_cos_angle, t14};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_0};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t12, t15};
@@ -15453,7 +15453,7 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
   const qs__v2d out_v7 = (qs__v2d){t15, t12};
   const qs__v2d out_v8 = (qs__v2d){q_2, q_2};
   const qs__v2d out_v9 = out_v7 * out_v8;
-  const qs__v2d out_v10 = (qs__v2d){t14, t6};
+  const qs__v2d out_v10 = (qs__v2d){t14, t6_cos_angle};
   const qs__v2d out_v11 = (qs__v2d){q_1, q_1};
   const qs__v2d out_v12 = out_v10 * out_v11;
   const qs__v2d out_v13 = out_v9 + out_v12;
@@ -15470,13 +15470,13 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v23);
 #else
-  const double t13 = t6*q_0 - t12*q_3;
+  const double t13 = t6_cos_angle*q_0 - t12*q_3;
   const double t16 = t15*q_2 + t14*q_1;
   const double t17 = t14*q_0 - t15*q_3;
-  const double t18 = t12*q_2 + t6*q_1;
+  const double t18 = t12*q_2 + t6_cos_angle*q_1;
   const double t19 = t15*q_0 + t14*q_3;
-  const double t20 = t12*q_1 - t6*q_2;
-  const double t21 = t12*q_0 + t6*q_3;
+  const double t20 = t12*q_1 - t6_cos_angle*q_2;
+  const double t21 = t12*q_0 + t6_cos_angle*q_3;
   const double t22 = t15*q_1 - t14*q_2;
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -15504,35 +15504,35 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
     const double t1 = t0*omega_0;
     const double t2 = t0*omega_1;
     const double t3 = t0*omega_2;
-    const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 0x1p+256))) {
+    const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+    if (!((t4_angle2 <= 0x1p+256))) {
       qs__integrate_body_with_tangent_jacobians_full(q, omega, dt, out, NULL, NULL, NULL);
       return;
     }
-    const int t5 = (t4 < 0.1);
-    double t6, t7;
+    const int t5 = (t4_angle2 < 0.1);
+    double t6_cos_angle, t7_sinc_angle;
     /* small angle: series, exact at 0 */
     if (t5) {
-      const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-      t6 = qs__sqrt(1.0 - t4*(t8*t8));
-      t7 = t8;
+      const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+      t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+      t7_sinc_angle = t8_sinc_series;
     } else {
-      const double t9 = qs__sqrt(t4);
+      const double t9_angle = qs__sqrt(t4_angle2);
       double t11, t10;
-      qs__sincos(t9, &t11, &t10);
-      t6 = t10;
-      t7 = (t11/t9);
+      qs__sincos(t9_angle, &t11, &t10);
+      t6_cos_angle = t10;
+      t7_sinc_angle = (t11/t9_angle);
     }
-    const double t12 = t3*t7;
-    const double t13 = t6*q[0] - t12*q[3];
-    const double t14 = t1*t7;
-    const double t15 = t2*t7;
+    const double t12 = t3*t7_sinc_angle;
+    const double t13 = t6_cos_angle*q[0] - t12*q[3];
+    const double t14 = t1*t7_sinc_angle;
+    const double t15 = t2*t7_sinc_angle;
     const double t16 = t15*q[2] + t14*q[1];
     const double t17 = t14*q[0] - t15*q[3];
-    const double t18 = t12*q[2] + t6*q[1];
+    const double t18 = t12*q[2] + t6_cos_angle*q[1];
     const double t19 = t15*q[0] + t14*q[3];
-    const double t20 = t12*q[1] - t6*q[2];
-    const double t21 = t12*q[0] + t6*q[3];
+    const double t20 = t12*q[1] - t6_cos_angle*q[2];
+    const double t21 = t12*q[0] + t6_cos_angle*q[3];
     const double t22 = t15*q[1] - t14*q[2];
     out[0] = t13 - t16;
     out[1] = t17 + t18;
@@ -15548,31 +15548,31 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+256))) {
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+256))) {
     qs__integrate_body_with_tangent_jacobians_full(q, omega, dt, out, d_q, d_omega, d_dt);
     return;
   }
-  const int t5 = (t4 < 0.1);
+  const int t5 = (t4_angle2 < 0.1);
   const double t23 = t1*dt;
   const double t24 = t2*dt;
   const double t25 = t3*dt;
   const double t26 = t1*omega_0 + t2*omega_1 + t3*omega_2;
-  double t6, t7, t27, t28, t29, t30, t31, t32, t33, t34;
+  double t6_cos_angle, t7_sinc_angle, t27, t28, t29, t30, t31, t32, t33, t34;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
-    const double t35 = (t8*t8);
-    const double t36 = (1.0/qs__sqrt(1.0 - t4*t35));
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const double t35 = (t8_sinc_series*t8_sinc_series);
+    const double t36 = (1.0/qs__sqrt(1.0 - t4_angle2*t35));
     const double t37 = (0.5)*t35*t36;
-    const double t38 = t4*t8*t36;
-    const double t39 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t40 = t4*(2.505210838544172e-08 - t39);
-    const double t41 = t4*(2.7557319223985893e-06 - t40);
-    const double t42 = t4*(0.0001984126984126984 - t41);
-    const double t43 = t4*(0.008333333333333333 - t42) - t4*(t42 - t4*(t41 - t4*(t40 - t4*(t39 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t38 = t4_angle2*t8_sinc_series*t36;
+    const double t39 = t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2);
+    const double t40 = t4_angle2*(2.505210838544172e-08 - t39);
+    const double t41 = t4_angle2*(2.7557319223985893e-06 - t40);
+    const double t42 = t4_angle2*(0.0001984126984126984 - t41);
+    const double t43 = t4_angle2*(0.008333333333333333 - t42) - t4_angle2*(t42 - t4_angle2*(t41 - t4_angle2*(t40 - t4_angle2*(t39 - t4_angle2*((1.5294327463639633e-12)*t4_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t44 = t23*t43;
     t27 = -t23*t37 - t44*t38;
     t28 = t44;
@@ -15586,15 +15586,15 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
     t33 = -t26*t37 - t47*t38;
     t34 = t47;
   } else {
-    const double t9 = qs__sqrt(t4);
+    const double t9_angle = qs__sqrt(t4_angle2);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const double t48 = (0.5)/qs__sqrt(t4);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const double t48 = (0.5)/qs__sqrt(t4_angle2);
     const double t49 = t23*t48;
     t27 = -t49*t11;
-    const double t50 = (t10/t9) + ((-t11)/t9/t9);
+    const double t50 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t28 = t49*t50;
     const double t51 = t24*t48;
     t29 = -t51*t11;
@@ -15606,23 +15606,23 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
     t33 = -t53*t11;
     t34 = t53*t50;
   }
-  const double t12 = t3*t7;
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
+  const double t12 = t3*t7_sinc_angle;
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
   const double t59 = 2.0*t15;
   const double t61 = 2.0*t12;
-  const double t66 = 2.0*t6;
+  const double t66 = 2.0*t6_cos_angle;
   const double t68 = 2.0*t14;
-  const double t69 = (0.5)*t7;
+  const double t69 = (0.5)*t7_sinc_angle;
   if (d_q != NULL) {
     const double t54 = (t12*t12);
-    const double t55 = (t6*t6);
+    const double t55 = (t6_cos_angle*t6_cos_angle);
     const double t56 = (t15*t15);
     const double t57 = (t14*t14);
     const double t58 = t56 - t57;
     const double t60 = t14*t59;
-    const double t62 = t6*t61;
-    const double t63 = t6*t59;
+    const double t62 = t6_cos_angle*t61;
+    const double t63 = t6_cos_angle*t59;
     const double t64 = t14*t61;
     const double t65 = t12*t59;
     const double t67 = t14*t66;
@@ -15666,7 +15666,7 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
     d_dt[2] = t82*t66 + t80*t59 - t81*t68 - t33*t61;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t6, t14};
+  const qs__v2d out_v0 = (qs__v2d){t6_cos_angle, t14};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_0};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t12, t15};
@@ -15676,7 +15676,7 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
   const qs__v2d out_v7 = (qs__v2d){t15, t12};
   const qs__v2d out_v8 = (qs__v2d){q_2, q_2};
   const qs__v2d out_v9 = out_v7 * out_v8;
-  const qs__v2d out_v10 = (qs__v2d){t14, t6};
+  const qs__v2d out_v10 = (qs__v2d){t14, t6_cos_angle};
   const qs__v2d out_v11 = (qs__v2d){q_1, q_1};
   const qs__v2d out_v12 = out_v10 * out_v11;
   const qs__v2d out_v13 = out_v9 + out_v12;
@@ -15693,13 +15693,13 @@ void qs_integrate_body_with_tangent_jacobians(const double q[4], const double om
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v23);
 #else
-  const double t13 = t6*q_0 - t12*q_3;
+  const double t13 = t6_cos_angle*q_0 - t12*q_3;
   const double t16 = t15*q_2 + t14*q_1;
   const double t17 = t14*q_0 - t15*q_3;
-  const double t18 = t12*q_2 + t6*q_1;
+  const double t18 = t12*q_2 + t6_cos_angle*q_1;
   const double t19 = t15*q_0 + t14*q_3;
-  const double t20 = t12*q_1 - t6*q_2;
-  const double t21 = t12*q_0 + t6*q_3;
+  const double t20 = t12*q_1 - t6_cos_angle*q_2;
+  const double t21 = t12*q_0 + t6_cos_angle*q_3;
   const double t22 = t15*q_1 - t14*q_2;
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -15726,35 +15726,35 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+256))) {
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+256))) {
     qs__integrate_world_full(q, omega, dt, out, NULL, NULL, NULL);
     return;
   }
-  const int t5 = (t4 < 0.1);
-  double t6, t7;
+  const int t5 = (t4_angle2 < 0.1);
+  double t6_cos_angle, t7_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
   } else {
-    const double t9 = qs__sqrt(t4);
+    const double t9_angle = qs__sqrt(t4_angle2);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
   }
-  const double t12 = t3*t7;
-  const double t13 = t6*q[0] - t12*q[3];
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
+  const double t12 = t3*t7_sinc_angle;
+  const double t13 = t6_cos_angle*q[0] - t12*q[3];
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
   const double t16 = t15*q[2] + t14*q[1];
-  const double t17 = t6*q[1] - t12*q[2];
+  const double t17 = t6_cos_angle*q[1] - t12*q[2];
   const double t18 = t15*q[3] + t14*q[0];
-  const double t19 = t12*q[1] + t6*q[2];
+  const double t19 = t12*q[1] + t6_cos_angle*q[2];
   const double t20 = t14*q[3] - t15*q[0];
-  const double t21 = t12*q[0] + t6*q[3];
+  const double t21 = t12*q[0] + t6_cos_angle*q[3];
   const double t22 = t14*q[2] - t15*q[1];
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -15784,12 +15784,12 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+256))) {
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+256))) {
     qs__integrate_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
     return;
   }
-  const int t5 = (t4 < 0.1);
+  const int t5 = (t4_angle2 < 0.1);
   const double t23 = 2.0*t1;
   const double t24 = t0*t23;
   const double t25 = 2.0*t2;
@@ -15800,21 +15800,21 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
   const double t30 = (0.5)*omega_1;
   const double t31 = (0.5)*omega_2;
   const double t32 = t29*t23 + t30*t25 + t31*t27;
-  double t6, t7, t33, t34, t35, t36, t37, t38, t39, t40;
+  double t6_cos_angle, t7_sinc_angle, t33, t34, t35, t36, t37, t38, t39, t40;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
-    const double t41 = (t8*t8);
-    const double t42 = (1.0/qs__sqrt(1.0 - t4*t41));
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const double t41 = (t8_sinc_series*t8_sinc_series);
+    const double t42 = (1.0/qs__sqrt(1.0 - t4_angle2*t41));
     const double t43 = (0.5)*t42*t41;
-    const double t44 = t4*t8*t42;
-    const double t45 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t46 = t4*(2.505210838544172e-08 - t45);
-    const double t47 = t4*(2.7557319223985893e-06 - t46);
-    const double t48 = t4*(0.0001984126984126984 - t47);
-    const double t49 = t4*(0.008333333333333333 - t48) - t4*(t48 - t4*(t47 - t4*(t46 - t4*(t45 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t44 = t4_angle2*t8_sinc_series*t42;
+    const double t45 = t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2);
+    const double t46 = t4_angle2*(2.505210838544172e-08 - t45);
+    const double t47 = t4_angle2*(2.7557319223985893e-06 - t46);
+    const double t48 = t4_angle2*(0.0001984126984126984 - t47);
+    const double t49 = t4_angle2*(0.008333333333333333 - t48) - t4_angle2*(t48 - t4_angle2*(t47 - t4_angle2*(t46 - t4_angle2*(t45 - t4_angle2*((1.5294327463639633e-12)*t4_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t50 = t24*t49;
     t33 = -t24*t43 - t50*t44;
     t34 = t50;
@@ -15828,15 +15828,15 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     t39 = -t32*t43 - t53*t44;
     t40 = t53;
   } else {
-    const double t9 = qs__sqrt(t4);
+    const double t9_angle = qs__sqrt(t4_angle2);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const double t54 = (0.5)/qs__sqrt(t4);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const double t54 = (0.5)/qs__sqrt(t4_angle2);
     const double t55 = t24*t54;
     t33 = -t55*t11;
-    const double t56 = (t10/t9) + ((-t11)/t9/t9);
+    const double t56 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t34 = t55*t56;
     const double t57 = t26*t54;
     t35 = -t57*t11;
@@ -15848,43 +15848,43 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     t39 = -t59*t11;
     t40 = t59*t56;
   }
-  const double t12 = t3*t7;
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
+  const double t12 = t3*t7_sinc_angle;
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
   if (d_q != NULL) {
     const double t60 = -t12;
     const double t61 = -t12;
     const double t62 = -t15;
     const double t63 = -t15;
-    d_q[0] = t6;
+    d_q[0] = t6_cos_angle;
     d_q[1] = -t14;
     d_q[2] = -t15;
     d_q[3] = t60;
     d_q[4] = t14;
-    d_q[5] = t6;
+    d_q[5] = t6_cos_angle;
     d_q[6] = t61;
     d_q[7] = t15;
     d_q[8] = -t62;
     d_q[9] = t12;
-    d_q[10] = t6;
+    d_q[10] = t6_cos_angle;
     d_q[11] = -t14;
     d_q[12] = t12;
     d_q[13] = t63;
     d_q[14] = t14;
-    d_q[15] = t6;
+    d_q[15] = t6_cos_angle;
   }
   if (d_omega != NULL) {
     const double t64 = t3*t34;
     const double t65 = t33*q[0] - t64*q[3];
-    const double t66 = t1*t34 + t0*t7;
+    const double t66 = t1*t34 + t0*t7_sinc_angle;
     const double t67 = t2*t34;
     const double t68 = t67*q[2] + t66*q[1];
     const double t69 = t3*t36;
     const double t70 = t35*q[0] - t69*q[3];
     const double t71 = t1*t36;
-    const double t72 = t2*t36 + t0*t7;
+    const double t72 = t2*t36 + t0*t7_sinc_angle;
     const double t73 = t72*q[2] + t71*q[1];
-    const double t74 = t3*t38 + t0*t7;
+    const double t74 = t3*t38 + t0*t7_sinc_angle;
     const double t75 = t37*q[0] - t74*q[3];
     const double t76 = t1*t38;
     const double t77 = t2*t38;
@@ -15926,20 +15926,20 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     const qs__v2d d_dt_v1 = (qs__v2d){q[0], q[1]};
     const qs__v2d d_dt_v2 = d_dt_v0 * d_dt_v1;
     const double d_dt_s3 = t3 * t40;
-    const double d_dt_s4 = t31 * t7;
+    const double d_dt_s4 = t31 * t7_sinc_angle;
     const double d_dt_s5 = d_dt_s3 + d_dt_s4;
     const qs__v2d d_dt_v6 = (qs__v2d){d_dt_s5, d_dt_s5};
     const qs__v2d d_dt_v7 = (qs__v2d){q[3], q[2]};
     const qs__v2d d_dt_v8 = d_dt_v6 * d_dt_v7;
     const qs__v2d d_dt_v9 = d_dt_v2 - d_dt_v8;
     const double d_dt_s10 = t2 * t40;
-    const double d_dt_s11 = t30 * t7;
+    const double d_dt_s11 = t30 * t7_sinc_angle;
     const double d_dt_s12 = d_dt_s10 + d_dt_s11;
     const qs__v2d d_dt_v13 = (qs__v2d){d_dt_s12, d_dt_s12};
     const qs__v2d d_dt_v14 = (qs__v2d){q[2], q[3]};
     const qs__v2d d_dt_v15 = d_dt_v13 * d_dt_v14;
     const double d_dt_s16 = t1 * t40;
-    const double d_dt_s17 = t29 * t7;
+    const double d_dt_s17 = t29 * t7_sinc_angle;
     const double d_dt_s18 = d_dt_s16 + d_dt_s17;
     const qs__v2d d_dt_v19 = (qs__v2d){d_dt_s18, d_dt_s18};
     const qs__v2d d_dt_v20 = (qs__v2d){q[1], q[0]};
@@ -15958,10 +15958,10 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     qs__store2(d_dt + 0, d_dt_v24);
     qs__store2(d_dt + 2, d_dt_v32);
 #else
-    const double t97 = t3*t40 + t31*t7;
+    const double t97 = t3*t40 + t31*t7_sinc_angle;
     const double t98 = t39*q[0] - t97*q[3];
-    const double t99 = t1*t40 + t29*t7;
-    const double t100 = t2*t40 + t30*t7;
+    const double t99 = t1*t40 + t29*t7_sinc_angle;
+    const double t100 = t2*t40 + t30*t7_sinc_angle;
     const double t101 = t100*q[2] + t99*q[1];
     const double t102 = t39*q[1] - t97*q[2];
     const double t103 = t100*q[3] + t99*q[0];
@@ -15976,7 +15976,7 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
 #endif
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t6, t6};
+  const qs__v2d out_v0 = (qs__v2d){t6_cos_angle, t6_cos_angle};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_1};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t12, t12};
@@ -16003,13 +16003,13 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v23);
 #else
-  const double t13 = t6*q_0 - t12*q_3;
+  const double t13 = t6_cos_angle*q_0 - t12*q_3;
   const double t16 = t15*q_2 + t14*q_1;
-  const double t17 = t6*q_1 - t12*q_2;
+  const double t17 = t6_cos_angle*q_1 - t12*q_2;
   const double t18 = t15*q_3 + t14*q_0;
-  const double t19 = t12*q_1 + t6*q_2;
+  const double t19 = t12*q_1 + t6_cos_angle*q_2;
   const double t20 = t14*q_3 - t15*q_0;
-  const double t21 = t12*q_0 + t6*q_3;
+  const double t21 = t12*q_0 + t6_cos_angle*q_3;
   const double t22 = t14*q_2 - t15*q_1;
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -16037,35 +16037,35 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
     const double t1 = t0*omega_0;
     const double t2 = t0*omega_1;
     const double t3 = t0*omega_2;
-    const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 0x1p+256))) {
+    const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+    if (!((t4_angle2 <= 0x1p+256))) {
       qs__integrate_world_with_tangent_jacobians_full(q, omega, dt, out, NULL, NULL, NULL);
       return;
     }
-    const int t5 = (t4 < 0.1);
-    double t6, t7;
+    const int t5 = (t4_angle2 < 0.1);
+    double t6_cos_angle, t7_sinc_angle;
     /* small angle: series, exact at 0 */
     if (t5) {
-      const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-      t6 = qs__sqrt(1.0 - t4*(t8*t8));
-      t7 = t8;
+      const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+      t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+      t7_sinc_angle = t8_sinc_series;
     } else {
-      const double t9 = qs__sqrt(t4);
+      const double t9_angle = qs__sqrt(t4_angle2);
       double t11, t10;
-      qs__sincos(t9, &t11, &t10);
-      t6 = t10;
-      t7 = (t11/t9);
+      qs__sincos(t9_angle, &t11, &t10);
+      t6_cos_angle = t10;
+      t7_sinc_angle = (t11/t9_angle);
     }
-    const double t12 = t3*t7;
-    const double t13 = t6*q[0] - t12*q[3];
-    const double t14 = t1*t7;
-    const double t15 = t2*t7;
+    const double t12 = t3*t7_sinc_angle;
+    const double t13 = t6_cos_angle*q[0] - t12*q[3];
+    const double t14 = t1*t7_sinc_angle;
+    const double t15 = t2*t7_sinc_angle;
     const double t16 = t15*q[2] + t14*q[1];
-    const double t17 = t6*q[1] - t12*q[2];
+    const double t17 = t6_cos_angle*q[1] - t12*q[2];
     const double t18 = t15*q[3] + t14*q[0];
-    const double t19 = t12*q[1] + t6*q[2];
+    const double t19 = t12*q[1] + t6_cos_angle*q[2];
     const double t20 = t14*q[3] - t15*q[0];
-    const double t21 = t12*q[0] + t6*q[3];
+    const double t21 = t12*q[0] + t6_cos_angle*q[3];
     const double t22 = t14*q[2] - t15*q[1];
     out[0] = t13 - t16;
     out[1] = t17 + t18;
@@ -16081,12 +16081,12 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
   const double t1 = t0*omega_0;
   const double t2 = t0*omega_1;
   const double t3 = t0*omega_2;
-  const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+256))) {
+  const double t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+256))) {
     qs__integrate_world_with_tangent_jacobians_full(q, omega, dt, out, d_q, d_omega, d_dt);
     return;
   }
-  const int t5 = (t4 < 0.1);
+  const int t5 = (t4_angle2 < 0.1);
   const double t23 = 2.0*q_0;
   const double t24 = t23*q_2;
   const double t25 = 2.0*q_1;
@@ -16114,21 +16114,21 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
   const double t47 = t24 + t26;
   const double t48 = t34 + t35 - t32 - t33;
   const double t49 = t1*omega_0 + t2*omega_1 + t3*omega_2;
-  double t6, t7, t50, t51, t52, t53, t54, t55, t56, t57;
+  double t6_cos_angle, t7_sinc_angle, t50, t51, t52, t53, t54, t55, t56, t57;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
-    t6 = qs__sqrt(1.0 - t4*(t8*t8));
-    t7 = t8;
-    const double t58 = (t8*t8);
-    const double t59 = (1.0/qs__sqrt(1.0 - t4*t58));
+    const double t8_sinc_series = 1.0 - t4_angle2*(0.16666666666666666 - t4_angle2*(0.008333333333333333 - t4_angle2*(0.0001984126984126984 - t4_angle2*(2.7557319223985893e-06 - t4_angle2*(2.505210838544172e-08 - t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2))))));
+    t6_cos_angle = qs__sqrt(1.0 - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const double t58 = (t8_sinc_series*t8_sinc_series);
+    const double t59 = (1.0/qs__sqrt(1.0 - t4_angle2*t58));
     const double t60 = (0.5)*t58*t59;
-    const double t61 = t4*t8*t59;
-    const double t62 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t63 = t4*(2.505210838544172e-08 - t62);
-    const double t64 = t4*(2.7557319223985893e-06 - t63);
-    const double t65 = t4*(0.0001984126984126984 - t64);
-    const double t66 = t4*(0.008333333333333333 - t65) - t4*(t65 - t4*(t64 - t4*(t63 - t4*(t62 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t61 = t4_angle2*t8_sinc_series*t59;
+    const double t62 = t4_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t4_angle2);
+    const double t63 = t4_angle2*(2.505210838544172e-08 - t62);
+    const double t64 = t4_angle2*(2.7557319223985893e-06 - t63);
+    const double t65 = t4_angle2*(0.0001984126984126984 - t64);
+    const double t66 = t4_angle2*(0.008333333333333333 - t65) - t4_angle2*(t65 - t4_angle2*(t64 - t4_angle2*(t63 - t4_angle2*(t62 - t4_angle2*((1.5294327463639633e-12)*t4_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t67 = t28*t66;
     t50 = -t28*t60 - t67*t61;
     t51 = t67;
@@ -16142,15 +16142,15 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
     t56 = -t49*t60 - t70*t61;
     t57 = t70;
   } else {
-    const double t9 = qs__sqrt(t4);
+    const double t9_angle = qs__sqrt(t4_angle2);
     double t11, t10;
-    qs__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const double t71 = (0.5)/qs__sqrt(t4);
+    qs__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const double t71 = (0.5)/qs__sqrt(t4_angle2);
     const double t72 = t28*t71;
     t50 = -t72*t11;
-    const double t73 = (t10/t9) + ((-t11)/t9/t9);
+    const double t73 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t51 = t72*t73;
     const double t74 = t38*t71;
     t52 = -t74*t11;
@@ -16162,11 +16162,11 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
     t56 = -t76*t11;
     t57 = t76*t73;
   }
-  const double t12 = t3*t7;
-  const double t14 = t1*t7;
-  const double t15 = t2*t7;
-  const double t78 = (0.5)*t7;
-  const double t88 = 2.0*t6;
+  const double t12 = t3*t7_sinc_angle;
+  const double t14 = t1*t7_sinc_angle;
+  const double t15 = t2*t7_sinc_angle;
+  const double t78 = (0.5)*t7_sinc_angle;
+  const double t88 = 2.0*t6_cos_angle;
   if (d_q != NULL) {
 #if QS__V2D
     const qs__v2d d_q_v0 = (qs__v2d){1.0, 0.0};
@@ -16196,9 +16196,9 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
     const double t82 = t3*t51;
     const double t83 = 2.0*t82;
     const double t84 = t2*t51;
-    const double t85 = t15*t81 + t6*t83 - 2.0*t84*t14 - t12*t77;
+    const double t85 = t15*t81 + t6_cos_angle*t83 - 2.0*t84*t14 - t12*t77;
     const double t86 = 2.0*t84;
-    const double t87 = t6*t86 + t14*t83 - t15*t77 - t12*t81;
+    const double t87 = t6_cos_angle*t86 + t14*t83 - t15*t77 - t12*t81;
     const double t89 = t12*t86 + t80*t88 - t15*t83 - t14*t77;
     const double t90 = 2.0*t52;
     const double t91 = t1*t53;
@@ -16206,9 +16206,9 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
     const double t93 = t3*t53;
     const double t94 = 2.0*t93;
     const double t95 = t2*t53 + t79;
-    const double t96 = t15*t92 + t6*t94 - 2.0*t95*t14 - t12*t90;
+    const double t96 = t15*t92 + t6_cos_angle*t94 - 2.0*t95*t14 - t12*t90;
     const double t97 = 2.0*t95;
-    const double t98 = t6*t97 + t14*t94 - t15*t90 - t12*t92;
+    const double t98 = t6_cos_angle*t97 + t14*t94 - t15*t90 - t12*t92;
     const double t99 = t12*t97 + t91*t88 - t15*t94 - t14*t90;
     const double t100 = 2.0*t54;
     const double t101 = t1*t55;
@@ -16216,9 +16216,9 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
     const double t103 = t3*t55 + t79;
     const double t104 = 2.0*t103;
     const double t105 = t2*t55;
-    const double t106 = t15*t102 + t6*t104 - 2.0*t105*t14 - t12*t100;
+    const double t106 = t15*t102 + t6_cos_angle*t104 - 2.0*t105*t14 - t12*t100;
     const double t107 = 2.0*t105;
-    const double t108 = t6*t107 + t14*t104 - t15*t100 - t12*t102;
+    const double t108 = t6_cos_angle*t107 + t14*t104 - t15*t100 - t12*t102;
     const double t109 = t12*t107 + t101*t88 - t15*t104 - t14*t100;
     d_omega[0] = t27*t85 + t31*t87 + t37*t89;
     d_omega[1] = t27*t96 + t31*t98 + t37*t99;
@@ -16237,16 +16237,16 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
     const double t113 = t3*t57 + t78*omega[2];
     const double t114 = 2.0*t113;
     const double t115 = t2*t57 + t78*omega[1];
-    const double t116 = t15*t112 + t6*t114 - 2.0*t115*t14 - t12*t110;
+    const double t116 = t15*t112 + t6_cos_angle*t114 - 2.0*t115*t14 - t12*t110;
     const double t117 = 2.0*t115;
-    const double t118 = t6*t117 + t14*t114 - t15*t110 - t12*t112;
+    const double t118 = t6_cos_angle*t117 + t14*t114 - t15*t110 - t12*t112;
     const double t119 = t12*t117 + t111*t88 - t15*t114 - t14*t110;
     d_dt[0] = t27*t116 + t31*t118 + t37*t119;
     d_dt[1] = t40*t119 + t44*t116 + t45*t118;
     d_dt[2] = t46*t118 + t47*t119 + t48*t116;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t6, t6};
+  const qs__v2d out_v0 = (qs__v2d){t6_cos_angle, t6_cos_angle};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_1};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t12, t12};
@@ -16273,13 +16273,13 @@ void qs_integrate_world_with_tangent_jacobians(const double q[4], const double o
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v23);
 #else
-  const double t13 = t6*q_0 - t12*q_3;
+  const double t13 = t6_cos_angle*q_0 - t12*q_3;
   const double t16 = t15*q_2 + t14*q_1;
-  const double t17 = t6*q_1 - t12*q_2;
+  const double t17 = t6_cos_angle*q_1 - t12*q_2;
   const double t18 = t15*q_3 + t14*q_0;
-  const double t19 = t12*q_1 + t6*q_2;
+  const double t19 = t12*q_1 + t6_cos_angle*q_2;
   const double t20 = t14*q_3 - t15*q_0;
-  const double t21 = t12*q_0 + t6*q_3;
+  const double t21 = t12*q_0 + t6_cos_angle*q_3;
   const double t22 = t14*q_2 - t15*q_1;
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -17917,17 +17917,17 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
     double t42;
     if (t41) {
       const double t43 = (((t38 == 0.0)) ? (1.0) : (t38));
-      const double t44 = atan((t35/t43));
+      const double t44_atan_y_over_x = atan((t35/t43));
       /* x < 0: the angle beyond pi/2 */
       if ((t38 >= 0.0)) {
-        t42 = t44;
+        t42 = t44_atan_y_over_x;
       } else {
-        const double t45 = t44 + 1.2246467991473532e-16;
-        t42 = t45 + 3.141592653589793;
+        const double t45_beyond_lo = t44_atan_y_over_x + 1.2246467991473532e-16;
+        t42 = t45_beyond_lo + 3.141592653589793;
       }
     } else {
-      const double t46 = 6.123233995736766e-17 - atan((t38/t35));
-      t42 = t46 + 1.5707963267948966;
+      const double t46_steep_lo = 6.123233995736766e-17 - atan((t38/t35));
+      t42 = t46_steep_lo + 1.5707963267948966;
     }
     t40 = 2.0*t42;
   } else {
@@ -17935,17 +17935,17 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
     double t48;
     if (t47) {
       const double t49 = (((t35 == 0.0)) ? (1.0) : (t35));
-      const double t50 = atan((t38/t49));
+      const double t50_atan_y_over_x = atan((t38/t49));
       /* x < 0: the angle beyond pi/2 */
       if ((t35 >= 0.0)) {
-        t48 = t50;
+        t48 = t50_atan_y_over_x;
       } else {
-        const double t51 = t50 + 1.2246467991473532e-16;
-        t48 = t51 + 3.141592653589793;
+        const double t51_beyond_lo = t50_atan_y_over_x + 1.2246467991473532e-16;
+        t48 = t51_beyond_lo + 3.141592653589793;
       }
     } else {
-      const double t52 = 6.123233995736766e-17 - atan((t35/t38));
-      t48 = t52 + 1.5707963267948966;
+      const double t52_steep_lo = 6.123233995736766e-17 - atan((t35/t38));
+      t48 = t52_steep_lo + 1.5707963267948966;
     }
     t40 = 2.0*t48;
   }
@@ -18408,13 +18408,13 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     double t42;
     if (t41) {
       const double t43 = (((t38 == 0.0)) ? (1.0) : (t38));
-      const double t44 = atan((t35/t43));
+      const double t44_atan_y_over_x = atan((t35/t43));
       /* x < 0: the angle beyond pi/2 */
       if ((t38 >= 0.0)) {
-        t42 = t44;
+        t42 = t44_atan_y_over_x;
       } else {
-        const double t45 = t44 + 1.2246467991473532e-16;
-        t42 = t45 + 3.141592653589793;
+        const double t45_beyond_lo = t44_atan_y_over_x + 1.2246467991473532e-16;
+        t42 = t45_beyond_lo + 3.141592653589793;
       }
       const double t300 = 1.0 + (t290/t43/t43);
       const double t301 = (t35/t300/t43/t43);
@@ -18443,8 +18443,8 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
       const double t317 = (t183/t300/t43) - t316*t301;
       t299 = 2.0*t317;
     } else {
-      const double t46 = 6.123233995736766e-17 - atan((t38/t35));
-      t42 = t46 + 1.5707963267948966;
+      const double t46_steep_lo = 6.123233995736766e-17 - atan((t38/t35));
+      t42 = t46_steep_lo + 1.5707963267948966;
       const double t318 = 1.0 + (t291/t35/t35);
       const double t319 = (1.0/t318/t35);
       const double t320 = (t38/t318/t35/t35);
@@ -18471,13 +18471,13 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     double t48;
     if (t47) {
       const double t49 = (((t35 == 0.0)) ? (1.0) : (t35));
-      const double t50 = atan((t38/t49));
+      const double t50_atan_y_over_x = atan((t38/t49));
       /* x < 0: the angle beyond pi/2 */
       if ((t35 >= 0.0)) {
-        t48 = t50;
+        t48 = t50_atan_y_over_x;
       } else {
-        const double t51 = t50 + 1.2246467991473532e-16;
-        t48 = t51 + 3.141592653589793;
+        const double t51_beyond_lo = t50_atan_y_over_x + 1.2246467991473532e-16;
+        t48 = t51_beyond_lo + 3.141592653589793;
       }
       const double t329 = 1.0 + (t291/t49/t49);
       const double t330 = (t38/t329/t49/t49);
@@ -18506,8 +18506,8 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
       const double t346 = (t240/t329/t49) - t345*t330;
       t299 = 2.0*t346;
     } else {
-      const double t52 = 6.123233995736766e-17 - atan((t35/t38));
-      t48 = t52 + 1.5707963267948966;
+      const double t52_steep_lo = 6.123233995736766e-17 - atan((t35/t38));
+      t48 = t52_steep_lo + 1.5707963267948966;
       const double t347 = 1.0 + (t290/t38/t38);
       const double t348 = (1.0/t347/t38);
       const double t349 = (t35/t347/t38/t38);
@@ -19875,16 +19875,16 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
     double t19;
     if (t17) {
       const double t20 = (((q_0 == 0.0)) ? (1.0) : (t18));
-      const double t21 = atan((t16/t20));
+      const double t21_atan_y_over_x = atan((t16/t20));
       if (((t0) ? ((q[0] <= 0.0)) : ((q[0] >= 0.0)))) {
-        t19 = t21;
+        t19 = t21_atan_y_over_x;
       } else {
-        const double t22 = t21 + 1.2246467991473532e-16;
-        t19 = t22 + 3.141592653589793;
+        const double t22_beyond_lo = t21_atan_y_over_x + 1.2246467991473532e-16;
+        t19 = t22_beyond_lo + 3.141592653589793;
       }
     } else {
-      const double t23 = 6.123233995736766e-17 - atan((t18/t16));
-      t19 = t23 + 1.5707963267948966;
+      const double t23_steep_lo = 6.123233995736766e-17 - atan((t18/t16));
+      t19 = t23_steep_lo + 1.5707963267948966;
     }
     t14 = 2.0*t19;
   }
@@ -19985,12 +19985,12 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     double t19;
     if (t17) {
       const double t20 = (((q_0 == 0.0)) ? (1.0) : (t18));
-      const double t21 = atan((t16/t20));
+      const double t21_atan_y_over_x = atan((t16/t20));
       if (((t0) ? ((q[0] <= 0.0)) : ((q[0] >= 0.0)))) {
-        t19 = t21;
+        t19 = t21_atan_y_over_x;
       } else {
-        const double t22 = t21 + 1.2246467991473532e-16;
-        t19 = t22 + 3.141592653589793;
+        const double t22_beyond_lo = t21_atan_y_over_x + 1.2246467991473532e-16;
+        t19 = t22_beyond_lo + 3.141592653589793;
       }
       const double t60 = 1.0 + (t43/t20/t20);
       const double t61 = (((q[0] == 0.0)) ? (0.0) : (t1));
@@ -20004,8 +20004,8 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
       const double t66 = t59*t63;
       t42 = 2.0*t66;
     } else {
-      const double t23 = 6.123233995736766e-17 - atan((t18/t16));
-      t19 = t23 + 1.5707963267948966;
+      const double t23_steep_lo = 6.123233995736766e-17 - atan((t18/t16));
+      t19 = t23_steep_lo + 1.5707963267948966;
       const double t67 = 1.0 + ((q[0]*q[0])/t16/t16);
       const double t68 = (q[0]/t67/t16/t16);
       const double t69 = (1.0/t67/t16) - t53*t68;
@@ -20076,29 +20076,29 @@ void qs_from_rotvec(const double r[3], double out[4])
   const double t0 = (0.5)*r_0;
   const double t1 = (0.5)*r_1;
   const double t2 = (0.5)*r_2;
-  const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+256))) {
+  const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+256))) {
     qs__from_rotvec_full(r, out, NULL);
     return;
   }
-  const int t4 = (t3 < 0.1);
-  double t5, t6;
+  const int t4 = (t3_angle2 < 0.1);
+  double t5_cos_angle, t6_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-    t5 = qs__sqrt(1.0 - t3*(t7*t7));
-    t6 = t7;
+    const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+    t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
   } else {
-    const double t8 = qs__sqrt(t3);
+    const double t8_angle = qs__sqrt(t3_angle2);
     double t10, t9;
-    qs__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
+    qs__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
   }
-  const double t11 = t0*t6;
-  const double t12 = t1*t6;
-  const double t13 = t2*t6;
-  out[0] = t5;
+  const double t11 = t0*t6_sinc_angle;
+  const double t12 = t1*t6_sinc_angle;
+  const double t13 = t2*t6_sinc_angle;
+  out[0] = t5_cos_angle;
   out[1] = t11;
   out[2] = t12;
   out[3] = t13;
@@ -20121,27 +20121,27 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
   const double t0 = (0.5)*r_0;
   const double t1 = (0.5)*r_1;
   const double t2 = (0.5)*r_2;
-  const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+256))) {
+  const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+256))) {
     qs__from_rotvec_full(r, out, d_r);
     return;
   }
-  const int t4 = (t3 < 0.1);
-  double t5, t6, t14, t15, t16, t17, t18, t19;
+  const int t4 = (t3_angle2 < 0.1);
+  double t5_cos_angle, t6_sinc_angle, t14, t15, t16, t17, t18, t19;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-    t5 = qs__sqrt(1.0 - t3*(t7*t7));
-    t6 = t7;
-    const double t20 = (t7*t7);
-    const double t21 = (1.0/qs__sqrt(1.0 - t3*t20));
+    const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+    t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const double t20 = (t7_sinc_series*t7_sinc_series);
+    const double t21 = (1.0/qs__sqrt(1.0 - t3_angle2*t20));
     const double t22 = (0.5)*t20*t21;
-    const double t23 = t3*t7*t21;
-    const double t24 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-    const double t25 = t3*(2.505210838544172e-08 - t24);
-    const double t26 = t3*(2.7557319223985893e-06 - t25);
-    const double t27 = t3*(0.0001984126984126984 - t26);
-    const double t28 = t3*(0.008333333333333333 - t27) - t3*(t27 - t3*(t26 - t3*(t25 - t3*(t24 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t23 = t3_angle2*t7_sinc_series*t21;
+    const double t24 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+    const double t25 = t3_angle2*(2.505210838544172e-08 - t24);
+    const double t26 = t3_angle2*(2.7557319223985893e-06 - t25);
+    const double t27 = t3_angle2*(0.0001984126984126984 - t26);
+    const double t28 = t3_angle2*(0.008333333333333333 - t27) - t3_angle2*(t27 - t3_angle2*(t26 - t3_angle2*(t25 - t3_angle2*(t24 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t29 = t0*t28;
     t14 = -t0*t22 - t29*t23;
     const double t30 = t1*t28;
@@ -20152,27 +20152,27 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     t18 = t30;
     t19 = t31;
   } else {
-    const double t8 = qs__sqrt(t3);
+    const double t8_angle = qs__sqrt(t3_angle2);
     double t10, t9;
-    qs__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const double t32 = (0.5)/qs__sqrt(t3);
+    qs__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const double t32 = (0.5)/qs__sqrt(t3_angle2);
     const double t33 = t0*t32;
     t14 = -t33*t10;
     const double t34 = t1*t32;
     t15 = -t34*t10;
     const double t35 = t2*t32;
     t16 = -t35*t10;
-    const double t36 = (t9/t8) + ((-t10)/t8/t8);
+    const double t36 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t17 = t33*t36;
     t18 = t34*t36;
     t19 = t35*t36;
   }
-  const double t11 = t0*t6;
-  const double t12 = t1*t6;
-  const double t13 = t2*t6;
-  const double t37 = (0.5)*t6;
+  const double t11 = t0*t6_sinc_angle;
+  const double t12 = t1*t6_sinc_angle;
+  const double t13 = t2*t6_sinc_angle;
+  const double t37 = (0.5)*t6_sinc_angle;
   const double t38 = t0*t17 + t37;
   const double t39 = t0*t18;
   const double t40 = t0*t19;
@@ -20194,7 +20194,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
   d_r[9] = t44;
   d_r[10] = t45;
   d_r[11] = t46;
-  out[0] = t5;
+  out[0] = t5_cos_angle;
   out[1] = t11;
   out[2] = t12;
   out[3] = t13;
@@ -20216,25 +20216,25 @@ void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], dou
     }
     const double t3 = (0.25)*t0 + (0.25)*t1 + (0.25)*t2;
     const int t4 = (t3 < 0x1p-30);
-    double t5, t6;
+    double t5_cos_phi, t6_sinc_phi;
     /* small angle: series, exact at 0 */
     if (t4) {
-      t5 = 1.0 - 0.5*t3;
-      t6 = 1.0 - 0.16666666666666666*t3;
+      t5_cos_phi = 1.0 - 0.5*t3;
+      t6_sinc_phi = 1.0 - 0.16666666666666666*t3;
     } else {
-      const double t7 = qs__sqrt(t3);
+      const double t7_phi = qs__sqrt(t3);
       double t9, t8;
-      qs__sincos(t7, &t9, &t8);
-      t5 = t8;
-      t6 = (t9/t7);
+      qs__sincos(t7_phi, &t9, &t8);
+      t5_cos_phi = t8;
+      t6_sinc_phi = (t9/t7_phi);
     }
     const double t10 = (0.5)*r[0];
-    const double t11 = t10*t6;
+    const double t11 = t10*t6_sinc_phi;
     const double t12 = (0.5)*r[1];
-    const double t13 = t12*t6;
+    const double t13 = t12*t6_sinc_phi;
     const double t14 = (0.5)*r[2];
-    const double t15 = t14*t6;
-    out[0] = t5;
+    const double t15 = t14*t6_sinc_phi;
+    out[0] = t5_cos_phi;
     out[1] = t11;
     out[2] = t13;
     out[3] = t15;
@@ -20250,29 +20250,29 @@ void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], dou
   const double t3 = (0.25)*t0 + (0.25)*t1 + (0.25)*t2;
   const int t4 = (t3 < 0x1p-30);
   const double t16 = ((t4) ? (1.0) : (t3));
-  double t5, t6;
+  double t5_cos_phi, t6_sinc_phi;
   /* small angle: series, exact at 0 */
   if (t4) {
-    t5 = 1.0 - 0.5*t3;
-    t6 = 1.0 - 0.16666666666666666*t3;
+    t5_cos_phi = 1.0 - 0.5*t3;
+    t6_sinc_phi = 1.0 - 0.16666666666666666*t3;
   } else {
-    const double t7 = qs__sqrt(t16);
+    const double t7_phi = qs__sqrt(t16);
     double t9, t8;
-    qs__sincos(t7, &t9, &t8);
-    t5 = t8;
-    t6 = (t9/t7);
+    qs__sincos(t7_phi, &t9, &t8);
+    t5_cos_phi = t8;
+    t6_sinc_phi = (t9/t7_phi);
   }
   const double t10 = (0.5)*r[0];
-  const double t11 = t10*t6;
+  const double t11 = t10*t6_sinc_phi;
   const double t12 = (0.5)*r[1];
-  const double t13 = t12*t6;
+  const double t13 = t12*t6_sinc_phi;
   const double t14 = (0.5)*r[2];
-  const double t15 = t14*t6;
-  const double t17 = t6*t5;
+  const double t15 = t14*t6_sinc_phi;
+  const double t17 = t6_sinc_phi*t5_cos_phi;
   const double t18 = ((t4) ? (0.6666666666666666) : (((1.0 - t17)/t16)));
   const double t19 = t10*t18;
   const double t20 = t12*t19;
-  const double t21 = (t6*t6);
+  const double t21 = (t6_sinc_phi*t6_sinc_phi);
   const double t22 = -t21*t14;
   const double t23 = t19*t14;
   const double t24 = -t12*t21;
@@ -20289,7 +20289,7 @@ void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], dou
   d_r[6] = t23 - t24;
   d_r[7] = t27 + t26;
   d_r[8] = t28*t14 + t17;
-  out[0] = t5;
+  out[0] = t5_cos_phi;
   out[1] = t11;
   out[2] = t13;
   out[3] = t15;
@@ -20352,17 +20352,17 @@ void qs_to_rotvec(const double q[4], double out[3])
         double t28;
         if (t27) {
           const double t29 = (((t1 == 0.0)) ? (1.0) : (t1));
-          const double t30 = atan((t26/t29));
+          const double t30_atan_y_over_x = atan((t26/t29));
           /* x < 0: the angle beyond pi/2 */
           if (t17) {
-            t28 = t30;
+            t28 = t30_atan_y_over_x;
           } else {
-            const double t31 = t30 + 1.2246467991473532e-16;
-            t28 = t31 + 3.141592653589793;
+            const double t31_beyond_lo = t30_atan_y_over_x + 1.2246467991473532e-16;
+            t28 = t31_beyond_lo + 3.141592653589793;
           }
         } else {
-          const double t32 = 6.123233995736766e-17 - atan((t1/t26));
-          t28 = t32 + 1.5707963267948966;
+          const double t32_steep_lo = 6.123233995736766e-17 - atan((t1/t26));
+          t28 = t32_steep_lo + 1.5707963267948966;
         }
         const double t33 = (t28/t26);
         t6 = t33*t22;
@@ -20497,7 +20497,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
         double t28, t78, t79, t80, t81;
         if (t27) {
           const double t29 = (((t1 == 0.0)) ? (1.0) : (t1));
-          const double t30 = atan((t26/t29));
+          const double t30_atan_y_over_x = atan((t26/t29));
           const double t82 = 1.0 + (t66/t29/t29);
           const double t83 = (((t1 == 0.0)) ? (0.0) : (t0));
           const double t84 = ((-t26*t83)/t82/t29/t29);
@@ -20511,25 +20511,25 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
           const double t91 = (t90/t26);
           /* x < 0: the angle beyond pi/2 */
           if (t17) {
-            t28 = t30;
-            t79 = t87 - t30*t71;
-            t80 = t89 - t30*t74;
-            t81 = t91 - t30*t77;
+            t28 = t30_atan_y_over_x;
+            t79 = t87 - t30_atan_y_over_x*t71;
+            t80 = t89 - t30_atan_y_over_x*t74;
+            t81 = t91 - t30_atan_y_over_x*t77;
           } else {
-            const double t31 = t30 + 1.2246467991473532e-16;
-            t28 = t31 + 3.141592653589793;
-            const double t92 = t31 + 3.141592653589793;
+            const double t31_beyond_lo = t30_atan_y_over_x + 1.2246467991473532e-16;
+            t28 = t31_beyond_lo + 3.141592653589793;
+            const double t92 = t31_beyond_lo + 3.141592653589793;
             t79 = t87 - t71*t92;
             t80 = t89 - t92*t74;
             t81 = t91 - t92*t77;
           }
         } else {
-          const double t32 = 6.123233995736766e-17 - atan((t1/t26));
-          t28 = t32 + 1.5707963267948966;
+          const double t32_steep_lo = 6.123233995736766e-17 - atan((t1/t26));
+          t28 = t32_steep_lo + 1.5707963267948966;
           const double t93 = (t0/((((t0*t0)*(q[0]*q[0]))/t26/t26) + 1.0));
           const double t94 = ((-t93)/t26);
           t78 = (t94/t26);
-          const double t95 = t32 + 1.5707963267948966;
+          const double t95 = t32_steep_lo + 1.5707963267948966;
           const double t96 = ((t93*q[0])/t26/t26);
           const double t97 = t70*t96;
           t79 = (t97/t26) - t71*t95;
@@ -20629,87 +20629,87 @@ void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], doubl
   const double q_2 = q[2];
   const double q_3 = q[3];
   if (d_q == NULL) {
-    const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
+    const double t0_sign = (((q_0 < 0.0)) ? (-1.0) : (1.0));
     const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     if (!((t1 + (q_0*q_0) <= 0x1p+256))) {
       qs__to_rotvec_with_tangent_jacobians_full(q, out, NULL);
       return;
     }
     const int t2 = (t1 < 0x1p-30);
-    const double t3 = t0*q_0;
+    const double t3_w_nonneg = t0_sign*q_0;
     double t4;
     /* small angle: series, exact at 0 */
     if (t2) {
       const double t5 = 1.0 - 0.3333333333333333*t1;
-      t4 = (t5/t3);
+      t4 = (t5/t3_w_nonneg);
     } else {
-      const double t6 = qs__sqrt(t1);
-      const double t7 = atan2(t6, t3);
-      t4 = (t7/t6);
+      const double t6_v_norm = qs__sqrt(t1);
+      const double t7_half_angle = atan2(t6_v_norm, t3_w_nonneg);
+      t4 = (t7_half_angle/t6_v_norm);
     }
-    const double t8 = t0*t4;
-    const double t9 = t8*q[1];
-    const double t10 = t8*q[2];
-    const double t11 = t8*q[3];
-    out[0] = 2.0*t9;
-    out[1] = 2.0*t10;
-    out[2] = 2.0*t11;
+    const double t8 = t0_sign*t4;
+    const double t9_half_rotvec_0 = t8*q[1];
+    const double t10_half_rotvec_1 = t8*q[2];
+    const double t11_half_rotvec_2 = t8*q[3];
+    out[0] = 2.0*t9_half_rotvec_0;
+    out[1] = 2.0*t10_half_rotvec_1;
+    out[2] = 2.0*t11_half_rotvec_2;
     return;
   }
-  const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
+  const double t0_sign = (((q_0 < 0.0)) ? (-1.0) : (1.0));
   const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
   if (!((t1 + (q_0*q_0) <= 0x1p+256))) {
     qs__to_rotvec_with_tangent_jacobians_full(q, out, d_q);
     return;
   }
   const int t2 = (t1 < 0x1p-30);
-  const double t3 = t0*q_0;
+  const double t3_w_nonneg = t0_sign*q_0;
   double t4, t12, t13;
   /* small angle: series, exact at 0 */
   if (t2) {
     const double t5 = 1.0 - 0.3333333333333333*t1;
-    t4 = (t5/t3);
+    t4 = (t5/t3_w_nonneg);
     t12 = t5;
     t13 = 0.3333333333333333;
   } else {
-    const double t6 = qs__sqrt(t1);
-    const double t7 = atan2(t6, t3);
-    const double t14 = (t7/t6);
+    const double t6_v_norm = qs__sqrt(t1);
+    const double t7_half_angle = atan2(t6_v_norm, t3_w_nonneg);
+    const double t14 = (t7_half_angle/t6_v_norm);
     t4 = t14;
-    const double t15 = t3*t14;
+    const double t15 = t3_w_nonneg*t14;
     t12 = t15;
-    t13 = ((1.0 - t15)/t7/t7);
+    t13 = ((1.0 - t15)/t7_half_angle/t7_half_angle);
   }
-  const double t8 = t0*t4;
-  const double t9 = t8*q[1];
-  const double t10 = t8*q[2];
-  const double t11 = t8*q[3];
-  const double t16 = t13*t9;
-  const double t17 = t10*t16;
-  const double t18 = t11*t16;
-  const double t19 = t13*t10;
-  const double t20 = t11*t19;
-  const double t21 = t13*t11;
-  d_q[0] = t12 + t9*t16;
-  d_q[1] = t17 - t11;
-  d_q[2] = t10 + t18;
-  d_q[3] = t11 + t17;
-  d_q[4] = t12 + t10*t19;
-  d_q[5] = t20 - t9;
-  d_q[6] = t18 - t10;
-  d_q[7] = t9 + t20;
-  d_q[8] = t12 + t11*t21;
+  const double t8 = t0_sign*t4;
+  const double t9_half_rotvec_0 = t8*q[1];
+  const double t10_half_rotvec_1 = t8*q[2];
+  const double t11_half_rotvec_2 = t8*q[3];
+  const double t16 = t13*t9_half_rotvec_0;
+  const double t17 = t10_half_rotvec_1*t16;
+  const double t18 = t11_half_rotvec_2*t16;
+  const double t19 = t13*t10_half_rotvec_1;
+  const double t20 = t11_half_rotvec_2*t19;
+  const double t21 = t13*t11_half_rotvec_2;
+  d_q[0] = t12 + t9_half_rotvec_0*t16;
+  d_q[1] = t17 - t11_half_rotvec_2;
+  d_q[2] = t10_half_rotvec_1 + t18;
+  d_q[3] = t11_half_rotvec_2 + t17;
+  d_q[4] = t12 + t10_half_rotvec_1*t19;
+  d_q[5] = t20 - t9_half_rotvec_0;
+  d_q[6] = t18 - t10_half_rotvec_1;
+  d_q[7] = t9_half_rotvec_0 + t20;
+  d_q[8] = t12 + t11_half_rotvec_2*t21;
 #if QS__V2D
   const qs__v2d out_v0 = (qs__v2d){2.0, 2.0};
-  const qs__v2d out_v1 = (qs__v2d){t9, t10};
+  const qs__v2d out_v1 = (qs__v2d){t9_half_rotvec_0, t10_half_rotvec_1};
   const qs__v2d out_v2 = out_v0 * out_v1;
-  const double out_s3 = 2.0 * t11;
+  const double out_s3 = 2.0 * t11_half_rotvec_2;
   qs__store2(out + 0, out_v2);
   out[2] = out_s3;
 #else
-  out[0] = 2.0*t9;
-  out[1] = 2.0*t10;
-  out[2] = 2.0*t11;
+  out[0] = 2.0*t9_half_rotvec_0;
+  out[1] = 2.0*t10_half_rotvec_1;
+  out[2] = 2.0*t11_half_rotvec_2;
 #endif
 }
 
@@ -21497,17 +21497,17 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
         double t40;
         if (t39) {
           const double t41 = (((t4 == 0.0)) ? (1.0) : (t4));
-          const double t42 = atan((t38/t41));
+          const double t42_atan_y_over_x = atan((t38/t41));
           /* x < 0: the angle beyond pi/2 */
           if (t29) {
-            t40 = t42;
+            t40 = t42_atan_y_over_x;
           } else {
-            const double t43 = t42 + 1.2246467991473532e-16;
-            t40 = t43 + 3.141592653589793;
+            const double t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16;
+            t40 = t43_beyond_lo + 3.141592653589793;
           }
         } else {
-          const double t44 = 6.123233995736766e-17 - atan((t4/t38));
-          t40 = t44 + 1.5707963267948966;
+          const double t44_steep_lo = 6.123233995736766e-17 - atan((t4/t38));
+          t40 = t44_steep_lo + 1.5707963267948966;
         }
         const double t45 = (t40/t38);
         t18 = t34*t45;
@@ -21787,7 +21787,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         double t40, t207, t208, t209, t210, t211, t212, t213, t214;
         if (t39) {
           const double t41 = (((t4 == 0.0)) ? (1.0) : (t4));
-          const double t42 = atan((t38/t41));
+          const double t42_atan_y_over_x = atan((t38/t41));
           const double t215 = 1.0 + (t155/t41/t41);
           const double t216 = (t38/t215/t41/t41);
           const double t217 = (((t4 == 0.0)) ? (0.0) : (t48));
@@ -21816,19 +21816,19 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
           const double t240 = (t239/t38);
           /* x < 0: the angle beyond pi/2 */
           if (t29) {
-            t40 = t42;
-            t207 = t219 - t42*t164;
-            t208 = t222 - t42*t170;
-            t209 = t225 - t42*t176;
-            t210 = t228 - t42*t182;
-            t211 = t231 - t42*t188;
-            t212 = t234 - t42*t194;
-            t213 = t237 - t42*t200;
-            t214 = t240 - t42*t206;
+            t40 = t42_atan_y_over_x;
+            t207 = t219 - t42_atan_y_over_x*t164;
+            t208 = t222 - t42_atan_y_over_x*t170;
+            t209 = t225 - t42_atan_y_over_x*t176;
+            t210 = t228 - t42_atan_y_over_x*t182;
+            t211 = t231 - t42_atan_y_over_x*t188;
+            t212 = t234 - t42_atan_y_over_x*t194;
+            t213 = t237 - t42_atan_y_over_x*t200;
+            t214 = t240 - t42_atan_y_over_x*t206;
           } else {
-            const double t43 = t42 + 1.2246467991473532e-16;
-            t40 = t43 + 3.141592653589793;
-            const double t241 = t43 + 3.141592653589793;
+            const double t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16;
+            t40 = t43_beyond_lo + 3.141592653589793;
+            const double t241 = t43_beyond_lo + 3.141592653589793;
             t207 = t219 - t164*t241;
             t208 = t222 - t241*t170;
             t209 = t225 - t241*t176;
@@ -21839,9 +21839,9 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
             t214 = t240 - t241*t206;
           }
         } else {
-          const double t44 = 6.123233995736766e-17 - atan((t4/t38));
-          t40 = t44 + 1.5707963267948966;
-          const double t242 = t44 + 1.5707963267948966;
+          const double t44_steep_lo = 6.123233995736766e-17 - atan((t4/t38));
+          t40 = t44_steep_lo + 1.5707963267948966;
+          const double t242 = t44_steep_lo + 1.5707963267948966;
           const double t243 = (((t3*t3)*(t2*t2))/t38/t38) + 1.0;
           const double t244 = (1.0/t243/t38);
           const double t245 = ((t3*t163*t2)/t243/t38/t38) - t244*t48;
@@ -22838,35 +22838,35 @@ void qs_retract(const double q[4], const double d[3], double out[4])
   const double t0 = (0.5)*d_0;
   const double t1 = (0.5)*d_1;
   const double t2 = (0.5)*d_2;
-  const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+256))) {
+  const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+256))) {
     qs__retract_full(q, d, out, NULL, NULL);
     return;
   }
-  const int t4 = (t3 < 0.1);
-  double t5, t6;
+  const int t4 = (t3_angle2 < 0.1);
+  double t5_cos_angle, t6_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-    t5 = qs__sqrt(1.0 - t3*(t7*t7));
-    t6 = t7;
+    const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+    t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
   } else {
-    const double t8 = qs__sqrt(t3);
+    const double t8_angle = qs__sqrt(t3_angle2);
     double t10, t9;
-    qs__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
+    qs__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
   }
-  const double t11 = t2*t6;
-  const double t12 = t5*q[0] - t11*q[3];
-  const double t13 = t0*t6;
-  const double t14 = t1*t6;
+  const double t11 = t2*t6_sinc_angle;
+  const double t12 = t5_cos_angle*q[0] - t11*q[3];
+  const double t13 = t0*t6_sinc_angle;
+  const double t14 = t1*t6_sinc_angle;
   const double t15 = t14*q[2] + t13*q[1];
   const double t16 = t13*q[0] - t14*q[3];
-  const double t17 = t11*q[2] + t5*q[1];
+  const double t17 = t11*q[2] + t5_cos_angle*q[1];
   const double t18 = t14*q[0] + t13*q[3];
-  const double t19 = t11*q[1] - t5*q[2];
-  const double t20 = t11*q[0] + t5*q[3];
+  const double t19 = t11*q[1] - t5_cos_angle*q[2];
+  const double t20 = t11*q[0] + t5_cos_angle*q[3];
   const double t21 = t14*q[1] - t13*q[2];
   out[0] = t12 - t15;
   out[1] = t16 + t17;
@@ -22895,27 +22895,27 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
   const double t0 = (0.5)*d_0;
   const double t1 = (0.5)*d_1;
   const double t2 = (0.5)*d_2;
-  const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+256))) {
+  const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+256))) {
     qs__retract_full(q, d, out, d_q, d_d);
     return;
   }
-  const int t4 = (t3 < 0.1);
-  double t5, t6, t22, t23, t24, t25, t26, t27;
+  const int t4 = (t3_angle2 < 0.1);
+  double t5_cos_angle, t6_sinc_angle, t22, t23, t24, t25, t26, t27;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-    t5 = qs__sqrt(1.0 - t3*(t7*t7));
-    t6 = t7;
-    const double t28 = (t7*t7);
-    const double t29 = (1.0/qs__sqrt(1.0 - t3*t28));
+    const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+    t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const double t28 = (t7_sinc_series*t7_sinc_series);
+    const double t29 = (1.0/qs__sqrt(1.0 - t3_angle2*t28));
     const double t30 = (0.5)*t28*t29;
-    const double t31 = t3*t7*t29;
-    const double t32 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-    const double t33 = t3*(2.505210838544172e-08 - t32);
-    const double t34 = t3*(2.7557319223985893e-06 - t33);
-    const double t35 = t3*(0.0001984126984126984 - t34);
-    const double t36 = t3*(0.008333333333333333 - t35) - t3*(t35 - t3*(t34 - t3*(t33 - t3*(t32 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t31 = t3_angle2*t7_sinc_series*t29;
+    const double t32 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+    const double t33 = t3_angle2*(2.505210838544172e-08 - t32);
+    const double t34 = t3_angle2*(2.7557319223985893e-06 - t33);
+    const double t35 = t3_angle2*(0.0001984126984126984 - t34);
+    const double t36 = t3_angle2*(0.008333333333333333 - t35) - t3_angle2*(t35 - t3_angle2*(t34 - t3_angle2*(t33 - t3_angle2*(t32 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t37 = t0*t36;
     t22 = -t0*t30 - t37*t31;
     t23 = t37;
@@ -22926,15 +22926,15 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
     t26 = -t2*t30 - t39*t31;
     t27 = t39;
   } else {
-    const double t8 = qs__sqrt(t3);
+    const double t8_angle = qs__sqrt(t3_angle2);
     double t10, t9;
-    qs__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const double t40 = (0.5)/qs__sqrt(t3);
+    qs__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const double t40 = (0.5)/qs__sqrt(t3_angle2);
     const double t41 = t0*t40;
     t22 = -t41*t10;
-    const double t42 = (t9/t8) + ((-t10)/t8/t8);
+    const double t42 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t23 = t41*t42;
     const double t43 = t1*t40;
     t24 = -t43*t10;
@@ -22943,20 +22943,20 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
     t26 = -t44*t10;
     t27 = t44*t42;
   }
-  const double t11 = t2*t6;
-  const double t13 = t0*t6;
-  const double t14 = t1*t6;
+  const double t11 = t2*t6_sinc_angle;
+  const double t13 = t0*t6_sinc_angle;
+  const double t14 = t1*t6_sinc_angle;
   if (d_q != NULL) {
     const double t45 = -t11;
     const double t46 = -t14;
-    const double t47 = -t5;
+    const double t47 = -t5_cos_angle;
     const double t48 = -t13;
-    d_q[0] = t5;
+    d_q[0] = t5_cos_angle;
     d_q[1] = -t13;
     d_q[2] = -t14;
     d_q[3] = t45;
     d_q[4] = t13;
-    d_q[5] = t5;
+    d_q[5] = t5_cos_angle;
     d_q[6] = t11;
     d_q[7] = t46;
     d_q[8] = t14;
@@ -22966,12 +22966,12 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
     d_q[12] = t11;
     d_q[13] = t14;
     d_q[14] = t48;
-    d_q[15] = t5;
+    d_q[15] = t5_cos_angle;
   }
   if (d_d != NULL) {
     const double t49 = t2*t23;
     const double t50 = t22*q[0] - t49*q[3];
-    const double t51 = (0.5)*t6;
+    const double t51 = (0.5)*t6_sinc_angle;
     const double t52 = t0*t23 + t51;
     const double t53 = t1*t23;
     const double t54 = t53*q[2] + t52*q[1];
@@ -23017,7 +23017,7 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
     d_d[11] = t81 + t82;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t5, t13};
+  const qs__v2d out_v0 = (qs__v2d){t5_cos_angle, t13};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_0};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t11, t14};
@@ -23027,7 +23027,7 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
   const qs__v2d out_v7 = (qs__v2d){t14, t11};
   const qs__v2d out_v8 = (qs__v2d){q_2, q_2};
   const qs__v2d out_v9 = out_v7 * out_v8;
-  const qs__v2d out_v10 = (qs__v2d){t13, t5};
+  const qs__v2d out_v10 = (qs__v2d){t13, t5_cos_angle};
   const qs__v2d out_v11 = (qs__v2d){q_1, q_1};
   const qs__v2d out_v12 = out_v10 * out_v11;
   const qs__v2d out_v13 = out_v9 + out_v12;
@@ -23044,13 +23044,13 @@ void qs_retract_with_jacobians(const double q[4], const double d[3], double out[
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v23);
 #else
-  const double t12 = t5*q_0 - t11*q_3;
+  const double t12 = t5_cos_angle*q_0 - t11*q_3;
   const double t15 = t14*q_2 + t13*q_1;
   const double t16 = t13*q_0 - t14*q_3;
-  const double t17 = t11*q_2 + t5*q_1;
+  const double t17 = t11*q_2 + t5_cos_angle*q_1;
   const double t18 = t14*q_0 + t13*q_3;
-  const double t19 = t11*q_1 - t5*q_2;
-  const double t20 = t11*q_0 + t5*q_3;
+  const double t19 = t11*q_1 - t5_cos_angle*q_2;
+  const double t20 = t11*q_0 + t5_cos_angle*q_3;
   const double t21 = t14*q_1 - t13*q_2;
   out[0] = t12 - t15;
   out[1] = t16 + t17;
@@ -23077,35 +23077,35 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
     const double t0 = (0.5)*d_0;
     const double t1 = (0.5)*d_1;
     const double t2 = (0.5)*d_2;
-    const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if (!((t3 <= 0x1p+256))) {
+    const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if (!((t3_angle2 <= 0x1p+256))) {
       qs__retract_with_tangent_jacobians_full(q, d, out, NULL, NULL);
       return;
     }
-    const int t4 = (t3 < 0.1);
-    double t5, t6;
+    const int t4 = (t3_angle2 < 0.1);
+    double t5_cos_angle, t6_sinc_angle;
     /* small angle: series, exact at 0 */
     if (t4) {
-      const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-      t5 = qs__sqrt(1.0 - t3*(t7*t7));
-      t6 = t7;
+      const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+      t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+      t6_sinc_angle = t7_sinc_series;
     } else {
-      const double t8 = qs__sqrt(t3);
+      const double t8_angle = qs__sqrt(t3_angle2);
       double t10, t9;
-      qs__sincos(t8, &t10, &t9);
-      t5 = t9;
-      t6 = (t10/t8);
+      qs__sincos(t8_angle, &t10, &t9);
+      t5_cos_angle = t9;
+      t6_sinc_angle = (t10/t8_angle);
     }
-    const double t11 = t2*t6;
-    const double t12 = t5*q[0] - t11*q[3];
-    const double t13 = t0*t6;
-    const double t14 = t1*t6;
+    const double t11 = t2*t6_sinc_angle;
+    const double t12 = t5_cos_angle*q[0] - t11*q[3];
+    const double t13 = t0*t6_sinc_angle;
+    const double t14 = t1*t6_sinc_angle;
     const double t15 = t14*q[2] + t13*q[1];
     const double t16 = t13*q[0] - t14*q[3];
-    const double t17 = t11*q[2] + t5*q[1];
+    const double t17 = t11*q[2] + t5_cos_angle*q[1];
     const double t18 = t14*q[0] + t13*q[3];
-    const double t19 = t11*q[1] - t5*q[2];
-    const double t20 = t11*q[0] + t5*q[3];
+    const double t19 = t11*q[1] - t5_cos_angle*q[2];
+    const double t20 = t11*q[0] + t5_cos_angle*q[3];
     const double t21 = t14*q[1] - t13*q[2];
     out[0] = t12 - t15;
     out[1] = t16 + t17;
@@ -23120,27 +23120,27 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
   const double t0 = (0.5)*d_0;
   const double t1 = (0.5)*d_1;
   const double t2 = (0.5)*d_2;
-  const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+256))) {
+  const double t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+256))) {
     qs__retract_with_tangent_jacobians_full(q, d, out, d_q, d_d);
     return;
   }
-  const int t4 = (t3 < 0.1);
-  double t5, t6, t22, t23, t24, t25, t26, t27;
+  const int t4 = (t3_angle2 < 0.1);
+  double t5_cos_angle, t6_sinc_angle, t22, t23, t24, t25, t26, t27;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-    t5 = qs__sqrt(1.0 - t3*(t7*t7));
-    t6 = t7;
-    const double t28 = (t7*t7);
-    const double t29 = (1.0/qs__sqrt(1.0 - t3*t28));
+    const double t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+    t5_cos_angle = qs__sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const double t28 = (t7_sinc_series*t7_sinc_series);
+    const double t29 = (1.0/qs__sqrt(1.0 - t3_angle2*t28));
     const double t30 = (0.5)*t28*t29;
-    const double t31 = t3*t7*t29;
-    const double t32 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-    const double t33 = t3*(2.505210838544172e-08 - t32);
-    const double t34 = t3*(2.7557319223985893e-06 - t33);
-    const double t35 = t3*(0.0001984126984126984 - t34);
-    const double t36 = t3*(0.008333333333333333 - t35) - t3*(t35 - t3*(t34 - t3*(t33 - t3*(t32 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t31 = t3_angle2*t7_sinc_series*t29;
+    const double t32 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+    const double t33 = t3_angle2*(2.505210838544172e-08 - t32);
+    const double t34 = t3_angle2*(2.7557319223985893e-06 - t33);
+    const double t35 = t3_angle2*(0.0001984126984126984 - t34);
+    const double t36 = t3_angle2*(0.008333333333333333 - t35) - t3_angle2*(t35 - t3_angle2*(t34 - t3_angle2*(t33 - t3_angle2*(t32 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t37 = t0*t36;
     t22 = -t0*t30 - t37*t31;
     t23 = t37;
@@ -23151,15 +23151,15 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
     t26 = -t2*t30 - t39*t31;
     t27 = t39;
   } else {
-    const double t8 = qs__sqrt(t3);
+    const double t8_angle = qs__sqrt(t3_angle2);
     double t10, t9;
-    qs__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const double t40 = (0.5)/qs__sqrt(t3);
+    qs__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const double t40 = (0.5)/qs__sqrt(t3_angle2);
     const double t41 = t0*t40;
     t22 = -t41*t10;
-    const double t42 = (t9/t8) + ((-t10)/t8/t8);
+    const double t42 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t23 = t41*t42;
     const double t43 = t1*t40;
     t24 = -t43*t10;
@@ -23168,21 +23168,21 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
     t26 = -t44*t10;
     t27 = t44*t42;
   }
-  const double t11 = t2*t6;
-  const double t13 = t0*t6;
-  const double t14 = t1*t6;
+  const double t11 = t2*t6_sinc_angle;
+  const double t13 = t0*t6_sinc_angle;
+  const double t14 = t1*t6_sinc_angle;
   const double t50 = 2.0*t14;
   const double t52 = 2.0*t11;
-  const double t57 = 2.0*t5;
+  const double t57 = 2.0*t5_cos_angle;
   if (d_q != NULL) {
     const double t45 = (t11*t11);
-    const double t46 = (t5*t5);
+    const double t46 = (t5_cos_angle*t5_cos_angle);
     const double t47 = (t14*t14);
     const double t48 = (t13*t13);
     const double t49 = t47 - t48;
     const double t51 = t13*t50;
-    const double t53 = t5*t52;
-    const double t54 = t5*t50;
+    const double t53 = t5_cos_angle*t52;
+    const double t54 = t5_cos_angle*t50;
     const double t55 = t13*t52;
     const double t56 = t11*t50;
     const double t58 = t13*t57;
@@ -23198,7 +23198,7 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
   }
   if (d_d != NULL) {
     const double t59 = 2.0*t13;
-    const double t60 = (0.5)*t6;
+    const double t60 = (0.5)*t6_sinc_angle;
     const double t61 = t0*t23 + t60;
     const double t62 = t1*t23;
     const double t63 = t2*t23;
@@ -23219,7 +23219,7 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
     d_d[8] = t69*t57 + t67*t50 - t68*t59 - t26*t52;
   }
 #if QS__V2D
-  const qs__v2d out_v0 = (qs__v2d){t5, t13};
+  const qs__v2d out_v0 = (qs__v2d){t5_cos_angle, t13};
   const qs__v2d out_v1 = (qs__v2d){q_0, q_0};
   const qs__v2d out_v2 = out_v0 * out_v1;
   const qs__v2d out_v3 = (qs__v2d){t11, t14};
@@ -23229,7 +23229,7 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
   const qs__v2d out_v7 = (qs__v2d){t14, t11};
   const qs__v2d out_v8 = (qs__v2d){q_2, q_2};
   const qs__v2d out_v9 = out_v7 * out_v8;
-  const qs__v2d out_v10 = (qs__v2d){t13, t5};
+  const qs__v2d out_v10 = (qs__v2d){t13, t5_cos_angle};
   const qs__v2d out_v11 = (qs__v2d){q_1, q_1};
   const qs__v2d out_v12 = out_v10 * out_v11;
   const qs__v2d out_v13 = out_v9 + out_v12;
@@ -23246,13 +23246,13 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
   qs__store2(out + 0, out_v15);
   qs__store2(out + 2, out_v23);
 #else
-  const double t12 = t5*q_0 - t11*q_3;
+  const double t12 = t5_cos_angle*q_0 - t11*q_3;
   const double t15 = t14*q_2 + t13*q_1;
   const double t16 = t13*q_0 - t14*q_3;
-  const double t17 = t11*q_2 + t5*q_1;
+  const double t17 = t11*q_2 + t5_cos_angle*q_1;
   const double t18 = t14*q_0 + t13*q_3;
-  const double t19 = t11*q_1 - t5*q_2;
-  const double t20 = t11*q_0 + t5*q_3;
+  const double t19 = t11*q_1 - t5_cos_angle*q_2;
+  const double t20 = t11*q_0 + t5_cos_angle*q_3;
   const double t21 = t14*q_1 - t13*q_2;
   out[0] = t12 - t15;
   out[1] = t16 + t17;
@@ -23334,17 +23334,17 @@ void qs_local(const double q[4], const double p[4], double out[3])
         double t40;
         if (t39) {
           const double t41 = (((t4 == 0.0)) ? (1.0) : (t4));
-          const double t42 = atan((t38/t41));
+          const double t42_atan_y_over_x = atan((t38/t41));
           /* x < 0: the angle beyond pi/2 */
           if (t29) {
-            t40 = t42;
+            t40 = t42_atan_y_over_x;
           } else {
-            const double t43 = t42 + 1.2246467991473532e-16;
-            t40 = t43 + 3.141592653589793;
+            const double t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16;
+            t40 = t43_beyond_lo + 3.141592653589793;
           }
         } else {
-          const double t44 = 6.123233995736766e-17 - atan((t4/t38));
-          t40 = t44 + 1.5707963267948966;
+          const double t44_steep_lo = 6.123233995736766e-17 - atan((t4/t38));
+          t40 = t44_steep_lo + 1.5707963267948966;
         }
         const double t45 = (t40/t38);
         t18 = t34*t45;
@@ -23656,7 +23656,7 @@ void qs_local_with_jacobians(const double q[4], const double p[4], double out[3]
         double t40, t215, t216, t217, t218, t219, t220, t221, t222;
         if (t39) {
           const double t41 = (((t4 == 0.0)) ? (1.0) : (t4));
-          const double t42 = atan((t38/t41));
+          const double t42_atan_y_over_x = atan((t38/t41));
           const double t223 = 1.0 + (t163/t41/t41);
           const double t224 = (t38/t223/t41/t41);
           const double t225 = (((t4 == 0.0)) ? (0.0) : (t55));
@@ -23685,19 +23685,19 @@ void qs_local_with_jacobians(const double q[4], const double p[4], double out[3]
           const double t248 = (t247/t38);
           /* x < 0: the angle beyond pi/2 */
           if (t29) {
-            t40 = t42;
-            t215 = t227 - t42*t172;
-            t216 = t230 - t42*t178;
-            t217 = t233 - t42*t184;
-            t218 = t236 - t42*t190;
-            t219 = t239 - t42*t196;
-            t220 = t242 - t42*t202;
-            t221 = t245 - t42*t208;
-            t222 = t248 - t42*t214;
+            t40 = t42_atan_y_over_x;
+            t215 = t227 - t42_atan_y_over_x*t172;
+            t216 = t230 - t42_atan_y_over_x*t178;
+            t217 = t233 - t42_atan_y_over_x*t184;
+            t218 = t236 - t42_atan_y_over_x*t190;
+            t219 = t239 - t42_atan_y_over_x*t196;
+            t220 = t242 - t42_atan_y_over_x*t202;
+            t221 = t245 - t42_atan_y_over_x*t208;
+            t222 = t248 - t42_atan_y_over_x*t214;
           } else {
-            const double t43 = t42 + 1.2246467991473532e-16;
-            t40 = t43 + 3.141592653589793;
-            const double t249 = t43 + 3.141592653589793;
+            const double t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16;
+            t40 = t43_beyond_lo + 3.141592653589793;
+            const double t249 = t43_beyond_lo + 3.141592653589793;
             t215 = t227 - t172*t249;
             t216 = t230 - t249*t178;
             t217 = t233 - t249*t184;
@@ -23708,9 +23708,9 @@ void qs_local_with_jacobians(const double q[4], const double p[4], double out[3]
             t222 = t248 - t249*t214;
           }
         } else {
-          const double t44 = 6.123233995736766e-17 - atan((t4/t38));
-          t40 = t44 + 1.5707963267948966;
-          const double t250 = t44 + 1.5707963267948966;
+          const double t44_steep_lo = 6.123233995736766e-17 - atan((t4/t38));
+          t40 = t44_steep_lo + 1.5707963267948966;
+          const double t250 = t44_steep_lo + 1.5707963267948966;
           const double t251 = (((t3*t3)*(t2*t2))/t38/t38) + 1.0;
           const double t252 = (1.0/t251/t38);
           const double t253 = ((t3*t171*t2)/t251/t38/t38) - t55*t252;
@@ -23897,33 +23897,33 @@ void qs_local_with_tangent_jacobians(const double q[4], const double p[4], doubl
     const double t3 = p_0*q_0 + p_3*q_3;
     const double t4 = -p_1*q_1 - p_2*q_2;
     const double t5 = t3 - t4;
-    const double t6 = (((t5 < 0.0)) ? (-1.0) : (1.0));
+    const double t6_sign = (((t5 < 0.0)) ? (-1.0) : (1.0));
     const double t7 = p_2*q_0 - p_1*q_3;
     const double t8 = p_0*q_2 - p_3*q_1;
     const double t9 = t7 - t8;
     const double t10 = p_3*q_0 - p_0*q_3;
     const double t11 = p_1*q_2 - p_2*q_1;
     const double t12 = t10 + t11;
-    const double t13 = (t9*t9) + (t12*t12) + (t2*t2);
-    const int t14 = (t13 < 0x1p-30);
-    const double t15 = t6*t5;
+    const double t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+    const int t14 = (t13_v_norm2 < 0x1p-30);
+    const double t15_w_nonneg = t6_sign*t5;
     double t16;
     /* small angle: series, exact at 0 */
     if (t14) {
-      const double t17 = 1.0 - 0.3333333333333333*t13;
-      t16 = (t17/t15);
+      const double t17 = 1.0 - 0.3333333333333333*t13_v_norm2;
+      t16 = (t17/t15_w_nonneg);
     } else {
-      const double t18 = qs__sqrt(t13);
-      const double t19 = atan2(t18, t15);
-      t16 = (t19/t18);
+      const double t18_v_norm = qs__sqrt(t13_v_norm2);
+      const double t19_half_angle = atan2(t18_v_norm, t15_w_nonneg);
+      t16 = (t19_half_angle/t18_v_norm);
     }
-    const double t20 = t6*t16;
-    const double t21 = t2*t20;
-    const double t22 = t9*t20;
-    const double t23 = t12*t20;
-    out[0] = 2.0*t21;
-    out[1] = 2.0*t22;
-    out[2] = 2.0*t23;
+    const double t20 = t6_sign*t16;
+    const double t21_half_rotvec_0 = t2*t20;
+    const double t22_half_rotvec_1 = t9*t20;
+    const double t23_half_rotvec_2 = t12*t20;
+    out[0] = 2.0*t21_half_rotvec_0;
+    out[1] = 2.0*t22_half_rotvec_1;
+    out[2] = 2.0*t23_half_rotvec_2;
     return;
   }
   if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+256) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+256))) {
@@ -23936,51 +23936,51 @@ void qs_local_with_tangent_jacobians(const double q[4], const double p[4], doubl
   const double t3 = p_0*q_0 + p_3*q_3;
   const double t4 = -p_1*q_1 - p_2*q_2;
   const double t5 = t3 - t4;
-  const double t6 = (((t5 < 0.0)) ? (-1.0) : (1.0));
+  const double t6_sign = (((t5 < 0.0)) ? (-1.0) : (1.0));
   const double t7 = p_2*q_0 - p_1*q_3;
   const double t8 = p_0*q_2 - p_3*q_1;
   const double t9 = t7 - t8;
   const double t10 = p_3*q_0 - p_0*q_3;
   const double t11 = p_1*q_2 - p_2*q_1;
   const double t12 = t10 + t11;
-  const double t13 = (t9*t9) + (t12*t12) + (t2*t2);
-  const int t14 = (t13 < 0x1p-30);
-  const double t15 = t6*t5;
+  const double t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+  const int t14 = (t13_v_norm2 < 0x1p-30);
+  const double t15_w_nonneg = t6_sign*t5;
   double t16, t24, t25;
   /* small angle: series, exact at 0 */
   if (t14) {
-    const double t17 = 1.0 - 0.3333333333333333*t13;
-    t16 = (t17/t15);
+    const double t17 = 1.0 - 0.3333333333333333*t13_v_norm2;
+    t16 = (t17/t15_w_nonneg);
     t24 = t17;
     t25 = 0.3333333333333333;
   } else {
-    const double t18 = qs__sqrt(t13);
-    const double t19 = atan2(t18, t15);
-    const double t26 = (t19/t18);
+    const double t18_v_norm = qs__sqrt(t13_v_norm2);
+    const double t19_half_angle = atan2(t18_v_norm, t15_w_nonneg);
+    const double t26 = (t19_half_angle/t18_v_norm);
     t16 = t26;
-    const double t27 = t15*t26;
+    const double t27 = t15_w_nonneg*t26;
     t24 = t27;
-    t25 = ((1.0 - t27)/t19/t19);
+    t25 = ((1.0 - t27)/t19_half_angle/t19_half_angle);
   }
-  const double t20 = t6*t16;
-  const double t21 = t2*t20;
-  const double t22 = t9*t20;
-  const double t23 = t12*t20;
-  const double t28 = t25*t21;
-  const double t29 = t24 + t21*t28;
-  const double t30 = t22*t28;
-  const double t31 = t23 + t30;
-  const double t32 = t23*t28;
-  const double t33 = t22 - t32;
-  const double t34 = t30 - t23;
-  const double t35 = t25*t22;
-  const double t36 = t24 + t22*t35;
-  const double t37 = t23*t35;
-  const double t38 = t21 + t37;
-  const double t39 = t22 + t32;
-  const double t40 = t21 - t37;
-  const double t41 = t25*t23;
-  const double t42 = t24 + t23*t41;
+  const double t20 = t6_sign*t16;
+  const double t21_half_rotvec_0 = t2*t20;
+  const double t22_half_rotvec_1 = t9*t20;
+  const double t23_half_rotvec_2 = t12*t20;
+  const double t28 = t25*t21_half_rotvec_0;
+  const double t29 = t24 + t21_half_rotvec_0*t28;
+  const double t30 = t22_half_rotvec_1*t28;
+  const double t31 = t23_half_rotvec_2 + t30;
+  const double t32 = t23_half_rotvec_2*t28;
+  const double t33 = t22_half_rotvec_1 - t32;
+  const double t34 = t30 - t23_half_rotvec_2;
+  const double t35 = t25*t22_half_rotvec_1;
+  const double t36 = t24 + t22_half_rotvec_1*t35;
+  const double t37 = t23_half_rotvec_2*t35;
+  const double t38 = t21_half_rotvec_0 + t37;
+  const double t39 = t22_half_rotvec_1 + t32;
+  const double t40 = t21_half_rotvec_0 - t37;
+  const double t41 = t25*t23_half_rotvec_2;
+  const double t42 = t24 + t23_half_rotvec_2*t41;
   if (d_q != NULL) {
 #if QS__V2D
     const qs__v2d d_q_v0 = (qs__v2d){t29, t31};
@@ -24022,15 +24022,15 @@ void qs_local_with_tangent_jacobians(const double q[4], const double p[4], doubl
   }
 #if QS__V2D
   const qs__v2d out_v0 = (qs__v2d){2.0, 2.0};
-  const qs__v2d out_v1 = (qs__v2d){t21, t22};
+  const qs__v2d out_v1 = (qs__v2d){t21_half_rotvec_0, t22_half_rotvec_1};
   const qs__v2d out_v2 = out_v0 * out_v1;
-  const double out_s3 = 2.0 * t23;
+  const double out_s3 = 2.0 * t23_half_rotvec_2;
   qs__store2(out + 0, out_v2);
   out[2] = out_s3;
 #else
-  out[0] = 2.0*t21;
-  out[1] = 2.0*t22;
-  out[2] = 2.0*t23;
+  out[0] = 2.0*t21_half_rotvec_0;
+  out[1] = 2.0*t22_half_rotvec_1;
+  out[2] = 2.0*t23_half_rotvec_2;
 #endif
 }
 
@@ -24155,51 +24155,51 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3])
     qs__to_euler_intrinsic_xyz_full(q, angles, NULL);
     return;
   }
-  const double t14 = qs__sqrt(t13);
-  const double t15 = (t9/t14);
-  const double t16 = 2.0*t15;
-  const double t17 = (t11/t14);
-  const double t18 = 2.0*t17;
-  const double t19 = (t10/t14);
-  const double t20 = (t12/t14);
+  const double t14_q_norm = qs__sqrt(t13);
+  const double t15_q_unit_2 = (t9/t14_q_norm);
+  const double t16 = 2.0*t15_q_unit_2;
+  const double t17_q_unit_1 = (t11/t14_q_norm);
+  const double t18 = 2.0*t17_q_unit_1;
+  const double t19_q_unit_0 = (t10/t14_q_norm);
+  const double t20_q_unit_3 = (t12/t14_q_norm);
   const int t21 = (t1 && t3);
-  double t22;
+  double t22_abs_u;
   /* U = 0: at the lock */
   if (t21) {
-    t22 = 0.0;
+    t22_abs_u = 0.0;
   } else {
-    const double t23 = t19 + t15;
-    const double t24 = t17 + t20;
+    const double t23 = t19_q_unit_0 + t15_q_unit_2;
+    const double t24 = t17_q_unit_1 + t20_q_unit_3;
     const double t25 = (t23*t23) + (t24*t24);
     if (!((t25 >= 0x1p-256) && (t25 <= 0x1p+256))) {
       qs__to_euler_intrinsic_xyz_full(q, angles, NULL);
       return;
     }
-    t22 = qs__sqrt(t25);
+    t22_abs_u = qs__sqrt(t25);
   }
   const int t26 = (t5 && t7);
-  double t27;
+  double t27_abs_v;
   /* V = 0: at the lock */
   if (t26) {
-    t27 = 0.0;
+    t27_abs_v = 0.0;
   } else {
-    const double t28 = t19 - t15;
-    const double t29 = t17 - t20;
+    const double t28 = t19_q_unit_0 - t15_q_unit_2;
+    const double t29 = t17_q_unit_1 - t20_q_unit_3;
     const double t30 = (t28*t28) + (t29*t29);
     if (!((t30 >= 0x1p-256) && (t30 <= 0x1p+256))) {
       qs__to_euler_intrinsic_xyz_full(q, angles, NULL);
       return;
     }
-    t27 = qs__sqrt(t30);
+    t27_abs_v = qs__sqrt(t30);
   }
-  const double t31 = t22*t27;
+  const double t31_cos_mid = t22_abs_u*t27_abs_v;
   double t32;
   /* q = 0: angles 0 */
   if (t8) {
     t32 = 0.0;
   } else {
-    const double t33 = t19*t16 + t20*t18;
-    t32 = atan2(t33, t31);
+    const double t33_sin_mid = t19_q_unit_0*t16 + t20_q_unit_3*t18;
+    t32 = atan2(t33_sin_mid, t31_cos_mid);
   }
   const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
   double t35, t36;
@@ -24229,17 +24229,17 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3])
       return;
     }
   } else {
-    const int t50 = (t31 >= 0.5);
+    const int t50 = (t31_cos_mid >= 0.5);
     /* cos b2 >= 1/2: products of the components */
     if (t50) {
-      const double t51 = (t20*t20);
-      const double t52 = (t17*t17);
-      const double t53 = (t19*t19) - (t15*t15);
+      const double t51 = (t20_q_unit_3*t20_q_unit_3);
+      const double t52 = (t17_q_unit_1*t17_q_unit_1);
+      const double t53 = (t19_q_unit_0*t19_q_unit_0) - (t15_q_unit_2*t15_q_unit_2);
       const double t54 = t52 + t53 - t51;
-      const double t55 = 2.0*t19*t20 - t17*t16;
+      const double t55 = 2.0*t19_q_unit_0*t20_q_unit_3 - t17_q_unit_1*t16;
       t35 = ((((t55 == 0.0) && (t54 < 0.0))) ? (3.141592653589793 - atan2(t55, -t54)) : (atan2(t55, t54)));
       const double t56 = t51 + t53 - t52;
-      const double t57 = t19*t18 - t20*t16;
+      const double t57 = t19_q_unit_0*t18 - t20_q_unit_3*t16;
       t36 = ((((t57 == 0.0) && (t56 < 0.0))) ? (3.141592653589793 - atan2(t57, -t56)) : (atan2(t57, t56)));
     } else {
       const double t58 = (t0*t0) + (t2*t2);
@@ -24328,13 +24328,13 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
     qs__to_euler_intrinsic_xyz_full(q, angles, d_q);
     return;
   }
-  const double t14 = qs__sqrt(t13);
-  const double t15 = (t9/t14);
-  const double t16 = 2.0*t15;
-  const double t17 = (t11/t14);
-  const double t18 = 2.0*t17;
-  const double t19 = (t10/t14);
-  const double t20 = (t12/t14);
+  const double t14_q_norm = qs__sqrt(t13);
+  const double t15_q_unit_2 = (t9/t14_q_norm);
+  const double t16 = 2.0*t15_q_unit_2;
+  const double t17_q_unit_1 = (t11/t14_q_norm);
+  const double t18 = 2.0*t17_q_unit_1;
+  const double t19_q_unit_0 = (t10/t14_q_norm);
+  const double t20_q_unit_3 = (t12/t14_q_norm);
   const int t21 = (t1 && t3);
   double t82, t83;
   /* U = 0: at the lock */
@@ -24342,15 +24342,15 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
     t82 = 1.0;
     t83 = 0.0;
   } else {
-    t82 = t19 + t15;
-    t83 = t17 + t20;
+    t82 = t19_q_unit_0 + t15_q_unit_2;
+    t83 = t17_q_unit_1 + t20_q_unit_3;
   }
   const double t25 = (t82*t82) + (t83*t83);
   if (!((t25 >= 0x1p-256) && (t25 <= 0x1p+256))) {
     qs__to_euler_intrinsic_xyz_full(q, angles, d_q);
     return;
   }
-  const double t22 = ((t21) ? (0.0) : (qs__sqrt(t25)));
+  const double t22_abs_u = ((t21) ? (0.0) : (qs__sqrt(t25)));
   const int t26 = (t5 && t7);
   double t84, t85;
   /* V = 0: at the lock */
@@ -24358,16 +24358,16 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
     t84 = 1.0;
     t85 = 0.0;
   } else {
-    t84 = t19 - t15;
-    t85 = t17 - t20;
+    t84 = t19_q_unit_0 - t15_q_unit_2;
+    t85 = t17_q_unit_1 - t20_q_unit_3;
   }
   const double t30 = (t84*t84) + (t85*t85);
   if (!((t30 >= 0x1p-256) && (t30 <= 0x1p+256))) {
     qs__to_euler_intrinsic_xyz_full(q, angles, d_q);
     return;
   }
-  const double t27 = ((t26) ? (0.0) : (qs__sqrt(t30)));
-  const double t31 = t22*t27;
+  const double t27_abs_v = ((t26) ? (0.0) : (qs__sqrt(t30)));
+  const double t31_cos_mid = t22_abs_u*t27_abs_v;
   const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
   const double t78 = fabs(q_0);
   const double t79 = fabs(q_1);
@@ -24377,23 +24377,23 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
     qs__to_euler_intrinsic_xyz_full(q, angles, d_q);
     return;
   }
-  const double t86 = (t11/t14/t14);
+  const double t86 = (t11/t14_q_norm/t14_q_norm);
   const double t87 = (0.5)/qs__sqrt(t13);
   const double t88 = ((t8) ? (0.0) : (1.0));
   const double t89 = 2.0*t10*t88;
   const double t90 = t89*t87;
   const double t91 = -t90*t86;
-  const double t92 = 2.0*t20;
-  const double t93 = (t12/t14/t14);
+  const double t92 = 2.0*t20_q_unit_3;
+  const double t93 = (t12/t14_q_norm/t14_q_norm);
   const double t94 = -t90*t93;
-  const double t95 = 2.0*t19;
-  const double t96 = (t10/t14/t14);
-  const double t97 = (t88/t14) - t90*t96;
-  const double t98 = (t9/t14/t14);
+  const double t95 = 2.0*t19_q_unit_0;
+  const double t96 = (t10/t14_q_norm/t14_q_norm);
+  const double t97 = (t88/t14_q_norm) - t90*t96;
+  const double t98 = (t9/t14_q_norm/t14_q_norm);
   const double t99 = -t90*t98;
   const double t100 = 2.0*t11*t88;
   const double t101 = t100*t87;
-  const double t102 = (t88/t14) - t101*t86;
+  const double t102 = (t88/t14_q_norm) - t101*t86;
   const double t103 = -t101*t93;
   const double t104 = -t101*t96;
   const double t105 = -t101*t98;
@@ -24402,11 +24402,11 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
   const double t108 = -t107*t86;
   const double t109 = -t107*t93;
   const double t110 = -t107*t96;
-  const double t111 = (t88/t14) - t107*t98;
+  const double t111 = (t88/t14_q_norm) - t107*t98;
   const double t112 = 2.0*t12*t88;
   const double t113 = t112*t87;
   const double t114 = -t113*t86;
-  const double t115 = (t88/t14) - t113*t93;
+  const double t115 = (t88/t14_q_norm) - t113*t93;
   const double t116 = -t113*t96;
   const double t117 = -t113*t98;
   double t32, t118, t119, t120, t121;
@@ -24418,10 +24418,10 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
     t120 = 0.0;
     t121 = 0.0;
   } else {
-    const double t33 = t19*t16 + t20*t18;
-    t32 = atan2(t33, t31);
-    const double t122 = (t33*t33) + (t31*t31);
-    const double t123 = (t33/t122);
+    const double t33_sin_mid = t19_q_unit_0*t16 + t20_q_unit_3*t18;
+    t32 = atan2(t33_sin_mid, t31_cos_mid);
+    const double t122 = (t33_sin_mid*t33_sin_mid) + (t31_cos_mid*t31_cos_mid);
+    const double t123 = (t33_sin_mid/t122);
     const double t124 = t97*t16 + t91*t92 + t99*t95 + t94*t18;
     double t125, t126, t127, t128;
     /* U = 0: at the lock */
@@ -24479,17 +24479,17 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
       const double t162 = t160*t149 + t161*t150;
       t147 = t162*t148;
     }
-    const double t163 = t22*t144 + t125*t27;
-    t118 = ((t124*t31)/t122) - t163*t123;
+    const double t163 = t22_abs_u*t144 + t125*t27_abs_v;
+    t118 = ((t124*t31_cos_mid)/t122) - t163*t123;
     const double t164 = t104*t16 + t102*t92 + t105*t95 + t103*t18;
-    const double t165 = t22*t145 + t126*t27;
-    t119 = ((t164*t31)/t122) - t165*t123;
+    const double t165 = t22_abs_u*t145 + t126*t27_abs_v;
+    t119 = ((t164*t31_cos_mid)/t122) - t165*t123;
     const double t166 = t110*t16 + t108*t92 + t111*t95 + t109*t18;
-    const double t167 = t22*t146 + t127*t27;
-    t120 = ((t166*t31)/t122) - t167*t123;
+    const double t167 = t22_abs_u*t146 + t127*t27_abs_v;
+    t120 = ((t166*t31_cos_mid)/t122) - t167*t123;
     const double t168 = t116*t16 + t114*t92 + t117*t95 + t115*t18;
-    const double t169 = t22*t147 + t128*t27;
-    t121 = ((t168*t31)/t122) - t169*t123;
+    const double t169 = t22_abs_u*t147 + t128*t27_abs_v;
+    t121 = ((t168*t31_cos_mid)/t122) - t169*t123;
   }
   double t35, t36, t170, t171, t172, t173, t174, t175, t176, t177;
   /* gimbal lock: the third angle 0, the first the sum */
@@ -24587,17 +24587,17 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
     t176 = 0.0;
     t177 = 0.0;
   } else {
-    const int t50 = (t31 >= 0.5);
+    const int t50 = (t31_cos_mid >= 0.5);
     /* cos b2 >= 1/2: products of the components */
     if (t50) {
-      const double t51 = (t20*t20);
-      const double t52 = (t17*t17);
-      const double t53 = (t19*t19) - (t15*t15);
+      const double t51 = (t20_q_unit_3*t20_q_unit_3);
+      const double t52 = (t17_q_unit_1*t17_q_unit_1);
+      const double t53 = (t19_q_unit_0*t19_q_unit_0) - (t15_q_unit_2*t15_q_unit_2);
       const double t54 = t52 + t53 - t51;
-      const double t55 = 2.0*t19*t20 - t17*t16;
+      const double t55 = 2.0*t19_q_unit_0*t20_q_unit_3 - t17_q_unit_1*t16;
       t35 = ((((t55 == 0.0) && (t54 < 0.0))) ? (3.141592653589793 - atan2(t55, -t54)) : (atan2(t55, t54)));
       const double t56 = t51 + t53 - t52;
-      const double t57 = t19*t18 - t20*t16;
+      const double t57 = t19_q_unit_0*t18 - t20_q_unit_3*t16;
       t36 = ((((t57 == 0.0) && (t56 < 0.0))) ? (3.141592653589793 - atan2(t57, -t56)) : (atan2(t57, t56)));
       const double t221 = (t56*t56) + (t57*t57);
       const double t222 = (t56/t221);
@@ -25379,50 +25379,50 @@ void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3])
       qs__to_euler_intrinsic_xyx_full(q, angles, NULL);
       return;
     }
-    const double t45 = qs__sqrt(t44);
-    double t46;
+    const double t45_q_norm = qs__sqrt(t44);
+    double t46_abs_v;
     /* V = 0: at the lock */
     if (t5) {
-      t46 = 0.0;
+      t46_abs_v = 0.0;
     } else {
-      const double t47 = (q[2]/t45);
-      const double t48 = (q[3]/t45);
-      const double t49 = (t47*t47) + (t48*t48);
+      const double t47_q_unit_2 = (q[2]/t45_q_norm);
+      const double t48_q_unit_3 = (q[3]/t45_q_norm);
+      const double t49 = (t47_q_unit_2*t47_q_unit_2) + (t48_q_unit_3*t48_q_unit_3);
       if (!((t49 >= 0x1p-256) && (t49 <= 0x1p+256))) {
         qs__to_euler_intrinsic_xyx_full(q, angles, NULL);
         return;
       }
-      t46 = qs__sqrt(t49);
+      t46_abs_v = qs__sqrt(t49);
     }
-    double t50;
+    double t50_abs_u;
     /* U = 0: at the lock */
     if (t2) {
-      t50 = 0.0;
+      t50_abs_u = 0.0;
     } else {
-      const double t51 = (q[0]/t45);
-      const double t52 = (q[1]/t45);
-      const double t53 = (t51*t51) + (t52*t52);
+      const double t51_q_unit_0 = (q[0]/t45_q_norm);
+      const double t52_q_unit_1 = (q[1]/t45_q_norm);
+      const double t53 = (t51_q_unit_0*t51_q_unit_0) + (t52_q_unit_1*t52_q_unit_1);
       if (!((t53 >= 0x1p-256) && (t53 <= 0x1p+256))) {
         qs__to_euler_intrinsic_xyx_full(q, angles, NULL);
         return;
       }
-      t50 = qs__sqrt(t53);
+      t50_abs_u = qs__sqrt(t53);
     }
-    const int t54 = (t46 <= fabs(t50));
+    const int t54 = (t46_abs_v <= fabs(t50_abs_u));
     double t55;
     if (t54) {
-      const double t56 = (((t50 == 0.0)) ? (1.0) : (t50));
-      const double t57 = atan((t46/t56));
+      const double t56 = (((t50_abs_u == 0.0)) ? (1.0) : (t50_abs_u));
+      const double t57_atan_y_over_x = atan((t46_abs_v/t56));
       /* x < 0: the angle beyond pi/2 */
-      if ((t50 >= 0.0)) {
-        t55 = t57;
+      if ((t50_abs_u >= 0.0)) {
+        t55 = t57_atan_y_over_x;
       } else {
-        const double t58 = t57 + 1.2246467991473532e-16;
-        t55 = t58 + 3.141592653589793;
+        const double t58_beyond_lo = t57_atan_y_over_x + 1.2246467991473532e-16;
+        t55 = t58_beyond_lo + 3.141592653589793;
       }
     } else {
-      const double t59 = 6.123233995736766e-17 - atan((t50/t46));
-      t55 = t59 + 1.5707963267948966;
+      const double t59_steep_lo = 6.123233995736766e-17 - atan((t50_abs_u/t46_abs_v));
+      t55 = t59_steep_lo + 1.5707963267948966;
     }
     t43 = 2.0*t55;
   }
@@ -25701,7 +25701,7 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
       qs__to_euler_intrinsic_xyx_full(q, angles, d_q);
       return;
     }
-    const double t45 = qs__sqrt(t44);
+    const double t45_q_norm = qs__sqrt(t44);
     const double t182 = (0.5)/qs__sqrt(t44);
     const double t183 = 2.0*q[0];
     const double t184 = t183*t182;
@@ -25711,29 +25711,29 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
     const double t188 = t187*t182;
     const double t189 = 2.0*q[3];
     const double t190 = t189*t182;
-    double t46, t191, t192, t193, t194;
+    double t46_abs_v, t191, t192, t193, t194;
     /* V = 0: at the lock */
     if (t5) {
-      t46 = 0.0;
+      t46_abs_v = 0.0;
       t191 = 0.0;
       t192 = 0.0;
       t193 = 0.0;
       t194 = 0.0;
     } else {
-      const double t47 = (q[2]/t45);
-      const double t48 = (q[3]/t45);
-      const double t49 = (t47*t47) + (t48*t48);
+      const double t47_q_unit_2 = (q[2]/t45_q_norm);
+      const double t48_q_unit_3 = (q[3]/t45_q_norm);
+      const double t49 = (t47_q_unit_2*t47_q_unit_2) + (t48_q_unit_3*t48_q_unit_3);
       if (!((t49 >= 0x1p-256) && (t49 <= 0x1p+256))) {
         qs__to_euler_intrinsic_xyx_full(q, angles, d_q);
         return;
       }
-      t46 = qs__sqrt(t49);
+      t46_abs_v = qs__sqrt(t49);
       const double t195 = (0.5)/qs__sqrt(t49);
-      const double t196 = 2.0*t47;
-      const double t197 = 2.0*t48;
-      const double t198 = (q[2]/t45/t45);
+      const double t196 = 2.0*t47_q_unit_2;
+      const double t197 = 2.0*t48_q_unit_3;
+      const double t198 = (q[2]/t45_q_norm/t45_q_norm);
       const double t199 = -t184*t198;
-      const double t200 = (q[3]/t45/t45);
+      const double t200 = (q[3]/t45_q_norm/t45_q_norm);
       const double t201 = -t184*t200;
       const double t202 = t199*t196 + t201*t197;
       t191 = t202*t195;
@@ -25741,43 +25741,43 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
       const double t204 = -t186*t200;
       const double t205 = t203*t196 + t204*t197;
       t192 = t205*t195;
-      const double t206 = (1.0/t45) - t188*t198;
+      const double t206 = (1.0/t45_q_norm) - t188*t198;
       const double t207 = -t188*t200;
       const double t208 = t206*t196 + t207*t197;
       t193 = t208*t195;
       const double t209 = -t190*t198;
-      const double t210 = (1.0/t45) - t190*t200;
+      const double t210 = (1.0/t45_q_norm) - t190*t200;
       const double t211 = t209*t196 + t210*t197;
       t194 = t211*t195;
     }
-    double t50, t212, t213, t214, t215;
+    double t50_abs_u, t212, t213, t214, t215;
     /* U = 0: at the lock */
     if (t2) {
-      t50 = 0.0;
+      t50_abs_u = 0.0;
       t212 = 0.0;
       t213 = 0.0;
       t214 = 0.0;
       t215 = 0.0;
     } else {
-      const double t51 = (q[0]/t45);
-      const double t52 = (q[1]/t45);
-      const double t53 = (t51*t51) + (t52*t52);
+      const double t51_q_unit_0 = (q[0]/t45_q_norm);
+      const double t52_q_unit_1 = (q[1]/t45_q_norm);
+      const double t53 = (t51_q_unit_0*t51_q_unit_0) + (t52_q_unit_1*t52_q_unit_1);
       if (!((t53 >= 0x1p-256) && (t53 <= 0x1p+256))) {
         qs__to_euler_intrinsic_xyx_full(q, angles, d_q);
         return;
       }
-      t50 = qs__sqrt(t53);
+      t50_abs_u = qs__sqrt(t53);
       const double t216 = (0.5)/qs__sqrt(t53);
-      const double t217 = 2.0*t51;
-      const double t218 = 2.0*t52;
-      const double t219 = (q[0]/t45/t45);
-      const double t220 = (1.0/t45) - t184*t219;
-      const double t221 = (q[1]/t45/t45);
+      const double t217 = 2.0*t51_q_unit_0;
+      const double t218 = 2.0*t52_q_unit_1;
+      const double t219 = (q[0]/t45_q_norm/t45_q_norm);
+      const double t220 = (1.0/t45_q_norm) - t184*t219;
+      const double t221 = (q[1]/t45_q_norm/t45_q_norm);
       const double t222 = -t184*t221;
       const double t223 = t220*t217 + t222*t218;
       t212 = t223*t216;
       const double t224 = -t186*t219;
-      const double t225 = (1.0/t45) - t186*t221;
+      const double t225 = (1.0/t45_q_norm) - t186*t221;
       const double t226 = t224*t217 + t225*t218;
       t213 = t226*t216;
       const double t227 = -t188*t219;
@@ -25789,38 +25789,38 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
       const double t232 = t230*t217 + t231*t218;
       t215 = t232*t216;
     }
-    const int t54 = (t46 <= fabs(t50));
+    const int t54 = (t46_abs_v <= fabs(t50_abs_u));
     double t55;
     if (t54) {
-      const double t56 = (((t50 == 0.0)) ? (1.0) : (t50));
-      const double t57 = atan((t46/t56));
+      const double t56 = (((t50_abs_u == 0.0)) ? (1.0) : (t50_abs_u));
+      const double t57_atan_y_over_x = atan((t46_abs_v/t56));
       /* x < 0: the angle beyond pi/2 */
-      if ((t50 >= 0.0)) {
-        t55 = t57;
+      if ((t50_abs_u >= 0.0)) {
+        t55 = t57_atan_y_over_x;
       } else {
-        const double t58 = t57 + 1.2246467991473532e-16;
-        t55 = t58 + 3.141592653589793;
+        const double t58_beyond_lo = t57_atan_y_over_x + 1.2246467991473532e-16;
+        t55 = t58_beyond_lo + 3.141592653589793;
       }
-      const double t233 = ((t46*t46)/t56/t56) + 1.0;
-      const double t234 = (t46/t233/t56/t56);
-      const double t235 = (((t50 == 0.0)) ? (0.0) : (t212));
+      const double t233 = ((t46_abs_v*t46_abs_v)/t56/t56) + 1.0;
+      const double t234 = (t46_abs_v/t233/t56/t56);
+      const double t235 = (((t50_abs_u == 0.0)) ? (0.0) : (t212));
       const double t236 = (t191/t233/t56) - t235*t234;
       t178 = 2.0*t236;
-      const double t237 = (((t50 == 0.0)) ? (0.0) : (t213));
+      const double t237 = (((t50_abs_u == 0.0)) ? (0.0) : (t213));
       const double t238 = (t192/t233/t56) - t237*t234;
       t179 = 2.0*t238;
-      const double t239 = (((t50 == 0.0)) ? (0.0) : (t214));
+      const double t239 = (((t50_abs_u == 0.0)) ? (0.0) : (t214));
       const double t240 = (t193/t233/t56) - t239*t234;
       t180 = 2.0*t240;
-      const double t241 = (((t50 == 0.0)) ? (0.0) : (t215));
+      const double t241 = (((t50_abs_u == 0.0)) ? (0.0) : (t215));
       const double t242 = (t194/t233/t56) - t241*t234;
       t181 = 2.0*t242;
     } else {
-      const double t59 = 6.123233995736766e-17 - atan((t50/t46));
-      t55 = t59 + 1.5707963267948966;
-      const double t243 = ((t50*t50)/t46/t46) + 1.0;
-      const double t244 = (1.0/t243/t46);
-      const double t245 = (t50/t243/t46/t46);
+      const double t59_steep_lo = 6.123233995736766e-17 - atan((t50_abs_u/t46_abs_v));
+      t55 = t59_steep_lo + 1.5707963267948966;
+      const double t243 = ((t50_abs_u*t50_abs_u)/t46_abs_v/t46_abs_v) + 1.0;
+      const double t244 = (1.0/t243/t46_abs_v);
+      const double t245 = (t50_abs_u/t243/t46_abs_v/t46_abs_v);
       const double t246 = t191*t245 - t212*t244;
       t178 = 2.0*t246;
       const double t247 = t192*t245 - t213*t244;

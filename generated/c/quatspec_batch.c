@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "a8e814dab2ee2fd1";
+    return "67273ec40b61b724";
 }
 
 /* spec entry: pure (value), batched */

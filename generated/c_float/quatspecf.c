@@ -239,21 +239,21 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
   float scratch_d_q[16];
   if (d_q == NULL) d_q = scratch_d_q;
   const float t0 = expf(q_0);
-  const float t1 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
-  const int t2 = (t1 < 0.1f);
-  float t3, t4, t16, t17, t18, t19, t20, t21;
+  const float t1_angle2 = (q[1]*q[1]) + (q[2]*q[2]) + (q[3]*q[3]);
+  const int t2 = (t1_angle2 < 0.1f);
+  float t3_cos_angle, t4_sinc_angle, t16, t17, t18, t19, t20, t21;
   /* small angle: series, exact at 0 */
   if (t2) {
-    const float t5 = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
-    t3 = qsf__sqrt(1.0f - t1*(t5*t5));
-    t4 = t5;
-    const float t22 = (t5*t5);
-    const float t23 = (1.0f/qsf__sqrt(1.0f - t1*t22));
+    const float t5_sinc_series = 1.0f - t1_angle2*(0.16666667f - t1_angle2*(0.008333334f - t1_angle2*(0.0001984127f - 2.7557319e-06f*t1_angle2)));
+    t3_cos_angle = qsf__sqrt(1.0f - t1_angle2*(t5_sinc_series*t5_sinc_series));
+    t4_sinc_angle = t5_sinc_series;
+    const float t22 = (t5_sinc_series*t5_sinc_series);
+    const float t23 = (1.0f/qsf__sqrt(1.0f - t1_angle2*t22));
     const float t24 = (0.5f)*t22*t23;
-    const float t25 = t1*t5*t23;
+    const float t25 = t1_angle2*t5_sinc_series*t23;
     const float t26 = 2.0f*q[1];
-    const float t27 = t1*(0.0001984127f - 2.7557319e-06f*t1);
-    const float t28 = t1*(0.008333334f - t27) - t1*(t27 - t1*((5.5114638e-06f)*t1 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t27 = t1_angle2*(0.0001984127f - 2.7557319e-06f*t1_angle2);
+    const float t28 = t1_angle2*(0.008333334f - t27) - t1_angle2*(t27 - t1_angle2*((5.5114638e-06f)*t1_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t29 = t26*t28;
     t16 = -t26*t24 - t29*t25;
     const float t30 = 2.0f*q[2];
@@ -266,33 +266,33 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
     t20 = t31;
     t21 = t33;
   } else {
-    const float t6 = hypotf(hypotf(q[1], q[2]), q[3]);
+    const float t6_angle = hypotf(hypotf(q[1], q[2]), q[3]);
     float t8, t7;
-    qsf__sincos(t6, &t8, &t7);
-    t3 = t7;
-    t4 = (t8/t6);
-    const float t34 = (q[1]/t6);
+    qsf__sincos(t6_angle, &t8, &t7);
+    t3_cos_angle = t7;
+    t4_sinc_angle = (t8/t6_angle);
+    const float t34 = (q[1]/t6_angle);
     t16 = -t34*t8;
-    const float t35 = (q[2]/t6);
+    const float t35 = (q[2]/t6_angle);
     t17 = -t35*t8;
-    const float t36 = (q[3]/t6);
+    const float t36 = (q[3]/t6_angle);
     t18 = -t36*t8;
-    const float t37 = (t7/t6) + ((-t8)/t6/t6);
+    const float t37 = (t7/t6_angle) + ((-t8)/t6_angle/t6_angle);
     t19 = t34*t37;
     t20 = t35*t37;
     t21 = t36*t37;
   }
-  const float t9 = t3*t0;
-  const float t10 = t4*q[1];
+  const float t9 = t3_cos_angle*t0;
+  const float t10 = t4_sinc_angle*q[1];
   const float t11 = t10*t0;
-  const float t12 = t4*q[2];
+  const float t12 = t4_sinc_angle*q[2];
   const float t13 = t12*t0;
-  const float t14 = t4*q[3];
+  const float t14 = t4_sinc_angle*q[3];
   const float t15 = t14*t0;
   const float t38 = t16*t0;
   const float t39 = t17*t0;
   const float t40 = t18*t0;
-  const float t41 = t4 + t19*q[1];
+  const float t41 = t4_sinc_angle + t19*q[1];
   const float t42 = t41*t0;
   const float t43 = t20*q[1];
   const float t44 = t43*t0;
@@ -300,7 +300,7 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
   const float t46 = t45*t0;
   const float t47 = t19*q[2];
   const float t48 = t47*t0;
-  const float t49 = t4 + t20*q[2];
+  const float t49 = t4_sinc_angle + t20*q[2];
   const float t50 = t49*t0;
   const float t51 = t21*q[2];
   const float t52 = t51*t0;
@@ -308,7 +308,7 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
   const float t54 = t53*t0;
   const float t55 = t20*q[3];
   const float t56 = t55*t0;
-  const float t57 = t4 + t21*q[3];
+  const float t57 = t4_sinc_angle + t21*q[3];
   const float t58 = t57*t0;
   d_q[0] = t9;
   d_q[1] = t38;
@@ -677,13 +677,13 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
       float t122, t29, t123, t124, t125, t126, t127, t128, t129, t130, t131, t132;
       /* small angle: series, exact at 0 */
       if (t28) {
-        const float t30 = 1.0f - t27*(0.16666667f - t27*(0.008333334f - t27*(0.0001984127f - 2.7557319e-06f*t27)));
-        t122 = qsf__sqrt(1.0f - t27*(t30*t30));
-        t29 = t30;
-        const float t133 = (t30*t30);
+        const float t30_sinc_series = 1.0f - t27*(0.16666667f - t27*(0.008333334f - t27*(0.0001984127f - 2.7557319e-06f*t27)));
+        t122 = qsf__sqrt(1.0f - t27*(t30_sinc_series*t30_sinc_series));
+        t29 = t30_sinc_series;
+        const float t133 = (t30_sinc_series*t30_sinc_series);
         const float t134 = (1.0f/qsf__sqrt(1.0f - t27*t133));
         const float t135 = (0.5f)*t133*t134;
-        const float t136 = t27*t30*t134;
+        const float t136 = t27*t30_sinc_series*t134;
         const float t137 = t27*(0.0001984127f - 2.7557319e-06f*t27);
         const float t138 = t27*(0.008333334f - t137) - t27*(t137 - t27*((5.5114638e-06f)*t27 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
         const float t139 = t105*t138;
@@ -1157,8 +1157,8 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
     const float t55 = t12*p[0] + t43*p[3];
     const float t56 = t13*p[2] - t14*p[1];
     const float t57 = t55 + t56;
-    const float t58 = (t51*t51) + (t54*t54) + (t57*t57);
-    const int t59 = (t58 < 0.1f);
+    const float t58_angle2 = (t51*t51) + (t54*t54) + (t57*t57);
+    const int t59 = (t58_angle2 < 0.1f);
     const float t166 = t157*p[0] - t101*p[3];
     const float t167 = t102*p[1] + t103*p[2];
     const float t168 = t166 - t167;
@@ -1211,22 +1211,22 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
     const float t215 = -t214;
     const float t216 = -t13;
     const float t217 = -t12;
-    float t60, t61, t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232, t233;
+    float t60_cos_angle, t61_sinc_angle, t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232, t233;
     /* small angle: series, exact at 0 */
     if (t59) {
-      const float t62 = 1.0f - t58*(0.16666667f - t58*(0.008333334f - t58*(0.0001984127f - 2.7557319e-06f*t58)));
-      t60 = qsf__sqrt(1.0f - t58*(t62*t62));
-      t61 = t62;
-      const float t234 = (t62*t62);
-      const float t235 = (1.0f/qsf__sqrt(1.0f - t58*t234));
+      const float t62_sinc_series = 1.0f - t58_angle2*(0.16666667f - t58_angle2*(0.008333334f - t58_angle2*(0.0001984127f - 2.7557319e-06f*t58_angle2)));
+      t60_cos_angle = qsf__sqrt(1.0f - t58_angle2*(t62_sinc_series*t62_sinc_series));
+      t61_sinc_angle = t62_sinc_series;
+      const float t234 = (t62_sinc_series*t62_sinc_series);
+      const float t235 = (1.0f/qsf__sqrt(1.0f - t58_angle2*t234));
       const float t236 = (0.5f)*t234*t235;
-      const float t237 = t58*t62*t235;
+      const float t237 = t58_angle2*t62_sinc_series*t235;
       const float t238 = 2.0f*t51;
       const float t239 = 2.0f*t54;
       const float t240 = 2.0f*t57;
       const float t241 = t171*t238 + t174*t239 + t177*t240;
-      const float t242 = t58*(0.0001984127f - 2.7557319e-06f*t58);
-      const float t243 = t58*(0.008333334f - t242) - t58*(t242 - t58*((5.5114638e-06f)*t58 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+      const float t242 = t58_angle2*(0.0001984127f - 2.7557319e-06f*t58_angle2);
+      const float t243 = t58_angle2*(0.008333334f - t242) - t58_angle2*(t242 - t58_angle2*((5.5114638e-06f)*t58_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
       const float t244 = t241*t243;
       t218 = -t241*t236 - t244*t237;
       const float t245 = t183*t238 + t186*t239 + t189*t240;
@@ -1259,14 +1259,14 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
       t232 = t256;
       t233 = t258;
     } else {
-      const float t63 = hypotf(hypotf(t51, t54), t57);
+      const float t63_angle = hypotf(hypotf(t51, t54), t57);
       float t259, t65;
-      qsf__sincos(t63, &t259, &t65);
-      t60 = t65;
-      t61 = (t259/t63);
-      const float t260 = (t51/t63);
-      const float t261 = (t54/t63);
-      const float t262 = (t57/t63);
+      qsf__sincos(t63_angle, &t259, &t65);
+      t60_cos_angle = t65;
+      t61_sinc_angle = (t259/t63_angle);
+      const float t260 = (t51/t63_angle);
+      const float t261 = (t54/t63_angle);
+      const float t262 = (t57/t63_angle);
       const float t263 = t171*t260 + t174*t261 + t177*t262;
       t218 = -t263*t259;
       const float t264 = t183*t260 + t186*t261 + t189*t262;
@@ -1275,7 +1275,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
       t220 = -t265*t259;
       const float t266 = t207*t260 + t210*t261 + t213*t262;
       t221 = -t266*t259;
-      const float t267 = (t65/t63) + ((-t259)/t63/t63);
+      const float t267 = (t65/t63_angle) + ((-t259)/t63_angle/t63_angle);
       t222 = t263*t267;
       t223 = t264*t267;
       t224 = t265*t267;
@@ -1293,71 +1293,71 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
       t232 = t270*t267;
       t233 = t271*t267;
     }
-    const float t272 = t60*t48;
+    const float t272 = t60_cos_angle*t48;
     t7 = t272;
-    const float t66 = t51*t61;
+    const float t66 = t51*t61_sinc_angle;
     const float t273 = t66*t48;
     t8 = t273;
-    const float t67 = t54*t61;
+    const float t67 = t54*t61_sinc_angle;
     const float t274 = t67*t48;
     t9 = t274;
-    const float t68 = t57*t61;
+    const float t68 = t57*t61_sinc_angle;
     const float t275 = t68*t48;
     t10 = t275;
     t69 = t168*t272 + t218*t48;
     t70 = t180*t272 + t219*t48;
     t71 = t192*t272 + t220*t48;
     t72 = t204*t272 + t221*t48;
-    const float t276 = t51*t222 + t171*t61;
+    const float t276 = t51*t222 + t171*t61_sinc_angle;
     t73 = t168*t273 + t276*t48;
-    const float t277 = t51*t223 + t183*t61;
+    const float t277 = t51*t223 + t183*t61_sinc_angle;
     t74 = t180*t273 + t277*t48;
-    const float t278 = t51*t224 + t195*t61;
+    const float t278 = t51*t224 + t195*t61_sinc_angle;
     t75 = t192*t273 + t278*t48;
-    const float t279 = t51*t225 + t207*t61;
+    const float t279 = t51*t225 + t207*t61_sinc_angle;
     t76 = t204*t273 + t279*t48;
-    const float t280 = t54*t222 + t174*t61;
+    const float t280 = t54*t222 + t174*t61_sinc_angle;
     t77 = t168*t274 + t280*t48;
-    const float t281 = t54*t223 + t186*t61;
+    const float t281 = t54*t223 + t186*t61_sinc_angle;
     t78 = t180*t274 + t281*t48;
-    const float t282 = t54*t224 + t198*t61;
+    const float t282 = t54*t224 + t198*t61_sinc_angle;
     t79 = t192*t274 + t282*t48;
-    const float t283 = t54*t225 + t210*t61;
+    const float t283 = t54*t225 + t210*t61_sinc_angle;
     t80 = t204*t274 + t283*t48;
-    const float t284 = t57*t222 + t177*t61;
+    const float t284 = t57*t222 + t177*t61_sinc_angle;
     t81 = t168*t275 + t284*t48;
-    const float t285 = t57*t223 + t189*t61;
+    const float t285 = t57*t223 + t189*t61_sinc_angle;
     t82 = t180*t275 + t285*t48;
-    const float t286 = t57*t224 + t201*t61;
+    const float t286 = t57*t224 + t201*t61_sinc_angle;
     t83 = t192*t275 + t286*t48;
-    const float t287 = t57*t225 + t213*t61;
+    const float t287 = t57*t225 + t213*t61_sinc_angle;
     t84 = t204*t275 + t287*t48;
     t85 = t43*t272 + t226*t48;
     t86 = t216*t272 + t227*t48;
     t87 = t214*t272 + t228*t48;
     t88 = t217*t272 + t229*t48;
-    const float t288 = t13*t61;
+    const float t288 = t13*t61_sinc_angle;
     const float t289 = t51*t230 + t288;
     t89 = t43*t273 + t289*t48;
-    const float t290 = t43*t61;
+    const float t290 = t43*t61_sinc_angle;
     const float t291 = t51*t231 + t290;
     t90 = t216*t273 + t291*t48;
-    const float t292 = t217*t61 + t51*t232;
+    const float t292 = t217*t61_sinc_angle + t51*t232;
     t91 = t214*t273 + t292*t48;
-    const float t293 = t14*t61 + t51*t233;
+    const float t293 = t14*t61_sinc_angle + t51*t233;
     t92 = t217*t273 + t293*t48;
-    const float t294 = t54*t230 + t215*t61;
+    const float t294 = t54*t230 + t215*t61_sinc_angle;
     t93 = t43*t274 + t294*t48;
-    const float t295 = t12*t61;
+    const float t295 = t12*t61_sinc_angle;
     const float t296 = t54*t231 + t295;
     t94 = t216*t274 + t296*t48;
     const float t297 = t54*t232 + t290;
     t95 = t214*t274 + t297*t48;
-    const float t298 = t54*t233 + t216*t61;
+    const float t298 = t54*t233 + t216*t61_sinc_angle;
     t96 = t217*t274 + t298*t48;
     const float t299 = t57*t230 + t295;
     t97 = t43*t275 + t299*t48;
-    const float t300 = t214*t61 + t57*t231;
+    const float t300 = t214*t61_sinc_angle + t57*t231;
     t98 = t216*t275 + t300*t48;
     const float t301 = t57*t232 + t288;
     t99 = t214*t275 + t301*t48;
@@ -1543,13 +1543,13 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
       float t143, t41, t144, t145, t146, t147, t148, t149, t150, t151, t152, t153;
       /* small angle: series, exact at 0 */
       if (t40) {
-        const float t42 = 1.0f - t39*(0.16666667f - t39*(0.008333334f - t39*(0.0001984127f - 2.7557319e-06f*t39)));
-        t143 = qsf__sqrt(1.0f - t39*(t42*t42));
-        t41 = t42;
-        const float t154 = (t42*t42);
+        const float t42_sinc_series = 1.0f - t39*(0.16666667f - t39*(0.008333334f - t39*(0.0001984127f - 2.7557319e-06f*t39)));
+        t143 = qsf__sqrt(1.0f - t39*(t42_sinc_series*t42_sinc_series));
+        t41 = t42_sinc_series;
+        const float t154 = (t42_sinc_series*t42_sinc_series);
         const float t155 = (1.0f/qsf__sqrt(1.0f - t39*t154));
         const float t156 = (0.5f)*t154*t155;
-        const float t157 = t39*t42*t155;
+        const float t157 = t39*t42_sinc_series*t155;
         const float t158 = t39*(0.0001984127f - 2.7557319e-06f*t39);
         const float t159 = t39*(0.008333334f - t158) - t39*(t158 - t39*((5.5114638e-06f)*t39 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
         const float t160 = t120*t159;
@@ -2011,13 +2011,13 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
       float t148, t46, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158;
       /* small angle: series, exact at 0 */
       if (t45) {
-        const float t47 = 1.0f - t44*(0.16666667f - t44*(0.008333334f - t44*(0.0001984127f - 2.7557319e-06f*t44)));
-        t148 = qsf__sqrt(1.0f - t44*(t47*t47));
-        t46 = t47;
-        const float t159 = (t47*t47);
+        const float t47_sinc_series = 1.0f - t44*(0.16666667f - t44*(0.008333334f - t44*(0.0001984127f - 2.7557319e-06f*t44)));
+        t148 = qsf__sqrt(1.0f - t44*(t47_sinc_series*t47_sinc_series));
+        t46 = t47_sinc_series;
+        const float t159 = (t47_sinc_series*t47_sinc_series);
         const float t160 = (1.0f/qsf__sqrt(1.0f - t44*t159));
         const float t161 = (0.5f)*t159*t160;
-        const float t162 = t44*t47*t160;
+        const float t162 = t44*t47_sinc_series*t160;
         const float t163 = t44*(0.0001984127f - 2.7557319e-06f*t44);
         const float t164 = t44*(0.008333334f - t163) - t44*(t163 - t44*((5.5114638e-06f)*t44 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
         const float t165 = t130*t164;
@@ -2635,13 +2635,13 @@ static void qsf__slerp_shortest_with_tangent_jacobians_full(const float q0[4], c
       float t292, t46, t293, t294, t295, t296, t297, t298, t299, t300, t301, t302, t303, t304, t305, t306;
       /* small angle: series, exact at 0 */
       if (t45) {
-        const float t47 = 1.0f - t44*(0.16666667f - t44*(0.008333334f - t44*(0.0001984127f - 2.7557319e-06f*t44)));
-        t292 = qsf__sqrt(1.0f - t44*(t47*t47));
-        t46 = t47;
-        const float t307 = (t47*t47);
+        const float t47_sinc_series = 1.0f - t44*(0.16666667f - t44*(0.008333334f - t44*(0.0001984127f - 2.7557319e-06f*t44)));
+        t292 = qsf__sqrt(1.0f - t44*(t47_sinc_series*t47_sinc_series));
+        t46 = t47_sinc_series;
+        const float t307 = (t47_sinc_series*t47_sinc_series);
         const float t308 = (1.0f/qsf__sqrt(1.0f - t44*t307));
         const float t309 = (0.5f)*t307*t308;
-        const float t310 = t44*t47*t308;
+        const float t310 = t44*t47_sinc_series*t308;
         const float t311 = t44*(0.0001984127f - 2.7557319e-06f*t44);
         const float t312 = t44*(0.008333334f - t311) - t44*(t311 - t44*((5.5114638e-06f)*t44 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
         const float t313 = t254*t312;
@@ -3022,25 +3022,25 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  const int t5 = (t4 < 0.1f);
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  const int t5 = (t4_angle2 < 0.1f);
   const float t23 = (0.5f)*omega_0;
   const float t24 = (0.5f)*omega_1;
   const float t25 = (0.5f)*omega_2;
-  float t6, t7, t26, t27, t28, t29, t30, t31, t32, t33;
+  float t6_cos_angle, t7_sinc_angle, t26, t27, t28, t29, t30, t31, t32, t33;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
-    const float t34 = (t8*t8);
-    const float t35 = (1.0f/qsf__sqrt(1.0f - t4*t34));
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const float t34 = (t8_sinc_series*t8_sinc_series);
+    const float t35 = (1.0f/qsf__sqrt(1.0f - t4_angle2*t34));
     const float t36 = (0.5f)*t35*t34;
-    const float t37 = t4*t8*t35;
+    const float t37 = t4_angle2*t8_sinc_series*t35;
     const float t38 = 2.0f*t1;
     const float t39 = t0*t38;
-    const float t40 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t41 = t4*(0.008333334f - t40) - t4*(t40 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t40 = t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2);
+    const float t41 = t4_angle2*(0.008333334f - t40) - t4_angle2*(t40 - t4_angle2*((5.5114638e-06f)*t4_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t42 = t39*t41;
     t26 = -t39*t36 - t42*t37;
     t27 = t42;
@@ -3059,21 +3059,21 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
     t32 = -t49*t36 - t50*t37;
     t33 = t50;
   } else {
-    const float t9 = hypotf(hypotf(t1, t2), t3);
+    const float t9_angle = hypotf(hypotf(t1, t2), t3);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const float t51 = (t1/t9);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const float t51 = (t1/t9_angle);
     const float t52 = t0*t51;
     t26 = -t52*t11;
-    const float t53 = (t10/t9) + ((-t11)/t9/t9);
+    const float t53 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t27 = t52*t53;
-    const float t54 = (t2/t9);
+    const float t54 = (t2/t9_angle);
     const float t55 = t0*t54;
     t28 = -t55*t11;
     t29 = t55*t53;
-    const float t56 = (t3/t9);
+    const float t56 = (t3/t9_angle);
     const float t57 = t0*t56;
     t30 = -t57*t11;
     t31 = t57*t53;
@@ -3081,28 +3081,28 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
     t32 = -t58*t11;
     t33 = t58*t53;
   }
-  const float t12 = t7*t3;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t7_sinc_angle*t3;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t14*q[1] + t15*q[2];
   const float t17 = t14*q[0] - t15*q[3];
-  const float t18 = t12*q[2] + t6*q[1];
+  const float t18 = t12*q[2] + t6_cos_angle*q[1];
   const float t19 = t14*q[3] + t15*q[0];
-  const float t20 = t12*q[1] - t6*q[2];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t20 = t12*q[1] - t6_cos_angle*q[2];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t15*q[1] - t14*q[2];
   if (d_q != NULL) {
     const float t59 = -t12;
     const float t60 = -t15;
-    const float t61 = -t6;
+    const float t61 = -t6_cos_angle;
     const float t62 = -t14;
-    d_q[0] = t6;
+    d_q[0] = t6_cos_angle;
     d_q[1] = -t14;
     d_q[2] = -t15;
     d_q[3] = t59;
     d_q[4] = t14;
-    d_q[5] = t6;
+    d_q[5] = t6_cos_angle;
     d_q[6] = t12;
     d_q[7] = t60;
     d_q[8] = t15;
@@ -3112,20 +3112,20 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
     d_q[12] = t12;
     d_q[13] = t15;
     d_q[14] = t62;
-    d_q[15] = t6;
+    d_q[15] = t6_cos_angle;
   }
   if (d_omega != NULL) {
     const float t63 = t27*t3;
     const float t64 = t26*q[0] - t63*q[3];
-    const float t65 = t1*t27 + t0*t7;
+    const float t65 = t1*t27 + t0*t7_sinc_angle;
     const float t66 = t2*t27;
     const float t67 = t65*q[1] + t66*q[2];
     const float t68 = t29*t3;
     const float t69 = t28*q[0] - t68*q[3];
     const float t70 = t1*t29;
-    const float t71 = t2*t29 + t7*t0;
+    const float t71 = t2*t29 + t7_sinc_angle*t0;
     const float t72 = t70*q[1] + t71*q[2];
-    const float t73 = t7*t0 + t31*t3;
+    const float t73 = t7_sinc_angle*t0 + t31*t3;
     const float t74 = t30*q[0] - t73*q[3];
     const float t75 = t1*t31;
     const float t76 = t2*t31;
@@ -3162,10 +3162,10 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
     d_omega[11] = t94 + t95;
   }
   if (d_dt != NULL) {
-    const float t96 = t7*t25 + t33*t3;
+    const float t96 = t7_sinc_angle*t25 + t33*t3;
     const float t97 = t32*q[0] - t96*q[3];
-    const float t98 = t1*t33 + t23*t7;
-    const float t99 = t2*t33 + t7*t24;
+    const float t98 = t1*t33 + t23*t7_sinc_angle;
+    const float t99 = t2*t33 + t7_sinc_angle*t24;
     const float t100 = t98*q[1] + t99*q[2];
     const float t101 = t98*q[0] - t99*q[3];
     const float t102 = t96*q[2] + t32*q[1];
@@ -3194,24 +3194,24 @@ static void qsf__integrate_body_with_tangent_jacobians_full(const float q[4], co
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  const int t5 = (t4 < 0.1f);
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  const int t5 = (t4_angle2 < 0.1f);
   const float t23 = (0.5f)*omega_0;
   const float t24 = (0.5f)*omega_1;
   const float t25 = (0.5f)*omega_2;
-  float t6, t7, t26, t27, t28, t29, t30, t31, t32, t33;
+  float t6_cos_angle, t7_sinc_angle, t26, t27, t28, t29, t30, t31, t32, t33;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
-    const float t34 = (t8*t8);
-    const float t35 = (1.0f/qsf__sqrt(1.0f - t4*t34));
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const float t34 = (t8_sinc_series*t8_sinc_series);
+    const float t35 = (1.0f/qsf__sqrt(1.0f - t4_angle2*t34));
     const float t36 = (0.5f)*t34*t35;
-    const float t37 = t4*t8*t35;
+    const float t37 = t4_angle2*t8_sinc_series*t35;
     const float t38 = t1*dt;
-    const float t39 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t40 = t4*(0.008333334f - t39) - t4*(t39 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t39 = t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2);
+    const float t40 = t4_angle2*(0.008333334f - t39) - t4_angle2*(t39 - t4_angle2*((5.5114638e-06f)*t4_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t41 = t38*t40;
     t26 = -t38*t36 - t41*t37;
     t27 = t41;
@@ -3228,21 +3228,21 @@ static void qsf__integrate_body_with_tangent_jacobians_full(const float q[4], co
     t32 = -t46*t36 - t47*t37;
     t33 = t47;
   } else {
-    const float t9 = hypotf(hypotf(t1, t2), t3);
+    const float t9_angle = hypotf(hypotf(t1, t2), t3);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const float t48 = (t1/t9);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const float t48 = (t1/t9_angle);
     const float t49 = t0*t48;
     t26 = -t49*t11;
-    const float t50 = (t10/t9) + ((-t11)/t9/t9);
+    const float t50 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t27 = t49*t50;
-    const float t51 = (t2/t9);
+    const float t51 = (t2/t9_angle);
     const float t52 = t0*t51;
     t28 = -t52*t11;
     t29 = t52*t50;
-    const float t53 = (t3/t9);
+    const float t53 = (t3/t9_angle);
     const float t54 = t0*t53;
     t30 = -t54*t11;
     t31 = t54*t50;
@@ -3250,30 +3250,30 @@ static void qsf__integrate_body_with_tangent_jacobians_full(const float q[4], co
     t32 = -t55*t11;
     t33 = t55*t50;
   }
-  const float t12 = t7*t3;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t7_sinc_angle*t3;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t14*q[1] + t15*q[2];
   const float t17 = t14*q[0] - t15*q[3];
-  const float t18 = t12*q[2] + t6*q[1];
+  const float t18 = t12*q[2] + t6_cos_angle*q[1];
   const float t19 = t14*q[3] + t15*q[0];
-  const float t20 = t12*q[1] - t6*q[2];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t20 = t12*q[1] - t6_cos_angle*q[2];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t15*q[1] - t14*q[2];
   const float t61 = 2.0f*t15;
   const float t63 = 2.0f*t12;
-  const float t67 = 2.0f*t6;
+  const float t67 = 2.0f*t6_cos_angle;
   const float t70 = 2.0f*t14;
   if (d_q != NULL) {
-    const float t56 = (t6*t6);
+    const float t56 = (t6_cos_angle*t6_cos_angle);
     const float t57 = (t12*t12);
     const float t58 = (t14*t14);
     const float t59 = (t15*t15);
     const float t60 = t58 - t59;
     const float t62 = t14*t61;
-    const float t64 = t6*t63;
-    const float t65 = t6*t61;
+    const float t64 = t6_cos_angle*t63;
+    const float t65 = t6_cos_angle*t61;
     const float t66 = t14*t63;
     const float t68 = t14*t67;
     const float t69 = t12*t61;
@@ -3288,7 +3288,7 @@ static void qsf__integrate_body_with_tangent_jacobians_full(const float q[4], co
     d_q[8] = t56 + t57 - t58 - t59;
   }
   if (d_omega != NULL) {
-    const float t71 = (0.5f)*t7*dt;
+    const float t71 = (0.5f)*t7_sinc_angle*dt;
     const float t72 = t1*t27 + t71;
     const float t73 = t2*t27;
     const float t74 = t27*t3;
@@ -3309,9 +3309,9 @@ static void qsf__integrate_body_with_tangent_jacobians_full(const float q[4], co
     d_omega[8] = t78*t61 + t80*t67 - t79*t70 - t30*t63;
   }
   if (d_dt != NULL) {
-    const float t81 = t1*t33 + t7*t23;
-    const float t82 = t2*t33 + t7*t24;
-    const float t83 = t7*t25 + t33*t3;
+    const float t81 = t1*t33 + t7_sinc_angle*t23;
+    const float t82 = t2*t33 + t7_sinc_angle*t24;
+    const float t83 = t7_sinc_angle*t25 + t33*t3;
     d_dt[0] = t81*t67 + t82*t63 - t83*t61 - t32*t70;
     d_dt[1] = t82*t67 + t83*t70 - t81*t63 - t32*t61;
     d_dt[2] = t81*t61 + t83*t67 - t82*t70 - t32*t63;
@@ -3332,25 +3332,25 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  const int t5 = (t4 < 0.1f);
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  const int t5 = (t4_angle2 < 0.1f);
   const float t23 = (0.5f)*omega_0;
   const float t24 = (0.5f)*omega_1;
   const float t25 = (0.5f)*omega_2;
-  float t6, t7, t26, t27, t28, t29, t30, t31, t32, t33;
+  float t6_cos_angle, t7_sinc_angle, t26, t27, t28, t29, t30, t31, t32, t33;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
-    const float t34 = (t8*t8);
-    const float t35 = (1.0f/qsf__sqrt(1.0f - t4*t34));
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const float t34 = (t8_sinc_series*t8_sinc_series);
+    const float t35 = (1.0f/qsf__sqrt(1.0f - t4_angle2*t34));
     const float t36 = (0.5f)*t35*t34;
-    const float t37 = t4*t8*t35;
+    const float t37 = t4_angle2*t8_sinc_series*t35;
     const float t38 = 2.0f*t1;
     const float t39 = t0*t38;
-    const float t40 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t41 = t4*(0.008333334f - t40) - t4*(t40 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t40 = t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2);
+    const float t41 = t4_angle2*(0.008333334f - t40) - t4_angle2*(t40 - t4_angle2*((5.5114638e-06f)*t4_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t42 = t39*t41;
     t26 = -t39*t36 - t42*t37;
     t27 = t42;
@@ -3369,21 +3369,21 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
     t32 = -t49*t36 - t50*t37;
     t33 = t50;
   } else {
-    const float t9 = hypotf(hypotf(t1, t2), t3);
+    const float t9_angle = hypotf(hypotf(t1, t2), t3);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const float t51 = (t1/t9);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const float t51 = (t1/t9_angle);
     const float t52 = t0*t51;
     t26 = -t52*t11;
-    const float t53 = (t10/t9) + ((-t11)/t9/t9);
+    const float t53 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t27 = t52*t53;
-    const float t54 = (t2/t9);
+    const float t54 = (t2/t9_angle);
     const float t55 = t0*t54;
     t28 = -t55*t11;
     t29 = t55*t53;
-    const float t56 = (t3/t9);
+    const float t56 = (t3/t9_angle);
     const float t57 = t0*t56;
     t30 = -t57*t11;
     t31 = t57*t53;
@@ -3391,51 +3391,51 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
     t32 = -t58*t11;
     t33 = t58*t53;
   }
-  const float t12 = t7*t3;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t7_sinc_angle*t3;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t14*q[1] + t15*q[2];
-  const float t17 = t6*q[1] - t12*q[2];
+  const float t17 = t6_cos_angle*q[1] - t12*q[2];
   const float t18 = t14*q[0] + t15*q[3];
-  const float t19 = t12*q[1] + t6*q[2];
+  const float t19 = t12*q[1] + t6_cos_angle*q[2];
   const float t20 = t14*q[3] - t15*q[0];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t14*q[2] - t15*q[1];
   if (d_q != NULL) {
     const float t59 = -t12;
     const float t60 = -t12;
     const float t61 = -t15;
     const float t62 = -t15;
-    d_q[0] = t6;
+    d_q[0] = t6_cos_angle;
     d_q[1] = -t14;
     d_q[2] = -t15;
     d_q[3] = t59;
     d_q[4] = t14;
-    d_q[5] = t6;
+    d_q[5] = t6_cos_angle;
     d_q[6] = t60;
     d_q[7] = t15;
     d_q[8] = -t61;
     d_q[9] = t12;
-    d_q[10] = t6;
+    d_q[10] = t6_cos_angle;
     d_q[11] = -t14;
     d_q[12] = t12;
     d_q[13] = t62;
     d_q[14] = t14;
-    d_q[15] = t6;
+    d_q[15] = t6_cos_angle;
   }
   if (d_omega != NULL) {
     const float t63 = t27*t3;
     const float t64 = t26*q[0] - t63*q[3];
-    const float t65 = t1*t27 + t0*t7;
+    const float t65 = t1*t27 + t0*t7_sinc_angle;
     const float t66 = t2*t27;
     const float t67 = t65*q[1] + t66*q[2];
     const float t68 = t29*t3;
     const float t69 = t28*q[0] - t68*q[3];
     const float t70 = t1*t29;
-    const float t71 = t2*t29 + t7*t0;
+    const float t71 = t2*t29 + t7_sinc_angle*t0;
     const float t72 = t70*q[1] + t71*q[2];
-    const float t73 = t7*t0 + t31*t3;
+    const float t73 = t7_sinc_angle*t0 + t31*t3;
     const float t74 = t30*q[0] - t73*q[3];
     const float t75 = t1*t31;
     const float t76 = t2*t31;
@@ -3472,10 +3472,10 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
     d_omega[11] = t94 + t95;
   }
   if (d_dt != NULL) {
-    const float t96 = t7*t25 + t33*t3;
+    const float t96 = t7_sinc_angle*t25 + t33*t3;
     const float t97 = t32*q[0] - t96*q[3];
-    const float t98 = t1*t33 + t23*t7;
-    const float t99 = t2*t33 + t7*t24;
+    const float t98 = t1*t33 + t23*t7_sinc_angle;
+    const float t99 = t2*t33 + t7_sinc_angle*t24;
     const float t100 = t98*q[1] + t99*q[2];
     const float t101 = t32*q[1] - t96*q[2];
     const float t102 = t98*q[0] + t99*q[3];
@@ -3508,8 +3508,8 @@ static void qsf__integrate_world_with_tangent_jacobians_full(const float q[4], c
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  const int t5 = (t4 < 0.1f);
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  const int t5 = (t4_angle2 < 0.1f);
   const float t23 = 2.0f*q_0;
   const float t24 = t23*q_2;
   const float t25 = 2.0f*q_1;
@@ -3536,19 +3536,19 @@ static void qsf__integrate_world_with_tangent_jacobians_full(const float q[4], c
   const float t46 = (0.5f)*omega_0;
   const float t47 = (0.5f)*omega_1;
   const float t48 = (0.5f)*omega_2;
-  float t6, t7, t49, t50, t51, t52, t53, t54, t55, t56;
+  float t6_cos_angle, t7_sinc_angle, t49, t50, t51, t52, t53, t54, t55, t56;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
-    const float t57 = (t8*t8);
-    const float t58 = (1.0f/qsf__sqrt(1.0f - t4*t57));
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const float t57 = (t8_sinc_series*t8_sinc_series);
+    const float t58 = (1.0f/qsf__sqrt(1.0f - t4_angle2*t57));
     const float t59 = (0.5f)*t57*t58;
-    const float t60 = t4*t8*t58;
+    const float t60 = t4_angle2*t8_sinc_series*t58;
     const float t61 = t1*dt;
-    const float t62 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t63 = t4*(0.008333334f - t62) - t4*(t62 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t62 = t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2);
+    const float t63 = t4_angle2*(0.008333334f - t62) - t4_angle2*(t62 - t4_angle2*((5.5114638e-06f)*t4_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t64 = t61*t63;
     t49 = -t61*t59 - t64*t60;
     t50 = t64;
@@ -3565,21 +3565,21 @@ static void qsf__integrate_world_with_tangent_jacobians_full(const float q[4], c
     t55 = -t69*t59 - t70*t60;
     t56 = t70;
   } else {
-    const float t9 = hypotf(hypotf(t1, t2), t3);
+    const float t9_angle = hypotf(hypotf(t1, t2), t3);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const float t71 = (t1/t9);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const float t71 = (t1/t9_angle);
     const float t72 = t0*t71;
     t49 = -t72*t11;
-    const float t73 = (t10/t9) + ((-t11)/t9/t9);
+    const float t73 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t50 = t72*t73;
-    const float t74 = (t2/t9);
+    const float t74 = (t2/t9_angle);
     const float t75 = t0*t74;
     t51 = -t75*t11;
     t52 = t75*t73;
-    const float t76 = (t3/t9);
+    const float t76 = (t3/t9_angle);
     const float t77 = t0*t76;
     t53 = -t77*t11;
     t54 = t77*t73;
@@ -3587,21 +3587,21 @@ static void qsf__integrate_world_with_tangent_jacobians_full(const float q[4], c
     t55 = -t78*t11;
     t56 = t78*t73;
   }
-  const float t12 = t7*t3;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t7_sinc_angle*t3;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t14*q[1] + t15*q[2];
-  const float t17 = t6*q[1] - t12*q[2];
+  const float t17 = t6_cos_angle*q[1] - t12*q[2];
   const float t18 = t14*q[0] + t15*q[3];
-  const float t19 = t12*q[1] + t6*q[2];
+  const float t19 = t12*q[1] + t6_cos_angle*q[2];
   const float t20 = t14*q[3] - t15*q[0];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t14*q[2] - t15*q[1];
   const float t79 = 2.0f*t14;
   const float t80 = 2.0f*t12;
   const float t87 = 2.0f*t15;
-  const float t88 = 2.0f*t6;
+  const float t88 = 2.0f*t6_cos_angle;
   if (d_q != NULL) {
     d_q[0] = 1.0f;
     d_q[1] = 0.0f;
@@ -3616,26 +3616,26 @@ static void qsf__integrate_world_with_tangent_jacobians_full(const float q[4], c
   if (d_omega != NULL) {
     const float t81 = t2*t50;
     const float t82 = t50*t3;
-    const float t83 = (0.5f)*t7*dt;
+    const float t83 = (0.5f)*t7_sinc_angle*dt;
     const float t84 = t1*t50 + t83;
     const float t85 = 2.0f*t84;
-    const float t86 = t15*t85 + 2.0f*t82*t6 - t81*t79 - t49*t80;
+    const float t86 = t15*t85 + 2.0f*t82*t6_cos_angle - t81*t79 - t49*t80;
     const float t89 = t81*t88 + t82*t79 - t84*t80 - t49*t87;
-    const float t90 = 2.0f*t84*t6 + 2.0f*t81*t12 - t82*t87 - t49*t79;
+    const float t90 = 2.0f*t84*t6_cos_angle + 2.0f*t81*t12 - t82*t87 - t49*t79;
     const float t91 = t2*t52 + t83;
     const float t92 = t52*t3;
     const float t93 = t1*t52;
     const float t94 = 2.0f*t93;
-    const float t95 = t15*t94 + 2.0f*t92*t6 - t91*t79 - t51*t80;
+    const float t95 = t15*t94 + 2.0f*t92*t6_cos_angle - t91*t79 - t51*t80;
     const float t96 = t91*t88 + t92*t79 - t93*t80 - t51*t87;
-    const float t97 = 2.0f*t93*t6 + 2.0f*t91*t12 - t92*t87 - t51*t79;
+    const float t97 = 2.0f*t93*t6_cos_angle + 2.0f*t91*t12 - t92*t87 - t51*t79;
     const float t98 = t2*t54;
     const float t99 = t54*t3 + t83;
     const float t100 = t1*t54;
     const float t101 = 2.0f*t100;
-    const float t102 = t15*t101 + 2.0f*t99*t6 - t98*t79 - t53*t80;
+    const float t102 = t15*t101 + 2.0f*t99*t6_cos_angle - t98*t79 - t53*t80;
     const float t103 = t98*t88 + t99*t79 - t100*t80 - t53*t87;
-    const float t104 = 2.0f*t100*t6 + 2.0f*t98*t12 - t99*t87 - t53*t79;
+    const float t104 = 2.0f*t100*t6_cos_angle + 2.0f*t98*t12 - t99*t87 - t53*t79;
     d_omega[0] = t27*t86 + t30*t89 + t36*t90;
     d_omega[1] = t27*t95 + t30*t96 + t36*t97;
     d_omega[2] = t27*t102 + t30*t103 + t36*t104;
@@ -3647,13 +3647,13 @@ static void qsf__integrate_world_with_tangent_jacobians_full(const float q[4], c
     d_omega[8] = t102*t45 + t103*t43 + t104*t44;
   }
   if (d_dt != NULL) {
-    const float t105 = t2*t56 + t7*t47;
-    const float t106 = t7*t48 + t56*t3;
-    const float t107 = t1*t56 + t7*t46;
+    const float t105 = t2*t56 + t7_sinc_angle*t47;
+    const float t106 = t7_sinc_angle*t48 + t56*t3;
+    const float t107 = t1*t56 + t7_sinc_angle*t46;
     const float t108 = 2.0f*t107;
-    const float t109 = t15*t108 + 2.0f*t106*t6 - t105*t79 - t55*t80;
+    const float t109 = t15*t108 + 2.0f*t106*t6_cos_angle - t105*t79 - t55*t80;
     const float t110 = t105*t88 + t106*t79 - t107*t80 - t55*t87;
-    const float t111 = 2.0f*t107*t6 + 2.0f*t105*t12 - t106*t87 - t55*t79;
+    const float t111 = 2.0f*t107*t6_cos_angle + 2.0f*t105*t12 - t106*t87 - t55*t79;
     d_dt[0] = t27*t109 + t30*t110 + t36*t111;
     d_dt[1] = t37*t111 + t41*t109 + t42*t110;
     d_dt[2] = t43*t110 + t44*t111 + t45*t109;
@@ -5679,20 +5679,20 @@ static void qsf__from_rotvec_full(const float r[3], float out[4], float *d_r)
   const float t0 = (0.5f)*r_0;
   const float t1 = (0.5f)*r_1;
   const float t2 = (0.5f)*r_2;
-  const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  const int t4 = (t3 < 0.1f);
-  float t5, t6, t14, t15, t16, t17, t18, t19;
+  const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  const int t4 = (t3_angle2 < 0.1f);
+  float t5_cos_angle, t6_sinc_angle, t14, t15, t16, t17, t18, t19;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-    t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-    t6 = t7;
-    const float t20 = (t7*t7);
-    const float t21 = (1.0f/qsf__sqrt(1.0f - t3*t20));
+    const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+    t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const float t20 = (t7_sinc_series*t7_sinc_series);
+    const float t21 = (1.0f/qsf__sqrt(1.0f - t3_angle2*t20));
     const float t22 = (0.5f)*t20*t21;
-    const float t23 = t3*t7*t21;
-    const float t24 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t25 = t3*(0.008333334f - t24) - t3*(t24 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t23 = t3_angle2*t7_sinc_series*t21;
+    const float t24 = t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2);
+    const float t25 = t3_angle2*(0.008333334f - t24) - t3_angle2*(t24 - t3_angle2*((5.5114638e-06f)*t3_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t26 = t0*t25;
     t14 = -t0*t22 - t26*t23;
     const float t27 = t1*t25;
@@ -5703,26 +5703,26 @@ static void qsf__from_rotvec_full(const float r[3], float out[4], float *d_r)
     t18 = t27;
     t19 = t28;
   } else {
-    const float t8 = hypotf(hypotf(t0, t1), t2);
+    const float t8_angle = hypotf(hypotf(t0, t1), t2);
     float t10, t9;
-    qsf__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const float t29 = (((0.5f)*t0)/t8);
+    qsf__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const float t29 = (((0.5f)*t0)/t8_angle);
     t14 = -t29*t10;
-    const float t30 = (((0.5f)*t1)/t8);
+    const float t30 = (((0.5f)*t1)/t8_angle);
     t15 = -t30*t10;
-    const float t31 = (((0.5f)*t2)/t8);
+    const float t31 = (((0.5f)*t2)/t8_angle);
     t16 = -t31*t10;
-    const float t32 = (t9/t8) + ((-t10)/t8/t8);
+    const float t32 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t17 = t29*t32;
     t18 = t30*t32;
     t19 = t31*t32;
   }
-  const float t11 = t0*t6;
-  const float t12 = t1*t6;
-  const float t13 = t6*t2;
-  const float t33 = (0.5f)*t6;
+  const float t11 = t0*t6_sinc_angle;
+  const float t12 = t1*t6_sinc_angle;
+  const float t13 = t6_sinc_angle*t2;
+  const float t33 = (0.5f)*t6_sinc_angle;
   const float t34 = t0*t17 + t33;
   const float t35 = t0*t18;
   const float t36 = t0*t19;
@@ -5744,7 +5744,7 @@ static void qsf__from_rotvec_full(const float r[3], float out[4], float *d_r)
   d_r[9] = t40;
   d_r[10] = t41;
   d_r[11] = t42;
-  out[0] = t5;
+  out[0] = t5_cos_angle;
   out[1] = t11;
   out[2] = t12;
   out[3] = t13;
@@ -5761,20 +5761,20 @@ static void qsf__from_rotvec_with_tangent_jacobians_full(const float r[3], float
   const float t0 = (0.5f)*r_0;
   const float t1 = (0.5f)*r_1;
   const float t2 = (0.5f)*r_2;
-  const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  const int t4 = (t3 < 0.1f);
-  float t5, t6, t14, t15, t16, t17, t18, t19;
+  const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  const int t4 = (t3_angle2 < 0.1f);
+  float t5_cos_angle, t6_sinc_angle, t14, t15, t16, t17, t18, t19;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-    t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-    t6 = t7;
-    const float t20 = (t7*t7);
-    const float t21 = (1.0f/qsf__sqrt(1.0f - t3*t20));
+    const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+    t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const float t20 = (t7_sinc_series*t7_sinc_series);
+    const float t21 = (1.0f/qsf__sqrt(1.0f - t3_angle2*t20));
     const float t22 = (0.5f)*t20*t21;
-    const float t23 = t3*t7*t21;
-    const float t24 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t25 = t3*(0.008333334f - t24) - t3*(t24 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t23 = t3_angle2*t7_sinc_series*t21;
+    const float t24 = t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2);
+    const float t25 = t3_angle2*(0.008333334f - t24) - t3_angle2*(t24 - t3_angle2*((5.5114638e-06f)*t3_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t26 = t0*t25;
     t14 = -t0*t22 - t26*t23;
     t15 = t26;
@@ -5785,30 +5785,30 @@ static void qsf__from_rotvec_with_tangent_jacobians_full(const float r[3], float
     t18 = -t2*t22 - t28*t23;
     t19 = t28;
   } else {
-    const float t8 = hypotf(hypotf(t0, t1), t2);
+    const float t8_angle = hypotf(hypotf(t0, t1), t2);
     float t10, t9;
-    qsf__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const float t29 = (((0.5f)*t0)/t8);
+    qsf__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const float t29 = (((0.5f)*t0)/t8_angle);
     t14 = -t29*t10;
-    const float t30 = (t9/t8) + ((-t10)/t8/t8);
+    const float t30 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t15 = t29*t30;
-    const float t31 = (((0.5f)*t1)/t8);
+    const float t31 = (((0.5f)*t1)/t8_angle);
     t16 = -t31*t10;
     t17 = t31*t30;
-    const float t32 = (((0.5f)*t2)/t8);
+    const float t32 = (((0.5f)*t2)/t8_angle);
     t18 = -t32*t10;
     t19 = t32*t30;
   }
-  const float t11 = t0*t6;
-  const float t12 = t1*t6;
-  const float t13 = t6*t2;
-  const float t33 = 2.0f*t5;
+  const float t11 = t0*t6_sinc_angle;
+  const float t12 = t1*t6_sinc_angle;
+  const float t13 = t6_sinc_angle*t2;
+  const float t33 = 2.0f*t5_cos_angle;
   const float t34 = 2.0f*t13;
   const float t35 = 2.0f*t11;
   const float t36 = 2.0f*t12;
-  const float t37 = (0.5f)*t6;
+  const float t37 = (0.5f)*t6_sinc_angle;
   const float t38 = t0*t15 + t37;
   const float t39 = t1*t15;
   const float t40 = t15*t2;
@@ -5827,7 +5827,7 @@ static void qsf__from_rotvec_with_tangent_jacobians_full(const float r[3], float
   d_r[6] = t38*t36 + t40*t33 - t39*t35 - t14*t34;
   d_r[7] = t41*t36 + t43*t33 - t42*t35 - t16*t34;
   d_r[8] = t44*t36 + t46*t33 - t45*t35 - t18*t34;
-  out[0] = t5;
+  out[0] = t5_cos_angle;
   out[1] = t11;
   out[2] = t12;
   out[3] = t13;
@@ -7371,20 +7371,20 @@ static void qsf__retract_full(const float q[4], const float d[3], float out[4], 
   const float t0 = (0.5f)*d_0;
   const float t1 = (0.5f)*d_1;
   const float t2 = (0.5f)*d_2;
-  const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  const int t4 = (t3 < 0.1f);
-  float t5, t6, t22, t23, t24, t25, t26, t27;
+  const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  const int t4 = (t3_angle2 < 0.1f);
+  float t5_cos_angle, t6_sinc_angle, t22, t23, t24, t25, t26, t27;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-    t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-    t6 = t7;
-    const float t28 = (t7*t7);
-    const float t29 = (1.0f/qsf__sqrt(1.0f - t3*t28));
+    const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+    t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const float t28 = (t7_sinc_series*t7_sinc_series);
+    const float t29 = (1.0f/qsf__sqrt(1.0f - t3_angle2*t28));
     const float t30 = (0.5f)*t28*t29;
-    const float t31 = t3*t7*t29;
-    const float t32 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t33 = t3*(0.008333334f - t32) - t3*(t32 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t31 = t3_angle2*t7_sinc_series*t29;
+    const float t32 = t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2);
+    const float t33 = t3_angle2*(0.008333334f - t32) - t3_angle2*(t32 - t3_angle2*((5.5114638e-06f)*t3_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t34 = t0*t33;
     t22 = -t0*t30 - t34*t31;
     t23 = t34;
@@ -7395,44 +7395,44 @@ static void qsf__retract_full(const float q[4], const float d[3], float out[4], 
     t26 = -t2*t30 - t36*t31;
     t27 = t36;
   } else {
-    const float t8 = hypotf(hypotf(t0, t1), t2);
+    const float t8_angle = hypotf(hypotf(t0, t1), t2);
     float t10, t9;
-    qsf__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const float t37 = (((0.5f)*t0)/t8);
+    qsf__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const float t37 = (((0.5f)*t0)/t8_angle);
     t22 = -t37*t10;
-    const float t38 = (t9/t8) + ((-t10)/t8/t8);
+    const float t38 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t23 = t37*t38;
-    const float t39 = (((0.5f)*t1)/t8);
+    const float t39 = (((0.5f)*t1)/t8_angle);
     t24 = -t39*t10;
     t25 = t39*t38;
-    const float t40 = (((0.5f)*t2)/t8);
+    const float t40 = (((0.5f)*t2)/t8_angle);
     t26 = -t40*t10;
     t27 = t40*t38;
   }
-  const float t11 = t6*t2;
-  const float t12 = t5*q[0] - t11*q[3];
-  const float t13 = t0*t6;
-  const float t14 = t1*t6;
+  const float t11 = t6_sinc_angle*t2;
+  const float t12 = t5_cos_angle*q[0] - t11*q[3];
+  const float t13 = t0*t6_sinc_angle;
+  const float t14 = t1*t6_sinc_angle;
   const float t15 = t13*q[1] + t14*q[2];
   const float t16 = t13*q[0] - t14*q[3];
-  const float t17 = t11*q[2] + t5*q[1];
+  const float t17 = t11*q[2] + t5_cos_angle*q[1];
   const float t18 = t13*q[3] + t14*q[0];
-  const float t19 = t11*q[1] - t5*q[2];
-  const float t20 = t11*q[0] + t5*q[3];
+  const float t19 = t11*q[1] - t5_cos_angle*q[2];
+  const float t20 = t11*q[0] + t5_cos_angle*q[3];
   const float t21 = t14*q[1] - t13*q[2];
   if (d_q != NULL) {
     const float t41 = -t11;
     const float t42 = -t14;
-    const float t43 = -t5;
+    const float t43 = -t5_cos_angle;
     const float t44 = -t13;
-    d_q[0] = t5;
+    d_q[0] = t5_cos_angle;
     d_q[1] = -t13;
     d_q[2] = -t14;
     d_q[3] = t41;
     d_q[4] = t13;
-    d_q[5] = t5;
+    d_q[5] = t5_cos_angle;
     d_q[6] = t11;
     d_q[7] = t42;
     d_q[8] = t14;
@@ -7442,12 +7442,12 @@ static void qsf__retract_full(const float q[4], const float d[3], float out[4], 
     d_q[12] = t11;
     d_q[13] = t14;
     d_q[14] = t44;
-    d_q[15] = t5;
+    d_q[15] = t5_cos_angle;
   }
   if (d_d != NULL) {
     const float t45 = t23*t2;
     const float t46 = t22*q[0] - t45*q[3];
-    const float t47 = (0.5f)*t6;
+    const float t47 = (0.5f)*t6_sinc_angle;
     const float t48 = t0*t23 + t47;
     const float t49 = t1*t23;
     const float t50 = t48*q[1] + t49*q[2];
@@ -7507,20 +7507,20 @@ static void qsf__retract_with_tangent_jacobians_full(const float q[4], const flo
   const float t0 = (0.5f)*d_0;
   const float t1 = (0.5f)*d_1;
   const float t2 = (0.5f)*d_2;
-  const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  const int t4 = (t3 < 0.1f);
-  float t5, t6, t22, t23, t24, t25, t26, t27;
+  const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  const int t4 = (t3_angle2 < 0.1f);
+  float t5_cos_angle, t6_sinc_angle, t22, t23, t24, t25, t26, t27;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-    t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-    t6 = t7;
-    const float t28 = (t7*t7);
-    const float t29 = (1.0f/qsf__sqrt(1.0f - t3*t28));
+    const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+    t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const float t28 = (t7_sinc_series*t7_sinc_series);
+    const float t29 = (1.0f/qsf__sqrt(1.0f - t3_angle2*t28));
     const float t30 = (0.5f)*t28*t29;
-    const float t31 = t3*t7*t29;
-    const float t32 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t33 = t3*(0.008333334f - t32) - t3*(t32 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t31 = t3_angle2*t7_sinc_series*t29;
+    const float t32 = t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2);
+    const float t33 = t3_angle2*(0.008333334f - t32) - t3_angle2*(t32 - t3_angle2*((5.5114638e-06f)*t3_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t34 = t0*t33;
     t22 = -t0*t30 - t34*t31;
     t23 = t34;
@@ -7531,45 +7531,45 @@ static void qsf__retract_with_tangent_jacobians_full(const float q[4], const flo
     t26 = -t2*t30 - t36*t31;
     t27 = t36;
   } else {
-    const float t8 = hypotf(hypotf(t0, t1), t2);
+    const float t8_angle = hypotf(hypotf(t0, t1), t2);
     float t10, t9;
-    qsf__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const float t37 = (((0.5f)*t0)/t8);
+    qsf__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const float t37 = (((0.5f)*t0)/t8_angle);
     t22 = -t37*t10;
-    const float t38 = (t9/t8) + ((-t10)/t8/t8);
+    const float t38 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t23 = t37*t38;
-    const float t39 = (((0.5f)*t1)/t8);
+    const float t39 = (((0.5f)*t1)/t8_angle);
     t24 = -t39*t10;
     t25 = t39*t38;
-    const float t40 = (((0.5f)*t2)/t8);
+    const float t40 = (((0.5f)*t2)/t8_angle);
     t26 = -t40*t10;
     t27 = t40*t38;
   }
-  const float t11 = t6*t2;
-  const float t12 = t5*q[0] - t11*q[3];
-  const float t13 = t0*t6;
-  const float t14 = t1*t6;
+  const float t11 = t6_sinc_angle*t2;
+  const float t12 = t5_cos_angle*q[0] - t11*q[3];
+  const float t13 = t0*t6_sinc_angle;
+  const float t14 = t1*t6_sinc_angle;
   const float t15 = t13*q[1] + t14*q[2];
   const float t16 = t13*q[0] - t14*q[3];
-  const float t17 = t11*q[2] + t5*q[1];
+  const float t17 = t11*q[2] + t5_cos_angle*q[1];
   const float t18 = t13*q[3] + t14*q[0];
-  const float t19 = t11*q[1] - t5*q[2];
-  const float t20 = t11*q[0] + t5*q[3];
+  const float t19 = t11*q[1] - t5_cos_angle*q[2];
+  const float t20 = t11*q[0] + t5_cos_angle*q[3];
   const float t21 = t14*q[1] - t13*q[2];
   const float t46 = 2.0f*t14;
   const float t48 = 2.0f*t11;
-  const float t52 = 2.0f*t5;
+  const float t52 = 2.0f*t5_cos_angle;
   if (d_q != NULL) {
-    const float t41 = (t5*t5);
+    const float t41 = (t5_cos_angle*t5_cos_angle);
     const float t42 = (t11*t11);
     const float t43 = (t13*t13);
     const float t44 = (t14*t14);
     const float t45 = t43 - t44;
     const float t47 = t13*t46;
-    const float t49 = t5*t48;
-    const float t50 = t5*t46;
+    const float t49 = t5_cos_angle*t48;
+    const float t50 = t5_cos_angle*t46;
     const float t51 = t13*t48;
     const float t53 = t13*t52;
     const float t54 = t11*t46;
@@ -7585,7 +7585,7 @@ static void qsf__retract_with_tangent_jacobians_full(const float q[4], const flo
   }
   if (d_d != NULL) {
     const float t55 = 2.0f*t13;
-    const float t56 = (0.5f)*t6;
+    const float t56 = (0.5f)*t6_sinc_angle;
     const float t57 = t0*t23 + t56;
     const float t58 = t1*t23;
     const float t59 = t23*t2;
@@ -8496,30 +8496,30 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
   } else {
     t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
   }
-  const float t5 = t4*q_0;
-  const float t6 = t4*q_2;
-  const float t7 = t5 + t6;
+  const float t5_q_scaled_0 = t4*q_0;
+  const float t6_q_scaled_2 = t4*q_2;
+  const float t7 = t5_q_scaled_0 + t6_q_scaled_2;
   const int t8 = (t7 == 0.0f);
-  const float t9 = t4*q_1;
-  const float t10 = t4*q_3;
-  const float t11 = t9 + t10;
+  const float t9_q_scaled_1 = t4*q_1;
+  const float t10_q_scaled_3 = t4*q_3;
+  const float t11 = t9_q_scaled_1 + t10_q_scaled_3;
   const int t12 = (t11 == 0.0f);
-  const float t13 = t5 - t6;
+  const float t13 = t5_q_scaled_0 - t6_q_scaled_2;
   const int t14 = (t13 == 0.0f);
-  const float t15 = t9 - t10;
+  const float t15 = t9_q_scaled_1 - t10_q_scaled_3;
   const int t16 = (t15 == 0.0f);
   const int t17 = (t8 && t12 && t14 && t16);
-  const float t18 = ((t17) ? (0.0f) : (t6));
-  const float t19 = ((t17) ? (1.0f) : (t5));
-  const float t20 = ((t17) ? (0.0f) : (t9));
-  const float t21 = ((t17) ? (0.0f) : (t10));
-  const float t22 = hypotf(hypotf(t19, t20), hypotf(t18, t21));
-  const float t23 = (t18/t22);
-  const float t24 = 2.0f*t23;
-  const float t25 = (t20/t22);
-  const float t26 = 2.0f*t25;
-  const float t27 = (t19/t22);
-  const float t28 = (t21/t22);
+  const float t18 = ((t17) ? (0.0f) : (t6_q_scaled_2));
+  const float t19 = ((t17) ? (1.0f) : (t5_q_scaled_0));
+  const float t20 = ((t17) ? (0.0f) : (t9_q_scaled_1));
+  const float t21 = ((t17) ? (0.0f) : (t10_q_scaled_3));
+  const float t22_q_norm = hypotf(hypotf(t19, t20), hypotf(t18, t21));
+  const float t23_q_unit_2 = (t18/t22_q_norm);
+  const float t24 = 2.0f*t23_q_unit_2;
+  const float t25_q_unit_1 = (t20/t22_q_norm);
+  const float t26 = 2.0f*t25_q_unit_1;
+  const float t27_q_unit_0 = (t19/t22_q_norm);
+  const float t28_q_unit_3 = (t21/t22_q_norm);
   const int t29 = (t8 && t12);
   float t90, t91;
   /* U = 0: at the lock */
@@ -8527,10 +8527,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
     t90 = 1.0f;
     t91 = 0.0f;
   } else {
-    t90 = t27 + t23;
-    t91 = t25 + t28;
+    t90 = t27_q_unit_0 + t23_q_unit_2;
+    t91 = t25_q_unit_1 + t28_q_unit_3;
   }
-  const float t30 = ((t29) ? (0.0f) : (hypotf(t90, t91)));
+  const float t30_abs_u = ((t29) ? (0.0f) : (hypotf(t90, t91)));
   const int t33 = (t14 && t16);
   float t92, t93;
   /* V = 0: at the lock */
@@ -8538,38 +8538,38 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
     t92 = 1.0f;
     t93 = 0.0f;
   } else {
-    t92 = t27 - t23;
-    t93 = t25 - t28;
+    t92 = t27_q_unit_0 - t23_q_unit_2;
+    t93 = t25_q_unit_1 - t28_q_unit_3;
   }
-  const float t34 = ((t33) ? (0.0f) : (hypotf(t92, t93)));
-  const float t37 = t30*t34;
-  const int t40 = ((t29 || t33) && (!isnan(t5)) && (!isnan(t9)) && (!isnan(t6)) && (!isnan(t10)));
-  const float t94 = (t20/t22/t22);
+  const float t34_abs_v = ((t33) ? (0.0f) : (hypotf(t92, t93)));
+  const float t37_cos_mid = t30_abs_u*t34_abs_v;
+  const int t40 = ((t29 || t33) && (!isnan(t5_q_scaled_0)) && (!isnan(t9_q_scaled_1)) && (!isnan(t6_q_scaled_2)) && (!isnan(t10_q_scaled_3)));
+  const float t94 = (t20/t22_q_norm/t22_q_norm);
   const float t95 = ((t17) ? (0.0f) : (t4));
-  const float t96 = ((t19*t95)/t22);
+  const float t96 = ((t19*t95)/t22_q_norm);
   const float t97 = -t96*t94;
-  const float t98 = 2.0f*t28;
-  const float t99 = (t21/t22/t22);
+  const float t98 = 2.0f*t28_q_unit_3;
+  const float t99 = (t21/t22_q_norm/t22_q_norm);
   const float t100 = -t96*t99;
-  const float t101 = 2.0f*t27;
-  const float t102 = (t19/t22/t22);
-  const float t103 = (t95/t22) - t96*t102;
-  const float t104 = (t18/t22/t22);
+  const float t101 = 2.0f*t27_q_unit_0;
+  const float t102 = (t19/t22_q_norm/t22_q_norm);
+  const float t103 = (t95/t22_q_norm) - t96*t102;
+  const float t104 = (t18/t22_q_norm/t22_q_norm);
   const float t105 = -t96*t104;
-  const float t106 = ((t20*t95)/t22);
-  const float t107 = (t95/t22) - t106*t94;
+  const float t106 = ((t20*t95)/t22_q_norm);
+  const float t107 = (t95/t22_q_norm) - t106*t94;
   const float t108 = -t106*t99;
   const float t109 = -t106*t102;
   const float t110 = -t106*t104;
   const float t111 = -t4;
-  const float t112 = ((t18*t95)/t22);
+  const float t112 = ((t18*t95)/t22_q_norm);
   const float t113 = -t112*t94;
   const float t114 = -t112*t99;
   const float t115 = -t112*t102;
-  const float t116 = (t95/t22) - t112*t104;
-  const float t117 = ((t21*t95)/t22);
+  const float t116 = (t95/t22_q_norm) - t112*t104;
+  const float t117 = ((t21*t95)/t22_q_norm);
   const float t118 = -t117*t94;
-  const float t119 = (t95/t22) - t117*t99;
+  const float t119 = (t95/t22_q_norm) - t117*t99;
   const float t120 = -t117*t102;
   const float t121 = -t117*t104;
   float t38, t122, t123, t124, t125;
@@ -8581,10 +8581,10 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
     t124 = 0.0f;
     t125 = 0.0f;
   } else {
-    const float t39 = t27*t24 + t28*t26;
-    t38 = atan2f(t39, t37);
-    const float t126 = (t39*t39) + (t37*t37);
-    const float t127 = (t39/t126);
+    const float t39_sin_mid = t27_q_unit_0*t24 + t28_q_unit_3*t26;
+    t38 = atan2f(t39_sin_mid, t37_cos_mid);
+    const float t126 = (t39_sin_mid*t39_sin_mid) + (t37_cos_mid*t37_cos_mid);
+    const float t127 = (t39_sin_mid/t126);
     const float t128 = t103*t24 + t97*t98 + t105*t101 + t100*t26;
     float t129, t130, t131, t132;
     /* U = 0: at the lock */
@@ -8634,17 +8634,17 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
       const float t158 = t118 - t119;
       t147 = t157*t149 + t158*t150;
     }
-    const float t159 = t30*t144 + t129*t34;
-    t122 = ((t128*t37)/t126) - t159*t127;
+    const float t159 = t30_abs_u*t144 + t129*t34_abs_v;
+    t122 = ((t128*t37_cos_mid)/t126) - t159*t127;
     const float t160 = t109*t24 + t107*t98 + t110*t101 + t108*t26;
-    const float t161 = t30*t145 + t130*t34;
-    t123 = ((t160*t37)/t126) - t161*t127;
+    const float t161 = t30_abs_u*t145 + t130*t34_abs_v;
+    t123 = ((t160*t37_cos_mid)/t126) - t161*t127;
     const float t162 = t115*t24 + t113*t98 + t116*t101 + t114*t26;
-    const float t163 = t30*t146 + t131*t34;
-    t124 = ((t162*t37)/t126) - t163*t127;
+    const float t163 = t30_abs_u*t146 + t131*t34_abs_v;
+    t124 = ((t162*t37_cos_mid)/t126) - t163*t127;
     const float t164 = t120*t24 + t118*t98 + t121*t101 + t119*t26;
-    const float t165 = t30*t147 + t132*t34;
-    t125 = ((t164*t37)/t126) - t165*t127;
+    const float t165 = t30_abs_u*t147 + t132*t34_abs_v;
+    t125 = ((t164*t37_cos_mid)/t126) - t165*t127;
   }
   float t41, t42, t166, t167, t168, t169, t170, t171, t172, t173;
   /* gimbal lock: the third angle 0, the first the sum */
@@ -8737,17 +8737,17 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
     t172 = 0.0f;
     t173 = 0.0f;
   } else {
-    const int t58 = (t37 >= 0.5f);
+    const int t58 = (t37_cos_mid >= 0.5f);
     /* cos b2 >= 1/2: products of the components */
     if (t58) {
-      const float t59 = (t28*t28);
-      const float t60 = (t25*t25);
-      const float t61 = (t27*t27) - (t23*t23);
+      const float t59 = (t28_q_unit_3*t28_q_unit_3);
+      const float t60 = (t25_q_unit_1*t25_q_unit_1);
+      const float t61 = (t27_q_unit_0*t27_q_unit_0) - (t23_q_unit_2*t23_q_unit_2);
       const float t62 = t60 + t61 - t59;
-      const float t63 = 2.0f*t27*t28 - t25*t24;
+      const float t63 = 2.0f*t27_q_unit_0*t28_q_unit_3 - t25_q_unit_1*t24;
       t41 = ((((t63 == 0.0f) && (t62 < 0.0f))) ? (3.1415927f - atan2f(t63, -t62)) : (atan2f(t63, t62)));
       const float t64 = t59 + t61 - t60;
-      const float t65 = t27*t26 - t28*t24;
+      const float t65 = t27_q_unit_0*t26 - t28_q_unit_3*t24;
       t42 = ((((t65 == 0.0f) && (t64 < 0.0f))) ? (3.1415927f - atan2f(t65, -t64)) : (atan2f(t65, t64)));
       const float t213 = (t64*t64) + (t65*t65);
       const float t214 = (t64/t213);
@@ -8979,14 +8979,14 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
   } else {
     t4 = ((((t0 > 0x1p+52f) || (t1 > 0x1p+52f) || (t2 > 0x1p+52f) || (t3 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
   }
-  const float t5 = t4*q_0;
-  const int t6 = (t5 == 0.0f);
-  const float t7 = t4*q_1;
-  const int t8 = (t7 == 0.0f);
-  const float t9 = t4*q_2;
-  const int t10 = (t9 == 0.0f);
-  const float t11 = t4*q_3;
-  const int t12 = (t11 == 0.0f);
+  const float t5_q_scaled_0 = t4*q_0;
+  const int t6 = (t5_q_scaled_0 == 0.0f);
+  const float t7_q_scaled_1 = t4*q_1;
+  const int t8 = (t7_q_scaled_1 == 0.0f);
+  const float t9_q_scaled_2 = t4*q_2;
+  const int t10 = (t9_q_scaled_2 == 0.0f);
+  const float t11_q_scaled_3 = t4*q_3;
+  const int t12 = (t11_q_scaled_3 == 0.0f);
   const int t13 = (t6 && t8 && t10 && t12);
   const int t14 = (t10 && t12);
   const int t15 = (t6 && t8);
@@ -8999,63 +8999,63 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
     t68 = 0.0f;
     t69 = 0.0f;
   } else {
-    const float t17 = hypotf(hypotf(t5, t7), hypotf(t9, t11));
-    const float t70 = ((t5*t4)/t17);
-    const float t71 = ((t7*t4)/t17);
-    const float t72 = ((t9*t4)/t17);
-    const float t73 = ((t11*t4)/t17);
-    float t18, t74, t75, t76, t77;
+    const float t17_q_norm = hypotf(hypotf(t5_q_scaled_0, t7_q_scaled_1), hypotf(t9_q_scaled_2, t11_q_scaled_3));
+    const float t70 = ((t5_q_scaled_0*t4)/t17_q_norm);
+    const float t71 = ((t7_q_scaled_1*t4)/t17_q_norm);
+    const float t72 = ((t9_q_scaled_2*t4)/t17_q_norm);
+    const float t73 = ((t11_q_scaled_3*t4)/t17_q_norm);
+    float t18_abs_v, t74, t75, t76, t77;
     /* V = 0: at the lock */
     if (t14) {
-      t18 = 0.0f;
+      t18_abs_v = 0.0f;
       t74 = 0.0f;
       t75 = 0.0f;
       t76 = 0.0f;
       t77 = 0.0f;
     } else {
-      const float t19 = (t9/t17);
-      const float t20 = (t11/t17);
-      const float t78 = hypotf(t19, t20);
-      t18 = t78;
-      const float t79 = (t19/t78);
-      const float t80 = (t20/t78);
-      const float t81 = (t9/t17/t17);
+      const float t19_q_unit_2 = (t9_q_scaled_2/t17_q_norm);
+      const float t20_q_unit_3 = (t11_q_scaled_3/t17_q_norm);
+      const float t78 = hypotf(t19_q_unit_2, t20_q_unit_3);
+      t18_abs_v = t78;
+      const float t79 = (t19_q_unit_2/t78);
+      const float t80 = (t20_q_unit_3/t78);
+      const float t81 = (t9_q_scaled_2/t17_q_norm/t17_q_norm);
       const float t82 = -t70*t81;
-      const float t83 = (t11/t17/t17);
+      const float t83 = (t11_q_scaled_3/t17_q_norm/t17_q_norm);
       const float t84 = -t70*t83;
       t74 = t82*t79 + t84*t80;
       const float t85 = -t71*t81;
       const float t86 = -t71*t83;
       t75 = t85*t79 + t86*t80;
-      const float t87 = (t4/t17) - t72*t81;
+      const float t87 = (t4/t17_q_norm) - t72*t81;
       const float t88 = -t72*t83;
       t76 = t87*t79 + t88*t80;
       const float t89 = -t73*t81;
-      const float t90 = (t4/t17) - t73*t83;
+      const float t90 = (t4/t17_q_norm) - t73*t83;
       t77 = t89*t79 + t90*t80;
     }
-    float t21, t91, t92, t93, t94;
+    float t21_abs_u, t91, t92, t93, t94;
     /* U = 0: at the lock */
     if (t15) {
-      t21 = 0.0f;
+      t21_abs_u = 0.0f;
       t91 = 0.0f;
       t92 = 0.0f;
       t93 = 0.0f;
       t94 = 0.0f;
     } else {
-      const float t22 = (t5/t17);
-      const float t23 = (t7/t17);
-      const float t95 = hypotf(t22, t23);
-      t21 = t95;
-      const float t96 = (t22/t95);
-      const float t97 = (t23/t95);
-      const float t98 = (t5/t17/t17);
-      const float t99 = (t4/t17) - t70*t98;
-      const float t100 = (t7/t17/t17);
+      const float t22_q_unit_0 = (t5_q_scaled_0/t17_q_norm);
+      const float t23_q_unit_1 = (t7_q_scaled_1/t17_q_norm);
+      const float t95 = hypotf(t22_q_unit_0, t23_q_unit_1);
+      t21_abs_u = t95;
+      const float t96 = (t22_q_unit_0/t95);
+      const float t97 = (t23_q_unit_1/t95);
+      const float t98 = (t5_q_scaled_0/t17_q_norm/t17_q_norm);
+      const float t99 = (t4/t17_q_norm) - t70*t98;
+      const float t100 = (t7_q_scaled_1/t17_q_norm/t17_q_norm);
       const float t101 = -t70*t100;
       t91 = t99*t96 + t101*t97;
       const float t102 = -t71*t98;
-      const float t103 = (t4/t17) - t71*t100;
+      const float t103 = (t4/t17_q_norm) - t71*t100;
       t92 = t102*t96 + t103*t97;
       const float t104 = -t72*t98;
       const float t105 = -t72*t100;
@@ -9064,21 +9064,21 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
       const float t107 = -t73*t100;
       t94 = t106*t96 + t107*t97;
     }
-    t16 = 2.0f*atan2f(t18, t21);
-    const float t108 = (t18*t18) + (t21*t21);
-    const float t109 = ((2.0f*t18)/t108);
-    t66 = ((2.0f*t74*t21)/t108) - t91*t109;
-    t67 = ((2.0f*t75*t21)/t108) - t92*t109;
-    t68 = ((2.0f*t76*t21)/t108) - t93*t109;
-    t69 = ((2.0f*t77*t21)/t108) - t94*t109;
+    t16 = 2.0f*atan2f(t18_abs_v, t21_abs_u);
+    const float t108 = (t18_abs_v*t18_abs_v) + (t21_abs_u*t21_abs_u);
+    const float t109 = ((2.0f*t18_abs_v)/t108);
+    t66 = ((2.0f*t74*t21_abs_u)/t108) - t91*t109;
+    t67 = ((2.0f*t75*t21_abs_u)/t108) - t92*t109;
+    t68 = ((2.0f*t76*t21_abs_u)/t108) - t93*t109;
+    t69 = ((2.0f*t77*t21_abs_u)/t108) - t94*t109;
   }
-  const int t24 = ((t15 || t14) && (!isnan(t5)) && (!isnan(t7)) && (!isnan(t9)) && (!isnan(t11)));
+  const int t24 = ((t15 || t14) && (!isnan(t5_q_scaled_0)) && (!isnan(t7_q_scaled_1)) && (!isnan(t9_q_scaled_2)) && (!isnan(t11_q_scaled_3)));
   float t25, t26, t110, t111, t112, t113, t114, t115, t116, t117;
   /* gimbal lock: the third angle 0, the first the sum */
   if (t24) {
     t25 = 0.0f;
-    const float t27 = ((t14) ? (t5) : (t9));
-    const float t28 = ((t14) ? (t7) : (t11));
+    const float t27 = ((t14) ? (t5_q_scaled_0) : (t9_q_scaled_2));
+    const float t28 = ((t14) ? (t7_q_scaled_1) : (t11_q_scaled_3));
     const int t29 = ((t27 == 0.0f) && (t28 == 0.0f));
     float t30, t32, t118, t119, t120, t121;
     if (t29) {
@@ -9168,28 +9168,28 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
     t116 = 0.0f;
     t117 = 0.0f;
   } else {
-    const float t42 = fabsf(t5);
-    const float t43 = fabsf(t7);
+    const float t42 = fabsf(t5_q_scaled_0);
+    const float t43 = fabsf(t7_q_scaled_1);
     float t44;
-    if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+    if (((t42 < 0x1p-52f) && (t43 < 0x1p-52f) && (!((t5_q_scaled_0 == 0.0f) && (t7_q_scaled_1 == 0.0f))))) {
       t44 = 0x1p+100f;
     } else {
       t44 = ((((t42 > 0x1p+52f) || (t43 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
-    const float t45 = t5*t44;
-    const float t46 = t7*t44;
+    const float t45 = t5_q_scaled_0*t44;
+    const float t46 = t7_q_scaled_1*t44;
     const float t47 = hypotf(t45, t46);
     const float t48 = (t45/t47);
-    const float t49 = fabsf(t9);
-    const float t50 = fabsf(t11);
+    const float t49 = fabsf(t9_q_scaled_2);
+    const float t50 = fabsf(t11_q_scaled_3);
     float t51;
-    if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
+    if (((t49 < 0x1p-52f) && (t50 < 0x1p-52f) && (!((t9_q_scaled_2 == 0.0f) && (t11_q_scaled_3 == 0.0f))))) {
       t51 = 0x1p+100f;
     } else {
       t51 = ((((t49 > 0x1p+52f) || (t50 > 0x1p+52f))) ? (0x1p-90f) : (1.0f));
     }
-    const float t52 = t9*t51;
-    const float t53 = t11*t51;
+    const float t52 = t9_q_scaled_2*t51;
+    const float t53 = t11_q_scaled_3*t51;
     const float t54 = hypotf(t52, t53);
     const float t55 = (t52/t54);
     const float t56 = t48*t55;
@@ -10126,25 +10126,25 @@ void qsf_exp(const float q[4], float out[4])
     return;
   }
   const int t2 = (t1 < 0.1f);
-  float t3, t4;
+  float t3_cos_angle, t4_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t2) {
-    const float t5 = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
-    t3 = qsf__sqrt(1.0f - t1*(t5*t5));
-    t4 = t5;
+    const float t5_sinc_series = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
+    t3_cos_angle = qsf__sqrt(1.0f - t1*(t5_sinc_series*t5_sinc_series));
+    t4_sinc_angle = t5_sinc_series;
   } else {
-    const float t6 = qsf__sqrt(t1);
+    const float t6_angle = qsf__sqrt(t1);
     float t8, t7;
-    qsf__sincos(t6, &t8, &t7);
-    t3 = t7;
-    t4 = (t8/t6);
+    qsf__sincos(t6_angle, &t8, &t7);
+    t3_cos_angle = t7;
+    t4_sinc_angle = (t8/t6_angle);
   }
-  const float t9 = t3*t0;
-  const float t10 = t4*q[1];
+  const float t9 = t3_cos_angle*t0;
+  const float t10 = t4_sinc_angle*q[1];
   const float t11 = t10*t0;
-  const float t12 = t4*q[2];
+  const float t12 = t4_sinc_angle*q[2];
   const float t13 = t12*t0;
-  const float t14 = t4*q[3];
+  const float t14 = t4_sinc_angle*q[3];
   const float t15 = t14*t0;
   out[0] = t9;
   out[1] = t11;
@@ -10172,16 +10172,16 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
   const float t16 = 2.0f*q_1;
   const float t17 = 2.0f*q_2;
   const float t18 = 2.0f*q_3;
-  float t3, t4, t19, t20, t21, t22, t23, t24;
+  float t3_cos_angle, t4_sinc_angle, t19, t20, t21, t22, t23, t24;
   /* small angle: series, exact at 0 */
   if (t2) {
-    const float t5 = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
-    t3 = qsf__sqrt(1.0f - t1*(t5*t5));
-    t4 = t5;
-    const float t25 = (t5*t5);
+    const float t5_sinc_series = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
+    t3_cos_angle = qsf__sqrt(1.0f - t1*(t5_sinc_series*t5_sinc_series));
+    t4_sinc_angle = t5_sinc_series;
+    const float t25 = (t5_sinc_series*t5_sinc_series);
     const float t26 = (1.0f/qsf__sqrt(1.0f - t1*t25));
     const float t27 = (0.5f)*t25*t26;
-    const float t28 = t1*t5*t26;
+    const float t28 = t1*t5_sinc_series*t26;
     const float t29 = t1*(0.0001984127f - 2.7557319e-06f*t1);
     const float t30 = t1*(0.008333334f - t29) - t1*(t29 - t1*((5.5114638e-06f)*t1 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t31 = t16*t30;
@@ -10194,11 +10194,11 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     t23 = t32;
     t24 = t33;
   } else {
-    const float t6 = qsf__sqrt(t1);
+    const float t6_angle = qsf__sqrt(t1);
     float t8, t7;
-    qsf__sincos(t6, &t8, &t7);
-    t3 = t7;
-    t4 = (t8/t6);
+    qsf__sincos(t6_angle, &t8, &t7);
+    t3_cos_angle = t7;
+    t4_sinc_angle = (t8/t6_angle);
     const float t34 = (0.5f)/qsf__sqrt(t1);
     const float t35 = t16*t34;
     t19 = -t35*t8;
@@ -10206,30 +10206,30 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     t20 = -t36*t8;
     const float t37 = t18*t34;
     t21 = -t37*t8;
-    const float t38 = (t7/t6) + ((-t8)/t6/t6);
+    const float t38 = (t7/t6_angle) + ((-t8)/t6_angle/t6_angle);
     t22 = t35*t38;
     t23 = t36*t38;
     t24 = t37*t38;
   }
-  const float t10 = t4*q[1];
-  const float t12 = t4*q[2];
-  const float t14 = t4*q[3];
-  const float t39 = t4 + t22*q[1];
+  const float t10 = t4_sinc_angle*q[1];
+  const float t12 = t4_sinc_angle*q[2];
+  const float t14 = t4_sinc_angle*q[3];
+  const float t39 = t4_sinc_angle + t22*q[1];
   const float t40 = t23*q[1];
   const float t41 = t24*q[1];
   const float t42 = t22*q[2];
-  const float t43 = t4 + t23*q[2];
+  const float t43 = t4_sinc_angle + t23*q[2];
   const float t44 = t24*q[2];
   const float t45 = t22*q[3];
   const float t46 = t23*q[3];
-  const float t47 = t4 + t24*q[3];
+  const float t47 = t4_sinc_angle + t24*q[3];
   float t0, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63;
   /* tiny argument: series */
   if ((fabsf(q[0]) < 0x1p-20f)) {
     t0 = q[0]*(q[0]*((0.16666667f)*q[0] + 0.5f) + 1.0f) + 1.0f;
     const float t64 = q[0]*((0.16666667f)*q[0] + 0.5f) + 1.0f;
     const float t65 = t64 + q[0]*((0.33333334f)*q[0] + 0.5f);
-    t48 = t3*t65;
+    t48 = t3_cos_angle*t65;
     const float t66 = t64*q[0] + 1.0f;
     t49 = t19*t66;
     t50 = t20*t66;
@@ -10249,7 +10249,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
   } else {
     const float t67 = expf(q[0]);
     t0 = t67;
-    t48 = t3*t67;
+    t48 = t3_cos_angle*t67;
     t49 = t19*t67;
     t50 = t20*t67;
     t51 = t21*t67;
@@ -10266,7 +10266,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     t62 = t46*t67;
     t63 = t47*t67;
   }
-  const float t9 = t3*t0;
+  const float t9 = t3_cos_angle*t0;
   const float t11 = t10*t0;
   const float t13 = t12*t0;
   const float t15 = t14*t0;
@@ -10363,17 +10363,17 @@ void qsf_log(const float q[4], float out[4])
           float t30;
           if (t29) {
             const float t31 = (((q[0] == 0.0f)) ? (1.0f) : (q[0]));
-            const float t32 = atanf((t28/t31));
+            const float t32_atan_y_over_x = atanf((t28/t31));
             /* x < 0: the angle beyond pi/2 */
             if (t19) {
-              t30 = t32;
+              t30 = t32_atan_y_over_x;
             } else {
-              const float t33 = t32 - 8.742278e-08f;
-              t30 = t33 + 3.1415927f;
+              const float t33_beyond_lo = t32_atan_y_over_x - 8.742278e-08f;
+              t30 = t33_beyond_lo + 3.1415927f;
             }
           } else {
-            const float t34 = -atanf((q[0]/t28)) - 4.371139e-08f;
-            t30 = t34 + 1.5707964f;
+            const float t34_steep_lo = -atanf((q[0]/t28)) - 4.371139e-08f;
+            t30 = t34_steep_lo + 1.5707964f;
           }
           const float t35 = (t30/t28);
           t10 = t35*t24;
@@ -10524,7 +10524,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
           float t30, t77, t78, t79, t80;
           if (t29) {
             const float t31 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
-            const float t32 = atanf((t28/t31));
+            const float t32_atan_y_over_x = atanf((t28/t31));
             const float t81 = 1.0f + (t65/t31/t31);
             const float t82 = (((q[0] == 0.0f)) ? (0.0f) : (1.0f));
             const float t83 = ((-t82*t28)/t81/t31/t31);
@@ -10535,25 +10535,25 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
             const float t87 = t75*t84;
             /* x < 0: the angle beyond pi/2 */
             if (t19) {
-              t30 = t32;
-              t78 = (t85/t28) - t32*t70;
-              t79 = (t86/t28) - t32*t73;
-              t80 = (t87/t28) - t32*t76;
+              t30 = t32_atan_y_over_x;
+              t78 = (t85/t28) - t32_atan_y_over_x*t70;
+              t79 = (t86/t28) - t32_atan_y_over_x*t73;
+              t80 = (t87/t28) - t32_atan_y_over_x*t76;
             } else {
-              const float t33 = t32 - 8.742278e-08f;
-              t30 = t33 + 3.1415927f;
-              const float t88 = t33 + 3.1415927f;
+              const float t33_beyond_lo = t32_atan_y_over_x - 8.742278e-08f;
+              t30 = t33_beyond_lo + 3.1415927f;
+              const float t88 = t33_beyond_lo + 3.1415927f;
               t78 = (t85/t28) - t70*t88;
               t79 = (t86/t28) - t88*t73;
               t80 = (t87/t28) - t88*t76;
             }
           } else {
-            const float t34 = -atanf((q_0/t28)) - 4.371139e-08f;
-            t30 = t34 + 1.5707964f;
+            const float t34_steep_lo = -atanf((q_0/t28)) - 4.371139e-08f;
+            t30 = t34_steep_lo + 1.5707964f;
             const float t89 = 1.0f + ((q[0]*q[0])/t28/t28);
             const float t90 = ((-1.0f)/t89/t28);
             t77 = (t90/t28);
-            const float t91 = t34 + 1.5707964f;
+            const float t91 = t34_steep_lo + 1.5707964f;
             const float t92 = (q[0]/t89/t28/t28);
             const float t93 = t69*t92;
             t78 = (t93/t28) - t70*t91;
@@ -10698,9 +10698,9 @@ void qsf_power(const float q[4], float t, float out[4])
     float t20;
     /* small angle: series, exact at 0 */
     if (t19) {
-      const float t21 = 1.0f - t18*(0.16666667f - t18*(0.008333334f - t18*(0.0001984127f - 2.7557319e-06f*t18)));
-      t9 = qsf__sqrt(1.0f - t18*(t21*t21));
-      t20 = t21;
+      const float t21_sinc_series = 1.0f - t18*(0.16666667f - t18*(0.008333334f - t18*(0.0001984127f - 2.7557319e-06f*t18)));
+      t9 = qsf__sqrt(1.0f - t18*(t21_sinc_series*t21_sinc_series));
+      t20 = t21_sinc_series;
     } else {
       const float t22 = qsf__sqrt(t18);
       float t24, t23;
@@ -10731,17 +10731,17 @@ void qsf_power(const float q[4], float t, float out[4])
       const int t33 = (t31 <= fabsf(q[0]));
       if (t33) {
         const float t34 = (((q[0] == 0.0f)) ? (1.0f) : (q[0]));
-        const float t35 = atanf((t31/t34));
+        const float t35_atan_y_over_x = atanf((t31/t34));
         /* x < 0: the angle beyond pi/2 */
         if ((q[0] >= 0.0f)) {
-          t32 = t35;
+          t32 = t35_atan_y_over_x;
         } else {
-          const float t36 = t35 - 8.742278e-08f;
-          t32 = t36 + 3.1415927f;
+          const float t36_beyond_lo = t35_atan_y_over_x - 8.742278e-08f;
+          t32 = t36_beyond_lo + 3.1415927f;
         }
       } else {
-        const float t37 = -atanf((q[0]/t31)) - 4.371139e-08f;
-        t32 = t37 + 1.5707964f;
+        const float t37_steep_lo = -atanf((q[0]/t31)) - 4.371139e-08f;
+        t32 = t37_steep_lo + 1.5707964f;
       }
     }
     const float t38 = t32*t;
@@ -10895,13 +10895,13 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     float t126, t20, t127, t128, t129, t130, t131, t132, t133, t134, t135, t136;
     /* small angle: series, exact at 0 */
     if (t19) {
-      const float t21 = 1.0f - t18*(0.16666667f - t18*(0.008333334f - t18*(0.0001984127f - 2.7557319e-06f*t18)));
-      t126 = qsf__sqrt(1.0f - t18*(t21*t21));
-      t20 = t21;
-      const float t137 = (t21*t21);
+      const float t21_sinc_series = 1.0f - t18*(0.16666667f - t18*(0.008333334f - t18*(0.0001984127f - 2.7557319e-06f*t18)));
+      t126 = qsf__sqrt(1.0f - t18*(t21_sinc_series*t21_sinc_series));
+      t20 = t21_sinc_series;
+      const float t137 = (t21_sinc_series*t21_sinc_series);
       const float t138 = (1.0f/qsf__sqrt(1.0f - t18*t137));
       const float t139 = (0.5f)*t137*t138;
-      const float t140 = t18*t21*t138;
+      const float t140 = t18*t21_sinc_series*t138;
       const float t141 = t18*(0.0001984127f - 2.7557319e-06f*t18);
       const float t142 = t18*(0.008333334f - t141) - t18*(t141 - t18*((5.5114638e-06f)*t18 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
       const float t143 = t105*t142;
@@ -11009,13 +11009,13 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
       const int t33 = (t31 <= fabsf(q[0]));
       if (t33) {
         const float t34 = (((q[0] == 0.0f)) ? (1.0f) : (q[0]));
-        const float t35 = atanf((t31/t34));
+        const float t35_atan_y_over_x = atanf((t31/t34));
         /* x < 0: the angle beyond pi/2 */
         if ((q[0] >= 0.0f)) {
-          t32 = t35;
+          t32 = t35_atan_y_over_x;
         } else {
-          const float t36 = t35 - 8.742278e-08f;
-          t32 = t36 + 3.1415927f;
+          const float t36_beyond_lo = t35_atan_y_over_x - 8.742278e-08f;
+          t32 = t36_beyond_lo + 3.1415927f;
         }
         const float t177 = 1.0f + (t164/t34/t34);
         const float t178 = (((q[0] == 0.0f)) ? (0.0f) : (1.0f));
@@ -11025,8 +11025,8 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         t175 = t170*t179;
         t176 = t172*t179;
       } else {
-        const float t37 = -atanf((q[0]/t31)) - 4.371139e-08f;
-        t32 = t37 + 1.5707964f;
+        const float t37_steep_lo = -atanf((q[0]/t31)) - 4.371139e-08f;
+        t32 = t37_steep_lo + 1.5707964f;
         const float t180 = 1.0f + ((q[0]*q[0])/t31/t31);
         t173 = ((-1.0f)/t180/t31);
         const float t181 = (q[0]/t180/t31/t31);
@@ -11178,17 +11178,17 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
           float t24;
           if (t23) {
             const float t25 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
-            const float t26 = atanf((t22/t25));
+            const float t26_atan_y_over_x = atanf((t22/t25));
             /* x < 0: the angle beyond pi/2 */
             if (t13) {
-              t24 = t26;
+              t24 = t26_atan_y_over_x;
             } else {
-              const float t27 = t26 - 8.742278e-08f;
-              t24 = t27 + 3.1415927f;
+              const float t27_beyond_lo = t26_atan_y_over_x - 8.742278e-08f;
+              t24 = t27_beyond_lo + 3.1415927f;
             }
           } else {
-            const float t28 = -atanf((q_0/t22)) - 4.371139e-08f;
-            t24 = t28 + 1.5707964f;
+            const float t28_steep_lo = -atanf((q_0/t22)) - 4.371139e-08f;
+            t24 = t28_steep_lo + 1.5707964f;
           }
           const float t29 = (t24/t22);
           t4 = t29*t18;
@@ -11231,31 +11231,31 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
   const float t46 = t4*p[0] + t33*p[3];
   const float t47 = t5*p[2] - t6*p[1];
   const float t48 = t46 + t47;
-  const float t49 = (t42*t42) + (t45*t45) + (t48*t48);
-  if (!((t49 <= 0x1p+32f))) {
+  const float t49_angle2 = (t42*t42) + (t45*t45) + (t48*t48);
+  if (!((t49_angle2 <= 0x1p+32f))) {
     qsf__power_quat_full(q, p, out, NULL, NULL);
     return;
   }
-  const int t50 = (t49 < 0.1f);
-  float t51, t52;
+  const int t50 = (t49_angle2 < 0.1f);
+  float t51_cos_angle, t52_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t50) {
-    const float t53 = 1.0f - t49*(0.16666667f - t49*(0.008333334f - t49*(0.0001984127f - 2.7557319e-06f*t49)));
-    t51 = qsf__sqrt(1.0f - t49*(t53*t53));
-    t52 = t53;
+    const float t53_sinc_series = 1.0f - t49_angle2*(0.16666667f - t49_angle2*(0.008333334f - t49_angle2*(0.0001984127f - 2.7557319e-06f*t49_angle2)));
+    t51_cos_angle = qsf__sqrt(1.0f - t49_angle2*(t53_sinc_series*t53_sinc_series));
+    t52_sinc_angle = t53_sinc_series;
   } else {
-    const float t54 = qsf__sqrt(t49);
+    const float t54_angle = qsf__sqrt(t49_angle2);
     float t56, t55;
-    qsf__sincos(t54, &t56, &t55);
-    t51 = t55;
-    t52 = (t56/t54);
+    qsf__sincos(t54_angle, &t56, &t55);
+    t51_cos_angle = t55;
+    t52_sinc_angle = (t56/t54_angle);
   }
-  const float t57 = t51*t39;
-  const float t58 = t42*t52;
+  const float t57 = t51_cos_angle*t39;
+  const float t58 = t42*t52_sinc_angle;
   const float t59 = t58*t39;
-  const float t60 = t45*t52;
+  const float t60 = t45*t52_sinc_angle;
   const float t61 = t60*t39;
-  const float t62 = t48*t52;
+  const float t62 = t48*t52_sinc_angle;
   const float t63 = t62*t39;
   out[0] = t57;
   out[1] = t59;
@@ -11395,7 +11395,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
           float t24, t105, t106, t107, t108;
           if (t23) {
             const float t25 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
-            const float t26 = atanf((t22/t25));
+            const float t26_atan_y_over_x = atanf((t22/t25));
             const float t109 = 1.0f + (t93/t25/t25);
             const float t110 = (((q[0] == 0.0f)) ? (0.0f) : (1.0f));
             const float t111 = ((-t110*t22)/t109/t25/t25);
@@ -11406,25 +11406,25 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
             const float t115 = t103*t112;
             /* x < 0: the angle beyond pi/2 */
             if (t13) {
-              t24 = t26;
-              t106 = (t113/t22) - t26*t98;
-              t107 = (t114/t22) - t26*t101;
-              t108 = (t115/t22) - t26*t104;
+              t24 = t26_atan_y_over_x;
+              t106 = (t113/t22) - t26_atan_y_over_x*t98;
+              t107 = (t114/t22) - t26_atan_y_over_x*t101;
+              t108 = (t115/t22) - t26_atan_y_over_x*t104;
             } else {
-              const float t27 = t26 - 8.742278e-08f;
-              t24 = t27 + 3.1415927f;
-              const float t116 = t27 + 3.1415927f;
+              const float t27_beyond_lo = t26_atan_y_over_x - 8.742278e-08f;
+              t24 = t27_beyond_lo + 3.1415927f;
+              const float t116 = t27_beyond_lo + 3.1415927f;
               t106 = (t113/t22) - t98*t116;
               t107 = (t114/t22) - t116*t101;
               t108 = (t115/t22) - t116*t104;
             }
           } else {
-            const float t28 = -atanf((q_0/t22)) - 4.371139e-08f;
-            t24 = t28 + 1.5707964f;
+            const float t28_steep_lo = -atanf((q_0/t22)) - 4.371139e-08f;
+            t24 = t28_steep_lo + 1.5707964f;
             const float t117 = 1.0f + ((q[0]*q[0])/t22/t22);
             const float t118 = ((-1.0f)/t117/t22);
             t105 = (t118/t22);
-            const float t119 = t28 + 1.5707964f;
+            const float t119 = t28_steep_lo + 1.5707964f;
             const float t120 = (q[0]/t117/t22/t22);
             const float t121 = t97*t120;
             t106 = (t121/t22) - t98*t119;
@@ -11536,12 +11536,12 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
   const float t45 = t43 - t44;
   const float t46 = t4*p[0] + t33*p[3];
   const float t48 = t46 + t47;
-  const float t49 = (t42*t42) + (t45*t45) + (t48*t48);
-  if (!((t49 <= 0x1p+32f))) {
+  const float t49_angle2 = (t42*t42) + (t45*t45) + (t48*t48);
+  if (!((t49_angle2 <= 0x1p+32f))) {
     qsf__power_quat_full(q, p, out, d_q, d_p);
     return;
   }
-  const int t50 = (t49 < 0.1f);
+  const int t50 = (t49_angle2 < 0.1f);
   const float t149 = t140*p[0] - t64*p[3];
   const float t150 = t149 - t125;
   const float t151 = 2.0f*t42;
@@ -11593,18 +11593,18 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
   const float t197 = -t4;
   const float t198 = t5*t153 + t33*t152 + t197*t151;
   const float t199 = t6*t151 + t33*t153 + t195*t152;
-  float t51, t52, t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213, t214, t215;
+  float t51_cos_angle, t52_sinc_angle, t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213, t214, t215;
   /* small angle: series, exact at 0 */
   if (t50) {
-    const float t53 = 1.0f - t49*(0.16666667f - t49*(0.008333334f - t49*(0.0001984127f - 2.7557319e-06f*t49)));
-    t51 = qsf__sqrt(1.0f - t49*(t53*t53));
-    t52 = t53;
-    const float t216 = (t53*t53);
-    const float t217 = (1.0f/qsf__sqrt(1.0f - t49*t216));
+    const float t53_sinc_series = 1.0f - t49_angle2*(0.16666667f - t49_angle2*(0.008333334f - t49_angle2*(0.0001984127f - 2.7557319e-06f*t49_angle2)));
+    t51_cos_angle = qsf__sqrt(1.0f - t49_angle2*(t53_sinc_series*t53_sinc_series));
+    t52_sinc_angle = t53_sinc_series;
+    const float t216 = (t53_sinc_series*t53_sinc_series);
+    const float t217 = (1.0f/qsf__sqrt(1.0f - t49_angle2*t216));
     const float t218 = (0.5f)*t216*t217;
-    const float t219 = t49*t53*t217;
-    const float t220 = t49*(0.0001984127f - 2.7557319e-06f*t49);
-    const float t221 = t49*(0.008333334f - t220) - t49*(t220 - t49*((5.5114638e-06f)*t49 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t219 = t49_angle2*t53_sinc_series*t217;
+    const float t220 = t49_angle2*(0.0001984127f - 2.7557319e-06f*t49_angle2);
+    const float t221 = t49_angle2*(0.008333334f - t220) - t49_angle2*(t220 - t49_angle2*((5.5114638e-06f)*t49_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t222 = t160*t221;
     t200 = -t160*t218 - t222*t219;
     const float t223 = t169*t221;
@@ -11630,12 +11630,12 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     t214 = t228;
     t215 = t229;
   } else {
-    const float t54 = qsf__sqrt(t49);
+    const float t54_angle = qsf__sqrt(t49_angle2);
     float t56, t55;
-    qsf__sincos(t54, &t56, &t55);
-    t51 = t55;
-    t52 = (t56/t54);
-    const float t230 = (0.5f)/qsf__sqrt(t49);
+    qsf__sincos(t54_angle, &t56, &t55);
+    t51_cos_angle = t55;
+    t52_sinc_angle = (t56/t54_angle);
+    const float t230 = (0.5f)/qsf__sqrt(t49_angle2);
     const float t231 = t160*t230;
     t200 = -t231*t56;
     const float t232 = t169*t230;
@@ -11644,7 +11644,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     t202 = -t233*t56;
     const float t234 = t191*t230;
     t203 = -t234*t56;
-    const float t235 = (t55/t54) + ((-t56)/t54/t54);
+    const float t235 = (t55/t54_angle) + ((-t56)/t54_angle/t54_angle);
     t204 = t231*t235;
     t205 = t232*t235;
     t206 = t233*t235;
@@ -11662,64 +11662,64 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     t214 = t238*t235;
     t215 = t239*t235;
   }
-  const float t58 = t42*t52;
-  const float t60 = t45*t52;
-  const float t62 = t48*t52;
-  const float t240 = t150*t51;
-  const float t241 = t162*t51;
-  const float t242 = t171*t51;
-  const float t243 = t181*t51;
+  const float t58 = t42*t52_sinc_angle;
+  const float t60 = t45*t52_sinc_angle;
+  const float t62 = t48*t52_sinc_angle;
+  const float t240 = t150*t51_cos_angle;
+  const float t241 = t162*t51_cos_angle;
+  const float t242 = t171*t51_cos_angle;
+  const float t243 = t181*t51_cos_angle;
   const float t244 = t150*t58;
-  const float t245 = t42*t204 + t155*t52;
+  const float t245 = t42*t204 + t155*t52_sinc_angle;
   const float t246 = t162*t58;
-  const float t247 = t42*t205 + t164*t52;
+  const float t247 = t42*t205 + t164*t52_sinc_angle;
   const float t248 = t171*t58;
-  const float t249 = t42*t206 + t173*t52;
+  const float t249 = t42*t206 + t173*t52_sinc_angle;
   const float t250 = t181*t58;
-  const float t251 = t42*t207 + t184*t52;
+  const float t251 = t42*t207 + t184*t52_sinc_angle;
   const float t252 = t150*t60;
-  const float t253 = t45*t204 + t157*t52;
+  const float t253 = t45*t204 + t157*t52_sinc_angle;
   const float t254 = t162*t60;
-  const float t255 = t45*t205 + t166*t52;
+  const float t255 = t45*t205 + t166*t52_sinc_angle;
   const float t256 = t171*t60;
-  const float t257 = t45*t206 + t175*t52;
+  const float t257 = t45*t206 + t175*t52_sinc_angle;
   const float t258 = t181*t60;
-  const float t259 = t45*t207 + t187*t52;
+  const float t259 = t45*t207 + t187*t52_sinc_angle;
   const float t260 = t150*t62;
-  const float t261 = t48*t204 + t159*t52;
+  const float t261 = t48*t204 + t159*t52_sinc_angle;
   const float t262 = t162*t62;
-  const float t263 = t48*t205 + t168*t52;
+  const float t263 = t48*t205 + t168*t52_sinc_angle;
   const float t264 = t171*t62;
-  const float t265 = t48*t206 + t177*t52;
+  const float t265 = t48*t206 + t177*t52_sinc_angle;
   const float t266 = t181*t62;
-  const float t267 = t48*t207 + t190*t52;
-  const float t268 = t33*t51;
-  const float t269 = t195*t51;
-  const float t270 = t192*t51;
-  const float t271 = t197*t51;
+  const float t267 = t48*t207 + t190*t52_sinc_angle;
+  const float t268 = t33*t51_cos_angle;
+  const float t269 = t195*t51_cos_angle;
+  const float t270 = t192*t51_cos_angle;
+  const float t271 = t197*t51_cos_angle;
   const float t272 = t33*t58;
-  const float t273 = t5*t52;
+  const float t273 = t5*t52_sinc_angle;
   const float t274 = t42*t212 + t273;
   const float t275 = t195*t58;
-  const float t276 = t33*t52;
+  const float t276 = t33*t52_sinc_angle;
   const float t277 = t42*t213 + t276;
   const float t278 = t192*t58;
-  const float t279 = t197*t52 + t42*t214;
+  const float t279 = t197*t52_sinc_angle + t42*t214;
   const float t280 = t197*t58;
-  const float t281 = t6*t52 + t42*t215;
+  const float t281 = t6*t52_sinc_angle + t42*t215;
   const float t282 = t33*t60;
-  const float t283 = t45*t212 + t193*t52;
+  const float t283 = t45*t212 + t193*t52_sinc_angle;
   const float t284 = t195*t60;
-  const float t285 = t4*t52;
+  const float t285 = t4*t52_sinc_angle;
   const float t286 = t45*t213 + t285;
   const float t287 = t192*t60;
   const float t288 = t45*t214 + t276;
   const float t289 = t197*t60;
-  const float t290 = t45*t215 + t195*t52;
+  const float t290 = t45*t215 + t195*t52_sinc_angle;
   const float t291 = t33*t62;
   const float t292 = t48*t212 + t285;
   const float t293 = t195*t62;
-  const float t294 = t192*t52 + t48*t213;
+  const float t294 = t192*t52_sinc_angle + t48*t213;
   const float t295 = t192*t62;
   const float t296 = t48*t214 + t273;
   const float t297 = t197*t62;
@@ -11799,7 +11799,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     t329 = t296*t334 + t334*t295;
     t330 = t298*t334 + t334*t297;
   }
-  const float t57 = t51*t39;
+  const float t57 = t51_cos_angle*t39;
   const float t59 = t58*t39;
   const float t61 = t60*t39;
   const float t63 = t62*t39;
@@ -11903,9 +11903,9 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
     float t32;
     /* small angle: series, exact at 0 */
     if (t31) {
-      const float t33 = 1.0f - t30*(0.16666667f - t30*(0.008333334f - t30*(0.0001984127f - 2.7557319e-06f*t30)));
-      t21 = qsf__sqrt(1.0f - t30*(t33*t33));
-      t32 = t33;
+      const float t33_sinc_series = 1.0f - t30*(0.16666667f - t30*(0.008333334f - t30*(0.0001984127f - 2.7557319e-06f*t30)));
+      t21 = qsf__sqrt(1.0f - t30*(t33_sinc_series*t33_sinc_series));
+      t32 = t33_sinc_series;
     } else {
       const float t34 = qsf__sqrt(t30);
       float t36, t35;
@@ -11936,17 +11936,17 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
       const int t45 = (t43 <= fabsf(t2));
       if (t45) {
         const float t46 = (((t2 == 0.0f)) ? (1.0f) : (t2));
-        const float t47 = atanf((t43/t46));
+        const float t47_atan_y_over_x = atanf((t43/t46));
         /* x < 0: the angle beyond pi/2 */
         if ((t2 >= 0.0f)) {
-          t44 = t47;
+          t44 = t47_atan_y_over_x;
         } else {
-          const float t48 = t47 - 8.742278e-08f;
-          t44 = t48 + 3.1415927f;
+          const float t48_beyond_lo = t47_atan_y_over_x - 8.742278e-08f;
+          t44 = t48_beyond_lo + 3.1415927f;
         }
       } else {
-        const float t49 = -atanf((t2/t43)) - 4.371139e-08f;
-        t44 = t49 + 1.5707964f;
+        const float t49_steep_lo = -atanf((t2/t43)) - 4.371139e-08f;
+        t44 = t49_steep_lo + 1.5707964f;
       }
     }
     const float t50 = t44*t;
@@ -12124,13 +12124,13 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     float t146, t32, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156;
     /* small angle: series, exact at 0 */
     if (t31) {
-      const float t33 = 1.0f - t30*(0.16666667f - t30*(0.008333334f - t30*(0.0001984127f - 2.7557319e-06f*t30)));
-      t146 = qsf__sqrt(1.0f - t30*(t33*t33));
-      t32 = t33;
-      const float t157 = (t33*t33);
+      const float t33_sinc_series = 1.0f - t30*(0.16666667f - t30*(0.008333334f - t30*(0.0001984127f - 2.7557319e-06f*t30)));
+      t146 = qsf__sqrt(1.0f - t30*(t33_sinc_series*t33_sinc_series));
+      t32 = t33_sinc_series;
+      const float t157 = (t33_sinc_series*t33_sinc_series);
       const float t158 = (1.0f/qsf__sqrt(1.0f - t30*t157));
       const float t159 = (0.5f)*t157*t158;
-      const float t160 = t30*t33*t158;
+      const float t160 = t30*t33_sinc_series*t158;
       const float t161 = t30*(0.0001984127f - 2.7557319e-06f*t30);
       const float t162 = t30*(0.008333334f - t161) - t30*(t161 - t30*((5.5114638e-06f)*t30 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
       const float t163 = t120*t162;
@@ -12241,13 +12241,13 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
       const int t45 = (t43 <= fabsf(t2));
       if (t45) {
         const float t46 = (((t2 == 0.0f)) ? (1.0f) : (t2));
-        const float t47 = atanf((t43/t46));
+        const float t47_atan_y_over_x = atanf((t43/t46));
         /* x < 0: the angle beyond pi/2 */
         if ((t2 >= 0.0f)) {
-          t44 = t47;
+          t44 = t47_atan_y_over_x;
         } else {
-          const float t48 = t47 - 8.742278e-08f;
-          t44 = t48 + 3.1415927f;
+          const float t48_beyond_lo = t47_atan_y_over_x - 8.742278e-08f;
+          t44 = t48_beyond_lo + 3.1415927f;
         }
         const float t200 = 1.0f + (t184/t46/t46);
         const float t201 = (1.0f/t200/t46);
@@ -12257,8 +12257,8 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         t198 = t193*t201;
         t199 = t195*t201;
       } else {
-        const float t49 = -atanf((t2/t43)) - 4.371139e-08f;
-        t44 = t49 + 1.5707964f;
+        const float t49_steep_lo = -atanf((t2/t43)) - 4.371139e-08f;
+        t44 = t49_steep_lo + 1.5707964f;
         const float t203 = 1.0f + ((t2*t2)/t43/t43);
         const float t204 = (t2/t203/t43/t43);
         t196 = t188*t204;
@@ -12533,9 +12533,9 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     float t31;
     /* small angle: series, exact at 0 */
     if (t30) {
-      const float t32 = 1.0f - t29*(0.16666667f - t29*(0.008333334f - t29*(0.0001984127f - 2.7557319e-06f*t29)));
-      t31 = t32;
-      t26 = qsf__sqrt(1.0f - t29*(t32*t32));
+      const float t32_sinc_series = 1.0f - t29*(0.16666667f - t29*(0.008333334f - t29*(0.0001984127f - 2.7557319e-06f*t29)));
+      t31 = t32_sinc_series;
+      t26 = qsf__sqrt(1.0f - t29*(t32_sinc_series*t32_sinc_series));
     } else {
       const float t33 = qsf__sqrt(t29);
       float t34, t35;
@@ -12551,11 +12551,11 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     float t39;
     if (t38) {
       const float t40 = (((t15 == 0.0f)) ? (1.0f) : (t15));
-      const float t41 = (1.0f/t40);
-      t39 = atanf(t36*t41);
+      const float t41_inverse_x = (1.0f/t40);
+      t39 = atanf(t36*t41_inverse_x);
     } else {
-      const float t42 = -atanf(t15*t37) - 4.371139e-08f;
-      t39 = t42 + 1.5707964f;
+      const float t42_steep_lo = -atanf(t15*t37) - 4.371139e-08f;
+      t39 = t42_steep_lo + 1.5707964f;
     }
     const float t43 = t39*t;
     float t44, t45;
@@ -12751,13 +12751,13 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     float t31, t119, t120, t121;
     /* small angle: series, exact at 0 */
     if (t30) {
-      const float t32 = 1.0f - t29*(0.16666667f - t29*(0.008333334f - t29*(0.0001984127f - 2.7557319e-06f*t29)));
-      t31 = t32;
-      t26 = qsf__sqrt(1.0f - t29*(t32*t32));
-      const float t122 = (t32*t32);
+      const float t32_sinc_series = 1.0f - t29*(0.16666667f - t29*(0.008333334f - t29*(0.0001984127f - 2.7557319e-06f*t29)));
+      t31 = t32_sinc_series;
+      t26 = qsf__sqrt(1.0f - t29*(t32_sinc_series*t32_sinc_series));
+      const float t122 = (t32_sinc_series*t32_sinc_series);
       const float t123 = (1.0f/qsf__sqrt(1.0f - t29*t122));
       const float t124 = (0.5f)*t122*t123;
-      const float t125 = t29*t32*t123;
+      const float t125 = t29*t32_sinc_series*t123;
       const float t126 = t29*(0.0001984127f - 2.7557319e-06f*t29);
       const float t127 = t29*(0.008333334f - t126) - t29*(t126 - t29*((5.5114638e-06f)*t29 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
       const float t128 = t112*t127;
@@ -12803,16 +12803,16 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     float t39, t141, t142;
     if (t38) {
       const float t40 = (((t15 == 0.0f)) ? (1.0f) : (t15));
-      const float t41 = (1.0f/t40);
-      t39 = atanf(t36*t41);
-      const float t143 = (t41*t41)*t138 + 1.0f;
+      const float t41_inverse_x = (1.0f/t40);
+      t39 = atanf(t36*t41_inverse_x);
+      const float t143 = (t41_inverse_x*t41_inverse_x)*t138 + 1.0f;
       const float t144 = (((t15 == 0.0f)) ? (0.0f) : (t96));
       const float t145 = ((-t144)/t40/t40);
       t141 = ((t36*t145)/t143);
-      t142 = ((t139*t41)/t143);
+      t142 = ((t139*t41_inverse_x)/t143);
     } else {
-      const float t42 = -atanf(t15*t37) - 4.371139e-08f;
-      t39 = t42 + 1.5707964f;
+      const float t42_steep_lo = -atanf(t15*t37) - 4.371139e-08f;
+      t39 = t42_steep_lo + 1.5707964f;
       const float t146 = (t15*t15)*(t37*t37) + 1.0f;
       t141 = ((-t96*t37)/t146);
       t142 = ((-t15*t140)/t146);
@@ -12954,58 +12954,58 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
     const float t3 = q0_0*q1_0 + q0_3*q1_3;
     const float t4 = -q0_1*q1_1 - q0_2*q1_2;
     const float t5 = t3 - t4;
-    const float t6 = (((t5 < 0.0f)) ? (-1.0f) : (1.0f));
+    const float t6_sign = (((t5 < 0.0f)) ? (-1.0f) : (1.0f));
     const float t7 = q0_0*q1_2 - q0_3*q1_1;
     const float t8 = q0_2*q1_0 - q0_1*q1_3;
     const float t9 = t7 - t8;
     const float t10 = q0_0*q1_3 - q0_3*q1_0;
     const float t11 = q0_2*q1_1 - q0_1*q1_2;
     const float t12 = t10 + t11;
-    const float t13 = (t9*t9) + (t12*t12) + (t2*t2);
-    const int t14 = (t13 < 0x1p-16f);
-    const float t15 = t6*t5;
+    const float t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+    const int t14 = (t13_v_norm2 < 0x1p-16f);
+    const float t15_w_nonneg = t6_sign*t5;
     float t16;
     /* small angle: series, exact at 0 */
     if (t14) {
-      const float t17 = 1.0f - 0.33333334f*t13;
-      t16 = (t17/t15);
+      const float t17 = 1.0f - 0.33333334f*t13_v_norm2;
+      t16 = (t17/t15_w_nonneg);
     } else {
-      const float t18 = qsf__sqrt(t13);
-      const float t19 = atan2f(t18, t15);
-      t16 = (t19/t18);
+      const float t18_v_norm = qsf__sqrt(t13_v_norm2);
+      const float t19_half_angle = atan2f(t18_v_norm, t15_w_nonneg);
+      t16 = (t19_half_angle/t18_v_norm);
     }
-    const float t20 = t6*t16;
-    const float t21 = t2*t20;
-    const float t22 = t9*t20;
-    const float t23 = t12*t20;
-    const float t24 = (t21*t21) + (t22*t22) + (t23*t23);
+    const float t20 = t6_sign*t16;
+    const float t21_half_rotvec_0 = t2*t20;
+    const float t22_half_rotvec_1 = t9*t20;
+    const float t23_half_rotvec_2 = t12*t20;
+    const float t24 = (t21_half_rotvec_0*t21_half_rotvec_0) + (t22_half_rotvec_1*t22_half_rotvec_1) + (t23_half_rotvec_2*t23_half_rotvec_2);
     const float t25 = t24*(t*t);
     const int t26 = (t25 < 0x1p-16f);
-    float t27, t28;
+    float t27_cos_phi, t28_sinc_phi;
     /* small angle: series, exact at 0 */
     if (t26) {
-      t27 = 1.0f - 0.5f*t25;
-      t28 = 1.0f - 0.16666667f*t25;
+      t27_cos_phi = 1.0f - 0.5f*t25;
+      t28_sinc_phi = 1.0f - 0.16666667f*t25;
     } else {
-      const float t29 = qsf__sqrt(t25);
+      const float t29_phi = qsf__sqrt(t25);
       float t31, t30;
-      qsf__sincos(t29, &t31, &t30);
-      t27 = t30;
-      t28 = (t31/t29);
+      qsf__sincos(t29_phi, &t31, &t30);
+      t27_cos_phi = t30;
+      t28_sinc_phi = (t31/t29_phi);
     }
-    const float t32 = t23*t;
-    const float t33 = t32*t28;
-    const float t34 = t27*q0[0] - t33*q0[3];
-    const float t35 = t21*t;
-    const float t36 = t35*t28;
-    const float t37 = t22*t;
-    const float t38 = t37*t28;
+    const float t32 = t23_half_rotvec_2*t;
+    const float t33 = t32*t28_sinc_phi;
+    const float t34 = t27_cos_phi*q0[0] - t33*q0[3];
+    const float t35 = t21_half_rotvec_0*t;
+    const float t36 = t35*t28_sinc_phi;
+    const float t37 = t22_half_rotvec_1*t;
+    const float t38 = t37*t28_sinc_phi;
     const float t39 = t36*q0[1] + t38*q0[2];
     const float t40 = t36*q0[0] - t38*q0[3];
-    const float t41 = t27*q0[1] + t33*q0[2];
+    const float t41 = t27_cos_phi*q0[1] + t33*q0[2];
     const float t42 = t36*q0[3] + t38*q0[0];
-    const float t43 = t33*q0[1] - t27*q0[2];
-    const float t44 = t27*q0[3] + t33*q0[0];
+    const float t43 = t33*q0[1] - t27_cos_phi*q0[2];
+    const float t44 = t27_cos_phi*q0[3] + t33*q0[0];
     const float t45 = t38*q0[1] - t36*q0[2];
     out[0] = t34 - t39;
     out[1] = t40 + t41;
@@ -13023,68 +13023,68 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
   const float t3 = q0_0*q1_0 + q0_3*q1_3;
   const float t4 = -q0_1*q1_1 - q0_2*q1_2;
   const float t5 = t3 - t4;
-  const float t6 = (((t5 < 0.0f)) ? (-1.0f) : (1.0f));
+  const float t6_sign = (((t5 < 0.0f)) ? (-1.0f) : (1.0f));
   const float t7 = q0_0*q1_2 - q0_3*q1_1;
   const float t8 = q0_2*q1_0 - q0_1*q1_3;
   const float t9 = t7 - t8;
   const float t10 = q0_0*q1_3 - q0_3*q1_0;
   const float t11 = q0_2*q1_1 - q0_1*q1_2;
   const float t12 = t10 + t11;
-  const float t13 = (t9*t9) + (t12*t12) + (t2*t2);
-  const int t14 = (t13 < 0x1p-16f);
-  const float t15 = t6*t5;
+  const float t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+  const int t14 = (t13_v_norm2 < 0x1p-16f);
+  const float t15_w_nonneg = t6_sign*t5;
   float t16, t46, t47;
   /* small angle: series, exact at 0 */
   if (t14) {
-    const float t17 = 1.0f - 0.33333334f*t13;
-    t16 = (t17/t15);
+    const float t17 = 1.0f - 0.33333334f*t13_v_norm2;
+    t16 = (t17/t15_w_nonneg);
     t46 = t17;
     t47 = 0.33333334f;
   } else {
-    const float t18 = qsf__sqrt(t13);
-    const float t19 = atan2f(t18, t15);
-    const float t48 = (t19/t18);
+    const float t18_v_norm = qsf__sqrt(t13_v_norm2);
+    const float t19_half_angle = atan2f(t18_v_norm, t15_w_nonneg);
+    const float t48 = (t19_half_angle/t18_v_norm);
     t16 = t48;
-    const float t49 = t15*t48;
+    const float t49 = t15_w_nonneg*t48;
     t46 = t49;
-    t47 = ((1.0f - t49)/t19/t19);
+    t47 = ((1.0f - t49)/t19_half_angle/t19_half_angle);
   }
-  const float t20 = t6*t16;
-  const float t21 = t2*t20;
-  const float t22 = t9*t20;
-  const float t23 = t12*t20;
-  const float t24 = (t21*t21) + (t22*t22) + (t23*t23);
+  const float t20 = t6_sign*t16;
+  const float t21_half_rotvec_0 = t2*t20;
+  const float t22_half_rotvec_1 = t9*t20;
+  const float t23_half_rotvec_2 = t12*t20;
+  const float t24 = (t21_half_rotvec_0*t21_half_rotvec_0) + (t22_half_rotvec_1*t22_half_rotvec_1) + (t23_half_rotvec_2*t23_half_rotvec_2);
   const float t25 = t24*(t*t);
   const int t26 = (t25 < 0x1p-16f);
   const float t50 = ((t26) ? (1.0f) : (t25));
-  float t27, t28;
+  float t27_cos_phi, t28_sinc_phi;
   /* small angle: series, exact at 0 */
   if (t26) {
-    t27 = 1.0f - 0.5f*t25;
-    t28 = 1.0f - 0.16666667f*t25;
+    t27_cos_phi = 1.0f - 0.5f*t25;
+    t28_sinc_phi = 1.0f - 0.16666667f*t25;
   } else {
-    const float t29 = qsf__sqrt(t50);
+    const float t29_phi = qsf__sqrt(t50);
     float t31, t30;
-    qsf__sincos(t29, &t31, &t30);
-    t27 = t30;
-    t28 = (t31/t29);
+    qsf__sincos(t29_phi, &t31, &t30);
+    t27_cos_phi = t30;
+    t28_sinc_phi = (t31/t29_phi);
   }
-  const float t32 = t23*t;
-  const float t33 = t32*t28;
-  const float t34 = t27*q0[0] - t33*q0[3];
-  const float t35 = t21*t;
-  const float t36 = t35*t28;
-  const float t37 = t22*t;
-  const float t38 = t37*t28;
+  const float t32 = t23_half_rotvec_2*t;
+  const float t33 = t32*t28_sinc_phi;
+  const float t34 = t27_cos_phi*q0[0] - t33*q0[3];
+  const float t35 = t21_half_rotvec_0*t;
+  const float t36 = t35*t28_sinc_phi;
+  const float t37 = t22_half_rotvec_1*t;
+  const float t38 = t37*t28_sinc_phi;
   const float t39 = t36*q0[1] + t38*q0[2];
   const float t40 = t36*q0[0] - t38*q0[3];
-  const float t41 = t27*q0[1] + t33*q0[2];
+  const float t41 = t27_cos_phi*q0[1] + t33*q0[2];
   const float t42 = t36*q0[3] + t38*q0[0];
-  const float t43 = t33*q0[1] - t27*q0[2];
-  const float t44 = t27*q0[3] + t33*q0[0];
+  const float t43 = t33*q0[1] - t27_cos_phi*q0[2];
+  const float t44 = t27_cos_phi*q0[3] + t33*q0[0];
   const float t45 = t38*q0[1] - t36*q0[2];
-  const float t51 = (t28*t28);
-  const float t53 = t28*t27;
+  const float t51 = (t28_sinc_phi*t28_sinc_phi);
+  const float t53 = t28_sinc_phi*t27_cos_phi;
   const float t54 = t46*t53;
   const float t55 = -t51*t;
   const float t56 = t24*t55;
@@ -13094,7 +13094,7 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
   const float t65 = t46*t64 + t47*t24*t64 + t47*t53;
   const float t73 = t46*t55;
   if (d_q0 != NULL) {
-    const float t52 = (t27*t27) - t25*t51;
+    const float t52 = (t27_cos_phi*t27_cos_phi) - t25*t51;
     const float t57 = t54 + t56;
     const float t58 = t57*t;
     const float t59 = t52 - t58;
@@ -13103,60 +13103,60 @@ void qsf_slerp_shortest_with_tangent_jacobians(const float q0[4], const float q1
     const float t66 = t65 - t55;
     const float t67 = t66*t;
     const float t68 = t62 - t67;
-    const float t69 = t21*t68;
-    const float t70 = t22*t69;
+    const float t69 = t21_half_rotvec_0*t68;
+    const float t70 = t22_half_rotvec_1*t69;
     const float t71 = 2.0f*t53;
     const float t72 = t71*t;
     const float t74 = t73 - t53;
     const float t75 = t74*t;
     const float t76 = -t72 - t75;
-    const float t77 = t23*t76;
-    const float t78 = t23*t69;
-    const float t79 = t22*t76;
-    const float t80 = t22*t68;
-    const float t81 = t23*t80;
-    const float t82 = t21*t76;
-    const float t83 = t23*t68;
-    d_q0[0] = t21*t69 + t59;
+    const float t77 = t23_half_rotvec_2*t76;
+    const float t78 = t23_half_rotvec_2*t69;
+    const float t79 = t22_half_rotvec_1*t76;
+    const float t80 = t22_half_rotvec_1*t68;
+    const float t81 = t23_half_rotvec_2*t80;
+    const float t82 = t21_half_rotvec_0*t76;
+    const float t83 = t23_half_rotvec_2*t68;
+    d_q0[0] = t21_half_rotvec_0*t69 + t59;
     d_q0[1] = t70 - t77;
     d_q0[2] = t79 + t78;
     d_q0[3] = t77 + t70;
-    d_q0[4] = t22*t80 + t59;
+    d_q0[4] = t22_half_rotvec_1*t80 + t59;
     d_q0[5] = t81 - t82;
     d_q0[6] = t78 - t79;
     d_q0[7] = t82 + t81;
-    d_q0[8] = t23*t83 + t59;
+    d_q0[8] = t23_half_rotvec_2*t83 + t59;
   }
   if (d_q1 != NULL) {
     const float t84 = t54 - t56;
     const float t85 = t84*t;
     const float t86 = t55 + t65;
     const float t87 = t86*t;
-    const float t88 = t21*t87;
-    const float t89 = t22*t88;
+    const float t88 = t21_half_rotvec_0*t87;
+    const float t89 = t22_half_rotvec_1*t88;
     const float t90 = t53 + t73;
     const float t91 = t90*t;
-    const float t92 = t23*t91;
-    const float t93 = t23*t88;
-    const float t94 = t22*t91;
-    const float t95 = t22*t87;
-    const float t96 = t23*t95;
-    const float t97 = t21*t91;
-    const float t98 = t23*t87;
-    d_q1[0] = t21*t88 + t85;
+    const float t92 = t23_half_rotvec_2*t91;
+    const float t93 = t23_half_rotvec_2*t88;
+    const float t94 = t22_half_rotvec_1*t91;
+    const float t95 = t22_half_rotvec_1*t87;
+    const float t96 = t23_half_rotvec_2*t95;
+    const float t97 = t21_half_rotvec_0*t91;
+    const float t98 = t23_half_rotvec_2*t87;
+    d_q1[0] = t21_half_rotvec_0*t88 + t85;
     d_q1[1] = t89 - t92;
     d_q1[2] = t94 + t93;
     d_q1[3] = t92 + t89;
-    d_q1[4] = t22*t95 + t85;
+    d_q1[4] = t22_half_rotvec_1*t95 + t85;
     d_q1[5] = t96 - t97;
     d_q1[6] = t93 - t94;
     d_q1[7] = t97 + t96;
-    d_q1[8] = t23*t98 + t85;
+    d_q1[8] = t23_half_rotvec_2*t98 + t85;
   }
   if (d_t != NULL) {
-    d_t[0] = 2.0f*t21;
-    d_t[1] = 2.0f*t22;
-    d_t[2] = 2.0f*t23;
+    d_t[0] = 2.0f*t21_half_rotvec_0;
+    d_t[1] = 2.0f*t22_half_rotvec_1;
+    d_t[2] = 2.0f*t23_half_rotvec_2;
   }
   out[0] = t34 - t39;
   out[1] = t40 + t41;
@@ -13538,35 +13538,35 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+32f))) {
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+32f))) {
     qsf__integrate_body_full(q, omega, dt, out, NULL, NULL, NULL);
     return;
   }
-  const int t5 = (t4 < 0.1f);
-  float t6, t7;
+  const int t5 = (t4_angle2 < 0.1f);
+  float t6_cos_angle, t7_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
   } else {
-    const float t9 = qsf__sqrt(t4);
+    const float t9_angle = qsf__sqrt(t4_angle2);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
   }
-  const float t12 = t3*t7;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t3*t7_sinc_angle;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t15*q[2] + t14*q[1];
   const float t17 = t14*q[0] - t15*q[3];
-  const float t18 = t12*q[2] + t6*q[1];
+  const float t18 = t12*q[2] + t6_cos_angle*q[1];
   const float t19 = t15*q[0] + t14*q[3];
-  const float t20 = t12*q[1] - t6*q[2];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t20 = t12*q[1] - t6_cos_angle*q[2];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t15*q[1] - t14*q[2];
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -13596,12 +13596,12 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+32f))) {
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+32f))) {
     qsf__integrate_body_full(q, omega, dt, out, d_q, d_omega, d_dt);
     return;
   }
-  const int t5 = (t4 < 0.1f);
+  const int t5 = (t4_angle2 < 0.1f);
   const float t23 = 2.0f*t1;
   const float t24 = t0*t23;
   const float t25 = 2.0f*t2;
@@ -13612,18 +13612,18 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
   const float t30 = (0.5f)*omega_1;
   const float t31 = (0.5f)*omega_2;
   const float t32 = t29*t23 + t30*t25 + t31*t27;
-  float t6, t7, t33, t34, t35, t36, t37, t38, t39, t40;
+  float t6_cos_angle, t7_sinc_angle, t33, t34, t35, t36, t37, t38, t39, t40;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
-    const float t41 = (t8*t8);
-    const float t42 = (1.0f/qsf__sqrt(1.0f - t4*t41));
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const float t41 = (t8_sinc_series*t8_sinc_series);
+    const float t42 = (1.0f/qsf__sqrt(1.0f - t4_angle2*t41));
     const float t43 = (0.5f)*t41*t42;
-    const float t44 = t4*t8*t42;
-    const float t45 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t46 = t4*(0.008333334f - t45) - t4*(t45 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t44 = t4_angle2*t8_sinc_series*t42;
+    const float t45 = t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2);
+    const float t46 = t4_angle2*(0.008333334f - t45) - t4_angle2*(t45 - t4_angle2*((5.5114638e-06f)*t4_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t47 = t24*t46;
     t33 = -t24*t43 - t47*t44;
     t34 = t47;
@@ -13637,15 +13637,15 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     t39 = -t32*t43 - t50*t44;
     t40 = t50;
   } else {
-    const float t9 = qsf__sqrt(t4);
+    const float t9_angle = qsf__sqrt(t4_angle2);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const float t51 = (0.5f)/qsf__sqrt(t4);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const float t51 = (0.5f)/qsf__sqrt(t4_angle2);
     const float t52 = t24*t51;
     t33 = -t52*t11;
-    const float t53 = (t10/t9) + ((-t11)/t9/t9);
+    const float t53 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t34 = t52*t53;
     const float t54 = t26*t51;
     t35 = -t54*t11;
@@ -13657,28 +13657,28 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     t39 = -t56*t11;
     t40 = t56*t53;
   }
-  const float t12 = t3*t7;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t3*t7_sinc_angle;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t15*q[2] + t14*q[1];
   const float t17 = t14*q[0] - t15*q[3];
-  const float t18 = t12*q[2] + t6*q[1];
+  const float t18 = t12*q[2] + t6_cos_angle*q[1];
   const float t19 = t15*q[0] + t14*q[3];
-  const float t20 = t12*q[1] - t6*q[2];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t20 = t12*q[1] - t6_cos_angle*q[2];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t15*q[1] - t14*q[2];
   if (d_q != NULL) {
     const float t57 = -t12;
     const float t58 = -t15;
-    const float t59 = -t6;
+    const float t59 = -t6_cos_angle;
     const float t60 = -t14;
-    d_q[0] = t6;
+    d_q[0] = t6_cos_angle;
     d_q[1] = -t14;
     d_q[2] = -t15;
     d_q[3] = t57;
     d_q[4] = t14;
-    d_q[5] = t6;
+    d_q[5] = t6_cos_angle;
     d_q[6] = t12;
     d_q[7] = t58;
     d_q[8] = t15;
@@ -13688,20 +13688,20 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     d_q[12] = t12;
     d_q[13] = t15;
     d_q[14] = t60;
-    d_q[15] = t6;
+    d_q[15] = t6_cos_angle;
   }
   if (d_omega != NULL) {
     const float t61 = t3*t34;
     const float t62 = t33*q[0] - t61*q[3];
-    const float t63 = t1*t34 + t0*t7;
+    const float t63 = t1*t34 + t0*t7_sinc_angle;
     const float t64 = t2*t34;
     const float t65 = t64*q[2] + t63*q[1];
     const float t66 = t3*t36;
     const float t67 = t35*q[0] - t66*q[3];
     const float t68 = t1*t36;
-    const float t69 = t2*t36 + t0*t7;
+    const float t69 = t2*t36 + t0*t7_sinc_angle;
     const float t70 = t69*q[2] + t68*q[1];
-    const float t71 = t3*t38 + t0*t7;
+    const float t71 = t3*t38 + t0*t7_sinc_angle;
     const float t72 = t37*q[0] - t71*q[3];
     const float t73 = t1*t38;
     const float t74 = t2*t38;
@@ -13738,10 +13738,10 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     d_omega[11] = t92 + t93;
   }
   if (d_dt != NULL) {
-    const float t94 = t3*t40 + t31*t7;
+    const float t94 = t3*t40 + t31*t7_sinc_angle;
     const float t95 = t39*q[0] - t94*q[3];
-    const float t96 = t1*t40 + t29*t7;
-    const float t97 = t2*t40 + t30*t7;
+    const float t96 = t1*t40 + t29*t7_sinc_angle;
+    const float t97 = t2*t40 + t30*t7_sinc_angle;
     const float t98 = t97*q[2] + t96*q[1];
     const float t99 = t96*q[0] - t97*q[3];
     const float t100 = t94*q[2] + t39*q[1];
@@ -13775,35 +13775,35 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
     const float t1 = t0*omega_0;
     const float t2 = t0*omega_1;
     const float t3 = t0*omega_2;
-    const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 0x1p+32f))) {
+    const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+    if (!((t4_angle2 <= 0x1p+32f))) {
       qsf__integrate_body_with_tangent_jacobians_full(q, omega, dt, out, NULL, NULL, NULL);
       return;
     }
-    const int t5 = (t4 < 0.1f);
-    float t6, t7;
+    const int t5 = (t4_angle2 < 0.1f);
+    float t6_cos_angle, t7_sinc_angle;
     /* small angle: series, exact at 0 */
     if (t5) {
-      const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-      t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-      t7 = t8;
+      const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+      t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+      t7_sinc_angle = t8_sinc_series;
     } else {
-      const float t9 = qsf__sqrt(t4);
+      const float t9_angle = qsf__sqrt(t4_angle2);
       float t11, t10;
-      qsf__sincos(t9, &t11, &t10);
-      t6 = t10;
-      t7 = (t11/t9);
+      qsf__sincos(t9_angle, &t11, &t10);
+      t6_cos_angle = t10;
+      t7_sinc_angle = (t11/t9_angle);
     }
-    const float t12 = t3*t7;
-    const float t13 = t6*q[0] - t12*q[3];
-    const float t14 = t1*t7;
-    const float t15 = t2*t7;
+    const float t12 = t3*t7_sinc_angle;
+    const float t13 = t6_cos_angle*q[0] - t12*q[3];
+    const float t14 = t1*t7_sinc_angle;
+    const float t15 = t2*t7_sinc_angle;
     const float t16 = t15*q[2] + t14*q[1];
     const float t17 = t14*q[0] - t15*q[3];
-    const float t18 = t12*q[2] + t6*q[1];
+    const float t18 = t12*q[2] + t6_cos_angle*q[1];
     const float t19 = t15*q[0] + t14*q[3];
-    const float t20 = t12*q[1] - t6*q[2];
-    const float t21 = t12*q[0] + t6*q[3];
+    const float t20 = t12*q[1] - t6_cos_angle*q[2];
+    const float t21 = t12*q[0] + t6_cos_angle*q[3];
     const float t22 = t15*q[1] - t14*q[2];
     out[0] = t13 - t16;
     out[1] = t17 + t18;
@@ -13819,28 +13819,28 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+32f))) {
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+32f))) {
     qsf__integrate_body_with_tangent_jacobians_full(q, omega, dt, out, d_q, d_omega, d_dt);
     return;
   }
-  const int t5 = (t4 < 0.1f);
+  const int t5 = (t4_angle2 < 0.1f);
   const float t23 = t1*dt;
   const float t24 = t2*dt;
   const float t25 = t3*dt;
   const float t26 = t1*omega_0 + t2*omega_1 + t3*omega_2;
-  float t6, t7, t27, t28, t29, t30, t31, t32, t33, t34;
+  float t6_cos_angle, t7_sinc_angle, t27, t28, t29, t30, t31, t32, t33, t34;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
-    const float t35 = (t8*t8);
-    const float t36 = (1.0f/qsf__sqrt(1.0f - t4*t35));
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const float t35 = (t8_sinc_series*t8_sinc_series);
+    const float t36 = (1.0f/qsf__sqrt(1.0f - t4_angle2*t35));
     const float t37 = (0.5f)*t35*t36;
-    const float t38 = t4*t8*t36;
-    const float t39 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t40 = t4*(0.008333334f - t39) - t4*(t39 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t38 = t4_angle2*t8_sinc_series*t36;
+    const float t39 = t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2);
+    const float t40 = t4_angle2*(0.008333334f - t39) - t4_angle2*(t39 - t4_angle2*((5.5114638e-06f)*t4_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t41 = t23*t40;
     t27 = -t23*t37 - t41*t38;
     t28 = t41;
@@ -13854,15 +13854,15 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
     t33 = -t26*t37 - t44*t38;
     t34 = t44;
   } else {
-    const float t9 = qsf__sqrt(t4);
+    const float t9_angle = qsf__sqrt(t4_angle2);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const float t45 = (0.5f)/qsf__sqrt(t4);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const float t45 = (0.5f)/qsf__sqrt(t4_angle2);
     const float t46 = t23*t45;
     t27 = -t46*t11;
-    const float t47 = (t10/t9) + ((-t11)/t9/t9);
+    const float t47 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t28 = t46*t47;
     const float t48 = t24*t45;
     t29 = -t48*t11;
@@ -13874,31 +13874,31 @@ void qsf_integrate_body_with_tangent_jacobians(const float q[4], const float ome
     t33 = -t50*t11;
     t34 = t50*t47;
   }
-  const float t12 = t3*t7;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t3*t7_sinc_angle;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t15*q[2] + t14*q[1];
   const float t17 = t14*q[0] - t15*q[3];
-  const float t18 = t12*q[2] + t6*q[1];
+  const float t18 = t12*q[2] + t6_cos_angle*q[1];
   const float t19 = t15*q[0] + t14*q[3];
-  const float t20 = t12*q[1] - t6*q[2];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t20 = t12*q[1] - t6_cos_angle*q[2];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t15*q[1] - t14*q[2];
   const float t56 = 2.0f*t15;
   const float t58 = 2.0f*t12;
-  const float t63 = 2.0f*t6;
+  const float t63 = 2.0f*t6_cos_angle;
   const float t65 = 2.0f*t14;
-  const float t66 = (0.5f)*t7;
+  const float t66 = (0.5f)*t7_sinc_angle;
   if (d_q != NULL) {
     const float t51 = (t12*t12);
-    const float t52 = (t6*t6);
+    const float t52 = (t6_cos_angle*t6_cos_angle);
     const float t53 = (t15*t15);
     const float t54 = (t14*t14);
     const float t55 = t53 - t54;
     const float t57 = t14*t56;
-    const float t59 = t6*t58;
-    const float t60 = t6*t56;
+    const float t59 = t6_cos_angle*t58;
+    const float t60 = t6_cos_angle*t56;
     const float t61 = t14*t58;
     const float t62 = t12*t56;
     const float t64 = t14*t63;
@@ -13965,35 +13965,35 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+32f))) {
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+32f))) {
     qsf__integrate_world_full(q, omega, dt, out, NULL, NULL, NULL);
     return;
   }
-  const int t5 = (t4 < 0.1f);
-  float t6, t7;
+  const int t5 = (t4_angle2 < 0.1f);
+  float t6_cos_angle, t7_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
   } else {
-    const float t9 = qsf__sqrt(t4);
+    const float t9_angle = qsf__sqrt(t4_angle2);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
   }
-  const float t12 = t3*t7;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t3*t7_sinc_angle;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t15*q[2] + t14*q[1];
-  const float t17 = t6*q[1] - t12*q[2];
+  const float t17 = t6_cos_angle*q[1] - t12*q[2];
   const float t18 = t15*q[3] + t14*q[0];
-  const float t19 = t12*q[1] + t6*q[2];
+  const float t19 = t12*q[1] + t6_cos_angle*q[2];
   const float t20 = t14*q[3] - t15*q[0];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t14*q[2] - t15*q[1];
   out[0] = t13 - t16;
   out[1] = t17 + t18;
@@ -14023,12 +14023,12 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+32f))) {
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+32f))) {
     qsf__integrate_world_full(q, omega, dt, out, d_q, d_omega, d_dt);
     return;
   }
-  const int t5 = (t4 < 0.1f);
+  const int t5 = (t4_angle2 < 0.1f);
   const float t23 = 2.0f*t1;
   const float t24 = t0*t23;
   const float t25 = 2.0f*t2;
@@ -14039,18 +14039,18 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
   const float t30 = (0.5f)*omega_1;
   const float t31 = (0.5f)*omega_2;
   const float t32 = t29*t23 + t30*t25 + t31*t27;
-  float t6, t7, t33, t34, t35, t36, t37, t38, t39, t40;
+  float t6_cos_angle, t7_sinc_angle, t33, t34, t35, t36, t37, t38, t39, t40;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
-    const float t41 = (t8*t8);
-    const float t42 = (1.0f/qsf__sqrt(1.0f - t4*t41));
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const float t41 = (t8_sinc_series*t8_sinc_series);
+    const float t42 = (1.0f/qsf__sqrt(1.0f - t4_angle2*t41));
     const float t43 = (0.5f)*t41*t42;
-    const float t44 = t4*t8*t42;
-    const float t45 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t46 = t4*(0.008333334f - t45) - t4*(t45 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t44 = t4_angle2*t8_sinc_series*t42;
+    const float t45 = t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2);
+    const float t46 = t4_angle2*(0.008333334f - t45) - t4_angle2*(t45 - t4_angle2*((5.5114638e-06f)*t4_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t47 = t24*t46;
     t33 = -t24*t43 - t47*t44;
     t34 = t47;
@@ -14064,15 +14064,15 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
     t39 = -t32*t43 - t50*t44;
     t40 = t50;
   } else {
-    const float t9 = qsf__sqrt(t4);
+    const float t9_angle = qsf__sqrt(t4_angle2);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const float t51 = (0.5f)/qsf__sqrt(t4);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const float t51 = (0.5f)/qsf__sqrt(t4_angle2);
     const float t52 = t24*t51;
     t33 = -t52*t11;
-    const float t53 = (t10/t9) + ((-t11)/t9/t9);
+    const float t53 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t34 = t52*t53;
     const float t54 = t26*t51;
     t35 = -t54*t11;
@@ -14084,51 +14084,51 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
     t39 = -t56*t11;
     t40 = t56*t53;
   }
-  const float t12 = t3*t7;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t3*t7_sinc_angle;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t15*q[2] + t14*q[1];
-  const float t17 = t6*q[1] - t12*q[2];
+  const float t17 = t6_cos_angle*q[1] - t12*q[2];
   const float t18 = t15*q[3] + t14*q[0];
-  const float t19 = t12*q[1] + t6*q[2];
+  const float t19 = t12*q[1] + t6_cos_angle*q[2];
   const float t20 = t14*q[3] - t15*q[0];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t14*q[2] - t15*q[1];
   if (d_q != NULL) {
     const float t57 = -t12;
     const float t58 = -t12;
     const float t59 = -t15;
     const float t60 = -t15;
-    d_q[0] = t6;
+    d_q[0] = t6_cos_angle;
     d_q[1] = -t14;
     d_q[2] = -t15;
     d_q[3] = t57;
     d_q[4] = t14;
-    d_q[5] = t6;
+    d_q[5] = t6_cos_angle;
     d_q[6] = t58;
     d_q[7] = t15;
     d_q[8] = -t59;
     d_q[9] = t12;
-    d_q[10] = t6;
+    d_q[10] = t6_cos_angle;
     d_q[11] = -t14;
     d_q[12] = t12;
     d_q[13] = t60;
     d_q[14] = t14;
-    d_q[15] = t6;
+    d_q[15] = t6_cos_angle;
   }
   if (d_omega != NULL) {
     const float t61 = t3*t34;
     const float t62 = t33*q[0] - t61*q[3];
-    const float t63 = t1*t34 + t0*t7;
+    const float t63 = t1*t34 + t0*t7_sinc_angle;
     const float t64 = t2*t34;
     const float t65 = t64*q[2] + t63*q[1];
     const float t66 = t3*t36;
     const float t67 = t35*q[0] - t66*q[3];
     const float t68 = t1*t36;
-    const float t69 = t2*t36 + t0*t7;
+    const float t69 = t2*t36 + t0*t7_sinc_angle;
     const float t70 = t69*q[2] + t68*q[1];
-    const float t71 = t3*t38 + t0*t7;
+    const float t71 = t3*t38 + t0*t7_sinc_angle;
     const float t72 = t37*q[0] - t71*q[3];
     const float t73 = t1*t38;
     const float t74 = t2*t38;
@@ -14165,10 +14165,10 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
     d_omega[11] = t92 + t93;
   }
   if (d_dt != NULL) {
-    const float t94 = t3*t40 + t31*t7;
+    const float t94 = t3*t40 + t31*t7_sinc_angle;
     const float t95 = t39*q[0] - t94*q[3];
-    const float t96 = t1*t40 + t29*t7;
-    const float t97 = t2*t40 + t30*t7;
+    const float t96 = t1*t40 + t29*t7_sinc_angle;
+    const float t97 = t2*t40 + t30*t7_sinc_angle;
     const float t98 = t97*q[2] + t96*q[1];
     const float t99 = t39*q[1] - t94*q[2];
     const float t100 = t97*q[3] + t96*q[0];
@@ -14206,35 +14206,35 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     const float t1 = t0*omega_0;
     const float t2 = t0*omega_1;
     const float t3 = t0*omega_2;
-    const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    if (!((t4 <= 0x1p+32f))) {
+    const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+    if (!((t4_angle2 <= 0x1p+32f))) {
       qsf__integrate_world_with_tangent_jacobians_full(q, omega, dt, out, NULL, NULL, NULL);
       return;
     }
-    const int t5 = (t4 < 0.1f);
-    float t6, t7;
+    const int t5 = (t4_angle2 < 0.1f);
+    float t6_cos_angle, t7_sinc_angle;
     /* small angle: series, exact at 0 */
     if (t5) {
-      const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-      t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-      t7 = t8;
+      const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+      t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+      t7_sinc_angle = t8_sinc_series;
     } else {
-      const float t9 = qsf__sqrt(t4);
+      const float t9_angle = qsf__sqrt(t4_angle2);
       float t11, t10;
-      qsf__sincos(t9, &t11, &t10);
-      t6 = t10;
-      t7 = (t11/t9);
+      qsf__sincos(t9_angle, &t11, &t10);
+      t6_cos_angle = t10;
+      t7_sinc_angle = (t11/t9_angle);
     }
-    const float t12 = t3*t7;
-    const float t13 = t6*q[0] - t12*q[3];
-    const float t14 = t1*t7;
-    const float t15 = t2*t7;
+    const float t12 = t3*t7_sinc_angle;
+    const float t13 = t6_cos_angle*q[0] - t12*q[3];
+    const float t14 = t1*t7_sinc_angle;
+    const float t15 = t2*t7_sinc_angle;
     const float t16 = t15*q[2] + t14*q[1];
-    const float t17 = t6*q[1] - t12*q[2];
+    const float t17 = t6_cos_angle*q[1] - t12*q[2];
     const float t18 = t15*q[3] + t14*q[0];
-    const float t19 = t12*q[1] + t6*q[2];
+    const float t19 = t12*q[1] + t6_cos_angle*q[2];
     const float t20 = t14*q[3] - t15*q[0];
-    const float t21 = t12*q[0] + t6*q[3];
+    const float t21 = t12*q[0] + t6_cos_angle*q[3];
     const float t22 = t14*q[2] - t15*q[1];
     out[0] = t13 - t16;
     out[1] = t17 + t18;
@@ -14250,12 +14250,12 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
   const float t1 = t0*omega_0;
   const float t2 = t0*omega_1;
   const float t3 = t0*omega_2;
-  const float t4 = (t1*t1) + (t2*t2) + (t3*t3);
-  if (!((t4 <= 0x1p+32f))) {
+  const float t4_angle2 = (t1*t1) + (t2*t2) + (t3*t3);
+  if (!((t4_angle2 <= 0x1p+32f))) {
     qsf__integrate_world_with_tangent_jacobians_full(q, omega, dt, out, d_q, d_omega, d_dt);
     return;
   }
-  const int t5 = (t4 < 0.1f);
+  const int t5 = (t4_angle2 < 0.1f);
   const float t23 = 2.0f*q_0;
   const float t24 = t23*q_2;
   const float t25 = 2.0f*q_1;
@@ -14283,18 +14283,18 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
   const float t47 = t24 + t26;
   const float t48 = t34 + t35 - t32 - t33;
   const float t49 = t1*omega_0 + t2*omega_1 + t3*omega_2;
-  float t6, t7, t50, t51, t52, t53, t54, t55, t56, t57;
+  float t6_cos_angle, t7_sinc_angle, t50, t51, t52, t53, t54, t55, t56, t57;
   /* small angle: series, exact at 0 */
   if (t5) {
-    const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
-    t6 = qsf__sqrt(1.0f - t4*(t8*t8));
-    t7 = t8;
-    const float t58 = (t8*t8);
-    const float t59 = (1.0f/qsf__sqrt(1.0f - t4*t58));
+    const float t8_sinc_series = 1.0f - t4_angle2*(0.16666667f - t4_angle2*(0.008333334f - t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2)));
+    t6_cos_angle = qsf__sqrt(1.0f - t4_angle2*(t8_sinc_series*t8_sinc_series));
+    t7_sinc_angle = t8_sinc_series;
+    const float t58 = (t8_sinc_series*t8_sinc_series);
+    const float t59 = (1.0f/qsf__sqrt(1.0f - t4_angle2*t58));
     const float t60 = (0.5f)*t58*t59;
-    const float t61 = t4*t8*t59;
-    const float t62 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t63 = t4*(0.008333334f - t62) - t4*(t62 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t61 = t4_angle2*t8_sinc_series*t59;
+    const float t62 = t4_angle2*(0.0001984127f - 2.7557319e-06f*t4_angle2);
+    const float t63 = t4_angle2*(0.008333334f - t62) - t4_angle2*(t62 - t4_angle2*((5.5114638e-06f)*t4_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t64 = t28*t63;
     t50 = -t28*t60 - t64*t61;
     t51 = t64;
@@ -14308,15 +14308,15 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     t56 = -t49*t60 - t67*t61;
     t57 = t67;
   } else {
-    const float t9 = qsf__sqrt(t4);
+    const float t9_angle = qsf__sqrt(t4_angle2);
     float t11, t10;
-    qsf__sincos(t9, &t11, &t10);
-    t6 = t10;
-    t7 = (t11/t9);
-    const float t68 = (0.5f)/qsf__sqrt(t4);
+    qsf__sincos(t9_angle, &t11, &t10);
+    t6_cos_angle = t10;
+    t7_sinc_angle = (t11/t9_angle);
+    const float t68 = (0.5f)/qsf__sqrt(t4_angle2);
     const float t69 = t28*t68;
     t50 = -t69*t11;
-    const float t70 = (t10/t9) + ((-t11)/t9/t9);
+    const float t70 = (t10/t9_angle) + ((-t11)/t9_angle/t9_angle);
     t51 = t69*t70;
     const float t71 = t38*t68;
     t52 = -t71*t11;
@@ -14328,19 +14328,19 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     t56 = -t73*t11;
     t57 = t73*t70;
   }
-  const float t12 = t3*t7;
-  const float t13 = t6*q[0] - t12*q[3];
-  const float t14 = t1*t7;
-  const float t15 = t2*t7;
+  const float t12 = t3*t7_sinc_angle;
+  const float t13 = t6_cos_angle*q[0] - t12*q[3];
+  const float t14 = t1*t7_sinc_angle;
+  const float t15 = t2*t7_sinc_angle;
   const float t16 = t15*q[2] + t14*q[1];
-  const float t17 = t6*q[1] - t12*q[2];
+  const float t17 = t6_cos_angle*q[1] - t12*q[2];
   const float t18 = t15*q[3] + t14*q[0];
-  const float t19 = t12*q[1] + t6*q[2];
+  const float t19 = t12*q[1] + t6_cos_angle*q[2];
   const float t20 = t14*q[3] - t15*q[0];
-  const float t21 = t12*q[0] + t6*q[3];
+  const float t21 = t12*q[0] + t6_cos_angle*q[3];
   const float t22 = t14*q[2] - t15*q[1];
-  const float t75 = (0.5f)*t7;
-  const float t85 = 2.0f*t6;
+  const float t75 = (0.5f)*t7_sinc_angle;
+  const float t85 = 2.0f*t6_cos_angle;
   if (d_q != NULL) {
     d_q[0] = 1.0f;
     d_q[1] = 0.0f;
@@ -14360,9 +14360,9 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     const float t79 = t3*t51;
     const float t80 = 2.0f*t79;
     const float t81 = t2*t51;
-    const float t82 = t15*t78 + t6*t80 - 2.0f*t81*t14 - t12*t74;
+    const float t82 = t15*t78 + t6_cos_angle*t80 - 2.0f*t81*t14 - t12*t74;
     const float t83 = 2.0f*t81;
-    const float t84 = t6*t83 + t14*t80 - t15*t74 - t12*t78;
+    const float t84 = t6_cos_angle*t83 + t14*t80 - t15*t74 - t12*t78;
     const float t86 = t12*t83 + t77*t85 - t15*t80 - t14*t74;
     const float t87 = 2.0f*t52;
     const float t88 = t1*t53;
@@ -14370,9 +14370,9 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     const float t90 = t3*t53;
     const float t91 = 2.0f*t90;
     const float t92 = t2*t53 + t76;
-    const float t93 = t15*t89 + t6*t91 - 2.0f*t92*t14 - t12*t87;
+    const float t93 = t15*t89 + t6_cos_angle*t91 - 2.0f*t92*t14 - t12*t87;
     const float t94 = 2.0f*t92;
-    const float t95 = t6*t94 + t14*t91 - t15*t87 - t12*t89;
+    const float t95 = t6_cos_angle*t94 + t14*t91 - t15*t87 - t12*t89;
     const float t96 = t12*t94 + t88*t85 - t15*t91 - t14*t87;
     const float t97 = 2.0f*t54;
     const float t98 = t1*t55;
@@ -14380,9 +14380,9 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     const float t100 = t3*t55 + t76;
     const float t101 = 2.0f*t100;
     const float t102 = t2*t55;
-    const float t103 = t15*t99 + t6*t101 - 2.0f*t102*t14 - t12*t97;
+    const float t103 = t15*t99 + t6_cos_angle*t101 - 2.0f*t102*t14 - t12*t97;
     const float t104 = 2.0f*t102;
-    const float t105 = t6*t104 + t14*t101 - t15*t97 - t12*t99;
+    const float t105 = t6_cos_angle*t104 + t14*t101 - t15*t97 - t12*t99;
     const float t106 = t12*t104 + t98*t85 - t15*t101 - t14*t97;
     d_omega[0] = t27*t82 + t31*t84 + t37*t86;
     d_omega[1] = t27*t93 + t31*t95 + t37*t96;
@@ -14401,9 +14401,9 @@ void qsf_integrate_world_with_tangent_jacobians(const float q[4], const float om
     const float t110 = t3*t57 + t75*omega[2];
     const float t111 = 2.0f*t110;
     const float t112 = t2*t57 + t75*omega[1];
-    const float t113 = t15*t109 + t6*t111 - 2.0f*t112*t14 - t12*t107;
+    const float t113 = t15*t109 + t6_cos_angle*t111 - 2.0f*t112*t14 - t12*t107;
     const float t114 = 2.0f*t112;
-    const float t115 = t6*t114 + t14*t111 - t15*t107 - t12*t109;
+    const float t115 = t6_cos_angle*t114 + t14*t111 - t15*t107 - t12*t109;
     const float t116 = t12*t114 + t108*t85 - t15*t111 - t14*t107;
     d_dt[0] = t27*t113 + t31*t115 + t37*t116;
     d_dt[1] = t40*t116 + t44*t113 + t45*t115;
@@ -16024,17 +16024,17 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
     float t42;
     if (t41) {
       const float t43 = (((t38 == 0.0f)) ? (1.0f) : (t38));
-      const float t44 = atanf((t35/t43));
+      const float t44_atan_y_over_x = atanf((t35/t43));
       /* x < 0: the angle beyond pi/2 */
       if ((t38 >= 0.0f)) {
-        t42 = t44;
+        t42 = t44_atan_y_over_x;
       } else {
-        const float t45 = t44 - 8.742278e-08f;
-        t42 = t45 + 3.1415927f;
+        const float t45_beyond_lo = t44_atan_y_over_x - 8.742278e-08f;
+        t42 = t45_beyond_lo + 3.1415927f;
       }
     } else {
-      const float t46 = -atanf((t38/t35)) - 4.371139e-08f;
-      t42 = t46 + 1.5707964f;
+      const float t46_steep_lo = -atanf((t38/t35)) - 4.371139e-08f;
+      t42 = t46_steep_lo + 1.5707964f;
     }
     t40 = 2.0f*t42;
   } else {
@@ -16042,17 +16042,17 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
     float t48;
     if (t47) {
       const float t49 = (((t35 == 0.0f)) ? (1.0f) : (t35));
-      const float t50 = atanf((t38/t49));
+      const float t50_atan_y_over_x = atanf((t38/t49));
       /* x < 0: the angle beyond pi/2 */
       if ((t35 >= 0.0f)) {
-        t48 = t50;
+        t48 = t50_atan_y_over_x;
       } else {
-        const float t51 = t50 - 8.742278e-08f;
-        t48 = t51 + 3.1415927f;
+        const float t51_beyond_lo = t50_atan_y_over_x - 8.742278e-08f;
+        t48 = t51_beyond_lo + 3.1415927f;
       }
     } else {
-      const float t52 = -atanf((t35/t38)) - 4.371139e-08f;
-      t48 = t52 + 1.5707964f;
+      const float t52_steep_lo = -atanf((t35/t38)) - 4.371139e-08f;
+      t48 = t52_steep_lo + 1.5707964f;
     }
     t40 = 2.0f*t48;
   }
@@ -16515,13 +16515,13 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
     float t42;
     if (t41) {
       const float t43 = (((t38 == 0.0f)) ? (1.0f) : (t38));
-      const float t44 = atanf((t35/t43));
+      const float t44_atan_y_over_x = atanf((t35/t43));
       /* x < 0: the angle beyond pi/2 */
       if ((t38 >= 0.0f)) {
-        t42 = t44;
+        t42 = t44_atan_y_over_x;
       } else {
-        const float t45 = t44 - 8.742278e-08f;
-        t42 = t45 + 3.1415927f;
+        const float t45_beyond_lo = t44_atan_y_over_x - 8.742278e-08f;
+        t42 = t45_beyond_lo + 3.1415927f;
       }
       const float t300 = 1.0f + (t290/t43/t43);
       const float t301 = (t35/t300/t43/t43);
@@ -16550,8 +16550,8 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
       const float t317 = (t183/t300/t43) - t316*t301;
       t299 = 2.0f*t317;
     } else {
-      const float t46 = -atanf((t38/t35)) - 4.371139e-08f;
-      t42 = t46 + 1.5707964f;
+      const float t46_steep_lo = -atanf((t38/t35)) - 4.371139e-08f;
+      t42 = t46_steep_lo + 1.5707964f;
       const float t318 = 1.0f + (t291/t35/t35);
       const float t319 = (1.0f/t318/t35);
       const float t320 = (t38/t318/t35/t35);
@@ -16578,13 +16578,13 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
     float t48;
     if (t47) {
       const float t49 = (((t35 == 0.0f)) ? (1.0f) : (t35));
-      const float t50 = atanf((t38/t49));
+      const float t50_atan_y_over_x = atanf((t38/t49));
       /* x < 0: the angle beyond pi/2 */
       if ((t35 >= 0.0f)) {
-        t48 = t50;
+        t48 = t50_atan_y_over_x;
       } else {
-        const float t51 = t50 - 8.742278e-08f;
-        t48 = t51 + 3.1415927f;
+        const float t51_beyond_lo = t50_atan_y_over_x - 8.742278e-08f;
+        t48 = t51_beyond_lo + 3.1415927f;
       }
       const float t329 = 1.0f + (t291/t49/t49);
       const float t330 = (t38/t329/t49/t49);
@@ -16613,8 +16613,8 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
       const float t346 = (t240/t329/t49) - t345*t330;
       t299 = 2.0f*t346;
     } else {
-      const float t52 = -atanf((t35/t38)) - 4.371139e-08f;
-      t48 = t52 + 1.5707964f;
+      const float t52_steep_lo = -atanf((t35/t38)) - 4.371139e-08f;
+      t48 = t52_steep_lo + 1.5707964f;
       const float t347 = 1.0f + (t290/t38/t38);
       const float t348 = (1.0f/t347/t38);
       const float t349 = (t35/t347/t38/t38);
@@ -17904,16 +17904,16 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
     float t19;
     if (t17) {
       const float t20 = (((q_0 == 0.0f)) ? (1.0f) : (t18));
-      const float t21 = atanf((t16/t20));
+      const float t21_atan_y_over_x = atanf((t16/t20));
       if (((t0) ? ((q[0] <= 0.0f)) : ((q[0] >= 0.0f)))) {
-        t19 = t21;
+        t19 = t21_atan_y_over_x;
       } else {
-        const float t22 = t21 - 8.742278e-08f;
-        t19 = t22 + 3.1415927f;
+        const float t22_beyond_lo = t21_atan_y_over_x - 8.742278e-08f;
+        t19 = t22_beyond_lo + 3.1415927f;
       }
     } else {
-      const float t23 = -atanf((t18/t16)) - 4.371139e-08f;
-      t19 = t23 + 1.5707964f;
+      const float t23_steep_lo = -atanf((t18/t16)) - 4.371139e-08f;
+      t19 = t23_steep_lo + 1.5707964f;
     }
     t14 = 2.0f*t19;
   }
@@ -18014,12 +18014,12 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
     float t19;
     if (t17) {
       const float t20 = (((q_0 == 0.0f)) ? (1.0f) : (t18));
-      const float t21 = atanf((t16/t20));
+      const float t21_atan_y_over_x = atanf((t16/t20));
       if (((t0) ? ((q[0] <= 0.0f)) : ((q[0] >= 0.0f)))) {
-        t19 = t21;
+        t19 = t21_atan_y_over_x;
       } else {
-        const float t22 = t21 - 8.742278e-08f;
-        t19 = t22 + 3.1415927f;
+        const float t22_beyond_lo = t21_atan_y_over_x - 8.742278e-08f;
+        t19 = t22_beyond_lo + 3.1415927f;
       }
       const float t60 = 1.0f + (t43/t20/t20);
       const float t61 = (((q[0] == 0.0f)) ? (0.0f) : (t1));
@@ -18033,8 +18033,8 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
       const float t66 = t59*t63;
       t42 = 2.0f*t66;
     } else {
-      const float t23 = -atanf((t18/t16)) - 4.371139e-08f;
-      t19 = t23 + 1.5707964f;
+      const float t23_steep_lo = -atanf((t18/t16)) - 4.371139e-08f;
+      t19 = t23_steep_lo + 1.5707964f;
       const float t67 = 1.0f + ((q[0]*q[0])/t16/t16);
       const float t68 = (q[0]/t67/t16/t16);
       const float t69 = (1.0f/t67/t16) - t53*t68;
@@ -18105,29 +18105,29 @@ void qsf_from_rotvec(const float r[3], float out[4])
   const float t0 = (0.5f)*r_0;
   const float t1 = (0.5f)*r_1;
   const float t2 = (0.5f)*r_2;
-  const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+32f))) {
+  const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+32f))) {
     qsf__from_rotvec_full(r, out, NULL);
     return;
   }
-  const int t4 = (t3 < 0.1f);
-  float t5, t6;
+  const int t4 = (t3_angle2 < 0.1f);
+  float t5_cos_angle, t6_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-    t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-    t6 = t7;
+    const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+    t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
   } else {
-    const float t8 = qsf__sqrt(t3);
+    const float t8_angle = qsf__sqrt(t3_angle2);
     float t10, t9;
-    qsf__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
+    qsf__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
   }
-  const float t11 = t0*t6;
-  const float t12 = t1*t6;
-  const float t13 = t2*t6;
-  out[0] = t5;
+  const float t11 = t0*t6_sinc_angle;
+  const float t12 = t1*t6_sinc_angle;
+  const float t13 = t2*t6_sinc_angle;
+  out[0] = t5_cos_angle;
   out[1] = t11;
   out[2] = t12;
   out[3] = t13;
@@ -18150,24 +18150,24 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
   const float t0 = (0.5f)*r_0;
   const float t1 = (0.5f)*r_1;
   const float t2 = (0.5f)*r_2;
-  const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+32f))) {
+  const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+32f))) {
     qsf__from_rotvec_full(r, out, d_r);
     return;
   }
-  const int t4 = (t3 < 0.1f);
-  float t5, t6, t14, t15, t16, t17, t18, t19;
+  const int t4 = (t3_angle2 < 0.1f);
+  float t5_cos_angle, t6_sinc_angle, t14, t15, t16, t17, t18, t19;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-    t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-    t6 = t7;
-    const float t20 = (t7*t7);
-    const float t21 = (1.0f/qsf__sqrt(1.0f - t3*t20));
+    const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+    t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const float t20 = (t7_sinc_series*t7_sinc_series);
+    const float t21 = (1.0f/qsf__sqrt(1.0f - t3_angle2*t20));
     const float t22 = (0.5f)*t20*t21;
-    const float t23 = t3*t7*t21;
-    const float t24 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t25 = t3*(0.008333334f - t24) - t3*(t24 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t23 = t3_angle2*t7_sinc_series*t21;
+    const float t24 = t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2);
+    const float t25 = t3_angle2*(0.008333334f - t24) - t3_angle2*(t24 - t3_angle2*((5.5114638e-06f)*t3_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t26 = t0*t25;
     t14 = -t0*t22 - t26*t23;
     const float t27 = t1*t25;
@@ -18178,27 +18178,27 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
     t18 = t27;
     t19 = t28;
   } else {
-    const float t8 = qsf__sqrt(t3);
+    const float t8_angle = qsf__sqrt(t3_angle2);
     float t10, t9;
-    qsf__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const float t29 = (0.5f)/qsf__sqrt(t3);
+    qsf__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const float t29 = (0.5f)/qsf__sqrt(t3_angle2);
     const float t30 = t0*t29;
     t14 = -t30*t10;
     const float t31 = t1*t29;
     t15 = -t31*t10;
     const float t32 = t2*t29;
     t16 = -t32*t10;
-    const float t33 = (t9/t8) + ((-t10)/t8/t8);
+    const float t33 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t17 = t30*t33;
     t18 = t31*t33;
     t19 = t32*t33;
   }
-  const float t11 = t0*t6;
-  const float t12 = t1*t6;
-  const float t13 = t2*t6;
-  const float t34 = (0.5f)*t6;
+  const float t11 = t0*t6_sinc_angle;
+  const float t12 = t1*t6_sinc_angle;
+  const float t13 = t2*t6_sinc_angle;
+  const float t34 = (0.5f)*t6_sinc_angle;
   const float t35 = t0*t17 + t34;
   const float t36 = t0*t18;
   const float t37 = t0*t19;
@@ -18220,7 +18220,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
   d_r[9] = t41;
   d_r[10] = t42;
   d_r[11] = t43;
-  out[0] = t5;
+  out[0] = t5_cos_angle;
   out[1] = t11;
   out[2] = t12;
   out[3] = t13;
@@ -18242,25 +18242,25 @@ void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], floa
     }
     const float t3 = (0.25f)*t0 + (0.25f)*t1 + (0.25f)*t2;
     const int t4 = (t3 < 0x1p-16f);
-    float t5, t6;
+    float t5_cos_phi, t6_sinc_phi;
     /* small angle: series, exact at 0 */
     if (t4) {
-      t5 = 1.0f - 0.5f*t3;
-      t6 = 1.0f - 0.16666667f*t3;
+      t5_cos_phi = 1.0f - 0.5f*t3;
+      t6_sinc_phi = 1.0f - 0.16666667f*t3;
     } else {
-      const float t7 = qsf__sqrt(t3);
+      const float t7_phi = qsf__sqrt(t3);
       float t9, t8;
-      qsf__sincos(t7, &t9, &t8);
-      t5 = t8;
-      t6 = (t9/t7);
+      qsf__sincos(t7_phi, &t9, &t8);
+      t5_cos_phi = t8;
+      t6_sinc_phi = (t9/t7_phi);
     }
     const float t10 = (0.5f)*r[0];
-    const float t11 = t10*t6;
+    const float t11 = t10*t6_sinc_phi;
     const float t12 = (0.5f)*r[1];
-    const float t13 = t12*t6;
+    const float t13 = t12*t6_sinc_phi;
     const float t14 = (0.5f)*r[2];
-    const float t15 = t14*t6;
-    out[0] = t5;
+    const float t15 = t14*t6_sinc_phi;
+    out[0] = t5_cos_phi;
     out[1] = t11;
     out[2] = t13;
     out[3] = t15;
@@ -18276,29 +18276,29 @@ void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], floa
   const float t3 = (0.25f)*t0 + (0.25f)*t1 + (0.25f)*t2;
   const int t4 = (t3 < 0x1p-16f);
   const float t16 = ((t4) ? (1.0f) : (t3));
-  float t5, t6;
+  float t5_cos_phi, t6_sinc_phi;
   /* small angle: series, exact at 0 */
   if (t4) {
-    t5 = 1.0f - 0.5f*t3;
-    t6 = 1.0f - 0.16666667f*t3;
+    t5_cos_phi = 1.0f - 0.5f*t3;
+    t6_sinc_phi = 1.0f - 0.16666667f*t3;
   } else {
-    const float t7 = qsf__sqrt(t16);
+    const float t7_phi = qsf__sqrt(t16);
     float t9, t8;
-    qsf__sincos(t7, &t9, &t8);
-    t5 = t8;
-    t6 = (t9/t7);
+    qsf__sincos(t7_phi, &t9, &t8);
+    t5_cos_phi = t8;
+    t6_sinc_phi = (t9/t7_phi);
   }
   const float t10 = (0.5f)*r[0];
-  const float t11 = t10*t6;
+  const float t11 = t10*t6_sinc_phi;
   const float t12 = (0.5f)*r[1];
-  const float t13 = t12*t6;
+  const float t13 = t12*t6_sinc_phi;
   const float t14 = (0.5f)*r[2];
-  const float t15 = t14*t6;
-  const float t17 = t6*t5;
+  const float t15 = t14*t6_sinc_phi;
+  const float t17 = t6_sinc_phi*t5_cos_phi;
   const float t18 = ((t4) ? (0.6666667f) : (((1.0f - t17)/t16)));
   const float t19 = t10*t18;
   const float t20 = t12*t19;
-  const float t21 = (t6*t6);
+  const float t21 = (t6_sinc_phi*t6_sinc_phi);
   const float t22 = -t21*t14;
   const float t23 = t19*t14;
   const float t24 = -t12*t21;
@@ -18315,7 +18315,7 @@ void qsf_from_rotvec_with_tangent_jacobians(const float r[3], float out[4], floa
   d_r[6] = t23 - t24;
   d_r[7] = t27 + t26;
   d_r[8] = t28*t14 + t17;
-  out[0] = t5;
+  out[0] = t5_cos_phi;
   out[1] = t11;
   out[2] = t13;
   out[3] = t15;
@@ -18378,17 +18378,17 @@ void qsf_to_rotvec(const float q[4], float out[3])
         float t28;
         if (t27) {
           const float t29 = (((t1 == 0.0f)) ? (1.0f) : (t1));
-          const float t30 = atanf((t26/t29));
+          const float t30_atan_y_over_x = atanf((t26/t29));
           /* x < 0: the angle beyond pi/2 */
           if (t17) {
-            t28 = t30;
+            t28 = t30_atan_y_over_x;
           } else {
-            const float t31 = t30 - 8.742278e-08f;
-            t28 = t31 + 3.1415927f;
+            const float t31_beyond_lo = t30_atan_y_over_x - 8.742278e-08f;
+            t28 = t31_beyond_lo + 3.1415927f;
           }
         } else {
-          const float t32 = -atanf((t1/t26)) - 4.371139e-08f;
-          t28 = t32 + 1.5707964f;
+          const float t32_steep_lo = -atanf((t1/t26)) - 4.371139e-08f;
+          t28 = t32_steep_lo + 1.5707964f;
         }
         const float t33 = (t28/t26);
         t6 = t33*t22;
@@ -18520,7 +18520,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
         float t28, t75, t76, t77, t78;
         if (t27) {
           const float t29 = (((t1 == 0.0f)) ? (1.0f) : (t1));
-          const float t30 = atanf((t26/t29));
+          const float t30_atan_y_over_x = atanf((t26/t29));
           const float t79 = 1.0f + (t63/t29/t29);
           const float t80 = (((t1 == 0.0f)) ? (0.0f) : (t0));
           const float t81 = ((-t26*t80)/t79/t29/t29);
@@ -18534,25 +18534,25 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
           const float t88 = (t87/t26);
           /* x < 0: the angle beyond pi/2 */
           if (t17) {
-            t28 = t30;
-            t76 = t84 - t30*t68;
-            t77 = t86 - t30*t71;
-            t78 = t88 - t30*t74;
+            t28 = t30_atan_y_over_x;
+            t76 = t84 - t30_atan_y_over_x*t68;
+            t77 = t86 - t30_atan_y_over_x*t71;
+            t78 = t88 - t30_atan_y_over_x*t74;
           } else {
-            const float t31 = t30 - 8.742278e-08f;
-            t28 = t31 + 3.1415927f;
-            const float t89 = t31 + 3.1415927f;
+            const float t31_beyond_lo = t30_atan_y_over_x - 8.742278e-08f;
+            t28 = t31_beyond_lo + 3.1415927f;
+            const float t89 = t31_beyond_lo + 3.1415927f;
             t76 = t84 - t68*t89;
             t77 = t86 - t89*t71;
             t78 = t88 - t89*t74;
           }
         } else {
-          const float t32 = -atanf((t1/t26)) - 4.371139e-08f;
-          t28 = t32 + 1.5707964f;
+          const float t32_steep_lo = -atanf((t1/t26)) - 4.371139e-08f;
+          t28 = t32_steep_lo + 1.5707964f;
           const float t90 = (t0/((((t0*t0)*(q[0]*q[0]))/t26/t26) + 1.0f));
           const float t91 = ((-t90)/t26);
           t75 = (t91/t26);
-          const float t92 = t32 + 1.5707964f;
+          const float t92 = t32_steep_lo + 1.5707964f;
           const float t93 = ((t90*q[0])/t26/t26);
           const float t94 = t67*t93;
           t76 = (t94/t26) - t68*t92;
@@ -18621,79 +18621,79 @@ void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float 
   const float q_2 = q[2];
   const float q_3 = q[3];
   if (d_q == NULL) {
-    const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
+    const float t0_sign = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
     const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     if (!((t1 + (q_0*q_0) <= 0x1p+32f))) {
       qsf__to_rotvec_with_tangent_jacobians_full(q, out, NULL);
       return;
     }
     const int t2 = (t1 < 0x1p-16f);
-    const float t3 = t0*q_0;
+    const float t3_w_nonneg = t0_sign*q_0;
     float t4;
     /* small angle: series, exact at 0 */
     if (t2) {
       const float t5 = 1.0f - 0.33333334f*t1;
-      t4 = (t5/t3);
+      t4 = (t5/t3_w_nonneg);
     } else {
-      const float t6 = qsf__sqrt(t1);
-      const float t7 = atan2f(t6, t3);
-      t4 = (t7/t6);
+      const float t6_v_norm = qsf__sqrt(t1);
+      const float t7_half_angle = atan2f(t6_v_norm, t3_w_nonneg);
+      t4 = (t7_half_angle/t6_v_norm);
     }
-    const float t8 = t0*t4;
-    const float t9 = t8*q[1];
-    const float t10 = t8*q[2];
-    const float t11 = t8*q[3];
-    out[0] = 2.0f*t9;
-    out[1] = 2.0f*t10;
-    out[2] = 2.0f*t11;
+    const float t8 = t0_sign*t4;
+    const float t9_half_rotvec_0 = t8*q[1];
+    const float t10_half_rotvec_1 = t8*q[2];
+    const float t11_half_rotvec_2 = t8*q[3];
+    out[0] = 2.0f*t9_half_rotvec_0;
+    out[1] = 2.0f*t10_half_rotvec_1;
+    out[2] = 2.0f*t11_half_rotvec_2;
     return;
   }
-  const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
+  const float t0_sign = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
   const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
   if (!((t1 + (q_0*q_0) <= 0x1p+32f))) {
     qsf__to_rotvec_with_tangent_jacobians_full(q, out, d_q);
     return;
   }
   const int t2 = (t1 < 0x1p-16f);
-  const float t3 = t0*q_0;
+  const float t3_w_nonneg = t0_sign*q_0;
   float t4, t12, t13;
   /* small angle: series, exact at 0 */
   if (t2) {
     const float t5 = 1.0f - 0.33333334f*t1;
-    t4 = (t5/t3);
+    t4 = (t5/t3_w_nonneg);
     t12 = t5;
     t13 = 0.33333334f;
   } else {
-    const float t6 = qsf__sqrt(t1);
-    const float t7 = atan2f(t6, t3);
-    const float t14 = (t7/t6);
+    const float t6_v_norm = qsf__sqrt(t1);
+    const float t7_half_angle = atan2f(t6_v_norm, t3_w_nonneg);
+    const float t14 = (t7_half_angle/t6_v_norm);
     t4 = t14;
-    const float t15 = t3*t14;
+    const float t15 = t3_w_nonneg*t14;
     t12 = t15;
-    t13 = ((1.0f - t15)/t7/t7);
+    t13 = ((1.0f - t15)/t7_half_angle/t7_half_angle);
   }
-  const float t8 = t0*t4;
-  const float t9 = t8*q[1];
-  const float t10 = t8*q[2];
-  const float t11 = t8*q[3];
-  const float t16 = t13*t9;
-  const float t17 = t10*t16;
-  const float t18 = t11*t16;
-  const float t19 = t13*t10;
-  const float t20 = t11*t19;
-  const float t21 = t13*t11;
-  d_q[0] = t12 + t9*t16;
-  d_q[1] = t17 - t11;
-  d_q[2] = t10 + t18;
-  d_q[3] = t11 + t17;
-  d_q[4] = t12 + t10*t19;
-  d_q[5] = t20 - t9;
-  d_q[6] = t18 - t10;
-  d_q[7] = t9 + t20;
-  d_q[8] = t12 + t11*t21;
-  out[0] = 2.0f*t9;
-  out[1] = 2.0f*t10;
-  out[2] = 2.0f*t11;
+  const float t8 = t0_sign*t4;
+  const float t9_half_rotvec_0 = t8*q[1];
+  const float t10_half_rotvec_1 = t8*q[2];
+  const float t11_half_rotvec_2 = t8*q[3];
+  const float t16 = t13*t9_half_rotvec_0;
+  const float t17 = t10_half_rotvec_1*t16;
+  const float t18 = t11_half_rotvec_2*t16;
+  const float t19 = t13*t10_half_rotvec_1;
+  const float t20 = t11_half_rotvec_2*t19;
+  const float t21 = t13*t11_half_rotvec_2;
+  d_q[0] = t12 + t9_half_rotvec_0*t16;
+  d_q[1] = t17 - t11_half_rotvec_2;
+  d_q[2] = t10_half_rotvec_1 + t18;
+  d_q[3] = t11_half_rotvec_2 + t17;
+  d_q[4] = t12 + t10_half_rotvec_1*t19;
+  d_q[5] = t20 - t9_half_rotvec_0;
+  d_q[6] = t18 - t10_half_rotvec_1;
+  d_q[7] = t9_half_rotvec_0 + t20;
+  d_q[8] = t12 + t11_half_rotvec_2*t21;
+  out[0] = 2.0f*t9_half_rotvec_0;
+  out[1] = 2.0f*t10_half_rotvec_1;
+  out[2] = 2.0f*t11_half_rotvec_2;
 }
 
 /* spec entry: from_two_vectors (value); 188 operations */
@@ -19419,17 +19419,17 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
         float t40;
         if (t39) {
           const float t41 = (((t4 == 0.0f)) ? (1.0f) : (t4));
-          const float t42 = atanf((t38/t41));
+          const float t42_atan_y_over_x = atanf((t38/t41));
           /* x < 0: the angle beyond pi/2 */
           if (t29) {
-            t40 = t42;
+            t40 = t42_atan_y_over_x;
           } else {
-            const float t43 = t42 - 8.742278e-08f;
-            t40 = t43 + 3.1415927f;
+            const float t43_beyond_lo = t42_atan_y_over_x - 8.742278e-08f;
+            t40 = t43_beyond_lo + 3.1415927f;
           }
         } else {
-          const float t44 = -atanf((t4/t38)) - 4.371139e-08f;
-          t40 = t44 + 1.5707964f;
+          const float t44_steep_lo = -atanf((t4/t38)) - 4.371139e-08f;
+          t40 = t44_steep_lo + 1.5707964f;
         }
         const float t45 = (t40/t38);
         t18 = t34*t45;
@@ -19706,7 +19706,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         float t40, t204, t205, t206, t207, t208, t209, t210, t211;
         if (t39) {
           const float t41 = (((t4 == 0.0f)) ? (1.0f) : (t4));
-          const float t42 = atanf((t38/t41));
+          const float t42_atan_y_over_x = atanf((t38/t41));
           const float t212 = 1.0f + (t152/t41/t41);
           const float t213 = (t38/t212/t41/t41);
           const float t214 = (((t4 == 0.0f)) ? (0.0f) : (t48));
@@ -19735,19 +19735,19 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
           const float t237 = (t236/t38);
           /* x < 0: the angle beyond pi/2 */
           if (t29) {
-            t40 = t42;
-            t204 = t216 - t42*t161;
-            t205 = t219 - t42*t167;
-            t206 = t222 - t42*t173;
-            t207 = t225 - t42*t179;
-            t208 = t228 - t42*t185;
-            t209 = t231 - t42*t191;
-            t210 = t234 - t42*t197;
-            t211 = t237 - t42*t203;
+            t40 = t42_atan_y_over_x;
+            t204 = t216 - t42_atan_y_over_x*t161;
+            t205 = t219 - t42_atan_y_over_x*t167;
+            t206 = t222 - t42_atan_y_over_x*t173;
+            t207 = t225 - t42_atan_y_over_x*t179;
+            t208 = t228 - t42_atan_y_over_x*t185;
+            t209 = t231 - t42_atan_y_over_x*t191;
+            t210 = t234 - t42_atan_y_over_x*t197;
+            t211 = t237 - t42_atan_y_over_x*t203;
           } else {
-            const float t43 = t42 - 8.742278e-08f;
-            t40 = t43 + 3.1415927f;
-            const float t238 = t43 + 3.1415927f;
+            const float t43_beyond_lo = t42_atan_y_over_x - 8.742278e-08f;
+            t40 = t43_beyond_lo + 3.1415927f;
+            const float t238 = t43_beyond_lo + 3.1415927f;
             t204 = t216 - t161*t238;
             t205 = t219 - t238*t167;
             t206 = t222 - t238*t173;
@@ -19758,9 +19758,9 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
             t211 = t237 - t238*t203;
           }
         } else {
-          const float t44 = -atanf((t4/t38)) - 4.371139e-08f;
-          t40 = t44 + 1.5707964f;
-          const float t239 = t44 + 1.5707964f;
+          const float t44_steep_lo = -atanf((t4/t38)) - 4.371139e-08f;
+          t40 = t44_steep_lo + 1.5707964f;
+          const float t239 = t44_steep_lo + 1.5707964f;
           const float t240 = (((t3*t3)*(t2*t2))/t38/t38) + 1.0f;
           const float t241 = (1.0f/t240/t38);
           const float t242 = ((t3*t160*t2)/t240/t38/t38) - t241*t48;
@@ -20692,35 +20692,35 @@ void qsf_retract(const float q[4], const float d[3], float out[4])
   const float t0 = (0.5f)*d_0;
   const float t1 = (0.5f)*d_1;
   const float t2 = (0.5f)*d_2;
-  const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+32f))) {
+  const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+32f))) {
     qsf__retract_full(q, d, out, NULL, NULL);
     return;
   }
-  const int t4 = (t3 < 0.1f);
-  float t5, t6;
+  const int t4 = (t3_angle2 < 0.1f);
+  float t5_cos_angle, t6_sinc_angle;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-    t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-    t6 = t7;
+    const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+    t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
   } else {
-    const float t8 = qsf__sqrt(t3);
+    const float t8_angle = qsf__sqrt(t3_angle2);
     float t10, t9;
-    qsf__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
+    qsf__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
   }
-  const float t11 = t2*t6;
-  const float t12 = t5*q[0] - t11*q[3];
-  const float t13 = t0*t6;
-  const float t14 = t1*t6;
+  const float t11 = t2*t6_sinc_angle;
+  const float t12 = t5_cos_angle*q[0] - t11*q[3];
+  const float t13 = t0*t6_sinc_angle;
+  const float t14 = t1*t6_sinc_angle;
   const float t15 = t14*q[2] + t13*q[1];
   const float t16 = t13*q[0] - t14*q[3];
-  const float t17 = t11*q[2] + t5*q[1];
+  const float t17 = t11*q[2] + t5_cos_angle*q[1];
   const float t18 = t14*q[0] + t13*q[3];
-  const float t19 = t11*q[1] - t5*q[2];
-  const float t20 = t11*q[0] + t5*q[3];
+  const float t19 = t11*q[1] - t5_cos_angle*q[2];
+  const float t20 = t11*q[0] + t5_cos_angle*q[3];
   const float t21 = t14*q[1] - t13*q[2];
   out[0] = t12 - t15;
   out[1] = t16 + t17;
@@ -20749,24 +20749,24 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
   const float t0 = (0.5f)*d_0;
   const float t1 = (0.5f)*d_1;
   const float t2 = (0.5f)*d_2;
-  const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+32f))) {
+  const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+32f))) {
     qsf__retract_full(q, d, out, d_q, d_d);
     return;
   }
-  const int t4 = (t3 < 0.1f);
-  float t5, t6, t22, t23, t24, t25, t26, t27;
+  const int t4 = (t3_angle2 < 0.1f);
+  float t5_cos_angle, t6_sinc_angle, t22, t23, t24, t25, t26, t27;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-    t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-    t6 = t7;
-    const float t28 = (t7*t7);
-    const float t29 = (1.0f/qsf__sqrt(1.0f - t3*t28));
+    const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+    t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const float t28 = (t7_sinc_series*t7_sinc_series);
+    const float t29 = (1.0f/qsf__sqrt(1.0f - t3_angle2*t28));
     const float t30 = (0.5f)*t28*t29;
-    const float t31 = t3*t7*t29;
-    const float t32 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t33 = t3*(0.008333334f - t32) - t3*(t32 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t31 = t3_angle2*t7_sinc_series*t29;
+    const float t32 = t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2);
+    const float t33 = t3_angle2*(0.008333334f - t32) - t3_angle2*(t32 - t3_angle2*((5.5114638e-06f)*t3_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t34 = t0*t33;
     t22 = -t0*t30 - t34*t31;
     t23 = t34;
@@ -20777,15 +20777,15 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
     t26 = -t2*t30 - t36*t31;
     t27 = t36;
   } else {
-    const float t8 = qsf__sqrt(t3);
+    const float t8_angle = qsf__sqrt(t3_angle2);
     float t10, t9;
-    qsf__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const float t37 = (0.5f)/qsf__sqrt(t3);
+    qsf__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const float t37 = (0.5f)/qsf__sqrt(t3_angle2);
     const float t38 = t0*t37;
     t22 = -t38*t10;
-    const float t39 = (t9/t8) + ((-t10)/t8/t8);
+    const float t39 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t23 = t38*t39;
     const float t40 = t1*t37;
     t24 = -t40*t10;
@@ -20794,28 +20794,28 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
     t26 = -t41*t10;
     t27 = t41*t39;
   }
-  const float t11 = t2*t6;
-  const float t12 = t5*q[0] - t11*q[3];
-  const float t13 = t0*t6;
-  const float t14 = t1*t6;
+  const float t11 = t2*t6_sinc_angle;
+  const float t12 = t5_cos_angle*q[0] - t11*q[3];
+  const float t13 = t0*t6_sinc_angle;
+  const float t14 = t1*t6_sinc_angle;
   const float t15 = t14*q[2] + t13*q[1];
   const float t16 = t13*q[0] - t14*q[3];
-  const float t17 = t11*q[2] + t5*q[1];
+  const float t17 = t11*q[2] + t5_cos_angle*q[1];
   const float t18 = t14*q[0] + t13*q[3];
-  const float t19 = t11*q[1] - t5*q[2];
-  const float t20 = t11*q[0] + t5*q[3];
+  const float t19 = t11*q[1] - t5_cos_angle*q[2];
+  const float t20 = t11*q[0] + t5_cos_angle*q[3];
   const float t21 = t14*q[1] - t13*q[2];
   if (d_q != NULL) {
     const float t42 = -t11;
     const float t43 = -t14;
-    const float t44 = -t5;
+    const float t44 = -t5_cos_angle;
     const float t45 = -t13;
-    d_q[0] = t5;
+    d_q[0] = t5_cos_angle;
     d_q[1] = -t13;
     d_q[2] = -t14;
     d_q[3] = t42;
     d_q[4] = t13;
-    d_q[5] = t5;
+    d_q[5] = t5_cos_angle;
     d_q[6] = t11;
     d_q[7] = t43;
     d_q[8] = t14;
@@ -20825,12 +20825,12 @@ void qsf_retract_with_jacobians(const float q[4], const float d[3], float out[4]
     d_q[12] = t11;
     d_q[13] = t14;
     d_q[14] = t45;
-    d_q[15] = t5;
+    d_q[15] = t5_cos_angle;
   }
   if (d_d != NULL) {
     const float t46 = t2*t23;
     const float t47 = t22*q[0] - t46*q[3];
-    const float t48 = (0.5f)*t6;
+    const float t48 = (0.5f)*t6_sinc_angle;
     const float t49 = t0*t23 + t48;
     const float t50 = t1*t23;
     const float t51 = t50*q[2] + t49*q[1];
@@ -20895,35 +20895,35 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
     const float t0 = (0.5f)*d_0;
     const float t1 = (0.5f)*d_1;
     const float t2 = (0.5f)*d_2;
-    const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if (!((t3 <= 0x1p+32f))) {
+    const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if (!((t3_angle2 <= 0x1p+32f))) {
       qsf__retract_with_tangent_jacobians_full(q, d, out, NULL, NULL);
       return;
     }
-    const int t4 = (t3 < 0.1f);
-    float t5, t6;
+    const int t4 = (t3_angle2 < 0.1f);
+    float t5_cos_angle, t6_sinc_angle;
     /* small angle: series, exact at 0 */
     if (t4) {
-      const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-      t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-      t6 = t7;
+      const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+      t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+      t6_sinc_angle = t7_sinc_series;
     } else {
-      const float t8 = qsf__sqrt(t3);
+      const float t8_angle = qsf__sqrt(t3_angle2);
       float t10, t9;
-      qsf__sincos(t8, &t10, &t9);
-      t5 = t9;
-      t6 = (t10/t8);
+      qsf__sincos(t8_angle, &t10, &t9);
+      t5_cos_angle = t9;
+      t6_sinc_angle = (t10/t8_angle);
     }
-    const float t11 = t2*t6;
-    const float t12 = t5*q[0] - t11*q[3];
-    const float t13 = t0*t6;
-    const float t14 = t1*t6;
+    const float t11 = t2*t6_sinc_angle;
+    const float t12 = t5_cos_angle*q[0] - t11*q[3];
+    const float t13 = t0*t6_sinc_angle;
+    const float t14 = t1*t6_sinc_angle;
     const float t15 = t14*q[2] + t13*q[1];
     const float t16 = t13*q[0] - t14*q[3];
-    const float t17 = t11*q[2] + t5*q[1];
+    const float t17 = t11*q[2] + t5_cos_angle*q[1];
     const float t18 = t14*q[0] + t13*q[3];
-    const float t19 = t11*q[1] - t5*q[2];
-    const float t20 = t11*q[0] + t5*q[3];
+    const float t19 = t11*q[1] - t5_cos_angle*q[2];
+    const float t20 = t11*q[0] + t5_cos_angle*q[3];
     const float t21 = t14*q[1] - t13*q[2];
     out[0] = t12 - t15;
     out[1] = t16 + t17;
@@ -20938,24 +20938,24 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
   const float t0 = (0.5f)*d_0;
   const float t1 = (0.5f)*d_1;
   const float t2 = (0.5f)*d_2;
-  const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
-  if (!((t3 <= 0x1p+32f))) {
+  const float t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+  if (!((t3_angle2 <= 0x1p+32f))) {
     qsf__retract_with_tangent_jacobians_full(q, d, out, d_q, d_d);
     return;
   }
-  const int t4 = (t3 < 0.1f);
-  float t5, t6, t22, t23, t24, t25, t26, t27;
+  const int t4 = (t3_angle2 < 0.1f);
+  float t5_cos_angle, t6_sinc_angle, t22, t23, t24, t25, t26, t27;
   /* small angle: series, exact at 0 */
   if (t4) {
-    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
-    t5 = qsf__sqrt(1.0f - t3*(t7*t7));
-    t6 = t7;
-    const float t28 = (t7*t7);
-    const float t29 = (1.0f/qsf__sqrt(1.0f - t3*t28));
+    const float t7_sinc_series = 1.0f - t3_angle2*(0.16666667f - t3_angle2*(0.008333334f - t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2)));
+    t5_cos_angle = qsf__sqrt(1.0f - t3_angle2*(t7_sinc_series*t7_sinc_series));
+    t6_sinc_angle = t7_sinc_series;
+    const float t28 = (t7_sinc_series*t7_sinc_series);
+    const float t29 = (1.0f/qsf__sqrt(1.0f - t3_angle2*t28));
     const float t30 = (0.5f)*t28*t29;
-    const float t31 = t3*t7*t29;
-    const float t32 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t33 = t3*(0.008333334f - t32) - t3*(t32 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t31 = t3_angle2*t7_sinc_series*t29;
+    const float t32 = t3_angle2*(0.0001984127f - 2.7557319e-06f*t3_angle2);
+    const float t33 = t3_angle2*(0.008333334f - t32) - t3_angle2*(t32 - t3_angle2*((5.5114638e-06f)*t3_angle2 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t34 = t0*t33;
     t22 = -t0*t30 - t34*t31;
     t23 = t34;
@@ -20966,15 +20966,15 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
     t26 = -t2*t30 - t36*t31;
     t27 = t36;
   } else {
-    const float t8 = qsf__sqrt(t3);
+    const float t8_angle = qsf__sqrt(t3_angle2);
     float t10, t9;
-    qsf__sincos(t8, &t10, &t9);
-    t5 = t9;
-    t6 = (t10/t8);
-    const float t37 = (0.5f)/qsf__sqrt(t3);
+    qsf__sincos(t8_angle, &t10, &t9);
+    t5_cos_angle = t9;
+    t6_sinc_angle = (t10/t8_angle);
+    const float t37 = (0.5f)/qsf__sqrt(t3_angle2);
     const float t38 = t0*t37;
     t22 = -t38*t10;
-    const float t39 = (t9/t8) + ((-t10)/t8/t8);
+    const float t39 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
     t23 = t38*t39;
     const float t40 = t1*t37;
     t24 = -t40*t10;
@@ -20983,29 +20983,29 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
     t26 = -t41*t10;
     t27 = t41*t39;
   }
-  const float t11 = t2*t6;
-  const float t12 = t5*q[0] - t11*q[3];
-  const float t13 = t0*t6;
-  const float t14 = t1*t6;
+  const float t11 = t2*t6_sinc_angle;
+  const float t12 = t5_cos_angle*q[0] - t11*q[3];
+  const float t13 = t0*t6_sinc_angle;
+  const float t14 = t1*t6_sinc_angle;
   const float t15 = t14*q[2] + t13*q[1];
   const float t16 = t13*q[0] - t14*q[3];
-  const float t17 = t11*q[2] + t5*q[1];
+  const float t17 = t11*q[2] + t5_cos_angle*q[1];
   const float t18 = t14*q[0] + t13*q[3];
-  const float t19 = t11*q[1] - t5*q[2];
-  const float t20 = t11*q[0] + t5*q[3];
+  const float t19 = t11*q[1] - t5_cos_angle*q[2];
+  const float t20 = t11*q[0] + t5_cos_angle*q[3];
   const float t21 = t14*q[1] - t13*q[2];
   const float t47 = 2.0f*t14;
   const float t49 = 2.0f*t11;
-  const float t54 = 2.0f*t5;
+  const float t54 = 2.0f*t5_cos_angle;
   if (d_q != NULL) {
     const float t42 = (t11*t11);
-    const float t43 = (t5*t5);
+    const float t43 = (t5_cos_angle*t5_cos_angle);
     const float t44 = (t14*t14);
     const float t45 = (t13*t13);
     const float t46 = t44 - t45;
     const float t48 = t13*t47;
-    const float t50 = t5*t49;
-    const float t51 = t5*t47;
+    const float t50 = t5_cos_angle*t49;
+    const float t51 = t5_cos_angle*t47;
     const float t52 = t13*t49;
     const float t53 = t11*t47;
     const float t55 = t13*t54;
@@ -21021,7 +21021,7 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
   }
   if (d_d != NULL) {
     const float t56 = 2.0f*t13;
-    const float t57 = (0.5f)*t6;
+    const float t57 = (0.5f)*t6_sinc_angle;
     const float t58 = t0*t23 + t57;
     const float t59 = t1*t23;
     const float t60 = t2*t23;
@@ -21120,17 +21120,17 @@ void qsf_local(const float q[4], const float p[4], float out[3])
         float t40;
         if (t39) {
           const float t41 = (((t4 == 0.0f)) ? (1.0f) : (t4));
-          const float t42 = atanf((t38/t41));
+          const float t42_atan_y_over_x = atanf((t38/t41));
           /* x < 0: the angle beyond pi/2 */
           if (t29) {
-            t40 = t42;
+            t40 = t42_atan_y_over_x;
           } else {
-            const float t43 = t42 - 8.742278e-08f;
-            t40 = t43 + 3.1415927f;
+            const float t43_beyond_lo = t42_atan_y_over_x - 8.742278e-08f;
+            t40 = t43_beyond_lo + 3.1415927f;
           }
         } else {
-          const float t44 = -atanf((t4/t38)) - 4.371139e-08f;
-          t40 = t44 + 1.5707964f;
+          const float t44_steep_lo = -atanf((t4/t38)) - 4.371139e-08f;
+          t40 = t44_steep_lo + 1.5707964f;
         }
         const float t45 = (t40/t38);
         t18 = t34*t45;
@@ -21439,7 +21439,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
         float t40, t212, t213, t214, t215, t216, t217, t218, t219;
         if (t39) {
           const float t41 = (((t4 == 0.0f)) ? (1.0f) : (t4));
-          const float t42 = atanf((t38/t41));
+          const float t42_atan_y_over_x = atanf((t38/t41));
           const float t220 = 1.0f + (t160/t41/t41);
           const float t221 = (t38/t220/t41/t41);
           const float t222 = (((t4 == 0.0f)) ? (0.0f) : (t55));
@@ -21468,19 +21468,19 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
           const float t245 = (t244/t38);
           /* x < 0: the angle beyond pi/2 */
           if (t29) {
-            t40 = t42;
-            t212 = t224 - t42*t169;
-            t213 = t227 - t42*t175;
-            t214 = t230 - t42*t181;
-            t215 = t233 - t42*t187;
-            t216 = t236 - t42*t193;
-            t217 = t239 - t42*t199;
-            t218 = t242 - t42*t205;
-            t219 = t245 - t42*t211;
+            t40 = t42_atan_y_over_x;
+            t212 = t224 - t42_atan_y_over_x*t169;
+            t213 = t227 - t42_atan_y_over_x*t175;
+            t214 = t230 - t42_atan_y_over_x*t181;
+            t215 = t233 - t42_atan_y_over_x*t187;
+            t216 = t236 - t42_atan_y_over_x*t193;
+            t217 = t239 - t42_atan_y_over_x*t199;
+            t218 = t242 - t42_atan_y_over_x*t205;
+            t219 = t245 - t42_atan_y_over_x*t211;
           } else {
-            const float t43 = t42 - 8.742278e-08f;
-            t40 = t43 + 3.1415927f;
-            const float t246 = t43 + 3.1415927f;
+            const float t43_beyond_lo = t42_atan_y_over_x - 8.742278e-08f;
+            t40 = t43_beyond_lo + 3.1415927f;
+            const float t246 = t43_beyond_lo + 3.1415927f;
             t212 = t224 - t169*t246;
             t213 = t227 - t246*t175;
             t214 = t230 - t246*t181;
@@ -21491,9 +21491,9 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
             t219 = t245 - t246*t211;
           }
         } else {
-          const float t44 = -atanf((t4/t38)) - 4.371139e-08f;
-          t40 = t44 + 1.5707964f;
-          const float t247 = t44 + 1.5707964f;
+          const float t44_steep_lo = -atanf((t4/t38)) - 4.371139e-08f;
+          t40 = t44_steep_lo + 1.5707964f;
+          const float t247 = t44_steep_lo + 1.5707964f;
           const float t248 = (((t3*t3)*(t2*t2))/t38/t38) + 1.0f;
           const float t249 = (1.0f/t248/t38);
           const float t250 = ((t3*t168*t2)/t248/t38/t38) - t55*t249;
@@ -21627,33 +21627,33 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
     const float t3 = p_0*q_0 + p_3*q_3;
     const float t4 = -p_1*q_1 - p_2*q_2;
     const float t5 = t3 - t4;
-    const float t6 = (((t5 < 0.0f)) ? (-1.0f) : (1.0f));
+    const float t6_sign = (((t5 < 0.0f)) ? (-1.0f) : (1.0f));
     const float t7 = p_2*q_0 - p_1*q_3;
     const float t8 = p_0*q_2 - p_3*q_1;
     const float t9 = t7 - t8;
     const float t10 = p_3*q_0 - p_0*q_3;
     const float t11 = p_1*q_2 - p_2*q_1;
     const float t12 = t10 + t11;
-    const float t13 = (t9*t9) + (t12*t12) + (t2*t2);
-    const int t14 = (t13 < 0x1p-16f);
-    const float t15 = t6*t5;
+    const float t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+    const int t14 = (t13_v_norm2 < 0x1p-16f);
+    const float t15_w_nonneg = t6_sign*t5;
     float t16;
     /* small angle: series, exact at 0 */
     if (t14) {
-      const float t17 = 1.0f - 0.33333334f*t13;
-      t16 = (t17/t15);
+      const float t17 = 1.0f - 0.33333334f*t13_v_norm2;
+      t16 = (t17/t15_w_nonneg);
     } else {
-      const float t18 = qsf__sqrt(t13);
-      const float t19 = atan2f(t18, t15);
-      t16 = (t19/t18);
+      const float t18_v_norm = qsf__sqrt(t13_v_norm2);
+      const float t19_half_angle = atan2f(t18_v_norm, t15_w_nonneg);
+      t16 = (t19_half_angle/t18_v_norm);
     }
-    const float t20 = t6*t16;
-    const float t21 = t2*t20;
-    const float t22 = t9*t20;
-    const float t23 = t12*t20;
-    out[0] = 2.0f*t21;
-    out[1] = 2.0f*t22;
-    out[2] = 2.0f*t23;
+    const float t20 = t6_sign*t16;
+    const float t21_half_rotvec_0 = t2*t20;
+    const float t22_half_rotvec_1 = t9*t20;
+    const float t23_half_rotvec_2 = t12*t20;
+    out[0] = 2.0f*t21_half_rotvec_0;
+    out[1] = 2.0f*t22_half_rotvec_1;
+    out[2] = 2.0f*t23_half_rotvec_2;
     return;
   }
   if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 0x1p+32f) && ((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 0x1p+32f))) {
@@ -21666,51 +21666,51 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
   const float t3 = p_0*q_0 + p_3*q_3;
   const float t4 = -p_1*q_1 - p_2*q_2;
   const float t5 = t3 - t4;
-  const float t6 = (((t5 < 0.0f)) ? (-1.0f) : (1.0f));
+  const float t6_sign = (((t5 < 0.0f)) ? (-1.0f) : (1.0f));
   const float t7 = p_2*q_0 - p_1*q_3;
   const float t8 = p_0*q_2 - p_3*q_1;
   const float t9 = t7 - t8;
   const float t10 = p_3*q_0 - p_0*q_3;
   const float t11 = p_1*q_2 - p_2*q_1;
   const float t12 = t10 + t11;
-  const float t13 = (t9*t9) + (t12*t12) + (t2*t2);
-  const int t14 = (t13 < 0x1p-16f);
-  const float t15 = t6*t5;
+  const float t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+  const int t14 = (t13_v_norm2 < 0x1p-16f);
+  const float t15_w_nonneg = t6_sign*t5;
   float t16, t24, t25;
   /* small angle: series, exact at 0 */
   if (t14) {
-    const float t17 = 1.0f - 0.33333334f*t13;
-    t16 = (t17/t15);
+    const float t17 = 1.0f - 0.33333334f*t13_v_norm2;
+    t16 = (t17/t15_w_nonneg);
     t24 = t17;
     t25 = 0.33333334f;
   } else {
-    const float t18 = qsf__sqrt(t13);
-    const float t19 = atan2f(t18, t15);
-    const float t26 = (t19/t18);
+    const float t18_v_norm = qsf__sqrt(t13_v_norm2);
+    const float t19_half_angle = atan2f(t18_v_norm, t15_w_nonneg);
+    const float t26 = (t19_half_angle/t18_v_norm);
     t16 = t26;
-    const float t27 = t15*t26;
+    const float t27 = t15_w_nonneg*t26;
     t24 = t27;
-    t25 = ((1.0f - t27)/t19/t19);
+    t25 = ((1.0f - t27)/t19_half_angle/t19_half_angle);
   }
-  const float t20 = t6*t16;
-  const float t21 = t2*t20;
-  const float t22 = t9*t20;
-  const float t23 = t12*t20;
-  const float t28 = t25*t21;
-  const float t29 = t24 + t21*t28;
-  const float t30 = t22*t28;
-  const float t31 = t23 + t30;
-  const float t32 = t23*t28;
-  const float t33 = t22 - t32;
-  const float t34 = t30 - t23;
-  const float t35 = t25*t22;
-  const float t36 = t24 + t22*t35;
-  const float t37 = t23*t35;
-  const float t38 = t21 + t37;
-  const float t39 = t22 + t32;
-  const float t40 = t21 - t37;
-  const float t41 = t25*t23;
-  const float t42 = t24 + t23*t41;
+  const float t20 = t6_sign*t16;
+  const float t21_half_rotvec_0 = t2*t20;
+  const float t22_half_rotvec_1 = t9*t20;
+  const float t23_half_rotvec_2 = t12*t20;
+  const float t28 = t25*t21_half_rotvec_0;
+  const float t29 = t24 + t21_half_rotvec_0*t28;
+  const float t30 = t22_half_rotvec_1*t28;
+  const float t31 = t23_half_rotvec_2 + t30;
+  const float t32 = t23_half_rotvec_2*t28;
+  const float t33 = t22_half_rotvec_1 - t32;
+  const float t34 = t30 - t23_half_rotvec_2;
+  const float t35 = t25*t22_half_rotvec_1;
+  const float t36 = t24 + t22_half_rotvec_1*t35;
+  const float t37 = t23_half_rotvec_2*t35;
+  const float t38 = t21_half_rotvec_0 + t37;
+  const float t39 = t22_half_rotvec_1 + t32;
+  const float t40 = t21_half_rotvec_0 - t37;
+  const float t41 = t25*t23_half_rotvec_2;
+  const float t42 = t24 + t23_half_rotvec_2*t41;
   if (d_q != NULL) {
     d_q[0] = -t29;
     d_q[1] = -t31;
@@ -21733,9 +21733,9 @@ void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float 
     d_p[7] = t38;
     d_p[8] = t42;
   }
-  out[0] = 2.0f*t21;
-  out[1] = 2.0f*t22;
-  out[2] = 2.0f*t23;
+  out[0] = 2.0f*t21_half_rotvec_0;
+  out[1] = 2.0f*t22_half_rotvec_1;
+  out[2] = 2.0f*t23_half_rotvec_2;
 }
 
 /* spec entry: from_euler_intrinsic_xyz (value); 25 operations */
@@ -21859,51 +21859,51 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
     qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
     return;
   }
-  const float t14 = qsf__sqrt(t13);
-  const float t15 = (t9/t14);
-  const float t16 = 2.0f*t15;
-  const float t17 = (t11/t14);
-  const float t18 = 2.0f*t17;
-  const float t19 = (t10/t14);
-  const float t20 = (t12/t14);
+  const float t14_q_norm = qsf__sqrt(t13);
+  const float t15_q_unit_2 = (t9/t14_q_norm);
+  const float t16 = 2.0f*t15_q_unit_2;
+  const float t17_q_unit_1 = (t11/t14_q_norm);
+  const float t18 = 2.0f*t17_q_unit_1;
+  const float t19_q_unit_0 = (t10/t14_q_norm);
+  const float t20_q_unit_3 = (t12/t14_q_norm);
   const int t21 = (t1 && t3);
-  float t22;
+  float t22_abs_u;
   /* U = 0: at the lock */
   if (t21) {
-    t22 = 0.0f;
+    t22_abs_u = 0.0f;
   } else {
-    const float t23 = t19 + t15;
-    const float t24 = t17 + t20;
+    const float t23 = t19_q_unit_0 + t15_q_unit_2;
+    const float t24 = t17_q_unit_1 + t20_q_unit_3;
     const float t25 = (t23*t23) + (t24*t24);
     if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
       qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
       return;
     }
-    t22 = qsf__sqrt(t25);
+    t22_abs_u = qsf__sqrt(t25);
   }
   const int t26 = (t5 && t7);
-  float t27;
+  float t27_abs_v;
   /* V = 0: at the lock */
   if (t26) {
-    t27 = 0.0f;
+    t27_abs_v = 0.0f;
   } else {
-    const float t28 = t19 - t15;
-    const float t29 = t17 - t20;
+    const float t28 = t19_q_unit_0 - t15_q_unit_2;
+    const float t29 = t17_q_unit_1 - t20_q_unit_3;
     const float t30 = (t28*t28) + (t29*t29);
     if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
       qsf__to_euler_intrinsic_xyz_full(q, angles, NULL);
       return;
     }
-    t27 = qsf__sqrt(t30);
+    t27_abs_v = qsf__sqrt(t30);
   }
-  const float t31 = t22*t27;
+  const float t31_cos_mid = t22_abs_u*t27_abs_v;
   float t32;
   /* q = 0: angles 0 */
   if (t8) {
     t32 = 0.0f;
   } else {
-    const float t33 = t19*t16 + t20*t18;
-    t32 = atan2f(t33, t31);
+    const float t33_sin_mid = t19_q_unit_0*t16 + t20_q_unit_3*t18;
+    t32 = atan2f(t33_sin_mid, t31_cos_mid);
   }
   const int t34 = ((t21 || t26) && (!isnan(q[0])) && (!isnan(q[1])) && (!isnan(q[2])) && (!isnan(q[3])));
   float t35, t36;
@@ -21933,17 +21933,17 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
       return;
     }
   } else {
-    const int t50 = (t31 >= 0.5f);
+    const int t50 = (t31_cos_mid >= 0.5f);
     /* cos b2 >= 1/2: products of the components */
     if (t50) {
-      const float t51 = (t20*t20);
-      const float t52 = (t17*t17);
-      const float t53 = (t19*t19) - (t15*t15);
+      const float t51 = (t20_q_unit_3*t20_q_unit_3);
+      const float t52 = (t17_q_unit_1*t17_q_unit_1);
+      const float t53 = (t19_q_unit_0*t19_q_unit_0) - (t15_q_unit_2*t15_q_unit_2);
       const float t54 = t52 + t53 - t51;
-      const float t55 = 2.0f*t19*t20 - t17*t16;
+      const float t55 = 2.0f*t19_q_unit_0*t20_q_unit_3 - t17_q_unit_1*t16;
       t35 = ((((t55 == 0.0f) && (t54 < 0.0f))) ? (3.1415927f - atan2f(t55, -t54)) : (atan2f(t55, t54)));
       const float t56 = t51 + t53 - t52;
-      const float t57 = t19*t18 - t20*t16;
+      const float t57 = t19_q_unit_0*t18 - t20_q_unit_3*t16;
       t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
     } else {
       const float t58 = (t0*t0) + (t2*t2);
@@ -22032,13 +22032,13 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
     return;
   }
-  const float t14 = qsf__sqrt(t13);
-  const float t15 = (t9/t14);
-  const float t16 = 2.0f*t15;
-  const float t17 = (t11/t14);
-  const float t18 = 2.0f*t17;
-  const float t19 = (t10/t14);
-  const float t20 = (t12/t14);
+  const float t14_q_norm = qsf__sqrt(t13);
+  const float t15_q_unit_2 = (t9/t14_q_norm);
+  const float t16 = 2.0f*t15_q_unit_2;
+  const float t17_q_unit_1 = (t11/t14_q_norm);
+  const float t18 = 2.0f*t17_q_unit_1;
+  const float t19_q_unit_0 = (t10/t14_q_norm);
+  const float t20_q_unit_3 = (t12/t14_q_norm);
   const int t21 = (t1 && t3);
   float t82, t83;
   /* U = 0: at the lock */
@@ -22046,15 +22046,15 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     t82 = 1.0f;
     t83 = 0.0f;
   } else {
-    t82 = t19 + t15;
-    t83 = t17 + t20;
+    t82 = t19_q_unit_0 + t15_q_unit_2;
+    t83 = t17_q_unit_1 + t20_q_unit_3;
   }
   const float t25 = (t82*t82) + (t83*t83);
   if (!((t25 >= 0x1p-32f) && (t25 <= 0x1p+32f))) {
     qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
     return;
   }
-  const float t22 = ((t21) ? (0.0f) : (qsf__sqrt(t25)));
+  const float t22_abs_u = ((t21) ? (0.0f) : (qsf__sqrt(t25)));
   const int t26 = (t5 && t7);
   float t84, t85;
   /* V = 0: at the lock */
@@ -22062,16 +22062,16 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     t84 = 1.0f;
     t85 = 0.0f;
   } else {
-    t84 = t19 - t15;
-    t85 = t17 - t20;
+    t84 = t19_q_unit_0 - t15_q_unit_2;
+    t85 = t17_q_unit_1 - t20_q_unit_3;
   }
   const float t30 = (t84*t84) + (t85*t85);
   if (!((t30 >= 0x1p-32f) && (t30 <= 0x1p+32f))) {
     qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
     return;
   }
-  const float t27 = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
-  const float t31 = t22*t27;
+  const float t27_abs_v = ((t26) ? (0.0f) : (qsf__sqrt(t30)));
+  const float t31_cos_mid = t22_abs_u*t27_abs_v;
   const int t34 = ((t21 || t26) && (!isnan(q_0)) && (!isnan(q_1)) && (!isnan(q_2)) && (!isnan(q_3)));
   const float t78 = fabsf(q_0);
   const float t79 = fabsf(q_1);
@@ -22081,23 +22081,23 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     qsf__to_euler_intrinsic_xyz_full(q, angles, d_q);
     return;
   }
-  const float t86 = (t11/t14/t14);
+  const float t86 = (t11/t14_q_norm/t14_q_norm);
   const float t87 = (0.5f)/qsf__sqrt(t13);
   const float t88 = ((t8) ? (0.0f) : (1.0f));
   const float t89 = 2.0f*t10*t88;
   const float t90 = t89*t87;
   const float t91 = -t90*t86;
-  const float t92 = 2.0f*t20;
-  const float t93 = (t12/t14/t14);
+  const float t92 = 2.0f*t20_q_unit_3;
+  const float t93 = (t12/t14_q_norm/t14_q_norm);
   const float t94 = -t90*t93;
-  const float t95 = 2.0f*t19;
-  const float t96 = (t10/t14/t14);
-  const float t97 = (t88/t14) - t90*t96;
-  const float t98 = (t9/t14/t14);
+  const float t95 = 2.0f*t19_q_unit_0;
+  const float t96 = (t10/t14_q_norm/t14_q_norm);
+  const float t97 = (t88/t14_q_norm) - t90*t96;
+  const float t98 = (t9/t14_q_norm/t14_q_norm);
   const float t99 = -t90*t98;
   const float t100 = 2.0f*t11*t88;
   const float t101 = t100*t87;
-  const float t102 = (t88/t14) - t101*t86;
+  const float t102 = (t88/t14_q_norm) - t101*t86;
   const float t103 = -t101*t93;
   const float t104 = -t101*t96;
   const float t105 = -t101*t98;
@@ -22106,11 +22106,11 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
   const float t108 = -t107*t86;
   const float t109 = -t107*t93;
   const float t110 = -t107*t96;
-  const float t111 = (t88/t14) - t107*t98;
+  const float t111 = (t88/t14_q_norm) - t107*t98;
   const float t112 = 2.0f*t12*t88;
   const float t113 = t112*t87;
   const float t114 = -t113*t86;
-  const float t115 = (t88/t14) - t113*t93;
+  const float t115 = (t88/t14_q_norm) - t113*t93;
   const float t116 = -t113*t96;
   const float t117 = -t113*t98;
   float t32, t118, t119, t120, t121;
@@ -22122,10 +22122,10 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     t120 = 0.0f;
     t121 = 0.0f;
   } else {
-    const float t33 = t19*t16 + t20*t18;
-    t32 = atan2f(t33, t31);
-    const float t122 = (t33*t33) + (t31*t31);
-    const float t123 = (t33/t122);
+    const float t33_sin_mid = t19_q_unit_0*t16 + t20_q_unit_3*t18;
+    t32 = atan2f(t33_sin_mid, t31_cos_mid);
+    const float t122 = (t33_sin_mid*t33_sin_mid) + (t31_cos_mid*t31_cos_mid);
+    const float t123 = (t33_sin_mid/t122);
     const float t124 = t97*t16 + t91*t92 + t99*t95 + t94*t18;
     float t125, t126, t127, t128;
     /* U = 0: at the lock */
@@ -22183,17 +22183,17 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
       const float t162 = t160*t149 + t161*t150;
       t147 = t162*t148;
     }
-    const float t163 = t22*t144 + t125*t27;
-    t118 = ((t124*t31)/t122) - t163*t123;
+    const float t163 = t22_abs_u*t144 + t125*t27_abs_v;
+    t118 = ((t124*t31_cos_mid)/t122) - t163*t123;
     const float t164 = t104*t16 + t102*t92 + t105*t95 + t103*t18;
-    const float t165 = t22*t145 + t126*t27;
-    t119 = ((t164*t31)/t122) - t165*t123;
+    const float t165 = t22_abs_u*t145 + t126*t27_abs_v;
+    t119 = ((t164*t31_cos_mid)/t122) - t165*t123;
     const float t166 = t110*t16 + t108*t92 + t111*t95 + t109*t18;
-    const float t167 = t22*t146 + t127*t27;
-    t120 = ((t166*t31)/t122) - t167*t123;
+    const float t167 = t22_abs_u*t146 + t127*t27_abs_v;
+    t120 = ((t166*t31_cos_mid)/t122) - t167*t123;
     const float t168 = t116*t16 + t114*t92 + t117*t95 + t115*t18;
-    const float t169 = t22*t147 + t128*t27;
-    t121 = ((t168*t31)/t122) - t169*t123;
+    const float t169 = t22_abs_u*t147 + t128*t27_abs_v;
+    t121 = ((t168*t31_cos_mid)/t122) - t169*t123;
   }
   float t35, t36, t170, t171, t172, t173, t174, t175, t176, t177;
   /* gimbal lock: the third angle 0, the first the sum */
@@ -22291,17 +22291,17 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     t176 = 0.0f;
     t177 = 0.0f;
   } else {
-    const int t50 = (t31 >= 0.5f);
+    const int t50 = (t31_cos_mid >= 0.5f);
     /* cos b2 >= 1/2: products of the components */
     if (t50) {
-      const float t51 = (t20*t20);
-      const float t52 = (t17*t17);
-      const float t53 = (t19*t19) - (t15*t15);
+      const float t51 = (t20_q_unit_3*t20_q_unit_3);
+      const float t52 = (t17_q_unit_1*t17_q_unit_1);
+      const float t53 = (t19_q_unit_0*t19_q_unit_0) - (t15_q_unit_2*t15_q_unit_2);
       const float t54 = t52 + t53 - t51;
-      const float t55 = 2.0f*t19*t20 - t17*t16;
+      const float t55 = 2.0f*t19_q_unit_0*t20_q_unit_3 - t17_q_unit_1*t16;
       t35 = ((((t55 == 0.0f) && (t54 < 0.0f))) ? (3.1415927f - atan2f(t55, -t54)) : (atan2f(t55, t54)));
       const float t56 = t51 + t53 - t52;
-      const float t57 = t19*t18 - t20*t16;
+      const float t57 = t19_q_unit_0*t18 - t20_q_unit_3*t16;
       t36 = ((((t57 == 0.0f) && (t56 < 0.0f))) ? (3.1415927f - atan2f(t57, -t56)) : (atan2f(t57, t56)));
       const float t221 = (t56*t56) + (t57*t57);
       const float t222 = (t56/t221);
@@ -23083,50 +23083,50 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
       qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
       return;
     }
-    const float t45 = qsf__sqrt(t44);
-    float t46;
+    const float t45_q_norm = qsf__sqrt(t44);
+    float t46_abs_v;
     /* V = 0: at the lock */
     if (t5) {
-      t46 = 0.0f;
+      t46_abs_v = 0.0f;
     } else {
-      const float t47 = (q[2]/t45);
-      const float t48 = (q[3]/t45);
-      const float t49 = (t47*t47) + (t48*t48);
+      const float t47_q_unit_2 = (q[2]/t45_q_norm);
+      const float t48_q_unit_3 = (q[3]/t45_q_norm);
+      const float t49 = (t47_q_unit_2*t47_q_unit_2) + (t48_q_unit_3*t48_q_unit_3);
       if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
         return;
       }
-      t46 = qsf__sqrt(t49);
+      t46_abs_v = qsf__sqrt(t49);
     }
-    float t50;
+    float t50_abs_u;
     /* U = 0: at the lock */
     if (t2) {
-      t50 = 0.0f;
+      t50_abs_u = 0.0f;
     } else {
-      const float t51 = (q[0]/t45);
-      const float t52 = (q[1]/t45);
-      const float t53 = (t51*t51) + (t52*t52);
+      const float t51_q_unit_0 = (q[0]/t45_q_norm);
+      const float t52_q_unit_1 = (q[1]/t45_q_norm);
+      const float t53 = (t51_q_unit_0*t51_q_unit_0) + (t52_q_unit_1*t52_q_unit_1);
       if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, NULL);
         return;
       }
-      t50 = qsf__sqrt(t53);
+      t50_abs_u = qsf__sqrt(t53);
     }
-    const int t54 = (t46 <= fabsf(t50));
+    const int t54 = (t46_abs_v <= fabsf(t50_abs_u));
     float t55;
     if (t54) {
-      const float t56 = (((t50 == 0.0f)) ? (1.0f) : (t50));
-      const float t57 = atanf((t46/t56));
+      const float t56 = (((t50_abs_u == 0.0f)) ? (1.0f) : (t50_abs_u));
+      const float t57_atan_y_over_x = atanf((t46_abs_v/t56));
       /* x < 0: the angle beyond pi/2 */
-      if ((t50 >= 0.0f)) {
-        t55 = t57;
+      if ((t50_abs_u >= 0.0f)) {
+        t55 = t57_atan_y_over_x;
       } else {
-        const float t58 = t57 - 8.742278e-08f;
-        t55 = t58 + 3.1415927f;
+        const float t58_beyond_lo = t57_atan_y_over_x - 8.742278e-08f;
+        t55 = t58_beyond_lo + 3.1415927f;
       }
     } else {
-      const float t59 = -atanf((t50/t46)) - 4.371139e-08f;
-      t55 = t59 + 1.5707964f;
+      const float t59_steep_lo = -atanf((t50_abs_u/t46_abs_v)) - 4.371139e-08f;
+      t55 = t59_steep_lo + 1.5707964f;
     }
     t43 = 2.0f*t55;
   }
@@ -23405,7 +23405,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
       qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
       return;
     }
-    const float t45 = qsf__sqrt(t44);
+    const float t45_q_norm = qsf__sqrt(t44);
     const float t182 = (0.5f)/qsf__sqrt(t44);
     const float t183 = 2.0f*q[0];
     const float t184 = t183*t182;
@@ -23415,29 +23415,29 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
     const float t188 = t187*t182;
     const float t189 = 2.0f*q[3];
     const float t190 = t189*t182;
-    float t46, t191, t192, t193, t194;
+    float t46_abs_v, t191, t192, t193, t194;
     /* V = 0: at the lock */
     if (t5) {
-      t46 = 0.0f;
+      t46_abs_v = 0.0f;
       t191 = 0.0f;
       t192 = 0.0f;
       t193 = 0.0f;
       t194 = 0.0f;
     } else {
-      const float t47 = (q[2]/t45);
-      const float t48 = (q[3]/t45);
-      const float t49 = (t47*t47) + (t48*t48);
+      const float t47_q_unit_2 = (q[2]/t45_q_norm);
+      const float t48_q_unit_3 = (q[3]/t45_q_norm);
+      const float t49 = (t47_q_unit_2*t47_q_unit_2) + (t48_q_unit_3*t48_q_unit_3);
       if (!((t49 >= 0x1p-32f) && (t49 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
         return;
       }
-      t46 = qsf__sqrt(t49);
+      t46_abs_v = qsf__sqrt(t49);
       const float t195 = (0.5f)/qsf__sqrt(t49);
-      const float t196 = 2.0f*t47;
-      const float t197 = 2.0f*t48;
-      const float t198 = (q[2]/t45/t45);
+      const float t196 = 2.0f*t47_q_unit_2;
+      const float t197 = 2.0f*t48_q_unit_3;
+      const float t198 = (q[2]/t45_q_norm/t45_q_norm);
       const float t199 = -t184*t198;
-      const float t200 = (q[3]/t45/t45);
+      const float t200 = (q[3]/t45_q_norm/t45_q_norm);
       const float t201 = -t184*t200;
       const float t202 = t199*t196 + t201*t197;
       t191 = t202*t195;
@@ -23445,43 +23445,43 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
       const float t204 = -t186*t200;
       const float t205 = t203*t196 + t204*t197;
       t192 = t205*t195;
-      const float t206 = (1.0f/t45) - t188*t198;
+      const float t206 = (1.0f/t45_q_norm) - t188*t198;
       const float t207 = -t188*t200;
       const float t208 = t206*t196 + t207*t197;
       t193 = t208*t195;
       const float t209 = -t190*t198;
-      const float t210 = (1.0f/t45) - t190*t200;
+      const float t210 = (1.0f/t45_q_norm) - t190*t200;
       const float t211 = t209*t196 + t210*t197;
       t194 = t211*t195;
     }
-    float t50, t212, t213, t214, t215;
+    float t50_abs_u, t212, t213, t214, t215;
     /* U = 0: at the lock */
     if (t2) {
-      t50 = 0.0f;
+      t50_abs_u = 0.0f;
       t212 = 0.0f;
       t213 = 0.0f;
       t214 = 0.0f;
       t215 = 0.0f;
     } else {
-      const float t51 = (q[0]/t45);
-      const float t52 = (q[1]/t45);
-      const float t53 = (t51*t51) + (t52*t52);
+      const float t51_q_unit_0 = (q[0]/t45_q_norm);
+      const float t52_q_unit_1 = (q[1]/t45_q_norm);
+      const float t53 = (t51_q_unit_0*t51_q_unit_0) + (t52_q_unit_1*t52_q_unit_1);
       if (!((t53 >= 0x1p-32f) && (t53 <= 0x1p+32f))) {
         qsf__to_euler_intrinsic_xyx_full(q, angles, d_q);
         return;
       }
-      t50 = qsf__sqrt(t53);
+      t50_abs_u = qsf__sqrt(t53);
       const float t216 = (0.5f)/qsf__sqrt(t53);
-      const float t217 = 2.0f*t51;
-      const float t218 = 2.0f*t52;
-      const float t219 = (q[0]/t45/t45);
-      const float t220 = (1.0f/t45) - t184*t219;
-      const float t221 = (q[1]/t45/t45);
+      const float t217 = 2.0f*t51_q_unit_0;
+      const float t218 = 2.0f*t52_q_unit_1;
+      const float t219 = (q[0]/t45_q_norm/t45_q_norm);
+      const float t220 = (1.0f/t45_q_norm) - t184*t219;
+      const float t221 = (q[1]/t45_q_norm/t45_q_norm);
       const float t222 = -t184*t221;
       const float t223 = t220*t217 + t222*t218;
       t212 = t223*t216;
       const float t224 = -t186*t219;
-      const float t225 = (1.0f/t45) - t186*t221;
+      const float t225 = (1.0f/t45_q_norm) - t186*t221;
       const float t226 = t224*t217 + t225*t218;
       t213 = t226*t216;
       const float t227 = -t188*t219;
@@ -23493,38 +23493,38 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
       const float t232 = t230*t217 + t231*t218;
       t215 = t232*t216;
     }
-    const int t54 = (t46 <= fabsf(t50));
+    const int t54 = (t46_abs_v <= fabsf(t50_abs_u));
     float t55;
     if (t54) {
-      const float t56 = (((t50 == 0.0f)) ? (1.0f) : (t50));
-      const float t57 = atanf((t46/t56));
+      const float t56 = (((t50_abs_u == 0.0f)) ? (1.0f) : (t50_abs_u));
+      const float t57_atan_y_over_x = atanf((t46_abs_v/t56));
       /* x < 0: the angle beyond pi/2 */
-      if ((t50 >= 0.0f)) {
-        t55 = t57;
+      if ((t50_abs_u >= 0.0f)) {
+        t55 = t57_atan_y_over_x;
       } else {
-        const float t58 = t57 - 8.742278e-08f;
-        t55 = t58 + 3.1415927f;
+        const float t58_beyond_lo = t57_atan_y_over_x - 8.742278e-08f;
+        t55 = t58_beyond_lo + 3.1415927f;
       }
-      const float t233 = ((t46*t46)/t56/t56) + 1.0f;
-      const float t234 = (t46/t233/t56/t56);
-      const float t235 = (((t50 == 0.0f)) ? (0.0f) : (t212));
+      const float t233 = ((t46_abs_v*t46_abs_v)/t56/t56) + 1.0f;
+      const float t234 = (t46_abs_v/t233/t56/t56);
+      const float t235 = (((t50_abs_u == 0.0f)) ? (0.0f) : (t212));
       const float t236 = (t191/t233/t56) - t235*t234;
       t178 = 2.0f*t236;
-      const float t237 = (((t50 == 0.0f)) ? (0.0f) : (t213));
+      const float t237 = (((t50_abs_u == 0.0f)) ? (0.0f) : (t213));
       const float t238 = (t192/t233/t56) - t237*t234;
       t179 = 2.0f*t238;
-      const float t239 = (((t50 == 0.0f)) ? (0.0f) : (t214));
+      const float t239 = (((t50_abs_u == 0.0f)) ? (0.0f) : (t214));
       const float t240 = (t193/t233/t56) - t239*t234;
       t180 = 2.0f*t240;
-      const float t241 = (((t50 == 0.0f)) ? (0.0f) : (t215));
+      const float t241 = (((t50_abs_u == 0.0f)) ? (0.0f) : (t215));
       const float t242 = (t194/t233/t56) - t241*t234;
       t181 = 2.0f*t242;
     } else {
-      const float t59 = -atanf((t50/t46)) - 4.371139e-08f;
-      t55 = t59 + 1.5707964f;
-      const float t243 = ((t50*t50)/t46/t46) + 1.0f;
-      const float t244 = (1.0f/t243/t46);
-      const float t245 = (t50/t243/t46/t46);
+      const float t59_steep_lo = -atanf((t50_abs_u/t46_abs_v)) - 4.371139e-08f;
+      t55 = t59_steep_lo + 1.5707964f;
+      const float t243 = ((t50_abs_u*t50_abs_u)/t46_abs_v/t46_abs_v) + 1.0f;
+      const float t244 = (1.0f/t243/t46_abs_v);
+      const float t245 = (t50_abs_u/t243/t46_abs_v/t46_abs_v);
       const float t246 = t191*t245 - t212*t244;
       t178 = 2.0f*t246;
       const float t247 = t192*t245 - t213*t244;

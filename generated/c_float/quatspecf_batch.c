@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "d9c1ab2f21b8dc39";
+    return "1ab4a047a69315e2";
 }
 
 /* spec entry: pure (value), batched */

@@ -5,7 +5,7 @@ What the hand-written runtime modules need to know about this build of the packa
 """
 
 # digest of every lowered program; the C batch library carries the same (qs_batch_fingerprint)
-FINGERPRINT = "a8e814dab2ee2fd1"
+FINGERPRINT = "67273ec40b61b724"
 
 # every op's inputs, (name, trailing shape), in call order (quatspec._selftest sweeps them)
 INPUTS = {

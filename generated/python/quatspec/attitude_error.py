@@ -395,12 +395,12 @@ def _attitude_error_rotvec(shape, q, q_ref):
         t37 = np.sqrt(t36)
         t38 = t37 <= np.abs(t4)
         t39 = np.where(t38, 1.0, t37)
-        t40 = 6.123233995736766e-17 - np.arctan((t4 / t39))
+        t40_steep_lo = 6.123233995736766e-17 - np.arctan((t4 / t39))
         t41 = np.where((~(t38 & (t4 != 0.0))), 1.0, t4)
-        t42 = np.arctan((t37 / t41))
-        t43 = t42 + 1.2246467991473532e-16
-        t44 = np.where(t28, t42, t43 + 3.141592653589793)
-        t45 = np.where(t38, t44, t40 + 1.5707963267948966)
+        t42_atan_y_over_x = np.arctan((t37 / t41))
+        t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16
+        t44 = np.where(t28, t42_atan_y_over_x, t43_beyond_lo + 3.141592653589793)
+        t45 = np.where(t38, t44, t40_steep_lo + 1.5707963267948966)
         t46 = t45 / t37
         t47 = np.where(t31, t33 * t46, t4)
         t48 = np.where(t29, 0.0, t47)
@@ -526,12 +526,12 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t37 = np.sqrt(t36)
         t38 = t37 <= np.abs(t4)
         t39 = np.where(t38, 1.0, t37)
-        t40 = 6.123233995736766e-17 - np.arctan((t4 / t39))
+        t40_steep_lo = 6.123233995736766e-17 - np.arctan((t4 / t39))
         t41 = np.where((~(t38 & (t4 != 0.0))), 1.0, t4)
-        t42 = np.arctan((t37 / t41))
-        t43 = t42 + 1.2246467991473532e-16
-        t44 = np.where(t28, t42, t43 + 3.141592653589793)
-        t45 = np.where(t38, t44, t40 + 1.5707963267948966)
+        t42_atan_y_over_x = np.arctan((t37 / t41))
+        t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16
+        t44 = np.where(t28, t42_atan_y_over_x, t43_beyond_lo + 3.141592653589793)
+        t45 = np.where(t38, t44, t40_steep_lo + 1.5707963267948966)
         t46 = t45 / t37
         t47 = np.where(t31, t33 * t46, t4)
         t48 = np.where(t29, 0.0, t47)
@@ -596,7 +596,7 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t88 = t80 * t83 + t86 * t84 + t87 * t85
         t89 = t88 * t82
         t90 = t89 / t81
-        t91 = t40 + 1.5707963267948966
+        t91 = t40_steep_lo + 1.5707963267948966
         t92 = (((t3 * t3) * (t2 * t2)) / t39 / t39) + 1.0
         t93 = 1.0 / t92 / t39
         t94 = np.where(t38, 0.0, t89)
@@ -607,8 +607,8 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t99 = np.where(t98, 0.0, t65)
         t100 = (t89 / t96 / t41) - t99 * t97
         t101 = t100 / t37
-        t102 = t43 + 3.141592653589793
-        t103 = np.where(t28, t101 - t42 * t90, t101 - t90 * t102)
+        t102 = t43_beyond_lo + 3.141592653589793
+        t103 = np.where(t28, t101 - t42_atan_y_over_x * t90, t101 - t90 * t102)
         t104 = np.where(t38, t103, (t95 / t37) - t90 * t91)
         t105 = np.where(t31, t33 * t104 + t80 * t46, t65)
         t106 = np.where(t29, 0.0, t105)
@@ -633,7 +633,7 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t125 = np.where(t98, 0.0, t109)
         t126 = (t121 / t96 / t41) - t125 * t97
         t127 = t126 / t37
-        t128 = np.where(t28, t127 - t42 * t122, t127 - t102 * t122)
+        t128 = np.where(t28, t127 - t42_atan_y_over_x * t122, t127 - t102 * t122)
         t129 = np.where(t38, t128, (t124 / t37) - t91 * t122)
         t130 = np.where(t31, t33 * t129 + t117 * t46, t109)
         t131 = np.where(t29, 0.0, t130)
@@ -658,7 +658,7 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t150 = np.where(t98, 0.0, t135)
         t151 = (t146 / t96 / t41) - t150 * t97
         t152 = t151 / t37
-        t153 = np.where(t28, t152 - t42 * t147, t152 - t102 * t147)
+        t153 = np.where(t28, t152 - t42_atan_y_over_x * t147, t152 - t102 * t147)
         t154 = np.where(t38, t153, (t149 / t37) - t91 * t147)
         t155 = np.where(t31, t33 * t154 + t142 * t46, t135)
         t156 = np.where(t29, 0.0, t155)
@@ -682,7 +682,7 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t174 = np.where(t98, 0.0, t133)
         t175 = (t170 / t96 / t41) - t174 * t97
         t176 = t175 / t37
-        t177 = np.where(t28, t176 - t42 * t171, t176 - t102 * t171)
+        t177 = np.where(t28, t176 - t42_atan_y_over_x * t171, t176 - t102 * t171)
         t178 = np.where(t38, t177, (t173 / t37) - t91 * t171)
         t179 = np.where(t31, t33 * t178 + t166 * t46, t133)
         t180 = np.where(t29, 0.0, t179)
@@ -733,7 +733,7 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t225 = np.where(t98, 0.0, t209)
         t226 = (t221 / t96 / t41) - t225 * t97
         t227 = t226 / t37
-        t228 = np.where(t28, t227 - t42 * t222, t227 - t102 * t222)
+        t228 = np.where(t28, t227 - t42_atan_y_over_x * t222, t227 - t102 * t222)
         t229 = np.where(t38, t228, (t224 / t37) - t91 * t222)
         t230 = np.where(t31, t33 * t229 + t217 * t46, t209)
         t231 = np.where(t29, 0.0, t230)
@@ -764,7 +764,7 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t256 = np.where(t98, 0.0, t237)
         t257 = (t252 / t96 / t41) - t256 * t97
         t258 = t257 / t37
-        t259 = np.where(t28, t258 - t42 * t253, t258 - t102 * t253)
+        t259 = np.where(t28, t258 - t42_atan_y_over_x * t253, t258 - t102 * t253)
         t260 = np.where(t38, t259, (t255 / t37) - t91 * t253)
         t261 = np.where(t31, t33 * t260 + t248 * t46, t237)
         t262 = np.where(t29, 0.0, t261)
@@ -789,7 +789,7 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t281 = np.where(t98, 0.0, t266)
         t282 = (t277 / t96 / t41) - t281 * t97
         t283 = t282 / t37
-        t284 = np.where(t28, t283 - t42 * t278, t283 - t102 * t278)
+        t284 = np.where(t28, t283 - t42_atan_y_over_x * t278, t283 - t102 * t278)
         t285 = np.where(t38, t284, (t280 / t37) - t91 * t278)
         t286 = np.where(t31, t33 * t285 + t273 * t46, t266)
         t287 = np.where(t29, 0.0, t286)
@@ -812,7 +812,7 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         t304 = np.where(t98, 0.0, t214)
         t305 = (t300 / t96 / t41) - t304 * t97
         t306 = t305 / t37
-        t307 = np.where(t28, t306 - t42 * t301, t306 - t102 * t301)
+        t307 = np.where(t28, t306 - t42_atan_y_over_x * t301, t306 - t102 * t301)
         t308 = np.where(t38, t307, (t303 / t37) - t91 * t301)
         t309 = np.where(t31, t33 * t308 + t296 * t46, t214)
         t310 = np.where(t29, 0.0, t309)

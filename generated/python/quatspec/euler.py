@@ -282,40 +282,40 @@ def _to_euler_intrinsic_xyz(shape, q):
         t11 = np.where(t8, 0.0, q_1)
         t12 = np.where(t8, 0.0, q_3)
         t13 = (t10 * t10) + (t11 * t11) + (t9 * t9) + (t12 * t12)
-        t14 = np.sqrt(t13)
-        t15 = t9 / t14
-        t16 = 2.0 * t15
-        t17 = t11 / t14
-        t18 = 2.0 * t17
-        t19 = t10 / t14
-        t20 = t12 / t14
-        t21 = t19 * t16 + t20 * t18
-        t22 = np.where(t8, 0.0, t21)
+        t14_q_norm = np.sqrt(t13)
+        t15_q_unit_2 = t9 / t14_q_norm
+        t16 = 2.0 * t15_q_unit_2
+        t17_q_unit_1 = t11 / t14_q_norm
+        t18 = 2.0 * t17_q_unit_1
+        t19_q_unit_0 = t10 / t14_q_norm
+        t20_q_unit_3 = t12 / t14_q_norm
+        t21_sin_mid = t19_q_unit_0 * t16 + t20_q_unit_3 * t18
+        t22 = np.where(t8, 0.0, t21_sin_mid)
         t23 = t1 & t3
-        t24 = t19 + t15
+        t24 = t19_q_unit_0 + t15_q_unit_2
         t25 = np.where(t23, 1.0, t24)
-        t26 = t17 + t20
+        t26 = t17_q_unit_1 + t20_q_unit_3
         t27 = np.where(t23, 0.0, t26)
         t28 = (t25 * t25) + (t27 * t27)
-        t29 = np.where(t23, 0.0, np.sqrt(t28))
+        t29_abs_u = np.where(t23, 0.0, np.sqrt(t28))
         t30 = t5 & t7
-        t31 = t19 - t15
+        t31 = t19_q_unit_0 - t15_q_unit_2
         t32 = np.where(t30, 1.0, t31)
-        t33 = t17 - t20
+        t33 = t17_q_unit_1 - t20_q_unit_3
         t34 = np.where(t30, 0.0, t33)
         t35 = (t32 * t32) + (t34 * t34)
-        t36 = np.where(t30, 0.0, np.sqrt(t35))
-        t37 = t29 * t36
-        t38 = np.where(t8, 1.0, t37)
+        t36_abs_v = np.where(t30, 0.0, np.sqrt(t35))
+        t37_cos_mid = t29_abs_u * t36_abs_v
+        t38 = np.where(t8, 1.0, t37_cos_mid)
         t39 = np.where(t8, 0.0, np.arctan2(t22, t38))
         t40 = (t23 | t30) & (~np.isnan(q_0)) & (~np.isnan(q_1)) & (~np.isnan(q_2)) & (~np.isnan(q_3))
-        t41 = t37 >= 0.5
-        t42 = t37 < 0.5
-        t43 = t20 * t20
-        t44 = t17 * t17
-        t45 = (t19 * t19) - (t15 * t15)
+        t41 = t37_cos_mid >= 0.5
+        t42 = t37_cos_mid < 0.5
+        t43 = t20_q_unit_3 * t20_q_unit_3
+        t44 = t17_q_unit_1 * t17_q_unit_1
+        t45 = (t19_q_unit_0 * t19_q_unit_0) - (t15_q_unit_2 * t15_q_unit_2)
         t46 = np.where(t42, 1.0, t44 + t45 - t43)
-        t47 = np.where(t42, 0.0, 2.0 * t19 * t20 - t17 * t16)
+        t47 = np.where(t42, 0.0, 2.0 * t19_q_unit_0 * t20_q_unit_3 - t17_q_unit_1 * t16)
         t48 = np.where(((t47 == 0.0) & (t46 < 0.0)), 3.141592653589793 - np.arctan2(t47, -t46), np.arctan2(t47, t46))
         t49 = np.where(t40, 1.0, t0)
         t50 = np.where(t40, 0.0, t2)
@@ -351,7 +351,7 @@ def _to_euler_intrinsic_xyz(shape, q):
         t80 = 2.0 * t77 * t78
         t81 = np.where(((t80 == 0.0) & (t79 < 0.0)), 3.141592653589793 - np.arctan2(t80, -t79), np.arctan2(t80, t79))
         t82 = np.where(t42, 1.0, t43 + t45 - t44)
-        t83 = np.where(t42, 0.0, t19 * t18 - t20 * t16)
+        t83 = np.where(t42, 0.0, t19_q_unit_0 * t18 - t20_q_unit_3 * t16)
         t84 = np.where(((t83 == 0.0) & (t82 < 0.0)), 3.141592653589793 - np.arctan2(t83, -t82), np.arctan2(t83, t82))
         t85 = t59 - t62
         t86 = t65 + t64
@@ -456,40 +456,40 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         t11 = np.where(t8, 0.0, q_1)
         t12 = np.where(t8, 0.0, q_3)
         t13 = (t10 * t10) + (t11 * t11) + (t9 * t9) + (t12 * t12)
-        t14 = np.sqrt(t13)
-        t15 = t9 / t14
-        t16 = 2.0 * t15
-        t17 = t11 / t14
-        t18 = 2.0 * t17
-        t19 = t10 / t14
-        t20 = t12 / t14
-        t21 = t19 * t16 + t20 * t18
-        t22 = np.where(t8, 0.0, t21)
+        t14_q_norm = np.sqrt(t13)
+        t15_q_unit_2 = t9 / t14_q_norm
+        t16 = 2.0 * t15_q_unit_2
+        t17_q_unit_1 = t11 / t14_q_norm
+        t18 = 2.0 * t17_q_unit_1
+        t19_q_unit_0 = t10 / t14_q_norm
+        t20_q_unit_3 = t12 / t14_q_norm
+        t21_sin_mid = t19_q_unit_0 * t16 + t20_q_unit_3 * t18
+        t22 = np.where(t8, 0.0, t21_sin_mid)
         t23 = t1 & t3
-        t24 = t19 + t15
+        t24 = t19_q_unit_0 + t15_q_unit_2
         t25 = np.where(t23, 1.0, t24)
-        t26 = t17 + t20
+        t26 = t17_q_unit_1 + t20_q_unit_3
         t27 = np.where(t23, 0.0, t26)
         t28 = (t25 * t25) + (t27 * t27)
-        t29 = np.where(t23, 0.0, np.sqrt(t28))
+        t29_abs_u = np.where(t23, 0.0, np.sqrt(t28))
         t30 = t5 & t7
-        t31 = t19 - t15
+        t31 = t19_q_unit_0 - t15_q_unit_2
         t32 = np.where(t30, 1.0, t31)
-        t33 = t17 - t20
+        t33 = t17_q_unit_1 - t20_q_unit_3
         t34 = np.where(t30, 0.0, t33)
         t35 = (t32 * t32) + (t34 * t34)
-        t36 = np.where(t30, 0.0, np.sqrt(t35))
-        t37 = t29 * t36
-        t38 = np.where(t8, 1.0, t37)
+        t36_abs_v = np.where(t30, 0.0, np.sqrt(t35))
+        t37_cos_mid = t29_abs_u * t36_abs_v
+        t38 = np.where(t8, 1.0, t37_cos_mid)
         t39 = np.where(t8, 0.0, np.arctan2(t22, t38))
         t40 = (t23 | t30) & (~np.isnan(q_0)) & (~np.isnan(q_1)) & (~np.isnan(q_2)) & (~np.isnan(q_3))
-        t41 = t37 >= 0.5
-        t42 = t37 < 0.5
-        t43 = t20 * t20
-        t44 = t17 * t17
-        t45 = (t19 * t19) - (t15 * t15)
+        t41 = t37_cos_mid >= 0.5
+        t42 = t37_cos_mid < 0.5
+        t43 = t20_q_unit_3 * t20_q_unit_3
+        t44 = t17_q_unit_1 * t17_q_unit_1
+        t45 = (t19_q_unit_0 * t19_q_unit_0) - (t15_q_unit_2 * t15_q_unit_2)
         t46 = np.where(t42, 1.0, t44 + t45 - t43)
-        t47 = np.where(t42, 0.0, 2.0 * t19 * t20 - t17 * t16)
+        t47 = np.where(t42, 0.0, 2.0 * t19_q_unit_0 * t20_q_unit_3 - t17_q_unit_1 * t16)
         t48 = np.where(((t47 == 0.0) & (t46 < 0.0)), 3.141592653589793 - np.arctan2(t47, -t46), np.arctan2(t47, t46))
         t49 = np.where(t40, 1.0, t0)
         t50 = np.where(t40, 0.0, t2)
@@ -525,7 +525,7 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         t80 = 2.0 * t77 * t78
         t81 = np.where(((t80 == 0.0) & (t79 < 0.0)), 3.141592653589793 - np.arctan2(t80, -t79), np.arctan2(t80, t79))
         t82 = np.where(t42, 1.0, t43 + t45 - t44)
-        t83 = np.where(t42, 0.0, t19 * t18 - t20 * t16)
+        t83 = np.where(t42, 0.0, t19_q_unit_0 * t18 - t20_q_unit_3 * t16)
         t84 = np.where(((t83 == 0.0) & (t82 < 0.0)), 3.141592653589793 - np.arctan2(t83, -t82), np.arctan2(t83, t82))
         t85 = t59 - t62
         t86 = t65 + t64
@@ -572,21 +572,21 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         t123 = (t82 * t82) + (t83 * t83)
         t124 = t82 / t123
         t125 = t83 / t123
-        t126 = t11 / t14 / t14
+        t126 = t11 / t14_q_norm / t14_q_norm
         t127 = (0.5) / np.sqrt(t13)
         t128 = np.where(t8, 0.0, 1.0)
         t129 = 2.0 * t10 * t128
         t130 = t129 * t127
         t131 = -t130 * t126
         t132 = t131 * t18
-        t133 = 2.0 * t20
-        t134 = t12 / t14 / t14
+        t133 = 2.0 * t20_q_unit_3
+        t134 = t12 / t14_q_norm / t14_q_norm
         t135 = -t130 * t134
         t136 = t135 * t133
-        t137 = 2.0 * t19
-        t138 = t10 / t14 / t14
-        t139 = (t128 / t14) - t130 * t138
-        t140 = t9 / t14 / t14
+        t137 = 2.0 * t19_q_unit_0
+        t138 = t10 / t14_q_norm / t14_q_norm
+        t139 = (t128 / t14_q_norm) - t130 * t138
+        t140 = t9 / t14_q_norm / t14_q_norm
         t141 = -t130 * t140
         t142 = t139 * t137 - t141 * t16
         t143 = np.where(t42, 0.0, t136 + t142 - t132)
@@ -646,7 +646,7 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         )
         t190 = 2.0 * t11 * t128
         t191 = t190 * t127
-        t192 = (t128 / t14) - t191 * t126
+        t192 = (t128 / t14_q_norm) - t191 * t126
         t193 = t192 * t18
         t194 = -t191 * t134
         t195 = t194 * t133
@@ -700,7 +700,7 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         t235 = -t232 * t134
         t236 = t235 * t133
         t237 = -t232 * t138
-        t238 = (t128 / t14) - t232 * t140
+        t238 = (t128 / t14_q_norm) - t232 * t140
         t239 = t237 * t137 - t238 * t16
         t240 = np.where(t42, 0.0, t236 + t239 - t234)
         t241 = np.where(t42, 0.0, t237 * t18 + t233 * t137 - t238 * t133 - t235 * t16)
@@ -744,7 +744,7 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         t271 = t270 * t127
         t272 = -t271 * t126
         t273 = t272 * t18
-        t274 = (t128 / t14) - t271 * t134
+        t274 = (t128 / t14_q_norm) - t271 * t134
         t275 = t274 * t133
         t276 = -t271 * t138
         t277 = -t271 * t140
@@ -796,7 +796,7 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         t319 = np.where(t30, 0.0, t318)
         t320 = t317 * t314 + t319 * t315
         t321 = np.where(t30, 0.0, t320 * t313)
-        t322 = t29 * t321 + t312 * t36
+        t322 = t29_abs_u * t321 + t312 * t36_abs_v
         t323 = np.where(t8, 0.0, t322)
         t324 = np.where(t8, 0.0, ((t303 * t38) / t300) - t323 * t301)
         t325 = t196 * t16 + t192 * t133 + t197 * t137 + t194 * t18
@@ -813,7 +813,7 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         t336 = np.where(t30, 0.0, t335)
         t337 = t334 * t314 + t336 * t315
         t338 = np.where(t30, 0.0, t337 * t313)
-        t339 = t29 * t338 + t332 * t36
+        t339 = t29_abs_u * t338 + t332 * t36_abs_v
         t340 = np.where(t8, 0.0, t339)
         t341 = np.where(t8, 0.0, ((t326 * t38) / t300) - t340 * t301)
         t342 = t237 * t16 + t233 * t133 + t238 * t137 + t235 * t18
@@ -830,7 +830,7 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         t353 = np.where(t30, 0.0, t352)
         t354 = t351 * t314 + t353 * t315
         t355 = np.where(t30, 0.0, t354 * t313)
-        t356 = t29 * t355 + t349 * t36
+        t356 = t29_abs_u * t355 + t349 * t36_abs_v
         t357 = np.where(t8, 0.0, t356)
         t358 = np.where(t8, 0.0, ((t343 * t38) / t300) - t357 * t301)
         t359 = t276 * t16 + t272 * t133 + t277 * t137 + t274 * t18
@@ -847,7 +847,7 @@ def _to_euler_intrinsic_xyz_with_jacobians(shape, q):
         t370 = np.where(t30, 0.0, t369)
         t371 = t368 * t314 + t370 * t315
         t372 = np.where(t30, 0.0, t371 * t313)
-        t373 = t29 * t372 + t366 * t36
+        t373 = t29_abs_u * t372 + t366 * t36_abs_v
         t374 = np.where(t8, 0.0, t373)
         t375 = np.where(t8, 0.0, ((t360 * t38) / t300) - t374 * t301)
         t376 = (t46 * t46) + (t47 * t47)
@@ -966,55 +966,61 @@ def _to_euler_intrinsic_xyz__full(shape, q):
             2.0**787,
             t4,
         )
-        t6 = t5 * q_0
-        t7 = t5 * q_2
-        t8 = t6 + t7
+        t6_q_scaled_0 = t5 * q_0
+        t7_q_scaled_2 = t5 * q_2
+        t8 = t6_q_scaled_0 + t7_q_scaled_2
         t9 = t8 == 0.0
-        t10 = t5 * q_1
-        t11 = t5 * q_3
-        t12 = t10 + t11
+        t10_q_scaled_1 = t5 * q_1
+        t11_q_scaled_3 = t5 * q_3
+        t12 = t10_q_scaled_1 + t11_q_scaled_3
         t13 = t12 == 0.0
-        t14 = t6 - t7
+        t14 = t6_q_scaled_0 - t7_q_scaled_2
         t15 = t14 == 0.0
-        t16 = t10 - t11
+        t16 = t10_q_scaled_1 - t11_q_scaled_3
         t17 = t16 == 0.0
         t18 = t9 & t13 & t15 & t17
-        t19 = np.where(t18, 0.0, t7)
-        t20 = np.where(t18, 1.0, t6)
-        t21 = np.where(t18, 0.0, t10)
-        t22 = np.where(t18, 0.0, t11)
-        t23 = np.hypot(np.hypot(t20, t21), np.hypot(t19, t22))
-        t24 = t19 / t23
-        t25 = 2.0 * t24
-        t26 = t21 / t23
-        t27 = 2.0 * t26
-        t28 = t20 / t23
-        t29 = t22 / t23
-        t30 = t28 * t25 + t29 * t27
-        t31 = np.where(t18, 0.0, t30)
+        t19 = np.where(t18, 0.0, t7_q_scaled_2)
+        t20 = np.where(t18, 1.0, t6_q_scaled_0)
+        t21 = np.where(t18, 0.0, t10_q_scaled_1)
+        t22 = np.where(t18, 0.0, t11_q_scaled_3)
+        t23_q_norm = np.hypot(np.hypot(t20, t21), np.hypot(t19, t22))
+        t24_q_unit_2 = t19 / t23_q_norm
+        t25 = 2.0 * t24_q_unit_2
+        t26_q_unit_1 = t21 / t23_q_norm
+        t27 = 2.0 * t26_q_unit_1
+        t28_q_unit_0 = t20 / t23_q_norm
+        t29_q_unit_3 = t22 / t23_q_norm
+        t30_sin_mid = t28_q_unit_0 * t25 + t29_q_unit_3 * t27
+        t31 = np.where(t18, 0.0, t30_sin_mid)
         t32 = t9 & t13
-        t33 = t28 + t24
+        t33 = t28_q_unit_0 + t24_q_unit_2
         t34 = np.where(t32, 1.0, t33)
-        t35 = t26 + t29
+        t35 = t26_q_unit_1 + t29_q_unit_3
         t36 = np.where(t32, 0.0, t35)
-        t37 = np.where(t32, 0.0, np.hypot(t34, t36))
+        t37_abs_u = np.where(t32, 0.0, np.hypot(t34, t36))
         t38 = t15 & t17
-        t39 = t28 - t24
+        t39 = t28_q_unit_0 - t24_q_unit_2
         t40 = np.where(t38, 1.0, t39)
-        t41 = t26 - t29
+        t41 = t26_q_unit_1 - t29_q_unit_3
         t42 = np.where(t38, 0.0, t41)
-        t43 = np.where(t38, 0.0, np.hypot(t40, t42))
-        t44 = t37 * t43
-        t45 = np.where(t18, 1.0, t44)
+        t43_abs_v = np.where(t38, 0.0, np.hypot(t40, t42))
+        t44_cos_mid = t37_abs_u * t43_abs_v
+        t45 = np.where(t18, 1.0, t44_cos_mid)
         t46 = np.where(t18, 0.0, np.arctan2(t31, t45))
-        t47 = (t32 | t38) & (~np.isnan(t6)) & (~np.isnan(t10)) & (~np.isnan(t7)) & (~np.isnan(t11))
-        t48 = t44 >= 0.5
-        t49 = t44 < 0.5
-        t50 = t29 * t29
-        t51 = t26 * t26
-        t52 = (t28 * t28) - (t24 * t24)
+        t47 = (
+            (t32 | t38)
+            & (~np.isnan(t6_q_scaled_0))
+            & (~np.isnan(t10_q_scaled_1))
+            & (~np.isnan(t7_q_scaled_2))
+            & (~np.isnan(t11_q_scaled_3))
+        )
+        t48 = t44_cos_mid >= 0.5
+        t49 = t44_cos_mid < 0.5
+        t50 = t29_q_unit_3 * t29_q_unit_3
+        t51 = t26_q_unit_1 * t26_q_unit_1
+        t52 = (t28_q_unit_0 * t28_q_unit_0) - (t24_q_unit_2 * t24_q_unit_2)
         t53 = np.where(t49, 1.0, t51 + t52 - t50)
-        t54 = np.where(t49, 0.0, 2.0 * t28 * t29 - t26 * t25)
+        t54 = np.where(t49, 0.0, 2.0 * t28_q_unit_0 * t29_q_unit_3 - t26_q_unit_1 * t25)
         t55 = np.where(((t54 == 0.0) & (t53 < 0.0)), 3.141592653589793 - np.arctan2(t54, -t53), np.arctan2(t54, t53))
         t56 = np.where(t47, 1.0, t8)
         t57 = np.where(t47, 0.0, t12)
@@ -1067,7 +1073,7 @@ def _to_euler_intrinsic_xyz__full(shape, q):
             ((t102 == 0.0) & (t101 < 0.0)), 3.141592653589793 - np.arctan2(t102, -t101), np.arctan2(t102, t101)
         )
         t104 = np.where(t49, 1.0, t50 + t52 - t51)
-        t105 = np.where(t49, 0.0, t28 * t27 - t29 * t25)
+        t105 = np.where(t49, 0.0, t28_q_unit_0 * t27 - t29_q_unit_3 * t25)
         t106 = np.where(
             ((t105 == 0.0) & (t104 < 0.0)), 3.141592653589793 - np.arctan2(t105, -t104), np.arctan2(t105, t104)
         )
@@ -1106,19 +1112,19 @@ def _to_euler_intrinsic_xyz__full(shape, q):
         t133 = (t104 * t104) + (t105 * t105)
         t134 = t104 / t133
         t135 = t105 / t133
-        t136 = t21 / t23 / t23
+        t136 = t21 / t23_q_norm / t23_q_norm
         t137 = np.where(t18, 0.0, t5)
-        t138 = (t20 * t137) / t23
+        t138 = (t20 * t137) / t23_q_norm
         t139 = -t138 * t136
         t140 = t139 * t27
-        t141 = 2.0 * t29
-        t142 = t22 / t23 / t23
+        t141 = 2.0 * t29_q_unit_3
+        t142 = t22 / t23_q_norm / t23_q_norm
         t143 = -t138 * t142
         t144 = t143 * t141
-        t145 = 2.0 * t28
-        t146 = t20 / t23 / t23
-        t147 = (t137 / t23) - t138 * t146
-        t148 = t19 / t23 / t23
+        t145 = 2.0 * t28_q_unit_0
+        t146 = t20 / t23_q_norm / t23_q_norm
+        t147 = (t137 / t23_q_norm) - t138 * t146
+        t148 = t19 / t23_q_norm / t23_q_norm
         t149 = -t138 * t148
         t150 = t147 * t145 - t149 * t25
         t151 = np.where(t49, 0.0, t144 + t150 - t140)
@@ -1169,8 +1175,8 @@ def _to_euler_intrinsic_xyz__full(shape, q):
             ((2.0 * t100 * t188 * t102) / t115) - t189 * t116 - t117 * t187,
             t188 * t112 * t128 + t189 * t127 - t128 * t187,
         )
-        t191 = (t21 * t137) / t23
-        t192 = (t137 / t23) - t191 * t136
+        t191 = (t21 * t137) / t23_q_norm
+        t192 = (t137 / t23_q_norm) - t191 * t136
         t193 = t192 * t27
         t194 = -t191 * t142
         t195 = t194 * t141
@@ -1214,13 +1220,13 @@ def _to_euler_intrinsic_xyz__full(shape, q):
             ((2.0 * t100 * t225 * t102) / t115) - t226 * t116 - t117 * t224,
             t225 * t112 * t128 + t226 * t127 - t128 * t224,
         )
-        t228 = (t19 * t137) / t23
+        t228 = (t19 * t137) / t23_q_norm
         t229 = -t228 * t136
         t230 = t229 * t27
         t231 = -t228 * t142
         t232 = t231 * t141
         t233 = -t228 * t146
-        t234 = (t137 / t23) - t228 * t148
+        t234 = (t137 / t23_q_norm) - t228 * t148
         t235 = t233 * t145 - t234 * t25
         t236 = np.where(t49, 0.0, t232 + t235 - t230)
         t237 = np.where(t49, 0.0, t233 * t27 + t229 * t145 - t234 * t141 - t231 * t25)
@@ -1259,10 +1265,10 @@ def _to_euler_intrinsic_xyz__full(shape, q):
             ((2.0 * t100 * t262 * t102) / t115) - t263 * t116 - t117 * t261,
             t262 * t112 * t128 + t263 * t127 - t128 * t261,
         )
-        t265 = (t22 * t137) / t23
+        t265 = (t22 * t137) / t23_q_norm
         t266 = -t265 * t136
         t267 = t266 * t27
-        t268 = (t137 / t23) - t265 * t142
+        t268 = (t137 / t23_q_norm) - t265 * t142
         t269 = t268 * t141
         t270 = -t265 * t146
         t271 = -t265 * t148
@@ -1311,7 +1317,7 @@ def _to_euler_intrinsic_xyz__full(shape, q):
         t310 = t139 - t143
         t311 = np.where(t38, 0.0, t310)
         t312 = np.where(t38, 0.0, t309 * t306 + t311 * t307)
-        t313 = t37 * t312 + t304 * t43
+        t313 = t37_abs_u * t312 + t304 * t43_abs_v
         t314 = np.where(t18, 0.0, t313)
         t315 = np.where(t18, 0.0, ((t296 * t45) / t293) - t314 * t294)
         t316 = t196 * t25 + t192 * t141 + t197 * t145 + t194 * t27
@@ -1326,7 +1332,7 @@ def _to_euler_intrinsic_xyz__full(shape, q):
         t325 = t192 - t194
         t326 = np.where(t38, 0.0, t325)
         t327 = np.where(t38, 0.0, t324 * t306 + t326 * t307)
-        t328 = t37 * t327 + t322 * t43
+        t328 = t37_abs_u * t327 + t322 * t43_abs_v
         t329 = np.where(t18, 0.0, t328)
         t330 = np.where(t18, 0.0, ((t317 * t45) / t293) - t329 * t294)
         t331 = t233 * t25 + t229 * t141 + t234 * t145 + t231 * t27
@@ -1341,7 +1347,7 @@ def _to_euler_intrinsic_xyz__full(shape, q):
         t340 = t229 - t231
         t341 = np.where(t38, 0.0, t340)
         t342 = np.where(t38, 0.0, t339 * t306 + t341 * t307)
-        t343 = t37 * t342 + t337 * t43
+        t343 = t37_abs_u * t342 + t337 * t43_abs_v
         t344 = np.where(t18, 0.0, t343)
         t345 = np.where(t18, 0.0, ((t332 * t45) / t293) - t344 * t294)
         t346 = t270 * t25 + t266 * t141 + t271 * t145 + t268 * t27
@@ -1356,7 +1362,7 @@ def _to_euler_intrinsic_xyz__full(shape, q):
         t355 = t266 - t268
         t356 = np.where(t38, 0.0, t355)
         t357 = np.where(t38, 0.0, t354 * t306 + t356 * t307)
-        t358 = t37 * t357 + t352 * t43
+        t358 = t37_abs_u * t357 + t352 * t43_abs_v
         t359 = np.where(t18, 0.0, t358)
         t360 = np.where(t18, 0.0, ((t347 * t45) / t293) - t359 * t294)
         t361 = (t53 * t53) + (t54 * t54)
@@ -2735,29 +2741,29 @@ def _to_euler_intrinsic_xyx(shape, q):
         t30 = np.where(t27, 0.0, q_1)
         t31 = np.where(t27, 0.0, q_3)
         t32 = (t29 * t29) + (t30 * t30) + (t28 * t28) + (t31 * t31)
-        t33 = np.sqrt(t32)
-        t34 = t28 / t33
-        t35 = np.where(t5, 1.0, t34)
-        t36 = t31 / t33
-        t37 = np.where(t5, 0.0, t36)
+        t33_q_norm = np.sqrt(t32)
+        t34_q_unit_2 = t28 / t33_q_norm
+        t35 = np.where(t5, 1.0, t34_q_unit_2)
+        t36_q_unit_3 = t31 / t33_q_norm
+        t37 = np.where(t5, 0.0, t36_q_unit_3)
         t38 = (t35 * t35) + (t37 * t37)
-        t39 = np.where(t5, 0.0, np.sqrt(t38))
-        t40 = np.where(t27, 0.0, t39)
-        t41 = t29 / t33
-        t42 = np.where(t2, 1.0, t41)
-        t43 = t30 / t33
-        t44 = np.where(t2, 0.0, t43)
+        t39_abs_v = np.where(t5, 0.0, np.sqrt(t38))
+        t40 = np.where(t27, 0.0, t39_abs_v)
+        t41_q_unit_0 = t29 / t33_q_norm
+        t42 = np.where(t2, 1.0, t41_q_unit_0)
+        t43_q_unit_1 = t30 / t33_q_norm
+        t44 = np.where(t2, 0.0, t43_q_unit_1)
         t45 = (t42 * t42) + (t44 * t44)
-        t46 = np.where(t2, 0.0, np.sqrt(t45))
-        t47 = np.where(t27, 1.0, t46)
+        t46_abs_u = np.where(t2, 0.0, np.sqrt(t45))
+        t47 = np.where(t27, 1.0, t46_abs_u)
         t48 = t40 <= np.abs(t47)
         t49 = np.where(t48, 1.0, t40)
-        t50 = 6.123233995736766e-17 - np.arctan((t47 / t49))
+        t50_steep_lo = 6.123233995736766e-17 - np.arctan((t47 / t49))
         t51 = np.where((~(t48 & (t47 != 0.0))), 1.0, t47)
-        t52 = np.arctan((t40 / t51))
-        t53 = t52 + 1.2246467991473532e-16
-        t54 = np.where((t47 >= 0.0), t52, t53 + 3.141592653589793)
-        t55 = np.where(t48, t54, t50 + 1.5707963267948966)
+        t52_atan_y_over_x = np.arctan((t40 / t51))
+        t53_beyond_lo = t52_atan_y_over_x + 1.2246467991473532e-16
+        t54 = np.where((t47 >= 0.0), t52_atan_y_over_x, t53_beyond_lo + 3.141592653589793)
+        t55 = np.where(t48, t54, t50_steep_lo + 1.5707963267948966)
         t56 = np.where(t27, 0.0, 2.0 * t55)
         t57 = np.where(t5, q_0, q_2)
         t58 = np.where(t5, q_1, q_3)
@@ -2892,29 +2898,29 @@ def _to_euler_intrinsic_xyx_with_jacobians(shape, q):
         t30 = np.where(t27, 0.0, q_1)
         t31 = np.where(t27, 0.0, q_3)
         t32 = (t29 * t29) + (t30 * t30) + (t28 * t28) + (t31 * t31)
-        t33 = np.sqrt(t32)
-        t34 = t28 / t33
-        t35 = np.where(t5, 1.0, t34)
-        t36 = t31 / t33
-        t37 = np.where(t5, 0.0, t36)
+        t33_q_norm = np.sqrt(t32)
+        t34_q_unit_2 = t28 / t33_q_norm
+        t35 = np.where(t5, 1.0, t34_q_unit_2)
+        t36_q_unit_3 = t31 / t33_q_norm
+        t37 = np.where(t5, 0.0, t36_q_unit_3)
         t38 = (t35 * t35) + (t37 * t37)
-        t39 = np.where(t5, 0.0, np.sqrt(t38))
-        t40 = np.where(t27, 0.0, t39)
-        t41 = t29 / t33
-        t42 = np.where(t2, 1.0, t41)
-        t43 = t30 / t33
-        t44 = np.where(t2, 0.0, t43)
+        t39_abs_v = np.where(t5, 0.0, np.sqrt(t38))
+        t40 = np.where(t27, 0.0, t39_abs_v)
+        t41_q_unit_0 = t29 / t33_q_norm
+        t42 = np.where(t2, 1.0, t41_q_unit_0)
+        t43_q_unit_1 = t30 / t33_q_norm
+        t44 = np.where(t2, 0.0, t43_q_unit_1)
         t45 = (t42 * t42) + (t44 * t44)
-        t46 = np.where(t2, 0.0, np.sqrt(t45))
-        t47 = np.where(t27, 1.0, t46)
+        t46_abs_u = np.where(t2, 0.0, np.sqrt(t45))
+        t47 = np.where(t27, 1.0, t46_abs_u)
         t48 = t40 <= np.abs(t47)
         t49 = np.where(t48, 1.0, t40)
-        t50 = 6.123233995736766e-17 - np.arctan((t47 / t49))
+        t50_steep_lo = 6.123233995736766e-17 - np.arctan((t47 / t49))
         t51 = np.where((~(t48 & (t47 != 0.0))), 1.0, t47)
-        t52 = np.arctan((t40 / t51))
-        t53 = t52 + 1.2246467991473532e-16
-        t54 = np.where((t47 >= 0.0), t52, t53 + 3.141592653589793)
-        t55 = np.where(t48, t54, t50 + 1.5707963267948966)
+        t52_atan_y_over_x = np.arctan((t40 / t51))
+        t53_beyond_lo = t52_atan_y_over_x + 1.2246467991473532e-16
+        t54 = np.where((t47 >= 0.0), t52_atan_y_over_x, t53_beyond_lo + 3.141592653589793)
+        t55 = np.where(t48, t54, t50_steep_lo + 1.5707963267948966)
         t56 = np.where(t27, 0.0, 2.0 * t55)
         t57 = np.where(t5, q_0, q_2)
         t58 = np.where(t5, q_1, q_3)
@@ -3079,14 +3085,14 @@ def _to_euler_intrinsic_xyx_with_jacobians(shape, q):
         t195 = (0.5) / np.sqrt(t38)
         t196 = 2.0 * t35
         t197 = 2.0 * t37
-        t198 = t28 / t33 / t33
+        t198 = t28 / t33_q_norm / t33_q_norm
         t199 = (0.5) / np.sqrt(t32)
         t200 = np.where(t27, 0.0, 1.0)
         t201 = 2.0 * t29 * t200
         t202 = t201 * t199
         t203 = -t202 * t198
         t204 = np.where(t5, 0.0, t203)
-        t205 = t31 / t33 / t33
+        t205 = t31 / t33_q_norm / t33_q_norm
         t206 = -t202 * t205
         t207 = np.where(t5, 0.0, t206)
         t208 = t204 * t196 + t207 * t197
@@ -3096,10 +3102,10 @@ def _to_euler_intrinsic_xyx_with_jacobians(shape, q):
         t212 = (0.5) / np.sqrt(t45)
         t213 = 2.0 * t42
         t214 = 2.0 * t44
-        t215 = t29 / t33 / t33
-        t216 = (t200 / t33) - t202 * t215
+        t215 = t29 / t33_q_norm / t33_q_norm
+        t216 = (t200 / t33_q_norm) - t202 * t215
         t217 = np.where(t2, 0.0, t216)
-        t218 = t30 / t33 / t33
+        t218 = t30 / t33_q_norm / t33_q_norm
         t219 = -t202 * t218
         t220 = np.where(t2, 0.0, t219)
         t221 = t217 * t213 + t220 * t214
@@ -3125,7 +3131,7 @@ def _to_euler_intrinsic_xyx_with_jacobians(shape, q):
         t241 = np.where(t27, 0.0, t240)
         t242 = -t234 * t215
         t243 = np.where(t2, 0.0, t242)
-        t244 = (t200 / t33) - t234 * t218
+        t244 = (t200 / t33_q_norm) - t234 * t218
         t245 = np.where(t2, 0.0, t244)
         t246 = t243 * t213 + t245 * t214
         t247 = np.where(t2, 0.0, t246 * t212)
@@ -3138,7 +3144,7 @@ def _to_euler_intrinsic_xyx_with_jacobians(shape, q):
         t254 = np.where(t27, 0.0, t253)
         t255 = 2.0 * t28 * t200
         t256 = t255 * t199
-        t257 = (t200 / t33) - t256 * t198
+        t257 = (t200 / t33_q_norm) - t256 * t198
         t258 = np.where(t5, 0.0, t257)
         t259 = -t256 * t205
         t260 = np.where(t5, 0.0, t259)
@@ -3162,7 +3168,7 @@ def _to_euler_intrinsic_xyx_with_jacobians(shape, q):
         t278 = t277 * t199
         t279 = -t278 * t198
         t280 = np.where(t5, 0.0, t279)
-        t281 = (t200 / t33) - t278 * t205
+        t281 = (t200 / t33_q_norm) - t278 * t205
         t282 = np.where(t5, 0.0, t281)
         t283 = t280 * t196 + t282 * t197
         t284 = np.where(t5, 0.0, t283 * t195)
@@ -3273,39 +3279,45 @@ def _to_euler_intrinsic_xyx__full(shape, q):
             2.0**787,
             t4,
         )
-        t6 = t5 * q_0
-        t7 = t6 == 0.0
-        t8 = t5 * q_1
-        t9 = t8 == 0.0
-        t10 = t5 * q_2
-        t11 = t10 == 0.0
-        t12 = t5 * q_3
-        t13 = t12 == 0.0
+        t6_q_scaled_0 = t5 * q_0
+        t7 = t6_q_scaled_0 == 0.0
+        t8_q_scaled_1 = t5 * q_1
+        t9 = t8_q_scaled_1 == 0.0
+        t10_q_scaled_2 = t5 * q_2
+        t11 = t10_q_scaled_2 == 0.0
+        t12_q_scaled_3 = t5 * q_3
+        t13 = t12_q_scaled_3 == 0.0
         t14 = t7 & t9 & t11 & t13
         t15 = t11 & t13
-        t16 = np.where(t14, 0.0, t10)
-        t17 = np.where(t14, 1.0, t6)
-        t18 = np.where(t14, 0.0, t8)
-        t19 = np.where(t14, 0.0, t12)
-        t20 = np.hypot(np.hypot(t17, t18), np.hypot(t16, t19))
-        t21 = t16 / t20
-        t22 = np.where(t15, 1.0, t21)
-        t23 = t19 / t20
-        t24 = np.where(t15, 0.0, t23)
-        t25 = np.where(t15, 0.0, np.hypot(t22, t24))
-        t26 = np.where(t14, 0.0, t25)
+        t16 = np.where(t14, 0.0, t10_q_scaled_2)
+        t17 = np.where(t14, 1.0, t6_q_scaled_0)
+        t18 = np.where(t14, 0.0, t8_q_scaled_1)
+        t19 = np.where(t14, 0.0, t12_q_scaled_3)
+        t20_q_norm = np.hypot(np.hypot(t17, t18), np.hypot(t16, t19))
+        t21_q_unit_2 = t16 / t20_q_norm
+        t22 = np.where(t15, 1.0, t21_q_unit_2)
+        t23_q_unit_3 = t19 / t20_q_norm
+        t24 = np.where(t15, 0.0, t23_q_unit_3)
+        t25_abs_v = np.where(t15, 0.0, np.hypot(t22, t24))
+        t26 = np.where(t14, 0.0, t25_abs_v)
         t27 = t7 & t9
-        t28 = t17 / t20
-        t29 = np.where(t27, 1.0, t28)
-        t30 = t18 / t20
-        t31 = np.where(t27, 0.0, t30)
-        t32 = np.where(t27, 0.0, np.hypot(t29, t31))
-        t33 = np.where(t14, 1.0, t32)
+        t28_q_unit_0 = t17 / t20_q_norm
+        t29 = np.where(t27, 1.0, t28_q_unit_0)
+        t30_q_unit_1 = t18 / t20_q_norm
+        t31 = np.where(t27, 0.0, t30_q_unit_1)
+        t32_abs_u = np.where(t27, 0.0, np.hypot(t29, t31))
+        t33 = np.where(t14, 1.0, t32_abs_u)
         t34 = np.where(t14, 0.0, 2.0 * np.arctan2(t26, t33))
-        t35 = (t27 | t15) & (~np.isnan(t6)) & (~np.isnan(t8)) & (~np.isnan(t10)) & (~np.isnan(t12))
-        t36 = np.where(t35, 1.0, t6)
+        t35 = (
+            (t27 | t15)
+            & (~np.isnan(t6_q_scaled_0))
+            & (~np.isnan(t8_q_scaled_1))
+            & (~np.isnan(t10_q_scaled_2))
+            & (~np.isnan(t12_q_scaled_3))
+        )
+        t36 = np.where(t35, 1.0, t6_q_scaled_0)
         t37 = np.abs(t36)
-        t38 = np.where(t35, 0.0, t8)
+        t38 = np.where(t35, 0.0, t8_q_scaled_1)
         t39 = np.abs(t38)
         t40 = np.where(((t37 > 2.0**500) | (t39 > 2.0**500)), 2.0**-762, 1.0)
         t41 = np.where(((t37 < 2.0**-500) & (t39 < 2.0**-500) & (~((t36 == 0.0) & (t38 == 0.0)))), 2.0**787, t40)
@@ -3313,9 +3325,9 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t43 = t38 * t41
         t44 = np.hypot(t42, t43)
         t45 = t42 / t44
-        t46 = np.where(t35, 1.0, t10)
+        t46 = np.where(t35, 1.0, t10_q_scaled_2)
         t47 = np.abs(t46)
-        t48 = np.where(t35, 0.0, t12)
+        t48 = np.where(t35, 0.0, t12_q_scaled_3)
         t49 = np.abs(t48)
         t50 = np.where(((t47 > 2.0**500) | (t49 > 2.0**500)), 2.0**-762, 1.0)
         t51 = np.where(((t47 < 2.0**-500) & (t49 < 2.0**-500) & (~((t46 == 0.0) & (t48 == 0.0)))), 2.0**787, t50)
@@ -3333,8 +3345,8 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t63 = t62 - t61
         t64 = np.where(((t63 == 0.0) & (t60 < 0.0)), 3.141592653589793 - np.arctan2(t63, -t60), np.arctan2(t63, t60))
         t65 = np.where(t35, 0.0, t64)
-        t66 = np.where(t15, t6, t10)
-        t67 = np.where(t15, t8, t12)
+        t66 = np.where(t15, t6_q_scaled_0, t10_q_scaled_2)
+        t67 = np.where(t15, t8_q_scaled_1, t12_q_scaled_3)
         t68 = (t66 == 0.0) & (t67 == 0.0)
         t69 = np.where(t68, 1.0, t66)
         t70 = np.abs(t69)
@@ -3490,12 +3502,12 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t196 = np.hypot(t22, t24)
         t197 = t22 / t196
         t198 = t24 / t196
-        t199 = t16 / t20 / t20
+        t199 = t16 / t20_q_norm / t20_q_norm
         t200 = np.where(t14, 0.0, t5)
-        t201 = (t17 * t200) / t20
+        t201 = (t17 * t200) / t20_q_norm
         t202 = -t201 * t199
         t203 = np.where(t15, 0.0, t202)
-        t204 = t19 / t20 / t20
+        t204 = t19 / t20_q_norm / t20_q_norm
         t205 = -t201 * t204
         t206 = np.where(t15, 0.0, t205)
         t207 = np.where(t15, 0.0, t203 * t197 + t206 * t198)
@@ -3503,16 +3515,16 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t209 = np.hypot(t29, t31)
         t210 = t29 / t209
         t211 = t31 / t209
-        t212 = t17 / t20 / t20
-        t213 = (t200 / t20) - t201 * t212
+        t212 = t17 / t20_q_norm / t20_q_norm
+        t213 = (t200 / t20_q_norm) - t201 * t212
         t214 = np.where(t27, 0.0, t213)
-        t215 = t18 / t20 / t20
+        t215 = t18 / t20_q_norm / t20_q_norm
         t216 = -t201 * t215
         t217 = np.where(t27, 0.0, t216)
         t218 = np.where(t27, 0.0, t214 * t210 + t217 * t211)
         t219 = np.where(t14, 0.0, t218)
         t220 = np.where(t14, 0.0, ((2.0 * t208 * t33) / t194) - t219 * t195)
-        t221 = (t18 * t200) / t20
+        t221 = (t18 * t200) / t20_q_norm
         t222 = -t221 * t199
         t223 = np.where(t15, 0.0, t222)
         t224 = -t221 * t204
@@ -3521,13 +3533,13 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t227 = np.where(t14, 0.0, t226)
         t228 = -t221 * t212
         t229 = np.where(t27, 0.0, t228)
-        t230 = (t200 / t20) - t221 * t215
+        t230 = (t200 / t20_q_norm) - t221 * t215
         t231 = np.where(t27, 0.0, t230)
         t232 = np.where(t27, 0.0, t229 * t210 + t231 * t211)
         t233 = np.where(t14, 0.0, t232)
         t234 = np.where(t14, 0.0, ((2.0 * t227 * t33) / t194) - t233 * t195)
-        t235 = (t16 * t200) / t20
-        t236 = (t200 / t20) - t235 * t199
+        t235 = (t16 * t200) / t20_q_norm
+        t236 = (t200 / t20_q_norm) - t235 * t199
         t237 = np.where(t15, 0.0, t236)
         t238 = -t235 * t204
         t239 = np.where(t15, 0.0, t238)
@@ -3540,10 +3552,10 @@ def _to_euler_intrinsic_xyx__full(shape, q):
         t246 = np.where(t27, 0.0, t243 * t210 + t245 * t211)
         t247 = np.where(t14, 0.0, t246)
         t248 = np.where(t14, 0.0, ((2.0 * t241 * t33) / t194) - t247 * t195)
-        t249 = (t19 * t200) / t20
+        t249 = (t19 * t200) / t20_q_norm
         t250 = -t249 * t199
         t251 = np.where(t15, 0.0, t250)
-        t252 = (t200 / t20) - t249 * t204
+        t252 = (t200 / t20_q_norm) - t249 * t204
         t253 = np.where(t15, 0.0, t252)
         t254 = np.where(t15, 0.0, t251 * t197 + t253 * t198)
         t255 = np.where(t14, 0.0, t254)

@@ -61,8 +61,8 @@ def _exp(shape, q):
         t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
         t2 = t1 < 0.1
         t3 = np.where(t2, 1.0, t1)
-        t4 = np.sqrt(t3)
-        t5 = 1.0 - t1 * (
+        t4_angle = np.sqrt(t3)
+        t5_sinc_series = 1.0 - t1 * (
             0.16666666666666666
             - t1
             * (
@@ -78,14 +78,14 @@ def _exp(shape, q):
                 )
             )
         )
-        t6 = np.where(t2, np.sqrt(1.0 - t1 * (t5 * t5)), np.cos(t4))
-        t7 = t6 * t0
-        t8 = np.where(t2, t5, (np.sin(t4) / t4))
-        t9 = t8 * q_1
+        t6_cos_angle = np.where(t2, np.sqrt(1.0 - t1 * (t5_sinc_series * t5_sinc_series)), np.cos(t4_angle))
+        t7 = t6_cos_angle * t0
+        t8_sinc_angle = np.where(t2, t5_sinc_series, (np.sin(t4_angle) / t4_angle))
+        t9 = t8_sinc_angle * q_1
         t10 = t9 * t0
-        t11 = t8 * q_2
+        t11 = t8_sinc_angle * q_2
         t12 = t11 * t0
-        t13 = t8 * q_3
+        t13 = t8_sinc_angle * q_3
         t14 = t13 * t0
         ok = (t1 <= 2.0**256) & (t1 + (q_0 * q_0) <= 2.0**256)
         return (pack(shape, (4,), [t7, t10, t12, t14]),), ok
@@ -133,8 +133,8 @@ def _exp_with_jacobians(shape, q):
         t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
         t2 = t1 < 0.1
         t3 = np.where(t2, 1.0, t1)
-        t4 = np.sqrt(t3)
-        t5 = 1.0 - t1 * (
+        t4_angle = np.sqrt(t3)
+        t5_sinc_series = 1.0 - t1 * (
             0.16666666666666666
             - t1
             * (
@@ -150,27 +150,27 @@ def _exp_with_jacobians(shape, q):
                 )
             )
         )
-        t6 = np.where(t2, np.sqrt(1.0 - t1 * (t5 * t5)), np.cos(t4))
-        t7 = t6 * t0
-        t8 = np.where(t2, t5, (np.sin(t4) / t4))
-        t9 = t8 * q_1
+        t6_cos_angle = np.where(t2, np.sqrt(1.0 - t1 * (t5_sinc_series * t5_sinc_series)), np.cos(t4_angle))
+        t7 = t6_cos_angle * t0
+        t8_sinc_angle = np.where(t2, t5_sinc_series, (np.sin(t4_angle) / t4_angle))
+        t9 = t8_sinc_angle * q_1
         t10 = t9 * t0
-        t11 = t8 * q_2
+        t11 = t8_sinc_angle * q_2
         t12 = t11 * t0
-        t13 = t8 * q_3
+        t13 = t8_sinc_angle * q_3
         t14 = t13 * t0
         t15 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
         t16 = t15 * q_0 + 1.0
         t17 = t16 + q_0 * (t15 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666))
         t18 = np.abs(q_0) < 2.0**-20
         t19 = np.exp(q_0)
-        t20 = np.where(t18, t6 * t17, t6 * t19)
+        t20 = np.where(t18, t6_cos_angle * t17, t6_cos_angle * t19)
         t21 = t16 * q_0 + 1.0
-        t22 = t5 * t5
+        t22 = t5_sinc_series * t5_sinc_series
         t23 = 1.0 / np.sqrt(1.0 - t1 * t22)
         t24 = (0.5) * t22 * t23
-        t25 = t1 * t5 * t23
-        t26 = np.sin(t4)
+        t25 = t1 * t5_sinc_series * t23
+        t26 = np.sin(t4_angle)
         t27 = 2.0 * q_1
         t28 = (0.5) / np.sqrt(t3)
         t29 = np.where(t2, 0.0, t27)
@@ -216,10 +216,10 @@ def _exp_with_jacobians(shape, q):
         t49 = np.where(t2, -t45 * t24 - t48 * t25, -t47 * t26)
         t50 = np.where(t18, t49 * t21, t49 * t19)
         t51 = np.where(t18, t9 * t17, t9 * t19)
-        t52 = np.cos(t4)
-        t53 = (t52 / t4) + ((-t26) / t4 / t4)
+        t52 = np.cos(t4_angle)
+        t53 = (t52 / t4_angle) + ((-t26) / t4_angle / t4_angle)
         t54 = np.where(t2, t36, t30 * t53)
-        t55 = t8 + t54 * q_1
+        t55 = t8_sinc_angle + t54 * q_1
         t56 = np.where(t18, t55 * t21, t55 * t19)
         t57 = np.where(t2, t42, t41 * t53)
         t58 = t57 * q_1
@@ -230,7 +230,7 @@ def _exp_with_jacobians(shape, q):
         t63 = np.where(t18, t11 * t17, t11 * t19)
         t64 = t54 * q_2
         t65 = np.where(t18, t64 * t21, t64 * t19)
-        t66 = t8 + t57 * q_2
+        t66 = t8_sinc_angle + t57 * q_2
         t67 = np.where(t18, t66 * t21, t66 * t19)
         t68 = t60 * q_2
         t69 = np.where(t18, t68 * t21, t68 * t19)
@@ -239,7 +239,7 @@ def _exp_with_jacobians(shape, q):
         t72 = np.where(t18, t71 * t21, t71 * t19)
         t73 = t57 * q_3
         t74 = np.where(t18, t73 * t21, t73 * t19)
-        t75 = t8 + t60 * q_3
+        t75 = t8_sinc_angle + t60 * q_3
         t76 = np.where(t18, t75 * t21, t75 * t19)
         ok = (t1 <= 2.0**256) & (t1 + (q_0 * q_0) <= 2.0**256)
         return (
@@ -255,62 +255,70 @@ def _exp__full(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.exp(q_0)
-        t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-        t2 = t1 < 0.1
+        t1_angle2 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+        t2 = t1_angle2 < 0.1
         t3 = np.where(t2, 1.0, q_1)
         t4 = np.where(t2, 0.0, q_2)
         t5 = np.where(t2, 0.0, q_3)
-        t6 = np.hypot(np.hypot(t3, t4), t5)
-        t7 = 1.0 - t1 * (
+        t6_angle = np.hypot(np.hypot(t3, t4), t5)
+        t7_sinc_series = 1.0 - t1_angle2 * (
             0.16666666666666666
-            - t1
+            - t1_angle2
             * (
                 0.008333333333333333
-                - t1
+                - t1_angle2
                 * (
                     0.0001984126984126984
-                    - t1
+                    - t1_angle2
                     * (
                         2.7557319223985893e-06
-                        - t1 * (2.505210838544172e-08 - t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1))
+                        - t1_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t1_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1_angle2)
+                        )
                     )
                 )
             )
         )
-        t8 = np.where(t2, np.sqrt(1.0 - t1 * (t7 * t7)), np.cos(t6))
-        t9 = t8 * t0
-        t10 = np.where(t2, t7, (np.sin(t6) / t6))
-        t11 = t10 * q_1
+        t8_cos_angle = np.where(t2, np.sqrt(1.0 - t1_angle2 * (t7_sinc_series * t7_sinc_series)), np.cos(t6_angle))
+        t9 = t8_cos_angle * t0
+        t10_sinc_angle = np.where(t2, t7_sinc_series, (np.sin(t6_angle) / t6_angle))
+        t11 = t10_sinc_angle * q_1
         t12 = t11 * t0
-        t13 = t10 * q_2
+        t13 = t10_sinc_angle * q_2
         t14 = t13 * t0
-        t15 = t10 * q_3
+        t15 = t10_sinc_angle * q_3
         t16 = t15 * t0
-        t17 = t7 * t7
-        t18 = 1.0 / np.sqrt(1.0 - t1 * t17)
+        t17 = t7_sinc_series * t7_sinc_series
+        t18 = 1.0 / np.sqrt(1.0 - t1_angle2 * t17)
         t19 = (0.5) * t17 * t18
-        t20 = t1 * t7 * t18
-        t21 = np.sin(t6)
+        t20 = t1_angle2 * t7_sinc_series * t18
+        t21 = np.sin(t6_angle)
         t22 = 2.0 * q_1
         t23 = np.where(t2, 0.0, 1.0)
-        t24 = (t3 * t23) / t6
-        t25 = t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1)
-        t26 = t1 * (2.505210838544172e-08 - t25)
-        t27 = t1 * (2.7557319223985893e-06 - t26)
-        t28 = t1 * (0.0001984126984126984 - t27)
+        t24 = (t3 * t23) / t6_angle
+        t25 = t1_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1_angle2)
+        t26 = t1_angle2 * (2.505210838544172e-08 - t25)
+        t27 = t1_angle2 * (2.7557319223985893e-06 - t26)
+        t28 = t1_angle2 * (0.0001984126984126984 - t27)
         t29 = (
-            t1 * (0.008333333333333333 - t28)
-            - t1
+            t1_angle2 * (0.008333333333333333 - t28)
+            - t1_angle2
             * (
                 t28
-                - t1
+                - t1_angle2
                 * (
                     t27
-                    - t1
+                    - t1_angle2
                     * (
                         t26
-                        - t1
-                        * (t25 - t1 * ((1.5294327463639633e-12) * t1 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t1_angle2
+                        * (
+                            t25
+                            - t1_angle2 * ((1.5294327463639633e-12) * t1_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -323,19 +331,19 @@ def _exp__full(shape, q):
         t31 = np.where(t2, -t22 * t19 - t30 * t20, -t24 * t21)
         t32 = t31 * t0
         t33 = 2.0 * q_2
-        t34 = (t4 * t23) / t6
+        t34 = (t4 * t23) / t6_angle
         t35 = t33 * t29
         t36 = np.where(t2, -t33 * t19 - t35 * t20, -t34 * t21)
         t37 = t36 * t0
         t38 = 2.0 * q_3
-        t39 = (t5 * t23) / t6
+        t39 = (t5 * t23) / t6_angle
         t40 = t38 * t29
         t41 = np.where(t2, -t38 * t19 - t40 * t20, -t39 * t21)
         t42 = t41 * t0
-        t43 = np.cos(t6)
-        t44 = (t43 / t6) + ((-t21) / t6 / t6)
+        t43 = np.cos(t6_angle)
+        t44 = (t43 / t6_angle) + ((-t21) / t6_angle / t6_angle)
         t45 = np.where(t2, t30, t24 * t44)
-        t46 = t10 + t45 * q_1
+        t46 = t10_sinc_angle + t45 * q_1
         t47 = t46 * t0
         t48 = np.where(t2, t35, t34 * t44)
         t49 = t48 * q_1
@@ -345,7 +353,7 @@ def _exp__full(shape, q):
         t53 = t52 * t0
         t54 = t45 * q_2
         t55 = t54 * t0
-        t56 = t10 + t48 * q_2
+        t56 = t10_sinc_angle + t48 * q_2
         t57 = t56 * t0
         t58 = t51 * q_2
         t59 = t58 * t0
@@ -353,7 +361,7 @@ def _exp__full(shape, q):
         t61 = t60 * t0
         t62 = t48 * q_3
         t63 = t62 * t0
-        t64 = t10 + t51 * q_3
+        t64 = t10_sinc_angle + t51 * q_3
         t65 = t64 * t0
         return (
             pack(shape, (4,), [t9, t12, t14, t16]),
@@ -441,12 +449,12 @@ def _log(shape, q):
         t28 = np.sqrt(t27)
         t29 = t28 <= np.abs(q_0)
         t30 = np.where(t29, 1.0, t28)
-        t31 = 6.123233995736766e-17 - np.arctan((q_0 / t30))
+        t31_steep_lo = 6.123233995736766e-17 - np.arctan((q_0 / t30))
         t32 = np.where((~(t29 & (q_0 != 0.0))), 1.0, q_0)
-        t33 = np.arctan((t28 / t32))
-        t34 = t33 + 1.2246467991473532e-16
-        t35 = np.where(t19, t33, t34 + 3.141592653589793)
-        t36 = np.where(t29, t35, t31 + 1.5707963267948966)
+        t33_atan_y_over_x = np.arctan((t28 / t32))
+        t34_beyond_lo = t33_atan_y_over_x + 1.2246467991473532e-16
+        t35 = np.where(t19, t33_atan_y_over_x, t34_beyond_lo + 3.141592653589793)
+        t36 = np.where(t29, t35, t31_steep_lo + 1.5707963267948966)
         t37 = t36 / t28
         t38 = np.where(t22, t37 * t24, q_0)
         t39 = np.where(t20, 0.0, t38)
@@ -548,12 +556,12 @@ def _log_with_jacobians(shape, q):
         t28 = np.sqrt(t27)
         t29 = t28 <= np.abs(q_0)
         t30 = np.where(t29, 1.0, t28)
-        t31 = 6.123233995736766e-17 - np.arctan((q_0 / t30))
+        t31_steep_lo = 6.123233995736766e-17 - np.arctan((q_0 / t30))
         t32 = np.where((~(t29 & (q_0 != 0.0))), 1.0, q_0)
-        t33 = np.arctan((t28 / t32))
-        t34 = t33 + 1.2246467991473532e-16
-        t35 = np.where(t19, t33, t34 + 3.141592653589793)
-        t36 = np.where(t29, t35, t31 + 1.5707963267948966)
+        t33_atan_y_over_x = np.arctan((t28 / t32))
+        t34_beyond_lo = t33_atan_y_over_x + 1.2246467991473532e-16
+        t35 = np.where(t19, t33_atan_y_over_x, t34_beyond_lo + 3.141592653589793)
+        t36 = np.where(t29, t35, t31_steep_lo + 1.5707963267948966)
         t37 = t36 / t28
         t38 = np.where(t22, t37 * t24, q_0)
         t39 = np.where(t20, 0.0, t38)
@@ -647,14 +655,14 @@ def _log_with_jacobians(shape, q):
         t108 = 2.0 * t24 * t106
         t109 = t108 * t107
         t110 = t109 / t93
-        t111 = t31 + 1.5707963267948966
+        t111 = t31_steep_lo + 1.5707963267948966
         t112 = q_0 / t97 / t30 / t30
         t113 = np.where(t29, 0.0, t109)
         t114 = t113 * t112
-        t115 = t34 + 3.141592653589793
+        t115 = t34_beyond_lo + 3.141592653589793
         t116 = 1.0 / t94 / t32
         t117 = t109 * t116
-        t118 = np.where(t19, (t117 / t28) - t33 * t110, (t117 / t28) - t110 * t115)
+        t118 = np.where(t19, (t117 / t28) - t33_atan_y_over_x * t110, (t117 / t28) - t110 * t115)
         t119 = np.where(t29, t118, (t114 / t28) - t110 * t111)
         t120 = np.where(t22, t37 * t106 + t119 * t24, 0.0)
         t121 = np.where(t20, 0.0, t120)
@@ -667,7 +675,7 @@ def _log_with_jacobians(shape, q):
         t128 = np.where(t29, 0.0, t126)
         t129 = t128 * t112
         t130 = t126 * t116
-        t131 = np.where(t19, (t130 / t28) - t33 * t127, (t130 / t28) - t115 * t127)
+        t131 = np.where(t19, (t130 / t28) - t33_atan_y_over_x * t127, (t130 / t28) - t115 * t127)
         t132 = np.where(t29, t131, (t129 / t28) - t111 * t127)
         t133 = np.where(t22, t132 * t24, 0.0)
         t134 = np.where(t20, 0.0, t133)
@@ -680,7 +688,7 @@ def _log_with_jacobians(shape, q):
         t141 = np.where(t29, 0.0, t139)
         t142 = t141 * t112
         t143 = t139 * t116
-        t144 = np.where(t19, (t143 / t28) - t33 * t140, (t143 / t28) - t115 * t140)
+        t144 = np.where(t19, (t143 / t28) - t33_atan_y_over_x * t140, (t143 / t28) - t115 * t140)
         t145 = np.where(t29, t144, (t142 / t28) - t111 * t140)
         t146 = np.where(t22, t145 * t24, 0.0)
         t147 = np.where(t20, 0.0, t146)
@@ -1021,12 +1029,12 @@ def _power(shape, q, t):
         t18 = np.sqrt(t17)
         t19 = t18 <= np.abs(q_0)
         t20 = np.where(t19, 1.0, t18)
-        t21 = 6.123233995736766e-17 - np.arctan((q_0 / t20))
+        t21_steep_lo = 6.123233995736766e-17 - np.arctan((q_0 / t20))
         t22 = np.where((~(t19 & (q_0 != 0.0))), 1.0, q_0)
-        t23 = np.arctan((t18 / t22))
-        t24 = t23 + 1.2246467991473532e-16
-        t25 = np.where((q_0 >= 0.0), t23, t24 + 3.141592653589793)
-        t26 = np.where(t19, t25, t21 + 1.5707963267948966)
+        t23_atan_y_over_x = np.arctan((t18 / t22))
+        t24_beyond_lo = t23_atan_y_over_x + 1.2246467991473532e-16
+        t25 = np.where((q_0 >= 0.0), t23_atan_y_over_x, t24_beyond_lo + 3.141592653589793)
+        t26 = np.where(t19, t25, t21_steep_lo + 1.5707963267948966)
         t27 = np.where(t10, t11, t26)
         t28 = t27 * t
         t29 = np.where(t12, 1.0, q_0)
@@ -1054,7 +1062,7 @@ def _power(shape, q, t):
         t36 = t35 < 0.1
         t37 = np.where(t36, 1.0, t35)
         t38 = np.sqrt(t37)
-        t39 = 1.0 - t35 * (
+        t39_sinc_series = 1.0 - t35 * (
             0.16666666666666666
             - t35
             * (
@@ -1070,10 +1078,10 @@ def _power(shape, q, t):
                 )
             )
         )
-        t40 = np.where(t36, np.sqrt(1.0 - t35 * (t39 * t39)), np.cos(t38))
+        t40 = np.where(t36, np.sqrt(1.0 - t35 * (t39_sinc_series * t39_sinc_series)), np.cos(t38))
         t41 = np.where(t9, t40, np.cos(t28))
         t42 = t8 * t41
-        t43 = np.where(t36, t39, (np.sin(t38) / t38))
+        t43 = np.where(t36, t39_sinc_series, (np.sin(t38) / t38))
         t44 = t43 * t34 * t
         t45 = np.sin(t28) / t18
         t46 = np.where(t9, t30 * t44, t14 * t45)
@@ -1166,12 +1174,12 @@ def _power_with_jacobians(shape, q, t):
         t18 = np.sqrt(t17)
         t19 = t18 <= np.abs(q_0)
         t20 = np.where(t19, 1.0, t18)
-        t21 = 6.123233995736766e-17 - np.arctan((q_0 / t20))
+        t21_steep_lo = 6.123233995736766e-17 - np.arctan((q_0 / t20))
         t22 = np.where((~(t19 & (q_0 != 0.0))), 1.0, q_0)
-        t23 = np.arctan((t18 / t22))
-        t24 = t23 + 1.2246467991473532e-16
-        t25 = np.where((q_0 >= 0.0), t23, t24 + 3.141592653589793)
-        t26 = np.where(t19, t25, t21 + 1.5707963267948966)
+        t23_atan_y_over_x = np.arctan((t18 / t22))
+        t24_beyond_lo = t23_atan_y_over_x + 1.2246467991473532e-16
+        t25 = np.where((q_0 >= 0.0), t23_atan_y_over_x, t24_beyond_lo + 3.141592653589793)
+        t26 = np.where(t19, t25, t21_steep_lo + 1.5707963267948966)
         t27 = np.where(t10, t11, t26)
         t28 = t27 * t
         t29 = np.where(t12, 1.0, q_0)
@@ -1199,7 +1207,7 @@ def _power_with_jacobians(shape, q, t):
         t36 = t35 < 0.1
         t37 = np.where(t36, 1.0, t35)
         t38 = np.sqrt(t37)
-        t39 = 1.0 - t35 * (
+        t39_sinc_series = 1.0 - t35 * (
             0.16666666666666666
             - t35
             * (
@@ -1215,10 +1223,10 @@ def _power_with_jacobians(shape, q, t):
                 )
             )
         )
-        t40 = np.where(t36, np.sqrt(1.0 - t35 * (t39 * t39)), np.cos(t38))
+        t40 = np.where(t36, np.sqrt(1.0 - t35 * (t39_sinc_series * t39_sinc_series)), np.cos(t38))
         t41 = np.where(t9, t40, np.cos(t28))
         t42 = t8 * t41
-        t43 = np.where(t36, t39, (np.sin(t38) / t38))
+        t43 = np.where(t36, t39_sinc_series, (np.sin(t38) / t38))
         t44 = t43 * t34 * t
         t45 = np.sin(t28)
         t46 = t45 / t18
@@ -1232,10 +1240,10 @@ def _power_with_jacobians(shape, q, t):
         t54 = t8 * t45
         t55 = t54 * t
         t56 = np.sin(t38)
-        t57 = t39 * t39
+        t57 = t39_sinc_series * t39_sinc_series
         t58 = 1.0 / np.sqrt(1.0 - t35 * t57)
         t59 = (0.5) * t57 * t58
-        t60 = t35 * t39 * t58
+        t60 = t35 * t39_sinc_series * t58
         t61 = t34 * t34
         t62 = t * t
         t63 = t61 * t62
@@ -1573,7 +1581,7 @@ def _power__full(shape, q, t):
         t39 = t38 < 0.1
         t40 = np.where(t39, 1.0, t38)
         t41 = np.sqrt(t40)
-        t42 = 1.0 - t38 * (
+        t42_sinc_series = 1.0 - t38 * (
             0.16666666666666666
             - t38
             * (
@@ -1589,11 +1597,11 @@ def _power__full(shape, q, t):
                 )
             )
         )
-        t43 = np.where(t39, np.sqrt(1.0 - t38 * (t42 * t42)), np.cos(t41))
+        t43 = np.where(t39, np.sqrt(1.0 - t38 * (t42_sinc_series * t42_sinc_series)), np.cos(t41))
         t44 = np.where(t13, t43, np.cos(t31))
         t45 = t12 * t44
         t46 = np.where(t6, 1.0, t45)
-        t47 = np.where(t39, t42, (np.sin(t41) / t41))
+        t47 = np.where(t39, t42_sinc_series, (np.sin(t41) / t41))
         t48 = t47 * t37 * t
         t49 = np.sin(t31)
         t50 = t25 / t28
@@ -1612,10 +1620,10 @@ def _power__full(shape, q, t):
         t63 = t12 * t
         t64 = t49 * t63
         t65 = np.sin(t41)
-        t66 = t42 * t42
+        t66 = t42_sinc_series * t42_sinc_series
         t67 = 1.0 / np.sqrt(1.0 - t38 * t66)
         t68 = (0.5) * t66 * t67
-        t69 = t38 * t42 * t67
+        t69 = t38 * t42_sinc_series * t67
         t70 = t37 * t37
         t71 = t * t
         t72 = t70 * t71
@@ -1940,12 +1948,12 @@ def _power_quat(shape, q, p):
         t21 = np.sqrt(t20)
         t22 = t21 <= np.abs(q_0)
         t23 = np.where(t22, 1.0, t21)
-        t24 = 6.123233995736766e-17 - np.arctan((q_0 / t23))
+        t24_steep_lo = 6.123233995736766e-17 - np.arctan((q_0 / t23))
         t25 = np.where((~(t22 & (q_0 != 0.0))), 1.0, q_0)
-        t26 = np.arctan((t21 / t25))
-        t27 = t26 + 1.2246467991473532e-16
-        t28 = np.where(t12, t26, t27 + 3.141592653589793)
-        t29 = np.where(t22, t28, t24 + 1.5707963267948966)
+        t26_atan_y_over_x = np.arctan((t21 / t25))
+        t27_beyond_lo = t26_atan_y_over_x + 1.2246467991473532e-16
+        t28 = np.where(t12, t26_atan_y_over_x, t27_beyond_lo + 3.141592653589793)
+        t29 = np.where(t22, t28, t24_steep_lo + 1.5707963267948966)
         t30 = t29 / t21
         t31 = np.where(t15, t30 * t17, q_0)
         t32 = np.where(t13, 0.0, t31)
@@ -1987,39 +1995,45 @@ def _power_quat(shape, q, p):
         t60 = t34 * p_0 + t41 * p_3
         t61 = t46 * p_2 - t50 * p_1
         t62 = t60 + t61
-        t63 = (t56 * t56) + (t59 * t59) + (t62 * t62)
-        t64 = t63 < 0.1
-        t65 = np.where(t64, 1.0, t63)
-        t66 = np.sqrt(t65)
-        t67 = 1.0 - t63 * (
+        t63_angle2 = (t56 * t56) + (t59 * t59) + (t62 * t62)
+        t64 = t63_angle2 < 0.1
+        t65 = np.where(t64, 1.0, t63_angle2)
+        t66_angle = np.sqrt(t65)
+        t67_sinc_series = 1.0 - t63_angle2 * (
             0.16666666666666666
-            - t63
+            - t63_angle2
             * (
                 0.008333333333333333
-                - t63
+                - t63_angle2
                 * (
                     0.0001984126984126984
-                    - t63
+                    - t63_angle2
                     * (
                         2.7557319223985893e-06
-                        - t63 * (2.505210838544172e-08 - t63 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63))
+                        - t63_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t63_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63_angle2)
+                        )
                     )
                 )
             )
         )
-        t68 = np.where(t64, np.sqrt(1.0 - t63 * (t67 * t67)), np.cos(t66))
-        t69 = t68 * t53
-        t70 = np.where(t64, t67, (np.sin(t66) / t66))
-        t71 = t56 * t70
+        t68_cos_angle = np.where(
+            t64, np.sqrt(1.0 - t63_angle2 * (t67_sinc_series * t67_sinc_series)), np.cos(t66_angle)
+        )
+        t69 = t68_cos_angle * t53
+        t70_sinc_angle = np.where(t64, t67_sinc_series, (np.sin(t66_angle) / t66_angle))
+        t71 = t56 * t70_sinc_angle
         t72 = t71 * t53
-        t73 = t59 * t70
+        t73 = t59 * t70_sinc_angle
         t74 = t73 * t53
-        t75 = t62 * t70
+        t75 = t62 * t70_sinc_angle
         t76 = t75 * t53
         ok = (
             (t36 >= 2.0**-256)
             & (t20 >= 2.0**-256)
-            & (t63 <= 2.0**256)
+            & (t63_angle2 <= 2.0**256)
             & (t20 <= 2.0**256)
             & (t36 <= 2.0**256)
             & ((p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3) <= 2.0**256)
@@ -2121,12 +2135,12 @@ def _power_quat_with_jacobians(shape, q, p):
         t21 = np.sqrt(t20)
         t22 = t21 <= np.abs(q_0)
         t23 = np.where(t22, 1.0, t21)
-        t24 = 6.123233995736766e-17 - np.arctan((q_0 / t23))
+        t24_steep_lo = 6.123233995736766e-17 - np.arctan((q_0 / t23))
         t25 = np.where((~(t22 & (q_0 != 0.0))), 1.0, q_0)
-        t26 = np.arctan((t21 / t25))
-        t27 = t26 + 1.2246467991473532e-16
-        t28 = np.where(t12, t26, t27 + 3.141592653589793)
-        t29 = np.where(t22, t28, t24 + 1.5707963267948966)
+        t26_atan_y_over_x = np.arctan((t21 / t25))
+        t27_beyond_lo = t26_atan_y_over_x + 1.2246467991473532e-16
+        t28 = np.where(t12, t26_atan_y_over_x, t27_beyond_lo + 3.141592653589793)
+        t29 = np.where(t22, t28, t24_steep_lo + 1.5707963267948966)
         t30 = t29 / t21
         t31 = np.where(t15, t30 * t17, q_0)
         t32 = np.where(t13, 0.0, t31)
@@ -2168,34 +2182,40 @@ def _power_quat_with_jacobians(shape, q, p):
         t60 = t34 * p_0 + t41 * p_3
         t61 = t46 * p_2 - t50 * p_1
         t62 = t60 + t61
-        t63 = (t56 * t56) + (t59 * t59) + (t62 * t62)
-        t64 = t63 < 0.1
-        t65 = np.where(t64, 1.0, t63)
-        t66 = np.sqrt(t65)
-        t67 = 1.0 - t63 * (
+        t63_angle2 = (t56 * t56) + (t59 * t59) + (t62 * t62)
+        t64 = t63_angle2 < 0.1
+        t65 = np.where(t64, 1.0, t63_angle2)
+        t66_angle = np.sqrt(t65)
+        t67_sinc_series = 1.0 - t63_angle2 * (
             0.16666666666666666
-            - t63
+            - t63_angle2
             * (
                 0.008333333333333333
-                - t63
+                - t63_angle2
                 * (
                     0.0001984126984126984
-                    - t63
+                    - t63_angle2
                     * (
                         2.7557319223985893e-06
-                        - t63 * (2.505210838544172e-08 - t63 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63))
+                        - t63_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t63_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63_angle2)
+                        )
                     )
                 )
             )
         )
-        t68 = np.where(t64, np.sqrt(1.0 - t63 * (t67 * t67)), np.cos(t66))
-        t69 = t68 * t53
-        t70 = np.where(t64, t67, (np.sin(t66) / t66))
-        t71 = t56 * t70
+        t68_cos_angle = np.where(
+            t64, np.sqrt(1.0 - t63_angle2 * (t67_sinc_series * t67_sinc_series)), np.cos(t66_angle)
+        )
+        t69 = t68_cos_angle * t53
+        t70_sinc_angle = np.where(t64, t67_sinc_series, (np.sin(t66_angle) / t66_angle))
+        t71 = t56 * t70_sinc_angle
         t72 = t71 * t53
-        t73 = t59 * t70
+        t73 = t59 * t70_sinc_angle
         t74 = t73 * t53
-        t75 = t62 * t70
+        t75 = t62 * t70_sinc_angle
         t76 = t75 * t53
         t77 = t52 * ((0.041666666666666664) * t52 + 0.16666666666666666) + 0.5
         t78 = t52 * t77 + 1.0
@@ -2276,14 +2296,14 @@ def _power_quat_with_jacobians(shape, q, p):
         t130 = np.where(t3, 0.0, t129)
         t131 = t125 * p_1 + t130 * p_2
         t132 = t120 - t131
-        t133 = t132 * t68
+        t133 = t132 * t68_cos_angle
         t134 = np.abs(t52) < 2.0**-20
         t135 = np.exp(t52)
-        t136 = t67 * t67
-        t137 = 1.0 / np.sqrt(1.0 - t63 * t136)
+        t136 = t67_sinc_series * t67_sinc_series
+        t137 = 1.0 / np.sqrt(1.0 - t63_angle2 * t136)
         t138 = (0.5) * t136 * t137
-        t139 = t63 * t67 * t137
-        t140 = np.sin(t66)
+        t139 = t63_angle2 * t67_sinc_series * t137
+        t140 = np.sin(t66_angle)
         t141 = 2.0 * t56
         t142 = 2.0 * t59
         t143 = 2.0 * t62
@@ -2300,25 +2320,25 @@ def _power_quat_with_jacobians(shape, q, p):
         t154 = (0.5) / np.sqrt(t65)
         t155 = np.where(t64, 0.0, t153)
         t156 = t155 * t154
-        t157 = t63 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63)
-        t158 = t63 * (2.505210838544172e-08 - t157)
-        t159 = t63 * (2.7557319223985893e-06 - t158)
-        t160 = t63 * (0.0001984126984126984 - t159)
+        t157 = t63_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63_angle2)
+        t158 = t63_angle2 * (2.505210838544172e-08 - t157)
+        t159 = t63_angle2 * (2.7557319223985893e-06 - t158)
+        t160 = t63_angle2 * (0.0001984126984126984 - t159)
         t161 = (
-            t63 * (0.008333333333333333 - t160)
-            - t63
+            t63_angle2 * (0.008333333333333333 - t160)
+            - t63_angle2
             * (
                 t160
-                - t63
+                - t63_angle2
                 * (
                     t159
-                    - t63
+                    - t63_angle2
                     * (
                         t158
-                        - t63
+                        - t63_angle2
                         * (
                             t157
-                            - t63 * ((1.5294327463639633e-12) * t63 - 1.6059043836821613e-10)
+                            - t63_angle2 * ((1.5294327463639633e-12) * t63_angle2 - 1.6059043836821613e-10)
                             - 2.505210838544172e-08
                         )
                         - 2.7557319223985893e-06
@@ -2339,14 +2359,14 @@ def _power_quat_with_jacobians(shape, q, p):
         t169 = 2.0 * t18 * t168
         t170 = t169 * t167
         t171 = t170 / t96
-        t172 = t24 + 1.5707963267948966
+        t172 = t24_steep_lo + 1.5707963267948966
         t173 = q_0 / t100 / t23 / t23
         t174 = np.where(t22, 0.0, t170)
         t175 = t174 * t173
-        t176 = t27 + 3.141592653589793
+        t176 = t27_beyond_lo + 3.141592653589793
         t177 = 1.0 / t97 / t25
         t178 = t170 * t177
-        t179 = np.where(t12, (t178 / t21) - t26 * t171, (t178 / t21) - t171 * t176)
+        t179 = np.where(t12, (t178 / t21) - t26_atan_y_over_x * t171, (t178 / t21) - t171 * t176)
         t180 = np.where(t22, t179, (t175 / t21) - t171 * t172)
         t181 = np.where(t15, t180 * t17, 0.0)
         t182 = np.where(t13, 0.0, t181)
@@ -2368,7 +2388,7 @@ def _power_quat_with_jacobians(shape, q, p):
         t198 = np.where(t3, 0.0, t197)
         t199 = t194 * p_1 + t198 * p_2
         t200 = t190 - t199
-        t201 = t200 * t68
+        t201 = t200 * t68_cos_angle
         t202 = t189 * p_1 - t184 * p_2
         t203 = t194 * p_0 + t198 * p_3
         t204 = t202 + t203
@@ -2391,7 +2411,7 @@ def _power_quat_with_jacobians(shape, q, p):
         t221 = np.where(t22, 0.0, t219)
         t222 = t221 * t173
         t223 = t219 * t177
-        t224 = np.where(t12, (t223 / t21) - t26 * t220, (t223 / t21) - t176 * t220)
+        t224 = np.where(t12, (t223 / t21) - t26_atan_y_over_x * t220, (t223 / t21) - t176 * t220)
         t225 = np.where(t22, t224, (t222 / t21) - t172 * t220)
         t226 = np.where(t15, t225 * t17, 0.0)
         t227 = np.where(t13, 0.0, t226)
@@ -2413,7 +2433,7 @@ def _power_quat_with_jacobians(shape, q, p):
         t243 = np.where(t3, 0.0, t242)
         t244 = t239 * p_1 + t243 * p_2
         t245 = t235 - t244
-        t246 = t245 * t68
+        t246 = t245 * t68_cos_angle
         t247 = t234 * p_1 - t229 * p_2
         t248 = t239 * p_0 + t243 * p_3
         t249 = t247 + t248
@@ -2436,7 +2456,7 @@ def _power_quat_with_jacobians(shape, q, p):
         t266 = np.where(t22, 0.0, t264)
         t267 = t266 * t173
         t268 = t264 * t177
-        t269 = np.where(t12, (t268 / t21) - t26 * t265, (t268 / t21) - t176 * t265)
+        t269 = np.where(t12, (t268 / t21) - t26_atan_y_over_x * t265, (t268 / t21) - t176 * t265)
         t270 = np.where(t22, t269, (t267 / t21) - t172 * t265)
         t271 = np.where(t15, t30 * t168 + t270 * t17, 0.0)
         t272 = np.where(t13, 0.0, t271)
@@ -2458,7 +2478,7 @@ def _power_quat_with_jacobians(shape, q, p):
         t288 = np.where(t3, 0.0, t287)
         t289 = t284 * p_1 + t288 * p_2
         t290 = t280 - t289
-        t291 = t290 * t68
+        t291 = t290 * t68_cos_angle
         t292 = t279 * p_1 - t274 * p_2
         t293 = t284 * p_0 + t288 * p_3
         t294 = t292 + t293
@@ -2475,48 +2495,48 @@ def _power_quat_with_jacobians(shape, q, p):
         t305 = np.where(t64, -t301 * t138 - t304 * t139, -t303 * t140)
         t306 = np.where(t134, t305 * t79 + t80 * t291, t305 * t135 + t135 * t291)
         t307 = t132 * t71
-        t308 = np.cos(t66)
-        t309 = (t308 / t66) + ((-t140) / t66 / t66)
+        t308 = np.cos(t66_angle)
+        t309 = (t308 / t66_angle) + ((-t140) / t66_angle / t66_angle)
         t310 = np.where(t64, t162, t156 * t309)
-        t311 = t56 * t310 + t146 * t70
+        t311 = t56 * t310 + t146 * t70_sinc_angle
         t312 = np.where(t134, t311 * t79 + t80 * t307, t311 * t135 + t135 * t307)
         t313 = t200 * t71
         t314 = np.where(t64, t214, t213 * t309)
-        t315 = t56 * t314 + t204 * t70
+        t315 = t56 * t314 + t204 * t70_sinc_angle
         t316 = np.where(t134, t315 * t79 + t80 * t313, t315 * t135 + t135 * t313)
         t317 = t245 * t71
         t318 = np.where(t64, t259, t258 * t309)
-        t319 = t56 * t318 + t249 * t70
+        t319 = t56 * t318 + t249 * t70_sinc_angle
         t320 = np.where(t134, t319 * t79 + t80 * t317, t319 * t135 + t135 * t317)
         t321 = t290 * t71
         t322 = np.where(t64, t304, t303 * t309)
-        t323 = t56 * t322 + t294 * t70
+        t323 = t56 * t322 + t294 * t70_sinc_angle
         t324 = np.where(t134, t323 * t79 + t80 * t321, t323 * t135 + t135 * t321)
         t325 = t132 * t73
-        t326 = t59 * t310 + t149 * t70
+        t326 = t59 * t310 + t149 * t70_sinc_angle
         t327 = np.where(t134, t326 * t79 + t80 * t325, t326 * t135 + t135 * t325)
         t328 = t200 * t73
-        t329 = t59 * t314 + t207 * t70
+        t329 = t59 * t314 + t207 * t70_sinc_angle
         t330 = np.where(t134, t329 * t79 + t80 * t328, t329 * t135 + t135 * t328)
         t331 = t245 * t73
-        t332 = t59 * t318 + t252 * t70
+        t332 = t59 * t318 + t252 * t70_sinc_angle
         t333 = np.where(t134, t332 * t79 + t80 * t331, t332 * t135 + t135 * t331)
         t334 = t290 * t73
-        t335 = t59 * t322 + t297 * t70
+        t335 = t59 * t322 + t297 * t70_sinc_angle
         t336 = np.where(t134, t335 * t79 + t80 * t334, t335 * t135 + t135 * t334)
         t337 = t132 * t75
-        t338 = t62 * t310 + t152 * t70
+        t338 = t62 * t310 + t152 * t70_sinc_angle
         t339 = np.where(t134, t338 * t79 + t80 * t337, t338 * t135 + t135 * t337)
         t340 = t200 * t75
-        t341 = t62 * t314 + t210 * t70
+        t341 = t62 * t314 + t210 * t70_sinc_angle
         t342 = np.where(t134, t341 * t79 + t80 * t340, t341 * t135 + t135 * t340)
         t343 = t245 * t75
-        t344 = t62 * t318 + t255 * t70
+        t344 = t62 * t318 + t255 * t70_sinc_angle
         t345 = np.where(t134, t344 * t79 + t80 * t343, t344 * t135 + t135 * t343)
         t346 = t290 * t75
-        t347 = t62 * t322 + t300 * t70
+        t347 = t62 * t322 + t300 * t70_sinc_angle
         t348 = np.where(t134, t347 * t79 + t80 * t346, t347 * t135 + t135 * t346)
-        t349 = t41 * t68
+        t349 = t41 * t68_cos_angle
         t350 = -t50
         t351 = -t350
         t352 = t46 * t141 + t34 * t143 + t351 * t142
@@ -2526,14 +2546,14 @@ def _power_quat_with_jacobians(shape, q, p):
         t356 = np.where(t64, -t352 * t138 - t355 * t139, -t354 * t140)
         t357 = np.where(t134, t356 * t79 + t80 * t349, t356 * t135 + t135 * t349)
         t358 = -t46
-        t359 = t358 * t68
+        t359 = t358 * t68_cos_angle
         t360 = t34 * t142 + t41 * t141 + t350 * t143
         t361 = np.where(t64, 0.0, t360)
         t362 = t361 * t154
         t363 = t360 * t161
         t364 = np.where(t64, -t360 * t138 - t363 * t139, -t362 * t140)
         t365 = np.where(t134, t364 * t79 + t80 * t359, t364 * t135 + t135 * t359)
-        t366 = t350 * t68
+        t366 = t350 * t68_cos_angle
         t367 = -t34
         t368 = t46 * t143 + t41 * t142 + t367 * t141
         t369 = np.where(t64, 0.0, t368)
@@ -2541,7 +2561,7 @@ def _power_quat_with_jacobians(shape, q, p):
         t371 = t368 * t161
         t372 = np.where(t64, -t368 * t138 - t371 * t139, -t370 * t140)
         t373 = np.where(t134, t372 * t79 + t80 * t366, t372 * t135 + t135 * t366)
-        t374 = t367 * t68
+        t374 = t367 * t68_cos_angle
         t375 = t50 * t141 + t41 * t143 + t358 * t142
         t376 = np.where(t64, 0.0, t375)
         t377 = t376 * t154
@@ -2549,41 +2569,41 @@ def _power_quat_with_jacobians(shape, q, p):
         t379 = np.where(t64, -t375 * t138 - t378 * t139, -t377 * t140)
         t380 = np.where(t134, t379 * t79 + t80 * t374, t379 * t135 + t135 * t374)
         t381 = t41 * t71
-        t382 = t46 * t70
+        t382 = t46 * t70_sinc_angle
         t383 = np.where(t64, t355, t354 * t309)
         t384 = t56 * t383 + t382
         t385 = np.where(t134, t384 * t79 + t80 * t381, t384 * t135 + t135 * t381)
         t386 = t358 * t71
-        t387 = t41 * t70
+        t387 = t41 * t70_sinc_angle
         t388 = np.where(t64, t363, t362 * t309)
         t389 = t56 * t388 + t387
         t390 = np.where(t134, t389 * t79 + t80 * t386, t389 * t135 + t135 * t386)
         t391 = t350 * t71
         t392 = np.where(t64, t371, t370 * t309)
-        t393 = t367 * t70 + t56 * t392
+        t393 = t367 * t70_sinc_angle + t56 * t392
         t394 = np.where(t134, t393 * t79 + t80 * t391, t393 * t135 + t135 * t391)
         t395 = t367 * t71
         t396 = np.where(t64, t378, t377 * t309)
-        t397 = t50 * t70 + t56 * t396
+        t397 = t50 * t70_sinc_angle + t56 * t396
         t398 = np.where(t134, t397 * t79 + t80 * t395, t397 * t135 + t135 * t395)
         t399 = t41 * t73
-        t400 = t59 * t383 + t351 * t70
+        t400 = t59 * t383 + t351 * t70_sinc_angle
         t401 = np.where(t134, t400 * t79 + t80 * t399, t400 * t135 + t135 * t399)
         t402 = t358 * t73
-        t403 = t34 * t70
+        t403 = t34 * t70_sinc_angle
         t404 = t59 * t388 + t403
         t405 = np.where(t134, t404 * t79 + t80 * t402, t404 * t135 + t135 * t402)
         t406 = t350 * t73
         t407 = t59 * t392 + t387
         t408 = np.where(t134, t407 * t79 + t80 * t406, t407 * t135 + t135 * t406)
         t409 = t367 * t73
-        t410 = t59 * t396 + t358 * t70
+        t410 = t59 * t396 + t358 * t70_sinc_angle
         t411 = np.where(t134, t410 * t79 + t80 * t409, t410 * t135 + t135 * t409)
         t412 = t41 * t75
         t413 = t62 * t383 + t403
         t414 = np.where(t134, t413 * t79 + t80 * t412, t413 * t135 + t135 * t412)
         t415 = t358 * t75
-        t416 = t350 * t70 + t62 * t388
+        t416 = t350 * t70_sinc_angle + t62 * t388
         t417 = np.where(t134, t416 * t79 + t80 * t415, t416 * t135 + t135 * t415)
         t418 = t350 * t75
         t419 = t62 * t392 + t382
@@ -2594,7 +2614,7 @@ def _power_quat_with_jacobians(shape, q, p):
         ok = (
             (t36 >= 2.0**-256)
             & (t20 >= 2.0**-256)
-            & (t63 <= 2.0**256)
+            & (t63_angle2 <= 2.0**256)
             & (t20 <= 2.0**256)
             & (t36 <= 2.0**256)
             & ((p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3) <= 2.0**256)
@@ -2728,39 +2748,45 @@ def _power_quat__full(shape, q, p):
         t63 = t37 * p_0 + t42 * p_3
         t64 = t48 * p_2 - t53 * p_1
         t65 = t63 + t64
-        t66 = (t59 * t59) + (t62 * t62) + (t65 * t65)
-        t67 = t66 < 0.1
+        t66_angle2 = (t59 * t59) + (t62 * t62) + (t65 * t65)
+        t67 = t66_angle2 < 0.1
         t68 = np.where(t67, 1.0, t59)
         t69 = np.where(t67, 0.0, t62)
         t70 = np.where(t67, 0.0, t65)
-        t71 = np.hypot(np.hypot(t68, t69), t70)
-        t72 = 1.0 - t66 * (
+        t71_angle = np.hypot(np.hypot(t68, t69), t70)
+        t72_sinc_series = 1.0 - t66_angle2 * (
             0.16666666666666666
-            - t66
+            - t66_angle2
             * (
                 0.008333333333333333
-                - t66
+                - t66_angle2
                 * (
                     0.0001984126984126984
-                    - t66
+                    - t66_angle2
                     * (
                         2.7557319223985893e-06
-                        - t66 * (2.505210838544172e-08 - t66 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t66))
+                        - t66_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t66_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t66_angle2)
+                        )
                     )
                 )
             )
         )
-        t73 = np.where(t67, np.sqrt(1.0 - t66 * (t72 * t72)), np.cos(t71))
-        t74 = t73 * t56
+        t73_cos_angle = np.where(
+            t67, np.sqrt(1.0 - t66_angle2 * (t72_sinc_series * t72_sinc_series)), np.cos(t71_angle)
+        )
+        t74 = t73_cos_angle * t56
         t75 = np.where(t6, 1.0, t74)
-        t76 = np.where(t67, t72, (np.sin(t71) / t71))
-        t77 = t59 * t76
+        t76_sinc_angle = np.where(t67, t72_sinc_series, (np.sin(t71_angle) / t71_angle))
+        t77 = t59 * t76_sinc_angle
         t78 = t77 * t56
         t79 = np.where(t6, 0.0, t78)
-        t80 = t62 * t76
+        t80 = t62 * t76_sinc_angle
         t81 = t80 * t56
         t82 = np.where(t6, 0.0, t81)
-        t83 = t65 * t76
+        t83 = t65 * t76_sinc_angle
         t84 = t83 * t56
         t85 = np.where(t6, 0.0, t84)
         t86 = t14 * (0.07692307692307693 - 0.06666666666666667 * t14)
@@ -2823,11 +2849,11 @@ def _power_quat__full(shape, q, p):
         t124 = np.where(t7, 0.0, t123)
         t125 = t119 * p_1 + t124 * p_2
         t126 = t114 - t125
-        t127 = t72 * t72
-        t128 = 1.0 / np.sqrt(1.0 - t66 * t127)
+        t127 = t72_sinc_series * t72_sinc_series
+        t128 = 1.0 / np.sqrt(1.0 - t66_angle2 * t127)
         t129 = (0.5) * t127 * t128
-        t130 = t66 * t72 * t128
-        t131 = np.sin(t71)
+        t130 = t66_angle2 * t72_sinc_series * t128
+        t131 = np.sin(t71_angle)
         t132 = 2.0 * t59
         t133 = 2.0 * t62
         t134 = 2.0 * t65
@@ -2841,32 +2867,32 @@ def _power_quat__full(shape, q, p):
         t142 = t119 * p_2 - t124 * p_1
         t143 = t141 + t142
         t144 = t137 * t132 + t140 * t133 + t143 * t134
-        t145 = t68 / t71
-        t146 = t69 / t71
-        t147 = t70 / t71
+        t145 = t68 / t71_angle
+        t146 = t69 / t71_angle
+        t147 = t70 / t71_angle
         t148 = np.where(t67, 0.0, t137)
         t149 = np.where(t67, 0.0, t140)
         t150 = np.where(t67, 0.0, t143)
         t151 = t148 * t145 + t149 * t146 + t150 * t147
-        t152 = t66 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t66)
-        t153 = t66 * (2.505210838544172e-08 - t152)
-        t154 = t66 * (2.7557319223985893e-06 - t153)
-        t155 = t66 * (0.0001984126984126984 - t154)
+        t152 = t66_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t66_angle2)
+        t153 = t66_angle2 * (2.505210838544172e-08 - t152)
+        t154 = t66_angle2 * (2.7557319223985893e-06 - t153)
+        t155 = t66_angle2 * (0.0001984126984126984 - t154)
         t156 = (
-            t66 * (0.008333333333333333 - t155)
-            - t66
+            t66_angle2 * (0.008333333333333333 - t155)
+            - t66_angle2
             * (
                 t155
-                - t66
+                - t66_angle2
                 * (
                     t154
-                    - t66
+                    - t66_angle2
                     * (
                         t153
-                        - t66
+                        - t66_angle2
                         * (
                             t152
-                            - t66 * ((1.5294327463639633e-12) * t66 - 1.6059043836821613e-10)
+                            - t66_angle2 * ((1.5294327463639633e-12) * t66_angle2 - 1.6059043836821613e-10)
                             - 2.505210838544172e-08
                         )
                         - 2.7557319223985893e-06
@@ -3017,46 +3043,46 @@ def _power_quat__full(shape, q, p):
         t294 = np.where(t67, -t288 * t129 - t293 * t130, -t292 * t131)
         t295 = t278 * t74 + t294 * t56
         t296 = np.where(t6, 0.0, t295)
-        t297 = np.cos(t71)
-        t298 = (t297 / t71) + ((-t131) / t71 / t71)
+        t297 = np.cos(t71_angle)
+        t298 = (t297 / t71_angle) + ((-t131) / t71_angle / t71_angle)
         t299 = np.where(t67, t157, t151 * t298)
-        t300 = t59 * t299 + t137 * t76
+        t300 = t59 * t299 + t137 * t76_sinc_angle
         t301 = t126 * t78 + t300 * t56
         t302 = np.where(t6, 0.0, t301)
         t303 = np.where(t67, t209, t208 * t298)
-        t304 = t59 * t303 + t197 * t76
+        t304 = t59 * t303 + t197 * t76_sinc_angle
         t305 = t194 * t78 + t304 * t56
         t306 = np.where(t6, 0.0, t305)
         t307 = np.where(t67, t251, t250 * t298)
-        t308 = t59 * t307 + t239 * t76
+        t308 = t59 * t307 + t239 * t76_sinc_angle
         t309 = t236 * t78 + t308 * t56
         t310 = np.where(t6, 0.0, t309)
         t311 = np.where(t67, t293, t292 * t298)
-        t312 = t59 * t311 + t281 * t76
+        t312 = t59 * t311 + t281 * t76_sinc_angle
         t313 = t278 * t78 + t312 * t56
         t314 = np.where(t6, 0.0, t313)
-        t315 = t62 * t299 + t140 * t76
+        t315 = t62 * t299 + t140 * t76_sinc_angle
         t316 = t126 * t81 + t315 * t56
         t317 = np.where(t6, 0.0, t316)
-        t318 = t62 * t303 + t200 * t76
+        t318 = t62 * t303 + t200 * t76_sinc_angle
         t319 = t194 * t81 + t318 * t56
         t320 = np.where(t6, 0.0, t319)
-        t321 = t62 * t307 + t242 * t76
+        t321 = t62 * t307 + t242 * t76_sinc_angle
         t322 = t236 * t81 + t321 * t56
         t323 = np.where(t6, 0.0, t322)
-        t324 = t62 * t311 + t284 * t76
+        t324 = t62 * t311 + t284 * t76_sinc_angle
         t325 = t278 * t81 + t324 * t56
         t326 = np.where(t6, 0.0, t325)
-        t327 = t65 * t299 + t143 * t76
+        t327 = t65 * t299 + t143 * t76_sinc_angle
         t328 = t126 * t84 + t327 * t56
         t329 = np.where(t6, 0.0, t328)
-        t330 = t65 * t303 + t203 * t76
+        t330 = t65 * t303 + t203 * t76_sinc_angle
         t331 = t194 * t84 + t330 * t56
         t332 = np.where(t6, 0.0, t331)
-        t333 = t65 * t307 + t245 * t76
+        t333 = t65 * t307 + t245 * t76_sinc_angle
         t334 = t236 * t84 + t333 * t56
         t335 = np.where(t6, 0.0, t334)
-        t336 = t65 * t311 + t287 * t76
+        t336 = t65 * t311 + t287 * t76_sinc_angle
         t337 = t278 * t84 + t336 * t56
         t338 = np.where(t6, 0.0, t337)
         t339 = -t53
@@ -3095,41 +3121,41 @@ def _power_quat__full(shape, q, p):
         t372 = np.where(t67, -t367 * t129 - t371 * t130, -t370 * t131)
         t373 = t359 * t74 + t372 * t56
         t374 = np.where(t6, 0.0, t373)
-        t375 = t48 * t76
+        t375 = t48 * t76_sinc_angle
         t376 = np.where(t67, t346, t345 * t298)
         t377 = t59 * t376 + t375
         t378 = t42 * t78 + t377 * t56
         t379 = np.where(t6, 0.0, t378)
-        t380 = t42 * t76
+        t380 = t42 * t76_sinc_angle
         t381 = np.where(t67, t355, t354 * t298)
         t382 = t59 * t381 + t380
         t383 = t350 * t78 + t382 * t56
         t384 = np.where(t6, 0.0, t383)
         t385 = np.where(t67, t363, t362 * t298)
-        t386 = t359 * t76 + t59 * t385
+        t386 = t359 * t76_sinc_angle + t59 * t385
         t387 = t339 * t78 + t386 * t56
         t388 = np.where(t6, 0.0, t387)
         t389 = np.where(t67, t371, t370 * t298)
-        t390 = t53 * t76 + t59 * t389
+        t390 = t53 * t76_sinc_angle + t59 * t389
         t391 = t359 * t78 + t390 * t56
         t392 = np.where(t6, 0.0, t391)
-        t393 = t62 * t376 + t340 * t76
+        t393 = t62 * t376 + t340 * t76_sinc_angle
         t394 = t42 * t81 + t393 * t56
         t395 = np.where(t6, 0.0, t394)
-        t396 = t37 * t76
+        t396 = t37 * t76_sinc_angle
         t397 = t62 * t381 + t396
         t398 = t350 * t81 + t397 * t56
         t399 = np.where(t6, 0.0, t398)
         t400 = t62 * t385 + t380
         t401 = t339 * t81 + t400 * t56
         t402 = np.where(t6, 0.0, t401)
-        t403 = t62 * t389 + t350 * t76
+        t403 = t62 * t389 + t350 * t76_sinc_angle
         t404 = t359 * t81 + t403 * t56
         t405 = np.where(t6, 0.0, t404)
         t406 = t65 * t376 + t396
         t407 = t42 * t84 + t406 * t56
         t408 = np.where(t6, 0.0, t407)
-        t409 = t339 * t76 + t65 * t381
+        t409 = t339 * t76_sinc_angle + t65 * t381
         t410 = t350 * t84 + t409 * t56
         t411 = np.where(t6, 0.0, t410)
         t412 = t65 * t385 + t375

@@ -110,12 +110,12 @@ def _slerp(shape, q0, q1, t):
         t30 = np.sqrt(t29)
         t31 = t30 <= np.abs(t2)
         t32 = np.where(t31, 1.0, t30)
-        t33 = 6.123233995736766e-17 - np.arctan((t2 / t32))
+        t33_steep_lo = 6.123233995736766e-17 - np.arctan((t2 / t32))
         t34 = np.where((~(t31 & (t2 != 0.0))), 1.0, t2)
-        t35 = np.arctan((t30 / t34))
-        t36 = t35 + 1.2246467991473532e-16
-        t37 = np.where((t2 >= 0.0), t35, t36 + 3.141592653589793)
-        t38 = np.where(t31, t37, t33 + 1.5707963267948966)
+        t35_atan_y_over_x = np.arctan((t30 / t34))
+        t36_beyond_lo = t35_atan_y_over_x + 1.2246467991473532e-16
+        t37 = np.where((t2 >= 0.0), t35_atan_y_over_x, t36_beyond_lo + 3.141592653589793)
+        t38 = np.where(t31, t37, t33_steep_lo + 1.5707963267948966)
         t39 = np.where(t22, t23, t38)
         t40 = t39 * t
         t41 = np.where(t24, 1.0, t2)
@@ -143,7 +143,7 @@ def _slerp(shape, q0, q1, t):
         t48 = t47 < 0.1
         t49 = np.where(t48, 1.0, t47)
         t50 = np.sqrt(t49)
-        t51 = 1.0 - t47 * (
+        t51_sinc_series = 1.0 - t47 * (
             0.16666666666666666
             - t47
             * (
@@ -159,10 +159,10 @@ def _slerp(shape, q0, q1, t):
                 )
             )
         )
-        t52 = np.where(t48, np.sqrt(1.0 - t47 * (t51 * t51)), np.cos(t50))
+        t52 = np.where(t48, np.sqrt(1.0 - t47 * (t51_sinc_series * t51_sinc_series)), np.cos(t50))
         t53 = np.where(t21, t52, np.cos(t40))
         t54 = t20 * t53
-        t55 = np.where(t48, t51, (np.sin(t50) / t50))
+        t55 = np.where(t48, t51_sinc_series, (np.sin(t50) / t50))
         t56 = t46 * t55 * t
         t57 = np.sin(t40) / t30
         t58 = np.where(t21, t44 * t56, t28 * t57)
@@ -294,12 +294,12 @@ def _slerp_with_jacobians(shape, q0, q1, t):
         t30 = np.sqrt(t29)
         t31 = t30 <= np.abs(t2)
         t32 = np.where(t31, 1.0, t30)
-        t33 = 6.123233995736766e-17 - np.arctan((t2 / t32))
+        t33_steep_lo = 6.123233995736766e-17 - np.arctan((t2 / t32))
         t34 = np.where((~(t31 & (t2 != 0.0))), 1.0, t2)
-        t35 = np.arctan((t30 / t34))
-        t36 = t35 + 1.2246467991473532e-16
-        t37 = np.where((t2 >= 0.0), t35, t36 + 3.141592653589793)
-        t38 = np.where(t31, t37, t33 + 1.5707963267948966)
+        t35_atan_y_over_x = np.arctan((t30 / t34))
+        t36_beyond_lo = t35_atan_y_over_x + 1.2246467991473532e-16
+        t37 = np.where((t2 >= 0.0), t35_atan_y_over_x, t36_beyond_lo + 3.141592653589793)
+        t38 = np.where(t31, t37, t33_steep_lo + 1.5707963267948966)
         t39 = np.where(t22, t23, t38)
         t40 = t39 * t
         t41 = np.where(t24, 1.0, t2)
@@ -327,7 +327,7 @@ def _slerp_with_jacobians(shape, q0, q1, t):
         t48 = t47 < 0.1
         t49 = np.where(t48, 1.0, t47)
         t50 = np.sqrt(t49)
-        t51 = 1.0 - t47 * (
+        t51_sinc_series = 1.0 - t47 * (
             0.16666666666666666
             - t47
             * (
@@ -343,10 +343,10 @@ def _slerp_with_jacobians(shape, q0, q1, t):
                 )
             )
         )
-        t52 = np.where(t48, np.sqrt(1.0 - t47 * (t51 * t51)), np.cos(t50))
+        t52 = np.where(t48, np.sqrt(1.0 - t47 * (t51_sinc_series * t51_sinc_series)), np.cos(t50))
         t53 = np.where(t21, t52, np.cos(t40))
         t54 = t20 * t53
-        t55 = np.where(t48, t51, (np.sin(t50) / t50))
+        t55 = np.where(t48, t51_sinc_series, (np.sin(t50) / t50))
         t56 = t46 * t55 * t
         t57 = np.sin(t40)
         t58 = t57 / t30
@@ -368,10 +368,10 @@ def _slerp_with_jacobians(shape, q0, q1, t):
         t74 = t20 * t57
         t75 = t74 * t
         t76 = np.sin(t50)
-        t77 = t51 * t51
+        t77 = t51_sinc_series * t51_sinc_series
         t78 = 1.0 / np.sqrt(1.0 - t47 * t77)
         t79 = (0.5) * t77 * t78
-        t80 = t47 * t51 * t78
+        t80 = t47 * t51_sinc_series * t78
         t81 = t46 * t46
         t82 = t * t
         t83 = t81 * t82
@@ -855,7 +855,7 @@ def _slerp__full(shape, q0, q1, t):
         t51 = t50 < 0.1
         t52 = np.where(t51, 1.0, t50)
         t53 = np.sqrt(t52)
-        t54 = 1.0 - t50 * (
+        t54_sinc_series = 1.0 - t50 * (
             0.16666666666666666
             - t50
             * (
@@ -871,11 +871,11 @@ def _slerp__full(shape, q0, q1, t):
                 )
             )
         )
-        t55 = np.where(t51, np.sqrt(1.0 - t50 * (t54 * t54)), np.cos(t53))
+        t55 = np.where(t51, np.sqrt(1.0 - t50 * (t54_sinc_series * t54_sinc_series)), np.cos(t53))
         t56 = np.where(t25, t55, np.cos(t43))
         t57 = t24 * t56
         t58 = np.where(t18, 1.0, t57)
-        t59 = np.where(t51, t54, (np.sin(t53) / t53))
+        t59 = np.where(t51, t54_sinc_series, (np.sin(t53) / t53))
         t60 = t49 * t59 * t
         t61 = np.sin(t43)
         t62 = t39 / t40
@@ -902,10 +902,10 @@ def _slerp__full(shape, q0, q1, t):
         t83 = t24 * t
         t84 = t61 * t83
         t85 = np.sin(t53)
-        t86 = t54 * t54
+        t86 = t54_sinc_series * t54_sinc_series
         t87 = 1.0 / np.sqrt(1.0 - t50 * t86)
         t88 = (0.5) * t86 * t87
-        t89 = t50 * t54 * t87
+        t89 = t50 * t54_sinc_series * t87
         t90 = t49 * t49
         t91 = t * t
         t92 = t90 * t91
@@ -1363,10 +1363,10 @@ def _slerp_shortest(shape, q0, q1, t):
         t30 = 1.0 / t29
         t31 = t29 <= np.abs(t18)
         t32 = np.where((~(t31 & (t18 != 0.0))), 1.0, t18)
-        t33 = 1.0 / t32
-        t34 = np.arctan(t29 * t33)
-        t35 = 6.123233995736766e-17 - np.arctan(t18 * t30)
-        t36 = np.where(t31, t34, t35 + 1.5707963267948966)
+        t33_inverse_x = 1.0 / t32
+        t34_atan_y_over_x = np.arctan(t29 * t33_inverse_x)
+        t35_steep_lo = 6.123233995736766e-17 - np.arctan(t18 * t30)
+        t36 = np.where(t31, t34_atan_y_over_x, t35_steep_lo + 1.5707963267948966)
         t37 = t36 * t
         t38 = np.where((~t27), 1.0, t18)
         t39 = t26 / t38 / t38
@@ -1390,7 +1390,7 @@ def _slerp_shortest(shape, q0, q1, t):
         t42 = t41 < 0.1
         t43 = np.where(t42, 1.0, t41)
         t44 = np.sqrt(t43)
-        t45 = 1.0 - t41 * (
+        t45_sinc_series = 1.0 - t41 * (
             0.16666666666666666
             - t41
             * (
@@ -1406,11 +1406,11 @@ def _slerp_shortest(shape, q0, q1, t):
                 )
             )
         )
-        t46 = np.where(t42, t45, (np.sin(t44) / t44))
+        t46 = np.where(t42, t45_sinc_series, (np.sin(t44) / t44))
         t47 = np.where(t27, ((t40 * t46 * t) / t38), t30 * np.sin(t37))
         t48 = t4 * t16 * t47
         t49 = np.where(t3, -t48, t48)
-        t50 = np.where(t42, np.sqrt(1.0 - t41 * (t45 * t45)), np.cos(t44))
+        t50 = np.where(t42, np.sqrt(1.0 - t41 * (t45_sinc_series * t45_sinc_series)), np.cos(t44))
         t51 = np.where(t27, t50, np.cos(t37))
         t52 = t16 * (t51 - t18 * t47)
         ok = (t7 >= 2.0**-256) & (t7 <= 2.0**256) & (t4 <= 2.0**256) & (t6 <= 2.0**256) & (np.abs(t) <= 2.0**128)
@@ -1532,10 +1532,10 @@ def _slerp_shortest_with_jacobians(shape, q0, q1, t):
         t30 = 1.0 / t29
         t31 = t29 <= np.abs(t18)
         t32 = np.where((~(t31 & (t18 != 0.0))), 1.0, t18)
-        t33 = 1.0 / t32
-        t34 = np.arctan(t29 * t33)
-        t35 = 6.123233995736766e-17 - np.arctan(t18 * t30)
-        t36 = np.where(t31, t34, t35 + 1.5707963267948966)
+        t33_inverse_x = 1.0 / t32
+        t34_atan_y_over_x = np.arctan(t29 * t33_inverse_x)
+        t35_steep_lo = 6.123233995736766e-17 - np.arctan(t18 * t30)
+        t36 = np.where(t31, t34_atan_y_over_x, t35_steep_lo + 1.5707963267948966)
         t37 = t36 * t
         t38 = np.where((~t27), 1.0, t18)
         t39 = t26 / t38 / t38
@@ -1559,7 +1559,7 @@ def _slerp_shortest_with_jacobians(shape, q0, q1, t):
         t42 = t41 < 0.1
         t43 = np.where(t42, 1.0, t41)
         t44 = np.sqrt(t43)
-        t45 = 1.0 - t41 * (
+        t45_sinc_series = 1.0 - t41 * (
             0.16666666666666666
             - t41
             * (
@@ -1575,11 +1575,11 @@ def _slerp_shortest_with_jacobians(shape, q0, q1, t):
                 )
             )
         )
-        t46 = np.where(t42, t45, (np.sin(t44) / t44))
+        t46 = np.where(t42, t45_sinc_series, (np.sin(t44) / t44))
         t47 = np.where(t27, ((t40 * t46 * t) / t38), t30 * np.sin(t37))
         t48 = t4 * t16 * t47
         t49 = np.where(t3, -t48, t48)
-        t50 = np.where(t42, np.sqrt(1.0 - t41 * (t45 * t45)), np.cos(t44))
+        t50 = np.where(t42, np.sqrt(1.0 - t41 * (t45_sinc_series * t45_sinc_series)), np.cos(t44))
         t51 = np.where(t27, t50, np.cos(t37))
         t52 = t16 * (t51 - t18 * t47)
         t53 = np.where(t3, -q1_0, q1_0)
@@ -1600,10 +1600,10 @@ def _slerp_shortest_with_jacobians(shape, q0, q1, t):
         t68 = np.sin(t37)
         t69 = t68 * t
         t70 = np.sin(t44)
-        t71 = t45 * t45
+        t71 = t45_sinc_series * t45_sinc_series
         t72 = 1.0 / np.sqrt(1.0 - t41 * t71)
         t73 = (0.5) * t71 * t72
-        t74 = t41 * t45 * t72
+        t74 = t41 * t45_sinc_series * t72
         t75 = t40 * t40
         t76 = t * t
         t77 = t75 * t76
@@ -1672,7 +1672,7 @@ def _slerp_shortest_with_jacobians(shape, q0, q1, t):
         t97 = t88 * t96
         t98 = np.where(t42, -t88 * t73 - t97 * t74, -t91 * t70)
         t99 = t29 * t29
-        t100 = (t33 * t33) * t99 + 1.0
+        t100 = (t33_inverse_x * t33_inverse_x) * t99 + 1.0
         t101 = np.where((~(t31 & (t18 != 0.0))), 0.0, t67)
         t102 = (-t101) / t32 / t32
         t103 = (t29 * t102) / t100
@@ -1735,7 +1735,7 @@ def _slerp_shortest_with_jacobians(shape, q0, q1, t):
         t156 = np.where(t42, -t152 * t73 - t155 * t74, -t154 * t70)
         t157 = np.where(t27, 0.0, 1.0)
         t158 = (0.5) * t157 / np.sqrt(t28)
-        t159 = (t158 * t33) / t100
+        t159 = (t158 * t33_inverse_x) / t100
         t160 = (-t158) / t99
         t161 = (-t18 * t160) / t104
         t162 = np.where(t31, t159, t161)
@@ -1982,7 +1982,7 @@ def _slerp_shortest__full(shape, q0, q1, t):
         t56 = t55 < 0.1
         t57 = np.where(t56, 1.0, t55)
         t58 = np.sqrt(t57)
-        t59 = 1.0 - t55 * (
+        t59_sinc_series = 1.0 - t55 * (
             0.16666666666666666
             - t55
             * (
@@ -1998,11 +1998,11 @@ def _slerp_shortest__full(shape, q0, q1, t):
                 )
             )
         )
-        t60 = np.where(t56, np.sqrt(1.0 - t55 * (t59 * t59)), np.cos(t58))
+        t60 = np.where(t56, np.sqrt(1.0 - t55 * (t59_sinc_series * t59_sinc_series)), np.cos(t58))
         t61 = np.where(t30, t60, np.cos(t48))
         t62 = t29 * t61
         t63 = np.where(t23, 1.0, t62)
-        t64 = np.where(t56, t59, (np.sin(t58) / t58))
+        t64 = np.where(t56, t59_sinc_series, (np.sin(t58) / t58))
         t65 = t54 * t64 * t
         t66 = np.sin(t48)
         t67 = t44 / t45
@@ -2029,10 +2029,10 @@ def _slerp_shortest__full(shape, q0, q1, t):
         t88 = t29 * t
         t89 = t66 * t88
         t90 = np.sin(t58)
-        t91 = t59 * t59
+        t91 = t59_sinc_series * t59_sinc_series
         t92 = 1.0 / np.sqrt(1.0 - t55 * t91)
         t93 = (0.5) * t91 * t92
-        t94 = t55 * t59 * t92
+        t94 = t55 * t59_sinc_series * t92
         t95 = t54 * t54
         t96 = t * t
         t97 = t95 * t96
@@ -2505,7 +2505,7 @@ def _slerp_shortest_with_tangent_jacobians__full(shape, q0, q1, t):
         t56 = t55 < 0.1
         t57 = np.where(t56, 1.0, t55)
         t58 = np.sqrt(t57)
-        t59 = 1.0 - t55 * (
+        t59_sinc_series = 1.0 - t55 * (
             0.16666666666666666
             - t55
             * (
@@ -2521,11 +2521,11 @@ def _slerp_shortest_with_tangent_jacobians__full(shape, q0, q1, t):
                 )
             )
         )
-        t60 = np.where(t56, np.sqrt(1.0 - t55 * (t59 * t59)), np.cos(t58))
+        t60 = np.where(t56, np.sqrt(1.0 - t55 * (t59_sinc_series * t59_sinc_series)), np.cos(t58))
         t61 = np.where(t30, t60, np.cos(t48))
         t62 = t29 * t61
         t63 = np.where(t23, 1.0, t62)
-        t64 = np.where(t56, t59, (np.sin(t58) / t58))
+        t64 = np.where(t56, t59_sinc_series, (np.sin(t58) / t58))
         t65 = t54 * t64 * t
         t66 = np.sin(t48)
         t67 = t44 / t45
@@ -2557,10 +2557,10 @@ def _slerp_shortest_with_tangent_jacobians__full(shape, q0, q1, t):
         t93 = t29 * t
         t94 = t66 * t93
         t95 = np.sin(t58)
-        t96 = t59 * t59
+        t96 = t59_sinc_series * t59_sinc_series
         t97 = 1.0 / np.sqrt(1.0 - t55 * t96)
         t98 = (0.5) * t96 * t97
-        t99 = t55 * t59 * t97
+        t99 = t55 * t59_sinc_series * t97
         t100 = t54 * t54
         t101 = t * t
         t102 = t100 * t101
@@ -3211,53 +3211,57 @@ def _slerp_shortest_with_tangent_jacobians(shape, q0, q1, t):
         t3 = q0_0 * q1_0 + q0_3 * q1_3
         t4 = -q0_1 * q1_1 - q0_2 * q1_2
         t5 = t3 - t4
-        t6 = np.where((t5 < 0.0), -1.0, 1.0)
+        t6_sign = np.where((t5 < 0.0), -1.0, 1.0)
         t7 = q0_0 * q1_2 - q0_3 * q1_1
         t8 = q0_2 * q1_0 - q0_1 * q1_3
         t9 = t7 - t8
         t10 = q0_0 * q1_3 - q0_3 * q1_0
         t11 = q0_2 * q1_1 - q0_1 * q1_2
         t12 = t10 + t11
-        t13 = (t9 * t9) + (t12 * t12) + (t2 * t2)
-        t14 = t13 < 2.0**-30
-        t15 = 1.0 - 0.3333333333333333 * t13
-        t16 = t6 * t5
-        t17 = np.where((t13 >= 2.0**-30), 1.0, t16)
-        t18 = np.where(t14, 1.0, t13)
-        t19 = np.sqrt(t18)
-        t20 = np.arctan2(t19, t16)
-        t21 = t20 / t19
+        t13_v_norm2 = (t9 * t9) + (t12 * t12) + (t2 * t2)
+        t14 = t13_v_norm2 < 2.0**-30
+        t15 = 1.0 - 0.3333333333333333 * t13_v_norm2
+        t16_w_nonneg = t6_sign * t5
+        t17 = np.where((t13_v_norm2 >= 2.0**-30), 1.0, t16_w_nonneg)
+        t18 = np.where(t14, 1.0, t13_v_norm2)
+        t19_v_norm = np.sqrt(t18)
+        t20_half_angle = np.arctan2(t19_v_norm, t16_w_nonneg)
+        t21 = t20_half_angle / t19_v_norm
         t22 = np.where(t14, (t15 / t17), t21)
-        t23 = t6 * t22
-        t24 = t2 * t23
-        t25 = t9 * t23
-        t26 = t12 * t23
-        t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+        t23 = t6_sign * t22
+        t24_half_rotvec_0 = t2 * t23
+        t25_half_rotvec_1 = t9 * t23
+        t26_half_rotvec_2 = t12 * t23
+        t27 = (
+            (t24_half_rotvec_0 * t24_half_rotvec_0)
+            + (t25_half_rotvec_1 * t25_half_rotvec_1)
+            + (t26_half_rotvec_2 * t26_half_rotvec_2)
+        )
         t28 = t27 * (t * t)
         t29 = t28 < 2.0**-30
         t30 = np.where(t29, 1.0, t28)
-        t31 = np.sqrt(t30)
-        t32 = np.where(t29, 1.0 - 0.5 * t28, np.cos(t31))
-        t33 = t26 * t
-        t34 = np.where(t29, 1.0 - 0.16666666666666666 * t28, (np.sin(t31) / t31))
-        t35 = t33 * t34
-        t36 = t32 * q0_0 - t35 * q0_3
-        t37 = t24 * t
-        t38 = t37 * t34
-        t39 = t25 * t
-        t40 = t39 * t34
+        t31_phi = np.sqrt(t30)
+        t32_cos_phi = np.where(t29, 1.0 - 0.5 * t28, np.cos(t31_phi))
+        t33 = t26_half_rotvec_2 * t
+        t34_sinc_phi = np.where(t29, 1.0 - 0.16666666666666666 * t28, (np.sin(t31_phi) / t31_phi))
+        t35 = t33 * t34_sinc_phi
+        t36 = t32_cos_phi * q0_0 - t35 * q0_3
+        t37 = t24_half_rotvec_0 * t
+        t38 = t37 * t34_sinc_phi
+        t39 = t25_half_rotvec_1 * t
+        t40 = t39 * t34_sinc_phi
         t41 = t38 * q0_1 + t40 * q0_2
         t42 = t38 * q0_0 - t40 * q0_3
-        t43 = t32 * q0_1 + t35 * q0_2
+        t43 = t32_cos_phi * q0_1 + t35 * q0_2
         t44 = t38 * q0_3 + t40 * q0_0
-        t45 = t35 * q0_1 - t32 * q0_2
-        t46 = t32 * q0_3 + t35 * q0_0
+        t45 = t35 * q0_1 - t32_cos_phi * q0_2
+        t46 = t32_cos_phi * q0_3 + t35 * q0_0
         t47 = t40 * q0_1 - t38 * q0_2
-        t48 = t34 * t34
-        t49 = (t32 * t32) - t28 * t48
-        t50 = t16 * t21
+        t48 = t34_sinc_phi * t34_sinc_phi
+        t49 = (t32_cos_phi * t32_cos_phi) - t28 * t48
+        t50 = t16_w_nonneg * t21
         t51 = np.where(t14, t15, t50)
-        t52 = t34 * t32
+        t52 = t34_sinc_phi * t32_cos_phi
         t53 = t51 * t52
         t54 = -t48 * t
         t55 = t27 * t54
@@ -3267,43 +3271,43 @@ def _slerp_shortest_with_tangent_jacobians(shape, q0, q1, t):
         t59 = t * t
         t60 = 2.0 * t48
         t61 = t60 * t59
-        t62 = np.where(t14, 0.3333333333333333, ((1.0 - t50) / t20 / t20))
+        t62 = np.where(t14, 0.3333333333333333, ((1.0 - t50) / t20_half_angle / t20_half_angle))
         t63 = np.where(t29, 0.6666666666666666, ((1.0 - t52) / t30))
         t64 = t63 * t59
         t65 = t51 * t64 + t62 * t27 * t64 + t62 * t52
         t66 = t65 - t54
         t67 = t66 * t
         t68 = t61 - t67
-        t69 = t24 * t68
-        t70 = t25 * t69
+        t69 = t24_half_rotvec_0 * t68
+        t70 = t25_half_rotvec_1 * t69
         t71 = 2.0 * t52
         t72 = t71 * t
         t73 = t51 * t54
         t74 = t73 - t52
         t75 = t74 * t
         t76 = -t72 - t75
-        t77 = t26 * t76
-        t78 = t26 * t69
-        t79 = t25 * t76
-        t80 = t25 * t68
-        t81 = t26 * t80
-        t82 = t24 * t76
-        t83 = t26 * t68
+        t77 = t26_half_rotvec_2 * t76
+        t78 = t26_half_rotvec_2 * t69
+        t79 = t25_half_rotvec_1 * t76
+        t80 = t25_half_rotvec_1 * t68
+        t81 = t26_half_rotvec_2 * t80
+        t82 = t24_half_rotvec_0 * t76
+        t83 = t26_half_rotvec_2 * t68
         t84 = t53 - t55
         t85 = t84 * t
         t86 = t54 + t65
         t87 = t86 * t
-        t88 = t24 * t87
-        t89 = t25 * t88
+        t88 = t24_half_rotvec_0 * t87
+        t89 = t25_half_rotvec_1 * t88
         t90 = t52 + t73
         t91 = t90 * t
-        t92 = t26 * t91
-        t93 = t26 * t88
-        t94 = t25 * t91
-        t95 = t25 * t87
-        t96 = t26 * t95
-        t97 = t24 * t91
-        t98 = t26 * t87
+        t92 = t26_half_rotvec_2 * t91
+        t93 = t26_half_rotvec_2 * t88
+        t94 = t25_half_rotvec_1 * t91
+        t95 = t25_half_rotvec_1 * t87
+        t96 = t26_half_rotvec_2 * t95
+        t97 = t24_half_rotvec_0 * t91
+        t98 = t26_half_rotvec_2 * t87
         ok = (
             (np.abs(t) <= 2.0**128)
             & ((q0_0 * q0_0) + (q0_1 * q0_1) + (q0_2 * q0_2) + (q0_3 * q0_3) <= 2.0**256)
@@ -3315,31 +3319,31 @@ def _slerp_shortest_with_tangent_jacobians(shape, q0, q1, t):
                 shape,
                 (3, 3),
                 [
-                    t24 * t69 + t58,
+                    t24_half_rotvec_0 * t69 + t58,
                     t70 - t77,
                     t79 + t78,
                     t77 + t70,
-                    t25 * t80 + t58,
+                    t25_half_rotvec_1 * t80 + t58,
                     t81 - t82,
                     t78 - t79,
                     t82 + t81,
-                    t26 * t83 + t58,
+                    t26_half_rotvec_2 * t83 + t58,
                 ],
             ),
             pack(
                 shape,
                 (3, 3),
                 [
-                    t24 * t88 + t85,
+                    t24_half_rotvec_0 * t88 + t85,
                     t89 - t92,
                     t94 + t93,
                     t92 + t89,
-                    t25 * t95 + t85,
+                    t25_half_rotvec_1 * t95 + t85,
                     t96 - t97,
                     t93 - t94,
                     t97 + t96,
-                    t26 * t98 + t85,
+                    t26_half_rotvec_2 * t98 + t85,
                 ],
             ),
-            pack(shape, (3, 1), [2.0 * t24, 2.0 * t25, 2.0 * t26]),
+            pack(shape, (3, 1), [2.0 * t24_half_rotvec_0, 2.0 * t25_half_rotvec_1, 2.0 * t26_half_rotvec_2]),
         ), ok

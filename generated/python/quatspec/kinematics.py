@@ -762,41 +762,45 @@ def _integrate_body(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
-        t6 = np.where(t5, 1.0, t4)
-        t7 = np.sqrt(t6)
-        t8 = 1.0 - t4 * (
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
+        t6 = np.where(t5, 1.0, t4_angle2)
+        t7_angle = np.sqrt(t6)
+        t8_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t9 = np.where(t5, np.sqrt(1.0 - t4 * (t8 * t8)), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7) / t7))
-        t11 = t3 * t10
-        t12 = t9 * q_0 - t11 * q_3
-        t13 = t1 * t10
-        t14 = t2 * t10
+        t9_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)), np.cos(t7_angle))
+        t10_sinc_angle = np.where(t5, t8_sinc_series, (np.sin(t7_angle) / t7_angle))
+        t11 = t3 * t10_sinc_angle
+        t12 = t9_cos_angle * q_0 - t11 * q_3
+        t13 = t1 * t10_sinc_angle
+        t14 = t2 * t10_sinc_angle
         t15 = t14 * q_2 + t13 * q_1
         t16 = t13 * q_0 - t14 * q_3
-        t17 = t11 * q_2 + t9 * q_1
+        t17 = t11 * q_2 + t9_cos_angle * q_1
         t18 = t14 * q_0 + t13 * q_3
-        t19 = t11 * q_1 - t9 * q_2
-        t20 = t11 * q_0 + t9 * q_3
+        t19 = t11 * q_1 - t9_cos_angle * q_2
+        t20 = t11 * q_0 + t9_cos_angle * q_3
         t21 = t14 * q_1 - t13 * q_2
         ok = (
-            (t4 <= 2.0**256)
+            (t4_angle2 <= 2.0**256)
             & (np.abs(dt) <= 2.0**128)
             & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 2.0**256)
             & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 2.0**256)
@@ -868,70 +872,78 @@ def _integrate_body_with_jacobians(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
-        t6 = np.where(t5, 1.0, t4)
-        t7 = np.sqrt(t6)
-        t8 = 1.0 - t4 * (
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
+        t6 = np.where(t5, 1.0, t4_angle2)
+        t7_angle = np.sqrt(t6)
+        t8_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t9 = np.where(t5, np.sqrt(1.0 - t4 * (t8 * t8)), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7) / t7))
-        t11 = t3 * t10
-        t12 = t9 * q_0 - t11 * q_3
-        t13 = t1 * t10
-        t14 = t2 * t10
+        t9_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)), np.cos(t7_angle))
+        t10_sinc_angle = np.where(t5, t8_sinc_series, (np.sin(t7_angle) / t7_angle))
+        t11 = t3 * t10_sinc_angle
+        t12 = t9_cos_angle * q_0 - t11 * q_3
+        t13 = t1 * t10_sinc_angle
+        t14 = t2 * t10_sinc_angle
         t15 = t14 * q_2 + t13 * q_1
         t16 = t13 * q_0 - t14 * q_3
-        t17 = t11 * q_2 + t9 * q_1
+        t17 = t11 * q_2 + t9_cos_angle * q_1
         t18 = t14 * q_0 + t13 * q_3
-        t19 = t11 * q_1 - t9 * q_2
-        t20 = t11 * q_0 + t9 * q_3
+        t19 = t11 * q_1 - t9_cos_angle * q_2
+        t20 = t11 * q_0 + t9_cos_angle * q_3
         t21 = t14 * q_1 - t13 * q_2
         t22 = -t11
         t23 = -t14
-        t24 = -t9
+        t24 = -t9_cos_angle
         t25 = -t13
-        t26 = t8 * t8
-        t27 = 1.0 / np.sqrt(1.0 - t4 * t26)
+        t26 = t8_sinc_series * t8_sinc_series
+        t27 = 1.0 / np.sqrt(1.0 - t4_angle2 * t26)
         t28 = (0.5) * t27 * t26
-        t29 = t4 * t8 * t27
-        t30 = np.sin(t7)
+        t29 = t4_angle2 * t8_sinc_series * t27
+        t30 = np.sin(t7_angle)
         t31 = 2.0 * t1
         t32 = t0 * t31
         t33 = (0.5) / np.sqrt(t6)
         t34 = np.where(t5, 0.0, t32)
         t35 = t34 * t33
-        t36 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-        t37 = t4 * (2.505210838544172e-08 - t36)
-        t38 = t4 * (2.7557319223985893e-06 - t37)
-        t39 = t4 * (0.0001984126984126984 - t38)
+        t36 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+        t37 = t4_angle2 * (2.505210838544172e-08 - t36)
+        t38 = t4_angle2 * (2.7557319223985893e-06 - t37)
+        t39 = t4_angle2 * (0.0001984126984126984 - t38)
         t40 = (
-            t4 * (0.008333333333333333 - t39)
-            - t4
+            t4_angle2 * (0.008333333333333333 - t39)
+            - t4_angle2
             * (
                 t39
-                - t4
+                - t4_angle2
                 * (
                     t38
-                    - t4
+                    - t4_angle2
                     * (
                         t37
-                        - t4
-                        * (t36 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t4_angle2
+                        * (
+                            t36
+                            - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -942,12 +954,12 @@ def _integrate_body_with_jacobians(shape, q, omega, dt):
         )
         t41 = t32 * t40
         t42 = np.where(t5, -t32 * t28 - t41 * t29, -t35 * t30)
-        t43 = np.cos(t7)
-        t44 = (t43 / t7) + ((-t30) / t7 / t7)
+        t43 = np.cos(t7_angle)
+        t44 = (t43 / t7_angle) + ((-t30) / t7_angle / t7_angle)
         t45 = np.where(t5, t41, t35 * t44)
         t46 = t3 * t45
         t47 = t42 * q_0 - t46 * q_3
-        t48 = t1 * t45 + t0 * t10
+        t48 = t1 * t45 + t0 * t10_sinc_angle
         t49 = t2 * t45
         t50 = t49 * q_2 + t48 * q_1
         t51 = 2.0 * t2
@@ -960,7 +972,7 @@ def _integrate_body_with_jacobians(shape, q, omega, dt):
         t58 = t3 * t57
         t59 = t56 * q_0 - t58 * q_3
         t60 = t1 * t57
-        t61 = t2 * t57 + t0 * t10
+        t61 = t2 * t57 + t0 * t10_sinc_angle
         t62 = t61 * q_2 + t60 * q_1
         t63 = 2.0 * t3
         t64 = t0 * t63
@@ -969,7 +981,7 @@ def _integrate_body_with_jacobians(shape, q, omega, dt):
         t67 = t64 * t40
         t68 = np.where(t5, -t64 * t28 - t67 * t29, -t66 * t30)
         t69 = np.where(t5, t67, t66 * t44)
-        t70 = t3 * t69 + t0 * t10
+        t70 = t3 * t69 + t0 * t10_sinc_angle
         t71 = t68 * q_0 - t70 * q_3
         t72 = t1 * t69
         t73 = t2 * t69
@@ -1001,10 +1013,10 @@ def _integrate_body_with_jacobians(shape, q, omega, dt):
         t99 = t96 * t40
         t100 = np.where(t5, -t96 * t28 - t99 * t29, -t98 * t30)
         t101 = np.where(t5, t99, t98 * t44)
-        t102 = t3 * t101 + t95 * t10
+        t102 = t3 * t101 + t95 * t10_sinc_angle
         t103 = t100 * q_0 - t102 * q_3
-        t104 = t1 * t101 + t93 * t10
-        t105 = t2 * t101 + t94 * t10
+        t104 = t1 * t101 + t93 * t10_sinc_angle
+        t105 = t2 * t101 + t94 * t10_sinc_angle
         t106 = t105 * q_2 + t104 * q_1
         t107 = t104 * q_0 - t105 * q_3
         t108 = t102 * q_2 + t100 * q_1
@@ -1013,14 +1025,35 @@ def _integrate_body_with_jacobians(shape, q, omega, dt):
         t111 = t102 * q_0 + t100 * q_3
         t112 = t105 * q_1 - t104 * q_2
         ok = (
-            (t4 <= 2.0**256)
+            (t4_angle2 <= 2.0**256)
             & (np.abs(dt) <= 2.0**128)
             & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 2.0**256)
             & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 2.0**256)
         )
         return (
             pack(shape, (4,), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),
-            pack(shape, (4, 4), [t9, -t13, -t14, t22, t13, t9, t11, t23, t14, -t11, -t24, t13, t11, t14, t25, t9]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    t9_cos_angle,
+                    -t13,
+                    -t14,
+                    t22,
+                    t13,
+                    t9_cos_angle,
+                    t11,
+                    t23,
+                    t14,
+                    -t11,
+                    -t24,
+                    t13,
+                    t11,
+                    t14,
+                    t25,
+                    t9_cos_angle,
+                ],
+            ),
             pack(
                 shape,
                 (4, 3),
@@ -1056,72 +1089,80 @@ def _integrate_body__full(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
         t6 = np.where(t5, 1.0, t1)
         t7 = np.where(t5, 0.0, t2)
         t8 = np.where(t5, 0.0, t3)
-        t9 = np.hypot(np.hypot(t6, t7), t8)
-        t10 = 1.0 - t4 * (
+        t9_angle = np.hypot(np.hypot(t6, t7), t8)
+        t10_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t11 = np.where(t5, np.sqrt(1.0 - t4 * (t10 * t10)), np.cos(t9))
-        t12 = np.where(t5, t10, (np.sin(t9) / t9))
-        t13 = t12 * t3
-        t14 = t11 * q_0 - t13 * q_3
-        t15 = t1 * t12
-        t16 = t2 * t12
+        t11_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t10_sinc_series * t10_sinc_series)), np.cos(t9_angle))
+        t12_sinc_angle = np.where(t5, t10_sinc_series, (np.sin(t9_angle) / t9_angle))
+        t13 = t12_sinc_angle * t3
+        t14 = t11_cos_angle * q_0 - t13 * q_3
+        t15 = t1 * t12_sinc_angle
+        t16 = t2 * t12_sinc_angle
         t17 = t15 * q_1 + t16 * q_2
         t18 = t15 * q_0 - t16 * q_3
-        t19 = t13 * q_2 + t11 * q_1
+        t19 = t13 * q_2 + t11_cos_angle * q_1
         t20 = t15 * q_3 + t16 * q_0
-        t21 = t13 * q_1 - t11 * q_2
-        t22 = t13 * q_0 + t11 * q_3
+        t21 = t13 * q_1 - t11_cos_angle * q_2
+        t22 = t13 * q_0 + t11_cos_angle * q_3
         t23 = t16 * q_1 - t15 * q_2
         t24 = -t13
         t25 = -t16
-        t26 = -t11
+        t26 = -t11_cos_angle
         t27 = -t15
-        t28 = t10 * t10
-        t29 = 1.0 / np.sqrt(1.0 - t4 * t28)
+        t28 = t10_sinc_series * t10_sinc_series
+        t29 = 1.0 / np.sqrt(1.0 - t4_angle2 * t28)
         t30 = (0.5) * t28 * t29
-        t31 = t4 * t10 * t29
-        t32 = np.sin(t9)
+        t31 = t4_angle2 * t10_sinc_series * t29
+        t32 = np.sin(t9_angle)
         t33 = 2.0 * t1
         t34 = t0 * t33
-        t35 = t6 / t9
+        t35 = t6 / t9_angle
         t36 = np.where(t5, 0.0, t0)
         t37 = t36 * t35
-        t38 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-        t39 = t4 * (2.505210838544172e-08 - t38)
-        t40 = t4 * (2.7557319223985893e-06 - t39)
-        t41 = t4 * (0.0001984126984126984 - t40)
+        t38 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+        t39 = t4_angle2 * (2.505210838544172e-08 - t38)
+        t40 = t4_angle2 * (2.7557319223985893e-06 - t39)
+        t41 = t4_angle2 * (0.0001984126984126984 - t40)
         t42 = (
-            t4 * (0.008333333333333333 - t41)
-            - t4
+            t4_angle2 * (0.008333333333333333 - t41)
+            - t4_angle2
             * (
                 t41
-                - t4
+                - t4_angle2
                 * (
                     t40
-                    - t4
+                    - t4_angle2
                     * (
                         t39
-                        - t4
-                        * (t38 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t4_angle2
+                        * (
+                            t38
+                            - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -1132,17 +1173,17 @@ def _integrate_body__full(shape, q, omega, dt):
         )
         t43 = t34 * t42
         t44 = np.where(t5, -t34 * t30 - t43 * t31, -t37 * t32)
-        t45 = np.cos(t9)
-        t46 = (t45 / t9) + ((-t32) / t9 / t9)
+        t45 = np.cos(t9_angle)
+        t46 = (t45 / t9_angle) + ((-t32) / t9_angle / t9_angle)
         t47 = np.where(t5, t43, t37 * t46)
         t48 = t47 * t3
         t49 = t44 * q_0 - t48 * q_3
-        t50 = t1 * t47 + t0 * t12
+        t50 = t1 * t47 + t0 * t12_sinc_angle
         t51 = t2 * t47
         t52 = t50 * q_1 + t51 * q_2
         t53 = 2.0 * t2
         t54 = t0 * t53
-        t55 = t7 / t9
+        t55 = t7 / t9_angle
         t56 = np.where(t5, 0.0, t0)
         t57 = t56 * t55
         t58 = t54 * t42
@@ -1151,17 +1192,17 @@ def _integrate_body__full(shape, q, omega, dt):
         t61 = t60 * t3
         t62 = t59 * q_0 - t61 * q_3
         t63 = t1 * t60
-        t64 = t2 * t60 + t12 * t0
+        t64 = t2 * t60 + t12_sinc_angle * t0
         t65 = t63 * q_1 + t64 * q_2
         t66 = 2.0 * t3
         t67 = t0 * t66
-        t68 = t8 / t9
+        t68 = t8 / t9_angle
         t69 = np.where(t5, 0.0, t0)
         t70 = t69 * t68
         t71 = t67 * t42
         t72 = np.where(t5, -t67 * t30 - t71 * t31, -t70 * t32)
         t73 = np.where(t5, t71, t70 * t46)
-        t74 = t12 * t0 + t73 * t3
+        t74 = t12_sinc_angle * t0 + t73 * t3
         t75 = t72 * q_0 - t74 * q_3
         t76 = t1 * t73
         t77 = t2 * t73
@@ -1195,10 +1236,10 @@ def _integrate_body__full(shape, q, omega, dt):
         t105 = t100 * t42
         t106 = np.where(t5, -t100 * t30 - t105 * t31, -t104 * t32)
         t107 = np.where(t5, t105, t104 * t46)
-        t108 = t12 * t99 + t107 * t3
+        t108 = t12_sinc_angle * t99 + t107 * t3
         t109 = t106 * q_0 - t108 * q_3
-        t110 = t1 * t107 + t97 * t12
-        t111 = t2 * t107 + t12 * t98
+        t110 = t1 * t107 + t97 * t12_sinc_angle
+        t111 = t2 * t107 + t12_sinc_angle * t98
         t112 = t110 * q_1 + t111 * q_2
         t113 = t110 * q_0 - t111 * q_3
         t114 = t108 * q_2 + t106 * q_1
@@ -1208,7 +1249,28 @@ def _integrate_body__full(shape, q, omega, dt):
         t118 = t111 * q_1 - t110 * q_2
         return (
             pack(shape, (4,), [t14 - t17, t18 + t19, t20 - t21, t22 + t23]),
-            pack(shape, (4, 4), [t11, -t15, -t16, t24, t15, t11, t13, t25, t16, -t13, -t26, t15, t13, t16, t27, t11]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    t11_cos_angle,
+                    -t15,
+                    -t16,
+                    t24,
+                    t15,
+                    t11_cos_angle,
+                    t13,
+                    t25,
+                    t16,
+                    -t13,
+                    -t26,
+                    t15,
+                    t13,
+                    t16,
+                    t27,
+                    t11_cos_angle,
+                ],
+            ),
             pack(
                 shape,
                 (4, 3),
@@ -1244,42 +1306,46 @@ def _integrate_body_with_tangent_jacobians__full(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
         t6 = np.where(t5, 1.0, t1)
         t7 = np.where(t5, 0.0, t2)
         t8 = np.where(t5, 0.0, t3)
-        t9 = np.hypot(np.hypot(t6, t7), t8)
-        t10 = 1.0 - t4 * (
+        t9_angle = np.hypot(np.hypot(t6, t7), t8)
+        t10_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t11 = np.where(t5, np.sqrt(1.0 - t4 * (t10 * t10)), np.cos(t9))
-        t12 = np.where(t5, t10, (np.sin(t9) / t9))
-        t13 = t12 * t3
-        t14 = t11 * q_0 - t13 * q_3
-        t15 = t1 * t12
-        t16 = t2 * t12
+        t11_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t10_sinc_series * t10_sinc_series)), np.cos(t9_angle))
+        t12_sinc_angle = np.where(t5, t10_sinc_series, (np.sin(t9_angle) / t9_angle))
+        t13 = t12_sinc_angle * t3
+        t14 = t11_cos_angle * q_0 - t13 * q_3
+        t15 = t1 * t12_sinc_angle
+        t16 = t2 * t12_sinc_angle
         t17 = t15 * q_1 + t16 * q_2
         t18 = t15 * q_0 - t16 * q_3
-        t19 = t13 * q_2 + t11 * q_1
+        t19 = t13 * q_2 + t11_cos_angle * q_1
         t20 = t15 * q_3 + t16 * q_0
-        t21 = t13 * q_1 - t11 * q_2
-        t22 = t13 * q_0 + t11 * q_3
+        t21 = t13 * q_1 - t11_cos_angle * q_2
+        t22 = t13 * q_0 + t11_cos_angle * q_3
         t23 = t16 * q_1 - t15 * q_2
-        t24 = t11 * t11
+        t24 = t11_cos_angle * t11_cos_angle
         t25 = t13 * t13
         t26 = t15 * t15
         t27 = t16 * t16
@@ -1287,39 +1353,43 @@ def _integrate_body_with_tangent_jacobians__full(shape, q, omega, dt):
         t29 = 2.0 * t16
         t30 = t15 * t29
         t31 = 2.0 * t13
-        t32 = t11 * t31
-        t33 = t11 * t29
+        t32 = t11_cos_angle * t31
+        t33 = t11_cos_angle * t29
         t34 = t15 * t31
-        t35 = 2.0 * t11
+        t35 = 2.0 * t11_cos_angle
         t36 = t15 * t35
         t37 = t13 * t29
         t38 = 2.0 * t15
-        t39 = t10 * t10
-        t40 = 1.0 / np.sqrt(1.0 - t4 * t39)
+        t39 = t10_sinc_series * t10_sinc_series
+        t40 = 1.0 / np.sqrt(1.0 - t4_angle2 * t39)
         t41 = (0.5) * t39 * t40
-        t42 = t4 * t10 * t40
-        t43 = np.sin(t9)
+        t42 = t4_angle2 * t10_sinc_series * t40
+        t43 = np.sin(t9_angle)
         t44 = t1 * dt
-        t45 = t6 / t9
+        t45 = t6 / t9_angle
         t46 = np.where(t5, 0.0, t0)
         t47 = t46 * t45
-        t48 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-        t49 = t4 * (2.505210838544172e-08 - t48)
-        t50 = t4 * (2.7557319223985893e-06 - t49)
-        t51 = t4 * (0.0001984126984126984 - t50)
+        t48 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+        t49 = t4_angle2 * (2.505210838544172e-08 - t48)
+        t50 = t4_angle2 * (2.7557319223985893e-06 - t49)
+        t51 = t4_angle2 * (0.0001984126984126984 - t50)
         t52 = (
-            t4 * (0.008333333333333333 - t51)
-            - t4
+            t4_angle2 * (0.008333333333333333 - t51)
+            - t4_angle2
             * (
                 t51
-                - t4
+                - t4_angle2
                 * (
                     t50
-                    - t4
+                    - t4_angle2
                     * (
                         t49
-                        - t4
-                        * (t48 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t4_angle2
+                        * (
+                            t48
+                            - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -1330,15 +1400,15 @@ def _integrate_body_with_tangent_jacobians__full(shape, q, omega, dt):
         )
         t53 = t44 * t52
         t54 = np.where(t5, -t44 * t41 - t53 * t42, -t47 * t43)
-        t55 = (0.5) * t12 * dt
-        t56 = np.cos(t9)
-        t57 = (t56 / t9) + ((-t43) / t9 / t9)
+        t55 = (0.5) * t12_sinc_angle * dt
+        t56 = np.cos(t9_angle)
+        t57 = (t56 / t9_angle) + ((-t43) / t9_angle / t9_angle)
         t58 = np.where(t5, t53, t47 * t57)
         t59 = t1 * t58 + t55
         t60 = t2 * t58
         t61 = t58 * t3
         t62 = t2 * dt
-        t63 = t7 / t9
+        t63 = t7 / t9_angle
         t64 = t46 * t63
         t65 = t62 * t52
         t66 = np.where(t5, -t62 * t41 - t65 * t42, -t64 * t43)
@@ -1347,7 +1417,7 @@ def _integrate_body_with_tangent_jacobians__full(shape, q, omega, dt):
         t69 = t2 * t67 + t55
         t70 = t67 * t3
         t71 = t3 * dt
-        t72 = t8 / t9
+        t72 = t8 / t9_angle
         t73 = t46 * t72
         t74 = t71 * t52
         t75 = np.where(t5, -t71 * t41 - t74 * t42, -t73 * t43)
@@ -1366,9 +1436,9 @@ def _integrate_body_with_tangent_jacobians__full(shape, q, omega, dt):
         t88 = t80 * t52
         t89 = np.where(t5, -t80 * t41 - t88 * t42, -t87 * t43)
         t90 = np.where(t5, t88, t87 * t57)
-        t91 = t1 * t90 + t12 * t81
-        t92 = t2 * t90 + t12 * t83
-        t93 = t12 * t85 + t90 * t3
+        t91 = t1 * t90 + t12_sinc_angle * t81
+        t92 = t2 * t90 + t12_sinc_angle * t83
+        t93 = t12_sinc_angle * t85 + t90 * t3
         return (
             pack(shape, (4,), [t14 - t17, t18 + t19, t20 - t21, t22 + t23]),
             pack(
@@ -1475,80 +1545,88 @@ def _integrate_body_with_tangent_jacobians(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
-        t6 = np.where(t5, 1.0, t4)
-        t7 = np.sqrt(t6)
-        t8 = 1.0 - t4 * (
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
+        t6 = np.where(t5, 1.0, t4_angle2)
+        t7_angle = np.sqrt(t6)
+        t8_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t9 = np.where(t5, np.sqrt(1.0 - t4 * (t8 * t8)), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7) / t7))
-        t11 = t3 * t10
-        t12 = t9 * q_0 - t11 * q_3
-        t13 = t1 * t10
-        t14 = t2 * t10
+        t9_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)), np.cos(t7_angle))
+        t10_sinc_angle = np.where(t5, t8_sinc_series, (np.sin(t7_angle) / t7_angle))
+        t11 = t3 * t10_sinc_angle
+        t12 = t9_cos_angle * q_0 - t11 * q_3
+        t13 = t1 * t10_sinc_angle
+        t14 = t2 * t10_sinc_angle
         t15 = t14 * q_2 + t13 * q_1
         t16 = t13 * q_0 - t14 * q_3
-        t17 = t11 * q_2 + t9 * q_1
+        t17 = t11 * q_2 + t9_cos_angle * q_1
         t18 = t14 * q_0 + t13 * q_3
-        t19 = t11 * q_1 - t9 * q_2
-        t20 = t11 * q_0 + t9 * q_3
+        t19 = t11 * q_1 - t9_cos_angle * q_2
+        t20 = t11 * q_0 + t9_cos_angle * q_3
         t21 = t14 * q_1 - t13 * q_2
         t22 = t11 * t11
-        t23 = t9 * t9
+        t23 = t9_cos_angle * t9_cos_angle
         t24 = t14 * t14
         t25 = t13 * t13
         t26 = t24 - t25
         t27 = 2.0 * t14
         t28 = t13 * t27
         t29 = 2.0 * t11
-        t30 = t9 * t29
-        t31 = t9 * t27
+        t30 = t9_cos_angle * t29
+        t31 = t9_cos_angle * t27
         t32 = t13 * t29
         t33 = t11 * t27
-        t34 = 2.0 * t9
+        t34 = 2.0 * t9_cos_angle
         t35 = t13 * t34
         t36 = 2.0 * t13
-        t37 = t8 * t8
-        t38 = 1.0 / np.sqrt(1.0 - t4 * t37)
+        t37 = t8_sinc_series * t8_sinc_series
+        t38 = 1.0 / np.sqrt(1.0 - t4_angle2 * t37)
         t39 = (0.5) * t37 * t38
-        t40 = t4 * t8 * t38
-        t41 = np.sin(t7)
+        t40 = t4_angle2 * t8_sinc_series * t38
+        t41 = np.sin(t7_angle)
         t42 = t1 * dt
         t43 = (0.5) / np.sqrt(t6)
         t44 = np.where(t5, 0.0, t42)
         t45 = t44 * t43
-        t46 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-        t47 = t4 * (2.505210838544172e-08 - t46)
-        t48 = t4 * (2.7557319223985893e-06 - t47)
-        t49 = t4 * (0.0001984126984126984 - t48)
+        t46 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+        t47 = t4_angle2 * (2.505210838544172e-08 - t46)
+        t48 = t4_angle2 * (2.7557319223985893e-06 - t47)
+        t49 = t4_angle2 * (0.0001984126984126984 - t48)
         t50 = (
-            t4 * (0.008333333333333333 - t49)
-            - t4
+            t4_angle2 * (0.008333333333333333 - t49)
+            - t4_angle2
             * (
                 t49
-                - t4
+                - t4_angle2
                 * (
                     t48
-                    - t4
+                    - t4_angle2
                     * (
                         t47
-                        - t4
-                        * (t46 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t4_angle2
+                        * (
+                            t46
+                            - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -1559,10 +1637,10 @@ def _integrate_body_with_tangent_jacobians(shape, q, omega, dt):
         )
         t51 = t42 * t50
         t52 = np.where(t5, -t42 * t39 - t51 * t40, -t45 * t41)
-        t53 = (0.5) * t10
+        t53 = (0.5) * t10_sinc_angle
         t54 = t53 * dt
-        t55 = np.cos(t7)
-        t56 = (t55 / t7) + ((-t41) / t7 / t7)
+        t55 = np.cos(t7_angle)
+        t56 = (t55 / t7_angle) + ((-t41) / t7_angle / t7_angle)
         t57 = np.where(t5, t51, t45 * t56)
         t58 = t1 * t57 + t54
         t59 = t2 * t57
@@ -1595,7 +1673,7 @@ def _integrate_body_with_tangent_jacobians(shape, q, omega, dt):
         t86 = t2 * t84 + t53 * omega_1
         t87 = t3 * t84 + t53 * omega_2
         ok = (
-            (t4 <= 2.0**256)
+            (t4_angle2 <= 2.0**256)
             & (np.abs(dt) <= 2.0**128)
             & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 2.0**256)
         )
@@ -1695,41 +1773,45 @@ def _integrate_world(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
-        t6 = np.where(t5, 1.0, t4)
-        t7 = np.sqrt(t6)
-        t8 = 1.0 - t4 * (
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
+        t6 = np.where(t5, 1.0, t4_angle2)
+        t7_angle = np.sqrt(t6)
+        t8_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t9 = np.where(t5, np.sqrt(1.0 - t4 * (t8 * t8)), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7) / t7))
-        t11 = t3 * t10
-        t12 = t9 * q_0 - t11 * q_3
-        t13 = t1 * t10
-        t14 = t2 * t10
+        t9_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)), np.cos(t7_angle))
+        t10_sinc_angle = np.where(t5, t8_sinc_series, (np.sin(t7_angle) / t7_angle))
+        t11 = t3 * t10_sinc_angle
+        t12 = t9_cos_angle * q_0 - t11 * q_3
+        t13 = t1 * t10_sinc_angle
+        t14 = t2 * t10_sinc_angle
         t15 = t14 * q_2 + t13 * q_1
-        t16 = t9 * q_1 - t11 * q_2
+        t16 = t9_cos_angle * q_1 - t11 * q_2
         t17 = t14 * q_3 + t13 * q_0
-        t18 = t11 * q_1 + t9 * q_2
+        t18 = t11 * q_1 + t9_cos_angle * q_2
         t19 = t13 * q_3 - t14 * q_0
-        t20 = t11 * q_0 + t9 * q_3
+        t20 = t11 * q_0 + t9_cos_angle * q_3
         t21 = t13 * q_2 - t14 * q_1
         ok = (
-            (t4 <= 2.0**256)
+            (t4_angle2 <= 2.0**256)
             & (np.abs(dt) <= 2.0**128)
             & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 2.0**256)
             & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 2.0**256)
@@ -1801,70 +1883,78 @@ def _integrate_world_with_jacobians(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
-        t6 = np.where(t5, 1.0, t4)
-        t7 = np.sqrt(t6)
-        t8 = 1.0 - t4 * (
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
+        t6 = np.where(t5, 1.0, t4_angle2)
+        t7_angle = np.sqrt(t6)
+        t8_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t9 = np.where(t5, np.sqrt(1.0 - t4 * (t8 * t8)), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7) / t7))
-        t11 = t3 * t10
-        t12 = t9 * q_0 - t11 * q_3
-        t13 = t1 * t10
-        t14 = t2 * t10
+        t9_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)), np.cos(t7_angle))
+        t10_sinc_angle = np.where(t5, t8_sinc_series, (np.sin(t7_angle) / t7_angle))
+        t11 = t3 * t10_sinc_angle
+        t12 = t9_cos_angle * q_0 - t11 * q_3
+        t13 = t1 * t10_sinc_angle
+        t14 = t2 * t10_sinc_angle
         t15 = t14 * q_2 + t13 * q_1
-        t16 = t9 * q_1 - t11 * q_2
+        t16 = t9_cos_angle * q_1 - t11 * q_2
         t17 = t14 * q_3 + t13 * q_0
-        t18 = t11 * q_1 + t9 * q_2
+        t18 = t11 * q_1 + t9_cos_angle * q_2
         t19 = t13 * q_3 - t14 * q_0
-        t20 = t11 * q_0 + t9 * q_3
+        t20 = t11 * q_0 + t9_cos_angle * q_3
         t21 = t13 * q_2 - t14 * q_1
         t22 = -t11
         t23 = -t11
         t24 = -t14
         t25 = -t14
-        t26 = t8 * t8
-        t27 = 1.0 / np.sqrt(1.0 - t4 * t26)
+        t26 = t8_sinc_series * t8_sinc_series
+        t27 = 1.0 / np.sqrt(1.0 - t4_angle2 * t26)
         t28 = (0.5) * t27 * t26
-        t29 = t4 * t8 * t27
-        t30 = np.sin(t7)
+        t29 = t4_angle2 * t8_sinc_series * t27
+        t30 = np.sin(t7_angle)
         t31 = 2.0 * t1
         t32 = t0 * t31
         t33 = (0.5) / np.sqrt(t6)
         t34 = np.where(t5, 0.0, t32)
         t35 = t34 * t33
-        t36 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-        t37 = t4 * (2.505210838544172e-08 - t36)
-        t38 = t4 * (2.7557319223985893e-06 - t37)
-        t39 = t4 * (0.0001984126984126984 - t38)
+        t36 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+        t37 = t4_angle2 * (2.505210838544172e-08 - t36)
+        t38 = t4_angle2 * (2.7557319223985893e-06 - t37)
+        t39 = t4_angle2 * (0.0001984126984126984 - t38)
         t40 = (
-            t4 * (0.008333333333333333 - t39)
-            - t4
+            t4_angle2 * (0.008333333333333333 - t39)
+            - t4_angle2
             * (
                 t39
-                - t4
+                - t4_angle2
                 * (
                     t38
-                    - t4
+                    - t4_angle2
                     * (
                         t37
-                        - t4
-                        * (t36 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t4_angle2
+                        * (
+                            t36
+                            - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -1875,12 +1965,12 @@ def _integrate_world_with_jacobians(shape, q, omega, dt):
         )
         t41 = t32 * t40
         t42 = np.where(t5, -t32 * t28 - t41 * t29, -t35 * t30)
-        t43 = np.cos(t7)
-        t44 = (t43 / t7) + ((-t30) / t7 / t7)
+        t43 = np.cos(t7_angle)
+        t44 = (t43 / t7_angle) + ((-t30) / t7_angle / t7_angle)
         t45 = np.where(t5, t41, t35 * t44)
         t46 = t3 * t45
         t47 = t42 * q_0 - t46 * q_3
-        t48 = t1 * t45 + t0 * t10
+        t48 = t1 * t45 + t0 * t10_sinc_angle
         t49 = t2 * t45
         t50 = t49 * q_2 + t48 * q_1
         t51 = 2.0 * t2
@@ -1893,7 +1983,7 @@ def _integrate_world_with_jacobians(shape, q, omega, dt):
         t58 = t3 * t57
         t59 = t56 * q_0 - t58 * q_3
         t60 = t1 * t57
-        t61 = t2 * t57 + t0 * t10
+        t61 = t2 * t57 + t0 * t10_sinc_angle
         t62 = t61 * q_2 + t60 * q_1
         t63 = 2.0 * t3
         t64 = t0 * t63
@@ -1902,7 +1992,7 @@ def _integrate_world_with_jacobians(shape, q, omega, dt):
         t67 = t64 * t40
         t68 = np.where(t5, -t64 * t28 - t67 * t29, -t66 * t30)
         t69 = np.where(t5, t67, t66 * t44)
-        t70 = t3 * t69 + t0 * t10
+        t70 = t3 * t69 + t0 * t10_sinc_angle
         t71 = t68 * q_0 - t70 * q_3
         t72 = t1 * t69
         t73 = t2 * t69
@@ -1934,10 +2024,10 @@ def _integrate_world_with_jacobians(shape, q, omega, dt):
         t99 = t96 * t40
         t100 = np.where(t5, -t96 * t28 - t99 * t29, -t98 * t30)
         t101 = np.where(t5, t99, t98 * t44)
-        t102 = t3 * t101 + t95 * t10
+        t102 = t3 * t101 + t95 * t10_sinc_angle
         t103 = t100 * q_0 - t102 * q_3
-        t104 = t1 * t101 + t93 * t10
-        t105 = t2 * t101 + t94 * t10
+        t104 = t1 * t101 + t93 * t10_sinc_angle
+        t105 = t2 * t101 + t94 * t10_sinc_angle
         t106 = t105 * q_2 + t104 * q_1
         t107 = t100 * q_1 - t102 * q_2
         t108 = t105 * q_3 + t104 * q_0
@@ -1946,14 +2036,35 @@ def _integrate_world_with_jacobians(shape, q, omega, dt):
         t111 = t102 * q_0 + t100 * q_3
         t112 = t104 * q_2 - t105 * q_1
         ok = (
-            (t4 <= 2.0**256)
+            (t4_angle2 <= 2.0**256)
             & (np.abs(dt) <= 2.0**128)
             & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 2.0**256)
             & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 2.0**256)
         )
         return (
             pack(shape, (4,), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),
-            pack(shape, (4, 4), [t9, -t13, -t14, t22, t13, t9, t23, t14, -t24, t11, t9, -t13, t11, t25, t13, t9]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    t9_cos_angle,
+                    -t13,
+                    -t14,
+                    t22,
+                    t13,
+                    t9_cos_angle,
+                    t23,
+                    t14,
+                    -t24,
+                    t11,
+                    t9_cos_angle,
+                    -t13,
+                    t11,
+                    t25,
+                    t13,
+                    t9_cos_angle,
+                ],
+            ),
             pack(
                 shape,
                 (4, 3),
@@ -1989,72 +2100,80 @@ def _integrate_world__full(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
         t6 = np.where(t5, 1.0, t1)
         t7 = np.where(t5, 0.0, t2)
         t8 = np.where(t5, 0.0, t3)
-        t9 = np.hypot(np.hypot(t6, t7), t8)
-        t10 = 1.0 - t4 * (
+        t9_angle = np.hypot(np.hypot(t6, t7), t8)
+        t10_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t11 = np.where(t5, np.sqrt(1.0 - t4 * (t10 * t10)), np.cos(t9))
-        t12 = np.where(t5, t10, (np.sin(t9) / t9))
-        t13 = t12 * t3
-        t14 = t11 * q_0 - t13 * q_3
-        t15 = t1 * t12
-        t16 = t2 * t12
+        t11_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t10_sinc_series * t10_sinc_series)), np.cos(t9_angle))
+        t12_sinc_angle = np.where(t5, t10_sinc_series, (np.sin(t9_angle) / t9_angle))
+        t13 = t12_sinc_angle * t3
+        t14 = t11_cos_angle * q_0 - t13 * q_3
+        t15 = t1 * t12_sinc_angle
+        t16 = t2 * t12_sinc_angle
         t17 = t15 * q_1 + t16 * q_2
-        t18 = t11 * q_1 - t13 * q_2
+        t18 = t11_cos_angle * q_1 - t13 * q_2
         t19 = t15 * q_0 + t16 * q_3
-        t20 = t13 * q_1 + t11 * q_2
+        t20 = t13 * q_1 + t11_cos_angle * q_2
         t21 = t15 * q_3 - t16 * q_0
-        t22 = t13 * q_0 + t11 * q_3
+        t22 = t13 * q_0 + t11_cos_angle * q_3
         t23 = t15 * q_2 - t16 * q_1
         t24 = -t13
         t25 = -t13
         t26 = -t16
         t27 = -t16
-        t28 = t10 * t10
-        t29 = 1.0 / np.sqrt(1.0 - t4 * t28)
+        t28 = t10_sinc_series * t10_sinc_series
+        t29 = 1.0 / np.sqrt(1.0 - t4_angle2 * t28)
         t30 = (0.5) * t28 * t29
-        t31 = t4 * t10 * t29
-        t32 = np.sin(t9)
+        t31 = t4_angle2 * t10_sinc_series * t29
+        t32 = np.sin(t9_angle)
         t33 = 2.0 * t1
         t34 = t0 * t33
-        t35 = t6 / t9
+        t35 = t6 / t9_angle
         t36 = np.where(t5, 0.0, t0)
         t37 = t36 * t35
-        t38 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-        t39 = t4 * (2.505210838544172e-08 - t38)
-        t40 = t4 * (2.7557319223985893e-06 - t39)
-        t41 = t4 * (0.0001984126984126984 - t40)
+        t38 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+        t39 = t4_angle2 * (2.505210838544172e-08 - t38)
+        t40 = t4_angle2 * (2.7557319223985893e-06 - t39)
+        t41 = t4_angle2 * (0.0001984126984126984 - t40)
         t42 = (
-            t4 * (0.008333333333333333 - t41)
-            - t4
+            t4_angle2 * (0.008333333333333333 - t41)
+            - t4_angle2
             * (
                 t41
-                - t4
+                - t4_angle2
                 * (
                     t40
-                    - t4
+                    - t4_angle2
                     * (
                         t39
-                        - t4
-                        * (t38 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t4_angle2
+                        * (
+                            t38
+                            - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -2065,17 +2184,17 @@ def _integrate_world__full(shape, q, omega, dt):
         )
         t43 = t34 * t42
         t44 = np.where(t5, -t34 * t30 - t43 * t31, -t37 * t32)
-        t45 = np.cos(t9)
-        t46 = (t45 / t9) + ((-t32) / t9 / t9)
+        t45 = np.cos(t9_angle)
+        t46 = (t45 / t9_angle) + ((-t32) / t9_angle / t9_angle)
         t47 = np.where(t5, t43, t37 * t46)
         t48 = t47 * t3
         t49 = t44 * q_0 - t48 * q_3
-        t50 = t1 * t47 + t0 * t12
+        t50 = t1 * t47 + t0 * t12_sinc_angle
         t51 = t2 * t47
         t52 = t50 * q_1 + t51 * q_2
         t53 = 2.0 * t2
         t54 = t0 * t53
-        t55 = t7 / t9
+        t55 = t7 / t9_angle
         t56 = np.where(t5, 0.0, t0)
         t57 = t56 * t55
         t58 = t54 * t42
@@ -2084,17 +2203,17 @@ def _integrate_world__full(shape, q, omega, dt):
         t61 = t60 * t3
         t62 = t59 * q_0 - t61 * q_3
         t63 = t1 * t60
-        t64 = t2 * t60 + t12 * t0
+        t64 = t2 * t60 + t12_sinc_angle * t0
         t65 = t63 * q_1 + t64 * q_2
         t66 = 2.0 * t3
         t67 = t0 * t66
-        t68 = t8 / t9
+        t68 = t8 / t9_angle
         t69 = np.where(t5, 0.0, t0)
         t70 = t69 * t68
         t71 = t67 * t42
         t72 = np.where(t5, -t67 * t30 - t71 * t31, -t70 * t32)
         t73 = np.where(t5, t71, t70 * t46)
-        t74 = t12 * t0 + t73 * t3
+        t74 = t12_sinc_angle * t0 + t73 * t3
         t75 = t72 * q_0 - t74 * q_3
         t76 = t1 * t73
         t77 = t2 * t73
@@ -2128,10 +2247,10 @@ def _integrate_world__full(shape, q, omega, dt):
         t105 = t100 * t42
         t106 = np.where(t5, -t100 * t30 - t105 * t31, -t104 * t32)
         t107 = np.where(t5, t105, t104 * t46)
-        t108 = t12 * t99 + t107 * t3
+        t108 = t12_sinc_angle * t99 + t107 * t3
         t109 = t106 * q_0 - t108 * q_3
-        t110 = t1 * t107 + t97 * t12
-        t111 = t2 * t107 + t12 * t98
+        t110 = t1 * t107 + t97 * t12_sinc_angle
+        t111 = t2 * t107 + t12_sinc_angle * t98
         t112 = t110 * q_1 + t111 * q_2
         t113 = t106 * q_1 - t108 * q_2
         t114 = t110 * q_0 + t111 * q_3
@@ -2141,7 +2260,28 @@ def _integrate_world__full(shape, q, omega, dt):
         t118 = t110 * q_2 - t111 * q_1
         return (
             pack(shape, (4,), [t14 - t17, t18 + t19, t20 - t21, t22 + t23]),
-            pack(shape, (4, 4), [t11, -t15, -t16, t24, t15, t11, t25, t16, -t26, t13, t11, -t15, t13, t27, t15, t11]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    t11_cos_angle,
+                    -t15,
+                    -t16,
+                    t24,
+                    t15,
+                    t11_cos_angle,
+                    t25,
+                    t16,
+                    -t26,
+                    t13,
+                    t11_cos_angle,
+                    -t15,
+                    t13,
+                    t27,
+                    t15,
+                    t11_cos_angle,
+                ],
+            ),
             pack(
                 shape,
                 (4, 3),
@@ -2177,40 +2317,44 @@ def _integrate_world_with_tangent_jacobians__full(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
         t6 = np.where(t5, 1.0, t1)
         t7 = np.where(t5, 0.0, t2)
         t8 = np.where(t5, 0.0, t3)
-        t9 = np.hypot(np.hypot(t6, t7), t8)
-        t10 = 1.0 - t4 * (
+        t9_angle = np.hypot(np.hypot(t6, t7), t8)
+        t10_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t11 = np.where(t5, np.sqrt(1.0 - t4 * (t10 * t10)), np.cos(t9))
-        t12 = np.where(t5, t10, (np.sin(t9) / t9))
-        t13 = t12 * t3
-        t14 = t11 * q_0 - t13 * q_3
-        t15 = t1 * t12
-        t16 = t2 * t12
+        t11_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t10_sinc_series * t10_sinc_series)), np.cos(t9_angle))
+        t12_sinc_angle = np.where(t5, t10_sinc_series, (np.sin(t9_angle) / t9_angle))
+        t13 = t12_sinc_angle * t3
+        t14 = t11_cos_angle * q_0 - t13 * q_3
+        t15 = t1 * t12_sinc_angle
+        t16 = t2 * t12_sinc_angle
         t17 = t15 * q_1 + t16 * q_2
-        t18 = t11 * q_1 - t13 * q_2
+        t18 = t11_cos_angle * q_1 - t13 * q_2
         t19 = t15 * q_0 + t16 * q_3
-        t20 = t13 * q_1 + t11 * q_2
+        t20 = t13 * q_1 + t11_cos_angle * q_2
         t21 = t15 * q_3 - t16 * q_0
-        t22 = t13 * q_0 + t11 * q_3
+        t22 = t13 * q_0 + t11_cos_angle * q_3
         t23 = t15 * q_2 - t16 * q_1
         t24 = 2.0 * q_0
         t25 = t24 * q_2
@@ -2219,32 +2363,36 @@ def _integrate_world_with_tangent_jacobians__full(shape, q, omega, dt):
         t28 = t27 - t25
         t29 = 2.0 * t15
         t30 = 2.0 * t13
-        t31 = t10 * t10
-        t32 = 1.0 / np.sqrt(1.0 - t4 * t31)
+        t31 = t10_sinc_series * t10_sinc_series
+        t32 = 1.0 / np.sqrt(1.0 - t4_angle2 * t31)
         t33 = (0.5) * t31 * t32
-        t34 = t4 * t10 * t32
-        t35 = np.sin(t9)
+        t34 = t4_angle2 * t10_sinc_series * t32
+        t35 = np.sin(t9_angle)
         t36 = t1 * dt
-        t37 = t6 / t9
+        t37 = t6 / t9_angle
         t38 = np.where(t5, 0.0, t0)
         t39 = t38 * t37
-        t40 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-        t41 = t4 * (2.505210838544172e-08 - t40)
-        t42 = t4 * (2.7557319223985893e-06 - t41)
-        t43 = t4 * (0.0001984126984126984 - t42)
+        t40 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+        t41 = t4_angle2 * (2.505210838544172e-08 - t40)
+        t42 = t4_angle2 * (2.7557319223985893e-06 - t41)
+        t43 = t4_angle2 * (0.0001984126984126984 - t42)
         t44 = (
-            t4 * (0.008333333333333333 - t43)
-            - t4
+            t4_angle2 * (0.008333333333333333 - t43)
+            - t4_angle2
             * (
                 t43
-                - t4
+                - t4_angle2
                 * (
                     t42
-                    - t4
+                    - t4_angle2
                     * (
                         t41
-                        - t4
-                        * (t40 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t4_angle2
+                        * (
+                            t40
+                            - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -2255,20 +2403,20 @@ def _integrate_world_with_tangent_jacobians__full(shape, q, omega, dt):
         )
         t45 = t36 * t44
         t46 = np.where(t5, -t36 * t33 - t45 * t34, -t39 * t35)
-        t47 = np.cos(t9)
-        t48 = (t47 / t9) + ((-t35) / t9 / t9)
+        t47 = np.cos(t9_angle)
+        t48 = (t47 / t9_angle) + ((-t35) / t9_angle / t9_angle)
         t49 = np.where(t5, t45, t39 * t48)
         t50 = t2 * t49
         t51 = t49 * t3
-        t52 = (0.5) * t12 * dt
+        t52 = (0.5) * t12_sinc_angle * dt
         t53 = t1 * t49 + t52
         t54 = 2.0 * t53
-        t55 = t16 * t54 + 2.0 * t51 * t11 - t50 * t29 - t46 * t30
+        t55 = t16 * t54 + 2.0 * t51 * t11_cos_angle - t50 * t29 - t46 * t30
         t56 = t24 * q_3
         t57 = t26 * q_2
         t58 = t56 + t57
         t59 = 2.0 * t16
-        t60 = 2.0 * t11
+        t60 = 2.0 * t11_cos_angle
         t61 = t50 * t60 + t51 * t29 - t53 * t30 - t46 * t59
         t62 = q_1 * q_1
         t63 = q_2 * q_2
@@ -2276,9 +2424,9 @@ def _integrate_world_with_tangent_jacobians__full(shape, q, omega, dt):
         t65 = q_3 * q_3
         t66 = t64 - t65
         t67 = t62 + t66 - t63
-        t68 = 2.0 * t53 * t11 + 2.0 * t50 * t13 - t51 * t59 - t46 * t29
+        t68 = 2.0 * t53 * t11_cos_angle + 2.0 * t50 * t13 - t51 * t59 - t46 * t29
         t69 = t2 * dt
-        t70 = t7 / t9
+        t70 = t7 / t9_angle
         t71 = t38 * t70
         t72 = t69 * t44
         t73 = np.where(t5, -t69 * t33 - t72 * t34, -t71 * t35)
@@ -2287,11 +2435,11 @@ def _integrate_world_with_tangent_jacobians__full(shape, q, omega, dt):
         t76 = t74 * t3
         t77 = t1 * t74
         t78 = 2.0 * t77
-        t79 = t16 * t78 + 2.0 * t76 * t11 - t75 * t29 - t73 * t30
+        t79 = t16 * t78 + 2.0 * t76 * t11_cos_angle - t75 * t29 - t73 * t30
         t80 = t75 * t60 + t76 * t29 - t77 * t30 - t73 * t59
-        t81 = 2.0 * t77 * t11 + 2.0 * t75 * t13 - t76 * t59 - t73 * t29
+        t81 = 2.0 * t77 * t11_cos_angle + 2.0 * t75 * t13 - t76 * t59 - t73 * t29
         t82 = t3 * dt
-        t83 = t8 / t9
+        t83 = t8 / t9_angle
         t84 = t38 * t83
         t85 = t82 * t44
         t86 = np.where(t5, -t82 * t33 - t85 * t34, -t84 * t35)
@@ -2300,9 +2448,9 @@ def _integrate_world_with_tangent_jacobians__full(shape, q, omega, dt):
         t89 = t87 * t3 + t52
         t90 = t1 * t87
         t91 = 2.0 * t90
-        t92 = t16 * t91 + 2.0 * t89 * t11 - t88 * t29 - t86 * t30
+        t92 = t16 * t91 + 2.0 * t89 * t11_cos_angle - t88 * t29 - t86 * t30
         t93 = t88 * t60 + t89 * t29 - t90 * t30 - t86 * t59
-        t94 = 2.0 * t90 * t11 + 2.0 * t88 * t13 - t89 * t59 - t86 * t29
+        t94 = 2.0 * t90 * t11_cos_angle + 2.0 * t88 * t13 - t89 * t59 - t86 * t29
         t95 = t57 - t56
         t96 = t24 * q_1
         t97 = 2.0 * q_2
@@ -2323,13 +2471,13 @@ def _integrate_world_with_tangent_jacobians__full(shape, q, omega, dt):
         t112 = t104 * t44
         t113 = np.where(t5, -t104 * t33 - t112 * t34, -t111 * t35)
         t114 = np.where(t5, t112, t111 * t48)
-        t115 = t2 * t114 + t12 * t107
-        t116 = t12 * t109 + t114 * t3
-        t117 = t1 * t114 + t12 * t105
+        t115 = t2 * t114 + t12_sinc_angle * t107
+        t116 = t12_sinc_angle * t109 + t114 * t3
+        t117 = t1 * t114 + t12_sinc_angle * t105
         t118 = 2.0 * t117
-        t119 = t16 * t118 + 2.0 * t116 * t11 - t115 * t29 - t113 * t30
+        t119 = t16 * t118 + 2.0 * t116 * t11_cos_angle - t115 * t29 - t113 * t30
         t120 = t115 * t60 + t116 * t29 - t117 * t30 - t113 * t59
-        t121 = 2.0 * t117 * t11 + 2.0 * t115 * t13 - t116 * t59 - t113 * t29
+        t121 = 2.0 * t117 * t11_cos_angle + 2.0 * t115 * t13 - t116 * t59 - t113 * t29
         return (
             pack(shape, (4,), [t14 - t17, t18 + t19, t20 - t21, t22 + t23]),
             pack(shape, (3, 3), [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
@@ -2422,70 +2570,78 @@ def _integrate_world_with_tangent_jacobians(shape, q, omega, dt):
         t1 = t0 * omega_0
         t2 = t0 * omega_1
         t3 = t0 * omega_2
-        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-        t5 = t4 < 0.1
-        t6 = np.where(t5, 1.0, t4)
-        t7 = np.sqrt(t6)
-        t8 = 1.0 - t4 * (
+        t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4_angle2 < 0.1
+        t6 = np.where(t5, 1.0, t4_angle2)
+        t7_angle = np.sqrt(t6)
+        t8_sinc_series = 1.0 - t4_angle2 * (
             0.16666666666666666
-            - t4
+            - t4_angle2
             * (
                 0.008333333333333333
-                - t4
+                - t4_angle2
                 * (
                     0.0001984126984126984
-                    - t4
+                    - t4_angle2
                     * (
                         2.7557319223985893e-06
-                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                        - t4_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+                        )
                     )
                 )
             )
         )
-        t9 = np.where(t5, np.sqrt(1.0 - t4 * (t8 * t8)), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7) / t7))
-        t11 = t3 * t10
-        t12 = t9 * q_0 - t11 * q_3
-        t13 = t1 * t10
-        t14 = t2 * t10
+        t9_cos_angle = np.where(t5, np.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)), np.cos(t7_angle))
+        t10_sinc_angle = np.where(t5, t8_sinc_series, (np.sin(t7_angle) / t7_angle))
+        t11 = t3 * t10_sinc_angle
+        t12 = t9_cos_angle * q_0 - t11 * q_3
+        t13 = t1 * t10_sinc_angle
+        t14 = t2 * t10_sinc_angle
         t15 = t14 * q_2 + t13 * q_1
-        t16 = t9 * q_1 - t11 * q_2
+        t16 = t9_cos_angle * q_1 - t11 * q_2
         t17 = t14 * q_3 + t13 * q_0
-        t18 = t11 * q_1 + t9 * q_2
+        t18 = t11 * q_1 + t9_cos_angle * q_2
         t19 = t13 * q_3 - t14 * q_0
-        t20 = t11 * q_0 + t9 * q_3
+        t20 = t11 * q_0 + t9_cos_angle * q_3
         t21 = t13 * q_2 - t14 * q_1
         t22 = 2.0 * q_0
         t23 = t22 * q_2
         t24 = 2.0 * q_1
         t25 = t24 * q_3
         t26 = t25 - t23
-        t27 = t8 * t8
-        t28 = 1.0 / np.sqrt(1.0 - t4 * t27)
+        t27 = t8_sinc_series * t8_sinc_series
+        t28 = 1.0 / np.sqrt(1.0 - t4_angle2 * t27)
         t29 = (0.5) * t27 * t28
-        t30 = t4 * t8 * t28
-        t31 = np.sin(t7)
+        t30 = t4_angle2 * t8_sinc_series * t28
+        t31 = np.sin(t7_angle)
         t32 = t1 * dt
         t33 = (0.5) / np.sqrt(t6)
         t34 = np.where(t5, 0.0, t32)
         t35 = t34 * t33
-        t36 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-        t37 = t4 * (2.505210838544172e-08 - t36)
-        t38 = t4 * (2.7557319223985893e-06 - t37)
-        t39 = t4 * (0.0001984126984126984 - t38)
+        t36 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+        t37 = t4_angle2 * (2.505210838544172e-08 - t36)
+        t38 = t4_angle2 * (2.7557319223985893e-06 - t37)
+        t39 = t4_angle2 * (0.0001984126984126984 - t38)
         t40 = (
-            t4 * (0.008333333333333333 - t39)
-            - t4
+            t4_angle2 * (0.008333333333333333 - t39)
+            - t4_angle2
             * (
                 t39
-                - t4
+                - t4_angle2
                 * (
                     t38
-                    - t4
+                    - t4_angle2
                     * (
                         t37
-                        - t4
-                        * (t36 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t4_angle2
+                        * (
+                            t36
+                            - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -2497,29 +2653,29 @@ def _integrate_world_with_tangent_jacobians(shape, q, omega, dt):
         t41 = t32 * t40
         t42 = np.where(t5, -t32 * t29 - t41 * t30, -t35 * t31)
         t43 = 2.0 * t42
-        t44 = (0.5) * t10
+        t44 = (0.5) * t10_sinc_angle
         t45 = t44 * dt
-        t46 = np.cos(t7)
-        t47 = (t46 / t7) + ((-t31) / t7 / t7)
+        t46 = np.cos(t7_angle)
+        t47 = (t46 / t7_angle) + ((-t31) / t7_angle / t7_angle)
         t48 = np.where(t5, t41, t35 * t47)
         t49 = t1 * t48 + t45
         t50 = 2.0 * t49
         t51 = t3 * t48
         t52 = 2.0 * t51
         t53 = t2 * t48
-        t54 = t14 * t50 + t9 * t52 - 2.0 * t53 * t13 - t11 * t43
+        t54 = t14 * t50 + t9_cos_angle * t52 - 2.0 * t53 * t13 - t11 * t43
         t55 = t22 * q_3
         t56 = t24 * q_2
         t57 = t55 + t56
         t58 = 2.0 * t53
-        t59 = t9 * t58 + t13 * t52 - t14 * t43 - t11 * t50
+        t59 = t9_cos_angle * t58 + t13 * t52 - t14 * t43 - t11 * t50
         t60 = q_1 * q_1
         t61 = q_2 * q_2
         t62 = q_0 * q_0
         t63 = q_3 * q_3
         t64 = t62 - t63
         t65 = t60 + t64 - t61
-        t66 = 2.0 * t9
+        t66 = 2.0 * t9_cos_angle
         t67 = t11 * t58 + t49 * t66 - t14 * t52 - t13 * t43
         t68 = t2 * dt
         t69 = np.where(t5, 0.0, t68)
@@ -2533,9 +2689,9 @@ def _integrate_world_with_tangent_jacobians(shape, q, omega, dt):
         t77 = t3 * t74
         t78 = 2.0 * t77
         t79 = t2 * t74 + t45
-        t80 = t14 * t76 + t9 * t78 - 2.0 * t79 * t13 - t11 * t73
+        t80 = t14 * t76 + t9_cos_angle * t78 - 2.0 * t79 * t13 - t11 * t73
         t81 = 2.0 * t79
-        t82 = t9 * t81 + t13 * t78 - t14 * t73 - t11 * t76
+        t82 = t9_cos_angle * t81 + t13 * t78 - t14 * t73 - t11 * t76
         t83 = t11 * t81 + t75 * t66 - t14 * t78 - t13 * t73
         t84 = t3 * dt
         t85 = np.where(t5, 0.0, t84)
@@ -2549,9 +2705,9 @@ def _integrate_world_with_tangent_jacobians(shape, q, omega, dt):
         t93 = t3 * t90 + t45
         t94 = 2.0 * t93
         t95 = t2 * t90
-        t96 = t14 * t92 + t9 * t94 - 2.0 * t95 * t13 - t11 * t89
+        t96 = t14 * t92 + t9_cos_angle * t94 - 2.0 * t95 * t13 - t11 * t89
         t97 = 2.0 * t95
-        t98 = t9 * t97 + t13 * t94 - t14 * t89 - t11 * t92
+        t98 = t9_cos_angle * t97 + t13 * t94 - t14 * t89 - t11 * t92
         t99 = t11 * t97 + t91 * t66 - t14 * t94 - t13 * t89
         t100 = t56 - t55
         t101 = t22 * q_1
@@ -2574,12 +2730,12 @@ def _integrate_world_with_tangent_jacobians(shape, q, omega, dt):
         t118 = t3 * t115 + t44 * omega_2
         t119 = 2.0 * t118
         t120 = t2 * t115 + t44 * omega_1
-        t121 = t14 * t117 + t9 * t119 - 2.0 * t120 * t13 - t11 * t114
+        t121 = t14 * t117 + t9_cos_angle * t119 - 2.0 * t120 * t13 - t11 * t114
         t122 = 2.0 * t120
-        t123 = t9 * t122 + t13 * t119 - t14 * t114 - t11 * t117
+        t123 = t9_cos_angle * t122 + t13 * t119 - t14 * t114 - t11 * t117
         t124 = t11 * t122 + t116 * t66 - t14 * t119 - t13 * t114
         ok = (
-            (t4 <= 2.0**256)
+            (t4_angle2 <= 2.0**256)
             & (np.abs(dt) <= 2.0**128)
             & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 2.0**256)
         )

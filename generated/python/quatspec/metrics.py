@@ -1102,20 +1102,20 @@ def _distance_intrinsic(shape, q, p):
         t47 = np.where(t41, 0.0, np.sqrt(t46))
         t48 = t40 <= np.abs(t47)
         t49 = np.where(t48, 1.0, t40)
-        t50 = 6.123233995736766e-17 - np.arctan((t47 / t49))
+        t50_steep_lo = 6.123233995736766e-17 - np.arctan((t47 / t49))
         t51 = np.where((~(t48 & (t47 != 0.0))), 1.0, t47)
-        t52 = np.arctan((t40 / t51))
-        t53 = t52 + 1.2246467991473532e-16
-        t54 = np.where((t47 >= 0.0), t52, t53 + 3.141592653589793)
-        t55 = np.where(t48, t54, t50 + 1.5707963267948966)
+        t52_atan_y_over_x = np.arctan((t40 / t51))
+        t53_beyond_lo = t52_atan_y_over_x + 1.2246467991473532e-16
+        t54 = np.where((t47 >= 0.0), t52_atan_y_over_x, t53_beyond_lo + 3.141592653589793)
+        t55 = np.where(t48, t54, t50_steep_lo + 1.5707963267948966)
         t56 = t47 <= np.abs(t40)
         t57 = np.where(t56, 1.0, t47)
-        t58 = 6.123233995736766e-17 - np.arctan((t40 / t57))
+        t58_steep_lo = 6.123233995736766e-17 - np.arctan((t40 / t57))
         t59 = np.where((~(t56 & (t40 != 0.0))), 1.0, t40)
-        t60 = np.arctan((t47 / t59))
-        t61 = t60 + 1.2246467991473532e-16
-        t62 = np.where((t40 >= 0.0), t60, t61 + 3.141592653589793)
-        t63 = np.where(t56, t62, t58 + 1.5707963267948966)
+        t60_atan_y_over_x = np.arctan((t47 / t59))
+        t61_beyond_lo = t60_atan_y_over_x + 1.2246467991473532e-16
+        t62 = np.where((t40 >= 0.0), t60_atan_y_over_x, t61_beyond_lo + 3.141592653589793)
+        t63 = np.where(t56, t62, t58_steep_lo + 1.5707963267948966)
         t64 = np.where(
             (
                 (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29)
@@ -1266,20 +1266,20 @@ def _distance_intrinsic_with_jacobians(shape, q, p):
         t47 = np.where(t41, 0.0, np.sqrt(t46))
         t48 = t40 <= np.abs(t47)
         t49 = np.where(t48, 1.0, t40)
-        t50 = 6.123233995736766e-17 - np.arctan((t47 / t49))
+        t50_steep_lo = 6.123233995736766e-17 - np.arctan((t47 / t49))
         t51 = np.where((~(t48 & (t47 != 0.0))), 1.0, t47)
-        t52 = np.arctan((t40 / t51))
-        t53 = t52 + 1.2246467991473532e-16
-        t54 = np.where((t47 >= 0.0), t52, t53 + 3.141592653589793)
-        t55 = np.where(t48, t54, t50 + 1.5707963267948966)
+        t52_atan_y_over_x = np.arctan((t40 / t51))
+        t53_beyond_lo = t52_atan_y_over_x + 1.2246467991473532e-16
+        t54 = np.where((t47 >= 0.0), t52_atan_y_over_x, t53_beyond_lo + 3.141592653589793)
+        t55 = np.where(t48, t54, t50_steep_lo + 1.5707963267948966)
         t56 = t47 <= np.abs(t40)
         t57 = np.where(t56, 1.0, t47)
-        t58 = 6.123233995736766e-17 - np.arctan((t40 / t57))
+        t58_steep_lo = 6.123233995736766e-17 - np.arctan((t40 / t57))
         t59 = np.where((~(t56 & (t40 != 0.0))), 1.0, t40)
-        t60 = np.arctan((t47 / t59))
-        t61 = t60 + 1.2246467991473532e-16
-        t62 = np.where((t40 >= 0.0), t60, t61 + 3.141592653589793)
-        t63 = np.where(t56, t62, t58 + 1.5707963267948966)
+        t60_atan_y_over_x = np.arctan((t47 / t59))
+        t61_beyond_lo = t60_atan_y_over_x + 1.2246467991473532e-16
+        t62 = np.where((t40 >= 0.0), t60_atan_y_over_x, t61_beyond_lo + 3.141592653589793)
+        t63 = np.where(t56, t62, t58_steep_lo + 1.5707963267948966)
         t64 = np.where(
             (
                 (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29)

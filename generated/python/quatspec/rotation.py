@@ -1007,12 +1007,12 @@ def _to_axis_angle(shape, q):
         t19 = t14 <= t18
         t20 = t1 * q_0
         t21 = np.where(t19, 1.0, t14)
-        t22 = 6.123233995736766e-17 - np.arctan((t20 / t21))
+        t22_steep_lo = 6.123233995736766e-17 - np.arctan((t20 / t21))
         t23 = np.where((~(t19 & (q_0 != 0.0))), 1.0, t20)
-        t24 = np.arctan((t14 / t23))
-        t25 = t24 + 1.2246467991473532e-16
-        t26 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t24, t25 + 3.141592653589793)
-        t27 = np.where(t19, t26, t22 + 1.5707963267948966)
+        t24_atan_y_over_x = np.arctan((t14 / t23))
+        t25_beyond_lo = t24_atan_y_over_x + 1.2246467991473532e-16
+        t26 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t24_atan_y_over_x, t25_beyond_lo + 3.141592653589793)
+        t27 = np.where(t19, t26, t22_steep_lo + 1.5707963267948966)
         t28 = np.where(t9, 0.0, 2.0 * t27)
         t29 = np.abs(t3)
         t30 = np.abs(t5)
@@ -1095,12 +1095,12 @@ def _to_axis_angle_with_jacobians(shape, q):
         t19 = t14 <= t18
         t20 = t1 * q_0
         t21 = np.where(t19, 1.0, t14)
-        t22 = 6.123233995736766e-17 - np.arctan((t20 / t21))
+        t22_steep_lo = 6.123233995736766e-17 - np.arctan((t20 / t21))
         t23 = np.where((~(t19 & (q_0 != 0.0))), 1.0, t20)
-        t24 = np.arctan((t14 / t23))
-        t25 = t24 + 1.2246467991473532e-16
-        t26 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t24, t25 + 3.141592653589793)
-        t27 = np.where(t19, t26, t22 + 1.5707963267948966)
+        t24_atan_y_over_x = np.arctan((t14 / t23))
+        t25_beyond_lo = t24_atan_y_over_x + 1.2246467991473532e-16
+        t26 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t24_atan_y_over_x, t25_beyond_lo + 3.141592653589793)
+        t27 = np.where(t19, t26, t22_steep_lo + 1.5707963267948966)
         t28 = np.where(t9, 0.0, 2.0 * t27)
         t29 = np.abs(t3)
         t30 = np.abs(t5)
@@ -1347,33 +1347,37 @@ def _from_rotvec(shape, r):
         t0 = (0.5) * r_0
         t1 = (0.5) * r_1
         t2 = (0.5) * r_2
-        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-        t4 = t3 < 0.1
-        t5 = np.where(t4, 1.0, t3)
-        t6 = np.sqrt(t5)
-        t7 = 1.0 - t3 * (
+        t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3_angle2 < 0.1
+        t5 = np.where(t4, 1.0, t3_angle2)
+        t6_angle = np.sqrt(t5)
+        t7_sinc_series = 1.0 - t3_angle2 * (
             0.16666666666666666
-            - t3
+            - t3_angle2
             * (
                 0.008333333333333333
-                - t3
+                - t3_angle2
                 * (
                     0.0001984126984126984
-                    - t3
+                    - t3_angle2
                     * (
                         2.7557319223985893e-06
-                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                        - t3_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+                        )
                     )
                 )
             )
         )
-        t8 = np.where(t4, np.sqrt(1.0 - t3 * (t7 * t7)), np.cos(t6))
-        t9 = np.where(t4, t7, (np.sin(t6) / t6))
-        t10 = t0 * t9
-        t11 = t1 * t9
-        t12 = t2 * t9
-        ok = (t3 <= 2.0**256) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 2.0**256)
-        return (pack(shape, (4,), [t8, t10, t11, t12]),), ok
+        t8_cos_angle = np.where(t4, np.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)), np.cos(t6_angle))
+        t9_sinc_angle = np.where(t4, t7_sinc_series, (np.sin(t6_angle) / t6_angle))
+        t10 = t0 * t9_sinc_angle
+        t11 = t1 * t9_sinc_angle
+        t12 = t2 * t9_sinc_angle
+        ok = (t3_angle2 <= 2.0**256) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 2.0**256)
+        return (pack(shape, (4,), [t8_cos_angle, t10, t11, t12]),), ok
 
 
 def from_rotvec_with_jacobians(r, scalar_first=True):
@@ -1412,56 +1416,64 @@ def _from_rotvec_with_jacobians(shape, r):
         t0 = (0.5) * r_0
         t1 = (0.5) * r_1
         t2 = (0.5) * r_2
-        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-        t4 = t3 < 0.1
-        t5 = np.where(t4, 1.0, t3)
-        t6 = np.sqrt(t5)
-        t7 = 1.0 - t3 * (
+        t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3_angle2 < 0.1
+        t5 = np.where(t4, 1.0, t3_angle2)
+        t6_angle = np.sqrt(t5)
+        t7_sinc_series = 1.0 - t3_angle2 * (
             0.16666666666666666
-            - t3
+            - t3_angle2
             * (
                 0.008333333333333333
-                - t3
+                - t3_angle2
                 * (
                     0.0001984126984126984
-                    - t3
+                    - t3_angle2
                     * (
                         2.7557319223985893e-06
-                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                        - t3_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+                        )
                     )
                 )
             )
         )
-        t8 = np.where(t4, np.sqrt(1.0 - t3 * (t7 * t7)), np.cos(t6))
-        t9 = np.where(t4, t7, (np.sin(t6) / t6))
-        t10 = t0 * t9
-        t11 = t1 * t9
-        t12 = t2 * t9
-        t13 = t7 * t7
-        t14 = 1.0 / np.sqrt(1.0 - t3 * t13)
+        t8_cos_angle = np.where(t4, np.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)), np.cos(t6_angle))
+        t9_sinc_angle = np.where(t4, t7_sinc_series, (np.sin(t6_angle) / t6_angle))
+        t10 = t0 * t9_sinc_angle
+        t11 = t1 * t9_sinc_angle
+        t12 = t2 * t9_sinc_angle
+        t13 = t7_sinc_series * t7_sinc_series
+        t14 = 1.0 / np.sqrt(1.0 - t3_angle2 * t13)
         t15 = (0.5) * t13 * t14
-        t16 = t3 * t7 * t14
-        t17 = np.sin(t6)
+        t16 = t3_angle2 * t7_sinc_series * t14
+        t17 = np.sin(t6_angle)
         t18 = (0.5) / np.sqrt(t5)
         t19 = np.where(t4, 0.0, t0)
         t20 = t19 * t18
-        t21 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-        t22 = t3 * (2.505210838544172e-08 - t21)
-        t23 = t3 * (2.7557319223985893e-06 - t22)
-        t24 = t3 * (0.0001984126984126984 - t23)
+        t21 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+        t22 = t3_angle2 * (2.505210838544172e-08 - t21)
+        t23 = t3_angle2 * (2.7557319223985893e-06 - t22)
+        t24 = t3_angle2 * (0.0001984126984126984 - t23)
         t25 = (
-            t3 * (0.008333333333333333 - t24)
-            - t3
+            t3_angle2 * (0.008333333333333333 - t24)
+            - t3_angle2
             * (
                 t24
-                - t3
+                - t3_angle2
                 * (
                     t23
-                    - t3
+                    - t3_angle2
                     * (
                         t22
-                        - t3
-                        * (t21 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t3_angle2
+                        * (
+                            t21
+                            - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -1480,9 +1492,9 @@ def _from_rotvec_with_jacobians(shape, r):
         t33 = t32 * t18
         t34 = t2 * t25
         t35 = np.where(t4, -t2 * t15 - t34 * t16, -t33 * t17)
-        t36 = (0.5) * t9
-        t37 = np.cos(t6)
-        t38 = (t37 / t6) + ((-t17) / t6 / t6)
+        t36 = (0.5) * t9_sinc_angle
+        t37 = np.cos(t6_angle)
+        t38 = (t37 / t6_angle) + ((-t17) / t6_angle / t6_angle)
         t39 = np.where(t4, t26, t20 * t38)
         t40 = t0 * t39 + t36
         t41 = np.where(t4, t30, t29 * t38)
@@ -1495,9 +1507,9 @@ def _from_rotvec_with_jacobians(shape, r):
         t48 = t2 * t39
         t49 = t2 * t41
         t50 = t2 * t43 + t36
-        ok = (t3 <= 2.0**256) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 2.0**256)
+        ok = (t3_angle2 <= 2.0**256) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 2.0**256)
         return (
-            pack(shape, (4,), [t8, t10, t11, t12]),
+            pack(shape, (4,), [t8_cos_angle, t10, t11, t12]),
             pack(shape, (4, 3), [t27, t31, t35, t40, t42, t44, t45, t46, t47, t48, t49, t50]),
         ), ok
 
@@ -1510,57 +1522,65 @@ def _from_rotvec__full(shape, r):
         t0 = (0.5) * r_0
         t1 = (0.5) * r_1
         t2 = (0.5) * r_2
-        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-        t4 = t3 < 0.1
+        t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3_angle2 < 0.1
         t5 = np.where(t4, 1.0, t0)
         t6 = np.where(t4, 0.0, t1)
         t7 = np.where(t4, 0.0, t2)
-        t8 = np.hypot(np.hypot(t5, t6), t7)
-        t9 = 1.0 - t3 * (
+        t8_angle = np.hypot(np.hypot(t5, t6), t7)
+        t9_sinc_series = 1.0 - t3_angle2 * (
             0.16666666666666666
-            - t3
+            - t3_angle2
             * (
                 0.008333333333333333
-                - t3
+                - t3_angle2
                 * (
                     0.0001984126984126984
-                    - t3
+                    - t3_angle2
                     * (
                         2.7557319223985893e-06
-                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                        - t3_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+                        )
                     )
                 )
             )
         )
-        t10 = np.where(t4, np.sqrt(1.0 - t3 * (t9 * t9)), np.cos(t8))
-        t11 = np.where(t4, t9, (np.sin(t8) / t8))
-        t12 = t0 * t11
-        t13 = t1 * t11
-        t14 = t11 * t2
-        t15 = t9 * t9
-        t16 = 1.0 / np.sqrt(1.0 - t3 * t15)
+        t10_cos_angle = np.where(t4, np.sqrt(1.0 - t3_angle2 * (t9_sinc_series * t9_sinc_series)), np.cos(t8_angle))
+        t11_sinc_angle = np.where(t4, t9_sinc_series, (np.sin(t8_angle) / t8_angle))
+        t12 = t0 * t11_sinc_angle
+        t13 = t1 * t11_sinc_angle
+        t14 = t11_sinc_angle * t2
+        t15 = t9_sinc_series * t9_sinc_series
+        t16 = 1.0 / np.sqrt(1.0 - t3_angle2 * t15)
         t17 = (0.5) * t15 * t16
-        t18 = t3 * t9 * t16
-        t19 = np.sin(t8)
+        t18 = t3_angle2 * t9_sinc_series * t16
+        t19 = np.sin(t8_angle)
         t20 = np.where(t4, 0.0, 0.5)
-        t21 = (t5 * t20) / t8
-        t22 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-        t23 = t3 * (2.505210838544172e-08 - t22)
-        t24 = t3 * (2.7557319223985893e-06 - t23)
-        t25 = t3 * (0.0001984126984126984 - t24)
+        t21 = (t5 * t20) / t8_angle
+        t22 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+        t23 = t3_angle2 * (2.505210838544172e-08 - t22)
+        t24 = t3_angle2 * (2.7557319223985893e-06 - t23)
+        t25 = t3_angle2 * (0.0001984126984126984 - t24)
         t26 = (
-            t3 * (0.008333333333333333 - t25)
-            - t3
+            t3_angle2 * (0.008333333333333333 - t25)
+            - t3_angle2
             * (
                 t25
-                - t3
+                - t3_angle2
                 * (
                     t24
-                    - t3
+                    - t3_angle2
                     * (
                         t23
-                        - t3
-                        * (t22 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t3_angle2
+                        * (
+                            t22
+                            - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -1571,15 +1591,15 @@ def _from_rotvec__full(shape, r):
         )
         t27 = t0 * t26
         t28 = np.where(t4, -t0 * t17 - t27 * t18, -t21 * t19)
-        t29 = (t6 * t20) / t8
+        t29 = (t6 * t20) / t8_angle
         t30 = t1 * t26
         t31 = np.where(t4, -t1 * t17 - t30 * t18, -t29 * t19)
-        t32 = (t7 * t20) / t8
+        t32 = (t7 * t20) / t8_angle
         t33 = t2 * t26
         t34 = np.where(t4, -t2 * t17 - t33 * t18, -t32 * t19)
-        t35 = (0.5) * t11
-        t36 = np.cos(t8)
-        t37 = (t36 / t8) + ((-t19) / t8 / t8)
+        t35 = (0.5) * t11_sinc_angle
+        t36 = np.cos(t8_angle)
+        t37 = (t36 / t8_angle) + ((-t19) / t8_angle / t8_angle)
         t38 = np.where(t4, t27, t21 * t37)
         t39 = t0 * t38 + t35
         t40 = np.where(t4, t30, t29 * t37)
@@ -1593,7 +1613,7 @@ def _from_rotvec__full(shape, r):
         t48 = t40 * t2
         t49 = t42 * t2 + t35
         return (
-            pack(shape, (4,), [t10, t12, t13, t14]),
+            pack(shape, (4,), [t10_cos_angle, t12, t13, t14]),
             pack(shape, (4, 3), [t28, t31, t34, t39, t41, t43, t44, t45, t46, t47, t48, t49]),
         ), True
 
@@ -1606,61 +1626,69 @@ def _from_rotvec_with_tangent_jacobians__full(shape, r):
         t0 = (0.5) * r_0
         t1 = (0.5) * r_1
         t2 = (0.5) * r_2
-        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-        t4 = t3 < 0.1
+        t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3_angle2 < 0.1
         t5 = np.where(t4, 1.0, t0)
         t6 = np.where(t4, 0.0, t1)
         t7 = np.where(t4, 0.0, t2)
-        t8 = np.hypot(np.hypot(t5, t6), t7)
-        t9 = 1.0 - t3 * (
+        t8_angle = np.hypot(np.hypot(t5, t6), t7)
+        t9_sinc_series = 1.0 - t3_angle2 * (
             0.16666666666666666
-            - t3
+            - t3_angle2
             * (
                 0.008333333333333333
-                - t3
+                - t3_angle2
                 * (
                     0.0001984126984126984
-                    - t3
+                    - t3_angle2
                     * (
                         2.7557319223985893e-06
-                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                        - t3_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+                        )
                     )
                 )
             )
         )
-        t10 = np.where(t4, np.sqrt(1.0 - t3 * (t9 * t9)), np.cos(t8))
-        t11 = np.where(t4, t9, (np.sin(t8) / t8))
-        t12 = t0 * t11
-        t13 = t1 * t11
-        t14 = t11 * t2
-        t15 = 2.0 * t10
+        t10_cos_angle = np.where(t4, np.sqrt(1.0 - t3_angle2 * (t9_sinc_series * t9_sinc_series)), np.cos(t8_angle))
+        t11_sinc_angle = np.where(t4, t9_sinc_series, (np.sin(t8_angle) / t8_angle))
+        t12 = t0 * t11_sinc_angle
+        t13 = t1 * t11_sinc_angle
+        t14 = t11_sinc_angle * t2
+        t15 = 2.0 * t10_cos_angle
         t16 = 2.0 * t14
         t17 = 2.0 * t12
         t18 = 2.0 * t13
-        t19 = t9 * t9
-        t20 = 1.0 / np.sqrt(1.0 - t3 * t19)
+        t19 = t9_sinc_series * t9_sinc_series
+        t20 = 1.0 / np.sqrt(1.0 - t3_angle2 * t19)
         t21 = (0.5) * t19 * t20
-        t22 = t3 * t9 * t20
-        t23 = np.sin(t8)
+        t22 = t3_angle2 * t9_sinc_series * t20
+        t23 = np.sin(t8_angle)
         t24 = np.where(t4, 0.0, 0.5)
-        t25 = (t5 * t24) / t8
-        t26 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-        t27 = t3 * (2.505210838544172e-08 - t26)
-        t28 = t3 * (2.7557319223985893e-06 - t27)
-        t29 = t3 * (0.0001984126984126984 - t28)
+        t25 = (t5 * t24) / t8_angle
+        t26 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+        t27 = t3_angle2 * (2.505210838544172e-08 - t26)
+        t28 = t3_angle2 * (2.7557319223985893e-06 - t27)
+        t29 = t3_angle2 * (0.0001984126984126984 - t28)
         t30 = (
-            t3 * (0.008333333333333333 - t29)
-            - t3
+            t3_angle2 * (0.008333333333333333 - t29)
+            - t3_angle2
             * (
                 t29
-                - t3
+                - t3_angle2
                 * (
                     t28
-                    - t3
+                    - t3_angle2
                     * (
                         t27
-                        - t3
-                        * (t26 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t3_angle2
+                        * (
+                            t26
+                            - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -1671,21 +1699,21 @@ def _from_rotvec_with_tangent_jacobians__full(shape, r):
         )
         t31 = t0 * t30
         t32 = np.where(t4, -t0 * t21 - t31 * t22, -t25 * t23)
-        t33 = (0.5) * t11
-        t34 = np.cos(t8)
-        t35 = (t34 / t8) + ((-t23) / t8 / t8)
+        t33 = (0.5) * t11_sinc_angle
+        t34 = np.cos(t8_angle)
+        t35 = (t34 / t8_angle) + ((-t23) / t8_angle / t8_angle)
         t36 = np.where(t4, t31, t25 * t35)
         t37 = t0 * t36 + t33
         t38 = t1 * t36
         t39 = t36 * t2
-        t40 = (t6 * t24) / t8
+        t40 = (t6 * t24) / t8_angle
         t41 = t1 * t30
         t42 = np.where(t4, -t1 * t21 - t41 * t22, -t40 * t23)
         t43 = np.where(t4, t41, t40 * t35)
         t44 = t0 * t43
         t45 = t1 * t43 + t33
         t46 = t43 * t2
-        t47 = (t7 * t24) / t8
+        t47 = (t7 * t24) / t8_angle
         t48 = t2 * t30
         t49 = np.where(t4, -t2 * t21 - t48 * t22, -t47 * t23)
         t50 = np.where(t4, t48, t47 * t35)
@@ -1693,7 +1721,7 @@ def _from_rotvec_with_tangent_jacobians__full(shape, r):
         t52 = t1 * t50
         t53 = t50 * t2 + t33
         return (
-            pack(shape, (4,), [t10, t12, t13, t14]),
+            pack(shape, (4,), [t10_cos_angle, t12, t13, t14]),
             pack(
                 shape,
                 (3, 3),
@@ -1751,20 +1779,20 @@ def _from_rotvec_with_tangent_jacobians(shape, r):
         t3 = (0.25) * t0 + (0.25) * t1 + (0.25) * t2
         t4 = t3 < 2.0**-30
         t5 = np.where(t4, 1.0, t3)
-        t6 = np.sqrt(t5)
-        t7 = np.where(t4, 1.0 - 0.5 * t3, np.cos(t6))
+        t6_phi = np.sqrt(t5)
+        t7_cos_phi = np.where(t4, 1.0 - 0.5 * t3, np.cos(t6_phi))
         t8 = (0.5) * r_0
-        t9 = np.where(t4, 1.0 - 0.16666666666666666 * t3, (np.sin(t6) / t6))
-        t10 = t8 * t9
+        t9_sinc_phi = np.where(t4, 1.0 - 0.16666666666666666 * t3, (np.sin(t6_phi) / t6_phi))
+        t10 = t8 * t9_sinc_phi
         t11 = (0.5) * r_1
-        t12 = t11 * t9
+        t12 = t11 * t9_sinc_phi
         t13 = (0.5) * r_2
-        t14 = t13 * t9
-        t15 = t9 * t7
+        t14 = t13 * t9_sinc_phi
+        t15 = t9_sinc_phi * t7_cos_phi
         t16 = np.where(t4, 0.6666666666666666, ((1.0 - t15) / t5))
         t17 = t8 * t16
         t18 = t11 * t17
-        t19 = t9 * t9
+        t19 = t9_sinc_phi * t9_sinc_phi
         t20 = -t19 * t13
         t21 = t17 * t13
         t22 = -t11 * t19
@@ -1774,7 +1802,7 @@ def _from_rotvec_with_tangent_jacobians(shape, r):
         t26 = t13 * t16
         ok = t0 + t1 + t2 <= 2.0**256
         return (
-            pack(shape, (4,), [t7, t10, t12, t14]),
+            pack(shape, (4,), [t7_cos_phi, t10, t12, t14]),
             pack(
                 shape,
                 (3, 3),
@@ -1866,12 +1894,12 @@ def _to_rotvec(shape, q):
         t25 = np.sqrt(t24)
         t26 = t25 <= np.abs(t1)
         t27 = np.where(t26, 1.0, t25)
-        t28 = 6.123233995736766e-17 - np.arctan((t1 / t27))
+        t28_steep_lo = 6.123233995736766e-17 - np.arctan((t1 / t27))
         t29 = np.where((~(t26 & (t1 != 0.0))), 1.0, t1)
-        t30 = np.arctan((t25 / t29))
-        t31 = t30 + 1.2246467991473532e-16
-        t32 = np.where(t16, t30, t31 + 3.141592653589793)
-        t33 = np.where(t26, t32, t28 + 1.5707963267948966)
+        t30_atan_y_over_x = np.arctan((t25 / t29))
+        t31_beyond_lo = t30_atan_y_over_x + 1.2246467991473532e-16
+        t32 = np.where(t16, t30_atan_y_over_x, t31_beyond_lo + 3.141592653589793)
+        t33 = np.where(t26, t32, t28_steep_lo + 1.5707963267948966)
         t34 = t33 / t25
         t35 = np.where(t19, t34 * t21, t1)
         t36 = np.where(t17, 0.0, t35)
@@ -1965,12 +1993,12 @@ def _to_rotvec_with_jacobians(shape, q):
         t25 = np.sqrt(t24)
         t26 = t25 <= np.abs(t1)
         t27 = np.where(t26, 1.0, t25)
-        t28 = 6.123233995736766e-17 - np.arctan((t1 / t27))
+        t28_steep_lo = 6.123233995736766e-17 - np.arctan((t1 / t27))
         t29 = np.where((~(t26 & (t1 != 0.0))), 1.0, t1)
-        t30 = np.arctan((t25 / t29))
-        t31 = t30 + 1.2246467991473532e-16
-        t32 = np.where(t16, t30, t31 + 3.141592653589793)
-        t33 = np.where(t26, t32, t28 + 1.5707963267948966)
+        t30_atan_y_over_x = np.arctan((t25 / t29))
+        t31_beyond_lo = t30_atan_y_over_x + 1.2246467991473532e-16
+        t32 = np.where(t16, t30_atan_y_over_x, t31_beyond_lo + 3.141592653589793)
+        t33 = np.where(t26, t32, t28_steep_lo + 1.5707963267948966)
         t34 = t33 / t25
         t35 = np.where(t19, t34 * t21, t1)
         t36 = np.where(t17, 0.0, t35)
@@ -2032,15 +2060,15 @@ def _to_rotvec_with_jacobians(shape, q):
         t73 = 2.0 * t21 * t71
         t74 = t73 * t72
         t75 = t74 / t59
-        t76 = t28 + 1.5707963267948966
+        t76 = t28_steep_lo + 1.5707963267948966
         t77 = (t63 * q_0) / t27 / t27
         t78 = np.where(t26, 0.0, t74)
         t79 = t78 * t77
         t80 = 1.0 / t60 / t29
         t81 = t74 * t80
         t82 = t81 / t25
-        t83 = t31 + 3.141592653589793
-        t84 = np.where(t16, t82 - t30 * t75, t82 - t75 * t83)
+        t83 = t31_beyond_lo + 3.141592653589793
+        t84 = np.where(t16, t82 - t30_atan_y_over_x * t75, t82 - t75 * t83)
         t85 = np.where(t26, t84, (t79 / t25) - t75 * t76)
         t86 = np.where(t19, t34 * t71 + t85 * t21, 0.0)
         t87 = np.where(t17, 0.0, t86)
@@ -2053,7 +2081,7 @@ def _to_rotvec_with_jacobians(shape, q):
         t94 = t93 * t77
         t95 = t91 * t80
         t96 = t95 / t25
-        t97 = np.where(t16, t96 - t30 * t92, t96 - t83 * t92)
+        t97 = np.where(t16, t96 - t30_atan_y_over_x * t92, t96 - t83 * t92)
         t98 = np.where(t26, t97, (t94 / t25) - t76 * t92)
         t99 = np.where(t19, t98 * t21, 0.0)
         t100 = np.where(t17, 0.0, t99)
@@ -2066,7 +2094,7 @@ def _to_rotvec_with_jacobians(shape, q):
         t107 = t106 * t77
         t108 = t104 * t80
         t109 = t108 / t25
-        t110 = np.where(t16, t109 - t30 * t105, t109 - t83 * t105)
+        t110 = np.where(t16, t109 - t30_atan_y_over_x * t105, t109 - t83 * t105)
         t111 = np.where(t26, t110, (t107 / t25) - t76 * t105)
         t112 = np.where(t19, t111 * t21, 0.0)
         t113 = np.where(t17, 0.0, t112)
@@ -2579,46 +2607,46 @@ def _to_rotvec_with_tangent_jacobians(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = np.where((q_0 < 0.0), -1.0, 1.0)
+        t0_sign = np.where((q_0 < 0.0), -1.0, 1.0)
         t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
         t2 = t1 < 2.0**-30
         t3 = 1.0 - 0.3333333333333333 * t1
-        t4 = t0 * q_0
-        t5 = np.where((t1 >= 2.0**-30), 1.0, t4)
+        t4_w_nonneg = t0_sign * q_0
+        t5 = np.where((t1 >= 2.0**-30), 1.0, t4_w_nonneg)
         t6 = np.where(t2, 1.0, t1)
-        t7 = np.sqrt(t6)
-        t8 = np.arctan2(t7, t4)
-        t9 = t8 / t7
+        t7_v_norm = np.sqrt(t6)
+        t8_half_angle = np.arctan2(t7_v_norm, t4_w_nonneg)
+        t9 = t8_half_angle / t7_v_norm
         t10 = np.where(t2, (t3 / t5), t9)
-        t11 = t0 * t10
-        t12 = t11 * q_1
-        t13 = t11 * q_2
-        t14 = t11 * q_3
-        t15 = t4 * t9
+        t11 = t0_sign * t10
+        t12_half_rotvec_0 = t11 * q_1
+        t13_half_rotvec_1 = t11 * q_2
+        t14_half_rotvec_2 = t11 * q_3
+        t15 = t4_w_nonneg * t9
         t16 = np.where(t2, t3, t15)
-        t17 = np.where(t2, 0.3333333333333333, ((1.0 - t15) / t8 / t8))
-        t18 = t17 * t12
-        t19 = t13 * t18
-        t20 = t14 * t18
-        t21 = t17 * t13
-        t22 = t14 * t21
-        t23 = t17 * t14
+        t17 = np.where(t2, 0.3333333333333333, ((1.0 - t15) / t8_half_angle / t8_half_angle))
+        t18 = t17 * t12_half_rotvec_0
+        t19 = t13_half_rotvec_1 * t18
+        t20 = t14_half_rotvec_2 * t18
+        t21 = t17 * t13_half_rotvec_1
+        t22 = t14_half_rotvec_2 * t21
+        t23 = t17 * t14_half_rotvec_2
         ok = t1 + (q_0 * q_0) <= 2.0**256
         return (
-            pack(shape, (3,), [2.0 * t12, 2.0 * t13, 2.0 * t14]),
+            pack(shape, (3,), [2.0 * t12_half_rotvec_0, 2.0 * t13_half_rotvec_1, 2.0 * t14_half_rotvec_2]),
             pack(
                 shape,
                 (3, 3),
                 [
-                    t16 + t12 * t18,
-                    t19 - t14,
-                    t13 + t20,
-                    t14 + t19,
-                    t16 + t13 * t21,
-                    t22 - t12,
-                    t20 - t13,
-                    t12 + t22,
-                    t16 + t14 * t23,
+                    t16 + t12_half_rotvec_0 * t18,
+                    t19 - t14_half_rotvec_2,
+                    t13_half_rotvec_1 + t20,
+                    t14_half_rotvec_2 + t19,
+                    t16 + t13_half_rotvec_1 * t21,
+                    t22 - t12_half_rotvec_0,
+                    t20 - t13_half_rotvec_1,
+                    t12_half_rotvec_0 + t22,
+                    t16 + t14_half_rotvec_2 * t23,
                 ],
             ),
         ), ok

@@ -2079,41 +2079,45 @@ def _retract(shape, q, d):
         t0 = (0.5) * d_0
         t1 = (0.5) * d_1
         t2 = (0.5) * d_2
-        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-        t4 = t3 < 0.1
-        t5 = np.where(t4, 1.0, t3)
-        t6 = np.sqrt(t5)
-        t7 = 1.0 - t3 * (
+        t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3_angle2 < 0.1
+        t5 = np.where(t4, 1.0, t3_angle2)
+        t6_angle = np.sqrt(t5)
+        t7_sinc_series = 1.0 - t3_angle2 * (
             0.16666666666666666
-            - t3
+            - t3_angle2
             * (
                 0.008333333333333333
-                - t3
+                - t3_angle2
                 * (
                     0.0001984126984126984
-                    - t3
+                    - t3_angle2
                     * (
                         2.7557319223985893e-06
-                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                        - t3_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+                        )
                     )
                 )
             )
         )
-        t8 = np.where(t4, np.sqrt(1.0 - t3 * (t7 * t7)), np.cos(t6))
-        t9 = np.where(t4, t7, (np.sin(t6) / t6))
-        t10 = t2 * t9
-        t11 = t8 * q_0 - t10 * q_3
-        t12 = t0 * t9
-        t13 = t1 * t9
+        t8_cos_angle = np.where(t4, np.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)), np.cos(t6_angle))
+        t9_sinc_angle = np.where(t4, t7_sinc_series, (np.sin(t6_angle) / t6_angle))
+        t10 = t2 * t9_sinc_angle
+        t11 = t8_cos_angle * q_0 - t10 * q_3
+        t12 = t0 * t9_sinc_angle
+        t13 = t1 * t9_sinc_angle
         t14 = t13 * q_2 + t12 * q_1
         t15 = t12 * q_0 - t13 * q_3
-        t16 = t10 * q_2 + t8 * q_1
+        t16 = t10 * q_2 + t8_cos_angle * q_1
         t17 = t13 * q_0 + t12 * q_3
-        t18 = t10 * q_1 - t8 * q_2
-        t19 = t10 * q_0 + t8 * q_3
+        t18 = t10 * q_1 - t8_cos_angle * q_2
+        t19 = t10 * q_0 + t8_cos_angle * q_3
         t20 = t13 * q_1 - t12 * q_2
         ok = (
-            (t3 <= 2.0**256)
+            (t3_angle2 <= 2.0**256)
             & ((d_0 * d_0) + (d_1 * d_1) + (d_2 * d_2) <= 2.0**256)
             & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 2.0**256)
         )
@@ -2177,68 +2181,76 @@ def _retract_with_jacobians(shape, q, d):
         t0 = (0.5) * d_0
         t1 = (0.5) * d_1
         t2 = (0.5) * d_2
-        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-        t4 = t3 < 0.1
-        t5 = np.where(t4, 1.0, t3)
-        t6 = np.sqrt(t5)
-        t7 = 1.0 - t3 * (
+        t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3_angle2 < 0.1
+        t5 = np.where(t4, 1.0, t3_angle2)
+        t6_angle = np.sqrt(t5)
+        t7_sinc_series = 1.0 - t3_angle2 * (
             0.16666666666666666
-            - t3
+            - t3_angle2
             * (
                 0.008333333333333333
-                - t3
+                - t3_angle2
                 * (
                     0.0001984126984126984
-                    - t3
+                    - t3_angle2
                     * (
                         2.7557319223985893e-06
-                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                        - t3_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+                        )
                     )
                 )
             )
         )
-        t8 = np.where(t4, np.sqrt(1.0 - t3 * (t7 * t7)), np.cos(t6))
-        t9 = np.where(t4, t7, (np.sin(t6) / t6))
-        t10 = t2 * t9
-        t11 = t8 * q_0 - t10 * q_3
-        t12 = t0 * t9
-        t13 = t1 * t9
+        t8_cos_angle = np.where(t4, np.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)), np.cos(t6_angle))
+        t9_sinc_angle = np.where(t4, t7_sinc_series, (np.sin(t6_angle) / t6_angle))
+        t10 = t2 * t9_sinc_angle
+        t11 = t8_cos_angle * q_0 - t10 * q_3
+        t12 = t0 * t9_sinc_angle
+        t13 = t1 * t9_sinc_angle
         t14 = t13 * q_2 + t12 * q_1
         t15 = t12 * q_0 - t13 * q_3
-        t16 = t10 * q_2 + t8 * q_1
+        t16 = t10 * q_2 + t8_cos_angle * q_1
         t17 = t13 * q_0 + t12 * q_3
-        t18 = t10 * q_1 - t8 * q_2
-        t19 = t10 * q_0 + t8 * q_3
+        t18 = t10 * q_1 - t8_cos_angle * q_2
+        t19 = t10 * q_0 + t8_cos_angle * q_3
         t20 = t13 * q_1 - t12 * q_2
         t21 = -t10
         t22 = -t13
-        t23 = -t8
+        t23 = -t8_cos_angle
         t24 = -t12
-        t25 = t7 * t7
-        t26 = 1.0 / np.sqrt(1.0 - t3 * t25)
+        t25 = t7_sinc_series * t7_sinc_series
+        t26 = 1.0 / np.sqrt(1.0 - t3_angle2 * t25)
         t27 = (0.5) * t25 * t26
-        t28 = t3 * t7 * t26
-        t29 = np.sin(t6)
+        t28 = t3_angle2 * t7_sinc_series * t26
+        t29 = np.sin(t6_angle)
         t30 = (0.5) / np.sqrt(t5)
         t31 = np.where(t4, 0.0, t0)
         t32 = t31 * t30
-        t33 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-        t34 = t3 * (2.505210838544172e-08 - t33)
-        t35 = t3 * (2.7557319223985893e-06 - t34)
-        t36 = t3 * (0.0001984126984126984 - t35)
+        t33 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+        t34 = t3_angle2 * (2.505210838544172e-08 - t33)
+        t35 = t3_angle2 * (2.7557319223985893e-06 - t34)
+        t36 = t3_angle2 * (0.0001984126984126984 - t35)
         t37 = (
-            t3 * (0.008333333333333333 - t36)
-            - t3
+            t3_angle2 * (0.008333333333333333 - t36)
+            - t3_angle2
             * (
                 t36
-                - t3
+                - t3_angle2
                 * (
                     t35
-                    - t3
+                    - t3_angle2
                     * (
                         t34
-                        - t3
-                        * (t33 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t3_angle2
+                        * (
+                            t33
+                            - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -2249,12 +2261,12 @@ def _retract_with_jacobians(shape, q, d):
         )
         t38 = t0 * t37
         t39 = np.where(t4, -t0 * t27 - t38 * t28, -t32 * t29)
-        t40 = np.cos(t6)
-        t41 = (t40 / t6) + ((-t29) / t6 / t6)
+        t40 = np.cos(t6_angle)
+        t41 = (t40 / t6_angle) + ((-t29) / t6_angle / t6_angle)
         t42 = np.where(t4, t38, t32 * t41)
         t43 = t2 * t42
         t44 = t39 * q_0 - t43 * q_3
-        t45 = (0.5) * t9
+        t45 = (0.5) * t9_sinc_angle
         t46 = t0 * t42 + t45
         t47 = t1 * t42
         t48 = t47 * q_2 + t46 * q_1
@@ -2297,13 +2309,34 @@ def _retract_with_jacobians(shape, q, d):
         t85 = t64 * q_0 + t62 * q_3
         t86 = t67 * q_1 - t66 * q_2
         ok = (
-            (t3 <= 2.0**256)
+            (t3_angle2 <= 2.0**256)
             & ((d_0 * d_0) + (d_1 * d_1) + (d_2 * d_2) <= 2.0**256)
             & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 2.0**256)
         )
         return (
             pack(shape, (4,), [t11 - t14, t15 + t16, t17 - t18, t19 + t20]),
-            pack(shape, (4, 4), [t8, -t12, -t13, t21, t12, t8, t10, t22, t13, -t10, -t23, t12, t10, t13, t24, t8]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    t8_cos_angle,
+                    -t12,
+                    -t13,
+                    t21,
+                    t12,
+                    t8_cos_angle,
+                    t10,
+                    t22,
+                    t13,
+                    -t10,
+                    -t23,
+                    t12,
+                    t10,
+                    t13,
+                    t24,
+                    t8_cos_angle,
+                ],
+            ),
             pack(
                 shape,
                 (4, 3),
@@ -2337,69 +2370,77 @@ def _retract__full(shape, q, d):
         t0 = (0.5) * d_0
         t1 = (0.5) * d_1
         t2 = (0.5) * d_2
-        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-        t4 = t3 < 0.1
+        t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3_angle2 < 0.1
         t5 = np.where(t4, 1.0, t0)
         t6 = np.where(t4, 0.0, t1)
         t7 = np.where(t4, 0.0, t2)
-        t8 = np.hypot(np.hypot(t5, t6), t7)
-        t9 = 1.0 - t3 * (
+        t8_angle = np.hypot(np.hypot(t5, t6), t7)
+        t9_sinc_series = 1.0 - t3_angle2 * (
             0.16666666666666666
-            - t3
+            - t3_angle2
             * (
                 0.008333333333333333
-                - t3
+                - t3_angle2
                 * (
                     0.0001984126984126984
-                    - t3
+                    - t3_angle2
                     * (
                         2.7557319223985893e-06
-                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                        - t3_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+                        )
                     )
                 )
             )
         )
-        t10 = np.where(t4, np.sqrt(1.0 - t3 * (t9 * t9)), np.cos(t8))
-        t11 = np.where(t4, t9, (np.sin(t8) / t8))
-        t12 = t11 * t2
-        t13 = t10 * q_0 - t12 * q_3
-        t14 = t0 * t11
-        t15 = t1 * t11
+        t10_cos_angle = np.where(t4, np.sqrt(1.0 - t3_angle2 * (t9_sinc_series * t9_sinc_series)), np.cos(t8_angle))
+        t11_sinc_angle = np.where(t4, t9_sinc_series, (np.sin(t8_angle) / t8_angle))
+        t12 = t11_sinc_angle * t2
+        t13 = t10_cos_angle * q_0 - t12 * q_3
+        t14 = t0 * t11_sinc_angle
+        t15 = t1 * t11_sinc_angle
         t16 = t14 * q_1 + t15 * q_2
         t17 = t14 * q_0 - t15 * q_3
-        t18 = t12 * q_2 + t10 * q_1
+        t18 = t12 * q_2 + t10_cos_angle * q_1
         t19 = t14 * q_3 + t15 * q_0
-        t20 = t12 * q_1 - t10 * q_2
-        t21 = t12 * q_0 + t10 * q_3
+        t20 = t12 * q_1 - t10_cos_angle * q_2
+        t21 = t12 * q_0 + t10_cos_angle * q_3
         t22 = t15 * q_1 - t14 * q_2
         t23 = -t12
         t24 = -t15
-        t25 = -t10
+        t25 = -t10_cos_angle
         t26 = -t14
-        t27 = t9 * t9
-        t28 = 1.0 / np.sqrt(1.0 - t3 * t27)
+        t27 = t9_sinc_series * t9_sinc_series
+        t28 = 1.0 / np.sqrt(1.0 - t3_angle2 * t27)
         t29 = (0.5) * t27 * t28
-        t30 = t3 * t9 * t28
-        t31 = np.sin(t8)
+        t30 = t3_angle2 * t9_sinc_series * t28
+        t31 = np.sin(t8_angle)
         t32 = np.where(t4, 0.0, 0.5)
-        t33 = (t5 * t32) / t8
-        t34 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-        t35 = t3 * (2.505210838544172e-08 - t34)
-        t36 = t3 * (2.7557319223985893e-06 - t35)
-        t37 = t3 * (0.0001984126984126984 - t36)
+        t33 = (t5 * t32) / t8_angle
+        t34 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+        t35 = t3_angle2 * (2.505210838544172e-08 - t34)
+        t36 = t3_angle2 * (2.7557319223985893e-06 - t35)
+        t37 = t3_angle2 * (0.0001984126984126984 - t36)
         t38 = (
-            t3 * (0.008333333333333333 - t37)
-            - t3
+            t3_angle2 * (0.008333333333333333 - t37)
+            - t3_angle2
             * (
                 t37
-                - t3
+                - t3_angle2
                 * (
                     t36
-                    - t3
+                    - t3_angle2
                     * (
                         t35
-                        - t3
-                        * (t34 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t3_angle2
+                        * (
+                            t34
+                            - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -2410,16 +2451,16 @@ def _retract__full(shape, q, d):
         )
         t39 = t0 * t38
         t40 = np.where(t4, -t0 * t29 - t39 * t30, -t33 * t31)
-        t41 = np.cos(t8)
-        t42 = (t41 / t8) + ((-t31) / t8 / t8)
+        t41 = np.cos(t8_angle)
+        t42 = (t41 / t8_angle) + ((-t31) / t8_angle / t8_angle)
         t43 = np.where(t4, t39, t33 * t42)
         t44 = t43 * t2
         t45 = t40 * q_0 - t44 * q_3
-        t46 = (0.5) * t11
+        t46 = (0.5) * t11_sinc_angle
         t47 = t0 * t43 + t46
         t48 = t1 * t43
         t49 = t47 * q_1 + t48 * q_2
-        t50 = (t6 * t32) / t8
+        t50 = (t6 * t32) / t8_angle
         t51 = t1 * t38
         t52 = np.where(t4, -t1 * t29 - t51 * t30, -t50 * t31)
         t53 = np.where(t4, t51, t50 * t42)
@@ -2428,7 +2469,7 @@ def _retract__full(shape, q, d):
         t56 = t0 * t53
         t57 = t1 * t53 + t46
         t58 = t56 * q_1 + t57 * q_2
-        t59 = (t7 * t32) / t8
+        t59 = (t7 * t32) / t8_angle
         t60 = t2 * t38
         t61 = np.where(t4, -t2 * t29 - t60 * t30, -t59 * t31)
         t62 = np.where(t4, t60, t59 * t42)
@@ -2457,7 +2498,28 @@ def _retract__full(shape, q, d):
         t85 = t66 * q_1 - t65 * q_2
         return (
             pack(shape, (4,), [t13 - t16, t17 + t18, t19 - t20, t21 + t22]),
-            pack(shape, (4, 4), [t10, -t14, -t15, t23, t14, t10, t12, t24, t15, -t12, -t25, t14, t12, t15, t26, t10]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    t10_cos_angle,
+                    -t14,
+                    -t15,
+                    t23,
+                    t14,
+                    t10_cos_angle,
+                    t12,
+                    t24,
+                    t15,
+                    -t12,
+                    -t25,
+                    t14,
+                    t12,
+                    t15,
+                    t26,
+                    t10_cos_angle,
+                ],
+            ),
             pack(
                 shape,
                 (4, 3),
@@ -2491,42 +2553,46 @@ def _retract_with_tangent_jacobians__full(shape, q, d):
         t0 = (0.5) * d_0
         t1 = (0.5) * d_1
         t2 = (0.5) * d_2
-        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-        t4 = t3 < 0.1
+        t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3_angle2 < 0.1
         t5 = np.where(t4, 1.0, t0)
         t6 = np.where(t4, 0.0, t1)
         t7 = np.where(t4, 0.0, t2)
-        t8 = np.hypot(np.hypot(t5, t6), t7)
-        t9 = 1.0 - t3 * (
+        t8_angle = np.hypot(np.hypot(t5, t6), t7)
+        t9_sinc_series = 1.0 - t3_angle2 * (
             0.16666666666666666
-            - t3
+            - t3_angle2
             * (
                 0.008333333333333333
-                - t3
+                - t3_angle2
                 * (
                     0.0001984126984126984
-                    - t3
+                    - t3_angle2
                     * (
                         2.7557319223985893e-06
-                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                        - t3_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+                        )
                     )
                 )
             )
         )
-        t10 = np.where(t4, np.sqrt(1.0 - t3 * (t9 * t9)), np.cos(t8))
-        t11 = np.where(t4, t9, (np.sin(t8) / t8))
-        t12 = t11 * t2
-        t13 = t10 * q_0 - t12 * q_3
-        t14 = t0 * t11
-        t15 = t1 * t11
+        t10_cos_angle = np.where(t4, np.sqrt(1.0 - t3_angle2 * (t9_sinc_series * t9_sinc_series)), np.cos(t8_angle))
+        t11_sinc_angle = np.where(t4, t9_sinc_series, (np.sin(t8_angle) / t8_angle))
+        t12 = t11_sinc_angle * t2
+        t13 = t10_cos_angle * q_0 - t12 * q_3
+        t14 = t0 * t11_sinc_angle
+        t15 = t1 * t11_sinc_angle
         t16 = t14 * q_1 + t15 * q_2
         t17 = t14 * q_0 - t15 * q_3
-        t18 = t12 * q_2 + t10 * q_1
+        t18 = t12 * q_2 + t10_cos_angle * q_1
         t19 = t14 * q_3 + t15 * q_0
-        t20 = t12 * q_1 - t10 * q_2
-        t21 = t12 * q_0 + t10 * q_3
+        t20 = t12 * q_1 - t10_cos_angle * q_2
+        t21 = t12 * q_0 + t10_cos_angle * q_3
         t22 = t15 * q_1 - t14 * q_2
-        t23 = t10 * t10
+        t23 = t10_cos_angle * t10_cos_angle
         t24 = t12 * t12
         t25 = t14 * t14
         t26 = t15 * t15
@@ -2534,37 +2600,41 @@ def _retract_with_tangent_jacobians__full(shape, q, d):
         t28 = 2.0 * t15
         t29 = t14 * t28
         t30 = 2.0 * t12
-        t31 = t10 * t30
-        t32 = t10 * t28
+        t31 = t10_cos_angle * t30
+        t32 = t10_cos_angle * t28
         t33 = t14 * t30
-        t34 = 2.0 * t10
+        t34 = 2.0 * t10_cos_angle
         t35 = t14 * t34
         t36 = t12 * t28
         t37 = 2.0 * t14
-        t38 = t9 * t9
-        t39 = 1.0 / np.sqrt(1.0 - t3 * t38)
+        t38 = t9_sinc_series * t9_sinc_series
+        t39 = 1.0 / np.sqrt(1.0 - t3_angle2 * t38)
         t40 = (0.5) * t38 * t39
-        t41 = t3 * t9 * t39
-        t42 = np.sin(t8)
+        t41 = t3_angle2 * t9_sinc_series * t39
+        t42 = np.sin(t8_angle)
         t43 = np.where(t4, 0.0, 0.5)
-        t44 = (t5 * t43) / t8
-        t45 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-        t46 = t3 * (2.505210838544172e-08 - t45)
-        t47 = t3 * (2.7557319223985893e-06 - t46)
-        t48 = t3 * (0.0001984126984126984 - t47)
+        t44 = (t5 * t43) / t8_angle
+        t45 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+        t46 = t3_angle2 * (2.505210838544172e-08 - t45)
+        t47 = t3_angle2 * (2.7557319223985893e-06 - t46)
+        t48 = t3_angle2 * (0.0001984126984126984 - t47)
         t49 = (
-            t3 * (0.008333333333333333 - t48)
-            - t3
+            t3_angle2 * (0.008333333333333333 - t48)
+            - t3_angle2
             * (
                 t48
-                - t3
+                - t3_angle2
                 * (
                     t47
-                    - t3
+                    - t3_angle2
                     * (
                         t46
-                        - t3
-                        * (t45 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t3_angle2
+                        * (
+                            t45
+                            - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -2575,21 +2645,21 @@ def _retract_with_tangent_jacobians__full(shape, q, d):
         )
         t50 = t0 * t49
         t51 = np.where(t4, -t0 * t40 - t50 * t41, -t44 * t42)
-        t52 = (0.5) * t11
-        t53 = np.cos(t8)
-        t54 = (t53 / t8) + ((-t42) / t8 / t8)
+        t52 = (0.5) * t11_sinc_angle
+        t53 = np.cos(t8_angle)
+        t54 = (t53 / t8_angle) + ((-t42) / t8_angle / t8_angle)
         t55 = np.where(t4, t50, t44 * t54)
         t56 = t0 * t55 + t52
         t57 = t1 * t55
         t58 = t55 * t2
-        t59 = (t6 * t43) / t8
+        t59 = (t6 * t43) / t8_angle
         t60 = t1 * t49
         t61 = np.where(t4, -t1 * t40 - t60 * t41, -t59 * t42)
         t62 = np.where(t4, t60, t59 * t54)
         t63 = t0 * t62
         t64 = t1 * t62 + t52
         t65 = t62 * t2
-        t66 = (t7 * t43) / t8
+        t66 = (t7 * t43) / t8_angle
         t67 = t2 * t49
         t68 = np.where(t4, -t2 * t40 - t67 * t41, -t66 * t42)
         t69 = np.where(t4, t67, t66 * t54)
@@ -2684,79 +2754,87 @@ def _retract_with_tangent_jacobians(shape, q, d):
         t0 = (0.5) * d_0
         t1 = (0.5) * d_1
         t2 = (0.5) * d_2
-        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-        t4 = t3 < 0.1
-        t5 = np.where(t4, 1.0, t3)
-        t6 = np.sqrt(t5)
-        t7 = 1.0 - t3 * (
+        t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3_angle2 < 0.1
+        t5 = np.where(t4, 1.0, t3_angle2)
+        t6_angle = np.sqrt(t5)
+        t7_sinc_series = 1.0 - t3_angle2 * (
             0.16666666666666666
-            - t3
+            - t3_angle2
             * (
                 0.008333333333333333
-                - t3
+                - t3_angle2
                 * (
                     0.0001984126984126984
-                    - t3
+                    - t3_angle2
                     * (
                         2.7557319223985893e-06
-                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                        - t3_angle2
+                        * (
+                            2.505210838544172e-08
+                            - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+                        )
                     )
                 )
             )
         )
-        t8 = np.where(t4, np.sqrt(1.0 - t3 * (t7 * t7)), np.cos(t6))
-        t9 = np.where(t4, t7, (np.sin(t6) / t6))
-        t10 = t2 * t9
-        t11 = t8 * q_0 - t10 * q_3
-        t12 = t0 * t9
-        t13 = t1 * t9
+        t8_cos_angle = np.where(t4, np.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)), np.cos(t6_angle))
+        t9_sinc_angle = np.where(t4, t7_sinc_series, (np.sin(t6_angle) / t6_angle))
+        t10 = t2 * t9_sinc_angle
+        t11 = t8_cos_angle * q_0 - t10 * q_3
+        t12 = t0 * t9_sinc_angle
+        t13 = t1 * t9_sinc_angle
         t14 = t13 * q_2 + t12 * q_1
         t15 = t12 * q_0 - t13 * q_3
-        t16 = t10 * q_2 + t8 * q_1
+        t16 = t10 * q_2 + t8_cos_angle * q_1
         t17 = t13 * q_0 + t12 * q_3
-        t18 = t10 * q_1 - t8 * q_2
-        t19 = t10 * q_0 + t8 * q_3
+        t18 = t10 * q_1 - t8_cos_angle * q_2
+        t19 = t10 * q_0 + t8_cos_angle * q_3
         t20 = t13 * q_1 - t12 * q_2
         t21 = t10 * t10
-        t22 = t8 * t8
+        t22 = t8_cos_angle * t8_cos_angle
         t23 = t13 * t13
         t24 = t12 * t12
         t25 = t23 - t24
         t26 = 2.0 * t13
         t27 = t12 * t26
         t28 = 2.0 * t10
-        t29 = t8 * t28
-        t30 = t8 * t26
+        t29 = t8_cos_angle * t28
+        t30 = t8_cos_angle * t26
         t31 = t12 * t28
         t32 = t10 * t26
-        t33 = 2.0 * t8
+        t33 = 2.0 * t8_cos_angle
         t34 = t12 * t33
         t35 = 2.0 * t12
-        t36 = t7 * t7
-        t37 = 1.0 / np.sqrt(1.0 - t3 * t36)
+        t36 = t7_sinc_series * t7_sinc_series
+        t37 = 1.0 / np.sqrt(1.0 - t3_angle2 * t36)
         t38 = (0.5) * t36 * t37
-        t39 = t3 * t7 * t37
-        t40 = np.sin(t6)
+        t39 = t3_angle2 * t7_sinc_series * t37
+        t40 = np.sin(t6_angle)
         t41 = (0.5) / np.sqrt(t5)
         t42 = np.where(t4, 0.0, t0)
         t43 = t42 * t41
-        t44 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-        t45 = t3 * (2.505210838544172e-08 - t44)
-        t46 = t3 * (2.7557319223985893e-06 - t45)
-        t47 = t3 * (0.0001984126984126984 - t46)
+        t44 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+        t45 = t3_angle2 * (2.505210838544172e-08 - t44)
+        t46 = t3_angle2 * (2.7557319223985893e-06 - t45)
+        t47 = t3_angle2 * (0.0001984126984126984 - t46)
         t48 = (
-            t3 * (0.008333333333333333 - t47)
-            - t3
+            t3_angle2 * (0.008333333333333333 - t47)
+            - t3_angle2
             * (
                 t47
-                - t3
+                - t3_angle2
                 * (
                     t46
-                    - t3
+                    - t3_angle2
                     * (
                         t45
-                        - t3
-                        * (t44 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - t3_angle2
+                        * (
+                            t44
+                            - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
                         - 2.7557319223985893e-06
                     )
                     - 0.0001984126984126984
@@ -2767,9 +2845,9 @@ def _retract_with_tangent_jacobians(shape, q, d):
         )
         t49 = t0 * t48
         t50 = np.where(t4, -t0 * t38 - t49 * t39, -t43 * t40)
-        t51 = (0.5) * t9
-        t52 = np.cos(t6)
-        t53 = (t52 / t6) + ((-t40) / t6 / t6)
+        t51 = (0.5) * t9_sinc_angle
+        t52 = np.cos(t6_angle)
+        t53 = (t52 / t6_angle) + ((-t40) / t6_angle / t6_angle)
         t54 = np.where(t4, t49, t43 * t53)
         t55 = t0 * t54 + t51
         t56 = t1 * t54
@@ -2790,7 +2868,7 @@ def _retract_with_tangent_jacobians(shape, q, d):
         t71 = t0 * t70
         t72 = t1 * t70
         t73 = t2 * t70 + t51
-        ok = (t3 <= 2.0**256) & ((d_0 * d_0) + (d_1 * d_1) + (d_2 * d_2) <= 2.0**256)
+        ok = (t3_angle2 <= 2.0**256) & ((d_0 * d_0) + (d_1 * d_1) + (d_2 * d_2) <= 2.0**256)
         return (
             pack(shape, (4,), [t11 - t14, t15 + t16, t17 - t18, t19 + t20]),
             pack(
@@ -2927,12 +3005,12 @@ def _local(shape, q, p):
         t37 = np.sqrt(t36)
         t38 = t37 <= np.abs(t4)
         t39 = np.where(t38, 1.0, t37)
-        t40 = 6.123233995736766e-17 - np.arctan((t4 / t39))
+        t40_steep_lo = 6.123233995736766e-17 - np.arctan((t4 / t39))
         t41 = np.where((~(t38 & (t4 != 0.0))), 1.0, t4)
-        t42 = np.arctan((t37 / t41))
-        t43 = t42 + 1.2246467991473532e-16
-        t44 = np.where(t28, t42, t43 + 3.141592653589793)
-        t45 = np.where(t38, t44, t40 + 1.5707963267948966)
+        t42_atan_y_over_x = np.arctan((t37 / t41))
+        t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16
+        t44 = np.where(t28, t42_atan_y_over_x, t43_beyond_lo + 3.141592653589793)
+        t45 = np.where(t38, t44, t40_steep_lo + 1.5707963267948966)
         t46 = t45 / t37
         t47 = np.where(t31, t33 * t46, t4)
         t48 = np.where(t29, 0.0, t47)
@@ -3086,12 +3164,12 @@ def _local_with_jacobians(shape, q, p):
         t37 = np.sqrt(t36)
         t38 = t37 <= np.abs(t4)
         t39 = np.where(t38, 1.0, t37)
-        t40 = 6.123233995736766e-17 - np.arctan((t4 / t39))
+        t40_steep_lo = 6.123233995736766e-17 - np.arctan((t4 / t39))
         t41 = np.where((~(t38 & (t4 != 0.0))), 1.0, t4)
-        t42 = np.arctan((t37 / t41))
-        t43 = t42 + 1.2246467991473532e-16
-        t44 = np.where(t28, t42, t43 + 3.141592653589793)
-        t45 = np.where(t38, t44, t40 + 1.5707963267948966)
+        t42_atan_y_over_x = np.arctan((t37 / t41))
+        t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16
+        t44 = np.where(t28, t42_atan_y_over_x, t43_beyond_lo + 3.141592653589793)
+        t45 = np.where(t38, t44, t40_steep_lo + 1.5707963267948966)
         t46 = t45 / t37
         t47 = np.where(t31, t33 * t46, t4)
         t48 = np.where(t29, 0.0, t47)
@@ -3161,7 +3239,7 @@ def _local_with_jacobians(shape, q, p):
         t93 = t85 * t88 + t91 * t89 + t92 * t90
         t94 = t93 * t87
         t95 = t94 / t86
-        t96 = t40 + 1.5707963267948966
+        t96 = t40_steep_lo + 1.5707963267948966
         t97 = (((t3 * t3) * (t2 * t2)) / t39 / t39) + 1.0
         t98 = 1.0 / t97 / t39
         t99 = np.where(t38, 0.0, t94)
@@ -3172,8 +3250,8 @@ def _local_with_jacobians(shape, q, p):
         t104 = np.where(t103, 0.0, t72)
         t105 = (t94 / t101 / t41) - t104 * t102
         t106 = t105 / t37
-        t107 = t43 + 3.141592653589793
-        t108 = np.where(t28, t106 - t42 * t95, t106 - t95 * t107)
+        t107 = t43_beyond_lo + 3.141592653589793
+        t108 = np.where(t28, t106 - t42_atan_y_over_x * t95, t106 - t95 * t107)
         t109 = np.where(t38, t108, (t100 / t37) - t95 * t96)
         t110 = np.where(t31, t33 * t109 + t85 * t46, t72)
         t111 = np.where(t29, 0.0, t110)
@@ -3204,7 +3282,7 @@ def _local_with_jacobians(shape, q, p):
         t136 = np.where(t103, 0.0, t117)
         t137 = (t132 / t101 / t41) - t136 * t102
         t138 = t137 / t37
-        t139 = np.where(t28, t138 - t42 * t133, t138 - t107 * t133)
+        t139 = np.where(t28, t138 - t42_atan_y_over_x * t133, t138 - t107 * t133)
         t140 = np.where(t38, t139, (t135 / t37) - t96 * t133)
         t141 = np.where(t31, t33 * t140 + t128 * t46, t117)
         t142 = np.where(t29, 0.0, t141)
@@ -3229,7 +3307,7 @@ def _local_with_jacobians(shape, q, p):
         t161 = np.where(t103, 0.0, t146)
         t162 = (t157 / t101 / t41) - t161 * t102
         t163 = t162 / t37
-        t164 = np.where(t28, t163 - t42 * t158, t163 - t107 * t158)
+        t164 = np.where(t28, t163 - t42_atan_y_over_x * t158, t163 - t107 * t158)
         t165 = np.where(t38, t164, (t160 / t37) - t96 * t158)
         t166 = np.where(t31, t33 * t165 + t153 * t46, t146)
         t167 = np.where(t29, 0.0, t166)
@@ -3252,7 +3330,7 @@ def _local_with_jacobians(shape, q, p):
         t184 = np.where(t103, 0.0, t82)
         t185 = (t180 / t101 / t41) - t184 * t102
         t186 = t185 / t37
-        t187 = np.where(t28, t186 - t42 * t181, t186 - t107 * t181)
+        t187 = np.where(t28, t186 - t42_atan_y_over_x * t181, t186 - t107 * t181)
         t188 = np.where(t38, t187, (t183 / t37) - t96 * t181)
         t189 = np.where(t31, t33 * t188 + t176 * t46, t82)
         t190 = np.where(t29, 0.0, t189)
@@ -3306,7 +3384,7 @@ def _local_with_jacobians(shape, q, p):
         t238 = np.where(t103, 0.0, t220)
         t239 = (t234 / t101 / t41) - t238 * t102
         t240 = t239 / t37
-        t241 = np.where(t28, t240 - t42 * t235, t240 - t107 * t235)
+        t241 = np.where(t28, t240 - t42_atan_y_over_x * t235, t240 - t107 * t235)
         t242 = np.where(t38, t241, (t237 / t37) - t96 * t235)
         t243 = np.where(t31, t33 * t242 + t230 * t46, t220)
         t244 = np.where(t29, 0.0, t243)
@@ -3331,7 +3409,7 @@ def _local_with_jacobians(shape, q, p):
         t263 = np.where(t103, 0.0, t247)
         t264 = (t259 / t101 / t41) - t263 * t102
         t265 = t264 / t37
-        t266 = np.where(t28, t265 - t42 * t260, t265 - t107 * t260)
+        t266 = np.where(t28, t265 - t42_atan_y_over_x * t260, t265 - t107 * t260)
         t267 = np.where(t38, t266, (t262 / t37) - t96 * t260)
         t268 = np.where(t31, t33 * t267 + t255 * t46, t247)
         t269 = np.where(t29, 0.0, t268)
@@ -3356,7 +3434,7 @@ def _local_with_jacobians(shape, q, p):
         t288 = np.where(t103, 0.0, t273)
         t289 = (t284 / t101 / t41) - t288 * t102
         t290 = t289 / t37
-        t291 = np.where(t28, t290 - t42 * t285, t290 - t107 * t285)
+        t291 = np.where(t28, t290 - t42_atan_y_over_x * t285, t290 - t107 * t285)
         t292 = np.where(t38, t291, (t287 / t37) - t96 * t285)
         t293 = np.where(t31, t33 * t292 + t280 * t46, t273)
         t294 = np.where(t29, 0.0, t293)
@@ -3380,7 +3458,7 @@ def _local_with_jacobians(shape, q, p):
         t312 = np.where(t103, 0.0, t271)
         t313 = (t308 / t101 / t41) - t312 * t102
         t314 = t313 / t37
-        t315 = np.where(t28, t314 - t42 * t309, t314 - t107 * t309)
+        t315 = np.where(t28, t314 - t42_atan_y_over_x * t309, t314 - t107 * t309)
         t316 = np.where(t38, t315, (t311 / t37) - t96 * t309)
         t317 = np.where(t31, t33 * t316 + t304 * t46, t271)
         t318 = np.where(t29, 0.0, t317)
@@ -4467,50 +4545,50 @@ def _local_with_tangent_jacobians(shape, q, p):
         t3 = p_0 * q_0 + p_3 * q_3
         t4 = -p_1 * q_1 - p_2 * q_2
         t5 = t3 - t4
-        t6 = np.where((t5 < 0.0), -1.0, 1.0)
+        t6_sign = np.where((t5 < 0.0), -1.0, 1.0)
         t7 = p_2 * q_0 - p_1 * q_3
         t8 = p_0 * q_2 - p_3 * q_1
         t9 = t7 - t8
         t10 = p_3 * q_0 - p_0 * q_3
         t11 = p_1 * q_2 - p_2 * q_1
         t12 = t10 + t11
-        t13 = (t9 * t9) + (t12 * t12) + (t2 * t2)
-        t14 = t13 < 2.0**-30
-        t15 = 1.0 - 0.3333333333333333 * t13
-        t16 = t6 * t5
-        t17 = np.where((t13 >= 2.0**-30), 1.0, t16)
-        t18 = np.where(t14, 1.0, t13)
-        t19 = np.sqrt(t18)
-        t20 = np.arctan2(t19, t16)
-        t21 = t20 / t19
+        t13_v_norm2 = (t9 * t9) + (t12 * t12) + (t2 * t2)
+        t14 = t13_v_norm2 < 2.0**-30
+        t15 = 1.0 - 0.3333333333333333 * t13_v_norm2
+        t16_w_nonneg = t6_sign * t5
+        t17 = np.where((t13_v_norm2 >= 2.0**-30), 1.0, t16_w_nonneg)
+        t18 = np.where(t14, 1.0, t13_v_norm2)
+        t19_v_norm = np.sqrt(t18)
+        t20_half_angle = np.arctan2(t19_v_norm, t16_w_nonneg)
+        t21 = t20_half_angle / t19_v_norm
         t22 = np.where(t14, (t15 / t17), t21)
-        t23 = t6 * t22
-        t24 = t2 * t23
-        t25 = t9 * t23
-        t26 = t12 * t23
-        t27 = t16 * t21
+        t23 = t6_sign * t22
+        t24_half_rotvec_0 = t2 * t23
+        t25_half_rotvec_1 = t9 * t23
+        t26_half_rotvec_2 = t12 * t23
+        t27 = t16_w_nonneg * t21
         t28 = np.where(t14, t15, t27)
-        t29 = np.where(t14, 0.3333333333333333, ((1.0 - t27) / t20 / t20))
-        t30 = t29 * t24
-        t31 = t28 + t24 * t30
-        t32 = t25 * t30
-        t33 = t26 + t32
-        t34 = t26 * t30
-        t35 = t25 - t34
-        t36 = t32 - t26
-        t37 = t29 * t25
-        t38 = t28 + t25 * t37
-        t39 = t26 * t37
-        t40 = t24 + t39
-        t41 = t25 + t34
-        t42 = t24 - t39
-        t43 = t29 * t26
-        t44 = t28 + t26 * t43
+        t29 = np.where(t14, 0.3333333333333333, ((1.0 - t27) / t20_half_angle / t20_half_angle))
+        t30 = t29 * t24_half_rotvec_0
+        t31 = t28 + t24_half_rotvec_0 * t30
+        t32 = t25_half_rotvec_1 * t30
+        t33 = t26_half_rotvec_2 + t32
+        t34 = t26_half_rotvec_2 * t30
+        t35 = t25_half_rotvec_1 - t34
+        t36 = t32 - t26_half_rotvec_2
+        t37 = t29 * t25_half_rotvec_1
+        t38 = t28 + t25_half_rotvec_1 * t37
+        t39 = t26_half_rotvec_2 * t37
+        t40 = t24_half_rotvec_0 + t39
+        t41 = t25_half_rotvec_1 + t34
+        t42 = t24_half_rotvec_0 - t39
+        t43 = t29 * t26_half_rotvec_2
+        t44 = t28 + t26_half_rotvec_2 * t43
         ok = ((p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3) <= 2.0**256) & (
             (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 2.0**256
         )
         return (
-            pack(shape, (3,), [2.0 * t24, 2.0 * t25, 2.0 * t26]),
+            pack(shape, (3,), [2.0 * t24_half_rotvec_0, 2.0 * t25_half_rotvec_1, 2.0 * t26_half_rotvec_2]),
             pack(shape, (3, 3), [-t31, -t33, t35, -t36, -t38, -t40, -t41, t42, -t44]),
             pack(shape, (3, 3), [t31, t36, t41, t33, t38, -t42, -t35, t40, t44]),
         ), ok

@@ -242,17 +242,17 @@ pub fn attitude_error_rotvec(q: &[f64; 4], q_ref: &[f64; 4]) -> [f64; 3] {
                 let t40: f64;
                 if t39 {
                     let t41 = (if (t4 == 0.0) { 1.0 } else { t4 });
-                    let t42 = f64::atan((t38/t41));
+                    let t42_atan_y_over_x = f64::atan((t38/t41));
                     // x < 0: the angle beyond pi/2
                     if t29 {
-                        t40 = t42;
+                        t40 = t42_atan_y_over_x;
                     } else {
-                        let t43 = t42 + 1.2246467991473532e-16;
-                        t40 = t43 + 3.141592653589793;
+                        let t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16;
+                        t40 = t43_beyond_lo + 3.141592653589793;
                     }
                 } else {
-                    let t44 = 6.123233995736766e-17 - f64::atan((t4/t38));
-                    t40 = t44 + 1.5707963267948966;
+                    let t44_steep_lo = 6.123233995736766e-17 - f64::atan((t4/t38));
+                    t40 = t44_steep_lo + 1.5707963267948966;
                 }
                 let t45 = (t40/t38);
                 t18 = t34*t45;
@@ -565,7 +565,7 @@ pub fn attitude_error_rotvec_with_jacobians(q: &[f64; 4], q_ref: &[f64; 4]) -> (
                 let t214: f64;
                 if t39 {
                     let t41 = (if (t4 == 0.0) { 1.0 } else { t4 });
-                    let t42 = f64::atan((t38/t41));
+                    let t42_atan_y_over_x = f64::atan((t38/t41));
                     let t215 = 1.0 + (t155/t41/t41);
                     let t216 = (t38/t215/t41/t41);
                     let t217 = (if (t4 == 0.0) { 0.0 } else { t48 });
@@ -594,19 +594,19 @@ pub fn attitude_error_rotvec_with_jacobians(q: &[f64; 4], q_ref: &[f64; 4]) -> (
                     let t240 = (t239/t38);
                     // x < 0: the angle beyond pi/2
                     if t29 {
-                        t40 = t42;
-                        t207 = t219 - t42*t164;
-                        t208 = t222 - t42*t170;
-                        t209 = t225 - t42*t176;
-                        t210 = t228 - t42*t182;
-                        t211 = t231 - t42*t188;
-                        t212 = t234 - t42*t194;
-                        t213 = t237 - t42*t200;
-                        t214 = t240 - t42*t206;
+                        t40 = t42_atan_y_over_x;
+                        t207 = t219 - t42_atan_y_over_x*t164;
+                        t208 = t222 - t42_atan_y_over_x*t170;
+                        t209 = t225 - t42_atan_y_over_x*t176;
+                        t210 = t228 - t42_atan_y_over_x*t182;
+                        t211 = t231 - t42_atan_y_over_x*t188;
+                        t212 = t234 - t42_atan_y_over_x*t194;
+                        t213 = t237 - t42_atan_y_over_x*t200;
+                        t214 = t240 - t42_atan_y_over_x*t206;
                     } else {
-                        let t43 = t42 + 1.2246467991473532e-16;
-                        t40 = t43 + 3.141592653589793;
-                        let t241 = t43 + 3.141592653589793;
+                        let t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16;
+                        t40 = t43_beyond_lo + 3.141592653589793;
+                        let t241 = t43_beyond_lo + 3.141592653589793;
                         t207 = t219 - t164*t241;
                         t208 = t222 - t241*t170;
                         t209 = t225 - t241*t176;
@@ -617,9 +617,9 @@ pub fn attitude_error_rotvec_with_jacobians(q: &[f64; 4], q_ref: &[f64; 4]) -> (
                         t214 = t240 - t241*t206;
                     }
                 } else {
-                    let t44 = 6.123233995736766e-17 - f64::atan((t4/t38));
-                    t40 = t44 + 1.5707963267948966;
-                    let t242 = t44 + 1.5707963267948966;
+                    let t44_steep_lo = 6.123233995736766e-17 - f64::atan((t4/t38));
+                    t40 = t44_steep_lo + 1.5707963267948966;
+                    let t242 = t44_steep_lo + 1.5707963267948966;
                     let t243 = (((t3*t3)*(t2*t2))/t38/t38) + 1.0;
                     let t244 = (1.0/t243/t38);
                     let t245 = ((t3*t163*t2)/t243/t38/t38) - t244*t48;

@@ -142,49 +142,49 @@ pub fn to_euler_intrinsic_xyz(q: &[f64; 4]) -> [f64; 3] {
     if !((t13 >= TWO_POW_M256) && (t13 <= TWO_POW_256)) {
         return to_euler_intrinsic_xyz_full_range(q).0;
     }
-    let t14 = f64::sqrt(t13);
-    let t15 = (t9/t14);
-    let t16 = 2.0*t15;
-    let t17 = (t11/t14);
-    let t18 = 2.0*t17;
-    let t19 = (t10/t14);
-    let t20 = (t12/t14);
+    let t14_q_norm = f64::sqrt(t13);
+    let t15_q_unit_2 = (t9/t14_q_norm);
+    let t16 = 2.0*t15_q_unit_2;
+    let t17_q_unit_1 = (t11/t14_q_norm);
+    let t18 = 2.0*t17_q_unit_1;
+    let t19_q_unit_0 = (t10/t14_q_norm);
+    let t20_q_unit_3 = (t12/t14_q_norm);
     let t21 = (t1 && t3);
-    let t22: f64;
+    let t22_abs_u: f64;
     // U = 0: at the lock
     if t21 {
-        t22 = 0.0;
+        t22_abs_u = 0.0;
     } else {
-        let t23 = t19 + t15;
-        let t24 = t17 + t20;
+        let t23 = t19_q_unit_0 + t15_q_unit_2;
+        let t24 = t17_q_unit_1 + t20_q_unit_3;
         let t25 = (t23*t23) + (t24*t24);
         if !((t25 >= TWO_POW_M256) && (t25 <= TWO_POW_256)) {
             return to_euler_intrinsic_xyz_full_range(q).0;
         }
-        t22 = f64::sqrt(t25);
+        t22_abs_u = f64::sqrt(t25);
     }
     let t26 = (t5 && t7);
-    let t27: f64;
+    let t27_abs_v: f64;
     // V = 0: at the lock
     if t26 {
-        t27 = 0.0;
+        t27_abs_v = 0.0;
     } else {
-        let t28 = t19 - t15;
-        let t29 = t17 - t20;
+        let t28 = t19_q_unit_0 - t15_q_unit_2;
+        let t29 = t17_q_unit_1 - t20_q_unit_3;
         let t30 = (t28*t28) + (t29*t29);
         if !((t30 >= TWO_POW_M256) && (t30 <= TWO_POW_256)) {
             return to_euler_intrinsic_xyz_full_range(q).0;
         }
-        t27 = f64::sqrt(t30);
+        t27_abs_v = f64::sqrt(t30);
     }
-    let t31 = t22*t27;
+    let t31_cos_mid = t22_abs_u*t27_abs_v;
     let t32: f64;
     // q = 0: angles 0
     if t8 {
         t32 = 0.0;
     } else {
-        let t33 = t19*t16 + t20*t18;
-        t32 = f64::atan2(t33, t31);
+        let t33_sin_mid = t19_q_unit_0*t16 + t20_q_unit_3*t18;
+        t32 = f64::atan2(t33_sin_mid, t31_cos_mid);
     }
     let t34 = ((t21 || t26) && (!q_0.is_nan()) && (!q_1.is_nan()) && (!q_2.is_nan()) && (!q_3.is_nan()));
     let t35: f64;
@@ -213,17 +213,17 @@ pub fn to_euler_intrinsic_xyz(q: &[f64; 4]) -> [f64; 3] {
             return to_euler_intrinsic_xyz_full_range(q).0;
         }
     } else {
-        let t50 = (t31 >= 0.5);
+        let t50 = (t31_cos_mid >= 0.5);
         // cos b2 >= 1/2: products of the components
         if t50 {
-            let t51 = (t20*t20);
-            let t52 = (t17*t17);
-            let t53 = (t19*t19) - (t15*t15);
+            let t51 = (t20_q_unit_3*t20_q_unit_3);
+            let t52 = (t17_q_unit_1*t17_q_unit_1);
+            let t53 = (t19_q_unit_0*t19_q_unit_0) - (t15_q_unit_2*t15_q_unit_2);
             let t54 = t52 + t53 - t51;
-            let t55 = 2.0*t19*t20 - t17*t16;
+            let t55 = 2.0*t19_q_unit_0*t20_q_unit_3 - t17_q_unit_1*t16;
             t35 = (if ((t55 == 0.0) && (t54 < 0.0)) { 3.141592653589793 - f64::atan2(t55, -t54) } else { f64::atan2(t55, t54) });
             let t56 = t51 + t53 - t52;
-            let t57 = t19*t18 - t20*t16;
+            let t57 = t19_q_unit_0*t18 - t20_q_unit_3*t16;
             t36 = (if ((t57 == 0.0) && (t56 < 0.0)) { 3.141592653589793 - f64::atan2(t57, -t56) } else { f64::atan2(t57, t56) });
         } else {
             let t58 = (t0*t0) + (t2*t2);
@@ -306,13 +306,13 @@ pub fn to_euler_intrinsic_xyz_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
     if !((t13 >= TWO_POW_M256) && (t13 <= TWO_POW_256)) {
         return to_euler_intrinsic_xyz_full_range(q);
     }
-    let t14 = f64::sqrt(t13);
-    let t15 = (t9/t14);
-    let t16 = 2.0*t15;
-    let t17 = (t11/t14);
-    let t18 = 2.0*t17;
-    let t19 = (t10/t14);
-    let t20 = (t12/t14);
+    let t14_q_norm = f64::sqrt(t13);
+    let t15_q_unit_2 = (t9/t14_q_norm);
+    let t16 = 2.0*t15_q_unit_2;
+    let t17_q_unit_1 = (t11/t14_q_norm);
+    let t18 = 2.0*t17_q_unit_1;
+    let t19_q_unit_0 = (t10/t14_q_norm);
+    let t20_q_unit_3 = (t12/t14_q_norm);
     let t21 = (t1 && t3);
     let t82: f64;
     let t83: f64;
@@ -321,14 +321,14 @@ pub fn to_euler_intrinsic_xyz_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
         t82 = 1.0;
         t83 = 0.0;
     } else {
-        t82 = t19 + t15;
-        t83 = t17 + t20;
+        t82 = t19_q_unit_0 + t15_q_unit_2;
+        t83 = t17_q_unit_1 + t20_q_unit_3;
     }
     let t25 = (t82*t82) + (t83*t83);
     if !((t25 >= TWO_POW_M256) && (t25 <= TWO_POW_256)) {
         return to_euler_intrinsic_xyz_full_range(q);
     }
-    let t22 = (if t21 { 0.0 } else { f64::sqrt(t25) });
+    let t22_abs_u = (if t21 { 0.0 } else { f64::sqrt(t25) });
     let t26 = (t5 && t7);
     let t84: f64;
     let t85: f64;
@@ -337,15 +337,15 @@ pub fn to_euler_intrinsic_xyz_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
         t84 = 1.0;
         t85 = 0.0;
     } else {
-        t84 = t19 - t15;
-        t85 = t17 - t20;
+        t84 = t19_q_unit_0 - t15_q_unit_2;
+        t85 = t17_q_unit_1 - t20_q_unit_3;
     }
     let t30 = (t84*t84) + (t85*t85);
     if !((t30 >= TWO_POW_M256) && (t30 <= TWO_POW_256)) {
         return to_euler_intrinsic_xyz_full_range(q);
     }
-    let t27 = (if t26 { 0.0 } else { f64::sqrt(t30) });
-    let t31 = t22*t27;
+    let t27_abs_v = (if t26 { 0.0 } else { f64::sqrt(t30) });
+    let t31_cos_mid = t22_abs_u*t27_abs_v;
     let t34 = ((t21 || t26) && (!q_0.is_nan()) && (!q_1.is_nan()) && (!q_2.is_nan()) && (!q_3.is_nan()));
     let t78 = f64::abs(q_0);
     let t79 = f64::abs(q_1);
@@ -354,23 +354,23 @@ pub fn to_euler_intrinsic_xyz_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
     if !((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t78 <= TWO_POW_128) && (t79 <= TWO_POW_128) && (t80 <= TWO_POW_128) && (t81 <= TWO_POW_128) && ((t78 >= TWO_POW_M128) || (t79 >= TWO_POW_M128) || (t80 >= TWO_POW_M128) || (t81 >= TWO_POW_M128))))) {
         return to_euler_intrinsic_xyz_full_range(q);
     }
-    let t86 = (t11/t14/t14);
+    let t86 = (t11/t14_q_norm/t14_q_norm);
     let t87 = (0.5)/f64::sqrt(t13);
     let t88 = (if t8 { 0.0 } else { 1.0 });
     let t89 = 2.0*t10*t88;
     let t90 = t89*t87;
     let t91 = -t90*t86;
-    let t92 = 2.0*t20;
-    let t93 = (t12/t14/t14);
+    let t92 = 2.0*t20_q_unit_3;
+    let t93 = (t12/t14_q_norm/t14_q_norm);
     let t94 = -t90*t93;
-    let t95 = 2.0*t19;
-    let t96 = (t10/t14/t14);
-    let t97 = (t88/t14) - t90*t96;
-    let t98 = (t9/t14/t14);
+    let t95 = 2.0*t19_q_unit_0;
+    let t96 = (t10/t14_q_norm/t14_q_norm);
+    let t97 = (t88/t14_q_norm) - t90*t96;
+    let t98 = (t9/t14_q_norm/t14_q_norm);
     let t99 = -t90*t98;
     let t100 = 2.0*t11*t88;
     let t101 = t100*t87;
-    let t102 = (t88/t14) - t101*t86;
+    let t102 = (t88/t14_q_norm) - t101*t86;
     let t103 = -t101*t93;
     let t104 = -t101*t96;
     let t105 = -t101*t98;
@@ -379,11 +379,11 @@ pub fn to_euler_intrinsic_xyz_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
     let t108 = -t107*t86;
     let t109 = -t107*t93;
     let t110 = -t107*t96;
-    let t111 = (t88/t14) - t107*t98;
+    let t111 = (t88/t14_q_norm) - t107*t98;
     let t112 = 2.0*t12*t88;
     let t113 = t112*t87;
     let t114 = -t113*t86;
-    let t115 = (t88/t14) - t113*t93;
+    let t115 = (t88/t14_q_norm) - t113*t93;
     let t116 = -t113*t96;
     let t117 = -t113*t98;
     let t32: f64;
@@ -399,10 +399,10 @@ pub fn to_euler_intrinsic_xyz_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
         t120 = 0.0;
         t121 = 0.0;
     } else {
-        let t33 = t19*t16 + t20*t18;
-        t32 = f64::atan2(t33, t31);
-        let t122 = (t33*t33) + (t31*t31);
-        let t123 = (t33/t122);
+        let t33_sin_mid = t19_q_unit_0*t16 + t20_q_unit_3*t18;
+        t32 = f64::atan2(t33_sin_mid, t31_cos_mid);
+        let t122 = (t33_sin_mid*t33_sin_mid) + (t31_cos_mid*t31_cos_mid);
+        let t123 = (t33_sin_mid/t122);
         let t124 = t97*t16 + t91*t92 + t99*t95 + t94*t18;
         let t125: f64;
         let t126: f64;
@@ -466,17 +466,17 @@ pub fn to_euler_intrinsic_xyz_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
             let t162 = t160*t149 + t161*t150;
             t147 = t162*t148;
         }
-        let t163 = t22*t144 + t125*t27;
-        t118 = ((t124*t31)/t122) - t163*t123;
+        let t163 = t22_abs_u*t144 + t125*t27_abs_v;
+        t118 = ((t124*t31_cos_mid)/t122) - t163*t123;
         let t164 = t104*t16 + t102*t92 + t105*t95 + t103*t18;
-        let t165 = t22*t145 + t126*t27;
-        t119 = ((t164*t31)/t122) - t165*t123;
+        let t165 = t22_abs_u*t145 + t126*t27_abs_v;
+        t119 = ((t164*t31_cos_mid)/t122) - t165*t123;
         let t166 = t110*t16 + t108*t92 + t111*t95 + t109*t18;
-        let t167 = t22*t146 + t127*t27;
-        t120 = ((t166*t31)/t122) - t167*t123;
+        let t167 = t22_abs_u*t146 + t127*t27_abs_v;
+        t120 = ((t166*t31_cos_mid)/t122) - t167*t123;
         let t168 = t116*t16 + t114*t92 + t117*t95 + t115*t18;
-        let t169 = t22*t147 + t128*t27;
-        t121 = ((t168*t31)/t122) - t169*t123;
+        let t169 = t22_abs_u*t147 + t128*t27_abs_v;
+        t121 = ((t168*t31_cos_mid)/t122) - t169*t123;
     }
     let t35: f64;
     let t36: f64;
@@ -585,17 +585,17 @@ pub fn to_euler_intrinsic_xyz_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
         t176 = 0.0;
         t177 = 0.0;
     } else {
-        let t50 = (t31 >= 0.5);
+        let t50 = (t31_cos_mid >= 0.5);
         // cos b2 >= 1/2: products of the components
         if t50 {
-            let t51 = (t20*t20);
-            let t52 = (t17*t17);
-            let t53 = (t19*t19) - (t15*t15);
+            let t51 = (t20_q_unit_3*t20_q_unit_3);
+            let t52 = (t17_q_unit_1*t17_q_unit_1);
+            let t53 = (t19_q_unit_0*t19_q_unit_0) - (t15_q_unit_2*t15_q_unit_2);
             let t54 = t52 + t53 - t51;
-            let t55 = 2.0*t19*t20 - t17*t16;
+            let t55 = 2.0*t19_q_unit_0*t20_q_unit_3 - t17_q_unit_1*t16;
             t35 = (if ((t55 == 0.0) && (t54 < 0.0)) { 3.141592653589793 - f64::atan2(t55, -t54) } else { f64::atan2(t55, t54) });
             let t56 = t51 + t53 - t52;
-            let t57 = t19*t18 - t20*t16;
+            let t57 = t19_q_unit_0*t18 - t20_q_unit_3*t16;
             t36 = (if ((t57 == 0.0) && (t56 < 0.0)) { 3.141592653589793 - f64::atan2(t57, -t56) } else { f64::atan2(t57, t56) });
             let t221 = (t56*t56) + (t57*t57);
             let t222 = (t56/t221);
@@ -808,30 +808,30 @@ fn to_euler_intrinsic_xyz_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
     } else {
         t4 = (if ((t0 > TWO_POW_500) || (t1 > TWO_POW_500) || (t2 > TWO_POW_500) || (t3 > TWO_POW_500)) { TWO_POW_M762 } else { 1.0 });
     }
-    let t5 = t4*q_0;
-    let t6 = t4*q_2;
-    let t7 = t5 + t6;
+    let t5_q_scaled_0 = t4*q_0;
+    let t6_q_scaled_2 = t4*q_2;
+    let t7 = t5_q_scaled_0 + t6_q_scaled_2;
     let t8 = (t7 == 0.0);
-    let t9 = t4*q_1;
-    let t10 = t4*q_3;
-    let t11 = t9 + t10;
+    let t9_q_scaled_1 = t4*q_1;
+    let t10_q_scaled_3 = t4*q_3;
+    let t11 = t9_q_scaled_1 + t10_q_scaled_3;
     let t12 = (t11 == 0.0);
-    let t13 = t5 - t6;
+    let t13 = t5_q_scaled_0 - t6_q_scaled_2;
     let t14 = (t13 == 0.0);
-    let t15 = t9 - t10;
+    let t15 = t9_q_scaled_1 - t10_q_scaled_3;
     let t16 = (t15 == 0.0);
     let t17 = (t8 && t12 && t14 && t16);
-    let t18 = (if t17 { 0.0 } else { t6 });
-    let t19 = (if t17 { 1.0 } else { t5 });
-    let t20 = (if t17 { 0.0 } else { t9 });
-    let t21 = (if t17 { 0.0 } else { t10 });
-    let t22 = f64::hypot(f64::hypot(t19, t20), f64::hypot(t18, t21));
-    let t23 = (t18/t22);
-    let t24 = 2.0*t23;
-    let t25 = (t20/t22);
-    let t26 = 2.0*t25;
-    let t27 = (t19/t22);
-    let t28 = (t21/t22);
+    let t18 = (if t17 { 0.0 } else { t6_q_scaled_2 });
+    let t19 = (if t17 { 1.0 } else { t5_q_scaled_0 });
+    let t20 = (if t17 { 0.0 } else { t9_q_scaled_1 });
+    let t21 = (if t17 { 0.0 } else { t10_q_scaled_3 });
+    let t22_q_norm = f64::hypot(f64::hypot(t19, t20), f64::hypot(t18, t21));
+    let t23_q_unit_2 = (t18/t22_q_norm);
+    let t24 = 2.0*t23_q_unit_2;
+    let t25_q_unit_1 = (t20/t22_q_norm);
+    let t26 = 2.0*t25_q_unit_1;
+    let t27_q_unit_0 = (t19/t22_q_norm);
+    let t28_q_unit_3 = (t21/t22_q_norm);
     let t29 = (t8 && t12);
     let t90: f64;
     let t91: f64;
@@ -840,10 +840,10 @@ fn to_euler_intrinsic_xyz_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
         t90 = 1.0;
         t91 = 0.0;
     } else {
-        t90 = t27 + t23;
-        t91 = t25 + t28;
+        t90 = t27_q_unit_0 + t23_q_unit_2;
+        t91 = t25_q_unit_1 + t28_q_unit_3;
     }
-    let t30 = (if t29 { 0.0 } else { f64::hypot(t90, t91) });
+    let t30_abs_u = (if t29 { 0.0 } else { f64::hypot(t90, t91) });
     let t33 = (t14 && t16);
     let t92: f64;
     let t93: f64;
@@ -852,38 +852,38 @@ fn to_euler_intrinsic_xyz_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
         t92 = 1.0;
         t93 = 0.0;
     } else {
-        t92 = t27 - t23;
-        t93 = t25 - t28;
+        t92 = t27_q_unit_0 - t23_q_unit_2;
+        t93 = t25_q_unit_1 - t28_q_unit_3;
     }
-    let t34 = (if t33 { 0.0 } else { f64::hypot(t92, t93) });
-    let t37 = t30*t34;
-    let t40 = ((t29 || t33) && (!t5.is_nan()) && (!t9.is_nan()) && (!t6.is_nan()) && (!t10.is_nan()));
-    let t94 = (t20/t22/t22);
+    let t34_abs_v = (if t33 { 0.0 } else { f64::hypot(t92, t93) });
+    let t37_cos_mid = t30_abs_u*t34_abs_v;
+    let t40 = ((t29 || t33) && (!t5_q_scaled_0.is_nan()) && (!t9_q_scaled_1.is_nan()) && (!t6_q_scaled_2.is_nan()) && (!t10_q_scaled_3.is_nan()));
+    let t94 = (t20/t22_q_norm/t22_q_norm);
     let t95 = (if t17 { 0.0 } else { t4 });
-    let t96 = ((t19*t95)/t22);
+    let t96 = ((t19*t95)/t22_q_norm);
     let t97 = -t96*t94;
-    let t98 = 2.0*t28;
-    let t99 = (t21/t22/t22);
+    let t98 = 2.0*t28_q_unit_3;
+    let t99 = (t21/t22_q_norm/t22_q_norm);
     let t100 = -t96*t99;
-    let t101 = 2.0*t27;
-    let t102 = (t19/t22/t22);
-    let t103 = (t95/t22) - t96*t102;
-    let t104 = (t18/t22/t22);
+    let t101 = 2.0*t27_q_unit_0;
+    let t102 = (t19/t22_q_norm/t22_q_norm);
+    let t103 = (t95/t22_q_norm) - t96*t102;
+    let t104 = (t18/t22_q_norm/t22_q_norm);
     let t105 = -t96*t104;
-    let t106 = ((t20*t95)/t22);
-    let t107 = (t95/t22) - t106*t94;
+    let t106 = ((t20*t95)/t22_q_norm);
+    let t107 = (t95/t22_q_norm) - t106*t94;
     let t108 = -t106*t99;
     let t109 = -t106*t102;
     let t110 = -t106*t104;
     let t111 = -t4;
-    let t112 = ((t18*t95)/t22);
+    let t112 = ((t18*t95)/t22_q_norm);
     let t113 = -t112*t94;
     let t114 = -t112*t99;
     let t115 = -t112*t102;
-    let t116 = (t95/t22) - t112*t104;
-    let t117 = ((t21*t95)/t22);
+    let t116 = (t95/t22_q_norm) - t112*t104;
+    let t117 = ((t21*t95)/t22_q_norm);
     let t118 = -t117*t94;
-    let t119 = (t95/t22) - t117*t99;
+    let t119 = (t95/t22_q_norm) - t117*t99;
     let t120 = -t117*t102;
     let t121 = -t117*t104;
     let t38: f64;
@@ -899,10 +899,10 @@ fn to_euler_intrinsic_xyz_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
         t124 = 0.0;
         t125 = 0.0;
     } else {
-        let t39 = t27*t24 + t28*t26;
-        t38 = f64::atan2(t39, t37);
-        let t126 = (t39*t39) + (t37*t37);
-        let t127 = (t39/t126);
+        let t39_sin_mid = t27_q_unit_0*t24 + t28_q_unit_3*t26;
+        t38 = f64::atan2(t39_sin_mid, t37_cos_mid);
+        let t126 = (t39_sin_mid*t39_sin_mid) + (t37_cos_mid*t37_cos_mid);
+        let t127 = (t39_sin_mid/t126);
         let t128 = t103*t24 + t97*t98 + t105*t101 + t100*t26;
         let t129: f64;
         let t130: f64;
@@ -958,17 +958,17 @@ fn to_euler_intrinsic_xyz_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
             let t158 = t118 - t119;
             t147 = t157*t149 + t158*t150;
         }
-        let t159 = t30*t144 + t129*t34;
-        t122 = ((t128*t37)/t126) - t159*t127;
+        let t159 = t30_abs_u*t144 + t129*t34_abs_v;
+        t122 = ((t128*t37_cos_mid)/t126) - t159*t127;
         let t160 = t109*t24 + t107*t98 + t110*t101 + t108*t26;
-        let t161 = t30*t145 + t130*t34;
-        t123 = ((t160*t37)/t126) - t161*t127;
+        let t161 = t30_abs_u*t145 + t130*t34_abs_v;
+        t123 = ((t160*t37_cos_mid)/t126) - t161*t127;
         let t162 = t115*t24 + t113*t98 + t116*t101 + t114*t26;
-        let t163 = t30*t146 + t131*t34;
-        t124 = ((t162*t37)/t126) - t163*t127;
+        let t163 = t30_abs_u*t146 + t131*t34_abs_v;
+        t124 = ((t162*t37_cos_mid)/t126) - t163*t127;
         let t164 = t120*t24 + t118*t98 + t121*t101 + t119*t26;
-        let t165 = t30*t147 + t132*t34;
-        t125 = ((t164*t37)/t126) - t165*t127;
+        let t165 = t30_abs_u*t147 + t132*t34_abs_v;
+        t125 = ((t164*t37_cos_mid)/t126) - t165*t127;
     }
     let t41: f64;
     let t42: f64;
@@ -1074,17 +1074,17 @@ fn to_euler_intrinsic_xyz_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
         t172 = 0.0;
         t173 = 0.0;
     } else {
-        let t58 = (t37 >= 0.5);
+        let t58 = (t37_cos_mid >= 0.5);
         // cos b2 >= 1/2: products of the components
         if t58 {
-            let t59 = (t28*t28);
-            let t60 = (t25*t25);
-            let t61 = (t27*t27) - (t23*t23);
+            let t59 = (t28_q_unit_3*t28_q_unit_3);
+            let t60 = (t25_q_unit_1*t25_q_unit_1);
+            let t61 = (t27_q_unit_0*t27_q_unit_0) - (t23_q_unit_2*t23_q_unit_2);
             let t62 = t60 + t61 - t59;
-            let t63 = 2.0*t27*t28 - t25*t24;
+            let t63 = 2.0*t27_q_unit_0*t28_q_unit_3 - t25_q_unit_1*t24;
             t41 = (if ((t63 == 0.0) && (t62 < 0.0)) { 3.141592653589793 - f64::atan2(t63, -t62) } else { f64::atan2(t63, t62) });
             let t64 = t59 + t61 - t60;
-            let t65 = t27*t26 - t28*t24;
+            let t65 = t27_q_unit_0*t26 - t28_q_unit_3*t24;
             t42 = (if ((t65 == 0.0) && (t64 < 0.0)) { 3.141592653589793 - f64::atan2(t65, -t64) } else { f64::atan2(t65, t64) });
             let t213 = (t64*t64) + (t65*t65);
             let t214 = (t64/t213);
@@ -1776,48 +1776,48 @@ pub fn to_euler_intrinsic_xyx(q: &[f64; 4]) -> [f64; 3] {
         if !((t44 >= TWO_POW_M256) && (t44 <= TWO_POW_256)) {
             return to_euler_intrinsic_xyx_full_range(q).0;
         }
-        let t45 = f64::sqrt(t44);
-        let t46: f64;
+        let t45_q_norm = f64::sqrt(t44);
+        let t46_abs_v: f64;
         // V = 0: at the lock
         if t5 {
-            t46 = 0.0;
+            t46_abs_v = 0.0;
         } else {
-            let t47 = (q_2/t45);
-            let t48 = (q_3/t45);
-            let t49 = (t47*t47) + (t48*t48);
+            let t47_q_unit_2 = (q_2/t45_q_norm);
+            let t48_q_unit_3 = (q_3/t45_q_norm);
+            let t49 = (t47_q_unit_2*t47_q_unit_2) + (t48_q_unit_3*t48_q_unit_3);
             if !((t49 >= TWO_POW_M256) && (t49 <= TWO_POW_256)) {
                 return to_euler_intrinsic_xyx_full_range(q).0;
             }
-            t46 = f64::sqrt(t49);
+            t46_abs_v = f64::sqrt(t49);
         }
-        let t50: f64;
+        let t50_abs_u: f64;
         // U = 0: at the lock
         if t2 {
-            t50 = 0.0;
+            t50_abs_u = 0.0;
         } else {
-            let t51 = (q_0/t45);
-            let t52 = (q_1/t45);
-            let t53 = (t51*t51) + (t52*t52);
+            let t51_q_unit_0 = (q_0/t45_q_norm);
+            let t52_q_unit_1 = (q_1/t45_q_norm);
+            let t53 = (t51_q_unit_0*t51_q_unit_0) + (t52_q_unit_1*t52_q_unit_1);
             if !((t53 >= TWO_POW_M256) && (t53 <= TWO_POW_256)) {
                 return to_euler_intrinsic_xyx_full_range(q).0;
             }
-            t50 = f64::sqrt(t53);
+            t50_abs_u = f64::sqrt(t53);
         }
-        let t54 = (t46 <= f64::abs(t50));
+        let t54 = (t46_abs_v <= f64::abs(t50_abs_u));
         let t55: f64;
         if t54 {
-            let t56 = (if (t50 == 0.0) { 1.0 } else { t50 });
-            let t57 = f64::atan((t46/t56));
+            let t56 = (if (t50_abs_u == 0.0) { 1.0 } else { t50_abs_u });
+            let t57_atan_y_over_x = f64::atan((t46_abs_v/t56));
             // x < 0: the angle beyond pi/2
-            if (t50 >= 0.0) {
-                t55 = t57;
+            if (t50_abs_u >= 0.0) {
+                t55 = t57_atan_y_over_x;
             } else {
-                let t58 = t57 + 1.2246467991473532e-16;
-                t55 = t58 + 3.141592653589793;
+                let t58_beyond_lo = t57_atan_y_over_x + 1.2246467991473532e-16;
+                t55 = t58_beyond_lo + 3.141592653589793;
             }
         } else {
-            let t59 = 6.123233995736766e-17 - f64::atan((t50/t46));
-            t55 = t59 + 1.5707963267948966;
+            let t59_steep_lo = 6.123233995736766e-17 - f64::atan((t50_abs_u/t46_abs_v));
+            t55 = t59_steep_lo + 1.5707963267948966;
         }
         t43 = 2.0*t55;
     }
@@ -2106,7 +2106,7 @@ pub fn to_euler_intrinsic_xyx_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
         if !((t44 >= TWO_POW_M256) && (t44 <= TWO_POW_256)) {
             return to_euler_intrinsic_xyx_full_range(q);
         }
-        let t45 = f64::sqrt(t44);
+        let t45_q_norm = f64::sqrt(t44);
         let t182 = (0.5)/f64::sqrt(t44);
         let t183 = 2.0*q_0;
         let t184 = t183*t182;
@@ -2116,32 +2116,32 @@ pub fn to_euler_intrinsic_xyx_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
         let t188 = t187*t182;
         let t189 = 2.0*q_3;
         let t190 = t189*t182;
-        let t46: f64;
+        let t46_abs_v: f64;
         let t191: f64;
         let t192: f64;
         let t193: f64;
         let t194: f64;
         // V = 0: at the lock
         if t5 {
-            t46 = 0.0;
+            t46_abs_v = 0.0;
             t191 = 0.0;
             t192 = 0.0;
             t193 = 0.0;
             t194 = 0.0;
         } else {
-            let t47 = (q_2/t45);
-            let t48 = (q_3/t45);
-            let t49 = (t47*t47) + (t48*t48);
+            let t47_q_unit_2 = (q_2/t45_q_norm);
+            let t48_q_unit_3 = (q_3/t45_q_norm);
+            let t49 = (t47_q_unit_2*t47_q_unit_2) + (t48_q_unit_3*t48_q_unit_3);
             if !((t49 >= TWO_POW_M256) && (t49 <= TWO_POW_256)) {
                 return to_euler_intrinsic_xyx_full_range(q);
             }
-            t46 = f64::sqrt(t49);
+            t46_abs_v = f64::sqrt(t49);
             let t195 = (0.5)/f64::sqrt(t49);
-            let t196 = 2.0*t47;
-            let t197 = 2.0*t48;
-            let t198 = (q_2/t45/t45);
+            let t196 = 2.0*t47_q_unit_2;
+            let t197 = 2.0*t48_q_unit_3;
+            let t198 = (q_2/t45_q_norm/t45_q_norm);
             let t199 = -t184*t198;
-            let t200 = (q_3/t45/t45);
+            let t200 = (q_3/t45_q_norm/t45_q_norm);
             let t201 = -t184*t200;
             let t202 = t199*t196 + t201*t197;
             t191 = t202*t195;
@@ -2149,46 +2149,46 @@ pub fn to_euler_intrinsic_xyx_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
             let t204 = -t186*t200;
             let t205 = t203*t196 + t204*t197;
             t192 = t205*t195;
-            let t206 = (1.0/t45) - t188*t198;
+            let t206 = (1.0/t45_q_norm) - t188*t198;
             let t207 = -t188*t200;
             let t208 = t206*t196 + t207*t197;
             t193 = t208*t195;
             let t209 = -t190*t198;
-            let t210 = (1.0/t45) - t190*t200;
+            let t210 = (1.0/t45_q_norm) - t190*t200;
             let t211 = t209*t196 + t210*t197;
             t194 = t211*t195;
         }
-        let t50: f64;
+        let t50_abs_u: f64;
         let t212: f64;
         let t213: f64;
         let t214: f64;
         let t215: f64;
         // U = 0: at the lock
         if t2 {
-            t50 = 0.0;
+            t50_abs_u = 0.0;
             t212 = 0.0;
             t213 = 0.0;
             t214 = 0.0;
             t215 = 0.0;
         } else {
-            let t51 = (q_0/t45);
-            let t52 = (q_1/t45);
-            let t53 = (t51*t51) + (t52*t52);
+            let t51_q_unit_0 = (q_0/t45_q_norm);
+            let t52_q_unit_1 = (q_1/t45_q_norm);
+            let t53 = (t51_q_unit_0*t51_q_unit_0) + (t52_q_unit_1*t52_q_unit_1);
             if !((t53 >= TWO_POW_M256) && (t53 <= TWO_POW_256)) {
                 return to_euler_intrinsic_xyx_full_range(q);
             }
-            t50 = f64::sqrt(t53);
+            t50_abs_u = f64::sqrt(t53);
             let t216 = (0.5)/f64::sqrt(t53);
-            let t217 = 2.0*t51;
-            let t218 = 2.0*t52;
-            let t219 = (q_0/t45/t45);
-            let t220 = (1.0/t45) - t184*t219;
-            let t221 = (q_1/t45/t45);
+            let t217 = 2.0*t51_q_unit_0;
+            let t218 = 2.0*t52_q_unit_1;
+            let t219 = (q_0/t45_q_norm/t45_q_norm);
+            let t220 = (1.0/t45_q_norm) - t184*t219;
+            let t221 = (q_1/t45_q_norm/t45_q_norm);
             let t222 = -t184*t221;
             let t223 = t220*t217 + t222*t218;
             t212 = t223*t216;
             let t224 = -t186*t219;
-            let t225 = (1.0/t45) - t186*t221;
+            let t225 = (1.0/t45_q_norm) - t186*t221;
             let t226 = t224*t217 + t225*t218;
             t213 = t226*t216;
             let t227 = -t188*t219;
@@ -2200,38 +2200,38 @@ pub fn to_euler_intrinsic_xyx_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 1
             let t232 = t230*t217 + t231*t218;
             t215 = t232*t216;
         }
-        let t54 = (t46 <= f64::abs(t50));
+        let t54 = (t46_abs_v <= f64::abs(t50_abs_u));
         let t55: f64;
         if t54 {
-            let t56 = (if (t50 == 0.0) { 1.0 } else { t50 });
-            let t57 = f64::atan((t46/t56));
+            let t56 = (if (t50_abs_u == 0.0) { 1.0 } else { t50_abs_u });
+            let t57_atan_y_over_x = f64::atan((t46_abs_v/t56));
             // x < 0: the angle beyond pi/2
-            if (t50 >= 0.0) {
-                t55 = t57;
+            if (t50_abs_u >= 0.0) {
+                t55 = t57_atan_y_over_x;
             } else {
-                let t58 = t57 + 1.2246467991473532e-16;
-                t55 = t58 + 3.141592653589793;
+                let t58_beyond_lo = t57_atan_y_over_x + 1.2246467991473532e-16;
+                t55 = t58_beyond_lo + 3.141592653589793;
             }
-            let t233 = ((t46*t46)/t56/t56) + 1.0;
-            let t234 = (t46/t233/t56/t56);
-            let t235 = (if (t50 == 0.0) { 0.0 } else { t212 });
+            let t233 = ((t46_abs_v*t46_abs_v)/t56/t56) + 1.0;
+            let t234 = (t46_abs_v/t233/t56/t56);
+            let t235 = (if (t50_abs_u == 0.0) { 0.0 } else { t212 });
             let t236 = (t191/t233/t56) - t235*t234;
             t178 = 2.0*t236;
-            let t237 = (if (t50 == 0.0) { 0.0 } else { t213 });
+            let t237 = (if (t50_abs_u == 0.0) { 0.0 } else { t213 });
             let t238 = (t192/t233/t56) - t237*t234;
             t179 = 2.0*t238;
-            let t239 = (if (t50 == 0.0) { 0.0 } else { t214 });
+            let t239 = (if (t50_abs_u == 0.0) { 0.0 } else { t214 });
             let t240 = (t193/t233/t56) - t239*t234;
             t180 = 2.0*t240;
-            let t241 = (if (t50 == 0.0) { 0.0 } else { t215 });
+            let t241 = (if (t50_abs_u == 0.0) { 0.0 } else { t215 });
             let t242 = (t194/t233/t56) - t241*t234;
             t181 = 2.0*t242;
         } else {
-            let t59 = 6.123233995736766e-17 - f64::atan((t50/t46));
-            t55 = t59 + 1.5707963267948966;
-            let t243 = ((t50*t50)/t46/t46) + 1.0;
-            let t244 = (1.0/t243/t46);
-            let t245 = (t50/t243/t46/t46);
+            let t59_steep_lo = 6.123233995736766e-17 - f64::atan((t50_abs_u/t46_abs_v));
+            t55 = t59_steep_lo + 1.5707963267948966;
+            let t243 = ((t50_abs_u*t50_abs_u)/t46_abs_v/t46_abs_v) + 1.0;
+            let t244 = (1.0/t243/t46_abs_v);
+            let t245 = (t50_abs_u/t243/t46_abs_v/t46_abs_v);
             let t246 = t191*t245 - t212*t244;
             t178 = 2.0*t246;
             let t247 = t192*t245 - t213*t244;
@@ -2269,14 +2269,14 @@ fn to_euler_intrinsic_xyx_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
     } else {
         t4 = (if ((t0 > TWO_POW_500) || (t1 > TWO_POW_500) || (t2 > TWO_POW_500) || (t3 > TWO_POW_500)) { TWO_POW_M762 } else { 1.0 });
     }
-    let t5 = t4*q_0;
-    let t6 = (t5 == 0.0);
-    let t7 = t4*q_1;
-    let t8 = (t7 == 0.0);
-    let t9 = t4*q_2;
-    let t10 = (t9 == 0.0);
-    let t11 = t4*q_3;
-    let t12 = (t11 == 0.0);
+    let t5_q_scaled_0 = t4*q_0;
+    let t6 = (t5_q_scaled_0 == 0.0);
+    let t7_q_scaled_1 = t4*q_1;
+    let t8 = (t7_q_scaled_1 == 0.0);
+    let t9_q_scaled_2 = t4*q_2;
+    let t10 = (t9_q_scaled_2 == 0.0);
+    let t11_q_scaled_3 = t4*q_3;
+    let t12 = (t11_q_scaled_3 == 0.0);
     let t13 = (t6 && t8 && t10 && t12);
     let t14 = (t10 && t12);
     let t15 = (t6 && t8);
@@ -2293,71 +2293,71 @@ fn to_euler_intrinsic_xyx_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
         t68 = 0.0;
         t69 = 0.0;
     } else {
-        let t17 = f64::hypot(f64::hypot(t5, t7), f64::hypot(t9, t11));
-        let t70 = ((t5*t4)/t17);
-        let t71 = ((t7*t4)/t17);
-        let t72 = ((t9*t4)/t17);
-        let t73 = ((t11*t4)/t17);
-        let t18: f64;
+        let t17_q_norm = f64::hypot(f64::hypot(t5_q_scaled_0, t7_q_scaled_1), f64::hypot(t9_q_scaled_2, t11_q_scaled_3));
+        let t70 = ((t5_q_scaled_0*t4)/t17_q_norm);
+        let t71 = ((t7_q_scaled_1*t4)/t17_q_norm);
+        let t72 = ((t9_q_scaled_2*t4)/t17_q_norm);
+        let t73 = ((t11_q_scaled_3*t4)/t17_q_norm);
+        let t18_abs_v: f64;
         let t74: f64;
         let t75: f64;
         let t76: f64;
         let t77: f64;
         // V = 0: at the lock
         if t14 {
-            t18 = 0.0;
+            t18_abs_v = 0.0;
             t74 = 0.0;
             t75 = 0.0;
             t76 = 0.0;
             t77 = 0.0;
         } else {
-            let t19 = (t9/t17);
-            let t20 = (t11/t17);
-            let t78 = f64::hypot(t19, t20);
-            t18 = t78;
-            let t79 = (t19/t78);
-            let t80 = (t20/t78);
-            let t81 = (t9/t17/t17);
+            let t19_q_unit_2 = (t9_q_scaled_2/t17_q_norm);
+            let t20_q_unit_3 = (t11_q_scaled_3/t17_q_norm);
+            let t78 = f64::hypot(t19_q_unit_2, t20_q_unit_3);
+            t18_abs_v = t78;
+            let t79 = (t19_q_unit_2/t78);
+            let t80 = (t20_q_unit_3/t78);
+            let t81 = (t9_q_scaled_2/t17_q_norm/t17_q_norm);
             let t82 = -t70*t81;
-            let t83 = (t11/t17/t17);
+            let t83 = (t11_q_scaled_3/t17_q_norm/t17_q_norm);
             let t84 = -t70*t83;
             t74 = t82*t79 + t84*t80;
             let t85 = -t71*t81;
             let t86 = -t71*t83;
             t75 = t85*t79 + t86*t80;
-            let t87 = (t4/t17) - t72*t81;
+            let t87 = (t4/t17_q_norm) - t72*t81;
             let t88 = -t72*t83;
             t76 = t87*t79 + t88*t80;
             let t89 = -t73*t81;
-            let t90 = (t4/t17) - t73*t83;
+            let t90 = (t4/t17_q_norm) - t73*t83;
             t77 = t89*t79 + t90*t80;
         }
-        let t21: f64;
+        let t21_abs_u: f64;
         let t91: f64;
         let t92: f64;
         let t93: f64;
         let t94: f64;
         // U = 0: at the lock
         if t15 {
-            t21 = 0.0;
+            t21_abs_u = 0.0;
             t91 = 0.0;
             t92 = 0.0;
             t93 = 0.0;
             t94 = 0.0;
         } else {
-            let t22 = (t5/t17);
-            let t23 = (t7/t17);
-            let t95 = f64::hypot(t22, t23);
-            t21 = t95;
-            let t96 = (t22/t95);
-            let t97 = (t23/t95);
-            let t98 = (t5/t17/t17);
-            let t99 = (t4/t17) - t70*t98;
-            let t100 = (t7/t17/t17);
+            let t22_q_unit_0 = (t5_q_scaled_0/t17_q_norm);
+            let t23_q_unit_1 = (t7_q_scaled_1/t17_q_norm);
+            let t95 = f64::hypot(t22_q_unit_0, t23_q_unit_1);
+            t21_abs_u = t95;
+            let t96 = (t22_q_unit_0/t95);
+            let t97 = (t23_q_unit_1/t95);
+            let t98 = (t5_q_scaled_0/t17_q_norm/t17_q_norm);
+            let t99 = (t4/t17_q_norm) - t70*t98;
+            let t100 = (t7_q_scaled_1/t17_q_norm/t17_q_norm);
             let t101 = -t70*t100;
             t91 = t99*t96 + t101*t97;
             let t102 = -t71*t98;
-            let t103 = (t4/t17) - t71*t100;
+            let t103 = (t4/t17_q_norm) - t71*t100;
             t92 = t102*t96 + t103*t97;
             let t104 = -t72*t98;
             let t105 = -t72*t100;
@@ -2366,15 +2366,15 @@ fn to_euler_intrinsic_xyx_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
             let t107 = -t73*t100;
             t94 = t106*t96 + t107*t97;
         }
-        t16 = 2.0*f64::atan2(t18, t21);
-        let t108 = (t18*t18) + (t21*t21);
-        let t109 = ((2.0*t18)/t108);
-        t66 = ((2.0*t74*t21)/t108) - t91*t109;
-        t67 = ((2.0*t75*t21)/t108) - t92*t109;
-        t68 = ((2.0*t76*t21)/t108) - t93*t109;
-        t69 = ((2.0*t77*t21)/t108) - t94*t109;
+        t16 = 2.0*f64::atan2(t18_abs_v, t21_abs_u);
+        let t108 = (t18_abs_v*t18_abs_v) + (t21_abs_u*t21_abs_u);
+        let t109 = ((2.0*t18_abs_v)/t108);
+        t66 = ((2.0*t74*t21_abs_u)/t108) - t91*t109;
+        t67 = ((2.0*t75*t21_abs_u)/t108) - t92*t109;
+        t68 = ((2.0*t76*t21_abs_u)/t108) - t93*t109;
+        t69 = ((2.0*t77*t21_abs_u)/t108) - t94*t109;
     }
-    let t24 = ((t15 || t14) && (!t5.is_nan()) && (!t7.is_nan()) && (!t9.is_nan()) && (!t11.is_nan()));
+    let t24 = ((t15 || t14) && (!t5_q_scaled_0.is_nan()) && (!t7_q_scaled_1.is_nan()) && (!t9_q_scaled_2.is_nan()) && (!t11_q_scaled_3.is_nan()));
     let t25: f64;
     let t26: f64;
     let t110: f64;
@@ -2388,8 +2388,8 @@ fn to_euler_intrinsic_xyx_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
     // gimbal lock: the third angle 0, the first the sum
     if t24 {
         t25 = 0.0;
-        let t27 = (if t14 { t5 } else { t9 });
-        let t28 = (if t14 { t7 } else { t11 });
+        let t27 = (if t14 { t5_q_scaled_0 } else { t9_q_scaled_2 });
+        let t28 = (if t14 { t7_q_scaled_1 } else { t11_q_scaled_3 });
         let t29 = ((t27 == 0.0) && (t28 == 0.0));
         let t30: f64;
         let t32: f64;
@@ -2484,28 +2484,28 @@ fn to_euler_intrinsic_xyx_full_range(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
         t116 = 0.0;
         t117 = 0.0;
     } else {
-        let t42 = f64::abs(t5);
-        let t43 = f64::abs(t7);
+        let t42 = f64::abs(t5_q_scaled_0);
+        let t43 = f64::abs(t7_q_scaled_1);
         let t44: f64;
-        if ((t42 < TWO_POW_M500) && (t43 < TWO_POW_M500) && (!((t5 == 0.0) && (t7 == 0.0)))) {
+        if ((t42 < TWO_POW_M500) && (t43 < TWO_POW_M500) && (!((t5_q_scaled_0 == 0.0) && (t7_q_scaled_1 == 0.0)))) {
             t44 = TWO_POW_787;
         } else {
             t44 = (if ((t42 > TWO_POW_500) || (t43 > TWO_POW_500)) { TWO_POW_M762 } else { 1.0 });
         }
-        let t45 = t5*t44;
-        let t46 = t7*t44;
+        let t45 = t5_q_scaled_0*t44;
+        let t46 = t7_q_scaled_1*t44;
         let t47 = f64::hypot(t45, t46);
         let t48 = (t45/t47);
-        let t49 = f64::abs(t9);
-        let t50 = f64::abs(t11);
+        let t49 = f64::abs(t9_q_scaled_2);
+        let t50 = f64::abs(t11_q_scaled_3);
         let t51: f64;
-        if ((t49 < TWO_POW_M500) && (t50 < TWO_POW_M500) && (!((t9 == 0.0) && (t11 == 0.0)))) {
+        if ((t49 < TWO_POW_M500) && (t50 < TWO_POW_M500) && (!((t9_q_scaled_2 == 0.0) && (t11_q_scaled_3 == 0.0)))) {
             t51 = TWO_POW_787;
         } else {
             t51 = (if ((t49 > TWO_POW_500) || (t50 > TWO_POW_500)) { TWO_POW_M762 } else { 1.0 });
         }
-        let t52 = t9*t51;
-        let t53 = t11*t51;
+        let t52 = t9_q_scaled_2*t51;
+        let t53 = t11_q_scaled_3*t51;
         let t54 = f64::hypot(t52, t53);
         let t55 = (t52/t54);
         let t56 = t48*t55;

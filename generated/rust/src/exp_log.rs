@@ -49,25 +49,25 @@ pub fn exp(q: &[f64; 4]) -> [f64; 4] {
         return exp_full_range(q).0;
     }
     let t2 = (t1 < 0.1);
-    let t3: f64;
-    let t4: f64;
+    let t3_cos_angle: f64;
+    let t4_sinc_angle: f64;
     // small angle: series, exact at 0
     if t2 {
-        let t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
-        t3 = f64::sqrt(1.0 - t1*(t5*t5));
-        t4 = t5;
+        let t5_sinc_series = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
+        t3_cos_angle = f64::sqrt(1.0 - t1*(t5_sinc_series*t5_sinc_series));
+        t4_sinc_angle = t5_sinc_series;
     } else {
-        let t6 = f64::sqrt(t1);
-        let (t8, t7) = f64::sin_cos(t6);
-        t3 = t7;
-        t4 = (t8/t6);
+        let t6_angle = f64::sqrt(t1);
+        let (t8, t7) = f64::sin_cos(t6_angle);
+        t3_cos_angle = t7;
+        t4_sinc_angle = (t8/t6_angle);
     }
-    let t9 = t3*t0;
-    let t10 = t4*q_1;
+    let t9 = t3_cos_angle*t0;
+    let t10 = t4_sinc_angle*q_1;
     let t11 = t10*t0;
-    let t12 = t4*q_2;
+    let t12 = t4_sinc_angle*q_2;
     let t13 = t12*t0;
-    let t14 = t4*q_3;
+    let t14 = t4_sinc_angle*q_3;
     let t15 = t14*t0;
     [t9, t11, t13, t15]
 }
@@ -97,8 +97,8 @@ pub fn exp_with_jacobians(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
     let t16 = 2.0*q_1;
     let t17 = 2.0*q_2;
     let t18 = 2.0*q_3;
-    let t3: f64;
-    let t4: f64;
+    let t3_cos_angle: f64;
+    let t4_sinc_angle: f64;
     let t19: f64;
     let t20: f64;
     let t21: f64;
@@ -107,13 +107,13 @@ pub fn exp_with_jacobians(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
     let t24: f64;
     // small angle: series, exact at 0
     if t2 {
-        let t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
-        t3 = f64::sqrt(1.0 - t1*(t5*t5));
-        t4 = t5;
-        let t25 = (t5*t5);
+        let t5_sinc_series = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
+        t3_cos_angle = f64::sqrt(1.0 - t1*(t5_sinc_series*t5_sinc_series));
+        t4_sinc_angle = t5_sinc_series;
+        let t25 = (t5_sinc_series*t5_sinc_series);
         let t26 = (1.0/f64::sqrt(1.0 - t1*t25));
         let t27 = (0.5)*t25*t26;
-        let t28 = t1*t5*t26;
+        let t28 = t1*t5_sinc_series*t26;
         let t29 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1);
         let t30 = t1*(2.505210838544172e-08 - t29);
         let t31 = t1*(2.7557319223985893e-06 - t30);
@@ -129,10 +129,10 @@ pub fn exp_with_jacobians(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
         t23 = t35;
         t24 = t36;
     } else {
-        let t6 = f64::sqrt(t1);
-        let (t8, t7) = f64::sin_cos(t6);
-        t3 = t7;
-        t4 = (t8/t6);
+        let t6_angle = f64::sqrt(t1);
+        let (t8, t7) = f64::sin_cos(t6_angle);
+        t3_cos_angle = t7;
+        t4_sinc_angle = (t8/t6_angle);
         let t37 = (0.5)/f64::sqrt(t1);
         let t38 = t16*t37;
         t19 = -t38*t8;
@@ -140,23 +140,23 @@ pub fn exp_with_jacobians(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
         t20 = -t39*t8;
         let t40 = t18*t37;
         t21 = -t40*t8;
-        let t41 = (t7/t6) + ((-t8)/t6/t6);
+        let t41 = (t7/t6_angle) + ((-t8)/t6_angle/t6_angle);
         t22 = t38*t41;
         t23 = t39*t41;
         t24 = t40*t41;
     }
-    let t10 = t4*q_1;
-    let t12 = t4*q_2;
-    let t14 = t4*q_3;
-    let t42 = t4 + t22*q_1;
+    let t10 = t4_sinc_angle*q_1;
+    let t12 = t4_sinc_angle*q_2;
+    let t14 = t4_sinc_angle*q_3;
+    let t42 = t4_sinc_angle + t22*q_1;
     let t43 = t23*q_1;
     let t44 = t24*q_1;
     let t45 = t22*q_2;
-    let t46 = t4 + t23*q_2;
+    let t46 = t4_sinc_angle + t23*q_2;
     let t47 = t24*q_2;
     let t48 = t22*q_3;
     let t49 = t23*q_3;
-    let t50 = t4 + t24*q_3;
+    let t50 = t4_sinc_angle + t24*q_3;
     let t0: f64;
     let t51: f64;
     let t52: f64;
@@ -180,7 +180,7 @@ pub fn exp_with_jacobians(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
         let t67 = q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5;
         let t68 = t67*q_0 + 1.0;
         let t69 = t68 + q_0*(t67 + q_0*((0.08333333333333333)*q_0 + 0.16666666666666666));
-        t51 = t3*t69;
+        t51 = t3_cos_angle*t69;
         let t70 = t68*q_0 + 1.0;
         t52 = t19*t70;
         t53 = t20*t70;
@@ -200,7 +200,7 @@ pub fn exp_with_jacobians(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
     } else {
         let t71 = f64::exp(q_0);
         t0 = t71;
-        t51 = t3*t71;
+        t51 = t3_cos_angle*t71;
         t52 = t19*t71;
         t53 = t20*t71;
         t54 = t21*t71;
@@ -217,7 +217,7 @@ pub fn exp_with_jacobians(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
         t65 = t49*t71;
         t66 = t50*t71;
     }
-    let t9 = t3*t0;
+    let t9 = t3_cos_angle*t0;
     let t11 = t10*t0;
     let t13 = t12*t0;
     let t15 = t14*t0;
@@ -231,10 +231,10 @@ fn exp_full_range(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
     let q_2 = q[2];
     let q_3 = q[3];
     let t0 = f64::exp(q_0);
-    let t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    let t2 = (t1 < 0.1);
-    let t3: f64;
-    let t4: f64;
+    let t1_angle2 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    let t2 = (t1_angle2 < 0.1);
+    let t3_cos_angle: f64;
+    let t4_sinc_angle: f64;
     let t16: f64;
     let t17: f64;
     let t18: f64;
@@ -243,19 +243,19 @@ fn exp_full_range(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
     let t21: f64;
     // small angle: series, exact at 0
     if t2 {
-        let t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
-        t3 = f64::sqrt(1.0 - t1*(t5*t5));
-        t4 = t5;
-        let t22 = (t5*t5);
-        let t23 = (1.0/f64::sqrt(1.0 - t1*t22));
+        let t5_sinc_series = 1.0 - t1_angle2*(0.16666666666666666 - t1_angle2*(0.008333333333333333 - t1_angle2*(0.0001984126984126984 - t1_angle2*(2.7557319223985893e-06 - t1_angle2*(2.505210838544172e-08 - t1_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t1_angle2))))));
+        t3_cos_angle = f64::sqrt(1.0 - t1_angle2*(t5_sinc_series*t5_sinc_series));
+        t4_sinc_angle = t5_sinc_series;
+        let t22 = (t5_sinc_series*t5_sinc_series);
+        let t23 = (1.0/f64::sqrt(1.0 - t1_angle2*t22));
         let t24 = (0.5)*t22*t23;
-        let t25 = t1*t5*t23;
+        let t25 = t1_angle2*t5_sinc_series*t23;
         let t26 = 2.0*q_1;
-        let t27 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1);
-        let t28 = t1*(2.505210838544172e-08 - t27);
-        let t29 = t1*(2.7557319223985893e-06 - t28);
-        let t30 = t1*(0.0001984126984126984 - t29);
-        let t31 = t1*(0.008333333333333333 - t30) - t1*(t30 - t1*(t29 - t1*(t28 - t1*(t27 - t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+        let t27 = t1_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t1_angle2);
+        let t28 = t1_angle2*(2.505210838544172e-08 - t27);
+        let t29 = t1_angle2*(2.7557319223985893e-06 - t28);
+        let t30 = t1_angle2*(0.0001984126984126984 - t29);
+        let t31 = t1_angle2*(0.008333333333333333 - t30) - t1_angle2*(t30 - t1_angle2*(t29 - t1_angle2*(t28 - t1_angle2*(t27 - t1_angle2*((1.5294327463639633e-12)*t1_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         let t32 = t26*t31;
         t16 = -t26*t24 - t32*t25;
         let t33 = 2.0*q_2;
@@ -268,32 +268,32 @@ fn exp_full_range(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
         t20 = t34;
         t21 = t36;
     } else {
-        let t6 = f64::hypot(f64::hypot(q_1, q_2), q_3);
-        let (t8, t7) = f64::sin_cos(t6);
-        t3 = t7;
-        t4 = (t8/t6);
-        let t37 = (q_1/t6);
+        let t6_angle = f64::hypot(f64::hypot(q_1, q_2), q_3);
+        let (t8, t7) = f64::sin_cos(t6_angle);
+        t3_cos_angle = t7;
+        t4_sinc_angle = (t8/t6_angle);
+        let t37 = (q_1/t6_angle);
         t16 = -t37*t8;
-        let t38 = (q_2/t6);
+        let t38 = (q_2/t6_angle);
         t17 = -t38*t8;
-        let t39 = (q_3/t6);
+        let t39 = (q_3/t6_angle);
         t18 = -t39*t8;
-        let t40 = (t7/t6) + ((-t8)/t6/t6);
+        let t40 = (t7/t6_angle) + ((-t8)/t6_angle/t6_angle);
         t19 = t37*t40;
         t20 = t38*t40;
         t21 = t39*t40;
     }
-    let t9 = t3*t0;
-    let t10 = t4*q_1;
+    let t9 = t3_cos_angle*t0;
+    let t10 = t4_sinc_angle*q_1;
     let t11 = t10*t0;
-    let t12 = t4*q_2;
+    let t12 = t4_sinc_angle*q_2;
     let t13 = t12*t0;
-    let t14 = t4*q_3;
+    let t14 = t4_sinc_angle*q_3;
     let t15 = t14*t0;
     let t41 = t16*t0;
     let t42 = t17*t0;
     let t43 = t18*t0;
-    let t44 = t4 + t19*q_1;
+    let t44 = t4_sinc_angle + t19*q_1;
     let t45 = t44*t0;
     let t46 = t20*q_1;
     let t47 = t46*t0;
@@ -301,7 +301,7 @@ fn exp_full_range(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
     let t49 = t48*t0;
     let t50 = t19*q_2;
     let t51 = t50*t0;
-    let t52 = t4 + t20*q_2;
+    let t52 = t4_sinc_angle + t20*q_2;
     let t53 = t52*t0;
     let t54 = t21*q_2;
     let t55 = t54*t0;
@@ -309,7 +309,7 @@ fn exp_full_range(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
     let t57 = t56*t0;
     let t58 = t20*q_3;
     let t59 = t58*t0;
-    let t60 = t4 + t21*q_3;
+    let t60 = t4_sinc_angle + t21*q_3;
     let t61 = t60*t0;
     ([t9, t11, t13, t15], [t9, t41, t42, t43, t11, t45, t47, t49, t13, t51, t53, t55, t15, t57, t59, t61])
 }
@@ -395,17 +395,17 @@ pub fn log(q: &[f64; 4]) -> [f64; 4] {
                     let t30: f64;
                     if t29 {
                         let t31 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                        let t32 = f64::atan((t28/t31));
+                        let t32_atan_y_over_x = f64::atan((t28/t31));
                         // x < 0: the angle beyond pi/2
                         if t19 {
-                            t30 = t32;
+                            t30 = t32_atan_y_over_x;
                         } else {
-                            let t33 = t32 + 1.2246467991473532e-16;
-                            t30 = t33 + 3.141592653589793;
+                            let t33_beyond_lo = t32_atan_y_over_x + 1.2246467991473532e-16;
+                            t30 = t33_beyond_lo + 3.141592653589793;
                         }
                     } else {
-                        let t34 = 6.123233995736766e-17 - f64::atan((q_0/t28));
-                        t30 = t34 + 1.5707963267948966;
+                        let t34_steep_lo = 6.123233995736766e-17 - f64::atan((q_0/t28));
+                        t30 = t34_steep_lo + 1.5707963267948966;
                     }
                     let t35 = (t30/t28);
                     t10 = t35*t24;
@@ -578,7 +578,7 @@ pub fn log_with_jacobians(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
                     let t83: f64;
                     if t29 {
                         let t31 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                        let t32 = f64::atan((t28/t31));
+                        let t32_atan_y_over_x = f64::atan((t28/t31));
                         let t84 = 1.0 + (t68/t31/t31);
                         let t85 = (if (q_0 == 0.0) { 0.0 } else { 1.0 });
                         let t86 = ((-t85*t28)/t84/t31/t31);
@@ -589,25 +589,25 @@ pub fn log_with_jacobians(q: &[f64; 4]) -> ([f64; 4], [f64; 16]) {
                         let t90 = t78*t87;
                         // x < 0: the angle beyond pi/2
                         if t19 {
-                            t30 = t32;
-                            t81 = (t88/t28) - t32*t73;
-                            t82 = (t89/t28) - t32*t76;
-                            t83 = (t90/t28) - t32*t79;
+                            t30 = t32_atan_y_over_x;
+                            t81 = (t88/t28) - t32_atan_y_over_x*t73;
+                            t82 = (t89/t28) - t32_atan_y_over_x*t76;
+                            t83 = (t90/t28) - t32_atan_y_over_x*t79;
                         } else {
-                            let t33 = t32 + 1.2246467991473532e-16;
-                            t30 = t33 + 3.141592653589793;
-                            let t91 = t33 + 3.141592653589793;
+                            let t33_beyond_lo = t32_atan_y_over_x + 1.2246467991473532e-16;
+                            t30 = t33_beyond_lo + 3.141592653589793;
+                            let t91 = t33_beyond_lo + 3.141592653589793;
                             t81 = (t88/t28) - t73*t91;
                             t82 = (t89/t28) - t91*t76;
                             t83 = (t90/t28) - t91*t79;
                         }
                     } else {
-                        let t34 = 6.123233995736766e-17 - f64::atan((q_0/t28));
-                        t30 = t34 + 1.5707963267948966;
+                        let t34_steep_lo = 6.123233995736766e-17 - f64::atan((q_0/t28));
+                        t30 = t34_steep_lo + 1.5707963267948966;
                         let t92 = 1.0 + ((q_0*q_0)/t28/t28);
                         let t93 = ((-1.0)/t92/t28);
                         t80 = (t93/t28);
-                        let t94 = t34 + 1.5707963267948966;
+                        let t94 = t34_steep_lo + 1.5707963267948966;
                         let t95 = (q_0/t92/t28/t28);
                         let t96 = t72*t95;
                         t81 = (t96/t28) - t73*t94;
@@ -973,9 +973,9 @@ pub fn power(q: &[f64; 4], t: f64) -> [f64; 4] {
         let t20: f64;
         // small angle: series, exact at 0
         if t19 {
-            let t21 = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
-            t9 = f64::sqrt(1.0 - t18*(t21*t21));
-            t20 = t21;
+            let t21_sinc_series = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
+            t9 = f64::sqrt(1.0 - t18*(t21_sinc_series*t21_sinc_series));
+            t20 = t21_sinc_series;
         } else {
             let t22 = f64::sqrt(t18);
             let (t24, t23) = f64::sin_cos(t22);
@@ -1004,17 +1004,17 @@ pub fn power(q: &[f64; 4], t: f64) -> [f64; 4] {
             let t33 = (t31 <= f64::abs(q_0));
             if t33 {
                 let t34 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                let t35 = f64::atan((t31/t34));
+                let t35_atan_y_over_x = f64::atan((t31/t34));
                 // x < 0: the angle beyond pi/2
                 if (q_0 >= 0.0) {
-                    t32 = t35;
+                    t32 = t35_atan_y_over_x;
                 } else {
-                    let t36 = t35 + 1.2246467991473532e-16;
-                    t32 = t36 + 3.141592653589793;
+                    let t36_beyond_lo = t35_atan_y_over_x + 1.2246467991473532e-16;
+                    t32 = t36_beyond_lo + 3.141592653589793;
                 }
             } else {
-                let t37 = 6.123233995736766e-17 - f64::atan((q_0/t31));
-                t32 = t37 + 1.5707963267948966;
+                let t37_steep_lo = 6.123233995736766e-17 - f64::atan((q_0/t31));
+                t32 = t37_steep_lo + 1.5707963267948966;
             }
         }
         let t38 = t32*t;
@@ -1216,13 +1216,13 @@ pub fn power_with_jacobians(q: &[f64; 4], t: f64) -> ([f64; 4], [f64; 16], [f64;
         let t141: f64;
         // small angle: series, exact at 0
         if t19 {
-            let t21 = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
-            t131 = f64::sqrt(1.0 - t18*(t21*t21));
-            t20 = t21;
-            let t142 = (t21*t21);
+            let t21_sinc_series = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
+            t131 = f64::sqrt(1.0 - t18*(t21_sinc_series*t21_sinc_series));
+            t20 = t21_sinc_series;
+            let t142 = (t21_sinc_series*t21_sinc_series);
             let t143 = (1.0/f64::sqrt(1.0 - t18*t142));
             let t144 = (0.5)*t142*t143;
-            let t145 = t18*t21*t143;
+            let t145 = t18*t21_sinc_series*t143;
             let t146 = t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18);
             let t147 = t18*(2.505210838544172e-08 - t146);
             let t148 = t18*(2.7557319223985893e-06 - t147);
@@ -1335,13 +1335,13 @@ pub fn power_with_jacobians(q: &[f64; 4], t: f64) -> ([f64; 4], [f64; 16], [f64;
             let t33 = (t31 <= f64::abs(q_0));
             if t33 {
                 let t34 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                let t35 = f64::atan((t31/t34));
+                let t35_atan_y_over_x = f64::atan((t31/t34));
                 // x < 0: the angle beyond pi/2
                 if (q_0 >= 0.0) {
-                    t32 = t35;
+                    t32 = t35_atan_y_over_x;
                 } else {
-                    let t36 = t35 + 1.2246467991473532e-16;
-                    t32 = t36 + 3.141592653589793;
+                    let t36_beyond_lo = t35_atan_y_over_x + 1.2246467991473532e-16;
+                    t32 = t36_beyond_lo + 3.141592653589793;
                 }
                 let t185 = 1.0 + (t172/t34/t34);
                 let t186 = (if (q_0 == 0.0) { 0.0 } else { 1.0 });
@@ -1351,8 +1351,8 @@ pub fn power_with_jacobians(q: &[f64; 4], t: f64) -> ([f64; 4], [f64; 16], [f64;
                 t183 = t178*t187;
                 t184 = t180*t187;
             } else {
-                let t37 = 6.123233995736766e-17 - f64::atan((q_0/t31));
-                t32 = t37 + 1.5707963267948966;
+                let t37_steep_lo = 6.123233995736766e-17 - f64::atan((q_0/t31));
+                t32 = t37_steep_lo + 1.5707963267948966;
                 let t188 = 1.0 + ((q_0*q_0)/t31/t31);
                 t181 = ((-1.0)/t188/t31);
                 let t189 = (q_0/t188/t31/t31);
@@ -1576,13 +1576,13 @@ fn power_full_range(q: &[f64; 4], t: f64) -> ([f64; 4], [f64; 16], [f64; 4]) {
             let t135: f64;
             // small angle: series, exact at 0
             if t28 {
-                let t30 = 1.0 - t27*(0.16666666666666666 - t27*(0.008333333333333333 - t27*(0.0001984126984126984 - t27*(2.7557319223985893e-06 - t27*(2.505210838544172e-08 - t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27))))));
-                t125 = f64::sqrt(1.0 - t27*(t30*t30));
-                t29 = t30;
-                let t136 = (t30*t30);
+                let t30_sinc_series = 1.0 - t27*(0.16666666666666666 - t27*(0.008333333333333333 - t27*(0.0001984126984126984 - t27*(2.7557319223985893e-06 - t27*(2.505210838544172e-08 - t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27))))));
+                t125 = f64::sqrt(1.0 - t27*(t30_sinc_series*t30_sinc_series));
+                t29 = t30_sinc_series;
+                let t136 = (t30_sinc_series*t30_sinc_series);
                 let t137 = (1.0/f64::sqrt(1.0 - t27*t136));
                 let t138 = (0.5)*t136*t137;
-                let t139 = t27*t30*t137;
+                let t139 = t27*t30_sinc_series*t137;
                 let t140 = t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27);
                 let t141 = t27*(2.505210838544172e-08 - t140);
                 let t142 = t27*(2.7557319223985893e-06 - t141);
@@ -1842,17 +1842,17 @@ pub fn power_quat(q: &[f64; 4], p: &[f64; 4]) -> [f64; 4] {
                     let t24: f64;
                     if t23 {
                         let t25 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                        let t26 = f64::atan((t22/t25));
+                        let t26_atan_y_over_x = f64::atan((t22/t25));
                         // x < 0: the angle beyond pi/2
                         if t13 {
-                            t24 = t26;
+                            t24 = t26_atan_y_over_x;
                         } else {
-                            let t27 = t26 + 1.2246467991473532e-16;
-                            t24 = t27 + 3.141592653589793;
+                            let t27_beyond_lo = t26_atan_y_over_x + 1.2246467991473532e-16;
+                            t24 = t27_beyond_lo + 3.141592653589793;
                         }
                     } else {
-                        let t28 = 6.123233995736766e-17 - f64::atan((q_0/t22));
-                        t24 = t28 + 1.5707963267948966;
+                        let t28_steep_lo = 6.123233995736766e-17 - f64::atan((q_0/t22));
+                        t24 = t28_steep_lo + 1.5707963267948966;
                     }
                     let t29 = (t24/t22);
                     t4 = t29*t18;
@@ -1897,30 +1897,30 @@ pub fn power_quat(q: &[f64; 4], p: &[f64; 4]) -> [f64; 4] {
     let t46 = t4*p_0 + t33*p_3;
     let t47 = t5*p_2 - t6*p_1;
     let t48 = t46 + t47;
-    let t49 = (t42*t42) + (t45*t45) + (t48*t48);
-    if !((t49 <= TWO_POW_256)) {
+    let t49_angle2 = (t42*t42) + (t45*t45) + (t48*t48);
+    if !((t49_angle2 <= TWO_POW_256)) {
         return power_quat_full_range(q, p).0;
     }
-    let t50 = (t49 < 0.1);
-    let t51: f64;
-    let t52: f64;
+    let t50 = (t49_angle2 < 0.1);
+    let t51_cos_angle: f64;
+    let t52_sinc_angle: f64;
     // small angle: series, exact at 0
     if t50 {
-        let t53 = 1.0 - t49*(0.16666666666666666 - t49*(0.008333333333333333 - t49*(0.0001984126984126984 - t49*(2.7557319223985893e-06 - t49*(2.505210838544172e-08 - t49*(1.6059043836821613e-10 - 7.647163731819816e-13*t49))))));
-        t51 = f64::sqrt(1.0 - t49*(t53*t53));
-        t52 = t53;
+        let t53_sinc_series = 1.0 - t49_angle2*(0.16666666666666666 - t49_angle2*(0.008333333333333333 - t49_angle2*(0.0001984126984126984 - t49_angle2*(2.7557319223985893e-06 - t49_angle2*(2.505210838544172e-08 - t49_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t49_angle2))))));
+        t51_cos_angle = f64::sqrt(1.0 - t49_angle2*(t53_sinc_series*t53_sinc_series));
+        t52_sinc_angle = t53_sinc_series;
     } else {
-        let t54 = f64::sqrt(t49);
-        let (t56, t55) = f64::sin_cos(t54);
-        t51 = t55;
-        t52 = (t56/t54);
+        let t54_angle = f64::sqrt(t49_angle2);
+        let (t56, t55) = f64::sin_cos(t54_angle);
+        t51_cos_angle = t55;
+        t52_sinc_angle = (t56/t54_angle);
     }
-    let t57 = t51*t39;
-    let t58 = t42*t52;
+    let t57 = t51_cos_angle*t39;
+    let t58 = t42*t52_sinc_angle;
     let t59 = t58*t39;
-    let t60 = t45*t52;
+    let t60 = t45*t52_sinc_angle;
     let t61 = t60*t39;
-    let t62 = t48*t52;
+    let t62 = t48*t52_sinc_angle;
     let t63 = t62*t39;
     [t57, t59, t61, t63]
 }
@@ -2079,7 +2079,7 @@ pub fn power_quat_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64;
                     let t111: f64;
                     if t23 {
                         let t25 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                        let t26 = f64::atan((t22/t25));
+                        let t26_atan_y_over_x = f64::atan((t22/t25));
                         let t112 = 1.0 + (t96/t25/t25);
                         let t113 = (if (q_0 == 0.0) { 0.0 } else { 1.0 });
                         let t114 = ((-t113*t22)/t112/t25/t25);
@@ -2090,25 +2090,25 @@ pub fn power_quat_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64;
                         let t118 = t106*t115;
                         // x < 0: the angle beyond pi/2
                         if t13 {
-                            t24 = t26;
-                            t109 = (t116/t22) - t26*t101;
-                            t110 = (t117/t22) - t26*t104;
-                            t111 = (t118/t22) - t26*t107;
+                            t24 = t26_atan_y_over_x;
+                            t109 = (t116/t22) - t26_atan_y_over_x*t101;
+                            t110 = (t117/t22) - t26_atan_y_over_x*t104;
+                            t111 = (t118/t22) - t26_atan_y_over_x*t107;
                         } else {
-                            let t27 = t26 + 1.2246467991473532e-16;
-                            t24 = t27 + 3.141592653589793;
-                            let t119 = t27 + 3.141592653589793;
+                            let t27_beyond_lo = t26_atan_y_over_x + 1.2246467991473532e-16;
+                            t24 = t27_beyond_lo + 3.141592653589793;
+                            let t119 = t27_beyond_lo + 3.141592653589793;
                             t109 = (t116/t22) - t101*t119;
                             t110 = (t117/t22) - t119*t104;
                             t111 = (t118/t22) - t119*t107;
                         }
                     } else {
-                        let t28 = 6.123233995736766e-17 - f64::atan((q_0/t22));
-                        t24 = t28 + 1.5707963267948966;
+                        let t28_steep_lo = 6.123233995736766e-17 - f64::atan((q_0/t22));
+                        t24 = t28_steep_lo + 1.5707963267948966;
                         let t120 = 1.0 + ((q_0*q_0)/t22/t22);
                         let t121 = ((-1.0)/t120/t22);
                         t108 = (t121/t22);
-                        let t122 = t28 + 1.5707963267948966;
+                        let t122 = t28_steep_lo + 1.5707963267948966;
                         let t123 = (q_0/t120/t22/t22);
                         let t124 = t100*t123;
                         t109 = (t124/t22) - t101*t122;
@@ -2227,11 +2227,11 @@ pub fn power_quat_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64;
     let t45 = t43 - t44;
     let t46 = t4*p_0 + t33*p_3;
     let t48 = t46 + t47;
-    let t49 = (t42*t42) + (t45*t45) + (t48*t48);
-    if !((t49 <= TWO_POW_256)) {
+    let t49_angle2 = (t42*t42) + (t45*t45) + (t48*t48);
+    if !((t49_angle2 <= TWO_POW_256)) {
         return power_quat_full_range(q, p);
     }
-    let t50 = (t49 < 0.1);
+    let t50 = (t49_angle2 < 0.1);
     let t153 = t143*p_0 - t64*p_3;
     let t154 = t153 - t128;
     let t155 = 2.0*t42;
@@ -2283,8 +2283,8 @@ pub fn power_quat_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64;
     let t201 = -t4;
     let t202 = t5*t157 + t33*t156 + t201*t155;
     let t203 = t6*t155 + t33*t157 + t199*t156;
-    let t51: f64;
-    let t52: f64;
+    let t51_cos_angle: f64;
+    let t52_sinc_angle: f64;
     let t204: f64;
     let t205: f64;
     let t206: f64;
@@ -2303,18 +2303,18 @@ pub fn power_quat_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64;
     let t219: f64;
     // small angle: series, exact at 0
     if t50 {
-        let t53 = 1.0 - t49*(0.16666666666666666 - t49*(0.008333333333333333 - t49*(0.0001984126984126984 - t49*(2.7557319223985893e-06 - t49*(2.505210838544172e-08 - t49*(1.6059043836821613e-10 - 7.647163731819816e-13*t49))))));
-        t51 = f64::sqrt(1.0 - t49*(t53*t53));
-        t52 = t53;
-        let t220 = (t53*t53);
-        let t221 = (1.0/f64::sqrt(1.0 - t49*t220));
+        let t53_sinc_series = 1.0 - t49_angle2*(0.16666666666666666 - t49_angle2*(0.008333333333333333 - t49_angle2*(0.0001984126984126984 - t49_angle2*(2.7557319223985893e-06 - t49_angle2*(2.505210838544172e-08 - t49_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t49_angle2))))));
+        t51_cos_angle = f64::sqrt(1.0 - t49_angle2*(t53_sinc_series*t53_sinc_series));
+        t52_sinc_angle = t53_sinc_series;
+        let t220 = (t53_sinc_series*t53_sinc_series);
+        let t221 = (1.0/f64::sqrt(1.0 - t49_angle2*t220));
         let t222 = (0.5)*t220*t221;
-        let t223 = t49*t53*t221;
-        let t224 = t49*(1.6059043836821613e-10 - 7.647163731819816e-13*t49);
-        let t225 = t49*(2.505210838544172e-08 - t224);
-        let t226 = t49*(2.7557319223985893e-06 - t225);
-        let t227 = t49*(0.0001984126984126984 - t226);
-        let t228 = t49*(0.008333333333333333 - t227) - t49*(t227 - t49*(t226 - t49*(t225 - t49*(t224 - t49*((1.5294327463639633e-12)*t49 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+        let t223 = t49_angle2*t53_sinc_series*t221;
+        let t224 = t49_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t49_angle2);
+        let t225 = t49_angle2*(2.505210838544172e-08 - t224);
+        let t226 = t49_angle2*(2.7557319223985893e-06 - t225);
+        let t227 = t49_angle2*(0.0001984126984126984 - t226);
+        let t228 = t49_angle2*(0.008333333333333333 - t227) - t49_angle2*(t227 - t49_angle2*(t226 - t49_angle2*(t225 - t49_angle2*(t224 - t49_angle2*((1.5294327463639633e-12)*t49_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         let t229 = t164*t228;
         t204 = -t164*t222 - t229*t223;
         let t230 = t173*t228;
@@ -2340,11 +2340,11 @@ pub fn power_quat_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64;
         t218 = t235;
         t219 = t236;
     } else {
-        let t54 = f64::sqrt(t49);
-        let (t56, t55) = f64::sin_cos(t54);
-        t51 = t55;
-        t52 = (t56/t54);
-        let t237 = (0.5)/f64::sqrt(t49);
+        let t54_angle = f64::sqrt(t49_angle2);
+        let (t56, t55) = f64::sin_cos(t54_angle);
+        t51_cos_angle = t55;
+        t52_sinc_angle = (t56/t54_angle);
+        let t237 = (0.5)/f64::sqrt(t49_angle2);
         let t238 = t164*t237;
         t204 = -t238*t56;
         let t239 = t173*t237;
@@ -2353,7 +2353,7 @@ pub fn power_quat_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64;
         t206 = -t240*t56;
         let t241 = t195*t237;
         t207 = -t241*t56;
-        let t242 = (t55/t54) + ((-t56)/t54/t54);
+        let t242 = (t55/t54_angle) + ((-t56)/t54_angle/t54_angle);
         t208 = t238*t242;
         t209 = t239*t242;
         t210 = t240*t242;
@@ -2371,64 +2371,64 @@ pub fn power_quat_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64;
         t218 = t245*t242;
         t219 = t246*t242;
     }
-    let t58 = t42*t52;
-    let t60 = t45*t52;
-    let t62 = t48*t52;
-    let t247 = t154*t51;
-    let t248 = t166*t51;
-    let t249 = t175*t51;
-    let t250 = t185*t51;
+    let t58 = t42*t52_sinc_angle;
+    let t60 = t45*t52_sinc_angle;
+    let t62 = t48*t52_sinc_angle;
+    let t247 = t154*t51_cos_angle;
+    let t248 = t166*t51_cos_angle;
+    let t249 = t175*t51_cos_angle;
+    let t250 = t185*t51_cos_angle;
     let t251 = t154*t58;
-    let t252 = t42*t208 + t159*t52;
+    let t252 = t42*t208 + t159*t52_sinc_angle;
     let t253 = t166*t58;
-    let t254 = t42*t209 + t168*t52;
+    let t254 = t42*t209 + t168*t52_sinc_angle;
     let t255 = t175*t58;
-    let t256 = t42*t210 + t177*t52;
+    let t256 = t42*t210 + t177*t52_sinc_angle;
     let t257 = t185*t58;
-    let t258 = t42*t211 + t188*t52;
+    let t258 = t42*t211 + t188*t52_sinc_angle;
     let t259 = t154*t60;
-    let t260 = t45*t208 + t161*t52;
+    let t260 = t45*t208 + t161*t52_sinc_angle;
     let t261 = t166*t60;
-    let t262 = t45*t209 + t170*t52;
+    let t262 = t45*t209 + t170*t52_sinc_angle;
     let t263 = t175*t60;
-    let t264 = t45*t210 + t179*t52;
+    let t264 = t45*t210 + t179*t52_sinc_angle;
     let t265 = t185*t60;
-    let t266 = t45*t211 + t191*t52;
+    let t266 = t45*t211 + t191*t52_sinc_angle;
     let t267 = t154*t62;
-    let t268 = t48*t208 + t163*t52;
+    let t268 = t48*t208 + t163*t52_sinc_angle;
     let t269 = t166*t62;
-    let t270 = t48*t209 + t172*t52;
+    let t270 = t48*t209 + t172*t52_sinc_angle;
     let t271 = t175*t62;
-    let t272 = t48*t210 + t181*t52;
+    let t272 = t48*t210 + t181*t52_sinc_angle;
     let t273 = t185*t62;
-    let t274 = t48*t211 + t194*t52;
-    let t275 = t33*t51;
-    let t276 = t199*t51;
-    let t277 = t196*t51;
-    let t278 = t201*t51;
+    let t274 = t48*t211 + t194*t52_sinc_angle;
+    let t275 = t33*t51_cos_angle;
+    let t276 = t199*t51_cos_angle;
+    let t277 = t196*t51_cos_angle;
+    let t278 = t201*t51_cos_angle;
     let t279 = t33*t58;
-    let t280 = t5*t52;
+    let t280 = t5*t52_sinc_angle;
     let t281 = t42*t216 + t280;
     let t282 = t199*t58;
-    let t283 = t33*t52;
+    let t283 = t33*t52_sinc_angle;
     let t284 = t42*t217 + t283;
     let t285 = t196*t58;
-    let t286 = t201*t52 + t42*t218;
+    let t286 = t201*t52_sinc_angle + t42*t218;
     let t287 = t201*t58;
-    let t288 = t6*t52 + t42*t219;
+    let t288 = t6*t52_sinc_angle + t42*t219;
     let t289 = t33*t60;
-    let t290 = t45*t216 + t197*t52;
+    let t290 = t45*t216 + t197*t52_sinc_angle;
     let t291 = t199*t60;
-    let t292 = t4*t52;
+    let t292 = t4*t52_sinc_angle;
     let t293 = t45*t217 + t292;
     let t294 = t196*t60;
     let t295 = t45*t218 + t283;
     let t296 = t201*t60;
-    let t297 = t45*t219 + t199*t52;
+    let t297 = t45*t219 + t199*t52_sinc_angle;
     let t298 = t33*t62;
     let t299 = t48*t216 + t292;
     let t300 = t199*t62;
-    let t301 = t196*t52 + t48*t217;
+    let t301 = t196*t52_sinc_angle + t48*t217;
     let t302 = t196*t62;
     let t303 = t48*t218 + t280;
     let t304 = t201*t62;
@@ -2541,7 +2541,7 @@ pub fn power_quat_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64;
         t336 = t303*t342 + t342*t302;
         t337 = t305*t342 + t342*t304;
     }
-    let t57 = t51*t39;
+    let t57 = t51_cos_angle*t39;
     let t59 = t58*t39;
     let t61 = t60*t39;
     let t63 = t62*t39;
@@ -2865,8 +2865,8 @@ fn power_quat_full_range(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64; 16], [f
         let t55 = t12*p_0 + t43*p_3;
         let t56 = t13*p_2 - t14*p_1;
         let t57 = t55 + t56;
-        let t58 = (t51*t51) + (t54*t54) + (t57*t57);
-        let t59 = (t58 < 0.1);
+        let t58_angle2 = (t51*t51) + (t54*t54) + (t57*t57);
+        let t59 = (t58_angle2 < 0.1);
         let t169 = t160*p_0 - t101*p_3;
         let t170 = t102*p_1 + t103*p_2;
         let t171 = t169 - t170;
@@ -2919,8 +2919,8 @@ fn power_quat_full_range(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64; 16], [f
         let t218 = -t217;
         let t219 = -t13;
         let t220 = -t12;
-        let t60: f64;
-        let t61: f64;
+        let t60_cos_angle: f64;
+        let t61_sinc_angle: f64;
         let t221: f64;
         let t222: f64;
         let t223: f64;
@@ -2939,22 +2939,22 @@ fn power_quat_full_range(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64; 16], [f
         let t236: f64;
         // small angle: series, exact at 0
         if t59 {
-            let t62 = 1.0 - t58*(0.16666666666666666 - t58*(0.008333333333333333 - t58*(0.0001984126984126984 - t58*(2.7557319223985893e-06 - t58*(2.505210838544172e-08 - t58*(1.6059043836821613e-10 - 7.647163731819816e-13*t58))))));
-            t60 = f64::sqrt(1.0 - t58*(t62*t62));
-            t61 = t62;
-            let t237 = (t62*t62);
-            let t238 = (1.0/f64::sqrt(1.0 - t58*t237));
+            let t62_sinc_series = 1.0 - t58_angle2*(0.16666666666666666 - t58_angle2*(0.008333333333333333 - t58_angle2*(0.0001984126984126984 - t58_angle2*(2.7557319223985893e-06 - t58_angle2*(2.505210838544172e-08 - t58_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t58_angle2))))));
+            t60_cos_angle = f64::sqrt(1.0 - t58_angle2*(t62_sinc_series*t62_sinc_series));
+            t61_sinc_angle = t62_sinc_series;
+            let t237 = (t62_sinc_series*t62_sinc_series);
+            let t238 = (1.0/f64::sqrt(1.0 - t58_angle2*t237));
             let t239 = (0.5)*t237*t238;
-            let t240 = t58*t62*t238;
+            let t240 = t58_angle2*t62_sinc_series*t238;
             let t241 = 2.0*t51;
             let t242 = 2.0*t54;
             let t243 = 2.0*t57;
             let t244 = t174*t241 + t177*t242 + t180*t243;
-            let t245 = t58*(1.6059043836821613e-10 - 7.647163731819816e-13*t58);
-            let t246 = t58*(2.505210838544172e-08 - t245);
-            let t247 = t58*(2.7557319223985893e-06 - t246);
-            let t248 = t58*(0.0001984126984126984 - t247);
-            let t249 = t58*(0.008333333333333333 - t248) - t58*(t248 - t58*(t247 - t58*(t246 - t58*(t245 - t58*((1.5294327463639633e-12)*t58 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+            let t245 = t58_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t58_angle2);
+            let t246 = t58_angle2*(2.505210838544172e-08 - t245);
+            let t247 = t58_angle2*(2.7557319223985893e-06 - t246);
+            let t248 = t58_angle2*(0.0001984126984126984 - t247);
+            let t249 = t58_angle2*(0.008333333333333333 - t248) - t58_angle2*(t248 - t58_angle2*(t247 - t58_angle2*(t246 - t58_angle2*(t245 - t58_angle2*((1.5294327463639633e-12)*t58_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
             let t250 = t244*t249;
             t221 = -t244*t239 - t250*t240;
             let t251 = t186*t241 + t189*t242 + t192*t243;
@@ -2987,13 +2987,13 @@ fn power_quat_full_range(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64; 16], [f
             t235 = t262;
             t236 = t264;
         } else {
-            let t63 = f64::hypot(f64::hypot(t51, t54), t57);
-            let (t265, t65) = f64::sin_cos(t63);
-            t60 = t65;
-            t61 = (t265/t63);
-            let t266 = (t51/t63);
-            let t267 = (t54/t63);
-            let t268 = (t57/t63);
+            let t63_angle = f64::hypot(f64::hypot(t51, t54), t57);
+            let (t265, t65) = f64::sin_cos(t63_angle);
+            t60_cos_angle = t65;
+            t61_sinc_angle = (t265/t63_angle);
+            let t266 = (t51/t63_angle);
+            let t267 = (t54/t63_angle);
+            let t268 = (t57/t63_angle);
             let t269 = t174*t266 + t177*t267 + t180*t268;
             t221 = -t269*t265;
             let t270 = t186*t266 + t189*t267 + t192*t268;
@@ -3002,7 +3002,7 @@ fn power_quat_full_range(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64; 16], [f
             t223 = -t271*t265;
             let t272 = t210*t266 + t213*t267 + t216*t268;
             t224 = -t272*t265;
-            let t273 = (t65/t63) + ((-t265)/t63/t63);
+            let t273 = (t65/t63_angle) + ((-t265)/t63_angle/t63_angle);
             t225 = t269*t273;
             t226 = t270*t273;
             t227 = t271*t273;
@@ -3020,71 +3020,71 @@ fn power_quat_full_range(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 4], [f64; 16], [f
             t235 = t276*t273;
             t236 = t277*t273;
         }
-        let t278 = t60*t48;
+        let t278 = t60_cos_angle*t48;
         t7 = t278;
-        let t66 = t51*t61;
+        let t66 = t51*t61_sinc_angle;
         let t279 = t66*t48;
         t8 = t279;
-        let t67 = t54*t61;
+        let t67 = t54*t61_sinc_angle;
         let t280 = t67*t48;
         t9 = t280;
-        let t68 = t57*t61;
+        let t68 = t57*t61_sinc_angle;
         let t281 = t68*t48;
         t10 = t281;
         t69 = t171*t278 + t221*t48;
         t70 = t183*t278 + t222*t48;
         t71 = t195*t278 + t223*t48;
         t72 = t207*t278 + t224*t48;
-        let t282 = t51*t225 + t174*t61;
+        let t282 = t51*t225 + t174*t61_sinc_angle;
         t73 = t171*t279 + t282*t48;
-        let t283 = t51*t226 + t186*t61;
+        let t283 = t51*t226 + t186*t61_sinc_angle;
         t74 = t183*t279 + t283*t48;
-        let t284 = t51*t227 + t198*t61;
+        let t284 = t51*t227 + t198*t61_sinc_angle;
         t75 = t195*t279 + t284*t48;
-        let t285 = t51*t228 + t210*t61;
+        let t285 = t51*t228 + t210*t61_sinc_angle;
         t76 = t207*t279 + t285*t48;
-        let t286 = t54*t225 + t177*t61;
+        let t286 = t54*t225 + t177*t61_sinc_angle;
         t77 = t171*t280 + t286*t48;
-        let t287 = t54*t226 + t189*t61;
+        let t287 = t54*t226 + t189*t61_sinc_angle;
         t78 = t183*t280 + t287*t48;
-        let t288 = t54*t227 + t201*t61;
+        let t288 = t54*t227 + t201*t61_sinc_angle;
         t79 = t195*t280 + t288*t48;
-        let t289 = t54*t228 + t213*t61;
+        let t289 = t54*t228 + t213*t61_sinc_angle;
         t80 = t207*t280 + t289*t48;
-        let t290 = t57*t225 + t180*t61;
+        let t290 = t57*t225 + t180*t61_sinc_angle;
         t81 = t171*t281 + t290*t48;
-        let t291 = t57*t226 + t192*t61;
+        let t291 = t57*t226 + t192*t61_sinc_angle;
         t82 = t183*t281 + t291*t48;
-        let t292 = t57*t227 + t204*t61;
+        let t292 = t57*t227 + t204*t61_sinc_angle;
         t83 = t195*t281 + t292*t48;
-        let t293 = t57*t228 + t216*t61;
+        let t293 = t57*t228 + t216*t61_sinc_angle;
         t84 = t207*t281 + t293*t48;
         t85 = t43*t278 + t229*t48;
         t86 = t219*t278 + t230*t48;
         t87 = t217*t278 + t231*t48;
         t88 = t220*t278 + t232*t48;
-        let t294 = t13*t61;
+        let t294 = t13*t61_sinc_angle;
         let t295 = t51*t233 + t294;
         t89 = t43*t279 + t295*t48;
-        let t296 = t43*t61;
+        let t296 = t43*t61_sinc_angle;
         let t297 = t51*t234 + t296;
         t90 = t219*t279 + t297*t48;
-        let t298 = t220*t61 + t51*t235;
+        let t298 = t220*t61_sinc_angle + t51*t235;
         t91 = t217*t279 + t298*t48;
-        let t299 = t14*t61 + t51*t236;
+        let t299 = t14*t61_sinc_angle + t51*t236;
         t92 = t220*t279 + t299*t48;
-        let t300 = t54*t233 + t218*t61;
+        let t300 = t54*t233 + t218*t61_sinc_angle;
         t93 = t43*t280 + t300*t48;
-        let t301 = t12*t61;
+        let t301 = t12*t61_sinc_angle;
         let t302 = t54*t234 + t301;
         t94 = t219*t280 + t302*t48;
         let t303 = t54*t235 + t296;
         t95 = t217*t280 + t303*t48;
-        let t304 = t54*t236 + t219*t61;
+        let t304 = t54*t236 + t219*t61_sinc_angle;
         t96 = t220*t280 + t304*t48;
         let t305 = t57*t233 + t301;
         t97 = t43*t281 + t305*t48;
-        let t306 = t217*t61 + t57*t234;
+        let t306 = t217*t61_sinc_angle + t57*t234;
         t98 = t219*t281 + t306*t48;
         let t307 = t57*t235 + t294;
         t99 = t217*t281 + t307*t48;

@@ -98,9 +98,9 @@ pub fn slerp(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> [f64; 4] {
         let t32: f64;
         // small angle: series, exact at 0
         if t31 {
-            let t33 = 1.0 - t30*(0.16666666666666666 - t30*(0.008333333333333333 - t30*(0.0001984126984126984 - t30*(2.7557319223985893e-06 - t30*(2.505210838544172e-08 - t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30))))));
-            t21 = f64::sqrt(1.0 - t30*(t33*t33));
-            t32 = t33;
+            let t33_sinc_series = 1.0 - t30*(0.16666666666666666 - t30*(0.008333333333333333 - t30*(0.0001984126984126984 - t30*(2.7557319223985893e-06 - t30*(2.505210838544172e-08 - t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30))))));
+            t21 = f64::sqrt(1.0 - t30*(t33_sinc_series*t33_sinc_series));
+            t32 = t33_sinc_series;
         } else {
             let t34 = f64::sqrt(t30);
             let (t36, t35) = f64::sin_cos(t34);
@@ -129,17 +129,17 @@ pub fn slerp(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> [f64; 4] {
             let t45 = (t43 <= f64::abs(t2));
             if t45 {
                 let t46 = (if (t2 == 0.0) { 1.0 } else { t2 });
-                let t47 = f64::atan((t43/t46));
+                let t47_atan_y_over_x = f64::atan((t43/t46));
                 // x < 0: the angle beyond pi/2
                 if (t2 >= 0.0) {
-                    t44 = t47;
+                    t44 = t47_atan_y_over_x;
                 } else {
-                    let t48 = t47 + 1.2246467991473532e-16;
-                    t44 = t48 + 3.141592653589793;
+                    let t48_beyond_lo = t47_atan_y_over_x + 1.2246467991473532e-16;
+                    t44 = t48_beyond_lo + 3.141592653589793;
                 }
             } else {
-                let t49 = 6.123233995736766e-17 - f64::atan((t2/t43));
-                t44 = t49 + 1.5707963267948966;
+                let t49_steep_lo = 6.123233995736766e-17 - f64::atan((t2/t43));
+                t44 = t49_steep_lo + 1.5707963267948966;
             }
         }
         let t50 = t44*t;
@@ -362,13 +362,13 @@ pub fn slerp_with_jacobians(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> ([f64; 4], 
         let t161: f64;
         // small angle: series, exact at 0
         if t31 {
-            let t33 = 1.0 - t30*(0.16666666666666666 - t30*(0.008333333333333333 - t30*(0.0001984126984126984 - t30*(2.7557319223985893e-06 - t30*(2.505210838544172e-08 - t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30))))));
-            t151 = f64::sqrt(1.0 - t30*(t33*t33));
-            t32 = t33;
-            let t162 = (t33*t33);
+            let t33_sinc_series = 1.0 - t30*(0.16666666666666666 - t30*(0.008333333333333333 - t30*(0.0001984126984126984 - t30*(2.7557319223985893e-06 - t30*(2.505210838544172e-08 - t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30))))));
+            t151 = f64::sqrt(1.0 - t30*(t33_sinc_series*t33_sinc_series));
+            t32 = t33_sinc_series;
+            let t162 = (t33_sinc_series*t33_sinc_series);
             let t163 = (1.0/f64::sqrt(1.0 - t30*t162));
             let t164 = (0.5)*t162*t163;
-            let t165 = t30*t33*t163;
+            let t165 = t30*t33_sinc_series*t163;
             let t166 = t30*(1.6059043836821613e-10 - 7.647163731819816e-13*t30);
             let t167 = t30*(2.505210838544172e-08 - t166);
             let t168 = t30*(2.7557319223985893e-06 - t167);
@@ -484,13 +484,13 @@ pub fn slerp_with_jacobians(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> ([f64; 4], 
             let t45 = (t43 <= f64::abs(t2));
             if t45 {
                 let t46 = (if (t2 == 0.0) { 1.0 } else { t2 });
-                let t47 = f64::atan((t43/t46));
+                let t47_atan_y_over_x = f64::atan((t43/t46));
                 // x < 0: the angle beyond pi/2
                 if (t2 >= 0.0) {
-                    t44 = t47;
+                    t44 = t47_atan_y_over_x;
                 } else {
-                    let t48 = t47 + 1.2246467991473532e-16;
-                    t44 = t48 + 3.141592653589793;
+                    let t48_beyond_lo = t47_atan_y_over_x + 1.2246467991473532e-16;
+                    t44 = t48_beyond_lo + 3.141592653589793;
                 }
                 let t208 = 1.0 + (t192/t46/t46);
                 let t209 = (1.0/t208/t46);
@@ -500,8 +500,8 @@ pub fn slerp_with_jacobians(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> ([f64; 4], 
                 t206 = t201*t209;
                 t207 = t203*t209;
             } else {
-                let t49 = 6.123233995736766e-17 - f64::atan((t2/t43));
-                t44 = t49 + 1.5707963267948966;
+                let t49_steep_lo = 6.123233995736766e-17 - f64::atan((t2/t43));
+                t44 = t49_steep_lo + 1.5707963267948966;
                 let t211 = 1.0 + ((t2*t2)/t43/t43);
                 let t212 = (t2/t211/t43/t43);
                 t204 = t196*t212;
@@ -830,13 +830,13 @@ fn slerp_full_range(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> ([f64; 4], [f64; 16
             let t156: f64;
             // small angle: series, exact at 0
             if t40 {
-                let t42 = 1.0 - t39*(0.16666666666666666 - t39*(0.008333333333333333 - t39*(0.0001984126984126984 - t39*(2.7557319223985893e-06 - t39*(2.505210838544172e-08 - t39*(1.6059043836821613e-10 - 7.647163731819816e-13*t39))))));
-                t146 = f64::sqrt(1.0 - t39*(t42*t42));
-                t41 = t42;
-                let t157 = (t42*t42);
+                let t42_sinc_series = 1.0 - t39*(0.16666666666666666 - t39*(0.008333333333333333 - t39*(0.0001984126984126984 - t39*(2.7557319223985893e-06 - t39*(2.505210838544172e-08 - t39*(1.6059043836821613e-10 - 7.647163731819816e-13*t39))))));
+                t146 = f64::sqrt(1.0 - t39*(t42_sinc_series*t42_sinc_series));
+                t41 = t42_sinc_series;
+                let t157 = (t42_sinc_series*t42_sinc_series);
                 let t158 = (1.0/f64::sqrt(1.0 - t39*t157));
                 let t159 = (0.5)*t157*t158;
-                let t160 = t39*t42*t158;
+                let t160 = t39*t42_sinc_series*t158;
                 let t161 = t39*(1.6059043836821613e-10 - 7.647163731819816e-13*t39);
                 let t162 = t39*(2.505210838544172e-08 - t161);
                 let t163 = t39*(2.7557319223985893e-06 - t162);
@@ -1200,9 +1200,9 @@ pub fn slerp_shortest(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> [f64; 4] {
         let t31: f64;
         // small angle: series, exact at 0
         if t30 {
-            let t32 = 1.0 - t29*(0.16666666666666666 - t29*(0.008333333333333333 - t29*(0.0001984126984126984 - t29*(2.7557319223985893e-06 - t29*(2.505210838544172e-08 - t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29))))));
-            t31 = t32;
-            t26 = f64::sqrt(1.0 - t29*(t32*t32));
+            let t32_sinc_series = 1.0 - t29*(0.16666666666666666 - t29*(0.008333333333333333 - t29*(0.0001984126984126984 - t29*(2.7557319223985893e-06 - t29*(2.505210838544172e-08 - t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29))))));
+            t31 = t32_sinc_series;
+            t26 = f64::sqrt(1.0 - t29*(t32_sinc_series*t32_sinc_series));
         } else {
             let t33 = f64::sqrt(t29);
             let (t34, t35) = f64::sin_cos(t33);
@@ -1217,11 +1217,11 @@ pub fn slerp_shortest(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> [f64; 4] {
         let t39: f64;
         if t38 {
             let t40 = (if (t15 == 0.0) { 1.0 } else { t15 });
-            let t41 = (1.0/t40);
-            t39 = f64::atan(t36*t41);
+            let t41_inverse_x = (1.0/t40);
+            t39 = f64::atan(t36*t41_inverse_x);
         } else {
-            let t42 = 6.123233995736766e-17 - f64::atan(t15*t37);
-            t39 = t42 + 1.5707963267948966;
+            let t42_steep_lo = 6.123233995736766e-17 - f64::atan(t15*t37);
+            t39 = t42_steep_lo + 1.5707963267948966;
         }
         let t43 = t39*t;
         let (t44, t45) = f64::sin_cos(t43);
@@ -1445,13 +1445,13 @@ pub fn slerp_shortest_with_jacobians(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> ([
         let t126: f64;
         // small angle: series, exact at 0
         if t30 {
-            let t32 = 1.0 - t29*(0.16666666666666666 - t29*(0.008333333333333333 - t29*(0.0001984126984126984 - t29*(2.7557319223985893e-06 - t29*(2.505210838544172e-08 - t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29))))));
-            t31 = t32;
-            t26 = f64::sqrt(1.0 - t29*(t32*t32));
-            let t127 = (t32*t32);
+            let t32_sinc_series = 1.0 - t29*(0.16666666666666666 - t29*(0.008333333333333333 - t29*(0.0001984126984126984 - t29*(2.7557319223985893e-06 - t29*(2.505210838544172e-08 - t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29))))));
+            t31 = t32_sinc_series;
+            t26 = f64::sqrt(1.0 - t29*(t32_sinc_series*t32_sinc_series));
+            let t127 = (t32_sinc_series*t32_sinc_series);
             let t128 = (1.0/f64::sqrt(1.0 - t29*t127));
             let t129 = (0.5)*t127*t128;
-            let t130 = t29*t32*t128;
+            let t130 = t29*t32_sinc_series*t128;
             let t131 = t29*(1.6059043836821613e-10 - 7.647163731819816e-13*t29);
             let t132 = t29*(2.505210838544172e-08 - t131);
             let t133 = t29*(2.7557319223985893e-06 - t132);
@@ -1501,16 +1501,16 @@ pub fn slerp_shortest_with_jacobians(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> ([
         let t150: f64;
         if t38 {
             let t40 = (if (t15 == 0.0) { 1.0 } else { t15 });
-            let t41 = (1.0/t40);
-            t39 = f64::atan(t36*t41);
-            let t151 = (t41*t41)*t146 + 1.0;
+            let t41_inverse_x = (1.0/t40);
+            t39 = f64::atan(t36*t41_inverse_x);
+            let t151 = (t41_inverse_x*t41_inverse_x)*t146 + 1.0;
             let t152 = (if (t15 == 0.0) { 0.0 } else { t98 });
             let t153 = ((-t152)/t40/t40);
             t149 = ((t36*t153)/t151);
-            t150 = ((t147*t41)/t151);
+            t150 = ((t147*t41_inverse_x)/t151);
         } else {
-            let t42 = 6.123233995736766e-17 - f64::atan(t15*t37);
-            t39 = t42 + 1.5707963267948966;
+            let t42_steep_lo = 6.123233995736766e-17 - f64::atan(t15*t37);
+            t39 = t42_steep_lo + 1.5707963267948966;
             let t154 = (t15*t15)*(t37*t37) + 1.0;
             t149 = ((-t98*t37)/t154);
             t150 = ((-t15*t148)/t154);
@@ -1767,13 +1767,13 @@ fn slerp_shortest_full_range(q0: &[f64; 4], q1: &[f64; 4], t: f64) -> ([f64; 4],
             let t161: f64;
             // small angle: series, exact at 0
             if t45 {
-                let t47 = 1.0 - t44*(0.16666666666666666 - t44*(0.008333333333333333 - t44*(0.0001984126984126984 - t44*(2.7557319223985893e-06 - t44*(2.505210838544172e-08 - t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44))))));
-                t151 = f64::sqrt(1.0 - t44*(t47*t47));
-                t46 = t47;
-                let t162 = (t47*t47);
+                let t47_sinc_series = 1.0 - t44*(0.16666666666666666 - t44*(0.008333333333333333 - t44*(0.0001984126984126984 - t44*(2.7557319223985893e-06 - t44*(2.505210838544172e-08 - t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44))))));
+                t151 = f64::sqrt(1.0 - t44*(t47_sinc_series*t47_sinc_series));
+                t46 = t47_sinc_series;
+                let t162 = (t47_sinc_series*t47_sinc_series);
                 let t163 = (1.0/f64::sqrt(1.0 - t44*t162));
                 let t164 = (0.5)*t162*t163;
-                let t165 = t44*t47*t163;
+                let t165 = t44*t47_sinc_series*t163;
                 let t166 = t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44);
                 let t167 = t44*(2.505210838544172e-08 - t166);
                 let t168 = t44*(2.7557319223985893e-06 - t167);
@@ -2408,13 +2408,13 @@ fn slerp_shortest_with_tangent_jacobians_full_range(q0: &[f64; 4], q1: &[f64; 4]
             let t309: f64;
             // small angle: series, exact at 0
             if t45 {
-                let t47 = 1.0 - t44*(0.16666666666666666 - t44*(0.008333333333333333 - t44*(0.0001984126984126984 - t44*(2.7557319223985893e-06 - t44*(2.505210838544172e-08 - t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44))))));
-                t295 = f64::sqrt(1.0 - t44*(t47*t47));
-                t46 = t47;
-                let t310 = (t47*t47);
+                let t47_sinc_series = 1.0 - t44*(0.16666666666666666 - t44*(0.008333333333333333 - t44*(0.0001984126984126984 - t44*(2.7557319223985893e-06 - t44*(2.505210838544172e-08 - t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44))))));
+                t295 = f64::sqrt(1.0 - t44*(t47_sinc_series*t47_sinc_series));
+                t46 = t47_sinc_series;
+                let t310 = (t47_sinc_series*t47_sinc_series);
                 let t311 = (1.0/f64::sqrt(1.0 - t44*t310));
                 let t312 = (0.5)*t310*t311;
-                let t313 = t44*t47*t311;
+                let t313 = t44*t47_sinc_series*t311;
                 let t314 = t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44);
                 let t315 = t44*(2.505210838544172e-08 - t314);
                 let t316 = t44*(2.7557319223985893e-06 - t315);
@@ -2789,71 +2789,71 @@ pub fn slerp_shortest_with_tangent_jacobians(q0: &[f64; 4], q1: &[f64; 4], t: f6
     let t3 = q0_0*q1_0 + q0_3*q1_3;
     let t4 = -q0_1*q1_1 - q0_2*q1_2;
     let t5 = t3 - t4;
-    let t6 = (if (t5 < 0.0) { -1.0 } else { 1.0 });
+    let t6_sign = (if (t5 < 0.0) { -1.0 } else { 1.0 });
     let t7 = q0_0*q1_2 - q0_3*q1_1;
     let t8 = q0_2*q1_0 - q0_1*q1_3;
     let t9 = t7 - t8;
     let t10 = q0_0*q1_3 - q0_3*q1_0;
     let t11 = q0_2*q1_1 - q0_1*q1_2;
     let t12 = t10 + t11;
-    let t13 = (t9*t9) + (t12*t12) + (t2*t2);
-    let t14 = (t13 < TWO_POW_M30);
-    let t15 = t6*t5;
+    let t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+    let t14 = (t13_v_norm2 < TWO_POW_M30);
+    let t15_w_nonneg = t6_sign*t5;
     let t16: f64;
     let t46: f64;
     let t47: f64;
     // small angle: series, exact at 0
     if t14 {
-        let t17 = 1.0 - 0.3333333333333333*t13;
-        t16 = (t17/t15);
+        let t17 = 1.0 - 0.3333333333333333*t13_v_norm2;
+        t16 = (t17/t15_w_nonneg);
         t46 = t17;
         t47 = 0.3333333333333333;
     } else {
-        let t18 = f64::sqrt(t13);
-        let t19 = f64::atan2(t18, t15);
-        let t48 = (t19/t18);
+        let t18_v_norm = f64::sqrt(t13_v_norm2);
+        let t19_half_angle = f64::atan2(t18_v_norm, t15_w_nonneg);
+        let t48 = (t19_half_angle/t18_v_norm);
         t16 = t48;
-        let t49 = t15*t48;
+        let t49 = t15_w_nonneg*t48;
         t46 = t49;
-        t47 = ((1.0 - t49)/t19/t19);
+        t47 = ((1.0 - t49)/t19_half_angle/t19_half_angle);
     }
-    let t20 = t6*t16;
-    let t21 = t2*t20;
-    let t22 = t9*t20;
-    let t23 = t12*t20;
-    let t24 = (t21*t21) + (t22*t22) + (t23*t23);
+    let t20 = t6_sign*t16;
+    let t21_half_rotvec_0 = t2*t20;
+    let t22_half_rotvec_1 = t9*t20;
+    let t23_half_rotvec_2 = t12*t20;
+    let t24 = (t21_half_rotvec_0*t21_half_rotvec_0) + (t22_half_rotvec_1*t22_half_rotvec_1) + (t23_half_rotvec_2*t23_half_rotvec_2);
     let t25 = t24*(t*t);
     let t26 = (t25 < TWO_POW_M30);
     let t50 = (if t26 { 1.0 } else { t25 });
-    let t27: f64;
-    let t28: f64;
+    let t27_cos_phi: f64;
+    let t28_sinc_phi: f64;
     // small angle: series, exact at 0
     if t26 {
-        t27 = 1.0 - 0.5*t25;
-        t28 = 1.0 - 0.16666666666666666*t25;
+        t27_cos_phi = 1.0 - 0.5*t25;
+        t28_sinc_phi = 1.0 - 0.16666666666666666*t25;
     } else {
-        let t29 = f64::sqrt(t50);
-        let (t31, t30) = f64::sin_cos(t29);
-        t27 = t30;
-        t28 = (t31/t29);
+        let t29_phi = f64::sqrt(t50);
+        let (t31, t30) = f64::sin_cos(t29_phi);
+        t27_cos_phi = t30;
+        t28_sinc_phi = (t31/t29_phi);
     }
-    let t32 = t23*t;
-    let t33 = t32*t28;
-    let t34 = t27*q0_0 - t33*q0_3;
-    let t35 = t21*t;
-    let t36 = t35*t28;
-    let t37 = t22*t;
-    let t38 = t37*t28;
+    let t32 = t23_half_rotvec_2*t;
+    let t33 = t32*t28_sinc_phi;
+    let t34 = t27_cos_phi*q0_0 - t33*q0_3;
+    let t35 = t21_half_rotvec_0*t;
+    let t36 = t35*t28_sinc_phi;
+    let t37 = t22_half_rotvec_1*t;
+    let t38 = t37*t28_sinc_phi;
     let t39 = t36*q0_1 + t38*q0_2;
     let t40 = t36*q0_0 - t38*q0_3;
-    let t41 = t27*q0_1 + t33*q0_2;
+    let t41 = t27_cos_phi*q0_1 + t33*q0_2;
     let t42 = t36*q0_3 + t38*q0_0;
-    let t43 = t33*q0_1 - t27*q0_2;
-    let t44 = t27*q0_3 + t33*q0_0;
+    let t43 = t33*q0_1 - t27_cos_phi*q0_2;
+    let t44 = t27_cos_phi*q0_3 + t33*q0_0;
     let t45 = t38*q0_1 - t36*q0_2;
-    let t51 = (t28*t28);
-    let t52 = (t27*t27) - t25*t51;
-    let t53 = t28*t27;
+    let t51 = (t28_sinc_phi*t28_sinc_phi);
+    let t52 = (t27_cos_phi*t27_cos_phi) - t25*t51;
+    let t53 = t28_sinc_phi*t27_cos_phi;
     let t54 = t46*t53;
     let t55 = -t51*t;
     let t56 = t24*t55;
@@ -2869,35 +2869,35 @@ pub fn slerp_shortest_with_tangent_jacobians(q0: &[f64; 4], q1: &[f64; 4], t: f6
     let t66 = t65 - t55;
     let t67 = t66*t;
     let t68 = t62 - t67;
-    let t69 = t21*t68;
-    let t70 = t22*t69;
+    let t69 = t21_half_rotvec_0*t68;
+    let t70 = t22_half_rotvec_1*t69;
     let t71 = 2.0*t53;
     let t72 = t71*t;
     let t73 = t46*t55;
     let t74 = t73 - t53;
     let t75 = t74*t;
     let t76 = -t72 - t75;
-    let t77 = t23*t76;
-    let t78 = t23*t69;
-    let t79 = t22*t76;
-    let t80 = t22*t68;
-    let t81 = t23*t80;
-    let t82 = t21*t76;
-    let t83 = t23*t68;
+    let t77 = t23_half_rotvec_2*t76;
+    let t78 = t23_half_rotvec_2*t69;
+    let t79 = t22_half_rotvec_1*t76;
+    let t80 = t22_half_rotvec_1*t68;
+    let t81 = t23_half_rotvec_2*t80;
+    let t82 = t21_half_rotvec_0*t76;
+    let t83 = t23_half_rotvec_2*t68;
     let t84 = t54 - t56;
     let t85 = t84*t;
     let t86 = t55 + t65;
     let t87 = t86*t;
-    let t88 = t21*t87;
-    let t89 = t22*t88;
+    let t88 = t21_half_rotvec_0*t87;
+    let t89 = t22_half_rotvec_1*t88;
     let t90 = t53 + t73;
     let t91 = t90*t;
-    let t92 = t23*t91;
-    let t93 = t23*t88;
-    let t94 = t22*t91;
-    let t95 = t22*t87;
-    let t96 = t23*t95;
-    let t97 = t21*t91;
-    let t98 = t23*t87;
-    ([t34 - t39, t40 + t41, t42 - t43, t44 + t45], [t21*t69 + t59, t70 - t77, t79 + t78, t77 + t70, t22*t80 + t59, t81 - t82, t78 - t79, t82 + t81, t23*t83 + t59], [t21*t88 + t85, t89 - t92, t94 + t93, t92 + t89, t22*t95 + t85, t96 - t97, t93 - t94, t97 + t96, t23*t98 + t85], [2.0*t21, 2.0*t22, 2.0*t23])
+    let t92 = t23_half_rotvec_2*t91;
+    let t93 = t23_half_rotvec_2*t88;
+    let t94 = t22_half_rotvec_1*t91;
+    let t95 = t22_half_rotvec_1*t87;
+    let t96 = t23_half_rotvec_2*t95;
+    let t97 = t21_half_rotvec_0*t91;
+    let t98 = t23_half_rotvec_2*t87;
+    ([t34 - t39, t40 + t41, t42 - t43, t44 + t45], [t21_half_rotvec_0*t69 + t59, t70 - t77, t79 + t78, t77 + t70, t22_half_rotvec_1*t80 + t59, t81 - t82, t78 - t79, t82 + t81, t23_half_rotvec_2*t83 + t59], [t21_half_rotvec_0*t88 + t85, t89 - t92, t94 + t93, t92 + t89, t22_half_rotvec_1*t95 + t85, t96 - t97, t93 - t94, t97 + t96, t23_half_rotvec_2*t98 + t85], [2.0*t21_half_rotvec_0, 2.0*t22_half_rotvec_1, 2.0*t23_half_rotvec_2])
 }

@@ -721,16 +721,16 @@ pub fn to_axis_angle(q: &[f64; 4]) -> ([f64; 3], f64) {
         let t19: f64;
         if t17 {
             let t20 = (if (q_0 == 0.0) { 1.0 } else { t18 });
-            let t21 = f64::atan((t16/t20));
+            let t21_atan_y_over_x = f64::atan((t16/t20));
             if (if t0 { (q_0 <= 0.0) } else { (q_0 >= 0.0) }) {
-                t19 = t21;
+                t19 = t21_atan_y_over_x;
             } else {
-                let t22 = t21 + 1.2246467991473532e-16;
-                t19 = t22 + 3.141592653589793;
+                let t22_beyond_lo = t21_atan_y_over_x + 1.2246467991473532e-16;
+                t19 = t22_beyond_lo + 3.141592653589793;
             }
         } else {
-            let t23 = 6.123233995736766e-17 - f64::atan((t18/t16));
-            t19 = t23 + 1.5707963267948966;
+            let t23_steep_lo = 6.123233995736766e-17 - f64::atan((t18/t16));
+            t19 = t23_steep_lo + 1.5707963267948966;
         }
         t14 = 2.0*t19;
     }
@@ -847,12 +847,12 @@ pub fn to_axis_angle_with_jacobians(q: &[f64; 4]) -> ([f64; 3], f64, [f64; 16]) 
         let t19: f64;
         if t17 {
             let t20 = (if (q_0 == 0.0) { 1.0 } else { t18 });
-            let t21 = f64::atan((t16/t20));
+            let t21_atan_y_over_x = f64::atan((t16/t20));
             if (if t0 { (q_0 <= 0.0) } else { (q_0 >= 0.0) }) {
-                t19 = t21;
+                t19 = t21_atan_y_over_x;
             } else {
-                let t22 = t21 + 1.2246467991473532e-16;
-                t19 = t22 + 3.141592653589793;
+                let t22_beyond_lo = t21_atan_y_over_x + 1.2246467991473532e-16;
+                t19 = t22_beyond_lo + 3.141592653589793;
             }
             let t60 = 1.0 + (t43/t20/t20);
             let t61 = (if (q_0 == 0.0) { 0.0 } else { t1 });
@@ -866,8 +866,8 @@ pub fn to_axis_angle_with_jacobians(q: &[f64; 4]) -> ([f64; 3], f64, [f64; 16]) 
             let t66 = t59*t63;
             t42 = 2.0*t66;
         } else {
-            let t23 = 6.123233995736766e-17 - f64::atan((t18/t16));
-            t19 = t23 + 1.5707963267948966;
+            let t23_steep_lo = 6.123233995736766e-17 - f64::atan((t18/t16));
+            t19 = t23_steep_lo + 1.5707963267948966;
             let t67 = 1.0 + ((q_0*q_0)/t16/t16);
             let t68 = (q_0/t67/t16/t16);
             let t69 = (1.0/t67/t16) - t53*t68;
@@ -1059,28 +1059,28 @@ pub fn from_rotvec(r: &[f64; 3]) -> [f64; 4] {
     let t0 = (0.5)*r_0;
     let t1 = (0.5)*r_1;
     let t2 = (0.5)*r_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_256)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_256)) {
         return from_rotvec_full_range(r).0;
     }
-    let t4 = (t3 < 0.1);
-    let t5: f64;
-    let t6: f64;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f64;
+    let t6_sinc_angle: f64;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = f64::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+        t5_cos_angle = f64::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
     } else {
-        let t8 = f64::sqrt(t3);
-        let (t10, t9) = f64::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
+        let t8_angle = f64::sqrt(t3_angle2);
+        let (t10, t9) = f64::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
     }
-    let t11 = t0*t6;
-    let t12 = t1*t6;
-    let t13 = t2*t6;
-    [t5, t11, t12, t13]
+    let t11 = t0*t6_sinc_angle;
+    let t12 = t1*t6_sinc_angle;
+    let t13 = t2*t6_sinc_angle;
+    [t5_cos_angle, t11, t12, t13]
 }
 
 /// Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
@@ -1102,13 +1102,13 @@ pub fn from_rotvec_with_jacobians(r: &[f64; 3]) -> ([f64; 4], [f64; 12]) {
     let t0 = (0.5)*r_0;
     let t1 = (0.5)*r_1;
     let t2 = (0.5)*r_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_256)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_256)) {
         return from_rotvec_full_range(r);
     }
-    let t4 = (t3 < 0.1);
-    let t5: f64;
-    let t6: f64;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f64;
+    let t6_sinc_angle: f64;
     let t14: f64;
     let t15: f64;
     let t16: f64;
@@ -1117,18 +1117,18 @@ pub fn from_rotvec_with_jacobians(r: &[f64; 3]) -> ([f64; 4], [f64; 12]) {
     let t19: f64;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = f64::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t20 = (t7*t7);
-        let t21 = (1.0/f64::sqrt(1.0 - t3*t20));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+        t5_cos_angle = f64::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t20 = (t7_sinc_series*t7_sinc_series);
+        let t21 = (1.0/f64::sqrt(1.0 - t3_angle2*t20));
         let t22 = (0.5)*t20*t21;
-        let t23 = t3*t7*t21;
-        let t24 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-        let t25 = t3*(2.505210838544172e-08 - t24);
-        let t26 = t3*(2.7557319223985893e-06 - t25);
-        let t27 = t3*(0.0001984126984126984 - t26);
-        let t28 = t3*(0.008333333333333333 - t27) - t3*(t27 - t3*(t26 - t3*(t25 - t3*(t24 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+        let t23 = t3_angle2*t7_sinc_series*t21;
+        let t24 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+        let t25 = t3_angle2*(2.505210838544172e-08 - t24);
+        let t26 = t3_angle2*(2.7557319223985893e-06 - t25);
+        let t27 = t3_angle2*(0.0001984126984126984 - t26);
+        let t28 = t3_angle2*(0.008333333333333333 - t27) - t3_angle2*(t27 - t3_angle2*(t26 - t3_angle2*(t25 - t3_angle2*(t24 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         let t29 = t0*t28;
         t14 = -t0*t22 - t29*t23;
         let t30 = t1*t28;
@@ -1139,26 +1139,26 @@ pub fn from_rotvec_with_jacobians(r: &[f64; 3]) -> ([f64; 4], [f64; 12]) {
         t18 = t30;
         t19 = t31;
     } else {
-        let t8 = f64::sqrt(t3);
-        let (t10, t9) = f64::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t32 = (0.5)/f64::sqrt(t3);
+        let t8_angle = f64::sqrt(t3_angle2);
+        let (t10, t9) = f64::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t32 = (0.5)/f64::sqrt(t3_angle2);
         let t33 = t0*t32;
         t14 = -t33*t10;
         let t34 = t1*t32;
         t15 = -t34*t10;
         let t35 = t2*t32;
         t16 = -t35*t10;
-        let t36 = (t9/t8) + ((-t10)/t8/t8);
+        let t36 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t17 = t33*t36;
         t18 = t34*t36;
         t19 = t35*t36;
     }
-    let t11 = t0*t6;
-    let t12 = t1*t6;
-    let t13 = t2*t6;
-    let t37 = (0.5)*t6;
+    let t11 = t0*t6_sinc_angle;
+    let t12 = t1*t6_sinc_angle;
+    let t13 = t2*t6_sinc_angle;
+    let t37 = (0.5)*t6_sinc_angle;
     let t38 = t0*t17 + t37;
     let t39 = t0*t18;
     let t40 = t0*t19;
@@ -1168,7 +1168,7 @@ pub fn from_rotvec_with_jacobians(r: &[f64; 3]) -> ([f64; 4], [f64; 12]) {
     let t44 = t2*t17;
     let t45 = t2*t18;
     let t46 = t2*t19 + t37;
-    ([t5, t11, t12, t13], [t14, t15, t16, t38, t39, t40, t41, t42, t43, t44, t45, t46])
+    ([t5_cos_angle, t11, t12, t13], [t14, t15, t16, t38, t39, t40, t41, t42, t43, t44, t45, t46])
 }
 
 // spec entry: from_rotvec (value and Jacobians, full range); 138 operations
@@ -1179,10 +1179,10 @@ fn from_rotvec_full_range(r: &[f64; 3]) -> ([f64; 4], [f64; 12]) {
     let t0 = (0.5)*r_0;
     let t1 = (0.5)*r_1;
     let t2 = (0.5)*r_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    let t4 = (t3 < 0.1);
-    let t5: f64;
-    let t6: f64;
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f64;
+    let t6_sinc_angle: f64;
     let t14: f64;
     let t15: f64;
     let t16: f64;
@@ -1191,18 +1191,18 @@ fn from_rotvec_full_range(r: &[f64; 3]) -> ([f64; 4], [f64; 12]) {
     let t19: f64;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = f64::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t20 = (t7*t7);
-        let t21 = (1.0/f64::sqrt(1.0 - t3*t20));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+        t5_cos_angle = f64::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t20 = (t7_sinc_series*t7_sinc_series);
+        let t21 = (1.0/f64::sqrt(1.0 - t3_angle2*t20));
         let t22 = (0.5)*t20*t21;
-        let t23 = t3*t7*t21;
-        let t24 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-        let t25 = t3*(2.505210838544172e-08 - t24);
-        let t26 = t3*(2.7557319223985893e-06 - t25);
-        let t27 = t3*(0.0001984126984126984 - t26);
-        let t28 = t3*(0.008333333333333333 - t27) - t3*(t27 - t3*(t26 - t3*(t25 - t3*(t24 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+        let t23 = t3_angle2*t7_sinc_series*t21;
+        let t24 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+        let t25 = t3_angle2*(2.505210838544172e-08 - t24);
+        let t26 = t3_angle2*(2.7557319223985893e-06 - t25);
+        let t27 = t3_angle2*(0.0001984126984126984 - t26);
+        let t28 = t3_angle2*(0.008333333333333333 - t27) - t3_angle2*(t27 - t3_angle2*(t26 - t3_angle2*(t25 - t3_angle2*(t24 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         let t29 = t0*t28;
         t14 = -t0*t22 - t29*t23;
         let t30 = t1*t28;
@@ -1213,25 +1213,25 @@ fn from_rotvec_full_range(r: &[f64; 3]) -> ([f64; 4], [f64; 12]) {
         t18 = t30;
         t19 = t31;
     } else {
-        let t8 = f64::hypot(f64::hypot(t0, t1), t2);
-        let (t10, t9) = f64::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t32 = (((0.5)*t0)/t8);
+        let t8_angle = f64::hypot(f64::hypot(t0, t1), t2);
+        let (t10, t9) = f64::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t32 = (((0.5)*t0)/t8_angle);
         t14 = -t32*t10;
-        let t33 = (((0.5)*t1)/t8);
+        let t33 = (((0.5)*t1)/t8_angle);
         t15 = -t33*t10;
-        let t34 = (((0.5)*t2)/t8);
+        let t34 = (((0.5)*t2)/t8_angle);
         t16 = -t34*t10;
-        let t35 = (t9/t8) + ((-t10)/t8/t8);
+        let t35 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t17 = t32*t35;
         t18 = t33*t35;
         t19 = t34*t35;
     }
-    let t11 = t0*t6;
-    let t12 = t1*t6;
-    let t13 = t6*t2;
-    let t36 = (0.5)*t6;
+    let t11 = t0*t6_sinc_angle;
+    let t12 = t1*t6_sinc_angle;
+    let t13 = t6_sinc_angle*t2;
+    let t36 = (0.5)*t6_sinc_angle;
     let t37 = t0*t17 + t36;
     let t38 = t0*t18;
     let t39 = t0*t19;
@@ -1241,7 +1241,7 @@ fn from_rotvec_full_range(r: &[f64; 3]) -> ([f64; 4], [f64; 12]) {
     let t43 = t17*t2;
     let t44 = t18*t2;
     let t45 = t19*t2 + t36;
-    ([t5, t11, t12, t13], [t14, t15, t16, t37, t38, t39, t40, t41, t42, t43, t44, t45])
+    ([t5_cos_angle, t11, t12, t13], [t14, t15, t16, t37, t38, t39, t40, t41, t42, t43, t44, t45])
 }
 
 // spec entry: from_rotvec (value and tangent-space Jacobians, full range); 205 operations
@@ -1252,10 +1252,10 @@ fn from_rotvec_with_tangent_jacobians_full_range(r: &[f64; 3]) -> ([f64; 4], [f6
     let t0 = (0.5)*r_0;
     let t1 = (0.5)*r_1;
     let t2 = (0.5)*r_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    let t4 = (t3 < 0.1);
-    let t5: f64;
-    let t6: f64;
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f64;
+    let t6_sinc_angle: f64;
     let t14: f64;
     let t15: f64;
     let t16: f64;
@@ -1264,18 +1264,18 @@ fn from_rotvec_with_tangent_jacobians_full_range(r: &[f64; 3]) -> ([f64; 4], [f6
     let t19: f64;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = f64::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t20 = (t7*t7);
-        let t21 = (1.0/f64::sqrt(1.0 - t3*t20));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+        t5_cos_angle = f64::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t20 = (t7_sinc_series*t7_sinc_series);
+        let t21 = (1.0/f64::sqrt(1.0 - t3_angle2*t20));
         let t22 = (0.5)*t20*t21;
-        let t23 = t3*t7*t21;
-        let t24 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-        let t25 = t3*(2.505210838544172e-08 - t24);
-        let t26 = t3*(2.7557319223985893e-06 - t25);
-        let t27 = t3*(0.0001984126984126984 - t26);
-        let t28 = t3*(0.008333333333333333 - t27) - t3*(t27 - t3*(t26 - t3*(t25 - t3*(t24 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+        let t23 = t3_angle2*t7_sinc_series*t21;
+        let t24 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+        let t25 = t3_angle2*(2.505210838544172e-08 - t24);
+        let t26 = t3_angle2*(2.7557319223985893e-06 - t25);
+        let t27 = t3_angle2*(0.0001984126984126984 - t26);
+        let t28 = t3_angle2*(0.008333333333333333 - t27) - t3_angle2*(t27 - t3_angle2*(t26 - t3_angle2*(t25 - t3_angle2*(t24 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         let t29 = t0*t28;
         t14 = -t0*t22 - t29*t23;
         t15 = t29;
@@ -1286,29 +1286,29 @@ fn from_rotvec_with_tangent_jacobians_full_range(r: &[f64; 3]) -> ([f64; 4], [f6
         t18 = -t2*t22 - t31*t23;
         t19 = t31;
     } else {
-        let t8 = f64::hypot(f64::hypot(t0, t1), t2);
-        let (t10, t9) = f64::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t32 = (((0.5)*t0)/t8);
+        let t8_angle = f64::hypot(f64::hypot(t0, t1), t2);
+        let (t10, t9) = f64::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t32 = (((0.5)*t0)/t8_angle);
         t14 = -t32*t10;
-        let t33 = (t9/t8) + ((-t10)/t8/t8);
+        let t33 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t15 = t32*t33;
-        let t34 = (((0.5)*t1)/t8);
+        let t34 = (((0.5)*t1)/t8_angle);
         t16 = -t34*t10;
         t17 = t34*t33;
-        let t35 = (((0.5)*t2)/t8);
+        let t35 = (((0.5)*t2)/t8_angle);
         t18 = -t35*t10;
         t19 = t35*t33;
     }
-    let t11 = t0*t6;
-    let t12 = t1*t6;
-    let t13 = t6*t2;
-    let t36 = 2.0*t5;
+    let t11 = t0*t6_sinc_angle;
+    let t12 = t1*t6_sinc_angle;
+    let t13 = t6_sinc_angle*t2;
+    let t36 = 2.0*t5_cos_angle;
     let t37 = 2.0*t13;
     let t38 = 2.0*t11;
     let t39 = 2.0*t12;
-    let t40 = (0.5)*t6;
+    let t40 = (0.5)*t6_sinc_angle;
     let t41 = t0*t15 + t40;
     let t42 = t1*t15;
     let t43 = t15*t2;
@@ -1318,7 +1318,7 @@ fn from_rotvec_with_tangent_jacobians_full_range(r: &[f64; 3]) -> ([f64; 4], [f6
     let t47 = t0*t19;
     let t48 = t1*t19;
     let t49 = t19*t2 + t40;
-    ([t5, t11, t12, t13], [t41*t36 + t42*t37 - t43*t39 - t14*t38, t44*t36 + t45*t37 - t46*t39 - t16*t38, t47*t36 + t48*t37 - t49*t39 - t18*t38, t42*t36 + t43*t38 - t41*t37 - t14*t39, t45*t36 + t46*t38 - t44*t37 - t16*t39, t48*t36 + t49*t38 - t47*t37 - t18*t39, t41*t39 + t43*t36 - t42*t38 - t14*t37, t44*t39 + t46*t36 - t45*t38 - t16*t37, t47*t39 + t49*t36 - t48*t38 - t18*t37])
+    ([t5_cos_angle, t11, t12, t13], [t41*t36 + t42*t37 - t43*t39 - t14*t38, t44*t36 + t45*t37 - t46*t39 - t16*t38, t47*t36 + t48*t37 - t49*t39 - t18*t38, t42*t36 + t43*t38 - t41*t37 - t14*t39, t45*t36 + t46*t38 - t44*t37 - t16*t39, t48*t36 + t49*t38 - t47*t37 - t18*t39, t41*t39 + t43*t36 - t42*t38 - t14*t37, t44*t39 + t46*t36 - t45*t38 - t16*t37, t47*t39 + t49*t36 - t48*t38 - t18*t37])
 }
 
 /// Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
@@ -1343,29 +1343,29 @@ pub fn from_rotvec_with_tangent_jacobians(r: &[f64; 3]) -> ([f64; 4], [f64; 9]) 
     let t3 = (0.25)*t0 + (0.25)*t1 + (0.25)*t2;
     let t4 = (t3 < TWO_POW_M30);
     let t16 = (if t4 { 1.0 } else { t3 });
-    let t5: f64;
-    let t6: f64;
+    let t5_cos_phi: f64;
+    let t6_sinc_phi: f64;
     // small angle: series, exact at 0
     if t4 {
-        t5 = 1.0 - 0.5*t3;
-        t6 = 1.0 - 0.16666666666666666*t3;
+        t5_cos_phi = 1.0 - 0.5*t3;
+        t6_sinc_phi = 1.0 - 0.16666666666666666*t3;
     } else {
-        let t7 = f64::sqrt(t16);
-        let (t9, t8) = f64::sin_cos(t7);
-        t5 = t8;
-        t6 = (t9/t7);
+        let t7_phi = f64::sqrt(t16);
+        let (t9, t8) = f64::sin_cos(t7_phi);
+        t5_cos_phi = t8;
+        t6_sinc_phi = (t9/t7_phi);
     }
     let t10 = (0.5)*r_0;
-    let t11 = t10*t6;
+    let t11 = t10*t6_sinc_phi;
     let t12 = (0.5)*r_1;
-    let t13 = t12*t6;
+    let t13 = t12*t6_sinc_phi;
     let t14 = (0.5)*r_2;
-    let t15 = t14*t6;
-    let t17 = t6*t5;
+    let t15 = t14*t6_sinc_phi;
+    let t17 = t6_sinc_phi*t5_cos_phi;
     let t18 = (if t4 { 0.6666666666666666 } else { ((1.0 - t17)/t16) });
     let t19 = t10*t18;
     let t20 = t12*t19;
-    let t21 = (t6*t6);
+    let t21 = (t6_sinc_phi*t6_sinc_phi);
     let t22 = -t21*t14;
     let t23 = t19*t14;
     let t24 = -t12*t21;
@@ -1373,7 +1373,7 @@ pub fn from_rotvec_with_tangent_jacobians(r: &[f64; 3]) -> ([f64; 4], [f64; 9]) 
     let t26 = t25*t14;
     let t27 = -t10*t21;
     let t28 = t14*t18;
-    ([t5, t11, t13, t15], [t10*t19 + t17, t20 - t22, t24 + t23, t22 + t20, t12*t25 + t17, t26 - t27, t23 - t24, t27 + t26, t28*t14 + t17])
+    ([t5_cos_phi, t11, t13, t15], [t10*t19 + t17, t20 - t22, t24 + t23, t22 + t20, t12*t25 + t17, t26 - t27, t23 - t24, t27 + t26, t28*t14 + t17])
 }
 
 /// Rotation vector r = angle * axis of q/|q| with |r| \<= pi (sign of q chosen with w >= 0); exact at identity.
@@ -1440,17 +1440,17 @@ pub fn to_rotvec(q: &[f64; 4]) -> [f64; 3] {
                 let t28: f64;
                 if t27 {
                     let t29 = (if (t1 == 0.0) { 1.0 } else { t1 });
-                    let t30 = f64::atan((t26/t29));
+                    let t30_atan_y_over_x = f64::atan((t26/t29));
                     // x < 0: the angle beyond pi/2
                     if t17 {
-                        t28 = t30;
+                        t28 = t30_atan_y_over_x;
                     } else {
-                        let t31 = t30 + 1.2246467991473532e-16;
-                        t28 = t31 + 3.141592653589793;
+                        let t31_beyond_lo = t30_atan_y_over_x + 1.2246467991473532e-16;
+                        t28 = t31_beyond_lo + 3.141592653589793;
                     }
                 } else {
-                    let t32 = 6.123233995736766e-17 - f64::atan((t1/t26));
-                    t28 = t32 + 1.5707963267948966;
+                    let t32_steep_lo = 6.123233995736766e-17 - f64::atan((t1/t26));
+                    t28 = t32_steep_lo + 1.5707963267948966;
                 }
                 let t33 = (t28/t26);
                 t6 = t33*t22;
@@ -1602,7 +1602,7 @@ pub fn to_rotvec_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
                 let t81: f64;
                 if t27 {
                     let t29 = (if (t1 == 0.0) { 1.0 } else { t1 });
-                    let t30 = f64::atan((t26/t29));
+                    let t30_atan_y_over_x = f64::atan((t26/t29));
                     let t82 = 1.0 + (t66/t29/t29);
                     let t83 = (if (t1 == 0.0) { 0.0 } else { t0 });
                     let t84 = ((-t26*t83)/t82/t29/t29);
@@ -1616,25 +1616,25 @@ pub fn to_rotvec_with_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 12]) {
                     let t91 = (t90/t26);
                     // x < 0: the angle beyond pi/2
                     if t17 {
-                        t28 = t30;
-                        t79 = t87 - t30*t71;
-                        t80 = t89 - t30*t74;
-                        t81 = t91 - t30*t77;
+                        t28 = t30_atan_y_over_x;
+                        t79 = t87 - t30_atan_y_over_x*t71;
+                        t80 = t89 - t30_atan_y_over_x*t74;
+                        t81 = t91 - t30_atan_y_over_x*t77;
                     } else {
-                        let t31 = t30 + 1.2246467991473532e-16;
-                        t28 = t31 + 3.141592653589793;
-                        let t92 = t31 + 3.141592653589793;
+                        let t31_beyond_lo = t30_atan_y_over_x + 1.2246467991473532e-16;
+                        t28 = t31_beyond_lo + 3.141592653589793;
+                        let t92 = t31_beyond_lo + 3.141592653589793;
                         t79 = t87 - t71*t92;
                         t80 = t89 - t92*t74;
                         t81 = t91 - t92*t77;
                     }
                 } else {
-                    let t32 = 6.123233995736766e-17 - f64::atan((t1/t26));
-                    t28 = t32 + 1.5707963267948966;
+                    let t32_steep_lo = 6.123233995736766e-17 - f64::atan((t1/t26));
+                    t28 = t32_steep_lo + 1.5707963267948966;
                     let t93 = (t0/((((t0*t0)*(q_0*q_0))/t26/t26) + 1.0));
                     let t94 = ((-t93)/t26);
                     t78 = (t94/t26);
-                    let t95 = t32 + 1.5707963267948966;
+                    let t95 = t32_steep_lo + 1.5707963267948966;
                     let t96 = ((t93*q_0)/t26/t26);
                     let t97 = t70*t96;
                     t79 = (t97/t26) - t71*t95;
@@ -2070,42 +2070,42 @@ pub fn to_rotvec_with_tangent_jacobians(q: &[f64; 4]) -> ([f64; 3], [f64; 9]) {
     let q_1 = q[1];
     let q_2 = q[2];
     let q_3 = q[3];
-    let t0 = (if (q_0 < 0.0) { -1.0 } else { 1.0 });
+    let t0_sign = (if (q_0 < 0.0) { -1.0 } else { 1.0 });
     let t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     if !((t1 + (q_0*q_0) <= TWO_POW_256)) {
         return to_rotvec_with_tangent_jacobians_full_range(q);
     }
     let t2 = (t1 < TWO_POW_M30);
-    let t3 = t0*q_0;
+    let t3_w_nonneg = t0_sign*q_0;
     let t4: f64;
     let t12: f64;
     let t13: f64;
     // small angle: series, exact at 0
     if t2 {
         let t5 = 1.0 - 0.3333333333333333*t1;
-        t4 = (t5/t3);
+        t4 = (t5/t3_w_nonneg);
         t12 = t5;
         t13 = 0.3333333333333333;
     } else {
-        let t6 = f64::sqrt(t1);
-        let t7 = f64::atan2(t6, t3);
-        let t14 = (t7/t6);
+        let t6_v_norm = f64::sqrt(t1);
+        let t7_half_angle = f64::atan2(t6_v_norm, t3_w_nonneg);
+        let t14 = (t7_half_angle/t6_v_norm);
         t4 = t14;
-        let t15 = t3*t14;
+        let t15 = t3_w_nonneg*t14;
         t12 = t15;
-        t13 = ((1.0 - t15)/t7/t7);
+        t13 = ((1.0 - t15)/t7_half_angle/t7_half_angle);
     }
-    let t8 = t0*t4;
-    let t9 = t8*q_1;
-    let t10 = t8*q_2;
-    let t11 = t8*q_3;
-    let t16 = t13*t9;
-    let t17 = t10*t16;
-    let t18 = t11*t16;
-    let t19 = t13*t10;
-    let t20 = t11*t19;
-    let t21 = t13*t11;
-    ([2.0*t9, 2.0*t10, 2.0*t11], [t12 + t9*t16, t17 - t11, t10 + t18, t11 + t17, t12 + t10*t19, t20 - t9, t18 - t10, t9 + t20, t12 + t11*t21])
+    let t8 = t0_sign*t4;
+    let t9_half_rotvec_0 = t8*q_1;
+    let t10_half_rotvec_1 = t8*q_2;
+    let t11_half_rotvec_2 = t8*q_3;
+    let t16 = t13*t9_half_rotvec_0;
+    let t17 = t10_half_rotvec_1*t16;
+    let t18 = t11_half_rotvec_2*t16;
+    let t19 = t13*t10_half_rotvec_1;
+    let t20 = t11_half_rotvec_2*t19;
+    let t21 = t13*t11_half_rotvec_2;
+    ([2.0*t9_half_rotvec_0, 2.0*t10_half_rotvec_1, 2.0*t11_half_rotvec_2], [t12 + t9_half_rotvec_0*t16, t17 - t11_half_rotvec_2, t10_half_rotvec_1 + t18, t11_half_rotvec_2 + t17, t12 + t10_half_rotvec_1*t19, t20 - t9_half_rotvec_0, t18 - t10_half_rotvec_1, t9_half_rotvec_0 + t20, t12 + t11_half_rotvec_2*t21])
 }
 
 /// Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.

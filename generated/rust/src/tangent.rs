@@ -1296,34 +1296,34 @@ pub fn retract(q: &[f64; 4], d: &[f64; 3]) -> [f64; 4] {
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_256)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_256)) {
         return retract_full_range(q, d).0;
     }
-    let t4 = (t3 < 0.1);
-    let t5: f64;
-    let t6: f64;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f64;
+    let t6_sinc_angle: f64;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = f64::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+        t5_cos_angle = f64::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
     } else {
-        let t8 = f64::sqrt(t3);
-        let (t10, t9) = f64::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
+        let t8_angle = f64::sqrt(t3_angle2);
+        let (t10, t9) = f64::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
     }
-    let t11 = t2*t6;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t2*t6_sinc_angle;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t14*q_2 + t13*q_1;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t14*q_0 + t13*q_3;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
     [t12 - t15, t16 + t17, t18 - t19, t20 + t21]
 }
@@ -1351,13 +1351,13 @@ pub fn retract_with_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], [f64; 16
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_256)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_256)) {
         return retract_full_range(q, d);
     }
-    let t4 = (t3 < 0.1);
-    let t5: f64;
-    let t6: f64;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f64;
+    let t6_sinc_angle: f64;
     let t22: f64;
     let t23: f64;
     let t24: f64;
@@ -1366,18 +1366,18 @@ pub fn retract_with_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], [f64; 16
     let t27: f64;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = f64::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t28 = (t7*t7);
-        let t29 = (1.0/f64::sqrt(1.0 - t3*t28));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+        t5_cos_angle = f64::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t28 = (t7_sinc_series*t7_sinc_series);
+        let t29 = (1.0/f64::sqrt(1.0 - t3_angle2*t28));
         let t30 = (0.5)*t28*t29;
-        let t31 = t3*t7*t29;
-        let t32 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-        let t33 = t3*(2.505210838544172e-08 - t32);
-        let t34 = t3*(2.7557319223985893e-06 - t33);
-        let t35 = t3*(0.0001984126984126984 - t34);
-        let t36 = t3*(0.008333333333333333 - t35) - t3*(t35 - t3*(t34 - t3*(t33 - t3*(t32 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+        let t31 = t3_angle2*t7_sinc_series*t29;
+        let t32 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+        let t33 = t3_angle2*(2.505210838544172e-08 - t32);
+        let t34 = t3_angle2*(2.7557319223985893e-06 - t33);
+        let t35 = t3_angle2*(0.0001984126984126984 - t34);
+        let t36 = t3_angle2*(0.008333333333333333 - t35) - t3_angle2*(t35 - t3_angle2*(t34 - t3_angle2*(t33 - t3_angle2*(t32 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         let t37 = t0*t36;
         t22 = -t0*t30 - t37*t31;
         t23 = t37;
@@ -1388,14 +1388,14 @@ pub fn retract_with_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], [f64; 16
         t26 = -t2*t30 - t39*t31;
         t27 = t39;
     } else {
-        let t8 = f64::sqrt(t3);
-        let (t10, t9) = f64::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t40 = (0.5)/f64::sqrt(t3);
+        let t8_angle = f64::sqrt(t3_angle2);
+        let (t10, t9) = f64::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t40 = (0.5)/f64::sqrt(t3_angle2);
         let t41 = t0*t40;
         t22 = -t41*t10;
-        let t42 = (t9/t8) + ((-t10)/t8/t8);
+        let t42 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t23 = t41*t42;
         let t43 = t1*t40;
         t24 = -t43*t10;
@@ -1404,24 +1404,24 @@ pub fn retract_with_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], [f64; 16
         t26 = -t44*t10;
         t27 = t44*t42;
     }
-    let t11 = t2*t6;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t2*t6_sinc_angle;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t14*q_2 + t13*q_1;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t14*q_0 + t13*q_3;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
     let t45 = -t11;
     let t46 = -t14;
-    let t47 = -t5;
+    let t47 = -t5_cos_angle;
     let t48 = -t13;
     let t49 = t2*t23;
     let t50 = t22*q_0 - t49*q_3;
-    let t51 = (0.5)*t6;
+    let t51 = (0.5)*t6_sinc_angle;
     let t52 = t0*t23 + t51;
     let t53 = t1*t23;
     let t54 = t53*q_2 + t52*q_1;
@@ -1453,7 +1453,7 @@ pub fn retract_with_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], [f64; 16
     let t80 = t58*q_1 - t57*q_2;
     let t81 = t60*q_0 + t26*q_3;
     let t82 = t63*q_1 - t62*q_2;
-    ([t12 - t15, t16 + t17, t18 - t19, t20 + t21], [t5, -t13, -t14, t45, t13, t5, t11, t46, t14, -t11, -t47, t13, t11, t14, t48, t5], [t50 - t54, t56 - t59, t61 - t64, t65 + t66, t67 + t68, t69 + t70, t71 - t72, t73 - t74, t75 - t76, t77 + t78, t79 + t80, t81 + t82])
+    ([t12 - t15, t16 + t17, t18 - t19, t20 + t21], [t5_cos_angle, -t13, -t14, t45, t13, t5_cos_angle, t11, t46, t14, -t11, -t47, t13, t11, t14, t48, t5_cos_angle], [t50 - t54, t56 - t59, t61 - t64, t65 + t66, t67 + t68, t69 + t70, t71 - t72, t73 - t74, t75 - t76, t77 + t78, t79 + t80, t81 + t82])
 }
 
 // spec entry: retract (value and Jacobians, full range); 258 operations
@@ -1468,10 +1468,10 @@ fn retract_full_range(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], [f64; 16], [f64;
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    let t4 = (t3 < 0.1);
-    let t5: f64;
-    let t6: f64;
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f64;
+    let t6_sinc_angle: f64;
     let t22: f64;
     let t23: f64;
     let t24: f64;
@@ -1480,18 +1480,18 @@ fn retract_full_range(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], [f64; 16], [f64;
     let t27: f64;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = f64::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t28 = (t7*t7);
-        let t29 = (1.0/f64::sqrt(1.0 - t3*t28));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+        t5_cos_angle = f64::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t28 = (t7_sinc_series*t7_sinc_series);
+        let t29 = (1.0/f64::sqrt(1.0 - t3_angle2*t28));
         let t30 = (0.5)*t28*t29;
-        let t31 = t3*t7*t29;
-        let t32 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-        let t33 = t3*(2.505210838544172e-08 - t32);
-        let t34 = t3*(2.7557319223985893e-06 - t33);
-        let t35 = t3*(0.0001984126984126984 - t34);
-        let t36 = t3*(0.008333333333333333 - t35) - t3*(t35 - t3*(t34 - t3*(t33 - t3*(t32 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+        let t31 = t3_angle2*t7_sinc_series*t29;
+        let t32 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+        let t33 = t3_angle2*(2.505210838544172e-08 - t32);
+        let t34 = t3_angle2*(2.7557319223985893e-06 - t33);
+        let t35 = t3_angle2*(0.0001984126984126984 - t34);
+        let t36 = t3_angle2*(0.008333333333333333 - t35) - t3_angle2*(t35 - t3_angle2*(t34 - t3_angle2*(t33 - t3_angle2*(t32 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         let t37 = t0*t36;
         t22 = -t0*t30 - t37*t31;
         t23 = t37;
@@ -1502,39 +1502,39 @@ fn retract_full_range(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], [f64; 16], [f64;
         t26 = -t2*t30 - t39*t31;
         t27 = t39;
     } else {
-        let t8 = f64::hypot(f64::hypot(t0, t1), t2);
-        let (t10, t9) = f64::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t40 = (((0.5)*t0)/t8);
+        let t8_angle = f64::hypot(f64::hypot(t0, t1), t2);
+        let (t10, t9) = f64::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t40 = (((0.5)*t0)/t8_angle);
         t22 = -t40*t10;
-        let t41 = (t9/t8) + ((-t10)/t8/t8);
+        let t41 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t23 = t40*t41;
-        let t42 = (((0.5)*t1)/t8);
+        let t42 = (((0.5)*t1)/t8_angle);
         t24 = -t42*t10;
         t25 = t42*t41;
-        let t43 = (((0.5)*t2)/t8);
+        let t43 = (((0.5)*t2)/t8_angle);
         t26 = -t43*t10;
         t27 = t43*t41;
     }
-    let t11 = t6*t2;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t6_sinc_angle*t2;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t13*q_1 + t14*q_2;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t13*q_3 + t14*q_0;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
     let t44 = -t11;
     let t45 = -t14;
-    let t46 = -t5;
+    let t46 = -t5_cos_angle;
     let t47 = -t13;
     let t48 = t23*t2;
     let t49 = t22*q_0 - t48*q_3;
-    let t50 = (0.5)*t6;
+    let t50 = (0.5)*t6_sinc_angle;
     let t51 = t0*t23 + t50;
     let t52 = t1*t23;
     let t53 = t51*q_1 + t52*q_2;
@@ -1566,7 +1566,7 @@ fn retract_full_range(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], [f64; 16], [f64;
     let t79 = t57*q_1 - t56*q_2;
     let t80 = t59*q_0 + t26*q_3;
     let t81 = t62*q_1 - t61*q_2;
-    ([t12 - t15, t16 + t17, t18 - t19, t20 + t21], [t5, -t13, -t14, t44, t13, t5, t11, t45, t14, -t11, -t46, t13, t11, t14, t47, t5], [t49 - t53, t55 - t58, t60 - t63, t64 + t65, t66 + t67, t68 + t69, t70 - t71, t72 - t73, t74 - t75, t76 + t77, t78 + t79, t80 + t81])
+    ([t12 - t15, t16 + t17, t18 - t19, t20 + t21], [t5_cos_angle, -t13, -t14, t44, t13, t5_cos_angle, t11, t45, t14, -t11, -t46, t13, t11, t14, t47, t5_cos_angle], [t49 - t53, t55 - t58, t60 - t63, t64 + t65, t66 + t67, t68 + t69, t70 - t71, t72 - t73, t74 - t75, t76 + t77, t78 + t79, t80 + t81])
 }
 
 // spec entry: retract (value and tangent-space Jacobians, full range); 257 operations
@@ -1581,10 +1581,10 @@ fn retract_with_tangent_jacobians_full_range(q: &[f64; 4], d: &[f64; 3]) -> ([f6
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    let t4 = (t3 < 0.1);
-    let t5: f64;
-    let t6: f64;
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f64;
+    let t6_sinc_angle: f64;
     let t22: f64;
     let t23: f64;
     let t24: f64;
@@ -1593,18 +1593,18 @@ fn retract_with_tangent_jacobians_full_range(q: &[f64; 4], d: &[f64; 3]) -> ([f6
     let t27: f64;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = f64::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t28 = (t7*t7);
-        let t29 = (1.0/f64::sqrt(1.0 - t3*t28));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+        t5_cos_angle = f64::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t28 = (t7_sinc_series*t7_sinc_series);
+        let t29 = (1.0/f64::sqrt(1.0 - t3_angle2*t28));
         let t30 = (0.5)*t28*t29;
-        let t31 = t3*t7*t29;
-        let t32 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-        let t33 = t3*(2.505210838544172e-08 - t32);
-        let t34 = t3*(2.7557319223985893e-06 - t33);
-        let t35 = t3*(0.0001984126984126984 - t34);
-        let t36 = t3*(0.008333333333333333 - t35) - t3*(t35 - t3*(t34 - t3*(t33 - t3*(t32 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+        let t31 = t3_angle2*t7_sinc_series*t29;
+        let t32 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+        let t33 = t3_angle2*(2.505210838544172e-08 - t32);
+        let t34 = t3_angle2*(2.7557319223985893e-06 - t33);
+        let t35 = t3_angle2*(0.0001984126984126984 - t34);
+        let t36 = t3_angle2*(0.008333333333333333 - t35) - t3_angle2*(t35 - t3_angle2*(t34 - t3_angle2*(t33 - t3_angle2*(t32 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         let t37 = t0*t36;
         t22 = -t0*t30 - t37*t31;
         t23 = t37;
@@ -1615,33 +1615,33 @@ fn retract_with_tangent_jacobians_full_range(q: &[f64; 4], d: &[f64; 3]) -> ([f6
         t26 = -t2*t30 - t39*t31;
         t27 = t39;
     } else {
-        let t8 = f64::hypot(f64::hypot(t0, t1), t2);
-        let (t10, t9) = f64::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t40 = (((0.5)*t0)/t8);
+        let t8_angle = f64::hypot(f64::hypot(t0, t1), t2);
+        let (t10, t9) = f64::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t40 = (((0.5)*t0)/t8_angle);
         t22 = -t40*t10;
-        let t41 = (t9/t8) + ((-t10)/t8/t8);
+        let t41 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t23 = t40*t41;
-        let t42 = (((0.5)*t1)/t8);
+        let t42 = (((0.5)*t1)/t8_angle);
         t24 = -t42*t10;
         t25 = t42*t41;
-        let t43 = (((0.5)*t2)/t8);
+        let t43 = (((0.5)*t2)/t8_angle);
         t26 = -t43*t10;
         t27 = t43*t41;
     }
-    let t11 = t6*t2;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t6_sinc_angle*t2;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t13*q_1 + t14*q_2;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t13*q_3 + t14*q_0;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
-    let t44 = (t5*t5);
+    let t44 = (t5_cos_angle*t5_cos_angle);
     let t45 = (t11*t11);
     let t46 = (t13*t13);
     let t47 = (t14*t14);
@@ -1649,14 +1649,14 @@ fn retract_with_tangent_jacobians_full_range(q: &[f64; 4], d: &[f64; 3]) -> ([f6
     let t49 = 2.0*t14;
     let t50 = t13*t49;
     let t51 = 2.0*t11;
-    let t52 = t5*t51;
-    let t53 = t5*t49;
+    let t52 = t5_cos_angle*t51;
+    let t53 = t5_cos_angle*t49;
     let t54 = t13*t51;
-    let t55 = 2.0*t5;
+    let t55 = 2.0*t5_cos_angle;
     let t56 = t13*t55;
     let t57 = t11*t49;
     let t58 = 2.0*t13;
-    let t59 = (0.5)*t6;
+    let t59 = (0.5)*t6_sinc_angle;
     let t60 = t0*t23 + t59;
     let t61 = t1*t23;
     let t62 = t23*t2;
@@ -1692,13 +1692,13 @@ pub fn retract_with_tangent_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], 
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_256)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_256)) {
         return retract_with_tangent_jacobians_full_range(q, d);
     }
-    let t4 = (t3 < 0.1);
-    let t5: f64;
-    let t6: f64;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f64;
+    let t6_sinc_angle: f64;
     let t22: f64;
     let t23: f64;
     let t24: f64;
@@ -1707,18 +1707,18 @@ pub fn retract_with_tangent_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], 
     let t27: f64;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
-        t5 = f64::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t28 = (t7*t7);
-        let t29 = (1.0/f64::sqrt(1.0 - t3*t28));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666666666666666 - t3_angle2*(0.008333333333333333 - t3_angle2*(0.0001984126984126984 - t3_angle2*(2.7557319223985893e-06 - t3_angle2*(2.505210838544172e-08 - t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2))))));
+        t5_cos_angle = f64::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t28 = (t7_sinc_series*t7_sinc_series);
+        let t29 = (1.0/f64::sqrt(1.0 - t3_angle2*t28));
         let t30 = (0.5)*t28*t29;
-        let t31 = t3*t7*t29;
-        let t32 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3);
-        let t33 = t3*(2.505210838544172e-08 - t32);
-        let t34 = t3*(2.7557319223985893e-06 - t33);
-        let t35 = t3*(0.0001984126984126984 - t34);
-        let t36 = t3*(0.008333333333333333 - t35) - t3*(t35 - t3*(t34 - t3*(t33 - t3*(t32 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+        let t31 = t3_angle2*t7_sinc_series*t29;
+        let t32 = t3_angle2*(1.6059043836821613e-10 - 7.647163731819816e-13*t3_angle2);
+        let t33 = t3_angle2*(2.505210838544172e-08 - t32);
+        let t34 = t3_angle2*(2.7557319223985893e-06 - t33);
+        let t35 = t3_angle2*(0.0001984126984126984 - t34);
+        let t36 = t3_angle2*(0.008333333333333333 - t35) - t3_angle2*(t35 - t3_angle2*(t34 - t3_angle2*(t33 - t3_angle2*(t32 - t3_angle2*((1.5294327463639633e-12)*t3_angle2 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
         let t37 = t0*t36;
         t22 = -t0*t30 - t37*t31;
         t23 = t37;
@@ -1729,14 +1729,14 @@ pub fn retract_with_tangent_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], 
         t26 = -t2*t30 - t39*t31;
         t27 = t39;
     } else {
-        let t8 = f64::sqrt(t3);
-        let (t10, t9) = f64::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t40 = (0.5)/f64::sqrt(t3);
+        let t8_angle = f64::sqrt(t3_angle2);
+        let (t10, t9) = f64::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t40 = (0.5)/f64::sqrt(t3_angle2);
         let t41 = t0*t40;
         t22 = -t41*t10;
-        let t42 = (t9/t8) + ((-t10)/t8/t8);
+        let t42 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t23 = t41*t42;
         let t43 = t1*t40;
         t24 = -t43*t10;
@@ -1745,33 +1745,33 @@ pub fn retract_with_tangent_jacobians(q: &[f64; 4], d: &[f64; 3]) -> ([f64; 4], 
         t26 = -t44*t10;
         t27 = t44*t42;
     }
-    let t11 = t2*t6;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t2*t6_sinc_angle;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t14*q_2 + t13*q_1;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t14*q_0 + t13*q_3;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
     let t45 = (t11*t11);
-    let t46 = (t5*t5);
+    let t46 = (t5_cos_angle*t5_cos_angle);
     let t47 = (t14*t14);
     let t48 = (t13*t13);
     let t49 = t47 - t48;
     let t50 = 2.0*t14;
     let t51 = t13*t50;
     let t52 = 2.0*t11;
-    let t53 = t5*t52;
-    let t54 = t5*t50;
+    let t53 = t5_cos_angle*t52;
+    let t54 = t5_cos_angle*t50;
     let t55 = t13*t52;
     let t56 = t11*t50;
-    let t57 = 2.0*t5;
+    let t57 = 2.0*t5_cos_angle;
     let t58 = t13*t57;
     let t59 = 2.0*t13;
-    let t60 = (0.5)*t6;
+    let t60 = (0.5)*t6_sinc_angle;
     let t61 = t0*t23 + t60;
     let t62 = t1*t23;
     let t63 = t2*t23;
@@ -1864,17 +1864,17 @@ pub fn local(q: &[f64; 4], p: &[f64; 4]) -> [f64; 3] {
                 let t40: f64;
                 if t39 {
                     let t41 = (if (t4 == 0.0) { 1.0 } else { t4 });
-                    let t42 = f64::atan((t38/t41));
+                    let t42_atan_y_over_x = f64::atan((t38/t41));
                     // x < 0: the angle beyond pi/2
                     if t29 {
-                        t40 = t42;
+                        t40 = t42_atan_y_over_x;
                     } else {
-                        let t43 = t42 + 1.2246467991473532e-16;
-                        t40 = t43 + 3.141592653589793;
+                        let t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16;
+                        t40 = t43_beyond_lo + 3.141592653589793;
                     }
                 } else {
-                    let t44 = 6.123233995736766e-17 - f64::atan((t4/t38));
-                    t40 = t44 + 1.5707963267948966;
+                    let t44_steep_lo = 6.123233995736766e-17 - f64::atan((t4/t38));
+                    t40 = t44_steep_lo + 1.5707963267948966;
                 }
                 let t45 = (t40/t38);
                 t18 = t34*t45;
@@ -2215,7 +2215,7 @@ pub fn local_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 3], [f64; 12],
                 let t222: f64;
                 if t39 {
                     let t41 = (if (t4 == 0.0) { 1.0 } else { t4 });
-                    let t42 = f64::atan((t38/t41));
+                    let t42_atan_y_over_x = f64::atan((t38/t41));
                     let t223 = 1.0 + (t163/t41/t41);
                     let t224 = (t38/t223/t41/t41);
                     let t225 = (if (t4 == 0.0) { 0.0 } else { t55 });
@@ -2244,19 +2244,19 @@ pub fn local_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 3], [f64; 12],
                     let t248 = (t247/t38);
                     // x < 0: the angle beyond pi/2
                     if t29 {
-                        t40 = t42;
-                        t215 = t227 - t42*t172;
-                        t216 = t230 - t42*t178;
-                        t217 = t233 - t42*t184;
-                        t218 = t236 - t42*t190;
-                        t219 = t239 - t42*t196;
-                        t220 = t242 - t42*t202;
-                        t221 = t245 - t42*t208;
-                        t222 = t248 - t42*t214;
+                        t40 = t42_atan_y_over_x;
+                        t215 = t227 - t42_atan_y_over_x*t172;
+                        t216 = t230 - t42_atan_y_over_x*t178;
+                        t217 = t233 - t42_atan_y_over_x*t184;
+                        t218 = t236 - t42_atan_y_over_x*t190;
+                        t219 = t239 - t42_atan_y_over_x*t196;
+                        t220 = t242 - t42_atan_y_over_x*t202;
+                        t221 = t245 - t42_atan_y_over_x*t208;
+                        t222 = t248 - t42_atan_y_over_x*t214;
                     } else {
-                        let t43 = t42 + 1.2246467991473532e-16;
-                        t40 = t43 + 3.141592653589793;
-                        let t249 = t43 + 3.141592653589793;
+                        let t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16;
+                        t40 = t43_beyond_lo + 3.141592653589793;
+                        let t249 = t43_beyond_lo + 3.141592653589793;
                         t215 = t227 - t172*t249;
                         t216 = t230 - t249*t178;
                         t217 = t233 - t249*t184;
@@ -2267,9 +2267,9 @@ pub fn local_with_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 3], [f64; 12],
                         t222 = t248 - t249*t214;
                     }
                 } else {
-                    let t44 = 6.123233995736766e-17 - f64::atan((t4/t38));
-                    t40 = t44 + 1.5707963267948966;
-                    let t250 = t44 + 1.5707963267948966;
+                    let t44_steep_lo = 6.123233995736766e-17 - f64::atan((t4/t38));
+                    t40 = t44_steep_lo + 1.5707963267948966;
+                    let t250 = t44_steep_lo + 1.5707963267948966;
                     let t251 = (((t3*t3)*(t2*t2))/t38/t38) + 1.0;
                     let t252 = (1.0/t251/t38);
                     let t253 = ((t3*t171*t2)/t251/t38/t38) - t55*t252;
@@ -3240,52 +3240,52 @@ pub fn local_with_tangent_jacobians(q: &[f64; 4], p: &[f64; 4]) -> ([f64; 3], [f
     let t3 = p_0*q_0 + p_3*q_3;
     let t4 = -p_1*q_1 - p_2*q_2;
     let t5 = t3 - t4;
-    let t6 = (if (t5 < 0.0) { -1.0 } else { 1.0 });
+    let t6_sign = (if (t5 < 0.0) { -1.0 } else { 1.0 });
     let t7 = p_2*q_0 - p_1*q_3;
     let t8 = p_0*q_2 - p_3*q_1;
     let t9 = t7 - t8;
     let t10 = p_3*q_0 - p_0*q_3;
     let t11 = p_1*q_2 - p_2*q_1;
     let t12 = t10 + t11;
-    let t13 = (t9*t9) + (t12*t12) + (t2*t2);
-    let t14 = (t13 < TWO_POW_M30);
-    let t15 = t6*t5;
+    let t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+    let t14 = (t13_v_norm2 < TWO_POW_M30);
+    let t15_w_nonneg = t6_sign*t5;
     let t16: f64;
     let t24: f64;
     let t25: f64;
     // small angle: series, exact at 0
     if t14 {
-        let t17 = 1.0 - 0.3333333333333333*t13;
-        t16 = (t17/t15);
+        let t17 = 1.0 - 0.3333333333333333*t13_v_norm2;
+        t16 = (t17/t15_w_nonneg);
         t24 = t17;
         t25 = 0.3333333333333333;
     } else {
-        let t18 = f64::sqrt(t13);
-        let t19 = f64::atan2(t18, t15);
-        let t26 = (t19/t18);
+        let t18_v_norm = f64::sqrt(t13_v_norm2);
+        let t19_half_angle = f64::atan2(t18_v_norm, t15_w_nonneg);
+        let t26 = (t19_half_angle/t18_v_norm);
         t16 = t26;
-        let t27 = t15*t26;
+        let t27 = t15_w_nonneg*t26;
         t24 = t27;
-        t25 = ((1.0 - t27)/t19/t19);
+        t25 = ((1.0 - t27)/t19_half_angle/t19_half_angle);
     }
-    let t20 = t6*t16;
-    let t21 = t2*t20;
-    let t22 = t9*t20;
-    let t23 = t12*t20;
-    let t28 = t25*t21;
-    let t29 = t24 + t21*t28;
-    let t30 = t22*t28;
-    let t31 = t23 + t30;
-    let t32 = t23*t28;
-    let t33 = t22 - t32;
-    let t34 = t30 - t23;
-    let t35 = t25*t22;
-    let t36 = t24 + t22*t35;
-    let t37 = t23*t35;
-    let t38 = t21 + t37;
-    let t39 = t22 + t32;
-    let t40 = t21 - t37;
-    let t41 = t25*t23;
-    let t42 = t24 + t23*t41;
-    ([2.0*t21, 2.0*t22, 2.0*t23], [-t29, -t31, t33, -t34, -t36, -t38, -t39, t40, -t42], [t29, t34, t39, t31, t36, -t40, -t33, t38, t42])
+    let t20 = t6_sign*t16;
+    let t21_half_rotvec_0 = t2*t20;
+    let t22_half_rotvec_1 = t9*t20;
+    let t23_half_rotvec_2 = t12*t20;
+    let t28 = t25*t21_half_rotvec_0;
+    let t29 = t24 + t21_half_rotvec_0*t28;
+    let t30 = t22_half_rotvec_1*t28;
+    let t31 = t23_half_rotvec_2 + t30;
+    let t32 = t23_half_rotvec_2*t28;
+    let t33 = t22_half_rotvec_1 - t32;
+    let t34 = t30 - t23_half_rotvec_2;
+    let t35 = t25*t22_half_rotvec_1;
+    let t36 = t24 + t22_half_rotvec_1*t35;
+    let t37 = t23_half_rotvec_2*t35;
+    let t38 = t21_half_rotvec_0 + t37;
+    let t39 = t22_half_rotvec_1 + t32;
+    let t40 = t21_half_rotvec_0 - t37;
+    let t41 = t25*t23_half_rotvec_2;
+    let t42 = t24 + t23_half_rotvec_2*t41;
+    ([2.0*t21_half_rotvec_0, 2.0*t22_half_rotvec_1, 2.0*t23_half_rotvec_2], [-t29, -t31, t33, -t34, -t36, -t38, -t39, t40, -t42], [t29, t34, t39, t31, t36, -t40, -t33, t38, t42])
 }

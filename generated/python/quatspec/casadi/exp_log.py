@@ -51,8 +51,8 @@ def exp(q, scalar_first=True):
     t2 = ca.lt(t1, 0.1)
     t2_not = ca.logic_not(t2)
     t3 = ca.if_else(t2_not, t1, 1.0)
-    t4 = ca.sqrt(t3)
-    t5 = 1.0 - t1 * (
+    t4_angle = ca.sqrt(t3)
+    t5_sinc_series = 1.0 - t1 * (
         0.16666666666666666
         - t1
         * (
@@ -68,14 +68,14 @@ def exp(q, scalar_first=True):
             )
         )
     )
-    t6 = ca.if_else(t2_not, ca.cos(t4), ca.sqrt(1.0 - t1 * (t5 * t5)))
-    t7 = t6 * t0
-    t8 = ca.if_else(t2_not, (ca.sin(t4) / t4), t5)
-    t9 = t8 * q_1
+    t6_cos_angle = ca.if_else(t2_not, ca.cos(t4_angle), ca.sqrt(1.0 - t1 * (t5_sinc_series * t5_sinc_series)))
+    t7 = t6_cos_angle * t0
+    t8_sinc_angle = ca.if_else(t2_not, (ca.sin(t4_angle) / t4_angle), t5_sinc_series)
+    t9 = t8_sinc_angle * q_1
     t10 = t9 * t0
-    t11 = t8 * q_2
+    t11 = t8_sinc_angle * q_2
     t12 = t11 * t0
-    t13 = t8 * q_3
+    t13 = t8_sinc_angle * q_3
     t14 = t13 * t0
     return (pack(kind, (4, 1), [t7, t10, t12, t14]),)[0]
 
@@ -108,8 +108,8 @@ def exp_with_jacobians(q, scalar_first=True):
     t2 = ca.lt(t1, 0.1)
     t2_not = ca.logic_not(t2)
     t3 = ca.if_else(t2_not, t1, 1.0)
-    t4 = ca.sqrt(t3)
-    t5 = 1.0 - t1 * (
+    t4_angle = ca.sqrt(t3)
+    t5_sinc_series = 1.0 - t1 * (
         0.16666666666666666
         - t1
         * (
@@ -125,14 +125,14 @@ def exp_with_jacobians(q, scalar_first=True):
             )
         )
     )
-    t6 = ca.if_else(t2_not, ca.cos(t4), ca.sqrt(1.0 - t1 * (t5 * t5)))
-    t7 = t6 * t0
-    t8 = ca.if_else(t2_not, (ca.sin(t4) / t4), t5)
-    t9 = t8 * q_1
+    t6_cos_angle = ca.if_else(t2_not, ca.cos(t4_angle), ca.sqrt(1.0 - t1 * (t5_sinc_series * t5_sinc_series)))
+    t7 = t6_cos_angle * t0
+    t8_sinc_angle = ca.if_else(t2_not, (ca.sin(t4_angle) / t4_angle), t5_sinc_series)
+    t9 = t8_sinc_angle * q_1
     t10 = t9 * t0
-    t11 = t8 * q_2
+    t11 = t8_sinc_angle * q_2
     t12 = t11 * t0
-    t13 = t8 * q_3
+    t13 = t8_sinc_angle * q_3
     t14 = t13 * t0
     t15 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
     t16 = t15 * q_0 + 1.0
@@ -140,13 +140,13 @@ def exp_with_jacobians(q, scalar_first=True):
     t18 = ca.lt(ca.fabs(q_0), 2.0**-20)
     t19 = ca.exp(q_0)
     t18_not = ca.logic_not(t18)
-    t20 = ca.if_else(t18_not, t6 * t19, t6 * t17)
+    t20 = ca.if_else(t18_not, t6_cos_angle * t19, t6_cos_angle * t17)
     t21 = t16 * q_0 + 1.0
-    t22 = t5 * t5
+    t22 = t5_sinc_series * t5_sinc_series
     t23 = 1.0 / ca.sqrt(1.0 - t1 * t22)
     t24 = (0.5) * t22 * t23
-    t25 = t1 * t5 * t23
-    t26 = ca.sin(t4)
+    t25 = t1 * t5_sinc_series * t23
+    t26 = ca.sin(t4_angle)
     t27 = 2.0 * q_1
     t28 = (0.5) / ca.sqrt(t3)
     t29 = ca.if_else(t2_not, t27, 0.0)
@@ -191,10 +191,10 @@ def exp_with_jacobians(q, scalar_first=True):
     t49 = ca.if_else(t2_not, -t47 * t26, -t45 * t24 - t48 * t25)
     t50 = ca.if_else(t18_not, t49 * t19, t49 * t21)
     t51 = ca.if_else(t18_not, t9 * t19, t9 * t17)
-    t52 = ca.cos(t4)
-    t53 = (t52 / t4) + ((-t26) / t4 / t4)
+    t52 = ca.cos(t4_angle)
+    t53 = (t52 / t4_angle) + ((-t26) / t4_angle / t4_angle)
     t54 = ca.if_else(t2_not, t30 * t53, t36)
-    t55 = t8 + t54 * q_1
+    t55 = t8_sinc_angle + t54 * q_1
     t56 = ca.if_else(t18_not, t55 * t19, t55 * t21)
     t57 = ca.if_else(t2_not, t41 * t53, t42)
     t58 = t57 * q_1
@@ -205,7 +205,7 @@ def exp_with_jacobians(q, scalar_first=True):
     t63 = ca.if_else(t18_not, t11 * t19, t11 * t17)
     t64 = t54 * q_2
     t65 = ca.if_else(t18_not, t64 * t19, t64 * t21)
-    t66 = t8 + t57 * q_2
+    t66 = t8_sinc_angle + t57 * q_2
     t67 = ca.if_else(t18_not, t66 * t19, t66 * t21)
     t68 = t60 * q_2
     t69 = ca.if_else(t18_not, t68 * t19, t68 * t21)
@@ -214,7 +214,7 @@ def exp_with_jacobians(q, scalar_first=True):
     t72 = ca.if_else(t18_not, t71 * t19, t71 * t21)
     t73 = t57 * q_3
     t74 = ca.if_else(t18_not, t73 * t19, t73 * t21)
-    t75 = t8 + t60 * q_3
+    t75 = t8_sinc_angle + t60 * q_3
     t76 = ca.if_else(t18_not, t75 * t19, t75 * t21)
     return (
         pack(kind, (4, 1), [t7, t10, t12, t14]),
@@ -295,13 +295,13 @@ def log(q, scalar_first=True):
     t29 = ca.le(t28, ca.fabs(q_0))
     t29_not = ca.logic_not(t29)
     t30 = ca.if_else(t29_not, t28, 1.0)
-    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
+    t31_steep_lo = 6.123233995736766e-17 - ca.atan((q_0 / t30))
     t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t33 = ca.atan((t28 / t32))
-    t34 = t33 + 1.2246467991473532e-16
+    t33_atan_y_over_x = ca.atan((t28 / t32))
+    t34_beyond_lo = t33_atan_y_over_x + 1.2246467991473532e-16
     t19_not = ca.logic_not(t19)
-    t35 = ca.if_else(t19_not, t34 + 3.141592653589793, t33)
-    t36 = ca.if_else(t29_not, t31 + 1.5707963267948966, t35)
+    t35 = ca.if_else(t19_not, t34_beyond_lo + 3.141592653589793, t33_atan_y_over_x)
+    t36 = ca.if_else(t29_not, t31_steep_lo + 1.5707963267948966, t35)
     t37 = t36 / t28
     t22_not = ca.logic_not(t22)
     t38 = ca.if_else(t22_not, q_0, t37 * t24)
@@ -396,13 +396,13 @@ def log_with_jacobians(q, scalar_first=True):
     t29 = ca.le(t28, ca.fabs(q_0))
     t29_not = ca.logic_not(t29)
     t30 = ca.if_else(t29_not, t28, 1.0)
-    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
+    t31_steep_lo = 6.123233995736766e-17 - ca.atan((q_0 / t30))
     t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t33 = ca.atan((t28 / t32))
-    t34 = t33 + 1.2246467991473532e-16
+    t33_atan_y_over_x = ca.atan((t28 / t32))
+    t34_beyond_lo = t33_atan_y_over_x + 1.2246467991473532e-16
     t19_not = ca.logic_not(t19)
-    t35 = ca.if_else(t19_not, t34 + 3.141592653589793, t33)
-    t36 = ca.if_else(t29_not, t31 + 1.5707963267948966, t35)
+    t35 = ca.if_else(t19_not, t34_beyond_lo + 3.141592653589793, t33_atan_y_over_x)
+    t36 = ca.if_else(t29_not, t31_steep_lo + 1.5707963267948966, t35)
     t37 = t36 / t28
     t22_not = ca.logic_not(t22)
     t38 = ca.if_else(t22_not, q_0, t37 * t24)
@@ -501,14 +501,14 @@ def log_with_jacobians(q, scalar_first=True):
     t108 = 2.0 * t24 * t106
     t109 = t108 * t107
     t110 = t109 / t93
-    t111 = t31 + 1.5707963267948966
+    t111 = t31_steep_lo + 1.5707963267948966
     t112 = q_0 / t97 / t30 / t30
     t113 = ca.if_else(t29_not, t109, 0.0)
     t114 = t113 * t112
-    t115 = t34 + 3.141592653589793
+    t115 = t34_beyond_lo + 3.141592653589793
     t116 = 1.0 / t94 / t32
     t117 = t109 * t116
-    t118 = ca.if_else(t19_not, (t117 / t28) - t110 * t115, (t117 / t28) - t33 * t110)
+    t118 = ca.if_else(t19_not, (t117 / t28) - t110 * t115, (t117 / t28) - t33_atan_y_over_x * t110)
     t119 = ca.if_else(t29_not, (t114 / t28) - t110 * t111, t118)
     t120 = ca.if_else(t22_not, 0.0, t37 * t106 + t119 * t24)
     t121 = ca.if_else(t20_not, t120, 0.0)
@@ -521,7 +521,7 @@ def log_with_jacobians(q, scalar_first=True):
     t128 = ca.if_else(t29_not, t126, 0.0)
     t129 = t128 * t112
     t130 = t126 * t116
-    t131 = ca.if_else(t19_not, (t130 / t28) - t115 * t127, (t130 / t28) - t33 * t127)
+    t131 = ca.if_else(t19_not, (t130 / t28) - t115 * t127, (t130 / t28) - t33_atan_y_over_x * t127)
     t132 = ca.if_else(t29_not, (t129 / t28) - t111 * t127, t131)
     t133 = ca.if_else(t22_not, 0.0, t132 * t24)
     t134 = ca.if_else(t20_not, t133, 0.0)
@@ -534,7 +534,7 @@ def log_with_jacobians(q, scalar_first=True):
     t141 = ca.if_else(t29_not, t139, 0.0)
     t142 = t141 * t112
     t143 = t139 * t116
-    t144 = ca.if_else(t19_not, (t143 / t28) - t115 * t140, (t143 / t28) - t33 * t140)
+    t144 = ca.if_else(t19_not, (t143 / t28) - t115 * t140, (t143 / t28) - t33_atan_y_over_x * t140)
     t145 = ca.if_else(t29_not, (t142 / t28) - t111 * t140, t144)
     t146 = ca.if_else(t22_not, 0.0, t145 * t24)
     t147 = ca.if_else(t20_not, t146, 0.0)
@@ -658,12 +658,12 @@ def power(q, t, scalar_first=True):
     t19 = ca.le(t18, ca.fabs(q_0))
     t19_not = ca.logic_not(t19)
     t20 = ca.if_else(t19_not, t18, 1.0)
-    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
+    t21_steep_lo = 6.123233995736766e-17 - ca.atan((q_0 / t20))
     t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t23 = ca.atan((t18 / t22))
-    t24 = t23 + 1.2246467991473532e-16
-    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
-    t26 = ca.if_else(t19_not, t21 + 1.5707963267948966, t25)
+    t23_atan_y_over_x = ca.atan((t18 / t22))
+    t24_beyond_lo = t23_atan_y_over_x + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.ge(q_0, 0.0), t23_atan_y_over_x, t24_beyond_lo + 3.141592653589793)
+    t26 = ca.if_else(t19_not, t21_steep_lo + 1.5707963267948966, t25)
     t10_not = ca.logic_not(t10)
     t27 = ca.if_else(t10_not, t26, t11)
     t28 = t27 * t
@@ -693,7 +693,7 @@ def power(q, t, scalar_first=True):
     t36_not = ca.logic_not(t36)
     t37 = ca.if_else(t36_not, t35, 1.0)
     t38 = ca.sqrt(t37)
-    t39 = 1.0 - t35 * (
+    t39_sinc_series = 1.0 - t35 * (
         0.16666666666666666
         - t35
         * (
@@ -709,11 +709,11 @@ def power(q, t, scalar_first=True):
             )
         )
     )
-    t40 = ca.if_else(t36_not, ca.cos(t38), ca.sqrt(1.0 - t35 * (t39 * t39)))
+    t40 = ca.if_else(t36_not, ca.cos(t38), ca.sqrt(1.0 - t35 * (t39_sinc_series * t39_sinc_series)))
     t9_not = ca.logic_not(t9)
     t41 = ca.if_else(t9_not, ca.cos(t28), t40)
     t42 = t8 * t41
-    t43 = ca.if_else(t36_not, (ca.sin(t38) / t38), t39)
+    t43 = ca.if_else(t36_not, (ca.sin(t38) / t38), t39_sinc_series)
     t44 = t43 * t34 * t
     t45 = ca.sin(t28) / t18
     t46 = ca.if_else(t9_not, t14 * t45, t30 * t44)
@@ -804,12 +804,12 @@ def power_with_jacobians(q, t, scalar_first=True):
     t19 = ca.le(t18, ca.fabs(q_0))
     t19_not = ca.logic_not(t19)
     t20 = ca.if_else(t19_not, t18, 1.0)
-    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
+    t21_steep_lo = 6.123233995736766e-17 - ca.atan((q_0 / t20))
     t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t23 = ca.atan((t18 / t22))
-    t24 = t23 + 1.2246467991473532e-16
-    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
-    t26 = ca.if_else(t19_not, t21 + 1.5707963267948966, t25)
+    t23_atan_y_over_x = ca.atan((t18 / t22))
+    t24_beyond_lo = t23_atan_y_over_x + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.ge(q_0, 0.0), t23_atan_y_over_x, t24_beyond_lo + 3.141592653589793)
+    t26 = ca.if_else(t19_not, t21_steep_lo + 1.5707963267948966, t25)
     t10_not = ca.logic_not(t10)
     t27 = ca.if_else(t10_not, t26, t11)
     t28 = t27 * t
@@ -839,7 +839,7 @@ def power_with_jacobians(q, t, scalar_first=True):
     t36_not = ca.logic_not(t36)
     t37 = ca.if_else(t36_not, t35, 1.0)
     t38 = ca.sqrt(t37)
-    t39 = 1.0 - t35 * (
+    t39_sinc_series = 1.0 - t35 * (
         0.16666666666666666
         - t35
         * (
@@ -855,11 +855,11 @@ def power_with_jacobians(q, t, scalar_first=True):
             )
         )
     )
-    t40 = ca.if_else(t36_not, ca.cos(t38), ca.sqrt(1.0 - t35 * (t39 * t39)))
+    t40 = ca.if_else(t36_not, ca.cos(t38), ca.sqrt(1.0 - t35 * (t39_sinc_series * t39_sinc_series)))
     t9_not = ca.logic_not(t9)
     t41 = ca.if_else(t9_not, ca.cos(t28), t40)
     t42 = t8 * t41
-    t43 = ca.if_else(t36_not, (ca.sin(t38) / t38), t39)
+    t43 = ca.if_else(t36_not, (ca.sin(t38) / t38), t39_sinc_series)
     t44 = t43 * t34 * t
     t45 = ca.sin(t28)
     t46 = t45 / t18
@@ -873,10 +873,10 @@ def power_with_jacobians(q, t, scalar_first=True):
     t54 = t8 * t45
     t55 = t54 * t
     t56 = ca.sin(t38)
-    t57 = t39 * t39
+    t57 = t39_sinc_series * t39_sinc_series
     t58 = 1.0 / ca.sqrt(1.0 - t35 * t57)
     t59 = (0.5) * t57 * t58
-    t60 = t35 * t39 * t58
+    t60 = t35 * t39_sinc_series * t58
     t61 = t34 * t34
     t62 = t * t
     t63 = t61 * t62
@@ -1216,13 +1216,13 @@ def power_quat(q, p, scalar_first=True):
     t22 = ca.le(t21, ca.fabs(q_0))
     t22_not = ca.logic_not(t22)
     t23 = ca.if_else(t22_not, t21, 1.0)
-    t24 = 6.123233995736766e-17 - ca.atan((q_0 / t23))
+    t24_steep_lo = 6.123233995736766e-17 - ca.atan((q_0 / t23))
     t25 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t26 = ca.atan((t21 / t25))
-    t27 = t26 + 1.2246467991473532e-16
+    t26_atan_y_over_x = ca.atan((t21 / t25))
+    t27_beyond_lo = t26_atan_y_over_x + 1.2246467991473532e-16
     t12_not = ca.logic_not(t12)
-    t28 = ca.if_else(t12_not, t27 + 3.141592653589793, t26)
-    t29 = ca.if_else(t22_not, t24 + 1.5707963267948966, t28)
+    t28 = ca.if_else(t12_not, t27_beyond_lo + 3.141592653589793, t26_atan_y_over_x)
+    t29 = ca.if_else(t22_not, t24_steep_lo + 1.5707963267948966, t28)
     t30 = t29 / t21
     t15_not = ca.logic_not(t15)
     t31 = ca.if_else(t15_not, q_0, t30 * t17)
@@ -1269,35 +1269,41 @@ def power_quat(q, p, scalar_first=True):
     t60 = t34 * p_0 + t41 * p_3
     t61 = t46 * p_2 - t50 * p_1
     t62 = t60 + t61
-    t63 = (t56 * t56) + (t59 * t59) + (t62 * t62)
-    t64 = ca.lt(t63, 0.1)
+    t63_angle2 = (t56 * t56) + (t59 * t59) + (t62 * t62)
+    t64 = ca.lt(t63_angle2, 0.1)
     t64_not = ca.logic_not(t64)
-    t65 = ca.if_else(t64_not, t63, 1.0)
-    t66 = ca.sqrt(t65)
-    t67 = 1.0 - t63 * (
+    t65 = ca.if_else(t64_not, t63_angle2, 1.0)
+    t66_angle = ca.sqrt(t65)
+    t67_sinc_series = 1.0 - t63_angle2 * (
         0.16666666666666666
-        - t63
+        - t63_angle2
         * (
             0.008333333333333333
-            - t63
+            - t63_angle2
             * (
                 0.0001984126984126984
-                - t63
+                - t63_angle2
                 * (
                     2.7557319223985893e-06
-                    - t63 * (2.505210838544172e-08 - t63 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63))
+                    - t63_angle2
+                    * (
+                        2.505210838544172e-08
+                        - t63_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63_angle2)
+                    )
                 )
             )
         )
     )
-    t68 = ca.if_else(t64_not, ca.cos(t66), ca.sqrt(1.0 - t63 * (t67 * t67)))
-    t69 = t68 * t53
-    t70 = ca.if_else(t64_not, (ca.sin(t66) / t66), t67)
-    t71 = t56 * t70
+    t68_cos_angle = ca.if_else(
+        t64_not, ca.cos(t66_angle), ca.sqrt(1.0 - t63_angle2 * (t67_sinc_series * t67_sinc_series))
+    )
+    t69 = t68_cos_angle * t53
+    t70_sinc_angle = ca.if_else(t64_not, (ca.sin(t66_angle) / t66_angle), t67_sinc_series)
+    t71 = t56 * t70_sinc_angle
     t72 = t71 * t53
-    t73 = t59 * t70
+    t73 = t59 * t70_sinc_angle
     t74 = t73 * t53
-    t75 = t62 * t70
+    t75 = t62 * t70_sinc_angle
     t76 = t75 * t53
     return (pack(kind, (4, 1), [t69, t72, t74, t76]),)[0]
 
@@ -1395,13 +1401,13 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t22 = ca.le(t21, ca.fabs(q_0))
     t22_not = ca.logic_not(t22)
     t23 = ca.if_else(t22_not, t21, 1.0)
-    t24 = 6.123233995736766e-17 - ca.atan((q_0 / t23))
+    t24_steep_lo = 6.123233995736766e-17 - ca.atan((q_0 / t23))
     t25 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t26 = ca.atan((t21 / t25))
-    t27 = t26 + 1.2246467991473532e-16
+    t26_atan_y_over_x = ca.atan((t21 / t25))
+    t27_beyond_lo = t26_atan_y_over_x + 1.2246467991473532e-16
     t12_not = ca.logic_not(t12)
-    t28 = ca.if_else(t12_not, t27 + 3.141592653589793, t26)
-    t29 = ca.if_else(t22_not, t24 + 1.5707963267948966, t28)
+    t28 = ca.if_else(t12_not, t27_beyond_lo + 3.141592653589793, t26_atan_y_over_x)
+    t29 = ca.if_else(t22_not, t24_steep_lo + 1.5707963267948966, t28)
     t30 = t29 / t21
     t15_not = ca.logic_not(t15)
     t31 = ca.if_else(t15_not, q_0, t30 * t17)
@@ -1448,35 +1454,41 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t60 = t34 * p_0 + t41 * p_3
     t61 = t46 * p_2 - t50 * p_1
     t62 = t60 + t61
-    t63 = (t56 * t56) + (t59 * t59) + (t62 * t62)
-    t64 = ca.lt(t63, 0.1)
+    t63_angle2 = (t56 * t56) + (t59 * t59) + (t62 * t62)
+    t64 = ca.lt(t63_angle2, 0.1)
     t64_not = ca.logic_not(t64)
-    t65 = ca.if_else(t64_not, t63, 1.0)
-    t66 = ca.sqrt(t65)
-    t67 = 1.0 - t63 * (
+    t65 = ca.if_else(t64_not, t63_angle2, 1.0)
+    t66_angle = ca.sqrt(t65)
+    t67_sinc_series = 1.0 - t63_angle2 * (
         0.16666666666666666
-        - t63
+        - t63_angle2
         * (
             0.008333333333333333
-            - t63
+            - t63_angle2
             * (
                 0.0001984126984126984
-                - t63
+                - t63_angle2
                 * (
                     2.7557319223985893e-06
-                    - t63 * (2.505210838544172e-08 - t63 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63))
+                    - t63_angle2
+                    * (
+                        2.505210838544172e-08
+                        - t63_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63_angle2)
+                    )
                 )
             )
         )
     )
-    t68 = ca.if_else(t64_not, ca.cos(t66), ca.sqrt(1.0 - t63 * (t67 * t67)))
-    t69 = t68 * t53
-    t70 = ca.if_else(t64_not, (ca.sin(t66) / t66), t67)
-    t71 = t56 * t70
+    t68_cos_angle = ca.if_else(
+        t64_not, ca.cos(t66_angle), ca.sqrt(1.0 - t63_angle2 * (t67_sinc_series * t67_sinc_series))
+    )
+    t69 = t68_cos_angle * t53
+    t70_sinc_angle = ca.if_else(t64_not, (ca.sin(t66_angle) / t66_angle), t67_sinc_series)
+    t71 = t56 * t70_sinc_angle
     t72 = t71 * t53
-    t73 = t59 * t70
+    t73 = t59 * t70_sinc_angle
     t74 = t73 * t53
-    t75 = t62 * t70
+    t75 = t62 * t70_sinc_angle
     t76 = t75 * t53
     t77 = t52 * ((0.041666666666666664) * t52 + 0.16666666666666666) + 0.5
     t78 = t52 * t77 + 1.0
@@ -1556,14 +1568,14 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t130 = ca.if_else(t3_not, t129, 0.0)
     t131 = t125 * p_1 + t130 * p_2
     t132 = t120 - t131
-    t133 = t132 * t68
+    t133 = t132 * t68_cos_angle
     t134 = ca.lt(ca.fabs(t52), 2.0**-20)
     t135 = ca.exp(t52)
-    t136 = t67 * t67
-    t137 = 1.0 / ca.sqrt(1.0 - t63 * t136)
+    t136 = t67_sinc_series * t67_sinc_series
+    t137 = 1.0 / ca.sqrt(1.0 - t63_angle2 * t136)
     t138 = (0.5) * t136 * t137
-    t139 = t63 * t67 * t137
-    t140 = ca.sin(t66)
+    t139 = t63_angle2 * t67_sinc_series * t137
+    t140 = ca.sin(t66_angle)
     t141 = 2.0 * t56
     t142 = 2.0 * t59
     t143 = 2.0 * t62
@@ -1580,23 +1592,27 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t154 = (0.5) / ca.sqrt(t65)
     t155 = ca.if_else(t64_not, t153, 0.0)
     t156 = t155 * t154
-    t157 = t63 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63)
-    t158 = t63 * (2.505210838544172e-08 - t157)
-    t159 = t63 * (2.7557319223985893e-06 - t158)
-    t160 = t63 * (0.0001984126984126984 - t159)
+    t157 = t63_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t63_angle2)
+    t158 = t63_angle2 * (2.505210838544172e-08 - t157)
+    t159 = t63_angle2 * (2.7557319223985893e-06 - t158)
+    t160 = t63_angle2 * (0.0001984126984126984 - t159)
     t161 = (
-        t63 * (0.008333333333333333 - t160)
-        - t63
+        t63_angle2 * (0.008333333333333333 - t160)
+        - t63_angle2
         * (
             t160
-            - t63
+            - t63_angle2
             * (
                 t159
-                - t63
+                - t63_angle2
                 * (
                     t158
-                    - t63
-                    * (t157 - t63 * ((1.5294327463639633e-12) * t63 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - t63_angle2
+                    * (
+                        t157
+                        - t63_angle2 * ((1.5294327463639633e-12) * t63_angle2 - 1.6059043836821613e-10)
+                        - 2.505210838544172e-08
+                    )
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1616,14 +1632,14 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t169 = 2.0 * t18 * t168
     t170 = t169 * t167
     t171 = t170 / t96
-    t172 = t24 + 1.5707963267948966
+    t172 = t24_steep_lo + 1.5707963267948966
     t173 = q_0 / t100 / t23 / t23
     t174 = ca.if_else(t22_not, t170, 0.0)
     t175 = t174 * t173
-    t176 = t27 + 3.141592653589793
+    t176 = t27_beyond_lo + 3.141592653589793
     t177 = 1.0 / t97 / t25
     t178 = t170 * t177
-    t179 = ca.if_else(t12_not, (t178 / t21) - t171 * t176, (t178 / t21) - t26 * t171)
+    t179 = ca.if_else(t12_not, (t178 / t21) - t171 * t176, (t178 / t21) - t26_atan_y_over_x * t171)
     t180 = ca.if_else(t22_not, (t175 / t21) - t171 * t172, t179)
     t181 = ca.if_else(t15_not, 0.0, t180 * t17)
     t182 = ca.if_else(t13_not, t181, 0.0)
@@ -1645,7 +1661,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t198 = ca.if_else(t3_not, t197, 0.0)
     t199 = t194 * p_1 + t198 * p_2
     t200 = t190 - t199
-    t201 = t200 * t68
+    t201 = t200 * t68_cos_angle
     t202 = t189 * p_1 - t184 * p_2
     t203 = t194 * p_0 + t198 * p_3
     t204 = t202 + t203
@@ -1668,7 +1684,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t221 = ca.if_else(t22_not, t219, 0.0)
     t222 = t221 * t173
     t223 = t219 * t177
-    t224 = ca.if_else(t12_not, (t223 / t21) - t176 * t220, (t223 / t21) - t26 * t220)
+    t224 = ca.if_else(t12_not, (t223 / t21) - t176 * t220, (t223 / t21) - t26_atan_y_over_x * t220)
     t225 = ca.if_else(t22_not, (t222 / t21) - t172 * t220, t224)
     t226 = ca.if_else(t15_not, 0.0, t225 * t17)
     t227 = ca.if_else(t13_not, t226, 0.0)
@@ -1690,7 +1706,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t243 = ca.if_else(t3_not, t242, 0.0)
     t244 = t239 * p_1 + t243 * p_2
     t245 = t235 - t244
-    t246 = t245 * t68
+    t246 = t245 * t68_cos_angle
     t247 = t234 * p_1 - t229 * p_2
     t248 = t239 * p_0 + t243 * p_3
     t249 = t247 + t248
@@ -1713,7 +1729,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t266 = ca.if_else(t22_not, t264, 0.0)
     t267 = t266 * t173
     t268 = t264 * t177
-    t269 = ca.if_else(t12_not, (t268 / t21) - t176 * t265, (t268 / t21) - t26 * t265)
+    t269 = ca.if_else(t12_not, (t268 / t21) - t176 * t265, (t268 / t21) - t26_atan_y_over_x * t265)
     t270 = ca.if_else(t22_not, (t267 / t21) - t172 * t265, t269)
     t271 = ca.if_else(t15_not, 0.0, t30 * t168 + t270 * t17)
     t272 = ca.if_else(t13_not, t271, 0.0)
@@ -1735,7 +1751,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t288 = ca.if_else(t3_not, t287, 0.0)
     t289 = t284 * p_1 + t288 * p_2
     t290 = t280 - t289
-    t291 = t290 * t68
+    t291 = t290 * t68_cos_angle
     t292 = t279 * p_1 - t274 * p_2
     t293 = t284 * p_0 + t288 * p_3
     t294 = t292 + t293
@@ -1752,48 +1768,48 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t305 = ca.if_else(t64_not, -t303 * t140, -t301 * t138 - t304 * t139)
     t306 = ca.if_else(t134_not, t305 * t135 + t135 * t291, t305 * t79 + t80 * t291)
     t307 = t132 * t71
-    t308 = ca.cos(t66)
-    t309 = (t308 / t66) + ((-t140) / t66 / t66)
+    t308 = ca.cos(t66_angle)
+    t309 = (t308 / t66_angle) + ((-t140) / t66_angle / t66_angle)
     t310 = ca.if_else(t64_not, t156 * t309, t162)
-    t311 = t56 * t310 + t146 * t70
+    t311 = t56 * t310 + t146 * t70_sinc_angle
     t312 = ca.if_else(t134_not, t311 * t135 + t135 * t307, t311 * t79 + t80 * t307)
     t313 = t200 * t71
     t314 = ca.if_else(t64_not, t213 * t309, t214)
-    t315 = t56 * t314 + t204 * t70
+    t315 = t56 * t314 + t204 * t70_sinc_angle
     t316 = ca.if_else(t134_not, t315 * t135 + t135 * t313, t315 * t79 + t80 * t313)
     t317 = t245 * t71
     t318 = ca.if_else(t64_not, t258 * t309, t259)
-    t319 = t56 * t318 + t249 * t70
+    t319 = t56 * t318 + t249 * t70_sinc_angle
     t320 = ca.if_else(t134_not, t319 * t135 + t135 * t317, t319 * t79 + t80 * t317)
     t321 = t290 * t71
     t322 = ca.if_else(t64_not, t303 * t309, t304)
-    t323 = t56 * t322 + t294 * t70
+    t323 = t56 * t322 + t294 * t70_sinc_angle
     t324 = ca.if_else(t134_not, t323 * t135 + t135 * t321, t323 * t79 + t80 * t321)
     t325 = t132 * t73
-    t326 = t59 * t310 + t149 * t70
+    t326 = t59 * t310 + t149 * t70_sinc_angle
     t327 = ca.if_else(t134_not, t326 * t135 + t135 * t325, t326 * t79 + t80 * t325)
     t328 = t200 * t73
-    t329 = t59 * t314 + t207 * t70
+    t329 = t59 * t314 + t207 * t70_sinc_angle
     t330 = ca.if_else(t134_not, t329 * t135 + t135 * t328, t329 * t79 + t80 * t328)
     t331 = t245 * t73
-    t332 = t59 * t318 + t252 * t70
+    t332 = t59 * t318 + t252 * t70_sinc_angle
     t333 = ca.if_else(t134_not, t332 * t135 + t135 * t331, t332 * t79 + t80 * t331)
     t334 = t290 * t73
-    t335 = t59 * t322 + t297 * t70
+    t335 = t59 * t322 + t297 * t70_sinc_angle
     t336 = ca.if_else(t134_not, t335 * t135 + t135 * t334, t335 * t79 + t80 * t334)
     t337 = t132 * t75
-    t338 = t62 * t310 + t152 * t70
+    t338 = t62 * t310 + t152 * t70_sinc_angle
     t339 = ca.if_else(t134_not, t338 * t135 + t135 * t337, t338 * t79 + t80 * t337)
     t340 = t200 * t75
-    t341 = t62 * t314 + t210 * t70
+    t341 = t62 * t314 + t210 * t70_sinc_angle
     t342 = ca.if_else(t134_not, t341 * t135 + t135 * t340, t341 * t79 + t80 * t340)
     t343 = t245 * t75
-    t344 = t62 * t318 + t255 * t70
+    t344 = t62 * t318 + t255 * t70_sinc_angle
     t345 = ca.if_else(t134_not, t344 * t135 + t135 * t343, t344 * t79 + t80 * t343)
     t346 = t290 * t75
-    t347 = t62 * t322 + t300 * t70
+    t347 = t62 * t322 + t300 * t70_sinc_angle
     t348 = ca.if_else(t134_not, t347 * t135 + t135 * t346, t347 * t79 + t80 * t346)
-    t349 = t41 * t68
+    t349 = t41 * t68_cos_angle
     t350 = -t50
     t351 = -t350
     t352 = t46 * t141 + t34 * t143 + t351 * t142
@@ -1803,14 +1819,14 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t356 = ca.if_else(t64_not, -t354 * t140, -t352 * t138 - t355 * t139)
     t357 = ca.if_else(t134_not, t356 * t135 + t135 * t349, t356 * t79 + t80 * t349)
     t358 = -t46
-    t359 = t358 * t68
+    t359 = t358 * t68_cos_angle
     t360 = t34 * t142 + t41 * t141 + t350 * t143
     t361 = ca.if_else(t64_not, t360, 0.0)
     t362 = t361 * t154
     t363 = t360 * t161
     t364 = ca.if_else(t64_not, -t362 * t140, -t360 * t138 - t363 * t139)
     t365 = ca.if_else(t134_not, t364 * t135 + t135 * t359, t364 * t79 + t80 * t359)
-    t366 = t350 * t68
+    t366 = t350 * t68_cos_angle
     t367 = -t34
     t368 = t46 * t143 + t41 * t142 + t367 * t141
     t369 = ca.if_else(t64_not, t368, 0.0)
@@ -1818,7 +1834,7 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t371 = t368 * t161
     t372 = ca.if_else(t64_not, -t370 * t140, -t368 * t138 - t371 * t139)
     t373 = ca.if_else(t134_not, t372 * t135 + t135 * t366, t372 * t79 + t80 * t366)
-    t374 = t367 * t68
+    t374 = t367 * t68_cos_angle
     t375 = t50 * t141 + t41 * t143 + t358 * t142
     t376 = ca.if_else(t64_not, t375, 0.0)
     t377 = t376 * t154
@@ -1826,41 +1842,41 @@ def power_quat_with_jacobians(q, p, scalar_first=True):
     t379 = ca.if_else(t64_not, -t377 * t140, -t375 * t138 - t378 * t139)
     t380 = ca.if_else(t134_not, t379 * t135 + t135 * t374, t379 * t79 + t80 * t374)
     t381 = t41 * t71
-    t382 = t46 * t70
+    t382 = t46 * t70_sinc_angle
     t383 = ca.if_else(t64_not, t354 * t309, t355)
     t384 = t56 * t383 + t382
     t385 = ca.if_else(t134_not, t384 * t135 + t135 * t381, t384 * t79 + t80 * t381)
     t386 = t358 * t71
-    t387 = t41 * t70
+    t387 = t41 * t70_sinc_angle
     t388 = ca.if_else(t64_not, t362 * t309, t363)
     t389 = t56 * t388 + t387
     t390 = ca.if_else(t134_not, t389 * t135 + t135 * t386, t389 * t79 + t80 * t386)
     t391 = t350 * t71
     t392 = ca.if_else(t64_not, t370 * t309, t371)
-    t393 = t367 * t70 + t56 * t392
+    t393 = t367 * t70_sinc_angle + t56 * t392
     t394 = ca.if_else(t134_not, t393 * t135 + t135 * t391, t393 * t79 + t80 * t391)
     t395 = t367 * t71
     t396 = ca.if_else(t64_not, t377 * t309, t378)
-    t397 = t50 * t70 + t56 * t396
+    t397 = t50 * t70_sinc_angle + t56 * t396
     t398 = ca.if_else(t134_not, t397 * t135 + t135 * t395, t397 * t79 + t80 * t395)
     t399 = t41 * t73
-    t400 = t59 * t383 + t351 * t70
+    t400 = t59 * t383 + t351 * t70_sinc_angle
     t401 = ca.if_else(t134_not, t400 * t135 + t135 * t399, t400 * t79 + t80 * t399)
     t402 = t358 * t73
-    t403 = t34 * t70
+    t403 = t34 * t70_sinc_angle
     t404 = t59 * t388 + t403
     t405 = ca.if_else(t134_not, t404 * t135 + t135 * t402, t404 * t79 + t80 * t402)
     t406 = t350 * t73
     t407 = t59 * t392 + t387
     t408 = ca.if_else(t134_not, t407 * t135 + t135 * t406, t407 * t79 + t80 * t406)
     t409 = t367 * t73
-    t410 = t59 * t396 + t358 * t70
+    t410 = t59 * t396 + t358 * t70_sinc_angle
     t411 = ca.if_else(t134_not, t410 * t135 + t135 * t409, t410 * t79 + t80 * t409)
     t412 = t41 * t75
     t413 = t62 * t383 + t403
     t414 = ca.if_else(t134_not, t413 * t135 + t135 * t412, t413 * t79 + t80 * t412)
     t415 = t358 * t75
-    t416 = t350 * t70 + t62 * t388
+    t416 = t350 * t70_sinc_angle + t62 * t388
     t417 = ca.if_else(t134_not, t416 * t135 + t135 * t415, t416 * t79 + t80 * t415)
     t418 = t350 * t75
     t419 = t62 * t392 + t382

@@ -117,12 +117,12 @@ def slerp(q0, q1, t, scalar_first=True):
     t31 = ca.le(t30, ca.fabs(t2))
     t31_not = ca.logic_not(t31)
     t32 = ca.if_else(t31_not, t30, 1.0)
-    t33 = 6.123233995736766e-17 - ca.atan((t2 / t32))
+    t33_steep_lo = 6.123233995736766e-17 - ca.atan((t2 / t32))
     t34 = ca.if_else(ca.logic_not(ca.logic_and(t31, ca.ne(t2, 0.0))), 1.0, t2)
-    t35 = ca.atan((t30 / t34))
-    t36 = t35 + 1.2246467991473532e-16
-    t37 = ca.if_else(ca.ge(t2, 0.0), t35, t36 + 3.141592653589793)
-    t38 = ca.if_else(t31_not, t33 + 1.5707963267948966, t37)
+    t35_atan_y_over_x = ca.atan((t30 / t34))
+    t36_beyond_lo = t35_atan_y_over_x + 1.2246467991473532e-16
+    t37 = ca.if_else(ca.ge(t2, 0.0), t35_atan_y_over_x, t36_beyond_lo + 3.141592653589793)
+    t38 = ca.if_else(t31_not, t33_steep_lo + 1.5707963267948966, t37)
     t22_not = ca.logic_not(t22)
     t39 = ca.if_else(t22_not, t38, t23)
     t40 = t39 * t
@@ -152,7 +152,7 @@ def slerp(q0, q1, t, scalar_first=True):
     t48_not = ca.logic_not(t48)
     t49 = ca.if_else(t48_not, t47, 1.0)
     t50 = ca.sqrt(t49)
-    t51 = 1.0 - t47 * (
+    t51_sinc_series = 1.0 - t47 * (
         0.16666666666666666
         - t47
         * (
@@ -168,11 +168,11 @@ def slerp(q0, q1, t, scalar_first=True):
             )
         )
     )
-    t52 = ca.if_else(t48_not, ca.cos(t50), ca.sqrt(1.0 - t47 * (t51 * t51)))
+    t52 = ca.if_else(t48_not, ca.cos(t50), ca.sqrt(1.0 - t47 * (t51_sinc_series * t51_sinc_series)))
     t21_not = ca.logic_not(t21)
     t53 = ca.if_else(t21_not, ca.cos(t40), t52)
     t54 = t20 * t53
-    t55 = ca.if_else(t48_not, (ca.sin(t50) / t50), t51)
+    t55 = ca.if_else(t48_not, (ca.sin(t50) / t50), t51_sinc_series)
     t56 = t46 * t55 * t
     t57 = ca.sin(t40) / t30
     t58 = ca.if_else(t21_not, t28 * t57, t44 * t56)
@@ -292,12 +292,12 @@ def slerp_with_jacobians(q0, q1, t, scalar_first=True):
     t31 = ca.le(t30, ca.fabs(t2))
     t31_not = ca.logic_not(t31)
     t32 = ca.if_else(t31_not, t30, 1.0)
-    t33 = 6.123233995736766e-17 - ca.atan((t2 / t32))
+    t33_steep_lo = 6.123233995736766e-17 - ca.atan((t2 / t32))
     t34 = ca.if_else(ca.logic_not(ca.logic_and(t31, ca.ne(t2, 0.0))), 1.0, t2)
-    t35 = ca.atan((t30 / t34))
-    t36 = t35 + 1.2246467991473532e-16
-    t37 = ca.if_else(ca.ge(t2, 0.0), t35, t36 + 3.141592653589793)
-    t38 = ca.if_else(t31_not, t33 + 1.5707963267948966, t37)
+    t35_atan_y_over_x = ca.atan((t30 / t34))
+    t36_beyond_lo = t35_atan_y_over_x + 1.2246467991473532e-16
+    t37 = ca.if_else(ca.ge(t2, 0.0), t35_atan_y_over_x, t36_beyond_lo + 3.141592653589793)
+    t38 = ca.if_else(t31_not, t33_steep_lo + 1.5707963267948966, t37)
     t22_not = ca.logic_not(t22)
     t39 = ca.if_else(t22_not, t38, t23)
     t40 = t39 * t
@@ -327,7 +327,7 @@ def slerp_with_jacobians(q0, q1, t, scalar_first=True):
     t48_not = ca.logic_not(t48)
     t49 = ca.if_else(t48_not, t47, 1.0)
     t50 = ca.sqrt(t49)
-    t51 = 1.0 - t47 * (
+    t51_sinc_series = 1.0 - t47 * (
         0.16666666666666666
         - t47
         * (
@@ -343,11 +343,11 @@ def slerp_with_jacobians(q0, q1, t, scalar_first=True):
             )
         )
     )
-    t52 = ca.if_else(t48_not, ca.cos(t50), ca.sqrt(1.0 - t47 * (t51 * t51)))
+    t52 = ca.if_else(t48_not, ca.cos(t50), ca.sqrt(1.0 - t47 * (t51_sinc_series * t51_sinc_series)))
     t21_not = ca.logic_not(t21)
     t53 = ca.if_else(t21_not, ca.cos(t40), t52)
     t54 = t20 * t53
-    t55 = ca.if_else(t48_not, (ca.sin(t50) / t50), t51)
+    t55 = ca.if_else(t48_not, (ca.sin(t50) / t50), t51_sinc_series)
     t56 = t46 * t55 * t
     t57 = ca.sin(t40)
     t58 = t57 / t30
@@ -369,10 +369,10 @@ def slerp_with_jacobians(q0, q1, t, scalar_first=True):
     t74 = t20 * t57
     t75 = t74 * t
     t76 = ca.sin(t50)
-    t77 = t51 * t51
+    t77 = t51_sinc_series * t51_sinc_series
     t78 = 1.0 / ca.sqrt(1.0 - t47 * t77)
     t79 = (0.5) * t77 * t78
-    t80 = t47 * t51 * t78
+    t80 = t47 * t51_sinc_series * t78
     t81 = t46 * t46
     t82 = t * t
     t83 = t81 * t82
@@ -847,11 +847,11 @@ def slerp_shortest(q0, q1, t, scalar_first=True):
     t30 = 1.0 / t29
     t31 = ca.le(t29, ca.fabs(t18))
     t32 = ca.if_else(ca.logic_not(ca.logic_and(t31, ca.ne(t18, 0.0))), 1.0, t18)
-    t33 = 1.0 / t32
-    t34 = ca.atan(t29 * t33)
-    t35 = 6.123233995736766e-17 - ca.atan(t18 * t30)
+    t33_inverse_x = 1.0 / t32
+    t34_atan_y_over_x = ca.atan(t29 * t33_inverse_x)
+    t35_steep_lo = 6.123233995736766e-17 - ca.atan(t18 * t30)
     t31_not = ca.logic_not(t31)
-    t36 = ca.if_else(t31_not, t35 + 1.5707963267948966, t34)
+    t36 = ca.if_else(t31_not, t35_steep_lo + 1.5707963267948966, t34_atan_y_over_x)
     t37 = t36 * t
     t38 = ca.if_else(t27_not, 1.0, t18)
     t39 = t26 / t38 / t38
@@ -876,7 +876,7 @@ def slerp_shortest(q0, q1, t, scalar_first=True):
     t42_not = ca.logic_not(t42)
     t43 = ca.if_else(t42_not, t41, 1.0)
     t44 = ca.sqrt(t43)
-    t45 = 1.0 - t41 * (
+    t45_sinc_series = 1.0 - t41 * (
         0.16666666666666666
         - t41
         * (
@@ -892,11 +892,11 @@ def slerp_shortest(q0, q1, t, scalar_first=True):
             )
         )
     )
-    t46 = ca.if_else(t42_not, (ca.sin(t44) / t44), t45)
+    t46 = ca.if_else(t42_not, (ca.sin(t44) / t44), t45_sinc_series)
     t47 = ca.if_else(t27_not, t30 * ca.sin(t37), ((t40 * t46 * t) / t38))
     t48 = t4 * t16 * t47
     t49 = ca.if_else(t3_not, t48, -t48)
-    t50 = ca.if_else(t42_not, ca.cos(t44), ca.sqrt(1.0 - t41 * (t45 * t45)))
+    t50 = ca.if_else(t42_not, ca.cos(t44), ca.sqrt(1.0 - t41 * (t45_sinc_series * t45_sinc_series)))
     t51 = ca.if_else(t27_not, ca.cos(t37), t50)
     t52 = t16 * (t51 - t18 * t47)
     return (
@@ -1012,11 +1012,11 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     t30 = 1.0 / t29
     t31 = ca.le(t29, ca.fabs(t18))
     t32 = ca.if_else(ca.logic_not(ca.logic_and(t31, ca.ne(t18, 0.0))), 1.0, t18)
-    t33 = 1.0 / t32
-    t34 = ca.atan(t29 * t33)
-    t35 = 6.123233995736766e-17 - ca.atan(t18 * t30)
+    t33_inverse_x = 1.0 / t32
+    t34_atan_y_over_x = ca.atan(t29 * t33_inverse_x)
+    t35_steep_lo = 6.123233995736766e-17 - ca.atan(t18 * t30)
     t31_not = ca.logic_not(t31)
-    t36 = ca.if_else(t31_not, t35 + 1.5707963267948966, t34)
+    t36 = ca.if_else(t31_not, t35_steep_lo + 1.5707963267948966, t34_atan_y_over_x)
     t37 = t36 * t
     t38 = ca.if_else(t27_not, 1.0, t18)
     t39 = t26 / t38 / t38
@@ -1041,7 +1041,7 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     t42_not = ca.logic_not(t42)
     t43 = ca.if_else(t42_not, t41, 1.0)
     t44 = ca.sqrt(t43)
-    t45 = 1.0 - t41 * (
+    t45_sinc_series = 1.0 - t41 * (
         0.16666666666666666
         - t41
         * (
@@ -1057,11 +1057,11 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
             )
         )
     )
-    t46 = ca.if_else(t42_not, (ca.sin(t44) / t44), t45)
+    t46 = ca.if_else(t42_not, (ca.sin(t44) / t44), t45_sinc_series)
     t47 = ca.if_else(t27_not, t30 * ca.sin(t37), ((t40 * t46 * t) / t38))
     t48 = t4 * t16 * t47
     t49 = ca.if_else(t3_not, t48, -t48)
-    t50 = ca.if_else(t42_not, ca.cos(t44), ca.sqrt(1.0 - t41 * (t45 * t45)))
+    t50 = ca.if_else(t42_not, ca.cos(t44), ca.sqrt(1.0 - t41 * (t45_sinc_series * t45_sinc_series)))
     t51 = ca.if_else(t27_not, ca.cos(t37), t50)
     t52 = t16 * (t51 - t18 * t47)
     t53 = ca.if_else(t3_not, q1_0, -q1_0)
@@ -1083,10 +1083,10 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     t68 = ca.sin(t37)
     t69 = t68 * t
     t70 = ca.sin(t44)
-    t71 = t45 * t45
+    t71 = t45_sinc_series * t45_sinc_series
     t72 = 1.0 / ca.sqrt(1.0 - t41 * t71)
     t73 = (0.5) * t71 * t72
-    t74 = t41 * t45 * t72
+    t74 = t41 * t45_sinc_series * t72
     t75 = t40 * t40
     t76 = t * t
     t77 = t75 * t76
@@ -1151,7 +1151,7 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     t97 = t88 * t96
     t98 = ca.if_else(t42_not, -t91 * t70, -t88 * t73 - t97 * t74)
     t99 = t29 * t29
-    t100 = (t33 * t33) * t99 + 1.0
+    t100 = (t33_inverse_x * t33_inverse_x) * t99 + 1.0
     t101 = ca.if_else(ca.logic_not(ca.logic_and(t31, ca.ne(t18, 0.0))), 0.0, t67)
     t102 = (-t101) / t32 / t32
     t103 = (t29 * t102) / t100
@@ -1215,7 +1215,7 @@ def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     t156 = ca.if_else(t42_not, -t154 * t70, -t152 * t73 - t155 * t74)
     t157 = ca.if_else(t27_not, 1.0, 0.0)
     t158 = (0.5) * t157 / ca.sqrt(t28)
-    t159 = (t158 * t33) / t100
+    t159 = (t158 * t33_inverse_x) / t100
     t160 = (-t158) / t99
     t161 = (-t18 * t160) / t104
     t162 = ca.if_else(t31_not, t161, t159)
@@ -1415,55 +1415,59 @@ def slerp_shortest_with_tangent_jacobians(q0, q1, t, scalar_first=True):
     t3 = q0_0 * q1_0 + q0_3 * q1_3
     t4 = -q0_1 * q1_1 - q0_2 * q1_2
     t5 = t3 - t4
-    t6 = ca.if_else(ca.lt(t5, 0.0), -1.0, 1.0)
+    t6_sign = ca.if_else(ca.lt(t5, 0.0), -1.0, 1.0)
     t7 = q0_0 * q1_2 - q0_3 * q1_1
     t8 = q0_2 * q1_0 - q0_1 * q1_3
     t9 = t7 - t8
     t10 = q0_0 * q1_3 - q0_3 * q1_0
     t11 = q0_2 * q1_1 - q0_1 * q1_2
     t12 = t10 + t11
-    t13 = (t9 * t9) + (t12 * t12) + (t2 * t2)
-    t14 = ca.lt(t13, 2.0**-30)
-    t15 = 1.0 - 0.3333333333333333 * t13
-    t16 = t6 * t5
-    t17 = ca.if_else(ca.ge(t13, 2.0**-30), 1.0, t16)
+    t13_v_norm2 = (t9 * t9) + (t12 * t12) + (t2 * t2)
+    t14 = ca.lt(t13_v_norm2, 2.0**-30)
+    t15 = 1.0 - 0.3333333333333333 * t13_v_norm2
+    t16_w_nonneg = t6_sign * t5
+    t17 = ca.if_else(ca.ge(t13_v_norm2, 2.0**-30), 1.0, t16_w_nonneg)
     t14_not = ca.logic_not(t14)
-    t18 = ca.if_else(t14_not, t13, 1.0)
-    t19 = ca.sqrt(t18)
-    t20 = ca.atan2(t19, t16)
-    t21 = t20 / t19
+    t18 = ca.if_else(t14_not, t13_v_norm2, 1.0)
+    t19_v_norm = ca.sqrt(t18)
+    t20_half_angle = ca.atan2(t19_v_norm, t16_w_nonneg)
+    t21 = t20_half_angle / t19_v_norm
     t22 = ca.if_else(t14_not, t21, (t15 / t17))
-    t23 = t6 * t22
-    t24 = t2 * t23
-    t25 = t9 * t23
-    t26 = t12 * t23
-    t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+    t23 = t6_sign * t22
+    t24_half_rotvec_0 = t2 * t23
+    t25_half_rotvec_1 = t9 * t23
+    t26_half_rotvec_2 = t12 * t23
+    t27 = (
+        (t24_half_rotvec_0 * t24_half_rotvec_0)
+        + (t25_half_rotvec_1 * t25_half_rotvec_1)
+        + (t26_half_rotvec_2 * t26_half_rotvec_2)
+    )
     t28 = t27 * (t * t)
     t29 = ca.lt(t28, 2.0**-30)
     t29_not = ca.logic_not(t29)
     t30 = ca.if_else(t29_not, t28, 1.0)
-    t31 = ca.sqrt(t30)
-    t32 = ca.if_else(t29_not, ca.cos(t31), 1.0 - 0.5 * t28)
-    t33 = t26 * t
-    t34 = ca.if_else(t29_not, (ca.sin(t31) / t31), 1.0 - 0.16666666666666666 * t28)
-    t35 = t33 * t34
-    t36 = t32 * q0_0 - t35 * q0_3
-    t37 = t24 * t
-    t38 = t37 * t34
-    t39 = t25 * t
-    t40 = t39 * t34
+    t31_phi = ca.sqrt(t30)
+    t32_cos_phi = ca.if_else(t29_not, ca.cos(t31_phi), 1.0 - 0.5 * t28)
+    t33 = t26_half_rotvec_2 * t
+    t34_sinc_phi = ca.if_else(t29_not, (ca.sin(t31_phi) / t31_phi), 1.0 - 0.16666666666666666 * t28)
+    t35 = t33 * t34_sinc_phi
+    t36 = t32_cos_phi * q0_0 - t35 * q0_3
+    t37 = t24_half_rotvec_0 * t
+    t38 = t37 * t34_sinc_phi
+    t39 = t25_half_rotvec_1 * t
+    t40 = t39 * t34_sinc_phi
     t41 = t38 * q0_1 + t40 * q0_2
     t42 = t38 * q0_0 - t40 * q0_3
-    t43 = t32 * q0_1 + t35 * q0_2
+    t43 = t32_cos_phi * q0_1 + t35 * q0_2
     t44 = t38 * q0_3 + t40 * q0_0
-    t45 = t35 * q0_1 - t32 * q0_2
-    t46 = t32 * q0_3 + t35 * q0_0
+    t45 = t35 * q0_1 - t32_cos_phi * q0_2
+    t46 = t32_cos_phi * q0_3 + t35 * q0_0
     t47 = t40 * q0_1 - t38 * q0_2
-    t48 = t34 * t34
-    t49 = (t32 * t32) - t28 * t48
-    t50 = t16 * t21
+    t48 = t34_sinc_phi * t34_sinc_phi
+    t49 = (t32_cos_phi * t32_cos_phi) - t28 * t48
+    t50 = t16_w_nonneg * t21
     t51 = ca.if_else(t14_not, t50, t15)
-    t52 = t34 * t32
+    t52 = t34_sinc_phi * t32_cos_phi
     t53 = t51 * t52
     t54 = -t48 * t
     t55 = t27 * t54
@@ -1473,74 +1477,74 @@ def slerp_shortest_with_tangent_jacobians(q0, q1, t, scalar_first=True):
     t59 = t * t
     t60 = 2.0 * t48
     t61 = t60 * t59
-    t62 = ca.if_else(t14_not, ((1.0 - t50) / t20 / t20), 0.3333333333333333)
+    t62 = ca.if_else(t14_not, ((1.0 - t50) / t20_half_angle / t20_half_angle), 0.3333333333333333)
     t63 = ca.if_else(t29_not, ((1.0 - t52) / t30), 0.6666666666666666)
     t64 = t63 * t59
     t65 = t51 * t64 + t62 * t27 * t64 + t62 * t52
     t66 = t65 - t54
     t67 = t66 * t
     t68 = t61 - t67
-    t69 = t24 * t68
-    t70 = t25 * t69
+    t69 = t24_half_rotvec_0 * t68
+    t70 = t25_half_rotvec_1 * t69
     t71 = 2.0 * t52
     t72 = t71 * t
     t73 = t51 * t54
     t74 = t73 - t52
     t75 = t74 * t
     t76 = -t72 - t75
-    t77 = t26 * t76
-    t78 = t26 * t69
-    t79 = t25 * t76
-    t80 = t25 * t68
-    t81 = t26 * t80
-    t82 = t24 * t76
-    t83 = t26 * t68
+    t77 = t26_half_rotvec_2 * t76
+    t78 = t26_half_rotvec_2 * t69
+    t79 = t25_half_rotvec_1 * t76
+    t80 = t25_half_rotvec_1 * t68
+    t81 = t26_half_rotvec_2 * t80
+    t82 = t24_half_rotvec_0 * t76
+    t83 = t26_half_rotvec_2 * t68
     t84 = t53 - t55
     t85 = t84 * t
     t86 = t54 + t65
     t87 = t86 * t
-    t88 = t24 * t87
-    t89 = t25 * t88
+    t88 = t24_half_rotvec_0 * t87
+    t89 = t25_half_rotvec_1 * t88
     t90 = t52 + t73
     t91 = t90 * t
-    t92 = t26 * t91
-    t93 = t26 * t88
-    t94 = t25 * t91
-    t95 = t25 * t87
-    t96 = t26 * t95
-    t97 = t24 * t91
-    t98 = t26 * t87
+    t92 = t26_half_rotvec_2 * t91
+    t93 = t26_half_rotvec_2 * t88
+    t94 = t25_half_rotvec_1 * t91
+    t95 = t25_half_rotvec_1 * t87
+    t96 = t26_half_rotvec_2 * t95
+    t97 = t24_half_rotvec_0 * t91
+    t98 = t26_half_rotvec_2 * t87
     return (
         pack(kind, (4, 1), [t36 - t41, t42 + t43, t44 - t45, t46 + t47]),
         pack(
             kind,
             (3, 3),
             [
-                t24 * t69 + t58,
+                t24_half_rotvec_0 * t69 + t58,
                 t70 - t77,
                 t79 + t78,
                 t77 + t70,
-                t25 * t80 + t58,
+                t25_half_rotvec_1 * t80 + t58,
                 t81 - t82,
                 t78 - t79,
                 t82 + t81,
-                t26 * t83 + t58,
+                t26_half_rotvec_2 * t83 + t58,
             ],
         ),
         pack(
             kind,
             (3, 3),
             [
-                t24 * t88 + t85,
+                t24_half_rotvec_0 * t88 + t85,
                 t89 - t92,
                 t94 + t93,
                 t92 + t89,
-                t25 * t95 + t85,
+                t25_half_rotvec_1 * t95 + t85,
                 t96 - t97,
                 t93 - t94,
                 t97 + t96,
-                t26 * t98 + t85,
+                t26_half_rotvec_2 * t98 + t85,
             ],
         ),
-        pack(kind, (3, 1), [2.0 * t24, 2.0 * t25, 2.0 * t26]),
+        pack(kind, (3, 1), [2.0 * t24_half_rotvec_0, 2.0 * t25_half_rotvec_1, 2.0 * t26_half_rotvec_2]),
     )

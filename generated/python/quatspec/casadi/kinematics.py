@@ -715,39 +715,40 @@ def integrate_body(q, omega, dt, scalar_first=True):
     t1 = t0 * omega_0
     t2 = t0 * omega_1
     t3 = t0 * omega_2
-    t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-    t5 = ca.lt(t4, 0.1)
+    t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+    t5 = ca.lt(t4_angle2, 0.1)
     t5_not = ca.logic_not(t5)
-    t6 = ca.if_else(t5_not, t4, 1.0)
-    t7 = ca.sqrt(t6)
-    t8 = 1.0 - t4 * (
+    t6 = ca.if_else(t5_not, t4_angle2, 1.0)
+    t7_angle = ca.sqrt(t6)
+    t8_sinc_series = 1.0 - t4_angle2 * (
         0.16666666666666666
-        - t4
+        - t4_angle2
         * (
             0.008333333333333333
-            - t4
+            - t4_angle2
             * (
                 0.0001984126984126984
-                - t4
+                - t4_angle2
                 * (
                     2.7557319223985893e-06
-                    - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    - t4_angle2
+                    * (2.505210838544172e-08 - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2))
                 )
             )
         )
     )
-    t9 = ca.if_else(t5_not, ca.cos(t7), ca.sqrt(1.0 - t4 * (t8 * t8)))
-    t10 = ca.if_else(t5_not, (ca.sin(t7) / t7), t8)
-    t11 = t3 * t10
-    t12 = t9 * q_0 - t11 * q_3
-    t13 = t1 * t10
-    t14 = t2 * t10
+    t9_cos_angle = ca.if_else(t5_not, ca.cos(t7_angle), ca.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)))
+    t10_sinc_angle = ca.if_else(t5_not, (ca.sin(t7_angle) / t7_angle), t8_sinc_series)
+    t11 = t3 * t10_sinc_angle
+    t12 = t9_cos_angle * q_0 - t11 * q_3
+    t13 = t1 * t10_sinc_angle
+    t14 = t2 * t10_sinc_angle
     t15 = t14 * q_2 + t13 * q_1
     t16 = t13 * q_0 - t14 * q_3
-    t17 = t11 * q_2 + t9 * q_1
+    t17 = t11 * q_2 + t9_cos_angle * q_1
     t18 = t14 * q_0 + t13 * q_3
-    t19 = t11 * q_1 - t9 * q_2
-    t20 = t11 * q_0 + t9 * q_3
+    t19 = t11 * q_1 - t9_cos_angle * q_2
+    t20 = t11 * q_0 + t9_cos_angle * q_3
     t21 = t14 * q_1 - t13 * q_2
     return (pack(kind, (4, 1), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),)[0]
 
@@ -809,70 +810,76 @@ def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     t1 = t0 * omega_0
     t2 = t0 * omega_1
     t3 = t0 * omega_2
-    t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-    t5 = ca.lt(t4, 0.1)
+    t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+    t5 = ca.lt(t4_angle2, 0.1)
     t5_not = ca.logic_not(t5)
-    t6 = ca.if_else(t5_not, t4, 1.0)
-    t7 = ca.sqrt(t6)
-    t8 = 1.0 - t4 * (
+    t6 = ca.if_else(t5_not, t4_angle2, 1.0)
+    t7_angle = ca.sqrt(t6)
+    t8_sinc_series = 1.0 - t4_angle2 * (
         0.16666666666666666
-        - t4
+        - t4_angle2
         * (
             0.008333333333333333
-            - t4
+            - t4_angle2
             * (
                 0.0001984126984126984
-                - t4
+                - t4_angle2
                 * (
                     2.7557319223985893e-06
-                    - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    - t4_angle2
+                    * (2.505210838544172e-08 - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2))
                 )
             )
         )
     )
-    t9 = ca.if_else(t5_not, ca.cos(t7), ca.sqrt(1.0 - t4 * (t8 * t8)))
-    t10 = ca.if_else(t5_not, (ca.sin(t7) / t7), t8)
-    t11 = t3 * t10
-    t12 = t9 * q_0 - t11 * q_3
-    t13 = t1 * t10
-    t14 = t2 * t10
+    t9_cos_angle = ca.if_else(t5_not, ca.cos(t7_angle), ca.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)))
+    t10_sinc_angle = ca.if_else(t5_not, (ca.sin(t7_angle) / t7_angle), t8_sinc_series)
+    t11 = t3 * t10_sinc_angle
+    t12 = t9_cos_angle * q_0 - t11 * q_3
+    t13 = t1 * t10_sinc_angle
+    t14 = t2 * t10_sinc_angle
     t15 = t14 * q_2 + t13 * q_1
     t16 = t13 * q_0 - t14 * q_3
-    t17 = t11 * q_2 + t9 * q_1
+    t17 = t11 * q_2 + t9_cos_angle * q_1
     t18 = t14 * q_0 + t13 * q_3
-    t19 = t11 * q_1 - t9 * q_2
-    t20 = t11 * q_0 + t9 * q_3
+    t19 = t11 * q_1 - t9_cos_angle * q_2
+    t20 = t11 * q_0 + t9_cos_angle * q_3
     t21 = t14 * q_1 - t13 * q_2
     t22 = -t11
     t23 = -t14
-    t24 = -t9
+    t24 = -t9_cos_angle
     t25 = -t13
-    t26 = t8 * t8
-    t27 = 1.0 / ca.sqrt(1.0 - t4 * t26)
+    t26 = t8_sinc_series * t8_sinc_series
+    t27 = 1.0 / ca.sqrt(1.0 - t4_angle2 * t26)
     t28 = (0.5) * t27 * t26
-    t29 = t4 * t8 * t27
-    t30 = ca.sin(t7)
+    t29 = t4_angle2 * t8_sinc_series * t27
+    t30 = ca.sin(t7_angle)
     t31 = 2.0 * t1
     t32 = t0 * t31
     t33 = (0.5) / ca.sqrt(t6)
     t34 = ca.if_else(t5_not, t32, 0.0)
     t35 = t34 * t33
-    t36 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-    t37 = t4 * (2.505210838544172e-08 - t36)
-    t38 = t4 * (2.7557319223985893e-06 - t37)
-    t39 = t4 * (0.0001984126984126984 - t38)
+    t36 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+    t37 = t4_angle2 * (2.505210838544172e-08 - t36)
+    t38 = t4_angle2 * (2.7557319223985893e-06 - t37)
+    t39 = t4_angle2 * (0.0001984126984126984 - t38)
     t40 = (
-        t4 * (0.008333333333333333 - t39)
-        - t4
+        t4_angle2 * (0.008333333333333333 - t39)
+        - t4_angle2
         * (
             t39
-            - t4
+            - t4_angle2
             * (
                 t38
-                - t4
+                - t4_angle2
                 * (
                     t37
-                    - t4 * (t36 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - t4_angle2
+                    * (
+                        t36
+                        - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                        - 2.505210838544172e-08
+                    )
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -883,12 +890,12 @@ def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     )
     t41 = t32 * t40
     t42 = ca.if_else(t5_not, -t35 * t30, -t32 * t28 - t41 * t29)
-    t43 = ca.cos(t7)
-    t44 = (t43 / t7) + ((-t30) / t7 / t7)
+    t43 = ca.cos(t7_angle)
+    t44 = (t43 / t7_angle) + ((-t30) / t7_angle / t7_angle)
     t45 = ca.if_else(t5_not, t35 * t44, t41)
     t46 = t3 * t45
     t47 = t42 * q_0 - t46 * q_3
-    t48 = t1 * t45 + t0 * t10
+    t48 = t1 * t45 + t0 * t10_sinc_angle
     t49 = t2 * t45
     t50 = t49 * q_2 + t48 * q_1
     t51 = 2.0 * t2
@@ -901,7 +908,7 @@ def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     t58 = t3 * t57
     t59 = t56 * q_0 - t58 * q_3
     t60 = t1 * t57
-    t61 = t2 * t57 + t0 * t10
+    t61 = t2 * t57 + t0 * t10_sinc_angle
     t62 = t61 * q_2 + t60 * q_1
     t63 = 2.0 * t3
     t64 = t0 * t63
@@ -910,7 +917,7 @@ def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     t67 = t64 * t40
     t68 = ca.if_else(t5_not, -t66 * t30, -t64 * t28 - t67 * t29)
     t69 = ca.if_else(t5_not, t66 * t44, t67)
-    t70 = t3 * t69 + t0 * t10
+    t70 = t3 * t69 + t0 * t10_sinc_angle
     t71 = t68 * q_0 - t70 * q_3
     t72 = t1 * t69
     t73 = t2 * t69
@@ -942,10 +949,10 @@ def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     t99 = t96 * t40
     t100 = ca.if_else(t5_not, -t98 * t30, -t96 * t28 - t99 * t29)
     t101 = ca.if_else(t5_not, t98 * t44, t99)
-    t102 = t3 * t101 + t95 * t10
+    t102 = t3 * t101 + t95 * t10_sinc_angle
     t103 = t100 * q_0 - t102 * q_3
-    t104 = t1 * t101 + t93 * t10
-    t105 = t2 * t101 + t94 * t10
+    t104 = t1 * t101 + t93 * t10_sinc_angle
+    t105 = t2 * t101 + t94 * t10_sinc_angle
     t106 = t105 * q_2 + t104 * q_1
     t107 = t104 * q_0 - t105 * q_3
     t108 = t102 * q_2 + t100 * q_1
@@ -955,7 +962,28 @@ def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     t112 = t105 * q_1 - t104 * q_2
     return (
         pack(kind, (4, 1), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),
-        pack(kind, (4, 4), [t9, -t13, -t14, t22, t13, t9, t11, t23, t14, -t11, -t24, t13, t11, t14, t25, t9]),
+        pack(
+            kind,
+            (4, 4),
+            [
+                t9_cos_angle,
+                -t13,
+                -t14,
+                t22,
+                t13,
+                t9_cos_angle,
+                t11,
+                t23,
+                t14,
+                -t11,
+                -t24,
+                t13,
+                t11,
+                t14,
+                t25,
+                t9_cos_angle,
+            ],
+        ),
         pack(
             kind,
             (4, 3),
@@ -1035,80 +1063,86 @@ def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t1 = t0 * omega_0
     t2 = t0 * omega_1
     t3 = t0 * omega_2
-    t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-    t5 = ca.lt(t4, 0.1)
+    t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+    t5 = ca.lt(t4_angle2, 0.1)
     t5_not = ca.logic_not(t5)
-    t6 = ca.if_else(t5_not, t4, 1.0)
-    t7 = ca.sqrt(t6)
-    t8 = 1.0 - t4 * (
+    t6 = ca.if_else(t5_not, t4_angle2, 1.0)
+    t7_angle = ca.sqrt(t6)
+    t8_sinc_series = 1.0 - t4_angle2 * (
         0.16666666666666666
-        - t4
+        - t4_angle2
         * (
             0.008333333333333333
-            - t4
+            - t4_angle2
             * (
                 0.0001984126984126984
-                - t4
+                - t4_angle2
                 * (
                     2.7557319223985893e-06
-                    - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    - t4_angle2
+                    * (2.505210838544172e-08 - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2))
                 )
             )
         )
     )
-    t9 = ca.if_else(t5_not, ca.cos(t7), ca.sqrt(1.0 - t4 * (t8 * t8)))
-    t10 = ca.if_else(t5_not, (ca.sin(t7) / t7), t8)
-    t11 = t3 * t10
-    t12 = t9 * q_0 - t11 * q_3
-    t13 = t1 * t10
-    t14 = t2 * t10
+    t9_cos_angle = ca.if_else(t5_not, ca.cos(t7_angle), ca.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)))
+    t10_sinc_angle = ca.if_else(t5_not, (ca.sin(t7_angle) / t7_angle), t8_sinc_series)
+    t11 = t3 * t10_sinc_angle
+    t12 = t9_cos_angle * q_0 - t11 * q_3
+    t13 = t1 * t10_sinc_angle
+    t14 = t2 * t10_sinc_angle
     t15 = t14 * q_2 + t13 * q_1
     t16 = t13 * q_0 - t14 * q_3
-    t17 = t11 * q_2 + t9 * q_1
+    t17 = t11 * q_2 + t9_cos_angle * q_1
     t18 = t14 * q_0 + t13 * q_3
-    t19 = t11 * q_1 - t9 * q_2
-    t20 = t11 * q_0 + t9 * q_3
+    t19 = t11 * q_1 - t9_cos_angle * q_2
+    t20 = t11 * q_0 + t9_cos_angle * q_3
     t21 = t14 * q_1 - t13 * q_2
     t22 = t11 * t11
-    t23 = t9 * t9
+    t23 = t9_cos_angle * t9_cos_angle
     t24 = t14 * t14
     t25 = t13 * t13
     t26 = t24 - t25
     t27 = 2.0 * t14
     t28 = t13 * t27
     t29 = 2.0 * t11
-    t30 = t9 * t29
-    t31 = t9 * t27
+    t30 = t9_cos_angle * t29
+    t31 = t9_cos_angle * t27
     t32 = t13 * t29
     t33 = t11 * t27
-    t34 = 2.0 * t9
+    t34 = 2.0 * t9_cos_angle
     t35 = t13 * t34
     t36 = 2.0 * t13
-    t37 = t8 * t8
-    t38 = 1.0 / ca.sqrt(1.0 - t4 * t37)
+    t37 = t8_sinc_series * t8_sinc_series
+    t38 = 1.0 / ca.sqrt(1.0 - t4_angle2 * t37)
     t39 = (0.5) * t37 * t38
-    t40 = t4 * t8 * t38
-    t41 = ca.sin(t7)
+    t40 = t4_angle2 * t8_sinc_series * t38
+    t41 = ca.sin(t7_angle)
     t42 = t1 * dt
     t43 = (0.5) / ca.sqrt(t6)
     t44 = ca.if_else(t5_not, t42, 0.0)
     t45 = t44 * t43
-    t46 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-    t47 = t4 * (2.505210838544172e-08 - t46)
-    t48 = t4 * (2.7557319223985893e-06 - t47)
-    t49 = t4 * (0.0001984126984126984 - t48)
+    t46 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+    t47 = t4_angle2 * (2.505210838544172e-08 - t46)
+    t48 = t4_angle2 * (2.7557319223985893e-06 - t47)
+    t49 = t4_angle2 * (0.0001984126984126984 - t48)
     t50 = (
-        t4 * (0.008333333333333333 - t49)
-        - t4
+        t4_angle2 * (0.008333333333333333 - t49)
+        - t4_angle2
         * (
             t49
-            - t4
+            - t4_angle2
             * (
                 t48
-                - t4
+                - t4_angle2
                 * (
                     t47
-                    - t4 * (t46 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - t4_angle2
+                    * (
+                        t46
+                        - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                        - 2.505210838544172e-08
+                    )
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1119,10 +1153,10 @@ def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     )
     t51 = t42 * t50
     t52 = ca.if_else(t5_not, -t45 * t41, -t42 * t39 - t51 * t40)
-    t53 = (0.5) * t10
+    t53 = (0.5) * t10_sinc_angle
     t54 = t53 * dt
-    t55 = ca.cos(t7)
-    t56 = (t55 / t7) + ((-t41) / t7 / t7)
+    t55 = ca.cos(t7_angle)
+    t56 = (t55 / t7_angle) + ((-t41) / t7_angle / t7_angle)
     t57 = ca.if_else(t5_not, t45 * t56, t51)
     t58 = t1 * t57 + t54
     t59 = t2 * t57
@@ -1251,39 +1285,40 @@ def integrate_world(q, omega, dt, scalar_first=True):
     t1 = t0 * omega_0
     t2 = t0 * omega_1
     t3 = t0 * omega_2
-    t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-    t5 = ca.lt(t4, 0.1)
+    t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+    t5 = ca.lt(t4_angle2, 0.1)
     t5_not = ca.logic_not(t5)
-    t6 = ca.if_else(t5_not, t4, 1.0)
-    t7 = ca.sqrt(t6)
-    t8 = 1.0 - t4 * (
+    t6 = ca.if_else(t5_not, t4_angle2, 1.0)
+    t7_angle = ca.sqrt(t6)
+    t8_sinc_series = 1.0 - t4_angle2 * (
         0.16666666666666666
-        - t4
+        - t4_angle2
         * (
             0.008333333333333333
-            - t4
+            - t4_angle2
             * (
                 0.0001984126984126984
-                - t4
+                - t4_angle2
                 * (
                     2.7557319223985893e-06
-                    - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    - t4_angle2
+                    * (2.505210838544172e-08 - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2))
                 )
             )
         )
     )
-    t9 = ca.if_else(t5_not, ca.cos(t7), ca.sqrt(1.0 - t4 * (t8 * t8)))
-    t10 = ca.if_else(t5_not, (ca.sin(t7) / t7), t8)
-    t11 = t3 * t10
-    t12 = t9 * q_0 - t11 * q_3
-    t13 = t1 * t10
-    t14 = t2 * t10
+    t9_cos_angle = ca.if_else(t5_not, ca.cos(t7_angle), ca.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)))
+    t10_sinc_angle = ca.if_else(t5_not, (ca.sin(t7_angle) / t7_angle), t8_sinc_series)
+    t11 = t3 * t10_sinc_angle
+    t12 = t9_cos_angle * q_0 - t11 * q_3
+    t13 = t1 * t10_sinc_angle
+    t14 = t2 * t10_sinc_angle
     t15 = t14 * q_2 + t13 * q_1
-    t16 = t9 * q_1 - t11 * q_2
+    t16 = t9_cos_angle * q_1 - t11 * q_2
     t17 = t14 * q_3 + t13 * q_0
-    t18 = t11 * q_1 + t9 * q_2
+    t18 = t11 * q_1 + t9_cos_angle * q_2
     t19 = t13 * q_3 - t14 * q_0
-    t20 = t11 * q_0 + t9 * q_3
+    t20 = t11 * q_0 + t9_cos_angle * q_3
     t21 = t13 * q_2 - t14 * q_1
     return (pack(kind, (4, 1), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),)[0]
 
@@ -1345,70 +1380,76 @@ def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     t1 = t0 * omega_0
     t2 = t0 * omega_1
     t3 = t0 * omega_2
-    t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-    t5 = ca.lt(t4, 0.1)
+    t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+    t5 = ca.lt(t4_angle2, 0.1)
     t5_not = ca.logic_not(t5)
-    t6 = ca.if_else(t5_not, t4, 1.0)
-    t7 = ca.sqrt(t6)
-    t8 = 1.0 - t4 * (
+    t6 = ca.if_else(t5_not, t4_angle2, 1.0)
+    t7_angle = ca.sqrt(t6)
+    t8_sinc_series = 1.0 - t4_angle2 * (
         0.16666666666666666
-        - t4
+        - t4_angle2
         * (
             0.008333333333333333
-            - t4
+            - t4_angle2
             * (
                 0.0001984126984126984
-                - t4
+                - t4_angle2
                 * (
                     2.7557319223985893e-06
-                    - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    - t4_angle2
+                    * (2.505210838544172e-08 - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2))
                 )
             )
         )
     )
-    t9 = ca.if_else(t5_not, ca.cos(t7), ca.sqrt(1.0 - t4 * (t8 * t8)))
-    t10 = ca.if_else(t5_not, (ca.sin(t7) / t7), t8)
-    t11 = t3 * t10
-    t12 = t9 * q_0 - t11 * q_3
-    t13 = t1 * t10
-    t14 = t2 * t10
+    t9_cos_angle = ca.if_else(t5_not, ca.cos(t7_angle), ca.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)))
+    t10_sinc_angle = ca.if_else(t5_not, (ca.sin(t7_angle) / t7_angle), t8_sinc_series)
+    t11 = t3 * t10_sinc_angle
+    t12 = t9_cos_angle * q_0 - t11 * q_3
+    t13 = t1 * t10_sinc_angle
+    t14 = t2 * t10_sinc_angle
     t15 = t14 * q_2 + t13 * q_1
-    t16 = t9 * q_1 - t11 * q_2
+    t16 = t9_cos_angle * q_1 - t11 * q_2
     t17 = t14 * q_3 + t13 * q_0
-    t18 = t11 * q_1 + t9 * q_2
+    t18 = t11 * q_1 + t9_cos_angle * q_2
     t19 = t13 * q_3 - t14 * q_0
-    t20 = t11 * q_0 + t9 * q_3
+    t20 = t11 * q_0 + t9_cos_angle * q_3
     t21 = t13 * q_2 - t14 * q_1
     t22 = -t11
     t23 = -t11
     t24 = -t14
     t25 = -t14
-    t26 = t8 * t8
-    t27 = 1.0 / ca.sqrt(1.0 - t4 * t26)
+    t26 = t8_sinc_series * t8_sinc_series
+    t27 = 1.0 / ca.sqrt(1.0 - t4_angle2 * t26)
     t28 = (0.5) * t27 * t26
-    t29 = t4 * t8 * t27
-    t30 = ca.sin(t7)
+    t29 = t4_angle2 * t8_sinc_series * t27
+    t30 = ca.sin(t7_angle)
     t31 = 2.0 * t1
     t32 = t0 * t31
     t33 = (0.5) / ca.sqrt(t6)
     t34 = ca.if_else(t5_not, t32, 0.0)
     t35 = t34 * t33
-    t36 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-    t37 = t4 * (2.505210838544172e-08 - t36)
-    t38 = t4 * (2.7557319223985893e-06 - t37)
-    t39 = t4 * (0.0001984126984126984 - t38)
+    t36 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+    t37 = t4_angle2 * (2.505210838544172e-08 - t36)
+    t38 = t4_angle2 * (2.7557319223985893e-06 - t37)
+    t39 = t4_angle2 * (0.0001984126984126984 - t38)
     t40 = (
-        t4 * (0.008333333333333333 - t39)
-        - t4
+        t4_angle2 * (0.008333333333333333 - t39)
+        - t4_angle2
         * (
             t39
-            - t4
+            - t4_angle2
             * (
                 t38
-                - t4
+                - t4_angle2
                 * (
                     t37
-                    - t4 * (t36 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - t4_angle2
+                    * (
+                        t36
+                        - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                        - 2.505210838544172e-08
+                    )
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1419,12 +1460,12 @@ def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     )
     t41 = t32 * t40
     t42 = ca.if_else(t5_not, -t35 * t30, -t32 * t28 - t41 * t29)
-    t43 = ca.cos(t7)
-    t44 = (t43 / t7) + ((-t30) / t7 / t7)
+    t43 = ca.cos(t7_angle)
+    t44 = (t43 / t7_angle) + ((-t30) / t7_angle / t7_angle)
     t45 = ca.if_else(t5_not, t35 * t44, t41)
     t46 = t3 * t45
     t47 = t42 * q_0 - t46 * q_3
-    t48 = t1 * t45 + t0 * t10
+    t48 = t1 * t45 + t0 * t10_sinc_angle
     t49 = t2 * t45
     t50 = t49 * q_2 + t48 * q_1
     t51 = 2.0 * t2
@@ -1437,7 +1478,7 @@ def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     t58 = t3 * t57
     t59 = t56 * q_0 - t58 * q_3
     t60 = t1 * t57
-    t61 = t2 * t57 + t0 * t10
+    t61 = t2 * t57 + t0 * t10_sinc_angle
     t62 = t61 * q_2 + t60 * q_1
     t63 = 2.0 * t3
     t64 = t0 * t63
@@ -1446,7 +1487,7 @@ def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     t67 = t64 * t40
     t68 = ca.if_else(t5_not, -t66 * t30, -t64 * t28 - t67 * t29)
     t69 = ca.if_else(t5_not, t66 * t44, t67)
-    t70 = t3 * t69 + t0 * t10
+    t70 = t3 * t69 + t0 * t10_sinc_angle
     t71 = t68 * q_0 - t70 * q_3
     t72 = t1 * t69
     t73 = t2 * t69
@@ -1478,10 +1519,10 @@ def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     t99 = t96 * t40
     t100 = ca.if_else(t5_not, -t98 * t30, -t96 * t28 - t99 * t29)
     t101 = ca.if_else(t5_not, t98 * t44, t99)
-    t102 = t3 * t101 + t95 * t10
+    t102 = t3 * t101 + t95 * t10_sinc_angle
     t103 = t100 * q_0 - t102 * q_3
-    t104 = t1 * t101 + t93 * t10
-    t105 = t2 * t101 + t94 * t10
+    t104 = t1 * t101 + t93 * t10_sinc_angle
+    t105 = t2 * t101 + t94 * t10_sinc_angle
     t106 = t105 * q_2 + t104 * q_1
     t107 = t100 * q_1 - t102 * q_2
     t108 = t105 * q_3 + t104 * q_0
@@ -1491,7 +1532,28 @@ def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     t112 = t104 * q_2 - t105 * q_1
     return (
         pack(kind, (4, 1), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),
-        pack(kind, (4, 4), [t9, -t13, -t14, t22, t13, t9, t23, t14, -t24, t11, t9, -t13, t11, t25, t13, t9]),
+        pack(
+            kind,
+            (4, 4),
+            [
+                t9_cos_angle,
+                -t13,
+                -t14,
+                t22,
+                t13,
+                t9_cos_angle,
+                t23,
+                t14,
+                -t24,
+                t11,
+                t9_cos_angle,
+                -t13,
+                t11,
+                t25,
+                t13,
+                t9_cos_angle,
+            ],
+        ),
         pack(
             kind,
             (4, 3),
@@ -1571,70 +1633,76 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t1 = t0 * omega_0
     t2 = t0 * omega_1
     t3 = t0 * omega_2
-    t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
-    t5 = ca.lt(t4, 0.1)
+    t4_angle2 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+    t5 = ca.lt(t4_angle2, 0.1)
     t5_not = ca.logic_not(t5)
-    t6 = ca.if_else(t5_not, t4, 1.0)
-    t7 = ca.sqrt(t6)
-    t8 = 1.0 - t4 * (
+    t6 = ca.if_else(t5_not, t4_angle2, 1.0)
+    t7_angle = ca.sqrt(t6)
+    t8_sinc_series = 1.0 - t4_angle2 * (
         0.16666666666666666
-        - t4
+        - t4_angle2
         * (
             0.008333333333333333
-            - t4
+            - t4_angle2
             * (
                 0.0001984126984126984
-                - t4
+                - t4_angle2
                 * (
                     2.7557319223985893e-06
-                    - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    - t4_angle2
+                    * (2.505210838544172e-08 - t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2))
                 )
             )
         )
     )
-    t9 = ca.if_else(t5_not, ca.cos(t7), ca.sqrt(1.0 - t4 * (t8 * t8)))
-    t10 = ca.if_else(t5_not, (ca.sin(t7) / t7), t8)
-    t11 = t3 * t10
-    t12 = t9 * q_0 - t11 * q_3
-    t13 = t1 * t10
-    t14 = t2 * t10
+    t9_cos_angle = ca.if_else(t5_not, ca.cos(t7_angle), ca.sqrt(1.0 - t4_angle2 * (t8_sinc_series * t8_sinc_series)))
+    t10_sinc_angle = ca.if_else(t5_not, (ca.sin(t7_angle) / t7_angle), t8_sinc_series)
+    t11 = t3 * t10_sinc_angle
+    t12 = t9_cos_angle * q_0 - t11 * q_3
+    t13 = t1 * t10_sinc_angle
+    t14 = t2 * t10_sinc_angle
     t15 = t14 * q_2 + t13 * q_1
-    t16 = t9 * q_1 - t11 * q_2
+    t16 = t9_cos_angle * q_1 - t11 * q_2
     t17 = t14 * q_3 + t13 * q_0
-    t18 = t11 * q_1 + t9 * q_2
+    t18 = t11 * q_1 + t9_cos_angle * q_2
     t19 = t13 * q_3 - t14 * q_0
-    t20 = t11 * q_0 + t9 * q_3
+    t20 = t11 * q_0 + t9_cos_angle * q_3
     t21 = t13 * q_2 - t14 * q_1
     t22 = 2.0 * q_0
     t23 = t22 * q_2
     t24 = 2.0 * q_1
     t25 = t24 * q_3
     t26 = t25 - t23
-    t27 = t8 * t8
-    t28 = 1.0 / ca.sqrt(1.0 - t4 * t27)
+    t27 = t8_sinc_series * t8_sinc_series
+    t28 = 1.0 / ca.sqrt(1.0 - t4_angle2 * t27)
     t29 = (0.5) * t27 * t28
-    t30 = t4 * t8 * t28
-    t31 = ca.sin(t7)
+    t30 = t4_angle2 * t8_sinc_series * t28
+    t31 = ca.sin(t7_angle)
     t32 = t1 * dt
     t33 = (0.5) / ca.sqrt(t6)
     t34 = ca.if_else(t5_not, t32, 0.0)
     t35 = t34 * t33
-    t36 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
-    t37 = t4 * (2.505210838544172e-08 - t36)
-    t38 = t4 * (2.7557319223985893e-06 - t37)
-    t39 = t4 * (0.0001984126984126984 - t38)
+    t36 = t4_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4_angle2)
+    t37 = t4_angle2 * (2.505210838544172e-08 - t36)
+    t38 = t4_angle2 * (2.7557319223985893e-06 - t37)
+    t39 = t4_angle2 * (0.0001984126984126984 - t38)
     t40 = (
-        t4 * (0.008333333333333333 - t39)
-        - t4
+        t4_angle2 * (0.008333333333333333 - t39)
+        - t4_angle2
         * (
             t39
-            - t4
+            - t4_angle2
             * (
                 t38
-                - t4
+                - t4_angle2
                 * (
                     t37
-                    - t4 * (t36 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - t4_angle2
+                    * (
+                        t36
+                        - t4_angle2 * ((1.5294327463639633e-12) * t4_angle2 - 1.6059043836821613e-10)
+                        - 2.505210838544172e-08
+                    )
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1646,29 +1714,29 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t41 = t32 * t40
     t42 = ca.if_else(t5_not, -t35 * t31, -t32 * t29 - t41 * t30)
     t43 = 2.0 * t42
-    t44 = (0.5) * t10
+    t44 = (0.5) * t10_sinc_angle
     t45 = t44 * dt
-    t46 = ca.cos(t7)
-    t47 = (t46 / t7) + ((-t31) / t7 / t7)
+    t46 = ca.cos(t7_angle)
+    t47 = (t46 / t7_angle) + ((-t31) / t7_angle / t7_angle)
     t48 = ca.if_else(t5_not, t35 * t47, t41)
     t49 = t1 * t48 + t45
     t50 = 2.0 * t49
     t51 = t3 * t48
     t52 = 2.0 * t51
     t53 = t2 * t48
-    t54 = t14 * t50 + t9 * t52 - 2.0 * t53 * t13 - t11 * t43
+    t54 = t14 * t50 + t9_cos_angle * t52 - 2.0 * t53 * t13 - t11 * t43
     t55 = t22 * q_3
     t56 = t24 * q_2
     t57 = t55 + t56
     t58 = 2.0 * t53
-    t59 = t9 * t58 + t13 * t52 - t14 * t43 - t11 * t50
+    t59 = t9_cos_angle * t58 + t13 * t52 - t14 * t43 - t11 * t50
     t60 = q_1 * q_1
     t61 = q_2 * q_2
     t62 = q_0 * q_0
     t63 = q_3 * q_3
     t64 = t62 - t63
     t65 = t60 + t64 - t61
-    t66 = 2.0 * t9
+    t66 = 2.0 * t9_cos_angle
     t67 = t11 * t58 + t49 * t66 - t14 * t52 - t13 * t43
     t68 = t2 * dt
     t69 = ca.if_else(t5_not, t68, 0.0)
@@ -1682,9 +1750,9 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t77 = t3 * t74
     t78 = 2.0 * t77
     t79 = t2 * t74 + t45
-    t80 = t14 * t76 + t9 * t78 - 2.0 * t79 * t13 - t11 * t73
+    t80 = t14 * t76 + t9_cos_angle * t78 - 2.0 * t79 * t13 - t11 * t73
     t81 = 2.0 * t79
-    t82 = t9 * t81 + t13 * t78 - t14 * t73 - t11 * t76
+    t82 = t9_cos_angle * t81 + t13 * t78 - t14 * t73 - t11 * t76
     t83 = t11 * t81 + t75 * t66 - t14 * t78 - t13 * t73
     t84 = t3 * dt
     t85 = ca.if_else(t5_not, t84, 0.0)
@@ -1698,9 +1766,9 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t93 = t3 * t90 + t45
     t94 = 2.0 * t93
     t95 = t2 * t90
-    t96 = t14 * t92 + t9 * t94 - 2.0 * t95 * t13 - t11 * t89
+    t96 = t14 * t92 + t9_cos_angle * t94 - 2.0 * t95 * t13 - t11 * t89
     t97 = 2.0 * t95
-    t98 = t9 * t97 + t13 * t94 - t14 * t89 - t11 * t92
+    t98 = t9_cos_angle * t97 + t13 * t94 - t14 * t89 - t11 * t92
     t99 = t11 * t97 + t91 * t66 - t14 * t94 - t13 * t89
     t100 = t56 - t55
     t101 = t22 * q_1
@@ -1723,9 +1791,9 @@ def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
     t118 = t3 * t115 + t44 * omega_2
     t119 = 2.0 * t118
     t120 = t2 * t115 + t44 * omega_1
-    t121 = t14 * t117 + t9 * t119 - 2.0 * t120 * t13 - t11 * t114
+    t121 = t14 * t117 + t9_cos_angle * t119 - 2.0 * t120 * t13 - t11 * t114
     t122 = 2.0 * t120
-    t123 = t9 * t122 + t13 * t119 - t14 * t114 - t11 * t117
+    t123 = t9_cos_angle * t122 + t13 * t119 - t14 * t114 - t11 * t117
     t124 = t11 * t122 + t116 * t66 - t14 * t119 - t13 * t114
     return (
         pack(kind, (4, 1), [t12 - t15, t16 + t17, t18 - t19, t20 + t21]),

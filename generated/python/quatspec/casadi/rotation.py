@@ -934,12 +934,14 @@ def to_axis_angle(q, scalar_first=True):
     t20 = t1 * q_0
     t19_not = ca.logic_not(t19)
     t21 = ca.if_else(t19_not, t14, 1.0)
-    t22 = 6.123233995736766e-17 - ca.atan((t20 / t21))
+    t22_steep_lo = 6.123233995736766e-17 - ca.atan((t20 / t21))
     t23 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, t20)
-    t24 = ca.atan((t14 / t23))
-    t25 = t24 + 1.2246467991473532e-16
-    t26 = ca.if_else(ca.if_else(t0_not, ca.ge(q_0, 0.0), ca.le(q_0, 0.0)), t24, t25 + 3.141592653589793)
-    t27 = ca.if_else(t19_not, t22 + 1.5707963267948966, t26)
+    t24_atan_y_over_x = ca.atan((t14 / t23))
+    t25_beyond_lo = t24_atan_y_over_x + 1.2246467991473532e-16
+    t26 = ca.if_else(
+        ca.if_else(t0_not, ca.ge(q_0, 0.0), ca.le(q_0, 0.0)), t24_atan_y_over_x, t25_beyond_lo + 3.141592653589793
+    )
+    t27 = ca.if_else(t19_not, t22_steep_lo + 1.5707963267948966, t26)
     t28 = ca.if_else(t9_not, 2.0 * t27, 0.0)
     t29 = ca.fabs(t3)
     t30 = ca.fabs(t5)
@@ -994,12 +996,14 @@ def to_axis_angle_with_jacobians(q, scalar_first=True):
     t20 = t1 * q_0
     t19_not = ca.logic_not(t19)
     t21 = ca.if_else(t19_not, t14, 1.0)
-    t22 = 6.123233995736766e-17 - ca.atan((t20 / t21))
+    t22_steep_lo = 6.123233995736766e-17 - ca.atan((t20 / t21))
     t23 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, t20)
-    t24 = ca.atan((t14 / t23))
-    t25 = t24 + 1.2246467991473532e-16
-    t26 = ca.if_else(ca.if_else(t0_not, ca.ge(q_0, 0.0), ca.le(q_0, 0.0)), t24, t25 + 3.141592653589793)
-    t27 = ca.if_else(t19_not, t22 + 1.5707963267948966, t26)
+    t24_atan_y_over_x = ca.atan((t14 / t23))
+    t25_beyond_lo = t24_atan_y_over_x + 1.2246467991473532e-16
+    t26 = ca.if_else(
+        ca.if_else(t0_not, ca.ge(q_0, 0.0), ca.le(q_0, 0.0)), t24_atan_y_over_x, t25_beyond_lo + 3.141592653589793
+    )
+    t27 = ca.if_else(t19_not, t22_steep_lo + 1.5707963267948966, t26)
     t28 = ca.if_else(t9_not, 2.0 * t27, 0.0)
     t29 = ca.fabs(t3)
     t30 = ca.fabs(t5)
@@ -1099,33 +1103,34 @@ def from_rotvec(r, scalar_first=True):
     t0 = (0.5) * r_0
     t1 = (0.5) * r_1
     t2 = (0.5) * r_2
-    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-    t4 = ca.lt(t3, 0.1)
+    t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+    t4 = ca.lt(t3_angle2, 0.1)
     t4_not = ca.logic_not(t4)
-    t5 = ca.if_else(t4_not, t3, 1.0)
-    t6 = ca.sqrt(t5)
-    t7 = 1.0 - t3 * (
+    t5 = ca.if_else(t4_not, t3_angle2, 1.0)
+    t6_angle = ca.sqrt(t5)
+    t7_sinc_series = 1.0 - t3_angle2 * (
         0.16666666666666666
-        - t3
+        - t3_angle2
         * (
             0.008333333333333333
-            - t3
+            - t3_angle2
             * (
                 0.0001984126984126984
-                - t3
+                - t3_angle2
                 * (
                     2.7557319223985893e-06
-                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    - t3_angle2
+                    * (2.505210838544172e-08 - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2))
                 )
             )
         )
     )
-    t8 = ca.if_else(t4_not, ca.cos(t6), ca.sqrt(1.0 - t3 * (t7 * t7)))
-    t9 = ca.if_else(t4_not, (ca.sin(t6) / t6), t7)
-    t10 = t0 * t9
-    t11 = t1 * t9
-    t12 = t2 * t9
-    return (pack(kind, (4, 1), [t8, t10, t11, t12]),)[0]
+    t8_cos_angle = ca.if_else(t4_not, ca.cos(t6_angle), ca.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)))
+    t9_sinc_angle = ca.if_else(t4_not, (ca.sin(t6_angle) / t6_angle), t7_sinc_series)
+    t10 = t0 * t9_sinc_angle
+    t11 = t1 * t9_sinc_angle
+    t12 = t2 * t9_sinc_angle
+    return (pack(kind, (4, 1), [t8_cos_angle, t10, t11, t12]),)[0]
 
 
 def from_rotvec_with_jacobians(r, scalar_first=True):
@@ -1149,56 +1154,62 @@ def from_rotvec_with_jacobians(r, scalar_first=True):
     t0 = (0.5) * r_0
     t1 = (0.5) * r_1
     t2 = (0.5) * r_2
-    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-    t4 = ca.lt(t3, 0.1)
+    t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+    t4 = ca.lt(t3_angle2, 0.1)
     t4_not = ca.logic_not(t4)
-    t5 = ca.if_else(t4_not, t3, 1.0)
-    t6 = ca.sqrt(t5)
-    t7 = 1.0 - t3 * (
+    t5 = ca.if_else(t4_not, t3_angle2, 1.0)
+    t6_angle = ca.sqrt(t5)
+    t7_sinc_series = 1.0 - t3_angle2 * (
         0.16666666666666666
-        - t3
+        - t3_angle2
         * (
             0.008333333333333333
-            - t3
+            - t3_angle2
             * (
                 0.0001984126984126984
-                - t3
+                - t3_angle2
                 * (
                     2.7557319223985893e-06
-                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    - t3_angle2
+                    * (2.505210838544172e-08 - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2))
                 )
             )
         )
     )
-    t8 = ca.if_else(t4_not, ca.cos(t6), ca.sqrt(1.0 - t3 * (t7 * t7)))
-    t9 = ca.if_else(t4_not, (ca.sin(t6) / t6), t7)
-    t10 = t0 * t9
-    t11 = t1 * t9
-    t12 = t2 * t9
-    t13 = t7 * t7
-    t14 = 1.0 / ca.sqrt(1.0 - t3 * t13)
+    t8_cos_angle = ca.if_else(t4_not, ca.cos(t6_angle), ca.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)))
+    t9_sinc_angle = ca.if_else(t4_not, (ca.sin(t6_angle) / t6_angle), t7_sinc_series)
+    t10 = t0 * t9_sinc_angle
+    t11 = t1 * t9_sinc_angle
+    t12 = t2 * t9_sinc_angle
+    t13 = t7_sinc_series * t7_sinc_series
+    t14 = 1.0 / ca.sqrt(1.0 - t3_angle2 * t13)
     t15 = (0.5) * t13 * t14
-    t16 = t3 * t7 * t14
-    t17 = ca.sin(t6)
+    t16 = t3_angle2 * t7_sinc_series * t14
+    t17 = ca.sin(t6_angle)
     t18 = (0.5) / ca.sqrt(t5)
     t19 = ca.if_else(t4_not, t0, 0.0)
     t20 = t19 * t18
-    t21 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-    t22 = t3 * (2.505210838544172e-08 - t21)
-    t23 = t3 * (2.7557319223985893e-06 - t22)
-    t24 = t3 * (0.0001984126984126984 - t23)
+    t21 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+    t22 = t3_angle2 * (2.505210838544172e-08 - t21)
+    t23 = t3_angle2 * (2.7557319223985893e-06 - t22)
+    t24 = t3_angle2 * (0.0001984126984126984 - t23)
     t25 = (
-        t3 * (0.008333333333333333 - t24)
-        - t3
+        t3_angle2 * (0.008333333333333333 - t24)
+        - t3_angle2
         * (
             t24
-            - t3
+            - t3_angle2
             * (
                 t23
-                - t3
+                - t3_angle2
                 * (
                     t22
-                    - t3 * (t21 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - t3_angle2
+                    * (
+                        t21
+                        - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                        - 2.505210838544172e-08
+                    )
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1217,9 +1228,9 @@ def from_rotvec_with_jacobians(r, scalar_first=True):
     t33 = t32 * t18
     t34 = t2 * t25
     t35 = ca.if_else(t4_not, -t33 * t17, -t2 * t15 - t34 * t16)
-    t36 = (0.5) * t9
-    t37 = ca.cos(t6)
-    t38 = (t37 / t6) + ((-t17) / t6 / t6)
+    t36 = (0.5) * t9_sinc_angle
+    t37 = ca.cos(t6_angle)
+    t38 = (t37 / t6_angle) + ((-t17) / t6_angle / t6_angle)
     t39 = ca.if_else(t4_not, t20 * t38, t26)
     t40 = t0 * t39 + t36
     t41 = ca.if_else(t4_not, t29 * t38, t30)
@@ -1233,7 +1244,7 @@ def from_rotvec_with_jacobians(r, scalar_first=True):
     t49 = t2 * t41
     t50 = t2 * t43 + t36
     return (
-        pack(kind, (4, 1), [t8, t10, t11, t12]),
+        pack(kind, (4, 1), [t8_cos_angle, t10, t11, t12]),
         pack(kind, (4, 3), [t27, t31, t35, t40, t42, t44, t45, t46, t47, t48, t49, t50]),
     )
 
@@ -1263,20 +1274,20 @@ def from_rotvec_with_tangent_jacobians(r, scalar_first=True):
     t4 = ca.lt(t3, 2.0**-30)
     t4_not = ca.logic_not(t4)
     t5 = ca.if_else(t4_not, t3, 1.0)
-    t6 = ca.sqrt(t5)
-    t7 = ca.if_else(t4_not, ca.cos(t6), 1.0 - 0.5 * t3)
+    t6_phi = ca.sqrt(t5)
+    t7_cos_phi = ca.if_else(t4_not, ca.cos(t6_phi), 1.0 - 0.5 * t3)
     t8 = (0.5) * r_0
-    t9 = ca.if_else(t4_not, (ca.sin(t6) / t6), 1.0 - 0.16666666666666666 * t3)
-    t10 = t8 * t9
+    t9_sinc_phi = ca.if_else(t4_not, (ca.sin(t6_phi) / t6_phi), 1.0 - 0.16666666666666666 * t3)
+    t10 = t8 * t9_sinc_phi
     t11 = (0.5) * r_1
-    t12 = t11 * t9
+    t12 = t11 * t9_sinc_phi
     t13 = (0.5) * r_2
-    t14 = t13 * t9
-    t15 = t9 * t7
+    t14 = t13 * t9_sinc_phi
+    t15 = t9_sinc_phi * t7_cos_phi
     t16 = ca.if_else(t4_not, ((1.0 - t15) / t5), 0.6666666666666666)
     t17 = t8 * t16
     t18 = t11 * t17
-    t19 = t9 * t9
+    t19 = t9_sinc_phi * t9_sinc_phi
     t20 = -t19 * t13
     t21 = t17 * t13
     t22 = -t11 * t19
@@ -1285,7 +1296,7 @@ def from_rotvec_with_tangent_jacobians(r, scalar_first=True):
     t25 = -t8 * t19
     t26 = t13 * t16
     return (
-        pack(kind, (4, 1), [t7, t10, t12, t14]),
+        pack(kind, (4, 1), [t7_cos_phi, t10, t12, t14]),
         pack(
             kind,
             (3, 3),
@@ -1369,13 +1380,13 @@ def to_rotvec(q, scalar_first=True):
     t26 = ca.le(t25, ca.fabs(t1))
     t26_not = ca.logic_not(t26)
     t27 = ca.if_else(t26_not, t25, 1.0)
-    t28 = 6.123233995736766e-17 - ca.atan((t1 / t27))
+    t28_steep_lo = 6.123233995736766e-17 - ca.atan((t1 / t27))
     t29 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 1.0, t1)
-    t30 = ca.atan((t25 / t29))
-    t31 = t30 + 1.2246467991473532e-16
+    t30_atan_y_over_x = ca.atan((t25 / t29))
+    t31_beyond_lo = t30_atan_y_over_x + 1.2246467991473532e-16
     t16_not = ca.logic_not(t16)
-    t32 = ca.if_else(t16_not, t31 + 3.141592653589793, t30)
-    t33 = ca.if_else(t26_not, t28 + 1.5707963267948966, t32)
+    t32 = ca.if_else(t16_not, t31_beyond_lo + 3.141592653589793, t30_atan_y_over_x)
+    t33 = ca.if_else(t26_not, t28_steep_lo + 1.5707963267948966, t32)
     t34 = t33 / t25
     t19_not = ca.logic_not(t19)
     t35 = ca.if_else(t19_not, t1, t34 * t21)
@@ -1458,13 +1469,13 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
     t26 = ca.le(t25, ca.fabs(t1))
     t26_not = ca.logic_not(t26)
     t27 = ca.if_else(t26_not, t25, 1.0)
-    t28 = 6.123233995736766e-17 - ca.atan((t1 / t27))
+    t28_steep_lo = 6.123233995736766e-17 - ca.atan((t1 / t27))
     t29 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 1.0, t1)
-    t30 = ca.atan((t25 / t29))
-    t31 = t30 + 1.2246467991473532e-16
+    t30_atan_y_over_x = ca.atan((t25 / t29))
+    t31_beyond_lo = t30_atan_y_over_x + 1.2246467991473532e-16
     t16_not = ca.logic_not(t16)
-    t32 = ca.if_else(t16_not, t31 + 3.141592653589793, t30)
-    t33 = ca.if_else(t26_not, t28 + 1.5707963267948966, t32)
+    t32 = ca.if_else(t16_not, t31_beyond_lo + 3.141592653589793, t30_atan_y_over_x)
+    t33 = ca.if_else(t26_not, t28_steep_lo + 1.5707963267948966, t32)
     t34 = t33 / t25
     t19_not = ca.logic_not(t19)
     t35 = ca.if_else(t19_not, t1, t34 * t21)
@@ -1529,15 +1540,15 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
     t73 = 2.0 * t21 * t71
     t74 = t73 * t72
     t75 = t74 / t59
-    t76 = t28 + 1.5707963267948966
+    t76 = t28_steep_lo + 1.5707963267948966
     t77 = (t63 * q_0) / t27 / t27
     t78 = ca.if_else(t26_not, t74, 0.0)
     t79 = t78 * t77
     t80 = 1.0 / t60 / t29
     t81 = t74 * t80
     t82 = t81 / t25
-    t83 = t31 + 3.141592653589793
-    t84 = ca.if_else(t16_not, t82 - t75 * t83, t82 - t30 * t75)
+    t83 = t31_beyond_lo + 3.141592653589793
+    t84 = ca.if_else(t16_not, t82 - t75 * t83, t82 - t30_atan_y_over_x * t75)
     t85 = ca.if_else(t26_not, (t79 / t25) - t75 * t76, t84)
     t86 = ca.if_else(t19_not, 0.0, t34 * t71 + t85 * t21)
     t87 = ca.if_else(t17_not, t86, 0.0)
@@ -1550,7 +1561,7 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
     t94 = t93 * t77
     t95 = t91 * t80
     t96 = t95 / t25
-    t97 = ca.if_else(t16_not, t96 - t83 * t92, t96 - t30 * t92)
+    t97 = ca.if_else(t16_not, t96 - t83 * t92, t96 - t30_atan_y_over_x * t92)
     t98 = ca.if_else(t26_not, (t94 / t25) - t76 * t92, t97)
     t99 = ca.if_else(t19_not, 0.0, t98 * t21)
     t100 = ca.if_else(t17_not, t99, 0.0)
@@ -1563,7 +1574,7 @@ def to_rotvec_with_jacobians(q, scalar_first=True):
     t107 = t106 * t77
     t108 = t104 * t80
     t109 = t108 / t25
-    t110 = ca.if_else(t16_not, t109 - t83 * t105, t109 - t30 * t105)
+    t110 = ca.if_else(t16_not, t109 - t83 * t105, t109 - t30_atan_y_over_x * t105)
     t111 = ca.if_else(t26_not, (t107 / t25) - t76 * t105, t110)
     t112 = ca.if_else(t19_not, 0.0, t111 * t21)
     t113 = ca.if_else(t17_not, t112, 0.0)
@@ -1636,46 +1647,46 @@ def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
+    t0_sign = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
     t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t2 = ca.lt(t1, 2.0**-30)
     t3 = 1.0 - 0.3333333333333333 * t1
-    t4 = t0 * q_0
-    t5 = ca.if_else(ca.ge(t1, 2.0**-30), 1.0, t4)
+    t4_w_nonneg = t0_sign * q_0
+    t5 = ca.if_else(ca.ge(t1, 2.0**-30), 1.0, t4_w_nonneg)
     t2_not = ca.logic_not(t2)
     t6 = ca.if_else(t2_not, t1, 1.0)
-    t7 = ca.sqrt(t6)
-    t8 = ca.atan2(t7, t4)
-    t9 = t8 / t7
+    t7_v_norm = ca.sqrt(t6)
+    t8_half_angle = ca.atan2(t7_v_norm, t4_w_nonneg)
+    t9 = t8_half_angle / t7_v_norm
     t10 = ca.if_else(t2_not, t9, (t3 / t5))
-    t11 = t0 * t10
-    t12 = t11 * q_1
-    t13 = t11 * q_2
-    t14 = t11 * q_3
-    t15 = t4 * t9
+    t11 = t0_sign * t10
+    t12_half_rotvec_0 = t11 * q_1
+    t13_half_rotvec_1 = t11 * q_2
+    t14_half_rotvec_2 = t11 * q_3
+    t15 = t4_w_nonneg * t9
     t16 = ca.if_else(t2_not, t15, t3)
-    t17 = ca.if_else(t2_not, ((1.0 - t15) / t8 / t8), 0.3333333333333333)
-    t18 = t17 * t12
-    t19 = t13 * t18
-    t20 = t14 * t18
-    t21 = t17 * t13
-    t22 = t14 * t21
-    t23 = t17 * t14
+    t17 = ca.if_else(t2_not, ((1.0 - t15) / t8_half_angle / t8_half_angle), 0.3333333333333333)
+    t18 = t17 * t12_half_rotvec_0
+    t19 = t13_half_rotvec_1 * t18
+    t20 = t14_half_rotvec_2 * t18
+    t21 = t17 * t13_half_rotvec_1
+    t22 = t14_half_rotvec_2 * t21
+    t23 = t17 * t14_half_rotvec_2
     return (
-        pack(kind, (3, 1), [2.0 * t12, 2.0 * t13, 2.0 * t14]),
+        pack(kind, (3, 1), [2.0 * t12_half_rotvec_0, 2.0 * t13_half_rotvec_1, 2.0 * t14_half_rotvec_2]),
         pack(
             kind,
             (3, 3),
             [
-                t16 + t12 * t18,
-                t19 - t14,
-                t13 + t20,
-                t14 + t19,
-                t16 + t13 * t21,
-                t22 - t12,
-                t20 - t13,
-                t12 + t22,
-                t16 + t14 * t23,
+                t16 + t12_half_rotvec_0 * t18,
+                t19 - t14_half_rotvec_2,
+                t13_half_rotvec_1 + t20,
+                t14_half_rotvec_2 + t19,
+                t16 + t13_half_rotvec_1 * t21,
+                t22 - t12_half_rotvec_0,
+                t20 - t13_half_rotvec_1,
+                t12_half_rotvec_0 + t22,
+                t16 + t14_half_rotvec_2 * t23,
             ],
         ),
     )

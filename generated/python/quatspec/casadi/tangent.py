@@ -1186,39 +1186,40 @@ def retract(q, d, scalar_first=True):
     t0 = (0.5) * d_0
     t1 = (0.5) * d_1
     t2 = (0.5) * d_2
-    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-    t4 = ca.lt(t3, 0.1)
+    t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+    t4 = ca.lt(t3_angle2, 0.1)
     t4_not = ca.logic_not(t4)
-    t5 = ca.if_else(t4_not, t3, 1.0)
-    t6 = ca.sqrt(t5)
-    t7 = 1.0 - t3 * (
+    t5 = ca.if_else(t4_not, t3_angle2, 1.0)
+    t6_angle = ca.sqrt(t5)
+    t7_sinc_series = 1.0 - t3_angle2 * (
         0.16666666666666666
-        - t3
+        - t3_angle2
         * (
             0.008333333333333333
-            - t3
+            - t3_angle2
             * (
                 0.0001984126984126984
-                - t3
+                - t3_angle2
                 * (
                     2.7557319223985893e-06
-                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    - t3_angle2
+                    * (2.505210838544172e-08 - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2))
                 )
             )
         )
     )
-    t8 = ca.if_else(t4_not, ca.cos(t6), ca.sqrt(1.0 - t3 * (t7 * t7)))
-    t9 = ca.if_else(t4_not, (ca.sin(t6) / t6), t7)
-    t10 = t2 * t9
-    t11 = t8 * q_0 - t10 * q_3
-    t12 = t0 * t9
-    t13 = t1 * t9
+    t8_cos_angle = ca.if_else(t4_not, ca.cos(t6_angle), ca.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)))
+    t9_sinc_angle = ca.if_else(t4_not, (ca.sin(t6_angle) / t6_angle), t7_sinc_series)
+    t10 = t2 * t9_sinc_angle
+    t11 = t8_cos_angle * q_0 - t10 * q_3
+    t12 = t0 * t9_sinc_angle
+    t13 = t1 * t9_sinc_angle
     t14 = t13 * q_2 + t12 * q_1
     t15 = t12 * q_0 - t13 * q_3
-    t16 = t10 * q_2 + t8 * q_1
+    t16 = t10 * q_2 + t8_cos_angle * q_1
     t17 = t13 * q_0 + t12 * q_3
-    t18 = t10 * q_1 - t8 * q_2
-    t19 = t10 * q_0 + t8 * q_3
+    t18 = t10 * q_1 - t8_cos_angle * q_2
+    t19 = t10 * q_0 + t8_cos_angle * q_3
     t20 = t13 * q_1 - t12 * q_2
     return (pack(kind, (4, 1), [t11 - t14, t15 + t16, t17 - t18, t19 + t20]),)[0]
 
@@ -1274,68 +1275,74 @@ def retract_with_jacobians(q, d, scalar_first=True):
     t0 = (0.5) * d_0
     t1 = (0.5) * d_1
     t2 = (0.5) * d_2
-    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-    t4 = ca.lt(t3, 0.1)
+    t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+    t4 = ca.lt(t3_angle2, 0.1)
     t4_not = ca.logic_not(t4)
-    t5 = ca.if_else(t4_not, t3, 1.0)
-    t6 = ca.sqrt(t5)
-    t7 = 1.0 - t3 * (
+    t5 = ca.if_else(t4_not, t3_angle2, 1.0)
+    t6_angle = ca.sqrt(t5)
+    t7_sinc_series = 1.0 - t3_angle2 * (
         0.16666666666666666
-        - t3
+        - t3_angle2
         * (
             0.008333333333333333
-            - t3
+            - t3_angle2
             * (
                 0.0001984126984126984
-                - t3
+                - t3_angle2
                 * (
                     2.7557319223985893e-06
-                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    - t3_angle2
+                    * (2.505210838544172e-08 - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2))
                 )
             )
         )
     )
-    t8 = ca.if_else(t4_not, ca.cos(t6), ca.sqrt(1.0 - t3 * (t7 * t7)))
-    t9 = ca.if_else(t4_not, (ca.sin(t6) / t6), t7)
-    t10 = t2 * t9
-    t11 = t8 * q_0 - t10 * q_3
-    t12 = t0 * t9
-    t13 = t1 * t9
+    t8_cos_angle = ca.if_else(t4_not, ca.cos(t6_angle), ca.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)))
+    t9_sinc_angle = ca.if_else(t4_not, (ca.sin(t6_angle) / t6_angle), t7_sinc_series)
+    t10 = t2 * t9_sinc_angle
+    t11 = t8_cos_angle * q_0 - t10 * q_3
+    t12 = t0 * t9_sinc_angle
+    t13 = t1 * t9_sinc_angle
     t14 = t13 * q_2 + t12 * q_1
     t15 = t12 * q_0 - t13 * q_3
-    t16 = t10 * q_2 + t8 * q_1
+    t16 = t10 * q_2 + t8_cos_angle * q_1
     t17 = t13 * q_0 + t12 * q_3
-    t18 = t10 * q_1 - t8 * q_2
-    t19 = t10 * q_0 + t8 * q_3
+    t18 = t10 * q_1 - t8_cos_angle * q_2
+    t19 = t10 * q_0 + t8_cos_angle * q_3
     t20 = t13 * q_1 - t12 * q_2
     t21 = -t10
     t22 = -t13
-    t23 = -t8
+    t23 = -t8_cos_angle
     t24 = -t12
-    t25 = t7 * t7
-    t26 = 1.0 / ca.sqrt(1.0 - t3 * t25)
+    t25 = t7_sinc_series * t7_sinc_series
+    t26 = 1.0 / ca.sqrt(1.0 - t3_angle2 * t25)
     t27 = (0.5) * t25 * t26
-    t28 = t3 * t7 * t26
-    t29 = ca.sin(t6)
+    t28 = t3_angle2 * t7_sinc_series * t26
+    t29 = ca.sin(t6_angle)
     t30 = (0.5) / ca.sqrt(t5)
     t31 = ca.if_else(t4_not, t0, 0.0)
     t32 = t31 * t30
-    t33 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-    t34 = t3 * (2.505210838544172e-08 - t33)
-    t35 = t3 * (2.7557319223985893e-06 - t34)
-    t36 = t3 * (0.0001984126984126984 - t35)
+    t33 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+    t34 = t3_angle2 * (2.505210838544172e-08 - t33)
+    t35 = t3_angle2 * (2.7557319223985893e-06 - t34)
+    t36 = t3_angle2 * (0.0001984126984126984 - t35)
     t37 = (
-        t3 * (0.008333333333333333 - t36)
-        - t3
+        t3_angle2 * (0.008333333333333333 - t36)
+        - t3_angle2
         * (
             t36
-            - t3
+            - t3_angle2
             * (
                 t35
-                - t3
+                - t3_angle2
                 * (
                     t34
-                    - t3 * (t33 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - t3_angle2
+                    * (
+                        t33
+                        - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                        - 2.505210838544172e-08
+                    )
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1346,12 +1353,12 @@ def retract_with_jacobians(q, d, scalar_first=True):
     )
     t38 = t0 * t37
     t39 = ca.if_else(t4_not, -t32 * t29, -t0 * t27 - t38 * t28)
-    t40 = ca.cos(t6)
-    t41 = (t40 / t6) + ((-t29) / t6 / t6)
+    t40 = ca.cos(t6_angle)
+    t41 = (t40 / t6_angle) + ((-t29) / t6_angle / t6_angle)
     t42 = ca.if_else(t4_not, t32 * t41, t38)
     t43 = t2 * t42
     t44 = t39 * q_0 - t43 * q_3
-    t45 = (0.5) * t9
+    t45 = (0.5) * t9_sinc_angle
     t46 = t0 * t42 + t45
     t47 = t1 * t42
     t48 = t47 * q_2 + t46 * q_1
@@ -1395,7 +1402,28 @@ def retract_with_jacobians(q, d, scalar_first=True):
     t86 = t67 * q_1 - t66 * q_2
     return (
         pack(kind, (4, 1), [t11 - t14, t15 + t16, t17 - t18, t19 + t20]),
-        pack(kind, (4, 4), [t8, -t12, -t13, t21, t12, t8, t10, t22, t13, -t10, -t23, t12, t10, t13, t24, t8]),
+        pack(
+            kind,
+            (4, 4),
+            [
+                t8_cos_angle,
+                -t12,
+                -t13,
+                t21,
+                t12,
+                t8_cos_angle,
+                t10,
+                t22,
+                t13,
+                -t10,
+                -t23,
+                t12,
+                t10,
+                t13,
+                t24,
+                t8_cos_angle,
+            ],
+        ),
         pack(
             kind,
             (4, 3),
@@ -1466,79 +1494,85 @@ def retract_with_tangent_jacobians(q, d, scalar_first=True):
     t0 = (0.5) * d_0
     t1 = (0.5) * d_1
     t2 = (0.5) * d_2
-    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
-    t4 = ca.lt(t3, 0.1)
+    t3_angle2 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+    t4 = ca.lt(t3_angle2, 0.1)
     t4_not = ca.logic_not(t4)
-    t5 = ca.if_else(t4_not, t3, 1.0)
-    t6 = ca.sqrt(t5)
-    t7 = 1.0 - t3 * (
+    t5 = ca.if_else(t4_not, t3_angle2, 1.0)
+    t6_angle = ca.sqrt(t5)
+    t7_sinc_series = 1.0 - t3_angle2 * (
         0.16666666666666666
-        - t3
+        - t3_angle2
         * (
             0.008333333333333333
-            - t3
+            - t3_angle2
             * (
                 0.0001984126984126984
-                - t3
+                - t3_angle2
                 * (
                     2.7557319223985893e-06
-                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    - t3_angle2
+                    * (2.505210838544172e-08 - t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2))
                 )
             )
         )
     )
-    t8 = ca.if_else(t4_not, ca.cos(t6), ca.sqrt(1.0 - t3 * (t7 * t7)))
-    t9 = ca.if_else(t4_not, (ca.sin(t6) / t6), t7)
-    t10 = t2 * t9
-    t11 = t8 * q_0 - t10 * q_3
-    t12 = t0 * t9
-    t13 = t1 * t9
+    t8_cos_angle = ca.if_else(t4_not, ca.cos(t6_angle), ca.sqrt(1.0 - t3_angle2 * (t7_sinc_series * t7_sinc_series)))
+    t9_sinc_angle = ca.if_else(t4_not, (ca.sin(t6_angle) / t6_angle), t7_sinc_series)
+    t10 = t2 * t9_sinc_angle
+    t11 = t8_cos_angle * q_0 - t10 * q_3
+    t12 = t0 * t9_sinc_angle
+    t13 = t1 * t9_sinc_angle
     t14 = t13 * q_2 + t12 * q_1
     t15 = t12 * q_0 - t13 * q_3
-    t16 = t10 * q_2 + t8 * q_1
+    t16 = t10 * q_2 + t8_cos_angle * q_1
     t17 = t13 * q_0 + t12 * q_3
-    t18 = t10 * q_1 - t8 * q_2
-    t19 = t10 * q_0 + t8 * q_3
+    t18 = t10 * q_1 - t8_cos_angle * q_2
+    t19 = t10 * q_0 + t8_cos_angle * q_3
     t20 = t13 * q_1 - t12 * q_2
     t21 = t10 * t10
-    t22 = t8 * t8
+    t22 = t8_cos_angle * t8_cos_angle
     t23 = t13 * t13
     t24 = t12 * t12
     t25 = t23 - t24
     t26 = 2.0 * t13
     t27 = t12 * t26
     t28 = 2.0 * t10
-    t29 = t8 * t28
-    t30 = t8 * t26
+    t29 = t8_cos_angle * t28
+    t30 = t8_cos_angle * t26
     t31 = t12 * t28
     t32 = t10 * t26
-    t33 = 2.0 * t8
+    t33 = 2.0 * t8_cos_angle
     t34 = t12 * t33
     t35 = 2.0 * t12
-    t36 = t7 * t7
-    t37 = 1.0 / ca.sqrt(1.0 - t3 * t36)
+    t36 = t7_sinc_series * t7_sinc_series
+    t37 = 1.0 / ca.sqrt(1.0 - t3_angle2 * t36)
     t38 = (0.5) * t36 * t37
-    t39 = t3 * t7 * t37
-    t40 = ca.sin(t6)
+    t39 = t3_angle2 * t7_sinc_series * t37
+    t40 = ca.sin(t6_angle)
     t41 = (0.5) / ca.sqrt(t5)
     t42 = ca.if_else(t4_not, t0, 0.0)
     t43 = t42 * t41
-    t44 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
-    t45 = t3 * (2.505210838544172e-08 - t44)
-    t46 = t3 * (2.7557319223985893e-06 - t45)
-    t47 = t3 * (0.0001984126984126984 - t46)
+    t44 = t3_angle2 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3_angle2)
+    t45 = t3_angle2 * (2.505210838544172e-08 - t44)
+    t46 = t3_angle2 * (2.7557319223985893e-06 - t45)
+    t47 = t3_angle2 * (0.0001984126984126984 - t46)
     t48 = (
-        t3 * (0.008333333333333333 - t47)
-        - t3
+        t3_angle2 * (0.008333333333333333 - t47)
+        - t3_angle2
         * (
             t47
-            - t3
+            - t3_angle2
             * (
                 t46
-                - t3
+                - t3_angle2
                 * (
                     t45
-                    - t3 * (t44 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - t3_angle2
+                    * (
+                        t44
+                        - t3_angle2 * ((1.5294327463639633e-12) * t3_angle2 - 1.6059043836821613e-10)
+                        - 2.505210838544172e-08
+                    )
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1549,9 +1583,9 @@ def retract_with_tangent_jacobians(q, d, scalar_first=True):
     )
     t49 = t0 * t48
     t50 = ca.if_else(t4_not, -t43 * t40, -t0 * t38 - t49 * t39)
-    t51 = (0.5) * t9
-    t52 = ca.cos(t6)
-    t53 = (t52 / t6) + ((-t40) / t6 / t6)
+    t51 = (0.5) * t9_sinc_angle
+    t52 = ca.cos(t6_angle)
+    t53 = (t52 / t6_angle) + ((-t40) / t6_angle / t6_angle)
     t54 = ca.if_else(t4_not, t43 * t53, t49)
     t55 = t0 * t54 + t51
     t56 = t1 * t54
@@ -1712,13 +1746,13 @@ def local(q, p, scalar_first=True):
     t38 = ca.le(t37, ca.fabs(t4))
     t38_not = ca.logic_not(t38)
     t39 = ca.if_else(t38_not, t37, 1.0)
-    t40 = 6.123233995736766e-17 - ca.atan((t4 / t39))
+    t40_steep_lo = 6.123233995736766e-17 - ca.atan((t4 / t39))
     t41 = ca.if_else(ca.logic_not(ca.logic_and(t38, ca.ne(t4, 0.0))), 1.0, t4)
-    t42 = ca.atan((t37 / t41))
-    t43 = t42 + 1.2246467991473532e-16
+    t42_atan_y_over_x = ca.atan((t37 / t41))
+    t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16
     t28_not = ca.logic_not(t28)
-    t44 = ca.if_else(t28_not, t43 + 3.141592653589793, t42)
-    t45 = ca.if_else(t38_not, t40 + 1.5707963267948966, t44)
+    t44 = ca.if_else(t28_not, t43_beyond_lo + 3.141592653589793, t42_atan_y_over_x)
+    t45 = ca.if_else(t38_not, t40_steep_lo + 1.5707963267948966, t44)
     t46 = t45 / t37
     t31_not = ca.logic_not(t31)
     t47 = ca.if_else(t31_not, t4, t33 * t46)
@@ -1849,13 +1883,13 @@ def local_with_jacobians(q, p, scalar_first=True):
     t38 = ca.le(t37, ca.fabs(t4))
     t38_not = ca.logic_not(t38)
     t39 = ca.if_else(t38_not, t37, 1.0)
-    t40 = 6.123233995736766e-17 - ca.atan((t4 / t39))
+    t40_steep_lo = 6.123233995736766e-17 - ca.atan((t4 / t39))
     t41 = ca.if_else(ca.logic_not(ca.logic_and(t38, ca.ne(t4, 0.0))), 1.0, t4)
-    t42 = ca.atan((t37 / t41))
-    t43 = t42 + 1.2246467991473532e-16
+    t42_atan_y_over_x = ca.atan((t37 / t41))
+    t43_beyond_lo = t42_atan_y_over_x + 1.2246467991473532e-16
     t28_not = ca.logic_not(t28)
-    t44 = ca.if_else(t28_not, t43 + 3.141592653589793, t42)
-    t45 = ca.if_else(t38_not, t40 + 1.5707963267948966, t44)
+    t44 = ca.if_else(t28_not, t43_beyond_lo + 3.141592653589793, t42_atan_y_over_x)
+    t45 = ca.if_else(t38_not, t40_steep_lo + 1.5707963267948966, t44)
     t46 = t45 / t37
     t31_not = ca.logic_not(t31)
     t47 = ca.if_else(t31_not, t4, t33 * t46)
@@ -1928,7 +1962,7 @@ def local_with_jacobians(q, p, scalar_first=True):
     t93 = t85 * t88 + t91 * t89 + t92 * t90
     t94 = t93 * t87
     t95 = t94 / t86
-    t96 = t40 + 1.5707963267948966
+    t96 = t40_steep_lo + 1.5707963267948966
     t97 = (((t3 * t3) * (t2 * t2)) / t39 / t39) + 1.0
     t98 = 1.0 / t97 / t39
     t99 = ca.if_else(t38_not, t94, 0.0)
@@ -1939,8 +1973,8 @@ def local_with_jacobians(q, p, scalar_first=True):
     t104 = ca.if_else(t103, 0.0, t72)
     t105 = (t94 / t101 / t41) - t104 * t102
     t106 = t105 / t37
-    t107 = t43 + 3.141592653589793
-    t108 = ca.if_else(t28_not, t106 - t95 * t107, t106 - t42 * t95)
+    t107 = t43_beyond_lo + 3.141592653589793
+    t108 = ca.if_else(t28_not, t106 - t95 * t107, t106 - t42_atan_y_over_x * t95)
     t109 = ca.if_else(t38_not, (t100 / t37) - t95 * t96, t108)
     t110 = ca.if_else(t31_not, t72, t33 * t109 + t85 * t46)
     t111 = ca.if_else(t29_not, t110, 0.0)
@@ -1971,7 +2005,7 @@ def local_with_jacobians(q, p, scalar_first=True):
     t136 = ca.if_else(t103, 0.0, t117)
     t137 = (t132 / t101 / t41) - t136 * t102
     t138 = t137 / t37
-    t139 = ca.if_else(t28_not, t138 - t107 * t133, t138 - t42 * t133)
+    t139 = ca.if_else(t28_not, t138 - t107 * t133, t138 - t42_atan_y_over_x * t133)
     t140 = ca.if_else(t38_not, (t135 / t37) - t96 * t133, t139)
     t141 = ca.if_else(t31_not, t117, t33 * t140 + t128 * t46)
     t142 = ca.if_else(t29_not, t141, 0.0)
@@ -1996,7 +2030,7 @@ def local_with_jacobians(q, p, scalar_first=True):
     t161 = ca.if_else(t103, 0.0, t146)
     t162 = (t157 / t101 / t41) - t161 * t102
     t163 = t162 / t37
-    t164 = ca.if_else(t28_not, t163 - t107 * t158, t163 - t42 * t158)
+    t164 = ca.if_else(t28_not, t163 - t107 * t158, t163 - t42_atan_y_over_x * t158)
     t165 = ca.if_else(t38_not, (t160 / t37) - t96 * t158, t164)
     t166 = ca.if_else(t31_not, t146, t33 * t165 + t153 * t46)
     t167 = ca.if_else(t29_not, t166, 0.0)
@@ -2019,7 +2053,7 @@ def local_with_jacobians(q, p, scalar_first=True):
     t184 = ca.if_else(t103, 0.0, t82)
     t185 = (t180 / t101 / t41) - t184 * t102
     t186 = t185 / t37
-    t187 = ca.if_else(t28_not, t186 - t107 * t181, t186 - t42 * t181)
+    t187 = ca.if_else(t28_not, t186 - t107 * t181, t186 - t42_atan_y_over_x * t181)
     t188 = ca.if_else(t38_not, (t183 / t37) - t96 * t181, t187)
     t189 = ca.if_else(t31_not, t82, t33 * t188 + t176 * t46)
     t190 = ca.if_else(t29_not, t189, 0.0)
@@ -2073,7 +2107,7 @@ def local_with_jacobians(q, p, scalar_first=True):
     t238 = ca.if_else(t103, 0.0, t220)
     t239 = (t234 / t101 / t41) - t238 * t102
     t240 = t239 / t37
-    t241 = ca.if_else(t28_not, t240 - t107 * t235, t240 - t42 * t235)
+    t241 = ca.if_else(t28_not, t240 - t107 * t235, t240 - t42_atan_y_over_x * t235)
     t242 = ca.if_else(t38_not, (t237 / t37) - t96 * t235, t241)
     t243 = ca.if_else(t31_not, t220, t33 * t242 + t230 * t46)
     t244 = ca.if_else(t29_not, t243, 0.0)
@@ -2098,7 +2132,7 @@ def local_with_jacobians(q, p, scalar_first=True):
     t263 = ca.if_else(t103, 0.0, t247)
     t264 = (t259 / t101 / t41) - t263 * t102
     t265 = t264 / t37
-    t266 = ca.if_else(t28_not, t265 - t107 * t260, t265 - t42 * t260)
+    t266 = ca.if_else(t28_not, t265 - t107 * t260, t265 - t42_atan_y_over_x * t260)
     t267 = ca.if_else(t38_not, (t262 / t37) - t96 * t260, t266)
     t268 = ca.if_else(t31_not, t247, t33 * t267 + t255 * t46)
     t269 = ca.if_else(t29_not, t268, 0.0)
@@ -2123,7 +2157,7 @@ def local_with_jacobians(q, p, scalar_first=True):
     t288 = ca.if_else(t103, 0.0, t273)
     t289 = (t284 / t101 / t41) - t288 * t102
     t290 = t289 / t37
-    t291 = ca.if_else(t28_not, t290 - t107 * t285, t290 - t42 * t285)
+    t291 = ca.if_else(t28_not, t290 - t107 * t285, t290 - t42_atan_y_over_x * t285)
     t292 = ca.if_else(t38_not, (t287 / t37) - t96 * t285, t291)
     t293 = ca.if_else(t31_not, t273, t33 * t292 + t280 * t46)
     t294 = ca.if_else(t29_not, t293, 0.0)
@@ -2147,7 +2181,7 @@ def local_with_jacobians(q, p, scalar_first=True):
     t312 = ca.if_else(t103, 0.0, t271)
     t313 = (t308 / t101 / t41) - t312 * t102
     t314 = t313 / t37
-    t315 = ca.if_else(t28_not, t314 - t107 * t309, t314 - t42 * t309)
+    t315 = ca.if_else(t28_not, t314 - t107 * t309, t314 - t42_atan_y_over_x * t309)
     t316 = ca.if_else(t38_not, (t311 / t37) - t96 * t309, t315)
     t317 = ca.if_else(t31_not, t271, t33 * t316 + t304 * t46)
     t318 = ca.if_else(t29_not, t317, 0.0)
@@ -2270,48 +2304,48 @@ def local_with_tangent_jacobians(q, p, scalar_first=True):
     t3 = p_0 * q_0 + p_3 * q_3
     t4 = -p_1 * q_1 - p_2 * q_2
     t5 = t3 - t4
-    t6 = ca.if_else(ca.lt(t5, 0.0), -1.0, 1.0)
+    t6_sign = ca.if_else(ca.lt(t5, 0.0), -1.0, 1.0)
     t7 = p_2 * q_0 - p_1 * q_3
     t8 = p_0 * q_2 - p_3 * q_1
     t9 = t7 - t8
     t10 = p_3 * q_0 - p_0 * q_3
     t11 = p_1 * q_2 - p_2 * q_1
     t12 = t10 + t11
-    t13 = (t9 * t9) + (t12 * t12) + (t2 * t2)
-    t14 = ca.lt(t13, 2.0**-30)
-    t15 = 1.0 - 0.3333333333333333 * t13
-    t16 = t6 * t5
-    t17 = ca.if_else(ca.ge(t13, 2.0**-30), 1.0, t16)
+    t13_v_norm2 = (t9 * t9) + (t12 * t12) + (t2 * t2)
+    t14 = ca.lt(t13_v_norm2, 2.0**-30)
+    t15 = 1.0 - 0.3333333333333333 * t13_v_norm2
+    t16_w_nonneg = t6_sign * t5
+    t17 = ca.if_else(ca.ge(t13_v_norm2, 2.0**-30), 1.0, t16_w_nonneg)
     t14_not = ca.logic_not(t14)
-    t18 = ca.if_else(t14_not, t13, 1.0)
-    t19 = ca.sqrt(t18)
-    t20 = ca.atan2(t19, t16)
-    t21 = t20 / t19
+    t18 = ca.if_else(t14_not, t13_v_norm2, 1.0)
+    t19_v_norm = ca.sqrt(t18)
+    t20_half_angle = ca.atan2(t19_v_norm, t16_w_nonneg)
+    t21 = t20_half_angle / t19_v_norm
     t22 = ca.if_else(t14_not, t21, (t15 / t17))
-    t23 = t6 * t22
-    t24 = t2 * t23
-    t25 = t9 * t23
-    t26 = t12 * t23
-    t27 = t16 * t21
+    t23 = t6_sign * t22
+    t24_half_rotvec_0 = t2 * t23
+    t25_half_rotvec_1 = t9 * t23
+    t26_half_rotvec_2 = t12 * t23
+    t27 = t16_w_nonneg * t21
     t28 = ca.if_else(t14_not, t27, t15)
-    t29 = ca.if_else(t14_not, ((1.0 - t27) / t20 / t20), 0.3333333333333333)
-    t30 = t29 * t24
-    t31 = t28 + t24 * t30
-    t32 = t25 * t30
-    t33 = t26 + t32
-    t34 = t26 * t30
-    t35 = t25 - t34
-    t36 = t32 - t26
-    t37 = t29 * t25
-    t38 = t28 + t25 * t37
-    t39 = t26 * t37
-    t40 = t24 + t39
-    t41 = t25 + t34
-    t42 = t24 - t39
-    t43 = t29 * t26
-    t44 = t28 + t26 * t43
+    t29 = ca.if_else(t14_not, ((1.0 - t27) / t20_half_angle / t20_half_angle), 0.3333333333333333)
+    t30 = t29 * t24_half_rotvec_0
+    t31 = t28 + t24_half_rotvec_0 * t30
+    t32 = t25_half_rotvec_1 * t30
+    t33 = t26_half_rotvec_2 + t32
+    t34 = t26_half_rotvec_2 * t30
+    t35 = t25_half_rotvec_1 - t34
+    t36 = t32 - t26_half_rotvec_2
+    t37 = t29 * t25_half_rotvec_1
+    t38 = t28 + t25_half_rotvec_1 * t37
+    t39 = t26_half_rotvec_2 * t37
+    t40 = t24_half_rotvec_0 + t39
+    t41 = t25_half_rotvec_1 + t34
+    t42 = t24_half_rotvec_0 - t39
+    t43 = t29 * t26_half_rotvec_2
+    t44 = t28 + t26_half_rotvec_2 * t43
     return (
-        pack(kind, (3, 1), [2.0 * t24, 2.0 * t25, 2.0 * t26]),
+        pack(kind, (3, 1), [2.0 * t24_half_rotvec_0, 2.0 * t25_half_rotvec_1, 2.0 * t26_half_rotvec_2]),
         pack(kind, (3, 3), [-t31, -t33, t35, -t36, -t38, -t40, -t41, t42, -t44]),
         pack(kind, (3, 3), [t31, t36, t41, t33, t38, -t42, -t35, t40, t44]),
     )

@@ -242,17 +242,17 @@ pub fn attitude_error_rotvec(q: &[f32; 4], q_ref: &[f32; 4]) -> [f32; 3] {
                 let t40: f32;
                 if t39 {
                     let t41 = (if (t4 == 0.0) { 1.0 } else { t4 });
-                    let t42 = f32::atan((t38/t41));
+                    let t42_atan_y_over_x = f32::atan((t38/t41));
                     // x < 0: the angle beyond pi/2
                     if t29 {
-                        t40 = t42;
+                        t40 = t42_atan_y_over_x;
                     } else {
-                        let t43 = t42 - 8.742278e-08;
-                        t40 = t43 + 3.1415927;
+                        let t43_beyond_lo = t42_atan_y_over_x - 8.742278e-08;
+                        t40 = t43_beyond_lo + 3.1415927;
                     }
                 } else {
-                    let t44 = -f32::atan((t4/t38)) - 4.371139e-08;
-                    t40 = t44 + 1.5707964;
+                    let t44_steep_lo = -f32::atan((t4/t38)) - 4.371139e-08;
+                    t40 = t44_steep_lo + 1.5707964;
                 }
                 let t45 = (t40/t38);
                 t18 = t34*t45;
@@ -562,7 +562,7 @@ pub fn attitude_error_rotvec_with_jacobians(q: &[f32; 4], q_ref: &[f32; 4]) -> (
                 let t211: f32;
                 if t39 {
                     let t41 = (if (t4 == 0.0) { 1.0 } else { t4 });
-                    let t42 = f32::atan((t38/t41));
+                    let t42_atan_y_over_x = f32::atan((t38/t41));
                     let t212 = 1.0 + (t152/t41/t41);
                     let t213 = (t38/t212/t41/t41);
                     let t214 = (if (t4 == 0.0) { 0.0 } else { t48 });
@@ -591,19 +591,19 @@ pub fn attitude_error_rotvec_with_jacobians(q: &[f32; 4], q_ref: &[f32; 4]) -> (
                     let t237 = (t236/t38);
                     // x < 0: the angle beyond pi/2
                     if t29 {
-                        t40 = t42;
-                        t204 = t216 - t42*t161;
-                        t205 = t219 - t42*t167;
-                        t206 = t222 - t42*t173;
-                        t207 = t225 - t42*t179;
-                        t208 = t228 - t42*t185;
-                        t209 = t231 - t42*t191;
-                        t210 = t234 - t42*t197;
-                        t211 = t237 - t42*t203;
+                        t40 = t42_atan_y_over_x;
+                        t204 = t216 - t42_atan_y_over_x*t161;
+                        t205 = t219 - t42_atan_y_over_x*t167;
+                        t206 = t222 - t42_atan_y_over_x*t173;
+                        t207 = t225 - t42_atan_y_over_x*t179;
+                        t208 = t228 - t42_atan_y_over_x*t185;
+                        t209 = t231 - t42_atan_y_over_x*t191;
+                        t210 = t234 - t42_atan_y_over_x*t197;
+                        t211 = t237 - t42_atan_y_over_x*t203;
                     } else {
-                        let t43 = t42 - 8.742278e-08;
-                        t40 = t43 + 3.1415927;
-                        let t238 = t43 + 3.1415927;
+                        let t43_beyond_lo = t42_atan_y_over_x - 8.742278e-08;
+                        t40 = t43_beyond_lo + 3.1415927;
+                        let t238 = t43_beyond_lo + 3.1415927;
                         t204 = t216 - t161*t238;
                         t205 = t219 - t238*t167;
                         t206 = t222 - t238*t173;
@@ -614,9 +614,9 @@ pub fn attitude_error_rotvec_with_jacobians(q: &[f32; 4], q_ref: &[f32; 4]) -> (
                         t211 = t237 - t238*t203;
                     }
                 } else {
-                    let t44 = -f32::atan((t4/t38)) - 4.371139e-08;
-                    t40 = t44 + 1.5707964;
-                    let t239 = t44 + 1.5707964;
+                    let t44_steep_lo = -f32::atan((t4/t38)) - 4.371139e-08;
+                    t40 = t44_steep_lo + 1.5707964;
+                    let t239 = t44_steep_lo + 1.5707964;
                     let t240 = (((t3*t3)*(t2*t2))/t38/t38) + 1.0;
                     let t241 = (1.0/t240/t38);
                     let t242 = ((t3*t160*t2)/t240/t38/t38) - t241*t48;

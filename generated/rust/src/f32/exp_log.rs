@@ -46,25 +46,25 @@ pub fn exp(q: &[f32; 4]) -> [f32; 4] {
         return exp_full_range(q).0;
     }
     let t2 = (t1 < 0.1);
-    let t3: f32;
-    let t4: f32;
+    let t3_cos_angle: f32;
+    let t4_sinc_angle: f32;
     // small angle: series, exact at 0
     if t2 {
-        let t5 = 1.0 - t1*(0.16666667 - t1*(0.008333334 - t1*(0.0001984127 - 2.7557319e-06*t1)));
-        t3 = f32::sqrt(1.0 - t1*(t5*t5));
-        t4 = t5;
+        let t5_sinc_series = 1.0 - t1*(0.16666667 - t1*(0.008333334 - t1*(0.0001984127 - 2.7557319e-06*t1)));
+        t3_cos_angle = f32::sqrt(1.0 - t1*(t5_sinc_series*t5_sinc_series));
+        t4_sinc_angle = t5_sinc_series;
     } else {
-        let t6 = f32::sqrt(t1);
-        let (t8, t7) = f32::sin_cos(t6);
-        t3 = t7;
-        t4 = (t8/t6);
+        let t6_angle = f32::sqrt(t1);
+        let (t8, t7) = f32::sin_cos(t6_angle);
+        t3_cos_angle = t7;
+        t4_sinc_angle = (t8/t6_angle);
     }
-    let t9 = t3*t0;
-    let t10 = t4*q_1;
+    let t9 = t3_cos_angle*t0;
+    let t10 = t4_sinc_angle*q_1;
     let t11 = t10*t0;
-    let t12 = t4*q_2;
+    let t12 = t4_sinc_angle*q_2;
     let t13 = t12*t0;
-    let t14 = t4*q_3;
+    let t14 = t4_sinc_angle*q_3;
     let t15 = t14*t0;
     [t9, t11, t13, t15]
 }
@@ -94,8 +94,8 @@ pub fn exp_with_jacobians(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
     let t16 = 2.0*q_1;
     let t17 = 2.0*q_2;
     let t18 = 2.0*q_3;
-    let t3: f32;
-    let t4: f32;
+    let t3_cos_angle: f32;
+    let t4_sinc_angle: f32;
     let t19: f32;
     let t20: f32;
     let t21: f32;
@@ -104,13 +104,13 @@ pub fn exp_with_jacobians(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
     let t24: f32;
     // small angle: series, exact at 0
     if t2 {
-        let t5 = 1.0 - t1*(0.16666667 - t1*(0.008333334 - t1*(0.0001984127 - 2.7557319e-06*t1)));
-        t3 = f32::sqrt(1.0 - t1*(t5*t5));
-        t4 = t5;
-        let t25 = (t5*t5);
+        let t5_sinc_series = 1.0 - t1*(0.16666667 - t1*(0.008333334 - t1*(0.0001984127 - 2.7557319e-06*t1)));
+        t3_cos_angle = f32::sqrt(1.0 - t1*(t5_sinc_series*t5_sinc_series));
+        t4_sinc_angle = t5_sinc_series;
+        let t25 = (t5_sinc_series*t5_sinc_series);
         let t26 = (1.0/f32::sqrt(1.0 - t1*t25));
         let t27 = (0.5)*t25*t26;
-        let t28 = t1*t5*t26;
+        let t28 = t1*t5_sinc_series*t26;
         let t29 = t1*(0.0001984127 - 2.7557319e-06*t1);
         let t30 = t1*(0.008333334 - t29) - t1*(t29 - t1*((5.5114638e-06)*t1 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t31 = t16*t30;
@@ -123,10 +123,10 @@ pub fn exp_with_jacobians(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
         t23 = t32;
         t24 = t33;
     } else {
-        let t6 = f32::sqrt(t1);
-        let (t8, t7) = f32::sin_cos(t6);
-        t3 = t7;
-        t4 = (t8/t6);
+        let t6_angle = f32::sqrt(t1);
+        let (t8, t7) = f32::sin_cos(t6_angle);
+        t3_cos_angle = t7;
+        t4_sinc_angle = (t8/t6_angle);
         let t34 = (0.5)/f32::sqrt(t1);
         let t35 = t16*t34;
         t19 = -t35*t8;
@@ -134,23 +134,23 @@ pub fn exp_with_jacobians(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
         t20 = -t36*t8;
         let t37 = t18*t34;
         t21 = -t37*t8;
-        let t38 = (t7/t6) + ((-t8)/t6/t6);
+        let t38 = (t7/t6_angle) + ((-t8)/t6_angle/t6_angle);
         t22 = t35*t38;
         t23 = t36*t38;
         t24 = t37*t38;
     }
-    let t10 = t4*q_1;
-    let t12 = t4*q_2;
-    let t14 = t4*q_3;
-    let t39 = t4 + t22*q_1;
+    let t10 = t4_sinc_angle*q_1;
+    let t12 = t4_sinc_angle*q_2;
+    let t14 = t4_sinc_angle*q_3;
+    let t39 = t4_sinc_angle + t22*q_1;
     let t40 = t23*q_1;
     let t41 = t24*q_1;
     let t42 = t22*q_2;
-    let t43 = t4 + t23*q_2;
+    let t43 = t4_sinc_angle + t23*q_2;
     let t44 = t24*q_2;
     let t45 = t22*q_3;
     let t46 = t23*q_3;
-    let t47 = t4 + t24*q_3;
+    let t47 = t4_sinc_angle + t24*q_3;
     let t0: f32;
     let t48: f32;
     let t49: f32;
@@ -173,7 +173,7 @@ pub fn exp_with_jacobians(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
         t0 = q_0*(q_0*((0.16666667)*q_0 + 0.5) + 1.0) + 1.0;
         let t64 = q_0*((0.16666667)*q_0 + 0.5) + 1.0;
         let t65 = t64 + q_0*((0.33333334)*q_0 + 0.5);
-        t48 = t3*t65;
+        t48 = t3_cos_angle*t65;
         let t66 = t64*q_0 + 1.0;
         t49 = t19*t66;
         t50 = t20*t66;
@@ -193,7 +193,7 @@ pub fn exp_with_jacobians(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
     } else {
         let t67 = f32::exp(q_0);
         t0 = t67;
-        t48 = t3*t67;
+        t48 = t3_cos_angle*t67;
         t49 = t19*t67;
         t50 = t20*t67;
         t51 = t21*t67;
@@ -210,7 +210,7 @@ pub fn exp_with_jacobians(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
         t62 = t46*t67;
         t63 = t47*t67;
     }
-    let t9 = t3*t0;
+    let t9 = t3_cos_angle*t0;
     let t11 = t10*t0;
     let t13 = t12*t0;
     let t15 = t14*t0;
@@ -224,10 +224,10 @@ fn exp_full_range(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
     let q_2 = q[2];
     let q_3 = q[3];
     let t0 = f32::exp(q_0);
-    let t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    let t2 = (t1 < 0.1);
-    let t3: f32;
-    let t4: f32;
+    let t1_angle2 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    let t2 = (t1_angle2 < 0.1);
+    let t3_cos_angle: f32;
+    let t4_sinc_angle: f32;
     let t16: f32;
     let t17: f32;
     let t18: f32;
@@ -236,16 +236,16 @@ fn exp_full_range(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
     let t21: f32;
     // small angle: series, exact at 0
     if t2 {
-        let t5 = 1.0 - t1*(0.16666667 - t1*(0.008333334 - t1*(0.0001984127 - 2.7557319e-06*t1)));
-        t3 = f32::sqrt(1.0 - t1*(t5*t5));
-        t4 = t5;
-        let t22 = (t5*t5);
-        let t23 = (1.0/f32::sqrt(1.0 - t1*t22));
+        let t5_sinc_series = 1.0 - t1_angle2*(0.16666667 - t1_angle2*(0.008333334 - t1_angle2*(0.0001984127 - 2.7557319e-06*t1_angle2)));
+        t3_cos_angle = f32::sqrt(1.0 - t1_angle2*(t5_sinc_series*t5_sinc_series));
+        t4_sinc_angle = t5_sinc_series;
+        let t22 = (t5_sinc_series*t5_sinc_series);
+        let t23 = (1.0/f32::sqrt(1.0 - t1_angle2*t22));
         let t24 = (0.5)*t22*t23;
-        let t25 = t1*t5*t23;
+        let t25 = t1_angle2*t5_sinc_series*t23;
         let t26 = 2.0*q_1;
-        let t27 = t1*(0.0001984127 - 2.7557319e-06*t1);
-        let t28 = t1*(0.008333334 - t27) - t1*(t27 - t1*((5.5114638e-06)*t1 - 0.0001984127) - 0.008333334) - 0.16666667;
+        let t27 = t1_angle2*(0.0001984127 - 2.7557319e-06*t1_angle2);
+        let t28 = t1_angle2*(0.008333334 - t27) - t1_angle2*(t27 - t1_angle2*((5.5114638e-06)*t1_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t29 = t26*t28;
         t16 = -t26*t24 - t29*t25;
         let t30 = 2.0*q_2;
@@ -258,32 +258,32 @@ fn exp_full_range(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
         t20 = t31;
         t21 = t33;
     } else {
-        let t6 = f32::hypot(f32::hypot(q_1, q_2), q_3);
-        let (t8, t7) = f32::sin_cos(t6);
-        t3 = t7;
-        t4 = (t8/t6);
-        let t34 = (q_1/t6);
+        let t6_angle = f32::hypot(f32::hypot(q_1, q_2), q_3);
+        let (t8, t7) = f32::sin_cos(t6_angle);
+        t3_cos_angle = t7;
+        t4_sinc_angle = (t8/t6_angle);
+        let t34 = (q_1/t6_angle);
         t16 = -t34*t8;
-        let t35 = (q_2/t6);
+        let t35 = (q_2/t6_angle);
         t17 = -t35*t8;
-        let t36 = (q_3/t6);
+        let t36 = (q_3/t6_angle);
         t18 = -t36*t8;
-        let t37 = (t7/t6) + ((-t8)/t6/t6);
+        let t37 = (t7/t6_angle) + ((-t8)/t6_angle/t6_angle);
         t19 = t34*t37;
         t20 = t35*t37;
         t21 = t36*t37;
     }
-    let t9 = t3*t0;
-    let t10 = t4*q_1;
+    let t9 = t3_cos_angle*t0;
+    let t10 = t4_sinc_angle*q_1;
     let t11 = t10*t0;
-    let t12 = t4*q_2;
+    let t12 = t4_sinc_angle*q_2;
     let t13 = t12*t0;
-    let t14 = t4*q_3;
+    let t14 = t4_sinc_angle*q_3;
     let t15 = t14*t0;
     let t38 = t16*t0;
     let t39 = t17*t0;
     let t40 = t18*t0;
-    let t41 = t4 + t19*q_1;
+    let t41 = t4_sinc_angle + t19*q_1;
     let t42 = t41*t0;
     let t43 = t20*q_1;
     let t44 = t43*t0;
@@ -291,7 +291,7 @@ fn exp_full_range(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
     let t46 = t45*t0;
     let t47 = t19*q_2;
     let t48 = t47*t0;
-    let t49 = t4 + t20*q_2;
+    let t49 = t4_sinc_angle + t20*q_2;
     let t50 = t49*t0;
     let t51 = t21*q_2;
     let t52 = t51*t0;
@@ -299,7 +299,7 @@ fn exp_full_range(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
     let t54 = t53*t0;
     let t55 = t20*q_3;
     let t56 = t55*t0;
-    let t57 = t4 + t21*q_3;
+    let t57 = t4_sinc_angle + t21*q_3;
     let t58 = t57*t0;
     ([t9, t11, t13, t15], [t9, t38, t39, t40, t11, t42, t44, t46, t13, t48, t50, t52, t15, t54, t56, t58])
 }
@@ -385,17 +385,17 @@ pub fn log(q: &[f32; 4]) -> [f32; 4] {
                     let t30: f32;
                     if t29 {
                         let t31 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                        let t32 = f32::atan((t28/t31));
+                        let t32_atan_y_over_x = f32::atan((t28/t31));
                         // x < 0: the angle beyond pi/2
                         if t19 {
-                            t30 = t32;
+                            t30 = t32_atan_y_over_x;
                         } else {
-                            let t33 = t32 - 8.742278e-08;
-                            t30 = t33 + 3.1415927;
+                            let t33_beyond_lo = t32_atan_y_over_x - 8.742278e-08;
+                            t30 = t33_beyond_lo + 3.1415927;
                         }
                     } else {
-                        let t34 = -f32::atan((q_0/t28)) - 4.371139e-08;
-                        t30 = t34 + 1.5707964;
+                        let t34_steep_lo = -f32::atan((q_0/t28)) - 4.371139e-08;
+                        t30 = t34_steep_lo + 1.5707964;
                     }
                     let t35 = (t30/t28);
                     t10 = t35*t24;
@@ -565,7 +565,7 @@ pub fn log_with_jacobians(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
                     let t80: f32;
                     if t29 {
                         let t31 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                        let t32 = f32::atan((t28/t31));
+                        let t32_atan_y_over_x = f32::atan((t28/t31));
                         let t81 = 1.0 + (t65/t31/t31);
                         let t82 = (if (q_0 == 0.0) { 0.0 } else { 1.0 });
                         let t83 = ((-t82*t28)/t81/t31/t31);
@@ -576,25 +576,25 @@ pub fn log_with_jacobians(q: &[f32; 4]) -> ([f32; 4], [f32; 16]) {
                         let t87 = t75*t84;
                         // x < 0: the angle beyond pi/2
                         if t19 {
-                            t30 = t32;
-                            t78 = (t85/t28) - t32*t70;
-                            t79 = (t86/t28) - t32*t73;
-                            t80 = (t87/t28) - t32*t76;
+                            t30 = t32_atan_y_over_x;
+                            t78 = (t85/t28) - t32_atan_y_over_x*t70;
+                            t79 = (t86/t28) - t32_atan_y_over_x*t73;
+                            t80 = (t87/t28) - t32_atan_y_over_x*t76;
                         } else {
-                            let t33 = t32 - 8.742278e-08;
-                            t30 = t33 + 3.1415927;
-                            let t88 = t33 + 3.1415927;
+                            let t33_beyond_lo = t32_atan_y_over_x - 8.742278e-08;
+                            t30 = t33_beyond_lo + 3.1415927;
+                            let t88 = t33_beyond_lo + 3.1415927;
                             t78 = (t85/t28) - t70*t88;
                             t79 = (t86/t28) - t88*t73;
                             t80 = (t87/t28) - t88*t76;
                         }
                     } else {
-                        let t34 = -f32::atan((q_0/t28)) - 4.371139e-08;
-                        t30 = t34 + 1.5707964;
+                        let t34_steep_lo = -f32::atan((q_0/t28)) - 4.371139e-08;
+                        t30 = t34_steep_lo + 1.5707964;
                         let t89 = 1.0 + ((q_0*q_0)/t28/t28);
                         let t90 = ((-1.0)/t89/t28);
                         t77 = (t90/t28);
-                        let t91 = t34 + 1.5707964;
+                        let t91 = t34_steep_lo + 1.5707964;
                         let t92 = (q_0/t89/t28/t28);
                         let t93 = t69*t92;
                         t78 = (t93/t28) - t70*t91;
@@ -956,9 +956,9 @@ pub fn power(q: &[f32; 4], t: f32) -> [f32; 4] {
         let t20: f32;
         // small angle: series, exact at 0
         if t19 {
-            let t21 = 1.0 - t18*(0.16666667 - t18*(0.008333334 - t18*(0.0001984127 - 2.7557319e-06*t18)));
-            t9 = f32::sqrt(1.0 - t18*(t21*t21));
-            t20 = t21;
+            let t21_sinc_series = 1.0 - t18*(0.16666667 - t18*(0.008333334 - t18*(0.0001984127 - 2.7557319e-06*t18)));
+            t9 = f32::sqrt(1.0 - t18*(t21_sinc_series*t21_sinc_series));
+            t20 = t21_sinc_series;
         } else {
             let t22 = f32::sqrt(t18);
             let (t24, t23) = f32::sin_cos(t22);
@@ -987,17 +987,17 @@ pub fn power(q: &[f32; 4], t: f32) -> [f32; 4] {
             let t33 = (t31 <= f32::abs(q_0));
             if t33 {
                 let t34 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                let t35 = f32::atan((t31/t34));
+                let t35_atan_y_over_x = f32::atan((t31/t34));
                 // x < 0: the angle beyond pi/2
                 if (q_0 >= 0.0) {
-                    t32 = t35;
+                    t32 = t35_atan_y_over_x;
                 } else {
-                    let t36 = t35 - 8.742278e-08;
-                    t32 = t36 + 3.1415927;
+                    let t36_beyond_lo = t35_atan_y_over_x - 8.742278e-08;
+                    t32 = t36_beyond_lo + 3.1415927;
                 }
             } else {
-                let t37 = -f32::atan((q_0/t31)) - 4.371139e-08;
-                t32 = t37 + 1.5707964;
+                let t37_steep_lo = -f32::atan((q_0/t31)) - 4.371139e-08;
+                t32 = t37_steep_lo + 1.5707964;
             }
         }
         let t38 = t32*t;
@@ -1194,13 +1194,13 @@ pub fn power_with_jacobians(q: &[f32; 4], t: f32) -> ([f32; 4], [f32; 16], [f32;
         let t136: f32;
         // small angle: series, exact at 0
         if t19 {
-            let t21 = 1.0 - t18*(0.16666667 - t18*(0.008333334 - t18*(0.0001984127 - 2.7557319e-06*t18)));
-            t126 = f32::sqrt(1.0 - t18*(t21*t21));
-            t20 = t21;
-            let t137 = (t21*t21);
+            let t21_sinc_series = 1.0 - t18*(0.16666667 - t18*(0.008333334 - t18*(0.0001984127 - 2.7557319e-06*t18)));
+            t126 = f32::sqrt(1.0 - t18*(t21_sinc_series*t21_sinc_series));
+            t20 = t21_sinc_series;
+            let t137 = (t21_sinc_series*t21_sinc_series);
             let t138 = (1.0/f32::sqrt(1.0 - t18*t137));
             let t139 = (0.5)*t137*t138;
-            let t140 = t18*t21*t138;
+            let t140 = t18*t21_sinc_series*t138;
             let t141 = t18*(0.0001984127 - 2.7557319e-06*t18);
             let t142 = t18*(0.008333334 - t141) - t18*(t141 - t18*((5.5114638e-06)*t18 - 0.0001984127) - 0.008333334) - 0.16666667;
             let t143 = t105*t142;
@@ -1310,13 +1310,13 @@ pub fn power_with_jacobians(q: &[f32; 4], t: f32) -> ([f32; 4], [f32; 16], [f32;
             let t33 = (t31 <= f32::abs(q_0));
             if t33 {
                 let t34 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                let t35 = f32::atan((t31/t34));
+                let t35_atan_y_over_x = f32::atan((t31/t34));
                 // x < 0: the angle beyond pi/2
                 if (q_0 >= 0.0) {
-                    t32 = t35;
+                    t32 = t35_atan_y_over_x;
                 } else {
-                    let t36 = t35 - 8.742278e-08;
-                    t32 = t36 + 3.1415927;
+                    let t36_beyond_lo = t35_atan_y_over_x - 8.742278e-08;
+                    t32 = t36_beyond_lo + 3.1415927;
                 }
                 let t177 = 1.0 + (t164/t34/t34);
                 let t178 = (if (q_0 == 0.0) { 0.0 } else { 1.0 });
@@ -1326,8 +1326,8 @@ pub fn power_with_jacobians(q: &[f32; 4], t: f32) -> ([f32; 4], [f32; 16], [f32;
                 t175 = t170*t179;
                 t176 = t172*t179;
             } else {
-                let t37 = -f32::atan((q_0/t31)) - 4.371139e-08;
-                t32 = t37 + 1.5707964;
+                let t37_steep_lo = -f32::atan((q_0/t31)) - 4.371139e-08;
+                t32 = t37_steep_lo + 1.5707964;
                 let t180 = 1.0 + ((q_0*q_0)/t31/t31);
                 t173 = ((-1.0)/t180/t31);
                 let t181 = (q_0/t180/t31/t31);
@@ -1548,13 +1548,13 @@ fn power_full_range(q: &[f32; 4], t: f32) -> ([f32; 4], [f32; 16], [f32; 4]) {
             let t132: f32;
             // small angle: series, exact at 0
             if t28 {
-                let t30 = 1.0 - t27*(0.16666667 - t27*(0.008333334 - t27*(0.0001984127 - 2.7557319e-06*t27)));
-                t122 = f32::sqrt(1.0 - t27*(t30*t30));
-                t29 = t30;
-                let t133 = (t30*t30);
+                let t30_sinc_series = 1.0 - t27*(0.16666667 - t27*(0.008333334 - t27*(0.0001984127 - 2.7557319e-06*t27)));
+                t122 = f32::sqrt(1.0 - t27*(t30_sinc_series*t30_sinc_series));
+                t29 = t30_sinc_series;
+                let t133 = (t30_sinc_series*t30_sinc_series);
                 let t134 = (1.0/f32::sqrt(1.0 - t27*t133));
                 let t135 = (0.5)*t133*t134;
-                let t136 = t27*t30*t134;
+                let t136 = t27*t30_sinc_series*t134;
                 let t137 = t27*(0.0001984127 - 2.7557319e-06*t27);
                 let t138 = t27*(0.008333334 - t137) - t27*(t137 - t27*((5.5114638e-06)*t27 - 0.0001984127) - 0.008333334) - 0.16666667;
                 let t139 = t105*t138;
@@ -1811,17 +1811,17 @@ pub fn power_quat(q: &[f32; 4], p: &[f32; 4]) -> [f32; 4] {
                     let t24: f32;
                     if t23 {
                         let t25 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                        let t26 = f32::atan((t22/t25));
+                        let t26_atan_y_over_x = f32::atan((t22/t25));
                         // x < 0: the angle beyond pi/2
                         if t13 {
-                            t24 = t26;
+                            t24 = t26_atan_y_over_x;
                         } else {
-                            let t27 = t26 - 8.742278e-08;
-                            t24 = t27 + 3.1415927;
+                            let t27_beyond_lo = t26_atan_y_over_x - 8.742278e-08;
+                            t24 = t27_beyond_lo + 3.1415927;
                         }
                     } else {
-                        let t28 = -f32::atan((q_0/t22)) - 4.371139e-08;
-                        t24 = t28 + 1.5707964;
+                        let t28_steep_lo = -f32::atan((q_0/t22)) - 4.371139e-08;
+                        t24 = t28_steep_lo + 1.5707964;
                     }
                     let t29 = (t24/t22);
                     t4 = t29*t18;
@@ -1866,30 +1866,30 @@ pub fn power_quat(q: &[f32; 4], p: &[f32; 4]) -> [f32; 4] {
     let t46 = t4*p_0 + t33*p_3;
     let t47 = t5*p_2 - t6*p_1;
     let t48 = t46 + t47;
-    let t49 = (t42*t42) + (t45*t45) + (t48*t48);
-    if !((t49 <= TWO_POW_32)) {
+    let t49_angle2 = (t42*t42) + (t45*t45) + (t48*t48);
+    if !((t49_angle2 <= TWO_POW_32)) {
         return power_quat_full_range(q, p).0;
     }
-    let t50 = (t49 < 0.1);
-    let t51: f32;
-    let t52: f32;
+    let t50 = (t49_angle2 < 0.1);
+    let t51_cos_angle: f32;
+    let t52_sinc_angle: f32;
     // small angle: series, exact at 0
     if t50 {
-        let t53 = 1.0 - t49*(0.16666667 - t49*(0.008333334 - t49*(0.0001984127 - 2.7557319e-06*t49)));
-        t51 = f32::sqrt(1.0 - t49*(t53*t53));
-        t52 = t53;
+        let t53_sinc_series = 1.0 - t49_angle2*(0.16666667 - t49_angle2*(0.008333334 - t49_angle2*(0.0001984127 - 2.7557319e-06*t49_angle2)));
+        t51_cos_angle = f32::sqrt(1.0 - t49_angle2*(t53_sinc_series*t53_sinc_series));
+        t52_sinc_angle = t53_sinc_series;
     } else {
-        let t54 = f32::sqrt(t49);
-        let (t56, t55) = f32::sin_cos(t54);
-        t51 = t55;
-        t52 = (t56/t54);
+        let t54_angle = f32::sqrt(t49_angle2);
+        let (t56, t55) = f32::sin_cos(t54_angle);
+        t51_cos_angle = t55;
+        t52_sinc_angle = (t56/t54_angle);
     }
-    let t57 = t51*t39;
-    let t58 = t42*t52;
+    let t57 = t51_cos_angle*t39;
+    let t58 = t42*t52_sinc_angle;
     let t59 = t58*t39;
-    let t60 = t45*t52;
+    let t60 = t45*t52_sinc_angle;
     let t61 = t60*t39;
-    let t62 = t48*t52;
+    let t62 = t48*t52_sinc_angle;
     let t63 = t62*t39;
     [t57, t59, t61, t63]
 }
@@ -2045,7 +2045,7 @@ pub fn power_quat_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32;
                     let t108: f32;
                     if t23 {
                         let t25 = (if (q_0 == 0.0) { 1.0 } else { q_0 });
-                        let t26 = f32::atan((t22/t25));
+                        let t26_atan_y_over_x = f32::atan((t22/t25));
                         let t109 = 1.0 + (t93/t25/t25);
                         let t110 = (if (q_0 == 0.0) { 0.0 } else { 1.0 });
                         let t111 = ((-t110*t22)/t109/t25/t25);
@@ -2056,25 +2056,25 @@ pub fn power_quat_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32;
                         let t115 = t103*t112;
                         // x < 0: the angle beyond pi/2
                         if t13 {
-                            t24 = t26;
-                            t106 = (t113/t22) - t26*t98;
-                            t107 = (t114/t22) - t26*t101;
-                            t108 = (t115/t22) - t26*t104;
+                            t24 = t26_atan_y_over_x;
+                            t106 = (t113/t22) - t26_atan_y_over_x*t98;
+                            t107 = (t114/t22) - t26_atan_y_over_x*t101;
+                            t108 = (t115/t22) - t26_atan_y_over_x*t104;
                         } else {
-                            let t27 = t26 - 8.742278e-08;
-                            t24 = t27 + 3.1415927;
-                            let t116 = t27 + 3.1415927;
+                            let t27_beyond_lo = t26_atan_y_over_x - 8.742278e-08;
+                            t24 = t27_beyond_lo + 3.1415927;
+                            let t116 = t27_beyond_lo + 3.1415927;
                             t106 = (t113/t22) - t98*t116;
                             t107 = (t114/t22) - t116*t101;
                             t108 = (t115/t22) - t116*t104;
                         }
                     } else {
-                        let t28 = -f32::atan((q_0/t22)) - 4.371139e-08;
-                        t24 = t28 + 1.5707964;
+                        let t28_steep_lo = -f32::atan((q_0/t22)) - 4.371139e-08;
+                        t24 = t28_steep_lo + 1.5707964;
                         let t117 = 1.0 + ((q_0*q_0)/t22/t22);
                         let t118 = ((-1.0)/t117/t22);
                         t105 = (t118/t22);
-                        let t119 = t28 + 1.5707964;
+                        let t119 = t28_steep_lo + 1.5707964;
                         let t120 = (q_0/t117/t22/t22);
                         let t121 = t97*t120;
                         t106 = (t121/t22) - t98*t119;
@@ -2192,11 +2192,11 @@ pub fn power_quat_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32;
     let t45 = t43 - t44;
     let t46 = t4*p_0 + t33*p_3;
     let t48 = t46 + t47;
-    let t49 = (t42*t42) + (t45*t45) + (t48*t48);
-    if !((t49 <= TWO_POW_32)) {
+    let t49_angle2 = (t42*t42) + (t45*t45) + (t48*t48);
+    if !((t49_angle2 <= TWO_POW_32)) {
         return power_quat_full_range(q, p);
     }
-    let t50 = (t49 < 0.1);
+    let t50 = (t49_angle2 < 0.1);
     let t149 = t140*p_0 - t64*p_3;
     let t150 = t149 - t125;
     let t151 = 2.0*t42;
@@ -2248,8 +2248,8 @@ pub fn power_quat_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32;
     let t197 = -t4;
     let t198 = t5*t153 + t33*t152 + t197*t151;
     let t199 = t6*t151 + t33*t153 + t195*t152;
-    let t51: f32;
-    let t52: f32;
+    let t51_cos_angle: f32;
+    let t52_sinc_angle: f32;
     let t200: f32;
     let t201: f32;
     let t202: f32;
@@ -2268,15 +2268,15 @@ pub fn power_quat_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32;
     let t215: f32;
     // small angle: series, exact at 0
     if t50 {
-        let t53 = 1.0 - t49*(0.16666667 - t49*(0.008333334 - t49*(0.0001984127 - 2.7557319e-06*t49)));
-        t51 = f32::sqrt(1.0 - t49*(t53*t53));
-        t52 = t53;
-        let t216 = (t53*t53);
-        let t217 = (1.0/f32::sqrt(1.0 - t49*t216));
+        let t53_sinc_series = 1.0 - t49_angle2*(0.16666667 - t49_angle2*(0.008333334 - t49_angle2*(0.0001984127 - 2.7557319e-06*t49_angle2)));
+        t51_cos_angle = f32::sqrt(1.0 - t49_angle2*(t53_sinc_series*t53_sinc_series));
+        t52_sinc_angle = t53_sinc_series;
+        let t216 = (t53_sinc_series*t53_sinc_series);
+        let t217 = (1.0/f32::sqrt(1.0 - t49_angle2*t216));
         let t218 = (0.5)*t216*t217;
-        let t219 = t49*t53*t217;
-        let t220 = t49*(0.0001984127 - 2.7557319e-06*t49);
-        let t221 = t49*(0.008333334 - t220) - t49*(t220 - t49*((5.5114638e-06)*t49 - 0.0001984127) - 0.008333334) - 0.16666667;
+        let t219 = t49_angle2*t53_sinc_series*t217;
+        let t220 = t49_angle2*(0.0001984127 - 2.7557319e-06*t49_angle2);
+        let t221 = t49_angle2*(0.008333334 - t220) - t49_angle2*(t220 - t49_angle2*((5.5114638e-06)*t49_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t222 = t160*t221;
         t200 = -t160*t218 - t222*t219;
         let t223 = t169*t221;
@@ -2302,11 +2302,11 @@ pub fn power_quat_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32;
         t214 = t228;
         t215 = t229;
     } else {
-        let t54 = f32::sqrt(t49);
-        let (t56, t55) = f32::sin_cos(t54);
-        t51 = t55;
-        t52 = (t56/t54);
-        let t230 = (0.5)/f32::sqrt(t49);
+        let t54_angle = f32::sqrt(t49_angle2);
+        let (t56, t55) = f32::sin_cos(t54_angle);
+        t51_cos_angle = t55;
+        t52_sinc_angle = (t56/t54_angle);
+        let t230 = (0.5)/f32::sqrt(t49_angle2);
         let t231 = t160*t230;
         t200 = -t231*t56;
         let t232 = t169*t230;
@@ -2315,7 +2315,7 @@ pub fn power_quat_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32;
         t202 = -t233*t56;
         let t234 = t191*t230;
         t203 = -t234*t56;
-        let t235 = (t55/t54) + ((-t56)/t54/t54);
+        let t235 = (t55/t54_angle) + ((-t56)/t54_angle/t54_angle);
         t204 = t231*t235;
         t205 = t232*t235;
         t206 = t233*t235;
@@ -2333,64 +2333,64 @@ pub fn power_quat_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32;
         t214 = t238*t235;
         t215 = t239*t235;
     }
-    let t58 = t42*t52;
-    let t60 = t45*t52;
-    let t62 = t48*t52;
-    let t240 = t150*t51;
-    let t241 = t162*t51;
-    let t242 = t171*t51;
-    let t243 = t181*t51;
+    let t58 = t42*t52_sinc_angle;
+    let t60 = t45*t52_sinc_angle;
+    let t62 = t48*t52_sinc_angle;
+    let t240 = t150*t51_cos_angle;
+    let t241 = t162*t51_cos_angle;
+    let t242 = t171*t51_cos_angle;
+    let t243 = t181*t51_cos_angle;
     let t244 = t150*t58;
-    let t245 = t42*t204 + t155*t52;
+    let t245 = t42*t204 + t155*t52_sinc_angle;
     let t246 = t162*t58;
-    let t247 = t42*t205 + t164*t52;
+    let t247 = t42*t205 + t164*t52_sinc_angle;
     let t248 = t171*t58;
-    let t249 = t42*t206 + t173*t52;
+    let t249 = t42*t206 + t173*t52_sinc_angle;
     let t250 = t181*t58;
-    let t251 = t42*t207 + t184*t52;
+    let t251 = t42*t207 + t184*t52_sinc_angle;
     let t252 = t150*t60;
-    let t253 = t45*t204 + t157*t52;
+    let t253 = t45*t204 + t157*t52_sinc_angle;
     let t254 = t162*t60;
-    let t255 = t45*t205 + t166*t52;
+    let t255 = t45*t205 + t166*t52_sinc_angle;
     let t256 = t171*t60;
-    let t257 = t45*t206 + t175*t52;
+    let t257 = t45*t206 + t175*t52_sinc_angle;
     let t258 = t181*t60;
-    let t259 = t45*t207 + t187*t52;
+    let t259 = t45*t207 + t187*t52_sinc_angle;
     let t260 = t150*t62;
-    let t261 = t48*t204 + t159*t52;
+    let t261 = t48*t204 + t159*t52_sinc_angle;
     let t262 = t162*t62;
-    let t263 = t48*t205 + t168*t52;
+    let t263 = t48*t205 + t168*t52_sinc_angle;
     let t264 = t171*t62;
-    let t265 = t48*t206 + t177*t52;
+    let t265 = t48*t206 + t177*t52_sinc_angle;
     let t266 = t181*t62;
-    let t267 = t48*t207 + t190*t52;
-    let t268 = t33*t51;
-    let t269 = t195*t51;
-    let t270 = t192*t51;
-    let t271 = t197*t51;
+    let t267 = t48*t207 + t190*t52_sinc_angle;
+    let t268 = t33*t51_cos_angle;
+    let t269 = t195*t51_cos_angle;
+    let t270 = t192*t51_cos_angle;
+    let t271 = t197*t51_cos_angle;
     let t272 = t33*t58;
-    let t273 = t5*t52;
+    let t273 = t5*t52_sinc_angle;
     let t274 = t42*t212 + t273;
     let t275 = t195*t58;
-    let t276 = t33*t52;
+    let t276 = t33*t52_sinc_angle;
     let t277 = t42*t213 + t276;
     let t278 = t192*t58;
-    let t279 = t197*t52 + t42*t214;
+    let t279 = t197*t52_sinc_angle + t42*t214;
     let t280 = t197*t58;
-    let t281 = t6*t52 + t42*t215;
+    let t281 = t6*t52_sinc_angle + t42*t215;
     let t282 = t33*t60;
-    let t283 = t45*t212 + t193*t52;
+    let t283 = t45*t212 + t193*t52_sinc_angle;
     let t284 = t195*t60;
-    let t285 = t4*t52;
+    let t285 = t4*t52_sinc_angle;
     let t286 = t45*t213 + t285;
     let t287 = t192*t60;
     let t288 = t45*t214 + t276;
     let t289 = t197*t60;
-    let t290 = t45*t215 + t195*t52;
+    let t290 = t45*t215 + t195*t52_sinc_angle;
     let t291 = t33*t62;
     let t292 = t48*t212 + t285;
     let t293 = t195*t62;
-    let t294 = t192*t52 + t48*t213;
+    let t294 = t192*t52_sinc_angle + t48*t213;
     let t295 = t192*t62;
     let t296 = t48*t214 + t273;
     let t297 = t197*t62;
@@ -2502,7 +2502,7 @@ pub fn power_quat_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32;
         t329 = t296*t334 + t334*t295;
         t330 = t298*t334 + t334*t297;
     }
-    let t57 = t51*t39;
+    let t57 = t51_cos_angle*t39;
     let t59 = t58*t39;
     let t61 = t60*t39;
     let t63 = t62*t39;
@@ -2823,8 +2823,8 @@ fn power_quat_full_range(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32; 16], [f
         let t55 = t12*p_0 + t43*p_3;
         let t56 = t13*p_2 - t14*p_1;
         let t57 = t55 + t56;
-        let t58 = (t51*t51) + (t54*t54) + (t57*t57);
-        let t59 = (t58 < 0.1);
+        let t58_angle2 = (t51*t51) + (t54*t54) + (t57*t57);
+        let t59 = (t58_angle2 < 0.1);
         let t166 = t157*p_0 - t101*p_3;
         let t167 = t102*p_1 + t103*p_2;
         let t168 = t166 - t167;
@@ -2877,8 +2877,8 @@ fn power_quat_full_range(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32; 16], [f
         let t215 = -t214;
         let t216 = -t13;
         let t217 = -t12;
-        let t60: f32;
-        let t61: f32;
+        let t60_cos_angle: f32;
+        let t61_sinc_angle: f32;
         let t218: f32;
         let t219: f32;
         let t220: f32;
@@ -2897,19 +2897,19 @@ fn power_quat_full_range(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32; 16], [f
         let t233: f32;
         // small angle: series, exact at 0
         if t59 {
-            let t62 = 1.0 - t58*(0.16666667 - t58*(0.008333334 - t58*(0.0001984127 - 2.7557319e-06*t58)));
-            t60 = f32::sqrt(1.0 - t58*(t62*t62));
-            t61 = t62;
-            let t234 = (t62*t62);
-            let t235 = (1.0/f32::sqrt(1.0 - t58*t234));
+            let t62_sinc_series = 1.0 - t58_angle2*(0.16666667 - t58_angle2*(0.008333334 - t58_angle2*(0.0001984127 - 2.7557319e-06*t58_angle2)));
+            t60_cos_angle = f32::sqrt(1.0 - t58_angle2*(t62_sinc_series*t62_sinc_series));
+            t61_sinc_angle = t62_sinc_series;
+            let t234 = (t62_sinc_series*t62_sinc_series);
+            let t235 = (1.0/f32::sqrt(1.0 - t58_angle2*t234));
             let t236 = (0.5)*t234*t235;
-            let t237 = t58*t62*t235;
+            let t237 = t58_angle2*t62_sinc_series*t235;
             let t238 = 2.0*t51;
             let t239 = 2.0*t54;
             let t240 = 2.0*t57;
             let t241 = t171*t238 + t174*t239 + t177*t240;
-            let t242 = t58*(0.0001984127 - 2.7557319e-06*t58);
-            let t243 = t58*(0.008333334 - t242) - t58*(t242 - t58*((5.5114638e-06)*t58 - 0.0001984127) - 0.008333334) - 0.16666667;
+            let t242 = t58_angle2*(0.0001984127 - 2.7557319e-06*t58_angle2);
+            let t243 = t58_angle2*(0.008333334 - t242) - t58_angle2*(t242 - t58_angle2*((5.5114638e-06)*t58_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
             let t244 = t241*t243;
             t218 = -t241*t236 - t244*t237;
             let t245 = t183*t238 + t186*t239 + t189*t240;
@@ -2942,13 +2942,13 @@ fn power_quat_full_range(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32; 16], [f
             t232 = t256;
             t233 = t258;
         } else {
-            let t63 = f32::hypot(f32::hypot(t51, t54), t57);
-            let (t259, t65) = f32::sin_cos(t63);
-            t60 = t65;
-            t61 = (t259/t63);
-            let t260 = (t51/t63);
-            let t261 = (t54/t63);
-            let t262 = (t57/t63);
+            let t63_angle = f32::hypot(f32::hypot(t51, t54), t57);
+            let (t259, t65) = f32::sin_cos(t63_angle);
+            t60_cos_angle = t65;
+            t61_sinc_angle = (t259/t63_angle);
+            let t260 = (t51/t63_angle);
+            let t261 = (t54/t63_angle);
+            let t262 = (t57/t63_angle);
             let t263 = t171*t260 + t174*t261 + t177*t262;
             t218 = -t263*t259;
             let t264 = t183*t260 + t186*t261 + t189*t262;
@@ -2957,7 +2957,7 @@ fn power_quat_full_range(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32; 16], [f
             t220 = -t265*t259;
             let t266 = t207*t260 + t210*t261 + t213*t262;
             t221 = -t266*t259;
-            let t267 = (t65/t63) + ((-t259)/t63/t63);
+            let t267 = (t65/t63_angle) + ((-t259)/t63_angle/t63_angle);
             t222 = t263*t267;
             t223 = t264*t267;
             t224 = t265*t267;
@@ -2975,71 +2975,71 @@ fn power_quat_full_range(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 4], [f32; 16], [f
             t232 = t270*t267;
             t233 = t271*t267;
         }
-        let t272 = t60*t48;
+        let t272 = t60_cos_angle*t48;
         t7 = t272;
-        let t66 = t51*t61;
+        let t66 = t51*t61_sinc_angle;
         let t273 = t66*t48;
         t8 = t273;
-        let t67 = t54*t61;
+        let t67 = t54*t61_sinc_angle;
         let t274 = t67*t48;
         t9 = t274;
-        let t68 = t57*t61;
+        let t68 = t57*t61_sinc_angle;
         let t275 = t68*t48;
         t10 = t275;
         t69 = t168*t272 + t218*t48;
         t70 = t180*t272 + t219*t48;
         t71 = t192*t272 + t220*t48;
         t72 = t204*t272 + t221*t48;
-        let t276 = t51*t222 + t171*t61;
+        let t276 = t51*t222 + t171*t61_sinc_angle;
         t73 = t168*t273 + t276*t48;
-        let t277 = t51*t223 + t183*t61;
+        let t277 = t51*t223 + t183*t61_sinc_angle;
         t74 = t180*t273 + t277*t48;
-        let t278 = t51*t224 + t195*t61;
+        let t278 = t51*t224 + t195*t61_sinc_angle;
         t75 = t192*t273 + t278*t48;
-        let t279 = t51*t225 + t207*t61;
+        let t279 = t51*t225 + t207*t61_sinc_angle;
         t76 = t204*t273 + t279*t48;
-        let t280 = t54*t222 + t174*t61;
+        let t280 = t54*t222 + t174*t61_sinc_angle;
         t77 = t168*t274 + t280*t48;
-        let t281 = t54*t223 + t186*t61;
+        let t281 = t54*t223 + t186*t61_sinc_angle;
         t78 = t180*t274 + t281*t48;
-        let t282 = t54*t224 + t198*t61;
+        let t282 = t54*t224 + t198*t61_sinc_angle;
         t79 = t192*t274 + t282*t48;
-        let t283 = t54*t225 + t210*t61;
+        let t283 = t54*t225 + t210*t61_sinc_angle;
         t80 = t204*t274 + t283*t48;
-        let t284 = t57*t222 + t177*t61;
+        let t284 = t57*t222 + t177*t61_sinc_angle;
         t81 = t168*t275 + t284*t48;
-        let t285 = t57*t223 + t189*t61;
+        let t285 = t57*t223 + t189*t61_sinc_angle;
         t82 = t180*t275 + t285*t48;
-        let t286 = t57*t224 + t201*t61;
+        let t286 = t57*t224 + t201*t61_sinc_angle;
         t83 = t192*t275 + t286*t48;
-        let t287 = t57*t225 + t213*t61;
+        let t287 = t57*t225 + t213*t61_sinc_angle;
         t84 = t204*t275 + t287*t48;
         t85 = t43*t272 + t226*t48;
         t86 = t216*t272 + t227*t48;
         t87 = t214*t272 + t228*t48;
         t88 = t217*t272 + t229*t48;
-        let t288 = t13*t61;
+        let t288 = t13*t61_sinc_angle;
         let t289 = t51*t230 + t288;
         t89 = t43*t273 + t289*t48;
-        let t290 = t43*t61;
+        let t290 = t43*t61_sinc_angle;
         let t291 = t51*t231 + t290;
         t90 = t216*t273 + t291*t48;
-        let t292 = t217*t61 + t51*t232;
+        let t292 = t217*t61_sinc_angle + t51*t232;
         t91 = t214*t273 + t292*t48;
-        let t293 = t14*t61 + t51*t233;
+        let t293 = t14*t61_sinc_angle + t51*t233;
         t92 = t217*t273 + t293*t48;
-        let t294 = t54*t230 + t215*t61;
+        let t294 = t54*t230 + t215*t61_sinc_angle;
         t93 = t43*t274 + t294*t48;
-        let t295 = t12*t61;
+        let t295 = t12*t61_sinc_angle;
         let t296 = t54*t231 + t295;
         t94 = t216*t274 + t296*t48;
         let t297 = t54*t232 + t290;
         t95 = t214*t274 + t297*t48;
-        let t298 = t54*t233 + t216*t61;
+        let t298 = t54*t233 + t216*t61_sinc_angle;
         t96 = t217*t274 + t298*t48;
         let t299 = t57*t230 + t295;
         t97 = t43*t275 + t299*t48;
-        let t300 = t214*t61 + t57*t231;
+        let t300 = t214*t61_sinc_angle + t57*t231;
         t98 = t216*t275 + t300*t48;
         let t301 = t57*t232 + t288;
         t99 = t214*t275 + t301*t48;

@@ -1257,17 +1257,17 @@ pub fn distance_intrinsic(q: &[f32; 4], p: &[f32; 4]) -> f32 {
         let t42: f32;
         if t41 {
             let t43 = (if (t38 == 0.0) { 1.0 } else { t38 });
-            let t44 = f32::atan((t35/t43));
+            let t44_atan_y_over_x = f32::atan((t35/t43));
             // x < 0: the angle beyond pi/2
             if (t38 >= 0.0) {
-                t42 = t44;
+                t42 = t44_atan_y_over_x;
             } else {
-                let t45 = t44 - 8.742278e-08;
-                t42 = t45 + 3.1415927;
+                let t45_beyond_lo = t44_atan_y_over_x - 8.742278e-08;
+                t42 = t45_beyond_lo + 3.1415927;
             }
         } else {
-            let t46 = -f32::atan((t38/t35)) - 4.371139e-08;
-            t42 = t46 + 1.5707964;
+            let t46_steep_lo = -f32::atan((t38/t35)) - 4.371139e-08;
+            t42 = t46_steep_lo + 1.5707964;
         }
         t40 = 2.0*t42;
     } else {
@@ -1275,17 +1275,17 @@ pub fn distance_intrinsic(q: &[f32; 4], p: &[f32; 4]) -> f32 {
         let t48: f32;
         if t47 {
             let t49 = (if (t35 == 0.0) { 1.0 } else { t35 });
-            let t50 = f32::atan((t38/t49));
+            let t50_atan_y_over_x = f32::atan((t38/t49));
             // x < 0: the angle beyond pi/2
             if (t35 >= 0.0) {
-                t48 = t50;
+                t48 = t50_atan_y_over_x;
             } else {
-                let t51 = t50 - 8.742278e-08;
-                t48 = t51 + 3.1415927;
+                let t51_beyond_lo = t50_atan_y_over_x - 8.742278e-08;
+                t48 = t51_beyond_lo + 3.1415927;
             }
         } else {
-            let t52 = -f32::atan((t35/t38)) - 4.371139e-08;
-            t48 = t52 + 1.5707964;
+            let t52_steep_lo = -f32::atan((t35/t38)) - 4.371139e-08;
+            t48 = t52_steep_lo + 1.5707964;
         }
         t40 = 2.0*t48;
     }
@@ -1842,13 +1842,13 @@ pub fn distance_intrinsic_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> (f32, [f
         let t42: f32;
         if t41 {
             let t43 = (if (t38 == 0.0) { 1.0 } else { t38 });
-            let t44 = f32::atan((t35/t43));
+            let t44_atan_y_over_x = f32::atan((t35/t43));
             // x < 0: the angle beyond pi/2
             if (t38 >= 0.0) {
-                t42 = t44;
+                t42 = t44_atan_y_over_x;
             } else {
-                let t45 = t44 - 8.742278e-08;
-                t42 = t45 + 3.1415927;
+                let t45_beyond_lo = t44_atan_y_over_x - 8.742278e-08;
+                t42 = t45_beyond_lo + 3.1415927;
             }
             let t300 = 1.0 + (t290/t43/t43);
             let t301 = (t35/t300/t43/t43);
@@ -1877,8 +1877,8 @@ pub fn distance_intrinsic_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> (f32, [f
             let t317 = (t183/t300/t43) - t316*t301;
             t299 = 2.0*t317;
         } else {
-            let t46 = -f32::atan((t38/t35)) - 4.371139e-08;
-            t42 = t46 + 1.5707964;
+            let t46_steep_lo = -f32::atan((t38/t35)) - 4.371139e-08;
+            t42 = t46_steep_lo + 1.5707964;
             let t318 = 1.0 + (t291/t35/t35);
             let t319 = (1.0/t318/t35);
             let t320 = (t38/t318/t35/t35);
@@ -1905,13 +1905,13 @@ pub fn distance_intrinsic_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> (f32, [f
         let t48: f32;
         if t47 {
             let t49 = (if (t35 == 0.0) { 1.0 } else { t35 });
-            let t50 = f32::atan((t38/t49));
+            let t50_atan_y_over_x = f32::atan((t38/t49));
             // x < 0: the angle beyond pi/2
             if (t35 >= 0.0) {
-                t48 = t50;
+                t48 = t50_atan_y_over_x;
             } else {
-                let t51 = t50 - 8.742278e-08;
-                t48 = t51 + 3.1415927;
+                let t51_beyond_lo = t50_atan_y_over_x - 8.742278e-08;
+                t48 = t51_beyond_lo + 3.1415927;
             }
             let t329 = 1.0 + (t291/t49/t49);
             let t330 = (t38/t329/t49/t49);
@@ -1940,8 +1940,8 @@ pub fn distance_intrinsic_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> (f32, [f
             let t346 = (t240/t329/t49) - t345*t330;
             t299 = 2.0*t346;
         } else {
-            let t52 = -f32::atan((t35/t38)) - 4.371139e-08;
-            t48 = t52 + 1.5707964;
+            let t52_steep_lo = -f32::atan((t35/t38)) - 4.371139e-08;
+            t48 = t52_steep_lo + 1.5707964;
             let t347 = 1.0 + (t290/t38/t38);
             let t348 = (1.0/t347/t38);
             let t349 = (t35/t347/t38/t38);

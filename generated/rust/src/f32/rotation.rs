@@ -715,16 +715,16 @@ pub fn to_axis_angle(q: &[f32; 4]) -> ([f32; 3], f32) {
         let t19: f32;
         if t17 {
             let t20 = (if (q_0 == 0.0) { 1.0 } else { t18 });
-            let t21 = f32::atan((t16/t20));
+            let t21_atan_y_over_x = f32::atan((t16/t20));
             if (if t0 { (q_0 <= 0.0) } else { (q_0 >= 0.0) }) {
-                t19 = t21;
+                t19 = t21_atan_y_over_x;
             } else {
-                let t22 = t21 - 8.742278e-08;
-                t19 = t22 + 3.1415927;
+                let t22_beyond_lo = t21_atan_y_over_x - 8.742278e-08;
+                t19 = t22_beyond_lo + 3.1415927;
             }
         } else {
-            let t23 = -f32::atan((t18/t16)) - 4.371139e-08;
-            t19 = t23 + 1.5707964;
+            let t23_steep_lo = -f32::atan((t18/t16)) - 4.371139e-08;
+            t19 = t23_steep_lo + 1.5707964;
         }
         t14 = 2.0*t19;
     }
@@ -841,12 +841,12 @@ pub fn to_axis_angle_with_jacobians(q: &[f32; 4]) -> ([f32; 3], f32, [f32; 16]) 
         let t19: f32;
         if t17 {
             let t20 = (if (q_0 == 0.0) { 1.0 } else { t18 });
-            let t21 = f32::atan((t16/t20));
+            let t21_atan_y_over_x = f32::atan((t16/t20));
             if (if t0 { (q_0 <= 0.0) } else { (q_0 >= 0.0) }) {
-                t19 = t21;
+                t19 = t21_atan_y_over_x;
             } else {
-                let t22 = t21 - 8.742278e-08;
-                t19 = t22 + 3.1415927;
+                let t22_beyond_lo = t21_atan_y_over_x - 8.742278e-08;
+                t19 = t22_beyond_lo + 3.1415927;
             }
             let t60 = 1.0 + (t43/t20/t20);
             let t61 = (if (q_0 == 0.0) { 0.0 } else { t1 });
@@ -860,8 +860,8 @@ pub fn to_axis_angle_with_jacobians(q: &[f32; 4]) -> ([f32; 3], f32, [f32; 16]) 
             let t66 = t59*t63;
             t42 = 2.0*t66;
         } else {
-            let t23 = -f32::atan((t18/t16)) - 4.371139e-08;
-            t19 = t23 + 1.5707964;
+            let t23_steep_lo = -f32::atan((t18/t16)) - 4.371139e-08;
+            t19 = t23_steep_lo + 1.5707964;
             let t67 = 1.0 + ((q_0*q_0)/t16/t16);
             let t68 = (q_0/t67/t16/t16);
             let t69 = (1.0/t67/t16) - t53*t68;
@@ -1053,28 +1053,28 @@ pub fn from_rotvec(r: &[f32; 3]) -> [f32; 4] {
     let t0 = (0.5)*r_0;
     let t1 = (0.5)*r_1;
     let t2 = (0.5)*r_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_32)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_32)) {
         return from_rotvec_full_range(r).0;
     }
-    let t4 = (t3 < 0.1);
-    let t5: f32;
-    let t6: f32;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f32;
+    let t6_sinc_angle: f32;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666667 - t3*(0.008333334 - t3*(0.0001984127 - 2.7557319e-06*t3)));
-        t5 = f32::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666667 - t3_angle2*(0.008333334 - t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2)));
+        t5_cos_angle = f32::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
     } else {
-        let t8 = f32::sqrt(t3);
-        let (t10, t9) = f32::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
+        let t8_angle = f32::sqrt(t3_angle2);
+        let (t10, t9) = f32::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
     }
-    let t11 = t0*t6;
-    let t12 = t1*t6;
-    let t13 = t2*t6;
-    [t5, t11, t12, t13]
+    let t11 = t0*t6_sinc_angle;
+    let t12 = t1*t6_sinc_angle;
+    let t13 = t2*t6_sinc_angle;
+    [t5_cos_angle, t11, t12, t13]
 }
 
 /// Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
@@ -1096,13 +1096,13 @@ pub fn from_rotvec_with_jacobians(r: &[f32; 3]) -> ([f32; 4], [f32; 12]) {
     let t0 = (0.5)*r_0;
     let t1 = (0.5)*r_1;
     let t2 = (0.5)*r_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_32)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_32)) {
         return from_rotvec_full_range(r);
     }
-    let t4 = (t3 < 0.1);
-    let t5: f32;
-    let t6: f32;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f32;
+    let t6_sinc_angle: f32;
     let t14: f32;
     let t15: f32;
     let t16: f32;
@@ -1111,15 +1111,15 @@ pub fn from_rotvec_with_jacobians(r: &[f32; 3]) -> ([f32; 4], [f32; 12]) {
     let t19: f32;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666667 - t3*(0.008333334 - t3*(0.0001984127 - 2.7557319e-06*t3)));
-        t5 = f32::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t20 = (t7*t7);
-        let t21 = (1.0/f32::sqrt(1.0 - t3*t20));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666667 - t3_angle2*(0.008333334 - t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2)));
+        t5_cos_angle = f32::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t20 = (t7_sinc_series*t7_sinc_series);
+        let t21 = (1.0/f32::sqrt(1.0 - t3_angle2*t20));
         let t22 = (0.5)*t20*t21;
-        let t23 = t3*t7*t21;
-        let t24 = t3*(0.0001984127 - 2.7557319e-06*t3);
-        let t25 = t3*(0.008333334 - t24) - t3*(t24 - t3*((5.5114638e-06)*t3 - 0.0001984127) - 0.008333334) - 0.16666667;
+        let t23 = t3_angle2*t7_sinc_series*t21;
+        let t24 = t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2);
+        let t25 = t3_angle2*(0.008333334 - t24) - t3_angle2*(t24 - t3_angle2*((5.5114638e-06)*t3_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t26 = t0*t25;
         t14 = -t0*t22 - t26*t23;
         let t27 = t1*t25;
@@ -1130,26 +1130,26 @@ pub fn from_rotvec_with_jacobians(r: &[f32; 3]) -> ([f32; 4], [f32; 12]) {
         t18 = t27;
         t19 = t28;
     } else {
-        let t8 = f32::sqrt(t3);
-        let (t10, t9) = f32::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t29 = (0.5)/f32::sqrt(t3);
+        let t8_angle = f32::sqrt(t3_angle2);
+        let (t10, t9) = f32::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t29 = (0.5)/f32::sqrt(t3_angle2);
         let t30 = t0*t29;
         t14 = -t30*t10;
         let t31 = t1*t29;
         t15 = -t31*t10;
         let t32 = t2*t29;
         t16 = -t32*t10;
-        let t33 = (t9/t8) + ((-t10)/t8/t8);
+        let t33 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t17 = t30*t33;
         t18 = t31*t33;
         t19 = t32*t33;
     }
-    let t11 = t0*t6;
-    let t12 = t1*t6;
-    let t13 = t2*t6;
-    let t34 = (0.5)*t6;
+    let t11 = t0*t6_sinc_angle;
+    let t12 = t1*t6_sinc_angle;
+    let t13 = t2*t6_sinc_angle;
+    let t34 = (0.5)*t6_sinc_angle;
     let t35 = t0*t17 + t34;
     let t36 = t0*t18;
     let t37 = t0*t19;
@@ -1159,7 +1159,7 @@ pub fn from_rotvec_with_jacobians(r: &[f32; 3]) -> ([f32; 4], [f32; 12]) {
     let t41 = t2*t17;
     let t42 = t2*t18;
     let t43 = t2*t19 + t34;
-    ([t5, t11, t12, t13], [t14, t15, t16, t35, t36, t37, t38, t39, t40, t41, t42, t43])
+    ([t5_cos_angle, t11, t12, t13], [t14, t15, t16, t35, t36, t37, t38, t39, t40, t41, t42, t43])
 }
 
 // spec entry: from_rotvec (value and Jacobians, full range); 108 operations
@@ -1170,10 +1170,10 @@ fn from_rotvec_full_range(r: &[f32; 3]) -> ([f32; 4], [f32; 12]) {
     let t0 = (0.5)*r_0;
     let t1 = (0.5)*r_1;
     let t2 = (0.5)*r_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    let t4 = (t3 < 0.1);
-    let t5: f32;
-    let t6: f32;
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f32;
+    let t6_sinc_angle: f32;
     let t14: f32;
     let t15: f32;
     let t16: f32;
@@ -1182,15 +1182,15 @@ fn from_rotvec_full_range(r: &[f32; 3]) -> ([f32; 4], [f32; 12]) {
     let t19: f32;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666667 - t3*(0.008333334 - t3*(0.0001984127 - 2.7557319e-06*t3)));
-        t5 = f32::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t20 = (t7*t7);
-        let t21 = (1.0/f32::sqrt(1.0 - t3*t20));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666667 - t3_angle2*(0.008333334 - t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2)));
+        t5_cos_angle = f32::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t20 = (t7_sinc_series*t7_sinc_series);
+        let t21 = (1.0/f32::sqrt(1.0 - t3_angle2*t20));
         let t22 = (0.5)*t20*t21;
-        let t23 = t3*t7*t21;
-        let t24 = t3*(0.0001984127 - 2.7557319e-06*t3);
-        let t25 = t3*(0.008333334 - t24) - t3*(t24 - t3*((5.5114638e-06)*t3 - 0.0001984127) - 0.008333334) - 0.16666667;
+        let t23 = t3_angle2*t7_sinc_series*t21;
+        let t24 = t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2);
+        let t25 = t3_angle2*(0.008333334 - t24) - t3_angle2*(t24 - t3_angle2*((5.5114638e-06)*t3_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t26 = t0*t25;
         t14 = -t0*t22 - t26*t23;
         let t27 = t1*t25;
@@ -1201,25 +1201,25 @@ fn from_rotvec_full_range(r: &[f32; 3]) -> ([f32; 4], [f32; 12]) {
         t18 = t27;
         t19 = t28;
     } else {
-        let t8 = f32::hypot(f32::hypot(t0, t1), t2);
-        let (t10, t9) = f32::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t29 = (((0.5)*t0)/t8);
+        let t8_angle = f32::hypot(f32::hypot(t0, t1), t2);
+        let (t10, t9) = f32::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t29 = (((0.5)*t0)/t8_angle);
         t14 = -t29*t10;
-        let t30 = (((0.5)*t1)/t8);
+        let t30 = (((0.5)*t1)/t8_angle);
         t15 = -t30*t10;
-        let t31 = (((0.5)*t2)/t8);
+        let t31 = (((0.5)*t2)/t8_angle);
         t16 = -t31*t10;
-        let t32 = (t9/t8) + ((-t10)/t8/t8);
+        let t32 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t17 = t29*t32;
         t18 = t30*t32;
         t19 = t31*t32;
     }
-    let t11 = t0*t6;
-    let t12 = t1*t6;
-    let t13 = t6*t2;
-    let t33 = (0.5)*t6;
+    let t11 = t0*t6_sinc_angle;
+    let t12 = t1*t6_sinc_angle;
+    let t13 = t6_sinc_angle*t2;
+    let t33 = (0.5)*t6_sinc_angle;
     let t34 = t0*t17 + t33;
     let t35 = t0*t18;
     let t36 = t0*t19;
@@ -1229,7 +1229,7 @@ fn from_rotvec_full_range(r: &[f32; 3]) -> ([f32; 4], [f32; 12]) {
     let t40 = t17*t2;
     let t41 = t18*t2;
     let t42 = t19*t2 + t33;
-    ([t5, t11, t12, t13], [t14, t15, t16, t34, t35, t36, t37, t38, t39, t40, t41, t42])
+    ([t5_cos_angle, t11, t12, t13], [t14, t15, t16, t34, t35, t36, t37, t38, t39, t40, t41, t42])
 }
 
 // spec entry: from_rotvec (value and tangent-space Jacobians, full range); 175 operations
@@ -1240,10 +1240,10 @@ fn from_rotvec_with_tangent_jacobians_full_range(r: &[f32; 3]) -> ([f32; 4], [f3
     let t0 = (0.5)*r_0;
     let t1 = (0.5)*r_1;
     let t2 = (0.5)*r_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    let t4 = (t3 < 0.1);
-    let t5: f32;
-    let t6: f32;
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f32;
+    let t6_sinc_angle: f32;
     let t14: f32;
     let t15: f32;
     let t16: f32;
@@ -1252,15 +1252,15 @@ fn from_rotvec_with_tangent_jacobians_full_range(r: &[f32; 3]) -> ([f32; 4], [f3
     let t19: f32;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666667 - t3*(0.008333334 - t3*(0.0001984127 - 2.7557319e-06*t3)));
-        t5 = f32::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t20 = (t7*t7);
-        let t21 = (1.0/f32::sqrt(1.0 - t3*t20));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666667 - t3_angle2*(0.008333334 - t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2)));
+        t5_cos_angle = f32::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t20 = (t7_sinc_series*t7_sinc_series);
+        let t21 = (1.0/f32::sqrt(1.0 - t3_angle2*t20));
         let t22 = (0.5)*t20*t21;
-        let t23 = t3*t7*t21;
-        let t24 = t3*(0.0001984127 - 2.7557319e-06*t3);
-        let t25 = t3*(0.008333334 - t24) - t3*(t24 - t3*((5.5114638e-06)*t3 - 0.0001984127) - 0.008333334) - 0.16666667;
+        let t23 = t3_angle2*t7_sinc_series*t21;
+        let t24 = t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2);
+        let t25 = t3_angle2*(0.008333334 - t24) - t3_angle2*(t24 - t3_angle2*((5.5114638e-06)*t3_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t26 = t0*t25;
         t14 = -t0*t22 - t26*t23;
         t15 = t26;
@@ -1271,29 +1271,29 @@ fn from_rotvec_with_tangent_jacobians_full_range(r: &[f32; 3]) -> ([f32; 4], [f3
         t18 = -t2*t22 - t28*t23;
         t19 = t28;
     } else {
-        let t8 = f32::hypot(f32::hypot(t0, t1), t2);
-        let (t10, t9) = f32::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t29 = (((0.5)*t0)/t8);
+        let t8_angle = f32::hypot(f32::hypot(t0, t1), t2);
+        let (t10, t9) = f32::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t29 = (((0.5)*t0)/t8_angle);
         t14 = -t29*t10;
-        let t30 = (t9/t8) + ((-t10)/t8/t8);
+        let t30 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t15 = t29*t30;
-        let t31 = (((0.5)*t1)/t8);
+        let t31 = (((0.5)*t1)/t8_angle);
         t16 = -t31*t10;
         t17 = t31*t30;
-        let t32 = (((0.5)*t2)/t8);
+        let t32 = (((0.5)*t2)/t8_angle);
         t18 = -t32*t10;
         t19 = t32*t30;
     }
-    let t11 = t0*t6;
-    let t12 = t1*t6;
-    let t13 = t6*t2;
-    let t33 = 2.0*t5;
+    let t11 = t0*t6_sinc_angle;
+    let t12 = t1*t6_sinc_angle;
+    let t13 = t6_sinc_angle*t2;
+    let t33 = 2.0*t5_cos_angle;
     let t34 = 2.0*t13;
     let t35 = 2.0*t11;
     let t36 = 2.0*t12;
-    let t37 = (0.5)*t6;
+    let t37 = (0.5)*t6_sinc_angle;
     let t38 = t0*t15 + t37;
     let t39 = t1*t15;
     let t40 = t15*t2;
@@ -1303,7 +1303,7 @@ fn from_rotvec_with_tangent_jacobians_full_range(r: &[f32; 3]) -> ([f32; 4], [f3
     let t44 = t0*t19;
     let t45 = t1*t19;
     let t46 = t19*t2 + t37;
-    ([t5, t11, t12, t13], [t38*t33 + t39*t34 - t40*t36 - t14*t35, t41*t33 + t42*t34 - t43*t36 - t16*t35, t44*t33 + t45*t34 - t46*t36 - t18*t35, t39*t33 + t40*t35 - t38*t34 - t14*t36, t42*t33 + t43*t35 - t41*t34 - t16*t36, t45*t33 + t46*t35 - t44*t34 - t18*t36, t38*t36 + t40*t33 - t39*t35 - t14*t34, t41*t36 + t43*t33 - t42*t35 - t16*t34, t44*t36 + t46*t33 - t45*t35 - t18*t34])
+    ([t5_cos_angle, t11, t12, t13], [t38*t33 + t39*t34 - t40*t36 - t14*t35, t41*t33 + t42*t34 - t43*t36 - t16*t35, t44*t33 + t45*t34 - t46*t36 - t18*t35, t39*t33 + t40*t35 - t38*t34 - t14*t36, t42*t33 + t43*t35 - t41*t34 - t16*t36, t45*t33 + t46*t35 - t44*t34 - t18*t36, t38*t36 + t40*t33 - t39*t35 - t14*t34, t41*t36 + t43*t33 - t42*t35 - t16*t34, t44*t36 + t46*t33 - t45*t35 - t18*t34])
 }
 
 /// Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
@@ -1328,29 +1328,29 @@ pub fn from_rotvec_with_tangent_jacobians(r: &[f32; 3]) -> ([f32; 4], [f32; 9]) 
     let t3 = (0.25)*t0 + (0.25)*t1 + (0.25)*t2;
     let t4 = (t3 < TWO_POW_M16);
     let t16 = (if t4 { 1.0 } else { t3 });
-    let t5: f32;
-    let t6: f32;
+    let t5_cos_phi: f32;
+    let t6_sinc_phi: f32;
     // small angle: series, exact at 0
     if t4 {
-        t5 = 1.0 - 0.5*t3;
-        t6 = 1.0 - 0.16666667*t3;
+        t5_cos_phi = 1.0 - 0.5*t3;
+        t6_sinc_phi = 1.0 - 0.16666667*t3;
     } else {
-        let t7 = f32::sqrt(t16);
-        let (t9, t8) = f32::sin_cos(t7);
-        t5 = t8;
-        t6 = (t9/t7);
+        let t7_phi = f32::sqrt(t16);
+        let (t9, t8) = f32::sin_cos(t7_phi);
+        t5_cos_phi = t8;
+        t6_sinc_phi = (t9/t7_phi);
     }
     let t10 = (0.5)*r_0;
-    let t11 = t10*t6;
+    let t11 = t10*t6_sinc_phi;
     let t12 = (0.5)*r_1;
-    let t13 = t12*t6;
+    let t13 = t12*t6_sinc_phi;
     let t14 = (0.5)*r_2;
-    let t15 = t14*t6;
-    let t17 = t6*t5;
+    let t15 = t14*t6_sinc_phi;
+    let t17 = t6_sinc_phi*t5_cos_phi;
     let t18 = (if t4 { 0.6666667 } else { ((1.0 - t17)/t16) });
     let t19 = t10*t18;
     let t20 = t12*t19;
-    let t21 = (t6*t6);
+    let t21 = (t6_sinc_phi*t6_sinc_phi);
     let t22 = -t21*t14;
     let t23 = t19*t14;
     let t24 = -t12*t21;
@@ -1358,7 +1358,7 @@ pub fn from_rotvec_with_tangent_jacobians(r: &[f32; 3]) -> ([f32; 4], [f32; 9]) 
     let t26 = t25*t14;
     let t27 = -t10*t21;
     let t28 = t14*t18;
-    ([t5, t11, t13, t15], [t10*t19 + t17, t20 - t22, t24 + t23, t22 + t20, t12*t25 + t17, t26 - t27, t23 - t24, t27 + t26, t28*t14 + t17])
+    ([t5_cos_phi, t11, t13, t15], [t10*t19 + t17, t20 - t22, t24 + t23, t22 + t20, t12*t25 + t17, t26 - t27, t23 - t24, t27 + t26, t28*t14 + t17])
 }
 
 /// Rotation vector r = angle * axis of q/|q| with |r| \<= pi (sign of q chosen with w >= 0); exact at identity.
@@ -1425,17 +1425,17 @@ pub fn to_rotvec(q: &[f32; 4]) -> [f32; 3] {
                 let t28: f32;
                 if t27 {
                     let t29 = (if (t1 == 0.0) { 1.0 } else { t1 });
-                    let t30 = f32::atan((t26/t29));
+                    let t30_atan_y_over_x = f32::atan((t26/t29));
                     // x < 0: the angle beyond pi/2
                     if t17 {
-                        t28 = t30;
+                        t28 = t30_atan_y_over_x;
                     } else {
-                        let t31 = t30 - 8.742278e-08;
-                        t28 = t31 + 3.1415927;
+                        let t31_beyond_lo = t30_atan_y_over_x - 8.742278e-08;
+                        t28 = t31_beyond_lo + 3.1415927;
                     }
                 } else {
-                    let t32 = -f32::atan((t1/t26)) - 4.371139e-08;
-                    t28 = t32 + 1.5707964;
+                    let t32_steep_lo = -f32::atan((t1/t26)) - 4.371139e-08;
+                    t28 = t32_steep_lo + 1.5707964;
                 }
                 let t33 = (t28/t26);
                 t6 = t33*t22;
@@ -1584,7 +1584,7 @@ pub fn to_rotvec_with_jacobians(q: &[f32; 4]) -> ([f32; 3], [f32; 12]) {
                 let t78: f32;
                 if t27 {
                     let t29 = (if (t1 == 0.0) { 1.0 } else { t1 });
-                    let t30 = f32::atan((t26/t29));
+                    let t30_atan_y_over_x = f32::atan((t26/t29));
                     let t79 = 1.0 + (t63/t29/t29);
                     let t80 = (if (t1 == 0.0) { 0.0 } else { t0 });
                     let t81 = ((-t26*t80)/t79/t29/t29);
@@ -1598,25 +1598,25 @@ pub fn to_rotvec_with_jacobians(q: &[f32; 4]) -> ([f32; 3], [f32; 12]) {
                     let t88 = (t87/t26);
                     // x < 0: the angle beyond pi/2
                     if t17 {
-                        t28 = t30;
-                        t76 = t84 - t30*t68;
-                        t77 = t86 - t30*t71;
-                        t78 = t88 - t30*t74;
+                        t28 = t30_atan_y_over_x;
+                        t76 = t84 - t30_atan_y_over_x*t68;
+                        t77 = t86 - t30_atan_y_over_x*t71;
+                        t78 = t88 - t30_atan_y_over_x*t74;
                     } else {
-                        let t31 = t30 - 8.742278e-08;
-                        t28 = t31 + 3.1415927;
-                        let t89 = t31 + 3.1415927;
+                        let t31_beyond_lo = t30_atan_y_over_x - 8.742278e-08;
+                        t28 = t31_beyond_lo + 3.1415927;
+                        let t89 = t31_beyond_lo + 3.1415927;
                         t76 = t84 - t68*t89;
                         t77 = t86 - t89*t71;
                         t78 = t88 - t89*t74;
                     }
                 } else {
-                    let t32 = -f32::atan((t1/t26)) - 4.371139e-08;
-                    t28 = t32 + 1.5707964;
+                    let t32_steep_lo = -f32::atan((t1/t26)) - 4.371139e-08;
+                    t28 = t32_steep_lo + 1.5707964;
                     let t90 = (t0/((((t0*t0)*(q_0*q_0))/t26/t26) + 1.0));
                     let t91 = ((-t90)/t26);
                     t75 = (t91/t26);
-                    let t92 = t32 + 1.5707964;
+                    let t92 = t32_steep_lo + 1.5707964;
                     let t93 = ((t90*q_0)/t26/t26);
                     let t94 = t67*t93;
                     t76 = (t94/t26) - t68*t92;
@@ -2046,42 +2046,42 @@ pub fn to_rotvec_with_tangent_jacobians(q: &[f32; 4]) -> ([f32; 3], [f32; 9]) {
     let q_1 = q[1];
     let q_2 = q[2];
     let q_3 = q[3];
-    let t0 = (if (q_0 < 0.0) { -1.0 } else { 1.0 });
+    let t0_sign = (if (q_0 < 0.0) { -1.0 } else { 1.0 });
     let t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     if !((t1 + (q_0*q_0) <= TWO_POW_32)) {
         return to_rotvec_with_tangent_jacobians_full_range(q);
     }
     let t2 = (t1 < TWO_POW_M16);
-    let t3 = t0*q_0;
+    let t3_w_nonneg = t0_sign*q_0;
     let t4: f32;
     let t12: f32;
     let t13: f32;
     // small angle: series, exact at 0
     if t2 {
         let t5 = 1.0 - 0.33333334*t1;
-        t4 = (t5/t3);
+        t4 = (t5/t3_w_nonneg);
         t12 = t5;
         t13 = 0.33333334;
     } else {
-        let t6 = f32::sqrt(t1);
-        let t7 = f32::atan2(t6, t3);
-        let t14 = (t7/t6);
+        let t6_v_norm = f32::sqrt(t1);
+        let t7_half_angle = f32::atan2(t6_v_norm, t3_w_nonneg);
+        let t14 = (t7_half_angle/t6_v_norm);
         t4 = t14;
-        let t15 = t3*t14;
+        let t15 = t3_w_nonneg*t14;
         t12 = t15;
-        t13 = ((1.0 - t15)/t7/t7);
+        t13 = ((1.0 - t15)/t7_half_angle/t7_half_angle);
     }
-    let t8 = t0*t4;
-    let t9 = t8*q_1;
-    let t10 = t8*q_2;
-    let t11 = t8*q_3;
-    let t16 = t13*t9;
-    let t17 = t10*t16;
-    let t18 = t11*t16;
-    let t19 = t13*t10;
-    let t20 = t11*t19;
-    let t21 = t13*t11;
-    ([2.0*t9, 2.0*t10, 2.0*t11], [t12 + t9*t16, t17 - t11, t10 + t18, t11 + t17, t12 + t10*t19, t20 - t9, t18 - t10, t9 + t20, t12 + t11*t21])
+    let t8 = t0_sign*t4;
+    let t9_half_rotvec_0 = t8*q_1;
+    let t10_half_rotvec_1 = t8*q_2;
+    let t11_half_rotvec_2 = t8*q_3;
+    let t16 = t13*t9_half_rotvec_0;
+    let t17 = t10_half_rotvec_1*t16;
+    let t18 = t11_half_rotvec_2*t16;
+    let t19 = t13*t10_half_rotvec_1;
+    let t20 = t11_half_rotvec_2*t19;
+    let t21 = t13*t11_half_rotvec_2;
+    ([2.0*t9_half_rotvec_0, 2.0*t10_half_rotvec_1, 2.0*t11_half_rotvec_2], [t12 + t9_half_rotvec_0*t16, t17 - t11_half_rotvec_2, t10_half_rotvec_1 + t18, t11_half_rotvec_2 + t17, t12 + t10_half_rotvec_1*t19, t20 - t9_half_rotvec_0, t18 - t10_half_rotvec_1, t9_half_rotvec_0 + t20, t12 + t11_half_rotvec_2*t21])
 }
 
 /// Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.

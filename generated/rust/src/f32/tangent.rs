@@ -1266,34 +1266,34 @@ pub fn retract(q: &[f32; 4], d: &[f32; 3]) -> [f32; 4] {
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_32)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_32)) {
         return retract_full_range(q, d).0;
     }
-    let t4 = (t3 < 0.1);
-    let t5: f32;
-    let t6: f32;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f32;
+    let t6_sinc_angle: f32;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666667 - t3*(0.008333334 - t3*(0.0001984127 - 2.7557319e-06*t3)));
-        t5 = f32::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666667 - t3_angle2*(0.008333334 - t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2)));
+        t5_cos_angle = f32::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
     } else {
-        let t8 = f32::sqrt(t3);
-        let (t10, t9) = f32::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
+        let t8_angle = f32::sqrt(t3_angle2);
+        let (t10, t9) = f32::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
     }
-    let t11 = t2*t6;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t2*t6_sinc_angle;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t14*q_2 + t13*q_1;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t14*q_0 + t13*q_3;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
     [t12 - t15, t16 + t17, t18 - t19, t20 + t21]
 }
@@ -1321,13 +1321,13 @@ pub fn retract_with_jacobians(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], [f32; 16
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_32)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_32)) {
         return retract_full_range(q, d);
     }
-    let t4 = (t3 < 0.1);
-    let t5: f32;
-    let t6: f32;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f32;
+    let t6_sinc_angle: f32;
     let t22: f32;
     let t23: f32;
     let t24: f32;
@@ -1336,15 +1336,15 @@ pub fn retract_with_jacobians(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], [f32; 16
     let t27: f32;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666667 - t3*(0.008333334 - t3*(0.0001984127 - 2.7557319e-06*t3)));
-        t5 = f32::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t28 = (t7*t7);
-        let t29 = (1.0/f32::sqrt(1.0 - t3*t28));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666667 - t3_angle2*(0.008333334 - t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2)));
+        t5_cos_angle = f32::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t28 = (t7_sinc_series*t7_sinc_series);
+        let t29 = (1.0/f32::sqrt(1.0 - t3_angle2*t28));
         let t30 = (0.5)*t28*t29;
-        let t31 = t3*t7*t29;
-        let t32 = t3*(0.0001984127 - 2.7557319e-06*t3);
-        let t33 = t3*(0.008333334 - t32) - t3*(t32 - t3*((5.5114638e-06)*t3 - 0.0001984127) - 0.008333334) - 0.16666667;
+        let t31 = t3_angle2*t7_sinc_series*t29;
+        let t32 = t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2);
+        let t33 = t3_angle2*(0.008333334 - t32) - t3_angle2*(t32 - t3_angle2*((5.5114638e-06)*t3_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t34 = t0*t33;
         t22 = -t0*t30 - t34*t31;
         t23 = t34;
@@ -1355,14 +1355,14 @@ pub fn retract_with_jacobians(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], [f32; 16
         t26 = -t2*t30 - t36*t31;
         t27 = t36;
     } else {
-        let t8 = f32::sqrt(t3);
-        let (t10, t9) = f32::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t37 = (0.5)/f32::sqrt(t3);
+        let t8_angle = f32::sqrt(t3_angle2);
+        let (t10, t9) = f32::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t37 = (0.5)/f32::sqrt(t3_angle2);
         let t38 = t0*t37;
         t22 = -t38*t10;
-        let t39 = (t9/t8) + ((-t10)/t8/t8);
+        let t39 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t23 = t38*t39;
         let t40 = t1*t37;
         t24 = -t40*t10;
@@ -1371,24 +1371,24 @@ pub fn retract_with_jacobians(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], [f32; 16
         t26 = -t41*t10;
         t27 = t41*t39;
     }
-    let t11 = t2*t6;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t2*t6_sinc_angle;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t14*q_2 + t13*q_1;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t14*q_0 + t13*q_3;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
     let t42 = -t11;
     let t43 = -t14;
-    let t44 = -t5;
+    let t44 = -t5_cos_angle;
     let t45 = -t13;
     let t46 = t2*t23;
     let t47 = t22*q_0 - t46*q_3;
-    let t48 = (0.5)*t6;
+    let t48 = (0.5)*t6_sinc_angle;
     let t49 = t0*t23 + t48;
     let t50 = t1*t23;
     let t51 = t50*q_2 + t49*q_1;
@@ -1420,7 +1420,7 @@ pub fn retract_with_jacobians(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], [f32; 16
     let t77 = t55*q_1 - t54*q_2;
     let t78 = t57*q_0 + t26*q_3;
     let t79 = t60*q_1 - t59*q_2;
-    ([t12 - t15, t16 + t17, t18 - t19, t20 + t21], [t5, -t13, -t14, t42, t13, t5, t11, t43, t14, -t11, -t44, t13, t11, t14, t45, t5], [t47 - t51, t53 - t56, t58 - t61, t62 + t63, t64 + t65, t66 + t67, t68 - t69, t70 - t71, t72 - t73, t74 + t75, t76 + t77, t78 + t79])
+    ([t12 - t15, t16 + t17, t18 - t19, t20 + t21], [t5_cos_angle, -t13, -t14, t42, t13, t5_cos_angle, t11, t43, t14, -t11, -t44, t13, t11, t14, t45, t5_cos_angle], [t47 - t51, t53 - t56, t58 - t61, t62 + t63, t64 + t65, t66 + t67, t68 - t69, t70 - t71, t72 - t73, t74 + t75, t76 + t77, t78 + t79])
 }
 
 // spec entry: retract (value and Jacobians, full range); 228 operations
@@ -1435,10 +1435,10 @@ fn retract_full_range(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], [f32; 16], [f32;
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    let t4 = (t3 < 0.1);
-    let t5: f32;
-    let t6: f32;
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f32;
+    let t6_sinc_angle: f32;
     let t22: f32;
     let t23: f32;
     let t24: f32;
@@ -1447,15 +1447,15 @@ fn retract_full_range(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], [f32; 16], [f32;
     let t27: f32;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666667 - t3*(0.008333334 - t3*(0.0001984127 - 2.7557319e-06*t3)));
-        t5 = f32::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t28 = (t7*t7);
-        let t29 = (1.0/f32::sqrt(1.0 - t3*t28));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666667 - t3_angle2*(0.008333334 - t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2)));
+        t5_cos_angle = f32::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t28 = (t7_sinc_series*t7_sinc_series);
+        let t29 = (1.0/f32::sqrt(1.0 - t3_angle2*t28));
         let t30 = (0.5)*t28*t29;
-        let t31 = t3*t7*t29;
-        let t32 = t3*(0.0001984127 - 2.7557319e-06*t3);
-        let t33 = t3*(0.008333334 - t32) - t3*(t32 - t3*((5.5114638e-06)*t3 - 0.0001984127) - 0.008333334) - 0.16666667;
+        let t31 = t3_angle2*t7_sinc_series*t29;
+        let t32 = t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2);
+        let t33 = t3_angle2*(0.008333334 - t32) - t3_angle2*(t32 - t3_angle2*((5.5114638e-06)*t3_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t34 = t0*t33;
         t22 = -t0*t30 - t34*t31;
         t23 = t34;
@@ -1466,39 +1466,39 @@ fn retract_full_range(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], [f32; 16], [f32;
         t26 = -t2*t30 - t36*t31;
         t27 = t36;
     } else {
-        let t8 = f32::hypot(f32::hypot(t0, t1), t2);
-        let (t10, t9) = f32::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t37 = (((0.5)*t0)/t8);
+        let t8_angle = f32::hypot(f32::hypot(t0, t1), t2);
+        let (t10, t9) = f32::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t37 = (((0.5)*t0)/t8_angle);
         t22 = -t37*t10;
-        let t38 = (t9/t8) + ((-t10)/t8/t8);
+        let t38 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t23 = t37*t38;
-        let t39 = (((0.5)*t1)/t8);
+        let t39 = (((0.5)*t1)/t8_angle);
         t24 = -t39*t10;
         t25 = t39*t38;
-        let t40 = (((0.5)*t2)/t8);
+        let t40 = (((0.5)*t2)/t8_angle);
         t26 = -t40*t10;
         t27 = t40*t38;
     }
-    let t11 = t6*t2;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t6_sinc_angle*t2;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t13*q_1 + t14*q_2;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t13*q_3 + t14*q_0;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
     let t41 = -t11;
     let t42 = -t14;
-    let t43 = -t5;
+    let t43 = -t5_cos_angle;
     let t44 = -t13;
     let t45 = t23*t2;
     let t46 = t22*q_0 - t45*q_3;
-    let t47 = (0.5)*t6;
+    let t47 = (0.5)*t6_sinc_angle;
     let t48 = t0*t23 + t47;
     let t49 = t1*t23;
     let t50 = t48*q_1 + t49*q_2;
@@ -1530,7 +1530,7 @@ fn retract_full_range(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], [f32; 16], [f32;
     let t76 = t54*q_1 - t53*q_2;
     let t77 = t56*q_0 + t26*q_3;
     let t78 = t59*q_1 - t58*q_2;
-    ([t12 - t15, t16 + t17, t18 - t19, t20 + t21], [t5, -t13, -t14, t41, t13, t5, t11, t42, t14, -t11, -t43, t13, t11, t14, t44, t5], [t46 - t50, t52 - t55, t57 - t60, t61 + t62, t63 + t64, t65 + t66, t67 - t68, t69 - t70, t71 - t72, t73 + t74, t75 + t76, t77 + t78])
+    ([t12 - t15, t16 + t17, t18 - t19, t20 + t21], [t5_cos_angle, -t13, -t14, t41, t13, t5_cos_angle, t11, t42, t14, -t11, -t43, t13, t11, t14, t44, t5_cos_angle], [t46 - t50, t52 - t55, t57 - t60, t61 + t62, t63 + t64, t65 + t66, t67 - t68, t69 - t70, t71 - t72, t73 + t74, t75 + t76, t77 + t78])
 }
 
 // spec entry: retract (value and tangent-space Jacobians, full range); 227 operations
@@ -1545,10 +1545,10 @@ fn retract_with_tangent_jacobians_full_range(q: &[f32; 4], d: &[f32; 3]) -> ([f3
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    let t4 = (t3 < 0.1);
-    let t5: f32;
-    let t6: f32;
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f32;
+    let t6_sinc_angle: f32;
     let t22: f32;
     let t23: f32;
     let t24: f32;
@@ -1557,15 +1557,15 @@ fn retract_with_tangent_jacobians_full_range(q: &[f32; 4], d: &[f32; 3]) -> ([f3
     let t27: f32;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666667 - t3*(0.008333334 - t3*(0.0001984127 - 2.7557319e-06*t3)));
-        t5 = f32::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t28 = (t7*t7);
-        let t29 = (1.0/f32::sqrt(1.0 - t3*t28));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666667 - t3_angle2*(0.008333334 - t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2)));
+        t5_cos_angle = f32::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t28 = (t7_sinc_series*t7_sinc_series);
+        let t29 = (1.0/f32::sqrt(1.0 - t3_angle2*t28));
         let t30 = (0.5)*t28*t29;
-        let t31 = t3*t7*t29;
-        let t32 = t3*(0.0001984127 - 2.7557319e-06*t3);
-        let t33 = t3*(0.008333334 - t32) - t3*(t32 - t3*((5.5114638e-06)*t3 - 0.0001984127) - 0.008333334) - 0.16666667;
+        let t31 = t3_angle2*t7_sinc_series*t29;
+        let t32 = t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2);
+        let t33 = t3_angle2*(0.008333334 - t32) - t3_angle2*(t32 - t3_angle2*((5.5114638e-06)*t3_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t34 = t0*t33;
         t22 = -t0*t30 - t34*t31;
         t23 = t34;
@@ -1576,33 +1576,33 @@ fn retract_with_tangent_jacobians_full_range(q: &[f32; 4], d: &[f32; 3]) -> ([f3
         t26 = -t2*t30 - t36*t31;
         t27 = t36;
     } else {
-        let t8 = f32::hypot(f32::hypot(t0, t1), t2);
-        let (t10, t9) = f32::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t37 = (((0.5)*t0)/t8);
+        let t8_angle = f32::hypot(f32::hypot(t0, t1), t2);
+        let (t10, t9) = f32::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t37 = (((0.5)*t0)/t8_angle);
         t22 = -t37*t10;
-        let t38 = (t9/t8) + ((-t10)/t8/t8);
+        let t38 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t23 = t37*t38;
-        let t39 = (((0.5)*t1)/t8);
+        let t39 = (((0.5)*t1)/t8_angle);
         t24 = -t39*t10;
         t25 = t39*t38;
-        let t40 = (((0.5)*t2)/t8);
+        let t40 = (((0.5)*t2)/t8_angle);
         t26 = -t40*t10;
         t27 = t40*t38;
     }
-    let t11 = t6*t2;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t6_sinc_angle*t2;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t13*q_1 + t14*q_2;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t13*q_3 + t14*q_0;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
-    let t41 = (t5*t5);
+    let t41 = (t5_cos_angle*t5_cos_angle);
     let t42 = (t11*t11);
     let t43 = (t13*t13);
     let t44 = (t14*t14);
@@ -1610,14 +1610,14 @@ fn retract_with_tangent_jacobians_full_range(q: &[f32; 4], d: &[f32; 3]) -> ([f3
     let t46 = 2.0*t14;
     let t47 = t13*t46;
     let t48 = 2.0*t11;
-    let t49 = t5*t48;
-    let t50 = t5*t46;
+    let t49 = t5_cos_angle*t48;
+    let t50 = t5_cos_angle*t46;
     let t51 = t13*t48;
-    let t52 = 2.0*t5;
+    let t52 = 2.0*t5_cos_angle;
     let t53 = t13*t52;
     let t54 = t11*t46;
     let t55 = 2.0*t13;
-    let t56 = (0.5)*t6;
+    let t56 = (0.5)*t6_sinc_angle;
     let t57 = t0*t23 + t56;
     let t58 = t1*t23;
     let t59 = t23*t2;
@@ -1653,13 +1653,13 @@ pub fn retract_with_tangent_jacobians(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], 
     let t0 = (0.5)*d_0;
     let t1 = (0.5)*d_1;
     let t2 = (0.5)*d_2;
-    let t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    if !((t3 <= TWO_POW_32)) {
+    let t3_angle2 = (t0*t0) + (t1*t1) + (t2*t2);
+    if !((t3_angle2 <= TWO_POW_32)) {
         return retract_with_tangent_jacobians_full_range(q, d);
     }
-    let t4 = (t3 < 0.1);
-    let t5: f32;
-    let t6: f32;
+    let t4 = (t3_angle2 < 0.1);
+    let t5_cos_angle: f32;
+    let t6_sinc_angle: f32;
     let t22: f32;
     let t23: f32;
     let t24: f32;
@@ -1668,15 +1668,15 @@ pub fn retract_with_tangent_jacobians(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], 
     let t27: f32;
     // small angle: series, exact at 0
     if t4 {
-        let t7 = 1.0 - t3*(0.16666667 - t3*(0.008333334 - t3*(0.0001984127 - 2.7557319e-06*t3)));
-        t5 = f32::sqrt(1.0 - t3*(t7*t7));
-        t6 = t7;
-        let t28 = (t7*t7);
-        let t29 = (1.0/f32::sqrt(1.0 - t3*t28));
+        let t7_sinc_series = 1.0 - t3_angle2*(0.16666667 - t3_angle2*(0.008333334 - t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2)));
+        t5_cos_angle = f32::sqrt(1.0 - t3_angle2*(t7_sinc_series*t7_sinc_series));
+        t6_sinc_angle = t7_sinc_series;
+        let t28 = (t7_sinc_series*t7_sinc_series);
+        let t29 = (1.0/f32::sqrt(1.0 - t3_angle2*t28));
         let t30 = (0.5)*t28*t29;
-        let t31 = t3*t7*t29;
-        let t32 = t3*(0.0001984127 - 2.7557319e-06*t3);
-        let t33 = t3*(0.008333334 - t32) - t3*(t32 - t3*((5.5114638e-06)*t3 - 0.0001984127) - 0.008333334) - 0.16666667;
+        let t31 = t3_angle2*t7_sinc_series*t29;
+        let t32 = t3_angle2*(0.0001984127 - 2.7557319e-06*t3_angle2);
+        let t33 = t3_angle2*(0.008333334 - t32) - t3_angle2*(t32 - t3_angle2*((5.5114638e-06)*t3_angle2 - 0.0001984127) - 0.008333334) - 0.16666667;
         let t34 = t0*t33;
         t22 = -t0*t30 - t34*t31;
         t23 = t34;
@@ -1687,14 +1687,14 @@ pub fn retract_with_tangent_jacobians(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], 
         t26 = -t2*t30 - t36*t31;
         t27 = t36;
     } else {
-        let t8 = f32::sqrt(t3);
-        let (t10, t9) = f32::sin_cos(t8);
-        t5 = t9;
-        t6 = (t10/t8);
-        let t37 = (0.5)/f32::sqrt(t3);
+        let t8_angle = f32::sqrt(t3_angle2);
+        let (t10, t9) = f32::sin_cos(t8_angle);
+        t5_cos_angle = t9;
+        t6_sinc_angle = (t10/t8_angle);
+        let t37 = (0.5)/f32::sqrt(t3_angle2);
         let t38 = t0*t37;
         t22 = -t38*t10;
-        let t39 = (t9/t8) + ((-t10)/t8/t8);
+        let t39 = (t9/t8_angle) + ((-t10)/t8_angle/t8_angle);
         t23 = t38*t39;
         let t40 = t1*t37;
         t24 = -t40*t10;
@@ -1703,33 +1703,33 @@ pub fn retract_with_tangent_jacobians(q: &[f32; 4], d: &[f32; 3]) -> ([f32; 4], 
         t26 = -t41*t10;
         t27 = t41*t39;
     }
-    let t11 = t2*t6;
-    let t12 = t5*q_0 - t11*q_3;
-    let t13 = t0*t6;
-    let t14 = t1*t6;
+    let t11 = t2*t6_sinc_angle;
+    let t12 = t5_cos_angle*q_0 - t11*q_3;
+    let t13 = t0*t6_sinc_angle;
+    let t14 = t1*t6_sinc_angle;
     let t15 = t14*q_2 + t13*q_1;
     let t16 = t13*q_0 - t14*q_3;
-    let t17 = t11*q_2 + t5*q_1;
+    let t17 = t11*q_2 + t5_cos_angle*q_1;
     let t18 = t14*q_0 + t13*q_3;
-    let t19 = t11*q_1 - t5*q_2;
-    let t20 = t11*q_0 + t5*q_3;
+    let t19 = t11*q_1 - t5_cos_angle*q_2;
+    let t20 = t11*q_0 + t5_cos_angle*q_3;
     let t21 = t14*q_1 - t13*q_2;
     let t42 = (t11*t11);
-    let t43 = (t5*t5);
+    let t43 = (t5_cos_angle*t5_cos_angle);
     let t44 = (t14*t14);
     let t45 = (t13*t13);
     let t46 = t44 - t45;
     let t47 = 2.0*t14;
     let t48 = t13*t47;
     let t49 = 2.0*t11;
-    let t50 = t5*t49;
-    let t51 = t5*t47;
+    let t50 = t5_cos_angle*t49;
+    let t51 = t5_cos_angle*t47;
     let t52 = t13*t49;
     let t53 = t11*t47;
-    let t54 = 2.0*t5;
+    let t54 = 2.0*t5_cos_angle;
     let t55 = t13*t54;
     let t56 = 2.0*t13;
-    let t57 = (0.5)*t6;
+    let t57 = (0.5)*t6_sinc_angle;
     let t58 = t0*t23 + t57;
     let t59 = t1*t23;
     let t60 = t2*t23;
@@ -1822,17 +1822,17 @@ pub fn local(q: &[f32; 4], p: &[f32; 4]) -> [f32; 3] {
                 let t40: f32;
                 if t39 {
                     let t41 = (if (t4 == 0.0) { 1.0 } else { t4 });
-                    let t42 = f32::atan((t38/t41));
+                    let t42_atan_y_over_x = f32::atan((t38/t41));
                     // x < 0: the angle beyond pi/2
                     if t29 {
-                        t40 = t42;
+                        t40 = t42_atan_y_over_x;
                     } else {
-                        let t43 = t42 - 8.742278e-08;
-                        t40 = t43 + 3.1415927;
+                        let t43_beyond_lo = t42_atan_y_over_x - 8.742278e-08;
+                        t40 = t43_beyond_lo + 3.1415927;
                     }
                 } else {
-                    let t44 = -f32::atan((t4/t38)) - 4.371139e-08;
-                    t40 = t44 + 1.5707964;
+                    let t44_steep_lo = -f32::atan((t4/t38)) - 4.371139e-08;
+                    t40 = t44_steep_lo + 1.5707964;
                 }
                 let t45 = (t40/t38);
                 t18 = t34*t45;
@@ -2170,7 +2170,7 @@ pub fn local_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 3], [f32; 12],
                 let t219: f32;
                 if t39 {
                     let t41 = (if (t4 == 0.0) { 1.0 } else { t4 });
-                    let t42 = f32::atan((t38/t41));
+                    let t42_atan_y_over_x = f32::atan((t38/t41));
                     let t220 = 1.0 + (t160/t41/t41);
                     let t221 = (t38/t220/t41/t41);
                     let t222 = (if (t4 == 0.0) { 0.0 } else { t55 });
@@ -2199,19 +2199,19 @@ pub fn local_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 3], [f32; 12],
                     let t245 = (t244/t38);
                     // x < 0: the angle beyond pi/2
                     if t29 {
-                        t40 = t42;
-                        t212 = t224 - t42*t169;
-                        t213 = t227 - t42*t175;
-                        t214 = t230 - t42*t181;
-                        t215 = t233 - t42*t187;
-                        t216 = t236 - t42*t193;
-                        t217 = t239 - t42*t199;
-                        t218 = t242 - t42*t205;
-                        t219 = t245 - t42*t211;
+                        t40 = t42_atan_y_over_x;
+                        t212 = t224 - t42_atan_y_over_x*t169;
+                        t213 = t227 - t42_atan_y_over_x*t175;
+                        t214 = t230 - t42_atan_y_over_x*t181;
+                        t215 = t233 - t42_atan_y_over_x*t187;
+                        t216 = t236 - t42_atan_y_over_x*t193;
+                        t217 = t239 - t42_atan_y_over_x*t199;
+                        t218 = t242 - t42_atan_y_over_x*t205;
+                        t219 = t245 - t42_atan_y_over_x*t211;
                     } else {
-                        let t43 = t42 - 8.742278e-08;
-                        t40 = t43 + 3.1415927;
-                        let t246 = t43 + 3.1415927;
+                        let t43_beyond_lo = t42_atan_y_over_x - 8.742278e-08;
+                        t40 = t43_beyond_lo + 3.1415927;
+                        let t246 = t43_beyond_lo + 3.1415927;
                         t212 = t224 - t169*t246;
                         t213 = t227 - t246*t175;
                         t214 = t230 - t246*t181;
@@ -2222,9 +2222,9 @@ pub fn local_with_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 3], [f32; 12],
                         t219 = t245 - t246*t211;
                     }
                 } else {
-                    let t44 = -f32::atan((t4/t38)) - 4.371139e-08;
-                    t40 = t44 + 1.5707964;
-                    let t247 = t44 + 1.5707964;
+                    let t44_steep_lo = -f32::atan((t4/t38)) - 4.371139e-08;
+                    t40 = t44_steep_lo + 1.5707964;
+                    let t247 = t44_steep_lo + 1.5707964;
                     let t248 = (((t3*t3)*(t2*t2))/t38/t38) + 1.0;
                     let t249 = (1.0/t248/t38);
                     let t250 = ((t3*t168*t2)/t248/t38/t38) - t55*t249;
@@ -3189,52 +3189,52 @@ pub fn local_with_tangent_jacobians(q: &[f32; 4], p: &[f32; 4]) -> ([f32; 3], [f
     let t3 = p_0*q_0 + p_3*q_3;
     let t4 = -p_1*q_1 - p_2*q_2;
     let t5 = t3 - t4;
-    let t6 = (if (t5 < 0.0) { -1.0 } else { 1.0 });
+    let t6_sign = (if (t5 < 0.0) { -1.0 } else { 1.0 });
     let t7 = p_2*q_0 - p_1*q_3;
     let t8 = p_0*q_2 - p_3*q_1;
     let t9 = t7 - t8;
     let t10 = p_3*q_0 - p_0*q_3;
     let t11 = p_1*q_2 - p_2*q_1;
     let t12 = t10 + t11;
-    let t13 = (t9*t9) + (t12*t12) + (t2*t2);
-    let t14 = (t13 < TWO_POW_M16);
-    let t15 = t6*t5;
+    let t13_v_norm2 = (t9*t9) + (t12*t12) + (t2*t2);
+    let t14 = (t13_v_norm2 < TWO_POW_M16);
+    let t15_w_nonneg = t6_sign*t5;
     let t16: f32;
     let t24: f32;
     let t25: f32;
     // small angle: series, exact at 0
     if t14 {
-        let t17 = 1.0 - 0.33333334*t13;
-        t16 = (t17/t15);
+        let t17 = 1.0 - 0.33333334*t13_v_norm2;
+        t16 = (t17/t15_w_nonneg);
         t24 = t17;
         t25 = 0.33333334;
     } else {
-        let t18 = f32::sqrt(t13);
-        let t19 = f32::atan2(t18, t15);
-        let t26 = (t19/t18);
+        let t18_v_norm = f32::sqrt(t13_v_norm2);
+        let t19_half_angle = f32::atan2(t18_v_norm, t15_w_nonneg);
+        let t26 = (t19_half_angle/t18_v_norm);
         t16 = t26;
-        let t27 = t15*t26;
+        let t27 = t15_w_nonneg*t26;
         t24 = t27;
-        t25 = ((1.0 - t27)/t19/t19);
+        t25 = ((1.0 - t27)/t19_half_angle/t19_half_angle);
     }
-    let t20 = t6*t16;
-    let t21 = t2*t20;
-    let t22 = t9*t20;
-    let t23 = t12*t20;
-    let t28 = t25*t21;
-    let t29 = t24 + t21*t28;
-    let t30 = t22*t28;
-    let t31 = t23 + t30;
-    let t32 = t23*t28;
-    let t33 = t22 - t32;
-    let t34 = t30 - t23;
-    let t35 = t25*t22;
-    let t36 = t24 + t22*t35;
-    let t37 = t23*t35;
-    let t38 = t21 + t37;
-    let t39 = t22 + t32;
-    let t40 = t21 - t37;
-    let t41 = t25*t23;
-    let t42 = t24 + t23*t41;
-    ([2.0*t21, 2.0*t22, 2.0*t23], [-t29, -t31, t33, -t34, -t36, -t38, -t39, t40, -t42], [t29, t34, t39, t31, t36, -t40, -t33, t38, t42])
+    let t20 = t6_sign*t16;
+    let t21_half_rotvec_0 = t2*t20;
+    let t22_half_rotvec_1 = t9*t20;
+    let t23_half_rotvec_2 = t12*t20;
+    let t28 = t25*t21_half_rotvec_0;
+    let t29 = t24 + t21_half_rotvec_0*t28;
+    let t30 = t22_half_rotvec_1*t28;
+    let t31 = t23_half_rotvec_2 + t30;
+    let t32 = t23_half_rotvec_2*t28;
+    let t33 = t22_half_rotvec_1 - t32;
+    let t34 = t30 - t23_half_rotvec_2;
+    let t35 = t25*t22_half_rotvec_1;
+    let t36 = t24 + t22_half_rotvec_1*t35;
+    let t37 = t23_half_rotvec_2*t35;
+    let t38 = t21_half_rotvec_0 + t37;
+    let t39 = t22_half_rotvec_1 + t32;
+    let t40 = t21_half_rotvec_0 - t37;
+    let t41 = t25*t23_half_rotvec_2;
+    let t42 = t24 + t23_half_rotvec_2*t41;
+    ([2.0*t21_half_rotvec_0, 2.0*t22_half_rotvec_1, 2.0*t23_half_rotvec_2], [-t29, -t31, t33, -t34, -t36, -t38, -t39, t40, -t42], [t29, t34, t39, t31, t36, -t40, -t33, t38, t42])
 }
