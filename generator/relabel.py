@@ -83,6 +83,26 @@ def output_sources(f: Function) -> list:
     return out
 
 
+def result_sources(f: Function, result) -> list:
+    """For each entry (row-major) of twin ``f``'s ``result`` (an output, or a Jacobian
+    d_<arg>): (the index of the entry of the base's result of that name it is, its sign);
+    the base's results have the twin's names and shapes."""
+    if result.group is not None:
+        return jacobian_sources(f, result)
+    offset = 0
+    for r in f.results:
+        if r.name == result.name:
+            return [(j - offset, sign) for j, sign in output_sources(f)[offset : offset + r.size]]
+        offset += r.size if r.group is None else 0
+    raise KeyError(result.name)
+
+
+def unchanged(components: list) -> bool:
+    """The components (index, sign) read each index in order with a plus sign: a result
+    or argument the relabeling passes as it is."""
+    return components == [(i, 1) for i in range(len(components))]
+
+
 def input_components(f: Function, arg) -> list:
     """Per component of the base's input ``arg``: (the twin's component it reads, its sign)."""
     _, relabeling = twin(f)

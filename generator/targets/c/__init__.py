@@ -32,7 +32,7 @@ from ...printing import (
     negations,
     template_env,
 )
-from ...relabel import input_components, jacobian_sources, output_sources, twin
+from ...relabel import input_components, result_sources, twin, unchanged
 from ...schedule import LIBRARY_CALLS, Branch, RangeCheck, Stmt
 from ...target import QUATSPEC, CBuild, Check, Package, Target
 from .simd import two_lane_body
@@ -394,7 +394,7 @@ def render_twin(f: Function, flavour: CFlavour) -> list:
     args = []
     for a, _ in f.inputs:
         comps = input_components(f, a)
-        if comps == [(i, 1) for i in range(a.size)]:
+        if unchanged(comps):
             args.append(a.name)
             continue
         read = [("-" if sign < 0 else "") + (a.name if a.shape == () else f"{a.name}[{j}]") for j, sign in comps]
@@ -403,25 +403,21 @@ def render_twin(f: Function, flavour: CFlavour) -> list:
         else:
             lines.append(f"const {t} base_{a.name}[{a.size}] = {{{', '.join(read)}}};")
         args.append(f"base_{a.name}")
-    sources = output_sources(f)
     copies = []
-    offset = 0
     for r in (r for r in f.results if r.group is None):
-        own = sources[offset : offset + r.size]
-        offset += r.size
-        if own == [(offset - r.size + i, 1) for i in range(r.size)]:
+        own = result_sources(f, r)
+        if unchanged(own):
             args.append(r.name)
             continue
         lines.append(f"{t} base_{r.name}[{r.size}];")
         args.append(f"base_{r.name}")
-        start = offset - r.size
         for i, (j, sign) in enumerate(own):
             lhs = f"*{r.name}" if r.shape == () else f"{r.name}[{i}]"
-            copies.append(f"{lhs} = {'-' if sign < 0 else ''}base_{r.name}[{j - start}];")
+            copies.append(f"{lhs} = {'-' if sign < 0 else ''}base_{r.name}[{j}];")
     jacobians = []
     for r in (r for r in f.results if r.group is not None):
-        entries = jacobian_sources(f, r)
-        if entries == [(i, 1) for i in range(r.size)]:
+        entries = result_sources(f, r)
+        if unchanged(entries):
             args.append(r.name)
             continue
         lines.append(f"{t} base_{r.name}[{r.size}];")

@@ -30,7 +30,7 @@ from ...printing import (
     scalar_last_layout,
     template_env,
 )
-from ...relabel import input_components, jacobian_sources, output_sources, twin
+from ...relabel import input_components, result_sources, twin, unchanged
 from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "casadi"
@@ -205,7 +205,7 @@ def _twin_kernel(f):
 
     for a, _ in f.inputs:
         comps = input_components(f, a)
-        if comps == [(i, 1) for i in range(a.size)]:
+        if unchanged(comps):
             args.append(a.name)
             continue
         items = [("-" if sign < 0 else "") + element(a.name, a.shape, j) for j, sign in comps]
@@ -214,15 +214,9 @@ def _twin_kernel(f):
     names = [f"base_{r.name}" for r in f.results]
     call = f"{base.name}({', '.join(args)})"
     lines.append(f"{names[0]} = {call}" if len(names) == 1 else f"{', '.join(names)} = {call}")
-    results, offset = [], 0
-    sources = output_sources(f)
+    results = []
     for r in f.results:
-        if r.group is None:
-            own = [(j - offset, sign) for j, sign in sources[offset : offset + r.size]]
-            offset += r.size
-        else:
-            own = jacobian_sources(f, r)
-        items = [("-" if sign < 0 else "") + element(f"base_{r.name}", r.shape, j) for j, sign in own]
+        items = [("-" if sign < 0 else "") + element(f"base_{r.name}", r.shape, j) for j, sign in result_sources(f, r)]
         results.append((r.name, _dims(r.shape), items))
     return lines, results
 

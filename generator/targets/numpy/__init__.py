@@ -29,7 +29,7 @@ from ...printing import (
     template_env,
 )
 from ...project import version
-from ...relabel import input_components, jacobian_sources, output_sources, twin
+from ...relabel import input_components, result_sources, twin, unchanged
 from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "numpy"
@@ -154,7 +154,7 @@ def _twin_kernel(f):
     lines, args = [], []
     for a, _ in f.inputs:
         comps = input_components(f, a)
-        if comps == [(i, 1) for i in range(a.size)]:
+        if unchanged(comps):
             args.append(a.name)
             continue
         lines.append(f"base_{a.name} = relabel({a.name}, {tuple(comps)}, {a.shape})")
@@ -168,15 +168,7 @@ def _twin_kernel(f):
         element = f"base_{r.name}" if r.shape == () else f"base_{r.name}[..., {index}]"
         return ("-" if sign < 0 else "") + element
 
-    results, offset = [], 0
-    sources = output_sources(f)
-    for r in f.results:
-        if r.group is None:
-            own = [(j - offset, sign) for j, sign in sources[offset : offset + r.size]]
-            offset += r.size
-        else:
-            own = jacobian_sources(f, r)
-        results.append((r.name, r.shape, [item(r, j, sign) for j, sign in own]))
+    results = [(r.name, r.shape, [item(r, j, sign) for j, sign in result_sources(f, r)]) for r in f.results]
     return lines, checked, results
 
 

@@ -33,7 +33,7 @@ from spec.vocabulary import functions
 
 from ...ir import Function, memo, walk
 from ...printing import LICENSE_ID, TargetPrinter, doc_lines, license_line, literal, names, template_env
-from ...relabel import input_components, jacobian_sources, output_sources
+from ...relabel import input_components, result_sources, twin, unchanged
 from ...schedule import Branch, RangeCheck, Stmt
 from ...target import Check, Target
 
@@ -314,14 +314,13 @@ def _reads(text: str, a, i: int) -> bool:
 def render_twin(f: Function, flavour: Flavour = F64) -> list:
     """A relabeling entry's function: the base's function of the relabeled arguments, its
     results relabeled (a signed permutation: exact).  The base does its own range checks."""
-    assert f.relabeled is not None
-    base, _ = f.relabeled
-    lines = [f"// {base.op.name} of the relabeled arguments (a signed permutation: exact)"]
+    base, relabeling = twin(f)
+    lines = [f"// {relabeling.base} of the relabeled arguments (a signed permutation: exact)"]
     args = []
     for a, _ in f.inputs:
         comps = input_components(f, a)
         name = ident(a.name)
-        if comps == [(i, 1) for i in range(a.size)]:
+        if unchanged(comps):
             args.append(name)
             continue
         read = [("-" if sign < 0 else "") + (name if a.shape == () else f"{name}[{j}]") for j, sign in comps]
@@ -333,26 +332,15 @@ def render_twin(f: Function, flavour: Flavour = F64) -> list:
             args.append(f"&base_{name}")
     lines.append(f"let base = {flavour.path}::{rust_name(base)}({', '.join(args)});")
     parts = [f"base.{k}" for k in range(len(base.results))] if len(base.results) > 1 else ["base"]
-    # where each flat output component of the base is: (result, element or None for a scalar)
-    where: list = []
-    for k, r in enumerate(r for r in base.results if r.group is None):
-        where += [(parts[k], None)] if r.shape == () else [(parts[k], i) for i in range(r.size)]
-    sources = output_sources(f)
-    out, offset = [], 0
-    for r in (r for r in f.results if r.group is None):
-        comps = []
-        for j, sign in sources[offset : offset + r.size]:
-            src, i = where[j]
-            comps.append(("-" if sign < 0 else "") + (src if i is None else f"{src}[{i}]"))
-        offset += r.size
-        out.append(comps[0] if r.shape == () else "[" + ", ".join(comps) + "]")
-    for r in (r for r in f.results if r.group is not None):
-        k = next(k for k, b in enumerate(base.results) if b.name == r.name)
-        entries = jacobian_sources(f, r)
-        if entries == [(i, 1) for i in range(r.size)]:
-            out.append(parts[k])
-            continue
-        out.append("[" + ", ".join(f"{'-' if s < 0 else ''}{parts[k]}[{j}]" for j, s in entries) + "]")
+    out = []
+    for r, part in zip(f.results, parts):  # the base's results, in the twin's order and shapes
+        entries = result_sources(f, r)
+        if r.group is not None and unchanged(entries):
+            out.append(part)
+        elif r.shape == ():
+            out.append(("-" if entries[0][1] < 0 else "") + part)
+        else:
+            out.append("[" + ", ".join(f"{'-' if s < 0 else ''}{part}[{j}]" for j, s in entries) + "]")
     lines.append(out[0] if len(out) == 1 else "(" + ", ".join(out) + ")")
     return lines
 
