@@ -239,14 +239,6 @@ def _relabeling(frame, seq):
     return ("xyx" if proper else "xyz"), tuple(quaternion), angles
 
 
-def _inverse(m):
-    """The signed permutation undoing ``m`` (component i of the result is sign * x[index])."""
-    out = [None] * len(m)
-    for i, (j, sign) in enumerate(m):
-        out[j] = (i, sign)
-    return tuple(out)
-
-
 def _register(frame, seq):
     angles_txt, form = _names(frame, seq)
     axes_txt = "moving (body) axes" if frame == "intrinsic" else "fixed (world) axes"
@@ -287,8 +279,8 @@ def _register(frame, seq):
     relabeling.register(
         relabeling.Relabeling(
             f"from_euler_intrinsic_{base}",
-            inputs=(("angles", _inverse(angles)),),
-            outputs=(("out", _inverse(quaternion)),),
+            inputs=(("angles", relabeling.inverse(angles)),),
+            outputs=(("out", relabeling.inverse(quaternion)),),
             singular_tags=("gimbal-lock",),
         ),
         name=f"from_euler_{frame}_{seq}",

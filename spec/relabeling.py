@@ -65,8 +65,7 @@ class Relabeling:
     def input_inverse(self, name: str, size: int) -> ComponentMap:
         """Per entry component j of input ``name``: (the base component k that reads it, its
         sign): what a Jacobian's column j is taken from."""
-        inverse = {j: (k, sign) for k, (j, sign) in enumerate(self.input_map(name, size))}
-        return tuple(inverse[j] for j in range(size))
+        return inverse(self.input_map(name, size))
 
     def build(self, *args):
         """The entry's outputs: the base entry of the relabeled arguments, relabeled."""
@@ -84,6 +83,13 @@ class Relabeling:
             comps = [sign * flat[i] for i, sign in self.output_map(a.name, a.size)]
             out.append(_shaped(a.shape, comps))
         return out[0] if len(out) == 1 else tuple(out)
+
+
+def inverse(m: ComponentMap) -> ComponentMap:
+    """The signed permutation undoing ``m``: component j of the result is (k, sign) where
+    ``m[k] = (j, sign)`` (a sign is its own inverse)."""
+    undo = {j: (k, sign) for k, (j, sign) in enumerate(m)}
+    return tuple(undo[j] for j in range(len(m)))
 
 
 def _shaped(shape, comps):
